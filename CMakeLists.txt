@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.25)
+project(bluedart VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(BLUEDART_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(BLUEDART_BUILD_BENCHMARKS "Build the benchmark programs" ON)
+option(BLUEDART_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+if(BLUEDART_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+
+# Directory holding ../shared/data, passed to tests and benchmarks; tests skip when it is absent.
+set(BLUEDART_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Shared test meshes")
+
+add_subdirectory(core)
+add_subdirectory(client)
+
+if(BLUEDART_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+
+if(BLUEDART_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

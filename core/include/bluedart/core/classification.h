@@ -1,0 +1,41 @@
+#pragma once
+/// \file Vertex classification by normal tensor voting (paper section 3.2.1): corners, sharp
+/// features and smooth regions, with the normalised eigenvalues used by the radius (eq. 4).
+
+#include <vector>
+
+#include "bluedart/core/mesh.h"
+#include "bluedart/core/point_set.h"
+
+namespace bluedart::core {
+
+/// Thresholds on the normalised eigenvalues (l1 + l2 + l3 = 1, l1 >= l2 >= l3 >= 0) of the
+/// area-weighted normal tensor T = sum_f A_f n_f n_f^T over the faces around a vertex.
+/// Two faces meeting at dihedral angle theta give l2 = (1 - cos theta) / 2, l3 = 0.
+struct ClassificationOptions {
+  /// A vertex is sharp when l2 >= sharp_threshold (and not a corner). The default 0.067 is a
+  /// crease of about 30 degrees. Range (0, 0.5].
+  double sharp_threshold = 0.067;
+  /// A vertex is a corner when l3 >= corner_threshold. The default sits well below a cube
+  /// corner (1/3) and above creases that merely bend. Range (0, 1/3].
+  double corner_threshold = 0.02;
+};
+
+/// Per-vertex features of a mesh: class and the normalised eigenvalues l2 (maximum
+/// curvature) and l3 (minimum curvature).
+struct VertexFeatures {
+  std::vector<VertexClass> classes;
+  std::vector<float> lambda2;
+  std::vector<float> lambda3;
+};
+
+/// Classifies every vertex of `mesh` from the faces of its one-ring.
+/// Isolated vertices are smooth with zero curvature. Precondition: check_mesh passed.
+VertexFeatures classify_vertices(const TriangleMesh& mesh, const ClassificationOptions& options);
+
+/// Normalised eigenvalues (descending, sum 1) of the area-weighted tensor of the given faces'
+/// normals; all zeros when the faces have no area. Exposed for tests and the subdivision step.
+Eigen::Vector3d normal_tensor_eigenvalues(const TriangleMesh& mesh,
+                                          const std::vector<FaceIndex>& faces);
+
+}  // namespace bluedart::core

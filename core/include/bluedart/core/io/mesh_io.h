@@ -1,0 +1,91 @@
+#pragma once
+/// \file The one facade for mesh and point-set formats: bytes in, TriangleMesh or PointSet out,
+/// and point sets back to bytes. Algorithms never see a format library's types.
+
+#include <cstddef>
+#include <map>
+#include <string>
+#include <string_view>
+
+#include "bluedart/core/error.h"
+#include "bluedart/core/mesh.h"
+#include "bluedart/core/point_set.h"
+
+namespace bluedart::core::io {
+
+/// Formats known to the facade. Input formats are sniffed from the bytes.
+enum class Format {
+  kUnknown,
+  kObj,
+  kPly,
+  kOff,
+  kGlb,    ///< binary glTF 2.0
+  kGltf,   ///< glTF 2.0 JSON
+  kDraco,  ///< raw Draco bitstream (.drc)
+  kXyz,    ///< whitespace-separated x y z [nx ny nz] per line (points only)
+};
+
+/// Lower-case name of a format ("obj", "glb", ...).
+std::string_view to_string(Format format);
+/// Format from a file extension with or without the dot ("ply", ".glb"); kUnknown otherwise.
+Format format_from_extension(std::string_view extension);
+/// Guesses the format from the first bytes: "glTF" magic, "DRACO" magic, "ply" header, "OFF"
+/// header, a JSON object with an "asset" key, else OBJ-like text. kUnknown for binary junk.
+Format sniff_format(std::string_view bytes);
+
+/// Limits and context for reading untrusted bytes.
+struct ReadOptions {
+  std::size_t max_input_bytes = std::size_t{1} << 30;  ///< reject larger inputs (bytes)
+  std::size_t max_vertices = 50'000'000;               ///< reject meshes with more vertices
+  std::size_t max_faces = 50'000'000;                  ///< reject meshes with more faces
+  /// Folder in which a .gltf may open the external files it names (the CLI's sibling .bin
+  /// files). Empty: every URI that is not an embedded data URI is refused.
+  std::string base_directory;
+  /// Used when the bytes do not say what they are (kUnknown: sniff only).
+  Format format_hint = Format::kUnknown;
+};
+
+/// What a reader saw besides the triangles.
+struct ReadReport {
+  Format format = Format::kUnknown;
+  std::size_t polygons_triangulated = 0;      ///< faces with more than 3 corners
+  std::size_t skipped_point_primitives = 0;   ///< glTF POINTS primitives ignored
+  std::size_t skipped_line_primitives = 0;    ///< glTF LINES/LINE_LOOP/LINE_STRIP ignored
+  std::size_t instances = 0;                  ///< glTF mesh instances placed by nodes
+};
+
+/// A mesh as read, before check_mesh.
+struct LoadedMesh {
+  TriangleMesh mesh;
+  ReadReport report;
+};
+
+/// Reads a triangle mesh from bytes of any supported format. Errors: kBadInput (malformed,
+/// with the line/offset or field), kUnsupported (format or required extension not decoded,
+/// named), kLimitExceeded (a limit of `options`, named with its value).
+Result<LoadedMesh> read_mesh(std::string_view bytes, const ReadOptions& options = {});
+/// Reads a file and calls read_mesh; sets base_directory to the file's folder when empty.
+Result<LoadedMesh> read_mesh_file(const std::string& path, ReadOptions options = {});
+
+/// Reads a point set (PLY/XYZ/OBJ vertices, glTF POINTS, Draco point cloud; a mesh's vertices
+/// are taken as points too). Attributes present in the file (normals, class, radius) are kept.
+Result<PointSet> read_points(std::string_view bytes, const ReadOptions& options = {});
+/// File variant of read_points.
+Result<PointSet> read_points_file(const std::string& path, ReadOptions options = {});
+
+/// Metadata written beside a point set (glTF `extras`, PLY comments). Values are JSON texts
+/// for glTF ("1000", "\"seed\"", "0.75"); the PLY writer prints `comment key value`.
+using Metadata = std::map<std::string, std::string>;
+
+/// Encodes a point set: kPly (binary little-endian: x y z nx ny nz class radius), kGlb (one
+/// POINTS primitive, POSITION/NORMAL/_CLASS/_RADIUS), kDraco (point cloud), kXyz.
+Result<std::string> write_points(const PointSet& points, Format format,
+                                 const Metadata& metadata = {});
+/// Writes the encoded point set to a file. Errors: kIoError naming the path.
+Result<void> write_points_file(const PointSet& points, const std::string& path, Format format,
+                               const Metadata& metadata = {});
+
+/// Reads a whole file into memory, refusing files over `max_bytes`. Errors name the path.
+Result<std::string> read_file_bytes(const std::string& path, std::size_t max_bytes);
+
+}  // namespace bluedart::core::io

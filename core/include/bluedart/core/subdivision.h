@@ -1,0 +1,71 @@
+#pragma once
+/// \file Adaptive midpoint subdivision (paper section 3.2.2 "Low-complexity Dart Throwing";
+/// the grid-vs-radius rule and the dithered mode of section 4 and DESIGN.md).
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "bluedart/core/mesh.h"
+
+namespace bluedart::core {
+
+/// How many times to subdivide, and how.
+struct SubdivisionOptions {
+  /// Paper's rule: subdivide until the mean face area is at most this fraction of |M|.
+  /// Range (0, 1]; the paper uses 2.5e-5.
+  double max_mean_face_area_fraction = 2.5e-5;
+  /// Our rule: subdivide until R_min / (mean edge length) is at least this, so that patches
+  /// span several grid edges. 0 disables the rule. Range [0, 64].
+  double min_radius_in_edges = 2.5;
+  /// Vertex budget of M_sub: no level is added that would exceed it (the report says so).
+  /// Range [1, 2^31).
+  std::size_t max_vertices = 6'000'000;
+  /// Hard cap on levels. Range [0, 12].
+  int max_levels = 10;
+  /// Dithered subdivision: each new vertex moves along its edge by a uniform random fraction
+  /// of the edge length in [-dither_amount, +dither_amount] around the midpoint.
+  bool dithered = false;
+  /// Range [0, 0.5).
+  double dither_amount = 0.25;
+  /// Seed of the dithering; unused when not dithered.
+  std::uint64_t seed = 0;
+};
+
+/// Where an M_sub vertex lies on the input: a face of the input and barycentric coordinates
+/// in it. Coordinates that are exactly 0 say the vertex lies on an edge (one zero) or is an
+/// input vertex (two zeros).
+struct SurfaceLocation {
+  FaceIndex face = 0;
+  Eigen::Vector3f barycentric{1.0f, 0.0f, 0.0f};
+  /// Number of non-zero coordinates: 1 input vertex, 2 on an input edge, 3 inside a face.
+  int support_size() const {
+    return (barycentric[0] != 0.0f) + (barycentric[1] != 0.0f) + (barycentric[2] != 0.0f);
+  }
+};
+
+/// The subdivided mesh M_sub and how it maps to the input M.
+struct SubdividedMesh {
+  TriangleMesh mesh;                          ///< M_sub; its first vertices are M's, same order
+  std::vector<FaceIndex> parent_face;         ///< input face of each M_sub face
+  std::vector<SurfaceLocation> location;      ///< input location of each M_sub vertex
+  int levels = 0;                             ///< subdivisions applied
+  bool budget_limited = false;                ///< a wanted level was skipped for max_vertices
+};
+
+/// Number of levels the rules ask for on `mesh` when patches have radius `min_radius`
+/// (pass 0 to apply the area rule only), and whether the vertex budget cut it.
+struct SubdivisionPlan {
+  int levels = 0;
+  bool budget_limited = false;
+};
+SubdivisionPlan plan_subdivision(const TriangleMesh& mesh, double min_radius,
+                                 const SubdivisionOptions& options);
+
+/// Applies `levels` midpoint subdivisions (1-to-4 splits), dithered when asked.
+/// Precondition: `mesh` passed check_mesh (valid indices).
+SubdividedMesh subdivide(const TriangleMesh& mesh, int levels, const SubdivisionOptions& options);
+
+}  // namespace bluedart::core
