@@ -1,0 +1,1 @@
+# The bluedart CLI (local mode now; the remote client library arrives with the service).
