@@ -1,0 +1,29 @@
+# bluedart — top-level entry points. `make demo` and `make test` are the README quick start.
+BUILD ?= build
+JOBS ?= 2
+
+.PHONY: all deps configure build test demo bench clean
+
+all: build
+
+deps:
+	@bash scripts/install-deps.sh
+
+configure: deps
+	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+
+build: configure
+	@cmake --build $(BUILD) -j $(JOBS)
+
+test: build
+	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+
+demo: build
+	$(BUILD)/client/bluedart sample builtin:holed_box -n 2000 -o demo.ply
+	@echo "wrote demo.ply (2000 blue-noise samples of a box with a square hole)"
+
+bench: build
+	$(BUILD)/bench/bluedart_bench
+
+clean:
+	rm -rf $(BUILD)
