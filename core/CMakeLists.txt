@@ -1,8 +1,11 @@
 # bluedart::core — the library: mesh, subdivision, classification, geodesics, sampler,
 # spectrum, mesh/point-set I/O.
 add_library(bluedart_core
+  src/classification.cpp
   src/error.cpp
   src/geodesic.cpp
+  src/sampler.cpp
+  src/subdivision.cpp
 )
 add_library(bluedart::core ALIAS bluedart_core)
 target_include_directories(bluedart_core

@@ -10,8 +10,10 @@
 namespace bluedart::core {
 
 /// Thresholds on the normalised eigenvalues (l1 + l2 + l3 = 1, l1 >= l2 >= l3 >= 0) of the
-/// area-weighted normal tensor T = sum_f A_f n_f n_f^T over the faces around a vertex.
-/// Two faces meeting at dihedral angle theta give l2 = (1 - cos theta) / 2, l3 = 0.
+/// normal tensor T = sum_f w_f n_f n_f^T / sum_f w_f over the faces around a vertex, weighted
+/// by the face's angle at the vertex (so the result does not depend on how the faces around
+/// a vertex are cut). Two equal sides meeting at dihedral angle theta give
+/// l2 = (1 - cos theta) / 2, l3 = 0; a cube corner gives l1 = l2 = l3 = 1/3.
 struct ClassificationOptions {
   /// A vertex is sharp when l2 >= sharp_threshold (and not a corner). The default 0.067 is a
   /// crease of about 30 degrees. Range (0, 0.5].
@@ -29,12 +31,14 @@ struct VertexFeatures {
   std::vector<float> lambda3;
 };
 
-/// Classifies every vertex of `mesh` from the faces of its one-ring.
+/// Classifies every vertex of `mesh` from the faces of its one-ring (corner when
+/// l3 >= corner_threshold, else sharp when l2 >= sharp_threshold, else smooth).
 /// Isolated vertices are smooth with zero curvature. Precondition: check_mesh passed.
 VertexFeatures classify_vertices(const TriangleMesh& mesh, const ClassificationOptions& options);
 
-/// Normalised eigenvalues (descending, sum 1) of the area-weighted tensor of the given faces'
-/// normals; all zeros when the faces have no area. Exposed for tests and the subdivision step.
+/// Normalised eigenvalues (descending, sum 1) of the equally weighted tensor of the given
+/// faces' normals; all zeros when no face has an area. Used for the input edges that M_sub
+/// vertices lie on (the dihedral-angle test of a crease).
 Eigen::Vector3d normal_tensor_eigenvalues(const TriangleMesh& mesh,
                                           const std::vector<FaceIndex>& faces);
 

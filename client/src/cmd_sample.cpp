@@ -1,0 +1,225 @@
+// `bluedart sample`: local sampling of a mesh file or a built-in shape.
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "bluedart/core/io/mesh_io.h"
+#include "bluedart/core/sampler.h"
+#include "bluedart/core/shapes.h"
+#include "commands.h"
+#include "report_json.h"
+
+namespace bluedart::cli {
+namespace {
+
+constexpr const char* kSampleHelp =
+    "usage: bluedart sample INPUT -n N -o OUT.ply [options]\n"
+    "\n"
+    "Resamples the surface of INPUT into N blue-noise points, keeping sharp features.\n"
+    "INPUT is a mesh file (OBJ, PLY, OFF, glTF/GLB, Draco .drc; the format is read from the\n"
+    "bytes) or builtin:NAME (see 'bluedart shapes').\n"
+    "OUT is written by extension: .ply (x y z nx ny nz class radius), .glb, .drc, .xyz.\n"
+    "\n"
+    "options:\n"
+    "  -n, --samples N      number of samples wanted (required; 1..10000000)\n"
+    "  -o, --output PATH    output file (required)\n"
+    "  --seed S             random seed (default 1); same seed, same output\n"
+    "  --exact              return exactly N samples (default: within --tolerance)\n"
+    "  --tolerance F        allowed relative count error (default 0.01)\n"
+    "  --uniform            one radius everywhere (no curvature-aware radius, eq. 4)\n"
+    "  --no-features        do not classify corners and sharp features\n"
+    "  --max-vertices V     vertex budget of the subdivided mesh (default 6000000)\n"
+    "  --resolution R       tessellation of builtin shapes (default 24)\n"
+    "  --json               print the run report as one JSON object on stdout\n"
+    "  -h, --help           this text\n"
+    "\n"
+    "Progress goes to stderr when it is a terminal.\n"
+    "exit codes: 0 ok, 1 usage, 2 bad input, 4 cannot write output\n";
+
+struct SampleCommand {
+  std::string input;
+  std::string output;
+  std::optional<unsigned long long> samples;
+  int resolution = 24;
+  bool print_json = false;
+  core::SampleOptions options;
+};
+
+// Parses the arguments; returns an exit code on error or help.
+std::optional<int> parse(const Args& args, SampleCommand& command) {
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& arg = args[i];
+    auto value = [&](std::string_view name) -> std::optional<std::string> {
+      if (i + 1 >= args.size()) {
+        print_error(std::string(name) + " needs a value");
+        return std::nullopt;
+      }
+      return args[++i];
+    };
+    if (arg == "-h" || arg == "--help") {
+      std::fputs(kSampleHelp, stdout);
+      return kExitOk;
+    } else if (arg == "-n" || arg == "--samples") {
+      auto text = value(arg);
+      if (!text) return kExitUsage;
+      command.samples = parse_count(arg, *text);
+      if (!command.samples) return kExitUsage;
+    } else if (arg == "-o" || arg == "--output") {
+      auto text = value(arg);
+      if (!text) return kExitUsage;
+      command.output = *text;
+    } else if (arg == "--seed") {
+      auto text = value(arg);
+      if (!text) return kExitUsage;
+      auto seed = parse_count(arg, *text);
+      if (!seed) return kExitUsage;
+      command.options.seed = *seed;
+    } else if (arg == "--tolerance") {
+      auto text = value(arg);
+      if (!text) return kExitUsage;
+      auto tolerance = parse_number(arg, *text);
+      if (!tolerance) return kExitUsage;
+      command.options.count_tolerance = *tolerance;
+    } else if (arg == "--max-vertices") {
+      auto text = value(arg);
+      if (!text) return kExitUsage;
+      auto budget = parse_count(arg, *text);
+      if (!budget) return kExitUsage;
+      command.options.subdivision.max_vertices = *budget;
+    } else if (arg == "--resolution") {
+      auto text = value(arg);
+      if (!text) return kExitUsage;
+      auto resolution = parse_count(arg, *text);
+      if (!resolution || *resolution < 1 || *resolution > 512) {
+        if (resolution) print_error("--resolution must be in [1, 512], got " + *text);
+        return kExitUsage;
+      }
+      command.resolution = static_cast<int>(*resolution);
+    } else if (arg == "--exact") {
+      command.options.exact_count = true;
+    } else if (arg == "--uniform") {
+      command.options.use_adaptive_radius = false;
+    } else if (arg == "--no-features") {
+      command.options.use_features = false;
+    } else if (arg == "--json") {
+      command.print_json = true;
+    } else if (!arg.empty() && arg[0] == '-') {
+      print_error("unknown option '" + arg + "' (see 'bluedart sample --help')");
+      return kExitUsage;
+    } else if (command.input.empty()) {
+      command.input = arg;
+    } else {
+      print_error("unexpected argument '" + arg + "': only one INPUT is taken");
+      return kExitUsage;
+    }
+  }
+  if (command.input.empty()) {
+    print_error("missing INPUT (a mesh file or builtin:NAME)");
+    return kExitUsage;
+  }
+  if (!command.samples) {
+    print_error("missing -n N (the number of samples)");
+    return kExitUsage;
+  }
+  if (command.output.empty()) {
+    print_error("missing -o OUT (the output file)");
+    return kExitUsage;
+  }
+  command.options.target_count = *command.samples;
+  if (auto valid = core::validate(command.options); !valid) {
+    print_error(valid.error().message);
+    return kExitUsage;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+core::Result<core::TriangleMesh> load_input_mesh(const std::string& input, int resolution) {
+  constexpr std::string_view kBuiltin = "builtin:";
+  if (input.starts_with(kBuiltin)) {
+    return core::make_shape(std::string_view(input).substr(kBuiltin.size()), resolution);
+  }
+  auto loaded = core::io::read_mesh_file(input);
+  if (!loaded) return std::unexpected(loaded.error());
+  return std::move(loaded->mesh);
+}
+
+int run_sample(const Args& args) {
+  SampleCommand command;
+  if (auto exit = parse(args, command)) return *exit;
+
+  const core::io::Format output_format = core::io::format_from_extension(
+      std::filesystem::path(command.output).extension().string());
+  if (output_format != core::io::Format::kPly && output_format != core::io::Format::kGlb &&
+      output_format != core::io::Format::kDraco && output_format != core::io::Format::kXyz) {
+    print_error("cannot tell the output format of '" + command.output +
+                "': use .ply, .glb, .drc or .xyz");
+    return kExitUsage;
+  }
+
+  auto mesh = load_input_mesh(command.input, command.resolution);
+  if (!mesh) {
+    print_error(command.input + ": " + mesh.error().message);
+    return exit_code_for(mesh.error());
+  }
+
+  const bool show_progress = stderr_is_terminal();
+  if (show_progress) {
+    command.options.progress = [](const core::Progress& progress) {
+      draw_progress(core::to_string(progress.stage), progress.fraction);
+      return true;
+    };
+  }
+  auto result = core::sample(*mesh, command.options);
+  if (show_progress) end_progress();
+  if (!result) {
+    print_error(command.input + ": " + result.error().message);
+    return exit_code_for(result.error());
+  }
+
+  core::io::Metadata metadata;
+  metadata["generator"] = "\"bluedart " BLUEDART_VERSION "\"";
+  metadata["requested_count"] = std::to_string(command.options.target_count);
+  metadata["seed"] = std::to_string(command.options.seed);
+  metadata["features"] = command.options.use_features ? "true" : "false";
+  metadata["adaptive"] = command.options.use_adaptive_radius ? "true" : "false";
+  metadata["min_radius"] = nlohmann::json(result->report.min_radius).dump();
+  if (auto written = core::io::write_points_file(result->points, command.output, output_format,
+                                                  metadata);
+      !written) {
+    print_error(written.error().message);
+    return kExitCannotWrite;
+  }
+
+  const core::SampleReport& report = result->report;
+  if (command.print_json) {
+    nlohmann::json json = report_to_json(report);
+    json["input"] = command.input;
+    json["output"] = command.output;
+    std::cout << json.dump() << std::endl;
+  } else {
+    std::fprintf(stderr,
+                 "bluedart: %zu samples (%zu corner, %zu sharp, %zu smooth) of %zu requested "
+                 "in %.0f ms, %d pass(es); wrote %s\n",
+                 report.output_count, report.count_per_class[2], report.count_per_class[1],
+                 report.count_per_class[0], report.requested_count, report.timings.total_ms,
+                 report.passes, command.output.c_str());
+  }
+  return kExitOk;
+}
+
+int run_shapes(const Args& args) {
+  if (!args.empty() && (args[0] == "-h" || args[0] == "--help")) {
+    std::puts("usage: bluedart shapes\nLists the built-in shapes usable as builtin:NAME.");
+    return kExitOk;
+  }
+  for (const std::string& name : core::shape_names()) std::puts(name.c_str());
+  return kExitOk;
+}
+
+}  // namespace bluedart::cli

@@ -1,0 +1,48 @@
+#include "report_json.h"
+
+namespace bluedart::cli {
+
+nlohmann::json report_to_json(const core::SampleReport& report) {
+  using nlohmann::json;
+  const auto per_class = [](const std::array<std::size_t, 3>& counts) {
+    return json{{"smooth", counts[0]}, {"sharp", counts[1]}, {"corner", counts[2]}};
+  };
+  const core::MeshCheckReport& check = report.check;
+  return json{
+      {"requested_count", report.requested_count},
+      {"output_count", report.output_count},
+      {"count_per_class", per_class(report.count_per_class)},
+      {"maximal_count", report.maximal_count},
+      {"truncated", report.truncated},
+      {"passes", report.passes},
+      {"surface_area", report.surface_area},
+      {"min_radius", report.min_radius},
+      {"radius_scale", report.radius_scale},
+      {"subdivision",
+       {{"levels", report.subdivision_levels},
+        {"budget_limited", report.subdivision_budget_limited},
+        {"vertices", report.sub_vertices},
+        {"faces", report.sub_faces},
+        {"vertices_per_class", per_class(report.sub_vertices_per_class)}}},
+      {"input",
+       {{"vertices", check.input_vertices},
+        {"faces", check.input_faces},
+        {"welded_vertices", check.welded_vertices},
+        {"unused_vertices", check.unused_vertices},
+        {"degenerate_faces", check.degenerate_faces},
+        {"duplicate_faces", check.duplicate_faces},
+        {"boundary_edges", check.boundary_edges},
+        {"non_manifold_edges", check.non_manifold_edges},
+        {"non_manifold_vertices", check.non_manifold_vertices},
+        {"components", check.components}}},
+      {"timings_ms",
+       {{"check", report.timings.check_ms},
+        {"subdivide", report.timings.subdivide_ms},
+        {"graph", report.timings.graph_ms},
+        {"classify", report.timings.classify_ms},
+        {"throw", report.timings.throw_ms},
+        {"total", report.timings.total_ms}}},
+  };
+}
+
+}  // namespace bluedart::cli

@@ -1,0 +1,78 @@
+#include "bluedart/core/classification.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Eigenvalues>
+
+namespace bluedart::core {
+namespace {
+
+// Eigenvalues of a symmetric tensor, descending, clamped at 0 and normalised to sum 1.
+Eigen::Vector3d normalised_eigenvalues(const Eigen::Matrix3d& tensor) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+  solver.computeDirect(tensor, Eigen::EigenvaluesOnly);
+  Eigen::Vector3d values = solver.eigenvalues().cwiseMax(0.0);  // ascending
+  std::swap(values[0], values[2]);
+  const double sum = values.sum();
+  if (!(sum > 0)) return Eigen::Vector3d::Zero();
+  return values / sum;
+}
+
+double corner_angle(const Eigen::Vector3d& at, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d u = b - at;
+  const Eigen::Vector3d v = c - at;
+  return std::atan2(u.cross(v).norm(), u.dot(v));
+}
+
+}  // namespace
+
+Eigen::Vector3d normal_tensor_eigenvalues(const TriangleMesh& mesh,
+                                          const std::vector<FaceIndex>& faces) {
+  Eigen::Matrix3d tensor = Eigen::Matrix3d::Zero();
+  for (const FaceIndex f : faces) {
+    const Eigen::Vector3d normal = face_normal(mesh, f);
+    if (normal.squaredNorm() == 0) continue;
+    tensor += normal * normal.transpose();
+  }
+  return normalised_eigenvalues(tensor);
+}
+
+VertexFeatures classify_vertices(const TriangleMesh& mesh, const ClassificationOptions& options) {
+  const std::size_t vertex_count = mesh.positions.size();
+  VertexFeatures features;
+  features.classes.assign(vertex_count, VertexClass::kSmooth);
+  features.lambda2.assign(vertex_count, 0.0f);
+  features.lambda3.assign(vertex_count, 0.0f);
+
+  // Accumulate each vertex's angle-weighted tensor face by face: one pass, no adjacency.
+  std::vector<Eigen::Matrix3d> tensor(vertex_count, Eigen::Matrix3d::Zero());
+  std::vector<double> weight(vertex_count, 0.0);
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    const auto& face = mesh.faces[f];
+    const Eigen::Vector3d normal = face_normal(mesh, static_cast<FaceIndex>(f));
+    if (normal.squaredNorm() == 0) continue;
+    const Eigen::Matrix3d outer = normal * normal.transpose();
+    for (int k = 0; k < 3; ++k) {
+      const double angle = corner_angle(mesh.positions[face[k]], mesh.positions[face[(k + 1) % 3]],
+                                        mesh.positions[face[(k + 2) % 3]]);
+      tensor[face[k]] += angle * outer;
+      weight[face[k]] += angle;
+    }
+  }
+  for (std::size_t v = 0; v < vertex_count; ++v) {
+    if (!(weight[v] > 0)) continue;
+    const Eigen::Vector3d lambda = normalised_eigenvalues(tensor[v] / weight[v]);
+    features.lambda2[v] = static_cast<float>(lambda[1]);
+    features.lambda3[v] = static_cast<float>(lambda[2]);
+    if (lambda[2] >= options.corner_threshold) {
+      features.classes[v] = VertexClass::kCorner;
+    } else if (lambda[1] >= options.sharp_threshold) {
+      features.classes[v] = VertexClass::kSharp;
+    }
+  }
+  return features;
+}
+
+}  // namespace bluedart::core

@@ -1,0 +1,532 @@
+#include "bluedart/core/sampler.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "bluedart/core/geodesic.h"
+
+namespace bluedart::core {
+
+std::string_view to_string(Stage stage) {
+  switch (stage) {
+    case Stage::kCheck: return "check";
+    case Stage::kSubdivide: return "subdivide";
+    case Stage::kClassify: return "classify";
+    case Stage::kGraph: return "graph";
+    case Stage::kThrow: return "throw";
+    case Stage::kDone: return "done";
+  }
+  return "done";
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double elapsed_ms(Clock::time_point since) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - since).count();
+}
+
+// Share of the overall progress given to the stages before dart throwing.
+constexpr double kThrowStart = 0.35;
+
+// Forwards progress to the user's callback, keeping the fraction monotone, and remembers a
+// cancellation so every later check returns quickly.
+class ProgressReporter {
+ public:
+  explicit ProgressReporter(const ProgressCallback& callback) : callback_(callback) {}
+
+  bool report(Stage stage, double fraction, int pass = 0) {
+    if (cancelled_) return false;
+    if (!callback_) return true;
+    fraction_ = std::max(fraction_, std::clamp(fraction, 0.0, 1.0));
+    if (!callback_(Progress{stage, fraction_, pass})) cancelled_ = true;
+    return !cancelled_;
+  }
+
+ private:
+  const ProgressCallback& callback_;
+  double fraction_ = 0;
+  bool cancelled_ = false;
+};
+
+std::unexpected<Error> cancelled() {
+  return make_error(ErrorCode::kCancelled, "sampling cancelled by the caller");
+}
+
+// Sorted undirected edges of the input with the faces on each, for the vertices of M_sub that
+// lie on an input edge (their class and normal come from that edge's faces).
+class InputEdges {
+ public:
+  explicit InputEdges(const TriangleMesh& mesh) {
+    entries_.reserve(mesh.faces.size() * 3);
+    for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+      for (int k = 0; k < 3; ++k) {
+        entries_.push_back({key(mesh.faces[f][k], mesh.faces[f][(k + 1) % 3]),
+                            static_cast<FaceIndex>(f)});
+      }
+    }
+    std::sort(entries_.begin(), entries_.end(),
+              [](const Entry& a, const Entry& b) { return a.key < b.key; });
+  }
+
+  // Faces incident to input edge (a, b).
+  std::vector<FaceIndex> faces_of(VertexIndex a, VertexIndex b) const {
+    const std::uint64_t wanted = key(a, b);
+    auto it = std::lower_bound(entries_.begin(), entries_.end(), wanted,
+                               [](const Entry& e, std::uint64_t k) { return e.key < k; });
+    std::vector<FaceIndex> faces;
+    for (; it != entries_.end() && it->key == wanted; ++it) faces.push_back(it->face);
+    return faces;
+  }
+
+ private:
+  struct Entry {
+    std::uint64_t key;
+    FaceIndex face;
+  };
+  static std::uint64_t key(VertexIndex a, VertexIndex b) {
+    return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+  }
+  std::vector<Entry> entries_;
+};
+
+// Faces around each input vertex, in compressed rows.
+class VertexFaces {
+ public:
+  explicit VertexFaces(const TriangleMesh& mesh) : start_(mesh.positions.size() + 1, 0) {
+    for (const auto& face : mesh.faces) {
+      for (const VertexIndex v : face) ++start_[v + 1];
+    }
+    for (std::size_t v = 0; v + 1 < start_.size(); ++v) start_[v + 1] += start_[v];
+    faces_.resize(start_.back());
+    std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+    for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+      for (const VertexIndex v : mesh.faces[f]) faces_[fill[v]++] = static_cast<FaceIndex>(f);
+    }
+  }
+
+  std::vector<FaceIndex> faces_of(VertexIndex v) const {
+    return {faces_.begin() + start_[v], faces_.begin() + start_[v + 1]};
+  }
+
+ private:
+  std::vector<std::uint32_t> start_;
+  std::vector<FaceIndex> faces_;
+};
+
+// Unit normal that is the sum of the given face normals, each oriented to agree with the
+// first one (so non-orientable or inconsistently wound inputs still average sensibly).
+Eigen::Vector3d blended_normal(const TriangleMesh& mesh, const std::vector<FaceIndex>& faces) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Vector3d reference = Eigen::Vector3d::Zero();
+  for (const FaceIndex f : faces) {
+    Eigen::Vector3d normal = face_normal(mesh, f);
+    if (reference.squaredNorm() == 0) reference = normal;
+    if (normal.dot(reference) < 0) normal = -normal;
+    sum += normal;
+  }
+  const double length = sum.norm();
+  return length > 0 ? Eigen::Vector3d(sum / length) : reference;
+}
+
+// M_sub prepared for dart throwing: the graph, each vertex's class and eq. 4 radius factor,
+// and the throw order.
+struct PreparedSurface {
+  SubdividedMesh sub;
+  SurfaceGraph graph;
+  std::vector<VertexClass> classes;
+  std::vector<float> radius_factor;  // R(v) / R_min
+  std::vector<std::uint32_t> order;  // corners, then sharp, then smooth; each shuffled
+};
+
+// Class and radius factor of every M_sub vertex from the input's features: input vertices
+// keep theirs; a vertex on an input edge is sharp when that edge is a crease; a vertex inside
+// a face is smooth. Curvatures l2, l3 are interpolated barycentrically (a smooth field).
+void assign_features(const TriangleMesh& input, const SampleOptions& options,
+                     PreparedSurface& surface) {
+  const std::size_t vertex_count = surface.sub.mesh.positions.size();
+  surface.classes.assign(vertex_count, VertexClass::kSmooth);
+  surface.radius_factor.assign(vertex_count, 1.0f);
+  VertexFeatures features;
+  if (options.use_features || options.use_adaptive_radius) {
+    features = classify_vertices(input, options.classification);
+  }
+  std::optional<InputEdges> edges;
+  if (options.use_features) edges.emplace(input);
+  // Crease test of an input edge, cached per (face, local edge) slot.
+  std::vector<std::int8_t> edge_is_crease(input.faces.size() * 3, -1);
+
+  for (std::size_t v = 0; v < vertex_count; ++v) {
+    const SurfaceLocation& location = surface.sub.location[v];
+    const auto& face = input.faces[location.face];
+    VertexClass vertex_class = VertexClass::kSmooth;
+    if (options.use_features) {
+      const int support = location.support_size();
+      if (support == 1) {
+        vertex_class = features.classes[v];  // M_sub's first vertices are the input's
+      } else if (support == 2) {
+        int first = -1;
+        int second = -1;
+        for (int i = 0; i < 3; ++i) {
+          if (location.barycentric[i] == 0.0f) continue;
+          (first < 0 ? first : second) = i;
+        }
+        // Local edge index k joins corners k and k+1.
+        const int k = (second == first + 1) ? first : second;
+        std::int8_t& cached = edge_is_crease[location.face * 3 + k];
+        if (cached < 0) {
+          const Eigen::Vector3d lambda =
+              normal_tensor_eigenvalues(input, edges->faces_of(face[first], face[second]));
+          cached = lambda[1] >= options.classification.sharp_threshold ? 1 : 0;
+        }
+        if (cached == 1) vertex_class = VertexClass::kSharp;
+      }
+    }
+    surface.classes[v] = vertex_class;
+
+    if (options.use_adaptive_radius && vertex_class != VertexClass::kCorner) {
+      double lambda2 = 0;
+      double lambda3 = 0;
+      for (int i = 0; i < 3; ++i) {
+        lambda2 += location.barycentric[i] * features.lambda2[face[i]];
+        lambda3 += location.barycentric[i] * features.lambda3[face[i]];
+      }
+      const double c = vertex_class == VertexClass::kSharp ? options.sharp_curvature_c
+                                                           : options.smooth_curvature_c;
+      surface.radius_factor[v] =
+          static_cast<float>(1.0 + std::exp(c * lambda2) + std::exp(c * lambda3));
+    }
+  }
+}
+
+// Throw order: each class shuffled with the seed, corners first, then sharp, then smooth.
+void build_order(std::uint64_t seed, PreparedSurface& surface, SampleReport& report) {
+  std::array<std::vector<std::uint32_t>, 3> by_class;
+  for (std::uint32_t v = 0; v < surface.classes.size(); ++v) {
+    // Isolated vertices (no edge) cannot hold a patch: leave them out.
+    if (surface.graph.offsets[v] == surface.graph.offsets[v + 1]) continue;
+    by_class[static_cast<int>(surface.classes[v])].push_back(v);
+  }
+  std::mt19937_64 random(seed);
+  surface.order.clear();
+  for (const int c : {2, 1, 0}) {
+    auto& list = by_class[c];
+    report.sub_vertices_per_class[c] = list.size();
+    // Fisher-Yates with our own index draw: std::shuffle's use of the engine is not
+    // specified, so it would differ between standard libraries.
+    for (std::size_t i = list.size(); i > 1; --i) {
+      const std::size_t j = random() % i;
+      std::swap(list[i - 1], list[j]);
+    }
+    surface.order.insert(surface.order.end(), list.begin(), list.end());
+  }
+}
+
+// One dart-throwing pass over the whole candidate list at a given radius scale.
+class DartThrower {
+ public:
+  explicit DartThrower(const PreparedSurface& surface)
+      : surface_(surface), search_(surface.graph), taken_(surface.graph.vertex_count(), 0) {}
+
+  // Accepted vertices in acceptance order, or nullopt when cancelled.
+  std::optional<std::vector<std::uint32_t>> run(double radius_unit, ProgressReporter& progress,
+                                                double fraction_from, double fraction_to,
+                                                int pass) {
+    std::fill(taken_.begin(), taken_.end(), 0);
+    std::vector<std::uint32_t> accepted;
+    const std::size_t candidate_count = surface_.order.size();
+    constexpr std::size_t kReportEvery = 4096;
+    for (std::size_t i = 0; i < candidate_count; ++i) {
+      if (i % kReportEvery == 0 &&
+          !progress.report(Stage::kThrow,
+                           fraction_from + (fraction_to - fraction_from) *
+                                               static_cast<double>(i) / candidate_count,
+                           pass)) {
+        return std::nullopt;
+      }
+      const std::uint32_t candidate = surface_.order[i];
+      if (taken_[candidate]) continue;
+      const float radius = static_cast<float>(radius_unit * surface_.radius_factor[candidate]);
+      patch_.clear();
+      const bool is_free = search_.run(candidate, radius, [this](std::uint32_t v, float) {
+        if (taken_[v]) return false;
+        patch_.push_back(v);
+        return true;
+      });
+      if (!is_free) continue;  // rejected: it leaves the list and can never become valid
+      for (const std::uint32_t v : patch_) taken_[v] = 1;
+      accepted.push_back(candidate);
+    }
+    return accepted;
+  }
+
+ private:
+  const PreparedSurface& surface_;
+  DijkstraSearch search_;
+  std::vector<std::uint8_t> taken_;
+  std::vector<std::uint32_t> patch_;
+};
+
+// Next radius scale from the passes so far, aiming at `target` samples. The count falls
+// roughly as scale^-2; between a bracketing pair we interpolate in log-log space, and outside
+// one we extrapolate with that power law.
+double next_scale(const std::vector<std::pair<double, std::size_t>>& history, double target) {
+  const std::pair<double, std::size_t>* above = nullptr;  // n >= target, largest scale
+  const std::pair<double, std::size_t>* below = nullptr;  // n < target, smallest scale
+  for (const auto& entry : history) {
+    if (static_cast<double>(entry.second) >= target) {
+      if (above == nullptr || entry.first > above->first) above = &entry;
+    } else if (below == nullptr || entry.first < below->first) {
+      below = &entry;
+    }
+  }
+  const auto& last = history.back();
+  if (above != nullptr && below != nullptr && below->first > above->first) {
+    const double x0 = std::log(above->first);
+    const double x1 = std::log(below->first);
+    const double y0 = std::log(std::max<double>(1, above->second));
+    const double y1 = std::log(std::max<double>(1, below->second));
+    const double y = std::log(target);
+    double t = (y1 != y0) ? (y - y0) / (y1 - y0) : 0.5;
+    t = std::clamp(t, 0.1, 0.9);  // stay strictly inside the bracket
+    return std::exp(x0 + t * (x1 - x0));
+  }
+  const double count = std::max<double>(1, static_cast<double>(last.second));
+  const double ratio = std::clamp(std::sqrt(count / target), 0.25, 4.0);
+  return last.first * ratio;
+}
+
+}  // namespace
+
+Result<void> validate(const SampleOptions& options) {
+  auto invalid = [](std::string field, const std::string& value, std::string range) {
+    return make_error(ErrorCode::kInvalidArgument,
+                      "option '" + field + "' = " + value + " is out of range " + range);
+  };
+  if (options.target_count < 1 || options.target_count > 10'000'000) {
+    return invalid("target_count", std::to_string(options.target_count), "[1, 10000000]");
+  }
+  if (!(options.count_tolerance >= 0 && options.count_tolerance <= 0.5)) {
+    return invalid("count_tolerance", std::to_string(options.count_tolerance), "[0, 0.5]");
+  }
+  if (options.max_passes < 1 || options.max_passes > 64) {
+    return invalid("max_passes", std::to_string(options.max_passes), "[1, 64]");
+  }
+  if (!(options.alpha > 0 && options.alpha <= 1)) {
+    return invalid("alpha", std::to_string(options.alpha), "(0, 1]");
+  }
+  if (!(options.sharp_curvature_c >= -100 && options.sharp_curvature_c <= 0)) {
+    return invalid("sharp_curvature_c", std::to_string(options.sharp_curvature_c), "[-100, 0]");
+  }
+  if (!(options.smooth_curvature_c >= -100 && options.smooth_curvature_c <= 0)) {
+    return invalid("smooth_curvature_c", std::to_string(options.smooth_curvature_c), "[-100, 0]");
+  }
+  const SubdivisionOptions& sub = options.subdivision;
+  if (!(sub.max_mean_face_area_fraction > 0 && sub.max_mean_face_area_fraction <= 1)) {
+    return invalid("subdivision.max_mean_face_area_fraction",
+                   std::to_string(sub.max_mean_face_area_fraction), "(0, 1]");
+  }
+  if (!(sub.min_radius_in_edges >= 0 && sub.min_radius_in_edges <= 64)) {
+    return invalid("subdivision.min_radius_in_edges", std::to_string(sub.min_radius_in_edges),
+                   "[0, 64]");
+  }
+  if (sub.max_vertices < 1 || sub.max_vertices >= (std::size_t{1} << 31)) {
+    return invalid("subdivision.max_vertices", std::to_string(sub.max_vertices), "[1, 2^31)");
+  }
+  if (sub.max_levels < 0 || sub.max_levels > 12) {
+    return invalid("subdivision.max_levels", std::to_string(sub.max_levels), "[0, 12]");
+  }
+  if (!(sub.dither_amount >= 0 && sub.dither_amount < 0.5)) {
+    return invalid("subdivision.dither_amount", std::to_string(sub.dither_amount), "[0, 0.5)");
+  }
+  const ClassificationOptions& cls = options.classification;
+  if (!(cls.sharp_threshold > 0 && cls.sharp_threshold <= 0.5)) {
+    return invalid("classification.sharp_threshold", std::to_string(cls.sharp_threshold),
+                   "(0, 0.5]");
+  }
+  if (!(cls.corner_threshold > 0 && cls.corner_threshold <= 1.0 / 3.0)) {
+    return invalid("classification.corner_threshold", std::to_string(cls.corner_threshold),
+                   "(0, 1/3]");
+  }
+  return {};
+}
+
+Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options) {
+  const Clock::time_point start = Clock::now();
+  if (auto valid = validate(options); !valid) return std::unexpected(valid.error());
+  ProgressReporter progress(options.progress);
+  SampleSet result;
+  SampleReport& report = result.report;
+  report.requested_count = options.target_count;
+
+  // Check and clean the input.
+  if (!progress.report(Stage::kCheck, 0.0)) return cancelled();
+  Clock::time_point stage_start = Clock::now();
+  auto checked = check_mesh(mesh, options.check);
+  if (!checked) return std::unexpected(checked.error());
+  const TriangleMesh& input = checked->mesh;
+  report.check = checked->report;
+  report.surface_area = surface_area(input);
+  if (!(report.surface_area > 0) || !std::isfinite(report.surface_area)) {
+    return make_error(ErrorCode::kBadInput, "mesh has no surface area to sample");
+  }
+  report.min_radius =
+      options.alpha * std::sqrt(report.surface_area /
+                                (std::numbers::pi * static_cast<double>(options.target_count)));
+  report.timings.check_ms = elapsed_ms(stage_start);
+
+  // Subdivide into M_sub.
+  if (!progress.report(Stage::kSubdivide, 0.05)) return cancelled();
+  stage_start = Clock::now();
+  const SubdivisionPlan plan = plan_subdivision(input, report.min_radius, options.subdivision);
+  PreparedSurface surface;
+  SubdivisionOptions subdivision_options = options.subdivision;
+  subdivision_options.seed ^= options.seed;
+  surface.sub = subdivide(input, plan.levels, subdivision_options);
+  report.subdivision_levels = plan.levels;
+  report.subdivision_budget_limited = plan.budget_limited;
+  report.sub_vertices = surface.sub.mesh.positions.size();
+  report.sub_faces = surface.sub.mesh.faces.size();
+  report.timings.subdivide_ms = elapsed_ms(stage_start);
+
+  // Graph of M_sub; its faces are not needed past this point.
+  if (!progress.report(Stage::kGraph, 0.2)) return cancelled();
+  stage_start = Clock::now();
+  surface.graph = build_graph(surface.sub.mesh);
+  surface.sub.mesh.faces = {};
+  surface.sub.parent_face = {};
+  report.timings.graph_ms = elapsed_ms(stage_start);
+
+  // Classes, radius factors and the throw order.
+  if (!progress.report(Stage::kClassify, 0.3)) return cancelled();
+  stage_start = Clock::now();
+  assign_features(input, options, surface);
+  build_order(options.seed, surface, report);
+  report.timings.classify_ms = elapsed_ms(stage_start);
+  if (options.target_count > surface.order.size()) {
+    return make_error(ErrorCode::kLimitExceeded,
+                      "target_count " + std::to_string(options.target_count) +
+                          " exceeds the " + std::to_string(surface.order.size()) +
+                          " candidate vertices of the subdivided mesh (vertex budget " +
+                          std::to_string(options.subdivision.max_vertices) + ")");
+  }
+
+  // Dart throwing with count control: scale the radius field until the count fits.
+  stage_start = Clock::now();
+  DartThrower thrower(surface);
+  const double target = static_cast<double>(options.target_count);
+  const std::size_t allowed =
+      options.exact_count
+          ? 0
+          : static_cast<std::size_t>(std::floor(options.count_tolerance * target));
+  std::vector<std::pair<double, std::size_t>> history;
+  std::vector<std::uint32_t> chosen;
+  double chosen_scale = 1;
+  std::optional<std::vector<std::uint32_t>> best_over;  // fewest samples with n >= N
+  double best_over_scale = 1;
+  double scale = 1;
+  bool done = false;
+  for (int pass = 1; pass <= options.max_passes && !done; ++pass) {
+    const double from = kThrowStart + (1 - kThrowStart) * (1 - std::pow(0.5, pass - 1));
+    const double to = kThrowStart + (1 - kThrowStart) * (1 - std::pow(0.5, pass));
+    auto accepted = thrower.run(report.min_radius * scale, progress, from, to, pass);
+    if (!accepted) return cancelled();
+    report.passes = pass;
+    const std::size_t count = accepted->size();
+    history.emplace_back(scale, count);
+    if (count >= options.target_count && (!best_over || count < best_over->size())) {
+      best_over = std::move(*accepted);
+      best_over_scale = scale;
+      if (best_over->size() - options.target_count <= allowed) {
+        chosen = *best_over;
+        chosen_scale = scale;
+        done = true;
+      }
+    } else if (count < options.target_count && options.target_count - count <= allowed) {
+      chosen = std::move(*accepted);
+      chosen_scale = scale;
+      done = true;
+    }
+    if (!done) {
+      // Exact mode aims a little above N so the pass can be cut back to exactly N.
+      const double aim = options.exact_count ? target * (1.0 + 0.5 * options.count_tolerance) + 1
+                                             : target;
+      scale = next_scale(history, aim);
+      if (pass + 1 == options.max_passes && !best_over) {
+        // Last chance: make sure some pass reaches N.
+        double smallest = history.front().first;
+        for (const auto& entry : history) smallest = std::min(smallest, entry.first);
+        scale = std::min(scale, smallest * 0.7);
+      }
+    }
+  }
+  if (!done) {
+    if (!best_over) {
+      return make_error(ErrorCode::kLimitExceeded,
+                        "could not place " + std::to_string(options.target_count) +
+                            " samples in " + std::to_string(report.passes) +
+                            " passes (largest maximal set: " +
+                            std::to_string(history.empty() ? 0 : history.back().second) +
+                            "); raise max_passes or the subdivision budget");
+    }
+    chosen = std::move(*best_over);
+    chosen_scale = best_over_scale;
+  }
+  report.maximal_count = chosen.size();
+  if (chosen.size() > options.target_count &&
+      (options.exact_count || chosen.size() - options.target_count > allowed)) {
+    chosen.resize(options.target_count);  // drop the last-thrown samples: spacing is kept
+    report.truncated = true;
+  }
+  report.radius_scale = chosen_scale;
+  report.timings.throw_ms = elapsed_ms(stage_start);
+
+  // The samples: positions on M_sub, normals from the input faces around them.
+  const InputEdges edges(input);
+  const VertexFaces vertex_faces(input);
+  PointSet& points = result.points;
+  points.positions.reserve(chosen.size());
+  for (const std::uint32_t v : chosen) {
+    const SurfaceLocation& location = surface.sub.location[v];
+    const auto& face = input.faces[location.face];
+    std::vector<FaceIndex> around;
+    const int support = location.support_size();
+    if (support == 3) {
+      around.push_back(location.face);
+    } else if (support == 2) {
+      int first = -1;
+      int second = -1;
+      for (int i = 0; i < 3; ++i) {
+        if (location.barycentric[i] == 0.0f) continue;
+        (first < 0 ? first : second) = i;
+      }
+      around = edges.faces_of(face[first], face[second]);
+    } else {
+      for (int i = 0; i < 3; ++i) {
+        if (location.barycentric[i] == 0.0f) continue;
+        around = vertex_faces.faces_of(face[i]);
+      }
+    }
+    points.positions.push_back(surface.sub.mesh.positions[v]);
+    points.normals.push_back(blended_normal(input, around));
+    points.classes.push_back(surface.classes[v]);
+    points.radii.push_back(
+        static_cast<float>(report.min_radius * chosen_scale * surface.radius_factor[v]));
+    points.source_faces.push_back(location.face);
+    ++report.count_per_class[static_cast<int>(surface.classes[v])];
+  }
+  report.output_count = points.size();
+  report.timings.total_ms = elapsed_ms(start);
+  progress.report(Stage::kDone, 1.0);
+  return result;
+}
+
+}  // namespace bluedart::core
