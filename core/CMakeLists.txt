@@ -3,6 +3,8 @@
 add_library(bluedart_core
   src/error.cpp
   src/geodesic.cpp
+  src/mesh.cpp
+  src/shapes.cpp
 )
 add_library(bluedart::core ALIAS bluedart_core)
 target_include_directories(bluedart_core
