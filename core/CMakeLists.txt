@@ -4,7 +4,9 @@ add_library(bluedart_core
   src/classification.cpp
   src/error.cpp
   src/geodesic.cpp
+  src/mesh.cpp
   src/sampler.cpp
+  src/shapes.cpp
   src/subdivision.cpp
 )
 add_library(bluedart::core ALIAS bluedart_core)
