@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <random>
@@ -231,19 +232,32 @@ void build_order(std::uint64_t seed, PreparedSurface& surface, SampleReport& rep
 }
 
 // One dart-throwing pass over the whole candidate list at a given radius scale.
+//
+// A candidate c is valid when no vertex within graph distance R(c) of it is taken. Instead
+// of searching around every candidate, the thrower keeps clearance[v], the graph distance
+// from v to the nearest taken vertex (exact, up to the largest radius in use): c is valid iff
+// clearance[c] > R(c), an O(1) test. Accepting c takes its patch (a Dijkstra from c up to
+// R(c)) and lowers the clearance around it with a multi-source Dijkstra from the patch. The
+// accepted set is exactly the one of the direct test, at a fraction of the cost, because the
+// candidates that end up rejected (about half the vertices) no longer run a search each.
 class DartThrower {
  public:
   explicit DartThrower(const PreparedSurface& surface)
-      : surface_(surface), search_(surface.graph), taken_(surface.graph.vertex_count(), 0) {}
+      : surface_(surface),
+        search_(surface.graph),
+        clearance_(surface.graph.vertex_count()) {
+    for (const float factor : surface.radius_factor) max_factor_ = std::max(max_factor_, factor);
+  }
 
   // Accepted vertices in acceptance order, or nullopt when cancelled.
   std::optional<std::vector<std::uint32_t>> run(double radius_unit, ProgressReporter& progress,
                                                 double fraction_from, double fraction_to,
                                                 int pass) {
-    std::fill(taken_.begin(), taken_.end(), 0);
+    std::fill(clearance_.begin(), clearance_.end(), std::numeric_limits<float>::infinity());
+    const float max_radius = static_cast<float>(radius_unit * max_factor_);
     std::vector<std::uint32_t> accepted;
     const std::size_t candidate_count = surface_.order.size();
-    constexpr std::size_t kReportEvery = 4096;
+    constexpr std::size_t kReportEvery = 16384;
     for (std::size_t i = 0; i < candidate_count; ++i) {
       if (i % kReportEvery == 0 &&
           !progress.report(Stage::kThrow,
@@ -253,26 +267,68 @@ class DartThrower {
         return std::nullopt;
       }
       const std::uint32_t candidate = surface_.order[i];
-      if (taken_[candidate]) continue;
       const float radius = static_cast<float>(radius_unit * surface_.radius_factor[candidate]);
+      // Rejected: a taken vertex lies within R(c). It leaves the list for good, since the
+      // taken set only grows.
+      if (!(clearance_[candidate] > radius)) continue;
       patch_.clear();
-      const bool is_free = search_.run(candidate, radius, [this](std::uint32_t v, float) {
-        if (taken_[v]) return false;
+      search_.run(candidate, radius, [this](std::uint32_t v, float) {
         patch_.push_back(v);
         return true;
       });
-      if (!is_free) continue;  // rejected: it leaves the list and can never become valid
-      for (const std::uint32_t v : patch_) taken_[v] = 1;
+      for (const std::uint32_t v : patch_) clearance_[v] = 0.0f;  // taken
+      lower_clearance(max_radius);
       accepted.push_back(candidate);
     }
     return accepted;
   }
 
  private:
+  struct HeapEntry {
+    float distance;
+    std::uint32_t vertex;
+    bool operator<(const HeapEntry& other) const { return distance > other.distance; }
+  };
+
+  // Multi-source Dijkstra from the new patch (all at 0) over clearance_, relaxing only where
+  // the clearance drops, up to the largest radius any candidate can have.
+  void lower_clearance(float max_radius) {
+    const auto& graph = surface_.graph;
+    heap_.clear();
+    for (const std::uint32_t v : patch_) {
+      for (std::uint32_t e = graph.offsets[v]; e < graph.offsets[v + 1]; ++e) {
+        const std::uint32_t next = graph.neighbors[e];
+        const float candidate = graph.lengths[e];
+        if (candidate < clearance_[next] && candidate <= max_radius) {
+          clearance_[next] = candidate;
+          heap_.push_back({candidate, next});
+        }
+      }
+    }
+    std::make_heap(heap_.begin(), heap_.end());
+    while (!heap_.empty()) {
+      std::pop_heap(heap_.begin(), heap_.end());
+      const HeapEntry top = heap_.back();
+      heap_.pop_back();
+      if (top.distance > clearance_[top.vertex]) continue;  // stale
+      for (std::uint32_t e = graph.offsets[top.vertex]; e < graph.offsets[top.vertex + 1]; ++e) {
+        const std::uint32_t next = graph.neighbors[e];
+        const float candidate = top.distance + graph.lengths[e];
+        if (candidate < clearance_[next] && candidate <= max_radius) {
+          clearance_[next] = candidate;
+          heap_.push_back({candidate, next});
+          std::push_heap(heap_.begin(), heap_.end());
+        }
+      }
+    }
+  }
+
   const PreparedSurface& surface_;
   DijkstraSearch search_;
-  std::vector<std::uint8_t> taken_;
+  std::vector<float> clearance_;  // graph distance to the nearest taken vertex; 0: taken
   std::vector<std::uint32_t> patch_;
+  std::vector<HeapEntry> heap_;
+  float max_factor_ = 1.0f;
 };
 
 // Next radius scale from the passes so far, aiming at `target` samples. The count falls
@@ -296,7 +352,7 @@ double next_scale(const std::vector<std::pair<double, std::size_t>>& history, do
     const double y1 = std::log(std::max<double>(1, below->second));
     const double y = std::log(target);
     double t = (y1 != y0) ? (y - y0) / (y1 - y0) : 0.5;
-    t = std::clamp(t, 0.1, 0.9);  // stay strictly inside the bracket
+    t = std::clamp(t, 0.25, 0.75);  // stay well inside the bracket: n(scale) is a step function
     return std::exp(x0 + t * (x1 - x0));
   }
   const double count = std::max<double>(1, static_cast<double>(last.second));
@@ -423,10 +479,11 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   stage_start = Clock::now();
   DartThrower thrower(surface);
   const double target = static_cast<double>(options.target_count);
-  const std::size_t allowed =
-      options.exact_count
-          ? 0
-          : static_cast<std::size_t>(std::floor(options.count_tolerance * target));
+  // Accepted count window. Exact mode accepts a maximal set of N..N+allowed samples and then
+  // keeps its first N in throw order.
+  const std::size_t allowed = std::max<std::size_t>(
+      options.exact_count ? 1 : 0,
+      static_cast<std::size_t>(std::floor(options.count_tolerance * target)));
   std::vector<std::pair<double, std::size_t>> history;
   std::vector<std::uint32_t> chosen;
   double chosen_scale = 1;
@@ -450,10 +507,22 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
         chosen_scale = scale;
         done = true;
       }
-    } else if (count < options.target_count && options.target_count - count <= allowed) {
+    } else if (!options.exact_count && count < options.target_count &&
+               options.target_count - count <= allowed) {
       chosen = std::move(*accepted);
       chosen_scale = scale;
       done = true;
+    }
+    if (!done && best_over) {
+      // A bracket narrower than 0.3% in scale will not find a better count: n(scale) jumps
+      // there. Keep the smallest set above N and cut it back.
+      double above_scale = 0;
+      double below_scale = 1e300;
+      for (const auto& [s, n] : history) {
+        if (n >= options.target_count) above_scale = std::max(above_scale, s);
+        else below_scale = std::min(below_scale, s);
+      }
+      if (below_scale < 1e300 && below_scale / above_scale < 1.003) break;
     }
     if (!done) {
       // Exact mode aims a little above N so the pass can be cut back to exactly N.

@@ -4,3 +4,6 @@
 # 
 # This file includes the relevant testing commands required for 
 # testing this directory and lists subdirectories to be tested as well.
+include("/work/main/build/tests/core/mesh_test[1]_include.cmake")
+include("/work/main/build/tests/core/shapes_test[1]_include.cmake")
+include("/work/main/build/tests/core/sampler_test[1]_include.cmake")

@@ -41,7 +41,7 @@ struct SampleOptions {
   bool use_adaptive_radius = true;  ///< eq. 4; false: R = R_min everywhere (uniform)
   bool exact_count = false;         ///< return exactly target_count samples
   double count_tolerance = 0.01;    ///< |n - N| <= tolerance * N (at least 1). Range [0, 0.5].
-  int max_passes = 16;              ///< dart-throwing passes allowed for count control. [1, 64]
+  int max_passes = 10;              ///< dart-throwing passes allowed for count control. [1, 64]
   double alpha = 0.65;              ///< eq. 3 coverage factor. Range (0, 1].
   double sharp_curvature_c = -8.0;  ///< eq. 4 C on sharp features. Range [-100, 0].
   double smooth_curvature_c = -6.0; ///< eq. 4 C on smooth regions. Range [-100, 0].
