@@ -355,8 +355,18 @@ double next_scale(const std::vector<std::pair<double, std::size_t>>& history, do
     t = std::clamp(t, 0.25, 0.75);  // stay well inside the bracket: n(scale) is a step function
     return std::exp(x0 + t * (x1 - x0));
   }
+  // No bracket yet: extrapolate along the local log-log slope of n(scale) (about -2 for
+  // discs in the plane, steeper on a coarse grid), from the last two passes when there are two.
+  double slope = -2.0;
+  if (history.size() >= 2) {
+    const auto& previous = history[history.size() - 2];
+    const double dx = std::log(last.first / previous.first);
+    const double dy = std::log(std::max<double>(1, last.second) /
+                               std::max<double>(1, previous.second));
+    if (std::abs(dx) > 1e-9 && dy != 0) slope = std::clamp(dy / dx, -5.0, -1.0);
+  }
   const double count = std::max<double>(1, static_cast<double>(last.second));
-  const double ratio = std::clamp(std::sqrt(count / target), 0.25, 4.0);
+  const double ratio = std::clamp(std::pow(target / count, 1.0 / slope), 0.25, 4.0);
   return last.first * ratio;
 }
 
@@ -489,7 +499,15 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   double chosen_scale = 1;
   std::optional<std::vector<std::uint32_t>> best_over;  // fewest samples with n >= N
   double best_over_scale = 1;
-  double scale = 1;
+  // First guess of the scale: a random packing of equal discs on a plane stops at about
+  // 55% coverage; with alpha^2 = 0.42 of the area in discs at scale 1 and the graph metric's
+  // slightly smaller patches, n ~ N when scale^2 * mean(factor^2) ~ 1.5.
+  double mean_factor_squared = 0;
+  for (const std::uint32_t v : surface.order) {
+    mean_factor_squared += surface.radius_factor[v] * surface.radius_factor[v];
+  }
+  mean_factor_squared /= std::max<double>(1, static_cast<double>(surface.order.size()));
+  double scale = std::sqrt(1.5 / std::max(mean_factor_squared, 1e-12)) * 0.65 / options.alpha;
   bool done = false;
   for (int pass = 1; pass <= options.max_passes && !done; ++pass) {
     const double from = kThrowStart + (1 - kThrowStart) * (1 - std::pow(0.5, pass - 1));
