@@ -1,3 +1,5 @@
 bluedart_add_test(mesh_test SOURCES mesh_test.cpp LIBS bluedart::core)
 bluedart_add_test(shapes_test SOURCES shapes_test.cpp LIBS bluedart::core)
 bluedart_add_test(sampler_test SOURCES sampler_test.cpp LIBS bluedart::core)
+bluedart_add_test(classification_test SOURCES classification_test.cpp LIBS bluedart::core)
+bluedart_add_test(sampler_data_test SOURCES sampler_data_test.cpp LIBS bluedart::core)

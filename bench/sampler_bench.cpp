@@ -1,0 +1,230 @@
+// Sampler benchmark: the whole pipeline (read, sample, write) on the paper's models and on a
+// large mesh, N in {1k, 2k, 5k, 10k}. Each run happens in a child process so its peak RSS is
+// its own. Beside each run it times one full Dijkstra pass over the same M_sub, the baseline
+// the dart-throwing pass is compared with (machines here are shared and noisy: read ratios).
+//
+// usage: bluedart_bench [--data DIR] [--quick] [--models a,b,...] [--counts 1000,2000]
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "bluedart/core/geodesic.h"
+#include "bluedart/core/io/mesh_io.h"
+#include "bluedart/core/mesh.h"
+#include "bluedart/core/sampler.h"
+#include "bluedart/core/subdivision.h"
+
+namespace {
+
+using namespace bluedart::core;
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+struct Row {
+  double read_ms = 0, sample_ms = 0, write_ms = 0;
+  double check_ms = 0, subdivide_ms = 0, graph_ms = 0, classify_ms = 0, throw_ms = 0;
+  double dijkstra_ms = 0;
+  long input_faces = 0, sub_faces = 0, sub_vertices = 0, output = 0, passes = 0;
+  long peak_rss_kb = 0;
+  int ok = 0;
+};
+
+// Midpoint-subdivides `mesh` until it has at least `min_faces` faces.
+TriangleMesh enlarge(TriangleMesh mesh, std::size_t min_faces) {
+  int levels = 0;
+  for (std::size_t faces = mesh.faces.size(); faces < min_faces; faces *= 4) ++levels;
+  return subdivide(mesh, levels, {}).mesh;
+}
+
+// Writes a binary little-endian PLY mesh (float positions, int32 indices).
+bool write_ply_mesh(const TriangleMesh& mesh, const std::string& path) {
+  FILE* file = std::fopen(path.c_str(), "wb");
+  if (file == nullptr) return false;
+  std::fprintf(file,
+               "ply\nformat binary_little_endian 1.0\nelement vertex %zu\nproperty float x\n"
+               "property float y\nproperty float z\nelement face %zu\n"
+               "property list uchar int vertex_indices\nend_header\n",
+               mesh.positions.size(), mesh.faces.size());
+  for (const auto& p : mesh.positions) {
+    const float xyz[3] = {static_cast<float>(p.x()), static_cast<float>(p.y()),
+                          static_cast<float>(p.z())};
+    std::fwrite(xyz, sizeof xyz, 1, file);
+  }
+  for (const auto& f : mesh.faces) {
+    const unsigned char three = 3;
+    const std::int32_t index[3] = {static_cast<std::int32_t>(f[0]), static_cast<std::int32_t>(f[1]),
+                                   static_cast<std::int32_t>(f[2])};
+    std::fwrite(&three, 1, 1, file);
+    std::fwrite(index, sizeof index, 1, file);
+  }
+  return std::fclose(file) == 0;
+}
+
+// A model file, or for "name@F" a binary PLY of the model subdivided to at least F faces
+// (made once in the temp folder), so the timed read is that of a large file.
+std::string prepare_model(const std::string& path, std::size_t min_faces) {
+  if (min_faces == 0) return path;
+  const std::string large = (std::filesystem::temp_directory_path() /
+                             ("bluedart_bench_" + std::filesystem::path(path).stem().string() +
+                              "_" + std::to_string(min_faces) + ".ply"))
+                                .string();
+  if (std::filesystem::exists(large)) return large;
+  auto loaded = io::read_mesh_file(path);
+  if (!loaded) return {};
+  auto checked = check_mesh(loaded->mesh);
+  if (!checked || !write_ply_mesh(enlarge(checked->mesh, min_faces), large)) return {};
+  return large;
+}
+
+Row run_one(const std::string& path, std::size_t count) {
+  Row row;
+  const Clock::time_point read_start = Clock::now();
+  auto loaded = io::read_mesh_file(path);
+  if (!loaded) {
+    std::fprintf(stderr, "%s: %s\n", path.c_str(), loaded.error().message.c_str());
+    return row;
+  }
+  TriangleMesh mesh = std::move(loaded->mesh);
+  row.read_ms = ms_since(read_start);
+  row.input_faces = static_cast<long>(mesh.faces.size());
+
+  SampleOptions options;
+  options.target_count = count;
+  const Clock::time_point sample_start = Clock::now();
+  auto result = sample(mesh, options);
+  row.sample_ms = ms_since(sample_start);
+  if (!result) {
+    std::fprintf(stderr, "%s N=%zu: %s\n", path.c_str(), count, result.error().message.c_str());
+    return row;
+  }
+  const SampleReport& report = result->report;
+  row.check_ms = report.timings.check_ms;
+  row.subdivide_ms = report.timings.subdivide_ms;
+  row.graph_ms = report.timings.graph_ms;
+  row.classify_ms = report.timings.classify_ms;
+  row.throw_ms = report.timings.throw_ms;
+  row.sub_faces = static_cast<long>(report.sub_faces);
+  row.sub_vertices = static_cast<long>(report.sub_vertices);
+  row.output = static_cast<long>(report.output_count);
+  row.passes = report.passes;
+
+  const Clock::time_point write_start = Clock::now();
+  auto bytes = io::write_points(result->points, io::Format::kPly);
+  row.write_ms = ms_since(write_start);
+  if (!bytes) return row;
+
+  // Baseline: one full Dijkstra over the same M_sub, from its first vertex.
+  auto checked = check_mesh(mesh);
+  const SubdividedMesh sub = subdivide(checked->mesh, report.subdivision_levels, {});
+  const SurfaceGraph graph = build_graph(sub.mesh);
+  DijkstraSearch search(graph);
+  const Clock::time_point dijkstra_start = Clock::now();
+  std::size_t settled = 0;
+  search.run(0u, std::numeric_limits<float>::infinity(), [&](std::uint32_t, float) {
+    ++settled;
+    return true;
+  });
+  row.dijkstra_ms = ms_since(dijkstra_start);
+  row.ok = settled > 0;
+  return row;
+}
+
+// Runs one configuration in a child process and reads back its row and peak RSS.
+Row run_isolated(const std::string& path, std::size_t count) {
+  int fds[2];
+  if (pipe(fds) != 0) return {};
+  const pid_t child = fork();
+  if (child == 0) {
+    close(fds[0]);
+    Row row = run_one(path, count);
+    const ssize_t written = write(fds[1], &row, sizeof row);
+    _exit(written == static_cast<ssize_t>(sizeof row) ? 0 : 1);
+  }
+  close(fds[1]);
+  Row row;
+  const ssize_t got = read(fds[0], &row, sizeof row);
+  close(fds[0]);
+  int status = 0;
+  rusage usage{};
+  wait4(child, &status, 0, &usage);
+  if (got != static_cast<ssize_t>(sizeof row)) return {};
+  row.peak_rss_kb = usage.ru_maxrss;
+  return row;
+}
+
+std::vector<std::string> split(const std::string& text) {
+  std::vector<std::string> parts;
+  std::stringstream stream(text);
+  for (std::string part; std::getline(stream, part, ',');) parts.push_back(part);
+  return parts;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string data = BLUEDART_SHARED_DATA_DIR;
+  std::vector<std::string> models = {"fandisk.off", "casting.off", "block.off", "sharp_sphere.off",
+                                     "hand.off", "mask.off", "fertility.off", "bunny.off",
+                                     "armadillo.obj@500000"};
+  std::vector<std::size_t> counts = {1000, 2000, 5000, 10000};
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--data" && i + 1 < argc) {
+      data = argv[++i];
+    } else if (arg == "--models" && i + 1 < argc) {
+      models = split(argv[++i]);
+    } else if (arg == "--counts" && i + 1 < argc) {
+      counts.clear();
+      for (const auto& c : split(argv[++i])) counts.push_back(std::stoul(c));
+    } else if (arg == "--quick") {
+      models = {"fandisk.off", "armadillo.obj@500000"};
+      counts = {1000, 10000};
+    } else {
+      std::fprintf(stderr, "usage: %s [--data DIR] [--quick] [--models a,b@minfaces] [--counts n,m]\n", argv[0]);
+      return 1;
+    }
+  }
+  std::printf("| model | input faces | M_sub faces | N | output | passes | read ms | check | subdiv | graph | classify | throw | sample ms | total ms | Dijkstra ms | pass/Dijkstra | peak RSS MB | B/M_sub vertex |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const std::string& spec : models) {
+    const auto at = spec.find('@');
+    const std::string file = spec.substr(0, at);
+    const std::size_t min_faces = at == std::string::npos ? 0 : std::stoul(spec.substr(at + 1));
+    const std::string source = (std::filesystem::path(data) / "meshes" / file).string();
+    if (!std::filesystem::exists(source)) {
+      std::printf("| %s | (missing: %s) |\n", spec.c_str(), source.c_str());
+      continue;
+    }
+    const std::string path = prepare_model(source, min_faces);
+    for (const std::size_t count : counts) {
+      const Row row = run_isolated(path, count);
+      if (!row.ok) {
+        std::printf("| %s | failed at N=%zu |\n", spec.c_str(), count);
+        continue;
+      }
+      const double per_pass = row.throw_ms / std::max<long>(1, row.passes);
+      std::printf("| %s | %ld | %ld | %zu | %ld | %ld | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.1f | %.2f | %.0f | %.0f |\n",
+                  spec.c_str(), row.input_faces, row.sub_faces, count, row.output, row.passes,
+                  row.read_ms, row.check_ms, row.subdivide_ms, row.graph_ms, row.classify_ms,
+                  row.throw_ms, row.sample_ms, row.read_ms + row.sample_ms + row.write_ms,
+                  row.dijkstra_ms, per_pass / std::max(row.dijkstra_ms, 1e-3),
+                  row.peak_rss_kb / 1024.0,
+                  row.peak_rss_kb * 1024.0 / std::max<long>(1, row.sub_vertices));
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}

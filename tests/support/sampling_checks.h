@@ -1,0 +1,147 @@
+#pragma once
+// Independent checks of a sample set, shared by the sampler suites: distances to the surface,
+// and the test's own graph and Dijkstra (not core's) for the spacing and maximality checks.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <queue>
+#include <set>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "bluedart/core/mesh.h"
+#include "bluedart/core/sampler.h"
+#include "bluedart/core/subdivision.h"
+
+namespace bluedart::testing {
+
+using core::SampleSet;
+using core::SubdividedMesh;
+using core::TriangleMesh;
+
+// Distance from p to triangle abc (Ericson's closest-point regions, written out).
+inline double point_triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                               const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return (p - a).norm();
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return (p - b).norm();
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (p - (a + ab * (d1 / (d1 - d3)))).norm();
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return (p - c).norm();
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (p - (a + ac * (d2 / (d2 - d6)))).norm();
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    return (p - (b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))))).norm();
+  }
+  const double denom = 1.0 / (va + vb + vc);
+  return (p - (a + ab * (vb * denom) + ac * (vc * denom))).norm();
+}
+
+inline double distance_to_mesh(const TriangleMesh& mesh, const Eigen::Vector3d& p) {
+  double best = 1e300;
+  for (const auto& f : mesh.faces) {
+    best = std::min(best, point_triangle_distance(p, mesh.positions[f[0]], mesh.positions[f[1]],
+                                                  mesh.positions[f[2]]));
+  }
+  return best;
+}
+
+// The test's own graph and Dijkstra (std::priority_queue, adjacency lists), independent of
+// core's SurfaceGraph/DijkstraSearch.
+struct TestGraph {
+  std::vector<Eigen::Vector3d> positions;
+  std::vector<std::vector<std::pair<int, double>>> adjacent;
+  double max_edge = 0;
+
+  explicit TestGraph(const TriangleMesh& mesh) : positions(mesh.positions) {
+    adjacent.resize(positions.size());
+    std::set<std::pair<int, int>> seen;
+    for (const auto& f : mesh.faces) {
+      for (int k = 0; k < 3; ++k) {
+        int a = static_cast<int>(f[k]), b = static_cast<int>(f[(k + 1) % 3]);
+        if (a > b) std::swap(a, b);
+        if (!seen.insert({a, b}).second) continue;
+        const double length = (positions[a] - positions[b]).norm();
+        max_edge = std::max(max_edge, length);
+        adjacent[a].push_back({b, length});
+        adjacent[b].push_back({a, length});
+      }
+    }
+  }
+
+  std::vector<double> distances(int source, double limit) const {
+    std::vector<double> dist(positions.size(), INFINITY);
+    using Item = std::pair<double, int>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+    dist[source] = 0;
+    queue.push({0, source});
+    while (!queue.empty()) {
+      auto [d, v] = queue.top();
+      queue.pop();
+      if (d > dist[v]) continue;
+      for (auto [w, length] : adjacent[v]) {
+        const double candidate = d + length;
+        if (candidate <= limit && candidate < dist[w]) {
+          dist[w] = candidate;
+          queue.push({candidate, w});
+        }
+      }
+    }
+    return dist;
+  }
+};
+
+// M_sub as the sampler built it (same levels; not dithered), and the index of each sample in it.
+struct SampledGraph {
+  TestGraph graph;
+  std::vector<int> sample_vertex;
+};
+
+inline SampledGraph locate_samples(const TriangleMesh& input, const SampleSet& set) {
+  auto checked = core::check_mesh(input);
+  EXPECT_TRUE(checked.has_value());
+  const SubdividedMesh sub = core::subdivide(checked->mesh, set.report.subdivision_levels, {});
+  SampledGraph result{TestGraph(sub.mesh), {}};
+  std::map<std::array<double, 3>, int> by_position;
+  for (std::size_t v = 0; v < sub.mesh.positions.size(); ++v) {
+    const auto& p = sub.mesh.positions[v];
+    by_position[{p.x(), p.y(), p.z()}] = static_cast<int>(v);
+  }
+  for (const auto& p : set.points.positions) {
+    auto it = by_position.find({p.x(), p.y(), p.z()});
+    EXPECT_NE(it, by_position.end()) << "sample is not a vertex of M_sub";
+    result.sample_vertex.push_back(it == by_position.end() ? 0 : it->second);
+  }
+  return result;
+}
+
+// Patches are disjoint on M_sub, so two samples are at least R(a) + R(b) - h apart along the
+// graph (h = longest M_sub edge: the two patches can end on the two ends of one edge).
+inline void expect_patch_spacing(const TriangleMesh& mesh, const SampleSet& set) {
+  const SampledGraph located = locate_samples(mesh, set);
+  float max_radius = 0;
+  for (float r : set.points.radii) max_radius = std::max(max_radius, r);
+  const double h = located.graph.max_edge;
+  int violations = 0;
+  for (std::size_t a = 0; a < set.points.size(); ++a) {
+    const auto dist = located.graph.distances(located.sample_vertex[a],
+                                              set.points.radii[a] + max_radius + h);
+    for (std::size_t b = 0; b < set.points.size(); ++b) {
+      if (a == b) continue;
+      const double required = set.points.radii[a] + set.points.radii[b] - h;
+      if (dist[located.sample_vertex[b]] <= required * (1 - 1e-6)) ++violations;
+    }
+  }
+  EXPECT_EQ(violations, 0);
+}
+
+
+}  // namespace bluedart::testing
