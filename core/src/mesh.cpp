@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <numeric>
 #include <string>
 #include <unordered_map>
@@ -17,40 +18,26 @@ namespace {
 
 constexpr VertexIndex kNoVertex = 0xffffffffu;
 
-// A 64-bit sort key with a 32-bit payload (face index, vertex index, ...).
+// A 64-bit sort key with a 32-bit payload (a face index).
 struct KeyedItem {
   std::uint64_t key;
   std::uint32_t value;
 };
 
-// LSD radix sort on the low `key_bits` bits of the keys, 11 bits per pass. Stable, so equal
-// keys keep their input order (the first face of a duplicate group stays first).
-void radix_sort(std::vector<KeyedItem>& items, int key_bits) {
-  constexpr int kDigitBits = 11;
-  constexpr std::size_t kBuckets = std::size_t{1} << kDigitBits;
-  std::vector<KeyedItem> scratch(items.size());
-  std::vector<std::size_t> counts(kBuckets);
-  for (int shift = 0; shift < key_bits; shift += kDigitBits) {
-    std::fill(counts.begin(), counts.end(), 0);
-    for (const KeyedItem& item : items) ++counts[(item.key >> shift) & (kBuckets - 1)];
-    if (counts[items.empty() ? 0 : (items[0].key >> shift) & (kBuckets - 1)] == items.size()) {
-      continue;  // every key has the same digit: this pass would not move anything
-    }
-    std::size_t running = 0;
-    for (std::size_t& count : counts) {
-      const std::size_t here = count;
-      count = running;
-      running += here;
-    }
-    for (const KeyedItem& item : items) scratch[counts[(item.key >> shift) & (kBuckets - 1)]++] = item;
-    items.swap(scratch);
+// Sorts a short range by insertion (the per-vertex lists here hold about a dozen items), a
+// long one with std::sort.
+template <class Iterator, class Less>
+void sort_small(Iterator first, Iterator last, Less less) {
+  if (last - first > 32) {
+    std::sort(first, last, less);
+    return;
   }
-}
-
-int bits_for(std::uint64_t max_value) {
-  int bits = 1;
-  while (bits < 64 && (max_value >> bits) != 0) ++bits;
-  return bits;
+  for (Iterator i = first + 1; i < last; ++i) {
+    auto value = std::move(*i);
+    Iterator j = i;
+    for (; j != first && less(value, *(j - 1)); --j) *j = std::move(*(j - 1));
+    *j = std::move(value);
+  }
 }
 
 // Disjoint sets with path halving and union by size.
@@ -97,27 +84,29 @@ double triangle_area(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
 // representative of each vertex (itself when not welded).
 std::vector<VertexIndex> weld_exact(const std::vector<Eigen::Vector3d>& positions,
                                     const std::vector<bool>& is_referenced) {
-  std::vector<VertexIndex> order;
-  order.reserve(positions.size());
+  struct Entry {
+    double x, y, z;
+    VertexIndex vertex;
+  };
+  std::vector<Entry> entries;
+  entries.reserve(positions.size());
   for (VertexIndex v = 0; v < positions.size(); ++v) {
-    if (is_referenced[v]) order.push_back(v);
+    if (is_referenced[v]) entries.push_back({positions[v].x(), positions[v].y(), positions[v].z(), v});
   }
   // Ties broken by index so the smallest index of a group becomes its representative.
-  std::sort(order.begin(), order.end(), [&](VertexIndex a, VertexIndex b) {
-    const Eigen::Vector3d& pa = positions[a];
-    const Eigen::Vector3d& pb = positions[b];
-    if (pa.x() != pb.x()) return pa.x() < pb.x();
-    if (pa.y() != pb.y()) return pa.y() < pb.y();
-    if (pa.z() != pb.z()) return pa.z() < pb.z();
-    return a < b;
+  std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
+    if (a.x != b.x) return a.x < b.x;
+    if (a.y != b.y) return a.y < b.y;
+    if (a.z != b.z) return a.z < b.z;
+    return a.vertex < b.vertex;
   });
   std::vector<VertexIndex> representative(positions.size());
   std::iota(representative.begin(), representative.end(), VertexIndex{0});
-  for (std::size_t i = 1; i < order.size(); ++i) {
-    const VertexIndex previous = order[i - 1];
-    const VertexIndex current = order[i];
-    if (positions[previous] == positions[current]) {
-      representative[current] = representative[previous];
+  for (std::size_t i = 1; i < entries.size(); ++i) {
+    const Entry& previous = entries[i - 1];
+    const Entry& current = entries[i];
+    if (previous.x == current.x && previous.y == current.y && previous.z == current.z) {
+      representative[current.vertex] = representative[previous.vertex];
     }
   }
   return representative;
@@ -180,11 +169,6 @@ std::vector<VertexIndex> weld_within(const std::vector<Eigen::Vector3d>& positio
     }
   }
   return representative;
-}
-
-std::uint64_t edge_key(VertexIndex a, VertexIndex b) {
-  if (a > b) std::swap(a, b);
-  return (static_cast<std::uint64_t>(a) << 32) | b;
 }
 
 }  // namespace
@@ -317,34 +301,31 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
   }
 
   // Phase 4: drop duplicate faces (same vertex set, any order or winding); the first stays.
+  // Faces are bucketed by their lowest vertex, then each small bucket is sorted by the other two.
   {
-    const int index_bits = bits_for(vertex_count - 1);
+    std::vector<std::uint32_t> bucket_start(vertex_count + 1, 0);
+    for (const auto& face : faces) ++bucket_start[std::min({face[0], face[1], face[2]}) + 1];
+    for (std::size_t v = 0; v < vertex_count; ++v) bucket_start[v + 1] += bucket_start[v];
+    std::vector<KeyedItem> buckets(faces.size());
+    {
+      std::vector<std::uint32_t> fill(bucket_start.begin(), bucket_start.end() - 1);
+      for (std::size_t f = 0; f < faces.size(); ++f) {
+        std::array<VertexIndex, 3> t = faces[f];
+        std::sort(t.begin(), t.end());
+        buckets[fill[t[0]]++] = {(static_cast<std::uint64_t>(t[1]) << 32) | t[2],
+                                 static_cast<std::uint32_t>(f)};
+      }
+    }
     std::vector<bool> is_duplicate(faces.size(), false);
-    const auto sorted_triple = [&](std::size_t f) {
-      std::array<VertexIndex, 3> t = faces[f];
-      std::sort(t.begin(), t.end());
-      return t;
-    };
-    if (3 * index_bits <= 64) {
-      std::vector<KeyedItem> keys(faces.size());
-      for (std::size_t f = 0; f < faces.size(); ++f) {
-        const auto t = sorted_triple(f);
-        keys[f] = {(static_cast<std::uint64_t>(t[0]) << (2 * index_bits)) |
-                       (static_cast<std::uint64_t>(t[1]) << index_bits) | t[2],
-                   static_cast<std::uint32_t>(f)};
-      }
-      radix_sort(keys, 3 * index_bits);
-      for (std::size_t i = 1; i < keys.size(); ++i) {
-        if (keys[i].key == keys[i - 1].key) is_duplicate[keys[i].value] = true;
-      }
-    } else {
-      std::vector<std::pair<std::array<VertexIndex, 3>, std::uint32_t>> keys(faces.size());
-      for (std::size_t f = 0; f < faces.size(); ++f) {
-        keys[f] = {sorted_triple(f), static_cast<std::uint32_t>(f)};
-      }
-      std::sort(keys.begin(), keys.end());
-      for (std::size_t i = 1; i < keys.size(); ++i) {
-        if (keys[i].first == keys[i - 1].first) is_duplicate[keys[i].second] = true;
+    for (std::size_t v = 0; v < vertex_count; ++v) {
+      const auto first = buckets.begin() + bucket_start[v];
+      const auto last = buckets.begin() + bucket_start[v + 1];
+      if (last - first < 2) continue;
+      sort_small(first, last, [](const KeyedItem& x, const KeyedItem& y) {
+        return x.key != y.key ? x.key < y.key : x.value < y.value;
+      });
+      for (auto it = first + 1; it != last; ++it) {
+        if (it->key == (it - 1)->key) is_duplicate[it->value] = true;
       }
     }
     std::size_t kept = 0;
@@ -387,55 +368,61 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
   report.output_faces = out_faces.size();
   report.unused_vertices = vertex_count - report.welded_vertices - out_vertex_count;
 
-  // Phase 6: edge topology from sorted edge keys. Each face corner is a union-find element;
-  // the corners of v in two faces sharing an edge at v join one fan. A vertex whose corners end
-  // in more than one set is pinched (non-manifold vertex).
+  // Phase 6: edge and vertex topology, one vertex at a time. Every face at v contributes its
+  // two other vertices to v's link. An edge (v, x) has as many faces as x occurs in the link
+  // (counted at the lower endpoint). Faces at v sharing an edge (v, x) belong to one fan; a
+  // vertex with more than one fan is pinched (non-manifold vertex).
   {
-    const int index_bits = bits_for(out_vertex_count - 1);
-    std::vector<KeyedItem> edges(out_faces.size() * 3);
-    for (std::size_t f = 0; f < out_faces.size(); ++f) {
-      for (int k = 0; k < 3; ++k) {
-        const VertexIndex a = out_faces[f][k];
-        const VertexIndex b = out_faces[f][(k + 1) % 3];
-        const std::uint64_t key = edge_key(a, b);
-        // Pack (low, high) into 2 * index_bits bits for the radix sort.
-        edges[3 * f + k] = {((key >> 32) << index_bits) | (key & 0xffffffffu),
-                            static_cast<std::uint32_t>(f)};
-      }
-    }
-    radix_sort(edges, 2 * index_bits);
-
-    DisjointSets corners(out_faces.size() * 3);
-    std::vector<std::uint32_t> fans(out_vertex_count, 0);
+    std::vector<std::uint32_t> link_start(out_vertex_count + 1, 0);
     for (const auto& face : out_faces) {
-      for (VertexIndex v : face) ++fans[v];
+      for (VertexIndex v : face) ++link_start[v + 1];
     }
-    const auto corner_of = [&](std::uint32_t face, VertexIndex v) {
-      const auto& f = out_faces[face];
-      const std::uint32_t slot = f[0] == v ? 0 : (f[1] == v ? 1 : 2);
-      return face * 3 + slot;
+    for (std::size_t v = 0; v < out_vertex_count; ++v) link_start[v + 1] += link_start[v];
+    std::vector<FaceIndex> link(link_start[out_vertex_count]);  // faces at each vertex
+    {
+      std::vector<std::uint32_t> fill(link_start.begin(), link_start.end() - 1);
+      for (FaceIndex f = 0; f < out_faces.size(); ++f) {
+        for (VertexIndex v : out_faces[f]) link[fill[v]++] = f;
+      }
+    }
+    std::vector<std::uint64_t> ends;       // (link vertex << 32) | local face slot
+    std::vector<std::uint32_t> fan_parent;  // local disjoint sets over v's faces
+    const auto find = [&](std::uint32_t x) {
+      while (fan_parent[x] != x) x = fan_parent[x] = fan_parent[fan_parent[x]];
+      return x;
     };
-    const std::uint64_t low_mask = (std::uint64_t{1} << index_bits) - 1;
-    for (std::size_t begin = 0; begin < edges.size();) {
-      std::size_t end = begin + 1;
-      while (end < edges.size() && edges[end].key == edges[begin].key) ++end;
-      const std::size_t incident = end - begin;
-      if (incident == 1) ++report.boundary_edges;
-      if (incident >= 3) ++report.non_manifold_edges;
-      const VertexIndex a = static_cast<VertexIndex>(edges[begin].key >> index_bits);
-      const VertexIndex b = static_cast<VertexIndex>(edges[begin].key & low_mask);
-      for (std::size_t i = begin + 1; i < end; ++i) {
-        if (corners.unite(corner_of(edges[begin].value, a), corner_of(edges[i].value, a))) {
-          --fans[a];
-        }
-        if (corners.unite(corner_of(edges[begin].value, b), corner_of(edges[i].value, b))) {
-          --fans[b];
+    for (std::size_t v = 0; v < out_vertex_count; ++v) {
+      const std::uint32_t first = link_start[v];
+      const std::uint32_t degree = link_start[v + 1] - first;
+      ends.clear();
+      for (std::uint32_t i = 0; i < degree; ++i) {
+        for (VertexIndex other : out_faces[link[first + i]]) {
+          if (other != v) ends.push_back((static_cast<std::uint64_t>(other) << 32) | i);
         }
       }
-      begin = end;
-    }
-    for (std::uint32_t count : fans) {
-      if (count > 1) ++report.non_manifold_vertices;
+      sort_small(ends.begin(), ends.end(), std::less<std::uint64_t>());
+      fan_parent.resize(degree);
+      std::iota(fan_parent.begin(), fan_parent.end(), std::uint32_t{0});
+      std::uint32_t fans = degree;
+      for (std::size_t begin = 0; begin < ends.size();) {
+        const std::uint64_t other = ends[begin] >> 32;
+        std::size_t end = begin + 1;
+        while (end < ends.size() && (ends[end] >> 32) == other) ++end;
+        if (other > v) {
+          if (end - begin == 1) ++report.boundary_edges;
+          if (end - begin >= 3) ++report.non_manifold_edges;
+        }
+        const std::uint32_t root = find(static_cast<std::uint32_t>(ends[begin]));
+        for (std::size_t i = begin + 1; i < end; ++i) {
+          const std::uint32_t r = find(static_cast<std::uint32_t>(ends[i]));
+          if (r != root) {
+            fan_parent[r] = root;
+            --fans;
+          }
+        }
+        begin = end;
+      }
+      if (fans > 1) ++report.non_manifold_vertices;
     }
   }
 
