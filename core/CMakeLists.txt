@@ -5,6 +5,12 @@ add_library(bluedart_core
   src/geodesic.cpp
   src/mesh.cpp
   src/shapes.cpp
+  src/io/mesh_io.cpp
+  src/io/obj.cpp
+  src/io/ply.cpp
+  src/io/off.cpp
+  src/io/xyz.cpp
+  src/io/gltf_placeholder.cpp
 )
 add_library(bluedart::core ALIAS bluedart_core)
 target_include_directories(bluedart_core

@@ -1,2 +1,3 @@
 bluedart_add_test(mesh_test SOURCES mesh_test.cpp LIBS bluedart::core)
 bluedart_add_test(shapes_test SOURCES shapes_test.cpp LIBS bluedart::core)
+bluedart_add_test(io_test SOURCES io_test.cpp LIBS bluedart::core GTest::gmock)

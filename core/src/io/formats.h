@@ -20,6 +20,7 @@ Result<LoadedMesh> read_draco(std::string_view bytes, const ReadOptions& options
 Result<PointSet> read_ply_points(std::string_view bytes, const ReadOptions& options);
 Result<PointSet> read_obj_points(std::string_view bytes, const ReadOptions& options);
 Result<PointSet> read_xyz_points(std::string_view bytes, const ReadOptions& options);
+Result<PointSet> read_off_points(std::string_view bytes, const ReadOptions& options);  // vertices
 Result<PointSet> read_gltf_points(std::string_view bytes, const ReadOptions& options);
 Result<PointSet> read_draco_points(std::string_view bytes, const ReadOptions& options);
 

@@ -1,0 +1,508 @@
+// Stanford PLY: ASCII, binary little-endian and binary big-endian. Any vertex property layout
+// (x, y, z and the optional nx ny nz, class, radius are found by name), faces as a
+// `vertex_indices` or `vertex_index` list of any integer type, every other element and
+// property skipped. Reads never go past the buffer; the writer emits binary little-endian.
+
+#include <array>
+#include <bit>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "io/formats.h"
+#include "io/text_scan.h"
+
+namespace bluedart::core::io::detail {
+
+namespace {
+
+enum class Encoding { kAscii, kBinaryLittleEndian, kBinaryBigEndian };
+enum class ScalarType { kInt8, kUint8, kInt16, kUint16, kInt32, kUint32, kFloat32, kFloat64 };
+
+std::size_t size_of(ScalarType type) {
+  switch (type) {
+    case ScalarType::kInt8:
+    case ScalarType::kUint8: return 1;
+    case ScalarType::kInt16:
+    case ScalarType::kUint16: return 2;
+    case ScalarType::kInt32:
+    case ScalarType::kUint32:
+    case ScalarType::kFloat32: return 4;
+    case ScalarType::kFloat64: return 8;
+  }
+  return 1;
+}
+
+bool is_integer(ScalarType type) {
+  return type != ScalarType::kFloat32 && type != ScalarType::kFloat64;
+}
+
+bool parse_scalar_type(std::string_view name, ScalarType& type) {
+  struct Entry {
+    std::string_view name;
+    ScalarType type;
+  };
+  static constexpr Entry kTypes[] = {
+      {"char", ScalarType::kInt8},      {"int8", ScalarType::kInt8},
+      {"uchar", ScalarType::kUint8},    {"uint8", ScalarType::kUint8},
+      {"short", ScalarType::kInt16},    {"int16", ScalarType::kInt16},
+      {"ushort", ScalarType::kUint16},  {"uint16", ScalarType::kUint16},
+      {"int", ScalarType::kInt32},      {"int32", ScalarType::kInt32},
+      {"uint", ScalarType::kUint32},    {"uint32", ScalarType::kUint32},
+      {"float", ScalarType::kFloat32},  {"float32", ScalarType::kFloat32},
+      {"double", ScalarType::kFloat64}, {"float64", ScalarType::kFloat64}};
+  for (const Entry& entry : kTypes) {
+    if (entry.name == name) {
+      type = entry.type;
+      return true;
+    }
+  }
+  return false;
+}
+
+struct Property {
+  std::string name;
+  bool is_list = false;
+  ScalarType count_type = ScalarType::kUint8;  // lists only
+  ScalarType value_type = ScalarType::kFloat32;
+};
+
+struct Element {
+  std::string name;
+  std::size_t count = 0;
+  std::vector<Property> properties;
+};
+
+struct Header {
+  Encoding encoding = Encoding::kAscii;
+  std::vector<Element> elements;
+  std::size_t data_offset = 0;
+  std::size_t data_line = 0;  // line number of the first data line (ASCII)
+};
+
+constexpr std::size_t kMaxElementCount = std::size_t{1} << 40;
+
+Result<Header> parse_header(std::string_view bytes) {
+  LineReader lines(bytes);
+  std::string_view line;
+  if (!lines.next(line) || next_token(line) != "ply" || !next_token(line).empty()) {
+    return make_error(ErrorCode::kBadInput, "PLY input does not start with a 'ply' line");
+  }
+  Header header;
+  bool has_format = false;
+  while (true) {
+    if (!lines.next(line)) {
+      return make_error(ErrorCode::kBadInput, "PLY header has no 'end_header' line");
+    }
+    std::string_view rest = line;
+    const std::string_view keyword = next_token(rest);
+    const std::size_t line_number = lines.line_number();
+    if (keyword == "end_header") break;
+    if (keyword.empty() || keyword == "comment" || keyword == "obj_info") continue;
+    if (keyword == "format") {
+      const std::string_view encoding = next_token(rest);
+      const std::string_view version = next_token(rest);
+      if (encoding == "ascii") {
+        header.encoding = Encoding::kAscii;
+      } else if (encoding == "binary_little_endian") {
+        header.encoding = Encoding::kBinaryLittleEndian;
+      } else if (encoding == "binary_big_endian") {
+        header.encoding = Encoding::kBinaryBigEndian;
+      } else {
+        return line_error("PLY", line_number, "unknown format " + quote(encoding));
+      }
+      if (version != "1.0") {
+        return line_error("PLY", line_number, "unsupported version " + quote(version));
+      }
+      has_format = true;
+    } else if (keyword == "element") {
+      Element element;
+      element.name = std::string(next_token(rest));
+      const std::string_view count_text = next_token(rest);
+      std::int64_t count = 0;
+      if (element.name.empty() || !parse_int64(count_text, count) || count < 0 ||
+          static_cast<std::uint64_t>(count) > kMaxElementCount) {
+        return line_error("PLY", line_number, "bad element line " + quote(line));
+      }
+      element.count = static_cast<std::size_t>(count);
+      header.elements.push_back(std::move(element));
+    } else if (keyword == "property") {
+      if (header.elements.empty()) {
+        return line_error("PLY", line_number, "property before any element: " + quote(line));
+      }
+      Property property;
+      std::string_view type_name = next_token(rest);
+      if (type_name == "list") {
+        property.is_list = true;
+        const std::string_view count_type = next_token(rest);
+        if (!parse_scalar_type(count_type, property.count_type) ||
+            !is_integer(property.count_type)) {
+          return line_error("PLY", line_number, "bad list count type " + quote(count_type));
+        }
+        type_name = next_token(rest);
+      }
+      if (!parse_scalar_type(type_name, property.value_type)) {
+        return line_error("PLY", line_number, "unknown property type " + quote(type_name));
+      }
+      property.name = std::string(next_token(rest));
+      if (property.name.empty()) {
+        return line_error("PLY", line_number, "property without a name: " + quote(line));
+      }
+      header.elements.back().properties.push_back(std::move(property));
+    } else {
+      return line_error("PLY", line_number, "unknown header keyword " + quote(keyword));
+    }
+  }
+  if (!has_format) return make_error(ErrorCode::kBadInput, "PLY header has no 'format' line");
+  for (const Element& element : header.elements) {
+    if (element.count > 0 && element.properties.empty()) {
+      return make_error(ErrorCode::kBadInput, "PLY element '" + element.name + "' has " +
+                                                  std::to_string(element.count) +
+                                                  " items but no properties");
+    }
+  }
+  header.data_offset = lines.position();
+  header.data_line = lines.line_number() + 1;
+  return header;
+}
+
+// Binary values with bounds checks; `error` is set on the first read past the end.
+class BinarySource {
+ public:
+  BinarySource(std::string_view bytes, std::size_t offset, bool is_big_endian)
+      : bytes_(bytes), offset_(offset), swap_(is_big_endian != (std::endian::native == std::endian::big)) {}
+
+  bool read(ScalarType type, double& value) {
+    const std::size_t size = size_of(type);
+    if (bytes_.size() - offset_ < size) return false;
+    unsigned char raw[8];
+    std::memcpy(raw, bytes_.data() + offset_, size);
+    offset_ += size;
+    if (swap_) {
+      for (std::size_t i = 0; i < size / 2; ++i) std::swap(raw[i], raw[size - 1 - i]);
+    }
+    switch (type) {
+      case ScalarType::kInt8: value = static_cast<std::int8_t>(raw[0]); break;
+      case ScalarType::kUint8: value = raw[0]; break;
+      case ScalarType::kInt16: value = load<std::int16_t>(raw); break;
+      case ScalarType::kUint16: value = load<std::uint16_t>(raw); break;
+      case ScalarType::kInt32: value = load<std::int32_t>(raw); break;
+      case ScalarType::kUint32: value = load<std::uint32_t>(raw); break;
+      case ScalarType::kFloat32: value = load<float>(raw); break;
+      case ScalarType::kFloat64: value = load<double>(raw); break;
+    }
+    return true;
+  }
+  bool skip(std::size_t size) {
+    if (bytes_.size() - offset_ < size) return false;
+    offset_ += size;
+    return true;
+  }
+  std::size_t remaining() const { return bytes_.size() - offset_; }
+  std::string where() const { return "byte offset " + std::to_string(offset_); }
+  std::string bad_token() const { return {}; }
+
+ private:
+  template <class T>
+  static T load(const unsigned char* raw) {
+    T value;
+    std::memcpy(&value, raw, sizeof value);
+    return value;
+  }
+  std::string_view bytes_;
+  std::size_t offset_;
+  bool swap_;
+};
+
+// ASCII values: whitespace-separated tokens across lines.
+class AsciiSource {
+ public:
+  AsciiSource(std::string_view bytes, std::size_t offset, std::size_t line)
+      : bytes_(bytes), offset_(offset), line_(line) {}
+
+  bool read(ScalarType type, double& value) {
+    while (offset_ < bytes_.size() && (is_space(bytes_[offset_]) || bytes_[offset_] == '\n')) {
+      if (bytes_[offset_] == '\n') ++line_;
+      ++offset_;
+    }
+    std::size_t end = offset_;
+    while (end < bytes_.size() && !is_space(bytes_[end]) && bytes_[end] != '\n') ++end;
+    token_ = bytes_.substr(offset_, end - offset_);
+    offset_ = end;
+    if (token_.empty()) return false;
+    if (!parse_double(token_, value)) return false;
+    if (is_integer(type) && value != std::floor(value)) return false;
+    return true;
+  }
+  std::size_t remaining() const { return bytes_.size() - offset_; }
+  std::string where() const { return "line " + std::to_string(line_); }
+  std::string bad_token() const {
+    return token_.empty() ? std::string(" (end of input)") : " (got " + quote(token_) + ")";
+  }
+
+ private:
+  std::string_view bytes_;
+  std::size_t offset_;
+  std::size_t line_;
+  std::string_view token_;
+};
+
+struct PlyData {
+  std::vector<Eigen::Vector3d> positions;
+  std::vector<Eigen::Vector3d> normals;
+  std::vector<VertexClass> classes;
+  std::vector<float> radii;
+  std::vector<std::array<VertexIndex, 3>> faces;
+  std::size_t polygons_triangulated = 0;
+  bool has_face_element = false;
+};
+
+int find_property(const Element& element, std::string_view name) {
+  for (std::size_t i = 0; i < element.properties.size(); ++i) {
+    if (element.properties[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+// Reads every element of the data section from `source`.
+template <class Source>
+Result<void> read_elements(const Header& header, Source& source, const ReadOptions& options,
+                           bool want_faces, bool want_attributes, PlyData& data) {
+  std::size_t vertex_count = 0;
+  for (const Element& element : header.elements) {
+    if (element.name == "vertex") vertex_count = element.count;
+  }
+  std::vector<double> values;
+  std::vector<VertexIndex> polygon;
+  for (const Element& element : header.elements) {
+    // Refuse counts the remaining bytes cannot hold before reserving anything: every item
+    // takes at least one byte per scalar (binary) or two per token (ASCII).
+    std::size_t min_item_bytes = 0;
+    for (const Property& property : element.properties) {
+      min_item_bytes += property.is_list ? size_of(property.count_type) : size_of(property.value_type);
+    }
+    if constexpr (std::is_same_v<Source, AsciiSource>) {
+      min_item_bytes = 2 * element.properties.size();
+    }
+    if (min_item_bytes > 0 && element.count > source.remaining() / min_item_bytes + 1) {
+      return make_error(ErrorCode::kBadInput,
+                        "PLY element '" + element.name + "' claims " +
+                            std::to_string(element.count) + " items but only " +
+                            std::to_string(source.remaining()) + " bytes follow at " +
+                            source.where());
+    }
+    const bool is_vertex = element.name == "vertex";
+    const bool is_face = element.name == "face" && want_faces;
+    int slots[8] = {-1, -1, -1, -1, -1, -1, -1, -1};  // x y z nx ny nz class radius
+    int index_list = -1;
+    if (is_vertex) {
+      static constexpr std::string_view kNames[8] = {"x", "y", "z", "nx", "ny", "nz", "class", "radius"};
+      for (int k = 0; k < 8; ++k) {
+        slots[k] = find_property(element, kNames[k]);
+        if (slots[k] >= 0 && element.properties[slots[k]].is_list) {
+          return make_error(ErrorCode::kBadInput,
+                            "PLY vertex property '" + std::string(kNames[k]) + "' is a list");
+        }
+      }
+      for (int k = 0; k < 3; ++k) {
+        if (slots[k] < 0) {
+          return make_error(ErrorCode::kBadInput, "PLY vertex element has no property '" +
+                                                      std::string(kNames[k]) + "'");
+        }
+      }
+      if (element.count > options.max_vertices) {
+        return limit_error("max_vertices", options.max_vertices,
+                           "PLY vertex count " + std::to_string(element.count));
+      }
+      const bool has_normals = slots[3] >= 0 && slots[4] >= 0 && slots[5] >= 0;
+      if (!has_normals) slots[3] = slots[4] = slots[5] = -1;
+      if (!want_attributes) slots[3] = slots[4] = slots[5] = slots[6] = slots[7] = -1;
+      data.positions.reserve(element.count);
+      if (slots[3] >= 0) data.normals.reserve(element.count);
+      if (slots[6] >= 0) data.classes.reserve(element.count);
+      if (slots[7] >= 0) data.radii.reserve(element.count);
+    }
+    if (is_face) {
+      data.has_face_element = true;
+      index_list = find_property(element, "vertex_indices");
+      if (index_list < 0) index_list = find_property(element, "vertex_index");
+      if (index_list < 0 || !element.properties[index_list].is_list) {
+        return make_error(ErrorCode::kBadInput,
+                          "PLY face element has no 'vertex_indices' (or 'vertex_index') list");
+      }
+      if (element.count > options.max_faces) {
+        return limit_error("max_faces", options.max_faces,
+                           "PLY face count " + std::to_string(element.count));
+      }
+      data.faces.reserve(element.count);
+    }
+    values.resize(element.properties.size());
+    for (std::size_t item = 0; item < element.count; ++item) {
+      for (std::size_t p = 0; p < element.properties.size(); ++p) {
+        const Property& property = element.properties[p];
+        const auto fail = [&](const std::string& what) {
+          return make_error(ErrorCode::kBadInput,
+                            "PLY element '" + element.name + "' item " + std::to_string(item) +
+                                " property '" + property.name + "': " + what + " at " +
+                                source.where() + source.bad_token());
+        };
+        if (!property.is_list) {
+          if (!source.read(property.value_type, values[p])) return fail("bad or missing value");
+          continue;
+        }
+        double count_value = 0;
+        if (!source.read(property.count_type, count_value)) return fail("bad or missing list count");
+        if (!(count_value >= 0 && count_value <= static_cast<double>(source.remaining()))) {
+          return fail("list count " + std::to_string(static_cast<long long>(count_value)) +
+                      " exceeds the remaining data");
+        }
+        const std::size_t list_size = static_cast<std::size_t>(count_value);
+        const bool is_index_list = is_face && static_cast<int>(p) == index_list;
+        if (is_index_list) polygon.clear();
+        for (std::size_t k = 0; k < list_size; ++k) {
+          double value = 0;
+          if (!source.read(property.value_type, value)) return fail("bad or missing list value");
+          if (!is_index_list) continue;
+          if (!(value >= 0 && value < static_cast<double>(vertex_count)) ||
+              value != std::floor(value)) {
+            return fail("vertex index " + format_number(value) + " is out of range (" +
+                        std::to_string(vertex_count) + " vertices)");
+          }
+          polygon.push_back(static_cast<VertexIndex>(value));
+        }
+        if (is_index_list) {
+          if (polygon.size() < 3) {
+            return fail("face has " + std::to_string(polygon.size()) + " corners (needs at least 3)");
+          }
+          if (polygon.size() > 3) ++data.polygons_triangulated;
+          for (std::size_t k = 1; k + 1 < polygon.size(); ++k) {
+            if (data.faces.size() >= options.max_faces) {
+              return limit_error("max_faces", options.max_faces, "PLY triangle count");
+            }
+            data.faces.push_back({polygon[0], polygon[k], polygon[k + 1]});
+          }
+        }
+      }
+      if (is_vertex) {
+        data.positions.emplace_back(values[slots[0]], values[slots[1]], values[slots[2]]);
+        if (slots[3] >= 0) {
+          data.normals.emplace_back(values[slots[3]], values[slots[4]], values[slots[5]]);
+        }
+        if (slots[6] >= 0) {
+          const double value = values[slots[6]];
+          if (!(value == 0 || value == 1 || value == 2)) {
+            return make_error(ErrorCode::kBadInput,
+                              "PLY vertex " + std::to_string(item) + " class " +
+                                  format_number(value) + " is not 0, 1 or 2");
+          }
+          data.classes.push_back(static_cast<VertexClass>(static_cast<int>(value)));
+        }
+        if (slots[7] >= 0) data.radii.push_back(static_cast<float>(values[slots[7]]));
+      }
+    }
+  }
+  return {};
+}
+
+Result<PlyData> parse_ply(std::string_view bytes, const ReadOptions& options, bool want_faces,
+                          bool want_attributes) {
+  auto header = parse_header(bytes);
+  if (!header) return std::unexpected(header.error());
+  bool has_vertex = false;
+  for (const Element& element : header->elements) has_vertex |= element.name == "vertex";
+  if (!has_vertex) return make_error(ErrorCode::kBadInput, "PLY has no 'vertex' element");
+  PlyData data;
+  Result<void> status;
+  if (header->encoding == Encoding::kAscii) {
+    AsciiSource source(bytes, header->data_offset, header->data_line);
+    status = read_elements(*header, source, options, want_faces, want_attributes, data);
+  } else {
+    BinarySource source(bytes, header->data_offset,
+                        header->encoding == Encoding::kBinaryBigEndian);
+    status = read_elements(*header, source, options, want_faces, want_attributes, data);
+  }
+  if (!status) return std::unexpected(status.error());
+  return data;
+}
+
+void append_float(std::string& out, float value) {
+  char raw[4];
+  std::memcpy(raw, &value, 4);
+  if constexpr (std::endian::native == std::endian::big) {
+    std::swap(raw[0], raw[3]);
+    std::swap(raw[1], raw[2]);
+  }
+  out.append(raw, 4);
+}
+
+bool has_line_break(std::string_view text) {
+  return text.find_first_of("\r\n") != std::string_view::npos;
+}
+
+}  // namespace
+
+Result<LoadedMesh> read_ply(std::string_view bytes, const ReadOptions& options) {
+  auto data = parse_ply(bytes, options, true, false);
+  if (!data) return std::unexpected(data.error());
+  if (data->faces.empty()) {
+    return make_error(ErrorCode::kBadInput, data->has_face_element
+                                                ? "PLY face element holds no faces"
+                                                : "PLY has no 'face' element (a point cloud?)");
+  }
+  LoadedMesh loaded;
+  loaded.report.format = Format::kPly;
+  loaded.report.polygons_triangulated = data->polygons_triangulated;
+  loaded.mesh.positions = std::move(data->positions);
+  loaded.mesh.faces = std::move(data->faces);
+  return loaded;
+}
+
+Result<PointSet> read_ply_points(std::string_view bytes, const ReadOptions& options) {
+  auto data = parse_ply(bytes, options, false, true);
+  if (!data) return std::unexpected(data.error());
+  PointSet points;
+  points.positions = std::move(data->positions);
+  points.normals = std::move(data->normals);
+  points.classes = std::move(data->classes);
+  points.radii = std::move(data->radii);
+  return points;
+}
+
+Result<std::string> write_ply_points(const PointSet& points, const Metadata& metadata) {
+  const bool has_normals = !points.normals.empty();
+  const bool has_classes = !points.classes.empty();
+  const bool has_radii = !points.radii.empty();
+  std::string out = "ply\nformat binary_little_endian 1.0\n";
+  for (const auto& [key, value] : metadata) {
+    if (key.empty() || key.find_first_of(" \t\r\n") != std::string::npos ||
+        has_line_break(value)) {
+      return make_error(ErrorCode::kInvalidArgument,
+                        "metadata key " + quote(key) +
+                            " must be one word and its value one line for a PLY comment");
+    }
+    out += "comment " + key + " " + value + "\n";
+  }
+  out += "element vertex " + std::to_string(points.size()) + "\n";
+  out += "property float x\nproperty float y\nproperty float z\n";
+  if (has_normals) out += "property float nx\nproperty float ny\nproperty float nz\n";
+  if (has_classes) out += "property uchar class\n";
+  if (has_radii) out += "property float radius\n";
+  out += "end_header\n";
+  const std::size_t stride = 12 + (has_normals ? 12 : 0) + (has_classes ? 1 : 0) + (has_radii ? 4 : 0);
+  out.reserve(out.size() + stride * points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    for (int axis = 0; axis < 3; ++axis) append_float(out, static_cast<float>(points.positions[i][axis]));
+    if (has_normals) {
+      for (int axis = 0; axis < 3; ++axis) append_float(out, static_cast<float>(points.normals[i][axis]));
+    }
+    if (has_classes) out += static_cast<char>(static_cast<std::uint8_t>(points.classes[i]));
+    if (has_radii) append_float(out, points.radii[i]);
+  }
+  return out;
+}
+
+}  // namespace bluedart::core::io::detail
