@@ -58,7 +58,7 @@ TEST(Classification, SmoothShapesHaveNoFeatures) {
 }
 
 TEST(Classification, TwoFacesGiveTheDihedralFormula) {
-  // l2 = (1 - cos theta) / 2 for two faces at dihedral angle theta.
+  // l2 = (1 - |cos theta|) / 2 for two faces at dihedral angle theta.
   for (const double degrees : {10.0, 30.0, 60.0, 90.0, 135.0}) {
     const double theta = degrees * std::numbers::pi / 180;
     TriangleMesh mesh;
@@ -66,7 +66,8 @@ TEST(Classification, TwoFacesGiveTheDihedralFormula) {
                       {0.5, -std::cos(theta), std::sin(theta)}};
     mesh.faces = {{0, 1, 2}, {1, 0, 3}};
     const Eigen::Vector3d lambda = normal_tensor_eigenvalues(mesh, {0, 1});
-    EXPECT_NEAR(lambda[1], (1 - std::cos(theta)) / 2, 1e-9) << degrees;
+    // The tensor ignores normal signs: a fold past 90 degrees reads as its supplement.
+    EXPECT_NEAR(lambda[1], (1 - std::abs(std::cos(theta))) / 2, 1e-9) << degrees;
     EXPECT_NEAR(lambda.sum(), 1.0, 1e-12);
   }
 }

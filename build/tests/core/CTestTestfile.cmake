@@ -7,3 +7,6 @@
 include("/work/main/build/tests/core/mesh_test[1]_include.cmake")
 include("/work/main/build/tests/core/shapes_test[1]_include.cmake")
 include("/work/main/build/tests/core/sampler_test[1]_include.cmake")
+include("/work/main/build/tests/core/classification_test[1]_include.cmake")
+include("/work/main/build/tests/core/sampler_data_test[1]_include.cmake")
+include("/work/main/build/tests/core/io_test[1]_include.cmake")

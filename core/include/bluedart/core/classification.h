@@ -13,7 +13,7 @@ namespace bluedart::core {
 /// normal tensor T = sum_f w_f n_f n_f^T / sum_f w_f over the faces around a vertex, weighted
 /// by the face's angle at the vertex (so the result does not depend on how the faces around
 /// a vertex are cut). Two equal sides meeting at dihedral angle theta give
-/// l2 = (1 - cos theta) / 2, l3 = 0; a cube corner gives l1 = l2 = l3 = 1/3.
+/// l2 = (1 - |cos theta|) / 2, l3 = 0; a cube corner gives l1 = l2 = l3 = 1/3.
 struct ClassificationOptions {
   /// A vertex is sharp when l2 >= sharp_threshold (and not a corner). The default 0.067 is a
   /// crease of about 30 degrees. Range (0, 0.5].
