@@ -32,6 +32,7 @@ constexpr const char* kSampleHelp =
     "  --tolerance F        allowed relative count error (default 0.01)\n"
     "  --uniform            one radius everywhere (no curvature-aware radius, eq. 4)\n"
     "  --no-features        do not classify corners and sharp features\n"
+    "  --no-dither          plain midpoint subdivision (default: dithered along edges)\n"
     "  --max-vertices V     vertex budget of the subdivided mesh (default 6000000)\n"
     "  --resolution R       tessellation of builtin shapes (default 24)\n"
     "  --json               print the run report as one JSON object on stdout\n"
@@ -105,6 +106,8 @@ std::optional<int> parse(const Args& args, SampleCommand& command) {
       command.options.use_adaptive_radius = false;
     } else if (arg == "--no-features") {
       command.options.use_features = false;
+    } else if (arg == "--no-dither") {
+      command.options.subdivision.dithered = false;
     } else if (arg == "--json") {
       command.print_json = true;
     } else if (!arg.empty() && arg[0] == '-') {

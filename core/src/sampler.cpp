@@ -541,6 +541,13 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
         else below_scale = std::min(below_scale, s);
       }
       if (below_scale < 1e300 && below_scale / above_scale < 1.003) break;
+      // On regular grids n(scale) has plateaus and jumps (patch vertex sets change all at
+      // once). Once passes stop making progress, cut back a set at most 3% above N.
+      const bool stalled = history.size() >= 2 &&
+                           history[history.size() - 1].second == history[history.size() - 2].second;
+      const std::size_t cut_allowed =
+          std::max(allowed, static_cast<std::size_t>(std::ceil(0.03 * target)));
+      if ((stalled || pass >= 4) && best_over->size() - options.target_count <= cut_allowed) break;
     }
     if (!done) {
       // Exact mode aims a little above N so the pass can be cut back to exactly N.

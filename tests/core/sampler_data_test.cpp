@@ -35,7 +35,7 @@ TEST_P(PaperModel, OnSurfaceSpacedCountedAndSeeded) {
                                                mesh.positions[f[1]], mesh.positions[f[2]]),
               tolerance);
   }
-  testing::expect_patch_spacing(mesh, set);
+  testing::expect_patch_spacing(mesh, set, options);
 
   // Same seed: same points. Exact count: exactly N.
   auto again = sample(mesh, options);

@@ -62,7 +62,7 @@ TEST(Sampler, PatchesNeverOverlapUniform) {
   options.target_count = 400;
   options.use_adaptive_radius = false;
   const TriangleMesh mesh = shape("torus", 12);
-  expect_patch_spacing(mesh, run(mesh, options));
+  expect_patch_spacing(mesh, run(mesh, options), options);
 }
 
 TEST(Sampler, PatchesNeverOverlapAdaptiveWithFeatures) {
@@ -70,7 +70,7 @@ TEST(Sampler, PatchesNeverOverlapAdaptiveWithFeatures) {
   options.target_count = 400;
   for (const char* name : {"holed_box", "cylinder"}) {
     const TriangleMesh mesh = shape(name, 8);
-    expect_patch_spacing(mesh, run(mesh, options));
+    expect_patch_spacing(mesh, run(mesh, options), options);
   }
 }
 
@@ -84,7 +84,7 @@ TEST(Sampler, ResultIsMaximalOnTheGrid) {
   const TriangleMesh mesh = shape("sphere", 8);
   const SampleSet set = run(mesh, options);
   ASSERT_FALSE(set.report.truncated);
-  const SampledGraph located = locate_samples(mesh, set);
+  const SampledGraph located = locate_samples(mesh, set, options);
   const std::size_t n = located.graph.positions.size();
   std::vector<bool> covered(n, false);
   for (std::size_t s = 0; s < set.points.size(); ++s) {

@@ -105,10 +105,13 @@ struct SampledGraph {
   std::vector<int> sample_vertex;
 };
 
-inline SampledGraph locate_samples(const TriangleMesh& input, const SampleSet& set) {
+inline SampledGraph locate_samples(const TriangleMesh& input, const SampleSet& set,
+                                   const core::SampleOptions& options) {
   auto checked = core::check_mesh(input);
   EXPECT_TRUE(checked.has_value());
-  const SubdividedMesh sub = core::subdivide(checked->mesh, set.report.subdivision_levels, {});
+  core::SubdivisionOptions subdivision = options.subdivision;
+  subdivision.seed ^= options.seed;  // as sample() seeds it
+  const SubdividedMesh sub = core::subdivide(checked->mesh, set.report.subdivision_levels, subdivision);
   SampledGraph result{TestGraph(sub.mesh), {}};
   std::map<std::array<double, 3>, int> by_position;
   for (std::size_t v = 0; v < sub.mesh.positions.size(); ++v) {
@@ -125,8 +128,9 @@ inline SampledGraph locate_samples(const TriangleMesh& input, const SampleSet& s
 
 // Patches are disjoint on M_sub, so two samples are at least R(a) + R(b) - h apart along the
 // graph (h = longest M_sub edge: the two patches can end on the two ends of one edge).
-inline void expect_patch_spacing(const TriangleMesh& mesh, const SampleSet& set) {
-  const SampledGraph located = locate_samples(mesh, set);
+inline void expect_patch_spacing(const TriangleMesh& mesh, const SampleSet& set,
+                                 const core::SampleOptions& options) {
+  const SampledGraph located = locate_samples(mesh, set, options);
   float max_radius = 0;
   for (float r : set.points.radii) max_radius = std::max(max_radius, r);
   const double h = located.graph.max_edge;

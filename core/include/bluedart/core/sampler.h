@@ -46,7 +46,10 @@ struct SampleOptions {
   double sharp_curvature_c = -8.0;  ///< eq. 4 C on sharp features. Range [-100, 0].
   double smooth_curvature_c = -6.0; ///< eq. 4 C on smooth regions. Range [-100, 0].
   MeshCheckOptions check;
-  SubdivisionOptions subdivision;
+  /// M_sub is dithered by default: on regular grids (CAD tessellations, subdivided meshes)
+  /// undithered Dijkstra distances take few distinct values, which aligns the pattern with the
+  /// grid and makes the count a step function of the radius.
+  SubdivisionOptions subdivision{.dithered = true};
   ClassificationOptions classification;
   ProgressCallback progress;        ///< optional
 };
