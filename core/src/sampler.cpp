@@ -62,43 +62,6 @@ std::unexpected<Error> cancelled() {
   return make_error(ErrorCode::kCancelled, "sampling cancelled by the caller");
 }
 
-// Sorted undirected edges of the input with the faces on each, for the vertices of M_sub that
-// lie on an input edge (their class and normal come from that edge's faces).
-class InputEdges {
- public:
-  explicit InputEdges(const TriangleMesh& mesh) {
-    entries_.reserve(mesh.faces.size() * 3);
-    for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
-      for (int k = 0; k < 3; ++k) {
-        entries_.push_back({key(mesh.faces[f][k], mesh.faces[f][(k + 1) % 3]),
-                            static_cast<FaceIndex>(f)});
-      }
-    }
-    std::sort(entries_.begin(), entries_.end(),
-              [](const Entry& a, const Entry& b) { return a.key < b.key; });
-  }
-
-  // Faces incident to input edge (a, b).
-  std::vector<FaceIndex> faces_of(VertexIndex a, VertexIndex b) const {
-    const std::uint64_t wanted = key(a, b);
-    auto it = std::lower_bound(entries_.begin(), entries_.end(), wanted,
-                               [](const Entry& e, std::uint64_t k) { return e.key < k; });
-    std::vector<FaceIndex> faces;
-    for (; it != entries_.end() && it->key == wanted; ++it) faces.push_back(it->face);
-    return faces;
-  }
-
- private:
-  struct Entry {
-    std::uint64_t key;
-    FaceIndex face;
-  };
-  static std::uint64_t key(VertexIndex a, VertexIndex b) {
-    return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
-  }
-  std::vector<Entry> entries_;
-};
-
 // Faces around each input vertex, in compressed rows.
 class VertexFaces {
  public:
@@ -116,6 +79,17 @@ class VertexFaces {
 
   std::vector<FaceIndex> faces_of(VertexIndex v) const {
     return {faces_.begin() + start_[v], faces_.begin() + start_[v + 1]};
+  }
+
+  // Faces incident to the edge (a, b): those around a that also use b.
+  std::vector<FaceIndex> faces_of_edge(const TriangleMesh& mesh, VertexIndex a,
+                                       VertexIndex b) const {
+    std::vector<FaceIndex> faces;
+    for (std::uint32_t i = start_[a]; i < start_[a + 1]; ++i) {
+      const auto& face = mesh.faces[faces_[i]];
+      if (face[0] == b || face[1] == b || face[2] == b) faces.push_back(faces_[i]);
+    }
+    return faces;
   }
 
  private:
@@ -141,8 +115,7 @@ Eigen::Vector3d blended_normal(const TriangleMesh& mesh, const std::vector<FaceI
 // M_sub prepared for dart throwing: the graph, each vertex's class and eq. 4 radius factor,
 // and the throw order.
 struct PreparedSurface {
-  SubdividedMesh sub;
-  SurfaceGraph graph;
+  SubdividedGraph sub;
   std::vector<VertexClass> classes;
   std::vector<float> radius_factor;  // R(v) / R_min
   std::vector<std::uint32_t> order;  // corners, then sharp, then smooth; each shuffled
@@ -151,17 +124,15 @@ struct PreparedSurface {
 // Class and radius factor of every M_sub vertex from the input's features: input vertices
 // keep theirs; a vertex on an input edge is sharp when that edge is a crease; a vertex inside
 // a face is smooth. Curvatures l2, l3 are interpolated barycentrically (a smooth field).
-void assign_features(const TriangleMesh& input, const SampleOptions& options,
-                     PreparedSurface& surface) {
-  const std::size_t vertex_count = surface.sub.mesh.positions.size();
+void assign_features(const TriangleMesh& input, const VertexFaces& vertex_faces,
+                     const SampleOptions& options, PreparedSurface& surface) {
+  const std::size_t vertex_count = surface.sub.positions.size();
   surface.classes.assign(vertex_count, VertexClass::kSmooth);
   surface.radius_factor.assign(vertex_count, 1.0f);
   VertexFeatures features;
   if (options.use_features || options.use_adaptive_radius) {
     features = classify_vertices(input, options.classification);
   }
-  std::optional<InputEdges> edges;
-  if (options.use_features) edges.emplace(input);
   // Crease test of an input edge, cached per (face, local edge) slot.
   std::vector<std::int8_t> edge_is_crease(input.faces.size() * 3, -1);
 
@@ -185,7 +156,7 @@ void assign_features(const TriangleMesh& input, const SampleOptions& options,
         std::int8_t& cached = edge_is_crease[location.face * 3 + k];
         if (cached < 0) {
           const Eigen::Vector3d lambda =
-              normal_tensor_eigenvalues(input, edges->faces_of(face[first], face[second]));
+              normal_tensor_eigenvalues(input, vertex_faces.faces_of_edge(input, face[first], face[second]));
           cached = lambda[1] >= options.classification.sharp_threshold ? 1 : 0;
         }
         if (cached == 1) vertex_class = VertexClass::kSharp;
@@ -213,7 +184,7 @@ void build_order(std::uint64_t seed, PreparedSurface& surface, SampleReport& rep
   std::array<std::vector<std::uint32_t>, 3> by_class;
   for (std::uint32_t v = 0; v < surface.classes.size(); ++v) {
     // Isolated vertices (no edge) cannot hold a patch: leave them out.
-    if (surface.graph.offsets[v] == surface.graph.offsets[v + 1]) continue;
+    if (surface.sub.graph.offsets[v] == surface.sub.graph.offsets[v + 1]) continue;
     by_class[static_cast<int>(surface.classes[v])].push_back(v);
   }
   std::mt19937_64 random(seed);
@@ -244,8 +215,8 @@ class DartThrower {
  public:
   explicit DartThrower(const PreparedSurface& surface)
       : surface_(surface),
-        search_(surface.graph),
-        clearance_(surface.graph.vertex_count()) {
+        search_(surface.sub.graph),
+        clearance_(surface.sub.graph.vertex_count()) {
     for (const float factor : surface.radius_factor) max_factor_ = std::max(max_factor_, factor);
   }
 
@@ -293,7 +264,7 @@ class DartThrower {
   // Multi-source Dijkstra from the new patch (all at 0) over clearance_, relaxing only where
   // the clearance drops, up to the largest radius any candidate can have.
   void lower_clearance(float max_radius) {
-    const auto& graph = surface_.graph;
+    const auto& graph = surface_.sub.graph;
     heap_.clear();
     for (const std::uint32_t v : patch_) {
       for (std::uint32_t e = graph.offsets[v]; e < graph.offsets[v + 1]; ++e) {
@@ -456,25 +427,18 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   PreparedSurface surface;
   SubdivisionOptions subdivision_options = options.subdivision;
   subdivision_options.seed ^= options.seed;
-  surface.sub = subdivide(input, plan.levels, subdivision_options);
+  surface.sub = subdivide_to_graph(input, plan.levels, subdivision_options);
   report.subdivision_levels = plan.levels;
   report.subdivision_budget_limited = plan.budget_limited;
-  report.sub_vertices = surface.sub.mesh.positions.size();
-  report.sub_faces = surface.sub.mesh.faces.size();
+  report.sub_vertices = surface.sub.positions.size();
+  report.sub_faces = surface.sub.face_count;
   report.timings.subdivide_ms = elapsed_ms(stage_start);
-
-  // Graph of M_sub; its faces are not needed past this point.
-  if (!progress.report(Stage::kGraph, 0.2)) return cancelled();
-  stage_start = Clock::now();
-  surface.graph = build_graph(surface.sub.mesh);
-  surface.sub.mesh.faces = {};
-  surface.sub.parent_face = {};
-  report.timings.graph_ms = elapsed_ms(stage_start);
 
   // Classes, radius factors and the throw order.
   if (!progress.report(Stage::kClassify, 0.3)) return cancelled();
   stage_start = Clock::now();
-  assign_features(input, options, surface);
+  const VertexFaces vertex_faces(input);
+  assign_features(input, vertex_faces, options, surface);
   build_order(options.seed, surface, report);
   report.timings.classify_ms = elapsed_ms(stage_start);
   if (options.target_count > surface.order.size()) {
@@ -584,8 +548,6 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   report.timings.throw_ms = elapsed_ms(stage_start);
 
   // The samples: positions on M_sub, normals from the input faces around them.
-  const InputEdges edges(input);
-  const VertexFaces vertex_faces(input);
   PointSet& points = result.points;
   points.positions.reserve(chosen.size());
   for (const std::uint32_t v : chosen) {
@@ -602,14 +564,14 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
         if (location.barycentric[i] == 0.0f) continue;
         (first < 0 ? first : second) = i;
       }
-      around = edges.faces_of(face[first], face[second]);
+      around = vertex_faces.faces_of_edge(input, face[first], face[second]);
     } else {
       for (int i = 0; i < 3; ++i) {
         if (location.barycentric[i] == 0.0f) continue;
         around = vertex_faces.faces_of(face[i]);
       }
     }
-    points.positions.push_back(surface.sub.mesh.positions[v]);
+    points.positions.push_back(surface.sub.positions[v]);
     points.normals.push_back(blended_normal(input, around));
     points.classes.push_back(surface.classes[v]);
     points.radii.push_back(

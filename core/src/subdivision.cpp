@@ -7,6 +7,8 @@
 #include <random>
 #include <vector>
 
+#include "bluedart/core/geodesic.h"
+
 namespace bluedart::core {
 namespace {
 
@@ -122,6 +124,132 @@ SubdivisionPlan plan_subdivision(const TriangleMesh& mesh, double min_radius,
   return plan;
 }
 
+namespace {
+
+// Dither draw in [-amount, amount] from 53 random bits (not std::uniform_real_distribution,
+// whose algorithm differs between standard libraries: same seed, same M_sub everywhere).
+double dither_shift(std::mt19937_64& random, double amount) {
+  const double unit = static_cast<double>(random() >> 11) * 0x1.0p-53;
+  return (2.0 * unit - 1.0) * amount;
+}
+
+// Location of the input vertices: any face using each, with a unit coordinate.
+std::vector<SurfaceLocation> input_locations(const TriangleMesh& mesh) {
+  std::vector<SurfaceLocation> location(mesh.positions.size());
+  std::vector<bool> located(mesh.positions.size(), false);
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const VertexIndex v = mesh.faces[f][k];
+      if (located[v]) continue;
+      located[v] = true;
+      location[v].face = static_cast<FaceIndex>(f);
+      location[v].barycentric = Eigen::Vector3f::Zero();
+      location[v].barycentric[k] = 1.0f;
+    }
+  }
+  return location;
+}
+
+// One 1-to-4 split of `current`. New edge vertices are appended to `current.positions` and
+// `location`. With `graph_edges` null the new faces replace current.faces (and parents);
+// otherwise the faces are not built and the new level's edges are appended to *graph_edges
+// instead (each undirected edge exactly once: two halves per old edge, three per old face).
+void split_level(const TriangleMesh& input, TriangleMesh& current,
+                 std::vector<FaceIndex>& parent_face, std::vector<SurfaceLocation>& location,
+                 std::mt19937_64& random, const SubdivisionOptions& options,
+                 std::vector<std::array<std::uint32_t, 2>>* graph_edges) {
+  const std::size_t old_vertex_count = current.positions.size();
+  EdgeTable table(current);
+  std::uint32_t next_id = static_cast<std::uint32_t>(old_vertex_count);
+  std::vector<std::array<VertexIndex, 3>> faces;
+  std::vector<FaceIndex> parents;
+  if (graph_edges == nullptr) {
+    faces.reserve(current.faces.size() * 4);
+    parents.reserve(current.faces.size() * 4);
+  } else {
+    graph_edges->reserve(current.faces.size() * 9 / 2 + 16);
+  }
+  const std::size_t new_vertex_bound = old_vertex_count + current.faces.size() * 3 / 2 + 16;
+  current.positions.reserve(new_vertex_bound);
+  location.reserve(new_vertex_bound);
+
+  for (std::size_t f = 0; f < current.faces.size(); ++f) {
+    const auto corner = current.faces[f];
+    const FaceIndex parent = parent_face[f];
+    std::array<VertexIndex, 3> mid{};
+    for (int k = 0; k < 3; ++k) {
+      const VertexIndex a = corner[k];
+      const VertexIndex b = corner[(k + 1) % 3];
+      const std::uint32_t id = table.find_or_insert(a, b, next_id);
+      mid[k] = id;
+      if (id != current.positions.size()) continue;
+      // New edge vertex at a + t (b - a), t = 1/2 or dithered along the edge.
+      const double t = options.dithered ? 0.5 + dither_shift(random, options.dither_amount) : 0.5;
+      current.positions.push_back(current.positions[a] +
+                                  t * (current.positions[b] - current.positions[a]));
+      SurfaceLocation vertex_location;
+      vertex_location.face = parent;
+      const Eigen::Vector3f bary_a = coordinates_in(input, location[a], parent);
+      const Eigen::Vector3f bary_b = coordinates_in(input, location[b], parent);
+      vertex_location.barycentric =
+          static_cast<float>(1.0 - t) * bary_a + static_cast<float>(t) * bary_b;
+      // Keep exact zeros: a coordinate zero at both ends stays zero.
+      for (int i = 0; i < 3; ++i) {
+        if (bary_a[i] == 0.0f && bary_b[i] == 0.0f) vertex_location.barycentric[i] = 0.0f;
+      }
+      location.push_back(vertex_location);
+      if (graph_edges != nullptr) {
+        graph_edges->push_back({a, id});
+        graph_edges->push_back({id, b});
+      }
+    }
+    if (graph_edges == nullptr) {
+      faces.push_back({corner[0], mid[0], mid[2]});
+      faces.push_back({mid[0], corner[1], mid[1]});
+      faces.push_back({mid[2], mid[1], corner[2]});
+      faces.push_back({mid[0], mid[1], mid[2]});
+      for (int i = 0; i < 4; ++i) parents.push_back(parent);
+    } else {
+      graph_edges->push_back({mid[0], mid[1]});
+      graph_edges->push_back({mid[1], mid[2]});
+      graph_edges->push_back({mid[2], mid[0]});
+    }
+  }
+  if (graph_edges == nullptr) {
+    current.faces = std::move(faces);
+    parent_face = std::move(parents);
+  }
+}
+
+// Compressed-row graph from a list of unique undirected edges.
+SurfaceGraph graph_from_edges(const std::vector<Eigen::Vector3d>& positions,
+                              const std::vector<std::array<std::uint32_t, 2>>& edges) {
+  SurfaceGraph graph;
+  graph.offsets.assign(positions.size() + 1, 0);
+  for (const auto& edge : edges) {
+    ++graph.offsets[edge[0] + 1];
+    ++graph.offsets[edge[1] + 1];
+  }
+  for (std::size_t v = 0; v < positions.size(); ++v) graph.offsets[v + 1] += graph.offsets[v];
+  graph.neighbors.resize(graph.offsets.back());
+  graph.lengths.resize(graph.offsets.back());
+  std::vector<std::uint32_t> fill(graph.offsets.begin(), graph.offsets.end() - 1);
+  for (const auto& [a, b] : edges) {
+    const float length = static_cast<float>((positions[a] - positions[b]).norm());
+    graph.neighbors[fill[a]] = b;
+    graph.lengths[fill[a]++] = length;
+    graph.neighbors[fill[b]] = a;
+    graph.lengths[fill[b]++] = length;
+  }
+  return graph;
+}
+
+std::mt19937_64 dither_random(const SubdivisionOptions& options) {
+  return std::mt19937_64(options.seed ^ 0x9e3779b97f4a7c15ULL);
+}
+
+}  // namespace
+
 SubdividedMesh subdivide(const TriangleMesh& mesh, int levels, const SubdivisionOptions& options) {
   SubdividedMesh result;
   result.mesh = mesh;
@@ -130,74 +258,41 @@ SubdividedMesh subdivide(const TriangleMesh& mesh, int levels, const Subdivision
   for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
     result.parent_face[f] = static_cast<FaceIndex>(f);
   }
-  // Input vertices: the location of each is any face using it, with a unit coordinate.
-  result.location.assign(mesh.positions.size(), SurfaceLocation{});
-  std::vector<bool> located(mesh.positions.size(), false);
-  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
-    for (int k = 0; k < 3; ++k) {
-      const VertexIndex v = mesh.faces[f][k];
-      if (located[v]) continue;
-      located[v] = true;
-      SurfaceLocation location;
-      location.face = static_cast<FaceIndex>(f);
-      location.barycentric = Eigen::Vector3f::Zero();
-      location.barycentric[k] = 1.0f;
-      result.location[v] = location;
-    }
-  }
-
-  std::mt19937_64 random(options.seed ^ 0x9e3779b97f4a7c15ULL);
-  std::uniform_real_distribution<double> shift(-options.dither_amount, options.dither_amount);
-
+  result.location = input_locations(mesh);
+  std::mt19937_64 random = dither_random(options);
   for (int level = 0; level < levels; ++level) {
-    TriangleMesh& current = result.mesh;
-    const std::size_t old_vertex_count = current.positions.size();
-    EdgeTable table(current);
-    std::uint32_t next_id = static_cast<std::uint32_t>(old_vertex_count);
-    std::vector<std::array<VertexIndex, 3>> faces;
-    faces.reserve(current.faces.size() * 4);
-    std::vector<FaceIndex> parents;
-    parents.reserve(current.faces.size() * 4);
-    // Upper bound on new vertices: one per face edge.
-    current.positions.reserve(old_vertex_count + current.faces.size() * 3 / 2 + 16);
-    result.location.reserve(current.positions.capacity());
-
-    for (std::size_t f = 0; f < current.faces.size(); ++f) {
-      const auto corner = current.faces[f];
-      const FaceIndex parent = result.parent_face[f];
-      std::array<VertexIndex, 3> mid{};
-      for (int k = 0; k < 3; ++k) {
-        const VertexIndex a = corner[k];
-        const VertexIndex b = corner[(k + 1) % 3];
-        const std::uint32_t id = table.find_or_insert(a, b, next_id);
-        mid[k] = id;
-        if (id == current.positions.size()) {
-          // New edge vertex at a + t (b - a), t = 1/2 or dithered along the edge.
-          const double t = options.dithered ? 0.5 + shift(random) : 0.5;
-          current.positions.push_back(current.positions[a] +
-                                      t * (current.positions[b] - current.positions[a]));
-          SurfaceLocation location;
-          location.face = parent;
-          const Eigen::Vector3f bary_a = coordinates_in(mesh, result.location[a], parent);
-          const Eigen::Vector3f bary_b = coordinates_in(mesh, result.location[b], parent);
-          location.barycentric = static_cast<float>(1.0 - t) * bary_a +
-                                 static_cast<float>(t) * bary_b;
-          // Keep exact zeros: a coordinate zero at both ends stays zero.
-          for (int i = 0; i < 3; ++i) {
-            if (bary_a[i] == 0.0f && bary_b[i] == 0.0f) location.barycentric[i] = 0.0f;
-          }
-          result.location.push_back(location);
-        }
-      }
-      faces.push_back({corner[0], mid[0], mid[2]});
-      faces.push_back({mid[0], corner[1], mid[1]});
-      faces.push_back({mid[2], mid[1], corner[2]});
-      faces.push_back({mid[0], mid[1], mid[2]});
-      for (int i = 0; i < 4; ++i) parents.push_back(parent);
-    }
-    current.faces = std::move(faces);
-    result.parent_face = std::move(parents);
+    split_level(mesh, result.mesh, result.parent_face, result.location, random, options, nullptr);
   }
+  return result;
+}
+
+SubdividedGraph subdivide_to_graph(const TriangleMesh& mesh, int levels,
+                                   const SubdivisionOptions& options) {
+  SubdividedGraph result;
+  result.levels = levels;
+  result.face_count = mesh.faces.size() << (2 * levels);
+  if (levels == 0) {
+    result.positions = mesh.positions;
+    result.location = input_locations(mesh);
+    result.graph = build_graph(mesh);
+    return result;
+  }
+  // All but the last level as faces; the last one straight into graph edges (same order of
+  // dither draws as subdivide(), so both give the same vertices).
+  TriangleMesh current = mesh;
+  std::vector<FaceIndex> parent_face(mesh.faces.size());
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) parent_face[f] = static_cast<FaceIndex>(f);
+  result.location = input_locations(mesh);
+  std::mt19937_64 random = dither_random(options);
+  for (int level = 0; level + 1 < levels; ++level) {
+    split_level(mesh, current, parent_face, result.location, random, options, nullptr);
+  }
+  std::vector<std::array<std::uint32_t, 2>> edges;
+  split_level(mesh, current, parent_face, result.location, random, options, &edges);
+  current.faces = {};
+  parent_face = {};
+  result.positions = std::move(current.positions);
+  result.graph = graph_from_edges(result.positions, edges);
   return result;
 }
 

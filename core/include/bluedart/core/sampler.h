@@ -59,7 +59,7 @@ struct StageTimings {
   double check_ms = 0;
   double subdivide_ms = 0;
   double classify_ms = 0;
-  double graph_ms = 0;
+  double graph_ms = 0;      ///< 0: the graph is built with the last level (in subdivide_ms)
   double throw_ms = 0;
   double total_ms = 0;
 };

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include "bluedart/core/geodesic.h"
 #include "bluedart/core/mesh.h"
 
 namespace bluedart::core {
@@ -67,5 +68,18 @@ SubdivisionPlan plan_subdivision(const TriangleMesh& mesh, double min_radius,
 /// Applies `levels` midpoint subdivisions (1-to-4 splits), dithered when asked.
 /// Precondition: `mesh` passed check_mesh (valid indices).
 SubdividedMesh subdivide(const TriangleMesh& mesh, int levels, const SubdivisionOptions& options);
+
+/// M_sub as the dart thrower needs it: positions, input locations and the edge graph, with
+/// no face list (the last level's edges are generated directly, which saves the faces' memory
+/// and the graph's deduplication). Same vertices, in the same order, as subdivide().
+struct SubdividedGraph {
+  std::vector<Eigen::Vector3d> positions;
+  std::vector<SurfaceLocation> location;
+  SurfaceGraph graph;
+  std::size_t face_count = 0;  ///< faces M_sub has (not stored)
+  int levels = 0;
+};
+SubdividedGraph subdivide_to_graph(const TriangleMesh& mesh, int levels,
+                                   const SubdivisionOptions& options);
 
 }  // namespace bluedart::core
