@@ -75,13 +75,10 @@ Eigen::Vector3f coordinates_in(const TriangleMesh& input, const SurfaceLocation&
   return result;
 }
 
+// Counts for planning. Edges are estimated as 3F/2 (exact for closed manifolds, a slight
+// undercount with boundaries), which keeps planning O(1) instead of a pass over all edges.
 Counts counts_of(const TriangleMesh& mesh) {
-  std::uint32_t edge_count = 0;
-  EdgeTable table(mesh);
-  for (const auto& face : mesh.faces) {
-    for (int k = 0; k < 3; ++k) table.find_or_insert(face[k], face[(k + 1) % 3], edge_count);
-  }
-  return {mesh.positions.size(), edge_count, mesh.faces.size()};
+  return {mesh.positions.size(), (3 * mesh.faces.size() + 1) / 2, mesh.faces.size()};
 }
 
 }  // namespace
