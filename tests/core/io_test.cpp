@@ -962,10 +962,9 @@ TEST(SharedData, BrokenOffIsASoupOfComponents) {
   auto checked = check_mesh(loaded->mesh);
   ASSERT_TRUE(checked.has_value()) << checked.error().message;
   EXPECT_EQ(checked->report.non_manifold_edges, 8u);
-  // Welding merges duplicated positions, which joins some of the raw components.
-  EXPECT_GT(checked->report.welded_vertices, 0u);
-  EXPECT_LT(checked->report.components, 87u);
-  EXPECT_GT(checked->report.components, 1u);
+  // Welding merges 13 duplicated positions, which joins some of the raw components.
+  EXPECT_EQ(checked->report.welded_vertices, 13u);
+  EXPECT_EQ(checked->report.components, 84u);
   EXPECT_GT(checked->report.boundary_edges, 0u);
 }
 
