@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <numeric>
 #include <string>
@@ -17,12 +18,6 @@ namespace bluedart::core {
 namespace {
 
 constexpr VertexIndex kNoVertex = 0xffffffffu;
-
-// A 64-bit sort key with a 32-bit payload (a face index).
-struct KeyedItem {
-  std::uint64_t key;
-  std::uint32_t value;
-};
 
 // Sorts a short range by insertion (the per-vertex lists here hold about a dozen items), a
 // long one with std::sort.
@@ -82,33 +77,85 @@ double triangle_area(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
 
 // Welds bit-identical positions among the vertices marked in `is_referenced`. Returns the
 // representative of each vertex (itself when not welded).
+std::uint64_t mix64(std::uint64_t x) {
+  x ^= x >> 30;
+  x *= 0xbf58476d1ce4e5b9ull;
+  x ^= x >> 27;
+  x *= 0x94d049bb133111ebull;
+  x ^= x >> 31;
+  return x;
+}
+
+std::uint64_t bits_of(double value) {
+  if (value == 0.0) value = 0.0;  // -0.0 and +0.0 are the same position
+  std::uint64_t bits;
+  std::memcpy(&bits, &value, sizeof bits);
+  return bits;
+}
+
+// Stable LSD radix sort of (hash << 32 | payload) items by their upper 32 bits.
+void sort_by_hash(std::vector<std::uint64_t>& items) {
+  std::vector<std::uint64_t> scratch(items.size());
+  constexpr int kShifts[3] = {32, 43, 54};
+  constexpr int kWidths[3] = {11, 11, 10};
+  std::vector<std::uint32_t> counts(std::size_t{1} << 11);
+  for (int pass = 0; pass < 3; ++pass) {
+    const std::uint64_t mask = (std::uint64_t{1} << kWidths[pass]) - 1;
+    std::fill(counts.begin(), counts.end(), 0u);
+    for (std::uint64_t item : items) ++counts[(item >> kShifts[pass]) & mask];
+    std::uint32_t running = 0;
+    for (std::uint32_t& count : counts) {
+      const std::uint32_t here = count;
+      count = running;
+      running += here;
+    }
+    for (std::uint64_t item : items) scratch[counts[(item >> kShifts[pass]) & mask]++] = item;
+    items.swap(scratch);
+  }
+}
+
+// Groups the items (hash << 32 | payload, sorted by hash with payloads ascending inside a hash)
+// into runs of equal hash and calls same(a, b) only within a run, to tell true matches from
+// hash collisions. For each payload that equals an earlier one, calls on_match(later, first).
+template <class Same, class OnMatch>
+void match_equal(const std::vector<std::uint64_t>& items, Same same, OnMatch on_match) {
+  for (std::size_t begin = 0; begin < items.size();) {
+    std::size_t end = begin + 1;
+    while (end < items.size() && (items[end] >> 32) == (items[begin] >> 32)) ++end;
+    for (std::size_t i = begin + 1; i < end; ++i) {
+      const auto later = static_cast<std::uint32_t>(items[i]);
+      for (std::size_t j = begin; j < i; ++j) {
+        const auto earlier = static_cast<std::uint32_t>(items[j]);
+        if (same(earlier, later)) {
+          on_match(later, earlier);
+          break;
+        }
+      }
+    }
+    begin = end;
+  }
+}
+
+// Welds bit-identical positions among the vertices marked in `is_referenced` (hashing, then a
+// radix sort by hash). Returns the representative of each vertex: the lowest index of its
+// position, or itself.
 std::vector<VertexIndex> weld_exact(const std::vector<Eigen::Vector3d>& positions,
                                     const std::vector<bool>& is_referenced) {
-  struct Entry {
-    double x, y, z;
-    VertexIndex vertex;
-  };
-  std::vector<Entry> entries;
-  entries.reserve(positions.size());
+  std::vector<std::uint64_t> items;
+  items.reserve(positions.size());
   for (VertexIndex v = 0; v < positions.size(); ++v) {
-    if (is_referenced[v]) entries.push_back({positions[v].x(), positions[v].y(), positions[v].z(), v});
+    if (!is_referenced[v]) continue;
+    const Eigen::Vector3d& p = positions[v];
+    const std::uint64_t hash =
+        mix64(bits_of(p.x()) ^ mix64(bits_of(p.y()) ^ mix64(bits_of(p.z()))));
+    items.push_back((hash & 0xffffffff00000000ull) | v);
   }
-  // Ties broken by index so the smallest index of a group becomes its representative.
-  std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
-    if (a.x != b.x) return a.x < b.x;
-    if (a.y != b.y) return a.y < b.y;
-    if (a.z != b.z) return a.z < b.z;
-    return a.vertex < b.vertex;
-  });
+  sort_by_hash(items);
   std::vector<VertexIndex> representative(positions.size());
   std::iota(representative.begin(), representative.end(), VertexIndex{0});
-  for (std::size_t i = 1; i < entries.size(); ++i) {
-    const Entry& previous = entries[i - 1];
-    const Entry& current = entries[i];
-    if (previous.x == current.x && previous.y == current.y && previous.z == current.z) {
-      representative[current.vertex] = representative[previous.vertex];
-    }
-  }
+  match_equal(
+      items, [&](VertexIndex a, VertexIndex b) { return positions[a] == positions[b]; },
+      [&](VertexIndex later, VertexIndex first) { representative[later] = representative[first]; });
   return representative;
 }
 
@@ -301,33 +348,27 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
   }
 
   // Phase 4: drop duplicate faces (same vertex set, any order or winding); the first stays.
-  // Faces are bucketed by their lowest vertex, then each small bucket is sorted by the other two.
+  // Faces are hashed by their sorted vertex triple and radix-sorted by hash.
   {
-    std::vector<std::uint32_t> bucket_start(vertex_count + 1, 0);
-    for (const auto& face : faces) ++bucket_start[std::min({face[0], face[1], face[2]}) + 1];
-    for (std::size_t v = 0; v < vertex_count; ++v) bucket_start[v + 1] += bucket_start[v];
-    std::vector<KeyedItem> buckets(faces.size());
-    {
-      std::vector<std::uint32_t> fill(bucket_start.begin(), bucket_start.end() - 1);
-      for (std::size_t f = 0; f < faces.size(); ++f) {
-        std::array<VertexIndex, 3> t = faces[f];
-        std::sort(t.begin(), t.end());
-        buckets[fill[t[0]]++] = {(static_cast<std::uint64_t>(t[1]) << 32) | t[2],
-                                 static_cast<std::uint32_t>(f)};
-      }
+    const auto sorted_triple = [&](std::size_t f) {
+      std::array<VertexIndex, 3> t = faces[f];
+      if (t[0] > t[1]) std::swap(t[0], t[1]);
+      if (t[1] > t[2]) std::swap(t[1], t[2]);
+      if (t[0] > t[1]) std::swap(t[0], t[1]);
+      return t;
+    };
+    std::vector<std::uint64_t> items(faces.size());
+    for (std::size_t f = 0; f < faces.size(); ++f) {
+      const std::array<VertexIndex, 3> t = sorted_triple(f);
+      const std::uint64_t hash = mix64((static_cast<std::uint64_t>(t[0]) << 32 | t[1]) ^
+                                       mix64(t[2] + 0x9e3779b97f4a7c15ull));
+      items[f] = (hash & 0xffffffff00000000ull) | f;
     }
+    sort_by_hash(items);
     std::vector<bool> is_duplicate(faces.size(), false);
-    for (std::size_t v = 0; v < vertex_count; ++v) {
-      const auto first = buckets.begin() + bucket_start[v];
-      const auto last = buckets.begin() + bucket_start[v + 1];
-      if (last - first < 2) continue;
-      sort_small(first, last, [](const KeyedItem& x, const KeyedItem& y) {
-        return x.key != y.key ? x.key < y.key : x.value < y.value;
-      });
-      for (auto it = first + 1; it != last; ++it) {
-        if (it->key == (it - 1)->key) is_duplicate[it->value] = true;
-      }
-    }
+    match_equal(
+        items, [&](std::uint32_t a, std::uint32_t b) { return sorted_triple(a) == sorted_triple(b); },
+        [&](std::uint32_t later, std::uint32_t) { is_duplicate[later] = true; });
     std::size_t kept = 0;
     for (std::size_t f = 0; f < faces.size(); ++f) {
       if (is_duplicate[f]) {
@@ -373,17 +414,17 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
   // (counted at the lower endpoint). Faces at v sharing an edge (v, x) belong to one fan; a
   // vertex with more than one fan is pinched (non-manifold vertex).
   {
+    // Counts, inclusive prefix sums (row ends), then each row filled from its end, which
+    // leaves link_start[v] at the start of row v.
     std::vector<std::uint32_t> link_start(out_vertex_count + 1, 0);
     for (const auto& face : out_faces) {
-      for (VertexIndex v : face) ++link_start[v + 1];
+      for (VertexIndex v : face) ++link_start[v];
     }
-    for (std::size_t v = 0; v < out_vertex_count; ++v) link_start[v + 1] += link_start[v];
+    for (std::size_t v = 1; v < out_vertex_count; ++v) link_start[v] += link_start[v - 1];
+    link_start[out_vertex_count] = link_start[out_vertex_count - 1];
     std::vector<FaceIndex> link(link_start[out_vertex_count]);  // faces at each vertex
-    {
-      std::vector<std::uint32_t> fill(link_start.begin(), link_start.end() - 1);
-      for (FaceIndex f = 0; f < out_faces.size(); ++f) {
-        for (VertexIndex v : out_faces[f]) link[fill[v]++] = f;
-      }
+    for (FaceIndex f = static_cast<FaceIndex>(out_faces.size()); f-- > 0;) {
+      for (VertexIndex v : out_faces[f]) link[--link_start[v]] = f;
     }
     std::vector<std::uint64_t> ends;       // (link vertex << 32) | local face slot
     std::vector<std::uint32_t> fan_parent;  // local disjoint sets over v's faces
