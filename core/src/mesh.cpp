@@ -318,10 +318,13 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
     box.max = box.max.cwiseMax(mesh.positions[v]);
   }
   const double diagonal = box.diagonal();
+  // Below 1e-15 of the diagonal a tolerance is under the coordinates' rounding (and grid cell
+  // coordinates would overflow): weld bit-identical positions only.
   const double weld_distance = options.weld_tolerance * diagonal;
+  const bool use_grid = options.weld_tolerance >= 1e-15 && weld_distance > 0.0;
   const std::vector<VertexIndex> representative =
-      weld_distance > 0.0 ? weld_within(mesh.positions, is_referenced, box.min, weld_distance)
-                          : weld_exact(mesh.positions, is_referenced);
+      use_grid ? weld_within(mesh.positions, is_referenced, box.min, weld_distance)
+               : weld_exact(mesh.positions, is_referenced);
   for (std::size_t v = 0; v < vertex_count; ++v) {
     if (representative[v] != v) ++report.welded_vertices;
   }

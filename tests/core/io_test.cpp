@@ -320,6 +320,12 @@ TEST(ObjReader, ErrorsNameTheLineAndToken) {
   EXPECT_THAT(no_faces.error().message, HasSubstr("no faces"));
 }
 
+TEST(ObjReader, ByteOrderMarkIsSkipped) {
+  auto loaded = read_mesh("\xEF\xBB\xBFv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  ASSERT_TRUE(loaded.has_value()) << loaded.error().message;
+  EXPECT_EQ(loaded->mesh.positions.size(), 3u);
+}
+
 TEST(ObjReader, RoundTripsAShape) {
   const TriangleMesh sphere = *make_shape("sphere", 4);
   auto loaded = read_mesh(obj_text(sphere));

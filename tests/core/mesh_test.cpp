@@ -149,6 +149,17 @@ TEST(CheckMesh, NearPositionsWeldOnlyWithTolerance) {
   EXPECT_EQ(welded->report.boundary_edges, 4u);
 }
 
+TEST(CheckMesh, TinyToleranceWeldsIdenticalPositionsOnly) {
+  TriangleMesh mesh;
+  mesh.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 0, 0}, {1, 1, 1e-12}, {0, 1, 0}};
+  mesh.faces = {{0, 1, 2}, {3, 4, 5}};
+  MeshCheckOptions options;
+  options.weld_tolerance = 1e-300;
+  const auto checked = check_mesh(mesh, options);
+  ASSERT_TRUE(checked.has_value());
+  EXPECT_EQ(checked->report.welded_vertices, 1u);
+}
+
 TEST(CheckMesh, DegenerateFacesAreDroppedAndCounted) {
   TriangleMesh mesh = tetrahedron();
   mesh.positions.push_back({0.5, 0.5, 0.0});  // vertex 4, on the edge 1-2

@@ -17,8 +17,14 @@ namespace bluedart::core::io {
 
 namespace {
 
-std::string_view skip_bom_and_space(std::string_view bytes) {
+// A UTF-8 byte order mark some editors put before OBJ/OFF/XYZ text.
+std::string_view skip_bom(std::string_view bytes) {
   if (bytes.starts_with("\xEF\xBB\xBF")) bytes.remove_prefix(3);
+  return bytes;
+}
+
+std::string_view skip_bom_and_space(std::string_view bytes) {
+  bytes = skip_bom(bytes);
   while (!bytes.empty() && (detail::is_space(bytes.front()) || bytes.front() == '\n')) {
     bytes.remove_prefix(1);
   }
@@ -178,6 +184,7 @@ Result<LoadedMesh> read_mesh(std::string_view bytes, const ReadOptions& options)
   if (auto status = check_input_size(bytes, options); !status) {
     return std::unexpected(status.error());
   }
+  bytes = skip_bom(bytes);
   switch (resolve_format(bytes, options)) {
     case Format::kObj: return detail::read_obj(bytes, options);
     case Format::kPly: return detail::read_ply(bytes, options);
@@ -210,6 +217,7 @@ Result<PointSet> read_points(std::string_view bytes, const ReadOptions& options)
   if (auto status = check_input_size(bytes, options); !status) {
     return std::unexpected(status.error());
   }
+  bytes = skip_bom(bytes);
   Result<PointSet> points = unknown_format(bytes);
   switch (resolve_format(bytes, options)) {
     case Format::kObj: points = detail::read_obj_points(bytes, options); break;
