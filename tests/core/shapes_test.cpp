@@ -100,6 +100,29 @@ TEST(Shapes, HoledBoxMeasures) {
   }
 }
 
+// Vertices where faces of three different orientations meet (box corners).
+std::size_t count_corners(const TriangleMesh& mesh) {
+  std::vector<std::vector<Eigen::Vector3d>> normals(mesh.positions.size());
+  for (FaceIndex f = 0; f < mesh.faces.size(); ++f) {
+    const Eigen::Vector3d n = face_normal(mesh, f);
+    for (VertexIndex v : mesh.faces[f]) {
+      bool is_new = true;
+      for (const Eigen::Vector3d& m : normals[v]) is_new &= n.dot(m) < 0.999;
+      if (is_new) normals[v].push_back(n);
+    }
+  }
+  std::size_t corners = 0;
+  for (const auto& distinct : normals) corners += distinct.size() >= 3;
+  return corners;
+}
+
+TEST(Shapes, BoxesHaveTheirCorners) {
+  for (int resolution : {1, 3}) {
+    EXPECT_EQ(count_corners(*make_shape("cube", resolution)), 8u);
+    EXPECT_EQ(count_corners(*make_shape("holed_box", resolution)), 16u);
+  }
+}
+
 TEST(Shapes, SphereConvergesToTheUnitSphere) {
   double previous_error = 1e9;
   for (int resolution : {2, 4, 8, 16}) {
