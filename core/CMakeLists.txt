@@ -1,8 +1,20 @@
 # bluedart::core — the library: mesh, subdivision, classification, geodesics, sampler,
 # spectrum, mesh/point-set I/O.
+
+# Format libraries, used only by the files in src/io/. tinygltf is compiled here from its
+# header (src/io/tinygltf_impl.cpp) instead of linking Debian's libtinygltf.so, so that image
+# decoding is compiled out and the sanitizer and fuzzer builds instrument the parser too; its
+# implementation needs the nlohmann JSON header (only that one file includes it).
+find_package(TinyGLTF REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(draco REQUIRED)
+
 add_library(bluedart_core
   src/error.cpp
   src/geodesic.cpp
+  src/io/draco.cpp
+  src/io/gltf.cpp
+  src/io/tinygltf_impl.cpp
 )
 add_library(bluedart::core ALIAS bluedart_core)
 target_include_directories(bluedart_core
@@ -11,3 +23,11 @@ target_include_directories(bluedart_core
 target_compile_features(bluedart_core PUBLIC cxx_std_23)
 target_compile_options(bluedart_core PRIVATE -Wall -Wextra)
 target_link_libraries(bluedart_core PUBLIC Eigen3::Eigen)
+
+# tinygltf: header and configuration only (no link to the shared library, see above).
+target_include_directories(bluedart_core SYSTEM PRIVATE
+  $<TARGET_PROPERTY:TinyGLTF::TinyGLTF,INTERFACE_INCLUDE_DIRECTORIES>)
+target_compile_definitions(bluedart_core PRIVATE
+  TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE TINYGLTF_NO_EXTERNAL_IMAGE
+  BLUEDART_VERSION="${PROJECT_VERSION}")
+target_link_libraries(bluedart_core PRIVATE nlohmann_json::nlohmann_json draco::draco_static)

@@ -1,0 +1,10 @@
+# core unit tests. The io tests reach the per-format functions through core's private
+# io/formats.h, hence the extra include directory.
+find_package(nlohmann_json 3 REQUIRED)
+
+bluedart_add_test(gltf_io_test SOURCES gltf_io_test.cpp
+  LIBS bluedart::core nlohmann_json::nlohmann_json)
+target_include_directories(gltf_io_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
+
+bluedart_add_test(draco_io_test SOURCES draco_io_test.cpp LIBS bluedart::core)
+target_include_directories(draco_io_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)

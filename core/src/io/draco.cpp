@@ -1,0 +1,448 @@
+// Raw Draco bitstreams (.drc): meshes and point clouds in, point clouds out; and the Draco
+// mesh decoding that the glTF reader uses for KHR_draco_mesh_compression.
+//
+// The decoder is trusted only to return a structure: every attribute it returns is checked
+// (present, enough components, point-to-value mapping in range, each value's bytes inside the
+// attribute buffer) and every face index against the point count before anything is read.
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <exception>
+#include <limits>
+#include <memory>
+#include <new>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <draco/attributes/point_attribute.h>
+#include <draco/compression/decode.h>
+#include <draco/compression/encode.h>
+#include <draco/core/decoder_buffer.h>
+#include <draco/core/encoder_buffer.h>
+#include <draco/mesh/mesh.h>
+#include <draco/metadata/geometry_metadata.h>
+#include <draco/point_cloud/point_cloud.h>
+#include <draco/point_cloud/point_cloud_builder.h>
+
+#include "io/draco_decode.h"
+#include "io/formats.h"
+
+namespace bluedart::core::io::detail {
+namespace {
+
+constexpr int kMaxComponents = 4;
+
+// Metadata names of the generic attributes we write and read back.
+constexpr const char* kClassName = "class";
+constexpr const char* kRadiusName = "radius";
+
+std::string prefixed(std::string_view context, const std::string& message) {
+  return std::string(context) + ": " + message;
+}
+
+// Reads one attribute's values point by point after validating what the decoder returned.
+class AttributeReader {
+ public:
+  static Result<AttributeReader> make(const draco::PointAttribute* attribute,
+                                      std::uint32_t num_points, int components,
+                                      std::string_view context, std::string_view name) {
+    const auto fail = [&](const std::string& why) {
+      return make_error(ErrorCode::kBadInput,
+                        prefixed(context, "attribute " + std::string(name) + ": " + why));
+    };
+    if (attribute == nullptr) return fail("missing");
+    if (attribute->num_components() < components || components > kMaxComponents) {
+      return fail("has " + std::to_string(attribute->num_components()) +
+                  " components, expected " + std::to_string(components));
+    }
+    const std::int32_t value_bytes = draco::DataTypeLength(attribute->data_type());
+    if (value_bytes <= 0 || attribute->buffer() == nullptr) return fail("has no data");
+    if (attribute->byte_offset() < 0 ||
+        attribute->byte_stride() < std::int64_t{value_bytes} * attribute->num_components()) {
+      return fail("has an invalid layout (stride " + std::to_string(attribute->byte_stride()) +
+                  ")");
+    }
+    if (!attribute->is_mapping_identity() && attribute->indices_map_size() < num_points) {
+      return fail("maps " + std::to_string(attribute->indices_map_size()) + " of " +
+                  std::to_string(num_points) + " points");
+    }
+    AttributeReader reader;
+    reader.attribute_ = attribute;
+    reader.components_ = components;
+    reader.value_bytes_ = value_bytes;
+    reader.context_ = std::string(context);
+    reader.name_ = std::string(name);
+    return reader;
+  }
+
+  // Writes `components_` values of `point` into `out`; false when its value is out of range.
+  bool read(std::uint32_t point, double* out) const {
+    const draco::AttributeValueIndex value = attribute_->mapped_index(draco::PointIndex(point));
+    if (value.value() >= attribute_->size()) return false;
+    const std::int64_t begin =
+        attribute_->byte_offset() + attribute_->byte_stride() * std::int64_t{value.value()};
+    const std::int64_t end = begin + std::int64_t{value_bytes_} * components_;
+    if (begin < 0 || end > static_cast<std::int64_t>(attribute_->buffer()->data_size())) {
+      return false;
+    }
+    return attribute_->ConvertValue<double>(value, static_cast<std::int8_t>(components_), out);
+  }
+
+  Error error_at(std::uint32_t point) const {
+    return Error{ErrorCode::kBadInput,
+                 prefixed(context_, "attribute " + name_ + " of point " +
+                                        std::to_string(point) + " is out of range")};
+  }
+
+ private:
+  const draco::PointAttribute* attribute_ = nullptr;
+  int components_ = 0;
+  std::int32_t value_bytes_ = 0;
+  std::string context_;
+  std::string name_;
+};
+
+Result<std::vector<Eigen::Vector3d>> read_vectors(const draco::PointAttribute* attribute,
+                                                  std::uint32_t num_points,
+                                                  std::string_view context,
+                                                  std::string_view name, bool require_finite) {
+  auto reader = AttributeReader::make(attribute, num_points, 3, context, name);
+  if (!reader) return std::unexpected(reader.error());
+  std::vector<Eigen::Vector3d> values(num_points);
+  for (std::uint32_t point = 0; point < num_points; ++point) {
+    double value[kMaxComponents] = {};
+    if (!reader->read(point, value)) return std::unexpected(reader->error_at(point));
+    if (require_finite && !(std::isfinite(value[0]) && std::isfinite(value[1]) &&
+                            std::isfinite(value[2]))) {
+      return make_error(ErrorCode::kBadInput,
+                        prefixed(context, std::string(name) + " of point " +
+                                              std::to_string(point) + " is not finite"));
+    }
+    values[point] = Eigen::Vector3d(value[0], value[1], value[2]);
+  }
+  return values;
+}
+
+Result<std::vector<double>> read_scalars(const draco::PointAttribute* attribute,
+                                         std::uint32_t num_points, std::string_view context,
+                                         std::string_view name) {
+  auto reader = AttributeReader::make(attribute, num_points, 1, context, name);
+  if (!reader) return std::unexpected(reader.error());
+  std::vector<double> values(num_points);
+  for (std::uint32_t point = 0; point < num_points; ++point) {
+    double value[kMaxComponents] = {};
+    if (!reader->read(point, value)) return std::unexpected(reader->error_at(point));
+    values[point] = value[0];
+  }
+  return values;
+}
+
+Result<void> check_input_size(std::string_view bytes, const ReadOptions& options,
+                              std::string_view context) {
+  if (bytes.size() > options.max_input_bytes) {
+    return make_error(ErrorCode::kLimitExceeded,
+                      prefixed(context, "input of " + std::to_string(bytes.size()) +
+                                            " bytes exceeds max_input_bytes = " +
+                                            std::to_string(options.max_input_bytes)));
+  }
+  return {};
+}
+
+Result<draco::EncodedGeometryType> geometry_type(draco::DecoderBuffer& buffer,
+                                                 std::string_view context) {
+  auto type = draco::Decoder::GetEncodedGeometryType(&buffer);
+  if (!type.ok()) {
+    return make_error(ErrorCode::kBadInput,
+                      prefixed(context, "not a Draco bitstream: " +
+                                            type.status().error_msg_string()));
+  }
+  return type.value();
+}
+
+// Decodes the whole bitstream as a point cloud or mesh (a Mesh is a PointCloud).
+Result<std::unique_ptr<draco::PointCloud>> decode_geometry(std::string_view bytes,
+                                                           bool require_mesh,
+                                                           std::string_view context) {
+  draco::DecoderBuffer buffer;
+  buffer.Init(bytes.data(), bytes.size());
+  auto type = geometry_type(buffer, context);
+  if (!type) return std::unexpected(type.error());
+  if (*type == draco::POINT_CLOUD && require_mesh) {
+    return make_error(ErrorCode::kBadInput, prefixed(context, "Draco point cloud has no faces"));
+  }
+  draco::Decoder decoder;
+  std::unique_ptr<draco::PointCloud> geometry;
+  if (*type == draco::TRIANGULAR_MESH) {
+    auto mesh = decoder.DecodeMeshFromBuffer(&buffer);
+    if (!mesh.ok()) {
+      return make_error(ErrorCode::kBadInput,
+                        prefixed(context, "Draco mesh decoding failed: " +
+                                              mesh.status().error_msg_string()));
+    }
+    geometry = std::move(mesh).value();
+  } else if (*type == draco::POINT_CLOUD) {
+    auto cloud = decoder.DecodePointCloudFromBuffer(&buffer);
+    if (!cloud.ok()) {
+      return make_error(ErrorCode::kBadInput,
+                        prefixed(context, "Draco point cloud decoding failed: " +
+                                              cloud.status().error_msg_string()));
+    }
+    geometry = std::move(cloud).value();
+  } else {
+    return make_error(ErrorCode::kBadInput, prefixed(context, "unknown Draco geometry type"));
+  }
+  if (geometry == nullptr) {
+    return make_error(ErrorCode::kBadInput, prefixed(context, "Draco decoder returned nothing"));
+  }
+  return geometry;
+}
+
+// Runs `body`, turning what the Draco library throws (allocation failures) into errors.
+template <class Body>
+auto guarded(std::string_view context, Body&& body) -> decltype(body()) {
+  try {
+    return body();
+  } catch (const std::bad_alloc&) {
+    return make_error(ErrorCode::kLimitExceeded,
+                      prefixed(context, "out of memory while decoding Draco data"));
+  } catch (const std::exception& exception) {
+    return make_error(ErrorCode::kBadInput,
+                      prefixed(context, std::string("Draco decoder failed: ") + exception.what()));
+  } catch (...) {
+    return make_error(ErrorCode::kBadInput, prefixed(context, "Draco decoder failed"));
+  }
+}
+
+// The generic attribute whose metadata entry "name" equals `name`, or null.
+const draco::PointAttribute* generic_attribute_named(const draco::PointCloud& cloud,
+                                                     const std::string& name) {
+  if (cloud.GetMetadata() == nullptr) return nullptr;
+  for (std::int32_t id = 0; id < cloud.num_attributes(); ++id) {
+    const draco::PointAttribute* attribute = cloud.attribute(id);
+    if (attribute == nullptr || attribute->attribute_type() != draco::GeometryAttribute::GENERIC) {
+      continue;
+    }
+    const draco::AttributeMetadata* metadata = cloud.GetAttributeMetadataByAttributeId(id);
+    std::string value;
+    if (metadata != nullptr && metadata->GetEntryString("name", &value) && value == name) {
+      return attribute;
+    }
+  }
+  return nullptr;
+}
+
+Result<void> check_point_limit(std::uint32_t num_points, const ReadOptions& options,
+                               std::string_view context) {
+  if (num_points > options.max_vertices) {
+    return make_error(ErrorCode::kLimitExceeded,
+                      prefixed(context, std::to_string(num_points) +
+                                            " points exceed max_vertices = " +
+                                            std::to_string(options.max_vertices)));
+  }
+  return {};
+}
+
+}  // namespace
+
+Result<DracoTriangles> decode_draco_triangles(std::string_view bytes, int position_unique_id,
+                                              const ReadOptions& options,
+                                              std::string_view context) {
+  if (auto size = check_input_size(bytes, options, context); !size) {
+    return std::unexpected(size.error());
+  }
+  return guarded(context, [&]() -> Result<DracoTriangles> {
+    auto geometry = decode_geometry(bytes, /*require_mesh=*/true, context);
+    if (!geometry) return std::unexpected(geometry.error());
+    const auto* mesh = dynamic_cast<const draco::Mesh*>(geometry->get());
+    if (mesh == nullptr || mesh->num_faces() == 0) {
+      return make_error(ErrorCode::kBadInput, prefixed(context, "Draco mesh has no faces"));
+    }
+    const std::uint32_t num_points = mesh->num_points();
+    if (auto limit = check_point_limit(num_points, options, context); !limit) {
+      return std::unexpected(limit.error());
+    }
+    if (mesh->num_faces() > options.max_faces) {
+      return make_error(ErrorCode::kLimitExceeded,
+                        prefixed(context, std::to_string(mesh->num_faces()) +
+                                              " faces exceed max_faces = " +
+                                              std::to_string(options.max_faces)));
+    }
+
+    const draco::PointAttribute* position =
+        position_unique_id < 0
+            ? mesh->GetNamedAttribute(draco::GeometryAttribute::POSITION)
+            : mesh->GetAttributeByUniqueId(static_cast<std::uint32_t>(position_unique_id));
+    const std::string name =
+        position_unique_id < 0 ? "POSITION" : "POSITION (id " + std::to_string(position_unique_id) + ")";
+    DracoTriangles triangles;
+    auto positions = read_vectors(position, num_points, context, name, /*require_finite=*/true);
+    if (!positions) return std::unexpected(positions.error());
+    triangles.positions = std::move(*positions);
+
+    triangles.faces.resize(mesh->num_faces());
+    for (std::uint32_t face = 0; face < mesh->num_faces(); ++face) {
+      const draco::Mesh::Face& corners = mesh->face(draco::FaceIndex(face));
+      for (int corner = 0; corner < 3; ++corner) {
+        const std::uint32_t point = corners[corner].value();
+        if (point >= num_points) {
+          return make_error(ErrorCode::kBadInput,
+                            prefixed(context, "face " + std::to_string(face) + " index " +
+                                                  std::to_string(point) + " >= point count " +
+                                                  std::to_string(num_points)));
+        }
+        triangles.faces[face][corner] = point;
+      }
+    }
+    return triangles;
+  });
+}
+
+Result<LoadedMesh> read_draco(std::string_view bytes, const ReadOptions& options) {
+  auto triangles = decode_draco_triangles(bytes, -1, options, "Draco");
+  if (!triangles) return std::unexpected(triangles.error());
+  LoadedMesh loaded;
+  loaded.report.format = Format::kDraco;
+  loaded.mesh.positions = std::move(triangles->positions);
+  loaded.mesh.faces.reserve(triangles->faces.size());
+  for (const auto& face : triangles->faces) loaded.mesh.faces.push_back({face[0], face[1], face[2]});
+  return loaded;
+}
+
+Result<PointSet> read_draco_points(std::string_view bytes, const ReadOptions& options) {
+  constexpr std::string_view kContext = "Draco";
+  if (auto size = check_input_size(bytes, options, kContext); !size) {
+    return std::unexpected(size.error());
+  }
+  return guarded(kContext, [&]() -> Result<PointSet> {
+    auto geometry = decode_geometry(bytes, /*require_mesh=*/false, kContext);
+    if (!geometry) return std::unexpected(geometry.error());
+    const draco::PointCloud& cloud = **geometry;
+    const std::uint32_t num_points = cloud.num_points();
+    if (auto limit = check_point_limit(num_points, options, kContext); !limit) {
+      return std::unexpected(limit.error());
+    }
+    if (num_points == 0) {
+      return make_error(ErrorCode::kBadInput, "Draco: the bitstream holds no points");
+    }
+    PointSet points;
+    auto positions =
+        read_vectors(cloud.GetNamedAttribute(draco::GeometryAttribute::POSITION), num_points,
+                     kContext, "POSITION", /*require_finite=*/true);
+    if (!positions) return std::unexpected(positions.error());
+    points.positions = std::move(*positions);
+
+    if (const auto* normal = cloud.GetNamedAttribute(draco::GeometryAttribute::NORMAL)) {
+      auto normals = read_vectors(normal, num_points, kContext, "NORMAL", /*require_finite=*/true);
+      if (!normals) return std::unexpected(normals.error());
+      points.normals = std::move(*normals);
+    }
+    if (const auto* attribute = generic_attribute_named(cloud, kClassName)) {
+      auto classes = read_scalars(attribute, num_points, kContext, kClassName);
+      if (!classes) return std::unexpected(classes.error());
+      points.classes.reserve(num_points);
+      for (std::uint32_t point = 0; point < num_points; ++point) {
+        const double value = (*classes)[point];
+        if (!(value == 0.0 || value == 1.0 || value == 2.0)) {
+          return make_error(ErrorCode::kBadInput,
+                            "Draco: class of point " + std::to_string(point) + " is " +
+                                std::to_string(value) + ", expected 0, 1 or 2");
+        }
+        points.classes.push_back(static_cast<VertexClass>(static_cast<int>(value)));
+      }
+    }
+    if (const auto* attribute = generic_attribute_named(cloud, kRadiusName)) {
+      auto radii = read_scalars(attribute, num_points, kContext, kRadiusName);
+      if (!radii) return std::unexpected(radii.error());
+      points.radii.assign(radii->begin(), radii->end());
+    }
+    return points;
+  });
+}
+
+Result<std::string> write_draco_points(const PointSet& points) {
+  const std::size_t count = points.size();
+  if (count == 0) return make_error(ErrorCode::kInvalidArgument, "points: the point set is empty");
+  if (count > std::numeric_limits<std::uint32_t>::max() / 2) {
+    return make_error(ErrorCode::kLimitExceeded,
+                      "points: " + std::to_string(count) + " points are too many for Draco");
+  }
+  const auto check_size = [count](std::size_t size, const char* field) -> Result<void> {
+    if (size != 0 && size != count) {
+      return make_error(ErrorCode::kInvalidArgument,
+                        std::string("points.") + field + ": " + std::to_string(size) +
+                            " values for " + std::to_string(count) + " points");
+    }
+    return {};
+  };
+  for (const auto& [size, field] : {std::pair{points.normals.size(), "normals"},
+                                    std::pair{points.classes.size(), "classes"},
+                                    std::pair{points.radii.size(), "radii"}}) {
+    if (auto checked = check_size(size, field); !checked) return std::unexpected(checked.error());
+  }
+
+  try {
+    draco::PointCloudBuilder builder;
+    builder.Start(static_cast<std::uint32_t>(count));
+    const int position_id =
+        builder.AddAttribute(draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32);
+    const int normal_id =
+        points.normals.empty()
+            ? -1
+            : builder.AddAttribute(draco::GeometryAttribute::NORMAL, 3, draco::DT_FLOAT32);
+    const int class_id =
+        points.classes.empty()
+            ? -1
+            : builder.AddAttribute(draco::GeometryAttribute::GENERIC, 1, draco::DT_UINT8);
+    const int radius_id =
+        points.radii.empty()
+            ? -1
+            : builder.AddAttribute(draco::GeometryAttribute::GENERIC, 1, draco::DT_FLOAT32);
+    for (std::size_t index = 0; index < count; ++index) {
+      const draco::PointIndex point(static_cast<std::uint32_t>(index));
+      const Eigen::Vector3f position = points.positions[index].cast<float>();
+      if (!position.allFinite()) {
+        return make_error(ErrorCode::kInvalidArgument,
+                          "points.positions[" + std::to_string(index) + "] is not finite");
+      }
+      builder.SetAttributeValueForPoint(position_id, point, position.data());
+      if (normal_id >= 0) {
+        const Eigen::Vector3f normal = points.normals[index].cast<float>();
+        builder.SetAttributeValueForPoint(normal_id, point, normal.data());
+      }
+      if (class_id >= 0) {
+        const auto value = static_cast<std::uint8_t>(points.classes[index]);
+        builder.SetAttributeValueForPoint(class_id, point, &value);
+      }
+      if (radius_id >= 0) builder.SetAttributeValueForPoint(radius_id, point, &points.radii[index]);
+    }
+    const auto add_name = [&builder](int id, const char* name) {
+      if (id < 0) return;
+      auto metadata = std::make_unique<draco::AttributeMetadata>();
+      metadata->AddEntryString("name", name);
+      builder.AddAttributeMetadata(id, std::move(metadata));
+    };
+    add_name(class_id, kClassName);
+    add_name(radius_id, kRadiusName);
+    std::unique_ptr<draco::PointCloud> cloud = builder.Finalize(/*deduplicate_points=*/false);
+    if (cloud == nullptr) return make_error(ErrorCode::kInternal, "Draco: point cloud builder failed");
+
+    // Sequential encoding without quantization stores the float values as they are, so the
+    // written points read back bit-identical (after the float32 conversion).
+    draco::Encoder encoder;
+    encoder.SetEncodingMethod(draco::POINT_CLOUD_SEQUENTIAL_ENCODING);
+    draco::EncoderBuffer buffer;
+    const draco::Status status = encoder.EncodePointCloudToBuffer(*cloud, &buffer);
+    if (!status.ok()) {
+      return make_error(ErrorCode::kInternal,
+                        "Draco: encoding failed: " + status.error_msg_string());
+    }
+    return std::string(buffer.data(), buffer.size());
+  } catch (const std::exception& exception) {
+    return make_error(ErrorCode::kInternal, std::string("Draco: encoder failed: ") + exception.what());
+  }
+}
+
+}  // namespace bluedart::core::io::detail

@@ -1,0 +1,33 @@
+#pragma once
+// Draco decoding shared by the raw .drc reader (draco.cpp) and the KHR_draco_mesh_compression
+// path of the glTF reader (gltf.cpp). Private to core/src/io; no Draco type crosses it.
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "bluedart/core/error.h"
+#include "bluedart/core/io/mesh_io.h"
+
+namespace bluedart::core::io::detail {
+
+/// Triangles decoded from a Draco mesh bitstream: one position per Draco point.
+struct DracoTriangles {
+  std::vector<Eigen::Vector3d> positions;
+  std::vector<std::array<std::uint32_t, 3>> faces;
+};
+
+/// Decodes a Draco mesh. `position_unique_id` selects the position attribute by its unique id
+/// (the glTF extension's `attributes.POSITION`); negative: the attribute named POSITION.
+/// Every attribute address, point mapping and face index the decoder returns is checked.
+/// `context` prefixes error messages ("Draco", "mesh 2 primitive 0 (Draco)").
+/// Errors: kBadInput (not a Draco mesh, corrupt, a point cloud: "has no faces"),
+/// kLimitExceeded (options.max_vertices / max_faces).
+Result<DracoTriangles> decode_draco_triangles(std::string_view bytes, int position_unique_id,
+                                              const ReadOptions& options,
+                                              std::string_view context);
+
+}  // namespace bluedart::core::io::detail

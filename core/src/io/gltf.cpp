@@ -1,0 +1,1283 @@
+// glTF 2.0 in (.glb and .gltf, with KHR_draco_mesh_compression and KHR_mesh_quantization) and
+// point sets out (.glb with one POINTS primitive).
+//
+// tinygltf parses the JSON and the GLB container and resolves buffer URIs through callbacks
+// that refuse everything but relative files under ReadOptions::base_directory. It checks
+// little beyond the JSON syntax, so everything that indexes memory is checked here before it
+// is read: every object index, buffer view against its buffer, accessor span against its view
+// (stride and overflow included), sparse indices, index values against the vertex count, and
+// the GLB chunk lengths (tinygltf 2.7 lets the BIN chunk run 8 bytes past the declared length).
+
+#include <tiny_gltf.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <new>
+#include <optional>
+#include <set>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+
+#include "io/draco_decode.h"
+#include "io/formats.h"
+
+namespace bluedart::core::io::detail {
+namespace {
+
+constexpr std::uint32_t kGlbMagic = 0x46546C67;      // "glTF"
+constexpr std::uint32_t kGlbJsonChunk = 0x4E4F534A;  // "JSON"
+constexpr std::uint32_t kGlbBinChunk = 0x004E4942;   // "BIN\0"
+constexpr std::size_t kGlbHeaderBytes = 12;
+constexpr std::size_t kGlbChunkHeaderBytes = 8;
+
+/// Deepest JSON nesting accepted. tinygltf converts `extras`/`extensions` recursively, so a
+/// deeply nested document would exhaust the stack; real assets stay far below this.
+constexpr int kMaxJsonDepth = 64;
+
+constexpr const char* kDracoExtension = "KHR_draco_mesh_compression";
+
+/// Required extensions that do not change geometry (materials, textures, lights): accepted.
+/// Any other required extension we do not decode is refused with its name.
+bool is_accepted_required_extension(const std::string& name) {
+  if (name == kDracoExtension || name == "KHR_mesh_quantization") return true;
+  if (name.starts_with("KHR_materials_")) return true;
+  static const std::set<std::string> kHarmless = {
+      "KHR_texture_transform", "KHR_texture_basisu", "EXT_texture_webp", "EXT_texture_avif",
+      "KHR_lights_punctual",   "KHR_xmp_json_ld"};
+  return kHarmless.contains(name);
+}
+
+Error bad(std::string message) { return Error{ErrorCode::kBadInput, "glTF: " + std::move(message)}; }
+Error over_limit(std::string message) {
+  return Error{ErrorCode::kLimitExceeded, "glTF: " + std::move(message)};
+}
+
+std::uint32_t read_u32(const unsigned char* bytes) {
+  std::uint32_t value = 0;
+  std::memcpy(&value, bytes, sizeof(value));
+  return value;  // GLB is little-endian, as are the hosts we build for
+}
+
+// Largest nesting of objects and arrays in a JSON text (strings skipped).
+int json_depth(std::string_view text) {
+  int depth = 0;
+  int deepest = 0;
+  bool in_string = false;
+  for (std::size_t at = 0; at < text.size(); ++at) {
+    const char c = text[at];
+    if (in_string) {
+      if (c == '\\') {
+        ++at;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '{' || c == '[') {
+      deepest = std::max(deepest, ++depth);
+      if (deepest > kMaxJsonDepth) return deepest;
+    } else if (c == '}' || c == ']') {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Container: GLB header and chunks, checked before tinygltf sees them.
+
+struct GlbParts {
+  std::string_view json;
+  std::size_t declared_length = 0;  // header `length`; bytes past it are ignored
+};
+
+Result<GlbParts> check_glb(std::string_view bytes) {
+  const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
+  if (bytes.size() < kGlbHeaderBytes + kGlbChunkHeaderBytes) {
+    return std::unexpected(bad("GLB of " + std::to_string(bytes.size()) +
+                               " bytes is shorter than its 20-byte header"));
+  }
+  if (read_u32(data) != kGlbMagic) return std::unexpected(bad("GLB magic is not 'glTF'"));
+  const std::uint32_t version = read_u32(data + 4);
+  if (version != 2) {
+    return std::unexpected(Error{ErrorCode::kUnsupported,
+                                 "glTF: GLB version " + std::to_string(version) +
+                                     " is not supported (only 2)"});
+  }
+  const std::uint64_t length = read_u32(data + 8);
+  if (length > bytes.size()) {
+    return std::unexpected(bad("GLB header length " + std::to_string(length) +
+                               " exceeds the " + std::to_string(bytes.size()) +
+                               " bytes given (truncated file?)"));
+  }
+  const std::uint64_t json_length = read_u32(data + 12);
+  if (read_u32(data + 16) != kGlbJsonChunk) {
+    return std::unexpected(bad("GLB first chunk is not JSON"));
+  }
+  const std::uint64_t json_end = kGlbHeaderBytes + kGlbChunkHeaderBytes + json_length;
+  if (json_length == 0 || json_end > length) {
+    return std::unexpected(bad("GLB JSON chunk length " + std::to_string(json_length) +
+                               " does not fit in length " + std::to_string(length)));
+  }
+  if (json_end < length) {
+    // A BIN chunk follows: its header and payload must lie inside `length`.
+    if (json_end + kGlbChunkHeaderBytes > length) {
+      return std::unexpected(bad("GLB has " + std::to_string(length - json_end) +
+                                 " stray bytes after the JSON chunk"));
+    }
+    const std::uint64_t bin_length = read_u32(data + json_end);
+    if (json_end + kGlbChunkHeaderBytes + bin_length > length) {
+      return std::unexpected(bad("GLB BIN chunk length " + std::to_string(bin_length) +
+                                 " runs past length " + std::to_string(length)));
+    }
+    if (read_u32(data + json_end + 4) != kGlbBinChunk) {
+      return std::unexpected(bad("GLB second chunk is not BIN"));
+    }
+  }
+  GlbParts parts;
+  parts.json = bytes.substr(kGlbHeaderBytes + kGlbChunkHeaderBytes, json_length);
+  parts.declared_length = length;
+  return parts;
+}
+
+// ---------------------------------------------------------------------------------------------
+// File access for buffer URIs: refused unless relative, inside base_directory, within budget.
+
+struct FileAccess {
+  std::string base_directory;
+  std::size_t byte_budget = 0;  // bytes still allowed (max_input_bytes minus what was read)
+  std::string refusal;          // first refusal, reported instead of tinygltf's message
+};
+
+std::optional<std::filesystem::path> resolve(const std::string& requested, FileAccess& access) {
+  std::string_view name = requested;
+  if (name.starts_with("./")) name.remove_prefix(2);  // tinygltf retries under "."
+  const auto refuse = [&](const std::string& why) -> std::optional<std::filesystem::path> {
+    if (access.refusal.empty()) access.refusal = "buffer URI '" + std::string(name) + "' " + why;
+    return std::nullopt;
+  };
+  if (access.base_directory.empty()) {
+    return refuse("refused: only embedded data URIs are allowed here");
+  }
+  if (name.empty() || name.front() == '/' || name.find('\\') != std::string_view::npos ||
+      name.find(':') != std::string_view::npos ||
+      std::any_of(name.begin(), name.end(),
+                  [](char c) { return static_cast<unsigned char>(c) < 0x20; })) {
+    return refuse("refused: not a plain relative file name");
+  }
+  for (std::size_t begin = 0; begin <= name.size();) {
+    const std::size_t end = std::min(name.find('/', begin), name.size());
+    if (name.substr(begin, end - begin) == "..") return refuse("refused: '..' is not allowed");
+    begin = end + 1;
+  }
+  std::error_code error;
+  const std::filesystem::path base = std::filesystem::canonical(access.base_directory, error);
+  if (error) return refuse("refused: base directory is not accessible");
+  const std::filesystem::path target =
+      std::filesystem::weakly_canonical(base / std::filesystem::path(name), error);
+  if (error) return refuse("not found in the base directory");
+  // A symbolic link may still point outside: compare canonical paths component by component.
+  auto base_part = base.begin();
+  auto target_part = target.begin();
+  for (; base_part != base.end(); ++base_part, ++target_part) {
+    if (target_part == target.end() || *base_part != *target_part) {
+      return refuse("refused: resolves outside the base directory");
+    }
+  }
+  if (!std::filesystem::is_regular_file(target, error)) {
+    return refuse("not found in the base directory");
+  }
+  return target;
+}
+
+bool file_exists(const std::string& path, void* user_data) {
+  return resolve(path, *static_cast<FileAccess*>(user_data)).has_value();
+}
+
+std::string expand_file_path(const std::string& path, void*) { return path; }
+
+bool read_whole_file(std::vector<unsigned char>* out, std::string* err, const std::string& path,
+                     void* user_data) {
+  auto& access = *static_cast<FileAccess*>(user_data);
+  const auto target = resolve(path, access);
+  if (!target) return false;
+  std::error_code error;
+  const std::uintmax_t size = std::filesystem::file_size(*target, error);
+  if (error || size > access.byte_budget) {
+    if (access.refusal.empty()) {
+      access.refusal = "buffer URI '" + path + "' of " + std::to_string(size) +
+                       " bytes exceeds what remains of max_input_bytes";
+    }
+    if (err) *err = "refused";
+    return false;
+  }
+  std::ifstream stream(*target, std::ios::binary);
+  out->resize(static_cast<std::size_t>(size));
+  if (size > 0) stream.read(reinterpret_cast<char*>(out->data()), static_cast<std::streamsize>(size));
+  if (!stream) {
+    if (err) *err = "read failed";
+    return false;
+  }
+  access.byte_budget -= static_cast<std::size_t>(size);
+  return true;
+}
+
+bool write_whole_file(std::string* err, const std::string&, const std::vector<unsigned char>&,
+                      void*) {
+  if (err) *err = "writing files is disabled";
+  return false;
+}
+
+// Images are never decoded; the pixels are not needed to sample a surface.
+bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, int,
+                const unsigned char*, int, void*) {
+  return true;
+}
+
+std::string first_line(std::string text) {
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.pop_back();
+  if (const auto newline = text.find('\n'); newline != std::string::npos) {
+    text = text.substr(0, newline) + " ...";
+  }
+  return text;
+}
+
+// tinygltf 2.7 built without Draco rejects a primitive whose `indices` accessor has no
+// bufferView, which is how KHR_draco_mesh_compression primitives look. Those indices are
+// never read (the Draco stream holds the faces), so they are dropped from the JSON first.
+// Returns the rewritten JSON, or nothing when no change is needed.
+std::optional<std::string> without_draco_indices(std::string_view json) {
+  if (json.find(kDracoExtension) == std::string_view::npos) return std::nullopt;
+  nlohmann::json document = nlohmann::json::parse(json, nullptr, /*allow_exceptions=*/false);
+  if (document.is_discarded() || !document.is_object()) return std::nullopt;
+  const auto meshes = document.find("meshes");
+  if (meshes == document.end() || !meshes->is_array()) return std::nullopt;
+  bool changed = false;
+  for (auto& mesh : *meshes) {
+    if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
+    for (auto& primitive : mesh["primitives"]) {
+      if (!primitive.is_object() || !primitive.contains("extensions")) continue;
+      const auto& extensions = primitive["extensions"];
+      if (extensions.is_object() && extensions.contains(kDracoExtension) &&
+          primitive.contains("indices")) {
+        primitive.erase("indices");
+        changed = true;
+      }
+    }
+  }
+  if (!changed) return std::nullopt;
+  return document.dump();
+}
+
+// The GLB bytes with its JSON chunk replaced (BIN chunk kept as it is).
+std::string replace_glb_json(std::string_view glb, std::size_t declared_length,
+                             std::string_view old_json, std::string json) {
+  while (json.size() % 4 != 0) json.push_back(' ');
+  const std::size_t rest_begin = kGlbHeaderBytes + kGlbChunkHeaderBytes + old_json.size();
+  const std::string_view rest = glb.substr(rest_begin, declared_length - rest_begin);
+  std::string out;
+  out.reserve(kGlbHeaderBytes + kGlbChunkHeaderBytes + json.size() + rest.size());
+  out.append(glb.substr(0, 8));
+  const auto append = [&out](std::uint32_t value) {
+    out.append(reinterpret_cast<const char*>(&value), 4);
+  };
+  append(static_cast<std::uint32_t>(kGlbHeaderBytes + kGlbChunkHeaderBytes + json.size() +
+                                    rest.size()));
+  append(static_cast<std::uint32_t>(json.size()));
+  append(kGlbJsonChunk);
+  out += json;
+  out.append(rest);
+  return out;
+}
+
+struct ParsedModel {
+  tinygltf::Model model;
+  Format format = Format::kUnknown;
+};
+
+Result<ParsedModel> parse_model(std::string_view bytes, const ReadOptions& options) {
+  if (bytes.size() > options.max_input_bytes) {
+    return std::unexpected(over_limit("input of " + std::to_string(bytes.size()) +
+                                      " bytes exceeds max_input_bytes = " +
+                                      std::to_string(options.max_input_bytes)));
+  }
+  if (bytes.size() > std::numeric_limits<std::uint32_t>::max()) {
+    return std::unexpected(over_limit("inputs of 4 GiB or more are not supported"));
+  }
+  const bool is_binary = bytes.size() >= 4 && bytes.substr(0, 4) == "glTF";
+  std::string_view json = bytes;
+  std::size_t binary_length = bytes.size();
+  if (is_binary) {
+    auto parts = check_glb(bytes);
+    if (!parts) return std::unexpected(parts.error());
+    json = parts->json;
+    binary_length = parts->declared_length;
+  }
+  if (const int depth = json_depth(json); depth > kMaxJsonDepth) {
+    return std::unexpected(over_limit("JSON nesting deeper than " +
+                                      std::to_string(kMaxJsonDepth) + " levels"));
+  }
+
+  std::string rewritten;  // owns the bytes given to tinygltf when the JSON was rewritten
+  if (auto json_text = without_draco_indices(json)) {
+    if (is_binary) {
+      rewritten = replace_glb_json(bytes, binary_length, json, std::move(*json_text));
+      binary_length = rewritten.size();
+    } else {
+      rewritten = std::move(*json_text);
+    }
+    if (rewritten.size() > std::numeric_limits<std::uint32_t>::max()) {
+      return std::unexpected(over_limit("inputs of 4 GiB or more are not supported"));
+    }
+  }
+  const std::string_view input = rewritten.empty() ? bytes : std::string_view(rewritten);
+
+  FileAccess access;
+  access.base_directory = options.base_directory;
+  access.byte_budget = options.max_input_bytes - bytes.size();
+  tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(&skip_image, nullptr);
+  loader.SetFsCallbacks(
+      tinygltf::FsCallbacks{&file_exists, &expand_file_path, &read_whole_file, &write_whole_file,
+                            &access});
+  ParsedModel parsed;
+  parsed.format = is_binary ? Format::kGlb : Format::kGltf;
+  std::string err;
+  std::string warn;
+  bool ok = false;
+  try {
+    // base_dir is empty: the callbacks see the URI itself and resolve it under base_directory.
+    ok = is_binary ? loader.LoadBinaryFromMemory(
+                         &parsed.model, &err, &warn,
+                         reinterpret_cast<const unsigned char*>(input.data()),
+                         static_cast<unsigned int>(binary_length), "")
+                   : loader.LoadASCIIFromString(&parsed.model, &err, &warn, input.data(),
+                                                static_cast<unsigned int>(input.size()), "");
+  } catch (const std::bad_alloc&) {
+    return std::unexpected(over_limit("out of memory while parsing"));
+  } catch (const std::exception& exception) {
+    return std::unexpected(bad(std::string("parser failed: ") + exception.what()));
+  }
+  if (!access.refusal.empty()) return std::unexpected(bad(access.refusal));
+  if (!ok) {
+    return std::unexpected(bad(err.empty() ? "parser failed" : first_line(err)));
+  }
+  for (const std::string& extension : parsed.model.extensionsRequired) {
+    if (!is_accepted_required_extension(extension)) {
+      return std::unexpected(Error{ErrorCode::kUnsupported,
+                                   "glTF: required extension '" + extension +
+                                       "' is not supported"});
+    }
+  }
+  return parsed;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Accessors: locate every byte before reading it.
+
+int component_bytes(int component_type) {
+  switch (component_type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+    default: return 0;  // INT and DOUBLE are not glTF 2.0 accessor types
+  }
+}
+
+int type_components(int type) {
+  switch (type) {
+    case TINYGLTF_TYPE_SCALAR: return 1;
+    case TINYGLTF_TYPE_VEC2: return 2;
+    case TINYGLTF_TYPE_VEC3: return 3;
+    case TINYGLTF_TYPE_VEC4: return 4;
+    default: return 0;
+  }
+}
+
+// One component as a double, normalized integers mapped as the glTF specification says.
+double component_value(const unsigned char* at, int component_type, bool normalized) {
+  switch (component_type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE: {
+      std::int8_t value;
+      std::memcpy(&value, at, 1);
+      return normalized ? std::max(value / 127.0, -1.0) : value;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: {
+      std::uint8_t value;
+      std::memcpy(&value, at, 1);
+      return normalized ? value / 255.0 : value;
+    }
+    case TINYGLTF_COMPONENT_TYPE_SHORT: {
+      std::int16_t value;
+      std::memcpy(&value, at, 2);
+      return normalized ? std::max(value / 32767.0, -1.0) : value;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+      std::uint16_t value;
+      std::memcpy(&value, at, 2);
+      return normalized ? value / 65535.0 : value;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+      std::uint32_t value;
+      std::memcpy(&value, at, 4);
+      return normalized ? value / 4294967295.0 : value;
+    }
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+      float value;
+      std::memcpy(&value, at, 4);
+      return value;
+    }
+    default: return 0.0;
+  }
+}
+
+// The first byte of `count` elements of `element_bytes`, `stride` apart, starting at `offset`
+// inside buffer view `view_index`; every bound checked without overflow.
+Result<const unsigned char*> view_span(const tinygltf::Model& model, int view_index,
+                                       std::uint64_t offset, std::uint64_t stride,
+                                       std::uint64_t count, std::uint64_t element_bytes,
+                                       const std::string& context) {
+  if (view_index < 0 || static_cast<std::size_t>(view_index) >= model.bufferViews.size()) {
+    return std::unexpected(bad(context + ": bufferView " + std::to_string(view_index) +
+                               " does not exist (" + std::to_string(model.bufferViews.size()) +
+                               " buffer views)"));
+  }
+  const tinygltf::BufferView& view = model.bufferViews[static_cast<std::size_t>(view_index)];
+  const std::string view_name = "bufferView " + std::to_string(view_index);
+  if (view.buffer < 0 || static_cast<std::size_t>(view.buffer) >= model.buffers.size()) {
+    return std::unexpected(bad(view_name + ": buffer " + std::to_string(view.buffer) +
+                               " does not exist (" + std::to_string(model.buffers.size()) +
+                               " buffers)"));
+  }
+  const std::vector<unsigned char>& data = model.buffers[static_cast<std::size_t>(view.buffer)].data;
+  std::uint64_t view_end = 0;
+  if (__builtin_add_overflow(std::uint64_t{view.byteOffset}, std::uint64_t{view.byteLength},
+                             &view_end) ||
+      view_end > data.size()) {
+    return std::unexpected(bad(view_name + ": byteOffset " + std::to_string(view.byteOffset) +
+                               " + byteLength " + std::to_string(view.byteLength) +
+                               " exceeds buffer " + std::to_string(view.buffer) + " of " +
+                               std::to_string(data.size()) + " bytes"));
+  }
+  std::uint64_t span = 0;  // offset + (count - 1) * stride + element_bytes
+  if (count > 0 &&
+      (__builtin_mul_overflow(count - 1, stride, &span) ||
+       __builtin_add_overflow(span, element_bytes, &span) ||
+       __builtin_add_overflow(span, offset, &span) || span > view.byteLength)) {
+    return std::unexpected(bad(context + ": " + std::to_string(count) + " elements of " +
+                               std::to_string(element_bytes) + " bytes, stride " +
+                               std::to_string(stride) + ", from byteOffset " +
+                               std::to_string(offset) + " exceed " + view_name + " byteLength " +
+                               std::to_string(view.byteLength)));
+  }
+  return data.data() + view.byteOffset + offset;
+}
+
+/// What an accessor may be, for one use.
+struct AccessorRule {
+  int components = 3;                 // required element width
+  std::vector<int> component_types;   // allowed component types
+  std::size_t max_count = 0;          // limit on `count` (from ReadOptions)
+  const char* limit_name = "max_vertices";
+};
+
+// Reads an accessor (dense part and sparse substitution) as `count * components` values.
+template <class T>
+Result<std::vector<T>> read_accessor(const tinygltf::Model& model, int accessor_index,
+                                     const AccessorRule& rule, const std::string& use) {
+  if (accessor_index < 0 || static_cast<std::size_t>(accessor_index) >= model.accessors.size()) {
+    return std::unexpected(bad(use + ": accessor " + std::to_string(accessor_index) +
+                               " does not exist (" + std::to_string(model.accessors.size()) +
+                               " accessors)"));
+  }
+  const tinygltf::Accessor& accessor = model.accessors[static_cast<std::size_t>(accessor_index)];
+  const std::string context = use + " accessor " + std::to_string(accessor_index);
+  const int components = type_components(accessor.type);
+  const int value_bytes = component_bytes(accessor.componentType);
+  if (components != rule.components) {
+    return std::unexpected(bad(context + ": type has " + std::to_string(components) +
+                               " components, expected " + std::to_string(rule.components)));
+  }
+  if (value_bytes == 0 || std::find(rule.component_types.begin(), rule.component_types.end(),
+                                    accessor.componentType) == rule.component_types.end()) {
+    return std::unexpected(bad(context + ": componentType " +
+                               std::to_string(accessor.componentType) +
+                               " is not allowed here"));
+  }
+  if (accessor.count == 0) return std::unexpected(bad(context + ": count is 0"));
+  if (accessor.count > rule.max_count) {
+    return std::unexpected(over_limit(context + ": count " + std::to_string(accessor.count) +
+                                      " exceeds " + rule.limit_name + " = " +
+                                      std::to_string(rule.max_count)));
+  }
+  const std::size_t count = accessor.count;
+  const std::size_t element_bytes = static_cast<std::size_t>(components) * value_bytes;
+  if (count > std::numeric_limits<std::size_t>::max() / (2 * element_bytes * sizeof(T))) {
+    return std::unexpected(over_limit(context + ": count " + std::to_string(count) +
+                                      " is too large"));
+  }
+  std::vector<T> values;  // allocated once every span below is known to be inside its buffer
+
+  const auto decode = [&](const unsigned char* at, std::size_t element) {
+    for (int component = 0; component < components; ++component) {
+      values[element * components + component] = static_cast<T>(
+          component_value(at + component * value_bytes, accessor.componentType,
+                          accessor.normalized));
+    }
+  };
+
+  if (accessor.bufferView >= 0) {
+    if (static_cast<std::size_t>(accessor.bufferView) >= model.bufferViews.size()) {
+      return std::unexpected(bad(context + ": bufferView " + std::to_string(accessor.bufferView) +
+                                 " does not exist"));
+    }
+    const tinygltf::BufferView& view =
+        model.bufferViews[static_cast<std::size_t>(accessor.bufferView)];
+    const std::size_t stride = view.byteStride == 0 ? element_bytes : view.byteStride;
+    if (stride < element_bytes) {
+      return std::unexpected(bad(context + ": byteStride " + std::to_string(view.byteStride) +
+                                 " is smaller than the element size " +
+                                 std::to_string(element_bytes)));
+    }
+    auto base = view_span(model, accessor.bufferView, accessor.byteOffset, stride, count,
+                          element_bytes, context);
+    if (!base) return std::unexpected(base.error());
+    values.resize(count * static_cast<std::size_t>(components));
+    for (std::size_t element = 0; element < count; ++element) decode(*base + element * stride, element);
+  } else {
+    // No buffer view: all zeros, as the specification says, until sparse values replace some.
+    // Such an accessor costs memory without input bytes behind it, so it may hold no more
+    // bytes than all buffers together (or 1 MiB).
+    std::uint64_t buffer_bytes = 0;
+    for (const auto& buffer : model.buffers) buffer_bytes += buffer.data.size();
+    if (std::uint64_t{count} * element_bytes > std::max<std::uint64_t>(buffer_bytes, 1 << 20)) {
+      return std::unexpected(over_limit(context + ": " + std::to_string(count) +
+                                        " elements without a bufferView exceed the " +
+                                        std::to_string(buffer_bytes) + " buffer bytes"));
+    }
+    values.assign(count * static_cast<std::size_t>(components), T{});
+  }
+
+  if (accessor.sparse.isSparse) {
+    const auto& sparse = accessor.sparse;
+    const std::string sparse_context = context + " sparse";
+    if (sparse.count <= 0 || static_cast<std::size_t>(sparse.count) > count) {
+      return std::unexpected(bad(sparse_context + ": count " + std::to_string(sparse.count) +
+                                 " is not in [1, " + std::to_string(count) + "]"));
+    }
+    const int index_bytes = component_bytes(sparse.indices.componentType);
+    if (sparse.indices.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+        sparse.indices.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+        sparse.indices.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT) {
+      return std::unexpected(bad(sparse_context + ": indices componentType " +
+                                 std::to_string(sparse.indices.componentType) +
+                                 " is not an unsigned integer type"));
+    }
+    if (sparse.indices.byteOffset < 0 || sparse.values.byteOffset < 0) {
+      return std::unexpected(bad(sparse_context + ": negative byteOffset"));
+    }
+    const auto sparse_count = static_cast<std::uint64_t>(sparse.count);
+    auto indices = view_span(model, sparse.indices.bufferView,
+                             static_cast<std::uint64_t>(sparse.indices.byteOffset),
+                             static_cast<std::uint64_t>(index_bytes), sparse_count,
+                             static_cast<std::uint64_t>(index_bytes), sparse_context + " indices");
+    if (!indices) return std::unexpected(indices.error());
+    auto substitutes = view_span(model, sparse.values.bufferView,
+                                 static_cast<std::uint64_t>(sparse.values.byteOffset),
+                                 element_bytes, sparse_count, element_bytes,
+                                 sparse_context + " values");
+    if (!substitutes) return std::unexpected(substitutes.error());
+    for (std::size_t entry = 0; entry < sparse_count; ++entry) {
+      const auto target = static_cast<std::uint64_t>(
+          component_value(*indices + entry * index_bytes, sparse.indices.componentType, false));
+      if (target >= count) {
+        return std::unexpected(bad(sparse_context + ": index " + std::to_string(target) +
+                                   " of entry " + std::to_string(entry) + " >= count " +
+                                   std::to_string(count)));
+      }
+      decode(*substitutes + entry * element_bytes, static_cast<std::size_t>(target));
+    }
+  }
+  return values;
+}
+
+const std::vector<int> kPositionTypes = {
+    TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE,
+    TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT,
+    TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT};  // integers: KHR_mesh_quantization
+const std::vector<int> kIndexTypes = {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                                      TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
+                                      TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT};
+const std::vector<int> kScalarTypes = {
+    TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+    TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT};
+
+Result<std::vector<Eigen::Vector3d>> read_vec3(const tinygltf::Model& model, int accessor_index,
+                                               const ReadOptions& options,
+                                               const std::string& use) {
+  AccessorRule rule{3, kPositionTypes, options.max_vertices, "max_vertices"};
+  auto values = read_accessor<double>(model, accessor_index, rule, use);
+  if (!values) return std::unexpected(values.error());
+  std::vector<Eigen::Vector3d> vectors(values->size() / 3);
+  for (std::size_t index = 0; index < vectors.size(); ++index) {
+    vectors[index] = Eigen::Vector3d((*values)[3 * index], (*values)[3 * index + 1],
+                                     (*values)[3 * index + 2]);
+    if (!vectors[index].allFinite()) {
+      return std::unexpected(bad(use + " accessor " + std::to_string(accessor_index) +
+                                 ": element " + std::to_string(index) + " is not finite"));
+    }
+  }
+  return vectors;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Primitives.
+
+struct PrimitiveTriangles {
+  std::vector<Eigen::Vector3d> positions;
+  std::vector<std::array<std::uint32_t, 3>> faces;
+};
+
+struct MeshTriangles {
+  std::vector<PrimitiveTriangles> primitives;
+  std::size_t point_primitives = 0;
+  std::size_t line_primitives = 0;
+};
+
+std::string primitive_name(std::size_t mesh, std::size_t primitive) {
+  return "mesh " + std::to_string(mesh) + " primitive " + std::to_string(primitive);
+}
+
+Result<PrimitiveTriangles> decode_draco_primitive(const tinygltf::Model& model,
+                                                  const tinygltf::Value& extension,
+                                                  const ReadOptions& options,
+                                                  const std::string& name) {
+  const std::string context = name + " " + kDracoExtension;
+  if (!extension.IsObject() || !extension.Get("bufferView").IsInt() ||
+      !extension.Get("attributes").IsObject()) {
+    return std::unexpected(bad(context + ": needs an integer bufferView and an attributes object"));
+  }
+  const tinygltf::Value& position = extension.Get("attributes").Get("POSITION");
+  if (!position.IsInt() || position.GetNumberAsInt() < 0) {
+    return std::unexpected(bad(context + ": attributes.POSITION is not a valid attribute id"));
+  }
+  const int view_index = extension.Get("bufferView").GetNumberAsInt();
+  if (view_index < 0 || static_cast<std::size_t>(view_index) >= model.bufferViews.size()) {
+    return std::unexpected(bad(context + ": bufferView " + std::to_string(view_index) +
+                               " does not exist"));
+  }
+  const auto& view = model.bufferViews[static_cast<std::size_t>(view_index)];
+  auto begin = view_span(model, view_index, 0, 1, view.byteLength, 1, context);
+  if (!begin) return std::unexpected(begin.error());
+  const std::string_view bytes(reinterpret_cast<const char*>(*begin), view.byteLength);
+  auto decoded = decode_draco_triangles(bytes, position.GetNumberAsInt(), options, context);
+  if (!decoded) return std::unexpected(decoded.error());
+  return PrimitiveTriangles{std::move(decoded->positions), std::move(decoded->faces)};
+}
+
+// Triangles of one TRIANGLES/TRIANGLE_STRIP/TRIANGLE_FAN primitive in the mesh's own frame.
+Result<PrimitiveTriangles> decode_primitive(const tinygltf::Model& model,
+                                            const tinygltf::Primitive& primitive,
+                                            const ReadOptions& options, const std::string& name) {
+  if (const auto draco = primitive.extensions.find(kDracoExtension);
+      draco != primitive.extensions.end()) {
+    return decode_draco_primitive(model, draco->second, options, name);
+  }
+  const auto position = primitive.attributes.find("POSITION");
+  if (position == primitive.attributes.end()) {
+    return std::unexpected(bad(name + ": no POSITION attribute"));
+  }
+  PrimitiveTriangles triangles;
+  auto positions = read_vec3(model, position->second, options, name + " POSITION");
+  if (!positions) return std::unexpected(positions.error());
+  triangles.positions = std::move(*positions);
+  const std::size_t vertex_count = triangles.positions.size();
+
+  std::vector<std::uint32_t> corners;
+  if (primitive.indices >= 0) {
+    AccessorRule rule{1, kIndexTypes, 3 * options.max_faces + 2, "3 * max_faces"};
+    auto indices = read_accessor<std::uint32_t>(model, primitive.indices, rule, name + " indices");
+    if (!indices) return std::unexpected(indices.error());
+    corners = std::move(*indices);
+    for (std::size_t at = 0; at < corners.size(); ++at) {
+      if (corners[at] >= vertex_count) {
+        return std::unexpected(bad(name + " indices: index " + std::to_string(corners[at]) +
+                                   " at " + std::to_string(at) + " >= vertex count " +
+                                   std::to_string(vertex_count)));
+      }
+    }
+  } else {
+    corners.resize(vertex_count);
+    for (std::size_t at = 0; at < vertex_count; ++at) corners[at] = static_cast<std::uint32_t>(at);
+  }
+
+  const std::size_t n = corners.size();
+  switch (primitive.mode) {
+    case TINYGLTF_MODE_TRIANGLES:
+      if (n % 3 != 0) {
+        return std::unexpected(bad(name + ": TRIANGLES with " + std::to_string(n) +
+                                   " corners, not a multiple of 3"));
+      }
+      for (std::size_t at = 0; at < n; at += 3) {
+        triangles.faces.push_back({corners[at], corners[at + 1], corners[at + 2]});
+      }
+      break;
+    case TINYGLTF_MODE_TRIANGLE_STRIP:
+      // Triangle i is (v_i, v_{i+1+i%2}, v_{i+2-i%2}): every other one flipped to keep winding.
+      for (std::size_t at = 0; at + 2 < n; ++at) {
+        const std::size_t odd = at % 2;
+        triangles.faces.push_back({corners[at], corners[at + 1 + odd], corners[at + 2 - odd]});
+      }
+      break;
+    case TINYGLTF_MODE_TRIANGLE_FAN:
+      for (std::size_t at = 1; at + 1 < n; ++at) {
+        triangles.faces.push_back({corners[at], corners[at + 1], corners[0]});
+      }
+      break;
+    default:
+      return std::unexpected(bad(name + ": mode " + std::to_string(primitive.mode) +
+                                 " is not a triangle mode"));
+  }
+  if (triangles.faces.size() > options.max_faces) {
+    return std::unexpected(over_limit(name + ": " + std::to_string(triangles.faces.size()) +
+                                      " faces exceed max_faces = " +
+                                      std::to_string(options.max_faces)));
+  }
+  return triangles;
+}
+
+Result<MeshTriangles> decode_mesh(const tinygltf::Model& model, std::size_t mesh_index,
+                                  const ReadOptions& options) {
+  MeshTriangles result;
+  const tinygltf::Mesh& mesh = model.meshes[mesh_index];
+  for (std::size_t index = 0; index < mesh.primitives.size(); ++index) {
+    const tinygltf::Primitive& primitive = mesh.primitives[index];
+    switch (primitive.mode) {
+      case TINYGLTF_MODE_POINTS: ++result.point_primitives; continue;
+      case TINYGLTF_MODE_LINE:
+      case TINYGLTF_MODE_LINE_LOOP:
+      case TINYGLTF_MODE_LINE_STRIP: ++result.line_primitives; continue;
+      default: break;
+    }
+    auto triangles = decode_primitive(model, primitive, options, primitive_name(mesh_index, index));
+    if (!triangles) return std::unexpected(triangles.error());
+    result.primitives.push_back(std::move(*triangles));
+  }
+  return result;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scene: nodes placed with their world transforms.
+
+struct Instance {
+  std::size_t mesh = 0;
+  Eigen::Matrix4d world = Eigen::Matrix4d::Identity();
+};
+
+Result<Eigen::Matrix4d> local_transform(const tinygltf::Node& node, std::size_t index) {
+  const std::string name = "node " + std::to_string(index);
+  const auto finite = [](const std::vector<double>& values) {
+    return std::all_of(values.begin(), values.end(), [](double v) { return std::isfinite(v); });
+  };
+  if (!node.matrix.empty()) {
+    if (node.matrix.size() != 16 || !finite(node.matrix)) {
+      return std::unexpected(bad(name + ": matrix needs 16 finite numbers"));
+    }
+    return Eigen::Map<const Eigen::Matrix4d>(node.matrix.data());  // column-major, as glTF
+  }
+  Eigen::Affine3d transform = Eigen::Affine3d::Identity();
+  if (!node.translation.empty()) {
+    if (node.translation.size() != 3 || !finite(node.translation)) {
+      return std::unexpected(bad(name + ": translation needs 3 finite numbers"));
+    }
+    transform.translate(Eigen::Vector3d(node.translation[0], node.translation[1], node.translation[2]));
+  }
+  if (!node.rotation.empty()) {
+    if (node.rotation.size() != 4 || !finite(node.rotation)) {
+      return std::unexpected(bad(name + ": rotation needs 4 finite numbers"));
+    }
+    Eigen::Quaterniond rotation(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]);
+    if (!(rotation.norm() > 1e-12)) return std::unexpected(bad(name + ": rotation is zero"));
+    transform.rotate(rotation.normalized());
+  }
+  if (!node.scale.empty()) {
+    if (node.scale.size() != 3 || !finite(node.scale)) {
+      return std::unexpected(bad(name + ": scale needs 3 finite numbers"));
+    }
+    transform.scale(Eigen::Vector3d(node.scale[0], node.scale[1], node.scale[2]));
+  }
+  return transform.matrix();
+}
+
+// Every mesh placement of the scene (default scene, else every root node), walked without
+// recursion. Nodes must form trees: a node reached twice (a cycle, or a child of two parents,
+// which could also multiply instances exponentially) is an error.
+Result<std::vector<Instance>> scene_instances(const tinygltf::Model& model) {
+  const std::size_t node_count = model.nodes.size();
+  std::vector<int> roots;
+  if (model.defaultScene >= 0) {
+    if (static_cast<std::size_t>(model.defaultScene) >= model.scenes.size()) {
+      return std::unexpected(bad("scene " + std::to_string(model.defaultScene) +
+                                 " does not exist (" + std::to_string(model.scenes.size()) +
+                                 " scenes)"));
+    }
+    roots = model.scenes[static_cast<std::size_t>(model.defaultScene)].nodes;
+  } else {
+    // No default scene: every root node (a node that is nobody's child).
+    std::vector<char> is_child(node_count, 0);
+    for (const auto& node : model.nodes) {
+      for (int child : node.children) {
+        if (child >= 0 && static_cast<std::size_t>(child) < node_count) is_child[child] = 1;
+      }
+    }
+    for (std::size_t node = 0; node < node_count; ++node) {
+      if (!is_child[node]) roots.push_back(static_cast<int>(node));
+    }
+  }
+
+  std::vector<Instance> instances;
+  std::vector<char> visited(node_count, 0);
+  std::vector<std::pair<int, Eigen::Matrix4d>> stack;
+  for (auto root = roots.rbegin(); root != roots.rend(); ++root) {
+    stack.emplace_back(*root, Eigen::Matrix4d::Identity());
+  }
+  while (!stack.empty()) {
+    const auto [index, parent] = stack.back();
+    stack.pop_back();
+    if (index < 0 || static_cast<std::size_t>(index) >= node_count) {
+      return std::unexpected(bad("node " + std::to_string(index) + " does not exist (" +
+                                 std::to_string(node_count) + " nodes)"));
+    }
+    if (visited[index]) {
+      return std::unexpected(bad("node " + std::to_string(index) +
+                                 " is reached twice: the node hierarchy has a cycle or a node "
+                                 "with two parents"));
+    }
+    visited[index] = 1;
+    const tinygltf::Node& node = model.nodes[static_cast<std::size_t>(index)];
+    auto local = local_transform(node, static_cast<std::size_t>(index));
+    if (!local) return std::unexpected(local.error());
+    const Eigen::Matrix4d world = parent * *local;
+    if (!world.allFinite()) {
+      return std::unexpected(bad("node " + std::to_string(index) + ": world transform overflows"));
+    }
+    if (node.mesh >= 0) {
+      if (static_cast<std::size_t>(node.mesh) >= model.meshes.size()) {
+        return std::unexpected(bad("node " + std::to_string(index) + ": mesh " +
+                                   std::to_string(node.mesh) + " does not exist (" +
+                                   std::to_string(model.meshes.size()) + " meshes)"));
+      }
+      instances.push_back({static_cast<std::size_t>(node.mesh), world});
+    }
+    for (auto child = node.children.rbegin(); child != node.children.rend(); ++child) {
+      stack.emplace_back(*child, world);
+    }
+  }
+  return instances;
+}
+
+Eigen::Vector3d apply(const Eigen::Matrix4d& world, const Eigen::Vector3d& point) {
+  return world.topLeftCorner<3, 3>() * point + world.topRightCorner<3, 1>();
+}
+
+template <class Body>
+auto guarded(Body&& body) -> decltype(body()) {
+  try {
+    return body();
+  } catch (const std::bad_alloc&) {
+    return std::unexpected(over_limit("out of memory while reading"));
+  } catch (const std::exception& exception) {
+    return std::unexpected(bad(std::string("reader failed: ") + exception.what()));
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Points of POINTS primitives.
+
+struct PrimitivePoints {
+  std::vector<Eigen::Vector3d> positions;
+  std::vector<Eigen::Vector3d> normals;
+  std::vector<VertexClass> classes;
+  std::vector<float> radii;
+};
+
+Result<PrimitivePoints> decode_points(const tinygltf::Model& model,
+                                      const tinygltf::Primitive& primitive,
+                                      const ReadOptions& options, const std::string& name) {
+  PrimitivePoints points;
+  const auto attribute = [&](const char* key) {
+    const auto found = primitive.attributes.find(key);
+    return found == primitive.attributes.end() ? -1 : found->second;
+  };
+  const int position = attribute("POSITION");
+  if (position < 0) return std::unexpected(bad(name + ": no POSITION attribute"));
+  auto positions = read_vec3(model, position, options, name + " POSITION");
+  if (!positions) return std::unexpected(positions.error());
+  points.positions = std::move(*positions);
+  const std::size_t count = points.positions.size();
+  const auto check_count = [&](std::size_t size, const char* key) -> Result<void> {
+    if (size != count) {
+      return std::unexpected(bad(name + " " + key + ": " + std::to_string(size) +
+                                 " values for " + std::to_string(count) + " points"));
+    }
+    return {};
+  };
+  if (const int normal = attribute("NORMAL"); normal >= 0) {
+    auto normals = read_vec3(model, normal, options, name + " NORMAL");
+    if (!normals) return std::unexpected(normals.error());
+    if (auto ok = check_count(normals->size(), "NORMAL"); !ok) return std::unexpected(ok.error());
+    points.normals = std::move(*normals);
+  }
+  const AccessorRule scalar{1, kScalarTypes, options.max_vertices, "max_vertices"};
+  if (const int classes = attribute("_CLASS"); classes >= 0) {
+    auto values = read_accessor<double>(model, classes, scalar, name + " _CLASS");
+    if (!values) return std::unexpected(values.error());
+    if (auto ok = check_count(values->size(), "_CLASS"); !ok) return std::unexpected(ok.error());
+    for (std::size_t index = 0; index < count; ++index) {
+      const double value = (*values)[index];
+      if (!(value == 0.0 || value == 1.0 || value == 2.0)) {
+        return std::unexpected(bad(name + " _CLASS: value " + std::to_string(value) +
+                                   " of point " + std::to_string(index) +
+                                   " is not 0, 1 or 2"));
+      }
+      points.classes.push_back(static_cast<VertexClass>(static_cast<int>(value)));
+    }
+  }
+  if (const int radii = attribute("_RADIUS"); radii >= 0) {
+    auto values = read_accessor<double>(model, radii, scalar, name + " _RADIUS");
+    if (!values) return std::unexpected(values.error());
+    if (auto ok = check_count(values->size(), "_RADIUS"); !ok) return std::unexpected(ok.error());
+    points.radii.assign(values->begin(), values->end());
+  }
+  return points;
+}
+
+}  // namespace
+
+Result<LoadedMesh> read_gltf(std::string_view bytes, const ReadOptions& options) {
+  return guarded([&]() -> Result<LoadedMesh> {
+    auto parsed = parse_model(bytes, options);
+    if (!parsed) return std::unexpected(parsed.error());
+    const tinygltf::Model& model = parsed->model;
+    auto instances = scene_instances(model);
+    if (!instances) return std::unexpected(instances.error());
+
+    LoadedMesh loaded;
+    loaded.report.format = parsed->format;
+    const std::size_t max_vertices =
+        std::min<std::size_t>(options.max_vertices, std::numeric_limits<VertexIndex>::max());
+    std::map<std::size_t, MeshTriangles> decoded;  // each mesh decoded once, placed many times
+    for (const Instance& instance : *instances) {
+      auto found = decoded.find(instance.mesh);
+      if (found == decoded.end()) {
+        auto mesh = decode_mesh(model, instance.mesh, options);
+        if (!mesh) return std::unexpected(mesh.error());
+        found = decoded.emplace(instance.mesh, std::move(*mesh)).first;
+      }
+      const MeshTriangles& mesh = found->second;
+      ++loaded.report.instances;
+      loaded.report.skipped_point_primitives += mesh.point_primitives;
+      loaded.report.skipped_line_primitives += mesh.line_primitives;
+      // A mirroring transform turns the winding around; swap two corners to keep it.
+      const bool mirrored = instance.world.topLeftCorner<3, 3>().determinant() < 0.0;
+      for (const PrimitiveTriangles& primitive : mesh.primitives) {
+        const std::size_t first = loaded.mesh.positions.size();
+        if (first + primitive.positions.size() > max_vertices) {
+          return std::unexpected(over_limit(
+              "scene: " + std::to_string(first + primitive.positions.size()) +
+              " vertices after instancing exceed max_vertices = " + std::to_string(max_vertices)));
+        }
+        if (loaded.mesh.faces.size() + primitive.faces.size() > options.max_faces) {
+          return std::unexpected(over_limit(
+              "scene: " + std::to_string(loaded.mesh.faces.size() + primitive.faces.size()) +
+              " faces after instancing exceed max_faces = " + std::to_string(options.max_faces)));
+        }
+        for (const Eigen::Vector3d& position : primitive.positions) {
+          loaded.mesh.positions.push_back(apply(instance.world, position));
+        }
+        const auto offset = static_cast<VertexIndex>(first);
+        for (const auto& face : primitive.faces) {
+          if (mirrored) {
+            loaded.mesh.faces.push_back({offset + face[0], offset + face[2], offset + face[1]});
+          } else {
+            loaded.mesh.faces.push_back({offset + face[0], offset + face[1], offset + face[2]});
+          }
+        }
+      }
+    }
+    if (loaded.mesh.faces.empty()) {
+      return std::unexpected(bad(
+          "the scene has no triangles (" + std::to_string(loaded.report.instances) +
+          " mesh instances, " + std::to_string(loaded.report.skipped_point_primitives) +
+          " POINTS and " + std::to_string(loaded.report.skipped_line_primitives) +
+          " LINES primitives skipped)"));
+    }
+    return loaded;
+  });
+}
+
+Result<PointSet> read_gltf_points(std::string_view bytes, const ReadOptions& options) {
+  return guarded([&]() -> Result<PointSet> {
+    auto parsed = parse_model(bytes, options);
+    if (!parsed) return std::unexpected(parsed.error());
+    const tinygltf::Model& model = parsed->model;
+    auto instances = scene_instances(model);
+    if (!instances) return std::unexpected(instances.error());
+
+    // POINTS primitives; an attribute is kept when every one of them has it.
+    std::vector<PrimitivePoints> parts;
+    std::vector<Eigen::Matrix4d> transforms;
+    for (const Instance& instance : *instances) {
+      const tinygltf::Mesh& mesh = model.meshes[instance.mesh];
+      for (std::size_t index = 0; index < mesh.primitives.size(); ++index) {
+        if (mesh.primitives[index].mode != TINYGLTF_MODE_POINTS) continue;
+        auto points = decode_points(model, mesh.primitives[index], options,
+                                    primitive_name(instance.mesh, index));
+        if (!points) return std::unexpected(points.error());
+        parts.push_back(std::move(*points));
+        transforms.push_back(instance.world);
+      }
+    }
+    PointSet result;
+    if (parts.empty()) {
+      // No POINTS: the vertices of the triangle primitives are the points.
+      auto mesh = read_gltf(bytes, options);
+      if (!mesh) return std::unexpected(mesh.error());
+      result.positions = std::move(mesh->mesh.positions);
+      return result;
+    }
+    const auto all_have = [&](auto member) {
+      return std::all_of(parts.begin(), parts.end(),
+                         [&](const PrimitivePoints& part) { return !(part.*member).empty(); });
+    };
+    const bool has_normals = all_have(&PrimitivePoints::normals);
+    const bool has_classes = all_have(&PrimitivePoints::classes);
+    const bool has_radii = all_have(&PrimitivePoints::radii);
+    std::size_t total = 0;
+    for (const auto& part : parts) total += part.positions.size();
+    if (total > options.max_vertices) {
+      return std::unexpected(over_limit("scene: " + std::to_string(total) +
+                                        " points exceed max_vertices = " +
+                                        std::to_string(options.max_vertices)));
+    }
+    for (std::size_t at = 0; at < parts.size(); ++at) {
+      const PrimitivePoints& part = parts[at];
+      const Eigen::Matrix4d& world = transforms[at];
+      const bool is_identity = world.isIdentity(0.0);
+      const Eigen::Matrix3d normal_matrix =
+          world.topLeftCorner<3, 3>().inverse().transpose();
+      for (std::size_t index = 0; index < part.positions.size(); ++index) {
+        result.positions.push_back(is_identity ? part.positions[index]
+                                               : apply(world, part.positions[index]));
+        if (has_normals) {
+          const Eigen::Vector3d normal =
+              is_identity ? part.normals[index]
+                          : Eigen::Vector3d((normal_matrix * part.normals[index]).normalized());
+          result.normals.push_back(normal);
+        }
+      }
+      if (has_classes) result.classes.insert(result.classes.end(), part.classes.begin(), part.classes.end());
+      if (has_radii) result.radii.insert(result.radii.end(), part.radii.begin(), part.radii.end());
+    }
+    return result;
+  });
+}
+
+// ---------------------------------------------------------------------------------------------
+// Writer: one mesh, one POINTS primitive; 4-byte aligned views, as validators expect.
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+void append_bytes(std::string& out, const void* data, std::size_t size) {
+  out.append(static_cast<const char*>(data), size);
+}
+
+void append_u32(std::string& out, std::uint32_t value) { append_bytes(out, &value, 4); }
+
+}  // namespace
+
+Result<std::string> write_glb_points(const PointSet& points, const Metadata& metadata) {
+  const std::size_t count = points.size();
+  if (count == 0) return make_error(ErrorCode::kInvalidArgument, "points: the point set is empty");
+  for (const auto& [size, field] : {std::pair{points.normals.size(), "normals"},
+                                    std::pair{points.classes.size(), "classes"},
+                                    std::pair{points.radii.size(), "radii"}}) {
+    if (size != 0 && size != count) {
+      return make_error(ErrorCode::kInvalidArgument,
+                        std::string("points.") + field + ": " + std::to_string(size) +
+                            " values for " + std::to_string(count) + " points");
+    }
+  }
+  // Bytes per point: position 12, normal 12, radius 4, class 4 (one byte in a 4-byte slot).
+  constexpr std::uint64_t kMaxGlbBytes = std::numeric_limits<std::uint32_t>::max() - 4096;
+  if (std::uint64_t{count} * 32 > kMaxGlbBytes - 65536) {
+    return make_error(ErrorCode::kLimitExceeded,
+                      "points: " + std::to_string(count) + " points do not fit in a 4 GiB GLB");
+  }
+
+  try {
+    std::string bin;
+    Json buffer_views = Json::array();
+    Json accessors = Json::array();
+    Json attributes = Json::object();
+    const auto add_view = [&](const std::string& data, std::optional<int> stride) {
+      Json view = {{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", data.size()}};
+      if (stride) view["byteStride"] = *stride;
+      view["target"] = 34962;  // ARRAY_BUFFER
+      bin += data;
+      buffer_views.push_back(view);
+      return buffer_views.size() - 1;
+    };
+
+    // POSITION with the exact float32 bounds.
+    std::string positions;
+    positions.reserve(12 * count);
+    Eigen::Vector3f low = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity());
+    Eigen::Vector3f high = -low;
+    for (std::size_t index = 0; index < count; ++index) {
+      const Eigen::Vector3f position = points.positions[index].cast<float>();
+      if (!position.allFinite()) {
+        return make_error(ErrorCode::kInvalidArgument,
+                          "points.positions[" + std::to_string(index) +
+                              "] is not finite as float32");
+      }
+      low = low.cwiseMin(position);
+      high = high.cwiseMax(position);
+      append_bytes(positions, position.data(), 12);
+    }
+    const auto as_doubles = [](const Eigen::Vector3f& v) {
+      return Json::array({double{v.x()}, double{v.y()}, double{v.z()}});
+    };
+    accessors.push_back({{"bufferView", add_view(positions, std::nullopt)},
+                         {"componentType", TINYGLTF_COMPONENT_TYPE_FLOAT},
+                         {"count", count},
+                         {"type", "VEC3"},
+                         {"min", as_doubles(low)},
+                         {"max", as_doubles(high)}});
+    attributes["POSITION"] = accessors.size() - 1;
+
+    if (!points.normals.empty()) {
+      std::string normals;
+      normals.reserve(12 * count);
+      for (std::size_t index = 0; index < count; ++index) {
+        const Eigen::Vector3d& normal = points.normals[index];
+        const double length = normal.norm();
+        if (!std::isfinite(length) || length < 1e-12) {
+          return make_error(ErrorCode::kInvalidArgument,
+                            "points.normals[" + std::to_string(index) +
+                                "] is zero or not finite");
+        }
+        const Eigen::Vector3f unit = (normal / length).cast<float>();
+        append_bytes(normals, unit.data(), 12);
+      }
+      accessors.push_back({{"bufferView", add_view(normals, std::nullopt)},
+                           {"componentType", TINYGLTF_COMPONENT_TYPE_FLOAT},
+                           {"count", count},
+                           {"type", "VEC3"}});
+      attributes["NORMAL"] = accessors.size() - 1;
+    }
+    if (!points.radii.empty()) {
+      std::string radii;
+      radii.reserve(4 * count);
+      for (std::size_t index = 0; index < count; ++index) {
+        const float radius = points.radii[index];
+        if (!std::isfinite(radius)) {
+          return make_error(ErrorCode::kInvalidArgument,
+                            "points.radii[" + std::to_string(index) + "] is not finite");
+        }
+        append_bytes(radii, &radius, 4);
+      }
+      accessors.push_back({{"bufferView", add_view(radii, std::nullopt)},
+                           {"componentType", TINYGLTF_COMPONENT_TYPE_FLOAT},
+                           {"count", count},
+                           {"type", "SCALAR"}});
+      attributes["_RADIUS"] = accessors.size() - 1;
+    }
+    if (!points.classes.empty()) {
+      // Vertex attribute elements must start on 4-byte boundaries: stride 4.
+      std::string classes(4 * count, '\0');
+      for (std::size_t index = 0; index < count; ++index) {
+        const auto value = static_cast<std::uint8_t>(points.classes[index]);
+        if (value > 2) {
+          return make_error(ErrorCode::kInvalidArgument,
+                            "points.classes[" + std::to_string(index) + "] is " +
+                                std::to_string(value) + ", expected 0, 1 or 2");
+        }
+        classes[4 * index] = static_cast<char>(value);
+      }
+      accessors.push_back({{"bufferView", add_view(classes, 4)},
+                           {"componentType", TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE},
+                           {"count", count},
+                           {"type", "SCALAR"}});
+      attributes["_CLASS"] = accessors.size() - 1;
+    }
+
+    Json document;
+    document["asset"] = {{"version", "2.0"}, {"generator", std::string("bluedart ") + BLUEDART_VERSION}};
+    document["scene"] = 0;
+    document["scenes"] = Json::array({{{"nodes", Json::array({0})}}});
+    document["nodes"] = Json::array({{{"mesh", 0}}});
+    document["meshes"] = Json::array(
+        {{{"primitives", Json::array({{{"attributes", attributes}, {"mode", 0}}})}}});
+    document["accessors"] = std::move(accessors);
+    document["bufferViews"] = std::move(buffer_views);
+    document["buffers"] = Json::array({{{"byteLength", bin.size()}}});
+    if (!metadata.empty()) {
+      Json extras = Json::object();
+      for (const auto& [key, text] : metadata) {
+        Json value = Json::parse(text, nullptr, /*allow_exceptions=*/false);
+        if (value.is_discarded()) {
+          return make_error(ErrorCode::kInvalidArgument,
+                            "metadata '" + key + "': value is not a JSON text: " + text);
+        }
+        extras[key] = std::move(value);
+      }
+      document["extras"] = std::move(extras);
+    }
+
+    std::string json = document.dump();
+    while (json.size() % 4 != 0) json.push_back(' ');
+    while (bin.size() % 4 != 0) bin.push_back('\0');  // already aligned; kept for safety
+
+    std::string glb;
+    const std::size_t total = kGlbHeaderBytes + kGlbChunkHeaderBytes + json.size() +
+                              kGlbChunkHeaderBytes + bin.size();
+    glb.reserve(total);
+    append_u32(glb, kGlbMagic);
+    append_u32(glb, 2);
+    append_u32(glb, static_cast<std::uint32_t>(total));
+    append_u32(glb, static_cast<std::uint32_t>(json.size()));
+    append_u32(glb, kGlbJsonChunk);
+    glb += json;
+    append_u32(glb, static_cast<std::uint32_t>(bin.size()));
+    append_u32(glb, kGlbBinChunk);
+    glb += bin;
+    return glb;
+  } catch (const std::exception& exception) {
+    return make_error(ErrorCode::kInternal, std::string("glTF writer failed: ") + exception.what());
+  }
+}
+
+}  // namespace bluedart::core::io::detail
