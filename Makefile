@@ -6,8 +6,16 @@ JOBS ?= 2
 
 all: build
 
+VALIDATOR := tests/gltf_validator
+
 deps:
 	@bash scripts/install-deps.sh
+	@# Khronos glTF validator for the .glb writer test, pinned by its package-lock; reinstalled
+	@# only when the lock is newer than what npm last installed.
+	@if [ ! -f $(VALIDATOR)/node_modules/.package-lock.json ] || \
+	    [ $(VALIDATOR)/package-lock.json -nt $(VALIDATOR)/node_modules/.package-lock.json ]; then \
+	  npm ci --prefix $(VALIDATOR) --no-audit --no-fund --loglevel=error >/dev/null; \
+	fi
 
 configure: deps
 	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null

@@ -12,6 +12,11 @@ packages=(
 
 missing=()
 for package in "${packages[@]}"; do
+  # nodejs builds that bundle npm (NodeSource) conflict with Debian's npm package: a working
+  # command is as good as the package.
+  if [[ $package == npm || $package == nodejs ]] && command -v "${package/nodejs/node}" >/dev/null; then
+    continue
+  fi
   if ! dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed"; then
     missing+=("$package")
   fi

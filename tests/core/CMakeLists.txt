@@ -8,3 +8,8 @@ target_include_directories(gltf_io_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
 
 bluedart_add_test(draco_io_test SOURCES draco_io_test.cpp LIBS bluedart::core)
 target_include_directories(draco_io_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
+
+bluedart_add_test(gltf_points_test SOURCES gltf_points_test.cpp
+  LIBS bluedart::core nlohmann_json::nlohmann_json)
+target_include_directories(gltf_points_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
+target_compile_definitions(gltf_points_test PRIVATE BLUEDART_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
