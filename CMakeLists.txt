@@ -8,10 +8,16 @@ endif()
 option(BLUEDART_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(BLUEDART_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 option(BLUEDART_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(BLUEDART_BUILD_FUZZERS "Build the libFuzzer targets (scripts/fuzz.sh sets this)" OFF)
 
 if(BLUEDART_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(BLUEDART_BUILD_FUZZERS)
+  # Edge and comparison coverage for libFuzzer, on every target (see scripts/fuzz.sh).
+  add_compile_options(-fsanitize-coverage=trace-pc,trace-cmp)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -28,6 +34,10 @@ if(BLUEDART_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+
+if(BLUEDART_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(BLUEDART_BUILD_BENCHMARKS)

@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# Fuzzes the mesh loaders (tests/fuzz/fuzz_mesh_loader.cpp) for SECONDS (default 120) under
+# AddressSanitizer + UBSan, in its own build dir (BLUEDART_FUZZ_BUILD, default build-fuzz).
+# Exits non-zero when the fuzzer finds a crash, a leak, a timeout or an out-of-memory input;
+# the reproducer is left in $BUILD/artifacts/.
+#
+# Compiler: the code needs C++23 std::expected, which Debian's clang 14 cannot compile against
+# libstdc++ 12, so g++ instruments it (-fsanitize-coverage=trace-pc,trace-cmp) and links the
+# libFuzzer engine from libclang-rt-14-dev; tests/fuzz/coverage_shim.cpp feeds the edges to it.
+#
+# Seed corpus: tests/fuzz/seeds plus the small .glb/.gltf/.drc files of ../shared/data (skipped
+# when absent). New inputs accumulate in $BUILD/corpus between runs.
+set -euo pipefail
+
+seconds=${1:-120}
+if ! [[ $seconds =~ ^[0-9]+$ ]]; then
+  echo "usage: scripts/fuzz.sh [SECONDS]" >&2
+  exit 1
+fi
+cd "$(dirname "$0")/.."
+build=${BLUEDART_FUZZ_BUILD:-build-fuzz}
+shared=${BLUEDART_SHARED_DATA:-../shared/data}
+
+cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=g++ \
+  -DBLUEDART_SANITIZE=ON -DBLUEDART_BUILD_FUZZERS=ON \
+  -DBLUEDART_BUILD_TESTS=OFF -DBLUEDART_BUILD_BENCHMARKS=OFF >/dev/null
+cmake --build "$build" --target fuzz_mesh_loader -j "${JOBS:-2}"
+
+seeds="$build/seeds"
+corpus="$build/corpus"
+artifacts="$build/artifacts"
+rm -rf "$seeds"
+mkdir -p "$seeds" "$corpus" "$artifacts"
+cp tests/fuzz/seeds/* "$seeds/"
+if [[ -d $shared ]]; then
+  while IFS= read -r -d '' file; do
+    cp "$file" "$seeds/$(printf '%s' "$file" | md5sum | cut -c1-16)${file##*.}"
+  done < <(find "$shared/gltf" "$shared/meshes" -type f \
+             \( -name '*.glb' -o -name '*.gltf' -o -name '*.drc' \) -size -64k -print0 2>/dev/null)
+else
+  echo "fuzz: $shared absent, seeding from tests/fuzz/seeds only" >&2
+fi
+echo "fuzz: $(ls "$seeds" | wc -l) seed files, running for ${seconds}s" >&2
+
+export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1:allocator_may_return_null=1}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+"$build/tests/fuzz/fuzz_mesh_loader" "$corpus" "$seeds" \
+  -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=1024 \
+  -max_len=65536 -dict=tests/fuzz/gltf.dict -use_value_profile=1 \
+  -artifact_prefix="$artifacts/" -print_final_stats=1
