@@ -7,6 +7,7 @@ add_library(bluedart_core
   src/mesh.cpp
   src/sampler.cpp
   src/shapes.cpp
+  src/spectrum.cpp
   src/subdivision.cpp
 )
 add_library(bluedart::core ALIAS bluedart_core)

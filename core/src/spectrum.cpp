@@ -171,6 +171,7 @@ struct LocatedPoint {
   Vector3d position;               // on the surface
   FaceIndex sub_face = 0;
   std::array<std::uint32_t, 3> corners{};
+  Vector3d weights;                // barycentric coordinates in sub_face
   Vector3d tangent_u;              // tangent frame of the differentials
   Vector3d tangent_v;
 };
@@ -180,6 +181,7 @@ struct LocatedRun {
   std::vector<std::uint32_t> corner_offset;  // points having M_sub vertex v as a face corner
   std::vector<std::uint32_t> corner_points;
   double max_surface_distance = 0;
+  double longest_edge = 0;                    // longest edge of the faces holding points
 };
 
 double mean_edge_length(const TriangleMesh& mesh) {
@@ -193,6 +195,43 @@ double mean_edge_length(const TriangleMesh& mesh) {
 }
 
 // `largest_count`: the size of the densest run, which sets the grid resolution.
+// Renumbers the vertices of M_sub along a Morton curve so that the searches, which walk
+// the surface locally, touch nearby memory. M_sub's vertex locations are dropped (unused).
+void reorder_vertices(SubdividedMesh& sub) {
+  TriangleMesh& mesh = sub.mesh;
+  const std::size_t count = mesh.positions.size();
+  const BoundingBox box = bounding_box(mesh);
+  const Vector3d extent = (box.max - box.min).cwiseMax(Vector3d::Constant(1e-300));
+  auto spread = [](std::uint64_t x) {  // 21 bits -> every third bit
+    x &= 0x1fffff;
+    x = (x | x << 32) & 0x1f00000000ffffULL;
+    x = (x | x << 16) & 0x1f0000ff0000ffULL;
+    x = (x | x << 8) & 0x100f00f00f00f00fULL;
+    x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+    x = (x | x << 2) & 0x1249249249249249ULL;
+    return x;
+  };
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(count);
+  for (std::uint32_t v = 0; v < count; ++v) {
+    const Vector3d t = (mesh.positions[v] - box.min).cwiseQuotient(extent) * 2097151.0;
+    keys[v] = {spread(std::uint64_t(t[0])) | spread(std::uint64_t(t[1])) << 1 |
+                   spread(std::uint64_t(t[2])) << 2,
+               v};
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<std::uint32_t> new_index(count);
+  std::vector<Vector3d> positions(count);
+  for (std::uint32_t k = 0; k < count; ++k) {
+    new_index[keys[k].second] = k;
+    positions[k] = mesh.positions[keys[k].second];
+  }
+  mesh.positions = std::move(positions);
+  for (auto& face : mesh.faces) {
+    for (VertexIndex& v : face) v = new_index[v];
+  }
+  sub.location.clear();
+}
+
 Result<Prepared> prepare(const TriangleMesh& input, std::size_t largest_count,
                          const SpectrumOptions& options) {
   auto checked = check_mesh(input, options.check);
@@ -220,6 +259,7 @@ Result<Prepared> prepare(const TriangleMesh& input, std::size_t largest_count,
                           ", longer than d_max = " + format_number(smallest_dmax) +
                           "; raise the budget or analyze fewer points");
   }
+  reorder_vertices(prepared.sub);
   prepared.graph = build_graph(prepared.sub.mesh);
 
   const TriangleMesh& sub = prepared.sub.mesh;
@@ -435,6 +475,26 @@ Result<LocatedRun> locate(const Prepared& prepared, const PointSet& run, std::si
     start = end;
   }
 
+  // Barycentric coordinates in the holding face (for the interpolated distances).
+  const auto& sub_positions = prepared.sub.mesh.positions;
+  for (LocatedPoint& point : located.points) {
+    const Vector3d& a = sub_positions[point.corners[0]];
+    const Vector3d& b = sub_positions[point.corners[1]];
+    const Vector3d& c = sub_positions[point.corners[2]];
+    const Vector3d ab = b - a;
+    const Vector3d ac = c - a;
+    const Vector3d ap = point.position - a;
+    const double d00 = ab.dot(ab), d01 = ab.dot(ac), d11 = ac.dot(ac);
+    const double d20 = ap.dot(ab), d21 = ap.dot(ac);
+    const double denominator = d00 * d11 - d01 * d01;
+    double wb = denominator > 0 ? (d11 * d20 - d01 * d21) / denominator : 0.0;
+    double wc = denominator > 0 ? (d00 * d21 - d01 * d20) / denominator : 0.0;
+    wb = std::clamp(wb, 0.0, 1.0);
+    wc = std::clamp(wc, 0.0, 1.0 - wb);
+    point.weights = Vector3d(1.0 - wb - wc, wb, wc);
+    located.longest_edge = std::max({located.longest_edge, ab.norm(), ac.norm(), (c - b).norm()});
+  }
+
   // Reverse index: M_sub vertex -> points whose face it is a corner of.
   const std::size_t vertex_count = prepared.sub.mesh.positions.size();
   located.corner_offset.assign(vertex_count + 1, 0);
@@ -454,26 +514,34 @@ Result<LocatedRun> locate(const Prepared& prepared, const PointSet& run, std::si
 }
 
 // Geodesic search from one located point over M_sub with the point-to-point rule of the
-// file comment. Buffers are reused across points.
+// file comment: distances at the corners of j's face, interpolated barycentrically (the
+// same piecewise-linear field the vertex-area quadrature of the uniform term integrates).
+// Buffers are reused across points.
 class PointSearch {
  public:
   PointSearch(const Prepared& prepared, const LocatedRun& run)
       : prepared_(&prepared), run_(&run), dijkstra_(prepared.graph),
-        best_(run.points.size(), kInf), stamp_(run.points.size(), 0) {}
+        corner_distance_(run.points.size()), stamp_(run.points.size(), 0) {}
 
-  // Runs from point i up to `radius`; calls vertex(v, distance) for every settled M_sub
-  // vertex and then point(j, distance) for every other point within `radius`.
+  // Runs from point i; calls vertex(v, distance) for every M_sub vertex settled within
+  // `radius` and then point(j, distance) for every other point within `radius`.
   template <class VertexVisitor, class PointVisitor>
   void run(std::uint32_t i, double radius, VertexVisitor&& vertex, PointVisitor&& point) {
     start(i);
-    const float limit = static_cast<float>(radius);
+    // Search one face edge further so that every corner of a face with a point within
+    // `radius` is settled.
+    const float limit = static_cast<float>(radius + run_->longest_edge);
     dijkstra_.run(std::span<const SearchSource>(sources_.data(), sources_.size()), limit,
                   [&](std::uint32_t v, float distance) {
-                    vertex(v, double(distance));
+                    if (distance <= radius) vertex(v, double(distance));
                     reach(v, double(distance));
                     return true;
                   });
-    finish(i, radius, point);
+    for (std::uint32_t j : touched_) {
+      if (j == i) continue;
+      const double distance = resolved(i, j);
+      if (distance <= radius) point(j, distance);
+    }
   }
 
   // Geodesic distance from point i to its nearest other point (unbounded; +inf when none is
@@ -481,11 +549,14 @@ class PointSearch {
   double nearest(std::uint32_t i) {
     start(i);
     double best = kInf;
+    const double slack = run_->longest_edge;
     dijkstra_.run(std::span<const SearchSource>(sources_.data(), sources_.size()),
                   std::numeric_limits<float>::infinity(), [&](std::uint32_t v, float distance) {
-                    if (double(distance) > best) return false;
+                    if (double(distance) > best + slack) return false;
                     reach(v, double(distance));
-                    for (std::uint32_t j : touched_) {
+                    for (std::uint32_t k = run_->corner_offset[v];
+                         k < run_->corner_offset[v + 1]; ++k) {
+                      const std::uint32_t j = run_->corner_points[k];
                       if (j != i) best = std::min(best, resolved(i, j));
                     }
                     return true;
@@ -508,16 +579,16 @@ class PointSearch {
     }
   }
   void reach(std::uint32_t v, double distance) {
-    const Vector3d& position = prepared_->sub.mesh.positions[v];
     for (std::uint32_t k = run_->corner_offset[v]; k < run_->corner_offset[v + 1]; ++k) {
       const std::uint32_t j = run_->corner_points[k];
-      const double candidate = distance + (position - run_->points[j].position).norm();
       if (stamp_[j] != generation_) {
         stamp_[j] = generation_;
-        best_[j] = candidate;
+        corner_distance_[j] = {kInf, kInf, kInf};
         touched_.push_back(j);
-      } else if (candidate < best_[j]) {
-        best_[j] = candidate;
+      }
+      const auto& corners = run_->points[j].corners;
+      for (int c = 0; c < 3; ++c) {
+        if (corners[c] == v) corner_distance_[j][c] = distance;
       }
     }
   }
@@ -525,22 +596,25 @@ class PointSearch {
     const LocatedPoint& a = run_->points[i];
     const LocatedPoint& b = run_->points[j];
     if (a.sub_face == b.sub_face) return (a.position - b.position).norm();
-    return best_[j];
-  }
-  template <class PointVisitor>
-  void finish(std::uint32_t i, double radius, PointVisitor& point) {
-    for (std::uint32_t j : touched_) {
-      if (j == i) continue;
-      const double distance = resolved(i, j);
-      if (distance <= radius) point(j, distance);
+    std::array<double, 3> d = corner_distance_[j];
+    const auto& positions = prepared_->sub.mesh.positions;
+    // A corner not settled yet: bound it through a settled corner along the face edge.
+    for (int c = 0; c < 3; ++c) {
+      if (std::isfinite(d[c])) continue;
+      for (int o = 0; o < 3; ++o) {
+        if (o == c || !std::isfinite(corner_distance_[j][o])) continue;
+        d[c] = std::min(d[c], corner_distance_[j][o] +
+                                  (positions[b.corners[c]] - positions[b.corners[o]]).norm());
+      }
     }
+    return b.weights[0] * d[0] + b.weights[1] * d[1] + b.weights[2] * d[2];
   }
 
   const Prepared* prepared_;
   const LocatedRun* run_;
   DijkstraSearch dijkstra_;
   std::vector<SearchSource> sources_;
-  std::vector<double> best_;
+  std::vector<std::array<double, 3>> corner_distance_;
   std::vector<std::uint32_t> stamp_;
   std::vector<std::uint32_t> touched_;
   std::uint32_t generation_ = 0;
@@ -615,7 +689,7 @@ void radial_curves(const std::vector<double>& power, int grid_size,
 
 // Separable direct Fourier sum of a differential histogram on the frequency grid:
 // P(fx, fy) = 1 + (1/n) sum_b H_b cos(2 pi (fx x_b + fy y_b)).
-std::vector<double> transform(const std::vector<double>& histogram, int bins, double bin_width,
+std::vector<double> transform(const std::vector<float>& histogram, int bins, double bin_width,
                               double n, int grid_size, double max_frequency) {
   using Complex = std::complex<double>;
   // phase[b * grid + k] = exp(2 pi i f_k x_b), x_b the centre of bin b (d_max units).
@@ -683,13 +757,13 @@ Result<RunSpectrum> analyze_run(const Prepared& prepared, const LocatedRun& run,
   const double bin_width = 1.0 / options.bins_per_dmax;  // d_max units
   const int half_bins = int(std::ceil(radius * options.bins_per_dmax));
   const int bins = 2 * half_bins;
-  std::vector<double> histogram(std::size_t(bins) * bins, 0.0);
+  std::vector<float> histogram(std::size_t(bins) * bins, 0.0f);
   const double uniform_density = double(n - 1) / prepared.area;
   const double inverse_dmax = 1.0 / d_max;
   auto add = [&](double x, double y, double weight) {  // x, y in d_max units
     const int bx = std::clamp(int(std::floor(x / bin_width)) + half_bins, 0, bins - 1);
     const int by = std::clamp(int(std::floor(y / bin_width)) + half_bins, 0, bins - 1);
-    histogram[std::size_t(bx) * bins + by] += weight;
+    histogram[std::size_t(bx) * bins + by] += static_cast<float>(weight);
   };
   // 2-D differential in i's tangent frame: direction projected, length geodesic.
   auto differential = [&](const LocatedPoint& from, const Vector3d& to, double length,

@@ -1,2 +1,3 @@
 bluedart_add_test(mesh_test SOURCES mesh_test.cpp LIBS bluedart::core)
 bluedart_add_test(shapes_test SOURCES shapes_test.cpp LIBS bluedart::core)
+bluedart_add_test(spectrum_test SOURCES spectrum_test.cpp LIBS bluedart::core)
