@@ -152,6 +152,197 @@ class FaceGrid {
   std::vector<std::pair<std::uint64_t, FaceIndex>> entries_;
 };
 
+// The edge graph of M_sub with neighbours and lengths side by side, and a truncated
+// Dijkstra over it with a 4-ary heap: the same search as DijkstraSearch, laid out for the
+// hundreds of thousands of small searches of an analysis.
+struct CompactGraph {
+  struct Edge {
+    std::uint32_t to;
+    float length;
+  };
+  std::vector<std::uint32_t> offsets;
+  std::vector<Edge> edges;
+  std::size_t vertex_count() const { return offsets.empty() ? 0 : offsets.size() - 1; }
+};
+
+CompactGraph compact(const SurfaceGraph& graph) {
+  CompactGraph out;
+  out.offsets = graph.offsets;
+  out.edges.resize(graph.neighbors.size());
+  for (std::size_t e = 0; e < graph.neighbors.size(); ++e) {
+    out.edges[e] = {graph.neighbors[e], graph.lengths[e]};
+  }
+  return out;
+}
+
+// Edges across the interior edges of `mesh`: for two faces (a, b, c) and (b, a, d) sharing
+// edge ab, the segment c-d of the pair unfolded into one plane, when it crosses ab. Its length
+// is that of a real path on the surface (the straight line over both faces), so Dijkstra
+// stays an upper bound of the geodesic, but the graph gains the directions between the mesh
+// edges and its distances come much closer to the geodesic.
+std::vector<std::pair<std::array<std::uint32_t, 2>, float>> unfolded_edges(
+    const TriangleMesh& mesh) {
+  struct Side {
+    std::uint64_t key;
+    std::uint32_t opposite;
+  };
+  std::vector<Side> sides;
+  sides.reserve(mesh.faces.size() * 3);
+  for (const auto& face : mesh.faces) {
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = face[k];
+      const std::uint32_t b = face[(k + 1) % 3];
+      const std::uint64_t key = (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b);
+      sides.push_back({key, face[(k + 2) % 3]});
+    }
+  }
+  std::sort(sides.begin(), sides.end(),
+            [](const Side& x, const Side& y) { return x.key < y.key; });
+  std::vector<std::pair<std::array<std::uint32_t, 2>, float>> edges;
+  for (std::size_t i = 0; i < sides.size();) {
+    std::size_t j = i;
+    while (j < sides.size() && sides[j].key == sides[i].key) ++j;
+    if (j - i == 2) {  // manifold interior edge
+      const Vector3d& a = mesh.positions[sides[i].key >> 32];
+      const Vector3d& b = mesh.positions[sides[i].key & 0xffffffffu];
+      const std::uint32_t ic = sides[i].opposite;
+      const std::uint32_t id = sides[i + 1].opposite;
+      const Vector3d along = b - a;
+      const double length = along.norm();
+      if (ic != id && length > 0) {
+        const Vector3d u = along / length;
+        const Vector3d c = mesh.positions[ic] - a;
+        const Vector3d d = mesh.positions[id] - a;
+        const double xc = c.dot(u);
+        const double xd = d.dot(u);
+        const double hc = (c - xc * u).norm();
+        const double hd = (d - xd * u).norm();
+        if (hc + hd > 0) {
+          const double x = xc + hc / (hc + hd) * (xd - xc);  // where c-d' crosses line ab
+          const double margin = 1e-9 * length;
+          if (x > margin && x < length - margin) {
+            edges.push_back({{ic, id}, static_cast<float>(std::hypot(xc - xd, hc + hd))});
+          }
+        }
+      }
+    }
+    i = j;
+  }
+  return edges;
+}
+
+// The compact graph of `graph` with extra edges added in both directions (a duplicate of an
+// existing edge keeps the shorter length).
+CompactGraph with_extra_edges(
+    const SurfaceGraph& graph,
+    const std::vector<std::pair<std::array<std::uint32_t, 2>, float>>& extra) {
+  const std::size_t count = graph.vertex_count();
+  std::vector<std::uint32_t> degree(count + 1, 0);
+  for (std::size_t v = 0; v < count; ++v) degree[v + 1] = graph.offsets[v + 1] - graph.offsets[v];
+  for (const auto& [ends, length] : extra) {
+    ++degree[ends[0] + 1];
+    ++degree[ends[1] + 1];
+  }
+  CompactGraph out;
+  out.offsets.assign(count + 1, 0);
+  for (std::size_t v = 0; v < count; ++v) out.offsets[v + 1] = out.offsets[v] + degree[v + 1];
+  out.edges.resize(out.offsets.back());
+  std::vector<std::uint32_t> fill(out.offsets.begin(), out.offsets.end() - 1);
+  for (std::size_t v = 0; v < count; ++v) {
+    for (std::uint32_t e = graph.offsets[v]; e < graph.offsets[v + 1]; ++e) {
+      out.edges[fill[v]++] = {graph.neighbors[e], graph.lengths[e]};
+    }
+  }
+  for (const auto& [ends, length] : extra) {
+    out.edges[fill[ends[0]]++] = {ends[1], length};
+    out.edges[fill[ends[1]]++] = {ends[0], length};
+  }
+  return out;
+}
+
+class Search {
+ public:
+  explicit Search(const CompactGraph& graph) : graph_(&graph), state_(graph.vertex_count()) {}
+
+  // Settles vertices in increasing distance from `sources` up to `max_distance`, calling
+  // visit(vertex, distance); visit returns false to stop.
+  template <class Visitor>
+  void run(std::span<const SearchSource> sources, float max_distance, Visitor&& visit) {
+    if (++generation_ == 0) {
+      for (State& state : state_) state.stamp = 0;
+      generation_ = 1;
+    }
+    heap_.clear();
+    for (const SearchSource& source : sources) relax(source.vertex, source.distance, max_distance);
+    const std::uint32_t* offsets = graph_->offsets.data();
+    const CompactGraph::Edge* edges = graph_->edges.data();
+    while (!heap_.empty()) {
+      const Entry top = pop();
+      if (top.distance > state_[top.vertex].distance) continue;  // stale
+      if (!visit(top.vertex, top.distance)) return;
+      for (std::uint32_t e = offsets[top.vertex]; e < offsets[top.vertex + 1]; ++e) {
+        relax(edges[e].to, top.distance + edges[e].length, max_distance);
+      }
+    }
+  }
+
+ private:
+  struct State {
+    float distance = 0;
+    std::uint32_t stamp = 0;
+  };
+  struct Entry {
+    float distance;
+    std::uint32_t vertex;
+  };
+  void relax(std::uint32_t vertex, float distance, float max_distance) {
+    if (distance > max_distance) return;
+    State& state = state_[vertex];
+    if (state.stamp == generation_ && !(distance < state.distance)) return;
+    state.stamp = generation_;
+    state.distance = distance;
+    push({distance, vertex});
+  }
+  void push(Entry entry) {
+    std::size_t i = heap_.size();
+    heap_.push_back(entry);
+    while (i > 0) {
+      const std::size_t parent = (i - 1) / 4;
+      if (heap_[parent].distance <= entry.distance) break;
+      heap_[i] = heap_[parent];
+      i = parent;
+    }
+    heap_[i] = entry;
+  }
+  Entry pop() {
+    const Entry top = heap_.front();
+    const Entry last = heap_.back();
+    heap_.pop_back();
+    const std::size_t size = heap_.size();
+    if (size == 0) return top;
+    std::size_t i = 0;
+    for (;;) {
+      const std::size_t first = 4 * i + 1;
+      if (first >= size) break;
+      std::size_t best = first;
+      const std::size_t end = std::min(first + 4, size);
+      for (std::size_t c = first + 1; c < end; ++c) {
+        if (heap_[c].distance < heap_[best].distance) best = c;
+      }
+      if (!(heap_[best].distance < last.distance)) break;
+      heap_[i] = heap_[best];
+      i = best;
+    }
+    heap_[i] = last;
+    return top;
+  }
+
+  const CompactGraph* graph_;
+  std::vector<State> state_;
+  std::vector<Entry> heap_;
+  std::uint32_t generation_ = 0;
+};
+
 // Everything built once per analyze() call and shared by the runs.
 struct Prepared {
   TriangleMesh mesh;              // checked input M
@@ -159,8 +350,13 @@ struct Prepared {
   double diagonal = 0;
   std::size_t components = 0;
   SubdividedMesh sub;             // dithered M_sub
-  SurfaceGraph graph;
-  std::vector<double> vertex_area;            // barycentric area of each M_sub vertex
+  CompactGraph graph;
+  // Position and barycentric area of each M_sub vertex, side by side for the searches.
+  struct VertexRecord {
+    Vector3d position;
+    double area = 0;
+  };
+  std::vector<VertexRecord> vertices;
   std::vector<std::uint32_t> children_offset; // M_sub faces of each input face (CSR)
   std::vector<FaceIndex> children;
   std::unique_ptr<FaceGrid> grid;             // over the input faces
@@ -260,13 +456,21 @@ Result<Prepared> prepare(const TriangleMesh& input, std::size_t largest_count,
                           "; raise the budget or analyze fewer points");
   }
   reorder_vertices(prepared.sub);
-  prepared.graph = build_graph(prepared.sub.mesh);
+  if (options.use_unfolded_edges) {
+    prepared.graph =
+        with_extra_edges(build_graph(prepared.sub.mesh), unfolded_edges(prepared.sub.mesh));
+  } else {
+    prepared.graph = compact(build_graph(prepared.sub.mesh));
+  }
 
   const TriangleMesh& sub = prepared.sub.mesh;
-  prepared.vertex_area.assign(sub.positions.size(), 0.0);
+  prepared.vertices.resize(sub.positions.size());
+  for (std::size_t v = 0; v < sub.positions.size(); ++v) {
+    prepared.vertices[v].position = sub.positions[v];
+  }
   for (FaceIndex f = 0; f < sub.faces.size(); ++f) {
     const double third = face_area(sub, f) / 3.0;
-    for (VertexIndex v : sub.faces[f]) prepared.vertex_area[v] += third;
+    for (VertexIndex v : sub.faces[f]) prepared.vertices[v].area += third;
   }
 
   // Children of each input face, by counting sort on parent_face.
@@ -612,7 +816,7 @@ class PointSearch {
 
   const Prepared* prepared_;
   const LocatedRun* run_;
-  DijkstraSearch dijkstra_;
+  Search dijkstra_;
   std::vector<SearchSource> sources_;
   std::vector<std::array<double, 3>> corner_distance_;
   std::vector<std::uint32_t> stamp_;
@@ -794,8 +998,8 @@ Result<RunSpectrum> analyze_run(const Prepared& prepared, const LocatedRun& run,
         [&](std::uint32_t v, double distance) {
           const double w = window(distance * inverse_dmax);
           if (w > 0) {
-            differential(point, positions[v], distance,
-                         -uniform_density * prepared.vertex_area[v] * w);
+            const auto& record = prepared.vertices[v];
+            differential(point, record.position, distance, -uniform_density * record.area * w);
           }
         },
         [&](std::uint32_t j, double distance) {
@@ -828,7 +1032,7 @@ Result<RunSpectrum> analyze_run(const Prepared& prepared, const LocatedRun& run,
       sources.push_back({c, static_cast<float>((positions[c] - point.position).norm())});
     }
   }
-  DijkstraSearch coverage(prepared.graph);
+  Search coverage(prepared.graph);
   double farthest = 0;
   std::size_t reached = 0;
   coverage.run(std::span<const SearchSource>(sources), std::numeric_limits<float>::infinity(),

@@ -7,11 +7,13 @@
 /// - d_max = sqrt(2|M| / (sqrt(3) n)), the spacing of the densest (hexagonal) packing of n
 ///   points; every length is measured in d_max and every frequency in 1/d_max.
 /// - M_sub = dithered midpoint subdivision of M (each new vertex shifted randomly along its
-///   edge), fine enough that d_max spans `edges_per_dmax` edges. Each point is located in the
-///   M_sub face holding it and linked to that face's corners by straight segments; the
-///   distance of point i to point j is min over j's face corners c of D_i(c) + |c - q_j|,
-///   where D_i is a truncated Dijkstra from i's face corners (seeded with |c - p_i|). Two
-///   points in the same M_sub face are joined by their segment.
+///   edge), fine enough that d_max spans `edges_per_dmax` edges. Its edge graph gets, across
+///   every interior edge, the unfolded segment between the two opposite corners (see
+///   use_unfolded_edges). Each point is located in the M_sub face holding it and linked to
+///   that face's corners: D_i is a truncated Dijkstra seeded at i's face corners c with
+///   |c - p_i|, and the distance to point j is the barycentric interpolation of D_i at the
+///   corners of j's face (the piecewise-linear distance field). Two points in the same M_sub
+///   face are joined by their segment.
 /// - Differentials: for each point i and each j with d_ij <= r (r = neighborhood_radius), the
 ///   2-D vector of length d_ij along the projection of q_j - p_i onto i's tangent plane.
 /// - Power spectrum: P(f) = 1 + (1/n) sum_i [ sum_j w(d_ij) cos(2 pi f . x_ij)
@@ -46,11 +48,17 @@
 
 namespace bluedart::core {
 
-/// Subdivision settings used by the analysis by default: dithered (section 4), with a vertex
-/// budget of 4 million.
+/// Subdivision settings used by the analysis by default: dithered (section 4) by +-10% of
+/// each edge (dithering compounds over the levels; +-25% distorts a 4-level grid enough to
+/// add 3% to the mean distance error, +-10% removes the directional bias as well: measured in
+/// spectrum_test), levels set by SpectrumOptions::edges_per_dmax alone (the accuracy of the
+/// distances depends on the edges per d_max, so the paper's area rule is relaxed to 1), and
+/// a vertex budget of 4 million.
 inline SubdivisionOptions analysis_subdivision_defaults() {
   SubdivisionOptions options;
   options.dithered = true;
+  options.dither_amount = 0.1;
+  options.max_mean_face_area_fraction = 1.0;
   options.max_vertices = 4'000'000;
   return options;
 }
@@ -70,7 +78,13 @@ struct SpectrumOptions {
   int bins_per_dmax = 48;
   /// M_sub resolution for the geodesics: subdivide until the mean edge is at most
   /// d_max / edges_per_dmax (for the densest run). Range [1, 32].
-  double edges_per_dmax = 5.0;
+  double edges_per_dmax = 4.0;
+  /// Add to the M_sub edge graph, for every interior edge, the segment joining the two
+  /// opposite corners of its faces unfolded into one plane (when it crosses the edge). A real
+  /// surface path, so distances stay upper bounds, but the graph gains the directions between
+  /// its edges: the directional bias of Dijkstra on a regular grid drops from up to 40% to a
+  /// few percent (spectrum_test measures it). false = the paper's plain edge graph.
+  bool use_unfolded_edges = true;
   /// Subdivision settings (levels rule, vertex budget). The paper's area rule applies too;
   /// `dithered` defaults to true here, as section 4 asks; `seed` is the dither seed.
   SubdivisionOptions subdivision = analysis_subdivision_defaults();
