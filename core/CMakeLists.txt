@@ -8,6 +8,7 @@ add_library(bluedart_core
   src/sampler.cpp
   src/shapes.cpp
   src/spectrum.cpp
+  src/io/spectrum_svg.cpp
   src/subdivision.cpp
 )
 add_library(bluedart::core ALIAS bluedart_core)

@@ -378,6 +378,9 @@ struct LocatedRun {
   std::vector<std::uint32_t> corner_points;
   double max_surface_distance = 0;
   double longest_edge = 0;                    // longest edge of the faces holding points
+  // Points in the Morton order of their first corner: consecutive searches then cover
+  // overlapping parts of M_sub and find them in cache.
+  std::vector<std::uint32_t> order;
 };
 
 double mean_edge_length(const TriangleMesh& mesh) {
@@ -699,6 +702,12 @@ Result<LocatedRun> locate(const Prepared& prepared, const PointSet& run, std::si
     located.longest_edge = std::max({located.longest_edge, ab.norm(), ac.norm(), (c - b).norm()});
   }
 
+  located.order.resize(n);
+  for (std::uint32_t i = 0; i < n; ++i) located.order[i] = i;
+  std::sort(located.order.begin(), located.order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return located.points[a].corners[0] < located.points[b].corners[0];
+  });
+
   // Reverse index: M_sub vertex -> points whose face it is a corner of.
   const std::size_t vertex_count = prepared.sub.mesh.positions.size();
   located.corner_offset.assign(vertex_count + 1, 0);
@@ -953,10 +962,20 @@ Result<RunSpectrum> analyze_run(const Prepared& prepared, const LocatedRun& run,
   const double radius = options.neighborhood_radius;  // d_max units
   const double radius_abs = radius * d_max;
   const double flat = radius * (1.0 - options.window_taper);
+  // Window, tabulated over the taper (linear interpolation between 1024 samples).
+  constexpr int kTaperSamples = 1024;
+  std::vector<double> taper(kTaperSamples + 2);
+  for (int k = 0; k <= kTaperSamples + 1; ++k) {
+    const double t = std::min(1.0, double(k) / kTaperSamples);
+    taper[k] = 0.5 * (1.0 + std::cos(std::numbers::pi * t));
+  }
+  const double taper_scale = radius > flat ? kTaperSamples / (radius - flat) : 0.0;
   auto window = [&](double d) {  // d in d_max units
     if (d <= flat) return 1.0;
     if (d >= radius) return 0.0;
-    return 0.5 * (1.0 + std::cos(std::numbers::pi * (d - flat) / (radius - flat)));
+    const double t = (d - flat) * taper_scale;
+    const int k = int(t);
+    return taper[k] + (t - k) * (taper[k + 1] - taper[k]);
   };
   const double bin_width = 1.0 / options.bins_per_dmax;  // d_max units
   const int half_bins = int(std::ceil(radius * options.bins_per_dmax));
@@ -990,7 +1009,7 @@ Result<RunSpectrum> analyze_run(const Prepared& prepared, const LocatedRun& run,
   std::size_t nn_count = 0;
   std::size_t isolated = 0;
   const auto& positions = prepared.sub.mesh.positions;
-  for (std::uint32_t i = 0; i < n; ++i) {
+  for (std::uint32_t i : run.order) {
     const LocatedPoint& point = run.points[i];
     double nearest = kInf;
     search.run(
@@ -1238,7 +1257,7 @@ Result<std::vector<PointDistance>> measure_distances(const TriangleMesh& mesh,
   if (!run) return std::unexpected(run.error());
   std::vector<PointDistance> pairs;
   PointSearch search(*prepared, *run);
-  for (std::uint32_t i = 0; i < points.size(); ++i) {
+  for (std::uint32_t i : run->order) {
     search.run(
         i, max_distance, [](std::uint32_t, double) {},
         [&](std::uint32_t j, double distance) {

@@ -154,7 +154,7 @@ void expect_white(const TriangleMesh& mesh, std::size_t count) {
   ::testing::Test::RecordProperty("low_frequency_energy", std::to_string(low));
 }
 
-TEST(SpectrumWhiteNoise, PlaneIsFlatAtOne) { expect_white(shape("plane", 16), 1500); }
+TEST(SpectrumWhiteNoise, PlaneIsFlatAtOne) { expect_white(shape("plane", 20), 1500); }
 
 TEST(SpectrumWhiteNoise, SphereIsFlatAtOne) { expect_white(shape("sphere", 16), 1500); }
 
