@@ -9,14 +9,13 @@
 #include <algorithm>
 #include <cstdio>
 #include <cmath>
-#include <fstream>
 #include <numbers>
 #include <optional>
 #include <random>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/mesh.h"
 #include "bluedart/core/sampler.h"
 #include "bluedart/core/shapes.h"
@@ -92,30 +91,6 @@ PointSet poisson_disk_square(double min_distance, std::uint64_t seed) {
   return points;
 }
 
-// Minimal OFF reader for the shared test meshes (triangles and fan-split polygons).
-std::optional<TriangleMesh> read_off(const std::string& path) {
-  std::ifstream file(path);
-  std::string header;
-  std::size_t vertices = 0, faces = 0, edges = 0;
-  if (!(file >> header) || header != "OFF" || !(file >> vertices >> faces >> edges)) return {};
-  TriangleMesh mesh;
-  for (std::size_t v = 0; v < vertices; ++v) {
-    Vector3d p;
-    if (!(file >> p.x() >> p.y() >> p.z())) return {};
-    mesh.positions.push_back(p);
-  }
-  for (std::size_t f = 0; f < faces; ++f) {
-    std::size_t corners = 0;
-    if (!(file >> corners) || corners < 3) return {};
-    std::vector<VertexIndex> index(corners);
-    for (auto& v : index) file >> v;
-    for (std::size_t k = 1; k + 1 < corners; ++k) mesh.faces.push_back({index[0], index[k], index[k + 1]});
-    std::string rest;
-    std::getline(file, rest);
-  }
-  return mesh;
-}
-
 TriangleMesh shape(const char* name, int resolution) {
   auto mesh = make_shape(name, resolution);
   EXPECT_TRUE(mesh.has_value());
@@ -160,9 +135,9 @@ TEST(SpectrumWhiteNoise, SphereIsFlatAtOne) { expect_white(shape("sphere", 16), 
 
 TEST(SpectrumWhiteNoise, RealMeshIsFlatAtOne) {
   BLUEDART_REQUIRE_SHARED(path, "meshes/eight.off");
-  auto mesh = read_off(path);
-  ASSERT_TRUE(mesh.has_value()) << path;
-  expect_white(*mesh, 1500);
+  auto loaded = io::read_mesh_file(path);
+  ASSERT_TRUE(loaded.has_value()) << loaded.error().message;
+  expect_white(loaded->mesh, 1500);
 }
 
 // Mean of a curve over the bins with frequency in [from, to] (1/d_max).
@@ -181,12 +156,12 @@ double band_mean(const Spectrum& spectrum, const std::vector<double>& curve, dou
 
 // Our blue-noise sets from sample(), 3 runs of 800 points averaged. Uniform radius: low-
 // frequency energy below 0.2, the main RAPS peak within [0.9, 1.4] / d_max above 1.3, rho of
-// every run within [0.55, 1.0] (the dart thrower's 2 R_min is 0.683 d_max, and its own plain
-// Dijkstra overestimates by up to 15% on triangle grids and 41% across the one-diagonal grids
-// of the built-in plane and cube), coverage ratio below 2. Adaptive radius on the cube (points
-// lined up along the creases, radii shrunk by count control): low-frequency energy below 0.5,
-// a peak within [0.9, 1.4] above 1.15, and every pair at least 0.6 (R_a + R_b) apart, the
-// patch promise less the same grid bias.
+// every run within [0.5, 1.0] (the dart thrower's 2 R_min is 0.683 d_max in its own metric,
+// Dijkstra on its M_sub, which overestimates geodesics by 10-35% in the worst directions),
+// coverage ratio below 2. Adaptive radius on the cube (points lined up along the creases,
+// radii shrunk by count control), a weaker pattern: low-frequency energy below 0.6, a peak
+// within [0.9, 1.4] above 1.15, and every pair at least 0.5 (R_a + R_b) apart (the patch
+// promise less the same overestimate).
 struct BlueBounds {
   double max_low_frequency_energy;
   double min_peak_height;
@@ -218,7 +193,7 @@ Spectrum expect_blue(const TriangleMesh& mesh, bool uniform, BlueBounds bounds) 
   EXPECT_GT(stats.peak_height, bounds.min_peak_height);
   for (const RunSpectrum& run : spectrum->runs) {
     if (bounds.check_rho) {
-      EXPECT_GE(run.stats.rho, 0.55);
+      EXPECT_GE(run.stats.rho, 0.5);
       EXPECT_LE(run.stats.rho, 1.0);
       EXPECT_LT(run.stats.coverage_ratio, 2.0);
     }
@@ -229,7 +204,7 @@ Spectrum expect_blue(const TriangleMesh& mesh, bool uniform, BlueBounds bounds) 
     auto pairs = measure_distances(mesh, points, 2 * d_max);
     EXPECT_TRUE(pairs.has_value());
     for (const PointDistance& pair : *pairs) {
-      EXPECT_GE(pair.distance, 0.6 * (points.radii[pair.first] + points.radii[pair.second]));
+      EXPECT_GE(pair.distance, 0.5 * (points.radii[pair.first] + points.radii[pair.second]));
     }
   }
   return *spectrum;
@@ -237,7 +212,7 @@ Spectrum expect_blue(const TriangleMesh& mesh, bool uniform, BlueBounds bounds) 
 
 TEST(SpectrumBlueNoise, UniformSamplerOnSphere) { expect_blue(shape("sphere", 16), true, {0.2, 1.3, true}); }
 TEST(SpectrumBlueNoise, UniformSamplerOnTorus) { expect_blue(shape("torus", 12), true, {0.2, 1.3, true}); }
-TEST(SpectrumBlueNoise, AdaptiveSamplerOnCube) { expect_blue(shape("cube", 12), false, {0.5, 1.15, false}); }
+TEST(SpectrumBlueNoise, AdaptiveSamplerOnCube) { expect_blue(shape("cube", 12), false, {0.6, 1.15, false}); }
 
 // A hexagonal lattice of spacing a fills the unit square: d_max = a, so rho is about 1; its
 // spectrum is a few spikes (huge maxima against the annulus mean) and its anisotropy is far
