@@ -4,6 +4,7 @@ find_package(nlohmann_json 3 REQUIRED)
 add_library(bluedart_cli_support STATIC
   src/cli.cpp
   src/report_json.cpp
+  src/spectrum_json.cpp
 )
 target_include_directories(bluedart_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(bluedart_cli_support PUBLIC bluedart::core nlohmann_json::nlohmann_json)
@@ -12,6 +13,7 @@ target_compile_options(bluedart_cli_support PRIVATE -Wall -Wextra)
 add_executable(bluedart
   src/main.cpp
   src/cmd_sample.cpp
+  src/cmd_analyze.cpp
 )
 target_compile_definitions(bluedart PRIVATE BLUEDART_VERSION="${PROJECT_VERSION}")
 target_link_libraries(bluedart PRIVATE bluedart_cli_support)

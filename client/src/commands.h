@@ -1,6 +1,11 @@
 #pragma once
 // The subcommands of the bluedart CLI, one per cmd_*.cpp.
 
+#include <string>
+
+#include "bluedart/core/mesh.h"
+#include "bluedart/core/point_set.h"
+#include "bluedart/core/sampler.h"
 #include "cli.h"
 
 namespace bluedart::cli {
@@ -9,5 +14,26 @@ namespace bluedart::cli {
 int run_sample(const Args& args);
 /// `bluedart shapes`: lists the built-in shapes (cmd_sample.cpp).
 int run_shapes(const Args& args);
+
+/// Reads a mesh file or builds `builtin:NAME` at `resolution` (cmd_sample.cpp).
+core::Result<core::TriangleMesh> load_input_mesh(const std::string& input, int resolution);
+
+/// `bluedart analyze MESH POINTS... [--json OUT] [--svg OUT]`: spectral analysis of point
+/// files on a mesh, one run per file, averaged (cmd_analyze.cpp).
+int run_analyze(const Args& args);
+
+/// Where the spectrum of `bluedart sample --spectrum K` goes (cmd_analyze.cpp).
+struct SpectrumOutputs {
+  std::string json_path;  ///< spectrum JSON; "-" = stdout; empty = none
+  std::string svg_path;   ///< Figure-1 style SVG; empty = none
+  std::string title;      ///< SVG title
+};
+
+/// For `bluedart sample ... --spectrum K [--svg OUT.svg]`: samples K runs with seeds
+/// seed .. seed+K-1 (`first`, when given, is the run of `options.seed`, reused), analyzes them
+/// (core::analyze, averaged), writes `outputs` and prints a one-line summary on stderr.
+/// Returns an exit code (errors printed).
+int run_sample_spectrum(const core::TriangleMesh& mesh, const core::SampleOptions& options,
+                        int runs, const core::PointSet* first, const SpectrumOutputs& outputs);
 
 }  // namespace bluedart::cli

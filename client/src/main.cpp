@@ -17,6 +17,7 @@ constexpr const char* kUsage =
     "\n"
     "commands:\n"
     "  sample    sample a mesh file or builtin:NAME into a blue-noise point set\n"
+    "  analyze   spectral analysis (RAPS, anisotropy, rho) of point sets on a mesh\n"
     "  shapes    list the built-in shapes\n"
     "\n"
     "Run 'bluedart COMMAND --help' for the options of a command.\n"
@@ -43,6 +44,7 @@ int main(int argc, char** argv) {
     }
     if (command == "sample") return cli::run_sample(args);
     if (command == "shapes") return cli::run_shapes(args);
+    if (command == "analyze") return cli::run_analyze(args);
   } catch (const std::exception& error) {
     cli::print_error(std::string("internal error: ") + error.what());
     return cli::kExitBadInput;
