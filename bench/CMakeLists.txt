@@ -2,3 +2,6 @@
 add_executable(bluedart_bench sampler_bench.cpp)
 target_compile_definitions(bluedart_bench PRIVATE BLUEDART_SHARED_DATA_DIR="${BLUEDART_SHARED_DATA_DIR}")
 target_link_libraries(bluedart_bench PRIVATE bluedart::core)
+
+add_executable(bluedart_spectrum_bench spectrum_bench.cpp)
+target_link_libraries(bluedart_spectrum_bench PRIVATE bluedart::core)
