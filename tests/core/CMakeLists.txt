@@ -5,3 +5,4 @@ bluedart_add_test(classification_test SOURCES classification_test.cpp LIBS blued
 bluedart_add_test(sampler_data_test SOURCES sampler_data_test.cpp LIBS bluedart::core)
 bluedart_add_test(io_test SOURCES io_test.cpp LIBS bluedart::core GTest::gmock)
 bluedart_add_test(spectrum_test SOURCES spectrum_test.cpp LIBS bluedart::core)
+bluedart_add_test(spectrum_svg_test SOURCES spectrum_svg_test.cpp LIBS bluedart::core)
