@@ -320,6 +320,12 @@ TEST(ObjReader, ErrorsNameTheLineAndToken) {
   EXPECT_THAT(no_faces.error().message, HasSubstr("no faces"));
 }
 
+TEST(ObjReader, ByteOrderMarkIsSkipped) {
+  auto loaded = read_mesh("\xEF\xBB\xBFv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  ASSERT_TRUE(loaded.has_value()) << loaded.error().message;
+  EXPECT_EQ(loaded->mesh.positions.size(), 3u);
+}
+
 TEST(ObjReader, RoundTripsAShape) {
   const TriangleMesh sphere = *make_shape("sphere", 4);
   auto loaded = read_mesh(obj_text(sphere));
@@ -962,10 +968,9 @@ TEST(SharedData, BrokenOffIsASoupOfComponents) {
   auto checked = check_mesh(loaded->mesh);
   ASSERT_TRUE(checked.has_value()) << checked.error().message;
   EXPECT_EQ(checked->report.non_manifold_edges, 8u);
-  // Welding merges duplicated positions, which joins some of the raw components.
-  EXPECT_GT(checked->report.welded_vertices, 0u);
-  EXPECT_LT(checked->report.components, 87u);
-  EXPECT_GT(checked->report.components, 1u);
+  // Welding merges 13 duplicated positions, which joins some of the raw components.
+  EXPECT_EQ(checked->report.welded_vertices, 13u);
+  EXPECT_EQ(checked->report.components, 84u);
   EXPECT_GT(checked->report.boundary_edges, 0u);
 }
 
