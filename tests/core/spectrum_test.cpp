@@ -125,11 +125,13 @@ void expect_white(const TriangleMesh& mesh, std::size_t count) {
   for (const RunSpectrum& run : spectrum->runs) {
     EXPECT_NEAR(run.stats.low_frequency_energy, 1.0, 2 * kWhiteLowBand);
   }
+  std::printf("white: max |RAPS - 1| above 0.5/d_max %.3f, low-frequency energy %.3f, levels %d\n",
+              deviation, low, spectrum->report.subdivision_levels);
   ::testing::Test::RecordProperty("raps_max_deviation", std::to_string(deviation));
   ::testing::Test::RecordProperty("low_frequency_energy", std::to_string(low));
 }
 
-TEST(SpectrumWhiteNoise, PlaneIsFlatAtOne) { expect_white(shape("plane", 20), 1500); }
+TEST(SpectrumWhiteNoise, PlaneIsFlatAtOne) { expect_white(shape("plane", 24), 1500); }
 
 TEST(SpectrumWhiteNoise, SphereIsFlatAtOne) { expect_white(shape("sphere", 16), 1500); }
 
