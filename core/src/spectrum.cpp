@@ -741,12 +741,11 @@ class PointSearch {
   template <class VertexVisitor, class PointVisitor>
   void run(std::uint32_t i, double radius, VertexVisitor&& vertex, PointVisitor&& point) {
     start(i);
-    // Search one face edge further so that every corner of a face with a point within
-    // `radius` is settled.
-    const float limit = static_cast<float>(radius + run_->longest_edge);
-    dijkstra_.run(std::span<const SearchSource>(sources_.data(), sources_.size()), limit,
-                  [&](std::uint32_t v, float distance) {
-                    if (distance <= radius) vertex(v, double(distance));
+    // Corners beyond `radius` are bounded through a settled corner (resolved()); such points
+    // lie within one face of the rim, where the window is near 0.
+    dijkstra_.run(std::span<const SearchSource>(sources_.data(), sources_.size()),
+                  static_cast<float>(radius), [&](std::uint32_t v, float distance) {
+                    vertex(v, double(distance));
                     reach(v, double(distance));
                     return true;
                   });
