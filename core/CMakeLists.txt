@@ -16,6 +16,8 @@ add_library(bluedart_core
   src/mesh.cpp
   src/sampler.cpp
   src/shapes.cpp
+  src/spectrum.cpp
+  src/io/spectrum_svg.cpp
   src/subdivision.cpp
   src/io/mesh_io.cpp
   src/io/obj.cpp
