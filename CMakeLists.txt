@@ -21,6 +21,8 @@ find_package(Threads REQUIRED)
 set(BLUEDART_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Shared test meshes")
 
 add_subdirectory(core)
+add_subdirectory(proto)
+add_subdirectory(server)
 add_subdirectory(client)
 
 if(BLUEDART_BUILD_TESTS)

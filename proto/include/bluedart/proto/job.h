@@ -1,0 +1,94 @@
+#pragma once
+/// \file A sampling job as the API reports it: its state, stage and progress, timings, the
+/// summary of a finished result, or its error (`GET /v1/jobs/{id}`, also the body of the
+/// `202 Accepted` answer to `POST /v1/jobs` and of `DELETE /v1/jobs/{id}`).
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "bluedart/proto/error.h"
+#include "bluedart/proto/options.h"
+
+namespace bluedart::proto {
+
+/// Life cycle: queued -> running -> succeeded | failed | cancelled (queued -> cancelled too).
+enum class JobState { kQueued, kRunning, kSucceeded, kFailed, kCancelled };
+
+/// Wire name: "queued", "running", "succeeded", "failed", "cancelled".
+std::string_view to_string(JobState state);
+/// Parses a wire name; nullopt for anything else.
+std::optional<JobState> job_state_from_string(std::string_view text);
+/// True for succeeded, failed and cancelled (the state will not change again).
+bool is_terminal(JobState state);
+
+/// Wall times of a job, milliseconds. Zero while the phase has not happened.
+struct JobTimings {
+  double queued_ms = 0;     ///< from acceptance to the start of the run (so far, while queued)
+  double running_ms = 0;    ///< from the start of the run to its end (so far, while running)
+  double decode_ms = 0;     ///< reading the mesh bytes (done before the job is queued)
+  double sample_ms = 0;     ///< sample(): check, subdivide, classify, graph, throw
+  double spectrum_ms = 0;   ///< spectral analysis, 0 when not asked
+  double encode_ms = 0;     ///< encoding the point set
+
+  friend bool operator==(const JobTimings&, const JobTimings&) = default;
+};
+
+/// What a succeeded job produced (counts, radius, quality figures).
+struct ResultSummary {
+  std::uint64_t count = 0;                    ///< points produced
+  std::uint64_t requested = 0;                ///< N asked
+  std::array<std::uint64_t, 3> per_class{};   ///< points per class: smooth, sharp, corner
+  std::uint64_t input_vertices = 0;           ///< of the decoded mesh
+  std::uint64_t input_faces = 0;              ///< of the decoded mesh
+  std::string input_format;                   ///< sniffed format ("glb", "obj", ...)
+  double surface_area = 0;                    ///< |M| in mesh units squared
+  double min_radius = 0;                      ///< R_min of eq. 3, mesh units
+  double radius_scale = 1;                    ///< factor count control applied to the radius
+  int passes = 0;                             ///< dart-throwing passes
+  int subdivision_levels = 0;                 ///< midpoint subdivisions applied
+  bool subdivision_budget_limited = false;    ///< the vertex budget capped the subdivision
+  std::uint64_t sub_vertices = 0;             ///< vertices of M_sub
+  bool truncated = false;                     ///< first N of a larger maximal set (exact mode)
+  std::optional<double> rho;                  ///< relative radius d_min/d_max (with spectrum)
+  bool has_spectrum = false;                  ///< GET .../spectrum is available
+  std::string points_format;                  ///< default encoding of GET .../points
+  std::uint64_t points_bytes = 0;             ///< size of that encoding
+
+  friend bool operator==(const ResultSummary&, const ResultSummary&) = default;
+};
+
+/// The status document of one job.
+struct JobStatus {
+  std::string id;                      ///< 32 lower-case hex digits
+  JobState state = JobState::kQueued;
+  std::string stage = "queued";        ///< queued, decode, check, subdivide, classify, graph,
+                                       ///< throw, spectrum, encode, done
+  double progress = 0;                 ///< 0..1, never decreasing
+  SampleOptions options;               ///< as accepted
+  JobTimings timings;
+  std::optional<ResultSummary> result; ///< when succeeded
+  std::optional<Error> error;          ///< when failed or cancelled
+
+  friend bool operator==(const JobStatus&, const JobStatus&) = default;
+};
+
+/// JSON of a status; absent optionals are written as null.
+nlohmann::json to_json(const JobStatus& status);
+/// Reads a status document strictly (unknown fields, wrong types and ranges are errors naming
+/// the field path, e.g. "result.count").
+Result<JobStatus> job_status_from_json(const nlohmann::json& json);
+/// Parses a status body text.
+Result<JobStatus> parse_job_status(std::string_view body);
+
+nlohmann::json to_json(const ResultSummary& summary);
+Result<ResultSummary> result_summary_from_json(const nlohmann::json& json, std::string_view path);
+
+/// True when `id` has the shape of a job id (32 lower-case hex digits).
+bool is_job_id(std::string_view id);
+
+}  // namespace bluedart::proto

@@ -1,0 +1,78 @@
+#pragma once
+/// \file The options of a sampling job as they travel on the wire: query parameters of
+/// `POST /v1/jobs` and the `options` object of a job status. Parsing is strict: out-of-range
+/// values, wrong types, unknown and repeated parameters are rejected with a message naming the
+/// parameter (error code `invalid_argument`, HTTP 400).
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "bluedart/proto/error.h"
+
+namespace bluedart::proto {
+
+/// Encodings of the returned point set.
+enum class PointFormat {
+  kGlb,    ///< glTF-Binary, one POINTS primitive ("glb", the default)
+  kPly,    ///< binary little-endian PLY ("ply")
+  kDraco,  ///< raw Draco point cloud ("drc")
+};
+
+/// Wire name: "glb", "ply", "drc".
+std::string_view to_string(PointFormat format);
+/// Parses a wire name; nullopt for anything else.
+std::optional<PointFormat> point_format_from_string(std::string_view text);
+/// Media type of the encoded bytes ("model/gltf-binary", "application/x-ply", "application/x-draco").
+std::string_view media_type(PointFormat format);
+
+/// Hard wire ranges (a server may set lower limits, answered with 422 and the limit).
+inline constexpr std::uint64_t kMaxSamples = 10'000'000;  ///< upper bound of `samples`
+inline constexpr int kMaxRuns = 64;                       ///< upper bound of `runs`
+
+/// Options of one sampling job. Every field has a working default.
+struct SampleOptions {
+  std::uint64_t samples = 1000;  ///< wanted number of points N. Range [1, kMaxSamples].
+  std::uint64_t seed = 1;        ///< same seed, same output. Any 64-bit value.
+  bool features = true;          ///< preserve sharp features (classification on)
+  bool adaptive = true;          ///< curvature-adaptive radius (paper eq. 4); false: uniform
+  bool exact = false;            ///< return exactly `samples` points
+  bool spectrum = false;         ///< also run the spectral analysis (GET .../spectrum)
+  int runs = 8;                  ///< spectrum runs averaged (paper: 8). Range [1, kMaxRuns].
+  PointFormat format = PointFormat::kGlb;  ///< default encoding of GET .../points
+
+  friend bool operator==(const SampleOptions&, const SampleOptions&) = default;
+};
+
+/// Query parameters as an HTTP library delivers them (a key may repeat).
+using QueryParams = std::multimap<std::string, std::string>;
+
+/// Names of the accepted query parameters, in documentation order.
+const std::vector<std::string_view>& sample_option_names();
+
+/// Parses `POST /v1/jobs` query parameters. Booleans are `true|false|1|0`; integers decimal.
+/// Errors (invalid_argument) name the parameter and the bad value; unknown and repeated
+/// parameters are errors too.
+Result<SampleOptions> parse_sample_options(const QueryParams& query);
+/// The options as query parameters (every field, in documentation order), for clients.
+std::vector<std::pair<std::string, std::string>> to_query(const SampleOptions& options);
+/// The same, percent-encoded into one "a=1&b=2" string.
+std::string to_query_string(const SampleOptions& options);
+
+/// JSON object with every field; `format` as its wire name.
+nlohmann::json to_json(const SampleOptions& options);
+/// Reads the JSON object; absent fields keep their defaults; wrong types, ranges and unknown
+/// fields are errors naming the field (prefixed by `path`, e.g. "options.samples").
+Result<SampleOptions> sample_options_from_json(const nlohmann::json& json,
+                                               std::string_view path = "");
+
+/// Range checks of every field (what both parsers apply).
+Result<void> validate(const SampleOptions& options);
+
+}  // namespace bluedart::proto

@@ -1,0 +1,186 @@
+#include "bluedart/proto/job.h"
+
+#include <nlohmann/json.hpp>
+
+#include "json_reader.h"
+
+namespace bluedart::proto {
+
+std::string_view to_string(JobState state) {
+  switch (state) {
+    case JobState::kQueued: return "queued";
+    case JobState::kRunning: return "running";
+    case JobState::kSucceeded: return "succeeded";
+    case JobState::kFailed: return "failed";
+    case JobState::kCancelled: return "cancelled";
+  }
+  return "failed";
+}
+
+std::optional<JobState> job_state_from_string(std::string_view text) {
+  for (const JobState state : {JobState::kQueued, JobState::kRunning, JobState::kSucceeded,
+                               JobState::kFailed, JobState::kCancelled}) {
+    if (text == to_string(state)) return state;
+  }
+  return std::nullopt;
+}
+
+bool is_terminal(JobState state) {
+  return state == JobState::kSucceeded || state == JobState::kFailed ||
+         state == JobState::kCancelled;
+}
+
+bool is_job_id(std::string_view id) {
+  if (id.size() != 32) return false;
+  for (const char c : id) {
+    if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
+  }
+  return true;
+}
+
+nlohmann::json to_json(const ResultSummary& summary) {
+  return nlohmann::json{
+      {"count", summary.count},
+      {"requested", summary.requested},
+      {"per_class",
+       {{"smooth", summary.per_class[0]},
+        {"sharp", summary.per_class[1]},
+        {"corner", summary.per_class[2]}}},
+      {"input_vertices", summary.input_vertices},
+      {"input_faces", summary.input_faces},
+      {"input_format", summary.input_format},
+      {"surface_area", summary.surface_area},
+      {"min_radius", summary.min_radius},
+      {"radius_scale", summary.radius_scale},
+      {"passes", summary.passes},
+      {"subdivision_levels", summary.subdivision_levels},
+      {"subdivision_budget_limited", summary.subdivision_budget_limited},
+      {"sub_vertices", summary.sub_vertices},
+      {"truncated", summary.truncated},
+      {"rho", summary.rho ? nlohmann::json(*summary.rho) : nlohmann::json(nullptr)},
+      {"has_spectrum", summary.has_spectrum},
+      {"points_format", summary.points_format},
+      {"points_bytes", summary.points_bytes},
+  };
+}
+
+Result<ResultSummary> result_summary_from_json(const nlohmann::json& json, std::string_view path) {
+  detail::ObjectReader reader(json, std::string(path));
+  ResultSummary summary;
+  summary.count = reader.get_uint("count", true).value_or(0);
+  summary.requested = reader.get_uint("requested", true).value_or(0);
+  if (const nlohmann::json* per_class = reader.get_object("per_class", true)) {
+    detail::ObjectReader classes(*per_class, reader.field("per_class"));
+    summary.per_class[0] = classes.get_uint("smooth", true).value_or(0);
+    summary.per_class[1] = classes.get_uint("sharp", true).value_or(0);
+    summary.per_class[2] = classes.get_uint("corner", true).value_or(0);
+    if (auto done = classes.finish(); !done) return std::unexpected(done.error());
+  }
+  summary.input_vertices = reader.get_uint("input_vertices", true).value_or(0);
+  summary.input_faces = reader.get_uint("input_faces", true).value_or(0);
+  summary.input_format = reader.get_string("input_format", true).value_or("");
+  summary.surface_area = reader.get_number("surface_area", true, 0).value_or(0);
+  summary.min_radius = reader.get_number("min_radius", true, 0).value_or(0);
+  summary.radius_scale = reader.get_number("radius_scale", true, 0).value_or(1);
+  summary.passes = static_cast<int>(reader.get_int("passes", true, 0, 1'000'000).value_or(0));
+  summary.subdivision_levels =
+      static_cast<int>(reader.get_int("subdivision_levels", true, 0, 64).value_or(0));
+  summary.subdivision_budget_limited =
+      reader.get_bool("subdivision_budget_limited", true).value_or(false);
+  summary.sub_vertices = reader.get_uint("sub_vertices", true).value_or(0);
+  summary.truncated = reader.get_bool("truncated", true).value_or(false);
+  if (json.is_object() && json.contains("rho") && json["rho"].is_null()) {
+    reader.get_object("rho", false, true);  // marks the field as seen
+  } else {
+    summary.rho = reader.get_number("rho", false, 0);
+  }
+  summary.has_spectrum = reader.get_bool("has_spectrum", true).value_or(false);
+  summary.points_format = reader.get_string("points_format", true).value_or("");
+  if (reader.ok() && !point_format_from_string(summary.points_format)) {
+    reader.fail("points_format", "expected \"glb\", \"ply\" or \"drc\", got \"" +
+                                     summary.points_format + "\"");
+  }
+  summary.points_bytes = reader.get_uint("points_bytes", true).value_or(0);
+  if (auto done = reader.finish(); !done) return std::unexpected(done.error());
+  return summary;
+}
+
+nlohmann::json to_json(const JobStatus& status) {
+  const JobTimings& t = status.timings;
+  return nlohmann::json{
+      {"id", status.id},
+      {"state", std::string(to_string(status.state))},
+      {"stage", status.stage},
+      {"progress", status.progress},
+      {"options", to_json(status.options)},
+      {"timings",
+       {{"queued_ms", t.queued_ms},
+        {"running_ms", t.running_ms},
+        {"decode_ms", t.decode_ms},
+        {"sample_ms", t.sample_ms},
+        {"spectrum_ms", t.spectrum_ms},
+        {"encode_ms", t.encode_ms}}},
+      {"result", status.result ? to_json(*status.result) : nlohmann::json(nullptr)},
+      {"error", status.error ? to_json(*status.error) : nlohmann::json(nullptr)},
+  };
+}
+
+Result<JobStatus> job_status_from_json(const nlohmann::json& json) {
+  detail::ObjectReader reader(json, "");
+  JobStatus status;
+  status.id = reader.get_string("id", true).value_or("");
+  if (reader.ok() && !is_job_id(status.id)) {
+    reader.fail("id", "expected 32 lower-case hex digits, got \"" + status.id + "\"");
+  }
+  const std::string state = reader.get_string("state", true).value_or("queued");
+  if (reader.ok()) {
+    if (const auto parsed = job_state_from_string(state)) {
+      status.state = *parsed;
+    } else {
+      reader.fail("state", "expected queued, running, succeeded, failed or cancelled, got \"" +
+                               state + "\"");
+    }
+  }
+  status.stage = reader.get_string("stage", true).value_or("");
+  status.progress = reader.get_number("progress", true, 0, 1).value_or(0);
+  const nlohmann::json* options = reader.get_object("options", true);
+  const nlohmann::json* timings = reader.get_object("timings", true);
+  const nlohmann::json* result = reader.get_object("result", true, true);
+  const nlohmann::json* error = reader.get_object("error", true, true);
+  if (auto done = reader.finish(); !done) return std::unexpected(done.error());
+
+  auto parsed_options = sample_options_from_json(*options, "options");
+  if (!parsed_options) return std::unexpected(parsed_options.error());
+  status.options = *parsed_options;
+
+  detail::ObjectReader times(*timings, "timings");
+  status.timings.queued_ms = times.get_number("queued_ms", true, 0).value_or(0);
+  status.timings.running_ms = times.get_number("running_ms", true, 0).value_or(0);
+  status.timings.decode_ms = times.get_number("decode_ms", true, 0).value_or(0);
+  status.timings.sample_ms = times.get_number("sample_ms", true, 0).value_or(0);
+  status.timings.spectrum_ms = times.get_number("spectrum_ms", true, 0).value_or(0);
+  status.timings.encode_ms = times.get_number("encode_ms", true, 0).value_or(0);
+  if (auto done = times.finish(); !done) return std::unexpected(done.error());
+
+  if (result != nullptr) {
+    auto summary = result_summary_from_json(*result, "result");
+    if (!summary) return std::unexpected(summary.error());
+    status.result = std::move(*summary);
+  }
+  if (error != nullptr) {
+    auto parsed_error = error_from_json(*error);
+    if (!parsed_error) return std::unexpected(parsed_error.error());
+    status.error = std::move(*parsed_error);
+  }
+  return status;
+}
+
+Result<JobStatus> parse_job_status(std::string_view body) {
+  const nlohmann::json json = nlohmann::json::parse(body, nullptr, false);
+  if (json.is_discarded()) {
+    return make_error(error_code::kInvalidArgument, "job status is not valid JSON");
+  }
+  return job_status_from_json(json);
+}
+
+}  // namespace bluedart::proto

@@ -1,0 +1,208 @@
+#include "bluedart/proto/options.h"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+
+#include <nlohmann/json.hpp>
+
+#include "json_reader.h"
+
+namespace bluedart::proto {
+namespace {
+
+std::string shown_value(std::string_view text) {
+  std::string shown(text.substr(0, 40));
+  if (text.size() > 40) shown += "...";
+  return "'" + shown + "'";
+}
+
+Result<std::uint64_t> parse_uint(std::string_view name, std::string_view text, std::uint64_t min,
+                                 std::uint64_t max) {
+  std::uint64_t value = 0;
+  const auto [end, status] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (text.empty() || status != std::errc() || end != text.data() + text.size()) {
+    return make_error(error_code::kInvalidArgument,
+                      "parameter '" + std::string(name) + "': expected a non-negative integer, got " +
+                          shown_value(text));
+  }
+  if (value < min || value > max) {
+    return make_error(error_code::kInvalidArgument,
+                      "parameter '" + std::string(name) + "': must be in [" + std::to_string(min) +
+                          ", " + std::to_string(max) + "], got " + std::string(text));
+  }
+  return value;
+}
+
+Result<bool> parse_bool(std::string_view name, std::string_view text) {
+  if (text == "true" || text == "1") return true;
+  if (text == "false" || text == "0") return false;
+  return make_error(error_code::kInvalidArgument,
+                    "parameter '" + std::string(name) + "': expected true, false, 1 or 0, got " +
+                        shown_value(text));
+}
+
+std::string percent_encode(std::string_view text) {
+  static constexpr char kHex[] = "0123456789ABCDEF";
+  std::string out;
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (std::isalnum(byte) || c == '-' || c == '_' || c == '.' || c == '~') {
+      out += c;
+    } else {
+      out += '%';
+      out += kHex[byte >> 4];
+      out += kHex[byte & 15];
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string_view to_string(PointFormat format) {
+  switch (format) {
+    case PointFormat::kGlb: return "glb";
+    case PointFormat::kPly: return "ply";
+    case PointFormat::kDraco: return "drc";
+  }
+  return "glb";
+}
+
+std::optional<PointFormat> point_format_from_string(std::string_view text) {
+  if (text == "glb") return PointFormat::kGlb;
+  if (text == "ply") return PointFormat::kPly;
+  if (text == "drc") return PointFormat::kDraco;
+  return std::nullopt;
+}
+
+std::string_view media_type(PointFormat format) {
+  switch (format) {
+    case PointFormat::kGlb: return "model/gltf-binary";
+    case PointFormat::kPly: return "application/x-ply";
+    case PointFormat::kDraco: return "application/x-draco";
+  }
+  return "application/octet-stream";
+}
+
+const std::vector<std::string_view>& sample_option_names() {
+  static const std::vector<std::string_view> kNames = {
+      "samples", "seed", "features", "adaptive", "exact", "spectrum", "runs", "format"};
+  return kNames;
+}
+
+Result<void> validate(const SampleOptions& options) {
+  if (options.samples < 1 || options.samples > kMaxSamples) {
+    return make_error(error_code::kInvalidArgument,
+                      "field 'samples': must be in [1, " + std::to_string(kMaxSamples) +
+                          "], got " + std::to_string(options.samples));
+  }
+  if (options.runs < 1 || options.runs > kMaxRuns) {
+    return make_error(error_code::kInvalidArgument,
+                      "field 'runs': must be in [1, " + std::to_string(kMaxRuns) + "], got " +
+                          std::to_string(options.runs));
+  }
+  return {};
+}
+
+Result<SampleOptions> parse_sample_options(const QueryParams& query) {
+  SampleOptions options;
+  const auto& names = sample_option_names();
+  for (auto it = query.begin(); it != query.end(); ++it) {
+    const std::string& name = it->first;
+    const std::string& value = it->second;
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
+      std::string known;
+      for (const auto known_name : names) known += (known.empty() ? "" : ", ") + std::string(known_name);
+      return make_error(error_code::kInvalidArgument,
+                        "parameter " + shown_value(name) + ": unknown (known: " + known + ")");
+    }
+    if (query.count(name) > 1) {
+      return make_error(error_code::kInvalidArgument,
+                        "parameter '" + name + "': given more than once");
+    }
+    if (name == "samples") {
+      const auto parsed = parse_uint(name, value, 1, kMaxSamples);
+      if (!parsed) return std::unexpected(parsed.error());
+      options.samples = *parsed;
+    } else if (name == "seed") {
+      const auto parsed = parse_uint(name, value, 0, UINT64_MAX);
+      if (!parsed) return std::unexpected(parsed.error());
+      options.seed = *parsed;
+    } else if (name == "runs") {
+      const auto parsed = parse_uint(name, value, 1, kMaxRuns);
+      if (!parsed) return std::unexpected(parsed.error());
+      options.runs = static_cast<int>(*parsed);
+    } else if (name == "format") {
+      const auto parsed = point_format_from_string(value);
+      if (!parsed) {
+        return make_error(error_code::kInvalidArgument,
+                          "parameter 'format': expected glb, ply or drc, got " + shown_value(value));
+      }
+      options.format = *parsed;
+    } else {
+      const auto parsed = parse_bool(name, value);
+      if (!parsed) return std::unexpected(parsed.error());
+      if (name == "features") options.features = *parsed;
+      if (name == "adaptive") options.adaptive = *parsed;
+      if (name == "exact") options.exact = *parsed;
+      if (name == "spectrum") options.spectrum = *parsed;
+    }
+  }
+  return options;
+}
+
+std::vector<std::pair<std::string, std::string>> to_query(const SampleOptions& options) {
+  const auto flag = [](bool value) { return std::string(value ? "true" : "false"); };
+  return {
+      {"samples", std::to_string(options.samples)},
+      {"seed", std::to_string(options.seed)},
+      {"features", flag(options.features)},
+      {"adaptive", flag(options.adaptive)},
+      {"exact", flag(options.exact)},
+      {"spectrum", flag(options.spectrum)},
+      {"runs", std::to_string(options.runs)},
+      {"format", std::string(to_string(options.format))},
+  };
+}
+
+std::string to_query_string(const SampleOptions& options) {
+  std::string text;
+  for (const auto& [name, value] : to_query(options)) {
+    if (!text.empty()) text += '&';
+    text += percent_encode(name) + "=" + percent_encode(value);
+  }
+  return text;
+}
+
+nlohmann::json to_json(const SampleOptions& options) {
+  return nlohmann::json{
+      {"samples", options.samples},   {"seed", options.seed},
+      {"features", options.features}, {"adaptive", options.adaptive},
+      {"exact", options.exact},       {"spectrum", options.spectrum},
+      {"runs", options.runs},         {"format", std::string(to_string(options.format))},
+  };
+}
+
+Result<SampleOptions> sample_options_from_json(const nlohmann::json& json, std::string_view path) {
+  detail::ObjectReader reader(json, std::string(path));
+  SampleOptions options;
+  if (auto value = reader.get_uint("samples", false, 1, kMaxSamples)) options.samples = *value;
+  if (auto value = reader.get_uint("seed", false)) options.seed = *value;
+  if (auto value = reader.get_bool("features", false)) options.features = *value;
+  if (auto value = reader.get_bool("adaptive", false)) options.adaptive = *value;
+  if (auto value = reader.get_bool("exact", false)) options.exact = *value;
+  if (auto value = reader.get_bool("spectrum", false)) options.spectrum = *value;
+  if (auto value = reader.get_int("runs", false, 1, kMaxRuns)) options.runs = static_cast<int>(*value);
+  if (auto value = reader.get_string("format", false)) {
+    if (const auto format = point_format_from_string(*value)) {
+      options.format = *format;
+    } else {
+      reader.fail("format", "expected \"glb\", \"ply\" or \"drc\", got \"" + *value + "\"");
+    }
+  }
+  if (auto done = reader.finish(); !done) return std::unexpected(done.error());
+  return options;
+}
+
+}  // namespace bluedart::proto

@@ -1,0 +1,28 @@
+# bluedart::server — the HTTP API, job queue, worker pool, limits and metrics; the only place
+# core and proto meet. bluedart-server is a short main over it.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+
+add_library(bluedart_server
+  src/config.cpp
+  src/core_engine.cpp
+  src/job_store.cpp
+  src/metrics.cpp
+  src/run.cpp
+  src/service.cpp
+  src/translate.cpp
+)
+add_library(bluedart::server ALIAS bluedart_server)
+target_include_directories(bluedart_server
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_features(bluedart_server PUBLIC cxx_std_23)
+target_compile_options(bluedart_server PRIVATE -Wall -Wextra)
+target_link_libraries(bluedart_server
+  PUBLIC bluedart::core bluedart::proto
+  PRIVATE PkgConfig::HTTPLIB Threads::Threads)
+
+add_executable(bluedart-server src/main.cpp)
+target_compile_definitions(bluedart-server PRIVATE BLUEDART_VERSION="${PROJECT_VERSION}")
+target_link_libraries(bluedart-server PRIVATE bluedart::server PkgConfig::HTTPLIB)
+install(TARGETS bluedart-server RUNTIME DESTINATION bin)

@@ -1,0 +1,80 @@
+#pragma once
+/// \file Configuration of bluedart-server: one struct with defaults, filled from command-line
+/// flags and BLUEDART_* environment variables (flags win) by a parser whose messages say exactly
+/// which flag or variable was wrong and what it expects.
+
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <expected>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace bluedart::server {
+
+/// Every setting of the server. Each field documents its flag, variable, unit and range.
+struct ServerConfig {
+  std::string host = "127.0.0.1";  ///< --host, BLUEDART_HOST: address to listen on
+  int port = 8080;                 ///< --port, BLUEDART_PORT: [0, 65535]; 0 picks a free port
+  int workers = 0;                 ///< --workers, BLUEDART_WORKERS: sampling threads [1, 256];
+                                   ///< 0 = number of cores
+  int http_threads = 0;            ///< --http-threads, BLUEDART_HTTP_THREADS: [2, 1024], must
+                                   ///< exceed workers; 0 = max(8, 2 * workers + 4)
+  std::size_t queue_capacity = 64; ///< --queue-capacity, BLUEDART_QUEUE_CAPACITY: jobs waiting
+                                   ///< for a worker [1, 100000]; beyond it POST answers 429
+  std::size_t max_body_bytes = std::size_t{64} << 20;  ///< --max-body, BLUEDART_MAX_BODY: 413
+  std::uint64_t max_samples = 1'000'000;   ///< --max-samples, BLUEDART_MAX_SAMPLES: 422 above
+  std::size_t max_faces = 4'000'000;       ///< --max-faces, BLUEDART_MAX_FACES: 422 above
+  std::chrono::milliseconds job_timeout{std::chrono::minutes(5)};  ///< --job-timeout,
+                                   ///< BLUEDART_JOB_TIMEOUT: running time after which a job fails
+  std::chrono::milliseconds result_ttl{std::chrono::minutes(15)};  ///< --result-ttl,
+                                   ///< BLUEDART_RESULT_TTL: finished jobs kept; then 410
+  std::size_t result_memory_bytes = std::size_t{1} << 30;  ///< --result-memory,
+                                   ///< BLUEDART_RESULT_MEMORY: budget of kept results; the
+                                   ///< oldest are expired (410) to stay within it
+  std::chrono::milliseconds drain_grace{std::chrono::seconds(10)};  ///< --drain-grace,
+                                   ///< BLUEDART_DRAIN_GRACE: after SIGTERM and the last job,
+                                   ///< results stay readable this long before exit
+  std::chrono::seconds keep_alive{2};       ///< --keep-alive, BLUEDART_KEEP_ALIVE: idle
+                                            ///< keep-alive connection timeout [1 s, 60 s]
+  std::chrono::seconds io_timeout{10};      ///< --io-timeout, BLUEDART_IO_TIMEOUT: socket read
+                                            ///< and write timeout [1 s, 600 s]
+  int retry_after_s = 1;           ///< --retry-after, BLUEDART_RETRY_AFTER: Retry-After of 429
+                                   ///< and 503 answers, seconds [1, 3600]
+  bool access_log = true;          ///< --access-log, BLUEDART_ACCESS_LOG: JSON line per request
+
+  /// Workers after resolving 0 to the number of cores.
+  int resolved_workers() const;
+  /// HTTP threads after resolving 0.
+  int resolved_http_threads() const;
+};
+
+/// What the command line asks for besides the configuration.
+struct Command {
+  ServerConfig config;
+  bool show_help = false;     ///< --help
+  bool show_version = false;  ///< --version
+  bool healthcheck = false;   ///< --healthcheck: GET /healthz on host:port, exit 0 when 200
+};
+
+/// Looks up an environment variable (nullopt when unset). Tests pass a map-backed lookup.
+using EnvLookup = std::function<std::optional<std::string>(const std::string& name)>;
+/// The process environment.
+EnvLookup process_environment();
+
+/// Fills the configuration: defaults, then BLUEDART_* variables, then flags (`--name value` or
+/// `--name=value`). Sizes take an optional k/M/G suffix (binary), durations a unit (ms, s, m,
+/// h), booleans true/false/1/0. Errors: one line naming the flag or variable, its expected form
+/// and the bad value, e.g. "--port: expected an integer in [0, 65535], got '70000'".
+std::expected<Command, std::string> parse_command(const std::vector<std::string>& args,
+                                                  const EnvLookup& env);
+
+/// Checks cross-field rules (http_threads > workers); parse_command calls it.
+std::expected<void, std::string> validate(const ServerConfig& config);
+
+/// The --help text: every flag with its variable, default and meaning.
+std::string usage_text();
+
+}  // namespace bluedart::server

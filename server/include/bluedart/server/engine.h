@@ -1,0 +1,85 @@
+#pragma once
+/// \file What the server does with a job, behind three functions: decode the uploaded bytes
+/// (on the HTTP thread, so a bad upload is answered at once with 415/422), run the job (on a
+/// worker), encode the points in another format (GET .../points?format=). The default engine
+/// calls the same core code as the CLI: core::io::read_mesh, core::sample, core::io::
+/// write_points and the spectral analysis. Tests substitute slow or failing engines to drive
+/// the queue machinery.
+
+#include <cstddef>
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "bluedart/core/error.h"
+#include "bluedart/core/io/mesh_io.h"
+#include "bluedart/core/mesh.h"
+#include "bluedart/core/point_set.h"
+#include "bluedart/proto/job.h"
+#include "bluedart/proto/options.h"
+#include "bluedart/proto/spectrum.h"
+
+namespace bluedart::server {
+
+/// Limits applied while decoding an upload.
+struct DecodeLimits {
+  std::size_t max_bytes = std::size_t{64} << 20;  ///< body bytes (413 above)
+  std::size_t max_faces = 4'000'000;              ///< faces (422 above, limit_exceeded)
+};
+
+/// An upload decoded into a mesh, ready to sample.
+struct DecodedInput {
+  core::TriangleMesh mesh;
+  std::string format;     ///< sniffed input format ("glb", "obj", ...)
+  double decode_ms = 0;   ///< wall time of the decode
+};
+
+/// Everything a finished job keeps for its GET endpoints.
+struct JobOutput {
+  core::PointSet points;               ///< the samples, for re-encoding in another format
+  core::io::Metadata metadata;         ///< run parameters written beside the points
+  proto::PointFormat format = proto::PointFormat::kGlb;  ///< encoding of `encoded`
+  std::string encoded;                 ///< the points in `format`
+  proto::ResultSummary summary;
+  std::optional<std::string> spectrum_json;  ///< spectrum document, when asked
+  proto::JobTimings timings;           ///< sample/spectrum/encode parts
+
+  /// Approximate bytes held (for the result memory budget).
+  std::size_t memory_bytes() const;
+};
+
+/// Receives the stage name and overall progress 0..1; returns false to stop the job
+/// (cancellation or deadline). Called from the worker thread.
+using ProgressSink = std::function<bool(std::string_view stage, double fraction)>;
+
+/// The three operations of a job. Each returns core errors; the server maps their codes to
+/// HTTP statuses (http_status_for) and wire codes.
+struct Engine {
+  std::function<core::Result<DecodedInput>(std::string_view bytes, const DecodeLimits& limits)>
+      decode;
+  std::function<core::Result<JobOutput>(const DecodedInput& input,
+                                        const proto::SampleOptions& options,
+                                        const ProgressSink& progress)>
+      run;
+  std::function<core::Result<std::string>(const JobOutput& output, proto::PointFormat format)>
+      encode;
+};
+
+/// Decodes an upload with core::io (format sniffed from the bytes). Errors: kUnsupported
+/// (unknown format, 415), kBadInput (malformed, 422), kLimitExceeded (faces, 422, naming the
+/// limit).
+core::Result<DecodedInput> decode_input(std::string_view bytes, const DecodeLimits& limits);
+
+/// Runs one job with core: sample(), then the spectrum when asked, then write_points. The
+/// progress sink feeds the job status and can stop the run (core returns kCancelled).
+core::Result<JobOutput> run_job(const DecodedInput& input, const proto::SampleOptions& options,
+                                const ProgressSink& progress);
+
+/// Encodes a finished job's points in `format` with core::io::write_points.
+core::Result<std::string> encode_points(const JobOutput& output, proto::PointFormat format);
+
+/// decode_input + run_job + encode_points.
+Engine core_engine();
+
+}  // namespace bluedart::server

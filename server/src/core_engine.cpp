@@ -1,0 +1,111 @@
+// The default engine: the same core calls as the CLI's local mode, nothing reimplemented.
+
+#include <chrono>
+#include <string>
+
+#include "bluedart/core/io/mesh_io.h"
+#include "bluedart/core/sampler.h"
+#include "bluedart/server/engine.h"
+#include "translate.h"
+
+namespace bluedart::server {
+namespace {
+
+double ms_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+// Sampling takes this share of the progress bar when a spectrum follows it.
+constexpr double kSampleShareWithSpectrum = 0.6;
+
+}  // namespace
+
+std::size_t JobOutput::memory_bytes() const {
+  const std::size_t per_point = sizeof(Eigen::Vector3d) * 2 + sizeof(core::VertexClass) +
+                                sizeof(float) + sizeof(std::uint32_t);
+  std::size_t bytes = sizeof(JobOutput) + points.size() * per_point + encoded.size();
+  if (spectrum_json) bytes += spectrum_json->size();
+  for (const auto& [key, value] : metadata) bytes += key.size() + value.size();
+  return bytes;
+}
+
+core::Result<DecodedInput> decode_input(std::string_view bytes, const DecodeLimits& limits) {
+  const auto start = std::chrono::steady_clock::now();
+  const core::io::Format format = core::io::sniff_format(bytes);
+  if (format == core::io::Format::kUnknown || format == core::io::Format::kXyz) {
+    return core::make_error(core::ErrorCode::kUnsupported,
+                            "the body is not a mesh format we read (glb, gltf, drc, obj, ply, off)");
+  }
+  core::io::ReadOptions options;
+  options.max_input_bytes = limits.max_bytes;
+  options.max_faces = limits.max_faces;
+  options.format_hint = format;
+  auto loaded = core::io::read_mesh(bytes, options);
+  if (!loaded) return std::unexpected(loaded.error());
+  if (loaded->mesh.faces.size() > limits.max_faces) {
+    return core::make_error(core::ErrorCode::kLimitExceeded,
+                            "mesh has " + std::to_string(loaded->mesh.faces.size()) +
+                                " faces, over the server limit of " +
+                                std::to_string(limits.max_faces) + " (--max-faces)");
+  }
+  DecodedInput input;
+  input.mesh = std::move(loaded->mesh);
+  input.format = std::string(core::io::to_string(loaded->report.format));
+  input.decode_ms = ms_since(start);
+  return input;
+}
+
+core::Result<JobOutput> run_job(const DecodedInput& input, const proto::SampleOptions& options,
+                                const ProgressSink& progress) {
+  const double sample_share = options.spectrum ? kSampleShareWithSpectrum : 0.95;
+  core::SampleOptions core_options = detail::to_core(options);
+  core_options.progress = [&](const core::Progress& step) {
+    return progress(detail::stage_name(step.stage), step.fraction * sample_share);
+  };
+  JobOutput output;
+  auto start = std::chrono::steady_clock::now();
+  auto sampled = core::sample(input.mesh, core_options);
+  if (!sampled) return std::unexpected(sampled.error());
+  output.timings.sample_ms = ms_since(start);
+  output.summary = detail::to_summary(sampled->report, sampled->points, input.format);
+  output.points = std::move(sampled->points);
+
+  if (options.spectrum) {
+    if (!progress("spectrum", sample_share)) {
+      return core::make_error(core::ErrorCode::kCancelled, "stopped before the spectrum");
+    }
+    return core::make_error(core::ErrorCode::kUnsupported,
+                            "spectrum=true: the spectral analysis is not available in this build");
+  }
+
+  if (!progress("encode", 0.97)) {
+    return core::make_error(core::ErrorCode::kCancelled, "stopped before encoding");
+  }
+  start = std::chrono::steady_clock::now();
+  output.metadata = detail::to_metadata(options, output.summary);
+  output.format = options.format;
+  auto encoded = core::io::write_points(output.points, detail::to_core(options.format),
+                                        output.metadata);
+  if (!encoded) return std::unexpected(encoded.error());
+  output.encoded = std::move(*encoded);
+  output.timings.encode_ms = ms_since(start);
+  output.summary.points_format = std::string(proto::to_string(options.format));
+  output.summary.points_bytes = output.encoded.size();
+  output.summary.has_spectrum = output.spectrum_json.has_value();
+  return output;
+}
+
+core::Result<std::string> encode_points(const JobOutput& output, proto::PointFormat format) {
+  return core::io::write_points(output.points, detail::to_core(format), output.metadata);
+}
+
+Engine core_engine() {
+  Engine engine;
+  engine.decode = decode_input;
+  engine.run = run_job;
+  engine.encode = encode_points;
+  return engine;
+}
+
+}  // namespace bluedart::server

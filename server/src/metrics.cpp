@@ -1,0 +1,106 @@
+#include "metrics.h"
+
+#include <cstdio>
+
+namespace bluedart::server::detail {
+namespace {
+
+constexpr std::array<proto::JobState, 5> kStates = {
+    proto::JobState::kQueued, proto::JobState::kRunning, proto::JobState::kSucceeded,
+    proto::JobState::kFailed, proto::JobState::kCancelled};
+
+std::string number(double value) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.9g", value);
+  return buffer;
+}
+
+void header(std::string& out, const char* name, const char* type, const char* help) {
+  out += std::string("# HELP ") + name + " " + help + "\n# TYPE " + name + " " + type + "\n";
+}
+
+}  // namespace
+
+void Metrics::job_accepted() {
+  const std::lock_guard lock(mutex_);
+  ++accepted_;
+}
+
+void Metrics::job_rejected(int status) {
+  const std::lock_guard lock(mutex_);
+  ++rejected_[status];
+}
+
+void Metrics::job_finished(proto::JobState state, std::optional<double> run_seconds) {
+  const std::lock_guard lock(mutex_);
+  ++finished_[static_cast<std::size_t>(state)];
+  if (!run_seconds) return;
+  for (std::size_t i = 0; i < kDurationBuckets.size(); ++i) {
+    if (*run_seconds <= kDurationBuckets[i]) ++buckets_[i];
+  }
+  ++duration_count_;
+  duration_sum_ += *run_seconds;
+}
+
+void Metrics::request(int status, std::size_t bytes_in, std::size_t bytes_out) {
+  const std::lock_guard lock(mutex_);
+  ++requests_[status];
+  bytes_in_ += bytes_in;
+  bytes_out_ += bytes_out;
+}
+
+std::string Metrics::render(const Gauges& gauges) const {
+  const std::lock_guard lock(mutex_);
+  std::string out;
+  header(out, "bluedart_jobs", "gauge", "Jobs currently held by the service, by state.");
+  for (std::size_t i = 0; i < kStates.size(); ++i) {
+    out += "bluedart_jobs{state=\"" + std::string(proto::to_string(kStates[i])) + "\"} " +
+           std::to_string(gauges.jobs_by_state[i]) + "\n";
+  }
+  header(out, "bluedart_jobs_accepted_total", "counter", "Jobs accepted (202).");
+  out += "bluedart_jobs_accepted_total " + std::to_string(accepted_) + "\n";
+  header(out, "bluedart_jobs_rejected_total", "counter", "Job submissions refused, by status.");
+  for (const auto& [status, count] : rejected_) {
+    out += "bluedart_jobs_rejected_total{status=\"" + std::to_string(status) + "\"} " +
+           std::to_string(count) + "\n";
+  }
+  header(out, "bluedart_jobs_finished_total", "counter", "Jobs finished, by final state.");
+  for (std::size_t i = 2; i < kStates.size(); ++i) {
+    out += "bluedart_jobs_finished_total{state=\"" + std::string(proto::to_string(kStates[i])) +
+           "\"} " + std::to_string(finished_[i]) + "\n";
+  }
+  header(out, "bluedart_queue_depth", "gauge", "Jobs waiting for a worker.");
+  out += "bluedart_queue_depth " + std::to_string(gauges.queue_depth) + "\n";
+  header(out, "bluedart_queue_capacity", "gauge", "Jobs that may wait before POST answers 429.");
+  out += "bluedart_queue_capacity " + std::to_string(gauges.queue_capacity) + "\n";
+  header(out, "bluedart_running_jobs", "gauge", "Jobs running on a worker.");
+  out += "bluedart_running_jobs " + std::to_string(gauges.running) + "\n";
+  header(out, "bluedart_workers", "gauge", "Sampling worker threads.");
+  out += "bluedart_workers " + std::to_string(gauges.workers) + "\n";
+  header(out, "bluedart_result_memory_bytes", "gauge", "Bytes held by kept results.");
+  out += "bluedart_result_memory_bytes " + std::to_string(gauges.result_memory_bytes) + "\n";
+  header(out, "bluedart_draining", "gauge", "1 while the service drains after SIGTERM.");
+  out += std::string("bluedart_draining ") + (gauges.draining ? "1" : "0") + "\n";
+  header(out, "bluedart_job_duration_seconds", "histogram",
+         "Running time of finished jobs (worker time, not queueing).");
+  for (std::size_t i = 0; i < kDurationBuckets.size(); ++i) {
+    out += "bluedart_job_duration_seconds_bucket{le=\"" + number(kDurationBuckets[i]) + "\"} " +
+           std::to_string(buckets_[i]) + "\n";
+  }
+  out += "bluedart_job_duration_seconds_bucket{le=\"+Inf\"} " + std::to_string(duration_count_) +
+         "\n";
+  out += "bluedart_job_duration_seconds_sum " + number(duration_sum_) + "\n";
+  out += "bluedart_job_duration_seconds_count " + std::to_string(duration_count_) + "\n";
+  header(out, "bluedart_http_requests_total", "counter", "HTTP requests answered, by status.");
+  for (const auto& [status, count] : requests_) {
+    out += "bluedart_http_requests_total{status=\"" + std::to_string(status) + "\"} " +
+           std::to_string(count) + "\n";
+  }
+  header(out, "bluedart_http_request_bytes_total", "counter", "Request body bytes received.");
+  out += "bluedart_http_request_bytes_total " + std::to_string(bytes_in_) + "\n";
+  header(out, "bluedart_http_response_bytes_total", "counter", "Response body bytes sent.");
+  out += "bluedart_http_response_bytes_total " + std::to_string(bytes_out_) + "\n";
+  return out;
+}
+
+}  // namespace bluedart::server::detail

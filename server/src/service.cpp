@@ -1,0 +1,575 @@
+#include "bluedart/server/service.h"
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <mutex>
+#include <regex>
+#include <thread>
+
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+
+#include "bluedart/proto/error.h"
+#include "bluedart/proto/job.h"
+#include "job_store.h"
+#include "metrics.h"
+#include "translate.h"
+
+namespace bluedart::server {
+namespace {
+
+using detail::Clock;
+
+// Route table: the single source of what is registered and what API.md documents.
+enum class RouteId { kSubmit, kStatus, kPoints, kSpectrum, kCancel, kHealth, kReady, kMetrics };
+
+struct RouteEntry {
+  RouteId id;
+  Route route;
+  std::string pattern;  // httplib regex
+};
+
+const std::vector<RouteEntry>& route_entries() {
+  static const std::vector<RouteEntry> kEntries = {
+      {RouteId::kSubmit, {"POST", "/v1/jobs"}, R"(/v1/jobs)"},
+      {RouteId::kStatus, {"GET", "/v1/jobs/{id}"}, R"(/v1/jobs/([^/]+))"},
+      {RouteId::kPoints, {"GET", "/v1/jobs/{id}/points"}, R"(/v1/jobs/([^/]+)/points)"},
+      {RouteId::kSpectrum, {"GET", "/v1/jobs/{id}/spectrum"}, R"(/v1/jobs/([^/]+)/spectrum)"},
+      {RouteId::kCancel, {"DELETE", "/v1/jobs/{id}"}, R"(/v1/jobs/([^/]+))"},
+      {RouteId::kHealth, {"GET", "/healthz"}, R"(/healthz)"},
+      {RouteId::kReady, {"GET", "/readyz"}, R"(/readyz)"},
+      {RouteId::kMetrics, {"GET", "/metrics"}, R"(/metrics)"},
+  };
+  return kEntries;
+}
+
+// Request start time for the access log, set by the pre-routing handler on the thread that
+// serves the request (cpp-httplib runs a request start to end on one thread).
+thread_local std::optional<Clock::time_point> request_started;
+
+std::string utc_now() {
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t seconds = std::chrono::system_clock::to_time_t(now);
+  const auto millis =
+      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  std::tm parts{};
+  gmtime_r(&seconds, &parts);
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", parts.tm_year + 1900,
+                parts.tm_mon + 1, parts.tm_mday, parts.tm_hour, parts.tm_min, parts.tm_sec,
+                static_cast<int>(millis));
+  return buffer;
+}
+
+void send_json(httplib::Response& res, int status, const nlohmann::json& body) {
+  res.status = status;
+  res.set_content(proto::to_text(body), "application/json");
+}
+
+void send_error(httplib::Response& res, int status, std::string_view code, std::string message) {
+  res.status = status;
+  res.set_content(proto::error_body(proto::Error{std::string(code), std::move(message)}),
+                  "application/json");
+}
+
+// For answers given before the body was read: the unread bytes must not be parsed as the next
+// request on this connection.
+void close_after(httplib::Response& res) { res.set_header("Connection", "close"); }
+
+std::string default_message(int status) {
+  switch (status) {
+    case 400: return "malformed HTTP request";
+    case 404: return "no such resource";
+    case 413: return "request body too large";
+    case 414: return "request URI too long";
+    default: return "request failed with HTTP status " + std::to_string(status);
+  }
+}
+
+std::string_view default_code(int status) {
+  switch (status) {
+    case 400: return proto::error_code::kInvalidArgument;
+    case 404: return proto::error_code::kNotFound;
+    case 413: return proto::error_code::kPayloadTooLarge;
+    default: return status >= 500 ? proto::error_code::kInternal
+                                  : proto::error_code::kInvalidArgument;
+  }
+}
+
+}  // namespace
+
+const std::vector<Route>& routes() {
+  static const std::vector<Route> kRoutes = [] {
+    std::vector<Route> list;
+    for (const RouteEntry& entry : route_entries()) list.push_back(entry.route);
+    return list;
+  }();
+  return kRoutes;
+}
+
+struct Service::Impl {
+  ServerConfig config;
+  Engine engine;
+  LogSink log;
+  detail::Metrics metrics;
+  std::unique_ptr<detail::JobStore> store;
+  httplib::Server http;
+  std::thread listener;
+  int port = 0;
+  std::atomic<bool> draining{false};
+  std::mutex log_mutex;
+  std::once_flag stopped;
+
+  void install();
+  void handle(RouteId id, const httplib::Request& req, httplib::Response& res);
+  httplib::Server::HandlerResponse pre_route(const httplib::Request& req, httplib::Response& res);
+  void access_log(const httplib::Request& req, const httplib::Response& res);
+  detail::Gauges gauges() const;
+
+  void submit(const httplib::Request& req, httplib::Response& res);
+  void status(const std::string& id, httplib::Response& res);
+  void points(const std::string& id, const httplib::Request& req, httplib::Response& res);
+  void spectrum(const std::string& id, const httplib::Request& req, httplib::Response& res);
+  void cancel(const std::string& id, httplib::Response& res);
+  void ready(httplib::Response& res);
+  // Looks a job up and answers 404/410 itself when it is not there.
+  std::shared_ptr<detail::Job> find_or_answer(const std::string& id, httplib::Response& res);
+  // The finished output of a job, or answers 409 (not finished / not succeeded).
+  std::shared_ptr<const JobOutput> output_or_answer(const detail::Job& job,
+                                                    httplib::Response& res);
+};
+
+detail::Gauges Service::Impl::gauges() const {
+  detail::Gauges gauges;
+  gauges.jobs_by_state = store->count_by_state();
+  gauges.queue_depth = store->queue_depth();
+  gauges.queue_capacity = config.queue_capacity;
+  gauges.running = store->running();
+  gauges.workers = config.resolved_workers();
+  gauges.result_memory_bytes = store->result_memory_bytes();
+  gauges.draining = draining;
+  return gauges;
+}
+
+httplib::Server::HandlerResponse Service::Impl::pre_route(const httplib::Request& req,
+                                                          httplib::Response& res) {
+  using Handled = httplib::Server::HandlerResponse;
+  request_started = Clock::now();
+  // Bodies we would have to decode or de-chunk are refused before cpp-httplib reads them.
+  if (req.has_header("Transfer-Encoding")) {
+    close_after(res);
+    send_error(res, 411, proto::error_code::kLengthRequired,
+               "Transfer-Encoding '" + req.get_header_value("Transfer-Encoding") +
+                   "' is not accepted: send the body with a Content-Length");
+    return Handled::Handled;
+  }
+  if (req.has_header("Content-Encoding")) {
+    close_after(res);
+    send_error(res, 415, proto::error_code::kUnsupported,
+               "Content-Encoding '" + req.get_header_value("Content-Encoding") +
+                   "' is not accepted: send the mesh bytes uncompressed");
+    return Handled::Handled;
+  }
+  // Known path, wrong method: 405 with Allow.
+  std::string allowed;
+  bool path_known = false;
+  bool method_known = false;
+  for (const RouteEntry& entry : route_entries()) {
+    if (!std::regex_match(req.path, std::regex(entry.pattern))) continue;
+    path_known = true;
+    if (entry.route.method == req.method || (req.method == "HEAD" && entry.route.method == "GET")) {
+      method_known = true;
+    }
+    if (allowed.find(entry.route.method) == std::string::npos) {
+      allowed += (allowed.empty() ? "" : ", ") + entry.route.method;
+    }
+  }
+  if (path_known && !method_known) {
+    close_after(res);
+    res.set_header("Allow", allowed);
+    send_error(res, 405, proto::error_code::kInvalidArgument,
+               "method " + req.method + " is not allowed on " + req.path + " (allowed: " +
+                   allowed + ")");
+    return Handled::Handled;
+  }
+  if (req.method == "POST" && req.path == "/v1/jobs") {
+    const std::string retry_after = std::to_string(config.retry_after_s);
+    if (draining) {
+      close_after(res);
+      res.set_header("Retry-After", retry_after);
+      send_error(res, 503, proto::error_code::kDraining,
+                 "the server is draining for shutdown and accepts no new jobs");
+      metrics.job_rejected(503);
+      return Handled::Handled;
+    }
+    if (!req.has_header("Content-Length")) {
+      close_after(res);
+      send_error(res, 411, proto::error_code::kLengthRequired,
+                 "POST /v1/jobs needs a Content-Length header (the mesh file as the body)");
+      metrics.job_rejected(411);
+      return Handled::Handled;
+    }
+    const std::string length_text = req.get_header_value("Content-Length");
+    unsigned long long length = 0;
+    const auto [end, status] =
+        std::from_chars(length_text.data(), length_text.data() + length_text.size(), length);
+    if (length_text.empty() || status != std::errc() ||
+        end != length_text.data() + length_text.size()) {
+      close_after(res);
+      send_error(res, 400, proto::error_code::kInvalidArgument,
+                 "Content-Length '" + length_text + "' is not a byte count");
+      metrics.job_rejected(400);
+      return Handled::Handled;
+    }
+    if (length > config.max_body_bytes) {
+      close_after(res);
+      send_error(res, 413, proto::error_code::kPayloadTooLarge,
+                 "body of " + length_text + " bytes exceeds the limit of " +
+                     std::to_string(config.max_body_bytes) + " bytes (--max-body)");
+      metrics.job_rejected(413);
+      return Handled::Handled;
+    }
+    if (store->is_queue_full()) {
+      close_after(res);
+      res.set_header("Retry-After", retry_after);
+      send_error(res, 429, proto::error_code::kQueueFull,
+                 "the job queue is full (" + std::to_string(config.queue_capacity) +
+                     " jobs waiting); retry after " + retry_after + " s");
+      metrics.job_rejected(429);
+      return Handled::Handled;
+    }
+  }
+  return Handled::Unhandled;
+}
+
+void Service::Impl::access_log(const httplib::Request& req, const httplib::Response& res) {
+  metrics.request(res.status, req.body.size(), res.body.size());
+  if (!config.access_log) return;
+  nlohmann::json line = {
+      {"time", utc_now()},
+      {"remote", req.remote_addr},
+      {"method", req.method},
+      {"path", req.path},
+      {"status", res.status},
+      {"bytes_in", req.body.size()},
+      {"bytes_out", res.body.size()},
+  };
+  if (request_started) {
+    line["duration_ms"] =
+        std::chrono::duration<double, std::milli>(Clock::now() - *request_started).count();
+    request_started.reset();
+  }
+  const std::string text = proto::to_text(line);
+  const std::lock_guard lock(log_mutex);
+  if (log) {
+    log(text);
+  } else {
+    std::fwrite(text.data(), 1, text.size(), stdout);
+    std::fputc('\n', stdout);
+    std::fflush(stdout);
+  }
+}
+
+void Service::Impl::install() {
+  http.new_task_queue = [threads = config.resolved_http_threads()] {
+    return new httplib::ThreadPool(static_cast<std::size_t>(threads));
+  };
+  http.set_keep_alive_timeout(config.keep_alive.count());
+  http.set_keep_alive_max_count(100);
+  http.set_read_timeout(config.io_timeout.count(), 0);
+  http.set_write_timeout(config.io_timeout.count(), 0);
+  http.set_payload_max_length(config.max_body_bytes);
+  http.set_pre_routing_handler(
+      [this](const httplib::Request& req, httplib::Response& res) { return pre_route(req, res); });
+  http.set_logger(
+      [this](const httplib::Request& req, const httplib::Response& res) { access_log(req, res); });
+  http.set_exception_handler(
+      [](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
+        // Never echo what() into the answer: it may carry anything.
+        res.headers.clear();
+        send_error(res, 500, proto::error_code::kInternal, "internal error");
+      });
+  http.set_error_handler([](const httplib::Request&, httplib::Response& res) {
+    if (!res.body.empty()) return;
+    send_error(res, res.status, default_code(res.status), default_message(res.status));
+  });
+  for (const RouteEntry& entry : route_entries()) {
+    const RouteId id = entry.id;
+    auto handler = [this, id](const httplib::Request& req, httplib::Response& res) {
+      try {
+        handle(id, req, res);
+      } catch (const std::exception& error) {
+        std::fprintf(stderr, "bluedart-server: %s %s: %s\n", req.method.c_str(), req.path.c_str(),
+                     error.what());
+        res.headers.clear();
+        send_error(res, 500, proto::error_code::kInternal, "internal error");
+      }
+    };
+    if (entry.route.method == "GET") http.Get(entry.pattern, handler);
+    if (entry.route.method == "POST") http.Post(entry.pattern, handler);
+    if (entry.route.method == "DELETE") http.Delete(entry.pattern, handler);
+  }
+}
+
+void Service::Impl::handle(RouteId id, const httplib::Request& req, httplib::Response& res) {
+  const std::string job_id = req.matches.size() > 1 ? std::string(req.matches[1]) : "";
+  switch (id) {
+    case RouteId::kSubmit: return submit(req, res);
+    case RouteId::kStatus: return status(job_id, res);
+    case RouteId::kPoints: return points(job_id, req, res);
+    case RouteId::kSpectrum: return spectrum(job_id, req, res);
+    case RouteId::kCancel: return cancel(job_id, res);
+    case RouteId::kHealth: return send_json(res, 200, {{"status", "ok"}});
+    case RouteId::kReady: return ready(res);
+    case RouteId::kMetrics:
+      res.status = 200;
+      res.set_content(metrics.render(gauges()), "text/plain; version=0.0.4");
+      return;
+  }
+}
+
+void Service::Impl::submit(const httplib::Request& req, httplib::Response& res) {
+  auto options = proto::parse_sample_options(req.params);
+  if (!options) {
+    metrics.job_rejected(400);
+    return send_error(res, 400, options.error().code, options.error().message);
+  }
+  if (options->samples > config.max_samples) {
+    metrics.job_rejected(422);
+    return send_error(res, 422, proto::error_code::kLimitExceeded,
+                      "parameter 'samples': " + std::to_string(options->samples) +
+                          " exceeds the server limit of " + std::to_string(config.max_samples) +
+                          " (--max-samples)");
+  }
+  if (req.body.empty()) {
+    metrics.job_rejected(422);
+    return send_error(res, 422, proto::error_code::kBadInput,
+                      "the body is empty: send the mesh file (glb, gltf, drc, obj, ply, off)");
+  }
+  DecodeLimits limits;
+  limits.max_bytes = config.max_body_bytes;
+  limits.max_faces = config.max_faces;
+  core::Result<DecodedInput> decoded = core::make_error(core::ErrorCode::kInternal, "no decoder");
+  try {
+    decoded = engine.decode(req.body, limits);
+  } catch (const std::exception&) {
+    decoded = core::make_error(core::ErrorCode::kInternal, "decoding failed with an exception");
+  }
+  if (!decoded) {
+    const int status = detail::http_status_for(decoded.error().code);
+    metrics.job_rejected(status);
+    const proto::Error error = detail::to_proto(decoded.error());
+    return send_error(res, status, error.code, error.message);
+  }
+  auto job = store->submit(std::move(*decoded), *options);
+  if (!job) {
+    const bool full = job.error() == detail::SubmitRefusal::kQueueFull;
+    const int status = full ? 429 : 503;
+    metrics.job_rejected(status);
+    res.set_header("Retry-After", std::to_string(config.retry_after_s));
+    return send_error(res, status, full ? proto::error_code::kQueueFull : proto::error_code::kDraining,
+                      full ? "the job queue is full (" + std::to_string(config.queue_capacity) +
+                                 " jobs waiting)"
+                           : "the server is draining for shutdown and accepts no new jobs");
+  }
+  res.set_header("Location", "/v1/jobs/" + (*job)->id);
+  send_json(res, 202, proto::to_json(detail::JobStore::status_of(**job)));
+}
+
+std::shared_ptr<detail::Job> Service::Impl::find_or_answer(const std::string& id,
+                                                           httplib::Response& res) {
+  const detail::Lookup lookup = store->find(id);
+  if (lookup.state == detail::LookupState::kExpired) {
+    send_error(res, 410, proto::error_code::kGone,
+               "job " + id + " has expired (results are kept for " +
+                   std::to_string(config.result_ttl.count()) +
+                   " ms and within the result memory budget)");
+    return nullptr;
+  }
+  if (lookup.state == detail::LookupState::kUnknown) {
+    send_error(res, 404, proto::error_code::kNotFound, "no job with id '" + id + "'");
+    return nullptr;
+  }
+  return lookup.job;
+}
+
+std::shared_ptr<const JobOutput> Service::Impl::output_or_answer(const detail::Job& job,
+                                                                 httplib::Response& res) {
+  const proto::JobStatus status = detail::JobStore::status_of(job);
+  if (status.state == proto::JobState::kSucceeded) {
+    const std::lock_guard lock(job.mutex);
+    return job.output;
+  }
+  std::string message = "job " + job.id + " is " + std::string(proto::to_string(status.state));
+  if (!proto::is_terminal(status.state)) {
+    message += "; poll GET /v1/jobs/" + job.id + " until its state is succeeded";
+  } else if (status.error) {
+    message += ": " + status.error->message;
+  }
+  send_error(res, 409, proto::error_code::kConflict, message);
+  return nullptr;
+}
+
+void Service::Impl::status(const std::string& id, httplib::Response& res) {
+  const auto job = find_or_answer(id, res);
+  if (!job) return;
+  send_json(res, 200, proto::to_json(detail::JobStore::status_of(*job)));
+}
+
+void Service::Impl::points(const std::string& id, const httplib::Request& req,
+                           httplib::Response& res) {
+  std::optional<proto::PointFormat> format;
+  for (const auto& [name, value] : req.params) {
+    if (name != "format" || req.params.count(name) > 1) {
+      return send_error(res, 400, proto::error_code::kInvalidArgument,
+                        "parameter '" + name + "': " +
+                            (name == "format" ? "given more than once" : "unknown (known: format)"));
+    }
+    format = proto::point_format_from_string(value);
+    if (!format) {
+      return send_error(res, 400, proto::error_code::kInvalidArgument,
+                        "parameter 'format': expected glb, ply or drc, got '" + value + "'");
+    }
+  }
+  const auto job = find_or_answer(id, res);
+  if (!job) return;
+  const auto output = output_or_answer(*job, res);
+  if (!output) return;
+  const proto::PointFormat wanted = format.value_or(output->format);
+  std::string bytes;
+  if (wanted == output->format) {
+    bytes = output->encoded;
+  } else {
+    auto encoded = engine.encode(*output, wanted);
+    if (!encoded) {
+      const proto::Error error = detail::to_proto(encoded.error());
+      return send_error(res, detail::http_status_for(encoded.error().code), error.code,
+                        error.message);
+    }
+    bytes = std::move(*encoded);
+  }
+  res.status = 200;
+  res.set_header("Content-Disposition",
+                 "attachment; filename=\"" + id + "." + std::string(proto::to_string(wanted)) + "\"");
+  res.set_content(std::move(bytes), std::string(proto::media_type(wanted)));
+}
+
+void Service::Impl::spectrum(const std::string& id, const httplib::Request& req,
+                             httplib::Response& res) {
+  if (!req.params.empty()) {
+    return send_error(res, 400, proto::error_code::kInvalidArgument,
+                      "parameter '" + req.params.begin()->first + "': unknown (none accepted)");
+  }
+  const auto job = find_or_answer(id, res);
+  if (!job) return;
+  const auto output = output_or_answer(*job, res);
+  if (!output) return;
+  if (!output->spectrum_json) {
+    return send_error(res, 404, proto::error_code::kNotFound,
+                      "job " + id + " was submitted without spectrum=true; no spectrum computed");
+  }
+  res.status = 200;
+  res.set_content(*output->spectrum_json, "application/json");
+}
+
+void Service::Impl::cancel(const std::string& id, httplib::Response& res) {
+  const auto [outcome, job] = store->cancel(id);
+  switch (outcome) {
+    case detail::CancelOutcome::kCancelled:
+      return send_json(res, 200, proto::to_json(detail::JobStore::status_of(*job)));
+    case detail::CancelOutcome::kCancelling:
+      return send_json(res, 202, proto::to_json(detail::JobStore::status_of(*job)));
+    case detail::CancelOutcome::kAlreadyFinished: {
+      const proto::JobStatus status = detail::JobStore::status_of(*job);
+      return send_error(res, 409, proto::error_code::kConflict,
+                        "job " + id + " already finished (" +
+                            std::string(proto::to_string(status.state)) + ")");
+    }
+    case detail::CancelOutcome::kExpired:
+      return send_error(res, 410, proto::error_code::kGone, "job " + id + " has expired");
+    case detail::CancelOutcome::kUnknown:
+      return send_error(res, 404, proto::error_code::kNotFound, "no job with id '" + id + "'");
+  }
+}
+
+void Service::Impl::ready(httplib::Response& res) {
+  if (draining) {
+    res.set_header("Retry-After", std::to_string(config.retry_after_s));
+    return send_error(res, 503, proto::error_code::kDraining, "draining for shutdown");
+  }
+  if (store->is_queue_full()) {
+    res.set_header("Retry-After", std::to_string(config.retry_after_s));
+    return send_error(res, 503, proto::error_code::kQueueFull,
+                      "saturated: the job queue is full");
+  }
+  send_json(res, 200, {{"status", "ready"}});
+}
+
+Service::Service(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+Service::~Service() { stop(); }
+
+std::expected<std::unique_ptr<Service>, std::string> Service::start(const ServerConfig& config,
+                                                                    Engine engine, LogSink log) {
+  if (auto valid = validate(config); !valid) return std::unexpected(valid.error());
+  if (!engine.decode || !engine.run || !engine.encode) {
+    return std::unexpected("the engine needs decode, run and encode functions");
+  }
+  auto impl = std::make_unique<Impl>();
+  impl->config = config;
+  impl->engine = std::move(engine);
+  impl->log = std::move(log);
+  detail::StoreLimits limits;
+  limits.workers = config.resolved_workers();
+  limits.queue_capacity = config.queue_capacity;
+  limits.job_timeout = config.job_timeout;
+  limits.result_ttl = config.result_ttl;
+  limits.result_memory_bytes = config.result_memory_bytes;
+  impl->install();
+  if (config.port == 0) {
+    impl->port = impl->http.bind_to_any_port(config.host);
+    if (impl->port <= 0) return std::unexpected("cannot bind " + config.host + " to any port");
+  } else {
+    if (!impl->http.bind_to_port(config.host, config.port)) {
+      return std::unexpected("cannot bind " + config.host + ":" + std::to_string(config.port) +
+                             " (in use, or not a local address)");
+    }
+    impl->port = config.port;
+  }
+  impl->store = std::make_unique<detail::JobStore>(limits, impl->engine, impl->metrics);
+  Impl* raw = impl.get();
+  impl->listener = std::thread([raw] { raw->http.listen_after_bind(); });
+  // stop() is a no-op until the listener runs; wait so a quick stop cannot be lost.
+  const auto give_up = Clock::now() + std::chrono::seconds(10);
+  while (!impl->http.is_running() && Clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return std::unique_ptr<Service>(new Service(std::move(impl)));
+}
+
+int Service::port() const { return impl_->port; }
+
+void Service::begin_drain() {
+  impl_->draining = true;
+  impl_->store->begin_drain();
+}
+
+void Service::wait_idle() { impl_->store->wait_idle(); }
+
+bool Service::is_idle() const {
+  return impl_->store->queue_depth() == 0 && impl_->store->running() == 0;
+}
+
+void Service::stop() {
+  if (!impl_) return;
+  std::call_once(impl_->stopped, [this] {
+    impl_->http.stop();
+    if (impl_->listener.joinable()) impl_->listener.join();
+    impl_->store->shutdown();
+  });
+}
+
+}  // namespace bluedart::server

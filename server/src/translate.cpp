@@ -1,0 +1,99 @@
+#include "translate.h"
+
+namespace bluedart::server::detail {
+
+int http_status_for(core::ErrorCode code) {
+  switch (code) {
+    case core::ErrorCode::kInvalidArgument: return 400;
+    case core::ErrorCode::kBadInput: return 422;
+    case core::ErrorCode::kUnsupported: return 415;
+    case core::ErrorCode::kLimitExceeded: return 422;
+    case core::ErrorCode::kCancelled: return 409;
+    case core::ErrorCode::kIoError: return 500;
+    case core::ErrorCode::kInternal: return 500;
+  }
+  return 500;
+}
+
+proto::Error to_proto(const core::Error& error) {
+  std::string_view code = proto::error_code::kInternal;
+  switch (error.code) {
+    case core::ErrorCode::kInvalidArgument: code = proto::error_code::kInvalidArgument; break;
+    case core::ErrorCode::kBadInput: code = proto::error_code::kBadInput; break;
+    case core::ErrorCode::kUnsupported: code = proto::error_code::kUnsupported; break;
+    case core::ErrorCode::kLimitExceeded: code = proto::error_code::kLimitExceeded; break;
+    case core::ErrorCode::kCancelled: code = proto::error_code::kCancelled; break;
+    case core::ErrorCode::kIoError: code = proto::error_code::kInternal; break;
+    case core::ErrorCode::kInternal: code = proto::error_code::kInternal; break;
+  }
+  return proto::Error{std::string(code), error.message};
+}
+
+core::SampleOptions to_core(const proto::SampleOptions& options) {
+  core::SampleOptions core_options;
+  core_options.target_count = static_cast<std::size_t>(options.samples);
+  core_options.seed = options.seed;
+  core_options.use_features = options.features;
+  core_options.use_adaptive_radius = options.adaptive;
+  core_options.exact_count = options.exact;
+  return core_options;
+}
+
+core::io::Format to_core(proto::PointFormat format) {
+  switch (format) {
+    case proto::PointFormat::kGlb: return core::io::Format::kGlb;
+    case proto::PointFormat::kPly: return core::io::Format::kPly;
+    case proto::PointFormat::kDraco: return core::io::Format::kDraco;
+  }
+  return core::io::Format::kGlb;
+}
+
+proto::ResultSummary to_summary(const core::SampleReport& report, const core::PointSet& points,
+                                const std::string& input_format) {
+  proto::ResultSummary summary;
+  summary.count = points.size();
+  summary.requested = report.requested_count;
+  for (std::size_t i = 0; i < 3; ++i) summary.per_class[i] = report.count_per_class[i];
+  summary.input_vertices = report.check.input_vertices;
+  summary.input_faces = report.check.input_faces;
+  summary.input_format = input_format;
+  summary.surface_area = report.surface_area;
+  summary.min_radius = report.min_radius;
+  summary.radius_scale = report.radius_scale;
+  summary.passes = report.passes;
+  summary.subdivision_levels = report.subdivision_levels;
+  summary.subdivision_budget_limited = report.subdivision_budget_limited;
+  summary.sub_vertices = report.sub_vertices;
+  summary.truncated = report.truncated;
+  return summary;
+}
+
+core::io::Metadata to_metadata(const proto::SampleOptions& options,
+                               const proto::ResultSummary& summary) {
+  const auto flag = [](bool value) { return std::string(value ? "true" : "false"); };
+  return {
+      {"generator", "\"bluedart\""},
+      {"samples", std::to_string(options.samples)},
+      {"seed", std::to_string(options.seed)},
+      {"features", flag(options.features)},
+      {"adaptive", flag(options.adaptive)},
+      {"exact", flag(options.exact)},
+      {"count", std::to_string(summary.count)},
+      {"min_radius", std::to_string(summary.min_radius)},
+      {"surface_area", std::to_string(summary.surface_area)},
+  };
+}
+
+std::string stage_name(core::Stage stage) {
+  switch (stage) {
+    case core::Stage::kCheck: return "check";
+    case core::Stage::kSubdivide: return "subdivide";
+    case core::Stage::kClassify: return "classify";
+    case core::Stage::kGraph: return "graph";
+    case core::Stage::kThrow: return "throw";
+    case core::Stage::kDone: return "done";
+  }
+  return "running";
+}
+
+}  // namespace bluedart::server::detail

@@ -1,0 +1,41 @@
+#pragma once
+// The one place core and proto types meet: options, summaries, spectra, errors, and the one
+// function mapping core error codes to HTTP statuses. Private to server.
+
+#include <string>
+
+#include "bluedart/core/error.h"
+#include "bluedart/core/io/mesh_io.h"
+#include "bluedart/core/sampler.h"
+#include "bluedart/proto/error.h"
+#include "bluedart/proto/job.h"
+#include "bluedart/proto/options.h"
+
+namespace bluedart::server::detail {
+
+/// The HTTP status that answers a core error: kInvalidArgument 400, kBadInput 422,
+/// kUnsupported 415, kLimitExceeded 422, kCancelled 409, kIoError and kInternal 500.
+int http_status_for(core::ErrorCode code);
+
+/// Wire error of a core error: same message, code from proto::error_code.
+proto::Error to_proto(const core::Error& error);
+
+/// core::SampleOptions of wire options (count, seed, features, adaptive radius, exact count).
+core::SampleOptions to_core(const proto::SampleOptions& options);
+
+/// Point-set format of a wire format.
+core::io::Format to_core(proto::PointFormat format);
+
+/// Result summary of a finished sample() call.
+proto::ResultSummary to_summary(const core::SampleReport& report, const core::PointSet& points,
+                                const std::string& input_format);
+
+/// Metadata written beside the points (glTF extras / PLY comments): run parameters and
+/// quality figures, as JSON texts.
+core::io::Metadata to_metadata(const proto::SampleOptions& options,
+                               const proto::ResultSummary& summary);
+
+/// Wire stage name of a core stage ("check", "subdivide", ...).
+std::string stage_name(core::Stage stage);
+
+}  // namespace bluedart::server::detail
