@@ -6,6 +6,7 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 add_library(bluedart_server
   src/config.cpp
   src/core_engine.cpp
+  src/engine.cpp
   src/job_store.cpp
   src/metrics.cpp
   src/run.cpp

@@ -12,3 +12,5 @@ function(bluedart_add_test name)
 endfunction()
 
 add_subdirectory(core)
+add_subdirectory(proto)
+add_subdirectory(server)

@@ -10,4 +10,11 @@ int run_sample(const Args& args);
 /// `bluedart shapes`: lists the built-in shapes (cmd_sample.cpp).
 int run_shapes(const Args& args);
 
+/// `bluedart submit INPUT --server URL -n N -o OUT [...]` (cmd_remote.cpp).
+int run_submit(const Args& args);
+/// `bluedart status ID [--server URL]` (cmd_remote.cpp).
+int run_status(const Args& args);
+/// `bluedart cancel ID [--server URL]` (cmd_remote.cpp).
+int run_cancel(const Args& args);
+
 }  // namespace bluedart::cli

@@ -18,6 +18,9 @@ constexpr const char* kUsage =
     "commands:\n"
     "  sample    sample a mesh file or builtin:NAME into a blue-noise point set\n"
     "  shapes    list the built-in shapes\n"
+    "  submit    sample on a bluedart server (--server URL or $BLUEDART_URL)\n"
+    "  status    print a remote job's status\n"
+    "  cancel    cancel a remote job\n"
     "\n"
     "Run 'bluedart COMMAND --help' for the options of a command.\n"
     "exit codes: 0 ok, 1 usage, 2 bad input, 3 service unavailable, 4 cannot write output\n";
@@ -43,6 +46,9 @@ int main(int argc, char** argv) {
     }
     if (command == "sample") return cli::run_sample(args);
     if (command == "shapes") return cli::run_shapes(args);
+    if (command == "submit") return cli::run_submit(args);
+    if (command == "status") return cli::run_status(args);
+    if (command == "cancel") return cli::run_cancel(args);
   } catch (const std::exception& error) {
     cli::print_error(std::string("internal error: ") + error.what());
     return cli::kExitBadInput;

@@ -21,15 +21,6 @@ constexpr double kSampleShareWithSpectrum = 0.6;
 
 }  // namespace
 
-std::size_t JobOutput::memory_bytes() const {
-  const std::size_t per_point = sizeof(Eigen::Vector3d) * 2 + sizeof(core::VertexClass) +
-                                sizeof(float) + sizeof(std::uint32_t);
-  std::size_t bytes = sizeof(JobOutput) + points.size() * per_point + encoded.size();
-  if (spectrum_json) bytes += spectrum_json->size();
-  for (const auto& [key, value] : metadata) bytes += key.size() + value.size();
-  return bytes;
-}
-
 core::Result<DecodedInput> decode_input(std::string_view bytes, const DecodeLimits& limits) {
   const auto start = std::chrono::steady_clock::now();
   const core::io::Format format = core::io::sniff_format(bytes);

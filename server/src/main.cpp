@@ -5,10 +5,11 @@
 #include <string>
 #include <vector>
 
-#include <httplib.h>
-
 #include "bluedart/server/config.h"
 #include "bluedart/server/service.h"
+
+// After the core headers: a macro from the TLS headers httplib pulls in breaks Eigen.
+#include <httplib.h>
 
 #ifndef BLUEDART_VERSION
 #define BLUEDART_VERSION "unknown"

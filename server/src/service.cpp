@@ -195,7 +195,25 @@ httplib::Server::HandlerResponse Service::Impl::pre_route(const httplib::Request
                    allowed + ")");
     return Handled::Handled;
   }
-  if (req.method == "POST" && req.path == "/v1/jobs") {
+  const bool is_submit = req.method == "POST" && req.path == "/v1/jobs";
+  if (!is_submit && req.has_header("Content-Length") &&
+      req.get_header_value("Content-Length") != "0") {
+    // cpp-httplib would leave a GET body unread in the connection: refuse it outright.
+    close_after(res);
+    const std::string length_text = req.get_header_value("Content-Length");
+    unsigned long long length = 0;
+    std::from_chars(length_text.data(), length_text.data() + length_text.size(), length);
+    if (length > config.max_body_bytes) {
+      send_error(res, 413, proto::error_code::kPayloadTooLarge,
+                 "body of " + length_text + " bytes exceeds the limit of " +
+                     std::to_string(config.max_body_bytes) + " bytes (--max-body)");
+    } else {
+      send_error(res, 400, proto::error_code::kInvalidArgument,
+                 req.method + " " + req.path + " takes no body");
+    }
+    return Handled::Handled;
+  }
+  if (is_submit) {
     const std::string retry_after = std::to_string(config.retry_after_s);
     if (draining) {
       close_after(res);

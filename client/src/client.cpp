@@ -1,0 +1,190 @@
+#include "bluedart/client/client.h"
+
+#include <regex>
+#include <thread>
+
+#include <httplib.h>
+
+namespace bluedart::client {
+namespace {
+
+constexpr std::string_view kTransportCode = "transport";
+constexpr std::string_view kProtocolCode = "protocol";
+
+Failure protocol_failure(int status, std::string message) {
+  return Failure{FailureKind::kProtocol, status,
+                 proto::Error{std::string(kProtocolCode), std::move(message)}, std::nullopt};
+}
+
+std::string strip_slash(std::string url) {
+  while (!url.empty() && url.back() == '/') url.pop_back();
+  return url;
+}
+
+}  // namespace
+
+std::string Failure::describe() const {
+  switch (kind) {
+    case FailureKind::kTransport: return error.message;
+    case FailureKind::kApi:
+      return "HTTP " + std::to_string(http_status) + " " + error.code + ": " + error.message;
+    case FailureKind::kProtocol:
+      return "unexpected answer (HTTP " + std::to_string(http_status) + "): " + error.message;
+  }
+  return error.message;
+}
+
+struct Client::Impl {
+  ClientOptions options;
+  std::string url;
+  httplib::Client http;
+
+  explicit Impl(ClientOptions opts)
+      : options(std::move(opts)), url(strip_slash(options.server_url)), http(url) {
+    http.set_connection_timeout(std::chrono::duration_cast<std::chrono::microseconds>(
+        options.connect_timeout));
+    http.set_read_timeout(
+        std::chrono::duration_cast<std::chrono::microseconds>(options.read_timeout));
+    http.set_write_timeout(
+        std::chrono::duration_cast<std::chrono::microseconds>(options.read_timeout));
+    http.set_keep_alive(true);
+  }
+
+  // A transport failure, or an API/protocol failure for a non-2xx answer; nullopt when the
+  // answer is one of `ok_statuses`.
+  std::optional<Failure> check(const httplib::Result& result, const char* what,
+                               std::initializer_list<int> ok_statuses) const {
+    if (!result) {
+      return Failure{FailureKind::kTransport, 0,
+                     proto::Error{std::string(kTransportCode),
+                                  std::string("cannot reach ") + url + " (" + what +
+                                      "): " + httplib::to_string(result.error())},
+                     std::nullopt};
+    }
+    for (const int ok : ok_statuses) {
+      if (result->status == ok) return std::nullopt;
+    }
+    Failure failure;
+    failure.http_status = result->status;
+    if (result->has_header("Retry-After")) {
+      try {
+        failure.retry_after_s = std::stoi(result->get_header_value("Retry-After"));
+      } catch (const std::exception&) {
+        failure.retry_after_s.reset();
+      }
+    }
+    auto decoded = proto::parse_error_body(result->body);
+    if (decoded) {
+      failure.kind = FailureKind::kApi;
+      failure.error = std::move(*decoded);
+    } else {
+      failure.kind = FailureKind::kProtocol;
+      failure.error = proto::Error{std::string(kProtocolCode),
+                                   "HTTP " + std::to_string(result->status) +
+                                       " without an error document: " + decoded.error().message};
+    }
+    return failure;
+  }
+
+  Result<proto::JobStatus> status_from(const httplib::Result& result, const char* what,
+                                       std::initializer_list<int> ok_statuses) const {
+    if (auto failure = check(result, what, ok_statuses)) return std::unexpected(*failure);
+    auto status = proto::parse_job_status(result->body);
+    if (!status) {
+      return std::unexpected(protocol_failure(result->status, status.error().message));
+    }
+    return std::move(*status);
+  }
+};
+
+Client::Client(ClientOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
+Client::~Client() = default;
+Client::Client(Client&&) noexcept = default;
+Client& Client::operator=(Client&&) noexcept = default;
+
+std::expected<void, std::string> Client::check_url(std::string_view url) {
+  static const std::regex kUrl(R"(^https?://([A-Za-z0-9.\-]+|\[[0-9A-Fa-f:.]+\])(:[0-9]{1,5})?/*$)");
+  if (!std::regex_match(std::string(url), kUrl)) {
+    return std::unexpected("server URL '" + std::string(url) +
+                           "' is not of the form http://HOST:PORT");
+  }
+  return {};
+}
+
+Result<proto::JobStatus> Client::submit(std::string_view mesh_bytes,
+                                        const proto::SampleOptions& options) {
+  const std::string path = "/v1/jobs?" + proto::to_query_string(options);
+  const auto result = impl_->http.Post(path.c_str(), mesh_bytes.data(), mesh_bytes.size(),
+                                       "application/octet-stream");
+  return impl_->status_from(result, "submit", {202});
+}
+
+Result<proto::JobStatus> Client::status(const std::string& id) {
+  const auto result = impl_->http.Get(("/v1/jobs/" + id).c_str());
+  return impl_->status_from(result, "status", {200});
+}
+
+Result<proto::JobStatus> Client::wait(const std::string& id, const WaitCallback& progress,
+                                      const WaitOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  auto interval = options.poll_interval;
+  for (;;) {
+    auto current = status(id);
+    if (!current) return current;
+    if (progress && !progress(*current)) return current;
+    if (proto::is_terminal(current->state)) return current;
+    if (options.timeout.count() > 0 && std::chrono::steady_clock::now() - start > options.timeout) {
+      return current;
+    }
+    std::this_thread::sleep_for(interval);
+    interval = std::min(interval * 2, options.max_poll_interval);
+  }
+}
+
+Result<std::string> Client::fetch_points(const std::string& id,
+                                         std::optional<proto::PointFormat> format) {
+  std::string path = "/v1/jobs/" + id + "/points";
+  if (format) path += "?format=" + std::string(proto::to_string(*format));
+  const auto result = impl_->http.Get(path.c_str());
+  if (auto failure = impl_->check(result, "points", {200})) return std::unexpected(*failure);
+  return std::move(result->body);
+}
+
+Result<std::string> Client::fetch_spectrum_json(const std::string& id) {
+  const auto result = impl_->http.Get(("/v1/jobs/" + id + "/spectrum").c_str());
+  if (auto failure = impl_->check(result, "spectrum", {200})) return std::unexpected(*failure);
+  return std::move(result->body);
+}
+
+Result<proto::Spectrum> Client::fetch_spectrum(const std::string& id) {
+  auto text = fetch_spectrum_json(id);
+  if (!text) return std::unexpected(text.error());
+  auto spectrum = proto::parse_spectrum(*text);
+  if (!spectrum) return std::unexpected(protocol_failure(200, spectrum.error().message));
+  return std::move(*spectrum);
+}
+
+Result<proto::JobStatus> Client::cancel(const std::string& id) {
+  const auto result = impl_->http.Delete(("/v1/jobs/" + id).c_str());
+  return impl_->status_from(result, "cancel", {200, 202});
+}
+
+Result<void> Client::health() {
+  const auto result = impl_->http.Get("/healthz");
+  if (auto failure = impl_->check(result, "healthz", {200})) return std::unexpected(*failure);
+  return {};
+}
+
+Result<void> Client::ready() {
+  const auto result = impl_->http.Get("/readyz");
+  if (auto failure = impl_->check(result, "readyz", {200})) return std::unexpected(*failure);
+  return {};
+}
+
+Result<std::string> Client::metrics() {
+  const auto result = impl_->http.Get("/metrics");
+  if (auto failure = impl_->check(result, "metrics", {200})) return std::unexpected(*failure);
+  return std::move(result->body);
+}
+
+}  // namespace bluedart::client

@@ -1,0 +1,357 @@
+// `bluedart submit`, `bluedart status`, `bluedart cancel`: remote mode over the client library.
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "bluedart/client/client.h"
+#include "bluedart/core/io/mesh_io.h"
+#include "bluedart/core/shapes.h"
+#include "commands.h"
+
+namespace bluedart::cli {
+namespace {
+
+constexpr const char* kDefaultUrl = "http://127.0.0.1:8080";
+
+constexpr const char* kSubmitHelp =
+    "usage: bluedart submit INPUT -n N -o OUT.glb [options]\n"
+    "\n"
+    "Sends INPUT (a mesh file, or builtin:NAME) to a bluedart server, waits for the job and\n"
+    "writes the points to OUT (.glb, .ply or .drc by extension).\n"
+    "\n"
+    "options:\n"
+    "  --server URL         server (default $BLUEDART_URL, else http://127.0.0.1:8080)\n"
+    "  -n, --samples N      number of samples wanted (required)\n"
+    "  -o, --output PATH    output file (required unless --no-wait)\n"
+    "  --spectrum PATH      also compute the spectrum and write its JSON to PATH\n"
+    "  --runs K             spectrum runs averaged (default 8)\n"
+    "  --seed S             random seed (default 1); same seed, same output as local mode\n"
+    "  --exact              exactly N samples\n"
+    "  --uniform            one radius everywhere\n"
+    "  --no-features        no feature classification\n"
+    "  --resolution R       tessellation of builtin shapes (default 24)\n"
+    "  --no-wait            print the job id and return at once\n"
+    "  -h, --help           this text\n"
+    "\n"
+    "exit codes: 0 ok, 1 usage or bad option, 2 bad input or failed job, 3 service\n"
+    "unavailable (unreachable, draining, queue full), 4 cannot write output\n";
+
+constexpr const char* kStatusHelp =
+    "usage: bluedart status ID [--server URL]\n"
+    "Prints the job's status document (JSON) on stdout.\n"
+    "exit codes: 0 ok, 2 unknown or expired job, 3 service unavailable\n";
+
+constexpr const char* kCancelHelp =
+    "usage: bluedart cancel ID [--server URL]\n"
+    "Cancels a queued or running job and prints its status (JSON) on stdout.\n"
+    "exit codes: 0 ok, 2 unknown, expired or already finished job, 3 service unavailable\n";
+
+std::string default_server() {
+  const char* url = std::getenv("BLUEDART_URL");
+  return (url != nullptr && *url != '\0') ? std::string(url) : std::string(kDefaultUrl);
+}
+
+// Exit code of a failed call: unreachable, draining, saturated or broken server -> 3; a bad
+// option -> 1; anything about the input or the job -> 2.
+int exit_code_for(const client::Failure& failure) {
+  if (failure.kind != client::FailureKind::kApi) return kExitUnavailable;
+  if (failure.http_status == 429 || failure.http_status >= 500) return kExitUnavailable;
+  if (failure.http_status == 400) return kExitUsage;
+  return kExitBadInput;
+}
+
+// Writes text exactly as given; false (with a message) when it cannot.
+bool write_file(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (out) out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (!out) {
+    print_error("cannot write '" + path + "'");
+    return false;
+  }
+  return true;
+}
+
+// A built-in shape as OBJ text, positions printed so they read back bit-identical.
+std::string shape_as_obj(const core::TriangleMesh& mesh) {
+  std::string text;
+  char line[128];
+  for (const auto& p : mesh.positions) {
+    std::snprintf(line, sizeof line, "v %.17g %.17g %.17g\n", p.x(), p.y(), p.z());
+    text += line;
+  }
+  for (const auto& f : mesh.faces) {
+    std::snprintf(line, sizeof line, "f %u %u %u\n", f[0] + 1, f[1] + 1, f[2] + 1);
+    text += line;
+  }
+  return text;
+}
+
+struct CommonArgs {
+  std::string server = default_server();
+  std::string id;
+};
+
+// Parses `ID [--server URL]`; returns an exit code on error or help.
+std::optional<int> parse_id_command(const Args& args, const char* help, CommonArgs& out) {
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& arg = args[i];
+    if (arg == "-h" || arg == "--help") {
+      std::fputs(help, stdout);
+      return kExitOk;
+    }
+    if (arg == "--server") {
+      if (i + 1 >= args.size()) {
+        print_error("--server needs a value");
+        return kExitUsage;
+      }
+      out.server = args[++i];
+    } else if (!arg.empty() && arg[0] == '-') {
+      print_error("unknown option '" + arg + "'");
+      return kExitUsage;
+    } else if (out.id.empty()) {
+      out.id = arg;
+    } else {
+      print_error("unexpected argument '" + arg + "'");
+      return kExitUsage;
+    }
+  }
+  if (out.id.empty()) {
+    print_error("missing job ID");
+    return kExitUsage;
+  }
+  if (auto valid = client::Client::check_url(out.server); !valid) {
+    print_error(valid.error());
+    return kExitUsage;
+  }
+  return std::nullopt;
+}
+
+client::Client make_client(const std::string& server) {
+  client::ClientOptions options;
+  options.server_url = server;
+  return client::Client(options);
+}
+
+void print_status(const proto::JobStatus& status) {
+  std::puts(proto::to_text(proto::to_json(status)).c_str());
+}
+
+}  // namespace
+
+int run_submit(const Args& args) {
+  std::string server = default_server();
+  std::string input;
+  std::string output;
+  std::string spectrum_path;
+  bool has_samples = false;
+  bool no_wait = false;
+  int resolution = 24;
+  proto::SampleOptions options;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& arg = args[i];
+    auto value = [&]() -> std::optional<std::string> {
+      if (i + 1 >= args.size()) {
+        print_error(arg + " needs a value");
+        return std::nullopt;
+      }
+      return args[++i];
+    };
+    if (arg == "-h" || arg == "--help") {
+      std::fputs(kSubmitHelp, stdout);
+      return kExitOk;
+    } else if (arg == "--server") {
+      auto text = value();
+      if (!text) return kExitUsage;
+      server = *text;
+    } else if (arg == "-n" || arg == "--samples") {
+      auto text = value();
+      if (!text) return kExitUsage;
+      auto count = parse_count(arg, *text);
+      if (!count) return kExitUsage;
+      options.samples = *count;
+      has_samples = true;
+    } else if (arg == "-o" || arg == "--output") {
+      auto text = value();
+      if (!text) return kExitUsage;
+      output = *text;
+    } else if (arg == "--spectrum") {
+      auto text = value();
+      if (!text) return kExitUsage;
+      spectrum_path = *text;
+      options.spectrum = true;
+    } else if (arg == "--runs") {
+      auto text = value();
+      if (!text) return kExitUsage;
+      auto runs = parse_count(arg, *text);
+      if (!runs) return kExitUsage;
+      options.runs = static_cast<int>(std::min<unsigned long long>(*runs, 1u << 30));
+    } else if (arg == "--seed") {
+      auto text = value();
+      if (!text) return kExitUsage;
+      auto seed = parse_count(arg, *text);
+      if (!seed) return kExitUsage;
+      options.seed = *seed;
+    } else if (arg == "--resolution") {
+      auto text = value();
+      if (!text) return kExitUsage;
+      auto parsed = parse_count(arg, *text);
+      if (!parsed || *parsed < 1 || *parsed > 512) {
+        if (parsed) print_error("--resolution must be in [1, 512], got " + *text);
+        return kExitUsage;
+      }
+      resolution = static_cast<int>(*parsed);
+    } else if (arg == "--exact") {
+      options.exact = true;
+    } else if (arg == "--uniform") {
+      options.adaptive = false;
+    } else if (arg == "--no-features") {
+      options.features = false;
+    } else if (arg == "--no-wait") {
+      no_wait = true;
+    } else if (!arg.empty() && arg[0] == '-') {
+      print_error("unknown option '" + arg + "' (see 'bluedart submit --help')");
+      return kExitUsage;
+    } else if (input.empty()) {
+      input = arg;
+    } else {
+      print_error("unexpected argument '" + arg + "': only one INPUT is taken");
+      return kExitUsage;
+    }
+  }
+  if (input.empty()) {
+    print_error("missing INPUT (a mesh file or builtin:NAME)");
+    return kExitUsage;
+  }
+  if (!has_samples) {
+    print_error("missing -n N (the number of samples)");
+    return kExitUsage;
+  }
+  if (output.empty() && !no_wait) {
+    print_error("missing -o OUT (the output file), or --no-wait");
+    return kExitUsage;
+  }
+  if (!output.empty()) {
+    const std::string extension = std::filesystem::path(output).extension().string();
+    const auto format = proto::point_format_from_string(extension.empty() ? "" : extension.substr(1));
+    if (!format) {
+      print_error("cannot tell the output format of '" + output + "': use .glb, .ply or .drc");
+      return kExitUsage;
+    }
+    options.format = *format;
+  }
+  if (auto valid = proto::validate(options); !valid) {
+    print_error(valid.error().message);
+    return kExitUsage;
+  }
+  if (auto valid = client::Client::check_url(server); !valid) {
+    print_error(valid.error());
+    return kExitUsage;
+  }
+
+  std::string bytes;
+  constexpr std::string_view kBuiltin = "builtin:";
+  if (input.starts_with(kBuiltin)) {
+    auto mesh = core::make_shape(std::string_view(input).substr(kBuiltin.size()), resolution);
+    if (!mesh) {
+      print_error(mesh.error().message);
+      return kExitUsage;
+    }
+    bytes = shape_as_obj(*mesh);
+  } else {
+    auto read = core::io::read_file_bytes(input, std::size_t{1} << 32);
+    if (!read) {
+      print_error(read.error().message);
+      return kExitBadInput;
+    }
+    bytes = std::move(*read);
+  }
+
+  client::Client client = make_client(server);
+  auto submitted = client.submit(bytes, options);
+  if (!submitted) {
+    print_error(input + ": " + submitted.error().describe());
+    return exit_code_for(submitted.error());
+  }
+  const std::string id = submitted->id;
+  if (no_wait) {
+    std::puts(id.c_str());
+    return kExitOk;
+  }
+  const bool show_progress = stderr_is_terminal();
+  auto finished = client.wait(id, [&](const proto::JobStatus& status) {
+    if (show_progress) draw_progress(status.stage, status.progress);
+    return true;
+  });
+  if (show_progress) end_progress();
+  if (!finished) {
+    print_error("job " + id + ": " + finished.error().describe());
+    return exit_code_for(finished.error());
+  }
+  if (finished->state != proto::JobState::kSucceeded) {
+    const std::string why = finished->error ? finished->error->code + ": " + finished->error->message
+                                            : std::string("no reason given");
+    print_error("job " + id + " " + std::string(proto::to_string(finished->state)) + ": " + why);
+    if (finished->error && finished->error->code == proto::error_code::kInvalidArgument) {
+      return kExitUsage;
+    }
+    return kExitBadInput;
+  }
+  auto points = client.fetch_points(id);
+  if (!points) {
+    print_error("job " + id + ": " + points.error().describe());
+    return exit_code_for(points.error());
+  }
+  if (!write_file(output, *points)) return kExitCannotWrite;
+  if (options.spectrum) {
+    auto spectrum = client.fetch_spectrum_json(id);
+    if (!spectrum) {
+      print_error("job " + id + ": " + spectrum.error().describe());
+      return exit_code_for(spectrum.error());
+    }
+    if (!write_file(spectrum_path, *spectrum)) return kExitCannotWrite;
+  }
+  const proto::ResultSummary& summary = *finished->result;
+  std::fprintf(stderr,
+               "bluedart: job %s: %llu samples (%llu corner, %llu sharp, %llu smooth) of %llu "
+               "requested in %.0f ms; wrote %s\n",
+               id.c_str(), static_cast<unsigned long long>(summary.count),
+               static_cast<unsigned long long>(summary.per_class[2]),
+               static_cast<unsigned long long>(summary.per_class[1]),
+               static_cast<unsigned long long>(summary.per_class[0]),
+               static_cast<unsigned long long>(summary.requested), finished->timings.running_ms,
+               output.c_str());
+  return kExitOk;
+}
+
+int run_status(const Args& args) {
+  CommonArgs parsed;
+  if (auto exit = parse_id_command(args, kStatusHelp, parsed)) return *exit;
+  client::Client client = make_client(parsed.server);
+  auto status = client.status(parsed.id);
+  if (!status) {
+    print_error(status.error().describe());
+    return exit_code_for(status.error());
+  }
+  print_status(*status);
+  return kExitOk;
+}
+
+int run_cancel(const Args& args) {
+  CommonArgs parsed;
+  if (auto exit = parse_id_command(args, kCancelHelp, parsed)) return *exit;
+  client::Client client = make_client(parsed.server);
+  auto status = client.cancel(parsed.id);
+  if (!status) {
+    print_error(status.error().describe());
+    return exit_code_for(status.error());
+  }
+  print_status(*status);
+  return kExitOk;
+}
+
+}  // namespace bluedart::cli

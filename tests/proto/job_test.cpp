@@ -1,0 +1,156 @@
+#include "bluedart/proto/job.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "bluedart/proto/error.h"
+
+namespace bluedart::proto {
+namespace {
+
+JobStatus finished_status() {
+  JobStatus status;
+  status.id = "0123456789abcdef0123456789abcdef";
+  status.state = JobState::kSucceeded;
+  status.stage = "done";
+  status.progress = 1;
+  status.options.samples = 500;
+  status.options.spectrum = true;
+  status.timings.queued_ms = 1.5;
+  status.timings.running_ms = 20.25;
+  status.timings.sample_ms = 18;
+  ResultSummary summary;
+  summary.count = 498;
+  summary.requested = 500;
+  summary.per_class = {400, 90, 8};
+  summary.input_vertices = 8;
+  summary.input_faces = 12;
+  summary.input_format = "obj";
+  summary.surface_area = 6;
+  summary.min_radius = 0.05;
+  summary.radius_scale = 0.9;
+  summary.passes = 3;
+  summary.subdivision_levels = 4;
+  summary.sub_vertices = 3000;
+  summary.rho = 0.8;
+  summary.has_spectrum = true;
+  summary.points_format = "glb";
+  summary.points_bytes = 12345;
+  status.result = summary;
+  return status;
+}
+
+TEST(JobStatusJson, FinishedStatusRoundTrips) {
+  const JobStatus status = finished_status();
+  const auto parsed = parse_job_status(to_text(to_json(status)));
+  ASSERT_TRUE(parsed.has_value()) << parsed.error().message;
+  EXPECT_EQ(*parsed, status);
+}
+
+TEST(JobStatusJson, FailedStatusWithErrorAndNoRhoRoundTrips) {
+  JobStatus status = finished_status();
+  status.state = JobState::kFailed;
+  status.result->rho.reset();
+  status.result.reset();
+  status.error = Error{std::string(error_code::kTimeout), "too slow"};
+  const auto parsed = parse_job_status(to_text(to_json(status)));
+  ASSERT_TRUE(parsed.has_value()) << parsed.error().message;
+  EXPECT_EQ(*parsed, status);
+  EXPECT_TRUE(to_json(status)["result"].is_null());
+}
+
+TEST(JobStatusJson, NullRhoIsAccepted) {
+  JobStatus status = finished_status();
+  status.result->rho.reset();
+  const nlohmann::json json = to_json(status);
+  EXPECT_TRUE(json["result"]["rho"].is_null());
+  const auto parsed = job_status_from_json(json);
+  ASSERT_TRUE(parsed.has_value()) << parsed.error().message;
+  EXPECT_FALSE(parsed->result->rho.has_value());
+}
+
+struct Mutation {
+  std::string pointer;  // JSON pointer of the field to change
+  nlohmann::json value;
+  std::string field;    // expected in the message
+};
+
+class JobStatusErrors : public ::testing::TestWithParam<Mutation> {};
+
+TEST_P(JobStatusErrors, RejectedNamingTheFieldPath) {
+  nlohmann::json json = to_json(finished_status());
+  json[nlohmann::json::json_pointer(GetParam().pointer)] = GetParam().value;
+  const auto parsed = job_status_from_json(json);
+  ASSERT_FALSE(parsed.has_value());
+  EXPECT_NE(parsed.error().message.find("'" + GetParam().field + "'"), std::string::npos)
+      << parsed.error().message;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    All, JobStatusErrors,
+    ::testing::Values(Mutation{"/state", "done", "state"},
+                      Mutation{"/id", "XYZ", "id"},
+                      Mutation{"/progress", 1.5, "progress"},
+                      Mutation{"/progress", "half", "progress"},
+                      Mutation{"/result/count", -3, "result.count"},
+                      Mutation{"/result/per_class/sharp", "many", "result.per_class.sharp"},
+                      Mutation{"/result/points_format", "obj", "result.points_format"},
+                      Mutation{"/result/extra", 1, "result.extra"},
+                      Mutation{"/timings/queued_ms", -1, "timings.queued_ms"},
+                      Mutation{"/options/samples", 0, "options.samples"},
+                      Mutation{"/unexpected", true, "unexpected"},
+                      Mutation{"/error", 5, "error"}));
+
+TEST(JobStatusJson, MissingFieldIsNamed) {
+  nlohmann::json json = to_json(finished_status());
+  json.erase("stage");
+  const auto parsed = job_status_from_json(json);
+  ASSERT_FALSE(parsed.has_value());
+  EXPECT_NE(parsed.error().message.find("'stage': missing"), std::string::npos)
+      << parsed.error().message;
+}
+
+TEST(JobStatusJson, NotJsonIsAnError) {
+  EXPECT_FALSE(parse_job_status("{not json").has_value());
+  EXPECT_FALSE(parse_job_status("").has_value());
+}
+
+TEST(JobState, NamesRoundTripAndTerminality) {
+  for (const JobState state : {JobState::kQueued, JobState::kRunning, JobState::kSucceeded,
+                               JobState::kFailed, JobState::kCancelled}) {
+    EXPECT_EQ(job_state_from_string(to_string(state)), state);
+  }
+  EXPECT_FALSE(is_terminal(JobState::kQueued));
+  EXPECT_FALSE(is_terminal(JobState::kRunning));
+  EXPECT_TRUE(is_terminal(JobState::kSucceeded));
+  EXPECT_TRUE(is_terminal(JobState::kFailed));
+  EXPECT_TRUE(is_terminal(JobState::kCancelled));
+}
+
+TEST(JobId, Shape) {
+  EXPECT_TRUE(is_job_id("0123456789abcdef0123456789abcdef"));
+  EXPECT_FALSE(is_job_id("0123456789ABCDEF0123456789abcdef"));
+  EXPECT_FALSE(is_job_id("0123456789abcdef"));
+  EXPECT_FALSE(is_job_id("../../etc/passwd"));
+}
+
+TEST(ErrorBody, RoundTripsAndRejectsOtherShapes) {
+  const Error error{std::string(error_code::kQueueFull), "full \"really\" \n"};
+  const auto parsed = parse_error_body(error_body(error));
+  ASSERT_TRUE(parsed.has_value()) << parsed.error().message;
+  EXPECT_EQ(*parsed, error);
+  EXPECT_FALSE(parse_error_body(R"({"error": "x"})").has_value());
+  EXPECT_FALSE(parse_error_body(R"({"error": {"code": "x"}})").has_value());
+  EXPECT_FALSE(parse_error_body(R"({"error": {"code": "x", "message": "y", "z": 1}})").has_value());
+  EXPECT_FALSE(parse_error_body("<html>").has_value());
+}
+
+TEST(ErrorBody, InvalidUtf8IsReplacedNotThrown) {
+  const Error error{"bad_input", std::string("name \xff\xfe here")};
+  std::string body;
+  EXPECT_NO_THROW(body = error_body(error));
+  EXPECT_TRUE(parse_error_body(body).has_value());
+}
+
+}  // namespace
+}  // namespace bluedart::proto

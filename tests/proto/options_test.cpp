@@ -1,0 +1,161 @@
+#include "bluedart/proto/options.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace bluedart::proto {
+namespace {
+
+QueryParams query(std::initializer_list<std::pair<const std::string, std::string>> items) {
+  return QueryParams(items);
+}
+
+TEST(SampleOptionsQuery, EmptyQueryGivesDefaults) {
+  const auto options = parse_sample_options({});
+  ASSERT_TRUE(options.has_value()) << options.error().message;
+  EXPECT_EQ(*options, SampleOptions{});
+}
+
+TEST(SampleOptionsQuery, ReadsEveryParameter) {
+  const auto options = parse_sample_options(query({{"samples", "2500"},
+                                                    {"seed", "18446744073709551615"},
+                                                    {"features", "false"},
+                                                    {"adaptive", "0"},
+                                                    {"exact", "1"},
+                                                    {"spectrum", "true"},
+                                                    {"runs", "3"},
+                                                    {"format", "drc"}}));
+  ASSERT_TRUE(options.has_value()) << options.error().message;
+  EXPECT_EQ(options->samples, 2500u);
+  EXPECT_EQ(options->seed, UINT64_MAX);
+  EXPECT_FALSE(options->features);
+  EXPECT_FALSE(options->adaptive);
+  EXPECT_TRUE(options->exact);
+  EXPECT_TRUE(options->spectrum);
+  EXPECT_EQ(options->runs, 3);
+  EXPECT_EQ(options->format, PointFormat::kDraco);
+}
+
+struct BadQuery {
+  std::string name;
+  std::string value;
+  std::string expected_in_message;
+};
+
+class SampleOptionsQueryErrors : public ::testing::TestWithParam<BadQuery> {};
+
+TEST_P(SampleOptionsQueryErrors, RejectedNamingTheParameter) {
+  const BadQuery& bad = GetParam();
+  const auto options = parse_sample_options(query({{bad.name, bad.value}}));
+  ASSERT_FALSE(options.has_value());
+  EXPECT_EQ(options.error().code, error_code::kInvalidArgument);
+  EXPECT_NE(options.error().message.find("'" + bad.name + "'"), std::string::npos)
+      << options.error().message;
+  EXPECT_NE(options.error().message.find(bad.expected_in_message), std::string::npos)
+      << options.error().message;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    All, SampleOptionsQueryErrors,
+    ::testing::Values(BadQuery{"samples", "0", "[1, 10000000]"},
+                      BadQuery{"samples", "10000001", "[1, 10000000]"},
+                      BadQuery{"samples", "-5", "non-negative integer"},
+                      BadQuery{"samples", "12abc", "'12abc'"},
+                      BadQuery{"samples", "", "non-negative integer"},
+                      BadQuery{"seed", "18446744073709551616", "non-negative integer"},
+                      BadQuery{"features", "yes", "'yes'"},
+                      BadQuery{"exact", "TRUE", "'TRUE'"},
+                      BadQuery{"runs", "0", "[1, 64]"},
+                      BadQuery{"runs", "65", "[1, 64]"},
+                      BadQuery{"format", "obj", "'obj'"},
+                      BadQuery{"sample", "10", "unknown"},
+                      BadQuery{"Samples", "10", "unknown"}));
+
+TEST(SampleOptionsQuery, RepeatedParameterIsRejected) {
+  const auto options = parse_sample_options(query({{"seed", "1"}, {"seed", "2"}}));
+  ASSERT_FALSE(options.has_value());
+  EXPECT_NE(options.error().message.find("'seed'"), std::string::npos);
+  EXPECT_NE(options.error().message.find("more than once"), std::string::npos);
+}
+
+TEST(SampleOptionsQuery, QueryRoundTripsThroughParser) {
+  SampleOptions options;
+  options.samples = 77;
+  options.seed = 123456789012345ULL;
+  options.features = false;
+  options.exact = true;
+  options.runs = 5;
+  options.format = PointFormat::kPly;
+  QueryParams params;
+  for (const auto& [name, value] : to_query(options)) params.emplace(name, value);
+  const auto parsed = parse_sample_options(params);
+  ASSERT_TRUE(parsed.has_value()) << parsed.error().message;
+  EXPECT_EQ(*parsed, options);
+  EXPECT_EQ(to_query_string(options).find(' '), std::string::npos);
+}
+
+TEST(SampleOptionsJson, RoundTrips) {
+  SampleOptions options;
+  options.samples = 4242;
+  options.seed = UINT64_MAX;
+  options.adaptive = false;
+  options.spectrum = true;
+  options.format = PointFormat::kDraco;
+  const auto parsed = sample_options_from_json(to_json(options));
+  ASSERT_TRUE(parsed.has_value()) << parsed.error().message;
+  EXPECT_EQ(*parsed, options);
+}
+
+TEST(SampleOptionsJson, AbsentFieldsKeepDefaults) {
+  const auto parsed = sample_options_from_json(nlohmann::json::parse(R"({"samples": 10})"));
+  ASSERT_TRUE(parsed.has_value()) << parsed.error().message;
+  SampleOptions expected;
+  expected.samples = 10;
+  EXPECT_EQ(*parsed, expected);
+}
+
+struct BadJson {
+  std::string document;
+  std::string field;
+};
+
+class SampleOptionsJsonErrors : public ::testing::TestWithParam<BadJson> {};
+
+TEST_P(SampleOptionsJsonErrors, RejectedNamingTheField) {
+  const auto parsed =
+      sample_options_from_json(nlohmann::json::parse(GetParam().document), "options");
+  ASSERT_FALSE(parsed.has_value());
+  EXPECT_EQ(parsed.error().code, error_code::kInvalidArgument);
+  EXPECT_NE(parsed.error().message.find("'options." + GetParam().field + "'"), std::string::npos)
+      << parsed.error().message;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    All, SampleOptionsJsonErrors,
+    ::testing::Values(BadJson{R"({"samples": "10"})", "samples"},
+                      BadJson{R"({"samples": 0})", "samples"},
+                      BadJson{R"({"samples": 2.5})", "samples"},
+                      BadJson{R"({"samples": -1})", "samples"},
+                      BadJson{R"({"seed": true})", "seed"},
+                      BadJson{R"({"features": 1})", "features"},
+                      BadJson{R"({"runs": 100})", "runs"},
+                      BadJson{R"({"format": "xyz"})", "format"},
+                      BadJson{R"({"format": 3})", "format"},
+                      BadJson{R"({"colour": "blue"})", "colour"}));
+
+TEST(SampleOptionsJson, NonObjectIsRejected) {
+  const auto parsed = sample_options_from_json(nlohmann::json::parse("[1, 2]"));
+  ASSERT_FALSE(parsed.has_value());
+  EXPECT_NE(parsed.error().message.find("JSON object"), std::string::npos);
+}
+
+TEST(PointFormat, NamesRoundTrip) {
+  for (const PointFormat format : {PointFormat::kGlb, PointFormat::kPly, PointFormat::kDraco}) {
+    EXPECT_EQ(point_format_from_string(to_string(format)), format);
+    EXPECT_FALSE(media_type(format).empty());
+  }
+  EXPECT_FALSE(point_format_from_string("GLB").has_value());
+}
+
+}  // namespace
+}  // namespace bluedart::proto

@@ -1,0 +1,104 @@
+#include "bluedart/server/config.h"
+
+#include <gtest/gtest.h>
+
+#include <map>
+
+namespace bluedart::server {
+namespace {
+
+EnvLookup env_of(std::map<std::string, std::string> values) {
+  return [values = std::move(values)](const std::string& name) -> std::optional<std::string> {
+    const auto it = values.find(name);
+    if (it == values.end()) return std::nullopt;
+    return it->second;
+  };
+}
+
+const EnvLookup kNoEnv = env_of({});
+
+TEST(ServerConfig, DefaultsWithoutFlagsOrEnvironment) {
+  const auto command = parse_command({}, kNoEnv);
+  ASSERT_TRUE(command.has_value()) << command.error();
+  EXPECT_EQ(command->config.host, "127.0.0.1");
+  EXPECT_EQ(command->config.port, 8080);
+  EXPECT_GE(command->config.resolved_workers(), 1);
+  EXPECT_GT(command->config.resolved_http_threads(), command->config.resolved_workers());
+  EXPECT_FALSE(command->show_help);
+}
+
+TEST(ServerConfig, FlagsInBothFormsAndEnvironmentWithFlagsWinning) {
+  const auto command = parse_command(
+      {"--host", "0.0.0.0", "--port=9000", "--max-body", "2M", "--job-timeout", "1500ms",
+       "--result-ttl=2m", "--access-log", "false"},
+      env_of({{"BLUEDART_PORT", "7000"}, {"BLUEDART_WORKERS", "3"}, {"BLUEDART_HOST", "::1"}}));
+  ASSERT_TRUE(command.has_value()) << command.error();
+  EXPECT_EQ(command->config.host, "0.0.0.0");
+  EXPECT_EQ(command->config.port, 9000);
+  EXPECT_EQ(command->config.workers, 3);
+  EXPECT_EQ(command->config.max_body_bytes, 2u << 20);
+  EXPECT_EQ(command->config.job_timeout, std::chrono::milliseconds(1500));
+  EXPECT_EQ(command->config.result_ttl, std::chrono::minutes(2));
+  EXPECT_FALSE(command->config.access_log);
+}
+
+struct BadSetting {
+  std::vector<std::string> args;
+  std::map<std::string, std::string> env;
+  std::string message;  // exact
+};
+
+class ServerConfigErrors : public ::testing::TestWithParam<BadSetting> {};
+
+TEST_P(ServerConfigErrors, ExactMessage) {
+  const auto command = parse_command(GetParam().args, env_of(GetParam().env));
+  ASSERT_FALSE(command.has_value());
+  EXPECT_EQ(command.error(), GetParam().message);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    All, ServerConfigErrors,
+    ::testing::Values(
+        BadSetting{{"--port", "70000"}, {}, "--port: expected an integer in [0, 65535], got '70000'"},
+        BadSetting{{}, {{"BLUEDART_PORT", "http"}},
+                   "BLUEDART_PORT: expected an integer in [0, 65535], got 'http'"},
+        BadSetting{{"--port"}, {}, "--port: missing value (N)"},
+        BadSetting{{"--colour", "blue"}, {}, "unknown option '--colour' (see --help)"},
+        BadSetting{{"serve"}, {}, "unexpected argument 'serve' (see --help)"},
+        BadSetting{{"--job-timeout", "30"}, {},
+                   "--job-timeout: expected a duration with a unit (ms, s, m or h) in [1ms, "
+                   "86400000ms], got '30'"},
+        BadSetting{{"--max-body=12X"}, {},
+                   "--max-body: expected a byte count (optional k, M or G suffix) in [1, "
+                   "17179869184], got '12X'"},
+        BadSetting{{"--keep-alive", "1500ms"}, {},
+                   "--keep-alive: expected whole seconds (e.g. 2s), got '1500ms'"},
+        BadSetting{{}, {{"BLUEDART_ACCESS_LOG", "yes"}},
+                   "BLUEDART_ACCESS_LOG: expected true, false, 1 or 0, got 'yes'"},
+        BadSetting{{"--host", "a b"}, {}, "--host: expected a host name or IP address, got 'a b'"},
+        BadSetting{{"--workers", "8", "--http-threads", "8"}, {},
+                   "--http-threads (8) must be larger than --workers (8) so status requests are "
+                   "served while every worker is busy"}));
+
+TEST(ServerConfig, HelpVersionAndHealthcheckFlags) {
+  const auto command = parse_command({"--help", "--version", "--healthcheck"}, kNoEnv);
+  ASSERT_TRUE(command.has_value());
+  EXPECT_TRUE(command->show_help);
+  EXPECT_TRUE(command->show_version);
+  EXPECT_TRUE(command->healthcheck);
+}
+
+TEST(ServerConfig, UsageNamesEveryVariable) {
+  const std::string usage = usage_text();
+  for (const char* name :
+       {"BLUEDART_HOST", "BLUEDART_PORT", "BLUEDART_WORKERS", "BLUEDART_HTTP_THREADS",
+        "BLUEDART_QUEUE_CAPACITY", "BLUEDART_MAX_BODY", "BLUEDART_MAX_SAMPLES",
+        "BLUEDART_MAX_FACES", "BLUEDART_JOB_TIMEOUT", "BLUEDART_RESULT_TTL",
+        "BLUEDART_RESULT_MEMORY", "BLUEDART_DRAIN_GRACE", "BLUEDART_KEEP_ALIVE",
+        "BLUEDART_IO_TIMEOUT", "BLUEDART_RETRY_AFTER", "BLUEDART_ACCESS_LOG"}) {
+    EXPECT_NE(usage.find(name), std::string::npos) << name;
+  }
+}
+
+}  // namespace
+}  // namespace bluedart::server

@@ -1,0 +1,71 @@
+#pragma once
+// A raw TCP exchange for the tests that must send what no well-behaved client sends (no
+// Content-Length, chunked bodies, headers without their body, malformed request lines).
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/time.h>
+#include <unistd.h>
+
+#include <string>
+
+namespace bluedart::testing {
+
+/// Status code and the whole raw answer.
+struct RawAnswer {
+  int status = 0;  ///< 0 when nothing parseable came back
+  std::string text;
+};
+
+/// Sends `request` to 127.0.0.1:port, then reads until the server closes the connection or
+/// `timeout_s` passes without data. Does not send anything after `request`.
+inline RawAnswer raw_exchange(int port, const std::string& request, int timeout_s = 5) {
+  RawAnswer answer;
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return answer;
+  timeval timeout{timeout_s, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<uint16_t>(port));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
+    ::close(fd);
+    return answer;
+  }
+  std::size_t sent = 0;
+  while (sent < request.size()) {
+    const ssize_t n = ::send(fd, request.data() + sent, request.size() - sent, MSG_NOSIGNAL);
+    if (n <= 0) break;
+    sent += static_cast<std::size_t>(n);
+  }
+  char buffer[4096];
+  for (;;) {
+    const ssize_t n = ::recv(fd, buffer, sizeof buffer, 0);
+    if (n <= 0) break;
+    answer.text.append(buffer, static_cast<std::size_t>(n));
+    // One answer is enough: stop once headers and the announced body are in.
+    const auto end_of_headers = answer.text.find("\r\n\r\n");
+    if (end_of_headers != std::string::npos) {
+      const auto length_at = answer.text.find("Content-Length: ");
+      if (length_at != std::string::npos && length_at < end_of_headers) {
+        const std::size_t length = std::stoul(answer.text.substr(length_at + 16));
+        if (answer.text.size() >= end_of_headers + 4 + length) break;
+      }
+    }
+  }
+  ::close(fd);
+  if (answer.text.rfind("HTTP/1.1 ", 0) == 0 && answer.text.size() >= 12) {
+    answer.status = std::stoi(answer.text.substr(9, 3));
+  }
+  return answer;
+}
+
+/// The body of a raw answer (after the blank line).
+inline std::string raw_body(const RawAnswer& answer) {
+  const auto end_of_headers = answer.text.find("\r\n\r\n");
+  return end_of_headers == std::string::npos ? "" : answer.text.substr(end_of_headers + 4);
+}
+
+}  // namespace bluedart::testing
