@@ -1,0 +1,244 @@
+// Properties of the dart thrower: samples on the surface, patch spacing checked by an
+// independent Dijkstra, counts, determinism, maximality, features kept.
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <queue>
+#include <set>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "bluedart/core/mesh.h"
+#include "bluedart/core/sampler.h"
+#include "bluedart/core/shapes.h"
+#include "bluedart/core/subdivision.h"
+#include "sampling_checks.h"
+#include "test_data.h"
+
+namespace bluedart::core {
+namespace {
+
+using testing::distance_to_mesh;
+using testing::expect_patch_spacing;
+using testing::locate_samples;
+using testing::point_triangle_distance;
+using testing::SampledGraph;
+
+TriangleMesh shape(const char* name, int resolution = 12) {
+  auto mesh = make_shape(name, resolution);
+  EXPECT_TRUE(mesh.has_value()) << name;
+  return *mesh;
+}
+
+SampleSet run(const TriangleMesh& mesh, SampleOptions options) {
+  auto result = sample(mesh, options);
+  EXPECT_TRUE(result.has_value()) << (result ? "" : result.error().message);
+  return result ? *result : SampleSet{};
+}
+
+TEST(Sampler, SamplesLieOnTheInputSurface) {
+  for (const char* name : {"cube", "torus", "holed_box", "cylinder"}) {
+    const TriangleMesh mesh = shape(name, 8);
+    SampleOptions options;
+    options.target_count = 300;
+    const SampleSet set = run(mesh, options);
+    ASSERT_GT(set.points.size(), 0u) << name;
+    const double scale = bounding_box(mesh).diagonal();
+    for (std::size_t i = 0; i < set.points.size(); ++i) {
+      EXPECT_LT(distance_to_mesh(mesh, set.points.positions[i]), 1e-9 * scale) << name << " " << i;
+      // The source face holds the sample.
+      const auto& f = mesh.faces[set.points.source_faces[i]];
+      EXPECT_LT(point_triangle_distance(set.points.positions[i], mesh.positions[f[0]],
+                                        mesh.positions[f[1]], mesh.positions[f[2]]),
+                1e-9 * scale);
+      EXPECT_NEAR(set.points.normals[i].norm(), 1.0, 1e-9);
+    }
+  }
+}
+
+TEST(Sampler, PatchesNeverOverlapUniform) {
+  SampleOptions options;
+  options.target_count = 400;
+  options.use_adaptive_radius = false;
+  const TriangleMesh mesh = shape("torus", 12);
+  expect_patch_spacing(mesh, run(mesh, options));
+}
+
+TEST(Sampler, PatchesNeverOverlapAdaptiveWithFeatures) {
+  SampleOptions options;
+  options.target_count = 400;
+  for (const char* name : {"holed_box", "cylinder"}) {
+    const TriangleMesh mesh = shape(name, 8);
+    expect_patch_spacing(mesh, run(mesh, options));
+  }
+}
+
+TEST(Sampler, ResultIsMaximalOnTheGrid) {
+  // No vertex of M_sub could take one more sample: the ball of its radius around every vertex
+  // meets some patch.
+  SampleOptions options;
+  options.target_count = 300;
+  options.use_adaptive_radius = false;
+  options.count_tolerance = 0.05;
+  const TriangleMesh mesh = shape("sphere", 8);
+  const SampleSet set = run(mesh, options);
+  ASSERT_FALSE(set.report.truncated);
+  const SampledGraph located = locate_samples(mesh, set);
+  const std::size_t n = located.graph.positions.size();
+  std::vector<bool> covered(n, false);
+  for (std::size_t s = 0; s < set.points.size(); ++s) {
+    const auto dist = located.graph.distances(located.sample_vertex[s], set.points.radii[s]);
+    for (std::size_t v = 0; v < n; ++v) covered[v] = covered[v] || std::isfinite(dist[v]);
+  }
+  const double radius = set.points.radii[0];  // uniform
+  int free_balls = 0;
+  for (std::size_t v = 0; v < n; v += 7) {
+    const auto dist = located.graph.distances(static_cast<int>(v), radius);
+    bool meets = false;
+    for (std::size_t w = 0; w < n && !meets; ++w) meets = std::isfinite(dist[w]) && covered[w];
+    if (!meets) ++free_balls;
+  }
+  EXPECT_EQ(free_balls, 0);
+}
+
+TEST(Sampler, CountWithinOnePercent) {
+  for (std::size_t target : {200u, 1000u, 3000u}) {
+    for (const char* name : {"torus", "holed_box"}) {
+      SampleOptions options;
+      options.target_count = target;
+      const SampleSet set = run(shape(name, 12), options);
+      EXPECT_LE(std::abs(static_cast<double>(set.points.size()) - target), 0.01 * target)
+          << name << " N=" << target << " passes=" << set.report.passes;
+    }
+  }
+}
+
+TEST(Sampler, ExactCount) {
+  for (std::size_t target : {1u, 17u, 500u, 2001u}) {
+    SampleOptions options;
+    options.target_count = target;
+    options.exact_count = true;
+    const SampleSet set = run(shape("cube", 12), options);
+    EXPECT_EQ(set.points.size(), target);
+    EXPECT_EQ(set.report.output_count, target);
+  }
+}
+
+TEST(Sampler, SameSeedSameOutputOtherSeedOther) {
+  const TriangleMesh mesh = shape("holed_box", 8);
+  SampleOptions options;
+  options.target_count = 500;
+  options.seed = 42;
+  const SampleSet first = run(mesh, options);
+  const SampleSet again = run(mesh, options);
+  ASSERT_EQ(first.points.size(), again.points.size());
+  EXPECT_EQ(first.points.positions, again.points.positions);
+  EXPECT_EQ(first.points.radii, again.points.radii);
+  options.seed = 43;
+  const SampleSet other = run(mesh, options);
+  EXPECT_NE(first.points.positions, other.points.positions);
+}
+
+TEST(Sampler, CubeKeepsCornersAndEdges) {
+  const TriangleMesh mesh = shape("cube", 10);
+  SampleOptions options;
+  options.target_count = 600;
+  const SampleSet set = run(mesh, options);
+  // Every corner of the cube is a sample, classed as a corner.
+  int corners = 0;
+  for (std::size_t i = 0; i < set.points.size(); ++i) {
+    const Eigen::Vector3d p = set.points.positions[i];
+    if ((p.cwiseAbs() - Eigen::Vector3d::Constant(0.5)).cwiseAbs().maxCoeff() < 1e-12) {
+      EXPECT_EQ(set.points.classes[i], VertexClass::kCorner);
+      ++corners;
+    }
+  }
+  EXPECT_EQ(corners, 8);
+  EXPECT_EQ(set.report.count_per_class[2], 8u);
+  // Each of the 12 edges carries sharp samples strictly inside it.
+  std::map<std::pair<int, int>, int> per_edge;  // (free axis, quadrant of the other two)
+  for (std::size_t i = 0; i < set.points.size(); ++i) {
+    const Eigen::Vector3d p = set.points.positions[i];
+    int on_edge_axes = 0;
+    int free_axis = -1;
+    int code = 0;
+    for (int axis = 0; axis < 3; ++axis) {
+      if (std::abs(std::abs(p[axis]) - 0.5) < 1e-12) {
+        ++on_edge_axes;
+        code = code * 2 + (p[axis] > 0);
+      } else {
+        free_axis = axis;
+      }
+    }
+    if (on_edge_axes == 2) {
+      EXPECT_EQ(set.points.classes[i], VertexClass::kSharp);
+      ++per_edge[{free_axis, code}];
+    }
+  }
+  EXPECT_EQ(per_edge.size(), 12u);
+  for (const auto& [edge, count] : per_edge) EXPECT_GE(count, 1);
+}
+
+TEST(Sampler, NoFeaturesMeansNoClasses) {
+  SampleOptions options;
+  options.target_count = 300;
+  options.use_features = false;
+  const SampleSet set = run(shape("cube", 8), options);
+  EXPECT_EQ(set.report.count_per_class[1] + set.report.count_per_class[2], 0u);
+}
+
+TEST(Sampler, ProgressIsMonotoneAndCancelStops) {
+  const TriangleMesh mesh = shape("torus", 12);
+  SampleOptions options;
+  options.target_count = 500;
+  double last = -1;
+  bool monotone = true;
+  options.progress = [&](const Progress& p) {
+    monotone = monotone && p.fraction >= last && p.fraction <= 1.0;
+    last = p.fraction;
+    return true;
+  };
+  ASSERT_TRUE(sample(mesh, options).has_value());
+  EXPECT_TRUE(monotone);
+  EXPECT_DOUBLE_EQ(last, 1.0);
+
+  int calls = 0;
+  options.progress = [&](const Progress& p) { return ++calls < 3 || p.stage == Stage::kCheck; };
+  auto cancelled = sample(mesh, options);
+  ASSERT_FALSE(cancelled.has_value());
+  EXPECT_EQ(cancelled.error().code, ErrorCode::kCancelled);
+}
+
+TEST(Sampler, RejectsBadOptionsNamingTheField) {
+  const TriangleMesh mesh = shape("cube", 4);
+  SampleOptions options;
+  options.target_count = 0;
+  auto result = sample(mesh, options);
+  ASSERT_FALSE(result.has_value());
+  EXPECT_EQ(result.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_NE(result.error().message.find("target_count"), std::string::npos);
+  options.target_count = 10;
+  options.alpha = 0;
+  result = sample(mesh, options);
+  ASSERT_FALSE(result.has_value());
+  EXPECT_NE(result.error().message.find("alpha"), std::string::npos);
+}
+
+TEST(Sampler, TooManySamplesForTheBudgetIsAClearError) {
+  SampleOptions options;
+  options.target_count = 5000;
+  options.subdivision.max_vertices = 1000;
+  auto result = sample(shape("cube", 4), options);
+  ASSERT_FALSE(result.has_value());
+  EXPECT_EQ(result.error().code, ErrorCode::kLimitExceeded);
+}
+
+TEST(Sampler, EmptyMeshIsBadInput) {
+  auto result = sample(TriangleMesh{}, SampleOptions{});
+  ASSERT_FALSE(result.has_value());
+  EXPECT_EQ(result.error().code, ErrorCode::kBadInput);
+}
+
+}  // namespace
+}  // namespace bluedart::core
