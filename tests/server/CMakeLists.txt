@@ -6,3 +6,8 @@ bluedart_add_test(server_service_test SOURCES service_test.cpp
   LIBS bluedart::server bluedart::client PkgConfig::HTTPLIB)
 bluedart_add_test(server_end_to_end_test SOURCES end_to_end_test.cpp
   LIBS bluedart::server bluedart::client)
+bluedart_add_test(server_process_test SOURCES drain_process_test.cpp
+  LIBS bluedart::client bluedart::core)
+target_compile_definitions(server_process_test PRIVATE
+  BLUEDART_SERVER_BINARY="$<TARGET_FILE:bluedart-server>")
+add_dependencies(server_process_test bluedart-server)
