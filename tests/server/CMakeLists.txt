@@ -11,3 +11,7 @@ bluedart_add_test(server_process_test SOURCES drain_process_test.cpp
 target_compile_definitions(server_process_test PRIVATE
   BLUEDART_SERVER_BINARY="$<TARGET_FILE:bluedart-server>")
 add_dependencies(server_process_test bluedart-server)
+bluedart_add_test(server_api_doc_test SOURCES api_doc_test.cpp
+  LIBS bluedart::server bluedart::client)
+target_compile_definitions(server_api_doc_test PRIVATE
+  BLUEDART_API_DOC="${PROJECT_SOURCE_DIR}/proto/API.md")
