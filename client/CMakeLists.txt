@@ -29,3 +29,4 @@ add_executable(bluedart
 target_compile_definitions(bluedart PRIVATE BLUEDART_VERSION="${PROJECT_VERSION}")
 target_link_libraries(bluedart PRIVATE bluedart_cli_support bluedart::client)
 target_compile_options(bluedart PRIVATE -Wall -Wextra)
+install(TARGETS bluedart RUNTIME DESTINATION bin)
