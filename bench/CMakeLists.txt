@@ -2,3 +2,8 @@
 add_executable(bluedart_bench sampler_bench.cpp)
 target_compile_definitions(bluedart_bench PRIVATE BLUEDART_SHARED_DATA_DIR="${BLUEDART_SHARED_DATA_DIR}")
 target_link_libraries(bluedart_bench PRIVATE bluedart::core)
+
+add_executable(bluedart_service_bench service_bench.cpp)
+target_compile_definitions(bluedart_service_bench PRIVATE
+  BLUEDART_SHARED_DATA_DIR="${BLUEDART_SHARED_DATA_DIR}")
+target_link_libraries(bluedart_service_bench PRIVATE bluedart::server bluedart::client)

@@ -1,5 +1,6 @@
 #include "bluedart/client/client.h"
 
+#include <algorithm>
 #include <regex>
 #include <thread>
 
@@ -48,6 +49,7 @@ struct Client::Impl {
     http.set_write_timeout(
         std::chrono::duration_cast<std::chrono::microseconds>(options.read_timeout));
     http.set_keep_alive(true);
+    http.set_tcp_nodelay(true);
   }
 
   // A transport failure, or an API/protocol failure for a non-2xx answer; nullopt when the
@@ -119,25 +121,34 @@ Result<proto::JobStatus> Client::submit(std::string_view mesh_bytes,
   return impl_->status_from(result, "submit", {202});
 }
 
-Result<proto::JobStatus> Client::status(const std::string& id) {
-  const auto result = impl_->http.Get(("/v1/jobs/" + id).c_str());
+Result<proto::JobStatus> Client::status(const std::string& id, std::chrono::milliseconds wait) {
+  std::string path = "/v1/jobs/" + id;
+  if (wait.count() > 0) path += "?wait_ms=" + std::to_string(std::min<long long>(wait.count(), 30000));
+  const auto result = impl_->http.Get(path.c_str());
   return impl_->status_from(result, "status", {200});
 }
 
 Result<proto::JobStatus> Client::wait(const std::string& id, const WaitCallback& progress,
                                       const WaitOptions& options) {
+  using std::chrono::milliseconds;
   const auto start = std::chrono::steady_clock::now();
-  auto interval = options.poll_interval;
+  const milliseconds window = std::clamp(options.poll_interval, milliseconds(1), milliseconds(30000));
   for (;;) {
-    auto current = status(id);
+    milliseconds hold = window;
+    if (options.timeout.count() > 0) {
+      const auto left = options.timeout - std::chrono::duration_cast<milliseconds>(
+                                              std::chrono::steady_clock::now() - start);
+      hold = std::clamp(left, milliseconds(0), window);
+    }
+    const auto asked = std::chrono::steady_clock::now();
+    auto current = status(id, hold);
     if (!current) return current;
     if (progress && !progress(*current)) return current;
     if (proto::is_terminal(current->state)) return current;
-    if (options.timeout.count() > 0 && std::chrono::steady_clock::now() - start > options.timeout) {
-      return current;
-    }
-    std::this_thread::sleep_for(interval);
-    interval = std::min(interval * 2, options.max_poll_interval);
+    const auto now = std::chrono::steady_clock::now();
+    if (options.timeout.count() > 0 && now - start >= options.timeout) return current;
+    // A server too busy to hold the request answered at once: do not spin.
+    if (now - asked < hold / 2) std::this_thread::sleep_for(std::min(hold, milliseconds(50)));
   }
 }
 

@@ -195,7 +195,7 @@ const std::vector<Setting>& settings() {
                                    "sampling threads (0: one per core)", &ServerConfig::workers,
                                    0, 256));
     list.push_back(integer_setting("http-threads", "BLUEDART_HTTP_THREADS",
-                                   "HTTP threads, more than workers (0: max(8, 2*workers+4))",
+                                   "HTTP threads, more than workers (0: max(16, 4*workers+8))",
                                    &ServerConfig::http_threads, 0, 1024));
     list.push_back(integer_setting("queue-capacity", "BLUEDART_QUEUE_CAPACITY",
                                    "jobs waiting for a worker before POST answers 429",
@@ -261,7 +261,7 @@ int ServerConfig::resolved_workers() const {
 
 int ServerConfig::resolved_http_threads() const {
   if (http_threads > 0) return http_threads;
-  return std::max(8, 2 * resolved_workers() + 4);
+  return std::max(16, 4 * resolved_workers() + 8);
 }
 
 EnvLookup process_environment() {

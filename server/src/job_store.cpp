@@ -103,6 +103,15 @@ std::pair<CancelOutcome, std::shared_ptr<Job>> JobStore::cancel(const std::strin
   return {CancelOutcome::kCancelled, job};
 }
 
+void JobStore::wait_finished(const std::shared_ptr<Job>& job, std::chrono::milliseconds timeout) {
+  std::unique_lock lock(mutex_);
+  idle_.wait_for(lock, timeout, [&] {
+    if (stopping_) return true;
+    const std::lock_guard job_lock(job->mutex);
+    return proto::is_terminal(job->state);
+  });
+}
+
 proto::JobStatus JobStore::status_of(const Job& job) {
   const auto now = Clock::now();
   const std::lock_guard lock(job.mutex);
@@ -185,6 +194,7 @@ void JobStore::shutdown() {
   }
   work_ready_.notify_all();
   janitor_wake_.notify_all();
+  idle_.notify_all();
   for (auto& worker : workers_) worker.join();
   workers_.clear();
   if (janitor_.joinable()) janitor_.join();

@@ -80,6 +80,9 @@ class JobStore {
   /// Requests cancellation; a queued job is cancelled at once, a running one at its next
   /// progress report.
   std::pair<CancelOutcome, std::shared_ptr<Job>> cancel(const std::string& id);
+  /// Blocks until the job is succeeded, failed or cancelled, the store stops, or `timeout`
+  /// passes (long polling of GET /v1/jobs/{id}?wait_ms=).
+  void wait_finished(const std::shared_ptr<Job>& job, std::chrono::milliseconds timeout);
   /// Status document of a job (timings up to now).
   static proto::JobStatus status_of(const Job& job);
 
@@ -115,7 +118,7 @@ class JobStore {
 
   mutable std::mutex mutex_;
   std::condition_variable work_ready_;
-  std::condition_variable idle_;
+  std::condition_variable idle_;  // a job finished, or the queue/running counts dropped
   std::condition_variable janitor_wake_;
   std::map<std::string, std::shared_ptr<Job>> jobs_;
   std::deque<std::shared_ptr<Job>> queue_;

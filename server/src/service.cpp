@@ -50,6 +50,9 @@ const std::vector<RouteEntry>& route_entries() {
 // serves the request (cpp-httplib runs a request start to end on one thread).
 thread_local std::optional<Clock::time_point> request_started;
 
+// Longest long-poll of GET /v1/jobs/{id}?wait_ms=.
+constexpr unsigned long long kMaxWaitMs = 30'000;
+
 std::string utc_now() {
   const auto now = std::chrono::system_clock::now();
   const std::time_t seconds = std::chrono::system_clock::to_time_t(now);
@@ -120,6 +123,7 @@ struct Service::Impl {
   std::thread listener;
   int port = 0;
   std::atomic<bool> draining{false};
+  std::atomic<int> long_polls{0};  // GET status requests currently waiting
   std::mutex log_mutex;
   std::once_flag stopped;
 
@@ -130,7 +134,7 @@ struct Service::Impl {
   detail::Gauges gauges() const;
 
   void submit(const httplib::Request& req, httplib::Response& res);
-  void status(const std::string& id, httplib::Response& res);
+  void status(const std::string& id, const httplib::Request& req, httplib::Response& res);
   void points(const std::string& id, const httplib::Request& req, httplib::Response& res);
   void spectrum(const std::string& id, const httplib::Request& req, httplib::Response& res);
   void cancel(const std::string& id, httplib::Response& res);
@@ -295,6 +299,7 @@ void Service::Impl::install() {
   http.new_task_queue = [threads = config.resolved_http_threads()] {
     return new httplib::ThreadPool(static_cast<std::size_t>(threads));
   };
+  http.set_tcp_nodelay(true);  // small JSON answers must not wait for delayed ACKs
   http.set_keep_alive_timeout(config.keep_alive.count());
   http.set_keep_alive_max_count(100);
   http.set_read_timeout(config.io_timeout.count(), 0);
@@ -302,6 +307,10 @@ void Service::Impl::install() {
   http.set_payload_max_length(config.max_body_bytes);
   http.set_pre_routing_handler(
       [this](const httplib::Request& req, httplib::Response& res) { return pre_route(req, res); });
+  // A client that waits for "100 Continue" gets the refusal instead, before sending the body.
+  http.set_expect_100_continue_handler([this](const httplib::Request& req, httplib::Response& res) {
+    return pre_route(req, res) == httplib::Server::HandlerResponse::Handled ? res.status : 100;
+  });
   http.set_logger(
       [this](const httplib::Request& req, const httplib::Response& res) { access_log(req, res); });
   http.set_exception_handler(
@@ -336,7 +345,7 @@ void Service::Impl::handle(RouteId id, const httplib::Request& req, httplib::Res
   const std::string job_id = req.matches.size() > 1 ? std::string(req.matches[1]) : "";
   switch (id) {
     case RouteId::kSubmit: return submit(req, res);
-    case RouteId::kStatus: return status(job_id, res);
+    case RouteId::kStatus: return status(job_id, req, res);
     case RouteId::kPoints: return points(job_id, req, res);
     case RouteId::kSpectrum: return spectrum(job_id, req, res);
     case RouteId::kCancel: return cancel(job_id, res);
@@ -431,9 +440,37 @@ std::shared_ptr<const JobOutput> Service::Impl::output_or_answer(const detail::J
   return nullptr;
 }
 
-void Service::Impl::status(const std::string& id, httplib::Response& res) {
+void Service::Impl::status(const std::string& id, const httplib::Request& req,
+                           httplib::Response& res) {
+  std::optional<std::chrono::milliseconds> wait;
+  for (const auto& [name, value] : req.params) {
+    if (name != "wait_ms" || req.params.count(name) > 1) {
+      return send_error(res, 400, proto::error_code::kInvalidArgument,
+                        "parameter '" + name + "': " +
+                            (name == "wait_ms" ? "given more than once" : "unknown (known: wait_ms)"));
+    }
+    unsigned long long wait_ms = 0;
+    const auto [end, status] = std::from_chars(value.data(), value.data() + value.size(), wait_ms);
+    if (value.empty() || status != std::errc() || end != value.data() + value.size() ||
+        wait_ms > kMaxWaitMs) {
+      return send_error(res, 400, proto::error_code::kInvalidArgument,
+                        "parameter 'wait_ms': expected an integer in [0, " +
+                            std::to_string(kMaxWaitMs) + "], got '" + value + "'");
+    }
+    wait = std::chrono::milliseconds(wait_ms);
+  }
   const auto job = find_or_answer(id, res);
   if (!job) return;
+  // Long polling holds an HTTP thread: allow it on at most half of them, so submissions and
+  // short requests always find a thread; beyond that, answer at once.
+  if (wait && wait->count() > 0) {
+    if (long_polls.fetch_add(1) < config.resolved_http_threads() / 2) {
+      store->wait_finished(job, *wait);
+    } else {
+      res.set_header("X-Bluedart-Wait", "busy");
+    }
+    long_polls.fetch_sub(1);
+  }
   send_json(res, 200, proto::to_json(detail::JobStore::status_of(*job)));
 }
 

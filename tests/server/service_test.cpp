@@ -142,6 +142,29 @@ TEST_F(ServiceTest, ProgressAndStageAreReportedWhileRunning) {
   EXPECT_EQ(points.error().error.code, "conflict");
 }
 
+TEST_F(ServiceTest, StatusLongPollReturnsWhenTheJobFinishes) {
+  start();
+  control_.close_gate();
+  client::Client client = make_client();
+  const auto job = submit_ok(client);
+  ASSERT_TRUE(control_.wait_running(1));
+  std::thread opener([this] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    control_.open_gate();
+  });
+  const auto status = client.status(job.id, std::chrono::seconds(20));
+  opener.join();
+  ASSERT_TRUE(status.has_value()) << status.error().describe();
+  EXPECT_EQ(status->state, proto::JobState::kSucceeded);
+
+  httplib::Client http(url());
+  for (const char* query : {"?wait_ms=abc", "?wait_ms=30001", "?other=1"}) {
+    const auto answer = http.Get(("/v1/jobs/" + job.id + query).c_str());
+    ASSERT_TRUE(answer);
+    EXPECT_EQ(answer->status, 400) << query;
+  }
+}
+
 TEST_F(ServiceTest, BadOptionIs400NamingTheField) {
   start();
   httplib::Client http(url());
@@ -247,18 +270,26 @@ TEST_F(ServiceTest, ChunkedUploadIs411WithoutReadingTheBody) {
       service_->port(), "POST /v1/jobs HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\n\r\n");
   EXPECT_EQ(raw.status, 411) << raw.text;
   EXPECT_NE(raw.text.find("Connection: close"), std::string::npos);
-  // And through a real HTTP client streaming a body of unknown length.
-  httplib::Client http(url());
-  const auto answer = http.Post(
-      "/v1/jobs",
-      [](size_t, httplib::DataSink& sink) {
-        sink.write("abc", 3);
-        sink.done();
-        return true;
-      },
-      "application/octet-stream");
-  ASSERT_TRUE(answer);
-  EXPECT_EQ(answer->status, 411);
+  // With the chunked body sent along.
+  const auto with_body = raw_exchange(
+      service_->port(),
+      "POST /v1/jobs HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\n\r\n3\r\nabc\r\n0\r\n\r\n");
+  EXPECT_EQ(with_body.status, 411) << with_body.text;
+}
+
+TEST_F(ServiceTest, ExpectContinueIsAnsweredWithTheRefusalInsteadOf100) {
+  ServerConfig config;
+  config.max_body_bytes = 1000;
+  start(config);
+  const auto raw = raw_exchange(service_->port(),
+                                "POST /v1/jobs HTTP/1.1\r\nHost: x\r\nContent-Length: 5000\r\n"
+                                "Expect: 100-continue\r\n\r\n");
+  EXPECT_EQ(raw.status, 413) << raw.text;
+  EXPECT_EQ(raw.text.find("100 Continue"), std::string::npos);
+  const auto ok = raw_exchange(service_->port(),
+                               "POST /v1/jobs HTTP/1.1\r\nHost: x\r\nContent-Length: 4\r\n"
+                               "Expect: 100-continue\r\n\r\n");
+  EXPECT_NE(ok.text.find("100 Continue"), std::string::npos) << ok.text;
 }
 
 TEST_F(ServiceTest, ContentEncodingIs415) {
@@ -468,7 +499,12 @@ TEST_F(ServiceTest, OneJsonAccessLogLinePerRequest) {
   ASSERT_TRUE(client.health().has_value());
   ASSERT_FALSE(client.status("nope").has_value());
   const auto job = submit_ok(client);
-  const auto lines = log_lines();
+  // The line is written just after the answer is sent: give the server a moment.
+  std::vector<std::string> lines;
+  for (int i = 0; i < 500 && lines.size() < 3; ++i) {
+    lines = log_lines();
+    if (lines.size() < 3) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
   ASSERT_EQ(lines.size(), 3u);
   const auto first = nlohmann::json::parse(lines[0]);
   EXPECT_EQ(first["method"], "GET");

@@ -56,10 +56,11 @@ using Result = std::expected<T, Failure>;
 /// status, not a failure).
 using WaitCallback = std::function<bool(const proto::JobStatus& status)>;
 
-/// Polling of wait().
+/// Polling of wait(). wait() long-polls: each status request asks the server to hold the
+/// answer until the job finishes or `poll_interval` passes, so completion is seen at once and
+/// the progress callback runs at least once per interval.
 struct WaitOptions {
-  std::chrono::milliseconds poll_interval{50};   ///< first interval; doubles up to max
-  std::chrono::milliseconds max_poll_interval{500};
+  std::chrono::milliseconds poll_interval{500};  ///< long-poll window per request, [1, 30000]
   std::chrono::milliseconds timeout{0};          ///< 0: wait as long as it takes
 };
 
@@ -78,8 +79,10 @@ class Client {
   /// Returns the queued job's status (202).
   Result<proto::JobStatus> submit(std::string_view mesh_bytes,
                                   const proto::SampleOptions& options);
-  /// GET /v1/jobs/{id}.
-  Result<proto::JobStatus> status(const std::string& id);
+  /// GET /v1/jobs/{id}; with `wait` > 0 the server holds the answer until the job finishes
+  /// or `wait` passes (long poll, at most 30 s).
+  Result<proto::JobStatus> status(const std::string& id,
+                                  std::chrono::milliseconds wait = std::chrono::milliseconds(0));
   /// Polls status until the job is succeeded, failed or cancelled (or `progress` says stop, or
   /// the timeout passes: then the last status). A failed job is a success of wait(): look at
   /// the state.

@@ -21,7 +21,7 @@ struct ServerConfig {
   int workers = 0;                 ///< --workers, BLUEDART_WORKERS: sampling threads [1, 256];
                                    ///< 0 = number of cores
   int http_threads = 0;            ///< --http-threads, BLUEDART_HTTP_THREADS: [2, 1024], must
-                                   ///< exceed workers; 0 = max(8, 2 * workers + 4)
+                                   ///< exceed workers; 0 = max(16, 4 * workers + 8)
   std::size_t queue_capacity = 64; ///< --queue-capacity, BLUEDART_QUEUE_CAPACITY: jobs waiting
                                    ///< for a worker [1, 100000]; beyond it POST answers 429
   std::size_t max_body_bytes = std::size_t{64} << 20;  ///< --max-body, BLUEDART_MAX_BODY: 413
