@@ -12,5 +12,6 @@ function(bluedart_add_test name)
 endfunction()
 
 add_subdirectory(core)
+add_subdirectory(fuzz)
 add_subdirectory(proto)
 add_subdirectory(server)
