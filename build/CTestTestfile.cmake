@@ -5,6 +5,8 @@
 # This file includes the relevant testing commands required for 
 # testing this directory and lists subdirectories to be tested as well.
 subdirs("core")
+subdirs("proto")
+subdirs("server")
 subdirs("client")
 subdirs("tests")
 subdirs("bench")

@@ -13,3 +13,5 @@ endfunction()
 
 add_subdirectory(core)
 add_subdirectory(fuzz)
+add_subdirectory(proto)
+add_subdirectory(server)

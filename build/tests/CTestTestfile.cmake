@@ -6,3 +6,5 @@
 # testing this directory and lists subdirectories to be tested as well.
 subdirs("core")
 subdirs("fuzz")
+subdirs("proto")
+subdirs("server")

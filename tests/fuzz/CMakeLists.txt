@@ -15,3 +15,13 @@ if(BLUEDART_BUILD_FUZZERS)
   target_link_libraries(fuzz_mesh_loader PRIVATE bluedart::core
     -Wl,--allow-multiple-definition ${BLUEDART_LIBFUZZER} Threads::Threads)
 endif()
+
+add_executable(proto_fuzz proto_fuzz.cpp fuzz_driver.cpp)
+target_link_libraries(proto_fuzz PRIVATE bluedart::proto)
+add_test(NAME proto_fuzz_smoke
+  COMMAND proto_fuzz --mutate 300000 --seed 7
+    ${CMAKE_CURRENT_SOURCE_DIR}/proto_seeds/status.bin
+    ${CMAKE_CURRENT_SOURCE_DIR}/proto_seeds/spectrum.bin
+    ${CMAKE_CURRENT_SOURCE_DIR}/proto_seeds/error.bin
+    ${CMAKE_CURRENT_SOURCE_DIR}/proto_seeds/query.bin)
+set_tests_properties(proto_fuzz_smoke PROPERTIES TIMEOUT 300)
