@@ -36,6 +36,9 @@ constexpr const char* kSampleHelp =
     "  --max-vertices V     vertex budget of the subdivided mesh (default 6000000)\n"
     "  --resolution R       tessellation of builtin shapes (default 24)\n"
     "  --json               print the run report as one JSON object on stdout\n"
+    "  --spectrum K         also sample K runs (seeds S..S+K-1) and analyze them, averaged\n"
+    "  --svg OUT.svg        with --spectrum: the power spectrum, RAPS and anisotropy plot\n"
+    "  --spectrum-json OUT  with --spectrum: the spectrum report as JSON ('-' for stdout)\n"
     "  -h, --help           this text\n"
     "\n"
     "Progress goes to stderr when it is a terminal.\n"
@@ -47,6 +50,9 @@ struct SampleCommand {
   std::optional<unsigned long long> samples;
   int resolution = 24;
   bool print_json = false;
+  int spectrum_runs = 0;
+  std::string svg_path;
+  std::string spectrum_json_path;
   core::SampleOptions options;
 };
 
@@ -100,6 +106,24 @@ std::optional<int> parse(const Args& args, SampleCommand& command) {
         return kExitUsage;
       }
       command.resolution = static_cast<int>(*resolution);
+    } else if (arg == "--spectrum") {
+      auto text = value(arg);
+      if (!text) return kExitUsage;
+      auto runs = parse_count(arg, *text);
+      if (!runs) return kExitUsage;
+      if (*runs < 1 || *runs > 64) {
+        print_error("--spectrum expects a number of runs in [1, 64], got " + *text);
+        return kExitUsage;
+      }
+      command.spectrum_runs = static_cast<int>(*runs);
+    } else if (arg == "--svg") {
+      auto text = value(arg);
+      if (!text) return kExitUsage;
+      command.svg_path = *text;
+    } else if (arg == "--spectrum-json") {
+      auto text = value(arg);
+      if (!text) return kExitUsage;
+      command.spectrum_json_path = *text;
     } else if (arg == "--exact") {
       command.options.exact_count = true;
     } else if (arg == "--uniform") {
@@ -130,6 +154,15 @@ std::optional<int> parse(const Args& args, SampleCommand& command) {
   }
   if (command.output.empty()) {
     print_error("missing -o OUT (the output file)");
+    return kExitUsage;
+  }
+  if (command.spectrum_runs == 0 &&
+      (!command.svg_path.empty() || !command.spectrum_json_path.empty())) {
+    print_error("--svg and --spectrum-json need --spectrum K");
+    return kExitUsage;
+  }
+  if (command.print_json && command.spectrum_json_path == "-") {
+    print_error("--json and --spectrum-json - would both write to stdout");
     return kExitUsage;
   }
   command.options.target_count = *command.samples;
@@ -212,6 +245,16 @@ int run_sample(const Args& args) {
                  report.output_count, report.count_per_class[2], report.count_per_class[1],
                  report.count_per_class[0], report.requested_count, report.timings.total_ms,
                  report.passes, command.output.c_str());
+  }
+  if (command.spectrum_runs > 0) {
+    SpectrumOutputs outputs;
+    outputs.json_path = command.spectrum_json_path;
+    outputs.svg_path = command.svg_path;
+    outputs.title = command.input + ", " + std::to_string(report.output_count) + " samples, " +
+                    std::to_string(command.spectrum_runs) + " run(s)";
+    command.options.progress = {};
+    return run_sample_spectrum(*mesh, command.options, command.spectrum_runs, &result->points,
+                               outputs);
   }
   return kExitOk;
 }
