@@ -34,6 +34,7 @@ constexpr const char* kSampleHelp =
     "  --no-features        do not classify corners and sharp features\n"
     "  --no-dither          plain midpoint subdivision (default: dithered along edges)\n"
     "  --max-vertices V     vertex budget of the subdivided mesh (default 6000000)\n"
+    "  --edges-per-radius F subdivide until R_min spans F mean edges (default 1.5; 0: off)\n"
     "  --resolution R       tessellation of builtin shapes (default 24)\n"
     "  --json               print the run report as one JSON object on stdout\n"
     "  --spectrum K         also sample K runs (seeds S..S+K-1) and analyze them, averaged\n"
@@ -97,6 +98,12 @@ std::optional<int> parse(const Args& args, SampleCommand& command) {
       auto budget = parse_count(arg, *text);
       if (!budget) return kExitUsage;
       command.options.subdivision.max_vertices = *budget;
+    } else if (arg == "--edges-per-radius") {
+      auto text = value(arg);
+      if (!text) return kExitUsage;
+      auto edges = parse_number(arg, *text);
+      if (!edges) return kExitUsage;
+      command.options.subdivision.min_radius_in_edges = *edges;
     } else if (arg == "--resolution") {
       auto text = value(arg);
       if (!text) return kExitUsage;

@@ -20,7 +20,7 @@ struct SubdivisionOptions {
   double max_mean_face_area_fraction = 2.5e-5;
   /// Our rule: subdivide until R_min / (mean edge length) is at least this, so that patches
   /// span several grid edges. 0 disables the rule. Range [0, 64].
-  double min_radius_in_edges = 2.5;
+  double min_radius_in_edges = 1.5;
   /// Vertex budget of M_sub: no level is added that would exceed it (the report says so).
   /// Range [1, 2^31).
   std::size_t max_vertices = 6'000'000;
