@@ -393,7 +393,6 @@ double mean_edge_length(const TriangleMesh& mesh) {
   return mesh.faces.empty() ? 0.0 : total / (3.0 * double(mesh.faces.size()));
 }
 
-// `largest_count`: the size of the densest run, which sets the grid resolution.
 // Renumbers the vertices of M_sub along a Morton curve so that the searches, which walk
 // the surface locally, touch nearby memory. M_sub's vertex locations are dropped (unused).
 void reorder_vertices(SubdividedMesh& sub) {
@@ -431,6 +430,7 @@ void reorder_vertices(SubdividedMesh& sub) {
   sub.location.clear();
 }
 
+// `largest_count`: the size of the densest run, which sets the grid resolution.
 Result<Prepared> prepare(const TriangleMesh& input, std::size_t largest_count,
                          const SpectrumOptions& options) {
   auto checked = check_mesh(input, options.check);

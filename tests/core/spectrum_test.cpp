@@ -133,6 +133,9 @@ void expect_white(const TriangleMesh& mesh, std::size_t count) {
 
 TEST(SpectrumWhiteNoise, PlaneIsFlatAtOne) { expect_white(shape("plane", 24), 1500); }
 
+// Eight triangles subdivided 6 times: points are located through the per-face 2-D grid.
+TEST(SpectrumWhiteNoise, CoarsePlaneIsFlatAtOne) { expect_white(shape("plane", 2), 800); }
+
 TEST(SpectrumWhiteNoise, SphereIsFlatAtOne) { expect_white(shape("sphere", 16), 1500); }
 
 TEST(SpectrumWhiteNoise, RealMeshIsFlatAtOne) {
