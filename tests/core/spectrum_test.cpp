@@ -311,6 +311,16 @@ TEST(SpectrumDithering, DitheredSubdivisionRemovesDirectionalBias) {
                 unfolded, plain_spread, dithered_spread, plain_mean, dithered_mean);
     EXPECT_LT(dithered_spread, 0.7 * plain_spread);
     EXPECT_LT(dithered_mean, plain_mean + 0.01);
+    if (unfolded) {
+      // The analysis default of +-10%, against the +-25% dithering of the sampler: stronger
+      // dithering compounds over the levels into worse faces and a larger mean error.
+      SpectrumOptions strong = dithered;
+      strong.subdivision.dither_amount = 0.25;
+      double strong_mean = 0;
+      const double strong_spread = directional_spread(plane, points, strong, &strong_mean);
+      std::printf("dither 0.25: spread %.4f mean %.4f\n", strong_spread, strong_mean);
+      EXPECT_LT(dithered_mean, strong_mean);
+    }
   }
   std::vector<PointSet> runs;
   for (std::uint64_t seed = 1; seed <= 2; ++seed) runs.push_back(poisson_disk_square(0.03, seed));

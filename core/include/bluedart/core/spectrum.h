@@ -49,9 +49,9 @@
 namespace bluedart::core {
 
 /// Subdivision settings used by the analysis by default: dithered (section 4) by +-10% of
-/// each edge (dithering compounds over the levels; +-25% distorts a 4-level grid enough to
-/// add 3% to the mean distance error, +-10% removes the directional bias as well: measured in
-/// spectrum_test), levels set by SpectrumOptions::edges_per_dmax alone (the accuracy of the
+/// each edge (dithering compounds over the levels: +-25% distorts a 3-level grid enough to
+/// add about 2% to the mean distance error, +-10% spreads the directional bias as well; both
+/// measured in spectrum_test), levels set by SpectrumOptions::edges_per_dmax alone (the accuracy of the
 /// distances depends on the edges per d_max, so the paper's area rule is relaxed to 1), and
 /// a vertex budget of 4 million.
 inline SubdivisionOptions analysis_subdivision_defaults() {
@@ -163,7 +163,8 @@ struct Spectrum {
 /// Points need not be mesh vertices. Each run needs at least 2 points. Runs may differ in
 /// size (each is measured in its own d_max). A mesh with several components is accepted:
 /// geodesics do not cross between components, d_max uses the total area, and the coverage
-/// ratio is +inf if a component holds no point.
+/// ratio is +inf if a component holds no point. Coincident points give rho = 0 and a coverage
+/// ratio of +inf.
 /// Errors: kInvalidArgument (an option, named; no run), kBadInput (the mesh; a run with fewer
 /// than 2 points; a point off the surface, named with its run, index and distance; a
 /// non-finite coordinate), kLimitExceeded (the vertex budget gives no usable grid),
