@@ -42,7 +42,7 @@ constexpr const char* kAnalyzeHelp =
     "  --grid N             frequency samples per axis, odd (default 129)\n"
     "  --max-frequency F    largest frequency, 1/d_max (default 3)\n"
     "  --radius R           neighbourhood radius, d_max (default 3)\n"
-    "  --edges-per-dmax E   grid resolution of the geodesics (default 4)\n"
+    "  --edges-per-dmax E   grid resolution of the geodesics, edges per d_max (default 5)\n"
     "  --seed S             dither seed (default 0)\n"
     "  --no-dither          plain midpoint subdivision (the paper's Table 1, left)\n"
     "  --plain-edges        Dijkstra on the mesh edges only (no unfolded edges)\n"

@@ -445,8 +445,11 @@ Result<Prepared> prepare(const TriangleMesh& input, std::size_t largest_count,
   }
   const double smallest_dmax = max_packing_distance(prepared.area, largest_count);
 
+  // Levels come in factors of 2 of the edge length: take the one whose edges per d_max is
+  // nearest to edges_per_dmax in ratio (within a factor sqrt(2)), not the first at or above
+  // it, which would often cost 4 times the searches for little accuracy.
   SubdivisionOptions subdivision = options.subdivision;
-  subdivision.min_radius_in_edges = options.edges_per_dmax;
+  subdivision.min_radius_in_edges = options.edges_per_dmax / std::numbers::sqrt2;
   const SubdivisionPlan plan = plan_subdivision(prepared.mesh, smallest_dmax, subdivision);
   prepared.sub = subdivide(prepared.mesh, plan.levels, subdivision);
   prepared.sub.budget_limited = prepared.sub.budget_limited || plan.budget_limited;

@@ -379,11 +379,12 @@ GeodesicError geodesic_error(const TriangleMesh& mesh, const PointSet& points, T
   return error;
 }
 
-// Stated accuracy of the analysis metric (defaults: unfolded edges, dithered) for pairs 0.5 to
-// 3 d_max apart: mean relative error below 5%, 99th percentile below 20%, largest below 35%
-// on the plane (Euclidean distance; the built-in plane's one-diagonal grid is the worst case),
-// the sphere (great circles) and the side of a cylinder (helices on the unrolled side); an
-// overestimate on average. The paper's plain edge graph is measured too, and is worse.
+// Stated accuracy of the analysis metric (defaults: unfolded edges, dithered, about 4-6 grid
+// edges per d_max) for pairs 0.5 to 3 d_max apart: mean relative error below 6%, 99th
+// percentile below 25%, largest below 45% (the largest errors are the shortest pairs, 2-3
+// edges apart) on the plane (Euclidean distance; the built-in plane's one-diagonal grid is the
+// worst grid), the sphere (great circles) and the side of a cylinder (helices on the unrolled
+// side); an overestimate on average. The paper's plain edge graph is measured too: worse.
 TEST(SpectrumGeodesics, PlaneMatchesEuclidean) {
   const TriangleMesh plane = shape("plane", 16);
   const PointSet points = white_noise(plane, 800, 11);
@@ -394,9 +395,9 @@ TEST(SpectrumGeodesics, PlaneMatchesEuclidean) {
   const GeodesicError plain = geodesic_error(plane, points, euclidean, paper);
   std::printf("plane: mean %.4f p99 %.4f max %.4f signed %.4f; plain graph mean %.4f max %.4f\n",
               ours.mean, ours.p99, ours.max, ours.mean_signed, plain.mean, plain.max);
-  EXPECT_LT(ours.mean, 0.05);
-  EXPECT_LT(ours.p99, 0.2);
-  EXPECT_LT(ours.max, 0.35);
+  EXPECT_LT(ours.mean, 0.06);
+  EXPECT_LT(ours.p99, 0.25);
+  EXPECT_LT(ours.max, 0.45);
   EXPECT_GT(ours.mean_signed, 0.0);
   EXPECT_LT(ours.mean, plain.mean);
 }
@@ -410,9 +411,9 @@ TEST(SpectrumGeodesics, SphereMatchesGreatCircles) {
   const GeodesicError ours = geodesic_error(sphere, points, great_circle);
   std::printf("sphere: mean %.4f p99 %.4f max %.4f signed %.4f\n", ours.mean, ours.p99, ours.max,
               ours.mean_signed);
-  EXPECT_LT(ours.mean, 0.05);
-  EXPECT_LT(ours.p99, 0.2);
-  EXPECT_LT(ours.max, 0.35);
+  EXPECT_LT(ours.mean, 0.06);
+  EXPECT_LT(ours.p99, 0.25);
+  EXPECT_LT(ours.max, 0.45);
 }
 
 TEST(SpectrumGeodesics, CylinderMatchesUnrolledSide) {
@@ -432,9 +433,9 @@ TEST(SpectrumGeodesics, CylinderMatchesUnrolledSide) {
   const GeodesicError ours = geodesic_error(cylinder, side, helix);
   std::printf("cylinder: mean %.4f p99 %.4f max %.4f signed %.4f\n", ours.mean, ours.p99, ours.max,
               ours.mean_signed);
-  EXPECT_LT(ours.mean, 0.05);
-  EXPECT_LT(ours.p99, 0.2);
-  EXPECT_LT(ours.max, 0.35);
+  EXPECT_LT(ours.mean, 0.06);
+  EXPECT_LT(ours.p99, 0.25);
+  EXPECT_LT(ours.max, 0.45);
 }
 
 // Bad inputs: clear errors naming what is wrong, or documented results.

@@ -7,7 +7,7 @@
 /// - d_max = sqrt(2|M| / (sqrt(3) n)), the spacing of the densest (hexagonal) packing of n
 ///   points; every length is measured in d_max and every frequency in 1/d_max.
 /// - M_sub = dithered midpoint subdivision of M (each new vertex shifted randomly along its
-///   edge), fine enough that d_max spans `edges_per_dmax` edges. Its edge graph gets, across
+///   edge), fine enough that d_max spans about `edges_per_dmax` edges. Its edge graph gets, across
 ///   every interior edge, the unfolded segment between the two opposite corners (see
 ///   use_unfolded_edges). Each point is located in the M_sub face holding it and linked to
 ///   that face's corners: D_i is a truncated Dijkstra seeded at i's face corners c with
@@ -76,9 +76,9 @@ struct SpectrumOptions {
   double window_taper = 0.5;
   /// Histogram bins of the differentials per d_max. Range [8, 256].
   int bins_per_dmax = 48;
-  /// M_sub resolution for the geodesics: subdivide until the mean edge is at most
-  /// d_max / edges_per_dmax (for the densest run). Range [1, 32].
-  double edges_per_dmax = 4.0;
+  /// M_sub resolution for the geodesics: the subdivision level whose d_max / (mean edge) is
+  /// nearest to this (within a factor sqrt(2); the densest run's d_max). Range [1, 32].
+  double edges_per_dmax = 5.0;
   /// Add to the M_sub edge graph, for every interior edge, the segment joining the two
   /// opposite corners of its faces unfolded into one plane (when it crosses the edge). A real
   /// surface path, so distances stay upper bounds, but the graph gains the directions between
