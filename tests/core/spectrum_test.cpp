@@ -559,5 +559,28 @@ TEST(SpectrumDeterminism, SeedAndAverage) {
             std::size_t(first->grid_size) * std::size_t(first->grid_size));
 }
 
+// The progress callback sees a non-decreasing fraction from 0 to 1, and returning false
+// cancels with kCancelled.
+TEST(SpectrumProgress, ReportsAndCancels) {
+  const TriangleMesh plane = shape("plane", 8);
+  const std::vector<PointSet> runs{white_noise(plane, 300, 1)};
+  std::vector<double> seen;
+  SpectrumOptions options;
+  options.progress = [&](double fraction) {
+    seen.push_back(fraction);
+    return true;
+  };
+  ASSERT_TRUE(analyze(plane, runs, options).has_value());
+  ASSERT_GE(seen.size(), 3u);
+  EXPECT_EQ(seen.front(), 0.0);
+  EXPECT_EQ(seen.back(), 1.0);
+  EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+  int calls = 0;
+  options.progress = [&](double) { return ++calls < 3; };
+  auto cancelled = analyze(plane, runs, options);
+  ASSERT_FALSE(cancelled.has_value());
+  EXPECT_EQ(cancelled.error().code, ErrorCode::kCancelled);
+}
+
 }  // namespace
 }  // namespace bluedart::core

@@ -1,0 +1,1 @@
+bluedart_add_test(spectrum_json_test SOURCES spectrum_json_test.cpp LIBS bluedart_cli_support)

@@ -1,0 +1,59 @@
+// The spectrum JSON: the fields the CLI and the service promise, per run and averaged, with
+// non-finite numbers as null.
+#include "spectrum_json.h"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+
+namespace bluedart::cli {
+namespace {
+
+core::Spectrum two_runs() {
+  core::Spectrum spectrum;
+  spectrum.grid_size = 17;
+  spectrum.max_frequency = 3;
+  spectrum.frequencies = {0.375, 0.75, 1.125};
+  core::RunSpectrum run;
+  run.power.assign(17 * 17, 1.0);
+  run.raps = {0.1, 0.9, 1.6};
+  run.anisotropy_db = {-20, -21, -22};
+  run.stats.point_count = 10;
+  run.stats.rho = 0.7;
+  run.stats.coverage_ratio = std::numeric_limits<double>::infinity();
+  spectrum.runs = {run, run};
+  spectrum.runs[1].stats.rho = 0.8;
+  spectrum.average = run;
+  spectrum.average.stats.rho = 0.75;
+  return spectrum;
+}
+
+TEST(SpectrumJson, FieldsPerRunAndAveraged) {
+  const nlohmann::json json = spectrum_to_json(two_runs());
+  ASSERT_EQ(json["frequencies"].size(), 3u);
+  ASSERT_EQ(json["runs"].size(), 2u);
+  for (const nlohmann::json& run : {json["average"], json["runs"][0], json["runs"][1]}) {
+    for (const char* field : {"rho", "mean_nn_distance", "low_frequency_energy",
+                              "peak_frequency", "peak_height", "anisotropy_mean_db",
+                              "coverage_ratio", "raps", "anisotropy", "point_count"}) {
+      EXPECT_TRUE(run.contains(field)) << field;
+    }
+    EXPECT_EQ(run["raps"].size(), 3u);
+    EXPECT_EQ(run["anisotropy"].size(), 3u);
+    EXPECT_TRUE(run["coverage_ratio"].is_null());
+    EXPECT_FALSE(run.contains("power"));
+  }
+  EXPECT_DOUBLE_EQ(json["average"]["rho"].get<double>(), 0.75);
+  EXPECT_DOUBLE_EQ(json["runs"][1]["rho"].get<double>(), 0.8);
+  EXPECT_DOUBLE_EQ(json["runs"][0]["raps"][2].get<double>(), 1.6);
+  EXPECT_EQ(json["frequency_unit"], "1/d_max");
+}
+
+TEST(SpectrumJson, PowerOnRequest) {
+  const nlohmann::json json = spectrum_to_json(two_runs(), true);
+  EXPECT_EQ(json["average"]["power"].size(), 17u * 17u);
+  EXPECT_EQ(json["runs"][0]["power"].size(), 17u * 17u);
+}
+
+}  // namespace
+}  // namespace bluedart::cli
