@@ -181,52 +181,49 @@ CompactGraph compact(const SurfaceGraph& graph) {
 // stays an upper bound of the geodesic, but the graph gains the directions between the mesh
 // edges and its distances come much closer to the geodesic.
 std::vector<std::pair<std::array<std::uint32_t, 2>, float>> unfolded_edges(
-    const TriangleMesh& mesh) {
-  struct Side {
-    std::uint64_t key;
-    std::uint32_t opposite;
-  };
-  std::vector<Side> sides;
-  sides.reserve(mesh.faces.size() * 3);
+    const TriangleMesh& mesh, const SurfaceGraph& graph) {
+  // The two corners opposite each undirected edge a < b, stored at the slot of b in a's row
+  // of the graph; a third face makes the edge non-manifold (skipped).
+  constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::array<std::uint32_t, 2>> opposite(graph.neighbors.size(), {kNone, kNone});
+  std::vector<std::uint8_t> faces_at(graph.neighbors.size(), 0);
   for (const auto& face : mesh.faces) {
     for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = face[k];
-      const std::uint32_t b = face[(k + 1) % 3];
-      const std::uint64_t key = (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b);
-      sides.push_back({key, face[(k + 2) % 3]});
+      const std::uint32_t a = std::min(face[k], face[(k + 1) % 3]);
+      const std::uint32_t b = std::max(face[k], face[(k + 1) % 3]);
+      const auto first = graph.neighbors.begin() + graph.offsets[a];
+      const auto last = graph.neighbors.begin() + graph.offsets[a + 1];
+      const auto it = std::find(first, last, b);
+      if (it == last) continue;
+      const std::size_t slot = std::size_t(it - graph.neighbors.begin());
+      if (faces_at[slot] < 2) opposite[slot][faces_at[slot]] = face[(k + 2) % 3];
+      faces_at[slot] = std::uint8_t(std::min(3, faces_at[slot] + 1));
     }
   }
-  std::sort(sides.begin(), sides.end(),
-            [](const Side& x, const Side& y) { return x.key < y.key; });
   std::vector<std::pair<std::array<std::uint32_t, 2>, float>> edges;
-  for (std::size_t i = 0; i < sides.size();) {
-    std::size_t j = i;
-    while (j < sides.size() && sides[j].key == sides[i].key) ++j;
-    if (j - i == 2) {  // manifold interior edge
-      const Vector3d& a = mesh.positions[sides[i].key >> 32];
-      const Vector3d& b = mesh.positions[sides[i].key & 0xffffffffu];
-      const std::uint32_t ic = sides[i].opposite;
-      const std::uint32_t id = sides[i + 1].opposite;
-      const Vector3d along = b - a;
+  for (std::uint32_t a = 0; a + 1 < graph.offsets.size(); ++a) {
+    for (std::uint32_t slot = graph.offsets[a]; slot < graph.offsets[a + 1]; ++slot) {
+      const std::uint32_t b = graph.neighbors[slot];
+      if (b < a || faces_at[slot] != 2) continue;  // manifold interior edges, once
+      const std::uint32_t ic = opposite[slot][0];
+      const std::uint32_t id = opposite[slot][1];
+      const Vector3d along = mesh.positions[b] - mesh.positions[a];
       const double length = along.norm();
-      if (ic != id && length > 0) {
-        const Vector3d u = along / length;
-        const Vector3d c = mesh.positions[ic] - a;
-        const Vector3d d = mesh.positions[id] - a;
-        const double xc = c.dot(u);
-        const double xd = d.dot(u);
-        const double hc = (c - xc * u).norm();
-        const double hd = (d - xd * u).norm();
-        if (hc + hd > 0) {
-          const double x = xc + hc / (hc + hd) * (xd - xc);  // where c-d' crosses line ab
-          const double margin = 1e-9 * length;
-          if (x > margin && x < length - margin) {
-            edges.push_back({{ic, id}, static_cast<float>(std::hypot(xc - xd, hc + hd))});
-          }
-        }
+      if (ic == id || !(length > 0)) continue;
+      const Vector3d u = along / length;
+      const Vector3d c = mesh.positions[ic] - mesh.positions[a];
+      const Vector3d d = mesh.positions[id] - mesh.positions[a];
+      const double xc = c.dot(u);
+      const double xd = d.dot(u);
+      const double hc = (c - xc * u).norm();
+      const double hd = (d - xd * u).norm();
+      if (!(hc + hd > 0)) continue;
+      const double x = xc + hc / (hc + hd) * (xd - xc);  // where c-d' crosses line ab
+      const double margin = 1e-9 * length;
+      if (x > margin && x < length - margin) {
+        edges.push_back({{ic, id}, static_cast<float>(std::hypot(xc - xd, hc + hd))});
       }
     }
-    i = j;
   }
   return edges;
 }
@@ -463,8 +460,8 @@ Result<Prepared> prepare(const TriangleMesh& input, std::size_t largest_count,
   }
   reorder_vertices(prepared.sub);
   if (options.use_unfolded_edges) {
-    prepared.graph =
-        with_extra_edges(build_graph(prepared.sub.mesh), unfolded_edges(prepared.sub.mesh));
+    const SurfaceGraph graph = build_graph(prepared.sub.mesh);
+    prepared.graph = with_extra_edges(graph, unfolded_edges(prepared.sub.mesh, graph));
   } else {
     prepared.graph = compact(build_graph(prepared.sub.mesh));
   }
