@@ -13,4 +13,6 @@ endfunction()
 
 add_subdirectory(core)
 add_subdirectory(fuzz)
+add_subdirectory(proto)
+add_subdirectory(server)
 add_subdirectory(client)

@@ -1,3 +1,7 @@
+# core unit tests. The io tests reach the per-format functions through core's private
+# io/formats.h, hence the extra include directory.
+find_package(nlohmann_json 3 REQUIRED)
+
 bluedart_add_test(mesh_test SOURCES mesh_test.cpp LIBS bluedart::core)
 bluedart_add_test(shapes_test SOURCES shapes_test.cpp LIBS bluedart::core)
 bluedart_add_test(sampler_test SOURCES sampler_test.cpp LIBS bluedart::core)
@@ -5,5 +9,17 @@ bluedart_add_test(classification_test SOURCES classification_test.cpp LIBS blued
 bluedart_add_test(sampler_data_test SOURCES sampler_data_test.cpp LIBS bluedart::core)
 bluedart_add_test(io_test SOURCES io_test.cpp LIBS bluedart::core GTest::gmock)
 bluedart_add_test(subdivision_test SOURCES subdivision_test.cpp LIBS bluedart::core)
+
+bluedart_add_test(gltf_io_test SOURCES gltf_io_test.cpp
+  LIBS bluedart::core nlohmann_json::nlohmann_json)
+target_include_directories(gltf_io_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
+
+bluedart_add_test(draco_io_test SOURCES draco_io_test.cpp LIBS bluedart::core)
+target_include_directories(draco_io_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
+
+bluedart_add_test(gltf_points_test SOURCES gltf_points_test.cpp
+  LIBS bluedart::core nlohmann_json::nlohmann_json)
+target_include_directories(gltf_points_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
+target_compile_definitions(gltf_points_test PRIVATE BLUEDART_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 bluedart_add_test(spectrum_test SOURCES spectrum_test.cpp LIBS bluedart::core)
 bluedart_add_test(spectrum_svg_test SOURCES spectrum_svg_test.cpp LIBS bluedart::core)
