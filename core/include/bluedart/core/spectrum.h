@@ -7,7 +7,7 @@
 /// - d_max = sqrt(2|M| / (sqrt(3) n)), the spacing of the densest (hexagonal) packing of n
 ///   points; every length is measured in d_max and every frequency in 1/d_max.
 /// - M_sub = dithered midpoint subdivision of M (each new vertex shifted randomly along its
-///   edge), fine enough that d_max spans `edges_per_dmax` edges. Its edge graph gets, across
+///   edge), fine enough that d_max spans about `edges_per_dmax` edges. Its edge graph gets, across
 ///   every interior edge, the unfolded segment between the two opposite corners (see
 ///   use_unfolded_edges). Each point is located in the M_sub face holding it and linked to
 ///   that face's corners: D_i is a truncated Dijkstra seeded at i's face corners c with
@@ -49,9 +49,9 @@
 namespace bluedart::core {
 
 /// Subdivision settings used by the analysis by default: dithered (section 4) by +-10% of
-/// each edge (dithering compounds over the levels; +-25% distorts a 4-level grid enough to
-/// add 3% to the mean distance error, +-10% removes the directional bias as well: measured in
-/// spectrum_test), levels set by SpectrumOptions::edges_per_dmax alone (the accuracy of the
+/// each edge (dithering compounds over the levels: +-25% distorts a 3-level grid enough to
+/// add about 2% to the mean distance error, +-10% spreads the directional bias as well; both
+/// measured in spectrum_test), levels set by SpectrumOptions::edges_per_dmax alone (the accuracy of the
 /// distances depends on the edges per d_max, so the paper's area rule is relaxed to 1), and
 /// a vertex budget of 4 million.
 inline SubdivisionOptions analysis_subdivision_defaults() {
@@ -76,9 +76,9 @@ struct SpectrumOptions {
   double window_taper = 0.5;
   /// Histogram bins of the differentials per d_max. Range [8, 256].
   int bins_per_dmax = 48;
-  /// M_sub resolution for the geodesics: subdivide until the mean edge is at most
-  /// d_max / edges_per_dmax (for the densest run). Range [1, 32].
-  double edges_per_dmax = 4.0;
+  /// M_sub resolution for the geodesics: the subdivision level whose d_max / (mean edge) is
+  /// nearest to this (within a factor sqrt(2); the densest run's d_max). Range [1, 32].
+  double edges_per_dmax = 5.0;
   /// Add to the M_sub edge graph, for every interior edge, the segment joining the two
   /// opposite corners of its faces unfolded into one plane (when it crosses the edge). A real
   /// surface path, so distances stay upper bounds, but the graph gains the directions between
@@ -163,7 +163,8 @@ struct Spectrum {
 /// Points need not be mesh vertices. Each run needs at least 2 points. Runs may differ in
 /// size (each is measured in its own d_max). A mesh with several components is accepted:
 /// geodesics do not cross between components, d_max uses the total area, and the coverage
-/// ratio is +inf if a component holds no point.
+/// ratio is +inf if a component holds no point. Coincident points give rho = 0 and a coverage
+/// ratio of +inf.
 /// Errors: kInvalidArgument (an option, named; no run), kBadInput (the mesh; a run with fewer
 /// than 2 points; a point off the surface, named with its run, index and distance; a
 /// non-finite coordinate), kLimitExceeded (the vertex budget gives no usable grid),
