@@ -7,7 +7,6 @@
 #include <functional>
 #include <numeric>
 #include <string>
-#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -163,45 +162,82 @@ struct CellKey {
   std::int64_t x, y, z;
   bool operator==(const CellKey&) const = default;
 };
-struct CellKeyHash {
-  std::size_t operator()(const CellKey& key) const {
-    std::uint64_t h = static_cast<std::uint64_t>(key.x) * 0x9E3779B97F4A7C15ull;
-    h ^= static_cast<std::uint64_t>(key.y) * 0xC2B2AE3D27D4EB4Full + (h << 6) + (h >> 2);
-    h ^= static_cast<std::uint64_t>(key.z) * 0x165667B19E3779F9ull + (h << 6) + (h >> 2);
-    return static_cast<std::size_t>(h);
+
+// Open-addressing map from grid cell to the newest representative in it (linear probing; it
+// never holds more than half its capacity).
+class CellTable {
+ public:
+  explicit CellTable(std::size_t max_entries) {
+    std::size_t capacity = 16;
+    while (capacity < 2 * max_entries) capacity *= 2;
+    slots_.resize(capacity);
+    mask_ = capacity - 1;
   }
+  // The head of `cell`, kNoVertex when empty.
+  VertexIndex find(const CellKey& cell) const {
+    for (std::size_t i = hash(cell) & mask_;; i = (i + 1) & mask_) {
+      if (slots_[i].head == kNoVertex) return kNoVertex;
+      if (slots_[i].cell == cell) return slots_[i].head;
+    }
+  }
+  // Sets the head of `cell` and returns the previous one (kNoVertex when new).
+  VertexIndex exchange(const CellKey& cell, VertexIndex head) {
+    for (std::size_t i = hash(cell) & mask_;; i = (i + 1) & mask_) {
+      if (slots_[i].head == kNoVertex) {
+        slots_[i] = {cell, head};
+        return kNoVertex;
+      }
+      if (slots_[i].cell == cell) return std::exchange(slots_[i].head, head);
+    }
+  }
+
+ private:
+  struct Slot {
+    CellKey cell{0, 0, 0};
+    VertexIndex head = kNoVertex;
+  };
+  static std::size_t hash(const CellKey& cell) {
+    return static_cast<std::size_t>(
+        mix64(static_cast<std::uint64_t>(cell.x) ^
+              mix64(static_cast<std::uint64_t>(cell.y) ^ mix64(static_cast<std::uint64_t>(cell.z)))));
+  }
+  std::vector<Slot> slots_;
+  std::size_t mask_ = 0;
 };
 
-// Welds referenced vertices closer than `distance` to an earlier representative, found through
-// a uniform grid of cell size `distance` (27 neighbouring cells per query).
+// Welds referenced vertices closer than `distance` to an earlier representative (greedy, in
+// index order). Grid cells are 2 * distance wide, so a neighbour in range lies in the vertex's
+// cell or, per axis, the adjacent cell on the side of the vertex's half: 8 cells per query.
 std::vector<VertexIndex> weld_within(const std::vector<Eigen::Vector3d>& positions,
                                      const std::vector<bool>& is_referenced,
                                      const Eigen::Vector3d& origin, double distance) {
   std::vector<VertexIndex> representative(positions.size());
   std::iota(representative.begin(), representative.end(), VertexIndex{0});
-  std::unordered_map<CellKey, VertexIndex, CellKeyHash> cell_head;
+  std::size_t referenced = 0;
+  for (std::size_t v = 0; v < positions.size(); ++v) referenced += is_referenced[v];
+  CellTable table(referenced);
   std::vector<VertexIndex> next_in_cell(positions.size(), kNoVertex);
   const double squared = distance * distance;
-  const auto cell_of = [&](const Eigen::Vector3d& p) {
-    return CellKey{static_cast<std::int64_t>(std::floor((p.x() - origin.x()) / distance)),
-                   static_cast<std::int64_t>(std::floor((p.y() - origin.y()) / distance)),
-                   static_cast<std::int64_t>(std::floor((p.z() - origin.z()) / distance))};
-  };
+  const double cell_size = 2.0 * distance;
   for (VertexIndex v = 0; v < positions.size(); ++v) {
     if (!is_referenced[v]) continue;
-    const CellKey cell = cell_of(positions[v]);
+    std::int64_t cell[3];
+    std::int64_t step[3];
+    for (int axis = 0; axis < 3; ++axis) {
+      const double scaled = (positions[v][axis] - origin[axis]) / cell_size;
+      const double floor = std::floor(scaled);
+      cell[axis] = static_cast<std::int64_t>(floor);
+      step[axis] = scaled - floor < 0.5 ? -1 : 1;
+    }
     VertexIndex found = kNoVertex;
-    for (std::int64_t dx = -1; dx <= 1 && found == kNoVertex; ++dx) {
-      for (std::int64_t dy = -1; dy <= 1 && found == kNoVertex; ++dy) {
-        for (std::int64_t dz = -1; dz <= 1 && found == kNoVertex; ++dz) {
-          const auto it = cell_head.find(CellKey{cell.x + dx, cell.y + dy, cell.z + dz});
-          if (it == cell_head.end()) continue;
-          for (VertexIndex r = it->second; r != kNoVertex; r = next_in_cell[r]) {
-            if ((positions[r] - positions[v]).squaredNorm() <= squared) {
-              found = r;
-              break;
-            }
-          }
+    for (int corner = 0; corner < 8 && found == kNoVertex; ++corner) {
+      const CellKey key{cell[0] + ((corner & 1) ? step[0] : 0),
+                        cell[1] + ((corner & 2) ? step[1] : 0),
+                        cell[2] + ((corner & 4) ? step[2] : 0)};
+      for (VertexIndex r = table.find(key); r != kNoVertex; r = next_in_cell[r]) {
+        if ((positions[r] - positions[v]).squaredNorm() <= squared) {
+          found = r;
+          break;
         }
       }
     }
@@ -209,11 +245,7 @@ std::vector<VertexIndex> weld_within(const std::vector<Eigen::Vector3d>& positio
       representative[v] = found;
       continue;
     }
-    auto [it, inserted] = cell_head.try_emplace(cell, v);
-    if (!inserted) {
-      next_in_cell[v] = it->second;
-      it->second = v;
-    }
+    next_in_cell[v] = table.exchange(CellKey{cell[0], cell[1], cell[2]}, v);
   }
   return representative;
 }

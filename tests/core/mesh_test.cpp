@@ -282,5 +282,30 @@ TEST(CheckMesh, TriangleSoupOfASphereWeldsBackClosed) {
   EXPECT_NEAR(surface_area(checked->mesh), surface_area(*sphere), 1e-9);
 }
 
+TEST(CheckMesh, JitteredSoupWeldsBackWithATolerance) {
+  const auto sphere = make_shape("sphere", 10);
+  ASSERT_TRUE(sphere.has_value());
+  TriangleMesh soup;
+  std::mt19937 random(3);
+  std::uniform_real_distribution<double> jitter(-1e-9, 1e-9);
+  for (const auto& face : sphere->faces) {
+    const VertexIndex base = static_cast<VertexIndex>(soup.positions.size());
+    for (VertexIndex v : face) {
+      soup.positions.push_back(sphere->positions[v] +
+                               Eigen::Vector3d(jitter(random), jitter(random), jitter(random)));
+    }
+    soup.faces.push_back({base, base + 1, base + 2});
+  }
+  EXPECT_EQ(check_mesh(soup)->report.welded_vertices, 0u);  // nothing is bit-identical
+  MeshCheckOptions options;
+  options.weld_tolerance = 1e-6;  // 2e-6 absolute on this diagonal; vertices are ~0.1 apart
+  const auto checked = check_mesh(soup, options);
+  ASSERT_TRUE(checked.has_value());
+  EXPECT_EQ(checked->report.output_vertices, sphere->positions.size());
+  EXPECT_EQ(checked->report.boundary_edges, 0u);
+  EXPECT_EQ(checked->report.non_manifold_edges, 0u);
+  EXPECT_EQ(checked->report.components, 1u);
+}
+
 }  // namespace
 }  // namespace bluedart::core
