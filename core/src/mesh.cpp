@@ -1,5 +1,6 @@
 #include "bluedart/core/mesh.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -9,8 +10,6 @@
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 namespace bluedart::core {
 
@@ -69,8 +68,7 @@ std::string format_double(double value) {
   return buffer;
 }
 
-double triangle_area(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                     const Eigen::Vector3d& c) {
+double triangle_area(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   return 0.5 * (b - a).cross(c - a).norm();
 }
 
@@ -197,9 +195,9 @@ class CellTable {
     VertexIndex head = kNoVertex;
   };
   static std::size_t hash(const CellKey& cell) {
-    return static_cast<std::size_t>(
-        mix64(static_cast<std::uint64_t>(cell.x) ^
-              mix64(static_cast<std::uint64_t>(cell.y) ^ mix64(static_cast<std::uint64_t>(cell.z)))));
+    return static_cast<std::size_t>(mix64(
+        static_cast<std::uint64_t>(cell.x) ^
+        mix64(static_cast<std::uint64_t>(cell.y) ^ mix64(static_cast<std::uint64_t>(cell.z)))));
   }
   std::vector<Slot> slots_;
   std::size_t mask_ = 0;
@@ -288,21 +286,21 @@ BoundingBox bounding_box(const TriangleMesh& mesh) {
 
 Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions& options) {
   if (!(options.weld_tolerance >= 0.0 && options.weld_tolerance <= 1e-3)) {
-    return make_error(ErrorCode::kInvalidArgument,
-                      "weld_tolerance " + format_double(options.weld_tolerance) +
-                          " is outside [0, 1e-3]");
+    return make_error(
+        ErrorCode::kInvalidArgument,
+        "weld_tolerance " + format_double(options.weld_tolerance) + " is outside [0, 1e-3]");
   }
   if (!(options.min_face_area >= 0.0 && options.min_face_area <= 1e-6)) {
-    return make_error(ErrorCode::kInvalidArgument,
-                      "min_face_area " + format_double(options.min_face_area) +
-                          " is outside [0, 1e-6]");
+    return make_error(
+        ErrorCode::kInvalidArgument,
+        "min_face_area " + format_double(options.min_face_area) + " is outside [0, 1e-6]");
   }
   const std::size_t vertex_count = mesh.positions.size();
   const std::size_t input_face_count = mesh.faces.size();
   if (vertex_count == 0 || input_face_count == 0) {
-    return make_error(ErrorCode::kBadInput,
-                      "mesh is empty: " + std::to_string(vertex_count) + " vertices, " +
-                          std::to_string(input_face_count) + " faces");
+    return make_error(ErrorCode::kBadInput, "mesh is empty: " + std::to_string(vertex_count) +
+                                                " vertices, " + std::to_string(input_face_count) +
+                                                " faces");
   }
   if (vertex_count >= kNoVertex || input_face_count >= 0x55555555u) {
     // Face corners (3 per face) are 32-bit union-find elements.
@@ -322,8 +320,7 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
     for (int axis = 0; axis < 3; ++axis) {
       if (!std::isfinite(p[axis])) {
         return make_error(ErrorCode::kBadInput, "vertex " + std::to_string(v) + " coordinate " +
-                                                    "xyz"[axis] + " is " +
-                                                    format_double(p[axis]));
+                                                    "xyz"[axis] + " is " + format_double(p[axis]));
       }
     }
   }
@@ -332,10 +329,10 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
     for (int corner = 0; corner < 3; ++corner) {
       const VertexIndex v = mesh.faces[f][corner];
       if (v >= vertex_count) {
-        return make_error(ErrorCode::kBadInput,
-                          "face " + std::to_string(f) + " index " + std::to_string(v) +
-                              " is out of range (mesh has " + std::to_string(vertex_count) +
-                              " vertices)");
+        return make_error(ErrorCode::kBadInput, "face " + std::to_string(f) + " index " +
+                                                    std::to_string(v) +
+                                                    " is out of range (mesh has " +
+                                                    std::to_string(vertex_count) + " vertices)");
       }
       is_referenced[v] = true;
     }
@@ -373,8 +370,8 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
       ++report.degenerate_faces;
       continue;
     }
-    const double area = triangle_area(mesh.positions[face[0]], mesh.positions[face[1]],
-                                      mesh.positions[face[2]]);
+    const double area =
+        triangle_area(mesh.positions[face[0]], mesh.positions[face[1]], mesh.positions[face[2]]);
     if (!(area > 0.0) || area < min_area) {
       ++report.degenerate_faces;
       continue;
@@ -402,7 +399,8 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
     sort_by_hash(items);
     std::vector<bool> is_duplicate(faces.size(), false);
     match_equal(
-        items, [&](std::uint32_t a, std::uint32_t b) { return sorted_triple(a) == sorted_triple(b); },
+        items,
+        [&](std::uint32_t a, std::uint32_t b) { return sorted_triple(a) == sorted_triple(b); },
         [&](std::uint32_t later, std::uint32_t) { is_duplicate[later] = true; });
     std::size_t kept = 0;
     for (std::size_t f = 0; f < faces.size(); ++f) {
@@ -419,8 +417,7 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
     return make_error(ErrorCode::kBadInput,
                       "mesh has no non-degenerate faces (" + std::to_string(input_face_count) +
                           " input faces, " + std::to_string(report.degenerate_faces) +
-                          " degenerate, " + std::to_string(report.duplicate_faces) +
-                          " duplicate)");
+                          " degenerate, " + std::to_string(report.duplicate_faces) + " duplicate)");
   }
 
   // Phase 5: compact the vertices the remaining faces use, keeping their input order.
@@ -461,7 +458,7 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
     for (FaceIndex f = static_cast<FaceIndex>(out_faces.size()); f-- > 0;) {
       for (VertexIndex v : out_faces[f]) link[--link_start[v]] = f;
     }
-    std::vector<std::uint64_t> ends;       // (link vertex << 32) | local face slot
+    std::vector<std::uint64_t> ends;        // (link vertex << 32) | local face slot
     std::vector<std::uint32_t> fan_parent;  // local disjoint sets over v's faces
     const auto find = [&](std::uint32_t x) {
       while (fan_parent[x] != x) x = fan_parent[x] = fan_parent[fan_parent[x]];

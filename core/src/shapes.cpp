@@ -1,5 +1,6 @@
 #include "bluedart/core/shapes.h"
 
+#include <Eigen/Geometry>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -9,8 +10,6 @@
 #include <string>
 #include <unordered_map>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 namespace bluedart::core {
 
@@ -29,8 +28,7 @@ class LatticeMesh {
 
   VertexIndex vertex(int i, int j, int k) {
     const std::uint64_t key = (static_cast<std::uint64_t>(i) << 42) |
-                              (static_cast<std::uint64_t>(j) << 21) |
-                              static_cast<std::uint64_t>(k);
+                              (static_cast<std::uint64_t>(j) << 21) | static_cast<std::uint64_t>(k);
     auto [it, inserted] = index_.try_emplace(key, static_cast<VertexIndex>(mesh_.positions.size()));
     if (inserted) mesh_.positions.push_back(position_of_(i, j, k));
     return it->second;
@@ -121,9 +119,8 @@ TriangleMesh make_holed_box(int n) {
 // Unit square in z = 0, n x n cells, normal +z.
 TriangleMesh make_plane(int n) {
   const double step = 1.0 / n;
-  LatticeMesh builder([&](int i, int j, int) {
-    return Eigen::Vector3d(-0.5 + i * step, -0.5 + j * step, 0.0);
-  });
+  LatticeMesh builder(
+      [&](int i, int j, int) { return Eigen::Vector3d(-0.5 + i * step, -0.5 + j * step, 0.0); });
   builder.rectangle(2, 0, 0, n, 0, n, +1);
   return builder.take();
 }
@@ -168,7 +165,8 @@ TriangleMesh make_cylinder(int n) {
     const VertexIndex first_ring = static_cast<VertexIndex>(mesh.positions.size());
     for (int ring = 1; ring < rings; ++ring) {
       const double r = radius * ring / rings;
-      for (int s = 0; s < segments; ++s) mesh.positions.emplace_back(r * cosines[s], r * sines[s], z);
+      for (int s = 0; s < segments; ++s)
+        mesh.positions.emplace_back(r * cosines[s], r * sines[s], z);
     }
     const auto ring_vertex = [&](int ring, int s) -> VertexIndex {
       if (ring == rings) return side(rim_row, s);
@@ -227,17 +225,14 @@ TriangleMesh make_torus(int n) {
 TriangleMesh make_sphere(int n) {
   const double phi = (1.0 + std::sqrt(5.0)) / 2.0;
   const std::array<Eigen::Vector3d, 12> corners{
-      Eigen::Vector3d(-1, phi, 0), Eigen::Vector3d(1, phi, 0),  Eigen::Vector3d(-1, -phi, 0),
-      Eigen::Vector3d(1, -phi, 0), Eigen::Vector3d(0, -1, phi), Eigen::Vector3d(0, 1, phi),
-      Eigen::Vector3d(0, -1, -phi), Eigen::Vector3d(0, 1, -phi), Eigen::Vector3d(phi, 0, -1),
-      Eigen::Vector3d(phi, 0, 1),  Eigen::Vector3d(-phi, 0, -1), Eigen::Vector3d(-phi, 0, 1)};
-  const std::array<std::array<int, 3>, 20> ico_faces{{{0, 11, 5}, {0, 5, 1},  {0, 1, 7},
-                                                      {0, 7, 10}, {0, 10, 11}, {1, 5, 9},
-                                                      {5, 11, 4}, {11, 10, 2}, {10, 7, 6},
-                                                      {7, 1, 8},  {3, 9, 4},  {3, 4, 2},
-                                                      {3, 2, 6},  {3, 6, 8},  {3, 8, 9},
-                                                      {4, 9, 5},  {2, 4, 11}, {6, 2, 10},
-                                                      {8, 6, 7},  {9, 8, 1}}};
+      Eigen::Vector3d(-1, phi, 0),  Eigen::Vector3d(1, phi, 0),   Eigen::Vector3d(-1, -phi, 0),
+      Eigen::Vector3d(1, -phi, 0),  Eigen::Vector3d(0, -1, phi),  Eigen::Vector3d(0, 1, phi),
+      Eigen::Vector3d(0, -1, -phi), Eigen::Vector3d(0, 1, -phi),  Eigen::Vector3d(phi, 0, -1),
+      Eigen::Vector3d(phi, 0, 1),   Eigen::Vector3d(-phi, 0, -1), Eigen::Vector3d(-phi, 0, 1)};
+  const std::array<std::array<int, 3>, 20> ico_faces{
+      {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+       {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+       {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}}};
   TriangleMesh mesh;
   for (const Eigen::Vector3d& c : corners) mesh.positions.push_back(c.normalized());
   std::map<std::array<int, 3>, VertexIndex> edge_vertices;
@@ -299,10 +294,10 @@ std::vector<std::string> shape_names() {
 
 Result<TriangleMesh> make_shape(std::string_view name, int resolution) {
   if (resolution < kMinResolution || resolution > kMaxResolution) {
-    return make_error(ErrorCode::kInvalidArgument,
-                      "resolution " + std::to_string(resolution) + " is outside [" +
-                          std::to_string(kMinResolution) + ", " +
-                          std::to_string(kMaxResolution) + "]");
+    return make_error(ErrorCode::kInvalidArgument, "resolution " + std::to_string(resolution) +
+                                                       " is outside [" +
+                                                       std::to_string(kMinResolution) + ", " +
+                                                       std::to_string(kMaxResolution) + "]");
   }
   if (name == "cube") return make_cube(resolution);
   if (name == "cylinder") return make_cylinder(resolution);

@@ -1,4 +1,5 @@
-#include "bluedart/core/io/mesh_io.h"
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 
 #include <bit>
 #include <cstdint>
@@ -11,9 +12,7 @@
 #include <string>
 #include <vector>
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
+#include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/shapes.h"
 #include "test_data.h"
 
@@ -28,9 +27,9 @@ using ::testing::HasSubstr;
 // A binary PLY mesh with chosen types, written here independently of the library's writer.
 struct BinaryPlySpec {
   bool is_big_endian = false;
-  std::string position_type = "float";  // float or double
-  std::string count_type = "uchar";     // list count type
-  std::string index_type = "int";       // list index type
+  std::string position_type = "float";    // float or double
+  std::string count_type = "uchar";       // list count type
+  std::string index_type = "int";         // list index type
   bool add_extra_vertex_property = true;  // a "confidence" float before x
   bool add_extra_element = true;          // an "edge" element after the faces
 };
@@ -46,15 +45,24 @@ void append_value(std::string& out, T value, bool is_big_endian) {
 }
 
 void append_typed(std::string& out, const std::string& type, double value, bool big) {
-  if (type == "float") append_value<float>(out, static_cast<float>(value), big);
-  else if (type == "double") append_value<double>(out, value, big);
-  else if (type == "uchar") append_value<std::uint8_t>(out, static_cast<std::uint8_t>(value), big);
-  else if (type == "char") append_value<std::int8_t>(out, static_cast<std::int8_t>(value), big);
-  else if (type == "ushort") append_value<std::uint16_t>(out, static_cast<std::uint16_t>(value), big);
-  else if (type == "short") append_value<std::int16_t>(out, static_cast<std::int16_t>(value), big);
-  else if (type == "uint") append_value<std::uint32_t>(out, static_cast<std::uint32_t>(value), big);
-  else if (type == "int") append_value<std::int32_t>(out, static_cast<std::int32_t>(value), big);
-  else ADD_FAILURE() << "unknown type " << type;
+  if (type == "float")
+    append_value<float>(out, static_cast<float>(value), big);
+  else if (type == "double")
+    append_value<double>(out, value, big);
+  else if (type == "uchar")
+    append_value<std::uint8_t>(out, static_cast<std::uint8_t>(value), big);
+  else if (type == "char")
+    append_value<std::int8_t>(out, static_cast<std::int8_t>(value), big);
+  else if (type == "ushort")
+    append_value<std::uint16_t>(out, static_cast<std::uint16_t>(value), big);
+  else if (type == "short")
+    append_value<std::int16_t>(out, static_cast<std::int16_t>(value), big);
+  else if (type == "uint")
+    append_value<std::uint32_t>(out, static_cast<std::uint32_t>(value), big);
+  else if (type == "int")
+    append_value<std::int32_t>(out, static_cast<std::int32_t>(value), big);
+  else
+    ADD_FAILURE() << "unknown type " << type;
 }
 
 // `polygons` lets a test write quads; by default the mesh's triangles.
@@ -77,7 +85,8 @@ std::string binary_ply(const TriangleMesh& mesh, const BinaryPlySpec& spec,
   out += "end_header\n";
   for (const auto& p : mesh.positions) {
     if (spec.add_extra_vertex_property) append_typed(out, "float", 0.5, spec.is_big_endian);
-    for (int axis = 0; axis < 3; ++axis) append_typed(out, spec.position_type, p[axis], spec.is_big_endian);
+    for (int axis = 0; axis < 3; ++axis)
+      append_typed(out, spec.position_type, p[axis], spec.is_big_endian);
   }
   for (const auto& polygon : polygons) {
     append_typed(out, spec.count_type, static_cast<double>(polygon.size()), spec.is_big_endian);
@@ -113,8 +122,8 @@ std::string off_text(const TriangleMesh& mesh) {
     out += line;
   }
   for (const auto& f : mesh.faces) {
-    out += "3 " + std::to_string(f[0]) + " " + std::to_string(f[1]) + " " +
-           std::to_string(f[2]) + "\n";
+    out += "3 " + std::to_string(f[0]) + " " + std::to_string(f[1]) + " " + std::to_string(f[2]) +
+           "\n";
   }
   return out;
 }
@@ -196,8 +205,8 @@ TEST(FormatNames, ExtensionsAndNames) {
   EXPECT_EQ(format_from_extension("xyz"), Format::kXyz);
   EXPECT_EQ(format_from_extension(".stl"), Format::kUnknown);
   EXPECT_EQ(format_from_extension(""), Format::kUnknown);
-  for (Format format : {Format::kObj, Format::kPly, Format::kOff, Format::kGlb, Format::kGltf,
-                        Format::kXyz}) {
+  for (Format format :
+       {Format::kObj, Format::kPly, Format::kOff, Format::kGlb, Format::kGltf, Format::kXyz}) {
     EXPECT_EQ(format_from_extension(to_string(format)), format) << to_string(format);
   }
   EXPECT_EQ(to_string(Format::kUnknown), "unknown");
@@ -489,24 +498,32 @@ TEST(PlyReader, MalformedHeadersAndDataAreClearErrors) {
       {"ply\nformat ascii 1.0\nelement vertex 5\nend_header\n", "no properties"},
       {"ply\nformat ascii 1.0\nfrobnicate\nend_header\n", "frobnicate"},
       {"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
-       "end_header\n1 2\n", "'z'"},
+       "end_header\n1 2\n",
+       "'z'"},
       {vertex_header + "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
-       "0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n", "out of range"},
+                       "0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n",
+       "out of range"},
       {vertex_header + "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
-       "0 0 0\n1 0 0\n0 1 0\n3 0 1 -1\n", "out of range"},
+                       "0 0 0\n1 0 0\n0 1 0\n3 0 1 -1\n",
+       "out of range"},
       {vertex_header + "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
-       "0 0 0\n1 0 0\n0 1 0\n3 0 1.5 2\n", "line 13"},
+                       "0 0 0\n1 0 0\n0 1 0\n3 0 1.5 2\n",
+       "line 13"},
       {vertex_header + "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
-       "0 0 0\n1 abc 0\n0 1 0\n3 0 1 2\n", "abc"},
+                       "0 0 0\n1 abc 0\n0 1 0\n3 0 1 2\n",
+       "abc"},
       {vertex_header + "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
-       "0 0 0\n1 0 0\n0 1 0\n2 0 1\n", "2 corners"},
+                       "0 0 0\n1 0 0\n0 1 0\n2 0 1\n",
+       "2 corners"},
       {vertex_header + "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
-       "0 0 0\n1 0 0\n0 1 0\n", "end of input"},
+                       "0 0 0\n1 0 0\n0 1 0\n",
+       "end of input"},
       {vertex_header + "end_header\n0 0 0\n1 0 0\n0 1 0\n", "no 'face' element"},
       {vertex_header + "element face 1\nproperty int flags\nend_header\n0 0 0\n1 0 0\n0 1 0\n1\n",
        "vertex_indices"},
       {"ply\nformat ascii 1.0\nelement face 0\nproperty list uchar int vertex_indices\n"
-       "end_header\n", "no 'vertex' element"},
+       "end_header\n",
+       "no 'vertex' element"},
   };
   for (const Case& c : cases) {
     auto loaded = read_mesh(c.text);
@@ -529,7 +546,8 @@ TEST(PlyReader, LyingCountsDoNotAllocateOrHang) {
   // A header that claims 2^40 vertices with 12 bytes of data, and a list claiming 4e9 entries.
   const std::string huge_element =
       "ply\nformat binary_little_endian 1.0\nelement vertex 1099511627776\nproperty float x\n"
-      "property float y\nproperty float z\nend_header\n" + std::string(12, '\0');
+      "property float y\nproperty float z\nend_header\n" +
+      std::string(12, '\0');
   ReadOptions options;
   options.max_vertices = std::size_t{1} << 41;
   auto loaded = read_mesh(huge_element, options);
@@ -858,22 +876,22 @@ TEST_P(RealMeshes, ReadWithTheDocumentedCounts) {
   EXPECT_EQ(checked->report.boundary_edges == 0, expected.boundary_loops == 0);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    SharedData, RealMeshes,
-    ::testing::Values(RealMesh{"fandisk.off", 7229, 14454, 0, 0},
-                      RealMesh{"bun_zipper.ply", 35947, 69451, 0, 5},
-                      RealMesh{"armadillo.obj", 43243, 86482, 0, 0},
-                      RealMesh{"spot_quadrangulated.obj", 2930, 2 * 2928, 2928, 0},
-                      RealMesh{"halftunnel.off", 831, 2 * 784, 784, 3},
-                      RealMesh{"mask.off", 31756, 62460, 0, 1},
-                      RealMesh{"casting.off", 5096, 10224, 0, 0}),
-    [](const auto& info) {
-      std::string name = info.param.file;
-      for (char& c : name) {
-        if (c == '.') c = '_';
-      }
-      return name;
-    });
+INSTANTIATE_TEST_SUITE_P(SharedData, RealMeshes,
+                         ::testing::Values(RealMesh{"fandisk.off", 7229, 14454, 0, 0},
+                                           RealMesh{"bun_zipper.ply", 35947, 69451, 0, 5},
+                                           RealMesh{"armadillo.obj", 43243, 86482, 0, 0},
+                                           RealMesh{"spot_quadrangulated.obj", 2930, 2 * 2928, 2928,
+                                                    0},
+                                           RealMesh{"halftunnel.off", 831, 2 * 784, 784, 3},
+                                           RealMesh{"mask.off", 31756, 62460, 0, 1},
+                                           RealMesh{"casting.off", 5096, 10224, 0, 0}),
+                         [](const auto& info) {
+                           std::string name = info.param.file;
+                           for (char& c : name) {
+                             if (c == '.') c = '_';
+                           }
+                           return name;
+                         });
 
 TEST(SharedData, BunZipperHasItsUnusedVertices) {
   BLUEDART_REQUIRE_SHARED(path, "meshes/bun_zipper.ply");
@@ -896,8 +914,8 @@ TEST(SharedData, EightOpenSeamsAreWelded) {
   EXPECT_EQ(checked->report.welded_vertices, 814u - 766u);
   EXPECT_EQ(checked->report.boundary_edges, 0u);
   const auto& r = checked->report;
-  const long euler = static_cast<long>(r.output_vertices) - static_cast<long>(3 * r.output_faces / 2) +
-                     static_cast<long>(r.output_faces);
+  const long euler = static_cast<long>(r.output_vertices) -
+                     static_cast<long>(3 * r.output_faces / 2) + static_cast<long>(r.output_faces);
   EXPECT_EQ(euler, -2);  // genus 2
 }
 

@@ -1,14 +1,13 @@
 #include "bluedart/core/mesh.h"
 
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
 #include <random>
 
-#include <gtest/gtest.h>
-
 #include "bluedart/core/shapes.h"
-
-#include <Eigen/Geometry>
 
 namespace bluedart::core {
 namespace {
@@ -227,9 +226,9 @@ TEST(CheckMesh, EdgeWithThreeFacesIsNonManifold) {
 TEST(CheckMesh, TwoTetrahedraSharingAVertexArePinched) {
   TriangleMesh mesh = tetrahedron();
   // A second tetrahedron with vertex 0 as its apex, mirrored below.
-  mesh.positions.push_back({-1, 0, 0});   // 4
-  mesh.positions.push_back({0, -1, 0});   // 5
-  mesh.positions.push_back({0, 0, -1});   // 6
+  mesh.positions.push_back({-1, 0, 0});  // 4
+  mesh.positions.push_back({0, -1, 0});  // 5
+  mesh.positions.push_back({0, 0, -1});  // 6
   mesh.faces.push_back({0, 4, 5});
   mesh.faces.push_back({0, 6, 4});
   mesh.faces.push_back({0, 5, 6});

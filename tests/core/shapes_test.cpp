@@ -1,13 +1,12 @@
 #include "bluedart/core/shapes.h"
 
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
 #include <cmath>
 #include <numbers>
 #include <set>
 #include <utility>
-
-#include <gtest/gtest.h>
-
-#include <Eigen/Geometry>
 
 namespace bluedart::core {
 namespace {
@@ -95,7 +94,8 @@ TEST(Shapes, HoledBoxMeasures) {
   // Nothing is inside the hole.
   for (const auto& face : box_mesh->faces) {
     const Eigen::Vector3d centre = (box_mesh->positions[face[0]] + box_mesh->positions[face[1]] +
-                                    box_mesh->positions[face[2]]) / 3.0;
+                                    box_mesh->positions[face[2]]) /
+                                   3.0;
     EXPECT_FALSE(std::abs(centre.x()) < 0.5 - 1e-9 && std::abs(centre.y()) < 0.5 - 1e-9);
   }
 }

@@ -20,21 +20,23 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 namespace {
 
 int run(const std::string& bytes) {
-  return LLVMFuzzerTestOneInput(reinterpret_cast<const std::uint8_t*>(bytes.data()),
-                                bytes.size());
+  return LLVMFuzzerTestOneInput(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
 }
 
 std::vector<std::string> builtin_seeds() {
   std::vector<std::string> seeds;
-  seeds.push_back("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3/1/1 4//2\n"
-                  "f -1 -2 -3 -4\n");
-  seeds.push_back("COFF\n# tetrahedron\n4 4 6\n0 0 0 255 0 0\n1 0 0 0 255 0\n0 1 0 0 0 255\n"
-                  "0 0 1 9 9 9\n3 0 2 1\n3 0 1 3\n3 0 3 2\n4 1 2 3 0\n");
-  seeds.push_back("ply\nformat ascii 1.0\ncomment x\nelement vertex 4\nproperty float x\n"
-                  "property float y\nproperty float z\nproperty uchar class\n"
-                  "property float radius\nelement face 2\nproperty list uchar int vertex_indices\n"
-                  "end_header\n0 0 0 0 0.1\n1 0 0 1 0.2\n1 1 0 2 0.3\n0 1 0 0 0.4\n3 0 1 2\n"
-                  "4 0 1 2 3\n");
+  seeds.push_back(
+      "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3/1/1 4//2\n"
+      "f -1 -2 -3 -4\n");
+  seeds.push_back(
+      "COFF\n# tetrahedron\n4 4 6\n0 0 0 255 0 0\n1 0 0 0 255 0\n0 1 0 0 0 255\n"
+      "0 0 1 9 9 9\n3 0 2 1\n3 0 1 3\n3 0 3 2\n4 1 2 3 0\n");
+  seeds.push_back(
+      "ply\nformat ascii 1.0\ncomment x\nelement vertex 4\nproperty float x\n"
+      "property float y\nproperty float z\nproperty uchar class\n"
+      "property float radius\nelement face 2\nproperty list uchar int vertex_indices\n"
+      "end_header\n0 0 0 0 0.1\n1 0 0 1 0.2\n1 1 0 2 0.3\n0 1 0 0 0.4\n3 0 1 2\n"
+      "4 0 1 2 3\n");
   std::string binary =
       "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
       "property float y\nproperty float z\nelement face 1\n"

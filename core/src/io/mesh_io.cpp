@@ -76,10 +76,9 @@ Result<T> prefix_error(Result<T> result, const std::string& path) {
 
 Result<void> check_input_size(std::string_view bytes, const ReadOptions& options) {
   if (bytes.size() > options.max_input_bytes) {
-    return make_error(ErrorCode::kLimitExceeded,
-                      "input of " + std::to_string(bytes.size()) +
-                          " bytes exceeds max_input_bytes = " +
-                          std::to_string(options.max_input_bytes));
+    return make_error(ErrorCode::kLimitExceeded, "input of " + std::to_string(bytes.size()) +
+                                                     " bytes exceeds max_input_bytes = " +
+                                                     std::to_string(options.max_input_bytes));
   }
   if (bytes.empty()) return make_error(ErrorCode::kBadInput, "input is empty (0 bytes)");
   return {};
@@ -88,26 +87,24 @@ Result<void> check_input_size(std::string_view bytes, const ReadOptions& options
 // The sniffed format, or the caller's hint when the bytes carry no magic of their own.
 Format resolve_format(std::string_view bytes, const ReadOptions& options) {
   const Format sniffed = sniff_format(bytes);
-  const bool is_guess = sniffed == Format::kUnknown || sniffed == Format::kObj ||
-                        sniffed == Format::kXyz;
+  const bool is_guess =
+      sniffed == Format::kUnknown || sniffed == Format::kObj || sniffed == Format::kXyz;
   if (is_guess && options.format_hint != Format::kUnknown) return options.format_hint;
   return sniffed;
 }
 
 std::unexpected<Error> unknown_format(std::string_view bytes) {
-  return make_error(ErrorCode::kUnsupported,
-                    "unrecognised input format (first bytes " +
-                        detail::quote(bytes.substr(0, 16)) +
-                        "); expected glTF, Draco, OBJ, PLY, OFF or XYZ");
+  return make_error(ErrorCode::kUnsupported, "unrecognised input format (first bytes " +
+                                                 detail::quote(bytes.substr(0, 16)) +
+                                                 "); expected glTF, Draco, OBJ, PLY, OFF or XYZ");
 }
 
 Result<void> check_point_set(const PointSet& points) {
   const auto check = [&](std::size_t size, const char* field) -> Result<void> {
     if (size != 0 && size != points.size()) {
       return make_error(ErrorCode::kInvalidArgument,
-                        std::string("point set field '") + field + "' has " +
-                            std::to_string(size) + " entries for " +
-                            std::to_string(points.size()) + " points");
+                        std::string("point set field '") + field + "' has " + std::to_string(size) +
+                            " entries for " + std::to_string(points.size()) + " points");
     }
     return {};
   };
@@ -193,8 +190,7 @@ Result<LoadedMesh> read_mesh(std::string_view bytes, const ReadOptions& options)
     case Format::kGltf: return detail::read_gltf(bytes, options);
     case Format::kDraco: return detail::read_draco(bytes, options);
     case Format::kXyz:
-      return make_error(ErrorCode::kBadInput,
-                        "input is an XYZ point list, not a mesh (no faces)");
+      return make_error(ErrorCode::kBadInput, "input is an XYZ point list, not a mesh (no faces)");
     case Format::kUnknown: break;
   }
   return unknown_format(bytes);
@@ -248,8 +244,7 @@ Result<PointSet> read_points_file(const std::string& path, ReadOptions options) 
   return prefix_error(read_points(*bytes, options), path);
 }
 
-Result<std::string> write_points(const PointSet& points, Format format,
-                                 const Metadata& metadata) {
+Result<std::string> write_points(const PointSet& points, Format format, const Metadata& metadata) {
   if (auto status = check_point_set(points); !status) return std::unexpected(status.error());
   switch (format) {
     case Format::kPly: return detail::write_ply_points(points, metadata);
@@ -258,9 +253,9 @@ Result<std::string> write_points(const PointSet& points, Format format,
     case Format::kDraco: return detail::write_draco_points(points);
     default: break;
   }
-  return make_error(ErrorCode::kUnsupported,
-                    "cannot write point sets as '" + std::string(to_string(format)) +
-                        "' (supported: ply, glb, draco, xyz)");
+  return make_error(ErrorCode::kUnsupported, "cannot write point sets as '" +
+                                                 std::string(to_string(format)) +
+                                                 "' (supported: ply, glb, draco, xyz)");
 }
 
 Result<void> write_points_file(const PointSet& points, const std::string& path, Format format,
@@ -269,7 +264,8 @@ Result<void> write_points_file(const PointSet& points, const std::string& path, 
   if (!encoded) return std::unexpected(encoded.error());
   std::unique_ptr<std::FILE, FileCloser> file(std::fopen(path.c_str(), "wb"));
   if (!file) {
-    return make_error(ErrorCode::kIoError, with_path(path, "cannot open for writing: " + errno_message()));
+    return make_error(ErrorCode::kIoError,
+                      with_path(path, "cannot open for writing: " + errno_message()));
   }
   if (std::fwrite(encoded->data(), 1, encoded->size(), file.get()) != encoded->size()) {
     return make_error(ErrorCode::kIoError, with_path(path, "write failed: " + errno_message()));
@@ -298,10 +294,10 @@ Result<std::string> read_file_bytes(const std::string& path, std::size_t max_byt
     const std::uintmax_t size = std::filesystem::file_size(path, error);
     if (!error) {
       if (size > max_bytes) {
-        return make_error(ErrorCode::kLimitExceeded,
-                          with_path(path, "file of " + std::to_string(size) +
-                                              " bytes exceeds the limit of " +
-                                              std::to_string(max_bytes) + " bytes"));
+        return make_error(
+            ErrorCode::kLimitExceeded,
+            with_path(path, "file of " + std::to_string(size) + " bytes exceeds the limit of " +
+                                std::to_string(max_bytes) + " bytes"));
       }
       bytes.reserve(static_cast<std::size_t>(size));
     }
@@ -313,9 +309,9 @@ Result<std::string> read_file_bytes(const std::string& path, std::size_t max_byt
     const std::size_t got = std::fread(buffer.get(), 1, kChunk, file.get());
     if (got > 0) {
       if (bytes.size() + got > max_bytes) {
-        return make_error(ErrorCode::kLimitExceeded,
-                          with_path(path, "input exceeds the limit of " +
-                                              std::to_string(max_bytes) + " bytes"));
+        return make_error(
+            ErrorCode::kLimitExceeded,
+            with_path(path, "input exceeds the limit of " + std::to_string(max_bytes) + " bytes"));
       }
       bytes.append(buffer.get(), got);
     }

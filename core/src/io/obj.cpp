@@ -16,8 +16,7 @@ namespace {
 constexpr std::string_view kFormat = "OBJ";
 
 // Parses OBJ text; faces are skipped when `want_faces` is false (point reading).
-Result<LoadedMesh> parse_obj(std::string_view bytes, const ReadOptions& options,
-                             bool want_faces) {
+Result<LoadedMesh> parse_obj(std::string_view bytes, const ReadOptions& options, bool want_faces) {
   LoadedMesh loaded;
   loaded.report.format = Format::kObj;
   TriangleMesh& mesh = loaded.mesh;
@@ -40,8 +39,7 @@ Result<LoadedMesh> parse_obj(std::string_view bytes, const ReadOptions& options,
                             "vertex needs 3 coordinates, got " + quote(line));
         }
         if (!parse_double(token, p[axis])) {
-          return line_error(kFormat, lines.line_number(),
-                            "bad vertex coordinate " + quote(token));
+          return line_error(kFormat, lines.line_number(), "bad vertex coordinate " + quote(token));
         }
       }
       if (mesh.positions.size() >= options.max_vertices) {
@@ -51,8 +49,7 @@ Result<LoadedMesh> parse_obj(std::string_view bytes, const ReadOptions& options,
       mesh.positions.push_back(p);
     } else if (keyword == "f" && want_faces) {
       polygon.clear();
-      for (std::string_view token = next_token(rest); !token.empty();
-           token = next_token(rest)) {
+      for (std::string_view token = next_token(rest); !token.empty(); token = next_token(rest)) {
         const std::string_view index_text = token.substr(0, token.find('/'));
         std::int64_t index = 0;
         if (!parse_int64(index_text, index) || index == 0) {

@@ -53,7 +53,8 @@ Result<OffData> parse_off(std::string_view bytes, const ReadOptions& options, bo
   std::string_view rest = line;
   const std::string_view keyword = next_token(rest);
   if (!is_off_keyword(keyword)) {
-    return line_error(kFormat, lines.line_number(), "expected an OFF header, got " + quote(keyword));
+    return line_error(kFormat, lines.line_number(),
+                      "expected an OFF header, got " + quote(keyword));
   }
   if (keyword.find('4') != std::string_view::npos || keyword.find('n') != std::string_view::npos) {
     return make_error(ErrorCode::kUnsupported,
@@ -77,8 +78,7 @@ Result<OffData> parse_off(std::string_view bytes, const ReadOptions& options, bo
   for (std::int64_t& count : counts) {
     const std::string_view token = next_token(counts_text);
     if (!parse_int64(token, count) || count < 0) {
-      return line_error(kFormat, lines.line_number(),
-                        "bad vertex/face count " + quote(token));
+      return line_error(kFormat, lines.line_number(), "bad vertex/face count " + quote(token));
     }
   }
   const std::size_t vertex_count = static_cast<std::size_t>(counts[0]);
@@ -105,9 +105,8 @@ Result<OffData> parse_off(std::string_view bytes, const ReadOptions& options, bo
   mesh.positions.reserve(vertex_count);
   for (std::size_t v = 0; v < vertex_count; ++v) {
     if (!next_content_line(lines, line)) {
-      return make_error(ErrorCode::kBadInput, "OFF input ends after " + std::to_string(v) +
-                                                  " of " + std::to_string(vertex_count) +
-                                                  " vertices");
+      return make_error(ErrorCode::kBadInput, "OFF input ends after " + std::to_string(v) + " of " +
+                                                  std::to_string(vertex_count) + " vertices");
     }
     Eigen::Vector3d p;
     rest = line;
@@ -125,17 +124,15 @@ Result<OffData> parse_off(std::string_view bytes, const ReadOptions& options, bo
   std::vector<VertexIndex> polygon;
   for (std::size_t f = 0; f < face_count; ++f) {
     if (!next_content_line(lines, line)) {
-      return make_error(ErrorCode::kBadInput, "OFF input ends after " + std::to_string(f) +
-                                                  " of " + std::to_string(face_count) +
-                                                  " faces");
+      return make_error(ErrorCode::kBadInput, "OFF input ends after " + std::to_string(f) + " of " +
+                                                  std::to_string(face_count) + " faces");
     }
     rest = line;
     std::int64_t corner_count = 0;
     const std::string_view count_token = next_token(rest);
     if (!parse_int64(count_token, corner_count) || corner_count < 0) {
       return line_error(kFormat, lines.line_number(),
-                        "bad corner count " + quote(count_token) + " of face " +
-                            std::to_string(f));
+                        "bad corner count " + quote(count_token) + " of face " + std::to_string(f));
     }
     if (corner_count < 3) {
       return line_error(kFormat, lines.line_number(),

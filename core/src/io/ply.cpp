@@ -174,7 +174,9 @@ Result<Header> parse_header(std::string_view bytes) {
 class BinarySource {
  public:
   BinarySource(std::string_view bytes, std::size_t offset, bool is_big_endian)
-      : bytes_(bytes), offset_(offset), swap_(is_big_endian != (std::endian::native == std::endian::big)) {}
+      : bytes_(bytes),
+        offset_(offset),
+        swap_(is_big_endian != (std::endian::native == std::endian::big)) {}
 
   bool read(ScalarType type, double& value) {
     const std::size_t size = size_of(type);
@@ -283,24 +285,26 @@ Result<void> read_elements(const Header& header, Source& source, const ReadOptio
     // takes at least one byte per scalar (binary) or two per token (ASCII).
     std::size_t min_item_bytes = 0;
     for (const Property& property : element.properties) {
-      min_item_bytes += property.is_list ? size_of(property.count_type) : size_of(property.value_type);
+      min_item_bytes +=
+          property.is_list ? size_of(property.count_type) : size_of(property.value_type);
     }
     if constexpr (std::is_same_v<Source, AsciiSource>) {
       min_item_bytes = 2 * element.properties.size();
     }
     if (min_item_bytes > 0 && element.count > source.remaining() / min_item_bytes + 1) {
-      return make_error(ErrorCode::kBadInput,
-                        "PLY element '" + element.name + "' claims " +
-                            std::to_string(element.count) + " items but only " +
-                            std::to_string(source.remaining()) + " bytes follow at " +
-                            source.where());
+      return make_error(ErrorCode::kBadInput, "PLY element '" + element.name + "' claims " +
+                                                  std::to_string(element.count) +
+                                                  " items but only " +
+                                                  std::to_string(source.remaining()) +
+                                                  " bytes follow at " + source.where());
     }
     const bool is_vertex = element.name == "vertex";
     const bool is_face = element.name == "face" && want_faces;
     int slots[8] = {-1, -1, -1, -1, -1, -1, -1, -1};  // x y z nx ny nz class radius
     int index_list = -1;
     if (is_vertex) {
-      static constexpr std::string_view kNames[8] = {"x", "y", "z", "nx", "ny", "nz", "class", "radius"};
+      static constexpr std::string_view kNames[8] = {"x",  "y",  "z",     "nx",
+                                                     "ny", "nz", "class", "radius"};
       for (int k = 0; k < 8; ++k) {
         slots[k] = find_property(element, kNames[k]);
         if (slots[k] >= 0 && element.properties[slots[k]].is_list) {
@@ -310,8 +314,8 @@ Result<void> read_elements(const Header& header, Source& source, const ReadOptio
       }
       for (int k = 0; k < 3; ++k) {
         if (slots[k] < 0) {
-          return make_error(ErrorCode::kBadInput, "PLY vertex element has no property '" +
-                                                      std::string(kNames[k]) + "'");
+          return make_error(ErrorCode::kBadInput,
+                            "PLY vertex element has no property '" + std::string(kNames[k]) + "'");
         }
       }
       if (element.count > options.max_vertices) {
@@ -345,17 +349,18 @@ Result<void> read_elements(const Header& header, Source& source, const ReadOptio
       for (std::size_t p = 0; p < element.properties.size(); ++p) {
         const Property& property = element.properties[p];
         const auto fail = [&](const std::string& what) {
-          return make_error(ErrorCode::kBadInput,
-                            "PLY element '" + element.name + "' item " + std::to_string(item) +
-                                " property '" + property.name + "': " + what + " at " +
-                                source.where() + source.bad_token());
+          return make_error(ErrorCode::kBadInput, "PLY element '" + element.name + "' item " +
+                                                      std::to_string(item) + " property '" +
+                                                      property.name + "': " + what + " at " +
+                                                      source.where() + source.bad_token());
         };
         if (!property.is_list) {
           if (!source.read(property.value_type, values[p])) return fail("bad or missing value");
           continue;
         }
         double count_value = 0;
-        if (!source.read(property.count_type, count_value)) return fail("bad or missing list count");
+        if (!source.read(property.count_type, count_value))
+          return fail("bad or missing list count");
         if (!(count_value >= 0 && count_value <= static_cast<double>(source.remaining()))) {
           return fail("list count " + std::to_string(static_cast<long long>(count_value)) +
                       " exceeds the remaining data");
@@ -376,7 +381,8 @@ Result<void> read_elements(const Header& header, Source& source, const ReadOptio
         }
         if (is_index_list) {
           if (polygon.size() < 3) {
-            return fail("face has " + std::to_string(polygon.size()) + " corners (needs at least 3)");
+            return fail("face has " + std::to_string(polygon.size()) +
+                        " corners (needs at least 3)");
           }
           if (polygon.size() > 3) ++data.polygons_triangulated;
           for (std::size_t k = 1; k + 1 < polygon.size(); ++k) {
@@ -395,9 +401,9 @@ Result<void> read_elements(const Header& header, Source& source, const ReadOptio
         if (slots[6] >= 0) {
           const double value = values[slots[6]];
           if (!(value == 0 || value == 1 || value == 2)) {
-            return make_error(ErrorCode::kBadInput,
-                              "PLY vertex " + std::to_string(item) + " class " +
-                                  format_number(value) + " is not 0, 1 or 2");
+            return make_error(ErrorCode::kBadInput, "PLY vertex " + std::to_string(item) +
+                                                        " class " + format_number(value) +
+                                                        " is not 0, 1 or 2");
           }
           data.classes.push_back(static_cast<VertexClass>(static_cast<int>(value)));
         }
@@ -421,8 +427,7 @@ Result<PlyData> parse_ply(std::string_view bytes, const ReadOptions& options, bo
     AsciiSource source(bytes, header->data_offset, header->data_line);
     status = read_elements(*header, source, options, want_faces, want_attributes, data);
   } else {
-    BinarySource source(bytes, header->data_offset,
-                        header->encoding == Encoding::kBinaryBigEndian);
+    BinarySource source(bytes, header->data_offset, header->encoding == Encoding::kBinaryBigEndian);
     status = read_elements(*header, source, options, want_faces, want_attributes, data);
   }
   if (!status) return std::unexpected(status.error());
@@ -478,8 +483,7 @@ Result<std::string> write_ply_points(const PointSet& points, const Metadata& met
   const bool has_radii = !points.radii.empty();
   std::string out = "ply\nformat binary_little_endian 1.0\n";
   for (const auto& [key, value] : metadata) {
-    if (key.empty() || key.find_first_of(" \t\r\n") != std::string::npos ||
-        has_line_break(value)) {
+    if (key.empty() || key.find_first_of(" \t\r\n") != std::string::npos || has_line_break(value)) {
       return make_error(ErrorCode::kInvalidArgument,
                         "metadata key " + quote(key) +
                             " must be one word and its value one line for a PLY comment");
@@ -492,12 +496,15 @@ Result<std::string> write_ply_points(const PointSet& points, const Metadata& met
   if (has_classes) out += "property uchar class\n";
   if (has_radii) out += "property float radius\n";
   out += "end_header\n";
-  const std::size_t stride = 12 + (has_normals ? 12 : 0) + (has_classes ? 1 : 0) + (has_radii ? 4 : 0);
+  const std::size_t stride =
+      12 + (has_normals ? 12 : 0) + (has_classes ? 1 : 0) + (has_radii ? 4 : 0);
   out.reserve(out.size() + stride * points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
-    for (int axis = 0; axis < 3; ++axis) append_float(out, static_cast<float>(points.positions[i][axis]));
+    for (int axis = 0; axis < 3; ++axis)
+      append_float(out, static_cast<float>(points.positions[i][axis]));
     if (has_normals) {
-      for (int axis = 0; axis < 3; ++axis) append_float(out, static_cast<float>(points.normals[i][axis]));
+      for (int axis = 0; axis < 3; ++axis)
+        append_float(out, static_cast<float>(points.normals[i][axis]));
     }
     if (has_classes) out += static_cast<char>(static_cast<std::uint8_t>(points.classes[i]));
     if (has_radii) append_float(out, points.radii[i]);

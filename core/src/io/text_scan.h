@@ -105,9 +105,9 @@ inline std::unexpected<Error> line_error(std::string_view format, std::size_t li
 
 inline std::unexpected<Error> limit_error(std::string_view limit, std::size_t value,
                                           std::string_view what) {
-  return make_error(ErrorCode::kLimitExceeded, std::string(what) + " exceeds " +
-                                                   std::string(limit) + " = " +
-                                                   std::to_string(value));
+  return make_error(
+      ErrorCode::kLimitExceeded,
+      std::string(what) + " exceeds " + std::string(limit) + " = " + std::to_string(value));
 }
 
 }  // namespace bluedart::core::io::detail

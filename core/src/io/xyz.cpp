@@ -16,8 +16,8 @@ constexpr std::string_view kFormat = "XYZ";
 
 void append_number(std::string& out, double value) {
   char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value,
-                                    std::chars_format::general, 9);
+  const auto result =
+      std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::general, 9);
   out.append(buffer, result.ptr);
 }
 
@@ -51,9 +51,9 @@ Result<PointSet> read_xyz_points(std::string_view bytes, const ReadOptions& opti
       ++count;
     }
     if (count != 3 && count != 6) {
-      return line_error(kFormat, lines.line_number(),
-                        "expected 3 (x y z) or 6 (x y z nx ny nz) values, got " +
-                            std::to_string(count));
+      return line_error(
+          kFormat, lines.line_number(),
+          "expected 3 (x y z) or 6 (x y z nx ny nz) values, got " + std::to_string(count));
     }
     if (values_per_line == 0) values_per_line = count;
     if (count != values_per_line) {
