@@ -72,8 +72,7 @@ double triangle_area(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const E
   return 0.5 * (b - a).cross(c - a).norm();
 }
 
-// Welds bit-identical positions among the vertices marked in `is_referenced`. Returns the
-// representative of each vertex (itself when not welded).
+// splitmix64's finaliser: a cheap, well-mixed 64-bit hash step.
 std::uint64_t mix64(std::uint64_t x) {
   x ^= x >> 30;
   x *= 0xbf58476d1ce4e5b9ull;
@@ -112,21 +111,29 @@ void sort_by_hash(std::vector<std::uint64_t>& items) {
 }
 
 // Groups the items (hash << 32 | payload, sorted by hash with payloads ascending inside a hash)
-// into runs of equal hash and calls same(a, b) only within a run, to tell true matches from
-// hash collisions. For each payload that equals an earlier one, calls on_match(later, first).
+// into runs of equal hash and tells true matches from hash collisions with same(a, b). Each
+// payload is compared with the first payload of every distinct value seen so far in its run
+// (so identical copies cost one comparison each); for a payload equal to an earlier one,
+// calls on_match(later, first).
 template <class Same, class OnMatch>
 void match_equal(const std::vector<std::uint64_t>& items, Same same, OnMatch on_match) {
+  std::vector<std::uint32_t> firsts;  // first payload of each distinct value in the run
   for (std::size_t begin = 0; begin < items.size();) {
     std::size_t end = begin + 1;
     while (end < items.size() && (items[end] >> 32) == (items[begin] >> 32)) ++end;
-    for (std::size_t i = begin + 1; i < end; ++i) {
-      const auto later = static_cast<std::uint32_t>(items[i]);
-      for (std::size_t j = begin; j < i; ++j) {
-        const auto earlier = static_cast<std::uint32_t>(items[j]);
-        if (same(earlier, later)) {
-          on_match(later, earlier);
-          break;
+    if (end - begin > 1) {
+      firsts.assign(1, static_cast<std::uint32_t>(items[begin]));
+      for (std::size_t i = begin + 1; i < end; ++i) {
+        const auto later = static_cast<std::uint32_t>(items[i]);
+        bool is_match = false;
+        for (std::uint32_t first : firsts) {
+          if (same(first, later)) {
+            on_match(later, first);
+            is_match = true;
+            break;
+          }
         }
+        if (!is_match) firsts.push_back(later);
       }
     }
     begin = end;

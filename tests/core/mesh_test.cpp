@@ -196,6 +196,23 @@ TEST(CheckMesh, DuplicateFacesAreDroppedWhateverTheWinding) {
   EXPECT_EQ(checked->mesh.faces[0], (std::array<VertexIndex, 3>{0, 2, 1}));
 }
 
+TEST(CheckMesh, ManyCopiesOfOneTriangleCollapseToOne) {
+  TriangleMesh mesh;
+  const std::size_t copies = 20000;
+  for (std::size_t i = 0; i < copies; ++i) {
+    const VertexIndex base = static_cast<VertexIndex>(mesh.positions.size());
+    mesh.positions.insert(mesh.positions.end(), {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}});
+    mesh.faces.push_back(i % 2 ? std::array<VertexIndex, 3>{base, base + 1, base + 2}
+                               : std::array<VertexIndex, 3>{base + 2, base + 1, base});
+  }
+  const auto checked = check_mesh(mesh);
+  ASSERT_TRUE(checked.has_value());
+  EXPECT_EQ(checked->report.welded_vertices, 3 * copies - 3);
+  EXPECT_EQ(checked->report.duplicate_faces, copies - 1);
+  EXPECT_EQ(checked->report.output_faces, 1u);
+  EXPECT_EQ(checked->report.boundary_edges, 3u);
+}
+
 TEST(CheckMesh, UnusedVerticesAreRemovedAndFacesRemapped) {
   TriangleMesh mesh;
   mesh.positions = {{9, 9, 9}, {0, 0, 0}, {8, 8, 8}, {1, 0, 0}, {0, 1, 0}};
