@@ -386,99 +386,113 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
     faces.push_back(face);
   }
 
-  // Phase 4: drop duplicate faces (same vertex set, any order or winding); the first stays.
-  // Faces are hashed by their sorted vertex triple and radix-sorted by hash.
-  {
-    const auto sorted_triple = [&](std::size_t f) {
-      std::array<VertexIndex, 3> t = faces[f];
-      if (t[0] > t[1]) std::swap(t[0], t[1]);
-      if (t[1] > t[2]) std::swap(t[1], t[2]);
-      if (t[0] > t[1]) std::swap(t[0], t[1]);
-      return t;
-    };
-    std::vector<std::uint64_t> items(faces.size());
-    for (std::size_t f = 0; f < faces.size(); ++f) {
-      const std::array<VertexIndex, 3> t = sorted_triple(f);
-      const std::uint64_t hash = mix64((static_cast<std::uint64_t>(t[0]) << 32 | t[1]) ^
-                                       mix64(t[2] + 0x9e3779b97f4a7c15ull));
-      items[f] = (hash & 0xffffffff00000000ull) | f;
-    }
-    sort_by_hash(items);
-    std::vector<bool> is_duplicate(faces.size(), false);
-    match_equal(
-        items,
-        [&](std::uint32_t a, std::uint32_t b) { return sorted_triple(a) == sorted_triple(b); },
-        [&](std::uint32_t later, std::uint32_t) { is_duplicate[later] = true; });
-    std::size_t kept = 0;
-    for (std::size_t f = 0; f < faces.size(); ++f) {
-      if (is_duplicate[f]) {
-        ++report.duplicate_faces;
-      } else {
-        faces[kept++] = faces[f];
-      }
-    }
-    faces.resize(kept);
-  }
-
   if (faces.empty()) {
-    return make_error(ErrorCode::kBadInput,
-                      "mesh has no non-degenerate faces (" + std::to_string(input_face_count) +
-                          " input faces, " + std::to_string(report.degenerate_faces) +
-                          " degenerate, " + std::to_string(report.duplicate_faces) + " duplicate)");
+    return make_error(ErrorCode::kBadInput, "mesh has no non-degenerate faces (" +
+                                                std::to_string(input_face_count) +
+                                                " input faces, all degenerate)");
   }
 
-  // Phase 5: compact the vertices the remaining faces use, keeping their input order.
+  // Phase 4: compact the vertices the remaining faces use, keeping their input order.
   std::vector<VertexIndex> new_index(vertex_count, kNoVertex);
   for (const auto& face : faces) {
     for (VertexIndex v : face) new_index[v] = 0;
   }
   CheckedMesh checked;
-  for (std::size_t v = 0; v < vertex_count; ++v) {
-    if (new_index[v] == kNoVertex) continue;
-    new_index[v] = static_cast<VertexIndex>(checked.mesh.positions.size());
-    checked.mesh.positions.push_back(mesh.positions[v]);
+  {
+    std::size_t used = 0;
+    for (std::size_t v = 0; v < vertex_count; ++v) used += new_index[v] != kNoVertex;
+    checked.mesh.positions.resize(used);
+    VertexIndex next = 0;
+    for (std::size_t v = 0; v < vertex_count; ++v) {
+      if (new_index[v] == kNoVertex) continue;
+      checked.mesh.positions[next] = mesh.positions[v];
+      new_index[v] = next++;
+    }
   }
   for (auto& face : faces) {
     for (VertexIndex& v : face) v = new_index[v];
   }
-  checked.mesh.faces = std::move(faces);
-  const std::vector<std::array<VertexIndex, 3>>& out_faces = checked.mesh.faces;
   const std::size_t out_vertex_count = checked.mesh.positions.size();
   report.output_vertices = out_vertex_count;
-  report.output_faces = out_faces.size();
   report.unused_vertices = vertex_count - report.welded_vertices - out_vertex_count;
 
-  // Phase 6: edge and vertex topology, one vertex at a time. Every face at v contributes its
-  // two other vertices to v's link. An edge (v, x) has as many faces as x occurs in the link
-  // (counted at the lower endpoint). Faces at v sharing an edge (v, x) belong to one fan; a
-  // vertex with more than one fan is pinched (non-manifold vertex).
+  // Phase 5: duplicate faces and edge/vertex topology, one vertex at a time, in increasing
+  // order. The faces at v are listed with their two other vertices.
+  // - A face is owned by its lowest vertex, which is visited before its other two: there, faces
+  //   with the same other pair are duplicates (same vertex set, any winding); the first in input
+  //   order stays, the others are marked and skipped everywhere after.
+  // - An edge (v, x) has as many faces as x occurs among the other vertices (counted at the
+  //   lower endpoint): one is a boundary edge, three or more a non-manifold edge.
+  // - Faces at v sharing an edge (v, x) belong to one fan; more than one fan is a pinched
+  //   (non-manifold) vertex.
+  std::vector<bool> is_duplicate(faces.size(), false);
   {
     // Counts, inclusive prefix sums (row ends), then each row filled from its end, which
-    // leaves link_start[v] at the start of row v.
+    // leaves link_start[v] at the start of row v with the faces in input order.
     std::vector<std::uint32_t> link_start(out_vertex_count + 1, 0);
-    for (const auto& face : out_faces) {
+    for (const auto& face : faces) {
       for (VertexIndex v : face) ++link_start[v];
     }
     for (std::size_t v = 1; v < out_vertex_count; ++v) link_start[v] += link_start[v - 1];
     link_start[out_vertex_count] = link_start[out_vertex_count - 1];
     std::vector<FaceIndex> link(link_start[out_vertex_count]);  // faces at each vertex
-    for (FaceIndex f = static_cast<FaceIndex>(out_faces.size()); f-- > 0;) {
-      for (VertexIndex v : out_faces[f]) link[--link_start[v]] = f;
+    for (FaceIndex f = static_cast<FaceIndex>(faces.size()); f-- > 0;) {
+      for (VertexIndex v : faces[f]) link[--link_start[v]] = f;
     }
-    std::vector<std::uint64_t> ends;        // (link vertex << 32) | local face slot
-    std::vector<std::uint32_t> fan_parent;  // local disjoint sets over v's faces
+    struct Corner {
+      FaceIndex face;
+      VertexIndex low, high;  // the face's two other vertices, sorted
+    };
+    std::vector<Corner> corners;
+    std::vector<Corner> owned;
+    std::vector<std::uint64_t> ends;        // (other vertex << 32) | local corner slot
+    std::vector<std::uint32_t> fan_parent;  // local disjoint sets over v's corners
     const auto find = [&](std::uint32_t x) {
       while (fan_parent[x] != x) x = fan_parent[x] = fan_parent[fan_parent[x]];
       return x;
     };
     for (std::size_t v = 0; v < out_vertex_count; ++v) {
-      const std::uint32_t first = link_start[v];
-      const std::uint32_t degree = link_start[v + 1] - first;
+      corners.clear();
+      std::size_t owned_count = 0;
+      for (std::uint32_t i = link_start[v]; i < link_start[v + 1]; ++i) {
+        const FaceIndex f = link[i];
+        if (is_duplicate[f]) continue;
+        const auto& face = faces[f];
+        const std::uint32_t slot = face[0] == v ? 0 : (face[1] == v ? 1 : 2);
+        VertexIndex a = face[(slot + 1) % 3];
+        VertexIndex b = face[(slot + 2) % 3];
+        if (a > b) std::swap(a, b);
+        owned_count += a > v;
+        corners.push_back({f, a, b});
+      }
+      if (owned_count >= 2) {
+        // Duplicates among the faces v owns: sort by (pair, face) and mark repeats.
+        owned.clear();
+        for (const Corner& c : corners) {
+          if (c.low > v) owned.push_back(c);
+        }
+        sort_small(owned.begin(), owned.end(), [](const Corner& x, const Corner& y) {
+          if (x.low != y.low) return x.low < y.low;
+          if (x.high != y.high) return x.high < y.high;
+          return x.face < y.face;
+        });
+        bool has_duplicate = false;
+        for (std::size_t i = 1; i < owned.size(); ++i) {
+          if (owned[i].low == owned[i - 1].low && owned[i].high == owned[i - 1].high) {
+            is_duplicate[owned[i].face] = true;
+            has_duplicate = true;
+            ++report.duplicate_faces;
+          }
+        }
+        if (has_duplicate) {
+          std::erase_if(corners, [&](const Corner& c) { return is_duplicate[c.face]; });
+        }
+      }
+      const std::uint32_t degree = static_cast<std::uint32_t>(corners.size());
       ends.clear();
       for (std::uint32_t i = 0; i < degree; ++i) {
-        for (VertexIndex other : out_faces[link[first + i]]) {
-          if (other != v) ends.push_back((static_cast<std::uint64_t>(other) << 32) | i);
-        }
+        ends.push_back((static_cast<std::uint64_t>(corners[i].low) << 32) | i);
+        ends.push_back((static_cast<std::uint64_t>(corners[i].high) << 32) | i);
       }
       sort_small(ends.begin(), ends.end(), std::less<std::uint64_t>());
       fan_parent.resize(degree);
@@ -506,7 +520,19 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
     }
   }
 
-  // Phase 7: connected components by shared vertices.
+  // Drop the duplicates found above.
+  {
+    std::size_t kept = 0;
+    for (std::size_t f = 0; f < faces.size(); ++f) {
+      if (!is_duplicate[f]) faces[kept++] = faces[f];
+    }
+    faces.resize(kept);
+  }
+  checked.mesh.faces = std::move(faces);
+  const std::vector<std::array<VertexIndex, 3>>& out_faces = checked.mesh.faces;
+  report.output_faces = out_faces.size();
+
+  // Phase 6: connected components by shared vertices.
   {
     DisjointSets vertices(out_vertex_count);
     std::size_t components = out_vertex_count;
