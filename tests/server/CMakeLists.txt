@@ -1,0 +1,17 @@
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+
+bluedart_add_test(server_config_test SOURCES config_test.cpp LIBS bluedart::server)
+bluedart_add_test(server_service_test SOURCES service_test.cpp
+  LIBS bluedart::server bluedart::client PkgConfig::HTTPLIB)
+bluedart_add_test(server_end_to_end_test SOURCES end_to_end_test.cpp
+  LIBS bluedart::server bluedart::client)
+bluedart_add_test(server_process_test SOURCES drain_process_test.cpp
+  LIBS bluedart::client bluedart::core)
+target_compile_definitions(server_process_test PRIVATE
+  BLUEDART_SERVER_BINARY="$<TARGET_FILE:bluedart-server>")
+add_dependencies(server_process_test bluedart-server)
+bluedart_add_test(server_api_doc_test SOURCES api_doc_test.cpp
+  LIBS bluedart::server bluedart::client)
+target_compile_definitions(server_api_doc_test PRIVATE
+  BLUEDART_API_DOC="${PROJECT_SOURCE_DIR}/proto/API.md")
