@@ -1,5 +1,6 @@
 #include "bluedart/core/mesh.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -7,11 +8,8 @@
 #include <functional>
 #include <numeric>
 #include <string>
-#include <unordered_map>
 #include <utility>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 namespace bluedart::core {
 
@@ -70,13 +68,11 @@ std::string format_double(double value) {
   return buffer;
 }
 
-double triangle_area(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                     const Eigen::Vector3d& c) {
+double triangle_area(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   return 0.5 * (b - a).cross(c - a).norm();
 }
 
-// Welds bit-identical positions among the vertices marked in `is_referenced`. Returns the
-// representative of each vertex (itself when not welded).
+// splitmix64's finaliser: a cheap, well-mixed 64-bit hash step.
 std::uint64_t mix64(std::uint64_t x) {
   x ^= x >> 30;
   x *= 0xbf58476d1ce4e5b9ull;
@@ -115,21 +111,29 @@ void sort_by_hash(std::vector<std::uint64_t>& items) {
 }
 
 // Groups the items (hash << 32 | payload, sorted by hash with payloads ascending inside a hash)
-// into runs of equal hash and calls same(a, b) only within a run, to tell true matches from
-// hash collisions. For each payload that equals an earlier one, calls on_match(later, first).
+// into runs of equal hash and tells true matches from hash collisions with same(a, b). Each
+// payload is compared with the first payload of every distinct value seen so far in its run
+// (so identical copies cost one comparison each); for a payload equal to an earlier one,
+// calls on_match(later, first).
 template <class Same, class OnMatch>
 void match_equal(const std::vector<std::uint64_t>& items, Same same, OnMatch on_match) {
+  std::vector<std::uint32_t> firsts;  // first payload of each distinct value in the run
   for (std::size_t begin = 0; begin < items.size();) {
     std::size_t end = begin + 1;
     while (end < items.size() && (items[end] >> 32) == (items[begin] >> 32)) ++end;
-    for (std::size_t i = begin + 1; i < end; ++i) {
-      const auto later = static_cast<std::uint32_t>(items[i]);
-      for (std::size_t j = begin; j < i; ++j) {
-        const auto earlier = static_cast<std::uint32_t>(items[j]);
-        if (same(earlier, later)) {
-          on_match(later, earlier);
-          break;
+    if (end - begin > 1) {
+      firsts.assign(1, static_cast<std::uint32_t>(items[begin]));
+      for (std::size_t i = begin + 1; i < end; ++i) {
+        const auto later = static_cast<std::uint32_t>(items[i]);
+        bool is_match = false;
+        for (std::uint32_t first : firsts) {
+          if (same(first, later)) {
+            on_match(later, first);
+            is_match = true;
+            break;
+          }
         }
+        if (!is_match) firsts.push_back(later);
       }
     }
     begin = end;
@@ -163,45 +167,82 @@ struct CellKey {
   std::int64_t x, y, z;
   bool operator==(const CellKey&) const = default;
 };
-struct CellKeyHash {
-  std::size_t operator()(const CellKey& key) const {
-    std::uint64_t h = static_cast<std::uint64_t>(key.x) * 0x9E3779B97F4A7C15ull;
-    h ^= static_cast<std::uint64_t>(key.y) * 0xC2B2AE3D27D4EB4Full + (h << 6) + (h >> 2);
-    h ^= static_cast<std::uint64_t>(key.z) * 0x165667B19E3779F9ull + (h << 6) + (h >> 2);
-    return static_cast<std::size_t>(h);
+
+// Open-addressing map from grid cell to the newest representative in it (linear probing; it
+// never holds more than half its capacity).
+class CellTable {
+ public:
+  explicit CellTable(std::size_t max_entries) {
+    std::size_t capacity = 16;
+    while (capacity < 2 * max_entries) capacity *= 2;
+    slots_.resize(capacity);
+    mask_ = capacity - 1;
   }
+  // The head of `cell`, kNoVertex when empty.
+  VertexIndex find(const CellKey& cell) const {
+    for (std::size_t i = hash(cell) & mask_;; i = (i + 1) & mask_) {
+      if (slots_[i].head == kNoVertex) return kNoVertex;
+      if (slots_[i].cell == cell) return slots_[i].head;
+    }
+  }
+  // Sets the head of `cell` and returns the previous one (kNoVertex when new).
+  VertexIndex exchange(const CellKey& cell, VertexIndex head) {
+    for (std::size_t i = hash(cell) & mask_;; i = (i + 1) & mask_) {
+      if (slots_[i].head == kNoVertex) {
+        slots_[i] = {cell, head};
+        return kNoVertex;
+      }
+      if (slots_[i].cell == cell) return std::exchange(slots_[i].head, head);
+    }
+  }
+
+ private:
+  struct Slot {
+    CellKey cell{0, 0, 0};
+    VertexIndex head = kNoVertex;
+  };
+  static std::size_t hash(const CellKey& cell) {
+    return static_cast<std::size_t>(mix64(
+        static_cast<std::uint64_t>(cell.x) ^
+        mix64(static_cast<std::uint64_t>(cell.y) ^ mix64(static_cast<std::uint64_t>(cell.z)))));
+  }
+  std::vector<Slot> slots_;
+  std::size_t mask_ = 0;
 };
 
-// Welds referenced vertices closer than `distance` to an earlier representative, found through
-// a uniform grid of cell size `distance` (27 neighbouring cells per query).
+// Welds referenced vertices closer than `distance` to an earlier representative (greedy, in
+// index order). Grid cells are 2 * distance wide, so a neighbour in range lies in the vertex's
+// cell or, per axis, the adjacent cell on the side of the vertex's half: 8 cells per query.
 std::vector<VertexIndex> weld_within(const std::vector<Eigen::Vector3d>& positions,
                                      const std::vector<bool>& is_referenced,
                                      const Eigen::Vector3d& origin, double distance) {
   std::vector<VertexIndex> representative(positions.size());
   std::iota(representative.begin(), representative.end(), VertexIndex{0});
-  std::unordered_map<CellKey, VertexIndex, CellKeyHash> cell_head;
+  std::size_t referenced = 0;
+  for (std::size_t v = 0; v < positions.size(); ++v) referenced += is_referenced[v];
+  CellTable table(referenced);
   std::vector<VertexIndex> next_in_cell(positions.size(), kNoVertex);
   const double squared = distance * distance;
-  const auto cell_of = [&](const Eigen::Vector3d& p) {
-    return CellKey{static_cast<std::int64_t>(std::floor((p.x() - origin.x()) / distance)),
-                   static_cast<std::int64_t>(std::floor((p.y() - origin.y()) / distance)),
-                   static_cast<std::int64_t>(std::floor((p.z() - origin.z()) / distance))};
-  };
+  const double cell_size = 2.0 * distance;
   for (VertexIndex v = 0; v < positions.size(); ++v) {
     if (!is_referenced[v]) continue;
-    const CellKey cell = cell_of(positions[v]);
+    std::int64_t cell[3];
+    std::int64_t step[3];
+    for (int axis = 0; axis < 3; ++axis) {
+      const double scaled = (positions[v][axis] - origin[axis]) / cell_size;
+      const double floor = std::floor(scaled);
+      cell[axis] = static_cast<std::int64_t>(floor);
+      step[axis] = scaled - floor < 0.5 ? -1 : 1;
+    }
     VertexIndex found = kNoVertex;
-    for (std::int64_t dx = -1; dx <= 1 && found == kNoVertex; ++dx) {
-      for (std::int64_t dy = -1; dy <= 1 && found == kNoVertex; ++dy) {
-        for (std::int64_t dz = -1; dz <= 1 && found == kNoVertex; ++dz) {
-          const auto it = cell_head.find(CellKey{cell.x + dx, cell.y + dy, cell.z + dz});
-          if (it == cell_head.end()) continue;
-          for (VertexIndex r = it->second; r != kNoVertex; r = next_in_cell[r]) {
-            if ((positions[r] - positions[v]).squaredNorm() <= squared) {
-              found = r;
-              break;
-            }
-          }
+    for (int corner = 0; corner < 8 && found == kNoVertex; ++corner) {
+      const CellKey key{cell[0] + ((corner & 1) ? step[0] : 0),
+                        cell[1] + ((corner & 2) ? step[1] : 0),
+                        cell[2] + ((corner & 4) ? step[2] : 0)};
+      for (VertexIndex r = table.find(key); r != kNoVertex; r = next_in_cell[r]) {
+        if ((positions[r] - positions[v]).squaredNorm() <= squared) {
+          found = r;
+          break;
         }
       }
     }
@@ -209,11 +250,7 @@ std::vector<VertexIndex> weld_within(const std::vector<Eigen::Vector3d>& positio
       representative[v] = found;
       continue;
     }
-    auto [it, inserted] = cell_head.try_emplace(cell, v);
-    if (!inserted) {
-      next_in_cell[v] = it->second;
-      it->second = v;
-    }
+    next_in_cell[v] = table.exchange(CellKey{cell[0], cell[1], cell[2]}, v);
   }
   return representative;
 }
@@ -256,21 +293,21 @@ BoundingBox bounding_box(const TriangleMesh& mesh) {
 
 Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions& options) {
   if (!(options.weld_tolerance >= 0.0 && options.weld_tolerance <= 1e-3)) {
-    return make_error(ErrorCode::kInvalidArgument,
-                      "weld_tolerance " + format_double(options.weld_tolerance) +
-                          " is outside [0, 1e-3]");
+    return make_error(
+        ErrorCode::kInvalidArgument,
+        "weld_tolerance " + format_double(options.weld_tolerance) + " is outside [0, 1e-3]");
   }
   if (!(options.min_face_area >= 0.0 && options.min_face_area <= 1e-6)) {
-    return make_error(ErrorCode::kInvalidArgument,
-                      "min_face_area " + format_double(options.min_face_area) +
-                          " is outside [0, 1e-6]");
+    return make_error(
+        ErrorCode::kInvalidArgument,
+        "min_face_area " + format_double(options.min_face_area) + " is outside [0, 1e-6]");
   }
   const std::size_t vertex_count = mesh.positions.size();
   const std::size_t input_face_count = mesh.faces.size();
   if (vertex_count == 0 || input_face_count == 0) {
-    return make_error(ErrorCode::kBadInput,
-                      "mesh is empty: " + std::to_string(vertex_count) + " vertices, " +
-                          std::to_string(input_face_count) + " faces");
+    return make_error(ErrorCode::kBadInput, "mesh is empty: " + std::to_string(vertex_count) +
+                                                " vertices, " + std::to_string(input_face_count) +
+                                                " faces");
   }
   if (vertex_count >= kNoVertex || input_face_count >= 0x55555555u) {
     // Face corners (3 per face) are 32-bit union-find elements.
@@ -290,8 +327,7 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
     for (int axis = 0; axis < 3; ++axis) {
       if (!std::isfinite(p[axis])) {
         return make_error(ErrorCode::kBadInput, "vertex " + std::to_string(v) + " coordinate " +
-                                                    "xyz"[axis] + " is " +
-                                                    format_double(p[axis]));
+                                                    "xyz"[axis] + " is " + format_double(p[axis]));
       }
     }
   }
@@ -300,10 +336,10 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
     for (int corner = 0; corner < 3; ++corner) {
       const VertexIndex v = mesh.faces[f][corner];
       if (v >= vertex_count) {
-        return make_error(ErrorCode::kBadInput,
-                          "face " + std::to_string(f) + " index " + std::to_string(v) +
-                              " is out of range (mesh has " + std::to_string(vertex_count) +
-                              " vertices)");
+        return make_error(ErrorCode::kBadInput, "face " + std::to_string(f) + " index " +
+                                                    std::to_string(v) +
+                                                    " is out of range (mesh has " +
+                                                    std::to_string(vertex_count) + " vertices)");
       }
       is_referenced[v] = true;
     }
@@ -341,8 +377,8 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
       ++report.degenerate_faces;
       continue;
     }
-    const double area = triangle_area(mesh.positions[face[0]], mesh.positions[face[1]],
-                                      mesh.positions[face[2]]);
+    const double area =
+        triangle_area(mesh.positions[face[0]], mesh.positions[face[1]], mesh.positions[face[2]]);
     if (!(area > 0.0) || area < min_area) {
       ++report.degenerate_faces;
       continue;
@@ -350,99 +386,113 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
     faces.push_back(face);
   }
 
-  // Phase 4: drop duplicate faces (same vertex set, any order or winding); the first stays.
-  // Faces are hashed by their sorted vertex triple and radix-sorted by hash.
-  {
-    const auto sorted_triple = [&](std::size_t f) {
-      std::array<VertexIndex, 3> t = faces[f];
-      if (t[0] > t[1]) std::swap(t[0], t[1]);
-      if (t[1] > t[2]) std::swap(t[1], t[2]);
-      if (t[0] > t[1]) std::swap(t[0], t[1]);
-      return t;
-    };
-    std::vector<std::uint64_t> items(faces.size());
-    for (std::size_t f = 0; f < faces.size(); ++f) {
-      const std::array<VertexIndex, 3> t = sorted_triple(f);
-      const std::uint64_t hash = mix64((static_cast<std::uint64_t>(t[0]) << 32 | t[1]) ^
-                                       mix64(t[2] + 0x9e3779b97f4a7c15ull));
-      items[f] = (hash & 0xffffffff00000000ull) | f;
-    }
-    sort_by_hash(items);
-    std::vector<bool> is_duplicate(faces.size(), false);
-    match_equal(
-        items, [&](std::uint32_t a, std::uint32_t b) { return sorted_triple(a) == sorted_triple(b); },
-        [&](std::uint32_t later, std::uint32_t) { is_duplicate[later] = true; });
-    std::size_t kept = 0;
-    for (std::size_t f = 0; f < faces.size(); ++f) {
-      if (is_duplicate[f]) {
-        ++report.duplicate_faces;
-      } else {
-        faces[kept++] = faces[f];
-      }
-    }
-    faces.resize(kept);
-  }
-
   if (faces.empty()) {
-    return make_error(ErrorCode::kBadInput,
-                      "mesh has no non-degenerate faces (" + std::to_string(input_face_count) +
-                          " input faces, " + std::to_string(report.degenerate_faces) +
-                          " degenerate, " + std::to_string(report.duplicate_faces) +
-                          " duplicate)");
+    return make_error(ErrorCode::kBadInput, "mesh has no non-degenerate faces (" +
+                                                std::to_string(input_face_count) +
+                                                " input faces, all degenerate)");
   }
 
-  // Phase 5: compact the vertices the remaining faces use, keeping their input order.
+  // Phase 4: compact the vertices the remaining faces use, keeping their input order.
   std::vector<VertexIndex> new_index(vertex_count, kNoVertex);
   for (const auto& face : faces) {
     for (VertexIndex v : face) new_index[v] = 0;
   }
   CheckedMesh checked;
-  for (std::size_t v = 0; v < vertex_count; ++v) {
-    if (new_index[v] == kNoVertex) continue;
-    new_index[v] = static_cast<VertexIndex>(checked.mesh.positions.size());
-    checked.mesh.positions.push_back(mesh.positions[v]);
+  {
+    std::size_t used = 0;
+    for (std::size_t v = 0; v < vertex_count; ++v) used += new_index[v] != kNoVertex;
+    checked.mesh.positions.resize(used);
+    VertexIndex next = 0;
+    for (std::size_t v = 0; v < vertex_count; ++v) {
+      if (new_index[v] == kNoVertex) continue;
+      checked.mesh.positions[next] = mesh.positions[v];
+      new_index[v] = next++;
+    }
   }
   for (auto& face : faces) {
     for (VertexIndex& v : face) v = new_index[v];
   }
-  checked.mesh.faces = std::move(faces);
-  const std::vector<std::array<VertexIndex, 3>>& out_faces = checked.mesh.faces;
   const std::size_t out_vertex_count = checked.mesh.positions.size();
   report.output_vertices = out_vertex_count;
-  report.output_faces = out_faces.size();
   report.unused_vertices = vertex_count - report.welded_vertices - out_vertex_count;
 
-  // Phase 6: edge and vertex topology, one vertex at a time. Every face at v contributes its
-  // two other vertices to v's link. An edge (v, x) has as many faces as x occurs in the link
-  // (counted at the lower endpoint). Faces at v sharing an edge (v, x) belong to one fan; a
-  // vertex with more than one fan is pinched (non-manifold vertex).
+  // Phase 5: duplicate faces and edge/vertex topology, one vertex at a time, in increasing
+  // order. The faces at v are listed with their two other vertices.
+  // - A face is owned by its lowest vertex, which is visited before its other two: there, faces
+  //   with the same other pair are duplicates (same vertex set, any winding); the first in input
+  //   order stays, the others are marked and skipped everywhere after.
+  // - An edge (v, x) has as many faces as x occurs among the other vertices (counted at the
+  //   lower endpoint): one is a boundary edge, three or more a non-manifold edge.
+  // - Faces at v sharing an edge (v, x) belong to one fan; more than one fan is a pinched
+  //   (non-manifold) vertex.
+  std::vector<bool> is_duplicate(faces.size(), false);
   {
     // Counts, inclusive prefix sums (row ends), then each row filled from its end, which
-    // leaves link_start[v] at the start of row v.
+    // leaves link_start[v] at the start of row v with the faces in input order.
     std::vector<std::uint32_t> link_start(out_vertex_count + 1, 0);
-    for (const auto& face : out_faces) {
+    for (const auto& face : faces) {
       for (VertexIndex v : face) ++link_start[v];
     }
     for (std::size_t v = 1; v < out_vertex_count; ++v) link_start[v] += link_start[v - 1];
     link_start[out_vertex_count] = link_start[out_vertex_count - 1];
     std::vector<FaceIndex> link(link_start[out_vertex_count]);  // faces at each vertex
-    for (FaceIndex f = static_cast<FaceIndex>(out_faces.size()); f-- > 0;) {
-      for (VertexIndex v : out_faces[f]) link[--link_start[v]] = f;
+    for (FaceIndex f = static_cast<FaceIndex>(faces.size()); f-- > 0;) {
+      for (VertexIndex v : faces[f]) link[--link_start[v]] = f;
     }
-    std::vector<std::uint64_t> ends;       // (link vertex << 32) | local face slot
-    std::vector<std::uint32_t> fan_parent;  // local disjoint sets over v's faces
+    struct Corner {
+      FaceIndex face;
+      VertexIndex low, high;  // the face's two other vertices, sorted
+    };
+    std::vector<Corner> corners;
+    std::vector<Corner> owned;
+    std::vector<std::uint64_t> ends;        // (other vertex << 32) | local corner slot
+    std::vector<std::uint32_t> fan_parent;  // local disjoint sets over v's corners
     const auto find = [&](std::uint32_t x) {
       while (fan_parent[x] != x) x = fan_parent[x] = fan_parent[fan_parent[x]];
       return x;
     };
     for (std::size_t v = 0; v < out_vertex_count; ++v) {
-      const std::uint32_t first = link_start[v];
-      const std::uint32_t degree = link_start[v + 1] - first;
+      corners.clear();
+      std::size_t owned_count = 0;
+      for (std::uint32_t i = link_start[v]; i < link_start[v + 1]; ++i) {
+        const FaceIndex f = link[i];
+        if (is_duplicate[f]) continue;
+        const auto& face = faces[f];
+        const std::uint32_t slot = face[0] == v ? 0 : (face[1] == v ? 1 : 2);
+        VertexIndex a = face[(slot + 1) % 3];
+        VertexIndex b = face[(slot + 2) % 3];
+        if (a > b) std::swap(a, b);
+        owned_count += a > v;
+        corners.push_back({f, a, b});
+      }
+      if (owned_count >= 2) {
+        // Duplicates among the faces v owns: sort by (pair, face) and mark repeats.
+        owned.clear();
+        for (const Corner& c : corners) {
+          if (c.low > v) owned.push_back(c);
+        }
+        sort_small(owned.begin(), owned.end(), [](const Corner& x, const Corner& y) {
+          if (x.low != y.low) return x.low < y.low;
+          if (x.high != y.high) return x.high < y.high;
+          return x.face < y.face;
+        });
+        bool has_duplicate = false;
+        for (std::size_t i = 1; i < owned.size(); ++i) {
+          if (owned[i].low == owned[i - 1].low && owned[i].high == owned[i - 1].high) {
+            is_duplicate[owned[i].face] = true;
+            has_duplicate = true;
+            ++report.duplicate_faces;
+          }
+        }
+        if (has_duplicate) {
+          std::erase_if(corners, [&](const Corner& c) { return is_duplicate[c.face]; });
+        }
+      }
+      const std::uint32_t degree = static_cast<std::uint32_t>(corners.size());
       ends.clear();
       for (std::uint32_t i = 0; i < degree; ++i) {
-        for (VertexIndex other : out_faces[link[first + i]]) {
-          if (other != v) ends.push_back((static_cast<std::uint64_t>(other) << 32) | i);
-        }
+        ends.push_back((static_cast<std::uint64_t>(corners[i].low) << 32) | i);
+        ends.push_back((static_cast<std::uint64_t>(corners[i].high) << 32) | i);
       }
       sort_small(ends.begin(), ends.end(), std::less<std::uint64_t>());
       fan_parent.resize(degree);
@@ -470,7 +520,19 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
     }
   }
 
-  // Phase 7: connected components by shared vertices.
+  // Drop the duplicates found above.
+  {
+    std::size_t kept = 0;
+    for (std::size_t f = 0; f < faces.size(); ++f) {
+      if (!is_duplicate[f]) faces[kept++] = faces[f];
+    }
+    faces.resize(kept);
+  }
+  checked.mesh.faces = std::move(faces);
+  const std::vector<std::array<VertexIndex, 3>>& out_faces = checked.mesh.faces;
+  report.output_faces = out_faces.size();
+
+  // Phase 6: connected components by shared vertices.
   {
     DisjointSets vertices(out_vertex_count);
     std::size_t components = out_vertex_count;

@@ -1,14 +1,13 @@
 #include "bluedart/core/mesh.h"
 
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
 #include <random>
 
-#include <gtest/gtest.h>
-
 #include "bluedart/core/shapes.h"
-
-#include <Eigen/Geometry>
 
 namespace bluedart::core {
 namespace {
@@ -197,6 +196,23 @@ TEST(CheckMesh, DuplicateFacesAreDroppedWhateverTheWinding) {
   EXPECT_EQ(checked->mesh.faces[0], (std::array<VertexIndex, 3>{0, 2, 1}));
 }
 
+TEST(CheckMesh, ManyCopiesOfOneTriangleCollapseToOne) {
+  TriangleMesh mesh;
+  const std::size_t copies = 20000;
+  for (std::size_t i = 0; i < copies; ++i) {
+    const VertexIndex base = static_cast<VertexIndex>(mesh.positions.size());
+    mesh.positions.insert(mesh.positions.end(), {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}});
+    mesh.faces.push_back(i % 2 ? std::array<VertexIndex, 3>{base, base + 1, base + 2}
+                               : std::array<VertexIndex, 3>{base + 2, base + 1, base});
+  }
+  const auto checked = check_mesh(mesh);
+  ASSERT_TRUE(checked.has_value());
+  EXPECT_EQ(checked->report.welded_vertices, 3 * copies - 3);
+  EXPECT_EQ(checked->report.duplicate_faces, copies - 1);
+  EXPECT_EQ(checked->report.output_faces, 1u);
+  EXPECT_EQ(checked->report.boundary_edges, 3u);
+}
+
 TEST(CheckMesh, UnusedVerticesAreRemovedAndFacesRemapped) {
   TriangleMesh mesh;
   mesh.positions = {{9, 9, 9}, {0, 0, 0}, {8, 8, 8}, {1, 0, 0}, {0, 1, 0}};
@@ -227,9 +243,9 @@ TEST(CheckMesh, EdgeWithThreeFacesIsNonManifold) {
 TEST(CheckMesh, TwoTetrahedraSharingAVertexArePinched) {
   TriangleMesh mesh = tetrahedron();
   // A second tetrahedron with vertex 0 as its apex, mirrored below.
-  mesh.positions.push_back({-1, 0, 0});   // 4
-  mesh.positions.push_back({0, -1, 0});   // 5
-  mesh.positions.push_back({0, 0, -1});   // 6
+  mesh.positions.push_back({-1, 0, 0});  // 4
+  mesh.positions.push_back({0, -1, 0});  // 5
+  mesh.positions.push_back({0, 0, -1});  // 6
   mesh.faces.push_back({0, 4, 5});
   mesh.faces.push_back({0, 6, 4});
   mesh.faces.push_back({0, 5, 6});
@@ -280,6 +296,31 @@ TEST(CheckMesh, TriangleSoupOfASphereWeldsBackClosed) {
   EXPECT_EQ(checked->report.components, 1u);
   EXPECT_EQ(euler_characteristic(*checked), 2);
   EXPECT_NEAR(surface_area(checked->mesh), surface_area(*sphere), 1e-9);
+}
+
+TEST(CheckMesh, JitteredSoupWeldsBackWithATolerance) {
+  const auto sphere = make_shape("sphere", 10);
+  ASSERT_TRUE(sphere.has_value());
+  TriangleMesh soup;
+  std::mt19937 random(3);
+  std::uniform_real_distribution<double> jitter(-1e-9, 1e-9);
+  for (const auto& face : sphere->faces) {
+    const VertexIndex base = static_cast<VertexIndex>(soup.positions.size());
+    for (VertexIndex v : face) {
+      soup.positions.push_back(sphere->positions[v] +
+                               Eigen::Vector3d(jitter(random), jitter(random), jitter(random)));
+    }
+    soup.faces.push_back({base, base + 1, base + 2});
+  }
+  EXPECT_EQ(check_mesh(soup)->report.welded_vertices, 0u);  // nothing is bit-identical
+  MeshCheckOptions options;
+  options.weld_tolerance = 1e-6;  // 2e-6 absolute on this diagonal; vertices are ~0.1 apart
+  const auto checked = check_mesh(soup, options);
+  ASSERT_TRUE(checked.has_value());
+  EXPECT_EQ(checked->report.output_vertices, sphere->positions.size());
+  EXPECT_EQ(checked->report.boundary_edges, 0u);
+  EXPECT_EQ(checked->report.non_manifold_edges, 0u);
+  EXPECT_EQ(checked->report.components, 1u);
 }
 
 }  // namespace
