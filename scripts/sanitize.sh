@@ -7,8 +7,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${BLUEDART_SANITIZE_BUILD:-build-sanitize}
 
-cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBLUEDART_SANITIZE=ON \
-  -DBLUEDART_BUILD_BENCHMARKS=OFF >/dev/null
+# -O1: much quicker to compile than -O2 and still fast enough for the sweeps.
+cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS="-O1 -g" \
+  -DBLUEDART_SANITIZE=ON -DBLUEDART_BUILD_BENCHMARKS=OFF >/dev/null
 
 # Every test executable of the io code: names containing io, gltf or draco as a word.
 mapfile -t targets < <(ninja -C "$build" -t targets all |

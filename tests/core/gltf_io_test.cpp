@@ -404,6 +404,22 @@ TEST(GltfRead, EveryUncheckedBoundIsChecked) {
   }
 }
 
+TEST(GltfRead, ImagesAreNeitherOpenedNorDecoded) {
+  Asset asset = triangle_asset();
+  // An image in a buffer view far outside its buffer, one naming a local file, one embedded.
+  asset.document["bufferViews"].push_back(
+      {{"buffer", 0}, {"byteOffset", std::uint64_t{1} << 40}, {"byteLength", 100}});
+  asset.document["images"] = Json::parse(R"([
+    {"bufferView": 2, "mimeType": "image/png"}, {"uri": "/etc/passwd"},
+    {"uri": "data:image/png;base64,iVBORw0KGgo="}])");
+  asset.document["textures"] = Json::parse(R"([{"source": 0}, {"source": 1}])");
+  for (const std::string& bytes : {asset.glb(), asset.gltf()}) {
+    auto result = read_gltf(bytes, {});
+    ASSERT_TRUE(result.has_value()) << result.error().message;
+    EXPECT_EQ(result->mesh.faces.size(), 1u);
+  }
+}
+
 TEST(GltfRead, GlbContainerIsCheckedBeforeParsing) {
   const std::string glb = triangle_asset().glb();
   // The BIN chunk claims 8 more bytes than exist: tinygltf 2.7 would read past the end.

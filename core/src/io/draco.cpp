@@ -58,7 +58,12 @@ class AttributeReader {
       return fail("has " + std::to_string(attribute->num_components()) +
                   " components, expected " + std::to_string(components));
     }
-    const std::int32_t value_bytes = draco::DataTypeLength(attribute->data_type());
+    const draco::DataType type = attribute->data_type();
+    if (type < draco::DT_INT8 || type > draco::DT_FLOAT64) {
+      return fail("has data type " + std::to_string(static_cast<int>(type)) +
+                  ", expected an integer or floating-point type");
+    }
+    const std::int32_t value_bytes = draco::DataTypeLength(type);
     if (value_bytes <= 0 || attribute->buffer() == nullptr) return fail("has no data");
     if (attribute->byte_offset() < 0 ||
         attribute->byte_stride() < std::int64_t{value_bytes} * attribute->num_components()) {
@@ -88,7 +93,44 @@ class AttributeReader {
     if (begin < 0 || end > static_cast<std::int64_t>(attribute_->buffer()->data_size())) {
       return false;
     }
-    return attribute_->ConvertValue<double>(value, static_cast<std::int8_t>(components_), out);
+    // Converted here from the raw bytes (memcpy: the buffer gives no alignment guarantee).
+    const std::uint8_t* at = attribute_->buffer()->data() + begin;
+    for (int component = 0; component < components_; ++component) {
+      out[component] = component_value(at + component * value_bytes_);
+    }
+    return true;
+  }
+
+  // One component as a double; normalized integers map to [0, 1] or [-1, 1] as in Draco.
+  double component_value(const std::uint8_t* at) const {
+    const bool normalized = attribute_->normalized();
+    const auto integer = [&](auto value) {
+      std::memcpy(&value, at, sizeof(value));
+      using T = decltype(value);
+      return normalized ? static_cast<double>(value) / static_cast<double>(std::numeric_limits<T>::max())
+                        : static_cast<double>(value);
+    };
+    switch (attribute_->data_type()) {
+      case draco::DT_INT8: return integer(std::int8_t{});
+      case draco::DT_UINT8: return integer(std::uint8_t{});
+      case draco::DT_INT16: return integer(std::int16_t{});
+      case draco::DT_UINT16: return integer(std::uint16_t{});
+      case draco::DT_INT32: return integer(std::int32_t{});
+      case draco::DT_UINT32: return integer(std::uint32_t{});
+      case draco::DT_INT64: return integer(std::int64_t{});
+      case draco::DT_UINT64: return integer(std::uint64_t{});
+      case draco::DT_FLOAT32: {
+        float value;
+        std::memcpy(&value, at, sizeof(value));
+        return value;
+      }
+      case draco::DT_FLOAT64: {
+        double value;
+        std::memcpy(&value, at, sizeof(value));
+        return value;
+      }
+      default: return 0.0;  // excluded by make()
+    }
   }
 
   Error error_at(std::uint32_t point) const {

@@ -259,31 +259,41 @@ std::string first_line(std::string text) {
   return text;
 }
 
-// tinygltf 2.7 built without Draco rejects a primitive whose `indices` accessor has no
-// bufferView, which is how KHR_draco_mesh_compression primitives look. Those indices are
-// never read (the Draco stream holds the faces), so they are dropped from the JSON first.
+// Two things are removed from the JSON before tinygltf sees it, when present:
+// - `images`: never needed to sample a surface, and tinygltf 2.7 takes the address of
+//   buffer.data[bufferView.byteOffset] for an image without checking the offset (and decodes
+//   embedded image data URIs for nothing);
+// - the `indices` of KHR_draco_mesh_compression primitives: tinygltf 2.7 built without Draco
+//   rejects an indices accessor without bufferView, which is how those primitives look, and
+//   the Draco stream holds the faces anyway.
 // Returns the rewritten JSON, or nothing when no change is needed.
-std::optional<std::string> without_draco_indices(std::string_view json) {
-  if (json.find(kDracoExtension) == std::string_view::npos) return std::nullopt;
+std::optional<std::string> without_unused_parts(std::string_view json) {
+  if (json.find("\"images\"") == std::string_view::npos &&
+      json.find(kDracoExtension) == std::string_view::npos) {
+    return std::nullopt;
+  }
   nlohmann::json document = nlohmann::json::parse(json, nullptr, /*allow_exceptions=*/false);
   if (document.is_discarded() || !document.is_object()) return std::nullopt;
+  bool changed = document.erase("images") > 0;
   const auto meshes = document.find("meshes");
-  if (meshes == document.end() || !meshes->is_array()) return std::nullopt;
-  bool changed = false;
-  for (auto& mesh : *meshes) {
-    if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
-    for (auto& primitive : mesh["primitives"]) {
-      if (!primitive.is_object() || !primitive.contains("extensions")) continue;
-      const auto& extensions = primitive["extensions"];
-      if (extensions.is_object() && extensions.contains(kDracoExtension) &&
-          primitive.contains("indices")) {
-        primitive.erase("indices");
-        changed = true;
+  if (meshes != document.end() && meshes->is_array()) {
+    for (auto& mesh : *meshes) {
+      if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array()) {
+        continue;
+      }
+      for (auto& primitive : mesh["primitives"]) {
+        if (!primitive.is_object() || !primitive.contains("extensions")) continue;
+        const auto& extensions = primitive["extensions"];
+        if (extensions.is_object() && extensions.contains(kDracoExtension) &&
+            primitive.contains("indices")) {
+          primitive.erase("indices");
+          changed = true;
+        }
       }
     }
   }
   if (!changed) return std::nullopt;
-  return document.dump();
+  return document.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 // The GLB bytes with its JSON chunk replaced (BIN chunk kept as it is).
@@ -336,7 +346,7 @@ Result<ParsedModel> parse_model(std::string_view bytes, const ReadOptions& optio
   }
 
   std::string rewritten;  // owns the bytes given to tinygltf when the JSON was rewritten
-  if (auto json_text = without_draco_indices(json)) {
+  if (auto json_text = without_unused_parts(json)) {
     if (is_binary) {
       rewritten = replace_glb_json(bytes, binary_length, json, std::move(*json_text));
       binary_length = rewritten.size();
@@ -715,7 +725,10 @@ Result<PrimitiveTriangles> decode_primitive(const tinygltf::Model& model,
 
   std::vector<std::uint32_t> corners;
   if (primitive.indices >= 0) {
-    AccessorRule rule{1, kIndexTypes, 3 * options.max_faces + 2, "3 * max_faces"};
+    const std::size_t max_corners = options.max_faces > std::numeric_limits<std::size_t>::max() / 4
+                                        ? std::numeric_limits<std::size_t>::max()
+                                        : 3 * options.max_faces + 2;
+    AccessorRule rule{1, kIndexTypes, max_corners, "3 * max_faces"};
     auto indices = read_accessor<std::uint32_t>(model, primitive.indices, rule, name + " indices");
     if (!indices) return std::unexpected(indices.error());
     corners = std::move(*indices);
