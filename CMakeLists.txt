@@ -37,6 +37,9 @@ if(BLUEDART_BUILD_TESTS)
 endif()
 
 if(BLUEDART_BUILD_FUZZERS)
+  if(BLUEDART_BUILD_TESTS)
+    message(FATAL_ERROR "BLUEDART_BUILD_FUZZERS needs BLUEDART_BUILD_TESTS=OFF (coverage flags on every target)")
+  endif()
   add_subdirectory(tests/fuzz)
 endif()
 

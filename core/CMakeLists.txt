@@ -10,11 +10,21 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(draco REQUIRED)
 
 add_library(bluedart_core
+  src/classification.cpp
   src/error.cpp
   src/geodesic.cpp
+  src/mesh.cpp
+  src/sampler.cpp
+  src/shapes.cpp
+  src/subdivision.cpp
   src/io/draco.cpp
   src/io/gltf.cpp
+  src/io/mesh_io.cpp
+  src/io/obj.cpp
+  src/io/off.cpp
+  src/io/ply.cpp
   src/io/tinygltf_impl.cpp
+  src/io/xyz.cpp
 )
 add_library(bluedart::core ALIAS bluedart_core)
 target_include_directories(bluedart_core

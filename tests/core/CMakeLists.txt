@@ -1,3 +1,11 @@
+bluedart_add_test(mesh_test SOURCES mesh_test.cpp LIBS bluedart::core)
+bluedart_add_test(shapes_test SOURCES shapes_test.cpp LIBS bluedart::core)
+bluedart_add_test(sampler_test SOURCES sampler_test.cpp LIBS bluedart::core)
+bluedart_add_test(classification_test SOURCES classification_test.cpp LIBS bluedart::core)
+bluedart_add_test(sampler_data_test SOURCES sampler_data_test.cpp LIBS bluedart::core)
+bluedart_add_test(io_test SOURCES io_test.cpp LIBS bluedart::core GTest::gmock)
+bluedart_add_test(subdivision_test SOURCES subdivision_test.cpp LIBS bluedart::core)
+
 # core unit tests. The io tests reach the per-format functions through core's private
 # io/formats.h, hence the extra include directory.
 find_package(nlohmann_json 3 REQUIRED)

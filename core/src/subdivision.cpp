@@ -1,0 +1,296 @@
+#include "bluedart/core/subdivision.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "bluedart/core/geodesic.h"
+
+namespace bluedart::core {
+namespace {
+
+// Element counts of a mesh and of its midpoint subdivision: each edge gains a vertex, each
+// face becomes four, each edge two plus three inside every face.
+struct Counts {
+  std::size_t vertices = 0;
+  std::size_t edges = 0;
+  std::size_t faces = 0;
+  Counts next() const { return {vertices + edges, 2 * edges + 3 * faces, 4 * faces}; }
+};
+
+// Undirected edges keyed by their smaller endpoint: edges whose smaller endpoint is v sit in
+// slots [start[v], start[v+1]) with the larger endpoint and an id. Built in O(F).
+class EdgeTable {
+ public:
+  explicit EdgeTable(const TriangleMesh& mesh) : start_(mesh.positions.size() + 1, 0) {
+    for (const auto& face : mesh.faces) {
+      for (int k = 0; k < 3; ++k) ++start_[std::min(face[k], face[(k + 1) % 3]) + 1];
+    }
+    for (std::size_t v = 0; v + 1 < start_.size(); ++v) start_[v + 1] += start_[v];
+    used_.assign(start_.size() - 1, 0);
+    other_.resize(start_.back());
+    id_.resize(start_.back());
+  }
+
+  // Id of edge (a, b), inserting it with id `next_id` (then incremented) when new.
+  std::uint32_t find_or_insert(std::uint32_t a, std::uint32_t b, std::uint32_t& next_id) {
+    const std::uint32_t low = std::min(a, b);
+    const std::uint32_t high = std::max(a, b);
+    const std::uint32_t first = start_[low];
+    const std::uint32_t last = first + used_[low];
+    for (std::uint32_t slot = first; slot < last; ++slot) {
+      if (other_[slot] == high) return id_[slot];
+    }
+    other_[last] = high;
+    id_[last] = next_id;
+    ++used_[low];
+    return next_id++;
+  }
+
+ private:
+  std::vector<std::uint32_t> start_;
+  std::vector<std::uint32_t> used_;
+  std::vector<std::uint32_t> other_;
+  std::vector<std::uint32_t> id_;
+};
+
+// Barycentric coordinates of a vertex with location `location` expressed in input face
+// `face`. Exact when the vertex lies on the boundary of `face` (it shares input vertices with
+// it); this is always the case for the endpoints of an edge of a sub-face of `face`.
+Eigen::Vector3f coordinates_in(const TriangleMesh& input, const SurfaceLocation& location,
+                               FaceIndex face) {
+  if (location.face == face) return location.barycentric;
+  const auto& from = input.faces[location.face];
+  const auto& to = input.faces[face];
+  Eigen::Vector3f result = Eigen::Vector3f::Zero();
+  for (int i = 0; i < 3; ++i) {
+    if (location.barycentric[i] == 0.0f) continue;
+    for (int j = 0; j < 3; ++j) {
+      if (to[j] == from[i]) result[j] += location.barycentric[i];
+    }
+  }
+  return result;
+}
+
+// Counts for planning. Edges are estimated as 3F/2 (exact for closed manifolds, a slight
+// undercount with boundaries), which keeps planning O(1) instead of a pass over all edges.
+Counts counts_of(const TriangleMesh& mesh) {
+  return {mesh.positions.size(), (3 * mesh.faces.size() + 1) / 2, mesh.faces.size()};
+}
+
+}  // namespace
+
+SubdivisionPlan plan_subdivision(const TriangleMesh& mesh, double min_radius,
+                                 const SubdivisionOptions& options) {
+  SubdivisionPlan plan;
+  if (mesh.faces.empty()) return plan;
+  double edge_sum = 0;
+  for (const auto& face : mesh.faces) {
+    for (int k = 0; k < 3; ++k) {
+      edge_sum += (mesh.positions[face[k]] - mesh.positions[face[(k + 1) % 3]]).norm();
+    }
+  }
+  const double mean_edge = edge_sum / (3.0 * static_cast<double>(mesh.faces.size()));
+
+  // Area rule (paper): mean face area |M|/F_l <= fraction * |M|, i.e. F_l >= 1 / fraction.
+  // Edge rule (ours): R_min / (mean_edge / 2^l) >= min_radius_in_edges.
+  auto wants_more = [&](int level, std::size_t faces) {
+    const bool area_rule =
+        static_cast<double>(faces) * options.max_mean_face_area_fraction < 1.0;
+    const bool edge_rule = options.min_radius_in_edges > 0 && min_radius > 0 &&
+                           min_radius * std::ldexp(1.0, level) <
+                               options.min_radius_in_edges * mean_edge;
+    return area_rule || edge_rule;
+  };
+
+  Counts counts = counts_of(mesh);
+  int level = 0;
+  while (level < options.max_levels && wants_more(level, counts.faces)) {
+    const Counts next = counts.next();
+    if (next.vertices > options.max_vertices || next.faces > (std::size_t{1} << 31)) {
+      plan.budget_limited = true;
+      break;
+    }
+    counts = next;
+    ++level;
+  }
+  plan.levels = level;
+  return plan;
+}
+
+namespace {
+
+// Dither draw in [-amount, amount] from 53 random bits (not std::uniform_real_distribution,
+// whose algorithm differs between standard libraries: same seed, same M_sub everywhere).
+double dither_shift(std::mt19937_64& random, double amount) {
+  const double unit = static_cast<double>(random() >> 11) * 0x1.0p-53;
+  return (2.0 * unit - 1.0) * amount;
+}
+
+// Location of the input vertices: any face using each, with a unit coordinate.
+std::vector<SurfaceLocation> input_locations(const TriangleMesh& mesh) {
+  std::vector<SurfaceLocation> location(mesh.positions.size());
+  std::vector<bool> located(mesh.positions.size(), false);
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const VertexIndex v = mesh.faces[f][k];
+      if (located[v]) continue;
+      located[v] = true;
+      location[v].face = static_cast<FaceIndex>(f);
+      location[v].barycentric = Eigen::Vector3f::Zero();
+      location[v].barycentric[k] = 1.0f;
+    }
+  }
+  return location;
+}
+
+// One 1-to-4 split of `current`. New edge vertices are appended to `current.positions` and
+// `location`. With `graph_edges` null the new faces replace current.faces (and parents);
+// otherwise the faces are not built and the new level's edges are appended to *graph_edges
+// instead (each undirected edge exactly once: two halves per old edge, three per old face).
+void split_level(const TriangleMesh& input, TriangleMesh& current,
+                 std::vector<FaceIndex>& parent_face, std::vector<SurfaceLocation>& location,
+                 std::mt19937_64& random, const SubdivisionOptions& options,
+                 std::vector<std::array<std::uint32_t, 2>>* graph_edges) {
+  const std::size_t old_vertex_count = current.positions.size();
+  EdgeTable table(current);
+  std::uint32_t next_id = static_cast<std::uint32_t>(old_vertex_count);
+  std::vector<std::array<VertexIndex, 3>> faces;
+  std::vector<FaceIndex> parents;
+  if (graph_edges == nullptr) {
+    faces.reserve(current.faces.size() * 4);
+    parents.reserve(current.faces.size() * 4);
+  } else {
+    graph_edges->reserve(current.faces.size() * 9 / 2 + 16);
+  }
+  const std::size_t new_vertex_bound = old_vertex_count + current.faces.size() * 3 / 2 + 16;
+  current.positions.reserve(new_vertex_bound);
+  location.reserve(new_vertex_bound);
+
+  for (std::size_t f = 0; f < current.faces.size(); ++f) {
+    const auto corner = current.faces[f];
+    const FaceIndex parent = parent_face[f];
+    std::array<VertexIndex, 3> mid{};
+    for (int k = 0; k < 3; ++k) {
+      const VertexIndex a = corner[k];
+      const VertexIndex b = corner[(k + 1) % 3];
+      const std::uint32_t id = table.find_or_insert(a, b, next_id);
+      mid[k] = id;
+      if (id != current.positions.size()) continue;
+      // New edge vertex at a + t (b - a), t = 1/2 or dithered along the edge.
+      const double t = options.dithered ? 0.5 + dither_shift(random, options.dither_amount) : 0.5;
+      current.positions.push_back(current.positions[a] +
+                                  t * (current.positions[b] - current.positions[a]));
+      SurfaceLocation vertex_location;
+      vertex_location.face = parent;
+      const Eigen::Vector3f bary_a = coordinates_in(input, location[a], parent);
+      const Eigen::Vector3f bary_b = coordinates_in(input, location[b], parent);
+      vertex_location.barycentric =
+          static_cast<float>(1.0 - t) * bary_a + static_cast<float>(t) * bary_b;
+      // Keep exact zeros: a coordinate zero at both ends stays zero.
+      for (int i = 0; i < 3; ++i) {
+        if (bary_a[i] == 0.0f && bary_b[i] == 0.0f) vertex_location.barycentric[i] = 0.0f;
+      }
+      location.push_back(vertex_location);
+      if (graph_edges != nullptr) {
+        graph_edges->push_back({a, id});
+        graph_edges->push_back({id, b});
+      }
+    }
+    if (graph_edges == nullptr) {
+      faces.push_back({corner[0], mid[0], mid[2]});
+      faces.push_back({mid[0], corner[1], mid[1]});
+      faces.push_back({mid[2], mid[1], corner[2]});
+      faces.push_back({mid[0], mid[1], mid[2]});
+      for (int i = 0; i < 4; ++i) parents.push_back(parent);
+    } else {
+      graph_edges->push_back({mid[0], mid[1]});
+      graph_edges->push_back({mid[1], mid[2]});
+      graph_edges->push_back({mid[2], mid[0]});
+    }
+  }
+  if (graph_edges == nullptr) {
+    current.faces = std::move(faces);
+    parent_face = std::move(parents);
+  }
+}
+
+// Compressed-row graph from a list of unique undirected edges.
+SurfaceGraph graph_from_edges(const std::vector<Eigen::Vector3d>& positions,
+                              const std::vector<std::array<std::uint32_t, 2>>& edges) {
+  SurfaceGraph graph;
+  graph.offsets.assign(positions.size() + 1, 0);
+  for (const auto& edge : edges) {
+    ++graph.offsets[edge[0] + 1];
+    ++graph.offsets[edge[1] + 1];
+  }
+  for (std::size_t v = 0; v < positions.size(); ++v) graph.offsets[v + 1] += graph.offsets[v];
+  graph.neighbors.resize(graph.offsets.back());
+  graph.lengths.resize(graph.offsets.back());
+  std::vector<std::uint32_t> fill(graph.offsets.begin(), graph.offsets.end() - 1);
+  for (const auto& [a, b] : edges) {
+    const float length = static_cast<float>((positions[a] - positions[b]).norm());
+    graph.neighbors[fill[a]] = b;
+    graph.lengths[fill[a]++] = length;
+    graph.neighbors[fill[b]] = a;
+    graph.lengths[fill[b]++] = length;
+  }
+  return graph;
+}
+
+std::mt19937_64 dither_random(const SubdivisionOptions& options) {
+  return std::mt19937_64(options.seed ^ 0x9e3779b97f4a7c15ULL);
+}
+
+}  // namespace
+
+SubdividedMesh subdivide(const TriangleMesh& mesh, int levels, const SubdivisionOptions& options) {
+  SubdividedMesh result;
+  result.mesh = mesh;
+  result.levels = levels;
+  result.parent_face.resize(mesh.faces.size());
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    result.parent_face[f] = static_cast<FaceIndex>(f);
+  }
+  result.location = input_locations(mesh);
+  std::mt19937_64 random = dither_random(options);
+  for (int level = 0; level < levels; ++level) {
+    split_level(mesh, result.mesh, result.parent_face, result.location, random, options, nullptr);
+  }
+  return result;
+}
+
+SubdividedGraph subdivide_to_graph(const TriangleMesh& mesh, int levels,
+                                   const SubdivisionOptions& options) {
+  SubdividedGraph result;
+  result.levels = levels;
+  result.face_count = mesh.faces.size() << (2 * levels);
+  if (levels == 0) {
+    result.positions = mesh.positions;
+    result.location = input_locations(mesh);
+    result.graph = build_graph(mesh);
+    return result;
+  }
+  // All but the last level as faces; the last one straight into graph edges (same order of
+  // dither draws as subdivide(), so both give the same vertices).
+  TriangleMesh current = mesh;
+  std::vector<FaceIndex> parent_face(mesh.faces.size());
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) parent_face[f] = static_cast<FaceIndex>(f);
+  result.location = input_locations(mesh);
+  std::mt19937_64 random = dither_random(options);
+  for (int level = 0; level + 1 < levels; ++level) {
+    split_level(mesh, current, parent_face, result.location, random, options, nullptr);
+  }
+  std::vector<std::array<std::uint32_t, 2>> edges;
+  split_level(mesh, current, parent_face, result.location, random, options, &edges);
+  current.faces = {};
+  parent_face = {};
+  result.positions = std::move(current.positions);
+  result.graph = graph_from_edges(result.positions, edges);
+  return result;
+}
+
+}  // namespace bluedart::core
