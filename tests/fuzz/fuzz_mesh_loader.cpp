@@ -59,11 +59,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   check_points(draco_points);
   // Whatever point set was read must be writable and read back.
   if (draco_points && !draco_points->empty() && draco_points->size() < 4096) {
-    bool unit_normals = true;
-    for (const auto& normal : draco_points->normals) unit_normals &= normal.norm() > 1e-12;
-    bool small = true;
-    for (const auto& position : draco_points->positions) small &= position.cwiseAbs().maxCoeff() < 1e30;
-    if (unit_normals && small) {
+    // Only sets the writer accepts: normals of usable length, float-sized values.
+    bool writable = true;
+    for (const auto& normal : draco_points->normals) {
+      const double length = normal.norm();
+      writable &= std::isfinite(length) && length > 1e-12;
+    }
+    for (const auto& position : draco_points->positions) {
+      writable &= position.cwiseAbs().maxCoeff() < 1e30;
+    }
+    for (const float radius : draco_points->radii) writable &= std::isfinite(radius);
+    if (writable) {
       auto glb = io::detail::write_glb_points(*draco_points, {});
       if (!glb) __builtin_trap();
       auto back = io::detail::read_gltf_points(*glb, options);
