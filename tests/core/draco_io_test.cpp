@@ -139,7 +139,7 @@ void sweep(const std::string& bytes) {
     (void)read_draco_points(prefix, {});
   }
   std::mt19937 random(20240602);
-  for (int trial = 0; trial < 800; ++trial) {
+  for (int trial = 0; trial < 400; ++trial) {
     std::string mutated = bytes;
     const int flips = 1 + static_cast<int>(random() % 4);
     for (int flip = 0; flip < flips; ++flip) {

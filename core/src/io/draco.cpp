@@ -398,7 +398,16 @@ Result<PointSet> read_draco_points(std::string_view bytes, const ReadOptions& op
     if (const auto* attribute = generic_attribute_named(cloud, kRadiusName)) {
       auto radii = read_scalars(attribute, num_points, kContext, kRadiusName);
       if (!radii) return std::unexpected(radii.error());
-      points.radii.assign(radii->begin(), radii->end());
+      points.radii.reserve(num_points);
+      for (std::uint32_t point = 0; point < num_points; ++point) {
+        const double radius = (*radii)[point];
+        if (!(std::abs(radius) <= std::numeric_limits<float>::max())) {
+          return make_error(ErrorCode::kBadInput, "Draco: radius of point " +
+                                                      std::to_string(point) +
+                                                      " is not a finite float");
+        }
+        points.radii.push_back(static_cast<float>(radius));
+      }
     }
     return points;
   });
@@ -444,14 +453,23 @@ Result<std::string> write_draco_points(const PointSet& points) {
             : builder.AddAttribute(draco::GeometryAttribute::GENERIC, 1, draco::DT_FLOAT32);
     for (std::size_t index = 0; index < count; ++index) {
       const draco::PointIndex point(static_cast<std::uint32_t>(index));
-      const Eigen::Vector3f position = points.positions[index].cast<float>();
-      if (!position.allFinite()) {
+      // Range first: converting a double beyond the float range is undefined behaviour.
+      const bool fits = points.positions[index].allFinite() &&
+                        points.positions[index].cwiseAbs().maxCoeff() <= std::numeric_limits<float>::max();
+      const Eigen::Vector3f position =
+          fits ? Eigen::Vector3f(points.positions[index].cast<float>()) : Eigen::Vector3f::Zero();
+      if (!fits) {
         return make_error(ErrorCode::kInvalidArgument,
                           "points.positions[" + std::to_string(index) + "] is not finite");
       }
       builder.SetAttributeValueForPoint(position_id, point, position.data());
       if (normal_id >= 0) {
-        const Eigen::Vector3f normal = points.normals[index].cast<float>();
+        const double length = points.normals[index].norm();
+        if (!std::isfinite(length) || length < 1e-12) {
+          return make_error(ErrorCode::kInvalidArgument,
+                            "points.normals[" + std::to_string(index) + "] is zero or not finite");
+        }
+        const Eigen::Vector3f normal = (points.normals[index] / length).cast<float>();
         builder.SetAttributeValueForPoint(normal_id, point, normal.data());
       }
       if (class_id >= 0) {

@@ -1170,8 +1170,12 @@ Result<std::string> write_glb_points(const PointSet& points, const Metadata& met
     Eigen::Vector3f low = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity());
     Eigen::Vector3f high = -low;
     for (std::size_t index = 0; index < count; ++index) {
-      const Eigen::Vector3f position = points.positions[index].cast<float>();
-      if (!position.allFinite()) {
+      // Range first: converting a double beyond the float range is undefined behaviour.
+      const bool fits = points.positions[index].allFinite() &&
+                        points.positions[index].cwiseAbs().maxCoeff() <= std::numeric_limits<float>::max();
+      const Eigen::Vector3f position =
+          fits ? Eigen::Vector3f(points.positions[index].cast<float>()) : Eigen::Vector3f::Zero();
+      if (!fits) {
         return make_error(ErrorCode::kInvalidArgument,
                           "points.positions[" + std::to_string(index) +
                               "] is not finite as float32");
