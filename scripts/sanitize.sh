@@ -11,9 +11,11 @@ build=${BLUEDART_SANITIZE_BUILD:-build-sanitize}
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS="-O1 -g" \
   -DBLUEDART_SANITIZE=ON -DBLUEDART_BUILD_BENCHMARKS=OFF >/dev/null
 
-# Every test executable of the io code: names containing io, gltf or draco as a word.
+# Every test executable of the io code (names containing io, gltf or draco as a word), and
+# the io fuzz target whose seeded smoke run is a ctest test.
 mapfile -t targets < <(ninja -C "$build" -t targets all |
-  sed -n 's/^\([A-Za-z0-9_]*_test\): phony$/\1/p' | grep -E '(^|_)(io|gltf|draco)(_|$)' | sort -u)
+  sed -n 's/^\([A-Za-z0-9_]*_\(test\|fuzz\)\): phony$/\1/p' | grep -v '^cmake_' |
+  grep -E '(^|_)(io|gltf|draco)(_|$)' | sort -u)
 if ((${#targets[@]} == 0)); then
   echo "sanitize: no io test targets found" >&2
   exit 1
@@ -23,5 +25,6 @@ cmake --build "$build" --target "${targets[@]}" -j "${JOBS:-2}"
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
-# Only the built executables register their tests, so this runs exactly the io suites.
-ctest --test-dir "$build" --output-on-failure -j "${JOBS:-2}"
+# Only the built executables register their tests (the others appear as *_NOT_BUILT).
+ctest --test-dir "$build" --output-on-failure -j "${JOBS:-2}" -E '_NOT_BUILT$'
+
