@@ -404,6 +404,22 @@ TEST(GltfRead, EveryUncheckedBoundIsChecked) {
   }
 }
 
+TEST(GltfRead, ImagesAreNeitherOpenedNorDecoded) {
+  Asset asset = triangle_asset();
+  // An image in a buffer view far outside its buffer, one naming a local file, one embedded.
+  asset.document["bufferViews"].push_back(
+      {{"buffer", 0}, {"byteOffset", std::uint64_t{1} << 40}, {"byteLength", 100}});
+  asset.document["images"] = Json::parse(R"([
+    {"bufferView": 2, "mimeType": "image/png"}, {"uri": "/etc/passwd"},
+    {"uri": "data:image/png;base64,iVBORw0KGgo="}])");
+  asset.document["textures"] = Json::parse(R"([{"source": 0}, {"source": 1}])");
+  for (const std::string& bytes : {asset.glb(), asset.gltf()}) {
+    auto result = read_gltf(bytes, {});
+    ASSERT_TRUE(result.has_value()) << result.error().message;
+    EXPECT_EQ(result->mesh.faces.size(), 1u);
+  }
+}
+
 TEST(GltfRead, GlbContainerIsCheckedBeforeParsing) {
   const std::string glb = triangle_asset().glb();
   // The BIN chunk claims 8 more bytes than exist: tinygltf 2.7 would read past the end.
@@ -594,16 +610,27 @@ TEST(GltfSamples, EveryVariantGivesTheSameSurface) {
   EXPECT_GE(compared, 25u);
 }
 
-TEST(GltfSamples, PaperMeshesAgreeAcrossGlbDracoGlbAndDrc) {
+TEST(GltfSamples, PaperMeshesAgreeWithTheirOff) {
   const std::filesystem::path root = testing::shared_data_root() / "meshes";
   if (!std::filesystem::is_directory(root)) GTEST_SKIP() << "shared data absent";
   std::size_t compared = 0;
   for (const std::string name : {"fandisk", "casting", "block", "sharp_sphere", "hand",
                                  "fertility", "bunny", "eight", "socket", "mask"}) {
-    const auto glb = root / (name + ".glb");
-    if (!std::filesystem::exists(glb)) continue;
-    const Surface plain = read_surface(glb.string());
-    ASSERT_GT(plain.faces, 0u) << name;
+    const auto off_path = root / (name + ".off");
+    if (!std::filesystem::exists(off_path)) continue;
+    auto off = detail::read_off(testing::file_bytes(off_path.string()), {});
+    ASSERT_TRUE(off.has_value()) << name << ": " << off.error().message;
+    const Surface plain{testing::mesh_area(off->mesh), testing::used_box(off->mesh),
+                        off->mesh.faces.size()};
+    // The .glb went through MeshLab's OBJ (6 decimals) and float32: equal up to that rounding.
+    const Surface glb = read_surface((root / (name + ".glb")).string());
+    const double rounding =
+        1e-6 + 2.0 * std::numeric_limits<float>::epsilon() *
+                   std::max(plain.box.min().cwiseAbs().maxCoeff(), plain.box.max().cwiseAbs().maxCoeff());
+    EXPECT_EQ(glb.faces, plain.faces) << name;
+    EXPECT_LT((glb.box.min() - plain.box.min()).cwiseAbs().maxCoeff(), rounding) << name;
+    EXPECT_LT((glb.box.max() - plain.box.max()).cwiseAbs().maxCoeff(), rounding) << name;
+    EXPECT_NEAR(glb.area / plain.area, 1.0, 1e-4) << name;
     const Surface draco_glb = read_surface((root / (name + ".draco.glb")).string());
     expect_same_surface(draco_glb, plain, true, name + ".draco.glb");
     EXPECT_EQ(draco_glb.faces, plain.faces) << name;
@@ -612,6 +639,7 @@ TEST(GltfSamples, PaperMeshesAgreeAcrossGlbDracoGlbAndDrc) {
     expect_same_surface({testing::mesh_area(drc->mesh), testing::used_box(drc->mesh),
                          drc->mesh.faces.size()},
                         plain, true, name + ".drc");
+    EXPECT_EQ(drc->mesh.faces.size(), plain.faces) << name;
     ++compared;
   }
   EXPECT_GE(compared, 5u);
@@ -812,6 +840,49 @@ TEST(GltfSweep, TruncationsAndByteFlipsNeverCrash) {
   }
   if (const auto box = testing::shared_file("gltf/BoxInterleaved/glTF-Binary/BoxInterleaved.glb")) {
     sweep(testing::file_bytes(*box), {});
+  }
+}
+
+}  // namespace
+}  // namespace bluedart::core::io
+
+namespace bluedart::core::io {
+namespace {
+
+TEST(GltfFacade, SniffsDispatchesAndOpensOnlySiblingFiles) {
+  const Asset asset = triangle_asset();
+  auto glb = read_mesh(asset.glb());
+  ASSERT_TRUE(glb.has_value()) << glb.error().message;
+  EXPECT_EQ(glb->report.format, Format::kGlb);
+  auto gltf = read_mesh(asset.gltf());
+  ASSERT_TRUE(gltf.has_value()) << gltf.error().message;
+  EXPECT_EQ(gltf->report.format, Format::kGltf);
+
+  BLUEDART_REQUIRE_SHARED(box, "gltf/Box/glTF/Box.gltf");
+  auto from_file = read_mesh_file(box);  // Box0.bin beside it may be opened
+  ASSERT_TRUE(from_file.has_value()) << from_file.error().message;
+  EXPECT_EQ(from_file->mesh.faces.size(), 12u);
+  auto from_bytes = read_mesh(testing::file_bytes(box));  // bytes alone: no file access
+  ASSERT_FALSE(from_bytes.has_value());
+  EXPECT_NE(from_bytes.error().message.find("refused"), std::string::npos)
+      << from_bytes.error().message;
+}
+
+TEST(GltfFacade, DracoPointCloudAndPointSetFormats) {
+  BLUEDART_REQUIRE_SHARED(cloud, "meshes/pc_color.drc");
+  auto mesh = read_mesh_file(cloud);
+  ASSERT_FALSE(mesh.has_value());
+  EXPECT_NE(mesh.error().message.find("no faces"), std::string::npos) << mesh.error().message;
+  auto points = read_points_file(cloud);
+  ASSERT_TRUE(points.has_value()) << points.error().message;
+  EXPECT_EQ(points->size(), 7733u);
+  for (const Format format : {Format::kGlb, Format::kDraco}) {
+    auto written = write_points(*points, format, {{"source", "\"pc_color\""}});
+    ASSERT_TRUE(written.has_value()) << written.error().message;
+    auto back = read_points(*written);
+    ASSERT_TRUE(back.has_value()) << back.error().message;
+    ASSERT_EQ(back->size(), points->size());
+    EXPECT_EQ(back->positions[100], points->positions[100].cast<float>().cast<double>());
   }
 }
 

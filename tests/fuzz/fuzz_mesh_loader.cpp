@@ -1,5 +1,5 @@
-// libFuzzer target over the untrusted-bytes loaders: glTF/GLB and Draco, as meshes and as point
-// sets. Besides the sanitizers, it traps when a reader reports success with an index out of
+// libFuzzer target over the untrusted-bytes loaders: the read_mesh/read_points facade and the
+// glTF/GLB and Draco readers directly (whatever the sniffed format), as meshes and point sets. Besides the sanitizers, it traps when a reader reports success with an index out of
 // range or a non-finite coordinate, or when a written point set does not read back.
 //
 // Built by scripts/fuzz.sh (see there for why g++ instruments it instead of clang).
@@ -50,6 +50,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   options.max_input_bytes = std::size_t{4} << 20;
   options.max_vertices = std::size_t{1} << 20;
   options.max_faces = std::size_t{1} << 20;
+  check_mesh(io::read_mesh(bytes, options));  // the facade: sniffing and dispatch
+  check_points(io::read_points(bytes, options));
   check_mesh(io::detail::read_gltf(bytes, options));
   check_mesh(io::detail::read_draco(bytes, options));
   check_points(io::detail::read_gltf_points(bytes, options));
@@ -57,11 +59,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   check_points(draco_points);
   // Whatever point set was read must be writable and read back.
   if (draco_points && !draco_points->empty() && draco_points->size() < 4096) {
-    bool unit_normals = true;
-    for (const auto& normal : draco_points->normals) unit_normals &= normal.norm() > 1e-12;
-    bool small = true;
-    for (const auto& position : draco_points->positions) small &= position.cwiseAbs().maxCoeff() < 1e30;
-    if (unit_normals && small) {
+    // Only sets the writer accepts: normals of usable length, float-sized values.
+    bool writable = true;
+    for (const auto& normal : draco_points->normals) {
+      const double length = normal.norm();
+      writable &= std::isfinite(length) && length > 1e-12;
+    }
+    for (const auto& position : draco_points->positions) {
+      writable &= position.cwiseAbs().maxCoeff() < 1e30;
+    }
+    for (const float radius : draco_points->radii) writable &= std::isfinite(radius);
+    if (writable) {
       auto glb = io::detail::write_glb_points(*draco_points, {});
       if (!glb) __builtin_trap();
       auto back = io::detail::read_gltf_points(*glb, options);

@@ -58,7 +58,12 @@ class AttributeReader {
       return fail("has " + std::to_string(attribute->num_components()) +
                   " components, expected " + std::to_string(components));
     }
-    const std::int32_t value_bytes = draco::DataTypeLength(attribute->data_type());
+    const draco::DataType type = attribute->data_type();
+    if (type < draco::DT_INT8 || type > draco::DT_FLOAT64) {
+      return fail("has data type " + std::to_string(static_cast<int>(type)) +
+                  ", expected an integer or floating-point type");
+    }
+    const std::int32_t value_bytes = draco::DataTypeLength(type);
     if (value_bytes <= 0 || attribute->buffer() == nullptr) return fail("has no data");
     if (attribute->byte_offset() < 0 ||
         attribute->byte_stride() < std::int64_t{value_bytes} * attribute->num_components()) {
@@ -88,7 +93,44 @@ class AttributeReader {
     if (begin < 0 || end > static_cast<std::int64_t>(attribute_->buffer()->data_size())) {
       return false;
     }
-    return attribute_->ConvertValue<double>(value, static_cast<std::int8_t>(components_), out);
+    // Converted here from the raw bytes (memcpy: the buffer gives no alignment guarantee).
+    const std::uint8_t* at = attribute_->buffer()->data() + begin;
+    for (int component = 0; component < components_; ++component) {
+      out[component] = component_value(at + component * value_bytes_);
+    }
+    return true;
+  }
+
+  // One component as a double; normalized integers map to [0, 1] or [-1, 1] as in Draco.
+  double component_value(const std::uint8_t* at) const {
+    const bool normalized = attribute_->normalized();
+    const auto integer = [&](auto value) {
+      std::memcpy(&value, at, sizeof(value));
+      using T = decltype(value);
+      return normalized ? static_cast<double>(value) / static_cast<double>(std::numeric_limits<T>::max())
+                        : static_cast<double>(value);
+    };
+    switch (attribute_->data_type()) {
+      case draco::DT_INT8: return integer(std::int8_t{});
+      case draco::DT_UINT8: return integer(std::uint8_t{});
+      case draco::DT_INT16: return integer(std::int16_t{});
+      case draco::DT_UINT16: return integer(std::uint16_t{});
+      case draco::DT_INT32: return integer(std::int32_t{});
+      case draco::DT_UINT32: return integer(std::uint32_t{});
+      case draco::DT_INT64: return integer(std::int64_t{});
+      case draco::DT_UINT64: return integer(std::uint64_t{});
+      case draco::DT_FLOAT32: {
+        float value;
+        std::memcpy(&value, at, sizeof(value));
+        return value;
+      }
+      case draco::DT_FLOAT64: {
+        double value;
+        std::memcpy(&value, at, sizeof(value));
+        return value;
+      }
+      default: return 0.0;  // excluded by make()
+    }
   }
 
   Error error_at(std::uint32_t point) const {
@@ -356,7 +398,16 @@ Result<PointSet> read_draco_points(std::string_view bytes, const ReadOptions& op
     if (const auto* attribute = generic_attribute_named(cloud, kRadiusName)) {
       auto radii = read_scalars(attribute, num_points, kContext, kRadiusName);
       if (!radii) return std::unexpected(radii.error());
-      points.radii.assign(radii->begin(), radii->end());
+      points.radii.reserve(num_points);
+      for (std::uint32_t point = 0; point < num_points; ++point) {
+        const double radius = (*radii)[point];
+        if (!(std::abs(radius) <= std::numeric_limits<float>::max())) {
+          return make_error(ErrorCode::kBadInput, "Draco: radius of point " +
+                                                      std::to_string(point) +
+                                                      " is not a finite float");
+        }
+        points.radii.push_back(static_cast<float>(radius));
+      }
     }
     return points;
   });
@@ -402,14 +453,23 @@ Result<std::string> write_draco_points(const PointSet& points) {
             : builder.AddAttribute(draco::GeometryAttribute::GENERIC, 1, draco::DT_FLOAT32);
     for (std::size_t index = 0; index < count; ++index) {
       const draco::PointIndex point(static_cast<std::uint32_t>(index));
-      const Eigen::Vector3f position = points.positions[index].cast<float>();
-      if (!position.allFinite()) {
+      // Range first: converting a double beyond the float range is undefined behaviour.
+      const bool fits = points.positions[index].allFinite() &&
+                        points.positions[index].cwiseAbs().maxCoeff() <= std::numeric_limits<float>::max();
+      const Eigen::Vector3f position =
+          fits ? Eigen::Vector3f(points.positions[index].cast<float>()) : Eigen::Vector3f::Zero();
+      if (!fits) {
         return make_error(ErrorCode::kInvalidArgument,
                           "points.positions[" + std::to_string(index) + "] is not finite");
       }
       builder.SetAttributeValueForPoint(position_id, point, position.data());
       if (normal_id >= 0) {
-        const Eigen::Vector3f normal = points.normals[index].cast<float>();
+        const double length = points.normals[index].norm();
+        if (!std::isfinite(length) || length < 1e-12) {
+          return make_error(ErrorCode::kInvalidArgument,
+                            "points.normals[" + std::to_string(index) + "] is zero or not finite");
+        }
+        const Eigen::Vector3f normal = (points.normals[index] / length).cast<float>();
         builder.SetAttributeValueForPoint(normal_id, point, normal.data());
       }
       if (class_id >= 0) {
