@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cctype>
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -182,7 +183,14 @@ INSTANTIATE_TEST_SUITE_P(All, SharedInputs,
                                            SharedInput{"meshes/block.draco.glb"},
                                            SharedInput{"meshes/block.drc"},
                                            SharedInput{"meshes/hourglass_ico.obj"},
-                                           SharedInput{"meshes/block.off"}));
+                                           SharedInput{"meshes/block.off"}),
+                         [](const ::testing::TestParamInfo<SharedInput>& info) {
+                           std::string name = std::string(info.param.path).substr(7);
+                           for (char& c : name) {
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           }
+                           return name;
+                         });
 
 TEST_F(EndToEndTest, DefaultOutputIsGlbWhenTheWriterIsBuilt) {
   start();
