@@ -37,6 +37,8 @@ class ObjectReader {
   /// A nested object (or null when `nullable` and the value is null: returns nullptr).
   const nlohmann::json* get_object(std::string_view name, bool required, bool nullable = false);
 
+  /// Counts `name` as read (for fields the caller decodes itself).
+  void mark_seen(std::string_view name) { seen_.emplace(name); }
   /// Records an error for `name` with `what` ("expected ..., got ...").
   void fail(std::string_view name, const std::string& what);
   /// Full path of a field for messages.
