@@ -17,6 +17,7 @@ constexpr const char* kUsage =
     "\n"
     "commands:\n"
     "  sample    sample a mesh file or builtin:NAME into a blue-noise point set\n"
+    "  analyze   spectral analysis (RAPS, anisotropy, rho) of point sets on a mesh\n"
     "  shapes    list the built-in shapes\n"
     "  submit    sample on a bluedart server (--server URL or $BLUEDART_URL)\n"
     "  status    print a remote job's status\n"
@@ -49,6 +50,7 @@ int main(int argc, char** argv) {
     if (command == "submit") return cli::run_submit(args);
     if (command == "status") return cli::run_status(args);
     if (command == "cancel") return cli::run_cancel(args);
+    if (command == "analyze") return cli::run_analyze(args);
   } catch (const std::exception& error) {
     cli::print_error(std::string("internal error: ") + error.what());
     return cli::kExitBadInput;
