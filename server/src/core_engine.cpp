@@ -1,10 +1,15 @@
 // The default engine: the same core calls as the CLI's local mode, nothing reimplemented.
 
 #include <chrono>
+#include <cmath>
+#include <vector>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/sampler.h"
+#include "bluedart/core/spectrum.h"
 #include "bluedart/server/engine.h"
 #include "translate.h"
 
@@ -49,10 +54,13 @@ core::Result<DecodedInput> decode_input(std::string_view bytes, const DecodeLimi
 
 core::Result<JobOutput> run_job(const DecodedInput& input, const proto::SampleOptions& options,
                                 const ProgressSink& progress) {
-  const double sample_share = options.spectrum ? kSampleShareWithSpectrum : 0.95;
+  // Progress shares: the job's own run, then (with a spectrum) the extra runs and the analysis.
+  const double sample_end = options.spectrum ? kSampleShareWithSpectrum / 2 : 0.95;
+  const double runs_end = kSampleShareWithSpectrum;
+  const double analysis_end = 0.95;
   core::SampleOptions core_options = detail::to_core(options);
   core_options.progress = [&](const core::Progress& step) {
-    return progress(detail::stage_name(step.stage), step.fraction * sample_share);
+    return progress(detail::stage_name(step.stage), step.fraction * sample_end);
   };
   JobOutput output;
   auto start = std::chrono::steady_clock::now();
@@ -63,14 +71,35 @@ core::Result<JobOutput> run_job(const DecodedInput& input, const proto::SampleOp
   output.points = std::move(sampled->points);
 
   if (options.spectrum) {
-    if (!progress("spectrum", sample_share)) {
-      return core::make_error(core::ErrorCode::kCancelled, "stopped before the spectrum");
+    // As `bluedart sample --spectrum K` does locally: run k has seed + k, run 0 is the output.
+    start = std::chrono::steady_clock::now();
+    std::vector<core::PointSet> runs;
+    runs.push_back(output.points);
+    for (int k = 1; k < options.runs; ++k) {
+      const double from = sample_end + (runs_end - sample_end) * (k - 1) / (options.runs - 1);
+      const double to = sample_end + (runs_end - sample_end) * k / (options.runs - 1);
+      core::SampleOptions run_options = detail::to_core(options);
+      run_options.seed = options.seed + static_cast<std::uint64_t>(k);
+      run_options.progress = [&](const core::Progress& step) {
+        return progress("spectrum", from + (to - from) * step.fraction);
+      };
+      auto run = core::sample(input.mesh, run_options);
+      if (!run) return std::unexpected(run.error());
+      runs.push_back(std::move(run->points));
     }
-    return core::make_error(core::ErrorCode::kUnsupported,
-                            "spectrum=true: the spectral analysis is not available in this build");
+    core::SpectrumOptions spectrum_options;
+    spectrum_options.progress = [&](double fraction) {
+      return progress("spectrum", runs_end + (analysis_end - runs_end) * fraction);
+    };
+    auto spectrum = core::analyze(input.mesh, runs, spectrum_options);
+    if (!spectrum) return std::unexpected(spectrum.error());
+    output.spectrum_json = proto::to_text(proto::to_json(detail::to_proto(*spectrum)));
+    const double rho = spectrum->average.stats.rho;
+    if (std::isfinite(rho)) output.summary.rho = rho;
+    output.timings.spectrum_ms = ms_since(start);
   }
 
-  if (!progress("encode", 0.97)) {
+  if (!progress("encode", analysis_end)) {
     return core::make_error(core::ErrorCode::kCancelled, "stopped before encoding");
   }
   start = std::chrono::steady_clock::now();

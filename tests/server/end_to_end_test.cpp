@@ -16,6 +16,7 @@
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/sampler.h"
 #include "bluedart/core/shapes.h"
+#include "bluedart/core/spectrum.h"
 #include "bluedart/server/service.h"
 #include "test_data.h"
 
@@ -212,6 +213,52 @@ TEST_F(EndToEndTest, DefaultOutputIsGlbWhenTheWriterIsBuilt) {
   const auto points = core::io::read_points(*glb);
   ASSERT_TRUE(points.has_value()) << points.error().message;
   EXPECT_EQ(points->size(), done->result->count);
+}
+
+TEST_F(EndToEndTest, SpectrumMatchesLocalAnalysisOfTheSameRuns) {
+  start();
+  client::Client client = make_client();
+  const std::string mesh = shape_obj("cube", 4);
+  proto::SampleOptions options;
+  options.samples = 120;
+  options.seed = 21;
+  options.spectrum = true;
+  options.runs = 2;
+  options.format = proto::PointFormat::kPly;
+  const auto submitted = client.submit(mesh, options);
+  ASSERT_TRUE(submitted.has_value()) << submitted.error().describe();
+  const auto done = client.wait(submitted->id);
+  ASSERT_TRUE(done.has_value());
+  ASSERT_EQ(done->state, proto::JobState::kSucceeded)
+      << (done->error ? done->error->message : std::string());
+  ASSERT_TRUE(done->result->has_spectrum);
+  const auto remote = client.fetch_spectrum(submitted->id);
+  ASSERT_TRUE(remote.has_value()) << remote.error().describe();
+
+  // Local: the same runs (seed, seed + 1) through core::analyze with its defaults.
+  auto loaded = core::io::read_mesh(mesh);
+  ASSERT_TRUE(loaded.has_value());
+  std::vector<core::PointSet> runs;
+  for (int k = 0; k < options.runs; ++k) {
+    core::SampleOptions sample_options;
+    sample_options.target_count = options.samples;
+    sample_options.seed = options.seed + static_cast<std::uint64_t>(k);
+    auto sampled = core::sample(loaded->mesh, sample_options);
+    ASSERT_TRUE(sampled.has_value());
+    runs.push_back(std::move(sampled->points));
+  }
+  const auto local = core::analyze(loaded->mesh, runs);
+  ASSERT_TRUE(local.has_value()) << local.error().message;
+  ASSERT_EQ(remote->runs.size(), 2u);
+  EXPECT_EQ(remote->grid_size, local->grid_size);
+  ASSERT_EQ(remote->average.raps.size(), local->average.raps.size());
+  for (std::size_t i = 0; i < local->average.raps.size(); ++i) {
+    EXPECT_EQ(remote->average.raps[i], std::optional<double>(local->average.raps[i])) << i;
+  }
+  EXPECT_EQ(remote->average.rho, std::optional<double>(local->average.stats.rho));
+  EXPECT_EQ(remote->runs[0].point_count, done->result->count);
+  ASSERT_TRUE(done->result->rho.has_value());
+  EXPECT_EQ(*done->result->rho, local->average.stats.rho);
 }
 
 TEST_F(EndToEndTest, UnknownFormatIs415) {
