@@ -17,6 +17,17 @@ Failure protocol_failure(int status, std::string message) {
                  proto::Error{std::string(kProtocolCode), std::move(message)}, std::nullopt};
 }
 
+std::string transport_reason(httplib::Error error) {
+  switch (error) {
+    case httplib::Error::Connection: return "connection refused or failed";
+    case httplib::Error::ConnectionTimeout: return "connection timed out";
+    case httplib::Error::Read: return "no answer (read failed or timed out)";
+    case httplib::Error::Write: return "sending failed (connection closed)";
+    case httplib::Error::SSLConnection: return "TLS connection failed";
+    default: return httplib::to_string(error);
+  }
+}
+
 std::string strip_slash(std::string url) {
   while (!url.empty() && url.back() == '/') url.pop_back();
   return url;
@@ -60,7 +71,7 @@ struct Client::Impl {
       return Failure{FailureKind::kTransport, 0,
                      proto::Error{std::string(kTransportCode),
                                   std::string("cannot reach ") + url + " (" + what +
-                                      "): " + httplib::to_string(result.error())},
+                                      "): " + transport_reason(result.error())},
                      std::nullopt};
     }
     for (const int ok : ok_statuses) {

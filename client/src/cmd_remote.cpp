@@ -243,6 +243,13 @@ int run_submit(const Args& args) {
       return kExitUsage;
     }
     options.format = *format;
+    // Fail before the job runs when the result could not be written anyway.
+    const auto folder = std::filesystem::path(output).parent_path();
+    std::error_code error;
+    if (!folder.empty() && !std::filesystem::is_directory(folder, error)) {
+      print_error("cannot write '" + output + "': no folder '" + folder.string() + "'");
+      return kExitCannotWrite;
+    }
   }
   if (auto valid = proto::validate(options); !valid) {
     print_error(valid.error().message);

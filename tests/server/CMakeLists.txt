@@ -9,8 +9,9 @@ bluedart_add_test(server_end_to_end_test SOURCES end_to_end_test.cpp
 bluedart_add_test(server_process_test SOURCES drain_process_test.cpp
   LIBS bluedart::client bluedart::core)
 target_compile_definitions(server_process_test PRIVATE
-  BLUEDART_SERVER_BINARY="$<TARGET_FILE:bluedart-server>")
-add_dependencies(server_process_test bluedart-server)
+  BLUEDART_SERVER_BINARY="$<TARGET_FILE:bluedart-server>"
+  BLUEDART_CLI_BINARY="$<TARGET_FILE:bluedart>")
+add_dependencies(server_process_test bluedart-server bluedart)
 bluedart_add_test(server_api_doc_test SOURCES api_doc_test.cpp
   LIBS bluedart::server bluedart::client)
 target_compile_definitions(server_api_doc_test PRIVATE

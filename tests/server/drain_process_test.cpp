@@ -9,13 +9,17 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
+#include <tuple>
 #include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "bluedart/client/client.h"
+#include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/shapes.h"
+#include "bluedart/proto/job.h"
 
 namespace bluedart::server {
 namespace {
@@ -175,6 +179,58 @@ TEST(ServerProcess, HealthcheckVersionAndBadFlags) {
             1);
   EXPECT_EQ(run_to_exit({BLUEDART_SERVER_BINARY, "--version"}), 0);
   EXPECT_EQ(run_to_exit({BLUEDART_SERVER_BINARY, "--port", "banana"}), 2);
+}
+
+// Runs a shell command, returns its exit status and stdout.
+std::pair<int, std::string> shell(const std::string& command) {
+  std::string out;
+  FILE* pipe = ::popen((command + " 2>/dev/null").c_str(), "r");
+  if (pipe == nullptr) return {-1, ""};
+  char buffer[512];
+  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) out += buffer;
+  const int status = ::pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+TEST(RemoteCli, SubmitStatusCancelAndExitCodes) {
+  const Child child = spawn({BLUEDART_SERVER_BINARY, "--port", "0", "--workers", "1",
+                             "--drain-grace", "0ms", "--access-log", "false"});
+  const auto port = read_port(child);
+  ASSERT_TRUE(port.has_value());
+  const std::string cli = std::string(BLUEDART_CLI_BINARY);
+  const std::string server = " --server http://127.0.0.1:" + std::to_string(*port);
+  const std::string output = ::testing::TempDir() + "remote_cli_points.ply";
+
+  auto [code, out] = shell(cli + " submit builtin:cube --resolution 4 -n 100 --seed 3 -o " +
+                           output + server);
+  EXPECT_EQ(code, 0);
+  const auto points = core::io::read_points_file(output);
+  ASSERT_TRUE(points.has_value()) << points.error().message;
+  EXPECT_GT(points->size(), 90u);
+
+  std::tie(code, out) = shell(cli + " submit builtin:cube --resolution 4 -n 100 --no-wait" + server);
+  EXPECT_EQ(code, 0);
+  const std::string id = out.substr(0, out.find('\n'));
+  EXPECT_TRUE(proto::is_job_id(id)) << out;
+  std::tie(code, out) = shell(cli + " status " + id + server);
+  EXPECT_EQ(code, 0);
+  const auto status = proto::parse_job_status(out);
+  ASSERT_TRUE(status.has_value()) << out;
+  EXPECT_EQ(status->id, id);
+
+  std::tie(code, out) = shell("BLUEDART_URL=http://127.0.0.1:" + std::to_string(*port) + " " +
+                              cli + " status ffffffffffffffffffffffffffffffff");
+  EXPECT_EQ(code, 2);  // unknown job: bad input
+  std::tie(code, out) = shell(cli + " cancel ffffffffffffffffffffffffffffffff" + server);
+  EXPECT_EQ(code, 2);
+  std::tie(code, out) = shell(cli + " submit builtin:cube -n 100 -o " + output + server +
+                              " --exact --runs 0");
+  EXPECT_EQ(code, 1);  // bad option
+  ::kill(child.pid, SIGTERM);
+  EXPECT_EQ(wait_exit(child.pid, 30s), 0);
+  ::close(child.stderr_fd);
+  std::tie(code, out) = shell(cli + " status " + id + server);
+  EXPECT_EQ(code, 3);  // service unavailable
 }
 
 }  // namespace
