@@ -93,7 +93,7 @@ int run_to_exit(const std::vector<std::string>& args) {
 }
 
 std::string sphere_obj() {
-  const auto mesh = core::make_shape("sphere", 16).value();
+  const auto mesh = core::make_shape("sphere", 20).value();
   std::string text;
   char line[128];
   for (const auto& p : mesh.positions) {
@@ -118,7 +118,7 @@ TEST(ServerProcess, SigtermMidJobDrainsAndExitsZero) {
   client::Client client(options);
 
   proto::SampleOptions job_options;
-  job_options.samples = 3000;
+  job_options.samples = 6000;
   job_options.format = proto::PointFormat::kPly;
   const std::string mesh = sphere_obj();
   const auto running = client.submit(mesh, job_options);
@@ -126,9 +126,11 @@ TEST(ServerProcess, SigtermMidJobDrainsAndExitsZero) {
   job_options.samples = 100;
   const auto queued = client.submit(mesh, job_options);
   ASSERT_TRUE(queued.has_value()) << queued.error().describe();
-  const auto started = client.wait(running->id, [](const proto::JobStatus& status) {
-    return status.state == proto::JobState::kQueued;
-  });
+  auto started = client.status(running->id);
+  while (started && started->state == proto::JobState::kQueued) {
+    std::this_thread::sleep_for(2ms);
+    started = client.status(running->id);
+  }
   ASSERT_TRUE(started.has_value());
   ASSERT_EQ(started->state, proto::JobState::kRunning) << "the job finished too soon";
 

@@ -381,11 +381,11 @@ TEST_F(EndToEndTest, CancelStopsARealRunMidJob) {
   options.samples = 8000;
   const auto submitted = client.submit(shape_obj("sphere", 24), options);
   ASSERT_TRUE(submitted.has_value()) << submitted.error().describe();
-  proto::JobStatus seen;
-  const auto running = client.wait(submitted->id, [&](const proto::JobStatus& status) {
-    seen = status;
-    return status.state != proto::JobState::kRunning;  // stop waiting once it runs
-  });
+  auto running = client.status(submitted->id);
+  while (running && running->state == proto::JobState::kQueued) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    running = client.status(submitted->id);
+  }
   ASSERT_TRUE(running.has_value());
   ASSERT_EQ(running->state, proto::JobState::kRunning) << "the job finished before the cancel";
   const auto cancelled = client.cancel(submitted->id);
