@@ -181,8 +181,14 @@ httplib::Server::HandlerResponse Service::Impl::pre_route(const httplib::Request
   std::string allowed;
   bool path_known = false;
   bool method_known = false;
-  for (const RouteEntry& entry : route_entries()) {
-    if (!std::regex_match(req.path, std::regex(entry.pattern))) continue;
+  static const std::vector<std::regex> kPatterns = [] {
+    std::vector<std::regex> patterns;
+    for (const RouteEntry& entry : route_entries()) patterns.emplace_back(entry.pattern);
+    return patterns;
+  }();
+  for (std::size_t i = 0; i < route_entries().size(); ++i) {
+    const RouteEntry& entry = route_entries()[i];
+    if (!std::regex_match(req.path, kPatterns[i])) continue;
     path_known = true;
     if (entry.route.method == req.method || (req.method == "HEAD" && entry.route.method == "GET")) {
       method_known = true;
