@@ -25,8 +25,8 @@ target_link_libraries(bluedart_client PUBLIC bluedart::proto PRIVATE PkgConfig::
 add_executable(bluedart
   src/main.cpp
   src/cmd_sample.cpp
-  src/cmd_remote.cpp
   src/cmd_analyze.cpp
+  src/cmd_remote.cpp
 )
 target_compile_definitions(bluedart PRIVATE BLUEDART_VERSION="${PROJECT_VERSION}")
 target_link_libraries(bluedart PRIVATE bluedart_cli_support bluedart::client)

@@ -34,8 +34,12 @@ constexpr const char* kSampleHelp =
     "  --no-features        do not classify corners and sharp features\n"
     "  --no-dither          plain midpoint subdivision (default: dithered along edges)\n"
     "  --max-vertices V     vertex budget of the subdivided mesh (default 6000000)\n"
+    "  --edges-per-radius F subdivide until R_min spans F mean edges (default 1.5; 0: off)\n"
     "  --resolution R       tessellation of builtin shapes (default 24)\n"
     "  --json               print the run report as one JSON object on stdout\n"
+    "  --spectrum K         also sample K runs (seeds S..S+K-1) and analyze them, averaged\n"
+    "  --svg OUT.svg        with --spectrum: the power spectrum, RAPS and anisotropy plot\n"
+    "  --spectrum-json OUT  with --spectrum: the spectrum report as JSON ('-' for stdout)\n"
     "  -h, --help           this text\n"
     "\n"
     "Progress goes to stderr when it is a terminal.\n"
@@ -47,6 +51,9 @@ struct SampleCommand {
   std::optional<unsigned long long> samples;
   int resolution = 24;
   bool print_json = false;
+  int spectrum_runs = 0;
+  std::string svg_path;
+  std::string spectrum_json_path;
   core::SampleOptions options;
 };
 
@@ -91,6 +98,12 @@ std::optional<int> parse(const Args& args, SampleCommand& command) {
       auto budget = parse_count(arg, *text);
       if (!budget) return kExitUsage;
       command.options.subdivision.max_vertices = *budget;
+    } else if (arg == "--edges-per-radius") {
+      auto text = value(arg);
+      if (!text) return kExitUsage;
+      auto edges = parse_number(arg, *text);
+      if (!edges) return kExitUsage;
+      command.options.subdivision.min_radius_in_edges = *edges;
     } else if (arg == "--resolution") {
       auto text = value(arg);
       if (!text) return kExitUsage;
@@ -100,6 +113,24 @@ std::optional<int> parse(const Args& args, SampleCommand& command) {
         return kExitUsage;
       }
       command.resolution = static_cast<int>(*resolution);
+    } else if (arg == "--spectrum") {
+      auto text = value(arg);
+      if (!text) return kExitUsage;
+      auto runs = parse_count(arg, *text);
+      if (!runs) return kExitUsage;
+      if (*runs < 1 || *runs > 64) {
+        print_error("--spectrum expects a number of runs in [1, 64], got " + *text);
+        return kExitUsage;
+      }
+      command.spectrum_runs = static_cast<int>(*runs);
+    } else if (arg == "--svg") {
+      auto text = value(arg);
+      if (!text) return kExitUsage;
+      command.svg_path = *text;
+    } else if (arg == "--spectrum-json") {
+      auto text = value(arg);
+      if (!text) return kExitUsage;
+      command.spectrum_json_path = *text;
     } else if (arg == "--exact") {
       command.options.exact_count = true;
     } else if (arg == "--uniform") {
@@ -130,6 +161,15 @@ std::optional<int> parse(const Args& args, SampleCommand& command) {
   }
   if (command.output.empty()) {
     print_error("missing -o OUT (the output file)");
+    return kExitUsage;
+  }
+  if (command.spectrum_runs == 0 &&
+      (!command.svg_path.empty() || !command.spectrum_json_path.empty())) {
+    print_error("--svg and --spectrum-json need --spectrum K");
+    return kExitUsage;
+  }
+  if (command.print_json && command.spectrum_json_path == "-") {
+    print_error("--json and --spectrum-json - would both write to stdout");
     return kExitUsage;
   }
   command.options.target_count = *command.samples;
@@ -212,6 +252,16 @@ int run_sample(const Args& args) {
                  report.output_count, report.count_per_class[2], report.count_per_class[1],
                  report.count_per_class[0], report.requested_count, report.timings.total_ms,
                  report.passes, command.output.c_str());
+  }
+  if (command.spectrum_runs > 0) {
+    SpectrumOutputs outputs;
+    outputs.json_path = command.spectrum_json_path;
+    outputs.svg_path = command.svg_path;
+    outputs.title = command.input + ", " + std::to_string(report.output_count) + " samples, " +
+                    std::to_string(command.spectrum_runs) + " run(s)";
+    command.options.progress = {};
+    return run_sample_spectrum(*mesh, command.options, command.spectrum_runs, &result->points,
+                               outputs);
   }
   return kExitOk;
 }

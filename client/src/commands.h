@@ -15,13 +15,6 @@ int run_sample(const Args& args);
 /// `bluedart shapes`: lists the built-in shapes (cmd_sample.cpp).
 int run_shapes(const Args& args);
 
-/// `bluedart submit INPUT --server URL -n N -o OUT [...]` (cmd_remote.cpp).
-int run_submit(const Args& args);
-/// `bluedart status ID [--server URL]` (cmd_remote.cpp).
-int run_status(const Args& args);
-/// `bluedart cancel ID [--server URL]` (cmd_remote.cpp).
-int run_cancel(const Args& args);
-
 /// Reads a mesh file or builds `builtin:NAME` at `resolution` (cmd_sample.cpp).
 core::Result<core::TriangleMesh> load_input_mesh(const std::string& input, int resolution);
 
@@ -42,5 +35,11 @@ struct SpectrumOutputs {
 /// Returns an exit code (errors printed).
 int run_sample_spectrum(const core::TriangleMesh& mesh, const core::SampleOptions& options,
                         int runs, const core::PointSet* first, const SpectrumOutputs& outputs);
+/// `bluedart submit INPUT --server URL -n N -o OUT [...]` (cmd_remote.cpp).
+int run_submit(const Args& args);
+/// `bluedart status ID [--server URL]` (cmd_remote.cpp).
+int run_status(const Args& args);
+/// `bluedart cancel ID [--server URL]` (cmd_remote.cpp).
+int run_cancel(const Args& args);
 
 }  // namespace bluedart::cli

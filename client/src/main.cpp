@@ -47,10 +47,10 @@ int main(int argc, char** argv) {
     }
     if (command == "sample") return cli::run_sample(args);
     if (command == "shapes") return cli::run_shapes(args);
+    if (command == "analyze") return cli::run_analyze(args);
     if (command == "submit") return cli::run_submit(args);
     if (command == "status") return cli::run_status(args);
     if (command == "cancel") return cli::run_cancel(args);
-    if (command == "analyze") return cli::run_analyze(args);
   } catch (const std::exception& error) {
     cli::print_error(std::string("internal error: ") + error.what());
     return cli::kExitBadInput;
