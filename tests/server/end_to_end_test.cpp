@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cctype>
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -15,6 +16,7 @@
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/sampler.h"
 #include "bluedart/core/shapes.h"
+#include "bluedart/core/spectrum.h"
 #include "bluedart/server/service.h"
 #include "test_data.h"
 
@@ -182,7 +184,14 @@ INSTANTIATE_TEST_SUITE_P(All, SharedInputs,
                                            SharedInput{"meshes/block.draco.glb"},
                                            SharedInput{"meshes/block.drc"},
                                            SharedInput{"meshes/hourglass_ico.obj"},
-                                           SharedInput{"meshes/block.off"}));
+                                           SharedInput{"meshes/block.off"}),
+                         [](const ::testing::TestParamInfo<SharedInput>& info) {
+                           std::string name = std::string(info.param.path).substr(7);
+                           for (char& c : name) {
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           }
+                           return name;
+                         });
 
 TEST_F(EndToEndTest, DefaultOutputIsGlbWhenTheWriterIsBuilt) {
   start();
@@ -204,6 +213,52 @@ TEST_F(EndToEndTest, DefaultOutputIsGlbWhenTheWriterIsBuilt) {
   const auto points = core::io::read_points(*glb);
   ASSERT_TRUE(points.has_value()) << points.error().message;
   EXPECT_EQ(points->size(), done->result->count);
+}
+
+TEST_F(EndToEndTest, SpectrumMatchesLocalAnalysisOfTheSameRuns) {
+  start();
+  client::Client client = make_client();
+  const std::string mesh = shape_obj("cube", 4);
+  proto::SampleOptions options;
+  options.samples = 120;
+  options.seed = 21;
+  options.spectrum = true;
+  options.runs = 2;
+  options.format = proto::PointFormat::kPly;
+  const auto submitted = client.submit(mesh, options);
+  ASSERT_TRUE(submitted.has_value()) << submitted.error().describe();
+  const auto done = client.wait(submitted->id);
+  ASSERT_TRUE(done.has_value());
+  ASSERT_EQ(done->state, proto::JobState::kSucceeded)
+      << (done->error ? done->error->message : std::string());
+  ASSERT_TRUE(done->result->has_spectrum);
+  const auto remote = client.fetch_spectrum(submitted->id);
+  ASSERT_TRUE(remote.has_value()) << remote.error().describe();
+
+  // Local: the same runs (seed, seed + 1) through core::analyze with its defaults.
+  auto loaded = core::io::read_mesh(mesh);
+  ASSERT_TRUE(loaded.has_value());
+  std::vector<core::PointSet> runs;
+  for (int k = 0; k < options.runs; ++k) {
+    core::SampleOptions sample_options;
+    sample_options.target_count = options.samples;
+    sample_options.seed = options.seed + static_cast<std::uint64_t>(k);
+    auto sampled = core::sample(loaded->mesh, sample_options);
+    ASSERT_TRUE(sampled.has_value());
+    runs.push_back(std::move(sampled->points));
+  }
+  const auto local = core::analyze(loaded->mesh, runs);
+  ASSERT_TRUE(local.has_value()) << local.error().message;
+  ASSERT_EQ(remote->runs.size(), 2u);
+  EXPECT_EQ(remote->grid_size, local->grid_size);
+  ASSERT_EQ(remote->average.raps.size(), local->average.raps.size());
+  for (std::size_t i = 0; i < local->average.raps.size(); ++i) {
+    EXPECT_EQ(remote->average.raps[i], std::optional<double>(local->average.raps[i])) << i;
+  }
+  EXPECT_EQ(remote->average.rho, std::optional<double>(local->average.stats.rho));
+  EXPECT_EQ(remote->runs[0].point_count, done->result->count);
+  ASSERT_TRUE(done->result->rho.has_value());
+  EXPECT_EQ(*done->result->rho, local->average.stats.rho);
 }
 
 TEST_F(EndToEndTest, UnknownFormatIs415) {
@@ -326,11 +381,11 @@ TEST_F(EndToEndTest, CancelStopsARealRunMidJob) {
   options.samples = 8000;
   const auto submitted = client.submit(shape_obj("sphere", 24), options);
   ASSERT_TRUE(submitted.has_value()) << submitted.error().describe();
-  proto::JobStatus seen;
-  const auto running = client.wait(submitted->id, [&](const proto::JobStatus& status) {
-    seen = status;
-    return status.state != proto::JobState::kRunning;  // stop waiting once it runs
-  });
+  auto running = client.status(submitted->id);
+  while (running && running->state == proto::JobState::kQueued) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    running = client.status(submitted->id);
+  }
   ASSERT_TRUE(running.has_value());
   ASSERT_EQ(running->state, proto::JobState::kRunning) << "the job finished before the cancel";
   const auto cancelled = client.cancel(submitted->id);
