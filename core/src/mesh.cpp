@@ -369,7 +369,10 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
   const double min_area = options.min_face_area * diagonal * diagonal;
   std::vector<std::array<VertexIndex, 3>> faces;
   faces.reserve(input_face_count);
-  for (const auto& input_face : mesh.faces) {
+  std::vector<FaceIndex> input_face_of;  // input index of each kept face
+  input_face_of.reserve(input_face_count);
+  for (FaceIndex input_index = 0; input_index < input_face_count; ++input_index) {
+    const auto& input_face = mesh.faces[input_index];
     const std::array<VertexIndex, 3> face{representative[input_face[0]],
                                           representative[input_face[1]],
                                           representative[input_face[2]]};
@@ -384,6 +387,7 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
       continue;
     }
     faces.push_back(face);
+    input_face_of.push_back(input_index);
   }
 
   if (faces.empty()) {
@@ -524,11 +528,15 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
   {
     std::size_t kept = 0;
     for (std::size_t f = 0; f < faces.size(); ++f) {
-      if (!is_duplicate[f]) faces[kept++] = faces[f];
+      if (is_duplicate[f]) continue;
+      input_face_of[kept] = input_face_of[f];
+      faces[kept++] = faces[f];
     }
     faces.resize(kept);
+    input_face_of.resize(kept);
   }
   checked.mesh.faces = std::move(faces);
+  checked.input_face = std::move(input_face_of);
   const std::vector<std::array<VertexIndex, 3>>& out_faces = checked.mesh.faces;
   report.output_faces = out_faces.size();
 

@@ -576,7 +576,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
     points.classes.push_back(surface.classes[v]);
     points.radii.push_back(
         static_cast<float>(report.min_radius * chosen_scale * surface.radius_factor[v]));
-    points.source_faces.push_back(location.face);
+    points.source_faces.push_back(checked->input_face[location.face]);  // caller's numbering
     ++report.count_per_class[static_cast<int>(surface.classes[v])];
   }
   report.output_count = points.size();

@@ -57,6 +57,25 @@ TEST(Sampler, SamplesLieOnTheInputSurface) {
   }
 }
 
+TEST(Sampler, SourceFacesIndexTheCallersMesh) {
+  // Faces dropped by the check (a degenerate one first, a duplicate later) must not shift the
+  // source face numbers reported to the caller.
+  TriangleMesh mesh = shape("cube", 4);
+  mesh.faces.insert(mesh.faces.begin(), {0, 0, 1});
+  mesh.faces.push_back(mesh.faces[5]);
+  SampleOptions options;
+  options.target_count = 200;
+  const SampleSet set = run(mesh, options);
+  ASSERT_GT(set.points.size(), 0u);
+  for (std::size_t i = 0; i < set.points.size(); ++i) {
+    const auto& f = mesh.faces[set.points.source_faces[i]];
+    EXPECT_LT(point_triangle_distance(set.points.positions[i], mesh.positions[f[0]],
+                                      mesh.positions[f[1]], mesh.positions[f[2]]),
+              1e-12);
+    EXPECT_NE(set.points.source_faces[i], 0u);  // the degenerate face holds nothing
+  }
+}
+
 TEST(Sampler, PatchesNeverOverlapUniform) {
   SampleOptions options;
   options.target_count = 400;

@@ -73,6 +73,7 @@ struct MeshCheckOptions {
 struct CheckedMesh {
   TriangleMesh mesh;
   MeshCheckReport report;
+  std::vector<FaceIndex> input_face;  ///< index in the input mesh of each face of `mesh`
 };
 
 /// Validates and cleans a mesh: rejects NaN/inf coordinates and out-of-range indices (errors
