@@ -45,6 +45,6 @@ echo "fuzz: $(ls "$seeds" | wc -l) seed files, running for ${seconds}s" >&2
 export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1:allocator_may_return_null=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 "$build/tests/fuzz/fuzz_mesh_loader" "$corpus" "$seeds" \
-  -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=1024 \
+  -max_total_time="$seconds" -timeout="${BLUEDART_FUZZ_TIMEOUT:-10}" -rss_limit_mb=2048 -malloc_limit_mb=1024 \
   -max_len=65536 -dict=tests/fuzz/gltf.dict -use_value_profile=1 \
   -artifact_prefix="$artifacts/" -print_final_stats=1

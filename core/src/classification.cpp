@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
@@ -46,24 +47,36 @@ VertexFeatures classify_vertices(const TriangleMesh& mesh, const ClassificationO
   features.lambda2.assign(vertex_count, 0.0f);
   features.lambda3.assign(vertex_count, 0.0f);
 
-  // Accumulate each vertex's angle-weighted tensor face by face: one pass, no adjacency.
-  std::vector<Eigen::Matrix3d> tensor(vertex_count, Eigen::Matrix3d::Zero());
-  std::vector<double> weight(vertex_count, 0.0);
-  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
-    const auto& face = mesh.faces[f];
-    const Eigen::Vector3d normal = face_normal(mesh, static_cast<FaceIndex>(f));
-    if (normal.squaredNorm() == 0) continue;
-    const Eigen::Matrix3d outer = normal * normal.transpose();
-    for (int k = 0; k < 3; ++k) {
-      const double angle = corner_angle(mesh.positions[face[k]], mesh.positions[face[(k + 1) % 3]],
-                                        mesh.positions[face[(k + 2) % 3]]);
-      tensor[face[k]] += angle * outer;
-      weight[face[k]] += angle;
+  // Faces around each vertex in compressed rows (28 bytes a vertex, against 80 for a
+  // per-vertex tensor accumulated face by face), then one tensor per vertex from its row.
+  std::vector<std::uint32_t> start(vertex_count + 1, 0);
+  for (const auto& face : mesh.faces) {
+    for (const VertexIndex v : face) ++start[v + 1];
+  }
+  for (std::size_t v = 0; v < vertex_count; ++v) start[v + 1] += start[v];
+  std::vector<FaceIndex> around(start[vertex_count]);
+  {
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+      for (const VertexIndex v : mesh.faces[f]) around[fill[v]++] = static_cast<FaceIndex>(f);
     }
   }
   for (std::size_t v = 0; v < vertex_count; ++v) {
-    if (!(weight[v] > 0)) continue;
-    const Eigen::Vector3d lambda = normalised_eigenvalues(tensor[v] / weight[v]);
+    Eigen::Matrix3d tensor = Eigen::Matrix3d::Zero();
+    double weight = 0;
+    for (std::uint32_t i = start[v]; i < start[v + 1]; ++i) {
+      const FaceIndex f = around[i];
+      const auto& face = mesh.faces[f];
+      const Eigen::Vector3d normal = face_normal(mesh, f);
+      if (normal.squaredNorm() == 0) continue;
+      const int k = face[0] == v ? 0 : (face[1] == v ? 1 : 2);
+      const double angle = corner_angle(mesh.positions[face[k]], mesh.positions[face[(k + 1) % 3]],
+                                        mesh.positions[face[(k + 2) % 3]]);
+      tensor += angle * (normal * normal.transpose());
+      weight += angle;
+    }
+    if (!(weight > 0)) continue;
+    const Eigen::Vector3d lambda = normalised_eigenvalues(tensor / weight);
     features.lambda2[v] = static_cast<float>(lambda[1]);
     features.lambda3[v] = static_cast<float>(lambda[2]);
     if (lambda[2] >= options.corner_threshold) {
