@@ -37,19 +37,6 @@ double percentile(std::vector<double> values, double p) {
   return values[low] + (values[high] - values[low]) * (rank - static_cast<double>(low));
 }
 
-std::string as_obj(const core::TriangleMesh& mesh) {
-  std::string text;
-  char line[128];
-  for (const auto& p : mesh.positions) {
-    std::snprintf(line, sizeof line, "v %.17g %.17g %.17g\n", p.x(), p.y(), p.z());
-    text += line;
-  }
-  for (const auto& f : mesh.faces) {
-    std::snprintf(line, sizeof line, "f %u %u %u\n", f[0] + 1, f[1] + 1, f[2] + 1);
-    text += line;
-  }
-  return text;
-}
 
 struct Input {
   std::string name;
@@ -58,8 +45,8 @@ struct Input {
 
 std::vector<Input> inputs() {
   std::vector<Input> list;
-  list.push_back({"cube (OBJ, 96 faces)", as_obj(core::make_shape("cube", 4).value())});
-  list.push_back({"torus (OBJ, 512 faces)", as_obj(core::make_shape("torus", 8).value())});
+  list.push_back({"cube (OBJ, 96 faces)", core::io::write_mesh_obj(core::make_shape("cube", 4).value())});
+  list.push_back({"torus (OBJ, 512 faces)", core::io::write_mesh_obj(core::make_shape("torus", 8).value())});
   const std::string block = std::string(BLUEDART_SHARED_DATA_DIR) + "/meshes/block.off";
   if (auto bytes = core::io::read_file_bytes(block, std::size_t{1} << 26)) {
     list.push_back({"block.off (4272 faces)", std::move(*bytes)});

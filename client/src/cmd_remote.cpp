@@ -76,20 +76,6 @@ bool write_file(const std::string& path, const std::string& bytes) {
   return true;
 }
 
-// A built-in shape as OBJ text, positions printed so they read back bit-identical.
-std::string shape_as_obj(const core::TriangleMesh& mesh) {
-  std::string text;
-  char line[128];
-  for (const auto& p : mesh.positions) {
-    std::snprintf(line, sizeof line, "v %.17g %.17g %.17g\n", p.x(), p.y(), p.z());
-    text += line;
-  }
-  for (const auto& f : mesh.faces) {
-    std::snprintf(line, sizeof line, "f %u %u %u\n", f[0] + 1, f[1] + 1, f[2] + 1);
-    text += line;
-  }
-  return text;
-}
 
 struct CommonArgs {
   std::string server = default_server();
@@ -268,7 +254,7 @@ int run_submit(const Args& args) {
       print_error(mesh.error().message);
       return kExitUsage;
     }
-    bytes = shape_as_obj(*mesh);
+    bytes = core::io::write_mesh_obj(*mesh);
   } else {
     auto read = core::io::read_file_bytes(input, std::size_t{1} << 32);
     if (!read) {

@@ -93,18 +93,7 @@ int run_to_exit(const std::vector<std::string>& args) {
 }
 
 std::string sphere_obj() {
-  const auto mesh = core::make_shape("sphere", 20).value();
-  std::string text;
-  char line[128];
-  for (const auto& p : mesh.positions) {
-    std::snprintf(line, sizeof line, "v %.17g %.17g %.17g\n", p.x(), p.y(), p.z());
-    text += line;
-  }
-  for (const auto& f : mesh.faces) {
-    std::snprintf(line, sizeof line, "f %u %u %u\n", f[0] + 1, f[1] + 1, f[2] + 1);
-    text += line;
-  }
-  return text;
+  return core::io::write_mesh_obj(core::make_shape("sphere", 20).value());
 }
 
 TEST(ServerProcess, SigtermMidJobDrainsAndExitsZero) {

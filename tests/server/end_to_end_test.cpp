@@ -23,25 +23,11 @@
 namespace bluedart::server {
 namespace {
 
-// A mesh as OBJ text whose positions read back bit-identical.
-std::string as_obj(const core::TriangleMesh& mesh) {
-  std::string text;
-  char line[128];
-  for (const auto& p : mesh.positions) {
-    std::snprintf(line, sizeof line, "v %.17g %.17g %.17g\n", p.x(), p.y(), p.z());
-    text += line;
-  }
-  for (const auto& f : mesh.faces) {
-    std::snprintf(line, sizeof line, "f %u %u %u\n", f[0] + 1, f[1] + 1, f[2] + 1);
-    text += line;
-  }
-  return text;
-}
 
 std::string shape_obj(const char* name, int resolution) {
   auto mesh = core::make_shape(name, resolution);
   EXPECT_TRUE(mesh.has_value());
-  return as_obj(mesh.value_or(core::TriangleMesh{}));
+  return core::io::write_mesh_obj(mesh.value_or(core::TriangleMesh{}));
 }
 
 std::string read_bytes(const std::string& path) {

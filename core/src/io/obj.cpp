@@ -2,6 +2,7 @@
 // corners and negative (relative) indices. Polygons are fan-triangulated; every other
 // statement (vn, vt, g, o, s, usemtl, mtllib, l, p, ...) is ignored.
 
+#include <cstdio>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -120,3 +121,22 @@ Result<PointSet> read_obj_points(std::string_view bytes, const ReadOptions& opti
 }
 
 }  // namespace bluedart::core::io::detail
+
+namespace bluedart::core::io {
+
+std::string write_mesh_obj(const TriangleMesh& mesh) {
+  std::string text;
+  text.reserve(mesh.positions.size() * 64 + mesh.faces.size() * 24);
+  char line[128];
+  for (const auto& p : mesh.positions) {
+    std::snprintf(line, sizeof line, "v %.17g %.17g %.17g\n", p.x(), p.y(), p.z());
+    text += line;
+  }
+  for (const auto& f : mesh.faces) {
+    std::snprintf(line, sizeof line, "f %u %u %u\n", f[0] + 1, f[1] + 1, f[2] + 1);
+    text += line;
+  }
+  return text;
+}
+
+}  // namespace bluedart::core::io

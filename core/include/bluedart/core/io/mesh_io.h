@@ -85,6 +85,10 @@ Result<std::string> write_points(const PointSet& points, Format format,
 Result<void> write_points_file(const PointSet& points, const std::string& path, Format format,
                                const Metadata& metadata = {});
 
+/// Encodes a triangle mesh as OBJ text (`v x y z` with 17 significant digits, so positions
+/// read back bit-identical; `f a b c`, 1-based). For sending built-in shapes and for tests.
+std::string write_mesh_obj(const TriangleMesh& mesh);
+
 /// Reads a whole file into memory, refusing files over `max_bytes`. Errors name the path.
 Result<std::string> read_file_bytes(const std::string& path, std::size_t max_bytes);
 
