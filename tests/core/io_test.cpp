@@ -272,6 +272,16 @@ TEST(ReadMesh, FormatHintAppliesOnlyWithoutMagic) {
 // ---------------------------------------------------------------------------------------------
 // OBJ
 
+TEST(ObjWriter, MeshRoundTripsBitIdentical) {
+  auto mesh = make_shape("torus", 6);
+  ASSERT_TRUE(mesh.has_value());
+  auto loaded = read_mesh(write_mesh_obj(*mesh));
+  ASSERT_TRUE(loaded.has_value()) << loaded.error().message;
+  EXPECT_EQ(loaded->report.format, Format::kObj);
+  EXPECT_EQ(loaded->mesh.positions, mesh->positions);
+  EXPECT_EQ(loaded->mesh.faces, mesh->faces);
+}
+
 TEST(ObjReader, ReadsCornerFormsNegativeIndicesAndPolygons) {
   const std::string text =
       "# square and a triangle\n"
