@@ -17,7 +17,9 @@
 
 namespace bluedart::core {
 
-/// Pipeline stages, in order, as reported to the progress callback.
+/// Pipeline stages, in order, as reported to the progress callback. kGraph is not reported
+/// any more (the graph is built with the last subdivision level, inside kSubdivide); it stays
+/// so that stage names on the wire keep their meaning.
 enum class Stage { kCheck, kSubdivide, kClassify, kGraph, kThrow, kDone };
 /// Lower-case stage name ("check", "subdivide", "classify", "graph", "throw", "done").
 std::string_view to_string(Stage stage);
