@@ -9,3 +9,7 @@ add_executable(bluedart_service_bench service_bench.cpp)
 target_compile_definitions(bluedart_service_bench PRIVATE
   BLUEDART_SHARED_DATA_DIR="${BLUEDART_SHARED_DATA_DIR}")
 target_link_libraries(bluedart_service_bench PRIVATE bluedart::server bluedart::client)
+
+find_package(draco REQUIRED)  # the decode benchmark encodes its own inputs
+add_executable(bluedart_decode_bench decode_bench.cpp)
+target_link_libraries(bluedart_decode_bench PRIVATE bluedart::core draco::draco_static)

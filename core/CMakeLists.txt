@@ -20,6 +20,7 @@ add_library(bluedart_core
   src/io/spectrum_svg.cpp
   src/subdivision.cpp
   src/io/draco.cpp
+  src/io/isolated.cpp
   src/io/gltf.cpp
   src/io/mesh_io.cpp
   src/io/obj.cpp

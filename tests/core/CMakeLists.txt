@@ -23,3 +23,9 @@ target_include_directories(gltf_points_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src
 target_compile_definitions(gltf_points_test PRIVATE BLUEDART_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 bluedart_add_test(spectrum_test SOURCES spectrum_test.cpp LIBS bluedart::core)
 bluedart_add_test(spectrum_svg_test SOURCES spectrum_svg_test.cpp LIBS bluedart::core)
+
+# Draco in a child process: the test encodes its own crafted streams with the Draco library.
+find_package(draco REQUIRED)
+bluedart_add_test(draco_isolation_test SOURCES draco_isolation_test.cpp
+  LIBS bluedart::core draco::draco_static)
+target_include_directories(draco_isolation_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)

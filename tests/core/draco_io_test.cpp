@@ -127,16 +127,24 @@ TEST(DracoWrite, RejectsInconsistentPointSets) {
   EXPECT_EQ(write_draco_points(points).error().code, ErrorCode::kInvalidArgument);
 }
 
+// In this process (isolate_decoder = false), so that the sanitizer build sees the decoder too.
+ReadOptions in_process() {
+  ReadOptions options;
+  options.isolate_decoder = false;
+  return options;
+}
+
 void sweep(const std::string& bytes) {
+  const ReadOptions options = in_process();
   for (std::size_t size = 0; size < bytes.size(); ++size) {
     const std::string_view prefix = std::string_view(bytes).substr(0, size);
-    auto mesh = read_draco(prefix, {});
+    auto mesh = read_draco(prefix, options);
     if (mesh) {
       for (const auto& face : mesh->mesh.faces) {
         for (auto vertex : face) ASSERT_LT(vertex, mesh->mesh.positions.size());
       }
     }
-    (void)read_draco_points(prefix, {});
+    (void)read_draco_points(prefix, options);
   }
   std::mt19937 random(20240602);
   for (int trial = 0; trial < 400; ++trial) {
@@ -145,13 +153,13 @@ void sweep(const std::string& bytes) {
     for (int flip = 0; flip < flips; ++flip) {
       mutated[random() % mutated.size()] ^= static_cast<char>(1u << (random() % 8));
     }
-    auto mesh = read_draco(mutated, {});
+    auto mesh = read_draco(mutated, options);
     if (mesh) {
       for (const auto& face : mesh->mesh.faces) {
         for (auto vertex : face) ASSERT_LT(vertex, mesh->mesh.positions.size());
       }
     }
-    (void)read_draco_points(mutated, {});
+    (void)read_draco_points(mutated, options);
   }
 }
 

@@ -836,7 +836,10 @@ TEST(GltfSweep, TruncationsAndByteFlipsNeverCrash) {
   sweep(triangle_asset().glb(), {});
   sweep(triangle_asset().gltf(), {});
   if (const auto box = testing::shared_file("gltf/Box/glTF-Draco-Binary-google/Box_Draco.glb")) {
-    sweep(testing::file_bytes(*box), {});
+    // In this process, so that the sanitizer build sees the Draco decoder's reads too.
+    ReadOptions in_process;
+    in_process.isolate_decoder = false;
+    sweep(testing::file_bytes(*box), in_process);
   }
   if (const auto box = testing::shared_file("gltf/BoxInterleaved/glTF-Binary/BoxInterleaved.glb")) {
     sweep(testing::file_bytes(*box), {});

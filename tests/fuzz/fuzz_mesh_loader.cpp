@@ -50,6 +50,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   options.max_input_bytes = std::size_t{4} << 20;
   options.max_vertices = std::size_t{1} << 20;
   options.max_faces = std::size_t{1} << 20;
+  // Draco in this process: a child's coverage would not reach the fuzzer. So the fuzzer still
+  // meets libdraco's own slow streams (seconds each; CI gives each input 60 s).
+  options.isolate_decoder = false;
   check_mesh(io::read_mesh(bytes, options));  // the facade: sniffing and dispatch
   check_points(io::read_points(bytes, options));
   check_mesh(io::detail::read_gltf(bytes, options));

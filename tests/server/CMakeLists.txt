@@ -4,8 +4,9 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 bluedart_add_test(server_config_test SOURCES config_test.cpp LIBS bluedart::server)
 bluedart_add_test(server_service_test SOURCES service_test.cpp
   LIBS bluedart::server bluedart::client PkgConfig::HTTPLIB)
+find_package(draco REQUIRED)  # the end-to-end test encodes its own crafted Draco upload
 bluedart_add_test(server_end_to_end_test SOURCES end_to_end_test.cpp
-  LIBS bluedart::server bluedart::client)
+  LIBS bluedart::server bluedart::client draco::draco_static)
 bluedart_add_test(server_process_test SOURCES drain_process_test.cpp
   LIBS bluedart::client bluedart::core)
 target_compile_definitions(server_process_test PRIVATE

@@ -18,6 +18,7 @@
 #include "bluedart/core/shapes.h"
 #include "bluedart/core/spectrum.h"
 #include "bluedart/server/service.h"
+#include "crafted_draco.h"
 #include "test_data.h"
 
 namespace bluedart::server {
@@ -178,6 +179,39 @@ INSTANTIATE_TEST_SUITE_P(All, SharedInputs,
                            }
                            return name;
                          });
+
+// A crafted Draco upload (a 32-bit count libdraco trusts) is decoded in a child under a CPU
+// limit: the upload is refused with a clear error and the server goes on serving.
+TEST_F(EndToEndTest, CraftedDracoUploadIsRefusedAndTheServerGoesOn) {
+  start();
+  client::Client client = make_client();
+  const int cells = 12;
+  const std::string stream = testing::textured_grid_stream(cells);
+  ASSERT_FALSE(stream.empty());
+  proto::SampleOptions options;
+  options.samples = 60;
+  int refused_for_cpu = 0;
+  for (const std::string& crafted : testing::crafted_orientation_streams(stream, cells)) {
+    const auto submitted = client.submit(crafted, options);
+    if (submitted) {
+      const auto done = client.wait(submitted->id);
+      ASSERT_TRUE(done.has_value());
+      continue;  // an ordinary corrupt stream that still decodes to something
+    }
+    ASSERT_EQ(submitted.error().kind, client::FailureKind::kApi) << submitted.error().describe();
+    if (submitted.error().error.message.find("CPU time") != std::string::npos) {
+      EXPECT_EQ(submitted.error().http_status, 422) << submitted.error().describe();
+      ++refused_for_cpu;
+    }
+  }
+  EXPECT_GE(refused_for_cpu, 1);
+  const auto plain = client.submit(stream, options);
+  ASSERT_TRUE(plain.has_value()) << plain.error().describe();
+  const auto done = client.wait(plain->id);
+  ASSERT_TRUE(done.has_value());
+  EXPECT_EQ(done->state, proto::JobState::kSucceeded)
+      << (done->error ? done->error->message : std::string());
+}
 
 TEST_F(EndToEndTest, DefaultOutputIsGlbWhenTheWriterIsBuilt) {
   start();

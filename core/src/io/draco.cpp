@@ -29,6 +29,7 @@
 
 #include "io/draco_decode.h"
 #include "io/formats.h"
+#include "io/isolated.h"
 
 namespace bluedart::core::io::detail {
 namespace {
@@ -287,11 +288,9 @@ Result<void> check_point_limit(std::uint32_t num_points, const ReadOptions& opti
   return {};
 }
 
-}  // namespace
-
-Result<DracoTriangles> decode_draco_triangles(std::string_view bytes, int position_unique_id,
-                                              const ReadOptions& options,
-                                              std::string_view context) {
+Result<DracoTriangles> decode_triangles_here(std::string_view bytes, int position_unique_id,
+                                             const ReadOptions& options,
+                                             std::string_view context) {
   if (auto size = check_input_size(bytes, options, context); !size) {
     return std::unexpected(size.error());
   }
@@ -342,18 +341,7 @@ Result<DracoTriangles> decode_draco_triangles(std::string_view bytes, int positi
   });
 }
 
-Result<LoadedMesh> read_draco(std::string_view bytes, const ReadOptions& options) {
-  auto triangles = decode_draco_triangles(bytes, -1, options, "Draco");
-  if (!triangles) return std::unexpected(triangles.error());
-  LoadedMesh loaded;
-  loaded.report.format = Format::kDraco;
-  loaded.mesh.positions = std::move(triangles->positions);
-  loaded.mesh.faces.reserve(triangles->faces.size());
-  for (const auto& face : triangles->faces) loaded.mesh.faces.push_back({face[0], face[1], face[2]});
-  return loaded;
-}
-
-Result<PointSet> read_draco_points(std::string_view bytes, const ReadOptions& options) {
+Result<PointSet> decode_points_here(std::string_view bytes, const ReadOptions& options) {
   constexpr std::string_view kContext = "Draco";
   if (auto size = check_input_size(bytes, options, kContext); !size) {
     return std::unexpected(size.error());
@@ -411,6 +399,86 @@ Result<PointSet> read_draco_points(std::string_view bytes, const ReadOptions& op
     }
     return points;
   });
+}
+
+IsolationLimits isolation_limits(std::string_view bytes, const ReadOptions& options) {
+  IsolationLimits limits;
+  const double megabytes = static_cast<double>(bytes.size()) / double(1 << 20);
+  limits.cpu_seconds =
+      options.decoder_cpu_seconds > 0 ? options.decoder_cpu_seconds : 1.0 + 8.0 * megabytes;
+  limits.memory_bytes = options.decoder_memory_bytes > 0
+                            ? options.decoder_memory_bytes
+                            : (std::size_t{1} << 30) + std::size_t{1024} * bytes.size();
+  return limits;
+}
+
+}  // namespace
+
+Result<DracoTriangles> decode_draco_triangles(std::string_view bytes, int position_unique_id,
+                                              const ReadOptions& options,
+                                              std::string_view context) {
+  if (!options.isolate_decoder) {
+    return decode_triangles_here(bytes, position_unique_id, options, context);
+  }
+  if (auto size = check_input_size(bytes, options, context); !size) {
+    return std::unexpected(size.error());
+  }
+  DracoTriangles triangles;
+  auto done = run_isolated(
+      isolation_limits(bytes, options),
+      [&](ChildWriter& out) -> Result<void> {
+        auto decoded = decode_triangles_here(bytes, position_unique_id, options, context);
+        if (!decoded) return std::unexpected(decoded.error());
+        out.put_vector(decoded->positions);
+        out.put_vector(decoded->faces);
+        return {};
+      },
+      [&](ParentReader& in) {
+        return in.get_vector(triangles.positions, options.max_vertices) &&
+               in.get_vector(triangles.faces, options.max_faces);
+      },
+      context);
+  if (!done) return std::unexpected(done.error());
+  return triangles;
+}
+
+Result<LoadedMesh> read_draco(std::string_view bytes, const ReadOptions& options) {
+  auto triangles = decode_draco_triangles(bytes, -1, options, "Draco");
+  if (!triangles) return std::unexpected(triangles.error());
+  LoadedMesh loaded;
+  loaded.report.format = Format::kDraco;
+  loaded.mesh.positions = std::move(triangles->positions);
+  loaded.mesh.faces.reserve(triangles->faces.size());
+  for (const auto& face : triangles->faces) loaded.mesh.faces.push_back({face[0], face[1], face[2]});
+  return loaded;
+}
+
+Result<PointSet> read_draco_points(std::string_view bytes, const ReadOptions& options) {
+  if (!options.isolate_decoder) return decode_points_here(bytes, options);
+  constexpr std::string_view kContext = "Draco";
+  if (auto size = check_input_size(bytes, options, kContext); !size) {
+    return std::unexpected(size.error());
+  }
+  PointSet points;
+  const std::uint64_t most = options.max_vertices;
+  auto done = run_isolated(
+      isolation_limits(bytes, options),
+      [&](ChildWriter& out) -> Result<void> {
+        auto decoded = decode_points_here(bytes, options);
+        if (!decoded) return std::unexpected(decoded.error());
+        out.put_vector(decoded->positions);
+        out.put_vector(decoded->normals);
+        out.put_vector(decoded->classes);
+        out.put_vector(decoded->radii);
+        return {};
+      },
+      [&](ParentReader& in) {
+        return in.get_vector(points.positions, most) && in.get_vector(points.normals, most) &&
+               in.get_vector(points.classes, most) && in.get_vector(points.radii, most);
+      },
+      kContext);
+  if (!done) return std::unexpected(done.error());
+  return points;
 }
 
 Result<std::string> write_draco_points(const PointSet& points) {

@@ -1,0 +1,73 @@
+#pragma once
+// Draco streams made by the tests themselves: a small textured grid, and copies of it with a
+// crafted texture-coordinate orientation count (the field libdraco 1.5 trusts).
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <draco/compression/encode.h>
+#include <draco/core/encoder_buffer.h>
+#include <draco/mesh/triangle_soup_mesh_builder.h>
+
+namespace bluedart::testing {
+
+// A wavy grid with texture coordinates, encoded as Draco's default encoder would at level 7
+// (edgebreaker, speed 3): texture coordinates use the portable predictor, whose stream carries
+// a 32-bit orientation count the 1.5 decoder does not check.
+inline std::string textured_grid_stream(int cells) {
+  draco::TriangleSoupMeshBuilder builder;
+  builder.Start(2 * cells * cells);
+  const int position = builder.AddAttribute(draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32);
+  const int texcoord = builder.AddAttribute(draco::GeometryAttribute::TEX_COORD, 2, draco::DT_FLOAT32);
+  const auto corner = [cells](int i, int j) {
+    return std::array<float, 5>{float(i), float(j), std::sin(0.5f * i) * std::cos(0.3f * j),
+                                float(i) / cells, float(j) / cells};
+  };
+  int face = 0;
+  for (int i = 0; i < cells; ++i) {
+    for (int j = 0; j < cells; ++j) {
+      const auto a = corner(i, j), b = corner(i + 1, j), c = corner(i + 1, j + 1), d = corner(i, j + 1);
+      for (const auto& [p, q, r] : {std::array{a, b, c}, std::array{a, c, d}}) {
+        builder.SetAttributeValuesForFace(position, draco::FaceIndex(face), p.data(), q.data(), r.data());
+        builder.SetAttributeValuesForFace(texcoord, draco::FaceIndex(face), p.data() + 3,
+                                          q.data() + 3, r.data() + 3);
+        ++face;
+      }
+    }
+  }
+  std::unique_ptr<draco::Mesh> mesh = builder.Finalize();
+  draco::Encoder encoder;
+  encoder.SetSpeedOptions(3, 3);
+  encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, 14);
+  encoder.SetAttributeQuantization(draco::GeometryAttribute::TEX_COORD, 10);
+  draco::EncoderBuffer buffer;
+  if (!encoder.EncodeMeshToBuffer(*mesh, &buffer).ok()) return {};
+  return std::string(buffer.data(), buffer.size());
+}
+
+/// Copies of `stream` (from textured_grid_stream(cells)) with one 32-bit field near its end set
+/// to 2^31 - 1, for every field there whose value could be a count. The orientation count sits
+/// there: the texture coordinates are the last attribute and only their quantization parameters
+/// follow. One copy makes libdraco 1.5 allocate 256 MB and decode 2^31 bits, as the fuzzer's
+/// 11 KB stream did; the others are ordinary corrupt streams.
+inline std::vector<std::string> crafted_orientation_streams(const std::string& stream, int cells) {
+  std::vector<std::string> crafted;
+  if (stream.size() < 64) return crafted;
+  for (std::size_t offset = stream.size() - 64; offset + 4 <= stream.size(); ++offset) {
+    std::int32_t value;
+    std::memcpy(&value, stream.data() + offset, 4);
+    if (value < 1 || value > 6 * cells * cells) continue;
+    std::string copy = stream;
+    const std::int32_t huge = 0x7fffffff;
+    std::memcpy(copy.data() + offset, &huge, 4);
+    crafted.push_back(std::move(copy));
+  }
+  return crafted;
+}
+
+}  // namespace bluedart::testing
