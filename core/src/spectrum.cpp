@@ -165,94 +165,101 @@ struct CompactGraph {
   std::size_t vertex_count() const { return offsets.empty() ? 0 : offsets.size() - 1; }
 };
 
-CompactGraph compact(const SurfaceGraph& graph) {
-  CompactGraph out;
-  out.offsets = graph.offsets;
-  out.edges.resize(graph.neighbors.size());
-  for (std::size_t e = 0; e < graph.neighbors.size(); ++e) {
-    out.edges[e] = {graph.neighbors[e], graph.lengths[e]};
-  }
-  return out;
+// Length of the edge c-d across the interior edge ab of the faces (a, b, c) and (b, a, d),
+// unfolded into one plane, or a negative value when that segment does not cross ab (then the
+// straight line leaves the two faces) or the configuration is degenerate. Its length is that
+// of a real path on the surface (the straight line over both faces), so Dijkstra stays an
+// upper bound of the geodesic, but the graph gains the directions between the mesh edges and
+// its distances come much closer to the geodesic. Callers pass a < b and c < d, so that both
+// directions of an edge get the same bits.
+float unfolded_length(const TriangleMesh& mesh, std::uint32_t a, std::uint32_t b,
+                      std::uint32_t c, std::uint32_t d) {
+  const Vector3d along = mesh.positions[b] - mesh.positions[a];
+  const double length = along.norm();
+  if (c == d || !(length > 0)) return -1.0f;
+  const Vector3d u = along / length;
+  const Vector3d to_c = mesh.positions[c] - mesh.positions[a];
+  const Vector3d to_d = mesh.positions[d] - mesh.positions[a];
+  const double xc = to_c.dot(u);
+  const double xd = to_d.dot(u);
+  const double hc = (to_c - xc * u).norm();
+  const double hd = (to_d - xd * u).norm();
+  if (!(hc + hd > 0)) return -1.0f;
+  const double x = xc + hc / (hc + hd) * (xd - xc);  // where c-d' crosses line ab
+  const double margin = 1e-9 * length;
+  if (!(x > margin && x < length - margin)) return -1.0f;
+  return static_cast<float>(std::hypot(xc - xd, hc + hd));
 }
 
-// Edges across the interior edges of `mesh`: for two faces (a, b, c) and (b, a, d) sharing
-// edge ab, the segment c-d of the pair unfolded into one plane, when it crosses ab. Its length
-// is that of a real path on the surface (the straight line over both faces), so Dijkstra
-// stays an upper bound of the geodesic, but the graph gains the directions between the mesh
-// edges and its distances come much closer to the geodesic.
-std::vector<std::pair<std::array<std::uint32_t, 2>, float>> unfolded_edges(
-    const TriangleMesh& mesh, const SurfaceGraph& graph) {
-  // The two corners opposite each undirected edge a < b, stored at the slot of b in a's row
-  // of the graph; a third face makes the edge non-manifold (skipped).
-  constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
-  std::vector<std::array<std::uint32_t, 2>> opposite(graph.neighbors.size(), {kNone, kNone});
-  std::vector<std::uint8_t> faces_at(graph.neighbors.size(), 0);
+// The analysis graph of `mesh`, built row by row from each vertex's faces: its mesh edges and,
+// with `unfolded`, the unfolded edge across the opposite side of each of its faces when that
+// side is a manifold interior edge (exactly two faces). One pass and no intermediate edge
+// lists: on a 400k-face M_sub this takes a third of the time of building the plain graph and
+// adding the extra edges to it, most of which was spent faulting in fresh memory.
+CompactGraph analysis_graph(const TriangleMesh& mesh, bool unfolded) {
+  const std::size_t vertex_count = mesh.positions.size();
+  std::vector<std::uint32_t> star_offset(vertex_count + 1, 0);
   for (const auto& face : mesh.faces) {
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = std::min(face[k], face[(k + 1) % 3]);
-      const std::uint32_t b = std::max(face[k], face[(k + 1) % 3]);
-      const auto first = graph.neighbors.begin() + graph.offsets[a];
-      const auto last = graph.neighbors.begin() + graph.offsets[a + 1];
-      const auto it = std::find(first, last, b);
-      if (it == last) continue;
-      const std::size_t slot = std::size_t(it - graph.neighbors.begin());
-      if (faces_at[slot] < 2) opposite[slot][faces_at[slot]] = face[(k + 2) % 3];
-      faces_at[slot] = std::uint8_t(std::min(3, faces_at[slot] + 1));
+    for (VertexIndex v : face) ++star_offset[v + 1];
+  }
+  for (std::size_t v = 0; v < vertex_count; ++v) star_offset[v + 1] += star_offset[v];
+  std::vector<FaceIndex> star(star_offset.back());
+  {
+    std::vector<std::uint32_t> fill(star_offset.begin(), star_offset.end() - 1);
+    for (FaceIndex f = 0; f < mesh.faces.size(); ++f) {
+      for (VertexIndex v : mesh.faces[f]) star[fill[v]++] = f;
     }
   }
-  std::vector<std::pair<std::array<std::uint32_t, 2>, float>> edges;
-  for (std::uint32_t a = 0; a + 1 < graph.offsets.size(); ++a) {
-    for (std::uint32_t slot = graph.offsets[a]; slot < graph.offsets[a + 1]; ++slot) {
-      const std::uint32_t b = graph.neighbors[slot];
-      if (b < a || faces_at[slot] != 2) continue;  // manifold interior edges, once
-      const std::uint32_t ic = opposite[slot][0];
-      const std::uint32_t id = opposite[slot][1];
-      const Vector3d along = mesh.positions[b] - mesh.positions[a];
-      const double length = along.norm();
-      if (ic == id || !(length > 0)) continue;
-      const Vector3d u = along / length;
-      const Vector3d c = mesh.positions[ic] - mesh.positions[a];
-      const Vector3d d = mesh.positions[id] - mesh.positions[a];
-      const double xc = c.dot(u);
-      const double xd = d.dot(u);
-      const double hc = (c - xc * u).norm();
-      const double hd = (d - xd * u).norm();
-      if (!(hc + hd > 0)) continue;
-      const double x = xc + hc / (hc + hd) * (xd - xc);  // where c-d' crosses line ab
-      const double margin = 1e-9 * length;
-      if (x > margin && x < length - margin) {
-        edges.push_back({{ic, id}, static_cast<float>(std::hypot(xc - xd, hc + hd))});
+  const auto has = [&](FaceIndex f, std::uint32_t v) {
+    const auto& face = mesh.faces[f];
+    return face[0] == v || face[1] == v || face[2] == v;
+  };
+
+  CompactGraph out;
+  out.offsets.resize(vertex_count + 1);
+  out.offsets[0] = 0;
+  out.edges.reserve((unfolded ? 2 : 1) * star.size() + 16);
+  for (std::uint32_t v = 0; v < vertex_count; ++v) {
+    const std::size_t row = out.edges.size();
+    const auto add_neighbor = [&](std::uint32_t w) {
+      if (w == v) return;
+      for (std::size_t e = row; e < out.edges.size(); ++e) {
+        if (out.edges[e].to == w) return;
+      }
+      out.edges.push_back(
+          {w, static_cast<float>((mesh.positions[v] - mesh.positions[w]).norm())});
+    };
+    for (std::uint32_t k = star_offset[v]; k < star_offset[v + 1]; ++k) {
+      const auto& face = mesh.faces[star[k]];
+      for (VertexIndex w : face) add_neighbor(w);
+    }
+    if (unfolded) {
+      for (std::uint32_t k = star_offset[v]; k < star_offset[v + 1]; ++k) {
+        const FaceIndex f = star[k];
+        const auto& face = mesh.faces[f];
+        const int at = face[0] == v ? 0 : face[1] == v ? 1 : 2;
+        const std::uint32_t b = face[(at + 1) % 3];
+        const std::uint32_t c = face[(at + 2) % 3];
+        // The faces on side bc other than f: exactly one for a manifold interior edge.
+        FaceIndex other = 0;
+        int others = 0;
+        for (std::uint32_t m = star_offset[b]; m < star_offset[b + 1]; ++m) {
+          if (star[m] != f && has(star[m], c)) {
+            other = star[m];
+            ++others;
+          }
+        }
+        if (others != 1) continue;
+        const auto& across = mesh.faces[other];
+        const std::uint32_t d = across[0] != b && across[0] != c   ? across[0]
+                                : across[1] != b && across[1] != c ? across[1]
+                                                                   : across[2];
+        const float length = unfolded_length(mesh, std::min(b, c), std::max(b, c),
+                                              std::min(v, d), std::max(v, d));
+        if (length >= 0) out.edges.push_back({d, length});
       }
     }
-  }
-  return edges;
-}
-
-// The compact graph of `graph` with extra edges added in both directions (a duplicate of an
-// existing edge keeps the shorter length).
-CompactGraph with_extra_edges(
-    const SurfaceGraph& graph,
-    const std::vector<std::pair<std::array<std::uint32_t, 2>, float>>& extra) {
-  const std::size_t count = graph.vertex_count();
-  std::vector<std::uint32_t> degree(count + 1, 0);
-  for (std::size_t v = 0; v < count; ++v) degree[v + 1] = graph.offsets[v + 1] - graph.offsets[v];
-  for (const auto& [ends, length] : extra) {
-    ++degree[ends[0] + 1];
-    ++degree[ends[1] + 1];
-  }
-  CompactGraph out;
-  out.offsets.assign(count + 1, 0);
-  for (std::size_t v = 0; v < count; ++v) out.offsets[v + 1] = out.offsets[v] + degree[v + 1];
-  out.edges.resize(out.offsets.back());
-  std::vector<std::uint32_t> fill(out.offsets.begin(), out.offsets.end() - 1);
-  for (std::size_t v = 0; v < count; ++v) {
-    for (std::uint32_t e = graph.offsets[v]; e < graph.offsets[v + 1]; ++e) {
-      out.edges[fill[v]++] = {graph.neighbors[e], graph.lengths[e]};
-    }
-  }
-  for (const auto& [ends, length] : extra) {
-    out.edges[fill[ends[0]]++] = {ends[1], length};
-    out.edges[fill[ends[1]]++] = {ends[0], length};
+    out.offsets[v + 1] = static_cast<std::uint32_t>(out.edges.size());
   }
   return out;
 }
@@ -340,6 +347,88 @@ class Search {
   std::uint32_t generation_ = 0;
 };
 
+// Exact graph distances from a few sources to every vertex within a bound, without a heap:
+// tentative distances are kept in buckets of width `width` and the buckets are emptied in
+// order. A vertex whose distance drops again after it was expanded is expanded again, so the
+// result is the exact shortest-path distance (label correcting; with a width no longer than the
+// shortest edge every vertex would be expanded once, as in Dinitz's algorithm). Labels never
+// drop below the bucket being emptied, so no emptied bucket is refilled. Compared with the
+// 4-ary heap of Search this removes the sift-downs that dominated the per-point searches.
+class BucketSearch {
+ public:
+  BucketSearch(const CompactGraph& graph, float width)
+      : graph_(&graph), state_(graph.vertex_count()), width_(width) {}
+
+  // Distances up to `max_distance` (inclusive); reached() lists the vertices within it.
+  void run(std::span<const SearchSource> sources, float max_distance) {
+    if (++generation_ == 0) {
+      for (State& state : state_) state.stamp = 0;
+      generation_ = 1;
+    }
+    reached_.clear();
+    max_distance_ = max_distance;
+    const float count = std::floor(max_distance / width_) + 1.0f;
+    bucket_count_ = std::isfinite(count) && count < float(kMaxBuckets)
+                        ? static_cast<std::size_t>(count)
+                        : kMaxBuckets;
+    scale_ = float(bucket_count_) / std::max(max_distance, width_);
+    if (buckets_.size() < bucket_count_) buckets_.resize(bucket_count_);
+    for (const SearchSource& source : sources) relax(source.vertex, source.distance, 0);
+    const std::uint32_t* offsets = graph_->offsets.data();
+    const CompactGraph::Edge* edges = graph_->edges.data();
+    for (std::size_t b = 0; b < bucket_count_; ++b) {
+      std::vector<std::uint32_t>& bucket = buckets_[b];
+      for (std::size_t k = 0; k < bucket.size(); ++k) {  // grows while it is emptied
+        const std::uint32_t v = bucket[k];
+        State& state = state_[v];
+        if (state.expanded == state.distance) continue;  // stale or already done
+        state.expanded = state.distance;
+        const float base = state.distance;
+        for (std::uint32_t e = offsets[v]; e < offsets[v + 1]; ++e) {
+          relax(edges[e].to, base + edges[e].length, b);
+        }
+      }
+      bucket.clear();
+    }
+  }
+  const std::vector<std::uint32_t>& reached() const { return reached_; }
+  float distance(std::uint32_t v) const { return state_[v].distance; }
+
+ private:
+  static constexpr std::size_t kMaxBuckets = 4096;
+  struct State {
+    float distance = 0;
+    float expanded = 0;
+    std::uint32_t stamp = 0;
+  };
+  void relax(std::uint32_t vertex, float distance, std::size_t current) {
+    if (!(distance <= max_distance_)) return;
+    State& state = state_[vertex];
+    if (state.stamp != generation_) {
+      state.stamp = generation_;
+      state.expanded = std::numeric_limits<float>::infinity();
+      reached_.push_back(vertex);
+    } else if (!(distance < state.distance)) {
+      return;
+    }
+    state.distance = distance;
+    // Never below `current` (float rounding of the product aside).
+    const std::size_t b = std::min(bucket_count_ - 1,
+                                   std::max(current, static_cast<std::size_t>(distance * scale_)));
+    buckets_[b].push_back(vertex);
+  }
+
+  const CompactGraph* graph_;
+  std::vector<State> state_;
+  std::vector<std::vector<std::uint32_t>> buckets_;
+  std::vector<std::uint32_t> reached_;
+  float width_;
+  float max_distance_ = 0;
+  float scale_ = 1;
+  std::size_t bucket_count_ = 0;
+  std::uint32_t generation_ = 0;
+};
+
 // Everything built once per analyze() call and shared by the runs.
 struct Prepared {
   TriangleMesh mesh;              // checked input M
@@ -348,6 +437,7 @@ struct Prepared {
   std::size_t components = 0;
   SubdividedMesh sub;             // dithered M_sub
   CompactGraph graph;
+  float shortest_edge = 0;        // of graph, the bucket width of the per-point searches
   // Position and barycentric area of each M_sub vertex, side by side for the searches.
   struct VertexRecord {
     Vector3d position;
@@ -459,12 +549,17 @@ Result<Prepared> prepare(const TriangleMesh& input, std::size_t largest_count,
                           "; raise the budget or analyze fewer points");
   }
   reorder_vertices(prepared.sub);
-  if (options.use_unfolded_edges) {
-    const SurfaceGraph graph = build_graph(prepared.sub.mesh);
-    prepared.graph = with_extra_edges(graph, unfolded_edges(prepared.sub.mesh, graph));
-  } else {
-    prepared.graph = compact(build_graph(prepared.sub.mesh));
+  prepared.graph = analysis_graph(prepared.sub.mesh, options.use_unfolded_edges);
+
+  // Bucket width: the shortest edge (every vertex expanded once), but not so short that a
+  // search radius of a few d_max needs more than a few thousand buckets.
+  float shortest = std::numeric_limits<float>::infinity();
+  for (const CompactGraph::Edge& edge : prepared.graph.edges) {
+    if (edge.length > 0) shortest = std::min(shortest, edge.length);
   }
+  prepared.shortest_edge = std::max(
+      std::isfinite(shortest) ? shortest : 1.0f,
+      static_cast<float>(options.neighborhood_radius * smallest_dmax / 2048.0));
 
   const TriangleMesh& sub = prepared.sub.mesh;
   prepared.vertices.resize(sub.positions.size());
@@ -734,6 +829,7 @@ class PointSearch {
  public:
   PointSearch(const Prepared& prepared, const LocatedRun& run)
       : prepared_(&prepared), run_(&run), dijkstra_(prepared.graph),
+        buckets_(prepared.graph, prepared.shortest_edge),
         corner_distance_(run.points.size()), stamp_(run.points.size(), 0) {}
 
   // Runs from point i; calls vertex(v, distance) for every M_sub vertex settled within
@@ -743,12 +839,13 @@ class PointSearch {
     start(i);
     // Corners beyond `radius` are bounded through a settled corner (resolved()); such points
     // lie within one face of the rim, where the window is near 0.
-    dijkstra_.run(std::span<const SearchSource>(sources_.data(), sources_.size()),
-                  static_cast<float>(radius), [&](std::uint32_t v, float distance) {
-                    vertex(v, double(distance));
-                    reach(v, double(distance));
-                    return true;
-                  });
+    buckets_.run(std::span<const SearchSource>(sources_.data(), sources_.size()),
+                 static_cast<float>(radius));
+    for (std::uint32_t v : buckets_.reached()) {
+      const double distance = buckets_.distance(v);
+      vertex(v, distance);
+      reach(v, distance);
+    }
     for (std::uint32_t j : touched_) {
       if (j == i) continue;
       const double distance = resolved(i, j);
@@ -824,7 +921,8 @@ class PointSearch {
 
   const Prepared* prepared_;
   const LocatedRun* run_;
-  Search dijkstra_;
+  Search dijkstra_;        // nearest(): needs the settling order
+  BucketSearch buckets_;   // run(): needs only the distances
   std::vector<SearchSource> sources_;
   std::vector<std::array<double, 3>> corner_distance_;
   std::vector<std::uint32_t> stamp_;
@@ -982,9 +1080,10 @@ Result<RunSpectrum> analyze_run(const Prepared& prepared, const LocatedRun& run,
   std::vector<float> histogram(std::size_t(bins) * bins, 0.0f);
   const double uniform_density = double(n - 1) / prepared.area;
   const double inverse_dmax = 1.0 / d_max;
+  const double bins_per_unit = 1.0 / bin_width;
   auto add = [&](double x, double y, double weight) {  // x, y in d_max units
-    const int bx = std::clamp(int(std::floor(x / bin_width)) + half_bins, 0, bins - 1);
-    const int by = std::clamp(int(std::floor(y / bin_width)) + half_bins, 0, bins - 1);
+    const int bx = std::clamp(int(std::floor(x * bins_per_unit)) + half_bins, 0, bins - 1);
+    const int by = std::clamp(int(std::floor(y * bins_per_unit)) + half_bins, 0, bins - 1);
     histogram[std::size_t(bx) * bins + by] += static_cast<float>(weight);
   };
   // 2-D differential in i's tangent frame: direction projected, length geodesic.
@@ -993,10 +1092,11 @@ Result<RunSpectrum> analyze_run(const Prepared& prepared, const LocatedRun& run,
     const Vector3d delta = to - from.position;
     const double x = delta.dot(from.tangent_u);
     const double y = delta.dot(from.tangent_v);
-    const double norm = std::sqrt(x * x + y * y);
+    const double norm_squared = x * x + y * y;
     const double scaled = length * inverse_dmax;
-    if (norm > 0) {
-      add(x / norm * scaled, y / norm * scaled, weight);
+    if (norm_squared > 0) {
+      const double factor = scaled / std::sqrt(norm_squared);
+      add(x * factor, y * factor, weight);
     } else {
       add(scaled, 0.0, weight);
     }
