@@ -1150,15 +1150,29 @@ Result<RunSpectrum> analyze_run(const Prepared& prepared, const LocatedRun& run,
       sources.push_back({c, static_cast<float>((positions[c] - point.position).norm())});
     }
   }
-  Search coverage(prepared.graph);
+  // First within 2 r with buckets; only when some vertex lies farther (or in a component
+  // with no point) the unbounded heap search.
   double farthest = 0;
   std::size_t reached = 0;
-  coverage.run(std::span<const SearchSource>(sources), std::numeric_limits<float>::infinity(),
-               [&](std::uint32_t, float distance) {
-                 farthest = std::max(farthest, double(distance));
-                 ++reached;
-                 return true;
-               });
+  {
+    BucketSearch bounded(prepared.graph, prepared.shortest_edge);
+    bounded.run(std::span<const SearchSource>(sources), static_cast<float>(2.0 * radius_abs));
+    reached = bounded.reached().size();
+    for (std::uint32_t v : bounded.reached()) {
+      farthest = std::max(farthest, double(bounded.distance(v)));
+    }
+  }
+  if (reached < prepared.graph.vertex_count()) {
+    Search coverage(prepared.graph);
+    farthest = 0;
+    reached = 0;
+    coverage.run(std::span<const SearchSource>(sources), std::numeric_limits<float>::infinity(),
+                 [&](std::uint32_t, float distance) {
+                   farthest = std::max(farthest, double(distance));
+                   ++reached;
+                   return true;
+                 });
+  }
 
   SpectrumStats& stats = out.stats;
   stats.point_count = n;
