@@ -33,6 +33,9 @@ constexpr const char* kSampleHelp =
     "  --uniform            one radius everywhere (no curvature-aware radius, eq. 4)\n"
     "  --no-features        do not classify corners and sharp features\n"
     "  --no-dither          plain midpoint subdivision (default: dithered along edges)\n"
+    "  --unfolded-edges     geodesics with unfolded edges across M_sub's faces: patches\n"
+    "                       closer to geodesic discs (lower low-frequency energy), about\n"
+    "                       1.5x the time and 1.3x the memory (default: mesh edges only)\n"
     "  --max-vertices V     vertex budget of the subdivided mesh (default 6000000)\n"
     "  --edges-per-radius F subdivide until R_min spans F mean edges (default 1.5; 0: off)\n"
     "  --resolution R       tessellation of builtin shapes (default 24)\n"
@@ -139,6 +142,8 @@ std::optional<int> parse(const Args& args, SampleCommand& command) {
       command.options.use_features = false;
     } else if (arg == "--no-dither") {
       command.options.subdivision.dithered = false;
+    } else if (arg == "--unfolded-edges") {
+      command.options.unfolded_edges = true;
     } else if (arg == "--json") {
       command.print_json = true;
     } else if (!arg.empty() && arg[0] == '-') {

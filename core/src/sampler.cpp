@@ -427,7 +427,17 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   PreparedSurface surface;
   SubdivisionOptions subdivision_options = options.subdivision;
   subdivision_options.seed ^= options.seed;
-  surface.sub = subdivide_to_graph(input, plan.levels, subdivision_options);
+  if (options.unfolded_edges) {
+    // The unfolded edges need M_sub's faces: subdivide in full, build the graph, drop them.
+    SubdividedMesh full = subdivide(input, plan.levels, subdivision_options);
+    surface.sub.graph = build_unfolded_graph(full.mesh);
+    surface.sub.face_count = full.mesh.faces.size();
+    surface.sub.levels = full.levels;
+    surface.sub.location = std::move(full.location);
+    surface.sub.positions = std::move(full.mesh.positions);
+  } else {
+    surface.sub = subdivide_to_graph(input, plan.levels, subdivision_options);
+  }
   report.subdivision_levels = plan.levels;
   report.subdivision_budget_limited = plan.budget_limited;
   report.sub_vertices = surface.sub.positions.size();

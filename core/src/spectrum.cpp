@@ -17,6 +17,7 @@
 #include <Eigen/Geometry>
 
 #include "bluedart/core/geodesic.h"
+#include "unfolded_graph.h"
 
 namespace bluedart::core {
 namespace {
@@ -165,102 +166,17 @@ struct CompactGraph {
   std::size_t vertex_count() const { return offsets.empty() ? 0 : offsets.size() - 1; }
 };
 
-// Length of the edge c-d across the interior edge ab of the faces (a, b, c) and (b, a, d),
-// unfolded into one plane, or a negative value when that segment does not cross ab (then the
-// straight line leaves the two faces) or the configuration is degenerate. Its length is that
-// of a real path on the surface (the straight line over both faces), so Dijkstra stays an
-// upper bound of the geodesic, but the graph gains the directions between the mesh edges and
-// its distances come much closer to the geodesic. Callers pass a < b and c < d, so that both
-// directions of an edge get the same bits.
-float unfolded_length(const TriangleMesh& mesh, std::uint32_t a, std::uint32_t b,
-                      std::uint32_t c, std::uint32_t d) {
-  const Vector3d along = mesh.positions[b] - mesh.positions[a];
-  const double length = along.norm();
-  if (c == d || !(length > 0)) return -1.0f;
-  const Vector3d u = along / length;
-  const Vector3d to_c = mesh.positions[c] - mesh.positions[a];
-  const Vector3d to_d = mesh.positions[d] - mesh.positions[a];
-  const double xc = to_c.dot(u);
-  const double xd = to_d.dot(u);
-  const double hc = (to_c - xc * u).norm();
-  const double hd = (to_d - xd * u).norm();
-  if (!(hc + hd > 0)) return -1.0f;
-  const double x = xc + hc / (hc + hd) * (xd - xc);  // where c-d' crosses line ab
-  const double margin = 1e-9 * length;
-  if (!(x > margin && x < length - margin)) return -1.0f;
-  return static_cast<float>(std::hypot(xc - xd, hc + hd));
-}
-
-// The analysis graph of `mesh`, built row by row from each vertex's faces: its mesh edges and,
-// with `unfolded`, the unfolded edge across the opposite side of each of its faces when that
-// side is a manifold interior edge (exactly two faces). One pass and no intermediate edge
-// lists: on a 400k-face M_sub this takes a third of the time of building the plain graph and
-// adding the extra edges to it, most of which was spent faulting in fresh memory.
+// The analysis graph of `mesh`: its mesh edges and, with `unfolded`, the unfolded edges
+// (unfolded_graph.h), neighbours and lengths side by side.
 CompactGraph analysis_graph(const TriangleMesh& mesh, bool unfolded) {
-  const std::size_t vertex_count = mesh.positions.size();
-  std::vector<std::uint32_t> star_offset(vertex_count + 1, 0);
-  for (const auto& face : mesh.faces) {
-    for (VertexIndex v : face) ++star_offset[v + 1];
-  }
-  for (std::size_t v = 0; v < vertex_count; ++v) star_offset[v + 1] += star_offset[v];
-  std::vector<FaceIndex> star(star_offset.back());
-  {
-    std::vector<std::uint32_t> fill(star_offset.begin(), star_offset.end() - 1);
-    for (FaceIndex f = 0; f < mesh.faces.size(); ++f) {
-      for (VertexIndex v : mesh.faces[f]) star[fill[v]++] = f;
-    }
-  }
-  const auto has = [&](FaceIndex f, std::uint32_t v) {
-    const auto& face = mesh.faces[f];
-    return face[0] == v || face[1] == v || face[2] == v;
-  };
-
   CompactGraph out;
-  out.offsets.resize(vertex_count + 1);
+  out.offsets.resize(mesh.positions.size() + 1);
   out.offsets[0] = 0;
-  out.edges.reserve((unfolded ? 2 : 1) * star.size() + 16);
-  for (std::uint32_t v = 0; v < vertex_count; ++v) {
-    const std::size_t row = out.edges.size();
-    const auto add_neighbor = [&](std::uint32_t w) {
-      if (w == v) return;
-      for (std::size_t e = row; e < out.edges.size(); ++e) {
-        if (out.edges[e].to == w) return;
-      }
-      out.edges.push_back(
-          {w, static_cast<float>((mesh.positions[v] - mesh.positions[w]).norm())});
-    };
-    for (std::uint32_t k = star_offset[v]; k < star_offset[v + 1]; ++k) {
-      const auto& face = mesh.faces[star[k]];
-      for (VertexIndex w : face) add_neighbor(w);
-    }
-    if (unfolded) {
-      for (std::uint32_t k = star_offset[v]; k < star_offset[v + 1]; ++k) {
-        const FaceIndex f = star[k];
-        const auto& face = mesh.faces[f];
-        const int at = face[0] == v ? 0 : face[1] == v ? 1 : 2;
-        const std::uint32_t b = face[(at + 1) % 3];
-        const std::uint32_t c = face[(at + 2) % 3];
-        // The faces on side bc other than f: exactly one for a manifold interior edge.
-        FaceIndex other = 0;
-        int others = 0;
-        for (std::uint32_t m = star_offset[b]; m < star_offset[b + 1]; ++m) {
-          if (star[m] != f && has(star[m], c)) {
-            other = star[m];
-            ++others;
-          }
-        }
-        if (others != 1) continue;
-        const auto& across = mesh.faces[other];
-        const std::uint32_t d = across[0] != b && across[0] != c   ? across[0]
-                                : across[1] != b && across[1] != c ? across[1]
-                                                                   : across[2];
-        const float length = unfolded_length(mesh, std::min(b, c), std::max(b, c),
-                                              std::min(v, d), std::max(v, d));
-        if (length >= 0) out.edges.push_back({d, length});
-      }
-    }
+  out.edges.reserve((unfolded ? 6 : 3) * mesh.faces.size() + 16);
+  detail::build_graph_rows(mesh, unfolded, [&](std::uint32_t v, std::span<const detail::RowEdge> row) {
+    for (const detail::RowEdge& edge : row) out.edges.push_back({edge.to, edge.length});
     out.offsets[v + 1] = static_cast<std::uint32_t>(out.edges.size());
-  }
+  });
   return out;
 }
 

@@ -720,6 +720,43 @@ TEST(XyzPoints, CommentsSeparatorsAndErrors) {
   EXPECT_THAT(four.error().message, HasSubstr("got 4"));
 }
 
+// PTS as Open3D and Leica scanners write it: a count line, then x y z [intensity] [r g b].
+TEST(XyzPoints, PtsBlocksWithCountsAndColours) {
+  auto plain = read_points("3\n1 2 3\n4 5 6\n7 8 9\n");
+  ASSERT_TRUE(plain.has_value()) << plain.error().message;
+  ASSERT_EQ(plain->size(), 3u);
+  EXPECT_EQ(plain->positions[2], Eigen::Vector3d(7, 8, 9));
+  // Six values are x y z r g b in PTS, never normals; two blocks.
+  auto coloured = read_points("2\n1 2 3 255 0 0\n4 5 6 0 255 0\n1\n7 8 9 0 0 255\n");
+  ASSERT_TRUE(coloured.has_value()) << coloured.error().message;
+  ASSERT_EQ(coloured->size(), 3u);
+  EXPECT_TRUE(coloured->normals.empty());
+  EXPECT_EQ(coloured->positions[1], Eigen::Vector3d(4, 5, 6));
+  auto intensity = read_points("2\n1 2 3 -1200 10 20 30\n4 5 6 -800 40 50 60\n");
+  ASSERT_TRUE(intensity.has_value()) << intensity.error().message;
+  EXPECT_EQ(intensity->positions[0], Eigen::Vector3d(1, 2, 3));
+
+  auto short_block = read_points("3\n1 2 3\n4 5 6\n");
+  ASSERT_FALSE(short_block.has_value());
+  EXPECT_THAT(short_block.error().message, HasSubstr("line 1"));
+  EXPECT_THAT(short_block.error().message, HasSubstr("announces 1 more point"));
+  auto long_block = read_points("1\n1 2 3\n4 5 6\n");
+  ASSERT_FALSE(long_block.has_value());
+  EXPECT_THAT(long_block.error().message, HasSubstr("line 3"));
+  auto bad_count = read_points("2.5\n1 2 3\n");
+  ASSERT_FALSE(bad_count.has_value());
+  EXPECT_THAT(bad_count.error().message, HasSubstr("got 1"));
+  auto stray = read_points("1 2 3\n7\n4 5 6\n");  // XYZ: a lone number is not a count
+  ASSERT_FALSE(stray.has_value());
+  EXPECT_THAT(stray.error().message, HasSubstr("line 2"));
+  ReadOptions small;
+  small.max_vertices = 10;
+  auto huge = read_points("1000000000\n1 2 3\n", small);
+  ASSERT_FALSE(huge.has_value());
+  EXPECT_EQ(huge.error().code, ErrorCode::kLimitExceeded);
+  EXPECT_EQ(format_from_extension("pts"), Format::kXyz);
+}
+
 TEST(ReadPoints, MeshFilesGiveTheirVertices) {
   const TriangleMesh cube = *make_shape("cube", 2);
   for (const std::string& input : {obj_text(cube), off_text(cube), binary_ply(cube, {})}) {

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "bluedart/core/geodesic.h"
 #include "bluedart/core/mesh.h"
 #include "bluedart/core/sampler.h"
 #include "bluedart/core/shapes.h"
@@ -119,6 +120,80 @@ TEST(Sampler, ResultIsMaximalOnTheGrid) {
     if (!meets) ++free_balls;
   }
   EXPECT_EQ(free_balls, 0);
+}
+
+TEST(Sampler, UnfoldedEdgesKeepSpacingAndAreMaximalInTheirMetric) {
+  SampleOptions options;
+  options.target_count = 300;
+  options.use_adaptive_radius = false;
+  options.count_tolerance = 0.05;
+  options.unfolded_edges = true;
+  const TriangleMesh mesh = shape("sphere", 8);
+  const SampleSet set = run(mesh, options);
+  ASSERT_FALSE(set.report.truncated);
+  EXPECT_LE(std::abs(static_cast<double>(set.points.size()) - 300.0), 15.0);
+  // Unfolded distances are at most the plain ones, so the plain-metric bound still holds.
+  expect_patch_spacing(mesh, set, options);
+
+  // Maximal in the unfolded metric: every vertex's ball of radius R meets some patch.
+  auto checked = check_mesh(mesh);
+  ASSERT_TRUE(checked.has_value());
+  SubdivisionOptions subdivision = options.subdivision;
+  subdivision.seed ^= options.seed;
+  const auto sub = subdivide(checked->mesh, set.report.subdivision_levels, subdivision);
+  const SurfaceGraph graph = build_unfolded_graph(sub.mesh);
+  const auto within = [&](std::uint32_t source, double limit) {
+    std::vector<double> dist(graph.vertex_count(), INFINITY);
+    using Item = std::pair<double, std::uint32_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+    dist[source] = 0;
+    queue.push({0, source});
+    while (!queue.empty()) {
+      const auto [d, v] = queue.top();
+      queue.pop();
+      if (d > dist[v]) continue;
+      for (std::uint32_t e = graph.offsets[v]; e < graph.offsets[v + 1]; ++e) {
+        const double next = d + graph.lengths[e];
+        if (next <= limit && next < dist[graph.neighbors[e]]) {
+          dist[graph.neighbors[e]] = next;
+          queue.push({next, graph.neighbors[e]});
+        }
+      }
+    }
+    return dist;
+  };
+  const SampledGraph located = locate_samples(mesh, set, options);
+  const std::size_t n = graph.vertex_count();
+  std::vector<bool> covered(n, false);
+  for (std::size_t s = 0; s < set.points.size(); ++s) {
+    const auto dist = within(static_cast<std::uint32_t>(located.sample_vertex[s]), set.points.radii[s]);
+    for (std::size_t v = 0; v < n; ++v) covered[v] = covered[v] || std::isfinite(dist[v]);
+  }
+  const double radius = set.points.radii[0];  // uniform
+  int free_balls = 0;
+  for (std::size_t v = 0; v < n; v += 7) {
+    const auto dist = within(static_cast<std::uint32_t>(v), radius);
+    bool meets = false;
+    for (std::size_t w = 0; w < n && !meets; ++w) meets = std::isfinite(dist[w]) && covered[w];
+    if (!meets) ++free_balls;
+  }
+  EXPECT_EQ(free_balls, 0);
+
+  // Spaced in the unfolded metric, which the plain graph's sets are not bound to be: patches
+  // are disjoint, so samples are at least R(a) + R(b) - h apart, h the longest graph edge.
+  const double h = *std::max_element(graph.lengths.begin(), graph.lengths.end());
+  int violations = 0;
+  for (std::size_t a = 0; a < set.points.size(); ++a) {
+    const auto dist = within(static_cast<std::uint32_t>(located.sample_vertex[a]), 2 * radius + h);
+    for (std::size_t b = 0; b < set.points.size(); ++b) {
+      if (a != b && dist[located.sample_vertex[b]] <= (2 * radius - h) * (1 - 1e-6)) ++violations;
+    }
+  }
+  EXPECT_EQ(violations, 0);
+
+  // And it is a different metric: the same seed gives another set than the plain graph.
+  options.unfolded_edges = false;
+  EXPECT_NE(run(mesh, options).points.positions, set.points.positions);
 }
 
 TEST(Sampler, CountWithinOnePercent) {

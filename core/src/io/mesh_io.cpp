@@ -148,7 +148,7 @@ Format format_from_extension(std::string_view extension) {
   if (lower == "glb") return Format::kGlb;
   if (lower == "gltf") return Format::kGltf;
   if (lower == "drc" || lower == "draco") return Format::kDraco;
-  if (lower == "xyz") return Format::kXyz;
+  if (lower == "xyz" || lower == "pts" || lower == "xyzn") return Format::kXyz;
   return Format::kUnknown;
 }
 

@@ -1,8 +1,14 @@
 // XYZ point text: one point per line, `x y z` or `x y z nx ny nz`, separated by spaces, tabs
 // or commas. Blank lines and lines starting with `#` or `//` are skipped. Every point line
 // must have the same number of values (3 or 6).
+//
+// PTS (Leica; Open3D's `.pts` writer): the same lines after a line holding only the point
+// count, `x y z [intensity] [r g b]`: 3, 4, 6 or 7 values, of which only x y z are kept (six
+// values are x y z r g b here, not normals). A file may hold several such blocks, each after
+// its own count line; every block must hold exactly the points its count announces.
 
 #include <charconv>
+#include <cmath>
 #include <string>
 
 #include "io/formats.h"
@@ -29,6 +35,14 @@ Result<PointSet> read_xyz_points(std::string_view bytes, const ReadOptions& opti
   std::string_view line;
   std::string cleaned;
   int values_per_line = 0;
+  bool pts = false;                 // the first data line was a point count
+  std::size_t block_left = 0;       // PTS: points still due in the current block
+  std::size_t block_line = 0;       // PTS: line of the current block's count
+  const auto block_short = [&]() {
+    return line_error(kFormat, block_line,
+                      "PTS count announces " + std::to_string(block_left) +
+                          " more point(s) than the block holds");
+  };
   while (lines.next(line)) {
     cleaned.assign(line);
     for (char& c : cleaned) {
@@ -38,19 +52,49 @@ Result<PointSet> read_xyz_points(std::string_view bytes, const ReadOptions& opti
     std::string_view probe = rest;
     const std::string_view first = next_token(probe);
     if (first.empty() || first.starts_with("#") || first.starts_with("//")) continue;
-    double values[6];
+    double values[7];
     int count = 0;
     for (std::string_view token = next_token(rest); !token.empty(); token = next_token(rest)) {
-      if (count == 6) {
+      if (count == 7) {
         return line_error(kFormat, lines.line_number(),
-                          "more than 6 values on a point line: " + quote(line));
+                          std::string("more than ") + (pts ? "7" : "6") +
+                              " values on a point line: " + quote(line));
       }
       if (!parse_double(token, values[count])) {
         return line_error(kFormat, lines.line_number(), "bad number " + quote(token));
       }
       ++count;
     }
-    if (count != 3 && count != 6) {
+    if (count == 1) {  // a PTS count line
+      const double announced = values[0];
+      if ((!pts && !points.empty()) || !(announced >= 0) || announced != std::floor(announced) ||
+          announced > 1e15) {
+        return line_error(kFormat, lines.line_number(),
+                          "expected 3 (x y z) or 6 (x y z nx ny nz) values, got 1");
+      }
+      if (block_left > 0) return block_short();
+      pts = true;
+      block_left = static_cast<std::size_t>(announced);
+      block_line = lines.line_number();
+      if (points.positions.size() + block_left > options.max_vertices) {
+        return limit_error("max_vertices", options.max_vertices,
+                           "PTS point count at line " + std::to_string(block_line));
+      }
+      continue;
+    }
+    if (pts) {
+      if (count != 3 && count != 4 && count != 6 && count != 7) {
+        return line_error(kFormat, lines.line_number(),
+                          "expected 3, 4, 6 or 7 values (x y z [intensity] [r g b]), got " +
+                              std::to_string(count));
+      }
+      if (block_left == 0) {
+        return line_error(kFormat, lines.line_number(),
+                          "more points than the PTS count at line " +
+                              std::to_string(block_line) + " announces");
+      }
+      --block_left;
+    } else if (count != 3 && count != 6) {
       return line_error(
           kFormat, lines.line_number(),
           "expected 3 (x y z) or 6 (x y z nx ny nz) values, got " + std::to_string(count));
@@ -66,9 +110,12 @@ Result<PointSet> read_xyz_points(std::string_view bytes, const ReadOptions& opti
                          "XYZ point count at line " + std::to_string(lines.line_number()));
     }
     points.positions.emplace_back(values[0], values[1], values[2]);
-    if (count == 6) points.normals.emplace_back(values[3], values[4], values[5]);
+    if (!pts && count == 6) points.normals.emplace_back(values[3], values[4], values[5]);
   }
-  if (points.empty()) return make_error(ErrorCode::kBadInput, "XYZ input holds no points");
+  if (block_left > 0) return block_short();
+  if (points.empty()) {
+    return make_error(ErrorCode::kBadInput, pts ? "PTS input holds no points" : "XYZ input holds no points");
+  }
   return points;
 }
 

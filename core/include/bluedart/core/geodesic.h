@@ -26,6 +26,14 @@ struct SurfaceGraph {
 /// Builds the edge graph of the faces of `mesh` (each undirected edge once per direction).
 SurfaceGraph build_graph(const TriangleMesh& mesh);
 
+/// The edge graph plus "unfolded" edges: each vertex v is also linked to the vertex d across
+/// the opposite side of each of its faces when that side is a manifold interior edge and the
+/// straight segment v-d over the two faces, unfolded into one plane, crosses it (its length is
+/// that of a path on the surface, so graph distances stay upper bounds of geodesics). About
+/// twice the edges of build_graph; on a regular grid the largest overestimate of the geodesic
+/// drops from about 40% (along the missing diagonal) to a few percent.
+SurfaceGraph build_unfolded_graph(const TriangleMesh& mesh);
+
 /// One seed of a multi-source search: a vertex and its starting distance.
 struct SearchSource {
   std::uint32_t vertex = 0;

@@ -52,6 +52,14 @@ struct SampleOptions {
   /// undithered Dijkstra distances take few distinct values, which aligns the pattern with the
   /// grid and makes the count a step function of the radius.
   SubdivisionOptions subdivision{.dithered = true};
+  /// Geodesics on M_sub with unfolded edges (build_unfolded_graph) instead of the paper's
+  /// plain edge graph, whose distances overestimate geodesics by up to ~40% across the missing
+  /// diagonals of a regular grid. Patches come closer to geodesic discs. Measured on 2000
+  /// uniform samples (bench/unfolded_edges.sh): low-frequency energy 4-14% lower; rho +0.05
+  /// on a torus, unchanged on BLOCK, -0.035 on BUNNY; 1.2-1.9x the time and 1.2-1.4x the peak
+  /// memory (M_sub's faces are built, and the graph has about twice the edges). Off by default
+  /// to keep the speed and memory figures.
+  bool unfolded_edges = false;
   ClassificationOptions classification;
   ProgressCallback progress;        ///< optional
 };
