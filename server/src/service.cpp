@@ -82,6 +82,27 @@ void send_error(httplib::Response& res, int status, std::string_view code, std::
 // request on this connection.
 void close_after(httplib::Response& res) { res.set_header("Connection", "close"); }
 
+// Answers `res` (an error with its JSON body) and then closes the connection. cpp-httplib 0.11
+// keeps a connection open whatever the response headers say, so a request refused before its
+// body was read would be followed by that body parsed as further requests (a log line per
+// line of it, or a request smuggled inside it). The body goes out through a content provider
+// that writes it whole and then reports failure, which makes the server drop the connection
+// right after the answer.
+void answer_and_close(httplib::Response& res) {
+  close_after(res);
+  auto body = std::make_shared<const std::string>(std::move(res.body));
+  res.body.clear();
+  std::string type = res.get_header_value("Content-Type");
+  if (type.empty()) type = "application/json";
+  res.headers.erase("Content-Type");
+  res.set_content_provider(
+      body->size(), type,
+      [body](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+        if (offset < body->size()) sink.write(body->data() + offset, std::min(length, body->size() - offset));
+        return false;
+      });
+}
+
 std::string default_message(int status) {
   switch (status) {
     case 400: return "malformed HTTP request";
@@ -130,10 +151,15 @@ struct Service::Impl {
   void install();
   void handle(RouteId id, const httplib::Request& req, httplib::Response& res);
   httplib::Server::HandlerResponse pre_route(const httplib::Request& req, httplib::Response& res);
+  bool refuse_submit(const httplib::Request& req, httplib::Response& res);
   void access_log(const httplib::Request& req, const httplib::Response& res);
   detail::Gauges gauges() const;
 
-  void submit(const httplib::Request& req, httplib::Response& res);
+  void submit(const httplib::Request& req, std::string_view body, httplib::Response& res);
+  // POST /v1/jobs: reads the body itself (Content-Length or chunked; raw or the first part
+  // of a multipart form), so that cpp-httplib applies none of its form handling to it.
+  void submit_streamed(const httplib::Request& req, httplib::Response& res,
+                       const httplib::ContentReader& reader);
   void status(const std::string& id, const httplib::Request& req, httplib::Response& res);
   void points(const std::string& id, const httplib::Request& req, httplib::Response& res);
   void spectrum(const std::string& id, const httplib::Request& req, httplib::Response& res);
@@ -158,16 +184,26 @@ detail::Gauges Service::Impl::gauges() const {
   return gauges;
 }
 
+// Bytes of the body the current thread's request streamed (cpp-httplib leaves req.body empty
+// for a content-reader route); read and reset by access_log on the same thread.
+thread_local std::size_t streamed_body_bytes = 0;
+
 httplib::Server::HandlerResponse Service::Impl::pre_route(const httplib::Request& req,
                                                           httplib::Response& res) {
   using Handled = httplib::Server::HandlerResponse;
   request_started = Clock::now();
-  // Bodies we would have to decode or de-chunk are refused before cpp-httplib reads them.
-  if (req.has_header("Transfer-Encoding")) {
+  // Bodies we would have to decode are refused before cpp-httplib reads them; a chunked
+  // upload is read (and bounded) by submit_streamed.
+  const bool is_submit = req.method == "POST" && req.path == "/v1/jobs";
+  const bool chunked = req.get_header_value("Transfer-Encoding") == "chunked";
+  if (req.has_header("Transfer-Encoding") && !(chunked && is_submit)) {
     close_after(res);
     send_error(res, 411, proto::error_code::kLengthRequired,
                "Transfer-Encoding '" + req.get_header_value("Transfer-Encoding") +
-                   "' is not accepted: send the body with a Content-Length");
+                   "' is not accepted" +
+                   (is_submit ? ": send the body chunked or with a Content-Length"
+                              : ": " + req.method + " " + req.path + " takes no body"));
+    answer_and_close(res);
     return Handled::Handled;
   }
   if (req.has_header("Content-Encoding")) {
@@ -175,6 +211,7 @@ httplib::Server::HandlerResponse Service::Impl::pre_route(const httplib::Request
     send_error(res, 415, proto::error_code::kUnsupported,
                "Content-Encoding '" + req.get_header_value("Content-Encoding") +
                    "' is not accepted: send the mesh bytes uncompressed");
+    answer_and_close(res);
     return Handled::Handled;
   }
   // Known path, wrong method: 405 with Allow.
@@ -203,9 +240,9 @@ httplib::Server::HandlerResponse Service::Impl::pre_route(const httplib::Request
     send_error(res, 405, proto::error_code::kInvalidArgument,
                "method " + req.method + " is not allowed on " + req.path + " (allowed: " +
                    allowed + ")");
+    answer_and_close(res);
     return Handled::Handled;
   }
-  const bool is_submit = req.method == "POST" && req.path == "/v1/jobs";
   if (!is_submit && req.has_header("Content-Length") &&
       req.get_header_value("Content-Length") != "0") {
     // cpp-httplib would leave a GET body unread in the connection: refuse it outright.
@@ -221,60 +258,77 @@ httplib::Server::HandlerResponse Service::Impl::pre_route(const httplib::Request
       send_error(res, 400, proto::error_code::kInvalidArgument,
                  req.method + " " + req.path + " takes no body");
     }
+    answer_and_close(res);
     return Handled::Handled;
   }
-  if (is_submit) {
-    const std::string retry_after = std::to_string(config.retry_after_s);
-    if (draining) {
-      close_after(res);
-      res.set_header("Retry-After", retry_after);
-      send_error(res, 503, proto::error_code::kDraining,
-                 "the server is draining for shutdown and accepts no new jobs");
-      metrics.job_rejected(503);
-      return Handled::Handled;
-    }
-    if (!req.has_header("Content-Length")) {
-      close_after(res);
-      send_error(res, 411, proto::error_code::kLengthRequired,
-                 "POST /v1/jobs needs a Content-Length header (the mesh file as the body)");
-      metrics.job_rejected(411);
-      return Handled::Handled;
-    }
-    const std::string length_text = req.get_header_value("Content-Length");
-    unsigned long long length = 0;
-    const auto [end, status] =
-        std::from_chars(length_text.data(), length_text.data() + length_text.size(), length);
-    if (length_text.empty() || status != std::errc() ||
-        end != length_text.data() + length_text.size()) {
-      close_after(res);
-      send_error(res, 400, proto::error_code::kInvalidArgument,
-                 "Content-Length '" + length_text + "' is not a byte count");
-      metrics.job_rejected(400);
-      return Handled::Handled;
-    }
-    if (length > config.max_body_bytes) {
-      close_after(res);
-      send_error(res, 413, proto::error_code::kPayloadTooLarge,
-                 "body of " + length_text + " bytes exceeds the limit of " +
-                     std::to_string(config.max_body_bytes) + " bytes (--max-body)");
-      metrics.job_rejected(413);
-      return Handled::Handled;
-    }
-    if (store->is_queue_full()) {
-      close_after(res);
-      res.set_header("Retry-After", retry_after);
-      send_error(res, 429, proto::error_code::kQueueFull,
-                 "the job queue is full (" + std::to_string(config.queue_capacity) +
-                     " jobs waiting); retry after " + retry_after + " s");
-      metrics.job_rejected(429);
-      return Handled::Handled;
-    }
+  if (is_submit && refuse_submit(req, res)) {
+    answer_and_close(res);
+    return Handled::Handled;
   }
   return Handled::Unhandled;
 }
 
+// Admission of POST /v1/jobs: draining, Content-Length, body limit, queue. Called before the
+// body is read (pre_route, also for a client waiting for "100 Continue", which then never
+// sends it; the answer closes the connection) and again after it was read (the queue may
+// have filled meanwhile). True when it answered `res`.
+bool Service::Impl::refuse_submit(const httplib::Request& req, httplib::Response& res) {
+  const bool chunked = req.get_header_value("Transfer-Encoding") == "chunked";
+  const std::string retry_after = std::to_string(config.retry_after_s);
+  if (draining) {
+    close_after(res);
+    res.set_header("Retry-After", retry_after);
+    send_error(res, 503, proto::error_code::kDraining,
+               "the server is draining for shutdown and accepts no new jobs");
+    metrics.job_rejected(503);
+    return true;
+  }
+  if (!req.has_header("Content-Length") && !chunked) {
+    close_after(res);
+    send_error(res, 411, proto::error_code::kLengthRequired,
+               "POST /v1/jobs needs a Content-Length header or a chunked body (the mesh "
+               "file as the body)");
+    metrics.job_rejected(411);
+    return true;
+  }
+  // A chunked body's size is checked while it is read (submit_streamed).
+  const std::string length_text =
+      chunked ? std::string("0") : req.get_header_value("Content-Length");
+  unsigned long long length = 0;
+  const auto [end, status] =
+      std::from_chars(length_text.data(), length_text.data() + length_text.size(), length);
+  if (length_text.empty() || status != std::errc() ||
+      end != length_text.data() + length_text.size()) {
+    close_after(res);
+    send_error(res, 400, proto::error_code::kInvalidArgument,
+               "Content-Length '" + length_text + "' is not a byte count");
+    metrics.job_rejected(400);
+    return true;
+  }
+  if (length > config.max_body_bytes) {
+    close_after(res);
+    send_error(res, 413, proto::error_code::kPayloadTooLarge,
+               "body of " + length_text + " bytes exceeds the limit of " +
+                   std::to_string(config.max_body_bytes) + " bytes (--max-body)");
+    metrics.job_rejected(413);
+    return true;
+  }
+  if (store->is_queue_full()) {
+    close_after(res);
+    res.set_header("Retry-After", retry_after);
+    send_error(res, 429, proto::error_code::kQueueFull,
+               "the job queue is full (" + std::to_string(config.queue_capacity) +
+                   " jobs waiting); retry after " + retry_after + " s");
+    metrics.job_rejected(429);
+    return true;
+  }
+  return false;
+}
+
 void Service::Impl::access_log(const httplib::Request& req, const httplib::Response& res) {
-  metrics.request(res.status, req.body.size(), res.body.size());
+  const std::size_t bytes_in = req.body.size() + std::exchange(streamed_body_bytes, 0);
+  const std::size_t bytes_out = res.body.empty() ? res.content_length_ : res.body.size();
+  metrics.request(res.status, bytes_in, bytes_out);
   if (!config.access_log) return;
   nlohmann::json line = {
       {"time", utc_now()},
@@ -282,8 +336,8 @@ void Service::Impl::access_log(const httplib::Request& req, const httplib::Respo
       {"method", req.method},
       {"path", req.path},
       {"status", res.status},
-      {"bytes_in", req.body.size()},
-      {"bytes_out", res.body.size()},
+      {"bytes_in", bytes_in},
+      {"bytes_out", bytes_out},
   };
   if (request_started) {
     line["duration_ms"] =
@@ -326,7 +380,7 @@ void Service::Impl::install() {
         send_error(res, 500, proto::error_code::kInternal, "internal error");
       });
   http.set_error_handler([](const httplib::Request&, httplib::Response& res) {
-    if (!res.body.empty()) return;
+    if (!res.body.empty() || res.content_length_ > 0) return;  // ours (answer_and_close)
     send_error(res, res.status, default_code(res.status), default_message(res.status));
   });
   for (const RouteEntry& entry : route_entries()) {
@@ -342,7 +396,20 @@ void Service::Impl::install() {
       }
     };
     if (entry.route.method == "GET") http.Get(entry.pattern, handler);
-    if (entry.route.method == "POST") http.Post(entry.pattern, handler);
+    if (entry.route.method == "POST") {
+      http.Post(entry.pattern, [this](const httplib::Request& req, httplib::Response& res,
+                                      const httplib::ContentReader& reader) {
+        try {
+          submit_streamed(req, res, reader);
+        } catch (const std::exception& error) {
+          std::fprintf(stderr, "bluedart-server: %s %s: %s\n", req.method.c_str(),
+                       req.path.c_str(), error.what());
+          res.headers.clear();
+          close_after(res);
+          send_error(res, 500, proto::error_code::kInternal, "internal error");
+        }
+      });
+    }
     if (entry.route.method == "DELETE") http.Delete(entry.pattern, handler);
   }
 }
@@ -350,7 +417,7 @@ void Service::Impl::install() {
 void Service::Impl::handle(RouteId id, const httplib::Request& req, httplib::Response& res) {
   const std::string job_id = req.matches.size() > 1 ? std::string(req.matches[1]) : "";
   switch (id) {
-    case RouteId::kSubmit: return submit(req, res);
+    case RouteId::kSubmit: return submit(req, req.body, res);
     case RouteId::kStatus: return status(job_id, req, res);
     case RouteId::kPoints: return points(job_id, req, res);
     case RouteId::kSpectrum: return spectrum(job_id, req, res);
@@ -364,7 +431,55 @@ void Service::Impl::handle(RouteId id, const httplib::Request& req, httplib::Res
   }
 }
 
-void Service::Impl::submit(const httplib::Request& req, httplib::Response& res) {
+void Service::Impl::submit_streamed(const httplib::Request& req, httplib::Response& res,
+                                    const httplib::ContentReader& reader) {
+  std::string body;
+  bool too_large = false;
+  // Past the limit the rest is read and dropped, so that the connection stays in step.
+  const auto append = [&](const char* data, std::size_t length) {
+    if (too_large || body.size() + length > config.max_body_bytes) {
+      too_large = true;
+      body.clear();
+      return true;
+    }
+    body.append(data, length);
+    return true;
+  };
+  bool read = false;
+  std::size_t parts = 0;
+  if (req.is_multipart_form_data()) {
+    // A form upload (curl -F mesh=@file.glb): the first part is the mesh, the rest is ignored.
+    read = reader(
+        [&](const httplib::MultipartFormData&) {
+          ++parts;
+          return true;
+        },
+        [&](const char* data, std::size_t length) { return parts == 1 ? append(data, length) : true; });
+  } else {
+    read = reader(append);
+  }
+  streamed_body_bytes = body.size();
+  if (refuse_submit(req, res)) return;
+  if (too_large) {
+    close_after(res);
+    metrics.job_rejected(413);
+    return send_error(res, 413, proto::error_code::kPayloadTooLarge,
+                      "body exceeds the limit of " + std::to_string(config.max_body_bytes) +
+                          " bytes (--max-body)");
+  }
+  if (!read) {
+    close_after(res);
+    metrics.job_rejected(400);
+    return send_error(res, 400, proto::error_code::kInvalidArgument,
+                      req.is_multipart_form_data()
+                          ? "the multipart body could not be read (boundary or part headers)"
+                          : "the request body could not be read to its end");
+  }
+  submit(req, body, res);
+}
+
+void Service::Impl::submit(const httplib::Request& req, std::string_view body,
+                           httplib::Response& res) {
   auto options = proto::parse_sample_options(req.params);
   if (!options) {
     metrics.job_rejected(400);
@@ -377,7 +492,7 @@ void Service::Impl::submit(const httplib::Request& req, httplib::Response& res) 
                           " exceeds the server limit of " + std::to_string(config.max_samples) +
                           " (--max-samples)");
   }
-  if (req.body.empty()) {
+  if (body.empty()) {
     metrics.job_rejected(422);
     return send_error(res, 422, proto::error_code::kBadInput,
                       "the body is empty: send the mesh file (glb, gltf, drc, obj, ply, off)");
@@ -387,7 +502,7 @@ void Service::Impl::submit(const httplib::Request& req, httplib::Response& res) 
   limits.max_faces = config.max_faces;
   core::Result<DecodedInput> decoded = core::make_error(core::ErrorCode::kInternal, "no decoder");
   try {
-    decoded = engine.decode(req.body, limits);
+    decoded = engine.decode(body, limits);
   } catch (const std::exception&) {
     decoded = core::make_error(core::ErrorCode::kInternal, "decoding failed with an exception");
   }

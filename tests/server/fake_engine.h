@@ -23,6 +23,7 @@ struct FakeControl {
   int running = 0;           ///< runs in progress
   int started = 0;           ///< runs started so far
   std::size_t payload_bytes = 1000;  ///< size of each encoded result
+  std::string last_body;             ///< the bytes the last decode was given
 
   void close_gate() {
     const std::lock_guard lock(mutex);
@@ -53,8 +54,12 @@ inline std::string fake_points(const proto::SampleOptions& options, proto::Point
 
 inline server::Engine fake_engine(FakeControl& control) {
   server::Engine engine;
-  engine.decode = [](std::string_view bytes, const server::DecodeLimits&)
+  engine.decode = [&control](std::string_view bytes, const server::DecodeLimits&)
       -> core::Result<server::DecodedInput> {
+    {
+      const std::lock_guard lock(control.mutex);
+      control.last_body = std::string(bytes);
+    }
     if (bytes.starts_with("UNSUPPORTED")) {
       return core::make_error(core::ErrorCode::kUnsupported, "not a mesh format we read");
     }

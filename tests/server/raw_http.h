@@ -18,9 +18,11 @@ struct RawAnswer {
   std::string text;
 };
 
-/// Sends `request` to 127.0.0.1:port, then reads until the server closes the connection or
-/// `timeout_s` passes without data. Does not send anything after `request`.
-inline RawAnswer raw_exchange(int port, const std::string& request, int timeout_s = 5) {
+/// Sends `request` to 127.0.0.1:port, then reads one answer (or, with `until_closed`, until
+/// the server closes the connection), or until `timeout_s` passes without data. Does not send
+/// anything after `request`.
+inline RawAnswer raw_exchange(int port, const std::string& request, int timeout_s = 5,
+                              bool until_closed = false) {
   RawAnswer answer;
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
   if (fd < 0) return answer;
@@ -45,6 +47,7 @@ inline RawAnswer raw_exchange(int port, const std::string& request, int timeout_
     const ssize_t n = ::recv(fd, buffer, sizeof buffer, 0);
     if (n <= 0) break;
     answer.text.append(buffer, static_cast<std::size_t>(n));
+    if (until_closed) continue;
     // One answer is enough: stop once headers and the announced body are in.
     const auto end_of_headers = answer.text.find("\r\n\r\n");
     if (end_of_headers != std::string::npos) {

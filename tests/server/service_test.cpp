@@ -263,18 +263,90 @@ TEST_F(ServiceTest, MissingContentLengthIs411) {
   EXPECT_EQ(error->code, "length_required");
 }
 
-TEST_F(ServiceTest, ChunkedUploadIs411WithoutReadingTheBody) {
-  start();
-  // Headers only: if the server tried to read the chunked body it would wait for it.
-  const auto raw = raw_exchange(
-      service_->port(), "POST /v1/jobs HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\n\r\n");
-  EXPECT_EQ(raw.status, 411) << raw.text;
-  EXPECT_NE(raw.text.find("Connection: close"), std::string::npos);
-  // With the chunked body sent along.
-  const auto with_body = raw_exchange(
-      service_->port(),
-      "POST /v1/jobs HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\n\r\n3\r\nabc\r\n0\r\n\r\n");
-  EXPECT_EQ(with_body.status, 411) << with_body.text;
+// What real clients send: curl --data-binary labels the body application/x-www-form-urlencoded
+// (cpp-httplib would parse it as a form and refuse it over 8 KB), requests/Node streams send it
+// chunked, curl -F sends a multipart form. Each must reach the decoder as the file's bytes.
+TEST_F(ServiceTest, UploadsAsClientsSendThemReachTheDecoderIntact) {
+  ServerConfig config;
+  config.max_body_bytes = 100'000;
+  start(config);
+  std::string mesh(20'000, '\0');
+  for (std::size_t i = 0; i < mesh.size(); ++i) mesh[i] = "v 0 1 2\nf=1&2 3\n"[i % 16];
+  const auto expect_received = [&](const testing::RawAnswer& answer, const std::string& what) {
+    EXPECT_EQ(answer.status, 202) << what << ": " << answer.text;
+    const std::lock_guard lock(control_.mutex);
+    EXPECT_TRUE(control_.last_body == mesh) << what << ": " << control_.last_body.size() << " bytes";
+  };
+  expect_received(raw_exchange(service_->port(),
+                               "POST /v1/jobs?samples=10 HTTP/1.1\r\nHost: x\r\nContent-Type: "
+                               "application/x-www-form-urlencoded\r\nContent-Length: " +
+                                   std::to_string(mesh.size()) + "\r\n\r\n" + mesh),
+                  "form-labelled");
+  std::string chunked;
+  for (std::size_t at = 0; at < mesh.size(); at += 7000) {
+    const std::string piece = mesh.substr(at, 7000);
+    char size[16];
+    std::snprintf(size, sizeof size, "%zx", piece.size());
+    chunked += std::string(size) + "\r\n" + piece + "\r\n";
+  }
+  chunked += "0\r\n\r\n";
+  expect_received(raw_exchange(service_->port(),
+                               "POST /v1/jobs?samples=10 HTTP/1.1\r\nHost: x\r\n"
+                               "Transfer-Encoding: chunked\r\n\r\n" + chunked),
+                  "chunked");
+  const std::string form = "--XyZ\r\nContent-Disposition: form-data; name=\"mesh\"; "
+                           "filename=\"m.obj\"\r\nContent-Type: application/octet-stream\r\n\r\n" +
+                           mesh + "\r\n--XyZ\r\nContent-Disposition: form-data; name=\"note\"\r\n\r\n"
+                           "ignored\r\n--XyZ--\r\n";
+  expect_received(raw_exchange(service_->port(),
+                               "POST /v1/jobs?samples=10 HTTP/1.1\r\nHost: x\r\nContent-Type: "
+                               "multipart/form-data; boundary=XyZ\r\nContent-Length: " +
+                                   std::to_string(form.size()) + "\r\n\r\n" + form),
+                  "multipart");
+  // A chunked body over the limit is read to its end and refused.
+  std::string big;
+  for (int k = 0; k < 30; ++k) big += "1000\r\n" + std::string(0x1000, 'x') + "\r\n";
+  big += "0\r\n\r\n";
+  const auto refused = raw_exchange(service_->port(),
+                                    "POST /v1/jobs HTTP/1.1\r\nHost: x\r\n"
+                                    "Transfer-Encoding: chunked\r\n\r\n" + big);
+  EXPECT_EQ(refused.status, 413) << refused.text;
+  // Other transfer codings are refused without reading.
+  const auto gzip = raw_exchange(service_->port(),
+                                 "POST /v1/jobs HTTP/1.1\r\nHost: x\r\n"
+                                 "Transfer-Encoding: gzip, chunked\r\n\r\n");
+  EXPECT_EQ(gzip.status, 411) << gzip.text;
+  EXPECT_NE(gzip.text.find("Connection: close"), std::string::npos);
+}
+
+// A request refused before its body was read must not leave that body in the connection:
+// whatever follows it (here a request smuggled in the refused body) is never answered, and the
+// server closes the connection right after the refusal.
+TEST_F(ServiceTest, ARefusedBodyIsNeverParsedAsFurtherRequests) {
+  ServerConfig config;
+  config.max_body_bytes = 1000;
+  start(config);
+  const std::string smuggled = "GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n";
+  for (const std::string& request :
+       {"POST /v1/jobs HTTP/1.1\r\nHost: x\r\nContent-Length: 2000\r\n\r\n" + smuggled +
+            std::string(2000 - smuggled.size(), 'x'),
+        "GET /healthz HTTP/1.1\r\nHost: x\r\nContent-Length: " + std::to_string(smuggled.size()) +
+            "\r\n\r\n" + smuggled,
+        "DELETE /v1/jobs HTTP/1.1\r\nHost: x\r\nContent-Length: " + std::to_string(smuggled.size()) +
+            "\r\n\r\n" + smuggled}) {
+    const auto start_time = std::chrono::steady_clock::now();
+    const auto answer = raw_exchange(service_->port(), request, 5, /*until_closed=*/true);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+    EXPECT_GE(answer.status, 400) << answer.text;
+    std::size_t answers = 0;
+    for (std::size_t at = answer.text.find("HTTP/1.1 "); at != std::string::npos;
+         at = answer.text.find("HTTP/1.1 ", at + 1)) {
+      ++answers;
+    }
+    EXPECT_EQ(answers, 1u) << answer.text;
+    EXPECT_LT(seconds, 4.0) << "the server kept the connection open";
+  }
 }
 
 TEST_F(ServiceTest, ExpectContinueIsAnsweredWithTheRefusalInsteadOf100) {
