@@ -13,3 +13,4 @@ target_link_libraries(bluedart_service_bench PRIVATE bluedart::server bluedart::
 find_package(draco REQUIRED)  # the decode benchmark encodes its own inputs
 add_executable(bluedart_decode_bench decode_bench.cpp)
 target_link_libraries(bluedart_decode_bench PRIVATE bluedart::core draco::draco_static)
+target_include_directories(bluedart_decode_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)

@@ -19,48 +19,21 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <draco/compression/encode.h>
-#include <draco/core/encoder_buffer.h>
-#include <draco/mesh/triangle_soup_mesh_builder.h>
-
 #include "bluedart/core/io/mesh_io.h"
+#include "crafted_draco.h"  // tests/support: the Draco encoding of a textured grid
 
 namespace {
 
 using namespace bluedart::core;
 
-// A torus of 2 n^2 triangles with texture coordinates.
+// A torus of 2 n^2 triangles with texture coordinates, encoded with Draco's level-7 settings.
 std::string torus_stream(int n) {
-  draco::TriangleSoupMeshBuilder builder;
-  builder.Start(2 * n * n);
-  const int position = builder.AddAttribute(draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32);
-  const int texcoord = builder.AddAttribute(draco::GeometryAttribute::TEX_COORD, 2, draco::DT_FLOAT32);
-  const auto corner = [n](int i, int j) {
+  return bluedart::testing::encode_textured_grid(n, [n](int i, int j) {
     const double u = 2 * std::numbers::pi * (i % n) / n, v = 2 * std::numbers::pi * (j % n) / n;
     return std::array<float, 5>{float((3 + std::cos(v)) * std::cos(u)),
                                 float((3 + std::cos(v)) * std::sin(u)), float(std::sin(v)),
                                 float(i) / n, float(j) / n};
-  };
-  int face = 0;
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) {
-      const auto a = corner(i, j), b = corner(i + 1, j), c = corner(i + 1, j + 1), d = corner(i, j + 1);
-      for (const auto& [p, q, r] : {std::array{a, b, c}, std::array{a, c, d}}) {
-        builder.SetAttributeValuesForFace(position, draco::FaceIndex(face), p.data(), q.data(), r.data());
-        builder.SetAttributeValuesForFace(texcoord, draco::FaceIndex(face), p.data() + 3,
-                                          q.data() + 3, r.data() + 3);
-        ++face;
-      }
-    }
-  }
-  std::unique_ptr<draco::Mesh> mesh = builder.Finalize();
-  draco::Encoder encoder;
-  encoder.SetSpeedOptions(3, 3);
-  encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, 14);
-  encoder.SetAttributeQuantization(draco::GeometryAttribute::TEX_COORD, 10);
-  draco::EncoderBuffer buffer;
-  if (!encoder.EncodeMeshToBuffer(*mesh, &buffer).ok()) return {};
-  return std::string(buffer.data(), buffer.size());
+  });
 }
 
 // Milliseconds of one read_mesh call made first thing in a fresh child of this process; < 0 on

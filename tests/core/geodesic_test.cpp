@@ -14,6 +14,7 @@
 #include "bluedart/core/mesh.h"
 #include "bluedart/core/shapes.h"
 #include "bluedart/core/subdivision.h"
+#include "sampling_checks.h"
 
 namespace bluedart::core {
 namespace {
@@ -37,26 +38,8 @@ std::map<std::pair<std::uint32_t, std::uint32_t>, float> edge_map(const SurfaceG
   return edges;
 }
 
-// Exact graph distances from `source` (a test-side Dijkstra, independent of DijkstraSearch).
 std::vector<double> distances(const SurfaceGraph& graph, std::uint32_t source) {
-  std::vector<double> dist(graph.vertex_count(), std::numeric_limits<double>::infinity());
-  using Item = std::pair<double, std::uint32_t>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-  dist[source] = 0;
-  queue.push({0, source});
-  while (!queue.empty()) {
-    const auto [d, v] = queue.top();
-    queue.pop();
-    if (d > dist[v]) continue;
-    for (std::uint32_t e = graph.offsets[v]; e < graph.offsets[v + 1]; ++e) {
-      const double candidate = d + graph.lengths[e];
-      if (candidate < dist[graph.neighbors[e]]) {
-        dist[graph.neighbors[e]] = candidate;
-        queue.push({candidate, graph.neighbors[e]});
-      }
-    }
-  }
-  return dist;
+  return testing::graph_distances(graph, source);
 }
 
 TEST(UnfoldedGraph, ContainsTheMeshEdgesIsSymmetricAndNeverShorterThanTheChord) {

@@ -143,24 +143,7 @@ TEST(Sampler, UnfoldedEdgesKeepSpacingAndAreMaximalInTheirMetric) {
   const auto sub = subdivide(checked->mesh, set.report.subdivision_levels, subdivision);
   const SurfaceGraph graph = build_unfolded_graph(sub.mesh);
   const auto within = [&](std::uint32_t source, double limit) {
-    std::vector<double> dist(graph.vertex_count(), INFINITY);
-    using Item = std::pair<double, std::uint32_t>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-    dist[source] = 0;
-    queue.push({0, source});
-    while (!queue.empty()) {
-      const auto [d, v] = queue.top();
-      queue.pop();
-      if (d > dist[v]) continue;
-      for (std::uint32_t e = graph.offsets[v]; e < graph.offsets[v + 1]; ++e) {
-        const double next = d + graph.lengths[e];
-        if (next <= limit && next < dist[graph.neighbors[e]]) {
-          dist[graph.neighbors[e]] = next;
-          queue.push({next, graph.neighbors[e]});
-        }
-      }
-    }
-    return dist;
+    return testing::graph_distances(graph, source, limit);
   };
   const SampledGraph located = locate_samples(mesh, set, options);
   const std::size_t n = graph.vertex_count();

@@ -16,22 +16,22 @@
 
 namespace bluedart::testing {
 
-// A wavy grid with texture coordinates, encoded as Draco's default encoder would at level 7
-// (edgebreaker, speed 3): texture coordinates use the portable predictor, whose stream carries
-// a 32-bit orientation count the 1.5 decoder does not check.
-inline std::string textured_grid_stream(int cells) {
+/// A cells x cells grid of 2 cells^2 triangles with texture coordinates, encoded as Draco's
+/// default encoder does at level 7 (edgebreaker, speed 3; positions 14 bits, texture
+/// coordinates 10): texture coordinates use the portable predictor, whose stream carries a
+/// 32-bit orientation count the 1.5 decoder does not check. corner(i, j) gives the grid point
+/// (i, j) as {x, y, z, u, v}, for 0 <= i, j <= cells. Empty when encoding fails.
+template <class Corner>
+std::string encode_textured_grid(int cells, Corner&& corner) {
   draco::TriangleSoupMeshBuilder builder;
   builder.Start(2 * cells * cells);
   const int position = builder.AddAttribute(draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32);
   const int texcoord = builder.AddAttribute(draco::GeometryAttribute::TEX_COORD, 2, draco::DT_FLOAT32);
-  const auto corner = [cells](int i, int j) {
-    return std::array<float, 5>{float(i), float(j), std::sin(0.5f * i) * std::cos(0.3f * j),
-                                float(i) / cells, float(j) / cells};
-  };
   int face = 0;
   for (int i = 0; i < cells; ++i) {
     for (int j = 0; j < cells; ++j) {
-      const auto a = corner(i, j), b = corner(i + 1, j), c = corner(i + 1, j + 1), d = corner(i, j + 1);
+      const std::array<float, 5> a = corner(i, j), b = corner(i + 1, j), c = corner(i + 1, j + 1),
+                                 d = corner(i, j + 1);
       for (const auto& [p, q, r] : {std::array{a, b, c}, std::array{a, c, d}}) {
         builder.SetAttributeValuesForFace(position, draco::FaceIndex(face), p.data(), q.data(), r.data());
         builder.SetAttributeValuesForFace(texcoord, draco::FaceIndex(face), p.data() + 3,
@@ -41,6 +41,7 @@ inline std::string textured_grid_stream(int cells) {
     }
   }
   std::unique_ptr<draco::Mesh> mesh = builder.Finalize();
+  if (mesh == nullptr) return {};
   draco::Encoder encoder;
   encoder.SetSpeedOptions(3, 3);
   encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, 14);
@@ -48,6 +49,14 @@ inline std::string textured_grid_stream(int cells) {
   draco::EncoderBuffer buffer;
   if (!encoder.EncodeMeshToBuffer(*mesh, &buffer).ok()) return {};
   return std::string(buffer.data(), buffer.size());
+}
+
+/// A small wavy textured grid (see encode_textured_grid).
+inline std::string textured_grid_stream(int cells) {
+  return encode_textured_grid(cells, [cells](int i, int j) {
+    return std::array<float, 5>{float(i), float(j), std::sin(0.5f * i) * std::cos(0.3f * j),
+                                float(i) / cells, float(j) / cells};
+  });
 }
 
 /// Copies of `stream` (from textured_grid_stream(cells)) with one 32-bit field near its end set

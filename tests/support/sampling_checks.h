@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "bluedart/core/geodesic.h"
 #include "bluedart/core/mesh.h"
 #include "bluedart/core/sampler.h"
 #include "bluedart/core/subdivision.h"
@@ -98,6 +99,30 @@ struct TestGraph {
     return dist;
   }
 };
+
+// Exact distances from `source` on one of core's graphs, by the test's own Dijkstra (not
+// DijkstraSearch); +inf beyond `limit`.
+inline std::vector<double> graph_distances(const core::SurfaceGraph& graph, std::uint32_t source,
+                                           double limit = INFINITY) {
+  std::vector<double> dist(graph.vertex_count(), INFINITY);
+  using Item = std::pair<double, std::uint32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+  dist[source] = 0;
+  queue.push({0, source});
+  while (!queue.empty()) {
+    const auto [d, v] = queue.top();
+    queue.pop();
+    if (d > dist[v]) continue;
+    for (std::uint32_t e = graph.offsets[v]; e < graph.offsets[v + 1]; ++e) {
+      const double next = d + graph.lengths[e];
+      if (next <= limit && next < dist[graph.neighbors[e]]) {
+        dist[graph.neighbors[e]] = next;
+        queue.push({next, graph.neighbors[e]});
+      }
+    }
+  }
+  return dist;
+}
 
 // M_sub as the sampler built it (same levels; not dithered), and the index of each sample in it.
 struct SampledGraph {
