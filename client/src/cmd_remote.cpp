@@ -33,6 +33,7 @@ constexpr const char* kSubmitHelp =
     "  --seed S             random seed (default 1); same seed, same output as local mode\n"
     "  --exact              exactly N samples\n"
     "  --uniform            one radius everywhere\n"
+    "  --unfolded-edges     geodesics with unfolded edges (see 'bluedart sample --help')\n"
     "  --no-features        no feature classification\n"
     "  --resolution R       tessellation of builtin shapes (default 24)\n"
     "  --no-wait            print the job id and return at once\n"
@@ -195,6 +196,8 @@ int run_submit(const Args& args) {
       options.exact = true;
     } else if (arg == "--uniform") {
       options.adaptive = false;
+    } else if (arg == "--unfolded-edges") {
+      options.unfolded = true;
     } else if (arg == "--no-features") {
       options.features = false;
     } else if (arg == "--no-wait") {

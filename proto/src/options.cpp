@@ -87,7 +87,7 @@ std::string_view media_type(PointFormat format) {
 
 const std::vector<std::string_view>& sample_option_names() {
   static const std::vector<std::string_view> kNames = {
-      "samples", "seed", "features", "adaptive", "exact", "spectrum", "runs", "format"};
+      "samples", "seed", "features", "adaptive", "exact", "unfolded", "spectrum", "runs", "format"};
   return kNames;
 }
 
@@ -146,6 +146,7 @@ Result<SampleOptions> parse_sample_options(const QueryParams& query) {
       if (name == "features") options.features = *parsed;
       if (name == "adaptive") options.adaptive = *parsed;
       if (name == "exact") options.exact = *parsed;
+      if (name == "unfolded") options.unfolded = *parsed;
       if (name == "spectrum") options.spectrum = *parsed;
     }
   }
@@ -160,6 +161,7 @@ std::vector<std::pair<std::string, std::string>> to_query(const SampleOptions& o
       {"features", flag(options.features)},
       {"adaptive", flag(options.adaptive)},
       {"exact", flag(options.exact)},
+      {"unfolded", flag(options.unfolded)},
       {"spectrum", flag(options.spectrum)},
       {"runs", std::to_string(options.runs)},
       {"format", std::string(to_string(options.format))},
@@ -179,7 +181,8 @@ nlohmann::json to_json(const SampleOptions& options) {
   return nlohmann::json{
       {"samples", options.samples},   {"seed", options.seed},
       {"features", options.features}, {"adaptive", options.adaptive},
-      {"exact", options.exact},       {"spectrum", options.spectrum},
+      {"exact", options.exact},       {"unfolded", options.unfolded},
+      {"spectrum", options.spectrum},
       {"runs", options.runs},         {"format", std::string(to_string(options.format))},
   };
 }
@@ -192,6 +195,7 @@ Result<SampleOptions> sample_options_from_json(const nlohmann::json& json, std::
   if (auto value = reader.get_bool("features", false)) options.features = *value;
   if (auto value = reader.get_bool("adaptive", false)) options.adaptive = *value;
   if (auto value = reader.get_bool("exact", false)) options.exact = *value;
+  if (auto value = reader.get_bool("unfolded", false)) options.unfolded = *value;
   if (auto value = reader.get_bool("spectrum", false)) options.spectrum = *value;
   if (auto value = reader.get_int("runs", false, 1, kMaxRuns)) options.runs = static_cast<int>(*value);
   if (auto value = reader.get_string("format", false)) {

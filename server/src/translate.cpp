@@ -91,6 +91,7 @@ core::SampleOptions to_core(const proto::SampleOptions& options) {
   core_options.use_features = options.features;
   core_options.use_adaptive_radius = options.adaptive;
   core_options.exact_count = options.exact;
+  core_options.unfolded_edges = options.unfolded;
   return core_options;
 }
 
@@ -133,6 +134,7 @@ core::io::Metadata to_metadata(const proto::SampleOptions& options,
       {"features", flag(options.features)},
       {"adaptive", flag(options.adaptive)},
       {"exact", flag(options.exact)},
+      {"unfolded", flag(options.unfolded)},
       {"count", std::to_string(summary.count)},
       {"min_radius", std::to_string(summary.min_radius)},
       {"surface_area", std::to_string(summary.surface_area)},

@@ -22,6 +22,7 @@ TEST(SampleOptionsQuery, ReadsEveryParameter) {
                                                     {"features", "false"},
                                                     {"adaptive", "0"},
                                                     {"exact", "1"},
+                                                    {"unfolded", "true"},
                                                     {"spectrum", "true"},
                                                     {"runs", "3"},
                                                     {"format", "drc"}}));
@@ -31,6 +32,7 @@ TEST(SampleOptionsQuery, ReadsEveryParameter) {
   EXPECT_FALSE(options->features);
   EXPECT_FALSE(options->adaptive);
   EXPECT_TRUE(options->exact);
+  EXPECT_TRUE(options->unfolded);
   EXPECT_TRUE(options->spectrum);
   EXPECT_EQ(options->runs, 3);
   EXPECT_EQ(options->format, PointFormat::kDraco);
@@ -99,6 +101,7 @@ TEST(SampleOptionsJson, RoundTrips) {
   options.samples = 4242;
   options.seed = UINT64_MAX;
   options.adaptive = false;
+  options.unfolded = true;
   options.spectrum = true;
   options.format = PointFormat::kDraco;
   const auto parsed = sample_options_from_json(to_json(options));
