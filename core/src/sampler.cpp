@@ -9,6 +9,7 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <span>
 #include <vector>
 
 #include "bluedart/core/geodesic.h"
@@ -116,6 +117,9 @@ Eigen::Vector3d blended_normal(const TriangleMesh& mesh, const std::vector<FaceI
 // and the throw order.
 struct PreparedSurface {
   SubdividedGraph sub;
+  // Positions of M_sub's vertices: sub.positions, or at level 0 the checked input's own (the
+  // copy is dropped, 24 bytes per vertex off the peak).
+  std::span<const Eigen::Vector3d> positions;
   std::vector<VertexClass> classes;
   std::vector<float> radius_factor;  // R(v) / R_min
   std::vector<std::uint32_t> order;  // corners, then sharp, then smooth; each shuffled
@@ -126,7 +130,7 @@ struct PreparedSurface {
 // a face is smooth. Curvatures l2, l3 are interpolated barycentrically (a smooth field).
 void assign_features(const TriangleMesh& input, const VertexFaces& vertex_faces,
                      const SampleOptions& options, PreparedSurface& surface) {
-  const std::size_t vertex_count = surface.sub.positions.size();
+  const std::size_t vertex_count = surface.positions.size();
   surface.classes.assign(vertex_count, VertexClass::kSmooth);
   surface.radius_factor.assign(vertex_count, 1.0f);
   VertexFeatures features;
@@ -438,9 +442,15 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   } else {
     surface.sub = subdivide_to_graph(input, plan.levels, subdivision_options);
   }
+  if (surface.sub.levels == 0 && surface.sub.positions == input.positions) {
+    std::vector<Eigen::Vector3d>().swap(surface.sub.positions);  // release, not just clear
+    surface.positions = input.positions;
+  } else {
+    surface.positions = surface.sub.positions;
+  }
   report.subdivision_levels = plan.levels;
   report.subdivision_budget_limited = plan.budget_limited;
-  report.sub_vertices = surface.sub.positions.size();
+  report.sub_vertices = surface.positions.size();
   report.sub_faces = surface.sub.face_count;
   report.timings.subdivide_ms = elapsed_ms(stage_start);
 
@@ -581,7 +591,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
         around = vertex_faces.faces_of(face[i]);
       }
     }
-    points.positions.push_back(surface.sub.positions[v]);
+    points.positions.push_back(surface.positions[v]);
     points.normals.push_back(blended_normal(input, around));
     points.classes.push_back(surface.classes[v]);
     points.radii.push_back(
