@@ -7,6 +7,8 @@
 # usage: bench/unfolded_edges.sh [BUILD_DIR]   (default: build)
 set -euo pipefail
 build=${1:-build}
+[[ -x /usr/bin/time ]] || { echo "unfolded_edges.sh: needs /usr/bin/time (apt-get install time)" >&2; exit 1; }
+command -v python3 >/dev/null || { echo "unfolded_edges.sh: needs python3" >&2; exit 1; }
 bluedart="$build/client/bluedart"
 shared="$(cd "$(dirname "$0")/.." && pwd)/../shared/data/meshes"
 meshes=(builtin:torus)
