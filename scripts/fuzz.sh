@@ -10,6 +10,14 @@
 #
 # Seed corpus: tests/fuzz/seeds plus the small .glb/.gltf/.drc files of ../shared/data (skipped
 # when absent). New inputs accumulate in $BUILD/corpus between runs.
+#
+# Memory: a single allocation over 512 MB fails (ASan max_allocation_size_mb) and throws
+# std::bad_alloc (tests/fuzz/throwing_new.cpp), as it does in the product, whose Draco decoder
+# child has a 1 GiB address-space budget; the loaders turn that into kLimitExceeded. libdraco
+# 1.5 sizes buffers from counts it reads from the stream, so without this a crafted count is an
+# "out-of-memory" finding in libdraco, not in our code. The whole process may use 2 GB.
+#
+# BLUEDART_FUZZ_TIMEOUT: seconds per input before libFuzzer reports a hang (default 10).
 set -euo pipefail
 
 seconds=${1:-120}
@@ -42,9 +50,9 @@ else
 fi
 echo "fuzz: $(ls "$seeds" | wc -l) seed files, running for ${seconds}s" >&2
 
-export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1:allocator_may_return_null=1}
+export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1:allocator_may_return_null=1:max_allocation_size_mb=512}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 "$build/tests/fuzz/fuzz_mesh_loader" "$corpus" "$seeds" \
-  -max_total_time="$seconds" -timeout="${BLUEDART_FUZZ_TIMEOUT:-10}" -rss_limit_mb=2048 -malloc_limit_mb=1024 \
+  -max_total_time="$seconds" -timeout="${BLUEDART_FUZZ_TIMEOUT:-10}" -rss_limit_mb=2048 -malloc_limit_mb=2048 \
   -max_len=65536 -dict=tests/fuzz/gltf.dict -use_value_profile=1 \
   -artifact_prefix="$artifacts/" -print_final_stats=1

@@ -180,6 +180,33 @@ TEST(DracoIsolation, ACraftedOrientationCountIsStoppedByTheCpuLimit) {
   EXPECT_GE(stopped, 1) << "no crafted count reached the CPU limit among " << candidates;
 }
 
+TEST(DracoIsolation, AHugeDeclaredPointCountIsStoppedByTheMemoryLimit) {
+  const std::string honest = testing::point_cloud_declaring(10, 10);
+  ASSERT_FALSE(honest.empty());
+  auto points = read_points(honest, {});
+  ASSERT_TRUE(points.has_value()) << points.error().message;
+  EXPECT_EQ(points->size(), 10u);
+
+  // 572 million declared points: libdraco asks for 2.3 GB before it reads any attribute data.
+  // The child's address space allows 1 GiB plus 1 KiB per input byte.
+  const std::string crafted = testing::point_cloud_declaring(10, 572391423);
+  for (const auto& read : {std::function([&] { return read_points(crafted, {}); }),
+                           std::function([&] { return detail::read_draco_points(crafted, {}); })}) {
+    const auto start = std::chrono::steady_clock::now();
+    auto result = read();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    ASSERT_FALSE(result.has_value());
+    EXPECT_EQ(result.error().code, ErrorCode::kLimitExceeded) << result.error().message;
+    EXPECT_TRUE(contains(result.error().message, "MB of memory")) << result.error().message;
+    EXPECT_LT(seconds, 20.0);
+  }
+  // The same stream as a mesh is refused for what it is, before any decoding.
+  auto mesh = detail::read_draco(crafted, {});
+  ASSERT_FALSE(mesh.has_value());
+  EXPECT_TRUE(contains(mesh.error().message, "point cloud has no faces")) << mesh.error().message;
+}
+
 // Isolated and in-process decoding agree: the same triangles or the same error.
 void expect_same(std::string_view bytes) {
   ReadOptions in_process;

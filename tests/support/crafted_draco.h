@@ -13,6 +13,7 @@
 #include <draco/compression/encode.h>
 #include <draco/core/encoder_buffer.h>
 #include <draco/mesh/triangle_soup_mesh_builder.h>
+#include <draco/point_cloud/point_cloud_builder.h>
 
 namespace bluedart::testing {
 
@@ -77,6 +78,35 @@ inline std::vector<std::string> crafted_orientation_streams(const std::string& s
     crafted.push_back(std::move(copy));
   }
   return crafted;
+}
+
+/// A Draco point cloud of `points` positions (sequential encoding, no metadata) whose header
+/// then declares `declared` points instead: libdraco 1.5 sizes its point-id sequence from that
+/// count before reading any attribute data (4 bytes per declared point). The fuzzer found one
+/// declaring 572 million points, a 2.3 GB allocation at once. Empty when encoding fails.
+inline std::string point_cloud_declaring(int points, std::int32_t declared) {
+  draco::PointCloudBuilder builder;
+  builder.Start(points);
+  const int position = builder.AddAttribute(draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32);
+  for (int i = 0; i < points; ++i) {
+    const std::array<float, 3> p{float(i), float(i % 7), 0.5f * float(i % 3)};
+    builder.SetAttributeValueForPoint(position, draco::PointIndex(i), p.data());
+  }
+  std::unique_ptr<draco::PointCloud> cloud = builder.Finalize(false);
+  if (cloud == nullptr) return {};
+  draco::Encoder encoder;
+  encoder.SetSpeedOptions(10, 10);  // sequential encoding: the count follows the header
+  draco::EncoderBuffer buffer;
+  if (!encoder.EncodePointCloudToBuffer(*cloud, &buffer).ok()) return {};
+  std::string stream(buffer.data(), buffer.size());
+  // Header: "DRACO", version (2 bytes), geometry type, method, flags (2 bytes); then the count.
+  constexpr std::size_t kCountOffset = 11;
+  std::int32_t count = 0;
+  if (stream.size() < kCountOffset + 4) return {};
+  std::memcpy(&count, stream.data() + kCountOffset, 4);
+  if (count != points || stream[8] != 0 || stream[9] != 0 || stream[10] != 0) return {};
+  std::memcpy(stream.data() + kCountOffset, &declared, 4);
+  return stream;
 }
 
 }  // namespace bluedart::testing
