@@ -3,7 +3,8 @@
 // its own. Beside each run it times one full Dijkstra pass over the same M_sub, the baseline
 // the dart-throwing pass is compared with (machines here are shared and noisy: read ratios).
 //
-// usage: bluedart_bench [--data DIR] [--quick] [--models a,b,...] [--counts 1000,2000]
+// usage: bluedart_bench [--data DIR] [--quick] [--models a,b,...] [--counts 1000,2000] [--unfolded]
+// (--unfolded: SampleOptions::unfolded_edges, and the baseline Dijkstra on that graph)
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -28,6 +29,8 @@ namespace {
 
 using namespace bluedart::core;
 using Clock = std::chrono::steady_clock;
+
+bool unfolded = false;  // --unfolded
 
 double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
@@ -103,6 +106,7 @@ Row run_one(const std::string& path, std::size_t count) {
 
   SampleOptions options;
   options.target_count = count;
+  options.unfolded_edges = unfolded;
   const Clock::time_point sample_start = Clock::now();
   auto result = sample(mesh, options);
   row.sample_ms = ms_since(sample_start);
@@ -129,7 +133,7 @@ Row run_one(const std::string& path, std::size_t count) {
   // Baseline: one full Dijkstra over the same M_sub, from its first vertex.
   auto checked = check_mesh(mesh);
   const SubdividedMesh sub = subdivide(checked->mesh, report.subdivision_levels, {});
-  const SurfaceGraph graph = build_graph(sub.mesh);
+  const SurfaceGraph graph = unfolded ? build_unfolded_graph(sub.mesh) : build_graph(sub.mesh);
   DijkstraSearch search(graph);
   const Clock::time_point dijkstra_start = Clock::now();
   std::size_t settled = 0;
@@ -189,11 +193,13 @@ int main(int argc, char** argv) {
     } else if (arg == "--counts" && i + 1 < argc) {
       counts.clear();
       for (const auto& c : split(argv[++i])) counts.push_back(std::stoul(c));
+    } else if (arg == "--unfolded") {
+      unfolded = true;
     } else if (arg == "--quick") {
       models = {"fandisk.off", "armadillo.obj@500000"};
       counts = {1000, 10000};
     } else {
-      std::fprintf(stderr, "usage: %s [--data DIR] [--quick] [--models a,b@minfaces] [--counts n,m]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--data DIR] [--quick] [--models a,b@minfaces] [--counts n,m] [--unfolded]\n", argv[0]);
       return 1;
     }
   }

@@ -32,7 +32,9 @@ constexpr const char* kSampleHelp =
     "  --tolerance F        allowed relative count error (default 0.01)\n"
     "  --uniform            one radius everywhere (no curvature-aware radius, eq. 4)\n"
     "  --no-features        do not classify corners and sharp features\n"
-    "  --no-dither          plain midpoint subdivision (default: dithered along edges)\n"
+    "  --dither F           shift new M_sub vertices randomly along their edge by up to\n"
+    "                       F of its length (default 0.1; range [0, 0.5))\n"
+    "  --no-dither          plain midpoint subdivision (same as --dither 0)\n"
     "  --unfolded-edges     geodesics with unfolded edges across M_sub's faces: patches\n"
     "                       closer to geodesic discs (lower low-frequency energy), about\n"
     "                       1.5x the time and 1.3x the memory (default: mesh edges only)\n"
@@ -140,6 +142,17 @@ std::optional<int> parse(const Args& args, SampleCommand& command) {
       command.options.use_adaptive_radius = false;
     } else if (arg == "--no-features") {
       command.options.use_features = false;
+    } else if (arg == "--dither") {
+      auto text = value(arg);
+      if (!text) return kExitUsage;
+      auto amount = parse_number(arg, *text);
+      if (!amount) return kExitUsage;
+      if (!(*amount >= 0 && *amount < 0.5)) {
+        print_error("--dither expects a fraction of the edge in [0, 0.5), got " + *text);
+        return kExitUsage;
+      }
+      command.options.subdivision.dithered = *amount > 0;
+      command.options.subdivision.dither_amount = *amount;
     } else if (arg == "--no-dither") {
       command.options.subdivision.dithered = false;
     } else if (arg == "--unfolded-edges") {

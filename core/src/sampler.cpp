@@ -208,19 +208,22 @@ void build_order(std::uint64_t seed, PreparedSurface& surface, SampleReport& rep
 
 // One dart-throwing pass over the whole candidate list at a given radius scale.
 //
-// A candidate c is valid when no vertex within graph distance R(c) of it is taken. Instead
-// of searching around every candidate, the thrower keeps clearance[v], the graph distance
-// from v to the nearest taken vertex (exact, up to the largest radius in use): c is valid iff
-// clearance[c] > R(c), an O(1) test. Accepting c takes its patch (a Dijkstra from c up to
-// R(c)) and lowers the clearance around it with a multi-source Dijkstra from the patch. The
-// accepted set is exactly the one of the direct test, at a fraction of the cost, because the
-// candidates that end up rejected (about half the vertices) no longer run a search each.
+// A candidate c is valid when its disk does not meet any accepted sample's disk: for every
+// accepted s, d(s, c) > R(s) + R(c), d the graph distance on M_sub. Instead of searching
+// around every candidate, the thrower keeps clearance[v] = min over accepted s of
+// d(s, v) - R(s), the graph distance from v to the nearest disk (exact wherever it is below the
+// largest radius any candidate can have): c is valid iff clearance[c] > R(c), an O(1) test.
+// Accepting s lowers the clearance around it with one Dijkstra from s. The accepted set is
+// exactly the one of the direct test, at a fraction of the cost, because the candidates that
+// end up rejected (about half the vertices) no longer run a search each.
+//
+// Disks are compared by their centres' distance, not as sets of vertices: two vertex patches
+// can miss each other while their centres are up to one edge closer than R(a) + R(b), which on
+// a coarse M_sub is a large part of R and shows as pairs far closer than the rest.
 class DartThrower {
  public:
   explicit DartThrower(const PreparedSurface& surface)
-      : surface_(surface),
-        search_(surface.sub.graph),
-        clearance_(surface.sub.graph.vertex_count()) {
+      : surface_(surface), clearance_(surface.sub.graph.vertex_count()) {
     for (const float factor : surface.radius_factor) max_factor_ = std::max(max_factor_, factor);
   }
 
@@ -243,16 +246,10 @@ class DartThrower {
       }
       const std::uint32_t candidate = surface_.order[i];
       const float radius = static_cast<float>(radius_unit * surface_.radius_factor[candidate]);
-      // Rejected: a taken vertex lies within R(c). It leaves the list for good, since the
-      // taken set only grows.
+      // Rejected: an accepted disk lies within R(c). It leaves the list for good, since the
+      // accepted set only grows.
       if (!(clearance_[candidate] > radius)) continue;
-      patch_.clear();
-      search_.run(candidate, radius, [this](std::uint32_t v, float) {
-        patch_.push_back(v);
-        return true;
-      });
-      for (const std::uint32_t v : patch_) clearance_[v] = 0.0f;  // taken
-      lower_clearance(max_radius);
+      lower_clearance(candidate, radius, max_radius);
       accepted.push_back(candidate);
     }
     return accepted;
@@ -265,22 +262,15 @@ class DartThrower {
     bool operator<(const HeapEntry& other) const { return distance > other.distance; }
   };
 
-  // Multi-source Dijkstra from the new patch (all at 0) over clearance_, relaxing only where
-  // the clearance drops, up to the largest radius any candidate can have.
-  void lower_clearance(float max_radius) {
+  // Dijkstra from the new sample, starting at -R(s): lowers clearance_ to d(s, v) - R(s) where
+  // that is smaller, up to the largest radius any candidate can have. Stopping where the
+  // clearance does not drop is exact: clearance_ is a minimum of such functions, so it grows by
+  // at most the length of each edge, and no path through such a vertex can lower it further on.
+  void lower_clearance(std::uint32_t sample, float radius, float max_radius) {
     const auto& graph = surface_.sub.graph;
     heap_.clear();
-    for (const std::uint32_t v : patch_) {
-      for (std::uint32_t e = graph.offsets[v]; e < graph.offsets[v + 1]; ++e) {
-        const std::uint32_t next = graph.neighbors[e];
-        const float candidate = graph.lengths[e];
-        if (candidate < clearance_[next] && candidate <= max_radius) {
-          clearance_[next] = candidate;
-          heap_.push_back({candidate, next});
-        }
-      }
-    }
-    std::make_heap(heap_.begin(), heap_.end());
+    clearance_[sample] = -radius;
+    heap_.push_back({-radius, sample});
     while (!heap_.empty()) {
       std::pop_heap(heap_.begin(), heap_.end());
       const HeapEntry top = heap_.back();
@@ -299,9 +289,7 @@ class DartThrower {
   }
 
   const PreparedSurface& surface_;
-  DijkstraSearch search_;
-  std::vector<float> clearance_;  // graph distance to the nearest taken vertex; 0: taken
-  std::vector<std::uint32_t> patch_;
+  std::vector<float> clearance_;  // graph distance to the nearest accepted disk (< 0: inside)
   std::vector<HeapEntry> heap_;
   float max_factor_ = 1.0f;
 };

@@ -95,8 +95,8 @@ TEST(Sampler, PatchesNeverOverlapAdaptiveWithFeatures) {
 }
 
 TEST(Sampler, ResultIsMaximalOnTheGrid) {
-  // No vertex of M_sub could take one more sample: the ball of its radius around every vertex
-  // meets some patch.
+  // No vertex of M_sub could take one more sample: every vertex lies within R(s) + R of some
+  // sample s.
   SampleOptions options;
   options.target_count = 300;
   options.use_adaptive_radius = false;
@@ -105,21 +105,18 @@ TEST(Sampler, ResultIsMaximalOnTheGrid) {
   const SampleSet set = run(mesh, options);
   ASSERT_FALSE(set.report.truncated);
   const SampledGraph located = locate_samples(mesh, set, options);
-  const std::size_t n = located.graph.positions.size();
-  std::vector<bool> covered(n, false);
-  for (std::size_t s = 0; s < set.points.size(); ++s) {
-    const auto dist = located.graph.distances(located.sample_vertex[s], set.points.radii[s]);
-    for (std::size_t v = 0; v < n; ++v) covered[v] = covered[v] || std::isfinite(dist[v]);
-  }
-  const double radius = set.points.radii[0];  // uniform
-  int free_balls = 0;
-  for (std::size_t v = 0; v < n; v += 7) {
-    const auto dist = located.graph.distances(static_cast<int>(v), radius);
-    bool meets = false;
-    for (std::size_t w = 0; w < n && !meets; ++w) meets = std::isfinite(dist[w]) && covered[w];
-    if (!meets) ++free_balls;
-  }
-  EXPECT_EQ(free_balls, 0);
+  const auto distances = [&](int source, double limit) {
+    return located.graph.distances(source, limit);
+  };
+  EXPECT_EQ(testing::free_vertices(set, located.sample_vertex, located.graph.positions.size(), 1,
+                                   distances),
+            0);
+  // And not trivially: the same check with 1.8 R finds vertices no disk would block.
+  SampleSet shrunk = set;
+  for (float& r : shrunk.points.radii) r *= 0.9f;
+  EXPECT_GT(testing::free_vertices(shrunk, located.sample_vertex, located.graph.positions.size(),
+                                   1, distances),
+            0);
 }
 
 TEST(Sampler, UnfoldedEdgesKeepSpacingAndAreMaximalInTheirMetric) {
@@ -135,48 +132,55 @@ TEST(Sampler, UnfoldedEdgesKeepSpacingAndAreMaximalInTheirMetric) {
   // Unfolded distances are at most the plain ones, so the plain-metric bound still holds.
   expect_patch_spacing(mesh, set, options);
 
-  // Maximal in the unfolded metric: every vertex's ball of radius R meets some patch.
+  // Spaced and maximal in the unfolded metric, which the plain graph's sets are not bound to
+  // be: more than 2R between samples, every vertex within 2R of one.
   auto checked = check_mesh(mesh);
   ASSERT_TRUE(checked.has_value());
   SubdivisionOptions subdivision = options.subdivision;
   subdivision.seed ^= options.seed;
   const auto sub = subdivide(checked->mesh, set.report.subdivision_levels, subdivision);
   const SurfaceGraph graph = build_unfolded_graph(sub.mesh);
-  const auto within = [&](std::uint32_t source, double limit) {
-    return testing::graph_distances(graph, source, limit);
+  const auto within = [&](int source, double limit) {
+    return testing::graph_distances(graph, static_cast<std::uint32_t>(source), limit);
   };
   const SampledGraph located = locate_samples(mesh, set, options);
-  const std::size_t n = graph.vertex_count();
-  std::vector<bool> covered(n, false);
-  for (std::size_t s = 0; s < set.points.size(); ++s) {
-    const auto dist = within(static_cast<std::uint32_t>(located.sample_vertex[s]), set.points.radii[s]);
-    for (std::size_t v = 0; v < n; ++v) covered[v] = covered[v] || std::isfinite(dist[v]);
-  }
-  const double radius = set.points.radii[0];  // uniform
-  int free_balls = 0;
-  for (std::size_t v = 0; v < n; v += 7) {
-    const auto dist = within(static_cast<std::uint32_t>(v), radius);
-    bool meets = false;
-    for (std::size_t w = 0; w < n && !meets; ++w) meets = std::isfinite(dist[w]) && covered[w];
-    if (!meets) ++free_balls;
-  }
-  EXPECT_EQ(free_balls, 0);
-
-  // Spaced in the unfolded metric, which the plain graph's sets are not bound to be: patches
-  // are disjoint, so samples are at least R(a) + R(b) - h apart, h the longest graph edge.
-  const double h = *std::max_element(graph.lengths.begin(), graph.lengths.end());
-  int violations = 0;
-  for (std::size_t a = 0; a < set.points.size(); ++a) {
-    const auto dist = within(static_cast<std::uint32_t>(located.sample_vertex[a]), 2 * radius + h);
-    for (std::size_t b = 0; b < set.points.size(); ++b) {
-      if (a != b && dist[located.sample_vertex[b]] <= (2 * radius - h) * (1 - 1e-6)) ++violations;
-    }
-  }
-  EXPECT_EQ(violations, 0);
+  EXPECT_EQ(testing::free_vertices(set, located.sample_vertex, graph.vertex_count(), 1, within), 0);
+  EXPECT_EQ(testing::spacing_violations(set, located.sample_vertex, within), 0);
 
   // And it is a different metric: the same seed gives another set than the plain graph.
   options.unfolded_edges = false;
   EXPECT_NE(run(mesh, options).points.positions, set.points.positions);
+}
+
+TEST(Sampler, NearestNeighboursAreEvenOnAPlane) {
+  // On a plane geodesics are straight lines, so the sampler's spacing shows directly in the
+  // Euclidean nearest-neighbour distances (in units of d_max, the hexagonal packing's). M_sub's
+  // graph overestimates distances; dithering its vertices too far (+-25% of each edge,
+  // compounded over four levels) bent its paths enough that some pairs sat at 0.34 d_max and a
+  // hundredth of them below 0.52 (median 0.79). The default keeps both far higher.
+  const TriangleMesh mesh = shape("plane", 24);
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    SampleOptions options;
+    options.target_count = 2000;
+    options.use_adaptive_radius = false;
+    options.seed = seed;
+    const SampleSet set = run(mesh, options);
+    const std::size_t n = set.points.size();
+    ASSERT_GT(n, 1900u);
+    const double d_max = std::sqrt(2.0 * surface_area(mesh) / (std::sqrt(3.0) * n));
+    std::vector<double> nearest(n, INFINITY);
+    for (std::size_t a = 0; a < n; ++a) {
+      for (std::size_t b = a + 1; b < n; ++b) {
+        const double d = (set.points.positions[a] - set.points.positions[b]).norm() / d_max;
+        nearest[a] = std::min(nearest[a], d);
+        nearest[b] = std::min(nearest[b], d);
+      }
+    }
+    std::sort(nearest.begin(), nearest.end());
+    EXPECT_GE(nearest.front(), 0.45) << "seed " << seed;
+    EXPECT_GE(nearest[n / 100], 0.57) << "seed " << seed;
+    EXPECT_LE(nearest[n / 2], 0.95) << "seed " << seed;  // and not a sparse set either
+  }
 }
 
 TEST(Sampler, CountWithinOnePercent) {

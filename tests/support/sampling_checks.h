@@ -124,7 +124,7 @@ inline std::vector<double> graph_distances(const core::SurfaceGraph& graph, std:
   return dist;
 }
 
-// M_sub as the sampler built it (same levels; not dithered), and the index of each sample in it.
+// M_sub as the sampler built it (same levels and dither), and the index of each sample in it.
 struct SampledGraph {
   TestGraph graph;
   std::vector<int> sample_vertex;
@@ -151,26 +151,51 @@ inline SampledGraph locate_samples(const TriangleMesh& input, const SampleSet& s
   return result;
 }
 
-// Patches are disjoint on M_sub, so two samples are at least R(a) + R(b) - h apart along the
-// graph (h = longest M_sub edge: the two patches can end on the two ends of one edge).
+// Disks do not meet: along M_sub's graph, two samples are more than R(a) + R(b) apart (the
+// sampler compares disks by their centres' distance). `distances(source, limit)` gives graph
+// distances from a vertex, +inf beyond `limit`. The sampler sums float lengths, the test
+// doubles: a relative 1e-5 covers the difference.
+template <class Distances>
+int spacing_violations(const SampleSet& set, const std::vector<int>& sample_vertex,
+                       Distances&& distances) {
+  float max_radius = 0;
+  for (float r : set.points.radii) max_radius = std::max(max_radius, r);
+  int violations = 0;
+  for (std::size_t a = 0; a < set.points.size(); ++a) {
+    const auto dist = distances(sample_vertex[a], set.points.radii[a] + max_radius);
+    for (std::size_t b = 0; b < set.points.size(); ++b) {
+      if (a == b) continue;
+      const double required = set.points.radii[a] + set.points.radii[b];
+      if (dist[sample_vertex[b]] <= required * (1 - 1e-5)) ++violations;
+    }
+  }
+  return violations;
+}
+
 inline void expect_patch_spacing(const TriangleMesh& mesh, const SampleSet& set,
                                  const core::SampleOptions& options) {
   const SampledGraph located = locate_samples(mesh, set, options);
-  float max_radius = 0;
-  for (float r : set.points.radii) max_radius = std::max(max_radius, r);
-  const double h = located.graph.max_edge;
-  int violations = 0;
-  for (std::size_t a = 0; a < set.points.size(); ++a) {
-    const auto dist = located.graph.distances(located.sample_vertex[a],
-                                              set.points.radii[a] + max_radius + h);
-    for (std::size_t b = 0; b < set.points.size(); ++b) {
-      if (a == b) continue;
-      const double required = set.points.radii[a] + set.points.radii[b] - h;
-      if (dist[located.sample_vertex[b]] <= required * (1 - 1e-6)) ++violations;
-    }
-  }
-  EXPECT_EQ(violations, 0);
+  EXPECT_EQ(spacing_violations(set, located.sample_vertex,
+                               [&](int source, double limit) {
+                                 return located.graph.distances(source, limit);
+                               }),
+            0);
 }
 
+// Maximal with one radius R: no vertex of M_sub could take one more sample, i.e. every vertex
+// (every `stride`-th, checked) lies within 2R of some sample, up to a relative 1e-5.
+template <class Distances>
+int free_vertices(const SampleSet& set, const std::vector<int>& sample_vertex,
+                  std::size_t vertex_count, std::size_t stride, Distances&& distances) {
+  const double radius = set.points.radii.at(0);
+  std::vector<bool> reached(vertex_count, false);
+  for (std::size_t s = 0; s < set.points.size(); ++s) {
+    const auto dist = distances(sample_vertex[s], 2 * radius * (1 + 1e-5));
+    for (std::size_t v = 0; v < vertex_count; ++v) reached[v] = reached[v] || std::isfinite(dist[v]);
+  }
+  int free = 0;
+  for (std::size_t v = 0; v < vertex_count; v += stride) free += reached[v] ? 0 : 1;
+  return free;
+}
 
 }  // namespace bluedart::testing

@@ -51,7 +51,7 @@ struct SampleOptions {
   /// M_sub is dithered by default: on regular grids (CAD tessellations, subdivided meshes)
   /// undithered Dijkstra distances take few distinct values, which aligns the pattern with the
   /// grid and makes the count a step function of the radius.
-  SubdivisionOptions subdivision{.dithered = true};
+  SubdivisionOptions subdivision{.dithered = true, .dither_amount = 0.1};
   /// Geodesics on M_sub with unfolded edges (build_unfolded_graph) instead of the paper's
   /// plain edge graph, whose distances overestimate geodesics by up to ~40% across the missing
   /// diagonals of a regular grid. Patches come closer to geodesic discs. Measured on 2000
