@@ -419,7 +419,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   PreparedSurface surface;
   SubdivisionOptions subdivision_options = options.subdivision;
   subdivision_options.seed ^= options.seed;
-  if (options.unfolded_edges) {
+  if (options.unfolded_edges && plan.levels > 0) {
     // The unfolded edges need M_sub's faces: subdivide in full, build the graph, drop them.
     SubdividedMesh full = subdivide(input, plan.levels, subdivision_options);
     surface.sub.graph = build_unfolded_graph(full.mesh);
@@ -435,6 +435,11 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
     surface.positions = input.positions;
   } else {
     surface.positions = surface.sub.positions;
+  }
+  if (options.unfolded_edges && plan.levels == 0) {
+    // M_sub is the checked input, whose faces are at hand: no copy of the mesh.
+    surface.sub.graph = SurfaceGraph{};  // release the plain graph before building this one
+    surface.sub.graph = build_unfolded_graph(input);
   }
   report.subdivision_levels = plan.levels;
   report.subdivision_budget_limited = plan.budget_limited;

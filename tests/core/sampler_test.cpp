@@ -119,23 +119,25 @@ TEST(Sampler, ResultIsMaximalOnTheGrid) {
             0);
 }
 
-TEST(Sampler, UnfoldedEdgesKeepSpacingAndAreMaximalInTheirMetric) {
+// Samples `target` points with unfolded edges and checks the set in that metric; returns the
+// subdivision level the sampler chose.
+int expect_unfolded_set(const TriangleMesh& mesh, std::size_t target) {
   SampleOptions options;
-  options.target_count = 300;
+  options.target_count = target;
   options.use_adaptive_radius = false;
   options.count_tolerance = 0.05;
   options.unfolded_edges = true;
-  const TriangleMesh mesh = shape("sphere", 8);
   const SampleSet set = run(mesh, options);
-  ASSERT_FALSE(set.report.truncated);
-  EXPECT_LE(std::abs(static_cast<double>(set.points.size()) - 300.0), 15.0);
+  EXPECT_FALSE(set.report.truncated);
+  EXPECT_LE(std::abs(static_cast<double>(set.points.size()) - double(target)), 0.05 * target);
   // Unfolded distances are at most the plain ones, so the plain-metric bound still holds.
   expect_patch_spacing(mesh, set, options);
 
   // Spaced and maximal in the unfolded metric, which the plain graph's sets are not bound to
   // be: more than 2R between samples, every vertex within 2R of one.
   auto checked = check_mesh(mesh);
-  ASSERT_TRUE(checked.has_value());
+  EXPECT_TRUE(checked.has_value());
+  if (!checked) return -1;
   SubdivisionOptions subdivision = options.subdivision;
   subdivision.seed ^= options.seed;
   const auto sub = subdivide(checked->mesh, set.report.subdivision_levels, subdivision);
@@ -150,6 +152,13 @@ TEST(Sampler, UnfoldedEdgesKeepSpacingAndAreMaximalInTheirMetric) {
   // And it is a different metric: the same seed gives another set than the plain graph.
   options.unfolded_edges = false;
   EXPECT_NE(run(mesh, options).points.positions, set.points.positions);
+  return set.report.subdivision_levels;
+}
+
+TEST(Sampler, UnfoldedEdgesKeepSpacingAndAreMaximalInTheirMetric) {
+  EXPECT_GT(expect_unfolded_set(shape("sphere", 8), 300), 0);
+  // A fine input is M_sub itself (level 0), whose graph is built from the input's own faces.
+  EXPECT_EQ(expect_unfolded_set(shape("sphere", 50), 150), 0);
 }
 
 TEST(Sampler, NearestNeighboursAreEvenOnAPlane) {

@@ -161,9 +161,10 @@ double band_mean(const Spectrum& spectrum, const std::vector<double>& curve, dou
 
 // Our blue-noise sets from sample(), 3 runs of 800 points averaged. Uniform radius: low-
 // frequency energy below 0.2, the main RAPS peak within [0.9, 1.4] / d_max above 1.3, rho of
-// every run within [0.5, 1.0] (the dart thrower's 2 R_min is 0.683 d_max in its own metric,
-// Dijkstra on its M_sub, which overestimates geodesics by 10-35% in the worst directions),
-// coverage ratio below 2. Adaptive radius on the cube (points lined up along the creases,
+// every run within [0.58, 1.0] (measured 0.62-0.72; the dart thrower's 2 R_min is 0.683 d_max
+// in its own metric, Dijkstra on its M_sub, which overestimates geodesics by 10-35% in the
+// worst directions; before its disks were compared by centre distance and its dither cut to
+// +-10%, runs gave 0.5-0.6), coverage ratio below 1.6 (measured 1.16-1.39). Adaptive radius on the cube (points lined up along the creases,
 // radii shrunk by count control), a weaker pattern: low-frequency energy below 0.6, a peak
 // within [0.9, 1.4] above 1.15, and every pair at least 0.5 (R_a + R_b) apart (the patch
 // promise less the same overestimate).
@@ -197,10 +198,11 @@ Spectrum expect_blue(const TriangleMesh& mesh, bool uniform, BlueBounds bounds) 
   EXPECT_LE(stats.peak_frequency, 1.4);
   EXPECT_GT(stats.peak_height, bounds.min_peak_height);
   for (const RunSpectrum& run : spectrum->runs) {
+    std::printf("  run: rho %.3f coverage %.3f\n", run.stats.rho, run.stats.coverage_ratio);
     if (bounds.check_rho) {
-      EXPECT_GE(run.stats.rho, 0.5);
+      EXPECT_GE(run.stats.rho, 0.58);
       EXPECT_LE(run.stats.rho, 1.0);
-      EXPECT_LT(run.stats.coverage_ratio, 2.0);
+      EXPECT_LT(run.stats.coverage_ratio, 1.6);
     }
   }
   if (!bounds.check_rho) {

@@ -3,10 +3,16 @@
 // range or a non-finite coordinate, or when a written point set does not read back.
 //
 // Built by scripts/fuzz.sh (see there for why g++ instruments it instead of clang).
+//
+// Draco decodes in this process (a child's coverage would not reach the fuzzer), so the target
+// meets libdraco 1.5's own slow streams (seconds per decode; see docs/input_meshes.md), which
+// the product stops in its decoder child. Each reader runs once per input (the facade covers
+// the sniffed format) to keep such inputs at two decodes; CI allows 120 s per input.
 
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <string_view>
 
 #include "io/formats.h"
@@ -50,15 +56,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   options.max_input_bytes = std::size_t{4} << 20;
   options.max_vertices = std::size_t{1} << 20;
   options.max_faces = std::size_t{1} << 20;
-  // Draco in this process: a child's coverage would not reach the fuzzer. So the fuzzer still
-  // meets libdraco's own slow streams (seconds each; CI gives each input 60 s).
+  // Draco in this process (see the top of this file).
   options.isolate_decoder = false;
+  const io::Format format = io::sniff_format(bytes);
+  const bool draco = format == io::Format::kDraco;
+  const bool gltf = format == io::Format::kGltf || format == io::Format::kGlb;
   check_mesh(io::read_mesh(bytes, options));  // the facade: sniffing and dispatch
-  check_points(io::read_points(bytes, options));
-  check_mesh(io::detail::read_gltf(bytes, options));
-  check_mesh(io::detail::read_draco(bytes, options));
-  check_points(io::detail::read_gltf_points(bytes, options));
-  auto draco_points = io::detail::read_draco_points(bytes, options);
+  auto points = io::read_points(bytes, options);
+  check_points(points);
+  // The readers directly, whatever the bytes are; the facade already ran the sniffed one.
+  if (!gltf) check_mesh(io::detail::read_gltf(bytes, options));
+  if (!draco) check_mesh(io::detail::read_draco(bytes, options));
+  if (!gltf) check_points(io::detail::read_gltf_points(bytes, options));
+  auto draco_points = draco ? std::move(points) : io::detail::read_draco_points(bytes, options);
   check_points(draco_points);
   // Whatever point set was read must be writable and read back.
   if (draco_points && !draco_points->empty() && draco_points->size() < 4096) {

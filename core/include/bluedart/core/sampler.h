@@ -50,7 +50,10 @@ struct SampleOptions {
   MeshCheckOptions check;
   /// M_sub is dithered by default: on regular grids (CAD tessellations, subdivided meshes)
   /// undithered Dijkstra distances take few distinct values, which aligns the pattern with the
-  /// grid and makes the count a step function of the radius.
+  /// grid and makes the count a step function of the radius. By +-10% of each edge: the shifts
+  /// compound over the levels and bend the graph's paths, so larger ones make graph distances
+  /// overestimate geodesics unevenly (at +-25% some pairs of 2000 uniform samples on a plane
+  /// sat at 0.34 d_max, against 0.52-0.58 now); smaller ones bring the grid's anisotropy back.
   SubdivisionOptions subdivision{.dithered = true, .dither_amount = 0.1};
   /// Geodesics on M_sub with unfolded edges (build_unfolded_graph) instead of the paper's
   /// plain edge graph, whose distances overestimate geodesics by up to ~40% across the missing
