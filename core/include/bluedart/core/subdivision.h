@@ -29,8 +29,9 @@ struct SubdivisionOptions {
   /// Dithered subdivision: each new vertex moves along its edge by a uniform random fraction
   /// of the edge length in [-dither_amount, +dither_amount] around the midpoint.
   bool dithered = false;
-  /// Range [0, 0.5).
-  double dither_amount = 0.25;
+  /// Range [0, 0.5). The sampler and the analysis both use 0.1: the shifts compound over the
+  /// levels, and at 0.25 a 4-level grid's paths bend enough to skew graph distances.
+  double dither_amount = 0.1;
   /// Seed of the dithering; unused when not dithered.
   std::uint64_t seed = 0;
 };
