@@ -197,9 +197,16 @@ TEST(DracoIsolation, AHugeDeclaredPointCountIsStoppedByTheMemoryLimit) {
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     ASSERT_FALSE(result.has_value());
+    EXPECT_LT(seconds, 20.0);
+#if defined(__SANITIZE_ADDRESS__)
+    // AddressSanitizer's operator new aborts on a refused allocation instead of throwing
+    // std::bad_alloc (gcc 12): here the limit shows as the child's abort.
+    EXPECT_TRUE(contains(result.error().message, "the decoder crashed on this stream"))
+        << result.error().message;
+    continue;
+#endif
     EXPECT_EQ(result.error().code, ErrorCode::kLimitExceeded) << result.error().message;
     EXPECT_TRUE(contains(result.error().message, "MB of memory")) << result.error().message;
-    EXPECT_LT(seconds, 20.0);
   }
   // The same stream as a mesh is refused for what it is, before any decoding.
   auto mesh = detail::read_draco(crafted, {});
