@@ -226,14 +226,14 @@ int run_analyze(const Args& args) {
 
   auto mesh = load_input_mesh(command.mesh, command.resolution);
   if (!mesh) {
-    print_error(command.mesh + ": " + mesh.error().message);
+    print_error(mesh.error().message);
     return exit_code_for(mesh.error());
   }
   std::vector<core::PointSet> runs;
   for (const std::string& path : command.points) {
     auto points = core::io::read_points_file(path);
     if (!points) {
-      print_error(path + ": " + points.error().message);
+      print_error(points.error().message);  // names the file
       return exit_code_for(points.error());
     }
     runs.push_back(std::move(*points));

@@ -203,9 +203,13 @@ std::optional<int> parse(const Args& args, SampleCommand& command) {
 core::Result<core::TriangleMesh> load_input_mesh(const std::string& input, int resolution) {
   constexpr std::string_view kBuiltin = "builtin:";
   if (input.starts_with(kBuiltin)) {
-    return core::make_shape(std::string_view(input).substr(kBuiltin.size()), resolution);
+    auto shape = core::make_shape(std::string_view(input).substr(kBuiltin.size()), resolution);
+    if (!shape) {
+      return core::make_error(shape.error().code, input + ": " + shape.error().message);
+    }
+    return shape;
   }
-  auto loaded = core::io::read_mesh_file(input);
+  auto loaded = core::io::read_mesh_file(input);  // its errors name the file
   if (!loaded) return std::unexpected(loaded.error());
   return std::move(loaded->mesh);
 }
@@ -225,7 +229,7 @@ int run_sample(const Args& args) {
 
   auto mesh = load_input_mesh(command.input, command.resolution);
   if (!mesh) {
-    print_error(command.input + ": " + mesh.error().message);
+    print_error(mesh.error().message);
     return exit_code_for(mesh.error());
   }
 
