@@ -39,7 +39,7 @@ TEST(DracoRead, PointCloudIsAnErrorForMeshesAndPointsForAnalysis) {
   auto mesh = read_draco(bytes, {});
   ASSERT_FALSE(mesh.has_value());
   EXPECT_EQ(mesh.error().code, ErrorCode::kBadInput);
-  EXPECT_NE(mesh.error().message.find("Draco point cloud has no faces"), std::string::npos)
+  EXPECT_NE(mesh.error().message.find("point cloud has no faces"), std::string::npos)
       << mesh.error().message;
   auto points = read_draco_points(bytes, {});
   ASSERT_TRUE(points.has_value()) << points.error().message;

@@ -214,7 +214,7 @@ Result<std::unique_ptr<draco::PointCloud>> decode_geometry(std::string_view byte
   auto type = geometry_type(buffer, context);
   if (!type) return std::unexpected(type.error());
   if (*type == draco::POINT_CLOUD && require_mesh) {
-    return make_error(ErrorCode::kBadInput, prefixed(context, "Draco point cloud has no faces"));
+    return make_error(ErrorCode::kBadInput, prefixed(context, "a point cloud has no faces to sample (as points it is input for analyze)"));
   }
   draco::Decoder decoder;
   std::unique_ptr<draco::PointCloud> geometry;
