@@ -28,7 +28,7 @@ test: build
 
 demo: build
 	$(BUILD)/client/bluedart sample builtin:holed_box -n 2000 -o demo.ply
-	@echo "wrote demo.ply (2000 blue-noise samples of a box with a square hole)"
+	@echo "wrote demo.ply (about 2000 blue-noise samples, within 1%, of a box with a square hole)"
 
 bench: build
 	$(BUILD)/bench/bluedart_bench
