@@ -58,10 +58,11 @@ struct SampleOptions {
   /// Geodesics on M_sub with unfolded edges (build_unfolded_graph) instead of the paper's
   /// plain edge graph, whose distances overestimate geodesics by up to ~40% across the missing
   /// diagonals of a regular grid. Patches come closer to geodesic discs. Measured on 2000
-  /// uniform samples (bench/unfolded_edges.sh): low-frequency energy 4-14% lower; rho +0.05
-  /// on a torus, unchanged on BLOCK, -0.035 on BUNNY; 1.2-1.9x the time and 1.2-1.4x the peak
-  /// memory (M_sub's faces are built, and the graph has about twice the edges). Off by default
-  /// to keep the speed and memory figures.
+  /// uniform samples (bench/unfolded_edges.sh): rho 0.635 -> 0.752 on a torus, 0.517 -> 0.710
+  /// on BLOCK, 0.400 -> 0.641 on BUNNY, low-frequency energy the same or lower; 1.5-2.3x the
+  /// time and 1.2-1.4x the peak memory (M_sub's faces are built, and the graph has about twice
+  /// the edges; at level 0 about 327 B per vertex). Off by default to keep the speed and
+  /// memory figures.
   bool unfolded_edges = false;
   ClassificationOptions classification;
   ProgressCallback progress;        ///< optional
