@@ -4,10 +4,10 @@ find_package(nlohmann_json 3 REQUIRED)
 add_library(bluedart_cli_support STATIC
   src/cli.cpp
   src/report_json.cpp
-  src/spectrum_json.cpp
 )
 target_include_directories(bluedart_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(bluedart_cli_support PUBLIC bluedart::core nlohmann_json::nlohmann_json)
+target_link_libraries(bluedart_cli_support
+  PUBLIC bluedart::core bluedart::proto bluedart::spectrum_wire nlohmann_json::nlohmann_json)
 target_compile_options(bluedart_cli_support PRIVATE -Wall -Wextra)
 
 # bluedart::client — C++ client library of the sampling API (proto + cpp-httplib, no core).

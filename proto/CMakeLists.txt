@@ -8,6 +8,7 @@ add_library(bluedart_proto
   src/options.cpp
   src/job.cpp
   src/spectrum.cpp
+  src/utf8.cpp
 )
 add_library(bluedart::proto ALIAS bluedart_proto)
 target_include_directories(bluedart_proto

@@ -3,6 +3,14 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
+# The spectrum's wire mapping, shared with the CLI (core + proto only, no HTTP).
+add_library(bluedart_spectrum_wire STATIC src/spectrum_wire.cpp)
+add_library(bluedart::spectrum_wire ALIAS bluedart_spectrum_wire)
+target_include_directories(bluedart_spectrum_wire PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(bluedart_spectrum_wire PUBLIC cxx_std_23)
+target_compile_options(bluedart_spectrum_wire PRIVATE -Wall -Wextra)
+target_link_libraries(bluedart_spectrum_wire PUBLIC bluedart::core bluedart::proto)
+
 add_library(bluedart_server
   src/config.cpp
   src/core_engine.cpp
@@ -20,7 +28,7 @@ target_include_directories(bluedart_server
 target_compile_features(bluedart_server PUBLIC cxx_std_23)
 target_compile_options(bluedart_server PRIVATE -Wall -Wextra)
 target_link_libraries(bluedart_server
-  PUBLIC bluedart::core bluedart::proto
+  PUBLIC bluedart::core bluedart::proto bluedart::spectrum_wire
   PRIVATE PkgConfig::HTTPLIB Threads::Threads)
 
 add_executable(bluedart-server src/main.cpp)

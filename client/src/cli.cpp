@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <unistd.h>
 
+#include "bluedart/proto/utf8.h"
+
 namespace bluedart::cli {
 
 int exit_code_for(const core::Error& error) {
@@ -16,7 +18,8 @@ int exit_code_for(const core::Error& error) {
 }
 
 void print_error(std::string_view message) {
-  std::fprintf(stderr, "bluedart: %.*s\n", static_cast<int>(message.size()), message.data());
+  const std::string text = proto::valid_utf8(message);
+  std::fprintf(stderr, "bluedart: %s\n", text.c_str());
 }
 
 std::optional<unsigned long long> parse_count(std::string_view option, std::string_view text) {

@@ -24,7 +24,7 @@ enum ExitCode : int {
 /// Exit code for a core error met while reading or processing input.
 int exit_code_for(const core::Error& error);
 
-/// Prints "bluedart: <message>" to stderr.
+/// Prints "bluedart: <message>" to stderr, the message made valid UTF-8 (proto::valid_utf8).
 void print_error(std::string_view message);
 
 /// Arguments after the subcommand name.

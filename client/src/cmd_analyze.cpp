@@ -16,8 +16,10 @@
 #include "bluedart/core/io/spectrum_svg.h"
 #include "bluedart/core/sampler.h"
 #include "bluedart/core/spectrum.h"
+#include "bluedart/proto/error.h"
+#include "bluedart/proto/spectrum.h"
+#include "bluedart/server/spectrum_wire.h"
 #include "commands.h"
-#include "spectrum_json.h"
 
 namespace bluedart::cli {
 namespace {
@@ -196,7 +198,7 @@ void print_summary(const core::Spectrum& spectrum) {
 int write_outputs(const core::Spectrum& spectrum, const SpectrumOutputs& outputs,
                   bool include_power) {
   if (!outputs.json_path.empty()) {
-    if (!write_text(outputs.json_path, spectrum_to_json(spectrum, include_power).dump() + "\n")) {
+    if (!write_text(outputs.json_path, proto::to_text(proto::to_json(server::to_wire(spectrum, include_power))) + "\n")) {
       return kExitCannotWrite;
     }
   }

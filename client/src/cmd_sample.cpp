@@ -10,6 +10,7 @@
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/sampler.h"
 #include "bluedart/core/shapes.h"
+#include "bluedart/proto/error.h"
 #include "commands.h"
 #include "report_json.h"
 
@@ -267,7 +268,7 @@ int run_sample(const Args& args) {
     nlohmann::json json = report_to_json(report);
     json["input"] = command.input;
     json["output"] = command.output;
-    std::cout << json.dump() << std::endl;
+    std::cout << proto::to_text(json) << std::endl;
   } else {
     std::fprintf(stderr,
                  "bluedart: %zu samples (%zu corner, %zu sharp, %zu smooth) of %zu requested "

@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bluedart/proto/utf8.h"
 #include "json_reader.h"
 
 namespace bluedart::proto {
@@ -11,7 +12,7 @@ std::string to_text(const nlohmann::json& json) {
 }
 
 nlohmann::json to_json(const Error& error) {
-  return nlohmann::json{{"code", error.code}, {"message", error.message}};
+  return nlohmann::json{{"code", error.code}, {"message", valid_utf8(error.message)}};
 }
 
 Result<Error> error_from_json(const nlohmann::json& json) {

@@ -10,6 +10,7 @@
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/sampler.h"
 #include "bluedart/core/spectrum.h"
+#include "bluedart/server/spectrum_wire.h"
 #include "bluedart/server/engine.h"
 #include "translate.h"
 
@@ -93,7 +94,7 @@ core::Result<JobOutput> run_job(const DecodedInput& input, const proto::SampleOp
     };
     auto spectrum = core::analyze(input.mesh, runs, spectrum_options);
     if (!spectrum) return std::unexpected(spectrum.error());
-    output.spectrum_json = proto::to_text(proto::to_json(detail::to_proto(*spectrum)));
+    output.spectrum_json = proto::to_text(proto::to_json(to_wire(*spectrum)));
     const double rho = spectrum->average.stats.rho;
     if (std::isfinite(rho)) output.summary.rho = rho;
     output.timings.spectrum_ms = ms_since(start);

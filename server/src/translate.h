@@ -1,17 +1,16 @@
 #pragma once
-// The one place core and proto types meet: options, summaries, spectra, errors, and the one
-// function mapping core error codes to HTTP statuses. Private to server.
+// The one place core and proto types meet: options, summaries, errors, and the one function
+// mapping core error codes to HTTP statuses. Private to server. (Spectra: spectrum_wire.h,
+// shared with the CLI.)
 
 #include <string>
 
 #include "bluedart/core/error.h"
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/sampler.h"
-#include "bluedart/core/spectrum.h"
 #include "bluedart/proto/error.h"
 #include "bluedart/proto/job.h"
 #include "bluedart/proto/options.h"
-#include "bluedart/proto/spectrum.h"
 
 namespace bluedart::server::detail {
 
@@ -31,10 +30,6 @@ core::io::Format to_core(proto::PointFormat format);
 /// Result summary of a finished sample() call.
 proto::ResultSummary to_summary(const core::SampleReport& report, const core::PointSet& points,
                                 const std::string& input_format);
-
-/// Wire spectrum of a core analysis (power grids left out, as `bluedart sample --spectrum`
-/// writes it; non-finite numbers become null).
-proto::Spectrum to_proto(const core::Spectrum& spectrum);
 
 /// Metadata written beside the points (glTF extras / PLY comments): run parameters and
 /// quality figures, as JSON texts.

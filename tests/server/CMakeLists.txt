@@ -17,3 +17,4 @@ bluedart_add_test(server_api_doc_test SOURCES api_doc_test.cpp
   LIBS bluedart::server bluedart::client)
 target_compile_definitions(server_api_doc_test PRIVATE
   BLUEDART_API_DOC="${PROJECT_SOURCE_DIR}/proto/API.md")
+bluedart_add_test(server_spectrum_wire_test SOURCES spectrum_wire_test.cpp LIBS bluedart::spectrum_wire)

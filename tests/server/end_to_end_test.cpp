@@ -19,6 +19,7 @@
 #include "bluedart/core/spectrum.h"
 #include "bluedart/server/service.h"
 #include "crafted_draco.h"
+#include "utf8_checks.h"
 #include "test_data.h"
 
 namespace bluedart::server {
@@ -305,6 +306,18 @@ TEST_F(EndToEndTest, TruncatedGlbIs422) {
   ASSERT_FALSE(status.has_value());
   EXPECT_EQ(status.error().http_status, 422) << status.error().describe();
   EXPECT_EQ(status.error().error.code, "bad_input");
+}
+
+TEST_F(EndToEndTest, IllFormedUtf8InTheInputIsQuotedAsValidUtf8) {
+  start();
+  client::Client client = make_client();
+  const auto status = client.submit(testing::invalid_utf8_glb(), {});
+  ASSERT_FALSE(status.has_value());
+  // The client decodes the body strictly: an ill-formed message would not parse as an API error.
+  EXPECT_EQ(status.error().http_status, 422) << status.error().describe();
+  EXPECT_EQ(status.error().error.code, "bad_input");
+  EXPECT_NE(status.error().error.message.find("\xEF\xBF\xBD"), std::string::npos)
+      << status.error().error.message;
 }
 
 TEST_F(EndToEndTest, BrokenObjIs422WithTheReason) {

@@ -50,7 +50,7 @@ inline std::unexpected<Error> make_error(std::string_view code, std::string mess
 /// Compact JSON text of `json`; invalid UTF-8 in strings is replaced, never thrown.
 std::string to_text(const nlohmann::json& json);
 
-/// `{"code": ..., "message": ...}` (the inner object).
+/// `{"code": ..., "message": ...}` (the inner object); the message made valid UTF-8.
 nlohmann::json to_json(const Error& error);
 /// Reads the inner object; unknown fields and wrong types are errors naming the field.
 Result<Error> error_from_json(const nlohmann::json& json);

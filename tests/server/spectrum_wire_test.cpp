@@ -1,12 +1,15 @@
-// The spectrum JSON: the fields the CLI and the service promise, per run and averaged, with
-// non-finite numbers as null.
-#include "spectrum_json.h"
+// The spectrum's one wire mapping (CLI and service): the fields promised per run and averaged,
+// non-finite numbers as null, power grids only on request, and the strict reader reads back
+// exactly what was written.
+#include "bluedart/server/spectrum_wire.h"
 
 #include <gtest/gtest.h>
 
 #include <limits>
 
-namespace bluedart::cli {
+#include <nlohmann/json.hpp>
+
+namespace bluedart::server {
 namespace {
 
 core::Spectrum two_runs() {
@@ -25,11 +28,12 @@ core::Spectrum two_runs() {
   spectrum.runs[1].stats.rho = 0.8;
   spectrum.average = run;
   spectrum.average.stats.rho = 0.75;
+  spectrum.report.sub_vertices = 1234;
   return spectrum;
 }
 
-TEST(SpectrumJson, FieldsPerRunAndAveraged) {
-  const nlohmann::json json = spectrum_to_json(two_runs());
+TEST(SpectrumWire, FieldsPerRunAndAveraged) {
+  const nlohmann::json json = proto::to_json(to_wire(two_runs()));
   ASSERT_EQ(json["frequencies"].size(), 3u);
   ASSERT_EQ(json["runs"].size(), 2u);
   for (const nlohmann::json& run : {json["average"], json["runs"][0], json["runs"][1]}) {
@@ -47,13 +51,23 @@ TEST(SpectrumJson, FieldsPerRunAndAveraged) {
   EXPECT_DOUBLE_EQ(json["runs"][1]["rho"].get<double>(), 0.8);
   EXPECT_DOUBLE_EQ(json["runs"][0]["raps"][2].get<double>(), 1.6);
   EXPECT_EQ(json["frequency_unit"], "1/d_max");
+  EXPECT_EQ(json["report"]["sub_vertices"], 1234);
 }
 
-TEST(SpectrumJson, PowerOnRequest) {
-  const nlohmann::json json = spectrum_to_json(two_runs(), true);
+TEST(SpectrumWire, PowerOnRequest) {
+  const nlohmann::json json = proto::to_json(to_wire(two_runs(), true));
   EXPECT_EQ(json["average"]["power"].size(), 17u * 17u);
   EXPECT_EQ(json["runs"][0]["power"].size(), 17u * 17u);
 }
 
+TEST(SpectrumWire, ReadsBackAsWritten) {
+  for (const bool power : {false, true}) {
+    const proto::Spectrum wire = to_wire(two_runs(), power);
+    const auto read = proto::spectrum_from_json(proto::to_json(wire));
+    ASSERT_TRUE(read.has_value()) << read.error().message;
+    EXPECT_EQ(*read, wire);
+  }
+}
+
 }  // namespace
-}  // namespace bluedart::cli
+}  // namespace bluedart::server
