@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcpp-httplib-dev libtinygltf-dev libdraco-dev
   clang libclang-rt-14-dev nodejs npm
+  redis-server libhiredis-dev
 )
 
 missing=()

@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <thread>
 
+#include "redis/redis_url.h"
+
 namespace bluedart::server {
 namespace {
 
@@ -168,6 +170,83 @@ Setting seconds_setting(std::string flag, std::string variable, std::string mean
   return setting;
 }
 
+Setting bool_setting(std::string flag, std::string variable, std::string meaning,
+                     bool ServerConfig::*field) {
+  Setting setting;
+  setting.flag = std::move(flag);
+  setting.variable = std::move(variable);
+  setting.expects = "BOOL";
+  setting.meaning = std::move(meaning);
+  setting.apply = [field](ServerConfig& config,
+                          const std::string& text) -> std::expected<void, std::string> {
+    const auto value = parse_flag(text);
+    if (!value) return std::unexpected(value.error());
+    config.*field = *value;
+    return {};
+  };
+  setting.show_default = [field](const ServerConfig& config) {
+    return std::string(config.*field ? "true" : "false");
+  };
+  return setting;
+}
+
+// Redis scale-out, roles and bearer tokens (issue 10).
+void add_scale_out_settings(std::vector<Setting>& list) {
+  using std::chrono::hours;
+  using std::chrono::milliseconds;
+  Setting redis;
+  redis.flag = "redis";
+  redis.variable = "BLUEDART_REDIS_URL";
+  redis.expects = "URL";
+  redis.meaning = "redis://[user:password@]host:port[/db]: jobs, uploads and results in Redis";
+  redis.apply = [](ServerConfig& config,
+                   const std::string& text) -> std::expected<void, std::string> {
+    if (auto parsed = detail::parse_redis_url(text); !parsed) {
+      return std::unexpected(parsed.error());
+    }
+    config.redis_url = text;
+    return {};
+  };
+  redis.show_default = [](const ServerConfig&) { return std::string("none: embedded store"); };
+  list.push_back(redis);
+  Setting role;
+  role.flag = "role";
+  role.variable = "BLUEDART_ROLE";
+  role.expects = "ROLE";
+  role.meaning = "all (API and workers), api (no sampling) or worker (health and metrics only)";
+  role.apply = [](ServerConfig& config,
+                  const std::string& text) -> std::expected<void, std::string> {
+    if (text == "all") config.role = ServerRole::kAll;
+    else if (text == "api") config.role = ServerRole::kApi;
+    else if (text == "worker") config.role = ServerRole::kWorker;
+    else return std::unexpected("expected all, api or worker, got '" + text + "'");
+    return {};
+  };
+  role.show_default = [](const ServerConfig&) { return std::string("all"); };
+  list.push_back(role);
+  list.push_back(duration_setting("claim-after", "BLUEDART_CLAIM_AFTER",
+                                  "a job whose worker went silent this long runs elsewhere",
+                                  &ServerConfig::claim_after, milliseconds(100), hours(24)));
+  list.push_back(integer_setting("max-attempts", "BLUEDART_MAX_ATTEMPTS",
+                                 "deliveries of a job before it fails (a poison mesh)",
+                                 &ServerConfig::max_attempts, 1, 100));
+  Setting tokens;
+  tokens.flag = "auth-token-file";
+  tokens.variable = "BLUEDART_AUTH_TOKEN_FILE";
+  tokens.expects = "PATH";
+  tokens.meaning = "bearer tokens, one per line, for /v1/ (reloaded on SIGHUP)";
+  tokens.apply = [](ServerConfig& config,
+                    const std::string& text) -> std::expected<void, std::string> {
+    if (text.empty()) return std::unexpected("expected a file path, got ''");
+    config.auth_token_file = text;
+    return {};
+  };
+  tokens.show_default = [](const ServerConfig&) { return std::string("none: no auth"); };
+  list.push_back(tokens);
+  list.push_back(bool_setting("auth-metrics", "BLUEDART_AUTH_METRICS",
+                              "/metrics needs a bearer token too", &ServerConfig::auth_metrics));
+}
+
 const std::vector<Setting>& settings() {
   using std::chrono::hours;
   using std::chrono::milliseconds;
@@ -230,22 +309,9 @@ const std::vector<Setting>& settings() {
     list.push_back(integer_setting("retry-after", "BLUEDART_RETRY_AFTER",
                                    "Retry-After seconds of 429 and 503 answers",
                                    &ServerConfig::retry_after_s, 1, 3600));
-    Setting log;
-    log.flag = "access-log";
-    log.variable = "BLUEDART_ACCESS_LOG";
-    log.expects = "BOOL";
-    log.meaning = "one JSON line per request on stdout";
-    log.apply = [](ServerConfig& config,
-                   const std::string& text) -> std::expected<void, std::string> {
-      const auto value = parse_flag(text);
-      if (!value) return std::unexpected(value.error());
-      config.access_log = *value;
-      return {};
-    };
-    log.show_default = [](const ServerConfig& config) {
-      return std::string(config.access_log ? "true" : "false");
-    };
-    list.push_back(log);
+    list.push_back(bool_setting("access-log", "BLUEDART_ACCESS_LOG",
+                                "one JSON line per request on stdout", &ServerConfig::access_log));
+    add_scale_out_settings(list);
     return list;
   }();
   return kSettings;
@@ -273,6 +339,15 @@ EnvLookup process_environment() {
 }
 
 std::expected<void, std::string> validate(const ServerConfig& config) {
+  if (config.role != ServerRole::kAll && config.redis_url.empty()) {
+    return std::unexpected(std::string("--role ") +
+                           (config.role == ServerRole::kApi ? "api" : "worker") +
+                           " needs --redis URL (BLUEDART_REDIS_URL): API and worker nodes share "
+                           "their jobs through Redis");
+  }
+  if (config.auth_metrics && config.auth_token_file.empty()) {
+    return std::unexpected("--auth-metrics needs --auth-token-file PATH (the tokens to accept)");
+  }
   if (config.resolved_http_threads() <= config.resolved_workers()) {
     return std::unexpected("--http-threads (" + std::to_string(config.resolved_http_threads()) +
                            ") must be larger than --workers (" +
@@ -350,7 +425,9 @@ std::string usage_text() {
   }
   text +=
       "\nSIGTERM drains: /readyz answers 503, new jobs 503, queued and running jobs finish,\n"
-      "results stay readable for --drain-grace, then the server exits 0.\n";
+      "results stay readable for --drain-grace, then the server exits 0. A --role worker\n"
+      "finishes and acknowledges its running jobs, then exits 0. SIGHUP reloads\n"
+      "--auth-token-file.\n";
   return text;
 }
 

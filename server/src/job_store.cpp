@@ -1,25 +1,17 @@
 #include "job_store.h"
 
-#include "translate.h"
-
-#include <algorithm>
 #include <random>
 
+#include "embedded_store.h"
+#include "redis/redis_store.h"
+
 namespace bluedart::server::detail {
-namespace {
 
-constexpr std::size_t kMaxTombstones = 100'000;  // expired ids remembered for 410
-constexpr auto kJanitorPeriod = std::chrono::milliseconds(200);
-
-double elapsed_ms(Clock::time_point from, Clock::time_point to) {
-  return std::chrono::duration<double, std::milli>(to - from).count();
+std::int64_t unix_ms() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
-
-std::string describe_ms(std::chrono::milliseconds value) {
-  return std::to_string(value.count()) + " ms";
-}
-
-}  // namespace
 
 std::string new_job_id() {
   // A per-thread generator seeded from the OS: ids must not be guessable from each other.
@@ -37,334 +29,19 @@ std::string new_job_id() {
   return id;
 }
 
-JobStore::JobStore(StoreLimits limits, Engine engine, Metrics& metrics)
-    : limits_(limits), engine_(std::move(engine)), metrics_(metrics) {
-  for (int i = 0; i < limits_.workers; ++i) workers_.emplace_back([this] { worker_loop(); });
-  janitor_ = std::thread([this] { janitor_loop(); });
-}
-
-JobStore::~JobStore() { shutdown(); }
-
-std::expected<std::shared_ptr<Job>, SubmitRefusal> JobStore::submit(
-    DecodedInput input, const proto::SampleOptions& options) {
-  auto job = std::make_shared<Job>();
-  job->options = options;
-  job->accepted = Clock::now();
-  job->timings.decode_ms = input.decode_ms;
-  job->input = std::make_shared<const DecodedInput>(std::move(input));
-  {
-    const std::lock_guard lock(mutex_);
-    if (draining_ || stopping_) return std::unexpected(SubmitRefusal::kDraining);
-    if (queue_.size() >= limits_.queue_capacity) return std::unexpected(SubmitRefusal::kQueueFull);
-    do {
-      job->id = new_job_id();
-    } while (jobs_.contains(job->id) || expired_.contains(job->id));
-    jobs_.emplace(job->id, job);
-    queue_.push_back(job);
+std::expected<std::unique_ptr<JobStore>, std::string> make_store(const ServerConfig& config,
+                                                                 const Engine& engine,
+                                                                 Metrics& metrics) {
+  if (config.redis_url.empty()) {
+    StoreLimits limits;
+    limits.workers = config.resolved_workers();
+    limits.queue_capacity = config.queue_capacity;
+    limits.job_timeout = config.job_timeout;
+    limits.result_ttl = config.result_ttl;
+    limits.result_memory_bytes = config.result_memory_bytes;
+    return std::make_unique<EmbeddedStore>(limits, engine, metrics);
   }
-  metrics_.job_accepted();
-  work_ready_.notify_one();
-  return job;
-}
-
-Lookup JobStore::find(const std::string& id) {
-  const std::lock_guard lock(mutex_);
-  expire_due_locked(Clock::now());
-  if (const auto it = jobs_.find(id); it != jobs_.end()) return {LookupState::kFound, it->second};
-  if (expired_.contains(id)) return {LookupState::kExpired, nullptr};
-  return {LookupState::kUnknown, nullptr};
-}
-
-std::pair<CancelOutcome, std::shared_ptr<Job>> JobStore::cancel(const std::string& id) {
-  std::shared_ptr<Job> job;
-  {
-    const std::lock_guard lock(mutex_);
-    expire_due_locked(Clock::now());
-    const auto it = jobs_.find(id);
-    if (it == jobs_.end()) {
-      return {expired_.contains(id) ? CancelOutcome::kExpired : CancelOutcome::kUnknown, nullptr};
-    }
-    job = it->second;
-    const auto queued = std::find(queue_.begin(), queue_.end(), job);
-    if (queued == queue_.end()) {
-      const std::lock_guard job_lock(job->mutex);
-      if (proto::is_terminal(job->state)) return {CancelOutcome::kAlreadyFinished, job};
-      job->cancel_requested = true;
-      return {CancelOutcome::kCancelling, job};
-    }
-    queue_.erase(queued);
-    job->cancel_requested = true;
-  }
-  // A queued job never ran: it is cancelled now, outside the store lock like every finish.
-  finish(job, proto::JobState::kCancelled,
-         proto::Error{std::string(proto::error_code::kCancelled),
-                      "job " + id + " was cancelled (DELETE) before it ran"},
-         nullptr);
-  return {CancelOutcome::kCancelled, job};
-}
-
-void JobStore::wait_finished(const std::shared_ptr<Job>& job, std::chrono::milliseconds timeout) {
-  std::unique_lock lock(mutex_);
-  idle_.wait_for(lock, timeout, [&] {
-    if (stopping_) return true;
-    const std::lock_guard job_lock(job->mutex);
-    return proto::is_terminal(job->state);
-  });
-}
-
-proto::JobStatus JobStore::status_of(const Job& job) {
-  const auto now = Clock::now();
-  const std::lock_guard lock(job.mutex);
-  proto::JobStatus status;
-  status.id = job.id;
-  status.state = job.state;
-  status.stage = job.stage;
-  status.progress = job.progress;
-  status.options = job.options;
-  status.timings = job.timings;
-  const auto queue_end = job.started ? *job.started : (job.finished ? *job.finished : now);
-  status.timings.queued_ms = elapsed_ms(job.accepted, queue_end);
-  if (job.started) {
-    status.timings.running_ms = elapsed_ms(*job.started, job.finished ? *job.finished : now);
-  }
-  if (job.output) status.result = job.output->summary;
-  status.error = job.error;
-  return status;
-}
-
-bool JobStore::is_queue_full() const {
-  const std::lock_guard lock(mutex_);
-  return queue_.size() >= limits_.queue_capacity;
-}
-
-std::size_t JobStore::queue_depth() const {
-  const std::lock_guard lock(mutex_);
-  return queue_.size();
-}
-
-std::size_t JobStore::running() const {
-  const std::lock_guard lock(mutex_);
-  return running_;
-}
-
-std::array<std::size_t, 5> JobStore::count_by_state() const {
-  std::array<std::size_t, 5> counts{};
-  const std::lock_guard lock(mutex_);
-  for (const auto& [id, job] : jobs_) {
-    const std::lock_guard job_lock(job->mutex);
-    ++counts[static_cast<std::size_t>(job->state)];
-  }
-  return counts;
-}
-
-std::size_t JobStore::result_memory_bytes() const {
-  const std::lock_guard lock(mutex_);
-  return result_bytes_;
-}
-
-void JobStore::begin_drain() {
-  const std::lock_guard lock(mutex_);
-  draining_ = true;
-}
-
-bool JobStore::is_draining() const {
-  const std::lock_guard lock(mutex_);
-  return draining_;
-}
-
-void JobStore::wait_idle() {
-  std::unique_lock lock(mutex_);
-  idle_.wait(lock, [this] { return queue_.empty() && running_ == 0; });
-}
-
-void JobStore::shutdown() {
-  std::deque<std::shared_ptr<Job>> left;
-  {
-    const std::lock_guard lock(mutex_);
-    if (stopping_ && workers_.empty()) return;
-    stopping_ = true;
-    left.swap(queue_);
-    for (const auto& [id, job] : jobs_) job->cancel_requested = true;
-  }
-  for (const auto& job : left) {
-    finish(job, proto::JobState::kCancelled,
-           proto::Error{std::string(proto::error_code::kCancelled),
-                        "the server stopped before job " + job->id + " ran"},
-           nullptr);
-  }
-  work_ready_.notify_all();
-  janitor_wake_.notify_all();
-  idle_.notify_all();
-  for (auto& worker : workers_) worker.join();
-  workers_.clear();
-  if (janitor_.joinable()) janitor_.join();
-}
-
-void JobStore::worker_loop() {
-  for (;;) {
-    std::shared_ptr<Job> job;
-    {
-      std::unique_lock lock(mutex_);
-      work_ready_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
-      if (queue_.empty()) return;  // stopping
-      job = queue_.front();
-      queue_.pop_front();
-      ++running_;
-    }
-    run_one(job);
-    {
-      const std::lock_guard lock(mutex_);
-      --running_;
-    }
-    idle_.notify_all();
-  }
-}
-
-void JobStore::run_one(const std::shared_ptr<Job>& job) {
-  std::shared_ptr<const DecodedInput> input;
-  Clock::time_point started;
-  {
-    const std::lock_guard lock(job->mutex);
-    started = Clock::now();
-    job->started = started;
-    job->state = proto::JobState::kRunning;
-    job->stage = "check";
-    input = std::move(job->input);
-  }
-  const auto deadline = started + limits_.job_timeout;
-  std::atomic<bool> timed_out{false};
-  const ProgressSink sink = [&](std::string_view stage, double fraction) {
-    {
-      const std::lock_guard lock(job->mutex);
-      job->stage = std::string(stage);
-      job->progress = std::clamp(std::max(job->progress, fraction), 0.0, 1.0);
-    }
-    if (job->cancel_requested) return false;
-    if (Clock::now() > deadline) {
-      timed_out = true;
-      return false;
-    }
-    return true;
-  };
-
-  core::Result<JobOutput> result = core::make_error(core::ErrorCode::kInternal, "no engine");
-  try {
-    result = engine_.run(*input, job->options, sink);
-  } catch (const std::exception& error) {
-    result = core::make_error(core::ErrorCode::kInternal,
-                              std::string("job failed with an exception: ") + error.what());
-  } catch (...) {
-    result = core::make_error(core::ErrorCode::kInternal, "job failed with an unknown exception");
-  }
-  input.reset();
-
-  const std::string timeout_message =
-      "job ran longer than the per-job time limit of " + describe_ms(limits_.job_timeout) +
-      " (--job-timeout, BLUEDART_JOB_TIMEOUT)";
-  if (timed_out || Clock::now() > deadline) {
-    finish(job, proto::JobState::kFailed,
-           proto::Error{std::string(proto::error_code::kTimeout), timeout_message}, nullptr);
-  } else if (job->cancel_requested) {
-    finish(job, proto::JobState::kCancelled,
-           proto::Error{std::string(proto::error_code::kCancelled),
-                        "job " + job->id + " was cancelled (DELETE) while running"},
-           nullptr);
-  } else if (!result) {
-    finish(job, proto::JobState::kFailed, to_proto(result.error()), nullptr);
-  } else if (result->memory_bytes() > limits_.result_memory_bytes) {
-    finish(job, proto::JobState::kFailed,
-           proto::Error{std::string(proto::error_code::kLimitExceeded),
-                        "result of " + std::to_string(result->memory_bytes()) +
-                            " bytes exceeds the result memory budget of " +
-                            std::to_string(limits_.result_memory_bytes) +
-                            " bytes (--result-memory, BLUEDART_RESULT_MEMORY)"},
-           nullptr);
-  } else {
-    finish(job, proto::JobState::kSucceeded, std::nullopt,
-           std::make_shared<const JobOutput>(std::move(*result)));
-  }
-}
-
-void JobStore::finish(const std::shared_ptr<Job>& job, proto::JobState state,
-                      std::optional<proto::Error> error, std::shared_ptr<const JobOutput> output) {
-  std::optional<double> run_seconds;
-  std::size_t memory = 0;
-  {
-    const std::lock_guard lock(job->mutex);
-    const auto now = Clock::now();
-    job->finished = now;
-    job->state = state;
-    job->error = std::move(error);
-    job->input.reset();
-    if (output) {
-      job->timings.sample_ms = output->timings.sample_ms;
-      job->timings.spectrum_ms = output->timings.spectrum_ms;
-      job->timings.encode_ms = output->timings.encode_ms;
-      memory = output->memory_bytes();
-      job->progress = 1;
-      job->stage = "done";
-    }
-    job->output = std::move(output);
-    job->memory_bytes = memory;
-    if (job->started) run_seconds = elapsed_ms(*job->started, now) / 1000.0;
-  }
-  metrics_.job_finished(state, run_seconds);
-  {
-    const std::lock_guard lock(mutex_);
-    if (jobs_.contains(job->id)) {
-      finished_order_.push_back(job->id);
-      result_bytes_ += memory;
-      enforce_budget_locked();
-    }
-  }
-  idle_.notify_all();
-}
-
-void JobStore::expire_locked(std::string id) {
-  const auto it = jobs_.find(id);
-  if (it == jobs_.end()) return;
-  {
-    const std::lock_guard job_lock(it->second->mutex);
-    result_bytes_ -= std::min(result_bytes_, it->second->memory_bytes);
-  }
-  jobs_.erase(it);
-  expired_.insert(id);
-  expired_order_.push_back(id);
-  while (expired_order_.size() > kMaxTombstones) {
-    expired_.erase(expired_order_.front());
-    expired_order_.pop_front();
-  }
-}
-
-void JobStore::enforce_budget_locked() {
-  while (result_bytes_ > limits_.result_memory_bytes && !finished_order_.empty()) {
-    expire_locked(finished_order_.front());
-    finished_order_.pop_front();
-  }
-}
-
-void JobStore::expire_due_locked(Clock::time_point now) {
-  while (!finished_order_.empty()) {
-    const auto it = jobs_.find(finished_order_.front());
-    if (it != jobs_.end()) {
-      std::optional<Clock::time_point> finished;
-      {
-        const std::lock_guard job_lock(it->second->mutex);
-        finished = it->second->finished;
-      }
-      if (finished && now - *finished < limits_.result_ttl) return;
-      expire_locked(it->first);
-    }
-    finished_order_.pop_front();
-  }
-}
-
-void JobStore::janitor_loop() {
-  std::unique_lock lock(mutex_);
-  while (!stopping_) {
-    janitor_wake_.wait_for(lock, kJanitorPeriod);
-    expire_due_locked(Clock::now());
-  }
+  return make_redis_store(config, engine, metrics);
 }
 
 }  // namespace bluedart::server::detail

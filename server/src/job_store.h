@@ -1,139 +1,118 @@
 #pragma once
-// The job queue, worker pool and result retention of the service. Private to server.
+// The seam between the HTTP handlers and where jobs live: the embedded store (one process holds
+// queue, workers and results in memory, embedded_store.h) or the Redis store (queue, uploads and
+// results in Redis, shared by API and worker nodes, redis/redis_store.h). Private to server.
+//
+// Contract of every implementation: handlers call it from many HTTP threads at once; gauges(),
+// unready_reason() and is_queue_full() never block on the network (cached values), the other
+// calls may do round trips to the backing store but are bounded by its timeouts.
 
-#include <atomic>
+#include <array>
 #include <chrono>
-#include <condition_variable>
 #include <cstddef>
-#include <deque>
+#include <cstdint>
 #include <expected>
-#include <map>
 #include <memory>
-#include <mutex>
 #include <optional>
-#include <set>
 #include <string>
-#include <thread>
-#include <vector>
+#include <string_view>
+#include <utility>
 
 #include "bluedart/proto/job.h"
+#include "bluedart/server/config.h"
 #include "bluedart/server/engine.h"
-#include "metrics.h"
 
 namespace bluedart::server::detail {
 
 using Clock = std::chrono::steady_clock;
 
-/// Limits of the store (from ServerConfig).
-struct StoreLimits {
-  int workers = 1;
-  std::size_t queue_capacity = 64;
-  std::chrono::milliseconds job_timeout{300'000};
-  std::chrono::milliseconds result_ttl{900'000};
-  std::size_t result_memory_bytes = std::size_t{1} << 30;
+/// Why a submit was refused: kQueueFull 429, kDraining 503, kUnavailable 503 (the backing store
+/// cannot be reached; `message` says why).
+enum class SubmitRefusal { kQueueFull, kDraining, kUnavailable };
+struct SubmitError {
+  SubmitRefusal refusal = SubmitRefusal::kQueueFull;
+  std::string message;
 };
 
-/// One job. Fields under `mutex` change as the job runs; the rest are fixed at creation.
-struct Job {
-  std::string id;
-  proto::SampleOptions options;
-  Clock::time_point accepted;
-  std::atomic<bool> cancel_requested{false};
-
-  mutable std::mutex mutex;
-  std::shared_ptr<const DecodedInput> input;  // dropped once the run starts or is cancelled
-  proto::JobState state = proto::JobState::kQueued;
-  std::string stage = "queued";
-  double progress = 0;
-  std::optional<Clock::time_point> started;
-  std::optional<Clock::time_point> finished;
-  proto::JobTimings timings;
-  std::optional<proto::Error> error;
-  std::shared_ptr<const JobOutput> output;
-  std::size_t memory_bytes = 0;
-};
-
-/// Why a submit was refused.
-enum class SubmitRefusal { kQueueFull, kDraining };
-
-/// Result of looking a job up.
-enum class LookupState { kFound, kExpired, kUnknown };
+/// Result of looking a job up. kUnavailable: the backing store could not be asked (503).
+enum class LookupState { kFound, kExpired, kUnknown, kUnavailable };
 struct Lookup {
   LookupState state = LookupState::kUnknown;
-  std::shared_ptr<Job> job;
+  proto::JobStatus status;                   ///< when found: the status at the time of the call
+  std::shared_ptr<const JobOutput> output;   ///< when found, succeeded and asked for
 };
 
 /// What DELETE did.
-enum class CancelOutcome { kCancelled, kCancelling, kAlreadyFinished, kExpired, kUnknown };
+enum class CancelOutcome {
+  kCancelled, kCancelling, kAlreadyFinished, kExpired, kUnknown, kUnavailable
+};
+struct CancelResult {
+  CancelOutcome outcome = CancelOutcome::kUnknown;
+  proto::JobStatus status;  ///< for kCancelled, kCancelling, kAlreadyFinished
+};
 
-/// The queue, the workers and the finished jobs.
+/// Figures of the store for /metrics, read without blocking.
+struct StoreGauges {
+  std::array<std::size_t, 5> jobs_by_state{};  ///< queued, running, succeeded, failed, cancelled
+  std::size_t queue_depth = 0;                 ///< jobs waiting for a worker
+  std::size_t running = 0;                     ///< jobs running in this process
+  std::size_t result_memory_bytes = 0;         ///< bytes of kept results held in this process
+  bool is_shared = false;                      ///< Redis mode: the fields below are meaningful
+  bool is_reachable = true;                    ///< last ping of the backing store succeeded
+  std::size_t pending = 0;                     ///< delivered to a worker, not yet acknowledged
+  double oldest_pending_age_s = 0;             ///< age of the oldest unacknowledged job
+  std::uint64_t claims = 0;                    ///< abandoned jobs this node's workers claimed
+  std::uint64_t attempts_exhausted = 0;        ///< jobs this node failed at --max-attempts
+  std::uint64_t reconnects = 0;                ///< connections to the backing store re-made
+};
+
+/// Where jobs live. See the file comment for the threading contract.
 class JobStore {
  public:
-  JobStore(StoreLimits limits, Engine engine, Metrics& metrics);
-  ~JobStore();
+  virtual ~JobStore() = default;
 
-  /// Queues a decoded job. Refused when the queue is full or the store drains.
-  std::expected<std::shared_ptr<Job>, SubmitRefusal> submit(DecodedInput input,
-                                                            const proto::SampleOptions& options);
-  /// Finds a job; finished jobs past their time to live are expired on the way.
-  Lookup find(const std::string& id);
-  /// Requests cancellation; a queued job is cancelled at once, a running one at its next
-  /// progress report.
-  std::pair<CancelOutcome, std::shared_ptr<Job>> cancel(const std::string& id);
-  /// Blocks until the job is succeeded, failed or cancelled, the store stops, or `timeout`
-  /// passes (long polling of GET /v1/jobs/{id}?wait_ms=).
-  void wait_finished(const std::shared_ptr<Job>& job, std::chrono::milliseconds timeout);
-  /// Status document of a job (timings up to now).
-  static proto::JobStatus status_of(const Job& job);
+  /// Queues a job. `upload` is the request body as received, `input` its decoded mesh (the
+  /// embedded store keeps the mesh, the Redis store the bytes, decoded again by the worker).
+  virtual std::expected<proto::JobStatus, SubmitError> submit(
+      std::string_view upload, DecodedInput input, const proto::SampleOptions& options) = 0;
+  /// Finds a job; with `with_output`, a succeeded job's output is loaded too.
+  virtual Lookup find(const std::string& id, bool with_output) = 0;
+  /// Requests cancellation: a queued job is cancelled at once, a running one within a second.
+  virtual CancelResult cancel(const std::string& id) = 0;
+  /// Blocks until the job is terminal, the store stops, or `timeout` passes (long polling).
+  virtual void wait_finished(const std::string& id, std::chrono::milliseconds timeout) = 0;
 
-  bool is_queue_full() const;
-  std::size_t queue_depth() const;
-  std::size_t running() const;
-  /// Jobs currently held, per state (queued, running, succeeded, failed, cancelled).
-  std::array<std::size_t, 5> count_by_state() const;
-  std::size_t result_memory_bytes() const;
+  /// True when a POST would be answered 429 (may lag the truth by the ping period).
+  virtual bool is_queue_full() const = 0;
+  /// Why the node is not ready ("redis unreachable: ..."), nullopt when ready. Never blocks.
+  virtual std::optional<std::string> unready_reason() const = 0;
+  /// False while the backing store cannot be reached (POST then answers 503). Never blocks.
+  virtual bool is_reachable() const = 0;
+  virtual StoreGauges gauges() const = 0;
 
-  /// Refuse new jobs from now on.
-  void begin_drain();
-  bool is_draining() const;
-  /// Blocks until nothing is queued or running.
-  void wait_idle();
-  /// Cancels what is left and joins the workers and the janitor.
-  void shutdown();
-
- private:
-  void worker_loop();
-  void janitor_loop();
-  void run_one(const std::shared_ptr<Job>& job);
-  void finish(const std::shared_ptr<Job>& job, proto::JobState state,
-              std::optional<proto::Error> error, std::shared_ptr<const JobOutput> output);
-  // Both expect `mutex_` held.
-  void expire_locked(std::string id);
-  void enforce_budget_locked();
-  void expire_due_locked(Clock::time_point now);
-
-  StoreLimits limits_;
-  Engine engine_;
-  Metrics& metrics_;
-
-  mutable std::mutex mutex_;
-  std::condition_variable work_ready_;
-  std::condition_variable idle_;  // a job finished, or the queue/running counts dropped
-  std::condition_variable janitor_wake_;
-  std::map<std::string, std::shared_ptr<Job>> jobs_;
-  std::deque<std::shared_ptr<Job>> queue_;
-  std::deque<std::string> finished_order_;  // finished ids, oldest first
-  std::set<std::string> expired_;
-  std::deque<std::string> expired_order_;
-  std::size_t running_ = 0;
-  std::size_t result_bytes_ = 0;
-  bool draining_ = false;
-  bool stopping_ = false;
-  std::vector<std::thread> workers_;
-  std::thread janitor_;
+  /// Refuse new jobs (and, in a worker, take no new ones) from now on.
+  virtual void begin_drain() = 0;
+  /// True when nothing this process is responsible for is queued or running.
+  virtual bool is_idle() const = 0;
+  /// Blocks until is_idle().
+  virtual void wait_idle() = 0;
+  /// Stops the workers (running jobs are cancelled in the embedded store; in the Redis store
+  /// they stay unacknowledged and are claimed by another worker) and joins every thread.
+  virtual void shutdown() = 0;
 };
+
+class Metrics;
+
+/// The store the configuration asks for: embedded without --redis, else the Redis store with
+/// workers when the role runs them. Errors: the Redis store cannot start (named by flag).
+std::expected<std::unique_ptr<JobStore>, std::string> make_store(const ServerConfig& config,
+                                                                 const Engine& engine,
+                                                                 Metrics& metrics);
 
 /// A new random job id (32 lower-case hex digits).
 std::string new_job_id();
+
+/// Unix time in milliseconds (job records shared between machines carry wall-clock times).
+std::int64_t unix_ms();
 
 }  // namespace bluedart::server::detail

@@ -19,6 +19,28 @@ void header(std::string& out, const char* name, const char* type, const char* he
   out += std::string("# HELP ") + name + " " + help + "\n# TYPE " + name + " " + type + "\n";
 }
 
+// The Redis store's figures (--redis): the queue is the cluster's, claims and exhausted
+// attempts are this node's.
+void render_shared(std::string& out, const StoreGauges& store) {
+  header(out, "bluedart_redis_up", "gauge", "1 when the last ping of Redis succeeded.");
+  out += std::string("bluedart_redis_up ") + (store.is_reachable ? "1" : "0") + "\n";
+  header(out, "bluedart_queue_pending", "gauge",
+         "Jobs delivered to a worker and not yet acknowledged (the whole cluster).");
+  out += "bluedart_queue_pending " + std::to_string(store.pending) + "\n";
+  header(out, "bluedart_queue_oldest_pending_age_seconds", "gauge",
+         "Age of the oldest job not yet acknowledged (queued or running; the whole cluster).");
+  out += "bluedart_queue_oldest_pending_age_seconds " + number(store.oldest_pending_age_s) + "\n";
+  header(out, "bluedart_claims_total", "counter",
+         "Abandoned jobs this node's workers claimed from a silent worker.");
+  out += "bluedart_claims_total " + std::to_string(store.claims) + "\n";
+  header(out, "bluedart_attempts_exhausted_total", "counter",
+         "Jobs this node failed because they were delivered more than --max-attempts times.");
+  out += "bluedart_attempts_exhausted_total " + std::to_string(store.attempts_exhausted) + "\n";
+  header(out, "bluedart_redis_reconnects_total", "counter",
+         "Connections to Redis this node made again after a failure.");
+  out += "bluedart_redis_reconnects_total " + std::to_string(store.reconnects) + "\n";
+}
+
 }  // namespace
 
 void Metrics::job_accepted() {
@@ -55,7 +77,7 @@ std::string Metrics::render(const Gauges& gauges) const {
   header(out, "bluedart_jobs", "gauge", "Jobs currently held by the service, by state.");
   for (std::size_t i = 0; i < kStates.size(); ++i) {
     out += "bluedart_jobs{state=\"" + std::string(proto::to_string(kStates[i])) + "\"} " +
-           std::to_string(gauges.jobs_by_state[i]) + "\n";
+           std::to_string(gauges.store.jobs_by_state[i]) + "\n";
   }
   header(out, "bluedart_jobs_accepted_total", "counter", "Jobs accepted (202).");
   out += "bluedart_jobs_accepted_total " + std::to_string(accepted_) + "\n";
@@ -70,17 +92,18 @@ std::string Metrics::render(const Gauges& gauges) const {
            "\"} " + std::to_string(finished_[i]) + "\n";
   }
   header(out, "bluedart_queue_depth", "gauge", "Jobs waiting for a worker.");
-  out += "bluedart_queue_depth " + std::to_string(gauges.queue_depth) + "\n";
+  out += "bluedart_queue_depth " + std::to_string(gauges.store.queue_depth) + "\n";
   header(out, "bluedart_queue_capacity", "gauge", "Jobs that may wait before POST answers 429.");
   out += "bluedart_queue_capacity " + std::to_string(gauges.queue_capacity) + "\n";
   header(out, "bluedart_running_jobs", "gauge", "Jobs running on a worker.");
-  out += "bluedart_running_jobs " + std::to_string(gauges.running) + "\n";
+  out += "bluedart_running_jobs " + std::to_string(gauges.store.running) + "\n";
   header(out, "bluedart_workers", "gauge", "Sampling worker threads.");
   out += "bluedart_workers " + std::to_string(gauges.workers) + "\n";
   header(out, "bluedart_result_memory_bytes", "gauge", "Bytes held by kept results.");
-  out += "bluedart_result_memory_bytes " + std::to_string(gauges.result_memory_bytes) + "\n";
+  out += "bluedart_result_memory_bytes " + std::to_string(gauges.store.result_memory_bytes) + "\n";
   header(out, "bluedart_draining", "gauge", "1 while the service drains after SIGTERM.");
   out += std::string("bluedart_draining ") + (gauges.draining ? "1" : "0") + "\n";
+  if (gauges.store.is_shared) render_shared(out, gauges.store);
   header(out, "bluedart_job_duration_seconds", "histogram",
          "Running time of finished jobs (worker time, not queueing).");
   for (std::size_t i = 0; i < kDurationBuckets.size(); ++i) {

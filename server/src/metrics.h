@@ -11,17 +11,15 @@
 #include <string>
 
 #include "bluedart/proto/job.h"
+#include "job_store.h"
 
 namespace bluedart::server::detail {
 
 /// Values read from the job store at scrape time.
 struct Gauges {
-  std::array<std::size_t, 5> jobs_by_state{};  // queued, running, succeeded, failed, cancelled
-  std::size_t queue_depth = 0;
+  StoreGauges store;
   std::size_t queue_capacity = 0;
-  std::size_t running = 0;
   int workers = 0;
-  std::size_t result_memory_bytes = 0;
   bool draining = false;
 };
 

@@ -14,6 +14,8 @@
 
 #include "bluedart/proto/error.h"
 #include "bluedart/proto/job.h"
+#include "auth.h"
+#include "embedded_store.h"
 #include "job_store.h"
 #include "metrics.h"
 #include "translate.h"
@@ -140,6 +142,7 @@ struct Service::Impl {
   LogSink log;
   detail::Metrics metrics;
   std::unique_ptr<detail::JobStore> store;
+  detail::TokenSet tokens;  // consulted only when config.auth_token_file is set
   httplib::Server http;
   std::thread listener;
   int port = 0;
@@ -165,21 +168,22 @@ struct Service::Impl {
   void spectrum(const std::string& id, const httplib::Request& req, httplib::Response& res);
   void cancel(const std::string& id, httplib::Response& res);
   void ready(httplib::Response& res);
-  // Looks a job up and answers 404/410 itself when it is not there.
-  std::shared_ptr<detail::Job> find_or_answer(const std::string& id, httplib::Response& res);
+  // Bearer token check of /v1/ (and /metrics with --auth-metrics); true when it answered 401.
+  bool refuse_unauthorized(const httplib::Request& req, httplib::Response& res);
+  // Looks a job up and answers 404/410/503 itself when it cannot be read.
+  std::optional<detail::Lookup> find_or_answer(const std::string& id, bool with_output,
+                                               httplib::Response& res);
   // The finished output of a job, or answers 409 (not finished / not succeeded).
-  std::shared_ptr<const JobOutput> output_or_answer(const detail::Job& job,
+  std::shared_ptr<const JobOutput> output_or_answer(const detail::Lookup& job,
                                                     httplib::Response& res);
+  void answer_unavailable(httplib::Response& res, const std::string& why);
 };
 
 detail::Gauges Service::Impl::gauges() const {
   detail::Gauges gauges;
-  gauges.jobs_by_state = store->count_by_state();
-  gauges.queue_depth = store->queue_depth();
+  gauges.store = store->gauges();
   gauges.queue_capacity = config.queue_capacity;
-  gauges.running = store->running();
-  gauges.workers = config.resolved_workers();
-  gauges.result_memory_bytes = store->result_memory_bytes();
+  gauges.workers = config.role == ServerRole::kApi ? 0 : config.resolved_workers();
   gauges.draining = draining;
   return gauges;
 }
@@ -192,6 +196,18 @@ httplib::Server::HandlerResponse Service::Impl::pre_route(const httplib::Request
                                                           httplib::Response& res) {
   using Handled = httplib::Server::HandlerResponse;
   request_started = Clock::now();
+  if (refuse_unauthorized(req, res)) {
+    answer_and_close(res);
+    return Handled::Handled;
+  }
+  if (config.role == ServerRole::kWorker && req.path.starts_with("/v1/")) {
+    close_after(res);
+    send_error(res, 404, proto::error_code::kNotFound,
+               "this node runs --role worker and serves only /healthz, /readyz and /metrics; "
+               "send " + req.path + " to an API node");
+    answer_and_close(res);
+    return Handled::Handled;
+  }
   // Bodies we would have to decode are refused before cpp-httplib reads them; a chunked
   // upload is read (and bounded) by submit_streamed.
   const bool is_submit = req.method == "POST" && req.path == "/v1/jobs";
@@ -268,6 +284,31 @@ httplib::Server::HandlerResponse Service::Impl::pre_route(const httplib::Request
   return Handled::Unhandled;
 }
 
+bool Service::Impl::refuse_unauthorized(const httplib::Request& req, httplib::Response& res) {
+  if (config.auth_token_file.empty()) return false;
+  const bool guarded = req.path.starts_with("/v1/") || req.path == "/v1" ||
+                       (config.auth_metrics && req.path == "/metrics");
+  if (!guarded) return false;
+  if (!req.has_header("Authorization")) {
+    res.set_header("WWW-Authenticate", "Bearer realm=\"bluedart\"");
+    send_error(res, 401, proto::error_code::kUnauthorized,
+               req.path + " needs an Authorization: Bearer <token> header");
+  } else if (!tokens.accepts(req.get_header_value("Authorization"))) {
+    res.set_header("WWW-Authenticate", "Bearer realm=\"bluedart\", error=\"invalid_token\"");
+    send_error(res, 401, proto::error_code::kUnauthorized,
+               "the bearer token is not accepted by this server");
+  } else {
+    return false;
+  }
+  if (req.method == "POST" && req.path == "/v1/jobs") metrics.job_rejected(401);
+  return true;
+}
+
+void Service::Impl::answer_unavailable(httplib::Response& res, const std::string& why) {
+  res.set_header("Retry-After", std::to_string(config.retry_after_s));
+  send_error(res, 503, proto::error_code::kUnavailable, why);
+}
+
 // Admission of POST /v1/jobs: draining, Content-Length, body limit, queue. Called before the
 // body is read (pre_route, also for a client waiting for "100 Continue", which then never
 // sends it; the answer closes the connection) and again after it was read (the queue may
@@ -280,6 +321,13 @@ bool Service::Impl::refuse_submit(const httplib::Request& req, httplib::Response
     res.set_header("Retry-After", retry_after);
     send_error(res, 503, proto::error_code::kDraining,
                "the server is draining for shutdown and accepts no new jobs");
+    metrics.job_rejected(503);
+    return true;
+  }
+  if (!store->is_reachable()) {
+    close_after(res);
+    answer_unavailable(res, "the job store (Redis) is unreachable; retry after " + retry_after +
+                                " s");
     metrics.job_rejected(503);
     return true;
   }
@@ -512,48 +560,61 @@ void Service::Impl::submit(const httplib::Request& req, std::string_view body,
     const proto::Error error = detail::to_proto(decoded.error());
     return send_error(res, status, error.code, error.message);
   }
-  auto job = store->submit(std::move(*decoded), *options);
+  auto job = store->submit(body, std::move(*decoded), *options);
   if (!job) {
-    const bool full = job.error() == detail::SubmitRefusal::kQueueFull;
-    const int status = full ? 429 : 503;
+    const detail::SubmitRefusal refusal = job.error().refusal;
+    const int status = refusal == detail::SubmitRefusal::kQueueFull ? 429 : 503;
     metrics.job_rejected(status);
+    if (refusal == detail::SubmitRefusal::kUnavailable) {
+      return answer_unavailable(res, job.error().message);
+    }
+    const bool full = refusal == detail::SubmitRefusal::kQueueFull;
     res.set_header("Retry-After", std::to_string(config.retry_after_s));
     return send_error(res, status, full ? proto::error_code::kQueueFull : proto::error_code::kDraining,
                       full ? "the job queue is full (" + std::to_string(config.queue_capacity) +
                                  " jobs waiting)"
                            : "the server is draining for shutdown and accepts no new jobs");
   }
-  res.set_header("Location", "/v1/jobs/" + (*job)->id);
-  send_json(res, 202, proto::to_json(detail::JobStore::status_of(**job)));
+  metrics.job_accepted();
+  res.set_header("Location", "/v1/jobs/" + job->id);
+  send_json(res, 202, proto::to_json(*job));
 }
 
-std::shared_ptr<detail::Job> Service::Impl::find_or_answer(const std::string& id,
-                                                           httplib::Response& res) {
-  const detail::Lookup lookup = store->find(id);
+std::optional<detail::Lookup> Service::Impl::find_or_answer(const std::string& id,
+                                                            bool with_output,
+                                                            httplib::Response& res) {
+  detail::Lookup lookup = store->find(id, with_output);
+  if (lookup.state == detail::LookupState::kUnavailable) {
+    answer_unavailable(res, "the job store (Redis) is unreachable; retry after " +
+                                std::to_string(config.retry_after_s) + " s");
+    return std::nullopt;
+  }
   if (lookup.state == detail::LookupState::kExpired) {
     send_error(res, 410, proto::error_code::kGone,
                "job " + id + " has expired (results are kept for " +
                    std::to_string(config.result_ttl.count()) +
                    " ms and within the result memory budget)");
-    return nullptr;
+    return std::nullopt;
   }
   if (lookup.state == detail::LookupState::kUnknown) {
     send_error(res, 404, proto::error_code::kNotFound, "no job with id '" + id + "'");
-    return nullptr;
+    return std::nullopt;
   }
-  return lookup.job;
+  return lookup;
 }
 
-std::shared_ptr<const JobOutput> Service::Impl::output_or_answer(const detail::Job& job,
+std::shared_ptr<const JobOutput> Service::Impl::output_or_answer(const detail::Lookup& job,
                                                                  httplib::Response& res) {
-  const proto::JobStatus status = detail::JobStore::status_of(job);
+  const proto::JobStatus& status = job.status;
+  if (status.state == proto::JobState::kSucceeded && job.output) return job.output;
   if (status.state == proto::JobState::kSucceeded) {
-    const std::lock_guard lock(job.mutex);
-    return job.output;
+    // Succeeded, but its result expired between the status and the result read.
+    send_error(res, 410, proto::error_code::kGone, "the result of job " + status.id + " has expired");
+    return nullptr;
   }
-  std::string message = "job " + job.id + " is " + std::string(proto::to_string(status.state));
+  std::string message = "job " + status.id + " is " + std::string(proto::to_string(status.state));
   if (!proto::is_terminal(status.state)) {
-    message += "; poll GET /v1/jobs/" + job.id + " until its state is succeeded";
+    message += "; poll GET /v1/jobs/" + status.id + " until its state is succeeded";
   } else if (status.error) {
     message += ": " + status.error->message;
   }
@@ -580,19 +641,21 @@ void Service::Impl::status(const std::string& id, const httplib::Request& req,
     }
     wait = std::chrono::milliseconds(wait_ms);
   }
-  const auto job = find_or_answer(id, res);
+  auto job = find_or_answer(id, false, res);
   if (!job) return;
   // Long polling holds an HTTP thread: allow it on at most half of them, so submissions and
   // short requests always find a thread; beyond that, answer at once.
   if (wait && wait->count() > 0) {
     if (long_polls.fetch_add(1) < config.resolved_http_threads() / 2) {
-      store->wait_finished(job, *wait);
+      if (!proto::is_terminal(job->status.state)) store->wait_finished(id, *wait);
     } else {
       res.set_header("X-Bluedart-Wait", "busy");
     }
     long_polls.fetch_sub(1);
+    job = find_or_answer(id, false, res);
+    if (!job) return;
   }
-  send_json(res, 200, proto::to_json(detail::JobStore::status_of(*job)));
+  send_json(res, 200, proto::to_json(job->status));
 }
 
 void Service::Impl::points(const std::string& id, const httplib::Request& req,
@@ -610,7 +673,7 @@ void Service::Impl::points(const std::string& id, const httplib::Request& req,
                         "parameter 'format': expected glb, ply or drc, got '" + value + "'");
     }
   }
-  const auto job = find_or_answer(id, res);
+  const auto job = find_or_answer(id, true, res);
   if (!job) return;
   const auto output = output_or_answer(*job, res);
   if (!output) return;
@@ -639,7 +702,7 @@ void Service::Impl::spectrum(const std::string& id, const httplib::Request& req,
     return send_error(res, 400, proto::error_code::kInvalidArgument,
                       "parameter '" + req.params.begin()->first + "': unknown (none accepted)");
   }
-  const auto job = find_or_answer(id, res);
+  const auto job = find_or_answer(id, true, res);
   if (!job) return;
   const auto output = output_or_answer(*job, res);
   if (!output) return;
@@ -652,18 +715,19 @@ void Service::Impl::spectrum(const std::string& id, const httplib::Request& req,
 }
 
 void Service::Impl::cancel(const std::string& id, httplib::Response& res) {
-  const auto [outcome, job] = store->cancel(id);
-  switch (outcome) {
+  const detail::CancelResult result = store->cancel(id);
+  switch (result.outcome) {
     case detail::CancelOutcome::kCancelled:
-      return send_json(res, 200, proto::to_json(detail::JobStore::status_of(*job)));
+      return send_json(res, 200, proto::to_json(result.status));
     case detail::CancelOutcome::kCancelling:
-      return send_json(res, 202, proto::to_json(detail::JobStore::status_of(*job)));
-    case detail::CancelOutcome::kAlreadyFinished: {
-      const proto::JobStatus status = detail::JobStore::status_of(*job);
+      return send_json(res, 202, proto::to_json(result.status));
+    case detail::CancelOutcome::kAlreadyFinished:
       return send_error(res, 409, proto::error_code::kConflict,
                         "job " + id + " already finished (" +
-                            std::string(proto::to_string(status.state)) + ")");
-    }
+                            std::string(proto::to_string(result.status.state)) + ")");
+    case detail::CancelOutcome::kUnavailable:
+      return answer_unavailable(res, "the job store (Redis) is unreachable; retry after " +
+                                         std::to_string(config.retry_after_s) + " s");
     case detail::CancelOutcome::kExpired:
       return send_error(res, 410, proto::error_code::kGone, "job " + id + " has expired");
     case detail::CancelOutcome::kUnknown:
@@ -676,10 +740,12 @@ void Service::Impl::ready(httplib::Response& res) {
     res.set_header("Retry-After", std::to_string(config.retry_after_s));
     return send_error(res, 503, proto::error_code::kDraining, "draining for shutdown");
   }
-  if (store->is_queue_full()) {
+  if (const auto reason = store->unready_reason()) {
     res.set_header("Retry-After", std::to_string(config.retry_after_s));
-    return send_error(res, 503, proto::error_code::kQueueFull,
-                      "saturated: the job queue is full");
+    return send_error(res, 503,
+                      store->is_reachable() ? proto::error_code::kQueueFull
+                                            : proto::error_code::kUnavailable,
+                      *reason);
   }
   send_json(res, 200, {{"status", "ready"}});
 }
@@ -698,12 +764,6 @@ std::expected<std::unique_ptr<Service>, std::string> Service::start(const Server
   impl->config = config;
   impl->engine = std::move(engine);
   impl->log = std::move(log);
-  detail::StoreLimits limits;
-  limits.workers = config.resolved_workers();
-  limits.queue_capacity = config.queue_capacity;
-  limits.job_timeout = config.job_timeout;
-  limits.result_ttl = config.result_ttl;
-  limits.result_memory_bytes = config.result_memory_bytes;
   impl->install();
   if (config.port == 0) {
     impl->port = impl->http.bind_to_any_port(config.host);
@@ -715,7 +775,14 @@ std::expected<std::unique_ptr<Service>, std::string> Service::start(const Server
     }
     impl->port = config.port;
   }
-  impl->store = std::make_unique<detail::JobStore>(limits, impl->engine, impl->metrics);
+  if (!config.auth_token_file.empty()) {
+    if (auto loaded = impl->tokens.load(config.auth_token_file); !loaded) {
+      return std::unexpected("--auth-token-file: " + loaded.error());
+    }
+  }
+  auto store = detail::make_store(config, impl->engine, impl->metrics);
+  if (!store) return std::unexpected(store.error());
+  impl->store = std::move(*store);
   Impl* raw = impl.get();
   impl->listener = std::thread([raw] { raw->http.listen_after_bind(); });
   // stop() is a no-op until the listener runs; wait so a quick stop cannot be lost.
@@ -735,8 +802,13 @@ void Service::begin_drain() {
 
 void Service::wait_idle() { impl_->store->wait_idle(); }
 
-bool Service::is_idle() const {
-  return impl_->store->queue_depth() == 0 && impl_->store->running() == 0;
+bool Service::is_idle() const { return impl_->store->is_idle(); }
+
+std::expected<std::size_t, std::string> Service::reload_tokens() {
+  if (impl_->config.auth_token_file.empty()) {
+    return std::unexpected(std::string("no --auth-token-file to reload"));
+  }
+  return impl_->tokens.load(impl_->config.auth_token_file);
 }
 
 void Service::stop() {

@@ -28,6 +28,9 @@ inline constexpr std::string_view kDraining = "draining";                 ///< 5
 inline constexpr std::string_view kInternal = "internal";                 ///< 500
 inline constexpr std::string_view kCancelled = "cancelled";               ///< job error only
 inline constexpr std::string_view kTimeout = "timeout";                   ///< job error only
+inline constexpr std::string_view kUnauthorized = "unauthorized";           ///< 401: bearer token
+inline constexpr std::string_view kUnavailable = "unavailable";             ///< 503: job store down
+inline constexpr std::string_view kAttemptsExhausted = "attempts_exhausted"; ///< job error only
 }  // namespace error_code
 
 /// An API error: a code from `error_code` and a message naming the field and the bad value.

@@ -14,6 +14,11 @@
 
 namespace bluedart::server {
 
+/// What a process does (--role). kAll: HTTP API and sampling workers in one process (the only
+/// role of the embedded store); kApi: the HTTP API only, jobs go to Redis for workers elsewhere;
+/// kWorker: samples jobs from Redis and serves only /healthz, /readyz and /metrics.
+enum class ServerRole { kAll, kApi, kWorker };
+
 /// Every setting of the server. Each field documents its flag, variable, unit and range.
 struct ServerConfig {
   std::string host = "127.0.0.1";  ///< --host, BLUEDART_HOST: address to listen on
@@ -44,6 +49,21 @@ struct ServerConfig {
   int retry_after_s = 1;           ///< --retry-after, BLUEDART_RETRY_AFTER: Retry-After of 429
                                    ///< and 503 answers, seconds [1, 3600]
   bool access_log = true;          ///< --access-log, BLUEDART_ACCESS_LOG: JSON line per request
+
+  // Scale-out on Redis and bearer tokens (docs/scale-out.md).
+  std::string redis_url;           ///< --redis, BLUEDART_REDIS_URL:
+                                   ///< redis://[user:password@]host:port[/db]; empty = embedded
+  ServerRole role = ServerRole::kAll;  ///< --role, BLUEDART_ROLE: all, api or worker (the
+                                       ///< last two need --redis)
+  std::chrono::milliseconds claim_after{std::chrono::seconds(30)};  ///< --claim-after,
+                                   ///< BLUEDART_CLAIM_AFTER: a job whose worker stopped renewing
+                                   ///< its claim this long is taken over by another worker
+  int max_attempts = 3;            ///< --max-attempts, BLUEDART_MAX_ATTEMPTS: deliveries of a
+                                   ///< job [1, 100]; the next one fails it
+  std::string auth_token_file;     ///< --auth-token-file, BLUEDART_AUTH_TOKEN_FILE: one bearer
+                                   ///< token per line, reloaded on SIGHUP; empty = no auth
+  bool auth_metrics = false;       ///< --auth-metrics, BLUEDART_AUTH_METRICS: /metrics needs a
+                                   ///< token too
 
   /// Workers after resolving 0 to the number of cores.
   int resolved_workers() const;

@@ -49,6 +49,9 @@ class Service {
   void wait_idle();
   /// True when no job is queued or running.
   bool is_idle() const;
+  /// Reads --auth-token-file again (SIGHUP); returns the number of tokens. On error the old
+  /// tokens stay in force.
+  std::expected<std::size_t, std::string> reload_tokens();
   /// Stops accepting connections and joins every thread; unfinished jobs are cancelled.
   void stop();
 
@@ -60,8 +63,10 @@ class Service {
 };
 
 /// The whole server process after flag parsing: starts, serves until SIGTERM or SIGINT, drains
-/// (jobs finish, results stay readable for config.drain_grace), returns the exit code (0 after a
-/// clean drain; 1 when the service cannot start or a second signal forced the stop).
+/// (jobs finish, results stay readable for config.drain_grace; a --role worker finishes and
+/// acknowledges its running jobs and exits without the grace), returns the exit code (0 after a
+/// clean drain; 1 when the service cannot start or a second signal forced the stop). SIGHUP
+/// reloads --auth-token-file.
 int run_until_signalled(const ServerConfig& config);
 
 }  // namespace bluedart::server

@@ -1,0 +1,153 @@
+#include "redis/output_codec.h"
+
+#include <cstdint>
+#include <cstring>
+
+#include <nlohmann/json.hpp>
+
+#include "bluedart/proto/error.h"
+
+namespace bluedart::server::detail {
+namespace {
+
+constexpr std::string_view kMagic = "BDOUT1";
+
+class Writer {
+ public:
+  template <class T>
+  void put(const T& value) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    out_.append(reinterpret_cast<const char*>(&value), sizeof value);
+  }
+  void put_text(std::string_view text) {
+    put(static_cast<std::uint64_t>(text.size()));
+    out_.append(text);
+  }
+  template <class T>
+  void put_vector(const std::vector<T>& values) {
+    put(static_cast<std::uint64_t>(values.size()));
+    out_.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T));
+  }
+  std::string take() { return std::move(out_); }
+
+ private:
+  std::string out_;
+};
+
+class Reader {
+ public:
+  explicit Reader(std::string_view bytes) : bytes_(bytes) {}
+  template <class T>
+  bool get(T& value) {
+    if (bytes_.size() - at_ < sizeof value) return false;
+    std::memcpy(&value, bytes_.data() + at_, sizeof value);
+    at_ += sizeof value;
+    return true;
+  }
+  bool get_text(std::string& text) {
+    std::uint64_t size = 0;
+    if (!get(size) || size > bytes_.size() - at_) return false;
+    text.assign(bytes_.data() + at_, size);
+    at_ += size;
+    return true;
+  }
+  template <class T>
+  bool get_vector(std::vector<T>& values) {
+    std::uint64_t count = 0;
+    if (!get(count) || count > (bytes_.size() - at_) / sizeof(T)) return false;
+    values.resize(count);
+    std::memcpy(values.data(), bytes_.data() + at_, count * sizeof(T));
+    at_ += count * sizeof(T);
+    return true;
+  }
+  bool at_end() const { return at_ == bytes_.size(); }
+
+ private:
+  std::string_view bytes_;
+  std::size_t at_ = 0;
+};
+
+std::vector<double> flatten(const std::vector<Eigen::Vector3d>& vectors) {
+  std::vector<double> flat;
+  flat.reserve(vectors.size() * 3);
+  for (const Eigen::Vector3d& v : vectors) flat.insert(flat.end(), {v.x(), v.y(), v.z()});
+  return flat;
+}
+
+std::vector<Eigen::Vector3d> unflatten(const std::vector<double>& flat) {
+  std::vector<Eigen::Vector3d> vectors;
+  vectors.reserve(flat.size() / 3);
+  for (std::size_t i = 0; i + 2 < flat.size(); i += 3) {
+    vectors.emplace_back(flat[i], flat[i + 1], flat[i + 2]);
+  }
+  return vectors;
+}
+
+}  // namespace
+
+std::string encode_output(const JobOutput& output) {
+  Writer writer;
+  writer.put_text(kMagic);
+  writer.put(static_cast<std::uint8_t>(output.format));
+  writer.put_text(output.encoded);
+  writer.put(static_cast<std::uint8_t>(output.spectrum_json.has_value()));
+  writer.put_text(output.spectrum_json.value_or(""));
+  writer.put_text(proto::to_text(proto::to_json(output.summary)));
+  writer.put(output.timings);
+  writer.put(static_cast<std::uint64_t>(output.metadata.size()));
+  for (const auto& [key, value] : output.metadata) {
+    writer.put_text(key);
+    writer.put_text(value);
+  }
+  writer.put_vector(flatten(output.points.positions));
+  writer.put_vector(flatten(output.points.normals));
+  writer.put_vector(output.points.classes);
+  writer.put_vector(output.points.radii);
+  writer.put_vector(output.points.source_faces);
+  return writer.take();
+}
+
+std::expected<JobOutput, std::string> decode_output(std::string_view bytes) {
+  Reader reader(bytes);
+  JobOutput output;
+  std::string magic;
+  if (!reader.get_text(magic) || magic != kMagic) {
+    return std::unexpected("stored job output has an unknown layout");
+  }
+  std::uint8_t format = 0;
+  std::uint8_t has_spectrum = 0;
+  std::string spectrum;
+  std::string summary;
+  std::uint64_t metadata_count = 0;
+  std::vector<double> positions;
+  std::vector<double> normals;
+  bool ok = reader.get(format) && reader.get_text(output.encoded) && reader.get(has_spectrum) &&
+            reader.get_text(spectrum) && reader.get_text(summary) && reader.get(output.timings) &&
+            reader.get(metadata_count);
+  for (std::uint64_t i = 0; ok && i < metadata_count; ++i) {
+    std::string key;
+    std::string value;
+    ok = reader.get_text(key) && reader.get_text(value);
+    if (ok) output.metadata.emplace(std::move(key), std::move(value));
+  }
+  ok = ok && reader.get_vector(positions) && reader.get_vector(normals) &&
+       reader.get_vector(output.points.classes) && reader.get_vector(output.points.radii) &&
+       reader.get_vector(output.points.source_faces) && reader.at_end();
+  if (!ok || positions.size() % 3 != 0 || normals.size() % 3 != 0) {
+    return std::unexpected("stored job output is truncated or inconsistent");
+  }
+  if (format > static_cast<std::uint8_t>(proto::PointFormat::kDraco)) {
+    return std::unexpected("stored job output has an unknown point format");
+  }
+  output.format = static_cast<proto::PointFormat>(format);
+  if (has_spectrum != 0) output.spectrum_json = std::move(spectrum);
+  const nlohmann::json summary_json = nlohmann::json::parse(summary, nullptr, false);
+  auto parsed = proto::result_summary_from_json(summary_json, "result");
+  if (!parsed) return std::unexpected("stored job summary: " + parsed.error().message);
+  output.summary = std::move(*parsed);
+  output.points.positions = unflatten(positions);
+  output.points.normals = unflatten(normals);
+  return output;
+}
+
+}  // namespace bluedart::server::detail

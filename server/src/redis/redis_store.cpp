@@ -1,0 +1,368 @@
+#include "redis/redis_store.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <charconv>
+#include <condition_variable>
+#include <cstdio>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "bluedart/proto/error.h"
+#include "metrics.h"
+#include "redis/output_codec.h"
+#include "redis/redis_connection.h"
+#include "redis/redis_schema.h"
+#include "redis/redis_worker.h"
+
+namespace bluedart::server::detail {
+namespace {
+
+namespace schema = redis_schema;
+using std::chrono::milliseconds;
+
+constexpr milliseconds kCommandTimeout{2000};
+constexpr milliseconds kPingPeriod{200};
+constexpr milliseconds kWaitPoll{50};  // long polling of a job's state
+
+std::int64_t to_int(const std::string& text) {
+  std::int64_t value = 0;
+  std::from_chars(text.data(), text.data() + text.size(), value);
+  return value;
+}
+
+std::string host_name() {
+  char name[256] = {};
+  if (gethostname(name, sizeof name - 1) != 0) return "host";
+  return name;
+}
+
+class RedisStore final : public JobStore {
+ public:
+  RedisStore(const ServerConfig& config, RedisEndpoint endpoint, const Engine& engine,
+             Metrics& metrics)
+      : config_(config),
+        pool_(endpoint, kCommandTimeout),
+        pinger_connection_(endpoint, kCommandTimeout) {
+    shared_.config = config;
+    shared_.endpoint = endpoint;
+    shared_.engine = engine;
+    shared_.metrics = &metrics;
+    shared_.consumer_prefix = host_name() + ":" + std::to_string(getpid());
+    ping();  // so that readiness is right from the first request
+    if (!reachable_) {
+      std::fprintf(stderr, "bluedart-server: %s; retrying in the background\n",
+                   unreachable_reason().c_str());
+    }
+    pinger_ = std::thread([this] { pinger_loop(); });
+    if (config.role != ServerRole::kApi) {
+      for (int i = 0; i < config.resolved_workers(); ++i) {
+        workers_.emplace_back([this, i] { run_redis_worker(shared_, i); });
+      }
+    }
+  }
+
+  ~RedisStore() override { shutdown(); }
+
+  std::expected<proto::JobStatus, SubmitError> submit(std::string_view upload, DecodedInput input,
+                                                      const proto::SampleOptions& options) override {
+    if (shared_.draining) return std::unexpected(SubmitError{SubmitRefusal::kDraining, ""});
+    if (is_queue_full()) return std::unexpected(SubmitError{SubmitRefusal::kQueueFull, ""});
+    proto::JobStatus status;
+    status.id = new_job_id();
+    status.options = options;
+    status.timings.decode_ms = input.decode_ms;
+    const std::string key = schema::job_key(status.id);
+    auto lease = pool_.lease();
+    auto replies = lease->pipeline({
+        {"MULTI"},
+        {"SET", schema::upload_key(status.id), std::string(upload)},
+        {"HSET", key, "state", "queued", "stage", "queued", "progress", "0", "doc",
+         proto::to_text(proto::to_json(status)), "accepted_ms", std::to_string(unix_ms())},
+        {"XADD", schema::kQueue, "*", "job", status.id},
+        {"EXEC"},
+    });
+    if (!replies) {
+      return std::unexpected(SubmitError{SubmitRefusal::kUnavailable,
+                                         "the job could not be stored: " + replies.error()});
+    }
+    const RedisValue& exec = replies->back();
+    std::string refused;
+    if (exec.is_error()) refused = exec.text;
+    for (const RedisValue& reply : exec.elements) {
+      if (reply.is_error()) refused = reply.text;
+    }
+    if (!exec.is_array() || !refused.empty()) {
+      // OOM (maxmemory reached) or a misconfigured server: nothing of the job was stored.
+      return std::unexpected(SubmitError{
+          SubmitRefusal::kUnavailable,
+          "redis at " + lease->address() + " refused the job: " +
+              (refused.empty() ? std::string("transaction aborted") : refused)});
+    }
+    return status;
+  }
+
+  Lookup find(const std::string& id, bool with_output) override {
+    auto lease = pool_.lease();
+    auto fields = lease->command({"HGETALL", schema::job_key(id)});
+    if (!fields || fields->is_error()) return {LookupState::kUnavailable, {}, nullptr};
+    if (fields->elements.empty()) return {missing_state(*lease, id), {}, nullptr};
+    auto status = status_from_fields(id, *fields);
+    if (!status) {
+      std::fprintf(stderr, "bluedart-server: job %s: %s\n", id.c_str(), status.error().c_str());
+      return {LookupState::kUnavailable, {}, nullptr};
+    }
+    Lookup lookup{LookupState::kFound, std::move(*status), nullptr};
+    if (with_output && lookup.status.state == proto::JobState::kSucceeded) {
+      auto bytes = lease->command({"GET", schema::output_key(id)});
+      if (!bytes || bytes->is_error()) return {LookupState::kUnavailable, {}, nullptr};
+      if (!bytes->is_nil()) {
+        auto output = decode_output(bytes->text);
+        if (!output) {
+          std::fprintf(stderr, "bluedart-server: job %s: %s\n", id.c_str(),
+                       output.error().c_str());
+        } else {
+          lookup.output = std::make_shared<const JobOutput>(std::move(*output));
+        }
+      }
+    }
+    return lookup;
+  }
+
+  CancelResult cancel(const std::string& id) override {
+    const auto ttl = config_.result_ttl;
+    std::string outcome;
+    {
+      auto lease = pool_.lease();
+      auto reply = lease->command(
+          {"EVAL", schema::kCancelScript, "3", schema::job_key(id), schema::upload_key(id),
+           schema::gone_key(id), std::to_string(unix_ms()),
+           proto::to_text(proto::to_json(
+               proto::Error{std::string(proto::error_code::kCancelled),
+                            "job " + id + " was cancelled (DELETE) before it ran"})),
+           std::to_string(ttl.count()), std::to_string((ttl + schema::kTombstoneExtra).count())});
+      if (!reply || reply->is_error()) return {CancelOutcome::kUnavailable, {}};
+      outcome = reply->text;
+      if (outcome == "missing") {
+        return {missing_state(*lease, id) == LookupState::kExpired ? CancelOutcome::kExpired
+                                                                    : CancelOutcome::kUnknown,
+                {}};
+      }
+    }
+    Lookup lookup = find(id, false);
+    if (lookup.state == LookupState::kUnavailable) return {CancelOutcome::kUnavailable, {}};
+    if (lookup.state != LookupState::kFound) {
+      return {lookup.state == LookupState::kExpired ? CancelOutcome::kExpired
+                                                    : CancelOutcome::kUnknown,
+              {}};
+    }
+    if (outcome == "cancelled") return {CancelOutcome::kCancelled, std::move(lookup.status)};
+    if (outcome == "cancelling") return {CancelOutcome::kCancelling, std::move(lookup.status)};
+    return {CancelOutcome::kAlreadyFinished, std::move(lookup.status)};
+  }
+
+  void wait_finished(const std::string& id, milliseconds timeout) override {
+    const auto end = Clock::now() + timeout;
+    while (Clock::now() < end && !shared_.stopping) {
+      {
+        auto lease = pool_.lease();
+        auto state = lease->command({"HGET", schema::job_key(id), "state"});
+        if (!state || state->is_error() || state->is_nil()) return;
+        const auto parsed = proto::job_state_from_string(state->text);
+        if (!parsed || proto::is_terminal(*parsed)) return;
+      }
+      std::unique_lock lock(stop_mutex_);
+      stop_wake_.wait_for(lock, std::min(kWaitPoll, std::chrono::duration_cast<milliseconds>(
+                                                        end - Clock::now())));
+    }
+  }
+
+  bool is_queue_full() const override { return queue_depth_ >= config_.queue_capacity; }
+
+  std::optional<std::string> unready_reason() const override {
+    if (!reachable_) return unreachable_reason();
+    if (config_.role != ServerRole::kWorker && is_queue_full()) {
+      return "saturated: the job queue is full";
+    }
+    return std::nullopt;
+  }
+
+  bool is_reachable() const override { return reachable_; }
+
+  StoreGauges gauges() const override {
+    StoreGauges gauges;
+    gauges.is_shared = true;
+    gauges.is_reachable = reachable_;
+    gauges.queue_depth = queue_depth_;
+    gauges.running = shared_.running;
+    gauges.jobs_by_state[0] = gauges.queue_depth;
+    gauges.jobs_by_state[1] = gauges.running;
+    gauges.pending = pending_;
+    gauges.oldest_pending_age_s = oldest_age_ms_ / 1000.0;
+    gauges.claims = shared_.claims;
+    gauges.attempts_exhausted = shared_.attempts_exhausted;
+    gauges.reconnects = shared_.reconnects + pool_.reconnects() + pinger_reconnects_;
+    return gauges;
+  }
+
+  void begin_drain() override { shared_.draining = true; }
+  bool is_idle() const override { return shared_.running == 0; }
+  void wait_idle() override {
+    while (!is_idle()) std::this_thread::sleep_for(milliseconds(20));
+  }
+
+  void shutdown() override {
+    {
+      const std::lock_guard lock(stop_mutex_);
+      if (shared_.stopping && workers_.empty() && !pinger_.joinable()) return;
+      shared_.stopping = true;
+    }
+    stop_wake_.notify_all();
+    for (auto& worker : workers_) worker.join();
+    workers_.clear();
+    if (pinger_.joinable()) pinger_.join();
+  }
+
+ private:
+  std::string unreachable_reason() const {
+    const std::lock_guard lock(reason_mutex_);
+    return "redis unreachable: " + last_error_;
+  }
+
+  // A job hash that is not there: expired (tombstone) or never existed.
+  static LookupState missing_state(RedisConnection& connection, const std::string& id) {
+    auto gone = connection.command({"EXISTS", schema::gone_key(id)});
+    if (!gone || gone->is_error()) return LookupState::kUnavailable;
+    return gone->integer > 0 ? LookupState::kExpired : LookupState::kUnknown;
+  }
+
+  static std::expected<proto::JobStatus, std::string> status_from_fields(
+      const std::string& id, const RedisValue& fields) {
+    std::map<std::string, std::string> map;
+    for (std::size_t i = 0; i + 1 < fields.elements.size(); i += 2) {
+      map[fields.elements[i].text] = fields.elements[i + 1].text;
+    }
+    auto status = proto::job_status_from_json(nlohmann::json::parse(map["doc"], nullptr, false));
+    if (!status) return std::unexpected("unreadable job record: " + status.error().message);
+    status->id = id;
+    const auto state = proto::job_state_from_string(map["state"]);
+    if (!state) return std::unexpected("unknown job state '" + map["state"] + "'");
+    status->state = *state;
+    status->stage = map["stage"];
+    status->progress = std::clamp(std::strtod(map["progress"].c_str(), nullptr), 0.0, 1.0);
+    if (!map["error"].empty()) {
+      auto error = proto::error_from_json(nlohmann::json::parse(map["error"], nullptr, false));
+      if (error) status->error = std::move(*error);
+    }
+    // Wall-clock times from whichever machines touched the job.
+    const std::int64_t now = unix_ms();
+    const std::int64_t accepted = to_int(map["accepted_ms"]);
+    const std::int64_t started = to_int(map["started_ms"]);
+    const std::int64_t finished = to_int(map["finished_ms"]);
+    const std::int64_t queue_end = started > 0 ? started : (finished > 0 ? finished : now);
+    status->timings.queued_ms = static_cast<double>(std::max<std::int64_t>(0, queue_end - accepted));
+    status->timings.running_ms =
+        started > 0
+            ? static_cast<double>(std::max<std::int64_t>(0, (finished > 0 ? finished : now) - started))
+            : 0.0;
+    return *status;
+  }
+
+  void ping() {
+    auto replies = pinger_connection_.pipeline({
+        {"PING"},
+        {"XLEN", schema::kQueue},
+        {"XPENDING", schema::kQueue, schema::kGroup},
+        {"XRANGE", schema::kQueue, "-", "+", "COUNT", "1"},
+    });
+    pinger_reconnects_ = pinger_connection_.reconnects();
+    if (!replies) {
+      {
+        const std::lock_guard lock(reason_mutex_);
+        last_error_ = replies.error();
+      }
+      reachable_ = false;
+      return;
+    }
+    const RedisValue& pong = (*replies)[0];
+    if (pong.is_error()) {
+      // LOADING (a restart reading its AOF), NOAUTH, ...: up, but not usable yet.
+      {
+        const std::lock_guard lock(reason_mutex_);
+        last_error_ = pong.text;
+      }
+      reachable_ = false;
+      return;
+    }
+    const RedisValue& pending = (*replies)[2];
+    if (pending.is_error() && pending.text.starts_with("NOGROUP")) {
+      pinger_connection_.command(
+          {"XGROUP", "CREATE", schema::kQueue, schema::kGroup, "0", "MKSTREAM"});
+    }
+    const std::size_t length = static_cast<std::size_t>(std::max(0LL, (*replies)[1].integer));
+    const std::size_t pending_count =
+        pending.is_array() && !pending.elements.empty()
+            ? static_cast<std::size_t>(std::max(0LL, pending.elements[0].integer))
+            : 0;
+    pending_ = pending_count;
+    queue_depth_ = length > pending_count ? length - pending_count : 0;
+    const RedisValue& first = (*replies)[3];
+    std::int64_t age = 0;
+    if (first.is_array() && !first.elements.empty() && first.elements[0].is_array() &&
+        !first.elements[0].elements.empty()) {
+      const std::string& entry_id = first.elements[0].elements[0].text;
+      age = std::max<std::int64_t>(0, unix_ms() - to_int(entry_id.substr(0, entry_id.find('-'))));
+    }
+    oldest_age_ms_ = age;
+    reachable_ = true;
+  }
+
+  void pinger_loop() {
+    std::unique_lock lock(stop_mutex_);
+    while (!shared_.stopping) {
+      stop_wake_.wait_for(lock, kPingPeriod);
+      if (shared_.stopping) break;
+      lock.unlock();
+      const bool was_reachable = reachable_;
+      ping();
+      if (was_reachable != reachable_) {
+        std::fprintf(stderr, "bluedart-server: %s\n",
+                     reachable_ ? "redis reachable again" : unreachable_reason().c_str());
+      }
+      lock.lock();
+    }
+  }
+
+  ServerConfig config_;
+  mutable RedisPool pool_;
+  RedisConnection pinger_connection_;  // used by the constructor, then by the pinger only
+  WorkerShared shared_;
+  std::atomic<bool> reachable_{false};
+  std::atomic<std::size_t> queue_depth_{0};
+  std::atomic<std::size_t> pending_{0};
+  std::atomic<std::int64_t> oldest_age_ms_{0};
+  std::atomic<std::uint64_t> pinger_reconnects_{0};
+  mutable std::mutex reason_mutex_;
+  std::string last_error_ = "not yet asked";
+  std::mutex stop_mutex_;
+  std::condition_variable stop_wake_;
+  std::thread pinger_;
+  std::vector<std::thread> workers_;
+};
+
+}  // namespace
+
+std::expected<std::unique_ptr<JobStore>, std::string> make_redis_store(const ServerConfig& config,
+                                                                       const Engine& engine,
+                                                                       Metrics& metrics) {
+  auto endpoint = parse_redis_url(config.redis_url);
+  if (!endpoint) return std::unexpected("--redis: " + endpoint.error());
+  return std::make_unique<RedisStore>(config, std::move(*endpoint), engine, metrics);
+}
+
+}  // namespace bluedart::server::detail

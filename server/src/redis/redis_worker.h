@@ -1,0 +1,38 @@
+#pragma once
+// The sampling workers of the Redis store: each takes jobs from the stream through the consumer
+// group (XREADGROUP), takes over jobs whose worker went silent for --claim-after (XAUTOCLAIM),
+// keeps its own claim alive while it samples (XCLAIM ... JUSTID every quarter second, with the
+// throttled progress write and the cancel-flag read in the same round trip), fails a job
+// delivered more than --max-attempts times, and acknowledges a job only once its end is stored.
+// Private to server.
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+#include "bluedart/server/config.h"
+#include "bluedart/server/engine.h"
+#include "metrics.h"
+#include "redis/redis_url.h"
+
+namespace bluedart::server::detail {
+
+/// What the workers of one process share with each other and with the store.
+struct WorkerShared {
+  ServerConfig config;
+  RedisEndpoint endpoint;
+  Engine engine;
+  Metrics* metrics = nullptr;
+  std::string consumer_prefix;             ///< "host:pid", each worker appends ":index"
+  std::atomic<bool> draining{false};       ///< finish the running job, take no new one
+  std::atomic<bool> stopping{false};       ///< leave the running job to another worker, now
+  std::atomic<std::size_t> running{0};
+  std::atomic<std::uint64_t> claims{0};
+  std::atomic<std::uint64_t> attempts_exhausted{0};
+  std::atomic<std::uint64_t> reconnects{0};
+};
+
+/// One worker's loop, until `shared.draining` (after its running job) or `shared.stopping`.
+void run_redis_worker(WorkerShared& shared, int index);
+
+}  // namespace bluedart::server::detail
