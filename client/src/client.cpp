@@ -1,5 +1,7 @@
 #include "bluedart/client/client.h"
 
+#include <fstream>
+
 #include <algorithm>
 #include <regex>
 #include <thread>
@@ -46,6 +48,18 @@ std::string Failure::describe() const {
   return error.message;
 }
 
+std::expected<std::string, std::string> read_token_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return std::unexpected("cannot read the token file '" + path + "'");
+  for (std::string line; std::getline(in, line);) {
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    const auto last = line.find_last_not_of(" \t\r");
+    return line.substr(first, last - first + 1);
+  }
+  return std::unexpected("the token file '" + path + "' holds no token");
+}
+
 struct Client::Impl {
   ClientOptions options;
   std::string url;
@@ -61,6 +75,7 @@ struct Client::Impl {
         std::chrono::duration_cast<std::chrono::microseconds>(options.read_timeout));
     http.set_keep_alive(true);
     http.set_tcp_nodelay(true);
+    if (!options.bearer_token.empty()) http.set_bearer_token_auth(options.bearer_token.c_str());
   }
 
   // A transport failure, or an API/protocol failure for a non-2xx answer; nullopt when the

@@ -26,6 +26,7 @@ constexpr const char* kSubmitHelp =
     "\n"
     "options:\n"
     "  --server URL         server (default $BLUEDART_URL, else http://127.0.0.1:8080)\n"
+    "  --token-file PATH    bearer token for the server (default $BLUEDART_TOKEN)\n"
     "  -n, --samples N      number of samples wanted (required)\n"
     "  -o, --output PATH    output file (required unless --no-wait)\n"
     "  --spectrum PATH      also compute the spectrum and write its JSON to PATH\n"
@@ -43,12 +44,12 @@ constexpr const char* kSubmitHelp =
     "unavailable (unreachable, draining, queue full), 4 cannot write output\n";
 
 constexpr const char* kStatusHelp =
-    "usage: bluedart status ID [--server URL]\n"
+    "usage: bluedart status ID [--server URL] [--token-file PATH]\n"
     "Prints the job's status document (JSON) on stdout.\n"
     "exit codes: 0 ok, 2 unknown or expired job, 3 service unavailable\n";
 
 constexpr const char* kCancelHelp =
-    "usage: bluedart cancel ID [--server URL]\n"
+    "usage: bluedart cancel ID [--server URL] [--token-file PATH]\n"
     "Cancels a queued or running job and prints its status (JSON) on stdout.\n"
     "exit codes: 0 ok, 2 unknown, expired or already finished job, 3 service unavailable\n";
 
@@ -80,8 +81,23 @@ bool write_file(const std::string& path, const std::string& bytes) {
 
 struct CommonArgs {
   std::string server = default_server();
+  std::string token_file;
   std::string id;
 };
+
+// The bearer token: from --token-file when given, else $BLUEDART_TOKEN, else none.
+std::optional<std::string> resolve_token(const std::string& token_file) {
+  if (!token_file.empty()) {
+    auto token = client::read_token_file(token_file);
+    if (!token) {
+      print_error("--token-file: " + token.error());
+      return std::nullopt;
+    }
+    return *token;
+  }
+  const char* token = std::getenv("BLUEDART_TOKEN");
+  return std::string(token != nullptr ? token : "");
+}
 
 // Parses `ID [--server URL]`; returns an exit code on error or help.
 std::optional<int> parse_id_command(const Args& args, const char* help, CommonArgs& out) {
@@ -97,6 +113,12 @@ std::optional<int> parse_id_command(const Args& args, const char* help, CommonAr
         return kExitUsage;
       }
       out.server = args[++i];
+    } else if (arg == "--token-file") {
+      if (i + 1 >= args.size()) {
+        print_error("--token-file needs a value");
+        return kExitUsage;
+      }
+      out.token_file = args[++i];
     } else if (!arg.empty() && arg[0] == '-') {
       print_error("unknown option '" + arg + "'");
       return kExitUsage;
@@ -118,9 +140,10 @@ std::optional<int> parse_id_command(const Args& args, const char* help, CommonAr
   return std::nullopt;
 }
 
-client::Client make_client(const std::string& server) {
+client::Client make_client(const std::string& server, const std::string& token) {
   client::ClientOptions options;
   options.server_url = server;
+  options.bearer_token = token;
   return client::Client(options);
 }
 
@@ -132,6 +155,7 @@ void print_status(const proto::JobStatus& status) {
 
 int run_submit(const Args& args) {
   std::string server = default_server();
+  std::string token_file;
   std::string input;
   std::string output;
   std::string spectrum_path;
@@ -155,6 +179,10 @@ int run_submit(const Args& args) {
       auto text = value();
       if (!text) return kExitUsage;
       server = *text;
+    } else if (arg == "--token-file") {
+      auto text = value();
+      if (!text) return kExitUsage;
+      token_file = *text;
     } else if (arg == "-n" || arg == "--samples") {
       auto text = value();
       if (!text) return kExitUsage;
@@ -267,7 +295,9 @@ int run_submit(const Args& args) {
     bytes = std::move(*read);
   }
 
-  client::Client client = make_client(server);
+  const auto token = resolve_token(token_file);
+  if (!token) return kExitUsage;
+  client::Client client = make_client(server, *token);
   auto submitted = client.submit(bytes, options);
   if (!submitted) {
     print_error(input + ": " + submitted.error().describe());
@@ -327,7 +357,9 @@ int run_submit(const Args& args) {
 int run_status(const Args& args) {
   CommonArgs parsed;
   if (auto exit = parse_id_command(args, kStatusHelp, parsed)) return *exit;
-  client::Client client = make_client(parsed.server);
+  const auto token = resolve_token(parsed.token_file);
+  if (!token) return kExitUsage;
+  client::Client client = make_client(parsed.server, *token);
   auto status = client.status(parsed.id);
   if (!status) {
     print_error(status.error().describe());
@@ -340,7 +372,9 @@ int run_status(const Args& args) {
 int run_cancel(const Args& args) {
   CommonArgs parsed;
   if (auto exit = parse_id_command(args, kCancelHelp, parsed)) return *exit;
-  client::Client client = make_client(parsed.server);
+  const auto token = resolve_token(parsed.token_file);
+  if (!token) return kExitUsage;
+  client::Client client = make_client(parsed.server, *token);
   auto status = client.cancel(parsed.id);
   if (!status) {
     print_error(status.error().describe());

@@ -18,3 +18,16 @@ bluedart_add_test(server_api_doc_test SOURCES api_doc_test.cpp
 target_compile_definitions(server_api_doc_test PRIVATE
   BLUEDART_API_DOC="${PROJECT_SOURCE_DIR}/proto/API.md")
 bluedart_add_test(server_spectrum_wire_test SOURCES spectrum_wire_test.cpp LIBS bluedart::spectrum_wire)
+# The Redis store against a real redis-server the test starts (scripts/install-deps.sh installs it).
+bluedart_add_test(server_redis_test SOURCES redis_scale_test.cpp
+  LIBS bluedart::server bluedart::client bluedart::core)
+target_compile_definitions(server_redis_test PRIVATE
+  BLUEDART_SERVER_BINARY="$<TARGET_FILE:bluedart-server>"
+  BLUEDART_API_DOC="${PROJECT_SOURCE_DIR}/proto/API.md")
+add_dependencies(server_redis_test bluedart-server)
+bluedart_add_test(server_auth_test SOURCES auth_test.cpp
+  LIBS bluedart::server bluedart::client PkgConfig::HTTPLIB)
+target_include_directories(server_auth_test PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
+target_compile_definitions(server_auth_test PRIVATE
+  BLUEDART_SERVER_BINARY="$<TARGET_FILE:bluedart-server>")
+add_dependencies(server_auth_test bluedart-server)

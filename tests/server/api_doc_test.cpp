@@ -63,7 +63,8 @@ TEST(ApiDocument, EveryErrorCodeIsDocumented) {
        {code::kInvalidArgument, code::kNotFound, code::kConflict, code::kGone,
         code::kLengthRequired, code::kPayloadTooLarge, code::kUnsupported, code::kBadInput,
         code::kLimitExceeded, code::kQueueFull, code::kDraining, code::kInternal,
-        code::kCancelled, code::kTimeout}) {
+        code::kCancelled, code::kTimeout, code::kUnauthorized, code::kUnavailable,
+        code::kAttemptsExhausted}) {
     EXPECT_NE(doc.find("| `" + std::string(name) + "` |"), std::string::npos) << name;
   }
 }

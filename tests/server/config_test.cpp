@@ -100,5 +100,56 @@ TEST(ServerConfig, UsageNamesEveryVariable) {
   }
 }
 
+TEST(ServerConfig, ScaleOutSettingsFromFlagsAndEnvironment) {
+  const auto command = parse_command(
+      {"--redis", "redis://worker:s3cret@redis.internal:6380/2", "--role=worker",
+       "--claim-after", "5s", "--max-attempts", "4"},
+      env_of({{"BLUEDART_AUTH_TOKEN_FILE", "/run/tokens"}, {"BLUEDART_AUTH_METRICS", "true"}}));
+  ASSERT_TRUE(command.has_value()) << command.error();
+  EXPECT_EQ(command->config.redis_url, "redis://worker:s3cret@redis.internal:6380/2");
+  EXPECT_EQ(command->config.role, ServerRole::kWorker);
+  EXPECT_EQ(command->config.claim_after, std::chrono::seconds(5));
+  EXPECT_EQ(command->config.max_attempts, 4);
+  EXPECT_EQ(command->config.auth_token_file, "/run/tokens");
+  EXPECT_TRUE(command->config.auth_metrics);
+  const auto defaults = parse_command({}, kNoEnv);
+  EXPECT_EQ(defaults->config.role, ServerRole::kAll);
+  EXPECT_TRUE(defaults->config.redis_url.empty());
+  EXPECT_EQ(defaults->config.claim_after, std::chrono::seconds(30));
+  EXPECT_EQ(defaults->config.max_attempts, 3);
+}
+
+TEST(ServerConfig, ScaleOutErrorsNameTheFlagAndHideThePassword) {
+  const auto bad_scheme = parse_command({"--redis", "http://user:hunter2@host:6379"}, kNoEnv);
+  ASSERT_FALSE(bad_scheme.has_value());
+  EXPECT_NE(bad_scheme.error().find("--redis: expected redis://"), std::string::npos)
+      << bad_scheme.error();
+  EXPECT_EQ(bad_scheme.error().find("hunter2"), std::string::npos) << bad_scheme.error();
+  const auto bad_port = parse_command({"--redis", "redis://host:70000"}, kNoEnv);
+  ASSERT_FALSE(bad_port.has_value());
+  EXPECT_NE(bad_port.error().find("port '70000'"), std::string::npos) << bad_port.error();
+  const auto bad_db = parse_command({}, env_of({{"BLUEDART_REDIS_URL", "redis://host/99"}}));
+  ASSERT_FALSE(bad_db.has_value());
+  EXPECT_NE(bad_db.error().find("BLUEDART_REDIS_URL: database '99'"), std::string::npos)
+      << bad_db.error();
+  const auto api_alone = parse_command({"--role", "api"}, kNoEnv);
+  ASSERT_FALSE(api_alone.has_value());
+  EXPECT_NE(api_alone.error().find("--role api needs --redis"), std::string::npos)
+      << api_alone.error();
+  const auto bad_role = parse_command({"--role", "scheduler"}, kNoEnv);
+  ASSERT_FALSE(bad_role.has_value());
+  EXPECT_NE(bad_role.error().find("--role: expected all, api or worker, got 'scheduler'"),
+            std::string::npos);
+  const auto zero_attempts = parse_command({"--max-attempts", "0"}, kNoEnv);
+  ASSERT_FALSE(zero_attempts.has_value());
+  EXPECT_NE(zero_attempts.error().find("--max-attempts"), std::string::npos);
+  const auto metrics_alone = parse_command({"--auth-metrics", "true"}, kNoEnv);
+  ASSERT_FALSE(metrics_alone.has_value());
+  EXPECT_NE(metrics_alone.error().find("--auth-metrics needs --auth-token-file"),
+            std::string::npos);
+  EXPECT_NE(usage_text().find("--redis URL"), std::string::npos);
+  EXPECT_NE(usage_text().find("BLUEDART_AUTH_TOKEN_FILE"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace bluedart::server

@@ -27,7 +27,13 @@ struct ClientOptions {
   std::string server_url = "http://127.0.0.1:8080";
   std::chrono::milliseconds connect_timeout{5000};  ///< TCP connect, per request
   std::chrono::milliseconds read_timeout{60000};    ///< waiting for an answer, per request
+  /// Sent as "Authorization: Bearer <token>" on every request; empty: no header.
+  std::string bearer_token;
 };
+
+/// The token of a token file: its first line that is neither blank nor a '#' comment, without
+/// surrounding blanks. Errors name the file (never the token).
+std::expected<std::string, std::string> read_token_file(const std::string& path);
 
 /// Which way a call failed.
 enum class FailureKind {

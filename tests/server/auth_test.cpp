@@ -1,0 +1,211 @@
+// Bearer tokens (--auth-token-file): 401 with WWW-Authenticate without or with a wrong token,
+// the right token accepted, /healthz and /readyz open, /metrics open unless --auth-metrics,
+// reload on SIGHUP in the real process; and the token file parser.
+
+#include <gtest/gtest.h>
+
+#include <signal.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+
+#include "bluedart/client/client.h"
+#include "bluedart/server/service.h"
+#include "auth.h"
+#include "fake_engine.h"
+#include "server_process.h"
+
+#include <httplib.h>  // after the core headers (TLS headers' macros upset Eigen otherwise)
+
+namespace bluedart::server {
+namespace {
+
+using namespace std::chrono_literals;
+
+class AuthTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char pattern[] = "/tmp/bluedart-auth-XXXXXX";
+    ASSERT_NE(::mkdtemp(pattern), nullptr);
+    dir_ = pattern;
+    token_file_ = dir_ + "/tokens";
+    write_tokens("# deploy tokens\n  alpha-token-1  \n\nbeta-token-2\n");
+  }
+  void TearDown() override {
+    control_.open_gate();
+    if (service_) service_->stop();
+    std::error_code ignored;
+    std::filesystem::remove_all(dir_, ignored);
+  }
+  void write_tokens(const std::string& text) {
+    std::ofstream out(token_file_, std::ios::trunc);
+    out << text;
+  }
+  void start(bool auth_metrics = false) {
+    ServerConfig config;
+    config.host = "127.0.0.1";
+    config.port = 0;
+    config.workers = 1;
+    config.access_log = false;
+    config.auth_token_file = token_file_;
+    config.auth_metrics = auth_metrics;
+    auto service = Service::start(config, testing::fake_engine(control_));
+    ASSERT_TRUE(service.has_value()) << service.error();
+    service_ = std::move(*service);
+  }
+  client::Client client(const std::string& token) const {
+    client::ClientOptions options;
+    options.server_url = "http://127.0.0.1:" + std::to_string(service_->port());
+    options.bearer_token = token;
+    return client::Client(options);
+  }
+  httplib::Result raw_get(const std::string& path, const std::string& authorization = "") {
+    httplib::Client http("127.0.0.1", service_->port());
+    httplib::Headers headers;
+    if (!authorization.empty()) headers.emplace("Authorization", authorization);
+    return http.Get(path.c_str(), headers);
+  }
+
+  testing::FakeControl control_;
+  std::unique_ptr<Service> service_;
+  std::string dir_;
+  std::string token_file_;
+};
+
+TEST_F(AuthTest, V1NeedsAnAcceptedBearerToken) {
+  start();
+  auto anonymous = client("");
+  const auto missing = anonymous.submit("mesh bytes", {});
+  ASSERT_FALSE(missing.has_value());
+  EXPECT_EQ(missing.error().http_status, 401);
+  EXPECT_EQ(missing.error().error.code, "unauthorized");
+
+  auto wrong = client("alpha-token-2");
+  const auto refused = wrong.submit("mesh bytes", {});
+  ASSERT_FALSE(refused.has_value());
+  EXPECT_EQ(refused.error().http_status, 401);
+
+  auto right = client("alpha-token-1");
+  const auto accepted = right.submit("mesh bytes", {});
+  ASSERT_TRUE(accepted.has_value()) << accepted.error().describe();
+  EXPECT_TRUE(right.status(accepted->id).has_value());
+  EXPECT_FALSE(anonymous.status(accepted->id).has_value());
+  EXPECT_TRUE(client("beta-token-2").status(accepted->id).has_value());
+}
+
+TEST_F(AuthTest, RefusalsCarryWwwAuthenticateAndNeverEchoTheToken) {
+  start();
+  const auto missing = raw_get("/v1/jobs/" + std::string(32, 'a'));
+  ASSERT_TRUE(missing);
+  EXPECT_EQ(missing->status, 401);
+  EXPECT_EQ(missing->get_header_value("WWW-Authenticate"), "Bearer realm=\"bluedart\"");
+  const auto wrong = raw_get("/v1/jobs/" + std::string(32, 'a'), "Bearer secret-guess");
+  ASSERT_TRUE(wrong);
+  EXPECT_EQ(wrong->status, 401);
+  EXPECT_NE(wrong->get_header_value("WWW-Authenticate").find("invalid_token"), std::string::npos);
+  EXPECT_EQ(wrong->body.find("secret-guess"), std::string::npos);
+  const auto basic = raw_get("/v1/jobs/" + std::string(32, 'a'), "Basic YWxwaGEtdG9rZW4tMQ==");
+  ASSERT_TRUE(basic);
+  EXPECT_EQ(basic->status, 401);
+  const auto lower = raw_get("/v1/jobs/" + std::string(32, 'a'), "bearer alpha-token-1");
+  ASSERT_TRUE(lower);
+  EXPECT_EQ(lower->status, 404);  // authorized: the job does not exist
+}
+
+TEST_F(AuthTest, HealthReadinessAndMetricsStayOpen) {
+  start();
+  auto anonymous = client("");
+  EXPECT_TRUE(anonymous.health().has_value());
+  EXPECT_TRUE(anonymous.ready().has_value());
+  EXPECT_TRUE(anonymous.metrics().has_value());
+}
+
+TEST_F(AuthTest, AuthMetricsGuardsMetricsToo) {
+  start(true);
+  EXPECT_EQ(client("").metrics().error().http_status, 401);
+  EXPECT_TRUE(client("beta-token-2").metrics().has_value());
+  EXPECT_TRUE(client("").health().has_value());
+}
+
+TEST_F(AuthTest, ReloadSwapsTheTokensAndABadFileKeepsTheOldOnes) {
+  start();
+  write_tokens("gamma-token-3\n");
+  const auto loaded = service_->reload_tokens();
+  ASSERT_TRUE(loaded.has_value()) << loaded.error();
+  EXPECT_EQ(*loaded, 1u);
+  EXPECT_EQ(client("alpha-token-1").submit("mesh bytes", {}).error().http_status, 401);
+  EXPECT_TRUE(client("gamma-token-3").submit("mesh bytes", {}).has_value());
+  write_tokens("# nothing left\n");
+  const auto empty = service_->reload_tokens();
+  ASSERT_FALSE(empty.has_value());
+  EXPECT_NE(empty.error().find("holds no token"), std::string::npos);
+  EXPECT_TRUE(client("gamma-token-3").submit("mesh bytes", {}).has_value());
+}
+
+TEST_F(AuthTest, UnreadableOrEmptyTokenFileIsAStartupErrorNamingTheFlag) {
+  ServerConfig config;
+  config.port = 0;
+  config.access_log = false;
+  config.auth_token_file = dir_ + "/absent";
+  auto missing = Service::start(config, testing::fake_engine(control_));
+  ASSERT_FALSE(missing.has_value());
+  EXPECT_NE(missing.error().find("--auth-token-file"), std::string::npos) << missing.error();
+  write_tokens("with blank inside\n");
+  config.auth_token_file = token_file_;
+  auto blank = Service::start(config, testing::fake_engine(control_));
+  ASSERT_FALSE(blank.has_value());
+  EXPECT_NE(blank.error().find("line 1"), std::string::npos) << blank.error();
+  EXPECT_EQ(blank.error().find("with blank"), std::string::npos) << "the token leaked";
+}
+
+TEST_F(AuthTest, SighupReloadsTheTokenFileOfTheRunningProcess) {
+  testing::ServerProcess server(BLUEDART_SERVER_BINARY,
+                                {"--port", "0", "--workers", "1", "--access-log", "false", "--drain-grace", "0s",
+                                 "--auth-token-file", token_file_},
+                                dir_ + "/server.log");
+  ASSERT_TRUE(server.started()) << server.log();
+  const auto ask = [&](const std::string& token) {
+    client::ClientOptions options;
+    options.server_url = server.url();
+    options.bearer_token = token;
+    client::Client client(options);
+    const auto answer = client.status(std::string(32, 'b'));
+    return answer ? 200 : answer.error().http_status;
+  };
+  EXPECT_EQ(ask("alpha-token-1"), 404);
+  EXPECT_EQ(ask("delta-token-4"), 401);
+  write_tokens("delta-token-4\n");
+  server.kill(SIGHUP);
+  const auto give_up = std::chrono::steady_clock::now() + 5s;
+  while (ask("delta-token-4") != 404 && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(20ms);
+  }
+  EXPECT_EQ(ask("delta-token-4"), 404);
+  EXPECT_EQ(ask("alpha-token-1"), 401);
+  EXPECT_NE(server.log().find("SIGHUP: 1 tokens loaded"), std::string::npos) << server.log();
+  EXPECT_EQ(server.log().find("delta-token-4"), std::string::npos) << "a token was logged";
+  server.kill(SIGTERM);
+  EXPECT_EQ(server.wait_exit(30s), std::optional<int>(0));
+}
+
+TEST(ConstantTimeEqual, ComparesWholeStrings) {
+  EXPECT_TRUE(detail::constant_time_equal("abc", "abc"));
+  EXPECT_FALSE(detail::constant_time_equal("abc", "abd"));
+  EXPECT_FALSE(detail::constant_time_equal("abc", "abcd"));
+  EXPECT_FALSE(detail::constant_time_equal("abcd", "abc"));
+  EXPECT_FALSE(detail::constant_time_equal("", "a"));
+  EXPECT_TRUE(detail::constant_time_equal("", ""));
+}
+
+TEST(TokenSet, AcceptsOnlyBearerWithAListedToken) {
+  detail::TokenSet tokens;
+  EXPECT_FALSE(tokens.accepts("Bearer anything"));  // nothing loaded: nothing accepted
+  EXPECT_FALSE(tokens.accepts("Bearer "));
+  EXPECT_FALSE(tokens.accepts(""));
+}
+
+}  // namespace
+}  // namespace bluedart::server
