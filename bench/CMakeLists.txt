@@ -14,3 +14,11 @@ find_package(draco REQUIRED)  # the decode benchmark encodes its own inputs
 add_executable(bluedart_decode_bench decode_bench.cpp)
 target_link_libraries(bluedart_decode_bench PRIVATE bluedart::core draco::draco_static)
 target_include_directories(bluedart_decode_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+
+# The Redis store against the embedded one; starts its own redis-server and worker processes.
+add_executable(bluedart_redis_bench redis_bench.cpp)
+target_include_directories(bluedart_redis_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(bluedart_redis_bench PRIVATE
+  BLUEDART_SERVER_BINARY="$<TARGET_FILE:bluedart-server>")
+target_link_libraries(bluedart_redis_bench PRIVATE bluedart::server bluedart::client)
+add_dependencies(bluedart_redis_bench bluedart-server)

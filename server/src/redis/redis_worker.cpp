@@ -232,25 +232,8 @@ class Worker {
 
   void run_job(const Entry& entry, proto::JobStatus status, const std::string& upload) {
     const Clock::time_point started = Clock::now();
-    DecodeLimits limits;
-    limits.max_bytes = shared_.config.max_body_bytes;
-    limits.max_faces = shared_.config.max_faces;
-    core::Result<DecodedInput> input = core::make_error(core::ErrorCode::kInternal, "no decoder");
-    try {
-      input = shared_.engine.decode(upload, limits);
-    } catch (const std::exception&) {
-      input = core::make_error(core::ErrorCode::kInternal, "decoding failed with an exception");
-    }
-    if (!input) {
-      const proto::Error error = to_proto(input.error());
-      status.state = proto::JobState::kFailed;
-      status.error = error;
-      finish(entry, std::move(status), "");
-      shared_.metrics->job_finished(proto::JobState::kFailed, 0.0);
-      return;
-    }
-
-    // The keeper: claim refresh, progress write and cancel read, one round trip per period.
+    // The keeper: claim refresh, progress write and cancel read, one round trip per period,
+    // from before the decode (a large upload takes a while) to the end of the run.
     Progress progress;
     std::atomic<bool> cancel_requested{false};
     std::atomic<bool> keeper_done{false};
@@ -273,10 +256,39 @@ class Worker {
             progress.changed = false;
           }
         }
+        lock.unlock();
         auto replies = keeper_connection_.pipeline(commands);
         if (replies && replies->size() >= 2 && (*replies)[1].text == "1") cancel_requested = true;
+        lock.lock();
       }
     });
+    const auto stop_keeper = [&] {
+      {
+        const std::lock_guard lock(keeper_mutex);
+        keeper_done = true;
+      }
+      keeper_wake.notify_all();
+      keeper.join();
+    };
+
+    DecodeLimits limits;
+    limits.max_bytes = shared_.config.max_body_bytes;
+    limits.max_faces = shared_.config.max_faces;
+    core::Result<DecodedInput> input = core::make_error(core::ErrorCode::kInternal, "no decoder");
+    try {
+      input = shared_.engine.decode(upload, limits);
+    } catch (const std::exception&) {
+      input = core::make_error(core::ErrorCode::kInternal, "decoding failed with an exception");
+    }
+    if (!input) {
+      const proto::Error error = to_proto(input.error());
+      status.state = proto::JobState::kFailed;
+      status.error = error;
+      stop_keeper();
+      finish(entry, std::move(status), "");
+      shared_.metrics->job_finished(proto::JobState::kFailed, 0.0);
+      return;
+    }
 
     const auto deadline = started + shared_.config.job_timeout;
     std::atomic<bool> timed_out{false};
@@ -308,12 +320,7 @@ class Worker {
     } catch (...) {
       result = core::make_error(core::ErrorCode::kInternal, "job failed with an unknown exception");
     }
-    {
-      const std::lock_guard lock(keeper_mutex);
-      keeper_done = true;
-    }
-    keeper_wake.notify_all();
-    keeper.join();
+    stop_keeper();
     if (abandoned || (shared_.stopping && !result)) return;  // left for another worker
 
     const double run_seconds =
