@@ -3,6 +3,7 @@
 // blocks on a full pipe), its port is read from the "listening on" line, and it is stopped by
 // signal (SIGTERM to drain, SIGKILL to crash it) and reaped.
 
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -25,8 +26,11 @@ class ServerProcess {
       : log_path_(std::move(log_path)) {
     pid_ = ::fork();
     if (pid_ == 0) {
-      std::freopen(log_path_.c_str(), "w", stderr);
-      std::freopen("/dev/null", "w", stdout);
+      // dup2, not freopen: freopen would flush the parent's buffered stdout a second time.
+      const int log_fd = ::open(log_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      const int null_fd = ::open("/dev/null", O_WRONLY);
+      ::dup2(log_fd, STDERR_FILENO);
+      ::dup2(null_fd, STDOUT_FILENO);
       std::vector<std::string> all = {binary};
       all.insert(all.end(), args.begin(), args.end());
       std::vector<char*> argv;

@@ -1,6 +1,7 @@
 #include "redis/redis_connection.h"
 
 #include <hiredis/hiredis.h>
+#include <poll.h>
 
 #include <algorithm>
 
@@ -68,6 +69,7 @@ std::string RedisConnection::address() const {
 }
 
 std::string RedisConnection::fail(const std::string& what) {
+  is_subscribed_ = false;
   if (context_ != nullptr) {
     redisFree(context_);
     context_ = nullptr;
@@ -138,6 +140,41 @@ std::expected<std::vector<RedisValue>, std::string> RedisConnection::pipeline(
     freeReplyObject(raw);
   }
   return replies;
+}
+
+std::expected<std::optional<std::string>, std::string> RedisConnection::next_message(
+    const std::string& channel, std::chrono::milliseconds wait) {
+  if (!is_subscribed_) {
+    auto reply = command({"SUBSCRIBE", channel});
+    if (!reply) return std::unexpected(reply.error());
+    if (reply->is_error()) return std::unexpected(fail("SUBSCRIBE refused: " + reply->text));
+    is_subscribed_ = true;
+  }
+  // Replies already buffered first; then wait on the socket ourselves, because a hiredis read
+  // timeout would leave the context unusable.
+  for (;;) {
+    void* raw = nullptr;
+    if (redisGetReplyFromReader(context_, &raw) != REDIS_OK) {
+      return std::unexpected(fail("malformed reply"));
+    }
+    if (raw != nullptr) {
+      const RedisValue message = copy_reply(static_cast<redisReply*>(raw));
+      freeReplyObject(raw);
+      // ["message", channel, payload]; subscribe confirmations are skipped.
+      if (message.is_array() && message.elements.size() == 3 &&
+          message.elements[0].text == "message") {
+        return message.elements[2].text;
+      }
+      continue;
+    }
+    pollfd descriptor{context_->fd, POLLIN, 0};
+    const int ready = ::poll(&descriptor, 1, static_cast<int>(wait.count()));
+    if (ready == 0) return std::optional<std::string>();
+    if (ready < 0) return std::unexpected(fail("poll failed"));
+    if (redisBufferRead(context_) != REDIS_OK) {
+      return std::unexpected(fail(context_->errstr[0] != '\0' ? context_->errstr : "connection lost"));
+    }
+  }
 }
 
 RedisPool::RedisPool(RedisEndpoint endpoint, std::chrono::milliseconds timeout)

@@ -11,6 +11,7 @@
 #include <expected>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,12 @@ class RedisConnection {
   /// Sends every command, then reads every reply (one round trip; MULTI ... EXEC goes here).
   std::expected<std::vector<RedisValue>, std::string> pipeline(
       const std::vector<std::vector<std::string>>& commands);
+  /// Subscriber mode: SUBSCRIBE to `channel` (again after a reconnect), then wait up to `wait`
+  /// for one published message. Returns its payload, or nullopt when none came in time.
+  /// Errors: the transport failed (the next call reconnects and subscribes again). Once this
+  /// is called the connection is a subscriber: use it for nothing else.
+  std::expected<std::optional<std::string>, std::string> next_message(const std::string& channel,
+                                                                      std::chrono::milliseconds wait);
   /// Connections made after the first one (reconnects).
   std::uint64_t reconnects() const { return reconnects_; }
   /// "host:port" for messages.
@@ -65,6 +72,7 @@ class RedisConnection {
   std::uint64_t reconnects_ = 0;
   std::chrono::milliseconds backoff_{0};
   std::chrono::steady_clock::time_point next_attempt_{};
+  bool is_subscribed_ = false;
 };
 
 /// Connections shared by many threads: lease() hands out an idle one or makes a new one.

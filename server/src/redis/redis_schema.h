@@ -22,6 +22,8 @@ namespace bluedart::server::detail::redis_schema {
 
 inline const std::string kQueue = "bluedart:queue";
 inline const std::string kGroup = "workers";
+/// Channel on which the id of every job that ends is published (wakes long polls).
+inline const std::string kEndedChannel = "bluedart:ended";
 inline std::string job_key(const std::string& id) { return "bluedart:job:" + id; }
 inline std::string upload_key(const std::string& id) { return "bluedart:upload:" + id; }
 inline std::string output_key(const std::string& id) { return "bluedart:output:" + id; }
@@ -29,7 +31,7 @@ inline std::string gone_key(const std::string& id) { return "bluedart:gone:" + i
 /// How much longer than the job hash the tombstone lives.
 inline constexpr std::chrono::milliseconds kTombstoneExtra{std::chrono::hours(24)};
 
-/// DELETE. KEYS: job, upload, gone. ARGV: now_ms, error JSON, ttl_ms, tombstone_ttl_ms.
+/// DELETE. KEYS: job, upload, gone. ARGV: now_ms, error JSON, ttl_ms, tombstone_ttl_ms, id.
 /// Returns "missing", "cancelled" (was queued: ended now), "cancelling" (running: the flag is
 /// set for its worker) or the terminal state it already had.
 inline const std::string kCancelScript = R"lua(
@@ -40,6 +42,7 @@ if state == 'queued' then
   redis.call('PEXPIRE', KEYS[1], ARGV[3])
   redis.call('DEL', KEYS[2])
   redis.call('SET', KEYS[3], '1', 'PX', ARGV[4])
+  redis.call('PUBLISH', 'bluedart:ended', ARGV[5])
   return 'cancelled'
 end
 if state == 'running' then
@@ -64,7 +67,7 @@ return 'run'
 
 /// A job ends. KEYS: job, output, upload, gone, queue. ARGV: state, finished_ms, error JSON
 /// (or ""), doc JSON, stage, progress, ttl_ms, tombstone_ttl_ms, group, entry id, output bytes
-/// (or ""). Only a queued or running job changes (a second worker that ran a claimed job again
+/// (or ""), job id (published on kEndedChannel). Only a queued or running job changes (a second worker that ran a claimed job again
 /// finds it ended); the entry is acknowledged and deleted either way. Returns the state before.
 inline const std::string kFinishScript = R"lua(
 local state = redis.call('HGET', KEYS[1], 'state')
@@ -74,6 +77,7 @@ if state == 'queued' or state == 'running' then
   redis.call('PEXPIRE', KEYS[1], ARGV[7])
   if ARGV[11] ~= '' then redis.call('SET', KEYS[2], ARGV[11], 'PX', ARGV[7]) end
   redis.call('SET', KEYS[4], '1', 'PX', ARGV[8])
+  redis.call('PUBLISH', 'bluedart:ended', ARGV[12])
 end
 redis.call('DEL', KEYS[3])
 redis.call('XACK', KEYS[5], ARGV[9], ARGV[10])

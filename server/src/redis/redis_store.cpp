@@ -6,6 +6,8 @@
 #include <atomic>
 #include <charconv>
 #include <condition_variable>
+#include <deque>
+#include <map>
 #include <cstdio>
 #include <mutex>
 #include <thread>
@@ -28,7 +30,8 @@ using std::chrono::milliseconds;
 
 constexpr milliseconds kCommandTimeout{2000};
 constexpr milliseconds kPingPeriod{200};
-constexpr milliseconds kWaitPoll{50};  // long polling of a job's state
+constexpr milliseconds kWaitPoll{1000};  // long polls read the state at least this often
+constexpr std::size_t kRecentEnded = 1024;  // end notices remembered for the waiters
 
 std::int64_t to_int(const std::string& text) {
   std::int64_t value = 0;
@@ -48,7 +51,8 @@ class RedisStore final : public JobStore {
              Metrics& metrics)
       : config_(config),
         pool_(endpoint, kCommandTimeout),
-        pinger_connection_(endpoint, kCommandTimeout) {
+        pinger_connection_(endpoint, kCommandTimeout),
+        endpoint_(endpoint) {
     shared_.config = config;
     shared_.endpoint = endpoint;
     shared_.engine = engine;
@@ -60,6 +64,9 @@ class RedisStore final : public JobStore {
                    unreachable_reason().c_str());
     }
     pinger_ = std::thread([this] { pinger_loop(); });
+    if (config.role != ServerRole::kWorker) {
+      subscriber_ = std::thread([this] { subscriber_loop(); });
+    }
     if (config.role != ServerRole::kApi) {
       for (int i = 0; i < config.resolved_workers(); ++i) {
         workers_.emplace_back([this, i] { run_redis_worker(shared_, i); });
@@ -145,7 +152,8 @@ class RedisStore final : public JobStore {
            proto::to_text(proto::to_json(
                proto::Error{std::string(proto::error_code::kCancelled),
                             "job " + id + " was cancelled (DELETE) before it ran"})),
-           std::to_string(ttl.count()), std::to_string((ttl + schema::kTombstoneExtra).count())});
+           std::to_string(ttl.count()), std::to_string((ttl + schema::kTombstoneExtra).count()),
+           id});
       if (!reply || reply->is_error()) return {CancelOutcome::kUnavailable, {}};
       outcome = reply->text;
       if (outcome == "missing") {
@@ -166,9 +174,15 @@ class RedisStore final : public JobStore {
     return {CancelOutcome::kAlreadyFinished, std::move(lookup.status)};
   }
 
+  // Woken by the end notices the subscriber receives; the state is read again on each notice
+  // for this id and every kWaitPoll anyway (a notice published while the subscriber
+  // reconnected is missed).
   void wait_finished(const std::string& id, milliseconds timeout) override {
     const auto end = Clock::now() + timeout;
+    std::unique_lock lock(ended_mutex_);
+    std::uint64_t seen = ended_count_;
     while (Clock::now() < end && !shared_.stopping) {
+      lock.unlock();
       {
         auto lease = pool_.lease();
         auto state = lease->command({"HGET", schema::job_key(id), "state"});
@@ -176,9 +190,17 @@ class RedisStore final : public JobStore {
         const auto parsed = proto::job_state_from_string(state->text);
         if (!parsed || proto::is_terminal(*parsed)) return;
       }
-      std::unique_lock lock(stop_mutex_);
-      stop_wake_.wait_for(lock, std::min(kWaitPoll, std::chrono::duration_cast<milliseconds>(
-                                                        end - Clock::now())));
+      lock.lock();
+      const auto poll_end = std::min(end, Clock::now() + kWaitPoll);
+      while (!shared_.stopping && Clock::now() < poll_end) {
+        ended_wake_.wait_until(lock, poll_end);
+        const std::uint64_t missed = ended_count_ - seen;
+        const bool ended = std::find(ended_recent_.end() - std::min<std::uint64_t>(
+                                         missed, ended_recent_.size()),
+                                     ended_recent_.end(), id) != ended_recent_.end();
+        seen = ended_count_;
+        if (ended || missed > ended_recent_.size()) break;
+      }
     }
   }
 
@@ -223,9 +245,14 @@ class RedisStore final : public JobStore {
       shared_.stopping = true;
     }
     stop_wake_.notify_all();
+    {
+      const std::lock_guard lock(ended_mutex_);
+    }
+    ended_wake_.notify_all();
     for (auto& worker : workers_) worker.join();
     workers_.clear();
     if (pinger_.joinable()) pinger_.join();
+    if (subscriber_.joinable()) subscriber_.join();
   }
 
  private:
@@ -322,6 +349,26 @@ class RedisStore final : public JobStore {
     reachable_ = true;
   }
 
+  // Receives the ids of ended jobs (kEndedChannel) and wakes the long polls.
+  void subscriber_loop() {
+    RedisConnection connection(endpoint_, kCommandTimeout);
+    while (!shared_.stopping) {
+      auto message = connection.next_message(schema::kEndedChannel, milliseconds(200));
+      if (!message) {
+        std::this_thread::sleep_for(milliseconds(100));  // the backoff makes retries cheap
+        continue;
+      }
+      if (!*message) continue;
+      {
+        const std::lock_guard lock(ended_mutex_);
+        ended_recent_.push_back(std::move(**message));
+        if (ended_recent_.size() > kRecentEnded) ended_recent_.pop_front();
+        ++ended_count_;
+      }
+      ended_wake_.notify_all();
+    }
+  }
+
   void pinger_loop() {
     std::unique_lock lock(stop_mutex_);
     while (!shared_.stopping) {
@@ -351,6 +398,12 @@ class RedisStore final : public JobStore {
   std::string last_error_ = "not yet asked";
   std::mutex stop_mutex_;
   std::condition_variable stop_wake_;
+  RedisEndpoint endpoint_;
+  std::mutex ended_mutex_;
+  std::condition_variable ended_wake_;
+  std::deque<std::string> ended_recent_;  // the last kRecentEnded ended ids, oldest first
+  std::uint64_t ended_count_ = 0;         // notices received so far
+  std::thread subscriber_;
   std::thread pinger_;
   std::vector<std::thread> workers_;
 };

@@ -155,7 +155,7 @@ class Worker {
         std::string(proto::to_string(status.state)), std::to_string(unix_ms()), error, doc,
         status.stage, proto::to_text(nlohmann::json(status.progress)),
         std::to_string(ttl.count()), std::to_string((ttl + schema::kTombstoneExtra).count()),
-        schema::kGroup, entry.entry_id, output_bytes};
+        schema::kGroup, entry.entry_id, output_bytes, entry.job_id};
     for (;;) {
       auto reply = connection_.command(args);
       if (reply && !reply->is_error()) return true;
