@@ -452,6 +452,39 @@ TEST_F(RedisScaleTest, WorkerNodeServesOnlyHealthReadinessAndMetrics) {
   EXPECT_NE(refused.error().error.message.find("--role worker"), std::string::npos);
 }
 
+TEST(RedisPassword, WrongPasswordIsNotReadyAndNamesAuthRightPasswordServes) {
+  testing::RedisServer redis("s3cret-pass");
+  ASSERT_TRUE(redis.start());
+  ServerConfig config;
+  config.host = "127.0.0.1";
+  config.port = 0;
+  config.workers = 1;
+  config.access_log = false;
+  config.redis_url = "redis://:wrong-pass@127.0.0.1:" + std::to_string(redis.port());
+  auto refused = Service::start(config);
+  ASSERT_TRUE(refused.has_value()) << refused.error();
+  auto client = make_client(service_url(**refused));
+  const auto ready = client.ready();
+  ASSERT_FALSE(ready.has_value());
+  EXPECT_EQ(ready.error().http_status, 503);
+  EXPECT_NE(ready.error().error.message.find("AUTH refused"), std::string::npos)
+      << ready.error().error.message;
+  EXPECT_EQ(ready.error().error.message.find("wrong-pass"), std::string::npos);
+  EXPECT_EQ(client.submit(shape_obj("cube"), {}).error().http_status, 503);
+  (*refused)->stop();
+
+  config.redis_url = "redis://default:s3cret-pass@127.0.0.1:" + std::to_string(redis.port()) + "/3";
+  auto served = Service::start(config);
+  ASSERT_TRUE(served.has_value()) << served.error();
+  auto good = make_client(service_url(**served));
+  EXPECT_TRUE(good.ready().has_value());
+  proto::SampleOptions options;
+  options.samples = 100;
+  const auto job = good.submit(shape_obj("cube"), options);
+  ASSERT_TRUE(job.has_value()) << job.error().describe();
+  EXPECT_EQ(good.wait(job->id)->state, proto::JobState::kSucceeded);
+}
+
 TEST_F(RedisScaleTest, EveryMetricSeriesOfARedisNodeIsDocumented) {
   Service& node = start_node(node_config(ServerRole::kAll));
   auto client = make_client(service_url(node));

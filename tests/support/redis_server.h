@@ -15,12 +15,14 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace bluedart::testing {
 
 class RedisServer {
  public:
-  RedisServer() {
+  /// `password`: when not empty, clients must AUTH with it (--requirepass).
+  explicit RedisServer(std::string password = "") : password_(std::move(password)) {
     char pattern[] = "/tmp/bluedart-redis-XXXXXX";
     if (::mkdtemp(pattern) != nullptr) dir_ = pattern;
     port_ = free_port();
@@ -42,9 +44,16 @@ class RedisServer {
       const int null_fd = ::open("/dev/null", O_WRONLY);
       ::dup2(null_fd, STDOUT_FILENO);
       ::dup2(null_fd, STDERR_FILENO);
-      ::execlp("redis-server", "redis-server", "--bind", "127.0.0.1", "--port", port.c_str(),
-               "--dir", dir_.c_str(), "--save", "", "--appendonly", "yes", "--appendfsync",
-               "always", "--protected-mode", "yes", static_cast<char*>(nullptr));
+      std::vector<const char*> argv = {"redis-server", "--bind", "127.0.0.1", "--port",
+                                       port.c_str(), "--dir", dir_.c_str(), "--save", "",
+                                       "--appendonly", "yes", "--appendfsync", "always",
+                                       "--protected-mode", "yes"};
+      if (!password_.empty()) {
+        argv.push_back("--requirepass");
+        argv.push_back(password_.c_str());
+      }
+      argv.push_back(nullptr);
+      ::execvp("redis-server", const_cast<char* const*>(argv.data()));
       ::_exit(127);
     }
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
@@ -70,7 +79,6 @@ class RedisServer {
 
   int port() const { return port_; }
   std::string url() const { return "redis://127.0.0.1:" + std::to_string(port_); }
-  static bool is_installed() { return std::system("command -v redis-server >/dev/null") == 0; }
 
  private:
   static int free_port() {
@@ -97,13 +105,16 @@ class RedisServer {
     if (::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0) {
       const char ping[] = "PING\r\n";
       char reply[16] = {};
+      // Without the password the answer is -NOAUTH: up all the same.
       ok = ::write(fd, ping, sizeof ping - 1) == sizeof ping - 1 &&
-           ::read(fd, reply, sizeof reply - 1) > 0 && std::string(reply).starts_with("+PONG");
+           ::read(fd, reply, sizeof reply - 1) > 0 &&
+           (std::string(reply).starts_with("+PONG") || std::string(reply).starts_with("-NOAUTH"));
     }
     ::close(fd);
     return ok;
   }
 
+  std::string password_;
   std::string dir_;
   int port_ = 0;
   pid_t pid_ = -1;
