@@ -6,6 +6,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(BLUEDART_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(BLUEDART_WEB_TESTS "Browser, OpenAPI lint and answer-schema tests (node, chromium; tests/web)" ON)
 option(BLUEDART_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 option(BLUEDART_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(BLUEDART_BUILD_FUZZERS "Build the libFuzzer targets (scripts/fuzz.sh sets this)" OFF)

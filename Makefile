@@ -6,16 +6,20 @@ JOBS ?= 2
 
 all: build
 
-VALIDATOR := tests/gltf_validator
+# npm packages, each folder pinned by its package-lock.json and reinstalled only when the lock is
+# newer than what npm last installed: the Khronos glTF validator (tests), the page's bundler,
+# three.js and YAML parser (server build), puppeteer-core, redocly and ajv (tests/web). No
+# browser is downloaded: the page test drives Debian's chromium.
+NPM_DIRS := tests/gltf_validator server/page tests/web
 
 deps:
 	@bash scripts/install-deps.sh
-	@# Khronos glTF validator for the .glb writer test, pinned by its package-lock; reinstalled
-	@# only when the lock is newer than what npm last installed.
-	@if [ ! -f $(VALIDATOR)/node_modules/.package-lock.json ] || \
-	    [ $(VALIDATOR)/package-lock.json -nt $(VALIDATOR)/node_modules/.package-lock.json ]; then \
-	  npm ci --prefix $(VALIDATOR) --no-audit --no-fund --loglevel=error >/dev/null; \
-	fi
+	@for dir in $(NPM_DIRS); do \
+	  if [ ! -f $$dir/node_modules/.package-lock.json ] || \
+	      [ $$dir/package-lock.json -nt $$dir/node_modules/.package-lock.json ]; then \
+	    PUPPETEER_SKIP_DOWNLOAD=1 npm ci --prefix $$dir --no-audit --no-fund --loglevel=error >/dev/null || exit 1; \
+	  fi; \
+	done
 
 configure: deps
 	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null

@@ -30,6 +30,10 @@ case "$build_dir" in /*) ;; *) build_dir="$root/$build_dir" ;; esac
 stage="${stage:-$build_dir/stage}"
 prefix=/usr/local
 
+# The server embeds the page bundle and the API document, built by node from server/page.
+if [[ ! -f "$root/server/page/node_modules/.package-lock.json" ]]; then
+  npm ci --prefix "$root/server/page" --no-audit --no-fund --loglevel=error >/dev/null
+fi
 if [[ ! -f "$build_dir/CMakeCache.txt" ]]; then
   cmake -S "$root" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release \
     -DBLUEDART_BUILD_TESTS=OFF -DBLUEDART_BUILD_BENCHMARKS=OFF \

@@ -9,6 +9,7 @@ packages=(
   nlohmann-json3-dev libcpp-httplib-dev libtinygltf-dev libdraco-dev
   clang libclang-rt-14-dev nodejs npm
   redis-server libhiredis-dev
+  chromium
 )
 
 missing=()

@@ -9,7 +9,7 @@ build=${BLUEDART_SANITIZE_BUILD:-build-sanitize}
 
 # -O1: much quicker to compile than -O2 and still fast enough for the sweeps.
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS="-O1 -g" \
-  -DBLUEDART_SANITIZE=ON -DBLUEDART_BUILD_BENCHMARKS=OFF >/dev/null
+  -DBLUEDART_SANITIZE=ON -DBLUEDART_BUILD_BENCHMARKS=OFF -DBLUEDART_WEB_TESTS=OFF >/dev/null
 
 # Every test executable of the io and wire-format code (names containing io, gltf, draco or
 # proto as a word: everything that parses untrusted bytes), the HTTP service's request

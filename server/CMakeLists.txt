@@ -12,6 +12,23 @@ target_compile_features(bluedart_spectrum_wire PUBLIC cxx_std_23)
 target_compile_options(bluedart_spectrum_wire PRIVATE -Wall -Wextra)
 target_link_libraries(bluedart_spectrum_wire PUBLIC bluedart::core bluedart::proto)
 
+# The page (server/page/src, bundled with three.js by esbuild) and proto/openapi.yaml as JSON,
+# generated into one C++ source at build time (server/page/build.mjs; needs `npm ci` in
+# server/page, which `make deps` runs), so the binary serves them with nothing read at run time.
+find_program(NODE_EXECUTABLE NAMES node nodejs REQUIRED)
+set(BLUEDART_EMBEDDED_FILES ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp)
+add_custom_command(
+  OUTPUT ${BLUEDART_EMBEDDED_FILES} ${CMAKE_CURRENT_BINARY_DIR}/openapi.json
+  COMMAND ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/page/build.mjs
+          --openapi ${PROJECT_SOURCE_DIR}/proto/openapi.yaml
+          --out ${BLUEDART_EMBEDDED_FILES} --depfile ${BLUEDART_EMBEDDED_FILES}.d
+          --json-out ${CMAKE_CURRENT_BINARY_DIR}/openapi.json
+  DEPENDS page/build.mjs page/package-lock.json page/src/index.html page/src/app.css
+          page/src/app.js ${PROJECT_SOURCE_DIR}/proto/openapi.yaml
+  DEPFILE ${BLUEDART_EMBEDDED_FILES}.d
+  COMMENT "Bundling the page and converting proto/openapi.yaml (server/page/build.mjs)"
+  VERBATIM)
+
 add_library(bluedart_server
   src/auth.cpp
   src/config.cpp
@@ -20,6 +37,8 @@ add_library(bluedart_server
   src/engine.cpp
   src/job_store.cpp
   src/metrics.cpp
+  src/page_assets.cpp
+  ${BLUEDART_EMBEDDED_FILES}
   src/run.cpp
   src/service.cpp
   src/translate.cpp

@@ -2,17 +2,29 @@
 
 # bluedart_add_test(NAME SOURCES... LIBS...): one GoogleTest executable, discovered by CTest.
 function(bluedart_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;PROPERTIES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/support)
   target_compile_definitions(${name} PRIVATE
     BLUEDART_SHARED_DATA_DIR="${BLUEDART_SHARED_DATA_DIR}")
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ${ARG_PROPERTIES})
 endfunction()
+
+# Answers the service tests receive are logged here (tests/server/answer_log.h) and checked
+# against proto/openapi.yaml afterwards (tests/web: openapi_answers).
+set(BLUEDART_ANSWER_LOG_DIR ${CMAKE_BINARY_DIR}/tests/answer_log)
+if(BLUEDART_WEB_TESTS)
+  set(BLUEDART_ANSWER_LOG_PROPERTIES
+    ENVIRONMENT BLUEDART_ANSWER_LOG_DIR=${BLUEDART_ANSWER_LOG_DIR}
+    FIXTURES_REQUIRED answer_log_reset FIXTURES_SETUP answer_log)
+endif()
 
 add_subdirectory(core)
 add_subdirectory(fuzz)
 add_subdirectory(proto)
 add_subdirectory(server)
 add_subdirectory(client)
+if(BLUEDART_WEB_TESTS)
+  add_subdirectory(web)
+endif()

@@ -76,6 +76,12 @@ struct Client::Impl {
     http.set_keep_alive(true);
     http.set_tcp_nodelay(true);
     if (!options.bearer_token.empty()) http.set_bearer_token_auth(options.bearer_token.c_str());
+    if (options.on_answer) {
+      http.set_logger([observe = options.on_answer](const httplib::Request& req,
+                                                    const httplib::Response& res) {
+        observe(req.method, req.path, res.status, res.get_header_value("Content-Type"), res.body);
+      });
+    }
   }
 
   // A transport failure, or an API/protocol failure for a non-2xx answer; nullopt when the

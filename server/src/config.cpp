@@ -414,7 +414,7 @@ std::string usage_text() {
       "usage: bluedart-server [--host ADDRESS] [--port N] [options]\n"
       "       bluedart-server --healthcheck [--host ADDRESS] [--port N]\n"
       "       bluedart-server --version | --help\n\n"
-      "Serves the bluedart sampling API (see proto/API.md). Every option can also be set by\n"
+      "Serves the bluedart sampling API (see proto/openapi.yaml, served at /openapi.json). Every option can also be set by\n"
       "its environment variable; flags win. Sizes take k/M/G; durations ms/s/m/h.\n\n";
   const ServerConfig defaults;
   for (const Setting& setting : settings()) {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bluedart/core/io/mesh_io.h"
+#include "bluedart/core/io/spectrum_svg.h"
 #include "bluedart/core/sampler.h"
 #include "bluedart/core/spectrum.h"
 #include "bluedart/server/spectrum_wire.h"
@@ -95,6 +96,11 @@ core::Result<JobOutput> run_job(const DecodedInput& input, const proto::SampleOp
     auto spectrum = core::analyze(input.mesh, runs, spectrum_options);
     if (!spectrum) return std::unexpected(spectrum.error());
     output.spectrum_json = proto::to_text(proto::to_json(to_wire(*spectrum)));
+    // The figure `bluedart sample --spectrum K --svg` draws, titled as the CLI titles it.
+    core::io::SpectrumSvgOptions svg;
+    svg.title = input.format + " upload, " + std::to_string(output.points.size()) +
+                " samples, " + std::to_string(options.runs) + " run(s)";
+    output.spectrum_svg = core::io::render_spectrum_svg(*spectrum, svg);
     const double rho = spectrum->average.stats.rho;
     if (std::isfinite(rho)) output.summary.rho = rho;
     output.timings.spectrum_ms = ms_since(start);

@@ -10,6 +10,7 @@ std::size_t JobOutput::memory_bytes() const {
                                 sizeof(float) + sizeof(std::uint32_t);
   std::size_t bytes = sizeof(JobOutput) + points.size() * per_point + encoded.size();
   if (spectrum_json) bytes += spectrum_json->size();
+  if (spectrum_svg) bytes += spectrum_svg->size();
   for (const auto& [key, value] : metadata) bytes += key.size() + value.size();
   return bytes;
 }

@@ -18,6 +18,7 @@
 #include "embedded_store.h"
 #include "job_store.h"
 #include "metrics.h"
+#include "page_assets.h"
 #include "translate.h"
 
 namespace bluedart::server {
@@ -25,8 +26,12 @@ namespace {
 
 using detail::Clock;
 
-// Route table: the single source of what is registered and what API.md documents.
-enum class RouteId { kSubmit, kStatus, kPoints, kSpectrum, kCancel, kHealth, kReady, kMetrics };
+// Route table: the single source of what is registered; proto/openapi.yaml documents exactly
+// these (server_openapi_doc_test).
+enum class RouteId {
+  kSubmit, kStatus, kPoints, kSpectrum, kSpectrumSvg, kCancel, kHealth, kReady, kMetrics,
+  kPage, kPageAsset, kOpenApi,
+};
 
 struct RouteEntry {
   RouteId id;
@@ -40,10 +45,15 @@ const std::vector<RouteEntry>& route_entries() {
       {RouteId::kStatus, {"GET", "/v1/jobs/{id}"}, R"(/v1/jobs/([^/]+))"},
       {RouteId::kPoints, {"GET", "/v1/jobs/{id}/points"}, R"(/v1/jobs/([^/]+)/points)"},
       {RouteId::kSpectrum, {"GET", "/v1/jobs/{id}/spectrum"}, R"(/v1/jobs/([^/]+)/spectrum)"},
+      {RouteId::kSpectrumSvg, {"GET", "/v1/jobs/{id}/spectrum.svg"},
+       R"(/v1/jobs/([^/]+)/spectrum\.svg)"},
       {RouteId::kCancel, {"DELETE", "/v1/jobs/{id}"}, R"(/v1/jobs/([^/]+))"},
       {RouteId::kHealth, {"GET", "/healthz"}, R"(/healthz)"},
       {RouteId::kReady, {"GET", "/readyz"}, R"(/readyz)"},
       {RouteId::kMetrics, {"GET", "/metrics"}, R"(/metrics)"},
+      {RouteId::kPage, {"GET", "/"}, R"(/)"},
+      {RouteId::kPageAsset, {"GET", "/assets/{name}"}, R"(/assets/([^/]+))"},
+      {RouteId::kOpenApi, {"GET", "/openapi.json"}, R"(/openapi\.json)"},
   };
   return kEntries;
 }
@@ -103,6 +113,20 @@ void answer_and_close(httplib::Response& res) {
         if (offset < body->size()) sink.write(body->data() + offset, std::min(length, body->size() - offset));
         return false;
       });
+}
+
+// GET / and the page's files, built into the binary (page_assets.h).
+void serve_embedded(const httplib::Request& req, httplib::Response& res) {
+  const auto file = detail::find_embedded_file(req.path);
+  if (!file) {
+    return send_error(res, 404, proto::error_code::kNotFound,
+                      "no page file '" + req.path + "' (the page has /assets/app.js and /assets/app.css)");
+  }
+  res.status = 200;
+  res.set_header("Content-Security-Policy", std::string(detail::kPageSecurityPolicy));
+  res.set_header("X-Content-Type-Options", "nosniff");
+  res.set_header("Cache-Control", "no-cache");
+  res.set_content(file->bytes.data(), file->bytes.size(), std::string(file->media_type));
 }
 
 std::string default_message(int status) {
@@ -165,7 +189,9 @@ struct Service::Impl {
                        const httplib::ContentReader& reader);
   void status(const std::string& id, const httplib::Request& req, httplib::Response& res);
   void points(const std::string& id, const httplib::Request& req, httplib::Response& res);
-  void spectrum(const std::string& id, const httplib::Request& req, httplib::Response& res);
+  // The spectrum document, or (as_svg) the CLI's SVG figure of it.
+  void spectrum(const std::string& id, const httplib::Request& req, httplib::Response& res,
+                bool as_svg);
   void cancel(const std::string& id, httplib::Response& res);
   void ready(httplib::Response& res);
   // Bearer token check of /v1/ (and /metrics with --auth-metrics); true when it answered 401.
@@ -468,7 +494,8 @@ void Service::Impl::handle(RouteId id, const httplib::Request& req, httplib::Res
     case RouteId::kSubmit: return submit(req, req.body, res);
     case RouteId::kStatus: return status(job_id, req, res);
     case RouteId::kPoints: return points(job_id, req, res);
-    case RouteId::kSpectrum: return spectrum(job_id, req, res);
+    case RouteId::kSpectrum: return spectrum(job_id, req, res, false);
+    case RouteId::kSpectrumSvg: return spectrum(job_id, req, res, true);
     case RouteId::kCancel: return cancel(job_id, res);
     case RouteId::kHealth: return send_json(res, 200, {{"status", "ok"}});
     case RouteId::kReady: return ready(res);
@@ -476,6 +503,9 @@ void Service::Impl::handle(RouteId id, const httplib::Request& req, httplib::Res
       res.status = 200;
       res.set_content(metrics.render(gauges()), "text/plain; version=0.0.4");
       return;
+    case RouteId::kPage:
+    case RouteId::kPageAsset:
+    case RouteId::kOpenApi: return serve_embedded(req, res);
   }
 }
 
@@ -697,7 +727,7 @@ void Service::Impl::points(const std::string& id, const httplib::Request& req,
 }
 
 void Service::Impl::spectrum(const std::string& id, const httplib::Request& req,
-                             httplib::Response& res) {
+                             httplib::Response& res, bool as_svg) {
   if (!req.params.empty()) {
     return send_error(res, 400, proto::error_code::kInvalidArgument,
                       "parameter '" + req.params.begin()->first + "': unknown (none accepted)");
@@ -711,7 +741,13 @@ void Service::Impl::spectrum(const std::string& id, const httplib::Request& req,
                       "job " + id + " was submitted without spectrum=true; no spectrum computed");
   }
   res.status = 200;
-  res.set_content(*output->spectrum_json, "application/json");
+  if (!as_svg) return res.set_content(*output->spectrum_json, "application/json");
+  if (!output->spectrum_svg) {
+    return send_error(res, 404, proto::error_code::kNotFound,
+                      "job " + id + " kept no spectrum figure (its engine renders none)");
+  }
+  res.set_header("Content-Security-Policy", std::string(detail::kSvgSecurityPolicy));
+  res.set_content(*output->spectrum_svg, "image/svg+xml");
 }
 
 void Service::Impl::cancel(const std::string& id, httplib::Response& res) {

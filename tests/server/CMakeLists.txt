@@ -3,27 +3,28 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 bluedart_add_test(server_config_test SOURCES config_test.cpp LIBS bluedart::server)
 bluedart_add_test(server_service_test SOURCES service_test.cpp
-  LIBS bluedart::server bluedart::client PkgConfig::HTTPLIB)
+  LIBS bluedart::server bluedart::client PkgConfig::HTTPLIB
+  PROPERTIES ${BLUEDART_ANSWER_LOG_PROPERTIES})
 find_package(draco REQUIRED)  # the end-to-end test encodes its own crafted Draco upload
 bluedart_add_test(server_end_to_end_test SOURCES end_to_end_test.cpp
-  LIBS bluedart::server bluedart::client draco::draco_static)
+  LIBS bluedart::server bluedart::client draco::draco_static
+  PROPERTIES ${BLUEDART_ANSWER_LOG_PROPERTIES})
 bluedart_add_test(server_process_test SOURCES drain_process_test.cpp
-  LIBS bluedart::client bluedart::core)
+  LIBS bluedart::client bluedart::core PROPERTIES ${BLUEDART_ANSWER_LOG_PROPERTIES})
 target_compile_definitions(server_process_test PRIVATE
   BLUEDART_SERVER_BINARY="$<TARGET_FILE:bluedart-server>"
   BLUEDART_CLI_BINARY="$<TARGET_FILE:bluedart>")
 add_dependencies(server_process_test bluedart-server bluedart)
-bluedart_add_test(server_api_doc_test SOURCES api_doc_test.cpp
-  LIBS bluedart::server bluedart::client)
-target_compile_definitions(server_api_doc_test PRIVATE
-  BLUEDART_API_DOC="${PROJECT_SOURCE_DIR}/proto/API.md")
+bluedart_add_test(server_openapi_doc_test SOURCES openapi_doc_test.cpp
+  LIBS bluedart::server bluedart::client PkgConfig::HTTPLIB
+  PROPERTIES ${BLUEDART_ANSWER_LOG_PROPERTIES})
 bluedart_add_test(server_spectrum_wire_test SOURCES spectrum_wire_test.cpp LIBS bluedart::spectrum_wire)
 # The Redis store against a real redis-server the test starts (scripts/install-deps.sh installs it).
 bluedart_add_test(server_redis_test SOURCES redis_scale_test.cpp
   LIBS bluedart::server bluedart::client bluedart::core)
 target_compile_definitions(server_redis_test PRIVATE
   BLUEDART_SERVER_BINARY="$<TARGET_FILE:bluedart-server>"
-  BLUEDART_API_DOC="${PROJECT_SOURCE_DIR}/proto/API.md")
+  BLUEDART_API_DOC="${PROJECT_SOURCE_DIR}/proto/openapi.yaml")
 add_dependencies(server_redis_test bluedart-server)
 bluedart_add_test(server_auth_test SOURCES auth_test.cpp
   LIBS bluedart::server bluedart::client PkgConfig::HTTPLIB)

@@ -20,6 +20,7 @@
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/shapes.h"
 #include "bluedart/proto/job.h"
+#include "answer_log.h"
 
 namespace bluedart::server {
 namespace {
@@ -102,8 +103,7 @@ TEST(ServerProcess, SigtermMidJobDrainsAndExitsZero) {
   ASSERT_GT(child.pid, 0);
   const auto port = read_port(child);
   ASSERT_TRUE(port.has_value()) << "the server did not report its port";
-  client::ClientOptions options;
-  options.server_url = "http://127.0.0.1:" + std::to_string(*port);
+  client::ClientOptions options = testing::recorded_client_options(*port);
   client::Client client(options);
 
   proto::SampleOptions job_options;

@@ -18,6 +18,7 @@
 #include "bluedart/core/shapes.h"
 #include "bluedart/core/spectrum.h"
 #include "bluedart/server/service.h"
+#include "answer_log.h"
 #include "crafted_draco.h"
 #include "utf8_checks.h"
 #include "test_data.h"
@@ -88,9 +89,7 @@ class EndToEndTest : public ::testing::Test {
     if (service_) service_->stop();
   }
   client::Client make_client() const {
-    client::ClientOptions options;
-    options.server_url = "http://127.0.0.1:" + std::to_string(service_->port());
-    return client::Client(options);
+    return client::Client(testing::recorded_client_options(service_->port()));
   }
 
   // Submits, waits, fetches as PLY and decodes.

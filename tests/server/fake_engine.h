@@ -11,6 +11,10 @@
 #include <string>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
+#include "bluedart/proto/error.h"
+#include "bluedart/proto/spectrum.h"
 #include "bluedart/server/engine.h"
 
 namespace bluedart::testing {
@@ -50,6 +54,14 @@ inline std::string fake_points(const proto::SampleOptions& options, proto::Point
                      std::to_string(options.samples) + ":" + std::to_string(options.seed) + ":";
   text.resize(std::max(size, text.size()), '.');
   return text;
+}
+
+
+/// The fake engine's spectrum document: empty, but of the documented shape.
+inline std::string fake_spectrum_json() { return proto::to_text(proto::to_json(proto::Spectrum{})); }
+/// The fake engine's spectrum figure.
+inline std::string fake_spectrum_svg() {
+  return R"(<svg xmlns="http://www.w3.org/2000/svg" width="10" height="10"><text>fake</text></svg>)";
 }
 
 inline server::Engine fake_engine(FakeControl& control) {
@@ -111,7 +123,10 @@ inline server::Engine fake_engine(FakeControl& control) {
     output.summary.points_bytes = output.encoded.size();
     output.summary.has_spectrum = options.spectrum;
     output.points.positions.resize(1);
-    if (options.spectrum) output.spectrum_json = R"({"fake": true})";
+    if (options.spectrum) {
+      output.spectrum_json = fake_spectrum_json();
+      output.spectrum_svg = fake_spectrum_svg();
+    }
     return output;
   };
   engine.encode = [&control](const server::JobOutput& output,

@@ -10,7 +10,36 @@
 
 #include <string>
 
+#include "answer_log.h"
+
 namespace bluedart::testing {
+
+/// Records the first answer of a raw exchange (answer_log.h): method and path from the
+/// request line, Content-Type and the body by its Content-Length.
+inline void record_raw(const std::string& request, const std::string& text) {
+  const auto method_end = request.find(' ');
+  const auto path_end = request.find(' ', method_end + 1);
+  const auto headers_end = text.find("\r\n\r\n");
+  if (method_end == std::string::npos || path_end == std::string::npos ||
+      headers_end == std::string::npos) {
+    return;
+  }
+  const std::string headers = text.substr(0, headers_end);
+  const auto header = [&](const std::string& name) {
+    const auto at = headers.find("\r\n" + name + ": ");
+    if (at == std::string::npos) return std::string();
+    const auto from = at + 4 + name.size();
+    return headers.substr(from, headers.find("\r\n", from) - from);
+  };
+  const int status = std::stoi(text.substr(9, 3));
+  if (status < 200) return;  // "100 Continue": the final answer follows
+  const std::string length = header("Content-Length");
+  const std::size_t body_length = length.empty() ? 0 : std::stoul(length);
+  record_answer(request.substr(0, method_end),
+                request.substr(method_end + 1, path_end - method_end - 1),
+                status, header("Content-Type"),
+                std::string_view(text).substr(headers_end + 4, body_length));
+}
 
 /// Status code and the whole raw answer.
 struct RawAnswer {
@@ -61,6 +90,7 @@ inline RawAnswer raw_exchange(int port, const std::string& request, int timeout_
   ::close(fd);
   if (answer.text.rfind("HTTP/1.1 ", 0) == 0 && answer.text.size() >= 12) {
     answer.status = std::stoi(answer.text.substr(9, 3));
+    record_raw(request, answer.text);
   }
   return answer;
 }

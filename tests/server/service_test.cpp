@@ -48,6 +48,7 @@ class ServiceTest : public ::testing::Test {
     client::ClientOptions options;
     options.server_url = url();
     options.read_timeout = std::chrono::seconds(10);
+    options.on_answer = testing::record_answer;
     return client::Client(options);
   }
 
@@ -88,6 +89,7 @@ TEST_F(ServiceTest, HealthReadyAndMetricsAnswer) {
 TEST_F(ServiceTest, SubmitAnswers202WithLocationThenSucceeds) {
   start();
   httplib::Client http(url());
+  testing::record_answers_of(http);
   const auto answer = http.Post("/v1/jobs?samples=321&seed=9", "mesh", "application/octet-stream");
   ASSERT_TRUE(answer);
   EXPECT_EQ(answer->status, 202);
@@ -158,6 +160,7 @@ TEST_F(ServiceTest, StatusLongPollReturnsWhenTheJobFinishes) {
   EXPECT_EQ(status->state, proto::JobState::kSucceeded);
 
   httplib::Client http(url());
+  testing::record_answers_of(http);
   for (const char* query : {"?wait_ms=abc", "?wait_ms=30001", "?other=1"}) {
     const auto answer = http.Get(("/v1/jobs/" + job.id + query).c_str());
     ASSERT_TRUE(answer);
@@ -168,6 +171,7 @@ TEST_F(ServiceTest, StatusLongPollReturnsWhenTheJobFinishes) {
 TEST_F(ServiceTest, BadOptionIs400NamingTheField) {
   start();
   httplib::Client http(url());
+  testing::record_answers_of(http);
   for (const char* query : {"samples=abc", "runs=0", "colour=blue", "exact=maybe", "format=obj"}) {
     const auto answer = http.Post((std::string("/v1/jobs?") + query).c_str(), "mesh", "text/plain");
     ASSERT_TRUE(answer);
@@ -530,7 +534,62 @@ TEST_F(ServiceTest, SpectrumOnlyWhenAsked) {
   ASSERT_EQ(client.wait(with.id)->state, proto::JobState::kSucceeded);
   const auto text = client.fetch_spectrum_json(with.id);
   ASSERT_TRUE(text.has_value());
-  EXPECT_EQ(*text, R"({"fake": true})");
+  EXPECT_EQ(*text, testing::fake_spectrum_json());
+}
+
+TEST_F(ServiceTest, SpectrumSvgOnlyWhenAsked) {
+  start();
+  client::Client client = make_client();
+  const auto plain = submit_ok(client);
+  proto::SampleOptions options;
+  options.spectrum = true;
+  const auto with = submit_ok(client, options);
+  ASSERT_EQ(client.wait(plain.id)->state, proto::JobState::kSucceeded);
+  ASSERT_EQ(client.wait(with.id)->state, proto::JobState::kSucceeded);
+  httplib::Client http(url());
+  testing::record_answers_of(http);
+  const auto none = http.Get(("/v1/jobs/" + plain.id + "/spectrum.svg").c_str());
+  ASSERT_TRUE(none);
+  EXPECT_EQ(none->status, 404);
+  EXPECT_NE(none->body.find("spectrum=true"), std::string::npos) << none->body;
+  const auto svg = http.Get(("/v1/jobs/" + with.id + "/spectrum.svg").c_str());
+  ASSERT_TRUE(svg);
+  EXPECT_EQ(svg->status, 200);
+  EXPECT_EQ(svg->get_header_value("Content-Type"), "image/svg+xml");
+  EXPECT_EQ(svg->body, testing::fake_spectrum_svg());
+  EXPECT_NE(svg->get_header_value("Content-Security-Policy").find("default-src 'none'"),
+            std::string::npos);
+  const auto unknown = http.Get("/v1/jobs/00000000000000000000000000000000/spectrum.svg");
+  ASSERT_TRUE(unknown);
+  EXPECT_EQ(unknown->status, 404);
+}
+
+TEST_F(ServiceTest, PageFilesAreBuiltInWithAPolicyThatAllowsNothingElsewhere) {
+  start();
+  httplib::Client http(url());
+  testing::record_answers_of(http);
+  for (const auto& [path, type] : {std::pair{"/", "text/html"}, {"/assets/app.js", "text/javascript"},
+                                   {"/assets/app.css", "text/css"}, {"/openapi.json", "application/json"}}) {
+    const auto answer = http.Get(path);
+    ASSERT_TRUE(answer) << path;
+    EXPECT_EQ(answer->status, 200) << path;
+    EXPECT_TRUE(answer->get_header_value("Content-Type").starts_with(type)) << path;
+    EXPECT_GT(answer->body.size(), 100u) << path;
+    const std::string policy = answer->get_header_value("Content-Security-Policy");
+    EXPECT_NE(policy.find("default-src 'none'"), std::string::npos) << path;
+    EXPECT_NE(policy.find("script-src 'self'"), std::string::npos) << path;
+    EXPECT_EQ(policy.find("http"), std::string::npos) << "no other origin allowed: " << policy;
+  }
+  const auto page = http.Get("/");
+  ASSERT_TRUE(page);
+  EXPECT_NE(page->body.find("/assets/app.js"), std::string::npos);
+  EXPECT_EQ(page->body.find("<script>"), std::string::npos) << "no inline script";
+  const auto missing = http.Get("/assets/app.map");
+  ASSERT_TRUE(missing);
+  EXPECT_EQ(missing->status, 404);
+  const auto post = http.Post("/", "x", "text/plain");
+  ASSERT_TRUE(post);
+  EXPECT_EQ(post->status, 405);
 }
 
 TEST_F(ServiceTest, DrainRefusesNewJobsButFinishesQueuedAndRunningOnes) {

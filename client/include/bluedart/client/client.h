@@ -1,5 +1,5 @@
 #pragma once
-/// \file C++ client of the bluedart sampling API (proto/API.md): submit a mesh, follow the job,
+/// \file C++ client of the bluedart sampling API (proto/openapi.yaml): submit a mesh, follow the job,
 /// fetch points and spectrum, cancel. Every call returns either the decoded success value or a
 /// Failure that keeps transport failures (nothing usable came back), API errors (the server's
 /// decoded `{"error":{...}}` with its HTTP status) and protocol errors (an answer we cannot
@@ -29,6 +29,12 @@ struct ClientOptions {
   std::chrono::milliseconds read_timeout{60000};    ///< waiting for an answer, per request
   /// Sent as "Authorization: Bearer <token>" on every request; empty: no header.
   std::string bearer_token;
+  /// Called with every answer received: method, request path (with its query), status,
+  /// Content-Type and body. Empty: none. (The tests record the JSON bodies with it and check
+  /// them against proto/openapi.yaml.)
+  std::function<void(std::string_view method, std::string_view path, int status,
+                     std::string_view content_type, std::string_view body)>
+      on_answer;
 };
 
 /// The token of a token file: its first line that is neither blank nor a '#' comment, without

@@ -11,8 +11,8 @@
 
 namespace bluedart::proto {
 
-/// Stable error codes of the wire contract (the `code` field). Each is documented in API.md with
-/// the HTTP status that carries it.
+/// Stable error codes of the wire contract (the `code` field). Each is documented in
+/// proto/openapi.yaml (schema ErrorCode) with the HTTP status that carries it.
 namespace error_code {
 inline constexpr std::string_view kInvalidArgument = "invalid_argument";  ///< 400: an option
 inline constexpr std::string_view kNotFound = "not_found";                ///< 404

@@ -43,6 +43,7 @@ struct JobOutput {
   std::string encoded;                 ///< the points in `format`
   proto::ResultSummary summary;
   std::optional<std::string> spectrum_json;  ///< spectrum document, when asked
+  std::optional<std::string> spectrum_svg;   ///< its SVG figure (render_spectrum_svg), when asked
   proto::JobTimings timings;           ///< sample/spectrum/encode parts
 
   /// Approximate bytes held (for the result memory budget).

@@ -1,5 +1,5 @@
 #pragma once
-/// \file The sampling service: the HTTP API of proto/API.md on cpp-httplib, a bounded job queue
+/// \file The sampling service: the HTTP API of proto/openapi.yaml on cpp-httplib, a bounded job queue
 /// and a worker pool, result retention, limits, metrics, access log and drain. Sampling never
 /// runs on an HTTP thread.
 
@@ -21,8 +21,8 @@ struct Route {
   std::string path;
 };
 
-/// Every endpoint the service registers, in API.md order (the API document is checked
-/// against this table by a test).
+/// Every endpoint the service registers; proto/openapi.yaml documents exactly these (checked
+/// by server_openapi_doc_test).
 const std::vector<Route>& routes();
 
 /// Receives one access-log line (a JSON object, no newline). Default: stdout.

@@ -1,0 +1,813 @@
+openapi: 3.1.0
+info:
+  title: bluedart sampling API
+  version: "1"
+  summary: Blue-noise resampling of triangle meshes, with sharp features kept.
+  description: |
+    The HTTP contract of `bluedart-server`, the one source of it: the server serves this
+    document at `GET /openapi.json` (converted from `proto/openapi.yaml` at build time), and the
+    tests check that its paths are exactly the server's routes, that it passes `redocly lint`,
+    and that every JSON body the service tests receive matches its schema here. The C++ types of
+    the documents are in `proto/include/bluedart/proto/`; the C++ client is
+    `client/include/bluedart/client/client.h`.
+
+    Conventions:
+
+    - Bodies the server sends are JSON (`application/json`), except points (binary),
+      `spectrum.svg` (SVG), `/metrics` (Prometheus text) and the page (HTML, JavaScript, CSS).
+    - Job ids are 32 lower-case hex digits, random: knowing one does not reveal others.
+    - Sampling runs on a worker pool, never on an HTTP thread. A job goes
+      `queued -> running -> succeeded | failed | cancelled` (a queued job can be cancelled
+      directly).
+    - Finished jobs are kept for the result time to live (`--result-ttl`, default 15 min) and
+      within the result memory budget (`--result-memory`, default 1 GiB; the oldest results
+      expire first). An expired job answers `410` on every endpoint; an id that never existed
+      answers `404`.
+    - `POST /v1/jobs` takes its body with a `Content-Length` or chunked. Other transfer codings,
+      any `Content-Encoding` (415), a `POST /v1/jobs` with neither (411) and a `Content-Length`
+      over `--max-body` (413) are refused before the body is read; every such refusal carries
+      `Connection: close` and the server closes the connection after it. A chunked body over
+      the limit is read to its end and answered 413.
+    - Only `POST /v1/jobs` takes a body; a body on any other request is refused (`400`, or `413`
+      over the limit). A known path with another method answers `405` with `Allow`.
+    - With `--auth-token-file`, every `/v1/` request needs `Authorization: Bearer <token>`
+      (security scheme `bearerAuth`); `/healthz`, `/readyz`, the page and this document stay
+      open, `/metrics` too unless `--auth-metrics true`.
+    - With `--redis`, jobs live in Redis and every API node answers for every job; a worker
+      node (`--role worker`) serves only `/healthz`, `/readyz` and `/metrics` and answers `404`
+      on `/v1/` (see `docs/scale-out.md`). Redis out of reach: `503` `unavailable` with
+      `Retry-After`.
+    - Shutdown: SIGTERM drains. `/readyz` and `POST /v1/jobs` answer 503 at once; queued and
+      running jobs finish; results stay readable for `--drain-grace` (default 10 s), then the
+      process exits 0. A second signal stops at once (exit 1). A `--role worker` node finishes
+      and acknowledges its running job, takes no new one and exits 0 without the grace. SIGHUP
+      reloads `--auth-token-file` (a file that cannot be read or holds no token keeps the
+      previous tokens, and says so on stderr).
+    - Access log: one JSON object per request on stdout (`--access-log false` turns it off),
+      e.g. `{"time":"2026-12-14T02:57:32.747Z","remote":"127.0.0.1","method":"POST",
+      "path":"/v1/jobs","status":202,"bytes_in":174540,"bytes_out":365,"duration_ms":2.57}`.
+  license:
+    name: Proprietary
+    identifier: LicenseRef-bluedart
+security:
+  - {}
+servers:
+  - url: http://127.0.0.1:8080
+    description: a local bluedart-server (default port)
+tags:
+  - name: jobs
+    description: Submit a mesh, follow the job, fetch points and spectrum.
+  - name: operations
+    description: Health, readiness and metrics for load balancers and Prometheus.
+  - name: page
+    description: The browser page and this document.
+paths:
+  /v1/jobs:
+    post:
+      tags: [jobs]
+      operationId: submitJob
+      security:
+        - {}
+        - bearerAuth: []
+      summary: Submit a mesh for sampling
+      description: |
+        The body is the mesh file itself, as raw bytes: binary glTF (`.glb`), glTF JSON with
+        embedded buffers (`.gltf`, data URIs only), Draco (`.drc`), OBJ, PLY or OFF. The format
+        is sniffed from the bytes; `Content-Type` is not trusted (curl's default
+        `application/x-www-form-urlencoded` is fine: the body is never parsed as a form). A
+        `multipart/form-data` body (`curl -F mesh=@file.glb`) is accepted too: its first part is
+        the mesh, later parts are ignored. The body is decoded at once, so a file that cannot be
+        read is answered here (415/422) rather than as a failed job. Draco data is decoded in a
+        child process limited to 1 s of CPU time plus 8 s per MB of body; a stream over that is
+        answered 422 `limit_exceeded`.
+      parameters:
+        - name: samples
+          in: query
+          description: Number of points wanted; at most `--max-samples` (default 1000000, else 422).
+          schema: {type: integer, minimum: 1, maximum: 10000000, default: 1000}
+        - name: seed
+          in: query
+          description: Random seed. Same mesh, options and seed give the same points, as in local mode.
+          schema: {type: integer, minimum: 0, maximum: 18446744073709551615, default: 1}
+        - name: features
+          in: query
+          description: Keep corners and sharp edges (feature classification).
+          schema: {$ref: "#/components/schemas/QueryBoolean", default: "true"}
+        - name: adaptive
+          in: query
+          description: Curvature-adaptive radius (paper eq. 4); `false` is uniform.
+          schema: {$ref: "#/components/schemas/QueryBoolean", default: "true"}
+        - name: exact
+          in: query
+          description: Exactly `samples` points (default within 1 %).
+          schema: {$ref: "#/components/schemas/QueryBoolean", default: "false"}
+        - name: unfolded
+          in: query
+          description: Geodesics with unfolded edges across M_sub's faces (closer to true geodesics, about 1.5x the time).
+          schema: {$ref: "#/components/schemas/QueryBoolean", default: "false"}
+        - name: spectrum
+          in: query
+          description: Also compute the spectrum (`GET /v1/jobs/{id}/spectrum` and `spectrum.svg`).
+          schema: {$ref: "#/components/schemas/QueryBoolean", default: "false"}
+        - name: runs
+          in: query
+          description: Spectrum runs averaged (run k is sampled with seed + k).
+          schema: {type: integer, minimum: 1, maximum: 64, default: 8}
+        - name: format
+          in: query
+          description: Default encoding of `GET /v1/jobs/{id}/points`.
+          schema: {$ref: "#/components/schemas/PointFormat"}
+      requestBody:
+        required: true
+        description: The mesh file (or a multipart form whose first part is it).
+        content:
+          model/gltf-binary:
+            schema: {type: string, contentMediaType: model/gltf-binary}
+          model/gltf+json:
+            schema: {type: string}
+          application/octet-stream:
+            schema: {type: string, contentMediaType: application/octet-stream}
+          multipart/form-data:
+            schema:
+              type: object
+              properties:
+                mesh: {type: string, contentMediaType: application/octet-stream}
+      responses:
+        "202":
+          description: Accepted; the job status document.
+          headers:
+            Location:
+              description: The job's status resource, `/v1/jobs/{id}`.
+              schema: {type: string}
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/JobStatus"}
+              example:
+                id: 9f1c0c6b2f7e4d0a8b3e5d1c2a4f6e80
+                state: queued
+                stage: queued
+                progress: 0
+                options: {samples: 5000, seed: 7, features: true, adaptive: true, exact: false,
+                          unfolded: false, spectrum: false, runs: 8, format: glb}
+                timings: {queued_ms: 0.01, running_ms: 0, decode_ms: 3.2, sample_ms: 0,
+                          spectrum_ms: 0, encode_ms: 0}
+                result: null
+                error: null
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "411":
+          description: Neither `Content-Length` nor a chunked body, or another transfer coding.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/ErrorBody"}
+        "413": {$ref: "#/components/responses/PayloadTooLarge"}
+        "415":
+          description: Not a mesh format we read, or a `Content-Encoding`.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/ErrorBody"}
+        "422":
+          description: |
+            `bad_input`: the mesh cannot be read or sampled (truncated, malformed, no faces
+            left), and why. `limit_exceeded`: `samples` over `--max-samples`, the mesh over
+            `--max-faces`, or a Draco stream over its decode limits; the message gives the limit.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/ErrorBody"}
+              example: {error: {code: bad_input, message: "OBJ line 3: face index 7 is out of range (2 vertices)"}}
+        "429":
+          description: The job queue is full (`queue_full`).
+          headers:
+            Retry-After: {$ref: "#/components/headers/RetryAfter"}
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/ErrorBody"}
+        "500": {$ref: "#/components/responses/Internal"}
+        "503": {$ref: "#/components/responses/Draining"}
+  /v1/jobs/{id}:
+    parameters:
+      - $ref: "#/components/parameters/JobId"
+    get:
+      tags: [jobs]
+      operationId: getJob
+      security:
+        - {}
+        - bearerAuth: []
+      summary: The job status document
+      parameters:
+        - name: wait_ms
+          in: query
+          description: |
+            Long poll: hold the answer until the job is succeeded, failed or cancelled, or this
+            many ms pass. When too many requests already wait (half the HTTP threads), the
+            answer comes at once with `X-Bluedart-Wait: busy`.
+          schema: {type: integer, minimum: 0, maximum: 30000, default: 0}
+      responses:
+        "200":
+          description: The status document.
+          headers:
+            X-Bluedart-Wait:
+              description: "`busy` when the long poll was not granted."
+              schema: {type: string, enum: [busy]}
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/JobStatus"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "411": {$ref: "#/components/responses/LengthRequired"}
+        "413": {$ref: "#/components/responses/PayloadTooLarge"}
+        "415": {$ref: "#/components/responses/Unsupported"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "410": {$ref: "#/components/responses/Gone"}
+        "503": {$ref: "#/components/responses/Unavailable"}
+    delete:
+      tags: [jobs]
+      operationId: cancelJob
+      security:
+        - {}
+        - bearerAuth: []
+      summary: Cancel a job
+      description: |
+        A queued job is cancelled at once; a running one stops at its next progress check
+        (between pipeline steps and during dart throwing).
+      responses:
+        "200":
+          description: Cancelled; the status, now `cancelled`.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/JobStatus"}
+        "202":
+          description: Cancellation requested; the status, still `running` (poll until `cancelled`).
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/JobStatus"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "411": {$ref: "#/components/responses/LengthRequired"}
+        "413": {$ref: "#/components/responses/PayloadTooLarge"}
+        "415": {$ref: "#/components/responses/Unsupported"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "410": {$ref: "#/components/responses/Gone"}
+        "503": {$ref: "#/components/responses/Unavailable"}
+  /v1/jobs/{id}/points:
+    parameters:
+      - $ref: "#/components/parameters/JobId"
+    get:
+      tags: [jobs]
+      operationId: getPoints
+      security:
+        - {}
+        - bearerAuth: []
+      summary: The point set of a succeeded job
+      description: |
+        Encoded as the job's `format` or as `?format=`. `glb`: one POINTS primitive with
+        POSITION, NORMAL, `_CLASS` (0 smooth, 1 sharp, 2 corner) and `_RADIUS`, run parameters
+        in `extras`. `ply`: binary little-endian `x y z nx ny nz` float, `class` uchar, `radius`
+        float. `drc`: Draco point cloud.
+      parameters:
+        - name: format
+          in: query
+          description: Encoding wanted (default the job's `format`).
+          schema: {$ref: "#/components/schemas/PointFormat"}
+      responses:
+        "200":
+          description: The points.
+          headers:
+            Content-Disposition:
+              description: "`attachment; filename=\"{id}.{format}\"`"
+              schema: {type: string}
+          content:
+            model/gltf-binary:
+              schema: {type: string, contentMediaType: model/gltf-binary}
+            application/x-ply:
+              schema: {type: string, contentMediaType: application/x-ply}
+            application/x-draco:
+              schema: {type: string, contentMediaType: application/x-draco}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "411": {$ref: "#/components/responses/LengthRequired"}
+        "413": {$ref: "#/components/responses/PayloadTooLarge"}
+        "415": {$ref: "#/components/responses/Unsupported"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "410": {$ref: "#/components/responses/Gone"}
+        "503": {$ref: "#/components/responses/Unavailable"}
+  /v1/jobs/{id}/spectrum:
+    parameters:
+      - $ref: "#/components/parameters/JobId"
+    get:
+      tags: [jobs]
+      operationId: getSpectrum
+      security:
+        - {}
+        - bearerAuth: []
+      summary: The spectrum document of a job submitted with spectrum=true
+      description: |
+        Differential domain analysis (paper section 4) of `runs` point sets averaged. Run 0 is
+        the job's own points (seed `seed`); run k is sampled with seed `seed + k`, exactly as
+        `bluedart sample --spectrum K` does locally, and the document is the same JSON that
+        `bluedart analyze --json` writes (one mapping, `server/include/bluedart/server/spectrum_wire.h`).
+        Frequencies are in units of 1/d_max, d_max = sqrt(2|M| / (sqrt(3) n)). Takes no
+        parameter.
+      responses:
+        "200":
+          description: The spectrum document.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Spectrum"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "411": {$ref: "#/components/responses/LengthRequired"}
+        "413": {$ref: "#/components/responses/PayloadTooLarge"}
+        "415": {$ref: "#/components/responses/Unsupported"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "410": {$ref: "#/components/responses/Gone"}
+        "503": {$ref: "#/components/responses/Unavailable"}
+  /v1/jobs/{id}/spectrum.svg:
+    parameters:
+      - $ref: "#/components/parameters/JobId"
+    get:
+      tags: [jobs]
+      operationId: getSpectrumSvg
+      security:
+        - {}
+        - bearerAuth: []
+      summary: The spectrum as the CLI's SVG figure
+      description: |
+        The same three panels `bluedart sample --spectrum K --svg` writes (power spectrum, RAPS,
+        anisotropy), rendered by the same function from the same analysis. Takes no parameter.
+      responses:
+        "200":
+          description: The SVG document.
+          content:
+            image/svg+xml:
+              schema: {type: string}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "411": {$ref: "#/components/responses/LengthRequired"}
+        "413": {$ref: "#/components/responses/PayloadTooLarge"}
+        "415": {$ref: "#/components/responses/Unsupported"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "410": {$ref: "#/components/responses/Gone"}
+        "503": {$ref: "#/components/responses/Unavailable"}
+  /healthz:
+    get:
+      tags: [operations]
+      operationId: getHealth
+      summary: Liveness
+      description: "`200` while the process serves HTTP, draining included."
+      responses:
+        "200":
+          description: Alive.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Health"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "411": {$ref: "#/components/responses/LengthRequired"}
+        "413": {$ref: "#/components/responses/PayloadTooLarge"}
+        "415": {$ref: "#/components/responses/Unsupported"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+  /readyz:
+    get:
+      tags: [operations]
+      operationId: getReady
+      summary: Readiness
+      description: Load balancers should stop sending jobs on 503.
+      responses:
+        "200":
+          description: Ready for jobs.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Ready"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "411": {$ref: "#/components/responses/LengthRequired"}
+        "413": {$ref: "#/components/responses/PayloadTooLarge"}
+        "415": {$ref: "#/components/responses/Unsupported"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "503":
+          description: "`draining` after SIGTERM, `queue_full` while the job queue is full, or `unavailable` while Redis cannot be reached (`--redis`)."
+          headers:
+            Retry-After: {$ref: "#/components/headers/RetryAfter"}
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/ErrorBody"}
+  /metrics:
+    get:
+      tags: [operations]
+      operationId: getMetrics
+      security:
+        - {}
+        - bearerAuth: []
+      summary: Prometheus metrics
+      description: |
+        Prometheus text format 0.0.4. Series:
+
+        | series | type | meaning |
+        | --- | --- | --- |
+        | `bluedart_jobs{state}` | gauge | jobs held, by state (queued, running, succeeded, failed, cancelled); with `--redis`: queued is the cluster's queue, running this node's |
+        | `bluedart_jobs_accepted_total` | counter | jobs accepted (202) |
+        | `bluedart_jobs_rejected_total{status}` | counter | submissions refused, by HTTP status |
+        | `bluedart_jobs_finished_total{state}` | counter | jobs finished, by final state |
+        | `bluedart_queue_depth` | gauge | jobs waiting for a worker |
+        | `bluedart_queue_capacity` | gauge | queue capacity |
+        | `bluedart_running_jobs` | gauge | jobs running |
+        | `bluedart_workers` | gauge | worker threads |
+        | `bluedart_result_memory_bytes` | gauge | bytes held by kept results |
+        | `bluedart_draining` | gauge | 1 while draining |
+        | `bluedart_job_duration_seconds` | histogram | worker time of finished jobs |
+        | `bluedart_redis_up` | gauge | `--redis` only: 1 when the last ping of Redis succeeded |
+        | `bluedart_queue_pending` | gauge | `--redis` only: jobs delivered to a worker, not yet acknowledged (cluster-wide) |
+        | `bluedart_queue_oldest_pending_age_seconds` | gauge | `--redis` only: age of the oldest job not yet acknowledged (cluster-wide) |
+        | `bluedart_claims_total` | counter | `--redis` only: abandoned jobs this node's workers took over |
+        | `bluedart_attempts_exhausted_total` | counter | `--redis` only: jobs this node failed at `--max-attempts` |
+        | `bluedart_redis_reconnects_total` | counter | `--redis` only: connections to Redis this node made again |
+        | `bluedart_http_requests_total{status}` | counter | HTTP answers by status |
+        | `bluedart_http_request_bytes_total` | counter | request body bytes received |
+        | `bluedart_http_response_bytes_total` | counter | response body bytes sent |
+      responses:
+        "200":
+          description: The metrics.
+          content:
+            text/plain:
+              schema: {type: string}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "411": {$ref: "#/components/responses/LengthRequired"}
+        "413": {$ref: "#/components/responses/PayloadTooLarge"}
+        "415": {$ref: "#/components/responses/Unsupported"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+  /:
+    get:
+      tags: [page]
+      operationId: getPage
+      summary: The browser page
+      description: |
+        Upload a mesh, follow the job, see the samples in 3D, the spectrum and the run figures,
+        download the points. Served from files built into the binary; its
+        `Content-Security-Policy` allows nothing outside this server.
+      responses:
+        "200":
+          description: The page.
+          headers:
+            Content-Security-Policy: {$ref: "#/components/headers/ContentSecurityPolicy"}
+          content:
+            text/html:
+              schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "411": {$ref: "#/components/responses/LengthRequired"}
+        "413": {$ref: "#/components/responses/PayloadTooLarge"}
+        "415": {$ref: "#/components/responses/Unsupported"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+  /assets/{name}:
+    get:
+      tags: [page]
+      operationId: getPageAsset
+      summary: A file of the page (its script and style sheet)
+      parameters:
+        - name: name
+          in: path
+          required: true
+          description: The file, as the page names it.
+          schema: {type: string, enum: [app.js, app.css]}
+      responses:
+        "200":
+          description: The file.
+          headers:
+            Content-Security-Policy: {$ref: "#/components/headers/ContentSecurityPolicy"}
+          content:
+            text/javascript:
+              schema: {type: string}
+            text/css:
+              schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "411": {$ref: "#/components/responses/LengthRequired"}
+        "413": {$ref: "#/components/responses/PayloadTooLarge"}
+        "415": {$ref: "#/components/responses/Unsupported"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+  /openapi.json:
+    get:
+      tags: [page]
+      operationId: getOpenApi
+      summary: This document, as JSON
+      responses:
+        "200":
+          description: The OpenAPI 3.1 document.
+          content:
+            application/json:
+              schema: {type: object}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "411": {$ref: "#/components/responses/LengthRequired"}
+        "413": {$ref: "#/components/responses/PayloadTooLarge"}
+        "415": {$ref: "#/components/responses/Unsupported"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+components:
+  parameters:
+    JobId:
+      name: id
+      in: path
+      required: true
+      description: The job id, 32 lower-case hex digits.
+      schema: {type: string}
+  headers:
+    RetryAfter:
+      description: Seconds after which to retry (`--retry-after`).
+      schema: {type: integer, minimum: 0}
+    ContentSecurityPolicy:
+      description: "`default-src 'self'` and no inline script: the page loads nothing from elsewhere."
+      schema: {type: string}
+  securitySchemes:
+    bearerAuth:
+      type: http
+      scheme: bearer
+      description: |
+        Only when the server runs with `--auth-token-file FILE` (one token per line, reloaded
+        on SIGHUP): then every `/v1/` request, and `/metrics` with `--auth-metrics`, needs
+        `Authorization: Bearer <token>`. Without it no token is asked for.
+  responses:
+    Unauthorized:
+      description: "`unauthorized`: the server requires a bearer token and none, or an unknown one, was sent."
+      headers:
+        WWW-Authenticate:
+          description: "`Bearer realm=\"bluedart\"` (with `error=\"invalid_token\"` for an unknown token)."
+          schema: {type: string}
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/ErrorBody"}
+    BadRequest:
+      description: |
+        `invalid_argument`: a query parameter is unknown, repeated, of the wrong type or out of
+        range; malformed HTTP; a body where none is taken.
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/ErrorBody"}
+          example: {error: {code: invalid_argument, message: "parameter 'samples': must be in [1, 10000000], got 0"}}
+    NotFound:
+      description: "`not_found`: no such route, no job with this id, or no spectrum for this job."
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/ErrorBody"}
+    MethodNotAllowed:
+      description: "`invalid_argument`: the path exists with other methods, listed in `Allow`."
+      headers:
+        Allow:
+          description: The methods of this path.
+          schema: {type: string}
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/ErrorBody"}
+    Conflict:
+      description: |
+        `conflict`: the job is not in a state that allows the request (points of a running or
+        failed job, cancelling a finished job); the message says which and why.
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/ErrorBody"}
+    Gone:
+      description: "`gone`: the job existed but its result expired."
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/ErrorBody"}
+    LengthRequired:
+      description: "`length_required`: a `Transfer-Encoding` on a request that takes no body."
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/ErrorBody"}
+    Unsupported:
+      description: "`unsupported`: a `Content-Encoding` (no request takes one)."
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/ErrorBody"}
+    PayloadTooLarge:
+      description: "`payload_too_large`: the body is over `--max-body` (default 64 MiB); on requests that take no body, any body past that size."
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/ErrorBody"}
+    Internal:
+      description: "`internal`: a bug; nothing about it is echoed."
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/ErrorBody"}
+    Unavailable:
+      description: "`unavailable`: Redis (`--redis`) cannot be reached; retry later."
+      headers:
+        Retry-After: {$ref: "#/components/headers/RetryAfter"}
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/ErrorBody"}
+    Draining:
+      description: "`draining`: the server is shutting down (SIGTERM), or `unavailable`: Redis (`--redis`) cannot be reached or refused the job."
+      headers:
+        Retry-After: {$ref: "#/components/headers/RetryAfter"}
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/ErrorBody"}
+  schemas:
+    QueryBoolean:
+      type: string
+      enum: ["true", "false", "1", "0"]
+    PointFormat:
+      type: string
+      enum: [glb, ply, drc]
+      default: glb
+    ErrorCode:
+      type: string
+      description: |
+        | code | HTTP status | meaning |
+        | --- | --- | --- |
+        | `invalid_argument` | 400, 405 | bad parameter, malformed HTTP, a body where none is taken, wrong method |
+        | `not_found` | 404 | no such route, job or spectrum |
+        | `conflict` | 409 | the job's state does not allow the request |
+        | `gone` | 410 | the result expired |
+        | `length_required` | 411 | no length and not chunked |
+        | `payload_too_large` | 413 | body over `--max-body` |
+        | `unsupported` | 415 | not a mesh format we read, or a `Content-Encoding` |
+        | `bad_input` | 422 | the mesh cannot be read or sampled |
+        | `limit_exceeded` | 422 | over `--max-samples`, `--max-faces` or the Draco decode limits |
+        | `queue_full` | 429, 503 | the job queue is full |
+        | `draining` | 503 | shutting down |
+        | `unavailable` | 503 | Redis (`--redis`) cannot be reached or refused the job |
+        | `unauthorized` | 401 | a bearer token is required (`--auth-token-file`) and missing or unknown |
+        | `internal` | 500 | a bug |
+        | `cancelled` | job error | cancelled, or the server stopped before it ran |
+        | `timeout` | job error | ran longer than `--job-timeout` (default 5 min) |
+        | `attempts_exhausted` | job error | Redis mode: delivered more than `--max-attempts` times (default 3), no worker finished it |
+      enum: [invalid_argument, unauthorized, not_found, conflict, gone, length_required, payload_too_large,
+             unsupported, bad_input, limit_exceeded, queue_full, draining, unavailable, internal,
+             cancelled, timeout, attempts_exhausted]
+    Error:
+      type: object
+      additionalProperties: false
+      required: [code, message]
+      properties:
+        code: {$ref: "#/components/schemas/ErrorCode"}
+        message:
+          type: string
+          description: Names the parameter, field or limit involved and the bad value; valid UTF-8.
+    ErrorBody:
+      type: object
+      additionalProperties: false
+      required: [error]
+      properties:
+        error: {$ref: "#/components/schemas/Error"}
+    SampleOptions:
+      type: object
+      description: The accepted options, every field filled in.
+      additionalProperties: false
+      required: [samples, seed, features, adaptive, exact, unfolded, spectrum, runs, format]
+      properties:
+        samples: {type: integer, minimum: 1, maximum: 10000000}
+        seed: {type: integer, minimum: 0, maximum: 18446744073709551615}
+        features: {type: boolean}
+        adaptive: {type: boolean}
+        exact: {type: boolean}
+        unfolded: {type: boolean}
+        spectrum: {type: boolean}
+        runs: {type: integer, minimum: 1, maximum: 64}
+        format: {$ref: "#/components/schemas/PointFormat"}
+    JobTimings:
+      type: object
+      description: Wall times, milliseconds; zero while the phase has not happened.
+      additionalProperties: false
+      required: [queued_ms, running_ms, decode_ms, sample_ms, spectrum_ms, encode_ms]
+      properties:
+        queued_ms: {type: number, minimum: 0}
+        running_ms: {type: number, minimum: 0}
+        decode_ms: {type: number, minimum: 0}
+        sample_ms: {type: number, minimum: 0}
+        spectrum_ms: {type: number, minimum: 0}
+        encode_ms: {type: number, minimum: 0}
+    ResultSummary:
+      type: object
+      additionalProperties: false
+      required: [count, requested, per_class, input_vertices, input_faces, input_format,
+                 surface_area, min_radius, radius_scale, passes, subdivision_levels,
+                 subdivision_budget_limited, sub_vertices, truncated, rho, has_spectrum,
+                 points_format, points_bytes]
+      properties:
+        count: {type: integer, minimum: 0, description: points produced}
+        requested: {type: integer, minimum: 0}
+        per_class:
+          type: object
+          additionalProperties: false
+          required: [smooth, sharp, corner]
+          properties:
+            smooth: {type: integer, minimum: 0}
+            sharp: {type: integer, minimum: 0}
+            corner: {type: integer, minimum: 0}
+        input_vertices: {type: integer, minimum: 0}
+        input_faces: {type: integer, minimum: 0}
+        input_format: {type: string, description: 'sniffed format ("glb", "obj", ...)'}
+        surface_area: {type: number, minimum: 0}
+        min_radius: {type: number, minimum: 0, description: "R_min of eq. 3, mesh units"}
+        radius_scale: {type: number, description: factor the count control applied to the radius}
+        passes: {type: integer, minimum: 0}
+        subdivision_levels: {type: integer, minimum: 0}
+        subdivision_budget_limited: {type: boolean}
+        sub_vertices: {type: integer, minimum: 0}
+        truncated: {type: boolean, description: first N of a larger maximal set (exact mode)}
+        rho: {type: [number, "null"], description: "d_min/d_max; null without a spectrum"}
+        has_spectrum: {type: boolean}
+        points_format: {type: string}
+        points_bytes: {type: integer, minimum: 0}
+    JobStatus:
+      type: object
+      additionalProperties: false
+      required: [id, state, stage, progress, options, timings, result, error]
+      properties:
+        id: {type: string, pattern: "^[0-9a-f]{32}$"}
+        state:
+          type: string
+          enum: [queued, running, succeeded, failed, cancelled]
+        stage:
+          type: string
+          enum: [queued, decode, check, subdivide, graph, classify, throw, spectrum, encode, done, running]
+        progress: {type: number, minimum: 0, maximum: 1, description: never decreasing; 1 when succeeded}
+        options: {$ref: "#/components/schemas/SampleOptions"}
+        timings: {$ref: "#/components/schemas/JobTimings"}
+        result:
+          description: When succeeded, the result summary; else null.
+          oneOf:
+            - $ref: "#/components/schemas/ResultSummary"
+            - type: "null"
+        error:
+          description: When failed or cancelled, why; else null.
+          oneOf:
+            - $ref: "#/components/schemas/Error"
+            - type: "null"
+    NullableNumber:
+      type: [number, "null"]
+    Curve:
+      type: array
+      description: One value per radial bin (`frequencies`); null where not finite.
+      items: {$ref: "#/components/schemas/NullableNumber"}
+    SpectrumRun:
+      type: object
+      description: Figures and curves of one run, or of the average; lengths in d_max unless said.
+      additionalProperties: false
+      required: [point_count, d_max, min_distance, rho, mean_nn_distance, low_frequency_energy,
+                 peak_frequency, peak_height, anisotropy_mean_db, coverage_ratio, isolated_points,
+                 raps, anisotropy]
+      properties:
+        point_count: {type: integer, minimum: 0}
+        d_max: {$ref: "#/components/schemas/NullableNumber", description: mesh units}
+        min_distance: {$ref: "#/components/schemas/NullableNumber", description: "geodesic d_min, mesh units"}
+        rho: {$ref: "#/components/schemas/NullableNumber", description: d_min / d_max}
+        mean_nn_distance: {$ref: "#/components/schemas/NullableNumber"}
+        low_frequency_energy: {$ref: "#/components/schemas/NullableNumber", description: "mean RAPS at low frequencies (white noise: 1)"}
+        peak_frequency: {$ref: "#/components/schemas/NullableNumber", description: 1/d_max}
+        peak_height: {$ref: "#/components/schemas/NullableNumber"}
+        anisotropy_mean_db: {$ref: "#/components/schemas/NullableNumber", description: dB}
+        coverage_ratio: {$ref: "#/components/schemas/NullableNumber", description: largest distance to the nearest point over d_min}
+        isolated_points: {type: integer, minimum: 0}
+        raps: {$ref: "#/components/schemas/Curve"}
+        anisotropy: {$ref: "#/components/schemas/Curve"}
+        power: {$ref: "#/components/schemas/Curve", description: "grid_size^2 values, row-major (only from `bluedart analyze --power`)"}
+    Spectrum:
+      type: object
+      additionalProperties: false
+      required: [grid_size, max_frequency, frequency_unit, frequencies, average, runs, report]
+      properties:
+        grid_size: {type: integer, minimum: 0, maximum: 4097}
+        max_frequency: {type: number, minimum: 0}
+        frequency_unit: {type: string, const: 1/d_max}
+        frequencies: {$ref: "#/components/schemas/Curve"}
+        average: {$ref: "#/components/schemas/SpectrumRun"}
+        runs:
+          type: array
+          items: {$ref: "#/components/schemas/SpectrumRun"}
+        report:
+          type: object
+          additionalProperties: false
+          required: [surface_area, subdivision_levels, subdivision_budget_limited, sub_vertices,
+                     sub_faces, components, max_surface_distance, setup_ms, analysis_ms]
+          properties:
+            surface_area: {type: number, minimum: 0}
+            subdivision_levels: {type: integer, minimum: 0}
+            subdivision_budget_limited: {type: boolean}
+            sub_vertices: {type: integer, minimum: 0}
+            sub_faces: {type: integer, minimum: 0}
+            components: {type: integer, minimum: 0}
+            max_surface_distance: {type: number, minimum: 0}
+            setup_ms: {type: number, minimum: 0}
+            analysis_ms: {type: number, minimum: 0}
+    Health:
+      type: object
+      additionalProperties: false
+      required: [status]
+      properties:
+        status: {type: string, const: ok}
+    Ready:
+      type: object
+      additionalProperties: false
+      required: [status]
+      properties:
+        status: {type: string, const: ready}

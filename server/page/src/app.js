@@ -1,0 +1,374 @@
+// The bluedart page: submits a mesh to this server's API (proto/openapi.yaml), follows the job,
+// then shows the samples in 3D coloured by class over the input mesh, the spectrum figure the
+// server renders (the CLI's SVG), the run figures and download links. Everything it loads
+// comes from this server; a bearer token, when given, goes in the Authorization header.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+import { OBJLoader } from 'three/addons/loaders/OBJLoader.js';
+import { PLYLoader } from 'three/addons/loaders/PLYLoader.js';
+
+// Class colours (the legend's, app.css): 0 smooth, 1 sharp, 2 corner; corners drawn largest.
+const kClasses = [
+  { name: 'smooth', color: '#1f77b4', size: 3 },
+  { name: 'sharp', color: '#ff7f0e', size: 4 },
+  { name: 'corner', color: '#d62728', size: 8 },
+];
+const kPollMs = 1000;
+
+const $ = (id) => document.getElementById(id);
+
+function authHeaders() {
+  const token = $('token').value.trim();
+  return token ? { Authorization: `Bearer ${token}` } : {};
+}
+
+// The API's error body {"error": {"code", "message"}} as text, or the HTTP status when the
+// answer is not one.
+async function apiError(response) {
+  const text = await response.text();
+  try {
+    const body = JSON.parse(text);
+    if (body && body.error && typeof body.error.message === 'string') {
+      return `${body.error.message} (${body.error.code}, HTTP ${response.status})`;
+    }
+  } catch (_) { /* not JSON */ }
+  return `HTTP ${response.status} ${response.statusText}`;
+}
+
+async function api(path, options = {}) {
+  const response = await fetch(path, { ...options, headers: { ...authHeaders(), ...(options.headers || {}) } });
+  if (!response.ok) throw new Error(await apiError(response));
+  return response;
+}
+
+function showError(message) {
+  $('error').textContent = message;
+  $('error').hidden = false;
+  document.body.dataset.state = 'error';
+}
+
+function setProgress(status) {
+  $('progress-panel').hidden = false;
+  $('progress').value = status.progress;
+  $('progress-text').textContent = `${status.state}, ${status.stage}: ${Math.round(status.progress * 100)} %`;
+}
+
+// --- 3D view --------------------------------------------------------------------------------
+
+const view = {
+  renderer: null, scene: null, camera: null, controls: null,
+  render() { if (this.renderer) this.renderer.render(this.scene, this.camera); },
+};
+
+function setUpView() {
+  const canvas = $('view');
+  view.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+  view.renderer.setPixelRatio(1);
+  view.renderer.setSize(canvas.width, canvas.height, false);
+  view.renderer.setClearColor('#f3f3f3');
+  view.camera = new THREE.PerspectiveCamera(40, canvas.width / canvas.height, 0.01, 1000);
+  view.controls = new OrbitControls(view.camera, canvas);
+  view.controls.addEventListener('change', () => view.render());
+}
+
+function clearScene() {
+  view.scene = new THREE.Scene();
+  view.scene.add(new THREE.AmbientLight('#ffffff', 1.2));
+  const light = new THREE.DirectionalLight('#ffffff', 2.0);
+  light.position.set(1, 2, 3);
+  view.camera.add(light);
+  view.scene.add(view.camera);
+}
+
+// Binary little-endian PLY of the points (GET .../points?format=ply): x y z nx ny nz float,
+// class uchar, radius float; read by the header's property list.
+function parsePointsPly(buffer) {
+  const bytes = new Uint8Array(buffer);
+  const marker = 'end_header\n';
+  let end = -1;
+  for (let i = 0; i + marker.length <= Math.min(bytes.length, 4096); ++i) {
+    if (String.fromCharCode(...bytes.subarray(i, i + marker.length)) === marker) { end = i + marker.length; break; }
+  }
+  if (end < 0) throw new Error('points: no PLY header');
+  const header = new TextDecoder().decode(bytes.subarray(0, end)).split('\n');
+  const sizes = { float: 4, float32: 4, uchar: 1, uint8: 1, int: 4, uint: 4 };
+  let count = 0;
+  const properties = [];
+  for (const line of header) {
+    const words = line.trim().split(/\s+/);
+    if (words[0] === 'element' && words[1] === 'vertex') count = Number(words[2]);
+    if (words[0] === 'property') properties.push({ type: words[1], name: words[2] });
+  }
+  let stride = 0;
+  const offset = {};
+  for (const property of properties) { offset[property.name] = { at: stride, type: property.type }; stride += sizes[property.type] || 4; }
+  const data = new DataView(buffer, end);
+  const read = (i, name) => {
+    const field = offset[name];
+    const at = i * stride + field.at;
+    return field.type.startsWith('u') && sizes[field.type] === 1 ? data.getUint8(at) : data.getFloat32(at, true);
+  };
+  const points = { positions: new Float32Array(count * 3), classes: new Uint8Array(count) };
+  for (let i = 0; i < count; ++i) {
+    points.positions[3 * i] = read(i, 'x');
+    points.positions[3 * i + 1] = read(i, 'y');
+    points.positions[3 * i + 2] = read(i, 'z');
+    points.classes[i] = offset.class ? read(i, 'class') : 0;
+  }
+  return points;
+}
+
+// OFF text: counts, vertices, polygons (fanned into triangles).
+function parseOff(text) {
+  const words = text.replace(/#[^\n]*/g, ' ').trim().split(/\s+/);
+  let at = /^[A-Z]*OFF$/.test(words[0]) ? 1 : 0;
+  const vertexCount = Number(words[at++]); const faceCount = Number(words[at++]); at++;
+  const positions = [];
+  for (let i = 0; i < vertexCount; ++i) positions.push(Number(words[at++]), Number(words[at++]), Number(words[at++]));
+  const indices = [];
+  for (let f = 0; f < faceCount; ++f) {
+    const n = Number(words[at++]); const corners = [];
+    for (let k = 0; k < n; ++k) corners.push(Number(words[at++]));
+    for (let k = 1; k + 1 < n; ++k) indices.push(corners[0], corners[k], corners[k + 1]);
+  }
+  const geometry = new THREE.BufferGeometry();
+  geometry.setAttribute('position', new THREE.Float32BufferAttribute(positions, 3));
+  geometry.setIndex(indices);
+  return geometry;
+}
+
+// The input mesh as a three.js object, when it is a format the page reads (not Draco).
+async function inputObject(file, buffer) {
+  const name = file.name.toLowerCase();
+  const material = new THREE.MeshStandardMaterial({
+    color: '#b9b9b9', roughness: 0.85, side: THREE.DoubleSide,
+    polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
+  });
+  const text = () => new TextDecoder().decode(buffer);
+  const head = new TextDecoder().decode(new Uint8Array(buffer, 0, Math.min(buffer.byteLength, 64)));
+  const meshOf = (geometry) => {
+    if (!geometry.getAttribute('normal')) geometry.computeVertexNormals();
+    return new THREE.Mesh(geometry, material);
+  };
+  if (head.startsWith('glTF') || name.endsWith('.gltf') || name.endsWith('.glb')) {
+    const gltf = await new GLTFLoader().parseAsync(buffer, '');
+    gltf.scene.traverse((node) => { if (node.isMesh) node.material = material; });
+    return gltf.scene;
+  }
+  if (head.startsWith('ply')) return meshOf(new PLYLoader().parse(buffer));
+  if (/^\s*[A-Z]*OFF\b/.test(head) || name.endsWith('.off')) return meshOf(parseOff(text()));
+  if (name.endsWith('.obj')) {
+    const group = new OBJLoader().parse(text());
+    group.traverse((node) => { if (node.isMesh) node.material = material; });
+    return group;
+  }
+  return null;
+}
+
+function pointsObjects(points) {
+  const group = new THREE.Group();
+  kClasses.forEach((cls, index) => {
+    const positions = [];
+    for (let i = 0; i < points.classes.length; ++i) {
+      if (points.classes[i] === index) positions.push(points.positions[3 * i], points.positions[3 * i + 1], points.positions[3 * i + 2]);
+    }
+    if (positions.length === 0) return;
+    const geometry = new THREE.BufferGeometry();
+    geometry.setAttribute('position', new THREE.Float32BufferAttribute(positions, 3));
+    const material = new THREE.PointsMaterial({ color: cls.color, size: cls.size, sizeAttenuation: false });
+    const object = new THREE.Points(geometry, material);
+    object.renderOrder = index;
+    group.add(object);
+  });
+  return group;
+}
+
+function frame(object) {
+  const box = new THREE.Box3().setFromObject(object);
+  const center = box.getCenter(new THREE.Vector3());
+  const radius = Math.max(box.getSize(new THREE.Vector3()).length() / 2, 1e-6);
+  const distance = radius / Math.sin(THREE.MathUtils.degToRad(view.camera.fov / 2));
+  view.camera.near = distance / 100;
+  view.camera.far = distance * 100;
+  view.camera.position.copy(center).add(new THREE.Vector3(0.9, 0.7, 1.0).normalize().multiplyScalar(distance));
+  view.camera.updateProjectionMatrix();
+  view.controls.target.copy(center);
+  view.controls.update();
+}
+
+async function showPoints(id, file, buffer) {
+  const response = await api(`/v1/jobs/${id}/points?format=ply`);
+  const points = parsePointsPly(await response.arrayBuffer());
+  clearScene();
+  const cloud = pointsObjects(points);
+  view.scene.add(cloud);
+  let note = 'drag to orbit, scroll to zoom';
+  try {
+    const mesh = await inputObject(file, buffer);
+    if (mesh) view.scene.add(mesh); else note += '; the input mesh is not shown (Draco is not read by this page)';
+  } catch (error) {
+    note += `; the input mesh is not shown (${error.message})`;
+  }
+  $('view-note').textContent = note;
+  frame(cloud);
+  view.render();
+}
+
+// --- figures and downloads ------------------------------------------------------------------
+
+function fillTable(table, rows) {
+  table.replaceChildren(...rows.map(([label, value]) => {
+    const tr = document.createElement('tr');
+    for (const text of [label, value]) {
+      const td = document.createElement('td');
+      td.textContent = text;
+      tr.append(td);
+    }
+    return tr;
+  }));
+}
+
+const fixed = (value, digits = 3) => (value === null || value === undefined ? 'n/a' : Number(value).toFixed(digits));
+
+function showRunFigures(status) {
+  const r = status.result;
+  const t = status.timings;
+  $('count-smooth').textContent = r.per_class.smooth;
+  $('count-sharp').textContent = r.per_class.sharp;
+  $('count-corner').textContent = r.per_class.corner;
+  fillTable($('run-figures'), [
+    ['points', `${r.count} of ${r.requested} requested${r.truncated ? ' (truncated)' : ''}`],
+    ['input', `${r.input_format}, ${r.input_vertices} vertices, ${r.input_faces} faces`],
+    ['surface area', fixed(r.surface_area, 4)],
+    ['R_min', fixed(r.min_radius, 5)],
+    ['radius scale', fixed(r.radius_scale)],
+    ['passes', String(r.passes)],
+    ['M_sub', `${r.subdivision_levels} levels, ${r.sub_vertices} vertices${r.subdivision_budget_limited ? ' (budget)' : ''}`],
+    ['rho', fixed(r.rho)],
+    ['seed', String(status.options.seed)],
+    ['time', `decode ${fixed(t.decode_ms, 0)} ms, sample ${fixed(t.sample_ms, 0)} ms, spectrum ${fixed(t.spectrum_ms, 0)} ms, encode ${fixed(t.encode_ms, 0)} ms`],
+  ]);
+}
+
+function setUpDownloads(id) {
+  for (const format of ['glb', 'ply', 'drc']) {
+    const link = $(`download-${format}`);
+    link.href = `/v1/jobs/${id}/points?format=${format}`;
+    link.download = `${id}.${format}`;
+    link.textContent = `${id.slice(0, 8)}.${format}`;
+  }
+}
+
+// With a token the browser cannot add the header to a plain link: fetch and save instead.
+function interceptDownloads() {
+  for (const format of ['glb', 'ply', 'drc']) {
+    $(`download-${format}`).addEventListener('click', async (event) => {
+      if (!$('token').value.trim()) return;
+      event.preventDefault();
+      const link = event.currentTarget;
+      try {
+        const blob = await (await api(link.getAttribute('href'))).blob();
+        const save = document.createElement('a');
+        save.href = URL.createObjectURL(blob);
+        save.download = link.download;
+        save.click();
+        setTimeout(() => URL.revokeObjectURL(save.href), 10000);
+      } catch (error) {
+        showError(error.message);
+      }
+    });
+  }
+}
+
+async function showSpectrum(id) {
+  const [json, svg] = await Promise.all([
+    api(`/v1/jobs/${id}/spectrum`).then((r) => r.json()),
+    api(`/v1/jobs/${id}/spectrum.svg`).then((r) => r.blob()),
+  ]);
+  const image = $('spectrum-svg');
+  const loaded = new Promise((resolve, reject) => { image.onload = resolve; image.onerror = () => reject(new Error('the spectrum figure did not load')); });
+  image.src = URL.createObjectURL(svg);
+  const a = json.average;
+  fillTable($('spectrum-figures'), [
+    ['runs', String(json.runs.length)],
+    ['rho (d_min / d_max)', fixed(a.rho)],
+    ['mean NN distance', `${fixed(a.mean_nn_distance)} d_max`],
+    ['low-frequency energy', fixed(a.low_frequency_energy)],
+    ['peak', `${fixed(a.peak_height, 2)} at ${fixed(a.peak_frequency, 2)} / d_max`],
+    ['anisotropy', `${fixed(a.anisotropy_mean_db, 1)} dB`],
+    ['coverage ratio', fixed(a.coverage_ratio, 2)],
+  ]);
+  $('spectrum-panel').hidden = false;
+  await loaded;
+}
+
+// --- the job --------------------------------------------------------------------------------
+
+async function waitForJob(status) {
+  while (status.state === 'queued' || status.state === 'running') {
+    setProgress(status);
+    status = await (await api(`/v1/jobs/${status.id}?wait_ms=${kPollMs}`)).json();
+  }
+  setProgress(status);
+  return status;
+}
+
+async function submit(event) {
+  event.preventDefault();
+  const file = $('mesh-file').files[0];
+  if (!file) { showError('choose a mesh file first'); return; }
+  $('error').hidden = true;
+  $('progress-panel').hidden = true;
+  $('result').hidden = true;
+  $('spectrum-panel').hidden = true;
+  $('submit').disabled = true;
+  document.body.dataset.state = 'running';
+  try {
+    const buffer = await file.arrayBuffer();
+    const query = new URLSearchParams({
+      samples: $('samples').value, seed: $('seed').value,
+      adaptive: String(!$('uniform').checked), exact: String($('exact').checked),
+      spectrum: String($('spectrum').checked),
+    });
+    if ($('spectrum').checked) query.set('runs', $('runs').value);
+    const accepted = await (await api(`/v1/jobs?${query}`, {
+      method: 'POST', body: buffer, headers: { 'Content-Type': 'application/octet-stream' },
+    })).json();
+    const status = await waitForJob(accepted);
+    if (status.state !== 'succeeded') {
+      throw new Error(status.error ? `${status.error.message} (${status.error.code})` : `job ${status.state}`);
+    }
+    $('result').hidden = false;
+    showRunFigures(status);
+    setUpDownloads(status.id);
+    await showPoints(status.id, file, buffer);
+    if (status.result.has_spectrum) await showSpectrum(status.id);
+    document.body.dataset.state = 'done';
+    document.body.dataset.job = status.id;
+  } catch (error) {
+    showError(error.message);
+  } finally {
+    $('submit').disabled = false;
+  }
+}
+
+function setUpDrop() {
+  const zone = $('drop-zone');
+  const input = $('mesh-file');
+  const label = () => { $('drop-text').textContent = input.files[0] ? `${input.files[0].name} (${input.files[0].size} bytes)` : 'Choose or drop a mesh'; };
+  zone.addEventListener('dragover', (event) => { event.preventDefault(); zone.classList.add('dragging'); });
+  zone.addEventListener('dragleave', () => zone.classList.remove('dragging'));
+  zone.addEventListener('drop', (event) => {
+    event.preventDefault();
+    zone.classList.remove('dragging');
+    if (event.dataTransfer.files.length > 0) { input.files = event.dataTransfer.files; label(); }
+  });
+  input.addEventListener('change', label);
+}
+
+setUpView();
+setUpDrop();
+interceptDownloads();
+$('job-form').addEventListener('submit', submit);
+document.body.dataset.state = 'ready';

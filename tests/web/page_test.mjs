@@ -1,0 +1,221 @@
+// The page in a real browser: Debian's chromium, headless, driven by puppeteer-core (nothing
+// downloaded), against the real bluedart-server on 127.0.0.1 (ephemeral port). Uploads a mesh
+// through the file input, waits for the job, checks that the canvas drew the three class
+// colours, that the spectrum figure and figures are there, that the glb download passes the
+// Khronos validator, that a bad upload shows the API's own message, and that no request left
+// this server. Saves screenshots in --out.
+//
+// usage: node page_test.mjs --server BIN --validator DIR --out DIR
+//   exit 0 pass, 1 fail, 77 skip (no chromium installed)
+import { spawn, execFileSync } from 'node:child_process';
+import { existsSync, mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { basename, join } from 'node:path';
+import puppeteer from 'puppeteer-core';
+
+const kChromium = '/usr/bin/chromium';
+const kClassColours = { smooth: [0x1f, 0x77, 0xb4], sharp: [0xff, 0x7f, 0x0e], corner: [0xd6, 0x27, 0x28] };
+
+const args = {};
+for (let i = 2; i < process.argv.length; i += 2) args[process.argv[i].replace(/^--/, '')] = process.argv[i + 1];
+if (!args.server || !args.validator || !args.out) {
+  console.error('usage: node page_test.mjs --server BIN --validator DIR --out DIR');
+  process.exit(2);
+}
+if (!existsSync(kChromium)) {
+  console.log(`SKIP: ${kChromium} is not installed (scripts/install-deps.sh installs chromium)`);
+  process.exit(77);
+}
+mkdirSync(args.out, { recursive: true });
+
+const failures = [];
+function check(condition, message) {
+  console.log(`${condition ? 'ok  ' : 'FAIL'} ${message}`);
+  if (!condition) failures.push(message);
+}
+
+// A cube whose faces are 6x6 grids, as OBJ: flat faces (smooth), 12 creases (sharp), 8 corners.
+function gridCubeObj(cells = 6) {
+  const vertices = [];
+  const faces = [];
+  const index = new Map();
+  const vertex = (x, y, z) => {
+    const key = `${x},${y},${z}`;
+    if (!index.has(key)) { vertices.push([x, y, z]); index.set(key, vertices.length); }
+    return index.get(key);
+  };
+  for (let axis = 0; axis < 3; ++axis) {
+    for (const side of [0, 1]) {
+      const at = (u, v) => {
+        const p = [0, 0, 0];
+        p[axis] = side;
+        p[(axis + 1) % 3] = u / cells;
+        p[(axis + 2) % 3] = v / cells;
+        return vertex(...p);
+      };
+      for (let u = 0; u < cells; ++u) {
+        for (let v = 0; v < cells; ++v) {
+          const quad = [at(u, v), at(u + 1, v), at(u + 1, v + 1), at(u, v + 1)];
+          if (side === 0) quad.reverse();
+          faces.push([quad[0], quad[1], quad[2]], [quad[0], quad[2], quad[3]]);
+        }
+      }
+    }
+  }
+  return `${vertices.map((p) => `v ${p.join(' ')}`).join('\n')}\n${faces.map((f) => `f ${f.join(' ')}`).join('\n')}\n`;
+}
+
+function startServer() {
+  return new Promise((resolve, reject) => {
+    const child = spawn(args.server, ['--host', '127.0.0.1', '--port', '0', '--access-log', 'false'],
+                        { stdio: ['ignore', 'ignore', 'pipe'] });
+    let text = '';
+    const timer = setTimeout(() => reject(new Error(`no 'listening on' from the server: ${text}`)), 20000);
+    child.stderr.on('data', (chunk) => {
+      text += chunk;
+      const match = /listening on 127\.0\.0\.1:(\d+)/.exec(text);
+      if (match) { clearTimeout(timer); resolve({ child, port: Number(match[1]) }); }
+    });
+    child.on('exit', (code) => reject(new Error(`the server exited (${code}): ${text}`)));
+  });
+}
+
+// Pixels of the page's WebGL canvas near each class colour (the canvas keeps its buffer).
+async function classPixels(page) {
+  return page.evaluate((colours) => {
+    const source = document.getElementById('view');
+    const copy = document.createElement('canvas');
+    copy.width = source.width;
+    copy.height = source.height;
+    const context = copy.getContext('2d');
+    context.drawImage(source, 0, 0);
+    const data = context.getImageData(0, 0, copy.width, copy.height).data;
+    const counts = Object.fromEntries(Object.keys(colours).map((name) => [name, 0]));
+    for (let i = 0; i < data.length; i += 4) {
+      for (const [name, [r, g, b]] of Object.entries(colours)) {
+        if (Math.abs(data[i] - r) + Math.abs(data[i + 1] - g) + Math.abs(data[i + 2] - b) < 40) counts[name]++;
+      }
+    }
+    return counts;
+  }, kClassColours);
+}
+
+async function submitAndWait(page, path, samples) {
+  const input = await page.$('#mesh-file');
+  await input.uploadFile(path);
+  await page.$eval('#samples', (element, value) => { element.value = value; }, String(samples));
+  await page.click('#submit');
+  await page.waitForFunction(() => document.body.dataset.state === 'done' || document.body.dataset.state === 'error',
+                             { timeout: 120000, polling: 200 });
+  return page.evaluate(() => document.body.dataset.state);
+}
+
+const work = mkdtempSync(join(tmpdir(), 'bluedart_page_test_'));
+const userData = join(work, 'chromium-profile');
+let server;
+let browser;
+try {
+  server = await startServer();
+  const base = `http://127.0.0.1:${server.port}`;
+  const meshPath = join(work, 'grid_cube.obj');
+  writeFileSync(meshPath, gridCubeObj());
+  console.log(`server ${base}, mesh ${meshPath}`);
+
+  browser = await puppeteer.launch({
+    executablePath: kChromium,
+    headless: true,
+    userDataDir: userData,
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run', '--disable-background-networking',
+           '--disable-component-update', '--disable-sync', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
+           `--user-data-dir=${userData}`],
+  });
+  const page = await browser.newPage();
+  await page.setViewport({ width: 1280, height: 1400 });
+  const foreign = [];
+  const consoleErrors = [];
+  page.on('request', (request) => {
+    const url = request.url();
+    if (!url.startsWith(base) && !url.startsWith('blob:') && !url.startsWith('data:')) foreign.push(url);
+  });
+  page.on('console', (message) => { if (message.type() === 'error') consoleErrors.push(message.text()); });
+  page.on('pageerror', (error) => consoleErrors.push(error.message));
+
+  const response = await page.goto(`${base}/`, { waitUntil: 'networkidle0' });
+  check(response.status() === 200, 'GET / answers 200');
+  const policy = response.headers()['content-security-policy'] || '';
+  check(/default-src 'none'/.test(policy) && /script-src 'self'/.test(policy) && /connect-src 'self'/.test(policy),
+        `the page has a Content-Security-Policy that allows only this server (${policy})`);
+  check(await page.evaluate(() => document.body.dataset.state === 'ready'), 'the page script ran');
+
+  // A real upload through the file input.
+  await page.$eval('#runs', (element) => { element.value = '2'; });
+  const state = await submitAndWait(page, meshPath, 1500);
+  const errorText = await page.$eval('#error', (element) => (element.hidden ? '' : element.textContent));
+  check(state === 'done', `the job succeeded and the page showed it ${errorText ? `(error: ${errorText})` : ''}`);
+  const shot = join(args.out, 'page.png');
+  await page.screenshot({ path: shot, fullPage: true });
+  console.log(`screenshot ${shot}`);
+
+  const pixels = await classPixels(page);
+  check(pixels.smooth > 300 && pixels.sharp > 50 && pixels.corner > 20,
+        `the canvas drew points of every class colour (pixels: ${JSON.stringify(pixels)})`);
+  const counts = await page.evaluate(() => ['smooth', 'sharp', 'corner'].map((name) => Number(document.getElementById(`count-${name}`).textContent)));
+  check(counts[2] === 8 && counts[1] > 0 && counts[0] > 0, `the legend counts the classes (${counts.join(' / ')}; a cube has 8 corners)`);
+
+  const image = await page.$eval('#spectrum-svg', (element) => ({ complete: element.complete, width: element.naturalWidth, hidden: element.closest('[hidden]') !== null }));
+  check(image.complete && image.width > 0 && !image.hidden, `the spectrum figure is shown (${image.width} px wide)`);
+  const job = await page.evaluate(() => document.body.dataset.job);
+  const svg = await (await fetch(`${base}/v1/jobs/${job}/spectrum.svg`)).text();
+  check(['Power spectrum', 'Radially averaged power spectrum', 'Anisotropy'].every((title) => svg.includes(title)),
+        'spectrum.svg has the three panels of the CLI figure');
+  const figures = await page.$$eval('#spectrum-figures tr', (rows) => rows.map((row) => row.textContent));
+  check(figures.some((row) => row.startsWith('rho')) && figures.length >= 5, `the spectrum figures are listed (${figures.length} rows)`);
+  const runRows = await page.$$eval('#run-figures tr', (rows) => rows.length);
+  check(runRows >= 8, `the run figures are listed (${runRows} rows)`);
+
+  // The glb download link's bytes through the Khronos validator.
+  const href = await page.$eval('#download-glb', (element) => element.href);
+  const glb = Buffer.from(await (await fetch(href)).arrayBuffer());
+  const glbPath = join(args.out, 'page_download.glb');
+  writeFileSync(glbPath, glb);
+  let report = '';
+  let valid = false;
+  try {
+    report = execFileSync('node', [join(args.validator, 'validate.mjs'), glbPath], { encoding: 'utf8' });
+    valid = true;
+  } catch (error) {
+    report = `${error.stdout || ''}${error.message}`;
+  }
+  check(valid && glb.subarray(0, 4).toString() === 'glTF', `the glb download link gives a valid glTF (${report.trim().split('\n')[0]})`);
+  for (const format of ['ply', 'drc']) {
+    const link = await page.$eval(`#download-${format}`, (element) => element.href);
+    const answer = await fetch(link);
+    check(answer.ok && (await answer.arrayBuffer()).byteLength > 0, `the ${format} download link answers ${answer.status}`);
+  }
+
+  // A bad upload: the page shows the API's own message.
+  const badPath = join(work, 'broken.obj');
+  const badBytes = 'v 0 0 0\nv 1 0 0\nf 1 2 7\n';
+  writeFileSync(badPath, badBytes);
+  const direct = await (await fetch(`${base}/v1/jobs?samples=10`, { method: 'POST', body: badBytes })).json();
+  const badState = await submitAndWait(page, badPath, 10);
+  const shown = await page.$eval('#error', (element) => element.textContent);
+  check(badState === 'error' && direct.error && shown.includes(direct.error.message),
+        `a bad upload shows the API's message ("${shown}")`);
+  const stale = await page.evaluate(() => ['result', 'progress-panel'].filter((id) => getComputedStyle(document.getElementById(id)).display !== 'none'));
+  check(stale.length === 0, `the previous result is not shown beside the error (${stale.join(', ') || 'none shown'})`);
+  await page.screenshot({ path: join(args.out, 'page_error.png'), fullPage: true });
+
+  check(foreign.length === 0, `no request left this server (${foreign.length} did: ${foreign.slice(0, 3).join(' ')})`);
+  const unexpected = consoleErrors.filter((text) => !/status of 422/.test(text));
+  check(unexpected.length === 0, `no script or console error (${unexpected.slice(0, 3).join(' | ')})`);
+} catch (error) {
+  failures.push(error.stack || String(error));
+  console.log(`FAIL ${error.stack || error}`);
+} finally {
+  if (browser) await browser.close().catch(() => {});
+  if (server) server.child.kill('SIGKILL');
+  rmSync(work, { recursive: true, force: true });
+}
+console.log(failures.length === 0 ? `${basename(process.argv[1])}: all checks passed` : `${failures.length} check(s) failed`);
+process.exit(failures.length === 0 ? 0 : 1);
