@@ -32,3 +32,5 @@ target_include_directories(server_auth_test PRIVATE ${PROJECT_SOURCE_DIR}/server
 target_compile_definitions(server_auth_test PRIVATE
   BLUEDART_SERVER_BINARY="$<TARGET_FILE:bluedart-server>")
 add_dependencies(server_auth_test bluedart-server)
+bluedart_add_test(server_output_codec_test SOURCES output_codec_test.cpp LIBS bluedart::server)
+target_include_directories(server_output_codec_test PRIVATE ${PROJECT_SOURCE_DIR}/server/src)

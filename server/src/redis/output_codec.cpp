@@ -10,7 +10,10 @@
 namespace bluedart::server::detail {
 namespace {
 
-constexpr std::string_view kMagic = "BDOUT1";
+// Layout 2 adds the spectrum figure after the spectrum document; layout 1 (without it) is still
+// read, so outputs stored by an older node stay readable.
+constexpr std::string_view kMagic = "BDOUT2";
+constexpr std::string_view kMagicWithoutSvg = "BDOUT1";
 
 class Writer {
  public:
@@ -92,6 +95,8 @@ std::string encode_output(const JobOutput& output) {
   writer.put_text(output.encoded);
   writer.put(static_cast<std::uint8_t>(output.spectrum_json.has_value()));
   writer.put_text(output.spectrum_json.value_or(""));
+  writer.put(static_cast<std::uint8_t>(output.spectrum_svg.has_value()));
+  writer.put_text(output.spectrum_svg.value_or(""));
   writer.put_text(proto::to_text(proto::to_json(output.summary)));
   writer.put(output.timings);
   writer.put(static_cast<std::uint64_t>(output.metadata.size()));
@@ -111,7 +116,7 @@ std::expected<JobOutput, std::string> decode_output(std::string_view bytes) {
   Reader reader(bytes);
   JobOutput output;
   std::string magic;
-  if (!reader.get_text(magic) || magic != kMagic) {
+  if (!reader.get_text(magic) || (magic != kMagic && magic != kMagicWithoutSvg)) {
     return std::unexpected("stored job output has an unknown layout");
   }
   std::uint8_t format = 0;
@@ -121,9 +126,12 @@ std::expected<JobOutput, std::string> decode_output(std::string_view bytes) {
   std::uint64_t metadata_count = 0;
   std::vector<double> positions;
   std::vector<double> normals;
+  std::uint8_t has_svg = 0;
+  std::string svg;
   bool ok = reader.get(format) && reader.get_text(output.encoded) && reader.get(has_spectrum) &&
-            reader.get_text(spectrum) && reader.get_text(summary) && reader.get(output.timings) &&
-            reader.get(metadata_count);
+            reader.get_text(spectrum);
+  if (ok && magic == kMagic) ok = reader.get(has_svg) && reader.get_text(svg);
+  ok = ok && reader.get_text(summary) && reader.get(output.timings) && reader.get(metadata_count);
   for (std::uint64_t i = 0; ok && i < metadata_count; ++i) {
     std::string key;
     std::string value;
@@ -141,6 +149,7 @@ std::expected<JobOutput, std::string> decode_output(std::string_view bytes) {
   }
   output.format = static_cast<proto::PointFormat>(format);
   if (has_spectrum != 0) output.spectrum_json = std::move(spectrum);
+  if (has_svg != 0) output.spectrum_svg = std::move(svg);
   const nlohmann::json summary_json = nlohmann::json::parse(summary, nullptr, false);
   auto parsed = proto::result_summary_from_json(summary_json, "result");
   if (!parsed) return std::unexpected("stored job summary: " + parsed.error().message);
