@@ -415,7 +415,7 @@ paths:
         | `bluedart_jobs{state}` | gauge | jobs held, by state (queued, running, succeeded, failed, cancelled); with `--redis`: queued is the cluster's queue, running this node's |
         | `bluedart_jobs_accepted_total` | counter | jobs accepted (202) |
         | `bluedart_jobs_rejected_total{status}` | counter | submissions refused, by HTTP status |
-        | `bluedart_jobs_finished_total{state}` | counter | jobs finished, by final state |
+        | `bluedart_jobs_finished_total{state}` | counter | jobs finished, by final state (with `--redis`: on the node whose worker ran them) |
         | `bluedart_queue_depth` | gauge | jobs waiting for a worker |
         | `bluedart_queue_capacity` | gauge | queue capacity |
         | `bluedart_running_jobs` | gauge | jobs running |
