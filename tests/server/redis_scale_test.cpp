@@ -440,6 +440,38 @@ TEST_F(RedisScaleTest, SigtermOnAWorkerFinishesAndAcknowledgesItsJobThenExitsZer
   EXPECT_TRUE(eventually([&] { return metric(service_url(api), "bluedart_queue_pending") == 0; }, 2s));
 }
 
+// Consumers of the group, through redis-cli.
+int consumer_count(int redis_port) {
+  const std::string command = "redis-cli -p " + std::to_string(redis_port) +
+                              " XINFO CONSUMERS bluedart:queue workers | grep -c '^name$'";
+  FILE* pipe = ::popen(command.c_str(), "r");
+  int count = -1;
+  if (pipe != nullptr && std::fscanf(pipe, "%d", &count) != 1) count = -1;
+  if (pipe != nullptr) ::pclose(pipe);
+  return count;
+}
+
+TEST_F(RedisScaleTest, ConsumersOfStoppedWorkersLeaveTheGroup) {
+  ServerConfig config = node_config(ServerRole::kApi);
+  config.claim_after = 100ms;  // silence threshold: max(2 s, 10 x claim-after)
+  auto client = make_client(service_url(start_node(config)));
+  proto::SampleOptions options;
+  options.samples = 100;
+  testing::ServerProcess& gone = start_worker();
+  const auto first = client.submit(shape_obj("cube"), options);
+  ASSERT_TRUE(first.has_value());
+  ASSERT_EQ(client.wait(first->id)->state, proto::JobState::kSucceeded);
+  EXPECT_EQ(consumer_count(redis_.port()), 1);  // the worker that ran it
+  gone.kill(SIGKILL);
+  // The sweep runs every 5 s and removes a consumer silent for 2 s with nothing pending.
+  EXPECT_TRUE(eventually([&] { return consumer_count(redis_.port()) == 0; }, 10s));
+  // Live workers are not hurt by a sweep: a removed idle consumer comes back with its next job.
+  start_worker();
+  const auto second = client.submit(shape_obj("cube"), options);
+  ASSERT_TRUE(second.has_value());
+  EXPECT_EQ(client.wait(second->id)->state, proto::JobState::kSucceeded);
+}
+
 TEST_F(RedisScaleTest, WorkerNodeServesOnlyHealthReadinessAndMetrics) {
   testing::ServerProcess& worker = start_worker();
   auto client = make_client(worker.url());

@@ -85,4 +85,28 @@ redis.call('XDEL', KEYS[5], ARGV[10])
 return state or 'missing'
 )lua";
 
+/// Removes consumers of the group with nothing pending that have been silent longer than
+/// ARGV[1] ms (stopped workers; Redis 7.0 counts the silence from the last delivery, so an idle
+/// live worker may be removed too and comes back with its next delivery). Atomic, so a
+/// delivery cannot slip in between the check and the removal. KEYS: queue. ARGV: silence_ms,
+/// group. Returns the number removed.
+inline const std::string kSweepConsumersScript = R"lua(
+local ok, consumers = pcall(redis.call, 'XINFO', 'CONSUMERS', KEYS[1], ARGV[2])
+if not ok then return 0 end
+local removed = 0
+for _, consumer in ipairs(consumers) do
+  local name, pending, idle
+  for i = 1, #consumer, 2 do
+    if consumer[i] == 'name' then name = consumer[i + 1]
+    elseif consumer[i] == 'pending' then pending = consumer[i + 1]
+    elseif consumer[i] == 'idle' then idle = consumer[i + 1] end
+  end
+  if name and pending == 0 and idle and idle > tonumber(ARGV[1]) then
+    redis.call('XGROUP', 'DELCONSUMER', KEYS[1], ARGV[2], name)
+    removed = removed + 1
+  end
+end
+return removed
+)lua";
+
 }  // namespace bluedart::server::detail::redis_schema

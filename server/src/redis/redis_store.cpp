@@ -30,6 +30,11 @@ using std::chrono::milliseconds;
 
 constexpr milliseconds kCommandTimeout{2000};
 constexpr milliseconds kPingPeriod{200};
+constexpr milliseconds kConsumerSweepPeriod{5000};
+// A consumer of the group with nothing pending and silent this long is removed from the group
+// (redis_schema.h, kSweepConsumersScript).
+constexpr milliseconds kLeastConsumerSilence{2000};
+constexpr int kConsumerSilenceClaims = 10;  // ... and at least 10 x --claim-after
 constexpr milliseconds kWaitPoll{1000};  // long polls read the state at least this often
 constexpr std::size_t kRecentEnded = 1024;  // end notices remembered for the waiters
 
@@ -369,14 +374,28 @@ class RedisStore final : public JobStore {
     }
   }
 
+  // Removes the consumers of stopped workers (each process start adds its own), so that the
+  // group's consumer list stays short; entries pending for a consumer keep it.
+  void sweep_consumers() {
+    const milliseconds silence =
+        std::max(kLeastConsumerSilence, config_.claim_after * kConsumerSilenceClaims);
+    pinger_connection_.command({"EVAL", schema::kSweepConsumersScript, "1", schema::kQueue,
+                                std::to_string(silence.count()), schema::kGroup});
+  }
+
   void pinger_loop() {
     std::unique_lock lock(stop_mutex_);
+    auto last_sweep = Clock::now();
     while (!shared_.stopping) {
       stop_wake_.wait_for(lock, kPingPeriod);
       if (shared_.stopping) break;
       lock.unlock();
       const bool was_reachable = reachable_;
       ping();
+      if (reachable_ && Clock::now() - last_sweep >= kConsumerSweepPeriod) {
+        last_sweep = Clock::now();
+        sweep_consumers();
+      }
       if (was_reachable != reachable_) {
         std::fprintf(stderr, "bluedart-server: %s\n",
                      reachable_ ? "redis reachable again" : unreachable_reason().c_str());
