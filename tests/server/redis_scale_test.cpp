@@ -428,6 +428,32 @@ TEST_F(RedisScaleTest, FinishedJobsExpireWithTheResultTtl) {
   EXPECT_EQ(unknown.error().http_status, 404);
 }
 
+TEST_F(RedisScaleTest, FullRedisRefusesNewJobsWith503AndNothingOfThemIsStored) {
+  Service& api = start_api();
+  auto client = make_client(service_url(api));
+  const auto redis_cli = [&](const std::string& args) {
+    return std::system(("redis-cli -p " + std::to_string(redis_.port()) + " " + args +
+                        " >/dev/null").c_str());
+  };
+  ASSERT_EQ(redis_cli("config set maxmemory-policy noeviction"), 0);
+  ASSERT_EQ(redis_cli("config set maxmemory 1"), 0);  // below what is used already: full
+  proto::SampleOptions options;
+  options.samples = 100;
+  const auto refused = client.submit(shape_obj("sphere"), options);
+  ASSERT_FALSE(refused.has_value());
+  EXPECT_EQ(refused.error().http_status, 503);
+  EXPECT_EQ(refused.error().error.code, "unavailable");
+  EXPECT_NE(refused.error().error.message.find("OOM"), std::string::npos)
+      << refused.error().error.message << " / " << refused.error().describe();
+  EXPECT_TRUE(refused.error().retry_after_s.has_value());
+  EXPECT_EQ(metric(service_url(api), "bluedart_queue_depth"), 0);
+  ASSERT_EQ(redis_cli("config set maxmemory 0"), 0);
+  start_worker();
+  const auto accepted = client.submit(shape_obj("sphere"), options);
+  ASSERT_TRUE(accepted.has_value()) << accepted.error().describe();
+  EXPECT_EQ(client.wait(accepted->id)->state, proto::JobState::kSucceeded);
+}
+
 TEST_F(RedisScaleTest, SigtermOnAWorkerFinishesAndAcknowledgesItsJobThenExitsZero) {
   Service& api = start_api();
   testing::ServerProcess& worker = start_worker();

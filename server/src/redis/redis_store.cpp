@@ -103,11 +103,15 @@ class RedisStore final : public JobStore {
       return std::unexpected(SubmitError{SubmitRefusal::kUnavailable,
                                          "the job could not be stored: " + replies.error()});
     }
+    // A command refused while queued (OOM at maxmemory) makes EXEC answer EXECABORT: name the
+    // first refusal, which says why.
     const RedisValue& exec = replies->back();
     std::string refused;
-    if (exec.is_error()) refused = exec.text;
+    for (const RedisValue& reply : *replies) {
+      if (reply.is_error() && refused.empty()) refused = reply.text;
+    }
     for (const RedisValue& reply : exec.elements) {
-      if (reply.is_error()) refused = reply.text;
+      if (reply.is_error() && refused.empty()) refused = reply.text;
     }
     if (!exec.is_array() || !refused.empty()) {
       // OOM (maxmemory reached) or a misconfigured server: nothing of the job was stored.

@@ -114,13 +114,17 @@ class Worker {
   }
 
   std::optional<Entry> claim_abandoned() {
+    // Each call scans a bounded stretch of the pending list from the cursor, which walks the
+    // whole list over successive scans (back to 0-0 at its end).
     auto reply = connection_.command({"XAUTOCLAIM", schema::kQueue, schema::kGroup, consumer_,
-                                      std::to_string(shared_.config.claim_after.count()), "0-0",
-                                      "COUNT", "1"});
+                                      std::to_string(shared_.config.claim_after.count()),
+                                      claim_cursor_, "COUNT", "1"});
     if (!reply || !reply->is_array() || reply->elements.size() < 2) {
       if (reply && reply->is_error() && reply->text.starts_with("NOGROUP")) ensure_group();
+      claim_cursor_ = "0-0";
       return std::nullopt;
     }
+    claim_cursor_ = reply->elements[0].text.empty() ? "0-0" : reply->elements[0].text;
     auto entry = first_entry(reply->elements[1]);
     if (entry) {
       ++shared_.claims;
@@ -159,9 +163,23 @@ class Worker {
     for (;;) {
       auto reply = connection_.command(args);
       if (reply && !reply->is_error()) return true;
-      if (reply) {
+      // A Redis loading its append-only file after a restart, or a failover, is a pause too.
+      const bool is_transient =
+          !reply || reply->text.starts_with("LOADING") || reply->text.starts_with("BUSY") ||
+          reply->text.starts_with("TRYAGAIN") || reply->text.starts_with("MASTERDOWN");
+      if (!is_transient) {
         std::fprintf(stderr, "bluedart-server: storing the end of job %s: %s\n",
                      entry.job_id.c_str(), reply->text.c_str());
+        if (reply->text.starts_with("OOM") && !output_bytes.empty()) {
+          // maxmemory reached: the result does not fit, but the (small) failure may.
+          status.state = proto::JobState::kFailed;
+          status.result.reset();
+          status.error = proto::Error{
+              std::string(proto::error_code::kLimitExceeded),
+              "the result (" + std::to_string(output_bytes.size()) +
+                  " bytes) could not be stored: Redis is at its maxmemory limit"};
+          return finish(entry, std::move(status), "");
+        }
         return false;
       }
       if (shared_.stopping) return false;
@@ -367,6 +385,7 @@ class Worker {
   milliseconds keep_period_;
   milliseconds claim_scan_period_;
   std::uint64_t reported_reconnects_ = 0;
+  std::string claim_cursor_ = "0-0";  // XAUTOCLAIM start of the next scan
 };
 
 }  // namespace
