@@ -73,6 +73,7 @@ class RedisStore final : public JobStore {
       subscriber_ = std::thread([this] { subscriber_loop(); });
     }
     if (config.role != ServerRole::kApi) {
+      shared_.active_loops = config.resolved_workers();
       for (int i = 0; i < config.resolved_workers(); ++i) {
         workers_.emplace_back([this, i] { run_redis_worker(shared_, i); });
       }
@@ -242,7 +243,11 @@ class RedisStore final : public JobStore {
   }
 
   void begin_drain() override { shared_.draining = true; }
-  bool is_idle() const override { return shared_.running == 0; }
+  // After begin_drain, idle once every worker loop returned: a loop between reading an entry
+  // and counting it as running must not be taken for idle.
+  bool is_idle() const override {
+    return shared_.running == 0 && (!shared_.draining || shared_.active_loops == 0);
+  }
   void wait_idle() override {
     while (!is_idle()) std::this_thread::sleep_for(milliseconds(20));
   }

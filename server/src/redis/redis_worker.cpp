@@ -74,10 +74,15 @@ class Worker {
         entry = claim_abandoned();
       }
       if (!entry) entry = read_new();
-      if (entry) process(*entry);
+      if (entry) {
+        ++shared_.running;
+        process(*entry);
+        --shared_.running;
+      }
       publish_reconnects();
     }
     publish_reconnects();
+    --shared_.active_loops;
   }
 
  private:
@@ -243,9 +248,7 @@ class Worker {
                                  proto::error_code::kInternal,
                                  "the upload of job " + entry.job_id + " is missing from Redis");
     }
-    ++shared_.running;
     run_job(entry, std::move(status), upload->text);
-    --shared_.running;
   }
 
   void run_job(const Entry& entry, proto::JobStatus status, const std::string& upload) {
