@@ -30,7 +30,8 @@ bluedart_add_test(server_auth_test SOURCES auth_test.cpp
   LIBS bluedart::server bluedart::client PkgConfig::HTTPLIB)
 target_include_directories(server_auth_test PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
 target_compile_definitions(server_auth_test PRIVATE
-  BLUEDART_SERVER_BINARY="$<TARGET_FILE:bluedart-server>")
-add_dependencies(server_auth_test bluedart-server)
+  BLUEDART_SERVER_BINARY="$<TARGET_FILE:bluedart-server>"
+  BLUEDART_CLI_BINARY="$<TARGET_FILE:bluedart>")
+add_dependencies(server_auth_test bluedart-server bluedart)
 bluedart_add_test(server_output_codec_test SOURCES output_codec_test.cpp LIBS bluedart::server)
 target_include_directories(server_output_codec_test PRIVATE ${PROJECT_SOURCE_DIR}/server/src)

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <signal.h>
+#include <sys/wait.h>
 
 #include <chrono>
 #include <filesystem>
@@ -189,6 +190,40 @@ TEST_F(AuthTest, SighupReloadsTheTokenFileOfTheRunningProcess) {
   EXPECT_EQ(server.log().find("delta-token-4"), std::string::npos) << "a token was logged";
   server.kill(SIGTERM);
   EXPECT_EQ(server.wait_exit(30s), std::optional<int>(0));
+}
+
+// The CLI's stderr and exit code for `bluedart status ID` with `prefix` (environment) and
+// `extra` arguments.
+std::pair<int, std::string> cli_status(const std::string& prefix, const std::string& url,
+                                       const std::string& extra) {
+  const std::string command = prefix + " " + BLUEDART_CLI_BINARY + " status " +
+                              std::string(32, 'c') + " --server " + url + " " + extra + " 2>&1";
+  FILE* pipe = ::popen(command.c_str(), "r");
+  std::string output;
+  char buffer[512];
+  while (pipe != nullptr && std::fgets(buffer, sizeof buffer, pipe) != nullptr) output += buffer;
+  const int status = pipe != nullptr ? ::pclose(pipe) : -1;
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+TEST_F(AuthTest, CliTakesTheTokenFromTokenFileOrBluedartToken) {
+  start();
+  const std::string url = "http://127.0.0.1:" + std::to_string(service_->port());
+  const auto anonymous = cli_status("env -u BLUEDART_TOKEN", url, "");
+  EXPECT_NE(anonymous.second.find("HTTP 401 unauthorized"), std::string::npos) << anonymous.second;
+  const auto from_env = cli_status("BLUEDART_TOKEN=beta-token-2", url, "");
+  EXPECT_NE(from_env.second.find("HTTP 404 not_found"), std::string::npos) << from_env.second;
+  write_tokens("alpha-token-1\n");
+  ASSERT_TRUE(service_->reload_tokens().has_value());
+  const std::string client_file = dir_ + "/client-token";
+  std::ofstream(client_file) << "# for the CLI\nalpha-token-1\n";
+  const auto from_file =
+      cli_status("BLUEDART_TOKEN=beta-token-2", url, "--token-file " + client_file);
+  EXPECT_NE(from_file.second.find("HTTP 404 not_found"), std::string::npos) << from_file.second;
+  const auto missing = cli_status("", url, "--token-file " + dir_ + "/absent");
+  EXPECT_EQ(missing.first, 1);
+  EXPECT_NE(missing.second.find("--token-file: cannot read the token file"), std::string::npos)
+      << missing.second;
 }
 
 TEST(ConstantTimeEqual, ComparesWholeStrings) {
