@@ -2,8 +2,9 @@
 // downloaded), against the real bluedart-server on 127.0.0.1 (ephemeral port). Uploads a mesh
 // through the file input, waits for the job, checks that the canvas drew the three class
 // colours, that the spectrum figure and figures are there, that the glb download passes the
-// Khronos validator, that a bad upload shows the API's own message, and that no request left
-// this server. Saves screenshots in --out.
+// Khronos validator, that a bad upload shows the API's own message, that a server requiring a
+// bearer token works with the page's token field (and refuses without it), and that no request
+// left the test servers. Saves screenshots in --out.
 //
 // usage: node page_test.mjs --server BIN --validator DIR --out DIR
 //   exit 0 pass, 1 fail, 77 skip (no chromium installed)
@@ -65,9 +66,9 @@ function gridCubeObj(cells = 6) {
   return `${vertices.map((p) => `v ${p.join(' ')}`).join('\n')}\n${faces.map((f) => `f ${f.join(' ')}`).join('\n')}\n`;
 }
 
-function startServer() {
+function startServer(extra = []) {
   return new Promise((resolve, reject) => {
-    const child = spawn(args.server, ['--host', '127.0.0.1', '--port', '0', '--access-log', 'false'],
+    const child = spawn(args.server, ['--host', '127.0.0.1', '--port', '0', '--access-log', 'false', ...extra],
                         { stdio: ['ignore', 'ignore', 'pipe'] });
     let text = '';
     const timer = setTimeout(() => reject(new Error(`no 'listening on' from the server: ${text}`)), 20000);
@@ -113,6 +114,7 @@ async function submitAndWait(page, path, samples) {
 const work = mkdtempSync(join(tmpdir(), 'bluedart_page_test_'));
 const userData = join(work, 'chromium-profile');
 let server;
+let secured;
 let browser;
 try {
   server = await startServer();
@@ -135,7 +137,7 @@ try {
   const consoleErrors = [];
   page.on('request', (request) => {
     const url = request.url();
-    if (!url.startsWith(base) && !url.startsWith('blob:') && !url.startsWith('data:')) foreign.push(url);
+    if (!url.startsWith('http://127.0.0.1:') && !url.startsWith('blob:') && !url.startsWith('data:')) foreign.push(url);
   });
   page.on('console', (message) => { if (message.type() === 'error') consoleErrors.push(message.text()); });
   page.on('pageerror', (error) => consoleErrors.push(error.message));
@@ -206,8 +208,27 @@ try {
   check(stale.length === 0, `the previous result is not shown beside the error (${stale.join(', ') || 'none shown'})`);
   await page.screenshot({ path: join(args.out, 'page_error.png'), fullPage: true });
 
+  // A server that requires a bearer token: without it the page shows the 401 message, with it
+  // the job runs and is drawn.
+  const tokenFile = join(work, 'tokens.txt');
+  writeFileSync(tokenFile, 'page-test-token-5f2c\n');
+  secured = await startServer(['--auth-token-file', tokenFile]);
+  const securedBase = `http://127.0.0.1:${secured.port}`;
+  await page.goto(`${securedBase}/`, { waitUntil: 'networkidle0' });
+  await page.$eval('#spectrum', (element) => { element.checked = false; });
+  const refused = await (await fetch(`${securedBase}/v1/jobs?samples=10`, { method: 'POST', body: gridCubeObj() })).json();
+  const noToken = await submitAndWait(page, meshPath, 500);
+  const refusal = await page.$eval('#error', (element) => element.textContent);
+  check(noToken === 'error' && refused.error && refusal.includes(refused.error.message) && refusal.includes('401'),
+        `without the token the page shows the API's 401 message ("${refusal}")`);
+  await page.type('#token', 'page-test-token-5f2c');
+  const withToken = await submitAndWait(page, meshPath, 500);
+  const tokenPixels = await classPixels(page);
+  check(withToken === 'done' && tokenPixels.smooth > 100 && tokenPixels.corner > 20,
+        `with the token the job runs and is drawn (pixels: ${JSON.stringify(tokenPixels)})`);
+
   check(foreign.length === 0, `no request left this server (${foreign.length} did: ${foreign.slice(0, 3).join(' ')})`);
-  const unexpected = consoleErrors.filter((text) => !/status of 422/.test(text));
+  const unexpected = consoleErrors.filter((text) => !/status of (401|422)/.test(text));
   check(unexpected.length === 0, `no script or console error (${unexpected.slice(0, 3).join(' | ')})`);
 } catch (error) {
   failures.push(error.stack || String(error));
@@ -215,6 +236,7 @@ try {
 } finally {
   if (browser) await browser.close().catch(() => {});
   if (server) server.child.kill('SIGKILL');
+  if (secured) secured.child.kill('SIGKILL');
   rmSync(work, { recursive: true, force: true });
 }
 console.log(failures.length === 0 ? `${basename(process.argv[1])}: all checks passed` : `${failures.length} check(s) failed`);
