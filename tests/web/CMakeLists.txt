@@ -24,5 +24,6 @@ set_tests_properties(openapi_answers PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED "a
 
 add_test(NAME page_browser_test
   COMMAND ${NODE_EXECUTABLE} ${WEB}/page_test.mjs --server $<TARGET_FILE:bluedart-server>
-          --validator ${PROJECT_SOURCE_DIR}/tests/gltf_validator --out ${CMAKE_CURRENT_BINARY_DIR})
+          --validator ${PROJECT_SOURCE_DIR}/tests/gltf_validator --out ${CMAKE_CURRENT_BINARY_DIR}
+          --shared ${BLUEDART_SHARED_DATA_DIR})
 set_tests_properties(page_browser_test PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)

@@ -6,7 +6,8 @@
 // bearer token works with the page's token field (and refuses without it), and that no request
 // left the test servers. Saves screenshots in --out.
 //
-// usage: node page_test.mjs --server BIN --validator DIR --out DIR
+// usage: node page_test.mjs --server BIN --validator DIR --out DIR [--shared DIR]
+//   --shared: ../shared/data, for the glb, PLY and Draco uploads (skipped when absent)
 //   exit 0 pass, 1 fail, 77 skip (no chromium installed)
 import { spawn, execFileSync } from 'node:child_process';
 import { existsSync, mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
@@ -172,6 +173,8 @@ try {
         'spectrum.svg has the three panels of the CLI figure');
   const figures = await page.$$eval('#spectrum-figures tr', (rows) => rows.map((row) => row.textContent));
   check(figures.some((row) => row.startsWith('rho')) && figures.length >= 5, `the spectrum figures are listed (${figures.length} rows)`);
+  const note = await page.$eval('#view-note', (element) => element.textContent);
+  check(!note.includes('not shown'), `the input OBJ is shaded under the points ("${note}")`);
   const runRows = await page.$$eval('#run-figures tr', (rows) => rows.length);
   check(runRows >= 8, `the run figures are listed (${runRows} rows)`);
 
@@ -193,6 +196,22 @@ try {
     const link = await page.$eval(`#download-${format}`, (element) => element.href);
     const answer = await fetch(link);
     check(answer.ok && (await answer.arrayBuffer()).byteLength > 0, `the ${format} download link answers ${answer.status}`);
+  }
+
+  // Shared meshes, when present: a glb and a binary PLY are read by the page too (shaded),
+  // a Draco file is sampled and drawn without the mesh.
+  if (args.shared && existsSync(join(args.shared, 'meshes/block.glb'))) {
+    await page.$eval('#spectrum', (element) => { element.checked = false; });
+    for (const [name, shaded] of [['block.glb', true], ['bun_zipper.ply', true], ['block.drc', false]]) {
+      const sharedState = await submitAndWait(page, join(args.shared, 'meshes', name), 800);
+      const sharedNote = await page.$eval('#view-note', (element) => element.textContent);
+      const sharedPixels = await classPixels(page);
+      check(sharedState === 'done' && sharedPixels.smooth > 100 && sharedNote.includes('not shown') !== shaded,
+            `${name}: sampled and drawn, input mesh ${shaded ? 'shaded' : 'not read by the page'} ("${sharedNote}")`);
+      await page.screenshot({ path: join(args.out, `page_${name.replace('.', '_')}.png`), fullPage: true });
+    }
+  } else {
+    console.log('skip shared meshes: --shared DIR/meshes/block.glb absent');
   }
 
   // A bad upload: the page shows the API's own message.
