@@ -155,6 +155,11 @@ paths:
                 error: null
         "401": {$ref: "#/components/responses/Unauthorized"}
         "400": {$ref: "#/components/responses/BadRequest"}
+        "404":
+          description: "`not_found`: this node is a worker (`--role worker`), which serves no `/v1/` route."
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/ErrorBody"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "411":
           description: Neither `Content-Length` nor a chunked body, or another transfer coding.
@@ -551,7 +556,7 @@ components:
           schema: {$ref: "#/components/schemas/ErrorBody"}
           example: {error: {code: invalid_argument, message: "parameter 'samples': must be in [1, 10000000], got 0"}}
     NotFound:
-      description: "`not_found`: no such route, no job with this id, or no spectrum for this job."
+      description: "`not_found`: no such route, no job with this id, no spectrum for this job, or this node is a worker (`--role worker`: no `/v1/` route)."
       content:
         application/json:
           schema: {$ref: "#/components/schemas/ErrorBody"}

@@ -21,13 +21,15 @@ bluedart_add_test(server_openapi_doc_test SOURCES openapi_doc_test.cpp
 bluedart_add_test(server_spectrum_wire_test SOURCES spectrum_wire_test.cpp LIBS bluedart::spectrum_wire)
 # The Redis store against a real redis-server the test starts (scripts/install-deps.sh installs it).
 bluedart_add_test(server_redis_test SOURCES redis_scale_test.cpp
-  LIBS bluedart::server bluedart::client bluedart::core)
+  LIBS bluedart::server bluedart::client bluedart::core
+  PROPERTIES ${BLUEDART_ANSWER_LOG_PROPERTIES})
 target_compile_definitions(server_redis_test PRIVATE
   BLUEDART_SERVER_BINARY="$<TARGET_FILE:bluedart-server>"
   BLUEDART_API_DOC="${PROJECT_SOURCE_DIR}/proto/openapi.yaml")
 add_dependencies(server_redis_test bluedart-server)
 bluedart_add_test(server_auth_test SOURCES auth_test.cpp
-  LIBS bluedart::server bluedart::client PkgConfig::HTTPLIB)
+  LIBS bluedart::server bluedart::client PkgConfig::HTTPLIB
+  PROPERTIES ${BLUEDART_ANSWER_LOG_PROPERTIES})
 target_include_directories(server_auth_test PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
 target_compile_definitions(server_auth_test PRIVATE
   BLUEDART_SERVER_BINARY="$<TARGET_FILE:bluedart-server>"

@@ -16,6 +16,7 @@
 #include "bluedart/client/client.h"
 #include "bluedart/server/service.h"
 #include "auth.h"
+#include "answer_log.h"
 #include "fake_engine.h"
 #include "server_process.h"
 
@@ -61,10 +62,12 @@ class AuthTest : public ::testing::Test {
     client::ClientOptions options;
     options.server_url = "http://127.0.0.1:" + std::to_string(service_->port());
     options.bearer_token = token;
+    options.on_answer = testing::record_answer;
     return client::Client(options);
   }
   httplib::Result raw_get(const std::string& path, const std::string& authorization = "") {
     httplib::Client http("127.0.0.1", service_->port());
+    testing::record_answers_of(http);
     httplib::Headers headers;
     if (!authorization.empty()) headers.emplace("Authorization", authorization);
     return http.Get(path.c_str(), headers);
@@ -172,6 +175,7 @@ TEST_F(AuthTest, SighupReloadsTheTokenFileOfTheRunningProcess) {
     client::ClientOptions options;
     options.server_url = server.url();
     options.bearer_token = token;
+    options.on_answer = testing::record_answer;
     client::Client client(options);
     const auto answer = client.status(std::string(32, 'b'));
     return answer ? 200 : answer.error().http_status;

@@ -23,6 +23,7 @@
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/shapes.h"
 #include "bluedart/server/service.h"
+#include "answer_log.h"
 #include "redis_server.h"
 #include "server_process.h"
 
@@ -42,6 +43,7 @@ client::Client make_client(const std::string& url) {
   client::ClientOptions options;
   options.server_url = url;
   options.read_timeout = 20s;
+  options.on_answer = testing::record_answer;
   return client::Client(options);
 }
 
