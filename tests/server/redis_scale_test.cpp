@@ -384,14 +384,22 @@ TEST_F(RedisScaleTest, CancelReachesTheRunningWorkerWithinASecond) {
   auto client = make_client(service_url(api));
   const std::string id = start_long_job(client);
   ASSERT_FALSE(id.empty());
-  std::this_thread::sleep_for(200ms);
+  // Cancel in the dart-throwing stage, which reports progress as it goes (core's subdivision
+  // reports none until it ends, so a cancel there waits for it, in any store).
+  ASSERT_TRUE(eventually(
+      [&] {
+        const auto status = client.status(id);
+        return status && status->stage == "throw";
+      },
+      10s));
   const auto asked = Clock::now();
   const auto cancelling = client.cancel(id);
   ASSERT_TRUE(cancelling.has_value()) << cancelling.error().describe();
   ASSERT_TRUE(eventually([&] { return is_state(client, id, proto::JobState::kCancelled); }, 5s));
   const auto took = std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - asked);
   // The flag reaches the worker within 250 ms (its keeper period); the job then ends at the
-  // engine's next progress report. 1 s is the bound of the issue; the margin is for a loaded CI.
+  // engine's next progress report. 1 s is the bound of the issue; the margin is for a loaded
+  // machine, where core's reports come further apart.
   EXPECT_LT(took.count(), 1500) << "cancel took " << took.count() << " ms";
   std::printf("cancel of a running job reached its worker in %lld ms\n",
               static_cast<long long>(took.count()));

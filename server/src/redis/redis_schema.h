@@ -60,7 +60,8 @@ local state = redis.call('HGET', KEYS[1], 'state')
 if not state then return 'missing' end
 if state ~= 'queued' and state ~= 'running' then return state end
 if redis.call('HGET', KEYS[1], 'cancel') == '1' then return 'cancel' end
-redis.call('HSET', KEYS[1], 'state', 'running', 'worker', ARGV[2], 'attempts', ARGV[3])
+redis.call('HSET', KEYS[1], 'state', 'running', 'stage', 'check', 'worker', ARGV[2],
+           'attempts', ARGV[3])
 redis.call('HSETNX', KEYS[1], 'started_ms', ARGV[1])
 return 'run'
 )lua";
