@@ -43,6 +43,15 @@ info:
       and acknowledges its running job, takes no new one and exits 0 without the grace. SIGHUP
       reloads `--auth-token-file` (a file that cannot be read or holds no token keeps the
       previous tokens, and says so on stderr).
+    - Connections: the request line and headers must arrive within `--header-timeout`
+      (default 5 s, from the accept or from the first byte of a further keep-alive request),
+      the body at `--min-body-rate` (default 16 KiB/s) after `--body-grace` (default 10 s;
+      deadline = start + grace + bytes received / rate); otherwise `408` `timeout` and the
+      connection is closed. Beyond `--max-connections` (default 1024) open connections, or
+      `--max-connections-per-client` (default 128) from one address, a new connection gets
+      `503` `too_many_connections` with `Retry-After` at once and is closed. These answers come
+      before any routing (no operation lists them). `/healthz` and `/readyz` are answered by
+      the connection guard's event thread, so they answer while every HTTP thread is busy.
     - Access log: one JSON object per request on stdout (`--access-log false` turns it off),
       e.g. `{"time":"2026-12-14T02:57:32.747Z","remote":"127.0.0.1","method":"POST",
       "path":"/v1/jobs","status":202,"bytes_in":174540,"bytes_out":365,"duration_ms":2.57}`.
@@ -368,7 +377,7 @@ paths:
       tags: [operations]
       operationId: getHealth
       summary: Liveness
-      description: "`200` while the process serves HTTP, draining included."
+      description: "`200` while the process serves HTTP, draining included. Answered on the event thread that reads every request's headers, so within milliseconds even while every HTTP thread is busy or stuck."
       responses:
         "200":
           description: Alive.
@@ -437,6 +446,11 @@ paths:
         | `bluedart_http_requests_total{status}` | counter | HTTP answers by status |
         | `bluedart_http_request_bytes_total` | counter | request body bytes received |
         | `bluedart_http_response_bytes_total` | counter | response body bytes sent |
+        | `bluedart_http_connections_open` | gauge | HTTP connections open |
+        | `bluedart_http_connections_serving` | gauge | of which with a request on an HTTP thread |
+        | `bluedart_http_connections_accepted_total` | counter | HTTP connections accepted |
+        | `bluedart_http_connections_refused_total{limit}` | counter | connections refused with 503, by limit (`max_connections`, `per_client`) |
+        | `bluedart_http_deadline_closes_total{phase}` | counter | connections answered 408 and closed, by phase (`header`, `body`) |
       responses:
         "200":
           description: The metrics.
@@ -639,15 +653,16 @@ components:
         | `limit_exceeded` | 422 | over `--max-samples`, `--max-faces` or the Draco decode limits |
         | `queue_full` | 429, 503 | the job queue is full |
         | `draining` | 503 | shutting down |
+        | `too_many_connections` | 503 | a new connection over `--max-connections` or `--max-connections-per-client`; with `Retry-After`, then closed |
         | `unavailable` | 503 | Redis (`--redis`) cannot be reached or refused the job |
         | `unauthorized` | 401 | a bearer token is required (`--auth-token-file`) and missing or unknown |
         | `internal` | 500 | a bug |
         | `cancelled` | job error | cancelled, or the server stopped before it ran |
-        | `timeout` | job error | ran longer than `--job-timeout` (default 5 min) |
+        | `timeout` | 408, job error | headers later than `--header-timeout` or a body under `--min-body-rate` (then closed); a job that ran longer than `--job-timeout` (default 5 min) |
         | `attempts_exhausted` | job error | Redis mode: delivered more than `--max-attempts` times (default 3), no worker finished it |
       enum: [invalid_argument, unauthorized, not_found, conflict, gone, length_required, payload_too_large,
-             unsupported, bad_input, limit_exceeded, queue_full, draining, unavailable, internal,
-             cancelled, timeout, attempts_exhausted]
+             unsupported, bad_input, limit_exceeded, queue_full, draining, too_many_connections,
+             unavailable, internal, cancelled, timeout, attempts_exhausted]
     Error:
       type: object
       additionalProperties: false

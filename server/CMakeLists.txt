@@ -32,6 +32,7 @@ add_custom_command(
 add_library(bluedart_server
   src/auth.cpp
   src/config.cpp
+  src/connection_guard.cpp
   src/core_engine.cpp
   src/embedded_store.cpp
   src/engine.cpp

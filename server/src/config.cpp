@@ -312,6 +312,25 @@ const std::vector<Setting>& settings() {
     list.push_back(bool_setting("access-log", "BLUEDART_ACCESS_LOG",
                                 "one JSON line per request on stdout", &ServerConfig::access_log));
     add_scale_out_settings(list);
+    // Connection guard.
+    list.push_back(duration_setting("header-timeout", "BLUEDART_HEADER_TIMEOUT",
+                                    "request line and headers must arrive within this (408)",
+                                    &ServerConfig::header_timeout, milliseconds(10),
+                                    std::chrono::minutes(10)));
+    list.push_back(size_setting("min-body-rate", "BLUEDART_MIN_BODY_RATE",
+                                "body bytes/s a client keeps to after --body-grace (408; 0 off)",
+                                &ServerConfig::min_body_rate, 0, 1ULL << 30));
+    list.push_back(duration_setting("body-grace", "BLUEDART_BODY_GRACE",
+                                    "body time before --min-body-rate counts",
+                                    &ServerConfig::body_grace, milliseconds(0),
+                                    std::chrono::minutes(10)));
+    list.push_back(integer_setting("max-connections", "BLUEDART_MAX_CONNECTIONS",
+                                   "connections open at once; beyond, 503 + Retry-After",
+                                   &ServerConfig::max_connections, 1, 100000));
+    list.push_back(integer_setting("max-connections-per-client",
+                                   "BLUEDART_MAX_CONNECTIONS_PER_CLIENT",
+                                   "connections open at once from one address; beyond, 503",
+                                   &ServerConfig::max_connections_per_client, 1, 100000));
     return list;
   }();
   return kSettings;
@@ -353,6 +372,12 @@ std::expected<void, std::string> validate(const ServerConfig& config) {
                            ") must be larger than --workers (" +
                            std::to_string(config.resolved_workers()) +
                            ") so status requests are served while every worker is busy");
+  }
+  if (config.max_connections_per_client > config.max_connections) {
+    return std::unexpected("--max-connections-per-client (" +
+                           std::to_string(config.max_connections_per_client) +
+                           ") must not exceed --max-connections (" +
+                           std::to_string(config.max_connections) + ")");
   }
   return {};
 }
@@ -427,7 +452,13 @@ std::string usage_text() {
       "\nSIGTERM drains: /readyz answers 503, new jobs 503, queued and running jobs finish,\n"
       "results stay readable for --drain-grace, then the server exits 0. A --role worker\n"
       "finishes and acknowledges its running jobs, then exits 0. SIGHUP reloads\n"
-      "--auth-token-file.\n";
+      "--auth-token-file.\n\n"
+      "Slow and greedy clients: headers arrive within --header-timeout and bodies at\n"
+      "--min-body-rate after --body-grace, or the client gets 408 and is disconnected; beyond\n"
+      "--max-connections (in all) or --max-connections-per-client (one address) a new\n"
+      "connection gets 503 + Retry-After and is closed. Headers are read and /healthz and\n"
+      "/readyz answered by one event thread, so those two answer while every HTTP thread is\n"
+      "busy or stuck.\n";
   return text;
 }
 

@@ -123,6 +123,27 @@ std::string Metrics::render(const Gauges& gauges) const {
   out += "bluedart_http_request_bytes_total " + std::to_string(bytes_in_) + "\n";
   header(out, "bluedart_http_response_bytes_total", "counter", "Response body bytes sent.");
   out += "bluedart_http_response_bytes_total " + std::to_string(bytes_out_) + "\n";
+  // The connection guard's.
+  const GuardCounters& connections = gauges.connections;
+  header(out, "bluedart_http_connections_open", "gauge", "HTTP connections open.");
+  out += "bluedart_http_connections_open " + std::to_string(connections.open) + "\n";
+  header(out, "bluedart_http_connections_serving", "gauge",
+         "HTTP connections with a request on an HTTP thread.");
+  out += "bluedart_http_connections_serving " + std::to_string(connections.serving) + "\n";
+  header(out, "bluedart_http_connections_accepted_total", "counter", "HTTP connections accepted.");
+  out += "bluedart_http_connections_accepted_total " + std::to_string(connections.accepted) + "\n";
+  header(out, "bluedart_http_connections_refused_total", "counter",
+         "Connections refused with 503, by the limit that refused them.");
+  out += "bluedart_http_connections_refused_total{limit=\"max_connections\"} " +
+         std::to_string(connections.refused_total) + "\n";
+  out += "bluedart_http_connections_refused_total{limit=\"per_client\"} " +
+         std::to_string(connections.refused_per_client) + "\n";
+  header(out, "bluedart_http_deadline_closes_total", "counter",
+         "Connections answered 408 and closed, by the phase that missed its deadline.");
+  out += "bluedart_http_deadline_closes_total{phase=\"header\"} " +
+         std::to_string(connections.header_timeouts) + "\n";
+  out += "bluedart_http_deadline_closes_total{phase=\"body\"} " +
+         std::to_string(connections.body_timeouts) + "\n";
   return out;
 }
 

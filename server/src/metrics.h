@@ -12,6 +12,7 @@
 
 #include "bluedart/proto/job.h"
 #include "job_store.h"
+#include "connection_guard.h"
 
 namespace bluedart::server::detail {
 
@@ -21,6 +22,7 @@ struct Gauges {
   std::size_t queue_capacity = 0;
   int workers = 0;
   bool draining = false;
+  GuardCounters connections;  // the connection guard's
 };
 
 /// Thread-safe counters; render() writes the exposition text.

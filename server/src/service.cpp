@@ -15,6 +15,7 @@
 #include "bluedart/proto/error.h"
 #include "bluedart/proto/job.h"
 #include "auth.h"
+#include "connection_guard.h"
 #include "embedded_store.h"
 #include "job_store.h"
 #include "metrics.h"
@@ -149,6 +150,23 @@ std::string_view default_code(int status) {
   }
 }
 
+// cpp-httplib's request processing over the connection guard's streams: the guard accepts,
+// reads headers and keeps connections; this serves one request at a time.
+class GuardedHttp : public httplib::Server {
+ public:
+  /// cpp-httplib writes content-provider bodies only while its listening socket is valid;
+  /// the guard's stands in for it. `accepting` false makes running providers stop.
+  void set_accepting(bool accepting, int listen_fd) {
+    svr_sock_ = accepting ? listen_fd : INVALID_SOCKET;
+  }
+  /// True when the connection may carry a further request.
+  bool serve_one(httplib::Stream& stream, bool last) {
+    bool connection_closed = false;
+    const bool written = process_request(stream, last, connection_closed, nullptr);
+    return written && !connection_closed;
+  }
+};
+
 }  // namespace
 
 const std::vector<Route>& routes() {
@@ -167,8 +185,8 @@ struct Service::Impl {
   detail::Metrics metrics;
   std::unique_ptr<detail::JobStore> store;
   detail::TokenSet tokens;  // consulted only when config.auth_token_file is set
-  httplib::Server http;
-  std::thread listener;
+  GuardedHttp http;
+  std::unique_ptr<detail::ConnectionGuard> guard;
   int port = 0;
   std::atomic<bool> draining{false};
   std::atomic<int> long_polls{0};  // GET status requests currently waiting
@@ -194,6 +212,8 @@ struct Service::Impl {
                 bool as_svg);
   void cancel(const std::string& id, httplib::Response& res);
   void ready(httplib::Response& res);
+  // /healthz and /readyz on the guard's event thread (never blocks); nullopt for the rest.
+  std::optional<detail::InlineAnswer> answer_inline(const detail::RequestHead& head);
   // Bearer token check of /v1/ (and /metrics with --auth-metrics); true when it answered 401.
   bool refuse_unauthorized(const httplib::Request& req, httplib::Response& res);
   // Looks a job up and answers 404/410/503 itself when it cannot be read.
@@ -211,6 +231,7 @@ detail::Gauges Service::Impl::gauges() const {
   gauges.queue_capacity = config.queue_capacity;
   gauges.workers = config.role == ServerRole::kApi ? 0 : config.resolved_workers();
   gauges.draining = draining;
+  if (guard) gauges.connections = guard->counters();
   return gauges;
 }
 
@@ -430,14 +451,10 @@ void Service::Impl::access_log(const httplib::Request& req, const httplib::Respo
 }
 
 void Service::Impl::install() {
-  http.new_task_queue = [threads = config.resolved_http_threads()] {
-    return new httplib::ThreadPool(static_cast<std::size_t>(threads));
-  };
-  http.set_tcp_nodelay(true);  // small JSON answers must not wait for delayed ACKs
+  // Accepting, timeouts and keep-alive are the connection guard's; these set what
+  // cpp-httplib writes in the Keep-Alive header.
   http.set_keep_alive_timeout(config.keep_alive.count());
   http.set_keep_alive_max_count(100);
-  http.set_read_timeout(config.io_timeout.count(), 0);
-  http.set_write_timeout(config.io_timeout.count(), 0);
   http.set_payload_max_length(config.max_body_bytes);
   http.set_pre_routing_handler(
       [this](const httplib::Request& req, httplib::Response& res) { return pre_route(req, res); });
@@ -786,6 +803,28 @@ void Service::Impl::ready(httplib::Response& res) {
   send_json(res, 200, {{"status", "ready"}});
 }
 
+std::optional<detail::InlineAnswer> Service::Impl::answer_inline(const detail::RequestHead& head) {
+  if (head.method != "GET" || head.has_body) return std::nullopt;
+  const bool is_health = head.path == "/healthz";
+  if (!is_health && head.path != "/readyz") return std::nullopt;
+  request_started = Clock::now();
+  httplib::Request req;
+  req.method = std::string(head.method);
+  req.path = std::string(head.path);
+  req.remote_addr = std::string(head.remote_addr);
+  httplib::Response res;
+  handle(is_health ? RouteId::kHealth : RouteId::kReady, req, res);
+  access_log(req, res);
+  detail::InlineAnswer answer;
+  answer.status = res.status;
+  answer.content_type = res.get_header_value("Content-Type");
+  for (const auto& [name, value] : res.headers) {
+    if (name != "Content-Type" && name != "Content-Length") answer.headers.emplace_back(name, value);
+  }
+  answer.body = std::move(res.body);
+  return answer;
+}
+
 Service::Service(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
 Service::~Service() { stop(); }
@@ -801,16 +840,6 @@ std::expected<std::unique_ptr<Service>, std::string> Service::start(const Server
   impl->engine = std::move(engine);
   impl->log = std::move(log);
   impl->install();
-  if (config.port == 0) {
-    impl->port = impl->http.bind_to_any_port(config.host);
-    if (impl->port <= 0) return std::unexpected("cannot bind " + config.host + " to any port");
-  } else {
-    if (!impl->http.bind_to_port(config.host, config.port)) {
-      return std::unexpected("cannot bind " + config.host + ":" + std::to_string(config.port) +
-                             " (in use, or not a local address)");
-    }
-    impl->port = config.port;
-  }
   if (!config.auth_token_file.empty()) {
     if (auto loaded = impl->tokens.load(config.auth_token_file); !loaded) {
       return std::unexpected("--auth-token-file: " + loaded.error());
@@ -819,13 +848,31 @@ std::expected<std::unique_ptr<Service>, std::string> Service::start(const Server
   auto store = detail::make_store(config, impl->engine, impl->metrics);
   if (!store) return std::unexpected(store.error());
   impl->store = std::move(*store);
+  detail::GuardLimits guard_limits;
+  guard_limits.header_timeout = config.header_timeout;
+  guard_limits.keep_alive_idle = config.keep_alive;
+  guard_limits.body_grace = config.body_grace;
+  guard_limits.min_body_rate = config.min_body_rate;
+  guard_limits.io_timeout = config.io_timeout;
+  guard_limits.max_connections = config.max_connections;
+  guard_limits.max_connections_per_client = config.max_connections_per_client;
+  guard_limits.threads = config.resolved_http_threads();
+  guard_limits.retry_after_s = config.retry_after_s;
   Impl* raw = impl.get();
-  impl->listener = std::thread([raw] { raw->http.listen_after_bind(); });
-  // stop() is a no-op until the listener runs; wait so a quick stop cannot be lost.
-  const auto give_up = Clock::now() + std::chrono::seconds(10);
-  while (!impl->http.is_running() && Clock::now() < give_up) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  detail::GuardHooks hooks;
+  hooks.serve = [raw](httplib::Stream& stream, bool last) { return raw->http.serve_one(stream, last); };
+  hooks.answer_inline = [raw](const detail::RequestHead& head) { return raw->answer_inline(head); };
+  hooks.error_body = [](std::string_view code, const std::string& message) {
+    return proto::error_body(proto::Error{std::string(code), message});
+  };
+  auto guard = detail::ConnectionGuard::start(config.host, config.port, guard_limits, std::move(hooks));
+  if (!guard) {
+    impl->store->shutdown();
+    return std::unexpected(guard.error());
   }
+  impl->guard = std::move(*guard);
+  impl->port = impl->guard->port();
+  impl->http.set_accepting(true, impl->guard->listen_fd());
   return std::unique_ptr<Service>(new Service(std::move(impl)));
 }
 
@@ -850,8 +897,8 @@ std::expected<std::size_t, std::string> Service::reload_tokens() {
 void Service::stop() {
   if (!impl_) return;
   std::call_once(impl_->stopped, [this] {
-    impl_->http.stop();
-    if (impl_->listener.joinable()) impl_->listener.join();
+    impl_->http.set_accepting(false, -1);
+    impl_->guard->stop();
     impl_->store->shutdown();
   });
 }

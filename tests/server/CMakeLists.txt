@@ -37,3 +37,8 @@ target_compile_definitions(server_auth_test PRIVATE
 add_dependencies(server_auth_test bluedart-server bluedart)
 bluedart_add_test(server_output_codec_test SOURCES output_codec_test.cpp LIBS bluedart::server)
 target_include_directories(server_output_codec_test PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
+bluedart_add_test(server_connection_guard_test SOURCES connection_guard_test.cpp
+  LIBS bluedart::server bluedart::client PkgConfig::HTTPLIB)
+target_compile_definitions(server_connection_guard_test PRIVATE
+  BLUEDART_SERVER_BINARY="$<TARGET_FILE:bluedart-server>")
+add_dependencies(server_connection_guard_test bluedart-server)

@@ -93,7 +93,8 @@ TEST_F(OpenApiDocument, EveryErrorCodeIsInTheErrorCodeEnum) {
   for (const std::string_view name :
        {code::kInvalidArgument, code::kNotFound, code::kConflict, code::kGone,
         code::kLengthRequired, code::kPayloadTooLarge, code::kUnsupported, code::kBadInput,
-        code::kLimitExceeded, code::kQueueFull, code::kDraining, code::kInternal,
+        code::kLimitExceeded, code::kQueueFull, code::kDraining, code::kTooManyConnections,
+        code::kInternal,
         code::kCancelled, code::kTimeout, code::kUnauthorized, code::kUnavailable,
         code::kAttemptsExhausted}) {
     EXPECT_NE(std::find(values.begin(), values.end(), std::string(name)), values.end()) << name;

@@ -64,6 +64,20 @@ struct ServerConfig {
                                    ///< token per line, reloaded on SIGHUP; empty = no auth
   bool auth_metrics = false;       ///< --auth-metrics, BLUEDART_AUTH_METRICS: /metrics needs a
                                    ///< token too
+  // Connection guard (slow, stuck and greedy clients; see README "Slow and greedy clients").
+  std::chrono::milliseconds header_timeout{std::chrono::seconds(5)};  ///< --header-timeout,
+                                   ///< BLUEDART_HEADER_TIMEOUT: request line + headers, whole
+                                   ///< phase [10 ms, 10 min]; then 408 and close
+  std::size_t min_body_rate = 16 * 1024;  ///< --min-body-rate, BLUEDART_MIN_BODY_RATE: body
+                                   ///< bytes/s after --body-grace [0 (off), 1G]; then 408
+  std::chrono::milliseconds body_grace{std::chrono::seconds(10)};  ///< --body-grace,
+                                   ///< BLUEDART_BODY_GRACE: body time before the rate counts
+                                   ///< [0, 10 min]
+  std::size_t max_connections = 1024;  ///< --max-connections, BLUEDART_MAX_CONNECTIONS: open at
+                                   ///< once [1, 100000]; beyond, 503 + Retry-After and close
+  std::size_t max_connections_per_client = 128;  ///< --max-connections-per-client,
+                                   ///< BLUEDART_MAX_CONNECTIONS_PER_CLIENT: open at once from
+                                   ///< one peer address [1, 100000]; beyond, 503 and close
 
   /// Workers after resolving 0 to the number of cores.
   int resolved_workers() const;
