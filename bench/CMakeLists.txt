@@ -22,3 +22,9 @@ target_compile_definitions(bluedart_redis_bench PRIVATE
   BLUEDART_SERVER_BINARY="$<TARGET_FILE:bluedart-server>")
 target_link_libraries(bluedart_redis_bench PRIVATE bluedart::server bluedart::client)
 add_dependencies(bluedart_redis_bench bluedart-server)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+add_executable(bluedart_connection_bench connection_bench.cpp)
+target_link_libraries(bluedart_connection_bench PRIVATE bluedart::server bluedart::client
+  PkgConfig::HTTPLIB)
+target_include_directories(bluedart_connection_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)

@@ -20,6 +20,14 @@ x-limits: &limits
   BLUEDART_MAX_FACES: "4000000"
   BLUEDART_JOB_TIMEOUT: "5m"
   BLUEDART_RESULT_TTL: "15m"
+  # Slow and greedy clients (issue 12; README "Slow and greedy clients"). Behind the proxy or a
+  # load balancer every request comes from its address: the per-client limit is the proxy's
+  # (limit_conn in docker/nginx.conf), so here it equals the total.
+  BLUEDART_HEADER_TIMEOUT: "5s"
+  BLUEDART_MIN_BODY_RATE: "16k"
+  BLUEDART_BODY_GRACE: "10s"
+  BLUEDART_MAX_CONNECTIONS: "1024"
+  BLUEDART_MAX_CONNECTIONS_PER_CLIENT: "1024"
 
 x-redis-node: &redis-node
   <<: *limits
@@ -101,6 +109,24 @@ services:
         limits:
           cpus: "4"
           memory: 4G
+
+  # Optional front proxy (docker compose -f docker/compose.yaml --profile proxy up --build):
+  # Debian's nginx with docker/nginx.conf in front of api-a and api-b, its timeouts and limits
+  # matching the service's. Clients use port 8000; probes go to the nodes' /healthz directly.
+  proxy:
+    profiles: [proxy]
+    build:
+      context: ..
+      dockerfile: docker/nginx.Dockerfile
+    image: bluedart-proxy:latest
+    ports:
+      - "8000:8080"
+    depends_on: [api-a, api-b]
+    read_only: true
+    tmpfs: [/tmp]
+    cap_drop: [ALL]
+    security_opt: ["no-new-privileges:true"]
+    restart: unless-stopped
 
 volumes:
   redis-data:

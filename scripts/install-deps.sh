@@ -10,6 +10,7 @@ packages=(
   clang libclang-rt-14-dev nodejs npm
   redis-server libhiredis-dev
   chromium
+  nginx-light
 )
 
 missing=()

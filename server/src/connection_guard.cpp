@@ -73,13 +73,14 @@ std::string_view trim(std::string_view text) {
   return text;
 }
 
-// Where the header block ends (just past the blank line), or npos while it is incomplete.
+// Where the header block ends (just past the blank line), or npos while it is incomplete. Lines
+// may end in CRLF or LF, as cpp-httplib's reader accepts both.
 std::size_t end_of_headers(std::string_view buffer) {
-  const std::size_t crlf = buffer.find("\r\n\r\n");
+  const std::size_t crlf = buffer.find("\n\r\n");
   const std::size_t lf = buffer.find("\n\n");
   if (crlf == std::string_view::npos && lf == std::string_view::npos) return std::string_view::npos;
   if (lf == std::string_view::npos || (crlf != std::string_view::npos && crlf < lf)) {
-    return crlf + 4;
+    return crlf + 3;
   }
   return lf + 2;
 }

@@ -1,5 +1,8 @@
 // The server process: signal handling and the drain sequence around a Service.
 
+#include <sys/resource.h>
+
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <ctime>
@@ -43,9 +46,27 @@ bool wait_for_signal(Service& service, std::chrono::milliseconds timeout) {
   }
 }
 
+// --max-connections needs as many descriptors (plus a few for the rest): raise the soft limit
+// toward the hard one when it is lower, and say so when even that is short.
+void raise_descriptor_limit(std::size_t max_connections) {
+  rlimit limit{};
+  if (::getrlimit(RLIMIT_NOFILE, &limit) != 0) return;
+  const rlim_t wanted = static_cast<rlim_t>(max_connections) + 256;
+  if (limit.rlim_cur >= wanted) return;
+  limit.rlim_cur = limit.rlim_max == RLIM_INFINITY ? wanted : std::min(wanted, limit.rlim_max);
+  ::setrlimit(RLIMIT_NOFILE, &limit);
+  if (limit.rlim_cur < wanted) {
+    std::fprintf(stderr,
+                 "bluedart-server: warning: %llu file descriptors allowed (ulimit -n), fewer than "
+                 "--max-connections (%zu) needs; new connections beyond them wait in the backlog\n",
+                 static_cast<unsigned long long>(limit.rlim_cur), max_connections);
+  }
+}
+
 }  // namespace
 
 int run_until_signalled(const ServerConfig& config) {
+  raise_descriptor_limit(config.max_connections);
   // Block the signals before any thread starts so that only sigtimedwait sees them.
   const sigset_t signals = handled_signals();
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);

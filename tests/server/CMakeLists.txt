@@ -42,3 +42,7 @@ bluedart_add_test(server_connection_guard_test SOURCES connection_guard_test.cpp
 target_compile_definitions(server_connection_guard_test PRIVATE
   BLUEDART_SERVER_BINARY="$<TARGET_FILE:bluedart-server>")
 add_dependencies(server_connection_guard_test bluedart-server)
+bluedart_add_test(server_front_proxy_test SOURCES front_proxy_test.cpp
+  LIBS bluedart::server bluedart::client)
+bluedart_add_test(server_cancel_subdivision_test SOURCES cancel_subdivision_test.cpp
+  LIBS bluedart::server bluedart::client)
