@@ -127,8 +127,10 @@ class ConnectionGuardTest : public ::testing::Test {
   void start_process(const ServerConfig& config) {
     config_ = config;
     const auto ms = [](milliseconds value) { return std::to_string(value.count()) + "ms"; };
-    child_ = testing::spawn(
-        {BLUEDART_SERVER_BINARY, "--port", "0", "--workers", std::to_string(config.workers),
+    const std::string log_path =
+        ::testing::TempDir() + "guard-server-" + std::to_string(::getpid()) + ".log";
+    child_ = std::make_unique<testing::ServerProcess>(
+        BLUEDART_SERVER_BINARY, std::vector<std::string>{"--port", "0", "--workers", std::to_string(config.workers),
          "--http-threads", std::to_string(config.http_threads), "--access-log", "false",
          "--header-timeout", ms(config.header_timeout), "--body-grace", ms(config.body_grace),
          "--min-body-rate", std::to_string(config.min_body_rate), "--keep-alive",
@@ -136,19 +138,17 @@ class ConnectionGuardTest : public ::testing::Test {
          std::to_string(config.io_timeout.count()) + "s", "--max-connections",
          std::to_string(config.max_connections), "--max-connections-per-client",
          std::to_string(config.max_connections_per_client), "--result-ttl",
-         ms(config.result_ttl), "--drain-grace", "0s"});
-    ASSERT_GT(child_.pid, 0);
-    const auto port = testing::read_port(child_);
-    ASSERT_TRUE(port.has_value()) << "the server did not report its port";
-    port_ = *port;
+         ms(config.result_ttl), "--drain-grace", "0s"},
+        log_path);
+    ASSERT_TRUE(child_->started()) << "the server did not report its port: " << child_->log();
+    port_ = child_->port();
   }
 
   void TearDown() override {
     if (service_) service_->stop();
-    if (child_.pid > 0) {
-      ::kill(child_.pid, SIGTERM);
-      EXPECT_EQ(testing::wait_exit(child_.pid, std::chrono::seconds(20)), 0);
-      ::close(child_.stderr_fd);
+    if (child_) {
+      child_->kill(SIGTERM);
+      EXPECT_EQ(child_->wait_exit(std::chrono::seconds(20)), 0) << child_->log();
     }
   }
 
@@ -302,7 +302,7 @@ class ConnectionGuardTest : public ::testing::Test {
 
   ServerConfig config_;
   std::unique_ptr<Service> service_;
-  testing::Child child_;
+  std::unique_ptr<testing::ServerProcess> child_;
   int port_ = 0;
 };
 
@@ -316,12 +316,12 @@ TEST_F(ConnectionGuardTest, SlowAndStuckClientsDoNotStopHealthOrJobs) {
   double normal_ms = 0;
   hostile_round(normal_ms);
   expire_results();
-  const long threads_before = testing::process_status_field(child_.pid, "Threads");
-  const long rss_before_kb = testing::process_status_field(child_.pid, "VmRSS");
+  const long threads_before = testing::process_status_field(child_->pid(), "Threads");
+  const long rss_before_kb = testing::process_status_field(child_->pid(), "VmRSS");
   hostile_round(normal_ms);
   expire_results();
-  const long threads_after = testing::process_status_field(child_.pid, "Threads");
-  const long rss_after_kb = testing::process_status_field(child_.pid, "VmRSS");
+  const long threads_after = testing::process_status_field(child_->pid(), "Threads");
+  const long rss_after_kb = testing::process_status_field(child_->pid(), "VmRSS");
   EXPECT_LE(std::abs(threads_after - threads_before), threads_before / 10);
   EXPECT_LE(std::abs(rss_after_kb - rss_before_kb), rss_before_kb / 10)
       << "RSS " << rss_before_kb << " kB before, " << rss_after_kb << " kB after";
