@@ -62,7 +62,8 @@ struct JobTimes {
   double submit = 0;  // POST answered (upload stored)
   double wait = 0;    // until the status says succeeded
   double fetch = 0;   // GET points
-  double run = 0;     // the worker's decode-free running time (status timings.running_ms)
+  double run = 0;     // the worker's running time (status timings.running_ms)
+  double plumbing = 0;  // total minus decode + sample + encode: what the store itself costs
 };
 
 // One job end to end: submit, wait (long polls), fetch the points.
@@ -88,6 +89,8 @@ std::optional<JobTimes> one_job(client::Client& client, const std::string& mesh,
   times.wait = ms_between(accepted, finished);
   times.fetch = ms_between(finished, fetched);
   times.run = done->timings.running_ms;
+  times.plumbing = times.total - (done->timings.decode_ms + done->timings.sample_ms +
+                                  done->timings.encode_ms);
   return times;
 }
 
@@ -134,7 +137,7 @@ int main(int argc, char** argv) {
   const int jobs = arg_value(argc, argv, "--jobs", 60);
   const int samples = arg_value(argc, argv, "--samples", 200);
 
-  testing::RedisServer redis;
+  testing::RedisServer redis("", "everysec");
   if (!redis.start()) {
     std::fprintf(stderr, "redis-server did not start (scripts/install-deps.sh installs it)\n");
     return 1;
@@ -159,10 +162,21 @@ int main(int argc, char** argv) {
   std::printf("bluedart Redis store benchmark: torus (OBJ, 512 faces, %zu bytes), %d samples, "
               "PLY output\n\n", mesh.size(), samples);
 
-  // 1. Per-job overhead, one job at a time, interleaved pairs.
-  {
+  // 1. Per-job overhead, one job at a time, interleaved pairs, against Redis with the
+  // append-only file synced every second (the compose setting) and on every write.
+  testing::RedisServer redis_always("", "always");
+  if (!redis_always.start()) return 1;
+  std::printf("Per-job overhead (one job at a time, %d interleaved pairs, medians; one node "
+              "with 1 worker thread each)\n", repeats);
+  std::printf("| store | total ms | submit ms | wait ms | fetch ms | worker running ms | "
+              "plumbing ms | paired diff ms | plumbing diff ms |\n"
+              "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
+  for (const auto& [label, url] : {std::pair{"redis, appendfsync everysec", redis.url()},
+                                   std::pair{"redis, appendfsync always", redis_always.url()}}) {
+    server::ServerConfig config = shared;
+    config.redis_url = url;
     auto local = start_service(embedded);
-    auto remote = start_service(shared);
+    auto remote = start_service(config);
     auto local_client = make_client(local->port());
     auto remote_client = make_client(remote->port());
     one_job(local_client, mesh, options);
@@ -170,6 +184,7 @@ int main(int argc, char** argv) {
     std::vector<JobTimes> local_runs;
     std::vector<JobTimes> remote_runs;
     std::vector<double> diff_ms;
+    std::vector<double> plumbing_diff_ms;
     for (int r = 0; r < repeats; ++r) {
       const auto a = one_job(local_client, mesh, options);
       const auto b = one_job(remote_client, mesh, options);
@@ -177,24 +192,28 @@ int main(int argc, char** argv) {
       local_runs.push_back(*a);
       remote_runs.push_back(*b);
       diff_ms.push_back(b->total - a->total);
+      plumbing_diff_ms.push_back(b->plumbing - a->plumbing);
     }
     const auto column = [](const std::vector<JobTimes>& runs, double JobTimes::*field) {
       std::vector<double> values;
       for (const JobTimes& run : runs) values.push_back(run.*field);
       return median(values);
     };
-    std::printf("Per-job overhead (one job at a time, %d interleaved pairs, medians; one node "
-                "with 1 worker thread each)\n", repeats);
-    std::printf("| store | total ms | submit ms | wait ms | fetch ms | worker running ms |\n"
-                "| --- | ---: | ---: | ---: | ---: | ---: |\n");
-    for (const auto& [name, runs] : {std::pair{"embedded", &local_runs}, std::pair{"redis", &remote_runs}}) {
-      std::printf("| %s | %.1f | %.1f | %.1f | %.1f | %.1f |\n", name, column(*runs, &JobTimes::total),
-                  column(*runs, &JobTimes::submit), column(*runs, &JobTimes::wait),
-                  column(*runs, &JobTimes::fetch), column(*runs, &JobTimes::run));
+    // sample() itself varies by tens of ms between runs on a shared machine; the plumbing
+    // (end to end minus the server's decode + sample + encode) takes that noise out.
+    for (const auto& [name, runs] : {std::pair{"embedded", &local_runs}, std::pair{label, &remote_runs}}) {
+      char diffs[64] = "| |";
+      if (runs == &remote_runs) {
+        std::snprintf(diffs, sizeof diffs, "%.1f | %.1f |", median(diff_ms),
+                      median(plumbing_diff_ms));
+      }
+      std::printf("| %s | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %s\n", name,
+                  column(*runs, &JobTimes::total), column(*runs, &JobTimes::submit),
+                  column(*runs, &JobTimes::wait), column(*runs, &JobTimes::fetch),
+                  column(*runs, &JobTimes::run), column(*runs, &JobTimes::plumbing), diffs);
     }
-    std::printf("\npaired difference (redis - embedded), median: %.1f ms (target: within 10 ms "
-                "plus the upload's transfer)\n\n", median(diff_ms));
   }
+  std::printf("\ntarget: the Redis store within 10 ms plus the upload's transfer per job\n\n");
 
   // 2. Throughput: embedded with 1 and 2 worker threads, Redis with 1 and 2 worker processes.
   std::printf("Throughput (%d jobs from 4 clients; jobs per second)\n", jobs);

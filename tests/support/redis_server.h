@@ -1,6 +1,7 @@
 #pragma once
 // A real redis-server for tests: started on 127.0.0.1 on a free port with its own temporary
-// directory (append-only file on, fsync always, so a stop/start keeps what was acknowledged),
+// directory (append-only file on, fsync always by default, so a stop/start keeps what was
+// acknowledged),
 // stopped and started again on the same port and directory, removed at the end.
 
 #include <fcntl.h>
@@ -21,8 +22,10 @@ namespace bluedart::testing {
 
 class RedisServer {
  public:
-  /// `password`: when not empty, clients must AUTH with it (--requirepass).
-  explicit RedisServer(std::string password = "") : password_(std::move(password)) {
+  /// `password`: when not empty, clients must AUTH with it (--requirepass). `appendfsync`:
+  /// always (every write on disk before its answer) or everysec (Redis's AOF default).
+  explicit RedisServer(std::string password = "", std::string appendfsync = "always")
+      : password_(std::move(password)), appendfsync_(std::move(appendfsync)) {
     char pattern[] = "/tmp/bluedart-redis-XXXXXX";
     if (::mkdtemp(pattern) != nullptr) dir_ = pattern;
     port_ = free_port();
@@ -46,7 +49,7 @@ class RedisServer {
       ::dup2(null_fd, STDERR_FILENO);
       std::vector<const char*> argv = {"redis-server", "--bind", "127.0.0.1", "--port",
                                        port.c_str(), "--dir", dir_.c_str(), "--save", "",
-                                       "--appendonly", "yes", "--appendfsync", "always",
+                                       "--appendonly", "yes", "--appendfsync", appendfsync_.c_str(),
                                        "--protected-mode", "yes"};
       if (!password_.empty()) {
         argv.push_back("--requirepass");
@@ -115,6 +118,7 @@ class RedisServer {
   }
 
   std::string password_;
+  std::string appendfsync_;
   std::string dir_;
   int port_ = 0;
   pid_t pid_ = -1;

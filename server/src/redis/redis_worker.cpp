@@ -139,12 +139,11 @@ class Worker {
     return entry;
   }
 
-  // How often the entry was delivered (XPENDING of that one entry); nullopt when unknown.
-  std::optional<long long> deliveries(const Entry& entry) {
-    auto reply = connection_.command({"XPENDING", schema::kQueue, schema::kGroup, entry.entry_id,
-                                      entry.entry_id, "1"});
-    if (!reply || !reply->is_array() || reply->elements.empty()) return std::nullopt;
-    const RedisValue& row = reply->elements.front();
+  // How often the entry was delivered, from the XPENDING reply of that one entry; nullopt
+  // when unknown.
+  static std::optional<long long> deliveries(const RedisValue& reply) {
+    if (!reply.is_array() || reply.elements.empty()) return std::nullopt;
+    const RedisValue& row = reply.elements.front();
     if (!row.is_array() || row.elements.size() < 4) return std::nullopt;
     return row.elements[3].integer;
   }
@@ -207,10 +206,15 @@ class Worker {
 
   void process(const Entry& entry) {
     const std::string job_key = schema::job_key(entry.job_id);
-    auto doc = connection_.command({"HGET", job_key, "doc"});
-    if (!doc) return;  // Redis went away: the entry stays pending and comes back
-    if (doc->is_nil()) return acknowledge(entry);  // the job record expired or was removed
-    const nlohmann::json doc_json = nlohmann::json::parse(doc->text, nullptr, false);
+    // Two round trips before the run: the record and the delivery count, then the start and
+    // the upload.
+    auto looked_up = connection_.pipeline(
+        {{"HGET", job_key, "doc"},
+         {"XPENDING", schema::kQueue, schema::kGroup, entry.entry_id, entry.entry_id, "1"}});
+    if (!looked_up) return;  // Redis went away: the entry stays pending and comes back
+    const RedisValue& doc = (*looked_up)[0];
+    if (doc.is_nil()) return acknowledge(entry);  // the job record expired or was removed
+    const nlohmann::json doc_json = nlohmann::json::parse(doc.text, nullptr, false);
     auto parsed = proto::job_status_from_json(doc_json);
     if (!parsed) {
       std::fprintf(stderr, "bluedart-server: job %s has an unreadable record: %s\n",
@@ -219,7 +223,7 @@ class Worker {
     }
     proto::JobStatus status = std::move(*parsed);
 
-    const std::optional<long long> delivered = deliveries(entry);
+    const std::optional<long long> delivered = deliveries((*looked_up)[1]);
     const int max_attempts = shared_.config.max_attempts;
     if (delivered && *delivered > max_attempts) {
       ++shared_.attempts_exhausted;
@@ -231,9 +235,14 @@ class Worker {
               "): each worker that ran it stopped or crashed, so the mesh is not retried");
     }
     const std::string attempt = std::to_string(delivered.value_or(1));
-    auto started = connection_.command({"EVAL", schema::kStartScript, "1", job_key,
-                                        std::to_string(unix_ms()), consumer_, attempt});
-    if (!started || started->is_error()) return;
+    auto start_replies = connection_.pipeline(
+        {{"EVAL", schema::kStartScript, "1", job_key, std::to_string(unix_ms()), consumer_,
+          attempt},
+         {"GET", schema::upload_key(entry.job_id)}});
+    if (!start_replies) return;
+    const RedisValue* started = &(*start_replies)[0];
+    const RedisValue* upload = &(*start_replies)[1];
+    if (started->is_error()) return;
     if (started->text == "cancel") {
       return end_without_running(entry, std::move(status), proto::JobState::kCancelled,
                                  proto::error_code::kCancelled,
@@ -241,8 +250,6 @@ class Worker {
     }
     if (started->text != "run") return acknowledge(entry);  // ended already, or gone
 
-    auto upload = connection_.command({"GET", schema::upload_key(entry.job_id)});
-    if (!upload) return;
     if (upload->is_nil()) {
       return end_without_running(entry, std::move(status), proto::JobState::kFailed,
                                  proto::error_code::kInternal,
