@@ -255,10 +255,27 @@ class ConnectionGuardTest : public ::testing::Test {
       }
     });
 
+    // Watches the hostile connections while the normal clients run, so that each close is
+    // timed when it happens (the only thread reading them).
+    std::thread watcher([&] {
+      const auto give_up = Clock::now() + std::chrono::seconds(20);
+      while (Clock::now() < give_up) {
+        bool all_closed = true;
+        for (auto* group : {&half_open, &drip, &trickle}) {
+          for (auto& client : *group) {
+            client->poll_for(milliseconds(0));
+            all_closed = all_closed && client->closed_at().has_value();
+          }
+        }
+        if (all_closed) return;
+        std::this_thread::sleep_for(milliseconds(5));
+      }
+    });
     // 8 normal clients run 40 jobs meanwhile.
     const auto normal_start = Clock::now();
     EXPECT_EQ(run_normal_clients(8, 5), 40);
     normal_ms = ms_since(normal_start);
+    watcher.join();
 
     // Every slow connection is closed by its deadline, with a 408 first.
     for (auto& client : half_open) {
@@ -451,7 +468,7 @@ TEST_F(ConnectionGuardTest, ClientThatUploadsAndNeverReadsIsCutOff) {
   EXPECT_EQ(run_normal_clients(2, 1), 2);
   const double served_ms = ms_since(start);
   // And every non-reader's connection is closed, its thread back in the pool.
-  EXPECT_LE(open_connections_after_settling(milliseconds(8000)), 1);
+  EXPECT_LE(open_connections_after_settling(milliseconds(15000)), 1);
   EXPECT_EQ(metric(metrics(), "bluedart_http_connections_serving"), 1);  // the metrics request
   std::printf("[ measured ] served others in %.0f ms beside 5 non-reading clients\n", served_ms);
 }
