@@ -19,6 +19,8 @@ add_library(bluedart_core
   src/spectrum.cpp
   src/io/spectrum_svg.cpp
   src/subdivision.cpp
+  src/refinement.cpp
+  src/cad_shapes.cpp
   src/io/draco.cpp
   src/io/isolated.cpp
   src/io/gltf.cpp

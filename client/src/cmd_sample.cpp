@@ -33,15 +33,21 @@ constexpr const char* kSampleHelp =
     "  --tolerance F        allowed relative count error (default 0.01)\n"
     "  --uniform            one radius everywhere (no curvature-aware radius, eq. 4)\n"
     "  --no-features        do not classify corners and sharp features\n"
+    "  --domain D           sampling domain: 'refined' (default: edges split to R_min/F\n"
+    "                       longest first, then intrinsic Delaunay flips; independent of\n"
+    "                       the input's triangles) or 'levels' (the paper's uniform\n"
+    "                       midpoint levels, which inherit the input's triangles)\n"
     "  --dither F           shift new M_sub vertices randomly along their edge by up to\n"
     "                       F of its length (default 0.1; range [0, 0.5))\n"
-    "  --no-dither          plain midpoint subdivision (same as --dither 0)\n"
-    "  --unfolded-edges     geodesics with unfolded edges across M_sub's faces: the best\n"
-    "                       spacing (2000 uniform samples: rho 0.64-0.75, against 0.40-0.64)\n"
-    "                       for 1.5-2x the time and 1.2-1.4x the memory (default: mesh\n"
-    "                       edges only)\n"
-    "  --max-vertices V     vertex budget of the subdivided mesh (default 6000000)\n"
-    "  --edges-per-radius F subdivide until R_min spans F mean edges (default 1.5; 0: off)\n"
+    "  --no-dither          plain midpoints (same as --dither 0)\n"
+    "  --plain-edges        geodesics on M_sub's edges only (default: also the unfolded\n"
+    "                       edge across each pair of triangles, near-exact distances)\n"
+    "  --unfolded-edges     the default; kept for scripts\n"
+    "  --no-chord-test      accept by graph distance alone (default: a kept sample nearer\n"
+    "                       than R(s) + R(c) in a straight line also rejects a candidate)\n"
+    "  --max-vertices V     vertex budget of M_sub (default 6000000)\n"
+    "  --edges-per-radius F no M_sub edge longer than R_min / F ('levels': until R_min\n"
+    "                       spans F mean edges); default 1.5; 0: the area rule only\n"
     "  --resolution R       tessellation of builtin shapes (default 24)\n"
     "  --json               print the run report as one JSON object on stdout\n"
     "  --spectrum K         also sample K runs (seeds S..S+K-1) and analyze them, averaged\n"
@@ -159,6 +165,21 @@ std::optional<int> parse(const Args& args, SampleCommand& command) {
       command.options.subdivision.dithered = false;
     } else if (arg == "--unfolded-edges") {
       command.options.unfolded_edges = true;
+    } else if (arg == "--plain-edges") {
+      command.options.unfolded_edges = false;
+    } else if (arg == "--no-chord-test") {
+      command.options.chord_test = false;
+    } else if (arg == "--domain") {
+      auto text = value(arg);
+      if (!text) return kExitUsage;
+      if (*text == "refined") {
+        command.options.domain = core::DomainKind::kRefined;
+      } else if (*text == "levels") {
+        command.options.domain = core::DomainKind::kSubdivisionLevels;
+      } else {
+        print_error("--domain expects 'refined' or 'levels', got '" + *text + "'");
+        return kExitUsage;
+      }
     } else if (arg == "--json") {
       command.print_json = true;
     } else if (!arg.empty() && arg[0] == '-') {

@@ -10,9 +10,11 @@
 #include <random>
 #include <string>
 #include <span>
+#include <unordered_map>
 #include <vector>
 
 #include "bluedart/core/geodesic.h"
+#include "bluedart/core/refinement.h"
 
 namespace bluedart::core {
 
@@ -222,8 +224,11 @@ void build_order(std::uint64_t seed, PreparedSurface& surface, SampleReport& rep
 // a coarse M_sub is a large part of R and shows as pairs far closer than the rest.
 class DartThrower {
  public:
-  explicit DartThrower(const PreparedSurface& surface)
-      : surface_(surface), clearance_(surface.sub.graph.vertex_count()) {
+  DartThrower(const PreparedSurface& surface, bool chord_test)
+      : surface_(surface),
+        clearance_(surface.sub.graph.vertex_count()),
+        chord_test_(chord_test),
+        search_(surface.sub.graph) {
     for (const float factor : surface.radius_factor) max_factor_ = std::max(max_factor_, factor);
   }
 
@@ -234,6 +239,8 @@ class DartThrower {
     std::fill(clearance_.begin(), clearance_.end(), std::numeric_limits<float>::infinity());
     const float max_radius = static_cast<float>(radius_unit * max_factor_);
     std::vector<std::uint32_t> accepted;
+    cells_.clear();
+    cell_size_ = 2.0 * max_radius;
     const std::size_t candidate_count = surface_.order.size();
     constexpr std::size_t kReportEvery = 16384;
     for (std::size_t i = 0; i < candidate_count; ++i) {
@@ -249,7 +256,9 @@ class DartThrower {
       // Rejected: an accepted disk lies within R(c). It leaves the list for good, since the
       // accepted set only grows.
       if (!(clearance_[candidate] > radius)) continue;
+      if (chord_test_ && too_close_by_chord(candidate, radius, radius_unit)) continue;
       lower_clearance(candidate, radius, max_radius);
+      if (chord_test_) cells_[cell_of(surface_.positions[candidate])].push_back(candidate);
       accepted.push_back(candidate);
     }
     return accepted;
@@ -288,11 +297,96 @@ class DartThrower {
     }
   }
 
+  // Hash of a grid cell of side cell_size_.
+  std::uint64_t cell_of(const Eigen::Vector3d& p) const {
+    return cell_key(static_cast<std::int64_t>(std::floor(p.x() / cell_size_)),
+                    static_cast<std::int64_t>(std::floor(p.y() / cell_size_)),
+                    static_cast<std::int64_t>(std::floor(p.z() / cell_size_)));
+  }
+  static std::uint64_t cell_key(std::int64_t x, std::int64_t y, std::int64_t z) {
+    return (static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ULL) ^
+           (static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4FULL) ^
+           (static_cast<std::uint64_t>(z) * 0x165667B19E3779F9ULL);
+  }
+
+  // The chord test: a kept sample s closer to the candidate c in a straight line than
+  // R(s) + R(c), which the graph reaches from c within kNear (R(s) + R(c)), rejects c. The
+  // chord never exceeds the geodesic, so this catches the pairs whose graph distance
+  // overestimates a geodesic below R(s) + R(c); the graph bound keeps samples on the far
+  // side of a thin wall or fold apart from this test.
+  bool too_close_by_chord(std::uint32_t candidate, float radius, double radius_unit) {
+    constexpr float kNear = 1.5f;
+    const Eigen::Vector3d& p = surface_.positions[candidate];
+    const auto cx = static_cast<std::int64_t>(std::floor(p.x() / cell_size_));
+    const auto cy = static_cast<std::int64_t>(std::floor(p.y() / cell_size_));
+    const auto cz = static_cast<std::int64_t>(std::floor(p.z() / cell_size_));
+    close_.clear();
+    float reach = 0;
+    for (std::int64_t dx = -1; dx <= 1; ++dx) {
+      for (std::int64_t dy = -1; dy <= 1; ++dy) {
+        for (std::int64_t dz = -1; dz <= 1; ++dz) {
+          const auto it = cells_.find(cell_key(cx + dx, cy + dy, cz + dz));
+          if (it == cells_.end()) continue;
+          for (const std::uint32_t s : it->second) {
+            const float sum =
+                radius + static_cast<float>(radius_unit * surface_.radius_factor[s]);
+            if ((surface_.positions[s] - p).squaredNorm() < static_cast<double>(sum) * sum) {
+              close_.push_back({s, sum});
+              reach = std::max(reach, kNear * sum);
+            }
+          }
+        }
+      }
+    }
+    if (close_.empty()) return false;
+    std::size_t unsettled = close_.size();
+    bool near = false;
+    search_.run(candidate, reach, [&](std::uint32_t vertex, float distance) {
+      for (const auto& [s, sum] : close_) {
+        if (s != vertex) continue;
+        if (distance <= kNear * sum) near = true;
+        --unsettled;
+      }
+      return !near && unsettled > 0;
+    });
+    return near;
+  }
+
   const PreparedSurface& surface_;
   std::vector<float> clearance_;  // graph distance to the nearest accepted disk (< 0: inside)
   std::vector<HeapEntry> heap_;
   float max_factor_ = 1.0f;
+  bool chord_test_ = true;
+  DijkstraSearch search_;
+  double cell_size_ = 1.0;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;  // kept samples by cell
+  std::vector<std::pair<std::uint32_t, float>> close_;
 };
+
+// Refinement of the input for the sampler: no edge longer than R_min / F (F =
+// subdivision.min_radius_in_edges) nor than the edge of an equilateral triangle of the
+// paper's mean face area, within the vertex budget; its progress maps onto the kSubdivide
+// share of the whole.
+RefinementOptions refinement_options(const SampleOptions& options, const SampleReport& report,
+                                     ProgressReporter& progress) {
+  const SubdivisionOptions& sub = options.subdivision;
+  RefinementOptions refinement;
+  const double area_edge = std::sqrt(4.0 / std::sqrt(3.0) * sub.max_mean_face_area_fraction *
+                                     report.surface_area);
+  refinement.max_edge_length = area_edge;
+  if (sub.min_radius_in_edges > 0) {
+    refinement.max_edge_length =
+        std::min(area_edge, report.min_radius / sub.min_radius_in_edges);
+  }
+  refinement.max_vertices = std::max<std::size_t>(sub.max_vertices, 3);
+  refinement.dither_amount = sub.dithered ? sub.dither_amount : 0.0;
+  refinement.seed = sub.seed ^ options.seed;
+  refinement.unfolded_edges = options.unfolded_edges;
+  refinement.progress = [&progress](double fraction) {
+    return progress.report(Stage::kSubdivide, 0.05 + 0.25 * fraction);
+  };
+  return refinement;
+}
 
 // Next radius scale from the passes so far, aiming at `target` samples. The count falls
 // roughly as scale^-2; between a bracketing pair we interpolate in log-log space, and outside
@@ -415,31 +509,46 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   // Subdivide into M_sub.
   if (!progress.report(Stage::kSubdivide, 0.05)) return cancelled();
   stage_start = Clock::now();
-  const SubdivisionPlan plan = plan_subdivision(input, report.min_radius, options.subdivision);
   PreparedSurface surface;
   SubdivisionOptions subdivision_options = options.subdivision;
   subdivision_options.seed ^= options.seed;
-  if (options.unfolded_edges && plan.levels > 0) {
-    // The unfolded edges need M_sub's faces: subdivide in full, build the graph, drop them.
-    SubdividedMesh full = subdivide(input, plan.levels, subdivision_options);
-    surface.sub.graph = build_unfolded_graph(full.mesh);
-    surface.sub.face_count = full.mesh.faces.size();
-    surface.sub.levels = full.levels;
-    surface.sub.location = std::move(full.location);
-    surface.sub.positions = std::move(full.mesh.positions);
-  } else {
-    surface.sub = subdivide_to_graph(input, plan.levels, subdivision_options);
-  }
-  if (surface.sub.levels == 0 && surface.sub.positions == input.positions) {
-    std::vector<Eigen::Vector3d>().swap(surface.sub.positions);  // release, not just clear
-    surface.positions = input.positions;
-  } else {
+  report.domain = options.domain;
+  SubdivisionPlan plan;
+  if (options.domain == DomainKind::kRefined) {
+    auto refined = refine_domain(input, refinement_options(options, report, progress));
+    if (!refined) return std::unexpected(refined.error());
+    surface.sub.positions = std::move(refined->positions);
+    surface.sub.location = std::move(refined->location);
+    surface.sub.graph = std::move(refined->graph);
+    surface.sub.face_count = refined->face_count;
+    plan.budget_limited = refined->budget_limited;
+    report.domain_max_edge = refined->max_edge_length;
+    report.domain_flips = refined->flips;
     surface.positions = surface.sub.positions;
-  }
-  if (options.unfolded_edges && plan.levels == 0) {
-    // M_sub is the checked input, whose faces are at hand: no copy of the mesh.
-    surface.sub.graph = SurfaceGraph{};  // release the plain graph before building this one
-    surface.sub.graph = build_unfolded_graph(input);
+  } else {
+    plan = plan_subdivision(input, report.min_radius, options.subdivision);
+    if (options.unfolded_edges && plan.levels > 0) {
+      // The unfolded edges need M_sub's faces: subdivide in full, build the graph, drop them.
+      SubdividedMesh full = subdivide(input, plan.levels, subdivision_options);
+      surface.sub.graph = build_unfolded_graph(full.mesh);
+      surface.sub.face_count = full.mesh.faces.size();
+      surface.sub.levels = full.levels;
+      surface.sub.location = std::move(full.location);
+      surface.sub.positions = std::move(full.mesh.positions);
+    } else {
+      surface.sub = subdivide_to_graph(input, plan.levels, subdivision_options);
+    }
+    if (surface.sub.levels == 0 && surface.sub.positions == input.positions) {
+      std::vector<Eigen::Vector3d>().swap(surface.sub.positions);  // release, not just clear
+      surface.positions = input.positions;
+    } else {
+      surface.positions = surface.sub.positions;
+    }
+    if (options.unfolded_edges && plan.levels == 0) {
+      // M_sub is the checked input, whose faces are at hand: no copy of the mesh.
+      surface.sub.graph = SurfaceGraph{};  // release the plain graph before building this one
+      surface.sub.graph = build_unfolded_graph(input);
+    }
   }
   report.subdivision_levels = plan.levels;
   report.subdivision_budget_limited = plan.budget_limited;
@@ -464,7 +573,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
 
   // Dart throwing with count control: scale the radius field until the count fits.
   stage_start = Clock::now();
-  DartThrower thrower(surface);
+  DartThrower thrower(surface, options.chord_test);
   const double target = static_cast<double>(options.target_count);
   // Accepted count window. Exact mode accepts a maximal set of N..N+allowed samples and then
   // keeps its first N in throw order.

@@ -1,5 +1,7 @@
 #include "bluedart/core/shapes.h"
 
+#include "cad_shapes.h"
+
 #include <Eigen/Geometry>
 #include <array>
 #include <cmath>
@@ -289,7 +291,8 @@ TriangleMesh make_sphere(int n) {
 }  // namespace
 
 std::vector<std::string> shape_names() {
-  return {"cube", "cylinder", "torus", "holed_box", "sphere", "plane"};
+  return {"cube",     "cylinder", "torus",       "holed_box",      "sphere",
+          "plane",    "cad_cylinder", "box12", "bracket", "strip_plane", "random_delaunay"};
 }
 
 Result<TriangleMesh> make_shape(std::string_view name, int resolution) {
@@ -305,6 +308,12 @@ Result<TriangleMesh> make_shape(std::string_view name, int resolution) {
   if (name == "holed_box") return make_holed_box(resolution);
   if (name == "sphere") return make_sphere(resolution);
   if (name == "plane") return make_plane(resolution);
+  // CAD- and scan-style tessellations: `resolution` sets the segments, strips or points.
+  if (name == "cad_cylinder") return detail::make_cad_cylinder(std::max(8, 2 * resolution + 3));
+  if (name == "box12") return detail::make_box12();
+  if (name == "bracket") return detail::make_bracket();
+  if (name == "strip_plane") return detail::make_strip_plane(std::max(2, resolution / 5), 1);
+  if (name == "random_delaunay") return detail::make_random_delaunay(20 * resolution, 1);
   std::string known;
   for (const std::string& shape : shape_names()) known += (known.empty() ? "" : ", ") + shape;
   return make_error(ErrorCode::kInvalidArgument,

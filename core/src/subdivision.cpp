@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "bluedart/core/geodesic.h"
+#include "surface_location.h"
 
 namespace bluedart::core {
 namespace {
@@ -56,24 +57,6 @@ class EdgeTable {
   std::vector<std::uint32_t> other_;
   std::vector<std::uint32_t> id_;
 };
-
-// Barycentric coordinates of a vertex with location `location` expressed in input face
-// `face`. Exact when the vertex lies on the boundary of `face` (it shares input vertices with
-// it); this is always the case for the endpoints of an edge of a sub-face of `face`.
-Eigen::Vector3f coordinates_in(const TriangleMesh& input, const SurfaceLocation& location,
-                               FaceIndex face) {
-  if (location.face == face) return location.barycentric;
-  const auto& from = input.faces[location.face];
-  const auto& to = input.faces[face];
-  Eigen::Vector3f result = Eigen::Vector3f::Zero();
-  for (int i = 0; i < 3; ++i) {
-    if (location.barycentric[i] == 0.0f) continue;
-    for (int j = 0; j < 3; ++j) {
-      if (to[j] == from[i]) result[j] += location.barycentric[i];
-    }
-  }
-  return result;
-}
 
 // Counts for planning. Edges are estimated as 3F/2 (exact for closed manifolds, a slight
 // undercount with boundaries), which keeps planning O(1) instead of a pass over all edges.
@@ -184,16 +167,8 @@ void split_level(const TriangleMesh& input, TriangleMesh& current,
       const double t = options.dithered ? 0.5 + dither_shift(random, options.dither_amount) : 0.5;
       current.positions.push_back(current.positions[a] +
                                   t * (current.positions[b] - current.positions[a]));
-      SurfaceLocation vertex_location;
-      vertex_location.face = parent;
-      const Eigen::Vector3f bary_a = coordinates_in(input, location[a], parent);
-      const Eigen::Vector3f bary_b = coordinates_in(input, location[b], parent);
-      vertex_location.barycentric =
-          static_cast<float>(1.0 - t) * bary_a + static_cast<float>(t) * bary_b;
-      // Keep exact zeros: a coordinate zero at both ends stays zero.
-      for (int i = 0; i < 3; ++i) {
-        if (bary_a[i] == 0.0f && bary_b[i] == 0.0f) vertex_location.barycentric[i] = 0.0f;
-      }
+      const SurfaceLocation vertex_location =
+          detail::location_between(input, location[a], location[b], t, parent);
       location.push_back(vertex_location);
       if (graph_edges != nullptr) {
         graph_edges->push_back({a, id});

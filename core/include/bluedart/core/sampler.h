@@ -13,6 +13,7 @@
 #include "bluedart/core/error.h"
 #include "bluedart/core/mesh.h"
 #include "bluedart/core/point_set.h"
+#include "bluedart/core/refinement.h"
 #include "bluedart/core/subdivision.h"
 
 namespace bluedart::core {
@@ -35,6 +36,16 @@ struct Progress {
 /// returns ErrorCode::kCancelled. May be called often; keep it cheap.
 using ProgressCallback = std::function<bool(const Progress&)>;
 
+/// How M_sub, the set of candidate positions and its graph, is built.
+enum class DomainKind {
+  /// refine_domain: longest-edge bisection to an edge length set by R_min, then intrinsic
+  /// Delaunay flips. Independent of the input's tessellation (fans, strips, slivers).
+  kRefined,
+  /// The paper's uniform midpoint levels (subdivide_to_graph): M_sub inherits the input's
+  /// triangle shapes and sizes. Kept to compare against.
+  kSubdivisionLevels,
+};
+
 /// Options of sample(). Every field has a working default.
 struct SampleOptions {
   std::size_t target_count = 1000;  ///< N, wanted number of samples. Range [1, 10^7].
@@ -48,22 +59,26 @@ struct SampleOptions {
   double sharp_curvature_c = -8.0;  ///< eq. 4 C on sharp features. Range [-100, 0].
   double smooth_curvature_c = -6.0; ///< eq. 4 C on smooth regions. Range [-100, 0].
   MeshCheckOptions check;
-  /// M_sub is dithered by default: on regular grids (CAD tessellations, subdivided meshes)
-  /// undithered Dijkstra distances take few distinct values, which aligns the pattern with the
-  /// grid and makes the count a step function of the radius. By +-10% of each edge: the shifts
-  /// compound over the levels and bend the graph's paths, so larger ones make graph distances
-  /// overestimate geodesics unevenly (at +-25% some pairs of 2000 uniform samples on a plane
-  /// sat at 0.34 d_max, against 0.52-0.58 now); smaller ones bring the grid's anisotropy back.
+  /// The sampling domain. kRefined uses subdivision.min_radius_in_edges (no edge longer than
+  /// R_min / it), subdivision.max_mean_face_area_fraction (no edge longer than that of an
+  /// equilateral triangle of that area), max_vertices, dithered and dither_amount.
+  DomainKind domain = DomainKind::kRefined;
+  /// Candidates are also tested against the chord (straight-line) distance, a lower bound of
+  /// the geodesic: a candidate is rejected when a kept sample that the graph finds within
+  /// 1.5 (R(s) + R(c)) is closer than R(s) + R(c) in a straight line. Graph distances only
+  /// overestimate geodesics; with this test no two disks overlap in the true geodesic metric
+  /// either (wherever the graph is within 50% of it), at the price of slightly wider spacing
+  /// across creases and on strongly curved parts.
+  bool chord_test = true;
+  /// Dithering of M_sub (on by default, +-10% of each split edge): on regular grids undithered
+  /// Dijkstra distances take few distinct values, which aligns the pattern with the grid.
+  /// Larger shifts bend the graph's paths (README, "How it works").
   SubdivisionOptions subdivision{.dithered = true, .dither_amount = 0.1};
-  /// Geodesics on M_sub with unfolded edges (build_unfolded_graph) instead of the paper's
-  /// plain edge graph, whose distances overestimate geodesics by up to ~40% across the missing
-  /// diagonals of a regular grid. Patches come closer to geodesic discs. Measured on 2000
-  /// uniform samples (bench/unfolded_edges.sh): rho 0.635 -> 0.752 on a torus, 0.517 -> 0.710
-  /// on BLOCK, 0.400 -> 0.641 on BUNNY, low-frequency energy the same or lower; 1.5-2.3x the
-  /// time and 1.2-1.4x the peak memory (M_sub's faces are built, and the graph has about twice
-  /// the edges; at level 0 about 327 B per vertex). Off by default to keep the speed and
-  /// memory figures.
-  bool unfolded_edges = false;
+  /// Geodesics on M_sub's graph with unfolded edges (the straight path between the opposite
+  /// vertices of each interior edge's two triangles) besides its edges: distances come within
+  /// a few percent of geodesics instead of up to ~40% over them along a grid's missing
+  /// diagonals. About twice the graph edges (README, "Benchmark").
+  bool unfolded_edges = true;
   ClassificationOptions classification;
   ProgressCallback progress;        ///< optional
 };
@@ -82,8 +97,11 @@ struct StageTimings {
 struct SampleReport {
   MeshCheckReport check;
   double surface_area = 0;              ///< |M|
-  int subdivision_levels = 0;
-  bool subdivision_budget_limited = false;
+  DomainKind domain = DomainKind::kRefined;
+  int subdivision_levels = 0;           ///< kSubdivisionLevels: levels applied
+  bool subdivision_budget_limited = false;  ///< the vertex budget cut the refinement
+  double domain_max_edge = 0;           ///< kRefined: longest edge after the splits (h reached)
+  std::size_t domain_flips = 0;         ///< kRefined: intrinsic Delaunay flips
   std::size_t sub_vertices = 0;         ///< |V(M_sub)|
   std::size_t sub_faces = 0;            ///< |F(M_sub)|
   std::array<std::size_t, 3> sub_vertices_per_class{};  ///< M_sub vertices: smooth, sharp, corner

@@ -10,7 +10,7 @@
 
 namespace bluedart::core {
 
-/// Names accepted by make_shape: cube, cylinder, torus, holed_box, sphere, plane.
+/// Names accepted by make_shape (the list below).
 std::vector<std::string> shape_names();
 
 /// Builds a built-in shape, unit-ish sized and centred at the origin:
@@ -19,7 +19,13 @@ std::vector<std::string> shape_names();
 /// - `torus`: radii 1 and 0.35, smooth, genus 1;
 /// - `holed_box`: a 2x2x1 box with a 1x1 square hole through it (genus 1, 16 corners);
 /// - `sphere`: radius 1, subdivided icosahedron;
-/// - `plane`: unit square, regular grid, open (boundary), for spectral tests.
+/// - `plane`: unit square, regular grid, open (boundary), for spectral tests;
+/// - CAD- and scan-style tessellations, for the sampler's spacing on badly shaped input:
+///   `cad_cylinder` (radius 0.49, height 2.75, 2 resolution + 3 side segments of two slivers
+///   each, fan caps), `box12` (a 2 x 1 x 0.5 box of 12 triangles), `bracket` (an extruded L,
+///   each planar face triangulated minimally), `strip_plane` (unit square as resolution / 5
+///   long zigzag strips), `random_delaunay` (unit square, Delaunay of 20 resolution random
+///   points of exponentially varying density: face areas vary by 10^3-10^5).
 /// `resolution` scales the tessellation (faces grow as resolution^2); range [1, 512].
 /// Errors: kInvalidArgument for an unknown name (listing the known ones) or resolution.
 Result<TriangleMesh> make_shape(std::string_view name, int resolution = 16);

@@ -1,0 +1,62 @@
+#pragma once
+/// \file The sampling domain refined to a target edge length, independent of the input's
+/// tessellation (DESIGN.md "Sampling domain"; the paper's uniform midpoint levels are
+/// subdivision.h): longest-edge bisection until no edge is longer than h, then intrinsic
+/// Delaunay edge flips (Bobenko & Springborn 2007; Sharp, Soliman & Crane 2019), so that the
+/// graph's edges are well shaped whatever the input's triangles were (fans, strips, slivers).
+/// Vertices never move off the input: each is an input vertex or a point of an input edge or
+/// face, with its location. Flipped edges are straight paths over the faces they cross, so
+/// graph distances remain lengths of real surface paths.
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "bluedart/core/error.h"
+#include "bluedart/core/geodesic.h"
+#include "bluedart/core/mesh.h"
+#include "bluedart/core/subdivision.h"
+
+namespace bluedart::core {
+
+/// How to refine.
+struct RefinementOptions {
+  /// h: no edge of the refined mesh is longer than this (mesh units), unless the vertex
+  /// budget stops the refinement first (then every edge is at most the h reached). > 0.
+  double max_edge_length = 0.01;
+  /// Vertex budget. Range [3, 2^31).
+  std::size_t max_vertices = 6'000'000;
+  /// Each split point moves along its edge by a uniform random fraction in
+  /// [-dither_amount, +dither_amount] of the edge around the midpoint. Range [0, 0.5).
+  double dither_amount = 0.1;
+  std::uint64_t seed = 0;          ///< seed of the dithering
+  bool delaunay_flips = true;      ///< intrinsic Delaunay flips after the splits
+  /// Graph with, for every interior edge, the straight path between the two opposite
+  /// vertices over its two (intrinsic) triangles, when that path crosses the edge.
+  bool unfolded_edges = true;
+  /// Progress of this stage, 0..1; return false to stop (refine_domain returns kCancelled).
+  /// Called every few thousand splits or flips.
+  std::function<bool(double fraction)> progress;
+};
+
+/// The refined domain as the dart thrower needs it: vertex positions and input locations,
+/// and the graph of the (intrinsic) triangulation.
+struct RefinedDomain {
+  std::vector<Eigen::Vector3d> positions;  ///< the input's vertices first, same order
+  std::vector<SurfaceLocation> location;   ///< input face and barycentrics of each vertex
+  SurfaceGraph graph;
+  std::size_t face_count = 0;
+  std::size_t splits = 0;                  ///< edges bisected
+  std::size_t flips = 0;                   ///< intrinsic Delaunay flips
+  double max_edge_length = 0;              ///< longest edge before the flips (h reached)
+  bool budget_limited = false;             ///< the vertex budget stopped the splits above h
+};
+
+/// Refines `mesh` (precondition: it passed check_mesh). Errors: kInvalidArgument (an option,
+/// named), kCancelled (the progress callback said stop).
+Result<RefinedDomain> refine_domain(const TriangleMesh& mesh, const RefinementOptions& options);
+
+}  // namespace bluedart::core

@@ -1,0 +1,205 @@
+// Built-in shapes tessellated the way CAD exporters and scanners do it, for the sampler's
+// tests and benchmarks: few, long, badly shaped triangles (fan caps, strips, minimal
+// triangulations of planar faces) and irregular random triangulations. See shapes.h.
+
+#include "cad_shapes.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <random>
+#include <vector>
+
+namespace bluedart::core::detail {
+namespace {
+
+std::uint32_t add_vertex(TriangleMesh& mesh, double x, double y, double z) {
+  mesh.positions.emplace_back(x, y, z);
+  return static_cast<std::uint32_t>(mesh.positions.size() - 1);
+}
+
+// Unit draw in [0, 1) from 53 bits (same on every standard library).
+double unit(std::mt19937_64& random) { return static_cast<double>(random() >> 11) * 0x1.0p-53; }
+
+// A planar polygon given by its vertex ids, triangulated as a fan from its first vertex (what
+// many exporters write for a convex face).
+void fan(TriangleMesh& mesh, const std::vector<std::uint32_t>& polygon) {
+  for (std::size_t i = 1; i + 1 < polygon.size(); ++i) {
+    mesh.faces.push_back({polygon[0], polygon[i], polygon[i + 1]});
+  }
+}
+
+void quad(TriangleMesh& mesh, std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t d) {
+  mesh.faces.push_back({a, b, c});
+  mesh.faces.push_back({a, c, d});
+}
+
+}  // namespace
+
+TriangleMesh make_cad_cylinder(int segments) {
+  // Radius 0.49, height 2.75: each side segment is one quad of two slivers spanning the full
+  // height, each cap a fan from one rim vertex.
+  TriangleMesh mesh;
+  constexpr double kRadius = 0.49;
+  constexpr double kHeight = 2.75;
+  std::vector<std::uint32_t> bottom;
+  std::vector<std::uint32_t> top;
+  for (int i = 0; i < segments; ++i) {
+    const double angle = 2 * std::numbers::pi * i / segments;
+    bottom.push_back(add_vertex(mesh, kRadius * std::cos(angle), kRadius * std::sin(angle), 0));
+    top.push_back(add_vertex(mesh, kRadius * std::cos(angle), kRadius * std::sin(angle), kHeight));
+  }
+  for (int i = 0; i < segments; ++i) {
+    const int j = (i + 1) % segments;
+    quad(mesh, bottom[i], bottom[j], top[j], top[i]);
+  }
+  std::vector<std::uint32_t> reversed(bottom.rbegin(), bottom.rend());
+  fan(mesh, reversed);
+  fan(mesh, top);
+  return mesh;
+}
+
+TriangleMesh make_box12() {
+  // A 2 x 1 x 0.5 box, two triangles per face.
+  TriangleMesh mesh;
+  for (int i = 0; i < 8; ++i) {
+    add_vertex(mesh, (i & 1) ? 1.0 : -1.0, (i & 2) ? 0.5 : -0.5, (i & 4) ? 0.25 : -0.25);
+  }
+  quad(mesh, 0, 2, 3, 1);  // z-
+  quad(mesh, 4, 5, 7, 6);  // z+
+  quad(mesh, 0, 1, 5, 4);  // y-
+  quad(mesh, 2, 6, 7, 3);  // y+
+  quad(mesh, 0, 4, 6, 2);  // x-
+  quad(mesh, 1, 3, 7, 5);  // x+
+  return mesh;
+}
+
+TriangleMesh make_bracket() {
+  // An L-shaped bracket extruded by 0.6: the L (legs 2 and 1.5, thickness 0.25) as a minimal
+  // fan of each planar face, every side face a single quad.
+  const std::array<std::array<double, 2>, 6> outline = {
+      {{0, 0}, {2, 0}, {2, 0.25}, {0.25, 0.25}, {0.25, 1.5}, {0, 1.5}}};
+  constexpr double kDepth = 0.6;
+  TriangleMesh mesh;
+  std::vector<std::uint32_t> front;
+  std::vector<std::uint32_t> back;
+  for (const auto& p : outline) front.push_back(add_vertex(mesh, p[0], p[1], 0));
+  for (const auto& p : outline) back.push_back(add_vertex(mesh, p[0], p[1], kDepth));
+  // The L is not convex: triangulate it as two fans that meet along (0,0)-(0.25,0.25).
+  fan(mesh, {front[0], front[3], front[2], front[1]});
+  fan(mesh, {front[0], front[5], front[4], front[3]});
+  fan(mesh, {back[0], back[1], back[2], back[3]});
+  fan(mesh, {back[0], back[3], back[4], back[5]});
+  for (std::size_t i = 0; i < outline.size(); ++i) {
+    const std::size_t j = (i + 1) % outline.size();
+    quad(mesh, front[i], front[j], back[j], back[i]);
+  }
+  return mesh;
+}
+
+TriangleMesh make_strip_plane(int strips, std::uint64_t seed) {
+  // The unit square as `strips` horizontal strips, each a zigzag between the points of its two
+  // boundary lines, which are few and unevenly spaced.
+  std::mt19937_64 random(seed);
+  TriangleMesh mesh;
+  std::vector<std::vector<std::uint32_t>> lines(strips + 1);
+  for (int row = 0; row <= strips; ++row) {
+    const double y = static_cast<double>(row) / strips;
+    const int inner = 2 + static_cast<int>(random() % 5);
+    std::vector<double> xs = {0.0, 1.0};
+    for (int i = 0; i < inner; ++i) xs.push_back(0.05 + 0.9 * unit(random));
+    std::sort(xs.begin(), xs.end());
+    for (const double x : xs) lines[row].push_back(add_vertex(mesh, x, y, 0));
+  }
+  for (int row = 0; row < strips; ++row) {
+    const auto& low = lines[row];
+    const auto& high = lines[row + 1];
+    std::size_t i = 0;
+    std::size_t j = 0;
+    // Zipper: advance along whichever line's next point lies further left.
+    while (i + 1 < low.size() || j + 1 < high.size()) {
+      const bool advance_low =
+          j + 1 >= high.size() ||
+          (i + 1 < low.size() && mesh.positions[low[i + 1]].x() <= mesh.positions[high[j + 1]].x());
+      if (advance_low) {
+        mesh.faces.push_back({low[i], low[i + 1], high[j]});
+        ++i;
+      } else {
+        mesh.faces.push_back({low[i], high[j + 1], high[j]});
+        ++j;
+      }
+    }
+  }
+  return mesh;
+}
+
+TriangleMesh make_random_delaunay(int points, std::uint64_t seed) {
+  // Delaunay triangulation (Bowyer-Watson) of the unit square's corners and `points` random
+  // points whose density grows as exp(8 x + 4 y): triangle areas vary by 10^3 to 10^5.
+  std::mt19937_64 random(seed);
+  std::vector<std::array<double, 2>> site = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  for (int i = 0; i < points; ++i) {
+    // Inverse CDF of density proportional to exp(k t) on [0, 1].
+    auto draw = [&](double k) { return std::log1p(unit(random) * std::expm1(k)) / k; };
+    site.push_back({draw(8.0), draw(4.0)});
+  }
+  // Super-triangle far outside the square.
+  const std::size_t n = site.size();
+  site.push_back({-10, -10});
+  site.push_back({12, -10});
+  site.push_back({0.5, 12});
+  struct Tri {
+    std::array<std::uint32_t, 3> v;
+    double cx, cy, r2;
+  };
+  auto make_tri = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+    const auto& pa = site[a];
+    const auto& pb = site[b];
+    const auto& pc = site[c];
+    const double d = 2 * (pa[0] * (pb[1] - pc[1]) + pb[0] * (pc[1] - pa[1]) + pc[0] * (pa[1] - pb[1]));
+    const double a2 = pa[0] * pa[0] + pa[1] * pa[1];
+    const double b2 = pb[0] * pb[0] + pb[1] * pb[1];
+    const double c2 = pc[0] * pc[0] + pc[1] * pc[1];
+    const double cx = (a2 * (pb[1] - pc[1]) + b2 * (pc[1] - pa[1]) + c2 * (pa[1] - pb[1])) / d;
+    const double cy = (a2 * (pc[0] - pb[0]) + b2 * (pa[0] - pc[0]) + c2 * (pb[0] - pa[0])) / d;
+    const double r2 = (pa[0] - cx) * (pa[0] - cx) + (pa[1] - cy) * (pa[1] - cy);
+    return Tri{{a, b, c}, cx, cy, r2};
+  };
+  std::vector<Tri> tris = {make_tri(static_cast<std::uint32_t>(n), static_cast<std::uint32_t>(n + 1),
+                                    static_cast<std::uint32_t>(n + 2))};
+  for (std::uint32_t p = 0; p < n; ++p) {
+    std::vector<std::array<std::uint32_t, 2>> boundary;
+    std::vector<Tri> kept;
+    for (const Tri& t : tris) {
+      const double dx = site[p][0] - t.cx;
+      const double dy = site[p][1] - t.cy;
+      if (dx * dx + dy * dy < t.r2) {
+        for (int k = 0; k < 3; ++k) boundary.push_back({t.v[k], t.v[(k + 1) % 3]});
+      } else {
+        kept.push_back(t);
+      }
+    }
+    // Edges of the cavity that appear once form its boundary.
+    for (std::size_t i = 0; i < boundary.size(); ++i) {
+      bool shared = false;
+      for (std::size_t j = 0; j < boundary.size(); ++j) {
+        if (i != j && boundary[i][0] == boundary[j][1] && boundary[i][1] == boundary[j][0]) {
+          shared = true;
+        }
+      }
+      if (!shared) kept.push_back(make_tri(boundary[i][0], boundary[i][1], p));
+    }
+    tris = std::move(kept);
+  }
+  TriangleMesh mesh;
+  for (std::size_t i = 0; i < n; ++i) add_vertex(mesh, site[i][0], site[i][1], 0);
+  for (const Tri& t : tris) {
+    if (t.v[0] >= n || t.v[1] >= n || t.v[2] >= n) continue;
+    mesh.faces.push_back(t.v);
+  }
+  return mesh;
+}
+
+}  // namespace bluedart::core::detail

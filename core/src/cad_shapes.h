@@ -1,0 +1,23 @@
+#pragma once
+// CAD- and scan-style built-in shapes (see shapes.h for the list). Private to core/src.
+
+#include <cstdint>
+
+#include "bluedart/core/mesh.h"
+
+namespace bluedart::core::detail {
+
+/// Cylinder of radius 0.49 and height 2.75 with `segments` side quads (two slivers each,
+/// spanning the height) and caps triangulated as fans from one rim vertex.
+TriangleMesh make_cad_cylinder(int segments);
+/// A 2 x 1 x 0.5 box of 12 triangles.
+TriangleMesh make_box12();
+/// An extruded L bracket with each planar face triangulated minimally (fans, single quads).
+TriangleMesh make_bracket();
+/// The unit square as `strips` long strips zigzagging between few, uneven boundary points.
+TriangleMesh make_strip_plane(int strips, std::uint64_t seed);
+/// Delaunay triangulation of the unit square and `points` random points whose density grows
+/// as exp(8x + 4y), so face areas vary by 10^3 to 10^5.
+TriangleMesh make_random_delaunay(int points, std::uint64_t seed);
+
+}  // namespace bluedart::core::detail

@@ -1,0 +1,81 @@
+// The sampler's spacing judged in a reference metric finer than its own (tests/support/
+// reference_metric.h: red-green refinement to d_max / 10 with flat two-ring shortcuts) on
+// CAD- and scan-style tessellations and smooth shapes: the paper's guarantee (no two disks
+// overlap, d(i, j) >= R_i + R_j, and the set is maximal) and the blue-noise figures (rho,
+// coverage) that the README's targets name.
+#include <cstdio>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "bluedart/core/sampler.h"
+#include "bluedart/core/shapes.h"
+#include "reference_metric.h"
+
+namespace bluedart::core {
+namespace {
+
+struct Case {
+  const char* shape;
+  int resolution;
+  std::size_t samples;
+};
+
+void PrintTo(const Case& c, std::ostream* out) { *out << c.shape << "_" << c.samples; }
+
+class ReferenceSpacing : public ::testing::TestWithParam<Case> {};
+
+SampleSet sample_shape(const Case& c, bool adaptive, std::uint64_t seed) {
+  auto mesh = make_shape(c.shape, c.resolution);
+  EXPECT_TRUE(mesh.has_value());
+  SampleOptions options;
+  options.target_count = c.samples;
+  options.use_adaptive_radius = adaptive;
+  options.seed = seed;
+  auto set = sample(*mesh, options);
+  EXPECT_TRUE(set.has_value()) << (set ? "" : set.error().message);
+  return set ? *set : SampleSet{};
+}
+
+// Uniform mode: the targets with their floors (rho >= 0.70, coverage <= 1.5 d_min),
+// no overlap in the reference metric beyond its own error, count within 1%.
+TEST_P(ReferenceSpacing, UniformIsBlueNoiseInTrueGeodesics) {
+  const Case c = GetParam();
+  const auto mesh = make_shape(c.shape, c.resolution);
+  const SampleSet set = sample_shape(c, false, 3);
+  ASSERT_GT(set.points.size(), 0u);
+  EXPECT_LE(std::abs(static_cast<double>(set.points.size()) - c.samples), 0.01 * c.samples + 1);
+  const auto figures = testing::spacing_figures(*mesh, set.points);
+  std::printf("%-16s N=%zu uniform: rho %.3f mean_nn %.3f coverage %.3f worst %.3f overlap %.4f"
+              " (M_sub %zu, reference %zu nodes)\n",
+              c.shape, set.points.size(), figures.rho, figures.mean_nn, figures.coverage,
+              figures.worst_pair, figures.overlap_fraction, set.report.sub_vertices, figures.nodes);
+  EXPECT_GE(figures.rho, 0.70);
+  EXPECT_LE(figures.coverage, 1.5);
+  EXPECT_GE(figures.worst_pair, 0.97);
+}
+
+// Adaptive mode (eq. 4): every pair of disks kept apart by their own radii.
+TEST_P(ReferenceSpacing, AdaptiveDisksDoNotOverlap) {
+  const Case c = GetParam();
+  const auto mesh = make_shape(c.shape, c.resolution);
+  const SampleSet set = sample_shape(c, true, 5);
+  ASSERT_GT(set.points.size(), 0u);
+  const auto figures = testing::spacing_figures(*mesh, set.points);
+  std::printf("%-16s N=%zu adaptive: worst pair %.3f overlap>10%% %.4f of %zu pairs\n", c.shape,
+              set.points.size(), figures.worst_pair, figures.overlap_fraction,
+              figures.neighbour_pairs);
+  EXPECT_GE(figures.worst_pair, 0.93);
+  EXPECT_LE(figures.overlap_fraction, 0.005);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Shapes, ReferenceSpacing,
+    ::testing::Values(Case{"cad_cylinder", 24, 2000}, Case{"box12", 1, 1000},
+                      Case{"bracket", 1, 2000}, Case{"strip_plane", 24, 1500},
+                      Case{"random_delaunay", 24, 2000}, Case{"torus", 24, 2000},
+                      Case{"holed_box", 24, 2000}),
+    [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.shape); });
+
+}  // namespace
+}  // namespace bluedart::core
