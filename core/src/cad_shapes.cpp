@@ -147,9 +147,9 @@ TriangleMesh make_random_delaunay(int points, std::uint64_t seed) {
   }
   // Super-triangle far outside the square.
   const std::size_t n = site.size();
-  site.push_back({-10, -10});
-  site.push_back({12, -10});
-  site.push_back({0.5, 12});
+  site.push_back({-1e4, -1e4});
+  site.push_back({1e4 + 1, -1e4});
+  site.push_back({0.5, 1e4});
   struct Tri {
     std::array<std::uint32_t, 3> v;
     double cx, cy, r2;

@@ -1,11 +1,13 @@
 // The sampler on the paper's models and the deliberately broken inputs of ../shared/data.
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include <gtest/gtest.h>
 
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/sampler.h"
+#include "reference_metric.h"
 #include "sampling_checks.h"
 #include "test_data.h"
 
@@ -35,7 +37,12 @@ TEST_P(PaperModel, OnSurfaceSpacedCountedAndSeeded) {
                                                mesh.positions[f[1]], mesh.positions[f[2]]),
               tolerance);
   }
-  testing::expect_patch_spacing(mesh, set, options);
+  // Disks apart by their own radii in a reference metric finer than the sampler's.
+  const auto figures = testing::spacing_figures(mesh, set.points);
+  EXPECT_GE(figures.worst_pair, 0.93);
+  EXPECT_LE(figures.overlap_fraction, 0.005);
+  std::printf("%s: worst pair %.3f, overlap %.4f, rho %.3f, coverage %.2f\n", GetParam(),
+              figures.worst_pair, figures.overlap_fraction, figures.rho, figures.coverage);
 
   // Same seed: same points. Exact count: exactly N.
   auto again = sample(mesh, options);

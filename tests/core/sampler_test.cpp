@@ -32,6 +32,16 @@ TriangleMesh shape(const char* name, int resolution = 12) {
   return *mesh;
 }
 
+// The paper's domain and metric (uniform midpoint levels, M_sub's edges, graph distance
+// alone), whose invariants these tests check in M_sub's own graph; the default domain is
+// judged in a reference metric by spacing_reference_test.
+SampleOptions levels(SampleOptions options) {
+  options.domain = DomainKind::kSubdivisionLevels;
+  options.unfolded_edges = false;
+  options.chord_test = false;
+  return options;
+}
+
 SampleSet run(const TriangleMesh& mesh, SampleOptions options) {
   auto result = sample(mesh, options);
   EXPECT_TRUE(result.has_value()) << (result ? "" : result.error().message);
@@ -78,7 +88,7 @@ TEST(Sampler, SourceFacesIndexTheCallersMesh) {
 }
 
 TEST(Sampler, PatchesNeverOverlapUniform) {
-  SampleOptions options;
+  SampleOptions options = levels({});
   options.target_count = 400;
   options.use_adaptive_radius = false;
   const TriangleMesh mesh = shape("torus", 12);
@@ -86,7 +96,7 @@ TEST(Sampler, PatchesNeverOverlapUniform) {
 }
 
 TEST(Sampler, PatchesNeverOverlapAdaptiveWithFeatures) {
-  SampleOptions options;
+  SampleOptions options = levels({});
   options.target_count = 400;
   for (const char* name : {"holed_box", "cylinder"}) {
     const TriangleMesh mesh = shape(name, 8);
@@ -97,7 +107,7 @@ TEST(Sampler, PatchesNeverOverlapAdaptiveWithFeatures) {
 TEST(Sampler, ResultIsMaximalOnTheGrid) {
   // No vertex of M_sub could take one more sample: every vertex lies within R(s) + R of some
   // sample s.
-  SampleOptions options;
+  SampleOptions options = levels({});
   options.target_count = 300;
   options.use_adaptive_radius = false;
   options.count_tolerance = 0.05;
@@ -122,7 +132,7 @@ TEST(Sampler, ResultIsMaximalOnTheGrid) {
 // Samples `target` points with unfolded edges and checks the set in that metric; returns the
 // subdivision level the sampler chose.
 int expect_unfolded_set(const TriangleMesh& mesh, std::size_t target) {
-  SampleOptions options;
+  SampleOptions options = levels({});
   options.target_count = target;
   options.use_adaptive_radius = false;
   options.count_tolerance = 0.05;

@@ -177,13 +177,52 @@ TEST(Shapes, PlaneIsAnOpenUnitSquare) {
 }
 
 TEST(Shapes, FaceCountGrowsQuadraticallyWithResolution) {
-  for (const std::string& name : shape_names()) {
+  for (const std::string name : {"cube", "cylinder", "torus", "holed_box", "sphere", "plane"}) {
     const auto coarse = make_shape(name, 8);
     const auto fine = make_shape(name, 16);
     ASSERT_TRUE(coarse.has_value() && fine.has_value()) << name;
     const double ratio = static_cast<double>(fine->faces.size()) / coarse->faces.size();
     EXPECT_GT(ratio, 3.0) << name;
     EXPECT_LT(ratio, 5.0) << name;
+  }
+}
+
+// The CAD- and scan-style shapes: clean meshes of the stated area, as badly shaped as meant.
+TEST(Shapes, CadStyleShapesAreCleanAndAsCoarseAsExported) {
+  struct Expected {
+    const char* name;
+    double area;
+    std::size_t max_faces;
+  };
+  const double cylinder_segments = 51;  // resolution 24
+  const double polygon = 0.5 * cylinder_segments * 0.49 * 0.49 * std::sin(2 * std::numbers::pi / cylinder_segments);
+  const double side = cylinder_segments * 2 * 0.49 * std::sin(std::numbers::pi / cylinder_segments) * 2.75;
+  for (const Expected& e : {Expected{"cad_cylinder", 2 * polygon + side, 4 * 51},
+                            Expected{"box12", 2 * (2 * 1 + 2 * 0.5 + 1 * 0.5), 12},
+                            Expected{"bracket", 2 * (2 * 0.25 + 1.25 * 0.25) + 0.6 * 2 * (2 + 1.5), 20},
+                            Expected{"strip_plane", 1.0, 60},
+                            Expected{"random_delaunay", 1.0, 2 * 484}}) {
+    const auto mesh = make_shape(e.name, 24);
+    ASSERT_TRUE(mesh.has_value()) << e.name;
+    const auto checked = check_mesh(*mesh);
+    ASSERT_TRUE(checked.has_value()) << e.name;
+    EXPECT_EQ(checked->report.degenerate_faces, 0u) << e.name;
+    EXPECT_EQ(checked->report.non_manifold_edges, 0u) << e.name;
+    EXPECT_EQ(checked->report.components, 1u) << e.name;
+    EXPECT_NEAR(surface_area(*mesh), e.area, 1e-9 * e.area) << e.name;
+    EXPECT_LE(mesh->faces.size(), e.max_faces) << e.name;
+    // Long, thin triangles are the point of these shapes: the worst aspect ratio (longest
+    // edge over height) is far from an equilateral's 1.15.
+    double worst = 0;
+    for (std::size_t f = 0; f < mesh->faces.size(); ++f) {
+      double longest = 0;
+      for (int k = 0; k < 3; ++k) {
+        longest = std::max(longest, (mesh->positions[mesh->faces[f][k]] -
+                                     mesh->positions[mesh->faces[f][(k + 1) % 3]]).norm());
+      }
+      worst = std::max(worst, longest * longest / (2 * face_area(*mesh, static_cast<FaceIndex>(f))));
+    }
+    EXPECT_GT(worst, 4.0) << e.name;
   }
 }
 

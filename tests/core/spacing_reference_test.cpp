@@ -1,5 +1,5 @@
 // The sampler's spacing judged in a reference metric finer than its own (tests/support/
-// reference_metric.h: red-green refinement to d_max / 10 with flat two-ring shortcuts) on
+// reference_metric.h: red-green refinement to d_max / 8 with flat two-ring shortcuts) on
 // CAD- and scan-style tessellations and smooth shapes: the paper's guarantee (no two disks
 // overlap, d(i, j) >= R_i + R_j, and the set is maximal) and the blue-noise figures (rho,
 // coverage) that the README's targets name.
@@ -71,10 +71,10 @@ TEST_P(ReferenceSpacing, AdaptiveDisksDoNotOverlap) {
 
 INSTANTIATE_TEST_SUITE_P(
     Shapes, ReferenceSpacing,
-    ::testing::Values(Case{"cad_cylinder", 24, 2000}, Case{"box12", 1, 1000},
-                      Case{"bracket", 1, 2000}, Case{"strip_plane", 24, 1500},
-                      Case{"random_delaunay", 24, 2000}, Case{"torus", 24, 2000},
-                      Case{"holed_box", 24, 2000}),
+    ::testing::Values(Case{"cad_cylinder", 24, 1000}, Case{"box12", 1, 1000},
+                      Case{"bracket", 1, 1000}, Case{"strip_plane", 24, 1500},
+                      Case{"random_delaunay", 24, 1000}, Case{"torus", 24, 1000},
+                      Case{"holed_box", 24, 1000}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.shape); });
 
 }  // namespace

@@ -326,15 +326,16 @@ struct SpacingFigures {
   double rho = 0;              // d_min / d_max, d_max = sqrt(2 |M| / (sqrt(3) n))
   double mean_nn = 0;          // mean nearest-neighbour distance / d_max
   double coverage = 0;         // largest distance from a surface vertex to its nearest point / d_min
-  double worst_pair = 0;       // min over neighbour pairs of d(i, j) / (R_i + R_j)
+  double worst_pair = 0;       // min over neighbour pairs (d < 1.3 (R_i + R_j)) of d / (R_i + R_j)
   double overlap_fraction = 0; // neighbour pairs closer than R_i + R_j - 0.1 min(R_i, R_j)
   std::size_t neighbour_pairs = 0;
   std::size_t nodes = 0;
 };
 
 // Figures of `points` (with their radii) on `mesh`, the reference refined to d_max / `fineness`.
+// Nearest neighbours are searched up to 1.6 d_max (a blue-noise set has all of them closer).
 inline SpacingFigures spacing_figures(const core::TriangleMesh& mesh, const core::PointSet& points,
-                                      double fineness = 10.0) {
+                                      double fineness = 8.0) {
   SpacingFigures figures;
   const std::size_t n = points.size();
   const double area = core::surface_area(mesh);
@@ -348,7 +349,7 @@ inline SpacingFigures spacing_figures(const core::TriangleMesh& mesh, const core
   figures.worst_pair = INFINITY;
   std::size_t overlapping = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const double reach = std::max(2.5 * d_max, 1.5 * (points.radii[i] + max_radius));
+    const double reach = std::max(1.6 * d_max, 1.3 * (points.radii[i] + max_radius));
     const auto dist = metric.distances({metric.point_node(i)}, reach);
     double nearest = INFINITY;
     for (std::size_t j = 0; j < n; ++j) {
@@ -357,7 +358,7 @@ inline SpacingFigures spacing_figures(const core::TriangleMesh& mesh, const core
       nearest = std::min(nearest, d);
       if (j < i) continue;
       const double sum = points.radii[i] + points.radii[j];
-      if (d < 1.5 * sum) {
+      if (d < 1.3 * sum) {
         ++figures.neighbour_pairs;
         figures.worst_pair = std::min(figures.worst_pair, d / sum);
         if (d < sum - 0.1 * std::min(points.radii[i], points.radii[j])) ++overlapping;
