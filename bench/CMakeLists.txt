@@ -28,3 +28,11 @@ add_executable(bluedart_connection_bench connection_bench.cpp)
 target_link_libraries(bluedart_connection_bench PRIVATE bluedart::server bluedart::client
   PkgConfig::HTTPLIB)
 target_include_directories(bluedart_connection_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+
+
+# Spacing quality in the tests' reference metric, the paper's sampler against ours.
+add_executable(bluedart_spacing_bench spacing_bench.cpp)
+target_compile_definitions(bluedart_spacing_bench PRIVATE
+  BLUEDART_SHARED_DATA_DIR="${BLUEDART_SHARED_DATA_DIR}")
+target_link_libraries(bluedart_spacing_bench PRIVATE bluedart::core GTest::gtest)
+target_include_directories(bluedart_spacing_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)

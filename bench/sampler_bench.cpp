@@ -3,8 +3,9 @@
 // its own. Beside each run it times one full Dijkstra pass over the same M_sub, the baseline
 // the dart-throwing pass is compared with (machines here are shared and noisy: read ratios).
 //
-// usage: bluedart_bench [--data DIR] [--quick] [--models a,b,...] [--counts 1000,2000] [--unfolded]
-// (--unfolded: SampleOptions::unfolded_edges, and the baseline Dijkstra on that graph)
+// usage: bluedart_bench [--data DIR] [--quick] [--models a,b,...] [--counts 1000,2000] [--legacy]
+// (--legacy: the paper's sampler, uniform midpoint levels and M_sub's edges alone, and the
+// baseline Dijkstra on that graph)
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -30,7 +31,7 @@ namespace {
 using namespace bluedart::core;
 using Clock = std::chrono::steady_clock;
 
-bool unfolded = false;  // --unfolded
+bool legacy = false;  // --legacy
 
 double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
@@ -106,7 +107,11 @@ Row run_one(const std::string& path, std::size_t count) {
 
   SampleOptions options;
   options.target_count = count;
-  options.unfolded_edges = unfolded;
+  if (legacy) {
+    options.domain = DomainKind::kSubdivisionLevels;
+    options.unfolded_edges = false;
+    options.chord_test = false;
+  }
   const Clock::time_point sample_start = Clock::now();
   auto result = sample(mesh, options);
   row.sample_ms = ms_since(sample_start);
@@ -130,10 +135,17 @@ Row run_one(const std::string& path, std::size_t count) {
   row.write_ms = ms_since(write_start);
   if (!bytes) return row;
 
-  // Baseline: one full Dijkstra over the same M_sub, from its first vertex.
+  // Baseline: one full Dijkstra over the same M_sub's graph, from its first vertex.
   auto checked = check_mesh(mesh);
-  const SubdividedMesh sub = subdivide(checked->mesh, report.subdivision_levels, {});
-  const SurfaceGraph graph = unfolded ? build_unfolded_graph(sub.mesh) : build_graph(sub.mesh);
+  SurfaceGraph graph;
+  if (options.domain == DomainKind::kRefined) {
+    auto domain = refine_domain(checked->mesh, refinement_for(options, report.surface_area));
+    if (domain) graph = std::move(domain->graph);
+  } else {
+    const SubdividedMesh sub = subdivide(checked->mesh, report.subdivision_levels, {});
+    graph = options.unfolded_edges ? build_unfolded_graph(sub.mesh) : build_graph(sub.mesh);
+  }
+  if (graph.vertex_count() == 0) return row;
   DijkstraSearch search(graph);
   const Clock::time_point dijkstra_start = Clock::now();
   std::size_t settled = 0;
@@ -193,13 +205,13 @@ int main(int argc, char** argv) {
     } else if (arg == "--counts" && i + 1 < argc) {
       counts.clear();
       for (const auto& c : split(argv[++i])) counts.push_back(std::stoul(c));
-    } else if (arg == "--unfolded") {
-      unfolded = true;
+    } else if (arg == "--legacy") {
+      legacy = true;
     } else if (arg == "--quick") {
       models = {"fandisk.off", "armadillo.obj@500000"};
       counts = {1000, 10000};
     } else {
-      std::fprintf(stderr, "usage: %s [--data DIR] [--quick] [--models a,b@minfaces] [--counts n,m] [--unfolded]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--data DIR] [--quick] [--models a,b@minfaces] [--counts n,m] [--legacy]\n", argv[0]);
       return 1;
     }
   }

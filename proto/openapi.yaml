@@ -112,8 +112,8 @@ paths:
           schema: {$ref: "#/components/schemas/QueryBoolean", default: "false"}
         - name: unfolded
           in: query
-          description: Geodesics with unfolded edges across M_sub's faces (closer to true geodesics, about 1.5x the time).
-          schema: {$ref: "#/components/schemas/QueryBoolean", default: "false"}
+          description: Geodesics with unfolded edges across M_sub's faces (near-exact distances); `false` uses M_sub's edges alone (faster, distances up to ~40% long, wider-spread spacing).
+          schema: {$ref: "#/components/schemas/QueryBoolean", default: "true"}
         - name: spectrum
           in: query
           description: Also compute the spectrum (`GET /v1/jobs/{id}/spectrum` and `spectrum.svg`).
@@ -157,7 +157,7 @@ paths:
                 stage: queued
                 progress: 0
                 options: {samples: 5000, seed: 7, features: true, adaptive: true, exact: false,
-                          unfolded: false, spectrum: false, runs: 8, format: glb}
+                          unfolded: true, spectrum: false, runs: 8, format: glb}
                 timings: {queued_ms: 0.01, running_ms: 0, decode_ms: 3.2, sample_ms: 0,
                           spectrum_ms: 0, encode_ms: 0}
                 result: null

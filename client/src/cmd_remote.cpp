@@ -34,7 +34,8 @@ constexpr const char* kSubmitHelp =
     "  --seed S             random seed (default 1); same seed, same output as local mode\n"
     "  --exact              exactly N samples\n"
     "  --uniform            one radius everywhere\n"
-    "  --unfolded-edges     geodesics with unfolded edges (see 'bluedart sample --help')\n"
+    "  --plain-edges        geodesics on M_sub's edges only (see 'bluedart sample --help')\n"
+    "  --unfolded-edges     the default; kept for scripts\n"
     "  --no-features        no feature classification\n"
     "  --resolution R       tessellation of builtin shapes (default 24)\n"
     "  --no-wait            print the job id and return at once\n"
@@ -226,6 +227,8 @@ int run_submit(const Args& args) {
       options.adaptive = false;
     } else if (arg == "--unfolded-edges") {
       options.unfolded = true;
+    } else if (arg == "--plain-edges") {
+      options.unfolded = false;
     } else if (arg == "--no-features") {
       options.features = false;
     } else if (arg == "--no-wait") {

@@ -363,31 +363,6 @@ class DartThrower {
   std::vector<std::pair<std::uint32_t, float>> close_;
 };
 
-// Refinement of the input for the sampler: no edge longer than R_min / F (F =
-// subdivision.min_radius_in_edges) nor than the edge of an equilateral triangle of the
-// paper's mean face area, within the vertex budget; its progress maps onto the kSubdivide
-// share of the whole.
-RefinementOptions refinement_options(const SampleOptions& options, const SampleReport& report,
-                                     ProgressReporter& progress) {
-  const SubdivisionOptions& sub = options.subdivision;
-  RefinementOptions refinement;
-  const double area_edge = std::sqrt(4.0 / std::sqrt(3.0) * sub.max_mean_face_area_fraction *
-                                     report.surface_area);
-  refinement.max_edge_length = area_edge;
-  if (sub.min_radius_in_edges > 0) {
-    refinement.max_edge_length =
-        std::min(area_edge, report.min_radius / sub.min_radius_in_edges);
-  }
-  refinement.max_vertices = std::max<std::size_t>(sub.max_vertices, 3);
-  refinement.dither_amount = sub.dithered ? sub.dither_amount : 0.0;
-  refinement.seed = sub.seed ^ options.seed;
-  refinement.unfolded_edges = options.unfolded_edges;
-  refinement.progress = [&progress](double fraction) {
-    return progress.report(Stage::kSubdivide, 0.05 + 0.25 * fraction);
-  };
-  return refinement;
-}
-
 // Next radius scale from the passes so far, aiming at `target` samples. The count falls
 // roughly as scale^-2; between a bracketing pair we interpolate in log-log space, and outside
 // one we extrapolate with that power law.
@@ -428,6 +403,26 @@ double next_scale(const std::vector<std::pair<double, std::size_t>>& history, do
 }
 
 }  // namespace
+
+RefinementOptions refinement_for(const SampleOptions& options, double surface_area) {
+  const SubdivisionOptions& sub = options.subdivision;
+  const double min_radius =
+      options.alpha *
+      std::sqrt(surface_area / (std::numbers::pi * static_cast<double>(options.target_count)));
+  RefinementOptions refinement;
+  // The edge of an equilateral triangle of the paper's mean face area.
+  const double area_edge =
+      std::sqrt(4.0 / std::sqrt(3.0) * sub.max_mean_face_area_fraction * surface_area);
+  refinement.max_edge_length = area_edge;
+  if (sub.min_radius_in_edges > 0) {
+    refinement.max_edge_length = std::min(area_edge, min_radius / sub.min_radius_in_edges);
+  }
+  refinement.max_vertices = std::max<std::size_t>(sub.max_vertices, 3);
+  refinement.dither_amount = sub.dithered ? sub.dither_amount : 0.0;
+  refinement.seed = sub.seed ^ options.seed;
+  refinement.unfolded_edges = options.unfolded_edges;
+  return refinement;
+}
 
 Result<void> validate(const SampleOptions& options) {
   auto invalid = [](std::string field, const std::string& value, std::string range) {
@@ -515,7 +510,11 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   report.domain = options.domain;
   SubdivisionPlan plan;
   if (options.domain == DomainKind::kRefined) {
-    auto refined = refine_domain(input, refinement_options(options, report, progress));
+    RefinementOptions refinement = refinement_for(options, report.surface_area);
+    refinement.progress = [&progress](double fraction) {
+      return progress.report(Stage::kSubdivide, 0.05 + 0.25 * fraction);
+    };
+    auto refined = refine_domain(input, refinement);
     if (!refined) return std::unexpected(refined.error());
     surface.sub.positions = std::move(refined->positions);
     surface.sub.location = std::move(refined->location);

@@ -127,6 +127,12 @@ struct SampleSet {
 /// (the subdivision budget cannot give a usable grid), kCancelled.
 Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options);
 
+/// The refinement sample() applies with DomainKind::kRefined to a checked mesh of area
+/// `surface_area`: no edge longer than R_min / subdivision.min_radius_in_edges (eq. 3's R_min
+/// for target_count) nor than the edge of an equilateral triangle of the paper's mean face
+/// area, within subdivision.max_vertices, dithered as subdivision says. No progress callback.
+RefinementOptions refinement_for(const SampleOptions& options, double surface_area);
+
 /// Checks the options alone; sample() calls it first.
 Result<void> validate(const SampleOptions& options);
 

@@ -43,7 +43,7 @@ struct SampleOptions {
   bool features = true;          ///< preserve sharp features (classification on)
   bool adaptive = true;          ///< curvature-adaptive radius (paper eq. 4); false: uniform
   bool exact = false;            ///< return exactly `samples` points
-  bool unfolded = false;         ///< geodesics with unfolded edges (core unfolded_edges)
+  bool unfolded = true;          ///< geodesics with unfolded edges (core unfolded_edges)
   bool spectrum = false;         ///< also run the spectral analysis (GET .../spectrum)
   int runs = 8;                  ///< spectrum runs averaged (paper: 8). Range [1, kMaxRuns].
   PointFormat format = PointFormat::kGlb;  ///< default encoding of GET .../points
