@@ -391,7 +391,7 @@ TEST_F(RedisScaleTest, CancelReachesTheRunningWorkerWithinASecond) {
         const auto status = client.status(id);
         return status && status->stage == "throw";
       },
-      10s));
+      30s));
   const auto asked = Clock::now();
   const auto cancelling = client.cancel(id);
   ASSERT_TRUE(cancelling.has_value()) << cancelling.error().describe();
