@@ -78,7 +78,8 @@ class ReferenceMetric {
         return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
       };
       auto length = [&](int a, int b) { return (mesh_.positions[a] - mesh_.positions[b]).norm(); };
-      for (const auto& f : mesh_.faces) {
+      // Slot of the face's longest edge (the first of equals).
+      auto longest_of = [&](const std::array<core::VertexIndex, 3>& f) {
         int longest = 0;
         double longest_length = 0;
         for (int k = 0; k < 3; ++k) {
@@ -87,9 +88,17 @@ class ReferenceMetric {
             longest_length = l;
             longest = k;
           }
-          if (l > 1.5 * max_edge) midpoint.emplace(key(f[k], f[(k + 1) % 3]), -1);
         }
-        if (longest_length > max_edge) midpoint.emplace(key(f[longest], f[(longest + 1) % 3]), -1);
+        return longest;
+      };
+      for (const auto& f : mesh_.faces) {
+        for (int k = 0; k < 3; ++k) {
+          if (length(f[k], f[(k + 1) % 3]) > 1.5 * max_edge) midpoint.emplace(key(f[k], f[(k + 1) % 3]), -1);
+        }
+        const int longest = longest_of(f);
+        if (length(f[longest], f[(longest + 1) % 3]) > max_edge) {
+          midpoint.emplace(key(f[longest], f[(longest + 1) % 3]), -1);
+        }
       }
       if (midpoint.empty()) return;
       // Close the marking: a face with marked edges also has its longest edge marked (so the
@@ -99,16 +108,8 @@ class ReferenceMetric {
         changed = false;
         for (const auto& f : mesh_.faces) {
           bool any = false;
-          int longest = 0;
-          double longest_length = 0;
-          for (int k = 0; k < 3; ++k) {
-            any = any || midpoint.contains(key(f[k], f[(k + 1) % 3]));
-            const double l = length(f[k], f[(k + 1) % 3]);
-            if (l > longest_length) {
-              longest_length = l;
-              longest = k;
-            }
-          }
+          for (int k = 0; k < 3; ++k) any = any || midpoint.contains(key(f[k], f[(k + 1) % 3]));
+          const int longest = longest_of(f);
           if (any && midpoint.emplace(key(f[longest], f[(longest + 1) % 3]), -1).second) {
             changed = true;
           }
@@ -128,15 +129,7 @@ class ReferenceMetric {
       for (std::size_t fi = 0; fi < mesh_.faces.size(); ++fi) {
         const auto f = mesh_.faces[fi];
         // Rotate so that slot 0 is the longest edge (always marked when any is).
-        int longest = 0;
-        double longest_length = 0;
-        for (int k = 0; k < 3; ++k) {
-          const double l = length(f[k], f[(k + 1) % 3]);
-          if (l > longest_length) {
-            longest_length = l;
-            longest = k;
-          }
-        }
+        const int longest = longest_of(f);
         const int a = f[longest], b = f[(longest + 1) % 3], c = f[(longest + 2) % 3];
         const int mab = mid(a, b), mbc = mid(b, c), mca = mid(c, a);
         auto emit = [&](int x, int y, int z) {
