@@ -4,13 +4,12 @@
 #include <array>
 #include <cmath>
 #include <limits>
-#include <numbers>
-#include <queue>
 #include <random>
 #include <string>
 #include <unordered_map>
 #include <utility>
 
+#include "graph_assembly.h"
 #include "surface_location.h"
 
 namespace bluedart::core {
@@ -46,38 +45,51 @@ class Triangulation {
     face_vertex.resize(face_count);
     face_edge.resize(face_count);
     face_parent.resize(face_count);
-    // Edges by sorting (smaller, larger, face, slot).
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> slots;
-    slots.reserve(face_count * 3);
-    for (std::uint32_t f = 0; f < face_count; ++f) {
-      face_vertex[f] = mesh.faces[f];
-      face_parent[f] = f;
-      for (int k = 0; k < 3; ++k) {
-        const std::uint32_t a = mesh.faces[f][k];
-        const std::uint32_t b = mesh.faces[f][(k + 1) % 3];
-        slots.emplace_back((std::uint64_t{std::min(a, b)} << 32) | std::max(a, b), f * 3 + k);
-        if (!located[a]) {
-          located[a] = true;
-          location[a].face = f;
-          location[a].barycentric = Eigen::Vector3f::Zero();
-          location[a].barycentric[k] = 1.0f;
+    // Edges grouped by their smaller vertex (a counting sort), then by the larger one within
+    // each group: edge ids in (smaller, larger) order, in linear time.
+    const std::size_t vertex_count = positions.size();
+    std::vector<std::uint32_t> group(vertex_count + 1, 0);
+    for (const auto& f : mesh.faces) {
+      for (int k = 0; k < 3; ++k) ++group[std::min(f[k], f[(k + 1) % 3]) + 1];
+    }
+    for (std::size_t v = 0; v < vertex_count; ++v) group[v + 1] += group[v];
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> slots(group.back());  // (larger, slot)
+    {
+      std::vector<std::uint32_t> fill(group.begin(), group.end() - 1);
+      for (std::uint32_t f = 0; f < face_count; ++f) {
+        face_vertex[f] = mesh.faces[f];
+        face_parent[f] = f;
+        for (int k = 0; k < 3; ++k) {
+          const std::uint32_t a = mesh.faces[f][k];
+          const std::uint32_t b = mesh.faces[f][(k + 1) % 3];
+          slots[fill[std::min(a, b)]++] = {std::max(a, b), f * 3 + k};
+          if (!located[a]) {
+            located[a] = true;
+            location[a].face = f;
+            location[a].barycentric = Eigen::Vector3f::Zero();
+            location[a].barycentric[k] = 1.0f;
+          }
         }
       }
     }
-    std::sort(slots.begin(), slots.end());
-    for (std::size_t i = 0; i < slots.size(); ++i) {
-      if (i == 0 || slots[i].first != slots[i - 1].first) {
-        const std::uint32_t a = static_cast<std::uint32_t>(slots[i].first >> 32);
-        const std::uint32_t b = static_cast<std::uint32_t>(slots[i].first & 0xffffffffu);
-        edge_vertex.push_back({a, b});
-        edge_face.push_back({kNone, kNone});
-        edge_length.push_back((positions[a] - positions[b]).norm());
-        non_manifold_.push_back(0);
+    edge_vertex.reserve(slots.size() / 2 + 16);
+    for (std::uint32_t a = 0; a < vertex_count; ++a) {
+      const auto first = slots.begin() + group[a];
+      const auto last = slots.begin() + group[a + 1];
+      std::sort(first, last);  // a handful of entries
+      for (auto it = first; it != last; ++it) {
+        if (it == first || it->first != (it - 1)->first) {
+          const std::uint32_t b = it->first;
+          edge_vertex.push_back({a, b});
+          edge_face.push_back({kNone, kNone});
+          edge_length.push_back((positions[a] - positions[b]).norm());
+          non_manifold_.push_back(0);
+        }
+        const std::uint32_t e = static_cast<std::uint32_t>(edge_vertex.size() - 1);
+        const std::uint32_t f = it->second / 3;
+        face_edge[f][it->second % 3] = e;
+        add_face(e, f);
       }
-      const std::uint32_t e = static_cast<std::uint32_t>(edge_vertex.size() - 1);
-      const std::uint32_t f = slots[i].second / 3;
-      face_edge[f][slots[i].second % 3] = e;
-      add_face(e, f);
     }
   }
 
@@ -91,6 +103,7 @@ class Triangulation {
     for (const std::uint32_t f : edge_face[e]) {
       if (f != kNone) out.push_back(f);
     }
+    if (!non_manifold_[e]) return;
     if (const auto it = extra_.find(e); it != extra_.end()) {
       out.insert(out.end(), it->second.begin(), it->second.end());
     }
@@ -187,6 +200,18 @@ class Triangulation {
     }
   }
 
+  // The longest edge of the faces of e (e itself on a tie).
+  std::uint32_t longest_edge_around(std::uint32_t e, std::vector<std::uint32_t>& scratch) const {
+    std::uint32_t longest = e;
+    faces_of(e, scratch);
+    for (const std::uint32_t f : scratch) {
+      for (const std::uint32_t side : face_edge[f]) {
+        if (edge_length[side] > edge_length[longest]) longest = side;
+      }
+    }
+    return longest;
+  }
+
   // Vertex of face f opposite its edge e.
   std::uint32_t opposite(std::uint32_t f, std::uint32_t e) const {
     return face_vertex[f][(slot_of(f, e) + 2) % 3];
@@ -208,9 +233,58 @@ class Triangulation {
   std::vector<char> non_manifold_;  // per edge: it has faces in extra_
 };
 
+// Edges longer than h grouped by length, eight groups per octave. Taking from the longest
+// non-empty group gives an edge within 2^(1/8) of the longest in O(1); last in, first out
+// within a group keeps consecutive splits next to each other on the surface and in memory
+// (a heap would visit the surface in random order).
+class LengthBuckets {
+ public:
+  explicit LengthBuckets(double h) : inverse_h_(1.0 / h) {}
+
+  // Group of an edge of this length; -1 when it is at most h.
+  int group_of(double length) const {
+    const double ratio = length * inverse_h_;
+    if (!(ratio > 1.0)) return -1;
+    int exponent = 0;
+    const double mantissa = std::frexp(ratio, &exponent);  // ratio = mantissa 2^exponent
+    return (exponent - 1) * 8 + static_cast<int>((2.0 * mantissa - 1.0) * 8.0);
+  }
+
+  void push(double length, std::uint32_t e) {
+    const int group = group_of(length);
+    if (group < 0) return;
+    if (static_cast<std::size_t>(group) >= groups_.size()) groups_.resize(group + 1);
+    groups_[group].push_back(e);
+    top_ = std::max(top_, group);
+  }
+
+  // An edge of the longest group whose length still puts it there, or kNone when none is
+  // left. Entries of edges split since they were pushed are dropped on the way.
+  std::uint32_t pop(const std::vector<double>& edge_length) {
+    while (top_ >= 0) {
+      std::vector<std::uint32_t>& group = groups_[top_];
+      if (group.empty()) {
+        --top_;
+        continue;
+      }
+      const std::uint32_t e = group.back();
+      group.pop_back();
+      if (group_of(edge_length[e]) == top_) return e;
+    }
+    return kNone;
+  }
+
+ private:
+  double inverse_h_;
+  std::vector<std::vector<std::uint32_t>> groups_;
+  int top_ = -1;
+};
+
 // The quad of an interior edge ab with opposite vertices c (face f) and d (face g), laid out
 // in the plane with a at the origin and b on the x axis, c above and d below.
 struct UnfoldedQuad {
+  std::uint32_t c_vertex = kNone;
+  std::uint32_t d_vertex = kNone;
   double length_ab = 0;
   Eigen::Vector2d c{0, 0};
   Eigen::Vector2d d{0, 0};
@@ -247,6 +321,8 @@ UnfoldedQuad unfold(const Triangulation& t, std::uint32_t e) {
   const Apex c = apex_of(t, t.edge_face[e][0], e);
   const Apex d = apex_of(t, t.edge_face[e][1], e);
   if (c.vertex == d.vertex) return quad;
+  quad.c_vertex = c.vertex;
+  quad.d_vertex = d.vertex;
   quad.length_ab = t.edge_length[e];
   if (!(quad.length_ab > 0)) return quad;
   quad.c = apex(quad.length_ab, c.from_a, c.from_b, 1.0);
@@ -254,6 +330,14 @@ UnfoldedQuad unfold(const Triangulation& t, std::uint32_t e) {
   quad.valid = true;
   return quad;
 }
+
+// The unfolded diagonal of an interior edge: the straight path between the opposite vertices
+// over its two triangles, where it crosses the edge (length 0: none).
+struct Diagonal {
+  std::uint32_t from = kNone;
+  std::uint32_t to = kNone;
+  float length = 0;
+};
 
 // Where segment cd crosses the line of ab, as a fraction of ab; outside (0, 1) it does not
 // cross the edge itself.
@@ -300,46 +384,72 @@ Result<RefinedDomain> refine_domain(const TriangleMesh& mesh, const RefinementOp
   Triangulation t(mesh);
   RefinedDomain result;
 
-  // Phase 1: longest edge first, bisect every edge longer than h. Taking the longest first
-  // keeps the result even when the budget stops it: every edge left is at most the last
-  // length split.
+  // Phase 1: bisect every edge longer than h, always the longest edge of its faces
+  // (longest-edge bisection, which keeps the smallest angles bounded away from zero).
   const double h = options.max_edge_length;
   const double area = surface_area(mesh);
   // About 2 |M| / (sqrt(3)/4 (0.75 h)^2) / 2 vertices once every edge is below h.
   const double expected_vertices =
       std::max(1.0, static_cast<double>(mesh.positions.size()) +
                         area / (std::sqrt(3.0) / 4.0 * 0.5625 * h * h) / 2.0);
-  std::mt19937_64 random(options.seed ^ 0x7f4a7c159e3779b9ULL);
-  using Entry = std::pair<double, std::uint32_t>;
-  std::priority_queue<Entry> queue;
-  for (std::uint32_t e = 0; e < t.edge_length.size(); ++e) {
-    if (t.edge_length[e] > h) queue.push({t.edge_length[e], e});
-  }
+  const std::uint64_t dither_seed = options.seed ^ 0x7f4a7c159e3779b9ULL;
+  std::mt19937_64 random(dither_seed);
   std::vector<std::uint32_t> touched;
   std::vector<std::uint32_t> scratch;
-  result.max_edge_length = 0;
-  for (const double length : t.edge_length) result.max_edge_length = std::max(result.max_edge_length, length);
-  while (!queue.empty()) {
-    const auto [length, e] = queue.top();
-    if (length != t.edge_length[e]) {
-      queue.pop();
-      continue;
-    }
-    // Each split adds one vertex; a non-manifold edge adds no more.
-    if (t.positions.size() + 1 > options.max_vertices) {
-      result.budget_limited = true;
-      break;
-    }
-    queue.pop();
+  auto split = [&](std::uint32_t e) {  // false: cancelled
     const double shift = options.dither_amount > 0 ? dither_shift(random, options.dither_amount) : 0;
     t.split(e, 0.5 + shift, mesh, touched, scratch);
     ++result.splits;
-    for (const std::uint32_t edge : touched) {
-      if (t.edge_length[edge] > h) queue.push({t.edge_length[edge], edge});
+    return result.splits % 8192 != 0 ||
+           report(0.8 * static_cast<double>(t.positions.size()) / expected_vertices);
+  };
+  // Depth first when the budget should hold: each edge's longest-edge path is split where it
+  // ends, then the edges that split made, so consecutive splits are neighbours on the
+  // surface and in memory (the flips, the graph and the dart thrower walk neighbourhoods).
+  bool fits = expected_vertices < 0.7 * static_cast<double>(options.max_vertices);
+  if (fits) {
+    std::vector<std::uint32_t> stack;
+    for (std::uint32_t e = static_cast<std::uint32_t>(t.edge_length.size()); e-- > 0;) {
+      if (t.edge_length[e] > h) stack.push_back(e);
     }
-    if (result.splits % 8192 == 0 &&
-        !report(0.8 * static_cast<double>(t.positions.size()) / expected_vertices)) {
-      return cancelled();
+    while (!stack.empty()) {
+      const std::uint32_t e = stack.back();
+      if (!(t.edge_length[e] > h)) {
+        stack.pop_back();
+        continue;
+      }
+      const std::uint32_t longest = t.longest_edge_around(e, scratch);
+      if (longest != e) {  // split the longer edge first; e is looked at again after
+        stack.push_back(longest);
+        continue;
+      }
+      stack.pop_back();
+      // Each split adds one vertex; a non-manifold edge adds no more.
+      if (t.positions.size() + 1 > options.max_vertices) {
+        fits = false;
+        break;
+      }
+      if (!split(e)) return cancelled();
+      for (const std::uint32_t edge : touched) {
+        if (t.edge_length[edge] > h) stack.push_back(edge);
+      }
+    }
+  }
+  if (!fits) {
+    // The budget binds: start again, longest edge first over the whole mesh (to within 9%),
+    // so that where it stops every edge left is at most 1.09 times the last length split.
+    t = Triangulation(mesh);
+    result.splits = 0;
+    random.seed(dither_seed);
+    LengthBuckets queue(h);
+    for (std::uint32_t e = 0; e < t.edge_length.size(); ++e) queue.push(t.edge_length[e], e);
+    for (std::uint32_t e = queue.pop(t.edge_length); e != kNone; e = queue.pop(t.edge_length)) {
+      if (t.positions.size() + 1 > options.max_vertices) {
+        result.budget_limited = true;
+        break;
+      }
+      if (!split(e)) return cancelled();
+      for (const std::uint32_t edge : touched) queue.push(t.edge_length[edge], edge);
     }
   }
   result.max_edge_length = 0;
@@ -350,10 +460,14 @@ Result<RefinedDomain> refine_domain(const TriangleMesh& mesh, const RefinementOp
   // replaced by the other diagonal of its two triangles laid flat (always possible for such an
   // edge); the queue then revisits the four sides. Terminates (each flip lowers the Dirichlet
   // energy); the cap only guards against rounding loops.
+  // Each edge's unfolded diagonal is recorded when the flips last look at it (a later change
+  // to its two triangles queues it again), so the graph below need not unfold it once more.
+  const std::size_t edge_count = t.edge_length.size();
+  std::vector<char> queued(edge_count, 1);  // diagonal not known yet
+  std::vector<Diagonal> diagonal(edge_count);
   if (options.delaunay_flips) {
-    const std::size_t edge_count = t.edge_length.size();
+    std::fill(queued.begin(), queued.end(), 0);
     std::vector<std::uint32_t> stack;
-    std::vector<char> queued(edge_count, 0);
     for (std::uint32_t e = 0; e < edge_count; ++e) {
       if (t.is_interior_manifold(e)) {
         stack.push_back(e);
@@ -370,21 +484,24 @@ Result<RefinedDomain> refine_domain(const TriangleMesh& mesh, const RefinementOp
                                                                          (2.0 * edge_count)))) {
         return cancelled();
       }
+      diagonal[e] = Diagonal{};
       if (!t.is_interior_manifold(e)) continue;
       const UnfoldedQuad quad = unfold(t, e);
       if (!quad.valid) continue;
+      const double at = crossing(quad);
+      const bool convex = at > 1e-9 && at < 1 - 1e-9;
       // Locally Delaunay: the opposite angles sum to at most pi, cot(c) + cot(d) >= 0.
       if (apex_cotangent(quad.c, quad.length_ab) + apex_cotangent(quad.d, quad.length_ab) >= -1e-9) {
+        if (convex) diagonal[e] = {quad.c_vertex, quad.d_vertex, static_cast<float>((quad.c - quad.d).norm())};
         continue;
       }
-      const double at = crossing(quad);
-      if (!(at > 1e-9 && at < 1 - 1e-9)) continue;  // rounding: not a convex quad after all
+      if (!convex) continue;  // rounding: not a convex quad after all
       const std::uint32_t f = t.edge_face[e][0];
       const std::uint32_t g = t.edge_face[e][1];
       const std::uint32_t a = t.edge_vertex[e][0];
       const std::uint32_t b = t.edge_vertex[e][1];
-      const std::uint32_t c = t.opposite(f, e);
-      const std::uint32_t d = t.opposite(g, e);
+      const std::uint32_t c = quad.c_vertex;
+      const std::uint32_t d = quad.d_vertex;
       const std::uint32_t edge_ac = t.edge_in(f, a, c);
       const std::uint32_t edge_bc = t.edge_in(f, b, c);
       const std::uint32_t edge_ad = t.edge_in(g, a, d);
@@ -398,6 +515,7 @@ Result<RefinedDomain> refine_domain(const TriangleMesh& mesh, const RefinementOp
       t.replace_face(edge_bc, f, g);
       t.edge_vertex[e] = {std::min(c, d), std::max(c, d)};
       t.edge_length[e] = (quad.c - quad.d).norm();
+      diagonal[e] = {a, b, static_cast<float>(quad.length_ab)};  // the edge it replaced
       ++result.flips;
       for (const std::uint32_t side : {edge_ac, edge_bc, edge_ad, edge_bd}) {
         if (!queued[side]) {
@@ -411,43 +529,27 @@ Result<RefinedDomain> refine_domain(const TriangleMesh& mesh, const RefinementOp
 
   // The graph: every edge, and with unfolded edges the other diagonal of each interior
   // edge's two triangles where it crosses the edge (a straight path over both).
-  std::vector<std::array<std::uint32_t, 2>> ends;
-  std::vector<float> lengths;
-  ends.reserve(t.edge_length.size() * 2);
-  lengths.reserve(t.edge_length.size() * 2);
-  for (std::uint32_t e = 0; e < t.edge_length.size(); ++e) {
-    if (t.edge_face[e][0] == kNone) continue;  // cannot happen: every edge has a face
-    ends.push_back(t.edge_vertex[e]);
-    lengths.push_back(static_cast<float>(t.edge_length[e]));
-    if (!options.unfolded_edges || !t.is_interior_manifold(e)) continue;
-    const UnfoldedQuad quad = unfold(t, e);
-    if (!quad.valid) continue;
-    const double at = crossing(quad);
-    if (!(at > 1e-9 && at < 1 - 1e-9)) continue;
-    const std::uint32_t c = t.opposite(t.edge_face[e][0], e);
-    const std::uint32_t d = t.opposite(t.edge_face[e][1], e);
-    ends.push_back({std::min(c, d), std::max(c, d)});
-    lengths.push_back(static_cast<float>((quad.c - quad.d).norm()));
-  }
-  SurfaceGraph& graph = result.graph;
-  graph.offsets.assign(t.positions.size() + 1, 0);
-  for (const auto& [a, b] : ends) {
-    ++graph.offsets[a + 1];
-    ++graph.offsets[b + 1];
-  }
-  for (std::size_t v = 0; v < t.positions.size(); ++v) graph.offsets[v + 1] += graph.offsets[v];
-  graph.neighbors.resize(graph.offsets.back());
-  graph.lengths.resize(graph.offsets.back());
-  {
-    std::vector<std::uint32_t> fill(graph.offsets.begin(), graph.offsets.end() - 1);
-    for (std::size_t i = 0; i < ends.size(); ++i) {
-      const auto [a, b] = ends[i];
-      graph.neighbors[fill[a]] = b;
-      graph.lengths[fill[a]++] = lengths[i];
-      graph.neighbors[fill[b]] = a;
-      graph.lengths[fill[b]++] = lengths[i];
+  if (options.unfolded_edges) {
+    for (std::uint32_t e = 0; e < edge_count; ++e) {
+      if (!queued[e]) continue;
+      diagonal[e] = Diagonal{};
+      if (!t.is_interior_manifold(e)) continue;
+      const UnfoldedQuad quad = unfold(t, e);
+      if (!quad.valid) continue;
+      const double at = crossing(quad);
+      if (!(at > 1e-9 && at < 1 - 1e-9)) continue;
+      diagonal[e] = {quad.c_vertex, quad.d_vertex, static_cast<float>((quad.c - quad.d).norm())};
     }
   }
+  std::vector<char>().swap(queued);
+  result.graph = detail::graph_from_edges(t.positions.size(), [&](const auto& emit) {
+    for (std::uint32_t e = 0; e < edge_count; ++e) {
+      emit(t.edge_vertex[e][0], t.edge_vertex[e][1], static_cast<float>(t.edge_length[e]));
+      if (options.unfolded_edges && diagonal[e].length > 0) {
+        emit(diagonal[e].from, diagonal[e].to, diagonal[e].length);
+      }
+    }
+  });
   result.face_count = t.face_vertex.size();
   result.positions = std::move(t.positions);
   result.location = std::move(t.location);

@@ -586,13 +586,17 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   double best_over_scale = 1;
   // First guess of the scale: a random packing of equal discs on a plane stops at about
   // 55% coverage; with alpha^2 = 0.42 of the area in discs at scale 1 and the graph metric's
-  // slightly smaller patches, n ~ N when scale^2 * mean(factor^2) ~ 1.5.
+  // slightly smaller patches, n ~ N when scale^2 * mean(factor^2) ~ 1.5. On the refined
+  // domain, with centre distances in near-exact geodesics, the first pass at 1.5 gave 0.80-0.86 N
+  // (0.81 on most shapes, uniform or not): 1.2 centres it, and a pass within the count
+  // tolerance ends the count control at once.
+  const double packing = options.domain == DomainKind::kRefined ? 1.2 : 1.5;
   double mean_factor_squared = 0;
   for (const std::uint32_t v : surface.order) {
     mean_factor_squared += surface.radius_factor[v] * surface.radius_factor[v];
   }
   mean_factor_squared /= std::max<double>(1, static_cast<double>(surface.order.size()));
-  double scale = std::sqrt(1.5 / std::max(mean_factor_squared, 1e-12)) * 0.65 / options.alpha;
+  double scale = std::sqrt(packing / std::max(mean_factor_squared, 1e-12)) * 0.65 / options.alpha;
   bool done = false;
   for (int pass = 1; pass <= options.max_passes && !done; ++pass) {
     const double from = kThrowStart + (1 - kThrowStart) * (1 - std::pow(0.5, pass - 1));

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "bluedart/core/geodesic.h"
+#include "graph_assembly.h"
 #include "surface_location.h"
 
 namespace bluedart::core {
@@ -193,29 +194,6 @@ void split_level(const TriangleMesh& input, TriangleMesh& current,
   }
 }
 
-// Compressed-row graph from a list of unique undirected edges.
-SurfaceGraph graph_from_edges(const std::vector<Eigen::Vector3d>& positions,
-                              const std::vector<std::array<std::uint32_t, 2>>& edges) {
-  SurfaceGraph graph;
-  graph.offsets.assign(positions.size() + 1, 0);
-  for (const auto& edge : edges) {
-    ++graph.offsets[edge[0] + 1];
-    ++graph.offsets[edge[1] + 1];
-  }
-  for (std::size_t v = 0; v < positions.size(); ++v) graph.offsets[v + 1] += graph.offsets[v];
-  graph.neighbors.resize(graph.offsets.back());
-  graph.lengths.resize(graph.offsets.back());
-  std::vector<std::uint32_t> fill(graph.offsets.begin(), graph.offsets.end() - 1);
-  for (const auto& [a, b] : edges) {
-    const float length = static_cast<float>((positions[a] - positions[b]).norm());
-    graph.neighbors[fill[a]] = b;
-    graph.lengths[fill[a]++] = length;
-    graph.neighbors[fill[b]] = a;
-    graph.lengths[fill[b]++] = length;
-  }
-  return graph;
-}
-
 std::mt19937_64 dither_random(const SubdivisionOptions& options) {
   return std::mt19937_64(options.seed ^ 0x9e3779b97f4a7c15ULL);
 }
@@ -264,7 +242,10 @@ SubdividedGraph subdivide_to_graph(const TriangleMesh& mesh, int levels,
   current.faces = {};
   parent_face = {};
   result.positions = std::move(current.positions);
-  result.graph = graph_from_edges(result.positions, edges);
+  const auto& positions = result.positions;
+  result.graph = detail::graph_from_edges(positions.size(), [&](const auto& emit) {
+    for (const auto& [a, b] : edges) emit(a, b, static_cast<float>((positions[a] - positions[b]).norm()));
+  });
   return result;
 }
 

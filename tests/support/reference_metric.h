@@ -304,6 +304,7 @@ class ReferenceMetric {
 
  public:
   double max_point_offset() const { return max_point_offset_; }
+  const core::TriangleMesh& refined_mesh() const { return mesh_; }
 
  private:
   core::TriangleMesh mesh_;
