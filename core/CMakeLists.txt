@@ -20,6 +20,7 @@ add_library(bluedart_core
   src/io/spectrum_svg.cpp
   src/subdivision.cpp
   src/refinement.cpp
+  src/relaxation.cpp
   src/cad_shapes.cpp
   src/io/draco.cpp
   src/io/isolated.cpp

@@ -45,6 +45,9 @@ constexpr const char* kSampleHelp =
     "  --unfolded-edges     the default; kept for scripts\n"
     "  --no-chord-test      accept by graph distance alone (default: a kept sample nearer\n"
     "                       than R(s) + R(c) in a straight line also rejects a candidate)\n"
+    "  --relax K            K farthest-point relaxation sweeps after dart throwing (default\n"
+    "                       0; range [0, 20]): samples move within half their radius, along\n"
+    "                       their class, away from their nearest disks; lifts rho\n"
     "  --max-vertices V     vertex budget of M_sub (default 6000000)\n"
     "  --edges-per-radius F no M_sub edge longer than R_min / F ('levels': until R_min\n"
     "                       spans F mean edges); default 1.5; 0: the area rule only\n"
@@ -117,6 +120,15 @@ std::optional<int> parse(const Args& args, SampleCommand& command) {
       auto edges = parse_number(arg, *text);
       if (!edges) return kExitUsage;
       command.options.subdivision.min_radius_in_edges = *edges;
+    } else if (arg == "--relax") {
+      auto text = value(arg);
+      if (!text) return kExitUsage;
+      auto sweeps = parse_count(arg, *text);
+      if (!sweeps || *sweeps > 20) {
+        if (sweeps) print_error("--relax must be in [0, 20] sweeps, got " + *text);
+        return kExitUsage;
+      }
+      command.options.relax_sweeps = static_cast<int>(*sweeps);
     } else if (arg == "--resolution") {
       auto text = value(arg);
       if (!text) return kExitUsage;

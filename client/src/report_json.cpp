@@ -14,6 +14,7 @@ nlohmann::json report_to_json(const core::SampleReport& report) {
       {"count_per_class", per_class(report.count_per_class)},
       {"maximal_count", report.maximal_count},
       {"truncated", report.truncated},
+      {"relax_moves", report.relax_moves},
       {"passes", report.passes},
       {"surface_area", report.surface_area},
       {"min_radius", report.min_radius},

@@ -15,6 +15,7 @@
 
 #include "bluedart/core/geodesic.h"
 #include "bluedart/core/refinement.h"
+#include "relaxation.h"
 
 namespace bluedart::core {
 
@@ -438,6 +439,9 @@ Result<void> validate(const SampleOptions& options) {
   if (options.max_passes < 1 || options.max_passes > 64) {
     return invalid("max_passes", std::to_string(options.max_passes), "[1, 64]");
   }
+  if (options.relax_sweeps < 0 || options.relax_sweeps > 20) {
+    return invalid("relax_sweeps", std::to_string(options.relax_sweeps), "[0, 20]");
+  }
   if (!(options.alpha > 0 && options.alpha <= 1)) {
     return invalid("alpha", std::to_string(options.alpha), "(0, 1]");
   }
@@ -598,9 +602,11 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   mean_factor_squared /= std::max<double>(1, static_cast<double>(surface.order.size()));
   double scale = std::sqrt(packing / std::max(mean_factor_squared, 1e-12)) * 0.65 / options.alpha;
   bool done = false;
+  // Progress: the passes take [kThrowStart, throw_end), the relaxation the rest.
+  const double throw_end = options.relax_sweeps > 0 ? 0.85 : 1.0;
   for (int pass = 1; pass <= options.max_passes && !done; ++pass) {
-    const double from = kThrowStart + (1 - kThrowStart) * (1 - std::pow(0.5, pass - 1));
-    const double to = kThrowStart + (1 - kThrowStart) * (1 - std::pow(0.5, pass));
+    const double from = kThrowStart + (throw_end - kThrowStart) * (1 - std::pow(0.5, pass - 1));
+    const double to = kThrowStart + (throw_end - kThrowStart) * (1 - std::pow(0.5, pass));
     auto accepted = thrower.run(report.min_radius * scale, progress, from, to, pass);
     if (!accepted) return cancelled();
     report.passes = pass;
@@ -670,6 +676,17 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
     report.truncated = true;
   }
   report.radius_scale = chosen_scale;
+  if (options.relax_sweeps > 0) {
+    const detail::RelaxationDomain domain{surface.sub.graph, surface.positions, surface.classes,
+                                          surface.radius_factor, report.min_radius * chosen_scale};
+    const bool finished = detail::relax_samples(
+        domain, chosen, options.relax_sweeps,
+        [&](double fraction) {
+          return progress.report(Stage::kThrow, throw_end + (1 - throw_end) * fraction);
+        },
+        report.relax_moves);
+    if (!finished) return cancelled();
+  }
   report.timings.throw_ms = elapsed_ms(stage_start);
 
   // The samples: positions on M_sub, normals from the input faces around them.

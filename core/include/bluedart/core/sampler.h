@@ -79,6 +79,12 @@ struct SampleOptions {
   /// a few percent of geodesics instead of up to ~40% over them along a grid's missing
   /// diagonals. About twice the graph edges (README, "Benchmark").
   bool unfolded_edges = true;
+  /// Farthest-point relaxation sweeps after dart throwing (beyond the paper). Each sweep moves
+  /// every sample but corners, within half its radius and along its own class (creases stay
+  /// on creases), to where its nearest disk is farthest, never letting two disks overlap in
+  /// the graph. Lifts rho (README, "Spacing"); costs about one throwing pass per sweep.
+  /// 0: none. Range [0, 20].
+  int relax_sweeps = 0;
   ClassificationOptions classification;
   ProgressCallback progress;        ///< optional
 };
@@ -89,7 +95,7 @@ struct StageTimings {
   double subdivide_ms = 0;
   double classify_ms = 0;
   double graph_ms = 0;      ///< 0: the graph is built with the last level (in subdivide_ms)
-  double throw_ms = 0;
+  double throw_ms = 0;       ///< dart throwing, count control and relaxation
   double total_ms = 0;
 };
 
@@ -113,6 +119,7 @@ struct SampleReport {
   double min_radius = 0;                ///< R_min of eq. 3 (mesh units)
   double radius_scale = 1;              ///< factor applied to the radius field by count control
   bool truncated = false;               ///< output is the first N of a larger maximal set
+  std::size_t relax_moves = 0;          ///< samples moved by the relaxation sweeps
   StageTimings timings;
 };
 

@@ -1,0 +1,148 @@
+#include "relaxation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <unordered_map>
+
+namespace bluedart::core::detail {
+namespace {
+
+constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+
+// Samples bucketed by a grid of side `cell`, for the straight-line neighbour queries.
+class SampleGrid {
+ public:
+  SampleGrid(double cell, std::span<const Eigen::Vector3d> positions)
+      : cell_(cell), positions_(positions) {}
+
+  void insert(std::uint32_t sample, std::uint32_t vertex) { cells_[key_of(positions_[vertex])].push_back(sample); }
+  void erase(std::uint32_t sample, std::uint32_t vertex) {
+    auto& list = cells_[key_of(positions_[vertex])];
+    list.erase(std::find(list.begin(), list.end(), sample));
+  }
+
+  // Samples in the 27 cells around p (all within `cell` of p among them).
+  template <class Visit>
+  void around(const Eigen::Vector3d& p, Visit&& visit) const {
+    const auto c = cell_index(p);
+    for (std::int64_t dx = -1; dx <= 1; ++dx) {
+      for (std::int64_t dy = -1; dy <= 1; ++dy) {
+        for (std::int64_t dz = -1; dz <= 1; ++dz) {
+          const auto it = cells_.find(key(c[0] + dx, c[1] + dy, c[2] + dz));
+          if (it == cells_.end()) continue;
+          for (const std::uint32_t s : it->second) visit(s);
+        }
+      }
+    }
+  }
+
+ private:
+  std::array<std::int64_t, 3> cell_index(const Eigen::Vector3d& p) const {
+    return {static_cast<std::int64_t>(std::floor(p.x() / cell_)),
+            static_cast<std::int64_t>(std::floor(p.y() / cell_)),
+            static_cast<std::int64_t>(std::floor(p.z() / cell_))};
+  }
+  static std::uint64_t key(std::int64_t x, std::int64_t y, std::int64_t z) {
+    return (static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ULL) ^
+           (static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4FULL) ^
+           (static_cast<std::uint64_t>(z) * 0x165667B19E3779F9ULL);
+  }
+  std::uint64_t key_of(const Eigen::Vector3d& p) const {
+    const auto c = cell_index(p);
+    return key(c[0], c[1], c[2]);
+  }
+
+  double cell_;
+  std::span<const Eigen::Vector3d> positions_;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
+};
+
+}  // namespace
+
+bool relax_samples(const RelaxationDomain& domain, std::vector<std::uint32_t>& samples, int sweeps,
+                   const std::function<bool(double)>& keep_going, std::size_t& moves) {
+  moves = 0;
+  if (samples.empty() || sweeps <= 0) return true;
+  const std::size_t vertex_count = domain.graph.vertex_count();
+  float max_factor = 0;
+  for (const float f : domain.radius_factor) max_factor = std::max(max_factor, f);
+  const double max_radius = domain.radius_unit * max_factor;
+  auto radius_of = [&](std::uint32_t v) { return domain.radius_unit * domain.radius_factor[v]; };
+  // Every neighbour that can matter lies within 0.5 R + R(v) + R(j) <= 3 R_max.
+  SampleGrid grid(3.0 * max_radius, domain.positions);
+  std::vector<std::uint32_t> sample_at(vertex_count, kNone);
+  for (std::uint32_t i = 0; i < samples.size(); ++i) {
+    grid.insert(i, samples[i]);
+    sample_at[samples[i]] = i;
+  }
+  auto move = [&](std::uint32_t i, std::uint32_t to) {
+    grid.erase(i, samples[i]);
+    sample_at[samples[i]] = kNone;
+    samples[i] = to;
+    sample_at[to] = i;
+    grid.insert(i, to);
+    ++moves;
+  };
+  // Straight-line gap of vertex v, standing for sample i, to the other disks:
+  // min_j |v - j| - R(j) - R(v). Straight lines never exceed geodesics.
+  auto gap_of = [&](std::uint32_t i, std::uint32_t v) {
+    double smallest = std::numeric_limits<double>::infinity();
+    grid.around(domain.positions[v], [&](std::uint32_t j) {
+      if (j == i) return;
+      const std::uint32_t w = samples[j];
+      smallest = std::min(smallest, (domain.positions[v] - domain.positions[w]).norm() - radius_of(w));
+    });
+    return smallest - radius_of(v);
+  };
+  DijkstraSearch search(domain.graph);
+  // The graph agrees that v can hold sample i: no other sample j within R(v) + R(j).
+  auto graph_clear = [&](std::uint32_t i, std::uint32_t v) {
+    bool clear = true;
+    search.run(v, static_cast<float>(radius_of(v) + max_radius), [&](std::uint32_t w, float distance) {
+      const std::uint32_t j = sample_at[w];
+      if (j != kNone && j != i && distance < radius_of(v) + radius_of(w)) clear = false;
+      return clear;
+    });
+    return clear;
+  };
+
+  std::vector<std::pair<double, std::uint32_t>> candidates;
+  std::vector<std::pair<double, std::uint32_t>> by_gap(samples.size());
+  const std::size_t total = samples.size() * static_cast<std::size_t>(sweeps);
+  std::size_t visited = 0;
+  for (int sweep = 0; sweep < sweeps; ++sweep) {
+    // Tightest samples first: they decide rho, and they move before their neighbours settle.
+    for (std::uint32_t i = 0; i < samples.size(); ++i) by_gap[i] = {gap_of(i, samples[i]), i};
+    std::sort(by_gap.begin(), by_gap.end());
+    for (std::size_t rank = 0; rank < by_gap.size(); ++rank, ++visited) {
+      const std::uint32_t i = by_gap[rank].second;
+      if (visited % 1024 == 0 && keep_going && !keep_going(static_cast<double>(visited) / total)) {
+        return false;
+      }
+      const std::uint32_t s = samples[i];
+      const VertexClass own_class = domain.classes[s];
+      if (own_class == VertexClass::kCorner) continue;
+      const double current = gap_of(i, s);
+      // The best place within half its radius.
+      candidates.clear();
+      search.run(s, static_cast<float>(0.5 * radius_of(s)), [&](std::uint32_t v, float) {
+        if (v != s && domain.classes[v] == own_class && sample_at[v] == kNone) {
+          const double g = gap_of(i, v);
+          if (g > current) candidates.push_back({g, v});
+        }
+        return true;
+      });
+      std::sort(candidates.begin(), candidates.end(), std::greater<>());
+      for (std::size_t k = 0; k < std::min<std::size_t>(3, candidates.size()); ++k) {
+        const std::uint32_t v = candidates[k].second;
+        if (!graph_clear(i, v)) continue;
+        move(i, v);
+        break;
+      }
+    }
+  }
+  return true;
+}
+
+}  // namespace bluedart::core::detail

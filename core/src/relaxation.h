@@ -1,0 +1,37 @@
+#pragma once
+// Farthest-point relaxation of a dart-throwing result on M_sub (beyond the paper; optional,
+// SampleOptions::relax_sweeps). Private to core/src.
+//
+// Each sweep visits every sample but corners and moves it to the vertex of its own class,
+// within half its radius, whose nearest other disk (in straight lines, which never exceed the
+// geodesic) is farthest, provided the graph confirms the move keeps every disk clear of it:
+// d(j, v) >= R(v) + R(j) for every other sample j. The smallest gap never shrinks; the
+// closest pairs open up, which is what lifts rho.
+
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "bluedart/core/classification.h"
+#include "bluedart/core/geodesic.h"
+
+namespace bluedart::core::detail {
+
+struct RelaxationDomain {
+  const SurfaceGraph& graph;
+  std::span<const Eigen::Vector3d> positions;   // per M_sub vertex
+  std::span<const VertexClass> classes;         // per M_sub vertex
+  std::span<const float> radius_factor;         // per M_sub vertex: R(v) = unit * factor
+  double radius_unit = 1;
+};
+
+/// Relaxes `samples` (M_sub vertices, moved in place; order kept) for `sweeps` sweeps.
+/// `keep_going(fraction)` is asked between samples now and then; false stops (returns false).
+/// Returns the number of moves made through `moves`.
+bool relax_samples(const RelaxationDomain& domain, std::vector<std::uint32_t>& samples, int sweeps,
+                   const std::function<bool(double)>& keep_going, std::size_t& moves);
+
+}  // namespace bluedart::core::detail

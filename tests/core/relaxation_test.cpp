@@ -1,0 +1,101 @@
+// The optional farthest-point relaxation (SampleOptions::relax_sweeps), judged in the
+// reference metric of tests/support/reference_metric.h: it keeps the paper's guarantee (no two
+// disks overlap), the count, the classes and the corners, and it spreads the samples (mean
+// nearest-neighbour distance and rho up).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include <gtest/gtest.h>
+
+#include "bluedart/core/sampler.h"
+#include "bluedart/core/shapes.h"
+#include "reference_metric.h"
+
+namespace bluedart::core {
+namespace {
+
+SampleSet run(const TriangleMesh& mesh, SampleOptions options) {
+  auto set = sample(mesh, options);
+  EXPECT_TRUE(set.has_value()) << (set ? "" : set.error().message);
+  return set ? *set : SampleSet{};
+}
+
+TEST(Relaxation, SpreadsSamplesWithoutOverlapInTrueGeodesics) {
+  const TriangleMesh mesh = *make_shape("torus", 24);
+  SampleOptions options;
+  options.target_count = 600;
+  options.use_adaptive_radius = false;
+  const SampleSet plain = run(mesh, options);
+  options.relax_sweeps = 4;
+  const SampleSet relaxed = run(mesh, options);
+  ASSERT_EQ(relaxed.points.size(), plain.points.size());
+  EXPECT_GT(relaxed.report.relax_moves, plain.points.size() / 2);
+  const auto before = testing::spacing_figures(mesh, plain.points);
+  const auto after = testing::spacing_figures(mesh, relaxed.points);
+  std::printf("torus N=%zu: rho %.3f -> %.3f, mean NN %.3f -> %.3f, coverage %.3f -> %.3f, "
+              "worst pair %.3f -> %.3f\n",
+              plain.points.size(), before.rho, after.rho, before.mean_nn, after.mean_nn,
+              before.coverage, after.coverage, before.worst_pair, after.worst_pair);
+  EXPECT_GE(after.worst_pair, 0.97);
+  EXPECT_EQ(after.overlap_fraction, 0.0);
+  EXPECT_GT(after.mean_nn, before.mean_nn + 0.03);
+  EXPECT_GE(after.rho, before.rho - 0.005);
+  EXPECT_LE(after.coverage, 1.5);
+}
+
+TEST(Relaxation, KeepsCornersAndClassesAndIsDeterministic) {
+  const TriangleMesh mesh = *make_shape("cube", 10);
+  SampleOptions options;
+  options.target_count = 500;
+  const SampleSet plain = run(mesh, options);
+  options.relax_sweeps = 3;
+  const SampleSet relaxed = run(mesh, options);
+  const SampleSet again = run(mesh, options);
+  ASSERT_EQ(relaxed.points.size(), plain.points.size());
+  EXPECT_EQ(relaxed.points.positions, again.points.positions);
+  EXPECT_EQ(relaxed.report.count_per_class, plain.report.count_per_class);
+  int moved = 0;
+  for (std::size_t i = 0; i < relaxed.points.size(); ++i) {
+    EXPECT_EQ(relaxed.points.classes[i], plain.points.classes[i]);
+    const bool same = relaxed.points.positions[i] == plain.points.positions[i];
+    if (plain.points.classes[i] == VertexClass::kCorner) EXPECT_TRUE(same) << "corner " << i << " moved";
+    if (!same) ++moved;
+    // Sharp samples stay on the cube's edges: two coordinates at +-0.5.
+    if (relaxed.points.classes[i] == VertexClass::kSharp) {
+      int on_faces = 0;
+      for (int axis = 0; axis < 3; ++axis) {
+        on_faces += std::abs(std::abs(relaxed.points.positions[i][axis]) - 0.5) < 1e-9 ? 1 : 0;
+      }
+      EXPECT_GE(on_faces, 2) << "sharp sample " << i << " left its edge";
+    }
+  }
+  EXPECT_GT(moved, 0);
+}
+
+TEST(Relaxation, SweepsOutOfRangeAreNamed) {
+  SampleOptions options;
+  options.relax_sweeps = 21;
+  auto result = sample(*make_shape("cube", 4), options);
+  ASSERT_FALSE(result.has_value());
+  EXPECT_EQ(result.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_NE(result.error().message.find("relax_sweeps"), std::string::npos);
+}
+
+TEST(Relaxation, CancelStopsIt) {
+  SampleOptions options;
+  options.target_count = 400;
+  options.relax_sweeps = 5;
+  bool relaxing = false;
+  options.progress = [&](const Progress& p) {
+    relaxing = relaxing || p.fraction > 0.86;
+    return p.fraction <= 0.86;
+  };
+  auto result = sample(*make_shape("torus", 16), options);
+  ASSERT_FALSE(result.has_value());
+  EXPECT_EQ(result.error().code, ErrorCode::kCancelled);
+  EXPECT_TRUE(relaxing);
+}
+
+}  // namespace
+}  // namespace bluedart::core
