@@ -356,6 +356,46 @@ double apex_cotangent(const Eigen::Vector2d& p, double length_ab) {
   return to_a.dot(to_b) / std::max(cross, 1e-300);
 }
 
+// A renumbering of points along a Morton curve of their positions (old index -> new), by a
+// counting sort on the curve's leading bits: neighbours on the surface get nearby indices,
+// which keeps the dart thrower's searches in cache.
+std::vector<std::uint32_t> spatial_order(const std::vector<Eigen::Vector3d>& positions) {
+  const std::size_t n = positions.size();
+  std::vector<std::uint32_t> new_index(n);
+  if (n == 0) return new_index;
+  Eigen::Vector3d low = positions.front();
+  Eigen::Vector3d high = positions.front();
+  for (const auto& p : positions) {
+    low = low.cwiseMin(p);
+    high = high.cwiseMax(p);
+  }
+  const Eigen::Vector3d extent = (high - low).cwiseMax(Eigen::Vector3d::Constant(1e-300));
+  auto spread = [](std::uint64_t x) {  // 21 bits to every third bit of 63
+    x &= 0x1fffff;
+    x = (x | x << 32) & 0x1f00000000ffffULL;
+    x = (x | x << 16) & 0x1f0000ff0000ffULL;
+    x = (x | x << 8) & 0x100f00f00f00f00fULL;
+    x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+    x = (x | x << 2) & 0x1249249249249249ULL;
+    return x;
+  };
+  const int bits = std::clamp(static_cast<int>(std::ceil(std::log2(static_cast<double>(n) + 1))), 3, 24);
+  std::vector<std::uint32_t> cell(n);
+  std::vector<std::uint32_t> start((std::size_t{1} << bits) + 1, 0);
+  for (std::size_t v = 0; v < n; ++v) {
+    const Eigen::Vector3d unit =
+        ((positions[v] - low).cwiseQuotient(extent) * 2097151.0).cwiseMax(0.0).cwiseMin(2097151.0);
+    const std::uint64_t code = spread(static_cast<std::uint64_t>(unit.x())) |
+                               spread(static_cast<std::uint64_t>(unit.y())) << 1 |
+                               spread(static_cast<std::uint64_t>(unit.z())) << 2;
+    cell[v] = static_cast<std::uint32_t>(code >> (63 - bits));
+    ++start[cell[v] + 1];
+  }
+  for (std::size_t c = 0; c + 1 < start.size(); ++c) start[c + 1] += start[c];
+  for (std::size_t v = 0; v < n; ++v) new_index[v] = start[cell[v]]++;
+  return new_index;
+}
+
 std::unexpected<Error> cancelled() {
   return make_error(ErrorCode::kCancelled, "refinement cancelled by the caller");
 }
@@ -542,17 +582,23 @@ Result<RefinedDomain> refine_domain(const TriangleMesh& mesh, const RefinementOp
     }
   }
   std::vector<char>().swap(queued);
+  const std::vector<std::uint32_t> new_index = spatial_order(t.positions);
   result.graph = detail::graph_from_edges(t.positions.size(), [&](const auto& emit) {
     for (std::uint32_t e = 0; e < edge_count; ++e) {
-      emit(t.edge_vertex[e][0], t.edge_vertex[e][1], static_cast<float>(t.edge_length[e]));
+      emit(new_index[t.edge_vertex[e][0]], new_index[t.edge_vertex[e][1]],
+           static_cast<float>(t.edge_length[e]));
       if (options.unfolded_edges && diagonal[e].length > 0) {
-        emit(diagonal[e].from, diagonal[e].to, diagonal[e].length);
+        emit(new_index[diagonal[e].from], new_index[diagonal[e].to], diagonal[e].length);
       }
     }
   });
+  result.positions.resize(t.positions.size());
+  result.location.resize(t.positions.size());
+  for (std::size_t v = 0; v < t.positions.size(); ++v) {
+    result.positions[new_index[v]] = t.positions[v];
+    result.location[new_index[v]] = t.location[v];
+  }
   result.face_count = t.face_vertex.size();
-  result.positions = std::move(t.positions);
-  result.location = std::move(t.location);
   if (!report(1.0)) return cancelled();
   return result;
 }

@@ -150,7 +150,9 @@ void assign_features(const TriangleMesh& input, const VertexFaces& vertex_faces,
     if (options.use_features) {
       const int support = location.support_size();
       if (support == 1) {
-        vertex_class = features.classes[v];  // M_sub's first vertices are the input's
+        int corner = 0;  // the input vertex it is
+        while (corner < 2 && location.barycentric[corner] == 0.0f) ++corner;
+        vertex_class = features.classes[face[corner]];
       } else if (support == 2) {
         int first = -1;
         int second = -1;
@@ -228,6 +230,7 @@ class DartThrower {
   DartThrower(const PreparedSurface& surface, bool chord_test)
       : surface_(surface),
         clearance_(surface.sub.graph.vertex_count()),
+        owner_(chord_test ? surface.sub.graph.vertex_count() : 0),
         chord_test_(chord_test),
         search_(surface.sub.graph) {
     for (const float factor : surface.radius_factor) max_factor_ = std::max(max_factor_, factor);
@@ -280,6 +283,7 @@ class DartThrower {
     const auto& graph = surface_.sub.graph;
     heap_.clear();
     clearance_[sample] = -radius;
+    if (chord_test_) owner_[sample] = sample;
     heap_.push_back({-radius, sample});
     while (!heap_.empty()) {
       std::pop_heap(heap_.begin(), heap_.end());
@@ -291,6 +295,7 @@ class DartThrower {
         const float candidate = top.distance + graph.lengths[e];
         if (candidate < clearance_[next] && candidate <= max_radius) {
           clearance_[next] = candidate;
+          if (chord_test_) owner_[next] = sample;
           heap_.push_back({candidate, next});
           std::push_heap(heap_.begin(), heap_.end());
         }
@@ -340,6 +345,22 @@ class DartThrower {
       }
     }
     if (close_.empty()) return false;
+    // The sample that sets the candidate's clearance is at graph distance clearance + R(s)
+    // exactly (below max_radius the clearance is exact): no search needed for it.
+    const float clearance = clearance_[candidate];
+    if (std::isfinite(clearance)) {
+      const std::uint32_t owner = owner_[candidate];
+      for (std::size_t k = 0; k < close_.size(); ++k) {
+        if (close_[k].first != owner) continue;
+        const float distance = clearance + static_cast<float>(radius_unit * surface_.radius_factor[owner]);
+        if (distance <= kNear * close_[k].second) return true;
+        close_.erase(close_.begin() + static_cast<std::ptrdiff_t>(k));
+        break;
+      }
+      if (close_.empty()) return false;
+      reach = 0;
+      for (const auto& entry : close_) reach = std::max(reach, kNear * entry.second);
+    }
     std::size_t unsettled = close_.size();
     bool near = false;
     search_.run(candidate, reach, [&](std::uint32_t vertex, float distance) {
@@ -355,6 +376,7 @@ class DartThrower {
 
   const PreparedSurface& surface_;
   std::vector<float> clearance_;  // graph distance to the nearest accepted disk (< 0: inside)
+  std::vector<std::uint32_t> owner_;  // with the chord test: the sample that set clearance_
   std::vector<HeapEntry> heap_;
   float max_factor_ = 1.0f;
   bool chord_test_ = true;

@@ -39,10 +39,20 @@ TEST(Refinement, NoEdgeLongerThanTheTargetAndVerticesOnTheInput) {
     for (std::size_t e = 0; e < domain.graph.neighbors.size(); ++e) {
       ASSERT_LE(domain.graph.lengths[e], 0.05f * (1 + 1e-6f)) << name;
     }
-    // The input's vertices come first, unmoved; every vertex is where its location says.
-    for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
-      ASSERT_EQ(domain.positions[v], mesh.positions[v]) << name;
+    // Each input vertex is a vertex of the domain, unmoved, located at its corner; every
+    // vertex is where its location says.
+    std::vector<int> found(mesh.positions.size(), 0);
+    for (std::size_t v = 0; v < domain.positions.size(); ++v) {
+      const SurfaceLocation& at = domain.location[v];
+      if (at.support_size() != 1) continue;
+      for (int k = 0; k < 3; ++k) {
+        if (at.barycentric[k] != 1.0f) continue;
+        const VertexIndex corner = mesh.faces[at.face][k];
+        ++found[corner];
+        ASSERT_EQ(domain.positions[v], mesh.positions[corner]) << name;
+      }
     }
+    for (std::size_t v = 0; v < mesh.positions.size(); ++v) ASSERT_EQ(found[v], 1) << name << " input vertex " << v;
     for (std::size_t v = 0; v < domain.positions.size(); v += 7) {
       const SurfaceLocation& at = domain.location[v];
       const auto& f = mesh.faces[at.face];

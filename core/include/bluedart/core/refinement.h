@@ -45,7 +45,9 @@ struct RefinementOptions {
 /// The refined domain as the dart thrower needs it: vertex positions and input locations,
 /// and the graph of the (intrinsic) triangulation.
 struct RefinedDomain {
-  std::vector<Eigen::Vector3d> positions;  ///< the input's vertices first, same order
+  /// Numbered along a space-filling curve (neighbours get nearby indices); the input's
+  /// vertices are among them, each found through its location (barycentric 1 at a corner).
+  std::vector<Eigen::Vector3d> positions;
   std::vector<SurfaceLocation> location;   ///< input face and barycentrics of each vertex
   SurfaceGraph graph;
   std::size_t face_count = 0;
