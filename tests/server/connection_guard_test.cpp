@@ -326,7 +326,8 @@ class ConnectionGuardTest : public ::testing::Test {
 TEST_F(ConnectionGuardTest, SlowAndStuckClientsDoNotStopHealthOrJobs) {
   ServerConfig config = quick_config();
   config.header_timeout = milliseconds(1500);  // the hostile clients outlast the 40 jobs
-  config.result_ttl = milliseconds(300);  // kept results are not what RSS should compare
+  // Kept results are not what RSS should compare; 2 s still lets a loaded machine fetch them.
+  config.result_ttl = milliseconds(2000);
   start_process(config);
   // The first round warms up (allocator arenas of every thread, the engine); a leak shows as
   // growth from the end of one round to the end of the next.
@@ -340,7 +341,7 @@ TEST_F(ConnectionGuardTest, SlowAndStuckClientsDoNotStopHealthOrJobs) {
   const long threads_after = testing::process_status_field(child_->pid(), "Threads");
   const long rss_after_kb = testing::process_status_field(child_->pid(), "VmRSS");
   EXPECT_LE(std::abs(threads_after - threads_before), threads_before / 10);
-  EXPECT_LE(std::abs(rss_after_kb - rss_before_kb), rss_before_kb / 10)
+  EXPECT_LE(rss_after_kb - rss_before_kb, rss_before_kb / 10)  // a leak grows; freed is fine
       << "RSS " << rss_before_kb << " kB before, " << rss_after_kb << " kB after";
   std::printf("[ measured ] 40 jobs in %.0f ms beside 88 hostile connections; "
               "threads %ld -> %ld; RSS %ld -> %ld kB\n",
