@@ -1,16 +1,27 @@
-// Spacing quality of the sampler on CAD-, scan-style and smooth shapes and the paper's
-// models, the paper's sampler (uniform midpoint levels, M_sub's edges alone) and ours (refined
-// domain, unfolded edges, chord test) side by side in one run: wall time (and its ratio),
-// M_sub size, and in the reference metric of tests/support/reference_metric.h (red-green
-// refinement to d_max / 8 with flat two-ring shortcuts, independent of core's graphs) rho,
-// mean nearest-neighbour distance, coverage and, with the curvature-aware radius, the worst
-// pair over R_i + R_j and the share of pairs overlapping by more than 10% of the smaller
-// radius; the low-frequency energy from core's spectral analysis (bluedart analyze).
+// Spacing and feature quality of the sampler on CAD-, scan-style and smooth shapes and the
+// paper's models, the paper's sampler (uniform midpoint levels, M_sub's edges alone) and ours
+// (refined domain, unfolded edges, chord test) side by side in one run, printed as one
+// Markdown table. Per mesh, sampler and mode (uniform R, or eq. 4's adaptive R):
+// - N and the output count (and its error in %), the whole sample() call's wall time;
+// - in the reference metric of tests/support/reference_metric.h (red-green refinement to
+//   d_max / 8 with flat two-ring shortcuts, independent of core's graphs): rho, mean
+//   nearest-neighbour distance / d_max, coverage / d_min, the worst pair over R_i + R_j and
+//   the share of neighbour pairs overlapping by more than 10% of the smaller radius;
+// - the low-frequency energy (mean RAPS below 0.5 / d_max, white noise 1) of core's spectral
+//   analysis, `bluedart analyze` with its defaults;
+// - corners hit and crease length covered (tests/support/feature_coverage.h).
+// Progress and per-stage times go to stderr.
 //
-// usage: bluedart_spacing_bench [--data DIR] [--samples N] [--shapes a,b,...] [--seed S]
+// A second use judges a point set made elsewhere (a peer's) the same way:
+//   bluedart_spacing_bench --judge MESH POINTS [--label NAME] [--time-ms T]
+// and --write-meshes DIR [--levels K] writes the selected meshes as OBJ, subdivided K times
+// (for the peers' script, bench/peer_spacing.sh).
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -19,12 +30,17 @@
 #include "bluedart/core/sampler.h"
 #include "bluedart/core/shapes.h"
 #include "bluedart/core/spectrum.h"
-#include "reference_metric.h"
+#include "bluedart/core/subdivision.h"
+#include "feature_coverage.h"
 
 namespace {
 
 using namespace bluedart;
 using Clock = std::chrono::steady_clock;
+
+double since_ms(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
 
 core::SampleOptions paper_sampler(core::SampleOptions options) {
   options.domain = core::DomainKind::kSubdivisionLevels;
@@ -33,42 +49,113 @@ core::SampleOptions paper_sampler(core::SampleOptions options) {
   return options;
 }
 
+// builtin:NAME (resolution 24), a path, or a file name under DATA/meshes.
 std::optional<core::TriangleMesh> load(const std::string& name, const std::string& data) {
   if (name.rfind("builtin:", 0) == 0) {
     auto mesh = core::make_shape(name.substr(8), 24);
     if (mesh) return *mesh;
     return std::nullopt;
   }
-  auto loaded = core::io::read_mesh_file(std::filesystem::path(data) / "meshes" / name);
+  const std::filesystem::path path =
+      std::filesystem::exists(name) ? std::filesystem::path(name)
+                                    : std::filesystem::path(data) / "meshes" / name;
+  auto loaded = core::io::read_mesh_file(path.string());
   if (!loaded) return std::nullopt;
   return loaded->mesh;
 }
 
-void row(const std::string& mesh_name, const core::TriangleMesh& mesh, const char* sampler,
-         const core::SampleOptions& base, bool legacy, double baseline_ms) {
-  core::SampleOptions options = legacy ? paper_sampler(base) : base;
-  options.use_adaptive_radius = false;
+std::string short_name(const std::string& name) {
+  if (name.rfind("builtin:", 0) == 0) return name.substr(8);
+  return std::filesystem::path(name).stem().string();
+}
+
+struct Row {
+  std::string mesh, sampler, mode;
+  std::size_t target = 0;  // 0: no target (a point set judged as given)
+  std::size_t output = 0;
+  double sample_ms = -1;
+  bool with_radii = true;
+  bool with_classes = true;
+};
+
+void print_header() {
+  std::printf("| mesh | sampler | mode | N | output | count error | rho | mean NN | coverage | LFE "
+              "| corners hit | crease covered | worst pair | overlap >10%% | sample ms |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+}
+
+// Measures `points` on `mesh` and prints one table row; stage times on stderr.
+void measure(const core::TriangleMesh& mesh, const core::PointSet& points, const Row& row,
+             bool with_lfe) {
   Clock::time_point start = Clock::now();
-  auto uniform = core::sample(mesh, options);
-  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-  options.use_adaptive_radius = true;
-  auto adaptive = core::sample(mesh, options);
-  if (!uniform || !adaptive) {
-    std::printf("| %s | %s | failed: %s |\n", mesh_name.c_str(), sampler,
-                (uniform ? adaptive.error() : uniform.error()).message.c_str());
-    return;
+  const auto quality = bluedart::testing::quality_figures(mesh, points, !row.with_classes);
+  const auto& spacing = quality.spacing;
+  const auto& features = quality.features;
+  const double spacing_ms = since_ms(start);
+  start = Clock::now();
+  double lfe = NAN;
+  if (with_lfe) {
+    const std::vector<core::PointSet> runs = {points};
+    if (auto spectrum = core::analyze(mesh, runs)) {
+      lfe = spectrum->average.stats.low_frequency_energy;
+    } else {
+      std::fprintf(stderr, "  analyze failed: %s\n", spectrum.error().message.c_str());
+    }
   }
-  const auto figures = bluedart::testing::spacing_figures(mesh, uniform->points);
-  const auto adaptive_figures = bluedart::testing::spacing_figures(mesh, adaptive->points);
-  double lfe = -1;
-  const std::vector<core::PointSet> runs = {uniform->points};
-  if (auto spectrum = core::analyze(mesh, runs)) lfe = spectrum->average.stats.low_frequency_energy;
-  std::printf("| %s | %s | %zu | %.0f | %.2f | %zu | %.3f | %.3f | %.2f | %.3f | %.3f | %.3f | %.4f |\n",
-              mesh_name.c_str(), sampler, uniform->points.size(), ms,
-              baseline_ms > 0 ? ms / baseline_ms : 1.0, uniform->report.sub_vertices, figures.rho,
-              figures.mean_nn, figures.coverage, lfe, figures.worst_pair,
-              adaptive_figures.worst_pair, adaptive_figures.overlap_fraction);
+  const double lfe_ms = since_ms(start);
+  std::fprintf(stderr, "  %s %s %s: reference metric and features %.0f ms (%zu nodes), analyze %.0f ms\n",
+               row.mesh.c_str(), row.sampler.c_str(), row.mode.c_str(), spacing_ms, spacing.nodes,
+               lfe_ms);
+
+  auto number = [](double value, const char* format) {
+    if (!std::isfinite(value)) return std::string("—");
+    char text[32];
+    std::snprintf(text, sizeof text, format, value);
+    return std::string(text);
+  };
+  const std::string target = row.target ? std::to_string(row.target) : "—";
+  const std::string error =
+      row.target ? number(100.0 * (double(row.output) - double(row.target)) / double(row.target), "%+.2f%%")
+                 : "—";
+  const std::string corners = features.corners == 0 ? "none"
+                              : std::to_string(features.corners_hit) + "/" + std::to_string(features.corners);
+  const std::string crease =
+      features.crease_length == 0 ? "none"
+      : row.with_radii            ? number(100.0 * features.crease_fraction(), "%.1f%%")
+                                  : "—";
+  std::printf("| %s | %s | %s | %s | %zu | %s | %.3f | %.3f | %.2f | %s | %s | %s | %s | %s | %s |\n",
+              row.mesh.c_str(), row.sampler.c_str(), row.mode.c_str(), target.c_str(), row.output,
+              error.c_str(), spacing.rho, spacing.mean_nn, spacing.coverage,
+              number(lfe, "%.3f").c_str(), corners.c_str(), crease.c_str(),
+              row.with_radii ? number(spacing.worst_pair, "%.3f").c_str() : "—",
+              row.with_radii ? number(spacing.overlap_fraction, "%.4f").c_str() : "—",
+              row.sample_ms >= 0 ? number(row.sample_ms, "%.0f").c_str() : "—");
   std::fflush(stdout);
+}
+
+std::vector<std::string> split(const std::string& text) {
+  std::vector<std::string> items;
+  std::stringstream list(text);
+  for (std::string item; std::getline(list, item, ',');) {
+    if (!item.empty()) items.push_back(item);
+  }
+  return items;
+}
+
+int usage(const char* program) {
+  std::fprintf(stderr,
+               "usage: %s [--data DIR] [--samples N] [--shapes a,b,...] [--seed S]\n"
+               "          [--mode uniform|adaptive|both] [--samplers paper,ours] [--no-lfe]\n"
+               "       %s --write-meshes DIR [--levels K] [--shapes a,b,...] [--data DIR]\n"
+               "       %s --judge MESH POINTS [--label NAME] [--time-ms T] [--samples N] [--no-lfe]\n"
+               "  shapes: builtin:NAME, a path, or a file under DIR/meshes (default: the CAD\n"
+               "  shapes, torus, holed_box and the paper's models). Defaults: N 2000, seed 1,\n"
+               "  mode uniform, both samplers. --judge prints one row for a point set made\n"
+               "  elsewhere (no classes or radii: corners count any sample on them).\n"
+               "  --write-meshes writes each mesh as DIR/NAME.obj, with --levels K midpoint-\n"
+               "  subdivided K times first (DIR/NAME_FACES.obj).\n",
+               program, program, program);
+  return 1;
 }
 
 }  // namespace
@@ -77,36 +164,109 @@ int main(int argc, char** argv) {
   std::string data = BLUEDART_SHARED_DATA_DIR;
   std::size_t samples = 2000;
   std::uint64_t seed = 1;
+  std::string mode = "uniform";
+  std::vector<std::string> samplers = {"paper", "ours"};
+  bool with_lfe = true;
+  std::string write_dir;
+  int levels = 0;
+  std::string judge_mesh, judge_points, label = "external";
+  double time_ms = -1;
+  bool target_given = false;
   std::vector<std::string> shapes = {
-      "builtin:cad_cylinder", "builtin:box12", "builtin:bracket", "builtin:strip_plane",
-      "builtin:random_delaunay", "builtin:torus", "fandisk.off", "block.off", "casting.off",
-      "bunny.off", "fertility.off"};
+      "builtin:cad_cylinder", "builtin:box12",    "builtin:bracket", "builtin:strip_plane",
+      "builtin:random_delaunay", "builtin:torus", "builtin:holed_box", "fandisk.off",
+      "bunny.off", "block.off", "casting.off", "sharp_sphere.off", "hand.off", "mask.off",
+      "fertility.off"};
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg == "--data" && i + 1 < argc) {
+    const bool has_value = i + 1 < argc;
+    if (arg == "--data" && has_value) {
       data = argv[++i];
-    } else if (arg == "--samples" && i + 1 < argc) {
+    } else if (arg == "--samples" && has_value) {
       samples = std::stoul(argv[++i]);
-    } else if (arg == "--seed" && i + 1 < argc) {
+      target_given = true;
+    } else if (arg == "--seed" && has_value) {
       seed = std::stoull(argv[++i]);
-    } else if (arg == "--shapes" && i + 1 < argc) {
-      shapes.clear();
-      std::stringstream list(argv[++i]);
-      for (std::string item; std::getline(list, item, ',');) shapes.push_back(item);
+    } else if (arg == "--shapes" && has_value) {
+      shapes = split(argv[++i]);
+    } else if (arg == "--mode" && has_value) {
+      mode = argv[++i];
+      if (mode != "uniform" && mode != "adaptive" && mode != "both") return usage(argv[0]);
+    } else if (arg == "--samplers" && has_value) {
+      samplers = split(argv[++i]);
+      for (const auto& s : samplers) {
+        if (s != "paper" && s != "ours") return usage(argv[0]);
+      }
+    } else if (arg == "--no-lfe") {
+      with_lfe = false;
+    } else if (arg == "--write-meshes" && has_value) {
+      write_dir = argv[++i];
+    } else if (arg == "--levels" && has_value) {
+      levels = std::stoi(argv[++i]);
+    } else if (arg == "--judge" && i + 2 < argc) {
+      judge_mesh = argv[++i];
+      judge_points = argv[++i];
+    } else if (arg == "--label" && has_value) {
+      label = argv[++i];
+    } else if (arg == "--time-ms" && has_value) {
+      time_ms = std::stod(argv[++i]);
     } else {
-      std::fprintf(stderr,
-                   "usage: %s [--data DIR] [--samples N] [--shapes a,b,...] [--seed S]\n"
-                   "  shapes: builtin:NAME or a file under DIR/meshes\n",
-                   argv[0]);
-      return 1;
+      return usage(argv[0]);
     }
   }
-  std::printf("N = %zu, seed %llu. time: uniform run, whole sample() call; ratio: over the paper's "
-              "sampler on the same mesh in this run. rho, mean NN, coverage, worst pair: reference "
-              "metric; LFE: bluedart analyze.\n\n",
+
+  if (!write_dir.empty()) {
+    std::filesystem::create_directories(write_dir);
+    for (const std::string& name : shapes) {
+      auto mesh = load(name, data);
+      if (!mesh) {
+        std::fprintf(stderr, "%s: not found or unreadable, skipped\n", name.c_str());
+        continue;
+      }
+      auto checked = core::check_mesh(*mesh);
+      if (!checked) {
+        std::fprintf(stderr, "%s: %s\n", name.c_str(), checked.error().message.c_str());
+        continue;
+      }
+      std::string stem = short_name(name);
+      if (levels > 0) {
+        *mesh = core::subdivide(checked->mesh, levels, {}).mesh;
+        stem += "_" + std::to_string(mesh->faces.size());
+      }
+      const std::string path = (std::filesystem::path(write_dir) / (stem + ".obj")).string();
+      std::ofstream(path) << core::io::write_mesh_obj(*mesh);
+      std::printf("%s\n", path.c_str());
+    }
+    return 0;
+  }
+
+  if (!judge_mesh.empty()) {
+    auto mesh = load(judge_mesh, data);
+    auto points = core::io::read_points_file(judge_points);
+    if (!mesh || !points) {
+      std::fprintf(stderr, "%s: %s\n", mesh ? judge_points.c_str() : judge_mesh.c_str(),
+                   mesh ? points.error().message.c_str() : "mesh not found or unreadable");
+      return 2;
+    }
+    Row row{short_name(judge_mesh), label, "as given", target_given ? samples : 0, points->size(), time_ms};
+    // Radii and classes only when the file has them (a bluedart PLY does).
+    row.with_radii = points->radii.size() == points->size();
+    row.with_classes = points->classes.size() == points->size();
+    if (!row.with_radii) points->radii.assign(points->size(), 0.0f);
+    print_header();
+    measure(*mesh, *points, row, with_lfe);
+    return 0;
+  }
+
+  std::vector<bool> adaptive_modes;
+  if (mode != "adaptive") adaptive_modes.push_back(false);
+  if (mode != "uniform") adaptive_modes.push_back(true);
+  std::printf("N = %zu, seed %llu. rho, mean NN (/ d_max), coverage (/ d_min), worst pair "
+              "(/ (R_i + R_j)), overlap: reference metric; LFE: bluedart analyze; corners hit and "
+              "crease covered (within 2 R of a feature sample): tests/support/feature_coverage.h; "
+              "sample ms: the whole sample() call.\n\n",
               samples, static_cast<unsigned long long>(seed));
-  std::printf("| mesh | sampler | output | time ms | time ratio | M_sub vertices | rho | mean NN | coverage | LFE | worst pair | adaptive worst pair | adaptive overlap >10%% |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  print_header();
   core::SampleOptions options;
   options.target_count = samples;
   options.seed = seed;
@@ -116,14 +276,27 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "%s: not found or unreadable, skipped\n", name.c_str());
       continue;
     }
-    // Baseline time: the paper's sampler on the same mesh, uniform.
-    core::SampleOptions legacy = paper_sampler(options);
-    legacy.use_adaptive_radius = false;
-    Clock::time_point start = Clock::now();
-    (void)core::sample(*mesh, legacy);
-    const double baseline = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-    row(name, *mesh, "paper", options, true, baseline);
-    row(name, *mesh, "refined", options, false, baseline);
+    std::fprintf(stderr, "%s: %zu vertices, %zu faces\n", name.c_str(), mesh->positions.size(),
+                 mesh->faces.size());
+    for (const bool adaptive : adaptive_modes) {
+      for (const std::string& sampler : samplers) {
+        core::SampleOptions run = sampler == "paper" ? paper_sampler(options) : options;
+        run.use_adaptive_radius = adaptive;
+        const Clock::time_point start = Clock::now();
+        auto set = core::sample(*mesh, run);
+        const double ms = since_ms(start);
+        Row row{short_name(name), sampler, adaptive ? "adaptive" : "uniform", samples, 0, ms};
+        std::fprintf(stderr, "  %s %s %s: sample %.0f ms\n", row.mesh.c_str(), sampler.c_str(),
+                     row.mode.c_str(), ms);
+        if (!set) {
+          std::printf("| %s | %s | %s | %zu | failed: %s |\n", row.mesh.c_str(), sampler.c_str(),
+                      row.mode.c_str(), samples, set.error().message.c_str());
+          continue;
+        }
+        row.output = set->points.size();
+        measure(*mesh, set->points, row, with_lfe);
+      }
+    }
   }
   return 0;
 }

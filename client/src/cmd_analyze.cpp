@@ -29,7 +29,8 @@ constexpr const char* kAnalyzeHelp =
     "\n"
     "Measures how blue point sets on the surface of MESH are: power spectrum, RAPS and\n"
     "anisotropy by differential domain analysis with geodesic distances (Dijkstra on a\n"
-    "dithered subdivision of MESH), and rho = d_min / d_max, mean nearest-neighbour distance,\n"
+    "dithered longest-edge bisection of MESH), and rho = d_min / d_max, mean nearest-neighbour\n"
+    "distance,\n"
     "low-frequency energy, main peak, mean anisotropy, coverage ratio. Frequencies are in\n"
     "1/d_max, d_max = sqrt(2 |M| / (sqrt(3) n)). Each POINTS file (PLY, XYZ, OBJ, OFF vertices)\n"
     "is one run; runs are averaged. White noise gives RAPS 1 at every frequency.\n"
@@ -46,7 +47,11 @@ constexpr const char* kAnalyzeHelp =
     "  --radius R           neighbourhood radius, d_max (default 3)\n"
     "  --edges-per-dmax E   grid resolution of the geodesics, edges per d_max (default 5)\n"
     "  --seed S             dither seed (default 0)\n"
-    "  --no-dither          plain midpoint subdivision (the paper's Table 1, left)\n"
+    "  --no-dither          cut points at edge midpoints (with --domain levels: the paper's\n"
+    "                       Table 1, left)\n"
+    "  --domain D           geodesic grid: bisected (default; longest-edge bisection, well-\n"
+    "                       shaped faces whatever MESH's triangles) or levels (the paper's\n"
+    "                       midpoint subdivision levels, which keep MESH's slivers and fans)\n"
     "  --plain-edges        Dijkstra on the mesh edges only (no unfolded edges)\n"
     "  --tolerance T        largest point-to-surface distance, fraction of the bounding-box\n"
     "                       diagonal (default 1e-4)\n"
@@ -127,6 +132,17 @@ std::optional<int> parse(const Args& args, AnalyzeCommand& command) {
       command.options.subdivision.dithered = false;
     } else if (arg == "--plain-edges") {
       command.options.use_unfolded_edges = false;
+    } else if (arg == "--domain") {
+      auto text = value();
+      if (!text) return kExitUsage;
+      if (*text == "bisected") {
+        command.options.domain = core::SpectrumDomain::kBisected;
+      } else if (*text == "levels") {
+        command.options.domain = core::SpectrumDomain::kSubdivisionLevels;
+      } else {
+        print_error("--domain must be bisected or levels, got '" + std::string(*text) + "'");
+        return kExitUsage;
+      }
     } else if (arg == "--tolerance") {
       auto t = number();
       if (!t) return kExitUsage;

@@ -17,6 +17,7 @@
 #include <Eigen/Geometry>
 
 #include "bluedart/core/geodesic.h"
+#include "longest_edge_bisection.h"
 #include "unfolded_graph.h"
 
 namespace bluedart::core {
@@ -452,10 +453,21 @@ Result<Prepared> prepare(const TriangleMesh& input, std::size_t largest_count,
   // nearest to edges_per_dmax in ratio (within a factor sqrt(2)), not the first at or above
   // it, which would often cost 4 times the searches for little accuracy.
   SubdivisionOptions subdivision = options.subdivision;
-  subdivision.min_radius_in_edges = options.edges_per_dmax / std::numbers::sqrt2;
-  const SubdivisionPlan plan = plan_subdivision(prepared.mesh, smallest_dmax, subdivision);
-  prepared.sub = subdivide(prepared.mesh, plan.levels, subdivision);
-  prepared.sub.budget_limited = prepared.sub.budget_limited || plan.budget_limited;
+  if (options.domain == SpectrumDomain::kBisected) {
+    // No edge longer than sqrt(2) d_max / edges_per_dmax: the mean edge comes out near
+    // d_max / edges_per_dmax, as with the levels.
+    detail::BisectionOptions bisection;
+    bisection.max_edge_length = 2.0 * smallest_dmax / options.edges_per_dmax;
+    bisection.max_vertices = subdivision.max_vertices;
+    bisection.dither_amount = subdivision.dithered ? subdivision.dither_amount : 0.0;
+    bisection.seed = subdivision.seed;
+    prepared.sub = detail::bisect_longest_edges(prepared.mesh, bisection);
+  } else {
+    subdivision.min_radius_in_edges = options.edges_per_dmax / std::numbers::sqrt2;
+    const SubdivisionPlan plan = plan_subdivision(prepared.mesh, smallest_dmax, subdivision);
+    prepared.sub = subdivide(prepared.mesh, plan.levels, subdivision);
+    prepared.sub.budget_limited = prepared.sub.budget_limited || plan.budget_limited;
+  }
   const double sub_edge = mean_edge_length(prepared.sub.mesh);
   if (!(sub_edge > 0) || smallest_dmax / sub_edge < 1.0) {
     return make_error(ErrorCode::kLimitExceeded,

@@ -10,6 +10,7 @@
 
 #include "bluedart/core/sampler.h"
 #include "bluedart/core/shapes.h"
+#include "feature_coverage.h"
 #include "reference_metric.h"
 
 namespace bluedart::core {
@@ -45,7 +46,9 @@ TEST_P(ReferenceSpacing, UniformIsBlueNoiseInTrueGeodesics) {
   const SampleSet set = sample_shape(c, false, 3);
   ASSERT_GT(set.points.size(), 0u);
   EXPECT_LE(std::abs(static_cast<double>(set.points.size()) - c.samples), 0.01 * c.samples + 1);
-  const auto figures = testing::spacing_figures(*mesh, set.points);
+  // One reference metric for the spacing and the features (tests/support/feature_coverage.h).
+  const auto quality = testing::quality_figures(*mesh, set.points);
+  const auto& figures = quality.spacing;
   std::printf("%-16s N=%zu uniform: rho %.3f mean_nn %.3f coverage %.3f worst %.3f overlap %.4f"
               " (M_sub %zu, reference %zu nodes)\n",
               c.shape, set.points.size(), figures.rho, figures.mean_nn, figures.coverage,
@@ -53,6 +56,14 @@ TEST_P(ReferenceSpacing, UniformIsBlueNoiseInTrueGeodesics) {
   EXPECT_GE(figures.rho, 0.70);
   EXPECT_LE(figures.coverage, 1.5);
   EXPECT_GE(figures.worst_pair, 0.97);
+  // Features: a corner-class sample on every input corner, and at least 95% of the crease
+  // length within 2 R of a feature sample.
+  const auto& features = quality.features;
+  std::printf("%-16s features: corners %zu/%zu, crease %.4f of %.3f\n", c.shape,
+              features.corners_hit, features.corners, features.crease_fraction(),
+              features.crease_length);
+  EXPECT_EQ(features.corners_hit, features.corners);
+  EXPECT_GE(features.crease_fraction(), 0.95);
 }
 
 // Adaptive mode (eq. 4): every pair of disks kept apart by their own radii.
@@ -67,6 +78,34 @@ TEST_P(ReferenceSpacing, AdaptiveDisksDoNotOverlap) {
               figures.neighbour_pairs);
   EXPECT_GE(figures.worst_pair, 0.93);
   EXPECT_LE(figures.overlap_fraction, 0.005);
+}
+
+// The feature measure itself, on points placed by hand on the 2 x 1 x 0.5 box of 12 triangles
+// (12 creases, 14 units long; the face diagonals are no creases): corner samples cover 2 R of
+// each crease from its ends, a sharp sample 2 R either side, smooth samples and samples farther
+// than 2 R nothing, and a corner without a corner-class sample is not hit.
+TEST(FeatureCoverage, BoxCornersAndCreasesByHand) {
+  const auto mesh = make_shape("box12", 1);
+  ASSERT_TRUE(mesh.has_value());
+  PointSet points;
+  auto add = [&](const Eigen::Vector3d& p, VertexClass c) {
+    points.positions.push_back(p);
+    points.classes.push_back(c);
+    points.radii.push_back(0.1f);
+  };
+  for (const auto& p : mesh->positions) add(p, VertexClass::kCorner);
+  add({0.0, -0.5, -0.25}, VertexClass::kSharp);   // middle of a 2-long crease
+  add({0.0, 0.5, 0.25}, VertexClass::kSmooth);    // on a crease but smooth: ignored
+  add({0.3, 0.0, 0.25}, VertexClass::kSharp);     // inside a face, 0.5 from every crease
+  auto figures = testing::feature_figures(*mesh, points);
+  EXPECT_EQ(figures.corners, 8u);
+  EXPECT_EQ(figures.corners_hit, 8u);
+  EXPECT_NEAR(figures.crease_length, 14.0, 1e-9);
+  EXPECT_NEAR(figures.crease_covered, 12 * 2 * 0.2 + 2 * 0.2, 1e-4);
+  points.classes[0] = VertexClass::kSharp;  // still covers its creases, but is no corner hit
+  figures = testing::feature_figures(*mesh, points);
+  EXPECT_EQ(figures.corners_hit, 7u);
+  EXPECT_NEAR(figures.crease_covered, 12 * 2 * 0.2 + 2 * 0.2, 1e-4);
 }
 
 INSTANTIATE_TEST_SUITE_P(

@@ -302,6 +302,7 @@ TEST(SpectrumDithering, DitheredSubdivisionRemovesDirectionalBias) {
   const PointSet points = white_noise(plane, 800, 7);
   for (bool unfolded : {false, true}) {
     SpectrumOptions plain;
+    plain.domain = SpectrumDomain::kSubdivisionLevels;
     plain.use_unfolded_edges = unfolded;
     plain.subdivision.dithered = false;
     SpectrumOptions dithered = plain;
@@ -327,6 +328,7 @@ TEST(SpectrumDithering, DitheredSubdivisionRemovesDirectionalBias) {
   std::vector<PointSet> runs;
   for (std::uint64_t seed = 1; seed <= 2; ++seed) runs.push_back(poisson_disk_square(0.03, seed));
   SpectrumOptions plain;
+  plain.domain = SpectrumDomain::kSubdivisionLevels;
   plain.use_unfolded_edges = false;
   plain.subdivision.dithered = false;
   SpectrumOptions dithered = plain;
@@ -381,12 +383,18 @@ GeodesicError geodesic_error(const TriangleMesh& mesh, const PointSet& points, T
   return error;
 }
 
-// Stated accuracy of the analysis metric (defaults: unfolded edges, dithered, about 4-6 grid
-// edges per d_max) for pairs 0.5 to 3 d_max apart: mean relative error below 6%, 99th
+// Stated accuracy of the analysis metric (defaults: bisected grid, unfolded edges, dithered,
+// about 5 grid edges per d_max; measured means 3.1-3.3%, p99 10%, max 28%) for pairs 0.5 to 3 d_max apart: mean relative error below 6%, 99th
 // percentile below 25%, largest below 45% (the largest errors are the shortest pairs, 2-3
 // edges apart) on the plane (Euclidean distance; the built-in plane's one-diagonal grid is the
 // worst grid), the sphere (great circles) and the side of a cylinder (helices on the unrolled
 // side); an overestimate on average. The paper's plain edge graph is measured too: worse.
+void expect_stated_accuracy(const GeodesicError& error) {
+  EXPECT_LT(error.mean, 0.06);
+  EXPECT_LT(error.p99, 0.25);
+  EXPECT_LT(error.max, 0.45);
+}
+
 TEST(SpectrumGeodesics, PlaneMatchesEuclidean) {
   const TriangleMesh plane = shape("plane", 16);
   const PointSet points = white_noise(plane, 800, 11);
@@ -397,9 +405,7 @@ TEST(SpectrumGeodesics, PlaneMatchesEuclidean) {
   const GeodesicError plain = geodesic_error(plane, points, euclidean, paper);
   std::printf("plane: mean %.4f p99 %.4f max %.4f signed %.4f; plain graph mean %.4f max %.4f\n",
               ours.mean, ours.p99, ours.max, ours.mean_signed, plain.mean, plain.max);
-  EXPECT_LT(ours.mean, 0.06);
-  EXPECT_LT(ours.p99, 0.25);
-  EXPECT_LT(ours.max, 0.45);
+  expect_stated_accuracy(ours);
   EXPECT_GT(ours.mean_signed, 0.0);
   EXPECT_LT(ours.mean, plain.mean);
 }
@@ -413,9 +419,7 @@ TEST(SpectrumGeodesics, SphereMatchesGreatCircles) {
   const GeodesicError ours = geodesic_error(sphere, points, great_circle);
   std::printf("sphere: mean %.4f p99 %.4f max %.4f signed %.4f\n", ours.mean, ours.p99, ours.max,
               ours.mean_signed);
-  EXPECT_LT(ours.mean, 0.06);
-  EXPECT_LT(ours.p99, 0.25);
-  EXPECT_LT(ours.max, 0.45);
+  expect_stated_accuracy(ours);
 }
 
 TEST(SpectrumGeodesics, CylinderMatchesUnrolledSide) {
@@ -435,9 +439,46 @@ TEST(SpectrumGeodesics, CylinderMatchesUnrolledSide) {
   const GeodesicError ours = geodesic_error(cylinder, side, helix);
   std::printf("cylinder: mean %.4f p99 %.4f max %.4f signed %.4f\n", ours.mean, ours.p99, ours.max,
               ours.mean_signed);
-  EXPECT_LT(ours.mean, 0.06);
-  EXPECT_LT(ours.p99, 0.25);
-  EXPECT_LT(ours.max, 0.45);
+  expect_stated_accuracy(ours);
+}
+
+// A CAD export's cylinder (builtin cad_cylinder: 51 side quads of two full-height slivers,
+// aspect 45, fan caps): on the side, the exact geodesic is the straight line on the unrolled
+// polygonal strip. The default bisected grid cuts the slivers into well-shaped faces and
+// keeps the accuracy stated above; the paper's subdivision levels keep the slivers' shape,
+// their graph is anisotropic and distances run long (measured: bisected mean 3.6%, p99 10%;
+// levels mean 74%, p99 466%: points in 0.04 x 0.0009 sliver faces interpolate far corners).
+TEST(SpectrumGeodesics, CadCylinderSlivers) {
+  const TriangleMesh cylinder = shape("cad_cylinder", 24);
+  const int segments = 51;
+  const double side = 2 * 0.49 * std::sin(std::numbers::pi / segments);
+  PointSet points;
+  for (const Vector3d& p : white_noise(cylinder, 4000, 14).positions) {
+    if (p.z() > 0.4 && p.z() < 2.35 && std::hypot(p.x(), p.y()) > 0.48) points.positions.push_back(p);
+  }
+  ASSERT_GT(points.size(), 1500u);
+  // Unrolled abscissa: facet index times its width plus the offset from the facet's first corner.
+  auto unrolled = [&](const Vector3d& p) {
+    double angle = std::atan2(p.y(), p.x());
+    if (angle < 0) angle += 2 * std::numbers::pi;
+    const int facet = std::min(segments - 1, int(angle / (2 * std::numbers::pi / segments)));
+    const double start = 2 * std::numbers::pi * facet / segments;
+    const Vector3d corner(0.49 * std::cos(start), 0.49 * std::sin(start), p.z());
+    return facet * side + (p - corner).norm();
+  };
+  auto strip = [&](const Vector3d& a, const Vector3d& b) {
+    double ds = std::abs(unrolled(a) - unrolled(b));
+    ds = std::min(ds, segments * side - ds);
+    return std::hypot(ds, a.z() - b.z());
+  };
+  const GeodesicError ours = geodesic_error(cylinder, points, strip);
+  SpectrumOptions levels;
+  levels.domain = SpectrumDomain::kSubdivisionLevels;
+  const GeodesicError paper = geodesic_error(cylinder, points, strip, levels);
+  std::printf("cad cylinder side: bisected mean %.4f p99 %.4f max %.4f; levels mean %.4f p99 %.4f max %.4f\n",
+              ours.mean, ours.p99, ours.max, paper.mean, paper.p99, paper.max);
+  expect_stated_accuracy(ours);
+  EXPECT_LT(ours.mean, 0.5 * paper.mean);
 }
 
 // Bad inputs: clear errors naming what is wrong, or documented results.

@@ -35,36 +35,70 @@ class ReferenceMetric {
     refine(max_edge);
     build_graph();
     add_points(points);
+    pack();
   }
 
   std::size_t vertex_count() const { return mesh_.positions.size(); }
-  std::size_t node_count() const { return adjacent_.size(); }
+  std::size_t node_count() const { return offsets_.size() - 1; }
   // Node of point i.
   int point_node(std::size_t i) const { return static_cast<int>(mesh_.positions.size() + i); }
 
   // Distances from the given nodes (multi-source), +inf beyond `limit`.
   std::vector<double> distances(const std::vector<int>& sources, double limit) const {
-    std::vector<double> dist(adjacent_.size(), INFINITY);
+    std::vector<std::pair<int, double>> labelled;
+    for (const int s : sources) labelled.push_back({s, 0.0});
+    return distances(labelled, limit);
+  }
+  // The same from (node, starting label) pairs: min over sources of label + distance.
+  std::vector<double> distances(const std::vector<std::pair<int, double>>& sources, double limit) const {
+    std::vector<double> dist(node_count(), INFINITY);
+    dijkstra(sources, limit, dist, [](int) {});
+    return dist;
+  }
+
+  // Single-source search up to `limit` with a reused buffer (no pass over every node): calls
+  // visit(node, distance) for each node reached within it, in no particular order.
+  template <class Visit>
+  void search_within(int source, double limit, Visit&& visit) const {
+    if (scratch_.size() != node_count()) scratch_.assign(node_count(), INFINITY);
+    touched_.clear();
+    dijkstra({{source, 0.0}}, limit, scratch_, [&](int v) { touched_.push_back(v); });
+    for (const int v : touched_) {
+      visit(v, scratch_[v]);
+      scratch_[v] = INFINITY;
+    }
+  }
+
+ private:
+  // Dijkstra into `dist` (+inf where unreached on entry); reached(v) once per node reached.
+  template <class Reached>
+  void dijkstra(const std::vector<std::pair<int, double>>& sources, double limit,
+                std::vector<double>& dist, Reached&& reached) const {
     using Item = std::pair<double, int>;
     std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-    for (const int s : sources) {
-      dist[s] = 0;
-      queue.push({0, s});
+    for (const auto& [s, label] : sources) {
+      if (!(label < dist[s])) continue;
+      if (!std::isfinite(dist[s])) reached(s);
+      dist[s] = label;
+      queue.push({label, s});
     }
     while (!queue.empty()) {
       const auto [d, v] = queue.top();
       queue.pop();
       if (d > dist[v]) continue;
-      for (const auto& [w, length] : adjacent_[v]) {
-        const double next = d + length;
+      for (std::uint32_t e = offsets_[v]; e < offsets_[v + 1]; ++e) {
+        const int w = edges_[e].first;
+        const double next = d + edges_[e].second;
         if (next <= limit && next < dist[w]) {
+          if (!std::isfinite(dist[w])) reached(w);
           dist[w] = next;
           queue.push({next, w});
         }
       }
     }
-    return dist;
   }
+
+ public:
 
  private:
   // Red-green refinement: each round marks the longest edge of every face longer than
@@ -302,6 +336,17 @@ class ReferenceMetric {
     }
   }
 
+  // The adjacency lists packed into one array (searches walk it; far fewer cache misses).
+  void pack() {
+    offsets_.assign(adjacent_.size() + 1, 0);
+    for (std::size_t v = 0; v < adjacent_.size(); ++v) {
+      offsets_[v + 1] = offsets_[v] + static_cast<std::uint32_t>(adjacent_[v].size());
+    }
+    edges_.reserve(offsets_.back());
+    for (auto& row : adjacent_) edges_.insert(edges_.end(), row.begin(), row.end());
+    adjacent_ = {};
+  }
+
  public:
   double max_point_offset() const { return max_point_offset_; }
   const core::TriangleMesh& refined_mesh() const { return mesh_; }
@@ -309,10 +354,14 @@ class ReferenceMetric {
  private:
   core::TriangleMesh mesh_;
   std::vector<int> parent_;
-  std::vector<std::vector<std::pair<int, double>>> adjacent_;
+  std::vector<std::vector<std::pair<int, double>>> adjacent_;  // until pack()
+  std::vector<std::uint32_t> offsets_;
+  std::vector<std::pair<int, double>> edges_;
   std::vector<std::vector<int>> star_;
   std::vector<std::vector<int>> ring_;
   double max_point_offset_ = 0;
+  mutable std::vector<double> scratch_;  // search_within's distances, +inf between searches
+  mutable std::vector<int> touched_;
 };
 
 // Spacing figures of a point set in the reference metric.
@@ -326,15 +375,19 @@ struct SpacingFigures {
   std::size_t nodes = 0;
 };
 
-// Figures of `points` (with their radii) on `mesh`, the reference refined to d_max / `fineness`.
-// Nearest neighbours are searched up to 1.6 d_max (a blue-noise set has all of them closer).
-inline SpacingFigures spacing_figures(const core::TriangleMesh& mesh, const core::PointSet& points,
-                                      double fineness = 8.0) {
+// d_max = sqrt(2 |M| / (sqrt(3) n)).
+inline double packing_distance(const core::TriangleMesh& mesh, std::size_t n) {
+  return std::sqrt(2.0 * core::surface_area(mesh) / (std::sqrt(3.0) * static_cast<double>(n)));
+}
+
+// Figures of `points` (with their radii) in a metric built with them as its first point nodes
+// (later point nodes, probes of other measures, are ignored). Nearest neighbours are searched
+// up to 1.6 d_max (a blue-noise set has all of them closer).
+inline SpacingFigures spacing_figures(const ReferenceMetric& metric, const core::TriangleMesh& mesh,
+                                      const core::PointSet& points) {
   SpacingFigures figures;
   const std::size_t n = points.size();
-  const double area = core::surface_area(mesh);
-  const double d_max = std::sqrt(2.0 * area / (std::sqrt(3.0) * static_cast<double>(n)));
-  const ReferenceMetric metric(mesh, points.positions, d_max / fineness);
+  const double d_max = packing_distance(mesh, n);
   figures.nodes = metric.node_count();
   float max_radius = 0;
   for (const float r : points.radii) max_radius = std::max(max_radius, r);
@@ -344,20 +397,21 @@ inline SpacingFigures spacing_figures(const core::TriangleMesh& mesh, const core
   std::size_t overlapping = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double reach = std::max(1.6 * d_max, 1.3 * (points.radii[i] + max_radius));
-    const auto dist = metric.distances({metric.point_node(i)}, reach);
     double nearest = INFINITY;
-    for (std::size_t j = 0; j < n; ++j) {
-      if (j == i) continue;
-      const double d = dist[metric.point_node(j)];
+    metric.search_within(metric.point_node(i), reach, [&](int node, double d) {
+      const int first_point = metric.point_node(0);
+      if (node < first_point) return;
+      const std::size_t j = static_cast<std::size_t>(node - first_point);
+      if (j == i || j >= n) return;
       nearest = std::min(nearest, d);
-      if (j < i) continue;
+      if (j < i) return;
       const double sum = points.radii[i] + points.radii[j];
       if (d < 1.3 * sum) {
         ++figures.neighbour_pairs;
         figures.worst_pair = std::min(figures.worst_pair, d / sum);
         if (d < sum - 0.1 * std::min(points.radii[i], points.radii[j])) ++overlapping;
       }
-    }
+    });
     d_min = std::min(d_min, nearest);
     nn_sum += std::isfinite(nearest) ? nearest : 0;
   }
@@ -373,6 +427,13 @@ inline SpacingFigures spacing_figures(const core::TriangleMesh& mesh, const core
   for (std::size_t v = 0; v < metric.vertex_count(); ++v) farthest = std::max(farthest, nearest[v]);
   figures.coverage = farthest / d_min;
   return figures;
+}
+
+// The same on `mesh`, the reference refined to d_max / `fineness`.
+inline SpacingFigures spacing_figures(const core::TriangleMesh& mesh, const core::PointSet& points,
+                                      double fineness = 8.0) {
+  const ReferenceMetric metric(mesh, points.positions, packing_distance(mesh, points.size()) / fineness);
+  return spacing_figures(metric, mesh, points);
 }
 
 }  // namespace bluedart::testing

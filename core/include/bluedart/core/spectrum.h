@@ -1,13 +1,16 @@
 #pragma once
 /// \file Spectral analysis of point sets on surfaces (paper section 4 and appendix A): Wei &
 /// Wang's differential domain analysis (DDA) with geodesic distances from Dijkstra on a
-/// dithered midpoint subdivision of the mesh.
+/// dithered refinement of the mesh (longest-edge bisection by default, or the paper's
+/// midpoint subdivision levels: SpectrumDomain).
 ///
 /// Method, for one run of n points on a mesh M of area |M|:
 /// - d_max = sqrt(2|M| / (sqrt(3) n)), the spacing of the densest (hexagonal) packing of n
 ///   points; every length is measured in d_max and every frequency in 1/d_max.
-/// - M_sub = dithered midpoint subdivision of M (each new vertex shifted randomly along its
-///   edge), fine enough that d_max spans about `edges_per_dmax` edges. Its edge graph gets, across
+/// - M_sub = a dithered refinement of M (each new vertex shifted randomly along its edge),
+///   fine enough that d_max spans about `edges_per_dmax` edges: longest-edge bisection with
+///   Delaunay flips inside each input face (SpectrumDomain::kBisected), or midpoint
+///   subdivision levels (kSubdivisionLevels, the paper's). Its edge graph gets, across
 ///   every interior edge, the unfolded segment between the two opposite corners (see
 ///   use_unfolded_edges). Each point is located in the M_sub face holding it and linked to
 ///   that face's corners: D_i is a truncated Dijkstra seeded at i's face corners c with
@@ -63,8 +66,23 @@ inline SubdivisionOptions analysis_subdivision_defaults() {
   return options;
 }
 
+/// The grid the analysis measures geodesics on.
+enum class SpectrumDomain {
+  /// Longest-edge bisection of M (Rivara) until no edge is longer than
+  /// sqrt(2) d_max / edges_per_dmax, each cut point dithered along its edge as
+  /// `subdivision` says: well-shaped faces of about the same size whatever M's tessellation
+  /// (fans, slivers, faces varying 10^5x in area), only the faces that are too long cut.
+  kBisected,
+  /// The paper's section 4: dithered midpoint subdivision levels of M, the level whose
+  /// d_max / (mean edge) is nearest to edges_per_dmax. Inherits M's triangle shapes and
+  /// sizes: on sliver or fan tessellations the graph is anisotropic and distances run long.
+  kSubdivisionLevels,
+};
+
 /// Options of analyze(). Every field has a working default.
 struct SpectrumOptions {
+  /// Geodesic grid (M_sub below is this grid).
+  SpectrumDomain domain = SpectrumDomain::kBisected;
   /// Frequency samples per axis of the 2-D spectrum image (odd: the centre is f = 0).
   /// Range [17, 513].
   int grid_size = 129;
@@ -139,7 +157,7 @@ struct RunSpectrum {
 /// What the analysis ran on, for reports and benchmarks.
 struct SpectrumReport {
   double surface_area = 0;            ///< |M|
-  int subdivision_levels = 0;
+  int subdivision_levels = 0;         ///< kSubdivisionLevels only (0 with kBisected)
   bool subdivision_budget_limited = false;
   std::size_t sub_vertices = 0;
   std::size_t sub_faces = 0;

@@ -1,0 +1,30 @@
+#pragma once
+// Rivara's longest-edge bisection of a mesh down to a target edge length, with its faces
+// (the spectral analysis locates points in them and weights vertices by their areas; the
+// sampler's domain, refinement.h, keeps only a graph). Every face is only ever cut through
+// its longest edge, from the opposite corner, and the cut is made conforming by first
+// bisecting the neighbour across that edge until the edge is its longest too (the
+// longest-edge propagation path). The smallest angle is at least half the input's, needles
+// and slivers give way to well-shaped faces after a few cuts, and faces already shorter than
+// the target are left alone, whatever the input's tessellation (fans, strips, slivers, faces
+// varying 10^5x in area). Vertices stay on the input: each new one is a point of an edge.
+#include <cstddef>
+#include <cstdint>
+
+#include "bluedart/core/subdivision.h"
+
+namespace bluedart::core::detail {
+
+struct BisectionOptions {
+  double max_edge_length = 0;       // target: cut until no edge is longer (mesh units), > 0
+  std::size_t max_vertices = 4'000'000;  // stop cutting before exceeding this
+  double dither_amount = 0;         // each cut point moves by up to this fraction of its edge
+  std::uint64_t seed = 0;           // of the dithering
+};
+
+// The bisected mesh: `mesh` starts with the input's vertices, `parent_face` names the input
+// face of every face; `location` is left empty, `levels` 0, `budget_limited` set when the
+// vertex budget stopped the cuts above the target. Precondition: `mesh` passed check_mesh.
+SubdividedMesh bisect_longest_edges(const TriangleMesh& mesh, const BisectionOptions& options);
+
+}  // namespace bluedart::core::detail
