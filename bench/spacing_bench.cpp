@@ -1,7 +1,8 @@
 // Spacing and feature quality of the sampler on CAD-, scan-style and smooth shapes and the
 // paper's models, the paper's sampler (uniform midpoint levels, M_sub's edges alone) and ours
-// (refined domain, unfolded edges, chord test) side by side in one run, printed as one
-// Markdown table. Per mesh, sampler and mode (uniform R, or eq. 4's adaptive R):
+// (refined domain, unfolded edges, chord test; optionally with relaxation sweeps) side by
+// side in one run, printed as one Markdown table. Per mesh, sampler and mode (uniform R, or
+// eq. 4's adaptive R):
 // - N and the output count (and its error in %), the whole sample() call's wall time;
 // - in the reference metric of tests/support/reference_metric.h (red-green refinement to
 //   d_max / 8 with flat two-ring shortcuts, independent of core's graphs): rho, mean
@@ -145,12 +146,14 @@ std::vector<std::string> split(const std::string& text) {
 int usage(const char* program) {
   std::fprintf(stderr,
                "usage: %s [--data DIR] [--samples N] [--shapes a,b,...] [--seed S]\n"
-               "          [--mode uniform|adaptive|both] [--samplers paper,ours] [--no-lfe]\n"
+               "          [--mode uniform|adaptive|both] [--samplers paper,ours,relax] [--relax K]\n"
+               "          [--no-lfe]\n"
                "       %s --write-meshes DIR [--levels K] [--shapes a,b,...] [--data DIR]\n"
                "       %s --judge MESH POINTS [--label NAME] [--time-ms T] [--samples N] [--no-lfe]\n"
                "  shapes: builtin:NAME, a path, or a file under DIR/meshes (default: the CAD\n"
                "  shapes, torus, holed_box and the paper's models). Defaults: N 2000, seed 1,\n"
-               "  mode uniform, both samplers. --judge prints one row for a point set made\n"
+               "  mode uniform, samplers paper and ours (relax: ours with K farthest-point\n"
+               "  relaxation sweeps, default 4). --judge prints one row for a point set made\n"
                "  elsewhere (no classes or radii: corners count any sample on them).\n"
                "  --write-meshes writes each mesh as DIR/NAME.obj, with --levels K midpoint-\n"
                "  subdivided K times first (DIR/NAME_FACES.obj).\n",
@@ -168,6 +171,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> samplers = {"paper", "ours"};
   bool with_lfe = true;
   std::string write_dir;
+  int relax_sweeps = 4;
   int levels = 0;
   std::string judge_mesh, judge_points, label = "external";
   double time_ms = -1;
@@ -195,8 +199,10 @@ int main(int argc, char** argv) {
     } else if (arg == "--samplers" && has_value) {
       samplers = split(argv[++i]);
       for (const auto& s : samplers) {
-        if (s != "paper" && s != "ours") return usage(argv[0]);
+        if (s != "paper" && s != "ours" && s != "relax") return usage(argv[0]);
       }
+    } else if (arg == "--relax" && has_value) {
+      relax_sweeps = std::stoi(argv[++i]);
     } else if (arg == "--no-lfe") {
       with_lfe = false;
     } else if (arg == "--write-meshes" && has_value) {
@@ -281,6 +287,7 @@ int main(int argc, char** argv) {
     for (const bool adaptive : adaptive_modes) {
       for (const std::string& sampler : samplers) {
         core::SampleOptions run = sampler == "paper" ? paper_sampler(options) : options;
+        if (sampler == "relax") run.relax_sweeps = relax_sweeps;
         run.use_adaptive_radius = adaptive;
         const Clock::time_point start = Clock::now();
         auto set = core::sample(*mesh, run);
