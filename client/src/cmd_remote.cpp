@@ -36,6 +36,7 @@ constexpr const char* kSubmitHelp =
     "  --uniform            one radius everywhere\n"
     "  --plain-edges        geodesics on M_sub's edges only (see 'bluedart sample --help')\n"
     "  --unfolded-edges     the default; kept for scripts\n"
+    "  --relax K            K relaxation sweeps (see 'bluedart sample --help'; default 0)\n"
     "  --no-features        no feature classification\n"
     "  --resolution R       tessellation of builtin shapes (default 24)\n"
     "  --no-wait            print the job id and return at once\n"
@@ -221,6 +222,15 @@ int run_submit(const Args& args) {
         return kExitUsage;
       }
       resolution = static_cast<int>(*parsed);
+    } else if (arg == "--relax") {
+      auto text = value();
+      if (!text) return kExitUsage;
+      auto parsed = parse_count(arg, *text);
+      if (!parsed || *parsed > 20) {
+        if (parsed) print_error("--relax must be in [0, 20] sweeps, got " + *text);
+        return kExitUsage;
+      }
+      options.relax = static_cast<int>(*parsed);
     } else if (arg == "--exact") {
       options.exact = true;
     } else if (arg == "--uniform") {

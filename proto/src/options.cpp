@@ -87,7 +87,8 @@ std::string_view media_type(PointFormat format) {
 
 const std::vector<std::string_view>& sample_option_names() {
   static const std::vector<std::string_view> kNames = {
-      "samples", "seed", "features", "adaptive", "exact", "unfolded", "spectrum", "runs", "format"};
+      "samples", "seed", "features", "adaptive", "exact", "unfolded", "relax", "spectrum", "runs",
+      "format"};
   return kNames;
 }
 
@@ -96,6 +97,11 @@ Result<void> validate(const SampleOptions& options) {
     return make_error(error_code::kInvalidArgument,
                       "field 'samples': must be in [1, " + std::to_string(kMaxSamples) +
                           "], got " + std::to_string(options.samples));
+  }
+  if (options.relax < 0 || options.relax > kMaxRelaxSweeps) {
+    return make_error(error_code::kInvalidArgument,
+                      "field 'relax': must be in [0, " + std::to_string(kMaxRelaxSweeps) +
+                          "], got " + std::to_string(options.relax));
   }
   if (options.runs < 1 || options.runs > kMaxRuns) {
     return make_error(error_code::kInvalidArgument,
@@ -129,6 +135,10 @@ Result<SampleOptions> parse_sample_options(const QueryParams& query) {
       const auto parsed = parse_uint(name, value, 0, UINT64_MAX);
       if (!parsed) return std::unexpected(parsed.error());
       options.seed = *parsed;
+    } else if (name == "relax") {
+      const auto parsed = parse_uint(name, value, 0, kMaxRelaxSweeps);
+      if (!parsed) return std::unexpected(parsed.error());
+      options.relax = static_cast<int>(*parsed);
     } else if (name == "runs") {
       const auto parsed = parse_uint(name, value, 1, kMaxRuns);
       if (!parsed) return std::unexpected(parsed.error());
@@ -162,6 +172,7 @@ std::vector<std::pair<std::string, std::string>> to_query(const SampleOptions& o
       {"adaptive", flag(options.adaptive)},
       {"exact", flag(options.exact)},
       {"unfolded", flag(options.unfolded)},
+      {"relax", std::to_string(options.relax)},
       {"spectrum", flag(options.spectrum)},
       {"runs", std::to_string(options.runs)},
       {"format", std::string(to_string(options.format))},
@@ -182,7 +193,7 @@ nlohmann::json to_json(const SampleOptions& options) {
       {"samples", options.samples},   {"seed", options.seed},
       {"features", options.features}, {"adaptive", options.adaptive},
       {"exact", options.exact},       {"unfolded", options.unfolded},
-      {"spectrum", options.spectrum},
+      {"relax", options.relax},       {"spectrum", options.spectrum},
       {"runs", options.runs},         {"format", std::string(to_string(options.format))},
   };
 }
@@ -196,6 +207,7 @@ Result<SampleOptions> sample_options_from_json(const nlohmann::json& json, std::
   if (auto value = reader.get_bool("adaptive", false)) options.adaptive = *value;
   if (auto value = reader.get_bool("exact", false)) options.exact = *value;
   if (auto value = reader.get_bool("unfolded", false)) options.unfolded = *value;
+  if (auto value = reader.get_int("relax", false, 0, kMaxRelaxSweeps)) options.relax = static_cast<int>(*value);
   if (auto value = reader.get_bool("spectrum", false)) options.spectrum = *value;
   if (auto value = reader.get_int("runs", false, 1, kMaxRuns)) options.runs = static_cast<int>(*value);
   if (auto value = reader.get_string("format", false)) {

@@ -37,6 +37,7 @@ core::SampleOptions to_core(const proto::SampleOptions& options) {
   core_options.use_adaptive_radius = options.adaptive;
   core_options.exact_count = options.exact;
   core_options.unfolded_edges = options.unfolded;
+  core_options.relax_sweeps = options.relax;
   return core_options;
 }
 
@@ -80,6 +81,7 @@ core::io::Metadata to_metadata(const proto::SampleOptions& options,
       {"adaptive", flag(options.adaptive)},
       {"exact", flag(options.exact)},
       {"unfolded", flag(options.unfolded)},
+      {"relax", std::to_string(options.relax)},
       {"count", std::to_string(summary.count)},
       {"min_radius", std::to_string(summary.min_radius)},
       {"surface_area", std::to_string(summary.surface_area)},

@@ -23,6 +23,7 @@ TEST(SampleOptionsQuery, ReadsEveryParameter) {
                                                     {"adaptive", "0"},
                                                     {"exact", "1"},
                                                     {"unfolded", "true"},
+                                                    {"relax", "4"},
                                                     {"spectrum", "true"},
                                                     {"runs", "3"},
                                                     {"format", "drc"}}));
@@ -33,6 +34,7 @@ TEST(SampleOptionsQuery, ReadsEveryParameter) {
   EXPECT_FALSE(options->adaptive);
   EXPECT_TRUE(options->exact);
   EXPECT_TRUE(options->unfolded);
+  EXPECT_EQ(options->relax, 4);
   EXPECT_TRUE(options->spectrum);
   EXPECT_EQ(options->runs, 3);
   EXPECT_EQ(options->format, PointFormat::kDraco);
@@ -67,6 +69,8 @@ INSTANTIATE_TEST_SUITE_P(
                       BadQuery{"seed", "18446744073709551616", "non-negative integer"},
                       BadQuery{"features", "yes", "'yes'"},
                       BadQuery{"exact", "TRUE", "'TRUE'"},
+                      BadQuery{"relax", "21", "[0, 20]"},
+                      BadQuery{"relax", "-1", "non-negative integer"},
                       BadQuery{"runs", "0", "[1, 64]"},
                       BadQuery{"runs", "65", "[1, 64]"},
                       BadQuery{"format", "obj", "'obj'"},
@@ -86,6 +90,7 @@ TEST(SampleOptionsQuery, QueryRoundTripsThroughParser) {
   options.seed = 123456789012345ULL;
   options.features = false;
   options.exact = true;
+  options.relax = 3;
   options.runs = 5;
   options.format = PointFormat::kPly;
   QueryParams params;
@@ -102,6 +107,7 @@ TEST(SampleOptionsJson, RoundTrips) {
   options.seed = UINT64_MAX;
   options.adaptive = false;
   options.unfolded = true;
+  options.relax = 20;
   options.spectrum = true;
   options.format = PointFormat::kDraco;
   const auto parsed = sample_options_from_json(to_json(options));

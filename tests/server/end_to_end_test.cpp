@@ -51,6 +51,7 @@ core::Result<core::PointSet> local_points(std::string_view bytes, const proto::S
   core_options.use_adaptive_radius = options.adaptive;
   core_options.exact_count = options.exact;
   core_options.unfolded_edges = options.unfolded;
+  core_options.relax_sweeps = options.relax;
   auto sampled = core::sample(loaded->mesh, core_options);
   if (!sampled) return std::unexpected(sampled.error());
   auto encoded = core::io::write_points(sampled->points, core::io::Format::kPly);
@@ -133,6 +134,8 @@ TEST_F(EndToEndTest, BuiltinShapeAsObjMatchesLocalMode) {
   options.features = false;
   expect_identical_to_local(shape_obj("torus", 8), options);
   options.unfolded = true;
+  expect_identical_to_local(shape_obj("torus", 8), options);
+  options.relax = 2;  // the relaxation reaches the engine
   expect_identical_to_local(shape_obj("torus", 8), options);
 }
 

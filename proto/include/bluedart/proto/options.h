@@ -35,6 +35,7 @@ std::string_view media_type(PointFormat format);
 /// Hard wire ranges (a server may set lower limits, answered with 422 and the limit).
 inline constexpr std::uint64_t kMaxSamples = 10'000'000;  ///< upper bound of `samples`
 inline constexpr int kMaxRuns = 64;                       ///< upper bound of `runs`
+inline constexpr int kMaxRelaxSweeps = 20;                ///< upper bound of `relax`
 
 /// Options of one sampling job. Every field has a working default.
 struct SampleOptions {
@@ -44,6 +45,7 @@ struct SampleOptions {
   bool adaptive = true;          ///< curvature-adaptive radius (paper eq. 4); false: uniform
   bool exact = false;            ///< return exactly `samples` points
   bool unfolded = true;          ///< geodesics with unfolded edges (core unfolded_edges)
+  int relax = 0;                 ///< relaxation sweeps (core relax_sweeps). [0, kMaxRelaxSweeps]
   bool spectrum = false;         ///< also run the spectral analysis (GET .../spectrum)
   int runs = 8;                  ///< spectrum runs averaged (paper: 8). Range [1, kMaxRuns].
   PointFormat format = PointFormat::kGlb;  ///< default encoding of GET .../points
