@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <cstdint>
 #include <limits>
 #include <numbers>
@@ -132,14 +133,11 @@ struct PreparedSurface {
 // keep theirs; a vertex on an input edge is sharp when that edge is a crease; a vertex inside
 // a face is smooth. Curvatures l2, l3 are interpolated barycentrically (a smooth field).
 void assign_features(const TriangleMesh& input, const VertexFaces& vertex_faces,
-                     const SampleOptions& options, PreparedSurface& surface) {
+                     const VertexFeatures& features, const SampleOptions& options,
+                     PreparedSurface& surface) {
   const std::size_t vertex_count = surface.positions.size();
   surface.classes.assign(vertex_count, VertexClass::kSmooth);
   surface.radius_factor.assign(vertex_count, 1.0f);
-  VertexFeatures features;
-  if (options.use_features || options.use_adaptive_radius) {
-    features = classify_vertices(input, options.classification);
-  }
   // Crease test of an input edge, cached per (face, local edge) slot.
   std::vector<std::int8_t> edge_is_crease(input.faces.size() * 3, -1);
 
@@ -527,6 +525,14 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
                                 (std::numbers::pi * static_cast<double>(options.target_count)));
   report.timings.check_ms = elapsed_ms(stage_start);
 
+  // The input's vertex classes depend on the input alone: found on a second thread while
+  // the domain is built (std::async's future waits for it on every return path).
+  std::future<VertexFeatures> input_features = std::async(std::launch::async, [&] {
+    return options.use_features || options.use_adaptive_radius
+               ? classify_vertices(input, options.classification)
+               : VertexFeatures{};
+  });
+
   // Subdivide into M_sub.
   if (!progress.report(Stage::kSubdivide, 0.05)) return cancelled();
   stage_start = Clock::now();
@@ -585,7 +591,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   if (!progress.report(Stage::kClassify, 0.3)) return cancelled();
   stage_start = Clock::now();
   const VertexFaces vertex_faces(input);
-  assign_features(input, vertex_faces, options, surface);
+  assign_features(input, vertex_faces, input_features.get(), options, surface);
   build_order(options.seed, surface, report);
   report.timings.classify_ms = elapsed_ms(stage_start);
   if (options.target_count > surface.order.size()) {

@@ -13,6 +13,7 @@ bluedart_add_test(geodesic_test SOURCES geodesic_test.cpp LIBS bluedart::core)
 bluedart_add_test(spacing_reference_test SOURCES spacing_reference_test.cpp LIBS bluedart::core)
 bluedart_add_test(refinement_test SOURCES refinement_test.cpp LIBS bluedart::core)
 bluedart_add_test(relaxation_test SOURCES relaxation_test.cpp LIBS bluedart::core)
+bluedart_add_test(planar_exact_test SOURCES planar_exact_test.cpp LIBS bluedart::core)
 
 bluedart_add_test(gltf_io_test SOURCES gltf_io_test.cpp
   LIBS bluedart::core nlohmann_json::nlohmann_json)
