@@ -3,9 +3,11 @@
 // its own. Beside each run it times one full Dijkstra pass over the same M_sub, the baseline
 // the dart-throwing pass is compared with (machines here are shared and noisy: read ratios).
 //
-// usage: bluedart_bench [--data DIR] [--quick] [--models a,b,...] [--counts 1000,2000] [--legacy]
+// usage: bluedart_bench [--data DIR] [--quick] [--models a,b,...] [--counts 1000,2000]
+//                       [--legacy | --compare]
 // (--legacy: the paper's sampler, uniform midpoint levels and M_sub's edges alone, and the
-// baseline Dijkstra on that graph)
+// baseline Dijkstra on that graph; --compare: both samplers on each configuration, one after
+// the other, with the default's total time over the paper's)
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -31,7 +33,7 @@ namespace {
 using namespace bluedart::core;
 using Clock = std::chrono::steady_clock;
 
-bool legacy = false;  // --legacy
+bool legacy = false;  // the paper's sampler for the next run (--legacy, --compare)
 
 double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
@@ -196,6 +198,7 @@ int main(int argc, char** argv) {
                                      "hand.off", "mask.off", "fertility.off", "bunny.off",
                                      "armadillo.obj@500000"};
   std::vector<std::size_t> counts = {1000, 2000, 5000, 10000};
+  bool compare = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--data" && i + 1 < argc) {
@@ -207,16 +210,19 @@ int main(int argc, char** argv) {
       for (const auto& c : split(argv[++i])) counts.push_back(std::stoul(c));
     } else if (arg == "--legacy") {
       legacy = true;
+    } else if (arg == "--compare") {
+      compare = true;
     } else if (arg == "--quick") {
       models = {"fandisk.off", "armadillo.obj@500000"};
       counts = {1000, 10000};
     } else {
-      std::fprintf(stderr, "usage: %s [--data DIR] [--quick] [--models a,b@minfaces] [--counts n,m] [--legacy]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--data DIR] [--quick] [--models a,b@minfaces] [--counts n,m] [--legacy | --compare]\n", argv[0]);
       return 1;
     }
   }
-  std::printf("| model | input faces | M_sub faces | N | output | passes | read ms | check | subdiv | graph | classify | throw | sample ms | total ms | Dijkstra ms | pass/Dijkstra | peak RSS MB | B/M_sub vertex |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  const bool only_legacy = legacy;
+  std::printf("| model | sampler | input faces | M_sub faces | N | output | passes | read ms | check | subdiv | graph | classify | throw | sample ms | total ms | total / paper's | Dijkstra ms | pass/Dijkstra | peak RSS MB | B/M_sub vertex |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& spec : models) {
     const auto at = spec.find('@');
     const std::string file = spec.substr(0, at);
@@ -228,20 +234,30 @@ int main(int argc, char** argv) {
     }
     const std::string path = prepare_model(source, min_faces);
     for (const std::size_t count : counts) {
-      const Row row = run_isolated(path, count);
-      if (!row.ok) {
-        std::printf("| %s | failed at N=%zu |\n", spec.c_str(), count);
-        continue;
+      double paper_total = 0;
+      for (const bool paper : compare ? std::vector<bool>{true, false} : std::vector<bool>{only_legacy}) {
+        legacy = paper;
+        const Row row = run_isolated(path, count);
+        const char* sampler = paper ? "paper" : "default";
+        if (!row.ok) {
+          std::printf("| %s | %s | failed at N=%zu |\n", spec.c_str(), sampler, count);
+          continue;
+        }
+        const double total = row.read_ms + row.sample_ms + row.write_ms;
+        if (paper) paper_total = total;
+        const double per_pass = row.throw_ms / std::max<long>(1, row.passes);
+        std::printf("| %s | %s | %ld | %ld | %zu | %ld | %ld | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %s | %.1f | %.2f | %.0f | %.0f |\n",
+                    spec.c_str(), sampler, row.input_faces, row.sub_faces, count, row.output,
+                    row.passes, row.read_ms, row.check_ms, row.subdivide_ms, row.graph_ms,
+                    row.classify_ms, row.throw_ms, row.sample_ms, total,
+                    compare && !paper && paper_total > 0
+                        ? (std::to_string(total / paper_total).substr(0, 4) + "x").c_str()
+                        : "-",
+                    row.dijkstra_ms, per_pass / std::max(row.dijkstra_ms, 1e-3),
+                    row.peak_rss_kb / 1024.0,
+                    row.peak_rss_kb * 1024.0 / std::max<long>(1, row.sub_vertices));
+        std::fflush(stdout);
       }
-      const double per_pass = row.throw_ms / std::max<long>(1, row.passes);
-      std::printf("| %s | %ld | %ld | %zu | %ld | %ld | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.1f | %.2f | %.0f | %.0f |\n",
-                  spec.c_str(), row.input_faces, row.sub_faces, count, row.output, row.passes,
-                  row.read_ms, row.check_ms, row.subdivide_ms, row.graph_ms, row.classify_ms,
-                  row.throw_ms, row.sample_ms, row.read_ms + row.sample_ms + row.write_ms,
-                  row.dijkstra_ms, per_pass / std::max(row.dijkstra_ms, 1e-3),
-                  row.peak_rss_kb / 1024.0,
-                  row.peak_rss_kb * 1024.0 / std::max<long>(1, row.sub_vertices));
-      std::fflush(stdout);
     }
   }
   return 0;
