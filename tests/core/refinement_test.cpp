@@ -65,6 +65,32 @@ TEST(Refinement, NoEdgeLongerThanTheTargetAndVerticesOnTheInput) {
   }
 }
 
+// A budget half of what the refinement needs, whichever way it finds that out (sliver inputs
+// need several times the vertex count estimated from their area).
+TEST(Refinement, AHalfBudgetStopsItEvenlyOnAnyTessellation) {
+  for (const char* name : {"cad_cylinder", "bracket", "box12", "strip_plane"}) {
+    const TriangleMesh mesh = shape(name);
+    RefinementOptions options;
+    options.max_edge_length = 0.03;
+    const std::size_t needed = refine(mesh, options).positions.size();
+    options.max_vertices = needed / 2;
+    const RefinedDomain domain = refine(mesh, options);
+    EXPECT_TRUE(domain.budget_limited) << name;
+    EXPECT_EQ(domain.positions.size(), needed / 2) << name;
+    // Even: half the vertices give edges about sqrt(2) h everywhere, not h in one part of the
+    // mesh and the input's long edges in another.
+    double input_longest = 0;
+    for (const auto& f : mesh.faces) {
+      for (int k = 0; k < 3; ++k) {
+        input_longest = std::max(input_longest, (mesh.positions[f[k]] - mesh.positions[f[(k + 1) % 3]]).norm());
+      }
+    }
+    ASSERT_GT(input_longest, 4 * 0.03) << name;
+    EXPECT_GT(domain.max_edge_length, 0.03) << name;
+    EXPECT_LT(domain.max_edge_length, 2 * 0.03) << name;
+  }
+}
+
 TEST(Refinement, TheBudgetStopsItEvenly) {
   const TriangleMesh mesh = shape("box12");
   RefinementOptions options;
