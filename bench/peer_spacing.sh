@@ -10,8 +10,9 @@
 #    coverage and pair figures are not given.
 # 2. Speed: `bluedart sample MESH -n COUNT -o out.ply` (default mode, whole command) against
 #    `meshlabserver -i MESH -o out.xyz -s poisson.mlx` (whole command, exact count), on fandisk
-#    midpoint-subdivided twice (231,264 faces) at 10,000 samples, median of 3 runs each, and the
-#    ratio; MeshLab's load-and-save alone is timed too.
+#    midpoint-subdivided twice (231,264 faces, the same OFF file for both) at 10,000 samples,
+#    median of 3 rounds (the tools alternate in each), and the ratio; the paper's sampler and
+#    MeshLab's load-and-save alone are timed too.
 #
 # usage: bench/peer_spacing.sh [BUILD_DIR]
 #   env: SHAPES (bench names, comma-separated), SAMPLES (default 2000), SPEED_MESH (fandisk.off),
@@ -80,7 +81,15 @@ poisson_script() {  # $1 = sample count; MeshLab 2020.09's parameters, exact cou
 EOF
 }
 
-run_meshlab() {  # mesh out.xyz [script]
+# MeshLab 2020.09's OBJ reader asserts on plain v/f files: it gets the same mesh as OFF.
+obj_to_off() {  # in.obj out.off
+  awk 'FNR == NR { if ($1 == "v") nv++; else if ($1 == "f") nf++; next }
+       FNR == 1 { print "OFF"; print nv, nf, 0 }
+       $1 == "v" { print $2, $3, $4 }
+       $1 == "f" { print 3, $2 - 1, $3 - 1, $4 - 1 }' "$1" "$1" >"$2"
+}
+
+run_meshlab() {  # mesh.off out.xyz [script]
   if [[ $# -ge 3 ]]; then
     DISPLAY=$display "$meshlab" -i "$1" -o "$2" -s "$3" >"$work/meshlab.log" 2>&1
   else
@@ -112,8 +121,9 @@ if [[ -z ${SKIP_SPACING:-} ]]; then
     fi
     if [[ -n $meshlab ]]; then
       poisson_script "$samples" >"$work/poisson.mlx"
+      obj_to_off "$mesh" "$work/$name.off"
       start=$(now_ms)
-      if run_meshlab "$mesh" "$work/$name.meshlab.xyz" "$work/poisson.mlx"; then
+      if run_meshlab "$work/$name.off" "$work/$name.meshlab.xyz" "$work/poisson.mlx"; then
         judge "$mesh" "$work/$name.meshlab.xyz" meshlab "$(( $(now_ms) - start ))"
       else
         echo "| $name | meshlab | failed: $(tail -1 "$work/meshlab.log") |"
@@ -127,29 +137,43 @@ if [[ -z ${SKIP_SPEED:-} ]]; then
   speed_mesh=${SPEED_MESH:-fandisk.off}
   levels=${SPEED_LEVELS:-2}
   count=${SPEED_COUNT:-10000}
-  large=$("$bench" --write-meshes "$work/large" --levels "$levels" --shapes "$speed_mesh")
-  faces=$(grep -c '^f ' "$large")
+  large_obj=$("$bench" --write-meshes "$work/large" --levels "$levels" --shapes "$speed_mesh")
+  faces=$(grep -c '^f ' "$large_obj")
+  large=${large_obj%.obj}.off  # both tools read the same OFF file
+  obj_to_off "$large_obj" "$large"
   echo "Speed: $(basename "$large") ($faces faces, $speed_mesh subdivided $levels times), $count samples, median of $runs runs, whole commands"
   echo
-  ours=$(for _ in $(seq "$runs"); do
-    start=$(now_ms); "$cli" sample "$large" -n "$count" -o "$work/ours.ply" >/dev/null 2>&1; echo $(( $(now_ms) - start ))
-  done | median)
-  ours_count=$("$cli" sample "$large" -n "$count" -o "$work/ours.ply" 2>&1 | sed -n 's/^bluedart: \([0-9]*\) samples.*/\1/p')
-  echo "| tool | command | output | ms (median) | MeshLab / bluedart |"
+  # The tools alternate within each round, so that a change of load hits them alike.
+  poisson_script "$count" >"$work/poisson.mlx"
+  : >"$work/ours.ms"; : >"$work/paper.ms"; : >"$work/theirs.ms"; : >"$work/io.ms"
+  for _ in $(seq "$runs"); do
+    start=$(now_ms); "$cli" sample "$large" -n "$count" -o "$work/ours.ply" >"$work/ours.log" 2>&1
+    echo $(( $(now_ms) - start )) >>"$work/ours.ms"
+    start=$(now_ms)
+    "$cli" sample "$large" -n "$count" --domain levels --plain-edges --no-chord-test -o "$work/paper.ply" >/dev/null 2>&1
+    echo $(( $(now_ms) - start )) >>"$work/paper.ms"
+    if [[ -n $meshlab ]]; then
+      start=$(now_ms); run_meshlab "$large" "$work/theirs.xyz" "$work/poisson.mlx"
+      echo $(( $(now_ms) - start )) >>"$work/theirs.ms"
+      start=$(now_ms); run_meshlab "$large" "$work/copy.ply"
+      echo $(( $(now_ms) - start )) >>"$work/io.ms"
+    fi
+  done
+  ours=$(median <"$work/ours.ms")
+  paper=$(median <"$work/paper.ms")
+  ours_count=$(sed -n 's/^bluedart: \([0-9]*\) samples.*/\1/p' "$work/ours.log")
+  echo "| tool | command | output | ms (median; all runs) | MeshLab / bluedart |"
   echo "|---|---|---|---|---|"
-  echo "| bluedart | \`bluedart sample MESH -n $count -o out.ply\` | $ours_count | $ours | 1 |"
+  echo "| bluedart | \`bluedart sample MESH -n $count -o out.ply\` | $ours_count | $ours ($(paste -sd, "$work/ours.ms")) | 1 |"
+  echo "| bluedart, the paper's sampler | \`... --domain levels --plain-edges --no-chord-test\` | | $paper ($(paste -sd, "$work/paper.ms")) | |"
   if [[ -n $meshlab ]]; then
-    poisson_script "$count" >"$work/poisson.mlx"
-    theirs=$(for _ in $(seq "$runs"); do
-      start=$(now_ms); run_meshlab "$large" "$work/theirs.xyz" "$work/poisson.mlx"; echo $(( $(now_ms) - start ))
-    done | median)
-    io=$(for _ in $(seq "$runs"); do
-      start=$(now_ms); run_meshlab "$large" "$work/copy.ply"; echo $(( $(now_ms) - start ))
-    done | median)
+    theirs=$(median <"$work/theirs.ms")
+    io=$(median <"$work/io.ms")
     theirs_count=$(wc -l <"$work/theirs.xyz")
     ratio=$(awk -v a="$theirs" -v b="$ours" 'BEGIN { printf "%.1f", a / b }')
-    echo "| MeshLab 2020.09 | \`meshlabserver -i MESH -o out.xyz -s poisson.mlx\` (Poisson-disk, exact count) | $theirs_count | $theirs | **$ratio** |"
-    echo "| MeshLab 2020.09 | \`meshlabserver -i MESH -o copy.ply\` (load and save only) | | $io | |"
+    paper_ratio=$(awk -v a="$theirs" -v b="$paper" 'BEGIN { printf "%.1f", a / b }')
+    echo "| MeshLab 2020.09 | \`meshlabserver -i MESH -o out.xyz -s poisson.mlx\` (Poisson-disk, exact count) | $theirs_count | $theirs ($(paste -sd, "$work/theirs.ms")) | **$ratio** ($paper_ratio over the paper's sampler) |"
+    echo "| MeshLab 2020.09 | \`meshlabserver -i MESH -o copy.ply\` (load and save only) | | $io ($(paste -sd, "$work/io.ms")) | |"
   else
     echo "MeshLab: not installed, speed comparison skipped"
   fi
