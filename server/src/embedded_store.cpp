@@ -250,15 +250,7 @@ void EmbeddedStore::run_one(const std::shared_ptr<Job>& job) {
     return true;
   };
 
-  core::Result<JobOutput> result = core::make_error(core::ErrorCode::kInternal, "no engine");
-  try {
-    result = engine_.run(*input, job->options, sink);
-  } catch (const std::exception& error) {
-    result = core::make_error(core::ErrorCode::kInternal,
-                              std::string("job failed with an exception: ") + error.what());
-  } catch (...) {
-    result = core::make_error(core::ErrorCode::kInternal, "job failed with an unknown exception");
-  }
+  core::Result<JobOutput> result = run_guarded(engine_, *input, job->options, sink);
   input.reset();
 
   const std::string timeout_message =

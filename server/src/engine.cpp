@@ -3,6 +3,9 @@
 
 #include "bluedart/server/engine.h"
 
+#include <exception>
+#include <string>
+
 namespace bluedart::server {
 
 std::size_t JobOutput::memory_bytes() const {
@@ -13,6 +16,19 @@ std::size_t JobOutput::memory_bytes() const {
   if (spectrum_svg) bytes += spectrum_svg->size();
   for (const auto& [key, value] : metadata) bytes += key.size() + value.size();
   return bytes;
+}
+
+core::Result<JobOutput> run_guarded(const Engine& engine, const DecodedInput& input,
+                                    const proto::SampleOptions& options,
+                                    const ProgressSink& progress) {
+  try {
+    return engine.run(input, options, progress);
+  } catch (const std::exception& error) {
+    return core::make_error(core::ErrorCode::kInternal,
+                            std::string("job failed with an exception: ") + error.what());
+  } catch (...) {
+    return core::make_error(core::ErrorCode::kInternal, "job failed with an unknown exception");
+  }
 }
 
 }  // namespace bluedart::server

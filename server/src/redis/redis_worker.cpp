@@ -339,15 +339,7 @@ class Worker {
       }
       return true;
     };
-    core::Result<JobOutput> result = core::make_error(core::ErrorCode::kInternal, "no engine");
-    try {
-      result = shared_.engine.run(*input, status.options, sink);
-    } catch (const std::exception& error) {
-      result = core::make_error(core::ErrorCode::kInternal,
-                                std::string("job failed with an exception: ") + error.what());
-    } catch (...) {
-      result = core::make_error(core::ErrorCode::kInternal, "job failed with an unknown exception");
-    }
+    core::Result<JobOutput> result = run_guarded(shared_.engine, *input, status.options, sink);
     stop_keeper();
     if (abandoned || (shared_.stopping && !result)) return;  // left for another worker
 

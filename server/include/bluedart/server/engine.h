@@ -67,6 +67,12 @@ struct Engine {
       encode;
 };
 
+/// Calls engine.run, turning an exception into a kInternal error that says so: the job fails,
+/// the worker lives on. Every job store runs jobs through it.
+core::Result<JobOutput> run_guarded(const Engine& engine, const DecodedInput& input,
+                                    const proto::SampleOptions& options,
+                                    const ProgressSink& progress);
+
 /// Decodes an upload with core::io (format sniffed from the bytes). Errors: kUnsupported
 /// (unknown format, 415), kBadInput (malformed, 422), kLimitExceeded (faces, 422, naming the
 /// limit).
