@@ -592,6 +592,19 @@ Result<RefinedDomain> refine_domain(const TriangleMesh& mesh, const RefinementOp
       }
     }
   });
+  result.vertex_area.assign(t.positions.size(), 0.0f);
+  for (std::size_t f = 0; f < t.face_vertex.size(); ++f) {
+    // Heron's formula on the (intrinsic) edge lengths.
+    const auto& sides = t.face_edge[f];
+    const double a = t.edge_length[sides[0]];
+    const double b = t.edge_length[sides[1]];
+    const double c = t.edge_length[sides[2]];
+    const double s = 0.5 * (a + b + c);
+    const double area = std::sqrt(std::max(0.0, s * (s - a) * (s - b) * (s - c)));
+    for (const std::uint32_t v : t.face_vertex[f]) {
+      result.vertex_area[new_index[v]] += static_cast<float>(area / 3.0);
+    }
+  }
   result.positions.resize(t.positions.size());
   result.location.resize(t.positions.size());
   for (std::size_t v = 0; v < t.positions.size(); ++v) {

@@ -127,6 +127,7 @@ struct PreparedSurface {
   std::vector<VertexClass> classes;
   std::vector<float> radius_factor;  // R(v) / R_min
   std::vector<std::uint32_t> order;  // corners, then sharp, then smooth; each shuffled
+  std::vector<float> vertex_area;    // refined domain: area around each vertex (else empty)
 };
 
 // Class and radius factor of every M_sub vertex from the input's features: input vertices
@@ -552,6 +553,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
     surface.sub.location = std::move(refined->location);
     surface.sub.graph = std::move(refined->graph);
     surface.sub.face_count = refined->face_count;
+    surface.vertex_area = std::move(refined->vertex_area);
     plan.budget_limited = refined->budget_limited;
     report.domain_max_edge = refined->max_edge_length;
     report.domain_flips = refined->flips;
@@ -618,17 +620,30 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   double best_over_scale = 1;
   // First guess of the scale: a random packing of equal discs on a plane stops at about
   // 55% coverage; with alpha^2 = 0.42 of the area in discs at scale 1 and the graph metric's
-  // slightly smaller patches, n ~ N when scale^2 * mean(factor^2) ~ 1.5. On the refined
-  // domain, with centre distances in near-exact geodesics, the first pass at 1.5 gave 0.80-0.86 N
-  // (0.81 on most shapes, uniform or not): 1.2 centres it, and a pass within the count
-  // tolerance ends the count control at once.
-  const double packing = options.domain == DomainKind::kRefined ? 1.2 : 1.5;
-  double mean_factor_squared = 0;
-  for (const std::uint32_t v : surface.order) {
-    mean_factor_squared += surface.radius_factor[v] * surface.radius_factor[v];
+  // slightly smaller patches, n ~ N when scale^2 ~ 1.5 on the paper's domain. The count goes
+  // as the integral of R^-2 over the surface, so with eq. 4 the scale follows the mean of
+  // factor^-2 (area-weighted on the refined domain, whose vertices know their areas). On the
+  // refined domain, with centre distances in near-exact geodesics, 1.2 puts the first pass
+  // within 1-2% of N on most meshes at 5k-10k samples (fewer samples: creases, packed first,
+  // weigh more and it lands up to 5% high), so count control often ends after one pass.
+  double scale = 1;
+  if (options.domain == DomainKind::kRefined) {
+    double weight = 0;
+    double inverse_squared = 0;
+    for (const std::uint32_t v : surface.order) {
+      const double area = surface.vertex_area.empty() ? 1.0 : surface.vertex_area[v];
+      weight += area;
+      inverse_squared += area / (surface.radius_factor[v] * surface.radius_factor[v]);
+    }
+    scale = std::sqrt(1.2 * inverse_squared / std::max(weight, 1e-300)) * 0.65 / options.alpha;
+  } else {
+    double mean_factor_squared = 0;
+    for (const std::uint32_t v : surface.order) {
+      mean_factor_squared += surface.radius_factor[v] * surface.radius_factor[v];
+    }
+    mean_factor_squared /= std::max<double>(1, static_cast<double>(surface.order.size()));
+    scale = std::sqrt(1.5 / std::max(mean_factor_squared, 1e-12)) * 0.65 / options.alpha;
   }
-  mean_factor_squared /= std::max<double>(1, static_cast<double>(surface.order.size()));
-  double scale = std::sqrt(packing / std::max(mean_factor_squared, 1e-12)) * 0.65 / options.alpha;
   bool done = false;
   // Progress: the passes take [kThrowStart, throw_end), the relaxation the rest.
   const double throw_end = options.relax_sweeps > 0 ? 0.85 : 1.0;

@@ -65,6 +65,23 @@ TEST(Refinement, NoEdgeLongerThanTheTargetAndVerticesOnTheInput) {
   }
 }
 
+TEST(Refinement, VertexAreasAddUpToTheSurface) {
+  for (const char* name : {"cad_cylinder", "box12", "random_delaunay", "torus"}) {
+    const TriangleMesh mesh = shape(name);
+    RefinementOptions options;
+    options.max_edge_length = 0.05;
+    const RefinedDomain domain = refine(mesh, options);
+    ASSERT_EQ(domain.vertex_area.size(), domain.positions.size()) << name;
+    double total = 0;
+    for (const float area : domain.vertex_area) {
+      EXPECT_GE(area, 0.0f) << name;
+      total += area;
+    }
+    // Splits cut input faces and intrinsic flips keep area: the total is the input's.
+    EXPECT_NEAR(total, surface_area(mesh), 1e-4 * surface_area(mesh)) << name;
+  }
+}
+
 // A budget half of what the refinement needs, whichever way it finds that out (sliver inputs
 // need several times the vertex count estimated from their area).
 TEST(Refinement, AHalfBudgetStopsItEvenlyOnAnyTessellation) {

@@ -50,6 +50,7 @@ struct RefinedDomain {
   std::vector<Eigen::Vector3d> positions;
   std::vector<SurfaceLocation> location;   ///< input face and barycentrics of each vertex
   SurfaceGraph graph;
+  std::vector<float> vertex_area;          ///< a third of the area of the faces around each vertex
   std::size_t face_count = 0;
   std::size_t splits = 0;                  ///< edges bisected
   std::size_t flips = 0;                   ///< intrinsic Delaunay flips
