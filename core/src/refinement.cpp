@@ -200,6 +200,20 @@ class Triangulation {
     }
   }
 
+  // Room for about `vertices` vertices (two faces and three edges each), so that the splits
+  // do not copy the arrays as they grow. Untouched capacity costs address space, not memory.
+  void reserve(std::size_t vertices) {
+    positions.reserve(vertices);
+    location.reserve(vertices);
+    face_vertex.reserve(2 * vertices);
+    face_edge.reserve(2 * vertices);
+    face_parent.reserve(2 * vertices);
+    edge_vertex.reserve(3 * vertices);
+    edge_face.reserve(3 * vertices);
+    edge_length.reserve(3 * vertices);
+    non_manifold_.reserve(3 * vertices);
+  }
+
   // The longest edge of the faces of e (e itself on a tie).
   std::uint32_t longest_edge_around(std::uint32_t e, std::vector<std::uint32_t>& scratch) const {
     std::uint32_t longest = e;
@@ -447,6 +461,8 @@ Result<RefinedDomain> refine_domain(const TriangleMesh& mesh, const RefinementOp
   // ends, then the edges that split made, so consecutive splits are neighbours on the
   // surface and in memory (the flips, the graph and the dart thrower walk neighbourhoods).
   bool fits = expected_vertices < 0.7 * static_cast<double>(options.max_vertices);
+  t.reserve(static_cast<std::size_t>(
+      std::min(2.0 * expected_vertices, static_cast<double>(options.max_vertices))));
   if (fits) {
     std::vector<std::uint32_t> stack;
     for (std::uint32_t e = static_cast<std::uint32_t>(t.edge_length.size()); e-- > 0;) {
