@@ -17,7 +17,6 @@ add_library(bluedart_core
   src/sampler.cpp
   src/shapes.cpp
   src/spectrum.cpp
-  src/longest_edge_bisection.cpp
   src/io/spectrum_svg.cpp
   src/subdivision.cpp
   src/refinement.cpp

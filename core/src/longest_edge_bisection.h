@@ -1,13 +1,15 @@
 #pragma once
-// Rivara's longest-edge bisection of a mesh down to a target edge length, with its faces
-// (the spectral analysis locates points in them and weights vertices by their areas; the
-// sampler's domain, refinement.h, keeps only a graph). Every face is only ever cut through
-// its longest edge, from the opposite corner, and the cut is made conforming by first
-// bisecting the neighbour across that edge until the edge is its longest too (the
-// longest-edge propagation path). The smallest angle is at least half the input's, needles
-// and slivers give way to well-shaped faces after a few cuts, and faces already shorter than
-// the target are left alone, whatever the input's tessellation (fans, strips, slivers, faces
-// varying 10^5x in area). Vertices stay on the input: each new one is a point of an edge.
+// Rivara's longest-edge bisection of a mesh down to a target edge length, with its faces,
+// for the spectral analysis (which locates points in them and weights vertices by their
+// areas). It is the first phase of the sampler's refinement (refinement.h; implemented in
+// refinement.cpp, one triangulation for both), stopped before the flips: every face is only
+// ever cut through its longest edge, from the opposite corner, after the neighbour across
+// that edge has been bisected until the edge is its longest too (the longest-edge
+// propagation path). The smallest angle is at least half the input's; needles and slivers
+// give way to well-shaped faces after a few cuts, and faces already shorter than the target
+// are left alone, whatever the input's tessellation. Vertices stay on the input: each new one
+// is a point of an edge. When the budget would bind, the cuts go longest first over the whole
+// mesh, so that where they stop the mesh is even.
 #include <cstddef>
 #include <cstdint>
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <random>
 #include <string>
@@ -10,6 +11,7 @@
 #include <utility>
 
 #include "graph_assembly.h"
+#include "longest_edge_bisection.h"
 #include "surface_location.h"
 
 namespace bluedart::core {
@@ -410,6 +412,170 @@ std::vector<std::uint32_t> spatial_order(const std::vector<Eigen::Vector3d>& pos
   return new_index;
 }
 
+// Phase 1 of the refinement, and the analysis grid's whole refinement: bisects every edge of
+// t longer than h, always the longest edge of its faces (longest-edge bisection, which keeps
+// the smallest angles bounded away from zero), within max_vertices. `report` (optional) gets
+// the fraction done; false stops it (returns false).
+bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, double h,
+                       std::size_t max_vertices, double dither_amount, std::uint64_t seed,
+                       const std::function<bool(double)>& report, std::size_t& splits,
+                       bool& budget_limited) {
+  splits = 0;
+  budget_limited = false;
+  const double area = surface_area(mesh);
+  // About 2 |M| / (sqrt(3)/4 (0.75 h)^2) / 2 vertices once every edge is below h.
+  const double expected_vertices =
+      std::max(1.0, static_cast<double>(mesh.positions.size()) +
+                        area / (std::sqrt(3.0) / 4.0 * 0.5625 * h * h) / 2.0);
+  const std::uint64_t dither_seed = seed ^ 0x7f4a7c159e3779b9ULL;
+  std::mt19937_64 random(dither_seed);
+  std::vector<std::uint32_t> touched;
+  std::vector<std::uint32_t> scratch;
+  auto split = [&](std::uint32_t e) {  // false: cancelled
+    const double shift = dither_amount > 0 ? dither_shift(random, dither_amount) : 0;
+    t.split(e, 0.5 + shift, mesh, touched, scratch);
+    ++splits;
+    return splits % 8192 != 0 ||
+           !report || report(static_cast<double>(t.positions.size()) / expected_vertices);
+  };
+  // Depth first when the budget should hold: each edge's longest-edge path is split where it
+  // ends, then the edges that split made, so consecutive splits are neighbours on the
+  // surface and in memory (the flips, the graph and the dart thrower walk neighbourhoods).
+  bool fits = expected_vertices < 0.7 * static_cast<double>(max_vertices);
+  t.reserve(static_cast<std::size_t>(
+      std::min(2.0 * expected_vertices, static_cast<double>(max_vertices))));
+  if (fits) {
+    std::vector<std::uint32_t> stack;
+    for (std::uint32_t e = static_cast<std::uint32_t>(t.edge_length.size()); e-- > 0;) {
+      if (t.edge_length[e] > h) stack.push_back(e);
+    }
+    while (!stack.empty()) {
+      const std::uint32_t e = stack.back();
+      if (!(t.edge_length[e] > h)) {
+        stack.pop_back();
+        continue;
+      }
+      const std::uint32_t longest = t.longest_edge_around(e, scratch);
+      if (longest != e) {  // split the longer edge first; e is looked at again after
+        stack.push_back(longest);
+        continue;
+      }
+      stack.pop_back();
+      // Each split adds one vertex; a non-manifold edge adds no more.
+      if (t.positions.size() + 1 > max_vertices) {
+        fits = false;
+        break;
+      }
+      if (!split(e)) return false;
+      for (const std::uint32_t edge : touched) {
+        if (t.edge_length[edge] > h) stack.push_back(edge);
+      }
+    }
+  }
+  if (!fits) {
+    // The budget binds: start again, longest edge first over the whole mesh (to within 9%),
+    // so that where it stops every edge left is at most 1.09 times the last length split.
+    t = Triangulation(mesh);
+    splits = 0;
+    random.seed(dither_seed);
+    LengthBuckets queue(h);
+    for (std::uint32_t e = 0; e < t.edge_length.size(); ++e) queue.push(t.edge_length[e], e);
+    for (std::uint32_t e = queue.pop(t.edge_length); e != kNone; e = queue.pop(t.edge_length)) {
+      if (t.positions.size() + 1 > max_vertices) {
+        budget_limited = true;
+        break;
+      }
+      if (!split(e)) return false;
+      for (const std::uint32_t edge : touched) queue.push(t.edge_length[edge], edge);
+    }
+  }
+  return true;
+}
+
+// Phase 2 of the refinement: Lawson flips towards Delaunay. An interior edge whose opposite
+// angles sum past pi is replaced by the other diagonal of its two triangles laid flat (always
+// possible for such an edge); the four sides are then looked at again. Terminates (each flip
+// lowers the Dirichlet energy); the cap only guards against rounding loops. With
+// `within_input_faces` only edges between two faces of one input face flip (planar pairs: the
+// faces stay flat triangles of the input, as the analysis grid needs); otherwise every
+// interior edge may, intrinsically. Each edge's unfolded diagonal is recorded in `diagonal`
+// when the flips last look at it; `queued` ends 1 for an edge they never finished with.
+// `report` (optional) gets the fraction done; false stops it (returns false).
+bool flip_to_delaunay(Triangulation& t, bool within_input_faces,
+                      const std::function<bool(double)>& report, std::vector<char>& queued,
+                      std::vector<Diagonal>& diagonal, std::size_t& flips) {
+  flips = 0;
+  {
+    const std::size_t edge_count = t.edge_length.size();
+    std::fill(queued.begin(), queued.end(), 0);
+    std::vector<std::uint32_t> stack;
+    for (std::uint32_t e = 0; e < edge_count; ++e) {
+      if (t.is_interior_manifold(e)) {
+        stack.push_back(e);
+        queued[e] = 1;
+      }
+    }
+    const std::size_t flip_cap = 50 * edge_count + 1000;
+    std::size_t visits = 0;
+    while (!stack.empty() && flips < flip_cap) {
+      const std::uint32_t e = stack.back();
+      stack.pop_back();
+      queued[e] = 0;
+      if (++visits % 65536 == 0 && report &&
+          !report(std::min(1.0, static_cast<double>(visits) / (2.0 * edge_count)))) {
+        return false;
+      }
+      diagonal[e] = Diagonal{};
+      if (!t.is_interior_manifold(e)) continue;
+      if (within_input_faces && t.face_parent[t.edge_face[e][0]] != t.face_parent[t.edge_face[e][1]]) {
+        continue;
+      }
+      const UnfoldedQuad quad = unfold(t, e);
+      if (!quad.valid) continue;
+      const double at = crossing(quad);
+      const bool convex = at > 1e-9 && at < 1 - 1e-9;
+      // Locally Delaunay: the opposite angles sum to at most pi, cot(c) + cot(d) >= 0.
+      if (apex_cotangent(quad.c, quad.length_ab) + apex_cotangent(quad.d, quad.length_ab) >= -1e-9) {
+        if (convex) diagonal[e] = {quad.c_vertex, quad.d_vertex, static_cast<float>((quad.c - quad.d).norm())};
+        continue;
+      }
+      if (!convex) continue;  // rounding: not a convex quad after all
+      const std::uint32_t f = t.edge_face[e][0];
+      const std::uint32_t g = t.edge_face[e][1];
+      const std::uint32_t a = t.edge_vertex[e][0];
+      const std::uint32_t b = t.edge_vertex[e][1];
+      const std::uint32_t c = quad.c_vertex;  // apex in f
+      const std::uint32_t d = quad.d_vertex;  // apex in g
+      // f runs x -> y along the edge, (x, y, c); g is (y, x, d) when the winding agrees.
+      const int k = t.slot_of(f, e);
+      const std::uint32_t x = t.face_vertex[f][k];
+      const std::uint32_t y = t.face_vertex[f][(k + 1) % 3];
+      const std::uint32_t edge_xc = t.edge_in(f, x, c);
+      const std::uint32_t edge_yc = t.edge_in(f, y, c);
+      const std::uint32_t edge_xd = t.edge_in(g, x, d);
+      const std::uint32_t edge_yd = t.edge_in(g, y, d);
+      // f becomes (x, d, c), g becomes (d, y, c): the winding is kept; the new edge is dc.
+      t.face_vertex[f] = {x, d, c};
+      t.face_edge[f] = {edge_xd, e, edge_xc};
+      t.face_vertex[g] = {d, y, c};
+      t.face_edge[g] = {edge_yd, edge_yc, e};
+      t.replace_face(edge_xd, g, f);
+      t.replace_face(edge_yc, f, g);
+      t.edge_vertex[e] = {std::min(c, d), std::max(c, d)};
+      t.edge_length[e] = (quad.c - quad.d).norm();
+      diagonal[e] = {a, b, static_cast<float>(quad.length_ab)};  // the edge it replaced
+      ++flips;
+      for (const std::uint32_t side : {edge_xc, edge_yc, edge_xd, edge_yd}) {
+        if (!queued[side]) {
+          queued[side] = 1;
+          stack.push_back(side);
+        }
+      }
+    }
+    }
+  return true;
+}
+
 std::unexpected<Error> cancelled() {
   return make_error(ErrorCode::kCancelled, "refinement cancelled by the caller");
 }
@@ -437,149 +603,26 @@ Result<RefinedDomain> refine_domain(const TriangleMesh& mesh, const RefinementOp
   };
   Triangulation t(mesh);
   RefinedDomain result;
-
-  // Phase 1: bisect every edge longer than h, always the longest edge of its faces
-  // (longest-edge bisection, which keeps the smallest angles bounded away from zero).
-  const double h = options.max_edge_length;
-  const double area = surface_area(mesh);
-  // About 2 |M| / (sqrt(3)/4 (0.75 h)^2) / 2 vertices once every edge is below h.
-  const double expected_vertices =
-      std::max(1.0, static_cast<double>(mesh.positions.size()) +
-                        area / (std::sqrt(3.0) / 4.0 * 0.5625 * h * h) / 2.0);
-  const std::uint64_t dither_seed = options.seed ^ 0x7f4a7c159e3779b9ULL;
-  std::mt19937_64 random(dither_seed);
-  std::vector<std::uint32_t> touched;
-  std::vector<std::uint32_t> scratch;
-  auto split = [&](std::uint32_t e) {  // false: cancelled
-    const double shift = options.dither_amount > 0 ? dither_shift(random, options.dither_amount) : 0;
-    t.split(e, 0.5 + shift, mesh, touched, scratch);
-    ++result.splits;
-    return result.splits % 8192 != 0 ||
-           report(0.8 * static_cast<double>(t.positions.size()) / expected_vertices);
-  };
-  // Depth first when the budget should hold: each edge's longest-edge path is split where it
-  // ends, then the edges that split made, so consecutive splits are neighbours on the
-  // surface and in memory (the flips, the graph and the dart thrower walk neighbourhoods).
-  bool fits = expected_vertices < 0.7 * static_cast<double>(options.max_vertices);
-  t.reserve(static_cast<std::size_t>(
-      std::min(2.0 * expected_vertices, static_cast<double>(options.max_vertices))));
-  if (fits) {
-    std::vector<std::uint32_t> stack;
-    for (std::uint32_t e = static_cast<std::uint32_t>(t.edge_length.size()); e-- > 0;) {
-      if (t.edge_length[e] > h) stack.push_back(e);
-    }
-    while (!stack.empty()) {
-      const std::uint32_t e = stack.back();
-      if (!(t.edge_length[e] > h)) {
-        stack.pop_back();
-        continue;
-      }
-      const std::uint32_t longest = t.longest_edge_around(e, scratch);
-      if (longest != e) {  // split the longer edge first; e is looked at again after
-        stack.push_back(longest);
-        continue;
-      }
-      stack.pop_back();
-      // Each split adds one vertex; a non-manifold edge adds no more.
-      if (t.positions.size() + 1 > options.max_vertices) {
-        fits = false;
-        break;
-      }
-      if (!split(e)) return cancelled();
-      for (const std::uint32_t edge : touched) {
-        if (t.edge_length[edge] > h) stack.push_back(edge);
-      }
-    }
-  }
-  if (!fits) {
-    // The budget binds: start again, longest edge first over the whole mesh (to within 9%),
-    // so that where it stops every edge left is at most 1.09 times the last length split.
-    t = Triangulation(mesh);
-    result.splits = 0;
-    random.seed(dither_seed);
-    LengthBuckets queue(h);
-    for (std::uint32_t e = 0; e < t.edge_length.size(); ++e) queue.push(t.edge_length[e], e);
-    for (std::uint32_t e = queue.pop(t.edge_length); e != kNone; e = queue.pop(t.edge_length)) {
-      if (t.positions.size() + 1 > options.max_vertices) {
-        result.budget_limited = true;
-        break;
-      }
-      if (!split(e)) return cancelled();
-      for (const std::uint32_t edge : touched) queue.push(t.edge_length[edge], edge);
-    }
-  }
+  // Phase 1 takes the first 80% of the progress.
+  const bool finished = bisect_long_edges(
+      t, mesh, options.max_edge_length, options.max_vertices, options.dither_amount,
+      options.seed, [&](double fraction) { return report(0.8 * fraction); }, result.splits,
+      result.budget_limited);
+  if (!finished) return cancelled();
   result.max_edge_length = 0;
   for (const double length : t.edge_length) result.max_edge_length = std::max(result.max_edge_length, length);
   if (!report(0.8)) return cancelled();
 
-  // Phase 2: intrinsic Delaunay flips. An interior edge whose opposite angles sum past pi is
-  // replaced by the other diagonal of its two triangles laid flat (always possible for such an
-  // edge); the queue then revisits the four sides. Terminates (each flip lowers the Dirichlet
-  // energy); the cap only guards against rounding loops.
-  // Each edge's unfolded diagonal is recorded when the flips last look at it (a later change
-  // to its two triangles queues it again), so the graph below need not unfold it once more.
+  // Phase 2: intrinsic Delaunay flips. Each edge's unfolded diagonal is recorded when the
+  // flips last look at it (a later change to its two triangles queues it again), so the graph
+  // below need not unfold it once more.
   const std::size_t edge_count = t.edge_length.size();
   std::vector<char> queued(edge_count, 1);  // diagonal not known yet
   std::vector<Diagonal> diagonal(edge_count);
-  if (options.delaunay_flips) {
-    std::fill(queued.begin(), queued.end(), 0);
-    std::vector<std::uint32_t> stack;
-    for (std::uint32_t e = 0; e < edge_count; ++e) {
-      if (t.is_interior_manifold(e)) {
-        stack.push_back(e);
-        queued[e] = 1;
-      }
-    }
-    const std::size_t flip_cap = 50 * edge_count + 1000;
-    std::size_t visits = 0;
-    while (!stack.empty() && result.flips < flip_cap) {
-      const std::uint32_t e = stack.back();
-      stack.pop_back();
-      queued[e] = 0;
-      if (++visits % 65536 == 0 && !report(0.8 + 0.15 * std::min(1.0, static_cast<double>(visits) /
-                                                                         (2.0 * edge_count)))) {
-        return cancelled();
-      }
-      diagonal[e] = Diagonal{};
-      if (!t.is_interior_manifold(e)) continue;
-      const UnfoldedQuad quad = unfold(t, e);
-      if (!quad.valid) continue;
-      const double at = crossing(quad);
-      const bool convex = at > 1e-9 && at < 1 - 1e-9;
-      // Locally Delaunay: the opposite angles sum to at most pi, cot(c) + cot(d) >= 0.
-      if (apex_cotangent(quad.c, quad.length_ab) + apex_cotangent(quad.d, quad.length_ab) >= -1e-9) {
-        if (convex) diagonal[e] = {quad.c_vertex, quad.d_vertex, static_cast<float>((quad.c - quad.d).norm())};
-        continue;
-      }
-      if (!convex) continue;  // rounding: not a convex quad after all
-      const std::uint32_t f = t.edge_face[e][0];
-      const std::uint32_t g = t.edge_face[e][1];
-      const std::uint32_t a = t.edge_vertex[e][0];
-      const std::uint32_t b = t.edge_vertex[e][1];
-      const std::uint32_t c = quad.c_vertex;
-      const std::uint32_t d = quad.d_vertex;
-      const std::uint32_t edge_ac = t.edge_in(f, a, c);
-      const std::uint32_t edge_bc = t.edge_in(f, b, c);
-      const std::uint32_t edge_ad = t.edge_in(g, a, d);
-      const std::uint32_t edge_bd = t.edge_in(g, b, d);
-      // f becomes (c, a, d), g becomes (d, b, c); the new edge is cd.
-      t.face_vertex[f] = {c, a, d};
-      t.face_edge[f] = {edge_ac, edge_ad, e};
-      t.face_vertex[g] = {d, b, c};
-      t.face_edge[g] = {edge_bd, edge_bc, e};
-      t.replace_face(edge_ad, g, f);
-      t.replace_face(edge_bc, f, g);
-      t.edge_vertex[e] = {std::min(c, d), std::max(c, d)};
-      t.edge_length[e] = (quad.c - quad.d).norm();
-      diagonal[e] = {a, b, static_cast<float>(quad.length_ab)};  // the edge it replaced
-      ++result.flips;
-      for (const std::uint32_t side : {edge_ac, edge_bc, edge_ad, edge_bd}) {
-        if (!queued[side]) {
-          queued[side] = 1;
-          stack.push_back(side);
-        }
-      }
-    }
+  if (options.delaunay_flips &&
+      !flip_to_delaunay(t, false, [&](double fraction) { return report(0.8 + 0.15 * fraction); },
+                        queued, diagonal, result.flips)) {
+    return cancelled();
   }
   if (!report(0.95)) return cancelled();
 
@@ -632,4 +675,24 @@ Result<RefinedDomain> refine_domain(const TriangleMesh& mesh, const RefinementOp
   return result;
 }
 
+namespace detail {
+
+SubdividedMesh bisect_longest_edges(const TriangleMesh& mesh, const BisectionOptions& options) {
+  Triangulation t(mesh);
+  SubdividedMesh out;
+  std::size_t splits = 0;
+  bisect_long_edges(t, mesh, options.max_edge_length,
+                    std::clamp<std::size_t>(options.max_vertices, 3, (std::size_t{1} << 31) - 1),
+                    options.dither_amount, options.seed, {}, splits, out.budget_limited);
+  std::vector<char> queued(t.edge_length.size(), 1);
+  std::vector<Diagonal> diagonal(t.edge_length.size());
+  std::size_t flips = 0;
+  flip_to_delaunay(t, true, {}, queued, diagonal, flips);
+  out.mesh.positions = std::move(t.positions);
+  out.mesh.faces = std::move(t.face_vertex);
+  out.parent_face = std::move(t.face_parent);
+  return out;
+}
+
+}  // namespace detail
 }  // namespace bluedart::core
