@@ -12,6 +12,7 @@
 
 #include "graph_assembly.h"
 #include "longest_edge_bisection.h"
+#include "morton_order.h"
 #include "surface_location.h"
 
 namespace bluedart::core {
@@ -372,46 +373,6 @@ double apex_cotangent(const Eigen::Vector2d& p, double length_ab) {
   return to_a.dot(to_b) / std::max(cross, 1e-300);
 }
 
-// A renumbering of points along a Morton curve of their positions (old index -> new), by a
-// counting sort on the curve's leading bits: neighbours on the surface get nearby indices,
-// which keeps the dart thrower's searches in cache.
-std::vector<std::uint32_t> spatial_order(const std::vector<Eigen::Vector3d>& positions) {
-  const std::size_t n = positions.size();
-  std::vector<std::uint32_t> new_index(n);
-  if (n == 0) return new_index;
-  Eigen::Vector3d low = positions.front();
-  Eigen::Vector3d high = positions.front();
-  for (const auto& p : positions) {
-    low = low.cwiseMin(p);
-    high = high.cwiseMax(p);
-  }
-  const Eigen::Vector3d extent = (high - low).cwiseMax(Eigen::Vector3d::Constant(1e-300));
-  auto spread = [](std::uint64_t x) {  // 21 bits to every third bit of 63
-    x &= 0x1fffff;
-    x = (x | x << 32) & 0x1f00000000ffffULL;
-    x = (x | x << 16) & 0x1f0000ff0000ffULL;
-    x = (x | x << 8) & 0x100f00f00f00f00fULL;
-    x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
-    x = (x | x << 2) & 0x1249249249249249ULL;
-    return x;
-  };
-  const int bits = std::clamp(static_cast<int>(std::ceil(std::log2(static_cast<double>(n) + 1))), 3, 24);
-  std::vector<std::uint32_t> cell(n);
-  std::vector<std::uint32_t> start((std::size_t{1} << bits) + 1, 0);
-  for (std::size_t v = 0; v < n; ++v) {
-    const Eigen::Vector3d unit =
-        ((positions[v] - low).cwiseQuotient(extent) * 2097151.0).cwiseMax(0.0).cwiseMin(2097151.0);
-    const std::uint64_t code = spread(static_cast<std::uint64_t>(unit.x())) |
-                               spread(static_cast<std::uint64_t>(unit.y())) << 1 |
-                               spread(static_cast<std::uint64_t>(unit.z())) << 2;
-    cell[v] = static_cast<std::uint32_t>(code >> (63 - bits));
-    ++start[cell[v] + 1];
-  }
-  for (std::size_t c = 0; c + 1 < start.size(); ++c) start[c + 1] += start[c];
-  for (std::size_t v = 0; v < n; ++v) new_index[v] = start[cell[v]]++;
-  return new_index;
-}
-
 // Phase 1 of the refinement, and the analysis grid's whole refinement: bisects every edge of
 // t longer than h, always the longest edge of its faces (longest-edge bisection, which keeps
 // the smallest angles bounded away from zero), within max_vertices. `report` (optional) gets
@@ -498,12 +459,16 @@ bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, double h,
 // lowers the Dirichlet energy); the cap only guards against rounding loops. With
 // `within_input_faces` only edges between two faces of one input face flip (planar pairs: the
 // faces stay flat triangles of the input, as the analysis grid needs); otherwise every
-// interior edge may, intrinsically. Each edge's unfolded diagonal is recorded in `diagonal`
-// when the flips last look at it; `queued` ends 1 for an edge they never finished with.
+// interior edge may, intrinsically. With `diagonal`, each edge's unfolded diagonal is recorded
+// there when the flips last look at it, and `queued` ends 1 for an edge they never finished
+// with (its diagonal not known).
 // `report` (optional) gets the fraction done; false stops it (returns false).
 bool flip_to_delaunay(Triangulation& t, bool within_input_faces,
                       const std::function<bool(double)>& report, std::vector<char>& queued,
-                      std::vector<Diagonal>& diagonal, std::size_t& flips) {
+                      std::vector<Diagonal>* diagonal, std::size_t& flips) {
+  auto record = [&](std::uint32_t e, const Diagonal& value) {
+    if (diagonal) (*diagonal)[e] = value;
+  };
   flips = 0;
   {
     const std::size_t edge_count = t.edge_length.size();
@@ -525,7 +490,7 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces,
           !report(std::min(1.0, static_cast<double>(visits) / (2.0 * edge_count)))) {
         return false;
       }
-      diagonal[e] = Diagonal{};
+      record(e, Diagonal{});
       if (!t.is_interior_manifold(e)) continue;
       if (within_input_faces && t.face_parent[t.edge_face[e][0]] != t.face_parent[t.edge_face[e][1]]) {
         continue;
@@ -536,7 +501,7 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces,
       const bool convex = at > 1e-9 && at < 1 - 1e-9;
       // Locally Delaunay: the opposite angles sum to at most pi, cot(c) + cot(d) >= 0.
       if (apex_cotangent(quad.c, quad.length_ab) + apex_cotangent(quad.d, quad.length_ab) >= -1e-9) {
-        if (convex) diagonal[e] = {quad.c_vertex, quad.d_vertex, static_cast<float>((quad.c - quad.d).norm())};
+        if (convex) record(e, {quad.c_vertex, quad.d_vertex, static_cast<float>((quad.c - quad.d).norm())});
         continue;
       }
       if (!convex) continue;  // rounding: not a convex quad after all
@@ -563,7 +528,7 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces,
       t.replace_face(edge_yc, f, g);
       t.edge_vertex[e] = {std::min(c, d), std::max(c, d)};
       t.edge_length[e] = (quad.c - quad.d).norm();
-      diagonal[e] = {a, b, static_cast<float>(quad.length_ab)};  // the edge it replaced
+      record(e, {a, b, static_cast<float>(quad.length_ab)});  // the edge it replaced
       ++flips;
       for (const std::uint32_t side : {edge_xc, edge_yc, edge_xd, edge_yd}) {
         if (!queued[side]) {
@@ -621,7 +586,7 @@ Result<RefinedDomain> refine_domain(const TriangleMesh& mesh, const RefinementOp
   std::vector<Diagonal> diagonal(edge_count);
   if (options.delaunay_flips &&
       !flip_to_delaunay(t, false, [&](double fraction) { return report(0.8 + 0.15 * fraction); },
-                        queued, diagonal, result.flips)) {
+                        queued, &diagonal, result.flips)) {
     return cancelled();
   }
   if (!report(0.95)) return cancelled();
@@ -641,7 +606,7 @@ Result<RefinedDomain> refine_domain(const TriangleMesh& mesh, const RefinementOp
     }
   }
   std::vector<char>().swap(queued);
-  const std::vector<std::uint32_t> new_index = spatial_order(t.positions);
+  const std::vector<std::uint32_t> new_index = detail::morton_order(t.positions);
   result.graph = detail::graph_from_edges(t.positions.size(), [&](const auto& emit) {
     for (std::uint32_t e = 0; e < edge_count; ++e) {
       emit(new_index[t.edge_vertex[e][0]], new_index[t.edge_vertex[e][1]],
@@ -685,9 +650,8 @@ SubdividedMesh bisect_longest_edges(const TriangleMesh& mesh, const BisectionOpt
                     std::clamp<std::size_t>(options.max_vertices, 3, (std::size_t{1} << 31) - 1),
                     options.dither_amount, options.seed, {}, splits, out.budget_limited);
   std::vector<char> queued(t.edge_length.size(), 1);
-  std::vector<Diagonal> diagonal(t.edge_length.size());
   std::size_t flips = 0;
-  flip_to_delaunay(t, true, {}, queued, diagonal, flips);
+  flip_to_delaunay(t, true, {}, queued, nullptr, flips);
   out.mesh.positions = std::move(t.positions);
   out.mesh.faces = std::move(t.face_vertex);
   out.parent_face = std::move(t.face_parent);

@@ -18,6 +18,7 @@
 
 #include "bluedart/core/geodesic.h"
 #include "longest_edge_bisection.h"
+#include "morton_order.h"
 #include "unfolded_graph.h"
 
 namespace bluedart::core {
@@ -402,31 +403,9 @@ double mean_edge_length(const TriangleMesh& mesh) {
 void reorder_vertices(SubdividedMesh& sub) {
   TriangleMesh& mesh = sub.mesh;
   const std::size_t count = mesh.positions.size();
-  const BoundingBox box = bounding_box(mesh);
-  const Vector3d extent = (box.max - box.min).cwiseMax(Vector3d::Constant(1e-300));
-  auto spread = [](std::uint64_t x) {  // 21 bits -> every third bit
-    x &= 0x1fffff;
-    x = (x | x << 32) & 0x1f00000000ffffULL;
-    x = (x | x << 16) & 0x1f0000ff0000ffULL;
-    x = (x | x << 8) & 0x100f00f00f00f00fULL;
-    x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
-    x = (x | x << 2) & 0x1249249249249249ULL;
-    return x;
-  };
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(count);
-  for (std::uint32_t v = 0; v < count; ++v) {
-    const Vector3d t = (mesh.positions[v] - box.min).cwiseQuotient(extent) * 2097151.0;
-    keys[v] = {spread(std::uint64_t(t[0])) | spread(std::uint64_t(t[1])) << 1 |
-                   spread(std::uint64_t(t[2])) << 2,
-               v};
-  }
-  std::sort(keys.begin(), keys.end());
-  std::vector<std::uint32_t> new_index(count);
+  const std::vector<std::uint32_t> new_index = detail::morton_order(mesh.positions);
   std::vector<Vector3d> positions(count);
-  for (std::uint32_t k = 0; k < count; ++k) {
-    new_index[keys[k].second] = k;
-    positions[k] = mesh.positions[keys[k].second];
-  }
+  for (std::uint32_t v = 0; v < count; ++v) positions[new_index[v]] = mesh.positions[v];
   mesh.positions = std::move(positions);
   for (auto& face : mesh.faces) {
     for (VertexIndex& v : face) v = new_index[v];
