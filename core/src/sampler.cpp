@@ -426,6 +426,64 @@ double next_scale(const std::vector<std::pair<double, std::size_t>>& history, do
 
 }  // namespace
 
+// First guess of the radius scale, so that count control often ends after one pass.
+//
+// A random packing of equal discs on a plane stops at about 55% coverage; with alpha^2 = 0.42
+// of the area in discs at scale 1, n ~ N when scale^2 ~ 1.5 on the paper's domain, and with
+// eq. 4 the count goes as the integral of R^-2 over the surface.
+//
+// On the refined domain, whose vertices know their areas, the count is modelled as
+//   n(scale) = a sum_v area(v) / R(v)^2 + b sum_crease length(v) (1 / R(v) - 1 / R_side(v)),
+// R(v) = min_radius scale factor(v). The second term counts the crease samples that a
+// crease's own radius adds beyond what the surface beside it (radius R_side) would hold:
+// crease samples are thrown first, along a line, and with eq. 4 their radius is often a third
+// of the flat surface's next to them (uniform mode: the term is zero). Fitted over the paper's
+// models, the CAD shapes and their dense (4x subdivided) versions at 1k-10k samples in both
+// modes, it puts the counts of dense inputs in adaptive mode within 1% where the area term
+// alone left them 1.5-4% high.
+double first_scale(const PreparedSurface& surface, const SampleOptions& options,
+                   double min_radius) {
+  const double target = static_cast<double>(options.target_count);
+  if (options.domain != DomainKind::kRefined || surface.vertex_area.empty()) {
+    double mean_factor_squared = 0;
+    for (const std::uint32_t v : surface.order) {
+      mean_factor_squared += surface.radius_factor[v] * surface.radius_factor[v];
+    }
+    mean_factor_squared /= std::max<double>(1, static_cast<double>(surface.order.size()));
+    return std::sqrt(1.5 / std::max(mean_factor_squared, 1e-12)) * 0.65 / options.alpha;
+  }
+  constexpr double kArea = 0.1615;
+  constexpr double kCrease = 0.249;
+  const SurfaceGraph& graph = surface.sub.graph;
+  double area_term = 0;    // sum of area / R^2 at scale 1
+  double crease_term = 0;  // sum of length (1/R - 1/R_side) at scale 1
+  for (const std::uint32_t v : surface.order) {
+    const double radius = min_radius * surface.radius_factor[v];
+    area_term += surface.vertex_area[v] / (radius * radius);
+    if (surface.classes[v] != VertexClass::kSharp) continue;
+    double length = 0;  // half the crease edges at v
+    double side_factors = 0;
+    int side_count = 0;
+    for (std::uint32_t e = graph.offsets[v]; e < graph.offsets[v + 1]; ++e) {
+      const std::uint32_t w = graph.neighbors[e];
+      if (surface.classes[w] == VertexClass::kSmooth) {
+        side_factors += surface.radius_factor[w];
+        ++side_count;
+      } else {
+        length += 0.5 * graph.lengths[e];
+      }
+    }
+    if (side_count == 0) continue;
+    crease_term += length * (1.0 / radius - side_count / (min_radius * side_factors));
+  }
+  // a A x^2 + b C x = N for x = 1 / scale.
+  const double qa = kArea * area_term;
+  const double qb = kCrease * crease_term;
+  const double discriminant = qb * qb + 4 * qa * target;
+  if (!(qa > 0) || !(discriminant > 0)) return 1.0;
+  return 2 * qa / (-qb + std::sqrt(discriminant));
+}
+
 RefinementOptions refinement_for(const SampleOptions& options, double surface_area) {
   const SubdivisionOptions& sub = options.subdivision;
   const double min_radius =
@@ -618,32 +676,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   double chosen_scale = 1;
   std::optional<std::vector<std::uint32_t>> best_over;  // fewest samples with n >= N
   double best_over_scale = 1;
-  // First guess of the scale: a random packing of equal discs on a plane stops at about
-  // 55% coverage; with alpha^2 = 0.42 of the area in discs at scale 1 and the graph metric's
-  // slightly smaller patches, n ~ N when scale^2 ~ 1.5 on the paper's domain. The count goes
-  // as the integral of R^-2 over the surface, so with eq. 4 the scale follows the mean of
-  // factor^-2 (area-weighted on the refined domain, whose vertices know their areas). On the
-  // refined domain, with centre distances in near-exact geodesics, 1.2 puts the first pass
-  // within 1-2% of N on most meshes at 5k-10k samples (fewer samples: creases, packed first,
-  // weigh more and it lands up to 5% high), so count control often ends after one pass.
-  double scale = 1;
-  if (options.domain == DomainKind::kRefined) {
-    double weight = 0;
-    double inverse_squared = 0;
-    for (const std::uint32_t v : surface.order) {
-      const double area = surface.vertex_area.empty() ? 1.0 : surface.vertex_area[v];
-      weight += area;
-      inverse_squared += area / (surface.radius_factor[v] * surface.radius_factor[v]);
-    }
-    scale = std::sqrt(1.2 * inverse_squared / std::max(weight, 1e-300)) * 0.65 / options.alpha;
-  } else {
-    double mean_factor_squared = 0;
-    for (const std::uint32_t v : surface.order) {
-      mean_factor_squared += surface.radius_factor[v] * surface.radius_factor[v];
-    }
-    mean_factor_squared /= std::max<double>(1, static_cast<double>(surface.order.size()));
-    scale = std::sqrt(1.5 / std::max(mean_factor_squared, 1e-12)) * 0.65 / options.alpha;
-  }
+  double scale = first_scale(surface, options, report.min_radius);
   bool done = false;
   // Progress: the passes take [kThrowStart, throw_end), the relaxation the rest.
   const double throw_end = options.relax_sweeps > 0 ? 0.85 : 1.0;
