@@ -45,9 +45,13 @@ constexpr const char* kSampleHelp =
     "  --unfolded-edges     the default; kept for scripts\n"
     "  --no-chord-test      accept by graph distance alone (default: a kept sample nearer\n"
     "                       than R(s) + R(c) in a straight line also rejects a candidate)\n"
+    "  --no-fill            do not fill the gaps between M_sub's vertices (default, refined\n"
+    "                       domain: after each pass, points inside faces whose chords clear\n"
+    "                       every disk become samples; denser packing, higher rho)\n"
     "  --relax K            K farthest-point relaxation sweeps after dart throwing (default\n"
     "                       0; range [0, 20]): samples move within half their radius, along\n"
-    "                       their class, away from their nearest disks; lifts rho\n"
+    "                       their class, away from their nearest disks; lifts rho; turns\n"
+    "                       the gap fill off\n"
     "  --max-vertices V     vertex budget of M_sub (default 6000000)\n"
     "  --edges-per-radius F no M_sub edge longer than R_min / F ('levels': until R_min\n"
     "                       spans F mean edges); default 1.5; 0: the area rule only\n"
@@ -179,6 +183,8 @@ std::optional<int> parse(const Args& args, SampleCommand& command) {
       command.options.unfolded_edges = true;
     } else if (arg == "--plain-edges") {
       command.options.unfolded_edges = false;
+    } else if (arg == "--no-fill") {
+      command.options.fill_gaps = false;
     } else if (arg == "--no-chord-test") {
       command.options.chord_test = false;
     } else if (arg == "--domain") {

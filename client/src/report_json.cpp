@@ -15,6 +15,7 @@ nlohmann::json report_to_json(const core::SampleReport& report) {
       {"maximal_count", report.maximal_count},
       {"truncated", report.truncated},
       {"relax_moves", report.relax_moves},
+      {"gap_fills", report.gap_fills},
       {"passes", report.passes},
       {"surface_area", report.surface_area},
       {"min_radius", report.min_radius},

@@ -36,7 +36,7 @@ class Triangulation {
   std::vector<SurfaceLocation> location;
   std::vector<std::array<std::uint32_t, 3>> face_vertex;
   std::vector<std::array<std::uint32_t, 3>> face_edge;
-  std::vector<FaceIndex> face_parent;  // input face holding the face (before flips)
+  std::vector<FaceIndex> face_parent;  // input face holding the face; kNone once a flip lays it across an input edge
   std::vector<std::array<std::uint32_t, 2>> edge_vertex;
   std::vector<std::array<std::uint32_t, 2>> edge_face;
   std::vector<double> edge_length;
@@ -528,6 +528,11 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces,
       t.replace_face(edge_yc, f, g);
       t.edge_vertex[e] = {std::min(c, d), std::max(c, d)};
       t.edge_length[e] = (quad.c - quad.d).norm();
+      if (t.face_parent[f] != t.face_parent[g]) {
+        // The new faces lie across an input edge: no one input face holds them.
+        t.face_parent[f] = kNone;
+        t.face_parent[g] = kNone;
+      }
       record(e, {a, b, static_cast<float>(quad.length_ab)});  // the edge it replaced
       ++flips;
       for (const std::uint32_t side : {edge_xc, edge_yc, edge_xd, edge_yd}) {
@@ -636,6 +641,17 @@ Result<RefinedDomain> refine_domain(const TriangleMesh& mesh, const RefinementOp
     result.location[new_index[v]] = t.location[v];
   }
   result.face_count = t.face_vertex.size();
+  std::size_t planar = 0;
+  for (const std::uint32_t parent : t.face_parent) planar += parent != kNone;
+  result.planar_faces.reserve(planar);
+  result.planar_face_input.reserve(planar);
+  for (std::size_t f = 0; f < t.face_vertex.size(); ++f) {
+    if (t.face_parent[f] == kNone) continue;
+    const auto& corners = t.face_vertex[f];
+    result.planar_faces.push_back(
+        {new_index[corners[0]], new_index[corners[1]], new_index[corners[2]]});
+    result.planar_face_input.push_back(t.face_parent[f]);
+  }
   if (!report(1.0)) return cancelled();
   return result;
 }

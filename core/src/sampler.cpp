@@ -1,6 +1,7 @@
 #include "bluedart/core/sampler.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <future>
@@ -17,6 +18,7 @@
 #include "bluedart/core/geodesic.h"
 #include "bluedart/core/refinement.h"
 #include "relaxation.h"
+#include "surface_location.h"
 
 namespace bluedart::core {
 
@@ -128,6 +130,24 @@ struct PreparedSurface {
   std::vector<float> radius_factor;  // R(v) / R_min
   std::vector<std::uint32_t> order;  // corners, then sharp, then smooth; each shuffled
   std::vector<float> vertex_area;    // refined domain: area around each vertex (else empty)
+  // Refined domain: the faces inside one input face, and that face (for the gap fill).
+  std::vector<std::array<std::uint32_t, 3>> planar_faces;
+  std::vector<FaceIndex> planar_face_input;
+};
+
+// A sample placed between M_sub's vertices by the gap fill: smooth, inside an input face.
+struct FillPoint {
+  Eigen::Vector3d position;
+  SurfaceLocation location;
+  float radius_factor = 1.0f;
+};
+
+// One pass's samples in acceptance order: M_sub vertices, then gap fills, which appear as
+// vertex_count + their index in `fills`.
+struct ThrowResult {
+  std::vector<std::uint32_t> samples;
+  std::vector<FillPoint> fills;
+  std::size_t size() const { return samples.size(); }
 };
 
 // Class and radius factor of every M_sub vertex from the input's features: input vertices
@@ -226,30 +246,50 @@ void build_order(std::uint64_t seed, PreparedSurface& surface, SampleReport& rep
 // a coarse M_sub is a large part of R and shows as pairs far closer than the rest.
 class DartThrower {
  public:
-  DartThrower(const PreparedSurface& surface, bool chord_test)
+  // `input` and fill_seed are used by the gap fill (fill_gaps, refined domain only).
+  DartThrower(const PreparedSurface& surface, bool chord_test, const TriangleMesh& input,
+              bool fill_gaps, std::uint64_t fill_seed)
       : surface_(surface),
+        input_(input),
         clearance_(surface.sub.graph.vertex_count()),
         owner_(chord_test ? surface.sub.graph.vertex_count() : 0),
         chord_test_(chord_test),
+        fill_gaps_(fill_gaps && !surface.planar_faces.empty()),
+        fill_seed_(fill_seed),
         search_(surface.sub.graph) {
     for (const float factor : surface.radius_factor) max_factor_ = std::max(max_factor_, factor);
+    if (fill_gaps_) {
+      face_reach_.resize(surface.planar_faces.size());
+      for (std::size_t f = 0; f < surface.planar_faces.size(); ++f) {
+        const auto& corners = surface.planar_faces[f];
+        double longest = 0;
+        for (int k = 0; k < 3; ++k) {
+          longest = std::max(longest, (surface.positions[corners[k]] -
+                                       surface.positions[corners[(k + 1) % 3]]).squaredNorm());
+        }
+        face_reach_[f] = static_cast<float>(std::sqrt(longest));
+      }
+    }
   }
 
   // Accepted vertices in acceptance order, or nullopt when cancelled.
-  std::optional<std::vector<std::uint32_t>> run(double radius_unit, ProgressReporter& progress,
-                                                double fraction_from, double fraction_to,
-                                                int pass) {
+  std::optional<ThrowResult> run(double radius_unit, ProgressReporter& progress,
+                                 double fraction_from, double fraction_to, int pass) {
     std::fill(clearance_.begin(), clearance_.end(), std::numeric_limits<float>::infinity());
     const float max_radius = static_cast<float>(radius_unit * max_factor_);
-    std::vector<std::uint32_t> accepted;
+    ThrowResult result;
+    std::vector<std::uint32_t>& accepted = result.samples;
     cells_.clear();
     cell_size_ = 2.0 * max_radius;
     const std::size_t candidate_count = surface_.order.size();
     constexpr std::size_t kReportEvery = 16384;
+    // The gap fill takes the last tenth of the pass's progress.
+    const double vertices_to =
+        fill_gaps_ ? fraction_from + 0.9 * (fraction_to - fraction_from) : fraction_to;
     for (std::size_t i = 0; i < candidate_count; ++i) {
       if (i % kReportEvery == 0 &&
           !progress.report(Stage::kThrow,
-                           fraction_from + (fraction_to - fraction_from) *
+                           fraction_from + (vertices_to - fraction_from) *
                                                static_cast<double>(i) / candidate_count,
                            pass)) {
         return std::nullopt;
@@ -261,13 +301,156 @@ class DartThrower {
       if (!(clearance_[candidate] > radius)) continue;
       if (chord_test_ && too_close_by_chord(candidate, radius, radius_unit)) continue;
       lower_clearance(candidate, radius, max_radius);
-      if (chord_test_) cells_[cell_of(surface_.positions[candidate])].push_back(candidate);
+      if (chord_test_ || fill_gaps_) cells_[cell_of(surface_.positions[candidate])].push_back(candidate);
       accepted.push_back(candidate);
     }
-    return accepted;
+    if (fill_gaps_ && !fill(radius_unit, result, progress, vertices_to, fraction_to, pass)) {
+      return std::nullopt;
+    }
+    return result;
   }
 
  private:
+  const Eigen::Vector3d& position_of(std::uint32_t sample, const ThrowResult& result) const {
+    const std::uint32_t vertex_count = surface_.sub.graph.vertex_count();
+    return sample < vertex_count ? surface_.positions[sample]
+                                 : result.fills[sample - vertex_count].position;
+  }
+  float factor_of(std::uint32_t sample, const ThrowResult& result) const {
+    const std::uint32_t vertex_count = surface_.sub.graph.vertex_count();
+    return sample < vertex_count ? surface_.radius_factor[sample]
+                                 : result.fills[sample - vertex_count].radius_factor;
+  }
+
+  // Smallest of |s - p| - R(s) - radius over the kept samples s in the 27 cells around p
+  // (every sample whose disk can reach a disk of that radius at p).
+  float chord_margin(const Eigen::Vector3d& p, float radius, double radius_unit,
+                     const ThrowResult& result) const {
+    const auto cx = static_cast<std::int64_t>(std::floor(p.x() / cell_size_));
+    const auto cy = static_cast<std::int64_t>(std::floor(p.y() / cell_size_));
+    const auto cz = static_cast<std::int64_t>(std::floor(p.z() / cell_size_));
+    float margin = std::numeric_limits<float>::infinity();
+    for (std::int64_t dx = -1; dx <= 1; ++dx) {
+      for (std::int64_t dy = -1; dy <= 1; ++dy) {
+        for (std::int64_t dz = -1; dz <= 1; ++dz) {
+          const auto it = cells_.find(cell_key(cx + dx, cy + dy, cz + dz));
+          if (it == cells_.end()) continue;
+          for (const std::uint32_t s : it->second) {
+            const float reach = static_cast<float>(radius_unit * factor_of(s, result)) + radius;
+            margin = std::min(margin,
+                              static_cast<float>((position_of(s, result) - p).norm()) - reach);
+          }
+        }
+      }
+    }
+    return margin;
+  }
+
+  // The gap fill (SampleOptions::fill_gaps), after every vertex has been tried. The clearance
+  // grows by at most the distance moved, so a point of face f can be free only when some
+  // corner's clearance plus f's longest side reaches the radius: the faces that pass this
+  // test, in random order, each try the centroid and six random points, and the one farthest
+  // from the kept disks in a straight line is kept when its chord to every kept sample s is
+  // at least R(s) + R(p). Only faces with a smooth corner take part; the point's radius factor
+  // is the mean of their smooth corners'.
+  bool fill(double radius_unit, ThrowResult& result, ProgressReporter& progress, double from,
+            double to, int pass) {
+    const std::uint32_t vertex_count = surface_.sub.graph.vertex_count();
+    const auto& faces = surface_.planar_faces;
+    fill_faces_.clear();
+    for (std::uint32_t f = 0; f < faces.size(); ++f) {
+      float clearance = std::numeric_limits<float>::infinity();
+      float radius = std::numeric_limits<float>::infinity();
+      bool smooth = false;
+      for (const std::uint32_t v : faces[f]) {
+        clearance = std::min(clearance, clearance_[v]);
+        radius = std::min(radius, static_cast<float>(radius_unit * surface_.radius_factor[v]));
+        smooth = smooth || surface_.classes[v] == VertexClass::kSmooth;
+      }
+      if (smooth && clearance + face_reach_[f] >= radius) fill_faces_.push_back(f);
+    }
+    std::mt19937_64 random(fill_seed_);
+    for (std::size_t i = fill_faces_.size(); i > 1; --i) {
+      std::swap(fill_faces_[i - 1], fill_faces_[random() % i]);
+    }
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    constexpr std::size_t kReportEvery = 4096;
+    for (std::size_t i = 0; i < fill_faces_.size(); ++i) {
+      if (i % kReportEvery == 0 &&
+          !progress.report(Stage::kThrow,
+                           from + (to - from) * static_cast<double>(i) / fill_faces_.size(),
+                           pass)) {
+        return false;
+      }
+      const std::uint32_t f = fill_faces_[i];
+      const auto& corners = faces[f];
+      float factor_sum = 0;
+      int smooth_corners = 0;
+      for (const std::uint32_t v : corners) {
+        if (surface_.classes[v] != VertexClass::kSmooth) continue;
+        factor_sum += surface_.radius_factor[v];
+        ++smooth_corners;
+      }
+      const float factor = factor_sum / static_cast<float>(smooth_corners);
+      const float radius = static_cast<float>(radius_unit * factor);
+      const std::array<const Eigen::Vector3d*, 3> corner = {
+          &surface_.positions[corners[0]], &surface_.positions[corners[1]],
+          &surface_.positions[corners[2]]};
+      // Trial points with their bound min_v (clearance(v) + |p - v|) - R(p), an upper bound
+      // of the point's own clearance less its radius: only those at or above 0 can be free.
+      std::array<std::pair<float, Eigen::Vector3d>, kFillTrials> trials;
+      std::size_t trial_count = 0;
+      for (int trial = 0; trial < kFillTrials; ++trial) {
+        Eigen::Vector3d weights(1.0 / 3, 1.0 / 3, 1.0 / 3);
+        if (trial > 0) {  // uniform on the triangle
+          const double r1 = std::sqrt(unit(random));
+          const double r2 = unit(random);
+          weights = {1 - r1, r1 * (1 - r2), r1 * r2};
+        }
+        const Eigen::Vector3d p =
+            weights[0] * *corner[0] + weights[1] * *corner[1] + weights[2] * *corner[2];
+        float bound = std::numeric_limits<float>::infinity();
+        for (int k = 0; k < 3; ++k) {
+          bound = std::min(bound, clearance_[corners[k]] +
+                                      static_cast<float>((p - *corner[k]).norm()));
+        }
+        if (bound >= radius) trials[trial_count++] = {bound, weights};
+      }
+      // The most promising first; the first whose chords clear every kept disk is kept.
+      for (std::size_t t = 1; t < trial_count; ++t) {  // insertion sort, largest bound first
+        for (std::size_t u = t; u > 0 && trials[u].first > trials[u - 1].first; --u) {
+          std::swap(trials[u], trials[u - 1]);
+        }
+      }
+      const Eigen::Vector3d* chosen_weights = nullptr;
+      for (std::size_t t = 0; t < trial_count && !chosen_weights; ++t) {
+        const Eigen::Vector3d& w = trials[t].second;
+        const Eigen::Vector3d p = w[0] * *corner[0] + w[1] * *corner[1] + w[2] * *corner[2];
+        if (chord_margin(p, radius, radius_unit, result) >= 0) chosen_weights = &w;
+      }
+      if (!chosen_weights) continue;
+      const Eigen::Vector3d best_weights = *chosen_weights;
+      FillPoint point;
+      point.position = best_weights[0] * *corner[0] + best_weights[1] * *corner[1] +
+                       best_weights[2] * *corner[2];
+      point.radius_factor = factor;
+      point.location.face = surface_.planar_face_input[f];
+      point.location.barycentric = Eigen::Vector3f::Zero();
+      for (int k = 0; k < 3; ++k) {
+        point.location.barycentric +=
+            static_cast<float>(best_weights[k]) *
+            detail::coordinates_in(input_, surface_.sub.location[corners[k]], point.location.face);
+      }
+      const auto id = static_cast<std::uint32_t>(vertex_count + result.fills.size());
+      cells_[cell_of(point.position)].push_back(id);
+      result.fills.push_back(point);
+      result.samples.push_back(id);
+    }
+    return true;
+  }
+
+  static constexpr int kFillTrials = 7;  // the centroid and six random points per face
+
   struct HeapEntry {
     float distance;
     std::uint32_t vertex;
@@ -374,11 +557,16 @@ class DartThrower {
   }
 
   const PreparedSurface& surface_;
+  const TriangleMesh& input_;
   std::vector<float> clearance_;  // graph distance to the nearest accepted disk (< 0: inside)
   std::vector<std::uint32_t> owner_;  // with the chord test: the sample that set clearance_
   std::vector<HeapEntry> heap_;
   float max_factor_ = 1.0f;
   bool chord_test_ = true;
+  bool fill_gaps_ = false;
+  std::uint64_t fill_seed_ = 0;
+  std::vector<float> face_reach_;           // longest side of each planar face (gap fill)
+  std::vector<std::uint32_t> fill_faces_;   // faces the gap fill tries, in random order
   DijkstraSearch search_;
   double cell_size_ = 1.0;
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;  // kept samples by cell
@@ -439,10 +627,10 @@ double next_scale(const std::vector<std::pair<double, std::size_t>>& history, do
 // crease samples are thrown first, along a line, and with eq. 4 their radius is often a third
 // of the flat surface's next to them (uniform mode: the term is zero). Fitted over the paper's
 // models, the CAD shapes and their dense (4x subdivided) versions at 1k-10k samples in both
-// modes, it puts the counts of dense inputs in adaptive mode within 1% where the area term
-// alone left them 1.5-4% high.
+// modes (a and b with and without the gap fill), it predicts a pass's count with an rms
+// error of 1.5% (the area term alone: 1.9%, and dense inputs in adaptive mode 1.5-4% high).
 double first_scale(const PreparedSurface& surface, const SampleOptions& options,
-                   double min_radius) {
+                   double min_radius, bool gap_fill) {
   const double target = static_cast<double>(options.target_count);
   if (options.domain != DomainKind::kRefined || surface.vertex_area.empty()) {
     double mean_factor_squared = 0;
@@ -452,8 +640,9 @@ double first_scale(const PreparedSurface& surface, const SampleOptions& options,
     mean_factor_squared /= std::max<double>(1, static_cast<double>(surface.order.size()));
     return std::sqrt(1.5 / std::max(mean_factor_squared, 1e-12)) * 0.65 / options.alpha;
   }
-  constexpr double kArea = 0.1615;
-  constexpr double kCrease = 0.249;
+  // The gap fill adds 1.5-9% (mean 4.6%) to a pass's count.
+  const double area_weight = gap_fill ? 0.1696 : 0.1615;
+  const double crease_weight = gap_fill ? 0.2676 : 0.249;
   const SurfaceGraph& graph = surface.sub.graph;
   double area_term = 0;    // sum of area / R^2 at scale 1
   double crease_term = 0;  // sum of length (1/R - 1/R_side) at scale 1
@@ -477,8 +666,8 @@ double first_scale(const PreparedSurface& surface, const SampleOptions& options,
     crease_term += length * (1.0 / radius - side_count / (min_radius * side_factors));
   }
   // a A x^2 + b C x = N for x = 1 / scale.
-  const double qa = kArea * area_term;
-  const double qb = kCrease * crease_term;
+  const double qa = area_weight * area_term;
+  const double qb = crease_weight * crease_term;
   const double discriminant = qb * qb + 4 * qa * target;
   if (!(qa > 0) || !(discriminant > 0)) return 1.0;
   return 2 * qa / (-qb + std::sqrt(discriminant));
@@ -612,6 +801,8 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
     surface.sub.graph = std::move(refined->graph);
     surface.sub.face_count = refined->face_count;
     surface.vertex_area = std::move(refined->vertex_area);
+    surface.planar_faces = std::move(refined->planar_faces);
+    surface.planar_face_input = std::move(refined->planar_face_input);
     plan.budget_limited = refined->budget_limited;
     report.domain_max_edge = refined->max_edge_length;
     report.domain_flips = refined->flips;
@@ -664,7 +855,9 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
 
   // Dart throwing with count control: scale the radius field until the count fits.
   stage_start = Clock::now();
-  DartThrower thrower(surface, options.chord_test);
+  const bool gap_fill = options.fill_gaps && options.relax_sweeps == 0 &&
+                        !surface.planar_faces.empty();
+  DartThrower thrower(surface, options.chord_test, input, gap_fill, options.seed);
   const double target = static_cast<double>(options.target_count);
   // Accepted count window. Exact mode accepts a maximal set of N..N+allowed samples and then
   // keeps its first N in throw order.
@@ -672,11 +865,11 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
       options.exact_count ? 1 : 0,
       static_cast<std::size_t>(std::floor(options.count_tolerance * target)));
   std::vector<std::pair<double, std::size_t>> history;
-  std::vector<std::uint32_t> chosen;
+  ThrowResult chosen;
   double chosen_scale = 1;
-  std::optional<std::vector<std::uint32_t>> best_over;  // fewest samples with n >= N
+  std::optional<ThrowResult> best_over;  // fewest samples with n >= N
   double best_over_scale = 1;
-  double scale = first_scale(surface, options, report.min_radius);
+  double scale = first_scale(surface, options, report.min_radius, gap_fill);
   bool done = false;
   // Progress: the passes take [kThrowStart, throw_end), the relaxation the rest.
   const double throw_end = options.relax_sweeps > 0 ? 0.85 : 1.0;
@@ -748,7 +941,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   report.maximal_count = chosen.size();
   if (chosen.size() > options.target_count &&
       (options.exact_count || chosen.size() - options.target_count > allowed)) {
-    chosen.resize(options.target_count);  // drop the last-thrown samples: spacing is kept
+    chosen.samples.resize(options.target_count);  // drop the last-thrown: spacing is kept
     report.truncated = true;
   }
   report.radius_scale = chosen_scale;
@@ -756,7 +949,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
     const detail::RelaxationDomain domain{surface.sub.graph, surface.positions, surface.classes,
                                           surface.radius_factor, report.min_radius * chosen_scale};
     const bool finished = detail::relax_samples(
-        domain, chosen, options.relax_sweeps,
+        domain, chosen.samples, options.relax_sweeps,
         [&](double fraction) {
           return progress.report(Stage::kThrow, throw_end + (1 - throw_end) * fraction);
         },
@@ -768,7 +961,20 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   // The samples: positions on M_sub, normals from the input faces around them.
   PointSet& points = result.points;
   points.positions.reserve(chosen.size());
-  for (const std::uint32_t v : chosen) {
+  const auto vertex_count = static_cast<std::uint32_t>(surface.positions.size());
+  for (const std::uint32_t v : chosen.samples) {
+    if (v >= vertex_count) {  // a gap fill: smooth, inside one input face
+      const FillPoint& fill = chosen.fills[v - vertex_count];
+      points.positions.push_back(fill.position);
+      points.normals.push_back(blended_normal(input, {fill.location.face}));
+      points.classes.push_back(VertexClass::kSmooth);
+      points.radii.push_back(
+          static_cast<float>(report.min_radius * chosen_scale * fill.radius_factor));
+      points.source_faces.push_back(checked->input_face[fill.location.face]);
+      ++report.count_per_class[static_cast<int>(VertexClass::kSmooth)];
+      ++report.gap_fills;
+      continue;
+    }
     const SurfaceLocation& location = surface.sub.location[v];
     const auto& face = input.faces[location.face];
     std::vector<FaceIndex> around;

@@ -1,7 +1,8 @@
 // The sampler judged with exact geodesics on its planar CAD- and scan-style shapes: on the unit
 // square, whatever its tessellation (long zigzag strips, random Delaunay with face areas
 // varying 10^3-10^5x), the geodesic is the straight line. So rho, coverage and the no-overlap
-// guarantee are checked here with no approximation at all, with and without the relaxation.
+// guarantee are checked here with no approximation at all: without and with the gap fill
+// between M_sub's vertices, and with the relaxation.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -94,22 +95,64 @@ Exact exact_figures(const PointSet& points) {
 
 class PlanarExact : public ::testing::TestWithParam<const char*> {};
 
+// Whether (x, y) lies in the triangle `face` of the planar mesh (within rounding).
+bool in_face(const TriangleMesh& mesh, FaceIndex face, const Eigen::Vector3d& p) {
+  const auto& f = mesh.faces[face];
+  const Eigen::Vector3d& a = mesh.positions[f[0]];
+  const Eigen::Vector3d& b = mesh.positions[f[1]];
+  const Eigen::Vector3d& c = mesh.positions[f[2]];
+  auto cross = [](const Eigen::Vector3d& u, const Eigen::Vector3d& v, const Eigen::Vector3d& w) {
+    return (v.x() - u.x()) * (w.y() - u.y()) - (v.y() - u.y()) * (w.x() - u.x());
+  };
+  const double area = cross(a, b, c);
+  const double tolerance = 1e-9 * std::abs(area) + 1e-15;
+  const double s0 = cross(b, c, p) * area;
+  const double s1 = cross(c, a, p) * area;
+  const double s2 = cross(a, b, p) * area;
+  return s0 >= -tolerance && s1 >= -tolerance && s2 >= -tolerance;
+}
+
 TEST_P(PlanarExact, BlueNoiseInExactGeodesics) {
   const TriangleMesh mesh = *make_shape(GetParam(), 24);
-  for (const int sweeps : {0, 3}) {
+  struct Config {
+    bool fill;
+    int sweeps;
+  };
+  Exact without_fill;
+  for (const Config config : {Config{false, 0}, Config{true, 0}, Config{true, 3}}) {
     SampleOptions options;
     options.target_count = 2500;
     options.use_adaptive_radius = false;
-    options.relax_sweeps = sweeps;
+    options.fill_gaps = config.fill;
+    options.relax_sweeps = config.sweeps;
     auto set = sample(mesh, options);
     ASSERT_TRUE(set.has_value()) << set.error().message;
     EXPECT_LE(std::abs(static_cast<double>(set->points.size()) - 2500.0), 25.0);
     const Exact figures = exact_figures(set->points);
-    std::printf("%-16s N=%zu relax %d: rho %.3f coverage %.3f worst pair %.4f (exact)\n", GetParam(),
-                set->points.size(), sweeps, figures.rho, figures.coverage, figures.worst_pair);
+    std::printf("%-16s N=%zu fill %d relax %d: rho %.3f coverage %.3f worst pair %.4f, %zu gap fills (exact)\n",
+                GetParam(), set->points.size(), config.fill, config.sweeps, figures.rho,
+                figures.coverage, figures.worst_pair, set->report.gap_fills);
     EXPECT_GE(figures.worst_pair, 1.0 - 1e-5) << "two disks overlap";
-    EXPECT_GE(figures.rho, sweeps > 0 ? 0.75 : 0.70);
     EXPECT_LE(figures.coverage, 1.3);
+    for (std::size_t i = 0; i < set->points.size(); ++i) {
+      ASSERT_TRUE(in_face(mesh, set->points.source_faces[i], set->points.positions[i]))
+          << "sample " << i << " is not in its source face " << set->points.source_faces[i];
+    }
+    if (!config.fill) {
+      EXPECT_EQ(set->report.gap_fills, 0u);
+      EXPECT_GE(figures.rho, 0.70);
+      without_fill = figures;
+    } else if (config.sweeps == 0) {
+      // The fill packs more samples at a radius, so the radius at N grows: the tightest pair
+      // is farther apart and the largest hole smaller than without it.
+      EXPECT_GT(set->report.gap_fills, 0u);
+      EXPECT_GE(figures.rho, 0.75);
+      EXPECT_GT(figures.rho, without_fill.rho + 0.005);
+      EXPECT_LT(figures.coverage, without_fill.coverage);
+    } else {
+      EXPECT_EQ(set->report.gap_fills, 0u) << "relaxation turns the fill off";
+      EXPECT_GE(figures.rho, 0.75);
+    }
   }
 }
 

@@ -49,6 +49,7 @@ SampleSet run(const TriangleMesh& mesh, SampleOptions options) {
 }
 
 TEST(Sampler, SamplesLieOnTheInputSurface) {
+  std::size_t gap_fills = 0;  // samples between M_sub's vertices, checked here too
   for (const char* name : {"cube", "torus", "holed_box", "cylinder"}) {
     const TriangleMesh mesh = shape(name, 8);
     SampleOptions options;
@@ -65,7 +66,9 @@ TEST(Sampler, SamplesLieOnTheInputSurface) {
                 1e-9 * scale);
       EXPECT_NEAR(set.points.normals[i].norm(), 1.0, 1e-9);
     }
+    gap_fills += set.report.gap_fills;
   }
+  EXPECT_GT(gap_fills, 0u);
 }
 
 TEST(Sampler, SourceFacesIndexTheCallersMesh) {

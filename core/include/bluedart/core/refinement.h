@@ -8,6 +8,7 @@
 /// face, with its location. Flipped edges are straight paths over the faces they cross, so
 /// graph distances remain lengths of real surface paths.
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -54,6 +55,11 @@ struct RefinedDomain {
   std::size_t face_count = 0;
   std::size_t splits = 0;                  ///< edges bisected
   std::size_t flips = 0;                   ///< intrinsic Delaunay flips
+  /// Faces that lie inside one input face (flat: points between their corners are on the
+  /// surface), with that input face; the faces that intrinsic flips laid across an input
+  /// edge are left out. Vertex indices are this domain's.
+  std::vector<std::array<std::uint32_t, 3>> planar_faces;
+  std::vector<FaceIndex> planar_face_input;
   double max_edge_length = 0;              ///< longest edge before the flips (h reached)
   bool budget_limited = false;             ///< the vertex budget stopped the splits above h
 };

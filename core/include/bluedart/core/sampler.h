@@ -85,6 +85,14 @@ struct SampleOptions {
   /// the graph. Lifts rho (README, "Spacing"); costs about one throwing pass per sweep.
   /// 0: none. Range [0, 20].
   int relax_sweeps = 0;
+  /// kRefined: after the candidates of each pass, fill the gaps between vertices. A maximal
+  /// set over M_sub's vertices leaves gaps where no vertex is free but a point between them
+  /// is; each face that could hold such a point gets a few trial points, and one whose chord
+  /// to every kept sample is at least R(s) + R(p) (the chord bounds the geodesic from below)
+  /// becomes a smooth sample. Denser packings at a given radius mean a larger radius at N:
+  /// higher rho, smaller holes (README, "Spacing"). Off when relax_sweeps > 0 (relaxation
+  /// moves samples between vertices).
+  bool fill_gaps = true;
   ClassificationOptions classification;
   ProgressCallback progress;        ///< optional
 };
@@ -120,6 +128,7 @@ struct SampleReport {
   double radius_scale = 1;              ///< factor applied to the radius field by count control
   bool truncated = false;               ///< output is the first N of a larger maximal set
   std::size_t relax_moves = 0;          ///< samples moved by the relaxation sweeps
+  std::size_t gap_fills = 0;            ///< output samples placed between vertices (fill_gaps)
   StageTimings timings;
 };
 
