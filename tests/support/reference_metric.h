@@ -3,7 +3,8 @@
 // refinement and graphs and finer than them: the input is refined (red-green splits of the
 // edges longer than a target, written here) and its graph gains straight-line shortcuts to
 // every vertex within two rings where the surface is flat (all faces around both ends within
-// a few degrees), so that distances come within about a percent of exact geodesics. Sample
+// a few degrees; from and to boundary vertices only when the segment is checked to stay on
+// faces), so that distances come within about a percent of exact geodesics. Sample
 // points join the graph as extra nodes linked to the corners of the fine faces around them.
 // Also the figures computed from it: rho, coverage, overlap of disks with their own radii,
 // and nearest-neighbour statistics.
@@ -213,9 +214,11 @@ class ReferenceMetric {
       r.erase(std::unique(r.begin(), r.end()), r.end());
     }
     // Flat vertices: all faces around within kFlat of their first one (up to orientation).
+    // Planar ones may be on the boundary, where a chord could leave the surface.
     constexpr double kFlatCos = 0.9986;  // 3 degrees
     std::vector<Eigen::Vector3d> normal(n, Eigen::Vector3d::Zero());
     std::vector<bool> flat(n, false);
+    std::vector<bool> planar(n, false);
     for (std::size_t v = 0; v < n; ++v) {
       if (star[v].empty()) continue;
       const Eigen::Vector3d first = core::face_normal(mesh_, star[v][0]);
@@ -223,6 +226,7 @@ class ReferenceMetric {
       for (const int f : star[v]) {
         is_flat = is_flat && std::abs(core::face_normal(mesh_, f).dot(first)) >= kFlatCos;
       }
+      planar[v] = is_flat;
       // A boundary vertex is not flat: chords could leave the surface past its boundary.
       for (const int w : ring[v]) {
         int shared = 0;
@@ -237,24 +241,33 @@ class ReferenceMetric {
     }
     std::vector<int> mark(n, -1);
     std::vector<int> frontier, next;
+    std::vector<int> disk;  // faces within v's two rings, for the boundary chords' check
     for (std::size_t v = 0; v < n; ++v) {
       for (const int w : ring[v]) {
         adjacent_[v].push_back({w, (mesh_.positions[v] - mesh_.positions[w]).norm()});
       }
-      if (!flat[v]) continue;
-      // Two rings through flat vertices only.
+      if (!planar[v]) continue;
+      disk.clear();
+      // Two rings through planar vertices only; a chord with a boundary vertex at either end
+      // or in between is kept when it lies on the faces of v's two rings.
       frontier = {static_cast<int>(v)};
       mark[v] = static_cast<int>(v);
       for (int depth = 0; depth < 2; ++depth) {
         next.clear();
         for (const int u : frontier) {
           for (const int w : ring[u]) {
-            if (mark[w] == static_cast<int>(v) || !flat[w]) continue;
+            if (mark[w] == static_cast<int>(v) || !planar[w]) continue;
             mark[w] = static_cast<int>(v);
             next.push_back(w);
-            if (depth > 0 && std::abs(normal[w].dot(normal[v])) >= kFlatCos) {
-              adjacent_[v].push_back({w, (mesh_.positions[v] - mesh_.positions[w]).norm()});
+            if (depth == 0 || std::abs(normal[w].dot(normal[v])) < kFlatCos) continue;
+            if (!(flat[v] && flat[u] && flat[w])) {
+              if (disk.empty()) {
+                disk = star[v];
+                for (const int x : ring[v]) disk.insert(disk.end(), star[x].begin(), star[x].end());
+              }
+              if (!segment_on_faces(mesh_.positions[v], mesh_.positions[w], disk)) continue;
             }
+            adjacent_[v].push_back({w, (mesh_.positions[v] - mesh_.positions[w]).norm()});
           }
         }
         std::swap(frontier, next);
@@ -262,6 +275,40 @@ class ReferenceMetric {
     }
     star_ = std::move(star);
     ring_ = std::move(ring);
+  }
+
+  // Whether the segment from a to b lies on the union of `faces` (checked at 15 points;
+  // the faces are within a few degrees of one plane).
+  bool segment_on_faces(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                        const std::vector<int>& faces) const {
+    constexpr int kChecks = 16;
+    for (int k = 1; k < kChecks; ++k) {
+      const Eigen::Vector3d q = a + (b - a) * (static_cast<double>(k) / kChecks);
+      bool inside = false;
+      for (std::size_t i = 0; i < faces.size() && !inside; ++i) {
+        const auto& face = mesh_.faces[faces[i]];
+        inside = in_triangle(q, mesh_.positions[face[0]], mesh_.positions[face[1]],
+                             mesh_.positions[face[2]]);
+      }
+      if (!inside) return false;
+    }
+    return true;
+  }
+
+  // q within the triangle abc, up to rounding, and within 1% of its size off its plane.
+  static bool in_triangle(const Eigen::Vector3d& q, const Eigen::Vector3d& a,
+                          const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+    const Eigen::Vector3d e0 = b - a, e1 = c - a, d = q - a;
+    const double d00 = e0.dot(e0), d01 = e0.dot(e1), d11 = e1.dot(e1);
+    const double d20 = d.dot(e0), d21 = d.dot(e1);
+    const double det = d00 * d11 - d01 * d01;
+    if (!(det > 0)) return false;
+    const double y = (d11 * d20 - d01 * d21) / det;
+    const double z = (d00 * d21 - d01 * d20) / det;
+    constexpr double kEps = 1e-9;
+    if (y < -kEps || z < -kEps || y + z > 1 + kEps) return false;
+    const Eigen::Vector3d normal = e0.cross(e1);
+    return std::abs(normal.dot(d)) <= 0.01 * normal.norm() * std::sqrt(std::max(d00, d11));
   }
 
   // Each point joins as a node linked to the corners of its nearest fine face and, by
