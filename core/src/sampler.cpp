@@ -150,17 +150,54 @@ struct ThrowResult {
   std::size_t size() const { return samples.size(); }
 };
 
+// What the input alone decides, found on a second thread while the domain is built: its
+// vertex classes and curvatures, the faces around each vertex, and the crease test of every
+// input edge (per (face, local edge) slot; local edge k joins corners k and k+1).
+struct InputFeatures {
+  VertexFeatures vertices;
+  VertexFaces faces;
+  std::vector<std::int8_t> edge_is_crease;  // empty without features
+};
+
+InputFeatures input_features_of(const TriangleMesh& input, const SampleOptions& options) {
+  InputFeatures result{options.use_features || options.use_adaptive_radius
+                           ? classify_vertices(input, options.classification)
+                           : VertexFeatures{},
+                       VertexFaces(input), {}};
+  if (!options.use_features) return result;
+  result.edge_is_crease.assign(input.faces.size() * 3, -1);
+  for (std::size_t f = 0; f < input.faces.size(); ++f) {
+    const auto& face = input.faces[f];
+    for (int k = 0; k < 3; ++k) {
+      if (result.edge_is_crease[f * 3 + k] >= 0) continue;
+      const VertexIndex a = face[k];
+      const VertexIndex b = face[(k + 1) % 3];
+      const std::vector<FaceIndex> around = result.faces.faces_of_edge(input, a, b);
+      const Eigen::Vector3d lambda = normal_tensor_eigenvalues(input, around);
+      const std::int8_t crease = lambda[1] >= options.classification.sharp_threshold ? 1 : 0;
+      for (const FaceIndex g : around) {  // the same edge in its other faces
+        const auto& other = input.faces[g];
+        for (int j = 0; j < 3; ++j) {
+          const VertexIndex u = other[j];
+          const VertexIndex v = other[(j + 1) % 3];
+          if ((u == a && v == b) || (u == b && v == a)) result.edge_is_crease[g * 3 + j] = crease;
+        }
+      }
+    }
+  }
+  return result;
+}
+
 // Class and radius factor of every M_sub vertex from the input's features: input vertices
 // keep theirs; a vertex on an input edge is sharp when that edge is a crease; a vertex inside
 // a face is smooth. Curvatures l2, l3 are interpolated barycentrically (a smooth field).
-void assign_features(const TriangleMesh& input, const VertexFaces& vertex_faces,
-                     const VertexFeatures& features, const SampleOptions& options,
-                     PreparedSurface& surface) {
+void assign_features(const TriangleMesh& input, const InputFeatures& input_features,
+                     const SampleOptions& options, PreparedSurface& surface) {
+  const VertexFeatures& features = input_features.vertices;
+  const std::vector<std::int8_t>& edge_is_crease = input_features.edge_is_crease;
   const std::size_t vertex_count = surface.positions.size();
   surface.classes.assign(vertex_count, VertexClass::kSmooth);
   surface.radius_factor.assign(vertex_count, 1.0f);
-  // Crease test of an input edge, cached per (face, local edge) slot.
-  std::vector<std::int8_t> edge_is_crease(input.faces.size() * 3, -1);
 
   for (std::size_t v = 0; v < vertex_count; ++v) {
     const SurfaceLocation& location = surface.sub.location[v];
@@ -181,13 +218,7 @@ void assign_features(const TriangleMesh& input, const VertexFaces& vertex_faces,
         }
         // Local edge index k joins corners k and k+1.
         const int k = (second == first + 1) ? first : second;
-        std::int8_t& cached = edge_is_crease[location.face * 3 + k];
-        if (cached < 0) {
-          const Eigen::Vector3d lambda =
-              normal_tensor_eigenvalues(input, vertex_faces.faces_of_edge(input, face[first], face[second]));
-          cached = lambda[1] >= options.classification.sharp_threshold ? 1 : 0;
-        }
-        if (cached == 1) vertex_class = VertexClass::kSharp;
+        if (edge_is_crease[location.face * 3 + k] == 1) vertex_class = VertexClass::kSharp;
       }
     }
     surface.classes[v] = vertex_class;
@@ -773,13 +804,10 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
                                 (std::numbers::pi * static_cast<double>(options.target_count)));
   report.timings.check_ms = elapsed_ms(stage_start);
 
-  // The input's vertex classes depend on the input alone: found on a second thread while
-  // the domain is built (std::async's future waits for it on every return path).
-  std::future<VertexFeatures> input_features = std::async(std::launch::async, [&] {
-    return options.use_features || options.use_adaptive_radius
-               ? classify_vertices(input, options.classification)
-               : VertexFeatures{};
-  });
+  // The input's features on a second thread while the domain is built (std::async's future
+  // waits for it on every return path).
+  std::future<InputFeatures> input_features_future =
+      std::async(std::launch::async, [&] { return input_features_of(input, options); });
 
   // Subdivide into M_sub.
   if (!progress.report(Stage::kSubdivide, 0.05)) return cancelled();
@@ -841,8 +869,9 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   // Classes, radius factors and the throw order.
   if (!progress.report(Stage::kClassify, 0.3)) return cancelled();
   stage_start = Clock::now();
-  const VertexFaces vertex_faces(input);
-  assign_features(input, vertex_faces, input_features.get(), options, surface);
+  const InputFeatures input_features = input_features_future.get();
+  const VertexFaces& vertex_faces = input_features.faces;
+  assign_features(input, input_features, options, surface);
   build_order(options.seed, surface, report);
   report.timings.classify_ms = elapsed_ms(stage_start);
   if (options.target_count > surface.order.size()) {
