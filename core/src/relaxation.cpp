@@ -67,10 +67,22 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<std::uint32_t>& s
   const std::size_t vertex_count = domain.graph.vertex_count();
   float max_factor = 0;
   for (const float f : domain.radius_factor) max_factor = std::max(max_factor, f);
+  for (const float f : domain.fixed_radius_factor) max_factor = std::max(max_factor, f);
   const double max_radius = domain.radius_unit * max_factor;
   auto radius_of = [&](std::uint32_t v) { return domain.radius_unit * domain.radius_factor[v]; };
   // Every neighbour that can matter lies within 0.5 R + R(v) + R(j) <= 3 R_max.
   SampleGrid grid(3.0 * max_radius, domain.positions);
+  SampleGrid fixed(3.0 * max_radius, domain.fixed_positions);
+  for (std::uint32_t k = 0; k < domain.fixed_positions.size(); ++k) fixed.insert(k, k);
+  // Straight-line gap of vertex v to the fixed disks: min_k |v - p_k| - R(p_k) - R(v).
+  auto fixed_gap = [&](std::uint32_t v) {
+    double smallest = std::numeric_limits<double>::infinity();
+    fixed.around(domain.positions[v], [&](std::uint32_t k) {
+      smallest = std::min(smallest, (domain.positions[v] - domain.fixed_positions[k]).norm() -
+                                        domain.radius_unit * domain.fixed_radius_factor[k]);
+    });
+    return smallest - radius_of(v);
+  };
   std::vector<std::uint32_t> sample_at(vertex_count, kNone);
   for (std::uint32_t i = 0; i < samples.size(); ++i) {
     grid.insert(i, samples[i]);
@@ -93,7 +105,7 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<std::uint32_t>& s
       const std::uint32_t w = samples[j];
       smallest = std::min(smallest, (domain.positions[v] - domain.positions[w]).norm() - radius_of(w));
     });
-    return smallest - radius_of(v);
+    return std::min(smallest - radius_of(v), fixed_gap(v));
   };
   DijkstraSearch search(domain.graph);
   // The graph agrees that v can hold sample i: no other sample j within R(v) + R(j).
@@ -136,7 +148,7 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<std::uint32_t>& s
       std::sort(candidates.begin(), candidates.end(), std::greater<>());
       for (std::size_t k = 0; k < std::min<std::size_t>(3, candidates.size()); ++k) {
         const std::uint32_t v = candidates[k].second;
-        if (!graph_clear(i, v)) continue;
+        if (fixed_gap(v) < 0 || !graph_clear(i, v)) continue;
         move(i, v);
         break;
       }

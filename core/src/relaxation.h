@@ -5,8 +5,9 @@
 // Each sweep visits every sample but corners and moves it to the vertex of its own class,
 // within half its radius, whose nearest other disk (in straight lines, which never exceed the
 // geodesic) is farthest, provided the graph confirms the move keeps every disk clear of it:
-// d(j, v) >= R(v) + R(j) for every other sample j. The smallest gap never shrinks; the
-// closest pairs open up, which is what lifts rho.
+// d(j, v) >= R(v) + R(j) for every other sample j. Fixed samples between the vertices (the
+// gap fill's) stay put, and a move must keep its chord to each at least R(v) + R(p). The
+// smallest gap never shrinks; the closest pairs open up, which is what lifts rho.
 
 #include <cstdint>
 #include <functional>
@@ -26,6 +27,8 @@ struct RelaxationDomain {
   std::span<const VertexClass> classes;         // per M_sub vertex
   std::span<const float> radius_factor;         // per M_sub vertex: R(v) = unit * factor
   double radius_unit = 1;
+  std::span<const Eigen::Vector3d> fixed_positions = {};  // samples that do not move
+  std::span<const float> fixed_radius_factor = {};
 };
 
 /// Relaxes `samples` (M_sub vertices, moved in place; order kept) for `sweeps` sweeps.

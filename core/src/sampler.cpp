@@ -884,8 +884,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
 
   // Dart throwing with count control: scale the radius field until the count fits.
   stage_start = Clock::now();
-  const bool gap_fill = options.fill_gaps && options.relax_sweeps == 0 &&
-                        !surface.planar_faces.empty();
+  const bool gap_fill = options.fill_gaps && !surface.planar_faces.empty();
   DartThrower thrower(surface, options.chord_test, input, gap_fill, options.seed);
   const double target = static_cast<double>(options.target_count);
   // Accepted count window. Exact mode accepts a maximal set of N..N+allowed samples and then
@@ -975,15 +974,30 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   }
   report.radius_scale = chosen_scale;
   if (options.relax_sweeps > 0) {
-    const detail::RelaxationDomain domain{surface.sub.graph, surface.positions, surface.classes,
-                                          surface.radius_factor, report.min_radius * chosen_scale};
+    // The vertex samples move; the gap fills stay where they are, as fixed disks.
+    const auto vertex_count = static_cast<std::uint32_t>(surface.positions.size());
+    std::vector<std::uint32_t> movable;
+    std::vector<std::uint32_t> fills;
+    for (const std::uint32_t v : chosen.samples) (v < vertex_count ? movable : fills).push_back(v);
+    std::vector<Eigen::Vector3d> fixed_positions;
+    std::vector<float> fixed_factors;
+    for (const std::uint32_t v : fills) {
+      fixed_positions.push_back(chosen.fills[v - vertex_count].position);
+      fixed_factors.push_back(chosen.fills[v - vertex_count].radius_factor);
+    }
+    const detail::RelaxationDomain domain{surface.sub.graph,    surface.positions,
+                                          surface.classes,      surface.radius_factor,
+                                          report.min_radius * chosen_scale,
+                                          fixed_positions,      fixed_factors};
     const bool finished = detail::relax_samples(
-        domain, chosen.samples, options.relax_sweeps,
+        domain, movable, options.relax_sweeps,
         [&](double fraction) {
           return progress.report(Stage::kThrow, throw_end + (1 - throw_end) * fraction);
         },
         report.relax_moves);
     if (!finished) return cancelled();
+    chosen.samples = std::move(movable);
+    chosen.samples.insert(chosen.samples.end(), fills.begin(), fills.end());
   }
   report.timings.throw_ms = elapsed_ms(stage_start);
 

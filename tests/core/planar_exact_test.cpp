@@ -119,6 +119,7 @@ TEST_P(PlanarExact, BlueNoiseInExactGeodesics) {
     int sweeps;
   };
   Exact without_fill;
+  Exact with_fill;
   for (const Config config : {Config{false, 0}, Config{true, 0}, Config{true, 3}}) {
     SampleOptions options;
     options.target_count = 2500;
@@ -149,9 +150,11 @@ TEST_P(PlanarExact, BlueNoiseInExactGeodesics) {
       EXPECT_GE(figures.rho, 0.75);
       EXPECT_GT(figures.rho, without_fill.rho + 0.005);
       EXPECT_LT(figures.coverage, without_fill.coverage);
+      with_fill = figures;
     } else {
-      EXPECT_EQ(set->report.gap_fills, 0u) << "relaxation turns the fill off";
-      EXPECT_GE(figures.rho, 0.75);
+      // The relaxation keeps the gap fills where they are and never closes the tightest gap.
+      EXPECT_GT(set->report.gap_fills, 0u);
+      EXPECT_GE(figures.rho, with_fill.rho - 1e-6);
     }
   }
 }

@@ -26,7 +26,7 @@ TEST(Relaxation, SpreadsSamplesWithoutOverlapInTrueGeodesics) {
   SampleOptions options;
   options.target_count = 600;
   options.use_adaptive_radius = false;
-  options.fill_gaps = false;  // what the relaxation starts from (it turns the fill off)
+  options.fill_gaps = false;  // every sample a vertex the relaxation may move
   const SampleSet plain = run(mesh, options);
   options.relax_sweeps = 4;
   const SampleSet relaxed = run(mesh, options);
@@ -49,7 +49,7 @@ TEST(Relaxation, KeepsCornersAndClassesAndIsDeterministic) {
   const TriangleMesh mesh = *make_shape("cube", 10);
   SampleOptions options;
   options.target_count = 500;
-  options.fill_gaps = false;  // what the relaxation starts from (it turns the fill off)
+  options.fill_gaps = false;  // every sample a vertex the relaxation may move
   const SampleSet plain = run(mesh, options);
   options.relax_sweeps = 3;
   const SampleSet relaxed = run(mesh, options);

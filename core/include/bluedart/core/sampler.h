@@ -90,8 +90,8 @@ struct SampleOptions {
   /// is; each face that could hold such a point gets a few trial points, and one whose chord
   /// to every kept sample is at least R(s) + R(p) (the chord bounds the geodesic from below)
   /// becomes a smooth sample. Denser packings at a given radius mean a larger radius at N:
-  /// higher rho, smaller holes (README, "Spacing"). Off when relax_sweeps > 0 (relaxation
-  /// moves samples between vertices).
+  /// higher rho, smaller holes (README, "Spacing"). The relaxation leaves these samples
+  /// where they are.
   bool fill_gaps = true;
   ClassificationOptions classification;
   ProgressCallback progress;        ///< optional
