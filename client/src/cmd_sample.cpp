@@ -53,8 +53,9 @@ constexpr const char* kSampleHelp =
     "                       their class, away from their nearest disks (the gap fill's\n"
     "                       samples stay); lifts the mean nearest-neighbour distance\n"
     "  --max-vertices V     vertex budget of M_sub (default 6000000)\n"
-    "  --edges-per-radius F no M_sub edge longer than R_min / F ('levels': until R_min\n"
-    "                       spans F mean edges); default 1.5; 0: the area rule only\n"
+    "  --edges-per-radius F no M_sub edge longer than R_min / F (default 1.25; 'levels':\n"
+    "                       until R_min spans F mean edges, default 1.5); 0: the area\n"
+    "                       rule only\n"
     "  --resolution R       tessellation of builtin shapes (default 24)\n"
     "  --json               print the run report as one JSON object on stdout\n"
     "  --spectrum K         also sample K runs (seeds S..S+K-1) and analyze them, averaged\n"
@@ -124,6 +125,7 @@ std::optional<int> parse(const Args& args, SampleCommand& command) {
       auto edges = parse_number(arg, *text);
       if (!edges) return kExitUsage;
       command.options.subdivision.min_radius_in_edges = *edges;
+      command.options.subdivision.refined_radius_in_edges = *edges;
     } else if (arg == "--relax") {
       auto text = value(arg);
       if (!text) return kExitUsage;

@@ -8,7 +8,6 @@
 #include <limits>
 #include <random>
 #include <string>
-#include <thread>
 #include <unordered_map>
 #include <utility>
 
@@ -475,42 +474,12 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces,
   {
     const std::size_t edge_count = t.edge_length.size();
     std::fill(queued.begin(), queued.end(), 0);
-    // First look at every edge, read-only, on two threads: the locally Delaunay ones get
-    // their diagonal, the others are queued. The flips then run on one thread; every edge a
-    // flip changes is queued again, so each edge's last look sees its final triangles.
-    auto first_look = [&](std::uint32_t from, std::uint32_t to) {
-      for (std::uint32_t e = from; e < to; ++e) {
-        if (!t.is_interior_manifold(e)) continue;
-        if (within_input_faces &&
-            t.face_parent[t.edge_face[e][0]] != t.face_parent[t.edge_face[e][1]]) {
-          continue;
-        }
-        const UnfoldedQuad quad = unfold(t, e);
-        if (!quad.valid) continue;
-        const double at = crossing(quad);
-        const bool convex = at > 1e-9 && at < 1 - 1e-9;
-        if (apex_cotangent(quad.c, quad.length_ab) + apex_cotangent(quad.d, quad.length_ab) >=
-            -1e-9) {
-          if (convex) {
-            record(e, {quad.c_vertex, quad.d_vertex, static_cast<float>((quad.c - quad.d).norm())});
-          }
-        } else if (convex) {
-          queued[e] = 1;
-        }
-      }
-    };
-    const auto half = static_cast<std::uint32_t>(edge_count / 2);
-    if (edge_count > 65536 && std::thread::hardware_concurrency() > 1) {
-      std::thread second(first_look, half, static_cast<std::uint32_t>(edge_count));
-      first_look(0, half);
-      second.join();
-    } else {
-      first_look(0, static_cast<std::uint32_t>(edge_count));
-    }
-    if (report && !report(0.5)) return false;
     std::vector<std::uint32_t> stack;
     for (std::uint32_t e = 0; e < edge_count; ++e) {
-      if (queued[e]) stack.push_back(e);
+      if (t.is_interior_manifold(e)) {
+        stack.push_back(e);
+        queued[e] = 1;
+      }
     }
     const std::size_t flip_cap = 50 * edge_count + 1000;
     std::size_t visits = 0;
@@ -519,7 +488,7 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces,
       stack.pop_back();
       queued[e] = 0;
       if (++visits % 65536 == 0 && report &&
-          !report(std::min(1.0, 0.5 + static_cast<double>(visits) / (4.0 * edge_count)))) {
+          !report(std::min(1.0, static_cast<double>(visits) / (2.0 * edge_count)))) {
         return false;
       }
       record(e, Diagonal{});

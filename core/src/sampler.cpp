@@ -671,9 +671,10 @@ double first_scale(const PreparedSurface& surface, const SampleOptions& options,
     mean_factor_squared /= std::max<double>(1, static_cast<double>(surface.order.size()));
     return std::sqrt(1.5 / std::max(mean_factor_squared, 1e-12)) * 0.65 / options.alpha;
   }
-  // The gap fill adds 1.5-9% (mean 4.6%) to a pass's count.
-  const double area_weight = gap_fill ? 0.1696 : 0.1615;
-  const double crease_weight = gap_fill ? 0.2676 : 0.249;
+  // The gap fill adds 1.5-9% (mean 5%) to a pass's count; its fit is about the same for
+  // R_min / h from 1 to 1.5.
+  const double area_weight = gap_fill ? 0.169 : 0.1615;
+  const double crease_weight = gap_fill ? 0.26 : 0.249;
   const SurfaceGraph& graph = surface.sub.graph;
   double area_term = 0;    // sum of area / R^2 at scale 1
   double crease_term = 0;  // sum of length (1/R - 1/R_side) at scale 1
@@ -714,8 +715,8 @@ RefinementOptions refinement_for(const SampleOptions& options, double surface_ar
   const double area_edge =
       std::sqrt(4.0 / std::sqrt(3.0) * sub.max_mean_face_area_fraction * surface_area);
   refinement.max_edge_length = area_edge;
-  if (sub.min_radius_in_edges > 0) {
-    refinement.max_edge_length = std::min(area_edge, min_radius / sub.min_radius_in_edges);
+  if (sub.refined_radius_in_edges > 0) {
+    refinement.max_edge_length = std::min(area_edge, min_radius / sub.refined_radius_in_edges);
   }
   refinement.max_vertices = std::max<std::size_t>(sub.max_vertices, 3);
   refinement.dither_amount = sub.dithered ? sub.dither_amount : 0.0;
@@ -754,6 +755,10 @@ Result<void> validate(const SampleOptions& options) {
   if (!(sub.max_mean_face_area_fraction > 0 && sub.max_mean_face_area_fraction <= 1)) {
     return invalid("subdivision.max_mean_face_area_fraction",
                    std::to_string(sub.max_mean_face_area_fraction), "(0, 1]");
+  }
+  if (!(sub.refined_radius_in_edges >= 0 && sub.refined_radius_in_edges <= 64)) {
+    return invalid("subdivision.refined_radius_in_edges",
+                   std::to_string(sub.refined_radius_in_edges), "[0, 64]");
   }
   if (!(sub.min_radius_in_edges >= 0 && sub.min_radius_in_edges <= 64)) {
     return invalid("subdivision.min_radius_in_edges", std::to_string(sub.min_radius_in_edges),

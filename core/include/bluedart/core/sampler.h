@@ -59,7 +59,7 @@ struct SampleOptions {
   double sharp_curvature_c = -8.0;  ///< eq. 4 C on sharp features. Range [-100, 0].
   double smooth_curvature_c = -6.0; ///< eq. 4 C on smooth regions. Range [-100, 0].
   MeshCheckOptions check;
-  /// The sampling domain. kRefined uses subdivision.min_radius_in_edges (no edge longer than
+  /// The sampling domain. kRefined uses subdivision.refined_radius_in_edges (no edge longer than
   /// R_min / it), subdivision.max_mean_face_area_fraction (no edge longer than that of an
   /// equilateral triangle of that area), max_vertices, dithered and dither_amount.
   DomainKind domain = DomainKind::kRefined;
@@ -144,7 +144,7 @@ struct SampleSet {
 Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options);
 
 /// The refinement sample() applies with DomainKind::kRefined to a checked mesh of area
-/// `surface_area`: no edge longer than R_min / subdivision.min_radius_in_edges (eq. 3's R_min
+/// `surface_area`: no edge longer than R_min / subdivision.refined_radius_in_edges (eq. 3's R_min
 /// for target_count) nor than the edge of an equilateral triangle of the paper's mean face
 /// area, within subdivision.max_vertices, dithered as subdivision says. No progress callback.
 RefinementOptions refinement_for(const SampleOptions& options, double surface_area);

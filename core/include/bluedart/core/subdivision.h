@@ -18,9 +18,13 @@ struct SubdivisionOptions {
   /// Paper's rule: subdivide until the mean face area is at most this fraction of |M|.
   /// Range (0, 1]; the paper uses 2.5e-5.
   double max_mean_face_area_fraction = 2.5e-5;
-  /// Our rule: subdivide until R_min / (mean edge length) is at least this, so that patches
-  /// span several grid edges. 0 disables the rule. Range [0, 64].
+  /// Our rule for the paper's levels: subdivide until R_min / (mean edge length) is at least
+  /// this, so that patches span several grid edges. 0 disables the rule. Range [0, 64].
   double min_radius_in_edges = 1.5;
+  /// The refined domain (refine_domain): no edge longer than R_min / this. With the gap fill
+  /// (SampleOptions::fill_gaps) 1.25 keeps the spacing of 1.5 at about 0.65 of the M_sub
+  /// size (README, "Spacing"). 0: the area rule alone. Range [0, 64].
+  double refined_radius_in_edges = 1.25;
   /// Vertex budget of M_sub: no level is added that would exceed it (the report says so).
   /// Range [1, 2^31).
   std::size_t max_vertices = 6'000'000;
