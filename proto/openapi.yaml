@@ -114,6 +114,10 @@ paths:
           in: query
           description: Geodesics with unfolded edges across M_sub's faces (near-exact distances); `false` uses M_sub's edges alone (faster, distances up to ~40% long, wider-spread spacing).
           schema: {$ref: "#/components/schemas/QueryBoolean", default: "true"}
+        - name: fill
+          in: query
+          description: Fill the gaps between M_sub's vertices after each dart-throwing pass, with points inside faces whose chord to every kept sample clears both radii; `false` keeps samples on M_sub's vertices only (lower rho, larger holes).
+          schema: {$ref: "#/components/schemas/QueryBoolean", default: "true"}
         - name: relax
           in: query
           description: Farthest-point relaxation sweeps after dart throwing (beyond the paper; 0 none). Each moves every sample but corners, within half its radius and along its class, away from its nearest disks, never letting two overlap; lifts rho and the mean nearest-neighbour distance, at about one throwing pass per sweep.
@@ -161,7 +165,8 @@ paths:
                 stage: queued
                 progress: 0
                 options: {samples: 5000, seed: 7, features: true, adaptive: true, exact: false,
-                          unfolded: true, relax: 0, spectrum: false, runs: 8, format: glb}
+                          unfolded: true, fill: true, relax: 0, spectrum: false, runs: 8,
+                          format: glb}
                 timings: {queued_ms: 0.01, running_ms: 0, decode_ms: 3.2, sample_ms: 0,
                           spectrum_ms: 0, encode_ms: 0}
                 result: null
@@ -686,7 +691,8 @@ components:
       type: object
       description: The accepted options, every field filled in.
       additionalProperties: false
-      required: [samples, seed, features, adaptive, exact, unfolded, relax, spectrum, runs, format]
+      required: [samples, seed, features, adaptive, exact, unfolded, fill, relax, spectrum, runs,
+                 format]
       properties:
         samples: {type: integer, minimum: 1, maximum: 10000000}
         seed: {type: integer, minimum: 0, maximum: 18446744073709551615}
@@ -694,6 +700,7 @@ components:
         adaptive: {type: boolean}
         exact: {type: boolean}
         unfolded: {type: boolean}
+        fill: {type: boolean}
         relax: {type: integer, minimum: 0, maximum: 20}
         spectrum: {type: boolean}
         runs: {type: integer, minimum: 1, maximum: 64}

@@ -36,6 +36,7 @@ constexpr const char* kSubmitHelp =
     "  --uniform            one radius everywhere\n"
     "  --plain-edges        geodesics on M_sub's edges only (see 'bluedart sample --help')\n"
     "  --unfolded-edges     the default; kept for scripts\n"
+    "  --no-fill            samples on M_sub's vertices only (see 'bluedart sample --help')\n"
     "  --relax K            K relaxation sweeps (see 'bluedart sample --help'; default 0)\n"
     "  --no-features        no feature classification\n"
     "  --resolution R       tessellation of builtin shapes (default 24)\n"
@@ -239,6 +240,8 @@ int run_submit(const Args& args) {
       options.unfolded = true;
     } else if (arg == "--plain-edges") {
       options.unfolded = false;
+    } else if (arg == "--no-fill") {
+      options.fill = false;
     } else if (arg == "--no-features") {
       options.features = false;
     } else if (arg == "--no-wait") {

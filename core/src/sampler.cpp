@@ -671,7 +671,7 @@ double first_scale(const PreparedSurface& surface, const SampleOptions& options,
     mean_factor_squared /= std::max<double>(1, static_cast<double>(surface.order.size()));
     return std::sqrt(1.5 / std::max(mean_factor_squared, 1e-12)) * 0.65 / options.alpha;
   }
-  // The gap fill adds 1.5-9% (mean 5%) to a pass's count; its fit is about the same for
+  // The gap fill adds 2-6% (mean 5%) to a pass's count; its fit is about the same for
   // R_min / h from 1 to 1.5.
   const double area_weight = gap_fill ? 0.169 : 0.1615;
   const double crease_weight = gap_fill ? 0.26 : 0.249;

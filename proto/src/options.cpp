@@ -87,8 +87,8 @@ std::string_view media_type(PointFormat format) {
 
 const std::vector<std::string_view>& sample_option_names() {
   static const std::vector<std::string_view> kNames = {
-      "samples", "seed", "features", "adaptive", "exact", "unfolded", "relax", "spectrum", "runs",
-      "format"};
+      "samples", "seed", "features", "adaptive", "exact", "unfolded", "fill", "relax", "spectrum",
+      "runs", "format"};
   return kNames;
 }
 
@@ -157,6 +157,7 @@ Result<SampleOptions> parse_sample_options(const QueryParams& query) {
       if (name == "adaptive") options.adaptive = *parsed;
       if (name == "exact") options.exact = *parsed;
       if (name == "unfolded") options.unfolded = *parsed;
+      if (name == "fill") options.fill = *parsed;
       if (name == "spectrum") options.spectrum = *parsed;
     }
   }
@@ -172,6 +173,7 @@ std::vector<std::pair<std::string, std::string>> to_query(const SampleOptions& o
       {"adaptive", flag(options.adaptive)},
       {"exact", flag(options.exact)},
       {"unfolded", flag(options.unfolded)},
+      {"fill", flag(options.fill)},
       {"relax", std::to_string(options.relax)},
       {"spectrum", flag(options.spectrum)},
       {"runs", std::to_string(options.runs)},
@@ -193,7 +195,8 @@ nlohmann::json to_json(const SampleOptions& options) {
       {"samples", options.samples},   {"seed", options.seed},
       {"features", options.features}, {"adaptive", options.adaptive},
       {"exact", options.exact},       {"unfolded", options.unfolded},
-      {"relax", options.relax},       {"spectrum", options.spectrum},
+      {"fill", options.fill},         {"relax", options.relax},
+      {"spectrum", options.spectrum},
       {"runs", options.runs},         {"format", std::string(to_string(options.format))},
   };
 }
@@ -207,6 +210,7 @@ Result<SampleOptions> sample_options_from_json(const nlohmann::json& json, std::
   if (auto value = reader.get_bool("adaptive", false)) options.adaptive = *value;
   if (auto value = reader.get_bool("exact", false)) options.exact = *value;
   if (auto value = reader.get_bool("unfolded", false)) options.unfolded = *value;
+  if (auto value = reader.get_bool("fill", false)) options.fill = *value;
   if (auto value = reader.get_int("relax", false, 0, kMaxRelaxSweeps)) options.relax = static_cast<int>(*value);
   if (auto value = reader.get_bool("spectrum", false)) options.spectrum = *value;
   if (auto value = reader.get_int("runs", false, 1, kMaxRuns)) options.runs = static_cast<int>(*value);

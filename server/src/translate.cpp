@@ -37,6 +37,7 @@ core::SampleOptions to_core(const proto::SampleOptions& options) {
   core_options.use_adaptive_radius = options.adaptive;
   core_options.exact_count = options.exact;
   core_options.unfolded_edges = options.unfolded;
+  core_options.fill_gaps = options.fill;
   core_options.relax_sweeps = options.relax;
   return core_options;
 }
@@ -81,6 +82,7 @@ core::io::Metadata to_metadata(const proto::SampleOptions& options,
       {"adaptive", flag(options.adaptive)},
       {"exact", flag(options.exact)},
       {"unfolded", flag(options.unfolded)},
+      {"fill", flag(options.fill)},
       {"relax", std::to_string(options.relax)},
       {"count", std::to_string(summary.count)},
       {"min_radius", std::to_string(summary.min_radius)},

@@ -23,6 +23,7 @@ TEST(SampleOptionsQuery, ReadsEveryParameter) {
                                                     {"adaptive", "0"},
                                                     {"exact", "1"},
                                                     {"unfolded", "true"},
+                                                    {"fill", "false"},
                                                     {"relax", "4"},
                                                     {"spectrum", "true"},
                                                     {"runs", "3"},
@@ -34,6 +35,7 @@ TEST(SampleOptionsQuery, ReadsEveryParameter) {
   EXPECT_FALSE(options->adaptive);
   EXPECT_TRUE(options->exact);
   EXPECT_TRUE(options->unfolded);
+  EXPECT_FALSE(options->fill);
   EXPECT_EQ(options->relax, 4);
   EXPECT_TRUE(options->spectrum);
   EXPECT_EQ(options->runs, 3);
@@ -107,6 +109,7 @@ TEST(SampleOptionsJson, RoundTrips) {
   options.seed = UINT64_MAX;
   options.adaptive = false;
   options.unfolded = true;
+  options.fill = false;
   options.relax = 20;
   options.spectrum = true;
   options.format = PointFormat::kDraco;

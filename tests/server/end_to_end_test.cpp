@@ -51,6 +51,7 @@ core::Result<core::PointSet> local_points(std::string_view bytes, const proto::S
   core_options.use_adaptive_radius = options.adaptive;
   core_options.exact_count = options.exact;
   core_options.unfolded_edges = options.unfolded;
+  core_options.fill_gaps = options.fill;
   core_options.relax_sweeps = options.relax;
   auto sampled = core::sample(loaded->mesh, core_options);
   if (!sampled) return std::unexpected(sampled.error());
@@ -136,6 +137,8 @@ TEST_F(EndToEndTest, BuiltinShapeAsObjMatchesLocalMode) {
   options.unfolded = true;
   expect_identical_to_local(shape_obj("torus", 8), options);
   options.relax = 2;  // the relaxation reaches the engine
+  expect_identical_to_local(shape_obj("torus", 8), options);
+  options.fill = false;  // and so does the gap fill's switch
   expect_identical_to_local(shape_obj("torus", 8), options);
 }
 

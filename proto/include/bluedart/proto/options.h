@@ -45,6 +45,7 @@ struct SampleOptions {
   bool adaptive = true;          ///< curvature-adaptive radius (paper eq. 4); false: uniform
   bool exact = false;            ///< return exactly `samples` points
   bool unfolded = true;          ///< geodesics with unfolded edges (core unfolded_edges)
+  bool fill = true;              ///< fill the gaps between M_sub's vertices (core fill_gaps)
   int relax = 0;                 ///< relaxation sweeps (core relax_sweeps). [0, kMaxRelaxSweeps]
   bool spectrum = false;         ///< also run the spectral analysis (GET .../spectrum)
   int runs = 8;                  ///< spectrum runs averaged (paper: 8). Range [1, kMaxRuns].
