@@ -21,6 +21,7 @@ add_library(bluedart_core
   src/subdivision.cpp
   src/refinement.cpp
   src/relaxation.cpp
+  src/gap_fill.cpp
   src/cad_shapes.cpp
   src/io/draco.cpp
   src/io/isolated.cpp

@@ -3,60 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <unordered_map>
+
+#include "point_grid.h"
 
 namespace bluedart::core::detail {
 namespace {
 
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
-
-// Samples bucketed by a grid of side `cell`, for the straight-line neighbour queries.
-class SampleGrid {
- public:
-  SampleGrid(double cell, std::span<const Eigen::Vector3d> positions)
-      : cell_(cell), positions_(positions) {}
-
-  void insert(std::uint32_t sample, std::uint32_t vertex) { cells_[key_of(positions_[vertex])].push_back(sample); }
-  void erase(std::uint32_t sample, std::uint32_t vertex) {
-    auto& list = cells_[key_of(positions_[vertex])];
-    list.erase(std::find(list.begin(), list.end(), sample));
-  }
-
-  // Samples in the 27 cells around p (all within `cell` of p among them).
-  template <class Visit>
-  void around(const Eigen::Vector3d& p, Visit&& visit) const {
-    const auto c = cell_index(p);
-    for (std::int64_t dx = -1; dx <= 1; ++dx) {
-      for (std::int64_t dy = -1; dy <= 1; ++dy) {
-        for (std::int64_t dz = -1; dz <= 1; ++dz) {
-          const auto it = cells_.find(key(c[0] + dx, c[1] + dy, c[2] + dz));
-          if (it == cells_.end()) continue;
-          for (const std::uint32_t s : it->second) visit(s);
-        }
-      }
-    }
-  }
-
- private:
-  std::array<std::int64_t, 3> cell_index(const Eigen::Vector3d& p) const {
-    return {static_cast<std::int64_t>(std::floor(p.x() / cell_)),
-            static_cast<std::int64_t>(std::floor(p.y() / cell_)),
-            static_cast<std::int64_t>(std::floor(p.z() / cell_))};
-  }
-  static std::uint64_t key(std::int64_t x, std::int64_t y, std::int64_t z) {
-    return (static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ULL) ^
-           (static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4FULL) ^
-           (static_cast<std::uint64_t>(z) * 0x165667B19E3779F9ULL);
-  }
-  std::uint64_t key_of(const Eigen::Vector3d& p) const {
-    const auto c = cell_index(p);
-    return key(c[0], c[1], c[2]);
-  }
-
-  double cell_;
-  std::span<const Eigen::Vector3d> positions_;
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
-};
 
 }  // namespace
 
@@ -71,9 +24,11 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<std::uint32_t>& s
   const double max_radius = domain.radius_unit * max_factor;
   auto radius_of = [&](std::uint32_t v) { return domain.radius_unit * domain.radius_factor[v]; };
   // Every neighbour that can matter lies within 0.5 R + R(v) + R(j) <= 3 R_max.
-  SampleGrid grid(3.0 * max_radius, domain.positions);
-  SampleGrid fixed(3.0 * max_radius, domain.fixed_positions);
-  for (std::uint32_t k = 0; k < domain.fixed_positions.size(); ++k) fixed.insert(k, k);
+  PointGrid grid(3.0 * max_radius);  // sample indices
+  PointGrid fixed(3.0 * max_radius);  // indices into fixed_positions
+  for (std::uint32_t k = 0; k < domain.fixed_positions.size(); ++k) {
+    fixed.insert(k, domain.fixed_positions[k]);
+  }
   // Straight-line gap of vertex v to the fixed disks: min_k |v - p_k| - R(p_k) - R(v).
   auto fixed_gap = [&](std::uint32_t v) {
     double smallest = std::numeric_limits<double>::infinity();
@@ -85,15 +40,15 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<std::uint32_t>& s
   };
   std::vector<std::uint32_t> sample_at(vertex_count, kNone);
   for (std::uint32_t i = 0; i < samples.size(); ++i) {
-    grid.insert(i, samples[i]);
+    grid.insert(i, domain.positions[samples[i]]);
     sample_at[samples[i]] = i;
   }
   auto move = [&](std::uint32_t i, std::uint32_t to) {
-    grid.erase(i, samples[i]);
+    grid.erase(i, domain.positions[samples[i]]);
     sample_at[samples[i]] = kNone;
     samples[i] = to;
     sample_at[to] = i;
-    grid.insert(i, to);
+    grid.insert(i, domain.positions[to]);
     ++moves;
   };
   // Straight-line gap of vertex v, standing for sample i, to the other disks:

@@ -12,13 +12,13 @@
 #include <random>
 #include <string>
 #include <span>
-#include <unordered_map>
 #include <vector>
 
 #include "bluedart/core/geodesic.h"
 #include "bluedart/core/refinement.h"
+#include "gap_fill.h"
+#include "point_grid.h"
 #include "relaxation.h"
-#include "surface_location.h"
 
 namespace bluedart::core {
 
@@ -135,18 +135,11 @@ struct PreparedSurface {
   std::vector<FaceIndex> planar_face_input;
 };
 
-// A sample placed between M_sub's vertices by the gap fill: smooth, inside an input face.
-struct FillPoint {
-  Eigen::Vector3d position;
-  SurfaceLocation location;
-  float radius_factor = 1.0f;
-};
-
 // One pass's samples in acceptance order: M_sub vertices, then gap fills, which appear as
 // vertex_count + their index in `fills`.
 struct ThrowResult {
   std::vector<std::uint32_t> samples;
-  std::vector<FillPoint> fills;
+  std::vector<detail::FillPoint> fills;
   std::size_t size() const { return samples.size(); }
 };
 
@@ -277,46 +270,37 @@ void build_order(std::uint64_t seed, PreparedSurface& surface, SampleReport& rep
 // a coarse M_sub is a large part of R and shows as pairs far closer than the rest.
 class DartThrower {
  public:
-  // `input` and fill_seed are used by the gap fill (fill_gaps, refined domain only).
+  // With `fill_gaps` (refined domain only) each pass ends with the gap fill, drawn from
+  // `fill_seed`.
   DartThrower(const PreparedSurface& surface, bool chord_test, const TriangleMesh& input,
               bool fill_gaps, std::uint64_t fill_seed)
       : surface_(surface),
-        input_(input),
         clearance_(surface.sub.graph.vertex_count()),
         owner_(chord_test ? surface.sub.graph.vertex_count() : 0),
         chord_test_(chord_test),
-        fill_gaps_(fill_gaps && !surface.planar_faces.empty()),
-        fill_seed_(fill_seed),
         search_(surface.sub.graph) {
     for (const float factor : surface.radius_factor) max_factor_ = std::max(max_factor_, factor);
-    if (fill_gaps_) {
-      face_reach_.resize(surface.planar_faces.size());
-      for (std::size_t f = 0; f < surface.planar_faces.size(); ++f) {
-        const auto& corners = surface.planar_faces[f];
-        double longest = 0;
-        for (int k = 0; k < 3; ++k) {
-          longest = std::max(longest, (surface.positions[corners[k]] -
-                                       surface.positions[corners[(k + 1) % 3]]).squaredNorm());
-        }
-        face_reach_[f] = static_cast<float>(std::sqrt(longest));
-      }
+    if (fill_gaps && !surface.planar_faces.empty()) {
+      gap_fill_.emplace(detail::GapFillDomain{input, surface.positions, surface.sub.location,
+                                              surface.classes, surface.radius_factor,
+                                              surface.planar_faces, surface.planar_face_input},
+                        fill_seed);
     }
   }
 
-  // Accepted vertices in acceptance order, or nullopt when cancelled.
+  // Accepted samples in acceptance order, or nullopt when cancelled.
   std::optional<ThrowResult> run(double radius_unit, ProgressReporter& progress,
                                  double fraction_from, double fraction_to, int pass) {
     std::fill(clearance_.begin(), clearance_.end(), std::numeric_limits<float>::infinity());
     const float max_radius = static_cast<float>(radius_unit * max_factor_);
     ThrowResult result;
     std::vector<std::uint32_t>& accepted = result.samples;
-    cells_.clear();
-    cell_size_ = 2.0 * max_radius;
+    kept_.reset(2.0 * max_radius);
     const std::size_t candidate_count = surface_.order.size();
     constexpr std::size_t kReportEvery = 16384;
     // The gap fill takes the last tenth of the pass's progress.
     const double vertices_to =
-        fill_gaps_ ? fraction_from + 0.9 * (fraction_to - fraction_from) : fraction_to;
+        gap_fill_ ? fraction_from + 0.9 * (fraction_to - fraction_from) : fraction_to;
     for (std::size_t i = 0; i < candidate_count; ++i) {
       if (i % kReportEvery == 0 &&
           !progress.report(Stage::kThrow,
@@ -332,156 +316,22 @@ class DartThrower {
       if (!(clearance_[candidate] > radius)) continue;
       if (chord_test_ && too_close_by_chord(candidate, radius, radius_unit)) continue;
       lower_clearance(candidate, radius, max_radius);
-      if (chord_test_ || fill_gaps_) cells_[cell_of(surface_.positions[candidate])].push_back(candidate);
+      if (chord_test_ || gap_fill_) kept_.insert(candidate, surface_.positions[candidate]);
       accepted.push_back(candidate);
     }
-    if (fill_gaps_ && !fill(radius_unit, result, progress, vertices_to, fraction_to, pass)) {
+    if (gap_fill_ &&
+        !gap_fill_->run(radius_unit, clearance_, kept_, result.samples, result.fills,
+                        [&](double fraction) {
+                          return progress.report(
+                              Stage::kThrow, vertices_to + (fraction_to - vertices_to) * fraction,
+                              pass);
+                        })) {
       return std::nullopt;
     }
     return result;
   }
 
  private:
-  const Eigen::Vector3d& position_of(std::uint32_t sample, const ThrowResult& result) const {
-    const std::uint32_t vertex_count = surface_.sub.graph.vertex_count();
-    return sample < vertex_count ? surface_.positions[sample]
-                                 : result.fills[sample - vertex_count].position;
-  }
-  float factor_of(std::uint32_t sample, const ThrowResult& result) const {
-    const std::uint32_t vertex_count = surface_.sub.graph.vertex_count();
-    return sample < vertex_count ? surface_.radius_factor[sample]
-                                 : result.fills[sample - vertex_count].radius_factor;
-  }
-
-  // Smallest of |s - p| - R(s) - radius over the kept samples s in the 27 cells around p
-  // (every sample whose disk can reach a disk of that radius at p).
-  float chord_margin(const Eigen::Vector3d& p, float radius, double radius_unit,
-                     const ThrowResult& result) const {
-    const auto cx = static_cast<std::int64_t>(std::floor(p.x() / cell_size_));
-    const auto cy = static_cast<std::int64_t>(std::floor(p.y() / cell_size_));
-    const auto cz = static_cast<std::int64_t>(std::floor(p.z() / cell_size_));
-    float margin = std::numeric_limits<float>::infinity();
-    for (std::int64_t dx = -1; dx <= 1; ++dx) {
-      for (std::int64_t dy = -1; dy <= 1; ++dy) {
-        for (std::int64_t dz = -1; dz <= 1; ++dz) {
-          const auto it = cells_.find(cell_key(cx + dx, cy + dy, cz + dz));
-          if (it == cells_.end()) continue;
-          for (const std::uint32_t s : it->second) {
-            const float reach = static_cast<float>(radius_unit * factor_of(s, result)) + radius;
-            margin = std::min(margin,
-                              static_cast<float>((position_of(s, result) - p).norm()) - reach);
-          }
-        }
-      }
-    }
-    return margin;
-  }
-
-  // The gap fill (SampleOptions::fill_gaps), after every vertex has been tried. The clearance
-  // grows by at most the distance moved, so a point of face f can be free only when some
-  // corner's clearance plus f's longest side reaches the radius: the faces that pass this
-  // test, in random order, each try the centroid and six random points, and the one farthest
-  // from the kept disks in a straight line is kept when its chord to every kept sample s is
-  // at least R(s) + R(p). Only faces with a smooth corner take part; the point's radius factor
-  // is the mean of their smooth corners'.
-  bool fill(double radius_unit, ThrowResult& result, ProgressReporter& progress, double from,
-            double to, int pass) {
-    const std::uint32_t vertex_count = surface_.sub.graph.vertex_count();
-    const auto& faces = surface_.planar_faces;
-    fill_faces_.clear();
-    for (std::uint32_t f = 0; f < faces.size(); ++f) {
-      float clearance = std::numeric_limits<float>::infinity();
-      float radius = std::numeric_limits<float>::infinity();
-      bool smooth = false;
-      for (const std::uint32_t v : faces[f]) {
-        clearance = std::min(clearance, clearance_[v]);
-        radius = std::min(radius, static_cast<float>(radius_unit * surface_.radius_factor[v]));
-        smooth = smooth || surface_.classes[v] == VertexClass::kSmooth;
-      }
-      if (smooth && clearance + face_reach_[f] >= radius) fill_faces_.push_back(f);
-    }
-    std::mt19937_64 random(fill_seed_);
-    for (std::size_t i = fill_faces_.size(); i > 1; --i) {
-      std::swap(fill_faces_[i - 1], fill_faces_[random() % i]);
-    }
-    std::uniform_real_distribution<double> unit(0.0, 1.0);
-    constexpr std::size_t kReportEvery = 4096;
-    for (std::size_t i = 0; i < fill_faces_.size(); ++i) {
-      if (i % kReportEvery == 0 &&
-          !progress.report(Stage::kThrow,
-                           from + (to - from) * static_cast<double>(i) / fill_faces_.size(),
-                           pass)) {
-        return false;
-      }
-      const std::uint32_t f = fill_faces_[i];
-      const auto& corners = faces[f];
-      float factor_sum = 0;
-      int smooth_corners = 0;
-      for (const std::uint32_t v : corners) {
-        if (surface_.classes[v] != VertexClass::kSmooth) continue;
-        factor_sum += surface_.radius_factor[v];
-        ++smooth_corners;
-      }
-      const float factor = factor_sum / static_cast<float>(smooth_corners);
-      const float radius = static_cast<float>(radius_unit * factor);
-      const std::array<const Eigen::Vector3d*, 3> corner = {
-          &surface_.positions[corners[0]], &surface_.positions[corners[1]],
-          &surface_.positions[corners[2]]};
-      // Trial points with their bound min_v (clearance(v) + |p - v|) - R(p), an upper bound
-      // of the point's own clearance less its radius: only those at or above 0 can be free.
-      std::array<std::pair<float, Eigen::Vector3d>, kFillTrials> trials;
-      std::size_t trial_count = 0;
-      for (int trial = 0; trial < kFillTrials; ++trial) {
-        Eigen::Vector3d weights(1.0 / 3, 1.0 / 3, 1.0 / 3);
-        if (trial > 0) {  // uniform on the triangle
-          const double r1 = std::sqrt(unit(random));
-          const double r2 = unit(random);
-          weights = {1 - r1, r1 * (1 - r2), r1 * r2};
-        }
-        const Eigen::Vector3d p =
-            weights[0] * *corner[0] + weights[1] * *corner[1] + weights[2] * *corner[2];
-        float bound = std::numeric_limits<float>::infinity();
-        for (int k = 0; k < 3; ++k) {
-          bound = std::min(bound, clearance_[corners[k]] +
-                                      static_cast<float>((p - *corner[k]).norm()));
-        }
-        if (bound >= radius) trials[trial_count++] = {bound, weights};
-      }
-      // The most promising first; the first whose chords clear every kept disk is kept.
-      for (std::size_t t = 1; t < trial_count; ++t) {  // insertion sort, largest bound first
-        for (std::size_t u = t; u > 0 && trials[u].first > trials[u - 1].first; --u) {
-          std::swap(trials[u], trials[u - 1]);
-        }
-      }
-      const Eigen::Vector3d* chosen_weights = nullptr;
-      for (std::size_t t = 0; t < trial_count && !chosen_weights; ++t) {
-        const Eigen::Vector3d& w = trials[t].second;
-        const Eigen::Vector3d p = w[0] * *corner[0] + w[1] * *corner[1] + w[2] * *corner[2];
-        if (chord_margin(p, radius, radius_unit, result) >= 0) chosen_weights = &w;
-      }
-      if (!chosen_weights) continue;
-      const Eigen::Vector3d best_weights = *chosen_weights;
-      FillPoint point;
-      point.position = best_weights[0] * *corner[0] + best_weights[1] * *corner[1] +
-                       best_weights[2] * *corner[2];
-      point.radius_factor = factor;
-      point.location.face = surface_.planar_face_input[f];
-      point.location.barycentric = Eigen::Vector3f::Zero();
-      for (int k = 0; k < 3; ++k) {
-        point.location.barycentric +=
-            static_cast<float>(best_weights[k]) *
-            detail::coordinates_in(input_, surface_.sub.location[corners[k]], point.location.face);
-      }
-      const auto id = static_cast<std::uint32_t>(vertex_count + result.fills.size());
-      cells_[cell_of(point.position)].push_back(id);
-      result.fills.push_back(point);
-      result.samples.push_back(id);
-    }
-    return true;
-  }
-
-  static constexpr int kFillTrials = 7;  // the centroid and six random points per face
-
   struct HeapEntry {
     float distance;
     std::uint32_t vertex;
@@ -516,18 +366,6 @@ class DartThrower {
     }
   }
 
-  // Hash of a grid cell of side cell_size_.
-  std::uint64_t cell_of(const Eigen::Vector3d& p) const {
-    return cell_key(static_cast<std::int64_t>(std::floor(p.x() / cell_size_)),
-                    static_cast<std::int64_t>(std::floor(p.y() / cell_size_)),
-                    static_cast<std::int64_t>(std::floor(p.z() / cell_size_)));
-  }
-  static std::uint64_t cell_key(std::int64_t x, std::int64_t y, std::int64_t z) {
-    return (static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ULL) ^
-           (static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4FULL) ^
-           (static_cast<std::uint64_t>(z) * 0x165667B19E3779F9ULL);
-  }
-
   // The chord test: a kept sample s closer to the candidate c in a straight line than
   // R(s) + R(c), which the graph reaches from c within kNear (R(s) + R(c)), rejects c. The
   // chord never exceeds the geodesic, so this catches the pairs whose graph distance
@@ -536,27 +374,15 @@ class DartThrower {
   bool too_close_by_chord(std::uint32_t candidate, float radius, double radius_unit) {
     constexpr float kNear = 1.5f;
     const Eigen::Vector3d& p = surface_.positions[candidate];
-    const auto cx = static_cast<std::int64_t>(std::floor(p.x() / cell_size_));
-    const auto cy = static_cast<std::int64_t>(std::floor(p.y() / cell_size_));
-    const auto cz = static_cast<std::int64_t>(std::floor(p.z() / cell_size_));
     close_.clear();
     float reach = 0;
-    for (std::int64_t dx = -1; dx <= 1; ++dx) {
-      for (std::int64_t dy = -1; dy <= 1; ++dy) {
-        for (std::int64_t dz = -1; dz <= 1; ++dz) {
-          const auto it = cells_.find(cell_key(cx + dx, cy + dy, cz + dz));
-          if (it == cells_.end()) continue;
-          for (const std::uint32_t s : it->second) {
-            const float sum =
-                radius + static_cast<float>(radius_unit * surface_.radius_factor[s]);
-            if ((surface_.positions[s] - p).squaredNorm() < static_cast<double>(sum) * sum) {
-              close_.push_back({s, sum});
-              reach = std::max(reach, kNear * sum);
-            }
-          }
-        }
+    kept_.around(p, [&](std::uint32_t s) {  // during the vertex pass: vertices only
+      const float sum = radius + static_cast<float>(radius_unit * surface_.radius_factor[s]);
+      if ((surface_.positions[s] - p).squaredNorm() < static_cast<double>(sum) * sum) {
+        close_.push_back({s, sum});
+        reach = std::max(reach, kNear * sum);
       }
-    }
+    });
     if (close_.empty()) return false;
     // The sample that sets the candidate's clearance is at graph distance clearance + R(s)
     // exactly (below max_radius the clearance is exact): no search needed for it.
@@ -588,19 +414,14 @@ class DartThrower {
   }
 
   const PreparedSurface& surface_;
-  const TriangleMesh& input_;
   std::vector<float> clearance_;  // graph distance to the nearest accepted disk (< 0: inside)
   std::vector<std::uint32_t> owner_;  // with the chord test: the sample that set clearance_
   std::vector<HeapEntry> heap_;
   float max_factor_ = 1.0f;
   bool chord_test_ = true;
-  bool fill_gaps_ = false;
-  std::uint64_t fill_seed_ = 0;
-  std::vector<float> face_reach_;           // longest side of each planar face (gap fill)
-  std::vector<std::uint32_t> fill_faces_;   // faces the gap fill tries, in random order
+  std::optional<detail::GapFill> gap_fill_;
   DijkstraSearch search_;
-  double cell_size_ = 1.0;
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;  // kept samples by cell
+  detail::PointGrid kept_;  // kept samples by position (chord test, gap fill)
   std::vector<std::pair<std::uint32_t, float>> close_;
 };
 
@@ -1012,7 +833,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   const auto vertex_count = static_cast<std::uint32_t>(surface.positions.size());
   for (const std::uint32_t v : chosen.samples) {
     if (v >= vertex_count) {  // a gap fill: smooth, inside one input face
-      const FillPoint& fill = chosen.fills[v - vertex_count];
+      const detail::FillPoint& fill = chosen.fills[v - vertex_count];
       points.positions.push_back(fill.position);
       points.normals.push_back(blended_normal(input, {fill.location.face}));
       points.classes.push_back(VertexClass::kSmooth);

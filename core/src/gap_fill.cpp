@@ -1,0 +1,145 @@
+#include "gap_fill.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <utility>
+
+#include "surface_location.h"
+
+namespace bluedart::core::detail {
+namespace {
+
+constexpr int kTrials = 7;  // the centroid and six random points per face
+
+}  // namespace
+
+GapFill::GapFill(const GapFillDomain& domain, std::uint64_t seed)
+    : domain_(domain), seed_(seed), face_reach_(domain.planar_faces.size()) {
+  for (std::size_t f = 0; f < domain.planar_faces.size(); ++f) {
+    const auto& corners = domain.planar_faces[f];
+    double longest = 0;
+    for (int k = 0; k < 3; ++k) {
+      longest = std::max(longest, (domain.positions[corners[k]] -
+                                   domain.positions[corners[(k + 1) % 3]]).squaredNorm());
+    }
+    face_reach_[f] = static_cast<float>(std::sqrt(longest));
+  }
+}
+
+// The clearance grows by at most the distance moved, so a point of face f can be free only
+// when some corner's clearance plus f's longest side reaches the radius. The faces that pass
+// this test (and have a smooth corner) are visited in random order. Each draws its trial
+// points and bounds each one's clearance by min over the corners v of clearance(v) + |p - v|;
+// the trials whose bound reaches the radius are checked by chord, the highest bound first,
+// and the first that clears every kept disk becomes a sample. Its radius factor is the mean
+// of the face's smooth corners'.
+bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGrid& kept,
+                  std::vector<std::uint32_t>& samples, std::vector<FillPoint>& fills,
+                  const std::function<bool(double)>& keep_going) {
+  const auto vertex_count = static_cast<std::uint32_t>(domain_.positions.size());
+  const auto& faces = domain_.planar_faces;
+  auto position_of = [&](std::uint32_t id) -> const Eigen::Vector3d& {
+    return id < vertex_count ? domain_.positions[id] : fills[id - vertex_count].position;
+  };
+  auto factor_of = [&](std::uint32_t id) {
+    return id < vertex_count ? domain_.radius_factor[id] : fills[id - vertex_count].radius_factor;
+  };
+  // Smallest |s - p| - R(s) - radius over the kept samples s near p: every disk that can
+  // reach a disk of this radius at p lies in the cells around it.
+  auto chord_margin = [&](const Eigen::Vector3d& p, float radius) {
+    float margin = std::numeric_limits<float>::infinity();
+    kept.around(p, [&](std::uint32_t s) {
+      const float reach = static_cast<float>(radius_unit * factor_of(s)) + radius;
+      margin = std::min(margin, static_cast<float>((position_of(s) - p).norm()) - reach);
+    });
+    return margin;
+  };
+
+  candidates_.clear();
+  for (std::uint32_t f = 0; f < faces.size(); ++f) {
+    float lowest = std::numeric_limits<float>::infinity();
+    float radius = std::numeric_limits<float>::infinity();
+    bool smooth = false;
+    for (const std::uint32_t v : faces[f]) {
+      lowest = std::min(lowest, clearance[v]);
+      radius = std::min(radius, static_cast<float>(radius_unit * domain_.radius_factor[v]));
+      smooth = smooth || domain_.classes[v] == VertexClass::kSmooth;
+    }
+    if (smooth && lowest + face_reach_[f] >= radius) candidates_.push_back(f);
+  }
+  std::mt19937_64 random(seed_);
+  // Fisher-Yates with our own index draw (std::shuffle's use of the engine is unspecified).
+  for (std::size_t i = candidates_.size(); i > 1; --i) {
+    std::swap(candidates_[i - 1], candidates_[random() % i]);
+  }
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  constexpr std::size_t kReportEvery = 4096;
+  for (std::size_t i = 0; i < candidates_.size(); ++i) {
+    if (i % kReportEvery == 0 && keep_going &&
+        !keep_going(static_cast<double>(i) / static_cast<double>(candidates_.size()))) {
+      return false;
+    }
+    const std::uint32_t f = candidates_[i];
+    const auto& corners = faces[f];
+    float factor_sum = 0;
+    int smooth_corners = 0;
+    for (const std::uint32_t v : corners) {
+      if (domain_.classes[v] != VertexClass::kSmooth) continue;
+      factor_sum += domain_.radius_factor[v];
+      ++smooth_corners;
+    }
+    const float factor = factor_sum / static_cast<float>(smooth_corners);
+    const float radius = static_cast<float>(radius_unit * factor);
+    const std::array<const Eigen::Vector3d*, 3> corner = {&domain_.positions[corners[0]],
+                                                          &domain_.positions[corners[1]],
+                                                          &domain_.positions[corners[2]]};
+    auto point_at = [&](const Eigen::Vector3d& w) -> Eigen::Vector3d {
+      return w[0] * *corner[0] + w[1] * *corner[1] + w[2] * *corner[2];
+    };
+    std::array<std::pair<float, Eigen::Vector3d>, kTrials> trials;  // (bound, weights)
+    std::size_t trial_count = 0;
+    for (int trial = 0; trial < kTrials; ++trial) {
+      Eigen::Vector3d weights(1.0 / 3, 1.0 / 3, 1.0 / 3);
+      if (trial > 0) {  // uniform on the triangle
+        const double r1 = std::sqrt(unit(random));
+        const double r2 = unit(random);
+        weights = {1 - r1, r1 * (1 - r2), r1 * r2};
+      }
+      const Eigen::Vector3d p = point_at(weights);
+      float bound = std::numeric_limits<float>::infinity();
+      for (int k = 0; k < 3; ++k) {
+        bound = std::min(bound, clearance[corners[k]] + static_cast<float>((p - *corner[k]).norm()));
+      }
+      if (bound >= radius) trials[trial_count++] = {bound, weights};
+    }
+    for (std::size_t t = 1; t < trial_count; ++t) {  // insertion sort, highest bound first
+      for (std::size_t u = t; u > 0 && trials[u].first > trials[u - 1].first; --u) {
+        std::swap(trials[u], trials[u - 1]);
+      }
+    }
+    const Eigen::Vector3d* chosen = nullptr;
+    for (std::size_t t = 0; t < trial_count && !chosen; ++t) {
+      if (chord_margin(point_at(trials[t].second), radius) >= 0) chosen = &trials[t].second;
+    }
+    if (!chosen) continue;
+    FillPoint point;
+    point.position = point_at(*chosen);
+    point.radius_factor = factor;
+    point.location.face = domain_.planar_face_input[f];
+    point.location.barycentric = Eigen::Vector3f::Zero();
+    for (int k = 0; k < 3; ++k) {
+      point.location.barycentric +=
+          static_cast<float>((*chosen)[k]) *
+          coordinates_in(domain_.input, domain_.location[corners[k]], point.location.face);
+    }
+    const auto id = static_cast<std::uint32_t>(vertex_count + fills.size());
+    kept.insert(id, point.position);
+    fills.push_back(point);
+    samples.push_back(id);
+  }
+  return true;
+}
+
+}  // namespace bluedart::core::detail

@@ -1,0 +1,65 @@
+#pragma once
+// The gap fill of a dart-throwing pass (SampleOptions::fill_gaps; beyond the paper). Private
+// to core/src.
+//
+// A set maximal over M_sub's vertices leaves gaps where no vertex is free but a point between
+// vertices is. After every vertex has been tried, this turns such points into smooth samples:
+// a point p counts as free when its chord to every kept sample s is at least R(s) + R(p); the
+// chord bounds the geodesic from below, so no two disks overlap in true geodesics either.
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "bluedart/core/classification.h"
+#include "bluedart/core/mesh.h"
+#include "bluedart/core/subdivision.h"
+#include "point_grid.h"
+
+namespace bluedart::core::detail {
+
+// A sample placed between M_sub's vertices: smooth, inside one input face.
+struct FillPoint {
+  Eigen::Vector3d position;
+  SurfaceLocation location;
+  float radius_factor = 1.0f;
+};
+
+// M_sub as the fill sees it: per vertex its position, input location, class and radius
+// factor (R(v) = unit * factor), and the faces that lie inside one input face, with it.
+struct GapFillDomain {
+  const TriangleMesh& input;
+  std::span<const Eigen::Vector3d> positions;
+  std::span<const SurfaceLocation> location;
+  std::span<const VertexClass> classes;
+  std::span<const float> radius_factor;
+  std::span<const std::array<std::uint32_t, 3>> planar_faces;
+  std::span<const FaceIndex> planar_face_input;
+};
+
+class GapFill {
+ public:
+  // Keeps references to `domain`'s arrays; `seed` draws the face order and the trial points.
+  GapFill(const GapFillDomain& domain, std::uint64_t seed);
+
+  // Fills one pass's gaps. `clearance`: per vertex, the graph distance from it to the nearest
+  // kept disk (exact below the largest radius). `kept`: the kept samples by position, in cells
+  // of side at least 2 R_max; ids below the vertex count are vertices, the others
+  // vertex count + an index into `fills`. New fills are appended to `samples`, `fills` and
+  // `kept`. `keep_going(fraction)` is asked now and then; false stops (returns false).
+  bool run(double radius_unit, std::span<const float> clearance, PointGrid& kept,
+           std::vector<std::uint32_t>& samples, std::vector<FillPoint>& fills,
+           const std::function<bool(double)>& keep_going);
+
+ private:
+  GapFillDomain domain_;
+  std::uint64_t seed_;
+  std::vector<float> face_reach_;          // longest side of each planar face
+  std::vector<std::uint32_t> candidates_;  // faces tried, in random order
+};
+
+}  // namespace bluedart::core::detail
