@@ -464,8 +464,6 @@ double next_scale(const std::vector<std::pair<double, std::size_t>>& history, do
   return last.first * ratio;
 }
 
-}  // namespace
-
 // First guess of the radius scale, so that count control often ends after one pass.
 //
 // A random packing of equal discs on a plane stops at about 55% coverage; with alpha^2 = 0.42
@@ -480,7 +478,8 @@ double next_scale(const std::vector<std::pair<double, std::size_t>>& history, do
 // of the flat surface's next to them (uniform mode: the term is zero). Fitted over the paper's
 // models, the CAD shapes and their dense (4x subdivided) versions at 1k-10k samples in both
 // modes (a and b with and without the gap fill), it predicts a pass's count with an rms
-// error of 1.5% (the area term alone: 1.9%, and dense inputs in adaptive mode 1.5-4% high).
+// error of 1.5-1.8% (the area term alone: 1.9-2.2%, and dense inputs in adaptive mode came
+// out 1.5-4% high).
 double first_scale(const PreparedSurface& surface, const SampleOptions& options,
                    double min_radius, bool gap_fill) {
   const double target = static_cast<double>(options.target_count);
@@ -525,6 +524,8 @@ double first_scale(const PreparedSurface& surface, const SampleOptions& options,
   if (!(qa > 0) || !(discriminant > 0)) return 1.0;
   return 2 * qa / (-qb + std::sqrt(discriminant));
 }
+
+}  // namespace
 
 RefinementOptions refinement_for(const SampleOptions& options, double surface_area) {
   const SubdivisionOptions& sub = options.subdivision;
