@@ -37,7 +37,8 @@ class Triangulation {
   std::vector<SurfaceLocation> location;
   std::vector<std::array<std::uint32_t, 3>> face_vertex;
   std::vector<std::array<std::uint32_t, 3>> face_edge;
-  std::vector<FaceIndex> face_parent;  // input face holding the face; kNone once a flip lays it across an input edge
+  // Input face holding each face; kNone once a flip lays the face across an input edge.
+  std::vector<FaceIndex> face_parent;
   std::vector<std::array<std::uint32_t, 2>> edge_vertex;
   std::vector<std::array<std::uint32_t, 2>> edge_face;
   std::vector<double> edge_length;

@@ -82,7 +82,8 @@ struct SampleOptions {
   /// Farthest-point relaxation sweeps after dart throwing (beyond the paper). Each sweep moves
   /// every sample but corners, within half its radius and along its own class (creases stay
   /// on creases), to where its nearest disk is farthest, never letting two disks overlap in
-  /// the graph. Lifts rho (README, "Spacing"); costs about one throwing pass per sweep.
+  /// the graph. Lifts the mean nearest-neighbour distance, and rho when the gap fill is off
+  /// (README, "Relaxation"); costs about one throwing pass per sweep.
   /// 0: none. Range [0, 20].
   int relax_sweeps = 0;
   /// kRefined: after the candidates of each pass, fill the gaps between vertices. A maximal
