@@ -144,38 +144,52 @@ struct ThrowResult {
 };
 
 // What the input alone decides, found on a second thread while the domain is built: its
-// vertex classes and curvatures, the faces around each vertex, and the crease test of every
-// input edge (per (face, local edge) slot; local edge k joins corners k and k+1).
+// vertex classes and curvatures, the faces around each vertex, and the crease test of its
+// edges (per (face, local edge) slot, local edge k joining corners k and k+1; -1: not known).
 struct InputFeatures {
   VertexFeatures vertices;
   VertexFaces faces;
   std::vector<std::int8_t> edge_is_crease;  // empty without features
 };
 
-InputFeatures input_features_of(const TriangleMesh& input, const SampleOptions& options) {
+// The crease test of input edge slot f * 3 + k, stored in every slot of that edge.
+void test_crease(const TriangleMesh& input, const SampleOptions& options, std::size_t f, int k,
+                 InputFeatures& features) {
+  const VertexIndex a = input.faces[f][k];
+  const VertexIndex b = input.faces[f][(k + 1) % 3];
+  const std::vector<FaceIndex> around = features.faces.faces_of_edge(input, a, b);
+  const Eigen::Vector3d lambda = normal_tensor_eigenvalues(input, around);
+  const std::int8_t crease = lambda[1] >= options.classification.sharp_threshold ? 1 : 0;
+  for (const FaceIndex g : around) {
+    const auto& other = input.faces[g];
+    for (int j = 0; j < 3; ++j) {
+      const VertexIndex u = other[j];
+      const VertexIndex v = other[(j + 1) % 3];
+      if ((u == a && v == b) || (u == b && v == a)) features.edge_is_crease[g * 3 + j] = crease;
+    }
+  }
+}
+
+// Only edges longer than `split_length` get M_sub vertices inside them (the refinement never
+// splits a shorter one; 0: any edge may), so only those are tested here.
+InputFeatures input_features_of(const TriangleMesh& input, const SampleOptions& options,
+                                double split_length) {
   InputFeatures result{options.use_features || options.use_adaptive_radius
                            ? classify_vertices(input, options.classification)
                            : VertexFeatures{},
                        VertexFaces(input), {}};
   if (!options.use_features) return result;
   result.edge_is_crease.assign(input.faces.size() * 3, -1);
+  const double split_squared = split_length * split_length;
   for (std::size_t f = 0; f < input.faces.size(); ++f) {
     const auto& face = input.faces[f];
     for (int k = 0; k < 3; ++k) {
       if (result.edge_is_crease[f * 3 + k] >= 0) continue;
-      const VertexIndex a = face[k];
-      const VertexIndex b = face[(k + 1) % 3];
-      const std::vector<FaceIndex> around = result.faces.faces_of_edge(input, a, b);
-      const Eigen::Vector3d lambda = normal_tensor_eigenvalues(input, around);
-      const std::int8_t crease = lambda[1] >= options.classification.sharp_threshold ? 1 : 0;
-      for (const FaceIndex g : around) {  // the same edge in its other faces
-        const auto& other = input.faces[g];
-        for (int j = 0; j < 3; ++j) {
-          const VertexIndex u = other[j];
-          const VertexIndex v = other[(j + 1) % 3];
-          if ((u == a && v == b) || (u == b && v == a)) result.edge_is_crease[g * 3 + j] = crease;
-        }
+      if ((input.positions[face[k]] - input.positions[face[(k + 1) % 3]]).squaredNorm() <=
+          split_squared) {
+        continue;
       }
+      test_crease(input, options, f, k, result);
     }
   }
   return result;
@@ -184,10 +198,10 @@ InputFeatures input_features_of(const TriangleMesh& input, const SampleOptions& 
 // Class and radius factor of every M_sub vertex from the input's features: input vertices
 // keep theirs; a vertex on an input edge is sharp when that edge is a crease; a vertex inside
 // a face is smooth. Curvatures l2, l3 are interpolated barycentrically (a smooth field).
-void assign_features(const TriangleMesh& input, const InputFeatures& input_features,
+void assign_features(const TriangleMesh& input, InputFeatures& input_features,
                      const SampleOptions& options, PreparedSurface& surface) {
   const VertexFeatures& features = input_features.vertices;
-  const std::vector<std::int8_t>& edge_is_crease = input_features.edge_is_crease;
+  std::vector<std::int8_t>& edge_is_crease = input_features.edge_is_crease;
   const std::size_t vertex_count = surface.positions.size();
   surface.classes.assign(vertex_count, VertexClass::kSmooth);
   surface.radius_factor.assign(vertex_count, 1.0f);
@@ -211,6 +225,9 @@ void assign_features(const TriangleMesh& input, const InputFeatures& input_featu
         }
         // Local edge index k joins corners k and k+1.
         const int k = (second == first + 1) ? first : second;
+        if (edge_is_crease[location.face * 3 + k] < 0) {
+          test_crease(input, options, location.face, k, input_features);  // not foreseen
+        }
         if (edge_is_crease[location.face * 3 + k] == 1) vertex_class = VertexClass::kSharp;
       }
     }
@@ -633,8 +650,11 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
 
   // The input's features on a second thread while the domain is built (std::async's future
   // waits for it on every return path).
-  std::future<InputFeatures> input_features_future =
-      std::async(std::launch::async, [&] { return input_features_of(input, options); });
+  const double split_length = options.domain == DomainKind::kRefined
+                                  ? refinement_for(options, report.surface_area).max_edge_length
+                                  : 0.0;
+  std::future<InputFeatures> input_features_future = std::async(
+      std::launch::async, [&] { return input_features_of(input, options, split_length); });
 
   // Subdivide into M_sub.
   if (!progress.report(Stage::kSubdivide, 0.05)) return cancelled();
@@ -696,7 +716,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   // Classes, radius factors and the throw order.
   if (!progress.report(Stage::kClassify, 0.3)) return cancelled();
   stage_start = Clock::now();
-  const InputFeatures input_features = input_features_future.get();
+  InputFeatures input_features = input_features_future.get();
   const VertexFaces& vertex_faces = input_features.faces;
   assign_features(input, input_features, options, surface);
   build_order(options.seed, surface, report);
