@@ -15,19 +15,6 @@ constexpr int kTrials = 7;  // the centroid and six random points per face
 
 }  // namespace
 
-GapFill::GapFill(const GapFillDomain& domain, std::uint64_t seed)
-    : domain_(domain), seed_(seed), face_reach_(domain.planar_faces.size()) {
-  for (std::size_t f = 0; f < domain.planar_faces.size(); ++f) {
-    const auto& corners = domain.planar_faces[f];
-    double longest = 0;
-    for (int k = 0; k < 3; ++k) {
-      longest = std::max(longest, (domain.positions[corners[k]] -
-                                   domain.positions[corners[(k + 1) % 3]]).squaredNorm());
-    }
-    face_reach_[f] = static_cast<float>(std::sqrt(longest));
-  }
-}
-
 // The clearance grows by at most the distance moved, so a point of face f can be free only
 // when some corner's clearance plus f's longest side reaches the radius. The faces that pass
 // this test (and have a smooth corner) are visited in random order. Each draws its trial
@@ -67,7 +54,7 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
       radius = std::min(radius, static_cast<float>(radius_unit * domain_.radius_factor[v]));
       smooth = smooth || domain_.classes[v] == VertexClass::kSmooth;
     }
-    if (smooth && lowest + face_reach_[f] >= radius) candidates_.push_back(f);
+    if (smooth && lowest + domain_.planar_face_longest_side[f] >= radius) candidates_.push_back(f);
   }
   std::mt19937_64 random(seed_);
   // Fisher-Yates with our own index draw (std::shuffle's use of the engine is unspecified).

@@ -30,7 +30,8 @@ struct FillPoint {
 };
 
 // M_sub as the fill sees it: per vertex its position, input location, class and radius
-// factor (R(v) = unit * factor), and the faces that lie inside one input face, with it.
+// factor (R(v) = unit * factor), and the faces that lie inside one input face, with it and
+// their longest side.
 struct GapFillDomain {
   const TriangleMesh& input;
   std::span<const Eigen::Vector3d> positions;
@@ -39,12 +40,13 @@ struct GapFillDomain {
   std::span<const float> radius_factor;
   std::span<const std::array<std::uint32_t, 3>> planar_faces;
   std::span<const FaceIndex> planar_face_input;
+  std::span<const float> planar_face_longest_side;
 };
 
 class GapFill {
  public:
   // Keeps references to `domain`'s arrays; `seed` draws the face order and the trial points.
-  GapFill(const GapFillDomain& domain, std::uint64_t seed);
+  GapFill(const GapFillDomain& domain, std::uint64_t seed) : domain_(domain), seed_(seed) {}
 
   // Fills one pass's gaps. `clearance`: per vertex, the graph distance from it to the nearest
   // kept disk (exact below the largest radius). `kept`: the kept samples by position, in cells
@@ -58,7 +60,6 @@ class GapFill {
  private:
   GapFillDomain domain_;
   std::uint64_t seed_;
-  std::vector<float> face_reach_;          // longest side of each planar face
   std::vector<std::uint32_t> candidates_;  // faces tried, in random order
 };
 

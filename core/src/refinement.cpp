@@ -472,79 +472,77 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces,
     if (diagonal) (*diagonal)[e] = value;
   };
   flips = 0;
-  {
-    const std::size_t edge_count = t.edge_length.size();
-    std::fill(queued.begin(), queued.end(), 0);
-    std::vector<std::uint32_t> stack;
-    for (std::uint32_t e = 0; e < edge_count; ++e) {
-      if (t.is_interior_manifold(e)) {
-        stack.push_back(e);
-        queued[e] = 1;
+  const std::size_t edge_count = t.edge_length.size();
+  std::fill(queued.begin(), queued.end(), 0);
+  std::vector<std::uint32_t> stack;
+  for (std::uint32_t e = 0; e < edge_count; ++e) {
+    if (t.is_interior_manifold(e)) {
+      stack.push_back(e);
+      queued[e] = 1;
+    }
+  }
+  const std::size_t flip_cap = 50 * edge_count + 1000;
+  std::size_t visits = 0;
+  while (!stack.empty() && flips < flip_cap) {
+    const std::uint32_t e = stack.back();
+    stack.pop_back();
+    queued[e] = 0;
+    if (++visits % 65536 == 0 && report &&
+        !report(std::min(1.0, static_cast<double>(visits) / (2.0 * edge_count)))) {
+      return false;
+    }
+    record(e, Diagonal{});
+    if (!t.is_interior_manifold(e)) continue;
+    if (within_input_faces && t.face_parent[t.edge_face[e][0]] != t.face_parent[t.edge_face[e][1]]) {
+      continue;
+    }
+    const UnfoldedQuad quad = unfold(t, e);
+    if (!quad.valid) continue;
+    const double at = crossing(quad);
+    const bool convex = at > 1e-9 && at < 1 - 1e-9;
+    // Locally Delaunay: the opposite angles sum to at most pi, cot(c) + cot(d) >= 0.
+    if (apex_cotangent(quad.c, quad.length_ab) + apex_cotangent(quad.d, quad.length_ab) >= -1e-9) {
+      if (convex) record(e, {quad.c_vertex, quad.d_vertex, static_cast<float>((quad.c - quad.d).norm())});
+      continue;
+    }
+    if (!convex) continue;  // rounding: not a convex quad after all
+    const std::uint32_t f = t.edge_face[e][0];
+    const std::uint32_t g = t.edge_face[e][1];
+    const std::uint32_t a = t.edge_vertex[e][0];
+    const std::uint32_t b = t.edge_vertex[e][1];
+    const std::uint32_t c = quad.c_vertex;  // apex in f
+    const std::uint32_t d = quad.d_vertex;  // apex in g
+    // f runs x -> y along the edge, (x, y, c); g is (y, x, d) when the winding agrees.
+    const int k = t.slot_of(f, e);
+    const std::uint32_t x = t.face_vertex[f][k];
+    const std::uint32_t y = t.face_vertex[f][(k + 1) % 3];
+    const std::uint32_t edge_xc = t.edge_in(f, x, c);
+    const std::uint32_t edge_yc = t.edge_in(f, y, c);
+    const std::uint32_t edge_xd = t.edge_in(g, x, d);
+    const std::uint32_t edge_yd = t.edge_in(g, y, d);
+    // f becomes (x, d, c), g becomes (d, y, c): the winding is kept; the new edge is dc.
+    t.face_vertex[f] = {x, d, c};
+    t.face_edge[f] = {edge_xd, e, edge_xc};
+    t.face_vertex[g] = {d, y, c};
+    t.face_edge[g] = {edge_yd, edge_yc, e};
+    t.replace_face(edge_xd, g, f);
+    t.replace_face(edge_yc, f, g);
+    t.edge_vertex[e] = {std::min(c, d), std::max(c, d)};
+    t.edge_length[e] = (quad.c - quad.d).norm();
+    if (t.face_parent[f] != t.face_parent[g]) {
+      // The new faces lie across an input edge: no one input face holds them.
+      t.face_parent[f] = kNone;
+      t.face_parent[g] = kNone;
+    }
+    record(e, {a, b, static_cast<float>(quad.length_ab)});  // the edge it replaced
+    ++flips;
+    for (const std::uint32_t side : {edge_xc, edge_yc, edge_xd, edge_yd}) {
+      if (!queued[side]) {
+        queued[side] = 1;
+        stack.push_back(side);
       }
     }
-    const std::size_t flip_cap = 50 * edge_count + 1000;
-    std::size_t visits = 0;
-    while (!stack.empty() && flips < flip_cap) {
-      const std::uint32_t e = stack.back();
-      stack.pop_back();
-      queued[e] = 0;
-      if (++visits % 65536 == 0 && report &&
-          !report(std::min(1.0, static_cast<double>(visits) / (2.0 * edge_count)))) {
-        return false;
-      }
-      record(e, Diagonal{});
-      if (!t.is_interior_manifold(e)) continue;
-      if (within_input_faces && t.face_parent[t.edge_face[e][0]] != t.face_parent[t.edge_face[e][1]]) {
-        continue;
-      }
-      const UnfoldedQuad quad = unfold(t, e);
-      if (!quad.valid) continue;
-      const double at = crossing(quad);
-      const bool convex = at > 1e-9 && at < 1 - 1e-9;
-      // Locally Delaunay: the opposite angles sum to at most pi, cot(c) + cot(d) >= 0.
-      if (apex_cotangent(quad.c, quad.length_ab) + apex_cotangent(quad.d, quad.length_ab) >= -1e-9) {
-        if (convex) record(e, {quad.c_vertex, quad.d_vertex, static_cast<float>((quad.c - quad.d).norm())});
-        continue;
-      }
-      if (!convex) continue;  // rounding: not a convex quad after all
-      const std::uint32_t f = t.edge_face[e][0];
-      const std::uint32_t g = t.edge_face[e][1];
-      const std::uint32_t a = t.edge_vertex[e][0];
-      const std::uint32_t b = t.edge_vertex[e][1];
-      const std::uint32_t c = quad.c_vertex;  // apex in f
-      const std::uint32_t d = quad.d_vertex;  // apex in g
-      // f runs x -> y along the edge, (x, y, c); g is (y, x, d) when the winding agrees.
-      const int k = t.slot_of(f, e);
-      const std::uint32_t x = t.face_vertex[f][k];
-      const std::uint32_t y = t.face_vertex[f][(k + 1) % 3];
-      const std::uint32_t edge_xc = t.edge_in(f, x, c);
-      const std::uint32_t edge_yc = t.edge_in(f, y, c);
-      const std::uint32_t edge_xd = t.edge_in(g, x, d);
-      const std::uint32_t edge_yd = t.edge_in(g, y, d);
-      // f becomes (x, d, c), g becomes (d, y, c): the winding is kept; the new edge is dc.
-      t.face_vertex[f] = {x, d, c};
-      t.face_edge[f] = {edge_xd, e, edge_xc};
-      t.face_vertex[g] = {d, y, c};
-      t.face_edge[g] = {edge_yd, edge_yc, e};
-      t.replace_face(edge_xd, g, f);
-      t.replace_face(edge_yc, f, g);
-      t.edge_vertex[e] = {std::min(c, d), std::max(c, d)};
-      t.edge_length[e] = (quad.c - quad.d).norm();
-      if (t.face_parent[f] != t.face_parent[g]) {
-        // The new faces lie across an input edge: no one input face holds them.
-        t.face_parent[f] = kNone;
-        t.face_parent[g] = kNone;
-      }
-      record(e, {a, b, static_cast<float>(quad.length_ab)});  // the edge it replaced
-      ++flips;
-      for (const std::uint32_t side : {edge_xc, edge_yc, edge_xd, edge_yd}) {
-        if (!queued[side]) {
-          queued[side] = 1;
-          stack.push_back(side);
-        }
-      }
-    }
-    }
+  }
   return true;
 }
 
@@ -627,6 +625,11 @@ Result<RefinedDomain> refine_domain(const TriangleMesh& mesh, const RefinementOp
     }
   });
   result.vertex_area.assign(t.positions.size(), 0.0f);
+  std::size_t planar = 0;
+  for (const std::uint32_t parent : t.face_parent) planar += parent != kNone;
+  result.planar_faces.reserve(planar);
+  result.planar_face_input.reserve(planar);
+  result.planar_face_longest_side.reserve(planar);
   for (std::size_t f = 0; f < t.face_vertex.size(); ++f) {
     // Heron's formula on the (intrinsic) edge lengths.
     const auto& sides = t.face_edge[f];
@@ -635,9 +638,15 @@ Result<RefinedDomain> refine_domain(const TriangleMesh& mesh, const RefinementOp
     const double c = t.edge_length[sides[2]];
     const double s = 0.5 * (a + b + c);
     const double area = std::sqrt(std::max(0.0, s * (s - a) * (s - b) * (s - c)));
-    for (const std::uint32_t v : t.face_vertex[f]) {
+    const auto& corners = t.face_vertex[f];
+    for (const std::uint32_t v : corners) {
       result.vertex_area[new_index[v]] += static_cast<float>(area / 3.0);
     }
+    if (t.face_parent[f] == kNone) continue;
+    result.planar_faces.push_back(
+        {new_index[corners[0]], new_index[corners[1]], new_index[corners[2]]});
+    result.planar_face_input.push_back(t.face_parent[f]);
+    result.planar_face_longest_side.push_back(static_cast<float>(std::max({a, b, c})));
   }
   result.positions.resize(t.positions.size());
   result.location.resize(t.positions.size());
@@ -646,17 +655,6 @@ Result<RefinedDomain> refine_domain(const TriangleMesh& mesh, const RefinementOp
     result.location[new_index[v]] = t.location[v];
   }
   result.face_count = t.face_vertex.size();
-  std::size_t planar = 0;
-  for (const std::uint32_t parent : t.face_parent) planar += parent != kNone;
-  result.planar_faces.reserve(planar);
-  result.planar_face_input.reserve(planar);
-  for (std::size_t f = 0; f < t.face_vertex.size(); ++f) {
-    if (t.face_parent[f] == kNone) continue;
-    const auto& corners = t.face_vertex[f];
-    result.planar_faces.push_back(
-        {new_index[corners[0]], new_index[corners[1]], new_index[corners[2]]});
-    result.planar_face_input.push_back(t.face_parent[f]);
-  }
   if (!report(1.0)) return cancelled();
   return result;
 }

@@ -133,6 +133,7 @@ struct PreparedSurface {
   // Refined domain: the faces inside one input face, and that face (for the gap fill).
   std::vector<std::array<std::uint32_t, 3>> planar_faces;
   std::vector<FaceIndex> planar_face_input;
+  std::vector<float> planar_face_longest_side;
 };
 
 // One pass's samples in acceptance order: M_sub vertices, then gap fills, which appear as
@@ -300,7 +301,8 @@ class DartThrower {
     if (fill_gaps && !surface.planar_faces.empty()) {
       gap_fill_.emplace(detail::GapFillDomain{input, surface.positions, surface.sub.location,
                                               surface.classes, surface.radius_factor,
-                                              surface.planar_faces, surface.planar_face_input},
+                                              surface.planar_faces, surface.planar_face_input,
+                                              surface.planar_face_longest_side},
                         fill_seed);
     }
   }
@@ -678,6 +680,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
     surface.vertex_area = std::move(refined->vertex_area);
     surface.planar_faces = std::move(refined->planar_faces);
     surface.planar_face_input = std::move(refined->planar_face_input);
+    surface.planar_face_longest_side = std::move(refined->planar_face_longest_side);
     plan.budget_limited = refined->budget_limited;
     report.domain_max_edge = refined->max_edge_length;
     report.domain_flips = refined->flips;

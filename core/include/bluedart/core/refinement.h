@@ -60,6 +60,7 @@ struct RefinedDomain {
   /// edge are left out. Vertex indices are this domain's.
   std::vector<std::array<std::uint32_t, 3>> planar_faces;
   std::vector<FaceIndex> planar_face_input;
+  std::vector<float> planar_face_longest_side;
   double max_edge_length = 0;              ///< longest edge before the flips (h reached)
   bool budget_limited = false;             ///< the vertex budget stopped the splits above h
 };
