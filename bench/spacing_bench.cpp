@@ -30,7 +30,7 @@
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/sampler.h"
 #include "bluedart/core/shapes.h"
-#include "bluedart/core/spectrum.h"
+#include "bluedart/core/analysis/spectrum.h"
 #include "bluedart/core/subdivision.h"
 #include "feature_coverage.h"
 

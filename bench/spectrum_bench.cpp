@@ -20,7 +20,7 @@
 #include "bluedart/core/mesh.h"
 #include "bluedart/core/sampler.h"
 #include "bluedart/core/shapes.h"
-#include "bluedart/core/spectrum.h"
+#include "bluedart/core/analysis/spectrum.h"
 #include "bluedart/core/subdivision.h"
 
 namespace {

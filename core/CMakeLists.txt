@@ -16,7 +16,15 @@ add_library(bluedart_core
   src/mesh.cpp
   src/sampler.cpp
   src/shapes.cpp
-  src/spectrum.cpp
+  src/analysis/analysis_domain.cpp
+  src/analysis/closest_point_grid.cpp
+  src/analysis/differential_histogram.cpp
+  src/analysis/direct_fourier.cpp
+  src/analysis/graph_search.cpp
+  src/analysis/point_location.cpp
+  src/analysis/point_search.cpp
+  src/analysis/radial_curves.cpp
+  src/analysis/spectrum.cpp
   src/io/spectrum_svg.cpp
   src/subdivision.cpp
   src/refinement.cpp

@@ -10,7 +10,7 @@
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/io/spectrum_svg.h"
 #include "bluedart/core/sampler.h"
-#include "bluedart/core/spectrum.h"
+#include "bluedart/core/analysis/spectrum.h"
 #include "bluedart/server/spectrum_wire.h"
 #include "bluedart/server/engine.h"
 #include "translate.h"

@@ -1,5 +1,6 @@
 # core unit tests. The io tests reach the per-format functions through core's private
-# io/formats.h, hence the extra include directory.
+# io/formats.h, and the analysis's unit tests its steps through analysis/*.h, hence the extra
+# include directory.
 find_package(nlohmann_json 3 REQUIRED)
 
 bluedart_add_test(mesh_test SOURCES mesh_test.cpp LIBS bluedart::core)
@@ -29,6 +30,11 @@ target_include_directories(gltf_points_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src
 target_compile_definitions(gltf_points_test PRIVATE BLUEDART_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 bluedart_add_test(spectrum_test SOURCES spectrum_test.cpp LIBS bluedart::core)
 bluedart_add_test(spectrum_svg_test SOURCES spectrum_svg_test.cpp LIBS bluedart::core)
+# The analysis's steps, reached through core's private analysis/*.h.
+foreach(unit spectrum_closest_point_test spectrum_fourier_test spectrum_searches_test)
+  bluedart_add_test(${unit} SOURCES ${unit}.cpp LIBS bluedart::core)
+  target_include_directories(${unit} PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
+endforeach()
 
 # Draco in a child process: the test encodes its own crafted streams with the Draco library.
 find_package(draco REQUIRED)

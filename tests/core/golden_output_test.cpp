@@ -18,7 +18,7 @@
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/sampler.h"
 #include "bluedart/core/shapes.h"
-#include "bluedart/core/spectrum.h"
+#include "bluedart/core/analysis/spectrum.h"
 #include "test_data.h"
 
 namespace bluedart::core {

@@ -2,7 +2,7 @@
 // blue noise has an empty low band and a peak near 1/d_max, a lattice is spiky, dithering
 // removes the directional bias of a regular grid, geodesics match analytic values, and bad
 // inputs give clear errors.
-#include "bluedart/core/spectrum.h"
+#include "bluedart/core/analysis/spectrum.h"
 
 #include <gtest/gtest.h>
 

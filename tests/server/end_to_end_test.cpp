@@ -16,7 +16,7 @@
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/sampler.h"
 #include "bluedart/core/shapes.h"
-#include "bluedart/core/spectrum.h"
+#include "bluedart/core/analysis/spectrum.h"
 #include "bluedart/server/service.h"
 #include "answer_log.h"
 #include "crafted_draco.h"

@@ -4,7 +4,7 @@
 /// `bluedart analyze --json` and `bluedart sample --spectrum-json` write. A library of its own
 /// (bluedart::spectrum_wire, core + proto only) so the CLI uses it without the HTTP server.
 
-#include "bluedart/core/spectrum.h"
+#include "bluedart/core/analysis/spectrum.h"
 #include "bluedart/proto/spectrum.h"
 
 namespace bluedart::server {

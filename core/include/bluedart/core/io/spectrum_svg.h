@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "bluedart/core/spectrum.h"
+#include "bluedart/core/analysis/spectrum.h"
 
 namespace bluedart::core::io {
 

@@ -1,42 +1,22 @@
 #pragma once
 /// \file Spectral analysis of point sets on surfaces (paper section 4 and appendix A): Wei &
-/// Wang's differential domain analysis (DDA) with geodesic distances from Dijkstra on a
-/// dithered refinement of the mesh (longest-edge bisection by default, or the paper's
-/// midpoint subdivision levels: SpectrumDomain).
+/// Wang's differential domain analysis (DDA) with geodesic distances measured on a dithered
+/// refinement M_sub of the mesh (SpectrumDomain).
 ///
-/// Method, for one run of n points on a mesh M of area |M|:
-/// - d_max = sqrt(2|M| / (sqrt(3) n)), the spacing of the densest (hexagonal) packing of n
-///   points; every length is measured in d_max and every frequency in 1/d_max.
-/// - M_sub = a dithered refinement of M (each new vertex shifted randomly along its edge),
-///   fine enough that d_max spans about `edges_per_dmax` edges: longest-edge bisection with
-///   Delaunay flips inside each input face (SpectrumDomain::kBisected), or midpoint
-///   subdivision levels (kSubdivisionLevels, the paper's). Its edge graph gets, across
-///   every interior edge, the unfolded segment between the two opposite corners (see
-///   use_unfolded_edges). Each point is located in the M_sub face holding it and linked to
-///   that face's corners: D_i is a truncated Dijkstra seeded at i's face corners c with
-///   |c - p_i|, and the distance to point j is the barycentric interpolation of D_i at the
-///   corners of j's face (the piecewise-linear distance field). Two points in the same M_sub
-///   face are joined by their segment.
-/// - Differentials: for each point i and each j with d_ij <= r (r = neighborhood_radius), the
-///   2-D vector of length d_ij along the projection of q_j - p_i onto i's tangent plane.
-/// - Power spectrum: P(f) = 1 + (1/n) sum_i [ sum_j w(d_ij) cos(2 pi f . x_ij)
-///                                          - (n-1)/|M| integral w(d_i(y)) cos(2 pi f . x_i(y)) dy ]
-///   where w is a window (1 up to (1 - window_taper) r, raised cosine to 0 at r) and the
-///   integral runs over the surface in the same metric and projection as the points (it is the
-///   sum over M_sub vertices v reached by D_i, weighted by their areas A_v). This subtracts
-///   the expected contribution of a uniform density within the truncation radius, so white
-///   noise gives P = 1 in expectation at every frequency, with no ring from the truncation and
-///   no bias from the Dijkstra metric, from open boundaries or from curvature (the analytic
-///   disk transform would leave all three). Truncation smooths P by the transform of w.
-///   The sums are accumulated in a fine 2-D histogram of differentials and transformed by a
-///   separable direct Fourier sum on the frequency grid.
-/// - RAPS(f) = mean of P over the annulus |f|; anisotropy(f) = 10 log10(variance / mean^2)
-///   over that annulus. Several runs are averaged on the frequency grid (paper: 8 runs), and
-///   the averaged RAPS and anisotropy are computed from the averaged P.
-/// - Tangent frames: the normal is the (sign-aligned) sum of the normals of the input faces
-///   touching the point; the first tangent is the world axis least aligned with the normal,
-///   projected. So frames agree on planar regions (the 2-D spectrum of a plane is meaningful)
-///   and RAPS does not depend on the frames at all.
+/// Contract, for one run of n points on a mesh M of area |M|:
+/// - Lengths are in units of d_max = sqrt(2|M| / (sqrt(3) n)) (max_packing_distance) and
+///   frequencies in 1/d_max, unless a field says otherwise.
+/// - Geodesics are shortest paths on M_sub's edge graph (plus unfolded edges, see
+///   use_unfolded_edges): upper bounds of the true geodesic, never crossing between
+///   components. A point may lie anywhere on the surface (within surface_tolerance); the
+///   distance between two points interpolates the distances at the corners of their faces.
+/// - P(f) = 1 + (1/n) sum_i [ sum_{d_ij <= r} w(d_ij) cos(2 pi f . x_ij) - (the same sum for
+///   a uniform density of n - 1 points) ], x_ij the differential of length d_ij in i's tangent
+///   plane and w the window of neighborhood_radius r and window_taper: white noise gives
+///   P = 1 in expectation at every frequency. RAPS and anisotropy are the mean and the
+///   variance / mean^2 (dB) of P over annuli; runs are averaged on the frequency grid.
+/// - The same mesh, points and options give the same bytes (the dither is seeded).
+/// The method, its reasons and its measurements: docs/spectral_analysis.md.
 
 #include <cstddef>
 #include <cstdint>
@@ -52,11 +32,8 @@
 namespace bluedart::core {
 
 /// Subdivision settings used by the analysis by default: dithered (section 4) by +-10% of
-/// each edge (dithering compounds over the levels: +-25% distorts a 3-level grid enough to
-/// add about 2% to the mean distance error, +-10% spreads the directional bias as well; both
-/// measured in spectrum_test), levels set by SpectrumOptions::edges_per_dmax alone (the accuracy of the
-/// distances depends on the edges per d_max, so the paper's area rule is relaxed to 1), and
-/// a vertex budget of 4 million.
+/// each edge, levels set by SpectrumOptions::edges_per_dmax alone (max_mean_face_area_fraction
+/// = 1), a vertex budget of 4 million. Why these values: docs/spectral_analysis.md.
 inline SubdivisionOptions analysis_subdivision_defaults() {
   SubdivisionOptions options;
   options.dithered = true;
@@ -66,16 +43,15 @@ inline SubdivisionOptions analysis_subdivision_defaults() {
   return options;
 }
 
-/// The grid the analysis measures geodesics on.
+/// The grid the analysis measures geodesics on (docs/spectral_analysis.md compares them).
 enum class SpectrumDomain {
   /// Longest-edge bisection of M (Rivara) until no edge is longer than
-  /// sqrt(2) d_max / edges_per_dmax, each cut point dithered along its edge as
-  /// `subdivision` says: well-shaped faces of about the same size whatever M's tessellation
-  /// (fans, slivers, faces varying 10^5x in area), only the faces that are too long cut.
+  /// sqrt(2) d_max / edges_per_dmax, each cut point dithered along its edge as `subdivision`
+  /// says, with Delaunay flips inside each input face: faces of about the same size and shape
+  /// whatever M's tessellation.
   kBisected,
   /// The paper's section 4: dithered midpoint subdivision levels of M, the level whose
-  /// d_max / (mean edge) is nearest to edges_per_dmax. Inherits M's triangle shapes and
-  /// sizes: on sliver or fan tessellations the graph is anisotropic and distances run long.
+  /// d_max / (mean edge) is nearest to edges_per_dmax. Inherits M's triangle shapes and sizes.
   kSubdivisionLevels,
 };
 
@@ -98,10 +74,9 @@ struct SpectrumOptions {
   /// nearest to this (within a factor sqrt(2); the densest run's d_max). Range [1, 32].
   double edges_per_dmax = 5.0;
   /// Add to the M_sub edge graph, for every interior edge, the segment joining the two
-  /// opposite corners of its faces unfolded into one plane (when it crosses the edge). A real
-  /// surface path, so distances stay upper bounds, but the graph gains the directions between
-  /// its edges: the directional bias of Dijkstra on a regular grid drops from up to 40% to a
-  /// few percent (spectrum_test measures it). false = the paper's plain edge graph.
+  /// opposite corners of its faces unfolded into one plane (when it crosses the edge): a real
+  /// surface path, so distances stay upper bounds, with less directional bias than the plain
+  /// edge graph. false = the paper's plain edge graph.
   bool use_unfolded_edges = true;
   /// Subdivision settings (levels rule, vertex budget). The paper's area rule applies too;
   /// `dithered` defaults to true here, as section 4 asks; `seed` is the dither seed.

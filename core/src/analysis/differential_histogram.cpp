@@ -1,0 +1,24 @@
+#include "analysis/differential_histogram.h"
+
+#include <numbers>
+
+namespace bluedart::core::detail {
+
+DifferentialHistogram::DifferentialHistogram(double d_max, const SpectrumOptions& options)
+    : inverse_dmax_(1.0 / d_max),
+      radius_(options.neighborhood_radius),
+      flat_(radius_ * (1.0 - options.window_taper)),
+      taper_scale_(radius_ > flat_ ? kTaperSamples / (radius_ - flat_) : 0.0),
+      taper_(kTaperSamples + 2),
+      bin_width_(1.0 / options.bins_per_dmax),
+      bins_per_unit_(1.0 / bin_width_),
+      half_bins_(int(std::ceil(radius_ * options.bins_per_dmax))),
+      bins_(2 * half_bins_),
+      counts_(std::size_t(bins_) * bins_, 0.0f) {
+  for (int k = 0; k <= kTaperSamples + 1; ++k) {
+    const double t = std::min(1.0, double(k) / kTaperSamples);
+    taper_[k] = 0.5 * (1.0 + std::cos(std::numbers::pi * t));
+  }
+}
+
+}  // namespace bluedart::core::detail
