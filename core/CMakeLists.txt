@@ -25,19 +25,23 @@ add_library(bluedart_core
   src/analysis/point_search.cpp
   src/analysis/radial_curves.cpp
   src/analysis/spectrum.cpp
-  src/io/spectrum_svg.cpp
   src/subdivision.cpp
   src/refinement.cpp
   src/relaxation.cpp
   src/gap_fill.cpp
   src/cad_shapes.cpp
-  src/io/draco.cpp
+  src/io/draco_reader.cpp
+  src/io/draco_writer.cpp
   src/io/isolated.cpp
-  src/io/gltf.cpp
+  src/io/gltf_document.cpp
+  src/io/gltf_reader.cpp
+  src/io/gltf_writer.cpp
   src/io/mesh_io.cpp
   src/io/obj.cpp
   src/io/off.cpp
-  src/io/ply.cpp
+  src/io/ply_reader.cpp
+  src/io/ply_writer.cpp
+  src/io/spectrum_svg.cpp
   src/io/tinygltf_impl.cpp
   src/io/xyz.cpp
 )

@@ -1,6 +1,8 @@
 #pragma once
-// Draco decoding shared by the raw .drc reader (draco.cpp) and the KHR_draco_mesh_compression
-// path of the glTF reader (gltf.cpp). Private to core/src/io; no Draco type crosses it.
+// Draco decoding shared by the raw .drc reader (draco_reader.cpp) and the
+// KHR_draco_mesh_compression path of the glTF reader (gltf_reader.cpp), and the attribute
+// names the .drc writer (draco_writer.cpp) and reader agree on. Private to core/src/io; no
+// Draco type crosses it.
 
 #include <array>
 #include <cstdint>
@@ -13,6 +15,10 @@
 #include "bluedart/core/io/mesh_io.h"
 
 namespace bluedart::core::io::detail {
+
+/// Metadata names of the generic attributes a Draco point set carries (written and read back).
+inline constexpr const char* kDracoClassName = "class";
+inline constexpr const char* kDracoRadiusName = "radius";
 
 /// Triangles decoded from a Draco mesh bitstream: one position per Draco point.
 struct DracoTriangles {

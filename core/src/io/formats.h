@@ -2,8 +2,12 @@
 // Per-format readers and writers behind the io facade (mesh_io.cpp dispatches to these).
 // Private to core: nothing outside core/src includes this.
 
+#include <limits>
+#include <optional>
 #include <string>
 #include <string_view>
+
+#include <Eigen/Core>
 
 #include "bluedart/core/io/mesh_io.h"
 
@@ -28,5 +32,15 @@ Result<std::string> write_ply_points(const PointSet& points, const Metadata& met
 Result<std::string> write_xyz_points(const PointSet& points);
 Result<std::string> write_glb_points(const PointSet& points, const Metadata& metadata);
 Result<std::string> write_draco_points(const PointSet& points);
+
+// A position as float32 for the point-set writers, or nothing when it is not finite or beyond
+// float's range (range first: converting such a double is undefined behaviour).
+inline std::optional<Eigen::Vector3f> to_float32(const Eigen::Vector3d& position) {
+  if (!position.allFinite() ||
+      !(position.cwiseAbs().maxCoeff() <= std::numeric_limits<float>::max())) {
+    return std::nullopt;
+  }
+  return Eigen::Vector3f(position.cast<float>());
+}
 
 }  // namespace bluedart::core::io::detail

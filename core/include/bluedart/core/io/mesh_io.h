@@ -41,13 +41,12 @@ struct ReadOptions {
   /// Folder in which a .gltf may open the external files it names (the CLI's sibling .bin
   /// files). Empty: every URI that is not an embedded data URI is refused.
   std::string base_directory;
-  /// Draco streams are decoded in a child process under CPU and memory limits: libdraco
-  /// trusts counts in the stream, so a crafted file of a few KB can otherwise keep a core busy
-  /// for seconds per attribute and allocate hundreds of MB. false: decode in this process
-  /// (for fuzzing, whose coverage a child would not report).
+  /// Draco streams are decoded in a child process under CPU and memory limits (libdraco
+  /// trusts counts in the stream; docs/input_meshes.md says what a crafted stream costs).
+  /// false: decode in this process (for fuzzing, whose coverage a child would not report).
   bool isolate_decoder = true;
   /// CPU seconds the Draco child may use (rounded to whole seconds, at least 1); 0: 1 s + 8 s
-  /// per MB of input (a 2M-triangle torus, 0.9 MB of Draco, decodes in 1.3 s here).
+  /// per MB of input (headroom measured in docs/input_meshes.md).
   double decoder_cpu_seconds = 0;
   /// Memory (bytes) the Draco child may allocate; 0: 1 GiB + 1 KiB per byte of input.
   std::size_t decoder_memory_bytes = 0;

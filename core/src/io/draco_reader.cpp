@@ -1,5 +1,5 @@
-// Raw Draco bitstreams (.drc): meshes and point clouds in, point clouds out; and the Draco
-// mesh decoding that the glTF reader uses for KHR_draco_mesh_compression.
+// Raw Draco bitstreams (.drc) in: meshes and point clouds; and the Draco mesh decoding that
+// the glTF reader uses for KHR_draco_mesh_compression. The writer is draco_writer.cpp.
 //
 // The decoder is trusted only to return a structure: every attribute it returns is checked
 // (present, enough components, point-to-value mapping in range, each value's bytes inside the
@@ -19,13 +19,10 @@
 
 #include <draco/attributes/point_attribute.h>
 #include <draco/compression/decode.h>
-#include <draco/compression/encode.h>
 #include <draco/core/decoder_buffer.h>
-#include <draco/core/encoder_buffer.h>
 #include <draco/mesh/mesh.h>
 #include <draco/metadata/geometry_metadata.h>
 #include <draco/point_cloud/point_cloud.h>
-#include <draco/point_cloud/point_cloud_builder.h>
 
 #include "io/draco_decode.h"
 #include "io/formats.h"
@@ -35,10 +32,6 @@ namespace bluedart::core::io::detail {
 namespace {
 
 constexpr int kMaxComponents = 4;
-
-// Metadata names of the generic attributes we write and read back.
-constexpr const char* kClassName = "class";
-constexpr const char* kRadiusName = "radius";
 
 std::string prefixed(std::string_view context, const std::string& message) {
   return std::string(context) + ": " + message;
@@ -369,8 +362,8 @@ Result<PointSet> decode_points_here(std::string_view bytes, const ReadOptions& o
       if (!normals) return std::unexpected(normals.error());
       points.normals = std::move(*normals);
     }
-    if (const auto* attribute = generic_attribute_named(cloud, kClassName)) {
-      auto classes = read_scalars(attribute, num_points, kContext, kClassName);
+    if (const auto* attribute = generic_attribute_named(cloud, kDracoClassName)) {
+      auto classes = read_scalars(attribute, num_points, kContext, kDracoClassName);
       if (!classes) return std::unexpected(classes.error());
       points.classes.reserve(num_points);
       for (std::uint32_t point = 0; point < num_points; ++point) {
@@ -383,8 +376,8 @@ Result<PointSet> decode_points_here(std::string_view bytes, const ReadOptions& o
         points.classes.push_back(static_cast<VertexClass>(static_cast<int>(value)));
       }
     }
-    if (const auto* attribute = generic_attribute_named(cloud, kRadiusName)) {
-      auto radii = read_scalars(attribute, num_points, kContext, kRadiusName);
+    if (const auto* attribute = generic_attribute_named(cloud, kDracoRadiusName)) {
+      auto radii = read_scalars(attribute, num_points, kContext, kDracoRadiusName);
       if (!radii) return std::unexpected(radii.error());
       points.radii.reserve(num_points);
       for (std::uint32_t point = 0; point < num_points; ++point) {
@@ -479,98 +472,6 @@ Result<PointSet> read_draco_points(std::string_view bytes, const ReadOptions& op
       kContext);
   if (!done) return std::unexpected(done.error());
   return points;
-}
-
-Result<std::string> write_draco_points(const PointSet& points) {
-  const std::size_t count = points.size();
-  if (count == 0) return make_error(ErrorCode::kInvalidArgument, "points: the point set is empty");
-  if (count > std::numeric_limits<std::uint32_t>::max() / 2) {
-    return make_error(ErrorCode::kLimitExceeded,
-                      "points: " + std::to_string(count) + " points are too many for Draco");
-  }
-  const auto check_size = [count](std::size_t size, const char* field) -> Result<void> {
-    if (size != 0 && size != count) {
-      return make_error(ErrorCode::kInvalidArgument,
-                        std::string("points.") + field + ": " + std::to_string(size) +
-                            " values for " + std::to_string(count) + " points");
-    }
-    return {};
-  };
-  for (const auto& [size, field] : {std::pair{points.normals.size(), "normals"},
-                                    std::pair{points.classes.size(), "classes"},
-                                    std::pair{points.radii.size(), "radii"}}) {
-    if (auto checked = check_size(size, field); !checked) return std::unexpected(checked.error());
-  }
-
-  try {
-    draco::PointCloudBuilder builder;
-    builder.Start(static_cast<std::uint32_t>(count));
-    const int position_id =
-        builder.AddAttribute(draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32);
-    const int normal_id =
-        points.normals.empty()
-            ? -1
-            : builder.AddAttribute(draco::GeometryAttribute::NORMAL, 3, draco::DT_FLOAT32);
-    const int class_id =
-        points.classes.empty()
-            ? -1
-            : builder.AddAttribute(draco::GeometryAttribute::GENERIC, 1, draco::DT_UINT8);
-    const int radius_id =
-        points.radii.empty()
-            ? -1
-            : builder.AddAttribute(draco::GeometryAttribute::GENERIC, 1, draco::DT_FLOAT32);
-    for (std::size_t index = 0; index < count; ++index) {
-      const draco::PointIndex point(static_cast<std::uint32_t>(index));
-      // Range first: converting a double beyond the float range is undefined behaviour.
-      const bool fits = points.positions[index].allFinite() &&
-                        points.positions[index].cwiseAbs().maxCoeff() <= std::numeric_limits<float>::max();
-      const Eigen::Vector3f position =
-          fits ? Eigen::Vector3f(points.positions[index].cast<float>()) : Eigen::Vector3f::Zero();
-      if (!fits) {
-        return make_error(ErrorCode::kInvalidArgument,
-                          "points.positions[" + std::to_string(index) + "] is not finite");
-      }
-      builder.SetAttributeValueForPoint(position_id, point, position.data());
-      if (normal_id >= 0) {
-        const double length = points.normals[index].norm();
-        if (!std::isfinite(length) || length < 1e-12) {
-          return make_error(ErrorCode::kInvalidArgument,
-                            "points.normals[" + std::to_string(index) + "] is zero or not finite");
-        }
-        const Eigen::Vector3f normal = (points.normals[index] / length).cast<float>();
-        builder.SetAttributeValueForPoint(normal_id, point, normal.data());
-      }
-      if (class_id >= 0) {
-        const auto value = static_cast<std::uint8_t>(points.classes[index]);
-        builder.SetAttributeValueForPoint(class_id, point, &value);
-      }
-      if (radius_id >= 0) builder.SetAttributeValueForPoint(radius_id, point, &points.radii[index]);
-    }
-    const auto add_name = [&builder](int id, const char* name) {
-      if (id < 0) return;
-      auto metadata = std::make_unique<draco::AttributeMetadata>();
-      metadata->AddEntryString("name", name);
-      builder.AddAttributeMetadata(id, std::move(metadata));
-    };
-    add_name(class_id, kClassName);
-    add_name(radius_id, kRadiusName);
-    std::unique_ptr<draco::PointCloud> cloud = builder.Finalize(/*deduplicate_points=*/false);
-    if (cloud == nullptr) return make_error(ErrorCode::kInternal, "Draco: point cloud builder failed");
-
-    // Sequential encoding without quantization stores the float values as they are, so the
-    // written points read back bit-identical (after the float32 conversion).
-    draco::Encoder encoder;
-    encoder.SetEncodingMethod(draco::POINT_CLOUD_SEQUENTIAL_ENCODING);
-    draco::EncoderBuffer buffer;
-    const draco::Status status = encoder.EncodePointCloudToBuffer(*cloud, &buffer);
-    if (!status.ok()) {
-      return make_error(ErrorCode::kInternal,
-                        "Draco: encoding failed: " + status.error_msg_string());
-    }
-    return std::string(buffer.data(), buffer.size());
-  } catch (const std::exception& exception) {
-    return make_error(ErrorCode::kInternal, std::string("Draco: encoder failed: ") + exception.what());
-  }
 }
 
 }  // namespace bluedart::core::io::detail

@@ -1,0 +1,195 @@
+// Point sets out as glTF 2.0 (.glb): one mesh, one POINTS primitive, normals, classes and
+// radii as extra attributes, the metadata in the document's extras; 4-byte aligned views, as
+// validators expect.
+
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "io/formats.h"
+#include "io/gltf_document.h"
+
+namespace bluedart::core::io::detail {
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+void append_bytes(std::string& out, const void* data, std::size_t size) {
+  out.append(static_cast<const char*>(data), size);
+}
+
+void append_u32(std::string& out, std::uint32_t value) { append_bytes(out, &value, 4); }
+
+}  // namespace
+
+Result<std::string> write_glb_points(const PointSet& points, const Metadata& metadata) {
+  const std::size_t count = points.size();
+  if (count == 0) return make_error(ErrorCode::kInvalidArgument, "points: the point set is empty");
+  for (const auto& [size, field] : {std::pair{points.normals.size(), "normals"},
+                                    std::pair{points.classes.size(), "classes"},
+                                    std::pair{points.radii.size(), "radii"}}) {
+    if (size != 0 && size != count) {
+      return make_error(ErrorCode::kInvalidArgument,
+                        std::string("points.") + field + ": " + std::to_string(size) +
+                            " values for " + std::to_string(count) + " points");
+    }
+  }
+  // Bytes per point: position 12, normal 12, radius 4, class 4 (one byte in a 4-byte slot).
+  constexpr std::uint64_t kMaxGlbBytes = std::numeric_limits<std::uint32_t>::max() - 4096;
+  if (std::uint64_t{count} * 32 > kMaxGlbBytes - 65536) {
+    return make_error(ErrorCode::kLimitExceeded,
+                      "points: " + std::to_string(count) + " points do not fit in a 4 GiB GLB");
+  }
+
+  try {
+    std::string bin;
+    Json buffer_views = Json::array();
+    Json accessors = Json::array();
+    Json attributes = Json::object();
+    const auto add_view = [&](const std::string& data, std::optional<int> stride) {
+      Json view = {{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", data.size()}};
+      if (stride) view["byteStride"] = *stride;
+      view["target"] = 34962;  // ARRAY_BUFFER
+      bin += data;
+      buffer_views.push_back(view);
+      return buffer_views.size() - 1;
+    };
+
+    // POSITION with the exact float32 bounds.
+    std::string positions;
+    positions.reserve(12 * count);
+    Eigen::Vector3f low = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity());
+    Eigen::Vector3f high = -low;
+    for (std::size_t index = 0; index < count; ++index) {
+      const std::optional<Eigen::Vector3f> converted = to_float32(points.positions[index]);
+      if (!converted) {
+        return make_error(ErrorCode::kInvalidArgument,
+                          "points.positions[" + std::to_string(index) +
+                              "] is not finite as float32");
+      }
+      const Eigen::Vector3f& position = *converted;
+      low = low.cwiseMin(position);
+      high = high.cwiseMax(position);
+      append_bytes(positions, position.data(), 12);
+    }
+    const auto as_doubles = [](const Eigen::Vector3f& v) {
+      return Json::array({double{v.x()}, double{v.y()}, double{v.z()}});
+    };
+    accessors.push_back({{"bufferView", add_view(positions, std::nullopt)},
+                         {"componentType", TINYGLTF_COMPONENT_TYPE_FLOAT},
+                         {"count", count},
+                         {"type", "VEC3"},
+                         {"min", as_doubles(low)},
+                         {"max", as_doubles(high)}});
+    attributes["POSITION"] = accessors.size() - 1;
+
+    if (!points.normals.empty()) {
+      std::string normals;
+      normals.reserve(12 * count);
+      for (std::size_t index = 0; index < count; ++index) {
+        const Eigen::Vector3d& normal = points.normals[index];
+        const double length = normal.norm();
+        if (!std::isfinite(length) || length < 1e-12) {
+          return make_error(ErrorCode::kInvalidArgument,
+                            "points.normals[" + std::to_string(index) +
+                                "] is zero or not finite");
+        }
+        const Eigen::Vector3f unit = (normal / length).cast<float>();
+        append_bytes(normals, unit.data(), 12);
+      }
+      accessors.push_back({{"bufferView", add_view(normals, std::nullopt)},
+                           {"componentType", TINYGLTF_COMPONENT_TYPE_FLOAT},
+                           {"count", count},
+                           {"type", "VEC3"}});
+      attributes["NORMAL"] = accessors.size() - 1;
+    }
+    if (!points.radii.empty()) {
+      std::string radii;
+      radii.reserve(4 * count);
+      for (std::size_t index = 0; index < count; ++index) {
+        const float radius = points.radii[index];
+        if (!std::isfinite(radius)) {
+          return make_error(ErrorCode::kInvalidArgument,
+                            "points.radii[" + std::to_string(index) + "] is not finite");
+        }
+        append_bytes(radii, &radius, 4);
+      }
+      accessors.push_back({{"bufferView", add_view(radii, std::nullopt)},
+                           {"componentType", TINYGLTF_COMPONENT_TYPE_FLOAT},
+                           {"count", count},
+                           {"type", "SCALAR"}});
+      attributes["_RADIUS"] = accessors.size() - 1;
+    }
+    if (!points.classes.empty()) {
+      // Vertex attribute elements must start on 4-byte boundaries: stride 4.
+      std::string classes(4 * count, '\0');
+      for (std::size_t index = 0; index < count; ++index) {
+        const auto value = static_cast<std::uint8_t>(points.classes[index]);
+        if (value > 2) {
+          return make_error(ErrorCode::kInvalidArgument,
+                            "points.classes[" + std::to_string(index) + "] is " +
+                                std::to_string(value) + ", expected 0, 1 or 2");
+        }
+        classes[4 * index] = static_cast<char>(value);
+      }
+      accessors.push_back({{"bufferView", add_view(classes, 4)},
+                           {"componentType", TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE},
+                           {"count", count},
+                           {"type", "SCALAR"}});
+      attributes["_CLASS"] = accessors.size() - 1;
+    }
+
+    Json document;
+    document["asset"] = {{"version", "2.0"}, {"generator", std::string("bluedart ") + BLUEDART_VERSION}};
+    document["scene"] = 0;
+    document["scenes"] = Json::array({{{"nodes", Json::array({0})}}});
+    document["nodes"] = Json::array({{{"mesh", 0}}});
+    document["meshes"] = Json::array(
+        {{{"primitives", Json::array({{{"attributes", attributes}, {"mode", 0}}})}}});
+    document["accessors"] = std::move(accessors);
+    document["bufferViews"] = std::move(buffer_views);
+    document["buffers"] = Json::array({{{"byteLength", bin.size()}}});
+    if (!metadata.empty()) {
+      Json extras = Json::object();
+      for (const auto& [key, text] : metadata) {
+        Json value = Json::parse(text, nullptr, /*allow_exceptions=*/false);
+        if (value.is_discarded()) {
+          return make_error(ErrorCode::kInvalidArgument,
+                            "metadata '" + key + "': value is not a JSON text: " + text);
+        }
+        extras[key] = std::move(value);
+      }
+      document["extras"] = std::move(extras);
+    }
+
+    std::string json = document.dump();
+    while (json.size() % 4 != 0) json.push_back(' ');
+    while (bin.size() % 4 != 0) bin.push_back('\0');  // already aligned; kept for safety
+
+    std::string glb;
+    const std::size_t total = kGlbHeaderBytes + kGlbChunkHeaderBytes + json.size() +
+                              kGlbChunkHeaderBytes + bin.size();
+    glb.reserve(total);
+    append_u32(glb, kGlbMagic);
+    append_u32(glb, 2);
+    append_u32(glb, static_cast<std::uint32_t>(total));
+    append_u32(glb, static_cast<std::uint32_t>(json.size()));
+    append_u32(glb, kGlbJsonChunk);
+    glb += json;
+    append_u32(glb, static_cast<std::uint32_t>(bin.size()));
+    append_u32(glb, kGlbBinChunk);
+    glb += bin;
+    return glb;
+  } catch (const std::exception& exception) {
+    return make_error(ErrorCode::kInternal, std::string("glTF writer failed: ") + exception.what());
+  }
+}
+
+}  // namespace bluedart::core::io::detail
