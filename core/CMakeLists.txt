@@ -13,6 +13,7 @@ add_library(bluedart_core
   src/classification.cpp
   src/error.cpp
   src/geodesic.cpp
+  src/domain/shortest_paths.cpp
   src/mesh.cpp
   src/sampler.cpp
   src/shapes.cpp

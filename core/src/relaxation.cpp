@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "domain/shortest_paths.h"
 #include "point_grid.h"
 
 namespace bluedart::core::detail {
@@ -62,11 +63,11 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<std::uint32_t>& s
     });
     return std::min(smallest - radius_of(v), fixed_gap(v));
   };
-  DijkstraSearch search(domain.graph);
+  ShortestPaths<StampedLabels> search(StampedLabels(domain.graph.vertex_count()));
   // The graph agrees that v can hold sample i: no other sample j within R(v) + R(j).
   auto graph_clear = [&](std::uint32_t i, std::uint32_t v) {
     bool clear = true;
-    search.run(v, static_cast<float>(radius_of(v) + max_radius), [&](std::uint32_t w, float distance) {
+    search.run(domain.graph, v, static_cast<float>(radius_of(v) + max_radius), [&](std::uint32_t w, float distance) {
       const std::uint32_t j = sample_at[w];
       if (j != kNone && j != i && distance < radius_of(v) + radius_of(w)) clear = false;
       return clear;
@@ -93,7 +94,7 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<std::uint32_t>& s
       const double current = gap_of(i, s);
       // The best place within half its radius.
       candidates.clear();
-      search.run(s, static_cast<float>(0.5 * radius_of(s)), [&](std::uint32_t v, float) {
+      search.run(domain.graph, s, static_cast<float>(0.5 * radius_of(s)), [&](std::uint32_t v, float) {
         if (v != s && domain.classes[v] == own_class && sample_at[v] == kNone) {
           const double g = gap_of(i, v);
           if (g > current) candidates.push_back({g, v});

@@ -16,6 +16,7 @@
 
 #include "bluedart/core/geodesic.h"
 #include "bluedart/core/refinement.h"
+#include "domain/shortest_paths.h"
 #include "gap_fill.h"
 #include "point_grid.h"
 #include "relaxation.h"
@@ -295,8 +296,9 @@ class DartThrower {
       : surface_(surface),
         clearance_(surface.sub.graph.vertex_count()),
         owner_(chord_test ? surface.sub.graph.vertex_count() : 0),
+        lower_(detail::FieldLabels(clearance_)),
         chord_test_(chord_test),
-        search_(surface.sub.graph) {
+        search_(detail::StampedLabels(surface.sub.graph.vertex_count())) {
     for (const float factor : surface.radius_factor) max_factor_ = std::max(max_factor_, factor);
     if (fill_gaps && !surface.planar_faces.empty()) {
       gap_fill_.emplace(detail::GapFillDomain{input, surface.positions, surface.sub.location,
@@ -351,38 +353,18 @@ class DartThrower {
   }
 
  private:
-  struct HeapEntry {
-    float distance;
-    std::uint32_t vertex;
-    bool operator<(const HeapEntry& other) const { return distance > other.distance; }
-  };
-
   // Dijkstra from the new sample, starting at -R(s): lowers clearance_ to d(s, v) - R(s) where
   // that is smaller, up to the largest radius any candidate can have. Stopping where the
   // clearance does not drop is exact: clearance_ is a minimum of such functions, so it grows by
   // at most the length of each edge, and no path through such a vertex can lower it further on.
   void lower_clearance(std::uint32_t sample, float radius, float max_radius) {
-    const auto& graph = surface_.sub.graph;
-    heap_.clear();
-    clearance_[sample] = -radius;
-    if (chord_test_) owner_[sample] = sample;
-    heap_.push_back({-radius, sample});
-    while (!heap_.empty()) {
-      std::pop_heap(heap_.begin(), heap_.end());
-      const HeapEntry top = heap_.back();
-      heap_.pop_back();
-      if (top.distance > clearance_[top.vertex]) continue;  // stale
-      for (std::uint32_t e = graph.offsets[top.vertex]; e < graph.offsets[top.vertex + 1]; ++e) {
-        const std::uint32_t next = graph.neighbors[e];
-        const float candidate = top.distance + graph.lengths[e];
-        if (candidate < clearance_[next] && candidate <= max_radius) {
-          clearance_[next] = candidate;
-          if (chord_test_) owner_[next] = sample;
-          heap_.push_back({candidate, next});
-          std::push_heap(heap_.begin(), heap_.end());
-        }
-      }
-    }
+    const SearchSource seed{sample, -radius};
+    lower_.run(surface_.sub.graph, std::span<const SearchSource>(&seed, 1), max_radius,
+               [&](std::uint32_t vertex, float) {
+                 // Every vertex this run lowers is settled by it: it owns the new value.
+                 if (chord_test_) owner_[vertex] = sample;
+                 return true;
+               });
   }
 
   // The chord test: a kept sample s closer to the candidate c in a straight line than
@@ -421,7 +403,7 @@ class DartThrower {
     }
     std::size_t unsettled = close_.size();
     bool near = false;
-    search_.run(candidate, reach, [&](std::uint32_t vertex, float distance) {
+    search_.run(surface_.sub.graph, candidate, reach, [&](std::uint32_t vertex, float distance) {
       for (const auto& [s, sum] : close_) {
         if (s != vertex) continue;
         if (distance <= kNear * sum) near = true;
@@ -435,11 +417,11 @@ class DartThrower {
   const PreparedSurface& surface_;
   std::vector<float> clearance_;  // graph distance to the nearest accepted disk (< 0: inside)
   std::vector<std::uint32_t> owner_;  // with the chord test: the sample that set clearance_
-  std::vector<HeapEntry> heap_;
+  detail::ShortestPaths<detail::FieldLabels> lower_;  // lowers clearance_
   float max_factor_ = 1.0f;
   bool chord_test_ = true;
   std::optional<detail::GapFill> gap_fill_;
-  DijkstraSearch search_;
+  detail::ShortestPaths<detail::StampedLabels> search_;  // the chord test's graph search
   detail::PointGrid kept_;  // kept samples by position (chord test, gap fill)
   std::vector<std::pair<std::uint32_t, float>> close_;
 };

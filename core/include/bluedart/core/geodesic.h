@@ -1,12 +1,12 @@
 #pragma once
 /// \file Geodesic distances along mesh edges: the graph of a mesh and a truncated Dijkstra
-/// search with reusable buffers (paper section 3.2.2; also the analysis of section 4).
+/// search with reusable buffers (paper section 3.2.2; also the analysis of section 4). The
+/// search is the core's one shortest-path kernel, core/src/domain/shortest_paths.h.
 
-#include <algorithm>
 #include <cstdint>
-#include <limits>
+#include <memory>
 #include <span>
-#include <utility>
+#include <type_traits>
 #include <vector>
 
 #include "bluedart/core/mesh.h"
@@ -40,90 +40,54 @@ struct SearchSource {
   float distance = 0.0f;
 };
 
-/// Truncated Dijkstra over a SurfaceGraph. Holds the distance, stamp and heap buffers, so
-/// repeated searches cost only what they visit. Not thread-safe: one per thread.
+/// Called once per settled vertex with (vertex, distance); returns false to stop the search.
+/// A non-owning reference to a callable that outlives the call it is passed to.
+class SettledVisitor {
+ public:
+  template <class Fn>
+    requires(!std::is_same_v<std::remove_cvref_t<Fn>, SettledVisitor>)
+  SettledVisitor(Fn&& fn)  // NOLINT: implicit, so that lambdas pass directly
+      : object_(const_cast<void*>(static_cast<const void*>(std::addressof(fn)))),
+        call_([](void* object, std::uint32_t vertex, float distance) {
+          return static_cast<bool>((*static_cast<std::remove_reference_t<Fn>*>(object))(vertex, distance));
+        }) {}
+  bool operator()(std::uint32_t vertex, float distance) const {
+    return call_(object_, vertex, distance);
+  }
+
+ private:
+  void* object_;
+  bool (*call_)(void*, std::uint32_t, float);
+};
+
+/// Truncated Dijkstra over a SurfaceGraph (the core's shortest-path kernel behind a public
+/// face). Holds its buffers, so repeated searches cost only what they visit. Not thread-safe:
+/// one per thread. \pre the graph outlives the search.
 class DijkstraSearch {
  public:
-  explicit DijkstraSearch(const SurfaceGraph& graph)
-      : graph_(&graph), distance_(graph.vertex_count()), stamp_(graph.vertex_count(), 0) {}
+  explicit DijkstraSearch(const SurfaceGraph& graph);
+  ~DijkstraSearch();
+  DijkstraSearch(DijkstraSearch&&) noexcept;
+  DijkstraSearch& operator=(DijkstraSearch&&) noexcept;
 
   /// Settles vertices in increasing distance from `sources`, up to `max_distance` (inclusive),
   /// calling `visit(vertex, distance)` once per settled vertex. `visit` returns false to stop
   /// the search early. Returns true when the search ran to its radius, false when stopped.
-  template <class Visitor>
-  bool run(std::span<const SearchSource> sources, float max_distance, Visitor&& visit);
+  bool run(std::span<const SearchSource> sources, float max_distance, SettledVisitor visit);
 
   /// Single-source shorthand.
-  template <class Visitor>
-  bool run(std::uint32_t source, float max_distance, Visitor&& visit) {
+  bool run(std::uint32_t source, float max_distance, SettledVisitor visit) {
     const SearchSource one{source, 0.0f};
     return run(std::span<const SearchSource>(&one, 1), max_distance, visit);
   }
 
   /// Distance found by the last run, or +inf when the vertex was not reached by it.
-  float distance(std::uint32_t vertex) const {
-    return stamp_[vertex] == generation_ ? distance_[vertex]
-                                         : std::numeric_limits<float>::infinity();
-  }
+  float distance(std::uint32_t vertex) const;
 
  private:
-  struct HeapEntry {
-    float distance;
-    std::uint32_t vertex;
-    bool operator<(const HeapEntry& other) const { return distance > other.distance; }
-  };
-
-  void next_generation() {
-    if (++generation_ == 0) {  // wrapped: reset stamps once every 2^32 searches
-      std::fill(stamp_.begin(), stamp_.end(), 0u);
-      generation_ = 1;
-    }
-  }
-
+  struct Kernel;
   const SurfaceGraph* graph_;
-  std::vector<float> distance_;
-  std::vector<std::uint32_t> stamp_;  // stamp_[v] == generation_: distance_[v] is tentative
-                                      // or final for this run
-  std::vector<HeapEntry> heap_;
-  std::uint32_t generation_ = 0;
+  std::unique_ptr<Kernel> kernel_;
 };
-
-template <class Visitor>
-bool DijkstraSearch::run(std::span<const SearchSource> sources, float max_distance,
-                         Visitor&& visit) {
-  next_generation();
-  heap_.clear();
-  for (const SearchSource& source : sources) {
-    if (source.distance > max_distance) continue;
-    if (stamp_[source.vertex] != generation_ || source.distance < distance_[source.vertex]) {
-      stamp_[source.vertex] = generation_;
-      distance_[source.vertex] = source.distance;
-      heap_.push_back({source.distance, source.vertex});
-      std::push_heap(heap_.begin(), heap_.end());
-    }
-  }
-  const std::uint32_t* offsets = graph_->offsets.data();
-  const std::uint32_t* neighbors = graph_->neighbors.data();
-  const float* lengths = graph_->lengths.data();
-  while (!heap_.empty()) {
-    std::pop_heap(heap_.begin(), heap_.end());
-    const HeapEntry top = heap_.back();
-    heap_.pop_back();
-    if (top.distance > distance_[top.vertex]) continue;  // stale entry
-    if (!visit(top.vertex, top.distance)) return false;
-    for (std::uint32_t e = offsets[top.vertex]; e < offsets[top.vertex + 1]; ++e) {
-      const std::uint32_t next = neighbors[e];
-      const float candidate = top.distance + lengths[e];
-      if (candidate > max_distance) continue;
-      if (stamp_[next] != generation_ || candidate < distance_[next]) {
-        stamp_[next] = generation_;
-        distance_[next] = candidate;
-        heap_.push_back({candidate, next});
-        std::push_heap(heap_.begin(), heap_.end());
-      }
-    }
-  }
-  return true;
-}
 
 }  // namespace bluedart::core
