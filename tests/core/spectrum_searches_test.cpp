@@ -1,5 +1,5 @@
 // The analysis's shortest-path searches against a plain double-precision Dijkstra: the heap
-// search settles in order and the bucket search reaches exactly the vertices within the bound,
+// search (the shared kernel over the analysis graph) settles in order and the bucket search reaches exactly the vertices within the bound,
 // both with the reference distances (to float rounding).
 
 #include <gtest/gtest.h>
@@ -57,7 +57,7 @@ TEST(SpectrumSearches, HeapAndBucketSearchesMatchDijkstra) {
       for (const auto& edge : graph.edges) shortest = std::min(shortest, edge.length);
       const BoundingBox box = bounding_box(mesh);
       const float bound = static_cast<float>(0.3 * box.diagonal());
-      detail::HeapSearch heap(graph);
+      detail::HeapSearch heap = detail::make_heap_search(graph);
       detail::BucketSearch buckets(graph, shortest);
       for (std::uint32_t start = 0; start < mesh.positions.size(); start += 37) {
         const std::uint32_t other = (start * 7 + 3) % std::uint32_t(mesh.positions.size());
@@ -70,7 +70,7 @@ TEST(SpectrumSearches, HeapAndBucketSearchesMatchDijkstra) {
         std::vector<char> settled(graph.vertex_count(), 0);
         float previous = 0;
         std::size_t settled_count = 0;
-        heap.run(sources, bound, [&](std::uint32_t v, float distance) {
+        heap.run(graph, sources, bound, [&](std::uint32_t v, float distance) {
           EXPECT_GE(distance, previous) << name << ": settled out of order";
           previous = distance;
           EXPECT_FALSE(settled[v]) << name << ": settled twice";
@@ -109,10 +109,10 @@ TEST(SpectrumSearches, HeapSearchStopsWhenTheVisitorSaysSo) {
   ASSERT_TRUE(made.has_value());
   const TriangleMesh mesh = check_mesh(*made)->mesh;
   const detail::CompactGraph graph = detail::analysis_graph(mesh, true);
-  detail::HeapSearch heap(graph);
+  detail::HeapSearch heap = detail::make_heap_search(graph);
   const std::vector<SearchSource> sources = {{0, 0.0f}};
   int visits = 0;
-  heap.run(sources, std::numeric_limits<float>::infinity(), [&](std::uint32_t, float) {
+  heap.run(graph, sources, std::numeric_limits<float>::infinity(), [&](std::uint32_t, float) {
     return ++visits < 5;
   });
   EXPECT_EQ(visits, 5);

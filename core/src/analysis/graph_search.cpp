@@ -18,41 +18,6 @@ CompactGraph analysis_graph(const TriangleMesh& mesh, bool unfolded) {
   return out;
 }
 
-void HeapSearch::push(Entry entry) {
-  std::size_t i = heap_.size();
-  heap_.push_back(entry);
-  while (i > 0) {
-    const std::size_t parent = (i - 1) / 4;
-    if (heap_[parent].distance <= entry.distance) break;
-    heap_[i] = heap_[parent];
-    i = parent;
-  }
-  heap_[i] = entry;
-}
-
-HeapSearch::Entry HeapSearch::pop() {
-  const Entry top = heap_.front();
-  const Entry last = heap_.back();
-  heap_.pop_back();
-  const std::size_t size = heap_.size();
-  if (size == 0) return top;
-  std::size_t i = 0;
-  for (;;) {
-    const std::size_t first = 4 * i + 1;
-    if (first >= size) break;
-    std::size_t best = first;
-    const std::size_t end = std::min(first + 4, size);
-    for (std::size_t c = first + 1; c < end; ++c) {
-      if (heap_[c].distance < heap_[best].distance) best = c;
-    }
-    if (!(heap_[best].distance < last.distance)) break;
-    heap_[i] = heap_[best];
-    i = best;
-  }
-  heap_[i] = last;
-  return top;
-}
-
 void BucketSearch::run(std::span<const SearchSource> sources, float max_distance) {
   if (++generation_ == 0) {
     for (State& state : state_) state.stamp = 0;

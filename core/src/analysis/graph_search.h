@@ -1,8 +1,9 @@
 #pragma once
 // The analysis graph (M_sub's edges and unfolded edges, neighbours and lengths side by side)
 // and the two truncated shortest-path searches the analysis runs on it hundreds of thousands
-// of times: a Dijkstra with a 4-ary heap, for the searches that need the settling order, and
-// a bucket queue, for those that need only the distances. Private to core/src.
+// of times: the core's shared Dijkstra kernel (domain/shortest_paths.h), for the searches that
+// need the settling order, and a bucket queue, for those that need only the distances.
+// Private to core/src.
 
 #include <algorithm>
 #include <cstdint>
@@ -12,6 +13,7 @@
 
 #include "bluedart/core/geodesic.h"
 #include "bluedart/core/mesh.h"
+#include "domain/shortest_paths.h"
 
 namespace bluedart::core::detail {
 
@@ -31,60 +33,24 @@ struct CompactGraph {
 /// (unfolded_graph.h), in the row order of detail::build_graph_rows.
 CompactGraph analysis_graph(const TriangleMesh& mesh, bool unfolded);
 
-/// Truncated Dijkstra with a 4-ary heap: the same search as DijkstraSearch (geodesic.h), laid
-/// out for many small searches. Buffers are reused across runs.
-class HeapSearch {
- public:
-  explicit HeapSearch(const CompactGraph& graph)
-      : graph_(&graph), state_(graph.vertex_count()) {}
-
-  /// Settles vertices in increasing distance from `sources` up to `max_distance`, calling
-  /// visit(vertex, distance); visit returns false to stop.
-  template <class Visitor>
-  void run(std::span<const SearchSource> sources, float max_distance, Visitor&& visit) {
-    if (++generation_ == 0) {
-      for (State& state : state_) state.stamp = 0;
-      generation_ = 1;
-    }
-    heap_.clear();
-    for (const SearchSource& source : sources) relax(source.vertex, source.distance, max_distance);
-    const std::uint32_t* offsets = graph_->offsets.data();
-    const CompactGraph::Edge* edges = graph_->edges.data();
-    while (!heap_.empty()) {
-      const Entry top = pop();
-      if (top.distance > state_[top.vertex].distance) continue;  // stale
-      if (!visit(top.vertex, top.distance)) return;
-      for (std::uint32_t e = offsets[top.vertex]; e < offsets[top.vertex + 1]; ++e) {
-        relax(edges[e].to, top.distance + edges[e].length, max_distance);
-      }
-    }
+/// Calls fn(to, length) for each edge out of `vertex`: the graph interface of the shared
+/// shortest-path kernel (domain/shortest_paths.h), which runs the analysis's Dijkstra searches.
+template <class Fn>
+inline void for_each_out_edge(const CompactGraph& graph, std::uint32_t vertex, Fn&& fn) {
+  const std::uint32_t end = graph.offsets[vertex + 1];
+  for (std::uint32_t e = graph.offsets[vertex]; e < end; ++e) {
+    fn(graph.edges[e].to, graph.edges[e].length);
   }
+}
 
- private:
-  struct State {
-    float distance = 0;
-    std::uint32_t stamp = 0;
-  };
-  struct Entry {
-    float distance;
-    std::uint32_t vertex;
-  };
-  void relax(std::uint32_t vertex, float distance, float max_distance) {
-    if (distance > max_distance) return;
-    State& state = state_[vertex];
-    if (state.stamp == generation_ && !(distance < state.distance)) return;
-    state.stamp = generation_;
-    state.distance = distance;
-    push({distance, vertex});
-  }
-  void push(Entry entry);
-  Entry pop();
+/// The Dijkstra search of the analysis (settling order needed): the shared kernel over
+/// labels reset at every run.
+using HeapSearch = ShortestPaths<StampedLabels>;
 
-  const CompactGraph* graph_;
-  std::vector<State> state_;
-  std::vector<Entry> heap_;
-  std::uint32_t generation_ = 0;
-};
+/// A HeapSearch sized for `graph`.
+inline HeapSearch make_heap_search(const CompactGraph& graph) {
+  return HeapSearch(StampedLabels(graph.vertex_count()));
+}
 
 /// Exact graph distances from a few sources to every vertex within a bound, without a heap:
 /// tentative distances are kept in buckets of width `width` and the buckets are emptied in
@@ -93,7 +59,8 @@ class HeapSearch {
 /// the shortest edge every vertex would be expanded once, as in Dinitz's algorithm). Labels
 /// never drop below the bucket being emptied, so no emptied bucket is refilled. Compared with
 /// the 4-ary heap of HeapSearch this removes the sift-downs that dominated the per-point
-/// searches.
+/// searches. Its labels are those of a Dijkstra (the same float sums along the same shortest
+/// paths); only the order in which reached() lists the vertices differs.
 class BucketSearch {
  public:
   BucketSearch(const CompactGraph& graph, float width)

@@ -13,7 +13,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 }  // namespace
 
 PointSearch::PointSearch(const AnalysisDomain& domain, const LocatedRun& run)
-    : domain_(&domain), run_(&run), dijkstra_(domain.graph),
+    : domain_(&domain), run_(&run), dijkstra_(make_heap_search(domain.graph)),
       buckets_(domain.graph, domain.shortest_edge),
       corner_distance_(run.points.size()), stamp_(run.points.size(), 0) {}
 
@@ -21,7 +21,7 @@ double PointSearch::nearest(std::uint32_t i) {
   start(i);
   double best = kInf;
   const double slack = run_->longest_edge;
-  dijkstra_.run(std::span<const SearchSource>(sources_.data(), sources_.size()),
+  dijkstra_.run(domain_->graph, std::span<const SearchSource>(sources_.data(), sources_.size()),
                 std::numeric_limits<float>::infinity(), [&](std::uint32_t v, float distance) {
                   if (double(distance) > best + slack) return false;
                   reach(v, double(distance));
@@ -101,9 +101,10 @@ Coverage coverage(const AnalysisDomain& domain, const LocatedRun& run, double bo
     }
   }
   if (found.reached < domain.graph.vertex_count()) {
-    HeapSearch unbounded(domain.graph);
+    HeapSearch unbounded = make_heap_search(domain.graph);
     found = {};
-    unbounded.run(std::span<const SearchSource>(sources), std::numeric_limits<float>::infinity(),
+    unbounded.run(domain.graph, std::span<const SearchSource>(sources),
+                  std::numeric_limits<float>::infinity(),
                   [&](std::uint32_t, float distance) {
                     found.farthest = std::max(found.farthest, double(distance));
                     ++found.reached;
