@@ -1,6 +1,7 @@
 // The analysis's shortest-path searches against a plain double-precision Dijkstra: the heap
-// search (the shared kernel over the analysis graph) settles in order and the bucket search reaches exactly the vertices within the bound,
-// both with the reference distances (to float rounding).
+// search (the shared kernel over the analysis graph) settles in order, the bucket search
+// reaches exactly the vertices within the bound, both with the reference distances (to float
+// rounding) and with the same float labels as each other.
 
 #include <gtest/gtest.h>
 
@@ -68,6 +69,7 @@ TEST(SpectrumSearches, HeapAndBucketSearchesMatchDijkstra) {
         };
 
         std::vector<char> settled(graph.vertex_count(), 0);
+        std::vector<float> heap_distance(graph.vertex_count(), -1.0f);
         float previous = 0;
         std::size_t settled_count = 0;
         heap.run(graph, sources, bound, [&](std::uint32_t v, float distance) {
@@ -75,6 +77,7 @@ TEST(SpectrumSearches, HeapAndBucketSearchesMatchDijkstra) {
           previous = distance;
           EXPECT_FALSE(settled[v]) << name << ": settled twice";
           settled[v] = 1;
+          heap_distance[v] = distance;
           ++settled_count;
           EXPECT_TRUE(close(distance, expected[v])) << name << " vertex " << v;
           return true;
@@ -87,6 +90,8 @@ TEST(SpectrumSearches, HeapAndBucketSearchesMatchDijkstra) {
           reached[v] = 1;
           EXPECT_LE(buckets.distance(v), bound);
           EXPECT_TRUE(close(buckets.distance(v), expected[v])) << name << " vertex " << v;
+          // The same float labels as the Dijkstra: only the listing order differs.
+          EXPECT_EQ(buckets.distance(v), heap_distance[v]) << name << " vertex " << v;
         }
         for (std::uint32_t v = 0; v < graph.vertex_count(); ++v) {
           // Away from the bound (float rounding), inside means reached by both.
