@@ -113,6 +113,59 @@ void locate_in_children(const AnalysisDomain& domain, FaceIndex parent,
   }
 }
 
+// Normal at `point` (at `distance` from the input, nearest on `face`): the sign-aligned sum
+// of the normals of the faces touching it (one inside a face, two on an edge, the fan at a
+// vertex), so feature points get a mean plane.
+Vector3d surface_normal(const AnalysisDomain& domain, const Vector3d& point, double distance,
+                        FaceIndex face, double slack) {
+  const Vector3d reference = face_normal(domain.mesh, face);
+  Vector3d normal = Vector3d::Zero();
+  domain.grid->query(point, distance + slack, [&](FaceIndex f) {
+    if ((closest_point_on_face(domain.mesh, f, point) - point).norm() > slack) return;
+    const Vector3d n_f = face_normal(domain.mesh, f);
+    normal += n_f.dot(reference) < 0 ? Vector3d(-n_f) : n_f;
+  });
+  if (!(normal.norm() > 1e-12)) normal = reference;
+  return normal;
+}
+
+// Barycentric coordinates of `point` in its M_sub face (for the interpolated distances);
+// returns the face's longest edge.
+double set_weights(const TriangleMesh& sub, LocatedPoint& point) {
+  const Vector3d& a = sub.positions[point.corners[0]];
+  const Vector3d& b = sub.positions[point.corners[1]];
+  const Vector3d& c = sub.positions[point.corners[2]];
+  const Vector3d ab = b - a;
+  const Vector3d ac = c - a;
+  const Vector3d ap = point.position - a;
+  const double d00 = ab.dot(ab), d01 = ab.dot(ac), d11 = ac.dot(ac);
+  const double d20 = ap.dot(ab), d21 = ap.dot(ac);
+  const double denominator = d00 * d11 - d01 * d01;
+  double wb = denominator > 0 ? (d11 * d20 - d01 * d21) / denominator : 0.0;
+  double wc = denominator > 0 ? (d00 * d21 - d01 * d20) / denominator : 0.0;
+  wb = std::clamp(wb, 0.0, 1.0);
+  wc = std::clamp(wc, 0.0, 1.0 - wb);
+  point.weights = Vector3d(1.0 - wb - wc, wb, wc);
+  return std::max({ab.norm(), ac.norm(), (c - b).norm()});
+}
+
+// Reverse index: M_sub vertex -> points whose face it is a corner of.
+void index_corners(std::size_t vertex_count, LocatedRun& located) {
+  located.corner_offset.assign(vertex_count + 1, 0);
+  for (const LocatedPoint& point : located.points) {
+    for (std::uint32_t c : point.corners) ++located.corner_offset[c + 1];
+  }
+  for (std::size_t v = 0; v < vertex_count; ++v) {
+    located.corner_offset[v + 1] += located.corner_offset[v];
+  }
+  located.corner_points.resize(located.corner_offset.back());
+  std::vector<std::uint32_t> fill(located.corner_offset.begin(),
+                                  located.corner_offset.end() - 1);
+  for (std::uint32_t i = 0; i < located.points.size(); ++i) {
+    for (std::uint32_t c : located.points[i].corners) located.corner_points[fill[c]++] = i;
+  }
+}
+
 }  // namespace
 
 void tangent_frame(Vector3d normal, Vector3d& u, Vector3d& v) {
@@ -130,8 +183,8 @@ void tangent_frame(Vector3d normal, Vector3d& u, Vector3d& v) {
 }
 
 
-Result<LocatedRun> locate_points(const AnalysisDomain& domain, const PointSet& run, std::size_t run_index,
-                          const SpectrumOptions& options) {
+Result<LocatedRun> locate_points(const AnalysisDomain& domain, const PointSet& run,
+                                 std::size_t run_index, const SpectrumOptions& options) {
   LocatedRun located;
   const std::size_t n = run.size();
   located.points.resize(n);
@@ -171,16 +224,7 @@ Result<LocatedRun> locate_points(const AnalysisDomain& domain, const PointSet& r
                             format_number(options.surface_tolerance) + " x bbox diagonal)");
     }
     located.max_surface_distance = std::max(located.max_surface_distance, best);
-    // Normal: sign-aligned sum of the normals of the faces touching the point (one inside a
-    // face, two on an edge, the fan at a vertex), so feature points get a mean plane.
-    const Vector3d reference = face_normal(domain.mesh, best_face);
-    Vector3d normal = Vector3d::Zero();
-    domain.grid->query(best_point, best + normal_slack, [&](FaceIndex f) {
-      if ((closest_point_on_face(domain.mesh, f, best_point) - best_point).norm() > normal_slack) return;
-      const Vector3d n_f = face_normal(domain.mesh, f);
-      normal += n_f.dot(reference) < 0 ? Vector3d(-n_f) : n_f;
-    });
-    if (!(normal.norm() > 1e-12)) normal = reference;
+    const Vector3d normal = surface_normal(domain, best_point, best, best_face, normal_slack);
     tangent_frame(normal.normalized(), located.points[i].tangent_u, located.points[i].tangent_v);
     located.points[i].position = best_point;
     parent[i] = best_face;
@@ -200,47 +244,18 @@ Result<LocatedRun> locate_points(const AnalysisDomain& domain, const PointSet& r
     start = end;
   }
 
-  // Barycentric coordinates in the holding face (for the interpolated distances).
-  const auto& sub_positions = domain.sub.mesh.positions;
   for (LocatedPoint& point : located.points) {
-    const Vector3d& a = sub_positions[point.corners[0]];
-    const Vector3d& b = sub_positions[point.corners[1]];
-    const Vector3d& c = sub_positions[point.corners[2]];
-    const Vector3d ab = b - a;
-    const Vector3d ac = c - a;
-    const Vector3d ap = point.position - a;
-    const double d00 = ab.dot(ab), d01 = ab.dot(ac), d11 = ac.dot(ac);
-    const double d20 = ap.dot(ab), d21 = ap.dot(ac);
-    const double denominator = d00 * d11 - d01 * d01;
-    double wb = denominator > 0 ? (d11 * d20 - d01 * d21) / denominator : 0.0;
-    double wc = denominator > 0 ? (d00 * d21 - d01 * d20) / denominator : 0.0;
-    wb = std::clamp(wb, 0.0, 1.0);
-    wc = std::clamp(wc, 0.0, 1.0 - wb);
-    point.weights = Vector3d(1.0 - wb - wc, wb, wc);
-    located.longest_edge = std::max({located.longest_edge, ab.norm(), ac.norm(), (c - b).norm()});
+    located.longest_edge = std::max(located.longest_edge, set_weights(domain.sub.mesh, point));
   }
 
+  // Search order: the Morton order of the first corner.
   located.order.resize(n);
   for (std::uint32_t i = 0; i < n; ++i) located.order[i] = i;
   std::sort(located.order.begin(), located.order.end(), [&](std::uint32_t a, std::uint32_t b) {
     return located.points[a].corners[0] < located.points[b].corners[0];
   });
 
-  // Reverse index: M_sub vertex -> points whose face it is a corner of.
-  const std::size_t vertex_count = domain.sub.mesh.positions.size();
-  located.corner_offset.assign(vertex_count + 1, 0);
-  for (const LocatedPoint& point : located.points) {
-    for (std::uint32_t c : point.corners) ++located.corner_offset[c + 1];
-  }
-  for (std::size_t v = 0; v < vertex_count; ++v) {
-    located.corner_offset[v + 1] += located.corner_offset[v];
-  }
-  located.corner_points.resize(located.corner_offset.back());
-  std::vector<std::uint32_t> fill(located.corner_offset.begin(),
-                                  located.corner_offset.end() - 1);
-  for (std::uint32_t i = 0; i < n; ++i) {
-    for (std::uint32_t c : located.points[i].corners) located.corner_points[fill[c]++] = i;
-  }
+  index_corners(domain.sub.mesh.positions.size(), located);
   return located;
 }
 

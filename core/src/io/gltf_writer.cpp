@@ -61,6 +61,17 @@ Result<std::string> write_glb_points(const PointSet& points, const Metadata& met
       buffer_views.push_back(view);
       return buffer_views.size() - 1;
     };
+    // One vertex attribute: its view, its accessor (returned, for extra fields) and its name.
+    const auto add_attribute = [&](const char* name, const std::string& data,
+                                   std::optional<int> stride, int component_type,
+                                   const char* type) -> Json& {
+      accessors.push_back({{"bufferView", add_view(data, stride)},
+                           {"componentType", component_type},
+                           {"count", count},
+                           {"type", type}});
+      attributes[name] = accessors.size() - 1;
+      return accessors.back();
+    };
 
     // POSITION with the exact float32 bounds.
     std::string positions;
@@ -82,13 +93,10 @@ Result<std::string> write_glb_points(const PointSet& points, const Metadata& met
     const auto as_doubles = [](const Eigen::Vector3f& v) {
       return Json::array({double{v.x()}, double{v.y()}, double{v.z()}});
     };
-    accessors.push_back({{"bufferView", add_view(positions, std::nullopt)},
-                         {"componentType", TINYGLTF_COMPONENT_TYPE_FLOAT},
-                         {"count", count},
-                         {"type", "VEC3"},
-                         {"min", as_doubles(low)},
-                         {"max", as_doubles(high)}});
-    attributes["POSITION"] = accessors.size() - 1;
+    Json& position_accessor = add_attribute("POSITION", positions, std::nullopt,
+                                            TINYGLTF_COMPONENT_TYPE_FLOAT, "VEC3");
+    position_accessor["min"] = as_doubles(low);
+    position_accessor["max"] = as_doubles(high);
 
     if (!points.normals.empty()) {
       std::string normals;
@@ -104,11 +112,7 @@ Result<std::string> write_glb_points(const PointSet& points, const Metadata& met
         const Eigen::Vector3f unit = (normal / length).cast<float>();
         append_bytes(normals, unit.data(), 12);
       }
-      accessors.push_back({{"bufferView", add_view(normals, std::nullopt)},
-                           {"componentType", TINYGLTF_COMPONENT_TYPE_FLOAT},
-                           {"count", count},
-                           {"type", "VEC3"}});
-      attributes["NORMAL"] = accessors.size() - 1;
+      add_attribute("NORMAL", normals, std::nullopt, TINYGLTF_COMPONENT_TYPE_FLOAT, "VEC3");
     }
     if (!points.radii.empty()) {
       std::string radii;
@@ -121,11 +125,7 @@ Result<std::string> write_glb_points(const PointSet& points, const Metadata& met
         }
         append_bytes(radii, &radius, 4);
       }
-      accessors.push_back({{"bufferView", add_view(radii, std::nullopt)},
-                           {"componentType", TINYGLTF_COMPONENT_TYPE_FLOAT},
-                           {"count", count},
-                           {"type", "SCALAR"}});
-      attributes["_RADIUS"] = accessors.size() - 1;
+      add_attribute("_RADIUS", radii, std::nullopt, TINYGLTF_COMPONENT_TYPE_FLOAT, "SCALAR");
     }
     if (!points.classes.empty()) {
       // Vertex attribute elements must start on 4-byte boundaries: stride 4.
@@ -139,11 +139,7 @@ Result<std::string> write_glb_points(const PointSet& points, const Metadata& met
         }
         classes[4 * index] = static_cast<char>(value);
       }
-      accessors.push_back({{"bufferView", add_view(classes, 4)},
-                           {"componentType", TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE},
-                           {"count", count},
-                           {"type", "SCALAR"}});
-      attributes["_CLASS"] = accessors.size() - 1;
+      add_attribute("_CLASS", classes, 4, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, "SCALAR");
     }
 
     Json document;
