@@ -22,7 +22,7 @@
 
 #include "bluedart/client/client.h"
 #include "bluedart/core/io/mesh_io.h"
-#include "bluedart/core/shapes.h"
+#include "bluedart/core/mesh/shapes.h"
 #include "bluedart/server/service.h"
 #include "redis_server.h"
 #include "server_process.h"

@@ -16,7 +16,7 @@
 #include "bluedart/client/client.h"
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/sampler.h"
-#include "bluedart/core/shapes.h"
+#include "bluedart/core/mesh/shapes.h"
 #include "bluedart/server/service.h"
 
 namespace {

@@ -29,9 +29,9 @@
 
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/sampler.h"
-#include "bluedart/core/shapes.h"
+#include "bluedart/core/mesh/shapes.h"
 #include "bluedart/core/spectrum.h"
-#include "bluedart/core/subdivision.h"
+#include "bluedart/core/domain/subdivision.h"
 #include "feature_coverage.h"
 
 namespace {

@@ -15,13 +15,13 @@
 #include <string>
 #include <vector>
 
-#include "bluedart/core/geodesic.h"
+#include "bluedart/core/domain/surface_graph.h"
 #include "bluedart/core/io/mesh_io.h"
-#include "bluedart/core/mesh.h"
+#include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/sampler.h"
-#include "bluedart/core/shapes.h"
+#include "bluedart/core/mesh/shapes.h"
 #include "bluedart/core/spectrum.h"
-#include "bluedart/core/subdivision.h"
+#include "bluedart/core/domain/subdivision.h"
 
 namespace {
 

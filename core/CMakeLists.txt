@@ -10,20 +10,26 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(draco REQUIRED)
 
 add_library(bluedart_core
-  src/classification.cpp
-  src/error.cpp
-  src/geodesic.cpp
-  src/domain/shortest_paths.cpp
-  src/mesh.cpp
+  # The facade: sample() runs the stages below in order.
   src/sampler.cpp
-  src/shapes.cpp
+  src/common/error.cpp
+  # mesh/: the input mesh, its checks and the built-in shapes.
+  src/mesh/mesh.cpp
+  src/mesh/shapes.cpp
+  src/mesh/cad_shapes.cpp
+  # features/: vertex classes and curvatures (eq. 1-2).
+  src/features/classification.cpp
+  # domain/: M_sub, the set of candidate positions, and its graph.
+  src/domain/surface_graph.cpp
+  src/domain/shortest_paths.cpp
+  src/domain/subdivision.cpp
+  src/domain/refinement.cpp
+  # sampling/: dart throwing and what follows it.
+  src/sampling/gap_fill.cpp
+  src/sampling/relaxation.cpp
+  # analysis and I/O.
   src/spectrum.cpp
   src/io/spectrum_svg.cpp
-  src/subdivision.cpp
-  src/refinement.cpp
-  src/relaxation.cpp
-  src/gap_fill.cpp
-  src/cad_shapes.cpp
   src/io/draco.cpp
   src/io/isolated.cpp
   src/io/gltf.cpp

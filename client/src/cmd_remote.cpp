@@ -10,7 +10,7 @@
 
 #include "bluedart/client/client.h"
 #include "bluedart/core/io/mesh_io.h"
-#include "bluedart/core/shapes.h"
+#include "bluedart/core/mesh/shapes.h"
 #include "commands.h"
 
 namespace bluedart::cli {

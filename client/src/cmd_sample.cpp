@@ -9,7 +9,7 @@
 
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/sampler.h"
-#include "bluedart/core/shapes.h"
+#include "bluedart/core/mesh/shapes.h"
 #include "bluedart/proto/error.h"
 #include "commands.h"
 #include "report_json.h"

@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "bluedart/core/mesh.h"
+#include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/point_set.h"
 #include "bluedart/core/sampler.h"
 #include "cli.h"

@@ -14,12 +14,12 @@
 #include <span>
 #include <vector>
 
-#include "bluedart/core/geodesic.h"
-#include "bluedart/core/refinement.h"
+#include "bluedart/core/domain/surface_graph.h"
+#include "bluedart/core/domain/refinement.h"
 #include "domain/shortest_paths.h"
-#include "gap_fill.h"
-#include "point_grid.h"
-#include "relaxation.h"
+#include "sampling/gap_fill.h"
+#include "sampling/point_grid.h"
+#include "sampling/relaxation.h"
 
 namespace bluedart::core {
 

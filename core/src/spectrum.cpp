@@ -16,10 +16,10 @@
 
 #include <Eigen/Geometry>
 
-#include "bluedart/core/geodesic.h"
-#include "longest_edge_bisection.h"
-#include "morton_order.h"
-#include "unfolded_graph.h"
+#include "bluedart/core/domain/surface_graph.h"
+#include "domain/longest_edge_bisection.h"
+#include "domain/morton_order.h"
+#include "domain/unfolded_graph.h"
 
 namespace bluedart::core {
 namespace {

@@ -7,10 +7,10 @@
 
 #include <gtest/gtest.h>
 
-#include "bluedart/core/classification.h"
+#include "bluedart/core/features/classification.h"
 #include "bluedart/core/io/mesh_io.h"
-#include "bluedart/core/mesh.h"
-#include "bluedart/core/shapes.h"
+#include "bluedart/core/mesh/mesh.h"
+#include "bluedart/core/mesh/shapes.h"
 #include "test_data.h"
 
 namespace bluedart::core {

@@ -17,7 +17,7 @@
 
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/sampler.h"
-#include "bluedart/core/shapes.h"
+#include "bluedart/core/mesh/shapes.h"
 #include "bluedart/core/spectrum.h"
 #include "test_data.h"
 

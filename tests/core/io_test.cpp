@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "bluedart/core/io/mesh_io.h"
-#include "bluedart/core/shapes.h"
+#include "bluedart/core/mesh/shapes.h"
 #include "test_data.h"
 
 namespace bluedart::core::io {

@@ -1,4 +1,4 @@
-#include "bluedart/core/mesh.h"
+#include "bluedart/core/mesh/mesh.h"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 #include <limits>
 #include <random>
 
-#include "bluedart/core/shapes.h"
+#include "bluedart/core/mesh/shapes.h"
 
 namespace bluedart::core {
 namespace {

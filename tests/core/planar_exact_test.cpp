@@ -11,7 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "bluedart/core/sampler.h"
-#include "bluedart/core/shapes.h"
+#include "bluedart/core/mesh/shapes.h"
 
 namespace bluedart::core {
 namespace {

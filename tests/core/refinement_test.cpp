@@ -7,8 +7,8 @@
 
 #include <gtest/gtest.h>
 
-#include "bluedart/core/refinement.h"
-#include "bluedart/core/shapes.h"
+#include "bluedart/core/domain/refinement.h"
+#include "bluedart/core/mesh/shapes.h"
 #include "sampling_checks.h"
 
 namespace bluedart::core {

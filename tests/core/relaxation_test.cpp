@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "bluedart/core/sampler.h"
-#include "bluedart/core/shapes.h"
+#include "bluedart/core/mesh/shapes.h"
 #include "reference_metric.h"
 
 namespace bluedart::core {

@@ -9,11 +9,11 @@
 
 #include <gtest/gtest.h>
 
-#include "bluedart/core/geodesic.h"
-#include "bluedart/core/mesh.h"
+#include "bluedart/core/domain/surface_graph.h"
+#include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/sampler.h"
-#include "bluedart/core/shapes.h"
-#include "bluedart/core/subdivision.h"
+#include "bluedart/core/mesh/shapes.h"
+#include "bluedart/core/domain/subdivision.h"
 #include "sampling_checks.h"
 #include "test_data.h"
 

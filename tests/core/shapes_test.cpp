@@ -1,4 +1,4 @@
-#include "bluedart/core/shapes.h"
+#include "bluedart/core/mesh/shapes.h"
 
 #include <gtest/gtest.h>
 

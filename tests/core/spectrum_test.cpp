@@ -16,9 +16,9 @@
 #include <vector>
 
 #include "bluedart/core/io/mesh_io.h"
-#include "bluedart/core/mesh.h"
+#include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/sampler.h"
-#include "bluedart/core/shapes.h"
+#include "bluedart/core/mesh/shapes.h"
 #include "test_data.h"
 
 namespace bluedart::core {

@@ -12,7 +12,7 @@
 #include <string_view>
 
 #include "bluedart/core/io/mesh_io.h"
-#include "bluedart/core/mesh.h"
+#include "bluedart/core/mesh/mesh.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace bluedart::core;

@@ -18,7 +18,7 @@
 
 #include "bluedart/client/client.h"
 #include "bluedart/core/io/mesh_io.h"
-#include "bluedart/core/shapes.h"
+#include "bluedart/core/mesh/shapes.h"
 #include "bluedart/proto/job.h"
 #include "answer_log.h"
 

@@ -21,8 +21,8 @@
 
 #include <Eigen/Core>
 
-#include "bluedart/core/classification.h"
-#include "bluedart/core/mesh.h"
+#include "bluedart/core/features/classification.h"
+#include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/point_set.h"
 #include "reference_metric.h"
 

@@ -19,7 +19,7 @@
 
 #include <Eigen/Geometry>
 
-#include "bluedart/core/mesh.h"
+#include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/point_set.h"
 #include "sampling_checks.h"
 

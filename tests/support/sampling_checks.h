@@ -11,10 +11,10 @@
 
 #include <gtest/gtest.h>
 
-#include "bluedart/core/geodesic.h"
-#include "bluedart/core/mesh.h"
+#include "bluedart/core/domain/surface_graph.h"
+#include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/sampler.h"
-#include "bluedart/core/subdivision.h"
+#include "bluedart/core/domain/subdivision.h"
 
 namespace bluedart::testing {
 

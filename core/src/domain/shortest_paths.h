@@ -24,7 +24,7 @@
 #include <utility>
 #include <vector>
 
-#include "bluedart/core/geodesic.h"
+#include "bluedart/core/domain/surface_graph.h"
 
 namespace bluedart::core::detail {
 

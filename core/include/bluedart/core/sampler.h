@@ -9,12 +9,12 @@
 #include <memory>
 #include <string_view>
 
-#include "bluedart/core/classification.h"
+#include "bluedart/core/features/classification.h"
 #include "bluedart/core/error.h"
-#include "bluedart/core/mesh.h"
+#include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/point_set.h"
-#include "bluedart/core/refinement.h"
-#include "bluedart/core/subdivision.h"
+#include "bluedart/core/domain/refinement.h"
+#include "bluedart/core/domain/subdivision.h"
 
 namespace bluedart::core {
 

@@ -45,9 +45,9 @@
 #include <vector>
 
 #include "bluedart/core/error.h"
-#include "bluedart/core/mesh.h"
+#include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/point_set.h"
-#include "bluedart/core/subdivision.h"
+#include "bluedart/core/domain/subdivision.h"
 
 namespace bluedart::core {
 

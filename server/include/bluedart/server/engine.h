@@ -14,7 +14,7 @@
 
 #include "bluedart/core/error.h"
 #include "bluedart/core/io/mesh_io.h"
-#include "bluedart/core/mesh.h"
+#include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/point_set.h"
 #include "bluedart/proto/job.h"
 #include "bluedart/proto/options.h"

@@ -8,7 +8,7 @@
 #include <string_view>
 
 #include "bluedart/core/error.h"
-#include "bluedart/core/mesh.h"
+#include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/point_set.h"
 
 namespace bluedart::core::io {

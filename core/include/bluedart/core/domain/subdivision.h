@@ -8,8 +8,9 @@
 
 #include <Eigen/Core>
 
-#include "bluedart/core/geodesic.h"
-#include "bluedart/core/mesh.h"
+#include "bluedart/core/domain/surface_graph.h"
+#include "bluedart/core/domain/surface_location.h"
+#include "bluedart/core/mesh/mesh.h"
 
 namespace bluedart::core {
 
@@ -38,18 +39,6 @@ struct SubdivisionOptions {
   double dither_amount = 0.1;
   /// Seed of the dithering; unused when not dithered.
   std::uint64_t seed = 0;
-};
-
-/// Where an M_sub vertex lies on the input: a face of the input and barycentric coordinates
-/// in it. Coordinates that are exactly 0 say the vertex lies on an edge (one zero) or is an
-/// input vertex (two zeros).
-struct SurfaceLocation {
-  FaceIndex face = 0;
-  Eigen::Vector3f barycentric{1.0f, 0.0f, 0.0f};
-  /// Number of non-zero coordinates: 1 input vertex, 2 on an input edge, 3 inside a face.
-  int support_size() const {
-    return (barycentric[0] != 0.0f) + (barycentric[1] != 0.0f) + (barycentric[2] != 0.0f);
-  }
 };
 
 /// The subdivided mesh M_sub and how it maps to the input M.

@@ -13,7 +13,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "bluedart/core/subdivision.h"
+#include "bluedart/core/domain/subdivision.h"
 
 namespace bluedart::core::detail {
 

@@ -17,9 +17,9 @@
 #include <Eigen/Core>
 
 #include "bluedart/core/error.h"
-#include "bluedart/core/geodesic.h"
-#include "bluedart/core/mesh.h"
-#include "bluedart/core/subdivision.h"
+#include "bluedart/core/domain/surface_graph.h"
+#include "bluedart/core/mesh/mesh.h"
+#include "bluedart/core/domain/subdivision.h"
 
 namespace bluedart::core {
 

@@ -1,6 +1,6 @@
-#include "bluedart/core/shapes.h"
+#include "bluedart/core/mesh/shapes.h"
 
-#include "cad_shapes.h"
+#include "mesh/cad_shapes.h"
 
 #include <Eigen/Geometry>
 #include <array>

@@ -1,6 +1,6 @@
-#include "bluedart/core/geodesic.h"
+#include "bluedart/core/domain/surface_graph.h"
 
-#include "unfolded_graph.h"
+#include "domain/unfolded_graph.h"
 
 #include <cstdint>
 #include <vector>

@@ -9,7 +9,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "bluedart/core/mesh.h"
+#include "bluedart/core/mesh/mesh.h"
 
 namespace bluedart::core {
 

@@ -1,4 +1,4 @@
-#include "bluedart/core/mesh.h"
+#include "bluedart/core/mesh/mesh.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "bluedart/core/error.h"
-#include "bluedart/core/mesh.h"
+#include "bluedart/core/mesh/mesh.h"
 
 namespace bluedart::core {
 

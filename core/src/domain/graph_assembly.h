@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "bluedart/core/geodesic.h"
+#include "bluedart/core/domain/surface_graph.h"
 
 namespace bluedart::core::detail {
 

@@ -1,4 +1,4 @@
-#include "gap_fill.h"
+#include "sampling/gap_fill.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <random>
 #include <utility>
 
-#include "surface_location.h"
+#include "domain/barycentric.h"
 
 namespace bluedart::core::detail {
 namespace {

@@ -4,8 +4,8 @@
 
 #include <Eigen/Core>
 
-#include "bluedart/core/mesh.h"
-#include "bluedart/core/subdivision.h"
+#include "bluedart/core/mesh/mesh.h"
+#include "bluedart/core/domain/subdivision.h"
 
 namespace bluedart::core::detail {
 

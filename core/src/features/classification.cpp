@@ -1,4 +1,4 @@
-#include "bluedart/core/classification.h"
+#include "bluedart/core/features/classification.h"
 
 #include <algorithm>
 #include <cmath>

@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "bluedart/core/mesh.h"
+#include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/point_set.h"
 
 namespace bluedart::core {

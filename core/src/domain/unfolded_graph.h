@@ -16,7 +16,7 @@
 
 #include <Eigen/Core>
 
-#include "bluedart/core/mesh.h"
+#include "bluedart/core/mesh/mesh.h"
 
 namespace bluedart::core::detail {
 

@@ -2,7 +2,7 @@
 // tests and benchmarks: few, long, badly shaped triangles (fan caps, strips, minimal
 // triangulations of planar faces) and irregular random triangulations. See shapes.h.
 
-#include "cad_shapes.h"
+#include "mesh/cad_shapes.h"
 
 #include <algorithm>
 #include <array>

@@ -15,10 +15,10 @@
 
 #include <Eigen/Core>
 
-#include "bluedart/core/classification.h"
-#include "bluedart/core/mesh.h"
-#include "bluedart/core/subdivision.h"
-#include "point_grid.h"
+#include "bluedart/core/features/classification.h"
+#include "bluedart/core/mesh/mesh.h"
+#include "bluedart/core/domain/subdivision.h"
+#include "sampling/point_grid.h"
 
 namespace bluedart::core::detail {
 

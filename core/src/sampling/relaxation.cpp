@@ -1,11 +1,11 @@
-#include "relaxation.h"
+#include "sampling/relaxation.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "domain/shortest_paths.h"
-#include "point_grid.h"
+#include "sampling/point_grid.h"
 
 namespace bluedart::core::detail {
 namespace {

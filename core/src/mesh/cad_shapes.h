@@ -3,7 +3,7 @@
 
 #include <cstdint>
 
-#include "bluedart/core/mesh.h"
+#include "bluedart/core/mesh/mesh.h"
 
 namespace bluedart::core::detail {
 

@@ -16,8 +16,8 @@
 
 #include <Eigen/Core>
 
-#include "bluedart/core/classification.h"
-#include "bluedart/core/geodesic.h"
+#include "bluedart/core/features/classification.h"
+#include "bluedart/core/domain/surface_graph.h"
 
 namespace bluedart::core::detail {
 

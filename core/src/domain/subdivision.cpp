@@ -1,4 +1,4 @@
-#include "bluedart/core/subdivision.h"
+#include "bluedart/core/domain/subdivision.h"
 
 #include <algorithm>
 #include <array>
@@ -7,9 +7,9 @@
 #include <random>
 #include <vector>
 
-#include "bluedart/core/geodesic.h"
-#include "graph_assembly.h"
-#include "surface_location.h"
+#include "bluedart/core/domain/surface_graph.h"
+#include "domain/graph_assembly.h"
+#include "domain/barycentric.h"
 
 namespace bluedart::core {
 namespace {

@@ -1,4 +1,4 @@
-#include "bluedart/core/refinement.h"
+#include "bluedart/core/domain/refinement.h"
 
 #include <algorithm>
 #include <array>
@@ -11,10 +11,10 @@
 #include <unordered_map>
 #include <utility>
 
-#include "graph_assembly.h"
-#include "longest_edge_bisection.h"
-#include "morton_order.h"
-#include "surface_location.h"
+#include "domain/graph_assembly.h"
+#include "domain/longest_edge_bisection.h"
+#include "domain/morton_order.h"
+#include "domain/barycentric.h"
 
 namespace bluedart::core {
 namespace {
