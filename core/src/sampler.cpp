@@ -9,7 +9,6 @@
 #include <limits>
 #include <numbers>
 #include <optional>
-#include <random>
 #include <string>
 #include <span>
 #include <vector>
@@ -20,6 +19,7 @@
 #include "sampling/gap_fill.h"
 #include "sampling/point_grid.h"
 #include "sampling/relaxation.h"
+#include "common/random.h"
 
 namespace bluedart::core {
 
@@ -258,17 +258,12 @@ void build_order(std::uint64_t seed, PreparedSurface& surface, SampleReport& rep
     if (surface.sub.graph.offsets[v] == surface.sub.graph.offsets[v + 1]) continue;
     by_class[static_cast<int>(surface.classes[v])].push_back(v);
   }
-  std::mt19937_64 random(seed);
+  detail::RandomEngine random(seed);
   surface.order.clear();
   for (const int c : {2, 1, 0}) {
     auto& list = by_class[c];
     report.sub_vertices_per_class[c] = list.size();
-    // Fisher-Yates with our own index draw: std::shuffle's use of the engine is not
-    // specified, so it would differ between standard libraries.
-    for (std::size_t i = list.size(); i > 1; --i) {
-      const std::size_t j = random() % i;
-      std::swap(list[i - 1], list[j]);
-    }
+    detail::shuffle(std::span<std::uint32_t>(list), random);
     surface.order.insert(surface.order.end(), list.begin(), list.end());
   }
 }

@@ -6,7 +6,6 @@
 #include <functional>
 #include <future>
 #include <limits>
-#include <random>
 #include <string>
 #include <unordered_map>
 #include <utility>
@@ -15,17 +14,12 @@
 #include "domain/longest_edge_bisection.h"
 #include "domain/morton_order.h"
 #include "domain/barycentric.h"
+#include "common/random.h"
 
 namespace bluedart::core {
 namespace {
 
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
-
-// Dither draw in [-amount, amount] from 53 random bits (same on every standard library).
-double dither_shift(std::mt19937_64& random, double amount) {
-  const double unit = static_cast<double>(random() >> 11) * 0x1.0p-53;
-  return (2.0 * unit - 1.0) * amount;
-}
 
 // A triangulation with explicit edges: face k-th edge joins its vertices k and k+1. Edges
 // keep their first two faces inline; the further faces of non-manifold edges sit in `extra_`.
@@ -391,11 +385,11 @@ bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, double h,
       std::max(1.0, static_cast<double>(mesh.positions.size()) +
                         area / (std::sqrt(3.0) / 4.0 * 0.5625 * h * h) / 2.0);
   const std::uint64_t dither_seed = seed ^ 0x7f4a7c159e3779b9ULL;
-  std::mt19937_64 random(dither_seed);
+  detail::RandomEngine random(dither_seed);
   std::vector<std::uint32_t> touched;
   std::vector<std::uint32_t> scratch;
   auto split = [&](std::uint32_t e) {  // false: cancelled
-    const double shift = dither_amount > 0 ? dither_shift(random, dither_amount) : 0;
+    const double shift = dither_amount > 0 ? detail::symmetric_draw(random, dither_amount) : 0;
     t.split(e, 0.5 + shift, mesh, touched, scratch);
     ++splits;
     return splits % 8192 != 0 ||

@@ -4,12 +4,12 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <random>
 #include <vector>
 
 #include "bluedart/core/domain/surface_graph.h"
 #include "domain/graph_assembly.h"
 #include "domain/barycentric.h"
+#include "common/random.h"
 
 namespace bluedart::core {
 namespace {
@@ -107,13 +107,6 @@ SubdivisionPlan plan_subdivision(const TriangleMesh& mesh, double min_radius,
 
 namespace {
 
-// Dither draw in [-amount, amount] from 53 random bits (not std::uniform_real_distribution,
-// whose algorithm differs between standard libraries: same seed, same M_sub everywhere).
-double dither_shift(std::mt19937_64& random, double amount) {
-  const double unit = static_cast<double>(random() >> 11) * 0x1.0p-53;
-  return (2.0 * unit - 1.0) * amount;
-}
-
 // Location of the input vertices: any face using each, with a unit coordinate.
 std::vector<SurfaceLocation> input_locations(const TriangleMesh& mesh) {
   std::vector<SurfaceLocation> location(mesh.positions.size());
@@ -137,7 +130,7 @@ std::vector<SurfaceLocation> input_locations(const TriangleMesh& mesh) {
 // instead (each undirected edge exactly once: two halves per old edge, three per old face).
 void split_level(const TriangleMesh& input, TriangleMesh& current,
                  std::vector<FaceIndex>& parent_face, std::vector<SurfaceLocation>& location,
-                 std::mt19937_64& random, const SubdivisionOptions& options,
+                 detail::RandomEngine& random, const SubdivisionOptions& options,
                  std::vector<std::array<std::uint32_t, 2>>* graph_edges) {
   const std::size_t old_vertex_count = current.positions.size();
   EdgeTable table(current);
@@ -165,7 +158,7 @@ void split_level(const TriangleMesh& input, TriangleMesh& current,
       mid[k] = id;
       if (id != current.positions.size()) continue;
       // New edge vertex at a + t (b - a), t = 1/2 or dithered along the edge.
-      const double t = options.dithered ? 0.5 + dither_shift(random, options.dither_amount) : 0.5;
+      const double t = options.dithered ? 0.5 + detail::symmetric_draw(random, options.dither_amount) : 0.5;
       current.positions.push_back(current.positions[a] +
                                   t * (current.positions[b] - current.positions[a]));
       const SurfaceLocation vertex_location =
@@ -194,8 +187,8 @@ void split_level(const TriangleMesh& input, TriangleMesh& current,
   }
 }
 
-std::mt19937_64 dither_random(const SubdivisionOptions& options) {
-  return std::mt19937_64(options.seed ^ 0x9e3779b97f4a7c15ULL);
+detail::RandomEngine dither_random(const SubdivisionOptions& options) {
+  return detail::RandomEngine(options.seed ^ 0x9e3779b97f4a7c15ULL);
 }
 
 }  // namespace
@@ -209,7 +202,7 @@ SubdividedMesh subdivide(const TriangleMesh& mesh, int levels, const Subdivision
     result.parent_face[f] = static_cast<FaceIndex>(f);
   }
   result.location = input_locations(mesh);
-  std::mt19937_64 random = dither_random(options);
+  detail::RandomEngine random = dither_random(options);
   for (int level = 0; level < levels; ++level) {
     split_level(mesh, result.mesh, result.parent_face, result.location, random, options, nullptr);
   }
@@ -233,7 +226,7 @@ SubdividedGraph subdivide_to_graph(const TriangleMesh& mesh, int levels,
   std::vector<FaceIndex> parent_face(mesh.faces.size());
   for (std::size_t f = 0; f < mesh.faces.size(); ++f) parent_face[f] = static_cast<FaceIndex>(f);
   result.location = input_locations(mesh);
-  std::mt19937_64 random = dither_random(options);
+  detail::RandomEngine random = dither_random(options);
   for (int level = 0; level + 1 < levels; ++level) {
     split_level(mesh, current, parent_face, result.location, random, options, nullptr);
   }

@@ -3,13 +3,13 @@
 // triangulations of planar faces) and irregular random triangulations. See shapes.h.
 
 #include "mesh/cad_shapes.h"
+#include "common/random.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
-#include <random>
 #include <vector>
 
 namespace bluedart::core::detail {
@@ -19,9 +19,6 @@ std::uint32_t add_vertex(TriangleMesh& mesh, double x, double y, double z) {
   mesh.positions.emplace_back(x, y, z);
   return static_cast<std::uint32_t>(mesh.positions.size() - 1);
 }
-
-// Unit draw in [0, 1) from 53 bits (same on every standard library).
-double unit(std::mt19937_64& random) { return static_cast<double>(random() >> 11) * 0x1.0p-53; }
 
 // A planar polygon given by its vertex ids, triangulated as a fan from its first vertex (what
 // many exporters write for a convex face).
@@ -102,14 +99,14 @@ TriangleMesh make_bracket() {
 TriangleMesh make_strip_plane(int strips, std::uint64_t seed) {
   // The unit square as `strips` horizontal strips, each a zigzag between the points of its two
   // boundary lines, which are few and unevenly spaced.
-  std::mt19937_64 random(seed);
+  RandomEngine random(seed);
   TriangleMesh mesh;
   std::vector<std::vector<std::uint32_t>> lines(strips + 1);
   for (int row = 0; row <= strips; ++row) {
     const double y = static_cast<double>(row) / strips;
-    const int inner = 2 + static_cast<int>(random() % 5);
+    const int inner = 2 + static_cast<int>(index_draw(random, 5));
     std::vector<double> xs = {0.0, 1.0};
-    for (int i = 0; i < inner; ++i) xs.push_back(0.05 + 0.9 * unit(random));
+    for (int i = 0; i < inner; ++i) xs.push_back(0.05 + 0.9 * unit_draw(random));
     std::sort(xs.begin(), xs.end());
     for (const double x : xs) lines[row].push_back(add_vertex(mesh, x, y, 0));
   }
@@ -138,11 +135,11 @@ TriangleMesh make_strip_plane(int strips, std::uint64_t seed) {
 TriangleMesh make_random_delaunay(int points, std::uint64_t seed) {
   // Delaunay triangulation (Bowyer-Watson) of the unit square's corners and `points` random
   // points whose density grows as exp(8 x + 4 y): triangle areas vary by 10^3 to 10^5.
-  std::mt19937_64 random(seed);
+  RandomEngine random(seed);
   std::vector<std::array<double, 2>> site = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
   for (int i = 0; i < points; ++i) {
     // Inverse CDF of density proportional to exp(k t) on [0, 1].
-    auto draw = [&](double k) { return std::log1p(unit(random) * std::expm1(k)) / k; };
+    auto draw = [&](double k) { return std::log1p(unit_draw(random) * std::expm1(k)) / k; };
     site.push_back({draw(8.0), draw(4.0)});
   }
   // Super-triangle far outside the square.

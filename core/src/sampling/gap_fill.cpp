@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <random>
 #include <utility>
 
 #include "domain/barycentric.h"
+#include "common/random.h"
 
 namespace bluedart::core::detail {
 namespace {
@@ -56,11 +56,8 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
     }
     if (smooth && lowest + domain_.planar_face_longest_side[f] >= radius) candidates_.push_back(f);
   }
-  std::mt19937_64 random(seed_);
-  // Fisher-Yates with our own index draw (std::shuffle's use of the engine is unspecified).
-  for (std::size_t i = candidates_.size(); i > 1; --i) {
-    std::swap(candidates_[i - 1], candidates_[random() % i]);
-  }
+  RandomEngine random(seed_);
+  shuffle(std::span<std::uint32_t>(candidates_), random);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   constexpr std::size_t kReportEvery = 4096;
   for (std::size_t i = 0; i < candidates_.size(); ++i) {
