@@ -155,22 +155,22 @@ void uniform_relaxed_exact(SampleOptions& o) {
 }
 
 const SampleCase kSampleCases[] = {
-    {"holed_box/default/s1", "holed_box", 1500, 1, defaults, "7645be6d136eb55d"},
-    {"holed_box/default/s7", "holed_box", 1500, 7, defaults, "b1ed03f6a8013557"},
-    {"holed_box/uniform/s2", "holed_box", 1500, 2, uniform, "2d0354a6844ee77c"},
-    {"torus/default/s3", "torus", 2000, 3, defaults, "582fce836597e017"},
-    {"torus/exact/s4", "torus", 1000, 4, exact, "27302a842492497d"},
-    {"cad_cylinder/uniform/s5", "cad_cylinder", 1200, 5, uniform, "5a25ed310a1763ed"},
-    {"bracket/default/s6", "bracket", 1200, 6, defaults, "a85288edb56a73cf"},
-    {"random_delaunay/uniform/s1", "random_delaunay", 1500, 1, uniform, "3b111d0f89f040ee"},
+    {"holed_box/default/s1", "holed_box", 1500, 1, defaults, "d510ce4926ea1084"},
+    {"holed_box/default/s7", "holed_box", 1500, 7, defaults, "1b5cd63869fb28f2"},
+    {"holed_box/uniform/s2", "holed_box", 1500, 2, uniform, "7090fb159283b13f"},
+    {"torus/default/s3", "torus", 2000, 3, defaults, "f5f1eb09e63e3bda"},
+    {"torus/exact/s4", "torus", 1000, 4, exact, "e327aa3967a42452"},
+    {"cad_cylinder/uniform/s5", "cad_cylinder", 1200, 5, uniform, "5a71a445d15d4b54"},
+    {"bracket/default/s6", "bracket", 1200, 6, defaults, "b5df3599caac14e3"},
+    {"random_delaunay/uniform/s1", "random_delaunay", 1500, 1, uniform, "475657bd429c9e21"},
     {"sphere/levels/s2", "sphere", 1000, 2, levels, "0c6ee197867cc6d1"},
     {"cube/levels/s3", "cube", 800, 3, levels, "303464056c45fa35"},
-    {"holed_box/relax2/s3", "holed_box", 1000, 3, relaxed, "cd19e6ffc515d470"},
+    {"holed_box/relax2/s3", "holed_box", 1000, 3, relaxed, "d747fa97952860c7"},
     {"box12/no_fill/s4", "box12", 1000, 4, no_fill, "9bc4551948261628"},
     {"strip_plane/plain/s5", "strip_plane", 1000, 5, plain, "16100216c4070195"},
-    {"cylinder/no_features/s6", "cylinder", 900, 6, no_features, "f77a72a03936926c"},
+    {"cylinder/no_features/s6", "cylinder", 900, 6, no_features, "4e75e19c110727b7"},
     {"plane/uniform_relaxed_exact/s7", "plane", 700, 7, uniform_relaxed_exact,
-     "07ffaac3ab36a71f"},
+     "8e0017874f2be31f"},
 };
 
 class GoldenSample : public ::testing::TestWithParam<SampleCase> {};
@@ -236,7 +236,7 @@ TEST(GoldenAnalysis, DistancesAreUnchanged) {
     h.value(p.second);
     h.value(p.distance);
   }
-  expect_golden("analysis/cad_cylinder/distances", h.hex(), "a708b0531d5844df");
+  expect_golden("analysis/cad_cylinder/distances", h.hex(), "91b2b7aa8722fed2");
 }
 
 TEST(GoldenWriters, EncodedBytesAreUnchanged) {

@@ -58,7 +58,6 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
   }
   RandomEngine random(seed_);
   shuffle(std::span<std::uint32_t>(candidates_), random);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
   constexpr std::size_t kReportEvery = 4096;
   for (std::size_t i = 0; i < candidates_.size(); ++i) {
     if (i % kReportEvery == 0 && keep_going &&
@@ -87,8 +86,8 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
     for (int trial = 0; trial < kTrials; ++trial) {
       Eigen::Vector3d weights(1.0 / 3, 1.0 / 3, 1.0 / 3);
       if (trial > 0) {  // uniform on the triangle
-        const double r1 = std::sqrt(unit(random));
-        const double r2 = unit(random);
+        const double r1 = std::sqrt(unit_draw(random));
+        const double r2 = unit_draw(random);
         weights = {1 - r1, r1 * (1 - r2), r1 * r2};
       }
       const Eigen::Vector3d p = point_at(weights);
