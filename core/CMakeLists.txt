@@ -10,13 +10,24 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(draco REQUIRED)
 
 add_library(bluedart_core
-  src/classification.cpp
-  src/error.cpp
-  src/geodesic.cpp
-  src/domain/shortest_paths.cpp
-  src/mesh.cpp
+  # The facade: sample() runs the stages below in order.
   src/sampler.cpp
-  src/shapes.cpp
+  src/common/error.cpp
+  # mesh/: the input mesh, its checks and the built-in shapes.
+  src/mesh/mesh.cpp
+  src/mesh/shapes.cpp
+  src/mesh/cad_shapes.cpp
+  # features/: vertex classes and curvatures (eq. 1-2).
+  src/features/classification.cpp
+  # domain/: M_sub, the set of candidate positions, and its graph.
+  src/domain/surface_graph.cpp
+  src/domain/shortest_paths.cpp
+  src/domain/subdivision.cpp
+  src/domain/refinement.cpp
+  # sampling/: dart throwing and what follows it.
+  src/sampling/gap_fill.cpp
+  src/sampling/relaxation.cpp
+  # analysis/: the spectral analysis (analyze() in spectrum.cpp, its steps beside it).
   src/analysis/analysis_domain.cpp
   src/analysis/closest_point_grid.cpp
   src/analysis/differential_histogram.cpp
@@ -26,11 +37,7 @@ add_library(bluedart_core
   src/analysis/point_search.cpp
   src/analysis/radial_curves.cpp
   src/analysis/spectrum.cpp
-  src/subdivision.cpp
-  src/refinement.cpp
-  src/relaxation.cpp
-  src/gap_fill.cpp
-  src/cad_shapes.cpp
+  # io/: one reader and one writer file per format behind the mesh_io.h facade.
   src/io/draco_reader.cpp
   src/io/draco_writer.cpp
   src/io/isolated.cpp

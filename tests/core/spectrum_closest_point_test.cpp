@@ -15,8 +15,8 @@
 #include <Eigen/Geometry>
 
 #include "analysis/closest_point_grid.h"
-#include "bluedart/core/mesh.h"
-#include "bluedart/core/shapes.h"
+#include "bluedart/core/mesh/mesh.h"
+#include "bluedart/core/mesh/shapes.h"
 
 namespace bluedart::core {
 namespace {

@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "analysis/graph_search.h"
-#include "bluedart/core/mesh.h"
-#include "bluedart/core/shapes.h"
+#include "bluedart/core/mesh/mesh.h"
+#include "bluedart/core/mesh/shapes.h"
 
 namespace bluedart::core {
 namespace {

@@ -7,8 +7,8 @@
 #include <numbers>
 #include <utility>
 
-#include "longest_edge_bisection.h"
-#include "morton_order.h"
+#include "domain/longest_edge_bisection.h"
+#include "domain/morton_order.h"
 
 namespace bluedart::core::detail {
 namespace {

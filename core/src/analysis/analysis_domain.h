@@ -16,9 +16,9 @@
 #include "analysis/closest_point_grid.h"
 #include "analysis/graph_search.h"
 #include "bluedart/core/analysis/spectrum.h"
+#include "bluedart/core/domain/subdivision.h"
 #include "bluedart/core/error.h"
-#include "bluedart/core/mesh.h"
-#include "bluedart/core/subdivision.h"
+#include "bluedart/core/mesh/mesh.h"
 
 namespace bluedart::core::detail {
 

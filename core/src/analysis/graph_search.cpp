@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "unfolded_graph.h"
+#include "domain/unfolded_graph.h"
 
 namespace bluedart::core::detail {
 

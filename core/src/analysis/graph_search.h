@@ -11,8 +11,8 @@
 #include <span>
 #include <vector>
 
-#include "bluedart/core/geodesic.h"
-#include "bluedart/core/mesh.h"
+#include "bluedart/core/domain/surface_graph.h"
+#include "bluedart/core/mesh/mesh.h"
 #include "domain/shortest_paths.h"
 
 namespace bluedart::core::detail {

@@ -17,7 +17,7 @@
 #include "analysis/analysis_domain.h"
 #include "analysis/graph_search.h"
 #include "analysis/point_location.h"
-#include "bluedart/core/geodesic.h"
+#include "bluedart/core/domain/surface_graph.h"
 
 namespace bluedart::core::detail {
 

@@ -1,12 +1,12 @@
-#include "gap_fill.h"
+#include "sampling/gap_fill.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <random>
 #include <utility>
 
-#include "surface_location.h"
+#include "domain/barycentric.h"
+#include "common/random.h"
 
 namespace bluedart::core::detail {
 namespace {
@@ -56,12 +56,8 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
     }
     if (smooth && lowest + domain_.planar_face_longest_side[f] >= radius) candidates_.push_back(f);
   }
-  std::mt19937_64 random(seed_);
-  // Fisher-Yates with our own index draw (std::shuffle's use of the engine is unspecified).
-  for (std::size_t i = candidates_.size(); i > 1; --i) {
-    std::swap(candidates_[i - 1], candidates_[random() % i]);
-  }
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  RandomEngine random(seed_);
+  shuffle(std::span<std::uint32_t>(candidates_), random);
   constexpr std::size_t kReportEvery = 4096;
   for (std::size_t i = 0; i < candidates_.size(); ++i) {
     if (i % kReportEvery == 0 && keep_going &&
@@ -90,8 +86,8 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
     for (int trial = 0; trial < kTrials; ++trial) {
       Eigen::Vector3d weights(1.0 / 3, 1.0 / 3, 1.0 / 3);
       if (trial > 0) {  // uniform on the triangle
-        const double r1 = std::sqrt(unit(random));
-        const double r2 = unit(random);
+        const double r1 = std::sqrt(unit_draw(random));
+        const double r2 = unit_draw(random);
         weights = {1 - r1, r1 * (1 - r2), r1 * r2};
       }
       const Eigen::Vector3d p = point_at(weights);
