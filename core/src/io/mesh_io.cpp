@@ -196,7 +196,11 @@ Result<LoadedMesh> read_mesh(std::string_view bytes, const ReadOptions& options)
   return unknown_format(bytes);
 }
 
-Result<LoadedMesh> read_mesh_file(const std::string& path, ReadOptions options) {
+namespace {
+
+// The bytes of an input file, and `options` completed from its path: its folder as the
+// base directory and its extension as the format hint, unless the caller set them.
+Result<std::string> read_input_file(const std::string& path, ReadOptions& options) {
   auto bytes = read_file_bytes(path, options.max_input_bytes);
   if (!bytes) return std::unexpected(bytes.error());
   const std::filesystem::path file(path);
@@ -206,6 +210,14 @@ Result<LoadedMesh> read_mesh_file(const std::string& path, ReadOptions options) 
   if (options.format_hint == Format::kUnknown) {
     options.format_hint = format_from_extension(file.extension().string());
   }
+  return bytes;
+}
+
+}  // namespace
+
+Result<LoadedMesh> read_mesh_file(const std::string& path, ReadOptions options) {
+  auto bytes = read_input_file(path, options);
+  if (!bytes) return std::unexpected(bytes.error());
   return prefix_error(read_mesh(*bytes, options), path);
 }
 
@@ -232,15 +244,8 @@ Result<PointSet> read_points(std::string_view bytes, const ReadOptions& options)
 }
 
 Result<PointSet> read_points_file(const std::string& path, ReadOptions options) {
-  auto bytes = read_file_bytes(path, options.max_input_bytes);
+  auto bytes = read_input_file(path, options);
   if (!bytes) return std::unexpected(bytes.error());
-  const std::filesystem::path file(path);
-  if (options.base_directory.empty()) {
-    options.base_directory = file.has_parent_path() ? file.parent_path().string() : ".";
-  }
-  if (options.format_hint == Format::kUnknown) {
-    options.format_hint = format_from_extension(file.extension().string());
-  }
   return prefix_error(read_points(*bytes, options), path);
 }
 

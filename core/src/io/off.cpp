@@ -187,8 +187,7 @@ Result<LoadedMesh> read_off(std::string_view bytes, const ReadOptions& options) 
   return loaded;
 }
 
-// Not declared in formats.h: the facade reads OFF points through this (OFF has no point-only
-// variant; a mesh's vertices are its points).
+// OFF has no point-only variant: a mesh's vertices are its points.
 Result<PointSet> read_off_points(std::string_view bytes, const ReadOptions& options) {
   auto data = parse_off(bytes, options, false);
   if (!data) return std::unexpected(data.error());
