@@ -41,7 +41,7 @@ double ms_since(Clock::time_point start) {
 
 struct Row {
   double read_ms = 0, sample_ms = 0, write_ms = 0;
-  double check_ms = 0, subdivide_ms = 0, graph_ms = 0, classify_ms = 0, throw_ms = 0;
+  double check_ms = 0, refine_ms = 0, classify_ms = 0, throw_ms = 0, fill_ms = 0, relax_ms = 0;
   double dijkstra_ms = 0;
   long input_faces = 0, sub_faces = 0, sub_vertices = 0, output = 0, passes = 0;
   long peak_rss_kb = 0;
@@ -110,8 +110,8 @@ Row run_one(const std::string& path, std::size_t count) {
   SampleOptions options;
   options.target_count = count;
   if (legacy) {
-    options.domain = DomainKind::kSubdivisionLevels;
-    options.unfolded_edges = false;
+    options.domain.kind = DomainKind::kSubdivisionLevels;
+    options.domain.unfolded_edges = false;
     options.chord_test = false;
   }
   const Clock::time_point sample_start = Clock::now();
@@ -123,12 +123,13 @@ Row run_one(const std::string& path, std::size_t count) {
   }
   const SampleReport& report = result->report;
   row.check_ms = report.timings.check_ms;
-  row.subdivide_ms = report.timings.subdivide_ms;
-  row.graph_ms = report.timings.graph_ms;
+  row.refine_ms = report.timings.refine_ms;
   row.classify_ms = report.timings.classify_ms;
   row.throw_ms = report.timings.throw_ms;
-  row.sub_faces = static_cast<long>(report.sub_faces);
-  row.sub_vertices = static_cast<long>(report.sub_vertices);
+  row.fill_ms = report.timings.fill_ms;
+  row.relax_ms = report.timings.relax_ms;
+  row.sub_faces = static_cast<long>(report.domain.face_count);
+  row.sub_vertices = static_cast<long>(report.domain.vertex_count);
   row.output = static_cast<long>(report.output_count);
   row.passes = report.passes;
 
@@ -140,12 +141,12 @@ Row run_one(const std::string& path, std::size_t count) {
   // Baseline: one full Dijkstra over the same M_sub's graph, from its first vertex.
   auto checked = check_mesh(mesh);
   SurfaceGraph graph;
-  if (options.domain == DomainKind::kRefined) {
+  if (options.domain.kind == DomainKind::kRefined) {
     auto domain = refine_domain(checked->mesh, refinement_for(options, report.surface_area));
     if (domain) graph = std::move(domain->graph);
   } else {
-    const SubdividedMesh sub = subdivide(checked->mesh, report.subdivision_levels, {});
-    graph = options.unfolded_edges ? build_unfolded_graph(sub.mesh) : build_graph(sub.mesh);
+    const SubdividedMesh sub = subdivide(checked->mesh, report.domain.levels, {});
+    graph = options.domain.unfolded_edges ? build_unfolded_graph(sub.mesh) : build_graph(sub.mesh);
   }
   if (graph.vertex_count() == 0) return row;
   DijkstraSearch search(graph);
@@ -221,7 +222,7 @@ int main(int argc, char** argv) {
     }
   }
   const bool only_legacy = legacy;
-  std::printf("| model | sampler | input faces | M_sub faces | N | output | passes | read ms | check | subdiv | graph | classify | throw | sample ms | total ms | total / paper's | Dijkstra ms | pass/Dijkstra | peak RSS MB | B/M_sub vertex |\n");
+  std::printf("| model | sampler | input faces | M_sub faces | N | output | passes | read ms | check | refine | classify | throw | fill | relax | sample ms | total ms | total / paper's | Dijkstra ms | pass/Dijkstra | peak RSS MB | B/M_sub vertex |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& spec : models) {
     const auto at = spec.find('@');
@@ -245,11 +246,11 @@ int main(int argc, char** argv) {
         }
         const double total = row.read_ms + row.sample_ms + row.write_ms;
         if (paper) paper_total = total;
-        const double per_pass = row.throw_ms / std::max<long>(1, row.passes);
-        std::printf("| %s | %s | %ld | %ld | %zu | %ld | %ld | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %s | %.1f | %.2f | %.0f | %.0f |\n",
+        const double per_pass = (row.throw_ms + row.fill_ms) / std::max<long>(1, row.passes);
+        std::printf("| %s | %s | %ld | %ld | %zu | %ld | %ld | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %s | %.1f | %.2f | %.0f | %.0f |\n",
                     spec.c_str(), sampler, row.input_faces, row.sub_faces, count, row.output,
-                    row.passes, row.read_ms, row.check_ms, row.subdivide_ms, row.graph_ms,
-                    row.classify_ms, row.throw_ms, row.sample_ms, total,
+                    row.passes, row.read_ms, row.check_ms, row.refine_ms,
+                    row.classify_ms, row.throw_ms, row.fill_ms, row.relax_ms, row.sample_ms, total,
                     compare && !paper && paper_total > 0
                         ? (std::to_string(total / paper_total).substr(0, 4) + "x").c_str()
                         : "-",

@@ -44,8 +44,8 @@ double since_ms(Clock::time_point start) {
 }
 
 core::SampleOptions paper_sampler(core::SampleOptions options) {
-  options.domain = core::DomainKind::kSubdivisionLevels;
-  options.unfolded_edges = false;
+  options.domain.kind = core::DomainKind::kSubdivisionLevels;
+  options.domain.unfolded_edges = false;
   options.chord_test = false;
   return options;
 }

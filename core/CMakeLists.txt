@@ -17,14 +17,20 @@ add_library(bluedart_core
   src/mesh/mesh.cpp
   src/mesh/shapes.cpp
   src/mesh/cad_shapes.cpp
+  src/mesh/topology.cpp
   # features/: vertex classes and curvatures (eq. 1-2).
   src/features/classification.cpp
+  src/features/feature_transfer.cpp
   # domain/: M_sub, the set of candidate positions, and its graph.
   src/domain/surface_graph.cpp
   src/domain/shortest_paths.cpp
   src/domain/subdivision.cpp
   src/domain/refinement.cpp
+  src/domain/sampling_domain.cpp
   # sampling/: dart throwing and what follows it.
+  src/sampling/throw_order.cpp
+  src/sampling/dart_thrower.cpp
+  src/sampling/count_control.cpp
   src/sampling/gap_fill.cpp
   src/sampling/relaxation.cpp
   # analysis and I/O.

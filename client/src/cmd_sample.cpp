@@ -118,14 +118,13 @@ std::optional<int> parse(const Args& args, SampleCommand& command) {
       if (!text) return kExitUsage;
       auto budget = parse_count(arg, *text);
       if (!budget) return kExitUsage;
-      command.options.subdivision.max_vertices = *budget;
+      command.options.domain.max_vertices = *budget;
     } else if (arg == "--edges-per-radius") {
       auto text = value(arg);
       if (!text) return kExitUsage;
       auto edges = parse_number(arg, *text);
       if (!edges) return kExitUsage;
-      command.options.subdivision.min_radius_in_edges = *edges;
-      command.options.subdivision.refined_radius_in_edges = *edges;
+      command.options.domain.radius_in_edges = *edges;
     } else if (arg == "--relax") {
       auto text = value(arg);
       if (!text) return kExitUsage;
@@ -177,14 +176,14 @@ std::optional<int> parse(const Args& args, SampleCommand& command) {
         print_error("--dither expects a fraction of the edge in [0, 0.5), got " + *text);
         return kExitUsage;
       }
-      command.options.subdivision.dithered = *amount > 0;
-      command.options.subdivision.dither_amount = *amount;
+      command.options.domain.dithered = *amount > 0;
+      command.options.domain.dither_amount = *amount;
     } else if (arg == "--no-dither") {
-      command.options.subdivision.dithered = false;
+      command.options.domain.dithered = false;
     } else if (arg == "--unfolded-edges") {
-      command.options.unfolded_edges = true;
+      command.options.domain.unfolded_edges = true;
     } else if (arg == "--plain-edges") {
-      command.options.unfolded_edges = false;
+      command.options.domain.unfolded_edges = false;
     } else if (arg == "--no-fill") {
       command.options.fill_gaps = false;
     } else if (arg == "--no-chord-test") {
@@ -193,9 +192,9 @@ std::optional<int> parse(const Args& args, SampleCommand& command) {
       auto text = value(arg);
       if (!text) return kExitUsage;
       if (*text == "refined") {
-        command.options.domain = core::DomainKind::kRefined;
+        command.options.domain.kind = core::DomainKind::kRefined;
       } else if (*text == "levels") {
-        command.options.domain = core::DomainKind::kSubdivisionLevels;
+        command.options.domain.kind = core::DomainKind::kSubdivisionLevels;
       } else {
         print_error("--domain expects 'refined' or 'levels', got '" + *text + "'");
         return kExitUsage;

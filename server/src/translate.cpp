@@ -36,7 +36,7 @@ core::SampleOptions to_core(const proto::SampleOptions& options) {
   core_options.use_features = options.features;
   core_options.use_adaptive_radius = options.adaptive;
   core_options.exact_count = options.exact;
-  core_options.unfolded_edges = options.unfolded;
+  core_options.domain.unfolded_edges = options.unfolded;
   core_options.fill_gaps = options.fill;
   core_options.relax_sweeps = options.relax;
   return core_options;
@@ -64,9 +64,9 @@ proto::ResultSummary to_summary(const core::SampleReport& report, const core::Po
   summary.min_radius = report.min_radius;
   summary.radius_scale = report.radius_scale;
   summary.passes = report.passes;
-  summary.subdivision_levels = report.subdivision_levels;
-  summary.subdivision_budget_limited = report.subdivision_budget_limited;
-  summary.sub_vertices = report.sub_vertices;
+  summary.subdivision_levels = report.domain.levels;
+  summary.subdivision_budget_limited = report.domain.budget_limited;
+  summary.sub_vertices = report.domain.vertex_count;
   summary.truncated = report.truncated;
   return summary;
 }
@@ -91,13 +91,8 @@ core::io::Metadata to_metadata(const proto::SampleOptions& options,
 }
 
 std::string stage_name(core::Stage stage) {
-  switch (stage) {
-    case core::Stage::kCheck: return "check";
-    case core::Stage::kSubdivide: return "subdivide";
-    case core::Stage::kClassify: return "classify";
-    case core::Stage::kGraph: return "graph";
-    case core::Stage::kThrow: return "throw";
-    case core::Stage::kDone: return "done";
+  for (const StageName& entry : kStageNames) {
+    if (entry.stage == stage) return std::string(entry.wire);
   }
   return "running";
 }

@@ -4,6 +4,7 @@
 // shared with the CLI.)
 
 #include <string>
+#include <string_view>
 
 #include "bluedart/core/error.h"
 #include "bluedart/core/io/mesh_io.h"
@@ -36,7 +37,21 @@ proto::ResultSummary to_summary(const core::SampleReport& report, const core::Po
 core::io::Metadata to_metadata(const proto::SampleOptions& options,
                                const proto::ResultSummary& summary);
 
-/// Wire stage name of a core stage ("check", "subdivide", ...).
+/// The wire name of each core stage: the one table of them (proto/openapi.yaml's JobStatus
+/// stage enum lists these besides the service's own stages: queued, decode, spectrum, encode,
+/// running).
+struct StageName {
+  core::Stage stage;
+  std::string_view wire;
+};
+inline constexpr StageName kStageNames[] = {
+    {core::Stage::kCheck, "check"}, {core::Stage::kRefine, "refine"},
+    {core::Stage::kClassify, "classify"}, {core::Stage::kThrow, "throw"},
+    {core::Stage::kFill, "fill"}, {core::Stage::kRelax, "relax"},
+    {core::Stage::kDone, "done"},
+};
+
+/// Wire stage name of a core stage (kStageNames), "running" for none.
 std::string stage_name(core::Stage stage);
 
 }  // namespace bluedart::server::detail

@@ -73,14 +73,14 @@ std::string hash_sample(const SampleSet& set) {
   h.value(r.passes);
   h.value(r.min_radius);
   h.value(r.radius_scale);
-  h.value(r.sub_vertices);
-  h.value(r.sub_faces);
-  h.value(r.subdivision_levels);
-  h.value(r.domain_flips);
+  h.value(r.domain.vertex_count);
+  h.value(r.domain.face_count);
+  h.value(r.domain.levels);
+  h.value(r.domain.flips);
   h.value(r.gap_fills);
   h.value(r.relax_moves);
   for (auto c : r.count_per_class) h.value(c);
-  for (auto c : r.sub_vertices_per_class) h.value(c);
+  for (auto c : r.candidates_per_class) h.value(c);
   return h.hex();
 }
 
@@ -137,16 +137,16 @@ struct SampleCase {
 void defaults(SampleOptions&) {}
 void uniform(SampleOptions& o) { o.use_adaptive_radius = false; }
 void exact(SampleOptions& o) { o.exact_count = true; }
-void levels(SampleOptions& o) { o.domain = DomainKind::kSubdivisionLevels; }
+void levels(SampleOptions& o) { o.domain.kind = DomainKind::kSubdivisionLevels; }
 void relaxed(SampleOptions& o) { o.relax_sweeps = 2; }
 void no_fill(SampleOptions& o) { o.fill_gaps = false; }
 void plain(SampleOptions& o) {
-  o.unfolded_edges = false;
+  o.domain.unfolded_edges = false;
   o.chord_test = false;
 }
 void no_features(SampleOptions& o) {
   o.use_features = false;
-  o.subdivision.dithered = false;
+  o.domain.dithered = false;
 }
 void uniform_relaxed_exact(SampleOptions& o) {
   o.use_adaptive_radius = false;

@@ -20,10 +20,10 @@ TriangleMesh shape(const char* name, int resolution = 24) {
   return *mesh;
 }
 
-RefinedDomain refine(const TriangleMesh& mesh, RefinementOptions options) {
+SamplingDomain refine(const TriangleMesh& mesh, RefinementOptions options) {
   auto domain = refine_domain(mesh, options);
   EXPECT_TRUE(domain.has_value()) << (domain ? "" : domain.error().message);
-  return domain ? *domain : RefinedDomain{};
+  return domain ? *domain : SamplingDomain{};
 }
 
 TEST(Refinement, NoEdgeLongerThanTheTargetAndVerticesOnTheInput) {
@@ -33,9 +33,9 @@ TEST(Refinement, NoEdgeLongerThanTheTargetAndVerticesOnTheInput) {
     options.max_edge_length = 0.05;
     options.delaunay_flips = false;  // before the flips every edge is a straight split segment
     options.unfolded_edges = false;
-    const RefinedDomain domain = refine(mesh, options);
-    EXPECT_FALSE(domain.budget_limited) << name;
-    EXPECT_LE(domain.max_edge_length, 0.05) << name;
+    const SamplingDomain domain = refine(mesh, options);
+    EXPECT_FALSE(domain.stats.budget_limited) << name;
+    EXPECT_LE(domain.stats.max_edge_length, 0.05) << name;
     for (std::size_t e = 0; e < domain.graph.neighbors.size(); ++e) {
       ASSERT_LE(domain.graph.lengths[e], 0.05f * (1 + 1e-6f)) << name;
     }
@@ -70,7 +70,7 @@ TEST(Refinement, VertexAreasAddUpToTheSurface) {
     const TriangleMesh mesh = shape(name);
     RefinementOptions options;
     options.max_edge_length = 0.05;
-    const RefinedDomain domain = refine(mesh, options);
+    const SamplingDomain domain = refine(mesh, options);
     ASSERT_EQ(domain.vertex_area.size(), domain.positions.size()) << name;
     double total = 0;
     for (const float area : domain.vertex_area) {
@@ -91,8 +91,8 @@ TEST(Refinement, AHalfBudgetStopsItEvenlyOnAnyTessellation) {
     options.max_edge_length = 0.03;
     const std::size_t needed = refine(mesh, options).positions.size();
     options.max_vertices = needed / 2;
-    const RefinedDomain domain = refine(mesh, options);
-    EXPECT_TRUE(domain.budget_limited) << name;
+    const SamplingDomain domain = refine(mesh, options);
+    EXPECT_TRUE(domain.stats.budget_limited) << name;
     EXPECT_EQ(domain.positions.size(), needed / 2) << name;
     // Even: half the vertices give edges about sqrt(2) h everywhere, not h in one part of the
     // mesh and the input's long edges in another.
@@ -103,8 +103,8 @@ TEST(Refinement, AHalfBudgetStopsItEvenlyOnAnyTessellation) {
       }
     }
     ASSERT_GT(input_longest, 4 * 0.03) << name;
-    EXPECT_GT(domain.max_edge_length, 0.03) << name;
-    EXPECT_LT(domain.max_edge_length, 2 * 0.03) << name;
+    EXPECT_GT(domain.stats.max_edge_length, 0.03) << name;
+    EXPECT_LT(domain.stats.max_edge_length, 2 * 0.03) << name;
   }
 }
 
@@ -115,15 +115,15 @@ TEST(Refinement, TheBudgetStopsItEvenly) {
   options.max_vertices = 5000;
   options.delaunay_flips = false;
   options.unfolded_edges = false;
-  const RefinedDomain domain = refine(mesh, options);
-  EXPECT_TRUE(domain.budget_limited);
+  const SamplingDomain domain = refine(mesh, options);
+  EXPECT_TRUE(domain.stats.budget_limited);
   EXPECT_EQ(domain.positions.size(), 5000u);
-  EXPECT_GT(domain.max_edge_length, 0.01);
+  EXPECT_GT(domain.stats.max_edge_length, 0.01);
   // Longest first: what is left is even, no edge much longer than the reported one.
   float longest = 0;
   for (const float length : domain.graph.lengths) longest = std::max(longest, length);
-  EXPECT_LE(longest, domain.max_edge_length * (1 + 1e-6));
-  EXPECT_GT(longest, 0.5 * domain.max_edge_length);
+  EXPECT_LE(longest, domain.stats.max_edge_length * (1 + 1e-6));
+  EXPECT_GT(longest, 0.5 * domain.stats.max_edge_length);
 }
 
 // On planar inputs tessellated badly (strips, a random Delaunay of wildly varying density,
@@ -134,8 +134,8 @@ TEST(Refinement, GraphDistancesFollowStraightLinesOnBadPlanarTessellations) {
     const TriangleMesh mesh = shape(name);
     RefinementOptions options;
     options.max_edge_length = 0.02;
-    const RefinedDomain domain = refine(mesh, options);
-    EXPECT_GT(domain.flips, 0u) << name;
+    const SamplingDomain domain = refine(mesh, options);
+    EXPECT_GT(domain.stats.flips, 0u) << name;
     double worst = 0;
     double sum = 0;
     int count = 0;
@@ -158,7 +158,7 @@ TEST(Refinement, GraphDistancesFollowStraightLinesOnBadPlanarTessellations) {
     // And without flips and unfolded edges the same graph is markedly worse.
     options.delaunay_flips = false;
     options.unfolded_edges = false;
-    const RefinedDomain plain = refine(mesh, options);
+    const SamplingDomain plain = refine(mesh, options);
     double plain_worst = 0;
     const auto dist = testing::graph_distances(plain.graph, 0, 0.4);
     for (std::size_t v = 0; v < dist.size(); ++v) {
@@ -174,8 +174,8 @@ TEST(Refinement, SameSeedSameDomainOtherSeedOther) {
   RefinementOptions options;
   options.max_edge_length = 0.05;
   options.seed = 4;
-  const RefinedDomain a = refine(mesh, options);
-  const RefinedDomain b = refine(mesh, options);
+  const SamplingDomain a = refine(mesh, options);
+  const SamplingDomain b = refine(mesh, options);
   EXPECT_EQ(a.positions, b.positions);
   EXPECT_EQ(a.graph.neighbors, b.graph.neighbors);
   options.seed = 5;

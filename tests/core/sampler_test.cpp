@@ -36,8 +36,8 @@ TriangleMesh shape(const char* name, int resolution = 12) {
 // alone), whose invariants these tests check in M_sub's own graph; the default domain is
 // judged in a reference metric by spacing_reference_test.
 SampleOptions levels(SampleOptions options) {
-  options.domain = DomainKind::kSubdivisionLevels;
-  options.unfolded_edges = false;
+  options.domain.kind = DomainKind::kSubdivisionLevels;
+  options.domain.unfolded_edges = false;
   options.chord_test = false;
   return options;
 }
@@ -139,7 +139,7 @@ int expect_unfolded_set(const TriangleMesh& mesh, std::size_t target) {
   options.target_count = target;
   options.use_adaptive_radius = false;
   options.count_tolerance = 0.05;
-  options.unfolded_edges = true;
+  options.domain.unfolded_edges = true;
   const SampleSet set = run(mesh, options);
   EXPECT_FALSE(set.report.truncated);
   EXPECT_LE(std::abs(static_cast<double>(set.points.size()) - double(target)), 0.05 * target);
@@ -151,9 +151,9 @@ int expect_unfolded_set(const TriangleMesh& mesh, std::size_t target) {
   auto checked = check_mesh(mesh);
   EXPECT_TRUE(checked.has_value());
   if (!checked) return -1;
-  SubdivisionOptions subdivision = options.subdivision;
+  SubdivisionOptions subdivision = subdivision_options(options.domain);
   subdivision.seed ^= options.seed;
-  const auto sub = subdivide(checked->mesh, set.report.subdivision_levels, subdivision);
+  const auto sub = subdivide(checked->mesh, set.report.domain.levels, subdivision);
   const SurfaceGraph graph = build_unfolded_graph(sub.mesh);
   const auto within = [&](int source, double limit) {
     return testing::graph_distances(graph, static_cast<std::uint32_t>(source), limit);
@@ -163,9 +163,9 @@ int expect_unfolded_set(const TriangleMesh& mesh, std::size_t target) {
   EXPECT_EQ(testing::spacing_violations(set, located.sample_vertex, within), 0);
 
   // And it is a different metric: the same seed gives another set than the plain graph.
-  options.unfolded_edges = false;
+  options.domain.unfolded_edges = false;
   EXPECT_NE(run(mesh, options).points.positions, set.points.positions);
-  return set.report.subdivision_levels;
+  return set.report.domain.levels;
 }
 
 TEST(Sampler, UnfoldedEdgesKeepSpacingAndAreMaximalInTheirMetric) {
@@ -331,7 +331,7 @@ TEST(Sampler, RejectsBadOptionsNamingTheField) {
 TEST(Sampler, TooManySamplesForTheBudgetIsAClearError) {
   SampleOptions options;
   options.target_count = 5000;
-  options.subdivision.max_vertices = 1000;
+  options.domain.max_vertices = 1000;
   auto result = sample(shape("cube", 4), options);
   ASSERT_FALSE(result.has_value());
   EXPECT_EQ(result.error().code, ErrorCode::kLimitExceeded);

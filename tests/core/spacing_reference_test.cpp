@@ -52,7 +52,7 @@ TEST_P(ReferenceSpacing, UniformIsBlueNoiseInTrueGeodesics) {
   std::printf("%-16s N=%zu uniform: rho %.3f mean_nn %.3f coverage %.3f worst %.3f overlap %.4f"
               " (M_sub %zu, reference %zu nodes)\n",
               c.shape, set.points.size(), figures.rho, figures.mean_nn, figures.coverage,
-              figures.worst_pair, figures.overlap_fraction, set.report.sub_vertices, figures.nodes);
+              figures.worst_pair, figures.overlap_fraction, set.report.domain.vertex_count, figures.nodes);
   EXPECT_GE(figures.rho, 0.70);
   EXPECT_LE(figures.coverage, 1.5);
   EXPECT_GE(figures.worst_pair, 0.97);

@@ -71,9 +71,11 @@ TEST(Subdivision, DirectGraphEqualsGraphOfSubdividedMesh) {
     options.dithered = true;
     options.seed = 11;
     const SubdividedMesh sub = subdivide(mesh, levels, options);
-    const SubdividedGraph direct = subdivide_to_graph(mesh, levels, options);
+    const SamplingDomain direct = subdivide_to_graph(mesh, levels, options);
     EXPECT_EQ(direct.positions, sub.mesh.positions) << levels;
-    EXPECT_EQ(direct.face_count, sub.mesh.faces.size());
+    EXPECT_EQ(direct.stats.face_count, sub.mesh.faces.size());
+    EXPECT_EQ(direct.stats.vertex_count, sub.mesh.positions.size());
+    EXPECT_EQ(direct.stats.levels, levels);
     EXPECT_EQ(edge_set(direct.graph), edge_set(build_graph(sub.mesh))) << levels;
   }
 }

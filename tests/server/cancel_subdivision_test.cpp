@@ -1,4 +1,4 @@
-// Cancel reaches a job inside core's subdivision stage within 0.5 s (issue 12, with issue 9's
+// Cancel reaches a job inside core's refinement stage within 0.5 s (issue 12, with issue 9's
 // progress reporting in core). The real core engine on a sample count large enough that the
 // subdivision takes well over a second, through the real service on 127.0.0.1.
 
@@ -41,16 +41,16 @@ TEST(CancelDuringSubdivision, StopsTheJobWithinHalfASecond) {
       client.submit(core::io::write_mesh_obj(core::make_shape("sphere", 16).value()), options);
   ASSERT_TRUE(job.has_value()) << job.error().describe();
 
-  // Into the subdivision stage, and past its first progress report.
+  // Into the refinement stage, and past its first progress report.
   auto status = client.status(job->id);
   const auto give_up = Clock::now() + std::chrono::seconds(20);
-  while (status && status->stage != "subdivide" && !proto::is_terminal(status->state) &&
+  while (status && status->stage != "refine" && !proto::is_terminal(status->state) &&
          Clock::now() < give_up) {
     std::this_thread::sleep_for(milliseconds(2));
     status = client.status(job->id);
   }
   ASSERT_TRUE(status.has_value());
-  ASSERT_EQ(status->stage, "subdivide") << "the job never reported the subdivision stage";
+  ASSERT_EQ(status->stage, "refine") << "the job never reported the refinement stage";
   const double entered = status->progress;
   // Progress inside the stage (issue 9): without it core cannot be reached there either.
   bool reported_inside = false;
@@ -58,7 +58,7 @@ TEST(CancelDuringSubdivision, StopsTheJobWithinHalfASecond) {
   while (Clock::now() < watch_end) {
     status = client.status(job->id);
     ASSERT_TRUE(status.has_value());
-    if (status->stage != "subdivide") break;
+    if (status->stage != "refine") break;
     if (status->progress > entered) {
       reported_inside = true;
       break;
@@ -67,10 +67,10 @@ TEST(CancelDuringSubdivision, StopsTheJobWithinHalfASecond) {
   }
   if (!reported_inside) {
     client.cancel(job->id);
-    GTEST_SKIP() << "core reported no progress inside the subdivision stage (issue 9) in 1 s, "
+    GTEST_SKIP() << "core reported no progress inside the refinement stage (issue 9) in 1 s, "
                     "so a cancel cannot reach it there; this test runs once it does";
   }
-  ASSERT_EQ(status->stage, "subdivide");
+  ASSERT_EQ(status->stage, "refine");
 
   const auto cancelled_at = Clock::now();
   const auto answer = client.cancel(job->id);

@@ -50,7 +50,7 @@ core::Result<core::PointSet> local_points(std::string_view bytes, const proto::S
   core_options.use_features = options.features;
   core_options.use_adaptive_radius = options.adaptive;
   core_options.exact_count = options.exact;
-  core_options.unfolded_edges = options.unfolded;
+  core_options.domain.unfolded_edges = options.unfolded;
   core_options.fill_gaps = options.fill;
   core_options.relax_sweeps = options.relax;
   auto sampled = core::sample(loaded->mesh, core_options);

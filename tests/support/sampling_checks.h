@@ -134,9 +134,9 @@ inline SampledGraph locate_samples(const TriangleMesh& input, const SampleSet& s
                                    const core::SampleOptions& options) {
   auto checked = core::check_mesh(input);
   EXPECT_TRUE(checked.has_value());
-  core::SubdivisionOptions subdivision = options.subdivision;
+  core::SubdivisionOptions subdivision = core::subdivision_options(options.domain);
   subdivision.seed ^= options.seed;  // as sample() seeds it
-  const SubdividedMesh sub = core::subdivide(checked->mesh, set.report.subdivision_levels, subdivision);
+  const SubdividedMesh sub = core::subdivide(checked->mesh, set.report.domain.levels, subdivision);
   SampledGraph result{TestGraph(sub.mesh), {}};
   std::map<std::array<double, 3>, int> by_position;
   for (std::size_t v = 0; v < sub.mesh.positions.size(); ++v) {

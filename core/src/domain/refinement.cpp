@@ -37,57 +37,37 @@ class Triangulation {
   std::vector<std::array<std::uint32_t, 2>> edge_face;
   std::vector<double> edge_length;
 
-  explicit Triangulation(const TriangleMesh& mesh) : positions(mesh.positions) {
+  // The input's triangulation, its edges those of `topology` (same ids), each edge's faces
+  // in increasing face order.
+  Triangulation(const TriangleMesh& mesh, const MeshTopology& topology)
+      : positions(mesh.positions) {
     const std::size_t face_count = mesh.faces.size();
     location.resize(positions.size());
     std::vector<bool> located(positions.size(), false);
-    face_vertex.resize(face_count);
-    face_edge.resize(face_count);
+    face_vertex = mesh.faces;
     face_parent.resize(face_count);
-    // Edges grouped by their smaller vertex (a counting sort), then by the larger one within
-    // each group: edge ids in (smaller, larger) order, in linear time.
-    const std::size_t vertex_count = positions.size();
-    std::vector<std::uint32_t> group(vertex_count + 1, 0);
-    for (const auto& f : mesh.faces) {
-      for (int k = 0; k < 3; ++k) ++group[std::min(f[k], f[(k + 1) % 3]) + 1];
+    face_edge.resize(face_count);
+    edge_vertex = topology.edges;
+    const std::size_t edge_count = edge_vertex.size();
+    edge_face.assign(edge_count, {kNone, kNone});
+    edge_length.resize(edge_count);
+    non_manifold_.assign(edge_count, 0);
+    for (std::size_t e = 0; e < edge_count; ++e) {
+      edge_length[e] = (positions[edge_vertex[e][0]] - positions[edge_vertex[e][1]]).norm();
     }
-    for (std::size_t v = 0; v < vertex_count; ++v) group[v + 1] += group[v];
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> slots(group.back());  // (larger, slot)
-    {
-      std::vector<std::uint32_t> fill(group.begin(), group.end() - 1);
-      for (std::uint32_t f = 0; f < face_count; ++f) {
-        face_vertex[f] = mesh.faces[f];
-        face_parent[f] = f;
-        for (int k = 0; k < 3; ++k) {
-          const std::uint32_t a = mesh.faces[f][k];
-          const std::uint32_t b = mesh.faces[f][(k + 1) % 3];
-          slots[fill[std::min(a, b)]++] = {std::max(a, b), f * 3 + k};
-          if (!located[a]) {
-            located[a] = true;
-            location[a].face = f;
-            location[a].barycentric = Eigen::Vector3f::Zero();
-            location[a].barycentric[k] = 1.0f;
-          }
-        }
-      }
-    }
-    edge_vertex.reserve(slots.size() / 2 + 16);
-    for (std::uint32_t a = 0; a < vertex_count; ++a) {
-      const auto first = slots.begin() + group[a];
-      const auto last = slots.begin() + group[a + 1];
-      std::sort(first, last);  // a handful of entries
-      for (auto it = first; it != last; ++it) {
-        if (it == first || it->first != (it - 1)->first) {
-          const std::uint32_t b = it->first;
-          edge_vertex.push_back({a, b});
-          edge_face.push_back({kNone, kNone});
-          edge_length.push_back((positions[a] - positions[b]).norm());
-          non_manifold_.push_back(0);
-        }
-        const std::uint32_t e = static_cast<std::uint32_t>(edge_vertex.size() - 1);
-        const std::uint32_t f = it->second / 3;
-        face_edge[f][it->second % 3] = e;
+    for (std::uint32_t f = 0; f < face_count; ++f) {
+      face_parent[f] = f;
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t e = topology.face_edge[f * 3 + k];
+        face_edge[f][k] = e;
         add_face(e, f);
+        const std::uint32_t a = mesh.faces[f][k];
+        if (!located[a]) {
+          located[a] = true;
+          location[a].face = f;
+          location[a].barycentric = Eigen::Vector3f::Zero();
+          location[a].barycentric[k] = 1.0f;
+        }
       }
     }
   }
@@ -373,7 +353,8 @@ double apex_cotangent(const Eigen::Vector2d& p, double length_ab) {
 // t longer than h, always the longest edge of its faces (longest-edge bisection, which keeps
 // the smallest angles bounded away from zero), within max_vertices. `report` (optional) gets
 // the fraction done; false stops it (returns false).
-bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, double h,
+bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, const MeshTopology& topology,
+                       double h,
                        std::size_t max_vertices, double dither_amount, std::uint64_t seed,
                        const std::function<bool(double)>& report, std::size_t& splits,
                        bool& budget_limited) {
@@ -432,7 +413,7 @@ bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, double h,
   if (!fits) {
     // The budget binds: start again, longest edge first over the whole mesh (to within 9%),
     // so that where it stops every edge left is at most 1.09 times the last length split.
-    t = Triangulation(mesh);
+    t = Triangulation(mesh, topology);
     splits = 0;
     random.seed(dither_seed);
     LengthBuckets queue(h);
@@ -546,7 +527,12 @@ std::unexpected<Error> cancelled() {
 
 }  // namespace
 
-Result<RefinedDomain> refine_domain(const TriangleMesh& mesh, const RefinementOptions& options) {
+Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const RefinementOptions& options) {
+  return refine_domain(mesh, build_topology(mesh), options);
+}
+
+Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopology& topology,
+                                     const RefinementOptions& options) {
   if (!(options.max_edge_length > 0) || !std::isfinite(options.max_edge_length)) {
     return make_error(ErrorCode::kInvalidArgument,
                       "option 'max_edge_length' = " + std::to_string(options.max_edge_length) +
@@ -565,16 +551,18 @@ Result<RefinedDomain> refine_domain(const TriangleMesh& mesh, const RefinementOp
   auto report = [&](double fraction) {
     return !options.progress || options.progress(std::clamp(fraction, 0.0, 1.0));
   };
-  Triangulation t(mesh);
-  RefinedDomain result;
+  Triangulation t(mesh, topology);
+  SamplingDomain result;
+  result.stats.kind = DomainKind::kRefined;
   // Phase 1 takes the first 80% of the progress.
   const bool finished = bisect_long_edges(
-      t, mesh, options.max_edge_length, options.max_vertices, options.dither_amount,
-      options.seed, [&](double fraction) { return report(0.8 * fraction); }, result.splits,
-      result.budget_limited);
+      t, mesh, topology, options.max_edge_length, options.max_vertices, options.dither_amount,
+      options.seed, [&](double fraction) { return report(0.8 * fraction); }, result.stats.splits,
+      result.stats.budget_limited);
   if (!finished) return cancelled();
-  result.max_edge_length = 0;
-  for (const double length : t.edge_length) result.max_edge_length = std::max(result.max_edge_length, length);
+  for (const double length : t.edge_length) {
+    result.stats.max_edge_length = std::max(result.stats.max_edge_length, length);
+  }
   if (!report(0.8)) return cancelled();
 
   // Phase 2: intrinsic Delaunay flips. Each edge's unfolded diagonal is recorded when the
@@ -588,7 +576,7 @@ Result<RefinedDomain> refine_domain(const TriangleMesh& mesh, const RefinementOp
   std::vector<Diagonal> diagonal(edge_count);
   if (options.delaunay_flips &&
       !flip_to_delaunay(t, false, [&](double fraction) { return report(0.8 + 0.15 * fraction); },
-                        queued, &diagonal, result.flips)) {
+                        queued, &diagonal, result.stats.flips)) {
     return cancelled();
   }
   if (!report(0.95)) return cancelled();
@@ -648,7 +636,8 @@ Result<RefinedDomain> refine_domain(const TriangleMesh& mesh, const RefinementOp
     result.positions[new_index[v]] = t.positions[v];
     result.location[new_index[v]] = t.location[v];
   }
-  result.face_count = t.face_vertex.size();
+  result.stats.vertex_count = result.positions.size();
+  result.stats.face_count = t.face_vertex.size();
   if (!report(1.0)) return cancelled();
   return result;
 }
@@ -656,10 +645,11 @@ Result<RefinedDomain> refine_domain(const TriangleMesh& mesh, const RefinementOp
 namespace detail {
 
 SubdividedMesh bisect_longest_edges(const TriangleMesh& mesh, const BisectionOptions& options) {
-  Triangulation t(mesh);
+  const MeshTopology topology = build_topology(mesh);
+  Triangulation t(mesh, topology);
   SubdividedMesh out;
   std::size_t splits = 0;
-  bisect_long_edges(t, mesh, options.max_edge_length,
+  bisect_long_edges(t, mesh, topology, options.max_edge_length,
                     std::clamp<std::size_t>(options.max_vertices, 3, (std::size_t{1} << 31) - 1),
                     options.dither_amount, options.seed, {}, splits, out.budget_limited);
   std::vector<char> queued(t.edge_length.size(), 1);

@@ -209,15 +209,17 @@ SubdividedMesh subdivide(const TriangleMesh& mesh, int levels, const Subdivision
   return result;
 }
 
-SubdividedGraph subdivide_to_graph(const TriangleMesh& mesh, int levels,
-                                   const SubdivisionOptions& options) {
-  SubdividedGraph result;
-  result.levels = levels;
-  result.face_count = mesh.faces.size() << (2 * levels);
+SamplingDomain subdivide_to_graph(const TriangleMesh& mesh, int levels,
+                                  const SubdivisionOptions& options) {
+  SamplingDomain result;
+  result.stats.kind = DomainKind::kSubdivisionLevels;
+  result.stats.levels = levels;
+  result.stats.face_count = mesh.faces.size() << (2 * levels);
   if (levels == 0) {
     result.positions = mesh.positions;
     result.location = input_locations(mesh);
     result.graph = build_graph(mesh);
+    result.stats.vertex_count = result.positions.size();
     return result;
   }
   // All but the last level as faces; the last one straight into graph edges (same order of
@@ -239,6 +241,7 @@ SubdividedGraph subdivide_to_graph(const TriangleMesh& mesh, int levels,
   result.graph = detail::graph_from_edges(positions.size(), [&](const auto& emit) {
     for (const auto& [a, b] : edges) emit(a, b, static_cast<float>((positions[a] - positions[b]).norm()));
   });
+  result.stats.vertex_count = result.positions.size();
   return result;
 }
 

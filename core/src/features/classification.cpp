@@ -41,31 +41,22 @@ Eigen::Vector3d normal_tensor_eigenvalues(const TriangleMesh& mesh,
 }
 
 VertexFeatures classify_vertices(const TriangleMesh& mesh, const ClassificationOptions& options) {
+  return classify_vertices(mesh, build_topology(mesh), options);
+}
+
+VertexFeatures classify_vertices(const TriangleMesh& mesh, const MeshTopology& topology,
+                                 const ClassificationOptions& options) {
   const std::size_t vertex_count = mesh.positions.size();
   VertexFeatures features;
   features.classes.assign(vertex_count, VertexClass::kSmooth);
   features.lambda2.assign(vertex_count, 0.0f);
   features.lambda3.assign(vertex_count, 0.0f);
 
-  // Faces around each vertex in compressed rows (28 bytes a vertex, against 80 for a
-  // per-vertex tensor accumulated face by face), then one tensor per vertex from its row.
-  std::vector<std::uint32_t> start(vertex_count + 1, 0);
-  for (const auto& face : mesh.faces) {
-    for (const VertexIndex v : face) ++start[v + 1];
-  }
-  for (std::size_t v = 0; v < vertex_count; ++v) start[v + 1] += start[v];
-  std::vector<FaceIndex> around(start[vertex_count]);
-  {
-    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
-      for (const VertexIndex v : mesh.faces[f]) around[fill[v]++] = static_cast<FaceIndex>(f);
-    }
-  }
+  // One tensor per vertex from the faces around it.
   for (std::size_t v = 0; v < vertex_count; ++v) {
     Eigen::Matrix3d tensor = Eigen::Matrix3d::Zero();
     double weight = 0;
-    for (std::uint32_t i = start[v]; i < start[v + 1]; ++i) {
-      const FaceIndex f = around[i];
+    for (const FaceIndex f : topology.faces_of(static_cast<VertexIndex>(v))) {
       const auto& face = mesh.faces[f];
       const Eigen::Vector3d normal = face_normal(mesh, f);
       if (normal.squaredNorm() == 0) continue;

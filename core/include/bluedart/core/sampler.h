@@ -1,6 +1,8 @@
 #pragma once
-/// \file The feature-preserving discrete dart thrower (paper section 3): subdivision,
-/// classification, radius field (eq. 3 and 4), dart throwing on M_sub, count control.
+/// \file sample(), the library's facade (paper section 3): it checks the mesh (mesh/), builds
+/// the sampling domain M_sub (domain/) while the input's features are classified (features/),
+/// transfers the features and the eq. 3-4 radius field to M_sub, and throws darts with count
+/// control, the gap fill and the optional relaxation (sampling/).
 
 #include <array>
 #include <cstddef>
@@ -14,37 +16,29 @@
 #include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/point_set.h"
 #include "bluedart/core/domain/refinement.h"
-#include "bluedart/core/domain/subdivision.h"
+#include "bluedart/core/domain/sampling_domain.h"
 
 namespace bluedart::core {
 
-/// Pipeline stages, in order, as reported to the progress callback. kGraph is not reported
-/// any more (the graph is built with the last subdivision level, inside kSubdivide); it stays
-/// so that stage names on the wire keep their meaning.
-enum class Stage { kCheck, kSubdivide, kClassify, kGraph, kThrow, kDone };
-/// Lower-case stage name ("check", "subdivide", "classify", "graph", "throw", "done").
+/// The stages of sample(), in the order they first report to the progress callback; each
+/// reports when it runs. kRefine builds M_sub (either domain kind) while the input's features
+/// are found on a second thread; kClassify transfers them to M_sub and orders the candidates;
+/// each dart-throwing pass reports kThrow, then kFill while its gap fill runs; kRelax runs once
+/// after the passes. kDone is reported once, on success.
+enum class Stage { kCheck, kRefine, kClassify, kThrow, kFill, kRelax, kDone };
+/// Lower-case stage name ("check", "refine", "classify", "throw", "fill", "relax", "done").
 std::string_view to_string(Stage stage);
 
 /// Progress of a running sample call.
 struct Progress {
   Stage stage = Stage::kCheck;
   double fraction = 0.0;  ///< overall progress, 0..1, never decreasing
-  int pass = 0;           ///< dart-throwing pass (1-based) during kThrow, else 0
+  int pass = 0;           ///< dart-throwing pass (1-based) during kThrow and kFill, else 0
 };
 
 /// Called between steps and during dart throwing. Return false to cancel: sample() then
 /// returns ErrorCode::kCancelled. May be called often; keep it cheap.
 using ProgressCallback = std::function<bool(const Progress&)>;
-
-/// How M_sub, the set of candidate positions and its graph, is built.
-enum class DomainKind {
-  /// refine_domain: longest-edge bisection to an edge length set by R_min, then intrinsic
-  /// Delaunay flips. Independent of the input's tessellation (fans, strips, slivers).
-  kRefined,
-  /// The paper's uniform midpoint levels (subdivide_to_graph): M_sub inherits the input's
-  /// triangle shapes and sizes. Kept to compare against.
-  kSubdivisionLevels,
-};
 
 /// Options of sample(). Every field has a working default.
 struct SampleOptions {
@@ -59,10 +53,9 @@ struct SampleOptions {
   double sharp_curvature_c = -8.0;  ///< eq. 4 C on sharp features. Range [-100, 0].
   double smooth_curvature_c = -6.0; ///< eq. 4 C on smooth regions. Range [-100, 0].
   MeshCheckOptions check;
-  /// The sampling domain. kRefined uses subdivision.refined_radius_in_edges (no edge longer than
-  /// R_min / it), subdivision.max_mean_face_area_fraction (no edge longer than that of an
-  /// equilateral triangle of that area), max_vertices, dithered and dither_amount.
-  DomainKind domain = DomainKind::kRefined;
+  /// The sampling domain M_sub: its kind, grid size, budget, dithering and unfolded edges
+  /// (domain/sampling_domain.h). Its seed is combined (xor) with `seed`.
+  DomainOptions domain;
   /// Candidates are also tested against the chord (straight-line) distance, a lower bound of
   /// the geodesic: a candidate is rejected when a kept sample that the graph finds within
   /// 1.5 (R(s) + R(c)) is closer than R(s) + R(c) in a straight line. Graph distances only
@@ -70,15 +63,6 @@ struct SampleOptions {
   /// either (wherever the graph is within 50% of it), at the price of slightly wider spacing
   /// across creases and on strongly curved parts.
   bool chord_test = true;
-  /// Dithering of M_sub (on by default, +-10% of each split edge): on regular grids undithered
-  /// Dijkstra distances take few distinct values, which aligns the pattern with the grid.
-  /// Larger shifts bend the graph's paths (README, "How it works").
-  SubdivisionOptions subdivision{.dithered = true, .dither_amount = 0.1};
-  /// Geodesics on M_sub's graph with unfolded edges (the straight path between the opposite
-  /// vertices of each interior edge's two triangles) besides its edges: distances come within
-  /// a few percent of geodesics instead of up to ~40% over them along a grid's missing
-  /// diagonals. About twice the graph edges (README, "Benchmark").
-  bool unfolded_edges = true;
   /// Farthest-point relaxation sweeps after dart throwing (beyond the paper). Each sweep moves
   /// every sample but corners, within half its radius and along its own class (creases stay
   /// on creases), to where its nearest disk is farthest, never letting two disks overlap in
@@ -98,13 +82,15 @@ struct SampleOptions {
   ProgressCallback progress;        ///< optional
 };
 
-/// Wall time of each stage, milliseconds.
+/// Wall time of each stage, milliseconds (one field per Stage; kThrow and kFill summed over
+/// the passes).
 struct StageTimings {
   double check_ms = 0;
-  double subdivide_ms = 0;
-  double classify_ms = 0;
-  double graph_ms = 0;      ///< 0: the graph is built with the last level (in subdivide_ms)
-  double throw_ms = 0;       ///< dart throwing, count control and relaxation
+  double refine_ms = 0;     ///< M_sub, both kinds (the features are found meanwhile)
+  double classify_ms = 0;   ///< waiting for the features, their transfer and the throw order
+  double throw_ms = 0;      ///< dart throwing over M_sub's vertices, all passes
+  double fill_ms = 0;       ///< the gap fill, all passes
+  double relax_ms = 0;
   double total_ms = 0;
 };
 
@@ -112,14 +98,9 @@ struct StageTimings {
 struct SampleReport {
   MeshCheckReport check;
   double surface_area = 0;              ///< |M|
-  DomainKind domain = DomainKind::kRefined;
-  int subdivision_levels = 0;           ///< kSubdivisionLevels: levels applied
-  bool subdivision_budget_limited = false;  ///< the vertex budget cut the refinement
-  double domain_max_edge = 0;           ///< kRefined: longest edge after the splits (h reached)
-  std::size_t domain_flips = 0;         ///< kRefined: intrinsic Delaunay flips
-  std::size_t sub_vertices = 0;         ///< |V(M_sub)|
-  std::size_t sub_faces = 0;            ///< |F(M_sub)|
-  std::array<std::size_t, 3> sub_vertices_per_class{};  ///< M_sub vertices: smooth, sharp, corner
+  DomainStats domain;                   ///< how M_sub was built, its size
+  /// The sampler's own figures from here on.
+  std::array<std::size_t, 3> candidates_per_class{};  ///< M_sub candidates: smooth, sharp, corner
   std::size_t requested_count = 0;
   std::size_t output_count = 0;
   std::array<std::size_t, 3> count_per_class{};  ///< samples: smooth, sharp, corner
@@ -140,14 +121,14 @@ struct SampleSet {
 };
 
 /// Samples `mesh` with blue noise (paper section 3). The mesh is checked first (check_mesh).
-/// Errors: kInvalidArgument (an option, named), kBadInput (the mesh, and why), kLimitExceeded
-/// (the subdivision budget cannot give a usable grid), kCancelled.
+/// Same seed, same bytes. Errors: kInvalidArgument (an option, named), kBadInput (the mesh,
+/// and why), kLimitExceeded (the vertex budget cannot give enough candidates, or count control
+/// found no pass with N samples), kCancelled.
 Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options);
 
 /// The refinement sample() applies with DomainKind::kRefined to a checked mesh of area
-/// `surface_area`: no edge longer than R_min / subdivision.refined_radius_in_edges (eq. 3's R_min
-/// for target_count) nor than the edge of an equilateral triangle of the paper's mean face
-/// area, within subdivision.max_vertices, dithered as subdivision says. No progress callback.
+/// `surface_area` (refinement_options with eq. 3's R_min for target_count and the combined
+/// seed). No progress callback.
 RefinementOptions refinement_for(const SampleOptions& options, double surface_area);
 
 /// Checks the options alone; sample() calls it first.

@@ -19,7 +19,8 @@
 #include "bluedart/core/error.h"
 #include "bluedart/core/domain/surface_graph.h"
 #include "bluedart/core/mesh/mesh.h"
-#include "bluedart/core/domain/subdivision.h"
+#include "bluedart/core/mesh/topology.h"
+#include "bluedart/core/domain/sampling_domain.h"
 
 namespace bluedart::core {
 
@@ -43,30 +44,19 @@ struct RefinementOptions {
   std::function<bool(double fraction)> progress;
 };
 
-/// The refined domain as the dart thrower needs it: vertex positions and input locations,
-/// and the graph of the (intrinsic) triangulation.
-struct RefinedDomain {
-  /// Numbered along a space-filling curve (neighbours get nearby indices); the input's
-  /// vertices are among them, each found through its location (barycentric 1 at a corner).
-  std::vector<Eigen::Vector3d> positions;
-  std::vector<SurfaceLocation> location;   ///< input face and barycentrics of each vertex
-  SurfaceGraph graph;
-  std::vector<float> vertex_area;          ///< a third of the area of the faces around each vertex
-  std::size_t face_count = 0;
-  std::size_t splits = 0;                  ///< edges bisected
-  std::size_t flips = 0;                   ///< intrinsic Delaunay flips
-  /// Faces that lie inside one input face (flat: points between their corners are on the
-  /// surface), with that input face; the faces that intrinsic flips laid across an input
-  /// edge are left out. Vertex indices are this domain's.
-  std::vector<std::array<std::uint32_t, 3>> planar_faces;
-  std::vector<FaceIndex> planar_face_input;
-  std::vector<float> planar_face_longest_side;
-  double max_edge_length = 0;              ///< longest edge before the flips (h reached)
-  bool budget_limited = false;             ///< the vertex budget stopped the splits above h
-};
+/// The refinement build_domain applies with DomainKind::kRefined to a checked mesh of area
+/// `surface_area` for patches of radius `min_radius`: no edge longer than
+/// min_radius / radius_in_edges nor than the edge of an equilateral triangle of the paper's
+/// mean face area, within max_vertices, dithered as `options` says. No progress callback.
+RefinementOptions refinement_options(const DomainOptions& options, double surface_area,
+                                     double min_radius);
 
-/// Refines `mesh` (precondition: it passed check_mesh). Errors: kInvalidArgument (an option,
-/// named), kCancelled (the progress callback said stop).
-Result<RefinedDomain> refine_domain(const TriangleMesh& mesh, const RefinementOptions& options);
+/// Refines `mesh` into M_sub (stats: splits, flips, max_edge_length, budget_limited).
+/// \pre `mesh` passed check_mesh. Errors: kInvalidArgument (an option, named), kCancelled (the
+/// progress callback said stop).
+Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopology& topology,
+                                     const RefinementOptions& options);
+/// As above, with the topology built here.
+Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const RefinementOptions& options);
 
 }  // namespace bluedart::core

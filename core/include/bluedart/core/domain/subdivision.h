@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include "bluedart/core/domain/sampling_domain.h"
 #include "bluedart/core/domain/surface_graph.h"
 #include "bluedart/core/domain/surface_location.h"
 #include "bluedart/core/mesh/mesh.h"
@@ -22,10 +23,6 @@ struct SubdivisionOptions {
   /// Our rule for the paper's levels: subdivide until R_min / (mean edge length) is at least
   /// this, so that patches span several grid edges. 0 disables the rule. Range [0, 64].
   double min_radius_in_edges = 1.5;
-  /// The refined domain (refine_domain): no edge longer than R_min / this. With the gap fill
-  /// (SampleOptions::fill_gaps) 1.25 keeps the spacing of 1.5 at about 0.65 of the M_sub
-  /// size (README, "Spacing"). 0: the area rule alone. Range [0, 64].
-  double refined_radius_in_edges = 1.25;
   /// Vertex budget of M_sub: no level is added that would exceed it (the report says so).
   /// Range [1, 2^31).
   std::size_t max_vertices = 6'000'000;
@@ -50,6 +47,9 @@ struct SubdividedMesh {
   bool budget_limited = false;                ///< a wanted level was skipped for max_vertices
 };
 
+/// The subdivision options of DomainKind::kSubdivisionLevels (radius_in_edges resolved).
+SubdivisionOptions subdivision_options(const DomainOptions& options);
+
 /// Number of levels the rules ask for on `mesh` when patches have radius `min_radius`
 /// (pass 0 to apply the area rule only), and whether the vertex budget cut it.
 struct SubdivisionPlan {
@@ -63,17 +63,12 @@ SubdivisionPlan plan_subdivision(const TriangleMesh& mesh, double min_radius,
 /// Precondition: `mesh` passed check_mesh (valid indices).
 SubdividedMesh subdivide(const TriangleMesh& mesh, int levels, const SubdivisionOptions& options);
 
-/// M_sub as the dart thrower needs it: positions, input locations and the edge graph, with
-/// no face list (the last level's edges are generated directly, which saves the faces' memory
-/// and the graph's deduplication). Same vertices, in the same order, as subdivide().
-struct SubdividedGraph {
-  std::vector<Eigen::Vector3d> positions;
-  std::vector<SurfaceLocation> location;
-  SurfaceGraph graph;
-  std::size_t face_count = 0;  ///< faces M_sub has (not stored)
-  int levels = 0;
-};
-SubdividedGraph subdivide_to_graph(const TriangleMesh& mesh, int levels,
-                                   const SubdivisionOptions& options);
+/// M_sub as the dart thrower needs it, straight from the levels: positions, input locations
+/// and the edge graph, with no face list (the last level's edges are generated directly, which
+/// saves the faces' memory and the graph's deduplication). Same vertices, in the same order, as
+/// subdivide(); stats.levels and stats.face_count say what it has. No vertex areas nor planar
+/// faces (the gap fill does not run on the levels). \pre `mesh` passed check_mesh.
+SamplingDomain subdivide_to_graph(const TriangleMesh& mesh, int levels,
+                                  const SubdivisionOptions& options);
 
 }  // namespace bluedart::core

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "bluedart/core/mesh/mesh.h"
+#include "bluedart/core/mesh/topology.h"
 #include "bluedart/core/point_set.h"
 
 namespace bluedart::core {
@@ -16,15 +17,11 @@ namespace bluedart::core {
 /// l2 = (1 - |cos theta|) / 2, l3 = 0; a cube corner gives l1 = l2 = l3 = 1/3.
 struct ClassificationOptions {
   /// A vertex is sharp when l2 >= sharp_threshold (and not a corner). The default 0.1 is a
-  /// crease of about 37 degrees: CAD creases (fandisk, block, casting) keep their sharp
-  /// vertices from 0.067 to 0.1, while coarse organic meshes lose the spurious ones (bunny: 20%
-  /// of the vertices at 0.067, 12% at 0.1). Range (0, 0.5].
+  /// crease of about 37 degrees (how it was chosen: docs/classification.md). Range (0, 0.5].
   double sharp_threshold = 0.1;
   /// A vertex is a corner when l3 >= corner_threshold. A cube corner has l3 = 1/3; a smooth
   /// vertex whose normals spread over a cone of half-angle t has l3 = sin^2(t) / 2. The default
-  /// 0.08 (t = 24 degrees) keeps the CAD corners (fandisk 22, block 8, casting 14: the same
-  /// from 0.06 to 0.1) and classes nearly none on organic meshes (spot 0, fertility 2, bunny 8,
-  /// where 0.02 gave 241, 179 and 347). Range (0, 1/3].
+  /// 0.08 is t = 24 degrees (docs/classification.md). Range (0, 1/3].
   double corner_threshold = 0.08;
 };
 
@@ -38,7 +35,11 @@ struct VertexFeatures {
 
 /// Classifies every vertex of `mesh` from the faces of its one-ring (corner when
 /// l3 >= corner_threshold, else sharp when l2 >= sharp_threshold, else smooth).
-/// Isolated vertices are smooth with zero curvature. Precondition: check_mesh passed.
+/// Isolated vertices are smooth with zero curvature. \pre `mesh` passed check_mesh;
+/// `topology` is build_topology(mesh).
+VertexFeatures classify_vertices(const TriangleMesh& mesh, const MeshTopology& topology,
+                                 const ClassificationOptions& options);
+/// As above, with the topology built here.
 VertexFeatures classify_vertices(const TriangleMesh& mesh, const ClassificationOptions& options);
 
 /// Normalised eigenvalues (descending, sum 1) of the equally weighted tensor of the given

@@ -1,0 +1,130 @@
+#include "sampling/dart_thrower.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace bluedart::core::detail {
+
+// Instead of searching around every candidate, the thrower keeps clearance[v] = min over
+// accepted s of d(s, v) - R(s), the graph distance from v to the nearest disk (exact wherever
+// it is below the largest radius any candidate can have): c is valid iff clearance[c] > R(c),
+// an O(1) test. Accepting s lowers the clearance around it with one search from s. The
+// candidates that end up rejected (about half the vertices) no longer run a search each.
+//
+// Disks are compared by their centres' distance, not as sets of vertices: two vertex patches
+// can miss each other while their centres are up to one edge closer than R(a) + R(b), which on
+// a coarse M_sub is a large part of R and shows as pairs far closer than the rest.
+DartThrower::DartThrower(const ThrowDomain& domain, bool chord_test, bool fill_gaps,
+                         std::uint64_t fill_seed)
+    : domain_(domain),
+      clearance_(domain.domain.graph.vertex_count()),
+      owner_(chord_test ? domain.domain.graph.vertex_count() : 0),
+      lower_(FieldLabels(clearance_)),
+      chord_test_(chord_test),
+      search_(StampedLabels(domain.domain.graph.vertex_count())) {
+  for (const float factor : domain.radius_factor) max_factor_ = std::max(max_factor_, factor);
+  const SamplingDomain& sub = domain.domain;
+  if (fill_gaps && !sub.planar_faces.empty()) {
+    gap_fill_.emplace(GapFillDomain{domain.input, sub.positions, sub.location, domain.classes,
+                                    domain.radius_factor, sub.planar_faces, sub.planar_face_input,
+                                    sub.planar_face_longest_side},
+                      fill_seed);
+  }
+}
+
+std::optional<ThrowResult> DartThrower::run(double radius_unit, const PassProgress& progress) {
+  std::fill(clearance_.begin(), clearance_.end(), std::numeric_limits<float>::infinity());
+  const float max_radius = static_cast<float>(radius_unit * max_factor_);
+  ThrowResult result;
+  std::vector<std::uint32_t>& accepted = result.samples;
+  kept_.reset(2.0 * max_radius);
+  const std::size_t candidate_count = domain_.order.size();
+  constexpr std::size_t kReportEvery = 16384;
+  for (std::size_t i = 0; i < candidate_count; ++i) {
+    if (i % kReportEvery == 0 && progress.vertices &&
+        !progress.vertices(static_cast<double>(i) / static_cast<double>(candidate_count))) {
+      return std::nullopt;
+    }
+    const std::uint32_t candidate = domain_.order[i];
+    const float radius = static_cast<float>(radius_unit * domain_.radius_factor[candidate]);
+    // Rejected: an accepted disk lies within R(c). It leaves the list for good, since the
+    // accepted set only grows.
+    if (!(clearance_[candidate] > radius)) continue;
+    if (chord_test_ && too_close_by_chord(candidate, radius, radius_unit)) continue;
+    lower_clearance(candidate, radius, max_radius);
+    if (chord_test_ || gap_fill_) kept_.insert(candidate, domain_.domain.positions[candidate]);
+    accepted.push_back(candidate);
+  }
+  if (gap_fill_) {
+    const auto fill_start = std::chrono::steady_clock::now();
+    if (!gap_fill_->run(radius_unit, clearance_, kept_, result.samples, result.fills,
+                        progress.fill)) {
+      return std::nullopt;
+    }
+    result.fill_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
+                                                               fill_start)
+                         .count();
+  }
+  return result;
+}
+
+void DartThrower::lower_clearance(std::uint32_t sample, float radius, float max_radius) {
+  const SearchSource seed{sample, -radius};
+  lower_.run(domain_.domain.graph, std::span<const SearchSource>(&seed, 1), max_radius,
+             [&](std::uint32_t vertex, float) {
+               // Every vertex this run lowers is settled by it: it owns the new value.
+               if (chord_test_) owner_[vertex] = sample;
+               return true;
+             });
+}
+
+// The chord test: a kept sample s closer to the candidate c in a straight line than
+// R(s) + R(c), which the graph reaches from c within kNear (R(s) + R(c)), rejects c. The
+// chord never exceeds the geodesic, so this catches the pairs whose graph distance
+// overestimates a geodesic below R(s) + R(c); the graph bound keeps samples on the far
+// side of a thin wall or fold apart from this test.
+bool DartThrower::too_close_by_chord(std::uint32_t candidate, float radius, double radius_unit) {
+  constexpr float kNear = 1.5f;
+  const Eigen::Vector3d& p = domain_.domain.positions[candidate];
+  close_.clear();
+  float reach = 0;
+  kept_.around(p, [&](std::uint32_t s) {  // during the vertex pass: vertices only
+    const float sum = radius + static_cast<float>(radius_unit * domain_.radius_factor[s]);
+    if ((domain_.domain.positions[s] - p).squaredNorm() < static_cast<double>(sum) * sum) {
+      close_.push_back({s, sum});
+      reach = std::max(reach, kNear * sum);
+    }
+  });
+  if (close_.empty()) return false;
+  // The sample that sets the candidate's clearance is at graph distance clearance + R(s)
+  // exactly (below max_radius the clearance is exact): no search needed for it.
+  const float clearance = clearance_[candidate];
+  if (std::isfinite(clearance)) {
+    const std::uint32_t owner = owner_[candidate];
+    for (std::size_t k = 0; k < close_.size(); ++k) {
+      if (close_[k].first != owner) continue;
+      const float distance = clearance + static_cast<float>(radius_unit * domain_.radius_factor[owner]);
+      if (distance <= kNear * close_[k].second) return true;
+      close_.erase(close_.begin() + static_cast<std::ptrdiff_t>(k));
+      break;
+    }
+    if (close_.empty()) return false;
+    reach = 0;
+    for (const auto& entry : close_) reach = std::max(reach, kNear * entry.second);
+  }
+  std::size_t unsettled = close_.size();
+  bool near = false;
+  search_.run(domain_.domain.graph, candidate, reach, [&](std::uint32_t vertex, float distance) {
+    for (const auto& [s, sum] : close_) {
+      if (s != vertex) continue;
+      if (distance <= kNear * sum) near = true;
+      --unsettled;
+    }
+    return !near && unsettled > 0;
+  });
+  return near;
+}
+
+}  // namespace bluedart::core::detail

@@ -1,0 +1,23 @@
+#pragma once
+// The radius field of the dart thrower (paper section 3.2.3): eq. 3's minimal radius for a
+// wanted count and eq. 4's per-vertex factor from the curvatures. Private to core/src.
+
+#include <cmath>
+#include <cstddef>
+#include <numbers>
+
+namespace bluedart::core::detail {
+
+// Eq. 3: R_min = alpha sqrt(|M| / (pi N)), the radius at which N disks cover alpha^2 of the
+// surface. Mesh units.
+inline double min_radius(double surface_area, std::size_t target_count, double alpha) {
+  return alpha * std::sqrt(surface_area / (std::numbers::pi * static_cast<double>(target_count)));
+}
+
+// Eq. 4: R(v) / R_min = 1 + exp(C l2) + exp(C l3), C < 0 (sharp or smooth C by the vertex's
+// class); the flatter, the wider.
+inline float radius_factor(double curvature_c, double lambda2, double lambda3) {
+  return static_cast<float>(1.0 + std::exp(curvature_c * lambda2) + std::exp(curvature_c * lambda3));
+}
+
+}  // namespace bluedart::core::detail
