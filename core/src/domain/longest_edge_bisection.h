@@ -1,15 +1,16 @@
 #pragma once
-// Rivara's longest-edge bisection of a mesh down to a target edge length, with its faces,
-// for the spectral analysis (which locates points in them and weights vertices by their
-// areas). It is the first phase of the sampler's refinement (refinement.h; implemented in
-// refinement.cpp, one triangulation for both), stopped before the flips: every face is only
-// ever cut through its longest edge, from the opposite corner, after the neighbour across
-// that edge has been bisected until the edge is its longest too (the longest-edge
-// propagation path). The smallest angle is at least half the input's; needles and slivers
-// give way to well-shaped faces after a few cuts, and faces already shorter than the target
-// are left alone, whatever the input's tessellation. Vertices stay on the input: each new one
-// is a point of an edge. When the budget would bind, the cuts go longest first over the whole
-// mesh, so that where they stop the mesh is even.
+// Rivara's longest-edge bisection of a mesh down to a target edge length, with its faces, for
+// the spectral analysis (which locates points in them and weights vertices by their areas).
+// Private to core/src; implemented in refinement.cpp, one triangulation for both.
+//
+// It runs the refinement's first phase (refinement.h), then the Delaunay flips restricted to
+// edges between two faces of one input face, so that every face stays a flat triangle inside
+// one input face (refine_domain's intrinsic flips across input edges are not made). Every face
+// is only ever cut through its longest edge, from the opposite corner, after the neighbour
+// across that edge has been bisected until the edge is its longest too; the smallest angle is
+// at least half the input's, and faces already shorter than the target are left alone. When
+// the budget would bind, the cuts go longest first over the whole mesh, so that where they
+// stop the mesh is even. Vertices stay on the input: each new one is a point of an edge.
 #include <cstddef>
 #include <cstdint>
 
@@ -24,9 +25,10 @@ struct BisectionOptions {
   std::uint64_t seed = 0;           // of the dithering
 };
 
-// The bisected mesh: `mesh` starts with the input's vertices, `parent_face` names the input
-// face of every face; `location` is left empty, `levels` 0, `budget_limited` set when the
-// vertex budget stopped the cuts above the target. Precondition: `mesh` passed check_mesh.
+// The bisected and flipped mesh: `mesh` starts with the input's vertices, `parent_face` names
+// the input face of every face; `location` is left empty, `levels` 0, `budget_limited` set when
+// the vertex budget stopped the cuts above the target.
+// \pre `mesh` passed check_mesh; max_edge_length > 0.
 SubdividedMesh bisect_longest_edges(const TriangleMesh& mesh, const BisectionOptions& options);
 
 }  // namespace bluedart::core::detail

@@ -291,37 +291,16 @@ BoundingBox bounding_box(const TriangleMesh& mesh) {
   return box;
 }
 
-Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions& options) {
-  if (!(options.weld_tolerance >= 0.0 && options.weld_tolerance <= 1e-3)) {
-    return make_error(
-        ErrorCode::kInvalidArgument,
-        "weld_tolerance " + format_double(options.weld_tolerance) + " is outside [0, 1e-3]");
-  }
-  if (!(options.min_face_area >= 0.0 && options.min_face_area <= 1e-6)) {
-    return make_error(
-        ErrorCode::kInvalidArgument,
-        "min_face_area " + format_double(options.min_face_area) + " is outside [0, 1e-6]");
-  }
+namespace {
+
+// The steps of check_mesh, in order. Each fills its part of the report.
+using Faces = std::vector<std::array<VertexIndex, 3>>;
+
+// Step 1: reject what cannot be repaired (non-finite coordinates, dangling indices). On
+// success, which vertices the faces reference.
+Result<std::vector<bool>> reject_unrepairable(const TriangleMesh& mesh) {
   const std::size_t vertex_count = mesh.positions.size();
   const std::size_t input_face_count = mesh.faces.size();
-  if (vertex_count == 0 || input_face_count == 0) {
-    return make_error(ErrorCode::kBadInput, "mesh is empty: " + std::to_string(vertex_count) +
-                                                " vertices, " + std::to_string(input_face_count) +
-                                                " faces");
-  }
-  if (vertex_count >= kNoVertex || input_face_count >= 0x55555555u) {
-    // Face corners (3 per face) are 32-bit union-find elements.
-    return make_error(ErrorCode::kLimitExceeded,
-                      "mesh has " + std::to_string(vertex_count) + " vertices and " +
-                          std::to_string(input_face_count) +
-                          " faces; at most 2^32-2 vertices and 1431655764 faces are supported");
-  }
-
-  MeshCheckReport report;
-  report.input_vertices = vertex_count;
-  report.input_faces = input_face_count;
-
-  // Phase 1: reject what cannot be repaired (non-finite coordinates, dangling indices).
   for (std::size_t v = 0; v < vertex_count; ++v) {
     const Eigen::Vector3d& p = mesh.positions[v];
     for (int axis = 0; axis < 3; ++axis) {
@@ -344,9 +323,19 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
       is_referenced[v] = true;
     }
   }
+  return is_referenced;
+}
 
-  // Phase 2: weld. Only referenced vertices take part, so an unreferenced copy of a used
-  // position is reported as unused, not as welded.
+// Step 2: weld. Only referenced vertices take part, so an unreferenced copy of a used position
+// is reported as unused, not as welded. The representative of each vertex, and the diagonal
+// of the referenced vertices' box.
+struct Weld {
+  std::vector<VertexIndex> representative;
+  double diagonal = 0;
+};
+Weld weld(const TriangleMesh& mesh, const std::vector<bool>& is_referenced,
+          const MeshCheckOptions& options, MeshCheckReport& report) {
+  const std::size_t vertex_count = mesh.positions.size();
   BoundingBox box;
   for (std::size_t v = 0; v < vertex_count; ++v) {
     if (!is_referenced[v]) continue;
@@ -358,18 +347,25 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
   // coordinates would overflow): weld bit-identical positions only.
   const double weld_distance = options.weld_tolerance * diagonal;
   const bool use_grid = options.weld_tolerance >= 1e-15 && weld_distance > 0.0;
-  const std::vector<VertexIndex> representative =
+  std::vector<VertexIndex> representative =
       use_grid ? weld_within(mesh.positions, is_referenced, box.min, weld_distance)
                : weld_exact(mesh.positions, is_referenced);
   for (std::size_t v = 0; v < vertex_count; ++v) {
     if (representative[v] != v) ++report.welded_vertices;
   }
+  return {std::move(representative), diagonal};
+}
 
-  // Phase 3: drop degenerate faces (repeated index after the weld, or tiny area).
+// Step 3: drop degenerate faces (repeated index after the weld, or tiny area); the input index
+// of each face kept goes to `input_face_of`.
+Faces drop_degenerate(const TriangleMesh& mesh, const Weld& welded, const MeshCheckOptions& options,
+                      std::vector<FaceIndex>& input_face_of, MeshCheckReport& report) {
+  const std::size_t input_face_count = mesh.faces.size();
+  const std::vector<VertexIndex>& representative = welded.representative;
+  const double diagonal = welded.diagonal;
   const double min_area = options.min_face_area * diagonal * diagonal;
   std::vector<std::array<VertexIndex, 3>> faces;
   faces.reserve(input_face_count);
-  std::vector<FaceIndex> input_face_of;  // input index of each kept face
   input_face_of.reserve(input_face_count);
   for (FaceIndex input_index = 0; input_index < input_face_count; ++input_index) {
     const auto& input_face = mesh.faces[input_index];
@@ -390,47 +386,54 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
     input_face_of.push_back(input_index);
   }
 
-  if (faces.empty()) {
-    return make_error(ErrorCode::kBadInput, "mesh has no non-degenerate faces (" +
-                                                std::to_string(input_face_count) +
-                                                " input faces, all degenerate)");
-  }
+  return faces;
+}
 
-  // Phase 4: compact the vertices the remaining faces use, keeping their input order.
+// Step 4: compact the vertices the remaining faces use, keeping their input order; the faces
+// are renumbered in place.
+std::vector<Eigen::Vector3d> compact_vertices(const TriangleMesh& mesh, Faces& faces,
+                                              MeshCheckReport& report) {
+  const std::size_t vertex_count = mesh.positions.size();
+  std::vector<Eigen::Vector3d> positions;
   std::vector<VertexIndex> new_index(vertex_count, kNoVertex);
   for (const auto& face : faces) {
     for (VertexIndex v : face) new_index[v] = 0;
   }
-  CheckedMesh checked;
   {
     std::size_t used = 0;
     for (std::size_t v = 0; v < vertex_count; ++v) used += new_index[v] != kNoVertex;
-    checked.mesh.positions.resize(used);
+    positions.resize(used);
     VertexIndex next = 0;
     for (std::size_t v = 0; v < vertex_count; ++v) {
       if (new_index[v] == kNoVertex) continue;
-      checked.mesh.positions[next] = mesh.positions[v];
+      positions[next] = mesh.positions[v];
       new_index[v] = next++;
     }
   }
   for (auto& face : faces) {
     for (VertexIndex& v : face) v = new_index[v];
   }
-  const std::size_t out_vertex_count = checked.mesh.positions.size();
+  const std::size_t out_vertex_count = positions.size();
   report.output_vertices = out_vertex_count;
   report.unused_vertices = vertex_count - report.welded_vertices - out_vertex_count;
+  return positions;
+}
 
-  // Phase 5: duplicate faces and edge/vertex topology, one vertex at a time, in increasing
-  // order. The faces at v are listed with their two other vertices.
-  // - A face is owned by its lowest vertex, which is visited before its other two: there, faces
-  //   with the same other pair are duplicates (same vertex set, any winding); the first in input
-  //   order stays, the others are marked and skipped everywhere after.
-  // - An edge (v, x) has as many faces as x occurs among the other vertices (counted at the
-  //   lower endpoint): one is a boundary edge, three or more a non-manifold edge.
-  // - Faces at v sharing an edge (v, x) belong to one fan; more than one fan is a pinched
-  //   (non-manifold) vertex.
+// Step 5: duplicate faces and edge/vertex topology, one vertex at a time, in increasing order.
+// The faces at v are listed with their two other vertices.
+// - A face is owned by its lowest vertex, which is visited before its other two: there, faces
+//   with the same other pair are duplicates (same vertex set, any winding); the first in input
+//   order stays, the others are marked and skipped everywhere after.
+// - An edge (v, x) has as many faces as x occurs among the other vertices (counted at the
+//   lower endpoint): one is a boundary edge, three or more a non-manifold edge.
+// - Faces at v sharing an edge (v, x) belong to one fan; more than one fan is a pinched
+//   (non-manifold) vertex.
+// Returns which faces are duplicates.
+std::vector<bool> find_duplicates_and_count_topology(const Faces& faces,
+                                                     std::size_t out_vertex_count,
+                                                     MeshCheckReport& report) {
   std::vector<bool> is_duplicate(faces.size(), false);
-  {
+  {  // one pass over the vertices, with its buffers
     // Counts, inclusive prefix sums (row ends), then each row filled from its end, which
     // leaves link_start[v] at the start of row v with the faces in input order.
     std::vector<std::uint32_t> link_start(out_vertex_count + 1, 0);
@@ -523,34 +526,84 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
       if (fans > 1) ++report.non_manifold_vertices;
     }
   }
+  return is_duplicate;
+}
 
-  // Drop the duplicates found above.
-  {
-    std::size_t kept = 0;
-    for (std::size_t f = 0; f < faces.size(); ++f) {
-      if (is_duplicate[f]) continue;
-      input_face_of[kept] = input_face_of[f];
-      faces[kept++] = faces[f];
-    }
-    faces.resize(kept);
-    input_face_of.resize(kept);
+// Step 6: drop the duplicates found in step 5.
+void drop_duplicates(const std::vector<bool>& is_duplicate, Faces& faces,
+                     std::vector<FaceIndex>& input_face_of) {
+  std::size_t kept = 0;
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    if (is_duplicate[f]) continue;
+    input_face_of[kept] = input_face_of[f];
+    faces[kept++] = faces[f];
   }
+  faces.resize(kept);
+  input_face_of.resize(kept);
+}
+
+// Step 7: connected components by shared vertices.
+std::size_t count_components(const Faces& faces, std::size_t vertex_count) {
+  DisjointSets vertices(vertex_count);
+  std::size_t components = vertex_count;
+  for (const auto& face : faces) {
+    if (vertices.unite(face[0], face[1])) --components;
+    if (vertices.unite(face[0], face[2])) --components;
+  }
+  return components;
+}
+
+}  // namespace
+
+Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions& options) {
+  if (!(options.weld_tolerance >= 0.0 && options.weld_tolerance <= 1e-3)) {
+    return make_error(
+        ErrorCode::kInvalidArgument,
+        "weld_tolerance " + format_double(options.weld_tolerance) + " is outside [0, 1e-3]");
+  }
+  if (!(options.min_face_area >= 0.0 && options.min_face_area <= 1e-6)) {
+    return make_error(
+        ErrorCode::kInvalidArgument,
+        "min_face_area " + format_double(options.min_face_area) + " is outside [0, 1e-6]");
+  }
+  const std::size_t vertex_count = mesh.positions.size();
+  const std::size_t input_face_count = mesh.faces.size();
+  if (vertex_count == 0 || input_face_count == 0) {
+    return make_error(ErrorCode::kBadInput, "mesh is empty: " + std::to_string(vertex_count) +
+                                                " vertices, " + std::to_string(input_face_count) +
+                                                " faces");
+  }
+  if (vertex_count >= kNoVertex || input_face_count >= 0x55555555u) {
+    // Face corners (3 per face) are 32-bit union-find elements.
+    return make_error(ErrorCode::kLimitExceeded,
+                      "mesh has " + std::to_string(vertex_count) + " vertices and " +
+                          std::to_string(input_face_count) +
+                          " faces; at most 2^32-2 vertices and 1431655764 faces are supported");
+  }
+
+  MeshCheckReport report;
+  report.input_vertices = vertex_count;
+  report.input_faces = input_face_count;
+
+  auto is_referenced = reject_unrepairable(mesh);
+  if (!is_referenced) return std::unexpected(is_referenced.error());
+  const Weld welded = weld(mesh, *is_referenced, options, report);
+  std::vector<FaceIndex> input_face_of;  // input index of each kept face
+  Faces faces = drop_degenerate(mesh, welded, options, input_face_of, report);
+  if (faces.empty()) {
+    return make_error(ErrorCode::kBadInput, "mesh has no non-degenerate faces (" +
+                                                std::to_string(input_face_count) +
+                                                " input faces, all degenerate)");
+  }
+  CheckedMesh checked;
+  checked.mesh.positions = compact_vertices(mesh, faces, report);
+  const std::vector<bool> is_duplicate =
+      find_duplicates_and_count_topology(faces, checked.mesh.positions.size(), report);
+  drop_duplicates(is_duplicate, faces, input_face_of);
   checked.mesh.faces = std::move(faces);
   checked.input_face = std::move(input_face_of);
-  const std::vector<std::array<VertexIndex, 3>>& out_faces = checked.mesh.faces;
-  report.output_faces = out_faces.size();
-
-  // Phase 6: connected components by shared vertices.
-  {
-    DisjointSets vertices(out_vertex_count);
-    std::size_t components = out_vertex_count;
-    for (const auto& face : out_faces) {
-      if (vertices.unite(face[0], face[1])) --components;
-      if (vertices.unite(face[0], face[2])) --components;
-    }
-    report.components = components;
-  }
-
+  report.output_faces = checked.mesh.faces.size();
+  report.components = count_components(checked.mesh.faces, checked.mesh.positions.size());
   checked.report = report;
   return checked;
 }
