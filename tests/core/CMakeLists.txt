@@ -35,3 +35,10 @@ find_package(draco REQUIRED)
 bluedart_add_test(draco_isolation_test SOURCES draco_isolation_test.cpp
   LIBS bluedart::core draco::draco_static)
 target_include_directories(draco_isolation_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
+
+# The pieces the restructuring made visible (issue 17), through core's private headers.
+bluedart_add_test(core_pieces_test
+  SOURCES count_control_test.cpp point_grid_test.cpp random_test.cpp shortest_paths_test.cpp
+          topology_test.cpp
+  LIBS bluedart::core)
+target_include_directories(core_pieces_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
