@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "bluedart/core/domain/surface_graph.h"
+#include "bluedart/core/mesh/topology.h"
 #include "domain/graph_assembly.h"
 #include "domain/barycentric.h"
 #include "common/random.h"
@@ -23,41 +24,7 @@ struct Counts {
   Counts next() const { return {vertices + edges, 2 * edges + 3 * faces, 4 * faces}; }
 };
 
-// Undirected edges keyed by their smaller endpoint: edges whose smaller endpoint is v sit in
-// slots [start[v], start[v+1]) with the larger endpoint and an id. Built in O(F).
-class EdgeTable {
- public:
-  explicit EdgeTable(const TriangleMesh& mesh) : start_(mesh.positions.size() + 1, 0) {
-    for (const auto& face : mesh.faces) {
-      for (int k = 0; k < 3; ++k) ++start_[std::min(face[k], face[(k + 1) % 3]) + 1];
-    }
-    for (std::size_t v = 0; v + 1 < start_.size(); ++v) start_[v + 1] += start_[v];
-    used_.assign(start_.size() - 1, 0);
-    other_.resize(start_.back());
-    id_.resize(start_.back());
-  }
-
-  // Id of edge (a, b), inserting it with id `next_id` (then incremented) when new.
-  std::uint32_t find_or_insert(std::uint32_t a, std::uint32_t b, std::uint32_t& next_id) {
-    const std::uint32_t low = std::min(a, b);
-    const std::uint32_t high = std::max(a, b);
-    const std::uint32_t first = start_[low];
-    const std::uint32_t last = first + used_[low];
-    for (std::uint32_t slot = first; slot < last; ++slot) {
-      if (other_[slot] == high) return id_[slot];
-    }
-    other_[last] = high;
-    id_[last] = next_id;
-    ++used_[low];
-    return next_id++;
-  }
-
- private:
-  std::vector<std::uint32_t> start_;
-  std::vector<std::uint32_t> used_;
-  std::vector<std::uint32_t> other_;
-  std::vector<std::uint32_t> id_;
-};
+constexpr std::uint32_t kNoVertex = 0xffffffffu;
 
 // Counts for planning. Edges are estimated as 3F/2 (exact for closed manifolds, a slight
 // undercount with boundaries), which keeps planning O(1) instead of a pass over all edges.
@@ -133,7 +100,9 @@ void split_level(const TriangleMesh& input, TriangleMesh& current,
                  detail::RandomEngine& random, const SubdivisionOptions& options,
                  std::vector<std::array<std::uint32_t, 2>>* graph_edges) {
   const std::size_t old_vertex_count = current.positions.size();
-  EdgeTable table(current);
+  // The new vertex of each edge of `current`, numbered in the order the faces first meet it.
+  const MeshTopology topology = build_topology(current);
+  std::vector<std::uint32_t> edge_vertex(topology.edges.size(), kNoVertex);
   std::uint32_t next_id = static_cast<std::uint32_t>(old_vertex_count);
   std::vector<std::array<VertexIndex, 3>> faces;
   std::vector<FaceIndex> parents;
@@ -154,9 +123,11 @@ void split_level(const TriangleMesh& input, TriangleMesh& current,
     for (int k = 0; k < 3; ++k) {
       const VertexIndex a = corner[k];
       const VertexIndex b = corner[(k + 1) % 3];
-      const std::uint32_t id = table.find_or_insert(a, b, next_id);
+      std::uint32_t& id = edge_vertex[topology.face_edge[f * 3 + k]];
+      const bool is_new = id == kNoVertex;
+      if (is_new) id = next_id++;
       mid[k] = id;
-      if (id != current.positions.size()) continue;
+      if (!is_new) continue;
       // New edge vertex at a + t (b - a), t = 1/2 or dithered along the edge.
       const double t = options.dithered ? 0.5 + detail::symmetric_draw(random, options.dither_amount) : 0.5;
       current.positions.push_back(current.positions[a] +
