@@ -26,7 +26,7 @@ TriangleMesh mesh_of(std::vector<std::array<VertexIndex, 3>> faces, std::size_t 
 
 // Every property of the tables against their definition.
 void expect_consistent(const TriangleMesh& mesh, const MeshTopology& topology) {
-  ASSERT_EQ(topology.vertex_face_offsets.size(), mesh.positions.size() + 1);
+  ASSERT_EQ(topology.vertex_faces.offsets.size(), mesh.positions.size() + 1);
   for (VertexIndex v = 0; v < mesh.positions.size(); ++v) {
     std::vector<FaceIndex> expected;
     for (FaceIndex f = 0; f < mesh.faces.size(); ++f) {

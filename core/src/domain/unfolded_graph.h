@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 
 #include "bluedart/core/mesh/mesh.h"
+#include "bluedart/core/mesh/topology.h"
 
 namespace bluedart::core::detail {
 
@@ -58,18 +59,7 @@ struct RowEdge {
 template <class EmitRow>
 void build_graph_rows(const TriangleMesh& mesh, bool unfolded, EmitRow&& emit_row) {
   const std::size_t vertex_count = mesh.positions.size();
-  std::vector<std::uint32_t> star_offset(vertex_count + 1, 0);
-  for (const auto& face : mesh.faces) {
-    for (VertexIndex v : face) ++star_offset[v + 1];
-  }
-  for (std::size_t v = 0; v < vertex_count; ++v) star_offset[v + 1] += star_offset[v];
-  std::vector<FaceIndex> star(star_offset.back());
-  {
-    std::vector<std::uint32_t> fill(star_offset.begin(), star_offset.end() - 1);
-    for (FaceIndex f = 0; f < mesh.faces.size(); ++f) {
-      for (VertexIndex v : mesh.faces[f]) star[fill[v]++] = f;
-    }
-  }
+  const VertexFaceTable star = build_vertex_faces(mesh);
   const auto has = [&](FaceIndex f, std::uint32_t v) {
     const auto& face = mesh.faces[f];
     return face[0] == v || face[1] == v || face[2] == v;
@@ -77,8 +67,8 @@ void build_graph_rows(const TriangleMesh& mesh, bool unfolded, EmitRow&& emit_ro
   std::vector<RowEdge> row;
   for (std::uint32_t v = 0; v < vertex_count; ++v) {
     row.clear();
-    for (std::uint32_t k = star_offset[v]; k < star_offset[v + 1]; ++k) {
-      for (VertexIndex w : mesh.faces[star[k]]) {
+    for (const FaceIndex f : star.faces_of(v)) {
+      for (VertexIndex w : mesh.faces[f]) {
         if (w == v) continue;
         bool seen = false;
         for (const RowEdge& edge : row) seen = seen || edge.to == w;
@@ -88,8 +78,7 @@ void build_graph_rows(const TriangleMesh& mesh, bool unfolded, EmitRow&& emit_ro
       }
     }
     if (unfolded) {
-      for (std::uint32_t k = star_offset[v]; k < star_offset[v + 1]; ++k) {
-        const FaceIndex f = star[k];
+      for (const FaceIndex f : star.faces_of(v)) {
         const auto& face = mesh.faces[f];
         const int at = face[0] == v ? 0 : face[1] == v ? 1 : 2;
         const std::uint32_t b = face[(at + 1) % 3];
@@ -97,9 +86,9 @@ void build_graph_rows(const TriangleMesh& mesh, bool unfolded, EmitRow&& emit_ro
         // The faces on side bc other than f: exactly one for a manifold interior edge.
         FaceIndex other = 0;
         int others = 0;
-        for (std::uint32_t m = star_offset[b]; m < star_offset[b + 1]; ++m) {
-          if (star[m] != f && has(star[m], c)) {
-            other = star[m];
+        for (const FaceIndex g : star.faces_of(b)) {
+          if (g != f && has(g, c)) {
+            other = g;
             ++others;
           }
         }

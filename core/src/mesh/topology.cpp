@@ -15,29 +15,28 @@ std::vector<FaceIndex> MeshTopology::faces_of_edge(const TriangleMesh& mesh, Ver
   return faces;
 }
 
+VertexFaceTable build_vertex_faces(const TriangleMesh& mesh) {
+  // A counting sort of the face corners by vertex.
+  const std::size_t vertex_count = mesh.positions.size();
+  VertexFaceTable table;
+  table.offsets.assign(vertex_count + 1, 0);
+  for (const auto& face : mesh.faces) {
+    for (const VertexIndex v : face) ++table.offsets[v + 1];
+  }
+  for (std::size_t v = 0; v < vertex_count; ++v) table.offsets[v + 1] += table.offsets[v];
+  table.faces.resize(table.offsets.back());
+  std::vector<std::uint32_t> fill(table.offsets.begin(), table.offsets.end() - 1);
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    for (const VertexIndex v : mesh.faces[f]) table.faces[fill[v]++] = static_cast<FaceIndex>(f);
+  }
+  return table;
+}
+
 MeshTopology build_topology(const TriangleMesh& mesh) {
   const std::size_t vertex_count = mesh.positions.size();
   const std::size_t face_count = mesh.faces.size();
   MeshTopology topology;
-
-  // Faces around each vertex: a counting sort of the face corners by vertex.
-  topology.vertex_face_offsets.assign(vertex_count + 1, 0);
-  for (const auto& face : mesh.faces) {
-    for (const VertexIndex v : face) ++topology.vertex_face_offsets[v + 1];
-  }
-  for (std::size_t v = 0; v < vertex_count; ++v) {
-    topology.vertex_face_offsets[v + 1] += topology.vertex_face_offsets[v];
-  }
-  topology.vertex_faces.resize(topology.vertex_face_offsets.back());
-  {
-    std::vector<std::uint32_t> fill(topology.vertex_face_offsets.begin(),
-                                    topology.vertex_face_offsets.end() - 1);
-    for (std::size_t f = 0; f < face_count; ++f) {
-      for (const VertexIndex v : mesh.faces[f]) {
-        topology.vertex_faces[fill[v]++] = static_cast<FaceIndex>(f);
-      }
-    }
-  }
+  topology.vertex_faces = build_vertex_faces(mesh);
 
   // Edges: face sides grouped by their smaller vertex (a counting sort), sorted by the larger
   // one within each group (a handful of entries), equal neighbours merged.

@@ -16,27 +16,36 @@ namespace bluedart::core {
 /// Index of an undirected edge in MeshTopology::edges.
 using EdgeIndex = std::uint32_t;
 
+/// The faces around each vertex of one mesh, in compressed rows, each row in increasing face
+/// order.
+struct VertexFaceTable {
+  std::vector<std::uint32_t> offsets;  ///< vertex_count + 1 entries
+  std::vector<FaceIndex> faces;
+  std::span<const FaceIndex> faces_of(VertexIndex v) const {
+    return {faces.data() + offsets[v], faces.data() + offsets[v + 1]};
+  }
+};
+
 /// Vertex-face and edge tables of one mesh. Face side k of face f joins its corners k and
 /// k + 1 (mod 3); it is slot f * 3 + k.
 struct MeshTopology {
-  /// Faces around vertex v: vertex_faces[vertex_face_offsets[v] .. vertex_face_offsets[v+1]),
-  /// in increasing face order (vertex_count + 1 offsets).
-  std::vector<std::uint32_t> vertex_face_offsets;
-  std::vector<FaceIndex> vertex_faces;
+  VertexFaceTable vertex_faces;
   /// Unique undirected edges (a, b), a < b, sorted by a then b.
   std::vector<std::array<VertexIndex, 2>> edges;
   /// Edge of each face side (3 per face, slot f * 3 + k).
   std::vector<EdgeIndex> face_edge;
 
-  std::span<const FaceIndex> faces_of(VertexIndex v) const {
-    return {vertex_faces.data() + vertex_face_offsets[v],
-            vertex_faces.data() + vertex_face_offsets[v + 1]};
-  }
+  /// Faces around vertex v, in increasing face order.
+  std::span<const FaceIndex> faces_of(VertexIndex v) const { return vertex_faces.faces_of(v); }
   /// Faces incident to the edge (a, b), in increasing face order: 1 on a boundary, 2 inside a
   /// manifold, more at a non-manifold edge, none when a and b share no face.
   std::vector<FaceIndex> faces_of_edge(const TriangleMesh& mesh, VertexIndex a,
                                        VertexIndex b) const;
 };
+
+/// The vertex-face table of `mesh` alone (build_topology's first half), for callers that need
+/// no edges. \pre valid indices.
+VertexFaceTable build_vertex_faces(const TriangleMesh& mesh);
 
 /// The tables of `mesh`, in time linear in its size. \pre valid indices and no face that
 /// repeats a vertex (check_mesh guarantees both).
