@@ -45,7 +45,7 @@ SubdividedMesh refine(const TriangleMesh& mesh, double smallest_dmax,
                       const SpectrumOptions& options) {
   SubdivisionOptions subdivision = options.subdivision;
   if (options.domain == SpectrumDomain::kBisected) {
-    // No edge longer than sqrt(2) d_max / edges_per_dmax: the mean edge comes out near
+    // No edge longer than 2 d_max / edges_per_dmax: the mean edge comes out near
     // d_max / edges_per_dmax, as with the levels.
     BisectionOptions bisection;
     bisection.max_edge_length = 2.0 * smallest_dmax / options.edges_per_dmax;

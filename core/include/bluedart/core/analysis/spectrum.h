@@ -46,7 +46,7 @@ inline SubdivisionOptions analysis_subdivision_defaults() {
 /// The grid the analysis measures geodesics on (docs/spectral_analysis.md compares them).
 enum class SpectrumDomain {
   /// Longest-edge bisection of M (Rivara) until no edge is longer than
-  /// sqrt(2) d_max / edges_per_dmax, each cut point dithered along its edge as `subdivision`
+  /// 2 d_max / edges_per_dmax, each cut point dithered along its edge as `subdivision`
   /// says, with Delaunay flips inside each input face: faces of about the same size and shape
   /// whatever M's tessellation.
   kBisected,
