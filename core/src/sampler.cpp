@@ -252,23 +252,7 @@ Result<void> validate(const SampleOptions& options) {
   if (!(options.smooth_curvature_c >= -100 && options.smooth_curvature_c <= 0)) {
     return invalid("smooth_curvature_c", std::to_string(options.smooth_curvature_c), "[-100, 0]");
   }
-  const DomainOptions& domain = options.domain;
-  if (!(domain.max_mean_face_area_fraction > 0 && domain.max_mean_face_area_fraction <= 1)) {
-    return invalid("domain.max_mean_face_area_fraction",
-                   std::to_string(domain.max_mean_face_area_fraction), "(0, 1]");
-  }
-  if (domain.radius_in_edges && !(*domain.radius_in_edges >= 0 && *domain.radius_in_edges <= 64)) {
-    return invalid("domain.radius_in_edges", std::to_string(*domain.radius_in_edges), "[0, 64]");
-  }
-  if (domain.max_vertices < 1 || domain.max_vertices >= (std::size_t{1} << 31)) {
-    return invalid("domain.max_vertices", std::to_string(domain.max_vertices), "[1, 2^31)");
-  }
-  if (domain.max_levels < 0 || domain.max_levels > 12) {
-    return invalid("domain.max_levels", std::to_string(domain.max_levels), "[0, 12]");
-  }
-  if (!(domain.dither_amount >= 0 && domain.dither_amount < 0.5)) {
-    return invalid("domain.dither_amount", std::to_string(domain.dither_amount), "[0, 0.5)");
-  }
+  if (auto valid = validate(options.domain); !valid) return std::unexpected(valid.error());
   const ClassificationOptions& cls = options.classification;
   if (!(cls.sharp_threshold > 0 && cls.sharp_threshold <= 0.5)) {
     return invalid("classification.sharp_threshold", std::to_string(cls.sharp_threshold),

@@ -5,7 +5,7 @@
 #include <Eigen/Core>
 
 #include "bluedart/core/mesh/mesh.h"
-#include "bluedart/core/domain/subdivision.h"
+#include "bluedart/core/domain/surface_location.h"
 
 namespace bluedart::core::detail {
 

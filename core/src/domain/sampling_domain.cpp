@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <utility>
 
 #include "bluedart/core/domain/refinement.h"
@@ -52,6 +53,31 @@ SubdivisionOptions subdivision_options(const DomainOptions& options) {
   return subdivision;
 }
 
+Result<void> validate(const DomainOptions& options) {
+  auto invalid = [](std::string field, const std::string& value, std::string range) {
+    return make_error(ErrorCode::kInvalidArgument,
+                      "option 'domain." + field + "' = " + value + " is out of range " + range);
+  };
+  if (!(options.max_mean_face_area_fraction > 0 && options.max_mean_face_area_fraction <= 1)) {
+    return invalid("max_mean_face_area_fraction",
+                   std::to_string(options.max_mean_face_area_fraction), "(0, 1]");
+  }
+  if (options.radius_in_edges &&
+      !(*options.radius_in_edges >= 0 && *options.radius_in_edges <= 64)) {
+    return invalid("radius_in_edges", std::to_string(*options.radius_in_edges), "[0, 64]");
+  }
+  if (options.max_vertices < 1 || options.max_vertices >= (std::size_t{1} << 31)) {
+    return invalid("max_vertices", std::to_string(options.max_vertices), "[1, 2^31)");
+  }
+  if (options.max_levels < 0 || options.max_levels > 12) {
+    return invalid("max_levels", std::to_string(options.max_levels), "[0, 12]");
+  }
+  if (!(options.dither_amount >= 0 && options.dither_amount < 0.5)) {
+    return invalid("dither_amount", std::to_string(options.dither_amount), "[0, 0.5)");
+  }
+  return {};
+}
+
 double resolved_radius_in_edges(const DomainOptions& options) {
   if (options.radius_in_edges) return *options.radius_in_edges;
   return options.kind == DomainKind::kRefined ? 1.25 : 1.5;
@@ -78,6 +104,7 @@ RefinementOptions refinement_options(const DomainOptions& options, double surfac
 Result<SamplingDomain> build_domain(const TriangleMesh& mesh, const MeshTopology& topology,
                                     double min_radius, const DomainOptions& options,
                                     const std::function<bool(double)>& progress) {
+  if (auto valid = validate(options); !valid) return std::unexpected(valid.error());
   if (options.kind == DomainKind::kSubdivisionLevels) {
     return subdivision_levels(mesh, min_radius, options);
   }

@@ -17,7 +17,7 @@
 
 #include "bluedart/core/features/classification.h"
 #include "bluedart/core/mesh/mesh.h"
-#include "bluedart/core/domain/subdivision.h"
+#include "bluedart/core/domain/surface_location.h"
 #include "sampling/point_grid.h"
 
 namespace bluedart::core::detail {

@@ -61,6 +61,10 @@ struct DomainOptions {
   bool unfolded_edges = true;
 };
 
+/// Checks the options alone (build_domain and sample() call it). Errors: kInvalidArgument,
+/// naming the field ("domain.<field>") and its range.
+Result<void> validate(const DomainOptions& options);
+
 /// radius_in_edges, or the default of `kind` when absent.
 double resolved_radius_in_edges(const DomainOptions& options);
 
