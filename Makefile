@@ -2,7 +2,7 @@
 BUILD ?= build
 JOBS ?= 2
 
-.PHONY: all deps configure build test demo bench clean
+.PHONY: all deps configure build test demo bench format-check clean
 
 all: build
 
@@ -30,12 +30,21 @@ build: configure
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 
-demo: build
+# The demo installs and builds only what the CLI needs (core, proto, the client library: no
+# test, benchmark or server compile unit, no npm package); `make test` builds everything.
+demo:
+	@bash scripts/install-deps.sh --demo
+	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+	@cmake --build $(BUILD) -j $(JOBS) --target bluedart
 	$(BUILD)/client/bluedart sample builtin:holed_box -n 2000 -o demo.ply
 	@echo "wrote demo.ply (about 2000 blue-noise samples, within 1%, of a box with a square hole)"
 
 bench: build
 	$(BUILD)/bench/bluedart_bench
+
+# The layout of every tracked C++ file against .clang-format (Debian's clang-format 14).
+format-check:
+	@bash scripts/check-format.sh
 
 clean:
 	rm -rf $(BUILD)

@@ -1,17 +1,28 @@
 #!/usr/bin/env bash
 # Installs the Debian packages bluedart builds and tests with, if any is missing.
-# Used by `make demo`, `make test` and CI; safe to run again (it does nothing when all are there).
+# Used by `make test` and CI; safe to run again (it does nothing when all are there).
+# `--demo` (used by `make demo`) installs only what configuring and building the CLI needs.
 set -euo pipefail
 
+# Configure (every module's find_package / pkg_check_modules, node for the page's build rule)
+# and the CLI's build.
 packages=(
   build-essential cmake ninja-build pkg-config
-  libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev
-  nlohmann-json3-dev libcpp-httplib-dev libtinygltf-dev libdraco-dev
-  clang libclang-rt-14-dev nodejs npm
-  redis-server libhiredis-dev
-  chromium
-  nginx-light
+  libeigen3-dev libgtest-dev libgmock-dev
+  nlohmann-json3-dev libcpp-httplib-dev libtinygltf-dev libdraco-dev libhiredis-dev
+  nodejs
 )
+if [[ ${1:-} != --demo ]]; then
+  # The rest of the build, the tests and CI's checks: benchmarks, fuzzers and sanitizers
+  # (clang), the format check, npm packages, the real components the tests start.
+  packages+=(
+    libbenchmark-dev
+    clang libclang-rt-14-dev clang-format npm
+    redis-server
+    chromium
+    nginx-light
+  )
+fi
 
 missing=()
 for package in "${packages[@]}"; do
