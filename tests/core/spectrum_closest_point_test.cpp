@@ -34,9 +34,9 @@ Vector3d closest_on_segment(const Vector3d& p, const Vector3d& a, const Vector3d
 // Exact distance from p to the triangle abc: the projection onto its plane when it falls
 // inside, else the nearest point of the three edges.
 double brute_distance(const Vector3d& p, const Vector3d& a, const Vector3d& b, const Vector3d& c) {
-  double best = std::min({(closest_on_segment(p, a, b) - p).norm(),
-                          (closest_on_segment(p, b, c) - p).norm(),
-                          (closest_on_segment(p, c, a) - p).norm()});
+  double best =
+      std::min({(closest_on_segment(p, a, b) - p).norm(), (closest_on_segment(p, b, c) - p).norm(),
+                (closest_on_segment(p, c, a) - p).norm()});
   const Vector3d normal = (b - a).cross(c - a);
   if (normal.norm() > 1e-12) {
     const Vector3d n = normal.normalized();

@@ -35,7 +35,8 @@ TEST(SpectrumFourier, GridFrequenciesSpanPlusMinusTheMaximum) {
 TEST(SpectrumFourier, EmptyHistogramIsFlatAtOne) {
   const int bins = 12;
   const std::vector<float> histogram(bins * bins, 0.0f);
-  const auto power = detail::direct_fourier_power(histogram, bins, 0.25, 10.0, kGrid, kMaxFrequency);
+  const auto power =
+      detail::direct_fourier_power(histogram, bins, 0.25, 10.0, kGrid, kMaxFrequency);
   ASSERT_EQ(power.size(), std::size_t(kGrid) * kGrid);
   for (double value : power) EXPECT_EQ(value, 1.0);
 }
@@ -50,7 +51,8 @@ TEST(SpectrumFourier, TwoBinsGiveTheirCosines) {
   const double h = 2.5, h2 = -0.75;
   histogram[bx * bins + by] = float(h);
   histogram[bx2 * bins + by2] = float(h2);
-  const auto power = detail::direct_fourier_power(histogram, bins, bin_width, n, kGrid, kMaxFrequency);
+  const auto power =
+      detail::direct_fourier_power(histogram, bins, bin_width, n, kGrid, kMaxFrequency);
   for (int ky = 0; ky < kGrid; ++ky) {
     for (int kx = 0; kx < kGrid; ++kx) {
       const double fx = detail::grid_frequency(kx, kGrid, kMaxFrequency);
@@ -132,8 +134,8 @@ TEST(SpectrumDifferentialHistogram, WindowIsFlatThenRaisedCosine) {
   const double d_max = 2.0;
   const detail::DifferentialHistogram histogram(d_max, options);
   EXPECT_EQ(histogram.window(0.0), 1.0);
-  EXPECT_EQ(histogram.window(1.5 * d_max), 1.0);   // end of the flat part
-  EXPECT_EQ(histogram.window(3.0 * d_max), 0.0);   // r
+  EXPECT_EQ(histogram.window(1.5 * d_max), 1.0);  // end of the flat part
+  EXPECT_EQ(histogram.window(3.0 * d_max), 0.0);  // r
   EXPECT_EQ(histogram.window(4.0 * d_max), 0.0);
   for (double t = 0.0; t <= 1.0; t += 0.0625) {
     const double d = (1.5 + 1.5 * t) * d_max;

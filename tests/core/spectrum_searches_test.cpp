@@ -117,9 +117,8 @@ TEST(SpectrumSearches, HeapSearchStopsWhenTheVisitorSaysSo) {
   detail::HeapSearch heap = detail::make_heap_search(graph);
   const std::vector<SearchSource> sources = {{0, 0.0f}};
   int visits = 0;
-  heap.run(graph, sources, std::numeric_limits<float>::infinity(), [&](std::uint32_t, float) {
-    return ++visits < 5;
-  });
+  heap.run(graph, sources, std::numeric_limits<float>::infinity(),
+           [&](std::uint32_t, float) { return ++visits < 5; });
   EXPECT_EQ(visits, 5);
 }
 

@@ -23,7 +23,8 @@ Spectrum synthetic() {
   RunSpectrum run;
   for (int y = 0; y < 17; ++y) {
     for (int x = 0; x < 17; ++x) {
-      run.power.push_back(std::hypot(x - centre, y - centre) / centre * 2.0 + (y > centre ? 0.25 : 0));
+      run.power.push_back(std::hypot(x - centre, y - centre) / centre * 2.0 +
+                          (y > centre ? 0.25 : 0));
     }
   }
   for (double f : spectrum.frequencies) {
@@ -74,9 +75,9 @@ TEST(SpectrumSvg, PanelsAxesAndCurves) {
   const std::string svg = render_spectrum_svg(spectrum, options);
   EXPECT_EQ(svg.rfind("<svg", 0), 0u);
   EXPECT_NE(svg.find("</svg>"), std::string::npos);
-  for (const char* label : {"Power spectrum", "Radially averaged power spectrum", "Anisotropy",
-                            "f_x (1/d_max)", "f_y (1/d_max)", "frequency (1/d_max)", "RAPS",
-                            "anisotropy (dB)", "rho = 0.750"}) {
+  for (const char* label :
+       {"Power spectrum", "Radially averaged power spectrum", "Anisotropy", "f_x (1/d_max)",
+        "f_y (1/d_max)", "frequency (1/d_max)", "RAPS", "anisotropy (dB)", "rho = 0.750"}) {
     EXPECT_NE(svg.find(label), std::string::npos) << label;
   }
   EXPECT_NE(svg.find("a &lt;title&gt; &amp; more"), std::string::npos);
@@ -98,8 +99,8 @@ TEST(SpectrumSvg, EmbeddedImageIsThePowerSpectrum) {
   const std::size_t start = svg.find(marker);
   ASSERT_NE(start, std::string::npos);
   const std::size_t end = svg.find('"', start);
-  const std::vector<std::uint8_t> png = decode_base64(svg.substr(start + marker.size(),
-                                                              end - start - marker.size()));
+  const std::vector<std::uint8_t> png =
+      decode_base64(svg.substr(start + marker.size(), end - start - marker.size()));
   ASSERT_GT(png.size(), 33u);
   EXPECT_EQ(png[1], 'P');
   EXPECT_EQ(read32(png, 16), 17u);  // IHDR width

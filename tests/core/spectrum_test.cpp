@@ -7,8 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <optional>
 #include <random>
@@ -17,8 +17,8 @@
 
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/mesh/mesh.h"
-#include "bluedart/core/sampler.h"
 #include "bluedart/core/mesh/shapes.h"
+#include "bluedart/core/sampler.h"
 #include "test_data.h"
 
 namespace bluedart::core {
@@ -217,9 +217,15 @@ Spectrum expect_blue(const TriangleMesh& mesh, bool uniform, BlueBounds bounds) 
   return *spectrum;
 }
 
-TEST(SpectrumBlueNoise, UniformSamplerOnSphere) { expect_blue(shape("sphere", 16), true, {0.2, 1.3, true}); }
-TEST(SpectrumBlueNoise, UniformSamplerOnTorus) { expect_blue(shape("torus", 12), true, {0.2, 1.3, true}); }
-TEST(SpectrumBlueNoise, AdaptiveSamplerOnCube) { expect_blue(shape("cube", 12), false, {0.6, 1.15, false}); }
+TEST(SpectrumBlueNoise, UniformSamplerOnSphere) {
+  expect_blue(shape("sphere", 16), true, {0.2, 1.3, true});
+}
+TEST(SpectrumBlueNoise, UniformSamplerOnTorus) {
+  expect_blue(shape("torus", 12), true, {0.2, 1.3, true});
+}
+TEST(SpectrumBlueNoise, AdaptiveSamplerOnCube) {
+  expect_blue(shape("cube", 12), false, {0.6, 1.15, false});
+}
 
 // A hexagonal lattice of spacing a fills the unit square: d_max = a, so rho is about 1; its
 // spectrum is a few spikes (huge maxima against the annulus mean) and its anisotropy is far
@@ -242,14 +248,15 @@ TEST(SpectrumLattice, HexagonalLatticeIsSpiky) {
   auto white = analyze(plane, std::vector<PointSet>{white_noise(plane, lattice.size(), 3)});
   ASSERT_TRUE(white.has_value()) << white.error().message;
   const SpectrumStats& stats = spectrum->average.stats;
-  const double spike = *std::max_element(spectrum->average.power.begin(),
-                                         spectrum->average.power.end());
+  const double spike =
+      *std::max_element(spectrum->average.power.begin(), spectrum->average.power.end());
   const double white_spike =
       *std::max_element(white->average.power.begin(), white->average.power.end());
-  std::printf("lattice: n %zu rho %.3f nn %.3f spike %.2f (white %.2f) aniso %.2f (white %.2f) peak %.2f at %.3f\n",
-              lattice.size(), stats.rho, stats.mean_nn_distance, spike, white_spike,
-              stats.anisotropy_mean_db, white->average.stats.anisotropy_mean_db,
-              stats.peak_height, stats.peak_frequency);
+  std::printf(
+      "lattice: n %zu rho %.3f nn %.3f spike %.2f (white %.2f) aniso %.2f (white %.2f) peak %.2f at %.3f\n",
+      lattice.size(), stats.rho, stats.mean_nn_distance, spike, white_spike,
+      stats.anisotropy_mean_db, white->average.stats.anisotropy_mean_db, stats.peak_height,
+      stats.peak_frequency);
   EXPECT_NEAR(stats.rho, 1.0, 0.1);
   EXPECT_NEAR(stats.mean_nn_distance, 1.0, 0.1);
   EXPECT_GT(spike, 10.0);
@@ -337,8 +344,10 @@ TEST(SpectrumDithering, DitheredSubdivisionRemovesDirectionalBias) {
   auto dithered_spectrum = analyze(plane, runs, dithered);
   auto ours = analyze(plane, runs);
   ASSERT_TRUE(plain_spectrum && dithered_spectrum && ours);
-  const double plain_peak = band_mean(*plain_spectrum, plain_spectrum->average.anisotropy_db, 0.8, 1.6);
-  const double dithered_peak = band_mean(*dithered_spectrum, dithered_spectrum->average.anisotropy_db, 0.8, 1.6);
+  const double plain_peak =
+      band_mean(*plain_spectrum, plain_spectrum->average.anisotropy_db, 0.8, 1.6);
+  const double dithered_peak =
+      band_mean(*dithered_spectrum, dithered_spectrum->average.anisotropy_db, 0.8, 1.6);
   const double our_peak = band_mean(*ours, ours->average.anisotropy_db, 0.8, 1.6);
   std::printf("PD anisotropy 0.8-1.6: plain %.2f dithered %.2f ours %.2f; rho %.3f %.3f %.3f\n",
               plain_peak, dithered_peak, our_peak, plain_spectrum->average.stats.rho,
@@ -454,7 +463,8 @@ TEST(SpectrumGeodesics, CadCylinderSlivers) {
   const double side = 2 * 0.49 * std::sin(std::numbers::pi / segments);
   PointSet points;
   for (const Vector3d& p : white_noise(cylinder, 4000, 14).positions) {
-    if (p.z() > 0.4 && p.z() < 2.35 && std::hypot(p.x(), p.y()) > 0.48) points.positions.push_back(p);
+    if (p.z() > 0.4 && p.z() < 2.35 && std::hypot(p.x(), p.y()) > 0.48)
+      points.positions.push_back(p);
   }
   ASSERT_GT(points.size(), 1500u);
   // Unrolled abscissa: facet index times its width plus the offset from the facet's first corner.
@@ -475,8 +485,9 @@ TEST(SpectrumGeodesics, CadCylinderSlivers) {
   SpectrumOptions levels;
   levels.domain = SpectrumDomain::kSubdivisionLevels;
   const GeodesicError paper = geodesic_error(cylinder, points, strip, levels);
-  std::printf("cad cylinder side: bisected mean %.4f p99 %.4f max %.4f; levels mean %.4f p99 %.4f max %.4f\n",
-              ours.mean, ours.p99, ours.max, paper.mean, paper.p99, paper.max);
+  std::printf(
+      "cad cylinder side: bisected mean %.4f p99 %.4f max %.4f; levels mean %.4f p99 %.4f max %.4f\n",
+      ours.mean, ours.p99, ours.max, paper.mean, paper.p99, paper.max);
   expect_stated_accuracy(ours);
   EXPECT_LT(ours.mean, 0.5 * paper.mean);
 }
@@ -592,8 +603,8 @@ TEST(SpectrumDeterminism, SeedAndAverage) {
               reseeded->average.stats.low_frequency_energy, 0.1);
   ASSERT_EQ(first->runs.size(), 2u);
   for (std::size_t k = 0; k < first->average.power.size(); k += 97) {
-    EXPECT_NEAR(first->average.power[k],
-                (first->runs[0].power[k] + first->runs[1].power[k]) / 2, 1e-12);
+    EXPECT_NEAR(first->average.power[k], (first->runs[0].power[k] + first->runs[1].power[k]) / 2,
+                1e-12);
   }
   EXPECT_EQ(first->runs[0].stats.point_count, 400u);
   EXPECT_EQ(first->runs[1].stats.point_count, 300u);

@@ -93,8 +93,7 @@ void index_children(AnalysisDomain& domain) {
     domain.children_offset[f + 1] += domain.children_offset[f];
   }
   domain.children.resize(sub_faces);
-  std::vector<std::uint32_t> fill(domain.children_offset.begin(),
-                                  domain.children_offset.end() - 1);
+  std::vector<std::uint32_t> fill(domain.children_offset.begin(), domain.children_offset.end() - 1);
   for (FaceIndex f = 0; f < sub_faces; ++f) {
     domain.children[fill[domain.sub.parent_face[f]]++] = f;
   }
@@ -124,17 +123,15 @@ Result<AnalysisDomain> prepare_domain(const TriangleMesh& input, std::size_t lar
   domain.sub = refine(domain.mesh, smallest_dmax, options);
   const double sub_edge = mean_edge_length(domain.sub.mesh);
   if (!(sub_edge > 0) || smallest_dmax / sub_edge < 1.0) {
-    return make_error(ErrorCode::kLimitExceeded,
-                      "subdivision.max_vertices: " +
-                          std::to_string(options.subdivision.max_vertices) +
-                          " vertices give a mean edge of " + format_number(sub_edge) +
-                          ", longer than d_max = " + format_number(smallest_dmax) +
-                          "; raise the budget or analyze fewer points");
+    return make_error(
+        ErrorCode::kLimitExceeded,
+        "subdivision.max_vertices: " + std::to_string(options.subdivision.max_vertices) +
+            " vertices give a mean edge of " + format_number(sub_edge) + ", longer than d_max = " +
+            format_number(smallest_dmax) + "; raise the budget or analyze fewer points");
   }
   reorder_vertices(domain.sub);
   domain.graph = analysis_graph(domain.sub.mesh, options.use_unfolded_edges);
-  domain.shortest_edge =
-      bucket_width(domain.graph, options.neighborhood_radius * smallest_dmax);
+  domain.shortest_edge = bucket_width(domain.graph, options.neighborhood_radius * smallest_dmax);
   domain.vertices = vertex_records(domain.sub.mesh);
   index_children(domain);
   domain.grid = std::make_unique<FaceGrid>(domain.mesh, mean_edge_length(domain.mesh));

@@ -23,13 +23,13 @@
 namespace bluedart::core::detail {
 
 struct AnalysisDomain {
-  TriangleMesh mesh;              ///< checked input M
-  double area = 0;                ///< |M|
-  double diagonal = 0;            ///< of M's bounding box
+  TriangleMesh mesh;    ///< checked input M
+  double area = 0;      ///< |M|
+  double diagonal = 0;  ///< of M's bounding box
   std::size_t components = 0;
-  SubdividedMesh sub;             ///< dithered M_sub, vertices in Morton order
-  CompactGraph graph;             ///< of M_sub
-  float shortest_edge = 0;        ///< of graph, the bucket width of the per-point searches
+  SubdividedMesh sub;       ///< dithered M_sub, vertices in Morton order
+  CompactGraph graph;       ///< of M_sub
+  float shortest_edge = 0;  ///< of graph, the bucket width of the per-point searches
   /// Position and barycentric area of each M_sub vertex, side by side for the searches.
   struct VertexRecord {
     Eigen::Vector3d position;
@@ -38,7 +38,7 @@ struct AnalysisDomain {
   std::vector<VertexRecord> vertices;
   std::vector<std::uint32_t> children_offset;  ///< M_sub faces of each input face (CSR)
   std::vector<FaceIndex> children;
-  std::unique_ptr<FaceGrid> grid;              ///< over the input faces
+  std::unique_ptr<FaceGrid> grid;  ///< over the input faces
 };
 
 /// Checks `input` and builds the domain for runs of at most `largest_count` points (the

@@ -66,11 +66,11 @@ class DifferentialHistogram {
   }
 
   double inverse_dmax_;
-  double radius_;          // r, d_max units
-  double flat_;            // (1 - window_taper) r
-  double taper_scale_;     // taper samples per d_max unit
+  double radius_;       // r, d_max units
+  double flat_;         // (1 - window_taper) r
+  double taper_scale_;  // taper samples per d_max unit
   std::vector<double> taper_;
-  double bin_width_;       // d_max units
+  double bin_width_;  // d_max units
   double bins_per_unit_;
   int half_bins_;
   int bins_;

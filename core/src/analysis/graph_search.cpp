@@ -62,8 +62,8 @@ void BucketSearch::relax(std::uint32_t vertex, float distance, std::size_t curre
   }
   state.distance = distance;
   // Never below `current` (float rounding of the product aside).
-  const std::size_t b = std::min(bucket_count_ - 1,
-                                 std::max(current, static_cast<std::size_t>(distance * scale_)));
+  const std::size_t b =
+      std::min(bucket_count_ - 1, std::max(current, static_cast<std::size_t>(distance * scale_)));
   buckets_[b].push_back(vertex);
 }
 

@@ -89,7 +89,8 @@ void locate_in_children(const AnalysisDomain& domain, FaceIndex parent,
     }
     ranges[c] = {cell(a, 0), cell(b, 0), cell(a, 1), cell(b, 1)};
     for (int x = ranges[c][0]; x <= ranges[c][1]; ++x)
-      for (int y = ranges[c][2]; y <= ranges[c][3]; ++y) ++offset[std::size_t(y) * resolution + x + 1];
+      for (int y = ranges[c][2]; y <= ranges[c][3]; ++y)
+        ++offset[std::size_t(y) * resolution + x + 1];
   }
   for (std::size_t k = 1; k < offset.size(); ++k) offset[k] += offset[k - 1];
   std::vector<FaceIndex> binned(offset.back());
@@ -159,8 +160,7 @@ void index_corners(std::size_t vertex_count, LocatedRun& located) {
     located.corner_offset[v + 1] += located.corner_offset[v];
   }
   located.corner_points.resize(located.corner_offset.back());
-  std::vector<std::uint32_t> fill(located.corner_offset.begin(),
-                                  located.corner_offset.end() - 1);
+  std::vector<std::uint32_t> fill(located.corner_offset.begin(), located.corner_offset.end() - 1);
   for (std::uint32_t i = 0; i < located.points.size(); ++i) {
     for (std::uint32_t c : located.points[i].corners) located.corner_points[fill[c]++] = i;
   }
@@ -182,22 +182,20 @@ void tangent_frame(Vector3d normal, Vector3d& u, Vector3d& v) {
   v = normal.cross(u);
 }
 
-
 Result<LocatedRun> locate_points(const AnalysisDomain& domain, const PointSet& run,
                                  std::size_t run_index, const SpectrumOptions& options) {
   LocatedRun located;
   const std::size_t n = run.size();
   located.points.resize(n);
-  const double tolerance = std::max(options.surface_tolerance * domain.diagonal,
-                                    1e-12 * domain.diagonal);
+  const double tolerance =
+      std::max(options.surface_tolerance * domain.diagonal, 1e-12 * domain.diagonal);
   const double normal_slack = 1e-7 * domain.diagonal;
   std::vector<FaceIndex> parent(n);
   for (std::size_t i = 0; i < n; ++i) {
     const Vector3d& p = run.positions[i];
     if (!p.allFinite()) {
       return make_error(ErrorCode::kBadInput, "run " + std::to_string(run_index) + ", point " +
-                                                  std::to_string(i) +
-                                                  ": coordinate is not finite");
+                                                  std::to_string(i) + ": coordinate is not finite");
     }
     double best = kInf;
     FaceIndex best_face = 0;
@@ -217,8 +215,8 @@ Result<LocatedRun> locate_points(const AnalysisDomain& domain, const PointSet& r
         nearest = std::min(nearest, (closest_point_on_face(domain.mesh, f, p) - p).norm());
       }
       return make_error(ErrorCode::kBadInput,
-                        "run " + std::to_string(run_index) + ", point " + std::to_string(i) +
-                            ": " + format_number(nearest) +
+                        "run " + std::to_string(run_index) + ", point " + std::to_string(i) + ": " +
+                            format_number(nearest) +
                             " from the surface, beyond surface_tolerance (" +
                             format_number(tolerance) + " = " +
                             format_number(options.surface_tolerance) + " x bbox diagonal)");

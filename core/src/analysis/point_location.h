@@ -20,7 +20,7 @@ namespace bluedart::core::detail {
 
 /// A point inserted into M_sub.
 struct LocatedPoint {
-  Eigen::Vector3d position;                ///< on the surface
+  Eigen::Vector3d position;  ///< on the surface
   FaceIndex sub_face = 0;
   std::array<std::uint32_t, 3> corners{};  ///< of sub_face
   Eigen::Vector3d weights;                 ///< barycentric coordinates in sub_face
@@ -33,7 +33,7 @@ struct LocatedRun {
   std::vector<std::uint32_t> corner_offset;  ///< points having M_sub vertex v as a face corner
   std::vector<std::uint32_t> corner_points;
   double max_surface_distance = 0;
-  double longest_edge = 0;                   ///< longest edge of the faces holding points
+  double longest_edge = 0;  ///< longest edge of the faces holding points
   /// Points in the Morton order of their first corner: consecutive searches then cover
   /// overlapping parts of M_sub and find them in cache.
   std::vector<std::uint32_t> order;

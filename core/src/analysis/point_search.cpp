@@ -13,9 +13,12 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 }  // namespace
 
 PointSearch::PointSearch(const AnalysisDomain& domain, const LocatedRun& run)
-    : domain_(&domain), run_(&run), dijkstra_(make_heap_search(domain.graph)),
+    : domain_(&domain),
+      run_(&run),
+      dijkstra_(make_heap_search(domain.graph)),
       buckets_(domain.graph, domain.shortest_edge),
-      corner_distance_(run.points.size()), stamp_(run.points.size(), 0) {}
+      corner_distance_(run.points.size()),
+      stamp_(run.points.size(), 0) {}
 
 double PointSearch::nearest(std::uint32_t i) {
   start(i);
@@ -25,8 +28,8 @@ double PointSearch::nearest(std::uint32_t i) {
                 std::numeric_limits<float>::infinity(), [&](std::uint32_t v, float distance) {
                   if (double(distance) > best + slack) return false;
                   reach(v, double(distance));
-                  for (std::uint32_t k = run_->corner_offset[v];
-                       k < run_->corner_offset[v + 1]; ++k) {
+                  for (std::uint32_t k = run_->corner_offset[v]; k < run_->corner_offset[v + 1];
+                       ++k) {
                     const std::uint32_t j = run_->corner_points[k];
                     if (j != i) best = std::min(best, resolved(i, j));
                   }
@@ -104,8 +107,7 @@ Coverage coverage(const AnalysisDomain& domain, const LocatedRun& run, double bo
     HeapSearch unbounded = make_heap_search(domain.graph);
     found = {};
     unbounded.run(domain.graph, std::span<const SearchSource>(sources),
-                  std::numeric_limits<float>::infinity(),
-                  [&](std::uint32_t, float distance) {
+                  std::numeric_limits<float>::infinity(), [&](std::uint32_t, float distance) {
                     found.farthest = std::max(found.farthest, double(distance));
                     ++found.reached;
                     return true;

@@ -59,8 +59,8 @@ class PointSearch {
 
   const AnalysisDomain* domain_;
   const LocatedRun* run_;
-  HeapSearch dijkstra_;    // nearest(): needs the settling order (the shared kernel)
-  BucketSearch buckets_;   // run(): needs only the distances
+  HeapSearch dijkstra_;   // nearest(): needs the settling order (the shared kernel)
+  BucketSearch buckets_;  // run(): needs only the distances
   std::vector<SearchSource> sources_;
   std::vector<std::array<double, 3>> corner_distance_;
   std::vector<std::uint32_t> stamp_;

@@ -43,9 +43,9 @@ Result<void> check_runs(std::span<const PointSet> runs) {
   }
   for (std::size_t r = 0; r < runs.size(); ++r) {
     if (runs[r].size() < 2) {
-      return make_error(ErrorCode::kBadInput,
-                        "run " + std::to_string(r) + ": " + std::to_string(runs[r].size()) +
-                            " point(s); the analysis needs at least 2");
+      return make_error(ErrorCode::kBadInput, "run " + std::to_string(r) + ": " +
+                                                  std::to_string(runs[r].size()) +
+                                                  " point(s); the analysis needs at least 2");
     }
     if (runs[r].size() >= (std::size_t{1} << 31)) {
       return make_error(ErrorCode::kLimitExceeded,
@@ -64,7 +64,8 @@ struct RunProgress {
     done += count;
     if (!options->progress || done < next_report) return true;
     next_report = done + std::max<std::size_t>(1, total_points / 100);
-    return options->progress(0.05 + 0.95 * double(done) / double(std::max<std::size_t>(1, total_points)));
+    return options->progress(0.05 +
+                             0.95 * double(done) / double(std::max<std::size_t>(1, total_points)));
   }
 };
 
@@ -129,9 +130,9 @@ Result<RunSpectrum> analyze_run(const AnalysisDomain& domain, const LocatedRun& 
   if (!spacing) return std::unexpected(spacing.error());
 
   RunSpectrum out;
-  out.power = detail::direct_fourier_power(histogram.counts(), histogram.bins(),
-                                           histogram.bin_width(), double(n), options.grid_size,
-                                           options.max_frequency);
+  out.power =
+      detail::direct_fourier_power(histogram.counts(), histogram.bins(), histogram.bin_width(),
+                                   double(n), options.grid_size, options.max_frequency);
   detail::radial_curves(out.power, options.grid_size, frequencies, options, out);
 
   // Coverage: within 2 r with buckets, unbounded only when some vertex lies farther.
@@ -163,8 +164,7 @@ std::vector<double> radial_frequencies(const SpectrumOptions& options) {
 
 // Average of the runs on the frequency grid; the scalars of the point sets are run means.
 RunSpectrum average_runs(const std::vector<RunSpectrum>& runs,
-                         const std::vector<double>& frequencies,
-                         const SpectrumOptions& options) {
+                         const std::vector<double>& frequencies, const SpectrumOptions& options) {
   RunSpectrum average;
   average.power.assign(runs.front().power.size(), 0.0);
   SpectrumStats means;
@@ -231,8 +231,7 @@ Result<void> validate(const SpectrumOptions& options) {
   }
   if (!(options.anisotropy_min_frequency >= 0 &&
         options.anisotropy_min_frequency < options.max_frequency)) {
-    return bad("anisotropy_min_frequency", options.anisotropy_min_frequency,
-               "[0, max_frequency)");
+    return bad("anisotropy_min_frequency", options.anisotropy_min_frequency, "[0, max_frequency)");
   }
   const SubdivisionOptions& sub = options.subdivision;
   if (!(sub.dither_amount >= 0 && sub.dither_amount < 0.5)) {
@@ -308,17 +307,15 @@ Result<Spectrum> analyze(const TriangleMesh& mesh, std::span<const PointSet> run
 }
 
 Result<std::vector<PointDistance>> measure_distances(const TriangleMesh& mesh,
-                                                     const PointSet& points,
-                                                     double max_distance,
+                                                     const PointSet& points, double max_distance,
                                                      const SpectrumOptions& options) {
   if (auto valid = validate(options); !valid) return std::unexpected(valid.error());
   if (auto valid = check_runs(std::span<const PointSet>(&points, 1)); !valid) {
     return std::unexpected(valid.error());
   }
   if (!(max_distance >= 0) || !std::isfinite(max_distance)) {
-    return make_error(ErrorCode::kInvalidArgument,
-                      "max_distance: " + format_number(max_distance) +
-                          " is not a finite, non-negative length");
+    return make_error(ErrorCode::kInvalidArgument, "max_distance: " + format_number(max_distance) +
+                                                       " is not a finite, non-negative length");
   }
   auto domain = detail::prepare_domain(mesh, points.size(), options);
   if (!domain) return std::unexpected(domain.error());

@@ -33,7 +33,6 @@ struct DracoTriangles {
 /// Errors: kBadInput (not a Draco mesh, corrupt, a point cloud: "has no faces"),
 /// kLimitExceeded (options.max_vertices / max_faces).
 Result<DracoTriangles> decode_draco_triangles(std::string_view bytes, int position_unique_id,
-                                              const ReadOptions& options,
-                                              std::string_view context);
+                                              const ReadOptions& options, std::string_view context);
 
 }  // namespace bluedart::core::io::detail

@@ -49,8 +49,8 @@ class AttributeReader {
     };
     if (attribute == nullptr) return fail("missing");
     if (attribute->num_components() < components || components > kMaxComponents) {
-      return fail("has " + std::to_string(attribute->num_components()) +
-                  " components, expected " + std::to_string(components));
+      return fail("has " + std::to_string(attribute->num_components()) + " components, expected " +
+                  std::to_string(components));
     }
     const draco::DataType type = attribute->data_type();
     if (type < draco::DT_INT8 || type > draco::DT_FLOAT64) {
@@ -101,8 +101,9 @@ class AttributeReader {
     const auto integer = [&](auto value) {
       std::memcpy(&value, at, sizeof(value));
       using T = decltype(value);
-      return normalized ? static_cast<double>(value) / static_cast<double>(std::numeric_limits<T>::max())
-                        : static_cast<double>(value);
+      return normalized
+                 ? static_cast<double>(value) / static_cast<double>(std::numeric_limits<T>::max())
+                 : static_cast<double>(value);
     };
     switch (attribute_->data_type()) {
       case draco::DT_INT8: return integer(std::int8_t{});
@@ -129,8 +130,8 @@ class AttributeReader {
 
   Error error_at(std::uint32_t point) const {
     return Error{ErrorCode::kBadInput,
-                 prefixed(context_, "attribute " + name_ + " of point " +
-                                        std::to_string(point) + " is out of range")};
+                 prefixed(context_, "attribute " + name_ + " of point " + std::to_string(point) +
+                                        " is out of range")};
   }
 
  private:
@@ -143,19 +144,19 @@ class AttributeReader {
 
 Result<std::vector<Eigen::Vector3d>> read_vectors(const draco::PointAttribute* attribute,
                                                   std::uint32_t num_points,
-                                                  std::string_view context,
-                                                  std::string_view name, bool require_finite) {
+                                                  std::string_view context, std::string_view name,
+                                                  bool require_finite) {
   auto reader = AttributeReader::make(attribute, num_points, 3, context, name);
   if (!reader) return std::unexpected(reader.error());
   std::vector<Eigen::Vector3d> values(num_points);
   for (std::uint32_t point = 0; point < num_points; ++point) {
     double value[kMaxComponents] = {};
     if (!reader->read(point, value)) return std::unexpected(reader->error_at(point));
-    if (require_finite && !(std::isfinite(value[0]) && std::isfinite(value[1]) &&
-                            std::isfinite(value[2]))) {
+    if (require_finite &&
+        !(std::isfinite(value[0]) && std::isfinite(value[1]) && std::isfinite(value[2]))) {
       return make_error(ErrorCode::kBadInput,
-                        prefixed(context, std::string(name) + " of point " +
-                                              std::to_string(point) + " is not finite"));
+                        prefixed(context, std::string(name) + " of point " + std::to_string(point) +
+                                              " is not finite"));
     }
     values[point] = Eigen::Vector3d(value[0], value[1], value[2]);
   }
@@ -191,9 +192,9 @@ Result<draco::EncodedGeometryType> geometry_type(draco::DecoderBuffer& buffer,
                                                  std::string_view context) {
   auto type = draco::Decoder::GetEncodedGeometryType(&buffer);
   if (!type.ok()) {
-    return make_error(ErrorCode::kBadInput,
-                      prefixed(context, "not a Draco bitstream: " +
-                                            type.status().error_msg_string()));
+    return make_error(
+        ErrorCode::kBadInput,
+        prefixed(context, "not a Draco bitstream: " + type.status().error_msg_string()));
   }
   return type.value();
 }
@@ -207,16 +208,19 @@ Result<std::unique_ptr<draco::PointCloud>> decode_geometry(std::string_view byte
   auto type = geometry_type(buffer, context);
   if (!type) return std::unexpected(type.error());
   if (*type == draco::POINT_CLOUD && require_mesh) {
-    return make_error(ErrorCode::kBadInput, prefixed(context, "a point cloud has no faces to sample (as points it is input for analyze)"));
+    return make_error(
+        ErrorCode::kBadInput,
+        prefixed(context,
+                 "a point cloud has no faces to sample (as points it is input for analyze)"));
   }
   draco::Decoder decoder;
   std::unique_ptr<draco::PointCloud> geometry;
   if (*type == draco::TRIANGULAR_MESH) {
     auto mesh = decoder.DecodeMeshFromBuffer(&buffer);
     if (!mesh.ok()) {
-      return make_error(ErrorCode::kBadInput,
-                        prefixed(context, "Draco mesh decoding failed: " +
-                                              mesh.status().error_msg_string()));
+      return make_error(
+          ErrorCode::kBadInput,
+          prefixed(context, "Draco mesh decoding failed: " + mesh.status().error_msg_string()));
     }
     geometry = std::move(mesh).value();
   } else if (*type == draco::POINT_CLOUD) {
@@ -273,17 +277,16 @@ const draco::PointAttribute* generic_attribute_named(const draco::PointCloud& cl
 Result<void> check_point_limit(std::uint32_t num_points, const ReadOptions& options,
                                std::string_view context) {
   if (num_points > options.max_vertices) {
-    return make_error(ErrorCode::kLimitExceeded,
-                      prefixed(context, std::to_string(num_points) +
-                                            " points exceed max_vertices = " +
-                                            std::to_string(options.max_vertices)));
+    return make_error(
+        ErrorCode::kLimitExceeded,
+        prefixed(context, std::to_string(num_points) + " points exceed max_vertices = " +
+                              std::to_string(options.max_vertices)));
   }
   return {};
 }
 
 Result<DracoTriangles> decode_triangles_here(std::string_view bytes, int position_unique_id,
-                                             const ReadOptions& options,
-                                             std::string_view context) {
+                                             const ReadOptions& options, std::string_view context) {
   if (auto size = check_input_size(bytes, options, context); !size) {
     return std::unexpected(size.error());
   }
@@ -299,18 +302,19 @@ Result<DracoTriangles> decode_triangles_here(std::string_view bytes, int positio
       return std::unexpected(limit.error());
     }
     if (mesh->num_faces() > options.max_faces) {
-      return make_error(ErrorCode::kLimitExceeded,
-                        prefixed(context, std::to_string(mesh->num_faces()) +
-                                              " faces exceed max_faces = " +
-                                              std::to_string(options.max_faces)));
+      return make_error(
+          ErrorCode::kLimitExceeded,
+          prefixed(context, std::to_string(mesh->num_faces()) +
+                                " faces exceed max_faces = " + std::to_string(options.max_faces)));
     }
 
     const draco::PointAttribute* position =
         position_unique_id < 0
             ? mesh->GetNamedAttribute(draco::GeometryAttribute::POSITION)
             : mesh->GetAttributeByUniqueId(static_cast<std::uint32_t>(position_unique_id));
-    const std::string name =
-        position_unique_id < 0 ? "POSITION" : "POSITION (id " + std::to_string(position_unique_id) + ")";
+    const std::string name = position_unique_id < 0
+                                 ? "POSITION"
+                                 : "POSITION (id " + std::to_string(position_unique_id) + ")";
     DracoTriangles triangles;
     auto positions = read_vectors(position, num_points, context, name, /*require_finite=*/true);
     if (!positions) return std::unexpected(positions.error());
@@ -322,10 +326,10 @@ Result<DracoTriangles> decode_triangles_here(std::string_view bytes, int positio
       for (int corner = 0; corner < 3; ++corner) {
         const std::uint32_t point = corners[corner].value();
         if (point >= num_points) {
-          return make_error(ErrorCode::kBadInput,
-                            prefixed(context, "face " + std::to_string(face) + " index " +
-                                                  std::to_string(point) + " >= point count " +
-                                                  std::to_string(num_points)));
+          return make_error(
+              ErrorCode::kBadInput,
+              prefixed(context, "face " + std::to_string(face) + " index " + std::to_string(point) +
+                                    " >= point count " + std::to_string(num_points)));
         }
         triangles.faces[face][corner] = point;
       }
@@ -351,9 +355,8 @@ Result<PointSet> decode_points_here(std::string_view bytes, const ReadOptions& o
       return make_error(ErrorCode::kBadInput, "Draco: the bitstream holds no points");
     }
     PointSet points;
-    auto positions =
-        read_vectors(cloud.GetNamedAttribute(draco::GeometryAttribute::POSITION), num_points,
-                     kContext, "POSITION", /*require_finite=*/true);
+    auto positions = read_vectors(cloud.GetNamedAttribute(draco::GeometryAttribute::POSITION),
+                                  num_points, kContext, "POSITION", /*require_finite=*/true);
     if (!positions) return std::unexpected(positions.error());
     points.positions = std::move(*positions);
 
@@ -369,9 +372,9 @@ Result<PointSet> decode_points_here(std::string_view bytes, const ReadOptions& o
       for (std::uint32_t point = 0; point < num_points; ++point) {
         const double value = (*classes)[point];
         if (!(value == 0.0 || value == 1.0 || value == 2.0)) {
-          return make_error(ErrorCode::kBadInput,
-                            "Draco: class of point " + std::to_string(point) + " is " +
-                                std::to_string(value) + ", expected 0, 1 or 2");
+          return make_error(ErrorCode::kBadInput, "Draco: class of point " + std::to_string(point) +
+                                                      " is " + std::to_string(value) +
+                                                      ", expected 0, 1 or 2");
         }
         points.classes.push_back(static_cast<VertexClass>(static_cast<int>(value)));
       }
@@ -383,9 +386,9 @@ Result<PointSet> decode_points_here(std::string_view bytes, const ReadOptions& o
       for (std::uint32_t point = 0; point < num_points; ++point) {
         const double radius = (*radii)[point];
         if (!(std::abs(radius) <= std::numeric_limits<float>::max())) {
-          return make_error(ErrorCode::kBadInput, "Draco: radius of point " +
-                                                      std::to_string(point) +
-                                                      " is not a finite float");
+          return make_error(
+              ErrorCode::kBadInput,
+              "Draco: radius of point " + std::to_string(point) + " is not a finite float");
         }
         points.radii.push_back(static_cast<float>(radius));
       }
@@ -442,7 +445,8 @@ Result<LoadedMesh> read_draco(std::string_view bytes, const ReadOptions& options
   loaded.report.format = Format::kDraco;
   loaded.mesh.positions = std::move(triangles->positions);
   loaded.mesh.faces.reserve(triangles->faces.size());
-  for (const auto& face : triangles->faces) loaded.mesh.faces.push_back({face[0], face[1], face[2]});
+  for (const auto& face : triangles->faces)
+    loaded.mesh.faces.push_back({face[0], face[1], face[2]});
   return loaded;
 }
 

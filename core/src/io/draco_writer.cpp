@@ -35,15 +35,15 @@ Result<std::string> write_draco_points(const PointSet& points) {
   }
   const auto check_size = [count](std::size_t size, const char* field) -> Result<void> {
     if (size != 0 && size != count) {
-      return make_error(ErrorCode::kInvalidArgument,
-                        std::string("points.") + field + ": " + std::to_string(size) +
-                            " values for " + std::to_string(count) + " points");
+      return make_error(ErrorCode::kInvalidArgument, std::string("points.") + field + ": " +
+                                                         std::to_string(size) + " values for " +
+                                                         std::to_string(count) + " points");
     }
     return {};
   };
-  for (const auto& [size, field] : {std::pair{points.normals.size(), "normals"},
-                                    std::pair{points.classes.size(), "classes"},
-                                    std::pair{points.radii.size(), "radii"}}) {
+  for (const auto& [size, field] :
+       {std::pair{points.normals.size(), "normals"}, std::pair{points.classes.size(), "classes"},
+        std::pair{points.radii.size(), "radii"}}) {
     if (auto checked = check_size(size, field); !checked) return std::unexpected(checked.error());
   }
 
@@ -97,7 +97,8 @@ Result<std::string> write_draco_points(const PointSet& points) {
     add_name(class_id, kDracoClassName);
     add_name(radius_id, kDracoRadiusName);
     std::unique_ptr<draco::PointCloud> cloud = builder.Finalize(/*deduplicate_points=*/false);
-    if (cloud == nullptr) return make_error(ErrorCode::kInternal, "Draco: point cloud builder failed");
+    if (cloud == nullptr)
+      return make_error(ErrorCode::kInternal, "Draco: point cloud builder failed");
 
     // Sequential encoding without quantization stores the float values as they are, so the
     // written points read back bit-identical (after the float32 conversion).
@@ -111,7 +112,8 @@ Result<std::string> write_draco_points(const PointSet& points) {
     }
     return std::string(buffer.data(), buffer.size());
   } catch (const std::exception& exception) {
-    return make_error(ErrorCode::kInternal, std::string("Draco: encoder failed: ") + exception.what());
+    return make_error(ErrorCode::kInternal,
+                      std::string("Draco: encoder failed: ") + exception.what());
   }
 }
 

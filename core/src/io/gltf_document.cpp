@@ -30,9 +30,9 @@ constexpr int kMaxJsonDepth = 64;
 bool is_accepted_required_extension(const std::string& name) {
   if (name == kDracoExtension || name == "KHR_mesh_quantization") return true;
   if (name.starts_with("KHR_materials_")) return true;
-  static const std::set<std::string> kHarmless = {
-      "KHR_texture_transform", "KHR_texture_basisu", "EXT_texture_webp", "EXT_texture_avif",
-      "KHR_lights_punctual",   "KHR_xmp_json_ld"};
+  static const std::set<std::string> kHarmless = {"KHR_texture_transform", "KHR_texture_basisu",
+                                                  "EXT_texture_webp",      "EXT_texture_avif",
+                                                  "KHR_lights_punctual",   "KHR_xmp_json_ld"};
   return kHarmless.contains(name);
 }
 
@@ -84,15 +84,14 @@ Result<GlbParts> check_glb(std::string_view bytes) {
   if (read_u32(data) != kGlbMagic) return std::unexpected(bad("GLB magic is not 'glTF'"));
   const std::uint32_t version = read_u32(data + 4);
   if (version != 2) {
-    return std::unexpected(Error{ErrorCode::kUnsupported,
-                                 "glTF: GLB version " + std::to_string(version) +
-                                     " is not supported (only 2)"});
+    return std::unexpected(
+        Error{ErrorCode::kUnsupported,
+              "glTF: GLB version " + std::to_string(version) + " is not supported (only 2)"});
   }
   const std::uint64_t length = read_u32(data + 8);
   if (length > bytes.size()) {
-    return std::unexpected(bad("GLB header length " + std::to_string(length) +
-                               " exceeds the " + std::to_string(bytes.size()) +
-                               " bytes given (truncated file?)"));
+    return std::unexpected(bad("GLB header length " + std::to_string(length) + " exceeds the " +
+                               std::to_string(bytes.size()) + " bytes given (truncated file?)"));
   }
   const std::uint64_t json_length = read_u32(data + 12);
   if (read_u32(data + 16) != kGlbJsonChunk) {
@@ -144,9 +143,9 @@ std::optional<std::filesystem::path> resolve(const std::string& requested, FileA
     return refuse("refused: only embedded data URIs are allowed here");
   }
   if (name.empty() || name.front() == '/' || name.find('\\') != std::string_view::npos ||
-      name.find(':') != std::string_view::npos ||
-      std::any_of(name.begin(), name.end(),
-                  [](char c) { return static_cast<unsigned char>(c) < 0x20; })) {
+      name.find(':') != std::string_view::npos || std::any_of(name.begin(), name.end(), [](char c) {
+        return static_cast<unsigned char>(c) < 0x20;
+      })) {
     return refuse("refused: not a plain relative file name");
   }
   for (std::size_t begin = 0; begin <= name.size();) {
@@ -197,7 +196,8 @@ bool read_whole_file(std::vector<unsigned char>* out, std::string* err, const st
   }
   std::ifstream stream(*target, std::ios::binary);
   out->resize(static_cast<std::size_t>(size));
-  if (size > 0) stream.read(reinterpret_cast<char*>(out->data()), static_cast<std::streamsize>(size));
+  if (size > 0)
+    stream.read(reinterpret_cast<char*>(out->data()), static_cast<std::streamsize>(size));
   if (!stream) {
     if (err) *err = "read failed";
     return false;
@@ -288,9 +288,9 @@ std::string replace_glb_json(std::string_view glb, std::size_t declared_length,
 
 Result<ParsedModel> parse_model(std::string_view bytes, const ReadOptions& options) {
   if (bytes.size() > options.max_input_bytes) {
-    return std::unexpected(over_limit("input of " + std::to_string(bytes.size()) +
-                                      " bytes exceeds max_input_bytes = " +
-                                      std::to_string(options.max_input_bytes)));
+    return std::unexpected(
+        over_limit("input of " + std::to_string(bytes.size()) +
+                   " bytes exceeds max_input_bytes = " + std::to_string(options.max_input_bytes)));
   }
   if (bytes.size() > std::numeric_limits<std::uint32_t>::max()) {
     return std::unexpected(over_limit("inputs of 4 GiB or more are not supported"));
@@ -305,8 +305,8 @@ Result<ParsedModel> parse_model(std::string_view bytes, const ReadOptions& optio
     binary_length = parts->declared_length;
   }
   if (const int depth = json_depth(json); depth > kMaxJsonDepth) {
-    return std::unexpected(over_limit("JSON nesting deeper than " +
-                                      std::to_string(kMaxJsonDepth) + " levels"));
+    return std::unexpected(
+        over_limit("JSON nesting deeper than " + std::to_string(kMaxJsonDepth) + " levels"));
   }
 
   std::string rewritten;  // owns the bytes given to tinygltf when the JSON was rewritten
@@ -328,9 +328,8 @@ Result<ParsedModel> parse_model(std::string_view bytes, const ReadOptions& optio
   access.byte_budget = options.max_input_bytes - bytes.size();
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(&skip_image, nullptr);
-  loader.SetFsCallbacks(
-      tinygltf::FsCallbacks{&file_exists, &expand_file_path, &read_whole_file, &write_whole_file,
-                            &access});
+  loader.SetFsCallbacks(tinygltf::FsCallbacks{&file_exists, &expand_file_path, &read_whole_file,
+                                              &write_whole_file, &access});
   ParsedModel parsed;
   parsed.format = is_binary ? Format::kGlb : Format::kGltf;
   std::string err;
@@ -338,12 +337,12 @@ Result<ParsedModel> parse_model(std::string_view bytes, const ReadOptions& optio
   bool ok = false;
   try {
     // base_dir is empty: the callbacks see the URI itself and resolve it under base_directory.
-    ok = is_binary ? loader.LoadBinaryFromMemory(
-                         &parsed.model, &err, &warn,
-                         reinterpret_cast<const unsigned char*>(input.data()),
-                         static_cast<unsigned int>(binary_length), "")
-                   : loader.LoadASCIIFromString(&parsed.model, &err, &warn, input.data(),
-                                                static_cast<unsigned int>(input.size()), "");
+    ok = is_binary
+             ? loader.LoadBinaryFromMemory(&parsed.model, &err, &warn,
+                                           reinterpret_cast<const unsigned char*>(input.data()),
+                                           static_cast<unsigned int>(binary_length), "")
+             : loader.LoadASCIIFromString(&parsed.model, &err, &warn, input.data(),
+                                          static_cast<unsigned int>(input.size()), "");
   } catch (const std::bad_alloc&) {
     return std::unexpected(over_limit("out of memory while parsing"));
   } catch (const std::exception& exception) {
@@ -355,9 +354,8 @@ Result<ParsedModel> parse_model(std::string_view bytes, const ReadOptions& optio
   }
   for (const std::string& extension : parsed.model.extensionsRequired) {
     if (!is_accepted_required_extension(extension)) {
-      return std::unexpected(Error{ErrorCode::kUnsupported,
-                                   "glTF: required extension '" + extension +
-                                       "' is not supported"});
+      return std::unexpected(Error{ErrorCode::kUnsupported, "glTF: required extension '" +
+                                                                extension + "' is not supported"});
     }
   }
   return parsed;

@@ -111,7 +111,8 @@ Result<const unsigned char*> view_span(const tinygltf::Model& model, int view_in
                                " does not exist (" + std::to_string(model.buffers.size()) +
                                " buffers)"));
   }
-  const std::vector<unsigned char>& data = model.buffers[static_cast<std::size_t>(view.buffer)].data;
+  const std::vector<unsigned char>& data =
+      model.buffers[static_cast<std::size_t>(view.buffer)].data;
   std::uint64_t view_end = 0;
   if (__builtin_add_overflow(std::uint64_t{view.byteOffset}, std::uint64_t{view.byteLength},
                              &view_end) ||
@@ -122,24 +123,22 @@ Result<const unsigned char*> view_span(const tinygltf::Model& model, int view_in
                                std::to_string(data.size()) + " bytes"));
   }
   std::uint64_t span = 0;  // offset + (count - 1) * stride + element_bytes
-  if (count > 0 &&
-      (__builtin_mul_overflow(count - 1, stride, &span) ||
-       __builtin_add_overflow(span, element_bytes, &span) ||
-       __builtin_add_overflow(span, offset, &span) || span > view.byteLength)) {
-    return std::unexpected(bad(context + ": " + std::to_string(count) + " elements of " +
-                               std::to_string(element_bytes) + " bytes, stride " +
-                               std::to_string(stride) + ", from byteOffset " +
-                               std::to_string(offset) + " exceed " + view_name + " byteLength " +
-                               std::to_string(view.byteLength)));
+  if (count > 0 && (__builtin_mul_overflow(count - 1, stride, &span) ||
+                    __builtin_add_overflow(span, element_bytes, &span) ||
+                    __builtin_add_overflow(span, offset, &span) || span > view.byteLength)) {
+    return std::unexpected(bad(
+        context + ": " + std::to_string(count) + " elements of " + std::to_string(element_bytes) +
+        " bytes, stride " + std::to_string(stride) + ", from byteOffset " + std::to_string(offset) +
+        " exceed " + view_name + " byteLength " + std::to_string(view.byteLength)));
   }
   return data.data() + view.byteOffset + offset;
 }
 
 /// What an accessor may be, for one use.
 struct AccessorRule {
-  int components = 3;                 // required element width
-  std::vector<int> component_types;   // allowed component types
-  std::size_t max_count = 0;          // limit on `count` (from ReadOptions)
+  int components = 3;                // required element width
+  std::vector<int> component_types;  // allowed component types
+  std::size_t max_count = 0;         // limit on `count` (from ReadOptions)
   const char* limit_name = "max_vertices";
 };
 
@@ -163,8 +162,7 @@ Result<std::vector<T>> read_accessor(const tinygltf::Model& model, int accessor_
   if (value_bytes == 0 || std::find(rule.component_types.begin(), rule.component_types.end(),
                                     accessor.componentType) == rule.component_types.end()) {
     return std::unexpected(bad(context + ": componentType " +
-                               std::to_string(accessor.componentType) +
-                               " is not allowed here"));
+                               std::to_string(accessor.componentType) + " is not allowed here"));
   }
   if (accessor.count == 0) return std::unexpected(bad(context + ": count is 0"));
   if (accessor.count > rule.max_count) {
@@ -175,23 +173,22 @@ Result<std::vector<T>> read_accessor(const tinygltf::Model& model, int accessor_
   const std::size_t count = accessor.count;
   const std::size_t element_bytes = static_cast<std::size_t>(components) * value_bytes;
   if (count > std::numeric_limits<std::size_t>::max() / (2 * element_bytes * sizeof(T))) {
-    return std::unexpected(over_limit(context + ": count " + std::to_string(count) +
-                                      " is too large"));
+    return std::unexpected(
+        over_limit(context + ": count " + std::to_string(count) + " is too large"));
   }
   std::vector<T> values;  // allocated once every span below is known to be inside its buffer
 
   const auto decode = [&](const unsigned char* at, std::size_t element) {
     for (int component = 0; component < components; ++component) {
-      values[element * components + component] = static_cast<T>(
-          component_value(at + component * value_bytes, accessor.componentType,
-                          accessor.normalized));
+      values[element * components + component] = static_cast<T>(component_value(
+          at + component * value_bytes, accessor.componentType, accessor.normalized));
     }
   };
 
   if (accessor.bufferView >= 0) {
     if (static_cast<std::size_t>(accessor.bufferView) >= model.bufferViews.size()) {
-      return std::unexpected(bad(context + ": bufferView " + std::to_string(accessor.bufferView) +
-                                 " does not exist"));
+      return std::unexpected(
+          bad(context + ": bufferView " + std::to_string(accessor.bufferView) + " does not exist"));
     }
     const tinygltf::BufferView& view =
         model.bufferViews[static_cast<std::size_t>(accessor.bufferView)];
@@ -205,7 +202,8 @@ Result<std::vector<T>> read_accessor(const tinygltf::Model& model, int accessor_
                           element_bytes, context);
     if (!base) return std::unexpected(base.error());
     values.resize(count * static_cast<std::size_t>(components));
-    for (std::size_t element = 0; element < count; ++element) decode(*base + element * stride, element);
+    for (std::size_t element = 0; element < count; ++element)
+      decode(*base + element * stride, element);
   } else {
     // No buffer view: all zeros, as the specification says, until sparse values replace some.
     // Such an accessor costs memory without input bytes behind it, so it may hold no more
@@ -244,10 +242,9 @@ Result<std::vector<T>> read_accessor(const tinygltf::Model& model, int accessor_
                              static_cast<std::uint64_t>(index_bytes), sparse_count,
                              static_cast<std::uint64_t>(index_bytes), sparse_context + " indices");
     if (!indices) return std::unexpected(indices.error());
-    auto substitutes = view_span(model, sparse.values.bufferView,
-                                 static_cast<std::uint64_t>(sparse.values.byteOffset),
-                                 element_bytes, sparse_count, element_bytes,
-                                 sparse_context + " values");
+    auto substitutes = view_span(
+        model, sparse.values.bufferView, static_cast<std::uint64_t>(sparse.values.byteOffset),
+        element_bytes, sparse_count, element_bytes, sparse_context + " values");
     if (!substitutes) return std::unexpected(substitutes.error());
     for (std::size_t entry = 0; entry < sparse_count; ++entry) {
       const auto target = static_cast<std::uint64_t>(
@@ -275,15 +272,14 @@ const std::vector<int> kScalarTypes = {
     TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT};
 
 Result<std::vector<Eigen::Vector3d>> read_vec3(const tinygltf::Model& model, int accessor_index,
-                                               const ReadOptions& options,
-                                               const std::string& use) {
+                                               const ReadOptions& options, const std::string& use) {
   AccessorRule rule{3, kPositionTypes, options.max_vertices, "max_vertices"};
   auto values = read_accessor<double>(model, accessor_index, rule, use);
   if (!values) return std::unexpected(values.error());
   std::vector<Eigen::Vector3d> vectors(values->size() / 3);
   for (std::size_t index = 0; index < vectors.size(); ++index) {
-    vectors[index] = Eigen::Vector3d((*values)[3 * index], (*values)[3 * index + 1],
-                                     (*values)[3 * index + 2]);
+    vectors[index] =
+        Eigen::Vector3d((*values)[3 * index], (*values)[3 * index + 1], (*values)[3 * index + 2]);
     if (!vectors[index].allFinite()) {
       return std::unexpected(bad(use + " accessor " + std::to_string(accessor_index) +
                                  ": element " + std::to_string(index) + " is not finite"));
@@ -325,8 +321,8 @@ Result<PrimitiveTriangles> decode_draco_primitive(const tinygltf::Model& model,
   }
   const int view_index = extension.Get("bufferView").GetNumberAsInt();
   if (view_index < 0 || static_cast<std::size_t>(view_index) >= model.bufferViews.size()) {
-    return std::unexpected(bad(context + ": bufferView " + std::to_string(view_index) +
-                               " does not exist"));
+    return std::unexpected(
+        bad(context + ": bufferView " + std::to_string(view_index) + " does not exist"));
   }
   const auto& view = model.bufferViews[static_cast<std::size_t>(view_index)];
   auto begin = view_span(model, view_index, 0, 1, view.byteLength, 1, context);
@@ -380,8 +376,8 @@ Result<PrimitiveTriangles> decode_primitive(const tinygltf::Model& model,
   switch (primitive.mode) {
     case TINYGLTF_MODE_TRIANGLES:
       if (n % 3 != 0) {
-        return std::unexpected(bad(name + ": TRIANGLES with " + std::to_string(n) +
-                                   " corners, not a multiple of 3"));
+        return std::unexpected(
+            bad(name + ": TRIANGLES with " + std::to_string(n) + " corners, not a multiple of 3"));
       }
       for (std::size_t at = 0; at < n; at += 3) {
         triangles.faces.push_back({corners[at], corners[at + 1], corners[at + 2]});
@@ -400,13 +396,13 @@ Result<PrimitiveTriangles> decode_primitive(const tinygltf::Model& model,
       }
       break;
     default:
-      return std::unexpected(bad(name + ": mode " + std::to_string(primitive.mode) +
-                                 " is not a triangle mode"));
+      return std::unexpected(
+          bad(name + ": mode " + std::to_string(primitive.mode) + " is not a triangle mode"));
   }
   if (triangles.faces.size() > options.max_faces) {
-    return std::unexpected(over_limit(name + ": " + std::to_string(triangles.faces.size()) +
-                                      " faces exceed max_faces = " +
-                                      std::to_string(options.max_faces)));
+    return std::unexpected(
+        over_limit(name + ": " + std::to_string(triangles.faces.size()) +
+                   " faces exceed max_faces = " + std::to_string(options.max_faces)));
   }
   return triangles;
 }
@@ -455,13 +451,15 @@ Result<Eigen::Matrix4d> local_transform(const tinygltf::Node& node, std::size_t 
     if (node.translation.size() != 3 || !finite(node.translation)) {
       return std::unexpected(bad(name + ": translation needs 3 finite numbers"));
     }
-    transform.translate(Eigen::Vector3d(node.translation[0], node.translation[1], node.translation[2]));
+    transform.translate(
+        Eigen::Vector3d(node.translation[0], node.translation[1], node.translation[2]));
   }
   if (!node.rotation.empty()) {
     if (node.rotation.size() != 4 || !finite(node.rotation)) {
       return std::unexpected(bad(name + ": rotation needs 4 finite numbers"));
     }
-    Eigen::Quaterniond rotation(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]);
+    Eigen::Quaterniond rotation(node.rotation[3], node.rotation[0], node.rotation[1],
+                                node.rotation[2]);
     if (!(rotation.norm() > 1e-12)) return std::unexpected(bad(name + ": rotation is zero"));
     transform.rotate(rotation.normalized());
   }
@@ -582,8 +580,8 @@ Result<PrimitivePoints> decode_points(const tinygltf::Model& model,
   const std::size_t count = points.positions.size();
   const auto check_count = [&](std::size_t size, const char* key) -> Result<void> {
     if (size != count) {
-      return std::unexpected(bad(name + " " + key + ": " + std::to_string(size) +
-                                 " values for " + std::to_string(count) + " points"));
+      return std::unexpected(bad(name + " " + key + ": " + std::to_string(size) + " values for " +
+                                 std::to_string(count) + " points"));
     }
     return {};
   };
@@ -601,9 +599,8 @@ Result<PrimitivePoints> decode_points(const tinygltf::Model& model,
     for (std::size_t index = 0; index < count; ++index) {
       const double value = (*values)[index];
       if (!(value == 0.0 || value == 1.0 || value == 2.0)) {
-        return std::unexpected(bad(name + " _CLASS: value " + std::to_string(value) +
-                                   " of point " + std::to_string(index) +
-                                   " is not 0, 1 or 2"));
+        return std::unexpected(bad(name + " _CLASS: value " + std::to_string(value) + " of point " +
+                                   std::to_string(index) + " is not 0, 1 or 2"));
       }
       points.classes.push_back(static_cast<VertexClass>(static_cast<int>(value)));
     }
@@ -671,11 +668,11 @@ Result<LoadedMesh> read_gltf(std::string_view bytes, const ReadOptions& options)
       }
     }
     if (loaded.mesh.faces.empty()) {
-      return std::unexpected(bad(
-          "the scene has no triangles (" + std::to_string(loaded.report.instances) +
-          " mesh instances, " + std::to_string(loaded.report.skipped_point_primitives) +
-          " POINTS and " + std::to_string(loaded.report.skipped_line_primitives) +
-          " LINES primitives skipped)"));
+      return std::unexpected(
+          bad("the scene has no triangles (" + std::to_string(loaded.report.instances) +
+              " mesh instances, " + std::to_string(loaded.report.skipped_point_primitives) +
+              " POINTS and " + std::to_string(loaded.report.skipped_line_primitives) +
+              " LINES primitives skipped)"));
     }
     return loaded;
   });
@@ -721,16 +718,15 @@ Result<PointSet> read_gltf_points(std::string_view bytes, const ReadOptions& opt
     std::size_t total = 0;
     for (const auto& part : parts) total += part.positions.size();
     if (total > options.max_vertices) {
-      return std::unexpected(over_limit("scene: " + std::to_string(total) +
-                                        " points exceed max_vertices = " +
-                                        std::to_string(options.max_vertices)));
+      return std::unexpected(
+          over_limit("scene: " + std::to_string(total) +
+                     " points exceed max_vertices = " + std::to_string(options.max_vertices)));
     }
     for (std::size_t at = 0; at < parts.size(); ++at) {
       const PrimitivePoints& part = parts[at];
       const Eigen::Matrix4d& world = transforms[at];
       const bool is_identity = world.isIdentity(0.0);
-      const Eigen::Matrix3d normal_matrix =
-          world.topLeftCorner<3, 3>().inverse().transpose();
+      const Eigen::Matrix3d normal_matrix = world.topLeftCorner<3, 3>().inverse().transpose();
       for (std::size_t index = 0; index < part.positions.size(); ++index) {
         result.positions.push_back(is_identity ? part.positions[index]
                                                : apply(world, part.positions[index]));
@@ -741,7 +737,8 @@ Result<PointSet> read_gltf_points(std::string_view bytes, const ReadOptions& opt
           result.normals.push_back(normal);
         }
       }
-      if (has_classes) result.classes.insert(result.classes.end(), part.classes.begin(), part.classes.end());
+      if (has_classes)
+        result.classes.insert(result.classes.end(), part.classes.begin(), part.classes.end());
       if (has_radii) result.radii.insert(result.radii.end(), part.radii.begin(), part.radii.end());
     }
     return result;

@@ -32,13 +32,13 @@ void append_u32(std::string& out, std::uint32_t value) { append_bytes(out, &valu
 Result<std::string> write_glb_points(const PointSet& points, const Metadata& metadata) {
   const std::size_t count = points.size();
   if (count == 0) return make_error(ErrorCode::kInvalidArgument, "points: the point set is empty");
-  for (const auto& [size, field] : {std::pair{points.normals.size(), "normals"},
-                                    std::pair{points.classes.size(), "classes"},
-                                    std::pair{points.radii.size(), "radii"}}) {
+  for (const auto& [size, field] :
+       {std::pair{points.normals.size(), "normals"}, std::pair{points.classes.size(), "classes"},
+        std::pair{points.radii.size(), "radii"}}) {
     if (size != 0 && size != count) {
-      return make_error(ErrorCode::kInvalidArgument,
-                        std::string("points.") + field + ": " + std::to_string(size) +
-                            " values for " + std::to_string(count) + " points");
+      return make_error(ErrorCode::kInvalidArgument, std::string("points.") + field + ": " +
+                                                         std::to_string(size) + " values for " +
+                                                         std::to_string(count) + " points");
     }
   }
   // Bytes per point: position 12, normal 12, radius 4, class 4 (one byte in a 4-byte slot).
@@ -81,9 +81,8 @@ Result<std::string> write_glb_points(const PointSet& points, const Metadata& met
     for (std::size_t index = 0; index < count; ++index) {
       const std::optional<Eigen::Vector3f> converted = to_float32(points.positions[index]);
       if (!converted) {
-        return make_error(ErrorCode::kInvalidArgument,
-                          "points.positions[" + std::to_string(index) +
-                              "] is not finite as float32");
+        return make_error(ErrorCode::kInvalidArgument, "points.positions[" + std::to_string(index) +
+                                                           "] is not finite as float32");
       }
       const Eigen::Vector3f& position = *converted;
       low = low.cwiseMin(position);
@@ -93,8 +92,8 @@ Result<std::string> write_glb_points(const PointSet& points, const Metadata& met
     const auto as_doubles = [](const Eigen::Vector3f& v) {
       return Json::array({double{v.x()}, double{v.y()}, double{v.z()}});
     };
-    Json& position_accessor = add_attribute("POSITION", positions, std::nullopt,
-                                            TINYGLTF_COMPONENT_TYPE_FLOAT, "VEC3");
+    Json& position_accessor =
+        add_attribute("POSITION", positions, std::nullopt, TINYGLTF_COMPONENT_TYPE_FLOAT, "VEC3");
     position_accessor["min"] = as_doubles(low);
     position_accessor["max"] = as_doubles(high);
 
@@ -106,8 +105,7 @@ Result<std::string> write_glb_points(const PointSet& points, const Metadata& met
         const double length = normal.norm();
         if (!std::isfinite(length) || length < 1e-12) {
           return make_error(ErrorCode::kInvalidArgument,
-                            "points.normals[" + std::to_string(index) +
-                                "] is zero or not finite");
+                            "points.normals[" + std::to_string(index) + "] is zero or not finite");
         }
         const Eigen::Vector3f unit = (normal / length).cast<float>();
         append_bytes(normals, unit.data(), 12);
@@ -133,9 +131,9 @@ Result<std::string> write_glb_points(const PointSet& points, const Metadata& met
       for (std::size_t index = 0; index < count; ++index) {
         const auto value = static_cast<std::uint8_t>(points.classes[index]);
         if (value > 2) {
-          return make_error(ErrorCode::kInvalidArgument,
-                            "points.classes[" + std::to_string(index) + "] is " +
-                                std::to_string(value) + ", expected 0, 1 or 2");
+          return make_error(ErrorCode::kInvalidArgument, "points.classes[" + std::to_string(index) +
+                                                             "] is " + std::to_string(value) +
+                                                             ", expected 0, 1 or 2");
         }
         classes[4 * index] = static_cast<char>(value);
       }
@@ -143,12 +141,13 @@ Result<std::string> write_glb_points(const PointSet& points, const Metadata& met
     }
 
     Json document;
-    document["asset"] = {{"version", "2.0"}, {"generator", std::string("bluedart ") + BLUEDART_VERSION}};
+    document["asset"] = {{"version", "2.0"},
+                         {"generator", std::string("bluedart ") + BLUEDART_VERSION}};
     document["scene"] = 0;
     document["scenes"] = Json::array({{{"nodes", Json::array({0})}}});
     document["nodes"] = Json::array({{{"mesh", 0}}});
-    document["meshes"] = Json::array(
-        {{{"primitives", Json::array({{{"attributes", attributes}, {"mode", 0}}})}}});
+    document["meshes"] =
+        Json::array({{{"primitives", Json::array({{{"attributes", attributes}, {"mode", 0}}})}}});
     document["accessors"] = std::move(accessors);
     document["bufferViews"] = std::move(buffer_views);
     document["buffers"] = Json::array({{{"byteLength", bin.size()}}});
@@ -170,8 +169,8 @@ Result<std::string> write_glb_points(const PointSet& points, const Metadata& met
     while (bin.size() % 4 != 0) bin.push_back('\0');  // already aligned; kept for safety
 
     std::string glb;
-    const std::size_t total = kGlbHeaderBytes + kGlbChunkHeaderBytes + json.size() +
-                              kGlbChunkHeaderBytes + bin.size();
+    const std::size_t total =
+        kGlbHeaderBytes + kGlbChunkHeaderBytes + json.size() + kGlbChunkHeaderBytes + bin.size();
     glb.reserve(total);
     append_u32(glb, kGlbMagic);
     append_u32(glb, 2);

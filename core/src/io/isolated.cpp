@@ -187,9 +187,10 @@ Result<void> run_isolated(const IsolationLimits& limits,
   // The CPU limit bounds a busy child; the wall-clock deadline also covers one that is
   // stopped or starved.
   ParentReader reader;
-  IsolatedRun::arm(reader, fds[0],
-                   now_ms() + static_cast<long long>(
-                                  (4.0 * static_cast<double>(cpu_seconds(limits)) + 10.0) * 1000.0));
+  IsolatedRun::arm(
+      reader, fds[0],
+      now_ms() +
+          static_cast<long long>((4.0 * static_cast<double>(cpu_seconds(limits)) + 10.0) * 1000.0));
   std::uint8_t ok = 0;
   bool received = false;
   std::int32_t code = 0;
@@ -211,8 +212,7 @@ Result<void> run_isolated(const IsolationLimits& limits,
   if (killed_here) ::kill(pid, SIGKILL);
   ::close(fds[0]);
   int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
 
   if (reader.timed_out()) {
     return make_error(ErrorCode::kLimitExceeded,
@@ -222,11 +222,11 @@ Result<void> run_isolated(const IsolationLimits& limits,
     const int signal_number = WTERMSIG(status);
     // SIGKILL not sent here: the hard CPU limit, a second after the ignored SIGXCPU.
     if (signal_number == SIGXCPU || (signal_number == SIGKILL && !killed_here)) {
-      return make_error(ErrorCode::kLimitExceeded,
-                        prefixed(context, "decoding used more than " +
-                                              std::to_string(cpu_seconds(limits)) +
-                                              " s of CPU time (the stream is corrupt or "
-                                              "crafted; limit: decoder_cpu_seconds)"));
+      return make_error(
+          ErrorCode::kLimitExceeded,
+          prefixed(context, "decoding used more than " + std::to_string(cpu_seconds(limits)) +
+                                " s of CPU time (the stream is corrupt or "
+                                "crafted; limit: decoder_cpu_seconds)"));
     }
     if (signal_number != SIGKILL) {
       return make_error(ErrorCode::kBadInput,
@@ -244,10 +244,10 @@ Result<void> run_isolated(const IsolationLimits& limits,
   }
   if (code == static_cast<std::int32_t>(ErrorCode::kLimitExceeded) &&
       message.find("out of memory") != std::string::npos) {
-    message = prefixed(context, "decoding needed more than " +
-                                    std::to_string(limits.memory_bytes >> 20) +
-                                    " MB of memory (the stream is corrupt or crafted; limit: "
-                                    "decoder_memory_bytes)");
+    message =
+        prefixed(context, "decoding needed more than " + std::to_string(limits.memory_bytes >> 20) +
+                              " MB of memory (the stream is corrupt or crafted; limit: "
+                              "decoder_memory_bytes)");
   }
   return make_error(static_cast<ErrorCode>(code), std::move(message));
 }

@@ -18,7 +18,7 @@
 namespace bluedart::core::io::detail {
 
 struct IsolationLimits {
-  double cpu_seconds = 10.0;            ///< CPU time of the child (RLIMIT_CPU: rounded, at least 1 s)
+  double cpu_seconds = 10.0;  ///< CPU time of the child (RLIMIT_CPU: rounded, at least 1 s)
   std::size_t memory_bytes = 1u << 30;  ///< address space the child may add to what it inherits
 };
 

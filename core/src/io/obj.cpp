@@ -2,8 +2,8 @@
 // corners and negative (relative) indices. Polygons are fan-triangulated; every other
 // statement (vn, vt, g, o, s, usemtl, mtllib, l, p, ...) is ignored.
 
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <string>
 #include <vector>
 

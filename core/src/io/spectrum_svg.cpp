@@ -32,7 +32,8 @@ void put32(std::vector<std::uint8_t>& out, std::uint32_t value) {
   for (int shift = 24; shift >= 0; shift -= 8) out.push_back(std::uint8_t(value >> shift));
 }
 
-void chunk(std::vector<std::uint8_t>& png, const char* type, const std::vector<std::uint8_t>& data) {
+void chunk(std::vector<std::uint8_t>& png, const char* type,
+           const std::vector<std::uint8_t>& data) {
   put32(png, std::uint32_t(data.size()));
   std::vector<std::uint8_t> body(type, type + 4);
   body.insert(body.end(), data.begin(), data.end());
@@ -82,8 +83,7 @@ std::vector<std::uint8_t> encode_png(const std::vector<std::uint8_t>& pixels, in
 }
 
 std::string base64(const std::vector<std::uint8_t>& data) {
-  static const char* kAlphabet =
-      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  static const char* kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string out;
   out.reserve((data.size() + 2) / 3 * 4);
   for (std::size_t i = 0; i < data.size(); i += 3) {
@@ -156,8 +156,8 @@ double nice_step(double span, int wanted) {
 std::string axes(const Panel& panel, const std::string& x_label, const std::string& y_label,
                  double x_step, double y_step, bool grid) {
   std::string svg;
-  svg += "<rect x=\"" + number(panel.left, 1) + "\" y=\"" + number(panel.top, 1) +
-         "\" width=\"" + number(panel.width, 1) + "\" height=\"" + number(panel.height, 1) +
+  svg += "<rect x=\"" + number(panel.left, 1) + "\" y=\"" + number(panel.top, 1) + "\" width=\"" +
+         number(panel.width, 1) + "\" height=\"" + number(panel.height, 1) +
          "\" fill=\"none\" stroke=\"#333\"/>\n";
   for (double t : ticks(panel.x0, panel.x1, x_step)) {
     const double x = panel.x(t);
@@ -186,8 +186,8 @@ std::string axes(const Panel& panel, const std::string& x_label, const std::stri
   const double label_x = panel.left - 42;
   const double label_y = panel.top + panel.height / 2;
   svg += "<text x=\"" + number(label_x, 1) + "\" y=\"" + number(label_y, 1) +
-         "\" font-size=\"13\" text-anchor=\"middle\" transform=\"rotate(-90 " +
-         number(label_x, 1) + " " + number(label_y, 1) + ")\">" + escape(y_label) + "</text>\n";
+         "\" font-size=\"13\" text-anchor=\"middle\" transform=\"rotate(-90 " + number(label_x, 1) +
+         " " + number(label_y, 1) + ")\">" + escape(y_label) + "</text>\n";
   return svg;
 }
 
@@ -204,9 +204,9 @@ std::string polyline(const Panel& panel, const std::vector<double>& xs,
 
 std::string dashed(const Panel& panel, double x0, double y0, double x1, double y1,
                    const char* colour) {
-  return "<line x1=\"" + number(panel.x(x0), 1) + "\" y1=\"" + number(panel.y(y0), 1) +
-         "\" x2=\"" + number(panel.x(x1), 1) + "\" y2=\"" + number(panel.y(y1), 1) +
-         "\" stroke=\"" + colour + "\" stroke-dasharray=\"5,4\"/>\n";
+  return "<line x1=\"" + number(panel.x(x0), 1) + "\" y1=\"" + number(panel.y(y0), 1) + "\" x2=\"" +
+         number(panel.x(x1), 1) + "\" y2=\"" + number(panel.y(y1), 1) + "\" stroke=\"" + colour +
+         "\" stroke-dasharray=\"5,4\"/>\n";
 }
 
 }  // namespace
@@ -220,9 +220,9 @@ std::string render_spectrum_svg(const Spectrum& spectrum, const SpectrumSvgOptio
   const double top = options.title.empty() ? 30 : 55;
 
   std::string svg;
-  svg += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + number(kWidth, 0) +
-         "\" height=\"" + number(kHeight, 0) + "\" viewBox=\"0 0 " + number(kWidth, 0) + " " +
-         number(kHeight, 0) + "\" font-family=\"Helvetica, Arial, sans-serif\">\n";
+  svg += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + number(kWidth, 0) + "\" height=\"" +
+         number(kHeight, 0) + "\" viewBox=\"0 0 " + number(kWidth, 0) + " " + number(kHeight, 0) +
+         "\" font-family=\"Helvetica, Arial, sans-serif\">\n";
   svg += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   if (!options.title.empty()) svg += text(kWidth / 2, 30, options.title, "middle", 17);
 
@@ -252,9 +252,10 @@ std::string render_spectrum_svg(const Spectrum& spectrum, const SpectrumSvgOptio
   // Grey bar: 0 .. power_scale.
   {
     const double bar_left = image.left + image.width + 8;
-    svg += "<defs><linearGradient id=\"grey\" x1=\"0\" y1=\"1\" x2=\"0\" y2=\"0\">"
-           "<stop offset=\"0\" stop-color=\"black\"/><stop offset=\"1\" stop-color=\"white\"/>"
-           "</linearGradient></defs>\n";
+    svg +=
+        "<defs><linearGradient id=\"grey\" x1=\"0\" y1=\"1\" x2=\"0\" y2=\"0\">"
+        "<stop offset=\"0\" stop-color=\"black\"/><stop offset=\"1\" stop-color=\"white\"/>"
+        "</linearGradient></defs>\n";
     svg += "<rect x=\"" + number(bar_left, 1) + "\" y=\"" + number(image.top, 1) +
            "\" width=\"10\" height=\"" + number(image.height, 1) +
            "\" fill=\"url(#grey)\" stroke=\"#333\"/>\n";
@@ -271,14 +272,15 @@ std::string render_spectrum_svg(const Spectrum& spectrum, const SpectrumSvgOptio
   if (options.show_runs) {
     for (const RunSpectrum& run : spectrum.runs) {
       for (double value : run.raps) {
-        if (std::isfinite(value)) raps_top = std::max(raps_top, std::min(value * 1.05, 4 * raps_top));
+        if (std::isfinite(value))
+          raps_top = std::max(raps_top, std::min(value * 1.05, 4 * raps_top));
       }
     }
   }
   raps_top = std::ceil(raps_top * 2) / 2;
   const Panel raps{510, top, 320, 320, 0, f_max, 0, raps_top};
-  svg += axes(raps, "frequency (1/d_max)", "RAPS", nice_step(f_max, 6), nice_step(raps_top, 6),
-              true);
+  svg +=
+      axes(raps, "frequency (1/d_max)", "RAPS", nice_step(f_max, 6), nice_step(raps_top, 6), true);
   svg += text(raps.left + raps.width / 2, top - 10, "Radially averaged power spectrum", "middle",
               14, " font-weight=\"bold\"");
   svg += dashed(raps, 0, 1, f_max, 1, "#888");
@@ -328,21 +330,21 @@ std::string render_spectrum_svg(const Spectrum& spectrum, const SpectrumSvgOptio
   // Figures.
   const SpectrumStats& stats = average.stats;
   const double caption = top + 320 + 70;
-  svg += text(kWidth / 2, caption,
-              std::to_string(spectrum.runs.size()) + " run(s), " +
-                  std::to_string(stats.point_count) + " points" +
-                  (spectrum.runs.size() > 1 ? " (mean)" : "") + ", d_max = " +
-                  number(stats.d_max, 5) + "   |   rho = " + number(stats.rho, 3) +
-                  "   mean NN = " + number(stats.mean_nn_distance, 3) +
-                  " d_max   low-frequency energy = " + number(stats.low_frequency_energy, 3) +
-                  "   peak " + number(stats.peak_height, 2) + " at " +
-                  number(stats.peak_frequency, 2) + "/d_max   anisotropy " +
-                  number(stats.anisotropy_mean_db, 1) + " dB   coverage = " +
-                  number(stats.coverage_ratio, 2),
-              "middle", 13);
+  svg += text(
+      kWidth / 2, caption,
+      std::to_string(spectrum.runs.size()) + " run(s), " + std::to_string(stats.point_count) +
+          " points" + (spectrum.runs.size() > 1 ? " (mean)" : "") +
+          ", d_max = " + number(stats.d_max, 5) + "   |   rho = " + number(stats.rho, 3) +
+          "   mean NN = " + number(stats.mean_nn_distance, 3) +
+          " d_max   low-frequency energy = " + number(stats.low_frequency_energy, 3) + "   peak " +
+          number(stats.peak_height, 2) + " at " + number(stats.peak_frequency, 2) +
+          "/d_max   anisotropy " + number(stats.anisotropy_mean_db, 1) +
+          " dB   coverage = " + number(stats.coverage_ratio, 2),
+      "middle", 13);
   svg += text(kWidth / 2, caption + 20,
               "Differential domain analysis with geodesics on a dithered subdivision "
-              "(M_sub: " + std::to_string(spectrum.report.sub_vertices) + " vertices, " +
+              "(M_sub: " +
+                  std::to_string(spectrum.report.sub_vertices) + " vertices, " +
                   std::to_string(spectrum.report.subdivision_levels) +
                   " level(s)); white noise is 1 at every frequency.",
               "middle", 11, " fill=\"#555\"");

@@ -35,9 +35,9 @@ Result<PointSet> read_xyz_points(std::string_view bytes, const ReadOptions& opti
   std::string_view line;
   std::string cleaned;
   int values_per_line = 0;
-  bool pts = false;                 // the first data line was a point count
-  std::size_t block_left = 0;       // PTS: points still due in the current block
-  std::size_t block_line = 0;       // PTS: line of the current block's count
+  bool pts = false;            // the first data line was a point count
+  std::size_t block_left = 0;  // PTS: points still due in the current block
+  std::size_t block_line = 0;  // PTS: line of the current block's count
   const auto block_short = [&]() {
     return line_error(kFormat, block_line,
                       "PTS count announces " + std::to_string(block_left) +
@@ -89,9 +89,9 @@ Result<PointSet> read_xyz_points(std::string_view bytes, const ReadOptions& opti
                               std::to_string(count));
       }
       if (block_left == 0) {
-        return line_error(kFormat, lines.line_number(),
-                          "more points than the PTS count at line " +
-                              std::to_string(block_line) + " announces");
+        return line_error(
+            kFormat, lines.line_number(),
+            "more points than the PTS count at line " + std::to_string(block_line) + " announces");
       }
       --block_left;
     } else if (count != 3 && count != 6) {
@@ -114,7 +114,8 @@ Result<PointSet> read_xyz_points(std::string_view bytes, const ReadOptions& opti
   }
   if (block_left > 0) return block_short();
   if (points.empty()) {
-    return make_error(ErrorCode::kBadInput, pts ? "PTS input holds no points" : "XYZ input holds no points");
+    return make_error(ErrorCode::kBadInput,
+                      pts ? "PTS input holds no points" : "XYZ input holds no points");
   }
   return points;
 }

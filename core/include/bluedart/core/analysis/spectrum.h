@@ -24,10 +24,10 @@
 #include <span>
 #include <vector>
 
+#include "bluedart/core/domain/subdivision.h"
 #include "bluedart/core/error.h"
 #include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/point_set.h"
-#include "bluedart/core/domain/subdivision.h"
 
 namespace bluedart::core {
 
@@ -122,8 +122,8 @@ struct RunSpectrum {
   /// P on the grid, row-major: power[iy * grid_size + ix] at f = (freq(ix), freq(iy)),
   /// freq(k) = (k - (grid_size - 1) / 2) * max_frequency / ((grid_size - 1) / 2).
   std::vector<double> power;
-  std::vector<double> raps;            ///< per radial bin (Spectrum::frequencies)
-  std::vector<double> anisotropy_db;   ///< per radial bin, clamped to [-100, 100] dB
+  std::vector<double> raps;           ///< per radial bin (Spectrum::frequencies)
+  std::vector<double> anisotropy_db;  ///< per radial bin, clamped to [-100, 100] dB
   /// Scalars. For the average: rho, mean_nn_distance, coverage_ratio, min_distance, d_max and
   /// point_count are means over the runs; the spectral scalars come from the averaged curves.
   SpectrumStats stats;
@@ -131,24 +131,24 @@ struct RunSpectrum {
 
 /// What the analysis ran on, for reports and benchmarks.
 struct SpectrumReport {
-  double surface_area = 0;            ///< |M|
-  int subdivision_levels = 0;         ///< kSubdivisionLevels only (0 with kBisected)
+  double surface_area = 0;     ///< |M|
+  int subdivision_levels = 0;  ///< kSubdivisionLevels only (0 with kBisected)
   bool subdivision_budget_limited = false;
   std::size_t sub_vertices = 0;
   std::size_t sub_faces = 0;
-  std::size_t components = 0;         ///< connected components of the input (check_mesh)
-  double max_surface_distance = 0;    ///< largest point-to-surface distance met (mesh units)
-  double setup_ms = 0;                ///< check, subdivision, graph, point location
-  double analysis_ms = 0;             ///< searches, histograms, transforms
+  std::size_t components = 0;       ///< connected components of the input (check_mesh)
+  double max_surface_distance = 0;  ///< largest point-to-surface distance met (mesh units)
+  double setup_ms = 0;              ///< check, subdivision, graph, point location
+  double analysis_ms = 0;           ///< searches, histograms, transforms
 };
 
 /// Result of analyze().
 struct Spectrum {
   int grid_size = 0;
-  double max_frequency = 0;          ///< 1/d_max
-  std::vector<double> frequencies;   ///< radial bin centres k * step, k = 1..(grid_size-1)/2
-  std::vector<RunSpectrum> runs;     ///< one per input run, in order
-  RunSpectrum average;               ///< the runs averaged (equal to runs[0] for one run)
+  double max_frequency = 0;         ///< 1/d_max
+  std::vector<double> frequencies;  ///< radial bin centres k * step, k = 1..(grid_size-1)/2
+  std::vector<RunSpectrum> runs;    ///< one per input run, in order
+  RunSpectrum average;              ///< the runs averaged (equal to runs[0] for one run)
   SpectrumReport report;
 };
 
@@ -174,9 +174,9 @@ double max_packing_distance(double area, std::size_t count);
 
 /// One pair of points and their geodesic distance as the analysis measures it.
 struct PointDistance {
-  std::uint32_t first = 0;   ///< index in the point set, first < second
+  std::uint32_t first = 0;  ///< index in the point set, first < second
   std::uint32_t second = 0;
-  double distance = 0;       ///< mesh units
+  double distance = 0;  ///< mesh units
 };
 
 /// Every pair of `points` within `max_distance` (mesh units) with its geodesic distance,
@@ -184,8 +184,7 @@ struct PointDistance {
 /// seed). For tests of the metric against analytic geodesics and for tools. Errors as
 /// analyze().
 Result<std::vector<PointDistance>> measure_distances(const TriangleMesh& mesh,
-                                                     const PointSet& points,
-                                                     double max_distance,
+                                                     const PointSet& points, double max_distance,
                                                      const SpectrumOptions& options = {});
 
 }  // namespace bluedart::core

@@ -57,10 +57,10 @@ struct ReadOptions {
 /// What a reader saw besides the triangles.
 struct ReadReport {
   Format format = Format::kUnknown;
-  std::size_t polygons_triangulated = 0;      ///< faces with more than 3 corners
-  std::size_t skipped_point_primitives = 0;   ///< glTF POINTS primitives ignored
-  std::size_t skipped_line_primitives = 0;    ///< glTF LINES/LINE_LOOP/LINE_STRIP ignored
-  std::size_t instances = 0;                  ///< glTF mesh instances placed by nodes
+  std::size_t polygons_triangulated = 0;     ///< faces with more than 3 corners
+  std::size_t skipped_point_primitives = 0;  ///< glTF POINTS primitives ignored
+  std::size_t skipped_line_primitives = 0;   ///< glTF LINES/LINE_LOOP/LINE_STRIP ignored
+  std::size_t instances = 0;                 ///< glTF mesh instances placed by nodes
 };
 
 /// A mesh as read, before check_mesh.
