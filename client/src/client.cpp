@@ -146,16 +146,33 @@ std::expected<void, std::string> Client::check_url(std::string_view url) {
 }
 
 Result<proto::JobStatus> Client::submit(std::string_view mesh_bytes,
-                                        const proto::SampleOptions& options) {
+                                        const proto::SampleOptions& options,
+                                        const std::string& idempotency_key) {
   const std::string path = "/v1/jobs?" + proto::to_query_string(options);
-  const auto result = impl_->http.Post(path.c_str(), mesh_bytes.data(), mesh_bytes.size(),
-                                       "application/octet-stream");
-  return impl_->status_from(result, "submit", {202});
+  httplib::Headers headers;
+  if (!idempotency_key.empty()) headers.emplace("Idempotency-Key", idempotency_key);
+  const auto result = impl_->http.Post(path.c_str(), headers, mesh_bytes.data(),
+                                       mesh_bytes.size(), "application/octet-stream");
+  // 200: the job an earlier call with the same Idempotency-Key made.
+  return impl_->status_from(result, "submit", {202, 200});
+}
+
+Result<proto::JobList> Client::list_jobs(const ListOptions& options) {
+  std::string path = "/v1/jobs?limit=" + std::to_string(options.limit);
+  if (options.state) path += "&state=" + std::string(proto::to_string(*options.state));
+  if (!options.cursor.empty()) path += "&cursor=" + httplib::detail::encode_query_param(options.cursor);
+  const auto result = impl_->http.Get(path.c_str());
+  if (auto failure = impl_->check(result, "list", {200})) return std::unexpected(*failure);
+  auto list = proto::parse_job_list(result->body);
+  if (!list) return std::unexpected(protocol_failure(result->status, list.error().message));
+  return std::move(*list);
 }
 
 Result<proto::JobStatus> Client::status(const std::string& id, std::chrono::milliseconds wait) {
   std::string path = "/v1/jobs/" + id;
-  if (wait.count() > 0) path += "?wait_ms=" + std::to_string(std::min<long long>(wait.count(), 30000));
+  if (wait.count() > 0) {
+    path += "?wait=" + std::to_string(std::min<long long>(wait.count(), 30000)) + "ms";
+  }
   const auto result = impl_->http.Get(path.c_str());
   return impl_->status_from(result, "status", {200});
 }

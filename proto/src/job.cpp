@@ -183,4 +183,38 @@ Result<JobStatus> parse_job_status(std::string_view body) {
   return job_status_from_json(json);
 }
 
+nlohmann::json to_json(const JobList& list) {
+  nlohmann::json jobs = nlohmann::json::array();
+  for (const JobStatus& status : list.jobs) jobs.push_back(to_json(status));
+  return {{"jobs", std::move(jobs)},
+          {"next", list.next ? nlohmann::json(*list.next) : nlohmann::json(nullptr)}};
+}
+
+Result<JobList> parse_job_list(std::string_view body) {
+  const nlohmann::json json = nlohmann::json::parse(body, nullptr, false);
+  if (!json.is_object()) return make_error(error_code::kInvalidArgument, "job list is not a JSON object");
+  for (const auto& [name, value] : json.items()) {
+    if (name != "jobs" && name != "next") {
+      return make_error(error_code::kInvalidArgument, "job list: unknown field '" + name + "'");
+    }
+  }
+  if (!json.contains("jobs") || !json["jobs"].is_array()) {
+    return make_error(error_code::kInvalidArgument, "job list: field 'jobs' must be an array");
+  }
+  JobList list;
+  for (std::size_t i = 0; i < json["jobs"].size(); ++i) {
+    auto status = job_status_from_json(json["jobs"][i]);
+    if (!status) {
+      return make_error(error_code::kInvalidArgument,
+                        "job list: jobs[" + std::to_string(i) + "]: " + status.error().message);
+    }
+    list.jobs.push_back(std::move(*status));
+  }
+  if (!json.contains("next") || !(json["next"].is_null() || json["next"].is_string())) {
+    return make_error(error_code::kInvalidArgument, "job list: field 'next' must be a string or null");
+  }
+  if (json["next"].is_string()) list.next = json["next"].get<std::string>();
+  return list;
+}
+
 }  // namespace bluedart::proto

@@ -279,6 +279,10 @@ const std::vector<Setting>& settings() {
     list.push_back(integer_setting("queue-capacity", "BLUEDART_QUEUE_CAPACITY",
                                    "jobs waiting for a worker before POST answers 429",
                                    &ServerConfig::queue_capacity, 1, 100000));
+    list.push_back(integer_setting("tenant-max-active", "BLUEDART_TENANT_MAX_ACTIVE",
+                                   "jobs one token's tenant may have queued or running before "
+                                   "its POST answers 429 (0: no per-tenant limit)",
+                                   &ServerConfig::tenant_max_active, 0, 100000));
     list.push_back(size_setting("max-body", "BLUEDART_MAX_BODY",
                                 "largest accepted upload (413 above)",
                                 &ServerConfig::max_body_bytes, 1, 1ULL << 34));

@@ -28,48 +28,70 @@ EmbeddedStore::EmbeddedStore(StoreLimits limits, Engine engine, Metrics& metrics
 
 EmbeddedStore::~EmbeddedStore() { shutdown(); }
 
-std::expected<proto::JobStatus, SubmitError> EmbeddedStore::submit(
-    std::string_view /*upload*/, DecodedInput input, const proto::SampleOptions& options) {
+std::expected<Submitted, SubmitError> EmbeddedStore::submit(SubmitRequest request) {
   auto job = std::make_shared<Job>();
-  job->options = options;
+  job->owner = request.owner;
+  job->idempotency_key = request.idempotency_key;
+  job->fingerprint = request.fingerprint;
+  job->options = request.options;
   job->accepted = Clock::now();
-  job->timings.decode_ms = input.decode_ms;
-  job->input = std::make_shared<const DecodedInput>(std::move(input));
+  job->timings.decode_ms = request.input.decode_ms;
+  job->input = std::make_shared<const DecodedInput>(std::move(request.input));
   {
     const std::lock_guard lock(mutex_);
+    expire_due_locked(Clock::now());
     if (draining_ || stopping_) {
-      return std::unexpected(SubmitError{SubmitRefusal::kDraining, ""});
+      return std::unexpected(SubmitError{SubmitRefusal::kDraining, "", 0});
+    }
+    const auto key = std::make_pair(job->owner, job->idempotency_key);
+    if (!job->idempotency_key.empty()) {
+      if (const auto it = idempotency_.find(key); it != idempotency_.end()) {
+        if (it->second->fingerprint != job->fingerprint) {
+          return std::unexpected(SubmitError{SubmitRefusal::kIdempotencyMismatch, it->second->id, 0});
+        }
+        return Submitted{status_of(*it->second), true};
+      }
+    }
+    const std::size_t active = active_[job->owner];
+    if (request.tenant_max_active > 0 && active >= request.tenant_max_active) {
+      return std::unexpected(SubmitError{SubmitRefusal::kTenantLimit, "", active});
     }
     if (queue_.size() >= limits_.queue_capacity) {
-      return std::unexpected(SubmitError{SubmitRefusal::kQueueFull, ""});
+      return std::unexpected(SubmitError{SubmitRefusal::kQueueFull, "", 0});
     }
     do {
       job->id = new_job_id();
     } while (jobs_.contains(job->id) || expired_.contains(job->id));
+    job->sequence = next_sequence_++;
     jobs_.emplace(job->id, job);
-    queue_.push_back(job);
+    by_owner_[job->owner].emplace(job->sequence, job);
+    if (!job->idempotency_key.empty()) idempotency_.emplace(key, job);
+    ++active_[job->owner];
+    queue_.push(job->owner, job);
   }
   work_ready_.notify_one();
-  return status_of(*job);
+  return Submitted{status_of(*job), false};
 }
 
-std::shared_ptr<Job> EmbeddedStore::find_job(const std::string& id) {
-  const std::lock_guard lock(mutex_);
-  expire_due_locked(Clock::now());
-  const auto it = jobs_.find(id);
-  return it == jobs_.end() ? nullptr : it->second;
+std::shared_ptr<Job> EmbeddedStore::owned_locked(const std::string& id, const std::string& owner,
+                                                 bool& expired) const {
+  expired = false;
+  if (const auto it = jobs_.find(id); it != jobs_.end() && it->second->owner == owner) {
+    return it->second;
+  }
+  const auto gone = expired_.find(id);
+  expired = gone != expired_.end() && gone->second == owner;
+  return nullptr;
 }
 
-Lookup EmbeddedStore::find(const std::string& id, bool with_output) {
+Lookup EmbeddedStore::find(const std::string& id, const std::string& owner, bool with_output) {
   std::shared_ptr<Job> job;
   {
     const std::lock_guard lock(mutex_);
     expire_due_locked(Clock::now());
-    if (const auto it = jobs_.find(id); it != jobs_.end()) {
-      job = it->second;
-    } else {
-      return {expired_.contains(id) ? LookupState::kExpired : LookupState::kUnknown, {}, nullptr};
-    }
+    bool expired = false;
+    job = owned_locked(id, owner, expired);
+    if (!job) return {expired ? LookupState::kExpired : LookupState::kUnknown, {}, nullptr};
   }
   Lookup lookup{LookupState::kFound, status_of(*job), nullptr};
   if (with_output && lookup.status.state == proto::JobState::kSucceeded) {
@@ -79,18 +101,15 @@ Lookup EmbeddedStore::find(const std::string& id, bool with_output) {
   return lookup;
 }
 
-CancelResult EmbeddedStore::cancel(const std::string& id) {
+CancelResult EmbeddedStore::cancel(const std::string& id, const std::string& owner) {
   std::shared_ptr<Job> job;
   {
     const std::lock_guard lock(mutex_);
     expire_due_locked(Clock::now());
-    const auto it = jobs_.find(id);
-    if (it == jobs_.end()) {
-      return {expired_.contains(id) ? CancelOutcome::kExpired : CancelOutcome::kUnknown, {}};
-    }
-    job = it->second;
-    const auto queued = std::find(queue_.begin(), queue_.end(), job);
-    if (queued == queue_.end()) {
+    bool expired = false;
+    job = owned_locked(id, owner, expired);
+    if (!job) return {expired ? CancelOutcome::kExpired : CancelOutcome::kUnknown, {}};
+    if (!queue_.erase(job->owner, job)) {
       bool finished = false;
       {
         const std::lock_guard job_lock(job->mutex);
@@ -100,7 +119,6 @@ CancelResult EmbeddedStore::cancel(const std::string& id) {
       return {finished ? CancelOutcome::kAlreadyFinished : CancelOutcome::kCancelling,
               status_of(*job)};
     }
-    queue_.erase(queued);
     job->cancel_requested = true;
   }
   // A queued job never ran: it is cancelled now, outside the store lock like every finish.
@@ -111,15 +129,52 @@ CancelResult EmbeddedStore::cancel(const std::string& id) {
   return {CancelOutcome::kCancelled, status_of(*job)};
 }
 
-void EmbeddedStore::wait_finished(const std::string& id, std::chrono::milliseconds timeout) {
-  const std::shared_ptr<Job> job = find_job(id);
-  if (!job) return;
+void EmbeddedStore::notify_change() {
+  {
+    const std::lock_guard lock(mutex_);
+    ++change_count_;
+  }
+  changed_.notify_all();
+}
+
+void EmbeddedStore::wait_change(const proto::JobStatus& seen, std::chrono::milliseconds timeout) {
+  std::shared_ptr<Job> job;
   std::unique_lock lock(mutex_);
-  idle_.wait_for(lock, timeout, [&] {
+  if (const auto it = jobs_.find(seen.id); it != jobs_.end()) job = it->second;
+  if (!job) return;
+  // Every change bumps change_count_ under mutex_, so none slips in between a check and the wait.
+  changed_.wait_for(lock, timeout, [&] {
     if (stopping_) return true;
     const std::lock_guard job_lock(job->mutex);
-    return proto::is_terminal(job->state);
+    return job->state != seen.state || job->stage != seen.stage || proto::is_terminal(job->state);
   });
+}
+
+ListPage EmbeddedStore::list(const ListQuery& query) {
+  std::vector<std::shared_ptr<Job>> picked;
+  ListPage page;
+  {
+    const std::lock_guard lock(mutex_);
+    expire_due_locked(Clock::now());
+    const auto owned = by_owner_.find(query.owner);
+    if (owned == by_owner_.end()) return page;
+    const auto& jobs = owned->second;
+    auto it = query.before ? jobs.lower_bound(*query.before) : jobs.end();
+    while (it != jobs.begin()) {
+      --it;
+      if (picked.size() == query.limit) {
+        page.next = picked.back()->sequence;
+        break;
+      }
+      if (query.state) {
+        const std::lock_guard job_lock(it->second->mutex);
+        if (it->second->state != *query.state) continue;
+      }
+      picked.push_back(it->second);
+    }
+  }
+  for (const auto& job : picked) page.jobs.push_back(status_of(*job));
+  return page;
 }
 
 proto::JobStatus EmbeddedStore::status_of(const Job& job) {
@@ -186,7 +241,7 @@ void EmbeddedStore::shutdown() {
     const std::lock_guard lock(mutex_);
     if (stopping_ && workers_.empty()) return;
     stopping_ = true;
-    left.swap(queue_);
+    left = queue_.take_all();
     for (const auto& [id, job] : jobs_) job->cancel_requested = true;
   }
   for (const auto& job : left) {
@@ -198,6 +253,7 @@ void EmbeddedStore::shutdown() {
   work_ready_.notify_all();
   janitor_wake_.notify_all();
   idle_.notify_all();
+  changed_.notify_all();
   for (auto& worker : workers_) worker.join();
   workers_.clear();
   if (janitor_.joinable()) janitor_.join();
@@ -210,8 +266,7 @@ void EmbeddedStore::worker_loop() {
       std::unique_lock lock(mutex_);
       work_ready_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
       if (queue_.empty()) return;  // stopping
-      job = queue_.front();
-      queue_.pop_front();
+      job = queue_.pop();
       ++running_;
     }
     run_one(job);
@@ -234,14 +289,18 @@ void EmbeddedStore::run_one(const std::shared_ptr<Job>& job) {
     job->stage = "check";
     input = std::move(job->input);
   }
+  notify_change();
   const auto deadline = started + limits_.job_timeout;
   std::atomic<bool> timed_out{false};
   const ProgressSink sink = [&](std::string_view stage, double fraction) {
+    bool is_new_stage = false;
     {
       const std::lock_guard lock(job->mutex);
+      is_new_stage = job->stage != stage;
       job->stage = std::string(stage);
       job->progress = std::clamp(std::max(job->progress, fraction), 0.0, 1.0);
     }
+    if (is_new_stage) notify_change();
     if (job->cancel_requested) return false;
     if (Clock::now() > deadline) {
       timed_out = true;
@@ -306,6 +365,10 @@ void EmbeddedStore::finish(const std::shared_ptr<Job>& job, proto::JobState stat
   metrics_.job_finished(state, run_seconds);
   {
     const std::lock_guard lock(mutex_);
+    if (auto active = active_.find(job->owner); active != active_.end() && active->second > 0) {
+      if (--active->second == 0) active_.erase(active);
+    }
+    ++change_count_;
     if (jobs_.contains(job->id)) {
       finished_order_.push_back(job->id);
       result_bytes_ += memory;
@@ -313,6 +376,7 @@ void EmbeddedStore::finish(const std::shared_ptr<Job>& job, proto::JobState stat
     }
   }
   idle_.notify_all();
+  changed_.notify_all();
 }
 
 void EmbeddedStore::expire_locked(std::string id) {
@@ -322,8 +386,19 @@ void EmbeddedStore::expire_locked(std::string id) {
     const std::lock_guard job_lock(it->second->mutex);
     result_bytes_ -= std::min(result_bytes_, it->second->memory_bytes);
   }
+  const std::shared_ptr<Job> job = it->second;
+  if (const auto owned = by_owner_.find(job->owner); owned != by_owner_.end()) {
+    owned->second.erase(job->sequence);
+    if (owned->second.empty()) by_owner_.erase(owned);
+  }
+  if (!job->idempotency_key.empty()) {
+    const auto key = std::make_pair(job->owner, job->idempotency_key);
+    if (const auto made = idempotency_.find(key); made != idempotency_.end() && made->second == job) {
+      idempotency_.erase(made);
+    }
+  }
   jobs_.erase(it);
-  expired_.insert(id);
+  expired_[id] = job->owner;
   expired_order_.push_back(id);
   while (expired_order_.size() > kMaxTombstones) {
     expired_.erase(expired_order_.front());

@@ -11,6 +11,7 @@
 #include <thread>
 #include <vector>
 
+#include "fair_queue.h"
 #include "job_store.h"
 #include "metrics.h"
 
@@ -28,6 +29,10 @@ struct StoreLimits {
 /// One job. Fields under `mutex` change as the job runs; the rest are fixed at creation.
 struct Job {
   std::string id;
+  std::string owner;            // tenant that submitted it ("" without auth)
+  std::uint64_t sequence = 0;   // submission order in this store (the listing cursor)
+  std::string idempotency_key;  // "" without
+  std::string fingerprint;      // of body and options, with an idempotency key
   proto::SampleOptions options;
   Clock::time_point accepted;
   std::atomic<bool> cancel_requested{false};
@@ -45,18 +50,19 @@ struct Job {
   std::size_t memory_bytes = 0;
 };
 
-/// The queue, the workers and the finished jobs, in this process. Finished jobs past their
-/// time to live, or beyond the result memory budget (oldest first), expire (410).
+/// The queue, the workers and the finished jobs, in this process. Workers take jobs
+/// round-robin across owners (FairQueue). Finished jobs past their time to live, or beyond
+/// the result memory budget (oldest first), expire (410).
 class EmbeddedStore final : public JobStore {
  public:
   EmbeddedStore(StoreLimits limits, Engine engine, Metrics& metrics);
   ~EmbeddedStore() override;
 
-  std::expected<proto::JobStatus, SubmitError> submit(
-      std::string_view upload, DecodedInput input, const proto::SampleOptions& options) override;
-  Lookup find(const std::string& id, bool with_output) override;
-  CancelResult cancel(const std::string& id) override;
-  void wait_finished(const std::string& id, std::chrono::milliseconds timeout) override;
+  std::expected<Submitted, SubmitError> submit(SubmitRequest request) override;
+  Lookup find(const std::string& id, const std::string& owner, bool with_output) override;
+  CancelResult cancel(const std::string& id, const std::string& owner) override;
+  void wait_change(const proto::JobStatus& seen, std::chrono::milliseconds timeout) override;
+  ListPage list(const ListQuery& query) override;
   bool is_queue_full() const override;
   std::optional<std::string> unready_reason() const override;
   bool is_reachable() const override { return true; }
@@ -71,7 +77,12 @@ class EmbeddedStore final : public JobStore {
   static proto::JobStatus status_of(const Job& job);
 
  private:
-  std::shared_ptr<Job> find_job(const std::string& id);
+  // The job when it exists and belongs to `owner`; else whether it expired for this owner.
+  // Expects `mutex_` held.
+  std::shared_ptr<Job> owned_locked(const std::string& id, const std::string& owner,
+                                    bool& expired) const;
+  // A job's state or stage changed: wakes the long polls.
+  void notify_change();
   void worker_loop();
   void janitor_loop();
   void run_one(const std::shared_ptr<Job>& job);
@@ -90,10 +101,18 @@ class EmbeddedStore final : public JobStore {
   std::condition_variable work_ready_;
   std::condition_variable idle_;  // a job finished, or the queue/running counts dropped
   std::condition_variable janitor_wake_;
+  std::condition_variable changed_;  // some job's state or stage changed (change_count_)
+  std::uint64_t change_count_ = 0;
   std::map<std::string, std::shared_ptr<Job>> jobs_;
-  std::deque<std::shared_ptr<Job>> queue_;
+  FairQueue<std::shared_ptr<Job>> queue_;
+  std::map<std::string, std::size_t> active_;  // owner -> jobs queued or running
+  // owner -> sequence -> job: the listing, newest last.
+  std::map<std::string, std::map<std::uint64_t, std::shared_ptr<Job>>> by_owner_;
+  // (owner, Idempotency-Key) -> the job it made, while the job is kept.
+  std::map<std::pair<std::string, std::string>, std::shared_ptr<Job>> idempotency_;
+  std::uint64_t next_sequence_ = 1;
   std::deque<std::string> finished_order_;  // finished ids, oldest first
-  std::set<std::string> expired_;
+  std::map<std::string, std::string> expired_;  // expired id -> owner (410 for it alone)
   std::deque<std::string> expired_order_;
   std::size_t running_ = 0;
   std::size_t result_bytes_ = 0;

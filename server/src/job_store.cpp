@@ -1,6 +1,10 @@
 #include "job_store.h"
 
-#include <random>
+#include <sys/random.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
 
 #include "embedded_store.h"
 #include "redis/redis_store.h"
@@ -14,17 +18,24 @@ std::int64_t unix_ms() {
 }
 
 std::string new_job_id() {
-  // A per-thread generator seeded from the OS: ids must not be guessable from each other.
-  thread_local std::mt19937_64 generator{std::random_device{}() ^
-                                         (static_cast<std::uint64_t>(std::random_device{}()) << 32)};
+  // Every id straight from the kernel's CSPRNG: no generator state in the process from which
+  // one id would tell another.
+  unsigned char bytes[16];
+  std::size_t filled = 0;
+  while (filled < sizeof bytes) {
+    const ssize_t got = ::getrandom(bytes + filled, sizeof bytes - filled, 0);
+    if (got < 0) {
+      if (errno == EINTR) continue;
+      std::perror("bluedart-server: getrandom");
+      std::abort();  // no safe fallback: a guessable id would be worse than no server
+    }
+    filled += static_cast<std::size_t>(got);
+  }
   static constexpr char kHex[] = "0123456789abcdef";
   std::string id(32, '0');
-  for (int half = 0; half < 2; ++half) {
-    std::uint64_t bits = generator();
-    for (int i = 0; i < 16; ++i) {
-      id[half * 16 + i] = kHex[bits & 15];
-      bits >>= 4;
-    }
+  for (std::size_t i = 0; i < sizeof bytes; ++i) {
+    id[2 * i] = kHex[bytes[i] >> 4];
+    id[2 * i + 1] = kHex[bytes[i] & 15];
   }
   return id;
 }

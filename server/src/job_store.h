@@ -17,6 +17,7 @@
 #include <string>
 #include <string_view>
 #include <utility>
+#include <vector>
 
 #include "bluedart/proto/job.h"
 #include "bluedart/server/config.h"
@@ -26,12 +27,45 @@ namespace bluedart::server::detail {
 
 using Clock = std::chrono::steady_clock;
 
-/// Why a submit was refused: kQueueFull 429, kDraining 503, kUnavailable 503 (the backing store
-/// cannot be reached; `message` says why).
-enum class SubmitRefusal { kQueueFull, kDraining, kUnavailable };
+/// Why a submit was refused: kQueueFull 429, kTenantLimit 429 (the owner has
+/// --tenant-max-active jobs queued or running; `active` says how many), kIdempotencyMismatch
+/// 422 (the key was used with another body or options), kDraining 503, kUnavailable 503 (the
+/// backing store cannot be reached; `message` says why).
+enum class SubmitRefusal { kQueueFull, kTenantLimit, kIdempotencyMismatch, kDraining, kUnavailable };
 struct SubmitError {
   SubmitRefusal refusal = SubmitRefusal::kQueueFull;
   std::string message;
+  std::size_t active = 0;  ///< kTenantLimit: the owner's queued + running jobs
+};
+
+/// What POST /v1/jobs hands the store.
+struct SubmitRequest {
+  std::string_view upload;          ///< the request body as received
+  DecodedInput input;               ///< its decoded mesh
+  proto::SampleOptions options;
+  std::string owner;                ///< tenant name ("" without --auth-token-file)
+  std::string idempotency_key;      ///< Idempotency-Key header, "" without
+  std::string fingerprint;          ///< of body and options, compared on a repeated key
+  std::size_t tenant_max_active = 0;  ///< --tenant-max-active; 0: no per-tenant limit
+};
+
+/// An accepted submit: the new job, or (is_replay) the job a repeated Idempotency-Key made.
+struct Submitted {
+  proto::JobStatus status;
+  bool is_replay = false;
+};
+
+/// GET /v1/jobs: the owner's jobs, newest first, from below `before` (exclusive).
+struct ListQuery {
+  std::string owner;
+  std::optional<proto::JobState> state;   ///< only jobs in this state
+  std::size_t limit = 20;                 ///< [1, 100]
+  std::optional<std::uint64_t> before;    ///< the cursor: a submission sequence number
+};
+struct ListPage {
+  bool is_unavailable = false;            ///< the backing store could not be asked (503)
+  std::vector<proto::JobStatus> jobs;
+  std::optional<std::uint64_t> next;      ///< cursor of the next page; nullopt at the end
 };
 
 /// Result of looking a job up. kUnavailable: the backing store could not be asked (503).
@@ -71,16 +105,22 @@ class JobStore {
  public:
   virtual ~JobStore() = default;
 
-  /// Queues a job. `upload` is the request body as received, `input` its decoded mesh (the
-  /// embedded store keeps the mesh, the Redis store the bytes, decoded again by the worker).
-  virtual std::expected<proto::JobStatus, SubmitError> submit(
-      std::string_view upload, DecodedInput input, const proto::SampleOptions& options) = 0;
-  /// Finds a job; with `with_output`, a succeeded job's output is loaded too.
-  virtual Lookup find(const std::string& id, bool with_output) = 0;
-  /// Requests cancellation: a queued job is cancelled at once, a running one within a second.
-  virtual CancelResult cancel(const std::string& id) = 0;
-  /// Blocks until the job is terminal, the store stops, or `timeout` passes (long polling).
-  virtual void wait_finished(const std::string& id, std::chrono::milliseconds timeout) = 0;
+  /// Queues a job for `request.owner` (the embedded store keeps the decoded mesh, the Redis
+  /// store the bytes, decoded again by the worker). With an idempotency key already used by
+  /// the same owner for a job still kept: that job (is_replay) when the fingerprint matches,
+  /// else kIdempotencyMismatch; checked and stored in one step with the job.
+  virtual std::expected<Submitted, SubmitError> submit(SubmitRequest request) = 0;
+  /// Finds a job of `owner`; a job of another owner is kUnknown, as an id that never existed.
+  /// With `with_output`, a succeeded job's output is loaded too.
+  virtual Lookup find(const std::string& id, const std::string& owner, bool with_output) = 0;
+  /// Requests cancellation of a job of `owner` (another owner's: kUnknown): a queued job is
+  /// cancelled at once, a running one within a second.
+  virtual CancelResult cancel(const std::string& id, const std::string& owner) = 0;
+  /// Blocks until the job's state or stage differs from `seen`'s, the job is terminal, the
+  /// store stops, or `timeout` passes (long polling).
+  virtual void wait_change(const proto::JobStatus& seen, std::chrono::milliseconds timeout) = 0;
+  /// One page of the owner's jobs.
+  virtual ListPage list(const ListQuery& query) = 0;
 
   /// True when a POST would be answered 429 (may lag the truth by the ping period).
   virtual bool is_queue_full() const = 0;
@@ -109,7 +149,8 @@ std::expected<std::unique_ptr<JobStore>, std::string> make_store(const ServerCon
                                                                  const Engine& engine,
                                                                  Metrics& metrics);
 
-/// A new random job id (32 lower-case hex digits).
+/// A new random job id: 128 bits from the OS generator (getrandom), as 32 lower-case hex
+/// digits. Aborts if the OS cannot give randomness (never on Linux >= 3.17 once booted).
 std::string new_job_id();
 
 /// Unix time in milliseconds (job records shared between machines carry wall-clock times).

@@ -71,6 +71,31 @@ void Metrics::request(int status, std::size_t bytes_in, std::size_t bytes_out) {
   bytes_out_ += bytes_out;
 }
 
+void Metrics::tenant_accepted(const std::string& tenant) {
+  const std::lock_guard lock(mutex_);
+  ++tenant_accepted_[tenant];
+}
+
+void Metrics::tenant_rejected(const std::string& tenant, int status) {
+  const std::lock_guard lock(mutex_);
+  ++tenant_rejected_[{tenant, status}];
+}
+
+void Metrics::waiter_started() {
+  const std::lock_guard lock(mutex_);
+  ++waiters_;
+}
+
+void Metrics::waiter_ended() {
+  const std::lock_guard lock(mutex_);
+  if (waiters_ > 0) --waiters_;
+}
+
+void Metrics::waiter_refused() {
+  const std::lock_guard lock(mutex_);
+  ++waiters_refused_;
+}
+
 std::string Metrics::render(const Gauges& gauges) const {
   const std::lock_guard lock(mutex_);
   std::string out;
@@ -119,6 +144,25 @@ std::string Metrics::render(const Gauges& gauges) const {
     out += "bluedart_http_requests_total{status=\"" + std::to_string(status) + "\"} " +
            std::to_string(count) + "\n";
   }
+  // Tenant names are [A-Za-z0-9._-] (auth.h): nothing to escape in the label.
+  header(out, "bluedart_tenant_jobs_accepted_total", "counter",
+         "Jobs accepted, by tenant (token name; --auth-token-file).");
+  for (const auto& [tenant, count] : tenant_accepted_) {
+    out += "bluedart_tenant_jobs_accepted_total{tenant=\"" + tenant + "\"} " +
+           std::to_string(count) + "\n";
+  }
+  header(out, "bluedart_tenant_jobs_rejected_total", "counter",
+         "Job submissions refused, by tenant and status (--auth-token-file).");
+  for (const auto& [key, count] : tenant_rejected_) {
+    out += "bluedart_tenant_jobs_rejected_total{tenant=\"" + key.first + "\",status=\"" +
+           std::to_string(key.second) + "\"} " + std::to_string(count) + "\n";
+  }
+  header(out, "bluedart_long_polls_waiting", "gauge",
+         "Status requests holding an HTTP thread while they wait for a change (?wait=).");
+  out += "bluedart_long_polls_waiting " + std::to_string(waiters_) + "\n";
+  header(out, "bluedart_long_polls_refused_total", "counter",
+         "Long polls answered at once because the waiters' bound (half the HTTP threads) was reached.");
+  out += "bluedart_long_polls_refused_total " + std::to_string(waiters_refused_) + "\n";
   header(out, "bluedart_http_request_bytes_total", "counter", "Request body bytes received.");
   out += "bluedart_http_request_bytes_total " + std::to_string(bytes_in_) + "\n";
   header(out, "bluedart_http_response_bytes_total", "counter", "Response body bytes sent.");

@@ -9,6 +9,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "bluedart/proto/job.h"
 #include "job_store.h"
@@ -37,6 +38,15 @@ class Metrics {
   /// `run_seconds` is nullopt for a job cancelled before it ran (not in the histogram).
   void job_finished(proto::JobState state, std::optional<double> run_seconds);
   void request(int status, std::size_t bytes_in, std::size_t bytes_out);
+  /// Per tenant (token name, never the token; --auth-token-file only): a job accepted, or a
+  /// submission refused with `status`.
+  void tenant_accepted(const std::string& tenant);
+  void tenant_rejected(const std::string& tenant, int status);
+  /// Long polls (GET /v1/jobs/{id}?wait=): one began waiting / one ended; one was answered at
+  /// once because the waiters' bound was reached.
+  void waiter_started();
+  void waiter_ended();
+  void waiter_refused();
   std::string render(const Gauges& gauges) const;
 
  private:
@@ -50,6 +60,10 @@ class Metrics {
   std::map<int, std::uint64_t> requests_;              // by HTTP status
   std::uint64_t bytes_in_ = 0;
   std::uint64_t bytes_out_ = 0;
+  std::map<std::string, std::uint64_t> tenant_accepted_;
+  std::map<std::pair<std::string, int>, std::uint64_t> tenant_rejected_;
+  std::uint64_t waiters_ = 0;
+  std::uint64_t waiters_refused_ = 0;
 };
 
 }  // namespace bluedart::server::detail

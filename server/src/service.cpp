@@ -30,7 +30,7 @@ using detail::Clock;
 // Route table: the single source of what is registered; proto/openapi.yaml documents exactly
 // these (server_openapi_doc_test).
 enum class RouteId {
-  kSubmit, kStatus, kPoints, kSpectrum, kSpectrumSvg, kCancel, kHealth, kReady, kMetrics,
+  kSubmit, kList, kStatus, kPoints, kSpectrum, kSpectrumSvg, kCancel, kHealth, kReady, kMetrics,
   kPage, kPageAsset, kOpenApi,
 };
 
@@ -43,6 +43,7 @@ struct RouteEntry {
 const std::vector<RouteEntry>& route_entries() {
   static const std::vector<RouteEntry> kEntries = {
       {RouteId::kSubmit, {"POST", "/v1/jobs"}, R"(/v1/jobs)"},
+      {RouteId::kList, {"GET", "/v1/jobs"}, R"(/v1/jobs)"},
       {RouteId::kStatus, {"GET", "/v1/jobs/{id}"}, R"(/v1/jobs/([^/]+))"},
       {RouteId::kPoints, {"GET", "/v1/jobs/{id}/points"}, R"(/v1/jobs/([^/]+)/points)"},
       {RouteId::kSpectrum, {"GET", "/v1/jobs/{id}/spectrum"}, R"(/v1/jobs/([^/]+)/spectrum)"},
@@ -63,8 +64,54 @@ const std::vector<RouteEntry>& route_entries() {
 // serves the request (cpp-httplib runs a request start to end on one thread).
 thread_local std::optional<Clock::time_point> request_started;
 
-// Longest long-poll of GET /v1/jobs/{id}?wait_ms=.
+// The tenant of the request on this thread: the token's name with --auth-token-file, ""
+// without (every job then shares one owner, as before tenants). Set by pre_route.
+thread_local std::string request_tenant;
+
+// Longest long-poll of GET /v1/jobs/{id}?wait=.
 constexpr unsigned long long kMaxWaitMs = 30'000;
+// GET /v1/jobs?limit=: default and largest page.
+constexpr std::size_t kDefaultListLimit = 20;
+constexpr std::size_t kMaxListLimit = 100;
+// Idempotency-Key: 1 to 255 visible ASCII characters.
+constexpr std::size_t kMaxIdempotencyKey = 255;
+
+// `?wait=`: an integer with a unit, "ms" or "s", or a bare integer of seconds; at most 30 s.
+std::optional<std::chrono::milliseconds> parse_wait(std::string_view text) {
+  unsigned long long value = 0;
+  const auto [end, status] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (text.empty() || status != std::errc()) return std::nullopt;
+  const std::string_view unit(end, static_cast<std::size_t>(text.data() + text.size() - end));
+  unsigned long long factor = 0;
+  if (unit == "ms") factor = 1;
+  else if (unit == "s" || unit.empty()) factor = 1000;
+  else return std::nullopt;
+  if (value > kMaxWaitMs / factor) return std::nullopt;
+  return std::chrono::milliseconds(value * factor);
+}
+
+// What an Idempotency-Key header value may be; the reason when it may not.
+std::optional<std::string> idempotency_key_problem(std::string_view key) {
+  if (key.empty() || key.size() > kMaxIdempotencyKey) {
+    return "must be 1 to " + std::to_string(kMaxIdempotencyKey) + " characters, got " +
+           std::to_string(key.size());
+  }
+  for (const char c : key) {
+    if (c < 0x21 || c > 0x7e) return std::string("must be visible ASCII (no blanks or control characters)");
+  }
+  return std::nullopt;
+}
+
+// What a repeated Idempotency-Key is compared by: the options as the server read them and
+// the body (two 64-bit FNV-1a hashes and the length; the key is the same tenant's, so this is
+// a consistency check, not a security boundary).
+std::string submit_fingerprint(const proto::SampleOptions& options, std::string_view body) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%016llx%016llx.%zu",
+                static_cast<unsigned long long>(detail::fnv1a64(proto::to_query_string(options))),
+                static_cast<unsigned long long>(detail::fnv1a64(body)), body.size());
+  return text;
+}
 
 std::string utc_now() {
   const auto now = std::chrono::system_clock::now();
@@ -211,6 +258,7 @@ struct Service::Impl {
   void spectrum(const std::string& id, const httplib::Request& req, httplib::Response& res,
                 bool as_svg);
   void cancel(const std::string& id, httplib::Response& res);
+  void list(const httplib::Request& req, httplib::Response& res);
   void ready(httplib::Response& res);
   // /healthz and /readyz on the guard's event thread (never blocks); nullopt for the rest.
   std::optional<detail::InlineAnswer> answer_inline(const detail::RequestHead& head);
@@ -243,6 +291,7 @@ httplib::Server::HandlerResponse Service::Impl::pre_route(const httplib::Request
                                                           httplib::Response& res) {
   using Handled = httplib::Server::HandlerResponse;
   request_started = Clock::now();
+  request_tenant.clear();
   if (refuse_unauthorized(req, res)) {
     answer_and_close(res);
     return Handled::Handled;
@@ -340,11 +389,12 @@ bool Service::Impl::refuse_unauthorized(const httplib::Request& req, httplib::Re
     res.set_header("WWW-Authenticate", "Bearer realm=\"bluedart\"");
     send_error(res, 401, proto::error_code::kUnauthorized,
                req.path + " needs an Authorization: Bearer <token> header");
-  } else if (!tokens.accepts(req.get_header_value("Authorization"))) {
+  } else if (auto tenant = tokens.identify(req.get_header_value("Authorization")); !tenant) {
     res.set_header("WWW-Authenticate", "Bearer realm=\"bluedart\", error=\"invalid_token\"");
     send_error(res, 401, proto::error_code::kUnauthorized,
                "the bearer token is not accepted by this server");
   } else {
+    request_tenant = std::move(*tenant);
     return false;
   }
   if (req.method == "POST" && req.path == "/v1/jobs") metrics.job_rejected(401);
@@ -408,6 +458,18 @@ bool Service::Impl::refuse_submit(const httplib::Request& req, httplib::Response
     metrics.job_rejected(413);
     return true;
   }
+  if (req.has_header("Idempotency-Key")) {
+    const std::string key = req.get_header_value("Idempotency-Key");
+    std::optional<std::string> problem = idempotency_key_problem(key);
+    if (req.get_header_value_count("Idempotency-Key") > 1) problem = "given more than once";
+    if (problem) {
+      close_after(res);
+      send_error(res, 400, proto::error_code::kInvalidArgument,
+                 "header 'Idempotency-Key': " + *problem);
+      metrics.job_rejected(400);
+      return true;
+    }
+  }
   if (store->is_queue_full()) {
     close_after(res);
     res.set_header("Retry-After", retry_after);
@@ -434,6 +496,7 @@ void Service::Impl::access_log(const httplib::Request& req, const httplib::Respo
       {"bytes_in", bytes_in},
       {"bytes_out", bytes_out},
   };
+  if (!config.auth_token_file.empty() && !request_tenant.empty()) line["tenant"] = request_tenant;
   if (request_started) {
     line["duration_ms"] =
         std::chrono::duration<double, std::milli>(Clock::now() - *request_started).count();
@@ -509,6 +572,7 @@ void Service::Impl::handle(RouteId id, const httplib::Request& req, httplib::Res
   const std::string job_id = req.matches.size() > 1 ? std::string(req.matches[1]) : "";
   switch (id) {
     case RouteId::kSubmit: return submit(req, req.body, res);
+    case RouteId::kList: return list(req, res);
     case RouteId::kStatus: return status(job_id, req, res);
     case RouteId::kPoints: return points(job_id, req, res);
     case RouteId::kSpectrum: return spectrum(job_id, req, res, false);
@@ -607,30 +671,63 @@ void Service::Impl::submit(const httplib::Request& req, std::string_view body,
     const proto::Error error = detail::to_proto(decoded.error());
     return send_error(res, status, error.code, error.message);
   }
-  auto job = store->submit(body, std::move(*decoded), *options);
+  detail::SubmitRequest request;
+  request.upload = body;
+  request.input = std::move(*decoded);
+  request.options = *options;
+  request.owner = request_tenant;
+  request.idempotency_key = req.get_header_value("Idempotency-Key");
+  if (!request.idempotency_key.empty()) request.fingerprint = submit_fingerprint(*options, body);
+  request.tenant_max_active = config.tenant_max_active;
+  const bool has_tenants = !config.auth_token_file.empty();
+  auto job = store->submit(std::move(request));
   if (!job) {
     const detail::SubmitRefusal refusal = job.error().refusal;
-    const int status = refusal == detail::SubmitRefusal::kQueueFull ? 429 : 503;
+    using detail::SubmitRefusal;
+    const int status = refusal == SubmitRefusal::kQueueFull || refusal == SubmitRefusal::kTenantLimit
+                           ? 429
+                           : refusal == SubmitRefusal::kIdempotencyMismatch ? 422 : 503;
     metrics.job_rejected(status);
-    if (refusal == detail::SubmitRefusal::kUnavailable) {
-      return answer_unavailable(res, job.error().message);
+    if (has_tenants) metrics.tenant_rejected(request_tenant, status);
+    switch (refusal) {
+      case SubmitRefusal::kUnavailable: return answer_unavailable(res, job.error().message);
+      case SubmitRefusal::kIdempotencyMismatch:
+        return send_error(res, 422, proto::error_code::kIdempotencyMismatch,
+                          "header 'Idempotency-Key': already used for job " + job.error().message +
+                              " with another body or options; use a new key for a new job");
+      case SubmitRefusal::kTenantLimit:
+        res.set_header("Retry-After", std::to_string(config.retry_after_s));
+        return send_error(res, 429, proto::error_code::kTenantLimit,
+                          "this token's tenant has " + std::to_string(job.error().active) +
+                              " jobs queued or running, the limit of --tenant-max-active " +
+                              std::to_string(config.tenant_max_active) +
+                              "; retry when one has finished");
+      case SubmitRefusal::kQueueFull:
+      case SubmitRefusal::kDraining: break;
     }
-    const bool full = refusal == detail::SubmitRefusal::kQueueFull;
+    const bool full = refusal == SubmitRefusal::kQueueFull;
     res.set_header("Retry-After", std::to_string(config.retry_after_s));
     return send_error(res, status, full ? proto::error_code::kQueueFull : proto::error_code::kDraining,
                       full ? "the job queue is full (" + std::to_string(config.queue_capacity) +
                                  " jobs waiting)"
                            : "the server is draining for shutdown and accepts no new jobs");
   }
+  res.set_header("Location", "/v1/jobs/" + job->status.id);
+  if (job->is_replay) {
+    // The first answer, again: the same job, no second one (Stripe's and the IETF draft's
+    // Idempotency-Key).
+    res.set_header("Idempotent-Replayed", "true");
+    return send_json(res, 200, proto::to_json(job->status));
+  }
   metrics.job_accepted();
-  res.set_header("Location", "/v1/jobs/" + job->id);
-  send_json(res, 202, proto::to_json(*job));
+  if (has_tenants) metrics.tenant_accepted(request_tenant);
+  send_json(res, 202, proto::to_json(job->status));
 }
 
 std::optional<detail::Lookup> Service::Impl::find_or_answer(const std::string& id,
                                                             bool with_output,
                                                             httplib::Response& res) {
-  detail::Lookup lookup = store->find(id, with_output);
+  detail::Lookup lookup = store->find(id, request_tenant, with_output);
   if (lookup.state == detail::LookupState::kUnavailable) {
     answer_unavailable(res, "the job store (Redis) is unreachable; retry after " +
                                 std::to_string(config.retry_after_s) + " s");
@@ -673,29 +770,34 @@ void Service::Impl::status(const std::string& id, const httplib::Request& req,
                            httplib::Response& res) {
   std::optional<std::chrono::milliseconds> wait;
   for (const auto& [name, value] : req.params) {
-    if (name != "wait_ms" || req.params.count(name) > 1) {
+    // wait_ms (milliseconds) is the older spelling, kept for clients of before ?wait=.
+    const bool known = name == "wait" || name == "wait_ms";
+    if (!known || req.params.count(name) > 1 || (wait && known)) {
       return send_error(res, 400, proto::error_code::kInvalidArgument,
                         "parameter '" + name + "': " +
-                            (name == "wait_ms" ? "given more than once" : "unknown (known: wait_ms)"));
+                            (known ? "given more than once" : "unknown (known: wait)"));
     }
-    unsigned long long wait_ms = 0;
-    const auto [end, status] = std::from_chars(value.data(), value.data() + value.size(), wait_ms);
-    if (value.empty() || status != std::errc() || end != value.data() + value.size() ||
-        wait_ms > kMaxWaitMs) {
+    wait = name == "wait" ? parse_wait(value) : parse_wait(value + "ms");
+    if (!wait) {
       return send_error(res, 400, proto::error_code::kInvalidArgument,
-                        "parameter 'wait_ms': expected an integer in [0, " +
-                            std::to_string(kMaxWaitMs) + "], got '" + value + "'");
+                        "parameter '" + name + "': " +
+                            (name == "wait" ? "expected a duration of at most 30 s, as 10s, 500ms or "
+                                              "seconds (10), got '"
+                                            : "expected an integer in [0, 30000], got '") +
+                            value + "'");
     }
-    wait = std::chrono::milliseconds(wait_ms);
   }
   auto job = find_or_answer(id, false, res);
   if (!job) return;
   // Long polling holds an HTTP thread: allow it on at most half of them, so submissions and
   // short requests always find a thread; beyond that, answer at once.
-  if (wait && wait->count() > 0) {
-    if (long_polls.fetch_add(1) < config.resolved_http_threads() / 2) {
-      if (!proto::is_terminal(job->status.state)) store->wait_finished(id, *wait);
+  if (wait && wait->count() > 0 && !proto::is_terminal(job->status.state)) {
+    if (long_polls.fetch_add(1) < std::max(1, config.resolved_http_threads() / 2)) {
+      metrics.waiter_started();
+      store->wait_change(job->status, *wait);
+      metrics.waiter_ended();
     } else {
+      metrics.waiter_refused();
       res.set_header("X-Bluedart-Wait", "busy");
     }
     long_polls.fetch_sub(1);
@@ -703,6 +805,58 @@ void Service::Impl::status(const std::string& id, const httplib::Request& req,
     if (!job) return;
   }
   send_json(res, 200, proto::to_json(job->status));
+}
+
+void Service::Impl::list(const httplib::Request& req, httplib::Response& res) {
+  detail::ListQuery query;
+  query.owner = request_tenant;
+  query.limit = kDefaultListLimit;
+  for (const auto& [name, value] : req.params) {
+    const bool known = name == "state" || name == "limit" || name == "cursor";
+    if (!known || req.params.count(name) > 1) {
+      return send_error(res, 400, proto::error_code::kInvalidArgument,
+                        "parameter '" + name + "': " +
+                            (known ? "given more than once" : "unknown (known: state, limit, cursor)"));
+    }
+    if (name == "state") {
+      query.state = proto::job_state_from_string(value);
+      if (!query.state) {
+        return send_error(res, 400, proto::error_code::kInvalidArgument,
+                          "parameter 'state': expected queued, running, succeeded, failed or "
+                          "cancelled, got '" + value + "'");
+      }
+    } else if (name == "limit") {
+      std::size_t limit = 0;
+      const auto [end, status] = std::from_chars(value.data(), value.data() + value.size(), limit);
+      if (value.empty() || status != std::errc() || end != value.data() + value.size() ||
+          limit < 1 || limit > kMaxListLimit) {
+        return send_error(res, 400, proto::error_code::kInvalidArgument,
+                          "parameter 'limit': expected an integer in [1, " +
+                              std::to_string(kMaxListLimit) + "], got '" + value + "'");
+      }
+      query.limit = limit;
+    } else {
+      // The cursor is the `next` of an earlier page: opaque to clients, a sequence number here.
+      std::uint64_t before = 0;
+      const auto [end, status] = std::from_chars(value.data(), value.data() + value.size(), before);
+      if (value.empty() || value.size() > 20 || status != std::errc() ||
+          end != value.data() + value.size() || before == 0) {
+        return send_error(res, 400, proto::error_code::kInvalidArgument,
+                          "parameter 'cursor': not a cursor this server gave (use the 'next' "
+                          "of the previous page)");
+      }
+      query.before = before;
+    }
+  }
+  const detail::ListPage page = store->list(query);
+  if (page.is_unavailable) {
+    return answer_unavailable(res, "the job store (Redis) is unreachable; retry after " +
+                                       std::to_string(config.retry_after_s) + " s");
+  }
+  proto::JobList list;
+  list.jobs = page.jobs;
+  if (page.next) list.next = std::to_string(*page.next);
+  send_json(res, 200, proto::to_json(list));
 }
 
 void Service::Impl::points(const std::string& id, const httplib::Request& req,
@@ -768,7 +922,7 @@ void Service::Impl::spectrum(const std::string& id, const httplib::Request& req,
 }
 
 void Service::Impl::cancel(const std::string& id, httplib::Response& res) {
-  const detail::CancelResult result = store->cancel(id);
+  const detail::CancelResult result = store->cancel(id, request_tenant);
   switch (result.outcome) {
     case detail::CancelOutcome::kCancelled:
       return send_json(res, 200, proto::to_json(result.status));

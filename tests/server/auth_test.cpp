@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <regex>
 #include <thread>
 
 #include "bluedart/client/client.h"
@@ -97,7 +98,10 @@ TEST_F(AuthTest, V1NeedsAnAcceptedBearerToken) {
   ASSERT_TRUE(accepted.has_value()) << accepted.error().describe();
   EXPECT_TRUE(right.status(accepted->id).has_value());
   EXPECT_FALSE(anonymous.status(accepted->id).has_value());
-  EXPECT_TRUE(client("beta-token-2").status(accepted->id).has_value());
+  // Another accepted token is another tenant: the job is not its to see (issue 18).
+  const auto other = client("beta-token-2").status(accepted->id);
+  ASSERT_FALSE(other.has_value());
+  EXPECT_EQ(other.error().http_status, 404);
 }
 
 TEST_F(AuthTest, RefusalsCarryWwwAuthenticateAndNeverEchoTheToken) {
@@ -241,9 +245,40 @@ TEST(ConstantTimeEqual, ComparesWholeStrings) {
 
 TEST(TokenSet, AcceptsOnlyBearerWithAListedToken) {
   detail::TokenSet tokens;
-  EXPECT_FALSE(tokens.accepts("Bearer anything"));  // nothing loaded: nothing accepted
-  EXPECT_FALSE(tokens.accepts("Bearer "));
-  EXPECT_FALSE(tokens.accepts(""));
+  EXPECT_FALSE(tokens.identify("Bearer anything"));  // nothing loaded: nothing accepted
+  EXPECT_FALSE(tokens.identify("Bearer "));
+  EXPECT_FALSE(tokens.identify(""));
+}
+
+TEST_F(AuthTest, TokenFileNamesTenantsAndBareTokensGetAStableDerivedName) {
+  write_tokens("# name token\nteam-a  secret-a-1\nteam-a\tsecret-a-2\nteam.b_2 secret-b\nbare-secret\n");
+  detail::TokenSet tokens;
+  const auto loaded = tokens.load(token_file_);
+  ASSERT_TRUE(loaded.has_value()) << loaded.error();
+  EXPECT_EQ(*loaded, 4u);
+  EXPECT_EQ(tokens.identify("Bearer secret-a-1"), std::optional<std::string>("team-a"));
+  EXPECT_EQ(tokens.identify("bearer secret-a-2"), std::optional<std::string>("team-a"));
+  EXPECT_EQ(tokens.identify("Bearer secret-b"), std::optional<std::string>("team.b_2"));
+  EXPECT_FALSE(tokens.identify("Bearer team-a"));  // a name is not a token
+  const auto bare = tokens.identify("Bearer bare-secret");
+  ASSERT_TRUE(bare.has_value());
+  EXPECT_TRUE(std::regex_match(*bare, std::regex("token-[0-9a-f]{12}"))) << *bare;
+  EXPECT_EQ(bare->find("bare-secret"), std::string::npos);
+  detail::TokenSet again;  // the same name after a reload or on another node
+  ASSERT_TRUE(again.load(token_file_).has_value());
+  EXPECT_EQ(again.identify("Bearer bare-secret"), bare);
+
+  for (const std::string& bad : std::vector<std::string>{"one two three\n", "-leading secret-x\n",
+                                "name/slash secret-x\n", "a secret-x\nb secret-x\n",
+                                std::string(65, 'n') + " secret-x\n"}) {
+    write_tokens(bad);
+    const auto refused = tokens.load(token_file_);
+    ASSERT_FALSE(refused.has_value()) << bad;
+    EXPECT_NE(refused.error().find("line "), std::string::npos) << refused.error();
+    EXPECT_EQ(refused.error().find("secret-x"), std::string::npos) << "a token leaked";
+  }
+  EXPECT_EQ(tokens.identify("Bearer secret-b"), std::optional<std::string>("team.b_2"))
+      << "a refused file keeps the old tokens";
 }
 
 }  // namespace

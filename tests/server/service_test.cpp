@@ -144,7 +144,7 @@ TEST_F(ServiceTest, ProgressAndStageAreReportedWhileRunning) {
   EXPECT_EQ(points.error().error.code, "conflict");
 }
 
-TEST_F(ServiceTest, StatusLongPollReturnsWhenTheJobFinishes) {
+TEST_F(ServiceTest, StatusLongPollReturnsAtEachChangeUntilTheJobFinishes) {
   start();
   control_.close_gate();
   client::Client client = make_client();
@@ -154,17 +154,29 @@ TEST_F(ServiceTest, StatusLongPollReturnsWhenTheJobFinishes) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     control_.open_gate();
   });
-  const auto status = client.status(job.id, std::chrono::seconds(20));
+  // Each answer is a change (state or stage) from the one before; at most a few changes
+  // (running check -> throw -> succeeded) before the end.
+  auto previous = client.status(job.id);
+  ASSERT_TRUE(previous.has_value());
+  for (int changes = 0; changes < 6 && !proto::is_terminal(previous->state); ++changes) {
+    const auto status = client.status(job.id, std::chrono::seconds(20));
+    ASSERT_TRUE(status.has_value()) << status.error().describe();
+    EXPECT_TRUE(status->state != previous->state || status->stage != previous->stage)
+        << status->stage;
+    previous = status;
+  }
   opener.join();
-  ASSERT_TRUE(status.has_value()) << status.error().describe();
-  EXPECT_EQ(status->state, proto::JobState::kSucceeded);
+  EXPECT_EQ(previous->state, proto::JobState::kSucceeded);
 
   httplib::Client http(url());
   testing::record_answers_of(http);
-  for (const char* query : {"?wait_ms=abc", "?wait_ms=30001", "?other=1"}) {
+  for (const char* query : {"?wait_ms=abc", "?wait_ms=30001", "?other=1", "?wait=31s",
+                            "?wait=1h", "?wait=-1", "?wait=1.5s", "?wait=99999999999999999999",
+                            "?wait=1s&wait_ms=10"}) {
     const auto answer = http.Get(("/v1/jobs/" + job.id + query).c_str());
     ASSERT_TRUE(answer);
     EXPECT_EQ(answer->status, 400) << query;
+    EXPECT_NE(answer->body.find("parameter '"), std::string::npos) << answer->body;
   }
 }
 

@@ -36,7 +36,7 @@ constexpr milliseconds kConsumerSweepPeriod{5000};
 constexpr milliseconds kLeastConsumerSilence{2000};
 constexpr int kConsumerSilenceClaims = 10;  // ... and at least 10 x --claim-after
 constexpr milliseconds kWaitPoll{1000};  // long polls read the state at least this often
-constexpr std::size_t kRecentEnded = 1024;  // end notices remembered for the waiters
+constexpr std::size_t kRecentChanged = 1024;  // change notices remembered for the waiters
 
 std::int64_t to_int(const std::string& text) {
   std::int64_t value = 0;
@@ -82,97 +82,134 @@ class RedisStore final : public JobStore {
 
   ~RedisStore() override { shutdown(); }
 
-  std::expected<proto::JobStatus, SubmitError> submit(std::string_view upload, DecodedInput input,
-                                                      const proto::SampleOptions& options) override {
-    if (shared_.draining) return std::unexpected(SubmitError{SubmitRefusal::kDraining, ""});
-    if (is_queue_full()) return std::unexpected(SubmitError{SubmitRefusal::kQueueFull, ""});
+  std::expected<Submitted, SubmitError> submit(SubmitRequest request) override {
+    if (shared_.draining) return std::unexpected(SubmitError{SubmitRefusal::kDraining, "", 0});
+    if (is_queue_full()) return std::unexpected(SubmitError{SubmitRefusal::kQueueFull, "", 0});
     proto::JobStatus status;
     status.id = new_job_id();
-    status.options = options;
-    status.timings.decode_ms = input.decode_ms;
-    const std::string key = schema::job_key(status.id);
+    status.options = request.options;
+    status.timings.decode_ms = request.input.decode_ms;
+    const std::string& owner = request.owner;
     auto lease = pool_.lease();
-    auto replies = lease->pipeline({
-        {"MULTI"},
-        {"SET", schema::upload_key(status.id), std::string(upload)},
-        {"HSET", key, "state", "queued", "stage", "queued", "progress", "0", "doc",
-         proto::to_text(proto::to_json(status)), "accepted_ms", std::to_string(unix_ms())},
-        {"XADD", schema::kQueue, "*", "job", status.id},
-        {"EXEC"},
-    });
-    if (!replies) {
+    auto reply = lease->command({
+        "EVAL", schema::kSubmitScript, "10", schema::job_key(status.id),
+        schema::upload_key(status.id), schema::tenant_queue_key(owner), schema::kTenants,
+        schema::kQueued, schema::active_key(owner), schema::listing_key(owner),
+        schema::kSequence, schema::idempotency_key(owner, request.idempotency_key),
+        schema::kWake, status.id, std::string(request.upload),
+        proto::to_text(proto::to_json(status)), std::to_string(unix_ms()), owner,
+        std::to_string(request.tenant_max_active),
+        request.idempotency_key.empty() ? std::string() : request.fingerprint,
+        std::to_string(schema::kListingCap), std::to_string(schema::kWakeTokens)});
+    if (!reply) {
       return std::unexpected(SubmitError{SubmitRefusal::kUnavailable,
-                                         "the job could not be stored: " + replies.error()});
+                                         "the job could not be stored: " + reply.error(), 0});
     }
-    // A command refused while queued (OOM at maxmemory) makes EXEC answer EXECABORT: name the
-    // first refusal, which says why.
-    const RedisValue& exec = replies->back();
-    std::string refused;
-    for (const RedisValue& reply : *replies) {
-      if (reply.is_error() && refused.empty()) refused = reply.text;
-    }
-    for (const RedisValue& reply : exec.elements) {
-      if (reply.is_error() && refused.empty()) refused = reply.text;
-    }
-    if (!exec.is_array() || !refused.empty()) {
-      // OOM (maxmemory reached) or a misconfigured server: nothing of the job was stored.
+    if (reply->is_error() || !reply->is_array() || reply->elements.size() != 2) {
+      // OOM (maxmemory reached) or a misconfigured server: the script stops at its first
+      // write, so nothing of the job was stored.
       return std::unexpected(SubmitError{
           SubmitRefusal::kUnavailable,
           "redis at " + lease->address() + " refused the job: " +
-              (refused.empty() ? std::string("transaction aborted") : refused)});
+              (reply->is_error() ? reply->text : std::string("unexpected reply")), 0});
     }
-    return status;
-  }
-
-  Lookup find(const std::string& id, bool with_output) override {
-    auto lease = pool_.lease();
-    auto fields = lease->command({"HGETALL", schema::job_key(id)});
-    if (!fields || fields->is_error()) return {LookupState::kUnavailable, {}, nullptr};
-    if (fields->elements.empty()) return {missing_state(*lease, id), {}, nullptr};
-    auto status = status_from_fields(id, *fields);
-    if (!status) {
-      std::fprintf(stderr, "bluedart-server: job %s: %s\n", id.c_str(), status.error().c_str());
-      return {LookupState::kUnavailable, {}, nullptr};
+    const std::string outcome = reply->elements[0].text;
+    const std::string value = reply->elements[1].text;
+    if (outcome == "limit") {
+      return std::unexpected(SubmitError{SubmitRefusal::kTenantLimit, "",
+                                         static_cast<std::size_t>(to_int(value))});
     }
-    Lookup lookup{LookupState::kFound, std::move(*status), nullptr};
-    if (with_output && lookup.status.state == proto::JobState::kSucceeded) {
-      auto bytes = lease->command({"GET", schema::output_key(id)});
-      if (!bytes || bytes->is_error()) return {LookupState::kUnavailable, {}, nullptr};
-      if (!bytes->is_nil()) {
-        auto output = decode_output(bytes->text);
-        if (!output) {
-          std::fprintf(stderr, "bluedart-server: job %s: %s\n", id.c_str(),
-                       output.error().c_str());
-        } else {
-          lookup.output = std::make_shared<const JobOutput>(std::move(*output));
-        }
+    if (outcome == "mismatch") {
+      return std::unexpected(SubmitError{SubmitRefusal::kIdempotencyMismatch, value, 0});
+    }
+    if (outcome == "replay") {
+      Lookup prior = find_with(*lease, value, owner, false);
+      if (prior.state != LookupState::kFound) {
+        return std::unexpected(SubmitError{SubmitRefusal::kUnavailable,
+                                           "the job of this Idempotency-Key could not be read", 0});
       }
+      return Submitted{std::move(prior.status), true};
     }
-    return lookup;
+    return Submitted{std::move(status), false};
   }
 
-  CancelResult cancel(const std::string& id) override {
+  Lookup find(const std::string& id, const std::string& owner, bool with_output) override {
+    auto lease = pool_.lease();
+    return find_with(*lease, id, owner, with_output);
+  }
+
+  ListPage list(const ListQuery& query) override {
+    // Pages of the owner's sorted set below the cursor, each id's hash read in one pipeline;
+    // ids whose hash expired leave the set. Bounded: at most kListRounds batches per call
+    // (then `next` resumes where the scan stopped).
+    constexpr int kListRounds = 8;
+    ListPage page;
+    auto lease = pool_.lease();
+    const std::string key = schema::listing_key(query.owner);
+    std::string below = query.before ? "(" + std::to_string(*query.before) : "+inf";
+    const std::size_t batch = query.limit + 1;
+    std::optional<std::uint64_t> last_returned;
+    for (int round = 0; round < kListRounds; ++round) {
+      auto ids = lease->command({"ZRANGE", key, below, "-inf", "BYSCORE", "REV", "LIMIT", "0",
+                                 std::to_string(batch), "WITHSCORES"});
+      if (!ids || ids->is_error()) return {true, {}, std::nullopt};
+      if (ids->elements.empty()) return page;
+      std::vector<std::vector<std::string>> reads;
+      for (std::size_t i = 0; i + 1 < ids->elements.size(); i += 2) {
+        reads.push_back({"HGETALL", schema::job_key(ids->elements[i].text)});
+      }
+      auto records = lease->pipeline(reads);
+      if (!records) return {true, {}, std::nullopt};
+      for (std::size_t i = 0; i < reads.size(); ++i) {
+        const std::string& id = ids->elements[2 * i].text;
+        const auto sequence = static_cast<std::uint64_t>(to_int(ids->elements[2 * i + 1].text));
+        if (page.jobs.size() == query.limit) {
+          page.next = *last_returned;  // there is at least one more job: this one
+          return page;
+        }
+        below = "(" + std::to_string(sequence);
+        const RedisValue& fields = (*records)[i];
+        if (fields.is_error()) return {true, {}, std::nullopt};
+        if (fields.elements.empty()) {
+          lease->command({"ZREM", key, id});  // expired
+          continue;
+        }
+        auto status = status_from_fields(id, fields);
+        if (!status || field_of(fields, "owner") != query.owner) continue;
+        if (query.state && status->state != *query.state) continue;
+        page.jobs.push_back(std::move(*status));
+        last_returned = sequence;
+      }
+      if (ids->elements.size() / 2 < batch) return page;  // the set ended
+    }
+    page.next = static_cast<std::uint64_t>(to_int(below.substr(1)));
+    return page;
+  }
+
+  CancelResult cancel(const std::string& id, const std::string& owner) override {
     const auto ttl = config_.result_ttl;
     std::string outcome;
     {
       auto lease = pool_.lease();
       auto reply = lease->command(
-          {"EVAL", schema::kCancelScript, "3", schema::job_key(id), schema::upload_key(id),
-           schema::gone_key(id), std::to_string(unix_ms()),
+          {"EVAL", schema::kCancelScript, "4", schema::job_key(id), schema::upload_key(id),
+           schema::gone_key(id), schema::kQueued, std::to_string(unix_ms()),
            proto::to_text(proto::to_json(
                proto::Error{std::string(proto::error_code::kCancelled),
                             "job " + id + " was cancelled (DELETE) before it ran"})),
            std::to_string(ttl.count()), std::to_string((ttl + schema::kTombstoneExtra).count()),
-           id});
+           id, owner});
       if (!reply || reply->is_error()) return {CancelOutcome::kUnavailable, {}};
       outcome = reply->text;
       if (outcome == "missing") {
-        return {missing_state(*lease, id) == LookupState::kExpired ? CancelOutcome::kExpired
-                                                                    : CancelOutcome::kUnknown,
+        const LookupState missing = missing_state(*lease, id, owner);
+        if (missing == LookupState::kUnavailable) return {CancelOutcome::kUnavailable, {}};
+        return {missing == LookupState::kExpired ? CancelOutcome::kExpired
+                                                 : CancelOutcome::kUnknown,
                 {}};
       }
     }
-    Lookup lookup = find(id, false);
+    Lookup lookup = find(id, owner, false);
     if (lookup.state == LookupState::kUnavailable) return {CancelOutcome::kUnavailable, {}};
     if (lookup.state != LookupState::kFound) {
       return {lookup.state == LookupState::kExpired ? CancelOutcome::kExpired
@@ -184,32 +221,39 @@ class RedisStore final : public JobStore {
     return {CancelOutcome::kAlreadyFinished, std::move(lookup.status)};
   }
 
-  // Woken by the end notices the subscriber receives; the state is read again on each notice
-  // for this id and every kWaitPoll anyway (a notice published while the subscriber
+  // Woken by the change notices the subscriber receives; the state is read again on each
+  // notice for this id and every kWaitPoll anyway (a notice published while the subscriber
   // reconnected is missed).
-  void wait_finished(const std::string& id, milliseconds timeout) override {
+  void wait_change(const proto::JobStatus& seen, milliseconds timeout) override {
+    const std::string& id = seen.id;
     const auto end = Clock::now() + timeout;
-    std::unique_lock lock(ended_mutex_);
-    std::uint64_t seen = ended_count_;
+    std::unique_lock lock(changed_mutex_);
+    std::uint64_t count_seen = changed_count_;
     while (Clock::now() < end && !shared_.stopping) {
       lock.unlock();
       {
         auto lease = pool_.lease();
-        auto state = lease->command({"HGET", schema::job_key(id), "state"});
-        if (!state || state->is_error() || state->is_nil()) return;
-        const auto parsed = proto::job_state_from_string(state->text);
-        if (!parsed || proto::is_terminal(*parsed)) return;
+        auto now = lease->command({"HMGET", schema::job_key(id), "state", "stage"});
+        if (!now || now->is_error() || now->elements.size() != 2 || now->elements[0].is_nil()) {
+          return;
+        }
+        const auto state = proto::job_state_from_string(now->elements[0].text);
+        if (!state || proto::is_terminal(*state) || *state != seen.state ||
+            now->elements[1].text != seen.stage) {
+          return;
+        }
       }
       lock.lock();
       const auto poll_end = std::min(end, Clock::now() + kWaitPoll);
       while (!shared_.stopping && Clock::now() < poll_end) {
-        ended_wake_.wait_until(lock, poll_end);
-        const std::uint64_t missed = ended_count_ - seen;
-        const bool ended = std::find(ended_recent_.end() - std::min<std::uint64_t>(
-                                         missed, ended_recent_.size()),
-                                     ended_recent_.end(), id) != ended_recent_.end();
-        seen = ended_count_;
-        if (ended || missed > ended_recent_.size()) break;
+        changed_wake_.wait_until(lock, poll_end);
+        const std::uint64_t missed = changed_count_ - count_seen;
+        const bool changed =
+            std::find(changed_recent_.end() -
+                          static_cast<std::ptrdiff_t>(std::min<std::uint64_t>(missed, changed_recent_.size())),
+                      changed_recent_.end(), id) != changed_recent_.end();
+        count_seen = changed_count_;
+        if (changed || missed > changed_recent_.size()) break;
       }
     }
   }
@@ -260,9 +304,9 @@ class RedisStore final : public JobStore {
     }
     stop_wake_.notify_all();
     {
-      const std::lock_guard lock(ended_mutex_);
+      const std::lock_guard lock(changed_mutex_);
     }
-    ended_wake_.notify_all();
+    changed_wake_.notify_all();
     for (auto& worker : workers_) worker.join();
     workers_.clear();
     if (pinger_.joinable()) pinger_.join();
@@ -275,11 +319,53 @@ class RedisStore final : public JobStore {
     return "redis unreachable: " + last_error_;
   }
 
-  // A job hash that is not there: expired (tombstone) or never existed.
-  static LookupState missing_state(RedisConnection& connection, const std::string& id) {
-    auto gone = connection.command({"EXISTS", schema::gone_key(id)});
+  // find() on a leased connection: another owner's job is kUnknown, as one never stored.
+  static Lookup find_with(RedisConnection& connection, const std::string& id,
+                          const std::string& owner, bool with_output) {
+    auto fields = connection.command({"HGETALL", schema::job_key(id)});
+    if (!fields || fields->is_error()) return {LookupState::kUnavailable, {}, nullptr};
+    if (fields->elements.empty()) return {missing_state(connection, id, owner), {}, nullptr};
+    if (field_of(*fields, "owner") != owner) return {LookupState::kUnknown, {}, nullptr};
+    auto status = status_from_fields(id, *fields);
+    if (!status) {
+      std::fprintf(stderr, "bluedart-server: job %s: %s\n", id.c_str(), status.error().c_str());
+      return {LookupState::kUnavailable, {}, nullptr};
+    }
+    Lookup lookup{LookupState::kFound, std::move(*status), nullptr};
+    if (with_output && lookup.status.state == proto::JobState::kSucceeded) {
+      auto bytes = connection.command({"GET", schema::output_key(id)});
+      if (!bytes || bytes->is_error()) return {LookupState::kUnavailable, {}, nullptr};
+      if (!bytes->is_nil()) {
+        auto output = decode_output(bytes->text);
+        if (!output) {
+          std::fprintf(stderr, "bluedart-server: job %s: %s\n", id.c_str(),
+                       output.error().c_str());
+        } else {
+          lookup.output = std::make_shared<const JobOutput>(std::move(*output));
+        }
+      }
+    }
+    return lookup;
+  }
+
+  // A job hash that is not there: expired (tombstone holding its owner) or never existed, or
+  // another owner's.
+  static LookupState missing_state(RedisConnection& connection, const std::string& id,
+                                   const std::string& owner) {
+    auto gone = connection.command({"GET", schema::gone_key(id)});
     if (!gone || gone->is_error()) return LookupState::kUnavailable;
-    return gone->integer > 0 ? LookupState::kExpired : LookupState::kUnknown;
+    if (gone->is_nil()) return LookupState::kUnknown;
+    // Tombstones written before owners existed hold "1": expired for the ownerless only.
+    const bool is_owner = gone->text == owner || (gone->text == "1" && owner.empty());
+    return is_owner ? LookupState::kExpired : LookupState::kUnknown;
+  }
+
+  // A field of an HGETALL reply ("" when absent).
+  static std::string field_of(const RedisValue& fields, std::string_view name) {
+    for (std::size_t i = 0; i + 1 < fields.elements.size(); i += 2) {
+      if (fields.elements[i].text == name) return fields.elements[i + 1].text;
+    }
+    return "";
   }
 
   static std::expected<proto::JobStatus, std::string> status_from_fields(
@@ -320,6 +406,7 @@ class RedisStore final : public JobStore {
         {"XLEN", schema::kQueue},
         {"XPENDING", schema::kQueue, schema::kGroup},
         {"XRANGE", schema::kQueue, "-", "+", "COUNT", "1"},
+        {"EVAL", schema::kQueueFiguresScript, "2", schema::kTenants, schema::kQueued},
     });
     pinger_reconnects_ = pinger_connection_.reconnects();
     if (!replies) {
@@ -351,7 +438,12 @@ class RedisStore final : public JobStore {
             ? static_cast<std::size_t>(std::max(0LL, pending.elements[0].integer))
             : 0;
     pending_ = pending_count;
-    queue_depth_ = length > pending_count ? length - pending_count : 0;
+    // Queued: in the owners' queues, plus entries in the stream not yet delivered.
+    const RedisValue& figures = (*replies)[4];
+    const bool has_figures = figures.is_array() && figures.elements.size() == 2;
+    const std::int64_t queued = has_figures ? std::max<long long>(0, figures.elements[0].integer) : 0;
+    queue_depth_ = static_cast<std::size_t>(queued) +
+                   (length > pending_count ? length - pending_count : 0);
     const RedisValue& first = (*replies)[3];
     std::int64_t age = 0;
     if (first.is_array() && !first.elements.empty() && first.elements[0].is_array() &&
@@ -359,27 +451,30 @@ class RedisStore final : public JobStore {
       const std::string& entry_id = first.elements[0].elements[0].text;
       age = std::max<std::int64_t>(0, unix_ms() - to_int(entry_id.substr(0, entry_id.find('-'))));
     }
+    if (has_figures && figures.elements[1].integer > 0) {
+      age = std::max<std::int64_t>(age, unix_ms() - figures.elements[1].integer);
+    }
     oldest_age_ms_ = age;
     reachable_ = true;
   }
 
-  // Receives the ids of ended jobs (kEndedChannel) and wakes the long polls.
+  // Receives the ids of changed jobs (kChangedChannel) and wakes the long polls.
   void subscriber_loop() {
     RedisConnection connection(endpoint_, kCommandTimeout);
     while (!shared_.stopping) {
-      auto message = connection.next_message(schema::kEndedChannel, milliseconds(200));
+      auto message = connection.next_message(schema::kChangedChannel, milliseconds(200));
       if (!message) {
         std::this_thread::sleep_for(milliseconds(100));  // the backoff makes retries cheap
         continue;
       }
       if (!*message) continue;
       {
-        const std::lock_guard lock(ended_mutex_);
-        ended_recent_.push_back(std::move(**message));
-        if (ended_recent_.size() > kRecentEnded) ended_recent_.pop_front();
-        ++ended_count_;
+        const std::lock_guard lock(changed_mutex_);
+        changed_recent_.push_back(std::move(**message));
+        if (changed_recent_.size() > kRecentChanged) changed_recent_.pop_front();
+        ++changed_count_;
       }
-      ended_wake_.notify_all();
+      changed_wake_.notify_all();
     }
   }
 
@@ -427,10 +522,10 @@ class RedisStore final : public JobStore {
   std::mutex stop_mutex_;
   std::condition_variable stop_wake_;
   RedisEndpoint endpoint_;
-  std::mutex ended_mutex_;
-  std::condition_variable ended_wake_;
-  std::deque<std::string> ended_recent_;  // the last kRecentEnded ended ids, oldest first
-  std::uint64_t ended_count_ = 0;         // notices received so far
+  std::mutex changed_mutex_;
+  std::condition_variable changed_wake_;
+  std::deque<std::string> changed_recent_;  // the last kRecentChanged changed ids, oldest first
+  std::uint64_t changed_count_ = 0;         // notices received so far
   std::thread subscriber_;
   std::thread pinger_;
   std::vector<std::thread> workers_;

@@ -23,7 +23,7 @@ namespace schema = redis_schema;
 using std::chrono::milliseconds;
 
 constexpr milliseconds kCommandTimeout{2000};
-constexpr milliseconds kReadBlock{500};         // XREADGROUP BLOCK: also the drain latency
+constexpr milliseconds kReadBlock{500};         // BLPOP of a wake token: also the drain latency
 constexpr milliseconds kLongestKeepPeriod{250};  // claim refresh, progress write, cancel read
 constexpr milliseconds kFinishRetry{200};
 
@@ -50,6 +50,7 @@ std::optional<Entry> first_entry(const RedisValue& entries) {
 struct Progress {
   std::mutex mutex;
   std::string stage = "check";
+  std::string published_stage = "check";  // the start script announced "check"
   double fraction = 0;
   bool changed = true;
 };
@@ -99,20 +100,27 @@ class Worker {
   // Transport trouble: the connection's backoff makes the next call fail fast, so pause here.
   void pause_after_failure() { std::this_thread::sleep_for(milliseconds(100)); }
 
+  // The next job, round-robin across owners (kTakeScript); when there is none, waits up to
+  // kReadBlock for a submit's wake token and returns nullopt (the loop asks again).
   std::optional<Entry> read_new() {
-    auto reply = connection_.command({"XREADGROUP", "GROUP", schema::kGroup, consumer_, "COUNT",
-                                      "1", "BLOCK", std::to_string(kReadBlock.count()),
-                                      "STREAMS", schema::kQueue, ">"});
+    auto reply = connection_.command({"EVAL", schema::kTakeScript, "3", schema::kQueue,
+                                      schema::kTenants, schema::kQueued, schema::kGroup,
+                                      consumer_});
     if (!reply) {
       pause_after_failure();
       return std::nullopt;
     }
     if (reply->is_error()) {
-      if (reply->text.starts_with("NOGROUP")) ensure_group();
+      if (reply->text.find("NOGROUP") != std::string::npos) ensure_group();
       else pause_after_failure();
       return std::nullopt;
     }
-    if (!reply->is_array() || reply->elements.empty()) return std::nullopt;  // BLOCK timed out
+    if (!reply->is_array() || reply->elements.empty()) {
+      // Nothing queued: sleep until a submit leaves a wake token (or the block ends).
+      const std::string block_s = std::to_string(kReadBlock.count() / 1000.0);
+      if (!connection_.command({"BLPOP", schema::kWake, block_s})) pause_after_failure();
+      return std::nullopt;
+    }
     const RedisValue& stream = reply->elements.front();
     if (!stream.is_array() || stream.elements.size() < 2) return std::nullopt;
     return first_entry(stream.elements[1]);
@@ -237,7 +245,7 @@ class Worker {
     const std::string attempt = std::to_string(delivered.value_or(1));
     auto start_replies = connection_.pipeline(
         {{"EVAL", schema::kStartScript, "1", job_key, std::to_string(unix_ms()), consumer_,
-          attempt},
+          attempt, entry.job_id},
          {"GET", schema::upload_key(entry.job_id)}});
     if (!start_replies) return;
     const RedisValue* started = &(*start_replies)[0];
@@ -282,6 +290,11 @@ class Worker {
             commands.push_back({"HSET", job_key, "stage", progress.stage, "progress",
                                 proto::to_text(nlohmann::json(progress.fraction))});
             progress.changed = false;
+          }
+          if (progress.stage != progress.published_stage) {
+            // A new stage wakes the long polls of this job (progress alone does not).
+            commands.push_back({"PUBLISH", schema::kChangedChannel, entry.job_id});
+            progress.published_stage = progress.stage;
           }
         }
         lock.unlock();

@@ -69,11 +69,18 @@ using Result = std::expected<T, Failure>;
 using WaitCallback = std::function<bool(const proto::JobStatus& status)>;
 
 /// Polling of wait(). wait() long-polls: each status request asks the server to hold the
-/// answer until the job finishes or `poll_interval` passes, so completion is seen at once and
-/// the progress callback runs at least once per interval.
+/// answer until the job's state or stage changes or `poll_interval` passes, so every change
+/// is seen at once and the progress callback runs at least once per interval.
 struct WaitOptions {
   std::chrono::milliseconds poll_interval{500};  ///< long-poll window per request, [1, 30000]
   std::chrono::milliseconds timeout{0};          ///< 0: wait as long as it takes
+};
+
+/// What GET /v1/jobs asks for.
+struct ListOptions {
+  std::optional<proto::JobState> state;  ///< only jobs in this state; nullopt: all
+  std::size_t limit = 20;                ///< jobs per page, [1, 100]
+  std::string cursor;                    ///< `next` of the previous page; "": the first page
 };
 
 /// A connection to one server. Not thread-safe: use one Client per thread.
@@ -89,10 +96,17 @@ class Client {
 
   /// POST /v1/jobs: uploads the mesh bytes with the options as query parameters.
   /// Returns the queued job's status (202).
+  /// With `idempotency_key` (1-255 visible ASCII characters, sent as Idempotency-Key): a
+  /// repeated call with the same key, body and options returns the first job (200) instead of
+  /// making a second one, whichever node of the service it reaches; the same key with another
+  /// body or options is an API failure 422 `idempotency_mismatch`.
   Result<proto::JobStatus> submit(std::string_view mesh_bytes,
-                                  const proto::SampleOptions& options);
-  /// GET /v1/jobs/{id}; with `wait` > 0 the server holds the answer until the job finishes
-  /// or `wait` passes (long poll, at most 30 s).
+                                  const proto::SampleOptions& options,
+                                  const std::string& idempotency_key = "");
+  /// GET /v1/jobs: one page of this token's jobs, newest first.
+  Result<proto::JobList> list_jobs(const ListOptions& options = {});
+  /// GET /v1/jobs/{id}; with `wait` > 0 the server holds the answer until the job's state or
+  /// stage changes, or `wait` passes (long poll, `?wait=`, at most 30 s).
   Result<proto::JobStatus> status(const std::string& id,
                                   std::chrono::milliseconds wait = std::chrono::milliseconds(0));
   /// Polls status until the job is succeeded, failed or cancelled (or `progress` says stop, or

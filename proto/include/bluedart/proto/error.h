@@ -32,6 +32,9 @@ inline constexpr std::string_view kTimeout = "timeout";                   ///< 4
 inline constexpr std::string_view kUnauthorized = "unauthorized";           ///< 401: bearer token
 inline constexpr std::string_view kUnavailable = "unavailable";             ///< 503: job store down
 inline constexpr std::string_view kAttemptsExhausted = "attempts_exhausted"; ///< job error only
+inline constexpr std::string_view kTenantLimit = "tenant_limit";  ///< 429: --tenant-max-active
+/// 422: an Idempotency-Key reused with another body or options.
+inline constexpr std::string_view kIdempotencyMismatch = "idempotency_mismatch";
 }  // namespace error_code
 
 /// An API error: a code from `error_code` and a message naming the field and the bad value.

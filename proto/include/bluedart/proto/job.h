@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 #include <string_view>
 
 #include <nlohmann/json_fwd.hpp>
@@ -87,6 +88,19 @@ Result<JobStatus> parse_job_status(std::string_view body);
 
 nlohmann::json to_json(const ResultSummary& summary);
 Result<ResultSummary> result_summary_from_json(const nlohmann::json& json, std::string_view path);
+
+/// One page of GET /v1/jobs: the caller's jobs, newest first, and the cursor of the next page.
+struct JobList {
+  std::vector<JobStatus> jobs;
+  std::optional<std::string> next;  ///< opaque cursor for `?cursor=`; nullopt on the last page
+
+  friend bool operator==(const JobList&, const JobList&) = default;
+};
+
+/// `{"jobs": [status, ...], "next": cursor or null}`.
+nlohmann::json to_json(const JobList& list);
+/// Parses a listing body text strictly (each status as job_status_from_json, paths "jobs[3].state").
+Result<JobList> parse_job_list(std::string_view body);
 
 /// True when `id` has the shape of a job id (32 lower-case hex digits).
 bool is_job_id(std::string_view id);

@@ -29,6 +29,9 @@ struct ServerConfig {
                                    ///< exceed workers; 0 = max(16, 4 * workers + 8)
   std::size_t queue_capacity = 64; ///< --queue-capacity, BLUEDART_QUEUE_CAPACITY: jobs waiting
                                    ///< for a worker [1, 100000]; beyond it POST answers 429
+  std::size_t tenant_max_active = 0;  ///< --tenant-max-active, BLUEDART_TENANT_MAX_ACTIVE:
+                                   ///< jobs of one tenant (token name) queued or running
+                                   ///< [0, 100000]; beyond, its POST answers 429; 0: no limit
   std::size_t max_body_bytes = std::size_t{64} << 20;  ///< --max-body, BLUEDART_MAX_BODY: 413
   std::uint64_t max_samples = 1'000'000;   ///< --max-samples, BLUEDART_MAX_SAMPLES: 422 above
   std::size_t max_faces = 4'000'000;       ///< --max-faces, BLUEDART_MAX_FACES: 422 above
