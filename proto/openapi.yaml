@@ -15,7 +15,15 @@ info:
 
     - Bodies the server sends are JSON (`application/json`), except points (binary),
       `spectrum.svg` (SVG), `/metrics` (Prometheus text) and the page (HTML, JavaScript, CSS).
-    - Job ids are 32 lower-case hex digits, random: knowing one does not reveal others.
+    - Job ids are 32 lower-case hex digits, 128 bits from the operating system's random
+      generator (getrandom) each: knowing one does not reveal others.
+    - With `--auth-token-file`, a job belongs to the tenant of the token that submitted it (the
+      token's name in the file, `NAME TOKEN`; a bare token is its own tenant). Every job route
+      answers `404` to any other tenant, on every node, exactly as for an id that never
+      existed; `GET /v1/jobs` lists the caller's jobs only. Without it every client is one
+      tenant. `--tenant-max-active N` caps a tenant's queued + running jobs (`429`
+      `tenant_limit`), and workers take jobs round-robin across tenants, so one tenant's
+      backlog delays another's job by at most one job per worker.
     - Sampling runs on a worker pool, never on an HTTP thread. A job goes
       `queued -> running -> succeeded | failed | cancelled` (a queued job can be cancelled
       directly).
@@ -72,6 +80,52 @@ tags:
     description: The browser page and this document.
 paths:
   /v1/jobs:
+    get:
+      tags: [jobs]
+      operationId: listJobs
+      security:
+        - {}
+        - bearerAuth: []
+      summary: The caller's jobs, newest first
+      description: |
+        One page of the jobs the caller's tenant submitted that are still kept (finished jobs
+        leave with `--result-ttl`), newest first, as status documents. Follow `next` with
+        `?cursor=` until it is `null`: pages neither skip nor repeat a job, also while new jobs
+        arrive (they come before the first page's cursor). With `state`, only jobs in that
+        state (a page may then hold fewer than `limit` jobs and still have a `next`).
+      parameters:
+        - name: state
+          in: query
+          description: Only jobs in this state.
+          schema:
+            type: string
+            enum: [queued, running, succeeded, failed, cancelled]
+        - name: limit
+          in: query
+          description: Jobs per page.
+          schema: {type: integer, minimum: 1, maximum: 100, default: 20}
+        - name: cursor
+          in: query
+          description: The `next` of the previous page (opaque); absent for the first page. Anything else is a 400 naming `cursor`.
+          schema: {type: string}
+      responses:
+        "200":
+          description: One page.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/JobList"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "404":
+          description: "`not_found`: this node is a worker (`--role worker`), which serves no `/v1/` route."
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/ErrorBody"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "411": {$ref: "#/components/responses/LengthRequired"}
+        "413": {$ref: "#/components/responses/PayloadTooLarge"}
+        "415": {$ref: "#/components/responses/Unsupported"}
+        "503": {$ref: "#/components/responses/Unavailable"}
     post:
       tags: [jobs]
       operationId: submitJob
@@ -89,6 +143,12 @@ paths:
         read is answered here (415/422) rather than as a failed job. Draco data is decoded in a
         child process limited to 1 s of CPU time plus 8 s per MB of body; a stream over that is
         answered 422 `limit_exceeded`.
+
+        With an `Idempotency-Key`, a client whose answer was lost can send the same request
+        again, to any node: while the first job is kept (queued, running, or finished within
+        `--result-ttl`) the answer is that job (`200`, the same id, `Idempotent-Replayed:
+        true`) and no second job is made; two requests with one key at once make one job too.
+        The key is the tenant's own (another token's same key is another job).
       parameters:
         - name: samples
           in: query
@@ -134,6 +194,10 @@ paths:
           in: query
           description: Default encoding of `GET /v1/jobs/{id}/points`.
           schema: {$ref: "#/components/schemas/PointFormat"}
+        - name: Idempotency-Key
+          in: header
+          description: 1 to 255 visible ASCII characters (e.g. a UUID), chosen by the client per job. Malformed or repeated, 400 naming the header; the same key with another body or options, 422 `idempotency_mismatch`.
+          schema: {type: string, minLength: 1, maxLength: 255, pattern: "^[!-~]+$"}
       requestBody:
         required: true
         description: The mesh file (or a multipart form whose first part is it).
@@ -171,6 +235,18 @@ paths:
                           spectrum_ms: 0, encode_ms: 0}
                 result: null
                 error: null
+        "200":
+          description: "An `Idempotency-Key` this tenant already used with the same body and options: the status of the job it made then (nothing new is queued)."
+          headers:
+            Location:
+              description: The job's status resource, `/v1/jobs/{id}`.
+              schema: {type: string}
+            Idempotent-Replayed:
+              description: "`true`: this answer repeats an earlier submission's job."
+              schema: {type: string, enum: ["true"]}
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/JobStatus"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "404":
@@ -195,12 +271,14 @@ paths:
             `bad_input`: the mesh cannot be read or sampled (truncated, malformed, no faces
             left), and why. `limit_exceeded`: `samples` over `--max-samples`, the mesh over
             `--max-faces`, or a Draco stream over its decode limits; the message gives the limit.
+            `idempotency_mismatch`: the `Idempotency-Key` was used for another job with another
+            body or options; the message names the header and that job.
           content:
             application/json:
               schema: {$ref: "#/components/schemas/ErrorBody"}
               example: {error: {code: bad_input, message: "OBJ line 3: face index 7 is out of range (2 vertices)"}}
         "429":
-          description: The job queue is full (`queue_full`).
+          description: "The job queue is full (`queue_full`), or the caller's tenant has `--tenant-max-active` jobs queued or running (`tenant_limit`; the message names the limit; other tenants are still accepted)."
           headers:
             Retry-After: {$ref: "#/components/headers/RetryAfter"}
           content:
@@ -218,13 +296,23 @@ paths:
         - {}
         - bearerAuth: []
       summary: The job status document
+      description: |
+        Another tenant's job answers `404` as an unknown id. With `?wait=`, a long poll: the
+        answer is held until the job's state or stage differs from what it was when the
+        request came (or the job is finished), or the duration passes; then it is the status
+        of that moment. A finished job is answered at once. A waiting request holds an HTTP
+        thread (the connection guard's pool, `--http-threads`), never a worker: at most half
+        the HTTP threads wait at once, and a request beyond that is answered at once with
+        `X-Bluedart-Wait: busy` (clients then wait a little before asking again).
       parameters:
+        - name: wait
+          in: query
+          description: "Long poll of at most 30 s: an integer with a unit, `ms` or `s` (`500ms`, `10s`), or a bare integer of seconds (`10`); `0` answers at once. Over 30 s or malformed, 400 naming `wait`."
+          schema: {type: string, pattern: "^[0-9]+(ms|s)?$", default: "0"}
         - name: wait_ms
           in: query
-          description: |
-            Long poll: hold the answer until the job is succeeded, failed or cancelled, or this
-            many ms pass. When too many requests already wait (half the HTTP threads), the
-            answer comes at once with `X-Bluedart-Wait: busy`.
+          deprecated: true
+          description: The older form of `wait`, in milliseconds, [0, 30000]; not together with `wait`.
           schema: {type: integer, minimum: 0, maximum: 30000, default: 0}
       responses:
         "200":
@@ -561,9 +649,10 @@ components:
       type: http
       scheme: bearer
       description: |
-        Only when the server runs with `--auth-token-file FILE` (one token per line, reloaded
-        on SIGHUP): then every `/v1/` request, and `/metrics` with `--auth-metrics`, needs
-        `Authorization: Bearer <token>`. Without it no token is asked for.
+        Only when the server runs with `--auth-token-file FILE` (one `TOKEN` or `NAME TOKEN`
+        per line, reloaded on SIGHUP): then every `/v1/` request, and `/metrics` with
+        `--auth-metrics`, needs `Authorization: Bearer <token>`. The name is the tenant that
+        owns the token's jobs. Without it no token is asked for.
   responses:
     Unauthorized:
       description: "`unauthorized`: the server requires a bearer token and none, or an unknown one, was sent."
@@ -583,7 +672,7 @@ components:
           schema: {$ref: "#/components/schemas/ErrorBody"}
           example: {error: {code: invalid_argument, message: "parameter 'samples': must be in [1, 10000000], got 0"}}
     NotFound:
-      description: "`not_found`: no such route, no job with this id, no spectrum for this job, or this node is a worker (`--role worker`: no `/v1/` route)."
+      description: "`not_found`: no such route, no job with this id (or another tenant's job), no spectrum for this job, or this node is a worker (`--role worker`: no `/v1/` route)."
       content:
         application/json:
           schema: {$ref: "#/components/schemas/ErrorBody"}
@@ -665,6 +754,8 @@ components:
         | `bad_input` | 422 | the mesh cannot be read or sampled |
         | `limit_exceeded` | 422 | over `--max-samples`, `--max-faces` or the Draco decode limits |
         | `queue_full` | 429, 503 | the job queue is full |
+        | `tenant_limit` | 429 | the caller's tenant has `--tenant-max-active` jobs queued or running |
+        | `idempotency_mismatch` | 422 | an `Idempotency-Key` reused with another body or options |
         | `draining` | 503 | shutting down |
         | `too_many_connections` | 503 | a new connection over `--max-connections` or `--max-connections-per-client`; with `Retry-After`, then closed |
         | `unavailable` | 503 | Redis (`--redis`) cannot be reached or refused the job |
@@ -675,7 +766,8 @@ components:
         | `attempts_exhausted` | job error | Redis mode: delivered more than `--max-attempts` times (default 3), no worker finished it |
       enum: [invalid_argument, unauthorized, not_found, conflict, gone, length_required, payload_too_large,
              unsupported, bad_input, limit_exceeded, queue_full, draining, too_many_connections,
-             unavailable, internal, cancelled, timeout, attempts_exhausted]
+             unavailable, internal, cancelled, timeout, attempts_exhausted, tenant_limit,
+             idempotency_mismatch]
     Error:
       type: object
       additionalProperties: false
@@ -779,6 +871,18 @@ components:
           oneOf:
             - $ref: "#/components/schemas/Error"
             - type: "null"
+    JobList:
+      type: object
+      additionalProperties: false
+      required: [jobs, next]
+      properties:
+        jobs:
+          type: array
+          description: Status documents, newest first.
+          items: {$ref: "#/components/schemas/JobStatus"}
+        next:
+          description: Cursor of the next page (`?cursor=`), opaque; null on the last page.
+          type: [string, "null"]
     NullableNumber:
       type: [number, "null"]
     Curve:

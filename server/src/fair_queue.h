@@ -1,8 +1,11 @@
 #pragma once
-// A queue that hands out its items round-robin across owners: one FIFO per owner and a ring
-// of the owners that have items, so one owner's backlog waits behind at most one item of
-// every other owner. The embedded store's job queue; the Redis store keeps the same layout in
-// Redis (redis_schema.h). Not thread-safe (the store's lock guards it). Private to server.
+// A queue that hands out its items round-robin across owners: one FIFO per owner, served in
+// the cyclic order of the owners' names starting after the owner served last. So between two
+// items of one owner every other owner with items gets at most one, and an owner whose first
+// item arrives behind another's backlog is served next (not after one more of the backlog).
+// The embedded store's job queue; the Redis store keeps the same layout in Redis
+// (redis_schema.h, kTakeScript). Not thread-safe (the store's lock guards it). Private to
+// server.
 
 #include <algorithm>
 #include <cstddef>
@@ -15,27 +18,22 @@ namespace bluedart::server::detail {
 template <class Item>
 class FairQueue {
  public:
-  /// Appends `item` to `owner`'s FIFO; an owner with nothing queued joins the ring at its end.
+  /// Appends `item` to `owner`'s FIFO.
   void push(const std::string& owner, Item item) {
-    std::deque<Item>& fifo = queues_[owner];
-    if (fifo.empty()) ring_.push_back(owner);
-    fifo.push_back(std::move(item));
+    queues_[owner].push_back(std::move(item));
     ++size_;
   }
-  /// The first item of the owner at the ring's head; that owner moves to the ring's end if it
-  /// has more. Precondition: !empty().
+  /// The first item of the next owner after the one served last (in name order, wrapping).
+  /// Precondition: !empty().
   Item pop() {
-    const std::string owner = ring_.front();
-    ring_.pop_front();
-    std::deque<Item>& fifo = queues_[owner];
-    Item item = std::move(fifo.front());
-    fifo.pop_front();
+    auto it = has_served_ ? queues_.upper_bound(last_served_) : queues_.begin();
+    if (it == queues_.end()) it = queues_.begin();
+    last_served_ = it->first;
+    has_served_ = true;
+    Item item = std::move(it->second.front());
+    it->second.pop_front();
     --size_;
-    if (fifo.empty()) {
-      queues_.erase(owner);
-    } else {
-      ring_.push_back(owner);
-    }
+    if (it->second.empty()) queues_.erase(it);
     return item;
   }
   /// Removes `item` from `owner`'s FIFO; false when it is not there.
@@ -46,13 +44,10 @@ class FairQueue {
     if (at == it->second.end()) return false;
     it->second.erase(at);
     --size_;
-    if (it->second.empty()) {
-      queues_.erase(it);
-      ring_.erase(std::find(ring_.begin(), ring_.end(), owner));
-    }
+    if (it->second.empty()) queues_.erase(it);
     return true;
   }
-  /// Every item, ring order of owners then FIFO order; the queue is left empty.
+  /// Every item, in the order pop() would give them; the queue is left empty.
   std::deque<Item> take_all() {
     std::deque<Item> all;
     while (!empty()) all.push_back(pop());
@@ -62,8 +57,9 @@ class FairQueue {
   bool empty() const { return size_ == 0; }
 
  private:
-  std::map<std::string, std::deque<Item>> queues_;
-  std::deque<std::string> ring_;  // owners with items, next to serve first
+  std::map<std::string, std::deque<Item>> queues_;  // owners with items only
+  std::string last_served_;
+  bool has_served_ = false;
   std::size_t size_ = 0;
 };
 

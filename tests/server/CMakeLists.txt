@@ -46,3 +46,8 @@ bluedart_add_test(server_front_proxy_test SOURCES front_proxy_test.cpp
   LIBS bluedart::server bluedart::client)
 bluedart_add_test(server_cancel_subdivision_test SOURCES cancel_subdivision_test.cpp
   LIBS bluedart::server bluedart::client)
+# Tenants (issue 18) in both stores; the Redis variants against a real redis-server.
+bluedart_add_test(server_tenants_test SOURCES tenants_test.cpp
+  LIBS bluedart::server bluedart::client PkgConfig::HTTPLIB
+  PROPERTIES ${BLUEDART_ANSWER_LOG_PROPERTIES})
+target_include_directories(server_tenants_test PRIVATE ${PROJECT_SOURCE_DIR}/server/src)

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -28,6 +29,8 @@ struct FakeControl {
   int started = 0;           ///< runs started so far
   std::size_t payload_bytes = 1000;  ///< size of each encoded result
   std::string last_body;             ///< the bytes the last decode was given
+  int passes = 0;                    ///< runs that may finish while the gate is closed
+  std::vector<std::uint64_t> started_seeds;  ///< the seed of every run, in start order
 
   void close_gate() {
     const std::lock_guard lock(mutex);
@@ -39,6 +42,19 @@ struct FakeControl {
       open = true;
     }
     changed.notify_all();
+  }
+  /// Lets `count` more runs finish while the gate stays closed (one job at a time).
+  void release(int count) {
+    {
+      const std::lock_guard lock(mutex);
+      passes += count;
+    }
+    changed.notify_all();
+  }
+  /// Blocks until `count` runs have started (or 10 s pass); true when they have.
+  bool wait_started(int count) {
+    std::unique_lock lock(mutex);
+    return changed.wait_for(lock, std::chrono::seconds(10), [&] { return started >= count; });
   }
   /// Blocks until `count` runs are in progress (or 10 s pass); true when they are.
   bool wait_running(int count) {
@@ -90,6 +106,7 @@ inline server::Engine fake_engine(FakeControl& control) {
       const std::lock_guard lock(control.mutex);
       ++control.running;
       ++control.started;
+      control.started_seeds.push_back(options.seed);
     }
     control.changed.notify_all();
     struct Leave {
@@ -108,7 +125,9 @@ inline server::Engine fake_engine(FakeControl& control) {
         return core::make_error(core::ErrorCode::kCancelled, "stopped by the progress callback");
       }
       std::unique_lock lock(control.mutex);
-      if (control.changed.wait_for(lock, std::chrono::milliseconds(5), [&] { return control.open; })) {
+      if (control.changed.wait_for(lock, std::chrono::milliseconds(5),
+                                   [&] { return control.open || control.passes > 0; })) {
+        if (!control.open) --control.passes;
         break;
       }
       fraction = std::min(0.9, fraction + 0.01);

@@ -79,12 +79,31 @@ TEST_F(OpenApiDocument, OperationsAreExactlyTheRegisteredRoutes) {
 TEST_F(OpenApiDocument, SubmitParametersAreExactlyTheAcceptedOptions) {
   std::set<std::string> documented;
   for (const auto& parameter : operation("/v1/jobs", "post").at("parameters")) {
+    if (parameter.at("in") == "header") continue;  // Idempotency-Key
     EXPECT_EQ(parameter.at("in"), "query");
     documented.insert(parameter.at("name").get<std::string>());
   }
   std::set<std::string> accepted;
   for (const std::string_view name : proto::sample_option_names()) accepted.emplace(name);
   EXPECT_EQ(documented, accepted);
+}
+
+TEST_F(OpenApiDocument, ListingAndWaitParametersAreDocumented) {
+  std::set<std::string> listing;
+  for (const auto& parameter : operation("/v1/jobs", "get").at("parameters")) {
+    listing.insert(parameter.at("name").get<std::string>());
+  }
+  EXPECT_EQ(listing, (std::set<std::string>{"state", "limit", "cursor"}));
+  std::set<std::string> status;
+  for (const auto& parameter : operation("/v1/jobs/{id}", "get").at("parameters")) {
+    status.insert(parameter.at("name").get<std::string>());
+  }
+  EXPECT_EQ(status, (std::set<std::string>{"wait", "wait_ms"}));
+  bool has_key = false;
+  for (const auto& parameter : operation("/v1/jobs", "post").at("parameters")) {
+    has_key |= parameter.at("name") == "Idempotency-Key" && parameter.at("in") == "header";
+  }
+  EXPECT_TRUE(has_key);
 }
 
 TEST_F(OpenApiDocument, EveryErrorCodeIsInTheErrorCodeEnum) {
@@ -96,7 +115,7 @@ TEST_F(OpenApiDocument, EveryErrorCodeIsInTheErrorCodeEnum) {
         code::kLimitExceeded, code::kQueueFull, code::kDraining, code::kTooManyConnections,
         code::kInternal,
         code::kCancelled, code::kTimeout, code::kUnauthorized, code::kUnavailable,
-        code::kAttemptsExhausted}) {
+        code::kAttemptsExhausted, code::kTenantLimit, code::kIdempotencyMismatch}) {
     EXPECT_NE(std::find(values.begin(), values.end(), std::string(name)), values.end()) << name;
   }
 }

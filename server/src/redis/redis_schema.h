@@ -8,8 +8,10 @@
 //                            group "workers". An entry is acknowledged and deleted when its job
 //                            ends.
 //   bluedart:tenant_queue:O  list: ids of owner O's queued jobs, oldest first.
-//   bluedart:tenants         list: the ring of owners with queued jobs, next to serve first
-//                            (an owner is in it exactly while its tenant_queue is not empty).
+//   bluedart:tenants         sorted set (all scores 0, by name): the owners with queued jobs
+//                            (an owner is in it while its tenant_queue is not empty).
+//   bluedart:last_served     string: the owner whose job was taken last; the next is the
+//                            first owner after it in name order, wrapping (fair_queue.h).
 //   bluedart:queued          counter: jobs queued, not yet taken (the queue depth).
 //   bluedart:active:O        counter: owner O's jobs queued or running (--tenant-max-active).
 //   bluedart:jobs:O          sorted set: owner O's job ids scored by submission sequence (the
@@ -41,6 +43,7 @@ namespace bluedart::server::detail::redis_schema {
 inline const std::string kQueue = "bluedart:queue";
 inline const std::string kGroup = "workers";
 inline const std::string kTenants = "bluedart:tenants";
+inline const std::string kLastServed = "bluedart:last_served";
 inline const std::string kQueued = "bluedart:queued";
 inline const std::string kSequence = "bluedart:sequence";
 inline const std::string kWake = "bluedart:wake";
@@ -93,7 +96,8 @@ if ARGV[7] ~= '' then
 end
 redis.call('HSET', KEYS[1], 'state', 'queued', 'stage', 'queued', 'progress', '0', 'doc', ARGV[3],
            'accepted_ms', ARGV[4], 'owner', ARGV[5], 'idempotency', idempotency)
-if redis.call('RPUSH', KEYS[3], ARGV[1]) == 1 then redis.call('RPUSH', KEYS[4], ARGV[5]) end
+redis.call('RPUSH', KEYS[3], ARGV[1])
+redis.call('ZADD', KEYS[4], 0, ARGV[5])
 redis.call('INCR', KEYS[5])
 redis.call('INCR', KEYS[6])
 local sequence = redis.call('INCR', KEYS[8])
@@ -104,22 +108,31 @@ redis.call('LTRIM', KEYS[10], -tonumber(ARGV[9]), -1)
 return {'queued', tostring(sequence)}
 )lua";
 
-/// A worker takes its next job. KEYS: queue, tenants, queued. ARGV: group, consumer.
-/// An entry in the stream never delivered (left by an older version) comes first; else the
-/// owner at the head of the ring gives its oldest queued job (cancelled ones are dropped), the
-/// owner goes to the ring's end if it has more, and the job is added to the stream and read
-/// by this consumer in the same step: it is pending for this worker at once, so a worker that
+/// A worker takes its next job. KEYS: queue, tenants, queued, last_served. ARGV: group,
+/// consumer. An entry in the stream never delivered (left by an older version) comes first;
+/// else the first owner after the one served last (name order, wrapping) gives its oldest
+/// queued job (cancelled ones are dropped), and the job is added to the stream and read by
+/// this consumer in the same step: it is pending for this worker at once, so a worker that
 /// dies from here on leaves it to XAUTOCLAIM. Returns the XREADGROUP reply, or nil.
 inline const std::string kTakeScript = R"lua(
 local fresh = redis.call('XREADGROUP', 'GROUP', ARGV[1], ARGV[2], 'COUNT', '1', 'STREAMS',
                          KEYS[1], '>')
 if fresh then return fresh end
 for _ = 1, 100 do
-  local owner = redis.call('LPOP', KEYS[2])
-  if not owner then return false end
+  local last = redis.call('GET', KEYS[4])
+  local next_owner = {}
+  if last then
+    next_owner = redis.call('ZRANGE', KEYS[2], '(' .. last, '+', 'BYLEX', 'LIMIT', 0, 1)
+  end
+  if #next_owner == 0 then
+    next_owner = redis.call('ZRANGE', KEYS[2], '-', '+', 'BYLEX', 'LIMIT', 0, 1)
+  end
+  if #next_owner == 0 then return false end
+  local owner = next_owner[1]
+  redis.call('SET', KEYS[4], owner)
   local owned = 'bluedart:tenant_queue:' .. owner
   local id = redis.call('LPOP', owned)
-  if redis.call('LLEN', owned) > 0 then redis.call('RPUSH', KEYS[2], owner) end
+  if redis.call('LLEN', owned) == 0 then redis.call('ZREM', KEYS[2], owner) end
   if id then
     local job = 'bluedart:job:' .. id
     if redis.call('HGET', job, 'state') == 'queued' and redis.call('HGET', job, 'taken') ~= '1' then
@@ -138,7 +151,7 @@ return false
 /// oldest job at the head of an owner's queue (0: none)}; reads one job per owner.
 inline const std::string kQueueFiguresScript = R"lua(
 local oldest = 0
-for _, owner in ipairs(redis.call('LRANGE', KEYS[1], 0, 9999)) do
+for _, owner in ipairs(redis.call('ZRANGE', KEYS[1], 0, 9999)) do
   local id = redis.call('LINDEX', 'bluedart:tenant_queue:' .. owner, 0)
   if id then
     local accepted = tonumber(redis.call('HGET', 'bluedart:job:' .. id, 'accepted_ms') or '0')

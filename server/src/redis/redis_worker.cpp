@@ -103,9 +103,9 @@ class Worker {
   // The next job, round-robin across owners (kTakeScript); when there is none, waits up to
   // kReadBlock for a submit's wake token and returns nullopt (the loop asks again).
   std::optional<Entry> read_new() {
-    auto reply = connection_.command({"EVAL", schema::kTakeScript, "3", schema::kQueue,
-                                      schema::kTenants, schema::kQueued, schema::kGroup,
-                                      consumer_});
+    auto reply = connection_.command({"EVAL", schema::kTakeScript, "4", schema::kQueue,
+                                      schema::kTenants, schema::kQueued, schema::kLastServed,
+                                      schema::kGroup, consumer_});
     if (!reply) {
       pause_after_failure();
       return std::nullopt;

@@ -1,6 +1,7 @@
 #pragma once
-// The sampling workers of the Redis store: each takes jobs from the stream through the consumer
-// group (XREADGROUP), takes over jobs whose worker went silent for --claim-after (XAUTOCLAIM),
+// The sampling workers of the Redis store: each takes its next job round-robin across owners,
+// added to the stream and read through the consumer group in one script (kTakeScript; idle,
+// it sleeps on the submits' wake tokens), takes over jobs whose worker went silent for --claim-after (XAUTOCLAIM),
 // keeps its own claim alive while it samples (XCLAIM ... JUSTID every quarter second, with the
 // throttled progress write and the cancel-flag read in the same round trip), fails a job
 // delivered more than --max-attempts times, and acknowledges a job only once its end is stored.
