@@ -171,7 +171,7 @@ Result<proto::JobList> Client::list_jobs(const ListOptions& options) {
 Result<proto::JobStatus> Client::status(const std::string& id, std::chrono::milliseconds wait) {
   std::string path = "/v1/jobs/" + id;
   if (wait.count() > 0) {
-    path += "?wait=" + std::to_string(std::min<long long>(wait.count(), 30000)) + "ms";
+    path += "?wait=" + std::to_string(std::min<long long>(wait.count(), proto::kMaxWait.count())) + "ms";
   }
   const auto result = impl_->http.Get(path.c_str());
   return impl_->status_from(result, "status", {200});
@@ -181,7 +181,7 @@ Result<proto::JobStatus> Client::wait(const std::string& id, const WaitCallback&
                                       const WaitOptions& options) {
   using std::chrono::milliseconds;
   const auto start = std::chrono::steady_clock::now();
-  const milliseconds window = std::clamp(options.poll_interval, milliseconds(1), milliseconds(30000));
+  const milliseconds window = std::clamp(options.poll_interval, milliseconds(1), proto::kMaxWait);
   for (;;) {
     milliseconds hold = window;
     if (options.timeout.count() > 0) {

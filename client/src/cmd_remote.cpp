@@ -1,10 +1,15 @@
-// `bluedart submit`, `bluedart status`, `bluedart cancel`: remote mode over the client library.
+// `bluedart submit`, `bluedart status`, `bluedart cancel`, `bluedart jobs`: remote mode over
+// the client library.
+#include <algorithm>
+#include <charconv>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <optional>
 #include <string>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -41,15 +46,29 @@ constexpr const char* kSubmitHelp =
     "  --no-features        no feature classification\n"
     "  --resolution R       tessellation of builtin shapes (default 24)\n"
     "  --no-wait            print the job id and return at once\n"
+    "  --idempotency-key K  sent as Idempotency-Key (1-255 visible ASCII characters): the\n"
+    "                       same K again returns the first job instead of a second one, so\n"
+    "                       a submit whose answer was lost is retried (twice, 1 s apart)\n"
     "  -h, --help           this text\n"
     "\n"
     "exit codes: 0 ok, 1 usage or bad option, 2 bad input or failed job, 3 service\n"
     "unavailable (unreachable, draining, queue full), 4 cannot write output\n";
 
 constexpr const char* kStatusHelp =
-    "usage: bluedart status ID [--server URL] [--token-file PATH]\n"
-    "Prints the job's status document (JSON) on stdout.\n"
-    "exit codes: 0 ok, 2 unknown or expired job, 3 service unavailable\n";
+    "usage: bluedart status ID [--wait DURATION] [--server URL] [--token-file PATH]\n"
+    "Prints the job's status document (JSON) on stdout. With --wait (10s, 500ms, or seconds;\n"
+    "at most 30s) the server answers at the job's next change of state or stage, or after\n"
+    "DURATION (one long poll, no polling).\n"
+    "exit codes: 0 ok, 1 bad option, 2 unknown or expired job, 3 service unavailable\n";
+
+constexpr const char* kJobsHelp =
+    "usage: bluedart jobs [--state STATE] [--limit N] [--cursor C] [--server URL]\n"
+    "                     [--token-file PATH]\n"
+    "Prints one page of your jobs (the token's), newest first, as the JSON listing\n"
+    "{\"jobs\": [status, ...], \"next\": cursor or null} on stdout. STATE: queued, running,\n"
+    "succeeded, failed or cancelled; N in [1, 100] (default 20); C: the 'next' of the\n"
+    "previous page.\n"
+    "exit codes: 0 ok, 1 bad option, 3 service unavailable\n";
 
 constexpr const char* kCancelHelp =
     "usage: bluedart cancel ID [--server URL] [--token-file PATH]\n"
@@ -86,6 +105,7 @@ struct CommonArgs {
   std::string server = default_server();
   std::string token_file;
   std::string id;
+  std::chrono::milliseconds wait{0};  // status --wait
 };
 
 // The bearer token: from --token-file when given, else $BLUEDART_TOKEN, else none.
@@ -102,8 +122,10 @@ std::optional<std::string> resolve_token(const std::string& token_file) {
   return std::string(token != nullptr ? token : "");
 }
 
-// Parses `ID [--server URL]`; returns an exit code on error or help.
-std::optional<int> parse_id_command(const Args& args, const char* help, CommonArgs& out) {
+// Parses `ID [--server URL] [--token-file PATH]` (and `--wait D` when `takes_wait`); returns
+// an exit code on error or help.
+std::optional<int> parse_id_command(const Args& args, const char* help, CommonArgs& out,
+                                    bool takes_wait = false) {
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& arg = args[i];
     if (arg == "-h" || arg == "--help") {
@@ -122,6 +144,15 @@ std::optional<int> parse_id_command(const Args& args, const char* help, CommonAr
         return kExitUsage;
       }
       out.token_file = args[++i];
+    } else if (takes_wait && arg == "--wait") {
+      const auto wait = i + 1 < args.size() ? proto::parse_wait(args[i + 1]) : std::nullopt;
+      if (!wait) {
+        print_error("--wait needs a duration of at most 30s (10s, 500ms or seconds)" +
+                    (i + 1 < args.size() ? ", got '" + args[i + 1] + "'" : std::string()));
+        return kExitUsage;
+      }
+      out.wait = *wait;
+      ++i;
     } else if (!arg.empty() && arg[0] == '-') {
       print_error("unknown option '" + arg + "'");
       return kExitUsage;
@@ -162,6 +193,7 @@ int run_submit(const Args& args) {
   std::string input;
   std::string output;
   std::string spectrum_path;
+  std::string idempotency_key;
   bool has_samples = false;
   bool no_wait = false;
   int resolution = 24;
@@ -246,6 +278,16 @@ int run_submit(const Args& args) {
       options.features = false;
     } else if (arg == "--no-wait") {
       no_wait = true;
+    } else if (arg == "--idempotency-key") {
+      auto text = value();
+      if (!text) return kExitUsage;
+      const bool visible = std::all_of(text->begin(), text->end(),
+                                       [](char c) { return c >= 0x21 && c <= 0x7e; });
+      if (text->empty() || text->size() > 255 || !visible) {
+        print_error("--idempotency-key must be 1 to 255 visible ASCII characters");
+        return kExitUsage;
+      }
+      idempotency_key = *text;
     } else if (!arg.empty() && arg[0] == '-') {
       print_error("unknown option '" + arg + "' (see 'bluedart submit --help')");
       return kExitUsage;
@@ -314,7 +356,14 @@ int run_submit(const Args& args) {
   const auto token = resolve_token(token_file);
   if (!token) return kExitUsage;
   client::Client client = make_client(server, *token);
-  auto submitted = client.submit(bytes, options);
+  auto submitted = client.submit(bytes, options, idempotency_key);
+  // With a key a lost answer is safe to ask again: the server returns the first job.
+  for (int retry = 0; retry < 2 && !idempotency_key.empty() && !submitted &&
+                      submitted.error().kind == client::FailureKind::kTransport;
+       ++retry) {
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+    submitted = client.submit(bytes, options, idempotency_key);
+  }
   if (!submitted) {
     print_error(input + ": " + submitted.error().describe());
     return exit_code_for(submitted.error());
@@ -372,11 +421,11 @@ int run_submit(const Args& args) {
 
 int run_status(const Args& args) {
   CommonArgs parsed;
-  if (auto exit = parse_id_command(args, kStatusHelp, parsed)) return *exit;
+  if (auto exit = parse_id_command(args, kStatusHelp, parsed, true)) return *exit;
   const auto token = resolve_token(parsed.token_file);
   if (!token) return kExitUsage;
   client::Client client = make_client(parsed.server, *token);
-  auto status = client.status(parsed.id);
+  auto status = client.status(parsed.id, parsed.wait);
   if (!status) {
     print_error(status.error().describe());
     return exit_code_for(status.error());
@@ -397,6 +446,67 @@ int run_cancel(const Args& args) {
     return exit_code_for(status.error());
   }
   print_status(*status);
+  return kExitOk;
+}
+
+int run_jobs(const Args& args) {
+  std::string server = default_server();
+  std::string token_file;
+  client::ListOptions list;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& arg = args[i];
+    if (arg == "-h" || arg == "--help") {
+      std::fputs(kJobsHelp, stdout);
+      return kExitOk;
+    }
+    const bool takes_value = arg == "--server" || arg == "--token-file" || arg == "--state" ||
+                             arg == "--limit" || arg == "--cursor";
+    if (!takes_value) {
+      print_error("unknown " + std::string(!arg.empty() && arg[0] == '-' ? "option" : "argument") +
+                  " '" + arg + "' (see 'bluedart jobs --help')");
+      return kExitUsage;
+    }
+    if (i + 1 >= args.size()) {
+      print_error(arg + " needs a value");
+      return kExitUsage;
+    }
+    const std::string& text = args[++i];
+    if (arg == "--server") {
+      server = text;
+    } else if (arg == "--token-file") {
+      token_file = text;
+    } else if (arg == "--state") {
+      list.state = proto::job_state_from_string(text);
+      if (!list.state) {
+        print_error("--state must be queued, running, succeeded, failed or cancelled, got '" +
+                    text + "'");
+        return kExitUsage;
+      }
+    } else if (arg == "--limit") {
+      auto limit = parse_count(arg, text);
+      if (!limit) return kExitUsage;
+      if (*limit < 1 || *limit > 100) {
+        print_error("--limit must be in [1, 100], got " + text);
+        return kExitUsage;
+      }
+      list.limit = static_cast<std::size_t>(*limit);
+    } else {
+      list.cursor = text;
+    }
+  }
+  if (auto valid = client::Client::check_url(server); !valid) {
+    print_error(valid.error());
+    return kExitUsage;
+  }
+  const auto token = resolve_token(token_file);
+  if (!token) return kExitUsage;
+  client::Client client = make_client(server, *token);
+  auto page = client.list_jobs(list);
+  if (!page) {
+    print_error(page.error().describe());
+    return exit_code_for(page.error());
+  }
+  std::puts(proto::to_text(proto::to_json(*page)).c_str());
   return kExitOk;
 }
 

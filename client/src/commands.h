@@ -41,5 +41,8 @@ int run_submit(const Args& args);
 int run_status(const Args& args);
 /// `bluedart cancel ID [--server URL]` (cmd_remote.cpp).
 int run_cancel(const Args& args);
+/// `bluedart jobs [--state S] [--limit N] [--cursor C]`: one page of the token's jobs
+/// (cmd_remote.cpp).
+int run_jobs(const Args& args);
 
 }  // namespace bluedart::cli

@@ -22,6 +22,7 @@ constexpr const char* kUsage =
     "  submit    sample on a bluedart server (--server URL or $BLUEDART_URL)\n"
     "  status    print a remote job's status\n"
     "  cancel    cancel a remote job\n"
+    "  jobs      list your remote jobs\n"
     "\n"
     "Run 'bluedart COMMAND --help' for the options of a command.\n"
     "exit codes: 0 ok, 1 usage, 2 bad input, 3 service unavailable, 4 cannot write output\n";
@@ -51,6 +52,7 @@ int main(int argc, char** argv) {
     if (command == "submit") return cli::run_submit(args);
     if (command == "status") return cli::run_status(args);
     if (command == "cancel") return cli::run_cancel(args);
+    if (command == "jobs") return cli::run_jobs(args);
   } catch (const std::exception& error) {
     cli::print_error(std::string("internal error: ") + error.what());
     return cli::kExitBadInput;

@@ -1,5 +1,7 @@
 #include "bluedart/proto/job.h"
 
+#include <charconv>
+
 #include <nlohmann/json.hpp>
 
 #include "json_reader.h"
@@ -181,6 +183,19 @@ Result<JobStatus> parse_job_status(std::string_view body) {
     return make_error(error_code::kInvalidArgument, "job status is not valid JSON");
   }
   return job_status_from_json(json);
+}
+
+std::optional<std::chrono::milliseconds> parse_wait(std::string_view text) {
+  unsigned long long value = 0;
+  const auto [end, status] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (text.empty() || status != std::errc()) return std::nullopt;
+  const std::string_view unit(end, static_cast<std::size_t>(text.data() + text.size() - end));
+  unsigned long long factor = 0;
+  if (unit == "ms") factor = 1;
+  else if (unit == "s" || unit.empty()) factor = 1000;
+  else return std::nullopt;
+  if (value > static_cast<unsigned long long>(kMaxWait.count()) / factor) return std::nullopt;
+  return std::chrono::milliseconds(value * factor);
 }
 
 nlohmann::json to_json(const JobList& list) {

@@ -68,27 +68,11 @@ thread_local std::optional<Clock::time_point> request_started;
 // without (every job then shares one owner, as before tenants). Set by pre_route.
 thread_local std::string request_tenant;
 
-// Longest long-poll of GET /v1/jobs/{id}?wait=.
-constexpr unsigned long long kMaxWaitMs = 30'000;
 // GET /v1/jobs?limit=: default and largest page.
 constexpr std::size_t kDefaultListLimit = 20;
 constexpr std::size_t kMaxListLimit = 100;
 // Idempotency-Key: 1 to 255 visible ASCII characters.
 constexpr std::size_t kMaxIdempotencyKey = 255;
-
-// `?wait=`: an integer with a unit, "ms" or "s", or a bare integer of seconds; at most 30 s.
-std::optional<std::chrono::milliseconds> parse_wait(std::string_view text) {
-  unsigned long long value = 0;
-  const auto [end, status] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (text.empty() || status != std::errc()) return std::nullopt;
-  const std::string_view unit(end, static_cast<std::size_t>(text.data() + text.size() - end));
-  unsigned long long factor = 0;
-  if (unit == "ms") factor = 1;
-  else if (unit == "s" || unit.empty()) factor = 1000;
-  else return std::nullopt;
-  if (value > kMaxWaitMs / factor) return std::nullopt;
-  return std::chrono::milliseconds(value * factor);
-}
 
 // What an Idempotency-Key header value may be; the reason when it may not.
 std::optional<std::string> idempotency_key_problem(std::string_view key) {
@@ -777,7 +761,7 @@ void Service::Impl::status(const std::string& id, const httplib::Request& req,
                         "parameter '" + name + "': " +
                             (known ? "given more than once" : "unknown (known: wait)"));
     }
-    wait = name == "wait" ? parse_wait(value) : parse_wait(value + "ms");
+    wait = name == "wait" ? proto::parse_wait(value) : proto::parse_wait(value + "ms");
     if (!wait) {
       return send_error(res, 400, proto::error_code::kInvalidArgument,
                         "parameter '" + name + "': " +

@@ -234,6 +234,55 @@ TEST_F(AuthTest, CliTakesTheTokenFromTokenFileOrBluedartToken) {
       << missing.second;
 }
 
+// Exit code and output (stdout and stderr) of a CLI command line.
+std::pair<int, std::string> run_cli(const std::string& command_line) {
+  FILE* pipe = ::popen((command_line + " 2>&1").c_str(), "r");
+  std::string output;
+  char buffer[512];
+  while (pipe != nullptr && std::fgets(buffer, sizeof buffer, pipe) != nullptr) output += buffer;
+  const int status = pipe != nullptr ? ::pclose(pipe) : -1;
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+TEST_F(AuthTest, CliListsTheTokensOwnJobsAndStatusWaitsForTheNextChange) {
+  start();
+  control_.close_gate();
+  const std::string url = "http://127.0.0.1:" + std::to_string(service_->port());
+  const auto job = client("alpha-token-1").submit("mesh bytes", {});
+  ASSERT_TRUE(job.has_value());
+  ASSERT_TRUE(control_.wait_running(1));
+  const std::string cli = std::string(BLUEDART_CLI_BINARY);
+  const auto mine = run_cli("BLUEDART_TOKEN=alpha-token-1 " + cli + " jobs --server " + url);
+  EXPECT_EQ(mine.first, 0) << mine.second;
+  const auto listed = proto::parse_job_list(mine.second);
+  ASSERT_TRUE(listed.has_value()) << mine.second;
+  ASSERT_EQ(listed->jobs.size(), 1u);
+  EXPECT_EQ(listed->jobs[0].id, job->id);
+  const auto theirs = run_cli("BLUEDART_TOKEN=beta-token-2 " + cli + " jobs --state running --server " + url);
+  EXPECT_EQ(theirs.first, 0) << theirs.second;
+  EXPECT_NE(theirs.second.find("\"jobs\":[]"), std::string::npos) << theirs.second;
+  const auto bad = run_cli("BLUEDART_TOKEN=beta-token-2 " + cli + " jobs --limit 0 --server " + url);
+  EXPECT_EQ(bad.first, 1) << bad.second;
+
+  // `status --wait 1s` on a job that does not change: answered after the second.
+  for (int i = 0; i < 500; ++i) {
+    const auto now = client("alpha-token-1").status(job->id);
+    if (now && now->stage == "throw") break;
+    std::this_thread::sleep_for(10ms);
+  }
+  const auto asked = std::chrono::steady_clock::now();
+  const auto waited = run_cli("BLUEDART_TOKEN=alpha-token-1 " + cli + " status " + job->id +
+                              " --wait 1s --server " + url);
+  const auto held = std::chrono::steady_clock::now() - asked;
+  EXPECT_EQ(waited.first, 0) << waited.second;
+  EXPECT_NE(waited.second.find("\"state\":\"running\""), std::string::npos) << waited.second;
+  EXPECT_GE(held, 1s);
+  const auto too_long = run_cli("BLUEDART_TOKEN=alpha-token-1 " + cli + " status " + job->id +
+                                " --wait 31s --server " + url);
+  EXPECT_EQ(too_long.first, 1);
+  EXPECT_NE(too_long.second.find("--wait"), std::string::npos) << too_long.second;
+}
+
 TEST(ConstantTimeEqual, ComparesWholeStrings) {
   EXPECT_TRUE(detail::constant_time_equal("abc", "abc"));
   EXPECT_FALSE(detail::constant_time_equal("abc", "abd"));

@@ -305,10 +305,17 @@ async function showSpectrum(id) {
 
 // --- the job --------------------------------------------------------------------------------
 
+// Long polls: the server answers at each change of state or stage, else after kPollMs (so the
+// bar's progress moves at least that often). A server whose waiters are all taken answers at
+// once (X-Bluedart-Wait: busy): then pause before asking again, never spin.
 async function waitForJob(status) {
   while (status.state === 'queued' || status.state === 'running') {
     setProgress(status);
-    status = await (await api(`/v1/jobs/${status.id}?wait_ms=${kPollMs}`)).json();
+    const response = await api(`/v1/jobs/${status.id}?wait=${kPollMs}ms`);
+    if (response.headers.get('X-Bluedart-Wait') === 'busy') {
+      await new Promise((resolve) => setTimeout(resolve, 250));
+    }
+    status = await response.json();
   }
   setProgress(status);
   return status;

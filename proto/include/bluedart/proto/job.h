@@ -4,6 +4,7 @@
 /// `202 Accepted` answer to `POST /v1/jobs` and of `DELETE /v1/jobs/{id}`).
 
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -101,6 +102,12 @@ struct JobList {
 nlohmann::json to_json(const JobList& list);
 /// Parses a listing body text strictly (each status as job_status_from_json, paths "jobs[3].state").
 Result<JobList> parse_job_list(std::string_view body);
+
+/// Longest long poll of `GET /v1/jobs/{id}?wait=`.
+inline constexpr std::chrono::milliseconds kMaxWait{30'000};
+/// The `?wait=` syntax: a non-negative integer with a unit, `ms` or `s` ("500ms", "10s"), or
+/// a bare integer of seconds ("10"); at most kMaxWait. nullopt when malformed or longer.
+std::optional<std::chrono::milliseconds> parse_wait(std::string_view text);
 
 /// True when `id` has the shape of a job id (32 lower-case hex digits).
 bool is_job_id(std::string_view id);
