@@ -35,6 +35,10 @@ x-redis-node: &redis-node
   BLUEDART_CLAIM_AFTER: "30s"
   BLUEDART_MAX_ATTEMPTS: "3"
   BLUEDART_QUEUE_CAPACITY: "10000"   # cluster-wide; Redis's maxmemory is the real bound
+  # Tenants (docs/scale-out.md): with a token file of "NAME TOKEN" lines each name owns its
+  # jobs, and no tenant may hold more than this many queued or running (429 past it) while
+  # the workers serve the tenants round-robin. 0: no per-tenant cap.
+  BLUEDART_TENANT_MAX_ACTIVE: "200"
   # BLUEDART_AUTH_TOKEN_FILE: /run/secrets/bluedart_tokens
 
 services:
@@ -100,6 +104,7 @@ services:
       <<: *limits
       BLUEDART_WORKERS: "0"            # 0 = one per CPU given to the container
       BLUEDART_QUEUE_CAPACITY: "64"
+      BLUEDART_TENANT_MAX_ACTIVE: "16"   # one tenant cannot fill the 64-job queue alone
       BLUEDART_RESULT_MEMORY: "1G"
       BLUEDART_DRAIN_GRACE: "10s"
     # Longer than the longest job plus the drain grace, so SIGTERM drains instead of SIGKILL.
