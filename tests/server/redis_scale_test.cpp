@@ -395,7 +395,15 @@ TEST_F(RedisScaleTest, CancelReachesTheRunningWorkerWithinASecond) {
   const auto asked = Clock::now();
   const auto cancelling = client.cancel(id);
   ASSERT_TRUE(cancelling.has_value()) << cancelling.error().describe();
-  ASSERT_TRUE(eventually([&] { return is_state(client, id, proto::JobState::kCancelled); }, 5s));
+  const bool ended = eventually([&] { return is_state(client, id, proto::JobState::kCancelled); }, 5s);
+  if (!ended) {
+    // Where it ended instead (e.g. succeeded: the cancel came after the last progress check).
+    const auto now = client.status(id);
+    ADD_FAILURE() << "not cancelled within 5 s: "
+                  << (now ? proto::to_text(proto::to_json(*now)) : now.error().describe())
+                  << "\nworker log:\n" << workers_[0]->log();
+    return;
+  }
   const auto took = std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - asked);
   // The flag reaches the worker within 250 ms (its keeper period); the job then ends at the
   // engine's next progress report. 1 s is the bound of the issue; the margin is for a loaded
