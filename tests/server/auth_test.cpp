@@ -202,16 +202,20 @@ TEST_F(AuthTest, SighupReloadsTheTokenFileOfTheRunningProcess) {
 
 // The CLI's stderr and exit code for `bluedart status ID` with `prefix` (environment) and
 // `extra` arguments.
-std::pair<int, std::string> cli_status(const std::string& prefix, const std::string& url,
-                                       const std::string& extra) {
-  const std::string command = prefix + " " + BLUEDART_CLI_BINARY + " status " +
-                              std::string(32, 'c') + " --server " + url + " " + extra + " 2>&1";
-  FILE* pipe = ::popen(command.c_str(), "r");
+// Exit code and output (stdout and stderr) of a CLI command line.
+std::pair<int, std::string> run_cli(const std::string& command_line) {
+  FILE* pipe = ::popen((command_line + " 2>&1").c_str(), "r");
   std::string output;
   char buffer[512];
   while (pipe != nullptr && std::fgets(buffer, sizeof buffer, pipe) != nullptr) output += buffer;
   const int status = pipe != nullptr ? ::pclose(pipe) : -1;
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+std::pair<int, std::string> cli_status(const std::string& prefix, const std::string& url,
+                                       const std::string& extra) {
+  return run_cli(prefix + " " + BLUEDART_CLI_BINARY + " status " + std::string(32, 'c') +
+                 " --server " + url + " " + extra);
 }
 
 TEST_F(AuthTest, CliTakesTheTokenFromTokenFileOrBluedartToken) {
@@ -232,16 +236,6 @@ TEST_F(AuthTest, CliTakesTheTokenFromTokenFileOrBluedartToken) {
   EXPECT_EQ(missing.first, 1);
   EXPECT_NE(missing.second.find("--token-file: cannot read the token file"), std::string::npos)
       << missing.second;
-}
-
-// Exit code and output (stdout and stderr) of a CLI command line.
-std::pair<int, std::string> run_cli(const std::string& command_line) {
-  FILE* pipe = ::popen((command_line + " 2>&1").c_str(), "r");
-  std::string output;
-  char buffer[512];
-  while (pipe != nullptr && std::fgets(buffer, sizeof buffer, pipe) != nullptr) output += buffer;
-  const int status = pipe != nullptr ? ::pclose(pipe) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
 }
 
 TEST_F(AuthTest, CliListsTheTokensOwnJobsAndStatusWaitsForTheNextChange) {

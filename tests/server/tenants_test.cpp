@@ -144,6 +144,20 @@ class TenantsTest : public ::testing::TestWithParam<StoreKind> {
     return options;
   }
 
+  // Starts with `http_threads` (long polls: at most half of them), the gate closed, and one
+  // job of A running in the stage "throw" (which it keeps until let through); its status.
+  proto::JobStatus start_with_a_running_job(int http_threads) {
+    ServerConfig config = base_config();
+    config.http_threads = http_threads;
+    start(config, false);
+    control_.close_gate();
+    auto a = client(kTokenA);
+    const auto job = a.submit("mesh", seeded(1));
+    EXPECT_TRUE(job.has_value());
+    EXPECT_TRUE(job && reaches(a, job->id, proto::JobState::kRunning, "throw"));
+    return job.value_or(proto::JobStatus{});
+  }
+
   // Polls until the job is in `state` (and, if given, `stage`); false after 10 s.
   bool reaches(client::Client& client, const std::string& id, proto::JobState state,
                const std::string& stage = "") {
@@ -415,19 +429,15 @@ TEST_P(TenantsTest, PostRepeatedFiveTimesWithOneKeyOverBothNodesMakesOneJob) {
 }
 
 TEST_P(TenantsTest, LongPollAnswersAtTheChangeAndAtItsDeadline) {
-  ServerConfig config = base_config();
-  config.http_threads = 6;  // long polls: at most 3 at once
-  start(config, false);
-  control_.close_gate();
+  const proto::JobStatus running = start_with_a_running_job(6);
+  ASSERT_FALSE(running.id.empty());
   auto a = client(kTokenA);
-  const auto running = a.submit("mesh", seeded(1));
   const auto queued = a.submit("mesh", seeded(2));
-  ASSERT_TRUE(running && queued);
-  ASSERT_TRUE(reaches(a, running->id, proto::JobState::kRunning, "throw"));
+  ASSERT_TRUE(queued.has_value());
 
   // No change: the answer comes at the deadline (2 s), not before, and not much after.
   const auto asked = Clock::now();
-  const auto unchanged = client(kTokenA, 1).status(running->id, 2000ms);
+  const auto unchanged = client(kTokenA, 1).status(running.id, 2000ms);
   const double held_ms = elapsed_ms(asked, Clock::now());
   ASSERT_TRUE(unchanged.has_value());
   EXPECT_EQ(unchanged->state, proto::JobState::kRunning);
@@ -457,25 +467,20 @@ TEST_P(TenantsTest, LongPollAnswersAtTheChangeAndAtItsDeadline) {
 
   // Finished jobs answer at once.
   control_.open_gate();
-  ASSERT_TRUE(reaches(a, running->id, proto::JobState::kSucceeded));
+  ASSERT_TRUE(reaches(a, running.id, proto::JobState::kSucceeded));
   const auto at_once = Clock::now();
-  const auto finished = a.status(running->id, 10s);
+  const auto finished = a.status(running.id, 10s);
   ASSERT_TRUE(finished.has_value());
   EXPECT_LT(elapsed_ms(at_once, Clock::now()), 1000);
 }
 
 TEST_P(TenantsTest, WaitersBeyondHalfTheHttpThreadsAreAnsweredAtOnce) {
-  ServerConfig config = base_config();
-  config.http_threads = 4;  // long polls: at most 2 at once
-  start(config, false);
-  control_.close_gate();
+  const proto::JobStatus running = start_with_a_running_job(4);  // at most 2 waiters
+  ASSERT_FALSE(running.id.empty());
   auto a = client(kTokenA);
-  const auto job = a.submit("mesh", seeded(1));
-  ASSERT_TRUE(job.has_value());
-  ASSERT_TRUE(reaches(a, job->id, proto::JobState::kRunning, "throw"));
   std::vector<std::thread> waiters;
   for (int i = 0; i < 2; ++i) {
-    waiters.emplace_back([&] { client(kTokenA).status(job->id, 3000ms); });
+    waiters.emplace_back([&] { client(kTokenA).status(running.id, 3000ms); });
   }
   // Both waiting (the gauge says so), a third is answered at once with X-Bluedart-Wait: busy.
   const auto give_up = Clock::now() + 5s;
@@ -486,7 +491,7 @@ TEST_P(TenantsTest, WaitersBeyondHalfTheHttpThreadsAreAnsweredAtOnce) {
   }
   auto http = raw(0);
   const auto asked = Clock::now();
-  const auto busy = http.Get(("/v1/jobs/" + job->id + "?wait=3s").c_str(), bearer(kTokenA));
+  const auto busy = http.Get(("/v1/jobs/" + running.id + "?wait=3s").c_str(), bearer(kTokenA));
   ASSERT_TRUE(busy);
   EXPECT_EQ(busy->status, 200);
   EXPECT_EQ(busy->get_header_value("X-Bluedart-Wait"), "busy");
