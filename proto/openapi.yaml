@@ -62,7 +62,8 @@ info:
       the connection guard's event thread, so they answer while every HTTP thread is busy.
     - Access log: one JSON object per request on stdout (`--access-log false` turns it off),
       e.g. `{"time":"2026-12-14T02:57:32.747Z","remote":"127.0.0.1","method":"POST",
-      "path":"/v1/jobs","status":202,"bytes_in":174540,"bytes_out":365,"duration_ms":2.57}`.
+      "path":"/v1/jobs","status":202,"bytes_in":174540,"bytes_out":365,"duration_ms":2.57}`;
+      with `--auth-token-file` also `"tenant"`, the token's name (never the token).
   license:
     name: Proprietary
     identifier: LicenseRef-bluedart

@@ -1,6 +1,8 @@
 #include "bluedart/proto/job.h"
 
 #include <gtest/gtest.h>
+
+#include <chrono>
 #include <nlohmann/json.hpp>
 
 #include "bluedart/proto/error.h"
@@ -150,6 +152,41 @@ TEST(ErrorBody, InvalidUtf8IsReplacedNotThrown) {
   std::string body;
   EXPECT_NO_THROW(body = error_body(error));
   EXPECT_TRUE(parse_error_body(body).has_value());
+}
+
+TEST(JobListJson, RoundTripsAndRejectsMalformedListings) {
+  JobList list;
+  list.jobs = {finished_status(), finished_status()};
+  list.jobs[1].id = "fedcba9876543210fedcba9876543210";
+  list.next = "42";
+  const auto parsed = parse_job_list(to_text(to_json(list)));
+  ASSERT_TRUE(parsed.has_value()) << parsed.error().message;
+  EXPECT_EQ(*parsed, list);
+  list.next.reset();
+  EXPECT_TRUE(to_json(list)["next"].is_null());
+  EXPECT_EQ(parse_job_list(to_text(to_json(list))).value(), list);
+  for (const char* bad : {"", "[]", "{not json", R"({"jobs": {}, "next": null})",
+                          R"({"next": null})", R"({"jobs": []})", R"({"jobs": [], "next": 5})",
+                          R"({"jobs": [], "next": null, "more": 1})", R"({"jobs": [{}], "next": null})"}) {
+    EXPECT_FALSE(parse_job_list(bad).has_value()) << bad;
+  }
+  const auto nested = parse_job_list(R"({"jobs": [{"id": 1}], "next": null})");
+  ASSERT_FALSE(nested.has_value());
+  EXPECT_NE(nested.error().message.find("jobs[0]"), std::string::npos) << nested.error().message;
+}
+
+TEST(WaitDuration, TakesMillisecondsSecondsOrBareSecondsUpTo30s) {
+  using std::chrono::milliseconds;
+  EXPECT_EQ(parse_wait("500ms"), milliseconds(500));
+  EXPECT_EQ(parse_wait("10s"), milliseconds(10000));
+  EXPECT_EQ(parse_wait("10"), milliseconds(10000));
+  EXPECT_EQ(parse_wait("0"), milliseconds(0));
+  EXPECT_EQ(parse_wait("30s"), kMaxWait);
+  EXPECT_EQ(parse_wait("30000ms"), kMaxWait);
+  for (const char* bad : {"", "s", "ms", "-1", "+1", "1.5s", "31", "30001ms", "1m", "1 s", "10S",
+                          "99999999999999999999999", "18446744073709551615ms"}) {
+    EXPECT_FALSE(parse_wait(bad).has_value()) << bad;
+  }
 }
 
 }  // namespace

@@ -151,5 +151,26 @@ TEST(ServerConfig, ScaleOutErrorsNameTheFlagAndHideThePassword) {
   EXPECT_NE(usage_text().find("BLUEDART_AUTH_TOKEN_FILE"), std::string::npos);
 }
 
+TEST(Config, TenantMaxActiveFromFlagOrEnvironmentInItsRange) {
+  const auto defaults = parse_command({}, kNoEnv);
+  ASSERT_TRUE(defaults.has_value());
+  EXPECT_EQ(defaults->config.tenant_max_active, 0u);  // no per-tenant limit
+  const auto from_env = parse_command({}, env_of({{"BLUEDART_TENANT_MAX_ACTIVE", "12"}}));
+  ASSERT_TRUE(from_env.has_value()) << from_env.error();
+  EXPECT_EQ(from_env->config.tenant_max_active, 12u);
+  const auto flag_wins =
+      parse_command({"--tenant-max-active", "3"}, env_of({{"BLUEDART_TENANT_MAX_ACTIVE", "12"}}));
+  ASSERT_TRUE(flag_wins.has_value());
+  EXPECT_EQ(flag_wins->config.tenant_max_active, 3u);
+  for (const char* bad : {"-1", "100001", "many"}) {
+    const auto refused = parse_command({"--tenant-max-active", bad}, kNoEnv);
+    ASSERT_FALSE(refused.has_value()) << bad;
+    EXPECT_NE(refused.error().find("--tenant-max-active: expected an integer in [0, 100000]"),
+              std::string::npos)
+        << refused.error();
+  }
+  EXPECT_NE(usage_text().find("BLUEDART_TENANT_MAX_ACTIVE"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace bluedart::server
