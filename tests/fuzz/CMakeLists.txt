@@ -23,5 +23,7 @@ add_test(NAME proto_fuzz_smoke
     ${CMAKE_CURRENT_SOURCE_DIR}/proto_seeds/status.bin
     ${CMAKE_CURRENT_SOURCE_DIR}/proto_seeds/spectrum.bin
     ${CMAKE_CURRENT_SOURCE_DIR}/proto_seeds/error.bin
-    ${CMAKE_CURRENT_SOURCE_DIR}/proto_seeds/query.bin)
+    ${CMAKE_CURRENT_SOURCE_DIR}/proto_seeds/query.bin
+    ${CMAKE_CURRENT_SOURCE_DIR}/proto_seeds/list.bin
+    ${CMAKE_CURRENT_SOURCE_DIR}/proto_seeds/wait.bin)
 set_tests_properties(proto_fuzz_smoke PROPERTIES TIMEOUT 300)

@@ -1,5 +1,5 @@
-// Fuzz target for the wire parsers (proto): job status, spectrum and error documents, and
-// submit query strings. Any bytes give an error value or a result, never a crash; a parsed
+// Fuzz target for the wire parsers (proto): job status, job list, spectrum and error
+// documents, submit query strings and `?wait=` durations. Any bytes give an error value or a result, never a crash; a parsed
 // document written back and parsed again must be equal (the mapping loses nothing).
 //
 // The first byte picks the parser; the rest is its input. The entry point is libFuzzer's;
@@ -46,7 +46,7 @@ void check(bool condition) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
   const std::string_view input(reinterpret_cast<const char*>(data) + 1, size - 1);
-  switch (data[0] % 4) {
+  switch (data[0] % 6) {
     case 0:
       if (auto status = parse_job_status(input)) {
         const auto again = parse_job_status(to_text(to_json(*status)));
@@ -65,11 +65,23 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         check(again.has_value() && *again == *error);
       }
       break;
-    default:
+    case 3:
       if (auto options = parse_sample_options(split_query(input))) {
         check(validate(*options).has_value());
         const auto again = parse_sample_options(split_query(to_query_string(*options)));
         check(again.has_value() && *again == *options);
+      }
+      break;
+    case 4:
+      if (auto list = parse_job_list(input)) {
+        const auto again = parse_job_list(to_text(to_json(*list)));
+        check(again.has_value() && *again == *list);
+      }
+      break;
+    default:
+      if (auto wait = parse_wait(input)) {
+        check(wait->count() >= 0 && *wait <= kMaxWait);
+        check(parse_wait(std::to_string(wait->count()) + "ms") == wait);
       }
       break;
   }
