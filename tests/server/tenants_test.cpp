@@ -42,6 +42,9 @@ constexpr const char* kTokenB = "secret-token-of-team-b";
 
 enum class StoreKind { kEmbedded, kRedis };
 
+// Waits of the tests end (a broken store fails the test instead of hanging it).
+const client::WaitOptions kBoundedWait{std::chrono::milliseconds(500), std::chrono::seconds(15)};
+
 std::string store_name(const ::testing::TestParamInfo<StoreKind>& info) {
   return info.param == StoreKind::kEmbedded ? "Embedded" : "Redis";
 }
@@ -229,7 +232,7 @@ TEST_P(TenantsTest, OtherTokenGets404OnEveryRouteAsForAnUnknownIdAndItsDeleteLea
   ASSERT_TRUE(still.has_value());
   EXPECT_EQ(still->state, proto::JobState::kRunning);
   control_.open_gate();
-  const auto done = client(kTokenA, 1).wait(job->id);
+  const auto done = client(kTokenA, 1).wait(job->id, {}, kBoundedWait);
   ASSERT_TRUE(done.has_value());
   EXPECT_EQ(done->state, proto::JobState::kSucceeded);
   // Finished, it is still not B's: the points, too, answer 404.
@@ -307,7 +310,7 @@ TEST_P(TenantsTest, TenantAtItsLimitGets429WhileAnotherTokensJobIsAcceptedAndRun
     EXPECT_EQ(control_.started_seeds[1], 7777u) << "B's job waited behind A's backlog";
   }
   control_.release(1);
-  const auto done = b.wait(other->id);
+  const auto done = b.wait(other->id, {}, kBoundedWait);
   ASSERT_TRUE(done.has_value());
   EXPECT_EQ(done->state, proto::JobState::kSucceeded);
   // ... while A's backlog of 39 still waits (its second job now holds the worker).
@@ -441,6 +444,8 @@ TEST_P(TenantsTest, LongPollAnswersAtTheChangeAndAtItsDeadline) {
   const double held_ms = elapsed_ms(asked, Clock::now());
   ASSERT_TRUE(unchanged.has_value());
   EXPECT_EQ(unchanged->state, proto::JobState::kRunning);
+  std::printf("long poll without a change held %.1f ms of 2000 (%s store)\n", held_ms,
+              GetParam() == StoreKind::kEmbedded ? "embedded" : "redis");
   EXPECT_GE(held_ms, 1990);
   EXPECT_LT(held_ms, 4000);
 
@@ -546,6 +551,9 @@ TEST_P(TenantsTest, ListingPagesThrough250JobsWithoutGapsOrRepeats) {
     EXPECT_EQ(answer->status, 400) << query;
     EXPECT_NE(answer->body.find("'" + name + "'"), std::string::npos) << answer->body;
   }
+  const auto anonymous = http.Get("/v1/jobs");
+  ASSERT_TRUE(anonymous);
+  EXPECT_EQ(anonymous->status, 401);
   // A cursor past the end, or from another tenant's listing: an empty page, no error.
   const auto beyond = http.Get("/v1/jobs?cursor=1", bearer(kTokenA));
   ASSERT_TRUE(beyond);
