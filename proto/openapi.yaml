@@ -148,7 +148,8 @@ paths:
         With an `Idempotency-Key`, a client whose answer was lost can send the same request
         again, to any node: while the first job is kept (queued, running, or finished within
         `--result-ttl`) the answer is that job (`200`, the same id, `Idempotent-Replayed:
-        true`) and no second job is made; two requests with one key at once make one job too.
+        true`, also while the queue is full) and no second job is made; two requests with one
+        key at once make one job too.
         The key is the tenant's own (another token's same key is another job).
       parameters:
         - name: samples

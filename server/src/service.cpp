@@ -454,7 +454,9 @@ bool Service::Impl::refuse_submit(const httplib::Request& req, httplib::Response
       return true;
     }
   }
-  if (store->is_queue_full()) {
+  // With an Idempotency-Key the store decides: a repeat of a kept job is answered with it
+  // even while the queue is full (a retry whose first answer was lost must find its job).
+  if (!req.has_header("Idempotency-Key") && store->is_queue_full()) {
     close_after(res);
     res.set_header("Retry-After", retry_after);
     send_error(res, 429, proto::error_code::kQueueFull,

@@ -431,6 +431,40 @@ TEST_P(TenantsTest, PostRepeatedFiveTimesWithOneKeyOverBothNodesMakesOneJob) {
   }
 }
 
+TEST_P(TenantsTest, ARepeatedKeyFindsItsJobWhileTheQueueIsFull) {
+  ServerConfig config = base_config();
+  config.queue_capacity = 2;
+  start(config, false);
+  control_.close_gate();
+  auto http = raw(0);
+  const auto post = [&](const std::string& key) {
+    httplib::Headers headers = bearer(kTokenA);
+    if (!key.empty()) headers.emplace("Idempotency-Key", key);
+    return http.Post("/v1/jobs?samples=100", headers, "mesh", "application/octet-stream");
+  };
+  const auto first = post("retry-me");
+  ASSERT_TRUE(first);
+  ASSERT_EQ(first->status, 202);
+  // Fill the queue until a new job is refused (the Redis node's queue figure lags its pinger
+  // by up to 200 ms).
+  int refused = 0;
+  for (int i = 0; i < 100 && refused == 0; ++i) {
+    const auto more = post("");
+    ASSERT_TRUE(more);
+    if (more->status == 429) ++refused;
+    else std::this_thread::sleep_for(50ms);
+  }
+  ASSERT_EQ(refused, 1) << "the queue never filled";
+  const auto again = post("retry-me");
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->status, 200) << again->body;
+  EXPECT_EQ(proto::parse_job_status(again->body)->id, proto::parse_job_status(first->body)->id);
+  const auto fresh = post("a-new-key");
+  ASSERT_TRUE(fresh);
+  EXPECT_EQ(fresh->status, 429);
+  EXPECT_EQ(proto::parse_error_body(fresh->body)->code, "queue_full");
+}
+
 TEST_P(TenantsTest, LongPollAnswersAtTheChangeAndAtItsDeadline) {
   const proto::JobStatus running = start_with_a_running_job(6);
   ASSERT_FALSE(running.id.empty());

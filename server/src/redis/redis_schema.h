@@ -71,9 +71,9 @@ inline constexpr int kWakeTokens = 256;
 
 /// POST. KEYS: job, upload, tenant_queue, tenants, queued, active, listing, sequence,
 /// idempotency, wake. ARGV: id, upload bytes, doc JSON, accepted_ms, owner, max_active (0: no
-/// limit), fingerprint ("" without an Idempotency-Key), listing cap, wake tokens.
-/// Returns {"replay", id} or {"mismatch", id} for a used key, {"limit", active} at the owner's
-/// limit, else {"queued", sequence}. One script, so that two nodes given the same key at once
+/// limit), fingerprint ("" without an Idempotency-Key), listing cap, wake tokens, "1" when the
+/// queue is full. Returns {"replay", id} or {"mismatch", id} for a used key, {"full", ""} when
+/// the queue is full, {"limit", active} at the owner's limit, else {"queued", sequence}. One script, so that two nodes given the same key at once
 /// make one job, and the limit cannot be overrun between check and write.
 inline const std::string kSubmitScript = R"lua(
 if ARGV[7] ~= '' then
@@ -85,6 +85,7 @@ if ARGV[7] ~= '' then
     return {'mismatch', id}
   end
 end
+if ARGV[10] == '1' then return {'full', ''} end
 local max_active = tonumber(ARGV[6])
 local active = tonumber(redis.call('GET', KEYS[6]) or '0')
 if max_active > 0 and active >= max_active then return {'limit', tostring(active)} end

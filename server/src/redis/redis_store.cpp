@@ -84,7 +84,12 @@ class RedisStore final : public JobStore {
 
   std::expected<Submitted, SubmitError> submit(SubmitRequest request) override {
     if (shared_.draining) return std::unexpected(SubmitError{SubmitRefusal::kDraining, "", 0});
-    if (is_queue_full()) return std::unexpected(SubmitError{SubmitRefusal::kQueueFull, "", 0});
+    // A full queue refuses new jobs, but a repeated Idempotency-Key still finds its job (the
+    // script checks the key first).
+    const bool is_full = is_queue_full();
+    if (is_full && request.idempotency_key.empty()) {
+      return std::unexpected(SubmitError{SubmitRefusal::kQueueFull, "", 0});
+    }
     proto::JobStatus status;
     status.id = new_job_id();
     status.options = request.options;
@@ -100,7 +105,8 @@ class RedisStore final : public JobStore {
         proto::to_text(proto::to_json(status)), std::to_string(unix_ms()), owner,
         std::to_string(request.tenant_max_active),
         request.idempotency_key.empty() ? std::string() : request.fingerprint,
-        std::to_string(schema::kListingCap), std::to_string(schema::kWakeTokens)});
+        std::to_string(schema::kListingCap), std::to_string(schema::kWakeTokens),
+        is_full ? "1" : "0"});
     if (!reply) {
       return std::unexpected(SubmitError{SubmitRefusal::kUnavailable,
                                          "the job could not be stored: " + reply.error(), 0});
@@ -115,6 +121,7 @@ class RedisStore final : public JobStore {
     }
     const std::string outcome = reply->elements[0].text;
     const std::string value = reply->elements[1].text;
+    if (outcome == "full") return std::unexpected(SubmitError{SubmitRefusal::kQueueFull, "", 0});
     if (outcome == "limit") {
       return std::unexpected(SubmitError{SubmitRefusal::kTenantLimit, "",
                                          static_cast<std::size_t>(to_int(value))});
