@@ -17,6 +17,7 @@
 #include "auth.h"
 #include "connection_guard.h"
 #include "embedded_store.h"
+#include "job_requests.h"
 #include "job_store.h"
 #include "metrics.h"
 #include "page_assets.h"
@@ -67,35 +68,6 @@ thread_local std::optional<Clock::time_point> request_started;
 // The tenant of the request on this thread: the token's name with --auth-token-file, ""
 // without (every job then shares one owner, as before tenants). Set by pre_route.
 thread_local std::string request_tenant;
-
-// GET /v1/jobs?limit=: default and largest page.
-constexpr std::size_t kDefaultListLimit = 20;
-constexpr std::size_t kMaxListLimit = 100;
-// Idempotency-Key: 1 to 255 visible ASCII characters.
-constexpr std::size_t kMaxIdempotencyKey = 255;
-
-// What an Idempotency-Key header value may be; the reason when it may not.
-std::optional<std::string> idempotency_key_problem(std::string_view key) {
-  if (key.empty() || key.size() > kMaxIdempotencyKey) {
-    return "must be 1 to " + std::to_string(kMaxIdempotencyKey) + " characters, got " +
-           std::to_string(key.size());
-  }
-  for (const char c : key) {
-    if (c < 0x21 || c > 0x7e) return std::string("must be visible ASCII (no blanks or control characters)");
-  }
-  return std::nullopt;
-}
-
-// What a repeated Idempotency-Key is compared by: the options as the server read them and
-// the body (two 64-bit FNV-1a hashes and the length; the key is the same tenant's, so this is
-// a consistency check, not a security boundary).
-std::string submit_fingerprint(const proto::SampleOptions& options, std::string_view body) {
-  char text[64];
-  std::snprintf(text, sizeof text, "%016llx%016llx.%zu",
-                static_cast<unsigned long long>(detail::fnv1a64(proto::to_query_string(options))),
-                static_cast<unsigned long long>(detail::fnv1a64(body)), body.size());
-  return text;
-}
 
 std::string utc_now() {
   const auto now = std::chrono::system_clock::now();
@@ -444,7 +416,7 @@ bool Service::Impl::refuse_submit(const httplib::Request& req, httplib::Response
   }
   if (req.has_header("Idempotency-Key")) {
     const std::string key = req.get_header_value("Idempotency-Key");
-    std::optional<std::string> problem = idempotency_key_problem(key);
+    std::optional<std::string> problem = detail::idempotency_key_problem(key);
     if (req.get_header_value_count("Idempotency-Key") > 1) problem = "given more than once";
     if (problem) {
       close_after(res);
@@ -663,7 +635,7 @@ void Service::Impl::submit(const httplib::Request& req, std::string_view body,
   request.options = *options;
   request.owner = request_tenant;
   request.idempotency_key = req.get_header_value("Idempotency-Key");
-  if (!request.idempotency_key.empty()) request.fingerprint = submit_fingerprint(*options, body);
+  if (!request.idempotency_key.empty()) request.fingerprint = detail::submit_fingerprint(*options, body);
   request.tenant_max_active = config.tenant_max_active;
   const bool has_tenants = !config.auth_token_file.empty();
   auto job = store->submit(std::move(request));
@@ -754,25 +726,9 @@ std::shared_ptr<const JobOutput> Service::Impl::output_or_answer(const detail::L
 
 void Service::Impl::status(const std::string& id, const httplib::Request& req,
                            httplib::Response& res) {
-  std::optional<std::chrono::milliseconds> wait;
-  for (const auto& [name, value] : req.params) {
-    // wait_ms (milliseconds) is the older spelling, kept for clients of before ?wait=.
-    const bool known = name == "wait" || name == "wait_ms";
-    if (!known || req.params.count(name) > 1 || (wait && known)) {
-      return send_error(res, 400, proto::error_code::kInvalidArgument,
-                        "parameter '" + name + "': " +
-                            (known ? "given more than once" : "unknown (known: wait)"));
-    }
-    wait = name == "wait" ? proto::parse_wait(value) : proto::parse_wait(value + "ms");
-    if (!wait) {
-      return send_error(res, 400, proto::error_code::kInvalidArgument,
-                        "parameter '" + name + "': " +
-                            (name == "wait" ? "expected a duration of at most 30 s, as 10s, 500ms or "
-                                              "seconds (10), got '"
-                                            : "expected an integer in [0, 30000], got '") +
-                            value + "'");
-    }
-  }
+  const auto query = detail::parse_status_query(req.params);
+  if (!query) return send_error(res, 400, proto::error_code::kInvalidArgument, query.error());
+  const std::optional<std::chrono::milliseconds> wait = *query;
   auto job = find_or_answer(id, false, res);
   if (!job) return;
   // Long polling holds an HTTP thread: allow it on at most half of them, so submissions and
@@ -794,54 +750,17 @@ void Service::Impl::status(const std::string& id, const httplib::Request& req,
 }
 
 void Service::Impl::list(const httplib::Request& req, httplib::Response& res) {
-  detail::ListQuery query;
-  query.owner = request_tenant;
-  query.limit = kDefaultListLimit;
-  for (const auto& [name, value] : req.params) {
-    const bool known = name == "state" || name == "limit" || name == "cursor";
-    if (!known || req.params.count(name) > 1) {
-      return send_error(res, 400, proto::error_code::kInvalidArgument,
-                        "parameter '" + name + "': " +
-                            (known ? "given more than once" : "unknown (known: state, limit, cursor)"));
-    }
-    if (name == "state") {
-      query.state = proto::job_state_from_string(value);
-      if (!query.state) {
-        return send_error(res, 400, proto::error_code::kInvalidArgument,
-                          "parameter 'state': expected queued, running, succeeded, failed or "
-                          "cancelled, got '" + value + "'");
-      }
-    } else if (name == "limit") {
-      std::size_t limit = 0;
-      const auto [end, status] = std::from_chars(value.data(), value.data() + value.size(), limit);
-      if (value.empty() || status != std::errc() || end != value.data() + value.size() ||
-          limit < 1 || limit > kMaxListLimit) {
-        return send_error(res, 400, proto::error_code::kInvalidArgument,
-                          "parameter 'limit': expected an integer in [1, " +
-                              std::to_string(kMaxListLimit) + "], got '" + value + "'");
-      }
-      query.limit = limit;
-    } else {
-      // The cursor is the `next` of an earlier page: opaque to clients, a sequence number here.
-      std::uint64_t before = 0;
-      const auto [end, status] = std::from_chars(value.data(), value.data() + value.size(), before);
-      if (value.empty() || value.size() > 20 || status != std::errc() ||
-          end != value.data() + value.size() || before == 0) {
-        return send_error(res, 400, proto::error_code::kInvalidArgument,
-                          "parameter 'cursor': not a cursor this server gave (use the 'next' "
-                          "of the previous page)");
-      }
-      query.before = before;
-    }
-  }
-  const detail::ListPage page = store->list(query);
+  auto query = detail::parse_list_query(req.params);
+  if (!query) return send_error(res, 400, proto::error_code::kInvalidArgument, query.error());
+  query->owner = request_tenant;
+  const detail::ListPage page = store->list(*query);
   if (page.is_unavailable) {
     return answer_unavailable(res, "the job store (Redis) is unreachable; retry after " +
                                        std::to_string(config.retry_after_s) + " s");
   }
   proto::JobList list;
   list.jobs = page.jobs;
-  if (page.next) list.next = std::to_string(*page.next);
+  if (page.next) list.next = detail::cursor_text(*page.next);
   send_json(res, 200, proto::to_json(list));
 }
 

@@ -26,6 +26,7 @@
 #include "bluedart/server/service.h"
 #include "answer_log.h"
 #include "fake_engine.h"
+#include "job_requests.h"
 #include "job_store.h"
 #include "redis_server.h"
 
@@ -619,6 +620,43 @@ TEST_P(TenantsTest, WithoutTokensEveryClientIsOneTenantAsBefore) {
 
 INSTANTIATE_TEST_SUITE_P(Stores, TenantsTest,
                          ::testing::Values(StoreKind::kEmbedded, StoreKind::kRedis), store_name);
+
+TEST(JobRequests, ListQueryReadsItsCursorBackAndNamesEveryBadParameter) {
+  const auto query = detail::parse_list_query(
+      {{"state", "running"}, {"limit", "7"}, {"cursor", detail::cursor_text(123456789)}});
+  ASSERT_TRUE(query.has_value()) << query.error();
+  EXPECT_EQ(query->state, proto::JobState::kRunning);
+  EXPECT_EQ(query->limit, 7u);
+  EXPECT_EQ(query->before, std::optional<std::uint64_t>(123456789));
+  const auto defaults = detail::parse_list_query({});
+  ASSERT_TRUE(defaults.has_value());
+  EXPECT_EQ(defaults->limit, detail::kDefaultListLimit);
+  EXPECT_FALSE(defaults->before.has_value());
+  for (const auto& [name, value] : std::vector<std::pair<std::string, std::string>>{
+           {"cursor", "18446744073709551616"}, {"cursor", "1e3"}, {"cursor", " 5"},
+           {"limit", "-1"}, {"limit", "7 "}, {"state", "Queued"}, {"page", "2"}}) {
+    const auto refused = detail::parse_list_query({{name, value}});
+    ASSERT_FALSE(refused.has_value()) << name << "=" << value;
+    EXPECT_NE(refused.error().find("'" + name + "'"), std::string::npos) << refused.error();
+  }
+  const auto wait = detail::parse_status_query({{"wait", "250ms"}});
+  ASSERT_TRUE(wait.has_value());
+  EXPECT_EQ(*wait, std::optional<std::chrono::milliseconds>(250));
+  EXPECT_EQ(detail::parse_status_query({{"wait_ms", "250"}}).value(), *wait);
+  EXPECT_FALSE(detail::parse_status_query({{"wait", "1s"}, {"wait_ms", "5"}}).has_value());
+  // The fingerprint follows body and options alike.
+  proto::SampleOptions options;
+  const std::string base = detail::submit_fingerprint(options, "mesh");
+  EXPECT_EQ(detail::submit_fingerprint(options, "mesh"), base);
+  EXPECT_NE(detail::submit_fingerprint(options, "mesh!"), base);
+  options.seed = 2;
+  EXPECT_NE(detail::submit_fingerprint(options, "mesh"), base);
+  EXPECT_FALSE(detail::idempotency_key_problem("7f3c2a9e-2b1d-4c3a-9f00-1a2b3c4d5e6f"));
+  EXPECT_TRUE(detail::idempotency_key_problem(""));
+  EXPECT_TRUE(detail::idempotency_key_problem(std::string(256, 'k')));
+  EXPECT_FALSE(detail::idempotency_key_problem(std::string(255, 'k')));
+  EXPECT_TRUE(detail::idempotency_key_problem("a\x7f"));
+}
 
 TEST(JobIds, TenThousandAre128RandomBitsEachAndDistinct) {
   const std::regex kForm("^[0-9a-f]{32}$");
