@@ -543,7 +543,7 @@ paths:
         | `bluedart_attempts_exhausted_total` | counter | `--redis` only: jobs this node failed at `--max-attempts` |
         | `bluedart_redis_reconnects_total` | counter | `--redis` only: connections to Redis this node made again |
         | `bluedart_tenant_jobs_accepted_total{tenant}` | counter | `--auth-token-file` only: jobs accepted, by tenant (the token's name, never the token) |
-        | `bluedart_tenant_jobs_rejected_total{tenant,status}` | counter | `--auth-token-file` only: submissions refused after the token was accepted, by tenant and HTTP status (429 at `--tenant-max-active`) |
+        | `bluedart_tenant_jobs_rejected_total{tenant,status}` | counter | `--auth-token-file` only: decoded submissions the job store refused, by tenant and HTTP status (429 `tenant_limit` or `queue_full`, 422 `idempotency_mismatch`, 503); refusals before the body is read count in `bluedart_jobs_rejected_total` only |
         | `bluedart_long_polls_waiting` | gauge | status requests holding an HTTP thread while they wait (`?wait=`) |
         | `bluedart_long_polls_refused_total` | counter | long polls answered at once (`X-Bluedart-Wait: busy`): half the HTTP threads already wait |
         | `bluedart_http_requests_total{status}` | counter | HTTP answers by status |

@@ -152,7 +152,7 @@ std::string Metrics::render(const Gauges& gauges) const {
            std::to_string(count) + "\n";
   }
   header(out, "bluedart_tenant_jobs_rejected_total", "counter",
-         "Job submissions refused, by tenant and status (--auth-token-file).");
+         "Decoded job submissions the job store refused, by tenant and status (--auth-token-file).");
   for (const auto& [key, count] : tenant_rejected_) {
     out += "bluedart_tenant_jobs_rejected_total{tenant=\"" + key.first + "\",status=\"" +
            std::to_string(key.second) + "\"} " + std::to_string(count) + "\n";

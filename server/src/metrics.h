@@ -39,7 +39,7 @@ class Metrics {
   void job_finished(proto::JobState state, std::optional<double> run_seconds);
   void request(int status, std::size_t bytes_in, std::size_t bytes_out);
   /// Per tenant (token name, never the token; --auth-token-file only): a job accepted, or a
-  /// submission refused with `status`.
+  /// decoded submission the job store refused with `status`.
   void tenant_accepted(const std::string& tenant);
   void tenant_rejected(const std::string& tenant, int status);
   /// Long polls (GET /v1/jobs/{id}?wait=): one began waiting / one ended; one was answered at
