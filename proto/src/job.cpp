@@ -1,5 +1,7 @@
 #include "bluedart/proto/job.h"
 
+#include <charconv>
+
 #include <nlohmann/json.hpp>
 
 #include "json_reader.h"
@@ -181,6 +183,53 @@ Result<JobStatus> parse_job_status(std::string_view body) {
     return make_error(error_code::kInvalidArgument, "job status is not valid JSON");
   }
   return job_status_from_json(json);
+}
+
+std::optional<std::chrono::milliseconds> parse_wait(std::string_view text) {
+  unsigned long long value = 0;
+  const auto [end, status] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (text.empty() || status != std::errc()) return std::nullopt;
+  const std::string_view unit(end, static_cast<std::size_t>(text.data() + text.size() - end));
+  unsigned long long factor = 0;
+  if (unit == "ms") factor = 1;
+  else if (unit == "s" || unit.empty()) factor = 1000;
+  else return std::nullopt;
+  if (value > static_cast<unsigned long long>(kMaxWait.count()) / factor) return std::nullopt;
+  return std::chrono::milliseconds(value * factor);
+}
+
+nlohmann::json to_json(const JobList& list) {
+  nlohmann::json jobs = nlohmann::json::array();
+  for (const JobStatus& status : list.jobs) jobs.push_back(to_json(status));
+  return {{"jobs", std::move(jobs)},
+          {"next", list.next ? nlohmann::json(*list.next) : nlohmann::json(nullptr)}};
+}
+
+Result<JobList> parse_job_list(std::string_view body) {
+  const nlohmann::json json = nlohmann::json::parse(body, nullptr, false);
+  if (!json.is_object()) return make_error(error_code::kInvalidArgument, "job list is not a JSON object");
+  for (const auto& [name, value] : json.items()) {
+    if (name != "jobs" && name != "next") {
+      return make_error(error_code::kInvalidArgument, "job list: unknown field '" + name + "'");
+    }
+  }
+  if (!json.contains("jobs") || !json["jobs"].is_array()) {
+    return make_error(error_code::kInvalidArgument, "job list: field 'jobs' must be an array");
+  }
+  JobList list;
+  for (std::size_t i = 0; i < json["jobs"].size(); ++i) {
+    auto status = job_status_from_json(json["jobs"][i]);
+    if (!status) {
+      return make_error(error_code::kInvalidArgument,
+                        "job list: jobs[" + std::to_string(i) + "]: " + status.error().message);
+    }
+    list.jobs.push_back(std::move(*status));
+  }
+  if (!json.contains("next") || !(json["next"].is_null() || json["next"].is_string())) {
+    return make_error(error_code::kInvalidArgument, "job list: field 'next' must be a string or null");
+  }
+  if (json["next"].is_string()) list.next = json["next"].get<std::string>();
+  return list;
 }
 
 }  // namespace bluedart::proto

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <regex>
 #include <thread>
 
 #include "bluedart/client/client.h"
@@ -97,7 +98,10 @@ TEST_F(AuthTest, V1NeedsAnAcceptedBearerToken) {
   ASSERT_TRUE(accepted.has_value()) << accepted.error().describe();
   EXPECT_TRUE(right.status(accepted->id).has_value());
   EXPECT_FALSE(anonymous.status(accepted->id).has_value());
-  EXPECT_TRUE(client("beta-token-2").status(accepted->id).has_value());
+  // Another accepted token is another tenant: the job is not its to see (issue 18).
+  const auto other = client("beta-token-2").status(accepted->id);
+  ASSERT_FALSE(other.has_value());
+  EXPECT_EQ(other.error().http_status, 404);
 }
 
 TEST_F(AuthTest, RefusalsCarryWwwAuthenticateAndNeverEchoTheToken) {
@@ -198,16 +202,20 @@ TEST_F(AuthTest, SighupReloadsTheTokenFileOfTheRunningProcess) {
 
 // The CLI's stderr and exit code for `bluedart status ID` with `prefix` (environment) and
 // `extra` arguments.
-std::pair<int, std::string> cli_status(const std::string& prefix, const std::string& url,
-                                       const std::string& extra) {
-  const std::string command = prefix + " " + BLUEDART_CLI_BINARY + " status " +
-                              std::string(32, 'c') + " --server " + url + " " + extra + " 2>&1";
-  FILE* pipe = ::popen(command.c_str(), "r");
+// Exit code and output (stdout and stderr) of a CLI command line.
+std::pair<int, std::string> run_cli(const std::string& command_line) {
+  FILE* pipe = ::popen((command_line + " 2>&1").c_str(), "r");
   std::string output;
   char buffer[512];
   while (pipe != nullptr && std::fgets(buffer, sizeof buffer, pipe) != nullptr) output += buffer;
   const int status = pipe != nullptr ? ::pclose(pipe) : -1;
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+std::pair<int, std::string> cli_status(const std::string& prefix, const std::string& url,
+                                       const std::string& extra) {
+  return run_cli(prefix + " " + BLUEDART_CLI_BINARY + " status " + std::string(32, 'c') +
+                 " --server " + url + " " + extra);
 }
 
 TEST_F(AuthTest, CliTakesTheTokenFromTokenFileOrBluedartToken) {
@@ -230,6 +238,45 @@ TEST_F(AuthTest, CliTakesTheTokenFromTokenFileOrBluedartToken) {
       << missing.second;
 }
 
+TEST_F(AuthTest, CliListsTheTokensOwnJobsAndStatusWaitsForTheNextChange) {
+  start();
+  control_.close_gate();
+  const std::string url = "http://127.0.0.1:" + std::to_string(service_->port());
+  const auto job = client("alpha-token-1").submit("mesh bytes", {});
+  ASSERT_TRUE(job.has_value());
+  ASSERT_TRUE(control_.wait_running(1));
+  const std::string cli = std::string(BLUEDART_CLI_BINARY);
+  const auto mine = run_cli("BLUEDART_TOKEN=alpha-token-1 " + cli + " jobs --server " + url);
+  EXPECT_EQ(mine.first, 0) << mine.second;
+  const auto listed = proto::parse_job_list(mine.second);
+  ASSERT_TRUE(listed.has_value()) << mine.second;
+  ASSERT_EQ(listed->jobs.size(), 1u);
+  EXPECT_EQ(listed->jobs[0].id, job->id);
+  const auto theirs = run_cli("BLUEDART_TOKEN=beta-token-2 " + cli + " jobs --state running --server " + url);
+  EXPECT_EQ(theirs.first, 0) << theirs.second;
+  EXPECT_NE(theirs.second.find("\"jobs\":[]"), std::string::npos) << theirs.second;
+  const auto bad = run_cli("BLUEDART_TOKEN=beta-token-2 " + cli + " jobs --limit 0 --server " + url);
+  EXPECT_EQ(bad.first, 1) << bad.second;
+
+  // `status --wait 1s` on a job that does not change: answered after the second.
+  for (int i = 0; i < 500; ++i) {
+    const auto now = client("alpha-token-1").status(job->id);
+    if (now && now->stage == "throw") break;
+    std::this_thread::sleep_for(10ms);
+  }
+  const auto asked = std::chrono::steady_clock::now();
+  const auto waited = run_cli("BLUEDART_TOKEN=alpha-token-1 " + cli + " status " + job->id +
+                              " --wait 1s --server " + url);
+  const auto held = std::chrono::steady_clock::now() - asked;
+  EXPECT_EQ(waited.first, 0) << waited.second;
+  EXPECT_NE(waited.second.find("\"state\":\"running\""), std::string::npos) << waited.second;
+  EXPECT_GE(held, 1s);
+  const auto too_long = run_cli("BLUEDART_TOKEN=alpha-token-1 " + cli + " status " + job->id +
+                                " --wait 31s --server " + url);
+  EXPECT_EQ(too_long.first, 1);
+  EXPECT_NE(too_long.second.find("--wait"), std::string::npos) << too_long.second;
+}
+
 TEST(ConstantTimeEqual, ComparesWholeStrings) {
   EXPECT_TRUE(detail::constant_time_equal("abc", "abc"));
   EXPECT_FALSE(detail::constant_time_equal("abc", "abd"));
@@ -241,9 +288,40 @@ TEST(ConstantTimeEqual, ComparesWholeStrings) {
 
 TEST(TokenSet, AcceptsOnlyBearerWithAListedToken) {
   detail::TokenSet tokens;
-  EXPECT_FALSE(tokens.accepts("Bearer anything"));  // nothing loaded: nothing accepted
-  EXPECT_FALSE(tokens.accepts("Bearer "));
-  EXPECT_FALSE(tokens.accepts(""));
+  EXPECT_FALSE(tokens.identify("Bearer anything"));  // nothing loaded: nothing accepted
+  EXPECT_FALSE(tokens.identify("Bearer "));
+  EXPECT_FALSE(tokens.identify(""));
+}
+
+TEST_F(AuthTest, TokenFileNamesTenantsAndBareTokensGetAStableDerivedName) {
+  write_tokens("# name token\nteam-a  secret-a-1\nteam-a\tsecret-a-2\nteam.b_2 secret-b\nbare-secret\n");
+  detail::TokenSet tokens;
+  const auto loaded = tokens.load(token_file_);
+  ASSERT_TRUE(loaded.has_value()) << loaded.error();
+  EXPECT_EQ(*loaded, 4u);
+  EXPECT_EQ(tokens.identify("Bearer secret-a-1"), std::optional<std::string>("team-a"));
+  EXPECT_EQ(tokens.identify("bearer secret-a-2"), std::optional<std::string>("team-a"));
+  EXPECT_EQ(tokens.identify("Bearer secret-b"), std::optional<std::string>("team.b_2"));
+  EXPECT_FALSE(tokens.identify("Bearer team-a"));  // a name is not a token
+  const auto bare = tokens.identify("Bearer bare-secret");
+  ASSERT_TRUE(bare.has_value());
+  EXPECT_TRUE(std::regex_match(*bare, std::regex("token-[0-9a-f]{12}"))) << *bare;
+  EXPECT_EQ(bare->find("bare-secret"), std::string::npos);
+  detail::TokenSet again;  // the same name after a reload or on another node
+  ASSERT_TRUE(again.load(token_file_).has_value());
+  EXPECT_EQ(again.identify("Bearer bare-secret"), bare);
+
+  for (const std::string& bad : std::vector<std::string>{"one two three\n", "-leading secret-x\n",
+                                "name/slash secret-x\n", "a secret-x\nb secret-x\n",
+                                std::string(65, 'n') + " secret-x\n"}) {
+    write_tokens(bad);
+    const auto refused = tokens.load(token_file_);
+    ASSERT_FALSE(refused.has_value()) << bad;
+    EXPECT_NE(refused.error().find("line "), std::string::npos) << refused.error();
+    EXPECT_EQ(refused.error().find("secret-x"), std::string::npos) << "a token leaked";
+  }
+  EXPECT_EQ(tokens.identify("Bearer secret-b"), std::optional<std::string>("team.b_2"))
+      << "a refused file keeps the old tokens";
 }
 
 }  // namespace
