@@ -384,12 +384,15 @@ TEST_F(RedisScaleTest, CancelReachesTheRunningWorkerWithinASecond) {
   auto client = make_client(service_url(api));
   const std::string id = start_long_job(client);
   ASSERT_FALSE(id.empty());
-  // Cancel in the dart-throwing stage, which reports progress as it goes (core's subdivision
-  // reports none until it ends, so a cancel there waits for it, in any store).
+  // Cancel once sampling is under way: the refinement, the dart throwing and the gap fill all
+  // report progress as they go, and each report checks the flag. (Waiting for "throw" alone
+  // left too short a window on a loaded machine: a poll that saw it late, near the end of the
+  // last pass, cancelled a job that had no progress report left.)
   ASSERT_TRUE(eventually(
       [&] {
         const auto status = client.status(id);
-        return status && status->stage == "throw";
+        return status && (status->stage == "refine" || status->stage == "classify" ||
+                          status->stage == "throw" || status->stage == "fill");
       },
       30s));
   const auto asked = Clock::now();
