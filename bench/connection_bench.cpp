@@ -69,11 +69,15 @@ int main(int argc, char** argv) {
   Settings settings;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i];
-    if (flag == "--seconds") settings.seconds = std::atof(argv[i + 1]);
-    else if (flag == "--stuck") settings.stuck = std::atoi(argv[i + 1]);
-    else if (flag == "--samples") settings.samples = std::strtoull(argv[i + 1], nullptr, 10);
+    if (flag == "--seconds")
+      settings.seconds = std::atof(argv[i + 1]);
+    else if (flag == "--stuck")
+      settings.stuck = std::atoi(argv[i + 1]);
+    else if (flag == "--samples")
+      settings.samples = std::strtoull(argv[i + 1], nullptr, 10);
     else {
-      std::fprintf(stderr, "usage: bluedart_connection_bench [--seconds S] [--stuck N] [--samples N]\n");
+      std::fprintf(stderr,
+                   "usage: bluedart_connection_bench [--seconds S] [--stuck N] [--samples N]\n");
       return 2;
     }
   }
@@ -94,8 +98,8 @@ int main(int argc, char** argv) {
   client::Client client(options);
   proto::SampleOptions job_options;
   job_options.samples = settings.samples;
-  auto job = client.submit(core::io::write_mesh_obj(core::make_shape("sphere", 16).value()),
-                           job_options);
+  auto job =
+      client.submit(core::io::write_mesh_obj(core::make_shape("sphere", 16).value()), job_options);
   if (!job || !client.wait(job->id)) {
     std::fprintf(stderr, "bluedart_connection_bench: the setup job failed\n");
     return 1;

@@ -48,7 +48,8 @@ double first_decode_ms(const std::string& stream, bool isolate) {
     options.isolate_decoder = isolate;
     const auto start = std::chrono::steady_clock::now();
     const bool ok = io::read_mesh(stream, options).has_value();
-    double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     if (!ok) ms = -1;
     const bool written = ::write(fds[1], &ms, sizeof(ms)) == sizeof(ms);
     ::_exit(written ? 0 : 1);
@@ -101,7 +102,9 @@ int main(int argc, char** argv) {
                 b - a);
     std::fflush(stdout);
   }
-  std::printf("\nin_proc: isolate_decoder = false; isolated: the default (fork, limits, pipe).\n"
-              "Each figure is the median of %d first calls in fresh processes.\n", repeats);
+  std::printf(
+      "\nin_proc: isolate_decoder = false; isolated: the default (fork, limits, pipe).\n"
+      "Each figure is the median of %d first calls in fresh processes.\n",
+      repeats);
   return 0;
 }

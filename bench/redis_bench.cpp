@@ -10,10 +10,10 @@
 #include <signal.h>
 
 #include <algorithm>
-#include <filesystem>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -59,10 +59,10 @@ client::Client make_client(int port) {
 // Where the time of one job went, ms.
 struct JobTimes {
   double total = 0;
-  double submit = 0;  // POST answered (upload stored)
-  double wait = 0;    // until the status says succeeded
-  double fetch = 0;   // GET points
-  double run = 0;     // the worker's running time (status timings.running_ms)
+  double submit = 0;    // POST answered (upload stored)
+  double wait = 0;      // until the status says succeeded
+  double fetch = 0;     // GET points
+  double run = 0;       // the worker's running time (status timings.running_ms)
   double plumbing = 0;  // total minus decode + sample + encode: what the store itself costs
 };
 
@@ -89,13 +89,14 @@ std::optional<JobTimes> one_job(client::Client& client, const std::string& mesh,
   times.wait = ms_between(accepted, finished);
   times.fetch = ms_between(finished, fetched);
   times.run = done->timings.running_ms;
-  times.plumbing = times.total - (done->timings.decode_ms + done->timings.sample_ms +
-                                  done->timings.encode_ms);
+  times.plumbing =
+      times.total - (done->timings.decode_ms + done->timings.sample_ms + done->timings.encode_ms);
   return times;
 }
 
 // `jobs` jobs from 4 clients at once; jobs per second over the wall time.
-double throughput(int port, int jobs, const std::string& mesh, const proto::SampleOptions& options) {
+double throughput(int port, int jobs, const std::string& mesh,
+                  const proto::SampleOptions& options) {
   const auto start = Clock::now();
   std::vector<std::thread> threads;
   constexpr int kClients = 4;
@@ -120,8 +121,8 @@ std::unique_ptr<server::Service> start_service(const server::ServerConfig& confi
 
 // used_memory of INFO memory, through redis-cli.
 long long redis_used_memory(int port) {
-  const std::string command =
-      "redis-cli -p " + std::to_string(port) + " info memory | sed -n 's/^used_memory:\\([0-9]*\\).*/\\1/p'";
+  const std::string command = "redis-cli -p " + std::to_string(port) +
+                              " info memory | sed -n 's/^used_memory:\\([0-9]*\\).*/\\1/p'";
   FILE* pipe = ::popen(command.c_str(), "r");
   if (pipe == nullptr) return -1;
   long long value = -1;
@@ -159,18 +160,23 @@ int main(int argc, char** argv) {
   server::ServerConfig shared = embedded;
   shared.redis_url = redis.url();
 
-  std::printf("bluedart Redis store benchmark: torus (OBJ, 512 faces, %zu bytes), %d samples, "
-              "PLY output\n\n", mesh.size(), samples);
+  std::printf(
+      "bluedart Redis store benchmark: torus (OBJ, 512 faces, %zu bytes), %d samples, "
+      "PLY output\n\n",
+      mesh.size(), samples);
 
   // 1. Per-job overhead, one job at a time, interleaved pairs, against Redis with the
   // append-only file synced every second (the compose setting) and on every write.
   testing::RedisServer redis_always("", "always");
   if (!redis_always.start()) return 1;
-  std::printf("Per-job overhead (one job at a time, %d interleaved pairs, medians; one node "
-              "with 1 worker thread each)\n", repeats);
-  std::printf("| store | total ms | submit ms | wait ms | fetch ms | worker running ms | "
-              "plumbing ms | paired diff ms | plumbing diff ms |\n"
-              "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
+  std::printf(
+      "Per-job overhead (one job at a time, %d interleaved pairs, medians; one node "
+      "with 1 worker thread each)\n",
+      repeats);
+  std::printf(
+      "| store | total ms | submit ms | wait ms | fetch ms | worker running ms | "
+      "plumbing ms | paired diff ms | plumbing diff ms |\n"
+      "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
   for (const auto& [label, url] : {std::pair{"redis, appendfsync everysec", redis.url()},
                                    std::pair{"redis, appendfsync always", redis_always.url()}}) {
     server::ServerConfig config = shared;
@@ -201,7 +207,8 @@ int main(int argc, char** argv) {
     };
     // sample() itself varies by tens of ms between runs on a shared machine; the plumbing
     // (end to end minus the server's decode + sample + encode) takes that noise out.
-    for (const auto& [name, runs] : {std::pair{"embedded", &local_runs}, std::pair{label, &remote_runs}}) {
+    for (const auto& [name, runs] :
+         {std::pair{"embedded", &local_runs}, std::pair{label, &remote_runs}}) {
       char diffs[64] = "| |";
       if (runs == &remote_runs) {
         std::snprintf(diffs, sizeof diffs, "%.1f | %.1f |", median(diff_ms),
@@ -275,9 +282,12 @@ int main(int argc, char** argv) {
       if (points.empty()) points = client.fetch_points(id).value_or("");
     }
     const long long kept = redis_used_memory(redis.port());
-    std::printf("Redis memory (used_memory, %d jobs; upload %zu bytes, points file %zu bytes, "
-                "%d samples)\n", kJobs, mesh.size(), points.size(), samples);
-    std::printf("| per queued job, bytes | of which upload | per kept result, bytes | of which points file |\n");
+    std::printf(
+        "Redis memory (used_memory, %d jobs; upload %zu bytes, points file %zu bytes, "
+        "%d samples)\n",
+        kJobs, mesh.size(), points.size(), samples);
+    std::printf(
+        "| per queued job, bytes | of which upload | per kept result, bytes | of which points file |\n");
     std::printf("| ---: | ---: | ---: | ---: |\n");
     std::printf("| %lld | %zu | %lld | %zu |\n", (queued - before) / kJobs, mesh.size(),
                 (kept - before) / kJobs, points.size());

@@ -22,11 +22,11 @@
 #include <string>
 #include <vector>
 
+#include "bluedart/core/domain/subdivision.h"
 #include "bluedart/core/domain/surface_graph.h"
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/sampler.h"
-#include "bluedart/core/domain/subdivision.h"
 
 namespace {
 
@@ -195,9 +195,9 @@ std::vector<std::string> split(const std::string& text) {
 
 int main(int argc, char** argv) {
   std::string data = BLUEDART_SHARED_DATA_DIR;
-  std::vector<std::string> models = {"fandisk.off", "casting.off", "block.off", "sharp_sphere.off",
-                                     "hand.off", "mask.off", "fertility.off", "bunny.off",
-                                     "armadillo.obj@500000"};
+  std::vector<std::string> models = {"fandisk.off",      "casting.off", "block.off",
+                                     "sharp_sphere.off", "hand.off",    "mask.off",
+                                     "fertility.off",    "bunny.off",   "armadillo.obj@500000"};
   std::vector<std::size_t> counts = {1000, 2000, 5000, 10000};
   bool compare = false;
   for (int i = 1; i < argc; ++i) {
@@ -217,13 +217,18 @@ int main(int argc, char** argv) {
       models = {"fandisk.off", "armadillo.obj@500000"};
       counts = {1000, 10000};
     } else {
-      std::fprintf(stderr, "usage: %s [--data DIR] [--quick] [--models a,b@minfaces] [--counts n,m] [--legacy | --compare]\n", argv[0]);
+      std::fprintf(
+          stderr,
+          "usage: %s [--data DIR] [--quick] [--models a,b@minfaces] [--counts n,m] [--legacy | --compare]\n",
+          argv[0]);
       return 1;
     }
   }
   const bool only_legacy = legacy;
-  std::printf("| model | sampler | input faces | M_sub faces | N | output | passes | read ms | check | refine | classify | throw | fill | relax | sample ms | total ms | total / paper's | Dijkstra ms | pass/Dijkstra | peak RSS MB | B/M_sub vertex |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| model | sampler | input faces | M_sub faces | N | output | passes | read ms | check | refine | classify | throw | fill | relax | sample ms | total ms | total / paper's | Dijkstra ms | pass/Dijkstra | peak RSS MB | B/M_sub vertex |\n");
+  std::printf(
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& spec : models) {
     const auto at = spec.find('@');
     const std::string file = spec.substr(0, at);
@@ -236,7 +241,8 @@ int main(int argc, char** argv) {
     const std::string path = prepare_model(source, min_faces);
     for (const std::size_t count : counts) {
       double paper_total = 0;
-      for (const bool paper : compare ? std::vector<bool>{true, false} : std::vector<bool>{only_legacy}) {
+      for (const bool paper :
+           compare ? std::vector<bool>{true, false} : std::vector<bool>{only_legacy}) {
         legacy = paper;
         const Row row = run_isolated(path, count);
         const char* sampler = paper ? "paper" : "default";
@@ -247,16 +253,16 @@ int main(int argc, char** argv) {
         const double total = row.read_ms + row.sample_ms + row.write_ms;
         if (paper) paper_total = total;
         const double per_pass = (row.throw_ms + row.fill_ms) / std::max<long>(1, row.passes);
-        std::printf("| %s | %s | %ld | %ld | %zu | %ld | %ld | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %s | %.1f | %.2f | %.0f | %.0f |\n",
-                    spec.c_str(), sampler, row.input_faces, row.sub_faces, count, row.output,
-                    row.passes, row.read_ms, row.check_ms, row.refine_ms,
-                    row.classify_ms, row.throw_ms, row.fill_ms, row.relax_ms, row.sample_ms, total,
-                    compare && !paper && paper_total > 0
-                        ? (std::to_string(total / paper_total).substr(0, 4) + "x").c_str()
-                        : "-",
-                    row.dijkstra_ms, per_pass / std::max(row.dijkstra_ms, 1e-3),
-                    row.peak_rss_kb / 1024.0,
-                    row.peak_rss_kb * 1024.0 / std::max<long>(1, row.sub_vertices));
+        std::printf(
+            "| %s | %s | %ld | %ld | %zu | %ld | %ld | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %s | %.1f | %.2f | %.0f | %.0f |\n",
+            spec.c_str(), sampler, row.input_faces, row.sub_faces, count, row.output, row.passes,
+            row.read_ms, row.check_ms, row.refine_ms, row.classify_ms, row.throw_ms, row.fill_ms,
+            row.relax_ms, row.sample_ms, total,
+            compare && !paper && paper_total > 0
+                ? (std::to_string(total / paper_total).substr(0, 4) + "x").c_str()
+                : "-",
+            row.dijkstra_ms, per_pass / std::max(row.dijkstra_ms, 1e-3), row.peak_rss_kb / 1024.0,
+            row.peak_rss_kb * 1024.0 / std::max<long>(1, row.sub_vertices));
         std::fflush(stdout);
       }
     }

@@ -15,8 +15,8 @@
 
 #include "bluedart/client/client.h"
 #include "bluedart/core/io/mesh_io.h"
-#include "bluedart/core/sampler.h"
 #include "bluedart/core/mesh/shapes.h"
+#include "bluedart/core/sampler.h"
 #include "bluedart/server/service.h"
 
 namespace {
@@ -37,7 +37,6 @@ double percentile(std::vector<double> values, double p) {
   return values[low] + (values[high] - values[low]) * (rank - static_cast<double>(low));
 }
 
-
 struct Input {
   std::string name;
   std::string bytes;
@@ -45,8 +44,10 @@ struct Input {
 
 std::vector<Input> inputs() {
   std::vector<Input> list;
-  list.push_back({"cube (OBJ, 96 faces)", core::io::write_mesh_obj(core::make_shape("cube", 4).value())});
-  list.push_back({"torus (OBJ, 512 faces)", core::io::write_mesh_obj(core::make_shape("torus", 8).value())});
+  list.push_back(
+      {"cube (OBJ, 96 faces)", core::io::write_mesh_obj(core::make_shape("cube", 4).value())});
+  list.push_back(
+      {"torus (OBJ, 512 faces)", core::io::write_mesh_obj(core::make_shape("torus", 8).value())});
   const std::string block = std::string(BLUEDART_SHARED_DATA_DIR) + "/meshes/block.off";
   if (auto bytes = core::io::read_file_bytes(block, std::size_t{1} << 26)) {
     list.push_back({"block.off (4272 faces)", std::move(*bytes)});
@@ -123,8 +124,9 @@ int main(int argc, char** argv) {
   // carries the run-to-run noise of sample() itself.
   std::printf("Overhead over local mode (one job at a time, %d interleaved pairs, medians)\n",
               repeats);
-  std::printf("| mesh | local ms | service ms | paired diff ms | diff %% | plumbing ms | "
-              "within 10%% + 5 ms |\n");
+  std::printf(
+      "| mesh | local ms | service ms | paired diff ms | diff %% | plumbing ms | "
+      "within 10%% + 5 ms |\n");
   std::printf("| --- | ---: | ---: | ---: | ---: | ---: | --- |\n");
   client::Client client(client_options);
   for (const Input& input : inputs()) {

@@ -27,11 +27,11 @@
 #include <string>
 #include <vector>
 
-#include "bluedart/core/io/mesh_io.h"
-#include "bluedart/core/sampler.h"
-#include "bluedart/core/mesh/shapes.h"
 #include "bluedart/core/analysis/spectrum.h"
 #include "bluedart/core/domain/subdivision.h"
+#include "bluedart/core/io/mesh_io.h"
+#include "bluedart/core/mesh/shapes.h"
+#include "bluedart/core/sampler.h"
 #include "feature_coverage.h"
 
 namespace {
@@ -57,9 +57,9 @@ std::optional<core::TriangleMesh> load(const std::string& name, const std::strin
     if (mesh) return *mesh;
     return std::nullopt;
   }
-  const std::filesystem::path path =
-      std::filesystem::exists(name) ? std::filesystem::path(name)
-                                    : std::filesystem::path(data) / "meshes" / name;
+  const std::filesystem::path path = std::filesystem::exists(name)
+                                         ? std::filesystem::path(name)
+                                         : std::filesystem::path(data) / "meshes" / name;
   auto loaded = core::io::read_mesh_file(path.string());
   if (!loaded) return std::nullopt;
   return loaded->mesh;
@@ -80,8 +80,9 @@ struct Row {
 };
 
 void print_header() {
-  std::printf("| mesh | sampler | mode | N | output | count error | rho | mean NN | coverage | LFE "
-              "| corners hit | crease covered | worst pair | overlap >10%% | sample ms |\n");
+  std::printf(
+      "| mesh | sampler | mode | N | output | count error | rho | mean NN | coverage | LFE "
+      "| corners hit | crease covered | worst pair | overlap >10%% | sample ms |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
 }
 
@@ -104,9 +105,9 @@ void measure(const core::TriangleMesh& mesh, const core::PointSet& points, const
     }
   }
   const double lfe_ms = since_ms(start);
-  std::fprintf(stderr, "  %s %s %s: reference metric and features %.0f ms (%zu nodes), analyze %.0f ms\n",
-               row.mesh.c_str(), row.sampler.c_str(), row.mode.c_str(), spacing_ms, spacing.nodes,
-               lfe_ms);
+  std::fprintf(
+      stderr, "  %s %s %s: reference metric and features %.0f ms (%zu nodes), analyze %.0f ms\n",
+      row.mesh.c_str(), row.sampler.c_str(), row.mode.c_str(), spacing_ms, spacing.nodes, lfe_ms);
 
   auto number = [](double value, const char* format) {
     if (!std::isfinite(value)) return std::string("—");
@@ -116,21 +117,23 @@ void measure(const core::TriangleMesh& mesh, const core::PointSet& points, const
   };
   const std::string target = row.target ? std::to_string(row.target) : "—";
   const std::string error =
-      row.target ? number(100.0 * (double(row.output) - double(row.target)) / double(row.target), "%+.2f%%")
+      row.target ? number(100.0 * (double(row.output) - double(row.target)) / double(row.target),
+                          "%+.2f%%")
                  : "—";
   const std::string corners = features.corners == 0 ? "none"
-                              : std::to_string(features.corners_hit) + "/" + std::to_string(features.corners);
-  const std::string crease =
-      features.crease_length == 0 ? "none"
-      : row.with_radii            ? number(100.0 * features.crease_fraction(), "%.1f%%")
-                                  : "—";
-  std::printf("| %s | %s | %s | %s | %zu | %s | %.3f | %.3f | %.2f | %s | %s | %s | %s | %s | %s |\n",
-              row.mesh.c_str(), row.sampler.c_str(), row.mode.c_str(), target.c_str(), row.output,
-              error.c_str(), spacing.rho, spacing.mean_nn, spacing.coverage,
-              number(lfe, "%.3f").c_str(), corners.c_str(), crease.c_str(),
-              row.with_radii ? number(spacing.worst_pair, "%.3f").c_str() : "—",
-              row.with_radii ? number(spacing.overlap_fraction, "%.4f").c_str() : "—",
-              row.sample_ms >= 0 ? number(row.sample_ms, "%.0f").c_str() : "—");
+                                                    : std::to_string(features.corners_hit) + "/" +
+                                                          std::to_string(features.corners);
+  const std::string crease = features.crease_length == 0 ? "none"
+                             : row.with_radii ? number(100.0 * features.crease_fraction(), "%.1f%%")
+                                              : "—";
+  std::printf(
+      "| %s | %s | %s | %s | %zu | %s | %.3f | %.3f | %.2f | %s | %s | %s | %s | %s | %s |\n",
+      row.mesh.c_str(), row.sampler.c_str(), row.mode.c_str(), target.c_str(), row.output,
+      error.c_str(), spacing.rho, spacing.mean_nn, spacing.coverage, number(lfe, "%.3f").c_str(),
+      corners.c_str(), crease.c_str(),
+      row.with_radii ? number(spacing.worst_pair, "%.3f").c_str() : "—",
+      row.with_radii ? number(spacing.overlap_fraction, "%.4f").c_str() : "—",
+      row.sample_ms >= 0 ? number(row.sample_ms, "%.0f").c_str() : "—");
   std::fflush(stdout);
 }
 
@@ -144,20 +147,21 @@ std::vector<std::string> split(const std::string& text) {
 }
 
 int usage(const char* program) {
-  std::fprintf(stderr,
-               "usage: %s [--data DIR] [--samples N] [--shapes a,b,...] [--seed S]\n"
-               "          [--mode uniform|adaptive|both] [--samplers paper,ours,relax] [--relax K]\n"
-               "          [--no-lfe]\n"
-               "       %s --write-meshes DIR [--levels K] [--shapes a,b,...] [--data DIR]\n"
-               "       %s --judge MESH POINTS [--label NAME] [--time-ms T] [--samples N] [--no-lfe]\n"
-               "  shapes: builtin:NAME, a path, or a file under DIR/meshes (default: the CAD\n"
-               "  shapes, torus, holed_box and the paper's models). Defaults: N 2000, seed 1,\n"
-               "  mode uniform, samplers paper and ours (relax: ours with K farthest-point\n"
-               "  relaxation sweeps, default 4). --judge prints one row for a point set made\n"
-               "  elsewhere (no classes or radii: corners count any sample on them).\n"
-               "  --write-meshes writes each mesh as DIR/NAME.obj, with --levels K midpoint-\n"
-               "  subdivided K times first (DIR/NAME_FACES.obj).\n",
-               program, program, program);
+  std::fprintf(
+      stderr,
+      "usage: %s [--data DIR] [--samples N] [--shapes a,b,...] [--seed S]\n"
+      "          [--mode uniform|adaptive|both] [--samplers paper,ours,relax] [--relax K]\n"
+      "          [--no-lfe]\n"
+      "       %s --write-meshes DIR [--levels K] [--shapes a,b,...] [--data DIR]\n"
+      "       %s --judge MESH POINTS [--label NAME] [--time-ms T] [--samples N] [--no-lfe]\n"
+      "  shapes: builtin:NAME, a path, or a file under DIR/meshes (default: the CAD\n"
+      "  shapes, torus, holed_box and the paper's models). Defaults: N 2000, seed 1,\n"
+      "  mode uniform, samplers paper and ours (relax: ours with K farthest-point\n"
+      "  relaxation sweeps, default 4). --judge prints one row for a point set made\n"
+      "  elsewhere (no classes or radii: corners count any sample on them).\n"
+      "  --write-meshes writes each mesh as DIR/NAME.obj, with --levels K midpoint-\n"
+      "  subdivided K times first (DIR/NAME_FACES.obj).\n",
+      program, program, program);
   return 1;
 }
 
@@ -176,11 +180,21 @@ int main(int argc, char** argv) {
   std::string judge_mesh, judge_points, label = "external";
   double time_ms = -1;
   bool target_given = false;
-  std::vector<std::string> shapes = {
-      "builtin:cad_cylinder", "builtin:box12",    "builtin:bracket", "builtin:strip_plane",
-      "builtin:random_delaunay", "builtin:torus", "builtin:holed_box", "fandisk.off",
-      "bunny.off", "block.off", "casting.off", "sharp_sphere.off", "hand.off", "mask.off",
-      "fertility.off"};
+  std::vector<std::string> shapes = {"builtin:cad_cylinder",
+                                     "builtin:box12",
+                                     "builtin:bracket",
+                                     "builtin:strip_plane",
+                                     "builtin:random_delaunay",
+                                     "builtin:torus",
+                                     "builtin:holed_box",
+                                     "fandisk.off",
+                                     "bunny.off",
+                                     "block.off",
+                                     "casting.off",
+                                     "sharp_sphere.off",
+                                     "hand.off",
+                                     "mask.off",
+                                     "fertility.off"};
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     const bool has_value = i + 1 < argc;
@@ -254,7 +268,8 @@ int main(int argc, char** argv) {
                    mesh ? points.error().message.c_str() : "mesh not found or unreadable");
       return 2;
     }
-    Row row{short_name(judge_mesh), label, "as given", target_given ? samples : 0, points->size(), time_ms};
+    Row row{short_name(judge_mesh),     label,          "as given",
+            target_given ? samples : 0, points->size(), time_ms};
     // Radii and classes only when the file has them (a bluedart PLY does).
     row.with_radii = points->radii.size() == points->size();
     row.with_classes = points->classes.size() == points->size();
@@ -267,11 +282,12 @@ int main(int argc, char** argv) {
   std::vector<bool> adaptive_modes;
   if (mode != "adaptive") adaptive_modes.push_back(false);
   if (mode != "uniform") adaptive_modes.push_back(true);
-  std::printf("N = %zu, seed %llu. rho, mean NN (/ d_max), coverage (/ d_min), worst pair "
-              "(/ (R_i + R_j)), overlap: reference metric; LFE: bluedart analyze; corners hit and "
-              "crease covered (within 2 R of a feature sample): tests/support/feature_coverage.h; "
-              "sample ms: the whole sample() call.\n\n",
-              samples, static_cast<unsigned long long>(seed));
+  std::printf(
+      "N = %zu, seed %llu. rho, mean NN (/ d_max), coverage (/ d_min), worst pair "
+      "(/ (R_i + R_j)), overlap: reference metric; LFE: bluedart analyze; corners hit and "
+      "crease covered (within 2 R of a feature sample): tests/support/feature_coverage.h; "
+      "sample ms: the whole sample() call.\n\n",
+      samples, static_cast<unsigned long long>(seed));
   print_header();
   core::SampleOptions options;
   options.target_count = samples;

@@ -6,22 +6,22 @@
 // usage: bluedart_spectrum_bench [--mesh PATH | --builtin NAME --resolution R]
 //                                [--counts 1000,10000,50000] [--runs K]
 #include <chrono>
-#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "bluedart/core/analysis/spectrum.h"
+#include "bluedart/core/domain/subdivision.h"
 #include "bluedart/core/domain/surface_graph.h"
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/mesh/mesh.h"
-#include "bluedart/core/sampler.h"
 #include "bluedart/core/mesh/shapes.h"
-#include "bluedart/core/analysis/spectrum.h"
-#include "bluedart/core/domain/subdivision.h"
+#include "bluedart/core/sampler.h"
 
 namespace {
 
@@ -90,9 +90,9 @@ int main(int argc, char** argv) {
   }
   std::printf("mesh %s: %zu faces; %d run(s) per row; times in ms (wall)\n\n", name.c_str(),
               mesh.faces.size(), runs);
-  std::printf("%8s %9s %6s %9s %9s %9s %9s %10s %8s %8s %8s %7s %7s\n", "points", "sample",
-              "level", "sub_vert", "setup", "analysis", "cpu", "dijkstra1", "an/dijk",
-              "us/point", "an/samp", "rho", "lfe");
+  std::printf("%8s %9s %6s %9s %9s %9s %9s %10s %8s %8s %8s %7s %7s\n", "points", "sample", "level",
+              "sub_vert", "setup", "analysis", "cpu", "dijkstra1", "an/dijk", "us/point", "an/samp",
+              "rho", "lfe");
 
   for (std::size_t count : counts) {
     std::vector<PointSet> sets;
@@ -140,9 +140,10 @@ int main(int argc, char** argv) {
     std::printf("%8zu %9.0f %6d %9zu %9.0f %9.0f %9.0f %10.1f %8.1f %8.1f %8.2f %7.3f %7.3f\n",
                 spectrum->average.stats.point_count, sample_ms / runs,
                 spectrum->report.subdivision_levels, spectrum->report.sub_vertices,
-                spectrum->report.setup_ms, analysis_ms, cpu_ms, dijkstra_ms, analysis_ms / dijkstra_ms,
-                1000.0 * analysis_ms / double(count * runs), total_ms / (sample_ms / runs),
-                spectrum->average.stats.rho, spectrum->average.stats.low_frequency_energy);
+                spectrum->report.setup_ms, analysis_ms, cpu_ms, dijkstra_ms,
+                analysis_ms / dijkstra_ms, 1000.0 * analysis_ms / double(count * runs),
+                total_ms / (sample_ms / runs), spectrum->average.stats.rho,
+                spectrum->average.stats.low_frequency_energy);
     std::fflush(stdout);
     (void)settled;
   }

@@ -1,9 +1,9 @@
 #include "cli.h"
 
+#include <unistd.h>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
-#include <unistd.h>
 
 #include "bluedart/proto/utf8.h"
 
@@ -26,8 +26,8 @@ std::optional<unsigned long long> parse_count(std::string_view option, std::stri
   unsigned long long value = 0;
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
   if (error != std::errc() || end != text.data() + text.size() || text.empty()) {
-    print_error(std::string(option) + " expects a non-negative integer, got '" +
-                std::string(text) + "'");
+    print_error(std::string(option) + " expects a non-negative integer, got '" + std::string(text) +
+                "'");
     return std::nullopt;
   }
   return value;
@@ -57,6 +57,9 @@ void draw_progress(std::string_view label, double fraction) {
   std::fflush(stderr);
 }
 
-void end_progress() { std::fprintf(stderr, "\r\033[K"); std::fflush(stderr); }
+void end_progress() {
+  std::fprintf(stderr, "\r\033[K");
+  std::fflush(stderr);
+}
 
 }  // namespace bluedart::cli

@@ -67,8 +67,8 @@ struct Client::Impl {
 
   explicit Impl(ClientOptions opts)
       : options(std::move(opts)), url(strip_slash(options.server_url)), http(url) {
-    http.set_connection_timeout(std::chrono::duration_cast<std::chrono::microseconds>(
-        options.connect_timeout));
+    http.set_connection_timeout(
+        std::chrono::duration_cast<std::chrono::microseconds>(options.connect_timeout));
     http.set_read_timeout(
         std::chrono::duration_cast<std::chrono::microseconds>(options.read_timeout));
     http.set_write_timeout(
@@ -137,7 +137,8 @@ Client::Client(Client&&) noexcept = default;
 Client& Client::operator=(Client&&) noexcept = default;
 
 std::expected<void, std::string> Client::check_url(std::string_view url) {
-  static const std::regex kUrl(R"(^https?://([A-Za-z0-9.\-]+|\[[0-9A-Fa-f:.]+\])(:[0-9]{1,5})?/*$)");
+  static const std::regex kUrl(
+      R"(^https?://([A-Za-z0-9.\-]+|\[[0-9A-Fa-f:.]+\])(:[0-9]{1,5})?/*$)");
   if (!std::regex_match(std::string(url), kUrl)) {
     return std::unexpected("server URL '" + std::string(url) +
                            "' is not of the form http://HOST:PORT");
@@ -151,8 +152,8 @@ Result<proto::JobStatus> Client::submit(std::string_view mesh_bytes,
   const std::string path = "/v1/jobs?" + proto::to_query_string(options);
   httplib::Headers headers;
   if (!idempotency_key.empty()) headers.emplace("Idempotency-Key", idempotency_key);
-  const auto result = impl_->http.Post(path.c_str(), headers, mesh_bytes.data(),
-                                       mesh_bytes.size(), "application/octet-stream");
+  const auto result = impl_->http.Post(path.c_str(), headers, mesh_bytes.data(), mesh_bytes.size(),
+                                       "application/octet-stream");
   // 200: the job an earlier call with the same Idempotency-Key made.
   return impl_->status_from(result, "submit", {202, 200});
 }
@@ -160,7 +161,8 @@ Result<proto::JobStatus> Client::submit(std::string_view mesh_bytes,
 Result<proto::JobList> Client::list_jobs(const ListOptions& options) {
   std::string path = "/v1/jobs?limit=" + std::to_string(options.limit);
   if (options.state) path += "&state=" + std::string(proto::to_string(*options.state));
-  if (!options.cursor.empty()) path += "&cursor=" + httplib::detail::encode_query_param(options.cursor);
+  if (!options.cursor.empty())
+    path += "&cursor=" + httplib::detail::encode_query_param(options.cursor);
   const auto result = impl_->http.Get(path.c_str());
   if (auto failure = impl_->check(result, "list", {200})) return std::unexpected(*failure);
   auto list = proto::parse_job_list(result->body);
@@ -171,7 +173,8 @@ Result<proto::JobList> Client::list_jobs(const ListOptions& options) {
 Result<proto::JobStatus> Client::status(const std::string& id, std::chrono::milliseconds wait) {
   std::string path = "/v1/jobs/" + id;
   if (wait.count() > 0) {
-    path += "?wait=" + std::to_string(std::min<long long>(wait.count(), proto::kMaxWait.count())) + "ms";
+    path += "?wait=" + std::to_string(std::min<long long>(wait.count(), proto::kMaxWait.count())) +
+            "ms";
   }
   const auto result = impl_->http.Get(path.c_str());
   return impl_->status_from(result, "status", {200});

@@ -12,10 +12,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bluedart/core/analysis/spectrum.h"
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/io/spectrum_svg.h"
 #include "bluedart/core/sampler.h"
-#include "bluedart/core/analysis/spectrum.h"
 #include "bluedart/proto/error.h"
 #include "bluedart/proto/spectrum.h"
 #include "bluedart/server/spectrum_wire.h"
@@ -206,15 +206,16 @@ void print_summary(const core::Spectrum& spectrum) {
                spectrum.runs.size(), stats.point_count, spectrum.runs.size() > 1 ? " (mean)" : "",
                stats.rho, stats.mean_nn_distance, stats.low_frequency_energy, stats.peak_height,
                stats.peak_frequency, stats.anisotropy_mean_db, stats.coverage_ratio,
-               spectrum.report.sub_vertices, spectrum.report.setup_ms,
-               spectrum.report.analysis_ms);
+               spectrum.report.sub_vertices, spectrum.report.setup_ms, spectrum.report.analysis_ms);
 }
 
 // Writes JSON and SVG; returns an exit code.
 int write_outputs(const core::Spectrum& spectrum, const SpectrumOutputs& outputs,
                   bool include_power) {
   if (!outputs.json_path.empty()) {
-    if (!write_text(outputs.json_path, proto::to_text(proto::to_json(server::to_wire(spectrum, include_power))) + "\n")) {
+    if (!write_text(
+            outputs.json_path,
+            proto::to_text(proto::to_json(server::to_wire(spectrum, include_power))) + "\n")) {
       return kExitCannotWrite;
     }
   }
@@ -271,10 +272,11 @@ int run_analyze(const Args& args) {
   }
   std::string title = command.title;
   if (title.empty()) {
-    title = command.points.front() + (command.points.size() > 1 ? " (+" +
-                                          std::to_string(command.points.size() - 1) + " runs)"
-                                                                 : std::string()) +
-            " on " + command.mesh;
+    title =
+        command.points.front() +
+        (command.points.size() > 1 ? " (+" + std::to_string(command.points.size() - 1) + " runs)"
+                                   : std::string()) +
+        " on " + command.mesh;
   }
   print_summary(*spectrum);
   return write_outputs(*spectrum, {command.json_path, command.svg_path, title},

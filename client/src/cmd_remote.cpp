@@ -100,7 +100,6 @@ bool write_file(const std::string& path, const std::string& bytes) {
   return true;
 }
 
-
 struct CommonArgs {
   std::string server = default_server();
   std::string token_file;
@@ -281,8 +280,8 @@ int run_submit(const Args& args) {
     } else if (arg == "--idempotency-key") {
       auto text = value();
       if (!text) return kExitUsage;
-      const bool visible = std::all_of(text->begin(), text->end(),
-                                       [](char c) { return c >= 0x21 && c <= 0x7e; });
+      const bool visible =
+          std::all_of(text->begin(), text->end(), [](char c) { return c >= 0x21 && c <= 0x7e; });
       if (text->empty() || text->size() > 255 || !visible) {
         print_error("--idempotency-key must be 1 to 255 visible ASCII characters");
         return kExitUsage;
@@ -312,7 +311,8 @@ int run_submit(const Args& args) {
   }
   if (!output.empty()) {
     const std::string extension = std::filesystem::path(output).extension().string();
-    const auto format = proto::point_format_from_string(extension.empty() ? "" : extension.substr(1));
+    const auto format =
+        proto::point_format_from_string(extension.empty() ? "" : extension.substr(1));
     if (!format) {
       print_error("cannot tell the output format of '" + output + "': use .glb, .ply or .drc");
       return kExitUsage;
@@ -384,8 +384,9 @@ int run_submit(const Args& args) {
     return exit_code_for(finished.error());
   }
   if (finished->state != proto::JobState::kSucceeded) {
-    const std::string why = finished->error ? finished->error->code + ": " + finished->error->message
-                                            : std::string("no reason given");
+    const std::string why = finished->error
+                                ? finished->error->code + ": " + finished->error->message
+                                : std::string("no reason given");
     print_error("job " + id + " " + std::string(proto::to_string(finished->state)) + ": " + why);
     if (finished->error && finished->error->code == proto::error_code::kInvalidArgument) {
       return kExitUsage;

@@ -8,8 +8,8 @@
 #include <nlohmann/json.hpp>
 
 #include "bluedart/core/io/mesh_io.h"
-#include "bluedart/core/sampler.h"
 #include "bluedart/core/mesh/shapes.h"
+#include "bluedart/core/sampler.h"
 #include "bluedart/proto/error.h"
 #include "commands.h"
 #include "report_json.h"
@@ -260,8 +260,8 @@ int run_sample(const Args& args) {
   SampleCommand command;
   if (auto exit = parse(args, command)) return *exit;
 
-  const core::io::Format output_format = core::io::format_from_extension(
-      std::filesystem::path(command.output).extension().string());
+  const core::io::Format output_format =
+      core::io::format_from_extension(std::filesystem::path(command.output).extension().string());
   if (output_format != core::io::Format::kPly && output_format != core::io::Format::kGlb &&
       output_format != core::io::Format::kDraco && output_format != core::io::Format::kXyz) {
     print_error("cannot tell the output format of '" + command.output +
@@ -296,8 +296,8 @@ int run_sample(const Args& args) {
   metadata["features"] = command.options.use_features ? "true" : "false";
   metadata["adaptive"] = command.options.use_adaptive_radius ? "true" : "false";
   metadata["min_radius"] = nlohmann::json(result->report.min_radius).dump();
-  if (auto written = core::io::write_points_file(result->points, command.output, output_format,
-                                                  metadata);
+  if (auto written =
+          core::io::write_points_file(result->points, command.output, output_format, metadata);
       !written) {
     print_error(written.error().message);
     return kExitCannotWrite;

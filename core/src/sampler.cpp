@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <future>
 #include <optional>
-#include <string>
 #include <span>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -149,8 +149,8 @@ Result<detail::ThrowResult> throw_with_count_control(const TriangleMesh& input,
 
 // Stage kRelax: the vertex samples move; the gap fills stay where they are, as fixed disks.
 // False when cancelled.
-bool relax(const PreparedDomain& prepared, const SampleOptions& options,
-           ProgressReporter& progress, detail::ThrowResult& chosen, SampleReport& report) {
+bool relax(const PreparedDomain& prepared, const SampleOptions& options, ProgressReporter& progress,
+           detail::ThrowResult& chosen, SampleReport& report) {
   const double throw_end = 0.85;
   const SamplingDomain& domain = prepared.domain;
   const auto vertex_count = static_cast<std::uint32_t>(domain.vertex_count());
@@ -210,8 +210,7 @@ PointSet to_point_set(const TriangleMesh& input, const MeshTopology& topology,
     points.positions.push_back(domain.positions[v]);
     points.normals.push_back(detail::normal_at(input, topology, location));
     points.classes.push_back(vertex_class);
-    points.radii.push_back(
-        static_cast<float>(radius_unit * prepared.features.radius_factor[v]));
+    points.radii.push_back(static_cast<float>(radius_unit * prepared.features.radius_factor[v]));
     points.source_faces.push_back(input_face[location.face]);
     ++report.count_per_class[static_cast<int>(vertex_class)];
   }
@@ -221,9 +220,8 @@ PointSet to_point_set(const TriangleMesh& input, const MeshTopology& topology,
 }  // namespace
 
 RefinementOptions refinement_for(const SampleOptions& options, double surface_area) {
-  return refinement_options(
-      domain_options(options), surface_area,
-      detail::min_radius(surface_area, options.target_count, options.alpha));
+  return refinement_options(domain_options(options), surface_area,
+                            detail::min_radius(surface_area, options.target_count, options.alpha));
 }
 
 Result<void> validate(const SampleOptions& options) {
@@ -297,21 +295,20 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
       domain_opts.kind == DomainKind::kRefined
           ? refinement_options(domain_opts, report.surface_area, report.min_radius).max_edge_length
           : 0.0;
-  std::future<detail::InputFeatures> input_features_future = std::async(
-      std::launch::async,
-      [&] { return detail::input_features_of(input, topology, features, split_length); });
+  std::future<detail::InputFeatures> input_features_future = std::async(std::launch::async, [&] {
+    return detail::input_features_of(input, topology, features, split_length);
+  });
 
   // kRefine: M_sub.
   if (!progress.report(Stage::kRefine, kRefineStart)) return cancelled();
   stage_start = Clock::now();
   PreparedDomain prepared;
   {
-    auto domain = build_domain(input, topology, report.min_radius, domain_opts,
-                               [&progress](double fraction) {
-                                 return progress.report(
-                                     Stage::kRefine,
-                                     kRefineStart + (kClassifyStart - kRefineStart) * fraction);
-                               });
+    auto domain =
+        build_domain(input, topology, report.min_radius, domain_opts, [&progress](double fraction) {
+          return progress.report(Stage::kRefine,
+                                 kRefineStart + (kClassifyStart - kRefineStart) * fraction);
+        });
     if (!domain) return std::unexpected(domain.error());
     prepared.domain = std::move(*domain);
   }
@@ -324,14 +321,14 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   detail::InputFeatures input_features = input_features_future.get();
   prepared.features = detail::transfer_features(input, topology, input_features,
                                                 prepared.domain.location, features);
-  prepared.order = detail::build_throw_order(prepared.features.classes, prepared.domain.graph,
-                                             options.seed);
+  prepared.order =
+      detail::build_throw_order(prepared.features.classes, prepared.domain.graph, options.seed);
   report.candidates_per_class = prepared.order.per_class;
   report.timings.classify_ms = elapsed_ms(stage_start);
   if (options.target_count > prepared.order.order.size()) {
     return make_error(ErrorCode::kLimitExceeded,
-                      "target_count " + std::to_string(options.target_count) +
-                          " exceeds the " + std::to_string(prepared.order.order.size()) +
+                      "target_count " + std::to_string(options.target_count) + " exceeds the " +
+                          std::to_string(prepared.order.order.size()) +
                           " candidate vertices of the subdivided mesh (vertex budget " +
                           std::to_string(options.domain.max_vertices) + ")");
   }

@@ -99,8 +99,8 @@ Result<ResultSummary> result_summary_from_json(const nlohmann::json& json, std::
   summary.has_spectrum = reader.get_bool("has_spectrum", true).value_or(false);
   summary.points_format = reader.get_string("points_format", true).value_or("");
   if (reader.ok() && !point_format_from_string(summary.points_format)) {
-    reader.fail("points_format", "expected \"glb\", \"ply\" or \"drc\", got \"" +
-                                     summary.points_format + "\"");
+    reader.fail("points_format",
+                "expected \"glb\", \"ply\" or \"drc\", got \"" + summary.points_format + "\"");
   }
   summary.points_bytes = reader.get_uint("points_bytes", true).value_or(0);
   if (auto done = reader.finish(); !done) return std::unexpected(done.error());
@@ -191,9 +191,12 @@ std::optional<std::chrono::milliseconds> parse_wait(std::string_view text) {
   if (text.empty() || status != std::errc()) return std::nullopt;
   const std::string_view unit(end, static_cast<std::size_t>(text.data() + text.size() - end));
   unsigned long long factor = 0;
-  if (unit == "ms") factor = 1;
-  else if (unit == "s" || unit.empty()) factor = 1000;
-  else return std::nullopt;
+  if (unit == "ms")
+    factor = 1;
+  else if (unit == "s" || unit.empty())
+    factor = 1000;
+  else
+    return std::nullopt;
   if (value > static_cast<unsigned long long>(kMaxWait.count()) / factor) return std::nullopt;
   return std::chrono::milliseconds(value * factor);
 }
@@ -207,7 +210,8 @@ nlohmann::json to_json(const JobList& list) {
 
 Result<JobList> parse_job_list(std::string_view body) {
   const nlohmann::json json = nlohmann::json::parse(body, nullptr, false);
-  if (!json.is_object()) return make_error(error_code::kInvalidArgument, "job list is not a JSON object");
+  if (!json.is_object())
+    return make_error(error_code::kInvalidArgument, "job list is not a JSON object");
   for (const auto& [name, value] : json.items()) {
     if (name != "jobs" && name != "next") {
       return make_error(error_code::kInvalidArgument, "job list: unknown field '" + name + "'");
@@ -226,7 +230,8 @@ Result<JobList> parse_job_list(std::string_view body) {
     list.jobs.push_back(std::move(*status));
   }
   if (!json.contains("next") || !(json["next"].is_null() || json["next"].is_string())) {
-    return make_error(error_code::kInvalidArgument, "job list: field 'next' must be a string or null");
+    return make_error(error_code::kInvalidArgument,
+                      "job list: field 'next' must be a string or null");
   }
   if (json["next"].is_string()) list.next = json["next"].get<std::string>();
   return list;

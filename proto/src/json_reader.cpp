@@ -32,8 +32,7 @@ std::string ObjectReader::field(std::string_view name) const {
 
 void ObjectReader::fail(std::string_view name, const std::string& what) {
   if (error_) return;
-  error_ = Error{std::string(error_code::kInvalidArgument),
-                 "field '" + field(name) + "': " + what};
+  error_ = Error{std::string(error_code::kInvalidArgument), "field '" + field(name) + "': " + what};
 }
 
 const nlohmann::json* ObjectReader::find(std::string_view name, bool required) {
@@ -119,8 +118,7 @@ std::optional<std::string> ObjectReader::get_string(std::string_view name, bool 
   return value->get<std::string>();
 }
 
-std::optional<std::vector<double>> ObjectReader::get_numbers(std::string_view name,
-                                                             bool required) {
+std::optional<std::vector<double>> ObjectReader::get_numbers(std::string_view name, bool required) {
   const nlohmann::json* value = find(name, required);
   if (value == nullptr) return std::nullopt;
   if (!value->is_array()) {

@@ -24,8 +24,7 @@ class ObjectReader {
 
   /// Each getter returns the value, or nullopt when absent (and `required` sets an error) or
   /// invalid (error set). Integers must be integral JSON numbers within [min, max].
-  std::optional<std::uint64_t> get_uint(std::string_view name, bool required,
-                                        std::uint64_t min = 0,
+  std::optional<std::uint64_t> get_uint(std::string_view name, bool required, std::uint64_t min = 0,
                                         std::uint64_t max = UINT64_MAX);
   std::optional<std::int64_t> get_int(std::string_view name, bool required, std::int64_t min,
                                       std::int64_t max);

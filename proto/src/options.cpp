@@ -22,9 +22,9 @@ Result<std::uint64_t> parse_uint(std::string_view name, std::string_view text, s
   std::uint64_t value = 0;
   const auto [end, status] = std::from_chars(text.data(), text.data() + text.size(), value);
   if (text.empty() || status != std::errc() || end != text.data() + text.size()) {
-    return make_error(error_code::kInvalidArgument,
-                      "parameter '" + std::string(name) + "': expected a non-negative integer, got " +
-                          shown_value(text));
+    return make_error(error_code::kInvalidArgument, "parameter '" + std::string(name) +
+                                                        "': expected a non-negative integer, got " +
+                                                        shown_value(text));
   }
   if (value < min || value > max) {
     return make_error(error_code::kInvalidArgument,
@@ -37,9 +37,9 @@ Result<std::uint64_t> parse_uint(std::string_view name, std::string_view text, s
 Result<bool> parse_bool(std::string_view name, std::string_view text) {
   if (text == "true" || text == "1") return true;
   if (text == "false" || text == "0") return false;
-  return make_error(error_code::kInvalidArgument,
-                    "parameter '" + std::string(name) + "': expected true, false, 1 or 0, got " +
-                        shown_value(text));
+  return make_error(error_code::kInvalidArgument, "parameter '" + std::string(name) +
+                                                      "': expected true, false, 1 or 0, got " +
+                                                      shown_value(text));
 }
 
 std::string percent_encode(std::string_view text) {
@@ -87,26 +87,26 @@ std::string_view media_type(PointFormat format) {
 
 const std::vector<std::string_view>& sample_option_names() {
   static const std::vector<std::string_view> kNames = {
-      "samples", "seed", "features", "adaptive", "exact", "unfolded", "fill", "relax", "spectrum",
-      "runs", "format"};
+      "samples", "seed",  "features", "adaptive", "exact", "unfolded",
+      "fill",    "relax", "spectrum", "runs",     "format"};
   return kNames;
 }
 
 Result<void> validate(const SampleOptions& options) {
   if (options.samples < 1 || options.samples > kMaxSamples) {
-    return make_error(error_code::kInvalidArgument,
-                      "field 'samples': must be in [1, " + std::to_string(kMaxSamples) +
-                          "], got " + std::to_string(options.samples));
+    return make_error(error_code::kInvalidArgument, "field 'samples': must be in [1, " +
+                                                        std::to_string(kMaxSamples) + "], got " +
+                                                        std::to_string(options.samples));
   }
   if (options.relax < 0 || options.relax > kMaxRelaxSweeps) {
-    return make_error(error_code::kInvalidArgument,
-                      "field 'relax': must be in [0, " + std::to_string(kMaxRelaxSweeps) +
-                          "], got " + std::to_string(options.relax));
+    return make_error(error_code::kInvalidArgument, "field 'relax': must be in [0, " +
+                                                        std::to_string(kMaxRelaxSweeps) +
+                                                        "], got " + std::to_string(options.relax));
   }
   if (options.runs < 1 || options.runs > kMaxRuns) {
-    return make_error(error_code::kInvalidArgument,
-                      "field 'runs': must be in [1, " + std::to_string(kMaxRuns) + "], got " +
-                          std::to_string(options.runs));
+    return make_error(error_code::kInvalidArgument, "field 'runs': must be in [1, " +
+                                                        std::to_string(kMaxRuns) + "], got " +
+                                                        std::to_string(options.runs));
   }
   return {};
 }
@@ -119,7 +119,8 @@ Result<SampleOptions> parse_sample_options(const QueryParams& query) {
     const std::string& value = it->second;
     if (std::find(names.begin(), names.end(), name) == names.end()) {
       std::string known;
-      for (const auto known_name : names) known += (known.empty() ? "" : ", ") + std::string(known_name);
+      for (const auto known_name : names)
+        known += (known.empty() ? "" : ", ") + std::string(known_name);
       return make_error(error_code::kInvalidArgument,
                         "parameter " + shown_value(name) + ": unknown (known: " + known + ")");
     }
@@ -146,8 +147,9 @@ Result<SampleOptions> parse_sample_options(const QueryParams& query) {
     } else if (name == "format") {
       const auto parsed = point_format_from_string(value);
       if (!parsed) {
-        return make_error(error_code::kInvalidArgument,
-                          "parameter 'format': expected glb, ply or drc, got " + shown_value(value));
+        return make_error(
+            error_code::kInvalidArgument,
+            "parameter 'format': expected glb, ply or drc, got " + shown_value(value));
       }
       options.format = *parsed;
     } else {
@@ -192,12 +194,17 @@ std::string to_query_string(const SampleOptions& options) {
 
 nlohmann::json to_json(const SampleOptions& options) {
   return nlohmann::json{
-      {"samples", options.samples},   {"seed", options.seed},
-      {"features", options.features}, {"adaptive", options.adaptive},
-      {"exact", options.exact},       {"unfolded", options.unfolded},
-      {"fill", options.fill},         {"relax", options.relax},
+      {"samples", options.samples},
+      {"seed", options.seed},
+      {"features", options.features},
+      {"adaptive", options.adaptive},
+      {"exact", options.exact},
+      {"unfolded", options.unfolded},
+      {"fill", options.fill},
+      {"relax", options.relax},
       {"spectrum", options.spectrum},
-      {"runs", options.runs},         {"format", std::string(to_string(options.format))},
+      {"runs", options.runs},
+      {"format", std::string(to_string(options.format))},
   };
 }
 
@@ -211,9 +218,11 @@ Result<SampleOptions> sample_options_from_json(const nlohmann::json& json, std::
   if (auto value = reader.get_bool("exact", false)) options.exact = *value;
   if (auto value = reader.get_bool("unfolded", false)) options.unfolded = *value;
   if (auto value = reader.get_bool("fill", false)) options.fill = *value;
-  if (auto value = reader.get_int("relax", false, 0, kMaxRelaxSweeps)) options.relax = static_cast<int>(*value);
+  if (auto value = reader.get_int("relax", false, 0, kMaxRelaxSweeps))
+    options.relax = static_cast<int>(*value);
   if (auto value = reader.get_bool("spectrum", false)) options.spectrum = *value;
-  if (auto value = reader.get_int("runs", false, 1, kMaxRuns)) options.runs = static_cast<int>(*value);
+  if (auto value = reader.get_int("runs", false, 1, kMaxRuns))
+    options.runs = static_cast<int>(*value);
   if (auto value = reader.get_string("format", false)) {
     if (const auto format = point_format_from_string(*value)) {
       options.format = *format;

@@ -54,8 +54,8 @@ Number read_number(const nlohmann::json& object, detail::ObjectReader& reader,
 
 // An array of nullable numbers.
 std::optional<std::vector<Number>> read_numbers(const nlohmann::json& object,
-                                                detail::ObjectReader& reader,
-                                                std::string_view name, bool required) {
+                                                detail::ObjectReader& reader, std::string_view name,
+                                                bool required) {
   if (!reader.ok()) return std::nullopt;
   const auto it = object.find(std::string(name));
   if (it == object.end()) {
@@ -84,8 +84,8 @@ std::optional<std::vector<Number>> read_numbers(const nlohmann::json& object,
   return values;
 }
 
-Result<SpectrumRun> read_run(const nlohmann::json& json, const std::string& path,
-                             std::size_t bins, std::size_t cells) {
+Result<SpectrumRun> read_run(const nlohmann::json& json, const std::string& path, std::size_t bins,
+                             std::size_t cells) {
   detail::ObjectReader reader(json, path);
   SpectrumRun run;
   run.point_count = reader.get_uint("point_count", true).value_or(0);
@@ -159,9 +159,9 @@ Result<Spectrum> spectrum_from_json(const nlohmann::json& json) {
   const nlohmann::json* report = reader.get_object("report", true);
   const bool runs_ok = reader.ok() && json.contains("runs") && json["runs"].is_array();
   if (reader.ok() && !runs_ok) {
-    reader.fail("runs", json.contains("runs") ? "expected an array of runs, got " +
-                                                    detail::describe(json["runs"])
-                                              : "missing");
+    reader.fail("runs", json.contains("runs")
+                            ? "expected an array of runs, got " + detail::describe(json["runs"])
+                            : "missing");
   }
   reader.mark_seen("runs");
   if (auto done = reader.finish(); !done) return std::unexpected(done.error());

@@ -75,8 +75,9 @@ std::expected<std::size_t, std::string> TokenSet::load(const std::string& path) 
     if (fields.size() == 2) {
       named.name = fields.front();
       if (!is_tenant_name(named.name)) {
-        return std::unexpected(where + ": the name must be 1 to 64 of A-Z a-z 0-9 . _ - "
-                                       "starting with a letter or digit");
+        return std::unexpected(where +
+                               ": the name must be 1 to 64 of A-Z a-z 0-9 . _ - "
+                               "starting with a letter or digit");
       }
     } else {
       char hex[17];

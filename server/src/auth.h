@@ -17,7 +17,7 @@ namespace bluedart::server::detail {
 
 /// One accepted token and the tenant it speaks for.
 struct NamedToken {
-  std::string name;   ///< [A-Za-z0-9][A-Za-z0-9._-]{0,63}; for a bare token "token-" + 12 hex
+  std::string name;  ///< [A-Za-z0-9][A-Za-z0-9._-]{0,63}; for a bare token "token-" + 12 hex
   std::string token;
 };
 

@@ -46,10 +46,14 @@ std::expected<unsigned long long, std::string> parse_size(const std::string& tex
   if (text.empty() || status != std::errc()) return std::unexpected(form);
   const std::string suffix(end, text.data() + text.size());
   unsigned shift = 0;
-  if (suffix == "k" || suffix == "K") shift = 10;
-  else if (suffix == "m" || suffix == "M") shift = 20;
-  else if (suffix == "g" || suffix == "G") shift = 30;
-  else if (!suffix.empty()) return std::unexpected(form);
+  if (suffix == "k" || suffix == "K")
+    shift = 10;
+  else if (suffix == "m" || suffix == "M")
+    shift = 20;
+  else if (suffix == "g" || suffix == "G")
+    shift = 30;
+  else if (!suffix.empty())
+    return std::unexpected(form);
   if (shift > 0 && value > (max >> shift)) return std::unexpected(form);
   value <<= shift;
   if (value < min || value > max) return std::unexpected(form);
@@ -66,11 +70,16 @@ std::expected<std::chrono::milliseconds, std::string> parse_duration(
   if (text.empty() || status != std::errc()) return std::unexpected(form);
   const std::string unit(end, text.data() + text.size());
   unsigned long long factor = 0;
-  if (unit == "ms") factor = 1;
-  else if (unit == "s") factor = 1000;
-  else if (unit == "m") factor = 60'000;
-  else if (unit == "h") factor = 3'600'000;
-  else return std::unexpected(form);
+  if (unit == "ms")
+    factor = 1;
+  else if (unit == "s")
+    factor = 1000;
+  else if (unit == "m")
+    factor = 60'000;
+  else if (unit == "h")
+    factor = 3'600'000;
+  else
+    return std::unexpected(form);
   if (value > static_cast<unsigned long long>(max.count()) / factor) return std::unexpected(form);
   const std::chrono::milliseconds duration(value * factor);
   if (duration < min || duration > max) return std::unexpected(form);
@@ -114,8 +123,8 @@ Setting integer_setting(std::string flag, std::string variable, std::string mean
 template <class Field>
 Setting size_setting(std::string flag, std::string variable, std::string meaning,
                      Field ServerConfig::*field, unsigned long long min, unsigned long long max) {
-  Setting setting = integer_setting(std::move(flag), std::move(variable), std::move(meaning),
-                                    field, min, max);
+  Setting setting =
+      integer_setting(std::move(flag), std::move(variable), std::move(meaning), field, min, max);
   setting.expects = "BYTES";
   setting.apply = [field, min, max](ServerConfig& config,
                                     const std::string& text) -> std::expected<void, std::string> {
@@ -216,10 +225,14 @@ void add_scale_out_settings(std::vector<Setting>& list) {
   role.meaning = "all (API and workers), api (no sampling) or worker (health and metrics only)";
   role.apply = [](ServerConfig& config,
                   const std::string& text) -> std::expected<void, std::string> {
-    if (text == "all") config.role = ServerRole::kAll;
-    else if (text == "api") config.role = ServerRole::kApi;
-    else if (text == "worker") config.role = ServerRole::kWorker;
-    else return std::unexpected("expected all, api or worker, got '" + text + "'");
+    if (text == "all")
+      config.role = ServerRole::kAll;
+    else if (text == "api")
+      config.role = ServerRole::kApi;
+    else if (text == "worker")
+      config.role = ServerRole::kWorker;
+    else
+      return std::unexpected("expected all, api or worker, got '" + text + "'");
     return {};
   };
   role.show_default = [](const ServerConfig&) { return std::string("all"); };
@@ -271,8 +284,8 @@ const std::vector<Setting>& settings() {
     list.push_back(integer_setting("port", "BLUEDART_PORT", "TCP port (0: any free port)",
                                    &ServerConfig::port, 0, 65535));
     list.push_back(integer_setting("workers", "BLUEDART_WORKERS",
-                                   "sampling threads (0: one per core)", &ServerConfig::workers,
-                                   0, 256));
+                                   "sampling threads (0: one per core)", &ServerConfig::workers, 0,
+                                   256));
     list.push_back(integer_setting("http-threads", "BLUEDART_HTTP_THREADS",
                                    "HTTP threads, more than workers (0: max(16, 4*workers+8))",
                                    &ServerConfig::http_threads, 0, 1024));
@@ -287,11 +300,11 @@ const std::vector<Setting>& settings() {
                                 "largest accepted upload (413 above)",
                                 &ServerConfig::max_body_bytes, 1, 1ULL << 34));
     list.push_back(integer_setting("max-samples", "BLUEDART_MAX_SAMPLES",
-                                   "largest samples value (422 above)",
-                                   &ServerConfig::max_samples, 1, 10'000'000));
+                                   "largest samples value (422 above)", &ServerConfig::max_samples,
+                                   1, 10'000'000));
     list.push_back(integer_setting("max-faces", "BLUEDART_MAX_FACES",
-                                   "largest mesh in faces (422 above)", &ServerConfig::max_faces,
-                                   1, 100'000'000));
+                                   "largest mesh in faces (422 above)", &ServerConfig::max_faces, 1,
+                                   100'000'000));
     list.push_back(duration_setting("job-timeout", "BLUEDART_JOB_TIMEOUT",
                                     "running time after which a job fails",
                                     &ServerConfig::job_timeout, milliseconds(1), hours(24)));
@@ -305,8 +318,8 @@ const std::vector<Setting>& settings() {
                                     "after SIGTERM and the last job, time to fetch results",
                                     &ServerConfig::drain_grace, milliseconds(0), hours(1)));
     list.push_back(seconds_setting("keep-alive", "BLUEDART_KEEP_ALIVE",
-                                   "idle keep-alive connection timeout",
-                                   &ServerConfig::keep_alive, seconds(1), seconds(60)));
+                                   "idle keep-alive connection timeout", &ServerConfig::keep_alive,
+                                   seconds(1), seconds(60)));
     list.push_back(seconds_setting("io-timeout", "BLUEDART_IO_TIMEOUT",
                                    "socket read and write timeout", &ServerConfig::io_timeout,
                                    seconds(1), seconds(600)));
@@ -324,10 +337,9 @@ const std::vector<Setting>& settings() {
     list.push_back(size_setting("min-body-rate", "BLUEDART_MIN_BODY_RATE",
                                 "body bytes/s a client keeps to after --body-grace (408; 0 off)",
                                 &ServerConfig::min_body_rate, 0, 1ULL << 30));
-    list.push_back(duration_setting("body-grace", "BLUEDART_BODY_GRACE",
-                                    "body time before --min-body-rate counts",
-                                    &ServerConfig::body_grace, milliseconds(0),
-                                    std::chrono::minutes(10)));
+    list.push_back(duration_setting(
+        "body-grace", "BLUEDART_BODY_GRACE", "body time before --min-body-rate counts",
+        &ServerConfig::body_grace, milliseconds(0), std::chrono::minutes(10)));
     list.push_back(integer_setting("max-connections", "BLUEDART_MAX_CONNECTIONS",
                                    "connections open at once; beyond, 503 + Retry-After",
                                    &ServerConfig::max_connections, 1, 100000));
@@ -378,10 +390,9 @@ std::expected<void, std::string> validate(const ServerConfig& config) {
                            ") so status requests are served while every worker is busy");
   }
   if (config.max_connections_per_client > config.max_connections) {
-    return std::unexpected("--max-connections-per-client (" +
-                           std::to_string(config.max_connections_per_client) +
-                           ") must not exceed --max-connections (" +
-                           std::to_string(config.max_connections) + ")");
+    return std::unexpected(
+        "--max-connections-per-client (" + std::to_string(config.max_connections_per_client) +
+        ") must not exceed --max-connections (" + std::to_string(config.max_connections) + ")");
   }
   return {};
 }

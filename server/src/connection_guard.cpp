@@ -49,12 +49,12 @@ struct Connection {
   int peer_port = 0;
   std::string local;
   int local_port = 0;
-  std::string buffer;         // bytes received, not yet consumed
-  std::size_t consumed = 0;   // of `buffer`, by the pool thread's reads
+  std::string buffer;        // bytes received, not yet consumed
+  std::size_t consumed = 0;  // of `buffer`, by the pool thread's reads
   Phase phase = Phase::kFresh;
   Clock::time_point deadline;
   int requests = 0;
-  bool counted = false;       // holds a place in the open / per-peer counts
+  bool counted = false;  // holds a place in the open / per-peer counts
 };
 using ConnectionPtr = std::shared_ptr<Connection>;
 
@@ -102,8 +102,8 @@ ParsedHead parse_head(std::string_view block, std::string_view remote) {
   if (method_end != std::string_view::npos) {
     parsed.head.method = request_line.substr(0, method_end);
     const std::string_view target = request_line.substr(
-        method_end + 1,
-        target_end == std::string_view::npos ? std::string_view::npos : target_end - method_end - 1);
+        method_end + 1, target_end == std::string_view::npos ? std::string_view::npos
+                                                             : target_end - method_end - 1);
     parsed.head.path = target.substr(0, target.find('?'));
     if (target_end != std::string_view::npos) version = request_line.substr(target_end + 1);
   }
@@ -111,9 +111,8 @@ ParsedHead parse_head(std::string_view block, std::string_view remote) {
   while (line_end != std::string_view::npos && line_end + 1 < block.size()) {
     const std::size_t start = line_end + 1;
     line_end = block.find('\n', start);
-    const std::string_view line = block.substr(start, line_end == std::string_view::npos
-                                                          ? std::string_view::npos
-                                                          : line_end - start);
+    const std::string_view line = block.substr(
+        start, line_end == std::string_view::npos ? std::string_view::npos : line_end - start);
     const std::size_t colon = line.find(':');
     if (colon == std::string_view::npos) continue;
     const std::string_view name = trim(line.substr(0, colon));
@@ -279,7 +278,8 @@ class GuardStream final : public httplib::Stream {
     if (!std::string_view(ptr, size).starts_with("HTTP/1.1 100 ")) response_started_ = true;
     std::size_t sent = 0;
     while (sent < size) {
-      const ssize_t n = ::send(connection_.fd, ptr + sent, size - sent, MSG_NOSIGNAL | MSG_DONTWAIT);
+      const ssize_t n =
+          ::send(connection_.fd, ptr + sent, size - sent, MSG_NOSIGNAL | MSG_DONTWAIT);
       if (n > 0) {
         sent += static_cast<std::size_t>(n);
       } else if (n < 0 && errno == EINTR) {
@@ -318,8 +318,9 @@ class GuardStream final : public httplib::Stream {
       milliseconds wait = limits.io_timeout;
       bool deadline_bounds_wait = false;
       if (limits.min_body_rate > 0) {
-        const auto allowance = milliseconds(static_cast<long long>(
-            1000.0 * static_cast<double>(body_received_) / static_cast<double>(limits.min_body_rate)));
+        const auto allowance =
+            milliseconds(static_cast<long long>(1000.0 * static_cast<double>(body_received_) /
+                                                static_cast<double>(limits.min_body_rate)));
         const auto deadline = body_start_ + limits.body_grace + allowance;
         const auto left = std::chrono::duration_cast<milliseconds>(deadline - Clock::now());
         if (left.count() <= 0) return miss_deadline();
@@ -377,7 +378,8 @@ InlineAnswer ConnectionGuard::Impl::error_answer(int status, std::string_view co
   InlineAnswer answer;
   answer.status = status;
   answer.body = hooks.error_body(code, message);
-  if (status == 503) answer.headers.emplace_back("Retry-After", std::to_string(limits.retry_after_s));
+  if (status == 503)
+    answer.headers.emplace_back("Retry-After", std::to_string(limits.retry_after_s));
   return answer;
 }
 
@@ -401,7 +403,8 @@ void ConnectionGuard::Impl::close_now(Connection& connection) {
   connection.fd = -1;
 }
 
-void ConnectionGuard::Impl::close_with(const ConnectionPtr& connection, const InlineAnswer* answer) {
+void ConnectionGuard::Impl::close_with(const ConnectionPtr& connection,
+                                       const InlineAnswer* answer) {
   release(*connection);
   if (answer != nullptr) send_now(connection->fd, render_answer(*answer, true));
   ::shutdown(connection->fd, SHUT_WR);
@@ -416,7 +419,8 @@ bool ConnectionGuard::Impl::receive(Connection& connection) {
   for (;;) {
     const ssize_t n = ::recv(connection.fd, chunk, sizeof chunk, MSG_DONTWAIT);
     if (n > 0) {
-      if (connection.phase != Phase::kClosing) connection.buffer.append(chunk, static_cast<std::size_t>(n));
+      if (connection.phase != Phase::kClosing)
+        connection.buffer.append(chunk, static_cast<std::size_t>(n));
       if (connection.buffer.size() > limits.max_header_bytes) return true;  // dispatch refuses it
       continue;
     }
@@ -561,12 +565,12 @@ void ConnectionGuard::Impl::accept_ready(Clock::time_point now) {
                                    std::to_string(limits.retry_after_s) + " s");
       } else if (from_peer >= limits.max_connections_per_client) {
         ++refused_per_client;
-        refusal = error_answer(
-            503, proto::error_code::kTooManyConnections,
-            "client " + connection->peer + " has " +
-                std::to_string(limits.max_connections_per_client) +
-                " connections open (--max-connections-per-client); retry after " +
-                std::to_string(limits.retry_after_s) + " s");
+        refusal =
+            error_answer(503, proto::error_code::kTooManyConnections,
+                         "client " + connection->peer + " has " +
+                             std::to_string(limits.max_connections_per_client) +
+                             " connections open (--max-connections-per-client); retry after " +
+                             std::to_string(limits.retry_after_s) + " s");
       } else {
         ++open;
         ++from_peer;
@@ -604,8 +608,10 @@ void ConnectionGuard::Impl::run() {
       entries.push_back({c->fd, POLLIN, 0});
       next_deadline = std::min(next_deadline, c->deadline);
     }
-    const auto wait = std::chrono::duration_cast<milliseconds>(next_deadline - now) + milliseconds(1);
-    const int ready = ::poll(entries.data(), entries.size(), static_cast<int>(std::max<long long>(0, wait.count())));
+    const auto wait =
+        std::chrono::duration_cast<milliseconds>(next_deadline - now) + milliseconds(1);
+    const int ready = ::poll(entries.data(), entries.size(),
+                             static_cast<int>(std::max<long long>(0, wait.count())));
     if (ready < 0 && errno != EINTR) break;
     now = Clock::now();
 
@@ -622,8 +628,7 @@ void ConnectionGuard::Impl::run() {
       if (entries[2 + polled_waiting + i].revents == 0) continue;
       char discard[4096];
       ssize_t n = 0;
-      while ((n = ::recv(c->fd, discard, sizeof discard, MSG_DONTWAIT)) > 0) {
-      }
+      while ((n = ::recv(c->fd, discard, sizeof discard, MSG_DONTWAIT)) > 0) {}
       if (n == 0 || (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) {
         close_now(*c);
         c.reset();
@@ -706,7 +711,8 @@ std::expected<std::unique_ptr<ConnectionGuard>, std::string> ConnectionGuard::st
     return std::unexpected("cannot resolve host '" + host + "': " + ::gai_strerror(error));
   }
   int fd = -1;
-  for (addrinfo* candidate = found; candidate != nullptr && fd < 0; candidate = candidate->ai_next) {
+  for (addrinfo* candidate = found; candidate != nullptr && fd < 0;
+       candidate = candidate->ai_next) {
     fd = ::socket(candidate->ai_family, candidate->ai_socktype | SOCK_NONBLOCK | SOCK_CLOEXEC,
                   candidate->ai_protocol);
     if (fd < 0) continue;
@@ -734,7 +740,8 @@ std::expected<std::unique_ptr<ConnectionGuard>, std::string> ConnectionGuard::st
   impl->wake_fd = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
   if (impl->wake_fd < 0) {
     ::close(fd);
-    return std::unexpected(std::string("cannot create the guard's eventfd: ") + std::strerror(errno));
+    return std::unexpected(std::string("cannot create the guard's eventfd: ") +
+                           std::strerror(errno));
   }
   impl->pool = std::make_unique<httplib::ThreadPool>(static_cast<std::size_t>(limits.threads));
   Impl* raw = impl.get();

@@ -2,17 +2,17 @@
 
 #include <chrono>
 #include <cmath>
-#include <vector>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "bluedart/core/analysis/spectrum.h"
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/io/spectrum_svg.h"
 #include "bluedart/core/sampler.h"
-#include "bluedart/core/analysis/spectrum.h"
-#include "bluedart/server/spectrum_wire.h"
 #include "bluedart/server/engine.h"
+#include "bluedart/server/spectrum_wire.h"
 #include "translate.h"
 
 namespace bluedart::server {
@@ -32,8 +32,9 @@ core::Result<DecodedInput> decode_input(std::string_view bytes, const DecodeLimi
   const auto start = std::chrono::steady_clock::now();
   const core::io::Format format = core::io::sniff_format(bytes);
   if (format == core::io::Format::kUnknown || format == core::io::Format::kXyz) {
-    return core::make_error(core::ErrorCode::kUnsupported,
-                            "the body is not a mesh format we read (glb, gltf, drc, obj, ply, off)");
+    return core::make_error(
+        core::ErrorCode::kUnsupported,
+        "the body is not a mesh format we read (glb, gltf, drc, obj, ply, off)");
   }
   core::io::ReadOptions options;
   options.max_input_bytes = limits.max_bytes;
@@ -98,8 +99,8 @@ core::Result<JobOutput> run_job(const DecodedInput& input, const proto::SampleOp
     output.spectrum_json = proto::to_text(proto::to_json(to_wire(*spectrum)));
     // The figure `bluedart sample --spectrum K --svg` draws, titled as the CLI titles it.
     core::io::SpectrumSvgOptions svg;
-    svg.title = input.format + " upload, " + std::to_string(output.points.size()) +
-                " samples, " + std::to_string(options.runs) + " run(s)";
+    svg.title = input.format + " upload, " + std::to_string(output.points.size()) + " samples, " +
+                std::to_string(options.runs) + " run(s)";
     output.spectrum_svg = core::io::render_spectrum_svg(*spectrum, svg);
     const double rho = spectrum->average.stats.rho;
     if (std::isfinite(rho)) output.summary.rho = rho;
@@ -112,8 +113,8 @@ core::Result<JobOutput> run_job(const DecodedInput& input, const proto::SampleOp
   start = std::chrono::steady_clock::now();
   output.metadata = detail::to_metadata(options, output.summary);
   output.format = options.format;
-  auto encoded = core::io::write_points(output.points, detail::to_core(options.format),
-                                        output.metadata);
+  auto encoded =
+      core::io::write_points(output.points, detail::to_core(options.format), output.metadata);
   if (!encoded) return std::unexpected(encoded.error());
   output.encoded = std::move(*encoded);
   output.timings.encode_ms = ms_since(start);

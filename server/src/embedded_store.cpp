@@ -47,7 +47,8 @@ std::expected<Submitted, SubmitError> EmbeddedStore::submit(SubmitRequest reques
     if (!job->idempotency_key.empty()) {
       if (const auto it = idempotency_.find(key); it != idempotency_.end()) {
         if (it->second->fingerprint != job->fingerprint) {
-          return std::unexpected(SubmitError{SubmitRefusal::kIdempotencyMismatch, it->second->id, 0});
+          return std::unexpected(
+              SubmitError{SubmitRefusal::kIdempotencyMismatch, it->second->id, 0});
         }
         return Submitted{status_of(*it->second), true};
       }
@@ -312,9 +313,9 @@ void EmbeddedStore::run_one(const std::shared_ptr<Job>& job) {
   core::Result<JobOutput> result = run_guarded(engine_, *input, job->options, sink);
   input.reset();
 
-  const std::string timeout_message =
-      "job ran longer than the per-job time limit of " + describe_ms(limits_.job_timeout) +
-      " (--job-timeout, BLUEDART_JOB_TIMEOUT)";
+  const std::string timeout_message = "job ran longer than the per-job time limit of " +
+                                      describe_ms(limits_.job_timeout) +
+                                      " (--job-timeout, BLUEDART_JOB_TIMEOUT)";
   if (timed_out || Clock::now() > deadline) {
     finish(job, proto::JobState::kFailed,
            proto::Error{std::string(proto::error_code::kTimeout), timeout_message}, nullptr);
@@ -340,7 +341,8 @@ void EmbeddedStore::run_one(const std::shared_ptr<Job>& job) {
 }
 
 void EmbeddedStore::finish(const std::shared_ptr<Job>& job, proto::JobState state,
-                      std::optional<proto::Error> error, std::shared_ptr<const JobOutput> output) {
+                           std::optional<proto::Error> error,
+                           std::shared_ptr<const JobOutput> output) {
   std::optional<double> run_seconds;
   std::size_t memory = 0;
   {
@@ -393,7 +395,8 @@ void EmbeddedStore::expire_locked(std::string id) {
   }
   if (!job->idempotency_key.empty()) {
     const auto key = std::make_pair(job->owner, job->idempotency_key);
-    if (const auto made = idempotency_.find(key); made != idempotency_.end() && made->second == job) {
+    if (const auto made = idempotency_.find(key);
+        made != idempotency_.end() && made->second == job) {
       idempotency_.erase(made);
     }
   }

@@ -111,7 +111,7 @@ class EmbeddedStore final : public JobStore {
   // (owner, Idempotency-Key) -> the job it made, while the job is kept.
   std::map<std::pair<std::string, std::string>, std::shared_ptr<Job>> idempotency_;
   std::uint64_t next_sequence_ = 1;
-  std::deque<std::string> finished_order_;  // finished ids, oldest first
+  std::deque<std::string> finished_order_;      // finished ids, oldest first
   std::map<std::string, std::string> expired_;  // expired id -> owner (410 for it alone)
   std::deque<std::string> expired_order_;
   std::size_t running_ = 0;

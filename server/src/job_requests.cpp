@@ -42,8 +42,10 @@ std::expected<ListQuery, std::string> parse_list_query(const proto::QueryParams&
     if (name == "state") {
       query.state = proto::job_state_from_string(value);
       if (!query.state) {
-        return std::unexpected("parameter 'state': expected queued, running, succeeded, failed "
-                               "or cancelled, got '" + value + "'");
+        return std::unexpected(
+            "parameter 'state': expected queued, running, succeeded, failed "
+            "or cancelled, got '" +
+            value + "'");
       }
     } else if (name == "limit") {
       const auto limit = whole_integer<std::size_t>(value);
@@ -56,8 +58,9 @@ std::expected<ListQuery, std::string> parse_list_query(const proto::QueryParams&
       // Opaque to clients; here the submission sequence number of the last job returned.
       const auto before = value.size() <= 20 ? whole_integer<std::uint64_t>(value) : std::nullopt;
       if (!before || *before == 0) {
-        return std::unexpected(std::string("parameter 'cursor': not a cursor this server gave "
-                                           "(use the 'next' of the previous page)"));
+        return std::unexpected(
+            std::string("parameter 'cursor': not a cursor this server gave "
+                        "(use the 'next' of the previous page)"));
       }
       query.before = *before;
     }
@@ -81,8 +84,9 @@ std::expected<std::optional<std::chrono::milliseconds>, std::string> parse_statu
     if (!wait) {
       return std::unexpected(
           "parameter '" + name + "': " +
-          (name == "wait" ? "expected a duration of at most 30 s, as 10s, 500ms or seconds (10), got '"
-                          : "expected an integer in [0, 30000], got '") +
+          (name == "wait"
+               ? "expected a duration of at most 30 s, as 10s, 500ms or seconds (10), got '"
+               : "expected an integer in [0, 30000], got '") +
           value + "'");
     }
   }

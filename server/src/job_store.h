@@ -31,7 +31,13 @@ using Clock = std::chrono::steady_clock;
 /// --tenant-max-active jobs queued or running; `active` says how many), kIdempotencyMismatch
 /// 422 (the key was used with another body or options), kDraining 503, kUnavailable 503 (the
 /// backing store cannot be reached; `message` says why).
-enum class SubmitRefusal { kQueueFull, kTenantLimit, kIdempotencyMismatch, kDraining, kUnavailable };
+enum class SubmitRefusal {
+  kQueueFull,
+  kTenantLimit,
+  kIdempotencyMismatch,
+  kDraining,
+  kUnavailable
+};
 struct SubmitError {
   SubmitRefusal refusal = SubmitRefusal::kQueueFull;
   std::string message;
@@ -40,12 +46,12 @@ struct SubmitError {
 
 /// What POST /v1/jobs hands the store.
 struct SubmitRequest {
-  std::string_view upload;          ///< the request body as received
-  DecodedInput input;               ///< its decoded mesh
+  std::string_view upload;  ///< the request body as received
+  DecodedInput input;       ///< its decoded mesh
   proto::SampleOptions options;
-  std::string owner;                ///< tenant name ("" without --auth-token-file)
-  std::string idempotency_key;      ///< Idempotency-Key header, "" without
-  std::string fingerprint;          ///< of body and options, compared on a repeated key
+  std::string owner;                  ///< tenant name ("" without --auth-token-file)
+  std::string idempotency_key;        ///< Idempotency-Key header, "" without
+  std::string fingerprint;            ///< of body and options, compared on a repeated key
   std::size_t tenant_max_active = 0;  ///< --tenant-max-active; 0: no per-tenant limit
 };
 
@@ -58,27 +64,32 @@ struct Submitted {
 /// GET /v1/jobs: the owner's jobs, newest first, from below `before` (exclusive).
 struct ListQuery {
   std::string owner;
-  std::optional<proto::JobState> state;   ///< only jobs in this state
-  std::size_t limit = 20;                 ///< [1, 100]
-  std::optional<std::uint64_t> before;    ///< the cursor: a submission sequence number
+  std::optional<proto::JobState> state;  ///< only jobs in this state
+  std::size_t limit = 20;                ///< [1, 100]
+  std::optional<std::uint64_t> before;   ///< the cursor: a submission sequence number
 };
 struct ListPage {
-  bool is_unavailable = false;            ///< the backing store could not be asked (503)
+  bool is_unavailable = false;  ///< the backing store could not be asked (503)
   std::vector<proto::JobStatus> jobs;
-  std::optional<std::uint64_t> next;      ///< cursor of the next page; nullopt at the end
+  std::optional<std::uint64_t> next;  ///< cursor of the next page; nullopt at the end
 };
 
 /// Result of looking a job up. kUnavailable: the backing store could not be asked (503).
 enum class LookupState { kFound, kExpired, kUnknown, kUnavailable };
 struct Lookup {
   LookupState state = LookupState::kUnknown;
-  proto::JobStatus status;                   ///< when found: the status at the time of the call
-  std::shared_ptr<const JobOutput> output;   ///< when found, succeeded and asked for
+  proto::JobStatus status;                  ///< when found: the status at the time of the call
+  std::shared_ptr<const JobOutput> output;  ///< when found, succeeded and asked for
 };
 
 /// What DELETE did.
 enum class CancelOutcome {
-  kCancelled, kCancelling, kAlreadyFinished, kExpired, kUnknown, kUnavailable
+  kCancelled,
+  kCancelling,
+  kAlreadyFinished,
+  kExpired,
+  kUnknown,
+  kUnavailable
 };
 struct CancelResult {
   CancelOutcome outcome = CancelOutcome::kUnknown;

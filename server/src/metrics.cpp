@@ -135,8 +135,8 @@ std::string Metrics::render(const Gauges& gauges) const {
     out += "bluedart_job_duration_seconds_bucket{le=\"" + number(kDurationBuckets[i]) + "\"} " +
            std::to_string(buckets_[i]) + "\n";
   }
-  out += "bluedart_job_duration_seconds_bucket{le=\"+Inf\"} " + std::to_string(duration_count_) +
-         "\n";
+  out +=
+      "bluedart_job_duration_seconds_bucket{le=\"+Inf\"} " + std::to_string(duration_count_) + "\n";
   out += "bluedart_job_duration_seconds_sum " + number(duration_sum_) + "\n";
   out += "bluedart_job_duration_seconds_count " + std::to_string(duration_count_) + "\n";
   header(out, "bluedart_http_requests_total", "counter", "HTTP requests answered, by status.");
@@ -151,8 +151,9 @@ std::string Metrics::render(const Gauges& gauges) const {
     out += "bluedart_tenant_jobs_accepted_total{tenant=\"" + tenant + "\"} " +
            std::to_string(count) + "\n";
   }
-  header(out, "bluedart_tenant_jobs_rejected_total", "counter",
-         "Decoded job submissions the job store refused, by tenant and status (--auth-token-file).");
+  header(
+      out, "bluedart_tenant_jobs_rejected_total", "counter",
+      "Decoded job submissions the job store refused, by tenant and status (--auth-token-file).");
   for (const auto& [key, count] : tenant_rejected_) {
     out += "bluedart_tenant_jobs_rejected_total{tenant=\"" + key.first + "\",status=\"" +
            std::to_string(key.second) + "\"} " + std::to_string(count) + "\n";
@@ -160,8 +161,9 @@ std::string Metrics::render(const Gauges& gauges) const {
   header(out, "bluedart_long_polls_waiting", "gauge",
          "Status requests holding an HTTP thread while they wait for a change (?wait=).");
   out += "bluedart_long_polls_waiting " + std::to_string(waiters_) + "\n";
-  header(out, "bluedart_long_polls_refused_total", "counter",
-         "Long polls answered at once because the waiters' bound (half the HTTP threads) was reached.");
+  header(
+      out, "bluedart_long_polls_refused_total", "counter",
+      "Long polls answered at once because the waiters' bound (half the HTTP threads) was reached.");
   out += "bluedart_long_polls_refused_total " + std::to_string(waiters_refused_) + "\n";
   header(out, "bluedart_http_request_bytes_total", "counter", "Request body bytes received.");
   out += "bluedart_http_request_bytes_total " + std::to_string(bytes_in_) + "\n";

@@ -12,8 +12,8 @@
 #include <utility>
 
 #include "bluedart/proto/job.h"
-#include "job_store.h"
 #include "connection_guard.h"
+#include "job_store.h"
 
 namespace bluedart::server::detail {
 
@@ -52,12 +52,12 @@ class Metrics {
  private:
   mutable std::mutex mutex_;
   std::uint64_t accepted_ = 0;
-  std::map<int, std::uint64_t> rejected_;              // by HTTP status
-  std::array<std::uint64_t, 5> finished_{};           // by terminal state index
+  std::map<int, std::uint64_t> rejected_;    // by HTTP status
+  std::array<std::uint64_t, 5> finished_{};  // by terminal state index
   std::array<std::uint64_t, kDurationBuckets.size()> buckets_{};
   std::uint64_t duration_count_ = 0;
   double duration_sum_ = 0;
-  std::map<int, std::uint64_t> requests_;              // by HTTP status
+  std::map<int, std::uint64_t> requests_;  // by HTTP status
   std::uint64_t bytes_in_ = 0;
   std::uint64_t bytes_out_ = 0;
   std::map<std::string, std::uint64_t> tenant_accepted_;

@@ -87,8 +87,7 @@ int run_until_signalled(const ServerConfig& config) {
                config.resolved_http_threads(), role,
                config.redis_url.empty() ? "embedded store" : "redis store");
 
-  while (!wait_for_signal(**service, std::chrono::milliseconds(1000))) {
-  }
+  while (!wait_for_signal(**service, std::chrono::milliseconds(1000))) {}
   std::fprintf(stderr, "bluedart-server: draining (queued and running jobs finish)\n");
   (*service)->begin_drain();
   while (!(*service)->is_idle()) {

@@ -12,9 +12,9 @@
 #include <httplib.h>
 #include <nlohmann/json.hpp>
 
+#include "auth.h"
 #include "bluedart/proto/error.h"
 #include "bluedart/proto/job.h"
-#include "auth.h"
 #include "connection_guard.h"
 #include "embedded_store.h"
 #include "job_requests.h"
@@ -31,8 +31,19 @@ using detail::Clock;
 // Route table: the single source of what is registered; proto/openapi.yaml documents exactly
 // these (server_openapi_doc_test).
 enum class RouteId {
-  kSubmit, kList, kStatus, kPoints, kSpectrum, kSpectrumSvg, kCancel, kHealth, kReady, kMetrics,
-  kPage, kPageAsset, kOpenApi,
+  kSubmit,
+  kList,
+  kStatus,
+  kPoints,
+  kSpectrum,
+  kSpectrumSvg,
+  kCancel,
+  kHealth,
+  kReady,
+  kMetrics,
+  kPage,
+  kPageAsset,
+  kOpenApi,
 };
 
 struct RouteEntry {
@@ -48,7 +59,8 @@ const std::vector<RouteEntry>& route_entries() {
       {RouteId::kStatus, {"GET", "/v1/jobs/{id}"}, R"(/v1/jobs/([^/]+))"},
       {RouteId::kPoints, {"GET", "/v1/jobs/{id}/points"}, R"(/v1/jobs/([^/]+)/points)"},
       {RouteId::kSpectrum, {"GET", "/v1/jobs/{id}/spectrum"}, R"(/v1/jobs/([^/]+)/spectrum)"},
-      {RouteId::kSpectrumSvg, {"GET", "/v1/jobs/{id}/spectrum.svg"},
+      {RouteId::kSpectrumSvg,
+       {"GET", "/v1/jobs/{id}/spectrum.svg"},
        R"(/v1/jobs/([^/]+)/spectrum\.svg)"},
       {RouteId::kCancel, {"DELETE", "/v1/jobs/{id}"}, R"(/v1/jobs/([^/]+))"},
       {RouteId::kHealth, {"GET", "/healthz"}, R"(/healthz)"},
@@ -112,9 +124,9 @@ void answer_and_close(httplib::Response& res) {
   if (type.empty()) type = "application/json";
   res.headers.erase("Content-Type");
   res.set_content_provider(
-      body->size(), type,
-      [body](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
-        if (offset < body->size()) sink.write(body->data() + offset, std::min(length, body->size() - offset));
+      body->size(), type, [body](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+        if (offset < body->size())
+          sink.write(body->data() + offset, std::min(length, body->size() - offset));
         return false;
       });
 }
@@ -123,8 +135,9 @@ void answer_and_close(httplib::Response& res) {
 void serve_embedded(const httplib::Request& req, httplib::Response& res) {
   const auto file = detail::find_embedded_file(req.path);
   if (!file) {
-    return send_error(res, 404, proto::error_code::kNotFound,
-                      "no page file '" + req.path + "' (the page has /assets/app.js and /assets/app.css)");
+    return send_error(
+        res, 404, proto::error_code::kNotFound,
+        "no page file '" + req.path + "' (the page has /assets/app.js and /assets/app.css)");
   }
   res.status = 200;
   res.set_header("Content-Security-Policy", std::string(detail::kPageSecurityPolicy));
@@ -148,8 +161,8 @@ std::string_view default_code(int status) {
     case 400: return proto::error_code::kInvalidArgument;
     case 404: return proto::error_code::kNotFound;
     case 413: return proto::error_code::kPayloadTooLarge;
-    default: return status >= 500 ? proto::error_code::kInternal
-                                  : proto::error_code::kInvalidArgument;
+    default:
+      return status >= 500 ? proto::error_code::kInternal : proto::error_code::kInvalidArgument;
   }
 }
 
@@ -256,7 +269,8 @@ httplib::Server::HandlerResponse Service::Impl::pre_route(const httplib::Request
     close_after(res);
     send_error(res, 404, proto::error_code::kNotFound,
                "this node runs --role worker and serves only /healthz, /readyz and /metrics; "
-               "send " + req.path + " to an API node");
+               "send " +
+                   req.path + " to an API node");
     answer_and_close(res);
     return Handled::Handled;
   }
@@ -305,9 +319,9 @@ httplib::Server::HandlerResponse Service::Impl::pre_route(const httplib::Request
   if (path_known && !method_known) {
     close_after(res);
     res.set_header("Allow", allowed);
-    send_error(res, 405, proto::error_code::kInvalidArgument,
-               "method " + req.method + " is not allowed on " + req.path + " (allowed: " +
-                   allowed + ")");
+    send_error(
+        res, 405, proto::error_code::kInvalidArgument,
+        "method " + req.method + " is not allowed on " + req.path + " (allowed: " + allowed + ")");
     answer_and_close(res);
     return Handled::Handled;
   }
@@ -379,8 +393,8 @@ bool Service::Impl::refuse_submit(const httplib::Request& req, httplib::Response
   }
   if (!store->is_reachable()) {
     close_after(res);
-    answer_unavailable(res, "the job store (Redis) is unreachable; retry after " + retry_after +
-                                " s");
+    answer_unavailable(res,
+                       "the job store (Redis) is unreachable; retry after " + retry_after + " s");
     metrics.job_rejected(503);
     return true;
   }
@@ -446,12 +460,8 @@ void Service::Impl::access_log(const httplib::Request& req, const httplib::Respo
   metrics.request(res.status, bytes_in, bytes_out);
   if (!config.access_log) return;
   nlohmann::json line = {
-      {"time", utc_now()},
-      {"remote", req.remote_addr},
-      {"method", req.method},
-      {"path", req.path},
-      {"status", res.status},
-      {"bytes_in", bytes_in},
+      {"time", utc_now()},      {"remote", req.remote_addr}, {"method", req.method},
+      {"path", req.path},       {"status", res.status},      {"bytes_in", bytes_in},
       {"bytes_out", bytes_out},
   };
   if (!config.auth_token_file.empty() && !request_tenant.empty()) line["tenant"] = request_tenant;
@@ -514,8 +524,8 @@ void Service::Impl::install() {
         try {
           submit_streamed(req, res, reader);
         } catch (const std::exception& error) {
-          std::fprintf(stderr, "bluedart-server: %s %s: %s\n", req.method.c_str(),
-                       req.path.c_str(), error.what());
+          std::fprintf(stderr, "bluedart-server: %s %s: %s\n", req.method.c_str(), req.path.c_str(),
+                       error.what());
           res.headers.clear();
           close_after(res);
           send_error(res, 500, proto::error_code::kInternal, "internal error");
@@ -571,7 +581,9 @@ void Service::Impl::submit_streamed(const httplib::Request& req, httplib::Respon
           ++parts;
           return true;
         },
-        [&](const char* data, std::size_t length) { return parts == 1 ? append(data, length) : true; });
+        [&](const char* data, std::size_t length) {
+          return parts == 1 ? append(data, length) : true;
+        });
   } else {
     read = reader(append);
   }
@@ -635,16 +647,18 @@ void Service::Impl::submit(const httplib::Request& req, std::string_view body,
   request.options = *options;
   request.owner = request_tenant;
   request.idempotency_key = req.get_header_value("Idempotency-Key");
-  if (!request.idempotency_key.empty()) request.fingerprint = detail::submit_fingerprint(*options, body);
+  if (!request.idempotency_key.empty())
+    request.fingerprint = detail::submit_fingerprint(*options, body);
   request.tenant_max_active = config.tenant_max_active;
   const bool has_tenants = !config.auth_token_file.empty();
   auto job = store->submit(std::move(request));
   if (!job) {
     const detail::SubmitRefusal refusal = job.error().refusal;
     using detail::SubmitRefusal;
-    const int status = refusal == SubmitRefusal::kQueueFull || refusal == SubmitRefusal::kTenantLimit
-                           ? 429
-                           : refusal == SubmitRefusal::kIdempotencyMismatch ? 422 : 503;
+    const int status =
+        refusal == SubmitRefusal::kQueueFull || refusal == SubmitRefusal::kTenantLimit ? 429
+        : refusal == SubmitRefusal::kIdempotencyMismatch                               ? 422
+                                                                                       : 503;
     metrics.job_rejected(status);
     if (has_tenants) metrics.tenant_rejected(request_tenant, status);
     switch (refusal) {
@@ -665,10 +679,10 @@ void Service::Impl::submit(const httplib::Request& req, std::string_view body,
     }
     const bool full = refusal == SubmitRefusal::kQueueFull;
     res.set_header("Retry-After", std::to_string(config.retry_after_s));
-    return send_error(res, status, full ? proto::error_code::kQueueFull : proto::error_code::kDraining,
-                      full ? "the job queue is full (" + std::to_string(config.queue_capacity) +
-                                 " jobs waiting)"
-                           : "the server is draining for shutdown and accepts no new jobs");
+    return send_error(
+        res, status, full ? proto::error_code::kQueueFull : proto::error_code::kDraining,
+        full ? "the job queue is full (" + std::to_string(config.queue_capacity) + " jobs waiting)"
+             : "the server is draining for shutdown and accepts no new jobs");
   }
   res.set_header("Location", "/v1/jobs/" + job->status.id);
   if (job->is_replay) {
@@ -682,8 +696,7 @@ void Service::Impl::submit(const httplib::Request& req, std::string_view body,
   send_json(res, 202, proto::to_json(job->status));
 }
 
-std::optional<detail::Lookup> Service::Impl::find_or_answer(const std::string& id,
-                                                            bool with_output,
+std::optional<detail::Lookup> Service::Impl::find_or_answer(const std::string& id, bool with_output,
                                                             httplib::Response& res) {
   detail::Lookup lookup = store->find(id, request_tenant, with_output);
   if (lookup.state == detail::LookupState::kUnavailable) {
@@ -711,7 +724,8 @@ std::shared_ptr<const JobOutput> Service::Impl::output_or_answer(const detail::L
   if (status.state == proto::JobState::kSucceeded && job.output) return job.output;
   if (status.state == proto::JobState::kSucceeded) {
     // Succeeded, but its result expired between the status and the result read.
-    send_error(res, 410, proto::error_code::kGone, "the result of job " + status.id + " has expired");
+    send_error(res, 410, proto::error_code::kGone,
+               "the result of job " + status.id + " has expired");
     return nullptr;
   }
   std::string message = "job " + status.id + " is " + std::string(proto::to_string(status.state));
@@ -769,9 +783,10 @@ void Service::Impl::points(const std::string& id, const httplib::Request& req,
   std::optional<proto::PointFormat> format;
   for (const auto& [name, value] : req.params) {
     if (name != "format" || req.params.count(name) > 1) {
-      return send_error(res, 400, proto::error_code::kInvalidArgument,
-                        "parameter '" + name + "': " +
-                            (name == "format" ? "given more than once" : "unknown (known: format)"));
+      return send_error(
+          res, 400, proto::error_code::kInvalidArgument,
+          "parameter '" + name +
+              "': " + (name == "format" ? "given more than once" : "unknown (known: format)"));
     }
     format = proto::point_format_from_string(value);
     if (!format) {
@@ -797,8 +812,8 @@ void Service::Impl::points(const std::string& id, const httplib::Request& req,
     bytes = std::move(*encoded);
   }
   res.status = 200;
-  res.set_header("Content-Disposition",
-                 "attachment; filename=\"" + id + "." + std::string(proto::to_string(wanted)) + "\"");
+  res.set_header("Content-Disposition", "attachment; filename=\"" + id + "." +
+                                            std::string(proto::to_string(wanted)) + "\"");
   res.set_content(std::move(bytes), std::string(proto::media_type(wanted)));
 }
 
@@ -854,10 +869,10 @@ void Service::Impl::ready(httplib::Response& res) {
   }
   if (const auto reason = store->unready_reason()) {
     res.set_header("Retry-After", std::to_string(config.retry_after_s));
-    return send_error(res, 503,
-                      store->is_reachable() ? proto::error_code::kQueueFull
-                                            : proto::error_code::kUnavailable,
-                      *reason);
+    return send_error(
+        res, 503,
+        store->is_reachable() ? proto::error_code::kQueueFull : proto::error_code::kUnavailable,
+        *reason);
   }
   send_json(res, 200, {{"status", "ready"}});
 }
@@ -878,7 +893,8 @@ std::optional<detail::InlineAnswer> Service::Impl::answer_inline(const detail::R
   answer.status = res.status;
   answer.content_type = res.get_header_value("Content-Type");
   for (const auto& [name, value] : res.headers) {
-    if (name != "Content-Type" && name != "Content-Length") answer.headers.emplace_back(name, value);
+    if (name != "Content-Type" && name != "Content-Length")
+      answer.headers.emplace_back(name, value);
   }
   answer.body = std::move(res.body);
   return answer;
@@ -919,12 +935,15 @@ std::expected<std::unique_ptr<Service>, std::string> Service::start(const Server
   guard_limits.retry_after_s = config.retry_after_s;
   Impl* raw = impl.get();
   detail::GuardHooks hooks;
-  hooks.serve = [raw](httplib::Stream& stream, bool last) { return raw->http.serve_one(stream, last); };
+  hooks.serve = [raw](httplib::Stream& stream, bool last) {
+    return raw->http.serve_one(stream, last);
+  };
   hooks.answer_inline = [raw](const detail::RequestHead& head) { return raw->answer_inline(head); };
   hooks.error_body = [](std::string_view code, const std::string& message) {
     return proto::error_body(proto::Error{std::string(code), message});
   };
-  auto guard = detail::ConnectionGuard::start(config.host, config.port, guard_limits, std::move(hooks));
+  auto guard =
+      detail::ConnectionGuard::start(config.host, config.port, guard_limits, std::move(hooks));
   if (!guard) {
     impl->store->shutdown();
     return std::unexpected(guard.error());

@@ -45,9 +45,9 @@ struct StageName {
   std::string_view wire;
 };
 inline constexpr StageName kStageNames[] = {
-    {core::Stage::kCheck, "check"}, {core::Stage::kRefine, "refine"},
+    {core::Stage::kCheck, "check"},       {core::Stage::kRefine, "refine"},
     {core::Stage::kClassify, "classify"}, {core::Stage::kThrow, "throw"},
-    {core::Stage::kFill, "fill"}, {core::Stage::kRelax, "relax"},
+    {core::Stage::kFill, "fill"},         {core::Stage::kRelax, "relax"},
     {core::Stage::kDone, "done"},
 };
 

@@ -28,8 +28,8 @@ struct CliRun {
 // Runs the CLI with `args` (already shell-quoted), stderr captured.
 CliRun run_cli(const std::string& args, const fs::path& dir) {
   const fs::path err_path = dir / "stderr.txt";
-  const std::string command = std::string("'") + BLUEDART_CLI_BINARY + "' " + args + " >/dev/null 2>'" +
-                              err_path.string() + "'";
+  const std::string command = std::string("'") + BLUEDART_CLI_BINARY + "' " + args +
+                              " >/dev/null 2>'" + err_path.string() + "'";
   const int status = std::system(command.c_str());
   CliRun run;
   run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -55,9 +55,8 @@ class CliMessages : public ::testing::Test {
 TEST_F(CliMessages, CorruptGlbWithIllFormedUtf8GivesValidUtf8OnStderr) {
   const fs::path input = dir_ / "bad.glb";
   std::ofstream(input, std::ios::binary) << testing::invalid_utf8_glb();
-  const CliRun run = run_cli("sample '" + input.string() + "' -n 10 -o '" +
-                              (dir_ / "out.ply").string() + "'",
-                          dir_);
+  const CliRun run = run_cli(
+      "sample '" + input.string() + "' -n 10 -o '" + (dir_ / "out.ply").string() + "'", dir_);
   EXPECT_EQ(run.exit_code, 2) << run.err;
   EXPECT_NE(run.err.find("bluedart: "), std::string::npos) << run.err;
   EXPECT_TRUE(testing::is_valid_utf8(run.err)) << run.err;
@@ -66,8 +65,9 @@ TEST_F(CliMessages, CorruptGlbWithIllFormedUtf8GivesValidUtf8OnStderr) {
 }
 
 TEST_F(CliMessages, IllFormedOptionValueIsQuotedAsValidUtf8) {
-  const CliRun run = run_cli("sample builtin:cube -n \"$(printf '12\\377')\" -o '" + (dir_ / "out.ply").string() + "'",
-                          dir_);
+  const CliRun run = run_cli(
+      "sample builtin:cube -n \"$(printf '12\\377')\" -o '" + (dir_ / "out.ply").string() + "'",
+      dir_);
   EXPECT_EQ(run.exit_code, 1) << run.err;
   EXPECT_NE(run.err.find("-n"), std::string::npos) << run.err;
   EXPECT_TRUE(testing::is_valid_utf8(run.err)) << run.err;

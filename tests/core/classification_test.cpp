@@ -62,8 +62,7 @@ TEST(Classification, TwoFacesGiveTheDihedralFormula) {
   for (const double degrees : {10.0, 30.0, 60.0, 90.0, 135.0}) {
     const double theta = degrees * std::numbers::pi / 180;
     TriangleMesh mesh;
-    mesh.positions = {{0, 0, 0}, {1, 0, 0}, {0.5, 1, 0},
-                      {0.5, -std::cos(theta), std::sin(theta)}};
+    mesh.positions = {{0, 0, 0}, {1, 0, 0}, {0.5, 1, 0}, {0.5, -std::cos(theta), std::sin(theta)}};
     mesh.faces = {{0, 1, 2}, {1, 0, 3}};
     const Eigen::Vector3d lambda = normal_tensor_eigenvalues(mesh, {0, 1});
     // The tensor ignores normal signs: a fold past 90 degrees reads as its supplement.

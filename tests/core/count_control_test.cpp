@@ -59,8 +59,8 @@ TEST(CountControl, FirstGuessRightIsOnePass) {
 TEST(CountControl, ExactModeKeepsAPassAtOrAboveN) {
   for (const double first : {0.5, 1.0, 2.0}) {
     PowerLawThrower thrower{3000, 2};
-    const CountControlOptions options{.target_count = 1000, .exact_count = true,
-                                      .count_tolerance = 0.01};
+    const CountControlOptions options{
+        .target_count = 1000, .exact_count = true, .count_tolerance = 0.01};
     auto result = control_count<FakePass>(options, first, thrower);
     ASSERT_TRUE(result.has_value());
     EXPECT_GE(result->chosen.count, 1000u) << first;  // the sampler cuts it back to N

@@ -22,7 +22,8 @@ PointSet sample_points(std::size_t count, bool with_attributes) {
   std::mt19937 random(7);
   std::normal_distribution<double> gauss;
   for (std::size_t i = 0; i < count; ++i) {
-    const Eigen::Vector3d direction = Eigen::Vector3d(gauss(random), gauss(random), gauss(random)).normalized();
+    const Eigen::Vector3d direction =
+        Eigen::Vector3d(gauss(random), gauss(random), gauss(random)).normalized();
     points.positions.push_back(3.0 * direction + Eigen::Vector3d(1, -2, 0.5));
     if (with_attributes) {
       points.normals.push_back(direction);
@@ -54,10 +55,10 @@ TEST(DracoRead, MeshesDecodeWithTheirCounts) {
     std::size_t faces;
   };
   // Counts from Debian draco_decoder 1.5.5 (data README): independent of this reader.
-  for (const Case& c : {Case{"meshes/bunny_gltf.drc", 34834, 69451},
-                        Case{"meshes/car.drc", 1856, 1744},
-                        Case{"meshes/test_nm.obj.edgebreaker.0.9.1.drc", 99, 170},
-                        Case{"meshes/hand.drc", 1502, 3000}}) {
+  for (const Case& c :
+       {Case{"meshes/bunny_gltf.drc", 34834, 69451}, Case{"meshes/car.drc", 1856, 1744},
+        Case{"meshes/test_nm.obj.edgebreaker.0.9.1.drc", 99, 170},
+        Case{"meshes/hand.drc", 1502, 3000}}) {
     const auto path = testing::shared_file(c.path);
     if (!path) continue;
     auto mesh = read_draco(testing::file_bytes(*path), {});

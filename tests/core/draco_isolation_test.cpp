@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
+#include "crafted_draco.h"
 #include "io/formats.h"
 #include "io/isolated.h"
-#include "crafted_draco.h"
 #include "io_test_support.h"
 #include "test_data.h"
 
@@ -55,10 +55,12 @@ Result<std::string> run_returning(const IsolationLimits& limits,
 TEST(Isolated, ReturnsTheChildsBytesIntact) {
   std::string expected(24u << 20, '\0');
   for (std::size_t i = 0; i < expected.size(); ++i) expected[i] = static_cast<char>(i * 131 % 251);
-  auto result = run_returning({}, [&]() -> Result<std::string> { return expected; }, "test");
+  auto result = run_returning(
+      {}, [&]() -> Result<std::string> { return expected; }, "test");
   ASSERT_TRUE(result.has_value()) << result.error().message;
   EXPECT_TRUE(*result == expected);
-  result = run_returning({}, []() -> Result<std::string> { return std::string(); }, "test");
+  result = run_returning(
+      {}, []() -> Result<std::string> { return std::string(); }, "test");
   ASSERT_TRUE(result.has_value()) << result.error().message;
   EXPECT_TRUE(result->empty());
 }
@@ -101,7 +103,8 @@ TEST(Isolated, StopsAChildOverItsCpuLimit) {
         // Spins for up to 30 s of wall time: only the CPU limit ends it sooner.
         const auto begin = std::chrono::steady_clock::now();
         volatile std::uint64_t counter = 0;
-        while (std::chrono::steady_clock::now() - begin < std::chrono::seconds(30)) counter = counter + 1;
+        while (std::chrono::steady_clock::now() - begin < std::chrono::seconds(30))
+          counter = counter + 1;
         return std::string("finished");
       },
       "spin");
@@ -140,11 +143,13 @@ TEST(Isolated, StopsAChildOverItsMemoryLimit) {
 }
 
 TEST(Isolated, AChildThatCrashesIsAnErrorHere) {
-  auto result = run_returning({}, []() -> Result<std::string> { std::abort(); }, "crash");
+  auto result = run_returning(
+      {}, []() -> Result<std::string> { std::abort(); }, "crash");
   ASSERT_FALSE(result.has_value());
   EXPECT_EQ(result.error().code, ErrorCode::kBadInput);
-  EXPECT_TRUE(contains(result.error().message, "crash: the decoder crashed on this stream (signal " +
-                                                   std::to_string(SIGABRT) + ")"))
+  EXPECT_TRUE(contains(
+      result.error().message,
+      "crash: the decoder crashed on this stream (signal " + std::to_string(SIGABRT) + ")"))
       << result.error().message;
 }
 
@@ -283,7 +288,8 @@ TEST(DracoIsolation, LimitsStillApplyBeforeTheChildStarts) {
   options.max_faces = 10;
   mesh = detail::read_draco(stream, options);
   ASSERT_FALSE(mesh.has_value());
-  EXPECT_TRUE(contains(mesh.error().message, "faces exceed max_faces = 10")) << mesh.error().message;
+  EXPECT_TRUE(contains(mesh.error().message, "faces exceed max_faces = 10"))
+      << mesh.error().message;
 }
 
 }  // namespace

@@ -10,10 +10,10 @@
 #include <utility>
 #include <vector>
 
+#include "bluedart/core/domain/subdivision.h"
 #include "bluedart/core/domain/surface_graph.h"
 #include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/mesh/shapes.h"
-#include "bluedart/core/domain/subdivision.h"
 #include "sampling_checks.h"
 
 namespace bluedart::core {

@@ -63,8 +63,8 @@ Asset triangle_asset() {
 }
 
 void expect_near(const Eigen::Vector3d& actual, const Eigen::Vector3d& expected) {
-  EXPECT_LT((actual - expected).norm(), 1e-9) << actual.transpose() << " vs "
-                                               << expected.transpose();
+  EXPECT_LT((actual - expected).norm(), 1e-9)
+      << actual.transpose() << " vs " << expected.transpose();
 }
 
 // Reads the bytes, expects an error of `code` whose message contains `phrase`.
@@ -161,8 +161,8 @@ Asset square_asset(int mode, const std::vector<std::uint16_t>& indices) {
   asset.document["accessors"][0]["count"] = 4;
   asset.document["bufferViews"][0]["byteLength"] = 48;
   asset.document["accessors"][1]["count"] = indices.size();
-  asset.document["bufferViews"][1] = {{"buffer", 0}, {"byteOffset", 48},
-                                      {"byteLength", 2 * indices.size()}};
+  asset.document["bufferViews"][1] = {
+      {"buffer", 0}, {"byteOffset", 48}, {"byteLength", 2 * indices.size()}};
   asset.document["buffers"][0]["byteLength"] = asset.bin.size();
   asset.document["meshes"][0]["primitives"][0]["mode"] = mode;
   return asset;
@@ -237,9 +237,9 @@ TEST(GltfRead, SparseAccessorOverZerosAndOverData) {
   // Zeros (no bufferView) with vertices 1 and 2 substituted by sparse values.
   Asset asset = triangle_asset();
   asset.bin.clear();
-  put(asset.bin, std::vector<std::uint16_t>{0, 1, 2, 0});        // indices, at 0
-  put(asset.bin, std::vector<std::uint16_t>{2, 1});              // sparse indices, at 8
-  put(asset.bin, std::vector<float>{0, 3, 0, 3, 0, 0});          // sparse values, at 12
+  put(asset.bin, std::vector<std::uint16_t>{0, 1, 2, 0});  // indices, at 0
+  put(asset.bin, std::vector<std::uint16_t>{2, 1});        // sparse indices, at 8
+  put(asset.bin, std::vector<float>{0, 3, 0, 3, 0, 0});    // sparse values, at 12
   asset.document["bufferViews"] = Json::parse(R"([
     {"buffer": 0, "byteOffset": 12, "byteLength": 24},
     {"buffer": 0, "byteOffset": 0, "byteLength": 6},
@@ -614,8 +614,8 @@ TEST(GltfSamples, PaperMeshesAgreeWithTheirOff) {
   const std::filesystem::path root = testing::shared_data_root() / "meshes";
   if (!std::filesystem::is_directory(root)) GTEST_SKIP() << "shared data absent";
   std::size_t compared = 0;
-  for (const std::string name : {"fandisk", "casting", "block", "sharp_sphere", "hand",
-                                 "fertility", "bunny", "eight", "socket", "mask"}) {
+  for (const std::string name : {"fandisk", "casting", "block", "sharp_sphere", "hand", "fertility",
+                                 "bunny", "eight", "socket", "mask"}) {
     const auto off_path = root / (name + ".off");
     if (!std::filesystem::exists(off_path)) continue;
     auto off = detail::read_off(testing::file_bytes(off_path.string()), {});
@@ -624,9 +624,9 @@ TEST(GltfSamples, PaperMeshesAgreeWithTheirOff) {
                         off->mesh.faces.size()};
     // The .glb went through MeshLab's OBJ (6 decimals) and float32: equal up to that rounding.
     const Surface glb = read_surface((root / (name + ".glb")).string());
-    const double rounding =
-        1e-6 + 2.0 * std::numeric_limits<float>::epsilon() *
-                   std::max(plain.box.min().cwiseAbs().maxCoeff(), plain.box.max().cwiseAbs().maxCoeff());
+    const double rounding = 1e-6 + 2.0 * std::numeric_limits<float>::epsilon() *
+                                       std::max(plain.box.min().cwiseAbs().maxCoeff(),
+                                                plain.box.max().cwiseAbs().maxCoeff());
     EXPECT_EQ(glb.faces, plain.faces) << name;
     EXPECT_LT((glb.box.min() - plain.box.min()).cwiseAbs().maxCoeff(), rounding) << name;
     EXPECT_LT((glb.box.max() - plain.box.max()).cwiseAbs().maxCoeff(), rounding) << name;
@@ -636,9 +636,9 @@ TEST(GltfSamples, PaperMeshesAgreeWithTheirOff) {
     EXPECT_EQ(draco_glb.faces, plain.faces) << name;
     auto drc = detail::read_draco(testing::file_bytes((root / (name + ".drc")).string()), {});
     ASSERT_TRUE(drc.has_value()) << name << ": " << drc.error().message;
-    expect_same_surface({testing::mesh_area(drc->mesh), testing::used_box(drc->mesh),
-                         drc->mesh.faces.size()},
-                        plain, true, name + ".drc");
+    expect_same_surface(
+        {testing::mesh_area(drc->mesh), testing::used_box(drc->mesh), drc->mesh.faces.size()},
+        plain, true, name + ".drc");
     EXPECT_EQ(drc->mesh.faces.size(), plain.faces) << name;
     ++compared;
   }
@@ -655,8 +655,8 @@ TEST(GltfSamples, CesiumMilkTruckPlacesItsWheelsByNodeTransforms) {
   // Expected positions computed here from the file: node 0 (truck body, mesh 0) holds
   // node 3 -> node 4 and node 1 -> node 2 (the wheels, mesh 1), each a matrix then a rotation.
   const Json document = Json::parse(testing::file_bytes(path));
-  const std::string bin =
-      testing::file_bytes(options.base_directory + "/" + document["buffers"][0]["uri"].get<std::string>());
+  const std::string bin = testing::file_bytes(options.base_directory + "/" +
+                                              document["buffers"][0]["uri"].get<std::string>());
   const auto positions_of = [&](int mesh) {
     std::vector<Eigen::Vector3d> out;
     for (const auto& primitive : document["meshes"][mesh]["primitives"]) {

@@ -6,13 +6,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include <unistd.h>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "io/formats.h"
@@ -76,8 +76,8 @@ TEST(GlbPointsWrite, RoundTripsExactlyAtFloatPrecision) {
 
 TEST(GlbPointsWrite, JsonHasExactBoundsGeneratorExtrasAndAlignedViews) {
   const PointSet points = make_points(100, {true, true, true});
-  auto glb = write_glb_points(points, {{"samples", "100"}, {"seed", "\"abc\""},
-                                       {"quality", "{\"rho\": 0.75}"}});
+  auto glb = write_glb_points(
+      points, {{"samples", "100"}, {"seed", "\"abc\""}, {"quality", "{\"rho\": 0.75}"}});
   ASSERT_TRUE(glb.has_value()) << glb.error().message;
   ASSERT_EQ(glb->size() % 4, 0u);
   const Json document = glb_json(*glb);
@@ -140,8 +140,8 @@ TEST(GlbPointsWrite, RejectsWhatCannotBeWritten) {
 // The Khronos validator (npm gltf-validator, pinned in tests/gltf_validator) over the files we
 // write. Installed by `make deps`; without it the test skips locally and fails under CI=true.
 TEST(GlbPointsWrite, KhronosValidatorReportsNoErrorsAndNoWarnings) {
-  const std::filesystem::path tool = std::filesystem::path(BLUEDART_SOURCE_DIR) / "tests" /
-                                     "gltf_validator";
+  const std::filesystem::path tool =
+      std::filesystem::path(BLUEDART_SOURCE_DIR) / "tests" / "gltf_validator";
   if (!std::filesystem::exists(tool / "node_modules" / "gltf-validator")) {
     const char* ci = std::getenv("CI");
     if (ci != nullptr && std::string(ci) == "true") {
@@ -158,14 +158,15 @@ TEST(GlbPointsWrite, KhronosValidatorReportsNoErrorsAndNoWarnings) {
     Parts parts;
   };
   std::string command = "node '" + (tool / "validate.mjs").string() + "'";
-  for (const Case& c : {Case{"one_point", 1, {}}, Case{"one_point_all", 1, {true, true, true}},
-                        Case{"normals", 1000, {true, false, false}},
-                        Case{"classes", 1001, {false, true, false}},
-                        Case{"radii", 1002, {false, false, true}},
-                        Case{"all_10k", 10000, {true, true, true}}}) {
-    auto glb = write_glb_points(make_points(c.count, c.parts),
-                                {{"samples", std::to_string(c.count)}, {"seed", "42"},
-                                 {"mode", "\"adaptive\""}, {"rho", "0.7512"}});
+  for (const Case& c :
+       {Case{"one_point", 1, {}}, Case{"one_point_all", 1, {true, true, true}},
+        Case{"normals", 1000, {true, false, false}}, Case{"classes", 1001, {false, true, false}},
+        Case{"radii", 1002, {false, false, true}}, Case{"all_10k", 10000, {true, true, true}}}) {
+    auto glb =
+        write_glb_points(make_points(c.count, c.parts), {{"samples", std::to_string(c.count)},
+                                                         {"seed", "42"},
+                                                         {"mode", "\"adaptive\""},
+                                                         {"rho", "0.7512"}});
     ASSERT_TRUE(glb.has_value()) << glb.error().message;
     const std::filesystem::path file = folder / (std::string(c.name) + ".glb");
     std::ofstream(file, std::ios::binary) << *glb;

@@ -15,10 +15,10 @@
 
 #include <gtest/gtest.h>
 
-#include "bluedart/core/io/mesh_io.h"
-#include "bluedart/core/sampler.h"
-#include "bluedart/core/mesh/shapes.h"
 #include "bluedart/core/analysis/spectrum.h"
+#include "bluedart/core/io/mesh_io.h"
+#include "bluedart/core/mesh/shapes.h"
+#include "bluedart/core/sampler.h"
 #include "test_data.h"
 
 namespace bluedart::core {
@@ -169,8 +169,7 @@ const SampleCase kSampleCases[] = {
     {"box12/no_fill/s4", "box12", 1000, 4, no_fill, "9bc4551948261628"},
     {"strip_plane/plain/s5", "strip_plane", 1000, 5, plain, "16100216c4070195"},
     {"cylinder/no_features/s6", "cylinder", 900, 6, no_features, "4e75e19c110727b7"},
-    {"plane/uniform_relaxed_exact/s7", "plane", 700, 7, uniform_relaxed_exact,
-     "8e0017874f2be31f"},
+    {"plane/uniform_relaxed_exact/s7", "plane", 700, 7, uniform_relaxed_exact, "8e0017874f2be31f"},
 };
 
 class GoldenSample : public ::testing::TestWithParam<SampleCase> {};
@@ -213,8 +212,7 @@ TEST(GoldenAnalysis, SpectrumIsUnchanged) {
   const auto bisected = analyze(torus, runs, options);
   ASSERT_TRUE(bisected.has_value()) << bisected.error().message;
   expect_golden("analysis/torus/bisected/run0", hash_run(bisected->runs[0]), "978dfd75652af3e0");
-  expect_golden("analysis/torus/bisected/average", hash_run(bisected->average),
-                "12881f4970f65e2f");
+  expect_golden("analysis/torus/bisected/average", hash_run(bisected->average), "12881f4970f65e2f");
 
   options.domain = SpectrumDomain::kSubdivisionLevels;
   options.use_unfolded_edges = false;
@@ -252,7 +250,8 @@ TEST(GoldenWriters, EncodedBytesAreUnchanged) {
       {io::Format::kDraco, "writer/drc"},
       {io::Format::kXyz, "writer/xyz"},
   };
-  const char* expected[] = {"894022a574346692", "352f22f6265f291a", "8fce85ec8beebd99", "b80dfb57bb08229a"};
+  const char* expected[] = {"894022a574346692", "352f22f6265f291a", "8fce85ec8beebd99",
+                            "b80dfb57bb08229a"};
   for (std::size_t i = 0; i < std::size(formats); ++i) {
     const auto bytes = io::write_points(set->points, formats[i].first, metadata);
     ASSERT_TRUE(bytes.has_value()) << formats[i].second;

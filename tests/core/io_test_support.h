@@ -48,8 +48,7 @@ inline Eigen::AlignedBox3d used_box(const core::TriangleMesh& mesh) {
 }
 
 inline std::string base64(const std::string& bytes) {
-  static const char* kAlphabet =
-      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  static const char* kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string out;
   std::size_t at = 0;
   for (; at + 2 < bytes.size(); at += 3) {

@@ -10,8 +10,8 @@
 
 #include <gtest/gtest.h>
 
-#include "bluedart/core/sampler.h"
 #include "bluedart/core/mesh/shapes.h"
+#include "bluedart/core/sampler.h"
 
 namespace bluedart::core {
 namespace {
@@ -51,7 +51,9 @@ class SquareIndex {
   }
 
  private:
-  int cell(double v) const { return std::clamp(static_cast<int>(std::floor(v * cells_)), 0, cells_ - 1); }
+  int cell(double v) const {
+    return std::clamp(static_cast<int>(std::floor(v * cells_)), 0, cells_ - 1);
+  }
   std::size_t bucket(int x, int y) const { return static_cast<std::size_t>(x) * cells_ + y; }
 
   const std::vector<Eigen::Vector3d>& points_;
@@ -86,7 +88,8 @@ Exact exact_figures(const PointSet& points) {
   double farthest = 0;
   for (int i = 0; i <= kGrid; ++i) {
     for (int j = 0; j <= kGrid; ++j) {
-      farthest = std::max(farthest, index.nearest(static_cast<double>(i) / kGrid, static_cast<double>(j) / kGrid));
+      farthest = std::max(
+          farthest, index.nearest(static_cast<double>(i) / kGrid, static_cast<double>(j) / kGrid));
     }
   }
   figures.coverage = farthest / d_min;
@@ -130,9 +133,10 @@ TEST_P(PlanarExact, BlueNoiseInExactGeodesics) {
     ASSERT_TRUE(set.has_value()) << set.error().message;
     EXPECT_LE(std::abs(static_cast<double>(set->points.size()) - 2500.0), 25.0);
     const Exact figures = exact_figures(set->points);
-    std::printf("%-16s N=%zu fill %d relax %d: rho %.3f coverage %.3f worst pair %.4f, %zu gap fills (exact)\n",
-                GetParam(), set->points.size(), config.fill, config.sweeps, figures.rho,
-                figures.coverage, figures.worst_pair, set->report.gap_fills);
+    std::printf(
+        "%-16s N=%zu fill %d relax %d: rho %.3f coverage %.3f worst pair %.4f, %zu gap fills (exact)\n",
+        GetParam(), set->points.size(), config.fill, config.sweeps, figures.rho, figures.coverage,
+        figures.worst_pair, set->report.gap_fills);
     EXPECT_GE(figures.worst_pair, 1.0 - 1e-5) << "two disks overlap";
     EXPECT_LE(figures.coverage, 1.3);
     for (std::size_t i = 0; i < set->points.size(); ++i) {

@@ -1,8 +1,8 @@
 // The refined sampling domain: edge bound, vertices on the input, budget, cancellation,
 // determinism, and distances close to the plane's straight lines on badly shaped input.
 #include <algorithm>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -52,7 +52,8 @@ TEST(Refinement, NoEdgeLongerThanTheTargetAndVerticesOnTheInput) {
         ASSERT_EQ(domain.positions[v], mesh.positions[corner]) << name;
       }
     }
-    for (std::size_t v = 0; v < mesh.positions.size(); ++v) ASSERT_EQ(found[v], 1) << name << " input vertex " << v;
+    for (std::size_t v = 0; v < mesh.positions.size(); ++v)
+      ASSERT_EQ(found[v], 1) << name << " input vertex " << v;
     for (std::size_t v = 0; v < domain.positions.size(); v += 7) {
       const SurfaceLocation& at = domain.location[v];
       const auto& f = mesh.faces[at.face];
@@ -99,7 +100,8 @@ TEST(Refinement, AHalfBudgetStopsItEvenlyOnAnyTessellation) {
     double input_longest = 0;
     for (const auto& f : mesh.faces) {
       for (int k = 0; k < 3; ++k) {
-        input_longest = std::max(input_longest, (mesh.positions[f[k]] - mesh.positions[f[(k + 1) % 3]]).norm());
+        input_longest =
+            std::max(input_longest, (mesh.positions[f[k]] - mesh.positions[f[(k + 1) % 3]]).norm());
       }
     }
     ASSERT_GT(input_longest, 4 * 0.03) << name;
@@ -163,7 +165,8 @@ TEST(Refinement, GraphDistancesFollowStraightLinesOnBadPlanarTessellations) {
     const auto dist = testing::graph_distances(plain.graph, 0, 0.4);
     for (std::size_t v = 0; v < dist.size(); ++v) {
       const double straight = (plain.positions[v] - plain.positions[0]).norm();
-      if (std::isfinite(dist[v]) && straight >= 0.1) plain_worst = std::max(plain_worst, dist[v] / straight - 1);
+      if (std::isfinite(dist[v]) && straight >= 0.1)
+        plain_worst = std::max(plain_worst, dist[v] / straight - 1);
     }
     EXPECT_GT(plain_worst, worst) << name;
   }

@@ -8,8 +8,8 @@
 
 #include <gtest/gtest.h>
 
-#include "bluedart/core/sampler.h"
 #include "bluedart/core/mesh/shapes.h"
+#include "bluedart/core/sampler.h"
 #include "reference_metric.h"
 
 namespace bluedart::core {
@@ -34,10 +34,11 @@ TEST(Relaxation, SpreadsSamplesWithoutOverlapInTrueGeodesics) {
   EXPECT_GT(relaxed.report.relax_moves, plain.points.size() / 2);
   const auto before = testing::spacing_figures(mesh, plain.points);
   const auto after = testing::spacing_figures(mesh, relaxed.points);
-  std::printf("torus N=%zu: rho %.3f -> %.3f, mean NN %.3f -> %.3f, coverage %.3f -> %.3f, "
-              "worst pair %.3f -> %.3f\n",
-              plain.points.size(), before.rho, after.rho, before.mean_nn, after.mean_nn,
-              before.coverage, after.coverage, before.worst_pair, after.worst_pair);
+  std::printf(
+      "torus N=%zu: rho %.3f -> %.3f, mean NN %.3f -> %.3f, coverage %.3f -> %.3f, "
+      "worst pair %.3f -> %.3f\n",
+      plain.points.size(), before.rho, after.rho, before.mean_nn, after.mean_nn, before.coverage,
+      after.coverage, before.worst_pair, after.worst_pair);
   EXPECT_GE(after.worst_pair, 0.97);
   EXPECT_EQ(after.overlap_fraction, 0.0);
   EXPECT_GT(after.mean_nn, before.mean_nn + 0.03);
@@ -61,7 +62,8 @@ TEST(Relaxation, KeepsCornersAndClassesAndIsDeterministic) {
   for (std::size_t i = 0; i < relaxed.points.size(); ++i) {
     EXPECT_EQ(relaxed.points.classes[i], plain.points.classes[i]);
     const bool same = relaxed.points.positions[i] == plain.points.positions[i];
-    if (plain.points.classes[i] == VertexClass::kCorner) EXPECT_TRUE(same) << "corner " << i << " moved";
+    if (plain.points.classes[i] == VertexClass::kCorner)
+      EXPECT_TRUE(same) << "corner " << i << " moved";
     if (!same) ++moved;
     // Sharp samples stay on the cube's edges: two coordinates at +-0.5.
     if (relaxed.points.classes[i] == VertexClass::kSharp) {

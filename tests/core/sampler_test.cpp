@@ -9,11 +9,11 @@
 
 #include <gtest/gtest.h>
 
+#include "bluedart/core/domain/subdivision.h"
 #include "bluedart/core/domain/surface_graph.h"
 #include "bluedart/core/mesh/mesh.h"
-#include "bluedart/core/sampler.h"
 #include "bluedart/core/mesh/shapes.h"
-#include "bluedart/core/domain/subdivision.h"
+#include "bluedart/core/sampler.h"
 #include "sampling_checks.h"
 #include "test_data.h"
 
@@ -127,8 +127,8 @@ TEST(Sampler, ResultIsMaximalOnTheGrid) {
   // And not trivially: the same check with 1.8 R finds vertices no disk would block.
   SampleSet shrunk = set;
   for (float& r : shrunk.points.radii) r *= 0.9f;
-  EXPECT_GT(testing::free_vertices(shrunk, located.sample_vertex, located.graph.positions.size(),
-                                   1, distances),
+  EXPECT_GT(testing::free_vertices(shrunk, located.sample_vertex, located.graph.positions.size(), 1,
+                                   distances),
             0);
 }
 

@@ -195,13 +195,15 @@ TEST(Shapes, CadStyleShapesAreCleanAndAsCoarseAsExported) {
     std::size_t max_faces;
   };
   const double cylinder_segments = 51;  // resolution 24
-  const double polygon = 0.5 * cylinder_segments * 0.49 * 0.49 * std::sin(2 * std::numbers::pi / cylinder_segments);
-  const double side = cylinder_segments * 2 * 0.49 * std::sin(std::numbers::pi / cylinder_segments) * 2.75;
-  for (const Expected& e : {Expected{"cad_cylinder", 2 * polygon + side, 4 * 51},
-                            Expected{"box12", 2 * (2 * 1 + 2 * 0.5 + 1 * 0.5), 12},
-                            Expected{"bracket", 2 * (2 * 0.25 + 1.25 * 0.25) + 0.6 * 2 * (2 + 1.5), 20},
-                            Expected{"strip_plane", 1.0, 60},
-                            Expected{"random_delaunay", 1.0, 2 * 484}}) {
+  const double polygon =
+      0.5 * cylinder_segments * 0.49 * 0.49 * std::sin(2 * std::numbers::pi / cylinder_segments);
+  const double side =
+      cylinder_segments * 2 * 0.49 * std::sin(std::numbers::pi / cylinder_segments) * 2.75;
+  for (const Expected& e :
+       {Expected{"cad_cylinder", 2 * polygon + side, 4 * 51},
+        Expected{"box12", 2 * (2 * 1 + 2 * 0.5 + 1 * 0.5), 12},
+        Expected{"bracket", 2 * (2 * 0.25 + 1.25 * 0.25) + 0.6 * 2 * (2 + 1.5), 20},
+        Expected{"strip_plane", 1.0, 60}, Expected{"random_delaunay", 1.0, 2 * 484}}) {
     const auto mesh = make_shape(e.name, 24);
     ASSERT_TRUE(mesh.has_value()) << e.name;
     const auto checked = check_mesh(*mesh);
@@ -218,9 +220,11 @@ TEST(Shapes, CadStyleShapesAreCleanAndAsCoarseAsExported) {
       double longest = 0;
       for (int k = 0; k < 3; ++k) {
         longest = std::max(longest, (mesh->positions[mesh->faces[f][k]] -
-                                     mesh->positions[mesh->faces[f][(k + 1) % 3]]).norm());
+                                     mesh->positions[mesh->faces[f][(k + 1) % 3]])
+                                        .norm());
       }
-      worst = std::max(worst, longest * longest / (2 * face_area(*mesh, static_cast<FaceIndex>(f))));
+      worst =
+          std::max(worst, longest * longest / (2 * face_area(*mesh, static_cast<FaceIndex>(f))));
     }
     EXPECT_GT(worst, 4.0) << e.name;
   }

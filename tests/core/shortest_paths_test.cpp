@@ -48,9 +48,11 @@ SurfaceGraph random_graph(std::uint32_t vertex_count, int extra_edges, std::uint
 }
 
 // Bellman-Ford in double from the seeds; then the bound. Exact up to float rounding.
-std::vector<double> bellman_ford(const SurfaceGraph& graph, const std::vector<SearchSource>& seeds) {
+std::vector<double> bellman_ford(const SurfaceGraph& graph,
+                                 const std::vector<SearchSource>& seeds) {
   std::vector<double> distance(graph.vertex_count(), std::numeric_limits<double>::infinity());
-  for (const auto& seed : seeds) distance[seed.vertex] = std::min<double>(distance[seed.vertex], seed.distance);
+  for (const auto& seed : seeds)
+    distance[seed.vertex] = std::min<double>(distance[seed.vertex], seed.distance);
   for (std::size_t round = 0; round < graph.vertex_count(); ++round) {
     bool changed = false;
     for (std::uint32_t v = 0; v < graph.vertex_count(); ++v) {
@@ -110,7 +112,8 @@ TEST(ShortestPaths, VisitorStopsTheRun) {
   const SurfaceGraph graph = random_graph(50, 50, 7);
   ShortestPaths<StampedLabels> paths(StampedLabels(graph.vertex_count()));
   int visits = 0;
-  const bool complete = paths.run(graph, 0u, kInf, [&](std::uint32_t, float) { return ++visits < 5; });
+  const bool complete =
+      paths.run(graph, 0u, kInf, [&](std::uint32_t, float) { return ++visits < 5; });
   EXPECT_FALSE(complete);
   EXPECT_EQ(visits, 5);
 }

@@ -8,8 +8,8 @@
 
 #include <gtest/gtest.h>
 
-#include "bluedart/core/sampler.h"
 #include "bluedart/core/mesh/shapes.h"
+#include "bluedart/core/sampler.h"
 #include "feature_coverage.h"
 #include "reference_metric.h"
 
@@ -49,10 +49,11 @@ TEST_P(ReferenceSpacing, UniformIsBlueNoiseInTrueGeodesics) {
   // One reference metric for the spacing and the features (tests/support/feature_coverage.h).
   const auto quality = testing::quality_figures(*mesh, set.points);
   const auto& figures = quality.spacing;
-  std::printf("%-16s N=%zu uniform: rho %.3f mean_nn %.3f coverage %.3f worst %.3f overlap %.4f"
-              " (M_sub %zu, reference %zu nodes)\n",
-              c.shape, set.points.size(), figures.rho, figures.mean_nn, figures.coverage,
-              figures.worst_pair, figures.overlap_fraction, set.report.domain.vertex_count, figures.nodes);
+  std::printf(
+      "%-16s N=%zu uniform: rho %.3f mean_nn %.3f coverage %.3f worst %.3f overlap %.4f"
+      " (M_sub %zu, reference %zu nodes)\n",
+      c.shape, set.points.size(), figures.rho, figures.mean_nn, figures.coverage,
+      figures.worst_pair, figures.overlap_fraction, set.report.domain.vertex_count, figures.nodes);
   EXPECT_GE(figures.rho, 0.70);
   EXPECT_LE(figures.coverage, 1.5);
   EXPECT_GE(figures.worst_pair, 0.97);
@@ -94,9 +95,9 @@ TEST(FeatureCoverage, BoxCornersAndCreasesByHand) {
     points.radii.push_back(0.1f);
   };
   for (const auto& p : mesh->positions) add(p, VertexClass::kCorner);
-  add({0.0, -0.5, -0.25}, VertexClass::kSharp);   // middle of a 2-long crease
-  add({0.0, 0.5, 0.25}, VertexClass::kSmooth);    // on a crease but smooth: ignored
-  add({0.3, 0.0, 0.25}, VertexClass::kSharp);     // inside a face, 0.5 from every crease
+  add({0.0, -0.5, -0.25}, VertexClass::kSharp);  // middle of a 2-long crease
+  add({0.0, 0.5, 0.25}, VertexClass::kSmooth);   // on a crease but smooth: ignored
+  add({0.3, 0.0, 0.25}, VertexClass::kSharp);    // inside a face, 0.5 from every crease
   auto figures = testing::feature_figures(*mesh, points);
   EXPECT_EQ(figures.corners, 8u);
   EXPECT_EQ(figures.corners_hit, 8u);
@@ -108,13 +109,14 @@ TEST(FeatureCoverage, BoxCornersAndCreasesByHand) {
   EXPECT_NEAR(figures.crease_covered, 12 * 2 * 0.2 + 2 * 0.2, 1e-4);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Shapes, ReferenceSpacing,
-    ::testing::Values(Case{"cad_cylinder", 24, 1000}, Case{"box12", 1, 1000},
-                      Case{"bracket", 1, 1000}, Case{"strip_plane", 24, 1500},
-                      Case{"random_delaunay", 24, 1000}, Case{"torus", 24, 1000},
-                      Case{"holed_box", 24, 1000}),
-    [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.shape); });
+INSTANTIATE_TEST_SUITE_P(Shapes, ReferenceSpacing,
+                         ::testing::Values(Case{"cad_cylinder", 24, 1000}, Case{"box12", 1, 1000},
+                                           Case{"bracket", 1, 1000}, Case{"strip_plane", 24, 1500},
+                                           Case{"random_delaunay", 24, 1000},
+                                           Case{"torus", 24, 1000}, Case{"holed_box", 24, 1000}),
+                         [](const ::testing::TestParamInfo<Case>& info) {
+                           return std::string(info.param.shape);
+                         });
 
 }  // namespace
 }  // namespace bluedart::core

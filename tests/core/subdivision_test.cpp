@@ -5,10 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include "bluedart/core/domain/subdivision.h"
 #include "bluedart/core/domain/surface_graph.h"
 #include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/mesh/shapes.h"
-#include "bluedart/core/domain/subdivision.h"
 
 namespace bluedart::core {
 namespace {
@@ -118,8 +118,10 @@ TEST(Subdivision, PlanFollowsTheRulesAndTheBudget) {
   plan = plan_subdivision(mesh, 1.0 / 64, options);
   const SubdividedMesh sub = subdivide(mesh, plan.levels, options);
   double edge_sum = 0;
-  for (const auto& f : sub.mesh.faces) edge_sum += (sub.mesh.positions[f[0]] - sub.mesh.positions[f[1]]).norm();
-  EXPECT_LE(edge_sum / sub.mesh.faces.size(), 1.0 / 64 / 2.5 * 1.5);  // mean edge, margin for diagonals
+  for (const auto& f : sub.mesh.faces)
+    edge_sum += (sub.mesh.positions[f[0]] - sub.mesh.positions[f[1]]).norm();
+  EXPECT_LE(edge_sum / sub.mesh.faces.size(),
+            1.0 / 64 / 2.5 * 1.5);  // mean edge, margin for diagonals
 }
 
 }  // namespace

@@ -22,7 +22,8 @@ thread_local std::uintptr_t previous_block = 0;
 
 }  // namespace
 
-extern "C" __attribute__((no_sanitize_coverage, no_sanitize_address, no_sanitize_undefined)) void __sanitizer_cov_trace_pc() {
+extern "C" __attribute__((no_sanitize_coverage, no_sanitize_address, no_sanitize_undefined)) void
+__sanitizer_cov_trace_pc() {
   const auto block = reinterpret_cast<std::uintptr_t>(__builtin_return_address(0));
   const std::uint64_t edge = (block ^ (previous_block >> 1)) * 0x9E3779B97F4A7C15ull;
   previous_block = block;

@@ -74,7 +74,7 @@ TEST(JobStatusJson, NullRhoIsAccepted) {
 struct Mutation {
   std::string pointer;  // JSON pointer of the field to change
   nlohmann::json value;
-  std::string field;    // expected in the message
+  std::string field;  // expected in the message
 };
 
 class JobStatusErrors : public ::testing::TestWithParam<Mutation> {};
@@ -90,8 +90,7 @@ TEST_P(JobStatusErrors, RejectedNamingTheFieldPath) {
 
 INSTANTIATE_TEST_SUITE_P(
     All, JobStatusErrors,
-    ::testing::Values(Mutation{"/state", "done", "state"},
-                      Mutation{"/id", "XYZ", "id"},
+    ::testing::Values(Mutation{"/state", "done", "state"}, Mutation{"/id", "XYZ", "id"},
                       Mutation{"/progress", 1.5, "progress"},
                       Mutation{"/progress", "half", "progress"},
                       Mutation{"/result/count", -3, "result.count"},
@@ -100,8 +99,7 @@ INSTANTIATE_TEST_SUITE_P(
                       Mutation{"/result/extra", 1, "result.extra"},
                       Mutation{"/timings/queued_ms", -1, "timings.queued_ms"},
                       Mutation{"/options/samples", 0, "options.samples"},
-                      Mutation{"/unexpected", true, "unexpected"},
-                      Mutation{"/error", 5, "error"}));
+                      Mutation{"/unexpected", true, "unexpected"}, Mutation{"/error", 5, "error"}));
 
 TEST(JobStatusJson, MissingFieldIsNamed) {
   nlohmann::json json = to_json(finished_status());
@@ -165,9 +163,10 @@ TEST(JobListJson, RoundTripsAndRejectsMalformedListings) {
   list.next.reset();
   EXPECT_TRUE(to_json(list)["next"].is_null());
   EXPECT_EQ(parse_job_list(to_text(to_json(list))).value(), list);
-  for (const char* bad : {"", "[]", "{not json", R"({"jobs": {}, "next": null})",
-                          R"({"next": null})", R"({"jobs": []})", R"({"jobs": [], "next": 5})",
-                          R"({"jobs": [], "next": null, "more": 1})", R"({"jobs": [{}], "next": null})"}) {
+  for (const char* bad :
+       {"", "[]", "{not json", R"({"jobs": {}, "next": null})", R"({"next": null})",
+        R"({"jobs": []})", R"({"jobs": [], "next": 5})", R"({"jobs": [], "next": null, "more": 1})",
+        R"({"jobs": [{}], "next": null})"}) {
     EXPECT_FALSE(parse_job_list(bad).has_value()) << bad;
   }
   const auto nested = parse_job_list(R"({"jobs": [{"id": 1}], "next": null})");

@@ -18,16 +18,16 @@ TEST(SampleOptionsQuery, EmptyQueryGivesDefaults) {
 
 TEST(SampleOptionsQuery, ReadsEveryParameter) {
   const auto options = parse_sample_options(query({{"samples", "2500"},
-                                                    {"seed", "18446744073709551615"},
-                                                    {"features", "false"},
-                                                    {"adaptive", "0"},
-                                                    {"exact", "1"},
-                                                    {"unfolded", "true"},
-                                                    {"fill", "false"},
-                                                    {"relax", "4"},
-                                                    {"spectrum", "true"},
-                                                    {"runs", "3"},
-                                                    {"format", "drc"}}));
+                                                   {"seed", "18446744073709551615"},
+                                                   {"features", "false"},
+                                                   {"adaptive", "0"},
+                                                   {"exact", "1"},
+                                                   {"unfolded", "true"},
+                                                   {"fill", "false"},
+                                                   {"relax", "4"},
+                                                   {"spectrum", "true"},
+                                                   {"runs", "3"},
+                                                   {"format", "drc"}}));
   ASSERT_TRUE(options.has_value()) << options.error().message;
   EXPECT_EQ(options->samples, 2500u);
   EXPECT_EQ(options->seed, UINT64_MAX);
@@ -63,21 +63,16 @@ TEST_P(SampleOptionsQueryErrors, RejectedNamingTheParameter) {
 
 INSTANTIATE_TEST_SUITE_P(
     All, SampleOptionsQueryErrors,
-    ::testing::Values(BadQuery{"samples", "0", "[1, 10000000]"},
-                      BadQuery{"samples", "10000001", "[1, 10000000]"},
-                      BadQuery{"samples", "-5", "non-negative integer"},
-                      BadQuery{"samples", "12abc", "'12abc'"},
-                      BadQuery{"samples", "", "non-negative integer"},
-                      BadQuery{"seed", "18446744073709551616", "non-negative integer"},
-                      BadQuery{"features", "yes", "'yes'"},
-                      BadQuery{"exact", "TRUE", "'TRUE'"},
-                      BadQuery{"relax", "21", "[0, 20]"},
-                      BadQuery{"relax", "-1", "non-negative integer"},
-                      BadQuery{"runs", "0", "[1, 64]"},
-                      BadQuery{"runs", "65", "[1, 64]"},
-                      BadQuery{"format", "obj", "'obj'"},
-                      BadQuery{"sample", "10", "unknown"},
-                      BadQuery{"Samples", "10", "unknown"}));
+    ::testing::Values(
+        BadQuery{"samples", "0", "[1, 10000000]"}, BadQuery{"samples", "10000001", "[1, 10000000]"},
+        BadQuery{"samples", "-5", "non-negative integer"}, BadQuery{"samples", "12abc", "'12abc'"},
+        BadQuery{"samples", "", "non-negative integer"},
+        BadQuery{"seed", "18446744073709551616", "non-negative integer"},
+        BadQuery{"features", "yes", "'yes'"}, BadQuery{"exact", "TRUE", "'TRUE'"},
+        BadQuery{"relax", "21", "[0, 20]"}, BadQuery{"relax", "-1", "non-negative integer"},
+        BadQuery{"runs", "0", "[1, 64]"}, BadQuery{"runs", "65", "[1, 64]"},
+        BadQuery{"format", "obj", "'obj'"}, BadQuery{"sample", "10", "unknown"},
+        BadQuery{"Samples", "10", "unknown"}));
 
 TEST(SampleOptionsQuery, RepeatedParameterIsRejected) {
   const auto options = parse_sample_options(query({{"seed", "1"}, {"seed", "2"}}));
@@ -142,18 +137,17 @@ TEST_P(SampleOptionsJsonErrors, RejectedNamingTheField) {
       << parsed.error().message;
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    All, SampleOptionsJsonErrors,
-    ::testing::Values(BadJson{R"({"samples": "10"})", "samples"},
-                      BadJson{R"({"samples": 0})", "samples"},
-                      BadJson{R"({"samples": 2.5})", "samples"},
-                      BadJson{R"({"samples": -1})", "samples"},
-                      BadJson{R"({"seed": true})", "seed"},
-                      BadJson{R"({"features": 1})", "features"},
-                      BadJson{R"({"runs": 100})", "runs"},
-                      BadJson{R"({"format": "xyz"})", "format"},
-                      BadJson{R"({"format": 3})", "format"},
-                      BadJson{R"({"colour": "blue"})", "colour"}));
+INSTANTIATE_TEST_SUITE_P(All, SampleOptionsJsonErrors,
+                         ::testing::Values(BadJson{R"({"samples": "10"})", "samples"},
+                                           BadJson{R"({"samples": 0})", "samples"},
+                                           BadJson{R"({"samples": 2.5})", "samples"},
+                                           BadJson{R"({"samples": -1})", "samples"},
+                                           BadJson{R"({"seed": true})", "seed"},
+                                           BadJson{R"({"features": 1})", "features"},
+                                           BadJson{R"({"runs": 100})", "runs"},
+                                           BadJson{R"({"format": "xyz"})", "format"},
+                                           BadJson{R"({"format": 3})", "format"},
+                                           BadJson{R"({"colour": "blue"})", "colour"}));
 
 TEST(SampleOptionsJson, NonObjectIsRejected) {
   const auto parsed = sample_options_from_json(nlohmann::json::parse("[1, 2]"));

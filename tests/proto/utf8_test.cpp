@@ -11,10 +11,10 @@ namespace {
 const std::string kFffd = "\xEF\xBF\xBD";
 
 TEST(ValidUtf8, WellFormedTextUnchanged) {
-  for (const std::string text : {std::string(""), std::string("plain ascii"),
-                                 std::string("caf\xC3\xA9 \xE2\x82\xAC \xF0\x9F\x98\x80"),
-                                 std::string("\xEF\xBF\xBF \xF4\x8F\xBF\xBF"),
-                                 std::string("nul\0inside", 10)}) {
+  for (const std::string text :
+       {std::string(""), std::string("plain ascii"),
+        std::string("caf\xC3\xA9 \xE2\x82\xAC \xF0\x9F\x98\x80"),
+        std::string("\xEF\xBF\xBF \xF4\x8F\xBF\xBF"), std::string("nul\0inside", 10)}) {
     EXPECT_EQ(valid_utf8(text), text);
   }
 }
@@ -26,13 +26,13 @@ TEST(ValidUtf8, IllFormedBytesReplaced) {
   };
   const std::vector<Case> cases = {
       {"\xFF", kFffd},
-      {"a\xC3", "a" + kFffd},                         // truncated at the end
-      {"\xC3(", kFffd + "("},                         // bad continuation
-      {"\xC0\xAF", kFffd + kFffd},                    // overlong '/'
-      {"\xE0\x80\xAF", kFffd + kFffd + kFffd},        // overlong, 3 bytes
-      {"\xED\xA0\x80", kFffd + kFffd + kFffd},        // surrogate U+D800
+      {"a\xC3", "a" + kFffd},                               // truncated at the end
+      {"\xC3(", kFffd + "("},                               // bad continuation
+      {"\xC0\xAF", kFffd + kFffd},                          // overlong '/'
+      {"\xE0\x80\xAF", kFffd + kFffd + kFffd},              // overlong, 3 bytes
+      {"\xED\xA0\x80", kFffd + kFffd + kFffd},              // surrogate U+D800
       {"\xF4\x90\x80\x80", kFffd + kFffd + kFffd + kFffd},  // past U+10FFFF
-      {"\x80 x", kFffd + " x"},                       // lone continuation byte
+      {"\x80 x", kFffd + " x"},                             // lone continuation byte
       {"ok \xE2\x82\xAC \xFE end", "ok \xE2\x82\xAC " + kFffd + " end"},
   };
   for (const Case& c : cases) {

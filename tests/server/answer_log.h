@@ -47,8 +47,7 @@ inline void record_answer(std::string_view method, std::string_view path, int st
 template <class HttpClient>
 void record_answers_of(HttpClient& http) {
   http.set_logger([](const auto& req, const auto& res) {
-    record_answer(req.method, req.path, res.status, res.get_header_value("Content-Type"),
-                  res.body);
+    record_answer(req.method, req.path, res.status, res.get_header_value("Content-Type"), res.body);
   });
 }
 

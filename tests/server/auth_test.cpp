@@ -10,14 +10,14 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <string>
 #include <regex>
+#include <string>
 #include <thread>
 
+#include "answer_log.h"
+#include "auth.h"
 #include "bluedart/client/client.h"
 #include "bluedart/server/service.h"
-#include "auth.h"
-#include "answer_log.h"
 #include "fake_engine.h"
 #include "server_process.h"
 
@@ -171,8 +171,8 @@ TEST_F(AuthTest, UnreadableOrEmptyTokenFileIsAStartupErrorNamingTheFlag) {
 
 TEST_F(AuthTest, SighupReloadsTheTokenFileOfTheRunningProcess) {
   testing::ServerProcess server(BLUEDART_SERVER_BINARY,
-                                {"--port", "0", "--workers", "1", "--access-log", "false", "--drain-grace", "0s",
-                                 "--auth-token-file", token_file_},
+                                {"--port", "0", "--workers", "1", "--access-log", "false",
+                                 "--drain-grace", "0s", "--auth-token-file", token_file_},
                                 dir_ + "/server.log");
   ASSERT_TRUE(server.started()) << server.log();
   const auto ask = [&](const std::string& token) {
@@ -252,10 +252,12 @@ TEST_F(AuthTest, CliListsTheTokensOwnJobsAndStatusWaitsForTheNextChange) {
   ASSERT_TRUE(listed.has_value()) << mine.second;
   ASSERT_EQ(listed->jobs.size(), 1u);
   EXPECT_EQ(listed->jobs[0].id, job->id);
-  const auto theirs = run_cli("BLUEDART_TOKEN=beta-token-2 " + cli + " jobs --state running --server " + url);
+  const auto theirs =
+      run_cli("BLUEDART_TOKEN=beta-token-2 " + cli + " jobs --state running --server " + url);
   EXPECT_EQ(theirs.first, 0) << theirs.second;
   EXPECT_NE(theirs.second.find("\"jobs\":[]"), std::string::npos) << theirs.second;
-  const auto bad = run_cli("BLUEDART_TOKEN=beta-token-2 " + cli + " jobs --limit 0 --server " + url);
+  const auto bad =
+      run_cli("BLUEDART_TOKEN=beta-token-2 " + cli + " jobs --limit 0 --server " + url);
   EXPECT_EQ(bad.first, 1) << bad.second;
 
   // `status --wait 1s` on a job that does not change: answered after the second.
@@ -294,7 +296,8 @@ TEST(TokenSet, AcceptsOnlyBearerWithAListedToken) {
 }
 
 TEST_F(AuthTest, TokenFileNamesTenantsAndBareTokensGetAStableDerivedName) {
-  write_tokens("# name token\nteam-a  secret-a-1\nteam-a\tsecret-a-2\nteam.b_2 secret-b\nbare-secret\n");
+  write_tokens(
+      "# name token\nteam-a  secret-a-1\nteam-a\tsecret-a-2\nteam.b_2 secret-b\nbare-secret\n");
   detail::TokenSet tokens;
   const auto loaded = tokens.load(token_file_);
   ASSERT_TRUE(loaded.has_value()) << loaded.error();
@@ -311,9 +314,9 @@ TEST_F(AuthTest, TokenFileNamesTenantsAndBareTokensGetAStableDerivedName) {
   ASSERT_TRUE(again.load(token_file_).has_value());
   EXPECT_EQ(again.identify("Bearer bare-secret"), bare);
 
-  for (const std::string& bad : std::vector<std::string>{"one two three\n", "-leading secret-x\n",
-                                "name/slash secret-x\n", "a secret-x\nb secret-x\n",
-                                std::string(65, 'n') + " secret-x\n"}) {
+  for (const std::string& bad :
+       std::vector<std::string>{"one two three\n", "-leading secret-x\n", "name/slash secret-x\n",
+                                "a secret-x\nb secret-x\n", std::string(65, 'n') + " secret-x\n"}) {
     write_tokens(bad);
     const auto refused = tokens.load(token_file_);
     ASSERT_FALSE(refused.has_value()) << bad;

@@ -59,24 +59,31 @@ TEST_P(ServerConfigErrors, ExactMessage) {
 INSTANTIATE_TEST_SUITE_P(
     All, ServerConfigErrors,
     ::testing::Values(
-        BadSetting{{"--port", "70000"}, {}, "--port: expected an integer in [0, 65535], got '70000'"},
-        BadSetting{{}, {{"BLUEDART_PORT", "http"}},
+        BadSetting{
+            {"--port", "70000"}, {}, "--port: expected an integer in [0, 65535], got '70000'"},
+        BadSetting{{},
+                   {{"BLUEDART_PORT", "http"}},
                    "BLUEDART_PORT: expected an integer in [0, 65535], got 'http'"},
         BadSetting{{"--port"}, {}, "--port: missing value (N)"},
         BadSetting{{"--colour", "blue"}, {}, "unknown option '--colour' (see --help)"},
         BadSetting{{"serve"}, {}, "unexpected argument 'serve' (see --help)"},
-        BadSetting{{"--job-timeout", "30"}, {},
+        BadSetting{{"--job-timeout", "30"},
+                   {},
                    "--job-timeout: expected a duration with a unit (ms, s, m or h) in [1ms, "
                    "86400000ms], got '30'"},
-        BadSetting{{"--max-body=12X"}, {},
+        BadSetting{{"--max-body=12X"},
+                   {},
                    "--max-body: expected a byte count (optional k, M or G suffix) in [1, "
                    "17179869184], got '12X'"},
-        BadSetting{{"--keep-alive", "1500ms"}, {},
+        BadSetting{{"--keep-alive", "1500ms"},
+                   {},
                    "--keep-alive: expected whole seconds (e.g. 2s), got '1500ms'"},
-        BadSetting{{}, {{"BLUEDART_ACCESS_LOG", "yes"}},
+        BadSetting{{},
+                   {{"BLUEDART_ACCESS_LOG", "yes"}},
                    "BLUEDART_ACCESS_LOG: expected true, false, 1 or 0, got 'yes'"},
         BadSetting{{"--host", "a b"}, {}, "--host: expected a host name or IP address, got 'a b'"},
-        BadSetting{{"--workers", "8", "--http-threads", "8"}, {},
+        BadSetting{{"--workers", "8", "--http-threads", "8"},
+                   {},
                    "--http-threads (8) must be larger than --workers (8) so status requests are "
                    "served while every worker is busy"}));
 
@@ -102,8 +109,8 @@ TEST(ServerConfig, UsageNamesEveryVariable) {
 
 TEST(ServerConfig, ScaleOutSettingsFromFlagsAndEnvironment) {
   const auto command = parse_command(
-      {"--redis", "redis://worker:s3cret@redis.internal:6380/2", "--role=worker",
-       "--claim-after", "5s", "--max-attempts", "4"},
+      {"--redis", "redis://worker:s3cret@redis.internal:6380/2", "--role=worker", "--claim-after",
+       "5s", "--max-attempts", "4"},
       env_of({{"BLUEDART_AUTH_TOKEN_FILE", "/run/tokens"}, {"BLUEDART_AUTH_METRICS", "true"}}));
   ASSERT_TRUE(command.has_value()) << command.error();
   EXPECT_EQ(command->config.redis_url, "redis://worker:s3cret@redis.internal:6380/2");

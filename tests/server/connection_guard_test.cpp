@@ -130,15 +130,33 @@ class ConnectionGuardTest : public ::testing::Test {
     const std::string log_path =
         ::testing::TempDir() + "guard-server-" + std::to_string(::getpid()) + ".log";
     child_ = std::make_unique<testing::ServerProcess>(
-        BLUEDART_SERVER_BINARY, std::vector<std::string>{"--port", "0", "--workers", std::to_string(config.workers),
-         "--http-threads", std::to_string(config.http_threads), "--access-log", "false",
-         "--header-timeout", ms(config.header_timeout), "--body-grace", ms(config.body_grace),
-         "--min-body-rate", std::to_string(config.min_body_rate), "--keep-alive",
-         std::to_string(config.keep_alive.count()) + "s", "--io-timeout",
-         std::to_string(config.io_timeout.count()) + "s", "--max-connections",
-         std::to_string(config.max_connections), "--max-connections-per-client",
-         std::to_string(config.max_connections_per_client), "--result-ttl",
-         ms(config.result_ttl), "--drain-grace", "0s"},
+        BLUEDART_SERVER_BINARY,
+        std::vector<std::string>{"--port",
+                                 "0",
+                                 "--workers",
+                                 std::to_string(config.workers),
+                                 "--http-threads",
+                                 std::to_string(config.http_threads),
+                                 "--access-log",
+                                 "false",
+                                 "--header-timeout",
+                                 ms(config.header_timeout),
+                                 "--body-grace",
+                                 ms(config.body_grace),
+                                 "--min-body-rate",
+                                 std::to_string(config.min_body_rate),
+                                 "--keep-alive",
+                                 std::to_string(config.keep_alive.count()) + "s",
+                                 "--io-timeout",
+                                 std::to_string(config.io_timeout.count()) + "s",
+                                 "--max-connections",
+                                 std::to_string(config.max_connections),
+                                 "--max-connections-per-client",
+                                 std::to_string(config.max_connections_per_client),
+                                 "--result-ttl",
+                                 ms(config.result_ttl),
+                                 "--drain-grace",
+                                 "0s"},
         log_path);
     ASSERT_TRUE(child_->started()) << "the server did not report its port: " << child_->log();
     port_ = child_->port();
@@ -241,8 +259,9 @@ class ConnectionGuardTest : public ::testing::Test {
     std::vector<std::unique_ptr<SlowClient>> trickle;
     for (int i = 0; i < 4; ++i) {
       trickle.push_back(std::make_unique<SlowClient>(port));
-      trickle.back()->send("POST /v1/jobs?samples=100 HTTP/1.1\r\nHost: trickle\r\n"
-                           "Content-Length: 100000\r\n\r\n");
+      trickle.back()->send(
+          "POST /v1/jobs?samples=100 HTTP/1.1\r\nHost: trickle\r\n"
+          "Content-Length: 100000\r\n\r\n");
     }
     std::atomic<bool> hostile_done{false};
     std::thread feeder([&] {
@@ -345,10 +364,10 @@ TEST_F(ConnectionGuardTest, SlowAndStuckClientsDoNotStopHealthOrJobs) {
   // the allocator keeps a few MB more or less: 10% or 8 MB, whichever is larger.
   EXPECT_LE(rss_after_kb - rss_before_kb, std::max(rss_before_kb / 10, 8192L))
       << "RSS " << rss_before_kb << " kB before, " << rss_after_kb << " kB after";
-  std::printf("[ measured ] 40 jobs in %.0f ms beside 88 hostile connections; "
-              "threads %ld -> %ld; RSS %ld -> %ld kB\n",
-              normal_ms, threads_before, threads_after,
-              rss_before_kb, rss_after_kb);
+  std::printf(
+      "[ measured ] 40 jobs in %.0f ms beside 88 hostile connections; "
+      "threads %ld -> %ld; RSS %ld -> %ld kB\n",
+      normal_ms, threads_before, threads_after, rss_before_kb, rss_after_kb);
 }
 
 TEST_F(ConnectionGuardTest, SlowUploadAboveTheRateFloorPasses) {
@@ -497,17 +516,31 @@ TEST_F(ConnectionGuardTest, MixedRequestsFrom32ClientsGetNo5xx) {
       for (int i = c; i < kTotal; i += kClients) {
         int status = 0;
         switch (i % 8) {
-          case 0: if (auto r = http.Get(("/v1/jobs/" + id).c_str())) status = r->status; break;
-          case 1: if (auto r = http.Get(("/v1/jobs/" + id + "/points").c_str())) status = r->status; break;
-          case 2: if (auto r = http.Get(("/v1/jobs/" + id + "/points?format=ply").c_str())) status = r->status; break;
-          case 3: if (auto r = http.Get("/v1/jobs/no-such-job")) status = r->status; break;
-          case 4: if (auto r = http.Get(("/v1/jobs/" + id + "?wait_ms=abc").c_str())) status = r->status; break;
-          case 5: if (auto r = http.Get("/healthz")) status = r->status; break;
+          case 0:
+            if (auto r = http.Get(("/v1/jobs/" + id).c_str())) status = r->status;
+            break;
+          case 1:
+            if (auto r = http.Get(("/v1/jobs/" + id + "/points").c_str())) status = r->status;
+            break;
+          case 2:
+            if (auto r = http.Get(("/v1/jobs/" + id + "/points?format=ply").c_str()))
+              status = r->status;
+            break;
+          case 3:
+            if (auto r = http.Get("/v1/jobs/no-such-job")) status = r->status;
+            break;
+          case 4:
+            if (auto r = http.Get(("/v1/jobs/" + id + "?wait_ms=abc").c_str())) status = r->status;
+            break;
+          case 5:
+            if (auto r = http.Get("/healthz")) status = r->status;
+            break;
           case 6:
             status = testing::raw_exchange(port, "BREW /coffee HTCPCP/1.0 junk\r\n\r\n", 5).status;
             break;
           case 7:
-            status = testing::raw_exchange(port, "POST /v1/jobs HTTP/1.1\r\nHost: x\r\n\r\n", 5).status;
+            status =
+                testing::raw_exchange(port, "POST /v1/jobs HTTP/1.1\r\nHost: x\r\n\r\n", 5).status;
             break;
         }
         ++mine[status];
@@ -530,10 +563,10 @@ TEST_F(ConnectionGuardTest, MixedRequestsFrom32ClientsGetNo5xx) {
 }
 
 TEST_F(ConnectionGuardTest, DeadlinesAreConfigurableAndValidated) {
-  auto parsed = parse_command({"--header-timeout", "250ms", "--min-body-rate", "1k",
-                               "--body-grace", "2s", "--max-connections", "50",
-                               "--max-connections-per-client", "10"},
-                              [](const std::string&) { return std::nullopt; });
+  auto parsed =
+      parse_command({"--header-timeout", "250ms", "--min-body-rate", "1k", "--body-grace", "2s",
+                     "--max-connections", "50", "--max-connections-per-client", "10"},
+                    [](const std::string&) { return std::nullopt; });
   ASSERT_TRUE(parsed.has_value()) << parsed.error();
   EXPECT_EQ(parsed->config.header_timeout, milliseconds(250));
   EXPECT_EQ(parsed->config.min_body_rate, 1024u);
@@ -544,8 +577,8 @@ TEST_F(ConnectionGuardTest, DeadlinesAreConfigurableAndValidated) {
                                  [](const std::string&) { return std::nullopt; });
   ASSERT_FALSE(bad.has_value());
   EXPECT_NE(bad.error().find("--max-connections-per-client (6)"), std::string::npos) << bad.error();
-  const auto bad_timeout = parse_command({"--header-timeout", "5"},
-                                         [](const std::string&) { return std::nullopt; });
+  const auto bad_timeout =
+      parse_command({"--header-timeout", "5"}, [](const std::string&) { return std::nullopt; });
   ASSERT_FALSE(bad_timeout.has_value());
   EXPECT_NE(bad_timeout.error().find("--header-timeout"), std::string::npos);
   const std::string help = usage_text();

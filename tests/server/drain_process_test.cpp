@@ -10,17 +10,17 @@
 
 #include <chrono>
 #include <cstdio>
-#include <tuple>
 #include <optional>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
+#include "answer_log.h"
 #include "bluedart/client/client.h"
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/mesh/shapes.h"
 #include "bluedart/proto/job.h"
-#include "answer_log.h"
 
 namespace bluedart::server {
 namespace {
@@ -87,8 +87,7 @@ std::optional<int> wait_exit(pid_t pid, std::chrono::seconds timeout) {
 int run_to_exit(const std::vector<std::string>& args) {
   const Child child = spawn(args);
   char buffer[256];
-  while (::read(child.stderr_fd, buffer, sizeof buffer) > 0) {
-  }
+  while (::read(child.stderr_fd, buffer, sizeof buffer) > 0) {}
   ::close(child.stderr_fd);
   return wait_exit(child.pid, 30s).value_or(-1);
 }
@@ -157,8 +156,8 @@ TEST(ServerProcess, SigtermMidJobDrainsAndExitsZero) {
 }
 
 TEST(ServerProcess, HealthcheckVersionAndBadFlags) {
-  const Child child = spawn({BLUEDART_SERVER_BINARY, "--port", "0", "--drain-grace", "0ms",
-                             "--access-log", "false"});
+  const Child child = spawn(
+      {BLUEDART_SERVER_BINARY, "--port", "0", "--drain-grace", "0ms", "--access-log", "false"});
   const auto port = read_port(child);
   ASSERT_TRUE(port.has_value());
   EXPECT_EQ(run_to_exit({BLUEDART_SERVER_BINARY, "--healthcheck", "--port", std::to_string(*port)}),
@@ -192,14 +191,15 @@ TEST(RemoteCli, SubmitStatusCancelAndExitCodes) {
   const std::string server = " --server http://127.0.0.1:" + std::to_string(*port);
   const std::string output = ::testing::TempDir() + "remote_cli_points.ply";
 
-  auto [code, out] = shell(cli + " submit builtin:cube --resolution 4 -n 100 --seed 3 -o " +
-                           output + server);
+  auto [code, out] =
+      shell(cli + " submit builtin:cube --resolution 4 -n 100 --seed 3 -o " + output + server);
   EXPECT_EQ(code, 0);
   const auto points = core::io::read_points_file(output);
   ASSERT_TRUE(points.has_value()) << points.error().message;
   EXPECT_GT(points->size(), 90u);
 
-  std::tie(code, out) = shell(cli + " submit builtin:cube --resolution 4 -n 100 --no-wait" + server);
+  std::tie(code, out) =
+      shell(cli + " submit builtin:cube --resolution 4 -n 100 --no-wait" + server);
   EXPECT_EQ(code, 0);
   const std::string id = out.substr(0, out.find('\n'));
   EXPECT_TRUE(proto::is_job_id(id)) << out;
@@ -209,13 +209,13 @@ TEST(RemoteCli, SubmitStatusCancelAndExitCodes) {
   ASSERT_TRUE(status.has_value()) << out;
   EXPECT_EQ(status->id, id);
 
-  std::tie(code, out) = shell("BLUEDART_URL=http://127.0.0.1:" + std::to_string(*port) + " " +
-                              cli + " status ffffffffffffffffffffffffffffffff");
+  std::tie(code, out) = shell("BLUEDART_URL=http://127.0.0.1:" + std::to_string(*port) + " " + cli +
+                              " status ffffffffffffffffffffffffffffffff");
   EXPECT_EQ(code, 2);  // unknown job: bad input
   std::tie(code, out) = shell(cli + " cancel ffffffffffffffffffffffffffffffff" + server);
   EXPECT_EQ(code, 2);
-  std::tie(code, out) = shell(cli + " submit builtin:cube -n 100 -o " + output + server +
-                              " --exact --runs 0");
+  std::tie(code, out) =
+      shell(cli + " submit builtin:cube -n 100 -o " + output + server + " --exact --runs 0");
   EXPECT_EQ(code, 1);  // bad option
   ::kill(child.pid, SIGTERM);
   EXPECT_EQ(wait_exit(child.pid, 30s), 0);

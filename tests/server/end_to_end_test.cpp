@@ -12,20 +12,19 @@
 #include <thread>
 #include <vector>
 
-#include "bluedart/client/client.h"
-#include "bluedart/core/io/mesh_io.h"
-#include "bluedart/core/sampler.h"
-#include "bluedart/core/mesh/shapes.h"
-#include "bluedart/core/analysis/spectrum.h"
-#include "bluedart/server/service.h"
 #include "answer_log.h"
+#include "bluedart/client/client.h"
+#include "bluedart/core/analysis/spectrum.h"
+#include "bluedart/core/io/mesh_io.h"
+#include "bluedart/core/mesh/shapes.h"
+#include "bluedart/core/sampler.h"
+#include "bluedart/server/service.h"
 #include "crafted_draco.h"
-#include "utf8_checks.h"
 #include "test_data.h"
+#include "utf8_checks.h"
 
 namespace bluedart::server {
 namespace {
-
 
 std::string shape_obj(const char* name, int resolution) {
   auto mesh = core::make_shape(name, resolution);
@@ -41,7 +40,8 @@ std::string read_bytes(const std::string& path) {
 
 // Local mode, as the CLI does it: read_mesh, sample, encode as PLY, decode again (so both
 // sides go through the same float32 encoding).
-core::Result<core::PointSet> local_points(std::string_view bytes, const proto::SampleOptions& options) {
+core::Result<core::PointSet> local_points(std::string_view bytes,
+                                          const proto::SampleOptions& options) {
   auto loaded = core::io::read_mesh(bytes);
   if (!loaded) return std::unexpected(loaded.error());
   core::SampleOptions core_options;

@@ -24,12 +24,12 @@ namespace bluedart::testing {
 struct FakeControl {
   std::mutex mutex;
   std::condition_variable changed;
-  bool open = true;          ///< runs finish when open; block while closed
-  int running = 0;           ///< runs in progress
-  int started = 0;           ///< runs started so far
-  std::size_t payload_bytes = 1000;  ///< size of each encoded result
-  std::string last_body;             ///< the bytes the last decode was given
-  int passes = 0;                    ///< runs that may finish while the gate is closed
+  bool open = true;                          ///< runs finish when open; block while closed
+  int running = 0;                           ///< runs in progress
+  int started = 0;                           ///< runs started so far
+  std::size_t payload_bytes = 1000;          ///< size of each encoded result
+  std::string last_body;                     ///< the bytes the last decode was given
+  int passes = 0;                            ///< runs that may finish while the gate is closed
   std::vector<std::uint64_t> started_seeds;  ///< the seed of every run, in start order
 
   void close_gate() {
@@ -72,9 +72,10 @@ inline std::string fake_points(const proto::SampleOptions& options, proto::Point
   return text;
 }
 
-
 /// The fake engine's spectrum document: empty, but of the documented shape.
-inline std::string fake_spectrum_json() { return proto::to_text(proto::to_json(proto::Spectrum{})); }
+inline std::string fake_spectrum_json() {
+  return proto::to_text(proto::to_json(proto::Spectrum{}));
+}
 /// The fake engine's spectrum figure.
 inline std::string fake_spectrum_svg() {
   return R"(<svg xmlns="http://www.w3.org/2000/svg" width="10" height="10"><text>fake</text></svg>)";
@@ -82,8 +83,8 @@ inline std::string fake_spectrum_svg() {
 
 inline server::Engine fake_engine(FakeControl& control) {
   server::Engine engine;
-  engine.decode = [&control](std::string_view bytes, const server::DecodeLimits&)
-      -> core::Result<server::DecodedInput> {
+  engine.decode = [&control](std::string_view bytes,
+                             const server::DecodeLimits&) -> core::Result<server::DecodedInput> {
     {
       const std::lock_guard lock(control.mutex);
       control.last_body = std::string(bytes);

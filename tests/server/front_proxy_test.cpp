@@ -58,20 +58,33 @@ int free_port() {
 std::string nginx_config(const fs::path& dir, int listen_port, int upstream_port) {
   const std::string d = dir.string();
   return "daemon off;\nmaster_process off;\nworker_processes 1;\n"
-         "pid " + d + "/nginx.pid;\nerror_log " + d + "/error.log info;\n"
+         "pid " +
+         d + "/nginx.pid;\nerror_log " + d +
+         "/error.log info;\n"
          "events { worker_connections 256; }\n"
          "http {\n"
-         "  access_log " + d + "/access.log;\n"
-         "  client_body_temp_path " + d + "/body;\n  proxy_temp_path " + d + "/proxy;\n"
-         "  fastcgi_temp_path " + d + "/fastcgi;\n  uwsgi_temp_path " + d + "/uwsgi;\n"
-         "  scgi_temp_path " + d + "/scgi;\n"
+         "  access_log " +
+         d +
+         "/access.log;\n"
+         "  client_body_temp_path " +
+         d + "/body;\n  proxy_temp_path " + d +
+         "/proxy;\n"
+         "  fastcgi_temp_path " +
+         d + "/fastcgi;\n  uwsgi_temp_path " + d +
+         "/uwsgi;\n"
+         "  scgi_temp_path " +
+         d +
+         "/scgi;\n"
          "  client_header_timeout 1s;\n  client_body_timeout 1s;\n  send_timeout 10s;\n"
          "  keepalive_timeout 2s;\n  client_max_body_size 64m;\n"
          "  limit_conn_zone $binary_remote_addr zone=per_client:1m;\n"
-         "  upstream bluedart { server 127.0.0.1:" + std::to_string(upstream_port) +
+         "  upstream bluedart { server 127.0.0.1:" +
+         std::to_string(upstream_port) +
          "; keepalive 8; }\n"
          "  server {\n"
-         "    listen 127.0.0.1:" + std::to_string(listen_port) + ";\n"
+         "    listen 127.0.0.1:" +
+         std::to_string(listen_port) +
+         ";\n"
          "    limit_conn per_client 64;\n"
          "    location / {\n"
          "      proxy_pass http://bluedart;\n"
@@ -115,8 +128,8 @@ class FrontProxyTest : public ::testing::Test {
         const std::string conf = (dir_ / "nginx.conf").string();
         const std::string prefix = dir_.string() + "/";
         const std::string error_log = (dir_ / "error.log").string();
-        ::execl(nginx_.c_str(), nginx_.c_str(), "-p", prefix.c_str(), "-e", error_log.c_str(),
-                "-c", conf.c_str(), static_cast<char*>(nullptr));
+        ::execl(nginx_.c_str(), nginx_.c_str(), "-p", prefix.c_str(), "-e", error_log.c_str(), "-c",
+                conf.c_str(), static_cast<char*>(nullptr));
         ::_exit(127);
       }
       const auto give_up = Clock::now() + std::chrono::seconds(10);
@@ -210,7 +223,8 @@ TEST_F(FrontProxyTest, UploadAndResultPassThroughUnchanged) {
   auto again = direct.submit(mesh, options);
   ASSERT_TRUE(again.has_value());
   ASSERT_TRUE(direct.wait(again->id).has_value());
-  EXPECT_EQ(direct.fetch_points(again->id).value_or("a"), proxied.fetch_points(job->id).value_or("b"));
+  EXPECT_EQ(direct.fetch_points(again->id).value_or("a"),
+            proxied.fetch_points(job->id).value_or("b"));
 }
 
 }  // namespace

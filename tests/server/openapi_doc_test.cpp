@@ -109,13 +109,16 @@ TEST_F(OpenApiDocument, ListingAndWaitParametersAreDocumented) {
 TEST_F(OpenApiDocument, EveryErrorCodeIsInTheErrorCodeEnum) {
   const auto& values = doc_.at("components").at("schemas").at("ErrorCode").at("enum");
   namespace code = proto::error_code;
-  for (const std::string_view name :
-       {code::kInvalidArgument, code::kNotFound, code::kConflict, code::kGone,
-        code::kLengthRequired, code::kPayloadTooLarge, code::kUnsupported, code::kBadInput,
-        code::kLimitExceeded, code::kQueueFull, code::kDraining, code::kTooManyConnections,
-        code::kInternal,
-        code::kCancelled, code::kTimeout, code::kUnauthorized, code::kUnavailable,
-        code::kAttemptsExhausted, code::kTenantLimit, code::kIdempotencyMismatch}) {
+  for (const std::string_view name : {code::kInvalidArgument, code::kNotFound,
+                                      code::kConflict,        code::kGone,
+                                      code::kLengthRequired,  code::kPayloadTooLarge,
+                                      code::kUnsupported,     code::kBadInput,
+                                      code::kLimitExceeded,   code::kQueueFull,
+                                      code::kDraining,        code::kTooManyConnections,
+                                      code::kInternal,        code::kCancelled,
+                                      code::kTimeout,         code::kUnauthorized,
+                                      code::kUnavailable,     code::kAttemptsExhausted,
+                                      code::kTenantLimit,     code::kIdempotencyMismatch}) {
     EXPECT_NE(std::find(values.begin(), values.end(), std::string(name)), values.end()) << name;
   }
 }

@@ -35,10 +35,9 @@ inline void record_raw(const std::string& request, const std::string& text) {
   if (status < 200) return;  // "100 Continue": the final answer follows
   const std::string length = header("Content-Length");
   const std::size_t body_length = length.empty() ? 0 : std::stoul(length);
-  record_answer(request.substr(0, method_end),
-                request.substr(method_end + 1, path_end - method_end - 1),
-                status, header("Content-Type"),
-                std::string_view(text).substr(headers_end + 4, body_length));
+  record_answer(
+      request.substr(0, method_end), request.substr(method_end + 1, path_end - method_end - 1),
+      status, header("Content-Type"), std::string_view(text).substr(headers_end + 4, body_length));
 }
 
 /// Status code and the whole raw answer.

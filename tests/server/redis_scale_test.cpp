@@ -11,19 +11,19 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "answer_log.h"
 #include "bluedart/client/client.h"
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/mesh/shapes.h"
 #include "bluedart/server/service.h"
-#include "answer_log.h"
 #include "redis_server.h"
 #include "server_process.h"
 
@@ -91,8 +91,8 @@ class RedisScaleTest : public ::testing::Test {
   Service& start_api() { return start_node(node_config(ServerRole::kApi)); }
 
   testing::ServerProcess& start_worker(std::vector<std::string> extra = {}) {
-    std::vector<std::string> args = {"--role", "worker", "--redis", redis_.url(), "--port", "0",
-                                     "--workers", "1", "--access-log", "false"};
+    std::vector<std::string> args = {"--role", "worker",    "--redis", redis_.url(),   "--port",
+                                     "0",      "--workers", "1",       "--access-log", "false"};
     args.insert(args.end(), extra.begin(), extra.end());
     const std::string log = logs_ + "/worker" + std::to_string(workers_.size()) + ".log";
     workers_.push_back(std::make_unique<testing::ServerProcess>(BLUEDART_SERVER_BINARY, args, log));
@@ -201,8 +201,10 @@ TEST_F(RedisScaleTest, TwoApiNodesThreeWorkersLoseNothingAndMatchTheEmbeddedStor
       for (const auto& url : urls) nodes.push_back(make_client(url));
       std::vector<std::pair<std::string, int>> submitted;  // id, kind
       const auto count_failure = [&](const client::Failure& failure) {
-        if (failure.http_status >= 500) ++server_errors;
-        else ++other_failures;
+        if (failure.http_status >= 500)
+          ++server_errors;
+        else
+          ++other_failures;
       };
       for (int j = 0; j < kJobsPerClient; ++j) {
         const int kind = (c * kJobsPerClient + j) % static_cast<int>(kinds.size());
@@ -259,7 +261,8 @@ TEST_F(RedisScaleTest, KilledWorkersJobSucceedsOnAnotherWithTheSameOutput) {
   const std::string mesh = shape_obj("sphere", 20);
   const auto job = client.submit(mesh, options);
   ASSERT_TRUE(job.has_value()) << job.error().describe();
-  ASSERT_TRUE(eventually([&] { return is_state(client, job->id, proto::JobState::kRunning); }, 10s));
+  ASSERT_TRUE(
+      eventually([&] { return is_state(client, job->id, proto::JobState::kRunning); }, 10s));
   testing::ServerProcess& second = start_worker({"--claim-after", "1s"});
   first.kill(SIGKILL);
   client::WaitOptions wait;
@@ -370,12 +373,11 @@ TEST_F(RedisScaleTest, RestartedApiNodeStillReadsItsJobs) {
   EXPECT_EQ(status->state, proto::JobState::kSucceeded);
   EXPECT_EQ(again.fetch_points(job->id).value_or(""), points);
   // Another format is encoded from the stored point set, as the embedded store does.
-  EXPECT_EQ(again.fetch_points(job->id, proto::PointFormat::kGlb).value_or(""),
-            [&] {
-              proto::SampleOptions glb = options;
-              glb.format = proto::PointFormat::kGlb;
-              return embedded_output(shape_obj("torus"), glb);
-            }());
+  EXPECT_EQ(again.fetch_points(job->id, proto::PointFormat::kGlb).value_or(""), [&] {
+    proto::SampleOptions glb = options;
+    glb.format = proto::PointFormat::kGlb;
+    return embedded_output(shape_obj("torus"), glb);
+  }());
 }
 
 TEST_F(RedisScaleTest, CancelReachesTheRunningWorkerWithinASecond) {
@@ -398,13 +400,15 @@ TEST_F(RedisScaleTest, CancelReachesTheRunningWorkerWithinASecond) {
   const auto asked = Clock::now();
   const auto cancelling = client.cancel(id);
   ASSERT_TRUE(cancelling.has_value()) << cancelling.error().describe();
-  const bool ended = eventually([&] { return is_state(client, id, proto::JobState::kCancelled); }, 5s);
+  const bool ended =
+      eventually([&] { return is_state(client, id, proto::JobState::kCancelled); }, 5s);
   if (!ended) {
     // Where it ended instead (e.g. succeeded: the cancel came after the last progress check).
     const auto now = client.status(id);
     ADD_FAILURE() << "not cancelled within 5 s: "
                   << (now ? proto::to_text(proto::to_json(*now)) : now.error().describe())
-                  << "\nworker log:\n" << workers_[0]->log();
+                  << "\nworker log:\n"
+                  << workers_[0]->log();
     return;
   }
   const auto took = std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - asked);
@@ -423,7 +427,8 @@ TEST_F(RedisScaleTest, CancelReachesTheRunningWorkerWithinASecond) {
   if (cancelled && cancelled->state == proto::JobState::kCancelled) {
     EXPECT_EQ(cancelled->error->code, "cancelled");
   }
-  EXPECT_TRUE(eventually([&] { return is_state(client, queued->id, proto::JobState::kCancelled); }, 5s));
+  EXPECT_TRUE(
+      eventually([&] { return is_state(client, queued->id, proto::JobState::kCancelled); }, 5s));
 }
 
 TEST_F(RedisScaleTest, FinishedJobsExpireWithTheResultTtl) {
@@ -453,8 +458,8 @@ TEST_F(RedisScaleTest, FullRedisRefusesNewJobsWith503AndNothingOfThemIsStored) {
   Service& api = start_api();
   auto client = make_client(service_url(api));
   const auto redis_cli = [&](const std::string& args) {
-    return std::system(("redis-cli -p " + std::to_string(redis_.port()) + " " + args +
-                        " >/dev/null").c_str());
+    return std::system(
+        ("redis-cli -p " + std::to_string(redis_.port()) + " " + args + " >/dev/null").c_str());
   };
   ASSERT_EQ(redis_cli("config set maxmemory-policy noeviction"), 0);
   ASSERT_EQ(redis_cli("config set maxmemory 1"), 0);  // below what is used already: full
@@ -484,7 +489,8 @@ TEST_F(RedisScaleTest, SigtermOnAWorkerFinishesAndAcknowledgesItsJobThenExitsZer
   worker.kill(SIGTERM);
   EXPECT_EQ(worker.wait_exit(30s), std::optional<int>(0)) << worker.log();
   EXPECT_TRUE(is_state(client, id, proto::JobState::kSucceeded));
-  EXPECT_TRUE(eventually([&] { return metric(service_url(api), "bluedart_queue_pending") == 0; }, 2s));
+  EXPECT_TRUE(
+      eventually([&] { return metric(service_url(api), "bluedart_queue_pending") == 0; }, 2s));
 }
 
 // Consumers of the group, through redis-cli.

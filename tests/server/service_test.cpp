@@ -31,10 +31,11 @@ class ServiceTest : public ::testing::Test {
     config.host = "127.0.0.1";
     config.port = 0;
     if (config.workers == 0) config.workers = 2;
-    auto service = Service::start(config, testing::fake_engine(control_), [this](std::string_view line) {
-      const std::lock_guard lock(log_mutex_);
-      log_.emplace_back(line);
-    });
+    auto service =
+        Service::start(config, testing::fake_engine(control_), [this](std::string_view line) {
+          const std::lock_guard lock(log_mutex_);
+          log_.emplace_back(line);
+        });
     ASSERT_TRUE(service.has_value()) << service.error();
     service_ = std::move(*service);
   }
@@ -170,9 +171,9 @@ TEST_F(ServiceTest, StatusLongPollReturnsAtEachChangeUntilTheJobFinishes) {
 
   httplib::Client http(url());
   testing::record_answers_of(http);
-  for (const char* query : {"?wait_ms=abc", "?wait_ms=30001", "?other=1", "?wait=31s",
-                            "?wait=1h", "?wait=-1", "?wait=1.5s", "?wait=99999999999999999999",
-                            "?wait=1s&wait_ms=10"}) {
+  for (const char* query :
+       {"?wait_ms=abc", "?wait_ms=30001", "?other=1", "?wait=31s", "?wait=1h", "?wait=-1",
+        "?wait=1.5s", "?wait=99999999999999999999", "?wait=1s&wait_ms=10"}) {
     const auto answer = http.Get(("/v1/jobs/" + job.id + query).c_str());
     ASSERT_TRUE(answer);
     EXPECT_EQ(answer->status, 400) << query;
@@ -257,8 +258,8 @@ TEST_F(ServiceTest, BodyOverTheLimitIs413BeforeTheBodyIsSent) {
   EXPECT_EQ(status.error().error.code, "payload_too_large");
   EXPECT_NE(status.error().error.message.find("1000"), std::string::npos);
   // Headers announcing a huge body, and no body: the answer must come without waiting for it.
-  const auto raw = raw_exchange(service_->port(),
-                                "POST /v1/jobs HTTP/1.1\r\nHost: x\r\nContent-Length: 999999999\r\n\r\n");
+  const auto raw = raw_exchange(
+      service_->port(), "POST /v1/jobs HTTP/1.1\r\nHost: x\r\nContent-Length: 999999999\r\n\r\n");
   EXPECT_EQ(raw.status, 413) << raw.text;
   // The limit applies to every route, not only POST /v1/jobs; other routes take no body.
   auto other = raw_exchange(service_->port(),
@@ -291,7 +292,8 @@ TEST_F(ServiceTest, UploadsAsClientsSendThemReachTheDecoderIntact) {
   const auto expect_received = [&](const testing::RawAnswer& answer, const std::string& what) {
     EXPECT_EQ(answer.status, 202) << what << ": " << answer.text;
     const std::lock_guard lock(control_.mutex);
-    EXPECT_TRUE(control_.last_body == mesh) << what << ": " << control_.last_body.size() << " bytes";
+    EXPECT_TRUE(control_.last_body == mesh)
+        << what << ": " << control_.last_body.size() << " bytes";
   };
   expect_received(raw_exchange(service_->port(),
                                "POST /v1/jobs?samples=10 HTTP/1.1\r\nHost: x\r\nContent-Type: "
@@ -308,12 +310,15 @@ TEST_F(ServiceTest, UploadsAsClientsSendThemReachTheDecoderIntact) {
   chunked += "0\r\n\r\n";
   expect_received(raw_exchange(service_->port(),
                                "POST /v1/jobs?samples=10 HTTP/1.1\r\nHost: x\r\n"
-                               "Transfer-Encoding: chunked\r\n\r\n" + chunked),
+                               "Transfer-Encoding: chunked\r\n\r\n" +
+                                   chunked),
                   "chunked");
-  const std::string form = "--XyZ\r\nContent-Disposition: form-data; name=\"mesh\"; "
-                           "filename=\"m.obj\"\r\nContent-Type: application/octet-stream\r\n\r\n" +
-                           mesh + "\r\n--XyZ\r\nContent-Disposition: form-data; name=\"note\"\r\n\r\n"
-                           "ignored\r\n--XyZ--\r\n";
+  const std::string form =
+      "--XyZ\r\nContent-Disposition: form-data; name=\"mesh\"; "
+      "filename=\"m.obj\"\r\nContent-Type: application/octet-stream\r\n\r\n" +
+      mesh +
+      "\r\n--XyZ\r\nContent-Disposition: form-data; name=\"note\"\r\n\r\n"
+      "ignored\r\n--XyZ--\r\n";
   expect_received(raw_exchange(service_->port(),
                                "POST /v1/jobs?samples=10 HTTP/1.1\r\nHost: x\r\nContent-Type: "
                                "multipart/form-data; boundary=XyZ\r\nContent-Length: " +
@@ -325,7 +330,8 @@ TEST_F(ServiceTest, UploadsAsClientsSendThemReachTheDecoderIntact) {
   big += "0\r\n\r\n";
   const auto refused = raw_exchange(service_->port(),
                                     "POST /v1/jobs HTTP/1.1\r\nHost: x\r\n"
-                                    "Transfer-Encoding: chunked\r\n\r\n" + big);
+                                    "Transfer-Encoding: chunked\r\n\r\n" +
+                                        big);
   EXPECT_EQ(refused.status, 413) << refused.text;
   // Other transfer codings are refused without reading.
   const auto gzip = raw_exchange(service_->port(),
@@ -348,8 +354,8 @@ TEST_F(ServiceTest, ARefusedBodyIsNeverParsedAsFurtherRequests) {
             std::string(2000 - smuggled.size(), 'x'),
         "GET /healthz HTTP/1.1\r\nHost: x\r\nContent-Length: " + std::to_string(smuggled.size()) +
             "\r\n\r\n" + smuggled,
-        "DELETE /v1/jobs HTTP/1.1\r\nHost: x\r\nContent-Length: " + std::to_string(smuggled.size()) +
-            "\r\n\r\n" + smuggled}) {
+        "DELETE /v1/jobs HTTP/1.1\r\nHost: x\r\nContent-Length: " +
+            std::to_string(smuggled.size()) + "\r\n\r\n" + smuggled}) {
     const auto start_time = std::chrono::steady_clock::now();
     const auto answer = raw_exchange(service_->port(), request, 5, /*until_closed=*/true);
     const double seconds =
@@ -398,7 +404,8 @@ TEST_F(ServiceTest, MalformedRequestsGetJsonErrors) {
   raw = raw_exchange(service_->port(), "GET /nowhere HTTP/1.1\r\nHost: x\r\n\r\n");
   EXPECT_EQ(raw.status, 404);
   EXPECT_TRUE(proto::parse_error_body(raw_body(raw)).has_value()) << raw.text;
-  raw = raw_exchange(service_->port(), "PUT /v1/jobs HTTP/1.1\r\nHost: x\r\nContent-Length: 0\r\n\r\n");
+  raw = raw_exchange(service_->port(),
+                     "PUT /v1/jobs HTTP/1.1\r\nHost: x\r\nContent-Length: 0\r\n\r\n");
   EXPECT_EQ(raw.status, 405) << raw.text;
   EXPECT_NE(raw.text.find("Allow: POST"), std::string::npos);
   EXPECT_TRUE(client::Client(client::ClientOptions{url()}).health().has_value());
@@ -434,7 +441,8 @@ TEST_F(ServiceTest, FullQueueIs429WithRetryAfterAndNotReady) {
   const auto metrics = client.metrics();
   ASSERT_TRUE(metrics.has_value());
   EXPECT_NE(metrics->find("bluedart_jobs_rejected_total{status=\"429\"} 1"), std::string::npos);
-  EXPECT_NE(metrics->find("bluedart_jobs_finished_total{state=\"succeeded\"} 2"), std::string::npos);
+  EXPECT_NE(metrics->find("bluedart_jobs_finished_total{state=\"succeeded\"} 2"),
+            std::string::npos);
 }
 
 TEST_F(ServiceTest, CancelQueuedRunningFinishedAndUnknownJobs) {
@@ -580,8 +588,10 @@ TEST_F(ServiceTest, PageFilesAreBuiltInWithAPolicyThatAllowsNothingElsewhere) {
   start();
   httplib::Client http(url());
   testing::record_answers_of(http);
-  for (const auto& [path, type] : {std::pair{"/", "text/html"}, {"/assets/app.js", "text/javascript"},
-                                   {"/assets/app.css", "text/css"}, {"/openapi.json", "application/json"}}) {
+  for (const auto& [path, type] : {std::pair{"/", "text/html"},
+                                   {"/assets/app.js", "text/javascript"},
+                                   {"/assets/app.css", "text/css"},
+                                   {"/openapi.json", "application/json"}}) {
     const auto answer = http.Get(path);
     ASSERT_TRUE(answer) << path;
     EXPECT_EQ(answer->status, 200) << path;

@@ -37,9 +37,9 @@ TEST(SpectrumWire, FieldsPerRunAndAveraged) {
   ASSERT_EQ(json["frequencies"].size(), 3u);
   ASSERT_EQ(json["runs"].size(), 2u);
   for (const nlohmann::json& run : {json["average"], json["runs"][0], json["runs"][1]}) {
-    for (const char* field : {"rho", "mean_nn_distance", "low_frequency_energy",
-                              "peak_frequency", "peak_height", "anisotropy_mean_db",
-                              "coverage_ratio", "raps", "anisotropy", "point_count"}) {
+    for (const char* field :
+         {"rho", "mean_nn_distance", "low_frequency_energy", "peak_frequency", "peak_height",
+          "anisotropy_mean_db", "coverage_ratio", "raps", "anisotropy", "point_count"}) {
       EXPECT_TRUE(run.contains(field)) << field;
     }
     EXPECT_EQ(run["raps"].size(), 3u);

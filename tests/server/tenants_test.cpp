@@ -22,9 +22,9 @@
 #include <thread>
 #include <vector>
 
+#include "answer_log.h"
 #include "bluedart/client/client.h"
 #include "bluedart/server/service.h"
-#include "answer_log.h"
 #include "fake_engine.h"
 #include "job_requests.h"
 #include "job_store.h"
@@ -60,8 +60,8 @@ class TenantsTest : public ::testing::TestWithParam<StoreKind> {
     char pattern[] = "/tmp/bluedart-tenants-XXXXXX";
     ASSERT_NE(::mkdtemp(pattern), nullptr);
     dir_ = pattern;
-    std::ofstream(dir_ + "/tokens") << "# tenant token\nteam-a " << kTokenA << "\nteam-b "
-                                    << kTokenB << "\n";
+    std::ofstream(dir_ + "/tokens")
+        << "# tenant token\nteam-a " << kTokenA << "\nteam-b " << kTokenB << "\n";
     if (GetParam() == StoreKind::kRedis) {
       ASSERT_TRUE(redis_.start()) << "redis-server did not start (scripts/install-deps.sh "
                                      "installs it)";
@@ -168,7 +168,8 @@ class TenantsTest : public ::testing::TestWithParam<StoreKind> {
     const auto give_up = Clock::now() + 10s;
     while (Clock::now() < give_up) {
       const auto status = client.status(id);
-      if (status && status->state == state && (stage.empty() || status->stage == stage)) return true;
+      if (status && status->state == state && (stage.empty() || status->stage == stage))
+        return true;
       std::this_thread::sleep_for(10ms);
     }
     return false;
@@ -195,8 +196,10 @@ TEST_P(TenantsTest, OtherTokenGets404OnEveryRouteAsForAnUnknownIdAndItsDeleteLea
 
   const std::string unknown = detail::new_job_id();
   const std::vector<std::pair<std::string, std::string>> routes = {
-      {"GET", ""}, {"GET", "?wait=2s"}, {"GET", "/points"}, {"GET", "/points?format=ply"},
-      {"GET", "/spectrum"}, {"GET", "/spectrum.svg"}, {"DELETE", ""}};
+      {"GET", ""},          {"GET", "?wait=2s"},
+      {"GET", "/points"},   {"GET", "/points?format=ply"},
+      {"GET", "/spectrum"}, {"GET", "/spectrum.svg"},
+      {"DELETE", ""}};
   for (int node = 0; node < 2; ++node) {
     auto http = raw(node);
     for (const auto& [method, suffix] : routes) {
@@ -343,7 +346,8 @@ TEST_P(TenantsTest, RoundRobinAcrossThreeTenantsInterleavesTheirBacklogs) {
       {kTokenA, 100}, {kTokenB, 200}, {"secret-token-of-team-c", 300}};
   for (const auto& [token, base] : tenants) {
     for (std::uint64_t i = 1; i <= 3; ++i) {
-      ASSERT_TRUE(client(token, static_cast<int>(i % 2)).submit("mesh", seeded(base + i)).has_value());
+      ASSERT_TRUE(
+          client(token, static_cast<int>(i % 2)).submit("mesh", seeded(base + i)).has_value());
     }
   }
   control_.open_gate();
@@ -452,8 +456,10 @@ TEST_P(TenantsTest, ARepeatedKeyFindsItsJobWhileTheQueueIsFull) {
   for (int i = 0; i < 100 && refused == 0; ++i) {
     const auto more = post("");
     ASSERT_TRUE(more);
-    if (more->status == 429) ++refused;
-    else std::this_thread::sleep_for(50ms);
+    if (more->status == 429)
+      ++refused;
+    else
+      std::this_thread::sleep_for(50ms);
   }
   ASSERT_EQ(refused, 1) << "the queue never filled";
   const auto again = post("retry-me");
@@ -577,10 +583,17 @@ TEST_P(TenantsTest, ListingPagesThrough250JobsWithoutGapsOrRepeats) {
   // Bad parameters: 400 naming them.
   auto http = raw(1);
   for (const auto& [query, name] : std::vector<std::pair<std::string, std::string>>{
-           {"cursor=abc", "cursor"}, {"cursor=0", "cursor"}, {"cursor=-5", "cursor"},
-           {"cursor=999999999999999999999999999", "cursor"}, {"cursor=", "cursor"},
-           {"limit=0", "limit"}, {"limit=101", "limit"}, {"limit=ten", "limit"},
-           {"state=done", "state"}, {"colour=blue", "colour"}, {"limit=5&limit=6", "limit"}}) {
+           {"cursor=abc", "cursor"},
+           {"cursor=0", "cursor"},
+           {"cursor=-5", "cursor"},
+           {"cursor=999999999999999999999999999", "cursor"},
+           {"cursor=", "cursor"},
+           {"limit=0", "limit"},
+           {"limit=101", "limit"},
+           {"limit=ten", "limit"},
+           {"state=done", "state"},
+           {"colour=blue", "colour"},
+           {"limit=5&limit=6", "limit"}}) {
     const auto answer = http.Get(("/v1/jobs?" + query).c_str(), bearer(kTokenA));
     ASSERT_TRUE(answer);
     EXPECT_EQ(answer->status, 400) << query;
@@ -632,9 +645,14 @@ TEST(JobRequests, ListQueryReadsItsCursorBackAndNamesEveryBadParameter) {
   ASSERT_TRUE(defaults.has_value());
   EXPECT_EQ(defaults->limit, detail::kDefaultListLimit);
   EXPECT_FALSE(defaults->before.has_value());
-  for (const auto& [name, value] : std::vector<std::pair<std::string, std::string>>{
-           {"cursor", "18446744073709551616"}, {"cursor", "1e3"}, {"cursor", " 5"},
-           {"limit", "-1"}, {"limit", "7 "}, {"state", "Queued"}, {"page", "2"}}) {
+  for (const auto& [name, value] :
+       std::vector<std::pair<std::string, std::string>>{{"cursor", "18446744073709551616"},
+                                                        {"cursor", "1e3"},
+                                                        {"cursor", " 5"},
+                                                        {"limit", "-1"},
+                                                        {"limit", "7 "},
+                                                        {"state", "Queued"},
+                                                        {"page", "2"}}) {
     const auto refused = detail::parse_list_query({{name, value}});
     ASSERT_FALSE(refused.has_value()) << name << "=" << value;
     EXPECT_NE(refused.error().find("'" + name + "'"), std::string::npos) << refused.error();

@@ -26,15 +26,18 @@ template <class Corner>
 std::string encode_textured_grid(int cells, Corner&& corner) {
   draco::TriangleSoupMeshBuilder builder;
   builder.Start(2 * cells * cells);
-  const int position = builder.AddAttribute(draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32);
-  const int texcoord = builder.AddAttribute(draco::GeometryAttribute::TEX_COORD, 2, draco::DT_FLOAT32);
+  const int position =
+      builder.AddAttribute(draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32);
+  const int texcoord =
+      builder.AddAttribute(draco::GeometryAttribute::TEX_COORD, 2, draco::DT_FLOAT32);
   int face = 0;
   for (int i = 0; i < cells; ++i) {
     for (int j = 0; j < cells; ++j) {
       const std::array<float, 5> a = corner(i, j), b = corner(i + 1, j), c = corner(i + 1, j + 1),
                                  d = corner(i, j + 1);
       for (const auto& [p, q, r] : {std::array{a, b, c}, std::array{a, c, d}}) {
-        builder.SetAttributeValuesForFace(position, draco::FaceIndex(face), p.data(), q.data(), r.data());
+        builder.SetAttributeValuesForFace(position, draco::FaceIndex(face), p.data(), q.data(),
+                                          r.data());
         builder.SetAttributeValuesForFace(texcoord, draco::FaceIndex(face), p.data() + 3,
                                           q.data() + 3, r.data() + 3);
         ++face;
@@ -87,7 +90,8 @@ inline std::vector<std::string> crafted_orientation_streams(const std::string& s
 inline std::string point_cloud_declaring(int points, std::int32_t declared) {
   draco::PointCloudBuilder builder;
   builder.Start(points);
-  const int position = builder.AddAttribute(draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32);
+  const int position =
+      builder.AddAttribute(draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32);
   for (int i = 0; i < points; ++i) {
     const std::array<float, 3> p{float(i), float(i % 7), 0.5f * float(i % 3)};
     builder.SetAttributeValueForPoint(position, draco::PointIndex(i), p.data());

@@ -29,11 +29,13 @@
 namespace bluedart::testing {
 
 struct FeatureFigures {
-  std::size_t corners = 0;       // input corner vertices
-  std::size_t corners_hit = 0;   // of them, with a corner-class sample on them
-  double crease_length = 0;      // total length of the crease edges
-  double crease_covered = 0;     // of it, within 2 R_s of a feature sample
-  double crease_fraction() const { return crease_length > 0 ? crease_covered / crease_length : 1.0; }
+  std::size_t corners = 0;      // input corner vertices
+  std::size_t corners_hit = 0;  // of them, with a corner-class sample on them
+  double crease_length = 0;     // total length of the crease edges
+  double crease_covered = 0;    // of it, within 2 R_s of a feature sample
+  double crease_fraction() const {
+    return crease_length > 0 ? crease_covered / crease_length : 1.0;
+  }
 };
 
 namespace detail {
@@ -49,7 +51,8 @@ inline std::vector<std::pair<std::uint32_t, std::uint32_t>> feature_corners_and_
     return (std::uint64_t(std::min(a, b)) << 32) | std::uint64_t(std::max(a, b));
   };
   for (core::FaceIndex f = 0; f < mesh.faces.size(); ++f) {
-    for (int k = 0; k < 3; ++k) edge_faces[key(mesh.faces[f][k], mesh.faces[f][(k + 1) % 3])].push_back(f);
+    for (int k = 0; k < 3; ++k)
+      edge_faces[key(mesh.faces[f][k], mesh.faces[f][(k + 1) % 3])].push_back(f);
   }
   std::vector<std::pair<std::uint32_t, std::uint32_t>> creases;
   for (const auto& [edge, faces] : edge_faces) {
@@ -106,9 +109,9 @@ struct CreaseProbes {
   std::vector<double> lengths;
 };
 
-inline CreaseProbes crease_probes(const core::TriangleMesh& mesh,
-                                  const std::vector<std::pair<std::uint32_t, std::uint32_t>>& creases,
-                                  double step) {
+inline CreaseProbes crease_probes(
+    const core::TriangleMesh& mesh,
+    const std::vector<std::pair<std::uint32_t, std::uint32_t>>& creases, double step) {
   CreaseProbes probes;
   for (const auto& [a, b] : creases) {
     const Eigen::Vector3d p = mesh.positions[a];
@@ -166,7 +169,8 @@ inline QualityFigures quality_figures(const core::TriangleMesh& mesh, const core
   for (std::size_t i = 0; i < points.size(); ++i) {
     const bool feature = any_class || (points.classes.size() == points.size() &&
                                        points.classes[i] != core::VertexClass::kSmooth);
-    if (feature && points.radii[i] > 0) sources.push_back({metric.point_node(i), -2.0 * points.radii[i]});
+    if (feature && points.radii[i] > 0)
+      sources.push_back({metric.point_node(i), -2.0 * points.radii[i]});
   }
   const auto label = metric.distances(sources, 0.0);
   auto reach = [&](std::uint32_t probe) {

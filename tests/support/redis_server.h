@@ -47,10 +47,21 @@ class RedisServer {
       const int null_fd = ::open("/dev/null", O_WRONLY);
       ::dup2(null_fd, STDOUT_FILENO);
       ::dup2(null_fd, STDERR_FILENO);
-      std::vector<const char*> argv = {"redis-server", "--bind", "127.0.0.1", "--port",
-                                       port.c_str(), "--dir", dir_.c_str(), "--save", "",
-                                       "--appendonly", "yes", "--appendfsync", appendfsync_.c_str(),
-                                       "--protected-mode", "yes"};
+      std::vector<const char*> argv = {"redis-server",
+                                       "--bind",
+                                       "127.0.0.1",
+                                       "--port",
+                                       port.c_str(),
+                                       "--dir",
+                                       dir_.c_str(),
+                                       "--save",
+                                       "",
+                                       "--appendonly",
+                                       "yes",
+                                       "--appendfsync",
+                                       appendfsync_.c_str(),
+                                       "--protected-mode",
+                                       "yes"};
       if (!password_.empty()) {
         argv.push_back("--requirepass");
         argv.push_back(password_.c_str());

@@ -51,7 +51,8 @@ class ReferenceMetric {
     return distances(labelled, limit);
   }
   // The same from (node, starting label) pairs: min over sources of label + distance.
-  std::vector<double> distances(const std::vector<std::pair<int, double>>& sources, double limit) const {
+  std::vector<double> distances(const std::vector<std::pair<int, double>>& sources,
+                                double limit) const {
     std::vector<double> dist(node_count(), INFINITY);
     dijkstra(sources, limit, dist, [](int) {});
     return dist;
@@ -100,7 +101,6 @@ class ReferenceMetric {
   }
 
  public:
-
  private:
   // Red-green refinement: each round marks the longest edge of every face longer than
   // max_edge (and any edge longer than 1.5 max_edge), splits all marked edges at their
@@ -110,7 +110,8 @@ class ReferenceMetric {
     for (int round = 0; round < 40; ++round) {
       std::unordered_map<std::uint64_t, int> midpoint;
       auto key = [](int a, int b) {
-        return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
+        return (static_cast<std::uint64_t>(std::min(a, b)) << 32) |
+               static_cast<std::uint32_t>(std::max(a, b));
       };
       auto length = [&](int a, int b) { return (mesh_.positions[a] - mesh_.positions[b]).norm(); };
       // Slot of the face's longest edge (the first of equals).
@@ -128,7 +129,8 @@ class ReferenceMetric {
       };
       for (const auto& f : mesh_.faces) {
         for (int k = 0; k < 3; ++k) {
-          if (length(f[k], f[(k + 1) % 3]) > 1.5 * max_edge) midpoint.emplace(key(f[k], f[(k + 1) % 3]), -1);
+          if (length(f[k], f[(k + 1) % 3]) > 1.5 * max_edge)
+            midpoint.emplace(key(f[k], f[(k + 1) % 3]), -1);
         }
         const int longest = longest_of(f);
         if (length(f[longest], f[(longest + 1) % 3]) > max_edge) {
@@ -323,11 +325,12 @@ class ReferenceMetric {
     const double cell = std::max((high - low).maxCoeff() / 64.0, 1e-12);
     auto cell_of = [&](const Eigen::Vector3d& p) {
       const Eigen::Vector3d q = (p - low) / cell;
-      return std::array<int, 3>{static_cast<int>(q.x()), static_cast<int>(q.y()), static_cast<int>(q.z())};
+      return std::array<int, 3>{static_cast<int>(q.x()), static_cast<int>(q.y()),
+                                static_cast<int>(q.z())};
     };
     auto cell_key = [](const std::array<int, 3>& c) {
-      return (static_cast<std::uint64_t>(c[0] + 1) << 42) | (static_cast<std::uint64_t>(c[1] + 1) << 21) |
-             static_cast<std::uint64_t>(c[2] + 1);
+      return (static_cast<std::uint64_t>(c[0] + 1) << 42) |
+             (static_cast<std::uint64_t>(c[1] + 1) << 21) | static_cast<std::uint64_t>(c[2] + 1);
     };
     std::unordered_map<std::uint64_t, std::vector<int>> buckets;
     for (std::size_t f = 0; f < mesh_.faces.size(); ++f) {
@@ -339,7 +342,8 @@ class ReferenceMetric {
       const auto a = cell_of(lo), b = cell_of(hi);
       for (int x = a[0]; x <= b[0]; ++x)
         for (int y = a[1]; y <= b[1]; ++y)
-          for (int z = a[2]; z <= b[2]; ++z) buckets[cell_key({x, y, z})].push_back(static_cast<int>(f));
+          for (int z = a[2]; z <= b[2]; ++z)
+            buckets[cell_key({x, y, z})].push_back(static_cast<int>(f));
     }
     for (const auto& p : points) {
       const int node = static_cast<int>(adjacent_.size());
@@ -354,8 +358,8 @@ class ReferenceMetric {
             if (it == buckets.end()) continue;
             for (const int f : it->second) {
               const auto& face = mesh_.faces[f];
-              const double d = point_triangle_distance(p, mesh_.positions[face[0]],
-                                                       mesh_.positions[face[1]], mesh_.positions[face[2]]);
+              const double d = point_triangle_distance(
+                  p, mesh_.positions[face[0]], mesh_.positions[face[1]], mesh_.positions[face[2]]);
               if (d < best) {
                 best = d;
                 best_face = f;
@@ -413,11 +417,11 @@ class ReferenceMetric {
 
 // Spacing figures of a point set in the reference metric.
 struct SpacingFigures {
-  double rho = 0;              // d_min / d_max, d_max = sqrt(2 |M| / (sqrt(3) n))
-  double mean_nn = 0;          // mean nearest-neighbour distance / d_max
-  double coverage = 0;         // largest distance from a surface vertex to its nearest point / d_min
-  double worst_pair = 0;       // min over neighbour pairs (d < 1.3 (R_i + R_j)) of d / (R_i + R_j)
-  double overlap_fraction = 0; // neighbour pairs closer than R_i + R_j - 0.1 min(R_i, R_j)
+  double rho = 0;         // d_min / d_max, d_max = sqrt(2 |M| / (sqrt(3) n))
+  double mean_nn = 0;     // mean nearest-neighbour distance / d_max
+  double coverage = 0;    // largest distance from a surface vertex to its nearest point / d_min
+  double worst_pair = 0;  // min over neighbour pairs (d < 1.3 (R_i + R_j)) of d / (R_i + R_j)
+  double overlap_fraction = 0;  // neighbour pairs closer than R_i + R_j - 0.1 min(R_i, R_j)
   std::size_t neighbour_pairs = 0;
   std::size_t nodes = 0;
 };
@@ -464,9 +468,8 @@ inline SpacingFigures spacing_figures(const ReferenceMetric& metric, const core:
   }
   figures.rho = d_min / d_max;
   figures.mean_nn = nn_sum / static_cast<double>(n) / d_max;
-  figures.overlap_fraction = figures.neighbour_pairs
-                                 ? static_cast<double>(overlapping) / figures.neighbour_pairs
-                                 : 0;
+  figures.overlap_fraction =
+      figures.neighbour_pairs ? static_cast<double>(overlapping) / figures.neighbour_pairs : 0;
   std::vector<int> sources;
   for (std::size_t i = 0; i < n; ++i) sources.push_back(metric.point_node(i));
   const auto nearest = metric.distances(sources, INFINITY);
@@ -479,7 +482,8 @@ inline SpacingFigures spacing_figures(const ReferenceMetric& metric, const core:
 // The same on `mesh`, the reference refined to d_max / `fineness`.
 inline SpacingFigures spacing_figures(const core::TriangleMesh& mesh, const core::PointSet& points,
                                       double fineness = 8.0) {
-  const ReferenceMetric metric(mesh, points.positions, packing_distance(mesh, points.size()) / fineness);
+  const ReferenceMetric metric(mesh, points.positions,
+                               packing_distance(mesh, points.size()) / fineness);
   return spacing_figures(metric, mesh, points);
 }
 

@@ -11,10 +11,10 @@
 
 #include <gtest/gtest.h>
 
+#include "bluedart/core/domain/subdivision.h"
 #include "bluedart/core/domain/surface_graph.h"
 #include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/sampler.h"
-#include "bluedart/core/domain/subdivision.h"
 
 namespace bluedart::testing {
 
@@ -24,7 +24,7 @@ using core::TriangleMesh;
 
 // Distance from p to triangle abc (Ericson's closest-point regions, written out).
 inline double point_triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                               const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+                                      const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
   if (d1 <= 0 && d2 <= 0) return (p - a).norm();
@@ -175,10 +175,9 @@ int spacing_violations(const SampleSet& set, const std::vector<int>& sample_vert
 inline void expect_patch_spacing(const TriangleMesh& mesh, const SampleSet& set,
                                  const core::SampleOptions& options) {
   const SampledGraph located = locate_samples(mesh, set, options);
-  EXPECT_EQ(spacing_violations(set, located.sample_vertex,
-                               [&](int source, double limit) {
-                                 return located.graph.distances(source, limit);
-                               }),
+  EXPECT_EQ(spacing_violations(
+                set, located.sample_vertex,
+                [&](int source, double limit) { return located.graph.distances(source, limit); }),
             0);
 }
 
@@ -191,7 +190,8 @@ int free_vertices(const SampleSet& set, const std::vector<int>& sample_vertex,
   std::vector<bool> reached(vertex_count, false);
   for (std::size_t s = 0; s < set.points.size(); ++s) {
     const auto dist = distances(sample_vertex[s], 2 * radius * (1 + 1e-5));
-    for (std::size_t v = 0; v < vertex_count; ++v) reached[v] = reached[v] || std::isfinite(dist[v]);
+    for (std::size_t v = 0; v < vertex_count; ++v)
+      reached[v] = reached[v] || std::isfinite(dist[v]);
   }
   int free = 0;
   for (std::size_t v = 0; v < vertex_count; v += stride) free += reached[v] ? 0 : 1;

@@ -43,9 +43,12 @@ class ServerProcess {
     while (std::chrono::steady_clock::now() < give_up && !port_) {
       const std::string text = log();
       const auto at = text.find("listening on 127.0.0.1:");
-      if (at != std::string::npos) port_ = std::stoi(text.substr(at + 23));
-      else if (exited()) break;
-      else std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      if (at != std::string::npos)
+        port_ = std::stoi(text.substr(at + 23));
+      else if (exited())
+        break;
+      else
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
   }
   ~ServerProcess() { kill(SIGKILL); }

@@ -8,7 +8,6 @@
 #include <optional>
 #include <string>
 
-
 namespace bluedart::testing {
 
 /// Root of the shared data: $BLUEDART_SHARED_DATA if set, else the path CMake baked in.
@@ -29,7 +28,7 @@ inline std::optional<std::string> shared_file(const std::string& relative) {
 
 }  // namespace bluedart::testing
 
-#define BLUEDART_REQUIRE_SHARED(var, relative)                                     \
-  const auto var##_optional = ::bluedart::testing::shared_file(relative);           \
-  if (!var##_optional) GTEST_SKIP() << "shared data absent: " << (relative);        \
+#define BLUEDART_REQUIRE_SHARED(var, relative)                               \
+  const auto var##_optional = ::bluedart::testing::shared_file(relative);    \
+  if (!var##_optional) GTEST_SKIP() << "shared data absent: " << (relative); \
   const std::string& var = *var##_optional

@@ -4,8 +4,8 @@
 
 #include <Eigen/Core>
 
-#include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/domain/surface_location.h"
+#include "bluedart/core/mesh/mesh.h"
 
 namespace bluedart::core::detail {
 

@@ -19,10 +19,10 @@
 namespace bluedart::core::detail {
 
 struct BisectionOptions {
-  double max_edge_length = 0;       // target: cut until no edge is longer (mesh units), > 0
+  double max_edge_length = 0;            // target: cut until no edge is longer (mesh units), > 0
   std::size_t max_vertices = 4'000'000;  // stop cutting before exceeding this
-  double dither_amount = 0;         // each cut point moves by up to this fraction of its edge
-  std::uint64_t seed = 0;           // of the dithering
+  double dither_amount = 0;              // each cut point moves by up to this fraction of its edge
+  std::uint64_t seed = 0;                // of the dithering
 };
 
 // The bisected and flipped mesh: `mesh` starts with the input's vertices, `parent_face` names

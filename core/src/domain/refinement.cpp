@@ -10,11 +10,11 @@
 #include <unordered_map>
 #include <utility>
 
+#include "common/random.h"
+#include "domain/barycentric.h"
 #include "domain/graph_assembly.h"
 #include "domain/longest_edge_bisection.h"
 #include "domain/morton_order.h"
-#include "domain/barycentric.h"
-#include "common/random.h"
 
 namespace bluedart::core {
 namespace {
@@ -354,8 +354,7 @@ double apex_cotangent(const Eigen::Vector2d& p, double length_ab) {
 // the smallest angles bounded away from zero), within max_vertices. `report` (optional) gets
 // the fraction done; false stops it (returns false).
 bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, const MeshTopology& topology,
-                       double h,
-                       std::size_t max_vertices, double dither_amount, std::uint64_t seed,
+                       double h, std::size_t max_vertices, double dither_amount, std::uint64_t seed,
                        const std::function<bool(double)>& report, std::size_t& splits,
                        bool& budget_limited) {
   splits = 0;
@@ -373,8 +372,8 @@ bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, const MeshTop
     const double shift = dither_amount > 0 ? detail::symmetric_draw(random, dither_amount) : 0;
     t.split(e, 0.5 + shift, mesh, touched, scratch);
     ++splits;
-    return splits % 8192 != 0 ||
-           !report || report(static_cast<double>(t.positions.size()) / expected_vertices);
+    return splits % 8192 != 0 || !report ||
+           report(static_cast<double>(t.positions.size()) / expected_vertices);
   };
   // Depth first when the budget should hold: each edge's longest-edge path is split where it
   // ends, then the edges that split made, so consecutive splits are neighbours on the
@@ -468,7 +467,8 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces,
     }
     record(e, Diagonal{});
     if (!t.is_interior_manifold(e)) continue;
-    if (within_input_faces && t.face_parent[t.edge_face[e][0]] != t.face_parent[t.edge_face[e][1]]) {
+    if (within_input_faces &&
+        t.face_parent[t.edge_face[e][0]] != t.face_parent[t.edge_face[e][1]]) {
       continue;
     }
     const UnfoldedQuad quad = unfold(t, e);
@@ -477,7 +477,8 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces,
     const bool convex = at > 1e-9 && at < 1 - 1e-9;
     // Locally Delaunay: the opposite angles sum to at most pi, cot(c) + cot(d) >= 0.
     if (apex_cotangent(quad.c, quad.length_ab) + apex_cotangent(quad.d, quad.length_ab) >= -1e-9) {
-      if (convex) record(e, {quad.c_vertex, quad.d_vertex, static_cast<float>((quad.c - quad.d).norm())});
+      if (convex)
+        record(e, {quad.c_vertex, quad.d_vertex, static_cast<float>((quad.c - quad.d).norm())});
       continue;
     }
     if (!convex) continue;  // rounding: not a convex quad after all
@@ -539,14 +540,14 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
                           " must be a positive length");
   }
   if (options.max_vertices < 3 || options.max_vertices >= (std::size_t{1} << 31)) {
-    return make_error(ErrorCode::kInvalidArgument, "option 'max_vertices' = " +
-                                                       std::to_string(options.max_vertices) +
-                                                       " is out of range [3, 2^31)");
+    return make_error(ErrorCode::kInvalidArgument,
+                      "option 'max_vertices' = " + std::to_string(options.max_vertices) +
+                          " is out of range [3, 2^31)");
   }
   if (!(options.dither_amount >= 0 && options.dither_amount < 0.5)) {
-    return make_error(ErrorCode::kInvalidArgument, "option 'dither_amount' = " +
-                                                       std::to_string(options.dither_amount) +
-                                                       " is out of range [0, 0.5)");
+    return make_error(ErrorCode::kInvalidArgument,
+                      "option 'dither_amount' = " + std::to_string(options.dither_amount) +
+                          " is out of range [0, 0.5)");
   }
   auto report = [&](double fraction) {
     return !options.progress || options.progress(std::clamp(fraction, 0.0, 1.0));
@@ -570,13 +571,14 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
   // below need not unfold it once more.
   const std::size_t edge_count = t.edge_length.size();
   // The flips leave the vertices where they are: their new numbering is found meanwhile.
-  std::future<std::vector<std::uint32_t>> numbering = std::async(
-      std::launch::async, [&t] { return detail::morton_order(t.positions); });
+  std::future<std::vector<std::uint32_t>> numbering =
+      std::async(std::launch::async, [&t] { return detail::morton_order(t.positions); });
   std::vector<char> queued(edge_count, 1);  // diagonal not known yet
   std::vector<Diagonal> diagonal(edge_count);
   if (options.delaunay_flips &&
-      !flip_to_delaunay(t, false, [&](double fraction) { return report(0.8 + 0.15 * fraction); },
-                        queued, &diagonal, result.stats.flips)) {
+      !flip_to_delaunay(
+          t, false, [&](double fraction) { return report(0.8 + 0.15 * fraction); }, queued,
+          &diagonal, result.stats.flips)) {
     return cancelled();
   }
   if (!report(0.95)) return cancelled();

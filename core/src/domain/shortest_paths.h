@@ -32,7 +32,8 @@ namespace bluedart::core::detail {
 template <class Fn>
 inline void for_each_out_edge(const SurfaceGraph& graph, std::uint32_t vertex, Fn&& fn) {
   const std::uint32_t end = graph.offsets[vertex + 1];
-  for (std::uint32_t e = graph.offsets[vertex]; e < end; ++e) fn(graph.neighbors[e], graph.lengths[e]);
+  for (std::uint32_t e = graph.offsets[vertex]; e < end; ++e)
+    fn(graph.neighbors[e], graph.lengths[e]);
 }
 
 /// Labels that start at +inf at every run (reset in O(1) by a generation stamp).

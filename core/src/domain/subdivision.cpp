@@ -8,9 +8,9 @@
 
 #include "bluedart/core/domain/surface_graph.h"
 #include "bluedart/core/mesh/topology.h"
-#include "domain/graph_assembly.h"
-#include "domain/barycentric.h"
 #include "common/random.h"
+#include "domain/barycentric.h"
+#include "domain/graph_assembly.h"
 
 namespace bluedart::core {
 namespace {
@@ -49,11 +49,10 @@ SubdivisionPlan plan_subdivision(const TriangleMesh& mesh, double min_radius,
   // Area rule (paper): mean face area |M|/F_l <= fraction * |M|, i.e. F_l >= 1 / fraction.
   // Edge rule (ours): R_min / (mean_edge / 2^l) >= min_radius_in_edges.
   auto wants_more = [&](int level, std::size_t faces) {
-    const bool area_rule =
-        static_cast<double>(faces) * options.max_mean_face_area_fraction < 1.0;
-    const bool edge_rule = options.min_radius_in_edges > 0 && min_radius > 0 &&
-                           min_radius * std::ldexp(1.0, level) <
-                               options.min_radius_in_edges * mean_edge;
+    const bool area_rule = static_cast<double>(faces) * options.max_mean_face_area_fraction < 1.0;
+    const bool edge_rule =
+        options.min_radius_in_edges > 0 && min_radius > 0 &&
+        min_radius * std::ldexp(1.0, level) < options.min_radius_in_edges * mean_edge;
     return area_rule || edge_rule;
   };
 
@@ -129,7 +128,8 @@ void split_level(const TriangleMesh& input, TriangleMesh& current,
       mid[k] = id;
       if (!is_new) continue;
       // New edge vertex at a + t (b - a), t = 1/2 or dithered along the edge.
-      const double t = options.dithered ? 0.5 + detail::symmetric_draw(random, options.dither_amount) : 0.5;
+      const double t =
+          options.dithered ? 0.5 + detail::symmetric_draw(random, options.dither_amount) : 0.5;
       current.positions.push_back(current.positions[a] +
                                   t * (current.positions[b] - current.positions[a]));
       const SurfaceLocation vertex_location =
@@ -210,7 +210,8 @@ SamplingDomain subdivide_to_graph(const TriangleMesh& mesh, int levels,
   result.positions = std::move(current.positions);
   const auto& positions = result.positions;
   result.graph = detail::graph_from_edges(positions.size(), [&](const auto& emit) {
-    for (const auto& [a, b] : edges) emit(a, b, static_cast<float>((positions[a] - positions[b]).norm()));
+    for (const auto& [a, b] : edges)
+      emit(a, b, static_cast<float>((positions[a] - positions[b]).norm()));
   });
   result.stats.vertex_count = result.positions.size();
   return result;

@@ -25,15 +25,14 @@ SurfaceGraph build_unfolded_graph(const TriangleMesh& mesh) {
   graph.offsets[0] = 0;
   graph.neighbors.reserve(6 * mesh.faces.size() + 16);
   graph.lengths.reserve(6 * mesh.faces.size() + 16);
-  detail::build_graph_rows(mesh, /*unfolded=*/true,
-                           [&](std::uint32_t v, std::span<const detail::RowEdge> row) {
-                             for (const detail::RowEdge& edge : row) {
-                               graph.neighbors.push_back(edge.to);
-                               graph.lengths.push_back(edge.length);
-                             }
-                             graph.offsets[v + 1] =
-                                 static_cast<std::uint32_t>(graph.neighbors.size());
-                           });
+  detail::build_graph_rows(
+      mesh, /*unfolded=*/true, [&](std::uint32_t v, std::span<const detail::RowEdge> row) {
+        for (const detail::RowEdge& edge : row) {
+          graph.neighbors.push_back(edge.to);
+          graph.lengths.push_back(edge.length);
+        }
+        graph.offsets[v + 1] = static_cast<std::uint32_t>(graph.neighbors.size());
+      });
   return graph;
 }
 

@@ -97,8 +97,8 @@ void build_graph_rows(const TriangleMesh& mesh, bool unfolded, EmitRow&& emit_ro
         const std::uint32_t d = across[0] != b && across[0] != c   ? across[0]
                                 : across[1] != b && across[1] != c ? across[1]
                                                                    : across[2];
-        const float length = unfolded_length(mesh, std::min(b, c), std::max(b, c),
-                                              std::min(v, d), std::max(v, d));
+        const float length =
+            unfolded_length(mesh, std::min(b, c), std::max(b, c), std::min(v, d), std::max(v, d));
         if (length >= 0) row.push_back({d, length});
       }
     }

@@ -19,10 +19,10 @@
 namespace bluedart::core::detail {
 
 struct FeatureOptions {
-  bool use_features = true;         // classify; false: every vertex is smooth
-  bool use_adaptive_radius = true;  // eq. 4; false: radius factor 1 everywhere
-  double sharp_curvature_c = -8.0;  // eq. 4 C on sharp features
-  double smooth_curvature_c = -6.0; // eq. 4 C elsewhere
+  bool use_features = true;          // classify; false: every vertex is smooth
+  bool use_adaptive_radius = true;   // eq. 4; false: radius factor 1 everywhere
+  double sharp_curvature_c = -8.0;   // eq. 4 C on sharp features
+  double smooth_curvature_c = -6.0;  // eq. 4 C elsewhere
   ClassificationOptions classification;
 };
 

@@ -155,7 +155,8 @@ TriangleMesh make_random_delaunay(int points, std::uint64_t seed) {
     const auto& pa = site[a];
     const auto& pb = site[b];
     const auto& pc = site[c];
-    const double d = 2 * (pa[0] * (pb[1] - pc[1]) + pb[0] * (pc[1] - pa[1]) + pc[0] * (pa[1] - pb[1]));
+    const double d =
+        2 * (pa[0] * (pb[1] - pc[1]) + pb[0] * (pc[1] - pa[1]) + pc[0] * (pa[1] - pb[1]));
     const double a2 = pa[0] * pa[0] + pa[1] * pa[1];
     const double b2 = pb[0] * pb[0] + pb[1] * pb[1];
     const double c2 = pc[0] * pc[0] + pc[1] * pc[1];
@@ -164,7 +165,8 @@ TriangleMesh make_random_delaunay(int points, std::uint64_t seed) {
     const double r2 = (pa[0] - cx) * (pa[0] - cx) + (pa[1] - cy) * (pa[1] - cy);
     return Tri{{a, b, c}, cx, cy, r2};
   };
-  std::vector<Tri> tris = {make_tri(static_cast<std::uint32_t>(n), static_cast<std::uint32_t>(n + 1),
+  std::vector<Tri> tris = {make_tri(static_cast<std::uint32_t>(n),
+                                    static_cast<std::uint32_t>(n + 1),
                                     static_cast<std::uint32_t>(n + 2))};
   for (std::uint32_t p = 0; p < n; ++p) {
     std::vector<std::array<std::uint32_t, 2>> boundary;

@@ -291,8 +291,8 @@ TriangleMesh make_sphere(int n) {
 }  // namespace
 
 std::vector<std::string> shape_names() {
-  return {"cube",     "cylinder", "torus",       "holed_box",      "sphere",
-          "plane",    "cad_cylinder", "box12", "bracket", "strip_plane", "random_delaunay"};
+  return {"cube",         "cylinder", "torus",   "holed_box",   "sphere",         "plane",
+          "cad_cylinder", "box12",    "bracket", "strip_plane", "random_delaunay"};
 }
 
 Result<TriangleMesh> make_shape(std::string_view name, int resolution) {

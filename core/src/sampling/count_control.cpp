@@ -5,8 +5,8 @@ namespace bluedart::core::detail {
 std::size_t allowed_excess(const CountControlOptions& options) {
   return std::max<std::size_t>(
       options.exact_count ? 1 : 0,
-      static_cast<std::size_t>(std::floor(options.count_tolerance *
-                                          static_cast<double>(options.target_count))));
+      static_cast<std::size_t>(
+          std::floor(options.count_tolerance * static_cast<double>(options.target_count))));
 }
 
 // Next radius scale from the passes so far, aiming at `target` samples. The count falls
@@ -39,8 +39,8 @@ double next_scale(std::span<const PassCount> history, double target) {
   if (history.size() >= 2) {
     const auto& previous = history[history.size() - 2];
     const double dx = std::log(last.scale / previous.scale);
-    const double dy = std::log(std::max<double>(1, last.count) /
-                               std::max<double>(1, previous.count));
+    const double dy =
+        std::log(std::max<double>(1, last.count) / std::max<double>(1, previous.count));
     if (std::abs(dx) > 1e-9 && dy != 0) slope = std::clamp(dy / dx, -5.0, -1.0);
   }
   const double count = std::max<double>(1, static_cast<double>(last.count));

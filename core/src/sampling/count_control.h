@@ -51,17 +51,17 @@ double first_scale(const SamplingDomain& domain, std::span<const VertexClass> cl
 
 template <class PassResult>
 struct CountControlled {
-  PassResult chosen;           // the pass kept (not cut back yet)
-  double scale = 1;            // its radius scale
-  int passes = 0;              // passes run
+  PassResult chosen;  // the pass kept (not cut back yet)
+  double scale = 1;   // its radius scale
+  int passes = 0;     // passes run
   std::vector<PassCount> history;
 };
 
 // Runs passes from `scale` on. Errors: kCancelled (a pass returned nullopt), kLimitExceeded (no
 // pass reached N within max_passes).
 template <class PassResult, class ThrowPass>
-Result<CountControlled<PassResult>> control_count(const CountControlOptions& options,
-                                                  double scale, ThrowPass&& throw_pass) {
+Result<CountControlled<PassResult>> control_count(const CountControlOptions& options, double scale,
+                                                  ThrowPass&& throw_pass) {
   const std::size_t target_count = options.target_count;
   const double target = static_cast<double>(target_count);
   const std::size_t allowed = allowed_excess(options);
@@ -97,8 +97,10 @@ Result<CountControlled<PassResult>> control_count(const CountControlOptions& opt
       double above_scale = 0;
       double below_scale = 1e300;
       for (const PassCount& entry : history) {
-        if (entry.count >= target_count) above_scale = std::max(above_scale, entry.scale);
-        else below_scale = std::min(below_scale, entry.scale);
+        if (entry.count >= target_count)
+          above_scale = std::max(above_scale, entry.scale);
+        else
+          below_scale = std::min(below_scale, entry.scale);
       }
       if (below_scale < 1e300 && below_scale / above_scale < 1.003) break;
       // On regular grids n(scale) has plateaus and jumps (patch vertex sets change all at

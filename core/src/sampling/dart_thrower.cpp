@@ -63,9 +63,9 @@ std::optional<ThrowResult> DartThrower::run(double radius_unit, const PassProgre
                         progress.fill)) {
       return std::nullopt;
     }
-    result.fill_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
-                                                               fill_start)
-                         .count();
+    result.fill_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - fill_start)
+            .count();
   }
   return result;
 }
@@ -105,7 +105,8 @@ bool DartThrower::too_close_by_chord(std::uint32_t candidate, float radius, doub
     const std::uint32_t owner = owner_[candidate];
     for (std::size_t k = 0; k < close_.size(); ++k) {
       if (close_[k].first != owner) continue;
-      const float distance = clearance + static_cast<float>(radius_unit * domain_.radius_factor[owner]);
+      const float distance =
+          clearance + static_cast<float>(radius_unit * domain_.radius_factor[owner]);
       if (distance <= kNear * close_[k].second) return true;
       close_.erase(close_.begin() + static_cast<std::ptrdiff_t>(k));
       break;

@@ -66,14 +66,14 @@ class DartThrower {
   bool too_close_by_chord(std::uint32_t candidate, float radius, double radius_unit);
 
   ThrowDomain domain_;
-  std::vector<float> clearance_;  // graph distance to the nearest accepted disk (< 0: inside)
+  std::vector<float> clearance_;      // graph distance to the nearest accepted disk (< 0: inside)
   std::vector<std::uint32_t> owner_;  // with the chord test: the sample that set clearance_
   ShortestPaths<FieldLabels> lower_;  // lowers clearance_
   float max_factor_ = 1.0f;
   bool chord_test_ = true;
   std::optional<GapFill> gap_fill_;
   ShortestPaths<StampedLabels> search_;  // the chord test's graph search
-  PointGrid kept_;  // kept samples by position (chord test, gap fill)
+  PointGrid kept_;                       // kept samples by position (chord test, gap fill)
   std::vector<std::pair<std::uint32_t, float>> close_;
 };
 

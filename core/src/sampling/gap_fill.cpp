@@ -5,8 +5,8 @@
 #include <limits>
 #include <utility>
 
-#include "domain/barycentric.h"
 #include "common/random.h"
+#include "domain/barycentric.h"
 
 namespace bluedart::core::detail {
 namespace {
@@ -93,7 +93,8 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
       const Eigen::Vector3d p = point_at(weights);
       float bound = std::numeric_limits<float>::infinity();
       for (int k = 0; k < 3; ++k) {
-        bound = std::min(bound, clearance[corners[k]] + static_cast<float>((p - *corner[k]).norm()));
+        bound =
+            std::min(bound, clearance[corners[k]] + static_cast<float>((p - *corner[k]).norm()));
       }
       if (bound >= radius) trials[trial_count++] = {bound, weights};
     }

@@ -15,9 +15,9 @@
 
 #include <Eigen/Core>
 
+#include "bluedart/core/domain/surface_location.h"
 #include "bluedart/core/features/classification.h"
 #include "bluedart/core/mesh/mesh.h"
-#include "bluedart/core/domain/surface_location.h"
 #include "sampling/point_grid.h"
 
 namespace bluedart::core::detail {

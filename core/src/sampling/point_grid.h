@@ -51,7 +51,9 @@ class PointGrid {
   }
 
  private:
-  std::int64_t coordinate(double v) const { return static_cast<std::int64_t>(std::floor(v / cell_)); }
+  std::int64_t coordinate(double v) const {
+    return static_cast<std::int64_t>(std::floor(v / cell_));
+  }
   static std::uint64_t key(std::int64_t x, std::int64_t y, std::int64_t z) {
     return (static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ULL) ^
            (static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4FULL) ^

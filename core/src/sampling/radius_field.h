@@ -17,7 +17,8 @@ inline double min_radius(double surface_area, std::size_t target_count, double a
 // Eq. 4: R(v) / R_min = 1 + exp(C l2) + exp(C l3), C < 0 (sharp or smooth C by the vertex's
 // class); the flatter, the wider.
 inline float radius_factor(double curvature_c, double lambda2, double lambda3) {
-  return static_cast<float>(1.0 + std::exp(curvature_c * lambda2) + std::exp(curvature_c * lambda3));
+  return static_cast<float>(1.0 + std::exp(curvature_c * lambda2) +
+                            std::exp(curvature_c * lambda3));
 }
 
 }  // namespace bluedart::core::detail

@@ -25,7 +25,7 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<std::uint32_t>& s
   const double max_radius = domain.radius_unit * max_factor;
   auto radius_of = [&](std::uint32_t v) { return domain.radius_unit * domain.radius_factor[v]; };
   // Every neighbour that can matter lies within 0.5 R + R(v) + R(j) <= 3 R_max.
-  PointGrid grid(3.0 * max_radius);  // sample indices
+  PointGrid grid(3.0 * max_radius);   // sample indices
   PointGrid fixed(3.0 * max_radius);  // indices into fixed_positions
   for (std::uint32_t k = 0; k < domain.fixed_positions.size(); ++k) {
     fixed.insert(k, domain.fixed_positions[k]);
@@ -59,7 +59,8 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<std::uint32_t>& s
     grid.around(domain.positions[v], [&](std::uint32_t j) {
       if (j == i) return;
       const std::uint32_t w = samples[j];
-      smallest = std::min(smallest, (domain.positions[v] - domain.positions[w]).norm() - radius_of(w));
+      smallest =
+          std::min(smallest, (domain.positions[v] - domain.positions[w]).norm() - radius_of(w));
     });
     return std::min(smallest - radius_of(v), fixed_gap(v));
   };
@@ -67,11 +68,12 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<std::uint32_t>& s
   // The graph agrees that v can hold sample i: no other sample j within R(v) + R(j).
   auto graph_clear = [&](std::uint32_t i, std::uint32_t v) {
     bool clear = true;
-    search.run(domain.graph, v, static_cast<float>(radius_of(v) + max_radius), [&](std::uint32_t w, float distance) {
-      const std::uint32_t j = sample_at[w];
-      if (j != kNone && j != i && distance < radius_of(v) + radius_of(w)) clear = false;
-      return clear;
-    });
+    search.run(domain.graph, v, static_cast<float>(radius_of(v) + max_radius),
+               [&](std::uint32_t w, float distance) {
+                 const std::uint32_t j = sample_at[w];
+                 if (j != kNone && j != i && distance < radius_of(v) + radius_of(w)) clear = false;
+                 return clear;
+               });
     return clear;
   };
 
@@ -94,13 +96,14 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<std::uint32_t>& s
       const double current = gap_of(i, s);
       // The best place within half its radius.
       candidates.clear();
-      search.run(domain.graph, s, static_cast<float>(0.5 * radius_of(s)), [&](std::uint32_t v, float) {
-        if (v != s && domain.classes[v] == own_class && sample_at[v] == kNone) {
-          const double g = gap_of(i, v);
-          if (g > current) candidates.push_back({g, v});
-        }
-        return true;
-      });
+      search.run(domain.graph, s, static_cast<float>(0.5 * radius_of(s)),
+                 [&](std::uint32_t v, float) {
+                   if (v != s && domain.classes[v] == own_class && sample_at[v] == kNone) {
+                     const double g = gap_of(i, v);
+                     if (g > current) candidates.push_back({g, v});
+                   }
+                   return true;
+                 });
       std::sort(candidates.begin(), candidates.end(), std::greater<>());
       for (std::size_t k = 0; k < std::min<std::size_t>(3, candidates.size()); ++k) {
         const std::uint32_t v = candidates[k].second;

@@ -16,16 +16,16 @@
 
 #include <Eigen/Core>
 
-#include "bluedart/core/features/classification.h"
 #include "bluedart/core/domain/surface_graph.h"
+#include "bluedart/core/features/classification.h"
 
 namespace bluedart::core::detail {
 
 struct RelaxationDomain {
   const SurfaceGraph& graph;
-  std::span<const Eigen::Vector3d> positions;   // per M_sub vertex
-  std::span<const VertexClass> classes;         // per M_sub vertex
-  std::span<const float> radius_factor;         // per M_sub vertex: R(v) = unit * factor
+  std::span<const Eigen::Vector3d> positions;  // per M_sub vertex
+  std::span<const VertexClass> classes;        // per M_sub vertex
+  std::span<const float> radius_factor;        // per M_sub vertex: R(v) = unit * factor
   double radius_unit = 1;
   std::span<const Eigen::Vector3d> fixed_positions = {};  // samples that do not move
   std::span<const float> fixed_radius_factor = {};

@@ -15,8 +15,8 @@
 namespace bluedart::core::detail {
 
 struct ThrowOrder {
-  std::vector<std::uint32_t> order;               // candidate vertices, in throw order
-  std::array<std::size_t, 3> per_class{};         // candidates: smooth, sharp, corner
+  std::vector<std::uint32_t> order;        // candidate vertices, in throw order
+  std::array<std::size_t, 3> per_class{};  // candidates: smooth, sharp, corner
 };
 
 // The order of M_sub's vertices with classes `classes` on `graph`; isolated vertices (no

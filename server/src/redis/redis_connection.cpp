@@ -95,8 +95,10 @@ std::expected<void, std::string> RedisConnection::ensure_connected() {
   redisEnableKeepAlive(context_);
   std::vector<std::vector<std::string>> setup;
   if (!endpoint_.password.empty()) {
-    if (endpoint_.user.empty()) setup.push_back({"AUTH", endpoint_.password});
-    else setup.push_back({"AUTH", endpoint_.user, endpoint_.password});
+    if (endpoint_.user.empty())
+      setup.push_back({"AUTH", endpoint_.password});
+    else
+      setup.push_back({"AUTH", endpoint_.user, endpoint_.password});
   }
   if (endpoint_.db != 0) setup.push_back({"SELECT", std::to_string(endpoint_.db)});
   for (const auto& args : setup) {
@@ -172,7 +174,8 @@ std::expected<std::optional<std::string>, std::string> RedisConnection::next_mes
     if (ready == 0) return std::optional<std::string>();
     if (ready < 0) return std::unexpected(fail("poll failed"));
     if (redisBufferRead(context_) != REDIS_OK) {
-      return std::unexpected(fail(context_->errstr[0] != '\0' ? context_->errstr : "connection lost"));
+      return std::unexpected(
+          fail(context_->errstr[0] != '\0' ? context_->errstr : "connection lost"));
     }
   }
 }

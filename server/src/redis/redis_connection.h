@@ -26,7 +26,7 @@ struct RedisValue {
   enum class Type { kNil, kInteger, kString, kStatus, kError, kArray };
   Type type = Type::kNil;
   long long integer = 0;
-  std::string text;                 ///< kString, kStatus, kError
+  std::string text;                  ///< kString, kStatus, kError
   std::vector<RedisValue> elements;  ///< kArray
 
   bool is_nil() const { return type == Type::kNil; }
@@ -54,8 +54,8 @@ class RedisConnection {
   /// for one published message. Returns its payload, or nullopt when none came in time.
   /// Errors: the transport failed (the next call reconnects and subscribes again). Once this
   /// is called the connection is a subscriber: use it for nothing else.
-  std::expected<std::optional<std::string>, std::string> next_message(const std::string& channel,
-                                                                      std::chrono::milliseconds wait);
+  std::expected<std::optional<std::string>, std::string> next_message(
+      const std::string& channel, std::chrono::milliseconds wait);
   /// Connections made after the first one (reconnects).
   std::uint64_t reconnects() const { return reconnects_; }
   /// "host:port" for messages.

@@ -6,9 +6,9 @@
 #include <atomic>
 #include <charconv>
 #include <condition_variable>
+#include <cstdio>
 #include <deque>
 #include <map>
-#include <cstdio>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -34,8 +34,8 @@ constexpr milliseconds kConsumerSweepPeriod{5000};
 // A consumer of the group with nothing pending and silent this long is removed from the group
 // (redis_schema.h, kSweepConsumersScript).
 constexpr milliseconds kLeastConsumerSilence{2000};
-constexpr int kConsumerSilenceClaims = 10;  // ... and at least 10 x --claim-after
-constexpr milliseconds kWaitPoll{1000};  // long polls read the state at least this often
+constexpr int kConsumerSilenceClaims = 10;    // ... and at least 10 x --claim-after
+constexpr milliseconds kWaitPoll{1000};       // long polls read the state at least this often
 constexpr std::size_t kRecentChanged = 1024;  // change notices remembered for the waiters
 
 std::int64_t to_int(const std::string& text) {
@@ -96,17 +96,30 @@ class RedisStore final : public JobStore {
     status.timings.decode_ms = request.input.decode_ms;
     const std::string& owner = request.owner;
     auto lease = pool_.lease();
-    auto reply = lease->command({
-        "EVAL", schema::kSubmitScript, "10", schema::job_key(status.id),
-        schema::upload_key(status.id), schema::tenant_queue_key(owner), schema::kTenants,
-        schema::kQueued, schema::active_key(owner), schema::listing_key(owner),
-        schema::kSequence, schema::idempotency_key(owner, request.idempotency_key),
-        schema::kWake, status.id, std::string(request.upload),
-        proto::to_text(proto::to_json(status)), std::to_string(unix_ms()), owner,
-        std::to_string(request.tenant_max_active),
-        request.idempotency_key.empty() ? std::string() : request.fingerprint,
-        std::to_string(schema::kListingCap), std::to_string(schema::kWakeTokens),
-        is_full ? "1" : "0"});
+    auto reply =
+        lease->command({"EVAL",
+                        schema::kSubmitScript,
+                        "10",
+                        schema::job_key(status.id),
+                        schema::upload_key(status.id),
+                        schema::tenant_queue_key(owner),
+                        schema::kTenants,
+                        schema::kQueued,
+                        schema::active_key(owner),
+                        schema::listing_key(owner),
+                        schema::kSequence,
+                        schema::idempotency_key(owner, request.idempotency_key),
+                        schema::kWake,
+                        status.id,
+                        std::string(request.upload),
+                        proto::to_text(proto::to_json(status)),
+                        std::to_string(unix_ms()),
+                        owner,
+                        std::to_string(request.tenant_max_active),
+                        request.idempotency_key.empty() ? std::string() : request.fingerprint,
+                        std::to_string(schema::kListingCap),
+                        std::to_string(schema::kWakeTokens),
+                        is_full ? "1" : "0"});
     if (!reply) {
       return std::unexpected(SubmitError{SubmitRefusal::kUnavailable,
                                          "the job could not be stored: " + reply.error(), 0});
@@ -114,17 +127,18 @@ class RedisStore final : public JobStore {
     if (reply->is_error() || !reply->is_array() || reply->elements.size() != 2) {
       // OOM (maxmemory reached) or a misconfigured server: the script stops at its first
       // write, so nothing of the job was stored.
-      return std::unexpected(SubmitError{
-          SubmitRefusal::kUnavailable,
-          "redis at " + lease->address() + " refused the job: " +
-              (reply->is_error() ? reply->text : std::string("unexpected reply")), 0});
+      return std::unexpected(
+          SubmitError{SubmitRefusal::kUnavailable,
+                      "redis at " + lease->address() + " refused the job: " +
+                          (reply->is_error() ? reply->text : std::string("unexpected reply")),
+                      0});
     }
     const std::string outcome = reply->elements[0].text;
     const std::string value = reply->elements[1].text;
     if (outcome == "full") return std::unexpected(SubmitError{SubmitRefusal::kQueueFull, "", 0});
     if (outcome == "limit") {
-      return std::unexpected(SubmitError{SubmitRefusal::kTenantLimit, "",
-                                         static_cast<std::size_t>(to_int(value))});
+      return std::unexpected(
+          SubmitError{SubmitRefusal::kTenantLimit, "", static_cast<std::size_t>(to_int(value))});
     }
     if (outcome == "mismatch") {
       return std::unexpected(SubmitError{SubmitRefusal::kIdempotencyMismatch, value, 0});
@@ -201,27 +215,27 @@ class RedisStore final : public JobStore {
       auto reply = lease->command(
           {"EVAL", schema::kCancelScript, "4", schema::job_key(id), schema::upload_key(id),
            schema::gone_key(id), schema::kQueued, std::to_string(unix_ms()),
-           proto::to_text(proto::to_json(
-               proto::Error{std::string(proto::error_code::kCancelled),
-                            "job " + id + " was cancelled (DELETE) before it ran"})),
-           std::to_string(ttl.count()), std::to_string((ttl + schema::kTombstoneExtra).count()),
-           id, owner});
+           proto::to_text(
+               proto::to_json(proto::Error{std::string(proto::error_code::kCancelled),
+                                           "job " + id + " was cancelled (DELETE) before it ran"})),
+           std::to_string(ttl.count()), std::to_string((ttl + schema::kTombstoneExtra).count()), id,
+           owner});
       if (!reply || reply->is_error()) return {CancelOutcome::kUnavailable, {}};
       outcome = reply->text;
       if (outcome == "missing") {
         const LookupState missing = missing_state(*lease, id, owner);
         if (missing == LookupState::kUnavailable) return {CancelOutcome::kUnavailable, {}};
-        return {missing == LookupState::kExpired ? CancelOutcome::kExpired
-                                                 : CancelOutcome::kUnknown,
-                {}};
+        return {
+            missing == LookupState::kExpired ? CancelOutcome::kExpired : CancelOutcome::kUnknown,
+            {}};
       }
     }
     Lookup lookup = find(id, owner, false);
     if (lookup.state == LookupState::kUnavailable) return {CancelOutcome::kUnavailable, {}};
     if (lookup.state != LookupState::kFound) {
-      return {lookup.state == LookupState::kExpired ? CancelOutcome::kExpired
-                                                    : CancelOutcome::kUnknown,
-              {}};
+      return {
+          lookup.state == LookupState::kExpired ? CancelOutcome::kExpired : CancelOutcome::kUnknown,
+          {}};
     }
     if (outcome == "cancelled") return {CancelOutcome::kCancelled, std::move(lookup.status)};
     if (outcome == "cancelling") return {CancelOutcome::kCancelling, std::move(lookup.status)};
@@ -256,8 +270,8 @@ class RedisStore final : public JobStore {
         changed_wake_.wait_until(lock, poll_end);
         const std::uint64_t missed = changed_count_ - count_seen;
         const bool changed =
-            std::find(changed_recent_.end() -
-                          static_cast<std::ptrdiff_t>(std::min<std::uint64_t>(missed, changed_recent_.size())),
+            std::find(changed_recent_.end() - static_cast<std::ptrdiff_t>(std::min<std::uint64_t>(
+                                                  missed, changed_recent_.size())),
                       changed_recent_.end(), id) != changed_recent_.end();
         count_seen = changed_count_;
         if (changed || missed > changed_recent_.size()) break;
@@ -310,9 +324,7 @@ class RedisStore final : public JobStore {
       shared_.stopping = true;
     }
     stop_wake_.notify_all();
-    {
-      const std::lock_guard lock(changed_mutex_);
-    }
+    { const std::lock_guard lock(changed_mutex_); }
     changed_wake_.notify_all();
     for (auto& worker : workers_) worker.join();
     workers_.clear();
@@ -345,8 +357,7 @@ class RedisStore final : public JobStore {
       if (!bytes->is_nil()) {
         auto output = decode_output(bytes->text);
         if (!output) {
-          std::fprintf(stderr, "bluedart-server: job %s: %s\n", id.c_str(),
-                       output.error().c_str());
+          std::fprintf(stderr, "bluedart-server: job %s: %s\n", id.c_str(), output.error().c_str());
         } else {
           lookup.output = std::make_shared<const JobOutput>(std::move(*output));
         }
@@ -375,8 +386,8 @@ class RedisStore final : public JobStore {
     return "";
   }
 
-  static std::expected<proto::JobStatus, std::string> status_from_fields(
-      const std::string& id, const RedisValue& fields) {
+  static std::expected<proto::JobStatus, std::string> status_from_fields(const std::string& id,
+                                                                         const RedisValue& fields) {
     std::map<std::string, std::string> map;
     for (std::size_t i = 0; i + 1 < fields.elements.size(); i += 2) {
       map[fields.elements[i].text] = fields.elements[i + 1].text;
@@ -399,11 +410,11 @@ class RedisStore final : public JobStore {
     const std::int64_t started = to_int(map["started_ms"]);
     const std::int64_t finished = to_int(map["finished_ms"]);
     const std::int64_t queue_end = started > 0 ? started : (finished > 0 ? finished : now);
-    status->timings.queued_ms = static_cast<double>(std::max<std::int64_t>(0, queue_end - accepted));
-    status->timings.running_ms =
-        started > 0
-            ? static_cast<double>(std::max<std::int64_t>(0, (finished > 0 ? finished : now) - started))
-            : 0.0;
+    status->timings.queued_ms =
+        static_cast<double>(std::max<std::int64_t>(0, queue_end - accepted));
+    status->timings.running_ms = started > 0 ? static_cast<double>(std::max<std::int64_t>(
+                                                   0, (finished > 0 ? finished : now) - started))
+                                             : 0.0;
     return *status;
   }
 
@@ -448,9 +459,10 @@ class RedisStore final : public JobStore {
     // Queued: in the owners' queues, plus entries in the stream not yet delivered.
     const RedisValue& figures = (*replies)[4];
     const bool has_figures = figures.is_array() && figures.elements.size() == 2;
-    const std::int64_t queued = has_figures ? std::max<long long>(0, figures.elements[0].integer) : 0;
-    queue_depth_ = static_cast<std::size_t>(queued) +
-                   (length > pending_count ? length - pending_count : 0);
+    const std::int64_t queued =
+        has_figures ? std::max<long long>(0, figures.elements[0].integer) : 0;
+    queue_depth_ =
+        static_cast<std::size_t>(queued) + (length > pending_count ? length - pending_count : 0);
     const RedisValue& first = (*replies)[3];
     std::int64_t age = 0;
     if (first.is_array() && !first.elements.empty() && first.elements[0].is_array() &&

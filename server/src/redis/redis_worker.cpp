@@ -23,7 +23,7 @@ namespace schema = redis_schema;
 using std::chrono::milliseconds;
 
 constexpr milliseconds kCommandTimeout{2000};
-constexpr milliseconds kReadBlock{500};         // BLPOP of a wake token: also the drain latency
+constexpr milliseconds kReadBlock{500};          // BLPOP of a wake token: also the drain latency
 constexpr milliseconds kLongestKeepPeriod{250};  // claim refresh, progress write, cancel read
 constexpr milliseconds kFinishRetry{200};
 
@@ -63,8 +63,8 @@ class Worker {
         connection_(shared.endpoint, kCommandTimeout),
         keeper_connection_(shared.endpoint, kCommandTimeout),
         keep_period_(std::min(kLongestKeepPeriod, shared.config.claim_after / 3)),
-        claim_scan_period_(std::clamp(shared.config.claim_after / 4, milliseconds(100),
-                                      milliseconds(5000))) {}
+        claim_scan_period_(
+            std::clamp(shared.config.claim_after / 4, milliseconds(100), milliseconds(5000))) {}
 
   void run() {
     auto last_scan = Clock::now() - claim_scan_period_;
@@ -103,16 +103,18 @@ class Worker {
   // The next job, round-robin across owners (kTakeScript); when there is none, waits up to
   // kReadBlock for a submit's wake token and returns nullopt (the loop asks again).
   std::optional<Entry> read_new() {
-    auto reply = connection_.command({"EVAL", schema::kTakeScript, "4", schema::kQueue,
-                                      schema::kTenants, schema::kQueued, schema::kLastServed,
-                                      schema::kGroup, consumer_});
+    auto reply =
+        connection_.command({"EVAL", schema::kTakeScript, "4", schema::kQueue, schema::kTenants,
+                             schema::kQueued, schema::kLastServed, schema::kGroup, consumer_});
     if (!reply) {
       pause_after_failure();
       return std::nullopt;
     }
     if (reply->is_error()) {
-      if (reply->text.find("NOGROUP") != std::string::npos) ensure_group();
-      else pause_after_failure();
+      if (reply->text.find("NOGROUP") != std::string::npos)
+        ensure_group();
+      else
+        pause_after_failure();
       return std::nullopt;
     }
     if (!reply->is_array() || reply->elements.empty()) {
@@ -164,14 +166,26 @@ class Worker {
         status.error ? proto::to_text(proto::to_json(*status.error)) : std::string();
     const std::string doc = proto::to_text(proto::to_json(status));
     const auto ttl = shared_.config.result_ttl;
-    const std::vector<std::string> args = {
-        "EVAL", schema::kFinishScript, "5", schema::job_key(entry.job_id),
-        schema::output_key(entry.job_id), schema::upload_key(entry.job_id),
-        schema::gone_key(entry.job_id), schema::kQueue,
-        std::string(proto::to_string(status.state)), std::to_string(unix_ms()), error, doc,
-        status.stage, proto::to_text(nlohmann::json(status.progress)),
-        std::to_string(ttl.count()), std::to_string((ttl + schema::kTombstoneExtra).count()),
-        schema::kGroup, entry.entry_id, output_bytes, entry.job_id};
+    const std::vector<std::string> args = {"EVAL",
+                                           schema::kFinishScript,
+                                           "5",
+                                           schema::job_key(entry.job_id),
+                                           schema::output_key(entry.job_id),
+                                           schema::upload_key(entry.job_id),
+                                           schema::gone_key(entry.job_id),
+                                           schema::kQueue,
+                                           std::string(proto::to_string(status.state)),
+                                           std::to_string(unix_ms()),
+                                           error,
+                                           doc,
+                                           status.stage,
+                                           proto::to_text(nlohmann::json(status.progress)),
+                                           std::to_string(ttl.count()),
+                                           std::to_string((ttl + schema::kTombstoneExtra).count()),
+                                           schema::kGroup,
+                                           entry.entry_id,
+                                           output_bytes,
+                                           entry.job_id};
     for (;;) {
       auto reply = connection_.command(args);
       if (reply && !reply->is_error()) return true;
@@ -186,10 +200,10 @@ class Worker {
           // maxmemory reached: the result does not fit, but the (small) failure may.
           status.state = proto::JobState::kFailed;
           status.result.reset();
-          status.error = proto::Error{
-              std::string(proto::error_code::kLimitExceeded),
-              "the result (" + std::to_string(output_bytes.size()) +
-                  " bytes) could not be stored: Redis is at its maxmemory limit"};
+          status.error =
+              proto::Error{std::string(proto::error_code::kLimitExceeded),
+                           "the result (" + std::to_string(output_bytes.size()) +
+                               " bytes) could not be stored: Redis is at its maxmemory limit"};
           return finish(entry, std::move(status), "");
         }
         return false;
@@ -236,17 +250,16 @@ class Worker {
     if (delivered && *delivered > max_attempts) {
       ++shared_.attempts_exhausted;
       return end_without_running(
-          entry, std::move(status), proto::JobState::kFailed,
-          proto::error_code::kAttemptsExhausted,
+          entry, std::move(status), proto::JobState::kFailed, proto::error_code::kAttemptsExhausted,
           "job " + entry.job_id + " was delivered " + std::to_string(*delivered) +
               " times and no worker finished it (--max-attempts " + std::to_string(max_attempts) +
               "): each worker that ran it stopped or crashed, so the mesh is not retried");
     }
     const std::string attempt = std::to_string(delivered.value_or(1));
-    auto start_replies = connection_.pipeline(
-        {{"EVAL", schema::kStartScript, "1", job_key, std::to_string(unix_ms()), consumer_,
-          attempt, entry.job_id},
-         {"GET", schema::upload_key(entry.job_id)}});
+    auto start_replies =
+        connection_.pipeline({{"EVAL", schema::kStartScript, "1", job_key,
+                               std::to_string(unix_ms()), consumer_, attempt, entry.job_id},
+                              {"GET", schema::upload_key(entry.job_id)}});
     if (!start_replies) return;
     const RedisValue* started = &(*start_replies)[0];
     const RedisValue* upload = &(*start_replies)[1];
@@ -356,8 +369,7 @@ class Worker {
     stop_keeper();
     if (abandoned || (shared_.stopping && !result)) return;  // left for another worker
 
-    const double run_seconds =
-        std::chrono::duration<double>(Clock::now() - started).count();
+    const double run_seconds = std::chrono::duration<double>(Clock::now() - started).count();
     std::string output_bytes;
     {
       const std::lock_guard lock(progress.mutex);

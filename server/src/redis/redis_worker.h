@@ -24,11 +24,11 @@ struct WorkerShared {
   RedisEndpoint endpoint;
   Engine engine;
   Metrics* metrics = nullptr;
-  std::string consumer_prefix;             ///< "host:pid", each worker appends ":index"
-  std::atomic<bool> draining{false};       ///< finish the running job, take no new one
-  std::atomic<bool> stopping{false};       ///< leave the running job to another worker, now
-  std::atomic<std::size_t> running{0};       ///< workers holding a delivered job
-  std::atomic<int> active_loops{0};          ///< worker loops not yet returned
+  std::string consumer_prefix;          ///< "host:pid", each worker appends ":index"
+  std::atomic<bool> draining{false};    ///< finish the running job, take no new one
+  std::atomic<bool> stopping{false};    ///< leave the running job to another worker, now
+  std::atomic<std::size_t> running{0};  ///< workers holding a delivered job
+  std::atomic<int> active_loops{0};     ///< worker loops not yet returned
   std::atomic<std::uint64_t> claims{0};
   std::atomic<std::uint64_t> attempts_exhausted{0};
   std::atomic<std::uint64_t> reconnects{0};

@@ -100,8 +100,7 @@ class Client {
   /// repeated call with the same key, body and options returns the first job (200) instead of
   /// making a second one, whichever node of the service it reaches; the same key with another
   /// body or options is an API failure 422 `idempotency_mismatch`.
-  Result<proto::JobStatus> submit(std::string_view mesh_bytes,
-                                  const proto::SampleOptions& options,
+  Result<proto::JobStatus> submit(std::string_view mesh_bytes, const proto::SampleOptions& options,
                                   const std::string& idempotency_key = "");
   /// GET /v1/jobs: one page of this token's jobs, newest first.
   Result<proto::JobList> list_jobs(const ListOptions& options = {});

@@ -21,10 +21,10 @@ enum class VertexClass : std::uint8_t {
 /// `source_faces` are either empty or as long as `positions`.
 struct PointSet {
   std::vector<Eigen::Vector3d> positions;
-  std::vector<Eigen::Vector3d> normals;        ///< unit surface normals
-  std::vector<VertexClass> classes;            ///< feature class of each point
-  std::vector<float> radii;                    ///< patch radius R of each point (mesh units)
-  std::vector<std::uint32_t> source_faces;     ///< face of the input mesh holding the point
+  std::vector<Eigen::Vector3d> normals;     ///< unit surface normals
+  std::vector<VertexClass> classes;         ///< feature class of each point
+  std::vector<float> radii;                 ///< patch radius R of each point (mesh units)
+  std::vector<std::uint32_t> source_faces;  ///< face of the input mesh holding the point
 
   std::size_t size() const { return positions.size(); }
   bool empty() const { return positions.empty(); }

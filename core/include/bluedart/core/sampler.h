@@ -11,12 +11,12 @@
 #include <memory>
 #include <string_view>
 
-#include "bluedart/core/features/classification.h"
-#include "bluedart/core/error.h"
-#include "bluedart/core/mesh/mesh.h"
-#include "bluedart/core/point_set.h"
 #include "bluedart/core/domain/refinement.h"
 #include "bluedart/core/domain/sampling_domain.h"
+#include "bluedart/core/error.h"
+#include "bluedart/core/features/classification.h"
+#include "bluedart/core/mesh/mesh.h"
+#include "bluedart/core/point_set.h"
 
 namespace bluedart::core {
 
@@ -42,16 +42,16 @@ using ProgressCallback = std::function<bool(const Progress&)>;
 
 /// Options of sample(). Every field has a working default.
 struct SampleOptions {
-  std::size_t target_count = 1000;  ///< N, wanted number of samples. Range [1, 10^7].
-  std::uint64_t seed = 1;           ///< same seed, same output
-  bool use_features = true;         ///< classify; false: every vertex is smooth
-  bool use_adaptive_radius = true;  ///< eq. 4; false: R = R_min everywhere (uniform)
-  bool exact_count = false;         ///< return exactly target_count samples
-  double count_tolerance = 0.01;    ///< |n - N| <= tolerance * N (at least 1). Range [0, 0.5].
-  int max_passes = 10;              ///< dart-throwing passes allowed for count control. [1, 64]
-  double alpha = 0.65;              ///< eq. 3 coverage factor. Range (0, 1].
-  double sharp_curvature_c = -8.0;  ///< eq. 4 C on sharp features. Range [-100, 0].
-  double smooth_curvature_c = -6.0; ///< eq. 4 C on smooth regions. Range [-100, 0].
+  std::size_t target_count = 1000;   ///< N, wanted number of samples. Range [1, 10^7].
+  std::uint64_t seed = 1;            ///< same seed, same output
+  bool use_features = true;          ///< classify; false: every vertex is smooth
+  bool use_adaptive_radius = true;   ///< eq. 4; false: R = R_min everywhere (uniform)
+  bool exact_count = false;          ///< return exactly target_count samples
+  double count_tolerance = 0.01;     ///< |n - N| <= tolerance * N (at least 1). Range [0, 0.5].
+  int max_passes = 10;               ///< dart-throwing passes allowed for count control. [1, 64]
+  double alpha = 0.65;               ///< eq. 3 coverage factor. Range (0, 1].
+  double sharp_curvature_c = -8.0;   ///< eq. 4 C on sharp features. Range [-100, 0].
+  double smooth_curvature_c = -6.0;  ///< eq. 4 C on smooth regions. Range [-100, 0].
   MeshCheckOptions check;
   /// The sampling domain M_sub: its kind, grid size, budget, dithering and unfolded edges
   /// (domain/sampling_domain.h). Its seed is combined (xor) with `seed`.
@@ -79,17 +79,17 @@ struct SampleOptions {
   /// where they are.
   bool fill_gaps = true;
   ClassificationOptions classification;
-  ProgressCallback progress;        ///< optional
+  ProgressCallback progress;  ///< optional
 };
 
 /// Wall time of each stage, milliseconds (one field per Stage; kThrow and kFill summed over
 /// the passes).
 struct StageTimings {
   double check_ms = 0;
-  double refine_ms = 0;     ///< M_sub, both kinds (the features are found meanwhile)
-  double classify_ms = 0;   ///< waiting for the features, their transfer and the throw order
-  double throw_ms = 0;      ///< dart throwing over M_sub's vertices, all passes
-  double fill_ms = 0;       ///< the gap fill, all passes
+  double refine_ms = 0;    ///< M_sub, both kinds (the features are found meanwhile)
+  double classify_ms = 0;  ///< waiting for the features, their transfer and the throw order
+  double throw_ms = 0;     ///< dart throwing over M_sub's vertices, all passes
+  double fill_ms = 0;      ///< the gap fill, all passes
   double relax_ms = 0;
   double total_ms = 0;
 };
@@ -97,20 +97,20 @@ struct StageTimings {
 /// What sample() did, for reports and benchmarks.
 struct SampleReport {
   MeshCheckReport check;
-  double surface_area = 0;              ///< |M|
-  DomainStats domain;                   ///< how M_sub was built, its size
+  double surface_area = 0;  ///< |M|
+  DomainStats domain;       ///< how M_sub was built, its size
   /// The sampler's own figures from here on.
   std::array<std::size_t, 3> candidates_per_class{};  ///< M_sub candidates: smooth, sharp, corner
   std::size_t requested_count = 0;
   std::size_t output_count = 0;
   std::array<std::size_t, 3> count_per_class{};  ///< samples: smooth, sharp, corner
-  std::size_t maximal_count = 0;        ///< count of the maximal set the output came from
-  int passes = 0;                       ///< dart-throwing passes run
-  double min_radius = 0;                ///< R_min of eq. 3 (mesh units)
-  double radius_scale = 1;              ///< factor applied to the radius field by count control
-  bool truncated = false;               ///< output is the first N of a larger maximal set
-  std::size_t relax_moves = 0;          ///< samples moved by the relaxation sweeps
-  std::size_t gap_fills = 0;            ///< output samples placed between vertices (fill_gaps)
+  std::size_t maximal_count = 0;                 ///< count of the maximal set the output came from
+  int passes = 0;                                ///< dart-throwing passes run
+  double min_radius = 0;                         ///< R_min of eq. 3 (mesh units)
+  double radius_scale = 1;      ///< factor applied to the radius field by count control
+  bool truncated = false;       ///< output is the first N of a larger maximal set
+  std::size_t relax_moves = 0;  ///< samples moved by the relaxation sweeps
+  std::size_t gap_fills = 0;    ///< output samples placed between vertices (fill_gaps)
   StageTimings timings;
 };
 

@@ -14,24 +14,24 @@ namespace bluedart::proto {
 /// Stable error codes of the wire contract (the `code` field). Each is documented in
 /// proto/openapi.yaml (schema ErrorCode) with the HTTP status that carries it.
 namespace error_code {
-inline constexpr std::string_view kInvalidArgument = "invalid_argument";  ///< 400: an option
-inline constexpr std::string_view kNotFound = "not_found";                ///< 404
-inline constexpr std::string_view kConflict = "conflict";                 ///< 409: wrong state
-inline constexpr std::string_view kGone = "gone";                         ///< 410: expired
-inline constexpr std::string_view kLengthRequired = "length_required";    ///< 411
-inline constexpr std::string_view kPayloadTooLarge = "payload_too_large"; ///< 413
-inline constexpr std::string_view kUnsupported = "unsupported";           ///< 415: format/coding
-inline constexpr std::string_view kBadInput = "bad_input";                ///< 422: the mesh
-inline constexpr std::string_view kLimitExceeded = "limit_exceeded";      ///< 422: a limit
-inline constexpr std::string_view kQueueFull = "queue_full";              ///< 429
-inline constexpr std::string_view kDraining = "draining";                 ///< 503
+inline constexpr std::string_view kInvalidArgument = "invalid_argument";   ///< 400: an option
+inline constexpr std::string_view kNotFound = "not_found";                 ///< 404
+inline constexpr std::string_view kConflict = "conflict";                  ///< 409: wrong state
+inline constexpr std::string_view kGone = "gone";                          ///< 410: expired
+inline constexpr std::string_view kLengthRequired = "length_required";     ///< 411
+inline constexpr std::string_view kPayloadTooLarge = "payload_too_large";  ///< 413
+inline constexpr std::string_view kUnsupported = "unsupported";            ///< 415: format/coding
+inline constexpr std::string_view kBadInput = "bad_input";                 ///< 422: the mesh
+inline constexpr std::string_view kLimitExceeded = "limit_exceeded";       ///< 422: a limit
+inline constexpr std::string_view kQueueFull = "queue_full";               ///< 429
+inline constexpr std::string_view kDraining = "draining";                  ///< 503
 inline constexpr std::string_view kTooManyConnections = "too_many_connections";  ///< 503
-inline constexpr std::string_view kInternal = "internal";                 ///< 500
-inline constexpr std::string_view kCancelled = "cancelled";               ///< job error only
-inline constexpr std::string_view kTimeout = "timeout";                   ///< 408; job error
-inline constexpr std::string_view kUnauthorized = "unauthorized";           ///< 401: bearer token
-inline constexpr std::string_view kUnavailable = "unavailable";             ///< 503: job store down
-inline constexpr std::string_view kAttemptsExhausted = "attempts_exhausted"; ///< job error only
+inline constexpr std::string_view kInternal = "internal";                        ///< 500
+inline constexpr std::string_view kCancelled = "cancelled";                      ///< job error only
+inline constexpr std::string_view kTimeout = "timeout";                          ///< 408; job error
+inline constexpr std::string_view kUnauthorized = "unauthorized";  ///< 401: bearer token
+inline constexpr std::string_view kUnavailable = "unavailable";    ///< 503: job store down
+inline constexpr std::string_view kAttemptsExhausted = "attempts_exhausted";  ///< job error only
 inline constexpr std::string_view kTenantLimit = "tenant_limit";  ///< 429: --tenant-max-active
 /// 422: an Idempotency-Key reused with another body or options.
 inline constexpr std::string_view kIdempotencyMismatch = "idempotency_mismatch";

@@ -8,8 +8,8 @@
 #include <cstdint>
 #include <optional>
 #include <string>
-#include <vector>
 #include <string_view>
+#include <vector>
 
 #include <nlohmann/json_fwd.hpp>
 
@@ -30,51 +30,51 @@ bool is_terminal(JobState state);
 
 /// Wall times of a job, milliseconds. Zero while the phase has not happened.
 struct JobTimings {
-  double queued_ms = 0;     ///< from acceptance to the start of the run (so far, while queued)
-  double running_ms = 0;    ///< from the start of the run to its end (so far, while running)
-  double decode_ms = 0;     ///< reading the mesh bytes (done before the job is queued)
-  double sample_ms = 0;     ///< sample(): check, subdivide, classify, graph, throw
-  double spectrum_ms = 0;   ///< spectral analysis, 0 when not asked
-  double encode_ms = 0;     ///< encoding the point set
+  double queued_ms = 0;    ///< from acceptance to the start of the run (so far, while queued)
+  double running_ms = 0;   ///< from the start of the run to its end (so far, while running)
+  double decode_ms = 0;    ///< reading the mesh bytes (done before the job is queued)
+  double sample_ms = 0;    ///< sample(): check, subdivide, classify, graph, throw
+  double spectrum_ms = 0;  ///< spectral analysis, 0 when not asked
+  double encode_ms = 0;    ///< encoding the point set
 
   friend bool operator==(const JobTimings&, const JobTimings&) = default;
 };
 
 /// What a succeeded job produced (counts, radius, quality figures).
 struct ResultSummary {
-  std::uint64_t count = 0;                    ///< points produced
-  std::uint64_t requested = 0;                ///< N asked
-  std::array<std::uint64_t, 3> per_class{};   ///< points per class: smooth, sharp, corner
-  std::uint64_t input_vertices = 0;           ///< of the decoded mesh
-  std::uint64_t input_faces = 0;              ///< of the decoded mesh
-  std::string input_format;                   ///< sniffed format ("glb", "obj", ...)
-  double surface_area = 0;                    ///< |M| in mesh units squared
-  double min_radius = 0;                      ///< R_min of eq. 3, mesh units
-  double radius_scale = 1;                    ///< factor count control applied to the radius
-  int passes = 0;                             ///< dart-throwing passes
-  int subdivision_levels = 0;                 ///< midpoint subdivisions applied
-  bool subdivision_budget_limited = false;    ///< the vertex budget capped the subdivision
-  std::uint64_t sub_vertices = 0;             ///< vertices of M_sub
-  bool truncated = false;                     ///< first N of a larger maximal set (exact mode)
-  std::optional<double> rho;                  ///< relative radius d_min/d_max (with spectrum)
-  bool has_spectrum = false;                  ///< GET .../spectrum is available
-  std::string points_format;                  ///< default encoding of GET .../points
-  std::uint64_t points_bytes = 0;             ///< size of that encoding
+  std::uint64_t count = 0;                   ///< points produced
+  std::uint64_t requested = 0;               ///< N asked
+  std::array<std::uint64_t, 3> per_class{};  ///< points per class: smooth, sharp, corner
+  std::uint64_t input_vertices = 0;          ///< of the decoded mesh
+  std::uint64_t input_faces = 0;             ///< of the decoded mesh
+  std::string input_format;                  ///< sniffed format ("glb", "obj", ...)
+  double surface_area = 0;                   ///< |M| in mesh units squared
+  double min_radius = 0;                     ///< R_min of eq. 3, mesh units
+  double radius_scale = 1;                   ///< factor count control applied to the radius
+  int passes = 0;                            ///< dart-throwing passes
+  int subdivision_levels = 0;                ///< midpoint subdivisions applied
+  bool subdivision_budget_limited = false;   ///< the vertex budget capped the subdivision
+  std::uint64_t sub_vertices = 0;            ///< vertices of M_sub
+  bool truncated = false;                    ///< first N of a larger maximal set (exact mode)
+  std::optional<double> rho;                 ///< relative radius d_min/d_max (with spectrum)
+  bool has_spectrum = false;                 ///< GET .../spectrum is available
+  std::string points_format;                 ///< default encoding of GET .../points
+  std::uint64_t points_bytes = 0;            ///< size of that encoding
 
   friend bool operator==(const ResultSummary&, const ResultSummary&) = default;
 };
 
 /// The status document of one job.
 struct JobStatus {
-  std::string id;                      ///< 32 lower-case hex digits
+  std::string id;  ///< 32 lower-case hex digits
   JobState state = JobState::kQueued;
-  std::string stage = "queued";        ///< queued, decode, check, subdivide, classify, graph,
-                                       ///< throw, spectrum, encode, done
-  double progress = 0;                 ///< 0..1, never decreasing
-  SampleOptions options;               ///< as accepted
+  std::string stage = "queued";  ///< queued, decode, check, subdivide, classify, graph,
+                                 ///< throw, spectrum, encode, done
+  double progress = 0;           ///< 0..1, never decreasing
+  SampleOptions options;         ///< as accepted
   JobTimings timings;
-  std::optional<ResultSummary> result; ///< when succeeded
-  std::optional<Error> error;          ///< when failed or cancelled
+  std::optional<ResultSummary> result;  ///< when succeeded
+  std::optional<Error> error;           ///< when failed or cancelled
 
   friend bool operator==(const JobStatus&, const JobStatus&) = default;
 };

@@ -23,18 +23,18 @@ using Number = std::optional<double>;
 /// unless said otherwise.
 struct SpectrumRun {
   std::uint64_t point_count = 0;
-  Number d_max;                  ///< mesh units
-  Number min_distance;           ///< geodesic d_min, mesh units
-  Number rho;                    ///< d_min / d_max
-  Number mean_nn_distance;       ///< mean geodesic nearest-neighbour distance / d_max
-  Number low_frequency_energy;   ///< mean RAPS at low frequencies (white noise: 1)
-  Number peak_frequency;         ///< frequency of the RAPS maximum, 1/d_max
-  Number peak_height;            ///< RAPS at the peak
-  Number anisotropy_mean_db;     ///< mean anisotropy, dB
-  Number coverage_ratio;         ///< largest distance to the nearest point over d_min
+  Number d_max;                 ///< mesh units
+  Number min_distance;          ///< geodesic d_min, mesh units
+  Number rho;                   ///< d_min / d_max
+  Number mean_nn_distance;      ///< mean geodesic nearest-neighbour distance / d_max
+  Number low_frequency_energy;  ///< mean RAPS at low frequencies (white noise: 1)
+  Number peak_frequency;        ///< frequency of the RAPS maximum, 1/d_max
+  Number peak_height;           ///< RAPS at the peak
+  Number anisotropy_mean_db;    ///< mean anisotropy, dB
+  Number coverage_ratio;        ///< largest distance to the nearest point over d_min
   std::uint64_t isolated_points = 0;
-  std::vector<Number> raps;        ///< per radial bin (Spectrum::frequencies)
-  std::vector<Number> anisotropy;  ///< per radial bin, dB
+  std::vector<Number> raps;                  ///< per radial bin (Spectrum::frequencies)
+  std::vector<Number> anisotropy;            ///< per radial bin, dB
   std::optional<std::vector<Number>> power;  ///< grid_size^2 values, row-major, when included
 
   friend bool operator==(const SpectrumRun&, const SpectrumRun&) = default;
@@ -57,11 +57,11 @@ struct SpectrumReport {
 
 /// The spectrum document.
 struct Spectrum {
-  int grid_size = 0;                 ///< frequency samples per axis of the 2-D grid
-  double max_frequency = 0;          ///< 1/d_max
-  std::vector<Number> frequencies;   ///< radial bin centres, 1/d_max
-  SpectrumRun average;               ///< the runs averaged
-  std::vector<SpectrumRun> runs;     ///< one per run, run 0 = the job's points
+  int grid_size = 0;                ///< frequency samples per axis of the 2-D grid
+  double max_frequency = 0;         ///< 1/d_max
+  std::vector<Number> frequencies;  ///< radial bin centres, 1/d_max
+  SpectrumRun average;              ///< the runs averaged
+  std::vector<SpectrumRun> runs;    ///< one per run, run 0 = the job's points
   SpectrumReport report;
 
   friend bool operator==(const Spectrum&, const Spectrum&) = default;

@@ -31,20 +31,20 @@ struct DecodeLimits {
 /// An upload decoded into a mesh, ready to sample.
 struct DecodedInput {
   core::TriangleMesh mesh;
-  std::string format;     ///< sniffed input format ("glb", "obj", ...)
-  double decode_ms = 0;   ///< wall time of the decode
+  std::string format;    ///< sniffed input format ("glb", "obj", ...)
+  double decode_ms = 0;  ///< wall time of the decode
 };
 
 /// Everything a finished job keeps for its GET endpoints.
 struct JobOutput {
-  core::PointSet points;               ///< the samples, for re-encoding in another format
-  core::io::Metadata metadata;         ///< run parameters written beside the points
+  core::PointSet points;        ///< the samples, for re-encoding in another format
+  core::io::Metadata metadata;  ///< run parameters written beside the points
   proto::PointFormat format = proto::PointFormat::kGlb;  ///< encoding of `encoded`
-  std::string encoded;                 ///< the points in `format`
+  std::string encoded;                                   ///< the points in `format`
   proto::ResultSummary summary;
   std::optional<std::string> spectrum_json;  ///< spectrum document, when asked
   std::optional<std::string> spectrum_svg;   ///< its SVG figure (render_spectrum_svg), when asked
-  proto::JobTimings timings;           ///< sample/spectrum/encode parts
+  proto::JobTimings timings;                 ///< sample/spectrum/encode parts
 
   /// Approximate bytes held (for the result memory budget).
   std::size_t memory_bytes() const;
@@ -59,9 +59,8 @@ using ProgressSink = std::function<bool(std::string_view stage, double fraction)
 struct Engine {
   std::function<core::Result<DecodedInput>(std::string_view bytes, const DecodeLimits& limits)>
       decode;
-  std::function<core::Result<JobOutput>(const DecodedInput& input,
-                                        const proto::SampleOptions& options,
-                                        const ProgressSink& progress)>
+  std::function<core::Result<JobOutput>(
+      const DecodedInput& input, const proto::SampleOptions& options, const ProgressSink& progress)>
       run;
   std::function<core::Result<std::string>(const JobOutput& output, proto::PointFormat format)>
       encode;

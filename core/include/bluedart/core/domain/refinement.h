@@ -16,11 +16,11 @@
 
 #include <Eigen/Core>
 
-#include "bluedart/core/error.h"
+#include "bluedart/core/domain/sampling_domain.h"
 #include "bluedart/core/domain/surface_graph.h"
+#include "bluedart/core/error.h"
 #include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/mesh/topology.h"
-#include "bluedart/core/domain/sampling_domain.h"
 
 namespace bluedart::core {
 
@@ -34,8 +34,8 @@ struct RefinementOptions {
   /// Each split point moves along its edge by a uniform random fraction in
   /// [-dither_amount, +dither_amount] of the edge around the midpoint. Range [0, 0.5).
   double dither_amount = 0.1;
-  std::uint64_t seed = 0;          ///< seed of the dithering
-  bool delaunay_flips = true;      ///< intrinsic Delaunay flips after the splits
+  std::uint64_t seed = 0;      ///< seed of the dithering
+  bool delaunay_flips = true;  ///< intrinsic Delaunay flips after the splits
   /// Graph with, for every interior edge, the straight path between the two opposite
   /// vertices over its two (intrinsic) triangles, when that path crosses the edge.
   bool unfolded_edges = true;

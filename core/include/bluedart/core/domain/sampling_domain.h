@@ -71,13 +71,13 @@ double resolved_radius_in_edges(const DomainOptions& options);
 /// What building the domain did.
 struct DomainStats {
   DomainKind kind = DomainKind::kRefined;
-  int levels = 0;               ///< levels: subdivisions applied
-  bool budget_limited = false;  ///< the vertex budget stopped the refinement or a level
-  double max_edge_length = 0;   ///< kRefined: longest edge before the flips (the h reached)
-  std::size_t splits = 0;       ///< kRefined: edges bisected
-  std::size_t flips = 0;        ///< kRefined: intrinsic Delaunay flips
-  std::size_t vertex_count = 0; ///< |V(M_sub)|
-  std::size_t face_count = 0;   ///< |F(M_sub)| (levels: faces it has, the last level unstored)
+  int levels = 0;                ///< levels: subdivisions applied
+  bool budget_limited = false;   ///< the vertex budget stopped the refinement or a level
+  double max_edge_length = 0;    ///< kRefined: longest edge before the flips (the h reached)
+  std::size_t splits = 0;        ///< kRefined: edges bisected
+  std::size_t flips = 0;         ///< kRefined: intrinsic Delaunay flips
+  std::size_t vertex_count = 0;  ///< |V(M_sub)|
+  std::size_t face_count = 0;    ///< |F(M_sub)| (levels: faces it has, the last level unstored)
 };
 
 /// M_sub as the dart thrower needs it.

@@ -40,11 +40,11 @@ struct SubdivisionOptions {
 
 /// The subdivided mesh M_sub and how it maps to the input M.
 struct SubdividedMesh {
-  TriangleMesh mesh;                          ///< M_sub; its first vertices are M's, same order
-  std::vector<FaceIndex> parent_face;         ///< input face of each M_sub face
-  std::vector<SurfaceLocation> location;      ///< input location of each M_sub vertex
-  int levels = 0;                             ///< subdivisions applied
-  bool budget_limited = false;                ///< a wanted level was skipped for max_vertices
+  TriangleMesh mesh;                      ///< M_sub; its first vertices are M's, same order
+  std::vector<FaceIndex> parent_face;     ///< input face of each M_sub face
+  std::vector<SurfaceLocation> location;  ///< input location of each M_sub vertex
+  int levels = 0;                         ///< subdivisions applied
+  bool budget_limited = false;            ///< a wanted level was skipped for max_vertices
 };
 
 /// The subdivision options of DomainKind::kSubdivisionLevels (radius_in_edges resolved).

@@ -18,7 +18,7 @@ namespace bluedart::core {
 struct SurfaceGraph {
   std::vector<std::uint32_t> offsets;  ///< vertex_count + 1 entries
   std::vector<std::uint32_t> neighbors;
-  std::vector<float> lengths;          ///< mesh units
+  std::vector<float> lengths;  ///< mesh units
   std::size_t vertex_count() const { return offsets.empty() ? 0 : offsets.size() - 1; }
   std::size_t edge_count() const { return neighbors.size() / 2; }
 };
@@ -45,11 +45,12 @@ struct SearchSource {
 class SettledVisitor {
  public:
   template <class Fn>
-    requires(!std::is_same_v<std::remove_cvref_t<Fn>, SettledVisitor>)
-  SettledVisitor(Fn&& fn)  // NOLINT: implicit, so that lambdas pass directly
+  requires(!std::is_same_v<std::remove_cvref_t<Fn>, SettledVisitor>)
+      SettledVisitor(Fn&& fn)  // NOLINT: implicit, so that lambdas pass directly
       : object_(const_cast<void*>(static_cast<const void*>(std::addressof(fn)))),
         call_([](void* object, std::uint32_t vertex, float distance) {
-          return static_cast<bool>((*static_cast<std::remove_reference_t<Fn>*>(object))(vertex, distance));
+          return static_cast<bool>(
+              (*static_cast<std::remove_reference_t<Fn>*>(object))(vertex, distance));
         }) {}
   bool operator()(std::uint32_t vertex, float distance) const {
     return call_(object_, vertex, distance);

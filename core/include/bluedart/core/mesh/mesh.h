@@ -47,14 +47,14 @@ BoundingBox bounding_box(const TriangleMesh& mesh);
 struct MeshCheckReport {
   std::size_t input_vertices = 0;
   std::size_t input_faces = 0;
-  std::size_t welded_vertices = 0;         ///< vertices merged into an identical position
-  std::size_t unused_vertices = 0;         ///< positions no face references (removed)
-  std::size_t degenerate_faces = 0;        ///< faces dropped: repeated index or zero area
-  std::size_t duplicate_faces = 0;         ///< faces dropped: same three vertices as another
-  std::size_t boundary_edges = 0;          ///< edges with one incident face
-  std::size_t non_manifold_edges = 0;      ///< edges with three or more incident faces
-  std::size_t non_manifold_vertices = 0;   ///< vertices whose faces form several fans
-  std::size_t components = 0;              ///< connected components by shared vertices
+  std::size_t welded_vertices = 0;        ///< vertices merged into an identical position
+  std::size_t unused_vertices = 0;        ///< positions no face references (removed)
+  std::size_t degenerate_faces = 0;       ///< faces dropped: repeated index or zero area
+  std::size_t duplicate_faces = 0;        ///< faces dropped: same three vertices as another
+  std::size_t boundary_edges = 0;         ///< edges with one incident face
+  std::size_t non_manifold_edges = 0;     ///< edges with three or more incident faces
+  std::size_t non_manifold_vertices = 0;  ///< vertices whose faces form several fans
+  std::size_t components = 0;             ///< connected components by shared vertices
   std::size_t output_vertices = 0;
   std::size_t output_faces = 0;
 };
