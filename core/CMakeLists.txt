@@ -20,6 +20,7 @@ add_library(bluedart_core
   src/mesh/topology.cpp
   # features/: vertex classes and curvatures (eq. 1-2).
   src/features/classification.cpp
+  src/features/crease_curves.cpp
   src/features/feature_transfer.cpp
   # domain/: M_sub, the set of candidate positions, and its graph.
   src/domain/surface_graph.cpp

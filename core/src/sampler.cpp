@@ -262,6 +262,18 @@ Result<void> validate(const SampleOptions& options) {
     return invalid("classification.corner_threshold", std::to_string(cls.corner_threshold),
                    "(0, 1/3]");
   }
+  if (!(cls.corner_turning_degrees > 0 && cls.corner_turning_degrees <= 180)) {
+    return invalid("classification.corner_turning_degrees",
+                   std::to_string(cls.corner_turning_degrees), "(0, 180]");
+  }
+  if (!(cls.min_crease_length >= 0 && cls.min_crease_length <= 1000)) {
+    return invalid("classification.min_crease_length", std::to_string(cls.min_crease_length),
+                   "[0, 1000]");
+  }
+  if (!(cls.strong_crease_degrees >= 0 && cls.strong_crease_degrees < 180)) {
+    return invalid("classification.strong_crease_degrees",
+                   std::to_string(cls.strong_crease_degrees), "[0, 180)");
+  }
   return {};
 }
 
@@ -289,17 +301,11 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   report.timings.check_ms = elapsed_ms(stage_start);
 
   // The input's features on a second thread while the domain is built (std::async's future
-  // waits for it on every return path). Only edges longer than the refinement's h can hold
-  // M_sub vertices, so only those are tested ahead.
+  // waits for it on every return path).
   const DomainOptions domain_opts = domain_options(options);
   const detail::FeatureOptions features = feature_options(options);
-  const double split_length =
-      domain_opts.kind == DomainKind::kRefined
-          ? refinement_options(domain_opts, report.surface_area, report.min_radius).max_edge_length
-          : 0.0;
   std::future<detail::InputFeatures> input_features_future = std::async(
-      std::launch::async,
-      [&] { return detail::input_features_of(input, topology, features, split_length); });
+      std::launch::async, [&] { return detail::input_features_of(input, topology, features); });
 
   // kRefine: M_sub.
   if (!progress.report(Stage::kRefine, kRefineStart)) return cancelled();
@@ -321,7 +327,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   // kClassify: classes and radius factors of M_sub's vertices, and the throw order.
   if (!progress.report(Stage::kClassify, kClassifyStart)) return cancelled();
   stage_start = Clock::now();
-  detail::InputFeatures input_features = input_features_future.get();
+  const detail::InputFeatures input_features = input_features_future.get();
   prepared.features = detail::transfer_features(input, topology, input_features,
                                                 prepared.domain.location, features);
   prepared.order = detail::build_throw_order(prepared.features.classes, prepared.domain.graph,

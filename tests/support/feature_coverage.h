@@ -11,6 +11,13 @@
 //   than 2 R from every feature sample would have been a valid candidate when the sampler threw
 //   the crease vertices (before any smooth one).
 // With `any_class` the classes are ignored (any sample counts; for peers without classes).
+//
+// And the issue-20 judge's definitions (judge_corners, judge_figures), independent of the
+// classification: an edge's dihedral angle is the angle between its two faces' normals
+// (oriented when the faces agree across it); a judge crease is an edge above 60 degrees, a
+// judge corner a vertex where three or more judge creases meet. A corner is hit when some
+// sample (any class) lies within 0.25 d_max of it, a crease point is covered when some sample
+// lies within 0.5 d_max of it, both in the reference geodesic metric.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -184,6 +191,89 @@ inline QualityFigures quality_figures(const core::TriangleMesh& mesh, const core
 inline FeatureFigures feature_figures(const core::TriangleMesh& mesh, const core::PointSet& points,
                                       bool any_class = false) {
   return quality_figures(mesh, points, any_class).features;
+}
+
+// Edges (a < b) whose dihedral angle exceeds `min_degrees`, sorted.
+inline std::vector<std::pair<std::uint32_t, std::uint32_t>> judge_creases(
+    const core::TriangleMesh& mesh, double min_degrees = 60.0) {
+  std::unordered_map<std::uint64_t, std::vector<std::pair<core::FaceIndex, bool>>> edge_faces;
+  for (core::FaceIndex f = 0; f < mesh.faces.size(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = mesh.faces[f][k];
+      const std::uint32_t b = mesh.faces[f][(k + 1) % 3];
+      edge_faces[(std::uint64_t(std::min(a, b)) << 32) | std::max(a, b)].push_back({f, a < b});
+    }
+  }
+  const double min_cos = std::cos(min_degrees * 3.14159265358979323846 / 180);
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> creases;
+  for (const auto& [edge, faces] : edge_faces) {
+    if (faces.size() != 2) continue;
+    double cosine = core::face_normal(mesh, faces[0].first).dot(core::face_normal(mesh, faces[1].first));
+    if (faces[0].second == faces[1].second) cosine = std::abs(cosine);  // orientations disagree
+    if (cosine < min_cos) creases.push_back({std::uint32_t(edge >> 32), std::uint32_t(edge & 0xffffffffu)});
+  }
+  std::sort(creases.begin(), creases.end());
+  return creases;
+}
+
+// Vertices where three or more judge creases meet, in increasing order.
+inline std::vector<std::uint32_t> judge_corners(const core::TriangleMesh& mesh,
+                                                double min_degrees = 60.0) {
+  std::vector<int> count(mesh.positions.size(), 0);
+  for (const auto& [a, b] : judge_creases(mesh, min_degrees)) {
+    ++count[a];
+    ++count[b];
+  }
+  std::vector<std::uint32_t> corners;
+  for (std::uint32_t v = 0; v < count.size(); ++v) {
+    if (count[v] >= 3) corners.push_back(v);
+  }
+  return corners;
+}
+
+struct JudgeFigures {
+  std::size_t corners = 0;
+  std::size_t corners_hit = 0;        // a sample within 0.25 d_max
+  double crease_length = 0;
+  double crease_covered = 0;          // within 0.5 d_max of a sample
+  double worst_corner = 0;            // largest corner-to-nearest-sample distance / d_max
+  double crease_fraction() const { return crease_length > 0 ? crease_covered / crease_length : 1.0; }
+};
+
+// The judge's figures of `points` on `mesh` (checked here) in the reference metric.
+inline JudgeFigures judge_figures(const core::TriangleMesh& mesh, const core::PointSet& points,
+                                  double fineness = 8.0) {
+  JudgeFigures out;
+  auto checked = core::check_mesh(mesh);
+  if (!checked || points.size() < 2) return out;
+  const core::TriangleMesh& clean = checked->mesh;
+  const double d_max = packing_distance(mesh, points.size());
+  const auto corners = judge_corners(clean);
+  const CreaseProbes probes = crease_probes(clean, judge_creases(clean), d_max / 16);
+  std::vector<Eigen::Vector3d> nodes = points.positions;
+  for (const std::uint32_t v : corners) nodes.push_back(clean.positions[v]);
+  nodes.insert(nodes.end(), probes.points.begin(), probes.points.end());
+  const ReferenceMetric metric(mesh, nodes, d_max / fineness);
+  std::vector<int> sources;
+  for (std::size_t i = 0; i < points.size(); ++i) sources.push_back(metric.point_node(i));
+  const auto distance = metric.distances(sources, 2.0 * d_max);
+  out.corners = corners.size();
+  for (std::size_t c = 0; c < corners.size(); ++c) {
+    const double d = distance[metric.point_node(points.size() + c)];
+    if (d <= 0.25 * d_max) ++out.corners_hit;
+    out.worst_corner = std::max(out.worst_corner, std::isfinite(d) ? d / d_max : 2.0);
+  }
+  const std::size_t first_probe = points.size() + corners.size();
+  auto reach = [&](std::uint32_t probe) {
+    const double d = distance[metric.point_node(first_probe + probe)];
+    return std::isfinite(d) ? std::max(0.0, 0.5 * d_max - d) : 0.0;
+  };
+  for (std::size_t k = 0; k < probes.pieces.size(); ++k) {
+    out.crease_length += probes.lengths[k];
+    out.crease_covered +=
+        std::min(probes.lengths[k], reach(probes.pieces[k][0]) + reach(probes.pieces[k][1]));
+  }
+  return out;
 }
 
 }  // namespace bluedart::testing

@@ -7,6 +7,8 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "features/crease_curves.h"
+
 namespace bluedart::core {
 namespace {
 
@@ -76,6 +78,22 @@ VertexFeatures classify_vertices(const TriangleMesh& mesh, const MeshTopology& t
       features.classes[v] = VertexClass::kSharp;
     }
   }
+
+  // Where crease curves exist they decide the class.
+  const detail::CreaseCurves curves = detail::find_crease_curves(mesh, topology, options);
+  for (std::size_t v = 0; v < vertex_count; ++v) {
+    VertexClass& vertex_class = features.classes[v];
+    if (curves.vertex_degree[v] >= 1) {
+      if (curves.strong_degree[v] >= 3 || curves.is_turning_corner[v]) {
+        vertex_class = VertexClass::kCorner;
+      } else if (vertex_class != VertexClass::kCorner) {
+        vertex_class = VertexClass::kSharp;
+      }
+    } else if (curves.touched_by_noise[v] && vertex_class == VertexClass::kCorner) {
+      vertex_class = VertexClass::kSharp;
+    }
+  }
+  features.edge_is_crease = curves.edge_is_crease;
   return features;
 }
 

@@ -5,24 +5,6 @@
 namespace bluedart::core::detail {
 namespace {
 
-// The crease test of input face side f * 3 + k, stored in every slot of that edge.
-void test_crease(const TriangleMesh& input, const MeshTopology& topology,
-                 const FeatureOptions& options, std::size_t f, int k, InputFeatures& features) {
-  const VertexIndex a = input.faces[f][k];
-  const VertexIndex b = input.faces[f][(k + 1) % 3];
-  const std::vector<FaceIndex> around = topology.faces_of_edge(input, a, b);
-  const Eigen::Vector3d lambda = normal_tensor_eigenvalues(input, around);
-  const std::int8_t crease = lambda[1] >= options.classification.sharp_threshold ? 1 : 0;
-  for (const FaceIndex g : around) {
-    const auto& other = input.faces[g];
-    for (int j = 0; j < 3; ++j) {
-      const VertexIndex u = other[j];
-      const VertexIndex v = other[(j + 1) % 3];
-      if ((u == a && v == b) || (u == b && v == a)) features.edge_is_crease[g * 3 + j] = crease;
-    }
-  }
-}
-
 // The two corners of `location`'s face that a point on one of its edges lies between.
 std::pair<int, int> edge_corners(const SurfaceLocation& location) {
   int first = -1;
@@ -37,34 +19,18 @@ std::pair<int, int> edge_corners(const SurfaceLocation& location) {
 }  // namespace
 
 InputFeatures input_features_of(const TriangleMesh& input, const MeshTopology& topology,
-                                const FeatureOptions& options, double split_length) {
-  InputFeatures result{options.use_features || options.use_adaptive_radius
-                           ? classify_vertices(input, topology, options.classification)
-                           : VertexFeatures{},
-                       {}};
-  if (!options.use_features) return result;
-  result.edge_is_crease.assign(input.faces.size() * 3, -1);
-  const double split_squared = split_length * split_length;
-  for (std::size_t f = 0; f < input.faces.size(); ++f) {
-    const auto& face = input.faces[f];
-    for (int k = 0; k < 3; ++k) {
-      if (result.edge_is_crease[f * 3 + k] >= 0) continue;
-      if ((input.positions[face[k]] - input.positions[face[(k + 1) % 3]]).squaredNorm() <=
-          split_squared) {
-        continue;
-      }
-      test_crease(input, topology, options, f, k, result);
-    }
-  }
-  return result;
+                                const FeatureOptions& options) {
+  return {options.use_features || options.use_adaptive_radius
+              ? classify_vertices(input, topology, options.classification)
+              : VertexFeatures{}};
 }
 
 DomainFeatures transfer_features(const TriangleMesh& input, const MeshTopology& topology,
-                                 InputFeatures& input_features,
+                                 const InputFeatures& input_features,
                                  std::span<const SurfaceLocation> locations,
                                  const FeatureOptions& options) {
   const VertexFeatures& features = input_features.vertices;
-  std::vector<std::int8_t>& edge_is_crease = input_features.edge_is_crease;
+  const std::vector<std::uint8_t>& edge_is_crease = features.edge_is_crease;
   const std::size_t vertex_count = locations.size();
   DomainFeatures result;
   result.classes.assign(vertex_count, VertexClass::kSmooth);
@@ -84,10 +50,9 @@ DomainFeatures transfer_features(const TriangleMesh& input, const MeshTopology& 
         const auto [first, second] = edge_corners(location);
         // Local edge index k joins corners k and k+1.
         const int k = (second == first + 1) ? first : second;
-        if (edge_is_crease[location.face * 3 + k] < 0) {
-          test_crease(input, topology, options, location.face, k, input_features);  // not foreseen
+        if (edge_is_crease[topology.face_edge[location.face * 3 + k]]) {
+          vertex_class = VertexClass::kSharp;
         }
-        if (edge_is_crease[location.face * 3 + k] == 1) vertex_class = VertexClass::kSharp;
       }
     }
     result.classes[v] = vertex_class;

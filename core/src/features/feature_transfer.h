@@ -26,18 +26,16 @@ struct FeatureOptions {
   ClassificationOptions classification;
 };
 
-// What the input alone decides: its vertex features and the crease test of its edges, per
-// face side (slot f * 3 + k; 1 crease, 0 not, -1 not tested yet; empty without features).
+// What the input alone decides: its vertex features and crease edges (classify_vertices;
+// empty when neither features nor the adaptive radius are used).
 struct InputFeatures {
   VertexFeatures vertices;
-  std::vector<std::int8_t> edge_is_crease;
 };
 
-// The input's features, with the crease test run ahead for the edges longer than
-// `split_length` only (M_sub has vertices inside no other edge; 0: every edge). Safe to run on
-// a second thread while the domain is built (it reads `input` and `topology` only).
+// The input's features. Safe to run on a second thread while the domain is built (it reads
+// `input` and `topology` only).
 InputFeatures input_features_of(const TriangleMesh& input, const MeshTopology& topology,
-                                const FeatureOptions& options, double split_length);
+                                const FeatureOptions& options);
 
 // Class and radius factor (R(v) / R_min) of every M_sub vertex.
 struct DomainFeatures {
@@ -45,10 +43,9 @@ struct DomainFeatures {
   std::vector<float> radius_factor;
 };
 
-// Transfers `features` to the M_sub vertices at `locations`; crease tests not run ahead are
-// run here (and stored in `features`).
+// Transfers `features` to the M_sub vertices at `locations`.
 DomainFeatures transfer_features(const TriangleMesh& input, const MeshTopology& topology,
-                                 InputFeatures& features,
+                                 const InputFeatures& features,
                                  std::span<const SurfaceLocation> locations,
                                  const FeatureOptions& options);
 

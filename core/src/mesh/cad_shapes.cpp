@@ -199,4 +199,149 @@ TriangleMesh make_random_delaunay(int points, std::uint64_t seed) {
   return mesh;
 }
 
+namespace {
+
+// Ear clipping of a simple counter-clockwise polygon in the xz-plane (a minimal triangulation:
+// n - 2 triangles, long slivers where the polygon is long and thin).
+std::vector<std::array<std::uint32_t, 3>> ear_clip(const std::vector<std::array<double, 2>>& polygon) {
+  std::vector<std::uint32_t> left(polygon.size());
+  for (std::uint32_t i = 0; i < left.size(); ++i) left[i] = i;
+  auto cross = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+    return (polygon[b][0] - polygon[a][0]) * (polygon[c][1] - polygon[a][1]) -
+           (polygon[b][1] - polygon[a][1]) * (polygon[c][0] - polygon[a][0]);
+  };
+  std::vector<std::array<std::uint32_t, 3>> triangles;
+  while (left.size() > 3) {
+    bool clipped = false;
+    for (std::size_t i = 0; i < left.size() && !clipped; ++i) {
+      const std::uint32_t a = left[(i + left.size() - 1) % left.size()];
+      const std::uint32_t b = left[i];
+      const std::uint32_t c = left[(i + 1) % left.size()];
+      if (cross(a, b, c) <= 1e-12) continue;  // reflex or flat
+      bool empty = true;
+      for (const std::uint32_t p : left) {
+        if (p == a || p == b || p == c) continue;
+        if (cross(a, b, p) >= 0 && cross(b, c, p) >= 0 && cross(c, a, p) >= 0) empty = false;
+      }
+      if (!empty) continue;
+      triangles.push_back({a, b, c});
+      left.erase(left.begin() + static_cast<std::ptrdiff_t>(i));
+      clipped = true;
+    }
+    if (!clipped) break;  // degenerate input: give up on the rest
+  }
+  if (left.size() == 3) triangles.push_back({left[0], left[1], left[2]});
+  return triangles;
+}
+
+}  // namespace
+
+TriangleMesh make_stepped_block(int columns, std::uint64_t seed) {
+  // The profile: the bottom from x = 0 to the total width, then the skyline from right to left:
+  // each column's top a slanted (sometimes level) segment, a riser between columns, so the
+  // profile's angles range from steep spikes to deep notches.
+  RandomEngine random(seed);
+  std::vector<double> widths;
+  std::vector<std::array<double, 2>> tops;  // height at the column's left and right side
+  for (int i = 0; i < columns; ++i) {
+    widths.push_back(0.15 + 0.35 * unit_draw(random));
+    const double left = 0.3 + 0.6 * unit_draw(random);
+    double right = std::max(0.15, left + 1.2 * (unit_draw(random) - 0.5));
+    if (std::abs(right - left) < 0.05) right = left;  // a level top
+    if (!tops.empty() && std::abs(left - tops.back()[1]) < 0.08) tops.back()[1] = left + 0.1;
+    tops.push_back({left, right});
+  }
+  std::vector<double> xs = {0.0};
+  for (const double w : widths) xs.push_back(xs.back() + w);
+  std::vector<std::array<double, 2>> profile = {{0.0, 0.0}, {xs.back(), 0.0}};
+  for (int i = columns - 1; i >= 0; --i) {
+    profile.push_back({xs[i + 1], tops[i][1]});
+    profile.push_back({xs[i], tops[i][0]});
+  }
+  constexpr double kDepth = 0.8;
+  TriangleMesh mesh;
+  std::vector<std::uint32_t> front;
+  std::vector<std::uint32_t> back;
+  for (const auto& p : profile) front.push_back(add_vertex(mesh, p[0], 0.0, p[1]));
+  for (const auto& p : profile) back.push_back(add_vertex(mesh, p[0], kDepth, p[1]));
+  // The profile runs counter-clockwise in (x, z): as (x, 0, z) its normal is -y, outward at the
+  // front.
+  for (const auto& t : ear_clip(profile)) {
+    mesh.faces.push_back({front[t[0]], front[t[1]], front[t[2]]});
+    mesh.faces.push_back({back[t[0]], back[t[2]], back[t[1]]});
+  }
+  for (std::size_t i = 0; i < profile.size(); ++i) {
+    const std::size_t j = (i + 1) % profile.size();
+    quad(mesh, front[i], back[i], back[j], front[j]);
+  }
+  return mesh;
+}
+
+TriangleMesh make_noisy_scan_box(int n, std::uint64_t seed) {
+  // Each face of the box a grid of cells (shared vertices along the edges), then noise on every
+  // vertex and holes where a few cells' faces are left out.
+  RandomEngine random(seed);
+  const std::array<double, 3> size = {1.0, 1.0, 0.6};
+  TriangleMesh mesh;
+  std::vector<std::int64_t> index_of;
+  std::array<int, 3> cells{};
+  for (int axis = 0; axis < 3; ++axis) cells[axis] = std::max(1, static_cast<int>(std::lround(n * size[axis])));
+  auto key = [&](int i, int j, int k) {
+    return (static_cast<std::size_t>(i) * (cells[1] + 1) + j) * (cells[2] + 1) + k;
+  };
+  index_of.assign(static_cast<std::size_t>(cells[0] + 1) * (cells[1] + 1) * (cells[2] + 1), -1);
+  auto vertex = [&](int i, int j, int k) {
+    std::int64_t& id = index_of[key(i, j, k)];
+    if (id < 0) {
+      id = add_vertex(mesh, size[0] * i / cells[0] - 0.5 * size[0], size[1] * j / cells[1] - 0.5 * size[1],
+                      size[2] * k / cells[2] - 0.5 * size[2]);
+    }
+    return static_cast<std::uint32_t>(id);
+  };
+  // The six faces: axis fixed at 0 or its cell count, the other two spanning the grid.
+  std::vector<std::array<std::uint32_t, 4>> quads;
+  for (int axis = 0; axis < 3; ++axis) {
+    const int u = (axis + 1) % 3;
+    const int v = (axis + 2) % 3;
+    for (const int side : {0, 1}) {
+      for (int a = 0; a < cells[u]; ++a) {
+        for (int b = 0; b < cells[v]; ++b) {
+          std::array<std::array<int, 3>, 4> corner{};
+          const int da[4] = {0, 1, 1, 0};
+          const int db[4] = {0, 0, 1, 1};
+          for (int c = 0; c < 4; ++c) {
+            corner[c][axis] = side * cells[axis];
+            corner[c][u] = a + da[c];
+            corner[c][v] = b + db[c];
+          }
+          std::array<std::uint32_t, 4> q{};
+          for (int c = 0; c < 4; ++c) q[c] = vertex(corner[c][0], corner[c][1], corner[c][2]);
+          if (side == 0) std::swap(q[1], q[3]);
+          quads.push_back(q);
+        }
+      }
+    }
+  }
+  const double cell = 1.0 / n;
+  for (auto& p : mesh.positions) {
+    for (int axis = 0; axis < 3; ++axis) p[axis] += symmetric_draw(random, 0.15 * cell);
+  }
+  // Holes: four pairs of cells next to each other in the quad list.
+  std::vector<bool> removed(quads.size(), false);
+  for (int hole = 0; hole < 4; ++hole) {
+    const std::size_t at = index_draw(random, quads.size());
+    for (std::size_t k = at; k < std::min(quads.size(), at + 2); ++k) removed[k] = true;
+  }
+  for (std::size_t k = 0; k < quads.size(); ++k) {
+    if (removed[k]) continue;
+    const auto& q = quads[k];
+    if (index_draw(random, 2) == 0) {
+      quad(mesh, q[0], q[1], q[2], q[3]);
+    } else {
+      quad(mesh, q[1], q[2], q[3], q[0]);
+    }
+  }
+  return mesh;
+}
+
 }  // namespace bluedart::core::detail

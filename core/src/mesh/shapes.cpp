@@ -292,7 +292,8 @@ TriangleMesh make_sphere(int n) {
 
 std::vector<std::string> shape_names() {
   return {"cube",     "cylinder", "torus",       "holed_box",      "sphere",
-          "plane",    "cad_cylinder", "box12", "bracket", "strip_plane", "random_delaunay"};
+          "plane",    "cad_cylinder", "box12", "bracket", "strip_plane", "random_delaunay",
+          "stepped_block", "noisy_scan_box"};
 }
 
 Result<TriangleMesh> make_shape(std::string_view name, int resolution) {
@@ -314,6 +315,8 @@ Result<TriangleMesh> make_shape(std::string_view name, int resolution) {
   if (name == "bracket") return detail::make_bracket();
   if (name == "strip_plane") return detail::make_strip_plane(std::max(2, resolution / 5), 1);
   if (name == "random_delaunay") return detail::make_random_delaunay(20 * resolution, 1);
+  if (name == "stepped_block") return detail::make_stepped_block(std::max(3, resolution / 2), 1);
+  if (name == "noisy_scan_box") return detail::make_noisy_scan_box(std::max(4, resolution), 1);
   std::string known;
   for (const std::string& shape : shape_names()) known += (known.empty() ? "" : ", ") + shape;
   return make_error(ErrorCode::kInvalidArgument,

@@ -25,7 +25,11 @@ std::vector<std::string> shape_names();
 ///   each, fan caps), `box12` (a 2 x 1 x 0.5 box of 12 triangles), `bracket` (an extruded L,
 ///   each planar face triangulated minimally), `strip_plane` (unit square as resolution / 5
 ///   long zigzag strips), `random_delaunay` (unit square, Delaunay of 20 resolution random
-///   points of exponentially varying density: face areas vary by 10^3-10^5).
+///   points of exponentially varying density: face areas vary by 10^3-10^5), `stepped_block`
+///   (a skyline profile of max(3, resolution / 2) uneven steps and notches extruded, every
+///   planar face triangulated minimally: many crease junctions among slivers),
+///   `noisy_scan_box` (a 1 x 1 x 0.6 box as a grid of max(4, resolution) cells per unit, with
+///   positional noise of 0.15 cell and four small holes).
 /// `resolution` scales the tessellation (faces grow as resolution^2); range [1, 512].
 /// Errors: kInvalidArgument for an unknown name (listing the known ones) or resolution.
 Result<TriangleMesh> make_shape(std::string_view name, int resolution = 16);
