@@ -103,7 +103,8 @@ Result<detail::ThrowResult> throw_with_count_control(const TriangleMesh& input,
   const bool gap_fill = options.fill_gaps && !prepared.domain.planar_faces.empty();
   detail::DartThrower thrower(
       detail::ThrowDomain{input, prepared.domain, prepared.features.classes,
-                          prepared.features.radius_factor, prepared.order.order},
+                          prepared.features.radius_factor, prepared.order.order,
+                          options.use_adaptive_radius && options.use_features},
       options.chord_test, gap_fill, options.seed);
   const detail::CountControlOptions count_options{options.target_count, options.exact_count,
                                                   options.count_tolerance, options.max_passes};
@@ -210,8 +211,11 @@ PointSet to_point_set(const TriangleMesh& input, const MeshTopology& topology,
     points.positions.push_back(domain.positions[v]);
     points.normals.push_back(detail::normal_at(input, topology, location));
     points.classes.push_back(vertex_class);
-    points.radii.push_back(
-        static_cast<float>(radius_unit * prepared.features.radius_factor[v]));
+    float radius = static_cast<float>(radius_unit * prepared.features.radius_factor[v]);
+    const auto capped = std::lower_bound(chosen.capped_radii.begin(), chosen.capped_radii.end(),
+                                         std::pair<std::uint32_t, float>{v, -1.0f});
+    if (capped != chosen.capped_radii.end() && capped->first == v) radius = capped->second;
+    points.radii.push_back(radius);
     points.source_faces.push_back(input_face[location.face]);
     ++report.count_per_class[static_cast<int>(vertex_class)];
   }

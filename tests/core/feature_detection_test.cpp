@@ -178,3 +178,47 @@ INSTANTIATE_TEST_SUITE_P(Models, SharedOrganic,
 
 }  // namespace
 }  // namespace bluedart::core
+
+namespace bluedart::core {
+namespace {
+
+// Default mode (adaptive radius): every judge corner gets a sample within 0.25 d_max, in the
+// reference metric (tests/support/feature_coverage.h judge_figures).
+struct SampledCase {
+  const char* name;
+  int resolution;
+  std::size_t samples;
+};
+
+void expect_corners_hit(const TriangleMesh& mesh, const char* name, std::size_t samples) {
+  SampleOptions options;
+  options.target_count = samples;
+  options.seed = 7;
+  const auto set = sample(mesh, options);
+  ASSERT_TRUE(set.has_value()) << set.error().message;
+  const auto figures = testing::judge_figures(mesh, set->points);
+  std::printf("%-16s N=%zu default: judge corners hit %zu/%zu (worst %.2f d_max), creases "
+              "covered %.4f\n",
+              name, set->points.size(), figures.corners_hit, figures.corners, figures.worst_corner,
+              figures.crease_fraction());
+  EXPECT_EQ(figures.corners_hit, figures.corners) << name;
+}
+
+TEST(FeatureSampling, DefaultModeHitsEveryJudgeCornerOnBuiltInShapes) {
+  for (const SampledCase c : {SampledCase{"stepped_block", 40, 1500}, SampledCase{"holed_box", 24, 1500},
+                              SampledCase{"stepped_block", 16, 1000}}) {
+    auto mesh = make_shape(c.name, c.resolution);
+    ASSERT_TRUE(mesh.has_value());
+    expect_corners_hit(*mesh, c.name, c.samples);
+  }
+}
+
+TEST(FeatureSampling, DefaultModeHitsEveryJudgeCornerOnBlock) {
+  BLUEDART_REQUIRE_SHARED(path, "meshes/block.off");
+  auto loaded = io::read_mesh_file(path);
+  ASSERT_TRUE(loaded.has_value());
+  expect_corners_hit(loaded->mesh, "block", 2000);
+}
+
+}  // namespace
+}  // namespace bluedart::core

@@ -25,6 +25,12 @@ DartThrower::DartThrower(const ThrowDomain& domain, bool chord_test, bool fill_g
       chord_test_(chord_test),
       search_(StampedLabels(domain.domain.graph.vertex_count())) {
   for (const float factor : domain.radius_factor) max_factor_ = std::max(max_factor_, factor);
+  if (domain.use_corner_radius_cap) {
+    for (const std::uint32_t v : domain.order) {
+      if (domain.classes[v] == VertexClass::kCorner) corners_.push_back(v);
+    }
+    corner_cap_.assign(domain.domain.graph.vertex_count(), std::numeric_limits<float>::infinity());
+  }
   const SamplingDomain& sub = domain.domain;
   if (fill_gaps && !sub.planar_faces.empty()) {
     gap_fill_.emplace(GapFillDomain{domain.input, sub.positions, sub.location, domain.classes,
@@ -40,6 +46,7 @@ std::optional<ThrowResult> DartThrower::run(double radius_unit, const PassProgre
   ThrowResult result;
   std::vector<std::uint32_t>& accepted = result.samples;
   kept_.reset(2.0 * max_radius);
+  cap_corner_radii(radius_unit);
   const std::size_t candidate_count = domain_.order.size();
   constexpr std::size_t kReportEvery = 16384;
   for (std::size_t i = 0; i < candidate_count; ++i) {
@@ -48,7 +55,7 @@ std::optional<ThrowResult> DartThrower::run(double radius_unit, const PassProgre
       return std::nullopt;
     }
     const std::uint32_t candidate = domain_.order[i];
-    const float radius = static_cast<float>(radius_unit * domain_.radius_factor[candidate]);
+    const float radius = radius_of(candidate, radius_unit);
     // Rejected: an accepted disk lies within R(c). It leaves the list for good, since the
     // accepted set only grows.
     if (!(clearance_[candidate] > radius)) continue;
@@ -56,7 +63,11 @@ std::optional<ThrowResult> DartThrower::run(double radius_unit, const PassProgre
     lower_clearance(candidate, radius, max_radius);
     if (chord_test_ || gap_fill_) kept_.insert(candidate, domain_.domain.positions[candidate]);
     accepted.push_back(candidate);
+    if (radius < static_cast<float>(radius_unit * domain_.radius_factor[candidate])) {
+      result.capped_radii.push_back({candidate, radius});
+    }
   }
+  std::sort(result.capped_radii.begin(), result.capped_radii.end());
   if (gap_fill_) {
     const auto fill_start = std::chrono::steady_clock::now();
     if (!gap_fill_->run(radius_unit, clearance_, kept_, result.samples, result.fills,
@@ -68,6 +79,28 @@ std::optional<ThrowResult> DartThrower::run(double radius_unit, const PassProgre
                          .count();
   }
   return result;
+}
+
+float DartThrower::radius_of(std::uint32_t v, double radius_unit) const {
+  const auto radius = static_cast<float>(radius_unit * domain_.radius_factor[v]);
+  return corner_cap_.empty() ? radius : std::min(radius, corner_cap_[v]);
+}
+
+// One search per corner, to 2 R: the corners are few, and M_sub's corner-class vertices are
+// the input's corner vertices, each alone.
+void DartThrower::cap_corner_radii(double radius_unit) {
+  for (const std::uint32_t c : corners_) {
+    const auto reach = static_cast<float>(2.0 * radius_unit * domain_.radius_factor[c]);
+    float nearest = std::numeric_limits<float>::infinity();
+    search_.run(domain_.domain.graph, c, reach, [&](std::uint32_t vertex, float distance) {
+      if (vertex != c && domain_.classes[vertex] == VertexClass::kCorner) {
+        nearest = distance;
+        return false;
+      }
+      return true;
+    });
+    corner_cap_[c] = std::isfinite(nearest) ? 0.499f * nearest : std::numeric_limits<float>::infinity();
+  }
 }
 
 void DartThrower::lower_clearance(std::uint32_t sample, float radius, float max_radius) {
@@ -90,8 +123,12 @@ bool DartThrower::too_close_by_chord(std::uint32_t candidate, float radius, doub
   const Eigen::Vector3d& p = domain_.domain.positions[candidate];
   close_.clear();
   float reach = 0;
+  // Capped corners keep apart by their graph distance alone: the cap already halves it.
+  const bool capped_corner =
+      !corner_cap_.empty() && domain_.classes[candidate] == VertexClass::kCorner;
   kept_.around(p, [&](std::uint32_t s) {  // during the vertex pass: vertices only
-    const float sum = radius + static_cast<float>(radius_unit * domain_.radius_factor[s]);
+    if (capped_corner && domain_.classes[s] == VertexClass::kCorner) return;
+    const float sum = radius + radius_of(s, radius_unit);
     if ((domain_.domain.positions[s] - p).squaredNorm() < static_cast<double>(sum) * sum) {
       close_.push_back({s, sum});
       reach = std::max(reach, kNear * sum);
@@ -105,7 +142,7 @@ bool DartThrower::too_close_by_chord(std::uint32_t candidate, float radius, doub
     const std::uint32_t owner = owner_[candidate];
     for (std::size_t k = 0; k < close_.size(); ++k) {
       if (close_[k].first != owner) continue;
-      const float distance = clearance + static_cast<float>(radius_unit * domain_.radius_factor[owner]);
+      const float distance = clearance + radius_of(owner, radius_unit);
       if (distance <= kNear * close_[k].second) return true;
       close_.erase(close_.begin() + static_cast<std::ptrdiff_t>(k));
       break;

@@ -31,6 +31,9 @@ struct ThrowDomain {
   std::span<const VertexClass> classes;
   std::span<const float> radius_factor;
   std::span<const std::uint32_t> order;
+  // Corners never block each other: each corner's radius is at most 0.499 of the graph
+  // distance to the nearest other corner (the adaptive mode; the uniform mode keeps one R).
+  bool use_corner_radius_cap = false;
 };
 
 // One pass's samples in acceptance order: M_sub vertices, then gap fills, which appear as
@@ -38,6 +41,8 @@ struct ThrowDomain {
 struct ThrowResult {
   std::vector<std::uint32_t> samples;
   std::vector<FillPoint> fills;
+  // Corners whose radius the cap lowered: (M_sub vertex, radius in mesh units), by vertex.
+  std::vector<std::pair<std::uint32_t, float>> capped_radii;
   double fill_ms = 0;  // wall time of the pass's gap fill
   std::size_t size() const { return samples.size(); }
 };
@@ -63,6 +68,11 @@ class DartThrower {
 
  private:
   void lower_clearance(std::uint32_t sample, float radius, float max_radius);
+  // R(v) at this radius unit, with the corner cap.
+  float radius_of(std::uint32_t v, double radius_unit) const;
+  // Fills corner_cap_ for the corners: 0.499 of the distance to the nearest other corner when
+  // it is below 2 R, +inf otherwise.
+  void cap_corner_radii(double radius_unit);
   bool too_close_by_chord(std::uint32_t candidate, float radius, double radius_unit);
 
   ThrowDomain domain_;
@@ -75,6 +85,8 @@ class DartThrower {
   ShortestPaths<StampedLabels> search_;  // the chord test's graph search
   PointGrid kept_;  // kept samples by position (chord test, gap fill)
   std::vector<std::pair<std::uint32_t, float>> close_;
+  std::vector<std::uint32_t> corners_;  // corner candidates (with the cap)
+  std::vector<float> corner_cap_;       // per M_sub vertex, +inf but at capped corners
 };
 
 }  // namespace bluedart::core::detail
