@@ -188,6 +188,8 @@ CreaseCurves find_crease_curves(const TriangleMesh& mesh, const MeshTopology& to
     if (side_count[e] < 2) side_faces[e][side_count[e]] = static_cast<FaceIndex>(slot / 3);
     ++side_count[e];
   }
+  std::vector<Eigen::Vector3d> normals(mesh.faces.size());
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) normals[f] = face_normal(mesh, static_cast<FaceIndex>(f));
   std::vector<FaceIndex> faces;
   std::vector<double> lengths(edge_count);
   std::vector<std::uint8_t> is_strong(edge_count, 0);
@@ -201,7 +203,15 @@ CreaseCurves find_crease_curves(const TriangleMesh& mesh, const MeshTopology& to
     } else {
       faces = topology.faces_of_edge(mesh, a, b);
     }
-    const double cosine = crease_cosine(mesh, a, b, faces);
+    // Two consistently oriented faces (nearly every edge) from the normals computed once.
+    double cosine;
+    if (side_count[e] == 2 && runs_forward(mesh, faces[0], a, b) != runs_forward(mesh, faces[1], a, b)) {
+      const Eigen::Vector3d& n0 = normals[faces[0]];
+      const Eigen::Vector3d& n1 = normals[faces[1]];
+      cosine = (n0.squaredNorm() == 0 || n1.squaredNorm() == 0) ? 1.0 : n0.dot(n1);
+    } else {
+      cosine = crease_cosine(mesh, a, b, faces);
+    }
     curves.edge_is_crease[e] = cosine <= 1.0 - 2.0 * options.sharp_threshold ? 1 : 0;
     is_strong[e] = cosine < strong_cosine ? 1 : 0;
   }
