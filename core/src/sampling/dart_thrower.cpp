@@ -99,7 +99,11 @@ void DartThrower::cap_corner_radii(double radius_unit) {
       }
       return true;
     });
-    corner_cap_[c] = std::isfinite(nearest) ? 0.499f * nearest : std::numeric_limits<float>::infinity();
+    // Not below 0.3 R: two corners closer than about 0.6 R (0.2 d_max) may still block each
+    // other, and the one kept lies that close to the other.
+    const float floor = 0.3f * static_cast<float>(radius_unit * domain_.radius_factor[c]);
+    corner_cap_[c] = std::isfinite(nearest) ? std::max(floor, 0.499f * nearest)
+                                            : std::numeric_limits<float>::infinity();
   }
 }
 

@@ -31,8 +31,10 @@ struct ThrowDomain {
   std::span<const VertexClass> classes;
   std::span<const float> radius_factor;
   std::span<const std::uint32_t> order;
-  // Corners never block each other: each corner's radius is at most 0.499 of the graph
-  // distance to the nearest other corner (the adaptive mode; the uniform mode keeps one R).
+  // Corners do not block each other: each corner's radius is at most 0.499 of the graph
+  // distance to the nearest other corner, but not below 0.3 R (two corners closer than 0.6 R
+  // may block each other; the one kept then lies within 0.6 R of the other). The adaptive
+  // mode; the uniform mode keeps one R.
   bool use_corner_radius_cap = false;
 };
 
@@ -70,8 +72,8 @@ class DartThrower {
   void lower_clearance(std::uint32_t sample, float radius, float max_radius);
   // R(v) at this radius unit, with the corner cap.
   float radius_of(std::uint32_t v, double radius_unit) const;
-  // Fills corner_cap_ for the corners: 0.499 of the distance to the nearest other corner when
-  // it is below 2 R, +inf otherwise.
+  // Fills corner_cap_ for the corners: max(0.3 R, 0.499 of the distance to the nearest other
+  // corner) when that corner is within 2 R, +inf otherwise.
   void cap_corner_radii(double radius_unit);
   bool too_close_by_chord(std::uint32_t candidate, float radius, double radius_unit);
 
