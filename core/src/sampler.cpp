@@ -103,7 +103,8 @@ Result<detail::ThrowResult> throw_with_count_control(const TriangleMesh& input,
   const bool gap_fill = options.fill_gaps && !prepared.domain.planar_faces.empty();
   detail::DartThrower thrower(
       detail::ThrowDomain{input, prepared.domain, prepared.features.classes,
-                          prepared.features.radius_factor, prepared.order.order},
+                          prepared.features.radius_factor, prepared.order.order,
+                          options.use_adaptive_radius && options.use_features},
       options.chord_test, gap_fill, options.seed);
   const detail::CountControlOptions count_options{options.target_count, options.exact_count,
                                                   options.count_tolerance, options.max_passes};
@@ -210,7 +211,11 @@ PointSet to_point_set(const TriangleMesh& input, const MeshTopology& topology,
     points.positions.push_back(domain.positions[v]);
     points.normals.push_back(detail::normal_at(input, topology, location));
     points.classes.push_back(vertex_class);
-    points.radii.push_back(static_cast<float>(radius_unit * prepared.features.radius_factor[v]));
+    float radius = static_cast<float>(radius_unit * prepared.features.radius_factor[v]);
+    const auto capped = std::lower_bound(chosen.capped_radii.begin(), chosen.capped_radii.end(),
+                                         std::pair<std::uint32_t, float>{v, -1.0f});
+    if (capped != chosen.capped_radii.end() && capped->first == v) radius = capped->second;
+    points.radii.push_back(radius);
     points.source_faces.push_back(input_face[location.face]);
     ++report.count_per_class[static_cast<int>(vertex_class)];
   }
@@ -260,6 +265,18 @@ Result<void> validate(const SampleOptions& options) {
     return invalid("classification.corner_threshold", std::to_string(cls.corner_threshold),
                    "(0, 1/3]");
   }
+  if (!(cls.corner_turning_degrees > 0 && cls.corner_turning_degrees <= 180)) {
+    return invalid("classification.corner_turning_degrees",
+                   std::to_string(cls.corner_turning_degrees), "(0, 180]");
+  }
+  if (!(cls.min_crease_length >= 0 && cls.min_crease_length <= 1000)) {
+    return invalid("classification.min_crease_length", std::to_string(cls.min_crease_length),
+                   "[0, 1000]");
+  }
+  if (!(cls.strong_crease_degrees >= 0 && cls.strong_crease_degrees < 180)) {
+    return invalid("classification.strong_crease_degrees",
+                   std::to_string(cls.strong_crease_degrees), "[0, 180)");
+  }
   return {};
 }
 
@@ -287,17 +304,11 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   report.timings.check_ms = elapsed_ms(stage_start);
 
   // The input's features on a second thread while the domain is built (std::async's future
-  // waits for it on every return path). Only edges longer than the refinement's h can hold
-  // M_sub vertices, so only those are tested ahead.
+  // waits for it on every return path).
   const DomainOptions domain_opts = domain_options(options);
   const detail::FeatureOptions features = feature_options(options);
-  const double split_length =
-      domain_opts.kind == DomainKind::kRefined
-          ? refinement_options(domain_opts, report.surface_area, report.min_radius).max_edge_length
-          : 0.0;
-  std::future<detail::InputFeatures> input_features_future = std::async(std::launch::async, [&] {
-    return detail::input_features_of(input, topology, features, split_length);
-  });
+  std::future<detail::InputFeatures> input_features_future = std::async(
+      std::launch::async, [&] { return detail::input_features_of(input, topology, features); });
 
   // kRefine: M_sub.
   if (!progress.report(Stage::kRefine, kRefineStart)) return cancelled();
@@ -318,7 +329,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   // kClassify: classes and radius factors of M_sub's vertices, and the throw order.
   if (!progress.report(Stage::kClassify, kClassifyStart)) return cancelled();
   stage_start = Clock::now();
-  detail::InputFeatures input_features = input_features_future.get();
+  const detail::InputFeatures input_features = input_features_future.get();
   prepared.features = detail::transfer_features(input, topology, input_features,
                                                 prepared.domain.location, features);
   prepared.order =
