@@ -22,10 +22,10 @@ namespace bluedart::core {
 namespace {
 
 struct CornerCount {
-  std::size_t judge = 0;          // judge corners
-  std::size_t judge_found = 0;    // of them, classed kCorner
-  std::size_t classed = 0;        // kCorner vertices in all
-  std::size_t tensor_found = 0;   // judge corners that the tensor alone (l3 >= 0.08) sees
+  std::size_t judge = 0;         // judge corners
+  std::size_t judge_found = 0;   // of them, classed kCorner
+  std::size_t classed = 0;       // kCorner vertices in all
+  std::size_t tensor_found = 0;  // judge corners that the tensor alone (l3 >= 0.08) sees
 };
 
 // With `expect_all`, each judge corner not classed kCorner fails the test.
@@ -41,10 +41,11 @@ CornerCount count_corners(const TriangleMesh& mesh, const char* name, bool expec
     EXPECT_EQ(features.classes[v], VertexClass::kCorner)
         << name << " judge corner " << v << " at " << mesh.positions[v].transpose();
   }
-  std::printf("%-16s %6zu vertices: judge corners %zu, classed kCorner %zu of them (tensor alone "
-              "%zu); kCorner in all %zu\n",
-              name, mesh.positions.size(), count.judge, count.judge_found, count.tensor_found,
-              count.classed);
+  std::printf(
+      "%-16s %6zu vertices: judge corners %zu, classed kCorner %zu of them (tensor alone "
+      "%zu); kCorner in all %zu\n",
+      name, mesh.positions.size(), count.judge, count.judge_found, count.tensor_found,
+      count.classed);
   return count;
 }
 
@@ -86,7 +87,8 @@ TEST(FeatureDetection, BuiltInCadShapesKeepEveryJudgeCorner) {
     std::vector<bool> allowed(mesh.positions.size(), false);
     for (const std::uint32_t v : weak_corners) allowed[v] = true;
     for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
-      if (features.classes[v] == VertexClass::kCorner) EXPECT_TRUE(allowed[v]) << shape.name << " " << v;
+      if (features.classes[v] == VertexClass::kCorner)
+        EXPECT_TRUE(allowed[v]) << shape.name << " " << v;
     }
   }
 }
@@ -121,7 +123,8 @@ TEST(FeatureDetection, NoisySphereWithHolesHasNoCorners) {
     return static_cast<double>(state >> 11) * 0x1.0p-53 * 2 - 1;
   };
   double mean_edge = 0;
-  for (const auto& f : mesh.faces) mean_edge += (mesh.positions[f[0]] - mesh.positions[f[1]]).norm();
+  for (const auto& f : mesh.faces)
+    mean_edge += (mesh.positions[f[0]] - mesh.positions[f[1]]).norm();
   mean_edge /= static_cast<double>(mesh.faces.size());
   for (auto& p : mesh.positions) p += 0.2 * mean_edge * Eigen::Vector3d(draw(), draw(), draw());
   std::vector<std::array<VertexIndex, 3>> kept;
@@ -133,8 +136,8 @@ TEST(FeatureDetection, NoisySphereWithHolesHasNoCorners) {
   const VertexFeatures features = classify_vertices(mesh, {});
   std::size_t corners = 0;
   for (const VertexClass c : features.classes) corners += c == VertexClass::kCorner;
-  std::printf("noisy sphere: %zu vertices, %zu corners, judge corners %zu\n",
-              mesh.positions.size(), corners, testing::judge_corners(mesh).size());
+  std::printf("noisy sphere: %zu vertices, %zu corners, judge corners %zu\n", mesh.positions.size(),
+              corners, testing::judge_corners(mesh).size());
   EXPECT_LE(corners, 2u);
 }
 
@@ -197,16 +200,18 @@ void expect_corners_hit(const TriangleMesh& mesh, const char* name, std::size_t 
   const auto set = sample(mesh, options);
   ASSERT_TRUE(set.has_value()) << set.error().message;
   const auto figures = testing::judge_figures(mesh, set->points);
-  std::printf("%-16s N=%zu default: judge corners hit %zu/%zu (worst %.2f d_max), creases "
-              "covered %.4f\n",
-              name, set->points.size(), figures.corners_hit, figures.corners, figures.worst_corner,
-              figures.crease_fraction());
+  std::printf(
+      "%-16s N=%zu default: judge corners hit %zu/%zu (worst %.2f d_max), creases "
+      "covered %.4f\n",
+      name, set->points.size(), figures.corners_hit, figures.corners, figures.worst_corner,
+      figures.crease_fraction());
   EXPECT_EQ(figures.corners_hit, figures.corners) << name;
 }
 
 TEST(FeatureSampling, DefaultModeHitsEveryJudgeCornerOnBuiltInShapes) {
-  for (const SampledCase c : {SampledCase{"stepped_block", 40, 1500}, SampledCase{"holed_box", 24, 1500},
-                              SampledCase{"stepped_block", 16, 1000}}) {
+  for (const SampledCase c :
+       {SampledCase{"stepped_block", 40, 1500}, SampledCase{"holed_box", 24, 1500},
+        SampledCase{"stepped_block", 16, 1000}}) {
     auto mesh = make_shape(c.name, c.resolution);
     ASSERT_TRUE(mesh.has_value());
     expect_corners_hit(*mesh, c.name, c.samples);

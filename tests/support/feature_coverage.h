@@ -212,9 +212,11 @@ inline std::vector<std::pair<std::uint32_t, std::uint32_t>> judge_creases(
   std::vector<std::pair<std::uint32_t, std::uint32_t>> creases;
   for (const auto& [edge, faces] : edge_faces) {
     if (faces.size() != 2) continue;
-    double cosine = core::face_normal(mesh, faces[0].first).dot(core::face_normal(mesh, faces[1].first));
+    double cosine =
+        core::face_normal(mesh, faces[0].first).dot(core::face_normal(mesh, faces[1].first));
     if (faces[0].second == faces[1].second) cosine = std::abs(cosine);  // orientations disagree
-    if (cosine < min_cos) creases.push_back({std::uint32_t(edge >> 32), std::uint32_t(edge & 0xffffffffu)});
+    if (cosine < min_cos)
+      creases.push_back({std::uint32_t(edge >> 32), std::uint32_t(edge & 0xffffffffu)});
   }
   std::sort(creases.begin(), creases.end());
   return creases;
@@ -237,11 +239,13 @@ inline std::vector<std::uint32_t> judge_corners(const core::TriangleMesh& mesh,
 
 struct JudgeFigures {
   std::size_t corners = 0;
-  std::size_t corners_hit = 0;        // a sample within 0.25 d_max
+  std::size_t corners_hit = 0;  // a sample within 0.25 d_max
   double crease_length = 0;
-  double crease_covered = 0;          // within 0.5 d_max of a sample
-  double worst_corner = 0;            // largest corner-to-nearest-sample distance / d_max
-  double crease_fraction() const { return crease_length > 0 ? crease_covered / crease_length : 1.0; }
+  double crease_covered = 0;  // within 0.5 d_max of a sample
+  double worst_corner = 0;    // largest corner-to-nearest-sample distance / d_max
+  double crease_fraction() const {
+    return crease_length > 0 ? crease_covered / crease_length : 1.0;
+  }
 };
 
 // The judge's figures of `points` on `mesh` (checked here) in the reference metric.

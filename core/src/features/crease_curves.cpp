@@ -51,7 +51,8 @@ class Linker {
     graph_.degree.assign(vertex_count, 0);
     for (EdgeIndex e = 0; e < kept.size(); ++e) {
       if (!kept[e]) continue;
-      for (const VertexIndex v : topology.edges[e]) graph_.edges[graph_.offsets[v] + graph_.degree[v]++] = e;
+      for (const VertexIndex v : topology.edges[e])
+        graph_.edges[graph_.offsets[v] + graph_.degree[v]++] = e;
     }
     visited_.assign(kept.size(), 0);
   }
@@ -189,7 +190,8 @@ CreaseCurves find_crease_curves(const TriangleMesh& mesh, const MeshTopology& to
     ++side_count[e];
   }
   std::vector<Eigen::Vector3d> normals(mesh.faces.size());
-  for (std::size_t f = 0; f < mesh.faces.size(); ++f) normals[f] = face_normal(mesh, static_cast<FaceIndex>(f));
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f)
+    normals[f] = face_normal(mesh, static_cast<FaceIndex>(f));
   std::vector<FaceIndex> faces;
   std::vector<double> lengths(edge_count);
   std::vector<std::uint8_t> is_strong(edge_count, 0);
@@ -205,7 +207,8 @@ CreaseCurves find_crease_curves(const TriangleMesh& mesh, const MeshTopology& to
     }
     // Two consistently oriented faces (nearly every edge) from the normals computed once.
     double cosine;
-    if (side_count[e] == 2 && runs_forward(mesh, faces[0], a, b) != runs_forward(mesh, faces[1], a, b)) {
+    if (side_count[e] == 2 &&
+        runs_forward(mesh, faces[0], a, b) != runs_forward(mesh, faces[1], a, b)) {
       const Eigen::Vector3d& n0 = normals[faces[0]];
       const Eigen::Vector3d& n1 = normals[faces[1]];
       cosine = (n0.squaredNorm() == 0 || n1.squaredNorm() == 0) ? 1.0 : n0.dot(n1);
@@ -241,7 +244,8 @@ CreaseCurves find_crease_curves(const TriangleMesh& mesh, const MeshTopology& to
     }
   }
   for (VertexIndex v = 0; v < vertex_count; ++v) {
-    curves.vertex_degree[v] = static_cast<std::uint8_t>(std::min<std::uint32_t>(255, linker.degree(v)));
+    curves.vertex_degree[v] =
+        static_cast<std::uint8_t>(std::min<std::uint32_t>(255, linker.degree(v)));
   }
   for (EdgeIndex e = 0; e < edge_count; ++e) {
     if (!curves.edge_is_crease[e] || !is_strong[e]) continue;

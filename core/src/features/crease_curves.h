@@ -30,10 +30,10 @@ double crease_cosine(const TriangleMesh& mesh, VertexIndex a, VertexIndex b,
                      const std::vector<FaceIndex>& faces);
 
 struct CreaseCurves {
-  std::vector<std::uint8_t> edge_is_crease;   // per topology edge: kept crease (1) or not (0)
-  std::vector<std::uint8_t> vertex_degree;    // kept crease edges at each vertex (capped 255)
-  std::vector<std::uint8_t> strong_degree;    // of them, above strong_crease_degrees
-  std::vector<std::uint8_t> touched_by_noise; // 1 where a pruned crease branch touched a vertex
+  std::vector<std::uint8_t> edge_is_crease;     // per topology edge: kept crease (1) or not (0)
+  std::vector<std::uint8_t> vertex_degree;      // kept crease edges at each vertex (capped 255)
+  std::vector<std::uint8_t> strong_degree;      // of them, above strong_crease_degrees
+  std::vector<std::uint8_t> touched_by_noise;   // 1 where a pruned crease branch touched a vertex
   std::vector<std::uint8_t> is_turning_corner;  // 1 where a curve turns sharply
 };
 

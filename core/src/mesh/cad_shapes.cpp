@@ -205,7 +205,8 @@ namespace {
 
 // Ear clipping of a simple counter-clockwise polygon in the xz-plane (a minimal triangulation:
 // n - 2 triangles, long slivers where the polygon is long and thin).
-std::vector<std::array<std::uint32_t, 3>> ear_clip(const std::vector<std::array<double, 2>>& polygon) {
+std::vector<std::array<std::uint32_t, 3>> ear_clip(
+    const std::vector<std::array<double, 2>>& polygon) {
   std::vector<std::uint32_t> left(polygon.size());
   for (std::uint32_t i = 0; i < left.size(); ++i) left[i] = i;
   auto cross = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
@@ -287,7 +288,8 @@ TriangleMesh make_noisy_scan_box(int n, std::uint64_t seed) {
   TriangleMesh mesh;
   std::vector<std::int64_t> index_of;
   std::array<int, 3> cells{};
-  for (int axis = 0; axis < 3; ++axis) cells[axis] = std::max(1, static_cast<int>(std::lround(n * size[axis])));
+  for (int axis = 0; axis < 3; ++axis)
+    cells[axis] = std::max(1, static_cast<int>(std::lround(n * size[axis])));
   auto key = [&](int i, int j, int k) {
     return (static_cast<std::size_t>(i) * (cells[1] + 1) + j) * (cells[2] + 1) + k;
   };
@@ -295,7 +297,8 @@ TriangleMesh make_noisy_scan_box(int n, std::uint64_t seed) {
   auto vertex = [&](int i, int j, int k) {
     std::int64_t& id = index_of[key(i, j, k)];
     if (id < 0) {
-      id = add_vertex(mesh, size[0] * i / cells[0] - 0.5 * size[0], size[1] * j / cells[1] - 0.5 * size[1],
+      id = add_vertex(mesh, size[0] * i / cells[0] - 0.5 * size[0],
+                      size[1] * j / cells[1] - 0.5 * size[1],
                       size[2] * k / cells[2] - 0.5 * size[2]);
     }
     return static_cast<std::uint32_t>(id);

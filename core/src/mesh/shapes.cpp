@@ -291,9 +291,9 @@ TriangleMesh make_sphere(int n) {
 }  // namespace
 
 std::vector<std::string> shape_names() {
-  return {"cube",     "cylinder", "torus",       "holed_box",      "sphere",
-          "plane",    "cad_cylinder", "box12", "bracket", "strip_plane", "random_delaunay",
-          "stepped_block", "noisy_scan_box"};
+  return {"cube",          "cylinder", "torus",   "holed_box",   "sphere",          "plane",
+          "cad_cylinder",  "box12",    "bracket", "strip_plane", "random_delaunay", "stepped_block",
+          "noisy_scan_box"};
 }
 
 Result<TriangleMesh> make_shape(std::string_view name, int resolution) {
