@@ -149,25 +149,23 @@ Eigen::Vector3d point_along(const TriangleMesh& mesh, const Branch& branch, bool
   return mesh.positions[branch.vertices[at]];
 }
 
-}  // namespace
-
-double crease_cosine(const TriangleMesh& mesh, VertexIndex a, VertexIndex b,
-                     const std::vector<FaceIndex>& faces) {
+// The cosine the crease test compares (see find_crease_curves): that of the normals of two
+// consistently oriented faces (`normals`: per face, computed once), else 1 - 2 l2 of the fan's
+// normal tensor; 1 on a boundary.
+double crease_cosine(const TriangleMesh& mesh, const std::vector<Eigen::Vector3d>& normals,
+                     VertexIndex a, VertexIndex b, const std::vector<FaceIndex>& faces) {
   if (faces.size() < 2) return 1.0;
   if (faces.size() == 2 &&
       runs_forward(mesh, faces[0], a, b) != runs_forward(mesh, faces[1], a, b)) {
-    const Eigen::Vector3d n0 = face_normal(mesh, faces[0]);
-    const Eigen::Vector3d n1 = face_normal(mesh, faces[1]);
+    const Eigen::Vector3d& n0 = normals[faces[0]];
+    const Eigen::Vector3d& n1 = normals[faces[1]];
     if (n0.squaredNorm() == 0 || n1.squaredNorm() == 0) return 1.0;
     return n0.dot(n1);
   }
   return 1.0 - 2.0 * normal_tensor_eigenvalues(mesh, faces)[1];
 }
 
-bool is_crease_edge(const TriangleMesh& mesh, VertexIndex a, VertexIndex b,
-                    const std::vector<FaceIndex>& faces, double sharp_threshold) {
-  return crease_cosine(mesh, a, b, faces) <= 1.0 - 2.0 * sharp_threshold;
-}
+}  // namespace
 
 CreaseCurves find_crease_curves(const TriangleMesh& mesh, const MeshTopology& topology,
                                 const ClassificationOptions& options) {
@@ -205,16 +203,7 @@ CreaseCurves find_crease_curves(const TriangleMesh& mesh, const MeshTopology& to
     } else {
       faces = topology.faces_of_edge(mesh, a, b);
     }
-    // Two consistently oriented faces (nearly every edge) from the normals computed once.
-    double cosine;
-    if (side_count[e] == 2 &&
-        runs_forward(mesh, faces[0], a, b) != runs_forward(mesh, faces[1], a, b)) {
-      const Eigen::Vector3d& n0 = normals[faces[0]];
-      const Eigen::Vector3d& n1 = normals[faces[1]];
-      cosine = (n0.squaredNorm() == 0 || n1.squaredNorm() == 0) ? 1.0 : n0.dot(n1);
-    } else {
-      cosine = crease_cosine(mesh, a, b, faces);
-    }
+    const double cosine = crease_cosine(mesh, normals, a, b, faces);
     curves.edge_is_crease[e] = cosine <= 1.0 - 2.0 * options.sharp_threshold ? 1 : 0;
     is_strong[e] = cosine < strong_cosine ? 1 : 0;
   }

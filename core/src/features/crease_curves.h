@@ -15,20 +15,6 @@
 
 namespace bluedart::core::detail {
 
-// The one crease test of an input edge from the faces around it: two consistently oriented
-// faces are a crease when the angle between their normals is at least the angle whose
-// tensor l2 = (1 - cos) / 2 reaches `sharp_threshold` (0.1: 36.9 degrees; knife edges past 90
-// degrees included); other fans (inconsistent orientation, non-manifold) by the tensor of
-// their normals, l2 >= sharp_threshold. A boundary edge is no crease.
-bool is_crease_edge(const TriangleMesh& mesh, VertexIndex a, VertexIndex b,
-                    const std::vector<FaceIndex>& faces, double sharp_threshold);
-
-// The cosine of the angle between the normals of an edge's faces, as is_crease_edge measures
-// it (two consistently oriented faces: their normals; other fans: 1 - 2 l2 of their tensor,
-// the cosine of two faces with that l2); 1 on a boundary.
-double crease_cosine(const TriangleMesh& mesh, VertexIndex a, VertexIndex b,
-                     const std::vector<FaceIndex>& faces);
-
 struct CreaseCurves {
   std::vector<std::uint8_t> edge_is_crease;     // per topology edge: kept crease (1) or not (0)
   std::vector<std::uint8_t> vertex_degree;      // kept crease edges at each vertex (capped 255)
@@ -37,7 +23,12 @@ struct CreaseCurves {
   std::vector<std::uint8_t> is_turning_corner;  // 1 where a curve turns sharply
 };
 
-// Crease edges, linked and pruned (branches ending in a smooth region, or closed loops,
+// Crease edges, linked and pruned. The crease test of an input edge, from the faces around
+// it: two consistently oriented faces are a crease when the angle between their normals is at
+// least the angle whose tensor l2 = (1 - cos) / 2 reaches options.sharp_threshold (0.1: 36.9
+// degrees; knife edges past 90 degrees included), strong above options.strong_crease_degrees;
+// other fans (inconsistent orientation, non-manifold) by the tensor of their normals, with
+// 1 - 2 l2 as their cosine. A boundary edge is no crease. Then the pruning (branches ending in a smooth region, or closed loops,
 // shorter than options.min_crease_length median edge lengths), and the turning corners (turn
 // above options.corner_turning_degrees over a window of one median crease edge on each side,
 // the largest turn within the window, at a vertex between two strong creases). Time linear in
