@@ -7,6 +7,7 @@
 #include <string>
 #include <string_view>
 
+#include "bluedart/core/attributes/surface_attributes.h"
 #include "bluedart/core/error.h"
 #include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/point_set.h"
@@ -52,6 +53,14 @@ struct ReadOptions {
   std::size_t decoder_memory_bytes = 0;
   /// Used when the bytes do not say what they are (kUnknown: sniff only).
   Format format_hint = Format::kUnknown;
+  /// Read texture coordinates, vertex colours, materials and images (LoadedMesh::attributes);
+  /// false: triangles only, as before the attribute stage.
+  bool read_attributes = true;
+  /// Images are decoded (PNG, JPEG) only with read_attributes, in a child process under the
+  /// same kind of limits as Draco (`isolate_decoder`, `decoder_cpu_seconds`,
+  /// `decoder_memory_bytes`). An image whose header claims more pixels than this is not
+  /// decoded (its material falls back to the factor; the warning names it).
+  std::size_t max_image_pixels = std::size_t{8192} * 8192;
 };
 
 /// What a reader saw besides the triangles.
@@ -63,10 +72,12 @@ struct ReadReport {
   std::size_t instances = 0;                 ///< glTF mesh instances placed by nodes
 };
 
-/// A mesh as read, before check_mesh.
+/// A mesh as read, before check_mesh, and what it carries besides triangles (per reader
+/// triangle and vertex: the numbering of `mesh`).
 struct LoadedMesh {
   TriangleMesh mesh;
   ReadReport report;
+  SurfaceAttributes attributes;
 };
 
 /// Reads a triangle mesh from bytes of any supported format. Errors: kBadInput (malformed,
