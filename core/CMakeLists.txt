@@ -34,6 +34,10 @@ add_library(bluedart_core
   src/sampling/count_control.cpp
   src/sampling/gap_fill.cpp
   src/sampling/relaxation.cpp
+  # attributes/: per-sample UVs, colours and materials from the source triangle.
+  src/attributes/attribute_transfer.cpp
+  src/attributes/srgb.cpp
+  src/attributes/texture_lookup.cpp
   # analysis/: the spectral analysis (analyze() in spectrum.cpp, its steps beside it).
   src/analysis/analysis_domain.cpp
   src/analysis/closest_point_grid.cpp

@@ -183,8 +183,9 @@ bool relax(const PreparedDomain& prepared, const SampleOptions& options, Progres
   return true;
 }
 
-// The samples: positions on M_sub, normals from the input faces around them, the caller's
-// face numbering.
+// The samples: positions on M_sub, normals from the input faces around them, the sample
+// record in the caller's face numbering (check_mesh keeps corner order, so coordinates on the
+// checked face are coordinates on the caller's).
 PointSet to_point_set(const TriangleMesh& input, const MeshTopology& topology,
                       const std::vector<FaceIndex>& input_face, const PreparedDomain& prepared,
                       const detail::ThrowResult& chosen, SampleReport& report) {
@@ -202,6 +203,7 @@ PointSet to_point_set(const TriangleMesh& input, const MeshTopology& topology,
       points.classes.push_back(VertexClass::kSmooth);
       points.radii.push_back(static_cast<float>(radius_unit * fill.radius_factor));
       points.source_faces.push_back(input_face[fill.location.face]);
+      points.barycentrics.push_back(fill.location.barycentric);
       ++report.count_per_class[static_cast<int>(VertexClass::kSmooth)];
       ++report.gap_fills;
       continue;
@@ -217,6 +219,7 @@ PointSet to_point_set(const TriangleMesh& input, const MeshTopology& topology,
     if (capped != chosen.capped_radii.end() && capped->first == v) radius = capped->second;
     points.radii.push_back(radius);
     points.source_faces.push_back(input_face[location.face]);
+    points.barycentrics.push_back(location.barycentric);
     ++report.count_per_class[static_cast<int>(vertex_class)];
   }
   return points;

@@ -49,3 +49,7 @@ bluedart_add_test(core_pieces_test
           topology_test.cpp
   LIBS bluedart::core)
 target_include_directories(core_pieces_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
+
+# The attribute stage (its texture lookup reached through core's private attributes/*.h).
+bluedart_add_test(attribute_transfer_test SOURCES attribute_transfer_test.cpp LIBS bluedart::core)
+target_include_directories(attribute_transfer_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)

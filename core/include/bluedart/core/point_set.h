@@ -23,10 +23,10 @@ enum class VertexClass : std::uint8_t {
 /// last three.
 struct PointSet {
   std::vector<Eigen::Vector3d> positions;
-  std::vector<Eigen::Vector3d> normals;     ///< unit surface normals
-  std::vector<VertexClass> classes;         ///< feature class of each point
-  std::vector<float> radii;                 ///< patch radius R of each point (mesh units)
-  std::vector<std::uint32_t> source_faces;  ///< face of the input mesh holding the point
+  std::vector<Eigen::Vector3d> normals;       ///< unit surface normals
+  std::vector<VertexClass> classes;           ///< feature class of each point
+  std::vector<float> radii;                   ///< patch radius R of each point (mesh units)
+  std::vector<std::uint32_t> source_faces;    ///< face of the input mesh holding the point
   std::vector<Eigen::Vector3f> barycentrics;  ///< coordinates on that face's corners
   std::vector<Eigen::Vector2f> texcoords;     ///< TEXCOORD_0 of the source triangle
   std::vector<Eigen::Vector4f> colors;        ///< base colour, linear RGBA in [0, 1]
