@@ -8,6 +8,10 @@
 find_package(TinyGLTF REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(draco REQUIRED)
+# stb_image (Debian libstb-dev), for PNG and JPEG textures: compiled here from its header
+# (src/io/stb_image_impl.cpp, PNG and JPEG only), not linked from libstb.so, for the same reasons.
+find_path(BLUEDART_STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED
+  DOC "directory of stb_image.h (Debian libstb-dev: /usr/include/stb)")
 
 add_library(bluedart_core
   # The facade: sample() runs the stages below in order.
@@ -51,12 +55,14 @@ add_library(bluedart_core
   src/io/gltf_document.cpp
   src/io/gltf_reader.cpp
   src/io/gltf_writer.cpp
+  src/io/image_decode.cpp
   src/io/mesh_io.cpp
   src/io/obj.cpp
   src/io/off.cpp
   src/io/ply_reader.cpp
   src/io/ply_writer.cpp
   src/io/spectrum_svg.cpp
+  src/io/stb_image_impl.cpp
   src/io/tinygltf_impl.cpp
   src/io/xyz.cpp
 )
@@ -71,6 +77,8 @@ target_link_libraries(bluedart_core PUBLIC Eigen3::Eigen)
 # tinygltf: header and configuration only (no link to the shared library, see above).
 target_include_directories(bluedart_core SYSTEM PRIVATE
   $<TARGET_PROPERTY:TinyGLTF::TinyGLTF,INTERFACE_INCLUDE_DIRECTORIES>)
+# stb_image: its header only (image_decode.cpp and the implementation file include it).
+target_include_directories(bluedart_core SYSTEM PRIVATE ${BLUEDART_STB_INCLUDE_DIR})
 target_compile_definitions(bluedart_core PRIVATE
   TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE TINYGLTF_NO_EXTERNAL_IMAGE
   BLUEDART_VERSION="${PROJECT_VERSION}")

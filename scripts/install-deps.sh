@@ -10,6 +10,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libgtest-dev libgmock-dev
   nlohmann-json3-dev libcpp-httplib-dev libtinygltf-dev libdraco-dev libhiredis-dev
+  libstb-dev
   nodejs
 )
 if [[ ${1:-} != --demo ]]; then

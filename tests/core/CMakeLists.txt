@@ -43,6 +43,12 @@ bluedart_add_test(draco_isolation_test SOURCES draco_isolation_test.cpp
   LIBS bluedart::core draco::draco_static)
 target_include_directories(draco_isolation_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
 
+# Texture decoding (core's private io/image_decode.h); JPEGs are made with stb_image_write
+# from the same Debian package as the decoder (BLUEDART_STB_INCLUDE_DIR, core/CMakeLists.txt).
+bluedart_add_test(image_decode_test SOURCES image_decode_test.cpp LIBS bluedart::core)
+target_include_directories(image_decode_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
+target_include_directories(image_decode_test SYSTEM PRIVATE ${BLUEDART_STB_INCLUDE_DIR})
+
 # The pieces the restructuring made visible (issue 17), through core's private headers.
 bluedart_add_test(core_pieces_test
   SOURCES count_control_test.cpp point_grid_test.cpp random_test.cpp shortest_paths_test.cpp

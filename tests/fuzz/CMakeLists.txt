@@ -4,6 +4,18 @@ add_executable(mesh_io_fuzz mesh_io_fuzz.cpp fuzz_driver.cpp)
 target_link_libraries(mesh_io_fuzz PRIVATE bluedart::core)
 add_test(NAME mesh_io_fuzz_smoke COMMAND mesh_io_fuzz --mutate 200000 --seed 7)
 set_tests_properties(mesh_io_fuzz_smoke PROPERTIES TIMEOUT 300)
+
+# The texture decoder (PNG/JPEG through stb_image, in this process), from the image seeds:
+# a decompression bomb, truncated, palette and valid PNGs, a corrupt JPEG, GIF and BMP headers.
+add_executable(image_decode_fuzz image_decode_fuzz.cpp fuzz_driver.cpp)
+target_include_directories(image_decode_fuzz PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
+target_link_libraries(image_decode_fuzz PRIVATE bluedart::core)
+file(GLOB BLUEDART_IMAGE_SEEDS CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/seeds/*.png ${CMAKE_CURRENT_SOURCE_DIR}/seeds/*.jpg
+  ${CMAKE_CURRENT_SOURCE_DIR}/seeds/*.gif ${CMAKE_CURRENT_SOURCE_DIR}/seeds/*.bmp)
+add_test(NAME image_decode_fuzz_smoke
+  COMMAND image_decode_fuzz --mutate 100000 --seed 7 ${BLUEDART_IMAGE_SEEDS})
+set_tests_properties(image_decode_fuzz_smoke PROPERTIES TIMEOUT 300)
 if(BLUEDART_BUILD_FUZZERS)
   # libFuzzer target for the mesh loaders; configured by scripts/fuzz.sh only
   # (BLUEDART_BUILD_FUZZERS=ON with g++ and -fsanitize-coverage=trace-pc,trace-cmp).
