@@ -188,6 +188,36 @@ TEST(ImageDecode, SixteenBitPngKeepsTheHighByte) {
   }
 }
 
+// An Adam7-interlaced RGBA8 PNG (PNG spec section 8.2): seven passes of sub-images, each row
+// with filter None; a pass without columns has no rows.
+std::string interlaced_png(int width, int height, const std::vector<std::uint8_t>& rgba) {
+  constexpr int kPasses[7][4] = {{0, 0, 8, 8}, {4, 0, 8, 8}, {0, 4, 4, 8}, {2, 0, 4, 4},
+                                 {0, 2, 2, 4}, {1, 0, 2, 2}, {0, 1, 1, 2}};
+  std::string raw;
+  for (const auto& [x0, y0, dx, dy] : kPasses) {
+    if (x0 >= width) continue;
+    for (int y = y0; y < height; y += dy) {
+      raw.push_back('\0');
+      for (int x = x0; x < width; x += dx) {
+        raw.append(reinterpret_cast<const char*>(&rgba[(y * width + x) * 4]), 4);
+      }
+    }
+  }
+  std::string png(testing::kPngSignature);
+  png += testing::png_chunk("IHDR", testing::png_ihdr(width, height, 8, 6, 1));
+  png += testing::png_chunk("IDAT", testing::zlib_stored(raw));
+  png += testing::png_chunk("IEND", "");
+  return png;
+}
+
+TEST(ImageDecode, InterlacedPngRoundTrips) {
+  const int width = 13, height = 11;
+  const auto rgba = random_bytes(width * height * 4, 21);
+  auto image = decode_both(interlaced_png(width, height, rgba));
+  ASSERT_TRUE(image.has_value()) << image.error().message;
+  EXPECT_TRUE(image->rgba == rgba);
+}
+
 TEST(ImageDecode, BytesAfterIendAreIgnored) {
   const auto rgba = random_bytes(4 * 4 * 4, 7);
   auto image = decode_both(encode_png(4, 4, rgba) + "trailing bytes");

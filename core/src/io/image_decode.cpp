@@ -280,14 +280,16 @@ std::size_t rgba_bytes(std::uint64_t width, std::uint64_t height) {
   return static_cast<std::size_t>(width * height * 4);
 }
 
-// Defaults of the child's limits, sized from the header's claim (figures in
-// docs/input_meshes.md, section "Images").
+// Defaults of the child's limits, sized from the header's claim and the input size (the
+// figures behind them are in docs/input_meshes.md, section "Images").
 IsolationLimits isolation_limits(const Header& header, std::size_t byte_count,
                                  const ReadOptions& options) {
-  const double megapixels = static_cast<double>(header.width) * header.height / 1e6;
+  const double pixels = static_cast<double>(header.width) * header.height;
+  const double megabytes = static_cast<double>(byte_count) / double(1 << 20);
   IsolationLimits limits;
-  limits.cpu_seconds =
-      options.decoder_cpu_seconds > 0 ? options.decoder_cpu_seconds : 2.0 + 0.1 * megapixels;
+  limits.cpu_seconds = options.decoder_cpu_seconds > 0
+                           ? options.decoder_cpu_seconds
+                           : 2.0 + 0.15 * pixels / 1e6 + 0.05 * megabytes;
   limits.memory_bytes = options.decoder_memory_bytes > 0
                             ? options.decoder_memory_bytes
                             : (std::size_t{256} << 20) +
