@@ -57,6 +57,7 @@ add_library(bluedart_core
   src/io/draco_writer.cpp
   src/io/isolated.cpp
   src/io/gltf_document.cpp
+  src/io/gltf_materials.cpp
   src/io/gltf_reader.cpp
   src/io/gltf_writer.cpp
   src/io/image_decode.cpp

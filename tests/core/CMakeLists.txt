@@ -59,3 +59,4 @@ target_include_directories(core_pieces_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src
 # The attribute stage (its texture lookup reached through core's private attributes/*.h).
 bluedart_add_test(attribute_transfer_test SOURCES attribute_transfer_test.cpp LIBS bluedart::core)
 target_include_directories(attribute_transfer_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
+bluedart_add_test(attribute_readers_test SOURCES attribute_readers_test.cpp LIBS bluedart::core)

@@ -45,7 +45,7 @@ AtlasCube atlas_cube(TextureFilter filter) {
   image.width = 24;
   image.height = 16;
   image.rgba.resize(24 * 16 * 4);
-  const std::uint8_t palette[6][3] = {{220, 30, 30}, {30, 200, 40},  {40, 60, 230},
+  const std::uint8_t palette[6][3] = {{220, 30, 30},  {30, 200, 40},  {40, 60, 230},
                                       {240, 220, 20}, {20, 210, 220}, {200, 40, 210}};
   for (int y = 0; y < 16; ++y) {
     for (int x = 0; x < 24; ++x) {
@@ -181,8 +181,7 @@ TEST(AttributeTransfer, NearestColourIsTheTexelUnderTheUv) {
     EXPECT_NEAR(uv.y(), set.points.positions[i].y(), 1e-5);
     const int x = std::min(15, static_cast<int>(std::floor(uv.x() * 16)));
     const int y = std::min(15, static_cast<int>(std::floor(uv.y() * 16)));
-    const Eigen::Vector4f expected(srgb_to_linear(16 * x / 255.0f),
-                                   srgb_to_linear(16 * y / 255.0f),
+    const Eigen::Vector4f expected(srgb_to_linear(16 * x / 255.0f), srgb_to_linear(16 * y / 255.0f),
                                    0.5f * srgb_to_linear(77 / 255.0f), 200 / 255.0f);
     // Samples exactly on a texel boundary may take either side's texel.
     const bool on_boundary = std::abs(uv.x() * 16 - std::round(uv.x() * 16)) < 1e-4 ||
@@ -300,7 +299,8 @@ TEST(TextureLookup, WrapModes) {
   EXPECT_EQ(wrap_texel(9, 4, TextureWrap::kClampToEdge), 3);
   // Mirrored: 0 1 2 3 3 2 1 0 0 1 ...
   const int expected[] = {0, 1, 2, 3, 3, 2, 1, 0, 0, 1};
-  for (int i = 0; i < 10; ++i) EXPECT_EQ(wrap_texel(i, 4, TextureWrap::kMirroredRepeat), expected[i]);
+  for (int i = 0; i < 10; ++i)
+    EXPECT_EQ(wrap_texel(i, 4, TextureWrap::kMirroredRepeat), expected[i]);
   EXPECT_EQ(wrap_texel(-1, 4, TextureWrap::kMirroredRepeat), 0);
   EXPECT_EQ(wrap_texel(-5, 4, TextureWrap::kMirroredRepeat), 3);
 }

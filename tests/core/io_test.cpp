@@ -289,7 +289,7 @@ TEST(ObjReader, ReadsCornerFormsNegativeIndicesAndPolygons) {
       "o square\n"
       "v 0 0 0\n"
       "v 1 0 0 1.0\n"          // w is ignored
-      "v 1 1 0 0.1 0.2 0.3\n"  // vertex colours are ignored
+      "v 1 1 0 0.1 0.2 0.3\n"  // a vertex colour (attribute_readers_test checks those)
       "v 0 1 0\n"
       "vn 0 0 1\n"
       "vt 0 0\n"

@@ -19,14 +19,10 @@ constexpr std::array<std::string_view, 4> kItems = {"face", "uv", "color", "mate
 
 bool& item(AttributeSelection& selection, std::size_t index) {
   switch (index) {
-    case 0:
-      return selection.face;
-    case 1:
-      return selection.texcoord;
-    case 2:
-      return selection.color;
-    default:
-      return selection.material;
+    case 0: return selection.face;
+    case 1: return selection.texcoord;
+    case 2: return selection.color;
+    default: return selection.material;
   }
 }
 
@@ -74,9 +70,9 @@ Result<AttributeRequest> parse_attribute_list(std::string_view list) {
     std::size_t index = 0;
     while (index < kItems.size() && kItems[index] != name) ++index;
     if (index == kItems.size()) {
-      return make_error(ErrorCode::kInvalidArgument,
-                        "attributes: unknown item '" + std::string(name) + "'; use " +
-                            accepted_items());
+      return make_error(
+          ErrorCode::kInvalidArgument,
+          "attributes: unknown item '" + std::string(name) + "'; use " + accepted_items());
     }
     bool& chosen = item(request.selection, index);
     if (chosen) {

@@ -15,14 +15,12 @@ LinearImage::LinearImage(const Image& image)
 int wrap_texel(long long i, int size, TextureWrap wrap) {
   const long long n = size;
   switch (wrap) {
-    case TextureWrap::kClampToEdge:
-      return static_cast<int>(i < 0 ? 0 : (i >= n ? n - 1 : i));
+    case TextureWrap::kClampToEdge: return static_cast<int>(i < 0 ? 0 : (i >= n ? n - 1 : i));
     case TextureWrap::kMirroredRepeat: {
       const long long m = ((i % (2 * n)) + 2 * n) % (2 * n);
       return static_cast<int>(m < n ? m : 2 * n - 1 - m);
     }
-    case TextureWrap::kRepeat:
-      break;
+    case TextureWrap::kRepeat: break;
   }
   return static_cast<int>(((i % n) + n) % n);
 }

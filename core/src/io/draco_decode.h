@@ -20,10 +20,24 @@ namespace bluedart::core::io::detail {
 inline constexpr const char* kDracoClassName = "class";
 inline constexpr const char* kDracoRadiusName = "radius";
 
-/// Triangles decoded from a Draco mesh bitstream: one position per Draco point.
+/// Triangles decoded from a Draco mesh bitstream: one position per Draco point, and the
+/// requested attributes per point (empty when not requested or absent).
 struct DracoTriangles {
   std::vector<Eigen::Vector3d> positions;
   std::vector<std::array<std::uint32_t, 3>> faces;
+  std::vector<Eigen::Vector2f> texcoords;  ///< as stored (glTF's axis in glTF files)
+  std::vector<Eigen::Vector4f> colors;     ///< as stored, RGB(A) in [0, 1]
+};
+
+/// Attribute selectors of DracoAttributeIds.
+inline constexpr int kDracoNoAttribute = -1;     ///< not read
+inline constexpr int kDracoNamedAttribute = -2;  ///< the first of its kind, if any (raw .drc)
+
+/// Which attributes decode_draco_triangles reads besides positions: a unique id (the glTF
+/// extension's `attributes` map; an error when the stream lacks it), or a selector above.
+struct DracoAttributeIds {
+  int texcoord = kDracoNoAttribute;
+  int color = kDracoNoAttribute;
 };
 
 /// Decodes a Draco mesh. `position_unique_id` selects the position attribute by its unique id
@@ -33,6 +47,7 @@ struct DracoTriangles {
 /// Errors: kBadInput (not a Draco mesh, corrupt, a point cloud: "has no faces"),
 /// kLimitExceeded (options.max_vertices / max_faces).
 Result<DracoTriangles> decode_draco_triangles(std::string_view bytes, int position_unique_id,
-                                              const ReadOptions& options, std::string_view context);
+                                              const ReadOptions& options, std::string_view context,
+                                              const DracoAttributeIds& ids = {});
 
 }  // namespace bluedart::core::io::detail

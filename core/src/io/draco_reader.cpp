@@ -163,6 +163,28 @@ Result<std::vector<Eigen::Vector3d>> read_vectors(const draco::PointAttribute* a
   return values;
 }
 
+// `components` floats per point (the attribute may have more; they are ignored), finite.
+Result<std::vector<float>> read_floats(const draco::PointAttribute* attribute,
+                                       std::uint32_t num_points, int components,
+                                       std::string_view context, std::string_view name) {
+  auto reader = AttributeReader::make(attribute, num_points, components, context, name);
+  if (!reader) return std::unexpected(reader.error());
+  std::vector<float> values(static_cast<std::size_t>(num_points) * components);
+  for (std::uint32_t point = 0; point < num_points; ++point) {
+    double value[kMaxComponents] = {};
+    if (!reader->read(point, value)) return std::unexpected(reader->error_at(point));
+    for (int c = 0; c < components; ++c) {
+      if (!std::isfinite(value[c])) {
+        return make_error(ErrorCode::kBadInput,
+                          prefixed(context, std::string(name) + " of point " +
+                                                std::to_string(point) + " is not finite"));
+      }
+      values[static_cast<std::size_t>(point) * components + c] = static_cast<float>(value[c]);
+    }
+  }
+  return values;
+}
+
 Result<std::vector<double>> read_scalars(const draco::PointAttribute* attribute,
                                          std::uint32_t num_points, std::string_view context,
                                          std::string_view name) {
@@ -285,7 +307,51 @@ Result<void> check_point_limit(std::uint32_t num_points, const ReadOptions& opti
   return {};
 }
 
+// The attribute `id` names (a unique id, or the first of `type` for kDracoNamedAttribute).
+const draco::PointAttribute* requested_attribute(const draco::Mesh& mesh, int id,
+                                                 draco::GeometryAttribute::Type type) {
+  if (id == kDracoNamedAttribute) return mesh.GetNamedAttribute(type);
+  if (id < 0) return nullptr;
+  return mesh.GetAttributeByUniqueId(static_cast<std::uint32_t>(id));
+}
+
+Result<void> read_surface_attributes(const draco::Mesh& mesh, const DracoAttributeIds& ids,
+                                     std::string_view context, DracoTriangles& triangles) {
+  const std::uint32_t num_points = mesh.num_points();
+  if (const auto* attribute =
+          requested_attribute(mesh, ids.texcoord, draco::GeometryAttribute::TEX_COORD)) {
+    auto values = read_floats(attribute, num_points, 2, context, "TEXCOORD_0");
+    if (!values) return std::unexpected(values.error());
+    triangles.texcoords.resize(num_points);
+    for (std::uint32_t p = 0; p < num_points; ++p) {
+      triangles.texcoords[p] = {(*values)[2 * p], (*values)[2 * p + 1]};
+    }
+  } else if (ids.texcoord >= 0) {
+    return make_error(ErrorCode::kBadInput,
+                      prefixed(context, "TEXCOORD_0 attribute id " + std::to_string(ids.texcoord) +
+                                            " is not in the stream"));
+  }
+  if (const auto* attribute =
+          requested_attribute(mesh, ids.color, draco::GeometryAttribute::COLOR)) {
+    const int width = attribute->num_components() >= 4 ? 4 : 3;
+    auto values = read_floats(attribute, num_points, width, context, "COLOR_0");
+    if (!values) return std::unexpected(values.error());
+    triangles.colors.resize(num_points);
+    for (std::uint32_t p = 0; p < num_points; ++p) {
+      const float* c = values->data() + static_cast<std::size_t>(p) * width;
+      triangles.colors[p] =
+          Eigen::Vector4f(c[0], c[1], c[2], width == 4 ? c[3] : 1.0f).cwiseMax(0.0f).cwiseMin(1.0f);
+    }
+  } else if (ids.color >= 0) {
+    return make_error(ErrorCode::kBadInput,
+                      prefixed(context, "COLOR_0 attribute id " + std::to_string(ids.color) +
+                                            " is not in the stream"));
+  }
+  return {};
+}
+
 Result<DracoTriangles> decode_triangles_here(std::string_view bytes, int position_unique_id,
+                                             const DracoAttributeIds& ids,
                                              const ReadOptions& options, std::string_view context) {
   if (auto size = check_input_size(bytes, options, context); !size) {
     return std::unexpected(size.error());
@@ -333,6 +399,9 @@ Result<DracoTriangles> decode_triangles_here(std::string_view bytes, int positio
         }
         triangles.faces[face][corner] = point;
       }
+    }
+    if (auto read = read_surface_attributes(*mesh, ids, context, triangles); !read) {
+      return std::unexpected(read.error());
     }
     return triangles;
   });
@@ -411,10 +480,10 @@ IsolationLimits isolation_limits(std::string_view bytes, const ReadOptions& opti
 }  // namespace
 
 Result<DracoTriangles> decode_draco_triangles(std::string_view bytes, int position_unique_id,
-                                              const ReadOptions& options,
-                                              std::string_view context) {
+                                              const ReadOptions& options, std::string_view context,
+                                              const DracoAttributeIds& ids) {
   if (!options.isolate_decoder) {
-    return decode_triangles_here(bytes, position_unique_id, options, context);
+    return decode_triangles_here(bytes, position_unique_id, ids, options, context);
   }
   if (auto size = check_input_size(bytes, options, context); !size) {
     return std::unexpected(size.error());
@@ -423,15 +492,24 @@ Result<DracoTriangles> decode_draco_triangles(std::string_view bytes, int positi
   auto done = run_isolated(
       isolation_limits(bytes, options),
       [&](ChildWriter& out) -> Result<void> {
-        auto decoded = decode_triangles_here(bytes, position_unique_id, options, context);
+        auto decoded = decode_triangles_here(bytes, position_unique_id, ids, options, context);
         if (!decoded) return std::unexpected(decoded.error());
         out.put_vector(decoded->positions);
         out.put_vector(decoded->faces);
+        out.put_vector(decoded->texcoords);
+        out.put_vector(decoded->colors);
         return {};
       },
       [&](ParentReader& in) {
-        return in.get_vector(triangles.positions, options.max_vertices) &&
-               in.get_vector(triangles.faces, options.max_faces);
+        // What the child sends is checked like input: counts within the limits, and every
+        // per-point table empty or as long as the positions.
+        const bool read = in.get_vector(triangles.positions, options.max_vertices) &&
+                          in.get_vector(triangles.faces, options.max_faces) &&
+                          in.get_vector(triangles.texcoords, options.max_vertices) &&
+                          in.get_vector(triangles.colors, options.max_vertices);
+        const std::size_t n = triangles.positions.size();
+        return read && (triangles.texcoords.empty() || triangles.texcoords.size() == n) &&
+               (triangles.colors.empty() || triangles.colors.size() == n);
       },
       context);
   if (!done) return std::unexpected(done.error());
@@ -439,7 +517,9 @@ Result<DracoTriangles> decode_draco_triangles(std::string_view bytes, int positi
 }
 
 Result<LoadedMesh> read_draco(std::string_view bytes, const ReadOptions& options) {
-  auto triangles = decode_draco_triangles(bytes, -1, options, "Draco");
+  DracoAttributeIds ids;
+  if (options.read_attributes) ids = {kDracoNamedAttribute, kDracoNamedAttribute};
+  auto triangles = decode_draco_triangles(bytes, -1, options, "Draco", ids);
   if (!triangles) return std::unexpected(triangles.error());
   LoadedMesh loaded;
   loaded.report.format = Format::kDraco;
@@ -447,6 +527,10 @@ Result<LoadedMesh> read_draco(std::string_view bytes, const ReadOptions& options
   loaded.mesh.faces.reserve(triangles->faces.size());
   for (const auto& face : triangles->faces)
     loaded.mesh.faces.push_back({face[0], face[1], face[2]});
+  if (!triangles->texcoords.empty()) {
+    loaded.attributes.texcoords.push_back({std::move(triangles->texcoords), {}});
+  }
+  if (!triangles->colors.empty()) loaded.attributes.colors.values = std::move(triangles->colors);
   return loaded;
 }
 

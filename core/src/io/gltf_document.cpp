@@ -1,6 +1,7 @@
 // glTF documents: the GLB container checked, buffer URIs resolved under base_directory only,
 // the JSON cleaned of what tinygltf 2.7 mishandles, then parsed by tinygltf (gltf_document.h).
 
+#include <cctype>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -234,13 +235,40 @@ std::string first_line(std::string text) {
 //   rejects an indices accessor without bufferView, which is how those primitives look, and
 //   the Draco stream holds the faces anyway.
 // Returns the rewritten JSON, or nothing when no change is needed.
-std::optional<std::string> without_unused_parts(std::string_view json) {
+// The removed `images` are returned in `images` (what each declares; malformed entries keep
+// what could be read, so their use fails later with the image's name).
+std::optional<std::string> without_unused_parts(std::string_view json,
+                                                std::vector<ImageSource>& images) {
   if (json.find("\"images\"") == std::string_view::npos &&
       json.find(kDracoExtension) == std::string_view::npos) {
     return std::nullopt;
   }
   nlohmann::json document = nlohmann::json::parse(json, nullptr, /*allow_exceptions=*/false);
   if (document.is_discarded() || !document.is_object()) return std::nullopt;
+  if (const auto declared = document.find("images");
+      declared != document.end() && declared->is_array()) {
+    for (std::size_t index = 0; index < declared->size(); ++index) {
+      const nlohmann::json& entry = (*declared)[index];
+      ImageSource image;
+      auto text = [&](const char* key) {
+        const auto found = entry.is_object() ? entry.find(key) : entry.end();
+        return found != entry.end() && found->is_string() ? found->get<std::string>()
+                                                          : std::string();
+      };
+      image.uri = text("uri");
+      image.mime_type = text("mimeType");
+      if (entry.is_object()) {
+        const auto view = entry.find("bufferView");
+        if (view != entry.end() && view->is_number_integer()) {
+          image.buffer_view = view->get<int>();
+        }
+      }
+      std::string label = text("name");
+      if (label.empty() && !image.uri.starts_with("data:")) label = image.uri;
+      image.name = "image " + std::to_string(index) + (label.empty() ? "" : " '" + label + "'");
+      images.push_back(std::move(image));
+    }
+  }
   bool changed = document.erase("images") > 0;
   const auto meshes = document.find("meshes");
   if (meshes != document.end() && meshes->is_array()) {
@@ -310,7 +338,8 @@ Result<ParsedModel> parse_model(std::string_view bytes, const ReadOptions& optio
   }
 
   std::string rewritten;  // owns the bytes given to tinygltf when the JSON was rewritten
-  if (auto json_text = without_unused_parts(json)) {
+  std::vector<ImageSource> images;
+  if (auto json_text = without_unused_parts(json, images)) {
     if (is_binary) {
       rewritten = replace_glb_json(bytes, binary_length, json, std::move(*json_text));
       binary_length = rewritten.size();
@@ -332,6 +361,7 @@ Result<ParsedModel> parse_model(std::string_view bytes, const ReadOptions& optio
                                               &write_whole_file, &access});
   ParsedModel parsed;
   parsed.format = is_binary ? Format::kGlb : Format::kGltf;
+  parsed.images = std::move(images);
   std::string err;
   std::string warn;
   bool ok = false;
@@ -359,6 +389,108 @@ Result<ParsedModel> parse_model(std::string_view bytes, const ReadOptions& optio
     }
   }
   return parsed;
+}
+
+namespace {
+
+// RFC 4648 base64 (padding optional, no whitespace), or nullopt on a bad character.
+std::optional<std::string> decode_base64(std::string_view text) {
+  auto value = [](char c) -> int {
+    if (c >= 'A' && c <= 'Z') return c - 'A';
+    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+    if (c >= '0' && c <= '9') return c - '0' + 52;
+    if (c == '+' || c == '-') return 62;
+    if (c == '/' || c == '_') return 63;
+    return -1;
+  };
+  while (!text.empty() && text.back() == '=') text.remove_suffix(1);
+  std::string out;
+  out.reserve(text.size() / 4 * 3 + 3);
+  std::uint32_t bits = 0;
+  int count = 0;
+  for (const char c : text) {
+    const int v = value(c);
+    if (v < 0) return std::nullopt;
+    bits = (bits << 6) | static_cast<std::uint32_t>(v);
+    if (++count == 4) {
+      out.push_back(static_cast<char>((bits >> 16) & 0xFF));
+      out.push_back(static_cast<char>((bits >> 8) & 0xFF));
+      out.push_back(static_cast<char>(bits & 0xFF));
+      bits = 0;
+      count = 0;
+    }
+  }
+  if (count == 1) return std::nullopt;
+  if (count == 2) out.push_back(static_cast<char>((bits >> 4) & 0xFF));
+  if (count == 3) {
+    out.push_back(static_cast<char>((bits >> 10) & 0xFF));
+    out.push_back(static_cast<char>((bits >> 2) & 0xFF));
+  }
+  return out;
+}
+
+// %XX escapes of a URI decoded (glTF URIs are RFC 3986 references).
+std::string percent_decoded(std::string_view uri) {
+  std::string out;
+  for (std::size_t at = 0; at < uri.size(); ++at) {
+    if (uri[at] == '%' && at + 2 < uri.size() && std::isxdigit(uri[at + 1]) &&
+        std::isxdigit(uri[at + 2])) {
+      out.push_back(static_cast<char>(std::stoi(std::string(uri.substr(at + 1, 2)), nullptr, 16)));
+      at += 2;
+    } else {
+      out.push_back(uri[at]);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+Result<std::string> image_bytes(const ParsedModel& parsed, std::size_t index,
+                                const ReadOptions& options) {
+  const ImageSource& image = parsed.images.at(index);
+  const auto fail = [&](const std::string& why) -> Result<std::string> {
+    return std::unexpected(bad(image.name + ": " + why));
+  };
+  const tinygltf::Model& model = parsed.model;
+  if (image.buffer_view >= 0) {
+    if (static_cast<std::size_t>(image.buffer_view) >= model.bufferViews.size()) {
+      return fail("bufferView " + std::to_string(image.buffer_view) + " does not exist");
+    }
+    const tinygltf::BufferView& view = model.bufferViews[image.buffer_view];
+    if (view.buffer < 0 || static_cast<std::size_t>(view.buffer) >= model.buffers.size()) {
+      return fail("bufferView " + std::to_string(image.buffer_view) + " names no buffer");
+    }
+    const auto& data = model.buffers[view.buffer].data;
+    if (view.byteOffset > data.size() || view.byteLength > data.size() - view.byteOffset) {
+      return fail("bufferView " + std::to_string(image.buffer_view) + " runs past its buffer");
+    }
+    return std::string(reinterpret_cast<const char*>(data.data()) + view.byteOffset,
+                       view.byteLength);
+  }
+  if (image.uri.empty()) return fail("has neither a uri nor a bufferView");
+  if (image.uri.starts_with("data:")) {
+    const std::size_t comma = image.uri.find(',');
+    if (comma == std::string::npos ||
+        image.uri.substr(0, comma).find(";base64") == std::string::npos) {
+      return fail("data URI is not base64");
+    }
+    auto decoded = decode_base64(std::string_view(image.uri).substr(comma + 1));
+    if (!decoded) return fail("data URI is not valid base64");
+    return std::move(*decoded);
+  }
+  FileAccess access;
+  access.base_directory = options.base_directory;
+  access.byte_budget = options.max_input_bytes;
+  std::vector<unsigned char> content;
+  std::string error;
+  const std::string name = percent_decoded(image.uri);
+  if (!read_whole_file(&content, &error, name, &access)) {
+    std::string why = access.refusal.empty() ? error : access.refusal;
+    if (why.starts_with("buffer URI")) why = "URI" + why.substr(std::string("buffer URI").size());
+    return fail(why);
+  }
+  return std::string(content.begin(), content.end());
 }
 
 }  // namespace bluedart::core::io::detail

@@ -16,6 +16,7 @@
 #include <string>
 #include <string_view>
 #include <utility>
+#include <vector>
 
 #include "bluedart/core/error.h"
 #include "bluedart/core/io/mesh_io.h"
@@ -38,10 +39,20 @@ inline Error over_limit(std::string message) {
   return Error{ErrorCode::kLimitExceeded, "glTF: " + std::move(message)};
 }
 
+/// A glTF image as the JSON declares it (the reader resolves and decodes it itself: tinygltf
+/// never sees `images`, see parse_model).
+struct ImageSource {
+  std::string name;       ///< "image N 'name-or-uri'", for messages
+  std::string uri;        ///< data URI or relative file name; empty with a bufferView
+  std::string mime_type;  ///< as declared, possibly empty
+  int buffer_view = -1;
+};
+
 /// A document parsed by tinygltf, and whether it came as .glb or .gltf.
 struct ParsedModel {
   tinygltf::Model model;
   Format format = Format::kUnknown;
+  std::vector<ImageSource> images;
 };
 
 /// Parses `bytes` (.glb or .gltf): size limits, the GLB container and the JSON depth checked
@@ -49,5 +60,11 @@ struct ParsedModel {
 /// both); buffer URIs resolved only under options.base_directory within the byte budget;
 /// required extensions other than geometry-neutral ones refused (kUnsupported).
 Result<ParsedModel> parse_model(std::string_view bytes, const ReadOptions& options);
+
+/// The encoded bytes of image `index`: from its bufferView (bounds checked), its data URI
+/// (base64), or a file beside the document under the same rules as buffer URIs (relative,
+/// no '..', inside options.base_directory, at most max_input_bytes). Errors name the image.
+Result<std::string> image_bytes(const ParsedModel& parsed, std::size_t index,
+                                const ReadOptions& options);
 
 }  // namespace bluedart::core::io::detail

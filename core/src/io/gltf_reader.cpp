@@ -27,6 +27,7 @@
 #include "io/draco_decode.h"
 #include "io/formats.h"
 #include "io/gltf_document.h"
+#include "io/gltf_materials.h"
 
 namespace bluedart::core::io::detail {
 namespace {
@@ -294,6 +295,11 @@ Result<std::vector<Eigen::Vector3d>> read_vec3(const tinygltf::Model& model, int
 struct PrimitiveTriangles {
   std::vector<Eigen::Vector3d> positions;
   std::vector<std::array<std::uint32_t, 3>> faces;
+  // With ReadOptions::read_attributes: per vertex, [n] = TEXCOORD_n (empty when absent).
+  std::vector<std::vector<Eigen::Vector2f>> texcoords;
+  std::vector<Eigen::Vector4f> colors;  // COLOR_0 as linear RGBA, or empty
+  int material = -1;
+  std::size_t index = 0;  // in the mesh's primitives
 };
 
 struct MeshTriangles {
@@ -328,9 +334,102 @@ Result<PrimitiveTriangles> decode_draco_primitive(const tinygltf::Model& model,
   auto begin = view_span(model, view_index, 0, 1, view.byteLength, 1, context);
   if (!begin) return std::unexpected(begin.error());
   const std::string_view bytes(reinterpret_cast<const char*>(*begin), view.byteLength);
-  auto decoded = decode_draco_triangles(bytes, position.GetNumberAsInt(), options, context);
+  DracoAttributeIds ids;
+  if (options.read_attributes) {
+    const tinygltf::Value& texcoord = extension.Get("attributes").Get("TEXCOORD_0");
+    const tinygltf::Value& color = extension.Get("attributes").Get("COLOR_0");
+    if (texcoord.IsInt()) ids.texcoord = std::max(texcoord.GetNumberAsInt(), 0);
+    if (color.IsInt()) ids.color = std::max(color.GetNumberAsInt(), 0);
+  }
+  auto decoded = decode_draco_triangles(bytes, position.GetNumberAsInt(), options, context, ids);
   if (!decoded) return std::unexpected(decoded.error());
-  return PrimitiveTriangles{std::move(decoded->positions), std::move(decoded->faces)};
+  PrimitiveTriangles triangles;
+  triangles.positions = std::move(decoded->positions);
+  triangles.faces = std::move(decoded->faces);
+  if (!decoded->texcoords.empty()) triangles.texcoords.push_back(std::move(decoded->texcoords));
+  triangles.colors = std::move(decoded->colors);
+  return triangles;
+}
+
+const std::vector<int> kColorTypes = {TINYGLTF_COMPONENT_TYPE_FLOAT,
+                                      TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                                      TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT};
+
+// TEXCOORD_n (n < 8) and COLOR_0 of a primitive, one value per vertex (glTF requires every
+// attribute of a primitive to have the vertex count). Integer forms must be normalized, as
+// the specification allows them only so; the component_value decode applies that.
+Result<void> read_vertex_attributes(const tinygltf::Model& model,
+                                    const tinygltf::Primitive& primitive, std::size_t vertex_count,
+                                    const ReadOptions& options, const std::string& name,
+                                    PrimitiveTriangles& triangles) {
+  auto accessor_of = [&](const std::string& semantic) {
+    const auto found = primitive.attributes.find(semantic);
+    return found == primitive.attributes.end() ? -1 : found->second;
+  };
+  auto check = [&](int accessor, const std::string& semantic) -> Result<void> {
+    const tinygltf::Accessor& a = model.accessors[static_cast<std::size_t>(accessor)];
+    if (a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT && !a.normalized) {
+      return std::unexpected(bad(name + " " + semantic +
+                                 ": integer components must be "
+                                 "normalized"));
+    }
+    if (a.count != vertex_count) {
+      return std::unexpected(bad(name + " " + semantic + ": " + std::to_string(a.count) +
+                                 " values for " + std::to_string(vertex_count) + " vertices"));
+    }
+    return {};
+  };
+  auto exists = [&](int accessor, const std::string& semantic) -> Result<void> {
+    if (accessor < 0 || static_cast<std::size_t>(accessor) >= model.accessors.size()) {
+      return std::unexpected(bad(name + " " + semantic + ": accessor " + std::to_string(accessor) +
+                                 " does not exist"));
+    }
+    return {};
+  };
+  for (int set = 0; set < 8; ++set) {
+    const std::string semantic = "TEXCOORD_" + std::to_string(set);
+    const int accessor = accessor_of(semantic);
+    if (accessor < 0) {
+      if (primitive.attributes.count(semantic) == 0) continue;
+    }
+    if (auto ok = exists(accessor, semantic); !ok) return ok;
+    if (auto ok = check(accessor, semantic); !ok) return ok;
+    AccessorRule rule{2, kColorTypes, options.max_vertices, "max_vertices"};
+    auto values = read_accessor<float>(model, accessor, rule, name + " " + semantic);
+    if (!values) return std::unexpected(values.error());
+    std::vector<Eigen::Vector2f> uvs(vertex_count);
+    for (std::size_t v = 0; v < vertex_count; ++v) {
+      uvs[v] = {(*values)[2 * v], (*values)[2 * v + 1]};
+      if (!uvs[v].allFinite()) {
+        return std::unexpected(
+            bad(name + " " + semantic + ": value " + std::to_string(v) + " is not finite"));
+      }
+    }
+    triangles.texcoords.resize(static_cast<std::size_t>(set) + 1);
+    triangles.texcoords[static_cast<std::size_t>(set)] = std::move(uvs);
+  }
+  if (const int accessor = accessor_of("COLOR_0"); primitive.attributes.count("COLOR_0") > 0) {
+    if (auto ok = exists(accessor, "COLOR_0"); !ok) return ok;
+    if (auto ok = check(accessor, "COLOR_0"); !ok) return ok;
+    const int width = type_components(model.accessors[static_cast<std::size_t>(accessor)].type);
+    if (width != 3 && width != 4) {
+      return std::unexpected(bad(name + " COLOR_0: type must be VEC3 or VEC4"));
+    }
+    AccessorRule rule{width, kColorTypes, options.max_vertices, "max_vertices"};
+    auto values = read_accessor<float>(model, accessor, rule, name + " COLOR_0");
+    if (!values) return std::unexpected(values.error());
+    triangles.colors.resize(vertex_count);
+    for (std::size_t v = 0; v < vertex_count; ++v) {
+      const float* c = values->data() + v * static_cast<std::size_t>(width);
+      Eigen::Vector4f colour(c[0], c[1], c[2], width == 4 ? c[3] : 1.0f);
+      if (!colour.allFinite()) {
+        return std::unexpected(
+            bad(name + " COLOR_0: value " + std::to_string(v) + " is not finite"));
+      }
+      triangles.colors[v] = colour.cwiseMax(0.0f).cwiseMin(1.0f);
+    }
+  }
+  return {};
 }
 
 // Triangles of one TRIANGLES/TRIANGLE_STRIP/TRIANGLE_FAN primitive in the mesh's own frame.
@@ -350,6 +449,11 @@ Result<PrimitiveTriangles> decode_primitive(const tinygltf::Model& model,
   if (!positions) return std::unexpected(positions.error());
   triangles.positions = std::move(*positions);
   const std::size_t vertex_count = triangles.positions.size();
+  triangles.material = primitive.material;
+  if (options.read_attributes) {
+    auto read = read_vertex_attributes(model, primitive, vertex_count, options, name, triangles);
+    if (!read) return std::unexpected(read.error());
+  }
 
   std::vector<std::uint32_t> corners;
   if (primitive.indices >= 0) {
@@ -422,6 +526,8 @@ Result<MeshTriangles> decode_mesh(const tinygltf::Model& model, std::size_t mesh
     }
     auto triangles = decode_primitive(model, primitive, options, primitive_name(mesh_index, index));
     if (!triangles) return std::unexpected(triangles.error());
+    triangles->material = primitive.material;
+    triangles->index = index;
     result.primitives.push_back(std::move(*triangles));
   }
   return result;
@@ -431,6 +537,7 @@ Result<MeshTriangles> decode_mesh(const tinygltf::Model& model, std::size_t mesh
 // Scene: nodes placed with their world transforms.
 
 struct Instance {
+  std::size_t node = 0;
   std::size_t mesh = 0;
   Eigen::Matrix4d world = Eigen::Matrix4d::Identity();
 };
@@ -530,7 +637,8 @@ Result<std::vector<Instance>> scene_instances(const tinygltf::Model& model) {
                                    std::to_string(node.mesh) + " does not exist (" +
                                    std::to_string(model.meshes.size()) + " meshes)"));
       }
-      instances.push_back({static_cast<std::size_t>(node.mesh), world});
+      instances.push_back(
+          {static_cast<std::size_t>(index), static_cast<std::size_t>(node.mesh), world});
     }
     for (auto child = node.children.rbegin(); child != node.children.rend(); ++child) {
       stack.emplace_back(*child, world);
@@ -614,6 +722,70 @@ Result<PrimitivePoints> decode_points(const tinygltf::Model& model,
   return points;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Attributes of the placed primitives, in reader-vertex and reader-triangle order.
+
+// Appends one placed primitive's per-vertex values (NaN where it lacks a set other primitives
+// have, so tables stay aligned with the positions), its triangles' material and its origin.
+// Called after the primitive's positions were appended at `first`; faces follow.
+void append_attributes(const PrimitiveTriangles& primitive, const Instance& instance,
+                       std::size_t first, LoadedMesh& loaded) {
+  SurfaceAttributes& attributes = loaded.attributes;
+  const std::size_t vertices = primitive.positions.size();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  if (primitive.texcoords.size() > attributes.texcoords.size()) {
+    attributes.texcoords.resize(primitive.texcoords.size());
+  }
+  for (std::size_t set = 0; set < attributes.texcoords.size(); ++set) {
+    auto& values = attributes.texcoords[set].values;
+    const bool has = set < primitive.texcoords.size() && !primitive.texcoords[set].empty();
+    if (!has && values.empty()) continue;  // padded when a later primitive brings the set
+    values.resize(first, Eigen::Vector2f(nan, nan));
+    if (has) {
+      values.insert(values.end(), primitive.texcoords[set].begin(), primitive.texcoords[set].end());
+    } else {
+      values.resize(first + vertices, Eigen::Vector2f(nan, nan));
+    }
+  }
+  if (!primitive.colors.empty() || !attributes.colors.values.empty()) {
+    auto& values = attributes.colors.values;
+    values.resize(first, Eigen::Vector4f::Constant(nan));
+    if (!primitive.colors.empty()) {
+      values.insert(values.end(), primitive.colors.begin(), primitive.colors.end());
+    } else {
+      values.resize(first + vertices, Eigen::Vector4f::Constant(nan));
+    }
+  }
+  const std::uint32_t material =
+      primitive.material < 0 ? kNoMaterial : static_cast<std::uint32_t>(primitive.material);
+  attributes.face_material.resize(loaded.mesh.faces.size() + primitive.faces.size(), material);
+  attributes.origins.push_back({static_cast<std::uint32_t>(loaded.mesh.faces.size()),
+                                static_cast<std::uint32_t>(primitive.faces.size()),
+                                static_cast<std::uint32_t>(instance.node),
+                                static_cast<std::uint32_t>(instance.mesh),
+                                static_cast<std::uint32_t>(primitive.index)});
+}
+
+// Pads the per-vertex tables to the vertex count, drops what no triangle uses, and reads the
+// materials with their decoded images.
+Result<void> finish_attributes(const ParsedModel& parsed, const ReadOptions& options,
+                               LoadedMesh& loaded) {
+  SurfaceAttributes& attributes = loaded.attributes;
+  const std::size_t vertices = loaded.mesh.positions.size();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (auto& set : attributes.texcoords) {
+    if (!set.values.empty()) set.values.resize(vertices, Eigen::Vector2f(nan, nan));
+  }
+  if (!attributes.colors.values.empty()) {
+    attributes.colors.values.resize(vertices, Eigen::Vector4f::Constant(nan));
+  }
+  if (std::all_of(attributes.face_material.begin(), attributes.face_material.end(),
+                  [](std::uint32_t m) { return m == kNoMaterial; })) {
+    attributes.face_material.clear();
+  }
+  return read_gltf_materials(parsed, options, attributes);
+}
+
 }  // namespace
 
 Result<LoadedMesh> read_gltf(std::string_view bytes, const ReadOptions& options) {
@@ -657,6 +829,9 @@ Result<LoadedMesh> read_gltf(std::string_view bytes, const ReadOptions& options)
         for (const Eigen::Vector3d& position : primitive.positions) {
           loaded.mesh.positions.push_back(apply(instance.world, position));
         }
+        if (options.read_attributes) {
+          append_attributes(primitive, instance, first, loaded);
+        }
         const auto offset = static_cast<VertexIndex>(first);
         for (const auto& face : primitive.faces) {
           if (mirrored) {
@@ -667,6 +842,7 @@ Result<LoadedMesh> read_gltf(std::string_view bytes, const ReadOptions& options)
         }
       }
     }
+    if (options.read_attributes) finish_attributes(*parsed, options, loaded);
     if (loaded.mesh.faces.empty()) {
       return std::unexpected(
           bad("the scene has no triangles (" + std::to_string(loaded.report.instances) +

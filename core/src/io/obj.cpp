@@ -1,11 +1,18 @@
-// Wavefront OBJ: `v x y z [w | r g b]` and `f a b c ...` with `a`, `a/t`, `a//n`, `a/t/n`
-// corners and negative (relative) indices. Polygons are fan-triangulated; every other
-// statement (vn, vt, g, o, s, usemtl, mtllib, l, p, ...) is ignored.
+// Wavefront OBJ: `v x y z [w | r g b]`, `vt u [v [w]]` and `f a b c ...` with `a`, `a/t`,
+// `a//n`, `a/t/n` corners and negative (relative) indices. Polygons are fan-triangulated (a
+// polygon of k corners gives k - 2 consecutive triangles). Vertex colours are display (sRGB)
+// values in [0, 1] and are kept linear; `vt` is kept with glTF's axis (v' = 1 - v, origin at
+// the top left) on the corners that name it. Every other statement (vn, g, o, s, usemtl,
+// mtllib, l, p, ...) is ignored.
 
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <vector>
+
+#include "bluedart/core/attributes/attribute_transfer.h"
 
 #include "io/formats.h"
 #include "io/text_scan.h"
@@ -24,6 +31,16 @@ Result<LoadedMesh> parse_obj(std::string_view bytes, const ReadOptions& options,
   LineReader lines(bytes);
   std::string_view line;
   std::vector<VertexIndex> polygon;
+  std::vector<std::uint32_t> polygon_uv;  // per corner: vt index, or kNoUv
+  constexpr std::uint32_t kNoUv = 0xFFFFFFFFu;
+  const bool attributes = options.read_attributes && want_faces;
+  std::vector<Eigen::Vector2f> uvs;
+  std::vector<std::array<std::uint32_t, 3>> uv_corners;
+  bool any_uv_corner = false;
+  std::vector<Eigen::Vector4f> colours;  // per vertex, linear; NaN where a `v` has none
+  bool any_colour = false;
+  std::size_t bad_uv_corners = 0;
+  std::string first_bad_uv;
   // Positive indices may refer to vertices defined later; they are range-checked at the end
   // against the line that used them.
   std::int64_t max_index_seen = 0;
@@ -48,10 +65,74 @@ Result<LoadedMesh> parse_obj(std::string_view bytes, const ReadOptions& options,
                            "OBJ vertex count at line " + std::to_string(lines.line_number()));
       }
       mesh.positions.push_back(p);
+      if (attributes) {
+        // `v x y z r g b`: exactly three more numbers are a colour (one is w).
+        double extra[4];
+        int extras = 0;
+        for (std::string_view token = next_token(rest); !token.empty() && extras < 4;
+             token = next_token(rest)) {
+          if (!parse_double(token, extra[extras])) {
+            extras = 0;  // not numbers: no colour, as before colours were read
+            break;
+          }
+          ++extras;
+        }
+        Eigen::Vector4f colour = Eigen::Vector4f::Constant(std::numeric_limits<float>::quiet_NaN());
+        if (extras == 3) {
+          for (int c = 0; c < 3; ++c) {
+            if (!(extra[c] >= 0.0 && extra[c] <= 1.0)) {
+              return line_error(
+                  kFormat, lines.line_number(),
+                  "vertex colour component " + std::to_string(extra[c]) + " is outside [0, 1]");
+            }
+            colour[c] = srgb_to_linear(static_cast<float>(extra[c]));
+          }
+          colour[3] = 1.0f;
+          any_colour = true;
+        }
+        colours.push_back(colour);
+      }
+    } else if (keyword == "vt" && attributes) {
+      double u = 0, v = 0;
+      const std::string_view first = next_token(rest);
+      const std::string_view second = next_token(rest);
+      if (!parse_double(first, u) || (!second.empty() && !parse_double(second, v)) ||
+          !std::isfinite(u) || !std::isfinite(v)) {
+        return line_error(kFormat, lines.line_number(), "bad texture coordinate " + quote(line));
+      }
+      if (uvs.size() >= options.max_vertices) {
+        return limit_error("max_vertices", options.max_vertices,
+                           "OBJ vt count at line " + std::to_string(lines.line_number()));
+      }
+      uvs.emplace_back(static_cast<float>(u), static_cast<float>(1.0 - v));
     } else if (keyword == "f" && want_faces) {
       polygon.clear();
+      polygon_uv.clear();
       for (std::string_view token = next_token(rest); !token.empty(); token = next_token(rest)) {
         const std::string_view index_text = token.substr(0, token.find('/'));
+        if (attributes) {
+          std::uint32_t uv = kNoUv;
+          if (const auto slash = token.find('/'); slash != std::string_view::npos) {
+            const std::string_view after = token.substr(slash + 1);
+            const std::string_view uv_text = after.substr(0, after.find('/'));
+            if (!uv_text.empty()) {
+              std::int64_t t = 0;
+              const auto defined = static_cast<std::int64_t>(uvs.size());
+              if (!parse_int64(uv_text, t) || t == 0 || t > defined || -t > defined) {
+                // The geometry stands; only this corner loses its UV, and the report says so.
+                if (bad_uv_corners++ == 0) {
+                  first_bad_uv = "OBJ line " + std::to_string(lines.line_number()) +
+                                 ": texture index " + quote(token) + " is out of range (" +
+                                 std::to_string(defined) + " vt defined so far)";
+                }
+              } else {
+                uv = static_cast<std::uint32_t>(t < 0 ? defined + t : t - 1);
+                any_uv_corner = true;
+              }
+            }
+          }
+          polygon_uv.push_back(uv);
+        }
         std::int64_t index = 0;
         if (!parse_int64(index_text, index) || index == 0) {
           return line_error(kFormat, lines.line_number(), "bad face index " + quote(token));
@@ -88,6 +169,7 @@ Result<LoadedMesh> parse_obj(std::string_view bytes, const ReadOptions& options,
                              "OBJ triangle count at line " + std::to_string(lines.line_number()));
         }
         mesh.faces.push_back({polygon[0], polygon[k], polygon[k + 1]});
+        if (attributes) uv_corners.push_back({polygon_uv[0], polygon_uv[k], polygon_uv[k + 1]});
       }
     }
   }
@@ -98,6 +180,23 @@ Result<LoadedMesh> parse_obj(std::string_view bytes, const ReadOptions& options,
   }
   if (mesh.positions.empty()) {
     return make_error(ErrorCode::kBadInput, "OBJ has no vertices ('v' lines)");
+  }
+  if (any_uv_corner) {
+    // Corners without `vt` point at one missing (NaN) entry.
+    const auto missing = static_cast<std::uint32_t>(uvs.size());
+    uvs.emplace_back(std::numeric_limits<float>::quiet_NaN(),
+                     std::numeric_limits<float>::quiet_NaN());
+    for (auto& corners : uv_corners) {
+      for (auto& corner : corners) {
+        if (corner == kNoUv) corner = missing;
+      }
+    }
+    loaded.attributes.texcoords.push_back({std::move(uvs), std::move(uv_corners)});
+  }
+  if (any_colour) loaded.attributes.colors.values = std::move(colours);
+  if (bad_uv_corners > 0) {
+    loaded.attributes.warnings.push_back(first_bad_uv + "; " + std::to_string(bad_uv_corners) +
+                                         " corner(s) with such an index have no UV");
   }
   return loaded;
 }

@@ -2,17 +2,25 @@
 // (x, y, z and the optional nx ny nz, class, radius are found by name), faces as a
 // `vertex_indices` or `vertex_index` list of any integer type, every other element and
 // property skipped. Reads never go past the buffer. The writer is ply_writer.cpp.
+// Attributes: vertex colours `red green blue [alpha]` (or `diffuse_*`; integers scaled by
+// their type's maximum, display sRGB values kept linear), vertex UVs (`texture_u texture_v`,
+// `u v`, `s t`, `texture_s texture_t`) and per-corner UVs (a face `texcoord` list of 2 floats
+// per corner, as MeshLab writes them), both kept with glTF's axis (v' = 1 - v); for point sets
+// also `face`, `bary0 bary1 bary2` and `material`.
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <type_traits>
 #include <vector>
 
+#include "bluedart/core/attributes/attribute_transfer.h"
 #include "io/formats.h"
 #include "io/text_scan.h"
 
@@ -258,7 +266,13 @@ struct PlyData {
   std::vector<Eigen::Vector3d> normals;
   std::vector<VertexClass> classes;
   std::vector<float> radii;
+  std::vector<Eigen::Vector4f> colors;     // linear RGBA per vertex
+  std::vector<Eigen::Vector2f> texcoords;  // per vertex, glTF axis
+  std::vector<std::uint32_t> source_faces;
+  std::vector<Eigen::Vector3f> barycentrics;
+  std::vector<std::uint32_t> materials;
   std::vector<std::array<VertexIndex, 3>> faces;
+  std::vector<Eigen::Vector2f> corner_uvs;  // 3 per triangle, from a face `texcoord` list
   std::size_t polygons_triangulated = 0;
   bool has_face_element = false;
 };
@@ -270,16 +284,86 @@ int find_property(const Element& element, std::string_view name) {
   return -1;
 }
 
+// A colour component read as `type` scaled to [0, 1] (integers by their type's maximum).
+float unit_value(double value, ScalarType type) {
+  switch (type) {
+    case ScalarType::kUint8: return static_cast<float>(value / 255.0);
+    case ScalarType::kUint16: return static_cast<float>(value / 65535.0);
+    case ScalarType::kInt8: return static_cast<float>(value / 127.0);
+    case ScalarType::kInt16: return static_cast<float>(value / 32767.0);
+    case ScalarType::kInt32: return static_cast<float>(value / 2147483647.0);
+    case ScalarType::kUint32: return static_cast<float>(value / 4294967295.0);
+    default: return static_cast<float>(value);
+  }
+}
+
+// The optional vertex attributes beyond position, normal, class and radius: slot indices of
+// the properties that hold them, -1 when absent.
+struct AttributeSlots {
+  int colour[4] = {-1, -1, -1, -1};
+  int uv[2] = {-1, -1};
+  int face = -1;
+  int bary[3] = {-1, -1, -1};
+  int material = -1;
+};
+
+Result<AttributeSlots> find_attribute_slots(const Element& element, bool for_points) {
+  AttributeSlots slots;
+  const auto scalar = [&](std::string_view name, int& slot) -> Result<void> {
+    slot = find_property(element, name);
+    if (slot >= 0 && element.properties[slot].is_list) {
+      return make_error(ErrorCode::kBadInput,
+                        "PLY vertex property '" + std::string(name) + "' is a list");
+    }
+    return {};
+  };
+  for (const std::string_view prefix : {"", "diffuse_"}) {
+    if (slots.colour[0] >= 0) break;
+    const std::string_view names[4] = {"red", "green", "blue", "alpha"};
+    for (int c = 0; c < 4; ++c) {
+      if (auto ok = scalar(std::string(prefix) + std::string(names[c]), slots.colour[c]); !ok) {
+        return std::unexpected(ok.error());
+      }
+    }
+    if (slots.colour[0] < 0 || slots.colour[1] < 0 || slots.colour[2] < 0) {
+      slots.colour[0] = slots.colour[1] = slots.colour[2] = slots.colour[3] = -1;
+    }
+  }
+  static constexpr std::string_view kUvNames[4][2] = {
+      {"texture_u", "texture_v"}, {"u", "v"}, {"s", "t"}, {"texture_s", "texture_t"}};
+  for (const auto& pair : kUvNames) {
+    if (auto ok = scalar(pair[0], slots.uv[0]); !ok) return std::unexpected(ok.error());
+    if (auto ok = scalar(pair[1], slots.uv[1]); !ok) return std::unexpected(ok.error());
+    if (slots.uv[0] >= 0 && slots.uv[1] >= 0) break;
+    slots.uv[0] = slots.uv[1] = -1;
+  }
+  if (for_points) {
+    if (auto ok = scalar("face", slots.face); !ok) return std::unexpected(ok.error());
+    if (auto ok = scalar("material", slots.material); !ok) return std::unexpected(ok.error());
+    for (int k = 0; k < 3; ++k) {
+      if (auto ok = scalar("bary" + std::to_string(k), slots.bary[k]); !ok) {
+        return std::unexpected(ok.error());
+      }
+    }
+    if (slots.face < 0 || slots.bary[0] < 0 || slots.bary[1] < 0 || slots.bary[2] < 0) {
+      slots.face = slots.bary[0] = slots.bary[1] = slots.bary[2] = -1;
+    }
+  }
+  return slots;
+}
+
 // Reads every element of the data section from `source`.
 template <class Source>
 Result<void> read_elements(const Header& header, Source& source, const ReadOptions& options,
-                           bool want_faces, bool want_attributes, PlyData& data) {
+                           bool want_faces, bool want_attributes, bool want_surface,
+                           PlyData& data) {
   std::size_t vertex_count = 0;
   for (const Element& element : header.elements) {
     if (element.name == "vertex") vertex_count = element.count;
   }
   std::vector<double> values;
   std::vector<VertexIndex> polygon;
+  std::vector<float> polygon_uvs;
   for (const Element& element : header.elements) {
     // Refuse counts the remaining bytes cannot hold before reserving anything: every item
     // takes at least one byte per scalar (binary) or two per token (ASCII).
@@ -302,6 +386,8 @@ Result<void> read_elements(const Header& header, Source& source, const ReadOptio
     const bool is_face = element.name == "face" && want_faces;
     int slots[8] = {-1, -1, -1, -1, -1, -1, -1, -1};  // x y z nx ny nz class radius
     int index_list = -1;
+    int texcoord_list = -1;  // a face's per-corner UVs
+    AttributeSlots extra;
     if (is_vertex) {
       static constexpr std::string_view kNames[8] = {"x",  "y",  "z",     "nx",
                                                      "ny", "nz", "class", "radius"};
@@ -325,6 +411,13 @@ Result<void> read_elements(const Header& header, Source& source, const ReadOptio
       const bool has_normals = slots[3] >= 0 && slots[4] >= 0 && slots[5] >= 0;
       if (!has_normals) slots[3] = slots[4] = slots[5] = -1;
       if (!want_attributes) slots[3] = slots[4] = slots[5] = slots[6] = slots[7] = -1;
+      if (want_attributes || want_surface) {
+        auto found = find_attribute_slots(element, want_attributes);
+        if (!found) return std::unexpected(found.error());
+        extra = *found;
+      }
+      if (extra.colour[0] >= 0) data.colors.reserve(element.count);
+      if (extra.uv[0] >= 0) data.texcoords.reserve(element.count);
       data.positions.reserve(element.count);
       if (slots[3] >= 0) data.normals.reserve(element.count);
       if (slots[6] >= 0) data.classes.reserve(element.count);
@@ -337,6 +430,10 @@ Result<void> read_elements(const Header& header, Source& source, const ReadOptio
       if (index_list < 0 || !element.properties[index_list].is_list) {
         return make_error(ErrorCode::kBadInput,
                           "PLY face element has no 'vertex_indices' (or 'vertex_index') list");
+      }
+      if (want_surface) {
+        texcoord_list = find_property(element, "texcoord");
+        if (texcoord_list >= 0 && !element.properties[texcoord_list].is_list) texcoord_list = -1;
       }
       if (element.count > options.max_faces) {
         return limit_error("max_faces", options.max_faces,
@@ -367,10 +464,16 @@ Result<void> read_elements(const Header& header, Source& source, const ReadOptio
         }
         const std::size_t list_size = static_cast<std::size_t>(count_value);
         const bool is_index_list = is_face && static_cast<int>(p) == index_list;
+        const bool is_uv_list = is_face && static_cast<int>(p) == texcoord_list;
         if (is_index_list) polygon.clear();
+        if (is_uv_list) polygon_uvs.clear();
         for (std::size_t k = 0; k < list_size; ++k) {
           double value = 0;
           if (!source.read(property.value_type, value)) return fail("bad or missing list value");
+          if (is_uv_list) {
+            if (!std::isfinite(value)) return fail("texture coordinate is not finite");
+            polygon_uvs.push_back(static_cast<float>(k % 2 == 0 ? value : 1.0 - value));
+          }
           if (!is_index_list) continue;
           if (!(value >= 0 && value < static_cast<double>(vertex_count)) ||
               value != std::floor(value)) {
@@ -393,6 +496,22 @@ Result<void> read_elements(const Header& header, Source& source, const ReadOptio
           }
         }
       }
+      if (texcoord_list >= 0) {
+        // Per-corner UVs of the triangles this face gave (NaN when the list does not match
+        // the corners: the triangles then have no UV).
+        const std::size_t corners = polygon.size();
+        const bool matches = polygon_uvs.size() == 2 * corners;
+        const float nan = std::numeric_limits<float>::quiet_NaN();
+        auto uv_of = [&](std::size_t corner) {
+          return matches ? Eigen::Vector2f(polygon_uvs[2 * corner], polygon_uvs[2 * corner + 1])
+                         : Eigen::Vector2f(nan, nan);
+        };
+        for (std::size_t k = 1; k + 1 < corners; ++k) {
+          data.corner_uvs.push_back(uv_of(0));
+          data.corner_uvs.push_back(uv_of(k));
+          data.corner_uvs.push_back(uv_of(k + 1));
+        }
+      }
       if (is_vertex) {
         data.positions.emplace_back(values[slots[0]], values[slots[1]], values[slots[2]]);
         if (slots[3] >= 0) {
@@ -408,6 +527,50 @@ Result<void> read_elements(const Header& header, Source& source, const ReadOptio
           data.classes.push_back(static_cast<VertexClass>(static_cast<int>(value)));
         }
         if (slots[7] >= 0) data.radii.push_back(static_cast<float>(values[slots[7]]));
+        if (extra.colour[0] >= 0) {
+          Eigen::Vector4f colour(1.0f, 1.0f, 1.0f, 1.0f);
+          for (int c = 0; c < 4; ++c) {
+            if (extra.colour[c] < 0) continue;
+            const float unit = std::clamp(
+                unit_value(values[extra.colour[c]], element.properties[extra.colour[c]].value_type),
+                0.0f, 1.0f);
+            if (!std::isfinite(values[extra.colour[c]])) {
+              return make_error(ErrorCode::kBadInput,
+                                "PLY vertex " + std::to_string(item) + " colour is not finite");
+            }
+            colour[c] = c < 3 ? srgb_to_linear(unit) : unit;
+          }
+          data.colors.push_back(colour);
+        }
+        if (extra.uv[0] >= 0) {
+          const double u = values[extra.uv[0]], v = values[extra.uv[1]];
+          if (!std::isfinite(u) || !std::isfinite(v)) {
+            return make_error(ErrorCode::kBadInput, "PLY vertex " + std::to_string(item) +
+                                                        " texture coordinate is not finite");
+          }
+          data.texcoords.emplace_back(static_cast<float>(u), static_cast<float>(1.0 - v));
+        }
+        if (extra.face >= 0) {
+          const double face = values[extra.face];
+          if (!(face >= 0 && face <= 4294967295.0) || face != std::floor(face)) {
+            return make_error(ErrorCode::kBadInput, "PLY vertex " + std::to_string(item) +
+                                                        " face " + format_number(face) +
+                                                        " is not a face index");
+          }
+          data.source_faces.push_back(static_cast<std::uint32_t>(face));
+          data.barycentrics.emplace_back(static_cast<float>(values[extra.bary[0]]),
+                                         static_cast<float>(values[extra.bary[1]]),
+                                         static_cast<float>(values[extra.bary[2]]));
+        }
+        if (extra.material >= 0) {
+          const double material = values[extra.material];
+          if (!(material >= 0 && material <= 4294967295.0) || material != std::floor(material)) {
+            return make_error(ErrorCode::kBadInput, "PLY vertex " + std::to_string(item) +
+                                                        " material " + format_number(material) +
+                                                        " is not a material index");
+          }
+          data.materials.push_back(static_cast<std::uint32_t>(material));
+        }
       }
     }
   }
@@ -415,7 +578,7 @@ Result<void> read_elements(const Header& header, Source& source, const ReadOptio
 }
 
 Result<PlyData> parse_ply(std::string_view bytes, const ReadOptions& options, bool want_faces,
-                          bool want_attributes) {
+                          bool want_attributes, bool want_surface) {
   auto header = parse_header(bytes);
   if (!header) return std::unexpected(header.error());
   bool has_vertex = false;
@@ -425,10 +588,12 @@ Result<PlyData> parse_ply(std::string_view bytes, const ReadOptions& options, bo
   Result<void> status;
   if (header->encoding == Encoding::kAscii) {
     AsciiSource source(bytes, header->data_offset, header->data_line);
-    status = read_elements(*header, source, options, want_faces, want_attributes, data);
+    status =
+        read_elements(*header, source, options, want_faces, want_attributes, want_surface, data);
   } else {
     BinarySource source(bytes, header->data_offset, header->encoding == Encoding::kBinaryBigEndian);
-    status = read_elements(*header, source, options, want_faces, want_attributes, data);
+    status =
+        read_elements(*header, source, options, want_faces, want_attributes, want_surface, data);
   }
   if (!status) return std::unexpected(status.error());
   return data;
@@ -437,7 +602,7 @@ Result<PlyData> parse_ply(std::string_view bytes, const ReadOptions& options, bo
 }  // namespace
 
 Result<LoadedMesh> read_ply(std::string_view bytes, const ReadOptions& options) {
-  auto data = parse_ply(bytes, options, true, false);
+  auto data = parse_ply(bytes, options, true, false, options.read_attributes);
   if (!data) return std::unexpected(data.error());
   if (data->faces.empty()) {
     return make_error(ErrorCode::kBadInput, data->has_face_element
@@ -449,17 +614,36 @@ Result<LoadedMesh> read_ply(std::string_view bytes, const ReadOptions& options) 
   loaded.report.polygons_triangulated = data->polygons_triangulated;
   loaded.mesh.positions = std::move(data->positions);
   loaded.mesh.faces = std::move(data->faces);
+  SurfaceAttributes& attributes = loaded.attributes;
+  if (!data->texcoords.empty()) {
+    attributes.texcoords.push_back({std::move(data->texcoords), {}});
+  } else if (!data->corner_uvs.empty() && data->corner_uvs.size() == 3 * loaded.mesh.faces.size()) {
+    CornerValues<Eigen::Vector2f> uvs;
+    uvs.values = std::move(data->corner_uvs);
+    uvs.corners.resize(loaded.mesh.faces.size());
+    for (std::size_t t = 0; t < uvs.corners.size(); ++t) {
+      const auto first = static_cast<std::uint32_t>(3 * t);
+      uvs.corners[t] = {first, first + 1, first + 2};
+    }
+    attributes.texcoords.push_back(std::move(uvs));
+  }
+  if (!data->colors.empty()) attributes.colors.values = std::move(data->colors);
   return loaded;
 }
 
 Result<PointSet> read_ply_points(std::string_view bytes, const ReadOptions& options) {
-  auto data = parse_ply(bytes, options, false, true);
+  auto data = parse_ply(bytes, options, false, true, false);
   if (!data) return std::unexpected(data.error());
   PointSet points;
   points.positions = std::move(data->positions);
   points.normals = std::move(data->normals);
   points.classes = std::move(data->classes);
   points.radii = std::move(data->radii);
+  points.colors = std::move(data->colors);
+  points.texcoords = std::move(data->texcoords);
+  points.source_faces = std::move(data->source_faces);
+  points.barycentrics = std::move(data->barycentrics);
+  points.materials = std::move(data->materials);
   return points;
 }
 
