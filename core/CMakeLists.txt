@@ -44,6 +44,8 @@ add_library(bluedart_core
   src/analysis/point_search.cpp
   src/analysis/radial_curves.cpp
   src/analysis/spectrum.cpp
+  # attributes/: what each sample carries from the asset (attribute_transfer.h).
+  src/attributes/srgb.cpp
   # io/: one reader and one writer file per format behind the mesh_io.h facade.
   src/io/draco_reader.cpp
   src/io/draco_writer.cpp

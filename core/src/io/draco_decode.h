@@ -16,9 +16,15 @@
 
 namespace bluedart::core::io::detail {
 
-/// Metadata names of the generic attributes a Draco point set carries (written and read back).
+/// Metadata names of the generic attributes a Draco point set carries (written and read back):
+/// class (uint8), radius (float32), face (the source triangle as 2 x uint16, low + 65536 *
+/// high), barycentric (3 x float32 on that triangle's corners), material (2 x uint16 likewise,
+/// 0xFFFFFFFF = none). Colour and texture coordinates use Draco's COLOR and TEX_COORD.
 inline constexpr const char* kDracoClassName = "class";
 inline constexpr const char* kDracoRadiusName = "radius";
+inline constexpr const char* kDracoFaceName = "face";
+inline constexpr const char* kDracoBarycentricName = "barycentric";
+inline constexpr const char* kDracoMaterialName = "material";
 
 /// Triangles decoded from a Draco mesh bitstream: one position per Draco point.
 struct DracoTriangles {

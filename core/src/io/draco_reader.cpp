@@ -5,6 +5,7 @@
 // (present, enough components, point-to-value mapping in range, each value's bytes inside the
 // attribute buffer) and every face index against the point count before anything is read.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -24,6 +25,7 @@
 #include <draco/metadata/geometry_metadata.h>
 #include <draco/point_cloud/point_cloud.h>
 
+#include "bluedart/core/attributes/attribute_transfer.h"
 #include "io/draco_decode.h"
 #include "io/formats.h"
 #include "io/isolated.h"
@@ -338,6 +340,151 @@ Result<DracoTriangles> decode_triangles_here(std::string_view bytes, int positio
   });
 }
 
+// The largest value of an integer Draco type (normalized integers map it to 1).
+double integer_type_max(draco::DataType type) {
+  switch (type) {
+    case draco::DT_INT8: return std::numeric_limits<std::int8_t>::max();
+    case draco::DT_UINT8: return std::numeric_limits<std::uint8_t>::max();
+    case draco::DT_INT16: return std::numeric_limits<std::int16_t>::max();
+    case draco::DT_UINT16: return std::numeric_limits<std::uint16_t>::max();
+    case draco::DT_INT32: return std::numeric_limits<std::int32_t>::max();
+    case draco::DT_UINT32: return std::numeric_limits<std::uint32_t>::max();
+    case draco::DT_INT64: return static_cast<double>(std::numeric_limits<std::int64_t>::max());
+    case draco::DT_UINT64: return static_cast<double>(std::numeric_limits<std::uint64_t>::max());
+    default: return 1.0;
+  }
+}
+
+bool is_float_type(draco::DataType type) {
+  return type == draco::DT_FLOAT32 || type == draco::DT_FLOAT64;
+}
+
+// COLOR, RGB or RGBA. Float colours are linear (what write_draco_points writes, as glTF's
+// COLOR_0); integer colours are taken as sRGB-encoded fractions of the type's maximum (as PLY
+// and scanners store them, and Draco's own PLY import keeps them) and decoded to linear; alpha
+// is linear in both. Clamped to [0, 1].
+Result<std::vector<Eigen::Vector4f>> read_colors(const draco::PointAttribute* attribute,
+                                                 std::uint32_t num_points,
+                                                 std::string_view context) {
+  const int components = attribute->num_components() >= 4 ? 4 : 3;
+  auto reader = AttributeReader::make(attribute, num_points, components, context, "COLOR");
+  if (!reader) return std::unexpected(reader.error());
+  const bool is_float = is_float_type(attribute->data_type());
+  const double scale =
+      is_float || attribute->normalized() ? 1.0 : 1.0 / integer_type_max(attribute->data_type());
+  std::vector<Eigen::Vector4f> colors(num_points);
+  for (std::uint32_t point = 0; point < num_points; ++point) {
+    double value[kMaxComponents] = {1.0, 1.0, 1.0, 1.0};
+    if (!reader->read(point, value)) return std::unexpected(reader->error_at(point));
+    Eigen::Vector4f color;
+    for (int channel = 0; channel < 4; ++channel) {
+      const double scaled = channel < components ? value[channel] * scale : 1.0;
+      if (!std::isfinite(scaled)) {
+        return make_error(
+            ErrorCode::kBadInput,
+            prefixed(context, "COLOR of point " + std::to_string(point) + " is not finite"));
+      }
+      color[channel] = static_cast<float>(std::clamp(scaled, 0.0, 1.0));
+    }
+    if (!is_float) {
+      for (int channel = 0; channel < 3; ++channel) color[channel] = srgb_to_linear(color[channel]);
+    }
+    colors[point] = color;
+  }
+  return colors;
+}
+
+// TEX_COORD: float, or integers as Draco maps them (normalized to [0, 1]).
+Result<std::vector<Eigen::Vector2f>> read_texcoords(const draco::PointAttribute* attribute,
+                                                    std::uint32_t num_points,
+                                                    std::string_view context) {
+  auto reader = AttributeReader::make(attribute, num_points, 2, context, "TEX_COORD");
+  if (!reader) return std::unexpected(reader.error());
+  std::vector<Eigen::Vector2f> texcoords(num_points);
+  for (std::uint32_t point = 0; point < num_points; ++point) {
+    double value[kMaxComponents] = {};
+    if (!reader->read(point, value)) return std::unexpected(reader->error_at(point));
+    const Eigen::Vector2f texcoord(static_cast<float>(value[0]), static_cast<float>(value[1]));
+    if (!texcoord.allFinite()) {
+      return make_error(ErrorCode::kBadInput,
+                        prefixed(context, "TEX_COORD of point " + std::to_string(point) +
+                                              " is not a finite float"));
+    }
+    texcoords[point] = texcoord;
+  }
+  return texcoords;
+}
+
+// A generic attribute of unsigned 32-bit integers (face, material): two components as
+// write_draco_points writes them (low + 65536 * high, each in [0, 65535]), or one integer.
+Result<std::vector<std::uint32_t>> read_indices(const draco::PointAttribute* attribute,
+                                                std::uint32_t num_points, std::string_view context,
+                                                const char* name) {
+  const bool is_pair = attribute->num_components() >= 2;
+  auto reader = AttributeReader::make(attribute, num_points, is_pair ? 2 : 1, context, name);
+  if (!reader) return std::unexpected(reader.error());
+  const auto is_integer = [](double value, double most) {
+    return value >= 0.0 && value <= most && value == std::floor(value);
+  };
+  std::vector<std::uint32_t> indices(num_points);
+  for (std::uint32_t point = 0; point < num_points; ++point) {
+    double value[kMaxComponents] = {};
+    if (!reader->read(point, value)) return std::unexpected(reader->error_at(point));
+    const bool valid = is_pair ? is_integer(value[0], 65535.0) && is_integer(value[1], 65535.0)
+                               : is_integer(value[0], 4294967295.0);
+    if (!valid) {
+      return make_error(ErrorCode::kBadInput,
+                        prefixed(context, std::string(name) + " of point " + std::to_string(point) +
+                                              " is not an unsigned 32-bit integer" +
+                                              (is_pair ? " as two 16-bit halves" : "")));
+    }
+    indices[point] = is_pair ? static_cast<std::uint32_t>(value[0]) +
+                                   (static_cast<std::uint32_t>(value[1]) << 16)
+                             : static_cast<std::uint32_t>(value[0]);
+  }
+  return indices;
+}
+
+// The attributes issue 21 added: COLOR, TEX_COORD and the generic face, barycentric, material.
+Result<void> decode_point_attributes(const draco::PointCloud& cloud, std::string_view context,
+                                     PointSet& points) {
+  const std::uint32_t num_points = cloud.num_points();
+  if (const auto* attribute = cloud.GetNamedAttribute(draco::GeometryAttribute::COLOR)) {
+    auto colors = read_colors(attribute, num_points, context);
+    if (!colors) return std::unexpected(colors.error());
+    points.colors = std::move(*colors);
+  }
+  if (const auto* attribute = cloud.GetNamedAttribute(draco::GeometryAttribute::TEX_COORD)) {
+    auto texcoords = read_texcoords(attribute, num_points, context);
+    if (!texcoords) return std::unexpected(texcoords.error());
+    points.texcoords = std::move(*texcoords);
+  }
+  if (const auto* attribute = generic_attribute_named(cloud, kDracoFaceName)) {
+    auto faces = read_indices(attribute, num_points, context, kDracoFaceName);
+    if (!faces) return std::unexpected(faces.error());
+    points.source_faces = std::move(*faces);
+  }
+  if (const auto* attribute = generic_attribute_named(cloud, kDracoBarycentricName)) {
+    auto values = read_vectors(attribute, num_points, context, kDracoBarycentricName,
+                               /*require_finite=*/true);
+    if (!values) return std::unexpected(values.error());
+    points.barycentrics.reserve(num_points);
+    for (const Eigen::Vector3d& value : *values) {
+      if (!(value.cwiseAbs().maxCoeff() <= std::numeric_limits<float>::max())) {
+        return make_error(ErrorCode::kBadInput,
+                          prefixed(context, "barycentric beyond float range"));
+      }
+      points.barycentrics.push_back(value.cast<float>());
+    }
+  }
+  if (const auto* attribute = generic_attribute_named(cloud, kDracoMaterialName)) {
+    auto materials = read_indices(attribute, num_points, context, kDracoMaterialName);
+    if (!materials) return std::unexpected(materials.error());
+    points.materials = std::move(*materials);
+  }
+  return {};
+}
+
 Result<PointSet> decode_points_here(std::string_view bytes, const ReadOptions& options) {
   constexpr std::string_view kContext = "Draco";
   if (auto size = check_input_size(bytes, options, kContext); !size) {
@@ -392,6 +539,9 @@ Result<PointSet> decode_points_here(std::string_view bytes, const ReadOptions& o
         }
         points.radii.push_back(static_cast<float>(radius));
       }
+    }
+    if (auto attributes = decode_point_attributes(cloud, kContext, points); !attributes) {
+      return std::unexpected(attributes.error());
     }
     return points;
   });
@@ -467,11 +617,19 @@ Result<PointSet> read_draco_points(std::string_view bytes, const ReadOptions& op
         out.put_vector(decoded->normals);
         out.put_vector(decoded->classes);
         out.put_vector(decoded->radii);
+        out.put_vector(decoded->source_faces);
+        out.put_vector(decoded->barycentrics);
+        out.put_vector(decoded->texcoords);
+        out.put_vector(decoded->colors);
+        out.put_vector(decoded->materials);
         return {};
       },
       [&](ParentReader& in) {
         return in.get_vector(points.positions, most) && in.get_vector(points.normals, most) &&
-               in.get_vector(points.classes, most) && in.get_vector(points.radii, most);
+               in.get_vector(points.classes, most) && in.get_vector(points.radii, most) &&
+               in.get_vector(points.source_faces, most) &&
+               in.get_vector(points.barycentrics, most) && in.get_vector(points.texcoords, most) &&
+               in.get_vector(points.colors, most) && in.get_vector(points.materials, most);
       },
       kContext);
   if (!done) return std::unexpected(done.error());

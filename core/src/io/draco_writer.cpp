@@ -1,7 +1,11 @@
 // Point sets out as raw Draco bitstreams (.drc): a point cloud with POSITION, NORMAL when
-// present, and the class and radius as generic attributes named by metadata, so that
+// present, the colour as COLOR (4 x float32, linear RGBA as glTF's COLOR_0: exact, and no
+// second transfer function beside glTF's), the texture coordinates as TEX_COORD (2 x float32),
+// and the class, radius, face (a uint16 pair, lossless for any uint32), barycentrics and
+// material (a uint16 pair) as generic attributes named by metadata (draco_decode.h), so that
 // read_draco_points (draco_reader.cpp) reads them back.
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <exception>
@@ -25,6 +29,17 @@
 #include "io/formats.h"
 
 namespace bluedart::core::io::detail {
+namespace {
+
+// A uint32 as its low and high 16 bits. Draco 1.5's integer attribute encoder works in int32
+// and sizes its tables by the value range: uint32 values of 2^31 and more fail to encode (and
+// 2^31 - 1 asks for an impossible allocation), so face ids and materials go as uint16 pairs,
+// value = low + 65536 * high, as in the glTF output.
+std::array<std::uint16_t, 2> split_halves(std::uint32_t value) {
+  return {static_cast<std::uint16_t>(value & 0xFFFFu), static_cast<std::uint16_t>(value >> 16)};
+}
+
+}  // namespace
 
 Result<std::string> write_draco_points(const PointSet& points) {
   const std::size_t count = points.size();
@@ -43,9 +58,24 @@ Result<std::string> write_draco_points(const PointSet& points) {
   };
   for (const auto& [size, field] :
        {std::pair{points.normals.size(), "normals"}, std::pair{points.classes.size(), "classes"},
-        std::pair{points.radii.size(), "radii"}}) {
+        std::pair{points.radii.size(), "radii"},
+        std::pair{points.source_faces.size(), "source_faces"},
+        std::pair{points.barycentrics.size(), "barycentrics"},
+        std::pair{points.texcoords.size(), "texcoords"}, std::pair{points.colors.size(), "colors"},
+        std::pair{points.materials.size(), "materials"}}) {
     if (auto checked = check_size(size, field); !checked) return std::unexpected(checked.error());
   }
+  if (!points.barycentrics.empty() && points.source_faces.empty()) {
+    return make_error(ErrorCode::kInvalidArgument,
+                      "points.barycentrics: given without points.source_faces (the face they "
+                      "are coordinates on)");
+  }
+  // The face is written with its barycentrics only: a face id alone does not place a point.
+  const bool has_faces = !points.source_faces.empty() && !points.barycentrics.empty();
+  const auto not_finite = [](const char* field, std::size_t index) {
+    return make_error(ErrorCode::kInvalidArgument, std::string("points.") + field + "[" +
+                                                       std::to_string(index) + "] is not finite");
+  };
 
   try {
     draco::PointCloudBuilder builder;
@@ -64,6 +94,24 @@ Result<std::string> write_draco_points(const PointSet& points) {
         points.radii.empty()
             ? -1
             : builder.AddAttribute(draco::GeometryAttribute::GENERIC, 1, draco::DT_FLOAT32);
+    const int color_id =
+        points.colors.empty()
+            ? -1
+            : builder.AddAttribute(draco::GeometryAttribute::COLOR, 4, draco::DT_FLOAT32);
+    const int texcoord_id =
+        points.texcoords.empty()
+            ? -1
+            : builder.AddAttribute(draco::GeometryAttribute::TEX_COORD, 2, draco::DT_FLOAT32);
+    const int face_id =
+        has_faces ? builder.AddAttribute(draco::GeometryAttribute::GENERIC, 2, draco::DT_UINT16)
+                  : -1;
+    const int barycentric_id =
+        has_faces ? builder.AddAttribute(draco::GeometryAttribute::GENERIC, 3, draco::DT_FLOAT32)
+                  : -1;
+    const int material_id =
+        points.materials.empty()
+            ? -1
+            : builder.AddAttribute(draco::GeometryAttribute::GENERIC, 2, draco::DT_UINT16);
     for (std::size_t index = 0; index < count; ++index) {
       const draco::PointIndex point(static_cast<std::uint32_t>(index));
       const std::optional<Eigen::Vector3f> converted = to_float32(points.positions[index]);
@@ -87,6 +135,25 @@ Result<std::string> write_draco_points(const PointSet& points) {
         builder.SetAttributeValueForPoint(class_id, point, &value);
       }
       if (radius_id >= 0) builder.SetAttributeValueForPoint(radius_id, point, &points.radii[index]);
+      if (color_id >= 0) {
+        if (!points.colors[index].allFinite()) return not_finite("colors", index);
+        const Eigen::Vector4f color = points.colors[index].cwiseMax(0.0f).cwiseMin(1.0f);
+        builder.SetAttributeValueForPoint(color_id, point, color.data());
+      }
+      if (texcoord_id >= 0) {
+        if (!points.texcoords[index].allFinite()) return not_finite("texcoords", index);
+        builder.SetAttributeValueForPoint(texcoord_id, point, points.texcoords[index].data());
+      }
+      if (has_faces) {
+        if (!points.barycentrics[index].allFinite()) return not_finite("barycentrics", index);
+        const auto face = split_halves(points.source_faces[index]);
+        builder.SetAttributeValueForPoint(face_id, point, face.data());
+        builder.SetAttributeValueForPoint(barycentric_id, point, points.barycentrics[index].data());
+      }
+      if (material_id >= 0) {
+        const auto material = split_halves(points.materials[index]);
+        builder.SetAttributeValueForPoint(material_id, point, material.data());
+      }
     }
     const auto add_name = [&builder](int id, const char* name) {
       if (id < 0) return;
@@ -96,6 +163,9 @@ Result<std::string> write_draco_points(const PointSet& points) {
     };
     add_name(class_id, kDracoClassName);
     add_name(radius_id, kDracoRadiusName);
+    add_name(face_id, kDracoFaceName);
+    add_name(barycentric_id, kDracoBarycentricName);
+    add_name(material_id, kDracoMaterialName);
     std::unique_ptr<draco::PointCloud> cloud = builder.Finalize(/*deduplicate_points=*/false);
     if (cloud == nullptr)
       return make_error(ErrorCode::kInternal, "Draco: point cloud builder failed");

@@ -562,7 +562,164 @@ struct PrimitivePoints {
   std::vector<Eigen::Vector3d> normals;
   std::vector<VertexClass> classes;
   std::vector<float> radii;
+  std::vector<std::uint32_t> source_faces;
+  std::vector<Eigen::Vector3f> barycentrics;
+  std::vector<Eigen::Vector2f> texcoords;
+  std::vector<Eigen::Vector4f> colors;
+  std::vector<std::uint32_t> materials;
 };
+
+// What the point-set writer (gltf_writer.cpp) writes and the point reader takes back besides
+// the core attributes; docs/attributes.md lists them.
+constexpr std::uint32_t kGlbNoMaterial = 65535;
+const std::vector<int> kUnitTypes = {TINYGLTF_COMPONENT_TYPE_FLOAT,
+                                     TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                                     TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT};
+const std::vector<int> kFloatTypes = {TINYGLTF_COMPONENT_TYPE_FLOAT};
+
+const tinygltf::Accessor* find_accessor(const tinygltf::Model& model, int index) {
+  if (index < 0 || static_cast<std::size_t>(index) >= model.accessors.size()) return nullptr;
+  return &model.accessors[static_cast<std::size_t>(index)];
+}
+
+// A COLOR_0 or TEXCOORD_n accessor: float, or unsigned byte/short that must be normalized (as
+// glTF requires for these semantics). `components` values per element, all finite.
+Result<std::vector<double>> read_unit_accessor(const tinygltf::Model& model, int index,
+                                               int components, const ReadOptions& options,
+                                               const std::string& use) {
+  const tinygltf::Accessor* accessor = find_accessor(model, index);
+  if (accessor != nullptr && accessor->componentType != TINYGLTF_COMPONENT_TYPE_FLOAT &&
+      !accessor->normalized) {
+    return std::unexpected(bad(use + " accessor " + std::to_string(index) +
+                               ": integer components must be normalized"));
+  }
+  const AccessorRule rule{components, kUnitTypes, options.max_vertices, "max_vertices"};
+  auto values = read_accessor<double>(model, index, rule, use);
+  if (!values) return std::unexpected(values.error());
+  for (std::size_t at = 0; at < values->size(); ++at) {
+    if (!std::isfinite((*values)[at])) {
+      return std::unexpected(bad(use + " accessor " + std::to_string(index) + ": element " +
+                                 std::to_string(at / components) + " is not finite"));
+    }
+  }
+  return values;
+}
+
+// An integer-valued accessor (not normalized): each element's `components` values must be
+// integers in [0, 2^32).
+Result<std::vector<double>> read_integer_accessor(const tinygltf::Model& model, int index,
+                                                  const AccessorRule& rule,
+                                                  const std::string& use) {
+  const tinygltf::Accessor* accessor = find_accessor(model, index);
+  if (accessor != nullptr && accessor->normalized) {
+    return std::unexpected(
+        bad(use + " accessor " + std::to_string(index) + ": must not be normalized"));
+  }
+  auto values = read_accessor<double>(model, index, rule, use);
+  if (!values) return std::unexpected(values.error());
+  for (std::size_t at = 0; at < values->size(); ++at) {
+    const double value = (*values)[at];
+    if (!(value >= 0.0 && value <= 4294967295.0 && value == std::floor(value))) {
+      return std::unexpected(bad(use + " accessor " + std::to_string(index) + ": element " +
+                                 std::to_string(at / rule.components) + " holds " +
+                                 std::to_string(value) + ", not an unsigned 32-bit integer"));
+    }
+  }
+  return values;
+}
+
+// The attributes issue 21 added to point sets: COLOR_0 (VEC3 or VEC4; float or normalized
+// integers; clamped to [0, 1]), TEXCOORD_0, _FACE (VEC2 uint16 pair x + 65536 y as written, or
+// an integer SCALAR), _BARYCENTRIC (VEC3 float) and _MATERIAL (integer SCALAR, uint16 65535 =
+// none). `check_count` rejects an accessor whose count differs from the positions'.
+template <class CheckCount>
+Result<void> decode_point_attributes(const tinygltf::Model& model,
+                                     const tinygltf::Primitive& primitive,
+                                     const ReadOptions& options, const std::string& name,
+                                     const CheckCount& check_count, PrimitivePoints& points) {
+  const auto attribute = [&](const char* key) {
+    const auto found = primitive.attributes.find(key);
+    return found == primitive.attributes.end() ? -1 : found->second;
+  };
+  const std::size_t count = points.positions.size();
+  if (const int colors = attribute("COLOR_0"); colors >= 0) {
+    const tinygltf::Accessor* accessor = find_accessor(model, colors);
+    const int components = accessor != nullptr && accessor->type == TINYGLTF_TYPE_VEC3 ? 3 : 4;
+    auto values = read_unit_accessor(model, colors, components, options, name + " COLOR_0");
+    if (!values) return std::unexpected(values.error());
+    if (auto ok = check_count(values->size() / components, "COLOR_0"); !ok) return ok;
+    points.colors.resize(count);
+    for (std::size_t index = 0; index < count; ++index) {
+      Eigen::Vector4f color(1.0f, 1.0f, 1.0f, 1.0f);
+      for (int channel = 0; channel < components; ++channel) {
+        color[channel] = static_cast<float>((*values)[index * components + channel]);
+      }
+      points.colors[index] = color.cwiseMax(0.0f).cwiseMin(1.0f);
+    }
+  }
+  if (const int texcoords = attribute("TEXCOORD_0"); texcoords >= 0) {
+    auto values = read_unit_accessor(model, texcoords, 2, options, name + " TEXCOORD_0");
+    if (!values) return std::unexpected(values.error());
+    if (auto ok = check_count(values->size() / 2, "TEXCOORD_0"); !ok) return ok;
+    points.texcoords.resize(count);
+    for (std::size_t index = 0; index < count; ++index) {
+      points.texcoords[index] = Eigen::Vector2f(static_cast<float>((*values)[2 * index]),
+                                                static_cast<float>((*values)[2 * index + 1]));
+    }
+  }
+  if (const int faces = attribute("_FACE"); faces >= 0) {
+    const tinygltf::Accessor* accessor = find_accessor(model, faces);
+    const bool is_pair = accessor == nullptr || accessor->type != TINYGLTF_TYPE_SCALAR;
+    const AccessorRule rule =
+        is_pair ? AccessorRule{2,
+                               {TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT},
+                               options.max_vertices,
+                               "max_vertices"}
+                : AccessorRule{1, kScalarTypes, options.max_vertices, "max_vertices"};
+    auto values = read_integer_accessor(model, faces, rule, name + " _FACE");
+    if (!values) return std::unexpected(values.error());
+    if (auto ok = check_count(values->size() / rule.components, "_FACE"); !ok) return ok;
+    points.source_faces.resize(count);
+    for (std::size_t index = 0; index < count; ++index) {
+      points.source_faces[index] =
+          is_pair ? static_cast<std::uint32_t>((*values)[2 * index]) +
+                        (static_cast<std::uint32_t>((*values)[2 * index + 1]) << 16)
+                  : static_cast<std::uint32_t>((*values)[index]);
+    }
+  }
+  if (const int barycentrics = attribute("_BARYCENTRIC"); barycentrics >= 0) {
+    const AccessorRule rule{3, kFloatTypes, options.max_vertices, "max_vertices"};
+    auto values = read_accessor<double>(model, barycentrics, rule, name + " _BARYCENTRIC");
+    if (!values) return std::unexpected(values.error());
+    if (auto ok = check_count(values->size() / 3, "_BARYCENTRIC"); !ok) return ok;
+    points.barycentrics.resize(count);
+    for (std::size_t index = 0; index < count; ++index) {
+      const Eigen::Vector3f value(static_cast<float>((*values)[3 * index]),
+                                  static_cast<float>((*values)[3 * index + 1]),
+                                  static_cast<float>((*values)[3 * index + 2]));
+      if (!value.allFinite()) {
+        return std::unexpected(
+            bad(name + " _BARYCENTRIC: element " + std::to_string(index) + " is not finite"));
+      }
+      points.barycentrics[index] = value;
+    }
+  }
+  if (const int materials = attribute("_MATERIAL"); materials >= 0) {
+    const tinygltf::Accessor* accessor = find_accessor(model, materials);
+    const bool is_ushort =
+        accessor != nullptr && accessor->componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
+    const AccessorRule rule{1, kScalarTypes, options.max_vertices, "max_vertices"};
+    auto values = read_integer_accessor(model, materials, rule, name + " _MATERIAL");
+    if (!values) return std::unexpected(values.error());
+    if (auto ok = check_count(values->size(), "_MATERIAL"); !ok) return ok;
+    points.materials.resize(count);
+    for (std::size_t index = 0; index < count; ++index) {
+      const auto value = static_cast<std::uint32_t>((*values)[index]);
+      points.materials[index] = is_ushort && value == kGlbNoMaterial ? kNoMaterial : value;
+    }
+  }
+  return {};
+}
 
 Result<PrimitivePoints> decode_points(const tinygltf::Model& model,
                                       const tinygltf::Primitive& primitive,
@@ -610,6 +767,10 @@ Result<PrimitivePoints> decode_points(const tinygltf::Model& model,
     if (!values) return std::unexpected(values.error());
     if (auto ok = check_count(values->size(), "_RADIUS"); !ok) return std::unexpected(ok.error());
     points.radii.assign(values->begin(), values->end());
+  }
+  if (auto ok = decode_point_attributes(model, primitive, options, name, check_count, points);
+      !ok) {
+    return std::unexpected(ok.error());
   }
   return points;
 }
@@ -715,6 +876,11 @@ Result<PointSet> read_gltf_points(std::string_view bytes, const ReadOptions& opt
     const bool has_normals = all_have(&PrimitivePoints::normals);
     const bool has_classes = all_have(&PrimitivePoints::classes);
     const bool has_radii = all_have(&PrimitivePoints::radii);
+    const bool has_faces = all_have(&PrimitivePoints::source_faces);
+    const bool has_barycentrics = all_have(&PrimitivePoints::barycentrics);
+    const bool has_texcoords = all_have(&PrimitivePoints::texcoords);
+    const bool has_colors = all_have(&PrimitivePoints::colors);
+    const bool has_materials = all_have(&PrimitivePoints::materials);
     std::size_t total = 0;
     for (const auto& part : parts) total += part.positions.size();
     if (total > options.max_vertices) {
@@ -740,6 +906,15 @@ Result<PointSet> read_gltf_points(std::string_view bytes, const ReadOptions& opt
       if (has_classes)
         result.classes.insert(result.classes.end(), part.classes.begin(), part.classes.end());
       if (has_radii) result.radii.insert(result.radii.end(), part.radii.begin(), part.radii.end());
+      // Surface attributes do not change with the node's transform.
+      const auto append = [](auto& to, const auto& from) {
+        to.insert(to.end(), from.begin(), from.end());
+      };
+      if (has_faces) append(result.source_faces, part.source_faces);
+      if (has_barycentrics) append(result.barycentrics, part.barycentrics);
+      if (has_texcoords) append(result.texcoords, part.texcoords);
+      if (has_colors) append(result.colors, part.colors);
+      if (has_materials) append(result.materials, part.materials);
     }
     return result;
   });

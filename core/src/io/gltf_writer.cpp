@@ -1,6 +1,12 @@
-// Point sets out as glTF 2.0 (.glb): one mesh, one POINTS primitive, normals, classes and
-// radii as extra attributes, the metadata in the document's extras; 4-byte aligned views, as
+// Point sets out as glTF 2.0 (.glb): one mesh, one POINTS primitive with POSITION and, when
+// the set has them, NORMAL, _RADIUS, _CLASS, COLOR_0, TEXCOORD_0, _FACE + _BARYCENTRIC and
+// _MATERIAL (docs/attributes.md, "In the outputs"); the metadata and the encodings of the
+// application-specific attributes in the document's extras; 4-byte aligned views, as
 // validators expect.
+//
+// glTF allows UNSIGNED_INT only for indices and float holds integers exactly only up to 2^24,
+// so the integers go as uint16: a face id as a pair (x + 65536 y, lossless up to 2^32 - 1),
+// a material index as one uint16 with 65535 for none.
 
 #include <cstdint>
 #include <cstring>
@@ -13,6 +19,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "bluedart/core/attributes/surface_attributes.h"
 #include "io/formats.h"
 #include "io/gltf_document.h"
 
@@ -27,6 +34,16 @@ void append_bytes(std::string& out, const void* data, std::size_t size) {
 
 void append_u32(std::string& out, std::uint32_t value) { append_bytes(out, &value, 4); }
 
+void append_u16(std::string& out, std::uint16_t value) { append_bytes(out, &value, 2); }
+
+// The extras key that documents the encodings; callers' metadata may not use it.
+constexpr const char* kAttributesKey = "bluedart_attributes";
+constexpr std::uint16_t kNoMaterialGlb = 65535;
+
+std::string index_text(const char* field, std::size_t index) {
+  return std::string("points.") + field + "[" + std::to_string(index) + "]";
+}
+
 }  // namespace
 
 Result<std::string> write_glb_points(const PointSet& points, const Metadata& metadata) {
@@ -34,16 +51,37 @@ Result<std::string> write_glb_points(const PointSet& points, const Metadata& met
   if (count == 0) return make_error(ErrorCode::kInvalidArgument, "points: the point set is empty");
   for (const auto& [size, field] :
        {std::pair{points.normals.size(), "normals"}, std::pair{points.classes.size(), "classes"},
-        std::pair{points.radii.size(), "radii"}}) {
+        std::pair{points.radii.size(), "radii"},
+        std::pair{points.source_faces.size(), "source_faces"},
+        std::pair{points.barycentrics.size(), "barycentrics"},
+        std::pair{points.texcoords.size(), "texcoords"}, std::pair{points.colors.size(), "colors"},
+        std::pair{points.materials.size(), "materials"}}) {
     if (size != 0 && size != count) {
       return make_error(ErrorCode::kInvalidArgument, std::string("points.") + field + ": " +
                                                          std::to_string(size) + " values for " +
                                                          std::to_string(count) + " points");
     }
   }
-  // Bytes per point: position 12, normal 12, radius 4, class 4 (one byte in a 4-byte slot).
+  if (!points.barycentrics.empty() && points.source_faces.empty()) {
+    return make_error(ErrorCode::kInvalidArgument,
+                      "points.barycentrics: given without points.source_faces (the face they "
+                      "are coordinates on)");
+  }
+  if (metadata.contains(kAttributesKey)) {
+    return make_error(ErrorCode::kInvalidArgument, std::string("metadata key '") + kAttributesKey +
+                                                       "' is reserved for the attribute encodings");
+  }
+  // The face is written with its barycentrics only: a face id alone does not place a point.
+  const bool has_faces = !points.source_faces.empty() && !points.barycentrics.empty();
+  // Bytes per point: position 12, normal 12, radius 4, class 4 (one byte in a 4-byte slot),
+  // colour 16, texcoord 8, face 4 + barycentric 12, material 4 (two bytes in a 4-byte slot).
+  const std::uint64_t point_bytes =
+      12 + (points.normals.empty() ? 0 : 12) + (points.radii.empty() ? 0 : 4) +
+      (points.classes.empty() ? 0 : 4) + (points.colors.empty() ? 0 : 16) +
+      (points.texcoords.empty() ? 0 : 8) + (has_faces ? 16 : 0) +
+      (points.materials.empty() ? 0 : 4);
   constexpr std::uint64_t kMaxGlbBytes = std::numeric_limits<std::uint32_t>::max() - 4096;
-  if (std::uint64_t{count} * 32 > kMaxGlbBytes - 65536) {
+  if (std::uint64_t{count} * point_bytes > kMaxGlbBytes - 65536) {
     return make_error(ErrorCode::kLimitExceeded,
                       "points: " + std::to_string(count) + " points do not fit in a 4 GiB GLB");
   }
@@ -140,6 +178,86 @@ Result<std::string> write_glb_points(const PointSet& points, const Metadata& met
       add_attribute("_CLASS", classes, 4, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, "SCALAR");
     }
 
+    // The asset's attributes (issue 21); `encodings` says what each application-specific one
+    // holds, for readers that do not know bluedart.
+    Json encodings = Json::object();
+    if (!points.colors.empty()) {
+      // COLOR_0 is linear RGBA, and float colours must lie in [0, 1]: clamped.
+      std::string colors;
+      colors.reserve(16 * count);
+      for (std::size_t index = 0; index < count; ++index) {
+        const Eigen::Vector4f& color = points.colors[index];
+        if (!color.allFinite()) {
+          return make_error(ErrorCode::kInvalidArgument,
+                            index_text("colors", index) + " is not finite");
+        }
+        const Eigen::Vector4f clamped = color.cwiseMax(0.0f).cwiseMin(1.0f);
+        append_bytes(colors, clamped.data(), 16);
+      }
+      add_attribute("COLOR_0", colors, std::nullopt, TINYGLTF_COMPONENT_TYPE_FLOAT, "VEC4");
+      encodings["COLOR_0"] = "base colour of the source triangle, linear RGBA (float)";
+    }
+    if (!points.texcoords.empty()) {
+      std::string texcoords;
+      texcoords.reserve(8 * count);
+      for (std::size_t index = 0; index < count; ++index) {
+        if (!points.texcoords[index].allFinite()) {
+          return make_error(ErrorCode::kInvalidArgument,
+                            index_text("texcoords", index) + " is not finite");
+        }
+        append_bytes(texcoords, points.texcoords[index].data(), 8);
+      }
+      add_attribute("TEXCOORD_0", texcoords, std::nullopt, TINYGLTF_COMPONENT_TYPE_FLOAT, "VEC2");
+      encodings["TEXCOORD_0"] = "TEXCOORD_0 of the input at the point (float)";
+    }
+    if (has_faces) {
+      std::string faces;
+      std::string barycentrics;
+      faces.reserve(4 * count);
+      barycentrics.reserve(12 * count);
+      for (std::size_t index = 0; index < count; ++index) {
+        const std::uint32_t face = points.source_faces[index];
+        append_u16(faces, static_cast<std::uint16_t>(face & 0xFFFFu));
+        append_u16(faces, static_cast<std::uint16_t>(face >> 16));
+        if (!points.barycentrics[index].allFinite()) {
+          return make_error(ErrorCode::kInvalidArgument,
+                            index_text("barycentrics", index) + " is not finite");
+        }
+        append_bytes(barycentrics, points.barycentrics[index].data(), 12);
+      }
+      add_attribute("_FACE", faces, std::nullopt, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, "VEC2");
+      add_attribute("_BARYCENTRIC", barycentrics, std::nullopt, TINYGLTF_COMPONENT_TYPE_FLOAT,
+                    "VEC3");
+      encodings["_FACE"] =
+          "source triangle = x + 65536 y (uint16 pair), in the input's triangle numbering";
+      encodings["_BARYCENTRIC"] = "coordinates on the source triangle's corners 0, 1, 2 (float)";
+    }
+    if (!points.materials.empty()) {
+      // Vertex attribute elements start on 4-byte boundaries: stride 4.
+      std::string materials(4 * count, '\0');
+      for (std::size_t index = 0; index < count; ++index) {
+        const std::uint32_t material = points.materials[index];
+        if (material != kNoMaterial && material >= kNoMaterialGlb) {
+          return make_error(ErrorCode::kLimitExceeded,
+                            index_text("materials", index) + " is " + std::to_string(material) +
+                                ": glTF _MATERIAL holds indices up to " +
+                                std::to_string(kNoMaterialGlb - 1) + " (" +
+                                std::to_string(kNoMaterialGlb) + " means none)");
+        }
+        const std::uint16_t value =
+            material == kNoMaterial ? kNoMaterialGlb : static_cast<std::uint16_t>(material);
+        std::memcpy(materials.data() + 4 * index, &value, 2);
+      }
+      add_attribute("_MATERIAL", materials, 4, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, "SCALAR");
+      encodings["_MATERIAL"] = "material index of the source triangle (uint16), 65535 = none";
+    }
+    if (!encodings.empty()) {
+      // Documented beside the others once any is written (a set without them keeps its bytes).
+      if (!points.classes.empty())
+        encodings["_CLASS"] = "feature class: 0 smooth, 1 sharp, 2 corner (uint8)";
+      if (!points.radii.empty()) encodings["_RADIUS"] = "patch radius in mesh units (float)";
+    }
+
     Json document;
     document["asset"] = {{"version", "2.0"},
                          {"generator", std::string("bluedart ") + BLUEDART_VERSION}};
@@ -151,7 +269,7 @@ Result<std::string> write_glb_points(const PointSet& points, const Metadata& met
     document["accessors"] = std::move(accessors);
     document["bufferViews"] = std::move(buffer_views);
     document["buffers"] = Json::array({{{"byteLength", bin.size()}}});
-    if (!metadata.empty()) {
+    if (!metadata.empty() || !encodings.empty()) {
       Json extras = Json::object();
       for (const auto& [key, text] : metadata) {
         Json value = Json::parse(text, nullptr, /*allow_exceptions=*/false);
@@ -161,6 +279,7 @@ Result<std::string> write_glb_points(const PointSet& points, const Metadata& met
         }
         extras[key] = std::move(value);
       }
+      if (!encodings.empty()) extras[kAttributesKey] = std::move(encodings);
       document["extras"] = std::move(extras);
     }
 

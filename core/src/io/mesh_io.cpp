@@ -111,7 +111,11 @@ Result<void> check_point_set(const PointSet& points) {
   if (auto status = check(points.normals.size(), "normals"); !status) return status;
   if (auto status = check(points.classes.size(), "classes"); !status) return status;
   if (auto status = check(points.radii.size(), "radii"); !status) return status;
-  return check(points.source_faces.size(), "source_faces");
+  if (auto status = check(points.source_faces.size(), "source_faces"); !status) return status;
+  if (auto status = check(points.barycentrics.size(), "barycentrics"); !status) return status;
+  if (auto status = check(points.texcoords.size(), "texcoords"); !status) return status;
+  if (auto status = check(points.colors.size(), "colors"); !status) return status;
+  return check(points.materials.size(), "materials");
 }
 
 std::string errno_message() { return std::generic_category().message(errno); }

@@ -1,28 +1,43 @@
-// Point sets out as Stanford PLY, binary little-endian: per vertex x y z (float), then when
-// the set has them nx ny nz (float), class (uchar) and radius (float); the metadata as
-// `comment key value` lines.
+// Point sets out as Stanford PLY, binary little-endian. Per vertex x y z (float), then those
+// the set has, in this order: nx ny nz (float), class (uchar), radius (float), red green blue
+// alpha (uchar, sRGB-encoded as PLY viewers expect; alpha linear), texture_u texture_v (float,
+// MeshLab's names), face (uint: the source triangle) with bary0 bary1 bary2 (float, on its
+// corners), material (uint, 4294967295 = none). The metadata as `comment key value` lines.
 
+#include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <string>
 #include <string_view>
 #include <utility>
 
+#include "bluedart/core/attributes/attribute_transfer.h"
 #include "io/formats.h"
 #include "io/text_scan.h"
 
 namespace bluedart::core::io::detail {
 namespace {
 
-void append_float(std::string& out, float value) {
+// Four bytes as little-endian.
+void append_word(std::string& out, const void* value) {
   char raw[4];
-  std::memcpy(raw, &value, 4);
+  std::memcpy(raw, value, 4);
   if constexpr (std::endian::native == std::endian::big) {
     std::swap(raw[0], raw[3]);
     std::swap(raw[1], raw[2]);
   }
   out.append(raw, 4);
+}
+
+void append_float(std::string& out, float value) { append_word(out, &value); }
+void append_uint(std::string& out, std::uint32_t value) { append_word(out, &value); }
+
+// A channel in [0, 1] as a byte, rounded to nearest.
+char to_byte(float fraction) {
+  return static_cast<char>(
+      static_cast<std::uint8_t>(std::lround(std::clamp(fraction, 0.0f, 1.0f) * 255.0f)));
 }
 
 bool has_line_break(std::string_view text) {
@@ -32,9 +47,33 @@ bool has_line_break(std::string_view text) {
 }  // namespace
 
 Result<std::string> write_ply_points(const PointSet& points, const Metadata& metadata) {
+  const std::size_t count = points.size();
+  for (const auto& [size, field] :
+       {std::pair{points.normals.size(), "normals"}, std::pair{points.classes.size(), "classes"},
+        std::pair{points.radii.size(), "radii"},
+        std::pair{points.source_faces.size(), "source_faces"},
+        std::pair{points.barycentrics.size(), "barycentrics"},
+        std::pair{points.texcoords.size(), "texcoords"}, std::pair{points.colors.size(), "colors"},
+        std::pair{points.materials.size(), "materials"}}) {
+    if (size != 0 && size != count) {
+      return make_error(ErrorCode::kInvalidArgument, std::string("points.") + field + ": " +
+                                                         std::to_string(size) + " values for " +
+                                                         std::to_string(count) + " points");
+    }
+  }
+  if (!points.barycentrics.empty() && points.source_faces.empty()) {
+    return make_error(ErrorCode::kInvalidArgument,
+                      "points.barycentrics: given without points.source_faces (the face they "
+                      "are coordinates on)");
+  }
   const bool has_normals = !points.normals.empty();
   const bool has_classes = !points.classes.empty();
   const bool has_radii = !points.radii.empty();
+  const bool has_colors = !points.colors.empty();
+  const bool has_texcoords = !points.texcoords.empty();
+  // The face is written with its barycentrics only: a face id alone does not place a point.
+  const bool has_faces = !points.source_faces.empty() && !points.barycentrics.empty();
+  const bool has_materials = !points.materials.empty();
   std::string out = "ply\nformat binary_little_endian 1.0\n";
   for (const auto& [key, value] : metadata) {
     if (key.empty() || key.find_first_of(" \t\r\n") != std::string::npos || has_line_break(value)) {
@@ -44,16 +83,26 @@ Result<std::string> write_ply_points(const PointSet& points, const Metadata& met
     }
     out += "comment " + key + " " + value + "\n";
   }
-  out += "element vertex " + std::to_string(points.size()) + "\n";
+  out += "element vertex " + std::to_string(count) + "\n";
   out += "property float x\nproperty float y\nproperty float z\n";
   if (has_normals) out += "property float nx\nproperty float ny\nproperty float nz\n";
   if (has_classes) out += "property uchar class\n";
   if (has_radii) out += "property float radius\n";
+  if (has_colors) {
+    out += "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty uchar alpha\n";
+  }
+  if (has_texcoords) out += "property float texture_u\nproperty float texture_v\n";
+  if (has_faces) {
+    out += "property uint face\n";
+    out += "property float bary0\nproperty float bary1\nproperty float bary2\n";
+  }
+  if (has_materials) out += "property uint material\n";
   out += "end_header\n";
-  const std::size_t stride =
-      12 + (has_normals ? 12 : 0) + (has_classes ? 1 : 0) + (has_radii ? 4 : 0);
-  out.reserve(out.size() + stride * points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
+  const std::size_t stride = 12 + (has_normals ? 12 : 0) + (has_classes ? 1 : 0) +
+                             (has_radii ? 4 : 0) + (has_colors ? 4 : 0) + (has_texcoords ? 8 : 0) +
+                             (has_faces ? 16 : 0) + (has_materials ? 4 : 0);
+  out.reserve(out.size() + stride * count);
+  for (std::size_t i = 0; i < count; ++i) {
     for (int axis = 0; axis < 3; ++axis)
       append_float(out, static_cast<float>(points.positions[i][axis]));
     if (has_normals) {
@@ -62,6 +111,24 @@ Result<std::string> write_ply_points(const PointSet& points, const Metadata& met
     }
     if (has_classes) out += static_cast<char>(static_cast<std::uint8_t>(points.classes[i]));
     if (has_radii) append_float(out, points.radii[i]);
+    if (has_colors) {
+      const Eigen::Vector4f& color = points.colors[i];
+      if (!color.allFinite()) {
+        return make_error(ErrorCode::kInvalidArgument,
+                          "points.colors[" + std::to_string(i) + "] is not finite");
+      }
+      for (int channel = 0; channel < 3; ++channel) out += to_byte(linear_to_srgb(color[channel]));
+      out += to_byte(color[3]);
+    }
+    if (has_texcoords) {
+      append_float(out, points.texcoords[i].x());
+      append_float(out, points.texcoords[i].y());
+    }
+    if (has_faces) {
+      append_uint(out, points.source_faces[i]);
+      for (int corner = 0; corner < 3; ++corner) append_float(out, points.barycentrics[i][corner]);
+    }
+    if (has_materials) append_uint(out, points.materials[i]);
   }
   return out;
 }
