@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "bluedart/core/attributes/surface_attributes.h"
 #include "io/formats.h"
 #include "io_test_support.h"
 
@@ -30,6 +31,7 @@ struct Parts {
   bool normals = false;
   bool classes = false;
   bool radii = false;
+  bool attributes = false;  ///< issue 21's: face + barycentrics, texcoords, colours, materials
 };
 
 PointSet make_points(std::size_t count, Parts parts, std::uint32_t seed = 3) {
@@ -43,6 +45,18 @@ PointSet make_points(std::size_t count, Parts parts, std::uint32_t seed = 3) {
     if (parts.normals) points.normals.push_back(direction);
     if (parts.classes) points.classes.push_back(static_cast<VertexClass>(random() % 3));
     if (parts.radii) points.radii.push_back(0.05f + 0.01f * static_cast<float>(random() % 10));
+    if (parts.attributes) {
+      std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+      // Face ids across the whole uint32 range, the largest ones first.
+      points.source_faces.push_back(i < 2 ? 0xFFFFFFFFu - static_cast<std::uint32_t>(i)
+                                          : static_cast<std::uint32_t>(random()));
+      const float a = unit(random);
+      const float b = (1.0f - a) * unit(random);
+      points.barycentrics.emplace_back(a, b, 1.0f - a - b);
+      points.texcoords.emplace_back(unit(random), unit(random));
+      points.colors.emplace_back(unit(random), unit(random), unit(random), unit(random));
+      points.materials.push_back(i % 5 == 0 ? kNoMaterial : static_cast<std::uint32_t>(i % 3));
+    }
   }
   return points;
 }
@@ -55,7 +69,8 @@ Json glb_json(const std::string& glb) {
 
 TEST(GlbPointsWrite, RoundTripsExactlyAtFloatPrecision) {
   for (const Parts parts : {Parts{}, Parts{true, true, true}, Parts{true, false, false},
-                            Parts{false, true, false}, Parts{false, false, true}}) {
+                            Parts{false, true, false}, Parts{false, false, true},
+                            Parts{false, false, false, true}, Parts{true, true, true, true}}) {
     const PointSet points = make_points(777, parts);
     auto glb = write_glb_points(points, {});
     ASSERT_TRUE(glb.has_value()) << glb.error().message;
@@ -71,6 +86,11 @@ TEST(GlbPointsWrite, RoundTripsExactlyAtFloatPrecision) {
     }
     EXPECT_EQ(back->classes, points.classes);
     EXPECT_EQ(back->radii, points.radii);
+    EXPECT_EQ(back->source_faces, points.source_faces);
+    EXPECT_EQ(back->barycentrics, points.barycentrics);
+    EXPECT_EQ(back->texcoords, points.texcoords);
+    EXPECT_EQ(back->colors, points.colors);
+    EXPECT_EQ(back->materials, points.materials);
   }
 }
 
@@ -158,10 +178,16 @@ TEST(GlbPointsWrite, KhronosValidatorReportsNoErrorsAndNoWarnings) {
     Parts parts;
   };
   std::string command = "node '" + (tool / "validate.mjs").string() + "'";
-  for (const Case& c :
-       {Case{"one_point", 1, {}}, Case{"one_point_all", 1, {true, true, true}},
-        Case{"normals", 1000, {true, false, false}}, Case{"classes", 1001, {false, true, false}},
-        Case{"radii", 1002, {false, false, true}}, Case{"all_10k", 10000, {true, true, true}}}) {
+  const std::vector<Case> cases = {Case{"one_point", 1, {}},
+                                   Case{"one_point_all", 1, {true, true, true}},
+                                   Case{"normals", 1000, {true, false, false}},
+                                   Case{"classes", 1001, {false, true, false}},
+                                   Case{"radii", 1002, {false, false, true}},
+                                   Case{"all_10k", 10000, {true, true, true}},
+                                   Case{"attributes_only", 999, {false, false, false, true}},
+                                   Case{"one_point_every_attribute", 1, {true, true, true, true}},
+                                   Case{"every_attribute_10k", 10000, {true, true, true, true}}};
+  for (const Case& c : cases) {
     auto glb =
         write_glb_points(make_points(c.count, c.parts), {{"samples", std::to_string(c.count)},
                                                          {"seed", "42"},
@@ -177,7 +203,10 @@ TEST(GlbPointsWrite, KhronosValidatorReportsNoErrorsAndNoWarnings) {
   const std::string output = testing::file_bytes(log.string());
   std::filesystem::remove_all(folder);
   EXPECT_EQ(status, 0) << output;
-  EXPECT_NE(output.find("all_10k.glb: 0 errors, 0 warnings"), std::string::npos) << output;
+  for (const Case& c : cases) {
+    EXPECT_NE(output.find(std::string(c.name) + ".glb: 0 errors, 0 warnings"), std::string::npos)
+        << output;
+  }
   std::printf("%s", output.c_str());
 }
 

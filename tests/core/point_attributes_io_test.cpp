@@ -31,9 +31,12 @@ namespace {
 using Json = nlohmann::json;
 
 // Face ids at the edges of every encoding: uint16 halves, float's exact integers, uint32.
-const std::vector<std::uint32_t> kEdgeFaces = {
-    0, 1, 65535, 65536, 65537, (1u << 24) - 1, 1u << 24, (1u << 24) + 1, 0x7FFFFFFFu,
-    0x80000000u, 0xFFFFFFFEu, 0xFFFFFFFFu};
+const std::vector<std::uint32_t> kEdgeFaces = {0,           1,
+                                               65535,       65536,
+                                               65537,       (1u << 24) - 1,
+                                               1u << 24,    (1u << 24) + 1,
+                                               0x7FFFFFFFu, 0x80000000u,
+                                               0xFFFFFFFEu, 0xFFFFFFFFu};
 
 // A point set with every field; the first points take the edge face ids, and materials cover
 // none, 0 and the largest glTF index.
@@ -174,9 +177,9 @@ TEST(PointAttributesIo, MismatchedLengthsNameTheField) {
       EXPECT_NE(written.error().message.find(field), std::string::npos) << written.error().message;
     }
     // The writers check on their own too (they are reached without the facade in core).
-    for (const auto& direct : {detail::write_glb_points(points, {}),
-                               detail::write_draco_points(points),
-                               detail::write_ply_points(points, {})}) {
+    for (const auto& direct :
+         {detail::write_glb_points(points, {}), detail::write_draco_points(points),
+          detail::write_ply_points(points, {})}) {
       ASSERT_FALSE(direct.has_value()) << field;
       EXPECT_EQ(direct.error().code, ErrorCode::kInvalidArgument);
       EXPECT_NE(direct.error().message.find("points." + field), std::string::npos)
@@ -280,7 +283,8 @@ std::string points_glb(const std::vector<Attribute>& attributes) {
   Json primitive_attributes = Json::object();
   for (const Attribute& attribute : attributes) {
     while (bin.size() % 4) bin += '\0';
-    views.push_back({{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", attribute.bytes.size()}});
+    views.push_back(
+        {{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", attribute.bytes.size()}});
     bin += attribute.bytes;
     Json accessor = attribute.accessor;
     accessor["bufferView"] = views.size() - 1;
@@ -288,8 +292,8 @@ std::string points_glb(const std::vector<Attribute>& attributes) {
     primitive_attributes[attribute.name] = accessors.size() - 1;
   }
   while (bin.size() % 4) bin += '\0';
-  document["meshes"] =
-      Json::array({{{"primitives", Json::array({{{"attributes", primitive_attributes}, {"mode", 0}}})}}});
+  document["meshes"] = Json::array(
+      {{{"primitives", Json::array({{{"attributes", primitive_attributes}, {"mode", 0}}})}}});
   document["accessors"] = accessors;
   document["bufferViews"] = views;
   document["buffers"] = Json::array({{{"byteLength", bin.size()}}});
@@ -305,26 +309,29 @@ std::string raw(const std::vector<T>& values) {
 
 Attribute two_positions() {
   return {"POSITION",
-          {{"componentType", 5126}, {"count", 2}, {"type", "VEC3"},
-           {"min", {0, 0, 0}}, {"max", {1, 1, 1}}},
+          {{"componentType", 5126},
+           {"count", 2},
+           {"type", "VEC3"},
+           {"min", {0, 0, 0}},
+           {"max", {1, 1, 1}}},
           raw(std::vector<float>{0, 0, 0, 1, 1, 1})};
 }
 
 TEST(PointAttributesIo, GltfReaderTakesNormalizedColoursAndTexcoordsAndScalarFaces) {
-  const std::string glb = points_glb(
-      {two_positions(),
-       {"COLOR_0",
-        {{"componentType", 5121}, {"normalized", true}, {"count", 2}, {"type", "VEC3"}},
-        raw(std::vector<std::uint8_t>{255, 0, 51, 0, 0, 0, 102, 255})},
-       {"TEXCOORD_0",
-        {{"componentType", 5123}, {"normalized", true}, {"count", 2}, {"type", "VEC2"}},
-        raw(std::vector<std::uint16_t>{0, 65535, 32768, 13107})},
-       {"_FACE",
-        {{"componentType", 5125}, {"count", 2}, {"type", "SCALAR"}},
-        raw(std::vector<std::uint32_t>{4000000000u, 17})},
-       {"_MATERIAL",
-        {{"componentType", 5123}, {"count", 2}, {"type", "SCALAR"}},
-        raw(std::vector<std::uint16_t>{65535, 3})}});
+  const std::string glb =
+      points_glb({two_positions(),
+                  {"COLOR_0",
+                   {{"componentType", 5121}, {"normalized", true}, {"count", 2}, {"type", "VEC3"}},
+                   raw(std::vector<std::uint8_t>{255, 0, 51, 0, 0, 0, 102, 255})},
+                  {"TEXCOORD_0",
+                   {{"componentType", 5123}, {"normalized", true}, {"count", 2}, {"type", "VEC2"}},
+                   raw(std::vector<std::uint16_t>{0, 65535, 32768, 13107})},
+                  {"_FACE",
+                   {{"componentType", 5125}, {"count", 2}, {"type", "SCALAR"}},
+                   raw(std::vector<std::uint32_t>{4000000000u, 17})},
+                  {"_MATERIAL",
+                   {{"componentType", 5123}, {"count", 2}, {"type", "SCALAR"}},
+                   raw(std::vector<std::uint16_t>{65535, 3})}});
   auto points = read_points(glb);
   ASSERT_TRUE(points.has_value()) << points.error().message;
   ASSERT_EQ(points->colors.size(), 2u);
@@ -474,8 +481,8 @@ TEST(PointAttributesIo, PlyRoundTripThroughTheReader) {
 TEST(PointAttributesIo, SrgbTransferIsTheStandardCurveAndInvertible) {
   EXPECT_EQ(linear_to_srgb(0.0f), 0.0f);
   EXPECT_NEAR(linear_to_srgb(1.0f), 1.0f, 1e-6);
-  EXPECT_NEAR(linear_to_srgb(0.5f), 0.735357f, 1e-5);       // 1.055 * 0.5^(1/2.4) - 0.055
-  EXPECT_NEAR(srgb_to_linear(0.5f), 0.214041f, 1e-5);       // ((0.5 + 0.055) / 1.055)^2.4
+  EXPECT_NEAR(linear_to_srgb(0.5f), 0.735357f, 1e-5);          // 1.055 * 0.5^(1/2.4) - 0.055
+  EXPECT_NEAR(srgb_to_linear(0.5f), 0.214041f, 1e-5);          // ((0.5 + 0.055) / 1.055)^2.4
   EXPECT_NEAR(linear_to_srgb(0.002f), 12.92f * 0.002f, 1e-7);  // the linear segment
   for (int step = 0; step <= 255; ++step) {
     const float encoded = static_cast<float>(step) / 255.0f;
