@@ -10,9 +10,11 @@
 namespace bluedart::server::detail {
 namespace {
 
-// Layout 2 adds the spectrum figure after the spectrum document; layout 1 (without it) is still
-// read, so outputs stored by an older node stay readable.
-constexpr std::string_view kMagic = "BDOUT2";
+// Layout 3 adds the point set's barycentrics, texture coordinates, colours and materials after
+// its source faces; layout 2 adds the spectrum figure after the spectrum document. Layouts 1
+// and 2 are still read, so outputs stored by an older node stay readable.
+constexpr std::string_view kMagic = "BDOUT3";
+constexpr std::string_view kMagicWithoutAttributes = "BDOUT2";
 constexpr std::string_view kMagicWithoutSvg = "BDOUT1";
 
 class Writer {
@@ -70,18 +72,22 @@ class Reader {
   std::size_t at_ = 0;
 };
 
-std::vector<double> flatten(const std::vector<Eigen::Vector3d>& vectors) {
-  std::vector<double> flat;
-  flat.reserve(vectors.size() * 3);
-  for (const Eigen::Vector3d& v : vectors) flat.insert(flat.end(), {v.x(), v.y(), v.z()});
+// Fixed-size Eigen vectors as their scalars in a row, and back (the caller checks that the
+// count of scalars is a multiple of the size).
+template <class Vector>
+std::vector<typename Vector::Scalar> flatten(const std::vector<Vector>& vectors) {
+  std::vector<typename Vector::Scalar> flat;
+  flat.reserve(vectors.size() * Vector::SizeAtCompileTime);
+  for (const Vector& v : vectors) flat.insert(flat.end(), v.data(), v.data() + v.size());
   return flat;
 }
 
-std::vector<Eigen::Vector3d> unflatten(const std::vector<double>& flat) {
-  std::vector<Eigen::Vector3d> vectors;
-  vectors.reserve(flat.size() / 3);
-  for (std::size_t i = 0; i + 2 < flat.size(); i += 3) {
-    vectors.emplace_back(flat[i], flat[i + 1], flat[i + 2]);
+template <class Vector>
+std::vector<Vector> unflatten(const std::vector<typename Vector::Scalar>& flat) {
+  constexpr std::size_t kSize = Vector::SizeAtCompileTime;
+  std::vector<Vector> vectors(flat.size() / kSize);
+  for (std::size_t i = 0; i < vectors.size(); ++i) {
+    vectors[i] = Eigen::Map<const Vector>(flat.data() + kSize * i);
   }
   return vectors;
 }
@@ -109,6 +115,10 @@ std::string encode_output(const JobOutput& output) {
   writer.put_vector(output.points.classes);
   writer.put_vector(output.points.radii);
   writer.put_vector(output.points.source_faces);
+  writer.put_vector(flatten(output.points.barycentrics));
+  writer.put_vector(flatten(output.points.texcoords));
+  writer.put_vector(flatten(output.points.colors));
+  writer.put_vector(output.points.materials);
   return writer.take();
 }
 
@@ -116,7 +126,8 @@ std::expected<JobOutput, std::string> decode_output(std::string_view bytes) {
   Reader reader(bytes);
   JobOutput output;
   std::string magic;
-  if (!reader.get_text(magic) || (magic != kMagic && magic != kMagicWithoutSvg)) {
+  if (!reader.get_text(magic) ||
+      (magic != kMagic && magic != kMagicWithoutAttributes && magic != kMagicWithoutSvg)) {
     return std::unexpected("stored job output has an unknown layout");
   }
   std::uint8_t format = 0;
@@ -130,7 +141,7 @@ std::expected<JobOutput, std::string> decode_output(std::string_view bytes) {
   std::string svg;
   bool ok = reader.get(format) && reader.get_text(output.encoded) && reader.get(has_spectrum) &&
             reader.get_text(spectrum);
-  if (ok && magic == kMagic) ok = reader.get(has_svg) && reader.get_text(svg);
+  if (ok && magic != kMagicWithoutSvg) ok = reader.get(has_svg) && reader.get_text(svg);
   ok = ok && reader.get_text(summary) && reader.get(output.timings) && reader.get(metadata_count);
   for (std::uint64_t i = 0; ok && i < metadata_count; ++i) {
     std::string key;
@@ -140,9 +151,28 @@ std::expected<JobOutput, std::string> decode_output(std::string_view bytes) {
   }
   ok = ok && reader.get_vector(positions) && reader.get_vector(normals) &&
        reader.get_vector(output.points.classes) && reader.get_vector(output.points.radii) &&
-       reader.get_vector(output.points.source_faces) && reader.at_end();
-  if (!ok || positions.size() % 3 != 0 || normals.size() % 3 != 0) {
+       reader.get_vector(output.points.source_faces);
+  std::vector<float> barycentrics;
+  std::vector<float> texcoords;
+  std::vector<float> colors;
+  if (ok && magic == kMagic) {
+    ok = reader.get_vector(barycentrics) && reader.get_vector(texcoords) &&
+         reader.get_vector(colors) && reader.get_vector(output.points.materials);
+  }
+  ok = ok && reader.at_end();
+  if (!ok || positions.size() % 3 != 0 || normals.size() % 3 != 0 || barycentrics.size() % 3 != 0 ||
+      texcoords.size() % 2 != 0 || colors.size() % 4 != 0) {
     return std::unexpected("stored job output is truncated or inconsistent");
+  }
+  // Every field empty or one value per point, as the point-set writers require.
+  const std::size_t count = positions.size() / 3;
+  for (const std::size_t size :
+       {normals.size() / 3, output.points.classes.size(), output.points.radii.size(),
+        output.points.source_faces.size(), barycentrics.size() / 3, texcoords.size() / 2,
+        colors.size() / 4, output.points.materials.size()}) {
+    if (size != 0 && size != count) {
+      return std::unexpected("stored job output has point fields of different lengths");
+    }
   }
   if (format > static_cast<std::uint8_t>(proto::PointFormat::kDraco)) {
     return std::unexpected("stored job output has an unknown point format");
@@ -154,8 +184,11 @@ std::expected<JobOutput, std::string> decode_output(std::string_view bytes) {
   auto parsed = proto::result_summary_from_json(summary_json, "result");
   if (!parsed) return std::unexpected("stored job summary: " + parsed.error().message);
   output.summary = std::move(*parsed);
-  output.points.positions = unflatten(positions);
-  output.points.normals = unflatten(normals);
+  output.points.positions = unflatten<Eigen::Vector3d>(positions);
+  output.points.normals = unflatten<Eigen::Vector3d>(normals);
+  output.points.barycentrics = unflatten<Eigen::Vector3f>(barycentrics);
+  output.points.texcoords = unflatten<Eigen::Vector2f>(texcoords);
+  output.points.colors = unflatten<Eigen::Vector4f>(colors);
   return output;
 }
 
