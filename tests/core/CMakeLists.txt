@@ -29,9 +29,6 @@ bluedart_add_test(gltf_points_test SOURCES gltf_points_test.cpp
   LIBS bluedart::core nlohmann_json::nlohmann_json)
 target_include_directories(gltf_points_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
 target_compile_definitions(gltf_points_test PRIVATE BLUEDART_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-bluedart_add_test(point_attributes_io_test SOURCES point_attributes_io_test.cpp
-  LIBS bluedart::core nlohmann_json::nlohmann_json)
-target_include_directories(point_attributes_io_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
 bluedart_add_test(spectrum_test SOURCES spectrum_test.cpp LIBS bluedart::core)
 bluedart_add_test(spectrum_svg_test SOURCES spectrum_svg_test.cpp LIBS bluedart::core)
 # The analysis's steps, reached through core's private analysis/*.h.
@@ -45,6 +42,10 @@ find_package(draco REQUIRED)
 bluedart_add_test(draco_isolation_test SOURCES draco_isolation_test.cpp
   LIBS bluedart::core draco::draco_static)
 target_include_directories(draco_isolation_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
+# Issue 21's point attributes through every writer and reader (it makes foreign Draco streams).
+bluedart_add_test(point_attributes_io_test SOURCES point_attributes_io_test.cpp
+  LIBS bluedart::core nlohmann_json::nlohmann_json draco::draco_static)
+target_include_directories(point_attributes_io_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
 
 # The pieces the restructuring made visible (issue 17), through core's private headers.
 bluedart_add_test(core_pieces_test

@@ -8,12 +8,18 @@
 
 #include <nlohmann/json.hpp>
 
+#include <draco/compression/encode.h>
+#include <draco/core/encoder_buffer.h>
+#include <draco/metadata/geometry_metadata.h>
+#include <draco/point_cloud/point_cloud_builder.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <map>
+#include <memory>
 #include <random>
 #include <sstream>
 #include <string>
@@ -113,25 +119,33 @@ TEST(PointAttributesIo, FaceIdsBeyondFloatPrecisionSurviveUpTo2To32Minus1) {
   }
 }
 
-TEST(PointAttributesIo, EmptyFieldsAndAFaceWithoutBarycentricsWriteTodaysBytes) {
-  PointSet plain = make_points(300);
+// The face and its barycentrics go together: either alone writes what a set without both
+// writes (a face alone is what the sampler's sets held before issue 21).
+TEST(PointAttributesIo, EmptyFieldsAndAFaceOrBarycentricsAloneWriteTodaysBytes) {
+  const PointSet full = make_points(300);
+  PointSet plain = full;
   plain.source_faces.clear();
   plain.barycentrics.clear();
   plain.texcoords.clear();
   plain.colors.clear();
   plain.materials.clear();
   PointSet faces_only = plain;
-  faces_only.source_faces = make_points(300).source_faces;
+  faces_only.source_faces = full.source_faces;
+  PointSet barycentrics_only = plain;
+  barycentrics_only.barycentrics = full.barycentrics;
   for (const Format format : {Format::kGlb, Format::kDraco, Format::kPly, Format::kXyz}) {
+    SCOPED_TRACE(std::string(to_string(format)));
     auto expected = write_points(plain, format, {{"samples", "300"}});
-    auto got = write_points(faces_only, format, {{"samples", "300"}});
-    ASSERT_TRUE(expected.has_value() && got.has_value()) << to_string(format);
-    EXPECT_EQ(*got, *expected) << to_string(format);
+    ASSERT_TRUE(expected.has_value());
+    for (const PointSet* alone : {&faces_only, &barycentrics_only}) {
+      auto got = write_points(*alone, format, {{"samples", "300"}});
+      ASSERT_TRUE(got.has_value()) << got.error().message;
+      EXPECT_EQ(*got, *expected);
+    }
     auto back = read_points(*expected);
     ASSERT_TRUE(back.has_value()) << back.error().message;
     EXPECT_TRUE(back->source_faces.empty() && back->barycentrics.empty() &&
-                back->texcoords.empty() && back->colors.empty() && back->materials.empty())
-        << to_string(format);
+                back->texcoords.empty() && back->colors.empty() && back->materials.empty());
   }
 }
 
@@ -185,18 +199,6 @@ TEST(PointAttributesIo, MismatchedLengthsNameTheField) {
       EXPECT_NE(direct.error().message.find("points." + field), std::string::npos)
           << direct.error().message;
     }
-  }
-}
-
-TEST(PointAttributesIo, BarycentricsWithoutAFaceAreRejected) {
-  PointSet points = make_points(10);
-  points.source_faces.clear();
-  for (const auto& written :
-       {detail::write_glb_points(points, {}), detail::write_draco_points(points),
-        detail::write_ply_points(points, {})}) {
-    ASSERT_FALSE(written.has_value());
-    EXPECT_EQ(written.error().code, ErrorCode::kInvalidArgument);
-    EXPECT_NE(written.error().message.find("points.barycentrics"), std::string::npos);
   }
 }
 
@@ -370,6 +372,50 @@ TEST(PointAttributesIo, GltfReaderRejectsUnnormalizedColoursAndFractionalFaces) 
         "1 values for 2 points");
 }
 
+// A Draco point cloud as other tools make it: uint8 RGB colours (sRGB-encoded, as from a PLY),
+// and face and material as one uint32 component each.
+TEST(PointAttributesIo, DracoReaderTakesByteColoursAsSrgbAndSingleIntegerFaces) {
+  draco::PointCloudBuilder builder;
+  builder.Start(3);
+  const int position =
+      builder.AddAttribute(draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32);
+  const int color = builder.AddAttribute(draco::GeometryAttribute::COLOR, 3, draco::DT_UINT8);
+  const int face = builder.AddAttribute(draco::GeometryAttribute::GENERIC, 1, draco::DT_UINT32);
+  const int material = builder.AddAttribute(draco::GeometryAttribute::GENERIC, 1, draco::DT_UINT32);
+  const std::uint8_t colors[3][3] = {{0, 128, 255}, {10, 20, 30}, {255, 255, 255}};
+  const std::uint32_t faces[3] = {7, 70000, 1u << 20};
+  for (std::uint32_t point = 0; point < 3; ++point) {
+    const float at[3] = {static_cast<float>(point), 0.0f, 0.0f};
+    builder.SetAttributeValueForPoint(position, draco::PointIndex(point), at);
+    builder.SetAttributeValueForPoint(color, draco::PointIndex(point), colors[point]);
+    builder.SetAttributeValueForPoint(face, draco::PointIndex(point), &faces[point]);
+    builder.SetAttributeValueForPoint(material, draco::PointIndex(point), &faces[point]);
+  }
+  for (const auto& [id, name] : {std::pair{face, "face"}, std::pair{material, "material"}}) {
+    auto metadata = std::make_unique<draco::AttributeMetadata>();
+    metadata->AddEntryString("name", name);
+    builder.AddAttributeMetadata(id, std::move(metadata));
+  }
+  auto cloud = builder.Finalize(false);
+  ASSERT_NE(cloud, nullptr);
+  draco::Encoder encoder;
+  encoder.SetEncodingMethod(draco::POINT_CLOUD_SEQUENTIAL_ENCODING);
+  draco::EncoderBuffer buffer;
+  ASSERT_TRUE(encoder.EncodePointCloudToBuffer(*cloud, &buffer).ok());
+  auto points = read_points(std::string(buffer.data(), buffer.size()));
+  ASSERT_TRUE(points.has_value()) << points.error().message;
+  ASSERT_EQ(points->colors.size(), 3u);
+  for (int point = 0; point < 3; ++point) {
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_FLOAT_EQ(points->colors[point][c], srgb_to_linear(colors[point][c] / 255.0f));
+    }
+    EXPECT_EQ(points->colors[point][3], 1.0f);
+  }
+  EXPECT_EQ(points->source_faces, (std::vector<std::uint32_t>{7, 70000, 1u << 20}));
+  EXPECT_EQ(points->materials, points->source_faces);
+  EXPECT_TRUE(points->barycentrics.empty());
+}
+
 // The PLY body decoded from its own header: every property in order, little-endian.
 struct PlyVertices {
   std::vector<std::string> names;
@@ -500,12 +546,21 @@ TEST(PointAttributesIo, SrgbTransferIsTheStandardCurveAndInvertible) {
 TEST(PointAttributesIo, BytesPerPointWithEveryAttribute) {
   const std::size_t count = 10000;
   const PointSet points = make_points(count);
+  PointSet before = points;  // what a set held before issue 21 (its face is not written)
+  before.barycentrics.clear();
+  before.texcoords.clear();
+  before.colors.clear();
+  before.materials.clear();
   for (const Format format : {Format::kGlb, Format::kDraco, Format::kPly, Format::kXyz}) {
     auto bytes = write_points(points, format);
-    ASSERT_TRUE(bytes.has_value());
-    std::printf("%s: %.1f bytes per point (%zu points, every attribute)\n",
-                std::string(to_string(format)).c_str(),
-                static_cast<double>(bytes->size()) / static_cast<double>(count), count);
+    auto bytes_before = write_points(before, format);
+    ASSERT_TRUE(bytes.has_value() && bytes_before.has_value());
+    std::printf(
+        "%s: %.1f bytes per point with every attribute, %.1f without issue 21's (%zu "
+        "points)\n",
+        std::string(to_string(format)).c_str(),
+        static_cast<double>(bytes->size()) / static_cast<double>(count),
+        static_cast<double>(bytes_before->size()) / static_cast<double>(count), count);
   }
 }
 

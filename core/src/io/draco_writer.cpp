@@ -65,12 +65,8 @@ Result<std::string> write_draco_points(const PointSet& points) {
         std::pair{points.materials.size(), "materials"}}) {
     if (auto checked = check_size(size, field); !checked) return std::unexpected(checked.error());
   }
-  if (!points.barycentrics.empty() && points.source_faces.empty()) {
-    return make_error(ErrorCode::kInvalidArgument,
-                      "points.barycentrics: given without points.source_faces (the face they "
-                      "are coordinates on)");
-  }
-  // The face is written with its barycentrics only: a face id alone does not place a point.
+  // The face and its barycentrics are written together or not at all: neither alone places
+  // a point on the input (and a face alone is what sets sampled before issue 21 hold).
   const bool has_faces = !points.source_faces.empty() && !points.barycentrics.empty();
   const auto not_finite = [](const char* field, std::size_t index) {
     return make_error(ErrorCode::kInvalidArgument, std::string("points.") + field + "[" +

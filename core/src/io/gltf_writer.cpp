@@ -62,16 +62,12 @@ Result<std::string> write_glb_points(const PointSet& points, const Metadata& met
                                                          std::to_string(count) + " points");
     }
   }
-  if (!points.barycentrics.empty() && points.source_faces.empty()) {
-    return make_error(ErrorCode::kInvalidArgument,
-                      "points.barycentrics: given without points.source_faces (the face they "
-                      "are coordinates on)");
-  }
   if (metadata.contains(kAttributesKey)) {
     return make_error(ErrorCode::kInvalidArgument, std::string("metadata key '") + kAttributesKey +
                                                        "' is reserved for the attribute encodings");
   }
-  // The face is written with its barycentrics only: a face id alone does not place a point.
+  // The face and its barycentrics are written together or not at all: neither alone places
+  // a point on the input (and a face alone is what sets sampled before issue 21 hold).
   const bool has_faces = !points.source_faces.empty() && !points.barycentrics.empty();
   // Bytes per point: position 12, normal 12, radius 4, class 4 (one byte in a 4-byte slot),
   // colour 16, texcoord 8, face 4 + barycentric 12, material 4 (two bytes in a 4-byte slot).

@@ -61,17 +61,13 @@ Result<std::string> write_ply_points(const PointSet& points, const Metadata& met
                                                          std::to_string(count) + " points");
     }
   }
-  if (!points.barycentrics.empty() && points.source_faces.empty()) {
-    return make_error(ErrorCode::kInvalidArgument,
-                      "points.barycentrics: given without points.source_faces (the face they "
-                      "are coordinates on)");
-  }
   const bool has_normals = !points.normals.empty();
   const bool has_classes = !points.classes.empty();
   const bool has_radii = !points.radii.empty();
   const bool has_colors = !points.colors.empty();
   const bool has_texcoords = !points.texcoords.empty();
-  // The face is written with its barycentrics only: a face id alone does not place a point.
+  // The face and its barycentrics are written together or not at all: neither alone places
+  // a point on the input (and a face alone is what sets sampled before issue 21 hold).
   const bool has_faces = !points.source_faces.empty() && !points.barycentrics.empty();
   const bool has_materials = !points.materials.empty();
   std::string out = "ply\nformat binary_little_endian 1.0\n";

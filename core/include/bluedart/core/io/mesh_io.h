@@ -88,7 +88,10 @@ Result<LoadedMesh> read_mesh(std::string_view bytes, const ReadOptions& options 
 Result<LoadedMesh> read_mesh_file(const std::string& path, ReadOptions options = {});
 
 /// Reads a point set (PLY/XYZ/OBJ vertices, glTF POINTS, Draco point cloud; a mesh's vertices
-/// are taken as points too). Attributes present in the file (normals, class, radius) are kept.
+/// are taken as points too). Attributes present in the file (normals, class, radius, and from
+/// .glb and .drc also source face, barycentrics, texture coordinates, colour and material, as
+/// docs/attributes.md "In the outputs" lists them) are kept: what write_points wrote reads back
+/// exactly (floats bit-exact). Colours come back linear RGBA clamped to [0, 1].
 Result<PointSet> read_points(std::string_view bytes, const ReadOptions& options = {});
 /// File variant of read_points.
 Result<PointSet> read_points_file(const std::string& path, ReadOptions options = {});
@@ -97,8 +100,14 @@ Result<PointSet> read_points_file(const std::string& path, ReadOptions options =
 /// for glTF ("1000", "\"seed\"", "0.75"); the PLY writer prints `comment key value`.
 using Metadata = std::map<std::string, std::string>;
 
-/// Encodes a point set: kPly (binary little-endian: x y z nx ny nz class radius), kGlb (one
-/// POINTS primitive, POSITION/NORMAL/_CLASS/_RADIUS), kDraco (point cloud), kXyz.
+/// Encodes a point set: kPly (binary little-endian: x y z nx ny nz class radius red green blue
+/// alpha texture_u texture_v face bary0 bary1 bary2 material), kGlb (one POINTS primitive,
+/// POSITION/NORMAL/_CLASS/_RADIUS/COLOR_0/TEXCOORD_0/_FACE/_BARYCENTRIC/_MATERIAL), kDraco
+/// (point cloud), kXyz (positions and normals). Each field is written only when non-empty;
+/// source_faces only together with barycentrics. Encodings per format: docs/attributes.md.
+/// Errors: kInvalidArgument (a field whose length differs from positions', naming it; values
+/// that are not finite), kLimitExceeded (a material index >= 65535 in kGlb; too many points),
+/// kUnsupported (another format).
 Result<std::string> write_points(const PointSet& points, Format format,
                                  const Metadata& metadata = {});
 /// Writes the encoded point set to a file. Errors: kIoError naming the path.
