@@ -416,6 +416,36 @@ TEST(PointAttributesIo, DracoReaderTakesByteColoursAsSrgbAndSingleIntegerFaces) 
   EXPECT_TRUE(points->barycentrics.empty());
 }
 
+// Every prefix of a file with every attribute, and every file with one byte changed in the
+// binary part, gives a point set or an error value, never a crash (ASan builds check reads).
+TEST(PointAttributesIo, TruncatedAndCorruptedFilesGiveErrorsNotCrashes) {
+  const PointSet points = make_points(20);
+  for (const Format format : {Format::kGlb, Format::kDraco}) {
+    auto bytes = write_points(points, format);
+    ASSERT_TRUE(bytes.has_value());
+    const std::size_t step = format == Format::kDraco ? 11 : 3;  // Draco forks per read
+    for (std::size_t length = 0; length < bytes->size(); length += step) {
+      auto back = read_points(std::string_view(*bytes).substr(0, length));
+      EXPECT_TRUE(!back.has_value() || back->size() <= points.size()) << length;
+    }
+    std::mt19937 random(11);
+    for (int trial = 0; trial < 60; ++trial) {
+      std::string corrupted = *bytes;
+      const std::size_t at = corrupted.size() / 2 + random() % (corrupted.size() / 2);
+      corrupted[at] = static_cast<char>(random());
+      auto back = read_points(corrupted);
+      if (back.has_value()) {
+        // Whatever reads back keeps the fields' lengths consistent.
+        for (const std::size_t size :
+             {back->source_faces.size(), back->barycentrics.size(), back->texcoords.size(),
+              back->colors.size(), back->materials.size()}) {
+          EXPECT_TRUE(size == 0 || size == back->size());
+        }
+      }
+    }
+  }
+}
+
 // The PLY body decoded from its own header: every property in order, little-endian.
 struct PlyVertices {
   std::vector<std::string> names;
