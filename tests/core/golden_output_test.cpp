@@ -244,6 +244,10 @@ TEST(GoldenWriters, EncodedBytesAreUnchanged) {
   const auto set = sample(shape("holed_box"), options);
   ASSERT_TRUE(set.has_value());
   const io::Metadata metadata = {{"samples", "500"}, {"seed", "9"}};
+  // The bytes of a set without issue 21's attributes, as `attributes: none` writes them:
+  // sample() now records barycentrics, which the writers write together with the face.
+  PointSet points = set->points;
+  points.barycentrics.clear();
   const std::pair<io::Format, const char*> formats[] = {
       {io::Format::kPly, "writer/ply"},
       {io::Format::kGlb, "writer/glb"},
@@ -253,7 +257,7 @@ TEST(GoldenWriters, EncodedBytesAreUnchanged) {
   const char* expected[] = {"894022a574346692", "352f22f6265f291a", "8fce85ec8beebd99",
                             "b80dfb57bb08229a"};
   for (std::size_t i = 0; i < std::size(formats); ++i) {
-    const auto bytes = io::write_points(set->points, formats[i].first, metadata);
+    const auto bytes = io::write_points(points, formats[i].first, metadata);
     ASSERT_TRUE(bytes.has_value()) << formats[i].second;
     Hasher h;
     h.bytes(bytes->data(), bytes->size());
