@@ -225,7 +225,9 @@ Result<std::string> write_glb_points(const PointSet& points, const Metadata& met
       add_attribute("_BARYCENTRIC", barycentrics, std::nullopt, TINYGLTF_COMPONENT_TYPE_FLOAT,
                     "VEC3");
       encodings["_FACE"] =
-          "source triangle = x + 65536 y (uint16 pair), in the input's triangle numbering";
+          "source triangle = x + 65536 y (uint16 pair), counted as bluedart reads the input "
+          "(OBJ/PLY/OFF: file order after fan triangulation; glTF: node instances in scene "
+          "order, their primitives, the triangles of each)";
       encodings["_BARYCENTRIC"] = "coordinates on the source triangle's corners 0, 1, 2 (float)";
     }
     if (!points.materials.empty()) {
