@@ -42,6 +42,10 @@ find_package(draco REQUIRED)
 bluedart_add_test(draco_isolation_test SOURCES draco_isolation_test.cpp
   LIBS bluedart::core draco::draco_static)
 target_include_directories(draco_isolation_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
+# Issue 21's point attributes through every writer and reader (it makes foreign Draco streams).
+bluedart_add_test(point_attributes_io_test SOURCES point_attributes_io_test.cpp
+  LIBS bluedart::core nlohmann_json::nlohmann_json draco::draco_static)
+target_include_directories(point_attributes_io_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
 
 # Texture decoding (core's private io/image_decode.h); JPEGs are made with stb_image_write
 # from the same Debian package as the decoder (BLUEDART_STB_INCLUDE_DIR, core/CMakeLists.txt).
