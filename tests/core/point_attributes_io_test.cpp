@@ -518,7 +518,7 @@ TEST(PointAttributesIo, PlyWritesEveryFieldAsItsHeaderSays) {
     }
     EXPECT_NEAR(at("alpha", i), 255.0 * color[3], 0.5 + 1e-3) << i;
     EXPECT_EQ(at("texture_u", i), points.texcoords[i].x());
-    EXPECT_EQ(at("texture_v", i), points.texcoords[i].y());
+    EXPECT_EQ(at("texture_v", i), 1.0f - points.texcoords[i].y());  // PLY's origin: bottom left
     EXPECT_EQ(at("face", i), points.source_faces[i]);
     for (int k = 0; k < 3; ++k) {
       EXPECT_EQ(at(("bary" + std::to_string(k)).c_str(), i), points.barycentrics[i][k]);
@@ -527,17 +527,13 @@ TEST(PointAttributesIo, PlyWritesEveryFieldAsItsHeaderSays) {
   }
 }
 
-// Reads the PLY back through read_points. The PLY reader (ply_reader.cpp) gains colours and
-// UVs in another change of issue 21; until then this skips. TODO-merge: drop the skip.
+// Reads the PLY back through read_points: colours within a byte in sRGB, the rest exact.
 TEST(PointAttributesIo, PlyRoundTripThroughTheReader) {
   const PointSet points = make_points(300);
   auto ply = write_points(points, Format::kPly);
   ASSERT_TRUE(ply.has_value());
   auto back = read_points(*ply);
   ASSERT_TRUE(back.has_value()) << back.error().message;
-  if (back->colors.empty()) {
-    GTEST_SKIP() << "the PLY reader does not return vertex colours yet (issue 21, ply_reader.cpp)";
-  }
   ASSERT_EQ(back->colors.size(), points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
     for (int c = 0; c < 3; ++c) {
@@ -547,11 +543,15 @@ TEST(PointAttributesIo, PlyRoundTripThroughTheReader) {
     }
     EXPECT_NEAR(back->colors[i][3], points.colors[i][3], 1.0 / 255.0 + 1e-6) << i;
   }
-  EXPECT_EQ(back->texcoords, points.texcoords);
-  // Face, barycentrics and material: exact once the reader takes them.
-  if (!back->source_faces.empty()) EXPECT_EQ(back->source_faces, points.source_faces);
-  if (!back->barycentrics.empty()) EXPECT_EQ(back->barycentrics, points.barycentrics);
-  if (!back->materials.empty()) EXPECT_EQ(back->materials, points.materials);
+  // 1 - (1 - v) in float: within an ulp of 1.
+  ASSERT_EQ(back->texcoords.size(), points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    EXPECT_EQ(back->texcoords[i].x(), points.texcoords[i].x());
+    EXPECT_NEAR(back->texcoords[i].y(), points.texcoords[i].y(), 1.2e-7f);
+  }
+  EXPECT_EQ(back->source_faces, points.source_faces);
+  EXPECT_EQ(back->barycentrics, points.barycentrics);
+  EXPECT_EQ(back->materials, points.materials);
 }
 
 TEST(PointAttributesIo, SrgbTransferIsTheStandardCurveAndInvertible) {

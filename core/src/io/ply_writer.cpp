@@ -1,7 +1,7 @@
 // Point sets out as Stanford PLY, binary little-endian. Per vertex x y z (float), then those
 // the set has, in this order: nx ny nz (float), class (uchar), radius (float), red green blue
 // alpha (uchar, sRGB-encoded as PLY viewers expect; alpha linear), texture_u texture_v (float,
-// MeshLab's names), face (uint: the source triangle) with bary0 bary1 bary2 (float, on its
+// MeshLab's names, with PLY's bottom-left origin: texture_v = 1 - v of glTF's axis), face (uint: the source triangle) with bary0 bary1 bary2 (float, on its
 // corners), material (uint, 4294967295 = none). The metadata as `comment key value` lines.
 
 #include <algorithm>
@@ -118,7 +118,7 @@ Result<std::string> write_ply_points(const PointSet& points, const Metadata& met
     }
     if (has_texcoords) {
       append_float(out, points.texcoords[i].x());
-      append_float(out, points.texcoords[i].y());
+      append_float(out, 1.0f - points.texcoords[i].y());
     }
     if (has_faces) {
       append_uint(out, points.source_faces[i]);
