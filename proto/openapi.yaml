@@ -196,6 +196,24 @@ paths:
           in: query
           description: Default encoding of `GET /v1/jobs/{id}/points`.
           schema: {$ref: "#/components/schemas/PointFormat"}
+        - name: attributes
+          in: query
+          description: |
+            What each point carries besides position, normal, class and radius: `auto` (what
+            the input has), `none` (exactly the output before the attribute stage), `all`, or a
+            comma-separated list of `face` (the source triangle in the input file's numbering
+            and barycentric coordinates on it: `_FACE`, `_BARYCENTRIC`), `uv` (TEXCOORD_0 of the
+            source triangle), `color` (base colour: material factor x texture x vertex colour,
+            linear, as glTF defines COLOR_0; sRGB `red green blue` in PLY) and `material` (the
+            material index, `_MATERIAL`), each at most once. An unknown or repeated item is
+            400 naming it; an item the input does not have (e.g. `uv` of an OBJ without `vt`)
+            is 422 `bad_input`. Texture images are decoded with the upload, under
+            `--max-image-pixels`: a larger or undecodable image leaves its material with its
+            factor, and the result's `warnings` say so. With glTF input and `face`, the
+            points' metadata has `source_triangles`: [first, count, node, mesh, primitive] per
+            run of triangles, mapping `_FACE` back to the file's primitives.
+          schema: {type: string, default: auto, pattern: "^[a-z,]+$", maxLength: 64}
+          example: uv,color
         - name: Idempotency-Key
           in: header
           description: 1 to 255 visible ASCII characters (e.g. a UUID), chosen by the client per job. Malformed or repeated, 400 naming the header; the same key with another body or options, 422 `idempotency_mismatch`.
@@ -232,9 +250,9 @@ paths:
                 progress: 0
                 options: {samples: 5000, seed: 7, features: true, adaptive: true, exact: false,
                           unfolded: true, fill: true, relax: 0, spectrum: false, runs: 8,
-                          format: glb}
+                          format: glb, attributes: auto}
                 timings: {queued_ms: 0.01, running_ms: 0, decode_ms: 3.2, sample_ms: 0,
-                          spectrum_ms: 0, encode_ms: 0}
+                          attributes_ms: 0, spectrum_ms: 0, encode_ms: 0}
                 result: null
                 error: null
         "200":
@@ -379,7 +397,11 @@ paths:
         Encoded as the job's `format` or as `?format=`. `glb`: one POINTS primitive with
         POSITION, NORMAL, `_CLASS` (0 smooth, 1 sharp, 2 corner) and `_RADIUS`, run parameters
         in `extras`. `ply`: binary little-endian `x y z nx ny nz` float, `class` uchar, `radius`
-        float. `drc`: Draco point cloud.
+        float. `drc`: Draco point cloud. The job's `attributes` add, when written: `glb`
+        COLOR_0 (linear), TEXCOORD_0, `_FACE`, `_BARYCENTRIC`, `_MATERIAL`; `ply` `red green
+        blue` (sRGB), the UVs, the face index and barycentrics; `drc` the same as generic,
+        colour and texcoord attributes. The metadata (`extras`, PLY comments) has `attributes`
+        (the written list) and, for glTF input with `face`, `source_triangles`.
       parameters:
         - name: format
           in: query
@@ -790,7 +812,7 @@ components:
       description: The accepted options, every field filled in.
       additionalProperties: false
       required: [samples, seed, features, adaptive, exact, unfolded, fill, relax, spectrum, runs,
-                 format]
+                 format, attributes]
       properties:
         samples: {type: integer, minimum: 1, maximum: 10000000}
         seed: {type: integer, minimum: 0, maximum: 18446744073709551615}
@@ -803,16 +825,21 @@ components:
         spectrum: {type: boolean}
         runs: {type: integer, minimum: 1, maximum: 64}
         format: {$ref: "#/components/schemas/PointFormat"}
+        attributes:
+          type: string
+          description: 'The `attributes` list in canonical form: "auto", "none", or items of face, uv, color, material in that order ("all" is all four).'
+          example: uv,color
     JobTimings:
       type: object
       description: Wall times, milliseconds; zero while the phase has not happened.
       additionalProperties: false
-      required: [queued_ms, running_ms, decode_ms, sample_ms, spectrum_ms, encode_ms]
+      required: [queued_ms, running_ms, decode_ms, sample_ms, attributes_ms, spectrum_ms, encode_ms]
       properties:
         queued_ms: {type: number, minimum: 0}
         running_ms: {type: number, minimum: 0}
         decode_ms: {type: number, minimum: 0}
         sample_ms: {type: number, minimum: 0}
+        attributes_ms: {type: number, minimum: 0, description: "the attribute stage (UVs, colours, materials)"}
         spectrum_ms: {type: number, minimum: 0}
         encode_ms: {type: number, minimum: 0}
     ResultSummary:
@@ -821,7 +848,7 @@ components:
       required: [count, requested, per_class, input_vertices, input_faces, input_format,
                  surface_area, min_radius, radius_scale, passes, subdivision_levels,
                  subdivision_budget_limited, sub_vertices, truncated, rho, has_spectrum,
-                 points_format, points_bytes]
+                 points_format, points_bytes, attributes, texture_lookups, warnings]
       properties:
         count: {type: integer, minimum: 0, description: points produced}
         requested: {type: integer, minimum: 0}
@@ -848,6 +875,17 @@ components:
         has_spectrum: {type: boolean}
         points_format: {type: string}
         points_bytes: {type: integer, minimum: 0}
+        attributes:
+          type: array
+          description: What the points carry besides position, normal, class and radius (what `attributes` asked, or under `auto` what the input has).
+          items: {type: string, enum: [face, uv, color, material]}
+          example: [face, uv, color, material]
+        texture_lookups: {type: integer, minimum: 0, description: points whose colour read a texture}
+        warnings:
+          type: array
+          description: Fallbacks taken while reading the input or transferring its attributes, each naming what it concerns (at most 32; the last says how many more).
+          items: {type: string}
+          example: ["image 0 'truck.png' did not decode (not a PNG or JPEG); material 2 uses its factor only"]
     JobStatus:
       type: object
       additionalProperties: false
@@ -859,7 +897,7 @@ components:
           enum: [queued, running, succeeded, failed, cancelled]
         stage:
           type: string
-          enum: [queued, decode, check, refine, classify, throw, fill, relax, spectrum, encode, done, running]
+          enum: [queued, decode, check, refine, classify, throw, fill, relax, attributes, spectrum, encode, done, running]
         progress: {type: number, minimum: 0, maximum: 1, description: never decreasing; 1 when succeeded}
         options: {$ref: "#/components/schemas/SampleOptions"}
         timings: {$ref: "#/components/schemas/JobTimings"}

@@ -4,8 +4,9 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
 
-# The spectrum's wire mapping, shared with the CLI (core + proto only, no HTTP).
-add_library(bluedart_spectrum_wire STATIC src/spectrum_wire.cpp)
+# The spectrum's and the attribute stage's wire mappings, shared with the CLI (core + proto
+# only, no HTTP).
+add_library(bluedart_spectrum_wire STATIC src/spectrum_wire.cpp src/attribute_wire.cpp)
 add_library(bluedart::spectrum_wire ALIAS bluedart_spectrum_wire)
 target_include_directories(bluedart_spectrum_wire PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(bluedart_spectrum_wire PUBLIC cxx_std_23)

@@ -34,6 +34,8 @@ constexpr const char* kSubmitHelp =
     "  --token-file PATH    bearer token for the server (default $BLUEDART_TOKEN)\n"
     "  -n, --samples N      number of samples wanted (required)\n"
     "  -o, --output PATH    output file (required unless --no-wait)\n"
+    "  --attributes LIST    auto (default), none, all, or a comma-separated list of face,\n"
+    "                       uv, color, material (see 'bluedart sample --help')\n"
     "  --spectrum PATH      also compute the spectrum and write its JSON to PATH\n"
     "  --runs K             spectrum runs averaged (default 8)\n"
     "  --seed S             random seed (default 1); same seed, same output as local mode\n"
@@ -206,6 +208,17 @@ int run_submit(const Args& args) {
       }
       return args[++i];
     };
+    if (arg == "--attributes") {
+      auto text = value();
+      if (!text) return kExitUsage;
+      auto canonical = proto::canonical_attribute_list(*text);
+      if (!canonical) {
+        print_error("--attributes: " + canonical.error().message);
+        return kExitUsage;
+      }
+      options.attributes = std::move(*canonical);
+      continue;
+    }
     if (arg == "-h" || arg == "--help") {
       std::fputs(kSubmitHelp, stdout);
       return kExitOk;
@@ -408,6 +421,7 @@ int run_submit(const Args& args) {
     if (!write_file(spectrum_path, *spectrum)) return kExitCannotWrite;
   }
   const proto::ResultSummary& summary = *finished->result;
+  for (const std::string& warning : summary.warnings) print_error("warning: " + warning);
   std::fprintf(stderr,
                "bluedart: job %s: %llu samples (%llu corner, %llu sharp, %llu smooth) of %llu "
                "requested in %.0f ms; wrote %s\n",

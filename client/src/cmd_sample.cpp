@@ -7,10 +7,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bluedart/core/attributes/attribute_transfer.h"
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/mesh/shapes.h"
 #include "bluedart/core/sampler.h"
 #include "bluedart/proto/error.h"
+#include "bluedart/server/attribute_wire.h"
 #include "commands.h"
 #include "report_json.h"
 
@@ -28,6 +30,12 @@ constexpr const char* kSampleHelp =
     "options:\n"
     "  -n, --samples N      number of samples wanted (required; 1..10000000)\n"
     "  -o, --output PATH    output file (required)\n"
+    "  --attributes LIST    what each sample carries besides position, normal, class and\n"
+    "                       radius: 'auto' (default: what the input has), 'none' (no more),\n"
+    "                       'all', or a comma-separated list of face (source triangle and\n"
+    "                       barycentrics), uv (TEXCOORD_0), color (base colour: factor x\n"
+    "                       texture x vertex colour), material (index); asking for one the\n"
+    "                       input lacks is an error. Not written to .xyz\n"
     "  --seed S             random seed (default 1); same seed, same output\n"
     "  --exact              return exactly N samples (default: within --tolerance)\n"
     "  --tolerance F        allowed relative count error (default 0.01)\n"
@@ -75,6 +83,7 @@ struct SampleCommand {
   int spectrum_runs = 0;
   std::string svg_path;
   std::string spectrum_json_path;
+  core::AttributeRequest attributes;  // --attributes, "auto" by default
   core::SampleOptions options;
 };
 
@@ -89,6 +98,17 @@ std::optional<int> parse(const Args& args, SampleCommand& command) {
       }
       return args[++i];
     };
+    if (arg == "--attributes") {
+      auto text = value(arg);
+      if (!text) return kExitUsage;
+      auto request = core::parse_attribute_list(*text);
+      if (!request) {
+        print_error("--attributes: " + request.error().message);
+        return kExitUsage;
+      }
+      command.attributes = *request;
+      continue;
+    }
     if (arg == "-h" || arg == "--help") {
       std::fputs(kSampleHelp, stdout);
       return kExitOk;
@@ -242,16 +262,25 @@ std::optional<int> parse(const Args& args, SampleCommand& command) {
 
 }  // namespace
 
-core::Result<core::TriangleMesh> load_input_mesh(const std::string& input, int resolution) {
+core::Result<core::io::LoadedMesh> load_input(const std::string& input, int resolution,
+                                              bool read_attributes) {
   constexpr std::string_view kBuiltin = "builtin:";
   if (input.starts_with(kBuiltin)) {
     auto shape = core::make_shape(std::string_view(input).substr(kBuiltin.size()), resolution);
     if (!shape) {
       return core::make_error(shape.error().code, input + ": " + shape.error().message);
     }
-    return shape;
+    core::io::LoadedMesh loaded;  // no attributes: a built-in shape's samples carry face only
+    loaded.mesh = std::move(*shape);
+    return loaded;
   }
-  auto loaded = core::io::read_mesh_file(input);  // its errors name the file
+  core::io::ReadOptions options;
+  options.read_attributes = read_attributes;
+  return core::io::read_mesh_file(input, options);  // its errors name the file
+}
+
+core::Result<core::TriangleMesh> load_input_mesh(const std::string& input, int resolution) {
+  auto loaded = load_input(input, resolution, false);
   if (!loaded) return std::unexpected(loaded.error());
   return std::move(loaded->mesh);
 }
@@ -269,11 +298,15 @@ int run_sample(const Args& args) {
     return kExitUsage;
   }
 
-  auto mesh = load_input_mesh(command.input, command.resolution);
-  if (!mesh) {
-    print_error(mesh.error().message);
-    return exit_code_for(mesh.error());
+  // Images are decoded only when an attribute may need them.
+  const bool read_attributes = command.attributes.automatic ||
+                               command.attributes.selection != core::AttributeSelection::none();
+  auto loaded = load_input(command.input, command.resolution, read_attributes);
+  if (!loaded) {
+    print_error(loaded.error().message);
+    return exit_code_for(loaded.error());
   }
+  const core::TriangleMesh* mesh = &loaded->mesh;
 
   const bool show_progress = stderr_is_terminal();
   if (show_progress) {
@@ -288,6 +321,13 @@ int run_sample(const Args& args) {
     print_error(command.input + ": " + result.error().message);
     return exit_code_for(result.error());
   }
+  auto transferred =
+      core::transfer_attributes(*mesh, loaded->attributes, command.attributes, result->points);
+  if (!transferred) {
+    print_error(command.input + ": " + transferred.error().message);
+    return exit_code_for(transferred.error());
+  }
+  for (const std::string& warning : transferred->warnings) print_error("warning: " + warning);
 
   core::io::Metadata metadata;
   metadata["generator"] = "\"bluedart " BLUEDART_VERSION "\"";
@@ -296,6 +336,7 @@ int run_sample(const Args& args) {
   metadata["features"] = command.options.use_features ? "true" : "false";
   metadata["adaptive"] = command.options.use_adaptive_radius ? "true" : "false";
   metadata["min_radius"] = nlohmann::json(result->report.min_radius).dump();
+  metadata.merge(server::attribute_metadata(*transferred, loaded->attributes));
   if (auto written =
           core::io::write_points_file(result->points, command.output, output_format, metadata);
       !written) {
@@ -308,6 +349,7 @@ int run_sample(const Args& args) {
     nlohmann::json json = report_to_json(report);
     json["input"] = command.input;
     json["output"] = command.output;
+    json["attributes"] = attribute_report_to_json(*transferred);
     std::cout << proto::to_text(json) << std::endl;
   } else {
     std::fprintf(stderr,

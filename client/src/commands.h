@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/point_set.h"
 #include "bluedart/core/sampler.h"
@@ -15,7 +16,12 @@ int run_sample(const Args& args);
 /// `bluedart shapes`: lists the built-in shapes (cmd_sample.cpp).
 int run_shapes(const Args& args);
 
-/// Reads a mesh file or builds `builtin:NAME` at `resolution` (cmd_sample.cpp).
+/// Reads a mesh file or builds `builtin:NAME` at `resolution` (cmd_sample.cpp), with what the
+/// file carries besides triangles when `read_attributes` (images decoded; a built-in shape has
+/// none).
+core::Result<core::io::LoadedMesh> load_input(const std::string& input, int resolution,
+                                              bool read_attributes);
+/// load_input's triangles only.
 core::Result<core::TriangleMesh> load_input_mesh(const std::string& input, int resolution);
 
 /// `bluedart analyze MESH POINTS... [--json OUT] [--svg OUT]`: spectral analysis of point

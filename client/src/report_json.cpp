@@ -1,5 +1,8 @@
 #include "report_json.h"
 
+#include "bluedart/proto/utf8.h"
+#include "bluedart/server/attribute_wire.h"
+
 namespace bluedart::cli {
 
 nlohmann::json report_to_json(const core::SampleReport& report) {
@@ -49,6 +52,15 @@ nlohmann::json report_to_json(const core::SampleReport& report) {
         {"relax", report.timings.relax_ms},
         {"total", report.timings.total_ms}}},
   };
+}
+
+nlohmann::json attribute_report_to_json(const core::AttributeReport& report) {
+  nlohmann::json warnings = nlohmann::json::array();
+  for (const std::string& warning : report.warnings) warnings.push_back(proto::valid_utf8(warning));
+  return nlohmann::json{{"written", server::attribute_names(report.written)},
+                        {"texture_lookups", report.texture_lookups},
+                        {"warnings", std::move(warnings)},
+                        {"ms", report.ms}};
 }
 
 }  // namespace bluedart::cli

@@ -1,5 +1,6 @@
 #include "bluedart/proto/job.h"
 
+#include <algorithm>
 #include <charconv>
 
 #include <nlohmann/json.hpp>
@@ -40,6 +41,32 @@ bool is_job_id(std::string_view id) {
   return true;
 }
 
+namespace {
+
+// An optional array of strings; a wrong type is an error naming the field.
+std::vector<std::string> read_strings(detail::ObjectReader& reader, const nlohmann::json& json,
+                                      std::string_view name) {
+  std::vector<std::string> values;
+  if (!json.is_object()) return values;
+  const auto it = json.find(name);
+  if (it == json.end()) return values;
+  reader.mark_seen(name);
+  if (!it->is_array()) {
+    reader.fail(name, "expected an array of strings, got " + detail::describe(*it));
+    return values;
+  }
+  for (const nlohmann::json& value : *it) {
+    if (!value.is_string()) {
+      reader.fail(name, "expected an array of strings, got an item " + detail::describe(value));
+      return {};
+    }
+    values.push_back(value.get<std::string>());
+  }
+  return values;
+}
+
+}  // namespace
+
 nlohmann::json to_json(const ResultSummary& summary) {
   return nlohmann::json{
       {"count", summary.count},
@@ -63,6 +90,9 @@ nlohmann::json to_json(const ResultSummary& summary) {
       {"has_spectrum", summary.has_spectrum},
       {"points_format", summary.points_format},
       {"points_bytes", summary.points_bytes},
+      {"attributes", summary.attributes},
+      {"texture_lookups", summary.texture_lookups},
+      {"warnings", summary.warnings},
   };
 }
 
@@ -103,6 +133,18 @@ Result<ResultSummary> result_summary_from_json(const nlohmann::json& json, std::
                 "expected \"glb\", \"ply\" or \"drc\", got \"" + summary.points_format + "\"");
   }
   summary.points_bytes = reader.get_uint("points_bytes", true).value_or(0);
+  // The attribute fields are absent from summaries stored before the attribute stage.
+  summary.attributes = read_strings(reader, json, "attributes");
+  for (const std::string& item : summary.attributes) {
+    if (!reader.ok()) break;
+    if (std::find(std::begin(kAttributeItems), std::end(kAttributeItems), item) ==
+        std::end(kAttributeItems)) {
+      reader.fail("attributes",
+                  "expected items of face, uv, color, material, got \"" + item + "\"");
+    }
+  }
+  summary.texture_lookups = reader.get_uint("texture_lookups", false).value_or(0);
+  summary.warnings = read_strings(reader, json, "warnings");
   if (auto done = reader.finish(); !done) return std::unexpected(done.error());
   return summary;
 }
@@ -120,6 +162,7 @@ nlohmann::json to_json(const JobStatus& status) {
         {"running_ms", t.running_ms},
         {"decode_ms", t.decode_ms},
         {"sample_ms", t.sample_ms},
+        {"attributes_ms", t.attributes_ms},
         {"spectrum_ms", t.spectrum_ms},
         {"encode_ms", t.encode_ms}}},
       {"result", status.result ? to_json(*status.result) : nlohmann::json(nullptr)},
@@ -160,6 +203,7 @@ Result<JobStatus> job_status_from_json(const nlohmann::json& json) {
   status.timings.running_ms = times.get_number("running_ms", true, 0).value_or(0);
   status.timings.decode_ms = times.get_number("decode_ms", true, 0).value_or(0);
   status.timings.sample_ms = times.get_number("sample_ms", true, 0).value_or(0);
+  status.timings.attributes_ms = times.get_number("attributes_ms", false, 0).value_or(0);
   status.timings.spectrum_ms = times.get_number("spectrum_ms", true, 0).value_or(0);
   status.timings.encode_ms = times.get_number("encode_ms", true, 0).value_or(0);
   if (auto done = times.finish(); !done) return std::unexpected(done.error());

@@ -60,6 +60,61 @@ std::string percent_encode(std::string_view text) {
 
 }  // namespace
 
+Result<std::string> canonical_attribute_list(std::string_view list) {
+  constexpr std::string_view kAccepted =
+      "accepted: auto, none, all, or a comma-separated list of face, uv, color, material";
+  if (list == "auto" || list == "none") return std::string(list);
+  if (list == "all") return std::string("face,uv,color,material");
+  bool chosen[std::size(kAttributeItems)] = {};
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = list.find(',', start);
+    const std::string_view item = list.substr(
+        start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+    const auto* found = std::find(std::begin(kAttributeItems), std::end(kAttributeItems), item);
+    if (found == std::end(kAttributeItems)) {
+      if (item == "auto" || item == "none" || item == "all") {
+        return make_error(error_code::kInvalidArgument, "'" + std::string(item) +
+                                                            "' stands alone, not in a list (" +
+                                                            std::string(kAccepted) + ")");
+      }
+      return make_error(
+          error_code::kInvalidArgument,
+          (item.empty() ? std::string("empty item") : "unknown item " + shown_value(item)) +
+              " in " + shown_value(list) + " (" + std::string(kAccepted) + ")");
+    }
+    bool& slot = chosen[found - std::begin(kAttributeItems)];
+    if (slot) {
+      return make_error(error_code::kInvalidArgument,
+                        "item '" + std::string(item) + "' given twice in " + shown_value(list));
+    }
+    slot = true;
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  std::string canonical;
+  for (std::size_t i = 0; i < std::size(kAttributeItems); ++i) {
+    if (!chosen[i]) continue;
+    if (!canonical.empty()) canonical += ',';
+    canonical += kAttributeItems[i];
+  }
+  return canonical;
+}
+
+std::vector<std::string> attribute_items(std::string_view canonical) {
+  std::vector<std::string> items;
+  if (canonical == "auto" || canonical == "none" || canonical.empty()) return items;
+  std::size_t start = 0;
+  while (start <= canonical.size()) {
+    const std::size_t comma = canonical.find(',', start);
+    items.emplace_back(canonical.substr(
+        start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return items;
+}
+
 std::string_view to_string(PointFormat format) {
   switch (format) {
     case PointFormat::kGlb: return "glb";
@@ -87,8 +142,8 @@ std::string_view media_type(PointFormat format) {
 
 const std::vector<std::string_view>& sample_option_names() {
   static const std::vector<std::string_view> kNames = {
-      "samples", "seed",  "features", "adaptive", "exact", "unfolded",
-      "fill",    "relax", "spectrum", "runs",     "format"};
+      "samples", "seed",  "features", "adaptive", "exact",  "unfolded",
+      "fill",    "relax", "spectrum", "runs",     "format", "attributes"};
   return kNames;
 }
 
@@ -107,6 +162,10 @@ Result<void> validate(const SampleOptions& options) {
     return make_error(error_code::kInvalidArgument, "field 'runs': must be in [1, " +
                                                         std::to_string(kMaxRuns) + "], got " +
                                                         std::to_string(options.runs));
+  }
+  if (auto canonical = canonical_attribute_list(options.attributes); !canonical) {
+    return make_error(error_code::kInvalidArgument,
+                      "field 'attributes': " + canonical.error().message);
   }
   return {};
 }
@@ -152,6 +211,13 @@ Result<SampleOptions> parse_sample_options(const QueryParams& query) {
             "parameter 'format': expected glb, ply or drc, got " + shown_value(value));
       }
       options.format = *parsed;
+    } else if (name == "attributes") {
+      auto canonical = canonical_attribute_list(value);
+      if (!canonical) {
+        return make_error(error_code::kInvalidArgument,
+                          "parameter 'attributes': " + canonical.error().message);
+      }
+      options.attributes = std::move(*canonical);
     } else {
       const auto parsed = parse_bool(name, value);
       if (!parsed) return std::unexpected(parsed.error());
@@ -180,6 +246,7 @@ std::vector<std::pair<std::string, std::string>> to_query(const SampleOptions& o
       {"spectrum", flag(options.spectrum)},
       {"runs", std::to_string(options.runs)},
       {"format", std::string(to_string(options.format))},
+      {"attributes", options.attributes},
   };
 }
 
@@ -205,6 +272,7 @@ nlohmann::json to_json(const SampleOptions& options) {
       {"spectrum", options.spectrum},
       {"runs", options.runs},
       {"format", std::string(to_string(options.format))},
+      {"attributes", options.attributes},
   };
 }
 
@@ -228,6 +296,14 @@ Result<SampleOptions> sample_options_from_json(const nlohmann::json& json, std::
       options.format = *format;
     } else {
       reader.fail("format", "expected \"glb\", \"ply\" or \"drc\", got \"" + *value + "\"");
+    }
+  }
+  // Absent in documents written before the attribute stage: "auto" then.
+  if (auto value = reader.get_string("attributes", false)) {
+    if (auto canonical = canonical_attribute_list(*value)) {
+      options.attributes = std::move(*canonical);
+    } else {
+      reader.fail("attributes", canonical.error().message);
     }
   }
   if (auto done = reader.finish(); !done) return std::unexpected(done.error());

@@ -305,6 +305,11 @@ const std::vector<Setting>& settings() {
     list.push_back(integer_setting("max-faces", "BLUEDART_MAX_FACES",
                                    "largest mesh in faces (422 above)", &ServerConfig::max_faces, 1,
                                    100'000'000));
+    list.push_back(integer_setting("max-image-pixels", "BLUEDART_MAX_IMAGE_PIXELS",
+                                   "largest texture image decoded, width x height pixels (a "
+                                   "larger one is skipped: its material uses its factor, and the "
+                                   "job's warnings name it)",
+                                   &ServerConfig::max_image_pixels, 1, std::size_t{1} << 30));
     list.push_back(duration_setting("job-timeout", "BLUEDART_JOB_TIMEOUT",
                                     "running time after which a job fails",
                                     &ServerConfig::job_timeout, milliseconds(1), hours(24)));

@@ -8,9 +8,11 @@
 #include <nlohmann/json.hpp>
 
 #include "bluedart/core/analysis/spectrum.h"
+#include "bluedart/core/attributes/attribute_transfer.h"
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/io/spectrum_svg.h"
 #include "bluedart/core/sampler.h"
+#include "bluedart/server/attribute_wire.h"
 #include "bluedart/server/engine.h"
 #include "bluedart/server/spectrum_wire.h"
 #include "translate.h"
@@ -40,6 +42,9 @@ core::Result<DecodedInput> decode_input(std::string_view bytes, const DecodeLimi
   options.max_input_bytes = limits.max_bytes;
   options.max_faces = limits.max_faces;
   options.format_hint = format;
+  // Images decode here too, in the child process that decodes Draco, under the same limits.
+  options.read_attributes = true;
+  options.max_image_pixels = limits.max_image_pixels;
   auto loaded = core::io::read_mesh(bytes, options);
   if (!loaded) return std::unexpected(loaded.error());
   if (loaded->mesh.faces.size() > limits.max_faces) {
@@ -50,6 +55,8 @@ core::Result<DecodedInput> decode_input(std::string_view bytes, const DecodeLimi
   }
   DecodedInput input;
   input.mesh = std::move(loaded->mesh);
+  input.attributes = std::move(loaded->attributes);
+  input.available_attributes = attribute_names(core::available_attributes(input.attributes));
   input.format = std::string(core::io::to_string(loaded->report.format));
   input.decode_ms = ms_since(start);
   return input;
@@ -61,6 +68,8 @@ core::Result<JobOutput> run_job(const DecodedInput& input, const proto::SampleOp
   const double sample_end = options.spectrum ? kSampleShareWithSpectrum / 2 : 0.95;
   const double runs_end = kSampleShareWithSpectrum;
   const double analysis_end = 0.95;
+  const auto request = detail::to_core_attributes(options.attributes);
+  if (!request) return std::unexpected(request.error());
   core::SampleOptions core_options = detail::to_core(options);
   core_options.progress = [&](const core::Progress& step) {
     return progress(detail::stage_name(step.stage), step.fraction * sample_end);
@@ -70,7 +79,16 @@ core::Result<JobOutput> run_job(const DecodedInput& input, const proto::SampleOp
   auto sampled = core::sample(input.mesh, core_options);
   if (!sampled) return std::unexpected(sampled.error());
   output.timings.sample_ms = ms_since(start);
-  output.summary = detail::to_summary(sampled->report, sampled->points, input.format);
+
+  if (!progress("attributes", sample_end)) {
+    return core::make_error(core::ErrorCode::kCancelled, "stopped before the attribute stage");
+  }
+  start = std::chrono::steady_clock::now();
+  auto transferred =
+      core::transfer_attributes(input.mesh, input.attributes, *request, sampled->points);
+  if (!transferred) return std::unexpected(transferred.error());
+  output.timings.attributes_ms = ms_since(start);
+  output.summary = detail::to_summary(sampled->report, sampled->points, input.format, *transferred);
   output.points = std::move(sampled->points);
 
   if (options.spectrum) {
@@ -112,6 +130,7 @@ core::Result<JobOutput> run_job(const DecodedInput& input, const proto::SampleOp
   }
   start = std::chrono::steady_clock::now();
   output.metadata = detail::to_metadata(options, output.summary);
+  output.metadata.merge(attribute_metadata(*transferred, input.attributes));
   output.format = options.format;
   auto encoded =
       core::io::write_points(output.points, detail::to_core(options.format), output.metadata);

@@ -354,6 +354,7 @@ void EmbeddedStore::finish(const std::shared_ptr<Job>& job, proto::JobState stat
     job->input.reset();
     if (output) {
       job->timings.sample_ms = output->timings.sample_ms;
+      job->timings.attributes_ms = output->timings.attributes_ms;
       job->timings.spectrum_ms = output->timings.spectrum_ms;
       job->timings.encode_ms = output->timings.encode_ms;
       memory = output->memory_bytes();

@@ -9,9 +9,11 @@
 namespace bluedart::server {
 
 std::size_t JobOutput::memory_bytes() const {
-  const std::size_t per_point = sizeof(Eigen::Vector3d) * 2 + sizeof(core::VertexClass) +
-                                sizeof(float) + sizeof(std::uint32_t);
-  std::size_t bytes = sizeof(JobOutput) + points.size() * per_point + encoded.size();
+  const auto held = [](const auto& values) { return values.size() * sizeof(values[0]); };
+  std::size_t bytes = sizeof(JobOutput) + held(points.positions) + held(points.normals) +
+                      held(points.classes) + held(points.radii) + held(points.source_faces) +
+                      held(points.barycentrics) + held(points.texcoords) + held(points.colors) +
+                      held(points.materials) + encoded.size();
   if (spectrum_json) bytes += spectrum_json->size();
   if (spectrum_svg) bytes += spectrum_svg->size();
   for (const auto& [key, value] : metadata) bytes += key.size() + value.size();

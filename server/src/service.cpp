@@ -629,6 +629,7 @@ void Service::Impl::submit(const httplib::Request& req, std::string_view body,
   DecodeLimits limits;
   limits.max_bytes = config.max_body_bytes;
   limits.max_faces = config.max_faces;
+  limits.max_image_pixels = config.max_image_pixels;
   core::Result<DecodedInput> decoded = core::make_error(core::ErrorCode::kInternal, "no decoder");
   try {
     decoded = engine.decode(body, limits);
@@ -640,6 +641,18 @@ void Service::Impl::submit(const httplib::Request& req, std::string_view body,
     metrics.job_rejected(status);
     const proto::Error error = detail::to_proto(decoded.error());
     return send_error(res, status, error.code, error.message);
+  }
+  // An explicit list asks for what the input must have: refused now rather than as a failed job.
+  for (const std::string& item : proto::attribute_items(options->attributes)) {
+    const auto& available = decoded->available_attributes;
+    if (std::find(available.begin(), available.end(), item) != available.end()) continue;
+    std::string has;
+    for (const std::string& name : available) has += (has.empty() ? "" : ", ") + name;
+    metrics.job_rejected(422);
+    return send_error(res, 422, proto::error_code::kBadInput,
+                      "parameter 'attributes': '" + item + "' asked, but this " + decoded->format +
+                          " input has no " + item + " values (it has: " +
+                          (has.empty() ? "none" : has) + "); use attributes=auto for what it has");
   }
   detail::SubmitRequest request;
   request.upload = body;

@@ -1,5 +1,8 @@
 #include "translate.h"
 
+#include "bluedart/proto/utf8.h"
+#include "bluedart/server/attribute_wire.h"
+
 namespace bluedart::server::detail {
 
 int http_status_for(core::ErrorCode code) {
@@ -52,7 +55,8 @@ core::io::Format to_core(proto::PointFormat format) {
 }
 
 proto::ResultSummary to_summary(const core::SampleReport& report, const core::PointSet& points,
-                                const std::string& input_format) {
+                                const std::string& input_format,
+                                const core::AttributeReport& attributes) {
   proto::ResultSummary summary;
   summary.count = points.size();
   summary.requested = report.requested_count;
@@ -68,7 +72,27 @@ proto::ResultSummary to_summary(const core::SampleReport& report, const core::Po
   summary.subdivision_budget_limited = report.domain.budget_limited;
   summary.sub_vertices = report.domain.vertex_count;
   summary.truncated = report.truncated;
+  summary.attributes = attribute_names(attributes.written);
+  summary.texture_lookups = attributes.texture_lookups;
+  for (const std::string& warning : attributes.warnings) {
+    if (summary.warnings.size() + 1 == kMaxSummaryWarnings &&
+        attributes.warnings.size() > kMaxSummaryWarnings) {
+      summary.warnings.push_back(
+          std::to_string(attributes.warnings.size() - summary.warnings.size()) + " more warnings");
+      break;
+    }
+    summary.warnings.push_back(proto::valid_utf8(warning));
+  }
   return summary;
+}
+
+core::Result<core::AttributeRequest> to_core_attributes(std::string_view attributes) {
+  auto request = core::parse_attribute_list(attributes);
+  if (!request) {
+    return core::make_error(core::ErrorCode::kInvalidArgument,
+                            "field 'attributes': " + request.error().message);
+  }
+  return request;
 }
 
 core::io::Metadata to_metadata(const proto::SampleOptions& options,

@@ -6,6 +6,7 @@
 #include <string>
 #include <string_view>
 
+#include "bluedart/core/attributes/attribute_transfer.h"
 #include "bluedart/core/error.h"
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/sampler.h"
@@ -28,18 +29,27 @@ core::SampleOptions to_core(const proto::SampleOptions& options);
 /// Point-set format of a wire format.
 core::io::Format to_core(proto::PointFormat format);
 
-/// Result summary of a finished sample() call.
+/// Result summary of a finished sample() call and its attribute stage: counts and figures,
+/// the attributes written, the texture lookups, and the warnings (made valid UTF-8, at most
+/// kMaxSummaryWarnings, the last saying how many more there were).
 proto::ResultSummary to_summary(const core::SampleReport& report, const core::PointSet& points,
-                                const std::string& input_format);
+                                const std::string& input_format,
+                                const core::AttributeReport& attributes);
+inline constexpr std::size_t kMaxSummaryWarnings = 32;
+
+/// The request of a wire `attributes` list (canonical or not). Errors: kInvalidArgument naming
+/// the field.
+core::Result<core::AttributeRequest> to_core_attributes(std::string_view attributes);
 
 /// Metadata written beside the points (glTF extras / PLY comments): run parameters and
-/// quality figures, as JSON texts.
+/// quality figures, as JSON texts; the attribute entries (attribute_wire.h) are added by the
+/// engine.
 core::io::Metadata to_metadata(const proto::SampleOptions& options,
                                const proto::ResultSummary& summary);
 
 /// The wire name of each core stage: the one table of them (proto/openapi.yaml's JobStatus
-/// stage enum lists these besides the service's own stages: queued, decode, spectrum, encode,
-/// running).
+/// stage enum lists these besides the service's own stages: queued, decode, attributes,
+/// spectrum, encode, running).
 struct StageName {
   core::Stage stage;
   std::string_view wire;

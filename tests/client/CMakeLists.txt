@@ -2,3 +2,8 @@ find_package(nlohmann_json 3 REQUIRED)
 bluedart_add_test(cli_messages_test SOURCES cli_messages_test.cpp LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_messages_test PRIVATE BLUEDART_CLI_BINARY="$<TARGET_FILE:bluedart>")
 add_dependencies(cli_messages_test bluedart)
+bluedart_add_test(cli_attributes_test SOURCES cli_attributes_test.cpp
+  LIBS nlohmann_json::nlohmann_json)
+target_compile_definitions(cli_attributes_test PRIVATE BLUEDART_CLI_BINARY="$<TARGET_FILE:bluedart>")
+add_dependencies(cli_attributes_test bluedart)
+target_compile_features(cli_attributes_test PRIVATE cxx_std_23)

@@ -38,6 +38,12 @@ JobStatus finished_status() {
   summary.has_spectrum = true;
   summary.points_format = "glb";
   summary.points_bytes = 12345;
+  summary.attributes = {"face", "uv", "color"};
+  summary.texture_lookups = 497;
+  summary.warnings = {
+      "image 0 'a.png' did not decode (truncated); material 0 uses its factor only"};
+  status.options.attributes = "face,uv,color";
+  status.timings.attributes_ms = 0.75;
   status.result = summary;
   return status;
 }
@@ -99,7 +105,25 @@ INSTANTIATE_TEST_SUITE_P(
                       Mutation{"/result/extra", 1, "result.extra"},
                       Mutation{"/timings/queued_ms", -1, "timings.queued_ms"},
                       Mutation{"/options/samples", 0, "options.samples"},
+                      Mutation{"/options/attributes", "uv,texture", "options.attributes"},
+                      Mutation{"/result/attributes", "uv", "result.attributes"},
+                      Mutation{"/result/attributes/0", "normal", "result.attributes"},
+                      Mutation{"/result/warnings/0", 7, "result.warnings"},
+                      Mutation{"/timings/attributes_ms", -1, "timings.attributes_ms"},
                       Mutation{"/unexpected", true, "unexpected"}, Mutation{"/error", 5, "error"}));
+
+TEST(JobStatusJson, StatusesStoredBeforeTheAttributeStageStillRead) {
+  nlohmann::json json = to_json(finished_status());
+  json["options"].erase("attributes");
+  json["timings"].erase("attributes_ms");
+  for (const char* field : {"attributes", "texture_lookups", "warnings"})
+    json["result"].erase(field);
+  const auto parsed = job_status_from_json(json);
+  ASSERT_TRUE(parsed.has_value()) << parsed.error().message;
+  EXPECT_EQ(parsed->options.attributes, "auto");
+  EXPECT_TRUE(parsed->result->attributes.empty());
+  EXPECT_TRUE(parsed->result->warnings.empty());
+}
 
 TEST(JobStatusJson, MissingFieldIsNamed) {
   nlohmann::json json = to_json(finished_status());

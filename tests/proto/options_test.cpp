@@ -147,12 +147,103 @@ INSTANTIATE_TEST_SUITE_P(All, SampleOptionsJsonErrors,
                                            BadJson{R"({"runs": 100})", "runs"},
                                            BadJson{R"({"format": "xyz"})", "format"},
                                            BadJson{R"({"format": 3})", "format"},
-                                           BadJson{R"({"colour": "blue"})", "colour"}));
+                                           BadJson{R"({"colour": "blue"})", "colour"},
+                                           BadJson{R"({"attributes": "uv,uv"})", "attributes"},
+                                           BadJson{R"({"attributes": ["uv"]})", "attributes"}));
 
 TEST(SampleOptionsJson, NonObjectIsRejected) {
   const auto parsed = sample_options_from_json(nlohmann::json::parse("[1, 2]"));
   ASSERT_FALSE(parsed.has_value());
   EXPECT_NE(parsed.error().message.find("JSON object"), std::string::npos);
+}
+
+// --- attributes ---------------------------------------------------------------------------
+
+TEST(AttributeList, ValidListsTakeTheirCanonicalForm) {
+  const std::pair<std::string, std::string> cases[] = {
+      {"auto", "auto"},
+      {"none", "none"},
+      {"all", "face,uv,color,material"},
+      {"face", "face"},
+      {"color,uv", "uv,color"},
+      {"material,color,uv,face", "face,uv,color,material"},
+  };
+  for (const auto& [list, canonical] : cases) {
+    const auto parsed = canonical_attribute_list(list);
+    ASSERT_TRUE(parsed.has_value()) << list << ": " << parsed.error().message;
+    EXPECT_EQ(*parsed, canonical) << list;
+    // Canonical text is a fixed point.
+    EXPECT_EQ(canonical_attribute_list(*parsed).value_or("?"), canonical);
+  }
+  EXPECT_EQ(attribute_items("uv,color"), (std::vector<std::string>{"uv", "color"}));
+  EXPECT_TRUE(attribute_items("auto").empty());
+  EXPECT_TRUE(attribute_items("none").empty());
+}
+
+TEST(AttributeList, BadItemsAreNamed) {
+  const std::pair<std::string, std::string> cases[] = {
+      {"uv,colour", "'colour'"},  // the bad item, quoted
+      {"UV", "'UV'"},             // case matters
+      {"", "empty item"},
+      {"uv,", "empty item"},
+      {",uv", "empty item"},
+      {"uv,,color", "empty item"},
+      {"uv, color", "' color'"},  // no blanks
+      {"uv,uv", "'uv' given twice"},
+      {"face,color,face", "'face' given twice"},
+      {"auto,uv", "'auto' stands alone"},
+      {"none,face", "'none' stands alone"},
+      {"all,all", "'all' stands alone"},
+  };
+  for (const auto& [list, expected] : cases) {
+    const auto parsed = canonical_attribute_list(list);
+    ASSERT_FALSE(parsed.has_value()) << "'" << list << "' was accepted as " << *parsed;
+    EXPECT_EQ(parsed.error().code, error_code::kInvalidArgument);
+    EXPECT_NE(parsed.error().message.find(expected), std::string::npos)
+        << list << ": " << parsed.error().message;
+  }
+}
+
+TEST(AttributeList, QueryParameterIsParsedAndErrorsNameIt) {
+  const auto parsed = parse_sample_options(query({{"attributes", "color,face"}}));
+  ASSERT_TRUE(parsed.has_value()) << parsed.error().message;
+  EXPECT_EQ(parsed->attributes, "face,color");
+  EXPECT_EQ(parse_sample_options({})->attributes, "auto");  // the default
+
+  const auto bad = parse_sample_options(query({{"attributes", "uv,normals"}}));
+  ASSERT_FALSE(bad.has_value());
+  EXPECT_NE(bad.error().message.find("parameter 'attributes'"), std::string::npos)
+      << bad.error().message;
+  EXPECT_NE(bad.error().message.find("'normals'"), std::string::npos) << bad.error().message;
+
+  const auto repeated =
+      parse_sample_options(query({{"attributes", "uv"}, {"attributes", "color"}}));
+  ASSERT_FALSE(repeated.has_value());
+  EXPECT_NE(repeated.error().message.find("'attributes': given more than once"), std::string::npos)
+      << repeated.error().message;
+
+  SampleOptions options;
+  options.attributes = "uv,face";  // not canonical: validate() accepts any valid list
+  EXPECT_TRUE(validate(options).has_value());
+  options.attributes = "texture";
+  ASSERT_FALSE(validate(options).has_value());
+  EXPECT_NE(validate(options).error().message.find("'attributes'"), std::string::npos);
+}
+
+TEST(AttributeList, RoundTripsThroughQueryAndJson) {
+  SampleOptions options;
+  options.attributes = "face,material";
+  QueryParams params;
+  for (const auto& [name, value] : to_query(options)) params.emplace(name, value);
+  EXPECT_EQ(parse_sample_options(params)->attributes, "face,material");
+  EXPECT_NE(to_query_string(options).find("attributes=face%2Cmaterial"), std::string::npos);
+  const auto json = to_json(options);
+  EXPECT_EQ(json.at("attributes"), "face,material");
+  EXPECT_EQ(sample_options_from_json(json)->attributes, "face,material");
+  // Documents stored before the attribute stage have no field: "auto".
+  nlohmann::json old = json;
+  old.erase("attributes");
+  EXPECT_EQ(sample_options_from_json(old)->attributes, "auto");
 }
 
 TEST(PointFormat, NamesRoundTrip) {

@@ -51,3 +51,8 @@ bluedart_add_test(server_tenants_test SOURCES tenants_test.cpp
   LIBS bluedart::server bluedart::client PkgConfig::HTTPLIB
   PROPERTIES ${BLUEDART_ANSWER_LOG_PROPERTIES})
 target_include_directories(server_tenants_test PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
+# The attribute stage through the service (issue 21): a textured glTF the test builds, the
+# `attributes` option in every output format, its errors, the embedded and the Redis stores.
+bluedart_add_test(server_attributes_test SOURCES attributes_test.cpp
+  LIBS bluedart::server bluedart::client bluedart::core
+  PROPERTIES ${BLUEDART_ANSWER_LOG_PROPERTIES})

@@ -12,6 +12,7 @@
 import { spawn, execFileSync } from 'node:child_process';
 import { existsSync, mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
+import { deflateSync } from 'node:zlib';
 import { basename, join } from 'node:path';
 import puppeteer from 'puppeteer-core';
 
@@ -67,6 +68,70 @@ function gridCubeObj(cells = 6) {
   return `${vertices.map((p) => `v ${p.join(' ')}`).join('\n')}\n${faces.map((f) => `f ${f.join(' ')}`).join('\n')}\n`;
 }
 
+// An RGBA PNG (8-bit, no filter), for the textured quad.
+function encodePng(width, height, rgba) {
+  const crcTable = Array.from({ length: 256 }, (_, n) => {
+    let c = n;
+    for (let k = 0; k < 8; ++k) c = c & 1 ? 0xedb88320 ^ (c >>> 1) : c >>> 1;
+    return c >>> 0;
+  });
+  const crc = (bytes) => {
+    let c = 0xffffffff;
+    for (const b of bytes) c = crcTable[(c ^ b) & 0xff] ^ (c >>> 8);
+    return (c ^ 0xffffffff) >>> 0;
+  };
+  const chunk = (type, data) => {
+    const body = Buffer.concat([Buffer.from(type, 'ascii'), data]);
+    const length = Buffer.alloc(4); length.writeUInt32BE(data.length);
+    const sum = Buffer.alloc(4); sum.writeUInt32BE(crc(body));
+    return Buffer.concat([length, body, sum]);
+  };
+  const rows = [];
+  for (let y = 0; y < height; ++y) rows.push(Buffer.from([0]), Buffer.from(rgba.subarray(y * width * 4, (y + 1) * width * 4)));
+  const ihdr = Buffer.alloc(13);
+  ihdr.writeUInt32BE(width, 0); ihdr.writeUInt32BE(height, 4); ihdr[8] = 8; ihdr[9] = 6;
+  return Buffer.concat([Buffer.from([0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a]), chunk('IHDR', ihdr),
+                        chunk('IDAT', deflateSync(Buffer.concat(rows))), chunk('IEND', Buffer.alloc(0))]);
+}
+
+// Colours of the textured quad's halves (sRGB), far from every class colour.
+const kQuadColours = { left: [0x00, 0xff, 0x00], right: [0xff, 0x00, 0xff] };
+
+// The unit square as a GLB: TEXCOORD_0 u = x, one material whose base-colour texture (an
+// embedded PNG, NEAREST) is kQuadColours.left on the left half and .right on the right half.
+function texturedQuadGlb() {
+  const texels = 8;
+  const rgba = new Uint8Array(texels * texels * 4);
+  for (let y = 0; y < texels; ++y) {
+    for (let x = 0; x < texels; ++x) rgba.set([...(x < texels / 2 ? kQuadColours.left : kQuadColours.right), 255], (y * texels + x) * 4);
+  }
+  const png = encodePng(texels, texels, rgba);
+  const geometry = Buffer.alloc(48 + 32 + 12);
+  [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]].forEach(([x, y, z], i) => {
+    geometry.writeFloatLE(x, 12 * i); geometry.writeFloatLE(y, 12 * i + 4); geometry.writeFloatLE(z, 12 * i + 8);
+    geometry.writeFloatLE(x, 48 + 8 * i); geometry.writeFloatLE(1 - y, 48 + 8 * i + 4);
+  });
+  [0, 1, 2, 0, 2, 3].forEach((index, i) => geometry.writeUInt16LE(index, 80 + 2 * i));
+  const pad = (buffer, fill) => Buffer.concat([buffer, Buffer.alloc((4 - (buffer.length % 4)) % 4, fill)]);
+  const bin = pad(Buffer.concat([geometry, png]), 0);
+  const json = pad(Buffer.from(JSON.stringify({
+    asset: { version: '2.0' }, scene: 0, scenes: [{ nodes: [0] }], nodes: [{ mesh: 0 }],
+    meshes: [{ primitives: [{ attributes: { POSITION: 0, TEXCOORD_0: 1 }, indices: 2, material: 0 }] }],
+    materials: [{ pbrMetallicRoughness: { baseColorTexture: { index: 0 } } }],
+    textures: [{ source: 0, sampler: 0 }], samplers: [{ magFilter: 9728, minFilter: 9728 }],
+    images: [{ bufferView: 3, mimeType: 'image/png' }], buffers: [{ byteLength: bin.length }],
+    bufferViews: [{ buffer: 0, byteOffset: 0, byteLength: 48 }, { buffer: 0, byteOffset: 48, byteLength: 32 },
+                  { buffer: 0, byteOffset: 80, byteLength: 12 }, { buffer: 0, byteOffset: 92, byteLength: png.length }],
+    accessors: [{ bufferView: 0, componentType: 5126, count: 4, type: 'VEC3', min: [0, 0, 0], max: [1, 1, 0] },
+                { bufferView: 1, componentType: 5126, count: 4, type: 'VEC2' },
+                { bufferView: 2, componentType: 5123, count: 6, type: 'SCALAR' }],
+  })), 0x20);
+  const header = Buffer.alloc(12);
+  header.write('glTF', 0, 'ascii'); header.writeUInt32LE(2, 4); header.writeUInt32LE(12 + 8 + json.length + 8 + bin.length, 8);
+  const chunkHeader = (length, type) => { const b = Buffer.alloc(8); b.writeUInt32LE(length, 0); b.writeUInt32LE(type, 4); return b; };
+  return Buffer.concat([header, chunkHeader(json.length, 0x4e4f534a), json, chunkHeader(bin.length, 0x004e4942), bin]);
+}
+
 function startServer(extra = []) {
   return new Promise((resolve, reject) => {
     const child = spawn(args.server, ['--host', '127.0.0.1', '--port', '0', '--access-log', 'false', ...extra],
@@ -83,7 +148,7 @@ function startServer(extra = []) {
 }
 
 // Pixels of the page's WebGL canvas near each class colour (the canvas keeps its buffer).
-async function classPixels(page) {
+async function classPixels(page, colours = kClassColours) {
   return page.evaluate((colours) => {
     const source = document.getElementById('view');
     const copy = document.createElement('canvas');
@@ -99,7 +164,7 @@ async function classPixels(page) {
       }
     }
     return counts;
-  }, kClassColours);
+  }, colours);
 }
 
 async function submitAndWait(page, path, samples) {
@@ -212,6 +277,64 @@ try {
     }
   } else {
     console.log('skip shared meshes: --shared DIR/meshes/block.glb absent');
+  }
+
+  // A textured glTF: the points carry the texture's colours (attributes=auto), the page draws
+  // them by those colours with a switch back to the classes, and the downloads say so.
+  const quadPath = join(work, 'textured_quad.glb');
+  writeFileSync(quadPath, texturedQuadGlb());
+  await page.$eval('#spectrum', (element) => { element.checked = false; });
+  const quadState = await submitAndWait(page, quadPath, 3000);
+  const quadError = await page.$eval('#error', (element) => (element.hidden ? '' : element.textContent));
+  check(quadState === 'done', `the textured quad was sampled ${quadError ? `(error: ${quadError})` : ''}`);
+  const switchShown = await page.$eval('#colour-switch', (element) => !element.hidden);
+  const coloured = await page.evaluate(() => document.body.dataset.colouring);
+  check(switchShown && coloured === 'colour', `coloured points show the colour switch, on (${switchShown}, ${coloured})`);
+  const byColour = await classPixels(page, kQuadColours);
+  const byColourClasses = await classPixels(page);
+  check(byColour.left > 300 && byColour.right > 300 && byColourClasses.smooth < byColour.left / 10,
+        `the points are drawn in the texture's colours, sRGB as stored (pixels: ${JSON.stringify(byColour)}, class colours ${JSON.stringify(byColourClasses)})`);
+  await page.screenshot({ path: join(args.out, 'page_colours.png'), fullPage: true });
+  await page.click('#by-colour');
+  const byClass = await classPixels(page);
+  const byClassQuad = await classPixels(page, kQuadColours);
+  check(await page.evaluate(() => document.body.dataset.colouring) === 'class' && byClass.smooth > 300 &&
+        byClassQuad.left < byClass.smooth / 10 && byClassQuad.right < byClass.smooth / 10,
+        `the switch colours them by class again (pixels: ${JSON.stringify(byClass)}, texture colours ${JSON.stringify(byClassQuad)})`);
+  await page.click('#by-colour');
+  const again = await classPixels(page, kQuadColours);
+  check(again.left > 300 && again.right > 300, `and back by colour (pixels: ${JSON.stringify(again)})`);
+  const carry = await page.$eval('#downloads-carry', (element) => element.textContent);
+  check(carry.includes('color') && carry.includes('uv'), `the downloads say what the points carry ("${carry}")`);
+  const quadJob = await page.evaluate(() => document.body.dataset.job);
+  const quadGlb = Buffer.from(await (await fetch(`${base}/v1/jobs/${quadJob}/points?format=glb`)).arrayBuffer());
+  const quadGlbPath = join(args.out, 'page_textured_download.glb');
+  writeFileSync(quadGlbPath, quadGlb);
+  let quadValid = false;
+  let quadReport = '';
+  try {
+    quadReport = execFileSync('node', [join(args.validator, 'validate.mjs'), quadGlbPath], { encoding: 'utf8' });
+    quadValid = true;
+  } catch (error) {
+    quadReport = `${error.stdout || ''}${error.message}`;
+  }
+  check(quadValid, `the coloured glb download is a valid glTF (${quadReport.trim().split('\n')[0]})`);
+  // attributes=none from the select: no colours, no switch.
+  await page.select('#attributes', 'none');
+  const plainState = await submitAndWait(page, quadPath, 500);
+  const plainSwitch = await page.$eval('#colour-switch', (element) => !element.hidden);
+  const plainCarry = await page.$eval('#downloads-carry', (element) => element.textContent);
+  check(plainState === 'done' && !plainSwitch && !plainCarry.includes('color'),
+        `attributes none: no colours, no switch ("${plainCarry}")`);
+  await page.select('#attributes', 'auto');
+  if (args.shared && existsSync(join(args.shared, 'gltf/CesiumMilkTruck/glTF-Binary/CesiumMilkTruck.glb'))) {
+    // The figure of the README (docs/page.png): a textured model by its colours, with the spectrum.
+    await page.$eval('#spectrum', (element) => { element.checked = true; });
+    const truckState = await submitAndWait(page, join(args.shared, 'gltf/CesiumMilkTruck/glTF-Binary/CesiumMilkTruck.glb'), 8000);
+    const truckColoured = await page.evaluate(() => document.body.dataset.colouring);
+    check(truckState === 'done' && truckColoured === 'colour', `the Cesium Milk Truck is drawn by its colours (${truckState}, ${truckColoured})`);
+    await page.screenshot({ path: join(args.out, 'page_milk_truck.png'), fullPage: true });
+    await page.$eval('#spectrum', (element) => { element.checked = false; });
   }
 
   // A bad upload: the page shows the API's own message.

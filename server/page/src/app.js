@@ -1,5 +1,6 @@
 // The bluedart page: submits a mesh to this server's API (proto/openapi.yaml), follows the job,
-// then shows the samples in 3D coloured by class over the input mesh, the spectrum figure the
+// then shows the samples in 3D coloured by class (or by their own colours, when the job's
+// `attributes` gave them) over the input mesh, the spectrum figure the
 // server renders (the CLI's SVG), the run figures and download links. Everything it loads
 // comes from this server; a bearer token, when given, goes in the Authorization header.
 import * as THREE from 'three';
@@ -81,40 +82,70 @@ function clearScene() {
   view.scene.add(view.camera);
 }
 
+// sRGB-encoded byte -> linear value (IEC 61966-2-1, as glTF defines it), as a table.
+const kSrgbToLinear = Float32Array.from({ length: 256 }, (_, i) => {
+  const c = i / 255;
+  return c <= 0.04045 ? c / 12.92 : ((c + 0.055) / 1.055) ** 2.4;
+});
+
 // Binary little-endian PLY of the points (GET .../points?format=ply): x y z nx ny nz float,
-// class uchar, radius float; read by the header's property list.
+// class uchar, radius float, and with the job's `attributes` red green blue uchar (sRGB), UVs,
+// face index and barycentrics; read by the header's property list. `colors` (linear RGB, as
+// three.js's vertex colours want them) is null when the points have none.
 function parsePointsPly(buffer) {
   const bytes = new Uint8Array(buffer);
   const marker = 'end_header\n';
   let end = -1;
-  for (let i = 0; i + marker.length <= Math.min(bytes.length, 4096); ++i) {
-    if (String.fromCharCode(...bytes.subarray(i, i + marker.length)) === marker) { end = i + marker.length; break; }
+  for (let i = 0; i + marker.length <= Math.min(bytes.length, 1 << 20); ++i) {
+    if (bytes[i] === 0x65 && String.fromCharCode(...bytes.subarray(i, i + marker.length)) === marker) { end = i + marker.length; break; }
   }
   if (end < 0) throw new Error('points: no PLY header');
   const header = new TextDecoder().decode(bytes.subarray(0, end)).split('\n');
-  const sizes = { float: 4, float32: 4, uchar: 1, uint8: 1, int: 4, uint: 4 };
+  const types = {
+    char: ['getInt8', 1], int8: ['getInt8', 1], uchar: ['getUint8', 1], uint8: ['getUint8', 1],
+    short: ['getInt16', 2], int16: ['getInt16', 2], ushort: ['getUint16', 2], uint16: ['getUint16', 2],
+    int: ['getInt32', 4], int32: ['getInt32', 4], uint: ['getUint32', 4], uint32: ['getUint32', 4],
+    float: ['getFloat32', 4], float32: ['getFloat32', 4], double: ['getFloat64', 8], float64: ['getFloat64', 8],
+  };
   let count = 0;
+  let inVertex = false;
   const properties = [];
   for (const line of header) {
     const words = line.trim().split(/\s+/);
-    if (words[0] === 'element' && words[1] === 'vertex') count = Number(words[2]);
-    if (words[0] === 'property') properties.push({ type: words[1], name: words[2] });
+    if (words[0] === 'element') { inVertex = words[1] === 'vertex'; if (inVertex) count = Number(words[2]); }
+    if (words[0] === 'property' && inVertex) {
+      if (!types[words[1]]) throw new Error(`points: PLY property type '${words[1]}' is not read by this page`);
+      properties.push({ type: words[1], name: words[2] });
+    }
   }
   let stride = 0;
   const offset = {};
-  for (const property of properties) { offset[property.name] = { at: stride, type: property.type }; stride += sizes[property.type] || 4; }
+  for (const property of properties) {
+    const [getter, size] = types[property.type];
+    offset[property.name] = { at: stride, getter };
+    stride += size;
+  }
   const data = new DataView(buffer, end);
   const read = (i, name) => {
     const field = offset[name];
-    const at = i * stride + field.at;
-    return field.type.startsWith('u') && sizes[field.type] === 1 ? data.getUint8(at) : data.getFloat32(at, true);
+    return data[field.getter](i * stride + field.at, true);
   };
-  const points = { positions: new Float32Array(count * 3), classes: new Uint8Array(count) };
+  const hasColors = offset.red && offset.green && offset.blue;
+  const points = {
+    positions: new Float32Array(count * 3),
+    classes: new Uint8Array(count),
+    colors: hasColors ? new Float32Array(count * 3) : null,
+  };
   for (let i = 0; i < count; ++i) {
     points.positions[3 * i] = read(i, 'x');
     points.positions[3 * i + 1] = read(i, 'y');
     points.positions[3 * i + 2] = read(i, 'z');
     points.classes[i] = offset.class ? read(i, 'class') : 0;
+    if (hasColors) {
+      points.colors[3 * i] = kSrgbToLinear[read(i, 'red')];
+      points.colors[3 * i + 1] = kSrgbToLinear[read(i, 'green')];
+      points.colors[3 * i + 2] = kSrgbToLinear[read(i, 'blue')];
+    }
   }
   return points;
 }
@@ -166,22 +197,42 @@ async function inputObject(file, buffer) {
   return null;
 }
 
+// One THREE.Points per class (corners drawn largest), each with two materials: its class
+// colour, and (when the points have colours) the points' own colours. The renderer's output is
+// sRGB, three.js's working space linear, so the linear vertex colours display as the asset's.
 function pointsObjects(points) {
   const group = new THREE.Group();
   kClasses.forEach((cls, index) => {
     const positions = [];
+    const colors = [];
     for (let i = 0; i < points.classes.length; ++i) {
-      if (points.classes[i] === index) positions.push(points.positions[3 * i], points.positions[3 * i + 1], points.positions[3 * i + 2]);
+      if (points.classes[i] !== index) continue;
+      positions.push(points.positions[3 * i], points.positions[3 * i + 1], points.positions[3 * i + 2]);
+      if (points.colors) colors.push(points.colors[3 * i], points.colors[3 * i + 1], points.colors[3 * i + 2]);
     }
     if (positions.length === 0) return;
     const geometry = new THREE.BufferGeometry();
     geometry.setAttribute('position', new THREE.Float32BufferAttribute(positions, 3));
-    const material = new THREE.PointsMaterial({ color: cls.color, size: cls.size, sizeAttenuation: false });
-    const object = new THREE.Points(geometry, material);
+    const byClass = new THREE.PointsMaterial({ color: cls.color, size: cls.size, sizeAttenuation: false });
+    const object = new THREE.Points(geometry, byClass);
+    object.userData.byClass = byClass;
+    if (points.colors) {
+      geometry.setAttribute('color', new THREE.Float32BufferAttribute(colors, 3));
+      object.userData.byColour = new THREE.PointsMaterial({ vertexColors: true, size: cls.size, sizeAttenuation: false });
+    }
     object.renderOrder = index;
     group.add(object);
   });
   return group;
+}
+
+// Draws the points by their own colours or by class.
+function colourPoints(cloud, byColour) {
+  for (const object of cloud.children) {
+    object.material = byColour && object.userData.byColour ? object.userData.byColour : object.userData.byClass;
+  }
+  document.body.dataset.colouring = byColour ? 'colour' : 'class';
+  view.render();
 }
 
 function frame(object) {
@@ -203,6 +254,12 @@ async function showPoints(id, file, buffer) {
   clearScene();
   const cloud = pointsObjects(points);
   view.scene.add(cloud);
+  // The colour switch is offered when the points carry colours; they are shown by them first.
+  const toggle = $('by-colour');
+  $('colour-switch').hidden = !points.colors;
+  toggle.checked = Boolean(points.colors);
+  toggle.onchange = () => colourPoints(cloud, toggle.checked);
+  colourPoints(cloud, toggle.checked);
   let note = 'drag to orbit, scroll to zoom';
   try {
     const mesh = await inputObject(file, buffer);
@@ -247,11 +304,15 @@ function showRunFigures(status) {
     ['M_sub', `${r.subdivision_levels} levels, ${r.sub_vertices} vertices${r.subdivision_budget_limited ? ' (budget)' : ''}`],
     ['rho', fixed(r.rho)],
     ['seed', String(status.options.seed)],
-    ['time', `decode ${fixed(t.decode_ms, 0)} ms, sample ${fixed(t.sample_ms, 0)} ms, spectrum ${fixed(t.spectrum_ms, 0)} ms, encode ${fixed(t.encode_ms, 0)} ms`],
+    ['attributes', `${(r.attributes || []).join(', ') || 'none'} (asked: ${status.options.attributes})${r.texture_lookups ? `, ${r.texture_lookups} texture lookups` : ''}`],
+    ...(r.warnings || []).map((warning) => ['warning', warning]),
+    ['time', `decode ${fixed(t.decode_ms, 0)} ms, sample ${fixed(t.sample_ms, 0)} ms, attributes ${fixed(t.attributes_ms, 0)} ms, spectrum ${fixed(t.spectrum_ms, 0)} ms, encode ${fixed(t.encode_ms, 0)} ms`],
   ]);
 }
 
-function setUpDownloads(id) {
+function setUpDownloads(id, status) {
+  const written = status.result.attributes || [];
+  $('downloads-carry').textContent = `Each point: position, normal, class, radius${written.length ? `, ${written.join(', ')}` : ''} (attributes ${status.options.attributes}; choose before sampling).`;
   for (const format of ['glb', 'ply', 'drc']) {
     const link = $(`download-${format}`);
     link.href = `/v1/jobs/${id}/points?format=${format}`;
@@ -336,7 +397,7 @@ async function submit(event) {
     const query = new URLSearchParams({
       samples: $('samples').value, seed: $('seed').value,
       adaptive: String(!$('uniform').checked), exact: String($('exact').checked),
-      spectrum: String($('spectrum').checked),
+      spectrum: String($('spectrum').checked), attributes: $('attributes').value,
     });
     if ($('spectrum').checked) query.set('runs', $('runs').value);
     const accepted = await (await api(`/v1/jobs?${query}`, {
@@ -348,7 +409,7 @@ async function submit(event) {
     }
     $('result').hidden = false;
     showRunFigures(status);
-    setUpDownloads(status.id);
+    setUpDownloads(status.id, status);
     await showPoints(status.id, file, buffer);
     if (status.result.has_spectrum) await showSpectrum(status.id);
     document.body.dataset.state = 'done';

@@ -328,6 +328,7 @@ class Worker {
     DecodeLimits limits;
     limits.max_bytes = shared_.config.max_body_bytes;
     limits.max_faces = shared_.config.max_faces;
+    limits.max_image_pixels = shared_.config.max_image_pixels;
     core::Result<DecodedInput> input = core::make_error(core::ErrorCode::kInternal, "no decoder");
     try {
       input = shared_.engine.decode(upload, limits);
@@ -395,6 +396,7 @@ class Worker {
       status.progress = 1;
       status.result = result->summary;
       status.timings.sample_ms = result->timings.sample_ms;
+      status.timings.attributes_ms = result->timings.attributes_ms;
       status.timings.spectrum_ms = result->timings.spectrum_ms;
       status.timings.encode_ms = result->timings.encode_ms;
       output_bytes = encode_output(*result);

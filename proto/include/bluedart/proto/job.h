@@ -30,12 +30,13 @@ bool is_terminal(JobState state);
 
 /// Wall times of a job, milliseconds. Zero while the phase has not happened.
 struct JobTimings {
-  double queued_ms = 0;    ///< from acceptance to the start of the run (so far, while queued)
-  double running_ms = 0;   ///< from the start of the run to its end (so far, while running)
-  double decode_ms = 0;    ///< reading the mesh bytes (done before the job is queued)
-  double sample_ms = 0;    ///< sample(): check, subdivide, classify, graph, throw
-  double spectrum_ms = 0;  ///< spectral analysis, 0 when not asked
-  double encode_ms = 0;    ///< encoding the point set
+  double queued_ms = 0;      ///< from acceptance to the start of the run (so far, while queued)
+  double running_ms = 0;     ///< from the start of the run to its end (so far, while running)
+  double decode_ms = 0;      ///< reading the mesh bytes (done before the job is queued)
+  double sample_ms = 0;      ///< sample(): check, subdivide, classify, graph, throw
+  double attributes_ms = 0;  ///< the attribute stage (UVs, colours, materials)
+  double spectrum_ms = 0;    ///< spectral analysis, 0 when not asked
+  double encode_ms = 0;      ///< encoding the point set
 
   friend bool operator==(const JobTimings&, const JobTimings&) = default;
 };
@@ -60,6 +61,13 @@ struct ResultSummary {
   bool has_spectrum = false;                 ///< GET .../spectrum is available
   std::string points_format;                 ///< default encoding of GET .../points
   std::uint64_t points_bytes = 0;            ///< size of that encoding
+  /// Per-sample attributes the points carry beyond position, normal, class and radius, in
+  /// kAttributeItems order (what `attributes` asked, or under "auto" what the input had).
+  std::vector<std::string> attributes;
+  std::uint64_t texture_lookups = 0;  ///< samples whose colour read a texture
+  /// Fallbacks taken while reading the input or transferring its attributes (an image that
+  /// did not decode, a primitive without UVs), each naming what it concerns.
+  std::vector<std::string> warnings;
 
   friend bool operator==(const ResultSummary&, const ResultSummary&) = default;
 };
@@ -68,8 +76,8 @@ struct ResultSummary {
 struct JobStatus {
   std::string id;  ///< 32 lower-case hex digits
   JobState state = JobState::kQueued;
-  std::string stage = "queued";  ///< queued, decode, check, subdivide, classify, graph,
-                                 ///< throw, spectrum, encode, done
+  std::string stage = "queued";  ///< queued, decode, check, refine, classify, throw, fill,
+                                 ///< relax, attributes, spectrum, encode, done
   double progress = 0;           ///< 0..1, never decreasing
   SampleOptions options;         ///< as accepted
   JobTimings timings;

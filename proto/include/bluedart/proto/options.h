@@ -37,6 +37,19 @@ inline constexpr std::uint64_t kMaxSamples = 10'000'000;  ///< upper bound of `s
 inline constexpr int kMaxRuns = 64;                       ///< upper bound of `runs`
 inline constexpr int kMaxRelaxSweeps = 20;                ///< upper bound of `relax`
 
+/// Items of an `attributes` list, in canonical order: source face and barycentrics, TEXCOORD_0,
+/// base colour, material index (core attributes/attribute_transfer.h, AttributeSelection).
+inline constexpr std::string_view kAttributeItems[] = {"face", "uv", "color", "material"};
+
+/// Reads an `attributes` list (the grammar of the CLI's `--attributes`): "auto", "none", "all",
+/// or a comma-separated subset of kAttributeItems, each at most once. Returns the canonical
+/// text: "auto", "none", or the items in kAttributeItems order ("all" is all four). Errors
+/// (invalid_argument) say what is wrong and name the bad item, without a parameter prefix
+/// (the callers add "parameter 'attributes': " or the JSON field path).
+Result<std::string> canonical_attribute_list(std::string_view list);
+/// The items of a canonical list other than "auto" ("none" has none), for reports.
+std::vector<std::string> attribute_items(std::string_view canonical);
+
 /// Options of one sampling job. Every field has a working default.
 struct SampleOptions {
   std::uint64_t samples = 1000;  ///< wanted number of points N. Range [1, kMaxSamples].
@@ -50,6 +63,10 @@ struct SampleOptions {
   bool spectrum = false;         ///< also run the spectral analysis (GET .../spectrum)
   int runs = 8;                  ///< spectrum runs averaged (paper: 8). Range [1, kMaxRuns].
   PointFormat format = PointFormat::kGlb;  ///< default encoding of GET .../points
+  /// Per-sample attributes written beyond position, normal, class and radius, as the
+  /// canonical text of canonical_attribute_list: "auto" (what the input has), "none", or
+  /// items of face, uv, color, material in that order.
+  std::string attributes = "auto";
 
   friend bool operator==(const SampleOptions&, const SampleOptions&) = default;
 };

@@ -35,6 +35,10 @@ struct ServerConfig {
   std::size_t max_body_bytes = std::size_t{64} << 20;  ///< --max-body, BLUEDART_MAX_BODY: 413
   std::uint64_t max_samples = 1'000'000;  ///< --max-samples, BLUEDART_MAX_SAMPLES: 422 above
   std::size_t max_faces = 4'000'000;      ///< --max-faces, BLUEDART_MAX_FACES: 422 above
+  std::size_t max_image_pixels = std::size_t{8192} * 8192;  ///< --max-image-pixels,
+      ///< BLUEDART_MAX_IMAGE_PIXELS: largest texture decoded (width x height)
+      ///< [1, 2^30]; a larger one is not decoded, its material uses its factor
+      ///< and the job's warnings say so
   std::chrono::milliseconds job_timeout{std::chrono::minutes(5)};  ///< --job-timeout,
       ///< BLUEDART_JOB_TIMEOUT: running time after which a job fails
   std::chrono::milliseconds result_ttl{std::chrono::minutes(15)};  ///< --result-ttl,

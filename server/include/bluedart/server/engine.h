@@ -11,7 +11,9 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
+#include "bluedart/core/attributes/surface_attributes.h"
 #include "bluedart/core/error.h"
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/mesh/mesh.h"
@@ -26,13 +28,23 @@ namespace bluedart::server {
 struct DecodeLimits {
   std::size_t max_bytes = std::size_t{64} << 20;  ///< body bytes (413 above)
   std::size_t max_faces = 4'000'000;              ///< faces (422 above, limit_exceeded)
+  /// Pixels (width x height) of the largest texture image decoded; a larger one is not
+  /// decoded and its material falls back to its factor, with a warning naming the image.
+  std::size_t max_image_pixels = std::size_t{8192} * 8192;
 };
 
 /// An upload decoded into a mesh, ready to sample.
 struct DecodedInput {
   core::TriangleMesh mesh;
+  /// What the mesh carries besides triangles (UVs, vertex colours, materials with their
+  /// decoded images, glTF origins), in the numbering of `mesh`. Queued jobs of the embedded
+  /// store hold it, decoded images included (at most max_image_pixels x 4 bytes each).
+  core::SurfaceAttributes attributes;
   std::string format;    ///< sniffed input format ("glb", "obj", ...)
   double decode_ms = 0;  ///< wall time of the decode
+  /// The `attributes` items this input can give (core::available_attributes), in
+  /// proto::kAttributeItems order: the service refuses an explicit list asking for more.
+  std::vector<std::string> available_attributes;
 };
 
 /// Everything a finished job keeps for its GET endpoints.
@@ -77,7 +89,8 @@ core::Result<JobOutput> run_guarded(const Engine& engine, const DecodedInput& in
 /// limit).
 core::Result<DecodedInput> decode_input(std::string_view bytes, const DecodeLimits& limits);
 
-/// Runs one job with core: sample(), then the spectrum when asked, then write_points. The
+/// Runs one job with core: sample(), the attribute stage (core::transfer_attributes, as
+/// `options.attributes` asks), then the spectrum when asked, then write_points. The
 /// progress sink feeds the job status and can stop the run (core returns kCancelled).
 core::Result<JobOutput> run_job(const DecodedInput& input, const proto::SampleOptions& options,
                                 const ProgressSink& progress);
