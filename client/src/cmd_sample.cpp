@@ -103,7 +103,10 @@ std::optional<int> parse(const Args& args, SampleCommand& command) {
       if (!text) return kExitUsage;
       auto request = core::parse_attribute_list(*text);
       if (!request) {
-        print_error("--attributes: " + request.error().message);
+        std::string_view why = request.error().message;
+        if (why.starts_with("attributes: "))
+          why.remove_prefix(std::string_view("attributes: ").size());
+        print_error("--attributes: " + std::string(why));
         return kExitUsage;
       }
       command.attributes = *request;

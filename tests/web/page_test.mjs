@@ -295,15 +295,17 @@ try {
   check(byColour.left > 300 && byColour.right > 300 && byColourClasses.smooth < byColour.left / 10,
         `the points are drawn in the texture's colours, sRGB as stored (pixels: ${JSON.stringify(byColour)}, class colours ${JSON.stringify(byColourClasses)})`);
   await page.screenshot({ path: join(args.out, 'page_colours.png'), fullPage: true });
-  await page.click('#by-colour');
-  const byClass = await classPixels(page);
-  const byClassQuad = await classPixels(page, kQuadColours);
-  check(await page.evaluate(() => document.body.dataset.colouring) === 'class' && byClass.smooth > 300 &&
-        byClassQuad.left < byClass.smooth / 10 && byClassQuad.right < byClass.smooth / 10,
-        `the switch colours them by class again (pixels: ${JSON.stringify(byClass)}, texture colours ${JSON.stringify(byClassQuad)})`);
-  await page.click('#by-colour');
-  const again = await classPixels(page, kQuadColours);
-  check(again.left > 300 && again.right > 300, `and back by colour (pixels: ${JSON.stringify(again)})`);
+  if (switchShown) {  // else the check above failed: nothing to click
+    await page.click('#by-colour');
+    const byClass = await classPixels(page);
+    const byClassQuad = await classPixels(page, kQuadColours);
+    check(await page.evaluate(() => document.body.dataset.colouring) === 'class' && byClass.smooth > 300 &&
+          byClassQuad.left < byClass.smooth / 10 && byClassQuad.right < byClass.smooth / 10,
+          `the switch colours them by class again (pixels: ${JSON.stringify(byClass)}, texture colours ${JSON.stringify(byClassQuad)})`);
+    await page.click('#by-colour');
+    const again = await classPixels(page, kQuadColours);
+    check(again.left > 300 && again.right > 300, `and back by colour (pixels: ${JSON.stringify(again)})`);
+  }
   const carry = await page.$eval('#downloads-carry', (element) => element.textContent);
   check(carry.includes('color') && carry.includes('uv'), `the downloads say what the points carry ("${carry}")`);
   const quadJob = await page.evaluate(() => document.body.dataset.job);
