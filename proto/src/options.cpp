@@ -234,7 +234,7 @@ Result<SampleOptions> parse_sample_options(const QueryParams& query) {
 
 std::vector<std::pair<std::string, std::string>> to_query(const SampleOptions& options) {
   const auto flag = [](bool value) { return std::string(value ? "true" : "false"); };
-  return {
+  std::vector<std::pair<std::string, std::string>> query = {
       {"samples", std::to_string(options.samples)},
       {"seed", std::to_string(options.seed)},
       {"features", flag(options.features)},
@@ -246,8 +246,11 @@ std::vector<std::pair<std::string, std::string>> to_query(const SampleOptions& o
       {"spectrum", flag(options.spectrum)},
       {"runs", std::to_string(options.runs)},
       {"format", std::string(to_string(options.format))},
-      {"attributes", options.attributes},
   };
+  // The default is left out, so that a client submits to servers older than the attribute
+  // stage (which refuse unknown parameters) unless it asks for attributes.
+  if (options.attributes != "auto") query.emplace_back("attributes", options.attributes);
+  return query;
 }
 
 std::string to_query_string(const SampleOptions& options) {

@@ -237,6 +237,8 @@ TEST(AttributeList, RoundTripsThroughQueryAndJson) {
   for (const auto& [name, value] : to_query(options)) params.emplace(name, value);
   EXPECT_EQ(parse_sample_options(params)->attributes, "face,material");
   EXPECT_NE(to_query_string(options).find("attributes=face%2Cmaterial"), std::string::npos);
+  // "auto" is the default and is not sent (servers before the attribute stage refuse it).
+  EXPECT_EQ(to_query_string(SampleOptions{}).find("attributes"), std::string::npos);
   const auto json = to_json(options);
   EXPECT_EQ(json.at("attributes"), "face,material");
   EXPECT_EQ(sample_options_from_json(json)->attributes, "face,material");

@@ -81,7 +81,8 @@ const std::vector<std::string_view>& sample_option_names();
 /// Errors (invalid_argument) name the parameter and the bad value; unknown and repeated
 /// parameters are errors too.
 Result<SampleOptions> parse_sample_options(const QueryParams& query);
-/// The options as query parameters (every field, in documentation order), for clients.
+/// The options as query parameters (every field, in documentation order, but `attributes`
+/// when it is "auto": servers older than it refuse the parameter), for clients.
 std::vector<std::pair<std::string, std::string>> to_query(const SampleOptions& options);
 /// The same, percent-encoded into one "a=1&b=2" string.
 std::string to_query_string(const SampleOptions& options);
