@@ -130,7 +130,13 @@ function parsePointsPly(buffer) {
     const field = offset[name];
     return data[field.getter](i * stride + field.at, true);
   };
-  const hasColors = offset.red && offset.green && offset.blue;
+  const hasColors = Boolean(offset.red && offset.green && offset.blue);
+  // sRGB bytes through the table; a float colour (0..1, sRGB as PLY tools write it) by formula.
+  const linear = (value, field) => {
+    if (field.getter === 'getUint8') return kSrgbToLinear[value];
+    const c = Math.min(Math.max(value, 0), 1);
+    return c <= 0.04045 ? c / 12.92 : ((c + 0.055) / 1.055) ** 2.4;
+  };
   const points = {
     positions: new Float32Array(count * 3),
     classes: new Uint8Array(count),
@@ -142,9 +148,9 @@ function parsePointsPly(buffer) {
     points.positions[3 * i + 2] = read(i, 'z');
     points.classes[i] = offset.class ? read(i, 'class') : 0;
     if (hasColors) {
-      points.colors[3 * i] = kSrgbToLinear[read(i, 'red')];
-      points.colors[3 * i + 1] = kSrgbToLinear[read(i, 'green')];
-      points.colors[3 * i + 2] = kSrgbToLinear[read(i, 'blue')];
+      points.colors[3 * i] = linear(read(i, 'red'), offset.red);
+      points.colors[3 * i + 1] = linear(read(i, 'green'), offset.green);
+      points.colors[3 * i + 2] = linear(read(i, 'blue'), offset.blue);
     }
   }
   return points;
