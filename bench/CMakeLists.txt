@@ -36,3 +36,9 @@ target_compile_definitions(bluedart_spacing_bench PRIVATE
   BLUEDART_SHARED_DATA_DIR="${BLUEDART_SHARED_DATA_DIR}")
 target_link_libraries(bluedart_spacing_bench PRIVATE bluedart::core GTest::gtest)
 target_include_directories(bluedart_spacing_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+
+# The attribute stage against the sampling it follows, on the shared textured assets.
+add_executable(bluedart_attribute_bench attribute_bench.cpp)
+target_compile_definitions(bluedart_attribute_bench PRIVATE
+  BLUEDART_SHARED_DATA_DIR="${BLUEDART_SHARED_DATA_DIR}")
+target_link_libraries(bluedart_attribute_bench PRIVATE bluedart::core)

@@ -337,6 +337,11 @@ TEST(TextureLookup, BilinearBetweenTexelCentres) {
   EXPECT_NEAR(linear.lookup({0.5f, 0.5f}, clamp)[0], 0.5f, 1e-6f);
   EXPECT_NEAR(linear.lookup({0.25f, 0.5f}, clamp)[0], 0.0f, 1e-6f);
   EXPECT_NEAR(linear.lookup({0.9f, 0.5f}, clamp)[3], 1.0f, 1e-6f);
+  // Nearest: u = 1 exactly reads the last texel whatever the wrap mode.
+  TextureSampler nearest;
+  nearest.mag = TextureFilter::kNearest;
+  EXPECT_EQ(linear.lookup({1.0f, 0.5f}, nearest)[0], 1.0f);
+  EXPECT_EQ(linear.lookup({0.0f, 0.5f}, nearest)[0], 0.0f);
   // Repeat wraps the left neighbour of texel 0 to texel 1.
   TextureSampler repeat;
   EXPECT_NEAR(linear.lookup({0.0f, 0.5f}, repeat)[0], 0.5f, 1e-6f);

@@ -40,7 +40,12 @@ void check_points(const Result<PointSet>& points) {
   const std::size_t count = points->size();
   if ((!points->normals.empty() && points->normals.size() != count) ||
       (!points->classes.empty() && points->classes.size() != count) ||
-      (!points->radii.empty() && points->radii.size() != count)) {
+      (!points->radii.empty() && points->radii.size() != count) ||
+      (!points->source_faces.empty() && points->source_faces.size() != count) ||
+      (!points->barycentrics.empty() && points->barycentrics.size() != count) ||
+      (!points->texcoords.empty() && points->texcoords.size() != count) ||
+      (!points->colors.empty() && points->colors.size() != count) ||
+      (!points->materials.empty() && points->materials.size() != count)) {
     __builtin_trap();
   }
   for (const auto& position : points->positions) {
@@ -82,6 +87,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       writable &= position.cwiseAbs().maxCoeff() < 1e30;
     }
     for (const float radius : draco_points->radii) writable &= std::isfinite(radius);
+    // A valid .drc may hold material indices that glb's uint16 _MATERIAL cannot (an error
+    // there, not a crash).
+    for (const std::uint32_t m : draco_points->materials) {
+      writable &= m == kNoMaterial || m < 65535;
+    }
     if (writable) {
       auto glb = io::detail::write_glb_points(*draco_points, {});
       if (!glb) __builtin_trap();

@@ -45,8 +45,15 @@ Eigen::Vector4f LinearImage::lookup(Eigen::Vector2f uv, const TextureSampler& sa
   const double x = reduce(uv.x(), sampler.wrap_s) * width_;
   const double y = reduce(uv.y(), sampler.wrap_t) * height_;
   if (sampler.mag == TextureFilter::kNearest) {
-    return texel(wrap_texel(static_cast<long long>(std::floor(x)), width_, sampler.wrap_s),
-                 wrap_texel(static_cast<long long>(std::floor(y)), height_, sampler.wrap_t));
+    // A coordinate of exactly 1 is the image's far edge, and the texel under it the last one
+    // (samples on a mesh's boundary land there often; a renderer almost never does, and would
+    // wrap it to the first texel under REPEAT).
+    auto index = [](float t, double scaled, int size) {
+      return t == 1.0f ? static_cast<long long>(size) - 1
+                       : static_cast<long long>(std::floor(scaled));
+    };
+    return texel(wrap_texel(index(uv.x(), x, width_), width_, sampler.wrap_s),
+                 wrap_texel(index(uv.y(), y, height_), height_, sampler.wrap_t));
   }
   const double fx = x - 0.5, fy = y - 0.5;
   const double x0 = std::floor(fx), y0 = std::floor(fy);

@@ -232,6 +232,14 @@ function pointsObjects(points) {
   return group;
 }
 
+// True when every RGB triple of `colors` is the same.
+function uniformColour(colors) {
+  for (let i = 3; i < colors.length; ++i) {
+    if (colors[i] !== colors[i % 3]) return false;
+  }
+  return true;
+}
+
 // Draws the points by their own colours or by class.
 function colourPoints(cloud, byColour) {
   for (const object of cloud.children) {
@@ -260,10 +268,11 @@ async function showPoints(id, file, buffer) {
   clearScene();
   const cloud = pointsObjects(points);
   view.scene.add(cloud);
-  // The colour switch is offered when the points carry colours; they are shown by them first.
+  // The colour switch is offered when the points carry colours; they are shown by them first
+  // unless every point has the same colour (one untextured material): the classes say more.
   const toggle = $('by-colour');
   $('colour-switch').hidden = !points.colors;
-  toggle.checked = Boolean(points.colors);
+  toggle.checked = Boolean(points.colors) && !uniformColour(points.colors);
   toggle.onchange = () => colourPoints(cloud, toggle.checked);
   colourPoints(cloud, toggle.checked);
   let note = 'drag to orbit, scroll to zoom';
