@@ -38,19 +38,11 @@ nlohmann::json glb_json(const std::string& glb) {
   return nlohmann::json::parse(glb.substr(20, length), nullptr, false);
 }
 
-// The first value of `key` anywhere in `json` (the writer decides where extras go), or null.
-nlohmann::json find_key(const nlohmann::json& json, const std::string& key) {
-  if (json.is_object()) {
-    if (json.contains(key)) return json.at(key);
-    for (const auto& [name, value] : json.items()) {
-      if (auto found = find_key(value, key); !found.is_null()) return found;
-    }
-  } else if (json.is_array()) {
-    for (const auto& value : json) {
-      if (auto found = find_key(value, key); !found.is_null()) return found;
-    }
-  }
-  return nullptr;
+// The value of `key` in the document's extras (where run parameters go), or null.
+nlohmann::json extras_value(const nlohmann::json& json, const std::string& key) {
+  if (!json.is_object() || !json.contains("extras") || !json["extras"].contains(key))
+    return nullptr;
+  return json["extras"][key];
 }
 
 // --- expectations ---------------------------------------------------------------------------
@@ -193,9 +185,9 @@ TEST_F(AttributesTest, TexturedQuadCarriesWhatWasAskedInEveryFormat) {
       if (format == proto::PointFormat::kGlb) {
         const nlohmann::json json = glb_json(bytes);
         ASSERT_FALSE(json.is_discarded() || json.is_null()) << what;
-        EXPECT_EQ(find_key(json, "attributes"), nlohmann::json(c.written)) << what;
+        EXPECT_EQ(extras_value(json, "attributes"), nlohmann::json(c.written)) << what;
         // _FACE maps back to the primitive: one run of both triangles, node 0, mesh 0, prim 0.
-        EXPECT_EQ(find_key(json, "source_triangles"),
+        EXPECT_EQ(extras_value(json, "source_triangles"),
                   c.carried.face ? nlohmann::json::parse("[[0, 2, 0, 0, 0]]") : nullptr)
             << what;
       }

@@ -40,7 +40,8 @@ inline void pad(std::string& bytes, char fill) {
 }  // namespace detail
 
 /// The unit square z = 0 as two triangles, u = x, v = 1 - y (glTF's UV origin is the image's
-/// top left), one material whose base colour is the texture, sampled NEAREST.
+/// top left), one material whose base colour is the texture, sampled NEAREST and clamped to
+/// the edge (so u = 1 reads the last column, not the first as REPEAT would).
 /// `png`: the image bytes (texture_png() by default; tests pass broken ones).
 inline std::string textured_quad_glb(const std::string& png = texture_png()) {
   using detail::append;
@@ -74,7 +75,8 @@ inline std::string textured_quad_glb(const std::string& png = texture_png()) {
             {"material", 0}}}}}}},
       {"materials", {{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}}},
       {"textures", {{{"source", 0}, {"sampler", 0}}}},
-      {"samplers", {{{"magFilter", 9728}, {"minFilter", 9728}}}},
+      {"samplers",
+       {{{"magFilter", 9728}, {"minFilter", 9728}, {"wrapS", 33071}, {"wrapT", 33071}}}},
       {"images", {{{"bufferView", 3}, {"mimeType", "image/png"}}}},
       {"buffers", {{{"byteLength", bin.size()}}}},
       {"bufferViews",
