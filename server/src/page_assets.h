@@ -24,10 +24,11 @@ std::span<const EmbeddedFile> embedded_files();
 std::optional<EmbeddedFile> find_embedded_file(std::string_view path);
 
 /// Content-Security-Policy of the page: everything from this server, nothing inline, nothing
-/// from elsewhere (blob: and data: only for images the page makes itself).
+/// from elsewhere (blob: and data: only for what the page makes itself: images, and the
+/// textures of an uploaded glTF, which three.js's loader fetches from blob: URLs).
 inline constexpr std::string_view kPageSecurityPolicy =
     "default-src 'none'; script-src 'self'; style-src 'self'; img-src 'self' blob: data:; "
-    "connect-src 'self'; base-uri 'none'; form-action 'none'; frame-ancestors 'none'";
+    "connect-src 'self' blob:; base-uri 'none'; form-action 'none'; frame-ancestors 'none'";
 
 /// Content-Security-Policy of spectrum.svg opened as a document: its embedded PNG and inline
 /// styles, nothing else (no script).

@@ -3,8 +3,10 @@
 // through the file input, waits for the job, checks that the canvas drew the three class
 // colours, that the spectrum figure and figures are there, that the glb download passes the
 // Khronos validator, that a bad upload shows the API's own message, that a server requiring a
-// bearer token works with the page's token field (and refuses without it), and that no request
-// left the test servers. Saves screenshots in --out.
+// bearer token works with the page's token field (and refuses without it), that a textured glTF
+// (a quad the test builds) is drawn in its texture's colours with a working switch back to the
+// classes, and that no request left the test servers. Saves screenshots in --out
+// (page_duck.png, with --shared, is docs/page.png).
 //
 // usage: node page_test.mjs --server BIN --validator DIR --out DIR [--shared DIR]
 //   --shared: ../shared/data, for the glb, PLY and Draco uploads (skipped when absent)
@@ -270,6 +272,8 @@ try {
     for (const [name, shaded] of [['block.glb', true], ['bun_zipper.ply', true], ['block.drc', false]]) {
       const sharedState = await submitAndWait(page, join(args.shared, 'meshes', name), 800);
       const sharedNote = await page.$eval('#view-note', (element) => element.textContent);
+      // A mesh with a coloured material is drawn by its colours first: count the classes.
+      if (await page.$eval('#colour-switch', (element) => !element.hidden)) await page.click('#by-colour');
       const sharedPixels = await classPixels(page);
       check(sharedState === 'done' && sharedPixels.smooth > 100 && sharedNote.includes('not shown') !== shaded,
             `${name}: sampled and drawn, input mesh ${shaded ? 'shaded' : 'not read by the page'} ("${sharedNote}")`);
@@ -329,13 +333,13 @@ try {
   check(plainState === 'done' && !plainSwitch && !plainCarry.includes('color'),
         `attributes none: no colours, no switch ("${plainCarry}")`);
   await page.select('#attributes', 'auto');
-  if (args.shared && existsSync(join(args.shared, 'gltf/CesiumMilkTruck/glTF-Binary/CesiumMilkTruck.glb'))) {
+  if (args.shared && existsSync(join(args.shared, 'gltf/Duck/glTF-Binary/Duck.glb'))) {
     // The figure of the README (docs/page.png): a textured model by its colours, with the spectrum.
     await page.$eval('#spectrum', (element) => { element.checked = true; });
-    const truckState = await submitAndWait(page, join(args.shared, 'gltf/CesiumMilkTruck/glTF-Binary/CesiumMilkTruck.glb'), 8000);
-    const truckColoured = await page.evaluate(() => document.body.dataset.colouring);
-    check(truckState === 'done' && truckColoured === 'colour', `the Cesium Milk Truck is drawn by its colours (${truckState}, ${truckColoured})`);
-    await page.screenshot({ path: join(args.out, 'page_milk_truck.png'), fullPage: true });
+    const duckState = await submitAndWait(page, join(args.shared, 'gltf/Duck/glTF-Binary/Duck.glb'), 8000);
+    const duckColoured = await page.evaluate(() => document.body.dataset.colouring);
+    check(duckState === 'done' && duckColoured === 'colour', `the Khronos Duck is drawn by its texture's colours (${duckState}, ${duckColoured})`);
+    await page.screenshot({ path: join(args.out, 'page_duck.png'), fullPage: true });
     await page.$eval('#spectrum', (element) => { element.checked = false; });
   }
 
