@@ -295,6 +295,26 @@ TEST(ImageDecode, CorruptJpegIsBadInput) {
                "before the frame header");
 }
 
+TEST(ImageDecode, ReasonsAreTheFormatsOwn) {
+  // stbi_info_from_memory would say "unknown image type" and stbi_load_from_memory leaves its
+  // PNG probe's "bad png sig" on a JPEG that fails without a reason: neither may show.
+  std::string png(testing::kPngSignature);
+  png += testing::png_chunk("IHDR", testing::png_ihdr(4, 4, 3, 0));  // bit depth 3
+  png += testing::png_chunk("IEND", "");
+  expect_error(decode_both(png), ErrorCode::kBadInput,
+               "PNG: reading the header failed (1/2/4/8/16-bit only)");
+  const std::string jpeg = jpeg_of(16, 16, 3, random_bytes(16 * 16 * 3, 22), 80);
+  const std::size_t scan = marker_at(jpeg, 0xDA);
+  ASSERT_NE(scan, std::string::npos);
+  for (std::size_t cut = scan; cut < jpeg.size(); ++cut) {
+    auto result = decode_image(jpeg.substr(0, cut), kName, options_for(false));
+    if (result) continue;
+    EXPECT_EQ(result.error().code, ErrorCode::kBadInput) << result.error().message;
+    EXPECT_EQ(result.error().message.find("png sig"), std::string::npos) << result.error().message;
+    EXPECT_EQ(result.error().message.find("unknown image type"), std::string::npos);
+  }
+}
+
 TEST(ImageDecode, UnsupportedJpegProcessesAreNamed) {
   const std::string jpeg = jpeg_of(16, 16, 3, random_bytes(16 * 16 * 3, 10), 80);
   const std::size_t frame = marker_at(jpeg, 0xC0);
@@ -430,6 +450,12 @@ TEST(ImageDecode, ChildMemoryLimitIsLimitExceeded) {
   ReadOptions options;
   options.decoder_memory_bytes = 1u << 20;  // less than the 4 MB of pixels
   auto result = decode_image(png, kName, options);
+#if defined(__SANITIZE_ADDRESS__)
+  // AddressSanitizer's allocator aborts when mmap fails instead of returning null (gcc 12),
+  // so here the limit shows as the child's abort.
+  expect_error(result, ErrorCode::kBadInput, "the decoder crashed");
+  return;
+#endif
   expect_error(result, ErrorCode::kLimitExceeded, "memory");
 }
 

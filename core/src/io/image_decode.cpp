@@ -1,5 +1,6 @@
 #include "io/image_decode.h"
 
+#include <cerrno>
 #include <climits>
 #include <cstdint>
 #include <cstdlib>
@@ -15,8 +16,10 @@
 
 namespace bluedart::core::io::detail {
 
-// Defined in stb_image_impl.cpp, where stb's static failure reason is visible.
+// Defined in stb_image_impl.cpp, where stb's static state and functions are visible.
 void clear_stb_failure_reason();
+int stb_png_info(const unsigned char* bytes, int length, int* width, int* height, int* channels);
+int stb_jpeg_info(const unsigned char* bytes, int length, int* width, int* height, int* channels);
 
 namespace {
 
@@ -206,26 +209,30 @@ struct StbFree {
 using StbPixels = std::unique_ptr<stbi_uc, StbFree>;
 
 // stb's reason for the failure just reported on this thread (thread-local in stb, see
-// stb_image_impl.cpp; cleared before each call), as our error. "outofmem", or no reason at
-// all (stb sets none when an allocation returns null), is the child's memory limit or a real
-// shortage; "too large" is stb's own size cap (2^30 bytes of decoded samples).
-Error stb_error(std::string_view name, std::string_view container, std::string_view doing) {
-  const char* reason = stbi_failure_reason();
-  if (reason == nullptr || std::string_view(reason) == "outofmem") {
-    return Error{ErrorCode::kLimitExceeded, std::string(name) + ": the " + std::string(container) +
-                                                " decoder ran out of memory while " +
-                                                std::string(doing) +
-                                                " (limit: decoder_memory_bytes)"};
-  }
-  const std::string why = reason;
-  if (why == "too large") {
+// stb_image_impl.cpp; cleared before each call), as our error. Out of memory (the child's
+// limit, or a real shortage) is "outofmem", or no reason with errno ENOMEM (stb sets none when
+// an allocation returns null; malloc sets errno). stbi_load_from_memory probes PNG before
+// JPEG, so a JPEG that fails without a reason is left with the probe's "bad png sig".
+// "too large" is stb's own size cap (2^30 bytes of decoded samples).
+Error stb_error(std::string_view name, Container container, std::string_view doing,
+                int error_number) {
+  const std::string format = container == Container::kPng ? "PNG" : "JPEG";
+  std::string_view reason = stbi_failure_reason() != nullptr ? stbi_failure_reason() : "";
+  if (container == Container::kJpeg && reason == "bad png sig") reason = "";
+  if (reason == "outofmem" || (reason.empty() && error_number == ENOMEM)) {
     return Error{ErrorCode::kLimitExceeded,
-                 std::string(name) + ": the " + std::string(container) +
+                 std::string(name) + ": the " + format + " decoder ran out of memory while " +
+                     std::string(doing) + " (limit: decoder_memory_bytes)"};
+  }
+  if (reason == "too large") {
+    return Error{ErrorCode::kLimitExceeded,
+                 std::string(name) + ": the " + format +
                      " decoder refuses its size (\"too large\": over 2^30 decoded bytes)"};
   }
-  return Error{ErrorCode::kBadInput, std::string(name) + " is a truncated or corrupt " +
-                                         std::string(container) + ": " + std::string(doing) +
-                                         " failed (" + why + ")"};
+  return Error{ErrorCode::kBadInput,
+               std::string(name) + " is a truncated or corrupt " + format + ": " +
+                   std::string(doing) + " failed (" +
+                   (reason.empty() ? std::string("no reason given") : std::string(reason)) + ")"};
 }
 
 struct Decoded {
@@ -241,12 +248,14 @@ struct Decoded {
 Result<Decoded> decode_pixels(std::string_view bytes, std::string_view name, const Header& header,
                               const ReadOptions& options) {
   const std::string_view container = header.container == Container::kPng ? "PNG" : "JPEG";
+  const auto info = header.container == Container::kPng ? stb_png_info : stb_jpeg_info;
   const auto* data = reinterpret_cast<const stbi_uc*>(bytes.data());
   const int length = static_cast<int>(bytes.size());  // check_size bounded it
   int width = 0, height = 0, channels = 0;
   clear_stb_failure_reason();
-  if (stbi_info_from_memory(data, length, &width, &height, &channels) == 0) {
-    return std::unexpected(stb_error(name, container, "reading the header"));
+  errno = 0;
+  if (info(data, length, &width, &height, &channels) == 0) {
+    return std::unexpected(stb_error(name, header.container, "reading the header", errno));
   }
   if (auto size = check_size(static_cast<std::uint64_t>(width), static_cast<std::uint64_t>(height),
                              bytes.size(), name, options);
@@ -263,9 +272,12 @@ Result<Decoded> decode_pixels(std::string_view bytes, std::string_view name, con
   }
   Decoded decoded;
   clear_stb_failure_reason();
+  errno = 0;
   decoded.pixels.reset(
       stbi_load_from_memory(data, length, &decoded.width, &decoded.height, &channels, 4));
-  if (!decoded.pixels) return std::unexpected(stb_error(name, container, "decoding"));
+  if (!decoded.pixels) {
+    return std::unexpected(stb_error(name, header.container, "decoding", errno));
+  }
   if (decoded.width != width || decoded.height != height) {
     return make_error(ErrorCode::kInternal,
                       std::string(name) + ": the decoder returned " +
