@@ -315,6 +315,24 @@ TEST(ImageDecode, ReasonsAreTheFormatsOwn) {
   }
 }
 
+TEST(ImageDecode, OversizedHuffmanTableIsRefusedBeforeStb) {
+  // stb_image 2.27 would write past its 257-entry code-size array (found by the ASan/UBSan
+  // build of ByteFlipsNeverCrashAndIsolationAgrees); the table is refused before it runs.
+  const std::string jpeg = jpeg_of(16, 16, 3, random_bytes(16 * 16 * 3, 23), 80);
+  const std::size_t table = marker_at(jpeg, 0xC4);
+  ASSERT_NE(table, std::string::npos);
+  std::string oversized = jpeg;
+  for (int bits = 1; bits <= 16; ++bits) oversized[table + 4 + bits] = '\x11';  // 272 codes
+  expect_error(decode_both(oversized), ErrorCode::kBadInput,
+               "a Huffman table (DHT at byte " + std::to_string(table) + ") has 272 codes");
+  // The same table after the first scan (where progressive JPEGs keep theirs) is found too.
+  const std::size_t end = jpeg.size() - 2;  // before EOI
+  const std::string dht = oversized.substr(
+      table, 2 + ((std::uint8_t(jpeg[table + 2]) << 8) | std::uint8_t(jpeg[table + 3])));
+  const std::string late = jpeg.substr(0, end) + dht + jpeg.substr(end);
+  expect_error(decode_both(late), ErrorCode::kBadInput, "has 272 codes, more than 256");
+}
+
 TEST(ImageDecode, UnsupportedJpegProcessesAreNamed) {
   const std::string jpeg = jpeg_of(16, 16, 3, random_bytes(16 * 16 * 3, 10), 80);
   const std::size_t frame = marker_at(jpeg, 0xC0);
@@ -449,13 +467,12 @@ TEST(ImageDecode, ChildMemoryLimitIsLimitExceeded) {
   const std::string png = encode_png(1024, 1024, std::vector<std::uint8_t>(1024 * 1024 * 4, 7));
   ReadOptions options;
   options.decoder_memory_bytes = 1u << 20;  // less than the 4 MB of pixels
-  auto result = decode_image(png, kName, options);
 #if defined(__SANITIZE_ADDRESS__)
-  // AddressSanitizer's allocator aborts when mmap fails instead of returning null (gcc 12),
-  // so here the limit shows as the child's abort.
-  expect_error(result, ErrorCode::kBadInput, "the decoder crashed");
-  return;
+  // AddressSanitizer's allocator does not return null when mmap fails under the child's
+  // address-space limit: it aborts, or stalls reporting it until the parent's deadline.
+  GTEST_SKIP() << "the child's memory limit cannot be observed under AddressSanitizer";
 #endif
+  auto result = decode_image(png, kName, options);
   expect_error(result, ErrorCode::kLimitExceeded, "memory");
 }
 

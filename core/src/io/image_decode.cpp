@@ -158,6 +158,49 @@ Result<Header> read_jpeg_header(std::string_view bytes, std::string_view name) {
   }
 }
 
+// stb_image 2.27 (Debian's) trusts the 16 code counts of a Huffman table: a table with more
+// than 256 codes overruns its fixed arrays inside the decoder's heap state (UBSan: index 257 out
+// of bounds in stbi__build_huffman; later stb_image versions check it). So every DHT segment of
+// the file (progressive JPEGs have them between scans too) is checked here before stb sees the
+// bytes, at the positions stb reads: marker segments are walked by their lengths, and
+// entropy-coded data is skipped to its next marker (0xFF not followed by 0x00 or a restart).
+Result<void> check_jpeg_huffman_tables(std::string_view bytes, std::string_view name) {
+  const auto byte = [&](std::size_t at) { return static_cast<std::uint8_t>(bytes[at]); };
+  std::size_t at = 2;  // after SOI
+  while (at < bytes.size()) {
+    while (at < bytes.size() && byte(at) != 0xFF) ++at;
+    while (at < bytes.size() && byte(at) == 0xFF) ++at;
+    if (at >= bytes.size()) break;
+    const std::uint8_t marker = byte(at++);
+    if (marker == 0x00 || marker == 0x01 || (marker >= 0xD0 && marker <= 0xD8)) continue;
+    if (marker == 0xD9 || at + 2 > bytes.size()) break;  // EOI: stb reads no further
+    const std::uint32_t length = big_endian(bytes, at, 2);
+    if (length < 2) break;  // stb stops at such a segment too
+    if (marker == 0xC4) {
+      // Tables follow one another while the segment's length lasts, as stb reads them; stb
+      // reads bytes past the end of the input as zeros, so a table cut by the end counts too.
+      std::size_t table = at + 2;
+      for (long left = static_cast<long>(length) - 2; left > 0 && table < bytes.size();) {
+        std::uint32_t codes = 0;
+        for (std::size_t bits = 1; bits <= 16 && table + bits < bytes.size(); ++bits) {
+          codes += byte(table + bits);
+        }
+        if (codes > 256) {
+          return make_error(ErrorCode::kBadInput,
+                            std::string(name) +
+                                " is a corrupt JPEG: a Huffman table (DHT at byte " +
+                                std::to_string(at - 2) + ") has " + std::to_string(codes) +
+                                " codes, more than 256");
+        }
+        left -= 17 + static_cast<long>(codes);
+        table += 17 + codes;
+      }
+    }
+    at += length;
+  }
+  return {};
+}
+
 Result<Header> read_header(std::string_view bytes, std::string_view name) {
   using namespace std::string_view_literals;
   if (bytes.empty()) {
@@ -165,7 +208,14 @@ Result<Header> read_header(std::string_view bytes, std::string_view name) {
   }
   constexpr std::string_view kPng = "\x89PNG\r\n\x1A\n"sv, kJpeg = "\xFF\xD8\xFF"sv;
   if (starts_with(bytes, kPng)) return read_png_header(bytes, name);
-  if (starts_with(bytes, kJpeg)) return read_jpeg_header(bytes, name);
+  if (starts_with(bytes, kJpeg)) {
+    auto header = read_jpeg_header(bytes, name);
+    if (!header) return header;
+    if (auto tables = check_jpeg_huffman_tables(bytes, name); !tables) {
+      return std::unexpected(tables.error());
+    }
+    return header;
+  }
   for (const auto& [magic, container] : {std::pair{kPng, "PNG"}, std::pair{kJpeg, "JPEG"}}) {
     if (bytes.size() >= 2 && bytes.size() < magic.size() && magic.starts_with(bytes)) {
       return make_error(ErrorCode::kBadInput, std::string(name) + " is a truncated " + container +
