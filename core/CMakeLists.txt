@@ -79,6 +79,13 @@ target_include_directories(bluedart_core SYSTEM PRIVATE
   $<TARGET_PROPERTY:TinyGLTF::TinyGLTF,INTERFACE_INCLUDE_DIRECTORIES>)
 # stb_image: its header only (image_decode.cpp and the implementation file include it).
 target_include_directories(bluedart_core SYSTEM PRIVATE ${BLUEDART_STB_INCLUDE_DIR})
+if(BLUEDART_SANITIZE)
+  # A PNG whose first IDAT chunk is empty (legal) makes stb_image 2.27 call memcpy(NULL, p, 0):
+  # undefined by the letter of C, harmless in glibc, and not ours to patch; UBSan's nonnull
+  # check would stop every such input. All other checks stay on for stb_image.
+  set_source_files_properties(src/io/stb_image_impl.cpp PROPERTIES
+    COMPILE_OPTIONS -fno-sanitize=nonnull-attribute)
+endif()
 target_compile_definitions(bluedart_core PRIVATE
   TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE TINYGLTF_NO_EXTERNAL_IMAGE
   BLUEDART_VERSION="${PROJECT_VERSION}")
