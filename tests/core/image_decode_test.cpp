@@ -295,6 +295,44 @@ TEST(ImageDecode, CorruptJpegIsBadInput) {
                "before the frame header");
 }
 
+TEST(ImageDecode, ReasonsAreTheFormatsOwn) {
+  // stbi_info_from_memory would say "unknown image type" and stbi_load_from_memory leaves its
+  // PNG probe's "bad png sig" on a JPEG that fails without a reason: neither may show.
+  std::string png(testing::kPngSignature);
+  png += testing::png_chunk("IHDR", testing::png_ihdr(4, 4, 3, 0));  // bit depth 3
+  png += testing::png_chunk("IEND", "");
+  expect_error(decode_both(png), ErrorCode::kBadInput,
+               "PNG: reading the header failed (1/2/4/8/16-bit only)");
+  const std::string jpeg = jpeg_of(16, 16, 3, random_bytes(16 * 16 * 3, 22), 80);
+  const std::size_t scan = marker_at(jpeg, 0xDA);
+  ASSERT_NE(scan, std::string::npos);
+  for (std::size_t cut = scan; cut < jpeg.size(); ++cut) {
+    auto result = decode_image(jpeg.substr(0, cut), kName, options_for(false));
+    if (result) continue;
+    EXPECT_EQ(result.error().code, ErrorCode::kBadInput) << result.error().message;
+    EXPECT_EQ(result.error().message.find("png sig"), std::string::npos) << result.error().message;
+    EXPECT_EQ(result.error().message.find("unknown image type"), std::string::npos);
+  }
+}
+
+TEST(ImageDecode, OversizedHuffmanTableIsRefusedBeforeStb) {
+  // stb_image 2.27 would write past its 257-entry code-size array (found by the ASan/UBSan
+  // build of ByteFlipsNeverCrashAndIsolationAgrees); the table is refused before it runs.
+  const std::string jpeg = jpeg_of(16, 16, 3, random_bytes(16 * 16 * 3, 23), 80);
+  const std::size_t table = marker_at(jpeg, 0xC4);
+  ASSERT_NE(table, std::string::npos);
+  std::string oversized = jpeg;
+  for (int bits = 1; bits <= 16; ++bits) oversized[table + 4 + bits] = '\x11';  // 272 codes
+  expect_error(decode_both(oversized), ErrorCode::kBadInput,
+               "a Huffman table (DHT at byte " + std::to_string(table) + ") has 272 codes");
+  // The same table after the first scan (where progressive JPEGs keep theirs) is found too.
+  const std::size_t end = jpeg.size() - 2;  // before EOI
+  const std::string dht = oversized.substr(
+      table, 2 + ((std::uint8_t(jpeg[table + 2]) << 8) | std::uint8_t(jpeg[table + 3])));
+  const std::string late = jpeg.substr(0, end) + dht + jpeg.substr(end);
+  expect_error(decode_both(late), ErrorCode::kBadInput, "has 272 codes, more than 256");
+}
+
 TEST(ImageDecode, UnsupportedJpegProcessesAreNamed) {
   const std::string jpeg = jpeg_of(16, 16, 3, random_bytes(16 * 16 * 3, 10), 80);
   const std::size_t frame = marker_at(jpeg, 0xC0);
@@ -429,6 +467,11 @@ TEST(ImageDecode, ChildMemoryLimitIsLimitExceeded) {
   const std::string png = encode_png(1024, 1024, std::vector<std::uint8_t>(1024 * 1024 * 4, 7));
   ReadOptions options;
   options.decoder_memory_bytes = 1u << 20;  // less than the 4 MB of pixels
+#if defined(__SANITIZE_ADDRESS__)
+  // AddressSanitizer's allocator does not return null when mmap fails under the child's
+  // address-space limit: it aborts, or stalls reporting it until the parent's deadline.
+  GTEST_SKIP() << "the child's memory limit cannot be observed under AddressSanitizer";
+#endif
   auto result = decode_image(png, kName, options);
   expect_error(result, ErrorCode::kLimitExceeded, "memory");
 }

@@ -1,5 +1,6 @@
 #include "io/image_decode.h"
 
+#include <cerrno>
 #include <climits>
 #include <cstdint>
 #include <cstdlib>
@@ -15,8 +16,10 @@
 
 namespace bluedart::core::io::detail {
 
-// Defined in stb_image_impl.cpp, where stb's static failure reason is visible.
+// Defined in stb_image_impl.cpp, where stb's static state and functions are visible.
 void clear_stb_failure_reason();
+int stb_png_info(const unsigned char* bytes, int length, int* width, int* height, int* channels);
+int stb_jpeg_info(const unsigned char* bytes, int length, int* width, int* height, int* channels);
 
 namespace {
 
@@ -155,6 +158,49 @@ Result<Header> read_jpeg_header(std::string_view bytes, std::string_view name) {
   }
 }
 
+// stb_image 2.27 (Debian's) trusts the 16 code counts of a Huffman table: a table with more
+// than 256 codes overruns its fixed arrays inside the decoder's heap state (UBSan: index 257 out
+// of bounds in stbi__build_huffman; later stb_image versions check it). So every DHT segment of
+// the file (progressive JPEGs have them between scans too) is checked here before stb sees the
+// bytes, at the positions stb reads: marker segments are walked by their lengths, and
+// entropy-coded data is skipped to its next marker (0xFF not followed by 0x00 or a restart).
+Result<void> check_jpeg_huffman_tables(std::string_view bytes, std::string_view name) {
+  const auto byte = [&](std::size_t at) { return static_cast<std::uint8_t>(bytes[at]); };
+  std::size_t at = 2;  // after SOI
+  while (at < bytes.size()) {
+    while (at < bytes.size() && byte(at) != 0xFF) ++at;
+    while (at < bytes.size() && byte(at) == 0xFF) ++at;
+    if (at >= bytes.size()) break;
+    const std::uint8_t marker = byte(at++);
+    if (marker == 0x00 || marker == 0x01 || (marker >= 0xD0 && marker <= 0xD8)) continue;
+    if (marker == 0xD9 || at + 2 > bytes.size()) break;  // EOI: stb reads no further
+    const std::uint32_t length = big_endian(bytes, at, 2);
+    if (length < 2) break;  // stb stops at such a segment too
+    if (marker == 0xC4) {
+      // Tables follow one another while the segment's length lasts, as stb reads them; stb
+      // reads bytes past the end of the input as zeros, so a table cut by the end counts too.
+      std::size_t table = at + 2;
+      for (long left = static_cast<long>(length) - 2; left > 0 && table < bytes.size();) {
+        std::uint32_t codes = 0;
+        for (std::size_t bits = 1; bits <= 16 && table + bits < bytes.size(); ++bits) {
+          codes += byte(table + bits);
+        }
+        if (codes > 256) {
+          return make_error(ErrorCode::kBadInput,
+                            std::string(name) +
+                                " is a corrupt JPEG: a Huffman table (DHT at byte " +
+                                std::to_string(at - 2) + ") has " + std::to_string(codes) +
+                                " codes, more than 256");
+        }
+        left -= 17 + static_cast<long>(codes);
+        table += 17 + codes;
+      }
+    }
+    at += length;
+  }
+  return {};
+}
+
 Result<Header> read_header(std::string_view bytes, std::string_view name) {
   using namespace std::string_view_literals;
   if (bytes.empty()) {
@@ -162,7 +208,14 @@ Result<Header> read_header(std::string_view bytes, std::string_view name) {
   }
   constexpr std::string_view kPng = "\x89PNG\r\n\x1A\n"sv, kJpeg = "\xFF\xD8\xFF"sv;
   if (starts_with(bytes, kPng)) return read_png_header(bytes, name);
-  if (starts_with(bytes, kJpeg)) return read_jpeg_header(bytes, name);
+  if (starts_with(bytes, kJpeg)) {
+    auto header = read_jpeg_header(bytes, name);
+    if (!header) return header;
+    if (auto tables = check_jpeg_huffman_tables(bytes, name); !tables) {
+      return std::unexpected(tables.error());
+    }
+    return header;
+  }
   for (const auto& [magic, container] : {std::pair{kPng, "PNG"}, std::pair{kJpeg, "JPEG"}}) {
     if (bytes.size() >= 2 && bytes.size() < magic.size() && magic.starts_with(bytes)) {
       return make_error(ErrorCode::kBadInput, std::string(name) + " is a truncated " + container +
@@ -206,26 +259,30 @@ struct StbFree {
 using StbPixels = std::unique_ptr<stbi_uc, StbFree>;
 
 // stb's reason for the failure just reported on this thread (thread-local in stb, see
-// stb_image_impl.cpp; cleared before each call), as our error. "outofmem", or no reason at
-// all (stb sets none when an allocation returns null), is the child's memory limit or a real
-// shortage; "too large" is stb's own size cap (2^30 bytes of decoded samples).
-Error stb_error(std::string_view name, std::string_view container, std::string_view doing) {
-  const char* reason = stbi_failure_reason();
-  if (reason == nullptr || std::string_view(reason) == "outofmem") {
-    return Error{ErrorCode::kLimitExceeded, std::string(name) + ": the " + std::string(container) +
-                                                " decoder ran out of memory while " +
-                                                std::string(doing) +
-                                                " (limit: decoder_memory_bytes)"};
-  }
-  const std::string why = reason;
-  if (why == "too large") {
+// stb_image_impl.cpp; cleared before each call), as our error. Out of memory (the child's
+// limit, or a real shortage) is "outofmem", or no reason with errno ENOMEM (stb sets none when
+// an allocation returns null; malloc sets errno). stbi_load_from_memory probes PNG before
+// JPEG, so a JPEG that fails without a reason is left with the probe's "bad png sig".
+// "too large" is stb's own size cap (2^30 bytes of decoded samples).
+Error stb_error(std::string_view name, Container container, std::string_view doing,
+                int error_number) {
+  const std::string format = container == Container::kPng ? "PNG" : "JPEG";
+  std::string_view reason = stbi_failure_reason() != nullptr ? stbi_failure_reason() : "";
+  if (container == Container::kJpeg && reason == "bad png sig") reason = "";
+  if (reason == "outofmem" || (reason.empty() && error_number == ENOMEM)) {
     return Error{ErrorCode::kLimitExceeded,
-                 std::string(name) + ": the " + std::string(container) +
+                 std::string(name) + ": the " + format + " decoder ran out of memory while " +
+                     std::string(doing) + " (limit: decoder_memory_bytes)"};
+  }
+  if (reason == "too large") {
+    return Error{ErrorCode::kLimitExceeded,
+                 std::string(name) + ": the " + format +
                      " decoder refuses its size (\"too large\": over 2^30 decoded bytes)"};
   }
-  return Error{ErrorCode::kBadInput, std::string(name) + " is a truncated or corrupt " +
-                                         std::string(container) + ": " + std::string(doing) +
-                                         " failed (" + why + ")"};
+  return Error{ErrorCode::kBadInput,
+               std::string(name) + " is a truncated or corrupt " + format + ": " +
+                   std::string(doing) + " failed (" +
+                   (reason.empty() ? std::string("no reason given") : std::string(reason)) + ")"};
 }
 
 struct Decoded {
@@ -241,12 +298,14 @@ struct Decoded {
 Result<Decoded> decode_pixels(std::string_view bytes, std::string_view name, const Header& header,
                               const ReadOptions& options) {
   const std::string_view container = header.container == Container::kPng ? "PNG" : "JPEG";
+  const auto info = header.container == Container::kPng ? stb_png_info : stb_jpeg_info;
   const auto* data = reinterpret_cast<const stbi_uc*>(bytes.data());
   const int length = static_cast<int>(bytes.size());  // check_size bounded it
   int width = 0, height = 0, channels = 0;
   clear_stb_failure_reason();
-  if (stbi_info_from_memory(data, length, &width, &height, &channels) == 0) {
-    return std::unexpected(stb_error(name, container, "reading the header"));
+  errno = 0;
+  if (info(data, length, &width, &height, &channels) == 0) {
+    return std::unexpected(stb_error(name, header.container, "reading the header", errno));
   }
   if (auto size = check_size(static_cast<std::uint64_t>(width), static_cast<std::uint64_t>(height),
                              bytes.size(), name, options);
@@ -263,9 +322,12 @@ Result<Decoded> decode_pixels(std::string_view bytes, std::string_view name, con
   }
   Decoded decoded;
   clear_stb_failure_reason();
+  errno = 0;
   decoded.pixels.reset(
       stbi_load_from_memory(data, length, &decoded.width, &decoded.height, &channels, 4));
-  if (!decoded.pixels) return std::unexpected(stb_error(name, container, "decoding"));
+  if (!decoded.pixels) {
+    return std::unexpected(stb_error(name, header.container, "decoding", errno));
+  }
   if (decoded.width != width || decoded.height != height) {
     return make_error(ErrorCode::kInternal,
                       std::string(name) + ": the decoder returned " +
