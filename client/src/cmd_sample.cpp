@@ -53,6 +53,8 @@ constexpr const char* kSampleHelp =
     "                       their class, away from their nearest disks (the gap fill's\n"
     "                       samples stay); lifts the mean nearest-neighbour distance\n"
     "  --max-vertices V     vertex budget of M_sub (default 6000000)\n"
+    "  --threads N          worker threads (default 0: every core; range [0, 1024]);\n"
+    "                       the output is the same bytes for any N\n"
     "  --edges-per-radius F no M_sub edge longer than R_min / F (default 1.25; 'levels':\n"
     "                       until R_min spans F mean edges, default 1.5); 0: the area\n"
     "                       rule only\n"
@@ -119,6 +121,15 @@ std::optional<int> parse(const Args& args, SampleCommand& command) {
       auto budget = parse_count(arg, *text);
       if (!budget) return kExitUsage;
       command.options.domain.max_vertices = *budget;
+    } else if (arg == "--threads") {
+      auto text = value(arg);
+      if (!text) return kExitUsage;
+      auto threads = parse_count(arg, *text);
+      if (!threads || *threads > 1024) {
+        if (threads) print_error("--threads must be in [0, 1024], got " + *text);
+        return kExitUsage;
+      }
+      command.options.threads = static_cast<unsigned>(*threads);
     } else if (arg == "--edges-per-radius") {
       auto text = value(arg);
       if (!text) return kExitUsage;

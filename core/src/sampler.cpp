@@ -14,6 +14,7 @@
 
 #include "bluedart/core/domain/sampling_domain.h"
 #include "bluedart/core/mesh/topology.h"
+#include "common/parallel.h"
 #include "features/feature_transfer.h"
 #include "sampling/count_control.h"
 #include "sampling/dart_thrower.h"
@@ -84,6 +85,7 @@ detail::FeatureOptions feature_options(const SampleOptions& options) {
 DomainOptions domain_options(const SampleOptions& options) {
   DomainOptions domain = options.domain;
   domain.seed ^= options.seed;
+  domain.threads = detail::resolve_threads(options.threads);
   return domain;
 }
 
@@ -255,6 +257,9 @@ Result<void> validate(const SampleOptions& options) {
   if (!(options.smooth_curvature_c >= -100 && options.smooth_curvature_c <= 0)) {
     return invalid("smooth_curvature_c", std::to_string(options.smooth_curvature_c), "[-100, 0]");
   }
+  if (options.threads > 1024) {
+    return invalid("threads", std::to_string(options.threads), "[0, 1024]");
+  }
   if (auto valid = validate(options.domain); !valid) return std::unexpected(valid.error());
   const ClassificationOptions& cls = options.classification;
   if (!(cls.sharp_threshold > 0 && cls.sharp_threshold <= 0.5)) {
@@ -304,11 +309,12 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   report.timings.check_ms = elapsed_ms(stage_start);
 
   // The input's features on a second thread while the domain is built (std::async's future
-  // waits for it on every return path).
+  // waits for it on every return path); with one thread, when the classification needs them.
   const DomainOptions domain_opts = domain_options(options);
   const detail::FeatureOptions features = feature_options(options);
-  std::future<detail::InputFeatures> input_features_future = std::async(
-      std::launch::async, [&] { return detail::input_features_of(input, topology, features); });
+  std::future<detail::InputFeatures> input_features_future =
+      std::async(domain_opts.threads > 1 ? std::launch::async : std::launch::deferred,
+                 [&] { return detail::input_features_of(input, topology, features); });
 
   // kRefine: M_sub.
   if (!progress.report(Stage::kRefine, kRefineStart)) return cancelled();

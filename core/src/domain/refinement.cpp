@@ -10,6 +10,7 @@
 #include <unordered_map>
 #include <utility>
 
+#include "common/parallel.h"
 #include "common/random.h"
 #include "domain/barycentric.h"
 #include "domain/graph_assembly.h"
@@ -20,6 +21,9 @@ namespace bluedart::core {
 namespace {
 
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+// Edges per task of the parallel per-edge loops (a fixed size: the same chunks for any thread
+// count, common/parallel.h).
+constexpr std::size_t kEdgeChunk = 4096;
 
 // A triangulation with explicit edges: face k-th edge joins its vertices k and k+1. Edges
 // keep their first two faces inline; the further faces of non-manifold edges sit in `extra_`.
@@ -38,23 +42,29 @@ class Triangulation {
   std::vector<double> edge_length;
 
   // The input's triangulation, its edges those of `topology` (same ids), each edge's faces
-  // in increasing face order.
-  Triangulation(const TriangleMesh& mesh, const MeshTopology& topology)
-      : positions(mesh.positions) {
+  // in increasing face order, with room for `reserve_vertices` vertices (reserve()) taken
+  // before the input is copied in, so that the arrays are not copied a second time. The edge
+  // lengths are measured on `threads` threads.
+  Triangulation(const TriangleMesh& mesh, const MeshTopology& topology,
+                std::size_t reserve_vertices = 0, unsigned threads = 1) {
+    reserve(std::max(reserve_vertices, mesh.positions.size()));
+    positions.assign(mesh.positions.begin(), mesh.positions.end());
     const std::size_t face_count = mesh.faces.size();
     location.resize(positions.size());
     std::vector<bool> located(positions.size(), false);
-    face_vertex = mesh.faces;
+    face_vertex.assign(mesh.faces.begin(), mesh.faces.end());
     face_parent.resize(face_count);
     face_edge.resize(face_count);
-    edge_vertex = topology.edges;
+    edge_vertex.assign(topology.edges.begin(), topology.edges.end());
     const std::size_t edge_count = edge_vertex.size();
     edge_face.assign(edge_count, {kNone, kNone});
     edge_length.resize(edge_count);
     non_manifold_.assign(edge_count, 0);
-    for (std::size_t e = 0; e < edge_count; ++e) {
-      edge_length[e] = (positions[edge_vertex[e][0]] - positions[edge_vertex[e][1]]).norm();
-    }
+    detail::parallel_for(edge_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t e = begin; e < end; ++e) {
+        edge_length[e] = (positions[edge_vertex[e][0]] - positions[edge_vertex[e][1]]).norm();
+      }
+    });
     for (std::uint32_t f = 0; f < face_count; ++f) {
       face_parent[f] = f;
       for (int k = 0; k < 3; ++k) {
@@ -353,17 +363,27 @@ double apex_cotangent(const Eigen::Vector2d& p, double length_ab) {
 // t longer than h, always the longest edge of its faces (longest-edge bisection, which keeps
 // the smallest angles bounded away from zero), within max_vertices. `report` (optional) gets
 // the fraction done; false stops it (returns false).
+// About how many vertices bisecting `mesh` to edges of at most h gives: 2 |M| /
+// (sqrt(3)/4 (0.75 h)^2) / 2 more than it has.
+double expected_vertex_count(const TriangleMesh& mesh, double h) {
+  return std::max(1.0, static_cast<double>(mesh.positions.size()) +
+                           surface_area(mesh) / (std::sqrt(3.0) / 4.0 * 0.5625 * h * h) / 2.0);
+}
+
+// The room Triangulation::reserve takes for the bisection: twice the expected vertices,
+// within the budget.
+std::size_t bisection_reserve(const TriangleMesh& mesh, double h, std::size_t max_vertices) {
+  return static_cast<std::size_t>(
+      std::min(2.0 * expected_vertex_count(mesh, h), static_cast<double>(max_vertices)));
+}
+
 bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, const MeshTopology& topology,
                        double h, std::size_t max_vertices, double dither_amount, std::uint64_t seed,
-                       const std::function<bool(double)>& report, std::size_t& splits,
-                       bool& budget_limited) {
+                       unsigned threads, const std::function<bool(double)>& report,
+                       std::size_t& splits, bool& budget_limited) {
   splits = 0;
   budget_limited = false;
-  const double area = surface_area(mesh);
-  // About 2 |M| / (sqrt(3)/4 (0.75 h)^2) / 2 vertices once every edge is below h.
-  const double expected_vertices =
-      std::max(1.0, static_cast<double>(mesh.positions.size()) +
-                        area / (std::sqrt(3.0) / 4.0 * 0.5625 * h * h) / 2.0);
+  const double expected_vertices = expected_vertex_count(mesh, h);
   const std::uint64_t dither_seed = seed ^ 0x7f4a7c159e3779b9ULL;
   detail::RandomEngine random(dither_seed);
   std::vector<std::uint32_t> touched;
@@ -379,8 +399,8 @@ bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, const MeshTop
   // ends, then the edges that split made, so consecutive splits are neighbours on the
   // surface and in memory (the flips, the graph and the dart thrower walk neighbourhoods).
   bool fits = expected_vertices < 0.7 * static_cast<double>(max_vertices);
-  t.reserve(static_cast<std::size_t>(
-      std::min(2.0 * expected_vertices, static_cast<double>(max_vertices))));
+  const std::size_t room = bisection_reserve(mesh, h, max_vertices);
+  t.reserve(room);
   if (fits) {
     std::vector<std::uint32_t> stack;
     for (std::uint32_t e = static_cast<std::uint32_t>(t.edge_length.size()); e-- > 0;) {
@@ -412,7 +432,7 @@ bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, const MeshTop
   if (!fits) {
     // The budget binds: start again, longest edge first over the whole mesh (to within 9%),
     // so that where it stops every edge left is at most 1.09 times the last length split.
-    t = Triangulation(mesh, topology);
+    t = Triangulation(mesh, topology, room, threads);
     splits = 0;
     random.seed(dither_seed);
     LengthBuckets queue(h);
@@ -429,6 +449,32 @@ bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, const MeshTop
   return true;
 }
 
+// What the flips find when they look at an interior edge e: not to flip (kSkip: not an
+// interior manifold edge, across input faces when flips stay within them, or no valid quad),
+// locally Delaunay (kKeep, with its unfolded diagonal where the quad is convex), or to flip.
+enum class EdgeVerdict : std::uint8_t { kSkip, kKeep, kFlip };
+
+EdgeVerdict judge_edge(const Triangulation& t, std::uint32_t e, bool within_input_faces,
+                       UnfoldedQuad& quad, Diagonal& diagonal) {
+  diagonal = Diagonal{};
+  if (!t.is_interior_manifold(e)) return EdgeVerdict::kSkip;
+  if (within_input_faces && t.face_parent[t.edge_face[e][0]] != t.face_parent[t.edge_face[e][1]]) {
+    return EdgeVerdict::kSkip;
+  }
+  quad = unfold(t, e);
+  if (!quad.valid) return EdgeVerdict::kSkip;
+  const double at = crossing(quad);
+  const bool convex = at > 1e-9 && at < 1 - 1e-9;
+  // Locally Delaunay: the opposite angles sum to at most pi, cot(c) + cot(d) >= 0.
+  if (apex_cotangent(quad.c, quad.length_ab) + apex_cotangent(quad.d, quad.length_ab) >= -1e-9) {
+    if (convex) {
+      diagonal = {quad.c_vertex, quad.d_vertex, static_cast<float>((quad.c - quad.d).norm())};
+    }
+    return EdgeVerdict::kKeep;
+  }
+  return convex ? EdgeVerdict::kFlip : EdgeVerdict::kSkip;  // not convex: rounding
+}
+
 // Phase 2 of the refinement: Lawson flips towards Delaunay. An interior edge whose opposite
 // angles sum past pi is replaced by the other diagonal of its two triangles laid flat (always
 // possible for such an edge); the four sides are then looked at again. Terminates (each flip
@@ -438,8 +484,11 @@ bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, const MeshTop
 // interior edge may, intrinsically. With `diagonal`, each edge's unfolded diagonal is recorded
 // there when the flips last look at it, and `queued` ends 1 for an edge they never finished
 // with (its diagonal not known).
+// The first look at every edge is made beforehand on `threads` threads, on the triangulation
+// as it is: the sequential loop reuses that verdict for an edge whose two faces no flip has
+// touched yet (the state it was judged on), so the flips are the same for any thread count.
 // `report` (optional) gets the fraction done; false stops it (returns false).
-bool flip_to_delaunay(Triangulation& t, bool within_input_faces,
+bool flip_to_delaunay(Triangulation& t, bool within_input_faces, unsigned threads,
                       const std::function<bool(double)>& report, std::vector<char>& queued,
                       std::vector<Diagonal>* diagonal, std::size_t& flips) {
   auto record = [&](std::uint32_t e, const Diagonal& value) {
@@ -447,6 +496,17 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces,
   };
   flips = 0;
   const std::size_t edge_count = t.edge_length.size();
+  std::vector<EdgeVerdict> first_verdict(edge_count);
+  detail::parallel_for(edge_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
+    UnfoldedQuad quad;
+    Diagonal found;
+    for (std::size_t e = begin; e < end; ++e) {
+      first_verdict[e] =
+          judge_edge(t, static_cast<std::uint32_t>(e), within_input_faces, quad, found);
+      if (diagonal) (*diagonal)[e] = found;
+    }
+  });
+  std::vector<char> face_touched(t.face_vertex.size(), 0);  // changed by a flip
   std::fill(queued.begin(), queued.end(), 0);
   std::vector<std::uint32_t> stack;
   for (std::uint32_t e = 0; e < edge_count; ++e) {
@@ -457,6 +517,8 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces,
   }
   const std::size_t flip_cap = 50 * edge_count + 1000;
   std::size_t visits = 0;
+  UnfoldedQuad quad;
+  Diagonal found;
   while (!stack.empty() && flips < flip_cap) {
     const std::uint32_t e = stack.back();
     stack.pop_back();
@@ -465,23 +527,14 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces,
         !report(std::min(1.0, static_cast<double>(visits) / (2.0 * edge_count)))) {
       return false;
     }
-    record(e, Diagonal{});
-    if (!t.is_interior_manifold(e)) continue;
-    if (within_input_faces &&
-        t.face_parent[t.edge_face[e][0]] != t.face_parent[t.edge_face[e][1]]) {
-      continue;
-    }
-    const UnfoldedQuad quad = unfold(t, e);
-    if (!quad.valid) continue;
-    const double at = crossing(quad);
-    const bool convex = at > 1e-9 && at < 1 - 1e-9;
-    // Locally Delaunay: the opposite angles sum to at most pi, cot(c) + cot(d) >= 0.
-    if (apex_cotangent(quad.c, quad.length_ab) + apex_cotangent(quad.d, quad.length_ab) >= -1e-9) {
-      if (convex)
-        record(e, {quad.c_vertex, quad.d_vertex, static_cast<float>((quad.c - quad.d).norm())});
-      continue;
-    }
-    if (!convex) continue;  // rounding: not a convex quad after all
+    // The faces of an interior edge; a flip that changes either marks it touched.
+    const auto& faces = t.edge_face[e];
+    const bool untouched = (faces[0] == kNone || !face_touched[faces[0]]) &&
+                           (faces[1] == kNone || !face_touched[faces[1]]);
+    if (untouched && first_verdict[e] != EdgeVerdict::kFlip) continue;  // recorded beforehand
+    const EdgeVerdict verdict = judge_edge(t, e, within_input_faces, quad, found);
+    record(e, found);
+    if (verdict != EdgeVerdict::kFlip) continue;
     const std::uint32_t f = t.edge_face[e][0];
     const std::uint32_t g = t.edge_face[e][1];
     const std::uint32_t a = t.edge_vertex[e][0];
@@ -511,6 +564,8 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces,
       t.face_parent[g] = kNone;
     }
     record(e, {a, b, static_cast<float>(quad.length_ab)});  // the edge it replaced
+    face_touched[f] = 1;
+    face_touched[g] = 1;
     ++flips;
     for (const std::uint32_t side : {edge_xc, edge_yc, edge_xd, edge_yd}) {
       if (!queued[side]) {
@@ -552,14 +607,16 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
   auto report = [&](double fraction) {
     return !options.progress || options.progress(std::clamp(fraction, 0.0, 1.0));
   };
-  Triangulation t(mesh, topology);
+  const unsigned threads = detail::resolve_threads(options.threads);
+  Triangulation t(mesh, topology,
+                  bisection_reserve(mesh, options.max_edge_length, options.max_vertices), threads);
   SamplingDomain result;
   result.stats.kind = DomainKind::kRefined;
   // Phase 1 takes the first 80% of the progress.
   const bool finished = bisect_long_edges(
       t, mesh, topology, options.max_edge_length, options.max_vertices, options.dither_amount,
-      options.seed, [&](double fraction) { return report(0.8 * fraction); }, result.stats.splits,
-      result.stats.budget_limited);
+      options.seed, threads, [&](double fraction) { return report(0.8 * fraction); },
+      result.stats.splits, result.stats.budget_limited);
   if (!finished) return cancelled();
   for (const double length : t.edge_length) {
     result.stats.max_edge_length = std::max(result.stats.max_edge_length, length);
@@ -577,7 +634,7 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
   std::vector<Diagonal> diagonal(edge_count);
   if (options.delaunay_flips &&
       !flip_to_delaunay(
-          t, false, [&](double fraction) { return report(0.8 + 0.15 * fraction); }, queued,
+          t, false, threads, [&](double fraction) { return report(0.8 + 0.15 * fraction); }, queued,
           &diagonal, result.stats.flips)) {
     return cancelled();
   }
@@ -598,8 +655,22 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
     }
   }
   std::vector<char>().swap(queued);
+  // The output in Morton order, each table of the triangulation released as soon as the
+  // output no longer needs it (this is the stage's peak of memory).
   const std::vector<std::uint32_t> new_index = numbering.get();
-  result.graph = detail::graph_from_edges(t.positions.size(), [&](const auto& emit) {
+  const std::size_t vertex_count = t.positions.size();
+  result.positions.resize(vertex_count);
+  result.location.resize(vertex_count);
+  detail::parallel_for(vertex_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t v = begin; v < end; ++v) {
+      result.positions[new_index[v]] = t.positions[v];
+      result.location[new_index[v]] = t.location[v];
+    }
+  });
+  std::vector<Eigen::Vector3d>().swap(t.positions);
+  std::vector<SurfaceLocation>().swap(t.location);
+  std::vector<std::array<std::uint32_t, 2>>().swap(t.edge_face);
+  result.graph = detail::graph_from_edges(vertex_count, [&](const auto& emit) {
     for (std::uint32_t e = 0; e < edge_count; ++e) {
       emit(new_index[t.edge_vertex[e][0]], new_index[t.edge_vertex[e][1]],
            static_cast<float>(t.edge_length[e]));
@@ -608,7 +679,9 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
       }
     }
   });
-  result.vertex_area.assign(t.positions.size(), 0.0f);
+  std::vector<Diagonal>().swap(diagonal);
+  std::vector<std::array<std::uint32_t, 2>>().swap(t.edge_vertex);
+  result.vertex_area.assign(vertex_count, 0.0f);
   std::size_t planar = 0;
   for (const std::uint32_t parent : t.face_parent) planar += parent != kNone;
   result.planar_faces.reserve(planar);
@@ -632,12 +705,6 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
     result.planar_face_input.push_back(t.face_parent[f]);
     result.planar_face_longest_side.push_back(static_cast<float>(std::max({a, b, c})));
   }
-  result.positions.resize(t.positions.size());
-  result.location.resize(t.positions.size());
-  for (std::size_t v = 0; v < t.positions.size(); ++v) {
-    result.positions[new_index[v]] = t.positions[v];
-    result.location[new_index[v]] = t.location[v];
-  }
   result.stats.vertex_count = result.positions.size();
   result.stats.face_count = t.face_vertex.size();
   if (!report(1.0)) return cancelled();
@@ -648,15 +715,18 @@ namespace detail {
 
 SubdividedMesh bisect_longest_edges(const TriangleMesh& mesh, const BisectionOptions& options) {
   const MeshTopology topology = build_topology(mesh);
-  Triangulation t(mesh, topology);
+  Triangulation t(mesh, topology,
+                  bisection_reserve(mesh, options.max_edge_length,
+                                    std::clamp<std::size_t>(options.max_vertices, 3,
+                                                            (std::size_t{1} << 31) - 1)));
   SubdividedMesh out;
   std::size_t splits = 0;
   bisect_long_edges(t, mesh, topology, options.max_edge_length,
                     std::clamp<std::size_t>(options.max_vertices, 3, (std::size_t{1} << 31) - 1),
-                    options.dither_amount, options.seed, {}, splits, out.budget_limited);
+                    options.dither_amount, options.seed, 1, {}, splits, out.budget_limited);
   std::vector<char> queued(t.edge_length.size(), 1);
   std::size_t flips = 0;
-  flip_to_delaunay(t, true, {}, queued, nullptr, flips);
+  flip_to_delaunay(t, true, 1, {}, queued, nullptr, flips);
   out.mesh.positions = std::move(t.positions);
   out.mesh.faces = std::move(t.face_vertex);
   out.parent_face = std::move(t.face_parent);

@@ -7,6 +7,7 @@
 
 #include "bluedart/core/domain/refinement.h"
 #include "bluedart/core/domain/subdivision.h"
+#include "common/parallel.h"
 
 namespace bluedart::core {
 namespace {
@@ -75,6 +76,9 @@ Result<void> validate(const DomainOptions& options) {
   if (!(options.dither_amount >= 0 && options.dither_amount < 0.5)) {
     return invalid("dither_amount", std::to_string(options.dither_amount), "[0, 0.5)");
   }
+  if (options.threads > 1024) {
+    return invalid("threads", std::to_string(options.threads), "[0, 1024]");
+  }
   return {};
 }
 
@@ -98,6 +102,7 @@ RefinementOptions refinement_options(const DomainOptions& options, double surfac
   refinement.dither_amount = options.dithered ? options.dither_amount : 0.0;
   refinement.seed = options.seed;
   refinement.unfolded_edges = options.unfolded_edges;
+  refinement.threads = detail::resolve_threads(options.threads);
   return refinement;
 }
 

@@ -79,6 +79,10 @@ struct SampleOptions {
   /// where they are.
   bool fill_gaps = true;
   ClassificationOptions classification;
+  /// Worker threads of the parallel stages (the features beside the domain, the refinement's
+  /// per-edge tests). 0: every core the system reports. The output is the same bytes for any
+  /// value. Range [0, 1024].
+  unsigned threads = 0;
   ProgressCallback progress;  ///< optional
 };
 

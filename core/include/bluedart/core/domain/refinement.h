@@ -39,6 +39,9 @@ struct RefinementOptions {
   /// Graph with, for every interior edge, the straight path between the two opposite
   /// vertices over its two (intrinsic) triangles, when that path crosses the edge.
   bool unfolded_edges = true;
+  /// Worker threads for the per-edge work (edge lengths, the flips' first Delaunay test of
+  /// every edge); 0: every core. The domain is the same bytes for any value. Range [0, 1024].
+  unsigned threads = 1;
   /// Progress of this stage, 0..1; return false to stop (refine_domain returns kCancelled).
   /// Called every few thousand splits or flips.
   std::function<bool(double fraction)> progress;

@@ -59,6 +59,9 @@ struct DomainOptions {
   /// geodesics instead of up to ~40% over them along a grid's missing diagonals. About twice
   /// the graph edges (README, "Benchmark").
   bool unfolded_edges = true;
+  /// Worker threads of the refinement's per-edge work; 0: every core. The domain is the same
+  /// bytes for any value. sample() sets it from SampleOptions::threads. Range [0, 1024].
+  unsigned threads = 1;
 };
 
 /// Checks the options alone (build_domain and sample() call it). Errors: kInvalidArgument,

@@ -1,0 +1,64 @@
+#pragma once
+/// \file Deterministic data parallelism for the core's per-element loops (SampleOptions::threads).
+/// Private to core/src.
+///
+/// A range [0, count) is cut into chunks of a fixed size that depends on the range alone, never
+/// on the thread count; each chunk is one task, and tasks write only their own outputs (their
+/// own slots, or one partial result per chunk that the caller combines in chunk order). The
+/// results are then the same bytes for any number of threads, one included.
+
+#include <algorithm>
+#include <atomic>
+#include <cstddef>
+#include <thread>
+#include <vector>
+
+namespace bluedart::core::detail {
+
+/// Worker threads for `requested` (SampleOptions::threads): 0 is every core the system reports
+/// (at least 1).
+inline unsigned resolve_threads(unsigned requested) {
+  if (requested > 0) return requested;
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+/// Number of chunks of at most `chunk_size` elements that cover `count` elements.
+inline std::size_t chunk_count(std::size_t count, std::size_t chunk_size) {
+  return (count + chunk_size - 1) / chunk_size;
+}
+
+/// Calls task(chunk, begin, end) once for each chunk [begin, end) of [0, count) of
+/// `chunk_size` elements (the last one shorter), on up to `threads` threads (the caller's
+/// among them); returns when all are done. Chunks are handed out in increasing order, but may
+/// run in any order and at once: a task must touch only its chunk's outputs.
+template <class Task>
+void for_each_chunk(std::size_t count, std::size_t chunk_size, unsigned threads, Task&& task) {
+  const std::size_t chunks = chunk_count(count, chunk_size);
+  auto run_chunk = [&](std::size_t chunk) {
+    const std::size_t begin = chunk * chunk_size;
+    task(chunk, begin, std::min(count, begin + chunk_size));
+  };
+  const std::size_t workers = std::min<std::size_t>(std::max(1u, threads), chunks);
+  if (workers <= 1) {
+    for (std::size_t chunk = 0; chunk < chunks; ++chunk) run_chunk(chunk);
+    return;
+  }
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t chunk = next++; chunk < chunks; chunk = next++) run_chunk(chunk);
+  };
+  std::vector<std::jthread> pool;
+  pool.reserve(workers - 1);
+  for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(work);
+  work();
+}
+
+/// for_each_chunk with task(begin, end) over chunks of `chunk_size`: the common case of a loop
+/// whose iterations write only their own element.
+template <class Body>
+void parallel_for(std::size_t count, std::size_t chunk_size, unsigned threads, Body&& body) {
+  for_each_chunk(count, chunk_size, threads,
+                 [&](std::size_t, std::size_t begin, std::size_t end) { body(begin, end); });
+}
+
+}  // namespace bluedart::core::detail
