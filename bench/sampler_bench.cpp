@@ -4,10 +4,15 @@
 // the dart-throwing pass is compared with (machines here are shared and noisy: read ratios).
 //
 // usage: bluedart_bench [--data DIR] [--quick] [--models a,b,...] [--counts 1000,2000]
-//                       [--legacy | --compare]
+//                       [--legacy | --compare] [--threads 1,2] [--uniform] [--label TEXT]
 // (--legacy: the paper's sampler, uniform midpoint levels and M_sub's edges alone, and the
 // baseline Dijkstra on that graph; --compare: both samplers on each configuration, one after
-// the other, with the default's total time over the paper's)
+// the other, with the default's total time over the paper's; --threads: each configuration
+// once per thread count, with the sample() time of the first count over this one's; --label:
+// a first column naming the build, for scripts that run two builds into one table, see
+// bench/scale_bench.sh). Peak RSS is read in the child right after sample(), before the
+// baseline builds its own M_sub; "sample/Dijkstra" is the whole sample() call in full
+// Dijkstra passes over the same M_sub.
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -33,7 +38,9 @@ namespace {
 using namespace bluedart::core;
 using Clock = std::chrono::steady_clock;
 
-bool legacy = false;  // the paper's sampler for the next run (--legacy, --compare)
+bool legacy = false;   // the paper's sampler for the next run (--legacy, --compare)
+bool uniform = false;  // --uniform: R = R_min everywhere
+unsigned threads = 0;  // SampleOptions::threads of the next run
 
 double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
@@ -44,7 +51,7 @@ struct Row {
   double check_ms = 0, refine_ms = 0, classify_ms = 0, throw_ms = 0, fill_ms = 0, relax_ms = 0;
   double dijkstra_ms = 0;
   long input_faces = 0, sub_faces = 0, sub_vertices = 0, output = 0, passes = 0;
-  long peak_rss_kb = 0;
+  long peak_rss_kb = 0;  // in the child, right after sample()
   int ok = 0;
 };
 
@@ -109,6 +116,8 @@ Row run_one(const std::string& path, std::size_t count) {
 
   SampleOptions options;
   options.target_count = count;
+  options.threads = threads;
+  options.use_adaptive_radius = !uniform;
   if (legacy) {
     options.domain.kind = DomainKind::kSubdivisionLevels;
     options.domain.unfolded_edges = false;
@@ -132,6 +141,11 @@ Row run_one(const std::string& path, std::size_t count) {
   row.sub_vertices = static_cast<long>(report.domain.vertex_count);
   row.output = static_cast<long>(report.output_count);
   row.passes = report.passes;
+  {
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    row.peak_rss_kb = usage.ru_maxrss;
+  }
 
   const Clock::time_point write_start = Clock::now();
   auto bytes = io::write_points(result->points, io::Format::kPly);
@@ -177,10 +191,8 @@ Row run_isolated(const std::string& path, std::size_t count) {
   const ssize_t got = read(fds[0], &row, sizeof row);
   close(fds[0]);
   int status = 0;
-  rusage usage{};
-  wait4(child, &status, 0, &usage);
+  wait4(child, &status, 0, nullptr);
   if (got != static_cast<ssize_t>(sizeof row)) return {};
-  row.peak_rss_kb = usage.ru_maxrss;
   return row;
 }
 
@@ -200,6 +212,8 @@ int main(int argc, char** argv) {
                                      "fertility.off",    "bunny.off",   "armadillo.obj@500000"};
   std::vector<std::size_t> counts = {1000, 2000, 5000, 10000};
   bool compare = false;
+  std::vector<unsigned> thread_counts = {0};
+  std::string label;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--data" && i + 1 < argc) {
@@ -209,6 +223,13 @@ int main(int argc, char** argv) {
     } else if (arg == "--counts" && i + 1 < argc) {
       counts.clear();
       for (const auto& c : split(argv[++i])) counts.push_back(std::stoul(c));
+    } else if (arg == "--threads" && i + 1 < argc) {
+      thread_counts.clear();
+      for (const auto& c : split(argv[++i])) thread_counts.push_back(std::stoul(c));
+    } else if (arg == "--uniform") {
+      uniform = true;
+    } else if (arg == "--label" && i + 1 < argc) {
+      label = argv[++i];
     } else if (arg == "--legacy") {
       legacy = true;
     } else if (arg == "--compare") {
@@ -219,23 +240,23 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(
           stderr,
-          "usage: %s [--data DIR] [--quick] [--models a,b@minfaces] [--counts n,m] [--legacy | --compare]\n",
+          "usage: %s [--data DIR] [--quick] [--models a,b@minfaces] [--counts n,m] [--legacy | --compare] [--threads 1,2] [--uniform] [--label TEXT]\n",
           argv[0]);
       return 1;
     }
   }
   const bool only_legacy = legacy;
   std::printf(
-      "| model | sampler | input faces | M_sub faces | N | output | passes | read ms | check | refine | classify | throw | fill | relax | sample ms | total ms | total / paper's | Dijkstra ms | pass/Dijkstra | peak RSS MB | B/M_sub vertex |\n");
+      "| build | model | sampler | threads | input faces | M_sub faces | M_sub vertices | N | output | passes | read ms | check | refine | classify | throw | fill | relax | sample ms | total ms | total / paper's | sample speedup | Dijkstra ms | pass/Dijkstra | sample/Dijkstra | peak RSS MB | B/M_sub vertex |\n");
   std::printf(
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& spec : models) {
     const auto at = spec.find('@');
     const std::string file = spec.substr(0, at);
     const std::size_t min_faces = at == std::string::npos ? 0 : std::stoul(spec.substr(at + 1));
     const std::string source = (std::filesystem::path(data) / "meshes" / file).string();
     if (!std::filesystem::exists(source)) {
-      std::printf("| %s | (missing: %s) |\n", spec.c_str(), source.c_str());
+      std::printf("| %s | %s | (missing: %s) |\n", label.c_str(), spec.c_str(), source.c_str());
       continue;
     }
     const std::string path = prepare_model(source, min_faces);
@@ -244,26 +265,35 @@ int main(int argc, char** argv) {
       for (const bool paper :
            compare ? std::vector<bool>{true, false} : std::vector<bool>{only_legacy}) {
         legacy = paper;
-        const Row row = run_isolated(path, count);
-        const char* sampler = paper ? "paper" : "default";
-        if (!row.ok) {
-          std::printf("| %s | %s | failed at N=%zu |\n", spec.c_str(), sampler, count);
-          continue;
+        double first_sample_ms = 0;
+        for (std::size_t t = 0; t < thread_counts.size(); ++t) {
+          threads = thread_counts[t];
+          const Row row = run_isolated(path, count);
+          const char* sampler = paper ? "paper" : uniform ? "uniform" : "default";
+          if (!row.ok) {
+            std::printf("| %s | %s | %s | %u | failed at N=%zu |\n", label.c_str(), spec.c_str(),
+                        sampler, threads, count);
+            continue;
+          }
+          const double total = row.read_ms + row.sample_ms + row.write_ms;
+          if (paper && t == 0) paper_total = total;
+          if (t == 0) first_sample_ms = row.sample_ms;
+          const double per_pass = (row.throw_ms + row.fill_ms) / std::max<long>(1, row.passes);
+          const double dijkstra_ms = std::max(row.dijkstra_ms, 1e-3);
+          std::printf(
+              "| %s | %s | %s | %u | %ld | %ld | %ld | %zu | %ld | %ld | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %s | %.2fx | %.1f | %.2f | %.1f | %.0f | %.0f |\n",
+              label.c_str(), spec.c_str(), sampler, threads, row.input_faces, row.sub_faces,
+              row.sub_vertices, count, row.output, row.passes, row.read_ms, row.check_ms,
+              row.refine_ms, row.classify_ms, row.throw_ms, row.fill_ms, row.relax_ms,
+              row.sample_ms, total,
+              compare && !paper && paper_total > 0
+                  ? (std::to_string(total / paper_total).substr(0, 4) + "x").c_str()
+                  : "-",
+              first_sample_ms / std::max(row.sample_ms, 1e-3), row.dijkstra_ms,
+              per_pass / dijkstra_ms, row.sample_ms / dijkstra_ms, row.peak_rss_kb / 1024.0,
+              row.peak_rss_kb * 1024.0 / std::max<long>(1, row.sub_vertices));
+          std::fflush(stdout);
         }
-        const double total = row.read_ms + row.sample_ms + row.write_ms;
-        if (paper) paper_total = total;
-        const double per_pass = (row.throw_ms + row.fill_ms) / std::max<long>(1, row.passes);
-        std::printf(
-            "| %s | %s | %ld | %ld | %zu | %ld | %ld | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %s | %.1f | %.2f | %.0f | %.0f |\n",
-            spec.c_str(), sampler, row.input_faces, row.sub_faces, count, row.output, row.passes,
-            row.read_ms, row.check_ms, row.refine_ms, row.classify_ms, row.throw_ms, row.fill_ms,
-            row.relax_ms, row.sample_ms, total,
-            compare && !paper && paper_total > 0
-                ? (std::to_string(total / paper_total).substr(0, 4) + "x").c_str()
-                : "-",
-            row.dijkstra_ms, per_pass / std::max(row.dijkstra_ms, 1e-3), row.peak_rss_kb / 1024.0,
-            row.peak_rss_kb * 1024.0 / std::max<long>(1, row.sub_vertices));
-        std::fflush(stdout);
       }
     }
   }

@@ -305,6 +305,22 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
     return make_error(ErrorCode::kBadInput, "mesh has no surface area to sample");
   }
   report.min_radius = detail::min_radius(report.surface_area, options.target_count, options.alpha);
+  // Jobs the vertex budget cannot hold are refused before any work: M_sub keeps every input
+  // vertex, and each sample but the gap fills is one of its vertices.
+  const std::size_t budget = options.domain.max_vertices;
+  if (input.positions.size() > budget) {
+    return make_error(ErrorCode::kLimitExceeded,
+                      "the mesh has " + std::to_string(input.positions.size()) +
+                          " vertices, more than the sampling domain's vertex budget "
+                          "(domain.max_vertices = " +
+                          std::to_string(budget) + ")");
+  }
+  if (options.target_count > budget) {
+    return make_error(ErrorCode::kLimitExceeded,
+                      "target_count " + std::to_string(options.target_count) +
+                          " exceeds the sampling domain's vertex budget (domain.max_vertices = " +
+                          std::to_string(budget) + ")");
+  }
   const MeshTopology topology = build_topology(input);
   report.timings.check_ms = elapsed_ms(stage_start);
 

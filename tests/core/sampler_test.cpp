@@ -337,6 +337,22 @@ TEST(Sampler, TooManySamplesForTheBudgetIsAClearError) {
   EXPECT_EQ(result.error().code, ErrorCode::kLimitExceeded);
 }
 
+TEST(Sampler, InputAboveTheBudgetIsRefusedUpFront) {
+  SampleOptions options;
+  options.target_count = 10;
+  options.domain.max_vertices = 50;  // the cube at resolution 8 has more vertices
+  bool progressed_past_check = false;
+  options.progress = [&](const Progress& progress) {
+    progressed_past_check = progressed_past_check || progress.stage != Stage::kCheck;
+    return true;
+  };
+  auto result = sample(shape("cube", 8), options);
+  ASSERT_FALSE(result.has_value());
+  EXPECT_EQ(result.error().code, ErrorCode::kLimitExceeded);
+  EXPECT_NE(result.error().message.find("domain.max_vertices = 50"), std::string::npos);
+  EXPECT_FALSE(progressed_past_check);
+}
+
 TEST(Sampler, EmptyMeshIsBadInput) {
   auto result = sample(TriangleMesh{}, SampleOptions{});
   ASSERT_FALSE(result.has_value());

@@ -37,10 +37,12 @@ void plain_edges(SampleOptions& o) {
 
 template <class T>
 bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
 
-void expect_same_output(const SampleSet& expected, const SampleSet& actual, const std::string& what) {
+void expect_same_output(const SampleSet& expected, const SampleSet& actual,
+                        const std::string& what) {
   const PointSet& a = expected.points;
   const PointSet& b = actual.points;
   ASSERT_EQ(a.size(), b.size()) << what;
@@ -67,8 +69,8 @@ void expect_same_output(const SampleSet& expected, const SampleSet& actual, cons
 TEST(Threads, SameBytesForAnyThreadCount) {
   const std::vector<ThreadsCase> cases = {
       {"sphere", 24, 600, defaults},
-      {"bracket", 24, 800, defaults},       // CAD: creases, corners, fans
-      {"strip_plane", 24, 500, uniform},    // slivers: many flips
+      {"bracket", 24, 800, defaults},     // CAD: creases, corners, fans
+      {"strip_plane", 24, 500, uniform},  // slivers: many flips
       {"random_delaunay", 24, 400, exact_relaxed},
       {"noisy_scan_box", 96, 300, defaults},  // finer than the sampling needs: no splits
       {"torus", 24, 700, levels},

@@ -670,17 +670,6 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
   std::vector<Eigen::Vector3d>().swap(t.positions);
   std::vector<SurfaceLocation>().swap(t.location);
   std::vector<std::array<std::uint32_t, 2>>().swap(t.edge_face);
-  result.graph = detail::graph_from_edges(vertex_count, [&](const auto& emit) {
-    for (std::uint32_t e = 0; e < edge_count; ++e) {
-      emit(new_index[t.edge_vertex[e][0]], new_index[t.edge_vertex[e][1]],
-           static_cast<float>(t.edge_length[e]));
-      if (options.unfolded_edges && diagonal[e].length > 0) {
-        emit(new_index[diagonal[e].from], new_index[diagonal[e].to], diagonal[e].length);
-      }
-    }
-  });
-  std::vector<Diagonal>().swap(diagonal);
-  std::vector<std::array<std::uint32_t, 2>>().swap(t.edge_vertex);
   result.vertex_area.assign(vertex_count, 0.0f);
   std::size_t planar = 0;
   for (const std::uint32_t parent : t.face_parent) planar += parent != kNone;
@@ -705,8 +694,22 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
     result.planar_face_input.push_back(t.face_parent[f]);
     result.planar_face_longest_side.push_back(static_cast<float>(std::max({a, b, c})));
   }
-  result.stats.vertex_count = result.positions.size();
   result.stats.face_count = t.face_vertex.size();
+  std::vector<std::array<std::uint32_t, 3>>().swap(t.face_vertex);
+  std::vector<std::array<std::uint32_t, 3>>().swap(t.face_edge);
+  std::vector<FaceIndex>().swap(t.face_parent);
+  // The graph last: every edge, and with unfolded edges each interior edge's diagonal.
+  result.graph = detail::graph_from_edges(vertex_count, [&](const auto& emit) {
+    for (std::uint32_t e = 0; e < edge_count; ++e) {
+      emit(new_index[t.edge_vertex[e][0]], new_index[t.edge_vertex[e][1]],
+           static_cast<float>(t.edge_length[e]));
+      if (options.unfolded_edges && diagonal[e].length > 0) {
+        emit(new_index[diagonal[e].from], new_index[diagonal[e].to], diagonal[e].length);
+      }
+    }
+  });
+  std::vector<Diagonal>().swap(diagonal);
+  result.stats.vertex_count = result.positions.size();
   if (!report(1.0)) return cancelled();
   return result;
 }
