@@ -10,6 +10,7 @@
 #include <unordered_map>
 #include <utility>
 
+#include "common/large_array.h"
 #include "common/parallel.h"
 #include "common/random.h"
 #include "domain/barycentric.h"
@@ -31,15 +32,15 @@ constexpr std::size_t kEdgeChunk = 4096;
 // edge is the straight path over the faces it crosses.
 class Triangulation {
  public:
-  std::vector<Eigen::Vector3d> positions;
-  std::vector<SurfaceLocation> location;
-  std::vector<std::array<std::uint32_t, 3>> face_vertex;
-  std::vector<std::array<std::uint32_t, 3>> face_edge;
+  detail::LargeVector<Eigen::Vector3d> positions;
+  detail::LargeVector<SurfaceLocation> location;
+  detail::LargeVector<std::array<std::uint32_t, 3>> face_vertex;
+  detail::LargeVector<std::array<std::uint32_t, 3>> face_edge;
   // Input face holding each face; kNone once a flip lays the face across an input edge.
-  std::vector<FaceIndex> face_parent;
-  std::vector<std::array<std::uint32_t, 2>> edge_vertex;
-  std::vector<std::array<std::uint32_t, 2>> edge_face;
-  std::vector<double> edge_length;
+  detail::LargeVector<FaceIndex> face_parent;
+  detail::LargeVector<std::array<std::uint32_t, 2>> edge_vertex;
+  detail::LargeVector<std::array<std::uint32_t, 2>> edge_face;
+  detail::LargeVector<double> edge_length;
 
   // The input's triangulation, its edges those of `topology` (same ids), each edge's faces
   // in increasing face order, with room for `reserve_vertices` vertices (reserve()) taken
@@ -233,7 +234,7 @@ class Triangulation {
 
  private:
   std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> extra_;
-  std::vector<char> non_manifold_;  // per edge: it has faces in extra_
+  detail::LargeVector<char> non_manifold_;  // per edge: it has faces in extra_
 };
 
 // Edges longer than h grouped by length, eight groups per octave. Taking from the longest
@@ -263,7 +264,7 @@ class LengthBuckets {
 
   // An edge of the longest group whose length still puts it there, or kNone when none is
   // left. Entries of edges split since they were pushed are dropped on the way.
-  std::uint32_t pop(const std::vector<double>& edge_length) {
+  std::uint32_t pop(const detail::LargeVector<double>& edge_length) {
     while (top_ >= 0) {
       std::vector<std::uint32_t>& group = groups_[top_];
       if (group.empty()) {
@@ -489,14 +490,14 @@ EdgeVerdict judge_edge(const Triangulation& t, std::uint32_t e, bool within_inpu
 // touched yet (the state it was judged on), so the flips are the same for any thread count.
 // `report` (optional) gets the fraction done; false stops it (returns false).
 bool flip_to_delaunay(Triangulation& t, bool within_input_faces, unsigned threads,
-                      const std::function<bool(double)>& report, std::vector<char>& queued,
-                      std::vector<Diagonal>* diagonal, std::size_t& flips) {
+                      const std::function<bool(double)>& report, detail::LargeVector<char>& queued,
+                      detail::LargeVector<Diagonal>* diagonal, std::size_t& flips) {
   auto record = [&](std::uint32_t e, const Diagonal& value) {
     if (diagonal) (*diagonal)[e] = value;
   };
   flips = 0;
   const std::size_t edge_count = t.edge_length.size();
-  std::vector<EdgeVerdict> first_verdict(edge_count);
+  detail::LargeVector<EdgeVerdict> first_verdict(edge_count);
   detail::parallel_for(edge_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
     UnfoldedQuad quad;
     Diagonal found;
@@ -506,7 +507,7 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces, unsigned thread
       if (diagonal) (*diagonal)[e] = found;
     }
   });
-  std::vector<char> face_touched(t.face_vertex.size(), 0);  // changed by a flip
+  detail::LargeVector<char> face_touched(t.face_vertex.size(), 0);  // changed by a flip
   std::fill(queued.begin(), queued.end(), 0);
   std::vector<std::uint32_t> stack;
   for (std::uint32_t e = 0; e < edge_count; ++e) {
@@ -630,8 +631,8 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
   // The flips leave the vertices where they are: their new numbering is found meanwhile.
   std::future<std::vector<std::uint32_t>> numbering =
       std::async(std::launch::async, [&t] { return detail::morton_order(t.positions); });
-  std::vector<char> queued(edge_count, 1);  // diagonal not known yet
-  std::vector<Diagonal> diagonal(edge_count);
+  detail::LargeVector<char> queued(edge_count, 1);  // diagonal not known yet
+  detail::LargeVector<Diagonal> diagonal(edge_count);
   if (options.delaunay_flips &&
       !flip_to_delaunay(
           t, false, threads, [&](double fraction) { return report(0.8 + 0.15 * fraction); }, queued,
@@ -654,7 +655,7 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
       diagonal[e] = {quad.c_vertex, quad.d_vertex, static_cast<float>((quad.c - quad.d).norm())};
     }
   }
-  std::vector<char>().swap(queued);
+  decltype(queued)().swap(queued);
   // The output in Morton order, each table of the triangulation released as soon as the
   // output no longer needs it (this is the stage's peak of memory).
   const std::vector<std::uint32_t> new_index = numbering.get();
@@ -667,9 +668,9 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
       result.location[new_index[v]] = t.location[v];
     }
   });
-  std::vector<Eigen::Vector3d>().swap(t.positions);
-  std::vector<SurfaceLocation>().swap(t.location);
-  std::vector<std::array<std::uint32_t, 2>>().swap(t.edge_face);
+  decltype(t.positions)().swap(t.positions);
+  decltype(t.location)().swap(t.location);
+  decltype(t.edge_face)().swap(t.edge_face);
   result.vertex_area.assign(vertex_count, 0.0f);
   std::size_t planar = 0;
   for (const std::uint32_t parent : t.face_parent) planar += parent != kNone;
@@ -695,9 +696,9 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
     result.planar_face_longest_side.push_back(static_cast<float>(std::max({a, b, c})));
   }
   result.stats.face_count = t.face_vertex.size();
-  std::vector<std::array<std::uint32_t, 3>>().swap(t.face_vertex);
-  std::vector<std::array<std::uint32_t, 3>>().swap(t.face_edge);
-  std::vector<FaceIndex>().swap(t.face_parent);
+  decltype(t.face_vertex)().swap(t.face_vertex);
+  decltype(t.face_edge)().swap(t.face_edge);
+  decltype(t.face_parent)().swap(t.face_parent);
   // The graph last: every edge, and with unfolded edges each interior edge's diagonal.
   result.graph = detail::graph_from_edges(vertex_count, [&](const auto& emit) {
     for (std::uint32_t e = 0; e < edge_count; ++e) {
@@ -708,7 +709,7 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
       }
     }
   });
-  std::vector<Diagonal>().swap(diagonal);
+  decltype(diagonal)().swap(diagonal);
   result.stats.vertex_count = result.positions.size();
   if (!report(1.0)) return cancelled();
   return result;
@@ -727,12 +728,12 @@ SubdividedMesh bisect_longest_edges(const TriangleMesh& mesh, const BisectionOpt
   bisect_long_edges(t, mesh, topology, options.max_edge_length,
                     std::clamp<std::size_t>(options.max_vertices, 3, (std::size_t{1} << 31) - 1),
                     options.dither_amount, options.seed, 1, {}, splits, out.budget_limited);
-  std::vector<char> queued(t.edge_length.size(), 1);
+  detail::LargeVector<char> queued(t.edge_length.size(), 1);
   std::size_t flips = 0;
   flip_to_delaunay(t, true, 1, {}, queued, nullptr, flips);
-  out.mesh.positions = std::move(t.positions);
-  out.mesh.faces = std::move(t.face_vertex);
-  out.parent_face = std::move(t.face_parent);
+  out.mesh.positions.assign(t.positions.begin(), t.positions.end());
+  out.mesh.faces.assign(t.face_vertex.begin(), t.face_vertex.end());
+  out.parent_face.assign(t.face_parent.begin(), t.face_parent.end());
   return out;
 }
 

@@ -1,0 +1,64 @@
+#pragma once
+/// \file An allocator for the core's largest scratch arrays (the refinement's triangulation,
+/// hundreds of MB on scan-sized inputs). Private to core/src.
+///
+/// Blocks of at least 4 MB are aligned to 2 MB and, on Linux, advised as transparent huge
+/// pages (madvise MADV_HUGEPAGE; the default "madvise" mode of most distributions only gives
+/// huge pages to regions that ask): one page fault per 2 MB instead of per 4 KB when the
+/// arrays are first written, which was about a fifth of the time of a 5.5M-face job (README,
+/// "Benchmark"). Smaller blocks come from operator new. Values and their bytes are unchanged.
+
+#include <cstddef>
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
+namespace bluedart::core::detail {
+
+template <class T>
+class LargeArrayAllocator {
+ public:
+  using value_type = T;
+  LargeArrayAllocator() = default;
+  template <class U>
+  LargeArrayAllocator(const LargeArrayAllocator<U>&) {}  // NOLINT: rebinding, implicit
+
+  T* allocate(std::size_t count) {
+    const std::size_t bytes = count * sizeof(T);
+    if (bytes < kLargeBytes) return static_cast<T*>(::operator new(bytes));
+    const std::size_t rounded = (bytes + kPageBytes - 1) / kPageBytes * kPageBytes;
+    void* block = std::aligned_alloc(kPageBytes, rounded);
+    if (block == nullptr) throw std::bad_alloc();
+#if defined(__linux__)
+    madvise(block, rounded, MADV_HUGEPAGE);  // advice only: a refusal changes nothing
+#endif
+    return static_cast<T*>(block);
+  }
+
+  void deallocate(T* block, std::size_t count) {
+    if (count * sizeof(T) < kLargeBytes) {
+      ::operator delete(block);
+    } else {
+      std::free(block);
+    }
+  }
+
+  template <class U>
+  bool operator==(const LargeArrayAllocator<U>&) const {
+    return true;
+  }
+
+ private:
+  static constexpr std::size_t kPageBytes = std::size_t{2} << 20;
+  static constexpr std::size_t kLargeBytes = std::size_t{4} << 20;
+};
+
+/// A std::vector of the large-array allocator.
+template <class T>
+using LargeVector = std::vector<T, LargeArrayAllocator<T>>;
+
+}  // namespace bluedart::core::detail
