@@ -51,6 +51,7 @@ struct Row {
   double check_ms = 0, refine_ms = 0, classify_ms = 0, throw_ms = 0, fill_ms = 0, relax_ms = 0;
   double dijkstra_ms = 0;
   long input_faces = 0, sub_faces = 0, sub_vertices = 0, output = 0, passes = 0;
+  long settled = 0;      // SampleReport::settled_vertices
   long peak_rss_kb = 0;  // in the child, right after sample()
   int ok = 0;
 };
@@ -141,6 +142,7 @@ Row run_one(const std::string& path, std::size_t count) {
   row.sub_vertices = static_cast<long>(report.domain.vertex_count);
   row.output = static_cast<long>(report.output_count);
   row.passes = report.passes;
+  row.settled = static_cast<long>(report.settled_vertices);
   {
     rusage usage{};
     getrusage(RUSAGE_SELF, &usage);
@@ -247,9 +249,9 @@ int main(int argc, char** argv) {
   }
   const bool only_legacy = legacy;
   std::printf(
-      "| build | model | sampler | threads | input faces | M_sub faces | M_sub vertices | N | output | passes | read ms | check | refine | classify | throw | fill | relax | sample ms | total ms | total / paper's | sample speedup | Dijkstra ms | pass/Dijkstra | sample/Dijkstra | peak RSS MB | B/M_sub vertex |\n");
+      "| build | model | sampler | threads | input faces | M_sub faces | M_sub vertices | N | output | passes | read ms | check | refine | classify | throw | fill | relax | sample ms | total ms | total / paper's | sample speedup | Dijkstra ms | pass/Dijkstra | sample/Dijkstra | settled/M_sub vertices | peak RSS MB | B/M_sub vertex |\n");
   std::printf(
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& spec : models) {
     const auto at = spec.find('@');
     const std::string file = spec.substr(0, at);
@@ -281,7 +283,7 @@ int main(int argc, char** argv) {
           const double per_pass = (row.throw_ms + row.fill_ms) / std::max<long>(1, row.passes);
           const double dijkstra_ms = std::max(row.dijkstra_ms, 1e-3);
           std::printf(
-              "| %s | %s | %s | %u | %ld | %ld | %ld | %zu | %ld | %ld | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %s | %.2fx | %.1f | %.2f | %.1f | %.0f | %.0f |\n",
+              "| %s | %s | %s | %u | %ld | %ld | %ld | %zu | %ld | %ld | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %s | %.2fx | %.1f | %.2f | %.1f | %.2f | %.0f | %.0f |\n",
               label.c_str(), spec.c_str(), sampler, threads, row.input_faces, row.sub_faces,
               row.sub_vertices, count, row.output, row.passes, row.read_ms, row.check_ms,
               row.refine_ms, row.classify_ms, row.throw_ms, row.fill_ms, row.relax_ms,
@@ -290,7 +292,9 @@ int main(int argc, char** argv) {
                   ? (std::to_string(total / paper_total).substr(0, 4) + "x").c_str()
                   : "-",
               first_sample_ms / std::max(row.sample_ms, 1e-3), row.dijkstra_ms,
-              per_pass / dijkstra_ms, row.sample_ms / dijkstra_ms, row.peak_rss_kb / 1024.0,
+              per_pass / dijkstra_ms, row.sample_ms / dijkstra_ms,
+              static_cast<double>(row.settled) / std::max<long>(1, row.sub_vertices),
+              row.peak_rss_kb / 1024.0,
               row.peak_rss_kb * 1024.0 / std::max<long>(1, row.sub_vertices));
           std::fflush(stdout);
         }

@@ -127,6 +127,7 @@ Result<detail::ThrowResult> throw_with_count_control(const TriangleMesh& input,
     std::optional<detail::ThrowResult> result =
         thrower.run(report.min_radius * scale, pass_progress);
     if (result) {
+      report.settled_vertices += result->settled_vertices;
       report.timings.fill_ms += result->fill_ms;
       report.timings.throw_ms += elapsed_ms(pass_start) - result->fill_ms;
     }

@@ -63,6 +63,7 @@ void expect_same_output(const SampleSet& expected, const SampleSet& actual,
   EXPECT_EQ(x.domain.flips, y.domain.flips) << what;
   EXPECT_EQ(x.domain.budget_limited, y.domain.budget_limited) << what;
   EXPECT_EQ(x.gap_fills, y.gap_fills) << what;
+  EXPECT_EQ(x.settled_vertices, y.settled_vertices) << what;
   EXPECT_EQ(x.relax_moves, y.relax_moves) << what;
 }
 

@@ -41,6 +41,8 @@ class Triangulation {
   detail::LargeVector<std::array<std::uint32_t, 2>> edge_vertex;
   detail::LargeVector<std::array<std::uint32_t, 2>> edge_face;
   detail::LargeVector<double> edge_length;
+  // expected_vertex_count of the input at the bisection's h (set by the caller, read there).
+  double expected_vertices = 1;
 
   // The input's triangulation, its edges those of `topology` (same ids), each edge's faces
   // in increasing face order, with room for `reserve_vertices` vertices (reserve()) taken
@@ -373,9 +375,9 @@ double expected_vertex_count(const TriangleMesh& mesh, double h) {
 
 // The room Triangulation::reserve takes for the bisection: twice the expected vertices,
 // within the budget.
-std::size_t bisection_reserve(const TriangleMesh& mesh, double h, std::size_t max_vertices) {
+std::size_t bisection_reserve(double expected_vertices, std::size_t max_vertices) {
   return static_cast<std::size_t>(
-      std::min(2.0 * expected_vertex_count(mesh, h), static_cast<double>(max_vertices)));
+      std::min(2.0 * expected_vertices, static_cast<double>(max_vertices)));
 }
 
 bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, const MeshTopology& topology,
@@ -384,7 +386,7 @@ bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, const MeshTop
                        std::size_t& splits, bool& budget_limited) {
   splits = 0;
   budget_limited = false;
-  const double expected_vertices = expected_vertex_count(mesh, h);
+  const double expected_vertices = t.expected_vertices;
   const std::uint64_t dither_seed = seed ^ 0x7f4a7c159e3779b9ULL;
   detail::RandomEngine random(dither_seed);
   std::vector<std::uint32_t> touched;
@@ -400,7 +402,7 @@ bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, const MeshTop
   // ends, then the edges that split made, so consecutive splits are neighbours on the
   // surface and in memory (the flips, the graph and the dart thrower walk neighbourhoods).
   bool fits = expected_vertices < 0.7 * static_cast<double>(max_vertices);
-  const std::size_t room = bisection_reserve(mesh, h, max_vertices);
+  const std::size_t room = bisection_reserve(expected_vertices, max_vertices);
   t.reserve(room);
   if (fits) {
     std::vector<std::uint32_t> stack;
@@ -434,6 +436,7 @@ bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, const MeshTop
     // The budget binds: start again, longest edge first over the whole mesh (to within 9%),
     // so that where it stops every edge left is at most 1.09 times the last length split.
     t = Triangulation(mesh, topology, room, threads);
+    t.expected_vertices = expected_vertices;
     splits = 0;
     random.seed(dither_seed);
     LengthBuckets queue(h);
@@ -609,8 +612,10 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
     return !options.progress || options.progress(std::clamp(fraction, 0.0, 1.0));
   };
   const unsigned threads = detail::resolve_threads(options.threads);
-  Triangulation t(mesh, topology,
-                  bisection_reserve(mesh, options.max_edge_length, options.max_vertices), threads);
+  const double expected_vertices = expected_vertex_count(mesh, options.max_edge_length);
+  Triangulation t(mesh, topology, bisection_reserve(expected_vertices, options.max_vertices),
+                  threads);
+  t.expected_vertices = expected_vertices;
   SamplingDomain result;
   result.stats.kind = DomainKind::kRefined;
   // Phase 1 takes the first 80% of the progress.
@@ -719,10 +724,12 @@ namespace detail {
 
 SubdividedMesh bisect_longest_edges(const TriangleMesh& mesh, const BisectionOptions& options) {
   const MeshTopology topology = build_topology(mesh);
-  Triangulation t(mesh, topology,
-                  bisection_reserve(mesh, options.max_edge_length,
-                                    std::clamp<std::size_t>(options.max_vertices, 3,
-                                                            (std::size_t{1} << 31) - 1)));
+  const double expected_vertices = expected_vertex_count(mesh, options.max_edge_length);
+  Triangulation t(
+      mesh, topology,
+      bisection_reserve(expected_vertices, std::clamp<std::size_t>(options.max_vertices, 3,
+                                                                   (std::size_t{1} << 31) - 1)));
+  t.expected_vertices = expected_vertices;
   SubdividedMesh out;
   std::size_t splits = 0;
   bisect_long_edges(t, mesh, topology, options.max_edge_length,

@@ -42,6 +42,7 @@ DartThrower::DartThrower(const ThrowDomain& domain, bool chord_test, bool fill_g
 
 std::optional<ThrowResult> DartThrower::run(double radius_unit, const PassProgress& progress) {
   std::fill(clearance_.begin(), clearance_.end(), std::numeric_limits<float>::infinity());
+  settled_ = 0;
   const float max_radius = static_cast<float>(radius_unit * max_factor_);
   ThrowResult result;
   std::vector<std::uint32_t>& accepted = result.samples;
@@ -68,6 +69,7 @@ std::optional<ThrowResult> DartThrower::run(double radius_unit, const PassProgre
     }
   }
   std::sort(result.capped_radii.begin(), result.capped_radii.end());
+  result.settled_vertices = settled_;
   if (gap_fill_) {
     const auto fill_start = std::chrono::steady_clock::now();
     if (!gap_fill_->run(radius_unit, clearance_, kept_, result.samples, result.fills,
@@ -93,6 +95,7 @@ void DartThrower::cap_corner_radii(double radius_unit) {
     const auto reach = static_cast<float>(2.0 * radius_unit * domain_.radius_factor[c]);
     float nearest = std::numeric_limits<float>::infinity();
     search_.run(domain_.domain.graph, c, reach, [&](std::uint32_t vertex, float distance) {
+      ++settled_;
       if (vertex != c && domain_.classes[vertex] == VertexClass::kCorner) {
         nearest = distance;
         return false;
@@ -112,6 +115,7 @@ void DartThrower::lower_clearance(std::uint32_t sample, float radius, float max_
   lower_.run(domain_.domain.graph, std::span<const SearchSource>(&seed, 1), max_radius,
              [&](std::uint32_t vertex, float) {
                // Every vertex this run lowers is settled by it: it owns the new value.
+               ++settled_;
                if (chord_test_) owner_[vertex] = sample;
                return true;
              });
@@ -158,6 +162,7 @@ bool DartThrower::too_close_by_chord(std::uint32_t candidate, float radius, doub
   std::size_t unsettled = close_.size();
   bool near = false;
   search_.run(domain_.domain.graph, candidate, reach, [&](std::uint32_t vertex, float distance) {
+    ++settled_;
     for (const auto& [s, sum] : close_) {
       if (s != vertex) continue;
       if (distance <= kNear * sum) near = true;

@@ -46,6 +46,9 @@ struct ThrowResult {
   // Corners whose radius the cap lowered: (M_sub vertex, radius in mesh units), by vertex.
   std::vector<std::pair<std::uint32_t, float>> capped_radii;
   double fill_ms = 0;  // wall time of the pass's gap fill
+  // Vertices settled by the pass's graph searches (clearance, chord test, corner caps): over
+  // M_sub's vertex count, the pass's cost in full Dijkstra passes.
+  std::size_t settled_vertices = 0;
   std::size_t size() const { return samples.size(); }
 };
 
@@ -78,6 +81,7 @@ class DartThrower {
   bool too_close_by_chord(std::uint32_t candidate, float radius, double radius_unit);
 
   ThrowDomain domain_;
+  std::size_t settled_ = 0;           // vertices settled by this pass's searches
   std::vector<float> clearance_;      // graph distance to the nearest accepted disk (< 0: inside)
   std::vector<std::uint32_t> owner_;  // with the chord test: the sample that set clearance_
   ShortestPaths<FieldLabels> lower_;  // lowers clearance_

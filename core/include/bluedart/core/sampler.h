@@ -115,6 +115,9 @@ struct SampleReport {
   bool truncated = false;       ///< output is the first N of a larger maximal set
   std::size_t relax_moves = 0;  ///< samples moved by the relaxation sweeps
   std::size_t gap_fills = 0;    ///< output samples placed between vertices (fill_gaps)
+  /// Vertices settled by dart throwing's graph searches, all passes; over domain.vertex_count,
+  /// the throw's cost in full Dijkstra passes over M_sub.
+  std::size_t settled_vertices = 0;
   StageTimings timings;
 };
 
