@@ -6,11 +6,14 @@
 /// pages (madvise MADV_HUGEPAGE; the default "madvise" mode of most distributions only gives
 /// huge pages to regions that ask): one page fault per 2 MB instead of per 4 KB when the
 /// arrays are first written, which was about a fifth of the time of a 5.5M-face job (README,
-/// "Benchmark"). Smaller blocks come from operator new. Values and their bytes are unchanged.
+/// "Benchmark"). Smaller blocks come from operator new. Elements made without a value (resize,
+/// the size constructor) are default-initialised: trivial types are left unset, so every array
+/// must be written before it is read.
 
 #include <cstddef>
 #include <cstdlib>
 #include <new>
+#include <utility>
 #include <vector>
 
 #if defined(__linux__)
@@ -45,6 +48,17 @@ class LargeArrayAllocator {
     } else {
       std::free(block);
     }
+  }
+
+  // Elements made without a value are default-initialised, not zeroed: the arrays are written
+  // in full before they are read, and the fresh pages are zero already.
+  template <class U>
+  void construct(U* element) {
+    ::new (static_cast<void*>(element)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* element, Args&&... args) {
+    ::new (static_cast<void*>(element)) U(std::forward<Args>(args)...);
   }
 
   template <class U>
