@@ -79,6 +79,10 @@ struct SampleOptions {
   /// where they are.
   bool fill_gaps = true;
   ClassificationOptions classification;
+  /// Worker threads of the parallel stages (the features beside the domain, the refinement's
+  /// per-edge tests). 0: every core the system reports. The output is the same bytes for any
+  /// value. Range [0, 1024].
+  unsigned threads = 0;
   ProgressCallback progress;  ///< optional
 };
 
@@ -111,6 +115,9 @@ struct SampleReport {
   bool truncated = false;       ///< output is the first N of a larger maximal set
   std::size_t relax_moves = 0;  ///< samples moved by the relaxation sweeps
   std::size_t gap_fills = 0;    ///< output samples placed between vertices (fill_gaps)
+  /// Vertices settled by dart throwing's graph searches, all passes; over domain.vertex_count,
+  /// the throw's cost in full Dijkstra passes over M_sub.
+  std::size_t settled_vertices = 0;
   StageTimings timings;
 };
 
