@@ -35,8 +35,8 @@ int main(int argc, char** argv) {
     files = {root + "/gltf/Avocado/glTF/Avocado.gltf",
              root + "/gltf/CesiumMilkTruck/glTF-Binary/CesiumMilkTruck.glb"};
   }
-  std::printf("%-22s %8s %9s %11s %11s %8s %9s %11s\n", "input", "faces", "samples",
-              "sample ms", "transfer ms", "share", "lookups", "B/sample");
+  std::printf("%-22s %8s %9s %11s %11s %8s %9s %11s\n", "input", "faces", "samples", "sample ms",
+              "transfer ms", "share", "lookups", "B/sample");
   for (const std::string& file : files) {
     auto loaded = io::read_mesh_file(file);
     if (!loaded) {

@@ -87,8 +87,9 @@ TEST(ObjAttributes, TextureCoordinatesPerCornerAndVertexColours) {
 }
 
 TEST(ObjAttributes, FacesWithoutVtHaveNoUv) {
-  const std::string obj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0.25 0.75\n"
-                          "f 1/1 2/1 3/1\nf 1 3 4\n";
+  const std::string obj =
+      "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0.25 0.75\n"
+      "f 1/1 2/1 3/1\nf 1 3 4\n";
   auto loaded = io::read_mesh(obj);
   ASSERT_TRUE(loaded.has_value()) << loaded.error().message;
   const auto& uvs = loaded->attributes.texcoords.at(0);
@@ -144,11 +145,11 @@ std::string two_primitive_gltf() {
   const std::vector<float> colours = {1, 0, 0, 1, 0, 1, 0, 1, 0, 0, 1, 1, 1, 1, 1, 1};
   const std::vector<std::uint16_t> indices = {0, 1, 2, 0, 2, 3};
   const std::vector<float> beside = {2, 0, 0, 3, 0, 0, 3, 1, 0, 2, 1, 0};  // primitive 1
-  append(buffer, positions);  // 0, 48 bytes
-  append(buffer, uvs);        // 48, 32
-  append(buffer, colours);    // 80, 64
-  append(buffer, indices);    // 144, 12
-  append(buffer, beside);     // 156, 48
+  append(buffer, positions);                                               // 0, 48 bytes
+  append(buffer, uvs);                                                     // 48, 32
+  append(buffer, colours);                                                 // 80, 64
+  append(buffer, indices);                                                 // 144, 12
+  append(buffer, beside);                                                  // 156, 48
   const std::string json = R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0,1]}],
  "nodes":[{"mesh":0},{"mesh":0,"translation":[0,0,5]}],
  "meshes":[{"primitives":[

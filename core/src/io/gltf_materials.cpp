@@ -53,9 +53,9 @@ Result<TextureReference> texture_reference(const tinygltf::Model& model,
                                  std::to_string(texture.sampler) + " does not exist"));
     }
     const tinygltf::Sampler& sampler = model.samplers[static_cast<std::size_t>(texture.sampler)];
-    reference.sampler.mag =
-        sampler.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST ? TextureFilter::kNearest
-                                                             : TextureFilter::kLinear;
+    reference.sampler.mag = sampler.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST
+                                ? TextureFilter::kNearest
+                                : TextureFilter::kLinear;
     reference.sampler.wrap_s = to_wrap(sampler.wrapS);
     reference.sampler.wrap_t = to_wrap(sampler.wrapT);
   }
@@ -125,8 +125,7 @@ Result<void> read_gltf_materials(const ParsedModel& parsed, const ReadOptions& o
     auto texture = texture_reference(model, source.pbrMetallicRoughness.baseColorTexture, name);
     if (!texture) return std::unexpected(texture.error());
     material.base_color_texture = *texture;
-    if (used[m] && source.pbrMetallicRoughness.baseColorTexture.index >= 0 &&
-        texture->image < 0) {
+    if (used[m] && source.pbrMetallicRoughness.baseColorTexture.index >= 0 && texture->image < 0) {
       attributes.warnings.push_back(name + " '" + material.name +
                                     "': its base colour texture has no PNG or JPEG source "
                                     "(only those are decoded); it uses its factor only");
@@ -179,7 +178,8 @@ Result<void> read_gltf_materials(const ParsedModel& parsed, const ReadOptions& o
   }
   for (Material& material : attributes.materials) {
     const int image = material.base_color_texture.image;
-    if (image >= 0 && failed[static_cast<std::size_t>(image)]) material.base_color_texture.image = -1;
+    if (image >= 0 && failed[static_cast<std::size_t>(image)])
+      material.base_color_texture.image = -1;
   }
   return {};
 }
