@@ -272,8 +272,9 @@ try {
     for (const [name, shaded] of [['block.glb', true], ['bun_zipper.ply', true], ['block.drc', false]]) {
       const sharedState = await submitAndWait(page, join(args.shared, 'meshes', name), 800);
       const sharedNote = await page.$eval('#view-note', (element) => element.textContent);
-      // A mesh with a coloured material is drawn by its colours first: count the classes.
-      if (await page.$eval('#colour-switch', (element) => !element.hidden)) await page.click('#by-colour');
+      // One material of one colour is drawn by class first (the page's rule); a mesh whose
+      // points differ in colour is drawn by them first: count the classes either way.
+      if (await page.$eval('#by-colour', (element) => element.checked)) await page.click('#by-colour');
       const sharedPixels = await classPixels(page);
       check(sharedState === 'done' && sharedPixels.smooth > 100 && sharedNote.includes('not shown') !== shaded,
             `${name}: sampled and drawn, input mesh ${shaded ? 'shaded' : 'not read by the page'} ("${sharedNote}")`);
