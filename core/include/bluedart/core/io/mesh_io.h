@@ -58,8 +58,10 @@ struct ReadOptions {
   bool read_attributes = true;
   /// Images are decoded (PNG, JPEG) only with read_attributes, in a child process under the
   /// same kind of limits as Draco (`isolate_decoder`, `decoder_cpu_seconds`,
-  /// `decoder_memory_bytes`). An image whose header claims more pixels than this is not
-  /// decoded (its material falls back to the factor; the warning names it).
+  /// `decoder_memory_bytes`; their defaults for images, when 0, are 2 s + 0.15 s per
+  /// megapixel + 0.05 s per MB and 256 MiB + 24 B per pixel + 2 B per input byte). An image
+  /// whose header claims more pixels than this is not decoded (its material falls back to the
+  /// factor; the warning names it).
   std::size_t max_image_pixels = std::size_t{8192} * 8192;
 };
 
