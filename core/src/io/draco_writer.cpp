@@ -48,23 +48,7 @@ Result<std::string> write_draco_points(const PointSet& points) {
     return make_error(ErrorCode::kLimitExceeded,
                       "points: " + std::to_string(count) + " points are too many for Draco");
   }
-  const auto check_size = [count](std::size_t size, const char* field) -> Result<void> {
-    if (size != 0 && size != count) {
-      return make_error(ErrorCode::kInvalidArgument, std::string("points.") + field + ": " +
-                                                         std::to_string(size) + " values for " +
-                                                         std::to_string(count) + " points");
-    }
-    return {};
-  };
-  for (const auto& [size, field] :
-       {std::pair{points.normals.size(), "normals"}, std::pair{points.classes.size(), "classes"},
-        std::pair{points.radii.size(), "radii"},
-        std::pair{points.source_faces.size(), "source_faces"},
-        std::pair{points.barycentrics.size(), "barycentrics"},
-        std::pair{points.texcoords.size(), "texcoords"}, std::pair{points.colors.size(), "colors"},
-        std::pair{points.materials.size(), "materials"}}) {
-    if (auto checked = check_size(size, field); !checked) return std::unexpected(checked.error());
-  }
+  if (auto checked = check_point_fields(points); !checked) return std::unexpected(checked.error());
   // The face and its barycentrics are written together or not at all: neither alone places
   // a point on the input (and a face alone is what sets sampled before issue 21 hold).
   const bool has_faces = !points.source_faces.empty() && !points.barycentrics.empty();

@@ -28,6 +28,11 @@ Result<PointSet> read_off_points(std::string_view bytes, const ReadOptions& opti
 Result<PointSet> read_gltf_points(std::string_view bytes, const ReadOptions& options);
 Result<PointSet> read_draco_points(std::string_view bytes, const ReadOptions& options);
 
+/// Every per-point field of `points` is empty or as long as its positions; else
+/// kInvalidArgument naming the field ("points.colors: 3 values for 4 points"). The facade and
+/// every writer check with it.
+Result<void> check_point_fields(const PointSet& points);
+
 Result<std::string> write_ply_points(const PointSet& points, const Metadata& metadata);
 Result<std::string> write_xyz_points(const PointSet& points);
 Result<std::string> write_glb_points(const PointSet& points, const Metadata& metadata);

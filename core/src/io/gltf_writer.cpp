@@ -49,19 +49,7 @@ std::string index_text(const char* field, std::size_t index) {
 Result<std::string> write_glb_points(const PointSet& points, const Metadata& metadata) {
   const std::size_t count = points.size();
   if (count == 0) return make_error(ErrorCode::kInvalidArgument, "points: the point set is empty");
-  for (const auto& [size, field] :
-       {std::pair{points.normals.size(), "normals"}, std::pair{points.classes.size(), "classes"},
-        std::pair{points.radii.size(), "radii"},
-        std::pair{points.source_faces.size(), "source_faces"},
-        std::pair{points.barycentrics.size(), "barycentrics"},
-        std::pair{points.texcoords.size(), "texcoords"}, std::pair{points.colors.size(), "colors"},
-        std::pair{points.materials.size(), "materials"}}) {
-    if (size != 0 && size != count) {
-      return make_error(ErrorCode::kInvalidArgument, std::string("points.") + field + ": " +
-                                                         std::to_string(size) + " values for " +
-                                                         std::to_string(count) + " points");
-    }
-  }
+  if (auto checked = check_point_fields(points); !checked) return std::unexpected(checked.error());
   if (metadata.contains(kAttributesKey)) {
     return make_error(ErrorCode::kInvalidArgument, std::string("metadata key '") + kAttributesKey +
                                                        "' is reserved for the attribute encodings");

@@ -99,25 +99,6 @@ std::unexpected<Error> unknown_format(std::string_view bytes) {
                                                  "); expected glTF, Draco, OBJ, PLY, OFF or XYZ");
 }
 
-Result<void> check_point_set(const PointSet& points) {
-  const auto check = [&](std::size_t size, const char* field) -> Result<void> {
-    if (size != 0 && size != points.size()) {
-      return make_error(ErrorCode::kInvalidArgument,
-                        std::string("point set field '") + field + "' has " + std::to_string(size) +
-                            " entries for " + std::to_string(points.size()) + " points");
-    }
-    return {};
-  };
-  if (auto status = check(points.normals.size(), "normals"); !status) return status;
-  if (auto status = check(points.classes.size(), "classes"); !status) return status;
-  if (auto status = check(points.radii.size(), "radii"); !status) return status;
-  if (auto status = check(points.source_faces.size(), "source_faces"); !status) return status;
-  if (auto status = check(points.barycentrics.size(), "barycentrics"); !status) return status;
-  if (auto status = check(points.texcoords.size(), "texcoords"); !status) return status;
-  if (auto status = check(points.colors.size(), "colors"); !status) return status;
-  return check(points.materials.size(), "materials");
-}
-
 std::string errno_message() { return std::generic_category().message(errno); }
 
 struct FileCloser {
@@ -254,7 +235,9 @@ Result<PointSet> read_points_file(const std::string& path, ReadOptions options) 
 }
 
 Result<std::string> write_points(const PointSet& points, Format format, const Metadata& metadata) {
-  if (auto status = check_point_set(points); !status) return std::unexpected(status.error());
+  if (auto status = detail::check_point_fields(points); !status) {
+    return std::unexpected(status.error());
+  }
   switch (format) {
     case Format::kPly: return detail::write_ply_points(points, metadata);
     case Format::kXyz: return detail::write_xyz_points(points);
@@ -333,3 +316,25 @@ Result<std::string> read_file_bytes(const std::string& path, std::size_t max_byt
 }
 
 }  // namespace bluedart::core::io
+
+namespace bluedart::core::io::detail {
+
+Result<void> check_point_fields(const PointSet& points) {
+  const std::size_t count = points.size();
+  for (const auto& [size, field] :
+       {std::pair{points.normals.size(), "normals"}, std::pair{points.classes.size(), "classes"},
+        std::pair{points.radii.size(), "radii"},
+        std::pair{points.source_faces.size(), "source_faces"},
+        std::pair{points.barycentrics.size(), "barycentrics"},
+        std::pair{points.texcoords.size(), "texcoords"}, std::pair{points.colors.size(), "colors"},
+        std::pair{points.materials.size(), "materials"}}) {
+    if (size != 0 && size != count) {
+      return make_error(ErrorCode::kInvalidArgument, std::string("points.") + field + ": " +
+                                                         std::to_string(size) + " values for " +
+                                                         std::to_string(count) + " points");
+    }
+  }
+  return {};
+}
+
+}  // namespace bluedart::core::io::detail

@@ -48,19 +48,7 @@ bool has_line_break(std::string_view text) {
 
 Result<std::string> write_ply_points(const PointSet& points, const Metadata& metadata) {
   const std::size_t count = points.size();
-  for (const auto& [size, field] :
-       {std::pair{points.normals.size(), "normals"}, std::pair{points.classes.size(), "classes"},
-        std::pair{points.radii.size(), "radii"},
-        std::pair{points.source_faces.size(), "source_faces"},
-        std::pair{points.barycentrics.size(), "barycentrics"},
-        std::pair{points.texcoords.size(), "texcoords"}, std::pair{points.colors.size(), "colors"},
-        std::pair{points.materials.size(), "materials"}}) {
-    if (size != 0 && size != count) {
-      return make_error(ErrorCode::kInvalidArgument, std::string("points.") + field + ": " +
-                                                         std::to_string(size) + " values for " +
-                                                         std::to_string(count) + " points");
-    }
-  }
+  if (auto checked = check_point_fields(points); !checked) return std::unexpected(checked.error());
   const bool has_normals = !points.normals.empty();
   const bool has_classes = !points.classes.empty();
   const bool has_radii = !points.radii.empty();
