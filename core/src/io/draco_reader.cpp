@@ -713,7 +713,8 @@ Result<PointSet> read_draco_points(std::string_view bytes, const ReadOptions& op
                in.get_vector(points.classes, most) && in.get_vector(points.radii, most) &&
                in.get_vector(points.source_faces, most) &&
                in.get_vector(points.barycentrics, most) && in.get_vector(points.texcoords, most) &&
-               in.get_vector(points.colors, most) && in.get_vector(points.materials, most);
+               in.get_vector(points.colors, most) && in.get_vector(points.materials, most) &&
+               check_point_fields(points).has_value();  // the child's lengths, checked as input
       },
       kContext);
   if (!done) return std::unexpected(done.error());
