@@ -317,7 +317,9 @@ TEST_P(TenantsTest, TenantAtItsLimitGets429WhileAnotherTokensJobIsAcceptedAndRun
   const auto done = b.wait(other->id, {}, kBoundedWait);
   ASSERT_TRUE(done.has_value());
   EXPECT_EQ(done->state, proto::JobState::kSucceeded);
-  // ... while A's backlog of 39 still waits (its second job now holds the worker).
+  // ... while A's backlog of 38 still waits, its second job now holding the worker. The worker
+  // claims that job only after B's ends, so wait for the claim before counting the queue.
+  ASSERT_TRUE(control_.wait_started(3));
   client::ListOptions queued;
   queued.state = proto::JobState::kQueued;
   queued.limit = 100;
