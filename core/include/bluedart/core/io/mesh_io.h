@@ -9,6 +9,7 @@
 
 #include "bluedart/core/attributes/surface_attributes.h"
 #include "bluedart/core/error.h"
+#include "bluedart/core/mesh/attributed_mesh.h"
 #include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/point_set.h"
 
@@ -115,6 +116,20 @@ Result<std::string> write_points(const PointSet& points, Format format,
 /// Writes the encoded point set to a file. Errors: kIoError naming the path.
 Result<void> write_points_file(const PointSet& points, const std::string& path, Format format,
                                const Metadata& metadata = {});
+
+/// Encodes a mesh whose vertices carry point-set fields (the remesh stage's output): kGlb (one
+/// TRIANGLES primitive with POSITION, NORMAL and the vertex fields write_points writes, under
+/// the same names and encodings), kPly (binary little-endian vertex element as write_points,
+/// then `face` with a uchar/uint32 vertex_indices list), kObj (`v`, `vn`, `vt` when present,
+/// `f a/t/n`), kOff. Metadata as write_points (glTF extras, PLY and OBJ/OFF comments).
+/// Errors: kInvalidArgument (a field's length, a face index out of range, values that are
+/// not finite; named), kLimitExceeded (too many vertices or faces for the format),
+/// kUnsupported (another format).
+Result<std::string> write_mesh(const AttributedMesh& mesh, Format format,
+                               const Metadata& metadata = {});
+/// Writes the encoded mesh to a file. Errors: kIoError naming the path.
+Result<void> write_mesh_file(const AttributedMesh& mesh, const std::string& path, Format format,
+                             const Metadata& metadata = {});
 
 /// Encodes a triangle mesh as OBJ text (`v x y z` with 17 significant digits, so positions
 /// read back bit-identical; `f a b c`, 1-based). For sending built-in shapes and for tests.
