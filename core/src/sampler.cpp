@@ -153,8 +153,8 @@ Result<detail::ThrowResult> throw_with_count_control(const TriangleMesh& input,
 
 // Stage kRelax: the vertex samples move; the gap fills stay where they are, as fixed disks.
 // False when cancelled.
-bool relax(const PreparedDomain& prepared, const SampleOptions& options, ProgressReporter& progress,
-           detail::ThrowResult& chosen, SampleReport& report) {
+bool relax(const TriangleMesh& input, const PreparedDomain& prepared, const SampleOptions& options,
+           ProgressReporter& progress, detail::ThrowResult& chosen, SampleReport& report) {
   const double throw_end = 0.85;
   const SamplingDomain& domain = prepared.domain;
   const auto vertex_count = static_cast<std::uint32_t>(domain.vertex_count());
@@ -163,17 +163,29 @@ bool relax(const PreparedDomain& prepared, const SampleOptions& options, Progres
   for (const std::uint32_t v : chosen.samples) (v < vertex_count ? movable : fills).push_back(v);
   std::vector<Eigen::Vector3d> fixed_positions;
   std::vector<float> fixed_factors;
+  std::vector<std::uint32_t> fixed_anchors;
+  std::vector<Eigen::Vector3f> fixed_normals;
   for (const std::uint32_t v : fills) {
-    fixed_positions.push_back(chosen.fills[v - vertex_count].position);
-    fixed_factors.push_back(chosen.fills[v - vertex_count].radius_factor);
+    const detail::FillPoint& fill = chosen.fills[v - vertex_count];
+    fixed_positions.push_back(fill.position);
+    fixed_factors.push_back(fill.radius_factor);
+    fixed_anchors.push_back(fill.anchor);
+    fixed_normals.push_back(face_normal(input, fill.location.face).cast<float>());
+  }
+  std::vector<Eigen::Vector3f> normals(domain.vertex_count());
+  for (std::size_t v = 0; v < normals.size(); ++v) {
+    normals[v] = face_normal(input, domain.location[v].face).cast<float>();
   }
   const detail::RelaxationDomain relaxation{domain.graph,
                                             domain.positions,
+                                            normals,
                                             prepared.features.classes,
                                             prepared.features.radius_factor,
                                             report.min_radius * report.radius_scale,
                                             fixed_positions,
-                                            fixed_factors};
+                                            fixed_factors,
+                                            fixed_anchors,
+                                            fixed_normals};
   const bool finished = detail::relax_samples(
       relaxation, movable, options.relax_sweeps,
       [&](double fraction) {
@@ -377,7 +389,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   // kRelax.
   if (options.relax_sweeps > 0) {
     stage_start = Clock::now();
-    if (!relax(prepared, options, progress, *chosen, report)) return cancelled();
+    if (!relax(input, prepared, options, progress, *chosen, report)) return cancelled();
     report.timings.relax_ms = elapsed_ms(stage_start);
   }
 

@@ -46,6 +46,33 @@ TEST(Relaxation, SpreadsSamplesWithoutOverlapInTrueGeodesics) {
   EXPECT_LE(after.coverage, 1.5);
 }
 
+// A plate thinner than the radius: the far side is close in space but not on the surface, so
+// it must not steer the moves. Counting it (straight lines to every disk around) pushed the
+// samples away from the other side instead of apart on their own, and rho fell (0.741 ->
+// 0.693 on a judged thin part).
+TEST(Relaxation, NeverLowersRhoOnAPlateThinnerThanTheRadius) {
+  TriangleMesh mesh = *make_shape("cube", 16);
+  for (auto& p : mesh.positions) p.z() *= 0.005;  // 1 x 1 x 0.005
+  SampleOptions options;
+  options.target_count = 450;
+  options.use_adaptive_radius = false;
+  const SampleSet plain = run(mesh, options);
+  ASSERT_GT(plain.report.min_radius, 2 * 0.005) << "the plate must be thinner than the radius";
+  options.relax_sweeps = 4;
+  const SampleSet relaxed = run(mesh, options);
+  ASSERT_EQ(relaxed.points.size(), plain.points.size());
+  EXPECT_GT(relaxed.report.relax_moves, 0u);
+  const auto before = testing::spacing_figures(mesh, plain.points);
+  const auto after = testing::spacing_figures(mesh, relaxed.points);
+  std::printf("thin plate N=%zu: rho %.3f -> %.3f, mean NN %.3f -> %.3f, worst pair %.3f -> %.3f\n",
+              plain.points.size(), before.rho, after.rho, before.mean_nn, after.mean_nn,
+              before.worst_pair, after.worst_pair);
+  // Before the fix: rho 0.765 -> 0.738 and mean NN 0.820 -> 0.802 here.
+  EXPECT_GE(after.rho, before.rho - 0.005);
+  EXPECT_GT(after.mean_nn, before.mean_nn + 0.03);
+  EXPECT_EQ(after.overlap_fraction, 0.0);
+}
+
 TEST(Relaxation, KeepsCornersAndClassesAndIsDeterministic) {
   const TriangleMesh mesh = *make_shape("cube", 10);
   SampleOptions options;

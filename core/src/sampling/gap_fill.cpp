@@ -111,6 +111,13 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
     FillPoint point;
     point.position = point_at(*chosen);
     point.radius_factor = factor;
+    point.anchor = corners[0];
+    for (int k = 1; k < 3; ++k) {
+      if ((point.position - *corner[k]).squaredNorm() <
+          (point.position - domain_.positions[point.anchor]).squaredNorm()) {
+        point.anchor = corners[k];
+      }
+    }
     point.location.face = domain_.planar_face_input[f];
     point.location.barycentric = Eigen::Vector3f::Zero();
     for (int k = 0; k < 3; ++k) {

@@ -27,6 +27,7 @@ struct FillPoint {
   Eigen::Vector3d position;
   SurfaceLocation location;
   float radius_factor = 1.0f;
+  std::uint32_t anchor = 0;  // the M_sub vertex nearest to it among its face's corners
 };
 
 // M_sub as the fill sees it: per vertex its position, input location, class and radius

@@ -8,6 +8,13 @@
 // d(j, v) >= R(v) + R(j) for every other sample j. Fixed samples between the vertices (the
 // gap fill's) stay put, and a move must keep its chord to each at least R(v) + R(p). The
 // smallest gap never shrinks; the closest pairs open up, which is what lifts rho.
+//
+// Only the disks near on the surface count in those straight-line gaps: the ones the graph
+// finds within 1.5 (R(s) + R(j)) of the sample's place s, plus the half radius it may move
+// (the dart thrower's chord test uses the same reach). A disk close in space but far on the
+// surface (the other side of a plate thinner than the radius) is no neighbour: counting it
+// pushed samples away from the far side instead of apart on their own. A disk whose normal is
+// within 60 degrees of the sample's is taken as near without a search (same sheet).
 
 #include <cstdint>
 #include <functional>
@@ -24,11 +31,14 @@ namespace bluedart::core::detail {
 struct RelaxationDomain {
   const SurfaceGraph& graph;
   std::span<const Eigen::Vector3d> positions;  // per M_sub vertex
+  std::span<const Eigen::Vector3f> normals;    // per M_sub vertex: its input face's
   std::span<const VertexClass> classes;        // per M_sub vertex
   std::span<const float> radius_factor;        // per M_sub vertex: R(v) = unit * factor
   double radius_unit = 1;
   std::span<const Eigen::Vector3d> fixed_positions = {};  // samples that do not move
   std::span<const float> fixed_radius_factor = {};
+  std::span<const std::uint32_t> fixed_anchors = {};    // per fixed sample: its nearest vertex
+  std::span<const Eigen::Vector3f> fixed_normals = {};  // per fixed sample: its input face's
 };
 
 /// Relaxes `samples` (M_sub vertices, moved in place; order kept) for `sweeps` sweeps.
