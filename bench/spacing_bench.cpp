@@ -82,8 +82,9 @@ struct Row {
 void print_header() {
   std::printf(
       "| mesh | sampler | mode | N | output | count error | rho | mean NN | coverage | LFE "
-      "| corners hit | crease covered | worst pair | overlap >10%% | sample ms |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "| corners hit | crease covered | judge corners | judge creases | worst pair "
+      "| overlap >10%% | sample ms |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
 }
 
 // Measures `points` on `mesh` and prints one table row; stage times on stderr.
@@ -93,6 +94,7 @@ void measure(const core::TriangleMesh& mesh, const core::PointSet& points, const
   const auto quality = bluedart::testing::quality_figures(mesh, points, !row.with_classes);
   const auto& spacing = quality.spacing;
   const auto& features = quality.features;
+  const auto judged = bluedart::testing::judge_figures(mesh, points);
   const double spacing_ms = since_ms(start);
   start = Clock::now();
   double lfe = NAN;
@@ -126,11 +128,19 @@ void measure(const core::TriangleMesh& mesh, const core::PointSet& points, const
   const std::string crease = features.crease_length == 0 ? "none"
                              : row.with_radii ? number(100.0 * features.crease_fraction(), "%.1f%%")
                                               : "—";
+  // The issue-20 judge's definitions: any sample within 0.25 d_max of a corner (three or more
+  // edges above 60 degrees), within 0.5 d_max of a crease point (feature_coverage.h).
+  const std::string judge_corners = judged.corners == 0 ? "none"
+                                                        : std::to_string(judged.corners_hit) + "/" +
+                                                              std::to_string(judged.corners);
+  const std::string judge_creases =
+      judged.crease_length == 0 ? "none" : number(100.0 * judged.crease_fraction(), "%.1f%%");
   std::printf(
-      "| %s | %s | %s | %s | %zu | %s | %.3f | %.3f | %.2f | %s | %s | %s | %s | %s | %s |\n",
+      "| %s | %s | %s | %s | %zu | %s | %.3f | %.3f | %.2f | %s | %s | %s | %s | %s | %s | %s | "
+      "%s |\n",
       row.mesh.c_str(), row.sampler.c_str(), row.mode.c_str(), target.c_str(), row.output,
       error.c_str(), spacing.rho, spacing.mean_nn, spacing.coverage, number(lfe, "%.3f").c_str(),
-      corners.c_str(), crease.c_str(),
+      corners.c_str(), crease.c_str(), judge_corners.c_str(), judge_creases.c_str(),
       row.with_radii ? number(spacing.worst_pair, "%.3f").c_str() : "—",
       row.with_radii ? number(spacing.overlap_fraction, "%.4f").c_str() : "—",
       row.sample_ms >= 0 ? number(row.sample_ms, "%.0f").c_str() : "—");
@@ -285,7 +295,9 @@ int main(int argc, char** argv) {
   std::printf(
       "N = %zu, seed %llu. rho, mean NN (/ d_max), coverage (/ d_min), worst pair "
       "(/ (R_i + R_j)), overlap: reference metric; LFE: bluedart analyze; corners hit and "
-      "crease covered (within 2 R of a feature sample): tests/support/feature_coverage.h; "
+      "crease covered (within 2 R of a feature sample), judge corners (a sample within 0.25 "
+      "d_max of each vertex where 3+ edges above 60 degrees meet) and judge creases (crease "
+      "length within 0.5 d_max of a sample): tests/support/feature_coverage.h; "
       "sample ms: the whole sample() call.\n\n",
       samples, static_cast<unsigned long long>(seed));
   print_header();

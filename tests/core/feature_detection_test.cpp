@@ -6,6 +6,7 @@
 // a sample within 0.25 d_max.
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -215,6 +216,30 @@ TEST(FeatureSampling, DefaultModeHitsEveryJudgeCornerOnBuiltInShapes) {
     auto mesh = make_shape(c.name, c.resolution);
     ASSERT_TRUE(mesh.has_value());
     expect_corners_hit(*mesh, c.name, c.samples);
+  }
+}
+
+// Uniform mode: the crease samples are walked along their creases (throw_order.h), so the
+// crease length within 0.5 d_max of a sample is 95-99% (88-91% when they came in random
+// order, whose 1-D gaps reach twice the conflict distance).
+TEST(FeatureSampling, UniformModeCoversTheCreases) {
+  std::vector<std::pair<std::string, TriangleMesh>> meshes;
+  for (const char* name : {"box12", "bracket"}) meshes.emplace_back(name, *make_shape(name, 24));
+  if (const auto path = testing::shared_file("meshes/fandisk.off")) {
+    auto loaded = io::read_mesh_file(*path);
+    ASSERT_TRUE(loaded.has_value());
+    meshes.emplace_back("fandisk", loaded->mesh);
+  }
+  for (const auto& [name, mesh] : meshes) {
+    SampleOptions options;
+    options.target_count = 1500;
+    options.use_adaptive_radius = false;
+    const auto set = sample(mesh, options);
+    ASSERT_TRUE(set.has_value()) << set.error().message;
+    const auto figures = testing::judge_figures(mesh, set->points);
+    std::printf("%-10s N=%zu uniform: creases covered %.4f\n", name.c_str(), set->points.size(),
+                figures.crease_fraction());
+    EXPECT_GE(figures.crease_fraction(), 0.94) << name;
   }
 }
 

@@ -1,7 +1,9 @@
 #pragma once
 // The throw order of the dart thrower (paper section 3.2.2): corners first, then sharp
-// vertices, then smooth ones, each class shuffled with the seed, so features are sampled
-// before the surfaces beside them. Private to core/src.
+// vertices, then smooth ones, so features are sampled before the surfaces beside them.
+// Corners and smooth vertices are shuffled with the seed; sharp vertices are walked along
+// their creases (from the shuffled order), so each crease is sampled at nearly even steps.
+// Private to core/src.
 
 #include <array>
 #include <cstddef>
