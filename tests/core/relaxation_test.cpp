@@ -51,8 +51,7 @@ TEST(Relaxation, SpreadsSamplesWithoutOverlapInTrueGeodesics) {
 // samples away from the other side instead of apart on their own, and rho fell (0.741 ->
 // 0.693 on a judged thin part).
 TEST(Relaxation, NeverLowersRhoOnAPlateThinnerThanTheRadius) {
-  TriangleMesh mesh = *make_shape("cube", 16);
-  for (auto& p : mesh.positions) p.z() *= 0.005;  // 1 x 1 x 0.005
+  const TriangleMesh mesh = *make_shape("thin_plate", 16);  // 1 x 1 x 0.005
   SampleOptions options;
   options.target_count = 450;
   options.use_adaptive_radius = false;

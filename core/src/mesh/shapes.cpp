@@ -290,10 +290,14 @@ TriangleMesh make_sphere(int n) {
 
 }  // namespace
 
+// thin_plate: the cube squashed to this thickness (thinner than the radius up to ~10^5
+// samples on its 2 unit faces).
+constexpr double kThinPlateThickness = 0.005;
+
 std::vector<std::string> shape_names() {
   return {"cube",          "cylinder", "torus",   "holed_box",   "sphere",          "plane",
           "cad_cylinder",  "box12",    "bracket", "strip_plane", "random_delaunay", "stepped_block",
-          "noisy_scan_box"};
+          "noisy_scan_box", "thin_plate"};
 }
 
 Result<TriangleMesh> make_shape(std::string_view name, int resolution) {
@@ -317,6 +321,11 @@ Result<TriangleMesh> make_shape(std::string_view name, int resolution) {
   if (name == "random_delaunay") return detail::make_random_delaunay(20 * resolution, 1);
   if (name == "stepped_block") return detail::make_stepped_block(std::max(3, resolution / 2), 1);
   if (name == "noisy_scan_box") return detail::make_noisy_scan_box(std::max(4, resolution), 1);
+  if (name == "thin_plate") {
+    TriangleMesh plate = make_cube(resolution);
+    for (auto& p : plate.positions) p.z() *= kThinPlateThickness;
+    return plate;
+  }
   std::string known;
   for (const std::string& shape : shape_names()) known += (known.empty() ? "" : ", ") + shape;
   return make_error(ErrorCode::kInvalidArgument,

@@ -29,7 +29,8 @@ std::vector<std::string> shape_names();
 ///   (a skyline profile of max(3, resolution / 2) uneven steps and notches extruded, every
 ///   planar face triangulated minimally: many crease junctions among slivers),
 ///   `noisy_scan_box` (a 1 x 1 x 0.6 box as a grid of max(4, resolution) cells per unit, with
-///   positional noise of 0.15 cell and four small holes).
+///   positional noise of 0.15 cell and four small holes), `thin_plate` (the cube squashed to
+///   1 x 1 x 0.005: two sheets closer than the sampling radius, side faces of slivers).
 /// `resolution` scales the tessellation (faces grow as resolution^2); range [1, 512].
 /// Errors: kInvalidArgument for an unknown name (listing the known ones) or resolution.
 Result<TriangleMesh> make_shape(std::string_view name, int resolution = 16);
