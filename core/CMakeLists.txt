@@ -38,6 +38,12 @@ add_library(bluedart_core
   src/sampling/count_control.cpp
   src/sampling/gap_fill.cpp
   src/sampling/relaxation.cpp
+  # remesh/: the samples as the vertices of a triangle mesh (labelling, dual, repairs, flips).
+  src/remesh/labelling.cpp
+  src/remesh/dual.cpp
+  src/remesh/flips.cpp
+  src/remesh/measure.cpp
+  src/remesh/remesh.cpp
   # attributes/: per-sample UVs, colours and materials from the source triangle.
   src/attributes/attribute_transfer.cpp
   src/attributes/srgb.cpp

@@ -65,3 +65,6 @@ target_include_directories(core_pieces_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src
 bluedart_add_test(attribute_transfer_test SOURCES attribute_transfer_test.cpp LIBS bluedart::core)
 target_include_directories(attribute_transfer_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
 bluedart_add_test(attribute_readers_test SOURCES attribute_readers_test.cpp LIBS bluedart::core)
+
+# The remesh stage (issue 22).
+bluedart_add_test(core_remesh_test SOURCES remesh_test.cpp LIBS bluedart::core)

@@ -1,0 +1,350 @@
+#include "remesh/dual.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <unordered_map>
+#include <unordered_set>
+
+#include <Eigen/Geometry>
+
+namespace bluedart::core::detail {
+
+namespace {
+
+std::uint64_t directed_key(VertexIndex a, VertexIndex b) {
+  return (std::uint64_t(a) << 32) | b;
+}
+std::uint64_t undirected_key(VertexIndex a, VertexIndex b) {
+  return directed_key(std::min(a, b), std::max(a, b));
+}
+
+Triangle canonical(Triangle t) {
+  const int first = t[0] < t[1] ? (t[0] < t[2] ? 0 : 2) : (t[1] < t[2] ? 1 : 2);
+  return {t[first], t[(first + 1) % 3], t[(first + 2) % 3]};
+}
+
+bool has_pair(const std::vector<std::array<VertexIndex, 2>>& pairs, VertexIndex a, VertexIndex b) {
+  const std::array<VertexIndex, 2> key{std::min(a, b), std::max(a, b)};
+  return std::binary_search(pairs.begin(), pairs.end(), key);
+}
+
+// Smallest interior angle (radians) of the triangle abc.
+double min_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  auto angle = [](const Eigen::Vector3d& at, const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
+    const Eigen::Vector3d u = p - at;
+    const Eigen::Vector3d v = q - at;
+    return std::atan2(u.cross(v).norm(), u.dot(v));
+  };
+  return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)});
+}
+
+// Splits a closed walk of vertices into simple loops (a vertex met again closes a loop).
+void split_simple(const std::vector<VertexIndex>& walk, std::vector<std::vector<VertexIndex>>& out) {
+  std::vector<VertexIndex> stack;
+  for (const VertexIndex v : walk) {
+    const auto at = std::find(stack.begin(), stack.end(), v);
+    if (at != stack.end()) {
+      out.emplace_back(at, stack.end());
+      stack.erase(at + 1, stack.end());
+    } else {
+      stack.push_back(v);
+    }
+  }
+  if (stack.size() >= 3) out.push_back(stack);
+}
+
+// Triangulates the polygon `loop` (closed, as listed) maximising the smallest angle, with no
+// diagonal that is already an edge of the mesh. Appends triangles wound against the listing
+// (the loop is listed along the existing triangles' boundary edges). False when no such
+// triangulation exists.
+bool triangulate_loop(const std::vector<VertexIndex>& loop,
+                      const std::vector<Eigen::Vector3d>& positions,
+                      const std::unordered_set<std::uint64_t>& edges, bool closing_is_new,
+                      std::vector<Triangle>& out) {
+  const std::size_t n = loop.size();
+  if (n < 3) return false;
+  constexpr double kNone = -1.0;
+  std::vector<double> best(n * n, kNone);
+  std::vector<std::uint32_t> split(n * n, 0);
+  auto allowed = [&](std::size_t i, std::size_t j) {
+    if (j == i + 1) return true;                        // a loop edge
+    if (i == 0 && j == n - 1) return !closing_is_new || !edges.contains(undirected_key(loop[i], loop[j]));
+    return !edges.contains(undirected_key(loop[i], loop[j]));
+  };
+  for (std::size_t i = 0; i + 1 < n; ++i) best[i * n + i + 1] = 4.0;  // no triangle yet
+  for (std::size_t length = 2; length < n; ++length) {
+    for (std::size_t i = 0; i + length < n; ++i) {
+      const std::size_t j = i + length;
+      if (!allowed(i, j)) continue;
+      for (std::size_t m = i + 1; m < j; ++m) {
+        const double left = best[i * n + m];
+        const double right = best[m * n + j];
+        if (left < 0 || right < 0) continue;
+        const double quality = std::min(
+            {left, right, min_angle(positions[loop[i]], positions[loop[m]], positions[loop[j]])});
+        if (quality > best[i * n + j]) {
+          best[i * n + j] = quality;
+          split[i * n + j] = static_cast<std::uint32_t>(m);
+        }
+      }
+    }
+  }
+  if (best[n - 1] < 0) return false;
+  std::vector<std::pair<std::size_t, std::size_t>> todo{{0, n - 1}};
+  while (!todo.empty()) {
+    const auto [i, j] = todo.back();
+    todo.pop_back();
+    if (j <= i + 1) continue;
+    const std::size_t m = split[i * n + j];
+    out.push_back({loop[j], loop[m], loop[i]});
+    todo.push_back({i, m});
+    todo.push_back({m, j});
+  }
+  return true;
+}
+
+}  // namespace
+
+std::vector<SupportedTriangle> dual_triangles(const CutTessellation& tessellation,
+                                              const Labelling& labelling) {
+  std::vector<Triangle> seen;
+  for (const auto& face : tessellation.mesh.faces) {
+    const Triangle t{labelling.label[face[0]], labelling.label[face[1]], labelling.label[face[2]]};
+    if (t[0] == kNoLabel || t[1] == kNoLabel || t[2] == kNoLabel) continue;
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
+    seen.push_back(canonical(t));
+  }
+  std::sort(seen.begin(), seen.end());
+  std::vector<SupportedTriangle> out;
+  for (const Triangle& t : seen) {
+    if (out.empty() || out.back().corners != t) out.push_back({t, 0});
+    ++out.back().support;
+  }
+  return out;
+}
+
+bool CutPairs::has_crease(VertexIndex a, VertexIndex b) const { return has_pair(crease, a, b); }
+bool CutPairs::has_boundary(VertexIndex a, VertexIndex b) const {
+  return has_pair(boundary, a, b);
+}
+
+CutPairs cut_pairs(const CutTessellation& tessellation, const Labelling& labelling) {
+  CutPairs out;
+  for (std::size_t slot = 0; slot < tessellation.side_kind.size(); ++slot) {
+    const SideKind kind = tessellation.side_kind[slot];
+    if (kind == SideKind::kInterior) continue;
+    const auto& face = tessellation.mesh.faces[slot / 3];
+    const VertexIndex a = labelling.label[face[slot % 3]];
+    const VertexIndex b = labelling.label[face[(slot + 1) % 3]];
+    if (a == b || a == kNoLabel || b == kNoLabel) continue;
+    (kind == SideKind::kCrease ? out.crease : out.boundary)
+        .push_back({std::min(a, b), std::max(a, b)});
+  }
+  for (auto* pairs : {&out.crease, &out.boundary}) {
+    std::sort(pairs->begin(), pairs->end());
+    pairs->erase(std::unique(pairs->begin(), pairs->end()), pairs->end());
+  }
+  return out;
+}
+
+std::vector<Triangle> select_manifold(const std::vector<SupportedTriangle>& triangles,
+                                      std::size_t& dropped) {
+  std::vector<std::uint32_t> order(triangles.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return triangles[a].support > triangles[b].support;
+  });
+  std::unordered_set<std::uint64_t> directed;
+  std::unordered_map<std::uint64_t, int> uses;
+  std::vector<std::uint32_t> kept;
+  dropped = 0;
+  for (const std::uint32_t index : order) {
+    const Triangle& t = triangles[index].corners;
+    bool fits = true;
+    for (int k = 0; k < 3 && fits; ++k) {
+      const VertexIndex a = t[k];
+      const VertexIndex b = t[(k + 1) % 3];
+      fits = !directed.contains(directed_key(a, b));
+      const auto it = uses.find(undirected_key(a, b));
+      fits = fits && (it == uses.end() || it->second < 2);
+    }
+    if (!fits) {
+      ++dropped;
+      continue;
+    }
+    for (int k = 0; k < 3; ++k) {
+      directed.insert(directed_key(t[k], t[(k + 1) % 3]));
+      ++uses[undirected_key(t[k], t[(k + 1) % 3])];
+    }
+    kept.push_back(index);
+  }
+  std::sort(kept.begin(), kept.end());  // back in corner order
+  std::vector<Triangle> out;
+  out.reserve(kept.size());
+  for (const std::uint32_t index : kept) out.push_back(triangles[index].corners);
+  return out;
+}
+
+std::size_t drop_extra_fans(std::vector<Triangle>& triangles, std::size_t vertex_count) {
+  std::size_t dropped = 0;
+  for (int round = 0; round < 8; ++round) {
+    // Triangles around each vertex.
+    std::vector<std::uint32_t> offsets(vertex_count + 1, 0);
+    for (const Triangle& t : triangles)
+      for (const VertexIndex v : t) ++offsets[v + 1];
+    std::partial_sum(offsets.begin(), offsets.end(), offsets.begin());
+    std::vector<std::uint32_t> around(offsets.back());
+    std::vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
+    for (std::uint32_t i = 0; i < triangles.size(); ++i)
+      for (const VertexIndex v : triangles[i]) around[fill[v]++] = i;
+
+    std::vector<char> drop(triangles.size(), 0);
+    bool any = false;
+    std::vector<std::uint32_t> group;
+    for (VertexIndex v = 0; v < vertex_count; ++v) {
+      const std::uint32_t begin = offsets[v];
+      const std::uint32_t count = offsets[v + 1] - begin;
+      if (count < 2) continue;
+      // Fans: triangles at v joined when they share an edge v-w.
+      group.resize(count);
+      std::iota(group.begin(), group.end(), 0u);
+      auto find = [&](std::uint32_t x) {
+        while (group[x] != x) x = group[x] = group[group[x]];
+        return x;
+      };
+      for (std::uint32_t i = 0; i < count; ++i) {
+        const Triangle& ti = triangles[around[begin + i]];
+        for (std::uint32_t j = i + 1; j < count; ++j) {
+          const Triangle& tj = triangles[around[begin + j]];
+          int shared = 0;
+          for (const VertexIndex a : ti)
+            for (const VertexIndex b : tj) shared += (a == b);
+          if (shared >= 2) {
+            const std::uint32_t ri = find(i);
+            const std::uint32_t rj = find(j);
+            if (ri != rj) group[std::max(ri, rj)] = std::min(ri, rj);
+          }
+        }
+      }
+      std::vector<std::uint32_t> size(count, 0);
+      for (std::uint32_t i = 0; i < count; ++i) ++size[find(i)];
+      std::uint32_t keep = 0;
+      for (std::uint32_t i = 0; i < count; ++i) {
+        if (size[i] > size[keep]) keep = i;
+      }
+      for (std::uint32_t i = 0; i < count; ++i) {
+        if (find(i) != keep) {
+          drop[around[begin + i]] = 1;
+          any = true;
+        }
+      }
+    }
+    if (!any) break;
+    std::vector<Triangle> kept;
+    for (std::uint32_t i = 0; i < triangles.size(); ++i) {
+      if (drop[i]) {
+        ++dropped;
+      } else {
+        kept.push_back(triangles[i]);
+      }
+    }
+    triangles = std::move(kept);
+  }
+  return dropped;
+}
+
+std::size_t fill_holes(std::vector<Triangle>& triangles,
+                       const std::vector<Eigen::Vector3d>& positions, const CutPairs& pairs,
+                       std::size_t max_loop) {
+  std::unordered_set<std::uint64_t> directed;
+  std::unordered_set<std::uint64_t> edges;
+  for (const Triangle& t : triangles) {
+    for (int k = 0; k < 3; ++k) {
+      directed.insert(directed_key(t[k], t[(k + 1) % 3]));
+      edges.insert(undirected_key(t[k], t[(k + 1) % 3]));
+    }
+  }
+  // Boundary half-edges a -> b (no b -> a), sorted, with a cursor per start vertex.
+  std::vector<std::array<VertexIndex, 2>> boundary;
+  for (const Triangle& t : triangles) {
+    for (int k = 0; k < 3; ++k) {
+      const VertexIndex a = t[k];
+      const VertexIndex b = t[(k + 1) % 3];
+      if (!directed.contains(directed_key(b, a))) boundary.push_back({a, b});
+    }
+  }
+  std::sort(boundary.begin(), boundary.end());
+  std::vector<char> used(boundary.size(), 0);
+  auto next_from = [&](VertexIndex v) -> long long {
+    auto it = std::lower_bound(boundary.begin(), boundary.end(), std::array<VertexIndex, 2>{v, 0});
+    for (; it != boundary.end() && (*it)[0] == v; ++it) {
+      if (!used[it - boundary.begin()]) return it - boundary.begin();
+    }
+    return -1;
+  };
+  std::vector<std::vector<VertexIndex>> loops;
+  for (std::size_t start = 0; start < boundary.size(); ++start) {
+    if (used[start]) continue;
+    std::vector<VertexIndex> walk;
+    long long e = static_cast<long long>(start);
+    while (e >= 0) {
+      used[e] = 1;
+      walk.push_back(boundary[e][0]);
+      if (boundary[e][1] == boundary[start][0]) break;
+      e = next_from(boundary[e][1]);
+    }
+    split_simple(walk, loops);
+  }
+
+  std::size_t filled = 0;
+  for (const std::vector<VertexIndex>& loop : loops) {
+    const std::size_t n = loop.size();
+    std::vector<char> on_boundary(n);
+    std::size_t boundary_edges = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      on_boundary[i] = pairs.has_boundary(loop[i], loop[(i + 1) % n]);
+      boundary_edges += on_boundary[i];
+    }
+    if (boundary_edges == n) continue;  // an input boundary: stays
+    std::vector<Triangle> added;
+    if (boundary_edges == 0) {
+      if (n > max_loop || !triangulate_loop(loop, positions, edges, false, added)) continue;
+    } else {
+      // A gap next to an input boundary: close each run of non-boundary edges by the chord
+      // between its ends, which becomes boundary.
+      std::size_t first = 0;
+      while (!on_boundary[first]) ++first;
+      bool ok = true;
+      for (std::size_t step = 0; step < n && ok;) {
+        const std::size_t i = (first + step) % n;
+        if (on_boundary[i]) {
+          ++step;
+          continue;
+        }
+        std::vector<VertexIndex> chain{loop[i]};
+        std::size_t j = i;
+        while (!on_boundary[j % n] && step < n) {
+          chain.push_back(loop[(j + 1) % n]);
+          ++j;
+          ++step;
+        }
+        if (chain.size() >= 3 && chain.size() <= max_loop) {
+          ok = triangulate_loop(chain, positions, edges, true, added);
+        }
+      }
+      if (!ok) continue;
+    }
+    for (const Triangle& t : added) {
+      for (int k = 0; k < 3; ++k) edges.insert(undirected_key(t[k], t[(k + 1) % 3]));
+    }
+    if (!added.empty()) {
+      triangles.insert(triangles.end(), added.begin(), added.end());
+      ++filled;
+    }
+  }
+  return filled;
+}
+
+}  // namespace bluedart::core::detail

@@ -1,0 +1,61 @@
+#pragma once
+// The dual of a labelling: the triangles of the restricted Delaunay triangulation of the
+// samples, read off the fine faces whose three corners carry three different labels, and the
+// repairs that make it a two-manifold (dropping the least-supported of the triangles that
+// overfill an edge or a vertex, filling holes that are no input boundary). Private to
+// core/src.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "bluedart/core/mesh/mesh.h"
+#include "remesh/labelling.h"
+
+namespace bluedart::core::detail {
+
+using Triangle = std::array<VertexIndex, 3>;
+
+/// A dual triangle (smallest index first, winding of its fine faces) and how many fine faces
+/// gave it.
+struct SupportedTriangle {
+  Triangle corners;
+  std::uint32_t support = 0;
+};
+
+/// The distinct dual triangles of a labelling, sorted by corners. A triple seen with both
+/// windings appears twice, once per winding.
+std::vector<SupportedTriangle> dual_triangles(const CutTessellation& tessellation,
+                                              const Labelling& labelling);
+
+/// Undirected sample pairs (a < b) whose cells meet along a cut, by kind of cut.
+struct CutPairs {
+  std::vector<std::array<VertexIndex, 2>> crease;    // along creases, sorted, unique
+  std::vector<std::array<VertexIndex, 2>> boundary;  // along input boundaries, sorted, unique
+  bool has_crease(VertexIndex a, VertexIndex b) const;
+  bool has_boundary(VertexIndex a, VertexIndex b) const;
+};
+CutPairs cut_pairs(const CutTessellation& tessellation, const Labelling& labelling);
+
+/// Keeps, in decreasing support (ties by corners), each triangle whose three directed edges are
+/// still free and whose undirected edges hold fewer than two triangles: the result is
+/// edge-manifold and consistently oriented. `dropped` counts the others.
+std::vector<Triangle> select_manifold(const std::vector<SupportedTriangle>& triangles,
+                                      std::size_t& dropped);
+
+/// Drops, at every vertex whose triangles form more than one fan, the fans but the one of
+/// the most triangles (ties: the one holding the lowest triangle index), until every vertex
+/// has one fan. Returns the number of triangles dropped.
+std::size_t drop_extra_fans(std::vector<Triangle>& triangles, std::size_t vertex_count);
+
+/// Fills the holes of `triangles` that are no input boundary: each boundary loop whose edges
+/// are not all pairs along an input boundary is triangulated (the triangulation of the loop
+/// that maximises its smallest angle). Loops longer than `max_loop` stay open. Returns the
+/// number of loops filled.
+std::size_t fill_holes(std::vector<Triangle>& triangles,
+                       const std::vector<Eigen::Vector3d>& positions, const CutPairs& pairs,
+                       std::size_t max_loop);
+
+}  // namespace bluedart::core::detail

@@ -1,0 +1,98 @@
+#pragma once
+// The labelling stage of the remesh: a fine tessellation of the input cut open along its
+// creases, boundaries and non-manifold edges, and the samples' geodesic Voronoi labelling of its
+// vertices. Private to core/src.
+//
+// The tessellation is the longest-edge bisection (domain/longest_edge_bisection.h): every fine
+// face lies inside one input face, so input edges are unions of fine edges. Vertices are then
+// duplicated per side of every cut edge, so the graph (with unfolded edges) does not cross a
+// crease and no cell spreads over two sides of one: a sample on a crease or corner seeds every
+// side it touches, and each side is labelled on its own.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "bluedart/core/domain/surface_graph.h"
+#include "bluedart/core/mesh/mesh.h"
+#include "bluedart/core/mesh/topology.h"
+
+namespace bluedart::core::detail {
+
+inline constexpr std::uint32_t kNoLabel = std::numeric_limits<std::uint32_t>::max();
+
+/// What lies under a fine face side (slot f * 3 + k joins corners k and k + 1).
+enum class SideKind : std::uint8_t {
+  kInterior = 0,  // between two fine faces of one side: cells meet freely across it
+  kCrease = 1,    // on a kept input crease or a non-manifold input edge: cut
+  kBoundary = 2,  // on an input boundary edge
+};
+
+/// The cut fine tessellation with its graph.
+struct CutTessellation {
+  TriangleMesh mesh;                    // fine faces over duplicated (per side) vertices
+  std::vector<FaceIndex> parent_face;   // face of the checked input holding each fine face
+  std::vector<SideKind> side_kind;      // per face slot f * 3 + k
+  SurfaceGraph graph;                   // edges and unfolded edges of `mesh`
+  double mean_edge_length = 0;          // of `mesh`, mesh units
+  bool budget_limited = false;          // the vertex budget stopped the bisection early
+};
+
+struct TessellationOptions {
+  double max_edge_length = 0;            // mesh units, > 0
+  std::size_t max_vertices = 4'000'000;  // of the bisection, before the cut
+};
+
+/// Tessellates and cuts `input` (checked) along the edges whose `edge_is_crease` entry
+/// (per `topology` edge; empty: no crease) is set, its boundaries and its non-manifold edges.
+CutTessellation build_cut_tessellation(const TriangleMesh& input, const MeshTopology& topology,
+                                       const std::vector<std::uint8_t>& edge_is_crease,
+                                       const TessellationOptions& options);
+
+/// One sample as the labelling sees it: its position and the input faces whose closure holds
+/// it (one inside a face; every face around the input edge or vertex it lies on).
+struct LabelSeed {
+  Eigen::Vector3d position;
+  std::vector<FaceIndex> input_faces;
+};
+
+/// The nearest sample of every vertex of the cut tessellation, by graph distance from the
+/// fine faces holding each sample (their corners start at their Euclidean distance), ties to
+/// the lower sample index; kNoLabel where no sample reaches. `seed_faces[i]` lists the fine
+/// faces seeded by sample i (one per input face of its closure).
+struct Labelling {
+  std::vector<std::uint32_t> label;     // per cut vertex
+  std::vector<float> distance;          // per cut vertex (graph distance to its sample)
+  std::vector<std::vector<FaceIndex>> seed_faces;
+};
+
+class FineFaceLocator;
+
+/// Labels the cut tessellation's vertices by `seeds`. Deterministic.
+Labelling label_vertices(const CutTessellation& tessellation, const FineFaceLocator& locator,
+                         const std::vector<LabelSeed>& seeds);
+
+/// Finds the fine faces of given input faces that hold a point (a grid over the fine faces).
+class FineFaceLocator {
+ public:
+  explicit FineFaceLocator(const CutTessellation& tessellation);
+  ~FineFaceLocator();
+  FineFaceLocator(const FineFaceLocator&) = delete;
+  FineFaceLocator& operator=(const FineFaceLocator&) = delete;
+
+  /// The fine face nearest to `p` among those whose parent is `input_face` (ties to the lower
+  /// index), or kNoLabel when none lies within `max_distance`.
+  std::uint32_t nearest_face(const Eigen::Vector3d& p, FaceIndex input_face,
+                             double max_distance) const;
+
+ private:
+  struct Impl;
+  const CutTessellation* tessellation_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace bluedart::core::detail

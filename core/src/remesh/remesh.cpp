@@ -1,0 +1,337 @@
+#include "bluedart/core/remesh/remesh.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "bluedart/core/features/classification.h"
+#include "bluedart/core/mesh/topology.h"
+#include "remesh/dual.h"
+#include "remesh/flips.h"
+#include "remesh/labelling.h"
+#include "remesh/measure.h"
+
+namespace bluedart::core {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double elapsed_ms(Clock::time_point since) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - since).count();
+}
+
+// Shares of the overall progress: sample() takes [0, kSampleEnd), the labelling, dual and
+// repairs [kSampleEnd, kConnectEnd), flips and smoothing [kConnectEnd, kImproveEnd), the
+// measures the rest. The stages after sampling report as Stage::kRelax (sample()'s last).
+constexpr double kSampleEnd = 0.5;
+constexpr double kConnectEnd = 0.85;
+constexpr double kImproveEnd = 0.92;
+
+// Fine tessellation edge length as a fraction of the samples' small radii (neighbours are
+// about two radii apart).
+constexpr double kFineEdgeOverRadius = 0.4;
+// Holes of the dual longer than this stay open (a fill would be a large flat patch).
+constexpr std::size_t kMaxHoleLoop = 64;
+
+// The radius below which a tenth of the samples lie (their disks' radius R, mesh units): the
+// scale the fine tessellation must resolve.
+double typical_small_radius(const PointSet& points, const SampleReport& report) {
+  std::vector<float> radii = points.radii;
+  if (radii.empty()) return report.min_radius * report.radius_scale;
+  const auto tenth = radii.begin() + static_cast<std::ptrdiff_t>(radii.size() / 10);
+  std::nth_element(radii.begin(), tenth, radii.end());
+  return std::max<double>(*tenth, 1e-12);
+}
+
+std::unexpected<Error> cancelled() {
+  return make_error(ErrorCode::kCancelled, "remeshing cancelled by the caller");
+}
+
+// Where every sample lies on the checked input: the input faces whose closure holds it, and
+// whether it lies on a crease or on a boundary (an input edge of that kind, or a vertex of one).
+struct SampleSupport {
+  std::vector<detail::LabelSeed> seeds;
+  std::vector<char> on_crease;
+  std::vector<char> on_boundary;
+};
+
+SampleSupport locate_samples(const TriangleMesh& input, const MeshTopology& topology,
+                             const std::vector<std::uint8_t>& edge_is_crease,
+                             const std::vector<FaceIndex>& checked_face_of_input,
+                             const PointSet& points) {
+  const std::size_t edge_count = topology.edges.size();
+  std::vector<int> faces_per_edge(edge_count, 0);
+  for (const EdgeIndex e : topology.face_edge) ++faces_per_edge[e];
+  auto edge_index = [&](VertexIndex a, VertexIndex b) -> long long {
+    const std::array<VertexIndex, 2> key{std::min(a, b), std::max(a, b)};
+    const auto it = std::lower_bound(topology.edges.begin(), topology.edges.end(), key);
+    return it != topology.edges.end() && *it == key ? it - topology.edges.begin() : -1;
+  };
+  auto is_crease = [&](long long e) {
+    return e >= 0 && !edge_is_crease.empty() && edge_is_crease[static_cast<std::size_t>(e)];
+  };
+  auto is_boundary = [&](long long e) { return e >= 0 && faces_per_edge[e] == 1; };
+
+  SampleSupport out;
+  const std::size_t count = points.size();
+  out.seeds.resize(count);
+  out.on_crease.assign(count, 0);
+  out.on_boundary.assign(count, 0);
+  for (std::size_t i = 0; i < count; ++i) {
+    detail::LabelSeed& seed = out.seeds[i];
+    seed.position = points.positions[i];
+    const FaceIndex face = checked_face_of_input[points.source_faces[i]];
+    const Eigen::Vector3f& bary = points.barycentrics[i];
+    const auto& corners = input.faces[face];
+    const int support = (bary[0] != 0.0f) + (bary[1] != 0.0f) + (bary[2] != 0.0f);
+    if (support == 3) {
+      seed.input_faces = {face};
+    } else if (support == 2) {
+      const int opposite = bary[0] == 0.0f ? 0 : bary[1] == 0.0f ? 1 : 2;
+      const VertexIndex a = corners[(opposite + 1) % 3];
+      const VertexIndex b = corners[(opposite + 2) % 3];
+      seed.input_faces = topology.faces_of_edge(input, a, b);
+      const long long e = edge_index(a, b);
+      out.on_crease[i] = is_crease(e);
+      out.on_boundary[i] = is_boundary(e);
+    } else {
+      const int at = bary[0] != 0.0f ? 0 : bary[1] != 0.0f ? 1 : 2;
+      const VertexIndex v = corners[at];
+      const auto around = topology.faces_of(v);
+      seed.input_faces.assign(around.begin(), around.end());
+      for (const FaceIndex f : around) {
+        for (const VertexIndex w : input.faces[f]) {
+          if (w == v) continue;
+          const long long e = edge_index(v, w);
+          out.on_crease[i] = out.on_crease[i] || is_crease(e);
+          out.on_boundary[i] = out.on_boundary[i] || is_boundary(e);
+        }
+      }
+    }
+  }
+  return out;
+}
+
+// The smallest angle (degrees) between two crease or boundary edges at each input vertex, or
+// the vertex's total face angle when that is smaller (a cone tip); 360 where neither applies.
+std::vector<double> sharp_corner_angles(const TriangleMesh& input, const MeshTopology& topology,
+                                        const std::vector<std::uint8_t>& edge_is_crease) {
+  const std::size_t vertex_count = input.positions.size();
+  std::vector<double> out(vertex_count, 360.0);
+  std::vector<int> faces_per_edge(topology.edges.size(), 0);
+  for (const EdgeIndex e : topology.face_edge) ++faces_per_edge[e];
+  std::vector<std::vector<VertexIndex>> feature_neighbours(vertex_count);
+  for (std::size_t e = 0; e < topology.edges.size(); ++e) {
+    const bool crease = !edge_is_crease.empty() && edge_is_crease[e];
+    if (!crease && faces_per_edge[e] != 1) continue;
+    feature_neighbours[topology.edges[e][0]].push_back(topology.edges[e][1]);
+    feature_neighbours[topology.edges[e][1]].push_back(topology.edges[e][0]);
+  }
+  for (VertexIndex v = 0; v < vertex_count; ++v) {
+    const auto& around = feature_neighbours[v];
+    for (std::size_t i = 0; i < around.size(); ++i) {
+      for (std::size_t j = i + 1; j < around.size(); ++j) {
+        const Eigen::Vector3d u = input.positions[around[i]] - input.positions[v];
+        const Eigen::Vector3d w = input.positions[around[j]] - input.positions[v];
+        out[v] = std::min(out[v], std::atan2(u.cross(w).norm(), u.dot(w)) * 180 / std::numbers::pi);
+      }
+    }
+    double total = 0;
+    for (const FaceIndex f : topology.faces_of(v)) {
+      const auto& face = input.faces[f];
+      const int k = face[0] == v ? 0 : face[1] == v ? 1 : 2;
+      total += detail::corner_angle_degrees(input, f, k);
+    }
+    if (total > 0) out[v] = std::min(out[v], total);
+  }
+  return out;
+}
+
+}  // namespace
+
+Result<void> validate(const RemeshOptions& options) {
+  auto invalid = [](const std::string& field, int value, const std::string& range) {
+    return make_error(ErrorCode::kInvalidArgument, "option '" + field + "' = " +
+                                                       std::to_string(value) +
+                                                       " is out of range " + range);
+  };
+  if (options.flip_sweeps < 0 || options.flip_sweeps > 100) {
+    return invalid("flip_sweeps", options.flip_sweeps, "[0, 100]");
+  }
+  if (options.smoothing_iterations < 0 || options.smoothing_iterations > 50) {
+    return invalid("smoothing_iterations", options.smoothing_iterations, "[0, 50]");
+  }
+  return validate(options.sampling);
+}
+
+Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& options) {
+  const Clock::time_point start = Clock::now();
+  if (auto valid = validate(options); !valid) return std::unexpected(valid.error());
+  RemeshResult result;
+  RemeshReport& report = result.report;
+
+  // Progress: sample()'s own, scaled into the first share; its kDone is held back.
+  const ProgressCallback& user_progress = options.sampling.progress;
+  double reported = 0;
+  bool is_cancelled = false;
+  auto progress = [&](Stage stage, double fraction) {
+    if (is_cancelled) return false;
+    if (!user_progress) return true;
+    reported = std::max(reported, std::clamp(fraction, 0.0, 1.0));
+    if (!user_progress(Progress{stage, reported, 0})) is_cancelled = true;
+    return !is_cancelled;
+  };
+
+  // The samples.
+  Clock::time_point stage_start = Clock::now();
+  SampleOptions sampling = options.sampling;
+  if (user_progress) {
+    sampling.progress = [&](const Progress& p) {
+      if (p.stage == Stage::kDone) return !is_cancelled;
+      if (is_cancelled) return false;
+      reported = std::max(reported, p.fraction * kSampleEnd);
+      if (!user_progress(Progress{p.stage, reported, p.pass})) is_cancelled = true;
+      return !is_cancelled;
+    };
+  }
+  auto sampled = sample(mesh, sampling);
+  if (!sampled) {
+    if (sampled.error().code == ErrorCode::kCancelled) return cancelled();
+    return std::unexpected(sampled.error());
+  }
+  report.sampling = sampled->report;
+  report.sample_ms = elapsed_ms(stage_start);
+  PointSet points = std::move(sampled->points);
+
+  // The input as sample() saw it: checked, its topology and creases.
+  stage_start = Clock::now();
+  if (!progress(Stage::kRelax, kSampleEnd)) return cancelled();
+  auto checked = check_mesh(mesh, options.sampling.check);
+  if (!checked) return std::unexpected(checked.error());
+  const TriangleMesh& input = checked->mesh;
+  const MeshTopology topology = build_topology(input);
+  std::vector<std::uint8_t> edge_is_crease;
+  if (options.sampling.use_features) {
+    edge_is_crease =
+        classify_vertices(input, topology, options.sampling.classification).edge_is_crease;
+  }
+  std::vector<FaceIndex> checked_face_of_input(mesh.faces.size(), 0);
+  for (FaceIndex f = 0; f < checked->input_face.size(); ++f) {
+    checked_face_of_input[checked->input_face[f]] = f;
+  }
+  const detail::TopologyMeasure input_topology = detail::measure_topology(input);
+  report.input_components = input_topology.components;
+  report.input_euler = input_topology.euler;
+  report.input_boundary_loops = input_topology.boundary_loops;
+
+  // Labelling on the cut fine tessellation.
+  const double radius_unit = typical_small_radius(points, report.sampling);
+  detail::TessellationOptions tessellation_options;
+  tessellation_options.max_edge_length = kFineEdgeOverRadius * radius_unit;
+  tessellation_options.max_vertices = options.sampling.domain.max_vertices;
+  const detail::CutTessellation tessellation =
+      detail::build_cut_tessellation(input, topology, edge_is_crease, tessellation_options);
+  if (!progress(Stage::kRelax, kSampleEnd + 0.5 * (kConnectEnd - kSampleEnd))) return cancelled();
+  const detail::FineFaceLocator locator(tessellation);
+  const SampleSupport support =
+      locate_samples(input, topology, edge_is_crease, checked_face_of_input, points);
+  const detail::Labelling labelling = detail::label_vertices(tessellation, locator, support.seeds);
+  if (!progress(Stage::kRelax, kSampleEnd + 0.8 * (kConnectEnd - kSampleEnd))) return cancelled();
+
+  // The dual and its repairs.
+  const detail::CutPairs pairs = detail::cut_pairs(tessellation, labelling);
+  std::vector<detail::Triangle> triangles =
+      detail::select_manifold(detail::dual_triangles(tessellation, labelling),
+                              report.dropped_triangles);
+  report.dropped_triangles += detail::drop_extra_fans(triangles, points.size());
+  report.filled_holes = detail::fill_holes(triangles, points.positions, pairs, kMaxHoleLoop);
+  report.connect_ms = elapsed_ms(stage_start);
+
+  // Feature edges: edges between two samples on a crease (or two on a boundary) whose cells
+  // meet along it.
+  auto feature_edges_of = [&](const std::vector<detail::Triangle>& faces) {
+    std::vector<std::array<VertexIndex, 2>> edges;
+    for (const auto& t : faces) {
+      for (int k = 0; k < 3; ++k) {
+        const VertexIndex a = std::min(t[k], t[(k + 1) % 3]);
+        const VertexIndex b = std::max(t[k], t[(k + 1) % 3]);
+        const bool crease = support.on_crease[a] && support.on_crease[b] && pairs.has_crease(a, b);
+        const bool boundary =
+            support.on_boundary[a] && support.on_boundary[b] && pairs.has_boundary(a, b);
+        if (crease || boundary) edges.push_back({a, b});
+      }
+    }
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    return edges;
+  };
+
+  // Improvement: Delaunay flips (feature edges stay).
+  stage_start = Clock::now();
+  if (!progress(Stage::kRelax, kConnectEnd)) return cancelled();
+  const std::vector<std::array<VertexIndex, 2>> fixed = feature_edges_of(triangles);
+  if (options.flip_sweeps > 0) {
+    report.flips = detail::delaunay_flips(triangles, points.positions, points.normals, fixed,
+                                          options.flip_sweeps);
+  }
+  report.improve_ms = elapsed_ms(stage_start);
+
+  // The mesh.
+  AttributedMesh& out = result.mesh;
+  out.faces = std::move(triangles);
+  out.vertices = std::move(points);
+  out.feature_edges = feature_edges_of(out.faces);
+
+  // The report's measures.
+  stage_start = Clock::now();
+  if (!progress(Stage::kRelax, kImproveEnd)) return cancelled();
+  const TriangleMesh output = out.triangles();
+  report.vertex_count = output.positions.size();
+  report.face_count = output.faces.size();
+  report.feature_edges = out.feature_edges.size();
+  const detail::AngleMeasure angles = detail::measure_angles(output);
+  report.angle_histogram = angles.histogram;
+  report.min_angle_degrees = angles.min_degrees;
+  report.max_angle_degrees = angles.max_degrees;
+  report.angles_below_30 = angles.below_30;
+  {
+    const std::vector<double> own_angle = sharp_corner_angles(input, topology, edge_is_crease);
+    for (FaceIndex f = 0; f < output.faces.size(); ++f) {
+      for (int k = 0; k < 3; ++k) {
+        if (detail::corner_angle_degrees(output, f, k) >= 30.0) continue;
+        const VertexIndex v = output.faces[f][k];
+        const Eigen::Vector3f& bary = out.vertices.barycentrics[v];
+        const int nonzero = (bary[0] != 0.0f) + (bary[1] != 0.0f) + (bary[2] != 0.0f);
+        if (nonzero != 1) continue;
+        const FaceIndex face = checked_face_of_input[out.vertices.source_faces[v]];
+        const int at = bary[0] != 0.0f ? 0 : bary[1] != 0.0f ? 1 : 2;
+        if (own_angle[input.faces[face][at]] < 30.0) ++report.angles_below_30_at_sharp_corners;
+      }
+    }
+  }
+  const detail::TopologyMeasure output_topology = detail::measure_topology(output);
+  report.output_manifold = output_topology.manifold;
+  report.output_components = output_topology.components;
+  report.output_euler = output_topology.euler;
+  report.output_boundary_loops = output_topology.boundary_loops;
+  if (options.measure_hausdorff) {
+    const double spacing = 0.5 * radius_unit;
+    report.hausdorff = std::max(detail::one_sided_hausdorff(input, output, spacing),
+                                detail::one_sided_hausdorff(output, input, spacing));
+    const double diagonal = bounding_box(input).diagonal();
+    report.hausdorff_over_diagonal = diagonal > 0 ? report.hausdorff / diagonal : 0.0;
+  }
+  report.measure_ms = elapsed_ms(stage_start);
+  report.total_ms = elapsed_ms(start);
+  progress(Stage::kDone, 1.0);
+  return result;
+}
+
+}  // namespace bluedart::core
