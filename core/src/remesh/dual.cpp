@@ -13,9 +13,7 @@ namespace bluedart::core::detail {
 
 namespace {
 
-std::uint64_t directed_key(VertexIndex a, VertexIndex b) {
-  return (std::uint64_t(a) << 32) | b;
-}
+std::uint64_t directed_key(VertexIndex a, VertexIndex b) { return (std::uint64_t(a) << 32) | b; }
 std::uint64_t undirected_key(VertexIndex a, VertexIndex b) {
   return directed_key(std::min(a, b), std::max(a, b));
 }
@@ -41,7 +39,8 @@ double min_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen
 }
 
 // Splits a closed walk of vertices into simple loops (a vertex met again closes a loop).
-void split_simple(const std::vector<VertexIndex>& walk, std::vector<std::vector<VertexIndex>>& out) {
+void split_simple(const std::vector<VertexIndex>& walk,
+                  std::vector<std::vector<VertexIndex>>& out) {
   std::vector<VertexIndex> stack;
   for (const VertexIndex v : walk) {
     const auto at = std::find(stack.begin(), stack.end(), v);
@@ -69,8 +68,9 @@ bool triangulate_loop(const std::vector<VertexIndex>& loop,
   std::vector<double> best(n * n, kNone);
   std::vector<std::uint32_t> split(n * n, 0);
   auto allowed = [&](std::size_t i, std::size_t j) {
-    if (j == i + 1) return true;                        // a loop edge
-    if (i == 0 && j == n - 1) return !closing_is_new || !edges.contains(undirected_key(loop[i], loop[j]));
+    if (j == i + 1) return true;  // a loop edge
+    if (i == 0 && j == n - 1)
+      return !closing_is_new || !edges.contains(undirected_key(loop[i], loop[j]));
     return !edges.contains(undirected_key(loop[i], loop[j]));
   };
   for (std::size_t i = 0; i + 1 < n; ++i) best[i * n + i + 1] = 4.0;  // no triangle yet
@@ -126,9 +126,7 @@ std::vector<SupportedTriangle> dual_triangles(const CutTessellation& tessellatio
 }
 
 bool CutPairs::has_crease(VertexIndex a, VertexIndex b) const { return has_pair(crease, a, b); }
-bool CutPairs::has_boundary(VertexIndex a, VertexIndex b) const {
-  return has_pair(boundary, a, b);
-}
+bool CutPairs::has_boundary(VertexIndex a, VertexIndex b) const { return has_pair(boundary, a, b); }
 
 CutPairs cut_pairs(const CutTessellation& tessellation, const Labelling& labelling) {
   CutPairs out;

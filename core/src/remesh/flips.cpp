@@ -41,9 +41,9 @@ std::size_t delaunay_flips(std::vector<Triangle>& triangles,
   edge_triangles.reserve(triangles.size() * 2);
   for (std::uint32_t i = 0; i < triangles.size(); ++i) {
     for (int k = 0; k < 3; ++k) {
-      auto [it, inserted] = edge_triangles.try_emplace(
-          edge_key(triangles[i][k], triangles[i][(k + 1) % 3]),
-          std::array<std::uint32_t, 2>{kNone, kNone});
+      auto [it, inserted] =
+          edge_triangles.try_emplace(edge_key(triangles[i][k], triangles[i][(k + 1) % 3]),
+                                     std::array<std::uint32_t, 2>{kNone, kNone});
       (it->second[0] == kNone ? it->second[0] : it->second[1]) = i;
     }
   }

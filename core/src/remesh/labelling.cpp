@@ -126,6 +126,22 @@ CutTessellation build_cut_tessellation(const TriangleMesh& input, const MeshTopo
     }
     out.mesh.faces[corner / 3][corner % 3] = vertex_of_root[root];
   }
+  out.fine_vertex.resize(out.mesh.positions.size());
+  for (std::uint32_t corner = 0; corner < 3 * face_count; ++corner) {
+    out.fine_vertex[out.mesh.faces[corner / 3][corner % 3]] =
+        fine.mesh.faces[corner / 3][corner % 3];
+  }
+  out.fine_vertex_count = fine.mesh.positions.size();
+  for (std::size_t slot = 0; slot < 3 * face_count; ++slot) {
+    if (out.side_kind[slot] == SideKind::kInterior) continue;
+    const auto& face = fine.mesh.faces[slot / 3];
+    const VertexIndex a = face[slot % 3];
+    const VertexIndex b = face[(slot + 1) % 3];
+    out.feature_edges.push_back({std::min(a, b), std::max(a, b)});
+  }
+  std::sort(out.feature_edges.begin(), out.feature_edges.end());
+  out.feature_edges.erase(std::unique(out.feature_edges.begin(), out.feature_edges.end()),
+                          out.feature_edges.end());
   out.parent_face = std::move(fine.parent_face);
   out.graph = build_unfolded_graph(out.mesh);
   double total = 0;
@@ -160,40 +176,34 @@ std::uint32_t FineFaceLocator::nearest_face(const Eigen::Vector3d& p, FaceIndex 
   return best;
 }
 
-Labelling label_vertices(const CutTessellation& tessellation, const FineFaceLocator& locator,
-                         const std::vector<LabelSeed>& seeds) {
-  const std::size_t vertex_count = tessellation.mesh.positions.size();
-  Labelling out;
-  out.label.assign(vertex_count, kNoLabel);
-  out.distance.assign(vertex_count, std::numeric_limits<float>::infinity());
-  out.seed_faces.resize(seeds.size());
+namespace {
 
-  // Sources: the corners of the fine faces holding each sample, at their Euclidean distance.
-  struct Seeded {
-    std::uint32_t vertex;
-    float distance;
-    std::uint32_t sample;
-  };
-  std::vector<Seeded> seeded;
-  const double search = 2.0 * tessellation.mean_edge_length;
-  for (std::uint32_t i = 0; i < seeds.size(); ++i) {
-    for (const FaceIndex input_face : seeds[i].input_faces) {
-      std::uint32_t f = locator.nearest_face(seeds[i].position, input_face,
-                                             1e-6 * tessellation.mean_edge_length);
-      if (f == kNoLabel) f = locator.nearest_face(seeds[i].position, input_face, search);
-      if (f == kNoLabel) continue;
-      out.seed_faces[i].push_back(f);
-      for (const VertexIndex v : tessellation.mesh.faces[f]) {
-        const auto d =
-            static_cast<float>((tessellation.mesh.positions[v] - seeds[i].position).norm());
-        seeded.push_back({v, d, i});
-      }
-    }
-  }
+// The cut mesh's graph with the edges into locked vertices left out: a locked vertex is reached
+// only as a source, so its label cannot be taken by another cell.
+struct LockedGraph {
+  const SurfaceGraph& graph;
+  const std::vector<char>& locked;
+};
+
+template <class Fn>
+void for_each_out_edge(const LockedGraph& g, std::uint32_t vertex, Fn&& fn) {
+  detail::for_each_out_edge(g.graph, vertex, [&](std::uint32_t to, float length) {
+    if (!g.locked[to]) fn(to, length);
+  });
+}
+
+struct Seeded {
+  std::uint32_t vertex;
+  float distance;
+  std::uint32_t sample;
+};
+
+// Sorts seeds by vertex, distance, sample; returns each vertex's best as a search source.
+std::vector<SearchSource> sources_of(std::vector<Seeded>& seeded) {
   std::sort(seeded.begin(), seeded.end(), [](const Seeded& a, const Seeded& b) {
-    return a.vertex != b.vertex ? a.vertex < b.vertex
-                                : a.distance != b.distance ? a.distance < b.distance
-                                                           : a.sample < b.sample;
+    return a.vertex != b.vertex       ? a.vertex < b.vertex
+           : a.distance != b.distance ? a.distance < b.distance
+                                      : a.sample < b.sample;
   });
   std::vector<SearchSource> sources;
   for (std::size_t i = 0; i < seeded.size(); ++i) {
@@ -201,31 +211,129 @@ Labelling label_vertices(const CutTessellation& tessellation, const FineFaceLoca
       sources.push_back({seeded[i].vertex, seeded[i].distance});
     }
   }
+  return sources;
+}
 
-  // One multi-source run; a vertex takes the lowest sample index among the seeds and the
-  // settled neighbours that give its distance exactly (the kernel sums floats the same way).
-  ShortestPaths<StampedLabels> search_paths{StampedLabels(vertex_count)};
-  auto seed_range = [&](std::uint32_t v) {
-    const auto it = std::lower_bound(
-        seeded.begin(), seeded.end(), v,
-        [](const Seeded& s, std::uint32_t vertex) { return s.vertex < vertex; });
-    return it;
-  };
-  search_paths.run(tessellation.graph, std::span<const SearchSource>(sources),
-                   std::numeric_limits<float>::infinity(), [&](std::uint32_t v, float d) {
-                     std::uint32_t label = kNoLabel;
-                     for (auto it = seed_range(v); it != seeded.end() && it->vertex == v; ++it) {
-                       if (it->distance == d) label = std::min(label, it->sample);
-                     }
-                     for_each_out_edge(tessellation.graph, v, [&](std::uint32_t u, float length) {
-                       if (out.label[u] != kNoLabel && out.distance[u] + length == d) {
-                         label = std::min(label, out.label[u]);
-                       }
-                     });
-                     out.label[v] = label;
-                     out.distance[v] = d;
-                     return true;
-                   });
+// Multi-source labelling over `graph` (searched) whose edges `base` lists in both directions:
+// each settled vertex takes the lowest sample among its seeds at its distance and its settled
+// neighbours that give its distance exactly (the kernel sums floats the same way).
+template <class Graph>
+void propagate(const Graph& graph, const SurfaceGraph& base, std::vector<Seeded>& seeded,
+               std::vector<std::uint32_t>& label, std::vector<float>& distance) {
+  const std::vector<SearchSource> sources = sources_of(seeded);
+  ShortestPaths<StampedLabels> search{StampedLabels(label.size())};
+  search.run(graph, std::span<const SearchSource>(sources), std::numeric_limits<float>::infinity(),
+             [&](std::uint32_t v, float d) {
+               std::uint32_t best = kNoLabel;
+               auto it = std::lower_bound(
+                   seeded.begin(), seeded.end(), v,
+                   [](const Seeded& s, std::uint32_t vertex) { return s.vertex < vertex; });
+               for (; it != seeded.end() && it->vertex == v; ++it) {
+                 if (it->distance == d) best = std::min(best, it->sample);
+               }
+               detail::for_each_out_edge(base, v, [&](std::uint32_t u, float length) {
+                 if (label[u] != kNoLabel && distance[u] + length == d) {
+                   best = std::min(best, label[u]);
+                 }
+               });
+               label[v] = best;
+               distance[v] = d;
+               return true;
+             });
+}
+
+// The graph of the crease and boundary edges over the uncut fine vertices.
+SurfaceGraph feature_graph(const CutTessellation& t) {
+  SurfaceGraph graph;
+  graph.offsets.assign(t.fine_vertex_count + 1, 0);
+  for (const auto& [a, b] : t.feature_edges) {
+    ++graph.offsets[a + 1];
+    ++graph.offsets[b + 1];
+  }
+  std::partial_sum(graph.offsets.begin(), graph.offsets.end(), graph.offsets.begin());
+  graph.neighbors.resize(graph.offsets.back());
+  graph.lengths.resize(graph.offsets.back());
+  std::vector<std::uint32_t> fill(graph.offsets.begin(), graph.offsets.end() - 1);
+  std::vector<Eigen::Vector3d> position(t.fine_vertex_count);
+  for (std::size_t v = 0; v < t.fine_vertex.size(); ++v)
+    position[t.fine_vertex[v]] = t.mesh.positions[v];
+  for (const auto& [a, b] : t.feature_edges) {
+    const auto length = static_cast<float>((position[a] - position[b]).norm());
+    graph.neighbors[fill[a]] = b;
+    graph.lengths[fill[a]++] = length;
+    graph.neighbors[fill[b]] = a;
+    graph.lengths[fill[b]++] = length;
+  }
+  return graph;
+}
+
+}  // namespace
+
+Labelling label_vertices(const CutTessellation& tessellation, const FineFaceLocator& locator,
+                         const std::vector<LabelSeed>& seeds, const std::vector<char>& on_feature) {
+  const std::size_t vertex_count = tessellation.mesh.positions.size();
+  Labelling out;
+  out.label.assign(vertex_count, kNoLabel);
+  out.distance.assign(vertex_count, std::numeric_limits<float>::infinity());
+  out.seed_faces.resize(seeds.size());
+
+  // The fine faces holding each sample.
+  const double search = 2.0 * tessellation.mean_edge_length;
+  for (std::uint32_t i = 0; i < seeds.size(); ++i) {
+    for (const FaceIndex input_face : seeds[i].input_faces) {
+      std::uint32_t f =
+          locator.nearest_face(seeds[i].position, input_face, 1e-6 * tessellation.mean_edge_length);
+      if (f == kNoLabel) f = locator.nearest_face(seeds[i].position, input_face, search);
+      if (f != kNoLabel) out.seed_faces[i].push_back(f);
+    }
+  }
+
+  // Phase 1: creases and boundaries, from the samples on them, along their edges only.
+  std::vector<char> is_feature_vertex(tessellation.fine_vertex_count, 0);
+  for (const auto& [a, b] : tessellation.feature_edges)
+    is_feature_vertex[a] = is_feature_vertex[b] = 1;
+  std::vector<std::uint32_t> feature_label(tessellation.fine_vertex_count, kNoLabel);
+  std::vector<float> feature_distance(tessellation.fine_vertex_count,
+                                      std::numeric_limits<float>::infinity());
+  if (!tessellation.feature_edges.empty()) {
+    std::vector<Seeded> seeded;
+    for (std::uint32_t i = 0; i < seeds.size(); ++i) {
+      if (!on_feature[i]) continue;
+      for (const FaceIndex f : out.seed_faces[i]) {
+        for (const VertexIndex v : tessellation.mesh.faces[f]) {
+          const VertexIndex fine = tessellation.fine_vertex[v];
+          if (!is_feature_vertex[fine]) continue;
+          seeded.push_back(
+              {fine,
+               static_cast<float>((tessellation.mesh.positions[v] - seeds[i].position).norm()), i});
+        }
+      }
+    }
+    const SurfaceGraph graph = feature_graph(tessellation);
+    propagate(graph, graph, seeded, feature_label, feature_distance);
+  }
+
+  // Phase 2: the surface, with the labelled feature vertices locked.
+  std::vector<char> locked(vertex_count, 0);
+  std::vector<Seeded> seeded;
+  for (std::uint32_t v = 0; v < vertex_count; ++v) {
+    const VertexIndex fine = tessellation.fine_vertex[v];
+    if (feature_label[fine] == kNoLabel) continue;
+    locked[v] = 1;
+    seeded.push_back({v, feature_distance[fine], feature_label[fine]});
+  }
+  for (std::uint32_t i = 0; i < seeds.size(); ++i) {
+    for (const FaceIndex f : out.seed_faces[i]) {
+      for (const VertexIndex v : tessellation.mesh.faces[f]) {
+        if (locked[v]) continue;
+        seeded.push_back(
+            {v, static_cast<float>((tessellation.mesh.positions[v] - seeds[i].position).norm()),
+             i});
+      }
+    }
+  }
+  propagate(LockedGraph{tessellation.graph, locked}, tessellation.graph, seeded, out.label,
+            out.distance);
   return out;
 }
 

@@ -34,12 +34,17 @@ enum class SideKind : std::uint8_t {
 
 /// The cut fine tessellation with its graph.
 struct CutTessellation {
-  TriangleMesh mesh;                    // fine faces over duplicated (per side) vertices
-  std::vector<FaceIndex> parent_face;   // face of the checked input holding each fine face
-  std::vector<SideKind> side_kind;      // per face slot f * 3 + k
-  SurfaceGraph graph;                   // edges and unfolded edges of `mesh`
-  double mean_edge_length = 0;          // of `mesh`, mesh units
-  bool budget_limited = false;          // the vertex budget stopped the bisection early
+  TriangleMesh mesh;                     // fine faces over duplicated (per side) vertices
+  std::vector<FaceIndex> parent_face;    // face of the checked input holding each fine face
+  std::vector<SideKind> side_kind;       // per face slot f * 3 + k
+  std::vector<VertexIndex> fine_vertex;  // vertex of the uncut bisection of each cut vertex
+  std::size_t fine_vertex_count = 0;     // vertices of the uncut bisection
+  /// The crease and boundary edges of the uncut bisection (a < b), sorted: the 1-D domain of
+  /// the features.
+  std::vector<std::array<VertexIndex, 2>> feature_edges;
+  SurfaceGraph graph;           // edges and unfolded edges of `mesh`
+  double mean_edge_length = 0;  // of `mesh`, mesh units
+  bool budget_limited = false;  // the vertex budget stopped the bisection early
 };
 
 struct TessellationOptions {
@@ -60,13 +65,19 @@ struct LabelSeed {
   std::vector<FaceIndex> input_faces;
 };
 
-/// The nearest sample of every vertex of the cut tessellation, by graph distance from the
-/// fine faces holding each sample (their corners start at their Euclidean distance), ties to
-/// the lower sample index; kNoLabel where no sample reaches. `seed_faces[i]` lists the fine
-/// faces seeded by sample i (one per input face of its closure).
+/// The nearest sample of every vertex of the cut tessellation, ties to the lower sample index;
+/// kNoLabel where no sample reaches. Two phases, so that the cells of the samples on creases and
+/// boundaries own them: first the vertices on crease and boundary edges take the nearest of the
+/// samples on those (`on_feature`) along those edges alone (a 1-D Voronoi diagram, shared by
+/// every side); then the other vertices take the nearest sample by graph distance on the cut
+/// mesh, from the fine faces holding each sample (their corners start at their Euclidean
+/// distance) and from the labelled feature vertices (at their 1-D distance), which no other
+/// cell may take.
+/// `seed_faces[i]` lists the fine faces seeded by sample i (one per input face of its
+/// closure).
 struct Labelling {
-  std::vector<std::uint32_t> label;     // per cut vertex
-  std::vector<float> distance;          // per cut vertex (graph distance to its sample)
+  std::vector<std::uint32_t> label;  // per cut vertex
+  std::vector<float> distance;       // per cut vertex (graph distance to its sample)
   std::vector<std::vector<FaceIndex>> seed_faces;
 };
 
@@ -74,7 +85,7 @@ class FineFaceLocator;
 
 /// Labels the cut tessellation's vertices by `seeds`. Deterministic.
 Labelling label_vertices(const CutTessellation& tessellation, const FineFaceLocator& locator,
-                         const std::vector<LabelSeed>& seeds);
+                         const std::vector<LabelSeed>& seeds, const std::vector<char>& on_feature);
 
 /// Finds the fine faces of given input faces that hold a point (a grid over the fine faces).
 class FineFaceLocator {

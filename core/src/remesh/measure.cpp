@@ -37,7 +37,8 @@ class UnionFind {
 double mean_edge_length(const TriangleMesh& mesh) {
   double total = 0;
   for (const auto& f : mesh.faces) {
-    for (int k = 0; k < 3; ++k) total += (mesh.positions[f[k]] - mesh.positions[f[(k + 1) % 3]]).norm();
+    for (int k = 0; k < 3; ++k)
+      total += (mesh.positions[f[k]] - mesh.positions[f[(k + 1) % 3]]).norm();
   }
   return mesh.faces.empty() ? 1.0 : total / (3.0 * static_cast<double>(mesh.faces.size()));
 }
@@ -48,7 +49,8 @@ TopologyMeasure measure_topology(const TriangleMesh& mesh) {
   TopologyMeasure out;
   const std::size_t vertex_count = mesh.positions.size();
   bool repeats = false;
-  for (const auto& f : mesh.faces) repeats = repeats || f[0] == f[1] || f[1] == f[2] || f[0] == f[2];
+  for (const auto& f : mesh.faces)
+    repeats = repeats || f[0] == f[1] || f[1] == f[2] || f[0] == f[2];
   UnionFind components(vertex_count);
   for (const auto& f : mesh.faces) {
     components.unite(f[0], f[1]);

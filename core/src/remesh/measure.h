@@ -11,9 +11,9 @@ namespace bluedart::core::detail {
 
 /// Topology of a triangle mesh, counting every vertex (an isolated one is a component).
 struct TopologyMeasure {
-  bool manifold = false;     // edges in <= 2 triangles, opposite windings; one fan per vertex
-  int components = 0;        // by shared vertices
-  long long euler = 0;       // V - E + F
+  bool manifold = false;           // edges in <= 2 triangles, opposite windings; one fan per vertex
+  int components = 0;              // by shared vertices
+  long long euler = 0;             // V - E + F
   std::size_t boundary_loops = 0;  // connected components of the boundary edges
 };
 TopologyMeasure measure_topology(const TriangleMesh& mesh);

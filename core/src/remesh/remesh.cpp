@@ -13,6 +13,7 @@
 #include "bluedart/core/features/classification.h"
 #include "bluedart/core/mesh/topology.h"
 #include "remesh/dual.h"
+#include "remesh/feature_snap.h"
 #include "remesh/flips.h"
 #include "remesh/labelling.h"
 #include "remesh/measure.h"
@@ -37,6 +38,11 @@ constexpr double kImproveEnd = 0.92;
 // Fine tessellation edge length as a fraction of the samples' small radii (neighbours are
 // about two radii apart).
 constexpr double kFineEdgeOverRadius = 0.4;
+// Smooth samples closer than this many radii to a crease (a boundary) are moved onto it
+// (measured on the cube, bracket, fandisk and plane: fewer angles below 30 degrees than
+// smaller or larger factors).
+constexpr double kCreaseSnap = 1.0;
+constexpr double kBoundarySnap = 1.6;
 // Holes of the dual longer than this stay open (a fill would be a large flat patch).
 constexpr std::size_t kMaxHoleLoop = 64;
 
@@ -158,9 +164,9 @@ std::vector<double> sharp_corner_angles(const TriangleMesh& input, const MeshTop
 
 Result<void> validate(const RemeshOptions& options) {
   auto invalid = [](const std::string& field, int value, const std::string& range) {
-    return make_error(ErrorCode::kInvalidArgument, "option '" + field + "' = " +
-                                                       std::to_string(value) +
-                                                       " is out of range " + range);
+    return make_error(
+        ErrorCode::kInvalidArgument,
+        "option '" + field + "' = " + std::to_string(value) + " is out of range " + range);
   };
   if (options.flip_sweeps < 0 || options.flip_sweeps > 100) {
     return invalid("flip_sweeps", options.flip_sweeps, "[0, 100]");
@@ -240,16 +246,22 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
       detail::build_cut_tessellation(input, topology, edge_is_crease, tessellation_options);
   if (!progress(Stage::kRelax, kSampleEnd + 0.5 * (kConnectEnd - kSampleEnd))) return cancelled();
   const detail::FineFaceLocator locator(tessellation);
+  report.snapped_vertices = detail::snap_to_features(
+      input, topology, edge_is_crease, checked->input_face, kCreaseSnap, kBoundarySnap, points);
   const SampleSupport support =
       locate_samples(input, topology, edge_is_crease, checked_face_of_input, points);
-  const detail::Labelling labelling = detail::label_vertices(tessellation, locator, support.seeds);
+  std::vector<char> on_feature(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    on_feature[i] = support.on_crease[i] || support.on_boundary[i];
+  }
+  const detail::Labelling labelling =
+      detail::label_vertices(tessellation, locator, support.seeds, on_feature);
   if (!progress(Stage::kRelax, kSampleEnd + 0.8 * (kConnectEnd - kSampleEnd))) return cancelled();
 
   // The dual and its repairs.
   const detail::CutPairs pairs = detail::cut_pairs(tessellation, labelling);
-  std::vector<detail::Triangle> triangles =
-      detail::select_manifold(detail::dual_triangles(tessellation, labelling),
-                              report.dropped_triangles);
+  std::vector<detail::Triangle> triangles = detail::select_manifold(
+      detail::dual_triangles(tessellation, labelling), report.dropped_triangles);
   report.dropped_triangles += detail::drop_extra_fans(triangles, points.size());
   report.filled_holes = detail::fill_holes(triangles, points.positions, pairs, kMaxHoleLoop);
   report.connect_ms = elapsed_ms(stage_start);

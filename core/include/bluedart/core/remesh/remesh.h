@@ -60,6 +60,8 @@ struct RemeshReport {
   std::size_t added_vertices = 0;
   std::size_t dropped_triangles = 0;
   std::size_t filled_holes = 0;
+  /// Smooth samples moved onto a crease or boundary they lay next to (docs/remeshing.md).
+  std::size_t snapped_vertices = 0;
   std::size_t flips = 0;          ///< Delaunay flips applied
   /// Topology of the input (after check_mesh) and of the output: every edge in at most two
   /// triangles with consistent orientation, and each vertex's faces one fan.
