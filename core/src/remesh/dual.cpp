@@ -9,6 +9,8 @@
 
 #include <Eigen/Geometry>
 
+#include "analysis/closest_point_grid.h"
+
 namespace bluedart::core::detail {
 
 namespace {
@@ -343,6 +345,73 @@ std::size_t fill_holes(std::vector<Triangle>& triangles,
     }
   }
   return filled;
+}
+
+std::size_t insert_unused_vertices(std::vector<Triangle>& triangles,
+                                   const std::vector<Eigen::Vector3d>& positions) {
+  std::vector<char> used(positions.size(), 0);
+  for (const Triangle& t : triangles)
+    for (const VertexIndex v : t) used[v] = 1;
+  std::size_t inserted = 0;
+  for (VertexIndex v = 0; v < positions.size(); ++v) {
+    if (used[v] || triangles.empty()) continue;
+    const Eigen::Vector3d& p = positions[v];
+    std::size_t best = 0;
+    double best_distance = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < triangles.size(); ++i) {
+      const Triangle& t = triangles[i];
+      const double d =
+          (closest_point_on_triangle(p, positions[t[0]], positions[t[1]], positions[t[2]]) - p)
+              .norm();
+      if (d < best_distance) {
+        best_distance = d;
+        best = i;
+      }
+    }
+    const Triangle t = triangles[best];
+    // Barycentric coordinates of the projection onto the triangle's plane.
+    const Eigen::Vector3d& a = positions[t[0]];
+    const Eigen::Vector3d normal = (positions[t[1]] - a).cross(positions[t[2]] - a);
+    Eigen::Vector3d bary = Eigen::Vector3d::Constant(1.0 / 3.0);
+    if (normal.squaredNorm() > 0) {
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector3d& q = positions[t[(k + 1) % 3]];
+        const Eigen::Vector3d& r = positions[t[(k + 2) % 3]];
+        bary[k] = (q - p).cross(r - p).dot(normal) / normal.squaredNorm();
+      }
+    }
+    int smallest = 0;
+    for (int k = 1; k < 3; ++k) {
+      if (bary[k] < bary[smallest]) smallest = k;
+    }
+    // The edge opposite the smallest coordinate, and the triangle across it.
+    const VertexIndex ea = t[(smallest + 1) % 3];
+    const VertexIndex eb = t[(smallest + 2) % 3];
+    const VertexIndex c = t[smallest];
+    std::size_t twin = triangles.size();
+    for (std::size_t i = 0; i < triangles.size() && bary[smallest] < 0.15; ++i) {
+      const Triangle& u = triangles[i];
+      for (int k = 0; k < 3; ++k) {
+        if (u[k] == eb && u[(k + 1) % 3] == ea) twin = i;
+      }
+    }
+    if (twin < triangles.size()) {
+      const Triangle u = triangles[twin];
+      int k = 0;
+      while (!(u[k] == eb && u[(k + 1) % 3] == ea)) ++k;
+      const VertexIndex d = u[(k + 2) % 3];
+      triangles[best] = {ea, v, c};
+      triangles.push_back({v, eb, c});
+      triangles[twin] = {eb, v, d};
+      triangles.push_back({v, ea, d});
+    } else {
+      triangles[best] = {t[0], t[1], v};
+      triangles.push_back({t[1], t[2], v});
+      triangles.push_back({t[2], t[0], v});
+    }
+    ++inserted;
+  }
+  return inserted;
 }
 
 }  // namespace bluedart::core::detail

@@ -58,4 +58,11 @@ std::size_t fill_holes(std::vector<Triangle>& triangles,
                        const std::vector<Eigen::Vector3d>& positions, const CutPairs& pairs,
                        std::size_t max_loop);
 
+/// Puts every vertex of `positions` that no triangle uses (its cell gave none, or the repairs
+/// dropped them) into the triangle nearest to it, split in three, or, when it lies near one of
+/// that triangle's interior edges, into that edge, split with its two triangles. Returns how
+/// many vertices were inserted.
+std::size_t insert_unused_vertices(std::vector<Triangle>& triangles,
+                                   const std::vector<Eigen::Vector3d>& positions);
+
 }  // namespace bluedart::core::detail

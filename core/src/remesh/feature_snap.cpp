@@ -61,7 +61,8 @@ std::size_t snap_to_features(const TriangleMesh& input, const MeshTopology& topo
     for (int i = 0; i < pieces; ++i) {
       const Piece piece{a, b, double(i) / pieces, double(i + 1) / pieces, crease};
       const Eigen::Vector3d middle =
-          input.positions[a] + 0.5 * (piece.t0 + piece.t1) * (input.positions[b] - input.positions[a]);
+          input.positions[a] +
+          0.5 * (piece.t0 + piece.t1) * (input.positions[b] - input.positions[a]);
       grid.push_back({cell_of(middle), piece});
     }
   }
@@ -86,10 +87,9 @@ std::size_t snap_to_features(const TriangleMesh& input, const MeshTopology& topo
       for (long long y = centre[1] - 2; y <= centre[1] + 2; ++y)
         for (long long z = centre[2] - 2; z <= centre[2] + 2; ++z) {
           const std::array<long long, 3> key{x, y, z};
-          auto it = std::lower_bound(grid.begin(), grid.end(), key,
-                                     [](const auto& entry, const std::array<long long, 3>& k) {
-                                       return entry.first < k;
-                                     });
+          auto it = std::lower_bound(
+              grid.begin(), grid.end(), key,
+              [](const auto& entry, const std::array<long long, 3>& k) { return entry.first < k; });
           for (; it != grid.end() && it->first == key; ++it) {
             const Piece& piece = it->second;
             const Eigen::Vector3d& a = input.positions[piece.a];
@@ -145,7 +145,8 @@ std::size_t snap_to_features(const TriangleMesh& input, const MeshTopology& topo
         best_piece->is_crease ? crease_distance_over_radius : boundary_distance_over_radius;
     if (!(found[i].distance < factor * points.radii[i])) continue;
     // The new record: a face of the edge, coordinates exactly zero off the edge.
-    const std::vector<FaceIndex> faces = topology.faces_of_edge(input, best_piece->a, best_piece->b);
+    const std::vector<FaceIndex> faces =
+        topology.faces_of_edge(input, best_piece->a, best_piece->b);
     if (faces.empty()) continue;
     const FaceIndex face = faces.front();
     SurfaceLocation location;

@@ -10,6 +10,7 @@
 
 #include "analysis/closest_point_grid.h"
 #include "bluedart/core/mesh/topology.h"
+#include "common/parallel.h"
 
 namespace bluedart::core::detail {
 
@@ -134,7 +135,8 @@ AngleMeasure measure_angles(const TriangleMesh& mesh) {
   return out;
 }
 
-double one_sided_hausdorff(const TriangleMesh& from, const TriangleMesh& to, double spacing) {
+double one_sided_hausdorff(const TriangleMesh& from, const TriangleMesh& to, double spacing,
+                           unsigned threads) {
   if (from.faces.empty() || to.faces.empty()) return 0.0;
   const double cell = mean_edge_length(to);
   const FaceGrid grid(to, cell);
@@ -149,22 +151,29 @@ double one_sided_hausdorff(const TriangleMesh& from, const TriangleMesh& to, dou
       radius *= 2;
     }
   };
-  double worst = 0;
-  for (const auto& face : from.faces) {
-    const Eigen::Vector3d& a = from.positions[face[0]];
-    const Eigen::Vector3d& b = from.positions[face[1]];
-    const Eigen::Vector3d& c = from.positions[face[2]];
-    const double longest = std::max({(a - b).norm(), (b - c).norm(), (c - a).norm()});
-    const int steps = std::clamp(static_cast<int>(std::ceil(longest / spacing)), 1, 256);
-    for (int i = 0; i <= steps; ++i) {
-      for (int j = 0; i + j <= steps; ++j) {
-        const double u = double(i) / steps;
-        const double v = double(j) / steps;
-        worst = std::max(worst, distance_to(a + u * (b - a) + v * (c - a)));
-      }
-    }
-  }
-  return worst;
+  // One partial maximum per chunk of faces (a maximum does not depend on the order anyway).
+  constexpr std::size_t kChunk = 256;
+  std::vector<double> worst(chunk_count(from.faces.size(), kChunk), 0.0);
+  for_each_chunk(
+      from.faces.size(), kChunk, threads,
+      [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+        for (std::size_t f = begin; f < end; ++f) {
+          const auto& face = from.faces[f];
+          const Eigen::Vector3d& a = from.positions[face[0]];
+          const Eigen::Vector3d& b = from.positions[face[1]];
+          const Eigen::Vector3d& c = from.positions[face[2]];
+          const double longest = std::max({(a - b).norm(), (b - c).norm(), (c - a).norm()});
+          const int steps = std::clamp(static_cast<int>(std::ceil(longest / spacing)), 1, 256);
+          for (int i = 0; i <= steps; ++i) {
+            for (int j = 0; i + j <= steps; ++j) {
+              const double u = double(i) / steps;
+              const double v = double(j) / steps;
+              worst[chunk] = std::max(worst[chunk], distance_to(a + u * (b - a) + v * (c - a)));
+            }
+          }
+        }
+      });
+  return worst.empty() ? 0.0 : *std::max_element(worst.begin(), worst.end());
 }
 
 }  // namespace bluedart::core::detail

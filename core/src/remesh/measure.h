@@ -31,7 +31,9 @@ AngleMeasure measure_angles(const TriangleMesh& mesh);
 double corner_angle_degrees(const TriangleMesh& mesh, FaceIndex f, int k);
 
 /// Largest distance from points spread over `from` (its vertices and points on its faces at
-/// about `spacing` apart) to the surface `to`. \pre spacing > 0.
-double one_sided_hausdorff(const TriangleMesh& from, const TriangleMesh& to, double spacing);
+/// about `spacing` apart) to the surface `to`, on up to `threads` threads (the same value for
+/// any count). \pre spacing > 0.
+double one_sided_hausdorff(const TriangleMesh& from, const TriangleMesh& to, double spacing,
+                           unsigned threads);
 
 }  // namespace bluedart::core::detail

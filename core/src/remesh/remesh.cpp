@@ -12,6 +12,7 @@
 
 #include "bluedart/core/features/classification.h"
 #include "bluedart/core/mesh/topology.h"
+#include "common/parallel.h"
 #include "remesh/dual.h"
 #include "remesh/feature_snap.h"
 #include "remesh/flips.h"
@@ -35,9 +36,10 @@ constexpr double kSampleEnd = 0.5;
 constexpr double kConnectEnd = 0.85;
 constexpr double kImproveEnd = 0.92;
 
-// Fine tessellation edge length as a fraction of the samples' small radii (neighbours are
-// about two radii apart).
-constexpr double kFineEdgeOverRadius = 0.4;
+// Longest fine edge over the median radius (the bisection's edges are mostly between half
+// that and that; measured on the sphere, cube, fandisk and bunny at 5k: the same angles as
+// 0.4 and 0.5, at half their time).
+constexpr double kFineEdgeOverRadius = 0.6;
 // Smooth samples closer than this many radii to a crease (a boundary) are moved onto it
 // (measured on the cube, bracket, fandisk and plane: fewer angles below 30 degrees than
 // smaller or larger factors).
@@ -46,14 +48,15 @@ constexpr double kBoundarySnap = 1.6;
 // Holes of the dual longer than this stay open (a fill would be a large flat patch).
 constexpr std::size_t kMaxHoleLoop = 64;
 
-// The radius below which a tenth of the samples lie (their disks' radius R, mesh units): the
-// scale the fine tessellation must resolve.
-double typical_small_radius(const PointSet& points, const SampleReport& report) {
+// The samples' median radius (their disks' radius R, mesh units): the scale the fine
+// tessellation must resolve (neighbours are about 2 R apart; the smaller cells at corners and
+// creases are bounded by crease vertices labelled along the creases).
+double median_radius(const PointSet& points, const SampleReport& report) {
   std::vector<float> radii = points.radii;
   if (radii.empty()) return report.min_radius * report.radius_scale;
-  const auto tenth = radii.begin() + static_cast<std::ptrdiff_t>(radii.size() / 10);
-  std::nth_element(radii.begin(), tenth, radii.end());
-  return std::max<double>(*tenth, 1e-12);
+  const auto middle = radii.begin() + static_cast<std::ptrdiff_t>(radii.size() / 2);
+  std::nth_element(radii.begin(), middle, radii.end());
+  return std::max<double>(*middle, 1e-12);
 }
 
 std::unexpected<Error> cancelled() {
@@ -238,7 +241,7 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   report.input_boundary_loops = input_topology.boundary_loops;
 
   // Labelling on the cut fine tessellation.
-  const double radius_unit = typical_small_radius(points, report.sampling);
+  const double radius_unit = median_radius(points, report.sampling);
   detail::TessellationOptions tessellation_options;
   tessellation_options.max_edge_length = kFineEdgeOverRadius * radius_unit;
   tessellation_options.max_vertices = options.sampling.domain.max_vertices;
@@ -264,6 +267,7 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
       detail::dual_triangles(tessellation, labelling), report.dropped_triangles);
   report.dropped_triangles += detail::drop_extra_fans(triangles, points.size());
   report.filled_holes = detail::fill_holes(triangles, points.positions, pairs, kMaxHoleLoop);
+  report.inserted_vertices = detail::insert_unused_vertices(triangles, points.positions);
   report.connect_ms = elapsed_ms(stage_start);
 
   // Feature edges: edges between two samples on a crease (or two on a boundary) whose cells
@@ -335,8 +339,9 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   report.output_boundary_loops = output_topology.boundary_loops;
   if (options.measure_hausdorff) {
     const double spacing = 0.5 * radius_unit;
-    report.hausdorff = std::max(detail::one_sided_hausdorff(input, output, spacing),
-                                detail::one_sided_hausdorff(output, input, spacing));
+    const unsigned threads = detail::resolve_threads(options.sampling.threads);
+    report.hausdorff = std::max(detail::one_sided_hausdorff(input, output, spacing, threads),
+                                detail::one_sided_hausdorff(output, input, spacing, threads));
     const double diagonal = bounding_box(input).diagonal();
     report.hausdorff_over_diagonal = diagonal > 0 ? report.hausdorff / diagonal : 0.0;
   }

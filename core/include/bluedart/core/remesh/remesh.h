@@ -62,6 +62,9 @@ struct RemeshReport {
   std::size_t filled_holes = 0;
   /// Smooth samples moved onto a crease or boundary they lay next to (docs/remeshing.md).
   std::size_t snapped_vertices = 0;
+  /// Vertices no dual triangle kept (a cell too small for the labelling, or its triangles
+  /// dropped), inserted into the nearest triangle or edge.
+  std::size_t inserted_vertices = 0;
   std::size_t flips = 0;          ///< Delaunay flips applied
   /// Topology of the input (after check_mesh) and of the output: every edge in at most two
   /// triangles with consistent orientation, and each vertex's faces one fan.
