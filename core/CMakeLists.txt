@@ -44,6 +44,7 @@ add_library(bluedart_core
   src/remesh/feature_snap.cpp
   src/remesh/flips.cpp
   src/remesh/measure.cpp
+  src/remesh/smoothing.cpp
   src/remesh/remesh.cpp
   # attributes/: per-sample UVs, colours and materials from the source triangle.
   src/attributes/attribute_transfer.cpp

@@ -319,6 +319,57 @@ TEST(Remesh, FandiskKeepsEveryCreaseAndCorner) {
   expect_creases_kept(loaded->mesh, result, 0.5 * median_radius(result.mesh.vertices));
 }
 
+// Every vertex's sample record names a point of the caller's mesh at the vertex's position.
+void expect_records_match(const TriangleMesh& input, const AttributedMesh& mesh) {
+  const double diagonal = bounding_box(input).diagonal();
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    const auto& face = input.faces[mesh.vertices.source_faces[i]];
+    const Eigen::Vector3f& b = mesh.vertices.barycentrics[i];
+    const Eigen::Vector3d at = b[0] * input.positions[face[0]] + b[1] * input.positions[face[1]] +
+                               b[2] * input.positions[face[2]];
+    ASSERT_LE((at - mesh.vertices.positions[i]).norm(), 1e-5 * diagonal) << "vertex " << i;
+    ASSERT_NEAR(mesh.vertices.normals[i].norm(), 1.0, 1e-6) << "vertex " << i;
+  }
+}
+
+TEST(Remesh, SmoothingKeepsVerticesOnTheSurfaceAndCreasesOnCreases) {
+  const TriangleMesh cube = shape("cube");
+  RemeshOptions options;
+  options.sampling.target_count = 1500;
+  options.sampling.threads = 1;
+  auto plain = remesh(cube, options);
+  options.smoothing_iterations = 3;
+  auto smoothed = remesh(cube, options);
+  ASSERT_TRUE(plain.has_value() && smoothed.has_value());
+  EXPECT_GT(smoothed->report.smoothing_moves, 0u);
+  expect_topology_kept(*smoothed);
+  expect_creases_kept(cube, *smoothed, 1e-6);
+  expect_records_match(cube, smoothed->mesh);
+  const PointSet& v = smoothed->mesh.vertices;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    // On the cube: the largest coordinate is 0.5; crease vertices have two such coordinates.
+    const Eigen::Vector3d a = v.positions[i].cwiseAbs();
+    EXPECT_NEAR(a.maxCoeff(), 0.5, 1e-9) << "vertex " << i;
+    const int on_faces = (std::abs(a.x() - 0.5) < 1e-9) + (std::abs(a.y() - 0.5) < 1e-9) +
+                         (std::abs(a.z() - 0.5) < 1e-9);
+    if (plain->mesh.vertices.classes[i] != VertexClass::kSmooth) {
+      EXPECT_GE(on_faces, 2) << "crease vertex " << i << " left its crease";
+    }
+    if (v.classes[i] == VertexClass::kCorner) {
+      EXPECT_EQ(v.positions[i], plain->mesh.vertices.positions[i]) << "corner " << i << " moved";
+    }
+  }
+  // Measured at 2k: angles below 30 degrees 0.44% -> 0.14% with 3 iterations.
+  EXPECT_LT(smoothed->report.angles_below_30, plain->report.angles_below_30);
+}
+
+TEST(Remesh, SampleRecordsNameTheVertexPositions) {
+  const TriangleMesh mesh = shape("holed_box");
+  const RemeshResult result = remeshed(mesh, 800);
+  expect_records_match(mesh, result.mesh);
+  EXPECT_GT(result.report.snapped_vertices + result.report.feature_edges, 0u);
+}
+
 TEST(Remesh, OptionsOutOfRangeNameTheirField) {
   const TriangleMesh cube = shape("cube", 4);
   RemeshOptions options;

@@ -18,6 +18,7 @@
 #include "remesh/flips.h"
 #include "remesh/labelling.h"
 #include "remesh/measure.h"
+#include "remesh/smoothing.h"
 
 namespace bluedart::core {
 
@@ -296,6 +297,16 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   if (options.flip_sweeps > 0) {
     report.flips = detail::delaunay_flips(triangles, points.positions, points.normals, fixed,
                                           options.flip_sweeps);
+  }
+  if (options.smoothing_iterations > 0) {
+    const detail::ProjectionTarget target{input, topology, edge_is_crease, checked->input_face,
+                                          checked_face_of_input};
+    report.smoothing_moves = detail::smooth_tangentially(target, triangles, fixed, on_feature,
+                                                         options.smoothing_iterations, points);
+    if (options.flip_sweeps > 0) {
+      report.flips += detail::delaunay_flips(triangles, points.positions, points.normals, fixed,
+                                             options.flip_sweeps);
+    }
   }
   report.improve_ms = elapsed_ms(stage_start);
 

@@ -66,6 +66,7 @@ struct RemeshReport {
   /// dropped), inserted into the nearest triangle or edge.
   std::size_t inserted_vertices = 0;
   std::size_t flips = 0;          ///< Delaunay flips applied
+  std::size_t smoothing_moves = 0;  ///< vertex moves made by the smoothing, all iterations
   /// Topology of the input (after check_mesh) and of the output: every edge in at most two
   /// triangles with consistent orientation, and each vertex's faces one fan.
   bool output_manifold = false;
