@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <span>
 
 #include "analysis/closest_point_grid.h"
@@ -152,9 +153,31 @@ CutTessellation build_cut_tessellation(const TriangleMesh& input, const MeshTopo
   return out;
 }
 
+// The fine faces of each input face in compressed rows; a grid over all fine faces only when
+// some input face holds more than kScanLimit of them (a coarse input), where a scan would be
+// slow.
+constexpr std::uint32_t kScanLimit = 1024;
+
 struct FineFaceLocator::Impl {
-  explicit Impl(const CutTessellation& t) : grid(t.mesh, std::max(t.mean_edge_length, 1e-300)) {}
-  FaceGrid grid;
+  explicit Impl(const CutTessellation& t) {
+    FaceIndex parents = 0;
+    for (const FaceIndex p : t.parent_face) parents = std::max(parents, p + 1);
+    offsets.assign(parents + 1, 0);
+    for (const FaceIndex p : t.parent_face) ++offsets[p + 1];
+    std::partial_sum(offsets.begin(), offsets.end(), offsets.begin());
+    faces.resize(t.parent_face.size());
+    std::vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
+    for (FaceIndex f = 0; f < t.parent_face.size(); ++f) faces[fill[t.parent_face[f]]++] = f;
+    for (FaceIndex p = 0; p < parents; ++p) {
+      if (offsets[p + 1] - offsets[p] > kScanLimit) {
+        grid.emplace(t.mesh, std::max(t.mean_edge_length, 1e-300));
+        break;
+      }
+    }
+  }
+  std::vector<std::uint32_t> offsets;
+  std::vector<FaceIndex> faces;
+  std::optional<FaceGrid> grid;
 };
 
 FineFaceLocator::FineFaceLocator(const CutTessellation& tessellation)
@@ -165,14 +188,22 @@ std::uint32_t FineFaceLocator::nearest_face(const Eigen::Vector3d& p, FaceIndex 
                                             double max_distance) const {
   std::uint32_t best = kNoLabel;
   double best_distance = max_distance;
-  impl_->grid.query(p, max_distance, [&](FaceIndex f) {
+  auto consider = [&](FaceIndex f) {
     if (tessellation_->parent_face[f] != input_face) return;
     const double d = (closest_point_on_face(tessellation_->mesh, f, p) - p).norm();
     if (d < best_distance || (d == best_distance && f < best)) {
       best_distance = d;
       best = f;
     }
-  });
+  };
+  if (input_face + 1 >= impl_->offsets.size()) return kNoLabel;
+  const std::uint32_t begin = impl_->offsets[input_face];
+  const std::uint32_t end = impl_->offsets[input_face + 1];
+  if (end - begin <= kScanLimit || !impl_->grid) {
+    for (std::uint32_t k = begin; k < end; ++k) consider(impl_->faces[k]);
+  } else {
+    impl_->grid->query(p, max_distance, consider);
+  }
   return best;
 }
 

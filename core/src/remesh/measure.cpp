@@ -140,8 +140,10 @@ double one_sided_hausdorff(const TriangleMesh& from, const TriangleMesh& to, dou
   if (from.faces.empty() || to.faces.empty()) return 0.0;
   const double cell = mean_edge_length(to);
   const FaceGrid grid(to, cell);
+  // Small boxes first (most points lie far closer to `to` than an edge), doubled until the
+  // nearest face found lies within the box.
   auto distance_to = [&](const Eigen::Vector3d& p) {
-    double radius = cell;
+    double radius = 0.125 * cell;
     for (;;) {
       double best = std::numeric_limits<double>::infinity();
       grid.query(p, radius, [&](FaceIndex f) {

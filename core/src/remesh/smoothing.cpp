@@ -26,8 +26,8 @@ Eigen::Vector3f barycentric_of(const TriangleMesh& mesh, FaceIndex f, const Eige
   const Eigen::Vector3d normal = (b - a).cross(c - a);
   const double area = normal.squaredNorm();
   if (!(area > 0)) return {1.0f, 0.0f, 0.0f};
-  Eigen::Vector3d w{(b - q).cross(c - q).dot(normal) / area, (c - q).cross(a - q).dot(normal) / area,
-                    0.0};
+  Eigen::Vector3d w{(b - q).cross(c - q).dot(normal) / area,
+                    (c - q).cross(a - q).dot(normal) / area, 0.0};
   w = w.cwiseMax(0.0);
   w[2] = std::max(0.0, 1.0 - w[0] - w[1]);
   w /= w.sum();
@@ -76,12 +76,15 @@ std::size_t smooth_tangentially(const ProjectionTarget& target,
   }
   const std::vector<std::vector<VertexIndex>> crease_next = feature_neighbours(target);
   double mean_edge = 0;
-  for (const auto& f : input.faces) mean_edge += (input.positions[f[0]] - input.positions[f[1]]).norm();
+  for (const auto& f : input.faces)
+    mean_edge += (input.positions[f[0]] - input.positions[f[1]]).norm();
   mean_edge /= std::max<std::size_t>(1, input.faces.size());
   const FaceGrid grid(input, std::max(mean_edge, 1e-300));
 
   auto normal_of = [&](const Triangle& t, VertexIndex moved, const Eigen::Vector3d& at) {
-    auto p = [&](VertexIndex v) -> const Eigen::Vector3d& { return v == moved ? at : points.positions[v]; };
+    auto p = [&](VertexIndex v) -> const Eigen::Vector3d& {
+      return v == moved ? at : points.positions[v];
+    };
     return Eigen::Vector3d((p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0])));
   };
   auto folds = [&](VertexIndex v, const Eigen::Vector3d& to) {
