@@ -255,6 +255,17 @@ TEST(Remesh, OpenPlaneKeepsItsBoundary) {
   EXPECT_EQ(result.report.output_boundary_loops, 1u);
 }
 
+TEST(Remesh, BoundariesMakeNoFlatTriangles) {
+  // A smooth sample a hair inside a boundary, between two boundary samples, made a triangle of
+  // 1 degree there (plane at 1k, strip_plane at 2k) until such samples moved onto the boundary.
+  // Measured now: 21.2 and 23.5 degrees.
+  for (const auto& [name, count] : {std::pair{"plane", 1000}, std::pair{"strip_plane", 2000}}) {
+    const RemeshResult result = remeshed(shape(name), count);
+    expect_topology_kept(result);
+    EXPECT_GE(result.report.min_angle_degrees, 15.0) << name;
+  }
+}
+
 TEST(Remesh, PlaneWithHolesKeepsEveryHole) {
   // The unit plane with two round holes cut out: three boundary loops.
   TriangleMesh plane = shape("plane", 40);

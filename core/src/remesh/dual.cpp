@@ -347,6 +347,32 @@ std::size_t fill_holes(std::vector<Triangle>& triangles,
   return filled;
 }
 
+std::size_t drop_boundary_caps(std::vector<Triangle>& triangles, const CutPairs& pairs) {
+  std::size_t dropped = 0;
+  for (int round = 0; round < 4; ++round) {
+    std::unordered_set<std::uint64_t> directed;
+    for (const Triangle& t : triangles)
+      for (int k = 0; k < 3; ++k) directed.insert(directed_key(t[k], t[(k + 1) % 3]));
+    std::vector<Triangle> kept;
+    kept.reserve(triangles.size());
+    for (const Triangle& t : triangles) {
+      bool cap = false;
+      for (int k = 0; k < 3 && !cap; ++k) {
+        const VertexIndex a = t[k];
+        const VertexIndex b = t[(k + 1) % 3];
+        const VertexIndex c = t[(k + 2) % 3];
+        cap = !directed.contains(directed_key(b, a)) && !pairs.has_boundary(a, b) &&
+              pairs.has_boundary(a, c) && pairs.has_boundary(c, b);
+      }
+      if (!cap) kept.push_back(t);
+    }
+    if (kept.size() == triangles.size()) break;
+    dropped += triangles.size() - kept.size();
+    triangles = std::move(kept);
+  }
+  return dropped;
+}
+
 std::size_t insert_unused_vertices(std::vector<Triangle>& triangles,
                                    const std::vector<Eigen::Vector3d>& positions) {
   std::vector<char> used(positions.size(), 0);

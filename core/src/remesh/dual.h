@@ -58,6 +58,12 @@ std::size_t fill_holes(std::vector<Triangle>& triangles,
                        const std::vector<Eigen::Vector3d>& positions, const CutPairs& pairs,
                        std::size_t max_loop);
 
+/// Drops each triangle (a, b, c) whose edge ab is a boundary edge of `triangles` but no pair
+/// along an input boundary, while ac and cb are: the boundary then runs a -> c -> b along the
+/// input's, as its 1-D labelling says (such a cap is flat, c lies between a and b). Returns the
+/// number of triangles dropped.
+std::size_t drop_boundary_caps(std::vector<Triangle>& triangles, const CutPairs& pairs);
+
 /// Puts every vertex of `positions` that no triangle uses (its cell gave none, or the repairs
 /// dropped them) into the triangle nearest to it, split in three, or, when it lies near one of
 /// that triangle's interior edges, into that edge, split with its two triangles. Returns how

@@ -27,6 +27,8 @@ struct Piece {
 // A sample is moved only where it stays this fraction of the disk spacing R(x) + R(s) away
 // from the samples already on features (closer, the short feature edge would make slivers).
 constexpr double kMinSpacing = 0.8;
+// Closer than this many radii to a feature, a sample moves onto it whatever the spacing.
+constexpr double kAlwaysSnap = 0.3;
 
 }  // namespace
 
@@ -159,7 +161,11 @@ std::size_t snap_to_features(const TriangleMesh& input, const MeshTopology& topo
     }
     const Eigen::Vector3d& a = input.positions[best_piece->a];
     const Eigen::Vector3d target = a + best_t * (input.positions[best_piece->b] - a);
-    if (!spaced(target, points.radii[i])) continue;
+    // One almost on the feature already moves whatever the spacing: left there, it would make a
+    // flat triangle with its two neighbours on the feature.
+    if (found[i].distance > kAlwaysSnap * points.radii[i] && !spaced(target, points.radii[i])) {
+      continue;
+    }
     on_features[sample_key(target)].push_back(static_cast<std::uint32_t>(i));
     points.positions[i] = target;
     points.normals[i] = normal_at(input, topology, location);

@@ -78,8 +78,9 @@ std::size_t delaunay_flips(std::vector<Triangle>& triangles,
         const Eigen::Vector3d& pc = positions[c];
         const Eigen::Vector3d& pd = positions[d];
         if (!(angle_at(pc, pa, pb) + angle_at(pd, pb, pa) > limit)) continue;
-        const Eigen::Vector3d old_normal =
-            ((pb - pa).cross(pc - pa).normalized() + (pa - pb).cross(pd - pb).normalized());
+        // Area-weighted: a degenerate old triangle (three collinear boundary vertices) has no
+        // direction of its own and must not veto the flip that removes it.
+        const Eigen::Vector3d old_normal = (pb - pa).cross(pc - pa) + (pa - pb).cross(pd - pb);
         const Eigen::Vector3d n1 = (pd - pa).cross(pc - pa);  // (a, d, c)
         const Eigen::Vector3d n2 = (pb - pd).cross(pc - pd);  // (d, b, c)
         if (!(n1.norm() > 0 && n2.norm() > 0)) continue;

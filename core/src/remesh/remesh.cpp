@@ -268,6 +268,7 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
       detail::dual_triangles(tessellation, labelling), report.dropped_triangles);
   report.dropped_triangles += detail::drop_extra_fans(triangles, points.size());
   report.filled_holes = detail::fill_holes(triangles, points.positions, pairs, kMaxHoleLoop);
+  report.dropped_triangles += detail::drop_boundary_caps(triangles, pairs);
   report.inserted_vertices = detail::insert_unused_vertices(triangles, points.positions);
   report.connect_ms = elapsed_ms(stage_start);
 
