@@ -27,8 +27,11 @@ struct Piece {
 // A sample is moved only where it stays this fraction of the disk spacing R(x) + R(s) away
 // from the samples already on features (closer, the short feature edge would make slivers).
 constexpr double kMinSpacing = 0.8;
-// Closer than this many radii to a feature, a sample moves onto it whatever the spacing.
+// Closer than this many radii to a feature, a sample moves onto it unless that brings it within
+// kMinSpacingAlmostOn (R(x) + R(s)) of a sample s there (two samples on both sides of a slit
+// must not land on one point).
 constexpr double kAlwaysSnap = 0.3;
+constexpr double kMinSpacingAlmostOn = 0.3;
 
 }  // namespace
 
@@ -121,7 +124,7 @@ std::size_t snap_to_features(const TriangleMesh& input, const MeshTopology& topo
       on_features[sample_key(points.positions[i])].push_back(i);
     }
   }
-  auto spaced = [&](const Eigen::Vector3d& p, float radius) {
+  auto spaced = [&](const Eigen::Vector3d& p, float radius, double min_spacing) {
     const auto centre = sample_key(p);
     for (std::int64_t x = centre[0] - 1; x <= centre[0] + 1; ++x)
       for (std::int64_t y = centre[1] - 1; y <= centre[1] + 1; ++y)
@@ -129,7 +132,7 @@ std::size_t snap_to_features(const TriangleMesh& input, const MeshTopology& topo
           const auto it = on_features.find({x, y, z});
           if (it == on_features.end()) continue;
           for (const std::uint32_t j : it->second) {
-            if ((points.positions[j] - p).norm() < kMinSpacing * (radius + points.radii[j])) {
+            if ((points.positions[j] - p).norm() < min_spacing * (radius + points.radii[j])) {
               return false;
             }
           }
@@ -161,11 +164,10 @@ std::size_t snap_to_features(const TriangleMesh& input, const MeshTopology& topo
     }
     const Eigen::Vector3d& a = input.positions[best_piece->a];
     const Eigen::Vector3d target = a + best_t * (input.positions[best_piece->b] - a);
-    // One almost on the feature already moves whatever the spacing: left there, it would make a
-    // flat triangle with its two neighbours on the feature.
-    if (found[i].distance > kAlwaysSnap * points.radii[i] && !spaced(target, points.radii[i])) {
-      continue;
-    }
+    // One almost on the feature already moves even closer to its neighbours there: left off it,
+    // it would make a flat triangle with them.
+    const bool almost_on = found[i].distance <= kAlwaysSnap * points.radii[i];
+    if (!spaced(target, points.radii[i], almost_on ? kMinSpacingAlmostOn : kMinSpacing)) continue;
     on_features[sample_key(target)].push_back(static_cast<std::uint32_t>(i));
     points.positions[i] = target;
     points.normals[i] = normal_at(input, topology, location);

@@ -21,7 +21,7 @@ namespace bluedart::core::detail {
 /// of `input` (checked; `edge_is_crease` per `topology` edge, may be empty) is below
 /// `crease_distance_over_radius` (`boundary_distance_over_radius`) times its radius onto the
 /// nearest point of that edge, in sample order, unless it would come closer than 0.8 (R(x) +
-/// R(s)) to a sample s already on a feature (unless it lies within 0.3 R(x) of the feature); its position, normal and sample record (source
+/// R(s)) to a sample s already on a feature (0.3 (R(x) + R(s)) when it lies within 0.3 R(x) of the feature); its position, normal and sample record (source
 /// face in the caller's numbering through `input_face`) follow; samples moved onto a crease
 /// become kSharp. Returns how many moved.
 std::size_t snap_to_features(const TriangleMesh& input, const MeshTopology& topology,
