@@ -374,7 +374,8 @@ std::size_t drop_boundary_caps(std::vector<Triangle>& triangles, const CutPairs&
 }
 
 std::size_t insert_unused_vertices(std::vector<Triangle>& triangles,
-                                   const std::vector<Eigen::Vector3d>& positions) {
+                                   const std::vector<Eigen::Vector3d>& positions,
+                                   const std::vector<float>& max_distance) {
   std::vector<char> used(positions.size(), 0);
   for (const Triangle& t : triangles)
     for (const VertexIndex v : t) used[v] = 1;
@@ -394,6 +395,7 @@ std::size_t insert_unused_vertices(std::vector<Triangle>& triangles,
         best = i;
       }
     }
+    if (!(best_distance <= max_distance[v])) continue;
     const Triangle t = triangles[best];
     // Barycentric coordinates of the projection onto the triangle's plane.
     const Eigen::Vector3d& a = positions[t[0]];

@@ -66,9 +66,11 @@ std::size_t drop_boundary_caps(std::vector<Triangle>& triangles, const CutPairs&
 
 /// Puts every vertex of `positions` that no triangle uses (its cell gave none, or the repairs
 /// dropped them) into the triangle nearest to it, split in three, or, when it lies near one of
-/// that triangle's interior edges, into that edge, split with its two triangles. Returns how
-/// many vertices were inserted.
+/// that triangle's interior edges, into that edge, split with its two triangles; a vertex
+/// farther than `max_distance[v]` from every triangle (alone on a piece of the input too small
+/// for a triangle) stays unused. Returns how many vertices were inserted.
 std::size_t insert_unused_vertices(std::vector<Triangle>& triangles,
-                                   const std::vector<Eigen::Vector3d>& positions);
+                                   const std::vector<Eigen::Vector3d>& positions,
+                                   const std::vector<float>& max_distance);
 
 }  // namespace bluedart::core::detail

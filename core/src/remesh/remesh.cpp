@@ -242,9 +242,9 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   report.input_boundary_loops = input_topology.boundary_loops;
 
   // Labelling on the cut fine tessellation.
-  const double radius_unit = median_radius(points, report.sampling);
+  const double typical_radius = median_radius(points, report.sampling);
   detail::TessellationOptions tessellation_options;
-  tessellation_options.max_edge_length = kFineEdgeOverRadius * radius_unit;
+  tessellation_options.max_edge_length = kFineEdgeOverRadius * typical_radius;
   tessellation_options.max_vertices = options.sampling.domain.max_vertices;
   const detail::CutTessellation tessellation =
       detail::build_cut_tessellation(input, topology, edge_is_crease, tessellation_options);
@@ -269,7 +269,10 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   report.dropped_triangles += detail::drop_extra_fans(triangles, points.size());
   report.filled_holes = detail::fill_holes(triangles, points.positions, pairs, kMaxHoleLoop);
   report.dropped_triangles += detail::drop_boundary_caps(triangles, pairs);
-  report.inserted_vertices = detail::insert_unused_vertices(triangles, points.positions);
+  std::vector<float> insert_within(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) insert_within[i] = 2.0f * points.radii[i];
+  report.inserted_vertices =
+      detail::insert_unused_vertices(triangles, points.positions, insert_within);
   report.connect_ms = elapsed_ms(stage_start);
 
   // Feature edges: edges between two samples on a crease (or two on a boundary) whose cells
@@ -350,7 +353,7 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   report.output_euler = output_topology.euler;
   report.output_boundary_loops = output_topology.boundary_loops;
   if (options.measure_hausdorff) {
-    const double spacing = 0.5 * radius_unit;
+    const double spacing = 0.5 * typical_radius;
     const unsigned threads = detail::resolve_threads(options.sampling.threads);
     report.hausdorff = std::max(detail::one_sided_hausdorff(input, output, spacing, threads),
                                 detail::one_sided_hausdorff(output, input, spacing, threads));
