@@ -41,6 +41,9 @@ constexpr double kImproveEnd = 0.92;
 // that and that; measured on the sphere, cube, fandisk and bunny at 5k: the same angles as
 // 0.4 and 0.5, at half their time).
 constexpr double kFineEdgeOverRadius = 0.6;
+// Vertex budget of the fine tessellation: per sample, and at least.
+constexpr std::size_t kFineBudgetPerSample = 200;
+constexpr std::size_t kMinFineBudget = 100'000;
 // Smooth samples closer than this many radii to a crease (a boundary) are moved onto it
 // (measured on the cube, bracket, fandisk and plane: fewer angles below 30 degrees than
 // smaller or larger factors).
@@ -245,7 +248,11 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   const double typical_radius = median_radius(points, report.sampling);
   detail::TessellationOptions tessellation_options;
   tessellation_options.max_edge_length = kFineEdgeOverRadius * typical_radius;
-  tessellation_options.max_vertices = options.sampling.domain.max_vertices;
+  // About 35 fine vertices per sample at this edge length; the cap keeps memory bounded where
+  // radii vary much (a budget-limited bisection stops evenly, with longer edges).
+  tessellation_options.max_vertices =
+      std::min(options.sampling.domain.max_vertices,
+               std::max<std::size_t>(kMinFineBudget, kFineBudgetPerSample * points.size()));
   const detail::CutTessellation tessellation =
       detail::build_cut_tessellation(input, topology, edge_is_crease, tessellation_options);
   if (!progress(Stage::kRelax, kSampleEnd + 0.5 * (kConnectEnd - kSampleEnd))) return cancelled();
