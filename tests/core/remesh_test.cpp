@@ -424,6 +424,12 @@ TEST(Remesh, ExactCountGivesNVerticesWithoutRepairs) {
   auto result = remesh(shape("torus"), options);
   ASSERT_TRUE(result.has_value()) << result.error().message;
   EXPECT_EQ(result->report.vertex_count, 700 + result->report.added_vertices);
+  EXPECT_GT(result->report.hausdorff, 0.0);
+  options.measure_hausdorff = false;
+  auto unmeasured = remesh(shape("torus"), options);
+  ASSERT_TRUE(unmeasured.has_value());
+  EXPECT_EQ(unmeasured->report.hausdorff, 0.0);
+  EXPECT_EQ(unmeasured->mesh.faces, result->mesh.faces);
   EXPECT_EQ(result->mesh.vertices.size(), result->report.vertex_count);
   EXPECT_EQ(result->mesh.vertices.normals.size(), result->mesh.vertices.size());
 }
