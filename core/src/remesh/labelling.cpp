@@ -1,0 +1,371 @@
+#include "remesh/labelling.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <optional>
+#include <span>
+
+#include "analysis/closest_point_grid.h"
+#include "domain/longest_edge_bisection.h"
+#include "domain/shortest_paths.h"
+
+namespace bluedart::core::detail {
+
+namespace {
+
+// Union-find over face corners (slot f * 3 + k), smaller root wins so roots are deterministic.
+class Corners {
+ public:
+  explicit Corners(std::size_t count) : parent_(count) {
+    std::iota(parent_.begin(), parent_.end(), 0u);
+  }
+  std::uint32_t find(std::uint32_t x) {
+    while (parent_[x] != x) {
+      parent_[x] = parent_[parent_[x]];
+      x = parent_[x];
+    }
+    return x;
+  }
+  void unite(std::uint32_t a, std::uint32_t b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
+  }
+
+ private:
+  std::vector<std::uint32_t> parent_;
+};
+
+int corner_of(const std::array<VertexIndex, 3>& face, VertexIndex v) {
+  return face[0] == v ? 0 : face[1] == v ? 1 : 2;
+}
+
+// The input edge shared by two input faces, as an index into `topology.edges`, or -1.
+long long shared_input_edge(const TriangleMesh& input, const MeshTopology& topology, FaceIndex p,
+                            FaceIndex q) {
+  std::array<VertexIndex, 2> common{};
+  int found = 0;
+  for (const VertexIndex a : input.faces[p]) {
+    for (const VertexIndex b : input.faces[q]) {
+      if (a == b && found < 2) common[found++] = a;
+    }
+  }
+  if (found != 2) return -1;
+  const std::array<VertexIndex, 2> key{std::min(common[0], common[1]),
+                                       std::max(common[0], common[1])};
+  const auto it = std::lower_bound(topology.edges.begin(), topology.edges.end(), key);
+  if (it == topology.edges.end() || *it != key) return -1;
+  return it - topology.edges.begin();
+}
+
+}  // namespace
+
+CutTessellation build_cut_tessellation(const TriangleMesh& input, const MeshTopology& topology,
+                                       const std::vector<std::uint8_t>& edge_is_crease,
+                                       const TessellationOptions& options) {
+  BisectionOptions bisection;
+  bisection.max_edge_length = options.max_edge_length;
+  bisection.max_vertices = options.max_vertices;
+  SubdividedMesh fine = bisect_longest_edges(input, bisection);
+  const MeshTopology fine_topology = build_topology(fine.mesh);
+  const std::size_t face_count = fine.mesh.faces.size();
+  const std::size_t edge_count = fine_topology.edges.size();
+
+  // Faces of every fine edge: the count and the first two.
+  std::vector<std::uint32_t> edge_faces(edge_count, 0);
+  std::vector<std::array<FaceIndex, 2>> first_faces(edge_count);
+  for (std::size_t slot = 0; slot < 3 * face_count; ++slot) {
+    const EdgeIndex e = fine_topology.face_edge[slot];
+    if (edge_faces[e] < 2) first_faces[e][edge_faces[e]] = static_cast<FaceIndex>(slot / 3);
+    ++edge_faces[e];
+  }
+
+  CutTessellation out;
+  out.budget_limited = fine.budget_limited;
+  out.side_kind.assign(3 * face_count, SideKind::kInterior);
+  Corners corners(3 * face_count);
+  for (std::size_t slot = 0; slot < 3 * face_count; ++slot) {
+    const EdgeIndex e = fine_topology.face_edge[slot];
+    const auto f = static_cast<FaceIndex>(slot / 3);
+    if (edge_faces[e] == 1) {
+      out.side_kind[slot] = SideKind::kBoundary;
+      continue;
+    }
+    if (edge_faces[e] > 2) {
+      out.side_kind[slot] = SideKind::kCrease;
+      continue;
+    }
+    const FaceIndex g = first_faces[e][0] == f ? first_faces[e][1] : first_faces[e][0];
+    const FaceIndex p = fine.parent_face[f];
+    const FaceIndex q = fine.parent_face[g];
+    if (p != q) {
+      const long long input_edge = shared_input_edge(input, topology, p, q);
+      if (input_edge < 0 ||
+          (!edge_is_crease.empty() && edge_is_crease[static_cast<std::size_t>(input_edge)])) {
+        out.side_kind[slot] = SideKind::kCrease;
+        continue;
+      }
+    }
+    if (g < f) continue;  // each interior edge joined once
+    const auto& face_f = fine.mesh.faces[f];
+    const auto& face_g = fine.mesh.faces[g];
+    const int k = static_cast<int>(slot % 3);
+    for (const VertexIndex v : {face_f[k], face_f[(k + 1) % 3]}) {
+      corners.unite(f * 3 + corner_of(face_f, v), g * 3 + corner_of(face_g, v));
+    }
+  }
+
+  // One cut vertex per class of corners, numbered in corner order.
+  std::vector<std::uint32_t> vertex_of_root(3 * face_count, kNoLabel);
+  out.mesh.faces.resize(face_count);
+  for (std::uint32_t corner = 0; corner < 3 * face_count; ++corner) {
+    const std::uint32_t root = corners.find(corner);
+    if (vertex_of_root[root] == kNoLabel) {
+      vertex_of_root[root] = static_cast<std::uint32_t>(out.mesh.positions.size());
+      out.mesh.positions.push_back(fine.mesh.positions[fine.mesh.faces[corner / 3][corner % 3]]);
+    }
+    out.mesh.faces[corner / 3][corner % 3] = vertex_of_root[root];
+  }
+  out.fine_vertex.resize(out.mesh.positions.size());
+  for (std::uint32_t corner = 0; corner < 3 * face_count; ++corner) {
+    out.fine_vertex[out.mesh.faces[corner / 3][corner % 3]] =
+        fine.mesh.faces[corner / 3][corner % 3];
+  }
+  out.fine_vertex_count = fine.mesh.positions.size();
+  for (std::size_t slot = 0; slot < 3 * face_count; ++slot) {
+    if (out.side_kind[slot] == SideKind::kInterior) continue;
+    const auto& face = fine.mesh.faces[slot / 3];
+    const VertexIndex a = face[slot % 3];
+    const VertexIndex b = face[(slot + 1) % 3];
+    out.feature_edges.push_back({std::min(a, b), std::max(a, b)});
+  }
+  std::sort(out.feature_edges.begin(), out.feature_edges.end());
+  out.feature_edges.erase(std::unique(out.feature_edges.begin(), out.feature_edges.end()),
+                          out.feature_edges.end());
+  out.parent_face = std::move(fine.parent_face);
+  out.graph = build_unfolded_graph(out.mesh);
+  double total = 0;
+  for (const auto& [a, b] : fine_topology.edges) {
+    total += (fine.mesh.positions[a] - fine.mesh.positions[b]).norm();
+  }
+  out.mean_edge_length = edge_count > 0 ? total / static_cast<double>(edge_count) : 0.0;
+  return out;
+}
+
+// The fine faces of each input face in compressed rows; a grid over all fine faces only when
+// some input face holds more than kScanLimit of them (a coarse input), where a scan would be
+// slow.
+constexpr std::uint32_t kScanLimit = 1024;
+
+struct FineFaceLocator::Impl {
+  explicit Impl(const CutTessellation& t) {
+    FaceIndex parents = 0;
+    for (const FaceIndex p : t.parent_face) parents = std::max(parents, p + 1);
+    offsets.assign(parents + 1, 0);
+    for (const FaceIndex p : t.parent_face) ++offsets[p + 1];
+    std::partial_sum(offsets.begin(), offsets.end(), offsets.begin());
+    faces.resize(t.parent_face.size());
+    std::vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
+    for (FaceIndex f = 0; f < t.parent_face.size(); ++f) faces[fill[t.parent_face[f]]++] = f;
+    for (FaceIndex p = 0; p < parents; ++p) {
+      if (offsets[p + 1] - offsets[p] > kScanLimit) {
+        grid.emplace(t.mesh, std::max(t.mean_edge_length, 1e-300));
+        break;
+      }
+    }
+  }
+  std::vector<std::uint32_t> offsets;
+  std::vector<FaceIndex> faces;
+  std::optional<FaceGrid> grid;
+};
+
+FineFaceLocator::FineFaceLocator(const CutTessellation& tessellation)
+    : tessellation_(&tessellation), impl_(std::make_unique<Impl>(tessellation)) {}
+FineFaceLocator::~FineFaceLocator() = default;
+
+std::uint32_t FineFaceLocator::nearest_face(const Eigen::Vector3d& p, FaceIndex input_face,
+                                            double max_distance) const {
+  std::uint32_t best = kNoLabel;
+  double best_distance = max_distance;
+  auto consider = [&](FaceIndex f) {
+    if (tessellation_->parent_face[f] != input_face) return;
+    const double d = (closest_point_on_face(tessellation_->mesh, f, p) - p).norm();
+    if (d < best_distance || (d == best_distance && f < best)) {
+      best_distance = d;
+      best = f;
+    }
+  };
+  if (input_face + 1 >= impl_->offsets.size()) return kNoLabel;
+  const std::uint32_t begin = impl_->offsets[input_face];
+  const std::uint32_t end = impl_->offsets[input_face + 1];
+  if (end - begin <= kScanLimit || !impl_->grid) {
+    for (std::uint32_t k = begin; k < end; ++k) consider(impl_->faces[k]);
+  } else {
+    impl_->grid->query(p, max_distance, consider);
+  }
+  return best;
+}
+
+namespace {
+
+// The cut mesh's graph with the edges into locked vertices left out: a locked vertex is reached
+// only as a source, so its label cannot be taken by another cell.
+struct LockedGraph {
+  const SurfaceGraph& graph;
+  const std::vector<char>& locked;
+};
+
+template <class Fn>
+void for_each_out_edge(const LockedGraph& g, std::uint32_t vertex, Fn&& fn) {
+  detail::for_each_out_edge(g.graph, vertex, [&](std::uint32_t to, float length) {
+    if (!g.locked[to]) fn(to, length);
+  });
+}
+
+struct Seeded {
+  std::uint32_t vertex;
+  float distance;
+  std::uint32_t sample;
+};
+
+// Sorts seeds by vertex, distance, sample; returns each vertex's best as a search source.
+std::vector<SearchSource> sources_of(std::vector<Seeded>& seeded) {
+  std::sort(seeded.begin(), seeded.end(), [](const Seeded& a, const Seeded& b) {
+    return a.vertex != b.vertex       ? a.vertex < b.vertex
+           : a.distance != b.distance ? a.distance < b.distance
+                                      : a.sample < b.sample;
+  });
+  std::vector<SearchSource> sources;
+  for (std::size_t i = 0; i < seeded.size(); ++i) {
+    if (i == 0 || seeded[i].vertex != seeded[i - 1].vertex) {
+      sources.push_back({seeded[i].vertex, seeded[i].distance});
+    }
+  }
+  return sources;
+}
+
+// Multi-source labelling over `graph` (searched) whose edges `base` lists in both directions:
+// each settled vertex takes the lowest sample among its seeds at its distance and its settled
+// neighbours that give its distance exactly (the kernel sums floats the same way).
+template <class Graph>
+void propagate(const Graph& graph, const SurfaceGraph& base, std::vector<Seeded>& seeded,
+               std::vector<std::uint32_t>& label, std::vector<float>& distance) {
+  const std::vector<SearchSource> sources = sources_of(seeded);
+  ShortestPaths<StampedLabels> search{StampedLabels(label.size())};
+  search.run(graph, std::span<const SearchSource>(sources), std::numeric_limits<float>::infinity(),
+             [&](std::uint32_t v, float d) {
+               std::uint32_t best = kNoLabel;
+               auto it = std::lower_bound(
+                   seeded.begin(), seeded.end(), v,
+                   [](const Seeded& s, std::uint32_t vertex) { return s.vertex < vertex; });
+               for (; it != seeded.end() && it->vertex == v; ++it) {
+                 if (it->distance == d) best = std::min(best, it->sample);
+               }
+               detail::for_each_out_edge(base, v, [&](std::uint32_t u, float length) {
+                 if (label[u] != kNoLabel && distance[u] + length == d) {
+                   best = std::min(best, label[u]);
+                 }
+               });
+               label[v] = best;
+               distance[v] = d;
+               return true;
+             });
+}
+
+// The graph of the crease and boundary edges over the uncut fine vertices.
+SurfaceGraph feature_graph(const CutTessellation& t) {
+  SurfaceGraph graph;
+  graph.offsets.assign(t.fine_vertex_count + 1, 0);
+  for (const auto& [a, b] : t.feature_edges) {
+    ++graph.offsets[a + 1];
+    ++graph.offsets[b + 1];
+  }
+  std::partial_sum(graph.offsets.begin(), graph.offsets.end(), graph.offsets.begin());
+  graph.neighbors.resize(graph.offsets.back());
+  graph.lengths.resize(graph.offsets.back());
+  std::vector<std::uint32_t> fill(graph.offsets.begin(), graph.offsets.end() - 1);
+  std::vector<Eigen::Vector3d> position(t.fine_vertex_count);
+  for (std::size_t v = 0; v < t.fine_vertex.size(); ++v)
+    position[t.fine_vertex[v]] = t.mesh.positions[v];
+  for (const auto& [a, b] : t.feature_edges) {
+    const auto length = static_cast<float>((position[a] - position[b]).norm());
+    graph.neighbors[fill[a]] = b;
+    graph.lengths[fill[a]++] = length;
+    graph.neighbors[fill[b]] = a;
+    graph.lengths[fill[b]++] = length;
+  }
+  return graph;
+}
+
+}  // namespace
+
+Labelling label_vertices(const CutTessellation& tessellation, const FineFaceLocator& locator,
+                         const std::vector<LabelSeed>& seeds, const std::vector<char>& on_feature) {
+  const std::size_t vertex_count = tessellation.mesh.positions.size();
+  Labelling out;
+  out.label.assign(vertex_count, kNoLabel);
+  out.distance.assign(vertex_count, std::numeric_limits<float>::infinity());
+  out.seed_faces.resize(seeds.size());
+
+  // The fine faces holding each sample.
+  const double search = 2.0 * tessellation.mean_edge_length;
+  for (std::uint32_t i = 0; i < seeds.size(); ++i) {
+    for (const FaceIndex input_face : seeds[i].input_faces) {
+      std::uint32_t f =
+          locator.nearest_face(seeds[i].position, input_face, 1e-6 * tessellation.mean_edge_length);
+      if (f == kNoLabel) f = locator.nearest_face(seeds[i].position, input_face, search);
+      if (f != kNoLabel) out.seed_faces[i].push_back(f);
+    }
+  }
+
+  // Phase 1: creases and boundaries, from the samples on them, along their edges only.
+  std::vector<char> is_feature_vertex(tessellation.fine_vertex_count, 0);
+  for (const auto& [a, b] : tessellation.feature_edges)
+    is_feature_vertex[a] = is_feature_vertex[b] = 1;
+  std::vector<std::uint32_t> feature_label(tessellation.fine_vertex_count, kNoLabel);
+  std::vector<float> feature_distance(tessellation.fine_vertex_count,
+                                      std::numeric_limits<float>::infinity());
+  if (!tessellation.feature_edges.empty()) {
+    std::vector<Seeded> seeded;
+    for (std::uint32_t i = 0; i < seeds.size(); ++i) {
+      if (!on_feature[i]) continue;
+      for (const FaceIndex f : out.seed_faces[i]) {
+        for (const VertexIndex v : tessellation.mesh.faces[f]) {
+          const VertexIndex fine = tessellation.fine_vertex[v];
+          if (!is_feature_vertex[fine]) continue;
+          seeded.push_back(
+              {fine,
+               static_cast<float>((tessellation.mesh.positions[v] - seeds[i].position).norm()), i});
+        }
+      }
+    }
+    const SurfaceGraph graph = feature_graph(tessellation);
+    propagate(graph, graph, seeded, feature_label, feature_distance);
+  }
+
+  // Phase 2: the surface, with the labelled feature vertices locked.
+  std::vector<char> locked(vertex_count, 0);
+  std::vector<Seeded> seeded;
+  for (std::uint32_t v = 0; v < vertex_count; ++v) {
+    const VertexIndex fine = tessellation.fine_vertex[v];
+    if (feature_label[fine] == kNoLabel) continue;
+    locked[v] = 1;
+    seeded.push_back({v, feature_distance[fine], feature_label[fine]});
+  }
+  for (std::uint32_t i = 0; i < seeds.size(); ++i) {
+    for (const FaceIndex f : out.seed_faces[i]) {
+      for (const VertexIndex v : tessellation.mesh.faces[f]) {
+        if (locked[v]) continue;
+        seeded.push_back(
+            {v, static_cast<float>((tessellation.mesh.positions[v] - seeds[i].position).norm()),
+             i});
+      }
+    }
+  }
+  propagate(LockedGraph{tessellation.graph, locked}, tessellation.graph, seeded, out.label,
+            out.distance);
+  return out;
+}
+
+}  // namespace bluedart::core::detail
