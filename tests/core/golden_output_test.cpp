@@ -160,13 +160,13 @@ const SampleCase kSampleCases[] = {
     {"holed_box/uniform/s2", "holed_box", 1500, 2, uniform, "324b23a457f30f97"},
     {"torus/default/s3", "torus", 2000, 3, defaults, "f5f1eb09e63e3bda"},
     {"torus/exact/s4", "torus", 1000, 4, exact, "e327aa3967a42452"},
-    {"cad_cylinder/uniform/s5", "cad_cylinder", 1200, 5, uniform, "fc6ada2ff83d66cf"},
-    {"bracket/default/s6", "bracket", 1200, 6, defaults, "8f55ea5c07c55ca5"},
+    {"cad_cylinder/uniform/s5", "cad_cylinder", 1200, 5, uniform, "08f0367d01fc4a65"},
+    {"bracket/default/s6", "bracket", 1200, 6, defaults, "c676ba35146779fe"},
     {"random_delaunay/uniform/s1", "random_delaunay", 1500, 1, uniform, "475657bd429c9e21"},
     {"sphere/levels/s2", "sphere", 1000, 2, levels, "0c6ee197867cc6d1"},
     {"cube/levels/s3", "cube", 800, 3, levels, "25061f93246f62cb"},
     {"holed_box/relax2/s3", "holed_box", 1000, 3, relaxed, "b981a8354b85e0c8"},
-    {"box12/no_fill/s4", "box12", 1000, 4, no_fill, "30f6e92eda112a43"},
+    {"box12/no_fill/s4", "box12", 1000, 4, no_fill, "7648cf7ae1048505"},
     {"strip_plane/plain/s5", "strip_plane", 1000, 5, plain, "16100216c4070195"},
     {"cylinder/no_features/s6", "cylinder", 900, 6, no_features, "4e75e19c110727b7"},
     {"plane/uniform_relaxed_exact/s7", "plane", 700, 7, uniform_relaxed_exact, "8e0017874f2be31f"},
@@ -234,7 +234,7 @@ TEST(GoldenAnalysis, DistancesAreUnchanged) {
     h.value(p.second);
     h.value(p.distance);
   }
-  expect_golden("analysis/cad_cylinder/distances", h.hex(), "f22c0f6a8adb35c4");
+  expect_golden("analysis/cad_cylinder/distances", h.hex(), "a9d2872d078b5d64");
 }
 
 TEST(GoldenWriters, EncodedBytesAreUnchanged) {

@@ -295,8 +295,9 @@ TriangleMesh make_sphere(int n) {
 constexpr double kThinPlateThickness = 0.005;
 
 std::vector<std::string> shape_names() {
-  return {"cube",          "cylinder", "torus",   "holed_box",   "sphere",          "plane",
-          "cad_cylinder",  "box12",    "bracket", "strip_plane", "random_delaunay", "stepped_block",
+  return {"cube",           "cylinder",    "torus",           "holed_box",
+          "sphere",         "plane",       "cad_cylinder",    "box12",
+          "bracket",        "strip_plane", "random_delaunay", "stepped_block",
           "noisy_scan_box", "thin_plate"};
 }
 

@@ -34,15 +34,15 @@ struct RemeshOptions {
   /// corners and boundary corners stay). 0: none. Range [0, 50].
   int smoothing_iterations = 0;
   /// Measure the symmetric Hausdorff distance to the input for the report (dense sampling of
-  /// both surfaces, closest points); false skips it (the report's fields stay 0). 
+  /// both surfaces, closest points); false skips it (the report's fields stay 0).
   bool measure_hausdorff = true;
 };
 
 /// What remesh() did and what the result is like.
 struct RemeshReport {
-  SampleReport sampling;          ///< the sample() run that made the vertices
-  std::size_t vertex_count = 0;   ///< of the output
-  std::size_t face_count = 0;     ///< of the output
+  SampleReport sampling;         ///< the sample() run that made the vertices
+  std::size_t vertex_count = 0;  ///< of the output
+  std::size_t face_count = 0;    ///< of the output
   /// Interior angles of the output's triangles in 10-degree bins: [0,10), [10,20), ..., [170,180].
   std::array<std::size_t, 18> angle_histogram{};
   double min_angle_degrees = 0;
@@ -65,14 +65,14 @@ struct RemeshReport {
   /// Vertices no dual triangle kept (a cell too small for the labelling, or its triangles
   /// dropped), inserted into the nearest triangle or edge.
   std::size_t inserted_vertices = 0;
-  std::size_t flips = 0;          ///< Delaunay flips applied
+  std::size_t flips = 0;            ///< Delaunay flips applied
   std::size_t smoothing_moves = 0;  ///< vertex moves made by the smoothing, all iterations
   /// Topology of the input (after check_mesh) and of the output: every edge in at most two
   /// triangles with consistent orientation, and each vertex's faces one fan.
   bool output_manifold = false;
   int input_components = 0;
   int output_components = 0;
-  long long input_euler = 0;      ///< V - E + F
+  long long input_euler = 0;  ///< V - E + F
   long long output_euler = 0;
   std::size_t input_boundary_loops = 0;
   std::size_t output_boundary_loops = 0;
