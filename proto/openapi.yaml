@@ -133,8 +133,18 @@ paths:
       security:
         - {}
         - bearerAuth: []
-      summary: Submit a mesh for sampling
+      summary: Submit a mesh for sampling or remeshing
       description: |
+        The result is a point set (`output=points`, the default) or, with `output=mesh`, a
+        triangle mesh whose vertices are the samples (`samples` is then the vertex count
+        asked for): connectivity from the restricted Delaunay triangulation of the samples on
+        the surface, every corner a vertex and every crease a chain of edges, improved by
+        `flip_sweeps` Delaunay flip sweeps and `smoothing_iterations` tangential smoothing
+        iterations (docs/remeshing.md). Download it from `GET /v1/jobs/{id}/mesh`; the
+        status's `result.mesh` has the remesh report (vertex and face counts, angle
+        histogram, minimum angle, Hausdorff distance to the input, repairs, manifoldness,
+        topology). `attributes` then apply to the mesh's vertices.
+
         The body is the mesh file itself, as raw bytes: binary glTF (`.glb`), glTF JSON with
         embedded buffers (`.gltf`, data URIs only), Draco (`.drc`), OBJ, PLY or OFF. The format
         is sniffed from the bytes; `Content-Type` is not trusted (curl's default
@@ -194,8 +204,25 @@ paths:
           schema: {type: integer, minimum: 1, maximum: 64, default: 8}
         - name: format
           in: query
-          description: Default encoding of `GET /v1/jobs/{id}/points`.
-          schema: {$ref: "#/components/schemas/PointFormat"}
+          description: |
+            Default encoding of the result: of `GET /v1/jobs/{id}/points` (`glb`, `ply`,
+            `drc`, `xyz`), or with `output=mesh` of `GET /v1/jobs/{id}/mesh` (`glb`, `ply`,
+            `obj`, `off`). A name outside the six is 400; a format the `output` cannot take
+            (`drc` or `xyz` for a mesh, `obj` or `off` for points) is 422 `unsupported`,
+            naming the format.
+          schema: {$ref: "#/components/schemas/OutputFormat"}
+        - name: output
+          in: query
+          description: "`points`: the samples; `mesh`: the remesh of the input with the samples as its vertices."
+          schema: {$ref: "#/components/schemas/OutputKind"}
+        - name: flip_sweeps
+          in: query
+          description: With `output=mesh`, Delaunay edge-flip sweeps (never across a crease, corner or boundary, never folding the surface) until none flips or this many ran; 0 none.
+          schema: {type: integer, minimum: 0, maximum: 100, default: 20}
+        - name: smoothing_iterations
+          in: query
+          description: With `output=mesh`, tangential smoothing iterations (vertices towards their ring's centroid, projected back onto the input; crease vertices along their crease, corners fixed); 0 none.
+          schema: {type: integer, minimum: 0, maximum: 50, default: 0}
         - name: attributes
           in: query
           description: |
@@ -250,7 +277,8 @@ paths:
                 progress: 0
                 options: {samples: 5000, seed: 7, features: true, adaptive: true, exact: false,
                           unfolded: true, fill: true, relax: 0, spectrum: false, runs: 8,
-                          format: glb, attributes: auto}
+                          format: glb, attributes: auto, output: points, flip_sweeps: 20,
+                          smoothing_iterations: 0}
                 timings: {queued_ms: 0.01, running_ms: 0, decode_ms: 3.2, sample_ms: 0,
                           attributes_ms: 0, spectrum_ms: 0, encode_ms: 0}
                 result: null
@@ -292,7 +320,9 @@ paths:
             left), and why. `limit_exceeded`: `samples` over `--max-samples`, the mesh over
             `--max-faces`, or a Draco stream over its decode limits; the message gives the limit.
             `idempotency_mismatch`: the `Idempotency-Key` was used for another job with another
-            body or options; the message names the header and that job.
+            body or options; the message names the header and that job. `unsupported`: a
+            `format` the `output` cannot take (`output=mesh` with `drc` or `xyz`, points with
+            `obj` or `off`), naming the format.
           content:
             application/json:
               schema: {$ref: "#/components/schemas/ErrorBody"}
@@ -394,7 +424,9 @@ paths:
         - bearerAuth: []
       summary: The point set of a succeeded job
       description: |
-        Encoded as the job's `format` or as `?format=`. `glb`: one POINTS primitive with
+        Encoded as the job's `format` or as `?format=`. For an `output=mesh` job, the mesh's
+        vertices as a point set (default `glb` unless the job's `format` is one points take).
+        `xyz`: text `x y z nx ny nz` per line. `glb`: one POINTS primitive with
         POSITION, NORMAL, `_CLASS` (0 smooth, 1 sharp, 2 corner) and `_RADIUS`, run parameters
         in `extras`. `ply`: binary little-endian `x y z nx ny nz` float, `class` uchar, `radius`
         float. `drc`: Draco point cloud. The job's `attributes` add, when written: `glb`
@@ -405,7 +437,7 @@ paths:
       parameters:
         - name: format
           in: query
-          description: Encoding wanted (default the job's `format`).
+          description: Encoding wanted (default the job's `format`); `obj` and `off` are mesh formats (422 `unsupported`).
           schema: {$ref: "#/components/schemas/PointFormat"}
       responses:
         "200":
@@ -421,6 +453,8 @@ paths:
               schema: {type: string, contentMediaType: application/x-ply}
             application/x-draco:
               schema: {type: string, contentMediaType: application/x-draco}
+            text/plain:
+              schema: {type: string}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "411": {$ref: "#/components/responses/LengthRequired"}
@@ -430,6 +464,61 @@ paths:
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "409": {$ref: "#/components/responses/Conflict"}
         "410": {$ref: "#/components/responses/Gone"}
+        "422": {$ref: "#/components/responses/FormatMismatch"}
+        "503": {$ref: "#/components/responses/Unavailable"}
+  /v1/jobs/{id}/mesh:
+    parameters:
+      - $ref: "#/components/parameters/JobId"
+    get:
+      tags: [jobs]
+      operationId: getMesh
+      security:
+        - {}
+        - bearerAuth: []
+      summary: The triangle mesh of a succeeded output=mesh job
+      description: |
+        Encoded as the job's `format` or as `?format=`. `glb`: one TRIANGLES primitive with
+        POSITION, NORMAL and the vertex fields of the points (`_CLASS`, `_RADIUS`, and the
+        job's `attributes`), run parameters and the remesh figures in `extras`. `ply`: the
+        points' binary vertex element, then `face` with `vertex_indices`. `obj`: `v`, `vn`,
+        `vt` when the vertices have UVs, `f`. `off`: vertices and triangles. Faces are
+        counter-clockwise seen from outside, as the input's. A job submitted with
+        `output=points` has no mesh (404).
+      parameters:
+        - name: format
+          in: query
+          description: Encoding wanted (default the job's `format`); `drc` and `xyz` are point-set formats (422 `unsupported`).
+          schema: {$ref: "#/components/schemas/MeshFormat"}
+      responses:
+        "200":
+          description: The mesh.
+          headers:
+            Content-Disposition:
+              description: "`attachment; filename=\"{id}.mesh.{format}\"`"
+              schema: {type: string}
+          content:
+            model/gltf-binary:
+              schema: {type: string, contentMediaType: model/gltf-binary}
+            application/x-ply:
+              schema: {type: string, contentMediaType: application/x-ply}
+            model/obj:
+              schema: {type: string}
+            application/x-off:
+              schema: {type: string}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "411": {$ref: "#/components/responses/LengthRequired"}
+        "413": {$ref: "#/components/responses/PayloadTooLarge"}
+        "415": {$ref: "#/components/responses/Unsupported"}
+        "404":
+          description: "`not_found`: no such job (or another tenant's), or the job was submitted with `output=points`."
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/ErrorBody"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "410": {$ref: "#/components/responses/Gone"}
+        "422": {$ref: "#/components/responses/FormatMismatch"}
         "503": {$ref: "#/components/responses/Unavailable"}
   /v1/jobs/{id}/spectrum:
     parameters:
@@ -731,6 +820,12 @@ components:
       content:
         application/json:
           schema: {$ref: "#/components/schemas/ErrorBody"}
+    FormatMismatch:
+      description: "`unsupported`: a format the result cannot take (`drc` or `xyz` for a mesh, `obj` or `off` for points); the message names it."
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/ErrorBody"}
+          example: {error: {code: unsupported, message: "parameter 'format': 'xyz' is a point-set format; output=mesh is written as glb, ply, obj or off"}}
     PayloadTooLarge:
       description: "`payload_too_large`: the body is over `--max-body` (default 64 MiB); on requests that take no body, any body past that size."
       content:
@@ -759,10 +854,80 @@ components:
     QueryBoolean:
       type: string
       enum: ["true", "false", "1", "0"]
+    OutputKind:
+      type: string
+      enum: [points, mesh]
+      default: points
+    OutputFormat:
+      type: string
+      description: "Points: glb, ply, drc, xyz. Meshes: glb, ply, obj, off."
+      enum: [glb, ply, drc, xyz, obj, off]
+      default: glb
     PointFormat:
       type: string
-      enum: [glb, ply, drc]
+      enum: [glb, ply, drc, xyz]
       default: glb
+    MeshFormat:
+      type: string
+      enum: [glb, ply, obj, off]
+      default: glb
+    MeshTopology:
+      type: object
+      additionalProperties: false
+      required: [components, euler, boundary_loops]
+      properties:
+        components: {type: integer, minimum: 0}
+        euler: {type: integer, description: "V - E + F"}
+        boundary_loops: {type: integer, minimum: 0}
+    MeshSummary:
+      type: object
+      description: The mesh of an `output=mesh` job and its remesh report.
+      additionalProperties: false
+      required: [vertices, faces, angle_histogram, min_angle_degrees, max_angle_degrees,
+                 angles_below_30, angles_below_30_at_sharp_corners, hausdorff,
+                 hausdorff_over_diagonal, repairs, flips, feature_edges, manifold, topology,
+                 connect_ms, improve_ms, measure_ms, format, bytes]
+      properties:
+        vertices: {type: integer, minimum: 0}
+        faces: {type: integer, minimum: 0}
+        angle_histogram:
+          type: array
+          description: "Interior angles of the triangles in 10-degree bins: [0,10), [10,20), ..., [170,180]."
+          items: {type: integer, minimum: 0}
+          minItems: 18
+          maxItems: 18
+        min_angle_degrees: {type: number, minimum: 0, maximum: 180}
+        max_angle_degrees: {type: number, minimum: 0, maximum: 180}
+        angles_below_30: {type: integer, minimum: 0}
+        angles_below_30_at_sharp_corners:
+          type: integer
+          minimum: 0
+          description: Of those, the angles at an input corner whose own angle (between its crease or boundary edges) is below 30 degrees.
+        hausdorff: {type: number, minimum: 0, description: "symmetric Hausdorff distance to the input, mesh units"}
+        hausdorff_over_diagonal: {type: number, minimum: 0, description: "over the input's bounding-box diagonal"}
+        repairs:
+          type: object
+          additionalProperties: false
+          required: [added_vertices, dropped_triangles, filled_holes]
+          properties:
+            added_vertices: {type: integer, minimum: 0, description: where a cell was not a disk}
+            dropped_triangles: {type: integer, minimum: 0, description: "duplicates, overlaps, non-manifold fans"}
+            filled_holes: {type: integer, minimum: 0, description: holes of the dual retriangulated}
+        flips: {type: integer, minimum: 0, description: Delaunay flips applied}
+        feature_edges: {type: integer, minimum: 0, description: "edges on creases, corners or boundaries"}
+        manifold: {type: boolean, description: "every edge in at most two consistently oriented triangles, each vertex's faces one fan"}
+        topology:
+          type: object
+          additionalProperties: false
+          required: [input, output]
+          properties:
+            input: {$ref: "#/components/schemas/MeshTopology"}
+            output: {$ref: "#/components/schemas/MeshTopology"}
+        connect_ms: {type: number, minimum: 0, description: "labelling, dual, repairs (inside timings.sample_ms)"}
+        improve_ms: {type: number, minimum: 0, description: "flips and smoothing (inside timings.sample_ms)"}
+        measure_ms: {type: number, minimum: 0, description: "the Hausdorff measurement (inside timings.sample_ms)"}
+        format: {$ref: "#/components/schemas/MeshFormat"}
+        bytes: {type: integer, minimum: 0, description: size of the mesh in `format`}
     ErrorCode:
       type: string
       description: |
@@ -774,7 +939,7 @@ components:
         | `gone` | 410 | the result expired |
         | `length_required` | 411 | no length and not chunked |
         | `payload_too_large` | 413 | body over `--max-body` |
-        | `unsupported` | 415 | not a mesh format we read, or a `Content-Encoding` |
+        | `unsupported` | 415, 422 | not a mesh format we read, or a `Content-Encoding` (415); a result `format` the `output` cannot take (422) |
         | `bad_input` | 422 | the mesh cannot be read or sampled |
         | `limit_exceeded` | 422 | over `--max-samples`, `--max-faces` or the Draco decode limits |
         | `queue_full` | 429, 503 | the job queue is full |
@@ -812,7 +977,7 @@ components:
       description: The accepted options, every field filled in.
       additionalProperties: false
       required: [samples, seed, features, adaptive, exact, unfolded, fill, relax, spectrum, runs,
-                 format, attributes]
+                 format, attributes, output, flip_sweeps, smoothing_iterations]
       properties:
         samples: {type: integer, minimum: 1, maximum: 10000000}
         seed: {type: integer, minimum: 0, maximum: 18446744073709551615}
@@ -824,7 +989,10 @@ components:
         relax: {type: integer, minimum: 0, maximum: 20}
         spectrum: {type: boolean}
         runs: {type: integer, minimum: 1, maximum: 64}
-        format: {$ref: "#/components/schemas/PointFormat"}
+        format: {$ref: "#/components/schemas/OutputFormat"}
+        output: {$ref: "#/components/schemas/OutputKind"}
+        flip_sweeps: {type: integer, minimum: 0, maximum: 100}
+        smoothing_iterations: {type: integer, minimum: 0, maximum: 50}
         attributes:
           type: string
           description: 'The `attributes` list in canonical form: "auto", "none", or items of face, uv, color, material in that order ("all" is all four).'
@@ -838,7 +1006,7 @@ components:
         queued_ms: {type: number, minimum: 0}
         running_ms: {type: number, minimum: 0}
         decode_ms: {type: number, minimum: 0}
-        sample_ms: {type: number, minimum: 0}
+        sample_ms: {type: number, minimum: 0, description: "sample(), or with output=mesh the whole remesh"}
         attributes_ms: {type: number, minimum: 0, description: "the attribute stage (UVs, colours, materials)"}
         spectrum_ms: {type: number, minimum: 0}
         encode_ms: {type: number, minimum: 0}
@@ -848,9 +1016,10 @@ components:
       required: [count, requested, per_class, input_vertices, input_faces, input_format,
                  surface_area, min_radius, radius_scale, passes, subdivision_levels,
                  subdivision_budget_limited, sub_vertices, truncated, rho, has_spectrum,
-                 points_format, points_bytes, attributes, texture_lookups, warnings]
+                 points_format, points_bytes, attributes, texture_lookups, warnings, output,
+                 mesh]
       properties:
-        count: {type: integer, minimum: 0, description: points produced}
+        count: {type: integer, minimum: 0, description: "points produced (with output=mesh: the mesh's vertices)"}
         requested: {type: integer, minimum: 0}
         per_class:
           type: object
@@ -873,8 +1042,8 @@ components:
         truncated: {type: boolean, description: first N of a larger maximal set (exact mode)}
         rho: {type: [number, "null"], description: "d_min/d_max; null without a spectrum"}
         has_spectrum: {type: boolean}
-        points_format: {type: string}
-        points_bytes: {type: integer, minimum: 0}
+        points_format: {$ref: "#/components/schemas/PointFormat"}
+        points_bytes: {type: integer, minimum: 0, description: "size of the points in points_format; 0 for an output=mesh job (its vertices are encoded when asked)"}
         attributes:
           type: array
           description: What the points carry besides position, normal, class and radius (what `attributes` asked, or under `auto` what the input has).
@@ -886,6 +1055,12 @@ components:
           description: Fallbacks taken while reading the input or transferring its attributes, each naming what it concerns (at most 32; the last says how many more).
           items: {type: string}
           example: ["image 0 'truck.png' did not decode (not a PNG or JPEG); material 2 uses its factor only"]
+        output: {$ref: "#/components/schemas/OutputKind"}
+        mesh:
+          description: The remesh report with `output=mesh`; null for points.
+          oneOf:
+            - {$ref: "#/components/schemas/MeshSummary"}
+            - {type: "null"}
     JobStatus:
       type: object
       additionalProperties: false

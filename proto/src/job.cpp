@@ -65,7 +65,121 @@ std::vector<std::string> read_strings(detail::ObjectReader& reader, const nlohma
   return values;
 }
 
+nlohmann::json to_json(const MeshTopology& topology) {
+  return {{"components", topology.components},
+          {"euler", topology.euler},
+          {"boundary_loops", topology.boundary_loops}};
+}
+
+Result<MeshTopology> mesh_topology_from_json(const nlohmann::json& json, std::string path) {
+  detail::ObjectReader reader(json, std::move(path));
+  MeshTopology topology;
+  topology.components = reader.get_int("components", true, 0, INT64_MAX).value_or(0);
+  topology.euler = reader.get_int("euler", true, INT64_MIN, INT64_MAX).value_or(0);
+  topology.boundary_loops = reader.get_uint("boundary_loops", true).value_or(0);
+  if (auto done = reader.finish(); !done) return std::unexpected(done.error());
+  return topology;
+}
+
 }  // namespace
+
+nlohmann::json to_json(const MeshSummary& summary) {
+  return nlohmann::json{
+      {"vertices", summary.vertices},
+      {"faces", summary.faces},
+      {"angle_histogram", summary.angle_histogram},
+      {"min_angle_degrees", summary.min_angle_degrees},
+      {"max_angle_degrees", summary.max_angle_degrees},
+      {"angles_below_30", summary.angles_below_30},
+      {"angles_below_30_at_sharp_corners", summary.angles_below_30_at_sharp_corners},
+      {"hausdorff", summary.hausdorff},
+      {"hausdorff_over_diagonal", summary.hausdorff_over_diagonal},
+      {"repairs",
+       {{"added_vertices", summary.added_vertices},
+        {"dropped_triangles", summary.dropped_triangles},
+        {"filled_holes", summary.filled_holes}}},
+      {"flips", summary.flips},
+      {"feature_edges", summary.feature_edges},
+      {"manifold", summary.manifold},
+      {"topology",
+       {{"input", to_json(summary.input_topology)}, {"output", to_json(summary.output_topology)}}},
+      {"connect_ms", summary.connect_ms},
+      {"improve_ms", summary.improve_ms},
+      {"measure_ms", summary.measure_ms},
+      {"format", summary.format},
+      {"bytes", summary.bytes},
+  };
+}
+
+Result<MeshSummary> mesh_summary_from_json(const nlohmann::json& json, std::string_view path) {
+  detail::ObjectReader reader(json, std::string(path));
+  MeshSummary summary;
+  summary.vertices = reader.get_uint("vertices", true).value_or(0);
+  summary.faces = reader.get_uint("faces", true).value_or(0);
+  if (json.is_object() && json.contains("angle_histogram")) {
+    reader.mark_seen("angle_histogram");
+    const nlohmann::json& bins = json["angle_histogram"];
+    if (!bins.is_array() || bins.size() != summary.angle_histogram.size()) {
+      reader.fail("angle_histogram",
+                  "expected an array of 18 counts, got " + detail::describe(bins));
+    } else {
+      for (std::size_t i = 0; i < bins.size(); ++i) {
+        if (!bins[i].is_number_unsigned()) {
+          reader.fail("angle_histogram",
+                      "expected non-negative integers, got " + detail::describe(bins[i]));
+          break;
+        }
+        summary.angle_histogram[i] = bins[i].get<std::uint64_t>();
+      }
+    }
+  } else {
+    reader.fail("angle_histogram", "missing");
+  }
+  summary.min_angle_degrees = reader.get_number("min_angle_degrees", true, 0, 180).value_or(0);
+  summary.max_angle_degrees = reader.get_number("max_angle_degrees", true, 0, 180).value_or(0);
+  summary.angles_below_30 = reader.get_uint("angles_below_30", true).value_or(0);
+  summary.angles_below_30_at_sharp_corners =
+      reader.get_uint("angles_below_30_at_sharp_corners", true).value_or(0);
+  summary.hausdorff = reader.get_number("hausdorff", true, 0).value_or(0);
+  summary.hausdorff_over_diagonal =
+      reader.get_number("hausdorff_over_diagonal", true, 0).value_or(0);
+  if (const nlohmann::json* repairs = reader.get_object("repairs", true)) {
+    detail::ObjectReader counts(*repairs, reader.field("repairs"));
+    summary.added_vertices = counts.get_uint("added_vertices", true).value_or(0);
+    summary.dropped_triangles = counts.get_uint("dropped_triangles", true).value_or(0);
+    summary.filled_holes = counts.get_uint("filled_holes", true).value_or(0);
+    if (auto done = counts.finish(); !done) return std::unexpected(done.error());
+  }
+  summary.flips = reader.get_uint("flips", true).value_or(0);
+  summary.feature_edges = reader.get_uint("feature_edges", true).value_or(0);
+  summary.manifold = reader.get_bool("manifold", true).value_or(false);
+  if (const nlohmann::json* topology = reader.get_object("topology", true)) {
+    detail::ObjectReader sides(*topology, reader.field("topology"));
+    const nlohmann::json* input = sides.get_object("input", true);
+    const nlohmann::json* output = sides.get_object("output", true);
+    if (auto done = sides.finish(); !done) return std::unexpected(done.error());
+    auto read_input = mesh_topology_from_json(*input, reader.field("topology") + ".input");
+    if (!read_input) return std::unexpected(read_input.error());
+    auto read_output = mesh_topology_from_json(*output, reader.field("topology") + ".output");
+    if (!read_output) return std::unexpected(read_output.error());
+    summary.input_topology = *read_input;
+    summary.output_topology = *read_output;
+  }
+  summary.connect_ms = reader.get_number("connect_ms", true, 0).value_or(0);
+  summary.improve_ms = reader.get_number("improve_ms", true, 0).value_or(0);
+  summary.measure_ms = reader.get_number("measure_ms", true, 0).value_or(0);
+  summary.format = reader.get_string("format", true).value_or("");
+  if (reader.ok()) {
+    const auto format = output_format_from_string(summary.format);
+    if (!format || !can_encode(OutputKind::kMesh, *format)) {
+      reader.fail("format",
+                  "expected \"glb\", \"ply\", \"obj\" or \"off\", got \"" + summary.format + "\"");
+    }
+  }
+  summary.bytes = reader.get_uint("bytes", true).value_or(0);
+  if (auto done = reader.finish(); !done) return std::unexpected(done.error());
+  return summary;
+}
 
 nlohmann::json to_json(const ResultSummary& summary) {
   return nlohmann::json{
@@ -93,6 +207,8 @@ nlohmann::json to_json(const ResultSummary& summary) {
       {"attributes", summary.attributes},
       {"texture_lookups", summary.texture_lookups},
       {"warnings", summary.warnings},
+      {"output", std::string(to_string(summary.output))},
+      {"mesh", summary.mesh ? to_json(*summary.mesh) : nlohmann::json(nullptr)},
   };
 }
 
@@ -129,8 +245,8 @@ Result<ResultSummary> result_summary_from_json(const nlohmann::json& json, std::
   summary.has_spectrum = reader.get_bool("has_spectrum", true).value_or(false);
   summary.points_format = reader.get_string("points_format", true).value_or("");
   if (reader.ok() && !point_format_from_string(summary.points_format)) {
-    reader.fail("points_format",
-                "expected \"glb\", \"ply\" or \"drc\", got \"" + summary.points_format + "\"");
+    reader.fail("points_format", "expected \"glb\", \"ply\", \"drc\" or \"xyz\", got \"" +
+                                     summary.points_format + "\"");
   }
   summary.points_bytes = reader.get_uint("points_bytes", true).value_or(0);
   // The attribute fields are absent from summaries stored before the attribute stage.
@@ -145,7 +261,26 @@ Result<ResultSummary> result_summary_from_json(const nlohmann::json& json, std::
   }
   summary.texture_lookups = reader.get_uint("texture_lookups", false).value_or(0);
   summary.warnings = read_strings(reader, json, "warnings");
+  // Absent from summaries stored before output=mesh: points then.
+  if (auto value = reader.get_string("output", false)) {
+    if (const auto kind = output_kind_from_string(*value)) {
+      summary.output = *kind;
+    } else {
+      reader.fail("output", "expected \"points\" or \"mesh\", got \"" + *value + "\"");
+    }
+  }
+  const nlohmann::json* mesh = reader.get_object("mesh", false, true);
+  if (reader.ok() && (mesh != nullptr) != (summary.output == OutputKind::kMesh)) {
+    reader.fail("mesh", summary.output == OutputKind::kMesh
+                            ? "required (an object) when output is \"mesh\""
+                            : "must be null when output is \"points\"");
+  }
   if (auto done = reader.finish(); !done) return std::unexpected(done.error());
+  if (mesh != nullptr) {
+    auto parsed = mesh_summary_from_json(*mesh, reader.field("mesh"));
+    if (!parsed) return std::unexpected(parsed.error());
+    summary.mesh = std::move(*parsed);
+  }
   return summary;
 }
 

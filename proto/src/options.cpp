@@ -115,35 +115,104 @@ std::vector<std::string> attribute_items(std::string_view canonical) {
   return items;
 }
 
-std::string_view to_string(PointFormat format) {
+std::string_view to_string(OutputKind kind) {
+  return kind == OutputKind::kMesh ? "mesh" : "points";
+}
+
+std::optional<OutputKind> output_kind_from_string(std::string_view text) {
+  if (text == "points") return OutputKind::kPoints;
+  if (text == "mesh") return OutputKind::kMesh;
+  return std::nullopt;
+}
+
+namespace {
+
+constexpr OutputFormat kAllFormats[] = {OutputFormat::kGlb,   OutputFormat::kPly,
+                                        OutputFormat::kDraco, OutputFormat::kXyz,
+                                        OutputFormat::kObj,   OutputFormat::kOff};
+
+// "glb, ply, obj or off": the formats `kind` takes, for messages.
+std::string format_names(OutputKind kind) {
+  std::vector<std::string_view> names;
+  for (const OutputFormat format : kAllFormats) {
+    if (can_encode(kind, format)) names.push_back(to_string(format));
+  }
+  std::string text;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    text += i == 0 ? "" : (i + 1 == names.size() ? " or " : ", ");
+    text += names[i];
+  }
+  return text;
+}
+
+constexpr std::string_view kAllFormatNames = "glb, ply, drc, xyz, obj or off";
+
+}  // namespace
+
+std::string_view to_string(OutputFormat format) {
   switch (format) {
-    case PointFormat::kGlb: return "glb";
-    case PointFormat::kPly: return "ply";
-    case PointFormat::kDraco: return "drc";
+    case OutputFormat::kGlb: return "glb";
+    case OutputFormat::kPly: return "ply";
+    case OutputFormat::kDraco: return "drc";
+    case OutputFormat::kXyz: return "xyz";
+    case OutputFormat::kObj: return "obj";
+    case OutputFormat::kOff: return "off";
   }
   return "glb";
 }
 
-std::optional<PointFormat> point_format_from_string(std::string_view text) {
-  if (text == "glb") return PointFormat::kGlb;
-  if (text == "ply") return PointFormat::kPly;
-  if (text == "drc") return PointFormat::kDraco;
+std::optional<OutputFormat> output_format_from_string(std::string_view text) {
+  for (const OutputFormat format : kAllFormats) {
+    if (text == to_string(format)) return format;
+  }
   return std::nullopt;
 }
 
-std::string_view media_type(PointFormat format) {
+std::optional<OutputFormat> point_format_from_string(std::string_view text) {
+  const auto format = output_format_from_string(text);
+  if (!format || !can_encode(OutputKind::kPoints, *format)) return std::nullopt;
+  return format;
+}
+
+bool can_encode(OutputKind kind, OutputFormat format) {
   switch (format) {
-    case PointFormat::kGlb: return "model/gltf-binary";
-    case PointFormat::kPly: return "application/x-ply";
-    case PointFormat::kDraco: return "application/x-draco";
+    case OutputFormat::kGlb:
+    case OutputFormat::kPly: return true;
+    case OutputFormat::kDraco:
+    case OutputFormat::kXyz: return kind == OutputKind::kPoints;
+    case OutputFormat::kObj:
+    case OutputFormat::kOff: return kind == OutputKind::kMesh;
+  }
+  return false;
+}
+
+std::string_view media_type(OutputFormat format) {
+  switch (format) {
+    case OutputFormat::kGlb: return "model/gltf-binary";
+    case OutputFormat::kPly: return "application/x-ply";
+    case OutputFormat::kDraco: return "application/x-draco";
+    case OutputFormat::kXyz: return "text/plain";
+    case OutputFormat::kObj: return "model/obj";
+    case OutputFormat::kOff: return "application/x-off";
   }
   return "application/octet-stream";
 }
 
+Result<void> check_output_format(const SampleOptions& options) {
+  if (can_encode(options.output, options.format)) return {};
+  const bool is_mesh = options.output == OutputKind::kMesh;
+  return make_error(error_code::kUnsupported,
+                    "parameter 'format': '" + std::string(to_string(options.format)) + "' is a " +
+                        (is_mesh ? "point-set" : "mesh") +
+                        " format; output=" + std::string(to_string(options.output)) +
+                        " is written as " + format_names(options.output));
+}
+
 const std::vector<std::string_view>& sample_option_names() {
   static const std::vector<std::string_view> kNames = {
-      "samples", "seed",  "features", "adaptive", "exact",  "unfolded",
-      "fill",    "relax", "spectrum", "runs",     "format", "attributes"};
+      "samples",  "seed",       "features", "adaptive",    "exact",
+      "unfolded", "fill",       "relax",    "spectrum",    "runs",
+      "format",   "attributes", "output",   "flip_sweeps", "smoothing_iterations"};
   return kNames;
 }
 
@@ -166,6 +235,17 @@ Result<void> validate(const SampleOptions& options) {
   if (auto canonical = canonical_attribute_list(options.attributes); !canonical) {
     return make_error(error_code::kInvalidArgument,
                       "field 'attributes': " + canonical.error().message);
+  }
+  if (options.flip_sweeps < 0 || options.flip_sweeps > kMaxFlipSweeps) {
+    return make_error(error_code::kInvalidArgument, "field 'flip_sweeps': must be in [0, " +
+                                                        std::to_string(kMaxFlipSweeps) + "], got " +
+                                                        std::to_string(options.flip_sweeps));
+  }
+  if (options.smoothing_iterations < 0 || options.smoothing_iterations > kMaxSmoothingIterations) {
+    return make_error(error_code::kInvalidArgument,
+                      "field 'smoothing_iterations': must be in [0, " +
+                          std::to_string(kMaxSmoothingIterations) + "], got " +
+                          std::to_string(options.smoothing_iterations));
   }
   return {};
 }
@@ -203,14 +283,30 @@ Result<SampleOptions> parse_sample_options(const QueryParams& query) {
       const auto parsed = parse_uint(name, value, 1, kMaxRuns);
       if (!parsed) return std::unexpected(parsed.error());
       options.runs = static_cast<int>(*parsed);
+    } else if (name == "flip_sweeps") {
+      const auto parsed = parse_uint(name, value, 0, kMaxFlipSweeps);
+      if (!parsed) return std::unexpected(parsed.error());
+      options.flip_sweeps = static_cast<int>(*parsed);
+    } else if (name == "smoothing_iterations") {
+      const auto parsed = parse_uint(name, value, 0, kMaxSmoothingIterations);
+      if (!parsed) return std::unexpected(parsed.error());
+      options.smoothing_iterations = static_cast<int>(*parsed);
     } else if (name == "format") {
-      const auto parsed = point_format_from_string(value);
+      // Any result format here; whether it suits `output` is check_output_format's (422).
+      const auto parsed = output_format_from_string(value);
       if (!parsed) {
-        return make_error(
-            error_code::kInvalidArgument,
-            "parameter 'format': expected glb, ply or drc, got " + shown_value(value));
+        return make_error(error_code::kInvalidArgument, "parameter 'format': expected " +
+                                                            std::string(kAllFormatNames) +
+                                                            ", got " + shown_value(value));
       }
       options.format = *parsed;
+    } else if (name == "output") {
+      const auto parsed = output_kind_from_string(value);
+      if (!parsed) {
+        return make_error(error_code::kInvalidArgument,
+                          "parameter 'output': expected points or mesh, got " + shown_value(value));
+      }
+      options.output = *parsed;
     } else if (name == "attributes") {
       auto canonical = canonical_attribute_list(value);
       if (!canonical) {
@@ -250,6 +346,16 @@ std::vector<std::pair<std::string, std::string>> to_query(const SampleOptions& o
   // The default is left out, so that a client submits to servers older than the attribute
   // stage (which refuse unknown parameters) unless it asks for attributes.
   if (options.attributes != "auto") query.emplace_back("attributes", options.attributes);
+  const SampleOptions defaults;
+  if (options.output != defaults.output) {
+    query.emplace_back("output", std::string(to_string(options.output)));
+  }
+  if (options.flip_sweeps != defaults.flip_sweeps) {
+    query.emplace_back("flip_sweeps", std::to_string(options.flip_sweeps));
+  }
+  if (options.smoothing_iterations != defaults.smoothing_iterations) {
+    query.emplace_back("smoothing_iterations", std::to_string(options.smoothing_iterations));
+  }
   return query;
 }
 
@@ -276,6 +382,9 @@ nlohmann::json to_json(const SampleOptions& options) {
       {"runs", options.runs},
       {"format", std::string(to_string(options.format))},
       {"attributes", options.attributes},
+      {"output", std::string(to_string(options.output))},
+      {"flip_sweeps", options.flip_sweeps},
+      {"smoothing_iterations", options.smoothing_iterations},
   };
 }
 
@@ -295,12 +404,25 @@ Result<SampleOptions> sample_options_from_json(const nlohmann::json& json, std::
   if (auto value = reader.get_int("runs", false, 1, kMaxRuns))
     options.runs = static_cast<int>(*value);
   if (auto value = reader.get_string("format", false)) {
-    if (const auto format = point_format_from_string(*value)) {
+    if (const auto format = output_format_from_string(*value)) {
       options.format = *format;
     } else {
-      reader.fail("format", "expected \"glb\", \"ply\" or \"drc\", got \"" + *value + "\"");
+      reader.fail("format",
+                  "expected one of " + std::string(kAllFormatNames) + ", got \"" + *value + "\"");
     }
   }
+  // The remesh fields are absent in documents written before output=mesh: points then.
+  if (auto value = reader.get_string("output", false)) {
+    if (const auto kind = output_kind_from_string(*value)) {
+      options.output = *kind;
+    } else {
+      reader.fail("output", "expected \"points\" or \"mesh\", got \"" + *value + "\"");
+    }
+  }
+  if (auto value = reader.get_int("flip_sweeps", false, 0, kMaxFlipSweeps))
+    options.flip_sweeps = static_cast<int>(*value);
+  if (auto value = reader.get_int("smoothing_iterations", false, 0, kMaxSmoothingIterations))
+    options.smoothing_iterations = static_cast<int>(*value);
   // Absent in documents written before the attribute stage: "auto" then.
   if (auto value = reader.get_string("attributes", false)) {
     if (auto canonical = canonical_attribute_list(*value)) {

@@ -13,7 +13,7 @@ std::size_t JobOutput::memory_bytes() const {
   std::size_t bytes = sizeof(JobOutput) + held(points.positions) + held(points.normals) +
                       held(points.classes) + held(points.radii) + held(points.source_faces) +
                       held(points.barycentrics) + held(points.texcoords) + held(points.colors) +
-                      held(points.materials) + encoded.size();
+                      held(points.materials) + held(faces) + encoded.size();
   if (spectrum_json) bytes += spectrum_json->size();
   if (spectrum_svg) bytes += spectrum_svg->size();
   for (const auto& [key, value] : metadata) bytes += key.size() + value.size();

@@ -35,6 +35,7 @@ enum class RouteId {
   kList,
   kStatus,
   kPoints,
+  kMesh,
   kSpectrum,
   kSpectrumSvg,
   kCancel,
@@ -58,6 +59,7 @@ const std::vector<RouteEntry>& route_entries() {
       {RouteId::kList, {"GET", "/v1/jobs"}, R"(/v1/jobs)"},
       {RouteId::kStatus, {"GET", "/v1/jobs/{id}"}, R"(/v1/jobs/([^/]+))"},
       {RouteId::kPoints, {"GET", "/v1/jobs/{id}/points"}, R"(/v1/jobs/([^/]+)/points)"},
+      {RouteId::kMesh, {"GET", "/v1/jobs/{id}/mesh"}, R"(/v1/jobs/([^/]+)/mesh)"},
       {RouteId::kSpectrum, {"GET", "/v1/jobs/{id}/spectrum"}, R"(/v1/jobs/([^/]+)/spectrum)"},
       {RouteId::kSpectrumSvg,
        {"GET", "/v1/jobs/{id}/spectrum.svg"},
@@ -222,7 +224,9 @@ struct Service::Impl {
   void submit_streamed(const httplib::Request& req, httplib::Response& res,
                        const httplib::ContentReader& reader);
   void status(const std::string& id, const httplib::Request& req, httplib::Response& res);
-  void points(const std::string& id, const httplib::Request& req, httplib::Response& res);
+  // GET .../points (kPoints: the samples, or a mesh job's vertices) and GET .../mesh (kMesh).
+  void download(const std::string& id, proto::OutputKind kind, const httplib::Request& req,
+                httplib::Response& res);
   // The spectrum document, or (as_svg) the CLI's SVG figure of it.
   void spectrum(const std::string& id, const httplib::Request& req, httplib::Response& res,
                 bool as_svg);
@@ -542,7 +546,8 @@ void Service::Impl::handle(RouteId id, const httplib::Request& req, httplib::Res
     case RouteId::kSubmit: return submit(req, req.body, res);
     case RouteId::kList: return list(req, res);
     case RouteId::kStatus: return status(job_id, req, res);
-    case RouteId::kPoints: return points(job_id, req, res);
+    case RouteId::kPoints: return download(job_id, proto::OutputKind::kPoints, req, res);
+    case RouteId::kMesh: return download(job_id, proto::OutputKind::kMesh, req, res);
     case RouteId::kSpectrum: return spectrum(job_id, req, res, false);
     case RouteId::kSpectrumSvg: return spectrum(job_id, req, res, true);
     case RouteId::kCancel: return cancel(job_id, res);
@@ -613,6 +618,10 @@ void Service::Impl::submit(const httplib::Request& req, std::string_view body,
   if (!options) {
     metrics.job_rejected(400);
     return send_error(res, 400, options.error().code, options.error().message);
+  }
+  if (auto suits = proto::check_output_format(*options); !suits) {
+    metrics.job_rejected(422);
+    return send_error(res, 422, suits.error().code, suits.error().message);
   }
   if (options->samples > config.max_samples) {
     metrics.job_rejected(422);
@@ -791,9 +800,9 @@ void Service::Impl::list(const httplib::Request& req, httplib::Response& res) {
   send_json(res, 200, proto::to_json(list));
 }
 
-void Service::Impl::points(const std::string& id, const httplib::Request& req,
-                           httplib::Response& res) {
-  std::optional<proto::PointFormat> format;
+void Service::Impl::download(const std::string& id, proto::OutputKind kind,
+                             const httplib::Request& req, httplib::Response& res) {
+  std::optional<proto::OutputFormat> format;
   for (const auto& [name, value] : req.params) {
     if (name != "format" || req.params.count(name) > 1) {
       return send_error(
@@ -801,31 +810,51 @@ void Service::Impl::points(const std::string& id, const httplib::Request& req,
           "parameter '" + name +
               "': " + (name == "format" ? "given more than once" : "unknown (known: format)"));
     }
-    format = proto::point_format_from_string(value);
+    format = proto::output_format_from_string(value);
     if (!format) {
-      return send_error(res, 400, proto::error_code::kInvalidArgument,
-                        "parameter 'format': expected glb, ply or drc, got '" + value + "'");
+      return send_error(
+          res, 400, proto::error_code::kInvalidArgument,
+          "parameter 'format': expected glb, ply, drc, xyz, obj or off, got '" + value + "'");
+    }
+    proto::SampleOptions asked;
+    asked.output = kind;
+    asked.format = *format;
+    if (auto suits = proto::check_output_format(asked); !suits) {
+      return send_error(res, 422, suits.error().code, suits.error().message);
     }
   }
   const auto job = find_or_answer(id, true, res);
   if (!job) return;
   const auto output = output_or_answer(*job, res);
   if (!output) return;
-  const proto::PointFormat wanted = format.value_or(output->format);
+  if (kind == proto::OutputKind::kMesh && output->output != proto::OutputKind::kMesh) {
+    return send_error(res, 404, proto::error_code::kNotFound,
+                      "job " + id +
+                          " was submitted with output=points; no mesh made (submit "
+                          "with output=mesh for one)");
+  }
+  // A mesh job's own encoding serves GET .../mesh; its points default to glb unless the
+  // job's format is one points take too.
+  const proto::OutputFormat kept = output->format;
+  const proto::OutputFormat wanted =
+      format.value_or(proto::can_encode(kind, kept) ? kept : proto::OutputFormat::kGlb);
   std::string bytes;
-  if (wanted == output->format) {
+  if (wanted == kept && kind == output->output) {
     bytes = output->encoded;
   } else {
-    auto encoded = engine.encode(*output, wanted);
+    auto encoded = engine.encode(*output, kind, wanted);
     if (!encoded) {
       const proto::Error error = detail::to_proto(encoded.error());
-      return send_error(res, detail::http_status_for(encoded.error().code), error.code,
-                        error.message);
+      const int status = encoded.error().code == core::ErrorCode::kUnsupported
+                             ? 422
+                             : detail::http_status_for(encoded.error().code);
+      return send_error(res, status, error.code, error.message);
     }
     bytes = std::move(*encoded);
   }
   res.status = 200;
-  res.set_header("Content-Disposition", "attachment; filename=\"" + id + "." +
+  const std::string suffix = kind == proto::OutputKind::kMesh ? ".mesh." : ".";
+  res.set_header("Content-Disposition", "attachment; filename=\"" + id + suffix +
                                             std::string(proto::to_string(wanted)) + "\"");
   res.set_content(std::move(bytes), std::string(proto::media_type(wanted)));
 }

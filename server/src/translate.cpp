@@ -45,13 +45,53 @@ core::SampleOptions to_core(const proto::SampleOptions& options) {
   return core_options;
 }
 
-core::io::Format to_core(proto::PointFormat format) {
+core::RemeshOptions to_core_remesh(const proto::SampleOptions& options) {
+  core::RemeshOptions remesh;
+  remesh.sampling = to_core(options);
+  remesh.flip_sweeps = options.flip_sweeps;
+  remesh.smoothing_iterations = options.smoothing_iterations;
+  remesh.measure_hausdorff = true;
+  return remesh;
+}
+
+core::io::Format to_core(proto::OutputFormat format) {
   switch (format) {
-    case proto::PointFormat::kGlb: return core::io::Format::kGlb;
-    case proto::PointFormat::kPly: return core::io::Format::kPly;
-    case proto::PointFormat::kDraco: return core::io::Format::kDraco;
+    case proto::OutputFormat::kGlb: return core::io::Format::kGlb;
+    case proto::OutputFormat::kPly: return core::io::Format::kPly;
+    case proto::OutputFormat::kDraco: return core::io::Format::kDraco;
+    case proto::OutputFormat::kXyz: return core::io::Format::kXyz;
+    case proto::OutputFormat::kObj: return core::io::Format::kObj;
+    case proto::OutputFormat::kOff: return core::io::Format::kOff;
   }
   return core::io::Format::kGlb;
+}
+
+proto::MeshSummary to_mesh_summary(const core::RemeshReport& report) {
+  proto::MeshSummary mesh;
+  mesh.vertices = report.vertex_count;
+  mesh.faces = report.face_count;
+  for (std::size_t i = 0; i < mesh.angle_histogram.size(); ++i) {
+    mesh.angle_histogram[i] = report.angle_histogram[i];
+  }
+  mesh.min_angle_degrees = report.min_angle_degrees;
+  mesh.max_angle_degrees = report.max_angle_degrees;
+  mesh.angles_below_30 = report.angles_below_30;
+  mesh.angles_below_30_at_sharp_corners = report.angles_below_30_at_sharp_corners;
+  mesh.hausdorff = report.hausdorff;
+  mesh.hausdorff_over_diagonal = report.hausdorff_over_diagonal;
+  mesh.added_vertices = report.added_vertices;
+  mesh.dropped_triangles = report.dropped_triangles;
+  mesh.filled_holes = report.filled_holes;
+  mesh.flips = report.flips;
+  mesh.feature_edges = report.feature_edges;
+  mesh.manifold = report.output_manifold;
+  mesh.input_topology = {report.input_components, report.input_euler, report.input_boundary_loops};
+  mesh.output_topology = {report.output_components, report.output_euler,
+                          report.output_boundary_loops};
+  mesh.connect_ms = report.connect_ms;
+  mesh.improve_ms = report.improve_ms;
+  mesh.measure_ms = report.measure_ms;
+  return mesh;
 }
 
 proto::ResultSummary to_summary(const core::SampleReport& report, const core::PointSet& points,
@@ -98,7 +138,7 @@ core::Result<core::AttributeRequest> to_core_attributes(std::string_view attribu
 core::io::Metadata to_metadata(const proto::SampleOptions& options,
                                const proto::ResultSummary& summary) {
   const auto flag = [](bool value) { return std::string(value ? "true" : "false"); };
-  return {
+  core::io::Metadata metadata = {
       {"generator", "\"bluedart\""},
       {"samples", std::to_string(options.samples)},
       {"seed", std::to_string(options.seed)},
@@ -112,6 +152,18 @@ core::io::Metadata to_metadata(const proto::SampleOptions& options,
       {"min_radius", std::to_string(summary.min_radius)},
       {"surface_area", std::to_string(summary.surface_area)},
   };
+  if (summary.output == proto::OutputKind::kMesh && summary.mesh) {
+    metadata.insert({
+        {"output", "\"mesh\""},
+        {"flip_sweeps", std::to_string(options.flip_sweeps)},
+        {"smoothing_iterations", std::to_string(options.smoothing_iterations)},
+        {"vertices", std::to_string(summary.mesh->vertices)},
+        {"faces", std::to_string(summary.mesh->faces)},
+        {"min_angle_degrees", std::to_string(summary.mesh->min_angle_degrees)},
+        {"hausdorff", std::to_string(summary.mesh->hausdorff)},
+    });
+  }
+  return metadata;
 }
 
 std::string stage_name(core::Stage stage) {

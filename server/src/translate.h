@@ -9,6 +9,7 @@
 #include "bluedart/core/attributes/attribute_transfer.h"
 #include "bluedart/core/error.h"
 #include "bluedart/core/io/mesh_io.h"
+#include "bluedart/core/remesh/remesh.h"
 #include "bluedart/core/sampler.h"
 #include "bluedart/proto/error.h"
 #include "bluedart/proto/job.h"
@@ -26,8 +27,16 @@ proto::Error to_proto(const core::Error& error);
 /// core::SampleOptions of wire options (count, seed, features, adaptive radius, exact count).
 core::SampleOptions to_core(const proto::SampleOptions& options);
 
-/// Point-set format of a wire format.
-core::io::Format to_core(proto::PointFormat format);
+/// core::RemeshOptions of wire options: the sampling as to_core, flip sweeps, smoothing
+/// iterations; the Hausdorff distance is measured (the report carries it).
+core::RemeshOptions to_core_remesh(const proto::SampleOptions& options);
+
+/// core::io format of a wire format.
+core::io::Format to_core(proto::OutputFormat format);
+
+/// The remesh report's figures (RemeshReport minus the sampling report, which to_summary
+/// reads); `format` and `bytes` are left for the engine.
+proto::MeshSummary to_mesh_summary(const core::RemeshReport& report);
 
 /// Result summary of a finished sample() call and its attribute stage: counts and figures,
 /// the attributes written, the texture lookups, and the warnings (made valid UTF-8, at most
@@ -41,9 +50,10 @@ inline constexpr std::size_t kMaxSummaryWarnings = 32;
 /// the field.
 core::Result<core::AttributeRequest> to_core_attributes(std::string_view attributes);
 
-/// Metadata written beside the points (glTF extras / PLY comments): run parameters and
-/// quality figures, as JSON texts; the attribute entries (attribute_wire.h) are added by the
-/// engine.
+/// Metadata written beside the points or the mesh (glTF extras / PLY, OBJ, OFF comments): run
+/// parameters and quality figures, as JSON texts (with output=mesh also the remesh options
+/// and the mesh's vertex and face counts and angles); the attribute entries
+/// (attribute_wire.h) are added by the engine.
 core::io::Metadata to_metadata(const proto::SampleOptions& options,
                                const proto::ResultSummary& summary);
 

@@ -56,3 +56,8 @@ target_include_directories(server_tenants_test PRIVATE ${PROJECT_SOURCE_DIR}/ser
 bluedart_add_test(server_attributes_test SOURCES attributes_test.cpp
   LIBS bluedart::server bluedart::client bluedart::core
   PROPERTIES ${BLUEDART_ANSWER_LOG_PROPERTIES})
+# output=mesh (issue 22) with the real engine: GET .../mesh in every format, the remesh
+# report, format and option errors, attributes on the vertices, the Redis store.
+bluedart_add_test(server_remesh_api_test SOURCES remesh_api_test.cpp
+  LIBS bluedart::server bluedart::client bluedart::core PkgConfig::HTTPLIB
+  PROPERTIES ${BLUEDART_ANSWER_LOG_PROPERTIES})

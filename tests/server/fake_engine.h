@@ -149,8 +149,8 @@ inline server::Engine fake_engine(FakeControl& control) {
     }
     return output;
   };
-  engine.encode = [&control](const server::JobOutput& output,
-                             proto::PointFormat format) -> core::Result<std::string> {
+  engine.encode = [&control](const server::JobOutput& output, proto::OutputKind,
+                             proto::OutputFormat format) -> core::Result<std::string> {
     proto::SampleOptions options;
     options.samples = output.summary.count;
     return "re-encoded " + fake_points(options, format, 10);

@@ -5,7 +5,9 @@
 // Khronos validator, that a bad upload shows the API's own message, that a server requiring a
 // bearer token works with the page's token field (and refuses without it), that a textured glTF
 // (a quad the test builds) is drawn in its texture's colours with a working switch back to the
-// classes, and that no request left the test servers. Saves screenshots in --out
+// classes, that an output=mesh job draws the remesh's edges as a wireframe with a switch back
+// to the input and offers the mesh downloads (the glb through the validator), and that no
+// request left the test servers. Saves screenshots in --out
 // (page_duck.png, with --shared, is docs/page.png).
 //
 // usage: node page_test.mjs --server BIN --validator DIR --out DIR [--shared DIR]
@@ -20,6 +22,8 @@ import puppeteer from 'puppeteer-core';
 
 const kChromium = '/usr/bin/chromium';
 const kClassColours = { smooth: [0x1f, 0x77, 0xb4], sharp: [0xff, 0x7f, 0x0e], corner: [0xd6, 0x27, 0x28] };
+// The page's colour of the remesh's edges (app.js kWireColour).
+const kWireColours = { wire: [0x2c, 0xa0, 0x2c] };
 
 const args = {};
 for (let i = 2; i < process.argv.length; i += 2) args[process.argv[i].replace(/^--/, '')] = process.argv[i + 1];
@@ -132,6 +136,16 @@ function texturedQuadGlb() {
   header.write('glTF', 0, 'ascii'); header.writeUInt32LE(2, 4); header.writeUInt32LE(12 + 8 + json.length + 8 + bin.length, 8);
   const chunkHeader = (length, type) => { const b = Buffer.alloc(8); b.writeUInt32LE(length, 0); b.writeUInt32LE(type, 4); return b; };
   return Buffer.concat([header, chunkHeader(json.length, 0x4e4f534a), json, chunkHeader(bin.length, 0x004e4942), bin]);
+}
+
+// The Khronos validator's verdict on a file: [passed, first line of its report].
+function validate(path) {
+  try {
+    const report = execFileSync('node', [join(args.validator, 'validate.mjs'), path], { encoding: 'utf8' });
+    return [true, report.trim().split('\n')[0]];
+  } catch (error) {
+    return [false, `${error.stdout || ''}${error.message}`.trim().split('\n')[0]];
+  }
 }
 
 function startServer(extra = []) {
@@ -343,6 +357,52 @@ try {
     await page.screenshot({ path: join(args.out, 'page_duck.png'), fullPage: true });
     await page.$eval('#spectrum', (element) => { element.checked = false; });
   }
+
+  // output=mesh: the remesh's edges are drawn over its surface, a switch goes back to the input
+  // mesh, and the mesh downloads are offered.
+  await page.select('#output', 'mesh');
+  await page.$eval('#spectrum', (element) => { element.checked = false; });
+  const meshState = await submitAndWait(page, meshPath, 600);
+  const meshError = await page.$eval('#error', (element) => (element.hidden ? '' : element.textContent));
+  check(meshState === 'done', `the output=mesh job succeeded ${meshError ? `(error: ${meshError})` : ''}`);
+  const wireShown = await page.$eval('#wireframe-switch', (element) => !element.hidden);
+  const wireOn = await page.evaluate(() => document.body.dataset.wireframe);
+  const wirePixels = await classPixels(page, kWireColours);
+  const wireClasses = await classPixels(page);
+  check(wireShown && wireOn === 'on' && wirePixels.wire > 1500 && wireClasses.corner > 20,
+        `the remesh is drawn as a wireframe with the points (switch ${wireShown}, ${wireOn}; edge pixels ${wirePixels.wire}, class pixels ${JSON.stringify(wireClasses)})`);
+  await page.screenshot({ path: join(args.out, 'page_mesh.png'), fullPage: true });
+  if (wireShown) {
+    await page.click('#show-wireframe');
+    const offPixels = await classPixels(page, kWireColours);
+    check(await page.evaluate(() => document.body.dataset.wireframe) === 'off' && offPixels.wire < wirePixels.wire / 10,
+          `the switch hides the wireframe and shows the input (edge pixels ${offPixels.wire})`);
+    await page.click('#show-wireframe');
+    const againPixels = await classPixels(page, kWireColours);
+    check(againPixels.wire > wirePixels.wire / 2, `and shows it again (edge pixels ${againPixels.wire})`);
+  }
+  const meshRows = await page.$$eval('#run-figures tr', (rows) => rows.map((row) => row.textContent));
+  check(meshRows.some((row) => row.startsWith('mesh') && row.includes('triangles')) && meshRows.some((row) => row.startsWith('Hausdorff')),
+        `the remesh report is listed (${meshRows.filter((row) => /^(mesh|angles|Hausdorff)/.test(row)).join(' | ')})`);
+  const meshLinksShown = await page.$eval('#mesh-downloads', (element) => !element.hidden);
+  check(meshLinksShown, 'the mesh downloads are offered');
+  const meshGlbHref = await page.$eval('#download-mesh-glb', (element) => element.href);
+  const meshGlb = Buffer.from(await (await fetch(meshGlbHref)).arrayBuffer());
+  const meshGlbPath = join(args.out, 'page_mesh_download.glb');
+  writeFileSync(meshGlbPath, meshGlb);
+  const [meshValid, meshReport] = validate(meshGlbPath);
+  check(meshValid && meshGlb.subarray(0, 4).toString() === 'glTF', `the mesh glb download is a valid glTF (${meshReport})`);
+  for (const format of ['ply', 'obj', 'off']) {
+    const link = await page.$eval(`#download-mesh-${format}`, (element) => element.href);
+    const answer = await fetch(link);
+    check(answer.ok && (await answer.arrayBuffer()).byteLength > 0, `the mesh ${format} download link answers ${answer.status}`);
+  }
+  await page.select('#output', 'points');
+  const pointsAgain = await submitAndWait(page, meshPath, 500);
+  const wireAfter = await page.$eval('#wireframe-switch', (element) => !element.hidden);
+  const meshLinksAfter = await page.$eval('#mesh-downloads', (element) => !element.hidden);
+  check(pointsAgain === 'done' && !wireAfter && !meshLinksAfter && (await classPixels(page, kWireColours)).wire < 100,
+        'a points job afterwards shows no wireframe and no mesh downloads');
 
   // A bad upload: the page shows the API's own message.
   const badPath = join(work, 'broken.obj');

@@ -1,6 +1,7 @@
 // The bluedart page: submits a mesh to this server's API (proto/openapi.yaml), follows the job,
 // then shows the samples in 3D coloured by class (or by their own colours, when the job's
-// `attributes` gave them) over the input mesh, the spectrum figure the
+// `attributes` gave them) over the input mesh (with output=mesh: over the remeshed surface
+// and its edges as a wireframe, with a switch back to the input), the spectrum figure the
 // server renders (the CLI's SVG), the run figures and download links. Everything it loads
 // comes from this server; a bearer token, when given, goes in the Authorization header.
 import * as THREE from 'three';
@@ -16,6 +17,10 @@ const kClasses = [
   { name: 'corner', color: '#d62728', size: 8 },
 ];
 const kPollMs = 1000;
+// The remesh's edges (output=mesh), a colour no class uses.
+const kWireColour = '#2ca02c';
+const kPointFormats = ['glb', 'ply', 'drc', 'xyz'];
+const kMeshFormats = ['glb', 'ply', 'obj', 'off'];
 
 const $ = (id) => document.getElementById(id);
 
@@ -156,7 +161,7 @@ function parsePointsPly(buffer) {
   return points;
 }
 
-// OFF text: counts, vertices, polygons (fanned into triangles).
+// OFF text: counts, vertices, polygons (fanned into triangles); GET .../mesh?format=off too.
 function parseOff(text) {
   const words = text.replace(/#[^\n]*/g, ' ').trim().split(/\s+/);
   let at = /^[A-Z]*OFF$/.test(words[0]) ? 1 : 0;
@@ -249,6 +254,28 @@ function colourPoints(cloud, byColour) {
   view.render();
 }
 
+// The remesh of an output=mesh job: its surface, shaded and pushed back a little so that its
+// edges and the points stay in front, and its edges as lines.
+function remeshObjects(geometry) {
+  geometry.computeVertexNormals();
+  const group = new THREE.Group();
+  group.add(new THREE.Mesh(geometry, new THREE.MeshStandardMaterial({
+    color: '#d8d8d8', roughness: 0.9, side: THREE.DoubleSide,
+    polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
+  })));
+  group.add(new THREE.LineSegments(new THREE.WireframeGeometry(geometry),
+                                   new THREE.LineBasicMaterial({ color: kWireColour })));
+  return group;
+}
+
+// Shows the remesh (surface and edges) or the input mesh under the points.
+function showRemesh(remesh, input, on) {
+  remesh.visible = on;
+  if (input) input.visible = !on;
+  document.body.dataset.wireframe = on ? 'on' : 'off';
+  view.render();
+}
+
 function frame(object) {
   const box = new THREE.Box3().setFromObject(object);
   const center = box.getCenter(new THREE.Vector3());
@@ -262,7 +289,7 @@ function frame(object) {
   view.controls.update();
 }
 
-async function showPoints(id, file, buffer) {
+async function showPoints(id, file, buffer, status) {
   const response = await api(`/v1/jobs/${id}/points?format=ply`);
   const points = parsePointsPly(await response.arrayBuffer());
   clearScene();
@@ -276,11 +303,26 @@ async function showPoints(id, file, buffer) {
   toggle.onchange = () => colourPoints(cloud, toggle.checked);
   colourPoints(cloud, toggle.checked);
   let note = 'drag to orbit, scroll to zoom';
+  let mesh = null;
   try {
-    const mesh = await inputObject(file, buffer);
+    mesh = await inputObject(file, buffer);
     if (mesh) view.scene.add(mesh); else note += '; the input mesh is not shown (Draco is not read by this page)';
   } catch (error) {
     note += `; the input mesh is not shown (${error.message})`;
+  }
+  // output=mesh: the remesh's surface and edges, on first, with a switch back to the input.
+  const isMesh = status.result.output === 'mesh';
+  const wireSwitch = $('show-wireframe');
+  $('wireframe-switch').hidden = !isMesh;
+  delete document.body.dataset.wireframe;
+  if (isMesh) {
+    const text = await (await api(`/v1/jobs/${id}/mesh?format=off`)).text();
+    const remesh = remeshObjects(parseOff(text));
+    view.scene.add(remesh);
+    wireSwitch.checked = true;
+    wireSwitch.onchange = () => showRemesh(remesh, mesh, wireSwitch.checked);
+    showRemesh(remesh, mesh, true);
+    note += `; the remesh: ${status.result.mesh.vertices} vertices, ${status.result.mesh.faces} triangles`;
   }
   $('view-note').textContent = note;
   frame(cloud);
@@ -320,26 +362,51 @@ function showRunFigures(status) {
     ['rho', fixed(r.rho)],
     ['seed', String(status.options.seed)],
     ['attributes', `${(r.attributes || []).join(', ') || 'none'} (asked: ${status.options.attributes})${r.texture_lookups ? `, ${r.texture_lookups} texture lookups` : ''}`],
+    ...meshFigures(r.mesh),
     ...(r.warnings || []).map((warning) => ['warning', warning]),
     ['time', `decode ${fixed(t.decode_ms, 0)} ms, sample ${fixed(t.sample_ms, 0)} ms, attributes ${fixed(t.attributes_ms, 0)} ms, spectrum ${fixed(t.spectrum_ms, 0)} ms, encode ${fixed(t.encode_ms, 0)} ms`],
   ]);
 }
 
+// The remesh report's rows (none for a point-set job).
+function meshFigures(m) {
+  if (!m) return [];
+  const histogram = m.angle_histogram.map((count, bin) => (count ? `${bin * 10}-${bin * 10 + 10}: ${count}` : null)).filter(Boolean).join(', ');
+  const topology = (t) => `${t.components} component(s), Euler ${t.euler}, ${t.boundary_loops} boundary loop(s)`;
+  return [
+    ['mesh', `${m.vertices} vertices, ${m.faces} triangles, ${m.manifold ? 'two-manifold' : 'not manifold'}`],
+    ['angles', `${fixed(m.min_angle_degrees, 1)} to ${fixed(m.max_angle_degrees, 1)} deg, ${m.angles_below_30} below 30 (${m.angles_below_30_at_sharp_corners} at sharp corners)`],
+    ['angle histogram', histogram],
+    ['Hausdorff', `${fixed(m.hausdorff, 5)} (${fixed(100 * m.hausdorff_over_diagonal, 3)} % of the diagonal)`],
+    ['repairs', `${m.repairs.added_vertices} vertices added, ${m.repairs.dropped_triangles} triangles dropped, ${m.repairs.filled_holes} holes filled; ${m.flips} flips`],
+    ['topology', `input ${topology(m.topology.input)}; output ${topology(m.topology.output)}`],
+  ];
+}
+
 function setUpDownloads(id, status) {
   const written = status.result.attributes || [];
   $('downloads-carry').textContent = `Each point: position, normal, class, radius${written.length ? `, ${written.join(', ')}` : ''} (attributes ${status.options.attributes}; choose before sampling).`;
-  for (const format of ['glb', 'ply', 'drc']) {
+  for (const format of kPointFormats) {
     const link = $(`download-${format}`);
     link.href = `/v1/jobs/${id}/points?format=${format}`;
     link.download = `${id}.${format}`;
     link.textContent = `${id.slice(0, 8)}.${format}`;
   }
+  const isMesh = status.result.output === 'mesh';
+  $('mesh-downloads').hidden = !isMesh;
+  for (const format of kMeshFormats) {
+    const link = $(`download-mesh-${format}`);
+    link.href = isMesh ? `/v1/jobs/${id}/mesh?format=${format}` : '';
+    link.download = `${id}.mesh.${format}`;
+    link.textContent = `${id.slice(0, 8)}.mesh.${format}`;
+  }
 }
 
 // With a token the browser cannot add the header to a plain link: fetch and save instead.
 function interceptDownloads() {
-  for (const format of ['glb', 'ply', 'drc']) {
-    $(`download-${format}`).addEventListener('click', async (event) => {
+  const ids = [...kPointFormats.map((f) => `download-${f}`), ...kMeshFormats.map((f) => `download-mesh-${f}`)];
+  for (const id of ids) {
+    $(id).addEventListener('click', async (event) => {
       if (!$('token').value.trim()) return;
       event.preventDefault();
       const link = event.currentTarget;
@@ -414,6 +481,7 @@ async function submit(event) {
       adaptive: String(!$('uniform').checked), exact: String($('exact').checked),
       spectrum: String($('spectrum').checked), attributes: $('attributes').value,
     });
+    if ($('output').value === 'mesh') query.set('output', 'mesh');
     if ($('spectrum').checked) query.set('runs', $('runs').value);
     const accepted = await (await api(`/v1/jobs?${query}`, {
       method: 'POST', body: buffer, headers: { 'Content-Type': 'application/octet-stream' },
@@ -425,7 +493,7 @@ async function submit(event) {
     $('result').hidden = false;
     showRunFigures(status);
     setUpDownloads(status.id, status);
-    await showPoints(status.id, file, buffer);
+    await showPoints(status.id, file, buffer, status);
     if (status.result.has_spectrum) await showSpectrum(status.id);
     document.body.dataset.state = 'done';
     document.body.dataset.job = status.id;

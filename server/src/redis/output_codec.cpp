@@ -10,10 +10,12 @@
 namespace bluedart::server::detail {
 namespace {
 
-// Layout 3 adds the point set's barycentrics, texture coordinates, colours and materials after
-// its source faces; layout 2 adds the spectrum figure after the spectrum document. Layouts 1
-// and 2 are still read, so outputs stored by an older node stay readable.
-constexpr std::string_view kMagic = "BDOUT3";
+// Layout 4 adds the output kind and a mesh job's triangles after the materials; layout 3 adds
+// the point set's barycentrics, texture coordinates, colours and materials after its source
+// faces; layout 2 adds the spectrum figure after the spectrum document. Layouts 1 to 3 are
+// still read, so outputs stored by an older node stay readable.
+constexpr std::string_view kMagic = "BDOUT4";
+constexpr std::string_view kMagicWithoutMesh = "BDOUT3";
 constexpr std::string_view kMagicWithoutAttributes = "BDOUT2";
 constexpr std::string_view kMagicWithoutSvg = "BDOUT1";
 
@@ -119,6 +121,11 @@ std::string encode_output(const JobOutput& output) {
   writer.put_vector(flatten(output.points.texcoords));
   writer.put_vector(flatten(output.points.colors));
   writer.put_vector(output.points.materials);
+  writer.put(static_cast<std::uint8_t>(output.output));
+  std::vector<core::VertexIndex> corners;
+  corners.reserve(3 * output.faces.size());
+  for (const auto& face : output.faces) corners.insert(corners.end(), face.begin(), face.end());
+  writer.put_vector(corners);
   return writer.take();
 }
 
@@ -126,8 +133,8 @@ std::expected<JobOutput, std::string> decode_output(std::string_view bytes) {
   Reader reader(bytes);
   JobOutput output;
   std::string magic;
-  if (!reader.get_text(magic) ||
-      (magic != kMagic && magic != kMagicWithoutAttributes && magic != kMagicWithoutSvg)) {
+  if (!reader.get_text(magic) || (magic != kMagic && magic != kMagicWithoutMesh &&
+                                  magic != kMagicWithoutAttributes && magic != kMagicWithoutSvg)) {
     return std::unexpected("stored job output has an unknown layout");
   }
   std::uint8_t format = 0;
@@ -155,13 +162,16 @@ std::expected<JobOutput, std::string> decode_output(std::string_view bytes) {
   std::vector<float> barycentrics;
   std::vector<float> texcoords;
   std::vector<float> colors;
-  if (ok && magic == kMagic) {
+  if (ok && (magic == kMagic || magic == kMagicWithoutMesh)) {
     ok = reader.get_vector(barycentrics) && reader.get_vector(texcoords) &&
          reader.get_vector(colors) && reader.get_vector(output.points.materials);
   }
+  std::uint8_t kind = 0;
+  std::vector<core::VertexIndex> corners;
+  if (ok && magic == kMagic) ok = reader.get(kind) && reader.get_vector(corners);
   ok = ok && reader.at_end();
   if (!ok || positions.size() % 3 != 0 || normals.size() % 3 != 0 || barycentrics.size() % 3 != 0 ||
-      texcoords.size() % 2 != 0 || colors.size() % 4 != 0) {
+      texcoords.size() % 2 != 0 || colors.size() % 4 != 0 || corners.size() % 3 != 0) {
     return std::unexpected("stored job output is truncated or inconsistent");
   }
   // Every field empty or one value per point, as the point-set writers require.
@@ -174,10 +184,29 @@ std::expected<JobOutput, std::string> decode_output(std::string_view bytes) {
       return std::unexpected("stored job output has point fields of different lengths");
     }
   }
-  if (format > static_cast<std::uint8_t>(proto::PointFormat::kDraco)) {
-    return std::unexpected("stored job output has an unknown point format");
+  if (format > static_cast<std::uint8_t>(proto::OutputFormat::kOff)) {
+    return std::unexpected("stored job output has an unknown format");
   }
-  output.format = static_cast<proto::PointFormat>(format);
+  if (kind > static_cast<std::uint8_t>(proto::OutputKind::kMesh)) {
+    return std::unexpected("stored job output has an unknown output kind");
+  }
+  output.format = static_cast<proto::OutputFormat>(format);
+  output.output = static_cast<proto::OutputKind>(kind);
+  if (!proto::can_encode(output.output, output.format)) {
+    return std::unexpected("stored job output has a format its output kind cannot take");
+  }
+  if (output.output == proto::OutputKind::kPoints && !corners.empty()) {
+    return std::unexpected("stored job output has triangles but is a point-set job's");
+  }
+  output.faces.resize(corners.size() / 3);
+  for (std::size_t f = 0; f < output.faces.size(); ++f) {
+    for (std::size_t k = 0; k < 3; ++k) {
+      if (corners[3 * f + k] >= count) {
+        return std::unexpected("stored job output has a triangle corner out of range");
+      }
+      output.faces[f][k] = corners[3 * f + k];
+    }
+  }
   if (has_spectrum != 0) output.spectrum_json = std::move(spectrum);
   if (has_svg != 0) output.spectrum_svg = std::move(svg);
   const nlohmann::json summary_json = nlohmann::json::parse(summary, nullptr, false);

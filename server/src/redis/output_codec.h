@@ -1,8 +1,8 @@
 #pragma once
 // A finished job's output as one byte string, for keeping it in Redis where any API node can
-// serve it: the encoded points as sent, the spectrum, the summary, and the point set itself (so
-// that GET .../points?format= re-encodes it exactly as the embedded store would). Private to
-// server.
+// serve it: the encoded result as sent, the spectrum, the summary, the point set itself and a
+// mesh job's triangles (so that GET .../points?format= and .../mesh?format= re-encode exactly
+// as the embedded store would). Private to server.
 
 #include <expected>
 #include <string>

@@ -20,11 +20,12 @@ inline constexpr std::string_view kConflict = "conflict";                  ///< 
 inline constexpr std::string_view kGone = "gone";                          ///< 410: expired
 inline constexpr std::string_view kLengthRequired = "length_required";     ///< 411
 inline constexpr std::string_view kPayloadTooLarge = "payload_too_large";  ///< 413
-inline constexpr std::string_view kUnsupported = "unsupported";            ///< 415: format/coding
-inline constexpr std::string_view kBadInput = "bad_input";                 ///< 422: the mesh
-inline constexpr std::string_view kLimitExceeded = "limit_exceeded";       ///< 422: a limit
-inline constexpr std::string_view kQueueFull = "queue_full";               ///< 429
-inline constexpr std::string_view kDraining = "draining";                  ///< 503
+/// 415: an input format or coding; 422: a result format the job's `output` cannot take.
+inline constexpr std::string_view kUnsupported = "unsupported";
+inline constexpr std::string_view kBadInput = "bad_input";                       ///< 422: the mesh
+inline constexpr std::string_view kLimitExceeded = "limit_exceeded";             ///< 422: a limit
+inline constexpr std::string_view kQueueFull = "queue_full";                     ///< 429
+inline constexpr std::string_view kDraining = "draining";                        ///< 503
 inline constexpr std::string_view kTooManyConnections = "too_many_connections";  ///< 503
 inline constexpr std::string_view kInternal = "internal";                        ///< 500
 inline constexpr std::string_view kCancelled = "cancelled";                      ///< job error only

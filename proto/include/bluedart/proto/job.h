@@ -33,12 +33,53 @@ struct JobTimings {
   double queued_ms = 0;      ///< from acceptance to the start of the run (so far, while queued)
   double running_ms = 0;     ///< from the start of the run to its end (so far, while running)
   double decode_ms = 0;      ///< reading the mesh bytes (done before the job is queued)
-  double sample_ms = 0;      ///< sample(): check, subdivide, classify, graph, throw
+  double sample_ms = 0;      ///< sample() (check, subdivide, classify, graph, throw), or
+                             ///< the whole remesh() call with output=mesh
   double attributes_ms = 0;  ///< the attribute stage (UVs, colours, materials)
   double spectrum_ms = 0;    ///< spectral analysis, 0 when not asked
   double encode_ms = 0;      ///< encoding the point set
 
   friend bool operator==(const JobTimings&, const JobTimings&) = default;
+};
+
+/// Topology of one surface: connected components, Euler characteristic V - E + F, boundary
+/// loops.
+struct MeshTopology {
+  std::int64_t components = 0;
+  std::int64_t euler = 0;
+  std::uint64_t boundary_loops = 0;
+
+  friend bool operator==(const MeshTopology&, const MeshTopology&) = default;
+};
+
+/// The mesh of an output=mesh job and its remesh report (core RemeshReport, as figures).
+struct MeshSummary {
+  std::uint64_t vertices = 0;  ///< of the output mesh
+  std::uint64_t faces = 0;     ///< triangles of the output mesh
+  /// Interior angles in 10-degree bins: [0,10), [10,20), ..., [170,180].
+  std::array<std::uint64_t, 18> angle_histogram{};
+  double min_angle_degrees = 0;
+  double max_angle_degrees = 0;
+  std::uint64_t angles_below_30 = 0;
+  /// Of those, angles at an input corner whose own angle is below 30 degrees.
+  std::uint64_t angles_below_30_at_sharp_corners = 0;
+  double hausdorff = 0;                 ///< symmetric, mesh units
+  double hausdorff_over_diagonal = 0;   ///< over the input's bounding-box diagonal
+  std::uint64_t added_vertices = 0;     ///< repairs: vertices added where a cell was no disk
+  std::uint64_t dropped_triangles = 0;  ///< repairs: duplicates, overlaps, non-manifold fans
+  std::uint64_t filled_holes = 0;       ///< repairs: holes of the dual retriangulated
+  std::uint64_t flips = 0;              ///< Delaunay flips applied
+  std::uint64_t feature_edges = 0;      ///< edges on creases, corners or boundaries
+  bool manifold = false;                ///< the output is a two-manifold
+  MeshTopology input_topology;
+  MeshTopology output_topology;
+  double connect_ms = 0;    ///< labelling, dual, repairs (inside timings.sample_ms)
+  double improve_ms = 0;    ///< flips and smoothing (inside timings.sample_ms)
+  double measure_ms = 0;    ///< the Hausdorff measurement (inside timings.sample_ms)
+  std::string format;       ///< default encoding of GET .../mesh
+  std::uint64_t bytes = 0;  ///< size of that encoding
+
+  friend bool operator==(const MeshSummary&, const MeshSummary&) = default;
 };
 
 /// What a succeeded job produced (counts, radius, quality figures).
@@ -68,6 +109,11 @@ struct ResultSummary {
   /// Fallbacks taken while reading the input or transferring its attributes (an image that
   /// did not decode, a primitive without UVs), each naming what it concerns.
   std::vector<std::string> warnings;
+  /// What the job returned. With kMesh, `count` and `per_class` are the mesh's vertices, the
+  /// points (GET .../points, encoded when asked: points_bytes 0) are those vertices, and
+  /// `mesh` has the remesh report.
+  OutputKind output = OutputKind::kPoints;
+  std::optional<MeshSummary> mesh;  ///< with output=mesh
 
   friend bool operator==(const ResultSummary&, const ResultSummary&) = default;
 };
@@ -97,6 +143,8 @@ Result<JobStatus> parse_job_status(std::string_view body);
 
 nlohmann::json to_json(const ResultSummary& summary);
 Result<ResultSummary> result_summary_from_json(const nlohmann::json& json, std::string_view path);
+nlohmann::json to_json(const MeshSummary& summary);
+Result<MeshSummary> mesh_summary_from_json(const nlohmann::json& json, std::string_view path);
 
 /// One page of GET /v1/jobs: the caller's jobs, newest first, and the cursor of the next page.
 struct JobList {

@@ -1,11 +1,13 @@
 #pragma once
 /// \file What the server does with a job, behind three functions: decode the uploaded bytes
 /// (on the HTTP thread, so a bad upload is answered at once with 415/422), run the job (on a
-/// worker), encode the points in another format (GET .../points?format=). The default engine
-/// calls the same core code as the CLI: core::io::read_mesh, core::sample, core::io::
-/// write_points and the spectral analysis. Tests substitute slow or failing engines to drive
+/// worker), encode the points or the mesh in another format (GET .../points?format=,
+/// GET .../mesh?format=). The default engine calls the same core code as the CLI:
+/// core::io::read_mesh, core::sample or core::remesh (output=mesh), core::io::write_points or
+/// write_mesh and the spectral analysis. Tests substitute slow or failing engines to drive
 /// the queue machinery.
 
+#include <array>
 #include <cstddef>
 #include <functional>
 #include <optional>
@@ -49,10 +51,17 @@ struct DecodedInput {
 
 /// Everything a finished job keeps for its GET endpoints.
 struct JobOutput {
-  core::PointSet points;        ///< the samples, for re-encoding in another format
-  core::io::Metadata metadata;  ///< run parameters written beside the points
-  proto::PointFormat format = proto::PointFormat::kGlb;  ///< encoding of `encoded`
-  std::string encoded;                                   ///< the points in `format`
+  /// The samples, for re-encoding in another format; with output=mesh the mesh's vertices
+  /// with their fields (core::AttributedMesh::vertices).
+  core::PointSet points;
+  /// With output=mesh: the triangles over `points` (counter-clockwise from outside); empty
+  /// for a point-set job.
+  std::vector<std::array<core::VertexIndex, 3>> faces;
+  proto::OutputKind output = proto::OutputKind::kPoints;  ///< what `encoded` holds
+  core::io::Metadata metadata;  ///< run parameters written beside the points or the mesh
+  proto::OutputFormat format = proto::OutputFormat::kGlb;  ///< encoding of `encoded`
+  /// The job's result in `format`: the points, or with output=mesh the mesh.
+  std::string encoded;
   proto::ResultSummary summary;
   std::optional<std::string> spectrum_json;  ///< spectrum document, when asked
   std::optional<std::string> spectrum_svg;   ///< its SVG figure (render_spectrum_svg), when asked
@@ -74,7 +83,9 @@ struct Engine {
   std::function<core::Result<JobOutput>(
       const DecodedInput& input, const proto::SampleOptions& options, const ProgressSink& progress)>
       run;
-  std::function<core::Result<std::string>(const JobOutput& output, proto::PointFormat format)>
+  /// Encodes the points (kPoints) or the mesh (kMesh, only for a mesh job) of `output`.
+  std::function<core::Result<std::string>(const JobOutput& output, proto::OutputKind kind,
+                                          proto::OutputFormat format)>
       encode;
 };
 
@@ -89,16 +100,22 @@ core::Result<JobOutput> run_guarded(const Engine& engine, const DecodedInput& in
 /// limit).
 core::Result<DecodedInput> decode_input(std::string_view bytes, const DecodeLimits& limits);
 
-/// Runs one job with core: sample(), the attribute stage (core::transfer_attributes, as
-/// `options.attributes` asks), then the spectrum when asked, then write_points. The
-/// progress sink feeds the job status and can stop the run (core returns kCancelled).
+/// Runs one job with core: sample() (or with output=mesh core::remesh(), the sampling options
+/// becoming RemeshOptions::sampling), the attribute stage (core::transfer_attributes onto the
+/// points or the mesh's vertices, as `options.attributes` asks), then the spectrum when asked
+/// (of the points or the vertices), then write_points or write_mesh. The progress sink feeds
+/// the job status and can stop the run (core returns kCancelled). Errors: core's; an
+/// `output` and `format` that do not go together (proto::check_output_format) kUnsupported.
 core::Result<JobOutput> run_job(const DecodedInput& input, const proto::SampleOptions& options,
                                 const ProgressSink& progress);
 
-/// Encodes a finished job's points in `format` with core::io::write_points.
-core::Result<std::string> encode_points(const JobOutput& output, proto::PointFormat format);
+/// Encodes a finished job's points (kPoints, core::io::write_points) or mesh (kMesh,
+/// core::io::write_mesh) in `format`. Errors: kUnsupported when the kind cannot take the
+/// format (proto::can_encode) or a point-set job is asked for its mesh; the writers' errors.
+core::Result<std::string> encode_result(const JobOutput& output, proto::OutputKind kind,
+                                        proto::OutputFormat format);
 
-/// decode_input + run_job + encode_points.
+/// decode_input + run_job + encode_result.
 Engine core_engine();
 
 }  // namespace bluedart::server
