@@ -423,6 +423,11 @@ Result<SampleOptions> sample_options_from_json(const nlohmann::json& json, std::
     options.flip_sweeps = static_cast<int>(*value);
   if (auto value = reader.get_int("smoothing_iterations", false, 0, kMaxSmoothingIterations))
     options.smoothing_iterations = static_cast<int>(*value);
+  if (reader.ok() && !can_encode(options.output, options.format)) {
+    reader.fail("format", "\"" + std::string(to_string(options.format)) +
+                              "\" is not a format of output \"" +
+                              std::string(to_string(options.output)) + "\"");
+  }
   // Absent in documents written before the attribute stage: "auto" then.
   if (auto value = reader.get_string("attributes", false)) {
     if (auto canonical = canonical_attribute_list(*value)) {

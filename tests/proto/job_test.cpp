@@ -48,6 +48,104 @@ JobStatus finished_status() {
   return status;
 }
 
+struct Mutation {
+  std::string pointer;  // JSON pointer of the field to change
+  nlohmann::json value;
+  std::string field;  // expected in the message
+};
+
+// A finished output=mesh job's status.
+JobStatus mesh_status() {
+  JobStatus status = finished_status();
+  status.options.output = OutputKind::kMesh;
+  status.options.flip_sweeps = 5;
+  status.options.smoothing_iterations = 1;
+  status.options.format = OutputFormat::kOff;
+  status.result->output = OutputKind::kMesh;
+  status.result->points_bytes = 0;
+  MeshSummary mesh;
+  mesh.vertices = 498;
+  mesh.faces = 992;
+  mesh.angle_histogram[3] = 10;
+  mesh.angle_histogram[6] = 2966;
+  mesh.min_angle_degrees = 31.5;
+  mesh.max_angle_degrees = 110.25;
+  mesh.hausdorff = 0.004;
+  mesh.hausdorff_over_diagonal = 0.0023;
+  mesh.added_vertices = 2;
+  mesh.dropped_triangles = 1;
+  mesh.filled_holes = 1;
+  mesh.flips = 40;
+  mesh.feature_edges = 96;
+  mesh.manifold = true;
+  mesh.input_topology = {1, 2, 0};
+  mesh.output_topology = {1, 2, 0};
+  mesh.connect_ms = 3;
+  mesh.improve_ms = 1.5;
+  mesh.measure_ms = 2;
+  mesh.format = "off";
+  mesh.bytes = 40000;
+  status.result->mesh = mesh;
+  return status;
+}
+
+TEST(JobStatusJson, MeshStatusRoundTrips) {
+  const JobStatus status = mesh_status();
+  const nlohmann::json json = to_json(status);
+  EXPECT_EQ(json["result"]["output"], "mesh");
+  EXPECT_EQ(json["result"]["mesh"]["angle_histogram"].size(), 18u);
+  EXPECT_EQ(json["result"]["mesh"]["repairs"]["added_vertices"], 2);
+  EXPECT_TRUE(to_json(finished_status())["result"]["mesh"].is_null());
+  const auto parsed = parse_job_status(to_text(json));
+  ASSERT_TRUE(parsed.has_value()) << parsed.error().message;
+  EXPECT_EQ(*parsed, status);
+}
+
+TEST(JobStatusJson, MalformedMeshSummariesAreRejectedNamingTheField) {
+  const Mutation mutations[] = {
+      {"/result/output", "triangles", "result.output"},
+      {"/result/mesh", nullptr, "result.mesh"},
+      {"/result/mesh/vertices", -1, "result.mesh.vertices"},
+      {"/result/mesh/angle_histogram", nlohmann::json::array({1, 2}),
+       "result.mesh.angle_histogram"},
+      {"/result/mesh/angle_histogram/4", -3, "result.mesh.angle_histogram"},
+      {"/result/mesh/min_angle_degrees", 200, "result.mesh.min_angle_degrees"},
+      {"/result/mesh/format", "xyz", "result.mesh.format"},
+      {"/result/mesh/repairs/filled_holes", "one", "result.mesh.repairs.filled_holes"},
+      {"/result/mesh/topology/output/euler", 1.5, "result.mesh.topology.output.euler"},
+      {"/result/mesh/topology/sideways", 1, "result.mesh.topology.sideways"},
+      {"/result/mesh/extra", 1, "result.mesh.extra"},
+      {"/options/output", "cloud", "options.output"},
+      {"/options/smoothing_iterations", 51, "options.smoothing_iterations"},
+  };
+  for (const Mutation& mutation : mutations) {
+    nlohmann::json json = to_json(mesh_status());
+    json[nlohmann::json::json_pointer(mutation.pointer)] = mutation.value;
+    const auto parsed = job_status_from_json(json);
+    ASSERT_FALSE(parsed.has_value()) << mutation.pointer;
+    EXPECT_NE(parsed.error().message.find("'" + mutation.field + "'"), std::string::npos)
+        << mutation.pointer << ": " << parsed.error().message;
+  }
+  // A points job's summary has no mesh.
+  nlohmann::json json = to_json(finished_status());
+  json["result"]["mesh"] = to_json(*mesh_status().result->mesh);
+  const auto parsed = job_status_from_json(json);
+  ASSERT_FALSE(parsed.has_value());
+  EXPECT_NE(parsed.error().message.find("'result.mesh'"), std::string::npos)
+      << parsed.error().message;
+}
+
+TEST(JobStatusJson, StatusesStoredBeforeOutputMeshStillRead) {
+  nlohmann::json json = to_json(finished_status());
+  for (const char* field : {"output", "flip_sweeps", "smoothing_iterations"})
+    json["options"].erase(field);
+  json["result"].erase("output");
+  json["result"].erase("mesh");
+  const auto parsed = job_status_from_json(json);
+  ASSERT_TRUE(parsed.has_value()) << parsed.error().message;
+  EXPECT_EQ(*parsed, finished_status());
+}
+
 TEST(JobStatusJson, FinishedStatusRoundTrips) {
   const JobStatus status = finished_status();
   const auto parsed = parse_job_status(to_text(to_json(status)));
@@ -76,12 +174,6 @@ TEST(JobStatusJson, NullRhoIsAccepted) {
   ASSERT_TRUE(parsed.has_value()) << parsed.error().message;
   EXPECT_FALSE(parsed->result->rho.has_value());
 }
-
-struct Mutation {
-  std::string pointer;  // JSON pointer of the field to change
-  nlohmann::json value;
-  std::string field;  // expected in the message
-};
 
 class JobStatusErrors : public ::testing::TestWithParam<Mutation> {};
 

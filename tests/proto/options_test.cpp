@@ -71,7 +71,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadQuery{"features", "yes", "'yes'"}, BadQuery{"exact", "TRUE", "'TRUE'"},
         BadQuery{"relax", "21", "[0, 20]"}, BadQuery{"relax", "-1", "non-negative integer"},
         BadQuery{"runs", "0", "[1, 64]"}, BadQuery{"runs", "65", "[1, 64]"},
-        BadQuery{"format", "obj", "'obj'"}, BadQuery{"sample", "10", "unknown"},
+        BadQuery{"format", "stl", "'stl'"}, BadQuery{"sample", "10", "unknown"},
         BadQuery{"Samples", "10", "unknown"}));
 
 TEST(SampleOptionsQuery, RepeatedParameterIsRejected) {
@@ -137,19 +137,18 @@ TEST_P(SampleOptionsJsonErrors, RejectedNamingTheField) {
       << parsed.error().message;
 }
 
-INSTANTIATE_TEST_SUITE_P(All, SampleOptionsJsonErrors,
-                         ::testing::Values(BadJson{R"({"samples": "10"})", "samples"},
-                                           BadJson{R"({"samples": 0})", "samples"},
-                                           BadJson{R"({"samples": 2.5})", "samples"},
-                                           BadJson{R"({"samples": -1})", "samples"},
-                                           BadJson{R"({"seed": true})", "seed"},
-                                           BadJson{R"({"features": 1})", "features"},
-                                           BadJson{R"({"runs": 100})", "runs"},
-                                           BadJson{R"({"format": "xyz"})", "format"},
-                                           BadJson{R"({"format": 3})", "format"},
-                                           BadJson{R"({"colour": "blue"})", "colour"},
-                                           BadJson{R"({"attributes": "uv,uv"})", "attributes"},
-                                           BadJson{R"({"attributes": ["uv"]})", "attributes"}));
+INSTANTIATE_TEST_SUITE_P(
+    All, SampleOptionsJsonErrors,
+    ::testing::Values(
+        BadJson{R"({"samples": "10"})", "samples"}, BadJson{R"({"samples": 0})", "samples"},
+        BadJson{R"({"samples": 2.5})", "samples"}, BadJson{R"({"samples": -1})", "samples"},
+        BadJson{R"({"seed": true})", "seed"}, BadJson{R"({"features": 1})", "features"},
+        BadJson{R"({"runs": 100})", "runs"}, BadJson{R"({"format": "stl"})", "format"},
+        BadJson{R"({"output": "mesh", "format": "xyz"})", "format"},
+        BadJson{R"({"format": "obj"})", "format"}, BadJson{R"({"format": 3})", "format"},
+        BadJson{R"({"colour": "blue"})", "colour"},
+        BadJson{R"({"attributes": "uv,uv"})", "attributes"},
+        BadJson{R"({"attributes": ["uv"]})", "attributes"}));
 
 TEST(SampleOptionsJson, NonObjectIsRejected) {
   const auto parsed = sample_options_from_json(nlohmann::json::parse("[1, 2]"));
@@ -249,11 +248,110 @@ TEST(AttributeList, RoundTripsThroughQueryAndJson) {
 }
 
 TEST(PointFormat, NamesRoundTrip) {
-  for (const PointFormat format : {PointFormat::kGlb, PointFormat::kPly, PointFormat::kDraco}) {
+  for (const PointFormat format :
+       {PointFormat::kGlb, PointFormat::kPly, PointFormat::kDraco, PointFormat::kXyz}) {
     EXPECT_EQ(point_format_from_string(to_string(format)), format);
     EXPECT_FALSE(media_type(format).empty());
   }
   EXPECT_FALSE(point_format_from_string("GLB").has_value());
+  // Mesh-only names are not point formats.
+  EXPECT_FALSE(point_format_from_string("obj").has_value());
+  EXPECT_FALSE(point_format_from_string("off").has_value());
+}
+
+TEST(OutputFormat, EveryNameRoundTripsAndEachKindTakesItsOwn) {
+  const OutputFormat all[] = {OutputFormat::kGlb, OutputFormat::kPly, OutputFormat::kDraco,
+                              OutputFormat::kXyz, OutputFormat::kObj, OutputFormat::kOff};
+  for (const OutputFormat format : all) {
+    EXPECT_EQ(output_format_from_string(to_string(format)), format);
+    // Every format suits at least one kind; glb and ply suit both.
+    const bool points = can_encode(OutputKind::kPoints, format);
+    const bool mesh = can_encode(OutputKind::kMesh, format);
+    EXPECT_TRUE(points || mesh) << to_string(format);
+    EXPECT_EQ(points && mesh, format == OutputFormat::kGlb || format == OutputFormat::kPly);
+  }
+  EXPECT_FALSE(can_encode(OutputKind::kMesh, OutputFormat::kXyz));
+  EXPECT_FALSE(can_encode(OutputKind::kMesh, OutputFormat::kDraco));
+  EXPECT_FALSE(can_encode(OutputKind::kPoints, OutputFormat::kObj));
+  EXPECT_FALSE(output_format_from_string("stl").has_value());
+  EXPECT_EQ(output_kind_from_string("mesh"), OutputKind::kMesh);
+  EXPECT_EQ(output_kind_from_string(to_string(OutputKind::kPoints)), OutputKind::kPoints);
+  EXPECT_FALSE(output_kind_from_string("Mesh").has_value());
+}
+
+TEST(RemeshOptions, QueryParametersAreReadAndCheckedNamingThem) {
+  const auto options = parse_sample_options(
+      {{"output", "mesh"}, {"flip_sweeps", "7"}, {"smoothing_iterations", "2"}, {"format", "off"}});
+  ASSERT_TRUE(options.has_value()) << options.error().message;
+  EXPECT_EQ(options->output, OutputKind::kMesh);
+  EXPECT_EQ(options->flip_sweeps, 7);
+  EXPECT_EQ(options->smoothing_iterations, 2);
+  EXPECT_EQ(options->format, OutputFormat::kOff);
+  EXPECT_TRUE(check_output_format(*options).has_value());
+  const std::pair<QueryParams, std::string> bad[] = {
+      {{{"flip_sweeps", "101"}}, "parameter 'flip_sweeps': must be in [0, 100], got 101"},
+      {{{"flip_sweeps", "-2"}}, "parameter 'flip_sweeps'"},
+      {{{"smoothing_iterations", "51"}}, "parameter 'smoothing_iterations': must be in [0, 50]"},
+      {{{"output", "surface"}}, "parameter 'output': expected points or mesh, got 'surface'"},
+      {{{"format", "stl"}}, "parameter 'format': expected glb, ply, drc, xyz, obj or off"},
+  };
+  for (const auto& [query, expected] : bad) {
+    const auto parsed = parse_sample_options(query);
+    ASSERT_FALSE(parsed.has_value()) << expected;
+    EXPECT_EQ(parsed.error().code, error_code::kInvalidArgument);
+    EXPECT_NE(parsed.error().message.find(expected), std::string::npos) << parsed.error().message;
+  }
+  SampleOptions out_of_range;
+  out_of_range.smoothing_iterations = 99;
+  ASSERT_FALSE(validate(out_of_range).has_value());
+  EXPECT_NE(validate(out_of_range).error().message.find("field 'smoothing_iterations'"),
+            std::string::npos);
+}
+
+TEST(RemeshOptions, FormatsTheOutputCannotTakeAreUnsupportedNamingThem) {
+  SampleOptions options;
+  options.output = OutputKind::kMesh;
+  options.format = OutputFormat::kXyz;
+  auto refused = check_output_format(options);
+  ASSERT_FALSE(refused.has_value());
+  EXPECT_EQ(refused.error().code, error_code::kUnsupported);
+  EXPECT_EQ(refused.error().message,
+            "parameter 'format': 'xyz' is a point-set format; output=mesh is written as glb, "
+            "ply, obj or off");
+  options.output = OutputKind::kPoints;
+  options.format = OutputFormat::kObj;
+  refused = check_output_format(options);
+  ASSERT_FALSE(refused.has_value());
+  EXPECT_EQ(refused.error().message,
+            "parameter 'format': 'obj' is a mesh format; output=points is written as glb, ply, "
+            "drc or xyz");
+}
+
+TEST(RemeshOptions, RoundTripThroughQueryAndJsonAndDefaultsAreNotSent) {
+  SampleOptions options;
+  options.output = OutputKind::kMesh;
+  options.flip_sweeps = 0;
+  options.smoothing_iterations = 4;
+  options.format = OutputFormat::kObj;
+  QueryParams query;
+  for (const auto& [name, value] : to_query(options)) query.emplace(name, value);
+  EXPECT_EQ(parse_sample_options(query).value(), options);
+  EXPECT_EQ(sample_options_from_json(to_json(options)).value(), options);
+  // Servers before output=mesh refuse unknown parameters: the defaults are left out.
+  const std::string plain = to_query_string(SampleOptions{});
+  for (const char* name : {"output", "flip_sweeps", "smoothing_iterations"}) {
+    EXPECT_EQ(plain.find(name), std::string::npos) << name;
+  }
+  // Documents stored before output=mesh have none of the fields: points, 20 sweeps, none.
+  nlohmann::json old = to_json(SampleOptions{});
+  for (const char* name : {"output", "flip_sweeps", "smoothing_iterations"}) old.erase(name);
+  EXPECT_EQ(sample_options_from_json(old).value(), SampleOptions{});
+  nlohmann::json wrong = to_json(options);
+  wrong["flip_sweeps"] = 500;
+  const auto parsed = sample_options_from_json(wrong, "options");
+  ASSERT_FALSE(parsed.has_value());
+  EXPECT_NE(parsed.error().message.find("'options.flip_sweeps'"), std::string::npos)
+      << parsed.error().message;
 }
 
 }  // namespace
