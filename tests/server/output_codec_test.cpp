@@ -1,6 +1,6 @@
 // The Redis store's output codec keeps every field a GET endpoint serves, the spectrum figure
-// of spectrum.svg and the point set's issue-21 attributes included, and still reads what the
-// previous layout stored.
+// of spectrum.svg, the point set's issue-21 attributes and a mesh job's triangles (issue 22)
+// included, and still reads what the previous layouts stored.
 #include "redis/output_codec.h"
 
 #include <gtest/gtest.h>
@@ -65,14 +65,66 @@ TEST(OutputCodec, KeepsEveryPointField) {
   EXPECT_EQ(decoded->points.materials, output.points.materials);
 }
 
-// Layout 2 is layout 3 without the four attribute vectors at the end and with its own magic:
-// made here from a layout-3 encoding of a set without them.
-TEST(OutputCodec, ReadsTheLayoutBeforeTheAttributes) {
+JobOutput mesh_output() {
+  JobOutput output = output_with_attributes();
+  output.points.positions.push_back({0, 1, 0});
+  output.points.normals.push_back({0, 0, 1});
+  output.points.classes.push_back(core::VertexClass::kSharp);
+  output.points.radii.push_back(0.125f);
+  output.points.source_faces.push_back(7);
+  output.points.barycentrics.push_back({0, 0, 1});
+  output.points.texcoords.push_back({0.5f, 0.5f});
+  output.points.colors.push_back({1, 1, 1, 1});
+  output.points.materials.push_back(0);
+  output.output = proto::OutputKind::kMesh;
+  output.format = proto::OutputFormat::kObj;
+  output.faces = {{0, 1, 2}, {2, 1, 0}};
+  return output;
+}
+
+TEST(OutputCodec, KeepsAMeshJobsKindAndTriangles) {
+  const JobOutput output = mesh_output();
+  const auto decoded = decode_output(encode_output(output));
+  ASSERT_TRUE(decoded.has_value()) << decoded.error();
+  EXPECT_EQ(decoded->output, proto::OutputKind::kMesh);
+  EXPECT_EQ(decoded->format, proto::OutputFormat::kObj);
+  EXPECT_EQ(decoded->faces, output.faces);
+  EXPECT_EQ(decoded->points.positions, output.points.positions);
+  // A point-set job keeps none.
+  const auto points = decode_output(encode_output(sample_output(false)));
+  ASSERT_TRUE(points.has_value());
+  EXPECT_EQ(points->output, proto::OutputKind::kPoints);
+  EXPECT_TRUE(points->faces.empty());
+}
+
+TEST(OutputCodec, InconsistentMeshesAreAnError) {
+  JobOutput corner_out_of_range = mesh_output();
+  corner_out_of_range.faces.push_back({0, 1, 3});
+  EXPECT_FALSE(decode_output(encode_output(corner_out_of_range)).has_value());
+  JobOutput points_with_faces = mesh_output();
+  points_with_faces.output = proto::OutputKind::kPoints;
+  points_with_faces.format = proto::OutputFormat::kGlb;
+  EXPECT_FALSE(decode_output(encode_output(points_with_faces)).has_value());
+  JobOutput mesh_as_xyz = mesh_output();
+  mesh_as_xyz.format = proto::OutputFormat::kXyz;
+  EXPECT_FALSE(decode_output(encode_output(mesh_as_xyz)).has_value());
+}
+
+// Layout 3 is layout 4 without the output kind and the triangles at the end; layout 2 is
+// layout 3 without the four attribute vectors: made here from a layout-4 encoding of a point
+// set without them.
+TEST(OutputCodec, ReadsTheLayoutsBeforeTheMeshAndTheAttributes) {
   const JobOutput output = sample_output(true);
   std::string bytes = encode_output(output);
+  ASSERT_EQ(bytes.substr(8, 6), "BDOUT4");
+  bytes.resize(bytes.size() - 1 - sizeof(std::uint64_t));  // kind, empty triangles
+  bytes.replace(8, 6, "BDOUT3");
+  const auto layout3 = decode_output(bytes);
+  ASSERT_TRUE(layout3.has_value()) << layout3.error();
+  EXPECT_EQ(layout3->points.positions, output.points.positions);
+  EXPECT_EQ(layout3->output, proto::OutputKind::kPoints);
   const std::size_t attributes_bytes = 4 * sizeof(std::uint64_t);  // four empty vectors
   bytes.resize(bytes.size() - attributes_bytes);
-  ASSERT_EQ(bytes.substr(8, 6), "BDOUT3");
   bytes.replace(8, 6, "BDOUT2");
   const auto decoded = decode_output(bytes);
   ASSERT_TRUE(decoded.has_value()) << decoded.error();
