@@ -8,8 +8,6 @@
 
 #include <gtest/gtest.h>
 
-#include <httplib.h>
-
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -29,6 +27,9 @@
 #include "bluedart/server/service.h"
 #include "redis_server.h"
 #include "textured_quad.h"
+
+// After Eigen: <resolv.h>, which httplib includes, defines _res, a parameter name in Eigen.
+#include <httplib.h>
 
 namespace bluedart::server {
 namespace {
