@@ -234,7 +234,8 @@ TEST_F(RemeshApiTest, BadRemeshOptionsAreRefusedNamingTheField) {
       {"flip_sweeps=many", "parameter 'flip_sweeps'"},
       {"smoothing_iterations=51", "parameter 'smoothing_iterations'"},
       {"output=triangles", "parameter 'output'"},
-      {"output=mesh&output=mesh", "parameter 'output'"},
+      // (cpp-httplib drops a repeated identical pair, so the repeat differs.)
+      {"output=points&output=mesh", "parameter 'output': given more than once"},
   };
   for (const auto& [query, named] : cases) {
     const auto answer = post("samples=200&output=mesh&" + query, sphere);
