@@ -185,7 +185,7 @@ TEST_F(ServiceTest, BadOptionIs400NamingTheField) {
   start();
   httplib::Client http(url());
   testing::record_answers_of(http);
-  for (const char* query : {"samples=abc", "runs=0", "colour=blue", "exact=maybe", "format=obj"}) {
+  for (const char* query : {"samples=abc", "runs=0", "colour=blue", "exact=maybe", "format=stl"}) {
     const auto answer = http.Post((std::string("/v1/jobs?") + query).c_str(), "mesh", "text/plain");
     ASSERT_TRUE(answer);
     EXPECT_EQ(answer->status, 400) << query;

@@ -369,7 +369,7 @@ try {
   const wireOn = await page.evaluate(() => document.body.dataset.wireframe);
   const wirePixels = await classPixels(page, kWireColours);
   const wireClasses = await classPixels(page);
-  check(wireShown && wireOn === 'on' && wirePixels.wire > 1500 && wireClasses.corner > 20,
+  check(wireShown && wireOn === 'on' && wirePixels.wire > 1500 && wireClasses.smooth > 300 && wireClasses.corner > 20,
         `the remesh is drawn as a wireframe with the points (switch ${wireShown}, ${wireOn}; edge pixels ${wirePixels.wire}, class pixels ${JSON.stringify(wireClasses)})`);
   await page.screenshot({ path: join(args.out, 'page_mesh.png'), fullPage: true });
   if (wireShown) {

@@ -264,7 +264,10 @@ function remeshObjects(geometry) {
     polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
   })));
   group.add(new THREE.LineSegments(new THREE.WireframeGeometry(geometry),
-                                   new THREE.LineBasicMaterial({ color: kWireColour })));
+                                   new THREE.LineBasicMaterial({ color: kWireColour, depthWrite: false })));
+  // Drawn before the points and without writing depth, so that a point wins over the edges
+  // meeting at its vertex (both are tested against the surface only).
+  for (const child of group.children) child.renderOrder = -1;
   return group;
 }
 
