@@ -6,7 +6,8 @@ function(bluedart_add_test name)
   add_executable(${name} ${ARG_SOURCES})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/support)
   target_compile_definitions(${name} PRIVATE
-    BLUEDART_SHARED_DATA_DIR="${BLUEDART_SHARED_DATA_DIR}")
+    BLUEDART_SHARED_DATA_DIR="${BLUEDART_SHARED_DATA_DIR}"
+    BLUEDART_GLTF_VALIDATOR_DIR="${PROJECT_SOURCE_DIR}/tests/gltf_validator")
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ${ARG_PROPERTIES})
 endfunction()

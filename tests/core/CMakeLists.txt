@@ -29,7 +29,6 @@ target_include_directories(draco_io_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
 bluedart_add_test(gltf_points_test SOURCES gltf_points_test.cpp
   LIBS bluedart::core nlohmann_json::nlohmann_json)
 target_include_directories(gltf_points_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
-target_compile_definitions(gltf_points_test PRIVATE BLUEDART_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 bluedart_add_test(spectrum_test SOURCES spectrum_test.cpp LIBS bluedart::core)
 bluedart_add_test(spectrum_svg_test SOURCES spectrum_svg_test.cpp LIBS bluedart::core)
 # The analysis's steps, reached through core's private analysis/*.h.
@@ -65,3 +64,6 @@ target_include_directories(core_pieces_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src
 bluedart_add_test(attribute_transfer_test SOURCES attribute_transfer_test.cpp LIBS bluedart::core)
 target_include_directories(attribute_transfer_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
 bluedart_add_test(attribute_readers_test SOURCES attribute_readers_test.cpp LIBS bluedart::core)
+
+# The mesh writers (issue 22), every format through the readers and the Khronos validator.
+bluedart_add_test(mesh_writer_test SOURCES mesh_writer_test.cpp LIBS bluedart::core)

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "bluedart/core/attributes/surface_attributes.h"
+#include "gltf_validator.h"
 #include "io/formats.h"
 #include "io_test_support.h"
 
@@ -157,18 +158,9 @@ TEST(GlbPointsWrite, RejectsWhatCannotBeWritten) {
   EXPECT_NE(bad_metadata.error().message.find("'note'"), std::string::npos);
 }
 
-// The Khronos validator (npm gltf-validator, pinned in tests/gltf_validator) over the files we
-// write. Installed by `make deps`; without it the test skips locally and fails under CI=true.
+// The Khronos validator over the files we write (tests/support/gltf_validator.h).
 TEST(GlbPointsWrite, KhronosValidatorReportsNoErrorsAndNoWarnings) {
-  const std::filesystem::path tool =
-      std::filesystem::path(BLUEDART_SOURCE_DIR) / "tests" / "gltf_validator";
-  if (!std::filesystem::exists(tool / "node_modules" / "gltf-validator")) {
-    const char* ci = std::getenv("CI");
-    if (ci != nullptr && std::string(ci) == "true") {
-      FAIL() << "gltf-validator is not installed in " << tool << " (run `make deps`)";
-    }
-    GTEST_SKIP() << "gltf-validator not installed (run `make deps`)";
-  }
+  BLUEDART_REQUIRE_GLTF_VALIDATOR();
   const std::filesystem::path folder = std::filesystem::temp_directory_path() /
                                        ("bluedart_glb_validate_" + std::to_string(::getpid()));
   std::filesystem::create_directories(folder);
@@ -177,7 +169,6 @@ TEST(GlbPointsWrite, KhronosValidatorReportsNoErrorsAndNoWarnings) {
     std::size_t count;
     Parts parts;
   };
-  std::string command = "node '" + (tool / "validate.mjs").string() + "'";
   const std::vector<Case> cases = {Case{"one_point", 1, {}},
                                    Case{"one_point_all", 1, {true, true, true}},
                                    Case{"normals", 1000, {true, false, false}},
@@ -187,6 +178,7 @@ TEST(GlbPointsWrite, KhronosValidatorReportsNoErrorsAndNoWarnings) {
                                    Case{"attributes_only", 999, {false, false, false, true}},
                                    Case{"one_point_every_attribute", 1, {true, true, true, true}},
                                    Case{"every_attribute_10k", 10000, {true, true, true, true}}};
+  std::vector<std::string> files;
   for (const Case& c : cases) {
     auto glb =
         write_glb_points(make_points(c.count, c.parts), {{"samples", std::to_string(c.count)},
@@ -196,18 +188,16 @@ TEST(GlbPointsWrite, KhronosValidatorReportsNoErrorsAndNoWarnings) {
     ASSERT_TRUE(glb.has_value()) << glb.error().message;
     const std::filesystem::path file = folder / (std::string(c.name) + ".glb");
     std::ofstream(file, std::ios::binary) << *glb;
-    command += " '" + file.string() + "'";
+    files.push_back(file.string());
   }
-  const std::filesystem::path log = folder / "validator.log";
-  const int status = std::system((command + " > '" + log.string() + "' 2>&1").c_str());
-  const std::string output = testing::file_bytes(log.string());
+  const testing::ValidatorRun run = testing::run_gltf_validator(files);
   std::filesystem::remove_all(folder);
-  EXPECT_EQ(status, 0) << output;
-  for (const Case& c : cases) {
-    EXPECT_NE(output.find(std::string(c.name) + ".glb: 0 errors, 0 warnings"), std::string::npos)
-        << output;
+  EXPECT_EQ(run.status, 0) << run.output;
+  for (const std::string& file : files) {
+    EXPECT_NE(run.output.find(testing::validator_clean_line(file)), std::string::npos)
+        << run.output;
   }
-  std::printf("%s", output.c_str());
+  std::printf("%s", run.output.c_str());
 }
 
 }  // namespace

@@ -1023,13 +1023,37 @@ Result<PointSet> read_gltf_points(std::string_view bytes, const ReadOptions& opt
     auto instances = scene_instances(model);
     if (!instances) return std::unexpected(instances.error());
 
-    // POINTS primitives; an attribute is kept when every one of them has it.
+    // The POINTS primitives or, in a file without any, the triangle primitives (a mesh's
+    // vertices are its points: what write_mesh wrote reads back with its vertex fields, in
+    // read_mesh's vertex order). An attribute is kept when every one of them has it.
+    const auto is_triangles = [](int mode) {
+      return mode == TINYGLTF_MODE_TRIANGLES || mode == TINYGLTF_MODE_TRIANGLE_STRIP ||
+             mode == TINYGLTF_MODE_TRIANGLE_FAN;
+    };
+    bool has_points = false;
+    bool has_draco = false;
+    for (const Instance& instance : *instances) {
+      for (const tinygltf::Primitive& primitive : model.meshes[instance.mesh].primitives) {
+        has_points |= primitive.mode == TINYGLTF_MODE_POINTS;
+        has_draco |= is_triangles(primitive.mode) &&
+                     primitive.extensions.find(kDracoExtension) != primitive.extensions.end();
+      }
+    }
+    PointSet result;
+    if (!has_points && has_draco) {
+      // Compressed triangles: their positions as the mesh reader decodes them, no fields.
+      auto mesh = read_gltf(bytes, options);
+      if (!mesh) return std::unexpected(mesh.error());
+      result.positions = std::move(mesh->mesh.positions);
+      return result;
+    }
     std::vector<PrimitivePoints> parts;
     std::vector<Eigen::Matrix4d> transforms;
     for (const Instance& instance : *instances) {
       const tinygltf::Mesh& mesh = model.meshes[instance.mesh];
       for (std::size_t index = 0; index < mesh.primitives.size(); ++index) {
-        if (mesh.primitives[index].mode != TINYGLTF_MODE_POINTS) continue;
+        const int mode = mesh.primitives[index].mode;
+        if (has_points ? mode != TINYGLTF_MODE_POINTS : !is_triangles(mode)) continue;
         auto points = decode_points(model, mesh.primitives[index], options,
                                     primitive_name(instance.mesh, index));
         if (!points) return std::unexpected(points.error());
@@ -1037,9 +1061,8 @@ Result<PointSet> read_gltf_points(std::string_view bytes, const ReadOptions& opt
         transforms.push_back(instance.world);
       }
     }
-    PointSet result;
     if (parts.empty()) {
-      // No POINTS: the vertices of the triangle primitives are the points.
+      // Neither points nor triangles: the mesh reader names what the scene holds.
       auto mesh = read_gltf(bytes, options);
       if (!mesh) return std::unexpected(mesh.error());
       result.positions = std::move(mesh->mesh.positions);

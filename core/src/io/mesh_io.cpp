@@ -250,22 +250,51 @@ Result<std::string> write_points(const PointSet& points, Format format, const Me
                                                  "' (supported: ply, glb, draco, xyz)");
 }
 
-Result<void> write_points_file(const PointSet& points, const std::string& path, Format format,
-                               const Metadata& metadata) {
-  auto encoded = write_points(points, format, metadata);
-  if (!encoded) return std::unexpected(encoded.error());
+namespace {
+
+Result<void> write_bytes_file(const std::string& bytes, const std::string& path) {
   std::unique_ptr<std::FILE, FileCloser> file(std::fopen(path.c_str(), "wb"));
   if (!file) {
     return make_error(ErrorCode::kIoError,
                       with_path(path, "cannot open for writing: " + errno_message()));
   }
-  if (std::fwrite(encoded->data(), 1, encoded->size(), file.get()) != encoded->size()) {
+  if (std::fwrite(bytes.data(), 1, bytes.size(), file.get()) != bytes.size()) {
     return make_error(ErrorCode::kIoError, with_path(path, "write failed: " + errno_message()));
   }
   if (std::fclose(file.release()) != 0) {
     return make_error(ErrorCode::kIoError, with_path(path, "close failed: " + errno_message()));
   }
   return {};
+}
+
+}  // namespace
+
+Result<void> write_points_file(const PointSet& points, const std::string& path, Format format,
+                               const Metadata& metadata) {
+  auto encoded = write_points(points, format, metadata);
+  if (!encoded) return std::unexpected(encoded.error());
+  return write_bytes_file(*encoded, path);
+}
+
+Result<std::string> write_mesh(const AttributedMesh& mesh, Format format,
+                               const Metadata& metadata) {
+  switch (format) {
+    case Format::kGlb: return detail::write_glb_mesh(mesh, metadata);
+    case Format::kPly: return detail::write_ply_mesh(mesh, metadata);
+    case Format::kObj: return detail::write_obj_mesh(mesh, metadata);
+    case Format::kOff: return detail::write_off_mesh(mesh, metadata);
+    default: break;
+  }
+  return make_error(ErrorCode::kUnsupported, "cannot write meshes as '" +
+                                                 std::string(to_string(format)) +
+                                                 "' (supported: glb, ply, obj, off)");
+}
+
+Result<void> write_mesh_file(const AttributedMesh& mesh, const std::string& path, Format format,
+                             const Metadata& metadata) {
+  auto encoded = write_mesh(mesh, format, metadata);
+  if (!encoded) return std::unexpected(encoded.error());
+  return write_bytes_file(*encoded, path);
 }
 
 Result<std::string> read_file_bytes(const std::string& path, std::size_t max_bytes) {
@@ -319,7 +348,7 @@ Result<std::string> read_file_bytes(const std::string& path, std::size_t max_byt
 
 namespace bluedart::core::io::detail {
 
-Result<void> check_point_fields(const PointSet& points) {
+Result<void> check_point_fields(const PointSet& points, std::string_view owner) {
   const std::size_t count = points.size();
   for (const auto& [size, field] :
        {std::pair{points.normals.size(), "normals"}, std::pair{points.classes.size(), "classes"},
@@ -329,12 +358,46 @@ Result<void> check_point_fields(const PointSet& points) {
         std::pair{points.texcoords.size(), "texcoords"}, std::pair{points.colors.size(), "colors"},
         std::pair{points.materials.size(), "materials"}}) {
     if (size != 0 && size != count) {
-      return make_error(ErrorCode::kInvalidArgument, std::string("points.") + field + ": " +
-                                                         std::to_string(size) + " values for " +
-                                                         std::to_string(count) + " points");
+      return make_error(ErrorCode::kInvalidArgument,
+                        std::string(owner) + "." + field + ": " + std::to_string(size) +
+                            " values for " + std::to_string(count) + " " + std::string(owner));
     }
   }
   return {};
+}
+
+Result<void> check_mesh_for_writing(const AttributedMesh& mesh) {
+  const std::size_t count = mesh.vertices.size();
+  if (count == 0) return make_error(ErrorCode::kInvalidArgument, "vertices: the mesh has none");
+  if (mesh.faces.empty())
+    return make_error(ErrorCode::kInvalidArgument, "faces: the mesh has none");
+  if (auto checked = check_point_fields(mesh.vertices, "vertices"); !checked) return checked;
+  for (std::size_t face = 0; face < mesh.faces.size(); ++face) {
+    for (int corner = 0; corner < 3; ++corner) {
+      const VertexIndex vertex = mesh.faces[face][corner];
+      if (vertex >= count) {
+        return make_error(ErrorCode::kInvalidArgument,
+                          "faces[" + std::to_string(face) + "][" + std::to_string(corner) +
+                              "] = " + std::to_string(vertex) + " is out of range (" +
+                              std::to_string(count) + " vertices)");
+      }
+    }
+  }
+  return {};
+}
+
+Result<std::string> comment_lines(const Metadata& metadata, std::string_view prefix) {
+  std::string lines;
+  for (const auto& [key, value] : metadata) {
+    if (key.empty() || key.find_first_of(" \t\r\n") != std::string::npos ||
+        value.find_first_of("\r\n") != std::string::npos) {
+      return make_error(
+          ErrorCode::kInvalidArgument,
+          "metadata key " + quote(key) + " must be one word and its value one line for a comment");
+    }
+    lines += std::string(prefix) + " " + key + " " + value + "\n";
+  }
+  return lines;
 }
 
 }  // namespace bluedart::core::io::detail

@@ -5,6 +5,7 @@
 // the top left) on the corners that name it. Every other statement (vn, g, o, s, usemtl,
 // mtllib, l, p, ...) is ignored.
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -219,23 +220,72 @@ Result<PointSet> read_obj_points(std::string_view bytes, const ReadOptions& opti
   return points;
 }
 
+namespace {
+
+// OBJ text of the triangles: `v`, then `vn` and `vt` when given (one per vertex), then faces
+// whose corners name the same index in each (`a`, `a/t`, `a//n`, `a/t/n`; 1-based). `vt`
+// goes with OBJ's bottom-left origin (v' = 1 - v), as the reader takes it back.
+std::string encode_obj(const std::vector<Eigen::Vector3d>& positions,
+                       const std::vector<Eigen::Vector3d>& normals,
+                       const std::vector<Eigen::Vector2f>& texcoords,
+                       const std::vector<std::array<VertexIndex, 3>>& faces,
+                       std::string_view comments) {
+  std::string text(comments);
+  text.reserve(text.size() +
+               positions.size() * (64 + (normals.empty() ? 0 : 64) + (texcoords.empty() ? 0 : 48)) +
+               faces.size() * 24);
+  for (const auto& p : positions) append_number_line(text, "v", {p.x(), p.y(), p.z()});
+  for (const auto& n : normals) append_number_line(text, "vn", {n.x(), n.y(), n.z()});
+  for (const auto& uv : texcoords) {
+    append_number_line(text, "vt", {double{uv.x()}, 1.0 - double{uv.y()}});
+  }
+  const bool has_normals = !normals.empty();
+  const bool has_texcoords = !texcoords.empty();
+  for (const auto& face : faces) {
+    text += 'f';
+    for (const VertexIndex vertex : face) {
+      const std::string index = std::to_string(vertex + 1);
+      text += ' ';
+      text += index;
+      if (has_texcoords || has_normals) text += '/';
+      if (has_texcoords) text += index;
+      if (has_normals) text += '/' + index;
+    }
+    text += '\n';
+  }
+  return text;
+}
+
+}  // namespace
+
+Result<std::string> write_obj_mesh(const AttributedMesh& mesh, const Metadata& metadata) {
+  if (auto checked = check_mesh_for_writing(mesh); !checked) {
+    return std::unexpected(checked.error());
+  }
+  const PointSet& vertices = mesh.vertices;
+  for (std::size_t index = 0; index < vertices.size(); ++index) {
+    const auto fail = [&](const char* field) {
+      return make_error(ErrorCode::kInvalidArgument, std::string("vertices.") + field + "[" +
+                                                         std::to_string(index) + "] is not finite");
+    };
+    if (!vertices.positions[index].allFinite()) return fail("positions");
+    if (!vertices.normals.empty() && !vertices.normals[index].allFinite()) return fail("normals");
+    if (!vertices.texcoords.empty() && !vertices.texcoords[index].allFinite()) {
+      return fail("texcoords");
+    }
+  }
+  auto comments = comment_lines(metadata, "#");
+  if (!comments) return std::unexpected(comments.error());
+  return encode_obj(vertices.positions, vertices.normals, vertices.texcoords, mesh.faces,
+                    *comments);
+}
+
 }  // namespace bluedart::core::io::detail
 
 namespace bluedart::core::io {
 
 std::string write_mesh_obj(const TriangleMesh& mesh) {
-  std::string text;
-  text.reserve(mesh.positions.size() * 64 + mesh.faces.size() * 24);
-  char line[128];
-  for (const auto& p : mesh.positions) {
-    std::snprintf(line, sizeof line, "v %.17g %.17g %.17g\n", p.x(), p.y(), p.z());
-    text += line;
-  }
-  for (const auto& f : mesh.faces) {
-    std::snprintf(line, sizeof line, "f %u %u %u\n", f[0] + 1, f[1] + 1, f[2] + 1);
-    text += line;
-  }
-  return text;
+  return detail::encode_obj(mesh.positions, {}, {}, mesh.faces, {});
 }
 
 }  // namespace bluedart::core::io

@@ -1,7 +1,9 @@
 // Object File Format (ASCII): an `[ST][C][N]OFF` header (counts on the same line or the next),
 // `vertex_count face_count edge_count`, then one vertex per line (x y z, then normal, colour or
 // texture values, which are ignored) and one face per line (`n i1 ... in [colour]`).
-// `#` starts a comment anywhere. 4OFF/nOFF and binary OFF are not supported.
+// `#` starts a comment anywhere. 4OFF/nOFF and binary OFF are not supported. The writer gives
+// plain `OFF` with 17 significant digits (positions read back bit-identical) and the metadata
+// as `# key value` lines after the header.
 
 #include <cstdint>
 #include <string>
@@ -194,6 +196,31 @@ Result<PointSet> read_off_points(std::string_view bytes, const ReadOptions& opti
   PointSet points;
   points.positions = std::move(data->mesh.positions);
   return points;
+}
+
+Result<std::string> write_off_mesh(const AttributedMesh& mesh, const Metadata& metadata) {
+  if (auto checked = check_mesh_for_writing(mesh); !checked) {
+    return std::unexpected(checked.error());
+  }
+  const auto& positions = mesh.vertices.positions;
+  auto comments = comment_lines(metadata, "#");
+  if (!comments) return std::unexpected(comments.error());
+  std::string text = "OFF\n" + *comments + std::to_string(positions.size()) + " " +
+                     std::to_string(mesh.faces.size()) + " 0\n";
+  text.reserve(text.size() + positions.size() * 64 + mesh.faces.size() * 24);
+  for (std::size_t index = 0; index < positions.size(); ++index) {
+    const Eigen::Vector3d& p = positions[index];
+    if (!p.allFinite()) {
+      return make_error(ErrorCode::kInvalidArgument,
+                        "vertices.positions[" + std::to_string(index) + "] is not finite");
+    }
+    append_number_line(text, "", {p.x(), p.y(), p.z()});
+  }
+  for (const auto& face : mesh.faces) {
+    text += "3 " + std::to_string(face[0]) + " " + std::to_string(face[1]) + " " +
+            std::to_string(face[2]) + "\n";
+  }
+  return text;
 }
 
 }  // namespace bluedart::core::io::detail

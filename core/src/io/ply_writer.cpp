@@ -1,17 +1,23 @@
-// Point sets out as Stanford PLY, binary little-endian. Per vertex x y z (float), then those
-// the set has, in this order: nx ny nz (float), class (uchar), radius (float), red green blue
-// alpha (uchar, sRGB-encoded as PLY viewers expect; alpha linear), texture_u texture_v (float,
-// MeshLab's names, with PLY's bottom-left origin: texture_v = 1 - v of glTF's axis), face (uint: the source triangle) with bary0 bary1 bary2 (float, on its
-// corners), material (uint, 4294967295 = none). The metadata as `comment key value` lines.
+// Point sets and attributed meshes out as Stanford PLY, binary little-endian. One vertex
+// element for both: per vertex x y z (float), then those the set has, in this order: nx ny nz
+// (float), class (uchar), radius (float), red green blue alpha (uchar, sRGB-encoded as PLY
+// viewers expect; alpha linear), texture_u texture_v (float, MeshLab's names, with PLY's
+// bottom-left origin: texture_v = 1 - v of glTF's axis), face (uint: the source triangle)
+// with bary0 bary1 bary2 (float, on its corners), material (uint, 4294967295 = none). A mesh
+// adds a `face` element with a `uchar uint vertex_indices` list. The metadata as
+// `comment key value` lines.
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
+#include <vector>
 
 #include "bluedart/core/attributes/attribute_transfer.h"
 #include "io/formats.h"
@@ -40,15 +46,17 @@ char to_byte(float fraction) {
       static_cast<std::uint8_t>(std::lround(std::clamp(fraction, 0.0f, 1.0f) * 255.0f)));
 }
 
-bool has_line_break(std::string_view text) {
-  return text.find_first_of("\r\n") != std::string_view::npos;
-}
-
-}  // namespace
-
-Result<std::string> write_ply_points(const PointSet& points, const Metadata& metadata) {
+// The PLY of `points` (named `owner` in errors) and, when `faces` is not null, its triangles.
+Result<std::string> encode_ply(const PointSet& points,
+                               const std::vector<std::array<VertexIndex, 3>>* faces,
+                               std::string_view owner, const Metadata& metadata) {
   const std::size_t count = points.size();
-  if (auto checked = check_point_fields(points); !checked) return std::unexpected(checked.error());
+  if (auto checked = check_point_fields(points, owner); !checked) {
+    return std::unexpected(checked.error());
+  }
+  const auto field = [&](const char* name, std::size_t index) {
+    return std::string(owner) + "." + name + "[" + std::to_string(index) + "]";
+  };
   const bool has_normals = !points.normals.empty();
   const bool has_classes = !points.classes.empty();
   const bool has_radii = !points.radii.empty();
@@ -59,14 +67,9 @@ Result<std::string> write_ply_points(const PointSet& points, const Metadata& met
   const bool has_faces = !points.source_faces.empty() && !points.barycentrics.empty();
   const bool has_materials = !points.materials.empty();
   std::string out = "ply\nformat binary_little_endian 1.0\n";
-  for (const auto& [key, value] : metadata) {
-    if (key.empty() || key.find_first_of(" \t\r\n") != std::string::npos || has_line_break(value)) {
-      return make_error(ErrorCode::kInvalidArgument,
-                        "metadata key " + quote(key) +
-                            " must be one word and its value one line for a PLY comment");
-    }
-    out += "comment " + key + " " + value + "\n";
-  }
+  auto comments = comment_lines(metadata, "comment");
+  if (!comments) return std::unexpected(comments.error());
+  out += *comments;
   out += "element vertex " + std::to_string(count) + "\n";
   out += "property float x\nproperty float y\nproperty float z\n";
   if (has_normals) out += "property float nx\nproperty float ny\nproperty float nz\n";
@@ -81,25 +84,35 @@ Result<std::string> write_ply_points(const PointSet& points, const Metadata& met
     out += "property float bary0\nproperty float bary1\nproperty float bary2\n";
   }
   if (has_materials) out += "property uint material\n";
+  if (faces != nullptr) {
+    out += "element face " + std::to_string(faces->size()) + "\n";
+    out += "property list uchar uint vertex_indices\n";
+  }
   out += "end_header\n";
   const std::size_t stride = 12 + (has_normals ? 12 : 0) + (has_classes ? 1 : 0) +
                              (has_radii ? 4 : 0) + (has_colors ? 4 : 0) + (has_texcoords ? 8 : 0) +
                              (has_faces ? 16 : 0) + (has_materials ? 4 : 0);
-  out.reserve(out.size() + stride * count);
+  out.reserve(out.size() + stride * count + (faces != nullptr ? 13 * faces->size() : 0));
   for (std::size_t i = 0; i < count; ++i) {
-    for (int axis = 0; axis < 3; ++axis)
-      append_float(out, static_cast<float>(points.positions[i][axis]));
+    const std::optional<Eigen::Vector3f> position = to_float32(points.positions[i]);
+    if (!position) {
+      return make_error(ErrorCode::kInvalidArgument,
+                        field("positions", i) + " is not finite as float32");
+    }
+    for (int axis = 0; axis < 3; ++axis) append_float(out, (*position)[axis]);
     if (has_normals) {
-      for (int axis = 0; axis < 3; ++axis)
-        append_float(out, static_cast<float>(points.normals[i][axis]));
+      const std::optional<Eigen::Vector3f> normal = to_float32(points.normals[i]);
+      if (!normal) {
+        return make_error(ErrorCode::kInvalidArgument, field("normals", i) + " is not finite");
+      }
+      for (int axis = 0; axis < 3; ++axis) append_float(out, (*normal)[axis]);
     }
     if (has_classes) out += static_cast<char>(static_cast<std::uint8_t>(points.classes[i]));
     if (has_radii) append_float(out, points.radii[i]);
     if (has_colors) {
       const Eigen::Vector4f& color = points.colors[i];
       if (!color.allFinite()) {
-        return make_error(ErrorCode::kInvalidArgument,
-                          "points.colors[" + std::to_string(i) + "] is not finite");
+        return make_error(ErrorCode::kInvalidArgument, field("colors", i) + " is not finite");
       }
       for (int channel = 0; channel < 3; ++channel) out += to_byte(linear_to_srgb(color[channel]));
       out += to_byte(color[3]);
@@ -114,7 +127,26 @@ Result<std::string> write_ply_points(const PointSet& points, const Metadata& met
     }
     if (has_materials) append_uint(out, points.materials[i]);
   }
+  if (faces != nullptr) {
+    for (const auto& face : *faces) {
+      out += static_cast<char>(3);
+      for (const VertexIndex corner : face) append_uint(out, corner);
+    }
+  }
   return out;
+}
+
+}  // namespace
+
+Result<std::string> write_ply_points(const PointSet& points, const Metadata& metadata) {
+  return encode_ply(points, nullptr, "points", metadata);
+}
+
+Result<std::string> write_ply_mesh(const AttributedMesh& mesh, const Metadata& metadata) {
+  if (auto checked = check_mesh_for_writing(mesh); !checked) {
+    return std::unexpected(checked.error());
+  }
+  return encode_ply(mesh.vertices, &mesh.faces, "vertices", metadata);
 }
 
 }  // namespace bluedart::core::io::detail
