@@ -67,3 +67,6 @@ bluedart_add_test(attribute_readers_test SOURCES attribute_readers_test.cpp LIBS
 
 # The mesh writers (issue 22), every format through the readers and the Khronos validator.
 bluedart_add_test(mesh_writer_test SOURCES mesh_writer_test.cpp LIBS bluedart::core)
+
+# The remesh stage (issue 22).
+bluedart_add_test(core_remesh_test SOURCES remesh_test.cpp LIBS bluedart::core)
