@@ -1,9 +1,9 @@
 // output=mesh through the service with the real core engine: a sphere remeshed to about N
 // vertices comes back from GET .../mesh as a closed two-manifold of genus 0 in every mesh
 // format, its status carrying the remesh report; the vertices are also the job's points, with
-// the attributes transferred onto them; formats a mesh cannot take (drc, xyz) and points
-// cannot take (obj, off) are refused with 422 naming the format; bad remesh options are
-// refused with 400 naming the field; output=points gives the bytes of a request without the
+// the attributes transferred onto them; the glb passes the Khronos validator; formats a mesh
+// cannot take (drc, xyz) and points cannot take (obj, off) are refused with 422 naming the
+// format; bad remesh options are refused with 400 naming the field; output=points gives the bytes of a request without the
 // option and makes no mesh; the Redis store gives the embedded store's mesh bytes.
 
 #include <gtest/gtest.h>
@@ -12,6 +12,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <string>
@@ -25,6 +27,7 @@
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/mesh/shapes.h"
 #include "bluedart/server/service.h"
+#include "gltf_validator.h"
 #include "redis_server.h"
 #include "textured_quad.h"
 
@@ -345,6 +348,34 @@ TEST_F(RemeshApiTest, AttributesAreTransferredOntoTheMeshVertices) {
   EXPECT_EQ(primitive.value("mode", 4), 4);  // TRIANGLES
   EXPECT_TRUE(primitive["attributes"].contains("TEXCOORD_0")) << primitive.dump();
   EXPECT_TRUE(primitive["attributes"].contains("COLOR_0")) << primitive.dump();
+}
+
+TEST_F(RemeshApiTest, MeshGlbDownloadsPassTheKhronosValidator) {
+  BLUEDART_REQUIRE_GLTF_VALIDATOR();
+  start();
+  proto::SampleOptions quad = mesh_options();
+  quad.samples = 300;
+  quad.attributes = "all";
+  const std::pair<std::string, proto::SampleOptions> jobs[] = {
+      {sphere_obj(), mesh_options()}, {testing::textured_quad_glb(), quad}};
+  std::vector<std::string> files;
+  const std::filesystem::path folder = std::filesystem::temp_directory_path();
+  for (const auto& [upload, options] : jobs) {
+    const proto::JobStatus done = run(upload, options);
+    ASSERT_EQ(done.state, proto::JobState::kSucceeded)
+        << (done.error ? done.error->message : std::string());
+    const auto [status, glb] = get_mesh(done.id, "glb");
+    ASSERT_EQ(status, 200);
+    files.push_back((folder / ("bluedart_remesh_api_" + done.id + ".glb")).string());
+    std::ofstream(files.back(), std::ios::binary) << glb;
+  }
+  const testing::ValidatorRun run = testing::run_gltf_validator(files);
+  for (const std::string& file : files) {
+    EXPECT_NE(run.output.find(testing::validator_clean_line(file)), std::string::npos)
+        << run.output;
+    std::filesystem::remove(file);
+  }
+  EXPECT_EQ(run.status, 0) << run.output;
 }
 
 TEST_F(RemeshApiTest, RedisStoreGivesTheEmbeddedStoresMeshBytes) {
