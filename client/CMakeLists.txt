@@ -25,6 +25,8 @@ target_link_libraries(bluedart_client PUBLIC bluedart::proto PRIVATE PkgConfig::
 add_executable(bluedart
   src/main.cpp
   src/cmd_sample.cpp
+  src/cmd_remesh.cpp
+  src/sampling_flags.cpp
   src/cmd_analyze.cpp
   src/cmd_remote.cpp
 )

@@ -13,14 +13,17 @@ namespace bluedart::cli {
 
 /// `bluedart sample INPUT -n N -o OUT [...]` (cmd_sample.cpp).
 int run_sample(const Args& args);
+/// `bluedart remesh INPUT -n N -o OUT [...]` (cmd_remesh.cpp).
+int run_remesh(const Args& args);
 /// `bluedart shapes`: lists the built-in shapes (cmd_sample.cpp).
 int run_shapes(const Args& args);
 
 /// Reads a mesh file or builds `builtin:NAME` at `resolution` (cmd_sample.cpp), with what the
 /// file carries besides triangles when `read_attributes` (images decoded; a built-in shape has
-/// none).
-core::Result<core::io::LoadedMesh> load_input(const std::string& input, int resolution,
-                                              bool read_attributes);
+/// none), images claiming more than `max_image_pixels` left undecoded.
+core::Result<core::io::LoadedMesh> load_input(
+    const std::string& input, int resolution, bool read_attributes,
+    std::size_t max_image_pixels = core::io::ReadOptions{}.max_image_pixels);
 /// load_input's triangles only.
 core::Result<core::TriangleMesh> load_input_mesh(const std::string& input, int resolution);
 

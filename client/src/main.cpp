@@ -17,6 +17,7 @@ constexpr const char* kUsage =
     "\n"
     "commands:\n"
     "  sample    sample a mesh file or builtin:NAME into a blue-noise point set\n"
+    "  remesh    remesh a mesh file or builtin:NAME into a triangle mesh of about N vertices\n"
     "  analyze   spectral analysis (RAPS, anisotropy, rho) of point sets on a mesh\n"
     "  shapes    list the built-in shapes\n"
     "  submit    sample on a bluedart server (--server URL or $BLUEDART_URL)\n"
@@ -47,6 +48,7 @@ int main(int argc, char** argv) {
       return cli::kExitOk;
     }
     if (command == "sample") return cli::run_sample(args);
+    if (command == "remesh") return cli::run_remesh(args);
     if (command == "shapes") return cli::run_shapes(args);
     if (command == "analyze") return cli::run_analyze(args);
     if (command == "submit") return cli::run_submit(args);

@@ -54,6 +54,43 @@ nlohmann::json report_to_json(const core::SampleReport& report) {
   };
 }
 
+nlohmann::json remesh_report_to_json(const core::RemeshReport& report) {
+  using nlohmann::json;
+  return json{
+      {"vertex_count", report.vertex_count},
+      {"face_count", report.face_count},
+      {"angles",
+       {{"histogram_10_degrees", report.angle_histogram},
+        {"min_degrees", report.min_angle_degrees},
+        {"max_degrees", report.max_angle_degrees},
+        {"below_30", report.angles_below_30},
+        {"below_30_at_sharp_corners", report.angles_below_30_at_sharp_corners}}},
+      {"hausdorff", report.hausdorff},
+      {"hausdorff_over_diagonal", report.hausdorff_over_diagonal},
+      {"repairs",
+       {{"added_vertices", report.added_vertices},
+        {"dropped_triangles", report.dropped_triangles},
+        {"filled_holes", report.filled_holes}}},
+      {"flips", report.flips},
+      {"feature_edges", report.feature_edges},
+      {"topology",
+       {{"output_manifold", report.output_manifold},
+        {"input_components", report.input_components},
+        {"output_components", report.output_components},
+        {"input_euler", report.input_euler},
+        {"output_euler", report.output_euler},
+        {"input_boundary_loops", report.input_boundary_loops},
+        {"output_boundary_loops", report.output_boundary_loops}}},
+      {"timings_ms",
+       {{"sample", report.sample_ms},
+        {"connect", report.connect_ms},
+        {"improve", report.improve_ms},
+        {"measure", report.measure_ms},
+        {"total", report.total_ms}}},
+      {"sampling", report_to_json(report.sampling)},
+  };
+}
+
 nlohmann::json attribute_report_to_json(const core::AttributeReport& report) {
   nlohmann::json warnings = nlohmann::json::array();
   for (const std::string& warning : report.warnings) warnings.push_back(proto::valid_utf8(warning));

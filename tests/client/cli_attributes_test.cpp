@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_run.h"
 #include "textured_quad.h"
 
 namespace bluedart::cli {
@@ -23,31 +24,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-// Runs the CLI with `args` (already shell-quoted), stdout and stderr captured.
-CliRun run_cli(const std::string& args, const fs::path& dir) {
-  const std::string command = std::string("'") + BLUEDART_CLI_BINARY + "' " + args + " >'" +
-                              (dir / "stdout.txt").string() + "' 2>'" +
-                              (dir / "stderr.txt").string() + "'";
-  const int status = std::system(command.c_str());
-  CliRun run;
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  run.out = slurp(dir / "stdout.txt");
-  run.err = slurp(dir / "stderr.txt");
-  return run;
-}
+using testing::CliRun;
+using testing::run_cli;
 
 // The PLY header's lines up to end_header.
 std::vector<std::string> ply_header(const fs::path& path) {

@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_run.h"
 #include "utf8_checks.h"
 
 namespace bluedart::cli {
@@ -20,25 +21,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int exit_code = -1;
-  std::string err;
-};
-
-// Runs the CLI with `args` (already shell-quoted), stderr captured.
-CliRun run_cli(const std::string& args, const fs::path& dir) {
-  const fs::path err_path = dir / "stderr.txt";
-  const std::string command = std::string("'") + BLUEDART_CLI_BINARY + "' " + args +
-                              " >/dev/null 2>'" + err_path.string() + "'";
-  const int status = std::system(command.c_str());
-  CliRun run;
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(err_path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  run.err = text.str();
-  return run;
-}
+using testing::CliRun;
+using testing::run_cli;
 
 class CliMessages : public ::testing::Test {
  protected:

@@ -161,9 +161,6 @@ TEST(GlbPointsWrite, RejectsWhatCannotBeWritten) {
 // The Khronos validator over the files we write (tests/support/gltf_validator.h).
 TEST(GlbPointsWrite, KhronosValidatorReportsNoErrorsAndNoWarnings) {
   BLUEDART_REQUIRE_GLTF_VALIDATOR();
-  const std::filesystem::path folder = std::filesystem::temp_directory_path() /
-                                       ("bluedart_glb_validate_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(folder);
   struct Case {
     const char* name;
     std::size_t count;
@@ -178,7 +175,7 @@ TEST(GlbPointsWrite, KhronosValidatorReportsNoErrorsAndNoWarnings) {
                                    Case{"attributes_only", 999, {false, false, false, true}},
                                    Case{"one_point_every_attribute", 1, {true, true, true, true}},
                                    Case{"every_attribute_10k", 10000, {true, true, true, true}}};
-  std::vector<std::string> files;
+  std::vector<std::pair<std::string, std::string>> files;
   for (const Case& c : cases) {
     auto glb =
         write_glb_points(make_points(c.count, c.parts), {{"samples", std::to_string(c.count)},
@@ -186,18 +183,11 @@ TEST(GlbPointsWrite, KhronosValidatorReportsNoErrorsAndNoWarnings) {
                                                          {"mode", "\"adaptive\""},
                                                          {"rho", "0.7512"}});
     ASSERT_TRUE(glb.has_value()) << glb.error().message;
-    const std::filesystem::path file = folder / (std::string(c.name) + ".glb");
-    std::ofstream(file, std::ios::binary) << *glb;
-    files.push_back(file.string());
+    files.emplace_back(c.name, std::move(*glb));
   }
-  const testing::ValidatorRun run = testing::run_gltf_validator(files);
-  std::filesystem::remove_all(folder);
-  EXPECT_EQ(run.status, 0) << run.output;
-  for (const std::string& file : files) {
-    EXPECT_NE(run.output.find(testing::validator_clean_line(file)), std::string::npos)
-        << run.output;
-  }
-  std::printf("%s", run.output.c_str());
+  const testing::GlbValidation validation = testing::validate_glb_bytes(files);
+  EXPECT_TRUE(validation.is_clean) << validation.output;
+  std::printf("%s", validation.output.c_str());
 }
 
 }  // namespace

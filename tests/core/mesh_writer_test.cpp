@@ -58,7 +58,9 @@ AttributedMesh make_grid(int side) {
   }
   for (int y = 0; y + 1 < side; ++y) {
     for (int x = 0; x + 1 < side; ++x) {
-      const auto at = [&](int dx, int dy) { return static_cast<VertexIndex>((y + dy) * side + x + dx); };
+      const auto at = [&](int dx, int dy) {
+        return static_cast<VertexIndex>((y + dy) * side + x + dx);
+      };
       mesh.faces.push_back({at(0, 0), at(1, 0), at(1, 1)});
       mesh.faces.push_back({at(0, 0), at(1, 1), at(0, 1)});
     }
@@ -260,8 +262,9 @@ TEST(MeshWriter, GlbComputesNormalsWhenTheVerticesHaveNone) {
 }
 
 TEST(MeshWriter, WritesFilesAndNamesAPathItCannotWrite) {
-  const std::filesystem::path file = std::filesystem::temp_directory_path() /
-                                     ("bluedart_mesh_writer_" + std::to_string(::getpid()) + ".off");
+  const std::filesystem::path file =
+      std::filesystem::temp_directory_path() /
+      ("bluedart_mesh_writer_" + std::to_string(::getpid()) + ".off");
   ASSERT_TRUE(write_mesh_file(make_mesh(false), file.string(), Format::kOff).has_value());
   auto read = read_mesh_file(file.string());
   std::filesystem::remove(file);
@@ -275,30 +278,17 @@ TEST(MeshWriter, WritesFilesAndNamesAPathItCannotWrite) {
 
 TEST(MeshWriter, KhronosValidatorReportsNoErrorsAndNoWarnings) {
   BLUEDART_REQUIRE_GLTF_VALIDATOR();
-  const std::filesystem::path folder = std::filesystem::temp_directory_path() /
-                                       ("bluedart_mesh_validate_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(folder);
-  struct Case {
-    const char* name;
-    AttributedMesh mesh;
-  };
-  const std::vector<Case> cases = {{"plain_sphere", make_mesh(false)},
-                                   {"every_field", make_mesh(true)},
-                                   {"uint32_indices", make_grid(260)}};
-  std::vector<std::string> files;
-  for (const Case& c : cases) {
-    auto glb = write_mesh(c.mesh, Format::kGlb, {{"seed", "42"}, {"mode", "\"uniform\""}});
+  const std::pair<const char*, AttributedMesh> cases[] = {{"plain_sphere", make_mesh(false)},
+                                                          {"every_field", make_mesh(true)},
+                                                          {"uint32_indices", make_grid(260)}};
+  std::vector<std::pair<std::string, std::string>> files;
+  for (const auto& [name, mesh] : cases) {
+    auto glb = write_mesh(mesh, Format::kGlb, {{"seed", "42"}, {"mode", "\"uniform\""}});
     ASSERT_TRUE(glb.has_value()) << glb.error().message;
-    files.push_back((folder / (std::string(c.name) + ".glb")).string());
-    std::ofstream(files.back(), std::ios::binary) << *glb;
+    files.emplace_back(name, std::move(*glb));
   }
-  const testing::ValidatorRun run = testing::run_gltf_validator(files);
-  std::filesystem::remove_all(folder);
-  EXPECT_EQ(run.status, 0) << run.output;
-  for (const std::string& file : files) {
-    EXPECT_NE(run.output.find(testing::validator_clean_line(file)), std::string::npos)
-        << run.output;
-  }
+  const testing::GlbValidation validation = testing::validate_glb_bytes(files);
+  EXPECT_TRUE(validation.is_clean) << validation.output;
 }
 
 }  // namespace

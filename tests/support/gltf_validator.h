@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace bluedart::testing {
@@ -53,16 +54,43 @@ inline std::string validator_clean_line(const std::string& file) {
   return file + ": 0 errors, 0 warnings";
 }
 
+/// Writes each (name, .glb bytes) pair to NAME.glb in a temporary folder and validates them in
+/// one run; `is_clean`: every file has 0 errors and 0 warnings. The folder is removed.
+struct GlbValidation {
+  bool is_clean = false;
+  std::string output;  ///< the validator's
+};
+inline GlbValidation validate_glb_bytes(
+    const std::vector<std::pair<std::string, std::string>>& named_bytes) {
+  static int batches = 0;
+  const std::filesystem::path folder =
+      std::filesystem::temp_directory_path() /
+      ("bluedart_glb_validate_" + std::to_string(::getpid()) + "_" + std::to_string(++batches));
+  std::filesystem::create_directories(folder);
+  std::vector<std::string> files;
+  for (const auto& [name, bytes] : named_bytes) {
+    files.push_back((folder / (name + ".glb")).string());
+    std::ofstream(files.back(), std::ios::binary) << bytes;
+  }
+  const ValidatorRun run = run_gltf_validator(files);
+  std::filesystem::remove_all(folder);
+  GlbValidation validation{run.status == 0, run.output};
+  for (const std::string& file : files) {
+    validation.is_clean &= run.output.find(validator_clean_line(file)) != std::string::npos;
+  }
+  return validation;
+}
+
 }  // namespace bluedart::testing
 
-#define BLUEDART_REQUIRE_GLTF_VALIDATOR()                                                 \
-  do {                                                                                    \
-    if (!::bluedart::testing::has_gltf_validator()) {                                     \
-      const char* ci = std::getenv("CI");                                                 \
-      if (ci != nullptr && std::string(ci) == "true") {                                   \
-        FAIL() << "gltf-validator is not installed in "                                   \
-               << ::bluedart::testing::gltf_validator_dir() << " (run `make deps`)";      \
-      }                                                                                   \
-      GTEST_SKIP() << "gltf-validator not installed (run `make deps`)";                   \
-    }                                                                                     \
+#define BLUEDART_REQUIRE_GLTF_VALIDATOR()                                            \
+  do {                                                                               \
+    if (!::bluedart::testing::has_gltf_validator()) {                                \
+      const char* ci = std::getenv("CI");                                            \
+      if (ci != nullptr && std::string(ci) == "true") {                              \
+        FAIL() << "gltf-validator is not installed in "                              \
+               << ::bluedart::testing::gltf_validator_dir() << " (run `make deps`)"; \
+      }                                                                              \
+      GTEST_SKIP() << "gltf-validator not installed (run `make deps`)";              \
+    }                                                                                \
   } while (false)

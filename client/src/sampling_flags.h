@@ -1,0 +1,62 @@
+#pragma once
+// What `bluedart sample` and `bluedart remesh` share: the sampling flags (one parser for
+// both, so a flag means the same in each and its errors name it the same way), the input
+// read with its attributes, and the attribute transfer with the metadata both write.
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "bluedart/core/attributes/attribute_transfer.h"
+#include "bluedart/core/io/mesh_io.h"
+#include "bluedart/core/point_set.h"
+#include "bluedart/core/sampler.h"
+#include "cli.h"
+
+namespace bluedart::cli {
+
+/// The sampling part of a command line.
+struct SamplingFlags {
+  std::optional<unsigned long long> count;  ///< -n N (samples, or the remesh's vertices)
+  int resolution = 24;                      ///< --resolution of builtin shapes, [1, 512]
+  core::AttributeRequest attributes;        ///< --attributes, "auto" by default
+  /// --max-image-pixels: images claiming more are not decoded (ReadOptions::max_image_pixels).
+  std::size_t max_image_pixels = core::io::ReadOptions{}.max_image_pixels;
+  core::SampleOptions options;  ///< target_count is set from `count` by the command
+};
+
+/// The help lines of the shared flags, in the commands' --help layout.
+extern const char* const kSamplingFlagsHelp;
+
+enum class FlagParse {
+  kNotSampling,  ///< args[i] is none of the shared flags: the command's own, or unknown
+  kTaken,        ///< args[i] (and its value, `i` advanced past it) went into `flags`
+  kBad,          ///< a bad or missing value; the error, naming the flag, was printed
+};
+
+/// Parses args[i] if it is a shared flag: -n / `count_name` ("--samples", "--vertices"),
+/// --seed, --exact, --tolerance, --uniform, --no-features, --threads, --attributes,
+/// --max-image-pixels, --resolution, --max-vertices, --edges-per-radius, --relax, --domain,
+/// --dither, --no-dither, --plain-edges, --unfolded-edges, --no-fill, --no-chord-test.
+FlagParse parse_sampling_flag(const Args& args, std::size_t& i, std::string_view count_name,
+                              SamplingFlags& flags);
+
+/// Reads INPUT (a file or builtin:NAME) as the flags ask: attributes and images only when
+/// --attributes may need them. Errors name the file.
+core::Result<core::io::LoadedMesh> load_sampling_input(const std::string& input,
+                                                       const SamplingFlags& flags);
+
+/// The attribute stage on `points` (the samples, or a remesh's vertices, on `loaded`'s mesh)
+/// as --attributes asks; its warnings printed on stderr. Errors as core::transfer_attributes.
+core::Result<core::AttributeReport> transfer_sample_attributes(const core::io::LoadedMesh& loaded,
+                                                               const SamplingFlags& flags,
+                                                               core::PointSet& points);
+
+/// The metadata both commands write beside their output: generator, requested_count, seed,
+/// features, adaptive, min_radius, and the attribute stage's (server::attribute_metadata).
+core::io::Metadata sampling_metadata(const SamplingFlags& flags, const core::SampleReport& report,
+                                     const core::AttributeReport& attributes,
+                                     const core::io::LoadedMesh& loaded);
+
+}  // namespace bluedart::cli
