@@ -46,10 +46,12 @@ char to_byte(float fraction) {
       static_cast<std::uint8_t>(std::lround(std::clamp(fraction, 0.0f, 1.0f) * 255.0f)));
 }
 
-// The PLY of `points` (named `owner` in errors) and, when `faces` is not null, its triangles.
+// The PLY of `points` (named `owner` in errors) and, when `faces` is not null, its triangles;
+// `require_finite`: positions and normals that are not finite (float32) are refused.
 Result<std::string> encode_ply(const PointSet& points,
                                const std::vector<std::array<VertexIndex, 3>>* faces,
-                               std::string_view owner, const Metadata& metadata) {
+                               std::string_view owner, bool require_finite,
+                               const Metadata& metadata) {
   const std::size_t count = points.size();
   if (auto checked = check_point_fields(points, owner); !checked) {
     return std::unexpected(checked.error());
@@ -94,18 +96,23 @@ Result<std::string> encode_ply(const PointSet& points,
                              (has_faces ? 16 : 0) + (has_materials ? 4 : 0);
   out.reserve(out.size() + stride * count + (faces != nullptr ? 13 * faces->size() : 0));
   for (std::size_t i = 0; i < count; ++i) {
+    // A point set's geometry goes as it is, as before meshes (a set read from a PLY with NaN
+    // positions writes back); a mesh's must be finite float32.
     const std::optional<Eigen::Vector3f> position = to_float32(points.positions[i]);
-    if (!position) {
+    if (require_finite && !position) {
       return make_error(ErrorCode::kInvalidArgument,
                         field("positions", i) + " is not finite as float32");
     }
-    for (int axis = 0; axis < 3; ++axis) append_float(out, (*position)[axis]);
+    for (int axis = 0; axis < 3; ++axis) {
+      append_float(out,
+                   position ? (*position)[axis] : static_cast<float>(points.positions[i][axis]));
+    }
     if (has_normals) {
-      const std::optional<Eigen::Vector3f> normal = to_float32(points.normals[i]);
-      if (!normal) {
+      if (require_finite && !points.normals[i].allFinite()) {
         return make_error(ErrorCode::kInvalidArgument, field("normals", i) + " is not finite");
       }
-      for (int axis = 0; axis < 3; ++axis) append_float(out, (*normal)[axis]);
+      for (int axis = 0; axis < 3; ++axis)
+        append_float(out, static_cast<float>(points.normals[i][axis]));
     }
     if (has_classes) out += static_cast<char>(static_cast<std::uint8_t>(points.classes[i]));
     if (has_radii) append_float(out, points.radii[i]);
@@ -139,14 +146,14 @@ Result<std::string> encode_ply(const PointSet& points,
 }  // namespace
 
 Result<std::string> write_ply_points(const PointSet& points, const Metadata& metadata) {
-  return encode_ply(points, nullptr, "points", metadata);
+  return encode_ply(points, nullptr, "points", /*require_finite=*/false, metadata);
 }
 
 Result<std::string> write_ply_mesh(const AttributedMesh& mesh, const Metadata& metadata) {
   if (auto checked = check_mesh_for_writing(mesh); !checked) {
     return std::unexpected(checked.error());
   }
-  return encode_ply(mesh.vertices, &mesh.faces, "vertices", metadata);
+  return encode_ply(mesh.vertices, &mesh.faces, "vertices", /*require_finite=*/true, metadata);
 }
 
 }  // namespace bluedart::core::io::detail
