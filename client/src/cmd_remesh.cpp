@@ -107,13 +107,7 @@ std::optional<int> parse(const Args& args, RemeshCommand& command) {
       auto text = value();
       if (!text) return kExitUsage;
       command.report_path = *text;
-    } else if (!arg.empty() && arg[0] == '-') {
-      print_error("unknown option '" + arg + "' (see 'bluedart remesh --help')");
-      return kExitUsage;
-    } else if (command.input.empty()) {
-      command.input = arg;
-    } else {
-      print_error("unexpected argument '" + arg + "': only one INPUT is taken");
+    } else if (!take_input_argument(arg, "remesh", command.input)) {
       return kExitUsage;
     }
   }

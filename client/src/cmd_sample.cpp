@@ -94,13 +94,7 @@ std::optional<int> parse(const Args& args, SampleCommand& command) {
       command.spectrum_json_path = *text;
     } else if (arg == "--json") {
       command.print_json = true;
-    } else if (!arg.empty() && arg[0] == '-') {
-      print_error("unknown option '" + arg + "' (see 'bluedart sample --help')");
-      return kExitUsage;
-    } else if (command.input.empty()) {
-      command.input = arg;
-    } else {
-      print_error("unexpected argument '" + arg + "': only one INPUT is taken");
+    } else if (!take_input_argument(arg, "sample", command.input)) {
       return kExitUsage;
     }
   }

@@ -203,6 +203,20 @@ FlagParse parse_sampling_flag(const Args& args, std::size_t& i, std::string_view
   return FlagParse::kTaken;
 }
 
+bool take_input_argument(const std::string& arg, std::string_view command, std::string& input) {
+  if (!arg.empty() && arg[0] == '-') {
+    print_error("unknown option '" + arg + "' (see 'bluedart " + std::string(command) +
+                " --help')");
+    return false;
+  }
+  if (!input.empty()) {
+    print_error("unexpected argument '" + arg + "': only one INPUT is taken");
+    return false;
+  }
+  input = arg;
+  return true;
+}
+
 core::Result<core::io::LoadedMesh> load_sampling_input(const std::string& input,
                                                        const SamplingFlags& flags) {
   // Images are decoded only when an attribute may need them.

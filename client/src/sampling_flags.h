@@ -42,6 +42,11 @@ enum class FlagParse {
 FlagParse parse_sampling_flag(const Args& args, std::size_t& i, std::string_view count_name,
                               SamplingFlags& flags);
 
+/// The last branch of both commands' argument loops: `arg` is the one positional INPUT, or
+/// an unknown flag. False after printing why ("unknown option '--x' (see 'bluedart remesh
+/// --help')", "unexpected argument 'b': only one INPUT is taken").
+bool take_input_argument(const std::string& arg, std::string_view command, std::string& input);
+
 /// Reads INPUT (a file or builtin:NAME) as the flags ask: attributes and images only when
 /// --attributes may need them. Errors name the file.
 core::Result<core::io::LoadedMesh> load_sampling_input(const std::string& input,
