@@ -33,6 +33,7 @@ target_link_libraries(proto_fuzz PRIVATE bluedart::proto)
 add_test(NAME proto_fuzz_smoke
   COMMAND proto_fuzz --mutate 300000 --seed 7
     ${CMAKE_CURRENT_SOURCE_DIR}/proto_seeds/status.bin
+    ${CMAKE_CURRENT_SOURCE_DIR}/proto_seeds/mesh_status.bin
     ${CMAKE_CURRENT_SOURCE_DIR}/proto_seeds/spectrum.bin
     ${CMAKE_CURRENT_SOURCE_DIR}/proto_seeds/error.bin
     ${CMAKE_CURRENT_SOURCE_DIR}/proto_seeds/query.bin
