@@ -4,7 +4,8 @@
 // the attributes transferred onto them; the glb passes the Khronos validator; formats a mesh
 // cannot take (drc, xyz) and points cannot take (obj, off) are refused with 422 naming the
 // format; bad remesh options are refused with 400 naming the field; output=points gives the bytes of a request without the
-// option and makes no mesh; the Redis store gives the embedded store's mesh bytes.
+// option and makes no mesh; a mesh job's spectrum is of its vertices; the Redis store gives
+// the embedded store's mesh bytes.
 
 #include <gtest/gtest.h>
 
@@ -348,6 +349,25 @@ TEST_F(RemeshApiTest, AttributesAreTransferredOntoTheMeshVertices) {
   EXPECT_EQ(primitive.value("mode", 4), 4);  // TRIANGLES
   EXPECT_TRUE(primitive["attributes"].contains("TEXCOORD_0")) << primitive.dump();
   EXPECT_TRUE(primitive["attributes"].contains("COLOR_0")) << primitive.dump();
+}
+
+TEST_F(RemeshApiTest, SpectrumOfAMeshJobIsOfItsVertices) {
+  start();
+  proto::SampleOptions options = mesh_options();
+  options.samples = 300;
+  options.spectrum = true;
+  options.runs = 2;
+  const proto::JobStatus done = run(sphere_obj(), options);
+  ASSERT_EQ(done.state, proto::JobState::kSucceeded)
+      << (done.error ? done.error->message : std::string());
+  EXPECT_TRUE(done.result->has_spectrum);
+  EXPECT_TRUE(done.result->rho.has_value());
+  client::Client client = make_client();
+  const auto spectrum = client.fetch_spectrum(done.id);
+  ASSERT_TRUE(spectrum.has_value()) << spectrum.error().describe();
+  ASSERT_EQ(spectrum->runs.size(), 2u);
+  // Run 0 is the job's own output: the mesh's vertices.
+  EXPECT_EQ(spectrum->runs[0].point_count, done.result->mesh->vertices);
 }
 
 TEST_F(RemeshApiTest, MeshGlbDownloadsPassTheKhronosValidator) {
