@@ -189,6 +189,12 @@ TEST_F(CliRemesh, TexturedGltfKeepsColoursAndUvs) {
   EXPECT_TRUE(attributes.contains("TEXCOORD_0")) << attributes.dump();
   EXPECT_TRUE(attributes.contains("_FACE")) << attributes.dump();
   EXPECT_TRUE(attributes.contains("_MATERIAL")) << attributes.dump();
+  if (testing::has_gltf_validator()) {  // every attribute, 0 errors and 0 warnings
+    const std::string file = (dir_ / "box.glb").string();
+    const testing::ValidatorRun validated = testing::run_gltf_validator({file});
+    EXPECT_NE(validated.output.find(testing::validator_clean_line(file)), std::string::npos)
+        << validated.output;
+  }
   // --attributes none: the geometry and the sampler's fields only.
   const CliRun plain =
       run_cli("remesh '" + box + "' -n 400 --attributes none -o " + path("plain.glb"), dir_);
