@@ -147,10 +147,17 @@ std::optional<int> parse(const Args& args, RemeshCommand& command) {
   return std::nullopt;
 }
 
-// "12.5" with one decimal, for the summary.
+// `value` with `decimals` digits after the point ("31.3"), for the summary.
 std::string fixed(double value, int decimals) {
   char text[64];
   std::snprintf(text, sizeof text, "%.*f", decimals, value);
+  return text;
+}
+
+// Three significant digits ("0.0123"), for figures that span decades.
+std::string significant(double value) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%.3g", value);
   return text;
 }
 
@@ -216,7 +223,7 @@ int run_remesh(const Args& args) {
       angles == 0 ? 0.0 : 100.0 * static_cast<double>(report.angles_below_30) / angles;
   const std::string hausdorff =
       command.options.measure_hausdorff
-          ? fixed(100.0 * report.hausdorff_over_diagonal, 3) + "% of the diagonal"
+          ? significant(100.0 * report.hausdorff_over_diagonal) + "% of the diagonal"
           : std::string("not measured");
   std::fprintf(stderr,
                "bluedart: %zu vertices (%llu asked), %zu faces; min angle %s deg, %s%% of angles "
