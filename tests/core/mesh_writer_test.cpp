@@ -19,6 +19,7 @@
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/mesh/shapes.h"
 #include "gltf_validator.h"
+#include "test_data.h"
 
 namespace bluedart::core::io {
 namespace {
@@ -208,6 +209,27 @@ TEST(MeshWriter, GlbAndPlyVertexFieldsReadBack) {
       }
     }
   }
+}
+
+// read_points on other tools' mesh glTF: the triangle primitives' vertices in read_mesh's
+// order, with the attributes they have; Draco-compressed ones give positions only.
+TEST(MeshWriter, ReadPointsTakesAForeignMeshGlbsVertices) {
+  BLUEDART_REQUIRE_SHARED(box, "gltf/BoxTextured/glTF-Binary/BoxTextured.glb");
+  BLUEDART_REQUIRE_SHARED(draco, "gltf/BoxTextured/glTF-Draco-Binary/BoxTextured.glb");
+  auto mesh = read_mesh_file(box);
+  auto points = read_points_file(box);
+  ASSERT_TRUE(mesh.has_value() && points.has_value());
+  EXPECT_EQ(points->positions, mesh->mesh.positions);
+  EXPECT_EQ(points->normals.size(), points->size());
+  ASSERT_EQ(points->texcoords.size(), points->size());
+  ASSERT_EQ(mesh->attributes.texcoords.size(), 1u);
+  EXPECT_EQ(points->texcoords, mesh->attributes.texcoords[0].values);
+  auto draco_mesh = read_mesh_file(draco);
+  auto draco_points = read_points_file(draco);
+  ASSERT_TRUE(draco_mesh.has_value()) << draco_mesh.error().message;
+  ASSERT_TRUE(draco_points.has_value()) << draco_points.error().message;
+  EXPECT_EQ(draco_points->positions, draco_mesh->mesh.positions);
+  EXPECT_TRUE(draco_points->normals.empty());
 }
 
 // OBJ carries the UVs (`vt`, OBJ's bottom-left origin) on every corner, back in glTF's axis.
