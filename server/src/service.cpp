@@ -844,11 +844,10 @@ void Service::Impl::download(const std::string& id, proto::OutputKind kind,
   } else {
     auto encoded = engine.encode(*output, kind, wanted);
     if (!encoded) {
+      // Kind and format were checked above: what is left is the writer's own error.
       const proto::Error error = detail::to_proto(encoded.error());
-      const int status = encoded.error().code == core::ErrorCode::kUnsupported
-                             ? 422
-                             : detail::http_status_for(encoded.error().code);
-      return send_error(res, status, error.code, error.message);
+      return send_error(res, detail::http_status_for(encoded.error().code), error.code,
+                        error.message);
     }
     bytes = std::move(*encoded);
   }
