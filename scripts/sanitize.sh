@@ -12,12 +12,13 @@ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS="-O1 -
   -DBLUEDART_SANITIZE=ON -DBLUEDART_BUILD_BENCHMARKS=OFF -DBLUEDART_WEB_TESTS=OFF >/dev/null
 
 # Every test executable of the io and wire-format code (names containing io, gltf, draco,
-# image or proto as a word: everything that parses untrusted bytes), the HTTP service's request
+# image, proto or writer as a word: everything that parses untrusted bytes, and the mesh
+# writers' encoders the point writers share), the HTTP service's request
 # handling (server_service_test: raw, chunked, multipart and malformed requests), and
 # the io fuzz target whose seeded smoke run is a ctest test.
 mapfile -t targets < <(ninja -C "$build" -t targets all |
   sed -n 's/^\([A-Za-z0-9_]*_\(test\|fuzz\)\): phony$/\1/p' | grep -v '^cmake_' |
-  grep -E '(^|_)(io|gltf|draco|image|proto)(_|$)|^server_service_test$' | sort -u)
+  grep -E '(^|_)(io|gltf|draco|image|proto|writer)(_|$)|^server_service_test$' | sort -u)
 if ((${#targets[@]} == 0)); then
   echo "sanitize: no io test targets found" >&2
   exit 1
