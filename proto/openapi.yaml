@@ -885,7 +885,8 @@ components:
       additionalProperties: false
       required: [vertices, faces, angle_histogram, min_angle_degrees, max_angle_degrees,
                  angles_below_30, angles_below_30_at_sharp_corners, hausdorff,
-                 hausdorff_over_diagonal, repairs, flips, feature_edges, manifold, topology,
+                 hausdorff_over_diagonal, repairs, flips, smoothing_moves, feature_edges,
+                 manifold, topology,
                  connect_ms, improve_ms, measure_ms, format, bytes]
       properties:
         vertices: {type: integer, minimum: 0}
@@ -908,12 +909,16 @@ components:
         repairs:
           type: object
           additionalProperties: false
-          required: [added_vertices, dropped_triangles, filled_holes]
+          required: [added_vertices, dropped_triangles, filled_holes, snapped_vertices,
+                     inserted_vertices]
           properties:
             added_vertices: {type: integer, minimum: 0, description: where a cell was not a disk}
             dropped_triangles: {type: integer, minimum: 0, description: "duplicates, overlaps, non-manifold fans"}
             filled_holes: {type: integer, minimum: 0, description: holes of the dual retriangulated}
+            snapped_vertices: {type: integer, minimum: 0, description: smooth samples moved onto a crease or boundary they lay next to}
+            inserted_vertices: {type: integer, minimum: 0, description: "vertices no dual triangle kept, inserted into the nearest triangle or edge"}
         flips: {type: integer, minimum: 0, description: Delaunay flips applied}
+        smoothing_moves: {type: integer, minimum: 0, description: "vertex moves made by the smoothing, all iterations"}
         feature_edges: {type: integer, minimum: 0, description: "edges on creases, corners or boundaries"}
         manifold: {type: boolean, description: "every edge in at most two consistently oriented triangles, each vertex's faces one fan"}
         topology:

@@ -97,8 +97,11 @@ nlohmann::json to_json(const MeshSummary& summary) {
       {"repairs",
        {{"added_vertices", summary.added_vertices},
         {"dropped_triangles", summary.dropped_triangles},
-        {"filled_holes", summary.filled_holes}}},
+        {"filled_holes", summary.filled_holes},
+        {"snapped_vertices", summary.snapped_vertices},
+        {"inserted_vertices", summary.inserted_vertices}}},
       {"flips", summary.flips},
+      {"smoothing_moves", summary.smoothing_moves},
       {"feature_edges", summary.feature_edges},
       {"manifold", summary.manifold},
       {"topology",
@@ -148,9 +151,12 @@ Result<MeshSummary> mesh_summary_from_json(const nlohmann::json& json, std::stri
     summary.added_vertices = counts.get_uint("added_vertices", true).value_or(0);
     summary.dropped_triangles = counts.get_uint("dropped_triangles", true).value_or(0);
     summary.filled_holes = counts.get_uint("filled_holes", true).value_or(0);
+    summary.snapped_vertices = counts.get_uint("snapped_vertices", true).value_or(0);
+    summary.inserted_vertices = counts.get_uint("inserted_vertices", true).value_or(0);
     if (auto done = counts.finish(); !done) return std::unexpected(done.error());
   }
   summary.flips = reader.get_uint("flips", true).value_or(0);
+  summary.smoothing_moves = reader.get_uint("smoothing_moves", true).value_or(0);
   summary.feature_edges = reader.get_uint("feature_edges", true).value_or(0);
   summary.manifold = reader.get_bool("manifold", true).value_or(false);
   if (const nlohmann::json* topology = reader.get_object("topology", true)) {

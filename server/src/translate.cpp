@@ -82,7 +82,10 @@ proto::MeshSummary to_mesh_summary(const core::RemeshReport& report) {
   mesh.added_vertices = report.added_vertices;
   mesh.dropped_triangles = report.dropped_triangles;
   mesh.filled_holes = report.filled_holes;
+  mesh.snapped_vertices = report.snapped_vertices;
+  mesh.inserted_vertices = report.inserted_vertices;
   mesh.flips = report.flips;
+  mesh.smoothing_moves = report.smoothing_moves;
   mesh.feature_edges = report.feature_edges;
   mesh.manifold = report.output_manifold;
   mesh.input_topology = {report.input_components, report.input_euler, report.input_boundary_loops};

@@ -75,7 +75,10 @@ JobStatus mesh_status() {
   mesh.added_vertices = 2;
   mesh.dropped_triangles = 1;
   mesh.filled_holes = 1;
+  mesh.snapped_vertices = 3;
+  mesh.inserted_vertices = 4;
   mesh.flips = 40;
+  mesh.smoothing_moves = 1200;
   mesh.feature_edges = 96;
   mesh.manifold = true;
   mesh.input_topology = {1, 2, 0};
@@ -112,6 +115,8 @@ TEST(JobStatusJson, MalformedMeshSummariesAreRejectedNamingTheField) {
       {"/result/mesh/min_angle_degrees", 200, "result.mesh.min_angle_degrees"},
       {"/result/mesh/format", "xyz", "result.mesh.format"},
       {"/result/mesh/repairs/filled_holes", "one", "result.mesh.repairs.filled_holes"},
+      {"/result/mesh/repairs/inserted_vertices", -4, "result.mesh.repairs.inserted_vertices"},
+      {"/result/mesh/smoothing_moves", true, "result.mesh.smoothing_moves"},
       {"/result/mesh/topology/output/euler", 1.5, "result.mesh.topology.output.euler"},
       {"/result/mesh/topology/sideways", 1, "result.mesh.topology.sideways"},
       {"/result/mesh/extra", 1, "result.mesh.extra"},

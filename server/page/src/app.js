@@ -381,7 +381,8 @@ function meshFigures(m) {
     ['angles', `${fixed(m.min_angle_degrees, 1)} to ${fixed(m.max_angle_degrees, 1)} deg, ${m.angles_below_30} below 30 (${m.angles_below_30_at_sharp_corners} at sharp corners)`],
     ['angle histogram', histogram],
     ['Hausdorff', `${fixed(m.hausdorff, 5)} (${fixed(100 * m.hausdorff_over_diagonal, 3)} % of the diagonal)`],
-    ['repairs', `${m.repairs.added_vertices} vertices added, ${m.repairs.dropped_triangles} triangles dropped, ${m.repairs.filled_holes} holes filled; ${m.flips} flips`],
+    ['repairs', `${m.repairs.added_vertices} vertices added, ${m.repairs.inserted_vertices} inserted, ${m.repairs.snapped_vertices} snapped to features, ${m.repairs.dropped_triangles} triangles dropped, ${m.repairs.filled_holes} holes filled`],
+    ['improvement', `${m.flips} flips, ${m.smoothing_moves} smoothing moves`],
     ['topology', `input ${topology(m.topology.input)}; output ${topology(m.topology.output)}`],
   ];
 }

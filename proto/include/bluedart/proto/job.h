@@ -68,7 +68,10 @@ struct MeshSummary {
   std::uint64_t added_vertices = 0;     ///< repairs: vertices added where a cell was no disk
   std::uint64_t dropped_triangles = 0;  ///< repairs: duplicates, overlaps, non-manifold fans
   std::uint64_t filled_holes = 0;       ///< repairs: holes of the dual retriangulated
+  std::uint64_t snapped_vertices = 0;   ///< repairs: samples moved onto a crease or boundary
+  std::uint64_t inserted_vertices = 0;  ///< repairs: vertices no dual triangle kept, inserted
   std::uint64_t flips = 0;              ///< Delaunay flips applied
+  std::uint64_t smoothing_moves = 0;    ///< vertex moves of the smoothing, all iterations
   std::uint64_t feature_edges = 0;      ///< edges on creases, corners or boundaries
   bool manifold = false;                ///< the output is a two-manifold
   MeshTopology input_topology;
