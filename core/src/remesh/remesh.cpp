@@ -18,6 +18,7 @@
 #include "remesh/flips.h"
 #include "remesh/labelling.h"
 #include "remesh/measure.h"
+#include "remesh/smoothing.h"
 
 namespace bluedart::core {
 
@@ -267,6 +268,7 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
       detail::dual_triangles(tessellation, labelling), report.dropped_triangles);
   report.dropped_triangles += detail::drop_extra_fans(triangles, points.size());
   report.filled_holes = detail::fill_holes(triangles, points.positions, pairs, kMaxHoleLoop);
+  report.dropped_triangles += detail::drop_boundary_caps(triangles, pairs);
   report.inserted_vertices = detail::insert_unused_vertices(triangles, points.positions);
   report.connect_ms = elapsed_ms(stage_start);
 
@@ -296,6 +298,16 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   if (options.flip_sweeps > 0) {
     report.flips = detail::delaunay_flips(triangles, points.positions, points.normals, fixed,
                                           options.flip_sweeps);
+  }
+  if (options.smoothing_iterations > 0) {
+    const detail::ProjectionTarget target{input, topology, edge_is_crease, checked->input_face,
+                                          checked_face_of_input};
+    report.smoothing_moves = detail::smooth_tangentially(target, triangles, fixed, on_feature,
+                                                         options.smoothing_iterations, points);
+    if (options.flip_sweeps > 0) {
+      report.flips += detail::delaunay_flips(triangles, points.positions, points.normals, fixed,
+                                             options.flip_sweeps);
+    }
   }
   report.improve_ms = elapsed_ms(stage_start);
 
