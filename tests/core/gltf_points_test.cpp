@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "bluedart/core/attributes/surface_attributes.h"
+#include "gltf_validator.h"
 #include "io/formats.h"
 #include "io_test_support.h"
 
@@ -157,27 +158,14 @@ TEST(GlbPointsWrite, RejectsWhatCannotBeWritten) {
   EXPECT_NE(bad_metadata.error().message.find("'note'"), std::string::npos);
 }
 
-// The Khronos validator (npm gltf-validator, pinned in tests/gltf_validator) over the files we
-// write. Installed by `make deps`; without it the test skips locally and fails under CI=true.
+// The Khronos validator over the files we write (tests/support/gltf_validator.h).
 TEST(GlbPointsWrite, KhronosValidatorReportsNoErrorsAndNoWarnings) {
-  const std::filesystem::path tool =
-      std::filesystem::path(BLUEDART_SOURCE_DIR) / "tests" / "gltf_validator";
-  if (!std::filesystem::exists(tool / "node_modules" / "gltf-validator")) {
-    const char* ci = std::getenv("CI");
-    if (ci != nullptr && std::string(ci) == "true") {
-      FAIL() << "gltf-validator is not installed in " << tool << " (run `make deps`)";
-    }
-    GTEST_SKIP() << "gltf-validator not installed (run `make deps`)";
-  }
-  const std::filesystem::path folder = std::filesystem::temp_directory_path() /
-                                       ("bluedart_glb_validate_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(folder);
+  BLUEDART_REQUIRE_GLTF_VALIDATOR();
   struct Case {
     const char* name;
     std::size_t count;
     Parts parts;
   };
-  std::string command = "node '" + (tool / "validate.mjs").string() + "'";
   const std::vector<Case> cases = {Case{"one_point", 1, {}},
                                    Case{"one_point_all", 1, {true, true, true}},
                                    Case{"normals", 1000, {true, false, false}},
@@ -187,6 +175,7 @@ TEST(GlbPointsWrite, KhronosValidatorReportsNoErrorsAndNoWarnings) {
                                    Case{"attributes_only", 999, {false, false, false, true}},
                                    Case{"one_point_every_attribute", 1, {true, true, true, true}},
                                    Case{"every_attribute_10k", 10000, {true, true, true, true}}};
+  std::vector<std::pair<std::string, std::string>> files;
   for (const Case& c : cases) {
     auto glb =
         write_glb_points(make_points(c.count, c.parts), {{"samples", std::to_string(c.count)},
@@ -194,20 +183,11 @@ TEST(GlbPointsWrite, KhronosValidatorReportsNoErrorsAndNoWarnings) {
                                                          {"mode", "\"adaptive\""},
                                                          {"rho", "0.7512"}});
     ASSERT_TRUE(glb.has_value()) << glb.error().message;
-    const std::filesystem::path file = folder / (std::string(c.name) + ".glb");
-    std::ofstream(file, std::ios::binary) << *glb;
-    command += " '" + file.string() + "'";
+    files.emplace_back(c.name, std::move(*glb));
   }
-  const std::filesystem::path log = folder / "validator.log";
-  const int status = std::system((command + " > '" + log.string() + "' 2>&1").c_str());
-  const std::string output = testing::file_bytes(log.string());
-  std::filesystem::remove_all(folder);
-  EXPECT_EQ(status, 0) << output;
-  for (const Case& c : cases) {
-    EXPECT_NE(output.find(std::string(c.name) + ".glb: 0 errors, 0 warnings"), std::string::npos)
-        << output;
-  }
-  std::printf("%s", output.c_str());
+  const testing::GlbValidation validation = testing::validate_glb_bytes(files);
+  EXPECT_TRUE(validation.is_clean) << validation.output;
+  std::printf("%s", validation.output.c_str());
 }
 
 }  // namespace
