@@ -1,0 +1,137 @@
+"""The table of bench/remesh_bench.sh: one row per mesh, vertex count and tool, from the JSON
+files the script leaves in its json/ directory (NAME_COUNT_TOOL.run.json: status and whole-
+command wall time; .tool.json: the tool's own report; .measure.json: remesh_measure.py).
+
+usage: remesh_table.py JSON_DIR
+Prints a Markdown table and, below it, the ratios ours / CGAL per case and their geometric
+means. Time is each tool's own remeshing time (see remesh_bench.sh); "whole" is the command.
+"""
+import glob
+import json
+import math
+import os
+import sys
+
+TOOLS = ("ours", "cgal", "meshlab")
+LABELS = {"ours": "bluedart", "cgal": "CGAL", "meshlab": "MeshLab"}
+
+
+def load(path):
+    try:
+        with open(path) as source:
+            return json.load(source)
+    except (OSError, ValueError):
+        return None
+
+
+def find_key(tree, key):
+    """The first value stored under `key` anywhere in a JSON tree, or None."""
+    if isinstance(tree, dict):
+        if key in tree and not isinstance(tree[key], (dict, list)):
+            return tree[key]
+        for value in tree.values():
+            found = find_key(value, key)
+            if found is not None:
+                return found
+    elif isinstance(tree, list):
+        for value in tree:
+            found = find_key(value, key)
+            if found is not None:
+                return found
+    return None
+
+
+def own_time_ms(tool, report, run):
+    """The tool's remeshing time: CGAL's remesh call (+ feature detection), our report's
+    total minus its own Hausdorff measurement, else the whole command."""
+    if report is not None:
+        if tool == "cgal" and "remesh_ms" in report:
+            return report["remesh_ms"] + report.get("detect_ms", 0.0)
+        total = find_key(report, "total_ms")
+        if tool == "ours" and total is not None:
+            return total - (find_key(report, "measure_ms") or 0.0)
+    return run["wall_ms"] if run else None
+
+
+def cell(value, digits=1, suffix=""):
+    return "-" if value is None else f"{value:.{digits}f}{suffix}"
+
+
+def topology_cell(measure):
+    ours, theirs = measure["topology"], measure["reference_topology"]
+    if measure["same_topology"]:
+        return "yes"
+    changes = [f"{label} {theirs[key]}->{ours[key]}"
+               for key, label in (("components", "c"), ("boundary_loops", "b"), ("euler", "chi"))
+               if theirs[key] != ours[key]]
+    return "no: " + ", ".join(changes)
+
+
+def manifold_cell(measure):
+    topology = measure["topology"]
+    if topology["edge_manifold"] and topology["vertex_manifold"] and topology["orientable"]:
+        return "yes"
+    reasons = []
+    if topology["non_manifold_edges"]:
+        reasons.append(f"{topology['non_manifold_edges']} nm edges")
+    if not topology["vertex_manifold"]:
+        reasons.append("nm vertices")
+    if topology["edge_manifold"] and not topology["orientable"]:
+        reasons.append("not orientable")
+    return "no" + (": " + ", ".join(reasons) if reasons else "")
+
+
+def main():
+    directory = sys.argv[1]
+    cases = {}
+    for path in glob.glob(os.path.join(directory, "*.run.json")):
+        run = load(path)
+        if run:
+            cases.setdefault((run["mesh"], run["count"]), {})[run["tool"]] = path[: -len(".run.json")]
+    order = sorted(cases, key=lambda case: (case[1], case[0]))
+    print("| mesh | N | tool | vertices | off N | min angle | angles < 30 | Hausdorff / diag "
+          "| crease coverage | manifold | topology kept | time ms | whole ms |")
+    print("| --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | --- | --- | ---: | ---: |")
+    ratios = []
+    for mesh, count in order:
+        figures = {}
+        for tool in TOOLS:
+            stem = cases[(mesh, count)].get(tool)
+            if stem is None:
+                continue
+            run, report, measure = (load(stem + suffix) for suffix in
+                                    (".run.json", ".tool.json", ".measure.json"))
+            if run["status"] != 0 or measure is None:
+                print(f"| {mesh} | {count} | {LABELS[tool]} | failed (status {run['status']}) "
+                      "| | | | | | | | | |")
+                continue
+            time_ms = own_time_ms(tool, report, run)
+            crease = measure.get("crease_coverage")
+            figures[tool] = (time_ms, measure["hausdorff_over_diagonal"])
+            off = 100.0 * (measure["vertices"] - count) / count
+            print(f"| {mesh} | {count} | {LABELS[tool]} | {measure['vertices']} | {off:+.1f}% "
+                  f"| {cell(measure['angles']['min'])} "
+                  f"| {cell(measure['angles']['below_30_percent'], 2, '%')} "
+                  f"| {cell(100 * measure['hausdorff_over_diagonal'], 3, '%')} "
+                  f"| {cell(100 * crease['fraction'] if crease else None, 1, '%')} "
+                  f"| {manifold_cell(measure)} | {topology_cell(measure)} "
+                  f"| {cell(time_ms, 0)} | {run['wall_ms']} |")
+        if "ours" in figures and "cgal" in figures:
+            (our_ms, our_h), (cgal_ms, cgal_h) = figures["ours"], figures["cgal"]
+            ratios.append((mesh, count, our_ms / cgal_ms, our_h / cgal_h))
+    if ratios:
+        print()
+        print("| mesh | N | time ours / CGAL | Hausdorff ours / CGAL |")
+        print("| --- | ---: | ---: | ---: |")
+        for mesh, count, time_ratio, hausdorff_ratio in ratios:
+            print(f"| {mesh} | {count} | {time_ratio:.2f} | {hausdorff_ratio:.2f} |")
+        for count in sorted({count for _, count, _, _ in ratios}):
+            chosen = [(t, h) for _, n, t, h in ratios if n == count]
+            mean_time = math.exp(sum(math.log(t) for t, _ in chosen) / len(chosen))
+            mean_h = math.exp(sum(math.log(h) for _, h in chosen) / len(chosen))
+            print(f"| geometric mean | {count} | {mean_time:.2f} | {mean_h:.2f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
