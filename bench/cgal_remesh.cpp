@@ -44,8 +44,10 @@ constexpr int kExitBadInput = 2;
 constexpr int kExitCannotWrite = 4;
 
 int usage(const char* message) {
-  std::fprintf(stderr, "cgal_remesh: %s\nusage: cgal_remesh INPUT N OUT.off [--iterations K] "
-                       "[--sharp-degrees D]\n", message);
+  std::fprintf(stderr,
+               "cgal_remesh: %s\nusage: cgal_remesh INPUT N OUT.off [--iterations K] "
+               "[--sharp-degrees D]\n",
+               message);
   return kExitUsage;
 }
 

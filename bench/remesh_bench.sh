@@ -162,7 +162,7 @@ run_tool() {  # tool name input count
       ;;
   esac
   local wall=$(($(now_ms) - start))
-  echo "{\"tool\": \"$tool\", \"mesh\": \"$name\", \"count\": $count, \"status\": $status, \"wall_ms\": $wall}" \
+  echo "{\"tool\": \"$tool\", \"mesh\": \"$name\", \"order\": $mesh_index, \"count\": $count, \"status\": $status, \"wall_ms\": $wall}" \
     >"$json.run.json"
   if ((status == 0)) && [[ -s $out ]]; then
     nice "$python" "$here/remesh_measure.py" measure "$out" --reference "$input" \
@@ -176,7 +176,9 @@ run_tool() {  # tool name input count
 suite_start=$(now_ms)
 IFS=, read -r -a mesh_list <<<"$meshes"
 IFS=, read -r -a count_list <<<"$counts"
+mesh_index=0
 for mesh in "${mesh_list[@]}"; do
+  mesh_index=$((mesh_index + 1))
   source=$mesh
   if [[ ! -f $source ]]; then
     source=$data/$mesh

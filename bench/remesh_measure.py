@@ -161,11 +161,14 @@ def surface_points(vertices, triangles, count, rng):
     return np.concatenate([points, vertices[np.unique(triangles)]])
 
 
-def distances_to(vertices, triangles, points):
+def distances_to(vertices, triangles, points, origin):
+    """Each point's exact distance to the nearest triangle (Open3D's BVH works in float32, so
+    coordinates are taken relative to `origin`, the reference's bounding-box centre)."""
     scene = o3d.t.geometry.RaycastingScene()
-    scene.add_triangles(o3d.core.Tensor(vertices.astype(np.float32)),
+    scene.add_triangles(o3d.core.Tensor((vertices - origin).astype(np.float32)),
                         o3d.core.Tensor(triangles.astype(np.uint32)))
-    return scene.compute_distance(o3d.core.Tensor(points.astype(np.float32))).numpy().astype(np.float64)
+    queries = o3d.core.Tensor((points - origin).astype(np.float32))
+    return scene.compute_distance(queries).numpy().astype(np.float64)
 
 
 # Features -------------------------------------------------------------------------------------
@@ -253,15 +256,17 @@ def measure(args):
         rng = np.random.default_rng(args.seed)
         in_vertices, in_triangles = read_mesh(args.reference)
         diagonal = bbox_diagonal(in_vertices, in_triangles)
+        used_input = in_vertices[np.unique(in_triangles)]
+        origin = 0.5 * (used_input.min(axis=0) + used_input.max(axis=0))
         result["reference"] = args.reference
         result["reference_topology"] = topology(in_vertices, in_triangles)
         keys = ("components", "boundary_loops", "euler")
         result["same_topology"] = all(
             result["topology"][key] == result["reference_topology"][key] for key in keys)
         to_input = distances_to(in_vertices, in_triangles,
-                                surface_points(vertices, triangles, args.samples, rng))
+                                surface_points(vertices, triangles, args.samples, rng), origin)
         to_output = distances_to(vertices, triangles,
-                                 surface_points(in_vertices, in_triangles, args.samples, rng))
+                                 surface_points(in_vertices, in_triangles, args.samples, rng), origin)
         hausdorff = max(to_input.max(), to_output.max())
         result["diagonal"] = diagonal
         result["hausdorff"] = float(hausdorff)

@@ -84,11 +84,13 @@ def manifold_cell(measure):
 def main():
     directory = sys.argv[1]
     cases = {}
+    suite_order = {}
     for path in glob.glob(os.path.join(directory, "*.run.json")):
         run = load(path)
         if run:
             cases.setdefault((run["mesh"], run["count"]), {})[run["tool"]] = path[: -len(".run.json")]
-    order = sorted(cases, key=lambda case: (case[1], case[0]))
+            suite_order[run["mesh"]] = run.get("order", 0)
+    order = sorted(cases, key=lambda case: (suite_order[case[0]], case[0], case[1]))
     print("| mesh | N | tool | vertices | off N | min angle | angles < 30 | Hausdorff / diag "
           "| crease coverage | manifold | topology kept | time ms | whole ms |")
     print("| --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | --- | --- | ---: | ---: |")
