@@ -17,6 +17,8 @@
 #          BUILD_DIR/bench-cgal/, again only when the source is newer): 5 iterations, edges
 #          sharper than 60 degrees constrained (split and collapsed along their polylines,
 #          protect_constraints false), edge length L = sqrt(2 A / (sqrt(3) N)) from the area A
+#   cgal_n: cgal_remesh again, asked for N * N / V where V is the first run's vertex count, so
+#          that it lands near N: the Hausdorff ratio compares at (about) the same vertex count
 # The table's time column is each tool's own remeshing time: for cgal the isotropic_remeshing
 # call (plus detect_sharp_edges), for ours the report's total_ms minus measure_ms (its own
 # Hausdorff measurement) when the report has them, else the whole command; the whole-command
@@ -152,6 +154,16 @@ run_tool() {  # tool name input count
       timeout "$timeout_s" "$cgal" "$input" "$count" "$out" >"$json.tool.json" \
         2>"$json.stderr" || status=$?
       ;;
+    cgal_n)
+      # The count CGAL's edge length gives is about proportional to the N it is derived
+      # from: ask for N * N / V_first, so that the output has about N vertices and the
+      # Hausdorff distances compare at the same vertex count.
+      local first asked
+      first=$(json_field "$work/json/${name}_${count}_cgal.tool.json" vertices)
+      asked=$(((count * count + first / 2) / first))
+      timeout "$timeout_s" "$cgal" "$input" "$asked" "$out" >"$json.tool.json" \
+        2>"$json.stderr" || status=$?
+      ;;
     meshlab)
       local script=$work/json/${name}_${count}.mlx length diagonal
       length=$(json_field "$work/json/${name}_${count}_cgal.tool.json" target_edge_length)
@@ -198,6 +210,9 @@ for mesh in "${mesh_list[@]}"; do
     echo "remesh_bench: $name at $count vertices" >&2
     if ((has_ours)); then run_tool ours "$name" "$input" "$count"; fi
     run_tool cgal "$name" "$input" "$count"
+    if [[ -s $work/json/${name}_${count}_cgal.tool.json ]]; then
+      run_tool cgal_n "$name" "$input" "$count"
+    fi
     if [[ -n $meshlab ]]; then run_tool meshlab "$name" "$input" "$count"; fi
   done
 done

@@ -12,8 +12,8 @@ import math
 import os
 import sys
 
-TOOLS = ("ours", "cgal", "meshlab")
-LABELS = {"ours": "bluedart", "cgal": "CGAL", "meshlab": "MeshLab"}
+TOOLS = ("ours", "cgal", "cgal_n", "meshlab")
+LABELS = {"ours": "bluedart", "cgal": "CGAL", "cgal_n": "CGAL at N", "meshlab": "MeshLab"}
 
 
 def load(path):
@@ -45,7 +45,7 @@ def own_time_ms(tool, report, run):
     """The tool's remeshing time: CGAL's remesh call (+ feature detection), our report's
     total minus its own Hausdorff measurement, else the whole command."""
     if report is not None:
-        if tool == "cgal" and "remesh_ms" in report:
+        if tool.startswith("cgal") and "remesh_ms" in report:
             return report["remesh_ms"] + report.get("detect_ms", 0.0)
         total = find_key(report, "total_ms")
         if tool == "ours" and total is not None:
@@ -120,18 +120,26 @@ def main():
                   f"| {cell(time_ms, 0)} | {run['wall_ms']} |")
         if "ours" in figures and "cgal" in figures:
             (our_ms, our_h), (cgal_ms, cgal_h) = figures["ours"], figures["cgal"]
-            ratios.append((mesh, count, our_ms / cgal_ms, our_h / cgal_h))
+            matched_h = figures["cgal_n"][1] if "cgal_n" in figures else None
+            ratios.append((mesh, count, our_ms / cgal_ms, our_h / cgal_h,
+                           our_h / matched_h if matched_h else None))
     if ratios:
         print()
-        print("| mesh | N | time ours / CGAL | Hausdorff ours / CGAL |")
-        print("| --- | ---: | ---: | ---: |")
-        for mesh, count, time_ratio, hausdorff_ratio in ratios:
-            print(f"| {mesh} | {count} | {time_ratio:.2f} | {hausdorff_ratio:.2f} |")
-        for count in sorted({count for _, count, _, _ in ratios}):
-            chosen = [(t, h) for _, n, t, h in ratios if n == count]
-            mean_time = math.exp(sum(math.log(t) for t, _ in chosen) / len(chosen))
-            mean_h = math.exp(sum(math.log(h) for _, h in chosen) / len(chosen))
-            print(f"| geometric mean | {count} | {mean_time:.2f} | {mean_h:.2f} |")
+        print("| mesh | N | time ours / CGAL | Hausdorff ours / CGAL | Hausdorff ours / CGAL at N |")
+        print("| --- | ---: | ---: | ---: | ---: |")
+        for mesh, count, time_ratio, hausdorff_ratio, matched_ratio in ratios:
+            print(f"| {mesh} | {count} | {time_ratio:.2f} | {hausdorff_ratio:.2f} "
+                  f"| {cell(matched_ratio, 2)} |")
+
+        def geometric_mean(values):
+            values = [value for value in values if value]
+            return math.exp(sum(math.log(v) for v in values) / len(values)) if values else None
+
+        for count in sorted({ratio[1] for ratio in ratios}):
+            chosen = [ratio for ratio in ratios if ratio[1] == count]
+            means = [geometric_mean(ratio[k] for ratio in chosen) for k in (2, 3, 4)]
+            print(f"| geometric mean | {count} | {cell(means[0], 2)} | {cell(means[1], 2)} "
+                  f"| {cell(means[2], 2)} |")
     return 0
 
 
