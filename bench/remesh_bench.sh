@@ -12,7 +12,8 @@
 # welded OFF (remesh_measure.py convert) and all tools read that same file.
 #
 # Tools, each run as a whole command and timed by the wall clock, one after the other:
-#   ours:  bluedart remesh IN -n N -o OUT.off --seed S --threads T --report R.json $OURS_FLAGS
+#   ours:  bluedart remesh IN -n N -o OUT.off --seed S --threads T --report R.json
+#          [--no-hausdorff, when the CLI has it] $OURS_FLAGS
 #   cgal:  cgal_remesh IN N OUT.off  (bench/cgal_remesh.cpp, compiled once with g++ -O2 into
 #          BUILD_DIR/bench-cgal/, again only when the source is newer): 5 iterations, edges
 #          sharper than 60 degrees constrained (split and collapsed along their polylines,
@@ -78,9 +79,12 @@ if [[ ! -x $cgal || $here/cgal_remesh.cpp -nt $cgal ]]; then
 fi
 
 has_ours=1
+measure_flag=()
 if [[ ! -x $cli ]] || ! "$cli" remesh --help >/dev/null 2>&1; then
   echo "remesh_bench: no 'bluedart remesh' at $cli (set BLUEDART=...): measuring CGAL alone" >&2
   has_ours=0
+elif "$cli" remesh --help 2>&1 | grep -q -- --no-hausdorff; then
+  measure_flag=(--no-hausdorff)  # remesh_measure.py measures; the CLI need not measure too
 fi
 
 # MeshLab (optional): meshlabserver 2020.x needs an X display, one Xvfb for the whole run.
@@ -147,7 +151,7 @@ run_tool() {  # tool name input count
     ours)
       # shellcheck disable=SC2086  # OURS_FLAGS is a list of flags
       timeout "$timeout_s" "$cli" remesh "$input" -n "$count" -o "$out" --seed "$seed" \
-        --threads "$threads" --report "$json.tool.json" $ours_flags \
+        --threads "$threads" --report "$json.tool.json" "${measure_flag[@]}" $ours_flags \
         >"$json.stdout" 2>"$json.stderr" || status=$?
       ;;
     cgal)
