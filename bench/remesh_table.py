@@ -47,9 +47,13 @@ def own_time_ms(tool, report, run):
     if report is not None:
         if tool.startswith("cgal") and "remesh_ms" in report:
             return report["remesh_ms"] + report.get("detect_ms", 0.0)
-        total = find_key(report, "total_ms")
-        if tool == "ours" and total is not None:
-            return total - (find_key(report, "measure_ms") or 0.0)
+        if tool == "ours":
+            timings = report.get("timings_ms")  # the CLI's report: {"total", "measure", ...}
+            if isinstance(timings, dict) and "total" in timings:
+                return timings["total"] - timings.get("measure", 0.0)
+            total = find_key(report, "total_ms")  # RemeshReport's own field names
+            if total is not None:
+                return total - (find_key(report, "measure_ms") or 0.0)
     return run["wall_ms"] if run else None
 
 
