@@ -83,7 +83,7 @@ measure_flag=()
 if [[ ! -x $cli ]] || ! "$cli" remesh --help >/dev/null 2>&1; then
   echo "remesh_bench: no 'bluedart remesh' at $cli (set BLUEDART=...): measuring CGAL alone" >&2
   has_ours=0
-elif "$cli" remesh --help 2>&1 | grep -q -- --no-hausdorff; then
+elif [[ $("$cli" remesh --help 2>&1) == *--no-hausdorff* ]]; then  # no pipe: grep -q + pipefail
   measure_flag=(--no-hausdorff)  # remesh_measure.py measures; the CLI need not measure too
 fi
 
