@@ -22,7 +22,9 @@
 #          that it lands near N: the Hausdorff ratio compares at (about) the same vertex count
 # The table's time column is each tool's own remeshing time: for cgal the isotropic_remeshing
 # call (plus detect_sharp_edges), for ours the report's total_ms minus measure_ms (its own
-# Hausdorff measurement) when the report has them, else the whole command; the whole-command
+# Hausdorff measurement) when the report has them, else the whole command (MeshLab: 5
+# iterations of its isotropic explicit remeshing at CGAL's L, creases over 60 degrees, timed
+# as a whole command); the whole-command
 # times are in the JSON files. Ratios: ours / cgal.
 #
 # usage: bench/remesh_bench.sh [BUILD_DIR]       (default: ./build)

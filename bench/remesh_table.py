@@ -4,7 +4,8 @@ command wall time; .tool.json: the tool's own report; .measure.json: remesh_meas
 
 usage: remesh_table.py JSON_DIR
 Prints a Markdown table and, below it, the ratios ours / CGAL per case and their geometric
-means. Time is each tool's own remeshing time (see remesh_bench.sh); "whole" is the command.
+means. Time is each tool's own remeshing time (see remesh_bench.sh; MeshLab has no internal
+timer, its time is the whole command); "whole" is the command.
 """
 import glob
 import json
