@@ -213,6 +213,15 @@ Result<std::string> Client::fetch_points(const std::string& id,
   return std::move(result->body);
 }
 
+Result<std::string> Client::fetch_mesh(const std::string& id,
+                                       std::optional<proto::OutputFormat> format) {
+  std::string path = "/v1/jobs/" + id + "/mesh";
+  if (format) path += "?format=" + std::string(proto::to_string(*format));
+  const auto result = impl_->http.Get(path.c_str());
+  if (auto failure = impl_->check(result, "mesh", {200})) return std::unexpected(*failure);
+  return std::move(result->body);
+}
+
 Result<std::string> Client::fetch_spectrum_json(const std::string& id) {
   const auto result = impl_->http.Get(("/v1/jobs/" + id + "/spectrum").c_str());
   if (auto failure = impl_->check(result, "spectrum", {200})) return std::unexpected(*failure);

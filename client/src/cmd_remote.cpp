@@ -27,7 +27,8 @@ constexpr const char* kSubmitHelp =
     "usage: bluedart submit INPUT -n N -o OUT.glb [options]\n"
     "\n"
     "Sends INPUT (a mesh file, or builtin:NAME) to a bluedart server, waits for the job and\n"
-    "writes the points to OUT (.glb, .ply or .drc by extension).\n"
+    "writes the points to OUT (.glb, .ply, .drc or .xyz by extension); with --mesh, the\n"
+    "remeshed surface (.glb, .ply, .obj or .off; see 'bluedart remesh --help').\n"
     "\n"
     "options:\n"
     "  --server URL         server (default $BLUEDART_URL, else http://127.0.0.1:8080)\n"
@@ -46,6 +47,9 @@ constexpr const char* kSubmitHelp =
     "  --no-fill            samples on M_sub's vertices only (see 'bluedart sample --help')\n"
     "  --relax K            K relaxation sweeps (see 'bluedart sample --help'; default 0)\n"
     "  --no-features        no feature classification\n"
+    "  --mesh               output=mesh: a triangle mesh whose N vertices are the samples\n"
+    "  --flips K            with --mesh: Delaunay flip sweeps (default 20; [0, 100])\n"
+    "  --smooth K           with --mesh: smoothing iterations (default 0; [0, 50])\n"
     "  --resolution R       tessellation of builtin shapes (default 24)\n"
     "  --no-wait            print the job id and return at once\n"
     "  --idempotency-key K  sent as Idempotency-Key (1-255 visible ASCII characters): the\n"
@@ -276,6 +280,22 @@ int run_submit(const Args& args) {
         return kExitUsage;
       }
       options.relax = static_cast<int>(*parsed);
+    } else if (arg == "--flips" || arg == "--smooth") {
+      auto text = value();
+      if (!text) return kExitUsage;
+      auto parsed = parse_count(arg, *text);
+      const std::uint64_t most =
+          arg == "--flips" ? proto::kMaxFlipSweeps : proto::kMaxSmoothingIterations;
+      if (!parsed || *parsed > most) {
+        if (parsed) {
+          print_error(arg + " must be in [0, " + std::to_string(most) + "], got " + *text);
+        }
+        return kExitUsage;
+      }
+      (arg == "--flips" ? options.flip_sweeps : options.smoothing_iterations) =
+          static_cast<int>(*parsed);
+    } else if (arg == "--mesh") {
+      options.output = proto::OutputKind::kMesh;
     } else if (arg == "--exact") {
       options.exact = true;
     } else if (arg == "--uniform") {
@@ -325,9 +345,12 @@ int run_submit(const Args& args) {
   if (!output.empty()) {
     const std::string extension = std::filesystem::path(output).extension().string();
     const auto format =
-        proto::point_format_from_string(extension.empty() ? "" : extension.substr(1));
-    if (!format) {
-      print_error("cannot tell the output format of '" + output + "': use .glb, .ply or .drc");
+        proto::output_format_from_string(extension.empty() ? "" : extension.substr(1));
+    if (!format || !proto::can_encode(options.output, *format)) {
+      print_error("cannot tell the output format of '" + output + "': use " +
+                  (options.output == proto::OutputKind::kMesh ? ".glb, .ply, .obj or .off"
+                                                              : ".glb, .ply, .drc or .xyz") +
+                  " for " + std::string(proto::to_string(options.output)));
       return kExitUsage;
     }
     options.format = *format;
@@ -406,7 +429,8 @@ int run_submit(const Args& args) {
     }
     return kExitBadInput;
   }
-  auto points = client.fetch_points(id);
+  auto points =
+      options.output == proto::OutputKind::kMesh ? client.fetch_mesh(id) : client.fetch_points(id);
   if (!points) {
     print_error("job " + id + ": " + points.error().describe());
     return exit_code_for(points.error());

@@ -61,3 +61,6 @@ bluedart_add_test(server_attributes_test SOURCES attributes_test.cpp
 bluedart_add_test(server_remesh_api_test SOURCES remesh_api_test.cpp
   LIBS bluedart::server bluedart::client bluedart::core PkgConfig::HTTPLIB
   PROPERTIES ${BLUEDART_ANSWER_LOG_PROPERTIES})
+target_compile_definitions(server_remesh_api_test PRIVATE
+  BLUEDART_CLI_BINARY="$<TARGET_FILE:bluedart>")
+add_dependencies(server_remesh_api_test bluedart)

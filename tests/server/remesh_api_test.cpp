@@ -28,6 +28,7 @@
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/mesh/shapes.h"
 #include "bluedart/server/service.h"
+#include "cli_run.h"
 #include "gltf_validator.h"
 #include "redis_server.h"
 #include "textured_quad.h"
@@ -193,6 +194,40 @@ TEST_F(RemeshApiTest, SphereComesBackAsAClosedMeshOfAboutNVerticesInEveryFormat)
   const auto points = core::io::read_points(*points_bytes);
   ASSERT_TRUE(points.has_value()) << points.error().message;
   EXPECT_EQ(points->size(), report.vertices);
+}
+
+// `bluedart submit --mesh`: the CLI asks for output=mesh and writes the mesh by extension;
+// an extension the mesh cannot take is refused before anything is sent.
+TEST_F(RemeshApiTest, CliSubmitWithMeshWritesTheRemeshedSurface) {
+  start();
+  char pattern[] = "/tmp/bluedart-remesh-cli-XXXXXX";
+  ASSERT_NE(::mkdtemp(pattern), nullptr);
+  const std::filesystem::path dir = pattern;
+  const std::string server = " --server http://127.0.0.1:" + std::to_string(service_->port());
+  const auto out = dir / "sphere.off";
+  const auto run = testing::run_cli("submit builtin:sphere -n " + std::to_string(kVertices) +
+                                        " --mesh --flips 10 -o '" + out.string() + "'" + server,
+                                    dir);
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  auto mesh = core::io::read_mesh_file(out.string());
+  ASSERT_TRUE(mesh.has_value()) << (mesh ? "" : mesh.error().message);
+  const auto vertices = static_cast<double>(mesh->mesh.positions.size());
+  EXPECT_NEAR(vertices, kVertices, 0.02 * kVertices);
+  // Closed sphere: V - E + F = 2 with E = 3F / 2.
+  EXPECT_EQ(static_cast<long long>(mesh->mesh.positions.size()) -
+                static_cast<long long>(mesh->mesh.faces.size()) / 2,
+            2);
+  const auto refused = testing::run_cli(
+      "submit builtin:sphere -n 100 --mesh -o '" + (dir / "s.drc").string() + "'" + server, dir);
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_NE(refused.err.find(".glb, .ply, .obj or .off for mesh"), std::string::npos)
+      << refused.err;
+  const auto bad = testing::run_cli(
+      "submit builtin:sphere -n 100 --mesh --flips 101 -o '" + out.string() + "'" + server, dir);
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("--flips must be in [0, 100]"), std::string::npos) << bad.err;
+  std::error_code ignored;
+  std::filesystem::remove_all(dir, ignored);
 }
 
 TEST_F(RemeshApiTest, FormatsTheResultCannotTakeAreRefusedWith422NamingTheFormat) {

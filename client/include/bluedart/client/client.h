@@ -116,6 +116,9 @@ class Client {
   /// GET /v1/jobs/{id}/points, in the job's format or `format`.
   Result<std::string> fetch_points(const std::string& id,
                                    std::optional<proto::PointFormat> format = std::nullopt);
+  /// GET /v1/jobs/{id}/mesh (an output=mesh job), in the job's format or `format`.
+  Result<std::string> fetch_mesh(const std::string& id,
+                                 std::optional<proto::OutputFormat> format = std::nullopt);
   /// GET /v1/jobs/{id}/spectrum, decoded.
   Result<proto::Spectrum> fetch_spectrum(const std::string& id);
   /// GET /v1/jobs/{id}/spectrum as the JSON text the server sent.
