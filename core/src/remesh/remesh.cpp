@@ -41,6 +41,9 @@ constexpr double kImproveEnd = 0.92;
 // that and that; measured on the sphere, cube, fandisk and bunny at 5k: the same angles as
 // 0.4 and 0.5, at half their time).
 constexpr double kFineEdgeOverRadius = 0.6;
+// Vertex budget of the fine tessellation: per sample, and at least.
+constexpr std::size_t kFineBudgetPerSample = 200;
+constexpr std::size_t kMinFineBudget = 100'000;
 // Smooth samples closer than this many radii to a crease (a boundary) are moved onto it
 // (measured on the cube, bracket, fandisk and plane: fewer angles below 30 degrees than
 // smaller or larger factors).
@@ -242,10 +245,14 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   report.input_boundary_loops = input_topology.boundary_loops;
 
   // Labelling on the cut fine tessellation.
-  const double radius_unit = median_radius(points, report.sampling);
+  const double typical_radius = median_radius(points, report.sampling);
   detail::TessellationOptions tessellation_options;
-  tessellation_options.max_edge_length = kFineEdgeOverRadius * radius_unit;
-  tessellation_options.max_vertices = options.sampling.domain.max_vertices;
+  tessellation_options.max_edge_length = kFineEdgeOverRadius * typical_radius;
+  // About 35 fine vertices per sample at this edge length; the cap keeps memory bounded where
+  // radii vary much (a budget-limited bisection stops evenly, with longer edges).
+  tessellation_options.max_vertices =
+      std::min(options.sampling.domain.max_vertices,
+               std::max<std::size_t>(kMinFineBudget, kFineBudgetPerSample * points.size()));
   const detail::CutTessellation tessellation =
       detail::build_cut_tessellation(input, topology, edge_is_crease, tessellation_options);
   if (!progress(Stage::kRelax, kSampleEnd + 0.5 * (kConnectEnd - kSampleEnd))) return cancelled();
@@ -269,7 +276,10 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   report.dropped_triangles += detail::drop_extra_fans(triangles, points.size());
   report.filled_holes = detail::fill_holes(triangles, points.positions, pairs, kMaxHoleLoop);
   report.dropped_triangles += detail::drop_boundary_caps(triangles, pairs);
-  report.inserted_vertices = detail::insert_unused_vertices(triangles, points.positions);
+  std::vector<float> insert_within(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) insert_within[i] = 2.0f * points.radii[i];
+  report.inserted_vertices =
+      detail::insert_unused_vertices(triangles, points.positions, insert_within);
   report.connect_ms = elapsed_ms(stage_start);
 
   // Feature edges: edges between two samples on a crease (or two on a boundary) whose cells
@@ -350,7 +360,7 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   report.output_euler = output_topology.euler;
   report.output_boundary_loops = output_topology.boundary_loops;
   if (options.measure_hausdorff) {
-    const double spacing = 0.5 * radius_unit;
+    const double spacing = 0.5 * typical_radius;
     const unsigned threads = detail::resolve_threads(options.sampling.threads);
     report.hausdorff = std::max(detail::one_sided_hausdorff(input, output, spacing, threads),
                                 detail::one_sided_hausdorff(output, input, spacing, threads));
