@@ -1077,7 +1077,7 @@ components:
           enum: [queued, running, succeeded, failed, cancelled]
         stage:
           type: string
-          enum: [queued, decode, check, refine, classify, throw, fill, relax, attributes, spectrum, encode, done, running]
+          enum: [queued, decode, check, refine, classify, throw, fill, relax, remesh, attributes, spectrum, encode, done, running]
         progress: {type: number, minimum: 0, maximum: 1, description: never decreasing; 1 when succeeded}
         options: {$ref: "#/components/schemas/SampleOptions"}
         timings: {$ref: "#/components/schemas/JobTimings"}

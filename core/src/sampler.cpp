@@ -32,6 +32,7 @@ std::string_view to_string(Stage stage) {
     case Stage::kThrow: return "throw";
     case Stage::kFill: return "fill";
     case Stage::kRelax: return "relax";
+    case Stage::kRemesh: return "remesh";
     case Stage::kDone: return "done";
   }
   return "done";

@@ -68,7 +68,7 @@ inline constexpr StageName kStageNames[] = {
     {core::Stage::kCheck, "check"},       {core::Stage::kRefine, "refine"},
     {core::Stage::kClassify, "classify"}, {core::Stage::kThrow, "throw"},
     {core::Stage::kFill, "fill"},         {core::Stage::kRelax, "relax"},
-    {core::Stage::kDone, "done"},
+    {core::Stage::kRemesh, "remesh"},     {core::Stage::kDone, "done"},
 };
 
 /// Wire stage name of a core stage (kStageNames), "running" for none.

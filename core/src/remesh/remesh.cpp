@@ -32,7 +32,7 @@ double elapsed_ms(Clock::time_point since) {
 
 // Shares of the overall progress: sample() takes [0, kSampleEnd), the labelling, dual and
 // repairs [kSampleEnd, kConnectEnd), flips and smoothing [kConnectEnd, kImproveEnd), the
-// measures the rest. The stages after sampling report as Stage::kRelax (sample()'s last).
+// measures the rest. The steps after sampling report as Stage::kRemesh.
 constexpr double kSampleEnd = 0.5;
 constexpr double kConnectEnd = 0.85;
 constexpr double kImproveEnd = 0.92;
@@ -225,7 +225,7 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
 
   // The input as sample() saw it: checked, its topology and creases.
   stage_start = Clock::now();
-  if (!progress(Stage::kRelax, kSampleEnd)) return cancelled();
+  if (!progress(Stage::kRemesh, kSampleEnd)) return cancelled();
   auto checked = check_mesh(mesh, options.sampling.check);
   if (!checked) return std::unexpected(checked.error());
   const TriangleMesh& input = checked->mesh;
@@ -255,7 +255,7 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
                std::max<std::size_t>(kMinFineBudget, kFineBudgetPerSample * points.size()));
   const detail::CutTessellation tessellation =
       detail::build_cut_tessellation(input, topology, edge_is_crease, tessellation_options);
-  if (!progress(Stage::kRelax, kSampleEnd + 0.5 * (kConnectEnd - kSampleEnd))) return cancelled();
+  if (!progress(Stage::kRemesh, kSampleEnd + 0.5 * (kConnectEnd - kSampleEnd))) return cancelled();
   const detail::FineFaceLocator locator(tessellation);
   report.snapped_vertices = detail::snap_to_features(
       input, topology, edge_is_crease, checked->input_face, kCreaseSnap, kBoundarySnap, points);
@@ -267,7 +267,7 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   }
   const detail::Labelling labelling =
       detail::label_vertices(tessellation, locator, support.seeds, on_feature);
-  if (!progress(Stage::kRelax, kSampleEnd + 0.8 * (kConnectEnd - kSampleEnd))) return cancelled();
+  if (!progress(Stage::kRemesh, kSampleEnd + 0.8 * (kConnectEnd - kSampleEnd))) return cancelled();
 
   // The dual and its repairs.
   const detail::CutPairs pairs = detail::cut_pairs(tessellation, labelling);
@@ -303,7 +303,7 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
 
   // Improvement: Delaunay flips (feature edges stay).
   stage_start = Clock::now();
-  if (!progress(Stage::kRelax, kConnectEnd)) return cancelled();
+  if (!progress(Stage::kRemesh, kConnectEnd)) return cancelled();
   const std::vector<std::array<VertexIndex, 2>> fixed = feature_edges_of(triangles);
   if (options.flip_sweeps > 0) {
     report.flips = detail::delaunay_flips(triangles, points.positions, points.normals, fixed,
@@ -329,7 +329,7 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
 
   // The report's measures.
   stage_start = Clock::now();
-  if (!progress(Stage::kRelax, kImproveEnd)) return cancelled();
+  if (!progress(Stage::kRemesh, kImproveEnd)) return cancelled();
   const TriangleMesh output = out.triangles();
   report.vertex_count = output.positions.size();
   report.face_count = output.faces.size();

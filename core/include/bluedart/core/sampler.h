@@ -24,9 +24,11 @@ namespace bluedart::core {
 /// reports when it runs. kRefine builds M_sub (either domain kind) while the input's features
 /// are found on a second thread; kClassify transfers them to M_sub and orders the candidates;
 /// each dart-throwing pass reports kThrow, then kFill while its gap fill runs; kRelax runs once
-/// after the passes. kDone is reported once, on success.
-enum class Stage { kCheck, kRefine, kClassify, kThrow, kFill, kRelax, kDone };
-/// Lower-case stage name ("check", "refine", "classify", "throw", "fill", "relax", "done").
+/// after the passes. remesh() (remesh/remesh.h) reports kRemesh for its steps after sampling.
+/// kDone is reported once, on success.
+enum class Stage { kCheck, kRefine, kClassify, kThrow, kFill, kRelax, kRemesh, kDone };
+/// Lower-case stage name ("check", "refine", "classify", "throw", "fill", "relax", "remesh",
+/// "done").
 std::string_view to_string(Stage stage);
 
 /// Progress of a running sample call.

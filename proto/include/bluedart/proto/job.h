@@ -126,7 +126,7 @@ struct JobStatus {
   std::string id;  ///< 32 lower-case hex digits
   JobState state = JobState::kQueued;
   std::string stage = "queued";  ///< queued, decode, check, refine, classify, throw, fill,
-                                 ///< relax, attributes, spectrum, encode, done
+                                 ///< relax, remesh, attributes, spectrum, encode, done
   double progress = 0;           ///< 0..1, never decreasing
   SampleOptions options;         ///< as accepted
   JobTimings timings;
