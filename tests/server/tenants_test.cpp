@@ -199,6 +199,7 @@ TEST_P(TenantsTest, OtherTokenGets404OnEveryRouteAsForAnUnknownIdAndItsDeleteLea
       {"GET", ""},          {"GET", "?wait=2s"},
       {"GET", "/points"},   {"GET", "/points?format=ply"},
       {"GET", "/spectrum"}, {"GET", "/spectrum.svg"},
+      {"GET", "/mesh"},     {"GET", "/mesh?format=obj"},
       {"DELETE", ""}};
   for (int node = 0; node < 2; ++node) {
     auto http = raw(node);
