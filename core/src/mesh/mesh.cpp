@@ -11,6 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include "common/disjoint_sets.h"
+
 namespace bluedart::core {
 
 namespace {
@@ -32,35 +34,6 @@ void sort_small(Iterator first, Iterator last, Less less) {
     *j = std::move(value);
   }
 }
-
-// Disjoint sets with path halving and union by size.
-class DisjointSets {
- public:
-  explicit DisjointSets(std::size_t count) : parent_(count), size_(count, 1) {
-    std::iota(parent_.begin(), parent_.end(), std::uint32_t{0});
-  }
-  std::uint32_t find(std::uint32_t x) {
-    while (parent_[x] != x) {
-      parent_[x] = parent_[parent_[x]];
-      x = parent_[x];
-    }
-    return x;
-  }
-  // Returns true when x and y were in different sets.
-  bool unite(std::uint32_t x, std::uint32_t y) {
-    x = find(x);
-    y = find(y);
-    if (x == y) return false;
-    if (size_[x] < size_[y]) std::swap(x, y);
-    parent_[y] = x;
-    size_[x] += size_[y];
-    return true;
-  }
-
- private:
-  std::vector<std::uint32_t> parent_;
-  std::vector<std::uint32_t> size_;
-};
 
 std::string format_double(double value) {
   char buffer[64];
@@ -544,7 +517,7 @@ void drop_duplicates(const std::vector<bool>& is_duplicate, Faces& faces,
 
 // Step 7: connected components by shared vertices.
 std::size_t count_components(const Faces& faces, std::size_t vertex_count) {
-  DisjointSets vertices(vertex_count);
+  detail::DisjointSets vertices(vertex_count);
   std::size_t components = vertex_count;
   for (const auto& face : faces) {
     if (vertices.unite(face[0], face[1])) --components;

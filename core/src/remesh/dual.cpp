@@ -187,18 +187,25 @@ std::vector<Triangle> select_manifold(const std::vector<SupportedTriangle>& tria
   return out;
 }
 
+VertexFans triangles_around(const std::vector<Triangle>& triangles, std::size_t vertex_count) {
+  VertexFans fans;
+  fans.offsets.assign(vertex_count + 1, 0);
+  for (const Triangle& t : triangles)
+    for (const VertexIndex v : t) ++fans.offsets[v + 1];
+  std::partial_sum(fans.offsets.begin(), fans.offsets.end(), fans.offsets.begin());
+  fans.around.resize(fans.offsets.back());
+  std::vector<std::uint32_t> fill(fans.offsets.begin(), fans.offsets.end() - 1);
+  for (std::uint32_t i = 0; i < triangles.size(); ++i)
+    for (const VertexIndex v : triangles[i]) fans.around[fill[v]++] = i;
+  return fans;
+}
+
 std::size_t drop_extra_fans(std::vector<Triangle>& triangles, std::size_t vertex_count) {
   std::size_t dropped = 0;
   for (int round = 0; round < 8; ++round) {
-    // Triangles around each vertex.
-    std::vector<std::uint32_t> offsets(vertex_count + 1, 0);
-    for (const Triangle& t : triangles)
-      for (const VertexIndex v : t) ++offsets[v + 1];
-    std::partial_sum(offsets.begin(), offsets.end(), offsets.begin());
-    std::vector<std::uint32_t> around(offsets.back());
-    std::vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
-    for (std::uint32_t i = 0; i < triangles.size(); ++i)
-      for (const VertexIndex v : triangles[i]) around[fill[v]++] = i;
+    const VertexFans fans = triangles_around(triangles, vertex_count);
+    const std::vector<std::uint32_t>& offsets = fans.offsets;
+    const std::vector<std::uint32_t>& around = fans.around;
 
     std::vector<char> drop(triangles.size(), 0);
     bool any = false;

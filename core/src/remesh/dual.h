@@ -18,6 +18,14 @@ namespace bluedart::core::detail {
 
 using Triangle = std::array<VertexIndex, 3>;
 
+/// The triangles around each vertex in compressed rows: those at vertex v are
+/// around[offsets[v] .. offsets[v + 1]), in increasing index.
+struct VertexFans {
+  std::vector<std::uint32_t> offsets;  ///< vertex_count + 1 entries
+  std::vector<std::uint32_t> around;   ///< triangle indices
+};
+VertexFans triangles_around(const std::vector<Triangle>& triangles, std::size_t vertex_count);
+
 /// A dual triangle (smallest index first, winding of its fine faces) and how many fine faces
 /// gave it.
 struct SupportedTriangle {

@@ -7,35 +7,13 @@
 #include <span>
 
 #include "analysis/closest_point_grid.h"
+#include "common/disjoint_sets.h"
 #include "domain/longest_edge_bisection.h"
 #include "domain/shortest_paths.h"
 
 namespace bluedart::core::detail {
 
 namespace {
-
-// Union-find over face corners (slot f * 3 + k), smaller root wins so roots are deterministic.
-class Corners {
- public:
-  explicit Corners(std::size_t count) : parent_(count) {
-    std::iota(parent_.begin(), parent_.end(), 0u);
-  }
-  std::uint32_t find(std::uint32_t x) {
-    while (parent_[x] != x) {
-      parent_[x] = parent_[parent_[x]];
-      x = parent_[x];
-    }
-    return x;
-  }
-  void unite(std::uint32_t a, std::uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
-  }
-
- private:
-  std::vector<std::uint32_t> parent_;
-};
 
 int corner_of(const std::array<VertexIndex, 3>& face, VertexIndex v) {
   return face[0] == v ? 0 : face[1] == v ? 1 : 2;
@@ -84,7 +62,7 @@ CutTessellation build_cut_tessellation(const TriangleMesh& input, const MeshTopo
   CutTessellation out;
   out.budget_limited = fine.budget_limited;
   out.side_kind.assign(3 * face_count, SideKind::kInterior);
-  Corners corners(3 * face_count);
+  DisjointSets corners(3 * face_count);
   for (std::size_t slot = 0; slot < 3 * face_count; ++slot) {
     const EdgeIndex e = fine_topology.face_edge[slot];
     const auto f = static_cast<FaceIndex>(slot / 3);

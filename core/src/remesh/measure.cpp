@@ -10,30 +10,12 @@
 
 #include "analysis/closest_point_grid.h"
 #include "bluedart/core/mesh/topology.h"
+#include "common/disjoint_sets.h"
 #include "common/parallel.h"
 
 namespace bluedart::core::detail {
 
 namespace {
-
-class UnionFind {
- public:
-  explicit UnionFind(std::size_t count) : parent_(count) {
-    std::iota(parent_.begin(), parent_.end(), 0u);
-  }
-  std::uint32_t find(std::uint32_t x) {
-    while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];
-    return x;
-  }
-  void unite(std::uint32_t a, std::uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
-  }
-
- private:
-  std::vector<std::uint32_t> parent_;
-};
 
 double mean_edge_length(const TriangleMesh& mesh) {
   double total = 0;
@@ -52,7 +34,7 @@ TopologyMeasure measure_topology(const TriangleMesh& mesh) {
   bool repeats = false;
   for (const auto& f : mesh.faces)
     repeats = repeats || f[0] == f[1] || f[1] == f[2] || f[0] == f[2];
-  UnionFind components(vertex_count);
+  DisjointSets components(vertex_count);
   for (const auto& f : mesh.faces) {
     components.unite(f[0], f[1]);
     components.unite(f[1], f[2]);
@@ -74,7 +56,7 @@ TopologyMeasure measure_topology(const TriangleMesh& mesh) {
     winding[e] += f[slot % 3] < f[(slot + 1) % 3] ? 1 : -1;
   }
   bool manifold = true;
-  UnionFind loops(vertex_count);
+  DisjointSets loops(vertex_count);
   std::vector<char> on_boundary(vertex_count, 0);
   for (std::size_t e = 0; e < edge_count; ++e) {
     if (faces_per_edge[e] > 2 || (faces_per_edge[e] == 2 && winding[e] != 0)) manifold = false;

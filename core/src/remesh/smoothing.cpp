@@ -58,17 +58,9 @@ std::size_t smooth_tangentially(const ProjectionTarget& target,
   const std::size_t vertex_count = points.size();
   if (iterations <= 0 || triangles.empty()) return 0;
   const TriangleMesh& input = target.input;
-  // Triangles around each vertex.
-  std::vector<std::uint32_t> offsets(vertex_count + 1, 0);
-  for (const Triangle& t : triangles)
-    for (const VertexIndex v : t) ++offsets[v + 1];
-  std::partial_sum(offsets.begin(), offsets.end(), offsets.begin());
-  std::vector<std::uint32_t> around(offsets.back());
-  {
-    std::vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
-    for (std::uint32_t i = 0; i < triangles.size(); ++i)
-      for (const VertexIndex v : triangles[i]) around[fill[v]++] = i;
-  }
+  const VertexFans fans = triangles_around(triangles, vertex_count);
+  const std::vector<std::uint32_t>& offsets = fans.offsets;
+  const std::vector<std::uint32_t>& around = fans.around;
   std::vector<std::vector<VertexIndex>> feature_ring(vertex_count);
   for (const auto& [a, b] : feature_edges) {
     feature_ring[a].push_back(b);
