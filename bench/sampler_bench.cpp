@@ -12,7 +12,11 @@
 // a first column naming the build, for scripts that run two builds into one table, see
 // bench/scale_bench.sh). Peak RSS is read in the child right after sample(), before the
 // baseline builds its own M_sub; "sample/Dijkstra" is the whole sample() call in full
-// Dijkstra passes over the same M_sub.
+// Dijkstra passes over the same M_sub. "estimate MB" is estimate_sample_memory() of the job
+// (memory_estimate.h) and "sample peak MB" the child's peak resident size during sample()
+// alone (its high-water mark reset just before the call, the mesh already resident), with
+// their ratio: the estimate is meant as an upper bound within about 1.5x.
+#include <malloc.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -22,6 +26,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -30,6 +35,7 @@
 #include "bluedart/core/domain/subdivision.h"
 #include "bluedart/core/domain/surface_graph.h"
 #include "bluedart/core/io/mesh_io.h"
+#include "bluedart/core/memory_estimate.h"
 #include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/sampler.h"
 
@@ -42,6 +48,22 @@ bool legacy = false;   // the paper's sampler for the next run (--legacy, --comp
 bool uniform = false;  // --uniform: R = R_min everywhere
 unsigned threads = 0;  // SampleOptions::threads of the next run
 
+// The kernel's peak resident size of this process (VmHWM), kB; 0 when unreadable.
+long peak_resident_kb() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);) {
+    if (line.starts_with("VmHWM:")) return std::stol(line.substr(6));
+  }
+  return 0;
+}
+
+// Returns freed heap to the system and restarts the peak resident size from the current one
+// (Linux: "5" to /proc/self/clear_refs).
+void reset_peak_resident() {
+  malloc_trim(0);
+  std::ofstream("/proc/self/clear_refs") << "5";
+}
+
 double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
@@ -51,8 +73,11 @@ struct Row {
   double check_ms = 0, refine_ms = 0, classify_ms = 0, throw_ms = 0, fill_ms = 0, relax_ms = 0;
   double dijkstra_ms = 0;
   long input_faces = 0, sub_faces = 0, sub_vertices = 0, output = 0, passes = 0;
-  long settled = 0;      // SampleReport::settled_vertices
-  long peak_rss_kb = 0;  // in the child, right after sample()
+  long settled = 0;             // SampleReport::settled_vertices
+  long peak_rss_kb = 0;         // in the child, right after sample()
+  long sample_peak_kb = 0;      // VmHWM over sample() alone (reset before it)
+  long estimate_bytes = 0;      // estimate_sample_memory() before the call
+  long predicted_vertices = 0;  // its M_sub vertices
   int ok = 0;
 };
 
@@ -124,9 +149,14 @@ Row run_one(const std::string& path, std::size_t count) {
     options.domain.unfolded_edges = false;
     options.chord_test = false;
   }
+  const MemoryEstimate estimate = estimate_sample_memory(mesh, options);
+  row.estimate_bytes = static_cast<long>(estimate.peak_bytes);
+  row.predicted_vertices = static_cast<long>(estimate.domain_vertices);
+  reset_peak_resident();
   const Clock::time_point sample_start = Clock::now();
   auto result = sample(mesh, options);
   row.sample_ms = ms_since(sample_start);
+  row.sample_peak_kb = peak_resident_kb();
   if (!result) {
     std::fprintf(stderr, "%s N=%zu: %s\n", path.c_str(), count, result.error().message.c_str());
     return row;
@@ -249,9 +279,9 @@ int main(int argc, char** argv) {
   }
   const bool only_legacy = legacy;
   std::printf(
-      "| build | model | sampler | threads | input faces | M_sub faces | M_sub vertices | N | output | passes | read ms | check | refine | classify | throw | fill | relax | sample ms | total ms | total / paper's | sample speedup | Dijkstra ms | pass/Dijkstra | sample/Dijkstra | settled/M_sub vertices | peak RSS MB | B/M_sub vertex |\n");
+      "| build | model | sampler | threads | input faces | M_sub faces | M_sub vertices | N | output | passes | read ms | check | refine | classify | throw | fill | relax | sample ms | total ms | total / paper's | sample speedup | Dijkstra ms | pass/Dijkstra | sample/Dijkstra | settled/M_sub vertices | peak RSS MB | B/M_sub vertex | predicted M_sub vertices | estimate MB | sample peak MB | estimate / peak |\n");
   std::printf(
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& spec : models) {
     const auto at = spec.find('@');
     const std::string file = spec.substr(0, at);
@@ -283,7 +313,7 @@ int main(int argc, char** argv) {
           const double per_pass = (row.throw_ms + row.fill_ms) / std::max<long>(1, row.passes);
           const double dijkstra_ms = std::max(row.dijkstra_ms, 1e-3);
           std::printf(
-              "| %s | %s | %s | %u | %ld | %ld | %ld | %zu | %ld | %ld | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %s | %.2fx | %.1f | %.2f | %.1f | %.2f | %.0f | %.0f |\n",
+              "| %s | %s | %s | %u | %ld | %ld | %ld | %zu | %ld | %ld | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %s | %.2fx | %.1f | %.2f | %.1f | %.2f | %.0f | %.0f | %ld | %.0f | %.0f | %.2f |\n",
               label.c_str(), spec.c_str(), sampler, threads, row.input_faces, row.sub_faces,
               row.sub_vertices, count, row.output, row.passes, row.read_ms, row.check_ms,
               row.refine_ms, row.classify_ms, row.throw_ms, row.fill_ms, row.relax_ms,
@@ -295,7 +325,9 @@ int main(int argc, char** argv) {
               per_pass / dijkstra_ms, row.sample_ms / dijkstra_ms,
               static_cast<double>(row.settled) / std::max<long>(1, row.sub_vertices),
               row.peak_rss_kb / 1024.0,
-              row.peak_rss_kb * 1024.0 / std::max<long>(1, row.sub_vertices));
+              row.peak_rss_kb * 1024.0 / std::max<long>(1, row.sub_vertices),
+              row.predicted_vertices, row.estimate_bytes / 1048576.0, row.sample_peak_kb / 1024.0,
+              row.estimate_bytes / (1024.0 * std::max<long>(1, row.sample_peak_kb)));
           std::fflush(stdout);
         }
       }

@@ -16,6 +16,7 @@ find_path(BLUEDART_STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED
 add_library(bluedart_core
   # The facade: sample() runs the stages below in order.
   src/sampler.cpp
+  src/memory_estimate.cpp
   src/common/error.cpp
   # mesh/: the input mesh, its checks and the built-in shapes.
   src/mesh/mesh.cpp

@@ -41,12 +41,38 @@ const char* const kSamplingFlagsHelp =
     "                       their class, away from their nearest disks (the gap fill's\n"
     "                       samples stay); lifts the mean nearest-neighbour distance\n"
     "  --max-vertices V     vertex budget of M_sub (default 6000000)\n"
+    "  --max-memory SIZE    memory budget of the job: bytes, or with a k, M, G or T suffix\n"
+    "                       (binary: 512M, 2G); a job whose estimated peak is above it is\n"
+    "                       refused before it starts (exit 2; default 0: no budget)\n"
     "  --threads N          worker threads (default 0: every core; range [0, 1024]);\n"
     "                       the output is the same bytes for any N\n"
     "  --edges-per-radius F no M_sub edge longer than R_min / F (default 1.25; 'levels':\n"
     "                       until R_min spans F mean edges, default 1.5); 0: the area\n"
     "                       rule only\n"
     "  --resolution R       tessellation of builtin shapes (default 24)\n";
+
+std::optional<std::size_t> parse_memory_size(std::string_view text) {
+  std::size_t digits = 0;
+  while (digits < text.size() && text[digits] >= '0' && text[digits] <= '9') ++digits;
+  if (digits == 0 || digits > 19) return std::nullopt;
+  unsigned long long value = 0;
+  for (std::size_t k = 0; k < digits; ++k) value = value * 10 + (text[k] - '0');
+  const std::string_view suffix = text.substr(digits);
+  unsigned shift = 0;
+  if (suffix == "k" || suffix == "K") {
+    shift = 10;
+  } else if (suffix == "m" || suffix == "M") {
+    shift = 20;
+  } else if (suffix == "g" || suffix == "G") {
+    shift = 30;
+  } else if (suffix == "t" || suffix == "T") {
+    shift = 40;
+  } else if (!suffix.empty()) {
+    return std::nullopt;
+  }
+  if (value > (~0ULL >> shift)) return std::nullopt;
+  return static_cast<std::size_t>(value << shift);
+}
 
 FlagParse parse_sampling_flag(const Args& args, std::size_t& i, std::string_view count_name,
                               SamplingFlags& flags) {
@@ -125,6 +151,20 @@ FlagParse parse_sampling_flag(const Args& args, std::size_t& i, std::string_view
       auto budget = parse_count(arg, text);
       if (budget) options.domain.max_vertices = *budget;
       return budget.has_value();
+    });
+  }
+  if (arg == "--max-memory") {
+    return with_value([&](const std::string& text) {
+      auto bytes = parse_memory_size(text);
+      if (!bytes) {
+        print_error(
+            "--max-memory expects a byte count, optionally with a k, M, G or T suffix "
+            "(512M, 2G, 1073741824), got '" +
+            text + "'");
+        return false;
+      }
+      options.max_memory_bytes = *bytes;
+      return true;
     });
   }
   if (arg == "--threads") {

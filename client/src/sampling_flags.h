@@ -35,8 +35,12 @@ enum class FlagParse {
   kBad,          ///< a bad or missing value; the error, naming the flag, was printed
 };
 
+/// A --max-memory value: decimal bytes with an optional binary k, M, G or T suffix ("512M",
+/// "2G", "1073741824"); nullopt for anything else or a value past 2^64.
+std::optional<std::size_t> parse_memory_size(std::string_view text);
+
 /// Parses args[i] if it is a shared flag: -n / `count_name` ("--samples", "--vertices"),
-/// --seed, --exact, --tolerance, --uniform, --no-features, --threads, --attributes,
+/// --seed, --exact, --tolerance, --uniform, --no-features, --threads, --max-memory, --attributes,
 /// --max-image-pixels, --resolution, --max-vertices, --edges-per-radius, --relax, --domain,
 /// --dither, --no-dither, --plain-edges, --unfolded-edges, --no-fill, --no-chord-test.
 FlagParse parse_sampling_flag(const Args& args, std::size_t& i, std::string_view count_name,

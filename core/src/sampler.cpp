@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "bluedart/core/domain/sampling_domain.h"
+#include "bluedart/core/memory_estimate.h"
 #include "bluedart/core/mesh/topology.h"
 #include "common/parallel.h"
 #include "features/feature_transfer.h"
@@ -312,6 +313,20 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
 
   // kCheck: check and clean the input; its connectivity, once for every stage.
   if (!progress.report(Stage::kCheck, 0.0)) return cancelled();
+  // A job over its memory budget is refused before it allocates: estimated on the caller's
+  // mesh (check_mesh only removes), from the counts and the domain the options ask for.
+  if (options.max_memory_bytes > 0) {
+    const MemoryEstimate estimate = estimate_sample_memory(mesh, options);
+    if (estimate.peak_bytes > options.max_memory_bytes) {
+      return make_error(ErrorCode::kLimitExceeded,
+                        "the job needs about " + format_bytes(estimate.peak_bytes) + " (" +
+                            std::to_string(estimate.input_faces) + " input faces, about " +
+                            std::to_string(estimate.domain_vertices) +
+                            " M_sub vertices), above the memory budget max_memory_bytes = " +
+                            format_bytes(options.max_memory_bytes) + " (" +
+                            std::to_string(options.max_memory_bytes) + " bytes)");
+    }
+  }
   Clock::time_point stage_start = Clock::now();
   auto checked = check_mesh(mesh, options.check);
   if (!checked) return std::unexpected(checked.error());

@@ -85,6 +85,10 @@ struct SampleOptions {
   /// per-edge tests). 0: every core the system reports. The output is the same bytes for any
   /// value. Range [0, 1024].
   unsigned threads = 0;
+  /// Memory budget of the call, bytes: a job whose estimated peak (memory_estimate.h, on the
+  /// mesh as passed) is above it is refused with kLimitExceeded before the check or any other
+  /// work. 0: no budget (domain.max_vertices still bounds M_sub).
+  std::size_t max_memory_bytes = 0;
   ProgressCallback progress;  ///< optional
 };
 
@@ -131,8 +135,9 @@ struct SampleSet {
 
 /// Samples `mesh` with blue noise (paper section 3). The mesh is checked first (check_mesh).
 /// Same seed, same bytes. Errors: kInvalidArgument (an option, named), kBadInput (the mesh,
-/// and why), kLimitExceeded (the vertex budget cannot give enough candidates, or count control
-/// found no pass with N samples), kCancelled.
+/// and why), kLimitExceeded (the vertex budget cannot give enough candidates, the estimated
+/// peak memory is above max_memory_bytes, or count control found no pass with N samples),
+/// kCancelled.
 Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options);
 
 /// The refinement sample() applies with DomainKind::kRefined to a checked mesh of area

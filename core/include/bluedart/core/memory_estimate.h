@@ -1,0 +1,41 @@
+#pragma once
+/// \file The peak memory of sample() predicted before any work (issue 19): from the input's
+/// vertex and face counts and its geometry (area, edge lengths), the size of M_sub the
+/// options ask for (the target edge length h of refinement_for, or the levels of
+/// plan_subdivision), then bytes per input face, per input vertex and per M_sub vertex
+/// measured with bluedart_bench (README, "Scan-sized jobs": estimate vs measured). An upper
+/// bound of the process's peak resident size while it holds the mesh and runs sample(),
+/// meant to be within about 1.5x of it; sample() refuses a job whose estimate exceeds
+/// SampleOptions::max_memory_bytes.
+
+#include <cstddef>
+#include <string>
+
+#include "bluedart/core/mesh/mesh.h"
+#include "bluedart/core/sampler.h"
+
+namespace bluedart::core {
+
+/// What the estimate is made of.
+struct MemoryEstimate {
+  std::size_t peak_bytes = 0;       ///< predicted peak resident bytes of sample()
+  std::size_t input_vertices = 0;   ///< |V(M)|
+  std::size_t input_faces = 0;      ///< |F(M)|
+  std::size_t domain_vertices = 0;  ///< predicted |V(M_sub)|, at most domain.max_vertices
+  double max_edge_length = 0;       ///< kRefined: h, the target edge length (mesh units)
+};
+
+/// Peak bytes from counts alone: a mesh of `input_vertices` and `input_faces` whose M_sub has
+/// `domain_vertices` vertices, sampled with `options` (threads and features decide whether
+/// the input's features are computed beside the domain, at the same time).
+std::size_t estimate_peak_bytes(std::size_t input_vertices, std::size_t input_faces,
+                                std::size_t domain_vertices, const SampleOptions& options);
+
+/// The estimate for `mesh` (checked or not: faces with out-of-range indices are skipped) and
+/// `options`. Costs one pass over the faces; no allocation beyond a few words.
+MemoryEstimate estimate_sample_memory(const TriangleMesh& mesh, const SampleOptions& options);
+
+/// A byte count for messages in binary units, one decimal: "512 B", "3.1 MiB", "2.0 GiB".
+std::string format_bytes(std::size_t bytes);
+
+}  // namespace bluedart::core

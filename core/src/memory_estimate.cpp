@@ -1,0 +1,148 @@
+#include "bluedart/core/memory_estimate.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+
+#include <Eigen/Geometry>
+
+#include "bluedart/core/domain/subdivision.h"
+#include "common/parallel.h"
+#include "sampling/radius_field.h"
+
+namespace bluedart::core {
+namespace {
+
+// Bytes of the parts of sample()'s peak, fitted as upper bounds to bluedart_bench's
+// "estimate vs measured" columns (README, "Scan-sized jobs"). The input-sized part: the
+// caller's mesh and check_mesh's copy (24 B a vertex, 12 B a face each), the topology and
+// the classification's tables. The domain-sized part: the refinement's triangulation at its
+// largest, M_sub's positions, locations, areas, planar faces, the graph with its unfolded
+// edges, the features on M_sub and the throw order. With more than one thread the input's
+// features are computed while M_sub is built, so their tables are resident at the same time.
+constexpr double kBaseBytes = 8.0 * (1 << 20);  // the process: code, libraries, arenas
+constexpr double kInputVertexBytes = 64;
+constexpr double kInputFaceBytes = 120;
+constexpr double kParallelFeatureFaceBytes = 55;
+constexpr double kDomainVertexBytes = 320;
+constexpr double kSampleBytes = 96;  // the point set and the passes' sample lists
+
+// Longest-edge bisection to edges of at most h leaves faces of this mean area over h^2
+// (measured: M_sub's faces over |M| / h^2 on the benchmark's models; the smaller, the more
+// vertices predicted), and a sliver whose longest edge L exceeds h becomes at least this
+// many faces per L / h.
+constexpr double kRefinedFaceArea = 0.145;
+constexpr double kSliverFacesPerEdge = 2.0;
+
+bool valid_face(const TriangleMesh& mesh, const std::array<VertexIndex, 3>& face) {
+  const std::size_t n = mesh.positions.size();
+  return face[0] < n && face[1] < n && face[2] < n;
+}
+
+double safe_area(const TriangleMesh& mesh) {
+  double area = 0;
+  for (const auto& face : mesh.faces) {
+    if (!valid_face(mesh, face)) continue;
+    const Eigen::Vector3d& a = mesh.positions[face[0]];
+    const double twice = (mesh.positions[face[1]] - a).cross(mesh.positions[face[2]] - a).norm();
+    if (std::isfinite(twice)) area += 0.5 * twice;
+  }
+  return area;
+}
+
+// kRefined: every input vertex, plus half a vertex per face each input face becomes beyond
+// its first (V ~ F / 2).
+double refined_vertices(const TriangleMesh& mesh, double max_edge_length) {
+  const double h = max_edge_length;
+  if (!(h > 0) || !std::isfinite(h)) return static_cast<double>(mesh.positions.size());
+  double added_faces = 0;
+  for (const auto& face : mesh.faces) {
+    if (!valid_face(mesh, face)) continue;
+    const Eigen::Vector3d& a = mesh.positions[face[0]];
+    const Eigen::Vector3d& b = mesh.positions[face[1]];
+    const Eigen::Vector3d& c = mesh.positions[face[2]];
+    const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+    if (!(longest > h) || !std::isfinite(longest)) continue;
+    const double area = 0.5 * (b - a).cross(c - a).norm();
+    const double pieces =
+        std::max(area / (kRefinedFaceArea * h * h), kSliverFacesPerEdge * longest / h);
+    added_faces += std::max(0.0, pieces - 1);
+  }
+  return static_cast<double>(mesh.positions.size()) + 0.5 * added_faces;
+}
+
+// Levels: the vertex count after plan_subdivision's levels (each level adds a vertex per
+// edge; E ~ 3F / 2).
+double level_vertices(const TriangleMesh& mesh, double min_radius, const DomainOptions& domain) {
+  const SubdivisionPlan plan = plan_subdivision(mesh, min_radius, subdivision_options(domain));
+  double vertices = static_cast<double>(mesh.positions.size());
+  double faces = static_cast<double>(mesh.faces.size());
+  double edges = 1.5 * faces;
+  for (int level = 0; level < plan.levels; ++level) {
+    vertices += edges;
+    edges = 2 * edges + 3 * faces;
+    faces *= 4;
+  }
+  return vertices;
+}
+
+}  // namespace
+
+std::size_t estimate_peak_bytes(std::size_t input_vertices, std::size_t input_faces,
+                                std::size_t domain_vertices, const SampleOptions& options) {
+  const bool parallel_features =
+      options.use_features && detail::resolve_threads(options.threads) > 1;
+  const double bytes = kBaseBytes + kInputVertexBytes * static_cast<double>(input_vertices) +
+                       (kInputFaceBytes + (parallel_features ? kParallelFeatureFaceBytes : 0.0)) *
+                           static_cast<double>(input_faces) +
+                       kDomainVertexBytes * static_cast<double>(domain_vertices) +
+                       kSampleBytes * static_cast<double>(options.target_count);
+  return static_cast<std::size_t>(std::ceil(bytes));
+}
+
+MemoryEstimate estimate_sample_memory(const TriangleMesh& mesh, const SampleOptions& options) {
+  MemoryEstimate estimate;
+  estimate.input_vertices = mesh.positions.size();
+  estimate.input_faces = mesh.faces.size();
+  const double area = safe_area(mesh);
+  double domain_vertices = static_cast<double>(mesh.positions.size());
+  if (area > 0 && std::isfinite(area) && options.target_count > 0) {
+    if (options.domain.kind == DomainKind::kSubdivisionLevels) {
+      const bool indices_valid = std::all_of(mesh.faces.begin(), mesh.faces.end(),
+                                             [&](const auto& f) { return valid_face(mesh, f); });
+      if (indices_valid) {
+        domain_vertices = level_vertices(
+            mesh, detail::min_radius(area, options.target_count, options.alpha), options.domain);
+      }
+    } else {
+      estimate.max_edge_length = refinement_for(options, area).max_edge_length;
+      domain_vertices = refined_vertices(mesh, estimate.max_edge_length);
+    }
+  }
+  domain_vertices = std::min(domain_vertices, static_cast<double>(options.domain.max_vertices));
+  estimate.domain_vertices =
+      std::max(mesh.positions.size(), static_cast<std::size_t>(std::ceil(domain_vertices)));
+  estimate.peak_bytes = estimate_peak_bytes(estimate.input_vertices, estimate.input_faces,
+                                            estimate.domain_vertices, options);
+  return estimate;
+}
+
+std::string format_bytes(std::size_t bytes) {
+  static constexpr const char* kUnits[] = {"B", "KiB", "MiB", "GiB", "TiB"};
+  double value = static_cast<double>(bytes);
+  int unit = 0;
+  while (value >= 1024 && unit < 4) {
+    value /= 1024;
+    ++unit;
+  }
+  char text[32];
+  if (unit == 0) {
+    std::snprintf(text, sizeof text, "%zu B", bytes);
+  } else {
+    std::snprintf(text, sizeof text, "%.1f %s", value, kUnits[unit]);
+  }
+  return text;
+}
+
+}  // namespace bluedart::core
