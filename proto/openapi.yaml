@@ -318,7 +318,9 @@ paths:
           description: |
             `bad_input`: the mesh cannot be read or sampled (truncated, malformed, no faces
             left), and why. `limit_exceeded`: `samples` over `--max-samples`, the mesh over
-            `--max-faces`, or a Draco stream over its decode limits; the message gives the limit.
+            `--max-faces`, the job's estimated peak memory over `--max-job-memory` (the message
+            gives the estimate, the limit and its value in bytes), or a Draco stream over its
+            decode limits; the message gives the limit.
             `idempotency_mismatch`: the `Idempotency-Key` was used for another job with another
             body or options; the message names the header and that job. `unsupported`: a
             `format` the `output` cannot take (`output=mesh` with `drc` or `xyz`, points with
@@ -946,7 +948,7 @@ components:
         | `payload_too_large` | 413 | body over `--max-body` |
         | `unsupported` | 415, 422 | not a mesh format we read, or a `Content-Encoding` (415); a result `format` the `output` cannot take (422) |
         | `bad_input` | 422 | the mesh cannot be read or sampled |
-        | `limit_exceeded` | 422 | over `--max-samples`, `--max-faces` or the Draco decode limits |
+        | `limit_exceeded` | 422 | over `--max-samples`, `--max-faces`, `--max-job-memory` or the Draco decode limits |
         | `queue_full` | 429, 503 | the job queue is full |
         | `tenant_limit` | 429 | the caller's tenant has `--tenant-max-active` jobs queued or running |
         | `idempotency_mismatch` | 422 | an `Idempotency-Key` reused with another body or options |

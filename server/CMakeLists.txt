@@ -37,6 +37,7 @@ add_library(bluedart_server
   src/core_engine.cpp
   src/embedded_store.cpp
   src/engine.cpp
+  src/job_memory.cpp
   src/job_requests.cpp
   src/job_store.cpp
   src/metrics.cpp

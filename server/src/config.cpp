@@ -1,9 +1,15 @@
 #include "bluedart/server/config.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cstdlib>
+#include <fstream>
 #include <thread>
+
+#include "bluedart/core/memory_estimate.h"
+#include "bluedart/core/sampler.h"
 
 #include "redis/redis_url.h"
 
@@ -302,9 +308,26 @@ const std::vector<Setting>& settings() {
     list.push_back(integer_setting("max-samples", "BLUEDART_MAX_SAMPLES",
                                    "largest samples value (422 above)", &ServerConfig::max_samples,
                                    1, 10'000'000));
-    list.push_back(integer_setting("max-faces", "BLUEDART_MAX_FACES",
-                                   "largest mesh in faces (422 above)", &ServerConfig::max_faces, 1,
-                                   100'000'000));
+    Setting max_faces = integer_setting(
+        "max-faces", "BLUEDART_MAX_FACES",
+        "largest mesh in faces (422 above); 0: what --max-job-memory holds for a mesh as "
+        "fine as its spacing",
+        &ServerConfig::max_faces, 0, 100'000'000);
+    max_faces.show_default = [](const ServerConfig& config) {
+      return "0: " + std::to_string(config.resolved_max_faces()) + " here";
+    };
+    list.push_back(max_faces);
+    Setting job_memory =
+        size_setting("max-job-memory", "BLUEDART_MAX_JOB_MEMORY",
+                     "memory budget of one job: a job whose estimated peak is above it is "
+                     "refused (422); 0: 3/4 of the machine's memory over --workers",
+                     &ServerConfig::max_job_memory_bytes, 0, 1ULL << 50);
+    job_memory.show_default = [](const ServerConfig& config) {
+      return "0: " + bluedart::core::format_bytes(config.resolved_max_job_memory()) +
+             " here (3/4 of " + bluedart::core::format_bytes(machine_memory_bytes()) + " over " +
+             std::to_string(config.resolved_workers()) + " workers)";
+    };
+    list.push_back(job_memory);
     list.push_back(integer_setting("max-image-pixels", "BLUEDART_MAX_IMAGE_PIXELS",
                                    "largest texture image decoded, width x height pixels (a "
                                    "larger one is skipped: its material uses its factor, and the "
@@ -368,6 +391,65 @@ int ServerConfig::resolved_workers() const {
 int ServerConfig::resolved_http_threads() const {
   if (http_threads > 0) return http_threads;
   return std::max(16, 4 * resolved_workers() + 8);
+}
+
+std::size_t ServerConfig::resolved_max_job_memory() const {
+  if (max_job_memory_bytes > 0) return max_job_memory_bytes;
+  static const std::size_t kMachine = machine_memory_bytes();
+  return derive_job_memory(kMachine, resolved_workers());
+}
+
+std::size_t ServerConfig::resolved_max_faces() const {
+  if (max_faces > 0) return max_faces;
+  return derive_max_faces(resolved_max_job_memory());
+}
+
+std::size_t machine_memory_bytes() {
+  std::size_t bytes = 0;
+  const long pages = sysconf(_SC_PHYS_PAGES);
+  const long page_size = sysconf(_SC_PAGE_SIZE);
+  if (pages > 0 && page_size > 0) {
+    bytes = static_cast<std::size_t>(pages) * static_cast<std::size_t>(page_size);
+  }
+  // A container's limit (cgroup v2; "max" means none).
+  std::ifstream cgroup("/sys/fs/cgroup/memory.max");
+  std::string limit;
+  if (cgroup >> limit && limit != "max") {
+    std::size_t value = 0;
+    const auto [end, status] = std::from_chars(limit.data(), limit.data() + limit.size(), value);
+    if (status == std::errc() && end == limit.data() + limit.size() && value > 0) {
+      bytes = bytes == 0 ? value : std::min(bytes, value);
+    }
+  }
+  return bytes;
+}
+
+std::size_t derive_job_memory(std::size_t machine_bytes, int workers) {
+  constexpr std::size_t kUnknown = std::size_t{2} << 30;
+  constexpr std::size_t kFloor = std::size_t{256} << 20;
+  if (machine_bytes == 0) return kUnknown;
+  const std::size_t usable = machine_bytes / 4 * 3;
+  return std::max(kFloor, usable / static_cast<std::size_t>(std::max(1, workers)));
+}
+
+std::size_t derive_max_faces(std::size_t job_memory_bytes) {
+  constexpr std::size_t kLow = 10'000;
+  constexpr std::size_t kHigh = 100'000'000;
+  const bluedart::core::SampleOptions typical;
+  const auto fits = [&](std::size_t faces) {
+    return bluedart::core::estimate_peak_bytes(faces / 2, faces, faces / 2, typical) <=
+           job_memory_bytes;
+  };
+  if (!fits(kLow)) return kLow;
+  if (fits(kHigh)) return kHigh;
+  std::size_t low = kLow;    // fits
+  std::size_t high = kHigh;  // does not
+  while (high - low > 1) {
+    const std::size_t middle = low + (high - low) / 2;
+    (fits(middle) ? low : high) = middle;
+  }
+  // Rounded down to a thousand faces, for readable defaults.
+  return std::max(kLow, low / 1000 * 1000);
 }
 
 EnvLookup process_environment() {

@@ -15,8 +15,7 @@ core::MemoryEstimate job_memory_estimate(const core::TriangleMesh& mesh,
 }
 
 core::Result<void> check_job_memory(const core::TriangleMesh& mesh,
-                                    const proto::SampleOptions& options,
-                                    std::size_t budget_bytes) {
+                                    const proto::SampleOptions& options, std::size_t budget_bytes) {
   const core::MemoryEstimate estimate = job_memory_estimate(mesh, options);
   if (estimate.peak_bytes <= budget_bytes) return {};
   return core::make_error(

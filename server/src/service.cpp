@@ -17,6 +17,7 @@
 #include "bluedart/proto/job.h"
 #include "connection_guard.h"
 #include "embedded_store.h"
+#include "job_memory.h"
 #include "job_requests.h"
 #include "job_store.h"
 #include "metrics.h"
@@ -637,7 +638,7 @@ void Service::Impl::submit(const httplib::Request& req, std::string_view body,
   }
   DecodeLimits limits;
   limits.max_bytes = config.max_body_bytes;
-  limits.max_faces = config.max_faces;
+  limits.max_faces = config.resolved_max_faces();
   limits.max_image_pixels = config.max_image_pixels;
   core::Result<DecodedInput> decoded = core::make_error(core::ErrorCode::kInternal, "no decoder");
   try {
@@ -650,6 +651,13 @@ void Service::Impl::submit(const httplib::Request& req, std::string_view body,
     metrics.job_rejected(status);
     const proto::Error error = detail::to_proto(decoded.error());
     return send_error(res, status, error.code, error.message);
+  }
+  // A job over the per-job memory budget is refused now, with its estimate and the limit.
+  if (auto fits =
+          detail::check_job_memory(decoded->mesh, *options, config.resolved_max_job_memory());
+      !fits) {
+    metrics.job_rejected(422);
+    return send_error(res, 422, proto::error_code::kLimitExceeded, fits.error().message);
   }
   // An explicit list asks for what the input must have: refused now rather than as a failed job.
   for (const std::string& item : proto::attribute_items(options->attributes)) {

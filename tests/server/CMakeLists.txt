@@ -64,3 +64,9 @@ bluedart_add_test(server_remesh_api_test SOURCES remesh_api_test.cpp
 target_compile_definitions(server_remesh_api_test PRIVATE
   BLUEDART_CLI_BINARY="$<TARGET_FILE:bluedart>")
 add_dependencies(server_remesh_api_test bluedart)
+# The per-job memory budget (issue 19): 422 at submission in both stores, a Redis worker's own.
+bluedart_add_test(server_job_memory_test SOURCES job_memory_test.cpp
+  LIBS bluedart::server bluedart::client bluedart::core
+  PROPERTIES ${BLUEDART_ANSWER_LOG_PROPERTIES})
+bluedart_add_test(server_memory_config_test SOURCES memory_config_test.cpp
+  LIBS bluedart::server bluedart::core)

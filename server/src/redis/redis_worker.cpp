@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bluedart/proto/error.h"
+#include "job_memory.h"
 #include "job_store.h"
 #include "redis/output_codec.h"
 #include "redis/redis_connection.h"
@@ -327,13 +328,21 @@ class Worker {
 
     DecodeLimits limits;
     limits.max_bytes = shared_.config.max_body_bytes;
-    limits.max_faces = shared_.config.max_faces;
+    limits.max_faces = shared_.config.resolved_max_faces();
     limits.max_image_pixels = shared_.config.max_image_pixels;
     core::Result<DecodedInput> input = core::make_error(core::ErrorCode::kInternal, "no decoder");
     try {
       input = shared_.engine.decode(upload, limits);
     } catch (const std::exception&) {
       input = core::make_error(core::ErrorCode::kInternal, "decoding failed with an exception");
+    }
+    // The API node checked the job against its budget; this worker checks it against its own.
+    if (input) {
+      if (auto fits = detail::check_job_memory(input->mesh, status.options,
+                                               shared_.config.resolved_max_job_memory());
+          !fits) {
+        input = std::unexpected(fits.error());
+      }
     }
     if (!input) {
       const proto::Error error = to_proto(input.error());

@@ -34,7 +34,12 @@ struct ServerConfig {
                                       ///< [0, 100000]; beyond, its POST answers 429; 0: no limit
   std::size_t max_body_bytes = std::size_t{64} << 20;  ///< --max-body, BLUEDART_MAX_BODY: 413
   std::uint64_t max_samples = 1'000'000;  ///< --max-samples, BLUEDART_MAX_SAMPLES: 422 above
-  std::size_t max_faces = 4'000'000;      ///< --max-faces, BLUEDART_MAX_FACES: 422 above
+  std::size_t max_faces = 0;              ///< --max-faces, BLUEDART_MAX_FACES: 422 above [0, 10^8];
+      ///< 0 = what the per-job memory budget holds (derive_max_faces)
+  std::size_t max_job_memory_bytes = 0;  ///< --max-job-memory, BLUEDART_MAX_JOB_MEMORY: a job
+      ///< whose estimated peak (core/memory_estimate.h) is above it
+      ///< is refused, 422 limit_exceeded; 0 = the machine's memory
+      ///< shared by the workers (derive_job_memory)
   std::size_t max_image_pixels = std::size_t{8192} * 8192;  ///< --max-image-pixels,
       ///< BLUEDART_MAX_IMAGE_PIXELS: largest texture decoded (width x height)
       ///< [1, 2^30]; a larger one is not decoded, its material uses its factor
@@ -90,7 +95,27 @@ struct ServerConfig {
   int resolved_workers() const;
   /// HTTP threads after resolving 0.
   int resolved_http_threads() const;
+  /// max_job_memory_bytes after resolving 0: derive_job_memory(machine_memory_bytes(),
+  /// resolved_workers()).
+  std::size_t resolved_max_job_memory() const;
+  /// max_faces after resolving 0: derive_max_faces(resolved_max_job_memory()).
+  std::size_t resolved_max_faces() const;
 };
+
+/// The memory this process may use, bytes: the machine's physical memory (sysconf), or the
+/// cgroup's limit (/sys/fs/cgroup/memory.max) when that is lower; 0 when neither is known.
+std::size_t machine_memory_bytes();
+
+/// The default per-job memory budget: three quarters of `machine_bytes` (the rest for the
+/// system, the HTTP side, queued uploads and kept results) over `workers` jobs running at
+/// once, at least 256 MiB. With `machine_bytes` 0 (unknown): 2 GiB.
+std::size_t derive_job_memory(std::size_t machine_bytes, int workers);
+
+/// The default --max-faces: the largest mesh (faces, with half as many vertices) whose job
+/// fits `job_memory_bytes` by core::estimate_peak_bytes when its sampling domain is the input
+/// itself (an input finer than its spacing, the usual large scan) at the default options, in
+/// [10^4, 10^8].
+std::size_t derive_max_faces(std::size_t job_memory_bytes);
 
 /// What the command line asks for besides the configuration.
 struct Command {
