@@ -28,6 +28,14 @@ constexpr double kParallelFeatureFaceBytes = 55;
 constexpr double kDomainVertexBytes = 320;
 constexpr double kSampleBytes = 96;  // the point set and the passes' sample lists
 
+// remesh() after its samples: per vertex asked for, the fine tessellation (about 35 vertices
+// a sample, at most domain.max_vertices in all), the labelling and the Hausdorff measure
+// (fitted as an upper bound to `bluedart remesh` on bunny at 2k-50k, fandisk, mask, and
+// fertility@576k and armadillo@1.4M at 10k; README, "Scan-sized jobs").
+constexpr double kRemeshSampleBytes = 30.0 * 1024;
+constexpr double kRemeshFaceBytes = 60;  // its second check, topology and crease tables
+constexpr double kFineVerticesPerSample = 35;
+
 // Longest-edge bisection to edges of at most h leaves faces of this mean area over h^2
 // (measured: M_sub's faces over |M| / h^2 on the benchmark's models; the smaller, the more
 // vertices predicted), and a sliver whose longest edge L exceeds h becomes at least this
@@ -125,6 +133,20 @@ MemoryEstimate estimate_sample_memory(const TriangleMesh& mesh, const SampleOpti
       std::max(mesh.positions.size(), static_cast<std::size_t>(std::ceil(domain_vertices)));
   estimate.peak_bytes = estimate_peak_bytes(estimate.input_vertices, estimate.input_faces,
                                             estimate.domain_vertices, options);
+  return estimate;
+}
+
+MemoryEstimate estimate_remesh_memory(const TriangleMesh& mesh, const RemeshOptions& options) {
+  MemoryEstimate estimate = estimate_sample_memory(mesh, options.sampling);
+  const double samples =
+      std::min(static_cast<double>(options.sampling.target_count),
+               static_cast<double>(options.sampling.domain.max_vertices) / kFineVerticesPerSample);
+  const double after_sampling =
+      static_cast<double>(
+          estimate_peak_bytes(estimate.input_vertices, estimate.input_faces, 0, options.sampling)) +
+      kRemeshFaceBytes * static_cast<double>(estimate.input_faces) + kRemeshSampleBytes * samples;
+  estimate.peak_bytes =
+      std::max(estimate.peak_bytes, static_cast<std::size_t>(std::ceil(after_sampling)));
   return estimate;
 }
 

@@ -8,10 +8,10 @@ namespace bluedart::server::detail {
 
 core::MemoryEstimate job_memory_estimate(const core::TriangleMesh& mesh,
                                          const proto::SampleOptions& options) {
-  const core::SampleOptions sampling = options.output == proto::OutputKind::kMesh
-                                           ? to_core_remesh(options).sampling
-                                           : to_core(options);
-  return core::estimate_sample_memory(mesh, sampling);
+  if (options.output == proto::OutputKind::kMesh) {
+    return core::estimate_remesh_memory(mesh, to_core_remesh(options));
+  }
+  return core::estimate_sample_memory(mesh, to_core(options));
 }
 
 core::Result<void> check_job_memory(const core::TriangleMesh& mesh,

@@ -1,7 +1,7 @@
 #pragma once
-// A job's memory budget (--max-job-memory, issue 19): the peak that core::sample() (or the
-// sample() inside core::remesh() with output=mesh) is estimated to need for this mesh and
-// these options (core/memory_estimate.h), checked at submission once the upload is decoded
+// A job's memory budget (--max-job-memory, issue 19): the peak that core::sample() (or
+// core::remesh() with output=mesh) is estimated to need for this mesh and these options
+// (core/memory_estimate.h), checked at submission once the upload is decoded
 // (both stores, service.cpp) and again by a Redis worker before it runs the job, against
 // its own budget. Spectrum runs are sampled one after the other, so the estimate is one run's.
 

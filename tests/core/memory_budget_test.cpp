@@ -139,6 +139,19 @@ TEST(MemoryEstimate, LevelsAndThreadsAndFeatures) {
   EXPECT_GE(levels.domain_vertices, result->report.domain.vertex_count);
 }
 
+TEST(MemoryEstimate, RemeshNeedsAtLeastItsSamplingAndGrowsWithTheVertexCount) {
+  const TriangleMesh mesh = shape("holed_box");
+  RemeshOptions options;
+  std::size_t previous = 0;
+  for (const std::size_t count : {500u, 5000u, 50000u}) {
+    options.sampling.target_count = count;
+    const std::size_t remesh_bytes = estimate_remesh_memory(mesh, options).peak_bytes;
+    EXPECT_GE(remesh_bytes, estimate_sample_memory(mesh, options.sampling).peak_bytes) << count;
+    EXPECT_GT(remesh_bytes, previous) << count;
+    previous = remesh_bytes;
+  }
+}
+
 TEST(MemoryEstimate, BrokenMeshesGiveAnEstimateNotACrash) {
   TriangleMesh broken;
   broken.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};

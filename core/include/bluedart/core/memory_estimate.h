@@ -12,6 +12,7 @@
 #include <string>
 
 #include "bluedart/core/mesh/mesh.h"
+#include "bluedart/core/remesh/remesh.h"
 #include "bluedart/core/sampler.h"
 
 namespace bluedart::core {
@@ -34,6 +35,13 @@ std::size_t estimate_peak_bytes(std::size_t input_vertices, std::size_t input_fa
 /// The estimate for `mesh` (checked or not: faces with out-of-range indices are skipped) and
 /// `options`. Costs one pass over the faces; no allocation beyond a few words.
 MemoryEstimate estimate_sample_memory(const TriangleMesh& mesh, const SampleOptions& options);
+
+/// The estimate for core::remesh() on `mesh`: the larger of its sample() call's and of the
+/// stages after it (the input's tables again, the fine tessellation the labelling cuts and the
+/// Hausdorff measure: about 30 KB per vertex asked for, measured with `bluedart remesh`).
+/// remesh() itself checks only its sample() call against sampling.max_memory_bytes; the
+/// service checks mesh jobs with this.
+MemoryEstimate estimate_remesh_memory(const TriangleMesh& mesh, const RemeshOptions& options);
 
 /// A byte count for messages in binary units, one decimal: "512 B", "3.1 MiB", "2.0 GiB".
 std::string format_bytes(std::size_t bytes);
