@@ -1,7 +1,9 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
-bluedart_add_test(server_config_test SOURCES config_test.cpp LIBS bluedart::server)
+# The settings, and the per-job memory budget's derivation (issue 19; memory_config_test.cpp).
+bluedart_add_test(server_config_test SOURCES config_test.cpp memory_config_test.cpp
+  LIBS bluedart::server bluedart::core)
 bluedart_add_test(server_service_test SOURCES service_test.cpp
   LIBS bluedart::server bluedart::client PkgConfig::HTTPLIB
   PROPERTIES ${BLUEDART_ANSWER_LOG_PROPERTIES})
@@ -68,5 +70,3 @@ add_dependencies(server_remesh_api_test bluedart)
 bluedart_add_test(server_job_memory_test SOURCES job_memory_test.cpp
   LIBS bluedart::server bluedart::client bluedart::core
   PROPERTIES ${BLUEDART_ANSWER_LOG_PROPERTIES})
-bluedart_add_test(server_memory_config_test SOURCES memory_config_test.cpp
-  LIBS bluedart::server bluedart::core)
