@@ -56,6 +56,8 @@ constexpr const char* kAnalyzeHelp =
     "  --tolerance T        largest point-to-surface distance, fraction of the bounding-box\n"
     "                       diagonal (default 1e-4)\n"
     "  --resolution R       tessellation of builtin shapes (default 24)\n"
+    "  --threads N          worker threads (default 0: every core; range [0, 1024]);\n"
+    "                       the figures are the same bytes for any N\n"
     "  -h, --help           this text\n"
     "\n"
     "exit codes: 0 ok, 1 usage, 2 bad input, 4 cannot write output\n";
@@ -155,6 +157,14 @@ std::optional<int> parse(const Args& args, AnalyzeCommand& command) {
         return kExitUsage;
       }
       command.resolution = int(*r);
+    } else if (arg == "--threads") {
+      auto threads = count();
+      if (!threads) return kExitUsage;
+      if (*threads > 1024) {
+        print_error("--threads must be in [0, 1024], got " + std::to_string(*threads));
+        return kExitUsage;
+      }
+      command.options.threads = unsigned(*threads);
     } else if (!arg.empty() && arg[0] == '-' && arg != "-") {
       print_error("unknown option '" + arg + "' (see 'bluedart analyze --help')");
       return kExitUsage;

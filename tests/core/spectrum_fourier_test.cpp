@@ -34,7 +34,7 @@ TEST(SpectrumFourier, GridFrequenciesSpanPlusMinusTheMaximum) {
 
 TEST(SpectrumFourier, EmptyHistogramIsFlatAtOne) {
   const int bins = 12;
-  const std::vector<float> histogram(bins * bins, 0.0f);
+  const std::vector<double> histogram(bins * bins, 0.0);
   const auto power =
       detail::direct_fourier_power(histogram, bins, 0.25, 10.0, kGrid, kMaxFrequency);
   ASSERT_EQ(power.size(), std::size_t(kGrid) * kGrid);
@@ -46,11 +46,11 @@ TEST(SpectrumFourier, TwoBinsGiveTheirCosines) {
   const int bins = 16;
   const double bin_width = 0.125;
   const double n = 7.0;
-  std::vector<float> histogram(bins * bins, 0.0f);
+  std::vector<double> histogram(bins * bins, 0.0);
   const int bx = 3, by = 11, bx2 = 9, by2 = 0;
   const double h = 2.5, h2 = -0.75;
-  histogram[bx * bins + by] = float(h);
-  histogram[bx2 * bins + by2] = float(h2);
+  histogram[bx * bins + by] = h;
+  histogram[bx2 * bins + by2] = h2;
   const auto power =
       detail::direct_fourier_power(histogram, bins, bin_width, n, kGrid, kMaxFrequency);
   for (int ky = 0; ky < kGrid; ++ky) {
@@ -160,12 +160,12 @@ TEST(SpectrumDifferentialHistogram, DifferentialLandsInItsBin) {
   const int bx = int(std::floor(0.72 * 8)) + 16;
   const int by = int(std::floor(0.96 * 8)) + 16;
   double total = 0;
-  for (float count : histogram.counts()) total += count;
+  for (double count : histogram.counts()) total += count;
   EXPECT_EQ(total, 0.5);
-  EXPECT_EQ(histogram.counts()[std::size_t(bx) * 32 + by], 0.5f);
+  EXPECT_EQ(histogram.counts()[std::size_t(bx) * 32 + by], 0.5);
   // A differential with no tangential part goes along u.
   histogram.add(from, Eigen::Vector3d(1, 1, 3), 0.25, -1.0);
-  EXPECT_EQ(histogram.counts()[std::size_t(4 + 16) * 32 + 16], -1.0f);
+  EXPECT_EQ(histogram.counts()[std::size_t(4 + 16) * 32 + 16], -1.0);
 }
 
 }  // namespace

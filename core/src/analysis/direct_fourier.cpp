@@ -11,7 +11,7 @@ double grid_frequency(int k, int grid_size, double max_frequency) {
   return double(k - centre) * max_frequency / double(centre);
 }
 
-std::vector<double> direct_fourier_power(const std::vector<float>& histogram, int bins,
+std::vector<double> direct_fourier_power(std::span<const double> histogram, int bins,
                                          double bin_width, double n, int grid_size,
                                          double max_frequency) {
   using Complex = std::complex<double>;

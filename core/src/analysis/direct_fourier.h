@@ -3,6 +3,7 @@
 // separable direct Fourier sum (paper appendix A): exact at every grid frequency, with no
 // periodicity or zero-padding assumption of an FFT. Private to core/src.
 
+#include <span>
 #include <vector>
 
 namespace bluedart::core::detail {
@@ -15,7 +16,7 @@ double grid_frequency(int k, int grid_size, double max_frequency);
 /// row-major (power[ky * grid_size + kx]), for the `bins` x `bins` histogram H
 /// (H[bx * bins + by]) whose bin b has its centre at x_b = (b - bins / 2 + 0.5) * bin_width
 /// (d_max units) on each axis. `n` is the run's point count (> 0).
-std::vector<double> direct_fourier_power(const std::vector<float>& histogram, int bins,
+std::vector<double> direct_fourier_power(std::span<const double> histogram, int bins,
                                          double bin_width, double n, int grid_size,
                                          double max_frequency);
 

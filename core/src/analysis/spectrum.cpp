@@ -6,12 +6,16 @@
 // and measure the coverage; then average the runs on the frequency grid.
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -21,6 +25,7 @@
 #include "analysis/point_location.h"
 #include "analysis/point_search.h"
 #include "analysis/radial_curves.h"
+#include "common/parallel.h"
 
 namespace bluedart::core {
 namespace {
@@ -55,13 +60,14 @@ Result<void> check_runs(std::span<const PointSet> runs) {
   return {};
 }
 
+// Progress over all runs' points, reported from the calling thread only, at most every 1%.
 struct RunProgress {
   const SpectrumOptions* options;
   std::size_t total_points;
-  std::size_t done = 0;
+  std::size_t finished = 0;  // points of the runs already analyzed
   std::size_t next_report = 0;
-  bool step(std::size_t count = 1) {
-    done += count;
+  bool report(std::size_t done_in_run) {
+    const std::size_t done = finished + done_in_run;
     if (!options->progress || done < next_report) return true;
     next_report = done + std::max<std::size_t>(1, total_points / 100);
     return options->progress(0.05 +
@@ -77,42 +83,103 @@ struct Spacing {
   std::size_t isolated = 0;
 };
 
+// What one worker of the per-point searches owns: its search buffers and its own histogram.
+struct SearchWorker {
+  SearchWorker(const AnalysisDomain& domain, const LocatedRun& run,
+               const detail::DifferentialHistogram& empty)
+      : search(domain, run), histogram(empty) {}
+  detail::PointSearch search;
+  detail::DifferentialHistogram histogram;
+};
+
+// Points per task of the per-point searches (consecutive in the run's search order).
+constexpr std::size_t kPointsPerTask = 64;
+
 // The per-point searches of one run: for each point i, the M_sub vertices within r add the
 // uniform term (- (n-1)/|M| A_v w), the other points within r add w; a point with no
-// neighbour within r gets its nearest one from an unbounded search.
+// neighbour within r gets its nearest one from an unbounded search. The points are cut into
+// fixed tasks run on `threads` workers, each with its own histogram; the histograms' sums are
+// exact (fixed point), and the nearest distances are kept per point and summed in the search
+// order afterwards, so every figure is the same bytes for any thread count.
 Result<Spacing> accumulate_differentials(const AnalysisDomain& domain, const LocatedRun& run,
-                                         double radius, detail::DifferentialHistogram& histogram,
+                                         double radius, unsigned threads,
+                                         detail::DifferentialHistogram& histogram,
                                          RunProgress& progress) {
-  const double uniform_density = double(run.points.size() - 1) / domain.area;
-  detail::PointSearch search(domain, run);
-  Spacing spacing;
-  for (std::uint32_t i : run.order) {
-    const LocatedPoint& point = run.points[i];
-    double nearest = kInf;
-    search.run(
-        i, radius,
-        [&](std::uint32_t v, double distance) {
-          const double w = histogram.window(distance);
-          if (w > 0) {
-            const auto& record = domain.vertices[v];
-            histogram.add(point, record.position, distance, -uniform_density * record.area * w);
+  const std::size_t n = run.points.size();
+  const double uniform_density = double(n - 1) / domain.area;
+  std::vector<double> nearest(n, kInf);  // by position in run.order
+  std::vector<std::uint8_t> isolated(n, 0);
+
+  std::mutex mutex;
+  std::vector<std::unique_ptr<SearchWorker>> workers;
+  std::vector<SearchWorker*> idle;
+  std::atomic<bool> cancelled{false};
+  std::atomic<std::size_t> done{0};
+  const std::thread::id caller = std::this_thread::get_id();
+
+  detail::for_each_chunk(
+      n, kPointsPerTask, threads, [&](std::size_t, std::size_t begin, std::size_t end) {
+        if (cancelled.load(std::memory_order_relaxed)) return;
+        SearchWorker* worker = nullptr;
+        {
+          const std::lock_guard lock(mutex);
+          if (!idle.empty()) {
+            worker = idle.back();
+            idle.pop_back();
           }
-        },
-        [&](std::uint32_t j, double distance) {
-          nearest = std::min(nearest, distance);
-          const double w = histogram.window(distance);
-          if (w > 0) histogram.add(point, run.points[j].position, distance, w);
-        });
-    if (!std::isfinite(nearest)) {
-      ++spacing.isolated;
-      nearest = search.nearest(i);
-    }
-    if (std::isfinite(nearest)) {
-      spacing.min_distance = std::min(spacing.min_distance, nearest);
-      spacing.nn_sum += nearest;
+        }
+        std::unique_ptr<SearchWorker> created;
+        if (worker == nullptr) {
+          created = std::make_unique<SearchWorker>(domain, run, histogram);
+          worker = created.get();
+        }
+        detail::DifferentialHistogram& local = worker->histogram;
+        for (std::size_t k = begin; k < end; ++k) {
+          const std::uint32_t i = run.order[k];
+          const LocatedPoint& point = run.points[i];
+          double closest = kInf;
+          worker->search.run(
+              i, radius,
+              [&](std::uint32_t v, double distance) {
+                const double w = local.window(distance);
+                if (w > 0) {
+                  const auto& record = domain.vertices[v];
+                  local.add(point, record.position, distance, -uniform_density * record.area * w);
+                }
+              },
+              [&](std::uint32_t j, double distance) {
+                closest = std::min(closest, distance);
+                const double w = local.window(distance);
+                if (w > 0) local.add(point, run.points[j].position, distance, w);
+              });
+          if (!std::isfinite(closest)) {
+            isolated[k] = 1;
+            closest = worker->search.nearest(i);
+          }
+          nearest[k] = closest;
+        }
+        {
+          const std::lock_guard lock(mutex);
+          if (created) workers.push_back(std::move(created));
+          idle.push_back(worker);
+        }
+        const std::size_t finished = done.fetch_add(end - begin) + (end - begin);
+        if (std::this_thread::get_id() == caller && !progress.report(finished)) {
+          cancelled.store(true, std::memory_order_relaxed);
+        }
+      });
+  if (cancelled.load()) return make_error(ErrorCode::kCancelled, "analysis cancelled");
+  progress.finished += n;
+  for (const auto& worker : workers) histogram.merge(worker->histogram);
+
+  Spacing spacing;
+  for (std::size_t k = 0; k < n; ++k) {
+    spacing.isolated += isolated[k];
+    if (std::isfinite(nearest[k])) {
+      spacing.min_distance = std::min(spacing.min_distance, nearest[k]);
+      spacing.nn_sum += nearest[k];
       ++spacing.nn_count;
     }
-    if (!progress.step()) return make_error(ErrorCode::kCancelled, "analysis cancelled");
   }
   return spacing;
 }
@@ -126,7 +193,8 @@ Result<RunSpectrum> analyze_run(const AnalysisDomain& domain, const LocatedRun& 
   const double radius = options.neighborhood_radius * d_max;  // mesh units
 
   detail::DifferentialHistogram histogram(d_max, options);
-  auto spacing = accumulate_differentials(domain, run, radius, histogram, progress);
+  auto spacing = accumulate_differentials(
+      domain, run, radius, detail::resolve_threads(options.threads), histogram, progress);
   if (!spacing) return std::unexpected(spacing.error());
 
   RunSpectrum out;
@@ -219,6 +287,9 @@ Result<void> validate(const SpectrumOptions& options) {
   }
   if (!(options.edges_per_dmax >= 1 && options.edges_per_dmax <= 32)) {
     return bad("edges_per_dmax", options.edges_per_dmax, "[1, 32]");
+  }
+  if (options.threads > 1024) {
+    return bad("threads", options.threads, "[0, 1024]");
   }
   if (!(options.surface_tolerance >= 0 && options.surface_tolerance <= 0.1)) {
     return bad("surface_tolerance", options.surface_tolerance, "[0, 0.1]");

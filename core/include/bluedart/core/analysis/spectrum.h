@@ -15,7 +15,8 @@
 ///   plane and w the window of neighborhood_radius r and window_taper: white noise gives
 ///   P = 1 in expectation at every frequency. RAPS and anisotropy are the mean and the
 ///   variance / mean^2 (dB) of P over annuli; runs are averaged on the frequency grid.
-/// - The same mesh, points and options give the same bytes (the dither is seeded).
+/// - The same mesh, points and options give the same bytes (the dither is seeded), whatever
+///   the thread count.
 /// The method, its reasons and its measurements: docs/spectral_analysis.md.
 
 #include <cstddef>
@@ -94,6 +95,10 @@ struct SpectrumOptions {
   /// Mean anisotropy is averaged over bins at or above this frequency (1/d_max), where the
   /// spectrum of a blue-noise set is no longer near 0. Range [0, max_frequency).
   double anisotropy_min_frequency = 0.75;
+  /// Worker threads of the per-point searches and of the setup (the closest-point grid and
+  /// the points' projection beside the refinement). 0: every core the system reports. The
+  /// results are the same bytes for any value. Range [0, 1024].
+  unsigned threads = 0;
   /// Input check before the analysis.
   MeshCheckOptions check;
   /// Called with the overall progress 0..1; return false to cancel (kCancelled). Optional.
