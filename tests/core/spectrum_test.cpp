@@ -540,6 +540,12 @@ TEST(SpectrumBadInput, BadOptionsAreNamed) {
   result = validate(options);
   ASSERT_FALSE(result.has_value());
   EXPECT_NE(result.error().message.find("neighborhood_radius"), std::string::npos);
+  options = {};
+  options.threads = 1025;
+  result = validate(options);
+  ASSERT_FALSE(result.has_value());
+  EXPECT_NE(result.error().message.find("threads"), std::string::npos);
+  options.neighborhood_radius = 0.2;
   const TriangleMesh plane = shape("plane", 4);
   auto analyzed = analyze(plane, std::vector<PointSet>{white_noise(plane, 20, 1)}, options);
   ASSERT_FALSE(analyzed.has_value());
@@ -611,6 +617,43 @@ TEST(SpectrumDeterminism, SeedAndAverage) {
   EXPECT_EQ(first->frequencies.size(), first->average.raps.size());
   EXPECT_EQ(first->average.power.size(),
             std::size_t(first->grid_size) * std::size_t(first->grid_size));
+}
+
+// The per-point searches and the setup run on `threads` workers: every figure of every run
+// and of the average is the same bytes for 1, 2 and 3 threads.
+TEST(SpectrumDeterminism, SameBytesForAnyThreadCount) {
+  const TriangleMesh torus = shape("torus", 24);
+  const std::vector<PointSet> runs{white_noise(torus, 1500, 3), white_noise(torus, 700, 4)};
+  std::vector<Spectrum> results;
+  for (unsigned threads : {1u, 2u, 3u}) {
+    SpectrumOptions options;
+    options.threads = threads;
+    auto spectrum = analyze(torus, runs, options);
+    ASSERT_TRUE(spectrum.has_value()) << spectrum.error().message;
+    results.push_back(std::move(*spectrum));
+  }
+  auto expect_same = [](const RunSpectrum& a, const RunSpectrum& b, unsigned threads) {
+    EXPECT_EQ(a.power, b.power) << threads;
+    EXPECT_EQ(a.raps, b.raps) << threads;
+    EXPECT_EQ(a.anisotropy_db, b.anisotropy_db) << threads;
+    EXPECT_EQ(a.stats.min_distance, b.stats.min_distance) << threads;
+    EXPECT_EQ(a.stats.rho, b.stats.rho) << threads;
+    EXPECT_EQ(a.stats.mean_nn_distance, b.stats.mean_nn_distance) << threads;
+    EXPECT_EQ(a.stats.low_frequency_energy, b.stats.low_frequency_energy) << threads;
+    EXPECT_EQ(a.stats.peak_height, b.stats.peak_height) << threads;
+    EXPECT_EQ(a.stats.anisotropy_mean_db, b.stats.anisotropy_mean_db) << threads;
+    EXPECT_EQ(a.stats.coverage_ratio, b.stats.coverage_ratio) << threads;
+    EXPECT_EQ(a.stats.isolated_points, b.stats.isolated_points) << threads;
+  };
+  for (std::size_t t = 1; t < results.size(); ++t) {
+    ASSERT_EQ(results[t].runs.size(), 2u);
+    for (std::size_t r = 0; r < 2; ++r) {
+      expect_same(results[0].runs[r], results[t].runs[r], unsigned(t + 1));
+    }
+    expect_same(results[0].average, results[t].average, unsigned(t + 1));
+    EXPECT_EQ(results[0].report.max_surface_distance, results[t].report.max_surface_distance);
+    EXPECT_EQ(results[0].report.sub_vertices, results[t].report.sub_vertices);
+  }
 }
 
 // The progress callback sees a non-decreasing fraction from 0 to 1, and returning false

@@ -107,8 +107,7 @@ std::string format_number(double value) {
   return text;
 }
 
-Result<AnalysisDomain> prepare_domain(const TriangleMesh& input, std::size_t largest_count,
-                                      const SpectrumOptions& options) {
+Result<AnalysisDomain> check_input(const TriangleMesh& input, const SpectrumOptions& options) {
   auto checked = check_mesh(input, options.check);
   if (!checked) return std::unexpected(checked.error());
   AnalysisDomain domain;
@@ -119,6 +118,15 @@ Result<AnalysisDomain> prepare_domain(const TriangleMesh& input, std::size_t lar
   if (!(domain.area > 0)) {
     return make_error(ErrorCode::kBadInput, "mesh: surface area is zero");
   }
+  return domain;
+}
+
+void build_face_grid(AnalysisDomain& domain) {
+  domain.grid = std::make_unique<FaceGrid>(domain.mesh, mean_edge_length(domain.mesh));
+}
+
+Result<void> refine_domain(AnalysisDomain& domain, std::size_t largest_count,
+                           const SpectrumOptions& options) {
   const double smallest_dmax = max_packing_distance(domain.area, largest_count);
   domain.sub = refine(domain.mesh, smallest_dmax, options);
   const double sub_edge = mean_edge_length(domain.sub.mesh);
@@ -130,11 +138,31 @@ Result<AnalysisDomain> prepare_domain(const TriangleMesh& input, std::size_t lar
             format_number(smallest_dmax) + "; raise the budget or analyze fewer points");
   }
   reorder_vertices(domain.sub);
+  return {};
+}
+
+void build_search_graph(AnalysisDomain& domain, std::size_t largest_count,
+                        const SpectrumOptions& options) {
+  const double smallest_dmax = max_packing_distance(domain.area, largest_count);
   domain.graph = analysis_graph(domain.sub.mesh, options.use_unfolded_edges);
   domain.shortest_edge = bucket_width(domain.graph, options.neighborhood_radius * smallest_dmax);
+}
+
+void index_sub_faces(AnalysisDomain& domain) {
   domain.vertices = vertex_records(domain.sub.mesh);
   index_children(domain);
-  domain.grid = std::make_unique<FaceGrid>(domain.mesh, mean_edge_length(domain.mesh));
+}
+
+Result<AnalysisDomain> prepare_domain(const TriangleMesh& input, std::size_t largest_count,
+                                      const SpectrumOptions& options) {
+  auto domain = check_input(input, options);
+  if (!domain) return domain;
+  if (auto refined = refine_domain(*domain, largest_count, options); !refined) {
+    return std::unexpected(refined.error());
+  }
+  build_search_graph(*domain, largest_count, options);
+  index_sub_faces(*domain);
+  build_face_grid(*domain);
   return domain;
 }
 

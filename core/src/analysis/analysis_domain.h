@@ -41,10 +41,32 @@ struct AnalysisDomain {
   std::unique_ptr<FaceGrid> grid;  ///< over the input faces
 };
 
-/// Checks `input` and builds the domain for runs of at most `largest_count` points (the
-/// densest run sets the resolution: d_max spans about options.edges_per_dmax edges).
-/// Errors: those of check_mesh, kBadInput (zero area), kLimitExceeded (the vertex budget
-/// gives edges longer than d_max).
+/// The steps of prepare_domain, for callers that run some of them side by side. Each writes
+/// only the members it names, so steps of different groups below may run at once:
+/// {build_face_grid, point projection} beside refine_domain, then build_search_graph beside
+/// index_sub_faces and the location of points in M_sub.
+
+/// Checks `input`: mesh, area, diagonal, components. Errors: those of check_mesh, kBadInput
+/// (zero area).
+Result<AnalysisDomain> check_input(const TriangleMesh& input, const SpectrumOptions& options);
+
+/// grid, over the checked input.
+void build_face_grid(AnalysisDomain& domain);
+
+/// sub, for runs of at most `largest_count` points (the densest run sets the resolution:
+/// d_max spans about options.edges_per_dmax edges), its vertices in Morton order.
+/// Errors: kLimitExceeded (the vertex budget gives edges longer than d_max).
+Result<void> refine_domain(AnalysisDomain& domain, std::size_t largest_count,
+                           const SpectrumOptions& options);
+
+/// graph and shortest_edge, from sub.
+void build_search_graph(AnalysisDomain& domain, std::size_t largest_count,
+                        const SpectrumOptions& options);
+
+/// vertices and children, from sub.
+void index_sub_faces(AnalysisDomain& domain);
+
+/// All the steps above in order: the domain for runs of at most `largest_count` points.
 Result<AnalysisDomain> prepare_domain(const TriangleMesh& input, std::size_t largest_count,
                                       const SpectrumOptions& options);
 

@@ -182,15 +182,16 @@ void tangent_frame(Vector3d normal, Vector3d& u, Vector3d& v) {
   v = normal.cross(u);
 }
 
-Result<LocatedRun> locate_points(const AnalysisDomain& domain, const PointSet& run,
-                                 std::size_t run_index, const SpectrumOptions& options) {
-  LocatedRun located;
+Result<ProjectedRun> project_points(const AnalysisDomain& domain, const PointSet& run,
+                                    std::size_t run_index, const SpectrumOptions& options) {
+  ProjectedRun located;
   const std::size_t n = run.size();
   located.points.resize(n);
   const double tolerance =
       std::max(options.surface_tolerance * domain.diagonal, 1e-12 * domain.diagonal);
   const double normal_slack = 1e-7 * domain.diagonal;
-  std::vector<FaceIndex> parent(n);
+  std::vector<FaceIndex>& parent = located.parent;
+  parent.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const Vector3d& p = run.positions[i];
     if (!p.allFinite()) {
@@ -228,6 +229,16 @@ Result<LocatedRun> locate_points(const AnalysisDomain& domain, const PointSet& r
     parent[i] = best_face;
   }
 
+  return located;
+}
+
+LocatedRun locate_projected(const AnalysisDomain& domain, ProjectedRun projected) {
+  LocatedRun located;
+  located.points = std::move(projected.points);
+  located.max_surface_distance = projected.max_surface_distance;
+  const std::vector<FaceIndex>& parent = projected.parent;
+  const std::size_t n = located.points.size();
+
   // Group by input face, then locate in M_sub children.
   std::vector<std::uint32_t> order(n);
   for (std::uint32_t i = 0; i < n; ++i) order[i] = i;
@@ -250,11 +261,20 @@ Result<LocatedRun> locate_points(const AnalysisDomain& domain, const PointSet& r
   located.order.resize(n);
   for (std::uint32_t i = 0; i < n; ++i) located.order[i] = i;
   std::sort(located.order.begin(), located.order.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return located.points[a].corners[0] < located.points[b].corners[0];
+    const std::uint32_t ca = located.points[a].corners[0];
+    const std::uint32_t cb = located.points[b].corners[0];
+    return ca != cb ? ca < cb : a < b;  // ties by index: the same order on any library
   });
 
   index_corners(domain.sub.mesh.positions.size(), located);
   return located;
+}
+
+Result<LocatedRun> locate_points(const AnalysisDomain& domain, const PointSet& run,
+                                 std::size_t run_index, const SpectrumOptions& options) {
+  auto projected = project_points(domain, run, run_index, options);
+  if (!projected) return std::unexpected(projected.error());
+  return locate_projected(domain, std::move(*projected));
 }
 
 }  // namespace bluedart::core::detail

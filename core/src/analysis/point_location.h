@@ -44,10 +44,26 @@ struct LocatedRun {
 /// agree on a plane whatever the winding.
 void tangent_frame(Eigen::Vector3d normal, Eigen::Vector3d& u, Eigen::Vector3d& v);
 
-/// Locates run `run_index` in `domain`. The normal of a point is the sign-aligned sum of the
-/// normals of the input faces touching it.
+/// A run projected onto M (positions and tangent frames set, faces not yet located in M_sub).
+struct ProjectedRun {
+  std::vector<LocatedPoint> points;
+  std::vector<FaceIndex> parent;  ///< input face holding each point
+  double max_surface_distance = 0;
+};
+
+/// Projects run `run_index` onto the checked input with domain.grid (needs neither sub nor
+/// graph). The normal of a point is the sign-aligned sum of the normals of the input faces
+/// touching it.
 /// Errors: kBadInput naming the run and point (non-finite coordinate; farther from M than
 /// options.surface_tolerance x the bounding-box diagonal).
+Result<ProjectedRun> project_points(const AnalysisDomain& domain, const PointSet& run,
+                                    std::size_t run_index, const SpectrumOptions& options);
+
+/// Locates a projected run in M_sub (needs sub and children, not graph): faces, barycentric
+/// coordinates, search order, corner index.
+LocatedRun locate_projected(const AnalysisDomain& domain, ProjectedRun projected);
+
+/// project_points, then locate_projected.
 Result<LocatedRun> locate_points(const AnalysisDomain& domain, const PointSet& run,
                                  std::size_t run_index, const SpectrumOptions& options);
 

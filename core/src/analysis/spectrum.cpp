@@ -100,11 +100,14 @@ constexpr std::size_t kPointsPerTask = 64;
 // neighbour within r gets its nearest one from an unbounded search. The points are cut into
 // fixed tasks run on `threads` workers, each with its own histogram; the histograms' sums are
 // exact (fixed point), and the nearest distances are kept per point and summed in the search
-// order afterwards, so every figure is the same bytes for any thread count.
+// order afterwards, so every figure is the same bytes for any thread count. `side` (another
+// search of the run, writing only its own result) is the first task, so that it runs beside
+// the first points.
+template <class Side>
 Result<Spacing> accumulate_differentials(const AnalysisDomain& domain, const LocatedRun& run,
                                          double radius, unsigned threads,
                                          detail::DifferentialHistogram& histogram,
-                                         RunProgress& progress) {
+                                         RunProgress& progress, Side&& side) {
   const std::size_t n = run.points.size();
   const double uniform_density = double(n - 1) / domain.area;
   std::vector<double> nearest(n, kInf);  // by position in run.order
@@ -117,57 +120,68 @@ Result<Spacing> accumulate_differentials(const AnalysisDomain& domain, const Loc
   std::atomic<std::size_t> done{0};
   const std::thread::id caller = std::this_thread::get_id();
 
-  detail::for_each_chunk(
-      n, kPointsPerTask, threads, [&](std::size_t, std::size_t begin, std::size_t end) {
-        if (cancelled.load(std::memory_order_relaxed)) return;
-        SearchWorker* worker = nullptr;
-        {
-          const std::lock_guard lock(mutex);
-          if (!idle.empty()) {
-            worker = idle.back();
-            idle.pop_back();
-          }
-        }
-        std::unique_ptr<SearchWorker> created;
-        if (worker == nullptr) {
-          created = std::make_unique<SearchWorker>(domain, run, histogram);
-          worker = created.get();
-        }
-        detail::DifferentialHistogram& local = worker->histogram;
-        for (std::size_t k = begin; k < end; ++k) {
-          const std::uint32_t i = run.order[k];
-          const LocatedPoint& point = run.points[i];
-          double closest = kInf;
-          worker->search.run(
-              i, radius,
-              [&](std::uint32_t v, double distance) {
-                const double w = local.window(distance);
-                if (w > 0) {
-                  const auto& record = domain.vertices[v];
-                  local.add(point, record.position, distance, -uniform_density * record.area * w);
-                }
-              },
-              [&](std::uint32_t j, double distance) {
-                closest = std::min(closest, distance);
-                const double w = local.window(distance);
-                if (w > 0) local.add(point, run.points[j].position, distance, w);
-              });
-          if (!std::isfinite(closest)) {
-            isolated[k] = 1;
-            closest = worker->search.nearest(i);
-          }
-          nearest[k] = closest;
-        }
-        {
-          const std::lock_guard lock(mutex);
-          if (created) workers.push_back(std::move(created));
-          idle.push_back(worker);
-        }
-        const std::size_t finished = done.fetch_add(end - begin) + (end - begin);
-        if (std::this_thread::get_id() == caller && !progress.report(finished)) {
-          cancelled.store(true, std::memory_order_relaxed);
-        }
-      });
+  // Task 0 is `side`; task t > 0 holds the points at positions [(t - 1) * kPointsPerTask, ...).
+  detail::for_each_chunk(kPointsPerTask + n, kPointsPerTask, threads,
+                         [&](std::size_t task, std::size_t first, std::size_t last) {
+                           if (task == 0) {
+                             side();
+                             return;
+                           }
+                           const std::size_t begin = first - kPointsPerTask;
+                           const std::size_t end = last - kPointsPerTask;
+                           if (cancelled.load(std::memory_order_relaxed)) return;
+                           SearchWorker* worker = nullptr;
+                           {
+                             const std::lock_guard lock(mutex);
+                             if (!idle.empty()) {
+                               worker = idle.back();
+                               idle.pop_back();
+                             }
+                           }
+                           std::unique_ptr<SearchWorker> created;
+                           if (worker == nullptr) {
+                             created = std::make_unique<SearchWorker>(domain, run, histogram);
+                             worker = created.get();
+                           }
+                           detail::DifferentialHistogram& local = worker->histogram;
+                           for (std::size_t k = begin; k < end; ++k) {
+                             const std::uint32_t i = run.order[k];
+                             const LocatedPoint& point = run.points[i];
+                             double closest = kInf;
+                             worker->search.run(
+                                 i, radius,
+                                 [&](std::uint32_t v, double distance) {
+                                   const double w = local.window(distance);
+                                   if (w > 0) {
+                                     const auto& record = domain.vertices[v];
+                                     local.add(point, record.position, distance,
+                                               -uniform_density * record.area * w);
+                                   }
+                                 },
+                                 [&](std::uint32_t j, double distance) {
+                                   closest = std::min(closest, distance);
+                                   const double w = local.window(distance);
+                                   if (w > 0) local.add(point, run.points[j].position, distance, w);
+                                 });
+                             if (!std::isfinite(closest)) {
+                               isolated[k] = 1;
+                               closest = worker->search.nearest(i);
+                             }
+                             nearest[k] = closest;
+                           }
+                           {
+                             const std::lock_guard lock(mutex);
+                             if (created) workers.push_back(std::move(created));
+                             idle.push_back(worker);
+                           }
+                           const std::size_t finished = done.fetch_add(end - begin) + (end - begin);
+                           if (std::this_thread::get_id() == caller && !progress.report(finished)) {
+                             cancelled.store(true, std::memory_order_relaxed);
+                           }
+                         });
+  // The whole run reported from this thread too, should the other workers have taken every
+  // task: a cancel is always seen.
+  if (!cancelled.load() && !progress.report(n)) cancelled.store(true);
   if (cancelled.load()) return make_error(ErrorCode::kCancelled, "analysis cancelled");
   progress.finished += n;
   for (const auto& worker : workers) histogram.merge(worker->histogram);
@@ -192,9 +206,13 @@ Result<RunSpectrum> analyze_run(const AnalysisDomain& domain, const LocatedRun& 
   const double d_max = max_packing_distance(domain.area, n);
   const double radius = options.neighborhood_radius * d_max;  // mesh units
 
+  // Coverage: within 2 r with buckets, unbounded only when some vertex lies farther; one
+  // search from every point, run beside the per-point searches.
+  detail::Coverage covered;
   detail::DifferentialHistogram histogram(d_max, options);
   auto spacing = accumulate_differentials(
-      domain, run, radius, detail::resolve_threads(options.threads), histogram, progress);
+      domain, run, radius, detail::resolve_threads(options.threads), histogram, progress,
+      [&] { covered = detail::coverage(domain, run, 2.0 * radius); });
   if (!spacing) return std::unexpected(spacing.error());
 
   RunSpectrum out;
@@ -203,8 +221,6 @@ Result<RunSpectrum> analyze_run(const AnalysisDomain& domain, const LocatedRun& 
                                    double(n), options.grid_size, options.max_frequency);
   detail::radial_curves(out.power, options.grid_size, frequencies, options, out);
 
-  // Coverage: within 2 r with buckets, unbounded only when some vertex lies farther.
-  const detail::Coverage covered = detail::coverage(domain, run, 2.0 * radius);
   const bool all_reached = covered.reached == domain.graph.vertex_count();
 
   SpectrumStats& stats = out.stats;
@@ -217,6 +233,19 @@ Result<RunSpectrum> analyze_run(const AnalysisDomain& domain, const LocatedRun& 
   stats.coverage_ratio = all_reached ? covered.farthest / spacing->min_distance : kInf;
   stats.isolated_points = spacing->isolated;
   return out;
+}
+
+// Runs `side` and `main` (which write disjoint data), side by side on a second thread when
+// `threads` > 1, else one after the other.
+template <class Side, class Main>
+void beside(unsigned threads, Side&& side, Main&& main) {
+  if (threads <= 1) {
+    side();
+    main();
+    return;
+  }
+  std::jthread helper(side);
+  main();
 }
 
 // The radial bin centres k * step, k = 1..(grid_size-1)/2.
@@ -336,8 +365,40 @@ Result<Spectrum> analyze(const TriangleMesh& mesh, std::span<const PointSet> run
     largest = std::max(largest, run.size());
     total_points += run.size();
   }
-  auto domain = detail::prepare_domain(mesh, largest, options);
+  // Setup in two steps of two sides each, side by side with threads: the closest-point grid
+  // and the projection of the points onto M beside the refinement; then the search graph
+  // beside the vertex areas and the location of the points in M_sub. Each side writes its
+  // own members only; errors are reported in the order of the sequential steps.
+  const unsigned threads = detail::resolve_threads(options.threads);
+  auto domain = detail::check_input(mesh, options);
   if (!domain) return std::unexpected(domain.error());
+  std::vector<Result<detail::ProjectedRun>> projected;
+  Result<void> refined;
+  beside(
+      threads,
+      [&] {
+        detail::build_face_grid(*domain);
+        projected.reserve(runs.size());
+        for (std::size_t r = 0; r < runs.size(); ++r) {
+          projected.push_back(detail::project_points(*domain, runs[r], r, options));
+          if (!projected.back()) break;
+        }
+      },
+      [&] { refined = detail::refine_domain(*domain, largest, options); });
+  if (!refined) return std::unexpected(refined.error());
+  for (const auto& run : projected) {
+    if (!run) return std::unexpected(run.error());
+  }
+  std::vector<LocatedRun> located;
+  located.reserve(runs.size());
+  beside(
+      threads, [&] { detail::build_search_graph(*domain, largest, options); },
+      [&] {
+        detail::index_sub_faces(*domain);
+        for (auto& run : projected) {
+          located.push_back(detail::locate_projected(*domain, std::move(*run)));
+        }
+      });
 
   Spectrum spectrum;
   spectrum.grid_size = options.grid_size;
@@ -350,14 +411,8 @@ Result<Spectrum> analyze(const TriangleMesh& mesh, std::span<const PointSet> run
   report.sub_vertices = domain->sub.mesh.positions.size();
   report.sub_faces = domain->sub.mesh.faces.size();
   report.components = domain->components;
-
-  std::vector<LocatedRun> located;
-  located.reserve(runs.size());
-  for (std::size_t r = 0; r < runs.size(); ++r) {
-    auto run = detail::locate_points(*domain, runs[r], r, options);
-    if (!run) return std::unexpected(run.error());
-    report.max_surface_distance = std::max(report.max_surface_distance, run->max_surface_distance);
-    located.push_back(std::move(*run));
+  for (const LocatedRun& run : located) {
+    report.max_surface_distance = std::max(report.max_surface_distance, run.max_surface_distance);
   }
   report.setup_ms = elapsed_ms(setup_start);
   if (options.progress && !options.progress(0.05)) {
