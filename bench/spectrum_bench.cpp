@@ -1,10 +1,15 @@
 // Spectral-analysis benchmark: analyze() on one sampled set of 1k, 10k and 50k points on a
 // ~100k-face mesh, printed beside the time sample() took to make the same set and beside one
-// full Dijkstra pass over the analysis grid (the same M_sub, plain edge graph), the baseline
-// the analysis is compared with. Machines here are shared and noisy: read the ratios.
+// full Dijkstra pass over the input's edge graph, and analyze() on 1 thread against
+// --threads N (default: every core), alternating --repeat times in this process (medians),
+// with a check that both give the same figures. Machines here are shared and noisy: read the
+// ratios. The whole `bluedart analyze` command, one build against another:
+// bench/analyze_compare.sh.
 //
 // usage: bluedart_spectrum_bench [--mesh PATH | --builtin NAME --resolution R]
-//                                [--counts 1000,10000,50000] [--runs K]
+//                                [--counts 1000,10000,50000] [--runs K] [--threads N]
+//                                [--repeat K]
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -32,6 +37,26 @@ double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
+double median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  return values.empty() ? 0.0 : values[values.size() / 2];
+}
+
+// The figures analyze() reports, compared bit for bit across thread counts.
+bool same_figures(const Spectrum& a, const Spectrum& b) {
+  if (a.runs.size() != b.runs.size()) return false;
+  auto same = [](const RunSpectrum& x, const RunSpectrum& y) {
+    return x.power == y.power && x.raps == y.raps && x.anisotropy_db == y.anisotropy_db &&
+           x.stats.rho == y.stats.rho && x.stats.mean_nn_distance == y.stats.mean_nn_distance &&
+           x.stats.coverage_ratio == y.stats.coverage_ratio &&
+           x.stats.low_frequency_energy == y.stats.low_frequency_energy;
+  };
+  for (std::size_t r = 0; r < a.runs.size(); ++r) {
+    if (!same(a.runs[r], b.runs[r])) return false;
+  }
+  return same(a.average, b.average);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -40,6 +65,8 @@ int main(int argc, char** argv) {
   int resolution = 53;  // torus: 36 r^2 faces, about 101k
   std::vector<std::size_t> counts{1000, 10000, 50000};
   int runs = 1;
+  unsigned threads = 0;
+  int repeat = 3;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     auto next = [&]() -> std::string {
@@ -57,6 +84,10 @@ int main(int argc, char** argv) {
       resolution = std::atoi(next().c_str());
     } else if (arg == "--runs") {
       runs = std::max(1, std::atoi(next().c_str()));
+    } else if (arg == "--threads") {
+      threads = unsigned(std::max(0, std::atoi(next().c_str())));
+    } else if (arg == "--repeat") {
+      repeat = std::max(1, std::atoi(next().c_str()));
     } else if (arg == "--counts") {
       counts.clear();
       std::stringstream list(next());
@@ -64,7 +95,8 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: bluedart_spectrum_bench [--mesh PATH | --builtin NAME "
-                   "--resolution R] [--counts 1000,10000,50000] [--runs K]\n");
+                   "--resolution R] [--counts 1000,10000,50000] [--runs K] [--threads N] "
+                   "[--repeat K]\n");
       return 1;
     }
   }
@@ -88,11 +120,17 @@ int main(int argc, char** argv) {
     mesh = std::move(*shape);
     name = "builtin:" + builtin + " r" + std::to_string(resolution);
   }
-  std::printf("mesh %s: %zu faces; %d run(s) per row; times in ms (wall)\n\n", name.c_str(),
-              mesh.faces.size(), runs);
-  std::printf("%8s %9s %6s %9s %9s %9s %9s %10s %8s %8s %8s %7s %7s\n", "points", "sample", "level",
-              "sub_vert", "setup", "analysis", "cpu", "dijkstra1", "an/dijk", "us/point", "an/samp",
-              "rho", "lfe");
+  SpectrumOptions parallel;
+  parallel.threads = threads;
+  SpectrumOptions serial;
+  serial.threads = 1;
+  std::printf(
+      "mesh %s: %zu faces; %d run(s) per row; threads 1 against %u (0: every core), medians of "
+      "%d alternating calls; times in ms (wall)\n\n",
+      name.c_str(), mesh.faces.size(), runs, threads, repeat);
+  std::printf("%8s %9s %9s %9s %9s %9s %9s %9s %9s %8s %5s %7s %7s\n", "points", "sample",
+              "sub_vert", "setup", "analysis", "cpu", "1 thread", "N threads", "1/N", "an/dijk",
+              "same", "rho", "lfe");
 
   for (std::size_t count : counts) {
     std::vector<PointSet> sets;
@@ -113,13 +151,25 @@ int main(int argc, char** argv) {
       sets.push_back(std::move(sampled->points));
     }
     if (!ok) continue;
-    const auto start = Clock::now();
-    const std::clock_t cpu_start = std::clock();
-    auto spectrum = analyze(mesh, sets);
-    const double cpu_ms = 1000.0 * double(std::clock() - cpu_start) / CLOCKS_PER_SEC;
-    const double total_ms = ms_since(start);
-    if (!spectrum) {
-      std::fprintf(stderr, "analyze %zu: %s\n", count, spectrum.error().message.c_str());
+    // 1 thread and N threads alternating; the row's setup, analysis and cpu are from the
+    // median N-thread call (cpu: process CPU time, every thread).
+    std::vector<double> serial_ms, parallel_ms, cpu_ms;
+    Result<Spectrum> spectrum = make_error(ErrorCode::kInvalidArgument, "not run");
+    Result<Spectrum> one = make_error(ErrorCode::kInvalidArgument, "not run");
+    for (int k = 0; k < repeat; ++k) {
+      auto start = Clock::now();
+      one = analyze(mesh, sets, serial);
+      serial_ms.push_back(ms_since(start));
+      start = Clock::now();
+      const std::clock_t cpu_start = std::clock();
+      spectrum = analyze(mesh, sets, parallel);
+      cpu_ms.push_back(1000.0 * double(std::clock() - cpu_start) / CLOCKS_PER_SEC);
+      parallel_ms.push_back(ms_since(start));
+      if (!spectrum || !one) break;
+    }
+    if (!spectrum || !one) {
+      std::fprintf(stderr, "analyze %zu: %s\n", count,
+                   (!spectrum ? spectrum : one).error().message.c_str());
       continue;
     }
     // Baseline: one full Dijkstra over the same M_sub (plain edges).
@@ -137,20 +187,21 @@ int main(int argc, char** argv) {
     });
     const double dijkstra_ms = ms_since(dijkstra_start);
     const double analysis_ms = spectrum->report.analysis_ms;
-    std::printf("%8zu %9.0f %6d %9zu %9.0f %9.0f %9.0f %10.1f %8.1f %8.1f %8.2f %7.3f %7.3f\n",
+    std::printf("%8zu %9.0f %9zu %9.0f %9.0f %9.0f %9.0f %9.0f %9.2f %8.1f %5s %7.3f %7.3f\n",
                 spectrum->average.stats.point_count, sample_ms / runs,
-                spectrum->report.subdivision_levels, spectrum->report.sub_vertices,
-                spectrum->report.setup_ms, analysis_ms, cpu_ms, dijkstra_ms,
-                analysis_ms / dijkstra_ms, 1000.0 * analysis_ms / double(count * runs),
-                total_ms / (sample_ms / runs), spectrum->average.stats.rho,
+                spectrum->report.sub_vertices, spectrum->report.setup_ms, analysis_ms,
+                median(cpu_ms), median(serial_ms), median(parallel_ms),
+                median(serial_ms) / median(parallel_ms), analysis_ms / dijkstra_ms,
+                same_figures(*one, *spectrum) ? "yes" : "NO", spectrum->average.stats.rho,
                 spectrum->average.stats.low_frequency_energy);
     std::fflush(stdout);
     (void)settled;
   }
   std::printf(
-      "\nsample: sample() of one run; setup: check, dithered subdivision, graph, point location;"
-      "\nanalysis: the searches, histograms and transforms; cpu: process CPU time of the whole"
-      "\nanalyze() call (one thread); dijkstra1: one full Dijkstra over"
-      "\nM_sub; an/dijk = analysis / dijkstra1; an/samp = (setup + analysis) / sample.\n");
+      "\nsample: sample() of one run; setup: check, refinement, graph, point location;"
+      "\nanalysis: the searches, histograms and transforms (both of the N-thread call);"
+      "\ncpu: process CPU time of the N-thread call; 1 thread, N threads: the whole analyze()"
+      "\ncall, wall; 1/N: their ratio; an/dijk = analysis / one full Dijkstra over the input's"
+      "\nedge graph; same: 1 and N threads gave the same figures, bit for bit.\n");
   return 0;
 }
