@@ -52,8 +52,12 @@ FaceGrid::FaceGrid(const TriangleMesh& mesh, double mean_edge) : mesh_(&mesh) {
   const std::size_t budget = 8 * mesh.faces.size() + 100'000;
   cell_size_ = std::max(mean_edge, box.diagonal() * 1e-6);
   if (!(cell_size_ > 0)) cell_size_ = 1;
-  while (count_entries() > budget) cell_size_ *= 2;
-  entries_.reserve(count_entries());
+  std::size_t entries = count_entries();
+  while (entries > budget) {
+    cell_size_ *= 2;
+    entries = count_entries();
+  }
+  entries_.reserve(entries);
   for (FaceIndex f = 0; f < mesh.faces.size(); ++f) {
     const auto [low, high] = face_cells(f);
     for (std::int64_t x = low[0]; x <= high[0]; ++x)
