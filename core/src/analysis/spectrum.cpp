@@ -95,88 +95,95 @@ struct SearchWorker {
 // Points per task of the per-point searches (consecutive in the run's search order).
 constexpr std::size_t kPointsPerTask = 64;
 
-// The per-point searches of one run: for each point i, the M_sub vertices within r add the
-// uniform term (- (n-1)/|M| A_v w), the other points within r add w; a point with no
-// neighbour within r gets its nearest one from an unbounded search. The points are cut into
-// fixed tasks run on `threads` workers, each with its own histogram; the histograms' sums are
-// exact (fixed point), and the nearest distances are kept per point and summed in the search
-// order afterwards, so every figure is the same bytes for any thread count. `side` (another
-// search of the run, writing only its own result) is the first task, so that it runs beside
-// the first points.
+// The searches from the points at positions [begin, end) of the run's search order, into
+// `worker`'s histogram: for each point i, the M_sub vertices within r add the uniform term
+// (- (n-1)/|M| A_v w), the other points within r add w; a point with no neighbour within r
+// gets its nearest one from an unbounded search. nearest[k] and isolated[k] are set per
+// position k.
+void search_points(const AnalysisDomain& domain, const LocatedRun& run, double radius,
+                   SearchWorker& worker, std::size_t begin, std::size_t end,
+                   std::vector<double>& nearest, std::vector<std::uint8_t>& isolated) {
+  const double uniform_density = double(run.points.size() - 1) / domain.area;
+  detail::DifferentialHistogram& histogram = worker.histogram;
+  for (std::size_t k = begin; k < end; ++k) {
+    const std::uint32_t i = run.order[k];
+    const LocatedPoint& point = run.points[i];
+    double closest = kInf;
+    worker.search.run(
+        i, radius,
+        [&](std::uint32_t v, double distance) {
+          const double w = histogram.window(distance);
+          if (w > 0) {
+            const auto& record = domain.vertices[v];
+            histogram.add(point, record.position, distance, -uniform_density * record.area * w);
+          }
+        },
+        [&](std::uint32_t j, double distance) {
+          closest = std::min(closest, distance);
+          const double w = histogram.window(distance);
+          if (w > 0) histogram.add(point, run.points[j].position, distance, w);
+        });
+    if (!std::isfinite(closest)) {
+      isolated[k] = 1;
+      closest = worker.search.nearest(i);
+    }
+    nearest[k] = closest;
+  }
+}
+
+// The per-point searches of one run (search_points), cut into fixed tasks run on `threads`
+// workers, each with its own histogram; the histograms' sums are exact (fixed point), and
+// the nearest distances are kept per point and summed in the search order afterwards, so
+// every figure is the same bytes for any thread count. `side` (another search of the run,
+// writing only its own result) is the first task, so that it runs beside the first points.
 template <class Side>
 Result<Spacing> accumulate_differentials(const AnalysisDomain& domain, const LocatedRun& run,
                                          double radius, unsigned threads,
                                          detail::DifferentialHistogram& histogram,
                                          RunProgress& progress, Side&& side) {
   const std::size_t n = run.points.size();
-  const double uniform_density = double(n - 1) / domain.area;
   std::vector<double> nearest(n, kInf);  // by position in run.order
   std::vector<std::uint8_t> isolated(n, 0);
 
-  std::mutex mutex;
+  std::mutex mutex;  // guards workers and idle
   std::vector<std::unique_ptr<SearchWorker>> workers;
   std::vector<SearchWorker*> idle;
   std::atomic<bool> cancelled{false};
   std::atomic<std::size_t> done{0};
   const std::thread::id caller = std::this_thread::get_id();
-
+  auto task = [&](std::size_t begin, std::size_t end) {
+    if (cancelled.load(std::memory_order_relaxed)) return;
+    SearchWorker* worker = nullptr;
+    {
+      const std::lock_guard lock(mutex);
+      if (!idle.empty()) {
+        worker = idle.back();
+        idle.pop_back();
+      }
+    }
+    std::unique_ptr<SearchWorker> created;  // at most one per thread
+    if (worker == nullptr) {
+      created = std::make_unique<SearchWorker>(domain, run, histogram);
+      worker = created.get();
+    }
+    search_points(domain, run, radius, *worker, begin, end, nearest, isolated);
+    {
+      const std::lock_guard lock(mutex);
+      if (created) workers.push_back(std::move(created));
+      idle.push_back(worker);
+    }
+    const std::size_t finished = done.fetch_add(end - begin) + (end - begin);
+    if (std::this_thread::get_id() == caller && !progress.report(finished)) {
+      cancelled.store(true, std::memory_order_relaxed);
+    }
+  };
   // Task 0 is `side`; task t > 0 holds the points at positions [(t - 1) * kPointsPerTask, ...).
   detail::for_each_chunk(kPointsPerTask + n, kPointsPerTask, threads,
-                         [&](std::size_t task, std::size_t first, std::size_t last) {
-                           if (task == 0) {
+                         [&](std::size_t index, std::size_t first, std::size_t last) {
+                           if (index == 0) {
                              side();
-                             return;
-                           }
-                           const std::size_t begin = first - kPointsPerTask;
-                           const std::size_t end = last - kPointsPerTask;
-                           if (cancelled.load(std::memory_order_relaxed)) return;
-                           SearchWorker* worker = nullptr;
-                           {
-                             const std::lock_guard lock(mutex);
-                             if (!idle.empty()) {
-                               worker = idle.back();
-                               idle.pop_back();
-                             }
-                           }
-                           std::unique_ptr<SearchWorker> created;
-                           if (worker == nullptr) {
-                             created = std::make_unique<SearchWorker>(domain, run, histogram);
-                             worker = created.get();
-                           }
-                           detail::DifferentialHistogram& local = worker->histogram;
-                           for (std::size_t k = begin; k < end; ++k) {
-                             const std::uint32_t i = run.order[k];
-                             const LocatedPoint& point = run.points[i];
-                             double closest = kInf;
-                             worker->search.run(
-                                 i, radius,
-                                 [&](std::uint32_t v, double distance) {
-                                   const double w = local.window(distance);
-                                   if (w > 0) {
-                                     const auto& record = domain.vertices[v];
-                                     local.add(point, record.position, distance,
-                                               -uniform_density * record.area * w);
-                                   }
-                                 },
-                                 [&](std::uint32_t j, double distance) {
-                                   closest = std::min(closest, distance);
-                                   const double w = local.window(distance);
-                                   if (w > 0) local.add(point, run.points[j].position, distance, w);
-                                 });
-                             if (!std::isfinite(closest)) {
-                               isolated[k] = 1;
-                               closest = worker->search.nearest(i);
-                             }
-                             nearest[k] = closest;
-                           }
-                           {
-                             const std::lock_guard lock(mutex);
-                             if (created) workers.push_back(std::move(created));
-                             idle.push_back(worker);
-                           }
-                           const std::size_t finished = done.fetch_add(end - begin) + (end - begin);
-                           if (std::this_thread::get_id() == caller && !progress.report(finished)) {
-                             cancelled.store(true, std::memory_order_relaxed);
+                           } else {
+                             task(first - kPointsPerTask, last - kPointsPerTask);
                            }
                          });
   // The whole run reported from this thread too, should the other workers have taken every
