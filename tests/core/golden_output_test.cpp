@@ -211,8 +211,8 @@ TEST(GoldenAnalysis, SpectrumIsUnchanged) {
   SpectrumOptions options;
   const auto bisected = analyze(torus, runs, options);
   ASSERT_TRUE(bisected.has_value()) << bisected.error().message;
-  expect_golden("analysis/torus/bisected/run0", hash_run(bisected->runs[0]), "76650913f9e95b17");
-  expect_golden("analysis/torus/bisected/average", hash_run(bisected->average), "d642ab8ca9f7fdba");
+  expect_golden("analysis/torus/bisected/run0", hash_run(bisected->runs[0]), "53d35109658762ee");
+  expect_golden("analysis/torus/bisected/average", hash_run(bisected->average), "ceadd2bb20dcb110");
 
   options.domain = SpectrumDomain::kSubdivisionLevels;
   options.use_unfolded_edges = false;
@@ -220,7 +220,7 @@ TEST(GoldenAnalysis, SpectrumIsUnchanged) {
   const std::vector<PointSet> box_runs = {sampled("holed_box", 600, 13)};
   const auto levels = analyze(box, box_runs, options);
   ASSERT_TRUE(levels.has_value()) << levels.error().message;
-  expect_golden("analysis/holed_box/levels_plain", hash_run(levels->average), "4c668947249afb56");
+  expect_golden("analysis/holed_box/levels_plain", hash_run(levels->average), "8e668167b59910ef");
 }
 
 TEST(GoldenAnalysis, DistancesAreUnchanged) {

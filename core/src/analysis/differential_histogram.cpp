@@ -15,10 +15,20 @@ DifferentialHistogram::DifferentialHistogram(double d_max, const SpectrumOptions
       bins_per_unit_(1.0 / bin_width_),
       half_bins_(int(std::ceil(radius_ * options.bins_per_dmax))),
       bins_(2 * half_bins_),
+      partial_(std::size_t(bins_) * bins_, 0.0f),
       sums_(std::size_t(bins_) * bins_, 0) {
   for (int k = 0; k <= kTaperSamples + 1; ++k) {
     const double t = std::min(1.0, double(k) / kTaperSamples);
     taper_[k] = 0.5 * (1.0 + std::cos(std::numbers::pi * t));
+  }
+}
+
+void DifferentialHistogram::flush() {
+  for (std::size_t k = 0; k < sums_.size(); ++k) {
+    if (partial_[k] != 0.0f) {
+      sums_[k] += fixed(double(partial_[k]));
+      partial_[k] = 0.0f;
+    }
   }
 }
 
@@ -30,7 +40,7 @@ void DifferentialHistogram::merge(const DifferentialHistogram& other) {
 std::vector<double> DifferentialHistogram::counts() const {
   std::vector<double> out(sums_.size());
   for (std::size_t k = 0; k < sums_.size(); ++k) {
-    out[k] = double(static_cast<std::int64_t>(sums_[k])) / kFixedScale;
+    out[k] = double(static_cast<std::int64_t>(sums_[k] + fixed(double(partial_[k])))) / kFixedScale;
   }
   return out;
 }

@@ -3,10 +3,11 @@
 // and a point or surface sample y within the truncation radius r, the 2-D vector of geodesic
 // length d along the projection of y - p_i onto i's tangent plane, weighted by the window
 // w(d) (1 up to (1 - window_taper) r, raised cosine to 0 at r), added into a fine square
-// histogram of bins_per_dmax bins per d_max. The bins hold fixed-point sums (multiples of
-// 2^-32, wrapping 64-bit integers): adding is exact and associative, so histograms filled by
-// several threads in any order and merged give the same bits as one filled alone. Private to
-// core/src.
+// histogram of bins_per_dmax bins per d_max. Weights are added into float bins (half the
+// cache footprint of the hot adds); flush() moves them into fixed-point sums (multiples of
+// 2^-32, wrapping 64-bit integers), where adding is exact and associative. Callers flush after
+// fixed groups of points (the analysis's tasks), so histograms filled by several threads in
+// any order and merged give the same bits as one filled alone. Private to core/src.
 
 #include <algorithm>
 #include <cmath>
@@ -55,12 +56,16 @@ class DifferentialHistogram {
     }
   }
 
-  /// Adds every bin of `other` (same d_max and options) to this one, exactly.
+  /// Moves the float bins into the exact sums (each rounded to a multiple of 2^-32) and
+  /// clears them.
+  void flush();
+
+  /// Adds the exact sums of `other` (same d_max and options) to this one's, exactly.
   void merge(const DifferentialHistogram& other);
 
-  /// bins x bins sums, bin (bx, by) at [bx * bins + by]; bin b's centre is at
-  /// (b - bins / 2 + 0.5) * bin_width() (d_max units) on its axis. Each weight added was
-  /// rounded to a multiple of 2^-32.
+  /// bins x bins sums (exact sums plus the float bins not flushed yet), bin (bx, by) at
+  /// [bx * bins + by]; bin b's centre is at (b - bins / 2 + 0.5) * bin_width() (d_max units)
+  /// on its axis.
   std::vector<double> counts() const;
   int bins() const { return bins_; }
   double bin_width() const { return bin_width_; }  ///< d_max units
@@ -71,10 +76,13 @@ class DifferentialHistogram {
   void add_at(double x, double y, double weight) {     // x, y in d_max units
     const int bx = std::clamp(int(std::floor(x * bins_per_unit_)) + half_bins_, 0, bins_ - 1);
     const int by = std::clamp(int(std::floor(y * bins_per_unit_)) + half_bins_, 0, bins_ - 1);
-    // Round half away from zero; the sum wraps (unsigned), which keeps it associative.
-    const double scaled = weight * kFixedScale;
-    const auto fixed = static_cast<std::int64_t>(scaled + (scaled < 0 ? -0.5 : 0.5));
-    sums_[std::size_t(bx) * bins_ + by] += static_cast<std::uint64_t>(fixed);
+    partial_[std::size_t(bx) * bins_ + by] += static_cast<float>(weight);
+  }
+  // Rounds half away from zero; sums wrap (unsigned), which keeps them associative.
+  static std::uint64_t fixed(double value) {
+    const double scaled = value * kFixedScale;
+    return static_cast<std::uint64_t>(
+        static_cast<std::int64_t>(scaled + (scaled < 0 ? -0.5 : 0.5)));
   }
 
   double inverse_dmax_;
@@ -86,6 +94,7 @@ class DifferentialHistogram {
   double bins_per_unit_;
   int half_bins_;
   int bins_;
+  std::vector<float> partial_;
   std::vector<std::uint64_t> sums_;
 };
 

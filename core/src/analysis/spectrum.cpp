@@ -93,13 +93,13 @@ struct SearchWorker {
 };
 
 // Points per task of the per-point searches (consecutive in the run's search order).
-constexpr std::size_t kPointsPerTask = 64;
+constexpr std::size_t kPointsPerTask = 128;
 
 // The searches from the points at positions [begin, end) of the run's search order, into
-// `worker`'s histogram: for each point i, the M_sub vertices within r add the uniform term
-// (- (n-1)/|M| A_v w), the other points within r add w; a point with no neighbour within r
-// gets its nearest one from an unbounded search. nearest[k] and isolated[k] are set per
-// position k.
+// `worker`'s histogram (flushed at the end): for each point i, the M_sub vertices within r
+// add the uniform term (- (n-1)/|M| A_v w), the other points within r add w; a point with no
+// neighbour within r gets its nearest one from an unbounded search. nearest[k] and
+// isolated[k] are set per position k.
 void search_points(const AnalysisDomain& domain, const LocatedRun& run, double radius,
                    SearchWorker& worker, std::size_t begin, std::size_t end,
                    std::vector<double>& nearest, std::vector<std::uint8_t>& isolated) {
@@ -129,6 +129,7 @@ void search_points(const AnalysisDomain& domain, const LocatedRun& run, double r
     }
     nearest[k] = closest;
   }
+  histogram.flush();  // after this fixed group of points: the same sums whoever ran it
 }
 
 // The per-point searches of one run (search_points), cut into fixed tasks run on `threads`
