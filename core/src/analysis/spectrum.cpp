@@ -6,12 +6,16 @@
 // and measure the coverage; then average the runs on the frequency grid.
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -21,6 +25,7 @@
 #include "analysis/point_location.h"
 #include "analysis/point_search.h"
 #include "analysis/radial_curves.h"
+#include "common/parallel.h"
 
 namespace bluedart::core {
 namespace {
@@ -55,13 +60,14 @@ Result<void> check_runs(std::span<const PointSet> runs) {
   return {};
 }
 
+// Progress over all runs' points, reported from the calling thread only, at most every 1%.
 struct RunProgress {
   const SpectrumOptions* options;
   std::size_t total_points;
-  std::size_t done = 0;
+  std::size_t finished = 0;  // points of the runs already analyzed
   std::size_t next_report = 0;
-  bool step(std::size_t count = 1) {
-    done += count;
+  bool report(std::size_t done_in_run) {
+    const std::size_t done = finished + done_in_run;
     if (!options->progress || done < next_report) return true;
     next_report = done + std::max<std::size_t>(1, total_points / 100);
     return options->progress(0.05 +
@@ -77,19 +83,33 @@ struct Spacing {
   std::size_t isolated = 0;
 };
 
-// The per-point searches of one run: for each point i, the M_sub vertices within r add the
-// uniform term (- (n-1)/|M| A_v w), the other points within r add w; a point with no
-// neighbour within r gets its nearest one from an unbounded search.
-Result<Spacing> accumulate_differentials(const AnalysisDomain& domain, const LocatedRun& run,
-                                         double radius, detail::DifferentialHistogram& histogram,
-                                         RunProgress& progress) {
+// What one worker of the per-point searches owns: its search buffers and its own histogram.
+struct SearchWorker {
+  SearchWorker(const AnalysisDomain& domain, const LocatedRun& run,
+               const detail::DifferentialHistogram& empty)
+      : search(domain, run), histogram(empty) {}
+  detail::PointSearch search;
+  detail::DifferentialHistogram histogram;
+};
+
+// Points per task of the per-point searches (consecutive in the run's search order).
+constexpr std::size_t kPointsPerTask = 128;
+
+// The searches from the points at positions [begin, end) of the run's search order, into
+// `worker`'s histogram (flushed at the end): for each point i, the M_sub vertices within r
+// add the uniform term (- (n-1)/|M| A_v w), the other points within r add w; a point with no
+// neighbour within r gets its nearest one from an unbounded search. nearest[k] and
+// isolated[k] are set per position k.
+void search_points(const AnalysisDomain& domain, const LocatedRun& run, double radius,
+                   SearchWorker& worker, std::size_t begin, std::size_t end,
+                   std::vector<double>& nearest, std::vector<std::uint8_t>& isolated) {
   const double uniform_density = double(run.points.size() - 1) / domain.area;
-  detail::PointSearch search(domain, run);
-  Spacing spacing;
-  for (std::uint32_t i : run.order) {
+  detail::DifferentialHistogram& histogram = worker.histogram;
+  for (std::size_t k = begin; k < end; ++k) {
+    const std::uint32_t i = run.order[k];
     const LocatedPoint& point = run.points[i];
-    double nearest = kInf;
-    search.run(
+    double closest = kInf;
+    worker.search.run(
         i, radius,
         [&](std::uint32_t v, double distance) {
           const double w = histogram.window(distance);
@@ -99,20 +119,89 @@ Result<Spacing> accumulate_differentials(const AnalysisDomain& domain, const Loc
           }
         },
         [&](std::uint32_t j, double distance) {
-          nearest = std::min(nearest, distance);
+          closest = std::min(closest, distance);
           const double w = histogram.window(distance);
           if (w > 0) histogram.add(point, run.points[j].position, distance, w);
         });
-    if (!std::isfinite(nearest)) {
-      ++spacing.isolated;
-      nearest = search.nearest(i);
+    if (!std::isfinite(closest)) {
+      isolated[k] = 1;
+      closest = worker.search.nearest(i);
     }
-    if (std::isfinite(nearest)) {
-      spacing.min_distance = std::min(spacing.min_distance, nearest);
-      spacing.nn_sum += nearest;
+    nearest[k] = closest;
+  }
+  histogram.flush();  // after this fixed group of points: the same sums whoever ran it
+}
+
+// The per-point searches of one run (search_points), cut into fixed tasks run on `threads`
+// workers, each with its own histogram; the histograms' sums are exact (fixed point), and
+// the nearest distances are kept per point and summed in the search order afterwards, so
+// every figure is the same bytes for any thread count. `side` (another search of the run,
+// writing only its own result) is the first task, so that it runs beside the first points.
+template <class Side>
+Result<Spacing> accumulate_differentials(const AnalysisDomain& domain, const LocatedRun& run,
+                                         double radius, unsigned threads,
+                                         detail::DifferentialHistogram& histogram,
+                                         RunProgress& progress, Side&& side) {
+  const std::size_t n = run.points.size();
+  std::vector<double> nearest(n, kInf);  // by position in run.order
+  std::vector<std::uint8_t> isolated(n, 0);
+
+  std::mutex mutex;  // guards workers and idle
+  std::vector<std::unique_ptr<SearchWorker>> workers;
+  std::vector<SearchWorker*> idle;
+  std::atomic<bool> cancelled{false};
+  std::atomic<std::size_t> done{0};
+  const std::thread::id caller = std::this_thread::get_id();
+  auto task = [&](std::size_t begin, std::size_t end) {
+    if (cancelled.load(std::memory_order_relaxed)) return;
+    SearchWorker* worker = nullptr;
+    {
+      const std::lock_guard lock(mutex);
+      if (!idle.empty()) {
+        worker = idle.back();
+        idle.pop_back();
+      }
+    }
+    std::unique_ptr<SearchWorker> created;  // at most one per thread
+    if (worker == nullptr) {
+      created = std::make_unique<SearchWorker>(domain, run, histogram);
+      worker = created.get();
+    }
+    search_points(domain, run, radius, *worker, begin, end, nearest, isolated);
+    {
+      const std::lock_guard lock(mutex);
+      if (created) workers.push_back(std::move(created));
+      idle.push_back(worker);
+    }
+    const std::size_t finished = done.fetch_add(end - begin) + (end - begin);
+    if (std::this_thread::get_id() == caller && !progress.report(finished)) {
+      cancelled.store(true, std::memory_order_relaxed);
+    }
+  };
+  // Task 0 is `side`; task t > 0 holds the points at positions [(t - 1) * kPointsPerTask, ...).
+  detail::for_each_chunk(kPointsPerTask + n, kPointsPerTask, threads,
+                         [&](std::size_t index, std::size_t first, std::size_t last) {
+                           if (index == 0) {
+                             side();
+                           } else {
+                             task(first - kPointsPerTask, last - kPointsPerTask);
+                           }
+                         });
+  // The whole run reported from this thread too, should the other workers have taken every
+  // task: a cancel is always seen.
+  if (!cancelled.load() && !progress.report(n)) cancelled.store(true);
+  if (cancelled.load()) return make_error(ErrorCode::kCancelled, "analysis cancelled");
+  progress.finished += n;
+  for (const auto& worker : workers) histogram.merge(worker->histogram);
+
+  Spacing spacing;
+  for (std::size_t k = 0; k < n; ++k) {
+    spacing.isolated += isolated[k];
+    if (std::isfinite(nearest[k])) {
+      spacing.min_distance = std::min(spacing.min_distance, nearest[k]);
+      spacing.nn_sum += nearest[k];
       ++spacing.nn_count;
     }
-    if (!progress.step()) return make_error(ErrorCode::kCancelled, "analysis cancelled");
   }
   return spacing;
 }
@@ -125,8 +214,13 @@ Result<RunSpectrum> analyze_run(const AnalysisDomain& domain, const LocatedRun& 
   const double d_max = max_packing_distance(domain.area, n);
   const double radius = options.neighborhood_radius * d_max;  // mesh units
 
+  // Coverage: within 2 r with buckets, unbounded only when some vertex lies farther; one
+  // search from every point, run beside the per-point searches.
+  detail::Coverage covered;
   detail::DifferentialHistogram histogram(d_max, options);
-  auto spacing = accumulate_differentials(domain, run, radius, histogram, progress);
+  auto spacing = accumulate_differentials(
+      domain, run, radius, detail::resolve_threads(options.threads), histogram, progress,
+      [&] { covered = detail::coverage(domain, run, 2.0 * radius); });
   if (!spacing) return std::unexpected(spacing.error());
 
   RunSpectrum out;
@@ -135,8 +229,6 @@ Result<RunSpectrum> analyze_run(const AnalysisDomain& domain, const LocatedRun& 
                                    double(n), options.grid_size, options.max_frequency);
   detail::radial_curves(out.power, options.grid_size, frequencies, options, out);
 
-  // Coverage: within 2 r with buckets, unbounded only when some vertex lies farther.
-  const detail::Coverage covered = detail::coverage(domain, run, 2.0 * radius);
   const bool all_reached = covered.reached == domain.graph.vertex_count();
 
   SpectrumStats& stats = out.stats;
@@ -149,6 +241,19 @@ Result<RunSpectrum> analyze_run(const AnalysisDomain& domain, const LocatedRun& 
   stats.coverage_ratio = all_reached ? covered.farthest / spacing->min_distance : kInf;
   stats.isolated_points = spacing->isolated;
   return out;
+}
+
+// Runs `side` and `main` (which write disjoint data), side by side on a second thread when
+// `threads` > 1, else one after the other.
+template <class Side, class Main>
+void beside(unsigned threads, Side&& side, Main&& main) {
+  if (threads <= 1) {
+    side();
+    main();
+    return;
+  }
+  std::jthread helper(side);
+  main();
 }
 
 // The radial bin centres k * step, k = 1..(grid_size-1)/2.
@@ -220,6 +325,9 @@ Result<void> validate(const SpectrumOptions& options) {
   if (!(options.edges_per_dmax >= 1 && options.edges_per_dmax <= 32)) {
     return bad("edges_per_dmax", options.edges_per_dmax, "[1, 32]");
   }
+  if (options.threads > 1024) {
+    return bad("threads", options.threads, "[0, 1024]");
+  }
   if (!(options.surface_tolerance >= 0 && options.surface_tolerance <= 0.1)) {
     return bad("surface_tolerance", options.surface_tolerance, "[0, 0.1]");
   }
@@ -265,8 +373,40 @@ Result<Spectrum> analyze(const TriangleMesh& mesh, std::span<const PointSet> run
     largest = std::max(largest, run.size());
     total_points += run.size();
   }
-  auto domain = detail::prepare_domain(mesh, largest, options);
+  // Setup in two steps of two sides each, side by side with threads: the closest-point grid
+  // and the projection of the points onto M beside the refinement; then the search graph
+  // beside the vertex areas and the location of the points in M_sub. Each side writes its
+  // own members only; errors are reported in the order of the sequential steps.
+  const unsigned threads = detail::resolve_threads(options.threads);
+  auto domain = detail::check_input(mesh, options);
   if (!domain) return std::unexpected(domain.error());
+  std::vector<Result<detail::ProjectedRun>> projected;
+  Result<void> refined;
+  beside(
+      threads,
+      [&] {
+        detail::build_face_grid(*domain);
+        projected.reserve(runs.size());
+        for (std::size_t r = 0; r < runs.size(); ++r) {
+          projected.push_back(detail::project_points(*domain, runs[r], r, options));
+          if (!projected.back()) break;
+        }
+      },
+      [&] { refined = detail::refine_domain(*domain, largest, options); });
+  if (!refined) return std::unexpected(refined.error());
+  for (const auto& run : projected) {
+    if (!run) return std::unexpected(run.error());
+  }
+  std::vector<LocatedRun> located;
+  located.reserve(runs.size());
+  beside(
+      threads, [&] { detail::build_search_graph(*domain, largest, options); },
+      [&] {
+        detail::index_sub_faces(*domain);
+        for (auto& run : projected) {
+          located.push_back(detail::locate_projected(*domain, std::move(*run)));
+        }
+      });
 
   Spectrum spectrum;
   spectrum.grid_size = options.grid_size;
@@ -279,14 +419,8 @@ Result<Spectrum> analyze(const TriangleMesh& mesh, std::span<const PointSet> run
   report.sub_vertices = domain->sub.mesh.positions.size();
   report.sub_faces = domain->sub.mesh.faces.size();
   report.components = domain->components;
-
-  std::vector<LocatedRun> located;
-  located.reserve(runs.size());
-  for (std::size_t r = 0; r < runs.size(); ++r) {
-    auto run = detail::locate_points(*domain, runs[r], r, options);
-    if (!run) return std::unexpected(run.error());
-    report.max_surface_distance = std::max(report.max_surface_distance, run->max_surface_distance);
-    located.push_back(std::move(*run));
+  for (const LocatedRun& run : located) {
+    report.max_surface_distance = std::max(report.max_surface_distance, run.max_surface_distance);
   }
   report.setup_ms = elapsed_ms(setup_start);
   if (options.progress && !options.progress(0.05)) {
