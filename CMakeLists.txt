@@ -17,8 +17,14 @@ if(BLUEDART_SANITIZE)
 endif()
 
 if(BLUEDART_BUILD_FUZZERS)
-  # Edge and comparison coverage for libFuzzer, on every target (see scripts/fuzz.sh).
+  # Edge and comparison coverage for libFuzzer, on every target (see scripts/fuzz.sh). The
+  # sanitizer suites share this tree (scripts/sanitize-configure.sh): every executable links
+  # the no-op callbacks (added before the flags, so not instrumented); the fuzzer's own
+  # coverage shim replaces them, as an archive member is only pulled in for a symbol that
+  # nothing before it defines.
+  add_library(bluedart_coverage_stubs STATIC tests/fuzz/coverage_stubs.cpp)
   add_compile_options(-fsanitize-coverage=trace-pc,trace-cmp)
+  link_libraries(bluedart_coverage_stubs)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Fuzzes the mesh loaders (tests/fuzz/fuzz_mesh_loader.cpp) for SECONDS (default 120) under
-# AddressSanitizer + UBSan, in its own build dir (BLUEDART_FUZZ_BUILD, default build-fuzz).
+# AddressSanitizer + UBSan, in the instrumented build tree it shares with scripts/sanitize.sh
+# (BLUEDART_FUZZ_BUILD, default build-sanitize; configured by scripts/sanitize-configure.sh).
 # Exits non-zero when the fuzzer finds a crash, a leak, a timeout or an out-of-memory input;
 # the reproducer is left in $BUILD/artifacts/.
 #
@@ -26,12 +27,10 @@ if ! [[ $seconds =~ ^[0-9]+$ ]]; then
   exit 1
 fi
 cd "$(dirname "$0")/.."
-build=${BLUEDART_FUZZ_BUILD:-build-fuzz}
+build=${BLUEDART_FUZZ_BUILD:-build-sanitize}
 shared=${BLUEDART_SHARED_DATA:-../shared/data}
 
-cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=g++ \
-  -DBLUEDART_SANITIZE=ON -DBLUEDART_BUILD_FUZZERS=ON \
-  -DBLUEDART_BUILD_TESTS=OFF -DBLUEDART_BUILD_BENCHMARKS=OFF >/dev/null
+bash scripts/sanitize-configure.sh "$build"
 cmake --build "$build" --target fuzz_mesh_loader -j "${JOBS:-2}"
 
 seeds="$build/seeds"

@@ -1,15 +1,16 @@
 #!/usr/bin/env bash
-# Builds the I/O test suites with AddressSanitizer + UBSan (-DBLUEDART_SANITIZE=ON) in their own
-# build dir (BLUEDART_SANITIZE_BUILD, default build-sanitize) and runs them: the glTF/Draco
-# readers and writers, their malformed-input tests and the truncation / byte-flip sweeps.
+# Builds the I/O test suites with AddressSanitizer + UBSan (-DBLUEDART_SANITIZE=ON) in the
+# instrumented build dir (BLUEDART_SANITIZE_BUILD, default build-sanitize, which scripts/fuzz.sh
+# shares) and runs them: the glTF/Draco readers and writers, their malformed-input tests and the
+# truncation / byte-flip sweeps.
 # Any sanitizer report fails the run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${BLUEDART_SANITIZE_BUILD:-build-sanitize}
 
-# -O1: much quicker to compile than -O2 and still fast enough for the sweeps.
-cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS="-O1 -g" \
-  -DBLUEDART_SANITIZE=ON -DBLUEDART_BUILD_BENCHMARKS=OFF -DBLUEDART_WEB_TESTS=OFF >/dev/null
+# -O1: much quicker to compile than -O2 and still fast enough for the sweeps. The tree is the
+# one scripts/fuzz.sh uses too (scripts/sanitize-configure.sh).
+bash scripts/sanitize-configure.sh "$build"
 
 # Every test executable of the io and wire-format code (names containing io, gltf, draco,
 # image, proto or writer as a word: everything that parses untrusted bytes, and the mesh
