@@ -34,7 +34,10 @@
 #        tools run on one core), OURS_FLAGS (--uniform: one radius, as isotropic remeshing),
 #        SAMPLES (points per surface for the Hausdorff distance, 200000), TIMEOUT (seconds per
 #        tool run, 300), OUT_DIR (keep inputs, outputs, JSON and table.md there; default a
-#        temporary directory removed at exit), CXX (g++)
+#        temporary directory removed at exit), CXX (g++), BASELINE (a second bluedart CLI,
+#        e.g. a copy of the starting build, run with the same flags right after ours in every
+#        case as the tool "baseline": the table then gives time ours / baseline from the same
+#        run; its output is measured only when it differs from ours), MESHLAB (0: skip it)
 set -euo pipefail
 
 here=$(cd "$(dirname "$0")" && pwd)
@@ -92,7 +95,14 @@ fi
 # MeshLab (optional): meshlabserver 2020.x needs an X display, one Xvfb for the whole run.
 meshlab=""
 xvfb_pid=""
-if command -v meshlabserver >/dev/null && command -v Xvfb >/dev/null; then
+baseline=${BASELINE:-}
+if [[ -n $baseline && ! -x $baseline ]]; then
+  echo "remesh_bench: BASELINE=$baseline is not an executable" >&2
+  exit 2
+fi
+if [[ ${MESHLAB:-1} == 0 ]]; then
+  echo "remesh_bench: MeshLab skipped (MESHLAB=0)" >&2
+elif command -v meshlabserver >/dev/null && command -v Xvfb >/dev/null; then
   display=:$((90 + RANDOM % 9))
   Xvfb "$display" -screen 0 640x480x24 >/dev/null 2>&1 &
   xvfb_pid=$!
@@ -150,9 +160,11 @@ run_tool() {  # tool name input count
   local start status=0
   start=$(now_ms)
   case $tool in
-    ours)
+    ours | baseline)
+      local binary=$cli
+      [[ $tool == baseline ]] && binary=$baseline
       # shellcheck disable=SC2086  # OURS_FLAGS is a list of flags
-      timeout "$timeout_s" "$cli" remesh "$input" -n "$count" -o "$out" --seed "$seed" \
+      timeout "$timeout_s" "$binary" remesh "$input" -n "$count" -o "$out" --seed "$seed" \
         --threads "$threads" --report "$json.tool.json" "${measure_flag[@]}" $ours_flags \
         >"$json.stdout" 2>"$json.stderr" || status=$?
       ;;
@@ -182,7 +194,11 @@ run_tool() {  # tool name input count
   local wall=$(($(now_ms) - start))
   echo "{\"tool\": \"$tool\", \"mesh\": \"$name\", \"order\": $mesh_index, \"count\": $count, \"status\": $status, \"wall_ms\": $wall}" \
     >"$json.run.json"
-  if ((status == 0)) && [[ -s $out ]]; then
+  local ours_out=$work/outputs/${name}_${count}_ours.off
+  if [[ $tool == baseline && $status == 0 && -s $out ]] && cmp -s "$out" "$ours_out" &&
+    [[ -s $work/json/${name}_${count}_ours.measure.json ]]; then
+    cp "$work/json/${name}_${count}_ours.measure.json" "$json.measure.json"  # same bytes
+  elif ((status == 0)) && [[ -s $out ]]; then
     nice "$python" "$here/remesh_measure.py" measure "$out" --reference "$input" \
       --samples "$samples" --seed "$seed" --json "$json.measure.json" 2>>"$json.stderr" ||
       echo "remesh_bench: measuring $out failed (see $json.stderr)" >&2
@@ -215,6 +231,7 @@ for mesh in "${mesh_list[@]}"; do
   for count in "${count_list[@]}"; do
     echo "remesh_bench: $name at $count vertices" >&2
     if ((has_ours)); then run_tool ours "$name" "$input" "$count"; fi
+    if [[ -n $baseline ]]; then run_tool baseline "$name" "$input" "$count"; fi
     run_tool cgal "$name" "$input" "$count"
     if [[ -s $work/json/${name}_${count}_cgal.tool.json ]]; then
       run_tool cgal_n "$name" "$input" "$count"

@@ -13,8 +13,9 @@ import math
 import os
 import sys
 
-TOOLS = ("ours", "cgal", "cgal_n", "meshlab")
-LABELS = {"ours": "bluedart", "cgal": "CGAL", "cgal_n": "CGAL at N", "meshlab": "MeshLab"}
+TOOLS = ("ours", "baseline", "cgal", "cgal_n", "meshlab")
+LABELS = {"ours": "bluedart", "baseline": "bluedart (baseline)", "cgal": "CGAL",
+          "cgal_n": "CGAL at N", "meshlab": "MeshLab"}
 
 
 def load(path):
@@ -48,7 +49,7 @@ def own_time_ms(tool, report, run):
     if report is not None:
         if tool.startswith("cgal") and "remesh_ms" in report:
             return report["remesh_ms"] + report.get("detect_ms", 0.0)
-        if tool == "ours":
+        if tool in ("ours", "baseline"):
             timings = report.get("timings_ms")  # the CLI's report: {"total", "measure", ...}
             if isinstance(timings, dict) and "total" in timings:
                 return timings["total"] - timings.get("measure", 0.0)
@@ -126,15 +127,23 @@ def main():
         if "ours" in figures and "cgal" in figures:
             (our_ms, our_h), (cgal_ms, cgal_h) = figures["ours"], figures["cgal"]
             matched_h = figures["cgal_n"][1] if "cgal_n" in figures else None
+            base_ms = figures["baseline"][0] if "baseline" in figures else None
             ratios.append((mesh, count, our_ms / cgal_ms, our_h / cgal_h,
-                           our_h / matched_h if matched_h else None))
+                           our_h / matched_h if matched_h else None,
+                           base_ms / cgal_ms if base_ms else None,
+                           our_ms / base_ms if base_ms else None))
     if ratios:
         print()
-        print("| mesh | N | time ours / CGAL | Hausdorff ours / CGAL | Hausdorff ours / CGAL at N |")
-        print("| --- | ---: | ---: | ---: | ---: |")
-        for mesh, count, time_ratio, hausdorff_ratio, matched_ratio in ratios:
+        with_baseline = any(ratio[6] for ratio in ratios)
+        extra_head = " time baseline / CGAL | time ours / baseline |" if with_baseline else ""
+        extra_rule = " ---: | ---: |" if with_baseline else ""
+        print("| mesh | N | time ours / CGAL | Hausdorff ours / CGAL | Hausdorff ours / CGAL at N |"
+              + extra_head)
+        print("| --- | ---: | ---: | ---: | ---: |" + extra_rule)
+        for mesh, count, time_ratio, hausdorff_ratio, matched_ratio, base_ratio, speedup in ratios:
+            extra = f" {cell(base_ratio, 2)} | {cell(speedup, 2)} |" if with_baseline else ""
             print(f"| {mesh} | {count} | {time_ratio:.2f} | {hausdorff_ratio:.2f} "
-                  f"| {cell(matched_ratio, 2)} |")
+                  f"| {cell(matched_ratio, 2)} |" + extra)
 
         def geometric_mean(values):
             values = [value for value in values if value]
@@ -142,9 +151,10 @@ def main():
 
         for count in sorted({ratio[1] for ratio in ratios}):
             chosen = [ratio for ratio in ratios if ratio[1] == count]
-            means = [geometric_mean(ratio[k] for ratio in chosen) for k in (2, 3, 4)]
+            means = [geometric_mean(ratio[k] for ratio in chosen) for k in (2, 3, 4, 5, 6)]
+            extra = f" {cell(means[3], 2)} | {cell(means[4], 2)} |" if with_baseline else ""
             print(f"| geometric mean | {count} | {cell(means[0], 2)} | {cell(means[1], 2)} "
-                  f"| {cell(means[2], 2)} |")
+                  f"| {cell(means[2], 2)} |" + extra)
     return 0
 
 

@@ -10,6 +10,7 @@
 #include "common/disjoint_sets.h"
 #include "domain/longest_edge_bisection.h"
 #include "domain/shortest_paths.h"
+#include "domain/unfolded_graph.h"
 
 namespace bluedart::core::detail {
 
@@ -35,6 +36,56 @@ long long shared_input_edge(const TriangleMesh& input, const MeshTopology& topol
   const auto it = std::lower_bound(topology.edges.begin(), topology.edges.end(), key);
   if (it == topology.edges.end() || *it != key) return -1;
   return it - topology.edges.begin();
+}
+
+// The graph of build_unfolded_graph (domain/unfolded_graph.h) of the cut mesh, the same rows
+// with the same bits, built from what the cut already knows: `twin[slot]` is the slot of the one
+// other cut face on that side (kNoLabel when there is none or more than one), so each unfolded
+// edge is measured once instead of being searched for in the stars of both its ends.
+SurfaceGraph cut_unfolded_graph(const TriangleMesh& mesh, const std::vector<std::uint32_t>& twin) {
+  const std::size_t vertex_count = mesh.positions.size();
+  const auto opposite = [&](std::uint32_t slot) { return mesh.faces[slot / 3][(slot + 2) % 3]; };
+  // Twins are mutual (exactly two faces hold both cut vertices of the side), so each pair of
+  // slots is measured once, with the arguments in the order both ends would use.
+  std::vector<float> unfolded(twin.size(), -1.0f);
+  for (std::uint32_t slot = 0; slot < twin.size(); ++slot) {
+    if (twin[slot] == kNoLabel || twin[slot] < slot) continue;
+    const auto& face = mesh.faces[slot / 3];
+    const VertexIndex b = face[slot % 3];
+    const VertexIndex c = face[(slot + 1) % 3];
+    const VertexIndex v = opposite(slot);
+    const VertexIndex d = opposite(twin[slot]);
+    unfolded[slot] = unfolded[twin[slot]] =
+        unfolded_length(mesh, std::min(b, c), std::max(b, c), std::min(v, d), std::max(v, d));
+  }
+  const VertexFaceTable star = build_vertex_faces(mesh);
+  SurfaceGraph graph;
+  graph.offsets.resize(vertex_count + 1);
+  graph.offsets[0] = 0;
+  graph.neighbors.reserve(6 * mesh.faces.size() + 16);
+  graph.lengths.reserve(6 * mesh.faces.size() + 16);
+  for (std::uint32_t v = 0; v < vertex_count; ++v) {
+    const std::size_t row = graph.neighbors.size();
+    for (const FaceIndex f : star.faces_of(v)) {
+      for (const VertexIndex w : mesh.faces[f]) {
+        if (w == v) continue;
+        if (std::find(graph.neighbors.begin() + static_cast<std::ptrdiff_t>(row),
+                      graph.neighbors.end(), w) != graph.neighbors.end()) {
+          continue;
+        }
+        graph.neighbors.push_back(w);
+        graph.lengths.push_back(static_cast<float>((mesh.positions[v] - mesh.positions[w]).norm()));
+      }
+    }
+    for (const FaceIndex f : star.faces_of(v)) {
+      const std::uint32_t slot = f * 3 + (corner_of(mesh.faces[f], v) + 1) % 3;
+      if (twin[slot] == kNoLabel || !(unfolded[slot] >= 0)) continue;
+      graph.neighbors.push_back(opposite(twin[slot]));
+      graph.lengths.push_back(unfolded[slot]);
+    }
+    graph.offsets[v + 1] = static_cast<std::uint32_t>(graph.neighbors.size());
+  }
+  return graph;
 }
 
 }  // namespace
@@ -121,8 +172,48 @@ CutTessellation build_cut_tessellation(const TriangleMesh& input, const MeshTopo
   std::sort(out.feature_edges.begin(), out.feature_edges.end());
   out.feature_edges.erase(std::unique(out.feature_edges.begin(), out.feature_edges.end()),
                           out.feature_edges.end());
+  // The one other cut face on each side, as build_unfolded_graph would find it: among the fine
+  // faces on that fine edge, those holding both cut vertices of the side.
+  std::vector<std::pair<EdgeIndex, FaceIndex>> crowded;  // faces of edges with more than two
+  for (std::size_t slot = 0; slot < 3 * face_count; ++slot) {
+    const EdgeIndex e = fine_topology.face_edge[slot];
+    if (edge_faces[e] > 2) crowded.push_back({e, static_cast<FaceIndex>(slot / 3)});
+  }
+  std::sort(crowded.begin(), crowded.end());
+  std::vector<std::uint32_t> twin(3 * face_count, kNoLabel);
+  for (std::uint32_t slot = 0; slot < 3 * face_count; ++slot) {
+    const EdgeIndex e = fine_topology.face_edge[slot];
+    if (edge_faces[e] < 2) continue;
+    const auto f = static_cast<FaceIndex>(slot / 3);
+    const VertexIndex b = out.mesh.faces[f][slot % 3];
+    const VertexIndex c = out.mesh.faces[f][(slot + 1) % 3];
+    auto side_of = [&](FaceIndex g) -> std::uint32_t {
+      const auto& face = out.mesh.faces[g];
+      for (std::uint32_t k = 0; k < 3; ++k) {
+        const VertexIndex x = face[k];
+        const VertexIndex y = face[(k + 1) % 3];
+        if ((x == b && y == c) || (x == c && y == b)) return g * 3 + k;
+      }
+      return kNoLabel;
+    };
+    if (edge_faces[e] == 2) {
+      twin[slot] = side_of(first_faces[e][0] == f ? first_faces[e][1] : first_faces[e][0]);
+      continue;
+    }
+    int found = 0;
+    auto it =
+        std::lower_bound(crowded.begin(), crowded.end(), std::pair<EdgeIndex, FaceIndex>{e, 0});
+    for (; it != crowded.end() && it->first == e; ++it) {
+      if (it->second == f) continue;
+      const std::uint32_t other = side_of(it->second);
+      if (other == kNoLabel) continue;
+      twin[slot] = other;
+      ++found;
+    }
+    if (found != 1) twin[slot] = kNoLabel;
+  }
   out.parent_face = std::move(fine.parent_face);
-  out.graph = build_unfolded_graph(out.mesh);
+  out.graph = cut_unfolded_graph(out.mesh, twin);
   double total = 0;
   for (const auto& [a, b] : fine_topology.edges) {
     total += (fine.mesh.positions[a] - fine.mesh.positions[b]).norm();
@@ -146,15 +237,24 @@ struct FineFaceLocator::Impl {
     faces.resize(t.parent_face.size());
     std::vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
     for (FaceIndex f = 0; f < t.parent_face.size(); ++f) faces[fill[t.parent_face[f]]++] = f;
+    // The grid holds only the fine faces of the large input faces (their own mesh over the
+    // tessellation's positions): those are the only ones it is asked about.
     for (FaceIndex p = 0; p < parents; ++p) {
-      if (offsets[p + 1] - offsets[p] > kScanLimit) {
-        grid.emplace(t.mesh, std::max(t.mean_edge_length, 1e-300));
-        break;
+      if (offsets[p + 1] - offsets[p] <= kScanLimit) continue;
+      for (std::uint32_t k = offsets[p]; k < offsets[p + 1]; ++k) {
+        large.faces.push_back(t.mesh.faces[faces[k]]);
+        large_face.push_back(faces[k]);
       }
+    }
+    if (!large.faces.empty()) {
+      large.positions = t.mesh.positions;
+      grid.emplace(large, std::max(t.mean_edge_length, 1e-300));
     }
   }
   std::vector<std::uint32_t> offsets;
   std::vector<FaceIndex> faces;
+  TriangleMesh large;                 // the fine faces of input faces over kScanLimit
+  std::vector<FaceIndex> large_face;  // their index in the tessellation
   std::optional<FaceGrid> grid;
 };
 
@@ -180,24 +280,55 @@ std::uint32_t FineFaceLocator::nearest_face(const Eigen::Vector3d& p, FaceIndex 
   if (end - begin <= kScanLimit || !impl_->grid) {
     for (std::uint32_t k = begin; k < end; ++k) consider(impl_->faces[k]);
   } else {
-    impl_->grid->query(p, max_distance, consider);
+    impl_->grid->query(p, max_distance, [&](FaceIndex g) { consider(impl_->large_face[g]); });
   }
   return best;
 }
 
 namespace {
 
-// The cut mesh's graph with the edges into locked vertices left out: a locked vertex is reached
-// only as a source, so its label cannot be taken by another cell.
-struct LockedGraph {
-  const SurfaceGraph& graph;
-  const std::vector<char>& locked;
+// The labels of a multi-source search, decided while it runs: every vertex keeps the smallest
+// distance offered to it so far (by its seeds, then by each settled neighbour relaxing the edge
+// to it, summed as the kernel sums it) and the lowest sample among the offers at that distance.
+// When the kernel settles a vertex at d, its smallest offer is d, so its label is the lowest
+// sample among its seeds at d and its settled neighbours that give d exactly.
+struct Offers {
+  std::vector<float> distance;
+  std::vector<std::uint32_t> label;
+  void offer(std::uint32_t vertex, float d, std::uint32_t sample) {
+    if (d < distance[vertex]) {
+      distance[vertex] = d;
+      label[vertex] = sample;
+    } else if (d == distance[vertex] && sample < label[vertex]) {
+      label[vertex] = sample;
+    }
+  }
 };
 
-template <class Fn>
-void for_each_out_edge(const LockedGraph& g, std::uint32_t vertex, Fn&& fn) {
+// A graph searched by `propagate`: its edges offer the settled vertex's label to their ends,
+// and the edges into locked vertices (`locked`, when set) are left out of the search (a locked
+// vertex is reached only as a source, at its seed's distance, so no other cell can take it);
+// they offer only ties at that distance.
+template <class Graph>
+struct OfferingGraph {
+  const Graph& graph;
+  const std::vector<char>* locked;
+  const std::vector<std::uint32_t>& label;  // of the settled vertices
+  const std::vector<float>& distance;       // of the settled vertices
+  Offers& offers;
+};
+
+template <class Graph, class Fn>
+void for_each_out_edge(const OfferingGraph<Graph>& g, std::uint32_t vertex, Fn&& fn) {
+  const float from = g.distance[vertex];
+  const std::uint32_t sample = g.label[vertex];
   detail::for_each_out_edge(g.graph, vertex, [&](std::uint32_t to, float length) {
-    if (!g.locked[to]) fn(to, length);
+    if (g.locked == nullptr || !(*g.locked)[to]) {
+      g.offers.offer(to, from + length, sample);
+      fn(to, length);
+    } else if (from + length == g.offers.distance[to]) {
+      g.offers.offer(to, from + length, sample);  // a tie only: a locked vertex keeps its distance
+    }
   });
 }
 
@@ -207,45 +338,24 @@ struct Seeded {
   std::uint32_t sample;
 };
 
-// Sorts seeds by vertex, distance, sample; returns each vertex's best as a search source.
-std::vector<SearchSource> sources_of(std::vector<Seeded>& seeded) {
-  std::sort(seeded.begin(), seeded.end(), [](const Seeded& a, const Seeded& b) {
-    return a.vertex != b.vertex       ? a.vertex < b.vertex
-           : a.distance != b.distance ? a.distance < b.distance
-                                      : a.sample < b.sample;
-  });
+// Multi-source labelling over `graph` (with `locked` vertices, or none): each settled vertex
+// takes the lowest sample among its seeds at its distance and its settled neighbours that give
+// its distance exactly (the kernel sums floats the same way), whatever the order of the search.
+void propagate(const SurfaceGraph& graph, const std::vector<char>* locked,
+               const std::vector<Seeded>& seeded, std::vector<std::uint32_t>& label,
+               std::vector<float>& distance) {
+  Offers offers{std::vector<float>(label.size(), std::numeric_limits<float>::infinity()),
+                std::vector<std::uint32_t>(label.size(), kNoLabel)};
+  for (const Seeded& s : seeded) offers.offer(s.vertex, s.distance, s.sample);
   std::vector<SearchSource> sources;
-  for (std::size_t i = 0; i < seeded.size(); ++i) {
-    if (i == 0 || seeded[i].vertex != seeded[i - 1].vertex) {
-      sources.push_back({seeded[i].vertex, seeded[i].distance});
-    }
+  for (std::uint32_t v = 0; v < label.size(); ++v) {
+    if (offers.label[v] != kNoLabel) sources.push_back({v, offers.distance[v]});
   }
-  return sources;
-}
-
-// Multi-source labelling over `graph` (searched) whose edges `base` lists in both directions:
-// each settled vertex takes the lowest sample among its seeds at its distance and its settled
-// neighbours that give its distance exactly (the kernel sums floats the same way).
-template <class Graph>
-void propagate(const Graph& graph, const SurfaceGraph& base, std::vector<Seeded>& seeded,
-               std::vector<std::uint32_t>& label, std::vector<float>& distance) {
-  const std::vector<SearchSource> sources = sources_of(seeded);
   ShortestPaths<StampedLabels> search{StampedLabels(label.size())};
-  search.run(graph, std::span<const SearchSource>(sources), std::numeric_limits<float>::infinity(),
-             [&](std::uint32_t v, float d) {
-               std::uint32_t best = kNoLabel;
-               auto it = std::lower_bound(
-                   seeded.begin(), seeded.end(), v,
-                   [](const Seeded& s, std::uint32_t vertex) { return s.vertex < vertex; });
-               for (; it != seeded.end() && it->vertex == v; ++it) {
-                 if (it->distance == d) best = std::min(best, it->sample);
-               }
-               detail::for_each_out_edge(base, v, [&](std::uint32_t u, float length) {
-                 if (label[u] != kNoLabel && distance[u] + length == d) {
-                   best = std::min(best, label[u]);
-                 }
-               });
-               label[v] = best;
+  const OfferingGraph<SurfaceGraph> offering{graph, locked, label, distance, offers};
+  search.run(offering, std::span<const SearchSource>(sources),
+             std::numeric_limits<float>::infinity(), [&](std::uint32_t v, float d) {
+               label[v] = offers.label[v];
                distance[v] = d;
                return true;
              });
@@ -318,8 +428,7 @@ Labelling label_vertices(const CutTessellation& tessellation, const FineFaceLoca
         }
       }
     }
-    const SurfaceGraph graph = feature_graph(tessellation);
-    propagate(graph, graph, seeded, feature_label, feature_distance);
+    propagate(feature_graph(tessellation), nullptr, seeded, feature_label, feature_distance);
   }
 
   // Phase 2: the surface, with the labelled feature vertices locked.
@@ -341,8 +450,7 @@ Labelling label_vertices(const CutTessellation& tessellation, const FineFaceLoca
       }
     }
   }
-  propagate(LockedGraph{tessellation.graph, locked}, tessellation.graph, seeded, out.label,
-            out.distance);
+  propagate(tessellation.graph, &locked, seeded, out.label, out.distance);
   return out;
 }
 
