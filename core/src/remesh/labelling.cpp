@@ -8,6 +8,7 @@
 
 #include "analysis/closest_point_grid.h"
 #include "common/disjoint_sets.h"
+#include "common/parallel.h"
 #include "domain/longest_edge_bisection.h"
 #include "domain/shortest_paths.h"
 #include "domain/unfolded_graph.h"
@@ -15,6 +16,9 @@
 namespace bluedart::core::detail {
 
 namespace {
+
+// Elements per task of the parallel loops (fixed, so the bytes do not depend on the threads).
+constexpr std::size_t kChunk = 1 << 14;
 
 int corner_of(const std::array<VertexIndex, 3>& face, VertexIndex v) {
   return face[0] == v ? 0 : face[1] == v ? 1 : 2;
@@ -42,49 +46,66 @@ long long shared_input_edge(const TriangleMesh& input, const MeshTopology& topol
 // with the same bits, built from what the cut already knows: `twin[slot]` is the slot of the one
 // other cut face on that side (kNoLabel when there is none or more than one), so each unfolded
 // edge is measured once instead of being searched for in the stars of both its ends.
-SurfaceGraph cut_unfolded_graph(const TriangleMesh& mesh, const std::vector<std::uint32_t>& twin) {
+SurfaceGraph cut_unfolded_graph(const TriangleMesh& mesh, const std::vector<std::uint32_t>& twin,
+                                unsigned threads) {
   const std::size_t vertex_count = mesh.positions.size();
   const auto opposite = [&](std::uint32_t slot) { return mesh.faces[slot / 3][(slot + 2) % 3]; };
   // Twins are mutual (exactly two faces hold both cut vertices of the side), so each pair of
-  // slots is measured once, with the arguments in the order both ends would use.
+  // slots is measured once (by its lower slot), with the arguments in the order both ends use.
   std::vector<float> unfolded(twin.size(), -1.0f);
-  for (std::uint32_t slot = 0; slot < twin.size(); ++slot) {
-    if (twin[slot] == kNoLabel || twin[slot] < slot) continue;
-    const auto& face = mesh.faces[slot / 3];
-    const VertexIndex b = face[slot % 3];
-    const VertexIndex c = face[(slot + 1) % 3];
-    const VertexIndex v = opposite(slot);
-    const VertexIndex d = opposite(twin[slot]);
-    unfolded[slot] = unfolded[twin[slot]] =
-        unfolded_length(mesh, std::min(b, c), std::max(b, c), std::min(v, d), std::max(v, d));
-  }
+  parallel_for(twin.size(), kChunk, threads, [&](std::size_t begin, std::size_t end) {
+    for (auto slot = static_cast<std::uint32_t>(begin); slot < end; ++slot) {
+      if (twin[slot] == kNoLabel || twin[slot] < slot) continue;
+      const auto& face = mesh.faces[slot / 3];
+      const VertexIndex b = face[slot % 3];
+      const VertexIndex c = face[(slot + 1) % 3];
+      const VertexIndex v = opposite(slot);
+      const VertexIndex d = opposite(twin[slot]);
+      unfolded[slot] = unfolded[twin[slot]] =
+          unfolded_length(mesh, std::min(b, c), std::max(b, c), std::min(v, d), std::max(v, d));
+    }
+  });
   const VertexFaceTable star = build_vertex_faces(mesh);
-  SurfaceGraph graph;
-  graph.offsets.resize(vertex_count + 1);
-  graph.offsets[0] = 0;
-  graph.neighbors.reserve(6 * mesh.faces.size() + 16);
-  graph.lengths.reserve(6 * mesh.faces.size() + 16);
-  for (std::uint32_t v = 0; v < vertex_count; ++v) {
-    const std::size_t row = graph.neighbors.size();
+  // Each row: the mesh neighbours (each once, in the order of the vertex's faces), then the
+  // unfolded edges. Counted, then filled, each vertex by its own chunk.
+  auto emit_row = [&](std::uint32_t v, std::vector<VertexIndex>& seen, auto&& emit) {
+    seen.clear();
     for (const FaceIndex f : star.faces_of(v)) {
       for (const VertexIndex w : mesh.faces[f]) {
-        if (w == v) continue;
-        if (std::find(graph.neighbors.begin() + static_cast<std::ptrdiff_t>(row),
-                      graph.neighbors.end(), w) != graph.neighbors.end()) {
-          continue;
-        }
-        graph.neighbors.push_back(w);
-        graph.lengths.push_back(static_cast<float>((mesh.positions[v] - mesh.positions[w]).norm()));
+        if (w == v || std::find(seen.begin(), seen.end(), w) != seen.end()) continue;
+        seen.push_back(w);
+        emit(w, static_cast<float>((mesh.positions[v] - mesh.positions[w]).norm()));
       }
     }
     for (const FaceIndex f : star.faces_of(v)) {
       const std::uint32_t slot = f * 3 + (corner_of(mesh.faces[f], v) + 1) % 3;
       if (twin[slot] == kNoLabel || !(unfolded[slot] >= 0)) continue;
-      graph.neighbors.push_back(opposite(twin[slot]));
-      graph.lengths.push_back(unfolded[slot]);
+      emit(opposite(twin[slot]), unfolded[slot]);
     }
-    graph.offsets[v + 1] = static_cast<std::uint32_t>(graph.neighbors.size());
-  }
+  };
+  SurfaceGraph graph;
+  graph.offsets.assign(vertex_count + 1, 0);
+  parallel_for(vertex_count, kChunk, threads, [&](std::size_t begin, std::size_t end) {
+    std::vector<VertexIndex> seen;
+    for (auto v = static_cast<std::uint32_t>(begin); v < end; ++v) {
+      std::uint32_t count = 0;
+      emit_row(v, seen, [&](VertexIndex, float) { ++count; });
+      graph.offsets[v + 1] = count;
+    }
+  });
+  for (std::size_t v = 0; v < vertex_count; ++v) graph.offsets[v + 1] += graph.offsets[v];
+  graph.neighbors.resize(graph.offsets.back());
+  graph.lengths.resize(graph.offsets.back());
+  parallel_for(vertex_count, kChunk, threads, [&](std::size_t begin, std::size_t end) {
+    std::vector<VertexIndex> seen;
+    for (auto v = static_cast<std::uint32_t>(begin); v < end; ++v) {
+      std::uint32_t at = graph.offsets[v];
+      emit_row(v, seen, [&](VertexIndex w, float length) {
+        graph.neighbors[at] = w;
+        graph.lengths[at++] = length;
+      });
+    }
+  });
   return graph;
 }
 
@@ -181,39 +202,41 @@ CutTessellation build_cut_tessellation(const TriangleMesh& input, const MeshTopo
   }
   std::sort(crowded.begin(), crowded.end());
   std::vector<std::uint32_t> twin(3 * face_count, kNoLabel);
-  for (std::uint32_t slot = 0; slot < 3 * face_count; ++slot) {
-    const EdgeIndex e = fine_topology.face_edge[slot];
-    if (edge_faces[e] < 2) continue;
-    const auto f = static_cast<FaceIndex>(slot / 3);
-    const VertexIndex b = out.mesh.faces[f][slot % 3];
-    const VertexIndex c = out.mesh.faces[f][(slot + 1) % 3];
-    auto side_of = [&](FaceIndex g) -> std::uint32_t {
-      const auto& face = out.mesh.faces[g];
-      for (std::uint32_t k = 0; k < 3; ++k) {
-        const VertexIndex x = face[k];
-        const VertexIndex y = face[(k + 1) % 3];
-        if ((x == b && y == c) || (x == c && y == b)) return g * 3 + k;
+  parallel_for(3 * face_count, kChunk, options.threads, [&](std::size_t begin, std::size_t end) {
+    for (auto slot = static_cast<std::uint32_t>(begin); slot < end; ++slot) {
+      const EdgeIndex e = fine_topology.face_edge[slot];
+      if (edge_faces[e] < 2) continue;
+      const auto f = static_cast<FaceIndex>(slot / 3);
+      const VertexIndex b = out.mesh.faces[f][slot % 3];
+      const VertexIndex c = out.mesh.faces[f][(slot + 1) % 3];
+      auto side_of = [&](FaceIndex g) -> std::uint32_t {
+        const auto& face = out.mesh.faces[g];
+        for (std::uint32_t k = 0; k < 3; ++k) {
+          const VertexIndex x = face[k];
+          const VertexIndex y = face[(k + 1) % 3];
+          if ((x == b && y == c) || (x == c && y == b)) return g * 3 + k;
+        }
+        return kNoLabel;
+      };
+      if (edge_faces[e] == 2) {
+        twin[slot] = side_of(first_faces[e][0] == f ? first_faces[e][1] : first_faces[e][0]);
+        continue;
       }
-      return kNoLabel;
-    };
-    if (edge_faces[e] == 2) {
-      twin[slot] = side_of(first_faces[e][0] == f ? first_faces[e][1] : first_faces[e][0]);
-      continue;
+      int found = 0;
+      auto it =
+          std::lower_bound(crowded.begin(), crowded.end(), std::pair<EdgeIndex, FaceIndex>{e, 0});
+      for (; it != crowded.end() && it->first == e; ++it) {
+        if (it->second == f) continue;
+        const std::uint32_t other = side_of(it->second);
+        if (other == kNoLabel) continue;
+        twin[slot] = other;
+        ++found;
+      }
+      if (found != 1) twin[slot] = kNoLabel;
     }
-    int found = 0;
-    auto it =
-        std::lower_bound(crowded.begin(), crowded.end(), std::pair<EdgeIndex, FaceIndex>{e, 0});
-    for (; it != crowded.end() && it->first == e; ++it) {
-      if (it->second == f) continue;
-      const std::uint32_t other = side_of(it->second);
-      if (other == kNoLabel) continue;
-      twin[slot] = other;
-      ++found;
-    }
-    if (found != 1) twin[slot] = kNoLabel;
-  }
+  });
   out.parent_face = std::move(fine.parent_face);
-  out.graph = cut_unfolded_graph(out.mesh, twin);
+  out.graph = cut_unfolded_graph(out.mesh, twin, options.threads);
   double total = 0;
   for (const auto& [a, b] : fine_topology.edges) {
     total += (fine.mesh.positions[a] - fine.mesh.positions[b]).norm();
@@ -389,7 +412,8 @@ SurfaceGraph feature_graph(const CutTessellation& t) {
 }  // namespace
 
 Labelling label_vertices(const CutTessellation& tessellation, const FineFaceLocator& locator,
-                         const std::vector<LabelSeed>& seeds, const std::vector<char>& on_feature) {
+                         const std::vector<LabelSeed>& seeds, const std::vector<char>& on_feature,
+                         unsigned threads) {
   const std::size_t vertex_count = tessellation.mesh.positions.size();
   Labelling out;
   out.label.assign(vertex_count, kNoLabel);
@@ -398,14 +422,16 @@ Labelling label_vertices(const CutTessellation& tessellation, const FineFaceLoca
 
   // The fine faces holding each sample.
   const double search = 2.0 * tessellation.mean_edge_length;
-  for (std::uint32_t i = 0; i < seeds.size(); ++i) {
-    for (const FaceIndex input_face : seeds[i].input_faces) {
-      std::uint32_t f =
-          locator.nearest_face(seeds[i].position, input_face, 1e-6 * tessellation.mean_edge_length);
-      if (f == kNoLabel) f = locator.nearest_face(seeds[i].position, input_face, search);
-      if (f != kNoLabel) out.seed_faces[i].push_back(f);
+  parallel_for(seeds.size(), 256, threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      for (const FaceIndex input_face : seeds[i].input_faces) {
+        std::uint32_t f = locator.nearest_face(seeds[i].position, input_face,
+                                               1e-6 * tessellation.mean_edge_length);
+        if (f == kNoLabel) f = locator.nearest_face(seeds[i].position, input_face, search);
+        if (f != kNoLabel) out.seed_faces[i].push_back(f);
+      }
     }
-  }
+  });
 
   // Phase 1: creases and boundaries, from the samples on them, along their edges only.
   std::vector<char> is_feature_vertex(tessellation.fine_vertex_count, 0);

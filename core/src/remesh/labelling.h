@@ -50,10 +50,12 @@ struct CutTessellation {
 struct TessellationOptions {
   double max_edge_length = 0;            // mesh units, > 0
   std::size_t max_vertices = 4'000'000;  // of the bisection, before the cut
+  unsigned threads = 1;                  // for the per-slot and per-vertex loops (>= 1)
 };
 
 /// Tessellates and cuts `input` (checked) along the edges whose `edge_is_crease` entry
 /// (per `topology` edge; empty: no crease) is set, its boundaries and its non-manifold edges.
+/// The same bytes for any `options.threads`.
 CutTessellation build_cut_tessellation(const TriangleMesh& input, const MeshTopology& topology,
                                        const std::vector<std::uint8_t>& edge_is_crease,
                                        const TessellationOptions& options);
@@ -83,9 +85,11 @@ struct Labelling {
 
 class FineFaceLocator;
 
-/// Labels the cut tessellation's vertices by `seeds`. Deterministic.
+/// Labels the cut tessellation's vertices by `seeds`. Deterministic: the same bytes for any
+/// `threads` (>= 1; the seeds are located in parallel, the search is one).
 Labelling label_vertices(const CutTessellation& tessellation, const FineFaceLocator& locator,
-                         const std::vector<LabelSeed>& seeds, const std::vector<char>& on_feature);
+                         const std::vector<LabelSeed>& seeds, const std::vector<char>& on_feature,
+                         unsigned threads);
 
 /// Finds the fine faces of given input faces that hold a point (a grid over the fine faces).
 class FineFaceLocator {

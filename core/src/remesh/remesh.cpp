@@ -253,6 +253,8 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   tessellation_options.max_vertices =
       std::min(options.sampling.domain.max_vertices,
                std::max<std::size_t>(kMinFineBudget, kFineBudgetPerSample * points.size()));
+  const unsigned threads = detail::resolve_threads(options.sampling.threads);
+  tessellation_options.threads = threads;
   const detail::CutTessellation tessellation =
       detail::build_cut_tessellation(input, topology, edge_is_crease, tessellation_options);
   if (!progress(Stage::kRemesh, kSampleEnd + 0.5 * (kConnectEnd - kSampleEnd))) return cancelled();
@@ -266,7 +268,7 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
     on_feature[i] = support.on_crease[i] || support.on_boundary[i];
   }
   const detail::Labelling labelling =
-      detail::label_vertices(tessellation, locator, support.seeds, on_feature);
+      detail::label_vertices(tessellation, locator, support.seeds, on_feature, threads);
   if (!progress(Stage::kRemesh, kSampleEnd + 0.8 * (kConnectEnd - kSampleEnd))) return cancelled();
 
   // The dual and its repairs.
@@ -361,7 +363,6 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   report.output_boundary_loops = output_topology.boundary_loops;
   if (options.measure_hausdorff) {
     const double spacing = 0.5 * typical_radius;
-    const unsigned threads = detail::resolve_threads(options.sampling.threads);
     report.hausdorff = std::max(detail::one_sided_hausdorff(input, output, spacing, threads),
                                 detail::one_sided_hausdorff(output, input, spacing, threads));
     const double diagonal = bounding_box(input).diagonal();
