@@ -91,7 +91,8 @@ Labelling label_vertices(const CutTessellation& tessellation, const FineFaceLoca
                          const std::vector<LabelSeed>& seeds, const std::vector<char>& on_feature,
                          unsigned threads);
 
-/// Finds the fine faces of given input faces that hold a point (a grid over the fine faces).
+/// Finds the fine faces of given input faces that hold a point (a scan of the input face's fine
+/// faces, or a grid over the fine faces of the input faces that hold more than 1024).
 class FineFaceLocator {
  public:
   explicit FineFaceLocator(const CutTessellation& tessellation);
