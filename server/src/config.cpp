@@ -292,6 +292,15 @@ const std::vector<Setting>& settings() {
     list.push_back(integer_setting("workers", "BLUEDART_WORKERS",
                                    "sampling threads (0: one per core)", &ServerConfig::workers, 0,
                                    256));
+    Setting job_threads = integer_setting(
+        "job-threads", "BLUEDART_JOB_THREADS",
+        "threads of one job's parallel stages (the output is the same bytes for any value); 0: "
+        "the cores over --workers, at least 1",
+        &ServerConfig::job_threads, 0, 1024);
+    job_threads.show_default = [](const ServerConfig& config) {
+      return "0: " + std::to_string(config.resolved_job_threads()) + " here";
+    };
+    list.push_back(job_threads);
     list.push_back(integer_setting("http-threads", "BLUEDART_HTTP_THREADS",
                                    "HTTP threads, more than workers (0: max(16, 4*workers+8))",
                                    &ServerConfig::http_threads, 0, 1024));
@@ -386,6 +395,12 @@ int ServerConfig::resolved_workers() const {
   if (workers > 0) return workers;
   const unsigned cores = std::thread::hardware_concurrency();
   return cores == 0 ? 1 : static_cast<int>(std::min(cores, 256u));
+}
+
+int ServerConfig::resolved_job_threads() const {
+  if (job_threads > 0) return job_threads;
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  return std::max(1, static_cast<int>(cores) / resolved_workers());
 }
 
 int ServerConfig::resolved_http_threads() const {

@@ -46,6 +46,7 @@ std::expected<std::unique_ptr<JobStore>, std::string> make_store(const ServerCon
   if (config.redis_url.empty()) {
     StoreLimits limits;
     limits.workers = config.resolved_workers();
+    limits.job_threads = static_cast<unsigned>(config.resolved_job_threads());
     limits.queue_capacity = config.queue_capacity;
     limits.job_timeout = config.job_timeout;
     limits.result_ttl = config.result_ttl;

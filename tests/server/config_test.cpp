@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
+#include <string>
+#include <thread>
 
 namespace bluedart::server {
 namespace {
@@ -177,6 +180,36 @@ TEST(Config, TenantMaxActiveFromFlagOrEnvironmentInItsRange) {
         << refused.error();
   }
   EXPECT_NE(usage_text().find("BLUEDART_TENANT_MAX_ACTIVE"), std::string::npos);
+}
+
+TEST(Config, JobThreadsShareTheCoresAmongTheWorkersUnlessSet) {
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const auto one_worker = parse_command({"--workers", "1"}, kNoEnv);
+  ASSERT_TRUE(one_worker.has_value()) << one_worker.error();
+  EXPECT_EQ(one_worker->config.job_threads, 0);
+  EXPECT_EQ(one_worker->config.resolved_job_threads(), static_cast<int>(cores));
+  // More workers than cores: each job still gets one thread.
+  const auto many = parse_command({"--workers", std::to_string(4 * cores)}, kNoEnv);
+  ASSERT_TRUE(many.has_value()) << many.error();
+  EXPECT_EQ(many->config.resolved_job_threads(), 1);
+  const auto defaults = parse_command({}, kNoEnv);
+  ASSERT_TRUE(defaults.has_value());
+  EXPECT_EQ(defaults->config.resolved_job_threads(),
+            std::max(1, static_cast<int>(cores) / defaults->config.resolved_workers()));
+  const auto set = parse_command({"--job-threads", "3"}, env_of({{"BLUEDART_JOB_THREADS", "5"}}));
+  ASSERT_TRUE(set.has_value()) << set.error();
+  EXPECT_EQ(set->config.resolved_job_threads(), 3);
+  const auto from_env = parse_command({}, env_of({{"BLUEDART_JOB_THREADS", "5"}}));
+  ASSERT_TRUE(from_env.has_value()) << from_env.error();
+  EXPECT_EQ(from_env->config.resolved_job_threads(), 5);
+  for (const char* bad : {"-1", "1025", "all"}) {
+    const auto refused = parse_command({"--job-threads", bad}, kNoEnv);
+    ASSERT_FALSE(refused.has_value()) << bad;
+    EXPECT_NE(refused.error().find("--job-threads: expected an integer in [0, 1024]"),
+              std::string::npos)
+        << refused.error();
+  }
+  EXPECT_NE(usage_text().find("BLUEDART_JOB_THREADS"), std::string::npos);
 }
 
 }  // namespace

@@ -375,7 +375,9 @@ class Worker {
       }
       return true;
     };
-    core::Result<JobOutput> result = run_guarded(shared_.engine, *input, status.options, sink);
+    core::Result<JobOutput> result =
+        run_guarded(shared_.engine, *input, status.options,
+                    static_cast<unsigned>(shared_.config.resolved_job_threads()), sink);
     stop_keeper();
     if (abandoned || (shared_.stopping && !result)) return;  // left for another worker
 

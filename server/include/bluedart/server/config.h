@@ -25,6 +25,8 @@ struct ServerConfig {
   int port = 8080;                    ///< --port, BLUEDART_PORT: [0, 65535]; 0 picks a free port
   int workers = 0;                    ///< --workers, BLUEDART_WORKERS: sampling threads [1, 256];
                                       ///< 0 = number of cores
+  int job_threads = 0;                ///< --job-threads, BLUEDART_JOB_THREADS: threads each job's
+                                      ///< core stages use [0, 1024]; 0 = cores / workers (>= 1)
   int http_threads = 0;               ///< --http-threads, BLUEDART_HTTP_THREADS: [2, 1024], must
                                       ///< exceed workers; 0 = max(16, 4 * workers + 8)
   std::size_t queue_capacity = 64;    ///< --queue-capacity, BLUEDART_QUEUE_CAPACITY: jobs waiting
@@ -95,6 +97,9 @@ struct ServerConfig {
   int resolved_workers() const;
   /// HTTP threads after resolving 0.
   int resolved_http_threads() const;
+  /// job_threads after resolving 0: the cores the system reports over resolved_workers(), at
+  /// least 1, so that the workers share the cores rather than each taking all of them.
+  int resolved_job_threads() const;
   /// max_job_memory_bytes after resolving 0: derive_job_memory(machine_memory_bytes(),
   /// resolved_workers()).
   std::size_t resolved_max_job_memory() const;

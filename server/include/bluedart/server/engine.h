@@ -80,8 +80,11 @@ using ProgressSink = std::function<bool(std::string_view stage, double fraction)
 struct Engine {
   std::function<core::Result<DecodedInput>(std::string_view bytes, const DecodeLimits& limits)>
       decode;
-  std::function<core::Result<JobOutput>(
-      const DecodedInput& input, const proto::SampleOptions& options, const ProgressSink& progress)>
+  /// `threads`: threads the job's parallel stages may use (ServerConfig::resolved_job_threads);
+  /// the output is the same bytes for any value.
+  std::function<core::Result<JobOutput>(const DecodedInput& input,
+                                        const proto::SampleOptions& options, unsigned threads,
+                                        const ProgressSink& progress)>
       run;
   /// Encodes the points (kPoints) or the mesh (kMesh, only for a mesh job) of `output`.
   std::function<core::Result<std::string>(const JobOutput& output, proto::OutputKind kind,
@@ -92,7 +95,7 @@ struct Engine {
 /// Calls engine.run, turning an exception into a kInternal error that says so: the job fails,
 /// the worker lives on. Every job store runs jobs through it.
 core::Result<JobOutput> run_guarded(const Engine& engine, const DecodedInput& input,
-                                    const proto::SampleOptions& options,
+                                    const proto::SampleOptions& options, unsigned threads,
                                     const ProgressSink& progress);
 
 /// Decodes an upload with core::io (format sniffed from the bytes). Errors: kUnsupported
@@ -104,10 +107,11 @@ core::Result<DecodedInput> decode_input(std::string_view bytes, const DecodeLimi
 /// becoming RemeshOptions::sampling), the attribute stage (core::transfer_attributes onto the
 /// points or the mesh's vertices, as `options.attributes` asks), then the spectrum when asked
 /// (of the points or the vertices), then write_points or write_mesh. The progress sink feeds
-/// the job status and can stop the run (core returns kCancelled). Errors: core's; an
+/// the job status and can stop the run (core returns kCancelled). Every core stage runs on
+/// `threads` threads (SampleOptions::threads, SpectrumOptions::threads). Errors: core's; an
 /// `output` and `format` that do not go together (proto::check_output_format) kUnsupported.
 core::Result<JobOutput> run_job(const DecodedInput& input, const proto::SampleOptions& options,
-                                const ProgressSink& progress);
+                                unsigned threads, const ProgressSink& progress);
 
 /// Encodes a finished job's points (kPoints, core::io::write_points) or mesh (kMesh,
 /// core::io::write_mesh) in `format`. Errors: kUnsupported when the kind cannot take the
