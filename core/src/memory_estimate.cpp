@@ -150,6 +150,17 @@ MemoryEstimate estimate_remesh_memory(const TriangleMesh& mesh, const RemeshOpti
   return estimate;
 }
 
+Result<void> check_memory_budget(const MemoryEstimate& estimate, std::size_t max_memory_bytes) {
+  if (max_memory_bytes == 0 || estimate.peak_bytes <= max_memory_bytes) return {};
+  return make_error(ErrorCode::kLimitExceeded,
+                    "the job needs about " + format_bytes(estimate.peak_bytes) + " (" +
+                        std::to_string(estimate.input_faces) + " input faces, about " +
+                        std::to_string(estimate.domain_vertices) +
+                        " M_sub vertices), above the memory budget max_memory_bytes = " +
+                        format_bytes(max_memory_bytes) + " (" + std::to_string(max_memory_bytes) +
+                        " bytes)");
+}
+
 std::string format_bytes(std::size_t bytes) {
   static constexpr const char* kUnits[] = {"B", "KiB", "MiB", "GiB", "TiB"};
   double value = static_cast<double>(bytes);

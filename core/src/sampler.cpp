@@ -316,16 +316,9 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   // A job over its memory budget is refused before it allocates: estimated on the caller's
   // mesh (check_mesh only removes), from the counts and the domain the options ask for.
   if (options.max_memory_bytes > 0) {
-    const MemoryEstimate estimate = estimate_sample_memory(mesh, options);
-    if (estimate.peak_bytes > options.max_memory_bytes) {
-      return make_error(ErrorCode::kLimitExceeded,
-                        "the job needs about " + format_bytes(estimate.peak_bytes) + " (" +
-                            std::to_string(estimate.input_faces) + " input faces, about " +
-                            std::to_string(estimate.domain_vertices) +
-                            " M_sub vertices), above the memory budget max_memory_bytes = " +
-                            format_bytes(options.max_memory_bytes) + " (" +
-                            std::to_string(options.max_memory_bytes) + " bytes)");
-    }
+    auto fits =
+        check_memory_budget(estimate_sample_memory(mesh, options), options.max_memory_bytes);
+    if (!fits) return std::unexpected(fits.error());
   }
   Clock::time_point stage_start = Clock::now();
   auto checked = check_mesh(mesh, options.check);

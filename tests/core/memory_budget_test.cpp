@@ -76,7 +76,7 @@ TEST(MemoryBudget, GenerousBudgetChangesNoByte) {
   }
 }
 
-TEST(MemoryBudget, RemeshIsRefusedThroughItsSampling) {
+TEST(MemoryBudget, RemeshIsRefusedByItsOwnEstimate) {
   RemeshOptions options;
   options.sampling.target_count = 500;
   options.sampling.max_memory_bytes = 4096;
@@ -85,6 +85,24 @@ TEST(MemoryBudget, RemeshIsRefusedThroughItsSampling) {
   EXPECT_EQ(result.error().code, ErrorCode::kLimitExceeded);
   EXPECT_NE(result.error().message.find("max_memory_bytes"), std::string::npos)
       << result.error().message;
+  // A budget the sampling alone fits in but the whole remesh does not is refused too, and
+  // before any progress beyond the start.
+  const TriangleMesh mesh = shape("cube");
+  const std::size_t sampling = estimate_sample_memory(mesh, options.sampling).peak_bytes;
+  const std::size_t whole = estimate_remesh_memory(mesh, options).peak_bytes;
+  ASSERT_LT(sampling, whole);
+  options.sampling.max_memory_bytes = (sampling + whole) / 2;
+  int reports = 0;
+  options.sampling.progress = [&](const Progress&) {
+    ++reports;
+    return true;
+  };
+  auto between = remesh(mesh, options);
+  ASSERT_FALSE(between.has_value());
+  EXPECT_EQ(between.error().code, ErrorCode::kLimitExceeded);
+  EXPECT_EQ(reports, 0);
+  options.sampling.max_memory_bytes = whole;
+  EXPECT_TRUE(remesh(mesh, options).has_value());
 }
 
 TEST(MemoryEstimate, DomainGrowsWithTheCountAndStaysWithinTheBudget) {

@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 
 #include "bluedart/core/features/classification.h"
+#include "bluedart/core/memory_estimate.h"
 #include "bluedart/core/mesh/topology.h"
 #include "common/parallel.h"
 #include "remesh/dual.h"
@@ -187,6 +188,12 @@ Result<void> validate(const RemeshOptions& options) {
 Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& options) {
   const Clock::time_point start = Clock::now();
   if (auto valid = validate(options); !valid) return std::unexpected(valid.error());
+  // The whole stage's estimate, before sampling (whose own check is then the smaller one).
+  if (options.sampling.max_memory_bytes > 0) {
+    auto fits = check_memory_budget(estimate_remesh_memory(mesh, options),
+                                    options.sampling.max_memory_bytes);
+    if (!fits) return std::unexpected(fits.error());
+  }
   RemeshResult result;
   RemeshReport& report = result.report;
 

@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <string>
 
+#include "bluedart/core/error.h"
 #include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/remesh/remesh.h"
 #include "bluedart/core/sampler.h"
@@ -39,9 +40,13 @@ MemoryEstimate estimate_sample_memory(const TriangleMesh& mesh, const SampleOpti
 /// The estimate for core::remesh() on `mesh`: the larger of its sample() call's and of the
 /// stages after it (the input's tables again, the fine tessellation the labelling cuts and the
 /// Hausdorff measure: about 30 KB per vertex asked for, measured with `bluedart remesh`).
-/// remesh() itself checks only its sample() call against sampling.max_memory_bytes; the
-/// service checks mesh jobs with this.
+/// remesh() checks it against sampling.max_memory_bytes before sampling.
 MemoryEstimate estimate_remesh_memory(const TriangleMesh& mesh, const RemeshOptions& options);
+
+/// Nothing when `max_memory_bytes` is 0 or `estimate` fits in it; otherwise kLimitExceeded
+/// naming the estimate, what it is made of, the field max_memory_bytes and its value. sample()
+/// and remesh() call it before any work.
+Result<void> check_memory_budget(const MemoryEstimate& estimate, std::size_t max_memory_bytes);
 
 /// A byte count for messages in binary units, one decimal: "512 B", "3.1 MiB", "2.0 GiB".
 std::string format_bytes(std::size_t bytes);
