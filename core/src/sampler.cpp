@@ -313,7 +313,9 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   // kCheck: check and clean the input; its connectivity, once for every stage.
   if (!progress.report(Stage::kCheck, 0.0)) return cancelled();
   Clock::time_point stage_start = Clock::now();
-  auto checked = check_mesh(mesh, options.check);
+  MeshCheckOptions check_options = options.check;
+  check_options.threads = detail::resolve_threads(options.threads);
+  auto checked = check_mesh(mesh, check_options);
   if (!checked) return std::unexpected(checked.error());
   const TriangleMesh& input = checked->mesh;
   report.check = checked->report;
@@ -338,7 +340,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
                           " exceeds the sampling domain's vertex budget (domain.max_vertices = " +
                           std::to_string(budget) + ")");
   }
-  const MeshTopology topology = build_topology(input);
+  const MeshTopology topology = build_topology(input, check_options.threads);
   report.timings.check_ms = elapsed_ms(stage_start);
 
   // The input's features on a second thread while the domain is built (std::async's future

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstddef>
+#include <cstdint>
 #include <thread>
 #include <vector>
 
@@ -59,6 +60,27 @@ template <class Body>
 void parallel_for(std::size_t count, std::size_t chunk_size, unsigned threads, Body&& body) {
   for_each_chunk(count, chunk_size, threads,
                  [&](std::size_t, std::size_t begin, std::size_t end) { body(begin, end); });
+}
+
+/// Adds 1 to `counter` and returns the value it had: atomically when `shared` (counters that
+/// several tasks bump at once, as counting sorts over chunks do), plainly otherwise. The
+/// counts are the same either way; the order in which tasks get their slots is not, so
+/// callers put each row in a fixed order afterwards.
+inline std::uint32_t bump(std::uint32_t& counter, bool shared) {
+  if (!shared) return counter++;
+  return std::atomic_ref<std::uint32_t>(counter).fetch_add(1, std::memory_order_relaxed);
+}
+
+/// Sorts [first, last) by insertion: the short rows (a dozen items or so) of the tables that
+/// counting sorts fill in any order.
+template <class T>
+void sort_row(T* first, T* last) {
+  for (T* i = first + 1; i < last; ++i) {
+    const T value = *i;
+    T* j = i;
+    for (; j != first && value < *(j - 1); --j) *j = *(j - 1);
+    *j = value;
+  }
 }
 
 }  // namespace bluedart::core::detail

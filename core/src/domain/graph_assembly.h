@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "bluedart/core/domain/surface_graph.h"
+#include "common/parallel.h"
 
 namespace bluedart::core::detail {
 
@@ -30,6 +31,66 @@ SurfaceGraph graph_from_edges(std::size_t vertex_count, const ForEachEdge& for_e
     graph.lengths[fill[a]++] = length;
     graph.neighbors[fill[b]] = a;
     graph.lengths[fill[b]++] = length;
+  });
+  return graph;
+}
+
+/// One slot of graph_from_slots: the undirected edge (a, b) of that length, or none.
+struct SlotEdge {
+  std::uint32_t a = 0;
+  std::uint32_t b = 0;
+  float length = 0;
+  bool present = false;
+};
+
+/// The graph of graph_from_edges when emit is called once per present slot, in slot order:
+/// edge_of(s) gives the SlotEdge of slot s in [0, slot_count), slot_count < 2^32, and must
+/// give the same answer every time (it is asked three times). Built on `threads` threads in
+/// fixed chunks: the rows are counted and filled with slot numbers in any order, each row is
+/// then sorted by slot and its slots replaced by their edges' far ends and lengths, so the
+/// graph is the same bytes for any thread count.
+template <class EdgeOf>
+SurfaceGraph graph_from_slots(std::size_t vertex_count, std::size_t slot_count, unsigned threads,
+                              const EdgeOf& edge_of) {
+  constexpr std::size_t kSlotChunk = 1 << 15;
+  constexpr std::size_t kRowChunk = 1 << 14;
+  SurfaceGraph graph;
+  graph.offsets.assign(vertex_count + 1, 0);
+  const bool shared = threads > 1 && slot_count > kSlotChunk;  // counters bumped at once
+  auto bump = [shared](std::uint32_t& counter) { return detail::bump(counter, shared); };
+  parallel_for(slot_count, kSlotChunk, threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t s = begin; s < end; ++s) {
+      const SlotEdge edge = edge_of(s);
+      if (!edge.present) continue;
+      bump(graph.offsets[edge.a + 1]);
+      bump(graph.offsets[edge.b + 1]);
+    }
+  });
+  for (std::size_t v = 0; v < vertex_count; ++v) graph.offsets[v + 1] += graph.offsets[v];
+  graph.neighbors.resize(graph.offsets.back());
+  graph.lengths.resize(graph.offsets.back());
+  {
+    std::vector<std::uint32_t> fill(graph.offsets.begin(), graph.offsets.end() - 1);
+    parallel_for(slot_count, kSlotChunk, threads, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t s = begin; s < end; ++s) {
+        const SlotEdge edge = edge_of(s);
+        if (!edge.present) continue;
+        graph.neighbors[bump(fill[edge.a])] = static_cast<std::uint32_t>(s);
+        graph.neighbors[bump(fill[edge.b])] = static_cast<std::uint32_t>(s);
+      }
+    });
+  }
+  parallel_for(vertex_count, kRowChunk, threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t v = begin; v < end; ++v) {
+      std::uint32_t* const first = graph.neighbors.data() + graph.offsets[v];
+      std::uint32_t* const last = graph.neighbors.data() + graph.offsets[v + 1];
+      sort_row(first, last);
+      for (std::uint32_t* i = first; i < last; ++i) {
+        const SlotEdge edge = edge_of(*i);
+        graph.lengths[i - graph.neighbors.data()] = edge.length;
+        *i = edge.a == v ? edge.b : edge.a;
+      }
+    }
   });
   return graph;
 }

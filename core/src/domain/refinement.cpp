@@ -676,44 +676,76 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
   decltype(t.positions)().swap(t.positions);
   decltype(t.location)().swap(t.location);
   decltype(t.edge_face)().swap(t.edge_face);
-  result.vertex_area.assign(vertex_count, 0.0f);
-  std::size_t planar = 0;
-  for (const std::uint32_t parent : t.face_parent) planar += parent != kNone;
-  result.planar_faces.reserve(planar);
-  result.planar_face_input.reserve(planar);
-  result.planar_face_longest_side.reserve(planar);
-  for (std::size_t f = 0; f < t.face_vertex.size(); ++f) {
-    // Heron's formula on the (intrinsic) edge lengths.
-    const auto& sides = t.face_edge[f];
-    const double a = t.edge_length[sides[0]];
-    const double b = t.edge_length[sides[1]];
-    const double c = t.edge_length[sides[2]];
-    const double s = 0.5 * (a + b + c);
-    const double area = std::sqrt(std::max(0.0, s * (s - a) * (s - b) * (s - c)));
-    const auto& corners = t.face_vertex[f];
-    for (const std::uint32_t v : corners) {
-      result.vertex_area[new_index[v]] += static_cast<float>(area / 3.0);
+  // Face areas (Heron's formula on the intrinsic edge lengths) and the planar faces, in
+  // chunks of faces; each chunk's planar faces go after those of the chunks before it.
+  const std::size_t face_count = t.face_vertex.size();
+  std::vector<float> area_third(face_count);  // a third of each face's area
+  std::vector<std::size_t> planar_before(detail::chunk_count(face_count, kEdgeChunk) + 1, 0);
+  detail::for_each_chunk(face_count, kEdgeChunk, threads,
+                         [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+                           std::size_t planar = 0;
+                           for (std::size_t f = begin; f < end; ++f) {
+                             planar += t.face_parent[f] != kNone;
+                           }
+                           planar_before[chunk + 1] = planar;
+                         });
+  for (std::size_t chunk = 1; chunk < planar_before.size(); ++chunk) {
+    planar_before[chunk] += planar_before[chunk - 1];
+  }
+  result.planar_faces.resize(planar_before.back());
+  result.planar_face_input.resize(planar_before.back());
+  result.planar_face_longest_side.resize(planar_before.back());
+  detail::for_each_chunk(
+      face_count, kEdgeChunk, threads, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+        std::size_t next = planar_before[chunk];
+        for (std::size_t f = begin; f < end; ++f) {
+          const auto& sides = t.face_edge[f];
+          const double a = t.edge_length[sides[0]];
+          const double b = t.edge_length[sides[1]];
+          const double c = t.edge_length[sides[2]];
+          const double s = 0.5 * (a + b + c);
+          const double area = std::sqrt(std::max(0.0, s * (s - a) * (s - b) * (s - c)));
+          area_third[f] = static_cast<float>(area / 3.0);
+          if (t.face_parent[f] == kNone) continue;
+          const auto& corners = t.face_vertex[f];
+          result.planar_faces[next] = {new_index[corners[0]], new_index[corners[1]],
+                                       new_index[corners[2]]};
+          result.planar_face_input[next] = t.face_parent[f];
+          result.planar_face_longest_side[next++] = static_cast<float>(std::max({a, b, c}));
+        }
+      });
+  // Each vertex's area: its faces' thirds added in face order (the same float sums for any
+  // thread count), in the triangulation's numbering, where faces and their corners are near
+  // in memory, then moved to the output's.
+  {
+    std::vector<float> vertex_area(vertex_count, 0.0f);
+    for (std::size_t f = 0; f < face_count; ++f) {
+      for (const std::uint32_t v : t.face_vertex[f]) vertex_area[v] += area_third[f];
     }
-    if (t.face_parent[f] == kNone) continue;
-    result.planar_faces.push_back(
-        {new_index[corners[0]], new_index[corners[1]], new_index[corners[2]]});
-    result.planar_face_input.push_back(t.face_parent[f]);
-    result.planar_face_longest_side.push_back(static_cast<float>(std::max({a, b, c})));
+    result.vertex_area.resize(vertex_count);
+    detail::parallel_for(vertex_count, kEdgeChunk, threads,
+                         [&](std::size_t begin, std::size_t end) {
+                           for (std::size_t v = begin; v < end; ++v) {
+                             result.vertex_area[new_index[v]] = vertex_area[v];
+                           }
+                         });
   }
   result.stats.face_count = t.face_vertex.size();
   decltype(t.face_vertex)().swap(t.face_vertex);
   decltype(t.face_edge)().swap(t.face_edge);
   decltype(t.face_parent)().swap(t.face_parent);
   // The graph last: every edge, and with unfolded edges each interior edge's diagonal.
-  result.graph = detail::graph_from_edges(vertex_count, [&](const auto& emit) {
-    for (std::uint32_t e = 0; e < edge_count; ++e) {
-      emit(new_index[t.edge_vertex[e][0]], new_index[t.edge_vertex[e][1]],
-           static_cast<float>(t.edge_length[e]));
-      if (options.unfolded_edges && diagonal[e].length > 0) {
-        emit(new_index[diagonal[e].from], new_index[diagonal[e].to], diagonal[e].length);
-      }
-    }
-  });
+  // Slot 2e is edge e, slot 2e + 1 its diagonal (the order graph_from_edges would emit them).
+  result.graph = detail::graph_from_slots(
+      vertex_count, 2 * edge_count, threads, [&](std::size_t slot) -> detail::SlotEdge {
+        const std::size_t e = slot / 2;
+        if (slot % 2 == 0) {
+          return {new_index[t.edge_vertex[e][0]], new_index[t.edge_vertex[e][1]],
+                  static_cast<float>(t.edge_length[e]), true};
+        }
+        if (!options.unfolded_edges || !(diagonal[e].length > 0)) return {};
+        return {new_index[diagonal[e].from], new_index[diagonal[e].to], diagonal[e].length, true};
+      });
   decltype(diagonal)().swap(diagonal);
   result.stats.vertex_count = result.positions.size();
   if (!report(1.0)) return cancelled();

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -12,12 +13,34 @@
 #include <vector>
 
 #include "common/disjoint_sets.h"
+#include "common/parallel.h"
 
 namespace bluedart::core {
 
 namespace {
 
 constexpr VertexIndex kNoVertex = 0xffffffffu;
+// Vertices or faces per task of the chunked loops (a fixed size: the same chunks for any
+// thread count, common/parallel.h).
+constexpr std::size_t kChunk = 1 << 14;
+
+// Per-element flags that chunks set at once (std::vector<bool> packs them into shared words).
+using Flags = std::vector<char>;
+
+// Sets flag to 1; atomically when several tasks may set the same one.
+void set_flag(char& flag, bool shared) {
+  if (shared) {
+    std::atomic_ref<char>(flag).store(1, std::memory_order_relaxed);
+  } else {
+    flag = 1;
+  }
+}
+
+// Exclusive prefix sum of per-chunk counts held at [chunk + 1]: then [chunk] is the count of
+// the chunks before it and the back the total.
+void prefix_sum(std::vector<std::size_t>& before) {
+  for (std::size_t chunk = 1; chunk < before.size(); ++chunk) before[chunk] += before[chunk - 1];
+}
 
 // Sorts a short range by insertion (the per-vertex lists here hold about a dozen items), a
 // long one with std::sort.
@@ -117,16 +140,29 @@ void match_equal(const std::vector<std::uint64_t>& items, Same same, OnMatch on_
 // radix sort by hash). Returns the representative of each vertex: the lowest index of its
 // position, or itself.
 std::vector<VertexIndex> weld_exact(const std::vector<Eigen::Vector3d>& positions,
-                                    const std::vector<bool>& is_referenced) {
-  std::vector<std::uint64_t> items;
-  items.reserve(positions.size());
-  for (VertexIndex v = 0; v < positions.size(); ++v) {
-    if (!is_referenced[v]) continue;
-    const Eigen::Vector3d& p = positions[v];
-    const std::uint64_t hash =
-        mix64(bits_of(p.x()) ^ mix64(bits_of(p.y()) ^ mix64(bits_of(p.z()))));
-    items.push_back((hash & 0xffffffff00000000ull) | v);
-  }
+                                    const Flags& is_referenced, unsigned threads) {
+  // Items of the referenced vertices in index order, each chunk after the chunks before it.
+  const std::size_t vertex_count = positions.size();
+  std::vector<std::size_t> before(detail::chunk_count(vertex_count, kChunk) + 1, 0);
+  detail::for_each_chunk(vertex_count, kChunk, threads,
+                         [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+                           std::size_t referenced = 0;
+                           for (std::size_t v = begin; v < end; ++v) referenced += is_referenced[v];
+                           before[chunk + 1] = referenced;
+                         });
+  prefix_sum(before);
+  std::vector<std::uint64_t> items(before.back());
+  detail::for_each_chunk(
+      vertex_count, kChunk, threads, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+        std::size_t next = before[chunk];
+        for (std::size_t v = begin; v < end; ++v) {
+          if (!is_referenced[v]) continue;
+          const Eigen::Vector3d& p = positions[v];
+          const std::uint64_t hash =
+              mix64(bits_of(p.x()) ^ mix64(bits_of(p.y()) ^ mix64(bits_of(p.z()))));
+          items[next++] = (hash & 0xffffffff00000000ull) | v;
+        }
+      });
   sort_by_hash(items);
   std::vector<VertexIndex> representative(positions.size());
   std::iota(representative.begin(), representative.end(), VertexIndex{0});
@@ -187,8 +223,8 @@ class CellTable {
 // index order). Grid cells are 2 * distance wide, so a neighbour in range lies in the vertex's
 // cell or, per axis, the adjacent cell on the side of the vertex's half: 8 cells per query.
 std::vector<VertexIndex> weld_within(const std::vector<Eigen::Vector3d>& positions,
-                                     const std::vector<bool>& is_referenced,
-                                     const Eigen::Vector3d& origin, double distance) {
+                                     const Flags& is_referenced, const Eigen::Vector3d& origin,
+                                     double distance) {
   std::vector<VertexIndex> representative(positions.size());
   std::iota(representative.begin(), representative.end(), VertexIndex{0});
   std::size_t referenced = 0;
@@ -269,32 +305,52 @@ namespace {
 // The steps of check_mesh, in order. Each fills its part of the report.
 using Faces = std::vector<std::array<VertexIndex, 3>>;
 
-// Step 1: reject what cannot be repaired (non-finite coordinates, dangling indices). On
-// success, which vertices the faces reference.
-Result<std::vector<bool>> reject_unrepairable(const TriangleMesh& mesh) {
+// Step 1: reject what cannot be repaired (non-finite coordinates, dangling indices); the
+// error names the first bad vertex, then the first bad face, in index order. On success,
+// which vertices the faces reference.
+Result<Flags> reject_unrepairable(const TriangleMesh& mesh, unsigned threads) {
   const std::size_t vertex_count = mesh.positions.size();
   const std::size_t input_face_count = mesh.faces.size();
-  for (std::size_t v = 0; v < vertex_count; ++v) {
+  // The first bad element of each chunk (or none); the first chunk that has one names it.
+  constexpr std::size_t kNone = ~std::size_t{0};
+  std::vector<std::size_t> first_bad(detail::chunk_count(vertex_count, kChunk), kNone);
+  detail::for_each_chunk(vertex_count, kChunk, threads,
+                         [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+                           for (std::size_t v = begin; v < end && first_bad[chunk] == kNone; ++v) {
+                             if (!mesh.positions[v].allFinite()) first_bad[chunk] = v;
+                           }
+                         });
+  for (const std::size_t v : first_bad) {
+    if (v == kNone) continue;
     const Eigen::Vector3d& p = mesh.positions[v];
-    for (int axis = 0; axis < 3; ++axis) {
-      if (!std::isfinite(p[axis])) {
-        return make_error(ErrorCode::kBadInput, "vertex " + std::to_string(v) + " coordinate " +
-                                                    "xyz"[axis] + " is " + format_double(p[axis]));
-      }
-    }
+    const int axis = !std::isfinite(p.x()) ? 0 : !std::isfinite(p.y()) ? 1 : 2;
+    return make_error(ErrorCode::kBadInput, "vertex " + std::to_string(v) + " coordinate " +
+                                                "xyz"[axis] + " is " + format_double(p[axis]));
   }
-  std::vector<bool> is_referenced(vertex_count, false);
-  for (std::size_t f = 0; f < input_face_count; ++f) {
-    for (int corner = 0; corner < 3; ++corner) {
-      const VertexIndex v = mesh.faces[f][corner];
-      if (v >= vertex_count) {
-        return make_error(ErrorCode::kBadInput, "face " + std::to_string(f) + " index " +
-                                                    std::to_string(v) +
-                                                    " is out of range (mesh has " +
-                                                    std::to_string(vertex_count) + " vertices)");
-      }
-      is_referenced[v] = true;
-    }
+  const bool shared = threads > 1 && input_face_count > kChunk;
+  Flags is_referenced(vertex_count, 0);
+  first_bad.assign(detail::chunk_count(input_face_count, kChunk), kNone);
+  detail::for_each_chunk(input_face_count, kChunk, threads,
+                         [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+                           for (std::size_t f = begin; f < end; ++f) {
+                             for (const VertexIndex v : mesh.faces[f]) {
+                               if (v >= vertex_count) {
+                                 first_bad[chunk] = f;
+                                 return;
+                               }
+                               set_flag(is_referenced[v], shared);
+                             }
+                           }
+                         });
+  for (const std::size_t f : first_bad) {
+    if (f == kNone) continue;
+    const auto& face = mesh.faces[f];
+    const VertexIndex v = face[0] >= vertex_count   ? face[0]
+                          : face[1] >= vertex_count ? face[1]
+                                                    : face[2];
+    return make_error(ErrorCode::kBadInput, "face " + std::to_string(f) + " index " +
+                                                std::to_string(v) + " is out of range (mesh has " +
+                                                std::to_string(vertex_count) + " vertices)");
   }
   return is_referenced;
 }
@@ -306,14 +362,23 @@ struct Weld {
   std::vector<VertexIndex> representative;
   double diagonal = 0;
 };
-Weld weld(const TriangleMesh& mesh, const std::vector<bool>& is_referenced,
-          const MeshCheckOptions& options, MeshCheckReport& report) {
+Weld weld(const TriangleMesh& mesh, const Flags& is_referenced, const MeshCheckOptions& options,
+          unsigned threads, MeshCheckReport& report) {
   const std::size_t vertex_count = mesh.positions.size();
-  BoundingBox box;
-  for (std::size_t v = 0; v < vertex_count; ++v) {
-    if (!is_referenced[v]) continue;
-    box.min = box.min.cwiseMin(mesh.positions[v]);
-    box.max = box.max.cwiseMax(mesh.positions[v]);
+  std::vector<BoundingBox> boxes(detail::chunk_count(vertex_count, kChunk));
+  detail::for_each_chunk(vertex_count, kChunk, threads,
+                         [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+                           BoundingBox& box = boxes[chunk];
+                           for (std::size_t v = begin; v < end; ++v) {
+                             if (!is_referenced[v]) continue;
+                             box.min = box.min.cwiseMin(mesh.positions[v]);
+                             box.max = box.max.cwiseMax(mesh.positions[v]);
+                           }
+                         });
+  BoundingBox box;  // minima and maxima: the same in any grouping
+  for (const BoundingBox& part : boxes) {
+    box.min = box.min.cwiseMin(part.min);
+    box.max = box.max.cwiseMax(part.max);
   }
   const double diagonal = box.diagonal();
   // Below 1e-15 of the diagonal a tolerance is under the coordinates' rounding (and grid cell
@@ -322,7 +387,7 @@ Weld weld(const TriangleMesh& mesh, const std::vector<bool>& is_referenced,
   const bool use_grid = options.weld_tolerance >= 1e-15 && weld_distance > 0.0;
   std::vector<VertexIndex> representative =
       use_grid ? weld_within(mesh.positions, is_referenced, box.min, weld_distance)
-               : weld_exact(mesh.positions, is_referenced);
+               : weld_exact(mesh.positions, is_referenced, threads);
   for (std::size_t v = 0; v < vertex_count; ++v) {
     if (representative[v] != v) ++report.welded_vertices;
   }
@@ -330,180 +395,233 @@ Weld weld(const TriangleMesh& mesh, const std::vector<bool>& is_referenced,
 }
 
 // Step 3: drop degenerate faces (repeated index after the weld, or tiny area); the input index
-// of each face kept goes to `input_face_of`.
+// of each face kept goes to `input_face_of`. Chunks of faces are judged at once; each chunk's
+// kept faces go after those of the chunks before it.
 Faces drop_degenerate(const TriangleMesh& mesh, const Weld& welded, const MeshCheckOptions& options,
-                      std::vector<FaceIndex>& input_face_of, MeshCheckReport& report) {
+                      unsigned threads, std::vector<FaceIndex>& input_face_of,
+                      MeshCheckReport& report) {
   const std::size_t input_face_count = mesh.faces.size();
   const std::vector<VertexIndex>& representative = welded.representative;
   const double diagonal = welded.diagonal;
   const double min_area = options.min_face_area * diagonal * diagonal;
-  std::vector<std::array<VertexIndex, 3>> faces;
-  faces.reserve(input_face_count);
-  input_face_of.reserve(input_face_count);
-  for (FaceIndex input_index = 0; input_index < input_face_count; ++input_index) {
-    const auto& input_face = mesh.faces[input_index];
-    const std::array<VertexIndex, 3> face{representative[input_face[0]],
-                                          representative[input_face[1]],
-                                          representative[input_face[2]]};
-    if (face[0] == face[1] || face[1] == face[2] || face[0] == face[2]) {
-      ++report.degenerate_faces;
-      continue;
-    }
-    const double area =
-        triangle_area(mesh.positions[face[0]], mesh.positions[face[1]], mesh.positions[face[2]]);
-    if (!(area > 0.0) || area < min_area) {
-      ++report.degenerate_faces;
-      continue;
-    }
-    faces.push_back(face);
-    input_face_of.push_back(input_index);
-  }
-
+  Flags is_kept(input_face_count, 0);
+  std::vector<std::size_t> before(detail::chunk_count(input_face_count, kChunk) + 1, 0);
+  detail::for_each_chunk(input_face_count, kChunk, threads,
+                         [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+                           std::size_t kept = 0;
+                           for (std::size_t f = begin; f < end; ++f) {
+                             const auto& input_face = mesh.faces[f];
+                             const std::array<VertexIndex, 3> face{representative[input_face[0]],
+                                                                   representative[input_face[1]],
+                                                                   representative[input_face[2]]};
+                             if (face[0] == face[1] || face[1] == face[2] || face[0] == face[2])
+                               continue;
+                             const double area =
+                                 triangle_area(mesh.positions[face[0]], mesh.positions[face[1]],
+                                               mesh.positions[face[2]]);
+                             if (!(area > 0.0) || area < min_area) continue;
+                             is_kept[f] = 1;
+                             ++kept;
+                           }
+                           before[chunk + 1] = kept;
+                         });
+  prefix_sum(before);
+  report.degenerate_faces += input_face_count - before.back();
+  Faces faces(before.back());
+  input_face_of.resize(before.back());
+  detail::for_each_chunk(input_face_count, kChunk, threads,
+                         [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+                           std::size_t next = before[chunk];
+                           for (std::size_t f = begin; f < end; ++f) {
+                             if (!is_kept[f]) continue;
+                             const auto& input_face = mesh.faces[f];
+                             faces[next] = {representative[input_face[0]],
+                                            representative[input_face[1]],
+                                            representative[input_face[2]]};
+                             input_face_of[next++] = static_cast<FaceIndex>(f);
+                           }
+                         });
   return faces;
 }
 
 // Step 4: compact the vertices the remaining faces use, keeping their input order; the faces
 // are renumbered in place.
 std::vector<Eigen::Vector3d> compact_vertices(const TriangleMesh& mesh, Faces& faces,
-                                              MeshCheckReport& report) {
+                                              unsigned threads, MeshCheckReport& report) {
   const std::size_t vertex_count = mesh.positions.size();
-  std::vector<Eigen::Vector3d> positions;
-  std::vector<VertexIndex> new_index(vertex_count, kNoVertex);
-  for (const auto& face : faces) {
-    for (VertexIndex v : face) new_index[v] = 0;
-  }
-  {
-    std::size_t used = 0;
-    for (std::size_t v = 0; v < vertex_count; ++v) used += new_index[v] != kNoVertex;
-    positions.resize(used);
-    VertexIndex next = 0;
-    for (std::size_t v = 0; v < vertex_count; ++v) {
-      if (new_index[v] == kNoVertex) continue;
-      positions[next] = mesh.positions[v];
-      new_index[v] = next++;
+  const bool shared = threads > 1 && faces.size() > kChunk;
+  Flags is_used(vertex_count, 0);
+  detail::parallel_for(faces.size(), kChunk, threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t f = begin; f < end; ++f) {
+      for (const VertexIndex v : faces[f]) set_flag(is_used[v], shared);
     }
-  }
-  for (auto& face : faces) {
-    for (VertexIndex& v : face) v = new_index[v];
-  }
+  });
+  std::vector<std::size_t> before(detail::chunk_count(vertex_count, kChunk) + 1, 0);
+  detail::for_each_chunk(vertex_count, kChunk, threads,
+                         [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+                           std::size_t used = 0;
+                           for (std::size_t v = begin; v < end; ++v) used += is_used[v];
+                           before[chunk + 1] = used;
+                         });
+  prefix_sum(before);
+  std::vector<Eigen::Vector3d> positions(before.back());
+  std::vector<VertexIndex> new_index(vertex_count, kNoVertex);
+  detail::for_each_chunk(vertex_count, kChunk, threads,
+                         [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+                           auto next = static_cast<VertexIndex>(before[chunk]);
+                           for (std::size_t v = begin; v < end; ++v) {
+                             if (!is_used[v]) continue;
+                             positions[next] = mesh.positions[v];
+                             new_index[v] = next++;
+                           }
+                         });
+  detail::parallel_for(faces.size(), kChunk, threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t f = begin; f < end; ++f) {
+      for (VertexIndex& v : faces[f]) v = new_index[v];
+    }
+  });
   const std::size_t out_vertex_count = positions.size();
   report.output_vertices = out_vertex_count;
   report.unused_vertices = vertex_count - report.welded_vertices - out_vertex_count;
   return positions;
 }
 
-// Step 5: duplicate faces and edge/vertex topology, one vertex at a time, in increasing order.
-// The faces at v are listed with their two other vertices.
-// - A face is owned by its lowest vertex, which is visited before its other two: there, faces
-//   with the same other pair are duplicates (same vertex set, any winding); the first in input
-//   order stays, the others are marked and skipped everywhere after.
+// Step 5: duplicate faces and edge/vertex topology, per vertex, in two passes over the
+// vertices (each in chunks on `threads` threads). The faces at v are listed with their two
+// other vertices.
+// - A face is owned by its lowest vertex: there, faces with the same other pair are
+//   duplicates (same vertex set, any winding); the first in input order stays, the others are
+//   marked (first pass; each face is marked by its owner alone) and skipped everywhere after.
 // - An edge (v, x) has as many faces as x occurs among the other vertices (counted at the
 //   lower endpoint): one is a boundary edge, three or more a non-manifold edge.
 // - Faces at v sharing an edge (v, x) belong to one fan; more than one fan is a pinched
 //   (non-manifold) vertex.
-// Returns which faces are duplicates.
-std::vector<bool> find_duplicates_and_count_topology(const Faces& faces,
-                                                     std::size_t out_vertex_count,
-                                                     MeshCheckReport& report) {
-  std::vector<bool> is_duplicate(faces.size(), false);
-  {  // one pass over the vertices, with its buffers
-    // Counts, inclusive prefix sums (row ends), then each row filled from its end, which
-    // leaves link_start[v] at the start of row v with the faces in input order.
-    std::vector<std::uint32_t> link_start(out_vertex_count + 1, 0);
-    for (const auto& face : faces) {
-      for (VertexIndex v : face) ++link_start[v];
+// Counts are summed over the chunks. Returns which faces are duplicates.
+Flags find_duplicates_and_count_topology(const Faces& faces, std::size_t out_vertex_count,
+                                         unsigned threads, MeshCheckReport& report) {
+  const bool shared = threads > 1 && faces.size() > kChunk;
+  // The faces at each vertex, each row in input order (filled in any order, then sorted).
+  std::vector<std::uint32_t> link_start(out_vertex_count + 1, 0);
+  detail::parallel_for(faces.size(), kChunk, threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t f = begin; f < end; ++f) {
+      for (const VertexIndex v : faces[f]) detail::bump(link_start[v + 1], shared);
     }
-    for (std::size_t v = 1; v < out_vertex_count; ++v) link_start[v] += link_start[v - 1];
-    link_start[out_vertex_count] = link_start[out_vertex_count - 1];
-    std::vector<FaceIndex> link(link_start[out_vertex_count]);  // faces at each vertex
-    for (FaceIndex f = static_cast<FaceIndex>(faces.size()); f-- > 0;) {
-      for (VertexIndex v : faces[f]) link[--link_start[v]] = f;
-    }
-    struct Corner {
-      FaceIndex face;
-      VertexIndex low, high;  // the face's two other vertices, sorted
-    };
-    std::vector<Corner> corners;
-    std::vector<Corner> owned;
-    std::vector<std::uint64_t> ends;        // (other vertex << 32) | local corner slot
-    std::vector<std::uint32_t> fan_parent;  // local disjoint sets over v's corners
-    const auto find = [&](std::uint32_t x) {
-      while (fan_parent[x] != x) x = fan_parent[x] = fan_parent[fan_parent[x]];
-      return x;
-    };
-    for (std::size_t v = 0; v < out_vertex_count; ++v) {
-      corners.clear();
-      std::size_t owned_count = 0;
-      for (std::uint32_t i = link_start[v]; i < link_start[v + 1]; ++i) {
-        const FaceIndex f = link[i];
-        if (is_duplicate[f]) continue;
-        const auto& face = faces[f];
-        const std::uint32_t slot = face[0] == v ? 0 : (face[1] == v ? 1 : 2);
-        VertexIndex a = face[(slot + 1) % 3];
-        VertexIndex b = face[(slot + 2) % 3];
-        if (a > b) std::swap(a, b);
-        owned_count += a > v;
-        corners.push_back({f, a, b});
-      }
-      if (owned_count >= 2) {
-        // Duplicates among the faces v owns: sort by (pair, face) and mark repeats.
-        owned.clear();
-        for (const Corner& c : corners) {
-          if (c.low > v) owned.push_back(c);
+  });
+  for (std::size_t v = 0; v < out_vertex_count; ++v) link_start[v + 1] += link_start[v];
+  std::vector<FaceIndex> link(link_start[out_vertex_count]);
+  {
+    std::vector<std::uint32_t> fill(link_start.begin(), link_start.end() - 1);
+    detail::parallel_for(faces.size(), kChunk, threads, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t f = begin; f < end; ++f) {
+        for (const VertexIndex v : faces[f]) {
+          link[detail::bump(fill[v], shared)] = static_cast<FaceIndex>(f);
         }
-        sort_small(owned.begin(), owned.end(), [](const Corner& x, const Corner& y) {
-          if (x.low != y.low) return x.low < y.low;
-          if (x.high != y.high) return x.high < y.high;
-          return x.face < y.face;
-        });
-        bool has_duplicate = false;
-        for (std::size_t i = 1; i < owned.size(); ++i) {
-          if (owned[i].low == owned[i - 1].low && owned[i].high == owned[i - 1].high) {
-            is_duplicate[owned[i].face] = true;
-            has_duplicate = true;
-            ++report.duplicate_faces;
+      }
+    });
+  }
+  struct Corner {
+    FaceIndex face;
+    VertexIndex low, high;  // the face's two other vertices, sorted
+  };
+  const auto corner_at = [&](std::size_t v, FaceIndex f) {
+    const auto& face = faces[f];
+    const std::uint32_t slot = face[0] == v ? 0 : (face[1] == v ? 1 : 2);
+    VertexIndex a = face[(slot + 1) % 3];
+    VertexIndex b = face[(slot + 2) % 3];
+    if (a > b) std::swap(a, b);
+    return Corner{f, a, b};
+  };
+  const std::size_t chunks = detail::chunk_count(out_vertex_count, kChunk);
+  Flags is_duplicate(faces.size(), 0);
+  std::vector<std::size_t> duplicates(chunks, 0);
+  detail::for_each_chunk(
+      out_vertex_count, kChunk, threads,
+      [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+        std::vector<Corner> owned;
+        for (std::size_t v = begin; v < end; ++v) {
+          if (shared)
+            detail::sort_row(link.data() + link_start[v], link.data() + link_start[v + 1]);
+          owned.clear();
+          for (std::uint32_t i = link_start[v]; i < link_start[v + 1]; ++i) {
+            const Corner corner = corner_at(v, link[i]);
+            if (corner.low > v) owned.push_back(corner);
+          }
+          if (owned.size() < 2) continue;
+          sort_small(owned.begin(), owned.end(), [](const Corner& x, const Corner& y) {
+            if (x.low != y.low) return x.low < y.low;
+            if (x.high != y.high) return x.high < y.high;
+            return x.face < y.face;
+          });
+          for (std::size_t i = 1; i < owned.size(); ++i) {
+            if (owned[i].low == owned[i - 1].low && owned[i].high == owned[i - 1].high) {
+              is_duplicate[owned[i].face] = 1;
+              ++duplicates[chunk];
+            }
           }
         }
-        if (has_duplicate) {
-          std::erase_if(corners, [&](const Corner& c) { return is_duplicate[c.face]; });
-        }
-      }
-      const std::uint32_t degree = static_cast<std::uint32_t>(corners.size());
-      ends.clear();
-      for (std::uint32_t i = 0; i < degree; ++i) {
-        ends.push_back((static_cast<std::uint64_t>(corners[i].low) << 32) | i);
-        ends.push_back((static_cast<std::uint64_t>(corners[i].high) << 32) | i);
-      }
-      sort_small(ends.begin(), ends.end(), std::less<std::uint64_t>());
-      fan_parent.resize(degree);
-      std::iota(fan_parent.begin(), fan_parent.end(), std::uint32_t{0});
-      std::uint32_t fans = degree;
-      for (std::size_t begin = 0; begin < ends.size();) {
-        const std::uint64_t other = ends[begin] >> 32;
-        std::size_t end = begin + 1;
-        while (end < ends.size() && (ends[end] >> 32) == other) ++end;
-        if (other > v) {
-          if (end - begin == 1) ++report.boundary_edges;
-          if (end - begin >= 3) ++report.non_manifold_edges;
-        }
-        const std::uint32_t root = find(static_cast<std::uint32_t>(ends[begin]));
-        for (std::size_t i = begin + 1; i < end; ++i) {
-          const std::uint32_t r = find(static_cast<std::uint32_t>(ends[i]));
-          if (r != root) {
-            fan_parent[r] = root;
-            --fans;
+      });
+  struct Counts {
+    std::size_t boundary_edges = 0, non_manifold_edges = 0, non_manifold_vertices = 0;
+  };
+  std::vector<Counts> counts(chunks);
+  detail::for_each_chunk(
+      out_vertex_count, kChunk, threads,
+      [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+        std::vector<Corner> corners;
+        std::vector<std::uint64_t> ends;        // (other vertex << 32) | local corner slot
+        std::vector<std::uint32_t> fan_parent;  // local disjoint sets over v's corners
+        const auto find = [&](std::uint32_t x) {
+          while (fan_parent[x] != x) x = fan_parent[x] = fan_parent[fan_parent[x]];
+          return x;
+        };
+        Counts& count = counts[chunk];
+        for (std::size_t v = begin; v < end; ++v) {
+          corners.clear();
+          for (std::uint32_t i = link_start[v]; i < link_start[v + 1]; ++i) {
+            if (!is_duplicate[link[i]]) corners.push_back(corner_at(v, link[i]));
           }
+          const std::uint32_t degree = static_cast<std::uint32_t>(corners.size());
+          ends.clear();
+          for (std::uint32_t i = 0; i < degree; ++i) {
+            ends.push_back((static_cast<std::uint64_t>(corners[i].low) << 32) | i);
+            ends.push_back((static_cast<std::uint64_t>(corners[i].high) << 32) | i);
+          }
+          sort_small(ends.begin(), ends.end(), std::less<std::uint64_t>());
+          fan_parent.resize(degree);
+          std::iota(fan_parent.begin(), fan_parent.end(), std::uint32_t{0});
+          std::uint32_t fans = degree;
+          for (std::size_t first = 0; first < ends.size();) {
+            const std::uint64_t other = ends[first] >> 32;
+            std::size_t last = first + 1;
+            while (last < ends.size() && (ends[last] >> 32) == other) ++last;
+            if (other > v) {
+              if (last - first == 1) ++count.boundary_edges;
+              if (last - first >= 3) ++count.non_manifold_edges;
+            }
+            const std::uint32_t root = find(static_cast<std::uint32_t>(ends[first]));
+            for (std::size_t i = first + 1; i < last; ++i) {
+              const std::uint32_t r = find(static_cast<std::uint32_t>(ends[i]));
+              if (r != root) {
+                fan_parent[r] = root;
+                --fans;
+              }
+            }
+            first = last;
+          }
+          if (fans > 1) ++count.non_manifold_vertices;
         }
-        begin = end;
-      }
-      if (fans > 1) ++report.non_manifold_vertices;
-    }
+      });
+  for (std::size_t chunk = 0; chunk < chunks; ++chunk) {
+    report.duplicate_faces += duplicates[chunk];
+    report.boundary_edges += counts[chunk].boundary_edges;
+    report.non_manifold_edges += counts[chunk].non_manifold_edges;
+    report.non_manifold_vertices += counts[chunk].non_manifold_vertices;
   }
   return is_duplicate;
 }
 
 // Step 6: drop the duplicates found in step 5.
-void drop_duplicates(const std::vector<bool>& is_duplicate, Faces& faces,
+void drop_duplicates(const Flags& is_duplicate, Faces& faces,
                      std::vector<FaceIndex>& input_face_of) {
   std::size_t kept = 0;
   for (std::size_t f = 0; f < faces.size(); ++f) {
@@ -539,6 +657,10 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
         ErrorCode::kInvalidArgument,
         "min_face_area " + format_double(options.min_face_area) + " is outside [0, 1e-6]");
   }
+  if (options.threads > 1024) {
+    return make_error(ErrorCode::kInvalidArgument,
+                      "threads " + std::to_string(options.threads) + " is outside [0, 1024]");
+  }
   const std::size_t vertex_count = mesh.positions.size();
   const std::size_t input_face_count = mesh.faces.size();
   if (vertex_count == 0 || input_face_count == 0) {
@@ -558,20 +680,21 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
   report.input_vertices = vertex_count;
   report.input_faces = input_face_count;
 
-  auto is_referenced = reject_unrepairable(mesh);
+  const unsigned threads = detail::resolve_threads(options.threads);
+  auto is_referenced = reject_unrepairable(mesh, threads);
   if (!is_referenced) return std::unexpected(is_referenced.error());
-  const Weld welded = weld(mesh, *is_referenced, options, report);
+  const Weld welded = weld(mesh, *is_referenced, options, threads, report);
   std::vector<FaceIndex> input_face_of;  // input index of each kept face
-  Faces faces = drop_degenerate(mesh, welded, options, input_face_of, report);
+  Faces faces = drop_degenerate(mesh, welded, options, threads, input_face_of, report);
   if (faces.empty()) {
     return make_error(ErrorCode::kBadInput, "mesh has no non-degenerate faces (" +
                                                 std::to_string(input_face_count) +
                                                 " input faces, all degenerate)");
   }
   CheckedMesh checked;
-  checked.mesh.positions = compact_vertices(mesh, faces, report);
-  const std::vector<bool> is_duplicate =
-      find_duplicates_and_count_topology(faces, checked.mesh.positions.size(), report);
+  checked.mesh.positions = compact_vertices(mesh, faces, threads, report);
+  const Flags is_duplicate =
+      find_duplicates_and_count_topology(faces, checked.mesh.positions.size(), threads, report);
   drop_duplicates(is_duplicate, faces, input_face_of);
   checked.mesh.faces = std::move(faces);
   checked.input_face = std::move(input_face_of);

@@ -3,7 +3,55 @@
 #include <algorithm>
 #include <utility>
 
+#include "common/parallel.h"
+
 namespace bluedart::core {
+
+namespace {
+
+// Faces per task and vertices per task of the tables' chunked loops (fixed sizes: the same
+// chunks for any thread count, common/parallel.h).
+constexpr std::size_t kFaceChunk = 1 << 14;
+constexpr std::size_t kVertexChunk = 1 << 14;
+
+// Counting sort of the face corners by vertex: rows counted and filled in any order on
+// `threads` threads, then each row sorted, which gives every row in increasing face order.
+VertexFaceTable vertex_faces_of(const TriangleMesh& mesh, unsigned threads) {
+  const std::size_t vertex_count = mesh.positions.size();
+  const std::size_t face_count = mesh.faces.size();
+  const bool shared = threads > 1 && face_count > kFaceChunk;
+  VertexFaceTable table;
+  table.offsets.assign(vertex_count + 1, 0);
+  detail::parallel_for(face_count, kFaceChunk, threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t f = begin; f < end; ++f) {
+      for (const VertexIndex v : mesh.faces[f]) detail::bump(table.offsets[v + 1], shared);
+    }
+  });
+  for (std::size_t v = 0; v < vertex_count; ++v) table.offsets[v + 1] += table.offsets[v];
+  table.faces.resize(table.offsets.back());
+  {
+    std::vector<std::uint32_t> fill(table.offsets.begin(), table.offsets.end() - 1);
+    detail::parallel_for(face_count, kFaceChunk, threads, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t f = begin; f < end; ++f) {
+        for (const VertexIndex v : mesh.faces[f]) {
+          table.faces[detail::bump(fill[v], shared)] = static_cast<FaceIndex>(f);
+        }
+      }
+    });
+  }
+  if (shared) {  // one thread fills each row in face order already
+    detail::parallel_for(vertex_count, kVertexChunk, threads,
+                         [&](std::size_t begin, std::size_t end) {
+                           for (std::size_t v = begin; v < end; ++v) {
+                             detail::sort_row(table.faces.data() + table.offsets[v],
+                                              table.faces.data() + table.offsets[v + 1]);
+                           }
+                         });
+  }
+  return table;
+}
+
+}  // namespace
 
 std::vector<FaceIndex> MeshTopology::faces_of_edge(const TriangleMesh& mesh, VertexIndex a,
                                                    VertexIndex b) const {
@@ -15,58 +63,76 @@ std::vector<FaceIndex> MeshTopology::faces_of_edge(const TriangleMesh& mesh, Ver
   return faces;
 }
 
-VertexFaceTable build_vertex_faces(const TriangleMesh& mesh) {
-  // A counting sort of the face corners by vertex.
-  const std::size_t vertex_count = mesh.positions.size();
-  VertexFaceTable table;
-  table.offsets.assign(vertex_count + 1, 0);
-  for (const auto& face : mesh.faces) {
-    for (const VertexIndex v : face) ++table.offsets[v + 1];
-  }
-  for (std::size_t v = 0; v < vertex_count; ++v) table.offsets[v + 1] += table.offsets[v];
-  table.faces.resize(table.offsets.back());
-  std::vector<std::uint32_t> fill(table.offsets.begin(), table.offsets.end() - 1);
-  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
-    for (const VertexIndex v : mesh.faces[f]) table.faces[fill[v]++] = static_cast<FaceIndex>(f);
-  }
-  return table;
-}
+VertexFaceTable build_vertex_faces(const TriangleMesh& mesh) { return vertex_faces_of(mesh, 1); }
 
-MeshTopology build_topology(const TriangleMesh& mesh) {
+MeshTopology build_topology(const TriangleMesh& mesh, unsigned threads) {
   const std::size_t vertex_count = mesh.positions.size();
   const std::size_t face_count = mesh.faces.size();
+  const bool shared = threads > 1 && face_count > kFaceChunk;
   MeshTopology topology;
-  topology.vertex_faces = build_vertex_faces(mesh);
+  topology.vertex_faces = vertex_faces_of(mesh, threads);
 
   // Edges: face sides grouped by their smaller vertex (a counting sort), sorted by the larger
-  // one within each group (a handful of entries), equal neighbours merged.
+  // one and the slot within each group (a handful of entries, in whatever order the chunks
+  // filled them), equal neighbours merged; edges are numbered in group order, each chunk of
+  // groups after the edges of the chunks before it.
   std::vector<std::uint32_t> group(vertex_count + 1, 0);
-  for (const auto& face : mesh.faces) {
-    for (int k = 0; k < 3; ++k) ++group[std::min(face[k], face[(k + 1) % 3]) + 1];
-  }
+  detail::parallel_for(face_count, kFaceChunk, threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t f = begin; f < end; ++f) {
+      const auto& face = mesh.faces[f];
+      for (int k = 0; k < 3; ++k)
+        detail::bump(group[std::min(face[k], face[(k + 1) % 3]) + 1], shared);
+    }
+  });
   for (std::size_t v = 0; v < vertex_count; ++v) group[v + 1] += group[v];
   std::vector<std::pair<VertexIndex, std::uint32_t>> sides(group.back());  // (larger, slot)
   {
     std::vector<std::uint32_t> fill(group.begin(), group.end() - 1);
-    for (std::uint32_t f = 0; f < face_count; ++f) {
-      for (std::uint32_t k = 0; k < 3; ++k) {
-        const VertexIndex a = mesh.faces[f][k];
-        const VertexIndex b = mesh.faces[f][(k + 1) % 3];
-        sides[fill[std::min(a, b)]++] = {std::max(a, b), f * 3 + k};
+    detail::parallel_for(face_count, kFaceChunk, threads, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t f = begin; f < end; ++f) {
+        for (std::uint32_t k = 0; k < 3; ++k) {
+          const VertexIndex a = mesh.faces[f][k];
+          const VertexIndex b = mesh.faces[f][(k + 1) % 3];
+          sides[detail::bump(fill[std::min(a, b)], shared)] = {
+              std::max(a, b), static_cast<std::uint32_t>(f * 3 + k)};
+        }
       }
-    }
+    });
+  }
+  const std::size_t chunks = detail::chunk_count(vertex_count, kVertexChunk);
+  std::vector<std::size_t> edges_before(chunks + 1, 0);
+  detail::for_each_chunk(vertex_count, kVertexChunk, threads,
+                         [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+                           std::size_t edges = 0;
+                           for (std::size_t a = begin; a < end; ++a) {
+                             const auto first = sides.begin() + group[a];
+                             const auto last = sides.begin() + group[a + 1];
+                             std::sort(first, last);
+                             for (auto it = first; it != last; ++it) {
+                               edges += it == first || it->first != (it - 1)->first;
+                             }
+                           }
+                           edges_before[chunk + 1] = edges;
+                         });
+  for (std::size_t chunk = 0; chunk < chunks; ++chunk) {
+    edges_before[chunk + 1] += edges_before[chunk];
   }
   topology.face_edge.resize(face_count * 3);
-  topology.edges.reserve(sides.size() / 2 + 16);
-  for (VertexIndex a = 0; a < vertex_count; ++a) {
-    const auto first = sides.begin() + group[a];
-    const auto last = sides.begin() + group[a + 1];
-    std::sort(first, last);
-    for (auto it = first; it != last; ++it) {
-      if (it == first || it->first != (it - 1)->first) topology.edges.push_back({a, it->first});
-      topology.face_edge[it->second] = static_cast<EdgeIndex>(topology.edges.size() - 1);
-    }
-  }
+  topology.edges.resize(edges_before.back());
+  detail::for_each_chunk(vertex_count, kVertexChunk, threads,
+                         [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+                           std::size_t next = edges_before[chunk];
+                           for (std::size_t a = begin; a < end; ++a) {
+                             const auto first = sides.begin() + group[a];
+                             const auto last = sides.begin() + group[a + 1];
+                             for (auto it = first; it != last; ++it) {
+                               if (it == first || it->first != (it - 1)->first) {
+                                 topology.edges[next++] = {static_cast<VertexIndex>(a), it->first};
+                               }
+                               topology.face_edge[it->second] = static_cast<EdgeIndex>(next - 1);
+                             }
+                           }
+                         });
   return topology;
 }
 

@@ -67,6 +67,9 @@ struct MeshCheckOptions {
   /// Faces whose area is below this fraction of the squared bounding-box diagonal are dropped
   /// as degenerate. Range [0, 1e-6].
   double min_face_area = 1e-14;
+  /// Worker threads of the per-vertex and per-face work; 0: every core. The result is the
+  /// same bytes for any value. sample() sets it from SampleOptions::threads. Range [0, 1024].
+  unsigned threads = 1;
 };
 
 /// A cleaned mesh and the report of what the check changed or found.

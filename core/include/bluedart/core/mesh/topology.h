@@ -47,8 +47,9 @@ struct MeshTopology {
 /// no edges. \pre valid indices.
 VertexFaceTable build_vertex_faces(const TriangleMesh& mesh);
 
-/// The tables of `mesh`, in time linear in its size. \pre valid indices and no face that
-/// repeats a vertex (check_mesh guarantees both).
-MeshTopology build_topology(const TriangleMesh& mesh);
+/// The tables of `mesh`, in time linear in its size, on `threads` worker threads (1 or more;
+/// the same tables for any count). \pre valid indices and no face that repeats a vertex
+/// (check_mesh guarantees both).
+MeshTopology build_topology(const TriangleMesh& mesh, unsigned threads = 1);
 
 }  // namespace bluedart::core
