@@ -1,15 +1,21 @@
 // SampleOptions::threads: the same seed gives the same bytes for any thread count (positions,
 // normals, classes, radii, source faces, barycentrics and the report's counts), on shapes and
 // modes that take the refinement's different paths (splits with and without the vertex budget,
-// many flips, none, the paper's levels), and the option's range is checked.
+// many flips, none, the paper's levels), and the option's range is checked. The input check
+// (check_mesh) and the connectivity (build_topology) give the same meshes, reports, tables and
+// first errors for any thread count on meshes of several chunks.
 
+#include <cmath>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/mesh/shapes.h"
+#include "bluedart/core/mesh/topology.h"
 #include "bluedart/core/sampler.h"
 
 namespace bluedart::core {
@@ -73,7 +79,9 @@ TEST(Threads, SameBytesForAnyThreadCount) {
       {"bracket", 24, 800, defaults},     // CAD: creases, corners, fans
       {"strip_plane", 24, 500, uniform},  // slivers: many flips
       {"random_delaunay", 24, 400, exact_relaxed},
-      {"noisy_scan_box", 96, 300, defaults},  // finer than the sampling needs: no splits
+      // Finer than the sampling needs (no splits); 81k faces: several chunks of the input
+      // check, the connectivity and the graph's assembly.
+      {"noisy_scan_box", 96, 300, defaults},
       {"torus", 24, 700, levels},
       {"cad_cylinder", 24, 1500, tight_budget},  // the budget binds: longest edges first
       {"holed_box", 24, 500, plain_edges},
@@ -98,6 +106,149 @@ TEST(Threads, SameBytesForAnyThreadCount) {
                                std::to_string(threads));
       }
     }
+  }
+}
+
+// Vertices or faces per chunk of check_mesh's and build_topology's loops (core/src/mesh): the
+// meshes below are several of them.
+constexpr std::size_t kCheckChunk = 1 << 14;
+
+// A grid of n x n vertices (2 (n-1)^2 faces) with, appended, what check_mesh repairs or
+// counts: `copies` vertex copies used by copied faces (welded, then duplicate faces), faces
+// with a repeated index, unused vertices, and one non-manifold edge (a third face).
+struct DirtyGrid {
+  TriangleMesh mesh;
+  std::size_t grid_faces = 0;
+  std::size_t duplicates = 0;
+  std::size_t degenerate = 0;
+  std::size_t unused = 0;
+};
+DirtyGrid dirty_grid(int n, int copies) {
+  DirtyGrid grid;
+  TriangleMesh& mesh = grid.mesh;
+  for (int y = 0; y < n; ++y) {
+    for (int x = 0; x < n; ++x) {
+      mesh.positions.push_back({x * 0.01, y * 0.01, 0.002 * std::sin(0.3 * x + 0.2 * y)});
+    }
+  }
+  auto at = [n](int x, int y) { return static_cast<VertexIndex>(y * n + x); };
+  for (int y = 0; y + 1 < n; ++y) {
+    for (int x = 0; x + 1 < n; ++x) {
+      mesh.faces.push_back({at(x, y), at(x + 1, y), at(x + 1, y + 1)});
+      mesh.faces.push_back({at(x, y), at(x + 1, y + 1), at(x, y + 1)});
+    }
+  }
+  grid.grid_faces = mesh.faces.size();
+  for (int k = 0; k < copies; ++k) {
+    // Face f again, reversed, on a copy of its first corner: welded, then a duplicate.
+    const std::size_t f = (static_cast<std::size_t>(k) * 7919) % grid.grid_faces;
+    const auto face = mesh.faces[f];
+    mesh.positions.push_back(mesh.positions[face[0]]);
+    const auto copy = static_cast<VertexIndex>(mesh.positions.size() - 1);
+    mesh.faces.push_back({copy, face[2], face[1]});
+    ++grid.duplicates;
+    mesh.faces.push_back({face[1], face[1], face[2]});
+    ++grid.degenerate;
+    mesh.positions.push_back({5.0 + k, 0, 0});  // referenced by no face
+    ++grid.unused;
+  }
+  // A third face on the first cell's diagonal, to a new apex.
+  mesh.positions.push_back({0.005, 0.005, 0.5});
+  mesh.faces.push_back({at(0, 0), at(1, 1), static_cast<VertexIndex>(mesh.positions.size() - 1)});
+  return grid;
+}
+
+TEST(Threads, CheckMeshSameForAnyThreadCount) {
+  const DirtyGrid grid = dirty_grid(150, 400);
+  ASSERT_GT(grid.mesh.positions.size(), kCheckChunk);  // several chunks of vertices
+  ASSERT_GT(grid.mesh.faces.size(), 2 * kCheckChunk);  // and of faces
+  MeshCheckOptions options;
+  options.threads = 1;
+  auto reference = check_mesh(grid.mesh, options);
+  ASSERT_TRUE(reference.has_value()) << reference.error().message;
+  const MeshCheckReport& report = reference->report;
+  EXPECT_EQ(report.duplicate_faces, grid.duplicates);
+  EXPECT_EQ(report.degenerate_faces, grid.degenerate);
+  EXPECT_EQ(report.welded_vertices, grid.duplicates);
+  EXPECT_EQ(report.unused_vertices, grid.unused);
+  EXPECT_EQ(report.non_manifold_edges, 1u);
+  EXPECT_EQ(report.output_faces, grid.grid_faces + 1);
+  for (const unsigned threads : {2u, 3u, 0u}) {
+    options.threads = threads;
+    auto result = check_mesh(grid.mesh, options);
+    ASSERT_TRUE(result.has_value()) << result.error().message;
+    const std::string what = "threads " + std::to_string(threads);
+    EXPECT_TRUE(same_bytes(reference->mesh.positions, result->mesh.positions)) << what;
+    EXPECT_TRUE(same_bytes(reference->mesh.faces, result->mesh.faces)) << what;
+    EXPECT_TRUE(same_bytes(reference->input_face, result->input_face)) << what;
+    const MeshCheckReport& other = result->report;
+    EXPECT_EQ(std::memcmp(&report, &other, sizeof report), 0) << what;
+  }
+}
+
+TEST(Threads, CheckMeshNamesTheFirstBadElementForAnyThreadCount) {
+  DirtyGrid grid = dirty_grid(150, 0);
+  TriangleMesh& mesh = grid.mesh;
+  ASSERT_GT(mesh.positions.size(), 19000u);
+  // Two bad coordinates in later chunks, the second one's chunk smaller in index.
+  mesh.positions[21000].y() = std::numeric_limits<double>::infinity();
+  mesh.positions[19000].z() = std::numeric_limits<double>::quiet_NaN();
+  // Two dangling indices in later chunks of faces.
+  TriangleMesh dangling = dirty_grid(150, 0).mesh;
+  dangling.faces[40001][2] = 999999;
+  dangling.faces[35002][1] = 888888;
+  for (const unsigned threads : {1u, 2u, 3u}) {
+    MeshCheckOptions options;
+    options.threads = threads;
+    auto checked = check_mesh(mesh, options);
+    ASSERT_FALSE(checked.has_value());
+    EXPECT_EQ(checked.error().code, ErrorCode::kBadInput);
+    EXPECT_NE(checked.error().message.find("vertex 19000 coordinate z"), std::string::npos)
+        << checked.error().message;
+    auto bad_index = check_mesh(dangling, options);
+    ASSERT_FALSE(bad_index.has_value());
+    EXPECT_NE(bad_index.error().message.find("face 35002 index 888888"), std::string::npos)
+        << bad_index.error().message;
+  }
+  MeshCheckOptions too_many;
+  too_many.threads = 1025;
+  auto refused = check_mesh(dirty_grid(4, 0).mesh, too_many);
+  ASSERT_FALSE(refused.has_value());
+  EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_NE(refused.error().message.find("threads 1025"), std::string::npos);
+}
+
+TEST(Threads, TopologySameForAnyThreadCount) {
+  auto checked = check_mesh(dirty_grid(150, 400).mesh);
+  ASSERT_TRUE(checked.has_value());
+  const TriangleMesh& mesh = checked->mesh;
+  ASSERT_GT(mesh.faces.size(), 2 * kCheckChunk);
+  const MeshTopology reference = build_topology(mesh, 1);
+  // The contract itself: rows in increasing face order, edges sorted and unique, each face
+  // side's edge joining its corners.
+  for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
+    const auto row = reference.faces_of(static_cast<VertexIndex>(v));
+    for (std::size_t i = 1; i < row.size(); ++i) ASSERT_LT(row[i - 1], row[i]);
+  }
+  for (std::size_t e = 1; e < reference.edges.size(); ++e) {
+    ASSERT_LT(reference.edges[e - 1], reference.edges[e]);
+  }
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const auto& edge = reference.edges[reference.face_edge[f * 3 + k]];
+      const VertexIndex a = mesh.faces[f][k];
+      const VertexIndex b = mesh.faces[f][(k + 1) % 3];
+      ASSERT_EQ(edge[0], std::min(a, b));
+      ASSERT_EQ(edge[1], std::max(a, b));
+    }
+  }
+  for (const unsigned threads : {2u, 3u}) {
+    const MeshTopology topology = build_topology(mesh, threads);
+    const std::string what = "threads " + std::to_string(threads);
+    EXPECT_TRUE(same_bytes(reference.vertex_faces.offsets, topology.vertex_faces.offsets)) << what;
+    EXPECT_TRUE(same_bytes(reference.vertex_faces.faces, topology.vertex_faces.faces)) << what;
+    EXPECT_TRUE(same_bytes(reference.edges, topology.edges)) << what;
+    EXPECT_TRUE(same_bytes(reference.face_edge, topology.face_edge)) << what;
   }
 }
 
