@@ -45,10 +45,10 @@ struct SlotEdge {
 
 /// The graph of graph_from_edges when emit is called once per present slot, in slot order:
 /// edge_of(s) gives the SlotEdge of slot s in [0, slot_count), slot_count < 2^32, and must
-/// give the same answer every time (it is asked three times). Built on `threads` threads in
-/// fixed chunks: the rows are counted and filled with slot numbers in any order, each row is
-/// then sorted by slot and its slots replaced by their edges' far ends and lengths, so the
-/// graph is the same bytes for any thread count.
+/// give the same answer every time (it is asked three times). On several threads,
+/// in fixed chunks: the rows are counted and filled with slot numbers in any order, each row
+/// is then sorted by slot and its slots replaced by their edges' far ends and lengths, so the
+/// graph is the same bytes for any thread count (one thread fills the rows in slot order).
 template <class EdgeOf>
 SurfaceGraph graph_from_slots(std::size_t vertex_count, std::size_t slot_count, unsigned threads,
                               const EdgeOf& edge_of) {
@@ -69,8 +69,19 @@ SurfaceGraph graph_from_slots(std::size_t vertex_count, std::size_t slot_count, 
   for (std::size_t v = 0; v < vertex_count; ++v) graph.offsets[v + 1] += graph.offsets[v];
   graph.neighbors.resize(graph.offsets.back());
   graph.lengths.resize(graph.offsets.back());
+  std::vector<std::uint32_t> fill(graph.offsets.begin(), graph.offsets.end() - 1);
+  if (!shared) {  // one thread: the rows filled in slot order directly
+    for (std::size_t s = 0; s < slot_count; ++s) {
+      const SlotEdge edge = edge_of(s);
+      if (!edge.present) continue;
+      graph.neighbors[fill[edge.a]] = edge.b;
+      graph.lengths[fill[edge.a]++] = edge.length;
+      graph.neighbors[fill[edge.b]] = edge.a;
+      graph.lengths[fill[edge.b]++] = edge.length;
+    }
+    return graph;
+  }
   {
-    std::vector<std::uint32_t> fill(graph.offsets.begin(), graph.offsets.end() - 1);
     parallel_for(slot_count, kSlotChunk, threads, [&](std::size_t begin, std::size_t end) {
       for (std::size_t s = begin; s < end; ++s) {
         const SlotEdge edge = edge_of(s);
@@ -79,6 +90,7 @@ SurfaceGraph graph_from_slots(std::size_t vertex_count, std::size_t slot_count, 
         graph.neighbors[bump(fill[edge.b])] = static_cast<std::uint32_t>(s);
       }
     });
+    decltype(fill)().swap(fill);
   }
   parallel_for(vertex_count, kRowChunk, threads, [&](std::size_t begin, std::size_t end) {
     for (std::size_t v = begin; v < end; ++v) {
