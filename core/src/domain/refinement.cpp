@@ -722,6 +722,7 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
     for (std::size_t f = 0; f < face_count; ++f) {
       for (const std::uint32_t v : t.face_vertex[f]) vertex_area[v] += area_third[f];
     }
+    decltype(area_third)().swap(area_third);
     result.vertex_area.resize(vertex_count);
     detail::parallel_for(vertex_count, kEdgeChunk, threads,
                          [&](std::size_t begin, std::size_t end) {
