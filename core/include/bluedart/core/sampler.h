@@ -81,8 +81,9 @@ struct SampleOptions {
   /// where they are.
   bool fill_gaps = true;
   ClassificationOptions classification;
-  /// Worker threads of the parallel stages (the features beside the domain, the refinement's
-  /// per-edge tests). 0: every core the system reports. The output is the same bytes for any
+  /// Worker threads of the parallel stages (the input check and topology, the features beside
+  /// the domain, the refinement's per-edge tests, face areas and graph; docs/performance.md).
+  /// 0: every core the system reports. The output is the same bytes for any
   /// value. Range [0, 1024].
   unsigned threads = 0;
   ProgressCallback progress;  ///< optional
