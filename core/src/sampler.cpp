@@ -321,7 +321,9 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
     if (!fits) return std::unexpected(fits.error());
   }
   Clock::time_point stage_start = Clock::now();
-  auto checked = check_mesh(mesh, options.check);
+  MeshCheckOptions check_options = options.check;
+  check_options.threads = detail::resolve_threads(options.threads);
+  auto checked = check_mesh(mesh, check_options);
   if (!checked) return std::unexpected(checked.error());
   const TriangleMesh& input = checked->mesh;
   report.check = checked->report;
@@ -346,7 +348,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
                           " exceeds the sampling domain's vertex budget (domain.max_vertices = " +
                           std::to_string(budget) + ")");
   }
-  const MeshTopology topology = build_topology(input);
+  const MeshTopology topology = build_topology(input, check_options.threads);
   report.timings.check_ms = elapsed_ms(stage_start);
 
   // The input's features on a second thread while the domain is built (std::async's future
