@@ -88,6 +88,7 @@ TEST(MemoryBudget, RemeshIsRefusedByItsOwnEstimate) {
   // A budget the sampling alone fits in but the whole remesh does not is refused too, and
   // before any progress beyond the start.
   const TriangleMesh mesh = shape("cube");
+  options.sampling.target_count = 3000;  // enough vertices for the stages after sampling to count
   const std::size_t sampling = estimate_sample_memory(mesh, options.sampling).peak_bytes;
   const std::size_t whole = estimate_remesh_memory(mesh, options).peak_bytes;
   ASSERT_LT(sampling, whole);
