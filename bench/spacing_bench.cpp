@@ -207,7 +207,9 @@ int main(int argc, char** argv) {
                                      "sharp_sphere.off",
                                      "hand.off",
                                      "mask.off",
-                                     "fertility.off"};
+                                     "fertility.off",
+                                     "rocker_arm.off",
+                                     "spot_quadrangulated.obj"};
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     const bool has_value = i + 1 < argc;
