@@ -62,6 +62,24 @@ void parallel_for(std::size_t count, std::size_t chunk_size, unsigned threads, B
                  [&](std::size_t, std::size_t begin, std::size_t end) { body(begin, end); });
 }
 
+/// Where each chunk's outputs start, when chunk [begin, end) of [0, count) (chunks of
+/// `chunk_size`) writes count_in_chunk(begin, end) of them: chunk_count + 1 offsets, chunk c's
+/// first output at [c], the total at the back. The counts run on `threads` threads (a count
+/// may also write its own chunk's elements); the offsets are the same for any thread count.
+template <class Count>
+std::vector<std::size_t> chunk_offsets(std::size_t count, std::size_t chunk_size, unsigned threads,
+                                       Count&& count_in_chunk) {
+  std::vector<std::size_t> offsets(chunk_count(count, chunk_size) + 1, 0);
+  for_each_chunk(count, chunk_size, threads,
+                 [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+                   offsets[chunk + 1] = count_in_chunk(begin, end);
+                 });
+  for (std::size_t chunk = 1; chunk < offsets.size(); ++chunk) {
+    offsets[chunk] += offsets[chunk - 1];
+  }
+  return offsets;
+}
+
 /// Adds 1 to `counter` and returns the value it had: atomically when `shared` (counters that
 /// several tasks bump at once, as counting sorts over chunks do), plainly otherwise. The
 /// counts are the same either way; the order in which tasks get their slots is not, so

@@ -680,18 +680,12 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
   // chunks of faces; each chunk's planar faces go after those of the chunks before it.
   const std::size_t face_count = t.face_vertex.size();
   std::vector<float> area_third(face_count);  // a third of each face's area
-  std::vector<std::size_t> planar_before(detail::chunk_count(face_count, kEdgeChunk) + 1, 0);
-  detail::for_each_chunk(face_count, kEdgeChunk, threads,
-                         [&](std::size_t chunk, std::size_t begin, std::size_t end) {
-                           std::size_t planar = 0;
-                           for (std::size_t f = begin; f < end; ++f) {
-                             planar += t.face_parent[f] != kNone;
-                           }
-                           planar_before[chunk + 1] = planar;
-                         });
-  for (std::size_t chunk = 1; chunk < planar_before.size(); ++chunk) {
-    planar_before[chunk] += planar_before[chunk - 1];
-  }
+  const std::vector<std::size_t> planar_before = detail::chunk_offsets(
+      face_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
+        std::size_t planar = 0;
+        for (std::size_t f = begin; f < end; ++f) planar += t.face_parent[f] != kNone;
+        return planar;
+      });
   result.planar_faces.resize(planar_before.back());
   result.planar_face_input.resize(planar_before.back());
   result.planar_face_longest_side.resize(planar_before.back());

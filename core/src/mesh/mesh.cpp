@@ -36,12 +36,6 @@ void set_flag(char& flag, bool shared) {
   }
 }
 
-// Exclusive prefix sum of per-chunk counts held at [chunk + 1]: then [chunk] is the count of
-// the chunks before it and the back the total.
-void prefix_sum(std::vector<std::size_t>& before) {
-  for (std::size_t chunk = 1; chunk < before.size(); ++chunk) before[chunk] += before[chunk - 1];
-}
-
 // Sorts a short range by insertion (the per-vertex lists here hold about a dozen items), a
 // long one with std::sort.
 template <class Iterator, class Less>
@@ -143,14 +137,12 @@ std::vector<VertexIndex> weld_exact(const std::vector<Eigen::Vector3d>& position
                                     const Flags& is_referenced, unsigned threads) {
   // Items of the referenced vertices in index order, each chunk after the chunks before it.
   const std::size_t vertex_count = positions.size();
-  std::vector<std::size_t> before(detail::chunk_count(vertex_count, kChunk) + 1, 0);
-  detail::for_each_chunk(vertex_count, kChunk, threads,
-                         [&](std::size_t chunk, std::size_t begin, std::size_t end) {
-                           std::size_t referenced = 0;
-                           for (std::size_t v = begin; v < end; ++v) referenced += is_referenced[v];
-                           before[chunk + 1] = referenced;
-                         });
-  prefix_sum(before);
+  const std::vector<std::size_t> before =
+      detail::chunk_offsets(vertex_count, kChunk, threads, [&](std::size_t begin, std::size_t end) {
+        std::size_t referenced = 0;
+        for (std::size_t v = begin; v < end; ++v) referenced += is_referenced[v];
+        return referenced;
+      });
   std::vector<std::uint64_t> items(before.back());
   detail::for_each_chunk(
       vertex_count, kChunk, threads, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
@@ -405,27 +397,23 @@ Faces drop_degenerate(const TriangleMesh& mesh, const Weld& welded, const MeshCh
   const double diagonal = welded.diagonal;
   const double min_area = options.min_face_area * diagonal * diagonal;
   Flags is_kept(input_face_count, 0);
-  std::vector<std::size_t> before(detail::chunk_count(input_face_count, kChunk) + 1, 0);
-  detail::for_each_chunk(input_face_count, kChunk, threads,
-                         [&](std::size_t chunk, std::size_t begin, std::size_t end) {
-                           std::size_t kept = 0;
-                           for (std::size_t f = begin; f < end; ++f) {
-                             const auto& input_face = mesh.faces[f];
-                             const std::array<VertexIndex, 3> face{representative[input_face[0]],
-                                                                   representative[input_face[1]],
-                                                                   representative[input_face[2]]};
-                             if (face[0] == face[1] || face[1] == face[2] || face[0] == face[2])
-                               continue;
-                             const double area =
-                                 triangle_area(mesh.positions[face[0]], mesh.positions[face[1]],
-                                               mesh.positions[face[2]]);
-                             if (!(area > 0.0) || area < min_area) continue;
-                             is_kept[f] = 1;
-                             ++kept;
-                           }
-                           before[chunk + 1] = kept;
-                         });
-  prefix_sum(before);
+  const std::vector<std::size_t> before = detail::chunk_offsets(
+      input_face_count, kChunk, threads, [&](std::size_t begin, std::size_t end) {
+        std::size_t kept = 0;
+        for (std::size_t f = begin; f < end; ++f) {
+          const auto& input_face = mesh.faces[f];
+          const std::array<VertexIndex, 3> face{representative[input_face[0]],
+                                                representative[input_face[1]],
+                                                representative[input_face[2]]};
+          if (face[0] == face[1] || face[1] == face[2] || face[0] == face[2]) continue;
+          const double area = triangle_area(mesh.positions[face[0]], mesh.positions[face[1]],
+                                            mesh.positions[face[2]]);
+          if (!(area > 0.0) || area < min_area) continue;
+          is_kept[f] = 1;
+          ++kept;
+        }
+        return kept;
+      });
   report.degenerate_faces += input_face_count - before.back();
   Faces faces(before.back());
   input_face_of.resize(before.back());
@@ -456,14 +444,12 @@ std::vector<Eigen::Vector3d> compact_vertices(const TriangleMesh& mesh, Faces& f
       for (const VertexIndex v : faces[f]) set_flag(is_used[v], shared);
     }
   });
-  std::vector<std::size_t> before(detail::chunk_count(vertex_count, kChunk) + 1, 0);
-  detail::for_each_chunk(vertex_count, kChunk, threads,
-                         [&](std::size_t chunk, std::size_t begin, std::size_t end) {
-                           std::size_t used = 0;
-                           for (std::size_t v = begin; v < end; ++v) used += is_used[v];
-                           before[chunk + 1] = used;
-                         });
-  prefix_sum(before);
+  const std::vector<std::size_t> before =
+      detail::chunk_offsets(vertex_count, kChunk, threads, [&](std::size_t begin, std::size_t end) {
+        std::size_t used = 0;
+        for (std::size_t v = begin; v < end; ++v) used += is_used[v];
+        return used;
+      });
   std::vector<Eigen::Vector3d> positions(before.back());
   std::vector<VertexIndex> new_index(vertex_count, kNoVertex);
   detail::for_each_chunk(vertex_count, kChunk, threads,

@@ -99,24 +99,19 @@ MeshTopology build_topology(const TriangleMesh& mesh, unsigned threads) {
       }
     });
   }
-  const std::size_t chunks = detail::chunk_count(vertex_count, kVertexChunk);
-  std::vector<std::size_t> edges_before(chunks + 1, 0);
-  detail::for_each_chunk(vertex_count, kVertexChunk, threads,
-                         [&](std::size_t chunk, std::size_t begin, std::size_t end) {
-                           std::size_t edges = 0;
-                           for (std::size_t a = begin; a < end; ++a) {
-                             const auto first = sides.begin() + group[a];
-                             const auto last = sides.begin() + group[a + 1];
-                             std::sort(first, last);
-                             for (auto it = first; it != last; ++it) {
-                               edges += it == first || it->first != (it - 1)->first;
-                             }
-                           }
-                           edges_before[chunk + 1] = edges;
-                         });
-  for (std::size_t chunk = 0; chunk < chunks; ++chunk) {
-    edges_before[chunk + 1] += edges_before[chunk];
-  }
+  const std::vector<std::size_t> edges_before = detail::chunk_offsets(
+      vertex_count, kVertexChunk, threads, [&](std::size_t begin, std::size_t end) {
+        std::size_t edges = 0;
+        for (std::size_t a = begin; a < end; ++a) {
+          const auto first = sides.begin() + group[a];
+          const auto last = sides.begin() + group[a + 1];
+          std::sort(first, last);
+          for (auto it = first; it != last; ++it) {
+            edges += it == first || it->first != (it - 1)->first;
+          }
+        }
+        return edges;
+      });
   topology.face_edge.resize(face_count * 3);
   topology.edges.resize(edges_before.back());
   detail::for_each_chunk(vertex_count, kVertexChunk, threads,
