@@ -1,4 +1,5 @@
 #include "bluedart/server/config.h"
+#include "env_of.h"
 
 #include <gtest/gtest.h>
 
@@ -10,13 +11,7 @@
 namespace bluedart::server {
 namespace {
 
-EnvLookup env_of(std::map<std::string, std::string> values) {
-  return [values = std::move(values)](const std::string& name) -> std::optional<std::string> {
-    const auto it = values.find(name);
-    if (it == values.end()) return std::nullopt;
-    return it->second;
-  };
-}
+using testing::env_of;
 
 const EnvLookup kNoEnv = env_of({});
 

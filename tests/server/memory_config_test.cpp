@@ -9,17 +9,12 @@
 #include "bluedart/core/memory_estimate.h"
 #include "bluedart/core/sampler.h"
 #include "bluedart/server/config.h"
+#include "env_of.h"
 
 namespace bluedart::server {
 namespace {
 
-EnvLookup env_of(std::map<std::string, std::string> values) {
-  return [values = std::move(values)](const std::string& name) -> std::optional<std::string> {
-    const auto it = values.find(name);
-    if (it == values.end()) return std::nullopt;
-    return it->second;
-  };
-}
+using testing::env_of;
 
 constexpr std::size_t kGiB = std::size_t{1} << 30;
 
