@@ -52,16 +52,8 @@ std::string comment(const std::vector<std::string>& header, const std::string& k
   return "";
 }
 
-class CliAttributes : public ::testing::Test {
+class CliAttributes : public testing::CliFolderTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("bluedart_cli_attributes_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   fs::path write_quad(const std::string& png = testing::texture_png()) {
     const fs::path path = dir_ / "quad.glb";
     std::ofstream(path, std::ios::binary) << testing::textured_quad_glb(png);
@@ -72,7 +64,6 @@ class CliAttributes : public ::testing::Test {
                        "' --json " + extra,
                    dir_);
   }
-  fs::path dir_;
 };
 
 TEST_F(CliAttributes, DefaultWritesWhatTheInputHasAndNoneWritesTodaysProperties) {

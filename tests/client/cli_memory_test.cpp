@@ -4,8 +4,6 @@
 
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
 #include <filesystem>
 #include <string>
 
@@ -20,42 +18,31 @@ using testing::CliRun;
 using testing::run_cli;
 using testing::slurp;
 
-class CliMemory : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("bluedart_cli_memory_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string out(const char* name) const { return "'" + (dir_ / name).string() + "'"; }
-  fs::path dir_;
-};
+using CliMemory = testing::CliFolderTest;
 
 TEST_F(CliMemory, SmallBudgetIsRefusedBeforeTheJobStarts) {
   const CliRun run =
-      run_cli("sample builtin:torus -n 2000 --max-memory 2M -o " + out("points.ply"), dir_);
+      run_cli("sample builtin:torus -n 2000 --max-memory 2M -o " + quoted("points.ply"), dir_);
   EXPECT_EQ(run.exit_code, 2) << run.err;
   EXPECT_NE(run.err.find("max_memory_bytes = 2.0 MiB (2097152 bytes)"), std::string::npos)
       << run.err;
   EXPECT_NE(run.err.find("the job needs about"), std::string::npos) << run.err;
   EXPECT_FALSE(fs::exists(dir_ / "points.ply"));
   const CliRun remesh =
-      run_cli("remesh builtin:cube -n 500 --max-memory 1048576 -o " + out("mesh.ply"), dir_);
+      run_cli("remesh builtin:cube -n 500 --max-memory 1048576 -o " + quoted("mesh.ply"), dir_);
   EXPECT_EQ(remesh.exit_code, 2) << remesh.err;
   EXPECT_NE(remesh.err.find("max_memory_bytes = 1.0 MiB"), std::string::npos) << remesh.err;
 }
 
 TEST_F(CliMemory, GenerousBudgetGivesTheSameBytes) {
-  const CliRun free = run_cli("sample builtin:holed_box -n 800 -o " + out("free.ply"), dir_);
+  const CliRun free = run_cli("sample builtin:holed_box -n 800 -o " + quoted("free.ply"), dir_);
   ASSERT_EQ(free.exit_code, 0) << free.err;
   const CliRun budgeted =
-      run_cli("sample builtin:holed_box -n 800 --max-memory 4G -o " + out("budget.ply"), dir_);
+      run_cli("sample builtin:holed_box -n 800 --max-memory 4G -o " + quoted("budget.ply"), dir_);
   ASSERT_EQ(budgeted.exit_code, 0) << budgeted.err;
   EXPECT_EQ(slurp(dir_ / "free.ply"), slurp(dir_ / "budget.ply"));
   const CliRun lower =
-      run_cli("sample builtin:holed_box -n 800 --max-memory 4096m -o " + out("lower.ply"), dir_);
+      run_cli("sample builtin:holed_box -n 800 --max-memory 4096m -o " + quoted("lower.ply"), dir_);
   ASSERT_EQ(lower.exit_code, 0) << lower.err;
   EXPECT_EQ(slurp(dir_ / "free.ply"), slurp(dir_ / "lower.ply"));
 }
@@ -63,7 +50,7 @@ TEST_F(CliMemory, GenerousBudgetGivesTheSameBytes) {
 TEST_F(CliMemory, BadValuesNameTheFlagAndTheValue) {
   for (const char* value : {"12X", "-5", "2GB", "", "99999999999999999999", "20000000T"}) {
     const CliRun run = run_cli(std::string("sample builtin:cube -n 10 --max-memory '") + value +
-                                   "' -o " + out("points.ply"),
+                                   "' -o " + quoted("points.ply"),
                                dir_);
     EXPECT_EQ(run.exit_code, 1) << value << ": " << run.err;
     EXPECT_NE(run.err.find("--max-memory"), std::string::npos) << value << ": " << run.err;
@@ -71,7 +58,7 @@ TEST_F(CliMemory, BadValuesNameTheFlagAndTheValue) {
         << value << ": " << run.err;
   }
   const CliRun missing =
-      run_cli("sample builtin:cube -n 10 -o " + out("p.ply") + " --max-memory", dir_);
+      run_cli("sample builtin:cube -n 10 -o " + quoted("p.ply") + " --max-memory", dir_);
   EXPECT_EQ(missing.exit_code, 1) << missing.err;
   EXPECT_NE(missing.err.find("--max-memory needs a value"), std::string::npos) << missing.err;
 }

@@ -24,17 +24,7 @@ namespace fs = std::filesystem;
 using testing::CliRun;
 using testing::run_cli;
 
-class CliMessages : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("bluedart_cli_messages_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
-};
+using CliMessages = testing::CliFolderTest;
 
 TEST_F(CliMessages, CorruptGlbWithIllFormedUtf8GivesValidUtf8OnStderr) {
   const fs::path input = dir_ / "bad.glb";

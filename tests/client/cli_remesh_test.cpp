@@ -5,8 +5,6 @@
 
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -56,24 +54,12 @@ long long count_lines(const fs::path& path, const std::string& prefix) {
   return count;
 }
 
-class CliRemesh : public ::testing::Test {
+class CliRemesh : public testing::CliFolderTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("bluedart_cli_remesh_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string path(const std::string& name) const { return "'" + (dir_ / name).string() + "'"; }
-
   // The --report JSON of a run that wrote it.
   nlohmann::json report(const std::string& name) const {
     return nlohmann::json::parse(slurp(dir_ / name), nullptr, false);
   }
-
-  fs::path dir_;
 };
 
 // The asked count within the sampler's 1% plus the vertices the repairs added.
@@ -89,8 +75,8 @@ TEST_F(CliRemesh, SphereToEveryFormatReadsBackWithTheAskedVertexCount) {
   for (const std::string extension : {"glb", "ply", "obj", "off"}) {
     SCOPED_TRACE(extension);
     const std::string out = "sphere." + extension;
-    const CliRun run = run_cli("remesh builtin:sphere -n 600 --seed 4 --threads 1 -o " + path(out) +
-                                   " --report " + path(extension + ".json"),
+    const CliRun run = run_cli("remesh builtin:sphere -n 600 --seed 4 --threads 1 -o " +
+                                   quoted(out) + " --report " + quoted(extension + ".json"),
                                dir_);
     ASSERT_EQ(run.exit_code, 0) << run.err;
     // The one-line summary on stderr.
@@ -144,7 +130,7 @@ TEST_F(CliRemesh, SphereToEveryFormatReadsBackWithTheAskedVertexCount) {
 TEST_F(CliRemesh, SameSeedSameBytes) {
   for (const char* name : {"a.ply", "b.ply"}) {
     const CliRun run =
-        run_cli("remesh builtin:cube -n 300 --seed 9 --no-hausdorff -o " + path(name), dir_);
+        run_cli("remesh builtin:cube -n 300 --seed 9 --no-hausdorff -o " + quoted(name), dir_);
     ASSERT_EQ(run.exit_code, 0) << run.err;
     EXPECT_NE(run.err.find("Hausdorff not measured"), std::string::npos) << run.err;
   }
@@ -153,7 +139,7 @@ TEST_F(CliRemesh, SameSeedSameBytes) {
 
 TEST_F(CliRemesh, GlbPassesTheKhronosValidator) {
   BLUEDART_REQUIRE_GLTF_VALIDATOR();
-  const CliRun run = run_cli("remesh builtin:torus -n 800 -o " + path("torus.glb"), dir_);
+  const CliRun run = run_cli("remesh builtin:torus -n 800 -o " + quoted("torus.glb"), dir_);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const std::string file = (dir_ / "torus.glb").string();
   const testing::ValidatorRun validated = testing::run_gltf_validator({file});
@@ -165,7 +151,7 @@ TEST_F(CliRemesh, GlbPassesTheKhronosValidator) {
 TEST_F(CliRemesh, SharedMeshWithJsonReport) {
   BLUEDART_REQUIRE_SHARED(fandisk, "meshes/fandisk.off");
   const CliRun run =
-      run_cli("remesh '" + fandisk + "' -n 2000 --json -o " + path("fandisk.ply"), dir_);
+      run_cli("remesh '" + fandisk + "' -n 2000 --json -o " + quoted("fandisk.ply"), dir_);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json json = nlohmann::json::parse(run.out, nullptr, false);
   ASSERT_TRUE(json.is_object()) << run.out;
@@ -181,7 +167,7 @@ TEST_F(CliRemesh, SharedMeshWithJsonReport) {
 // its base colour and its UVs.
 TEST_F(CliRemesh, TexturedGltfKeepsColoursAndUvs) {
   BLUEDART_REQUIRE_SHARED(box, "gltf/BoxTextured/glTF-Binary/BoxTextured.glb");
-  const CliRun run = run_cli("remesh '" + box + "' -n 400 -o " + path("box.glb"), dir_);
+  const CliRun run = run_cli("remesh '" + box + "' -n 400 -o " + quoted("box.glb"), dir_);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json gltf = glb_json(dir_ / "box.glb");
   const auto& attributes = gltf["meshes"][0]["primitives"][0]["attributes"];
@@ -197,7 +183,7 @@ TEST_F(CliRemesh, TexturedGltfKeepsColoursAndUvs) {
   }
   // --attributes none: the geometry and the sampler's fields only.
   const CliRun plain =
-      run_cli("remesh '" + box + "' -n 400 --attributes none -o " + path("plain.glb"), dir_);
+      run_cli("remesh '" + box + "' -n 400 --attributes none -o " + quoted("plain.glb"), dir_);
   ASSERT_EQ(plain.exit_code, 0) << plain.err;
   const nlohmann::json plain_gltf = glb_json(dir_ / "plain.glb");
   EXPECT_FALSE(plain_gltf["meshes"][0]["primitives"][0]["attributes"].contains("COLOR_0"));
@@ -209,18 +195,18 @@ TEST_F(CliRemesh, BadFlagsExitOneNamingTheFlag) {
     std::string named;
   };
   const Case cases[] = {
-      {"builtin:sphere -n 100 -o " + path("out.stl"), "'.stl'"},
-      {"builtin:sphere -n 100 -o " + path("out.stl"), ".glb, .ply, .obj or .off"},
-      {"builtin:sphere -n 100 -o " + path("noextension"), "(no extension)"},
-      {"builtin:sphere -n 0 -o " + path("out.glb"), "-n"},
-      {"builtin:sphere -n many -o " + path("out.glb"), "-n expects a non-negative integer"},
-      {"builtin:sphere -o " + path("out.glb"), "missing -n"},
+      {"builtin:sphere -n 100 -o " + quoted("out.stl"), "'.stl'"},
+      {"builtin:sphere -n 100 -o " + quoted("out.stl"), ".glb, .ply, .obj or .off"},
+      {"builtin:sphere -n 100 -o " + quoted("noextension"), "(no extension)"},
+      {"builtin:sphere -n 0 -o " + quoted("out.glb"), "-n"},
+      {"builtin:sphere -n many -o " + quoted("out.glb"), "-n expects a non-negative integer"},
+      {"builtin:sphere -o " + quoted("out.glb"), "missing -n"},
       {"builtin:sphere -n 100", "missing -o"},
-      {"builtin:sphere -n 100 --flips 101 -o " + path("out.glb"), "--flips"},
-      {"builtin:sphere -n 100 --smooth 51 -o " + path("out.glb"), "--smooth"},
-      {"builtin:sphere -n 100 --threads 2000 -o " + path("out.glb"), "--threads"},
-      {"builtin:sphere -n 100 --attributes glitter -o " + path("out.glb"), "glitter"},
-      {"builtin:sphere -n 100 --frobnicate -o " + path("out.glb"), "'--frobnicate'"},
+      {"builtin:sphere -n 100 --flips 101 -o " + quoted("out.glb"), "--flips"},
+      {"builtin:sphere -n 100 --smooth 51 -o " + quoted("out.glb"), "--smooth"},
+      {"builtin:sphere -n 100 --threads 2000 -o " + quoted("out.glb"), "--threads"},
+      {"builtin:sphere -n 100 --attributes glitter -o " + quoted("out.glb"), "glitter"},
+      {"builtin:sphere -n 100 --frobnicate -o " + quoted("out.glb"), "'--frobnicate'"},
   };
   for (const Case& c : cases) {
     const CliRun run = run_cli("remesh " + c.args, dir_);
@@ -230,12 +216,12 @@ TEST_F(CliRemesh, BadFlagsExitOneNamingTheFlag) {
   EXPECT_FALSE(fs::exists(dir_ / "out.glb"));
   // A missing input is bad input (2), named.
   const CliRun missing =
-      run_cli("remesh " + path("nope.obj") + " -n 100 -o " + path("o.glb"), dir_);
+      run_cli("remesh " + quoted("nope.obj") + " -n 100 -o " + quoted("o.glb"), dir_);
   EXPECT_EQ(missing.exit_code, 2) << missing.err;
   EXPECT_NE(missing.err.find("nope.obj"), std::string::npos) << missing.err;
   // An output folder that does not exist: cannot write (4).
   const CliRun unwritable =
-      run_cli("remesh builtin:cube -n 100 -o " + path("no/such/dir/out.glb"), dir_);
+      run_cli("remesh builtin:cube -n 100 -o " + quoted("no/such/dir/out.glb"), dir_);
   EXPECT_EQ(unwritable.exit_code, 4) << unwritable.err;
 }
 
