@@ -11,6 +11,7 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <thread>
 #include <vector>
 
@@ -89,15 +90,22 @@ inline std::uint32_t bump(std::uint32_t& counter, bool shared) {
   return std::atomic_ref<std::uint32_t>(counter).fetch_add(1, std::memory_order_relaxed);
 }
 
-/// Sorts [first, last) by insertion: the short rows (a dozen items or so) of the tables that
-/// counting sorts fill in any order.
-template <class T>
-void sort_row(T* first, T* last) {
-  for (T* i = first + 1; i < last; ++i) {
-    const T value = *i;
-    T* j = i;
-    for (; j != first && value < *(j - 1); --j) *j = *(j - 1);
-    *j = value;
+/// Sorts [first, last) by `less`: by insertion when short (the rows of a dozen items or so
+/// that counting sorts fill in any order, or a vertex's corners), with std::sort when longer
+/// than 32. `less` must be a total order on the items (no two distinct items equivalent), so
+/// that no standard library's choice among ties can show in the result.
+template <class Iterator, class Less = std::less<>>
+void sort_row(Iterator first, Iterator last, Less less = {}) {
+  if (last - first < 2) return;
+  if (last - first > 32) {
+    std::sort(first, last, less);
+    return;
+  }
+  for (Iterator i = first + 1; i < last; ++i) {
+    auto value = std::move(*i);
+    Iterator j = i;
+    for (; j != first && less(value, *(j - 1)); --j) *j = std::move(*(j - 1));
+    *j = std::move(value);
   }
 }
 

@@ -36,22 +36,6 @@ void set_flag(char& flag, bool shared) {
   }
 }
 
-// Sorts a short range by insertion (the per-vertex lists here hold about a dozen items), a
-// long one with std::sort.
-template <class Iterator, class Less>
-void sort_small(Iterator first, Iterator last, Less less) {
-  if (last - first > 32) {
-    std::sort(first, last, less);
-    return;
-  }
-  for (Iterator i = first + 1; i < last; ++i) {
-    auto value = std::move(*i);
-    Iterator j = i;
-    for (; j != first && less(value, *(j - 1)); --j) *j = std::move(*(j - 1));
-    *j = std::move(value);
-  }
-}
-
 std::string format_double(double value) {
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, "%.17g", value);
@@ -533,7 +517,7 @@ Flags find_duplicates_and_count_topology(const Faces& faces, std::size_t out_ver
             if (corner.low > v) owned.push_back(corner);
           }
           if (owned.size() < 2) continue;
-          sort_small(owned.begin(), owned.end(), [](const Corner& x, const Corner& y) {
+          detail::sort_row(owned.begin(), owned.end(), [](const Corner& x, const Corner& y) {
             if (x.low != y.low) return x.low < y.low;
             if (x.high != y.high) return x.high < y.high;
             return x.face < y.face;
@@ -572,7 +556,7 @@ Flags find_duplicates_and_count_topology(const Faces& faces, std::size_t out_ver
             ends.push_back((static_cast<std::uint64_t>(corners[i].low) << 32) | i);
             ends.push_back((static_cast<std::uint64_t>(corners[i].high) << 32) | i);
           }
-          sort_small(ends.begin(), ends.end(), std::less<std::uint64_t>());
+          detail::sort_row(ends.begin(), ends.end());
           fan_parent.resize(degree);
           std::iota(fan_parent.begin(), fan_parent.end(), std::uint32_t{0});
           std::uint32_t fans = degree;
