@@ -10,6 +10,10 @@ target_compile_definitions(bluedart_service_bench PRIVATE
   BLUEDART_SHARED_DATA_DIR="${BLUEDART_SHARED_DATA_DIR}")
 target_link_libraries(bluedart_service_bench PRIVATE bluedart::server bluedart::client)
 
+# Reading on several threads against one (ReadOptions::threads), on the files given.
+add_executable(bluedart_read_bench read_bench.cpp)
+target_link_libraries(bluedart_read_bench PRIVATE bluedart::core)
+
 find_package(draco REQUIRED)  # the decode benchmark encodes its own inputs
 add_executable(bluedart_decode_bench decode_bench.cpp)
 target_link_libraries(bluedart_decode_bench PRIVATE bluedart::core draco::draco_static)

@@ -132,7 +132,8 @@ std::optional<int> parse(const Args& args, SampleCommand& command) {
 }  // namespace
 
 core::Result<core::io::LoadedMesh> load_input(const std::string& input, int resolution,
-                                              bool read_attributes, std::size_t max_image_pixels) {
+                                              bool read_attributes, std::size_t max_image_pixels,
+                                              unsigned threads) {
   constexpr std::string_view kBuiltin = "builtin:";
   if (input.starts_with(kBuiltin)) {
     auto shape = core::make_shape(std::string_view(input).substr(kBuiltin.size()), resolution);
@@ -146,6 +147,7 @@ core::Result<core::io::LoadedMesh> load_input(const std::string& input, int reso
   core::io::ReadOptions options;
   options.read_attributes = read_attributes;
   options.max_image_pixels = max_image_pixels;
+  options.threads = threads;
   return core::io::read_mesh_file(input, options);  // its errors name the file
 }
 

@@ -20,10 +20,11 @@ int run_shapes(const Args& args);
 
 /// Reads a mesh file or builds `builtin:NAME` at `resolution` (cmd_sample.cpp), with what the
 /// file carries besides triangles when `read_attributes` (images decoded; a built-in shape has
-/// none), images claiming more than `max_image_pixels` left undecoded.
+/// none), images claiming more than `max_image_pixels` left undecoded, the file decoded on
+/// `threads` threads (0: every core).
 core::Result<core::io::LoadedMesh> load_input(
     const std::string& input, int resolution, bool read_attributes,
-    std::size_t max_image_pixels = core::io::ReadOptions{}.max_image_pixels);
+    std::size_t max_image_pixels = core::io::ReadOptions{}.max_image_pixels, unsigned threads = 0);
 /// load_input's triangles only.
 core::Result<core::TriangleMesh> load_input_mesh(const std::string& input, int resolution);
 

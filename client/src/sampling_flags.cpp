@@ -262,7 +262,8 @@ core::Result<core::io::LoadedMesh> load_sampling_input(const std::string& input,
   // Images are decoded only when an attribute may need them.
   const bool read_attributes =
       flags.attributes.automatic || flags.attributes.selection != core::AttributeSelection::none();
-  return load_input(input, flags.resolution, read_attributes, flags.max_image_pixels);
+  return load_input(input, flags.resolution, read_attributes, flags.max_image_pixels,
+                    flags.options.threads);
 }
 
 core::Result<core::AttributeReport> transfer_sample_attributes(const core::io::LoadedMesh& loaded,

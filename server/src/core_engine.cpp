@@ -1,6 +1,7 @@
 // The default engine: the same core calls as the CLI's local mode (sample, remesh, the
 // writers), nothing reimplemented.
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -48,6 +49,7 @@ core::Result<DecodedInput> decode_input(std::string_view bytes, const DecodeLimi
   // Images decode here too, in the child process that decodes Draco, under the same limits.
   options.read_attributes = true;
   options.max_image_pixels = limits.max_image_pixels;
+  options.threads = std::max(1u, limits.threads);
   auto loaded = core::io::read_mesh(bytes, options);
   if (!loaded) return std::unexpected(loaded.error());
   if (loaded->mesh.faces.size() > limits.max_faces) {

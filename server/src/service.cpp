@@ -640,6 +640,7 @@ void Service::Impl::submit(const httplib::Request& req, std::string_view body,
   limits.max_bytes = config.max_body_bytes;
   limits.max_faces = config.resolved_max_faces();
   limits.max_image_pixels = config.max_image_pixels;
+  limits.threads = static_cast<unsigned>(config.resolved_job_threads());
   core::Result<DecodedInput> decoded = core::make_error(core::ErrorCode::kInternal, "no decoder");
   try {
     decoded = engine.decode(body, limits);

@@ -99,6 +99,22 @@ std::string binary_ply(const TriangleMesh& mesh, const BinaryPlySpec& spec,
   return out;
 }
 
+// A grid of n x n squares, two triangles each, at coordinates floats hold exactly.
+TriangleMesh grid_mesh(int n) {
+  TriangleMesh mesh;
+  for (int y = 0; y <= n; ++y) {
+    for (int x = 0; x <= n; ++x) mesh.positions.emplace_back(x / 256.0, y / 256.0, (x % 7) / 8.0);
+  }
+  const auto at = [n](int x, int y) { return static_cast<VertexIndex>(y * (n + 1) + x); };
+  for (int y = 0; y < n; ++y) {
+    for (int x = 0; x < n; ++x) {
+      mesh.faces.push_back({at(x, y), at(x + 1, y), at(x + 1, y + 1)});
+      mesh.faces.push_back({at(x, y), at(x + 1, y + 1), at(x, y + 1)});
+    }
+  }
+  return mesh;
+}
+
 std::string obj_text(const TriangleMesh& mesh) {
   std::string out = "# test mesh\n";
   char line[128];
@@ -339,6 +355,139 @@ TEST(ObjReader, ErrorsNameTheLineAndToken) {
   EXPECT_THAT(no_faces.error().message, HasSubstr("no faces"));
 }
 
+// OBJ text of `grid` as scans exported by other tools carry it: CRLF lines, vertex colours,
+// one vt per vertex, `f v/t` corners, every third face by relative indices (reaching back
+// across the whole file), every fifth square as one quad.
+std::string rich_obj(const TriangleMesh& grid) {
+  std::string out = "# rich\r\n";
+  char line[160];
+  for (std::size_t v = 0; v < grid.positions.size(); ++v) {
+    const Eigen::Vector3d& p = grid.positions[v];
+    std::snprintf(line, sizeof line, "v %.17g %.17g %.17g %.2f 0.5 0.25\r\n", p.x(), p.y(), p.z(),
+                  (v % 5) / 4.0);
+    out += line;
+  }
+  for (const Eigen::Vector3d& p : grid.positions) {
+    std::snprintf(line, sizeof line, "vt %.17g %.17g\r\n", p.x(), p.y());
+    out += line;
+  }
+  const auto total = static_cast<long long>(grid.positions.size());
+  for (std::size_t f = 0; f < grid.faces.size(); ++f) {
+    const auto& face = grid.faces[f];
+    std::vector<long long> corners = {face[0], face[1], face[2]};
+    if (f % 10 == 0) {  // the square's two triangles as one quad
+      corners.push_back(grid.faces[f + 1][2]);
+    } else if (f % 10 == 1) {
+      continue;
+    }
+    out += "f";
+    for (const long long v : corners) {
+      const long long index = f % 3 == 0 ? v - total : v + 1;
+      out += " " + std::to_string(index) + "/" + std::to_string(index);
+    }
+    out += "\r\n";
+  }
+  return out;
+}
+
+// What read_mesh gives on one thread, it gives on 2 and 3: the mesh, its attributes and
+// report, or the same error.
+void expect_same_on_any_thread_count(const std::string& text, ReadOptions options = {}) {
+  options.threads = 1;
+  const auto one = read_mesh(text, options);
+  for (unsigned threads : {2u, 3u}) {
+    SCOPED_TRACE("threads " + std::to_string(threads));
+    options.threads = threads;
+    const auto many = read_mesh(text, options);
+    ASSERT_EQ(many.has_value(), one.has_value());
+    if (!one) {
+      EXPECT_EQ(many.error().code, one.error().code);
+      EXPECT_EQ(many.error().message, one.error().message);
+      continue;
+    }
+    EXPECT_EQ(many->mesh.positions, one->mesh.positions);
+    EXPECT_EQ(many->mesh.faces, one->mesh.faces);
+    EXPECT_EQ(many->report.polygons_triangulated, one->report.polygons_triangulated);
+    ASSERT_EQ(many->attributes.texcoords.size(), one->attributes.texcoords.size());
+    for (std::size_t k = 0; k < one->attributes.texcoords.size(); ++k) {
+      const auto& a = one->attributes.texcoords[k];
+      const auto& b = many->attributes.texcoords[k];
+      EXPECT_EQ(b.corners, a.corners);
+      ASSERT_EQ(b.values.size(), a.values.size());
+      for (std::size_t i = 0; i < a.values.size(); ++i) {
+        EXPECT_TRUE(a.values[i] == b.values[i] || (a.values[i].hasNaN() && b.values[i].hasNaN()));
+      }
+    }
+    EXPECT_EQ(many->attributes.colors.values, one->attributes.colors.values);
+    EXPECT_EQ(many->attributes.warnings, one->attributes.warnings);
+  }
+}
+
+// OBJ text is parsed in chunks of lines on ReadOptions::threads threads, merged with their
+// indices made absolute; anything a chunk cannot judge alone goes to the whole-file parse, so
+// meshes, warnings and errors are the same for any count (files of several 1 MiB chunks).
+TEST(ObjReader, ReadsTheSameMeshAndErrorsOnAnyThreadCount) {
+  const TriangleMesh grid = grid_mesh(300);
+  const std::string plain = obj_text(grid);
+  ASSERT_GT(plain.size(), std::size_t{4} << 20);
+  ReadOptions three;
+  three.threads = 3;
+  auto loaded = read_mesh(plain, three);
+  ASSERT_TRUE(loaded.has_value()) << loaded.error().message;
+  expect_same_mesh(grid, loaded->mesh, 0.0);
+  expect_same_on_any_thread_count(plain);
+
+  const std::string rich = rich_obj(grid);
+  auto rich_loaded = read_mesh(rich, three);
+  ASSERT_TRUE(rich_loaded.has_value()) << rich_loaded.error().message;
+  EXPECT_EQ(rich_loaded->mesh.positions, grid.positions);
+  EXPECT_EQ(rich_loaded->report.polygons_triangulated, grid.faces.size() / 10);
+  ASSERT_EQ(rich_loaded->attributes.texcoords.size(), 1u);
+  const auto& uv = rich_loaded->attributes.texcoords[0];
+  ASSERT_EQ(uv.corners.size(), rich_loaded->mesh.faces.size());
+  for (std::size_t f = 0; f < uv.corners.size(); ++f) {
+    for (int c = 0; c < 3; ++c) {  // each corner's vt is its vertex's
+      ASSERT_EQ(uv.corners[f][c], rich_loaded->mesh.faces[f][c]) << "face " << f;
+    }
+  }
+  EXPECT_EQ(rich_loaded->attributes.colors.values.size(), grid.positions.size());
+  expect_same_on_any_thread_count(rich);
+
+  // Errors and warnings in a late chunk, and those only the whole file can judge.
+  const std::size_t late = plain.rfind("\nv ") + 1;  // the last vertex line
+  std::string bad_coordinate = plain;
+  bad_coordinate.replace(late, 2, "v x");
+  const std::string cases[] = {
+      bad_coordinate,
+      plain + "f 1 2 " + std::to_string(grid.positions.size() + 1) + "\n",
+      plain + "f -1 -2 -" + std::to_string(grid.positions.size() + 1) + "\n",
+      plain + "f 1 2\n",
+      rich + "f 1/1 2/" + std::to_string(grid.positions.size() + 5) + " 3/1\r\n",
+      rich + "f 1/1 2/-" + std::to_string(grid.positions.size() + 5) + " 3/1\r\n",
+      rich + "f 1/1 2/0 3/1\r\n",
+  };
+  for (const std::string& text : cases) expect_same_on_any_thread_count(text);
+  auto bad = read_mesh(bad_coordinate, three);
+  ASSERT_FALSE(bad.has_value());
+  const auto line = std::count(plain.begin(), plain.begin() + late, '\n') + 1;
+  EXPECT_THAT(bad.error().message, HasSubstr("line " + std::to_string(line) + ":"));
+  auto warned = read_mesh(cases[4], three);
+  ASSERT_TRUE(warned.has_value()) << warned.error().message;
+  ASSERT_EQ(warned->attributes.warnings.size(), 1u);
+  EXPECT_THAT(warned->attributes.warnings[0], HasSubstr("out of range"));
+
+  ReadOptions limited;
+  limited.max_faces = grid.faces.size() - 1;
+  expect_same_on_any_thread_count(plain, limited);
+  limited = {};
+  limited.max_vertices = grid.positions.size() - 1;
+  expect_same_on_any_thread_count(rich, limited);
+  limited.threads = 3;
+  auto refused = read_mesh(rich, limited);
+  ASSERT_FALSE(refused.has_value());
+  EXPECT_THAT(refused.error().message, HasSubstr("max_vertices"));
+}
+
 TEST(ObjReader, ByteOrderMarkIsSkipped) {
   auto loaded = read_mesh("\xEF\xBB\xBFv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
   ASSERT_TRUE(loaded.has_value()) << loaded.error().message;
@@ -488,6 +637,75 @@ TEST(PlyReader, BinaryQuadsAreTriangulated) {
   EXPECT_EQ(loaded->report.polygons_triangulated, 1u);
   EXPECT_EQ(loaded->mesh.faces.size(), 2u);
   EXPECT_NEAR(surface_area(loaded->mesh), 1.0, 1e-12);
+}
+
+// Binary PLY's items are decoded in chunks on ReadOptions::threads threads: the same mesh and
+// the same first error for any count, on files of several chunks (65,536 items each).
+TEST(PlyReader, BinaryReadsTheSameMeshAndErrorOnAnyThreadCount) {
+  const TriangleMesh grid = grid_mesh(300);  // 90,601 vertices, 180,000 triangles
+  for (bool big : {false, true}) {
+    BinaryPlySpec spec;
+    spec.is_big_endian = big;
+    spec.position_type = big ? "double" : "float";
+    spec.index_type = big ? "uint" : "int";
+    const std::string bytes = binary_ply(grid, spec);
+    for (unsigned threads : {1u, 2u, 3u}) {
+      SCOPED_TRACE(std::string(big ? "big" : "little") + ", threads " + std::to_string(threads));
+      ReadOptions options;
+      options.threads = threads;
+      auto loaded = read_mesh(bytes, options);
+      ASSERT_TRUE(loaded.has_value()) << loaded.error().message;
+      expect_same_mesh(grid, loaded->mesh, 0.0);
+    }
+  }
+
+  // All quads: fanned on the threads as the item-by-item loop fans them, which a last
+  // triangle (a second polygon size) sends the whole element to.
+  std::vector<std::vector<VertexIndex>> quads;
+  for (std::size_t f = 0; f < grid.faces.size(); f += 2) {
+    quads.push_back({grid.faces[f][0], grid.faces[f][1], grid.faces[f][2], grid.faces[f + 1][2]});
+  }
+  std::vector<std::vector<VertexIndex>> mixed = quads;
+  mixed.push_back({0, 1, 2});
+  ReadOptions three;
+  three.threads = 3;
+  auto fast = read_mesh(binary_ply(grid, {}, quads), three);
+  auto loop = read_mesh(binary_ply(grid, {}, mixed), three);
+  ASSERT_TRUE(fast.has_value()) << fast.error().message;
+  ASSERT_TRUE(loop.has_value()) << loop.error().message;
+  EXPECT_EQ(fast->report.polygons_triangulated, quads.size());
+  EXPECT_EQ(loop->report.polygons_triangulated, quads.size());
+  ASSERT_EQ(fast->mesh.faces.size(), grid.faces.size());
+  ASSERT_EQ(loop->mesh.faces.size(), grid.faces.size() + 1);
+  EXPECT_TRUE(
+      std::equal(fast->mesh.faces.begin(), fast->mesh.faces.end(), loop->mesh.faces.begin()));
+  EXPECT_EQ(fast->mesh.faces, grid.faces);
+
+  // A bad index in the last chunk is named by item, the same for any thread count.
+  std::vector<std::vector<VertexIndex>> bad;
+  for (const auto& f : grid.faces) bad.push_back({f[0], f[1], f[2]});
+  bad[170'000][1] = static_cast<VertexIndex>(grid.positions.size());
+  const std::string bad_bytes = binary_ply(grid, {}, bad);
+  std::string first_message;
+  for (unsigned threads : {1u, 2u, 3u}) {
+    ReadOptions options;
+    options.threads = threads;
+    auto loaded = read_mesh(bad_bytes, options);
+    ASSERT_FALSE(loaded.has_value());
+    EXPECT_EQ(loaded.error().code, ErrorCode::kBadInput);
+    EXPECT_THAT(loaded.error().message, HasSubstr("item 170000"));
+    EXPECT_THAT(loaded.error().message, HasSubstr("out of range (90601 vertices)"));
+    if (threads == 1) first_message = loaded.error().message;
+    EXPECT_EQ(loaded.error().message, first_message);
+  }
+
+  // The face limit still names itself when the fast path's faces would pass it.
+  ReadOptions limited;
+  limited.max_faces = grid.faces.size() - 1;
+  auto refused = read_mesh(binary_ply(grid, {}, quads), limited);
+  ASSERT_FALSE(refused.has_value());
+  EXPECT_EQ(refused.error().code, ErrorCode::kLimitExceeded);
+  EXPECT_THAT(refused.error().message, HasSubstr("max_faces"));
 }
 
 TEST(PlyReader, MalformedHeadersAndDataAreClearErrors) {

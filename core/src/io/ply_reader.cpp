@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <bit>
 #include <charconv>
 #include <cmath>
@@ -21,6 +22,7 @@
 #include <vector>
 
 #include "bluedart/core/attributes/attribute_transfer.h"
+#include "common/parallel.h"
 #include "io/formats.h"
 #include "io/text_scan.h"
 
@@ -178,6 +180,35 @@ Result<Header> parse_header(std::string_view bytes) {
   return header;
 }
 
+template <class T>
+T load_raw(const unsigned char* raw) {
+  T value;
+  std::memcpy(&value, raw, sizeof value);
+  return value;
+}
+
+// The binary scalar of `type` at `at` as a double (exact for every PLY type); byte-swapped
+// when `swap`.
+double decode_scalar(const char* at, ScalarType type, bool swap) {
+  const std::size_t size = size_of(type);
+  unsigned char raw[8];
+  std::memcpy(raw, at, size);
+  if (swap) {
+    for (std::size_t i = 0; i < size / 2; ++i) std::swap(raw[i], raw[size - 1 - i]);
+  }
+  switch (type) {
+    case ScalarType::kInt8: return static_cast<std::int8_t>(raw[0]);
+    case ScalarType::kUint8: return raw[0];
+    case ScalarType::kInt16: return load_raw<std::int16_t>(raw);
+    case ScalarType::kUint16: return load_raw<std::uint16_t>(raw);
+    case ScalarType::kInt32: return load_raw<std::int32_t>(raw);
+    case ScalarType::kUint32: return load_raw<std::uint32_t>(raw);
+    case ScalarType::kFloat32: return load_raw<float>(raw);
+    case ScalarType::kFloat64: return load_raw<double>(raw);
+  }
+  return 0;
+}
+
 // Binary values with bounds checks; `error` is set on the first read past the end.
 class BinarySource {
  public:
@@ -189,22 +220,8 @@ class BinarySource {
   bool read(ScalarType type, double& value) {
     const std::size_t size = size_of(type);
     if (bytes_.size() - offset_ < size) return false;
-    unsigned char raw[8];
-    std::memcpy(raw, bytes_.data() + offset_, size);
+    value = decode_scalar(bytes_.data() + offset_, type, swap_);
     offset_ += size;
-    if (swap_) {
-      for (std::size_t i = 0; i < size / 2; ++i) std::swap(raw[i], raw[size - 1 - i]);
-    }
-    switch (type) {
-      case ScalarType::kInt8: value = static_cast<std::int8_t>(raw[0]); break;
-      case ScalarType::kUint8: value = raw[0]; break;
-      case ScalarType::kInt16: value = load<std::int16_t>(raw); break;
-      case ScalarType::kUint16: value = load<std::uint16_t>(raw); break;
-      case ScalarType::kInt32: value = load<std::int32_t>(raw); break;
-      case ScalarType::kUint32: value = load<std::uint32_t>(raw); break;
-      case ScalarType::kFloat32: value = load<float>(raw); break;
-      case ScalarType::kFloat64: value = load<double>(raw); break;
-    }
     return true;
   }
   bool skip(std::size_t size) {
@@ -213,16 +230,13 @@ class BinarySource {
     return true;
   }
   std::size_t remaining() const { return bytes_.size() - offset_; }
+  std::size_t offset() const { return offset_; }
+  std::string_view bytes() const { return bytes_; }
+  bool swaps() const { return swap_; }
   std::string where() const { return "byte offset " + std::to_string(offset_); }
   std::string bad_token() const { return {}; }
 
  private:
-  template <class T>
-  static T load(const unsigned char* raw) {
-    T value;
-    std::memcpy(&value, raw, sizeof value);
-    return value;
-  }
   std::string_view bytes_;
   std::size_t offset_;
   bool swap_;
@@ -352,6 +366,117 @@ Result<AttributeSlots> find_attribute_slots(const Element& element, bool for_poi
   return slots;
 }
 
+// Bytes per item of `element` when no property is a list; 0 otherwise.
+std::size_t fixed_item_size(const Element& element, std::vector<std::size_t>& offsets) {
+  offsets.clear();
+  std::size_t size = 0;
+  for (const Property& property : element.properties) {
+    if (property.is_list) return 0;
+    offsets.push_back(size);
+    size += size_of(property.value_type);
+  }
+  return size;
+}
+
+// Items per task of the binary fast path (a fixed size: the same chunks for any thread count).
+constexpr std::size_t kItemsPerChunk = std::size_t{1} << 16;
+
+// The binary fast path of read_elements, on ReadOptions::threads threads: an element whose
+// items all have one size is decoded item by item at its offset. That is every element
+// without lists (vertices among them, stored by `store_vertex`), and a face element whose
+// only list is its vertex indices (`index_list`, of an integer type) when every face has as
+// many corners as the first. Returns true when it read the whole element (the source is then
+// past it), false when the caller must read the element item by item: a layout it does not
+// take, too few bytes, a limit reached, or any bad value, whose error the caller's loop then
+// names as it always does.
+template <class StoreVertex>
+bool read_fixed_items(const Element& element, BinarySource& source, bool is_vertex, int index_list,
+                      bool no_corner_lists, std::size_t vertex_count, const ReadOptions& options,
+                      const StoreVertex& store_vertex, PlyData& data) {
+  const std::size_t count = element.count;
+  if (count == 0) return false;
+  const char* base = source.bytes().data() + source.offset();
+  const bool swap = source.swaps();
+  const unsigned threads = core::detail::resolve_threads(options.threads);
+  std::atomic<bool> failed{false};
+  if (index_list < 0) {
+    std::vector<std::size_t> offsets;
+    const std::size_t size = fixed_item_size(element, offsets);
+    if (size == 0 || count > source.remaining() / size) return false;
+    if (is_vertex) {
+      core::detail::parallel_for(
+          count, kItemsPerChunk, threads, [&](std::size_t begin, std::size_t end) {
+            std::vector<double> values(offsets.size());
+            for (std::size_t item = begin; item < end; ++item) {
+              if (failed.load(std::memory_order_relaxed)) return;
+              const char* at = base + item * size;
+              for (std::size_t p = 0; p < offsets.size(); ++p) {
+                values[p] = decode_scalar(at + offsets[p], element.properties[p].value_type, swap);
+              }
+              if (!store_vertex(item, values.data())) failed.store(true);
+            }
+          });
+      if (failed.load()) return false;
+    }
+    source.skip(count * size);
+    return true;
+  }
+  if (!no_corner_lists) return false;
+  std::size_t before = 0, after = 0;  // bytes of the fixed properties before and after the list
+  for (std::size_t p = 0; p < element.properties.size(); ++p) {
+    if (static_cast<int>(p) == index_list) continue;
+    if (element.properties[p].is_list) return false;
+    (static_cast<int>(p) < index_list ? before : after) +=
+        size_of(element.properties[p].value_type);
+  }
+  const Property& list = element.properties[index_list];
+  if (!is_integer(list.value_type)) return false;
+  const std::size_t count_size = size_of(list.count_type);
+  const std::size_t value_size = size_of(list.value_type);
+  if (source.remaining() < before + count_size) return false;
+  const double first_count = decode_scalar(base + before, list.count_type, swap);
+  constexpr std::size_t kMaxCorners = 64;
+  if (!(first_count >= 3 && first_count <= kMaxCorners)) return false;
+  const auto corners = static_cast<std::size_t>(first_count);
+  const std::size_t triangles = corners - 2;
+  const std::size_t size = before + count_size + corners * value_size + after;
+  if (count > source.remaining() / size || count > options.max_faces / triangles) return false;
+  const std::size_t first_face = data.faces.size();
+  data.faces.resize(first_face + count * triangles);
+  const auto vertices = static_cast<double>(vertex_count);
+  core::detail::parallel_for(
+      count, kItemsPerChunk, threads, [&](std::size_t begin, std::size_t end) {
+        VertexIndex polygon[kMaxCorners];
+        for (std::size_t item = begin; item < end; ++item) {
+          if (failed.load(std::memory_order_relaxed)) return;
+          const char* at = base + item * size + before;
+          if (decode_scalar(at, list.count_type, swap) != first_count) {
+            failed.store(true);
+            return;
+          }
+          for (std::size_t k = 0; k < corners; ++k) {
+            const double value =
+                decode_scalar(at + count_size + k * value_size, list.value_type, swap);
+            if (!(value >= 0 && value < vertices)) {
+              failed.store(true);
+              return;
+            }
+            polygon[k] = static_cast<VertexIndex>(value);
+          }
+          std::array<VertexIndex, 3>* out = data.faces.data() + first_face + item * triangles;
+          for (std::size_t k = 1; k + 1 < corners; ++k)
+            out[k - 1] = {polygon[0], polygon[k], polygon[k + 1]};
+        }
+      });
+  if (failed.load()) {
+    data.faces.resize(first_face);
+    return false;
+  }
+  if (corners > 3) data.polygons_triangulated += count;
+  source.skip(count * size);
+  return true;
+}
+
 // Reads every element of the data section from `source`.
 template <class Source>
 Result<void> read_elements(const Header& header, Source& source, const ReadOptions& options,
@@ -416,12 +541,18 @@ Result<void> read_elements(const Header& header, Source& source, const ReadOptio
         if (!found) return std::unexpected(found.error());
         extra = *found;
       }
-      if (extra.colour[0] >= 0) data.colors.reserve(element.count);
-      if (extra.uv[0] >= 0) data.texcoords.reserve(element.count);
-      data.positions.reserve(element.count);
-      if (slots[3] >= 0) data.normals.reserve(element.count);
-      if (slots[6] >= 0) data.classes.reserve(element.count);
-      if (slots[7] >= 0) data.radii.reserve(element.count);
+      // Sized up front: item i is stored at [i], by the sequential loop and the chunks alike.
+      data.positions.resize(element.count);
+      if (slots[3] >= 0) data.normals.resize(element.count);
+      if (slots[6] >= 0) data.classes.resize(element.count);
+      if (slots[7] >= 0) data.radii.resize(element.count);
+      if (extra.colour[0] >= 0) data.colors.resize(element.count);
+      if (extra.uv[0] >= 0) data.texcoords.resize(element.count);
+      if (extra.face >= 0) {
+        data.source_faces.resize(element.count);
+        data.barycentrics.resize(element.count);
+      }
+      if (extra.material >= 0) data.materials.resize(element.count);
     }
     if (is_face) {
       data.has_face_element = true;
@@ -440,6 +571,76 @@ Result<void> read_elements(const Header& header, Source& source, const ReadOptio
                            "PLY face count " + std::to_string(element.count));
       }
       data.faces.reserve(element.count);
+    }
+    // A vertex item's values (one per property) into the arrays at [item]; the errors name the
+    // item. Safe on several threads at once for different items.
+    const auto store_vertex = [&](std::size_t item, const double* values) -> Result<void> {
+      data.positions[item] = {values[slots[0]], values[slots[1]], values[slots[2]]};
+      if (slots[3] >= 0) {
+        data.normals[item] = {values[slots[3]], values[slots[4]], values[slots[5]]};
+      }
+      if (slots[6] >= 0) {
+        const double value = values[slots[6]];
+        if (!(value == 0 || value == 1 || value == 2)) {
+          return make_error(ErrorCode::kBadInput, "PLY vertex " + std::to_string(item) + " class " +
+                                                      format_number(value) + " is not 0, 1 or 2");
+        }
+        data.classes[item] = static_cast<VertexClass>(static_cast<int>(value));
+      }
+      if (slots[7] >= 0) data.radii[item] = static_cast<float>(values[slots[7]]);
+      if (extra.colour[0] >= 0) {
+        Eigen::Vector4f colour(1.0f, 1.0f, 1.0f, 1.0f);
+        for (int c = 0; c < 4; ++c) {
+          if (extra.colour[c] < 0) continue;
+          const float unit = std::clamp(
+              unit_value(values[extra.colour[c]], element.properties[extra.colour[c]].value_type),
+              0.0f, 1.0f);
+          if (!std::isfinite(values[extra.colour[c]])) {
+            return make_error(ErrorCode::kBadInput,
+                              "PLY vertex " + std::to_string(item) + " colour is not finite");
+          }
+          colour[c] = c < 3 ? srgb_to_linear(unit) : unit;
+        }
+        data.colors[item] = colour;
+      }
+      if (extra.uv[0] >= 0) {
+        const double u = values[extra.uv[0]], v = values[extra.uv[1]];
+        if (!std::isfinite(u) || !std::isfinite(v)) {
+          return make_error(ErrorCode::kBadInput, "PLY vertex " + std::to_string(item) +
+                                                      " texture coordinate is not finite");
+        }
+        data.texcoords[item] = {static_cast<float>(u), static_cast<float>(1.0 - v)};
+      }
+      if (extra.face >= 0) {
+        const double face = values[extra.face];
+        if (!(face >= 0 && face <= 4294967295.0) || face != std::floor(face)) {
+          return make_error(ErrorCode::kBadInput, "PLY vertex " + std::to_string(item) + " face " +
+                                                      format_number(face) + " is not a face index");
+        }
+        data.source_faces[item] = static_cast<std::uint32_t>(face);
+        data.barycentrics[item] = {static_cast<float>(values[extra.bary[0]]),
+                                   static_cast<float>(values[extra.bary[1]]),
+                                   static_cast<float>(values[extra.bary[2]])};
+      }
+      if (extra.material >= 0) {
+        const double material = values[extra.material];
+        if (!(material >= 0 && material <= 4294967295.0) || material != std::floor(material)) {
+          return make_error(ErrorCode::kBadInput, "PLY vertex " + std::to_string(item) +
+                                                      " material " + format_number(material) +
+                                                      " is not a material index");
+        }
+        data.materials[item] = static_cast<std::uint32_t>(material);
+      }
+      return {};
+    };
+    if constexpr (std::is_same_v<Source, BinarySource>) {
+      // Fixed-size items are decoded on `threads` threads; anything the fast path does not
+      // take, or any error in it, falls through to the item-by-item loop from the element's
+      // start, which then gives the same result and the same first error.
+      if (read_fixed_items(element, source, is_vertex, is_face ? index_list : -1, texcoord_list < 0,
+                           vertex_count, options, store_vertex, data)) {
+        continue;
+      }
     }
     values.resize(element.properties.size());
     for (std::size_t item = 0; item < element.count; ++item) {
@@ -513,64 +714,7 @@ Result<void> read_elements(const Header& header, Source& source, const ReadOptio
         }
       }
       if (is_vertex) {
-        data.positions.emplace_back(values[slots[0]], values[slots[1]], values[slots[2]]);
-        if (slots[3] >= 0) {
-          data.normals.emplace_back(values[slots[3]], values[slots[4]], values[slots[5]]);
-        }
-        if (slots[6] >= 0) {
-          const double value = values[slots[6]];
-          if (!(value == 0 || value == 1 || value == 2)) {
-            return make_error(ErrorCode::kBadInput, "PLY vertex " + std::to_string(item) +
-                                                        " class " + format_number(value) +
-                                                        " is not 0, 1 or 2");
-          }
-          data.classes.push_back(static_cast<VertexClass>(static_cast<int>(value)));
-        }
-        if (slots[7] >= 0) data.radii.push_back(static_cast<float>(values[slots[7]]));
-        if (extra.colour[0] >= 0) {
-          Eigen::Vector4f colour(1.0f, 1.0f, 1.0f, 1.0f);
-          for (int c = 0; c < 4; ++c) {
-            if (extra.colour[c] < 0) continue;
-            const float unit = std::clamp(
-                unit_value(values[extra.colour[c]], element.properties[extra.colour[c]].value_type),
-                0.0f, 1.0f);
-            if (!std::isfinite(values[extra.colour[c]])) {
-              return make_error(ErrorCode::kBadInput,
-                                "PLY vertex " + std::to_string(item) + " colour is not finite");
-            }
-            colour[c] = c < 3 ? srgb_to_linear(unit) : unit;
-          }
-          data.colors.push_back(colour);
-        }
-        if (extra.uv[0] >= 0) {
-          const double u = values[extra.uv[0]], v = values[extra.uv[1]];
-          if (!std::isfinite(u) || !std::isfinite(v)) {
-            return make_error(ErrorCode::kBadInput, "PLY vertex " + std::to_string(item) +
-                                                        " texture coordinate is not finite");
-          }
-          data.texcoords.emplace_back(static_cast<float>(u), static_cast<float>(1.0 - v));
-        }
-        if (extra.face >= 0) {
-          const double face = values[extra.face];
-          if (!(face >= 0 && face <= 4294967295.0) || face != std::floor(face)) {
-            return make_error(ErrorCode::kBadInput, "PLY vertex " + std::to_string(item) +
-                                                        " face " + format_number(face) +
-                                                        " is not a face index");
-          }
-          data.source_faces.push_back(static_cast<std::uint32_t>(face));
-          data.barycentrics.emplace_back(static_cast<float>(values[extra.bary[0]]),
-                                         static_cast<float>(values[extra.bary[1]]),
-                                         static_cast<float>(values[extra.bary[2]]));
-        }
-        if (extra.material >= 0) {
-          const double material = values[extra.material];
-          if (!(material >= 0 && material <= 4294967295.0) || material != std::floor(material)) {
-            return make_error(ErrorCode::kBadInput, "PLY vertex " + std::to_string(item) +
-                                                        " material " + format_number(material) +
-                                                        " is not a material index");
-          }
-          data.materials.push_back(static_cast<std::uint32_t>(material));
-        }
+        if (auto stored = store_vertex(item, values.data()); !stored) return stored;
       }
     }
   }

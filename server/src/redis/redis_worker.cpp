@@ -330,6 +330,7 @@ class Worker {
     limits.max_bytes = shared_.config.max_body_bytes;
     limits.max_faces = shared_.config.resolved_max_faces();
     limits.max_image_pixels = shared_.config.max_image_pixels;
+    limits.threads = static_cast<unsigned>(shared_.config.resolved_job_threads());
     core::Result<DecodedInput> input = core::make_error(core::ErrorCode::kInternal, "no decoder");
     try {
       input = shared_.engine.decode(upload, limits);

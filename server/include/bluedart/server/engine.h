@@ -33,6 +33,9 @@ struct DecodeLimits {
   /// Pixels (width x height) of the largest texture image decoded; a larger one is not
   /// decoded and its material falls back to its factor, with a warning naming the image.
   std::size_t max_image_pixels = std::size_t{8192} * 8192;
+  /// Threads the reader may decode on (core::io::ReadOptions::threads; the service passes
+  /// --job-threads); the mesh read is the same for any count.
+  unsigned threads = 1;
 };
 
 /// An upload decoded into a mesh, ready to sample.

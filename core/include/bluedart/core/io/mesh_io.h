@@ -64,6 +64,9 @@ struct ReadOptions {
   /// whose header claims more pixels than this is not decoded (its material falls back to the
   /// factor; the warning names it).
   std::size_t max_image_pixels = std::size_t{8192} * 8192;
+  /// Threads for the readers' per-item decoding (binary PLY's fixed-size items; OBJ's lines):
+  /// 0 is every core. The mesh read, and the first error, are the same for any count.
+  unsigned threads = 0;
 };
 
 /// What a reader saw besides the triangles.
