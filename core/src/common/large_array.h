@@ -6,11 +6,16 @@
 /// pages (madvise MADV_HUGEPAGE; the default "madvise" mode of most distributions only gives
 /// huge pages to regions that ask): one page fault per 2 MB instead of per 4 KB when the
 /// arrays are first written, which was about a fifth of the time of a 5.5M-face job (README,
-/// "Benchmark"). Smaller blocks come from operator new. Elements made without a value (resize,
+/// "Benchmark"). On Linux they are mapped and unmapped directly (mmap/munmap), so freeing one
+/// returns its memory to the system at once: from the heap, a freed block below a live one
+/// stays resident (glibc serves blocks under its adaptive mmap threshold, up to 32 MB, from
+/// the heap), which cost tens of MB at the refinement's peak (docs/performance.md, "Memory").
+/// Smaller blocks come from operator new. Elements made without a value (resize,
 /// the size constructor) are default-initialised: trivial types are left unset, so every array
 /// must be written before it is read.
 
 #include <cstddef>
+#include <cstdint>
 #include <cstdlib>
 #include <new>
 #include <utility>
@@ -33,20 +38,37 @@ class LargeArrayAllocator {
   T* allocate(std::size_t count) {
     const std::size_t bytes = count * sizeof(T);
     if (bytes < kLargeBytes) return static_cast<T*>(::operator new(bytes));
-    const std::size_t rounded = (bytes + kPageBytes - 1) / kPageBytes * kPageBytes;
+    const std::size_t rounded = rounded_bytes(bytes);
+#if defined(__linux__)
+    // Map 2 MB more than needed and unmap the unaligned head and the tail.
+    void* mapped = mmap(nullptr, rounded + kPageBytes, PROT_READ | PROT_WRITE,
+                        MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (mapped == MAP_FAILED) throw std::bad_alloc();
+    const auto start = reinterpret_cast<std::uintptr_t>(mapped);
+    const std::uintptr_t aligned = (start + kPageBytes - 1) / kPageBytes * kPageBytes;
+    if (aligned > start) munmap(mapped, aligned - start);
+    const std::uintptr_t tail = aligned + rounded;
+    if (start + rounded + kPageBytes > tail)
+      munmap(reinterpret_cast<void*>(tail), start + rounded + kPageBytes - tail);
+    void* block = reinterpret_cast<void*>(aligned);
+    madvise(block, rounded, MADV_HUGEPAGE);  // advice only: a refusal changes nothing
+#else
     void* block = std::aligned_alloc(kPageBytes, rounded);
     if (block == nullptr) throw std::bad_alloc();
-#if defined(__linux__)
-    madvise(block, rounded, MADV_HUGEPAGE);  // advice only: a refusal changes nothing
 #endif
     return static_cast<T*>(block);
   }
 
   void deallocate(T* block, std::size_t count) {
-    if (count * sizeof(T) < kLargeBytes) {
+    const std::size_t bytes = count * sizeof(T);
+    if (bytes < kLargeBytes) {
       ::operator delete(block);
     } else {
+#if defined(__linux__)
+      munmap(block, rounded_bytes(bytes));
+#else
       std::free(block);
+#endif
     }
   }
 
@@ -67,6 +89,9 @@ class LargeArrayAllocator {
   }
 
  private:
+  static std::size_t rounded_bytes(std::size_t bytes) {
+    return (bytes + kPageBytes - 1) / kPageBytes * kPageBytes;
+  }
   static constexpr std::size_t kPageBytes = std::size_t{2} << 20;
   static constexpr std::size_t kLargeBytes = std::size_t{4} << 20;
 };

@@ -127,6 +127,13 @@ class Triangulation {
     }
   }
 
+  // Drops the non-manifold edges' extra faces: is_interior_manifold and faces_of no longer
+  // answer (the refinement's output steps, which read faces, edges and lengths alone).
+  void release_non_manifold() {
+    decltype(extra_)().swap(extra_);
+    decltype(non_manifold_)().swap(non_manifold_);
+  }
+
   void clear_faces(std::uint32_t e) {
     edge_face[e] = {kNone, kNone};
     if (e < non_manifold_.size() && non_manifold_[e]) {
@@ -511,21 +518,27 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces, unsigned thread
     }
   });
   detail::LargeVector<char> face_touched(t.face_vertex.size(), 0);  // changed by a flip
-  std::fill(queued.begin(), queued.end(), 0);
+  // A stack: every interior edge at first, the lowest at the bottom, then the sides of each
+  // flip on top. Its first part is not stored: it is the interior edges below `initial`
+  // (each still queued: a queued edge is not pushed again, and flips keep the interior edges
+  // interior), taken from the highest down once the stored part is empty.
+  for (std::uint32_t e = 0; e < edge_count; ++e) queued[e] = t.is_interior_manifold(e) ? 1 : 0;
+  std::size_t initial = edge_count;
   std::vector<std::uint32_t> stack;
-  for (std::uint32_t e = 0; e < edge_count; ++e) {
-    if (t.is_interior_manifold(e)) {
-      stack.push_back(e);
-      queued[e] = 1;
-    }
-  }
   const std::size_t flip_cap = 50 * edge_count + 1000;
   std::size_t visits = 0;
   UnfoldedQuad quad;
   Diagonal found;
-  while (!stack.empty() && flips < flip_cap) {
-    const std::uint32_t e = stack.back();
-    stack.pop_back();
+  while (flips < flip_cap) {
+    std::uint32_t e = kNone;
+    if (!stack.empty()) {
+      e = stack.back();
+      stack.pop_back();
+    } else {
+      while (initial > 0 && !queued[initial - 1]) --initial;
+      if (initial == 0) break;
+      e = static_cast<std::uint32_t>(--initial);
+    }
     queued[e] = 0;
     if (++visits % 65536 == 0 && report &&
         !report(std::min(1.0, static_cast<double>(visits) / (2.0 * edge_count)))) {
@@ -661,25 +674,28 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
     }
   }
   decltype(queued)().swap(queued);
-  // The output in Morton order, each table of the triangulation released as soon as the
-  // output no longer needs it (this is the stage's peak of memory).
-  const std::vector<std::uint32_t> new_index = numbering.get();
+  // The edges' faces are read no more (the faces' edges are): released before the output is
+  // written, which is the stage's peak of memory. The output in Morton order, positions then
+  // locations, each table of the triangulation released as soon as the output no longer
+  // needs it.
+  decltype(t.edge_face)().swap(t.edge_face);
+  t.release_non_manifold();
+  std::vector<std::uint32_t> new_index = numbering.get();
   const std::size_t vertex_count = t.positions.size();
   result.positions.resize(vertex_count);
-  result.location.resize(vertex_count);
   detail::parallel_for(vertex_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t v = begin; v < end; ++v) {
-      result.positions[new_index[v]] = t.positions[v];
-      result.location[new_index[v]] = t.location[v];
-    }
+    for (std::size_t v = begin; v < end; ++v) result.positions[new_index[v]] = t.positions[v];
   });
   decltype(t.positions)().swap(t.positions);
+  result.location.resize(vertex_count);
+  detail::parallel_for(vertex_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t v = begin; v < end; ++v) result.location[new_index[v]] = t.location[v];
+  });
   decltype(t.location)().swap(t.location);
-  decltype(t.edge_face)().swap(t.edge_face);
   // Face areas (Heron's formula on the intrinsic edge lengths) and the planar faces, in
   // chunks of faces; each chunk's planar faces go after those of the chunks before it.
   const std::size_t face_count = t.face_vertex.size();
-  std::vector<float> area_third(face_count);  // a third of each face's area
+  detail::LargeVector<float> area_third(face_count);  // a third of each face's area
   const std::vector<std::size_t> planar_before = detail::chunk_offsets(
       face_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
         std::size_t planar = 0;
@@ -712,7 +728,7 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
   // thread count), in the triangulation's numbering, where faces and their corners are near
   // in memory, then moved to the output's.
   {
-    std::vector<float> vertex_area(vertex_count, 0.0f);
+    detail::LargeVector<float> vertex_area(vertex_count, 0.0f);
     for (std::size_t f = 0; f < face_count; ++f) {
       for (const std::uint32_t v : t.face_vertex[f]) vertex_area[v] += area_third[f];
     }
@@ -731,17 +747,51 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
   decltype(t.face_parent)().swap(t.face_parent);
   // The graph last: every edge, and with unfolded edges each interior edge's diagonal.
   // Slot 2e is edge e, slot 2e + 1 its diagonal (the order graph_from_edges would emit them).
-  result.graph = detail::graph_from_slots(
-      vertex_count, 2 * edge_count, threads, [&](std::size_t slot) -> detail::SlotEdge {
-        const std::size_t e = slot / 2;
-        if (slot % 2 == 0) {
-          return {new_index[t.edge_vertex[e][0]], new_index[t.edge_vertex[e][1]],
-                  static_cast<float>(t.edge_length[e]), true};
-        }
-        if (!options.unfolded_edges || !(diagonal[e].length > 0)) return {};
-        return {new_index[diagonal[e].from], new_index[diagonal[e].to], diagonal[e].length, true};
-      });
+  // Its input is made as small as each step allows (slot_rows in graph_assembly.h): the ends
+  // in M_sub's numbering in place and the lengths as the floats the graph stores, then, once
+  // the rows hold slots, each slot's two ends as one xor and the diagonals' lengths alone.
+  const bool use_diagonals = options.unfolded_edges;
+  auto has_diagonal = [&](std::size_t e) { return use_diagonals && diagonal[e].length > 0; };
+  detail::LargeVector<float> edge_length(edge_count);
+  detail::parallel_for(edge_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t e = begin; e < end; ++e) {
+      edge_length[e] = static_cast<float>(t.edge_length[e]);
+      t.edge_vertex[e] = {new_index[t.edge_vertex[e][0]], new_index[t.edge_vertex[e][1]]};
+      if (has_diagonal(e)) {
+        diagonal[e].from = new_index[diagonal[e].from];
+        diagonal[e].to = new_index[diagonal[e].to];
+      }
+    }
+  });
+  decltype(t.edge_length)().swap(t.edge_length);
+  decltype(new_index)().swap(new_index);
+  result.graph = detail::slot_rows(vertex_count, 2 * edge_count, threads,
+                                   [&](std::size_t slot) -> detail::SlotEnds {
+                                     const std::size_t e = slot / 2;
+                                     if (slot % 2 == 0)
+                                       return {t.edge_vertex[e][0], t.edge_vertex[e][1], true};
+                                     if (!has_diagonal(e)) return {};
+                                     return {diagonal[e].from, diagonal[e].to, true};
+                                   });
+  detail::LargeVector<float> diagonal_length(use_diagonals ? edge_count : 0);
+  detail::parallel_for(edge_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t e = begin; e < end; ++e) {
+      const bool present = has_diagonal(e);
+      t.edge_vertex[e] = {t.edge_vertex[e][0] ^ t.edge_vertex[e][1],
+                          present ? diagonal[e].from ^ diagonal[e].to : 0u};
+      if (use_diagonals) diagonal_length[e] = present ? diagonal[e].length : 0.0f;
+    }
+  });
   decltype(diagonal)().swap(diagonal);
+  detail::fill_slot_lengths(result.graph, threads, [&](std::uint32_t slot) {
+    return slot % 2 == 0 ? edge_length[slot / 2] : diagonal_length[slot / 2];
+  });
+  decltype(edge_length)().swap(edge_length);
+  decltype(diagonal_length)().swap(diagonal_length);
+  detail::resolve_slot_ends(result.graph, threads, [&](std::uint32_t slot, std::uint32_t v) {
+    return t.edge_vertex[slot / 2][slot % 2] ^ v;
+  });
+  decltype(t.edge_vertex)().swap(t.edge_vertex);
   result.stats.vertex_count = result.positions.size();
   if (!report(1.0)) return cancelled();
   return result;
