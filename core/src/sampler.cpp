@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <future>
 #include <optional>
 #include <span>
@@ -72,6 +73,15 @@ class ProgressReporter {
   double fraction_ = 0;
   bool cancelled_ = false;
 };
+
+// The same positions and faces, bit for bit.
+bool same_bytes(const TriangleMesh& a, const TriangleMesh& b) {
+  return a.positions.size() == b.positions.size() && a.faces.size() == b.faces.size() &&
+         std::memcmp(a.positions.data(), b.positions.data(),
+                     a.positions.size() * sizeof(Eigen::Vector3d)) == 0 &&
+         std::memcmp(a.faces.data(), b.faces.data(),
+                     a.faces.size() * sizeof(std::array<VertexIndex, 3>)) == 0;
+}
 
 std::unexpected<Error> cancelled() {
   return make_error(ErrorCode::kCancelled, "sampling cancelled by the caller");
@@ -325,7 +335,11 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   check_options.threads = detail::resolve_threads(options.threads);
   auto checked = check_mesh(mesh, check_options);
   if (!checked) return std::unexpected(checked.error());
-  const TriangleMesh& input = checked->mesh;
+  // When the check changed nothing (the same bytes), the caller's mesh serves every stage and
+  // the copy is freed: one input-sized table fewer at the domain's peak of memory.
+  const bool unchanged = same_bytes(checked->mesh, mesh);
+  if (unchanged) checked->mesh = TriangleMesh{};
+  const TriangleMesh& input = unchanged ? mesh : checked->mesh;
   report.check = checked->report;
   report.surface_area = surface_area(input);
   if (!(report.surface_area > 0) || !std::isfinite(report.surface_area)) {
@@ -348,24 +362,35 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
                           " exceeds the sampling domain's vertex budget (domain.max_vertices = " +
                           std::to_string(budget) + ")");
   }
-  const MeshTopology topology = build_topology(input, check_options.threads);
+  MeshTopology topology = build_topology(input, check_options.threads);
   report.timings.check_ms = elapsed_ms(stage_start);
 
-  // The input's features on a second thread while the domain is built (std::async's future
-  // waits for it on every return path); with one thread, when the classification needs them.
+  // The input's features: on a second thread while the domain is built, from tables of its
+  // own (built there, freed when it returns); with one thread, now. Either way the input's
+  // tables are not resident at the domain's peak of memory: the refinement consumes them once
+  // it has copied them, and they are built again for the transfer and the output.
   const DomainOptions domain_opts = domain_options(options);
   const detail::FeatureOptions features = feature_options(options);
-  std::future<detail::InputFeatures> input_features_future =
-      std::async(domain_opts.threads > 1 ? std::launch::async : std::launch::deferred,
-                 [&] { return detail::input_features_of(input, topology, features); });
+  stage_start = Clock::now();
+  std::optional<detail::InputFeatures> input_features;
+  std::future<detail::InputFeatures> input_features_future;
+  if (domain_opts.threads > 1) {
+    input_features_future = std::async(std::launch::async, [&input, &features] {
+      const MeshTopology tables = build_topology(input);
+      return detail::input_features_of(input, tables, features);
+    });
+  } else {
+    input_features = detail::input_features_of(input, topology, features);
+  }
+  const double features_ms = elapsed_ms(stage_start);
 
   // kRefine: M_sub.
   if (!progress.report(Stage::kRefine, kRefineStart)) return cancelled();
   stage_start = Clock::now();
   PreparedDomain prepared;
   {
-    auto domain =
-        build_domain(input, topology, report.min_radius, domain_opts, [&progress](double fraction) {
+    auto domain = build_domain(
+        input, std::move(topology), report.min_radius, domain_opts, [&progress](double fraction) {
           return progress.report(Stage::kRefine,
                                  kRefineStart + (kClassifyStart - kRefineStart) * fraction);
         });
@@ -378,13 +403,15 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   // kClassify: classes and radius factors of M_sub's vertices, and the throw order.
   if (!progress.report(Stage::kClassify, kClassifyStart)) return cancelled();
   stage_start = Clock::now();
-  const detail::InputFeatures input_features = input_features_future.get();
-  prepared.features = detail::transfer_features(input, topology, input_features,
+  topology = build_topology(input, check_options.threads);
+  if (!input_features) input_features = input_features_future.get();
+  prepared.features = detail::transfer_features(input, topology, *input_features,
                                                 prepared.domain.location, features);
+  input_features.reset();
   prepared.order =
       detail::build_throw_order(prepared.features.classes, prepared.domain.graph, options.seed);
   report.candidates_per_class = prepared.order.per_class;
-  report.timings.classify_ms = elapsed_ms(stage_start);
+  report.timings.classify_ms = elapsed_ms(stage_start) + features_ms;
   if (options.target_count > prepared.order.order.size()) {
     return make_error(ErrorCode::kLimitExceeded,
                       "target_count " + std::to_string(options.target_count) + " exceeds the " +

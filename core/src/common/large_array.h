@@ -24,6 +24,9 @@
 #if defined(__linux__)
 #include <sys/mman.h>
 #endif
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 namespace bluedart::core::detail {
 
@@ -95,6 +98,32 @@ class LargeArrayAllocator {
   static constexpr std::size_t kPageBytes = std::size_t{2} << 20;
   static constexpr std::size_t kLargeBytes = std::size_t{4} << 20;
 };
+
+/// Returns the heap's free pages to the system (glibc: malloc_trim, which also releases free
+/// blocks below live ones; elsewhere nothing). For the stages that free tables of std::vector
+/// (glibc serves blocks of up to 32 MB from the heap) just before their peak of memory.
+inline void release_free_heap() {
+#if defined(__GLIBC__)
+  malloc_trim(0);
+#endif
+}
+
+/// Advises the 2 MB pages inside a std::vector's capacity as transparent huge pages, as the
+/// allocator does for its own blocks (for tables that must be plain vectors, to be moved into
+/// a public result). Advice only: nothing changes when it is refused.
+template <class Vector>
+void advise_huge_pages(Vector& vector) {
+#if defined(__linux__)
+  constexpr std::uintptr_t kPage = std::uintptr_t{2} << 20;
+  const auto begin = reinterpret_cast<std::uintptr_t>(vector.data());
+  const std::uintptr_t end = begin + vector.capacity() * sizeof(*vector.data());
+  const std::uintptr_t first = (begin + kPage - 1) / kPage * kPage;
+  const std::uintptr_t last = end / kPage * kPage;
+  if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+#else
+  (void)vector;
+#endif
+}
 
 /// A std::vector of the large-array allocator.
 template <class T>

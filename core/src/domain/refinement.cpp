@@ -34,10 +34,12 @@ class Triangulation {
  public:
   detail::LargeVector<Eigen::Vector3d> positions;
   detail::LargeVector<SurfaceLocation> location;
-  detail::LargeVector<std::array<std::uint32_t, 3>> face_vertex;
+  // Plain vectors (advised as huge pages in reserve()): the planar faces of the output are
+  // these tables, compacted in place.
+  std::vector<std::array<std::uint32_t, 3>> face_vertex;
   detail::LargeVector<std::array<std::uint32_t, 3>> face_edge;
   // Input face holding each face; kNone once a flip lays the face across an input edge.
-  detail::LargeVector<FaceIndex> face_parent;
+  std::vector<FaceIndex> face_parent;
   detail::LargeVector<std::array<std::uint32_t, 2>> edge_vertex;
   detail::LargeVector<std::array<std::uint32_t, 2>> edge_face;
   detail::LargeVector<double> edge_length;
@@ -207,6 +209,8 @@ class Triangulation {
     face_vertex.reserve(2 * vertices);
     face_edge.reserve(2 * vertices);
     face_parent.reserve(2 * vertices);
+    detail::advise_huge_pages(face_vertex);
+    detail::advise_huge_pages(face_parent);
     edge_vertex.reserve(3 * vertices);
     edge_face.reserve(3 * vertices);
     edge_length.reserve(3 * vertices);
@@ -387,8 +391,8 @@ std::size_t bisection_reserve(double expected_vertices, std::size_t max_vertices
       std::min(2.0 * expected_vertices, static_cast<double>(max_vertices)));
 }
 
-bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, const MeshTopology& topology,
-                       double h, std::size_t max_vertices, double dither_amount, std::uint64_t seed,
+bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, double h,
+                       std::size_t max_vertices, double dither_amount, std::uint64_t seed,
                        unsigned threads, const std::function<bool(double)>& report,
                        std::size_t& splits, bool& budget_limited) {
   splits = 0;
@@ -442,7 +446,8 @@ bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, const MeshTop
   if (!fits) {
     // The budget binds: start again, longest edge first over the whole mesh (to within 9%),
     // so that where it stops every edge left is at most 1.09 times the last length split.
-    t = Triangulation(mesh, topology, room, threads);
+    // The input's tables again (the caller's may be released by now: the same tables).
+    t = Triangulation(mesh, build_topology(mesh, threads), room, threads);
     t.expected_vertices = expected_vertices;
     splits = 0;
     random.seed(dither_seed);
@@ -492,18 +497,19 @@ EdgeVerdict judge_edge(const Triangulation& t, std::uint32_t e, bool within_inpu
 // lowers the Dirichlet energy); the cap only guards against rounding loops. With
 // `within_input_faces` only edges between two faces of one input face flip (planar pairs: the
 // faces stay flat triangles of the input, as the analysis grid needs); otherwise every
-// interior edge may, intrinsically. With `diagonal`, each edge's unfolded diagonal is recorded
-// there when the flips last look at it, and `queued` ends 1 for an edge they never finished
-// with (its diagonal not known).
+// interior edge may, intrinsically. With `diagonal_length`, the length of each edge's unfolded
+// diagonal (0: none) is recorded there when the flips last look at it (its ends are then the
+// vertices opposite the edge), and `queued` ends 1 for an edge they never finished with (its
+// diagonal not known). Its initial stack is a cursor over the edges, not a stored list.
 // The first look at every edge is made beforehand on `threads` threads, on the triangulation
 // as it is: the sequential loop reuses that verdict for an edge whose two faces no flip has
 // touched yet (the state it was judged on), so the flips are the same for any thread count.
 // `report` (optional) gets the fraction done; false stops it (returns false).
 bool flip_to_delaunay(Triangulation& t, bool within_input_faces, unsigned threads,
                       const std::function<bool(double)>& report, detail::LargeVector<char>& queued,
-                      detail::LargeVector<Diagonal>* diagonal, std::size_t& flips) {
-  auto record = [&](std::uint32_t e, const Diagonal& value) {
-    if (diagonal) (*diagonal)[e] = value;
+                      detail::LargeVector<float>* diagonal_length, std::size_t& flips) {
+  auto record = [&](std::uint32_t e, float length) {
+    if (diagonal_length) (*diagonal_length)[e] = length;
   };
   flips = 0;
   const std::size_t edge_count = t.edge_length.size();
@@ -514,7 +520,7 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces, unsigned thread
     for (std::size_t e = begin; e < end; ++e) {
       first_verdict[e] =
           judge_edge(t, static_cast<std::uint32_t>(e), within_input_faces, quad, found);
-      if (diagonal) (*diagonal)[e] = found;
+      record(static_cast<std::uint32_t>(e), found.length);
     }
   });
   detail::LargeVector<char> face_touched(t.face_vertex.size(), 0);  // changed by a flip
@@ -550,12 +556,10 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces, unsigned thread
                            (faces[1] == kNone || !face_touched[faces[1]]);
     if (untouched && first_verdict[e] != EdgeVerdict::kFlip) continue;  // recorded beforehand
     const EdgeVerdict verdict = judge_edge(t, e, within_input_faces, quad, found);
-    record(e, found);
+    record(e, found.length);
     if (verdict != EdgeVerdict::kFlip) continue;
     const std::uint32_t f = t.edge_face[e][0];
     const std::uint32_t g = t.edge_face[e][1];
-    const std::uint32_t a = t.edge_vertex[e][0];
-    const std::uint32_t b = t.edge_vertex[e][1];
     const std::uint32_t c = quad.c_vertex;  // apex in f
     const std::uint32_t d = quad.d_vertex;  // apex in g
     // f runs x -> y along the edge, (x, y, c); g is (y, x, d) when the winding agrees.
@@ -580,7 +584,7 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces, unsigned thread
       t.face_parent[f] = kNone;
       t.face_parent[g] = kNone;
     }
-    record(e, {a, b, static_cast<float>(quad.length_ab)});  // the edge it replaced
+    record(e, static_cast<float>(quad.length_ab));  // the edge ab it replaced
     face_touched[f] = 1;
     face_touched[g] = 1;
     ++flips;
@@ -598,14 +602,7 @@ std::unexpected<Error> cancelled() {
   return make_error(ErrorCode::kCancelled, "refinement cancelled by the caller");
 }
 
-}  // namespace
-
-Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const RefinementOptions& options) {
-  return refine_domain(mesh, build_topology(mesh), options);
-}
-
-Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopology& topology,
-                                     const RefinementOptions& options) {
+Result<void> validate_refinement(const RefinementOptions& options) {
   if (!(options.max_edge_length > 0) || !std::isfinite(options.max_edge_length)) {
     return make_error(ErrorCode::kInvalidArgument,
                       "option 'max_edge_length' = " + std::to_string(options.max_edge_length) +
@@ -621,26 +618,68 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
                       "option 'dither_amount' = " + std::to_string(options.dither_amount) +
                           " is out of range [0, 0.5)");
   }
+  return {};
+}
+
+// The input's triangulation with room for the bisection of `options`.
+Triangulation input_triangulation(const TriangleMesh& mesh, const MeshTopology& topology,
+                                  const RefinementOptions& options) {
+  const double expected_vertices = expected_vertex_count(mesh, options.max_edge_length);
+  Triangulation t(mesh, topology, bisection_reserve(expected_vertices, options.max_vertices),
+                  detail::resolve_threads(options.threads));
+  t.expected_vertices = expected_vertices;
+  return t;
+}
+
+Result<SamplingDomain> refine(Triangulation& t, const TriangleMesh& mesh,
+                              const RefinementOptions& options);
+
+}  // namespace
+
+Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const RefinementOptions& options) {
+  return refine_domain(mesh, build_topology(mesh, detail::resolve_threads(options.threads)),
+                       options);
+}
+
+Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopology& topology,
+                                     const RefinementOptions& options) {
+  if (auto valid = validate_refinement(options); !valid) return std::unexpected(valid.error());
+  Triangulation t = input_triangulation(mesh, topology, options);
+  return refine(t, mesh, options);
+}
+
+Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, MeshTopology&& topology,
+                                     const RefinementOptions& options) {
+  if (auto valid = validate_refinement(options); !valid) return std::unexpected(valid.error());
+  Triangulation t = input_triangulation(mesh, topology, options);
+  { const MeshTopology released = std::move(topology); }  // freed before the peak
+  detail::release_free_heap();
+  return refine(t, mesh, options);
+}
+
+namespace {
+
+Result<SamplingDomain> refine(Triangulation& t, const TriangleMesh& mesh,
+                              const RefinementOptions& options) {
   auto report = [&](double fraction) {
     return !options.progress || options.progress(std::clamp(fraction, 0.0, 1.0));
   };
   const unsigned threads = detail::resolve_threads(options.threads);
-  const double expected_vertices = expected_vertex_count(mesh, options.max_edge_length);
-  Triangulation t(mesh, topology, bisection_reserve(expected_vertices, options.max_vertices),
-                  threads);
-  t.expected_vertices = expected_vertices;
   SamplingDomain result;
   result.stats.kind = DomainKind::kRefined;
   // Phase 1 takes the first 80% of the progress.
   const bool finished = bisect_long_edges(
-      t, mesh, topology, options.max_edge_length, options.max_vertices, options.dither_amount,
-      options.seed, threads, [&](double fraction) { return report(0.8 * fraction); },
-      result.stats.splits, result.stats.budget_limited);
+      t, mesh, options.max_edge_length, options.max_vertices, options.dither_amount, options.seed,
+      threads, [&](double fraction) { return report(0.8 * fraction); }, result.stats.splits,
+      result.stats.budget_limited);
   if (!finished) return cancelled();
   for (const double length : t.edge_length) {
     result.stats.max_edge_length = std::max(result.stats.max_edge_length, length);
   }
   if (!report(0.8)) return cancelled();
+
+  // What the input's features freed on their thread meanwhile (sample()) goes back too.
+  detail::release_free_heap();
 
   // Phase 2: intrinsic Delaunay flips. Each edge's unfolded diagonal is recorded when the
   // flips last look at it (a later change to its two triangles queues it again), so the graph
@@ -650,11 +689,11 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
   std::future<std::vector<std::uint32_t>> numbering =
       std::async(std::launch::async, [&t] { return detail::morton_order(t.positions); });
   detail::LargeVector<char> queued(edge_count, 1);  // diagonal not known yet
-  detail::LargeVector<Diagonal> diagonal(edge_count);
+  detail::LargeVector<float> diagonal_length(edge_count, 0.0f);
   if (options.delaunay_flips &&
       !flip_to_delaunay(
           t, false, threads, [&](double fraction) { return report(0.8 + 0.15 * fraction); }, queued,
-          &diagonal, result.stats.flips)) {
+          &diagonal_length, result.stats.flips)) {
     return cancelled();
   }
   if (!report(0.95)) return cancelled();
@@ -664,13 +703,13 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
   if (options.unfolded_edges) {
     for (std::uint32_t e = 0; e < edge_count; ++e) {
       if (!queued[e]) continue;
-      diagonal[e] = Diagonal{};
+      diagonal_length[e] = 0.0f;
       if (!t.is_interior_manifold(e)) continue;
       const UnfoldedQuad quad = unfold(t, e);
       if (!quad.valid) continue;
       const double at = crossing(quad);
       if (!(at > 1e-9 && at < 1 - 1e-9)) continue;
-      diagonal[e] = {quad.c_vertex, quad.d_vertex, static_cast<float>((quad.c - quad.d).norm())};
+      diagonal_length[e] = static_cast<float>((quad.c - quad.d).norm());
     }
   }
   decltype(queued)().swap(queued);
@@ -678,7 +717,21 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
   // written, which is the stage's peak of memory. The output in Morton order, positions then
   // locations, each table of the triangulation released as soon as the output no longer
   // needs it.
-  decltype(t.edge_face)().swap(t.edge_face);
+  // A diagonal joins the vertices opposite its edge in the edge's two faces as they are now
+  // (a flip records the edge it replaced, whose ends are those; any later change to the two
+  // faces had the edge looked at again): its ends are written over the edge's faces, which
+  // are read no more (the faces' edges are).
+  const bool use_diagonals = options.unfolded_edges;
+  auto has_diagonal = [&](std::size_t e) { return use_diagonals && diagonal_length[e] > 0; };
+  detail::parallel_for(edge_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t e = begin; e < end; ++e) {
+      if (!has_diagonal(e)) continue;
+      const auto edge = static_cast<std::uint32_t>(e);
+      t.edge_face[e] = {apex_of(t, t.edge_face[e][0], edge).vertex,
+                        apex_of(t, t.edge_face[e][1], edge).vertex};
+    }
+  });
+  detail::LargeVector<std::array<std::uint32_t, 2>> diagonal_ends = std::move(t.edge_face);
   t.release_non_manifold();
   std::vector<std::uint32_t> new_index = numbering.get();
   const std::size_t vertex_count = t.positions.size();
@@ -692,38 +745,24 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
     for (std::size_t v = begin; v < end; ++v) result.location[new_index[v]] = t.location[v];
   });
   decltype(t.location)().swap(t.location);
-  // Face areas (Heron's formula on the intrinsic edge lengths) and the planar faces, in
-  // chunks of faces; each chunk's planar faces go after those of the chunks before it.
+  // Face areas (Heron's formula on the intrinsic edge lengths) and longest sides, in chunks
+  // of faces.
   const std::size_t face_count = t.face_vertex.size();
   detail::LargeVector<float> area_third(face_count);  // a third of each face's area
-  const std::vector<std::size_t> planar_before = detail::chunk_offsets(
-      face_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
-        std::size_t planar = 0;
-        for (std::size_t f = begin; f < end; ++f) planar += t.face_parent[f] != kNone;
-        return planar;
-      });
-  result.planar_faces.resize(planar_before.back());
-  result.planar_face_input.resize(planar_before.back());
-  result.planar_face_longest_side.resize(planar_before.back());
-  detail::for_each_chunk(
-      face_count, kEdgeChunk, threads, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
-        std::size_t next = planar_before[chunk];
-        for (std::size_t f = begin; f < end; ++f) {
-          const auto& sides = t.face_edge[f];
-          const double a = t.edge_length[sides[0]];
-          const double b = t.edge_length[sides[1]];
-          const double c = t.edge_length[sides[2]];
-          const double s = 0.5 * (a + b + c);
-          const double area = std::sqrt(std::max(0.0, s * (s - a) * (s - b) * (s - c)));
-          area_third[f] = static_cast<float>(area / 3.0);
-          if (t.face_parent[f] == kNone) continue;
-          const auto& corners = t.face_vertex[f];
-          result.planar_faces[next] = {new_index[corners[0]], new_index[corners[1]],
-                                       new_index[corners[2]]};
-          result.planar_face_input[next] = t.face_parent[f];
-          result.planar_face_longest_side[next++] = static_cast<float>(std::max({a, b, c}));
-        }
-      });
+  std::vector<float> longest_side(face_count);
+  detail::parallel_for(face_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t f = begin; f < end; ++f) {
+      const auto& sides = t.face_edge[f];
+      const double a = t.edge_length[sides[0]];
+      const double b = t.edge_length[sides[1]];
+      const double c = t.edge_length[sides[2]];
+      const double s = 0.5 * (a + b + c);
+      const double area = std::sqrt(std::max(0.0, s * (s - a) * (s - b) * (s - c)));
+      area_third[f] = static_cast<float>(area / 3.0);
+      longest_side[f] = static_cast<float>(std::max({a, b, c}));
+    }
+  });
+  decltype(t.face_edge)().swap(t.face_edge);
   // Each vertex's area: its faces' thirds added in face order (the same float sums for any
   // thread count), in the triangulation's numbering, where faces and their corners are near
   // in memory, then moved to the output's.
@@ -741,25 +780,35 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
                            }
                          });
   }
-  result.stats.face_count = t.face_vertex.size();
-  decltype(t.face_vertex)().swap(t.face_vertex);
-  decltype(t.face_edge)().swap(t.face_edge);
-  decltype(t.face_parent)().swap(t.face_parent);
+  // The planar faces, in face order, their corners in the output's numbering: compacted in
+  // place, so that the triangulation's face tables become the output's (no second copy).
+  std::size_t planar = 0;
+  for (std::size_t f = 0; f < face_count; ++f) {
+    if (t.face_parent[f] == kNone) continue;
+    const std::array<std::uint32_t, 3> corners = t.face_vertex[f];
+    t.face_vertex[planar] = {new_index[corners[0]], new_index[corners[1]], new_index[corners[2]]};
+    t.face_parent[planar] = t.face_parent[f];
+    longest_side[planar++] = longest_side[f];
+  }
+  t.face_vertex.resize(planar);
+  t.face_parent.resize(planar);
+  longest_side.resize(planar);
+  result.planar_faces = std::move(t.face_vertex);
+  result.planar_face_input = std::move(t.face_parent);
+  result.planar_face_longest_side = std::move(longest_side);
+  result.stats.face_count = face_count;
   // The graph last: every edge, and with unfolded edges each interior edge's diagonal.
   // Slot 2e is edge e, slot 2e + 1 its diagonal (the order graph_from_edges would emit them).
   // Its input is made as small as each step allows (slot_rows in graph_assembly.h): the ends
   // in M_sub's numbering in place and the lengths as the floats the graph stores, then, once
-  // the rows hold slots, each slot's two ends as one xor and the diagonals' lengths alone.
-  const bool use_diagonals = options.unfolded_edges;
-  auto has_diagonal = [&](std::size_t e) { return use_diagonals && diagonal[e].length > 0; };
+  // the rows hold slots, each slot's two ends as one xor.
   detail::LargeVector<float> edge_length(edge_count);
   detail::parallel_for(edge_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
     for (std::size_t e = begin; e < end; ++e) {
       edge_length[e] = static_cast<float>(t.edge_length[e]);
       t.edge_vertex[e] = {new_index[t.edge_vertex[e][0]], new_index[t.edge_vertex[e][1]]};
       if (has_diagonal(e)) {
-        diagonal[e].from = new_index[diagonal[e].from];
-        diagonal[e].to = new_index[diagonal[e].to];
+        diagonal_ends[e] = {new_index[diagonal_ends[e][0]], new_index[diagonal_ends[e][1]]};
       }
     }
   });
@@ -771,18 +820,16 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
                                      if (slot % 2 == 0)
                                        return {t.edge_vertex[e][0], t.edge_vertex[e][1], true};
                                      if (!has_diagonal(e)) return {};
-                                     return {diagonal[e].from, diagonal[e].to, true};
+                                     return {diagonal_ends[e][0], diagonal_ends[e][1], true};
                                    });
-  detail::LargeVector<float> diagonal_length(use_diagonals ? edge_count : 0);
   detail::parallel_for(edge_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
     for (std::size_t e = begin; e < end; ++e) {
-      const bool present = has_diagonal(e);
       t.edge_vertex[e] = {t.edge_vertex[e][0] ^ t.edge_vertex[e][1],
-                          present ? diagonal[e].from ^ diagonal[e].to : 0u};
-      if (use_diagonals) diagonal_length[e] = present ? diagonal[e].length : 0.0f;
+                          has_diagonal(e) ? diagonal_ends[e][0] ^ diagonal_ends[e][1] : 0u};
     }
   });
-  decltype(diagonal)().swap(diagonal);
+  decltype(diagonal_ends)().swap(diagonal_ends);
+  detail::release_free_heap();
   detail::fill_slot_lengths(result.graph, threads, [&](std::uint32_t slot) {
     return slot % 2 == 0 ? edge_length[slot / 2] : diagonal_length[slot / 2];
   });
@@ -797,6 +844,8 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
   return result;
 }
 
+}  // namespace
+
 namespace detail {
 
 SubdividedMesh bisect_longest_edges(const TriangleMesh& mesh, const BisectionOptions& options) {
@@ -809,7 +858,7 @@ SubdividedMesh bisect_longest_edges(const TriangleMesh& mesh, const BisectionOpt
   t.expected_vertices = expected_vertices;
   SubdividedMesh out;
   std::size_t splits = 0;
-  bisect_long_edges(t, mesh, topology, options.max_edge_length,
+  bisect_long_edges(t, mesh, options.max_edge_length,
                     std::clamp<std::size_t>(options.max_vertices, 3, (std::size_t{1} << 31) - 1),
                     options.dither_amount, options.seed, 1, {}, splits, out.budget_limited);
   detail::LargeVector<char> queued(t.edge_length.size(), 1);

@@ -59,7 +59,11 @@ RefinementOptions refinement_options(const DomainOptions& options, double surfac
 /// progress callback said stop).
 Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopology& topology,
                                      const RefinementOptions& options);
-/// As above, with the topology built here.
+/// As above, consuming `topology`: it is freed as soon as the refinement has copied its
+/// tables, before the stage's peak of memory (sample() builds it again afterwards).
+Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, MeshTopology&& topology,
+                                     const RefinementOptions& options);
+/// As above, with the topology built here (and freed as early).
 Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const RefinementOptions& options);
 
 }  // namespace bluedart::core

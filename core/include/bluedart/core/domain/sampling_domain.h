@@ -109,5 +109,10 @@ struct SamplingDomain {
 Result<SamplingDomain> build_domain(const TriangleMesh& mesh, const MeshTopology& topology,
                                     double min_radius, const DomainOptions& options,
                                     const std::function<bool(double)>& progress = {});
+/// As above, consuming `topology` (the refinement frees it once it has copied its tables, so
+/// that it is not resident at the domain's peak of memory).
+Result<SamplingDomain> build_domain(const TriangleMesh& mesh, MeshTopology&& topology,
+                                    double min_radius, const DomainOptions& options,
+                                    const std::function<bool(double)>& progress = {});
 
 }  // namespace bluedart::core
