@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstring>
 #include <future>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -362,25 +363,28 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
                           " exceeds the sampling domain's vertex budget (domain.max_vertices = " +
                           std::to_string(budget) + ")");
   }
-  MeshTopology topology = build_topology(input, check_options.threads);
+  auto topology =
+      std::make_shared<const MeshTopology>(build_topology(input, check_options.threads));
   report.timings.check_ms = elapsed_ms(stage_start);
 
-  // The input's features: on a second thread while the domain is built, from tables of its
-  // own (built there, freed when it returns); with one thread, now. Either way the input's
-  // tables are not resident at the domain's peak of memory: the refinement consumes them once
-  // it has copied them, and they are built again for the transfer and the output.
+  // The input's features: on a second thread while the domain is built (its reference to the
+  // input's tables dropped when it returns), or with one thread now. Either way the tables
+  // are not resident at the domain's peak of memory: the refinement drops the last reference
+  // once it has copied them, and they are built again for the transfer and the output.
   const DomainOptions domain_opts = domain_options(options);
   const detail::FeatureOptions features = feature_options(options);
   stage_start = Clock::now();
   std::optional<detail::InputFeatures> input_features;
   std::future<detail::InputFeatures> input_features_future;
   if (domain_opts.threads > 1) {
-    input_features_future = std::async(std::launch::async, [&input, &features] {
-      const MeshTopology tables = build_topology(input);
-      return detail::input_features_of(input, tables, features);
-    });
+    input_features_future =
+        std::async(std::launch::async, [&input, &features, tables = topology]() mutable {
+          detail::InputFeatures computed = detail::input_features_of(input, *tables, features);
+          tables.reset();
+          return computed;
+        });
   } else {
-    input_features = detail::input_features_of(input, topology, features);
+    input_features = detail::input_features_of(input, *topology, features);
   }
   const double features_ms = elapsed_ms(stage_start);
 
@@ -403,10 +407,10 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   // kClassify: classes and radius factors of M_sub's vertices, and the throw order.
   if (!progress.report(Stage::kClassify, kClassifyStart)) return cancelled();
   stage_start = Clock::now();
-  topology = build_topology(input, check_options.threads);
+  const MeshTopology tables = build_topology(input, check_options.threads);
   if (!input_features) input_features = input_features_future.get();
-  prepared.features = detail::transfer_features(input, topology, *input_features,
-                                                prepared.domain.location, features);
+  prepared.features =
+      detail::transfer_features(input, tables, *input_features, prepared.domain.location, features);
   input_features.reset();
   prepared.order =
       detail::build_throw_order(prepared.features.classes, prepared.domain.graph, options.seed);
@@ -431,7 +435,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
     report.timings.relax_ms = elapsed_ms(stage_start);
   }
 
-  result.points = to_point_set(input, topology, checked->input_face, prepared, *chosen, report);
+  result.points = to_point_set(input, tables, checked->input_face, prepared, *chosen, report);
   report.output_count = result.points.size();
   report.timings.total_ms = elapsed_ms(start);
   progress.report(Stage::kDone, 1.0);

@@ -648,11 +648,12 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
   return refine(t, mesh, options);
 }
 
-Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, MeshTopology&& topology,
+Result<SamplingDomain> refine_domain(const TriangleMesh& mesh,
+                                     std::shared_ptr<const MeshTopology> topology,
                                      const RefinementOptions& options) {
   if (auto valid = validate_refinement(options); !valid) return std::unexpected(valid.error());
-  Triangulation t = input_triangulation(mesh, topology, options);
-  { const MeshTopology released = std::move(topology); }  // freed before the peak
+  Triangulation t = input_triangulation(mesh, *topology, options);
+  topology.reset();  // freed before the peak, unless the caller holds it too
   detail::release_free_heap();
   return refine(t, mesh, options);
 }

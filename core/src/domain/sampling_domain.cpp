@@ -118,12 +118,13 @@ Result<SamplingDomain> build_domain(const TriangleMesh& mesh, const MeshTopology
   return refine_domain(mesh, topology, refinement);
 }
 
-Result<SamplingDomain> build_domain(const TriangleMesh& mesh, MeshTopology&& topology,
-                                    double min_radius, const DomainOptions& options,
+Result<SamplingDomain> build_domain(const TriangleMesh& mesh,
+                                    std::shared_ptr<const MeshTopology> topology, double min_radius,
+                                    const DomainOptions& options,
                                     const std::function<bool(double)>& progress) {
   if (auto valid = validate(options); !valid) return std::unexpected(valid.error());
   if (options.kind == DomainKind::kSubdivisionLevels) {
-    { const MeshTopology released = std::move(topology); }  // the levels do not read it
+    topology.reset();  // the levels do not read it
     return subdivision_levels(mesh, min_radius, options);
   }
   RefinementOptions refinement = refinement_options(options, surface_area(mesh), min_radius);

@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -59,9 +60,11 @@ RefinementOptions refinement_options(const DomainOptions& options, double surfac
 /// progress callback said stop).
 Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopology& topology,
                                      const RefinementOptions& options);
-/// As above, consuming `topology`: it is freed as soon as the refinement has copied its
-/// tables, before the stage's peak of memory (sample() builds it again afterwards).
-Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, MeshTopology&& topology,
+/// As above, dropping its reference to `topology` (not null) as soon as the refinement has
+/// copied its tables, before the stage's peak of memory: the tables are freed then unless the
+/// caller keeps another reference (sample() builds them again afterwards).
+Result<SamplingDomain> refine_domain(const TriangleMesh& mesh,
+                                     std::shared_ptr<const MeshTopology> topology,
                                      const RefinementOptions& options);
 /// As above, with the topology built here (and freed as early).
 Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const RefinementOptions& options);

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -109,10 +110,12 @@ struct SamplingDomain {
 Result<SamplingDomain> build_domain(const TriangleMesh& mesh, const MeshTopology& topology,
                                     double min_radius, const DomainOptions& options,
                                     const std::function<bool(double)>& progress = {});
-/// As above, consuming `topology` (the refinement frees it once it has copied its tables, so
-/// that it is not resident at the domain's peak of memory).
-Result<SamplingDomain> build_domain(const TriangleMesh& mesh, MeshTopology&& topology,
-                                    double min_radius, const DomainOptions& options,
+/// As above, dropping its reference to `topology` (not null) once the refinement has copied
+/// its tables (the levels do not read it), so that the tables are not resident at the
+/// domain's peak of memory unless the caller keeps another reference.
+Result<SamplingDomain> build_domain(const TriangleMesh& mesh,
+                                    std::shared_ptr<const MeshTopology> topology, double min_radius,
+                                    const DomainOptions& options,
                                     const std::function<bool(double)>& progress = {});
 
 }  // namespace bluedart::core
