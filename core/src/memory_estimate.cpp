@@ -16,16 +16,19 @@ namespace {
 
 // Bytes of the parts of sample()'s peak, fitted as upper bounds to bluedart_bench's
 // "estimate vs measured" columns (README, "Scan-sized jobs"). The input-sized part: the
-// caller's mesh and check_mesh's copy (24 B a vertex, 12 B a face each), the topology and
-// the classification's tables. The domain-sized part: the refinement's triangulation at its
-// largest, M_sub's positions, locations, areas, planar faces, the graph with its unfolded
-// edges, the features on M_sub and the throw order. With more than one thread the input's
-// features are computed while M_sub is built, so their tables are resident at the same time.
+// caller's mesh and check_mesh's copy (24 B a vertex, 12 B a face each; the copy is freed
+// when the check changed nothing), the topology and the classification's tables (kept as
+// they were fitted before the copy and the topology left the domain's peak: remesh()'s
+// stages after its samples hold them). The domain-sized part: M_sub's positions, locations,
+// areas, planar faces and graph with its unfolded edges, and the graph's input at its
+// largest step, or the throw's per-vertex state (docs/performance.md, "Memory"). With more
+// than one thread the input's features are computed while M_sub is built, so their tables
+// are resident at the same time.
 constexpr double kBaseBytes = 8.0 * (1 << 20);  // the process: code, libraries, arenas
 constexpr double kInputVertexBytes = 64;
 constexpr double kInputFaceBytes = 120;
 constexpr double kParallelFeatureFaceBytes = 55;
-constexpr double kDomainVertexBytes = 320;
+constexpr double kDomainVertexBytes = 224;
 constexpr double kSampleBytes = 96;  // the point set and the passes' sample lists
 
 // remesh() after its samples: per vertex asked for, the fine tessellation (about 35 vertices
