@@ -6,11 +6,16 @@
 /// pages (madvise MADV_HUGEPAGE; the default "madvise" mode of most distributions only gives
 /// huge pages to regions that ask): one page fault per 2 MB instead of per 4 KB when the
 /// arrays are first written, which was about a fifth of the time of a 5.5M-face job (README,
-/// "Benchmark"). Smaller blocks come from operator new. Elements made without a value (resize,
+/// "Benchmark"). On Linux they are mapped and unmapped directly (mmap/munmap), so freeing one
+/// returns its memory to the system at once: from the heap, a freed block below a live one
+/// stays resident (glibc serves blocks under its adaptive mmap threshold, up to 32 MB, from
+/// the heap), which cost tens of MB at the refinement's peak (docs/performance.md, "Memory").
+/// Smaller blocks come from operator new. Elements made without a value (resize,
 /// the size constructor) are default-initialised: trivial types are left unset, so every array
 /// must be written before it is read.
 
 #include <cstddef>
+#include <cstdint>
 #include <cstdlib>
 #include <new>
 #include <utility>
@@ -18,6 +23,9 @@
 
 #if defined(__linux__)
 #include <sys/mman.h>
+#endif
+#if defined(__GLIBC__)
+#include <malloc.h>
 #endif
 
 namespace bluedart::core::detail {
@@ -33,20 +41,37 @@ class LargeArrayAllocator {
   T* allocate(std::size_t count) {
     const std::size_t bytes = count * sizeof(T);
     if (bytes < kLargeBytes) return static_cast<T*>(::operator new(bytes));
-    const std::size_t rounded = (bytes + kPageBytes - 1) / kPageBytes * kPageBytes;
+    const std::size_t rounded = rounded_bytes(bytes);
+#if defined(__linux__)
+    // Map 2 MB more than needed and unmap the unaligned head and the tail.
+    void* mapped = mmap(nullptr, rounded + kPageBytes, PROT_READ | PROT_WRITE,
+                        MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (mapped == MAP_FAILED) throw std::bad_alloc();
+    const auto start = reinterpret_cast<std::uintptr_t>(mapped);
+    const std::uintptr_t aligned = (start + kPageBytes - 1) / kPageBytes * kPageBytes;
+    if (aligned > start) munmap(mapped, aligned - start);
+    const std::uintptr_t tail = aligned + rounded;
+    if (start + rounded + kPageBytes > tail)
+      munmap(reinterpret_cast<void*>(tail), start + rounded + kPageBytes - tail);
+    void* block = reinterpret_cast<void*>(aligned);
+    madvise(block, rounded, MADV_HUGEPAGE);  // advice only: a refusal changes nothing
+#else
     void* block = std::aligned_alloc(kPageBytes, rounded);
     if (block == nullptr) throw std::bad_alloc();
-#if defined(__linux__)
-    madvise(block, rounded, MADV_HUGEPAGE);  // advice only: a refusal changes nothing
 #endif
     return static_cast<T*>(block);
   }
 
   void deallocate(T* block, std::size_t count) {
-    if (count * sizeof(T) < kLargeBytes) {
+    const std::size_t bytes = count * sizeof(T);
+    if (bytes < kLargeBytes) {
       ::operator delete(block);
     } else {
+#if defined(__linux__)
+      munmap(block, rounded_bytes(bytes));
+#else
       std::free(block);
+#endif
     }
   }
 
@@ -67,9 +92,38 @@ class LargeArrayAllocator {
   }
 
  private:
+  static std::size_t rounded_bytes(std::size_t bytes) {
+    return (bytes + kPageBytes - 1) / kPageBytes * kPageBytes;
+  }
   static constexpr std::size_t kPageBytes = std::size_t{2} << 20;
   static constexpr std::size_t kLargeBytes = std::size_t{4} << 20;
 };
+
+/// Returns the heap's free pages to the system (glibc: malloc_trim, which also releases free
+/// blocks below live ones; elsewhere nothing). For the stages that free tables of std::vector
+/// (glibc serves blocks of up to 32 MB from the heap) just before their peak of memory.
+inline void release_free_heap() {
+#if defined(__GLIBC__)
+  malloc_trim(0);
+#endif
+}
+
+/// Advises the 2 MB pages inside a std::vector's capacity as transparent huge pages, as the
+/// allocator does for its own blocks (for tables that must be plain vectors, to be moved into
+/// a public result). Advice only: nothing changes when it is refused.
+template <class Vector>
+void advise_huge_pages(Vector& vector) {
+#if defined(__linux__)
+  constexpr std::uintptr_t kPage = std::uintptr_t{2} << 20;
+  const auto begin = reinterpret_cast<std::uintptr_t>(vector.data());
+  const std::uintptr_t end = begin + vector.capacity() * sizeof(*vector.data());
+  const std::uintptr_t first = (begin + kPage - 1) / kPage * kPage;
+  const std::uintptr_t last = end / kPage * kPage;
+  if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+#else
+  (void)vector;
+#endif
+}
 
 /// A std::vector of the large-array allocator.
 template <class T>
