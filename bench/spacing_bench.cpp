@@ -17,6 +17,7 @@
 //   bluedart_spacing_bench --judge MESH POINTS [--label NAME] [--time-ms T]
 // and --write-meshes DIR [--levels K] writes the selected meshes as OBJ, subdivided K times
 // (for the peers' script, bench/peer_spacing.sh).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -147,6 +148,124 @@ void measure(const core::TriangleMesh& mesh, const core::PointSet& points, const
   std::fflush(stdout);
 }
 
+// Where the judge's creases are uncovered (--uncovered): the crease length farther than
+// 0.5 d_max from every sample (reference metric), split by the cause its surroundings suggest:
+// the sampler does not see the crease (an end of the edge is a smooth vertex of
+// classify_vertices), or the nearest sample (in a straight line) is a corner, a crease sample
+// or a smooth one; and the longest uncovered stretches (runs of probes along one edge) with
+// their nearest samples, in d_max.
+void print_uncovered(const core::TriangleMesh& input, const core::PointSet& points,
+                     const std::string& label) {
+  auto checked = core::check_mesh(input);
+  if (!checked || points.size() < 2) return;
+  const core::TriangleMesh& mesh = checked->mesh;
+  const double d_max = bluedart::testing::packing_distance(mesh, points.size());
+  const auto creases = bluedart::testing::judge_creases(mesh);
+  const double step = d_max / 16;
+  const auto probes = bluedart::testing::crease_probes(mesh, creases, step);
+  std::vector<Eigen::Vector3d> nodes = points.positions;
+  nodes.insert(nodes.end(), probes.points.begin(), probes.points.end());
+  const bluedart::testing::ReferenceMetric metric(mesh, nodes, d_max / 8);
+  std::vector<int> sources;
+  for (std::size_t i = 0; i < points.size(); ++i) sources.push_back(metric.point_node(i));
+  const auto distance = metric.distances(sources, 2.0 * d_max);
+  const core::VertexFeatures features = core::classify_vertices(mesh, {});
+  auto nearest = [&](const Eigen::Vector3d& p) {
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < points.size(); ++i) {
+      if ((points.positions[i] - p).squaredNorm() < (points.positions[best] - p).squaredNorm())
+        best = i;
+    }
+    return best;
+  };
+  const char* class_names[] = {"smooth", "sharp", "corner"};
+  double unseen = 0, by_class[3] = {0, 0, 0}, total = 0;
+  struct Stretch {
+    double length;
+    std::size_t edge;
+    Eigen::Vector3d middle;
+    double worst;
+  };
+  std::vector<Stretch> stretches;
+  std::size_t piece = 0;
+  for (std::size_t e = 0; e < creases.size(); ++e) {
+    const auto [a, b] = creases[e];
+    const double length = (mesh.positions[a] - mesh.positions[b]).norm();
+    const int count = std::max(1, static_cast<int>(std::ceil(length / step)));
+    const bool seen = features.classes[a] != core::VertexClass::kSmooth &&
+                      features.classes[b] != core::VertexClass::kSmooth;
+    Stretch run{0, e, Eigen::Vector3d::Zero(), 0};
+    std::size_t run_pieces = 0;
+    auto flush = [&] {
+      if (run.length > 0) {
+        run.middle /= static_cast<double>(run_pieces);
+        stretches.push_back(run);
+      }
+      run = Stretch{0, e, Eigen::Vector3d::Zero(), 0};
+      run_pieces = 0;
+    };
+    for (int k = 0; k < count; ++k, ++piece) {
+      const std::uint32_t p0 = probes.pieces[piece][0], p1 = probes.pieces[piece][1];
+      const double d0 = distance[metric.point_node(points.size() + p0)];
+      const double d1 = distance[metric.point_node(points.size() + p1)];
+      auto reach = [&](double d) {
+        return std::isfinite(d) ? std::max(0.0, 0.5 * d_max - d) : 0.0;
+      };
+      const double open =
+          probes.lengths[piece] - std::min(probes.lengths[piece], reach(d0) + reach(d1));
+      total += probes.lengths[piece];
+      if (open <= 0) {
+        flush();
+        continue;
+      }
+      const Eigen::Vector3d middle = 0.5 * (probes.points[p0] + probes.points[p1]);
+      if (!seen) {
+        unseen += open;
+      } else {
+        const std::size_t n = nearest(middle);
+        const int c =
+            points.classes.size() == points.size() ? static_cast<int>(points.classes[n]) : 0;
+        by_class[c] += open;
+      }
+      run.length += open;
+      run.middle += middle;
+      ++run_pieces;
+      run.worst =
+          std::max(run.worst, std::isfinite(std::max(d0, d1)) ? std::max(d0, d1) / d_max : 2.0);
+    }
+    flush();
+  }
+  std::fprintf(stderr,
+               "  %s uncovered: %.2f%% of %.3f (d_max %.4f): not a sampler crease %.2f%%, "
+               "nearest corner %.2f%%, sharp %.2f%%, smooth %.2f%%\n",
+               label.c_str(), 100 * (unseen + by_class[0] + by_class[1] + by_class[2]) / total,
+               total, d_max, 100 * unseen / total, 100 * by_class[2] / total,
+               100 * by_class[1] / total, 100 * by_class[0] / total);
+  std::sort(stretches.begin(), stretches.end(),
+            [](const Stretch& x, const Stretch& y) { return x.length > y.length; });
+  for (std::size_t k = 0; k < std::min<std::size_t>(stretches.size(), 8); ++k) {
+    const Stretch& st = stretches[k];
+    const auto [a, b] = creases[st.edge];
+    std::fprintf(stderr, "    %.3f d_max on edge %u-%u (%s/%s, edge %.3f d_max), worst %.2f:",
+                 st.length / d_max, a, b, class_names[static_cast<int>(features.classes[a])],
+                 class_names[static_cast<int>(features.classes[b])],
+                 (mesh.positions[a] - mesh.positions[b]).norm() / d_max, st.worst);
+    std::vector<std::pair<double, std::size_t>> near;
+    for (std::size_t i = 0; i < points.size(); ++i)
+      near.push_back({(points.positions[i] - st.middle).norm(), i});
+    std::partial_sort(near.begin(), near.begin() + 3, near.end());
+    for (int j = 0; j < 3; ++j) {
+      const std::size_t i = near[j].second;
+      const int c =
+          points.classes.size() == points.size() ? static_cast<int>(points.classes[i]) : 0;
+      const double radius = points.radii.size() == points.size() ? points.radii[i] : 0.0;
+      std::fprintf(stderr, " %s %.2f (R %.2f)", class_names[c], near[j].first / d_max,
+                   radius / d_max);
+    }
+    std::fprintf(stderr, "\n");
+  }
+}
+
 std::vector<std::string> split(const std::string& text) {
   std::vector<std::string> items;
   std::stringstream list(text);
@@ -161,7 +280,7 @@ int usage(const char* program) {
       stderr,
       "usage: %s [--data DIR] [--samples N] [--shapes a,b,...] [--seed S]\n"
       "          [--mode uniform|adaptive|both] [--samplers paper,ours,relax] [--relax K]\n"
-      "          [--no-lfe]\n"
+      "          [--no-lfe] [--uncovered]\n"
       "       %s --write-meshes DIR [--levels K] [--shapes a,b,...] [--data DIR]\n"
       "       %s --judge MESH POINTS [--label NAME] [--time-ms T] [--samples N] [--no-lfe]\n"
       "  shapes: builtin:NAME, a path, or a file under DIR/meshes (default: the CAD\n"
@@ -169,6 +288,7 @@ int usage(const char* program) {
       "  mode uniform, samplers paper and ours (relax: ours with K farthest-point\n"
       "  relaxation sweeps, default 4). --judge prints one row for a point set made\n"
       "  elsewhere (no classes or radii: corners count any sample on them).\n"
+      "  --uncovered prints, on stderr, where the judge's creases are uncovered and why.\n"
       "  --write-meshes writes each mesh as DIR/NAME.obj, with --levels K midpoint-\n"
       "  subdivided K times first (DIR/NAME_FACES.obj).\n",
       program, program, program);
@@ -184,6 +304,7 @@ int main(int argc, char** argv) {
   std::string mode = "uniform";
   std::vector<std::string> samplers = {"paper", "ours"};
   bool with_lfe = true;
+  bool with_uncovered = false;
   std::string write_dir;
   int relax_sweeps = 4;
   int levels = 0;
@@ -234,6 +355,8 @@ int main(int argc, char** argv) {
       relax_sweeps = std::stoi(argv[++i]);
     } else if (arg == "--no-lfe") {
       with_lfe = false;
+    } else if (arg == "--uncovered") {
+      with_uncovered = true;
     } else if (arg == "--write-meshes" && has_value) {
       write_dir = argv[++i];
     } else if (arg == "--levels" && has_value) {
@@ -335,6 +458,7 @@ int main(int argc, char** argv) {
         }
         row.output = set->points.size();
         measure(*mesh, set->points, row, with_lfe);
+        if (with_uncovered) print_uncovered(*mesh, set->points, row.mesh + " " + row.mode);
       }
     }
   }

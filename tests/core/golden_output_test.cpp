@@ -155,18 +155,18 @@ void uniform_relaxed_exact(SampleOptions& o) {
 }
 
 const SampleCase kSampleCases[] = {
-    {"holed_box/default/s1", "holed_box", 1500, 1, defaults, "8cad6eb0fda4f039"},
-    {"holed_box/default/s7", "holed_box", 1500, 7, defaults, "bdbe174cff7b7fb1"},
-    {"holed_box/uniform/s2", "holed_box", 1500, 2, uniform, "324b23a457f30f97"},
+    {"holed_box/default/s1", "holed_box", 1500, 1, defaults, "53500ae9a10041f1"},
+    {"holed_box/default/s7", "holed_box", 1500, 7, defaults, "1cb89f8d2ff91ff0"},
+    {"holed_box/uniform/s2", "holed_box", 1500, 2, uniform, "52745c4e23a4cc56"},
     {"torus/default/s3", "torus", 2000, 3, defaults, "f5f1eb09e63e3bda"},
     {"torus/exact/s4", "torus", 1000, 4, exact, "e327aa3967a42452"},
-    {"cad_cylinder/uniform/s5", "cad_cylinder", 1200, 5, uniform, "08f0367d01fc4a65"},
-    {"bracket/default/s6", "bracket", 1200, 6, defaults, "c676ba35146779fe"},
+    {"cad_cylinder/uniform/s5", "cad_cylinder", 1200, 5, uniform, "741ae66d6090fe37"},
+    {"bracket/default/s6", "bracket", 1200, 6, defaults, "6ad038267938fec5"},
     {"random_delaunay/uniform/s1", "random_delaunay", 1500, 1, uniform, "475657bd429c9e21"},
     {"sphere/levels/s2", "sphere", 1000, 2, levels, "0c6ee197867cc6d1"},
-    {"cube/levels/s3", "cube", 800, 3, levels, "25061f93246f62cb"},
-    {"holed_box/relax2/s3", "holed_box", 1000, 3, relaxed, "b981a8354b85e0c8"},
-    {"box12/no_fill/s4", "box12", 1000, 4, no_fill, "7648cf7ae1048505"},
+    {"cube/levels/s3", "cube", 800, 3, levels, "43b32fa7b39d0fd1"},
+    {"holed_box/relax2/s3", "holed_box", 1000, 3, relaxed, "643c9021cb3e3300"},
+    {"box12/no_fill/s4", "box12", 1000, 4, no_fill, "0eefd815b23661e8"},
     {"strip_plane/plain/s5", "strip_plane", 1000, 5, plain, "16100216c4070195"},
     {"cylinder/no_features/s6", "cylinder", 900, 6, no_features, "4e75e19c110727b7"},
     {"plane/uniform_relaxed_exact/s7", "plane", 700, 7, uniform_relaxed_exact, "8e0017874f2be31f"},
@@ -220,7 +220,7 @@ TEST(GoldenAnalysis, SpectrumIsUnchanged) {
   const std::vector<PointSet> box_runs = {sampled("holed_box", 600, 13)};
   const auto levels = analyze(box, box_runs, options);
   ASSERT_TRUE(levels.has_value()) << levels.error().message;
-  expect_golden("analysis/holed_box/levels_plain", hash_run(levels->average), "8e668167b59910ef");
+  expect_golden("analysis/holed_box/levels_plain", hash_run(levels->average), "7ef8786fe5c92d2f");
 }
 
 TEST(GoldenAnalysis, DistancesAreUnchanged) {
@@ -234,7 +234,7 @@ TEST(GoldenAnalysis, DistancesAreUnchanged) {
     h.value(p.second);
     h.value(p.distance);
   }
-  expect_golden("analysis/cad_cylinder/distances", h.hex(), "a9d2872d078b5d64");
+  expect_golden("analysis/cad_cylinder/distances", h.hex(), "fc98a66a4a670311");
 }
 
 TEST(GoldenWriters, EncodedBytesAreUnchanged) {
@@ -254,8 +254,8 @@ TEST(GoldenWriters, EncodedBytesAreUnchanged) {
       {io::Format::kDraco, "writer/drc"},
       {io::Format::kXyz, "writer/xyz"},
   };
-  const char* expected[] = {"8584c4a10afde991", "ba87a47f304126c6", "57f5a9a291cba560",
-                            "1f6297161f163a64"};
+  const char* expected[] = {"135cc87e3ec59597", "f665cf47b10387ea", "5834495cc86570fc",
+                            "2dc4f459948346ab"};
   for (std::size_t i = 0; i < std::size(formats); ++i) {
     const auto bytes = io::write_points(points, formats[i].first, metadata);
     ASSERT_TRUE(bytes.has_value()) << formats[i].second;

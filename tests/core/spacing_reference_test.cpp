@@ -4,14 +4,17 @@
 // overlap, d(i, j) >= R_i + R_j, and the set is maximal) and the blue-noise figures (rho,
 // coverage) that the README's targets name.
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/mesh/shapes.h"
 #include "bluedart/core/sampler.h"
 #include "feature_coverage.h"
 #include "reference_metric.h"
+#include "test_data.h"
 
 namespace bluedart::core {
 namespace {
@@ -108,6 +111,62 @@ TEST(FeatureCoverage, BoxCornersAndCreasesByHand) {
   EXPECT_EQ(figures.corners_hit, 7u);
   EXPECT_NEAR(figures.crease_covered, 12 * 2 * 0.2 + 2 * 0.2, 1e-4);
 }
+
+// The issue-20 judge (tests/support/feature_coverage.h judge_figures: a crease point covered
+// when a sample lies within 0.5 d_max of it in the reference metric): uniform mode covers
+// 95% of the crease length, the default mode 97% and every judge corner, on a plate thinner
+// than the radius (its two rims 0.005 apart, each one's samples blocking the other's: the
+// crease front of dart_thrower.h keeps both rims' samples in one 1-D sequence), a stepped
+// block (many crease junctions; in the default mode the crease radius cap) and the cow in
+// quads (short isolated folds, closed by the crease gap samples).
+struct JudgeCase {
+  const char* shape;  // built-in shape (resolution 24) or a file under the shared meshes
+  bool adaptive;
+  double min_crease_fraction;
+};
+
+void PrintTo(const JudgeCase& c, std::ostream* out) {
+  *out << c.shape << (c.adaptive ? "_default" : "_uniform");
+}
+
+class JudgeCreases : public ::testing::TestWithParam<JudgeCase> {};
+
+TEST_P(JudgeCreases, CreasesCoveredWithinHalfDmax) {
+  const JudgeCase c = GetParam();
+  std::optional<TriangleMesh> mesh;
+  if (auto shape = make_shape(c.shape, 24)) mesh = *shape;
+  if (!mesh) {
+    const auto path = testing::shared_file(std::string("meshes/") + c.shape);
+    if (!path) GTEST_SKIP() << c.shape << " not in the shared data";
+    auto loaded = io::read_mesh_file(*path);
+    ASSERT_TRUE(loaded.has_value()) << loaded.error().message;
+    mesh = loaded->mesh;
+  }
+  SampleOptions options;
+  options.target_count = 1500;
+  options.use_adaptive_radius = c.adaptive;
+  options.seed = 1;
+  const auto set = sample(*mesh, options);
+  ASSERT_TRUE(set.has_value()) << set.error().message;
+  const auto figures = testing::judge_figures(*mesh, set->points);
+  std::printf("%-24s N=%zu %s: judge corners %zu/%zu, creases covered %.4f\n", c.shape,
+              set->points.size(), c.adaptive ? "default" : "uniform", figures.corners_hit,
+              figures.corners, figures.crease_fraction());
+  EXPECT_GE(figures.crease_fraction(), c.min_crease_fraction);
+  if (c.adaptive) EXPECT_EQ(figures.corners_hit, figures.corners);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, JudgeCreases,
+                         ::testing::Values(JudgeCase{"thin_plate", false, 0.95},
+                                           JudgeCase{"thin_plate", true, 0.97},
+                                           JudgeCase{"stepped_block", false, 0.95},
+                                           JudgeCase{"stepped_block", true, 0.97},
+                                           JudgeCase{"spot_quadrangulated.obj", false, 0.95}),
+                         [](const ::testing::TestParamInfo<JudgeCase>& info) {
+                           std::string name = info.param.shape;
+                           name = name.substr(0, name.find('.'));
+                           return name + (info.param.adaptive ? "_default" : "_uniform");
+                         });
 
 INSTANTIATE_TEST_SUITE_P(Shapes, ReferenceSpacing,
                          ::testing::Values(Case{"cad_cylinder", 24, 1000}, Case{"box12", 1, 1000},

@@ -6,6 +6,14 @@
 #include <limits>
 
 namespace bluedart::core::detail {
+namespace {
+// With the corner cap (the adaptive mode): a sharp vertex's radius is at most this of the
+// crease cover distance (ThrowDomain::crease_cover_distance).
+constexpr float kCreaseRadiusCap = 0.8f;
+// While the features are thrown, each accepted disk's search reaches this many max radii (the
+// crease front, see walk_crease_front).
+constexpr float kFrontReach = 1.75f;
+}  // namespace
 
 // Instead of searching around every candidate, the thrower keeps clearance[v] = min over
 // accepted s of d(s, v) - R(s), the graph distance from v to the nearest disk (exact wherever
@@ -31,6 +39,16 @@ DartThrower::DartThrower(const ThrowDomain& domain, bool chord_test, bool fill_g
     }
     corner_cap_.assign(domain.domain.graph.vertex_count(), std::numeric_limits<float>::infinity());
   }
+  while (first_sharp_ < domain.order.size() &&
+         domain.classes[domain.order[first_sharp_]] == VertexClass::kCorner) {
+    ++first_sharp_;
+  }
+  feature_candidates_ = first_sharp_;
+  while (feature_candidates_ < domain.order.size() &&
+         domain.classes[domain.order[feature_candidates_]] != VertexClass::kSmooth) {
+    ++feature_candidates_;
+  }
+  if (first_sharp_ < feature_candidates_) tried_.assign(domain.domain.graph.vertex_count(), 0);
   const SamplingDomain& sub = domain.domain;
   if (fill_gaps && !sub.planar_faces.empty()) {
     gap_fill_.emplace(GapFillDomain{domain.input, sub.positions, sub.location, domain.classes,
@@ -45,28 +63,38 @@ std::optional<ThrowResult> DartThrower::run(double radius_unit, const PassProgre
   settled_ = 0;
   const float max_radius = static_cast<float>(radius_unit * max_factor_);
   ThrowResult result;
-  std::vector<std::uint32_t>& accepted = result.samples;
   kept_.reset(2.0 * max_radius);
   cap_corner_radii(radius_unit);
+  std::fill(tried_.begin(), tried_.end(), 0);
+  front_ = {};
+  in_feature_phase_ = first_sharp_ < feature_candidates_;
+  // The front's entries: sharp vertices outside the disks (uniform radius: R; else the
+  // smallest sharp radius is not known cheaply, so every lowered sharp vertex with a positive
+  // clearance counts).
+  front_radius_ = 0;
   const std::size_t candidate_count = domain_.order.size();
   constexpr std::size_t kReportEvery = 16384;
-  for (std::size_t i = 0; i < candidate_count; ++i) {
-    if (i % kReportEvery == 0 && progress.vertices &&
+  for (std::size_t i = 0; i <= candidate_count; ++i) {
+    if (i < candidate_count && i % kReportEvery == 0 && progress.vertices &&
         !progress.vertices(static_cast<double>(i) / static_cast<double>(candidate_count))) {
       return std::nullopt;
     }
+    if (i == first_sharp_ && first_sharp_ < feature_candidates_) {
+      walk_crease_front(radius_unit, max_radius, result);
+      i = feature_candidates_;
+    }
+    if (i == feature_candidates_) {
+      cover_crease_gaps(radius_unit, max_radius, result);
+      in_feature_phase_ = false;
+    }
+    if (i == candidate_count) break;
     const std::uint32_t candidate = domain_.order[i];
     const float radius = radius_of(candidate, radius_unit);
     // Rejected: an accepted disk lies within R(c). It leaves the list for good, since the
     // accepted set only grows.
     if (!(clearance_[candidate] > radius)) continue;
     if (chord_test_ && too_close_by_chord(candidate, radius, radius_unit)) continue;
-    lower_clearance(candidate, radius, max_radius);
-    if (chord_test_ || gap_fill_) kept_.insert(candidate, domain_.domain.positions[candidate]);
-    accepted.push_back(candidate);
-    if (radius < static_cast<float>(radius_unit * domain_.radius_factor[candidate])) {
-      result.capped_radii.push_back({candidate, radius});
-    }
+    accept(candidate, radius, radius_unit, max_radius, result);
   }
   std::sort(result.capped_radii.begin(), result.capped_radii.end());
   result.settled_vertices = settled_;
@@ -83,9 +111,85 @@ std::optional<ThrowResult> DartThrower::run(double radius_unit, const PassProgre
   return result;
 }
 
+void DartThrower::accept(std::uint32_t candidate, float radius, double radius_unit,
+                         float max_radius, ThrowResult& result) {
+  lower_clearance(candidate, radius, max_radius);
+  if (chord_test_ || gap_fill_) kept_.insert(candidate, domain_.domain.positions[candidate]);
+  result.samples.push_back(candidate);
+  if (radius < static_cast<float>(radius_unit * domain_.radius_factor[candidate])) {
+    result.capped_radii.push_back({candidate, radius});
+  }
+}
+
+// The crease gaps: every sharp vertex with no sample within kGapDistance D in the graph,
+// widest first (by clearance; ties by index: same bytes); each one still uncovered when its
+// turn comes searches the graph to D for the valid vertices, nearest first, and the first
+// that passes the chord test is kept. A crease vertex's search settles a few dozen vertices.
+void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowResult& result) {
+  const float cover = domain_.crease_cover_distance;
+  if (!(cover > 0)) return;
+  constexpr float kGapDistance = 0.8f;   // of D: leaves room for the points between vertices
+  constexpr float kMinCapped = 0.5f;     // the adaptive fallback's radius, at least this of R(v)
+  constexpr std::size_t kMaxTried = 16;  // valid vertices tried by the chord test per gap
+  sorted_samples_.assign(result.samples.begin(), result.samples.end());
+  std::sort(sorted_samples_.begin(), sorted_samples_.end());
+  gaps_.clear();
+  for (std::size_t i = 0; i < feature_candidates_; ++i) {
+    const std::uint32_t v = domain_.order[i];
+    if (domain_.classes[v] != VertexClass::kSharp) continue;
+    if (!has_sample_within(v, kGapDistance * cover)) gaps_.push_back({clearance_[v], v});
+  }
+  std::sort(gaps_.begin(), gaps_.end(), [](const auto& a, const auto& b) {
+    return a.first > b.first || (a.first == b.first && a.second < b.second);
+  });
+  const std::size_t before = result.samples.size();
+  for (const auto& [gap_clearance, v] : gaps_) {
+    if (result.samples.size() > before) {
+      sorted_samples_.assign(result.samples.begin(), result.samples.end());
+      std::sort(sorted_samples_.begin(), sorted_samples_.end());
+      if (has_sample_within(v, kGapDistance * cover)) continue;  // closed by an earlier one
+    }
+    near_free_.clear();
+    search_.run(domain_.domain.graph, v, cover, [&](std::uint32_t u, float) {
+      ++settled_;
+      if (clearance_[u] > radius_of(u, radius_unit)) near_free_.push_back(u);
+      return near_free_.size() < kMaxTried;
+    });
+    bool closed = false;
+    for (const std::uint32_t u : near_free_) {
+      const float radius = radius_of(u, radius_unit);
+      if (chord_test_ && too_close_by_chord(u, radius, radius_unit)) continue;
+      accept(u, radius, radius_unit, max_radius, result);
+      closed = true;
+      break;
+    }
+    if (closed || !domain_.use_corner_radius_cap) continue;
+    // Adaptive mode: v itself, its radius lowered below its clearance (the disks stay apart).
+    const float full = radius_of(v, radius_unit);
+    const float radius = std::min(full, 0.98f * clearance_[v]);
+    if (!(radius >= kMinCapped * full)) continue;
+    if (chord_test_ && too_close_by_chord(v, radius, radius_unit)) continue;
+    accept(v, radius, radius_unit, max_radius, result);
+  }
+}
+
+bool DartThrower::has_sample_within(std::uint32_t v, float distance) {
+  bool found = false;
+  search_.run(domain_.domain.graph, v, distance, [&](std::uint32_t u, float) {
+    ++settled_;
+    found = std::binary_search(sorted_samples_.begin(), sorted_samples_.end(), u);
+    return !found;
+  });
+  return found;
+}
+
 float DartThrower::radius_of(std::uint32_t v, double radius_unit) const {
   const auto radius = static_cast<float>(radius_unit * domain_.radius_factor[v]);
-  return corner_cap_.empty() ? radius : std::min(radius, corner_cap_[v]);
+  if (corner_cap_.empty()) return radius;
+  if (domain_.classes[v] == VertexClass::kSharp && domain_.crease_cover_distance > 0) {
+    return std::min(radius, kCreaseRadiusCap * domain_.crease_cover_distance);
+  }
+  return std::min(radius, corner_cap_[v]);
 }
 
 // One search per corner, to 2 R: the corners are few, and M_sub's corner-class vertices are
@@ -112,13 +216,53 @@ void DartThrower::cap_corner_radii(double radius_unit) {
 
 void DartThrower::lower_clearance(std::uint32_t sample, float radius, float max_radius) {
   const SearchSource seed{sample, -radius};
-  lower_.run(domain_.domain.graph, std::span<const SearchSource>(&seed, 1), max_radius,
-             [&](std::uint32_t vertex, float) {
+  // While features are thrown, the search reaches past max_radius, so that the crease
+  // vertices just outside the disks (the front) get their clearance.
+  const float reach = in_feature_phase_ ? kFrontReach * max_radius : max_radius;
+  lower_.run(domain_.domain.graph, std::span<const SearchSource>(&seed, 1), reach,
+             [&](std::uint32_t vertex, float value) {
                // Every vertex this run lowers is settled by it: it owns the new value.
                ++settled_;
                if (chord_test_) owner_[vertex] = sample;
+               if (in_feature_phase_ && domain_.classes[vertex] == VertexClass::kSharp &&
+                   !tried_[vertex] && value > front_radius_) {
+                 front_.push({value, vertex});
+               }
                return true;
              });
+}
+
+// The crease front: the untried sharp vertex with the smallest clearance above its radius,
+// the one just outside the disks kept so far; when there is none, the next untried one in
+// the walk order (throw_order.h) starts a new front. Stale entries (the clearance has dropped
+// since) are skipped; ties by index (same bytes).
+void DartThrower::walk_crease_front(double radius_unit, float max_radius, ThrowResult& result) {
+  std::size_t next = first_sharp_;
+  while (true) {
+    std::uint32_t candidate = 0;
+    bool found = false;
+    while (!front_.empty()) {
+      const auto [value, v] = front_.top();
+      front_.pop();
+      if (tried_[v] || value != clearance_[v]) continue;
+      candidate = v;
+      found = true;
+      break;
+    }
+    while (!found && next < feature_candidates_) {
+      const std::uint32_t v = domain_.order[next++];
+      if (domain_.classes[v] == VertexClass::kSharp && !tried_[v]) {
+        candidate = v;
+        found = true;
+      }
+    }
+    if (!found) break;
+    tried_[candidate] = 1;
+    const float radius = radius_of(candidate, radius_unit);
+    if (!(clearance_[candidate] > radius)) continue;
+    if (chord_test_ && too_close_by_chord(candidate, radius, radius_unit)) continue;
+    accept(candidate, radius, radius_unit, max_radius, result);
+  }
 }
 
 // The chord test: a kept sample s closer to the candidate c in a straight line than

@@ -6,10 +6,19 @@
 // d(s, c) > R(s) + R(c), d the graph distance on M_sub. The thrower keeps, per vertex, the
 // graph distance to the nearest accepted disk (one search per accepted sample lowers it), so
 // that testing a candidate costs O(1); the accepted set is exactly the one of the direct test.
+//
+// Between the feature candidates (corners, then the crease walk) and the smooth ones, the
+// crease gaps are closed (when ThrowDomain::crease_cover_distance D > 0): a sharp vertex v
+// with no sample within 0.8 D (a crease between two fixed ends, or beside another crease,
+// keeps gaps of up to 4 R on it) gets a sample at the valid vertex nearest to it within D,
+// beside the crease when none on it is free, widest gap first; in the adaptive mode, when
+// none is valid, v itself with its radius lowered to fit (not below half of it). The added
+// samples satisfy the test above with their own radii, so the guarantee holds.
 
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <queue>
 #include <span>
 #include <utility>
 #include <vector>
@@ -36,6 +45,12 @@ struct ThrowDomain {
   // may block each other; the one kept then lies within 0.6 R of the other). The adaptive
   // mode; the uniform mode keeps one R.
   bool use_corner_radius_cap = false;
+  // The crease coverage wanted: every crease point within this distance of a sample (mesh
+  // units; the sampler passes 0.5 d_max at the target count, d_max = sqrt(2 |M| / (sqrt(3)
+  // N))); 0 turns the gap closing off. With the corner cap (the adaptive mode) a sharp
+  // vertex's radius is also at most 0.8 of it, so the walk's steps (2 R plus an edge) leave
+  // no crease point farther than it from a sample.
+  float crease_cover_distance = 0;
 };
 
 // One pass's samples in acceptance order: M_sub vertices, then gap fills, which appear as
@@ -73,7 +88,17 @@ class DartThrower {
 
  private:
   void lower_clearance(std::uint32_t sample, float radius, float max_radius);
-  // R(v) at this radius unit, with the corner cap.
+  // Accepts `candidate` (valid at `radius`) into `result`.
+  void accept(std::uint32_t candidate, float radius, double radius_unit, float max_radius,
+              ThrowResult& result);
+  // Throws the sharp candidates as a front along the creases (see the .cpp).
+  void walk_crease_front(double radius_unit, float max_radius, ThrowResult& result);
+  // Closes the crease gaps left after the feature candidates (see the file comment).
+  void cover_crease_gaps(double radius_unit, float max_radius, ThrowResult& result);
+  // Whether a sample lies within `distance` of v in the graph (sorted_samples_: the accepted
+  // ones, sorted).
+  bool has_sample_within(std::uint32_t v, float distance);
+  // R(v) at this radius unit, with the corner and crease caps.
   float radius_of(std::uint32_t v, double radius_unit) const;
   // Fills corner_cap_ for the corners: max(0.3 R, 0.499 of the distance to the nearest other
   // corner) when that corner is within 2 R, +inf otherwise.
@@ -93,6 +118,16 @@ class DartThrower {
   std::vector<std::pair<std::uint32_t, float>> close_;
   std::vector<std::uint32_t> corners_;  // corner candidates (with the cap)
   std::vector<float> corner_cap_;       // per M_sub vertex, +inf but at capped corners
+  std::size_t first_sharp_ = 0;         // leading corner entries of the order
+  std::size_t feature_candidates_ = 0;  // leading corner and sharp entries of the order
+  bool in_feature_phase_ = false;       // corners and creases being thrown
+  float front_radius_ = 0;              // front entries: clearance above this
+  std::vector<std::uint8_t> tried_;     // per M_sub vertex: a sharp candidate already tried
+  using FrontEntry = std::pair<float, std::uint32_t>;
+  std::priority_queue<FrontEntry, std::vector<FrontEntry>, std::greater<>> front_;
+  std::vector<std::pair<float, std::uint32_t>> gaps_;  // uncovered crease vertices
+  std::vector<std::uint32_t> near_free_;               // valid vertices near one, nearest first
+  std::vector<std::uint32_t> sorted_samples_;          // accepted so far, sorted (gap closing)
 };
 
 }  // namespace bluedart::core::detail

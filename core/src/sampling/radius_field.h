@@ -14,6 +14,13 @@ inline double min_radius(double surface_area, std::size_t target_count, double a
   return alpha * std::sqrt(surface_area / (std::numbers::pi * static_cast<double>(target_count)));
 }
 
+// Half the packing distance d_max = sqrt(2 |M| / (sqrt(3) N)) (hexagonal packing of N
+// points): the distance within which every crease point should have a sample. Mesh units.
+inline float crease_cover_distance(double surface_area, std::size_t target_count) {
+  return static_cast<float>(
+      0.5 * std::sqrt(2.0 * surface_area / (std::sqrt(3.0) * static_cast<double>(target_count))));
+}
+
 // Eq. 4: R(v) / R_min = 1 + exp(C l2) + exp(C l3), C < 0 (sharp or smooth C by the vertex's
 // class); the flatter, the wider.
 inline float radius_factor(double curvature_c, double lambda2, double lambda3) {
