@@ -161,12 +161,12 @@ const SampleCase kSampleCases[] = {
     {"torus/default/s3", "torus", 2000, 3, defaults, "f5f1eb09e63e3bda"},
     {"torus/exact/s4", "torus", 1000, 4, exact, "e327aa3967a42452"},
     {"cad_cylinder/uniform/s5", "cad_cylinder", 1200, 5, uniform, "741ae66d6090fe37"},
-    {"bracket/default/s6", "bracket", 1200, 6, defaults, "6ad038267938fec5"},
+    {"bracket/default/s6", "bracket", 1200, 6, defaults, "e052ce3c3b907fa4"},
     {"random_delaunay/uniform/s1", "random_delaunay", 1500, 1, uniform, "475657bd429c9e21"},
     {"sphere/levels/s2", "sphere", 1000, 2, levels, "0c6ee197867cc6d1"},
-    {"cube/levels/s3", "cube", 800, 3, levels, "43b32fa7b39d0fd1"},
-    {"holed_box/relax2/s3", "holed_box", 1000, 3, relaxed, "643c9021cb3e3300"},
-    {"box12/no_fill/s4", "box12", 1000, 4, no_fill, "0eefd815b23661e8"},
+    {"cube/levels/s3", "cube", 800, 3, levels, "a87f4eba1b0b9e85"},
+    {"holed_box/relax2/s3", "holed_box", 1000, 3, relaxed, "fb4d473d1c219051"},
+    {"box12/no_fill/s4", "box12", 1000, 4, no_fill, "120e919765b7687c"},
     {"strip_plane/plain/s5", "strip_plane", 1000, 5, plain, "16100216c4070195"},
     {"cylinder/no_features/s6", "cylinder", 900, 6, no_features, "4e75e19c110727b7"},
     {"plane/uniform_relaxed_exact/s7", "plane", 700, 7, uniform_relaxed_exact, "8e0017874f2be31f"},
@@ -254,8 +254,8 @@ TEST(GoldenWriters, EncodedBytesAreUnchanged) {
       {io::Format::kDraco, "writer/drc"},
       {io::Format::kXyz, "writer/xyz"},
   };
-  const char* expected[] = {"135cc87e3ec59597", "f665cf47b10387ea", "5834495cc86570fc",
-                            "2dc4f459948346ab"};
+  const char* expected[] = {"9bb336eba19e044c", "4a29a0b69c353b31", "e99276a360fcc9eb",
+                            "36458cf87621b362"};
   for (std::size_t i = 0; i < std::size(formats); ++i) {
     const auto bytes = io::write_points(points, formats[i].first, metadata);
     ASSERT_TRUE(bytes.has_value()) << formats[i].second;

@@ -129,7 +129,7 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
   const float cover = domain_.crease_cover_distance;
   if (!(cover > 0)) return;
   constexpr float kGapDistance = 0.8f;   // of D: leaves room for the points between vertices
-  constexpr float kMinCapped = 0.5f;     // the adaptive fallback's radius, at least this of R(v)
+  constexpr float kMinCapped = 0.75f;    // the adaptive fallback's radius, at least this of R(v)
   constexpr std::size_t kMaxTried = 16;  // valid vertices tried by the chord test per gap
   sorted_samples_.assign(result.samples.begin(), result.samples.end());
   std::sort(sorted_samples_.begin(), sorted_samples_.end());

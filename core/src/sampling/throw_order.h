@@ -3,6 +3,8 @@
 // vertices, then smooth ones, so features are sampled before the surfaces beside them.
 // Corners and smooth vertices are shuffled with the seed; sharp vertices are walked along
 // their creases (from the shuffled order), so each crease is sampled at nearly even steps.
+// The dart thrower throws the sharp ones as a front along the creases (dart_thrower.h) and
+// takes this walk order wherever a new front has to start.
 // Private to core/src.
 
 #include <array>
