@@ -11,7 +11,8 @@
 // - the low-frequency energy (mean RAPS below 0.5 / d_max, white noise 1) of core's spectral
 //   analysis, `bluedart analyze` with its defaults;
 // - corners hit and crease length covered (tests/support/feature_coverage.h).
-// Progress and per-stage times go to stderr.
+// Progress and per-stage times go to stderr; with --uncovered, also where the judge's creases
+// stay uncovered (their share by cause, the longest stretches with their nearest samples).
 //
 // A second use judges a point set made elsewhere (a peer's) the same way:
 //   bluedart_spacing_bench --judge MESH POINTS [--label NAME] [--time-ms T]
