@@ -42,6 +42,7 @@ add_library(bluedart_core
   # remesh/: the samples as the vertices of a triangle mesh (labelling, dual, repairs, flips).
   src/remesh/labelling.cpp
   src/remesh/dual.cpp
+  src/remesh/cell_repair.cpp
   src/remesh/feature_snap.cpp
   src/remesh/flips.cpp
   src/remesh/measure.cpp

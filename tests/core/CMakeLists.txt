@@ -71,3 +71,6 @@ bluedart_add_test(mesh_writer_test SOURCES mesh_writer_test.cpp LIBS bluedart::c
 
 # The remesh stage (issue 22).
 bluedart_add_test(core_remesh_test SOURCES remesh_test.cpp LIBS bluedart::core)
+# Cells of the remesh labelling that are no disk, through core's private remesh/*.h.
+bluedart_add_test(remesh_cells_test SOURCES remesh_cells_test.cpp LIBS bluedart::core)
+target_include_directories(remesh_cells_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)

@@ -14,6 +14,7 @@
 #include "bluedart/core/memory_estimate.h"
 #include "bluedart/core/mesh/topology.h"
 #include "common/parallel.h"
+#include "remesh/cell_repair.h"
 #include "remesh/dual.h"
 #include "remesh/feature_snap.h"
 #include "remesh/flips.h"
@@ -50,6 +51,11 @@ constexpr std::size_t kMinFineBudget = 100'000;
 // smaller or larger factors).
 constexpr double kCreaseSnap = 1.0;
 constexpr double kBoundarySnap = 1.6;
+// A crease or boundary vertex farther than this many radii from its sample has a sample added
+// (in a maximal set every point of a crease lies within about 2 R of a crease sample); rounds
+// of added samples and labelling at most.
+constexpr double kFeatureReach = 3.0;
+constexpr int kCellRepairRounds = 3;
 // Holes of the dual longer than this stay open (a fill would be a large flat patch).
 constexpr std::size_t kMaxHoleLoop = 64;
 
@@ -268,14 +274,26 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   const detail::FineFaceLocator locator(tessellation);
   report.snapped_vertices = detail::snap_to_features(
       input, topology, edge_is_crease, checked->input_face, kCreaseSnap, kBoundarySnap, points);
-  const SampleSupport support =
-      locate_samples(input, topology, edge_is_crease, checked_face_of_input, points);
-  std::vector<char> on_feature(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    on_feature[i] = support.on_crease[i] || support.on_boundary[i];
+  SampleSupport support;
+  std::vector<char> on_feature;
+  detail::Labelling labelling;
+  // Labelled, then samples added where a cell is no disk or a feature cell reaches too far,
+  // and labelled again.
+  for (int round = 0;; ++round) {
+    support = locate_samples(input, topology, edge_is_crease, checked_face_of_input, points);
+    on_feature.assign(points.size(), 0);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      on_feature[i] = support.on_crease[i] || support.on_boundary[i];
+    }
+    labelling = detail::label_vertices(tessellation, locator, support.seeds, on_feature, threads);
+    if (round == kCellRepairRounds) break;
+    const detail::CellDefects defects =
+        detail::find_cell_defects(tessellation, labelling, points.radii, kFeatureReach);
+    const std::size_t added =
+        detail::add_samples(tessellation, defects, input, topology, checked->input_face, points);
+    if (added == 0) break;
+    report.added_vertices += added;
   }
-  const detail::Labelling labelling =
-      detail::label_vertices(tessellation, locator, support.seeds, on_feature, threads);
   if (!progress(Stage::kRemesh, kSampleEnd + 0.8 * (kConnectEnd - kSampleEnd))) return cancelled();
 
   // The dual and its repairs.

@@ -1,0 +1,201 @@
+#include "remesh/cell_repair.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <tuple>
+
+#include <Eigen/Geometry>
+
+#include "bluedart/core/domain/surface_location.h"
+#include "common/disjoint_sets.h"
+#include "features/feature_transfer.h"
+
+namespace bluedart::core::detail {
+
+namespace {
+
+// Points taken so far, bucketed by a cube of side `cell`, for the spacing tests.
+class TakenPoints {
+ public:
+  explicit TakenPoints(double cell) : cell_(std::max(cell, 1e-300)) {}
+  void add(const Eigen::Vector3d& p) { buckets_[key(p)].push_back(p); }
+  // True when a taken point lies closer than `distance` (<= cell) to p.
+  bool near(const Eigen::Vector3d& p, double distance) const {
+    const auto centre = key(p);
+    for (std::int64_t x = centre[0] - 1; x <= centre[0] + 1; ++x)
+      for (std::int64_t y = centre[1] - 1; y <= centre[1] + 1; ++y)
+        for (std::int64_t z = centre[2] - 1; z <= centre[2] + 1; ++z) {
+          const auto it = buckets_.find({x, y, z});
+          if (it == buckets_.end()) continue;
+          for (const Eigen::Vector3d& q : it->second)
+            if ((q - p).norm() < distance) return true;
+        }
+    return false;
+  }
+
+ private:
+  std::array<std::int64_t, 3> key(const Eigen::Vector3d& p) const {
+    const auto c = [&](double x) { return static_cast<std::int64_t>(std::floor(x / cell_)); };
+    return {c(p.x()), c(p.y()), c(p.z())};
+  }
+  double cell_;
+  std::map<std::array<std::int64_t, 3>, std::vector<Eigen::Vector3d>> buckets_;
+};
+
+std::vector<char> feature_vertices(const CutTessellation& t) {
+  std::vector<char> out(t.fine_vertex_count, 0);
+  for (const auto& [a, b] : t.feature_edges) out[a] = out[b] = 1;
+  return out;
+}
+
+}  // namespace
+
+CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelling& labelling,
+                              const std::vector<float>& radii, double feature_reach_over_radius) {
+  CellDefects out;
+  const std::size_t vertex_count = tessellation.mesh.positions.size();
+  const auto& positions = tessellation.mesh.positions;
+  const auto& label = labelling.label;
+  float max_radius = 0;
+  for (const float r : radii) max_radius = std::max(max_radius, r);
+  TakenPoints taken(2.0 * max_radius);
+
+  // (1) Feature vertices beyond the reach of their sample, the farthest first.
+  const std::vector<char> is_feature = feature_vertices(tessellation);
+  std::vector<std::pair<float, VertexIndex>> far;
+  for (VertexIndex v = 0; v < vertex_count; ++v) {
+    if (!is_feature[tessellation.fine_vertex[v]] || label[v] == kNoLabel) continue;
+    if (labelling.distance[v] > feature_reach_over_radius * radii[label[v]]) {
+      far.push_back({-labelling.distance[v], v});
+    }
+  }
+  std::sort(far.begin(), far.end());
+  for (const auto& [negative, v] : far) {
+    const float r = radii[label[v]];
+    if (taken.near(positions[v], 2.0 * r)) continue;
+    taken.add(positions[v]);
+    out.at.push_back(v);
+    out.owner.push_back(label[v]);
+    ++out.stretched_features;
+  }
+
+  // (2) Pieces of cells that are no disk: V - E + F < 1.
+  DisjointSets pieces(vertex_count);
+  std::vector<std::uint64_t> edges;
+  for (const auto& f : tessellation.mesh.faces) {
+    for (int k = 0; k < 3; ++k) {
+      const VertexIndex a = f[k];
+      const VertexIndex b = f[(k + 1) % 3];
+      if (label[a] == kNoLabel || label[a] != label[b]) continue;
+      pieces.unite(a, b);
+      edges.push_back((std::uint64_t(std::min(a, b)) << 32) | std::max(a, b));
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  std::vector<long long> euler(vertex_count, 0);  // per piece root
+  for (VertexIndex v = 0; v < vertex_count; ++v) {
+    if (label[v] != kNoLabel) ++euler[pieces.find(v)];
+  }
+  for (const std::uint64_t e : edges) --euler[pieces.find(static_cast<VertexIndex>(e >> 32))];
+  for (const auto& f : tessellation.mesh.faces) {
+    if (label[f[0]] != kNoLabel && label[f[0]] == label[f[1]] && label[f[1]] == label[f[2]]) {
+      ++euler[pieces.find(f[0])];
+    }
+  }
+  // The farthest vertex of each piece below 1 (ties to the lower index).
+  std::vector<VertexIndex> farthest(vertex_count, kNoLabel);
+  for (VertexIndex v = 0; v < vertex_count; ++v) {
+    if (label[v] == kNoLabel) continue;
+    const VertexIndex root = pieces.find(v);
+    if (euler[root] >= 1) continue;
+    VertexIndex& best = farthest[root];
+    if (best == kNoLabel || labelling.distance[v] > labelling.distance[best]) best = v;
+  }
+  for (VertexIndex root = 0; root < vertex_count; ++root) {
+    const VertexIndex v = farthest[root];
+    if (v == kNoLabel) continue;
+    ++out.non_disk_cells;
+    if (taken.near(positions[v], radii[label[v]])) continue;  // a feature sample is added there
+    taken.add(positions[v]);
+    out.at.push_back(v);
+    out.owner.push_back(label[v]);
+  }
+  return out;
+}
+
+std::size_t add_samples(const CutTessellation& tessellation, const CellDefects& defects,
+                        const TriangleMesh& input, const MeshTopology& topology,
+                        const std::vector<FaceIndex>& input_face, PointSet& points) {
+  if (defects.at.empty()) return 0;
+  // A fine face at each wanted vertex.
+  std::map<VertexIndex, FaceIndex> face_at;
+  for (const VertexIndex v : defects.at) face_at[v] = kNoLabel;
+  for (FaceIndex f = 0; f < tessellation.mesh.faces.size(); ++f) {
+    for (const VertexIndex v : tessellation.mesh.faces[f]) {
+      const auto it = face_at.find(v);
+      if (it != face_at.end() && it->second == kNoLabel) it->second = f;
+    }
+  }
+  const std::vector<char> is_feature = feature_vertices(tessellation);
+  std::size_t added = 0;
+  for (std::size_t i = 0; i < defects.at.size(); ++i) {
+    const VertexIndex v = defects.at[i];
+    const FaceIndex fine_face = face_at[v];
+    if (fine_face == kNoLabel) continue;
+    const FaceIndex face = tessellation.parent_face[fine_face];
+    const auto& corners = input.faces[face];
+    const Eigen::Vector3d& p = tessellation.mesh.positions[v];
+    std::array<Eigen::Vector3d, 3> c{input.positions[corners[0]], input.positions[corners[1]],
+                                     input.positions[corners[2]]};
+    SurfaceLocation location;
+    location.face = face;
+    const bool on_feature = is_feature[tessellation.fine_vertex[v]];
+    if (on_feature) {
+      // On the input edge of this face nearest to p (a fine vertex on a feature lies on one),
+      // its coordinate off the edge exactly 0.
+      int best_k = 0;
+      double best_distance = std::numeric_limits<double>::infinity();
+      double best_t = 0;
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector3d ab = c[(k + 1) % 3] - c[k];
+        const double t =
+            std::clamp((p - c[k]).dot(ab) / std::max(ab.squaredNorm(), 1e-300), 0.0, 1.0);
+        const double d = (c[k] + t * ab - p).norm();
+        if (d < best_distance) std::tie(best_k, best_distance, best_t) = std::tuple{k, d, t};
+      }
+      location.barycentric = Eigen::Vector3f::Zero();
+      location.barycentric[best_k] = static_cast<float>(1.0 - best_t);
+      location.barycentric[(best_k + 1) % 3] = static_cast<float>(best_t);
+    } else {
+      const Eigen::Vector3d normal = (c[1] - c[0]).cross(c[2] - c[0]);
+      Eigen::Vector3d bary = Eigen::Vector3d::Constant(1.0 / 3.0);
+      if (normal.squaredNorm() > 0) {
+        for (int k = 0; k < 3; ++k) {
+          bary[k] = std::max(0.0, (c[(k + 1) % 3] - p).cross(c[(k + 2) % 3] - p).dot(normal) /
+                                      normal.squaredNorm());
+        }
+        bary /= std::max(bary.sum(), 1e-300);
+      }
+      location.barycentric = bary.cast<float>();
+    }
+    const Eigen::Vector3d position = location.barycentric[0] * c[0] +
+                                     location.barycentric[1] * c[1] +
+                                     location.barycentric[2] * c[2];
+    points.positions.push_back(position);
+    points.normals.push_back(normal_at(input, topology, location));
+    points.classes.push_back(on_feature ? VertexClass::kSharp : VertexClass::kSmooth);
+    points.radii.push_back(points.radii[defects.owner[i]]);
+    points.source_faces.push_back(input_face[face]);
+    points.barycentrics.push_back(location.barycentric);
+    if (!points.texcoords.empty()) points.texcoords.push_back(points.texcoords[defects.owner[i]]);
+    if (!points.colors.empty()) points.colors.push_back(points.colors[defects.owner[i]]);
+    if (!points.materials.empty()) points.materials.push_back(points.materials[defects.owner[i]]);
+    ++added;
+  }
+  return added;
+}
+
+}  // namespace bluedart::core::detail

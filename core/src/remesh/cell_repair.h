@@ -1,0 +1,49 @@
+#pragma once
+// Cells of the labelling that are no topological disk, or feature cells stretched along a
+// crease or boundary far beyond their sample's radius, and the samples added there. Private to
+// core/src.
+//
+// The dual of a labelling is the restricted Delaunay triangulation only where every cell is a
+// disk. A cell that is an annulus (its sample alone on a closed crease loop, or a ring around a
+// part of the surface no other sample reaches) makes its sample a vertex of two fans and closes
+// the part inside into a separate piece; one sample owning a long run of a crease makes long
+// thin triangles across it. Both are repaired by adding samples there and labelling again.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "bluedart/core/mesh/mesh.h"
+#include "bluedart/core/mesh/topology.h"
+#include "bluedart/core/point_set.h"
+#include "remesh/labelling.h"
+
+namespace bluedart::core::detail {
+
+/// Where the labelling needs more samples: cut vertices (at most one per 2 R of the owner's
+/// radius R) and the sample whose cell holds each.
+struct CellDefects {
+  std::size_t non_disk_cells = 0;      // connected pieces of a cell with Euler characteristic < 1
+  std::size_t stretched_features = 0;  // feature vertices farther than the reach from their sample
+  std::vector<VertexIndex> at;         // cut vertices where a sample is wanted
+  std::vector<std::uint32_t> owner;    // the sample owning each
+};
+
+/// Finds (1) the crease and boundary vertices whose distance to their sample exceeds
+/// `feature_reach_over_radius` times its radius, taken from the farthest, skipping those within
+/// 2 R of one taken; (2) every connected piece of a cell (cut vertices of one label joined by
+/// fine edges) whose Euler characteristic V - E + F (its fine vertices, edges and faces of one
+/// label) is below 1, at its vertex farthest from the sample, unless one of (1) lies within R.
+/// Deterministic (ties to the lower index).
+CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelling& labelling,
+                              const std::vector<float>& radii, double feature_reach_over_radius);
+
+/// Appends one sample per `defects.at` vertex to `points`: on the input (`input` checked, its
+/// `topology` and creases per edge, may be empty; `input_face` maps its faces to the caller's)
+/// at the cut vertex, exactly on the input edge when the vertex lies on a crease or boundary
+/// (then kSharp), with the owner's radius and the input's normal there. Returns how many.
+std::size_t add_samples(const CutTessellation& tessellation, const CellDefects& defects,
+                        const TriangleMesh& input, const MeshTopology& topology,
+                        const std::vector<FaceIndex>& input_face, PointSet& points);
+
+}  // namespace bluedart::core::detail

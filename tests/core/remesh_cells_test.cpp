@@ -1,0 +1,242 @@
+// Cells of the remesh labelling that are no disk (issue 22): a closed crease loop with a single
+// sample on it makes that sample's cell an annulus on both sides of the loop, the dual closes
+// the part inside into a piece of its own and the repairs cannot join it back. The detection
+// (core/src/remesh/cell_repair.h) finds it, the added samples repair it; the remesh keeps the
+// Duck's topology at 20000 vertices, where the sampler leaves an eye's crease loop so.
+#include <algorithm>
+#include <array>
+#include <numeric>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <Eigen/Geometry>
+
+#include "bluedart/core/features/classification.h"
+#include "bluedart/core/io/mesh_io.h"
+#include "bluedart/core/mesh/shapes.h"
+#include "bluedart/core/mesh/topology.h"
+#include "bluedart/core/remesh/remesh.h"
+#include "remesh/cell_repair.h"
+#include "remesh/dual.h"
+#include "remesh/labelling.h"
+#include "remesh/measure.h"
+#include "test_data.h"
+
+namespace bluedart::core {
+namespace {
+
+constexpr float kRadius = 0.06f;
+
+// The input faces whose closure holds a point given by its record.
+std::vector<FaceIndex> closure_faces(const TriangleMesh& mesh, const MeshTopology& topology,
+                                     FaceIndex face, const Eigen::Vector3f& bary) {
+  const auto& c = mesh.faces[face];
+  const int nonzero = (bary[0] != 0.0f) + (bary[1] != 0.0f) + (bary[2] != 0.0f);
+  if (nonzero == 3) return {face};
+  if (nonzero == 2) {
+    const int off = bary[0] == 0.0f ? 0 : bary[1] == 0.0f ? 1 : 2;
+    return topology.faces_of_edge(mesh, c[(off + 1) % 3], c[(off + 2) % 3]);
+  }
+  const int at = bary[0] != 0.0f ? 0 : bary[1] != 0.0f ? 1 : 2;
+  const auto around = topology.faces_of(c[at]);
+  return {around.begin(), around.end()};
+}
+
+struct Fixture {
+  TriangleMesh mesh = *make_shape("cylinder", 8);
+  MeshTopology topology = build_topology(mesh);
+  std::vector<std::uint8_t> crease =
+      classify_vertices(mesh, topology, ClassificationOptions{}).edge_is_crease;
+  std::vector<FaceIndex> identity;
+  detail::CutTessellation tessellation;
+  PointSet points;
+  std::vector<char> on_feature;
+
+  Fixture() {
+    identity.resize(mesh.faces.size());
+    std::iota(identity.begin(), identity.end(), FaceIndex{0});
+    detail::TessellationOptions options;
+    options.max_edge_length = 0.03;
+    tessellation = detail::build_cut_tessellation(mesh, topology, crease, options);
+    // Samples: the centroid of every third face not touching the top rim, every second
+    // vertex of the bottom rim, and one vertex of the top rim (z = 0.5) alone on its loop.
+    auto add = [&](FaceIndex face, Eigen::Vector3f bary, bool feature) {
+      const auto& c = mesh.faces[face];
+      points.positions.push_back(bary[0] * mesh.positions[c[0]] + bary[1] * mesh.positions[c[1]] +
+                                 bary[2] * mesh.positions[c[2]]);
+      points.normals.push_back(Eigen::Vector3d::UnitZ());
+      points.classes.push_back(feature ? VertexClass::kSharp : VertexClass::kSmooth);
+      points.radii.push_back(kRadius);
+      points.source_faces.push_back(face);
+      points.barycentrics.push_back(bary);
+      on_feature.push_back(feature);
+    };
+    bool top_taken = false;
+    std::vector<char> bottom_taken(mesh.positions.size(), 0);
+    int bottom_count = 0;
+    for (FaceIndex f = 0; f < mesh.faces.size(); ++f) {
+      const auto& c = mesh.faces[f];
+      bool touches_top = false;
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector3d& p = mesh.positions[c[k]];
+        const bool rim = std::abs(std::hypot(p.x(), p.y()) - 0.5) < 1e-9;
+        if (rim && p.z() > 0.49) {
+          touches_top = true;
+          if (!top_taken) {
+            top_taken = true;
+            Eigen::Vector3f bary = Eigen::Vector3f::Zero();
+            bary[k] = 1.0f;
+            add(f, bary, true);
+          }
+        }
+        if (rim && p.z() < -0.49 && !bottom_taken[c[k]]) {
+          bottom_taken[c[k]] = 1;
+          if (bottom_count++ % 2 == 0) {
+            Eigen::Vector3f bary = Eigen::Vector3f::Zero();
+            bary[k] = 1.0f;
+            add(f, bary, true);
+          }
+        }
+      }
+      if (!touches_top && f % 3 == 0) add(f, Eigen::Vector3f::Constant(1.0f / 3.0f), false);
+    }
+  }
+
+  detail::Labelling label() const {
+    const detail::FineFaceLocator locator(tessellation);
+    std::vector<detail::LabelSeed> seeds(points.size());
+    std::vector<char> feature = on_feature;
+    feature.resize(points.size(), 1);  // added samples lie on the rim
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      seeds[i].position = points.positions[i];
+      seeds[i].input_faces =
+          closure_faces(mesh, topology, points.source_faces[i], points.barycentrics[i]);
+    }
+    return detail::label_vertices(tessellation, locator, seeds, feature, 1);
+  }
+
+  // The dual and its repairs as the remesh stage runs them, measured.
+  detail::TopologyMeasure connect(const detail::Labelling& labelling) const {
+    const detail::CutPairs pairs = detail::cut_pairs(tessellation, labelling);
+    std::size_t dropped = 0;
+    std::vector<detail::Triangle> triangles =
+        detail::select_manifold(detail::dual_triangles(tessellation, labelling), dropped);
+    detail::drop_extra_fans(triangles, points.size());
+    detail::fill_holes(triangles, points.positions, pairs, 64);
+    detail::drop_boundary_caps(triangles, pairs);
+    std::vector<float> within(points.size(), 2 * kRadius);
+    detail::insert_unused_vertices(triangles, points.positions, within);
+    TriangleMesh out;
+    out.positions = points.positions;
+    out.faces.assign(triangles.begin(), triangles.end());
+    return detail::measure_topology(out);
+  }
+};
+
+TEST(RemeshCells, TheCylinderRimsAreCreases) {
+  const Fixture fixture;
+  std::size_t creases = 0;
+  for (const auto c : fixture.crease) creases += c;
+  EXPECT_EQ(creases, 2u * 32u);  // two rims of 32 segments
+}
+
+TEST(RemeshCells, ALoneSampleOnACreaseLoopIsFoundAndRepaired) {
+  Fixture fixture;
+  const detail::Labelling before = fixture.label();
+  // The reproducer: unrepaired, the dual is not the cylinder's sphere.
+  const detail::TopologyMeasure broken = fixture.connect(before);
+  EXPECT_FALSE(broken.manifold && broken.components == 1 && broken.euler == 2)
+      << "components " << broken.components << ", Euler characteristic " << broken.euler;
+
+  const detail::CellDefects defects =
+      detail::find_cell_defects(fixture.tessellation, before, fixture.points.radii, 3.0);
+  EXPECT_GE(defects.non_disk_cells, 1u);  // the lone rim sample's annuli
+  EXPECT_GE(defects.stretched_features, 1u);
+  ASSERT_EQ(defects.at.size(), defects.owner.size());
+  const std::size_t count = fixture.points.size();
+  const std::size_t added = detail::add_samples(fixture.tessellation, defects, fixture.mesh,
+                                                fixture.topology, fixture.identity, fixture.points);
+  EXPECT_EQ(added, defects.at.size());
+  ASSERT_EQ(fixture.points.size(), count + added);
+  // The added samples lie on the top rim, exactly on an input edge (or vertex), kSharp, at the owner's
+  // radius, their record naming their position.
+  for (std::size_t i = count; i < fixture.points.size(); ++i) {
+    const Eigen::Vector3d& p = fixture.points.positions[i];
+    EXPECT_NEAR(p.z(), 0.5, 1e-12);
+    EXPECT_NEAR(std::hypot(p.x(), p.y()), 0.5, 0.01);
+    EXPECT_EQ(fixture.points.classes[i], VertexClass::kSharp);
+    EXPECT_EQ(fixture.points.radii[i], kRadius);
+    const Eigen::Vector3f& b = fixture.points.barycentrics[i];
+    EXPECT_GE((b[0] == 0.0f) + (b[1] == 0.0f) + (b[2] == 0.0f), 1) << i;  // an edge or vertex
+    const auto& c = fixture.mesh.faces[fixture.points.source_faces[i]];
+    const Eigen::Vector3d q = b[0] * fixture.mesh.positions[c[0]] +
+                              b[1] * fixture.mesh.positions[c[1]] +
+                              b[2] * fixture.mesh.positions[c[2]];
+    EXPECT_LT((q - p).norm(), 1e-12);
+    EXPECT_NEAR(fixture.points.normals[i].norm(), 1.0, 1e-9);
+  }
+  // Labelled again, every cell is a disk and the dual is the sphere.
+  const detail::Labelling after = fixture.label();
+  const detail::CellDefects left =
+      detail::find_cell_defects(fixture.tessellation, after, fixture.points.radii, 3.0);
+  EXPECT_EQ(left.non_disk_cells, 0u);
+  EXPECT_EQ(left.stretched_features, 0u);
+  const detail::TopologyMeasure repaired = fixture.connect(after);
+  EXPECT_TRUE(repaired.manifold);
+  EXPECT_EQ(repaired.components, 1);
+  EXPECT_EQ(repaired.euler, 2);
+}
+
+TEST(RemeshCells, WellSampledCylinderHasNoDefects) {
+  // Every sixth vertex of the top rim added as a sample: no cell is stretched or an annulus.
+  Fixture fixture;
+  int seen = 0;
+  for (FaceIndex f = 0; f < fixture.mesh.faces.size(); ++f) {
+    const auto& c = fixture.mesh.faces[f];
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d& p = fixture.mesh.positions[c[k]];
+      if (p.z() < 0.49 || std::abs(std::hypot(p.x(), p.y()) - 0.5) > 1e-9) continue;
+      if (std::any_of(fixture.points.positions.begin(), fixture.points.positions.end(),
+                      [&](const Eigen::Vector3d& q) { return (q - p).norm() < 1e-12; }))
+        continue;
+      if (seen++ % 2 != 0) continue;
+      fixture.points.positions.push_back(p);
+      fixture.points.normals.push_back(Eigen::Vector3d::UnitZ());
+      fixture.points.classes.push_back(VertexClass::kSharp);
+      fixture.points.radii.push_back(kRadius);
+      fixture.points.source_faces.push_back(f);
+      Eigen::Vector3f bary = Eigen::Vector3f::Zero();
+      bary[k] = 1.0f;
+      fixture.points.barycentrics.push_back(bary);
+      fixture.on_feature.push_back(1);
+    }
+  }
+  const detail::Labelling labelling = fixture.label();
+  const detail::CellDefects defects =
+      detail::find_cell_defects(fixture.tessellation, labelling, fixture.points.radii, 3.0);
+  EXPECT_EQ(defects.non_disk_cells, 0u);
+  EXPECT_EQ(defects.stretched_features, 0u);
+  EXPECT_TRUE(defects.at.empty());
+}
+
+TEST(RemeshCells, DuckAt20000KeepsItsTopology) {
+  BLUEDART_REQUIRE_SHARED(path, "gltf/Duck/glTF-Binary/Duck.glb");
+  auto loaded = io::read_mesh_file(path);
+  ASSERT_TRUE(loaded.has_value()) << loaded.error().message;
+  RemeshOptions options;
+  options.sampling.target_count = 20000;
+  options.sampling.use_adaptive_radius = false;  // --uniform
+  options.sampling.seed = 1;
+  options.sampling.threads = 2;
+  options.measure_hausdorff = false;
+  auto result = remesh(loaded->mesh, options);
+  ASSERT_TRUE(result.has_value()) << result.error().message;
+  const RemeshReport& report = result->report;
+  EXPECT_TRUE(report.output_manifold);
+  EXPECT_EQ(report.output_components, report.input_components);
+  EXPECT_EQ(report.output_euler, report.input_euler);
+  EXPECT_GT(report.added_vertices, 0u);  // the eyes' crease loops
+}
+
+}  // namespace
+}  // namespace bluedart::core
