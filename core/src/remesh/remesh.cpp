@@ -56,6 +56,9 @@ constexpr double kBoundarySnap = 1.6;
 // of added samples and labelling at most.
 constexpr double kFeatureReach = 3.0;
 constexpr int kCellRepairRounds = 3;
+// Input edges whose faces meet at more than this many degrees are creases of the remesh even
+// where the classification leaves them smooth (the CGAL protocol constrains the same).
+constexpr double kSteepEdgeDegrees = 60.0;
 // Holes of the dual longer than this stay open (a fill would be a large flat patch).
 constexpr std::size_t kMaxHoleLoop = 64;
 
@@ -174,6 +177,40 @@ std::vector<double> sharp_corner_angles(const TriangleMesh& input, const MeshTop
   return out;
 }
 
+// Sets `edge_is_crease` (per topology edge; sized here when empty) on every edge of two faces
+// whose normals differ by more than `degrees`. Returns how many were added.
+std::size_t add_steep_edges(const TriangleMesh& input, const MeshTopology& topology, double degrees,
+                            std::vector<std::uint8_t>& edge_is_crease) {
+  const std::size_t edge_count = topology.edges.size();
+  edge_is_crease.resize(edge_count, 0);
+  std::vector<int> faces_per_edge(edge_count, 0);
+  std::vector<std::array<FaceIndex, 2>> faces(edge_count);
+  for (std::size_t slot = 0; slot < topology.face_edge.size(); ++slot) {
+    const EdgeIndex e = topology.face_edge[slot];
+    if (faces_per_edge[e] < 2) faces[e][faces_per_edge[e]] = static_cast<FaceIndex>(slot / 3);
+    ++faces_per_edge[e];
+  }
+  auto normal = [&](FaceIndex f) {
+    const auto& c = input.faces[f];
+    return (input.positions[c[1]] - input.positions[c[0]])
+        .cross(input.positions[c[2]] - input.positions[c[0]])
+        .normalized();
+  };
+  const double cosine = std::cos(degrees * std::numbers::pi / 180.0);
+  std::size_t added = 0;
+  for (std::size_t e = 0; e < edge_count; ++e) {
+    if (faces_per_edge[e] != 2 || edge_is_crease[e]) continue;
+    const Eigen::Vector3d a = normal(faces[e][0]);
+    const Eigen::Vector3d b = normal(faces[e][1]);
+    // Consistently wound faces have opposite edge directions; the normals then compare as is.
+    if (a.dot(b) < cosine) {
+      edge_is_crease[e] = 1;
+      ++added;
+    }
+  }
+  return added;
+}
+
 }  // namespace
 
 Result<void> validate(const RemeshOptions& options) {
@@ -247,6 +284,7 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   if (options.sampling.use_features) {
     edge_is_crease =
         classify_vertices(input, topology, options.sampling.classification).edge_is_crease;
+    add_steep_edges(input, topology, kSteepEdgeDegrees, edge_is_crease);
   }
   std::vector<FaceIndex> checked_face_of_input(mesh.faces.size(), 0);
   for (FaceIndex f = 0; f < checked->input_face.size(); ++f) {
