@@ -133,6 +133,13 @@ struct Fixture {
   }
 };
 
+// Which samples lie on a feature: the fixture's, and the added ones (on the rim).
+std::vector<char> feature_of(const Fixture& fixture) {
+  std::vector<char> out = fixture.on_feature;
+  out.resize(fixture.points.size(), 1);
+  return out;
+}
+
 TEST(RemeshCells, TheCylinderRimsAreCreases) {
   const Fixture fixture;
   std::size_t creases = 0;
@@ -149,7 +156,8 @@ TEST(RemeshCells, ALoneSampleOnACreaseLoopIsFoundAndRepaired) {
       << "components " << broken.components << ", Euler characteristic " << broken.euler;
 
   const detail::CellDefects defects =
-      detail::find_cell_defects(fixture.tessellation, before, fixture.points.radii, 3.0);
+      detail::find_cell_defects(fixture.tessellation, before, fixture.points.positions,
+                                fixture.points.radii, feature_of(fixture), 3.0, kRadius);
   EXPECT_GE(defects.non_disk_cells, 1u);  // the lone rim sample's annuli
   EXPECT_GE(defects.stretched_features, 1u);
   ASSERT_EQ(defects.at.size(), defects.owner.size());
@@ -178,7 +186,8 @@ TEST(RemeshCells, ALoneSampleOnACreaseLoopIsFoundAndRepaired) {
   // Labelled again, every cell is a disk and the dual is the sphere.
   const detail::Labelling after = fixture.label();
   const detail::CellDefects left =
-      detail::find_cell_defects(fixture.tessellation, after, fixture.points.radii, 3.0);
+      detail::find_cell_defects(fixture.tessellation, after, fixture.points.positions,
+                                fixture.points.radii, feature_of(fixture), 3.0, kRadius);
   EXPECT_EQ(left.non_disk_cells, 0u);
   EXPECT_EQ(left.stretched_features, 0u);
   const detail::TopologyMeasure repaired = fixture.connect(after);
@@ -213,7 +222,8 @@ TEST(RemeshCells, WellSampledCylinderHasNoDefects) {
   }
   const detail::Labelling labelling = fixture.label();
   const detail::CellDefects defects =
-      detail::find_cell_defects(fixture.tessellation, labelling, fixture.points.radii, 3.0);
+      detail::find_cell_defects(fixture.tessellation, labelling, fixture.points.positions,
+                                fixture.points.radii, feature_of(fixture), 3.0, kRadius);
   EXPECT_EQ(defects.non_disk_cells, 0u);
   EXPECT_EQ(defects.stretched_features, 0u);
   EXPECT_TRUE(defects.at.empty());

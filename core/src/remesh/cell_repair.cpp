@@ -16,21 +16,22 @@ namespace bluedart::core::detail {
 
 namespace {
 
-// Points taken so far, bucketed by a cube of side `cell`, for the spacing tests.
+// Points (with their radii) taken so far, bucketed by a cube of side `cell`, for the spacing
+// tests.
 class TakenPoints {
  public:
   explicit TakenPoints(double cell) : cell_(std::max(cell, 1e-300)) {}
-  void add(const Eigen::Vector3d& p) { buckets_[key(p)].push_back(p); }
-  // True when a taken point lies closer than `distance` (<= cell) to p.
-  bool near(const Eigen::Vector3d& p, double distance) const {
+  void add(const Eigen::Vector3d& p, float radius) { buckets_[key(p)].push_back({p, radius}); }
+  // True when a taken point q lies closer than factor (radius + R(q)) (<= cell) to p.
+  bool near(const Eigen::Vector3d& p, float radius, double factor) const {
     const auto centre = key(p);
     for (std::int64_t x = centre[0] - 1; x <= centre[0] + 1; ++x)
       for (std::int64_t y = centre[1] - 1; y <= centre[1] + 1; ++y)
         for (std::int64_t z = centre[2] - 1; z <= centre[2] + 1; ++z) {
           const auto it = buckets_.find({x, y, z});
           if (it == buckets_.end()) continue;
-          for (const Eigen::Vector3d& q : it->second)
-            if ((q - p).norm() < distance) return true;
+          for (const auto& [q, r] : it->second)
+            if ((q - p).norm() < factor * (radius + r)) return true;
         }
     return false;
   }
@@ -41,8 +42,13 @@ class TakenPoints {
     return {c(p.x()), c(p.y()), c(p.z())};
   }
   double cell_;
-  std::map<std::array<std::int64_t, 3>, std::vector<Eigen::Vector3d>> buckets_;
+  std::map<std::array<std::int64_t, 3>, std::vector<std::pair<Eigen::Vector3d, float>>> buckets_;
 };
+
+// A sample is added on a feature no closer than this times the sum of the radii to another on
+// a feature (as feature_snap.h moves samples onto features).
+constexpr double kMinSpacing = 1.0;
+constexpr double kMinSpacingToFeatureSamples = 0.5;
 
 std::vector<char> feature_vertices(const CutTessellation& t) {
   std::vector<char> out(t.fine_vertex_count, 0);
@@ -53,7 +59,9 @@ std::vector<char> feature_vertices(const CutTessellation& t) {
 }  // namespace
 
 CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelling& labelling,
-                              const std::vector<float>& radii, double feature_reach_over_radius) {
+                              const std::vector<Eigen::Vector3d>& samples,
+                              const std::vector<float>& radii, const std::vector<char>& on_feature,
+                              double feature_reach_over_radius, double typical_radius) {
   CellDefects out;
   const std::size_t vertex_count = tessellation.mesh.positions.size();
   const auto& positions = tessellation.mesh.positions;
@@ -61,21 +69,28 @@ CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelli
   float max_radius = 0;
   for (const float r : radii) max_radius = std::max(max_radius, r);
   TakenPoints taken(2.0 * max_radius);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (on_feature[i]) taken.add(samples[i], radii[i]);
+  }
+  TakenPoints added(2.0 * max_radius);
 
   // (1) Feature vertices beyond the reach of their sample, the farthest first.
   const std::vector<char> is_feature = feature_vertices(tessellation);
   std::vector<std::pair<float, VertexIndex>> far;
   for (VertexIndex v = 0; v < vertex_count; ++v) {
     if (!is_feature[tessellation.fine_vertex[v]] || label[v] == kNoLabel) continue;
-    if (labelling.distance[v] > feature_reach_over_radius * radii[label[v]]) {
+    const double radius = std::max<double>(radii[label[v]], typical_radius);
+    if (labelling.distance[v] > feature_reach_over_radius * radius) {
       far.push_back({-labelling.distance[v], v});
     }
   }
   std::sort(far.begin(), far.end());
   for (const auto& [negative, v] : far) {
     const float r = radii[label[v]];
-    if (taken.near(positions[v], 2.0 * r)) continue;
-    taken.add(positions[v]);
+    if (taken.near(positions[v], r, kMinSpacingToFeatureSamples) ||
+        added.near(positions[v], r, kMinSpacing))
+      continue;
+    added.add(positions[v], r);
     out.at.push_back(v);
     out.owner.push_back(label[v]);
     ++out.stretched_features;
@@ -118,8 +133,9 @@ CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelli
     const VertexIndex v = farthest[root];
     if (v == kNoLabel) continue;
     ++out.non_disk_cells;
-    if (taken.near(positions[v], radii[label[v]])) continue;  // a feature sample is added there
-    taken.add(positions[v]);
+    // A feature sample added within R: that one repairs the cell.
+    if (added.near(positions[v], radii[label[v]], 0.5)) continue;
+    added.add(positions[v], radii[label[v]]);
     out.at.push_back(v);
     out.owner.push_back(label[v]);
   }

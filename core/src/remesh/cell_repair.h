@@ -13,6 +13,8 @@
 #include <cstdint>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/mesh/topology.h"
 #include "bluedart/core/point_set.h"
@@ -20,8 +22,7 @@
 
 namespace bluedart::core::detail {
 
-/// Where the labelling needs more samples: cut vertices (at most one per 2 R of the owner's
-/// radius R) and the sample whose cell holds each.
+/// Where the labelling needs more samples: cut vertices and the sample whose cell holds each.
 struct CellDefects {
   std::size_t non_disk_cells = 0;      // connected pieces of a cell with Euler characteristic < 1
   std::size_t stretched_features = 0;  // feature vertices farther than the reach from their sample
@@ -30,13 +31,18 @@ struct CellDefects {
 };
 
 /// Finds (1) the crease and boundary vertices whose distance to their sample exceeds
-/// `feature_reach_over_radius` times its radius, taken from the farthest, skipping those within
-/// 2 R of one taken; (2) every connected piece of a cell (cut vertices of one label joined by
-/// fine edges) whose Euler characteristic V - E + F (its fine vertices, edges and faces of one
-/// label) is below 1, at its vertex farthest from the sample, unless one of (1) lies within R.
-/// Deterministic (ties to the lower index).
+/// `feature_reach_over_radius` times the larger of its radius R and `typical_radius` (adaptive
+/// radii are small on creases, their spacing there is not), taken from the farthest, skipping
+/// those closer than 0.5 (R + R(s)) to a sample s on a feature (`samples`, `radii`,
+/// `on_feature`) or than 1.0 (R + R(t)) to one t taken; (2) every
+/// connected piece of a cell (cut vertices of one label joined by fine edges) whose Euler
+/// characteristic V - E + F (its fine vertices, edges and faces of one label) is below 1, at
+/// its vertex farthest from the sample, unless one of (1) lies within R of it. Deterministic
+/// (ties to the lower index).
 CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelling& labelling,
-                              const std::vector<float>& radii, double feature_reach_over_radius);
+                              const std::vector<Eigen::Vector3d>& samples,
+                              const std::vector<float>& radii, const std::vector<char>& on_feature,
+                              double feature_reach_over_radius, double typical_radius);
 
 /// Appends one sample per `defects.at` vertex to `points`: on the input (`input` checked, its
 /// `topology` and creases per edge, may be empty; `input_face` maps its faces to the caller's)

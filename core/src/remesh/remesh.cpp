@@ -326,7 +326,8 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
     labelling = detail::label_vertices(tessellation, locator, support.seeds, on_feature, threads);
     if (round == kCellRepairRounds) break;
     const detail::CellDefects defects =
-        detail::find_cell_defects(tessellation, labelling, points.radii, kFeatureReach);
+        detail::find_cell_defects(tessellation, labelling, points.positions, points.radii,
+                                  on_feature, kFeatureReach, typical_radius);
     const std::size_t added =
         detail::add_samples(tessellation, defects, input, topology, checked->input_face, points);
     if (added == 0) break;
