@@ -914,7 +914,7 @@ components:
           required: [added_vertices, dropped_triangles, filled_holes, snapped_vertices,
                      inserted_vertices]
           properties:
-            added_vertices: {type: integer, minimum: 0, description: where a cell was not a disk}
+            added_vertices: {type: integer, minimum: 0, description: samples added where a cell was not a disk or a crease was left without samples}
             dropped_triangles: {type: integer, minimum: 0, description: "duplicates, overlaps, non-manifold fans"}
             filled_holes: {type: integer, minimum: 0, description: holes of the dual retriangulated}
             snapped_vertices: {type: integer, minimum: 0, description: smooth samples moved onto a crease or boundary they lay next to}

@@ -229,6 +229,33 @@ TEST(RemeshCells, WellSampledCylinderHasNoDefects) {
   EXPECT_TRUE(defects.at.empty());
 }
 
+TEST(RemeshCells, AddedSamplesAreTheSameBytesWhateverTheThreadCount) {
+  // thin_plate at 1000: its crease runs closer than a radius apart leave stretches of a crease
+  // without samples, which the repair fills.
+  std::vector<RemeshResult> results;
+  for (const unsigned threads : {1u, 2u, 3u}) {
+    RemeshOptions options;
+    options.sampling.target_count = 1000;
+    options.sampling.threads = threads;
+    options.measure_hausdorff = false;
+    auto result = remesh(*make_shape("thin_plate", 24), options);
+    ASSERT_TRUE(result.has_value()) << result.error().message;
+    results.push_back(std::move(*result));
+  }
+  const RemeshReport& report = results[0].report;
+  EXPECT_GT(report.added_vertices, 0u);
+  EXPECT_EQ(report.vertex_count, results[0].mesh.vertices.size());
+  EXPECT_EQ(report.output_components, report.input_components);
+  EXPECT_EQ(report.output_euler, report.input_euler);
+  for (std::size_t i = 1; i < results.size(); ++i) {
+    EXPECT_EQ(results[i].report.added_vertices, report.added_vertices);
+    EXPECT_EQ(results[i].mesh.faces, results[0].mesh.faces);
+    EXPECT_EQ(results[i].mesh.vertices.positions, results[0].mesh.vertices.positions);
+    EXPECT_EQ(results[i].mesh.vertices.barycentrics, results[0].mesh.vertices.barycentrics);
+    EXPECT_EQ(results[i].mesh.vertices.source_faces, results[0].mesh.vertices.source_faces);
+  }
+}
+
 TEST(RemeshCells, DuckAt20000KeepsItsTopology) {
   BLUEDART_REQUIRE_SHARED(path, "gltf/Duck/glTF-Binary/Duck.glb");
   auto loaded = io::read_mesh_file(path);

@@ -55,8 +55,9 @@ struct RemeshReport {
   /// bounding-box diagonal; 0 when not measured.
   double hausdorff = 0;
   double hausdorff_over_diagonal = 0;
-  /// Repairs, each counted: vertices added where a cell was not a disk, triangles dropped
-  /// (duplicates, overlaps, non-manifold fans), holes of the dual filled by retriangulation.
+  /// Repairs, each counted: samples added where a cell was not a disk or a crease or boundary
+  /// was left without samples (docs/remeshing.md), triangles dropped (duplicates, overlaps,
+  /// non-manifold fans), holes of the dual filled by retriangulation.
   std::size_t added_vertices = 0;
   std::size_t dropped_triangles = 0;
   std::size_t filled_holes = 0;
