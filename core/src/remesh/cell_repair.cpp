@@ -96,40 +96,56 @@ CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelli
     ++out.stretched_features;
   }
 
-  // (2) Pieces of cells that are no disk: V - E + F < 1.
-  DisjointSets pieces(vertex_count);
+  // (2) Pieces of cells that are no disk: V - E + F < 1, on the uncut tessellation: the copies
+  // of a fine vertex with one label are one vertex (a cell on both sides of a crease, or around
+  // the slit of a short crease inside it, is still a disk).
+  std::vector<std::uint64_t> keys;  // (fine vertex, label) of the labelled cut vertices
+  for (VertexIndex v = 0; v < vertex_count; ++v) {
+    if (label[v] != kNoLabel) {
+      keys.push_back((std::uint64_t(tessellation.fine_vertex[v]) << 32) | label[v]);
+    }
+  }
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  std::vector<std::uint32_t> node(vertex_count, kNoLabel);
+  for (VertexIndex v = 0; v < vertex_count; ++v) {
+    if (label[v] == kNoLabel) continue;
+    const std::uint64_t key = (std::uint64_t(tessellation.fine_vertex[v]) << 32) | label[v];
+    node[v] =
+        static_cast<std::uint32_t>(std::lower_bound(keys.begin(), keys.end(), key) - keys.begin());
+  }
+  DisjointSets pieces(keys.size());
   std::vector<std::uint64_t> edges;
   for (const auto& f : tessellation.mesh.faces) {
     for (int k = 0; k < 3; ++k) {
       const VertexIndex a = f[k];
       const VertexIndex b = f[(k + 1) % 3];
       if (label[a] == kNoLabel || label[a] != label[b]) continue;
-      pieces.unite(a, b);
-      edges.push_back((std::uint64_t(std::min(a, b)) << 32) | std::max(a, b));
+      pieces.unite(node[a], node[b]);
+      edges.push_back((std::uint64_t(std::min(node[a], node[b])) << 32) |
+                      std::max(node[a], node[b]));
     }
   }
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-  std::vector<long long> euler(vertex_count, 0);  // per piece root
-  for (VertexIndex v = 0; v < vertex_count; ++v) {
-    if (label[v] != kNoLabel) ++euler[pieces.find(v)];
-  }
-  for (const std::uint64_t e : edges) --euler[pieces.find(static_cast<VertexIndex>(e >> 32))];
+  std::vector<long long> euler(keys.size(), 0);  // per piece root
+  for (std::uint32_t n = 0; n < keys.size(); ++n) ++euler[pieces.find(n)];
+  for (const std::uint64_t e : edges) --euler[pieces.find(static_cast<std::uint32_t>(e >> 32))];
   for (const auto& f : tessellation.mesh.faces) {
     if (label[f[0]] != kNoLabel && label[f[0]] == label[f[1]] && label[f[1]] == label[f[2]]) {
-      ++euler[pieces.find(f[0])];
+      ++euler[pieces.find(node[f[0]])];
     }
   }
   // The farthest vertex of each piece below 1 (ties to the lower index).
-  std::vector<VertexIndex> farthest(vertex_count, kNoLabel);
+  std::vector<VertexIndex> farthest(keys.size(), kNoLabel);
   for (VertexIndex v = 0; v < vertex_count; ++v) {
     if (label[v] == kNoLabel) continue;
-    const VertexIndex root = pieces.find(v);
+    const std::uint32_t root = pieces.find(node[v]);
     if (euler[root] >= 1) continue;
     VertexIndex& best = farthest[root];
     if (best == kNoLabel || labelling.distance[v] > labelling.distance[best]) best = v;
   }
-  for (VertexIndex root = 0; root < vertex_count; ++root) {
+  for (std::uint32_t root = 0; root < keys.size(); ++root) {
     const VertexIndex v = farthest[root];
     if (v == kNoLabel) continue;
     ++out.non_disk_cells;

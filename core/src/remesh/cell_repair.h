@@ -34,11 +34,11 @@ struct CellDefects {
 /// `feature_reach_over_radius` times the larger of its radius R and `typical_radius` (adaptive
 /// radii are small on creases, their spacing there is not), taken from the farthest, skipping
 /// those closer than 0.5 (R + R(s)) to a sample s on a feature (`samples`, `radii`,
-/// `on_feature`) or than 1.0 (R + R(t)) to one t taken; (2) every
-/// connected piece of a cell (cut vertices of one label joined by fine edges) whose Euler
-/// characteristic V - E + F (its fine vertices, edges and faces of one label) is below 1, at
-/// its vertex farthest from the sample, unless one of (1) lies within R of it. Deterministic
-/// (ties to the lower index).
+/// `on_feature`) or than 1.0 (R + R(t)) to one t taken; (2) every connected piece of a cell
+/// on the uncut tessellation (fine vertices of one label joined by fine edges; the copies of a
+/// vertex along a cut are one when they carry the label) whose Euler characteristic V - E + F
+/// is below 1, at its vertex farthest from the sample, unless one of (1) lies within R of it.
+/// Deterministic (ties to the lower index).
 CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelling& labelling,
                               const std::vector<Eigen::Vector3d>& samples,
                               const std::vector<float>& radii, const std::vector<char>& on_feature,
