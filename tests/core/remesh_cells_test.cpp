@@ -229,6 +229,16 @@ TEST(RemeshCells, WellSampledCylinderHasNoDefects) {
   EXPECT_TRUE(defects.at.empty());
 }
 
+TEST(RemeshCells, PillowsAreDroppedBothTriangles) {
+  // A tetrahedron (0..3) and a pillow on 4, 5, 6: the pillow goes, the tetrahedron stays.
+  std::vector<detail::Triangle> triangles{{0, 1, 2}, {4, 5, 6}, {0, 3, 1},
+                                          {1, 3, 2}, {6, 5, 4}, {2, 3, 0}};
+  EXPECT_EQ(detail::drop_pillows(triangles), 2u);
+  const std::vector<detail::Triangle> tetrahedron{{0, 1, 2}, {0, 3, 1}, {1, 3, 2}, {2, 3, 0}};
+  EXPECT_EQ(triangles, tetrahedron);
+  EXPECT_EQ(detail::drop_pillows(triangles), 0u);
+}
+
 TEST(RemeshCells, AddedSamplesAreTheSameBytesWhateverTheThreadCount) {
   // thin_plate at 1000: its crease runs closer than a radius apart leave stretches of a crease
   // without samples, which the repair fills.

@@ -187,6 +187,33 @@ std::vector<Triangle> select_manifold(const std::vector<SupportedTriangle>& tria
   return out;
 }
 
+std::size_t drop_pillows(std::vector<Triangle>& triangles) {
+  std::vector<std::pair<Triangle, std::uint32_t>> sorted(triangles.size());
+  for (std::uint32_t i = 0; i < triangles.size(); ++i) {
+    Triangle t = triangles[i];
+    std::sort(t.begin(), t.end());
+    sorted[i] = {t, i};
+  }
+  std::sort(sorted.begin(), sorted.end());
+  std::vector<char> drop(triangles.size(), 0);
+  std::size_t dropped = 0;
+  for (std::size_t i = 0; i + 1 < sorted.size(); ++i) {
+    if (sorted[i].first != sorted[i + 1].first) continue;
+    for (const std::size_t k : {i, i + 1}) {
+      if (!drop[sorted[k].second]) ++dropped;
+      drop[sorted[k].second] = 1;
+    }
+  }
+  if (dropped == 0) return 0;
+  std::vector<Triangle> kept;
+  kept.reserve(triangles.size() - dropped);
+  for (std::uint32_t i = 0; i < triangles.size(); ++i) {
+    if (!drop[i]) kept.push_back(triangles[i]);
+  }
+  triangles = std::move(kept);
+  return dropped;
+}
+
 VertexFans triangles_around(const std::vector<Triangle>& triangles, std::size_t vertex_count) {
   VertexFans fans;
   fans.offsets.assign(vertex_count + 1, 0);

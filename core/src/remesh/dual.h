@@ -53,6 +53,12 @@ CutPairs cut_pairs(const CutTessellation& tessellation, const Labelling& labelli
 std::vector<Triangle> select_manifold(const std::vector<SupportedTriangle>& triangles,
                                       std::size_t& dropped);
 
+/// Drops both triangles of every pair on the same three vertices with opposite windings (three
+/// cells meeting on both sides of a part thinner than the spacing): such a pair is a closed
+/// piece of its own, never joined to the rest; its vertices are then left to
+/// insert_unused_vertices. Returns the number of triangles dropped.
+std::size_t drop_pillows(std::vector<Triangle>& triangles);
+
 /// Drops, at every vertex whose triangles form more than one fan, the fans but the one of
 /// the most triangles (ties: the one holding the lowest triangle index), until every vertex
 /// has one fan. Returns the number of triangles dropped.

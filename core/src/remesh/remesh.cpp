@@ -339,6 +339,7 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   const detail::CutPairs pairs = detail::cut_pairs(tessellation, labelling);
   std::vector<detail::Triangle> triangles = detail::select_manifold(
       detail::dual_triangles(tessellation, labelling), report.dropped_triangles);
+  report.dropped_triangles += detail::drop_pillows(triangles);
   report.dropped_triangles += detail::drop_extra_fans(triangles, points.size());
   report.filled_holes = detail::fill_holes(triangles, points.positions, pairs, kMaxHoleLoop);
   report.dropped_triangles += detail::drop_boundary_caps(triangles, pairs);
