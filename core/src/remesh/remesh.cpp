@@ -14,6 +14,7 @@
 #include "bluedart/core/memory_estimate.h"
 #include "bluedart/core/mesh/topology.h"
 #include "common/parallel.h"
+#include "remesh/cell_repair.h"
 #include "remesh/dual.h"
 #include "remesh/feature_snap.h"
 #include "remesh/flips.h"
@@ -50,6 +51,14 @@ constexpr std::size_t kMinFineBudget = 100'000;
 // smaller or larger factors).
 constexpr double kCreaseSnap = 1.0;
 constexpr double kBoundarySnap = 1.6;
+// A crease or boundary vertex farther than this many radii from its sample has a sample added
+// (in a maximal set every point of a crease lies within about 2 R of a crease sample); rounds
+// of added samples and labelling at most.
+constexpr double kFeatureReach = 3.0;
+constexpr int kCellRepairRounds = 3;
+// Input edges whose faces meet at more than this many degrees are creases of the remesh even
+// where the classification leaves them smooth (the CGAL protocol constrains the same).
+constexpr double kSteepEdgeDegrees = 60.0;
 // Holes of the dual longer than this stay open (a fill would be a large flat patch).
 constexpr std::size_t kMaxHoleLoop = 64;
 
@@ -168,6 +177,40 @@ std::vector<double> sharp_corner_angles(const TriangleMesh& input, const MeshTop
   return out;
 }
 
+// Sets `edge_is_crease` (per topology edge; sized here when empty) on every edge of two faces
+// whose normals differ by more than `degrees`. Returns how many were added.
+std::size_t add_steep_edges(const TriangleMesh& input, const MeshTopology& topology, double degrees,
+                            std::vector<std::uint8_t>& edge_is_crease) {
+  const std::size_t edge_count = topology.edges.size();
+  edge_is_crease.resize(edge_count, 0);
+  std::vector<int> faces_per_edge(edge_count, 0);
+  std::vector<std::array<FaceIndex, 2>> faces(edge_count);
+  for (std::size_t slot = 0; slot < topology.face_edge.size(); ++slot) {
+    const EdgeIndex e = topology.face_edge[slot];
+    if (faces_per_edge[e] < 2) faces[e][faces_per_edge[e]] = static_cast<FaceIndex>(slot / 3);
+    ++faces_per_edge[e];
+  }
+  auto normal = [&](FaceIndex f) {
+    const auto& c = input.faces[f];
+    return (input.positions[c[1]] - input.positions[c[0]])
+        .cross(input.positions[c[2]] - input.positions[c[0]])
+        .normalized();
+  };
+  const double cosine = std::cos(degrees * std::numbers::pi / 180.0);
+  std::size_t added = 0;
+  for (std::size_t e = 0; e < edge_count; ++e) {
+    if (faces_per_edge[e] != 2 || edge_is_crease[e]) continue;
+    const Eigen::Vector3d a = normal(faces[e][0]);
+    const Eigen::Vector3d b = normal(faces[e][1]);
+    // Consistently wound faces have opposite edge directions; the normals then compare as is.
+    if (a.dot(b) < cosine) {
+      edge_is_crease[e] = 1;
+      ++added;
+    }
+  }
+  return added;
+}
+
 }  // namespace
 
 Result<void> validate(const RemeshOptions& options) {
@@ -241,6 +284,7 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   if (options.sampling.use_features) {
     edge_is_crease =
         classify_vertices(input, topology, options.sampling.classification).edge_is_crease;
+    add_steep_edges(input, topology, kSteepEdgeDegrees, edge_is_crease);
   }
   std::vector<FaceIndex> checked_face_of_input(mesh.faces.size(), 0);
   for (FaceIndex f = 0; f < checked->input_face.size(); ++f) {
@@ -268,20 +312,34 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   const detail::FineFaceLocator locator(tessellation);
   report.snapped_vertices = detail::snap_to_features(
       input, topology, edge_is_crease, checked->input_face, kCreaseSnap, kBoundarySnap, points);
-  const SampleSupport support =
-      locate_samples(input, topology, edge_is_crease, checked_face_of_input, points);
-  std::vector<char> on_feature(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    on_feature[i] = support.on_crease[i] || support.on_boundary[i];
+  SampleSupport support;
+  std::vector<char> on_feature;
+  detail::Labelling labelling;
+  // Labelled, then samples added where a cell is no disk or a feature cell reaches too far,
+  // and labelled again.
+  for (int round = 0;; ++round) {
+    support = locate_samples(input, topology, edge_is_crease, checked_face_of_input, points);
+    on_feature.assign(points.size(), 0);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      on_feature[i] = support.on_crease[i] || support.on_boundary[i];
+    }
+    labelling = detail::label_vertices(tessellation, locator, support.seeds, on_feature, threads);
+    if (round == kCellRepairRounds) break;
+    const detail::CellDefects defects =
+        detail::find_cell_defects(tessellation, labelling, points.positions, points.radii,
+                                  on_feature, kFeatureReach, typical_radius);
+    const std::size_t added =
+        detail::add_samples(tessellation, defects, input, topology, checked->input_face, points);
+    if (added == 0) break;
+    report.added_vertices += added;
   }
-  const detail::Labelling labelling =
-      detail::label_vertices(tessellation, locator, support.seeds, on_feature, threads);
   if (!progress(Stage::kRemesh, kSampleEnd + 0.8 * (kConnectEnd - kSampleEnd))) return cancelled();
 
   // The dual and its repairs.
   const detail::CutPairs pairs = detail::cut_pairs(tessellation, labelling);
   std::vector<detail::Triangle> triangles = detail::select_manifold(
       detail::dual_triangles(tessellation, labelling), report.dropped_triangles);
+  report.dropped_triangles += detail::drop_pillows(triangles);
   report.dropped_triangles += detail::drop_extra_fans(triangles, points.size());
   report.filled_holes = detail::fill_holes(triangles, points.positions, pairs, kMaxHoleLoop);
   report.dropped_triangles += detail::drop_boundary_caps(triangles, pairs);

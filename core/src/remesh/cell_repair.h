@@ -1,0 +1,55 @@
+#pragma once
+// Cells of the labelling that are no topological disk, or feature cells stretched along a
+// crease or boundary far beyond their sample's radius, and the samples added there. Private to
+// core/src.
+//
+// The dual of a labelling is the restricted Delaunay triangulation only where every cell is a
+// disk. A cell that is an annulus (its sample alone on a closed crease loop, or a ring around a
+// part of the surface no other sample reaches) makes its sample a vertex of two fans and closes
+// the part inside into a separate piece; one sample owning a long run of a crease makes long
+// thin triangles across it. Both are repaired by adding samples there and labelling again.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "bluedart/core/mesh/mesh.h"
+#include "bluedart/core/mesh/topology.h"
+#include "bluedart/core/point_set.h"
+#include "remesh/labelling.h"
+
+namespace bluedart::core::detail {
+
+/// Where the labelling needs more samples: cut vertices and the sample whose cell holds each.
+struct CellDefects {
+  std::size_t non_disk_cells = 0;      // connected pieces of a cell with Euler characteristic < 1
+  std::size_t stretched_features = 0;  // feature vertices farther than the reach from their sample
+  std::vector<VertexIndex> at;         // cut vertices where a sample is wanted
+  std::vector<std::uint32_t> owner;    // the sample owning each
+};
+
+/// Finds (1) the crease and boundary vertices whose distance to their sample exceeds
+/// `feature_reach_over_radius` times the larger of its radius R and `typical_radius` (adaptive
+/// radii are small on creases, their spacing there is not), taken from the farthest, skipping
+/// those closer than 0.5 (R + R(s)) to a sample s on a feature (`samples`, `radii`,
+/// `on_feature`) or than 1.0 (R + R(t)) to one t taken; (2) every connected piece of a cell
+/// on the uncut tessellation (fine vertices of one label joined by fine edges; the copies of a
+/// vertex along a cut are one when they carry the label) whose Euler characteristic V - E + F
+/// is below 1, at its vertex farthest from the sample, unless one of (1) lies within R of it.
+/// Deterministic (ties to the lower index).
+CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelling& labelling,
+                              const std::vector<Eigen::Vector3d>& samples,
+                              const std::vector<float>& radii, const std::vector<char>& on_feature,
+                              double feature_reach_over_radius, double typical_radius);
+
+/// Appends one sample per `defects.at` vertex to `points`: on the input (`input` checked, its
+/// `topology` and creases per edge, may be empty; `input_face` maps its faces to the caller's)
+/// at the cut vertex, exactly on the input edge when the vertex lies on a crease or boundary
+/// (then kSharp), with the owner's radius and the input's normal there. Returns how many.
+std::size_t add_samples(const CutTessellation& tessellation, const CellDefects& defects,
+                        const TriangleMesh& input, const MeshTopology& topology,
+                        const std::vector<FaceIndex>& input_face, PointSet& points);
+
+}  // namespace bluedart::core::detail
