@@ -105,14 +105,25 @@ struct Fixture {
   detail::Labelling label() const {
     const detail::FineFaceLocator locator(tessellation);
     std::vector<detail::LabelSeed> seeds(points.size());
-    std::vector<char> feature = on_feature;
-    feature.resize(points.size(), 1);  // added samples lie on the rim
     for (std::size_t i = 0; i < points.size(); ++i) {
       seeds[i].position = points.positions[i];
       seeds[i].input_faces =
           closure_faces(mesh, topology, points.source_faces[i], points.barycentrics[i]);
     }
-    return detail::label_vertices(tessellation, locator, seeds, feature, 1);
+    return detail::label_vertices(tessellation, locator, seeds, feature(), 1);
+  }
+
+  // Which samples lie on a feature: the fixture's, and the added ones (on the rim).
+  std::vector<char> feature() const {
+    std::vector<char> out = on_feature;
+    out.resize(points.size(), 1);
+    return out;
+  }
+
+  // The cell check of the remesh, with its settings there (3 radii, the median radius).
+  detail::CellDefects defects(const detail::Labelling& labelling) const {
+    return detail::find_cell_defects(tessellation, labelling, points.positions, points.radii,
+                                     feature(), 3.0, kRadius);
   }
 
   // The dual and its repairs as the remesh stage runs them, measured.
@@ -133,13 +144,6 @@ struct Fixture {
   }
 };
 
-// Which samples lie on a feature: the fixture's, and the added ones (on the rim).
-std::vector<char> feature_of(const Fixture& fixture) {
-  std::vector<char> out = fixture.on_feature;
-  out.resize(fixture.points.size(), 1);
-  return out;
-}
-
 TEST(RemeshCells, TheCylinderRimsAreCreases) {
   const Fixture fixture;
   std::size_t creases = 0;
@@ -155,9 +159,7 @@ TEST(RemeshCells, ALoneSampleOnACreaseLoopIsFoundAndRepaired) {
   EXPECT_FALSE(broken.manifold && broken.components == 1 && broken.euler == 2)
       << "components " << broken.components << ", Euler characteristic " << broken.euler;
 
-  const detail::CellDefects defects =
-      detail::find_cell_defects(fixture.tessellation, before, fixture.points.positions,
-                                fixture.points.radii, feature_of(fixture), 3.0, kRadius);
+  const detail::CellDefects defects = fixture.defects(before);
   EXPECT_GE(defects.non_disk_cells, 1u);  // the lone rim sample's annuli
   EXPECT_GE(defects.stretched_features, 1u);
   ASSERT_EQ(defects.at.size(), defects.owner.size());
@@ -185,9 +187,7 @@ TEST(RemeshCells, ALoneSampleOnACreaseLoopIsFoundAndRepaired) {
   }
   // Labelled again, every cell is a disk and the dual is the sphere.
   const detail::Labelling after = fixture.label();
-  const detail::CellDefects left =
-      detail::find_cell_defects(fixture.tessellation, after, fixture.points.positions,
-                                fixture.points.radii, feature_of(fixture), 3.0, kRadius);
+  const detail::CellDefects left = fixture.defects(after);
   EXPECT_EQ(left.non_disk_cells, 0u);
   EXPECT_EQ(left.stretched_features, 0u);
   const detail::TopologyMeasure repaired = fixture.connect(after);
@@ -221,9 +221,7 @@ TEST(RemeshCells, WellSampledCylinderHasNoDefects) {
     }
   }
   const detail::Labelling labelling = fixture.label();
-  const detail::CellDefects defects =
-      detail::find_cell_defects(fixture.tessellation, labelling, fixture.points.positions,
-                                fixture.points.radii, feature_of(fixture), 3.0, kRadius);
+  const detail::CellDefects defects = fixture.defects(labelling);
   EXPECT_EQ(defects.non_disk_cells, 0u);
   EXPECT_EQ(defects.stretched_features, 0u);
   EXPECT_TRUE(defects.at.empty());

@@ -11,39 +11,11 @@
 #include "bluedart/core/domain/surface_location.h"
 #include "common/disjoint_sets.h"
 #include "features/feature_transfer.h"
+#include "remesh/taken_points.h"
 
 namespace bluedart::core::detail {
 
 namespace {
-
-// Points (with their radii) taken so far, bucketed by a cube of side `cell`, for the spacing
-// tests.
-class TakenPoints {
- public:
-  explicit TakenPoints(double cell) : cell_(std::max(cell, 1e-300)) {}
-  void add(const Eigen::Vector3d& p, float radius) { buckets_[key(p)].push_back({p, radius}); }
-  // True when a taken point q lies closer than factor (radius + R(q)) (<= cell) to p.
-  bool near(const Eigen::Vector3d& p, float radius, double factor) const {
-    const auto centre = key(p);
-    for (std::int64_t x = centre[0] - 1; x <= centre[0] + 1; ++x)
-      for (std::int64_t y = centre[1] - 1; y <= centre[1] + 1; ++y)
-        for (std::int64_t z = centre[2] - 1; z <= centre[2] + 1; ++z) {
-          const auto it = buckets_.find({x, y, z});
-          if (it == buckets_.end()) continue;
-          for (const auto& [q, r] : it->second)
-            if ((q - p).norm() < factor * (radius + r)) return true;
-        }
-    return false;
-  }
-
- private:
-  std::array<std::int64_t, 3> key(const Eigen::Vector3d& p) const {
-    const auto c = [&](double x) { return static_cast<std::int64_t>(std::floor(x / cell_)); };
-    return {c(p.x()), c(p.y()), c(p.z())};
-  }
-  double cell_;
-  std::map<std::array<std::int64_t, 3>, std::vector<std::pair<Eigen::Vector3d, float>>> buckets_;
-};
 
 // A sample is added on a feature no closer than this times the sum of the radii to another on
 // a feature (as feature_snap.h moves samples onto features).

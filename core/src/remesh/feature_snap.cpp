@@ -4,12 +4,11 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <map>
-#include <tuple>
 #include <utility>
 
 #include "bluedart/core/domain/surface_location.h"
 #include "features/feature_transfer.h"
+#include "remesh/taken_points.h"
 
 namespace bluedart::core::detail {
 
@@ -109,36 +108,16 @@ std::size_t snap_to_features(const TriangleMesh& input, const MeshTopology& topo
   };
 
   // Samples on features (and those moved there), bucketed, for the spacing test.
-  const double sample_cell = 2.0 * max_radius;
-  auto sample_key = [&](const Eigen::Vector3d& p) {
-    const auto c = [&](double x) { return static_cast<std::int64_t>(std::floor(x / sample_cell)); };
-    return std::array<std::int64_t, 3>{c(p.x()), c(p.y()), c(p.z())};
-  };
-  std::map<std::array<std::int64_t, 3>, std::vector<std::uint32_t>> on_features;
+  TakenPoints on_features(2.0 * max_radius);
   std::vector<Nearest> found(points.size(), Nearest{0});
   for (std::uint32_t i = 0; i < points.size(); ++i) {
     const double limit = max_distance_over_radius * points.radii[i];
     found[i] = nearest(points.positions[i], limit);
     if (points.classes[i] != VertexClass::kSmooth ||
         (found[i].piece != nullptr && found[i].distance <= 1e-9 * cell)) {
-      on_features[sample_key(points.positions[i])].push_back(i);
+      on_features.add(points.positions[i], points.radii[i]);
     }
   }
-  auto spaced = [&](const Eigen::Vector3d& p, float radius, double min_spacing) {
-    const auto centre = sample_key(p);
-    for (std::int64_t x = centre[0] - 1; x <= centre[0] + 1; ++x)
-      for (std::int64_t y = centre[1] - 1; y <= centre[1] + 1; ++y)
-        for (std::int64_t z = centre[2] - 1; z <= centre[2] + 1; ++z) {
-          const auto it = on_features.find({x, y, z});
-          if (it == on_features.end()) continue;
-          for (const std::uint32_t j : it->second) {
-            if ((points.positions[j] - p).norm() < min_spacing * (radius + points.radii[j])) {
-              return false;
-            }
-          }
-        }
-    return true;
-  };
 
   std::size_t moved = 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -167,8 +146,10 @@ std::size_t snap_to_features(const TriangleMesh& input, const MeshTopology& topo
     // One almost on the feature already moves even closer to its neighbours there: left off it,
     // it would make a flat triangle with them.
     const bool almost_on = found[i].distance <= kAlwaysSnap * points.radii[i];
-    if (!spaced(target, points.radii[i], almost_on ? kMinSpacingAlmostOn : kMinSpacing)) continue;
-    on_features[sample_key(target)].push_back(static_cast<std::uint32_t>(i));
+    if (on_features.near(target, points.radii[i], almost_on ? kMinSpacingAlmostOn : kMinSpacing)) {
+      continue;
+    }
+    on_features.add(target, points.radii[i]);
     points.positions[i] = target;
     points.normals[i] = normal_at(input, topology, location);
     points.source_faces[i] = input_face[face];
