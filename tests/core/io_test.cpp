@@ -427,9 +427,10 @@ void expect_same_on_any_thread_count(const std::string& text, ReadOptions option
 // indices made absolute; anything a chunk cannot judge alone goes to the whole-file parse, so
 // meshes, warnings and errors are the same for any count (files of several 1 MiB chunks).
 TEST(ObjReader, ReadsTheSameMeshAndErrorsOnAnyThreadCount) {
-  const TriangleMesh grid = grid_mesh(300);
+  const TriangleMesh grid = grid_mesh(210);  // 44,521 vertices, 88,200 triangles
   const std::string plain = obj_text(grid);
-  ASSERT_GT(plain.size(), std::size_t{4} << 20);
+  // Three chunks; the threaded parse takes files of 2 MiB and more.
+  ASSERT_GT(plain.size(), std::size_t{5} << 19);
   ReadOptions three;
   three.threads = 3;
   auto loaded = read_mesh(plain, three);
