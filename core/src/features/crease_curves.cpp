@@ -167,6 +167,18 @@ double crease_cosine(const TriangleMesh& mesh, const std::vector<Eigen::Vector3d
 
 }  // namespace
 
+EdgeSides edge_sides(const MeshTopology& topology) {
+  EdgeSides sides;
+  sides.count.assign(topology.edges.size(), 0);
+  sides.first_two.resize(topology.edges.size());
+  for (std::size_t slot = 0; slot < topology.face_edge.size(); ++slot) {
+    const EdgeIndex e = topology.face_edge[slot];
+    if (sides.count[e] < 2) sides.first_two[e][sides.count[e]] = static_cast<FaceIndex>(slot / 3);
+    ++sides.count[e];
+  }
+  return sides;
+}
+
 CreaseCurves find_crease_curves(const TriangleMesh& mesh, const MeshTopology& topology,
                                 const ClassificationOptions& options) {
   const std::size_t vertex_count = mesh.positions.size();
@@ -180,13 +192,9 @@ CreaseCurves find_crease_curves(const TriangleMesh& mesh, const MeshTopology& to
   if (edge_count == 0) return curves;
 
   // Crease edges: the faces of every edge from the face sides (two slots, the rest looked up).
-  std::vector<std::uint32_t> side_count(edge_count, 0);
-  std::vector<std::array<FaceIndex, 2>> side_faces(edge_count);
-  for (std::size_t slot = 0; slot < topology.face_edge.size(); ++slot) {
-    const EdgeIndex e = topology.face_edge[slot];
-    if (side_count[e] < 2) side_faces[e][side_count[e]] = static_cast<FaceIndex>(slot / 3);
-    ++side_count[e];
-  }
+  const EdgeSides sides = edge_sides(topology);
+  const std::vector<std::uint32_t>& side_count = sides.count;
+  const std::vector<std::array<FaceIndex, 2>>& side_faces = sides.first_two;
   std::vector<Eigen::Vector3d> normals(mesh.faces.size());
   for (std::size_t f = 0; f < mesh.faces.size(); ++f)
     normals[f] = face_normal(mesh, static_cast<FaceIndex>(f));

@@ -6,6 +6,7 @@
 // where a curve turns sharply, the turn measured along the curve over a window of arc length.
 // Private to core/src.
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -35,5 +36,13 @@ struct CreaseCurves {
 // the mesh size.
 CreaseCurves find_crease_curves(const TriangleMesh& mesh, const MeshTopology& topology,
                                 const ClassificationOptions& options);
+
+// The faces on each topology edge's sides: how many, and the first two in face order (the
+// rest, on non-manifold edges, are looked up).
+struct EdgeSides {
+  std::vector<std::uint32_t> count;
+  std::vector<std::array<FaceIndex, 2>> first_two;
+};
+EdgeSides edge_sides(const MeshTopology& topology);
 
 }  // namespace bluedart::core::detail

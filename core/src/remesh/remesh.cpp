@@ -14,6 +14,7 @@
 #include "bluedart/core/memory_estimate.h"
 #include "bluedart/core/mesh/topology.h"
 #include "common/parallel.h"
+#include "features/crease_curves.h"
 #include "remesh/cell_repair.h"
 #include "remesh/dual.h"
 #include "remesh/feature_snap.h"
@@ -183,25 +184,13 @@ std::size_t add_steep_edges(const TriangleMesh& input, const MeshTopology& topol
                             std::vector<std::uint8_t>& edge_is_crease) {
   const std::size_t edge_count = topology.edges.size();
   edge_is_crease.resize(edge_count, 0);
-  std::vector<int> faces_per_edge(edge_count, 0);
-  std::vector<std::array<FaceIndex, 2>> faces(edge_count);
-  for (std::size_t slot = 0; slot < topology.face_edge.size(); ++slot) {
-    const EdgeIndex e = topology.face_edge[slot];
-    if (faces_per_edge[e] < 2) faces[e][faces_per_edge[e]] = static_cast<FaceIndex>(slot / 3);
-    ++faces_per_edge[e];
-  }
-  auto normal = [&](FaceIndex f) {
-    const auto& c = input.faces[f];
-    return (input.positions[c[1]] - input.positions[c[0]])
-        .cross(input.positions[c[2]] - input.positions[c[0]])
-        .normalized();
-  };
+  const detail::EdgeSides sides = detail::edge_sides(topology);
   const double cosine = std::cos(degrees * std::numbers::pi / 180.0);
   std::size_t added = 0;
   for (std::size_t e = 0; e < edge_count; ++e) {
-    if (faces_per_edge[e] != 2 || edge_is_crease[e]) continue;
-    const Eigen::Vector3d a = normal(faces[e][0]);
-    const Eigen::Vector3d b = normal(faces[e][1]);
+    if (sides.count[e] != 2 || edge_is_crease[e]) continue;
+    const Eigen::Vector3d a = face_normal(input, sides.first_two[e][0]);
+    const Eigen::Vector3d b = face_normal(input, sides.first_two[e][1]);
     // Consistently wound faces have opposite edge directions; the normals then compare as is.
     if (a.dot(b) < cosine) {
       edge_is_crease[e] = 1;

@@ -142,12 +142,15 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
   std::sort(gaps_.begin(), gaps_.end(), [](const auto& a, const auto& b) {
     return a.first > b.first || (a.first == b.first && a.second < b.second);
   });
+  // A sample kept here also goes into sorted_samples_, at its place.
+  const auto keep = [&](std::uint32_t u, float radius) {
+    accept(u, radius, radius_unit, max_radius, result);
+    sorted_samples_.insert(std::upper_bound(sorted_samples_.begin(), sorted_samples_.end(), u), u);
+  };
   const std::size_t before = result.samples.size();
   for (const auto& [gap_clearance, v] : gaps_) {
-    if (result.samples.size() > before) {
-      sorted_samples_.assign(result.samples.begin(), result.samples.end());
-      std::sort(sorted_samples_.begin(), sorted_samples_.end());
-      if (has_sample_within(v, kGapDistance * cover)) continue;  // closed by an earlier one
+    if (result.samples.size() > before && has_sample_within(v, kGapDistance * cover)) {
+      continue;  // closed by an earlier one
     }
     near_free_.clear();
     search_.run(domain_.domain.graph, v, cover, [&](std::uint32_t u, float) {
@@ -159,7 +162,7 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
     for (const std::uint32_t u : near_free_) {
       const float radius = radius_of(u, radius_unit);
       if (chord_test_ && too_close_by_chord(u, radius, radius_unit)) continue;
-      accept(u, radius, radius_unit, max_radius, result);
+      keep(u, radius);
       closed = true;
       break;
     }
@@ -169,7 +172,7 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
     const float radius = std::min(full, 0.98f * clearance_[v]);
     if (!(radius >= kMinCapped * full)) continue;
     if (chord_test_ && too_close_by_chord(v, radius, radius_unit)) continue;
-    accept(v, radius, radius_unit, max_radius, result);
+    keep(v, radius);
   }
 }
 
