@@ -1,9 +1,16 @@
 # GoogleTest suites, one folder per module. Tests needing ../shared/data skip when it is absent.
 
-# bluedart_add_test(NAME SOURCES... LIBS...): one GoogleTest executable, discovered by CTest.
+# bluedart_add_test(NAME [MEASURES] SOURCES... LIBS...): one GoogleTest executable, discovered
+# by CTest. A suite's own code is compiled at -O1 in the optimised builds: it mostly calls the
+# libraries (built with the build's flags) and compiles a third faster so (GoogleTest's and
+# nlohmann JSON's templates). MEASURES marks the suites whose own code does the heavy work (the
+# reference metric of tests/support): they keep the build's optimisation.
 function(bluedart_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;PROPERTIES" ${ARGN})
+  cmake_parse_arguments(ARG "MEASURES" "" "SOURCES;LIBS;PROPERTIES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
+  if(NOT ARG_MEASURES)
+    target_compile_options(${name} PRIVATE $<$<CONFIG:Release,RelWithDebInfo,MinSizeRel>:-O1>)
+  endif()
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/support)
   target_compile_definitions(${name} PRIVATE
     BLUEDART_SHARED_DATA_DIR="${BLUEDART_SHARED_DATA_DIR}"
