@@ -225,14 +225,19 @@ int run_remesh(const Args& args) {
       command.options.measure_hausdorff
           ? significant(100.0 * report.hausdorff_over_diagonal) + "% of the diagonal"
           : std::string("not measured");
+  // More than one round: the repairs' vertices were taken off the samples (remesh.h).
+  const std::string rounds = report.count_rounds > 1
+                                 ? "; " + std::to_string(report.count_rounds) + " count rounds (" +
+                                       std::to_string(report.sampling.requested_count) + " samples)"
+                                 : std::string();
   std::fprintf(stderr,
                "bluedart: %zu vertices (%llu asked), %zu faces; min angle %s deg, %s%% of angles "
                "< 30 deg; Hausdorff %s; repairs: %zu added vertices, %zu dropped triangles, "
-               "%zu filled holes; %.0f ms; wrote %s\n",
+               "%zu filled holes%s; %.0f ms; wrote %s\n",
                report.vertex_count, *command.sampling.count, report.face_count,
                fixed(report.min_angle_degrees, 1).c_str(), fixed(below_30_percent, 2).c_str(),
                hausdorff.c_str(), report.added_vertices, report.dropped_triangles,
-               report.filled_holes, report.total_ms, command.output.c_str());
+               report.filled_holes, rounds.c_str(), report.total_ms, command.output.c_str());
   return kExitOk;
 }
 

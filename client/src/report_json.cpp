@@ -71,6 +71,7 @@ nlohmann::json remesh_report_to_json(const core::RemeshReport& report) {
        {{"added_vertices", report.added_vertices},
         {"dropped_triangles", report.dropped_triangles},
         {"filled_holes", report.filled_holes}}},
+      {"count_rounds", report.count_rounds},
       {"flips", report.flips},
       {"feature_edges", report.feature_edges},
       {"topology",

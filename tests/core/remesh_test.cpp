@@ -430,14 +430,14 @@ TEST(Remesh, BadMeshIsBadInput) {
   EXPECT_EQ(result.error().code, ErrorCode::kBadInput);
 }
 
-TEST(Remesh, ExactCountGivesNVerticesWithoutRepairs) {
+TEST(Remesh, ExactCountGivesNVertices) {
   RemeshOptions options;
   options.sampling.target_count = 700;
   options.sampling.exact_count = true;
   options.sampling.threads = 1;
   auto result = remesh(shape("torus"), options);
   ASSERT_TRUE(result.has_value()) << result.error().message;
-  EXPECT_EQ(result->report.vertex_count, 700 + result->report.added_vertices);
+  EXPECT_EQ(result->report.vertex_count, 700u);
   EXPECT_GT(result->report.hausdorff, 0.0);
   options.measure_hausdorff = false;
   auto unmeasured = remesh(shape("torus"), options);
@@ -446,6 +446,46 @@ TEST(Remesh, ExactCountGivesNVerticesWithoutRepairs) {
   EXPECT_EQ(unmeasured->mesh.faces, result->mesh.faces);
   EXPECT_EQ(result->mesh.vertices.size(), result->report.vertex_count);
   EXPECT_EQ(result->mesh.vertices.normals.size(), result->mesh.vertices.size());
+}
+
+// A sphere with 24 small spheres beside it, each too small for more than one sample's disk: the
+// repairs give every small one the vertices of a closed mesh, on top of the samples. The count
+// stays within its tolerance (exact with exact_count) because the samples are drawn again with
+// the excess taken off, and every piece is kept.
+TEST(Remesh, RepairsOnManySmallPiecesKeepTheCount) {
+  TriangleMesh mesh = shape("sphere", 12);
+  const TriangleMesh small = shape("sphere", 8);
+  for (int k = 0; k < 24; ++k) {
+    const auto first = static_cast<VertexIndex>(mesh.positions.size());
+    const Eigen::Vector3d at(1.6 + 0.2 * (k % 6), 0.2 * (k / 6) - 0.3, 0.0);
+    for (const Eigen::Vector3d& p : small.positions) mesh.positions.push_back(at + 0.03 * p);
+    for (const auto& f : small.faces) {
+      mesh.faces.push_back({f[0] + first, f[1] + first, f[2] + first});
+    }
+  }
+  for (const bool exact : {false, true}) {
+    RemeshOptions options;
+    options.sampling.target_count = 400;
+    options.sampling.exact_count = exact;
+    options.sampling.threads = 1;
+    options.measure_hausdorff = false;
+    auto result = remesh(mesh, options);
+    ASSERT_TRUE(result.has_value()) << result.error().message;
+    const RemeshReport& report = result->report;
+    SCOPED_TRACE(exact ? "exact" : "within 1%");
+    EXPECT_GT(report.added_vertices, 24u);
+    EXPECT_GT(report.count_rounds, 1);
+    EXPECT_LT(report.sampling.requested_count, 400u);
+    if (exact) {
+      EXPECT_EQ(report.vertex_count, 400u);
+    } else {
+      EXPECT_LE(std::abs(static_cast<long long>(report.vertex_count) - 400), 4);
+    }
+    EXPECT_EQ(result->mesh.vertices.size(), report.vertex_count);
+    EXPECT_EQ(report.output_components, 25);
+    EXPECT_EQ(report.output_components, report.input_components);
+    EXPECT_EQ(report.output_euler, report.input_euler);
+  }
 }
 
 TEST(Remesh, SameBytesWhateverTheThreadCount) {

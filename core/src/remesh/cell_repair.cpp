@@ -108,12 +108,12 @@ CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelli
       ++euler[pieces.find(node[f[0]])];
     }
   }
-  // The farthest vertex of each piece below 1 (ties to the lower index).
+  // The farthest vertex of each piece that is no disk (ties to the lower index).
   std::vector<VertexIndex> farthest(keys.size(), kNoLabel);
   for (VertexIndex v = 0; v < vertex_count; ++v) {
     if (label[v] == kNoLabel) continue;
     const std::uint32_t root = pieces.find(node[v]);
-    if (euler[root] >= 1) continue;
+    if (euler[root] == 1) continue;
     VertexIndex& best = farthest[root];
     if (best == kNoLabel || labelling.distance[v] > labelling.distance[best]) best = v;
   }
@@ -126,6 +126,47 @@ CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelli
     added.add(positions[v], radii[label[v]]);
     out.at.push_back(v);
     out.owner.push_back(label[v]);
+  }
+
+  // (3) Cells away from creases and boundaries with fewer than three neighbouring cells: their
+  // sample would be a dual vertex of fewer than three triangles (two cells sharing a whole
+  // closed piece of the surface meet along a loop and make none).
+  const std::size_t sample_count = radii.size();
+  std::vector<char> touches_feature(sample_count, 0);
+  for (VertexIndex v = 0; v < vertex_count; ++v) {
+    if (label[v] != kNoLabel && is_feature[tessellation.fine_vertex[v]])
+      touches_feature[label[v]] = 1;
+  }
+  std::vector<std::uint64_t> neighbours;  // (label, label) across the cells' borders
+  for (const auto& f : tessellation.mesh.faces) {
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = label[f[k]];
+      const std::uint32_t b = label[f[(k + 1) % 3]];
+      if (a == kNoLabel || b == kNoLabel || a == b) continue;
+      neighbours.push_back((std::uint64_t(std::min(a, b)) << 32) | std::max(a, b));
+    }
+  }
+  std::sort(neighbours.begin(), neighbours.end());
+  neighbours.erase(std::unique(neighbours.begin(), neighbours.end()), neighbours.end());
+  std::vector<int> neighbour_count(sample_count, 0);
+  for (const std::uint64_t pair : neighbours) {
+    ++neighbour_count[pair >> 32];
+    ++neighbour_count[pair & 0xffffffffu];
+  }
+  std::vector<VertexIndex> farthest_in_cell(sample_count, kNoLabel);
+  for (VertexIndex v = 0; v < vertex_count; ++v) {
+    const std::uint32_t l = label[v];
+    if (l == kNoLabel || touches_feature[l] || neighbour_count[l] >= 3) continue;
+    VertexIndex& best = farthest_in_cell[l];
+    if (best == kNoLabel || labelling.distance[v] > labelling.distance[best]) best = v;
+  }
+  for (std::uint32_t l = 0; l < sample_count; ++l) {
+    const VertexIndex v = farthest_in_cell[l];
+    if (v == kNoLabel || added.near(positions[v], radii[l], 0.5)) continue;
+    ++out.few_neighbour_cells;
+    added.add(positions[v], radii[l]);
+    out.at.push_back(v);
+    out.owner.push_back(l);
   }
   return out;
 }

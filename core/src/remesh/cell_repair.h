@@ -24,10 +24,11 @@ namespace bluedart::core::detail {
 
 /// Where the labelling needs more samples: cut vertices and the sample whose cell holds each.
 struct CellDefects {
-  std::size_t non_disk_cells = 0;      // connected pieces of a cell with Euler characteristic < 1
-  std::size_t stretched_features = 0;  // feature vertices farther than the reach from their sample
-  std::vector<VertexIndex> at;         // cut vertices where a sample is wanted
-  std::vector<std::uint32_t> owner;    // the sample owning each
+  std::size_t non_disk_cells = 0;       // connected pieces of a cell with Euler characteristic != 1
+  std::size_t stretched_features = 0;   // feature vertices farther than the reach from their sample
+  std::size_t few_neighbour_cells = 0;  // cells off features with fewer than 3 neighbour cells
+  std::vector<VertexIndex> at;          // cut vertices where a sample is wanted
+  std::vector<std::uint32_t> owner;     // the sample owning each
 };
 
 /// Finds (1) the crease and boundary vertices whose distance to their sample exceeds
@@ -37,8 +38,10 @@ struct CellDefects {
 /// `on_feature`) or than 1.0 (R + R(t)) to one t taken; (2) every connected piece of a cell
 /// on the uncut tessellation (fine vertices of one label joined by fine edges; the copies of a
 /// vertex along a cut are one when they carry the label) whose Euler characteristic V - E + F
-/// is below 1, at its vertex farthest from the sample, unless one of (1) lies within R of it.
-/// Deterministic (ties to the lower index).
+/// is not 1 (an annulus, or a whole closed piece), at its vertex farthest from the sample,
+/// unless one of (1) lies within R of it; (3) every cell with no crease or boundary vertex and
+/// fewer than three neighbouring cells, at its farthest vertex unless an added one lies within
+/// R/2. Deterministic (ties to the lower index).
 CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelling& labelling,
                               const std::vector<Eigen::Vector3d>& samples,
                               const std::vector<float>& radii, const std::vector<char>& on_feature,

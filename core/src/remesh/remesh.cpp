@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <numbers>
 #include <string>
 #include <utility>
@@ -56,12 +57,17 @@ constexpr double kBoundarySnap = 1.6;
 // (in a maximal set every point of a crease lies within about 2 R of a crease sample); rounds
 // of added samples and labelling at most.
 constexpr double kFeatureReach = 3.0;
-constexpr int kCellRepairRounds = 3;
+constexpr int kCellRepairRounds = 4;
 // Input edges whose faces meet at more than this many degrees are creases of the remesh even
 // where the classification leaves them smooth (the CGAL protocol constrains the same).
 constexpr double kSteepEdgeDegrees = 60.0;
 // Holes of the dual longer than this stay open (a fill would be a large flat patch).
 constexpr std::size_t kMaxHoleLoop = 64;
+// Remesh runs at most, the first included: when the repairs' added vertices take the count
+// out of its tolerance, the samples are drawn again with the target lowered by the excess.
+constexpr int kCountRounds = 3;
+// Share of the progress left after a round that a further round may use.
+constexpr double kRoundProgressShare = 0.9;
 
 // The samples' median radius (their disks' radius R, mesh units): the scale the fine
 // tessellation must resolve (neighbours are about 2 R apart; the smaller cells at corners and
@@ -217,15 +223,12 @@ Result<void> validate(const RemeshOptions& options) {
   return validate(options.sampling);
 }
 
-Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& options) {
+namespace {
+
+// One remesh of `mesh` with options.sampling.target_count samples, without the Hausdorff
+// measure (remesh() measures the round it keeps). The options are valid.
+Result<RemeshResult> remesh_round(const TriangleMesh& mesh, const RemeshOptions& options) {
   const Clock::time_point start = Clock::now();
-  if (auto valid = validate(options); !valid) return std::unexpected(valid.error());
-  // The whole stage's estimate, before sampling (whose own check is then the smaller one).
-  if (options.sampling.max_memory_bytes > 0) {
-    auto fits = check_memory_budget(estimate_remesh_memory(mesh, options),
-                                    options.sampling.max_memory_bytes);
-    if (!fits) return std::unexpected(fits.error());
-  }
   RemeshResult result;
   RemeshReport& report = result.report;
 
@@ -415,17 +418,102 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   report.output_components = output_topology.components;
   report.output_euler = output_topology.euler;
   report.output_boundary_loops = output_topology.boundary_loops;
-  if (options.measure_hausdorff) {
-    const double spacing = 0.5 * typical_radius;
-    report.hausdorff = std::max(detail::one_sided_hausdorff(input, output, spacing, threads),
-                                detail::one_sided_hausdorff(output, input, spacing, threads));
-    const double diagonal = bounding_box(input).diagonal();
-    report.hausdorff_over_diagonal = diagonal > 0 ? report.hausdorff / diagonal : 0.0;
-  }
   report.measure_ms = elapsed_ms(stage_start);
   report.total_ms = elapsed_ms(start);
   progress(Stage::kDone, 1.0);
   return result;
+}
+
+// The symmetric Hausdorff distance between the checked input and the remesh, measured at half
+// the samples' median radius.
+Result<void> measure_hausdorff(const TriangleMesh& mesh, const RemeshOptions& options,
+                               RemeshResult& result) {
+  auto checked = check_mesh(mesh, options.sampling.check);
+  if (!checked) return std::unexpected(checked.error());
+  const TriangleMesh& input = checked->mesh;
+  const TriangleMesh output = result.mesh.triangles();
+  RemeshReport& report = result.report;
+  const double spacing = 0.5 * median_radius(result.mesh.vertices, report.sampling);
+  const unsigned threads = detail::resolve_threads(options.sampling.threads);
+  report.hausdorff = std::max(detail::one_sided_hausdorff(input, output, spacing, threads),
+                              detail::one_sided_hausdorff(output, input, spacing, threads));
+  const double diagonal = bounding_box(input).diagonal();
+  report.hausdorff_over_diagonal = diagonal > 0 ? report.hausdorff / diagonal : 0.0;
+  return {};
+}
+
+}  // namespace
+
+Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& options) {
+  const Clock::time_point start = Clock::now();
+  if (auto valid = validate(options); !valid) return std::unexpected(valid.error());
+  // The whole stage's estimate, before sampling (whose own check is then the smaller one).
+  if (options.sampling.max_memory_bytes > 0) {
+    auto fits = check_memory_budget(estimate_remesh_memory(mesh, options),
+                                    options.sampling.max_memory_bytes);
+    if (!fits) return std::unexpected(fits.error());
+  }
+
+  // Each round's progress is mapped into what the rounds before left ([0, 1) for the first);
+  // its kDone is held back until the kept result is measured.
+  const ProgressCallback& user_progress = options.sampling.progress;
+  double floor = 0;
+  double span = 1;
+  double reported = 0;
+  RemeshOptions round_options = options;
+  if (user_progress) {
+    round_options.sampling.progress = [&](const Progress& p) {
+      if (p.stage == Stage::kDone) return true;
+      reported = std::max(reported, floor + span * std::clamp(p.fraction, 0.0, 1.0));
+      return user_progress(Progress{p.stage, reported, p.pass});
+    };
+  }
+
+  // Repairs add vertices on top of the samples (small closed pieces, crease loops with one
+  // sample); where that takes the count out of its tolerance the samples are drawn again with
+  // the target lowered by the excess, and the round closest to N is kept (the first on ties).
+  const auto wanted = static_cast<long long>(options.sampling.target_count);
+  const long long allowed =
+      options.sampling.exact_count
+          ? 0
+          : std::max<long long>(1, static_cast<long long>(options.sampling.count_tolerance *
+                                                          static_cast<double>(wanted)));
+  auto off_by = [&](const RemeshResult& r) {
+    return static_cast<long long>(r.report.vertex_count) - wanted;
+  };
+  auto best = remesh_round(mesh, round_options);
+  if (!best) return best;
+  int rounds = 1;
+  long long target = wanted;
+  long long last_off = off_by(*best);
+  while (rounds < kCountRounds && std::llabs(last_off) > allowed) {
+    const long long next = std::max<long long>(1, target - last_off);
+    if (next == target) break;
+    target = next;
+    floor = reported;
+    span = kRoundProgressShare * (1.0 - reported);
+    round_options.sampling.target_count = static_cast<std::size_t>(target);
+    auto attempt = remesh_round(mesh, round_options);
+    if (!attempt) {
+      if (attempt.error().code == ErrorCode::kCancelled) return attempt;
+      break;  // the rounds before stand (for example a target too small for sample())
+    }
+    ++rounds;
+    last_off = off_by(*attempt);
+    if (std::llabs(last_off) < std::llabs(off_by(*best))) best = std::move(attempt);
+  }
+  RemeshResult& result = *best;
+  result.report.count_rounds = rounds;
+  if (options.measure_hausdorff) {
+    const Clock::time_point measure_start = Clock::now();
+    if (auto measured = measure_hausdorff(mesh, options, result); !measured) {
+      return std::unexpected(measured.error());
+    }
+    result.report.measure_ms += elapsed_ms(measure_start);
+  }
+  result.report.total_ms = elapsed_ms(start);
+  if (user_progress) user_progress(Progress{Stage::kDone, 1.0, 0});
+  return std::move(result);
 }
 
 }  // namespace bluedart::core

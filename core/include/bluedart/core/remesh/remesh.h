@@ -20,10 +20,13 @@ namespace bluedart::core {
 
 /// Options of remesh(). Every field has a working default.
 struct RemeshOptions {
-  /// The sampling that makes the vertices: target_count is the vertex count N asked for
-  /// (exact_count: exactly N vertices before repairs; repairs may add vertices, the report
-  /// says how many), use_adaptive_radius, use_features, seed, threads, progress (its
-  /// fractions cover the whole remesh call; Stage::kDone is reported last).
+  /// The sampling that makes the vertices: target_count is the vertex count N asked for,
+  /// within count_tolerance (exact_count: exactly N). Repairs may add vertices on top of the
+  /// samples; when that takes the count out of the tolerance, the samples are drawn again
+  /// with the target lowered by the excess (at most 3 rounds in all, the closest kept; where
+  /// the input needs more vertices than N, e.g. many closed pieces too small for a sample's
+  /// disk, the count stays above). Also use_adaptive_radius, use_features, seed, threads,
+  /// progress (its fractions cover the whole remesh call; Stage::kDone is reported last).
   SampleOptions sampling;
   /// Delaunay edge flips (3-D angles opposite each edge), never across a crease, corner or
   /// boundary edge and never one that folds the surface. Sweeps until none flips or this many
@@ -66,6 +69,9 @@ struct RemeshReport {
   /// Vertices no dual triangle kept (a cell too small for the labelling, or its triangles
   /// dropped), inserted into the nearest triangle or edge.
   std::size_t inserted_vertices = 0;
+  /// Remesh rounds run: 1, or more when the repairs took the count out of its tolerance
+  /// (sampling.requested_count is then the lowered target of the kept round).
+  int count_rounds = 1;
   std::size_t flips = 0;            ///< Delaunay flips applied
   std::size_t smoothing_moves = 0;  ///< vertex moves made by the smoothing, all iterations
   /// Topology of the input (after check_mesh) and of the output: every edge in at most two
