@@ -15,13 +15,15 @@
 // Dijkstra passes over the same M_sub. "estimate MB" is estimate_sample_memory() of the job
 // (memory_estimate.h) and "sample peak MB" the child's peak resident size during sample()
 // alone (its high-water mark reset just before the call, the mesh already resident), with
-// their ratio: the estimate is meant as an upper bound within about 1.5x.
+// their ratio: the estimate is meant as an upper bound within about 1.5x. "output hash" is
+// FNV-1a of the output PLY's bytes, to compare two builds' outputs in one table.
 #include <malloc.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -73,11 +75,12 @@ struct Row {
   double check_ms = 0, refine_ms = 0, classify_ms = 0, throw_ms = 0, fill_ms = 0, relax_ms = 0;
   double dijkstra_ms = 0;
   long input_faces = 0, sub_faces = 0, sub_vertices = 0, output = 0, passes = 0;
-  long settled = 0;             // SampleReport::settled_vertices
-  long peak_rss_kb = 0;         // in the child, right after sample()
-  long sample_peak_kb = 0;      // VmHWM over sample() alone (reset before it)
-  long estimate_bytes = 0;      // estimate_sample_memory() before the call
-  long predicted_vertices = 0;  // its M_sub vertices
+  long settled = 0;               // SampleReport::settled_vertices
+  long peak_rss_kb = 0;           // in the child, right after sample()
+  long sample_peak_kb = 0;        // VmHWM over sample() alone (reset before it)
+  long estimate_bytes = 0;        // estimate_sample_memory() before the call
+  long predicted_vertices = 0;    // its M_sub vertices
+  std::uint64_t output_hash = 0;  // FNV-1a of the output PLY's bytes (same bytes, same hash)
   int ok = 0;
 };
 
@@ -183,6 +186,10 @@ Row run_one(const std::string& path, std::size_t count) {
   auto bytes = io::write_points(result->points, io::Format::kPly);
   row.write_ms = ms_since(write_start);
   if (!bytes) return row;
+  row.output_hash = 0xcbf29ce484222325ULL;
+  for (const char byte : *bytes) {
+    row.output_hash = (row.output_hash ^ static_cast<unsigned char>(byte)) * 0x100000001b3ULL;
+  }
 
   // Baseline: one full Dijkstra over the same M_sub's graph, from its first vertex.
   auto checked = check_mesh(mesh);
@@ -279,9 +286,9 @@ int main(int argc, char** argv) {
   }
   const bool only_legacy = legacy;
   std::printf(
-      "| build | model | sampler | threads | input faces | M_sub faces | M_sub vertices | N | output | passes | read ms | check | refine | classify | throw | fill | relax | sample ms | total ms | total / paper's | sample speedup | Dijkstra ms | pass/Dijkstra | sample/Dijkstra | settled/M_sub vertices | peak RSS MB | B/M_sub vertex | predicted M_sub vertices | estimate MB | sample peak MB | estimate / peak |\n");
+      "| build | model | sampler | threads | input faces | M_sub faces | M_sub vertices | N | output | passes | read ms | check | refine | classify | throw | fill | relax | sample ms | total ms | total / paper's | sample speedup | Dijkstra ms | pass/Dijkstra | sample/Dijkstra | settled/M_sub vertices | peak RSS MB | B/M_sub vertex | predicted M_sub vertices | estimate MB | sample peak MB | estimate / peak | output hash |\n");
   std::printf(
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& spec : models) {
     const auto at = spec.find('@');
     const std::string file = spec.substr(0, at);
@@ -313,7 +320,7 @@ int main(int argc, char** argv) {
           const double per_pass = (row.throw_ms + row.fill_ms) / std::max<long>(1, row.passes);
           const double dijkstra_ms = std::max(row.dijkstra_ms, 1e-3);
           std::printf(
-              "| %s | %s | %s | %u | %ld | %ld | %ld | %zu | %ld | %ld | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %s | %.2fx | %.1f | %.2f | %.1f | %.2f | %.0f | %.0f | %ld | %.0f | %.0f | %.2f |\n",
+              "| %s | %s | %s | %u | %ld | %ld | %ld | %zu | %ld | %ld | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %s | %.2fx | %.1f | %.2f | %.1f | %.2f | %.0f | %.0f | %ld | %.0f | %.0f | %.2f | %016llx |\n",
               label.c_str(), spec.c_str(), sampler, threads, row.input_faces, row.sub_faces,
               row.sub_vertices, count, row.output, row.passes, row.read_ms, row.check_ms,
               row.refine_ms, row.classify_ms, row.throw_ms, row.fill_ms, row.relax_ms,
@@ -327,7 +334,8 @@ int main(int argc, char** argv) {
               row.peak_rss_kb / 1024.0,
               row.peak_rss_kb * 1024.0 / std::max<long>(1, row.sub_vertices),
               row.predicted_vertices, row.estimate_bytes / 1048576.0, row.sample_peak_kb / 1024.0,
-              row.estimate_bytes / (1024.0 * std::max<long>(1, row.sample_peak_kb)));
+              row.estimate_bytes / (1024.0 * std::max<long>(1, row.sample_peak_kb)),
+              static_cast<unsigned long long>(row.output_hash));
           std::fflush(stdout);
         }
       }

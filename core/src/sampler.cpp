@@ -215,14 +215,21 @@ bool relax(const TriangleMesh& input, const PreparedDomain& prepared, const Samp
 // The samples: positions on M_sub, normals from the input faces around them, the sample
 // record in the caller's face numbering (check_mesh keeps corner order, so coordinates on the
 // checked face are coordinates on the caller's).
-PointSet to_point_set(const TriangleMesh& input, const MeshTopology& topology,
-                      const std::vector<FaceIndex>& input_face, const PreparedDomain& prepared,
-                      const detail::ThrowResult& chosen, SampleReport& report) {
+PointSet to_point_set(const TriangleMesh& input, const std::vector<FaceIndex>& input_face,
+                      const PreparedDomain& prepared, const detail::ThrowResult& chosen,
+                      SampleReport& report) {
   PointSet points;
   points.positions.reserve(chosen.size());
   const SamplingDomain& domain = prepared.domain;
   const auto vertex_count = static_cast<std::uint32_t>(domain.vertex_count());
   const double radius_unit = report.min_radius * report.radius_scale;
+  // The normals of the vertex samples, in their order, from the faces around them.
+  std::vector<SurfaceLocation> vertex_locations;
+  for (const std::uint32_t v : chosen.samples) {
+    if (v < vertex_count) vertex_locations.push_back(domain.location[v]);
+  }
+  const std::vector<Eigen::Vector3d> vertex_normals = detail::normals_at(input, vertex_locations);
+  std::size_t next_normal = 0;
   for (const std::uint32_t v : chosen.samples) {
     if (v >= vertex_count) {  // a gap fill: smooth, inside one input face
       const detail::FillPoint& fill = chosen.fills[v - vertex_count];
@@ -240,7 +247,7 @@ PointSet to_point_set(const TriangleMesh& input, const MeshTopology& topology,
     const SurfaceLocation& location = domain.location[v];
     const VertexClass vertex_class = prepared.features.classes[v];
     points.positions.push_back(domain.positions[v]);
-    points.normals.push_back(detail::normal_at(input, topology, location));
+    points.normals.push_back(vertex_normals[next_normal++]);
     points.classes.push_back(vertex_class);
     float radius = static_cast<float>(radius_unit * prepared.features.radius_factor[v]);
     const auto capped = std::lower_bound(chosen.capped_radii.begin(), chosen.capped_radii.end(),
@@ -371,7 +378,8 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   // The input's features: on a second thread while the domain is built (its reference to the
   // input's tables dropped when it returns), or with one thread now. Either way the tables
   // are not resident at the domain's peak of memory: the refinement drops the last reference
-  // once it has copied them, and they are built again for the transfer and the output.
+  // once it has copied them. The transfer reads the creases as face sides and the output
+  // gathers the faces around its samples' input vertices, so the tables are not built again.
   const DomainOptions domain_opts = domain_options(options);
   const detail::FeatureOptions features = feature_options(options);
   stage_start = Clock::now();
@@ -408,10 +416,9 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   // kClassify: classes and radius factors of M_sub's vertices, and the throw order.
   if (!progress.report(Stage::kClassify, kClassifyStart)) return cancelled();
   stage_start = Clock::now();
-  const MeshTopology tables = build_topology(input, check_options.threads);
   if (!input_features) input_features = input_features_future.get();
   prepared.features =
-      detail::transfer_features(input, tables, *input_features, prepared.domain.location, features);
+      detail::transfer_features(input, *input_features, prepared.domain.location, features);
   input_features.reset();
   prepared.order =
       detail::build_throw_order(prepared.features.classes, prepared.domain.graph, options.seed);
@@ -436,7 +443,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
     report.timings.relax_ms = elapsed_ms(stage_start);
   }
 
-  result.points = to_point_set(input, tables, checked->input_face, prepared, *chosen, report);
+  result.points = to_point_set(input, checked->input_face, prepared, *chosen, report);
   report.output_count = result.points.size();
   report.timings.total_ms = elapsed_ms(start);
   progress.report(Stage::kDone, 1.0);

@@ -1,9 +1,13 @@
 #include "features/feature_transfer.h"
 
+#include <limits>
+
 #include "sampling/radius_field.h"
 
 namespace bluedart::core::detail {
 namespace {
+
+constexpr std::uint32_t kNoRow = std::numeric_limits<std::uint32_t>::max();
 
 // The two corners of `location`'s face that a point on one of its edges lies between.
 std::pair<int, int> edge_corners(const SurfaceLocation& location) {
@@ -20,17 +24,28 @@ std::pair<int, int> edge_corners(const SurfaceLocation& location) {
 
 InputFeatures input_features_of(const TriangleMesh& input, const MeshTopology& topology,
                                 const FeatureOptions& options) {
-  return {options.use_features || options.use_adaptive_radius
-              ? classify_vertices(input, topology, options.classification)
-              : VertexFeatures{}};
+  InputFeatures result;
+  if (!options.use_features && !options.use_adaptive_radius) return result;
+  result.vertices = classify_vertices(input, topology, options.classification);
+  // The crease edges as face sides: one byte per face instead of the edge table per side.
+  const std::vector<std::uint8_t>& edge_is_crease = result.vertices.edge_is_crease;
+  result.side_is_crease.resize(input.faces.size());
+  for (std::size_t f = 0; f < input.faces.size(); ++f) {
+    std::uint8_t bits = 0;
+    for (int k = 0; k < 3; ++k) {
+      if (edge_is_crease[topology.face_edge[f * 3 + k]]) bits |= static_cast<std::uint8_t>(1 << k);
+    }
+    result.side_is_crease[f] = bits;
+  }
+  std::vector<std::uint8_t>().swap(result.vertices.edge_is_crease);
+  return result;
 }
 
-DomainFeatures transfer_features(const TriangleMesh& input, const MeshTopology& topology,
-                                 const InputFeatures& input_features,
+DomainFeatures transfer_features(const TriangleMesh& input, const InputFeatures& input_features,
                                  std::span<const SurfaceLocation> locations,
                                  const FeatureOptions& options) {
   const VertexFeatures& features = input_features.vertices;
-  const std::vector<std::uint8_t>& edge_is_crease = features.edge_is_crease;
+  const std::vector<std::uint8_t>& side_is_crease = input_features.side_is_crease;
   const std::size_t vertex_count = locations.size();
   DomainFeatures result;
   result.classes.assign(vertex_count, VertexClass::kSmooth);
@@ -50,7 +65,7 @@ DomainFeatures transfer_features(const TriangleMesh& input, const MeshTopology& 
         const auto [first, second] = edge_corners(location);
         // Local edge index k joins corners k and k+1.
         const int k = (second == first + 1) ? first : second;
-        if (edge_is_crease[topology.face_edge[location.face * 3 + k]]) {
+        if ((side_is_crease[location.face] >> k) & 1) {
           vertex_class = VertexClass::kSharp;
         }
       }
@@ -100,6 +115,74 @@ Eigen::Vector3d normal_at(const TriangleMesh& input, const MeshTopology& topolog
     around = topology.faces_of(face[i]);
   }
   return blended_normal(input, around);
+}
+
+std::vector<Eigen::Vector3d> normals_at(const TriangleMesh& input,
+                                        std::span<const SurfaceLocation> locations) {
+  // The input vertex whose faces normal_at reads: the one a location is at (support 1), or
+  // the first end of the edge it lies on (support 2, whose faces with the other end are the
+  // edge's); none inside a face.
+  auto vertex_of = [&](const SurfaceLocation& location) -> std::uint32_t {
+    const auto& face = input.faces[location.face];
+    const int support = location.support_size();
+    if (support == 3) return kNoRow;
+    if (support == 2) return face[edge_corners(location).first];
+    std::uint32_t vertex = kNoRow;
+    for (int i = 0; i < 3; ++i) {
+      if (location.barycentric[i] != 0.0f) vertex = face[i];
+    }
+    return vertex;
+  };
+  // Rows of the faces around those vertices, in increasing face order (as
+  // MeshTopology::faces_of), counted and filled in one pass over the faces each.
+  std::vector<std::uint32_t> row_of(input.positions.size(), kNoRow);
+  std::uint32_t rows = 0;
+  for (const SurfaceLocation& location : locations) {
+    const std::uint32_t v = vertex_of(location);
+    if (v != kNoRow && row_of[v] == kNoRow) row_of[v] = rows++;
+  }
+  std::vector<std::uint32_t> offsets(rows + 1, 0);
+  for (const auto& face : input.faces) {
+    for (const VertexIndex v : face) {
+      if (row_of[v] != kNoRow) ++offsets[row_of[v] + 1];
+    }
+  }
+  for (std::uint32_t r = 0; r < rows; ++r) offsets[r + 1] += offsets[r];
+  std::vector<FaceIndex> around(offsets.back());
+  {
+    std::vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
+    for (std::size_t f = 0; f < input.faces.size(); ++f) {
+      for (const VertexIndex v : input.faces[f]) {
+        if (row_of[v] != kNoRow) around[fill[row_of[v]]++] = static_cast<FaceIndex>(f);
+      }
+    }
+  }
+  std::vector<Eigen::Vector3d> normals;
+  normals.reserve(locations.size());
+  std::vector<FaceIndex> edge_faces;
+  for (const SurfaceLocation& location : locations) {
+    const int support = location.support_size();
+    if (support == 3) {
+      normals.push_back(blended_normal(input, std::span<const FaceIndex>(&location.face, 1)));
+      continue;
+    }
+    const std::uint32_t v = vertex_of(location);
+    std::span<const FaceIndex> faces;
+    if (v != kNoRow) {
+      faces = {around.data() + offsets[row_of[v]], around.data() + offsets[row_of[v] + 1]};
+    }
+    if (support == 2) {
+      const VertexIndex other = input.faces[location.face][edge_corners(location).second];
+      edge_faces.clear();
+      for (const FaceIndex f : faces) {
+        const auto& face = input.faces[f];
+        if (face[0] == other || face[1] == other || face[2] == other) edge_faces.push_back(f);
+      }
+      faces = edge_faces;
+    }
+    normals.push_back(blended_normal(input, faces));
+  }
+  return normals;
 }
 
 }  // namespace bluedart::core::detail

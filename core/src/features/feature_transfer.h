@@ -26,10 +26,13 @@ struct FeatureOptions {
   ClassificationOptions classification;
 };
 
-// What the input alone decides: its vertex features and crease edges (classify_vertices;
-// empty when neither features nor the adaptive radius are used).
+// What the input alone decides: its vertex features (classify_vertices; empty when neither
+// features nor the adaptive radius are used) and its crease edges as face sides, so that the
+// transfer needs no edge table: bit k of side_is_crease[f] is set when side k of face f (its
+// corners k and k + 1) is a crease. vertices.edge_is_crease is left empty.
 struct InputFeatures {
   VertexFeatures vertices;
+  std::vector<std::uint8_t> side_is_crease;
 };
 
 // The input's features. Safe to run on a second thread while the domain is built (it reads
@@ -44,8 +47,7 @@ struct DomainFeatures {
 };
 
 // Transfers `features` to the M_sub vertices at `locations`.
-DomainFeatures transfer_features(const TriangleMesh& input, const MeshTopology& topology,
-                                 const InputFeatures& features,
+DomainFeatures transfer_features(const TriangleMesh& input, const InputFeatures& features,
                                  std::span<const SurfaceLocation> locations,
                                  const FeatureOptions& options);
 
@@ -58,5 +60,11 @@ Eigen::Vector3d blended_normal(const TriangleMesh& mesh, std::span<const FaceInd
 // sides).
 Eigen::Vector3d normal_at(const TriangleMesh& input, const MeshTopology& topology,
                           const SurfaceLocation& location);
+
+// normal_at of every location, the same vectors, without the input's topology: the faces
+// around the few input vertices the locations lie on or next to are gathered in one pass over
+// the faces (for the output's samples, after the refinement consumed the tables).
+std::vector<Eigen::Vector3d> normals_at(const TriangleMesh& input,
+                                        std::span<const SurfaceLocation> locations);
 
 }  // namespace bluedart::core::detail
