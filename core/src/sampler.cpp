@@ -403,10 +403,12 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   PreparedDomain prepared;
   {
     auto domain = build_domain(
-        input, std::move(topology), report.min_radius, domain_opts, [&progress](double fraction) {
+        input, std::move(topology), report.min_radius, domain_opts,
+        [&progress](double fraction) {
           return progress.report(Stage::kRefine,
                                  kRefineStart + (kClassifyStart - kRefineStart) * fraction);
-        });
+        },
+        report.surface_area);
     if (!domain) return std::unexpected(domain.error());
     prepared.domain = std::move(*domain);
   }

@@ -125,6 +125,16 @@ void advise_huge_pages(Vector& vector) {
 #endif
 }
 
+/// Sizes an empty std::vector to `count` elements for a table that is written in full next,
+/// its storage advised as huge pages before the value-initialisation first touches it (one
+/// page fault per 2 MB instead of per 4 KB, as the allocator's own blocks).
+template <class Vector>
+void resize_advised(Vector& vector, std::size_t count) {
+  vector.reserve(count);
+  advise_huge_pages(vector);
+  vector.resize(count);
+}
+
 /// A std::vector of the large-array allocator.
 template <class T>
 using LargeVector = std::vector<T, LargeArrayAllocator<T>>;

@@ -379,9 +379,10 @@ double apex_cotangent(const Eigen::Vector2d& p, double length_ab) {
 // the fraction done; false stops it (returns false).
 // About how many vertices bisecting `mesh` to edges of at most h gives: 2 |M| /
 // (sqrt(3)/4 (0.75 h)^2) / 2 more than it has.
-double expected_vertex_count(const TriangleMesh& mesh, double h) {
+double expected_vertex_count(const TriangleMesh& mesh, double h, double area = 0) {
+  if (!(area > 0)) area = surface_area(mesh);
   return std::max(1.0, static_cast<double>(mesh.positions.size()) +
-                           surface_area(mesh) / (std::sqrt(3.0) / 4.0 * 0.5625 * h * h) / 2.0);
+                           area / (std::sqrt(3.0) / 4.0 * 0.5625 * h * h) / 2.0);
 }
 
 // The room Triangulation::reserve takes for the bisection: twice the expected vertices,
@@ -613,6 +614,11 @@ Result<void> validate_refinement(const RefinementOptions& options) {
                       "option 'max_vertices' = " + std::to_string(options.max_vertices) +
                           " is out of range [3, 2^31)");
   }
+  if (!(options.surface_area >= 0) || !std::isfinite(options.surface_area)) {
+    return make_error(ErrorCode::kInvalidArgument,
+                      "option 'surface_area' = " + std::to_string(options.surface_area) +
+                          " must be a finite area >= 0");
+  }
   if (!(options.dither_amount >= 0 && options.dither_amount < 0.5)) {
     return make_error(ErrorCode::kInvalidArgument,
                       "option 'dither_amount' = " + std::to_string(options.dither_amount) +
@@ -624,7 +630,8 @@ Result<void> validate_refinement(const RefinementOptions& options) {
 // The input's triangulation with room for the bisection of `options`.
 Triangulation input_triangulation(const TriangleMesh& mesh, const MeshTopology& topology,
                                   const RefinementOptions& options) {
-  const double expected_vertices = expected_vertex_count(mesh, options.max_edge_length);
+  const double expected_vertices =
+      expected_vertex_count(mesh, options.max_edge_length, options.surface_area);
   Triangulation t(mesh, topology, bisection_reserve(expected_vertices, options.max_vertices),
                   detail::resolve_threads(options.threads));
   t.expected_vertices = expected_vertices;
@@ -689,8 +696,14 @@ Result<SamplingDomain> refine(Triangulation& t, const TriangleMesh& mesh,
   // The flips leave the vertices where they are: their new numbering is found meanwhile.
   std::future<std::vector<std::uint32_t>> numbering =
       std::async(std::launch::async, [&t] { return detail::morton_order(t.positions); });
-  detail::LargeVector<char> queued(edge_count, 1);  // diagonal not known yet
-  detail::LargeVector<float> diagonal_length(edge_count, 0.0f);
+  // Both written in full by the flips (their first look at every edge); without flips every
+  // diagonal is unknown.
+  detail::LargeVector<char> queued(edge_count);  // diagonal not known yet
+  detail::LargeVector<float> diagonal_length(edge_count);
+  if (!options.delaunay_flips) {
+    std::fill(queued.begin(), queued.end(), char{1});
+    std::fill(diagonal_length.begin(), diagonal_length.end(), 0.0f);
+  }
   if (options.delaunay_flips &&
       !flip_to_delaunay(
           t, false, threads, [&](double fraction) { return report(0.8 + 0.15 * fraction); }, queued,

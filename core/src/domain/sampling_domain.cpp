@@ -103,17 +103,20 @@ RefinementOptions refinement_options(const DomainOptions& options, double surfac
   refinement.seed = options.seed;
   refinement.unfolded_edges = options.unfolded_edges;
   refinement.threads = detail::resolve_threads(options.threads);
+  refinement.surface_area = surface_area;
   return refinement;
 }
 
 Result<SamplingDomain> build_domain(const TriangleMesh& mesh, const MeshTopology& topology,
                                     double min_radius, const DomainOptions& options,
-                                    const std::function<bool(double)>& progress) {
+                                    const std::function<bool(double)>& progress,
+                                    double surface_area) {
   if (auto valid = validate(options); !valid) return std::unexpected(valid.error());
   if (options.kind == DomainKind::kSubdivisionLevels) {
     return subdivision_levels(mesh, min_radius, options);
   }
-  RefinementOptions refinement = refinement_options(options, surface_area(mesh), min_radius);
+  if (!(surface_area > 0)) surface_area = core::surface_area(mesh);
+  RefinementOptions refinement = refinement_options(options, surface_area, min_radius);
   refinement.progress = progress;
   return refine_domain(mesh, topology, refinement);
 }
@@ -121,13 +124,15 @@ Result<SamplingDomain> build_domain(const TriangleMesh& mesh, const MeshTopology
 Result<SamplingDomain> build_domain(const TriangleMesh& mesh,
                                     std::shared_ptr<const MeshTopology> topology, double min_radius,
                                     const DomainOptions& options,
-                                    const std::function<bool(double)>& progress) {
+                                    const std::function<bool(double)>& progress,
+                                    double surface_area) {
   if (auto valid = validate(options); !valid) return std::unexpected(valid.error());
   if (options.kind == DomainKind::kSubdivisionLevels) {
     topology.reset();  // the levels do not read it
     return subdivision_levels(mesh, min_radius, options);
   }
-  RefinementOptions refinement = refinement_options(options, surface_area(mesh), min_radius);
+  if (!(surface_area > 0)) surface_area = core::surface_area(mesh);
+  RefinementOptions refinement = refinement_options(options, surface_area, min_radius);
   refinement.progress = progress;
   return refine_domain(mesh, std::move(topology), refinement);
 }

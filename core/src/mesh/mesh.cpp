@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "common/disjoint_sets.h"
+#include "common/large_array.h"
 #include "common/parallel.h"
 
 namespace bluedart::core {
@@ -64,8 +65,8 @@ std::uint64_t bits_of(double value) {
 }
 
 // Stable LSD radix sort of (hash << 32 | payload) items by their upper 32 bits.
-void sort_by_hash(std::vector<std::uint64_t>& items) {
-  std::vector<std::uint64_t> scratch(items.size());
+void sort_by_hash(detail::LargeVector<std::uint64_t>& items) {
+  detail::LargeVector<std::uint64_t> scratch(items.size());
   constexpr int kShifts[3] = {32, 43, 54};
   constexpr int kWidths[3] = {11, 11, 10};
   std::vector<std::uint32_t> counts(std::size_t{1} << 11);
@@ -90,7 +91,7 @@ void sort_by_hash(std::vector<std::uint64_t>& items) {
 // (so identical copies cost one comparison each); for a payload equal to an earlier one,
 // calls on_match(later, first).
 template <class Same, class OnMatch>
-void match_equal(const std::vector<std::uint64_t>& items, Same same, OnMatch on_match) {
+void match_equal(const detail::LargeVector<std::uint64_t>& items, Same same, OnMatch on_match) {
   std::vector<std::uint32_t> firsts;  // first payload of each distinct value in the run
   for (std::size_t begin = 0; begin < items.size();) {
     std::size_t end = begin + 1;
@@ -127,7 +128,7 @@ std::vector<VertexIndex> weld_exact(const std::vector<Eigen::Vector3d>& position
         for (std::size_t v = begin; v < end; ++v) referenced += is_referenced[v];
         return referenced;
       });
-  std::vector<std::uint64_t> items(before.back());
+  detail::LargeVector<std::uint64_t> items(before.back());
   detail::for_each_chunk(
       vertex_count, kChunk, threads, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
         std::size_t next = before[chunk];
@@ -399,8 +400,9 @@ Faces drop_degenerate(const TriangleMesh& mesh, const Weld& welded, const MeshCh
         return kept;
       });
   report.degenerate_faces += input_face_count - before.back();
-  Faces faces(before.back());
-  input_face_of.resize(before.back());
+  Faces faces;
+  detail::resize_advised(faces, before.back());
+  detail::resize_advised(input_face_of, before.back());
   detail::for_each_chunk(input_face_count, kChunk, threads,
                          [&](std::size_t chunk, std::size_t begin, std::size_t end) {
                            std::size_t next = before[chunk];
@@ -434,8 +436,9 @@ std::vector<Eigen::Vector3d> compact_vertices(const TriangleMesh& mesh, Faces& f
         for (std::size_t v = begin; v < end; ++v) used += is_used[v];
         return used;
       });
-  std::vector<Eigen::Vector3d> positions(before.back());
-  std::vector<VertexIndex> new_index(vertex_count, kNoVertex);
+  std::vector<Eigen::Vector3d> positions;
+  detail::resize_advised(positions, before.back());
+  detail::LargeVector<VertexIndex> new_index(vertex_count, kNoVertex);
   detail::for_each_chunk(vertex_count, kChunk, threads,
                          [&](std::size_t chunk, std::size_t begin, std::size_t end) {
                            auto next = static_cast<VertexIndex>(before[chunk]);
@@ -471,16 +474,16 @@ Flags find_duplicates_and_count_topology(const Faces& faces, std::size_t out_ver
                                          unsigned threads, MeshCheckReport& report) {
   const bool shared = threads > 1 && faces.size() > kChunk;
   // The faces at each vertex, each row in input order (filled in any order, then sorted).
-  std::vector<std::uint32_t> link_start(out_vertex_count + 1, 0);
+  detail::LargeVector<std::uint32_t> link_start(out_vertex_count + 1, 0);
   detail::parallel_for(faces.size(), kChunk, threads, [&](std::size_t begin, std::size_t end) {
     for (std::size_t f = begin; f < end; ++f) {
       for (const VertexIndex v : faces[f]) detail::bump(link_start[v + 1], shared);
     }
   });
   for (std::size_t v = 0; v < out_vertex_count; ++v) link_start[v + 1] += link_start[v];
-  std::vector<FaceIndex> link(link_start[out_vertex_count]);
+  detail::LargeVector<FaceIndex> link(link_start[out_vertex_count]);  // written in full below
   {
-    std::vector<std::uint32_t> fill(link_start.begin(), link_start.end() - 1);
+    detail::LargeVector<std::uint32_t> fill(link_start.begin(), link_start.end() - 1);
     detail::parallel_for(faces.size(), kChunk, threads, [&](std::size_t begin, std::size_t end) {
       for (std::size_t f = begin; f < end; ++f) {
         for (const VertexIndex v : faces[f]) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <utility>
 
+#include "common/large_array.h"
 #include "common/parallel.h"
 
 namespace bluedart::core {
@@ -21,16 +22,16 @@ VertexFaceTable vertex_faces_of(const TriangleMesh& mesh, unsigned threads) {
   const std::size_t face_count = mesh.faces.size();
   const bool shared = threads > 1 && face_count > kFaceChunk;
   VertexFaceTable table;
-  table.offsets.assign(vertex_count + 1, 0);
+  detail::resize_advised(table.offsets, vertex_count + 1);
   detail::parallel_for(face_count, kFaceChunk, threads, [&](std::size_t begin, std::size_t end) {
     for (std::size_t f = begin; f < end; ++f) {
       for (const VertexIndex v : mesh.faces[f]) detail::bump(table.offsets[v + 1], shared);
     }
   });
   for (std::size_t v = 0; v < vertex_count; ++v) table.offsets[v + 1] += table.offsets[v];
-  table.faces.resize(table.offsets.back());
+  detail::resize_advised(table.faces, table.offsets.back());
   {
-    std::vector<std::uint32_t> fill(table.offsets.begin(), table.offsets.end() - 1);
+    detail::LargeVector<std::uint32_t> fill(table.offsets.begin(), table.offsets.end() - 1);
     detail::parallel_for(face_count, kFaceChunk, threads, [&](std::size_t begin, std::size_t end) {
       for (std::size_t f = begin; f < end; ++f) {
         for (const VertexIndex v : mesh.faces[f]) {
@@ -50,6 +51,17 @@ VertexFaceTable vertex_faces_of(const TriangleMesh& mesh, unsigned threads) {
   }
   return table;
 }
+
+// A face side in its group (the sides whose smaller vertex is the group's): the larger
+// vertex and the side's slot f * 3 + k, ordered by both. Left unset when made (no zeroing
+// of a table that is written in full).
+struct Side {
+  VertexIndex first;     // the larger vertex
+  std::uint32_t second;  // the slot
+  bool operator<(const Side& other) const {
+    return first != other.first ? first < other.first : second < other.second;
+  }
+};
 
 }  // namespace
 
@@ -76,7 +88,7 @@ MeshTopology build_topology(const TriangleMesh& mesh, unsigned threads) {
   // one and the slot within each group (a handful of entries, in whatever order the chunks
   // filled them), equal neighbours merged; edges are numbered in group order, each chunk of
   // groups after the edges of the chunks before it.
-  std::vector<std::uint32_t> group(vertex_count + 1, 0);
+  detail::LargeVector<std::uint32_t> group(vertex_count + 1, 0);
   detail::parallel_for(face_count, kFaceChunk, threads, [&](std::size_t begin, std::size_t end) {
     for (std::size_t f = begin; f < end; ++f) {
       const auto& face = mesh.faces[f];
@@ -85,9 +97,9 @@ MeshTopology build_topology(const TriangleMesh& mesh, unsigned threads) {
     }
   });
   for (std::size_t v = 0; v < vertex_count; ++v) group[v + 1] += group[v];
-  std::vector<std::pair<VertexIndex, std::uint32_t>> sides(group.back());  // (larger, slot)
+  detail::LargeVector<Side> sides(group.back());  // written in full below
   {
-    std::vector<std::uint32_t> fill(group.begin(), group.end() - 1);
+    detail::LargeVector<std::uint32_t> fill(group.begin(), group.end() - 1);
     detail::parallel_for(face_count, kFaceChunk, threads, [&](std::size_t begin, std::size_t end) {
       for (std::size_t f = begin; f < end; ++f) {
         for (std::uint32_t k = 0; k < 3; ++k) {
@@ -112,8 +124,8 @@ MeshTopology build_topology(const TriangleMesh& mesh, unsigned threads) {
         }
         return edges;
       });
-  topology.face_edge.resize(face_count * 3);
-  topology.edges.resize(edges_before.back());
+  detail::resize_advised(topology.face_edge, face_count * 3);
+  detail::resize_advised(topology.edges, edges_before.back());
   detail::for_each_chunk(vertex_count, kVertexChunk, threads,
                          [&](std::size_t chunk, std::size_t begin, std::size_t end) {
                            std::size_t next = edges_before[chunk];

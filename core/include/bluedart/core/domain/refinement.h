@@ -43,6 +43,9 @@ struct RefinementOptions {
   /// Worker threads for the per-edge work (edge lengths, the flips' first Delaunay test of
   /// every edge); 0: every core. The domain is the same bytes for any value. Range [0, 1024].
   unsigned threads = 1;
+  /// The area of the mesh to refine (mesh units squared) when the caller has measured it
+  /// (surface_area(mesh), which the vertex estimate reads); 0: measured here. >= 0.
+  double surface_area = 0;
   /// Progress of this stage, 0..1; return false to stop (refine_domain returns kCancelled).
   /// Called every few thousand splits or flips.
   std::function<bool(double fraction)> progress;
@@ -51,7 +54,8 @@ struct RefinementOptions {
 /// The refinement build_domain applies with DomainKind::kRefined to a checked mesh of area
 /// `surface_area` for patches of radius `min_radius`: no edge longer than
 /// min_radius / radius_in_edges nor than the edge of an equilateral triangle of the paper's
-/// mean face area, within max_vertices, dithered as `options` says. No progress callback.
+/// mean face area, within max_vertices, dithered as `options` says, with that area as its
+/// surface_area. No progress callback.
 RefinementOptions refinement_options(const DomainOptions& options, double surface_area,
                                      double min_radius);
 

@@ -105,17 +105,20 @@ struct SamplingDomain {
 
 /// Builds M_sub on `mesh` (whose tables `topology` holds) for patches of radius `min_radius`
 /// (eq. 3's R_min; mesh units, > 0). `progress(fraction)` (optional) is called now and then;
-/// false stops. \pre `mesh` passed check_mesh. Errors: kInvalidArgument (an option, named),
-/// kCancelled.
+/// false stops. `surface_area` (optional): surface_area(mesh) when the caller has it, 0 to
+/// measure it here. \pre `mesh` passed check_mesh. Errors: kInvalidArgument (an option,
+/// named), kCancelled.
 Result<SamplingDomain> build_domain(const TriangleMesh& mesh, const MeshTopology& topology,
                                     double min_radius, const DomainOptions& options,
-                                    const std::function<bool(double)>& progress = {});
+                                    const std::function<bool(double)>& progress = {},
+                                    double surface_area = 0);
 /// As above, dropping its reference to `topology` (not null) once the refinement has copied
 /// its tables (the levels do not read it), so that the tables are not resident at the
 /// domain's peak of memory unless the caller keeps another reference.
 Result<SamplingDomain> build_domain(const TriangleMesh& mesh,
                                     std::shared_ptr<const MeshTopology> topology, double min_radius,
                                     const DomainOptions& options,
-                                    const std::function<bool(double)>& progress = {});
+                                    const std::function<bool(double)>& progress = {},
+                                    double surface_area = 0);
 
 }  // namespace bluedart::core
