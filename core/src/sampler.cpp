@@ -342,6 +342,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   Clock::time_point stage_start = Clock::now();
   MeshCheckOptions check_options = options.check;
   check_options.threads = detail::resolve_threads(options.threads);
+  check_options.keep_vertex_faces = true;  // the topology's first table, built by the check
   auto checked = check_mesh(mesh, check_options);
   if (!checked) return std::unexpected(checked.error());
   // When the check changed nothing (the same bytes), the caller's mesh serves every stage and
@@ -371,8 +372,8 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
                           " exceeds the sampling domain's vertex budget (domain.max_vertices = " +
                           std::to_string(budget) + ")");
   }
-  auto topology =
-      std::make_shared<const MeshTopology>(build_topology(input, check_options.threads));
+  auto topology = std::make_shared<const MeshTopology>(
+      build_topology(input, check_options.threads, std::move(checked->vertex_faces)));
   report.timings.check_ms = elapsed_ms(stage_start);
 
   // The input's features: on a second thread while the domain is built (its reference to the

@@ -186,6 +186,46 @@ TEST(Threads, CheckMeshSameForAnyThreadCount) {
   }
 }
 
+// The vertex-face table check_mesh hands over (keep_vertex_faces) is build_vertex_faces of
+// the cleaned mesh, for any thread count; none is handed over when duplicate faces were
+// dropped (their removal renumbers the faces) or when it was not asked for.
+TEST(Threads, CheckMeshKeepsTheVertexFaceTableOfTheCleanedMesh) {
+  const DirtyGrid clean = dirty_grid(150, 0);  // welds nothing, one non-manifold edge
+  ASSERT_GT(clean.mesh.faces.size(), 2 * kCheckChunk);
+  const DirtyGrid dirty = dirty_grid(150, 400);
+  for (const unsigned threads : {1u, 2u, 3u, 0u}) {
+    const std::string what = "threads " + std::to_string(threads);
+    MeshCheckOptions options;
+    options.threads = threads;
+    options.keep_vertex_faces = true;
+    auto checked = check_mesh(clean.mesh, options);
+    ASSERT_TRUE(checked.has_value()) << checked.error().message;
+    const VertexFaceTable expected = build_vertex_faces(checked->mesh);
+    ASSERT_FALSE(checked->vertex_faces.offsets.empty()) << what;
+    EXPECT_TRUE(same_bytes(expected.offsets, checked->vertex_faces.offsets)) << what;
+    EXPECT_TRUE(same_bytes(expected.faces, checked->vertex_faces.faces)) << what;
+    // The topology built on it is the one built from scratch.
+    const MeshTopology given =
+        build_topology(checked->mesh, threads == 0 ? 2 : threads, checked->vertex_faces);
+    const MeshTopology built = build_topology(checked->mesh, 1);
+    EXPECT_TRUE(same_bytes(built.vertex_faces.faces, given.vertex_faces.faces)) << what;
+    EXPECT_TRUE(same_bytes(built.edges, given.edges)) << what;
+    EXPECT_TRUE(same_bytes(built.face_edge, given.face_edge)) << what;
+
+    auto with_duplicates = check_mesh(dirty.mesh, options);
+    ASSERT_TRUE(with_duplicates.has_value()) << with_duplicates.error().message;
+    ASSERT_GT(with_duplicates->report.duplicate_faces, 0u);
+    EXPECT_TRUE(with_duplicates->vertex_faces.offsets.empty()) << what;
+    EXPECT_TRUE(with_duplicates->vertex_faces.faces.empty()) << what;
+
+    options.keep_vertex_faces = false;
+    auto not_asked = check_mesh(clean.mesh, options);
+    ASSERT_TRUE(not_asked.has_value()) << not_asked.error().message;
+    EXPECT_TRUE(not_asked->vertex_faces.offsets.empty()) << what;
+    EXPECT_TRUE(same_bytes(checked->mesh.faces, not_asked->mesh.faces)) << what;
+  }
+}
+
 TEST(Threads, CheckMeshNamesTheFirstBadElementForAnyThreadCount) {
   DirtyGrid grid = dirty_grid(150, 0);
   TriangleMesh& mesh = grid.mesh;

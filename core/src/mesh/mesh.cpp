@@ -469,19 +469,23 @@ std::vector<Eigen::Vector3d> compact_vertices(const TriangleMesh& mesh, Faces& f
 //   lower endpoint): one is a boundary edge, three or more a non-manifold edge.
 // - Faces at v sharing an edge (v, x) belong to one fan; more than one fan is a pinched
 //   (non-manifold) vertex.
-// Counts are summed over the chunks. Returns which faces are duplicates.
+// Counts are summed over the chunks. Returns which faces are duplicates; the faces at each
+// vertex (rows in face order) are left in `vertex_faces`.
 Flags find_duplicates_and_count_topology(const Faces& faces, std::size_t out_vertex_count,
-                                         unsigned threads, MeshCheckReport& report) {
+                                         unsigned threads, MeshCheckReport& report,
+                                         VertexFaceTable& vertex_faces) {
   const bool shared = threads > 1 && faces.size() > kChunk;
   // The faces at each vertex, each row in input order (filled in any order, then sorted).
-  detail::LargeVector<std::uint32_t> link_start(out_vertex_count + 1, 0);
+  std::vector<std::uint32_t>& link_start = vertex_faces.offsets;
+  detail::resize_advised(link_start, out_vertex_count + 1);
   detail::parallel_for(faces.size(), kChunk, threads, [&](std::size_t begin, std::size_t end) {
     for (std::size_t f = begin; f < end; ++f) {
       for (const VertexIndex v : faces[f]) detail::bump(link_start[v + 1], shared);
     }
   });
   for (std::size_t v = 0; v < out_vertex_count; ++v) link_start[v + 1] += link_start[v];
-  detail::LargeVector<FaceIndex> link(link_start[out_vertex_count]);  // written in full below
+  std::vector<FaceIndex>& link = vertex_faces.faces;
+  detail::resize_advised(link, link_start[out_vertex_count]);
   {
     detail::LargeVector<std::uint32_t> fill(link_start.begin(), link_start.end() - 1);
     detail::parallel_for(faces.size(), kChunk, threads, [&](std::size_t begin, std::size_t end) {
@@ -666,8 +670,15 @@ Result<CheckedMesh> check_mesh(const TriangleMesh& mesh, const MeshCheckOptions&
   }
   CheckedMesh checked;
   checked.mesh.positions = compact_vertices(mesh, faces, threads, report);
-  const Flags is_duplicate =
-      find_duplicates_and_count_topology(faces, checked.mesh.positions.size(), threads, report);
+  VertexFaceTable vertex_faces;
+  const Flags is_duplicate = find_duplicates_and_count_topology(
+      faces, checked.mesh.positions.size(), threads, report, vertex_faces);
+  // The rows are the cleaned mesh's when no face is dropped (its faces keep their numbers).
+  if (options.keep_vertex_faces && report.duplicate_faces == 0) {
+    checked.vertex_faces = std::move(vertex_faces);
+  } else {
+    vertex_faces = VertexFaceTable{};
+  }
   drop_duplicates(is_duplicate, faces, input_face_of);
   checked.mesh.faces = std::move(faces);
   checked.input_face = std::move(input_face_of);

@@ -78,11 +78,17 @@ std::vector<FaceIndex> MeshTopology::faces_of_edge(const TriangleMesh& mesh, Ver
 VertexFaceTable build_vertex_faces(const TriangleMesh& mesh) { return vertex_faces_of(mesh, 1); }
 
 MeshTopology build_topology(const TriangleMesh& mesh, unsigned threads) {
+  return build_topology(mesh, threads, VertexFaceTable{});
+}
+
+MeshTopology build_topology(const TriangleMesh& mesh, unsigned threads,
+                            VertexFaceTable vertex_faces) {
   const std::size_t vertex_count = mesh.positions.size();
   const std::size_t face_count = mesh.faces.size();
   const bool shared = threads > 1 && face_count > kFaceChunk;
   MeshTopology topology;
-  topology.vertex_faces = vertex_faces_of(mesh, threads);
+  topology.vertex_faces =
+      vertex_faces.offsets.empty() ? vertex_faces_of(mesh, threads) : std::move(vertex_faces);
 
   // Edges: face sides grouped by their smaller vertex (a counting sort), sorted by the larger
   // one and the slot within each group (a handful of entries, in whatever order the chunks

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -70,6 +71,20 @@ struct MeshCheckOptions {
   /// Worker threads of the per-vertex and per-face work; 0: every core. The result is the
   /// same bytes for any value. sample() sets it from SampleOptions::threads. Range [0, 1024].
   unsigned threads = 1;
+  /// Also hand over the cleaned mesh's vertex-face rows, which the check builds to find
+  /// duplicate faces (CheckedMesh::vertex_faces; for build_topology). Changes no byte of the
+  /// cleaned mesh.
+  bool keep_vertex_faces = false;
+};
+
+/// The faces around each vertex of one mesh, in compressed rows, each row in increasing face
+/// order.
+struct VertexFaceTable {
+  std::vector<std::uint32_t> offsets;  ///< vertex_count + 1 entries
+  std::vector<FaceIndex> faces;
+  std::span<const FaceIndex> faces_of(VertexIndex v) const {
+    return {faces.data() + offsets[v], faces.data() + offsets[v + 1]};
+  }
 };
 
 /// A cleaned mesh and the report of what the check changed or found.
@@ -77,6 +92,9 @@ struct CheckedMesh {
   TriangleMesh mesh;
   MeshCheckReport report;
   std::vector<FaceIndex> input_face;  ///< index in the input mesh of each face of `mesh`
+  /// With MeshCheckOptions::keep_vertex_faces and no duplicate face dropped: the vertex-face
+  /// table of `mesh` (build_vertex_faces(mesh), the same bytes); empty otherwise.
+  VertexFaceTable vertex_faces;
 };
 
 /// Validates and cleans a mesh: rejects NaN/inf coordinates and out-of-range indices (errors

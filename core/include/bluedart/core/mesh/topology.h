@@ -16,16 +16,6 @@ namespace bluedart::core {
 /// Index of an undirected edge in MeshTopology::edges.
 using EdgeIndex = std::uint32_t;
 
-/// The faces around each vertex of one mesh, in compressed rows, each row in increasing face
-/// order.
-struct VertexFaceTable {
-  std::vector<std::uint32_t> offsets;  ///< vertex_count + 1 entries
-  std::vector<FaceIndex> faces;
-  std::span<const FaceIndex> faces_of(VertexIndex v) const {
-    return {faces.data() + offsets[v], faces.data() + offsets[v + 1]};
-  }
-};
-
 /// Vertex-face and edge tables of one mesh. Face side k of face f joins its corners k and
 /// k + 1 (mod 3); it is slot f * 3 + k.
 struct MeshTopology {
@@ -51,5 +41,10 @@ VertexFaceTable build_vertex_faces(const TriangleMesh& mesh);
 /// the same tables for any count). \pre valid indices and no face that repeats a vertex
 /// (check_mesh guarantees both).
 MeshTopology build_topology(const TriangleMesh& mesh, unsigned threads = 1);
+/// As above, with the vertex-face table given (check_mesh's, MeshCheckOptions::
+/// keep_vertex_faces) instead of built; an empty table is built here. \pre a non-empty
+/// `vertex_faces` is build_vertex_faces(mesh).
+MeshTopology build_topology(const TriangleMesh& mesh, unsigned threads,
+                            VertexFaceTable vertex_faces);
 
 }  // namespace bluedart::core
