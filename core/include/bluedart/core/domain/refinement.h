@@ -66,7 +66,7 @@ Result<SamplingDomain> refine_domain(const TriangleMesh& mesh, const MeshTopolog
                                      const RefinementOptions& options);
 /// As above, dropping its reference to `topology` (not null) as soon as the refinement has
 /// copied its tables, before the stage's peak of memory: the tables are freed then unless the
-/// caller keeps another reference (sample() builds them again afterwards).
+/// caller keeps another reference.
 Result<SamplingDomain> refine_domain(const TriangleMesh& mesh,
                                      std::shared_ptr<const MeshTopology> topology,
                                      const RefinementOptions& options);
