@@ -499,18 +499,21 @@ EdgeVerdict judge_edge(const Triangulation& t, std::uint32_t e, bool within_inpu
 // `within_input_faces` only edges between two faces of one input face flip (planar pairs: the
 // faces stay flat triangles of the input, as the analysis grid needs); otherwise every
 // interior edge may, intrinsically. With `diagonal_length`, the length of each edge's unfolded
-// diagonal (0: none) is recorded there when the flips last look at it (its ends are then the
-// vertices opposite the edge), and `queued` ends 1 for an edge they never finished with (its
-// diagonal not known). Its initial stack is a cursor over the edges, not a stored list.
+// diagonal (0: none) is recorded there when the flips last look at it, with its ends (the
+// vertices opposite the edge in its first and second face) in `diagonal_ends` when given, and
+// `queued` ends 1 for an edge they never finished with (its diagonal not known). Its initial stack is a cursor over the edges, not a stored list.
 // The first look at every edge is made beforehand on `threads` threads, on the triangulation
 // as it is: the sequential loop reuses that verdict for an edge whose two faces no flip has
 // touched yet (the state it was judged on), so the flips are the same for any thread count.
 // `report` (optional) gets the fraction done; false stops it (returns false).
 bool flip_to_delaunay(Triangulation& t, bool within_input_faces, unsigned threads,
                       const std::function<bool(double)>& report, detail::LargeVector<char>& queued,
-                      detail::LargeVector<float>* diagonal_length, std::size_t& flips) {
-  auto record = [&](std::uint32_t e, float length) {
+                      detail::LargeVector<float>* diagonal_length,
+                      detail::LargeVector<std::array<std::uint32_t, 2>>* diagonal_ends,
+                      std::size_t& flips) {
+  auto record = [&](std::uint32_t e, float length, std::uint32_t from, std::uint32_t to) {
     if (diagonal_length) (*diagonal_length)[e] = length;
+    if (diagonal_ends) (*diagonal_ends)[e] = {from, to};
   };
   flips = 0;
   const std::size_t edge_count = t.edge_length.size();
@@ -521,7 +524,7 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces, unsigned thread
     for (std::size_t e = begin; e < end; ++e) {
       first_verdict[e] =
           judge_edge(t, static_cast<std::uint32_t>(e), within_input_faces, quad, found);
-      record(static_cast<std::uint32_t>(e), found.length);
+      record(static_cast<std::uint32_t>(e), found.length, found.from, found.to);
     }
   });
   detail::LargeVector<char> face_touched(t.face_vertex.size(), 0);  // changed by a flip
@@ -557,7 +560,7 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces, unsigned thread
                            (faces[1] == kNone || !face_touched[faces[1]]);
     if (untouched && first_verdict[e] != EdgeVerdict::kFlip) continue;  // recorded beforehand
     const EdgeVerdict verdict = judge_edge(t, e, within_input_faces, quad, found);
-    record(e, found.length);
+    record(e, found.length, found.from, found.to);
     if (verdict != EdgeVerdict::kFlip) continue;
     const std::uint32_t f = t.edge_face[e][0];
     const std::uint32_t g = t.edge_face[e][1];
@@ -585,7 +588,8 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces, unsigned thread
       t.face_parent[f] = kNone;
       t.face_parent[g] = kNone;
     }
-    record(e, static_cast<float>(quad.length_ab));  // the edge ab it replaced
+    // The edge xy it replaced: x is the new edge's apex in f, y in g.
+    record(e, static_cast<float>(quad.length_ab), x, y);
     face_touched[f] = 1;
     face_touched[g] = 1;
     ++flips;
@@ -696,10 +700,13 @@ Result<SamplingDomain> refine(Triangulation& t, const TriangleMesh& mesh,
   // The flips leave the vertices where they are: their new numbering is found meanwhile.
   std::future<std::vector<std::uint32_t>> numbering =
       std::async(std::launch::async, [&t] { return detail::morton_order(t.positions); });
-  // Both written in full by the flips (their first look at every edge); without flips every
-  // diagonal is unknown.
+  // Written in full by the flips (their first look at every edge); without flips every
+  // diagonal is unknown. A diagonal's ends (its edge's opposite vertices when the flips last
+  // looked at it, as the lengths) are read where only its length is positive.
+  const bool use_diagonals = options.unfolded_edges;
   detail::LargeVector<char> queued(edge_count);  // diagonal not known yet
   detail::LargeVector<float> diagonal_length(edge_count);
+  detail::LargeVector<std::array<std::uint32_t, 2>> diagonal_ends(use_diagonals ? edge_count : 0);
   if (!options.delaunay_flips) {
     std::fill(queued.begin(), queued.end(), char{1});
     std::fill(diagonal_length.begin(), diagonal_length.end(), 0.0f);
@@ -707,7 +714,7 @@ Result<SamplingDomain> refine(Triangulation& t, const TriangleMesh& mesh,
   if (options.delaunay_flips &&
       !flip_to_delaunay(
           t, false, threads, [&](double fraction) { return report(0.8 + 0.15 * fraction); }, queued,
-          &diagonal_length, result.stats.flips)) {
+          &diagonal_length, use_diagonals ? &diagonal_ends : nullptr, result.stats.flips)) {
     return cancelled();
   }
   if (!report(0.95)) return cancelled();
@@ -724,6 +731,7 @@ Result<SamplingDomain> refine(Triangulation& t, const TriangleMesh& mesh,
       const double at = crossing(quad);
       if (!(at > 1e-9 && at < 1 - 1e-9)) continue;
       diagonal_length[e] = static_cast<float>((quad.c - quad.d).norm());
+      diagonal_ends[e] = {quad.c_vertex, quad.d_vertex};
     }
   }
   decltype(queued)().swap(queued);
@@ -731,21 +739,12 @@ Result<SamplingDomain> refine(Triangulation& t, const TriangleMesh& mesh,
   // written, which is the stage's peak of memory. The output in Morton order, positions then
   // locations, each table of the triangulation released as soon as the output no longer
   // needs it.
-  // A diagonal joins the vertices opposite its edge in the edge's two faces as they are now
-  // (a flip records the edge it replaced, whose ends are those; any later change to the two
-  // faces had the edge looked at again): its ends are written over the edge's faces, which
-  // are read no more (the faces' edges are).
-  const bool use_diagonals = options.unfolded_edges;
+  // A diagonal joins the vertices opposite its edge in the edge's two faces as they are now:
+  // the flips recorded them when they last looked at the edge (a flip records the edge it
+  // replaced, whose ends those are; any later change to the two faces had the edge looked at
+  // again), so the edges' faces are read no more.
   auto has_diagonal = [&](std::size_t e) { return use_diagonals && diagonal_length[e] > 0; };
-  detail::parallel_for(edge_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t e = begin; e < end; ++e) {
-      if (!has_diagonal(e)) continue;
-      const auto edge = static_cast<std::uint32_t>(e);
-      t.edge_face[e] = {apex_of(t, t.edge_face[e][0], edge).vertex,
-                        apex_of(t, t.edge_face[e][1], edge).vertex};
-    }
-  });
-  detail::LargeVector<std::array<std::uint32_t, 2>> diagonal_ends = std::move(t.edge_face);
+  decltype(t.edge_face)().swap(t.edge_face);
   t.release_non_manifold();
   std::vector<std::uint32_t> new_index = numbering.get();
   const std::size_t vertex_count = t.positions.size();
@@ -877,7 +876,7 @@ SubdividedMesh bisect_longest_edges(const TriangleMesh& mesh, const BisectionOpt
                     options.dither_amount, options.seed, 1, {}, splits, out.budget_limited);
   detail::LargeVector<char> queued(t.edge_length.size(), 1);
   std::size_t flips = 0;
-  flip_to_delaunay(t, true, 1, {}, queued, nullptr, flips);
+  flip_to_delaunay(t, true, 1, {}, queued, nullptr, nullptr, flips);
   out.mesh.positions.assign(t.positions.begin(), t.positions.end());
   out.mesh.faces.assign(t.face_vertex.begin(), t.face_vertex.end());
   out.parent_face.assign(t.face_parent.begin(), t.face_parent.end());
