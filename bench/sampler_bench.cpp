@@ -16,7 +16,8 @@
 // (memory_estimate.h) and "sample peak MB" the child's peak resident size during sample()
 // alone (its high-water mark reset just before the call, the mesh already resident), with
 // their ratio: the estimate is meant as an upper bound within about 1.5x. "output hash" is
-// FNV-1a of the output PLY's bytes, to compare two builds' outputs in one table.
+// FNV-1a of the output PLY's bytes, to compare two builds' outputs in one table; "sample CPU
+// ms" the process's user + system time over sample().
 #include <malloc.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -66,6 +67,15 @@ void reset_peak_resident() {
   std::ofstream("/proc/self/clear_refs") << "5";
 }
 
+// User + system CPU time of this process so far, ms (steadier than wall time on a shared
+// machine).
+double cpu_ms() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  auto ms = [](const timeval& t) { return t.tv_sec * 1e3 + t.tv_usec / 1e3; };
+  return ms(usage.ru_utime) + ms(usage.ru_stime);
+}
+
 double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
@@ -74,6 +84,7 @@ struct Row {
   double read_ms = 0, sample_ms = 0, write_ms = 0;
   double check_ms = 0, refine_ms = 0, classify_ms = 0, throw_ms = 0, fill_ms = 0, relax_ms = 0;
   double dijkstra_ms = 0;
+  double sample_cpu_ms = 0;  // user + system CPU time of the process over sample()
   long input_faces = 0, sub_faces = 0, sub_vertices = 0, output = 0, passes = 0;
   long settled = 0;               // SampleReport::settled_vertices
   long peak_rss_kb = 0;           // in the child, right after sample()
@@ -156,9 +167,11 @@ Row run_one(const std::string& path, std::size_t count) {
   row.estimate_bytes = static_cast<long>(estimate.peak_bytes);
   row.predicted_vertices = static_cast<long>(estimate.domain_vertices);
   reset_peak_resident();
+  const double cpu_before = cpu_ms();
   const Clock::time_point sample_start = Clock::now();
   auto result = sample(mesh, options);
   row.sample_ms = ms_since(sample_start);
+  row.sample_cpu_ms = cpu_ms() - cpu_before;
   row.sample_peak_kb = peak_resident_kb();
   if (!result) {
     std::fprintf(stderr, "%s N=%zu: %s\n", path.c_str(), count, result.error().message.c_str());
@@ -286,9 +299,9 @@ int main(int argc, char** argv) {
   }
   const bool only_legacy = legacy;
   std::printf(
-      "| build | model | sampler | threads | input faces | M_sub faces | M_sub vertices | N | output | passes | read ms | check | refine | classify | throw | fill | relax | sample ms | total ms | total / paper's | sample speedup | Dijkstra ms | pass/Dijkstra | sample/Dijkstra | settled/M_sub vertices | peak RSS MB | B/M_sub vertex | predicted M_sub vertices | estimate MB | sample peak MB | estimate / peak | output hash |\n");
+      "| build | model | sampler | threads | input faces | M_sub faces | M_sub vertices | N | output | passes | read ms | check | refine | classify | throw | fill | relax | sample ms | total ms | total / paper's | sample speedup | Dijkstra ms | pass/Dijkstra | sample/Dijkstra | settled/M_sub vertices | peak RSS MB | B/M_sub vertex | predicted M_sub vertices | estimate MB | sample peak MB | estimate / peak | output hash | sample CPU ms |\n");
   std::printf(
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& spec : models) {
     const auto at = spec.find('@');
     const std::string file = spec.substr(0, at);
@@ -320,7 +333,7 @@ int main(int argc, char** argv) {
           const double per_pass = (row.throw_ms + row.fill_ms) / std::max<long>(1, row.passes);
           const double dijkstra_ms = std::max(row.dijkstra_ms, 1e-3);
           std::printf(
-              "| %s | %s | %s | %u | %ld | %ld | %ld | %zu | %ld | %ld | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %s | %.2fx | %.1f | %.2f | %.1f | %.2f | %.0f | %.0f | %ld | %.0f | %.0f | %.2f | %016llx |\n",
+              "| %s | %s | %s | %u | %ld | %ld | %ld | %zu | %ld | %ld | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %s | %.2fx | %.1f | %.2f | %.1f | %.2f | %.0f | %.0f | %ld | %.0f | %.0f | %.2f | %016llx | %.0f |\n",
               label.c_str(), spec.c_str(), sampler, threads, row.input_faces, row.sub_faces,
               row.sub_vertices, count, row.output, row.passes, row.read_ms, row.check_ms,
               row.refine_ms, row.classify_ms, row.throw_ms, row.fill_ms, row.relax_ms,
@@ -335,7 +348,7 @@ int main(int argc, char** argv) {
               row.peak_rss_kb * 1024.0 / std::max<long>(1, row.sub_vertices),
               row.predicted_vertices, row.estimate_bytes / 1048576.0, row.sample_peak_kb / 1024.0,
               row.estimate_bytes / (1024.0 * std::max<long>(1, row.sample_peak_kb)),
-              static_cast<unsigned long long>(row.output_hash));
+              static_cast<unsigned long long>(row.output_hash), row.sample_cpu_ms);
           std::fflush(stdout);
         }
       }
