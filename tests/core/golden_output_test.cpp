@@ -160,7 +160,7 @@ const SampleCase kSampleCases[] = {
     {"holed_box/uniform/s2", "holed_box", 1500, 2, uniform, "52745c4e23a4cc56"},
     {"torus/default/s3", "torus", 2000, 3, defaults, "f5f1eb09e63e3bda"},
     {"torus/exact/s4", "torus", 1000, 4, exact, "e327aa3967a42452"},
-    {"cad_cylinder/uniform/s5", "cad_cylinder", 1200, 5, uniform, "741ae66d6090fe37"},
+    {"cad_cylinder/uniform/s5", "cad_cylinder", 1200, 5, uniform, "f47636cc41d4afc9"},
     {"bracket/default/s6", "bracket", 1200, 6, defaults, "e052ce3c3b907fa4"},
     {"random_delaunay/uniform/s1", "random_delaunay", 1500, 1, uniform, "475657bd429c9e21"},
     {"sphere/levels/s2", "sphere", 1000, 2, levels, "0c6ee197867cc6d1"},
@@ -220,7 +220,7 @@ TEST(GoldenAnalysis, SpectrumIsUnchanged) {
   const std::vector<PointSet> box_runs = {sampled("holed_box", 600, 13)};
   const auto levels = analyze(box, box_runs, options);
   ASSERT_TRUE(levels.has_value()) << levels.error().message;
-  expect_golden("analysis/holed_box/levels_plain", hash_run(levels->average), "7ef8786fe5c92d2f");
+  expect_golden("analysis/holed_box/levels_plain", hash_run(levels->average), "258f576cd760bdf3");
 }
 
 TEST(GoldenAnalysis, DistancesAreUnchanged) {

@@ -117,8 +117,11 @@ TEST(FeatureCoverage, BoxCornersAndCreasesByHand) {
 // 95% of the crease length, the default mode 97% and every judge corner, on a plate thinner
 // than the radius (its two rims 0.005 apart, each one's samples blocking the other's: the
 // crease front of dart_thrower.h keeps both rims' samples in one 1-D sequence), a stepped
-// block (many crease junctions; in the default mode the crease radius cap) and the cow in
-// quads (short isolated folds, closed by the crease gap samples).
+// block (many crease junctions; in the default mode the crease radius cap), the cow in
+// quads (short isolated folds, closed by the crease gap samples) and the CAD rocker arm in
+// uniform mode (short creases around close corners, where the chord test blocked every vertex
+// of the widest gaps and the disks cannot shrink: 90.8% before the uniform gap samples' graph
+// bound and the moves of dart_thrower.h).
 struct JudgeCase {
   const char* shape;  // built-in shape (resolution 24) or a file under the shared meshes
   bool adaptive;
@@ -161,7 +164,8 @@ INSTANTIATE_TEST_SUITE_P(Shapes, JudgeCreases,
                                            JudgeCase{"thin_plate", true, 0.97},
                                            JudgeCase{"stepped_block", false, 0.95},
                                            JudgeCase{"stepped_block", true, 0.97},
-                                           JudgeCase{"spot_quadrangulated.obj", false, 0.95}),
+                                           JudgeCase{"spot_quadrangulated.obj", false, 0.95},
+                                           JudgeCase{"rocker_arm.off", false, 0.95}),
                          [](const ::testing::TestParamInfo<JudgeCase>& info) {
                            std::string name = info.param.shape;
                            name = name.substr(0, name.find('.'));

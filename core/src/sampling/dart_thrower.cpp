@@ -13,6 +13,14 @@ constexpr float kCreaseRadiusCap = 0.8f;
 // While the features are thrown, each accepted disk's search reaches this many max radii (the
 // crease front, see walk_crease_front).
 constexpr float kFrontReach = 1.75f;
+// The chord test's graph bound (too_close_by_chord), and the uniform mode's for the crease gap
+// samples and moves. Beside a sharp crease the chord falls far below the geodesic (0.71 of it
+// across a right angle), so with 1.5 the test kept every vertex of the widest gaps from the
+// uniform disks (rocker_arm); the graph, with its unfolded edges, runs straight across a crease
+// and overestimates geodesics by a few percent, so a pair over 1.05 (R(s) + R(c)) apart in it
+// is taken as clear (the reference metric's worst pair stays above 0.99).
+constexpr float kChordNear = 1.5f;
+constexpr float kGapNear = 1.05f;
 }  // namespace
 
 // Instead of searching around every candidate, the thrower keeps clearance[v] = min over
@@ -148,6 +156,7 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
     sorted_samples_.insert(std::upper_bound(sorted_samples_.begin(), sorted_samples_.end(), u), u);
   };
   const std::size_t before = result.samples.size();
+  const float near = domain_.use_corner_radius_cap ? kChordNear : kGapNear;
   for (const auto& [gap_clearance, v] : gaps_) {
     if (result.samples.size() > before && has_sample_within(v, kGapDistance * cover)) {
       continue;  // closed by an earlier one
@@ -161,12 +170,16 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
     bool closed = false;
     for (const std::uint32_t u : near_free_) {
       const float radius = radius_of(u, radius_unit);
-      if (chord_test_ && too_close_by_chord(u, radius, radius_unit)) continue;
+      if (chord_test_ && too_close_by_chord(u, radius, radius_unit, near)) continue;
       keep(u, radius);
       closed = true;
       break;
     }
-    if (closed || !domain_.use_corner_radius_cap) continue;
+    if (closed) continue;
+    if (!domain_.use_corner_radius_cap) {
+      move_to_gap(v, radius_unit, max_radius, result);
+      continue;
+    }
     // Adaptive mode: v itself, its radius lowered below its clearance (the disks stay apart).
     const float full = radius_of(v, radius_unit);
     const float radius = std::min(full, 0.98f * clearance_[v]);
@@ -174,6 +187,161 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
     if (chord_test_ && too_close_by_chord(v, radius, radius_unit)) continue;
     keep(v, radius);
   }
+}
+
+// Uniform mode: the gaps of up to 4 R that the front leaves where two fronts meet (or a front
+// meets a corner's disk) hold no vertex free at R, and the disks must stay R; a nearby sample
+// can often shift towards the gap instead. The kept samples within 0.8 D + R of v (corners
+// stay; nearest first) are tried, each one's targets the sharp vertices within 0.8 D of v
+// that it reaches within R, nearest to it first (crease samples stay on a crease: moved onto
+// smooth vertices beside it they also came closer than R(s) + R(c) across it, fandisk). A
+// target is taken when, without the sample's old place, its disk meets no kept disk (the
+// graph test and the gap samples' chord test) and every sharp vertex within 0.8 D of the old
+// place still has a sample within 0.8 D: so each move covers one more vertex, uncovers none.
+bool DartThrower::move_to_gap(std::uint32_t v, double radius_unit, float max_radius,
+                              ThrowResult& result) {
+  constexpr std::size_t kMaxMovers = 3;    // samples tried per gap
+  constexpr std::size_t kMaxTargets = 12;  // targets tried per sample
+  const float cover = 0.8f * domain_.crease_cover_distance;
+  const SamplingDomain& sub = domain_.domain;
+  const std::uint32_t vertex_count = static_cast<std::uint32_t>(sub.vertex_count());
+  if (mark_.empty()) mark_.assign(vertex_count, 0);
+  // The vertices that would cover v, and the samples near it.
+  marked_.clear();
+  std::vector<std::uint32_t> movers;
+  search_.run(sub.graph, v, cover + max_radius, [&](std::uint32_t u, float distance) {
+    ++settled_;
+    if (distance <= cover) {
+      mark_[u] = 1;
+      marked_.push_back(u);
+    }
+    if (u != v && domain_.classes[u] != VertexClass::kCorner &&
+        std::binary_search(sorted_samples_.begin(), sorted_samples_.end(), u)) {
+      movers.push_back(u);
+    }
+    return movers.size() < kMaxMovers;
+  });
+  const auto unmark = [&] {
+    for (const std::uint32_t u : marked_) mark_[u] = 0;
+  };
+  std::vector<std::pair<float, std::uint32_t>> targets;
+  std::vector<std::uint32_t> watched;   // sharp vertices the mover covers
+  std::vector<std::uint32_t> covering;  // vertices within `cover` of a target, sorted
+  for (const std::uint32_t s : movers) {
+    const float radius = radius_of(s, radius_unit);
+    targets.clear();
+    search_.run(sub.graph, s, radius, [&](std::uint32_t u, float distance) {
+      ++settled_;
+      if (mark_[u] && domain_.classes[u] == VertexClass::kSharp) targets.push_back({distance, u});
+      return true;
+    });
+    if (targets.empty()) continue;
+    std::sort(targets.begin(), targets.end());
+    if (targets.size() > kMaxTargets) targets.resize(kMaxTargets);
+    watched.clear();
+    search_.run(sub.graph, s, cover, [&](std::uint32_t u, float) {
+      ++settled_;
+      if (domain_.classes[u] == VertexClass::kSharp) watched.push_back(u);
+      return true;
+    });
+    // Without s while its replacement is looked for.
+    const auto at = std::lower_bound(sorted_samples_.begin(), sorted_samples_.end(), s);
+    sorted_samples_.erase(at);
+    bool moved = false;
+    for (const auto& [key, u] : targets) {
+      const float own = radius_of(u, radius_unit);
+      const Eigen::Vector3d& p = sub.positions[u];
+      bool valid = true;
+      search_.run(sub.graph, u, kGapNear * (own + max_radius),
+                  [&](std::uint32_t w, float distance) {
+                    ++settled_;
+                    if (!std::binary_search(sorted_samples_.begin(), sorted_samples_.end(), w))
+                      return true;
+                    const float sum = own + radius_of(w, radius_unit);
+                    if (distance <= sum) valid = false;
+                    if (chord_test_ && distance <= kGapNear * sum &&
+                        (sub.positions[w] - p).squaredNorm() < static_cast<double>(sum) * sum) {
+                      valid = false;
+                    }
+                    return valid;
+                  });
+      if (!valid) continue;
+      covering.clear();
+      search_.run(sub.graph, u, cover, [&](std::uint32_t w, float) {
+        ++settled_;
+        covering.push_back(w);
+        return true;
+      });
+      std::sort(covering.begin(), covering.end());
+      bool kept = true;
+      for (const std::uint32_t w : watched) {
+        if (std::binary_search(covering.begin(), covering.end(), w)) continue;
+        if (!has_sample_within(w, cover)) {
+          kept = false;
+          break;
+        }
+      }
+      if (!kept) continue;
+      unmark();
+      sorted_samples_.insert(std::upper_bound(sorted_samples_.begin(), sorted_samples_.end(), s),
+                             s);
+      move_sample(s, u, radius_unit, max_radius, result);
+      moved = true;
+      break;
+    }
+    if (moved) return true;
+    sorted_samples_.insert(std::upper_bound(sorted_samples_.begin(), sorted_samples_.end(), s), s);
+  }
+  unmark();
+  return false;
+}
+
+// The clearance that `from` may have set lies within R(from) + the search reach of it: that
+// region is reset and lowered again from its border (the values beside it, which `from`
+// never set) and from the samples in it; then `to` is accepted. The chord test's owner of
+// the values lowered from the border is unknown: it is set to `from`, no longer kept, so the
+// test searches the graph there (exact, only slower).
+void DartThrower::move_sample(std::uint32_t from, std::uint32_t to, double radius_unit,
+                              float max_radius, ThrowResult& result) {
+  const SamplingDomain& sub = domain_.domain;
+  const float reach = in_feature_phase_ ? kFrontReach * max_radius : max_radius;
+  if (chord_test_ || gap_fill_) kept_.erase(from, sub.positions[from]);
+  sorted_samples_.erase(std::lower_bound(sorted_samples_.begin(), sorted_samples_.end(), from));
+  *std::find(result.samples.begin(), result.samples.end(), from) = to;
+  marked_.clear();
+  std::vector<std::uint32_t> inside;  // samples in the region
+  search_.run(sub.graph, from, radius_of(from, radius_unit) + reach, [&](std::uint32_t u, float) {
+    ++settled_;
+    mark_[u] = 1;
+    marked_.push_back(u);
+    if (u != from && std::binary_search(sorted_samples_.begin(), sorted_samples_.end(), u)) {
+      inside.push_back(u);
+    }
+    return true;
+  });
+  std::vector<SearchSource> border;
+  const SurfaceGraph& graph = sub.graph;
+  for (const std::uint32_t u : marked_) {
+    for (std::uint32_t e = graph.offsets[u]; e < graph.offsets[u + 1]; ++e) {
+      const std::uint32_t w = graph.neighbors[e];
+      if (!mark_[w] && std::isfinite(clearance_[w])) {
+        border.push_back({u, clearance_[w] + graph.lengths[e]});
+      }
+    }
+  }
+  for (const std::uint32_t u : marked_) {
+    clearance_[u] = std::numeric_limits<float>::infinity();
+    mark_[u] = 0;
+  }
+  lower_.run(graph, std::span<const SearchSource>(border), reach, [&](std::uint32_t u, float) {
+    ++settled_;
+    if (chord_test_) owner_[u] = from;
+    return true;
+  });
+  for (const std::uint32_t t : inside) lower_clearance(t, radius_of(t, radius_unit), max_radius);
+  lower_clearance(to, radius_of(to, radius_unit), max_radius);
+  if (chord_test_ || gap_fill_) kept_.insert(to, sub.positions[to]);
+  sorted_samples_.insert(std::upper_bound(sorted_samples_.begin(), sorted_samples_.end(), to), to);
 }
 
 bool DartThrower::has_sample_within(std::uint32_t v, float distance) {
@@ -269,12 +437,12 @@ void DartThrower::walk_crease_front(double radius_unit, float max_radius, ThrowR
 }
 
 // The chord test: a kept sample s closer to the candidate c in a straight line than
-// R(s) + R(c), which the graph reaches from c within kNear (R(s) + R(c)), rejects c. The
+// R(s) + R(c), which the graph reaches from c within graph_bound (R(s) + R(c)), rejects c. The
 // chord never exceeds the geodesic, so this catches the pairs whose graph distance
 // overestimates a geodesic below R(s) + R(c); the graph bound keeps samples on the far
 // side of a thin wall or fold apart from this test.
-bool DartThrower::too_close_by_chord(std::uint32_t candidate, float radius, double radius_unit) {
-  constexpr float kNear = 1.5f;
+bool DartThrower::too_close_by_chord(std::uint32_t candidate, float radius, double radius_unit,
+                                     float graph_bound) {
   const Eigen::Vector3d& p = domain_.domain.positions[candidate];
   close_.clear();
   float reach = 0;
@@ -286,7 +454,7 @@ bool DartThrower::too_close_by_chord(std::uint32_t candidate, float radius, doub
     const float sum = radius + radius_of(s, radius_unit);
     if ((domain_.domain.positions[s] - p).squaredNorm() < static_cast<double>(sum) * sum) {
       close_.push_back({s, sum});
-      reach = std::max(reach, kNear * sum);
+      reach = std::max(reach, graph_bound * sum);
     }
   });
   if (close_.empty()) return false;
@@ -298,13 +466,13 @@ bool DartThrower::too_close_by_chord(std::uint32_t candidate, float radius, doub
     for (std::size_t k = 0; k < close_.size(); ++k) {
       if (close_[k].first != owner) continue;
       const float distance = clearance + radius_of(owner, radius_unit);
-      if (distance <= kNear * close_[k].second) return true;
+      if (distance <= graph_bound * close_[k].second) return true;
       close_.erase(close_.begin() + static_cast<std::ptrdiff_t>(k));
       break;
     }
     if (close_.empty()) return false;
     reach = 0;
-    for (const auto& entry : close_) reach = std::max(reach, kNear * entry.second);
+    for (const auto& entry : close_) reach = std::max(reach, graph_bound * entry.second);
   }
   std::size_t unsettled = close_.size();
   bool near = false;
@@ -312,7 +480,7 @@ bool DartThrower::too_close_by_chord(std::uint32_t candidate, float radius, doub
     ++settled_;
     for (const auto& [s, sum] : close_) {
       if (s != vertex) continue;
-      if (distance <= kNear * sum) near = true;
+      if (distance <= graph_bound * sum) near = true;
       --unsettled;
     }
     return !near && unsettled > 0;

@@ -12,8 +12,12 @@
 // with no sample within 0.8 D (a crease between two fixed ends, or beside another crease,
 // keeps gaps of up to 4 R on it) gets a sample at the valid vertex nearest to it within D,
 // beside the crease when none on it is free, widest gap first; in the adaptive mode, when
-// none is valid, v itself with its radius lowered to fit (not below half of it). The added
-// samples satisfy the test above with their own radii, so the guarantee holds.
+// none is valid, v itself with its radius lowered to fit (not below half of it); in the
+// uniform mode, where the radius stays R, the chord test of the gap samples trusts the graph
+// beyond 1.05 (R(s) + R(c)) instead of 1.5 (the .cpp says why), and when still no vertex is
+// valid a kept non-corner sample near v moves (up to R) onto a sharp vertex within 0.8 D of v, when
+// it is valid there without its old place and every sharp vertex it covered stays covered. The added and moved samples satisfy the test above
+// with their own radii, so the guarantee holds.
 
 #include <cstdint>
 #include <functional>
@@ -95,6 +99,14 @@ class DartThrower {
   void walk_crease_front(double radius_unit, float max_radius, ThrowResult& result);
   // Closes the crease gaps left after the feature candidates (see the file comment).
   void cover_crease_gaps(double radius_unit, float max_radius, ThrowResult& result);
+  // Uniform mode, a gap at v that no free vertex closes: moves a nearby crease sample onto a
+  // vertex that covers v, when it stays a valid disk and uncovers no crease vertex (see the
+  // .cpp). True when moved.
+  bool move_to_gap(std::uint32_t v, double radius_unit, float max_radius, ThrowResult& result);
+  // Replaces sample `from` by `to` (valid without `from`): the clearance around `from` is
+  // rebuilt without it.
+  void move_sample(std::uint32_t from, std::uint32_t to, double radius_unit, float max_radius,
+                   ThrowResult& result);
   // Whether a sample lies within `distance` of v in the graph (sorted_samples_: the accepted
   // ones, sorted).
   bool has_sample_within(std::uint32_t v, float distance);
@@ -103,7 +115,10 @@ class DartThrower {
   // Fills corner_cap_ for the corners: max(0.3 R, 0.499 of the distance to the nearest other
   // corner) when that corner is within 2 R, +inf otherwise.
   void cap_corner_radii(double radius_unit);
-  bool too_close_by_chord(std::uint32_t candidate, float radius, double radius_unit);
+  // `graph_bound`: the chord test's graph reach over R(s) + R(c) (1.5; the uniform gap
+  // samples 1.05).
+  bool too_close_by_chord(std::uint32_t candidate, float radius, double radius_unit,
+                          float graph_bound = 1.5f);
 
   ThrowDomain domain_;
   std::size_t settled_ = 0;           // vertices settled by this pass's searches
@@ -128,6 +143,8 @@ class DartThrower {
   std::vector<std::pair<float, std::uint32_t>> gaps_;  // uncovered crease vertices
   std::vector<std::uint32_t> near_free_;               // valid vertices near one, nearest first
   std::vector<std::uint32_t> sorted_samples_;          // accepted so far, sorted (gap closing)
+  std::vector<std::uint8_t> mark_;                     // per vertex, scratch of move_to_gap
+  std::vector<std::uint32_t> marked_;                  // the vertices marked in mark_
 };
 
 }  // namespace bluedart::core::detail
