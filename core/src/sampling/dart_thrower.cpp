@@ -193,8 +193,8 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
 // meets a corner's disk) hold no vertex free at R, and the disks must stay R; a nearby sample
 // can often shift towards the gap instead. The kept samples within 0.8 D + R of v (corners
 // stay; nearest first) are tried, each one's targets the sharp vertices within 0.8 D of v
-// that it reaches within R, nearest to it first (crease samples stay on a crease: moved onto
-// smooth vertices beside it they also came closer than R(s) + R(c) across it, fandisk). A
+// within R of it in a straight line, nearest first (crease samples stay on a crease: with
+// smooth targets too, fandisk's worst pair in the reference metric fell to 0.992 of 2 R). A
 // target is taken when, without the sample's old place, its disk meets no kept disk (the
 // graph test and the gap samples' chord test) and every sharp vertex within 0.8 D of the old
 // place still has a sample within 0.8 D: so each move covers one more vertex, uncovers none.
@@ -228,15 +228,16 @@ bool DartThrower::move_to_gap(std::uint32_t v, double radius_unit, float max_rad
   std::vector<std::uint32_t> watched;   // sharp vertices the mover covers
   std::vector<std::uint32_t> covering;  // vertices within `cover` of a target, sorted
   for (const std::uint32_t s : movers) {
-    const float radius = radius_of(s, radius_unit);
+    const float radius = radius_of(s, radius_unit);  // the move's reach, in a straight line
     targets.clear();
-    search_.run(sub.graph, s, radius, [&](std::uint32_t u, float distance) {
-      ++settled_;
-      if (mark_[u] && domain_.classes[u] == VertexClass::kSharp) targets.push_back({distance, u});
-      return true;
-    });
+    const Eigen::Vector3d& from = sub.positions[s];
+    for (const std::uint32_t u : marked_) {
+      if (domain_.classes[u] != VertexClass::kSharp) continue;
+      const double chord = (sub.positions[u] - from).norm();
+      if (chord <= radius) targets.push_back({static_cast<float>(chord), u});
+    }
     if (targets.empty()) continue;
-    std::sort(targets.begin(), targets.end());
+    std::sort(targets.begin(), targets.end());  // ties by index: same bytes
     if (targets.size() > kMaxTargets) targets.resize(kMaxTargets);
     watched.clear();
     search_.run(sub.graph, s, cover, [&](std::uint32_t u, float) {
@@ -250,6 +251,9 @@ bool DartThrower::move_to_gap(std::uint32_t v, double radius_unit, float max_rad
     bool moved = false;
     for (const auto& [key, u] : targets) {
       const float own = radius_of(u, radius_unit);
+      // Blocked by a disk other than s's: its clearance's owner (O(1); an owner left stale by
+      // a move only skips a target).
+      if (chord_test_ && !(clearance_[u] > own) && owner_[u] != s) continue;
       const Eigen::Vector3d& p = sub.positions[u];
       bool valid = true;
       search_.run(sub.graph, u, kGapNear * (own + max_radius),
@@ -281,7 +285,7 @@ bool DartThrower::move_to_gap(std::uint32_t v, double radius_unit, float max_rad
           break;
         }
       }
-      if (!kept) continue;
+      if (!kept) break;  // a farther target moves s farther from what it covers
       unmark();
       sorted_samples_.insert(std::upper_bound(sorted_samples_.begin(), sorted_samples_.end(), s),
                              s);
