@@ -486,9 +486,22 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   int rounds = 1;
   long long target = wanted;
   long long last_off = off_by(*best);
+  long long previous_target = 0;  // the round before's, and its count's offset
+  long long previous_off = 0;
   while (rounds < kCountRounds && std::llabs(last_off) > allowed) {
-    const long long next = std::max<long long>(1, target - last_off);
+    // Vertices per sample asked: 1 for the first correction, then the secant of the last two
+    // rounds (clamped: the repairs' share moves with the target, but not against it).
+    double slope = 1.0;
+    if (rounds > 1 && target != previous_target) {
+      slope = std::clamp(static_cast<double>(last_off - previous_off) /
+                             static_cast<double>(target - previous_target),
+                         0.5, 2.0);
+    }
+    const long long next = std::max<long long>(
+        1, target - std::llround(static_cast<double>(last_off) / slope));
     if (next == target) break;
+    previous_target = target;
+    previous_off = last_off;
     target = next;
     floor = reported;
     span = kRoundProgressShare * (1.0 - reported);
