@@ -45,6 +45,7 @@ add_library(bluedart_core
   src/remesh/cell_repair.cpp
   src/remesh/feature_snap.cpp
   src/remesh/flips.cpp
+  src/remesh/angle_repair.cpp
   src/remesh/measure.cpp
   src/remesh/smoothing.cpp
   src/remesh/remesh.cpp

@@ -196,6 +196,87 @@ void expect_creases_kept(const TriangleMesh& input, const RemeshResult& result, 
   EXPECT_GT(corners, 0u);
 }
 
+// Input vertices whose own angle is below 30 degrees: the smallest angle between two of their
+// crease or boundary edges (creases: the classification's plus every edge whose faces' normals
+// differ by more than 60 degrees, as the remesh takes them), or their total face angle.
+std::vector<char> small_angled_corners(const TriangleMesh& input) {
+  const MeshTopology topology = build_topology(input);
+  const VertexFeatures features = classify_vertices(input, topology, ClassificationOptions{});
+  std::vector<std::vector<VertexIndex>> faces_of_edge(topology.edges.size());
+  for (std::size_t f = 0; f < input.faces.size(); ++f) {
+    faces_of_edge[topology.face_edge[3 * f]].push_back(static_cast<VertexIndex>(f));
+    faces_of_edge[topology.face_edge[3 * f + 1]].push_back(static_cast<VertexIndex>(f));
+    faces_of_edge[topology.face_edge[3 * f + 2]].push_back(static_cast<VertexIndex>(f));
+  }
+  auto normal = [&](VertexIndex f) {
+    const auto& c = input.faces[f];
+    return Eigen::Vector3d((input.positions[c[1]] - input.positions[c[0]])
+                               .cross(input.positions[c[2]] - input.positions[c[0]])
+                               .normalized());
+  };
+  std::vector<std::vector<VertexIndex>> feature_next(input.positions.size());
+  for (std::size_t e = 0; e < topology.edges.size(); ++e) {
+    const auto& around = faces_of_edge[e];
+    bool feature = features.edge_is_crease[e] || around.size() == 1;
+    if (around.size() == 2) {
+      feature = feature || normal(around[0]).dot(normal(around[1])) <
+                               std::cos(60.0 * std::numbers::pi / 180.0);
+    }
+    if (!feature) continue;
+    feature_next[topology.edges[e][0]].push_back(topology.edges[e][1]);
+    feature_next[topology.edges[e][1]].push_back(topology.edges[e][0]);
+  }
+  std::vector<double> total(input.positions.size(), 0.0);
+  for (const auto& f : input.faces) {
+    for (int k = 0; k < 3; ++k) {
+      total[f[k]] += angle_degrees(input.positions[f[k]], input.positions[f[(k + 1) % 3]],
+                                   input.positions[f[(k + 2) % 3]]);
+    }
+  }
+  std::vector<char> out(input.positions.size(), 0);
+  for (VertexIndex v = 0; v < input.positions.size(); ++v) {
+    double smallest = total[v];
+    const auto& next = feature_next[v];
+    for (std::size_t i = 0; i < next.size(); ++i) {
+      for (std::size_t j = i + 1; j < next.size(); ++j) {
+        smallest = std::min(smallest, angle_degrees(input.positions[v], input.positions[next[i]],
+                                                    input.positions[next[j]]));
+      }
+    }
+    out[v] = smallest < 30.0;
+  }
+  return out;
+}
+
+// The output's angles below 30 degrees in triangles with no vertex at a small-angled corner of
+// the input (a vertex at the corner's position), recomputed here.
+std::size_t angles_below_30_away_from_small_corners(const TriangleMesh& input,
+                                                    const AttributedMesh& mesh) {
+  const std::vector<char> small = small_angled_corners(input);
+  std::vector<char> at_small(mesh.vertices.size(), 0);
+  for (VertexIndex v = 0; v < input.positions.size(); ++v) {
+    if (!small[v]) continue;
+    for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+      if ((mesh.vertices.positions[i] - input.positions[v]).norm() < 1e-9) at_small[i] = 1;
+    }
+  }
+  std::size_t below = 0;
+  for (const auto& f : mesh.faces) {
+    if (at_small[f[0]] || at_small[f[1]] || at_small[f[2]]) continue;
+    for (int k = 0; k < 3; ++k) {
+      const double a =
+          angle_degrees(mesh.vertices.positions[f[k]], mesh.vertices.positions[f[(k + 1) % 3]],
+                        mesh.vertices.positions[f[(k + 2) % 3]]);
+      if (a < 30.0) {
+        ++below;
+        std::printf("angle %.2f at (%.4g %.4g %.4g)\n", a, mesh.vertices.positions[f[k]].x(),
+                    mesh.vertices.positions[f[k]].y(), mesh.vertices.positions[f[k]].z());
+      }
+    }
+  }
+  return below;
+}
+
 TEST(Remesh, SphereIsAClosedManifoldWithGoodAngles) {
   const TriangleMesh sphere = shape("sphere");
   const RemeshResult result = remeshed(sphere, 1500);
@@ -203,11 +284,10 @@ TEST(Remesh, SphereIsAClosedManifoldWithGoodAngles) {
   EXPECT_EQ(result.report.input_euler, 2);
   const std::vector<double> angles = all_angles(result.mesh);
   ASSERT_FALSE(angles.empty());
-  // Measured: every angle in [30, 116] at 1000 vertices; the bound leaves a margin.
-  EXPECT_GE(*std::min_element(angles.begin(), angles.end()), 25.0);
-  const auto within =
-      std::count_if(angles.begin(), angles.end(), [](double a) { return a >= 30.0 && a <= 120.0; });
-  EXPECT_GE(double(within), 0.99 * double(angles.size()));
+  // Every angle in [30, 120] (the angle repair; before it the smallest was 25-30).
+  EXPECT_GE(*std::min_element(angles.begin(), angles.end()), 30.0);
+  EXPECT_LE(*std::max_element(angles.begin(), angles.end()), 120.0);
+  EXPECT_EQ(result.report.angles_below_30, 0u);
   EXPECT_NEAR(result.report.min_angle_degrees, *std::min_element(angles.begin(), angles.end()),
               1e-9);
 
@@ -234,10 +314,8 @@ TEST(Remesh, TorusKeepsItsGenus) {
   expect_topology_kept(result);
   EXPECT_EQ(result.report.output_euler, 0);
   const std::vector<double> angles = all_angles(result.mesh);
-  EXPECT_GE(*std::min_element(angles.begin(), angles.end()), 25.0);
-  const auto within =
-      std::count_if(angles.begin(), angles.end(), [](double a) { return a >= 30.0 && a <= 120.0; });
-  EXPECT_GE(double(within), 0.99 * double(angles.size()));
+  EXPECT_GE(*std::min_element(angles.begin(), angles.end()), 30.0);
+  EXPECT_LE(*std::max_element(angles.begin(), angles.end()), 120.0);
   // The spacing bounds the distance: a flat triangle of circumradius rho over a surface whose
   // largest curvature is 1 / 0.35 (the tube) is at most its sagitta
   // 0.35 - sqrt(0.35^2 - rho^2) away; the input torus is itself faceted, by its own sagitta.
@@ -328,6 +406,10 @@ TEST(Remesh, CubeKeepsEveryCreaseAndCorner) {
   const RemeshResult result = remeshed(cube, 1000);
   expect_topology_kept(result);
   expect_creases_kept(cube, result, 1e-6);
+  // The cube's corners are 90 degrees: every angle at least 30.
+  const std::vector<double> angles = all_angles(result.mesh);
+  EXPECT_GE(*std::min_element(angles.begin(), angles.end()), 30.0);
+  EXPECT_EQ(result.report.angles_below_30, 0u);
 }
 
 TEST(Remesh, FandiskKeepsEveryCreaseAndCorner) {
@@ -342,6 +424,26 @@ TEST(Remesh, FandiskKeepsEveryCreaseAndCorner) {
   // crease edge beside it): a smooth sample takes its place and the corner has one feature
   // edge (known, issue 22's note).
   expect_creases_kept(loaded->mesh, result, 0.5 * median_radius(result.mesh.vertices), 1);
+}
+
+TEST(Remesh, FandiskAnglesAreGoodAwayFromSmallAngledCorners) {
+  BLUEDART_REQUIRE_SHARED(path, "meshes/fandisk.off");
+  auto loaded = io::read_mesh_file(path);
+  ASSERT_TRUE(loaded.has_value()) << loaded.error().message;
+  // One radius, as the benchmark runs it (adaptive radii: 98 such angles left of 219).
+  RemeshOptions options;
+  options.sampling.target_count = 2000;
+  options.sampling.threads = 1;
+  options.sampling.use_adaptive_radius = false;
+  auto result = remesh(loaded->mesh, options);
+  ASSERT_TRUE(result.has_value()) << result.error().message;
+  expect_topology_kept(*result);
+  // Every angle at least 30 degrees away from the corners whose own angle is smaller (before
+  // the angle repair: 2 below 30 there).
+  const std::size_t away = angles_below_30_away_from_small_corners(loaded->mesh, result->mesh);
+  EXPECT_EQ(away, 0u);
+  EXPECT_EQ(result->report.angles_below_30_away_from_sharp_corners, away);
+  EXPECT_GT(result->report.angle_repair_moves + result->report.angle_repair_flips, 0u);
 }
 
 // Every vertex's sample record names a point of the caller's mesh at the vertex's position.
@@ -362,6 +464,7 @@ TEST(Remesh, SmoothingKeepsVerticesOnTheSurfaceAndCreasesOnCreases) {
   RemeshOptions options;
   options.sampling.target_count = 1500;
   options.sampling.threads = 1;
+  options.angle_repair_rounds = 0;  // the smoothing's own effect
   auto plain = remesh(cube, options);
   options.smoothing_iterations = 3;
   auto smoothed = remesh(cube, options);
@@ -408,6 +511,11 @@ TEST(Remesh, OptionsOutOfRangeNameTheirField) {
   result = remesh(cube, options);
   ASSERT_FALSE(result.has_value());
   EXPECT_NE(result.error().message.find("smoothing_iterations"), std::string::npos);
+  options = {};
+  options.angle_repair_rounds = 101;
+  result = remesh(cube, options);
+  ASSERT_FALSE(result.has_value());
+  EXPECT_NE(result.error().message.find("angle_repair_rounds"), std::string::npos);
   options = {};
   options.sampling.target_count = 0;
   result = remesh(cube, options);

@@ -15,6 +15,7 @@
 #include "bluedart/core/mesh/topology.h"
 #include "common/parallel.h"
 #include "features/crease_curves.h"
+#include "remesh/angle_repair.h"
 #include "remesh/cell_repair.h"
 #include "remesh/dual.h"
 #include "remesh/feature_snap.h"
@@ -62,6 +63,8 @@ constexpr int kCellRepairRounds = 3;
 constexpr double kSteepEdgeDegrees = 60.0;
 // Holes of the dual longer than this stay open (a fill would be a large flat patch).
 constexpr std::size_t kMaxHoleLoop = 64;
+// The angle bound of the issue; corners whose own angle is below it keep smaller angles.
+constexpr double kGoodAngleDegrees = 30.0;
 
 // The samples' median radius (their disks' radius R, mesh units): the scale the fine
 // tessellation must resolve (neighbours are about 2 R apart; the smaller cells at corners and
@@ -213,6 +216,9 @@ Result<void> validate(const RemeshOptions& options) {
   }
   if (options.smoothing_iterations < 0 || options.smoothing_iterations > 50) {
     return invalid("smoothing_iterations", options.smoothing_iterations, "[0, 50]");
+  }
+  if (options.angle_repair_rounds < 0 || options.angle_repair_rounds > 100) {
+    return invalid("angle_repair_rounds", options.angle_repair_rounds, "[0, 100]");
   }
   return validate(options.sampling);
 }
@@ -375,6 +381,28 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
                                              options.flip_sweeps);
     }
   }
+  // Vertices at an input corner whose own angle is below the bound: their triangles are
+  // left to the flips (an angle there cannot reach it).
+  const std::vector<double> own_angle = sharp_corner_angles(input, topology, edge_is_crease);
+  std::vector<char> at_sharp_corner(points.size(), 0);
+  for (std::size_t v = 0; v < points.size(); ++v) {
+    const Eigen::Vector3f& bary = points.barycentrics[v];
+    const int nonzero = (bary[0] != 0.0f) + (bary[1] != 0.0f) + (bary[2] != 0.0f);
+    if (nonzero != 1) continue;
+    const FaceIndex face = checked_face_of_input[points.source_faces[v]];
+    const int at = bary[0] != 0.0f ? 0 : bary[1] != 0.0f ? 1 : 2;
+    at_sharp_corner[v] = own_angle[input.faces[face][at]] < kGoodAngleDegrees;
+  }
+  if (options.angle_repair_rounds > 0) {
+    const detail::ProjectionTarget target{input, topology, edge_is_crease, checked->input_face,
+                                          checked_face_of_input};
+    const detail::SurfaceMover mover(target, fixed, points.size());
+    const detail::AngleRepairCounts repaired =
+        detail::improve_small_angles(mover, triangles, fixed, on_feature, at_sharp_corner,
+                                     kGoodAngleDegrees, options.angle_repair_rounds, points);
+    report.angle_repair_moves = repaired.moves;
+    report.angle_repair_flips = repaired.flips;
+  }
   report.improve_ms = elapsed_ms(stage_start);
 
   // The mesh.
@@ -395,19 +423,14 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   report.min_angle_degrees = angles.min_degrees;
   report.max_angle_degrees = angles.max_degrees;
   report.angles_below_30 = angles.below_30;
-  {
-    const std::vector<double> own_angle = sharp_corner_angles(input, topology, edge_is_crease);
-    for (FaceIndex f = 0; f < output.faces.size(); ++f) {
-      for (int k = 0; k < 3; ++k) {
-        if (detail::corner_angle_degrees(output, f, k) >= 30.0) continue;
-        const VertexIndex v = output.faces[f][k];
-        const Eigen::Vector3f& bary = out.vertices.barycentrics[v];
-        const int nonzero = (bary[0] != 0.0f) + (bary[1] != 0.0f) + (bary[2] != 0.0f);
-        if (nonzero != 1) continue;
-        const FaceIndex face = checked_face_of_input[out.vertices.source_faces[v]];
-        const int at = bary[0] != 0.0f ? 0 : bary[1] != 0.0f ? 1 : 2;
-        if (own_angle[input.faces[face][at]] < 30.0) ++report.angles_below_30_at_sharp_corners;
-      }
+  for (FaceIndex f = 0; f < output.faces.size(); ++f) {
+    const auto& face = output.faces[f];
+    const bool at_corner =
+        at_sharp_corner[face[0]] || at_sharp_corner[face[1]] || at_sharp_corner[face[2]];
+    for (int k = 0; k < 3; ++k) {
+      if (detail::corner_angle_degrees(output, f, k) >= kGoodAngleDegrees) continue;
+      if (at_sharp_corner[face[k]]) ++report.angles_below_30_at_sharp_corners;
+      if (!at_corner) ++report.angles_below_30_away_from_sharp_corners;
     }
   }
   const detail::TopologyMeasure output_topology = detail::measure_topology(output);

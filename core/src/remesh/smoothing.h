@@ -7,6 +7,10 @@
 #include <cstdint>
 #include <vector>
 
+#include <Eigen/Core>
+
+#include "analysis/closest_point_grid.h"
+#include "bluedart/core/domain/surface_location.h"
 #include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/mesh/topology.h"
 #include "bluedart/core/point_set.h"
@@ -22,6 +26,33 @@ struct ProjectionTarget {
   const std::vector<std::uint8_t>& edge_is_crease;
   const std::vector<FaceIndex>& input_face;             // checked face -> caller's face
   const std::vector<FaceIndex>& checked_face_of_input;  // caller's face -> checked face
+};
+
+/// Moves single vertices of the remesh over the input: a smooth vertex tangentially (the
+/// normal component of the move removed), projected onto the nearest input face whose normal
+/// agrees with the vertex's; a vertex on exactly two `feature_edges` along the input's crease
+/// or boundary edges, towards the chord direction between its two feature neighbours (walking
+/// over input vertices). Corners and other feature vertices do not move.
+class SurfaceMover {
+ public:
+  SurfaceMover(const ProjectionTarget& target,
+               const std::vector<std::array<VertexIndex, 2>>& feature_edges,
+               std::size_t vertex_count);
+  /// Whether vertex v may move at all (`on_feature[v]`: it lies on a crease or boundary).
+  bool movable(const PointSet& points, const std::vector<char>& on_feature, VertexIndex v) const;
+  /// Where v lands when moved by `move` (mesh units): `to` on the input and its `location`
+  /// (checked numbering). False when v may not move, no input face is near, or it stays put.
+  bool propose(const PointSet& points, const std::vector<char>& on_feature, VertexIndex v,
+               const Eigen::Vector3d& move, Eigen::Vector3d& to, SurfaceLocation& location) const;
+  /// Moves v there: position, normal and sample record (caller's numbering) follow.
+  void apply(VertexIndex v, const Eigen::Vector3d& to, const SurfaceLocation& location,
+             PointSet& points) const;
+
+ private:
+  const ProjectionTarget& target_;
+  std::vector<std::vector<VertexIndex>> feature_ring_;  // feature-edge neighbours per vertex
+  std::vector<std::vector<VertexIndex>> crease_next_;   // input feature neighbours per input vertex
+  FaceGrid grid_;
 };
 
 /// `iterations` Gauss-Seidel sweeps in vertex order: each vertex moves towards the

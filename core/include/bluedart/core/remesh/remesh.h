@@ -33,6 +33,11 @@ struct RemeshOptions {
   /// ring, projected back onto the input; crease vertices move along their crease only,
   /// corners and boundary corners stay). 0: none. Range [0, 50].
   int smoothing_iterations = 0;
+  /// Rounds of the last improvement: where a triangle keeps an angle below 30 degrees and has
+  /// no vertex at an input corner whose own angle is below 30, its vertices are moved over the
+  /// input (crease vertices along their crease, corners never) and its edges flipped, each
+  /// only when that raises the smallest angle around it. 0: none. Range [0, 100].
+  int angle_repair_rounds = 10;
   /// Measure the symmetric Hausdorff distance to the input for the report (dense sampling of
   /// both surfaces, closest points); false skips it (the report's fields stay 0).
   bool measure_hausdorff = true;
@@ -51,6 +56,9 @@ struct RemeshReport {
   /// angle there (between its crease or boundary edges) is below 30 degrees.
   std::size_t angles_below_30 = 0;
   std::size_t angles_below_30_at_sharp_corners = 0;
+  /// Angles below 30 degrees in triangles with no vertex at such a corner (the target:
+  /// none).
+  std::size_t angles_below_30_away_from_sharp_corners = 0;
   /// Symmetric Hausdorff distance to the input (mesh units) and over the input's
   /// bounding-box diagonal; 0 when not measured.
   double hausdorff = 0;
@@ -66,8 +74,10 @@ struct RemeshReport {
   /// Vertices no dual triangle kept (a cell too small for the labelling, or its triangles
   /// dropped), inserted into the nearest triangle or edge.
   std::size_t inserted_vertices = 0;
-  std::size_t flips = 0;            ///< Delaunay flips applied
-  std::size_t smoothing_moves = 0;  ///< vertex moves made by the smoothing, all iterations
+  std::size_t flips = 0;               ///< Delaunay flips applied
+  std::size_t smoothing_moves = 0;     ///< vertex moves made by the smoothing, all iterations
+  std::size_t angle_repair_moves = 0;  ///< vertex moves made by the angle repair
+  std::size_t angle_repair_flips = 0;  ///< edge flips made by the angle repair
   /// Topology of the input (after check_mesh) and of the output: every edge in at most two
   /// triangles with consistent orientation, and each vertex's faces one fan.
   bool output_manifold = false;
@@ -101,7 +111,7 @@ struct RemeshResult {
 Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& options);
 
 /// Checks the options alone; remesh() calls it first. Errors: kInvalidArgument naming the
-/// field ("flip_sweeps", "smoothing_iterations", or a sampling field).
+/// field ("flip_sweeps", "smoothing_iterations", "angle_repair_rounds", or a sampling field).
 Result<void> validate(const RemeshOptions& options);
 
 }  // namespace bluedart::core
