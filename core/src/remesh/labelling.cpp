@@ -384,32 +384,6 @@ void propagate(const SurfaceGraph& graph, const std::vector<char>* locked,
              });
 }
 
-// As propagate, but from `label` and `distance` as a previous run over the same graph and
-// locked set left them: only the vertices to which `seeded` (seeds added since) offer a
-// strictly smaller distance are settled again. Every label these seeds carry is above every
-// label already there, so a tie never changes an old vertex, and each vertex that is settled
-// again gets the labels the full run would give it (no unchanged neighbour gives its new,
-// smaller distance).
-void propagate_more(const SurfaceGraph& graph, const std::vector<char>* locked,
-                    const std::vector<Seeded>& seeded, std::vector<std::uint32_t>& label,
-                    std::vector<float>& distance) {
-  Offers offers{distance, label};
-  std::vector<float> field = distance;
-  std::vector<SearchSource> sources;
-  for (const Seeded& s : seeded) {
-    offers.offer(s.vertex, s.distance, s.sample);
-    sources.push_back({s.vertex, s.distance});
-  }
-  ShortestPaths<FieldLabels> search{FieldLabels(std::span<float>(field))};
-  const OfferingGraph<SurfaceGraph> offering{graph, locked, label, distance, offers};
-  search.run(offering, std::span<const SearchSource>(sources),
-             std::numeric_limits<float>::infinity(), [&](std::uint32_t v, float d) {
-               label[v] = offers.label[v];
-               distance[v] = d;
-               return true;
-             });
-}
-
 // The graph of the crease and boundary edges over the uncut fine vertices.
 SurfaceGraph feature_graph(const CutTessellation& t) {
   SurfaceGraph graph;
@@ -439,27 +413,17 @@ SurfaceGraph feature_graph(const CutTessellation& t) {
 
 Labelling label_vertices(const CutTessellation& tessellation, const FineFaceLocator& locator,
                          const std::vector<LabelSeed>& seeds, const std::vector<char>& on_feature,
-                         unsigned threads, const Labelling* previous) {
+                         unsigned threads) {
   const std::size_t vertex_count = tessellation.mesh.positions.size();
-  // The samples of `previous` keep their seeds; only those after them are new.
-  const std::size_t first_new =
-      previous != nullptr ? std::min(previous->seed_faces.size(), seeds.size()) : 0;
   Labelling out;
-  if (previous != nullptr) {
-    out = *previous;
-  } else {
-    out.label.assign(vertex_count, kNoLabel);
-    out.distance.assign(vertex_count, std::numeric_limits<float>::infinity());
-    out.feature_label.assign(tessellation.fine_vertex_count, kNoLabel);
-    out.feature_distance.assign(tessellation.fine_vertex_count,
-                                std::numeric_limits<float>::infinity());
-  }
+  out.label.assign(vertex_count, kNoLabel);
+  out.distance.assign(vertex_count, std::numeric_limits<float>::infinity());
   out.seed_faces.resize(seeds.size());
 
-  // The fine faces holding each (new) sample.
+  // The fine faces holding each sample.
   const double search = 2.0 * tessellation.mean_edge_length;
-  parallel_for(seeds.size() - first_new, 256, threads, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = first_new + begin; i < first_new + end; ++i) {
+  parallel_for(seeds.size(), 256, threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
       for (const FaceIndex input_face : seeds[i].input_faces) {
         std::uint32_t f = locator.nearest_face(seeds[i].position, input_face,
                                                1e-6 * tessellation.mean_edge_length);
@@ -473,11 +437,12 @@ Labelling label_vertices(const CutTessellation& tessellation, const FineFaceLoca
   std::vector<char> is_feature_vertex(tessellation.fine_vertex_count, 0);
   for (const auto& [a, b] : tessellation.feature_edges)
     is_feature_vertex[a] = is_feature_vertex[b] = 1;
-  const std::vector<std::uint32_t> feature_label_before = out.feature_label;
-  const std::vector<float> feature_distance_before = out.feature_distance;
+  std::vector<std::uint32_t> feature_label(tessellation.fine_vertex_count, kNoLabel);
+  std::vector<float> feature_distance(tessellation.fine_vertex_count,
+                                      std::numeric_limits<float>::infinity());
   if (!tessellation.feature_edges.empty()) {
     std::vector<Seeded> seeded;
-    for (std::uint32_t i = static_cast<std::uint32_t>(first_new); i < seeds.size(); ++i) {
+    for (std::uint32_t i = 0; i < seeds.size(); ++i) {
       if (!on_feature[i]) continue;
       for (const FaceIndex f : out.seed_faces[i]) {
         for (const VertexIndex v : tessellation.mesh.faces[f]) {
@@ -489,38 +454,19 @@ Labelling label_vertices(const CutTessellation& tessellation, const FineFaceLoca
         }
       }
     }
-    if (previous != nullptr) {
-      propagate_more(feature_graph(tessellation), nullptr, seeded, out.feature_label,
-                     out.feature_distance);
-    } else {
-      propagate(feature_graph(tessellation), nullptr, seeded, out.feature_label,
-                out.feature_distance);
-    }
+    propagate(feature_graph(tessellation), nullptr, seeded, feature_label, feature_distance);
   }
 
-  // Phase 2: the surface, with the labelled feature vertices locked. Again, from the previous
-  // labelling, when the locked vertices are the same ones (a feature vertex newly reached by
-  // the 1-D phase changes the graph: then from scratch).
-  bool from_previous = previous != nullptr;
-  for (std::size_t fine = 0; from_previous && fine < out.feature_label.size(); ++fine) {
-    if (feature_label_before[fine] == kNoLabel && out.feature_label[fine] != kNoLabel) {
-      from_previous = false;
-    }
-  }
+  // Phase 2: the surface, with the labelled feature vertices locked.
   std::vector<char> locked(vertex_count, 0);
   std::vector<Seeded> seeded;
   for (std::uint32_t v = 0; v < vertex_count; ++v) {
     const VertexIndex fine = tessellation.fine_vertex[v];
-    if (out.feature_label[fine] == kNoLabel) continue;
+    if (feature_label[fine] == kNoLabel) continue;
     locked[v] = 1;
-    const bool changed = out.feature_label[fine] != feature_label_before[fine] ||
-                         out.feature_distance[fine] != feature_distance_before[fine];
-    if (!from_previous || changed) {
-      seeded.push_back({v, out.feature_distance[fine], out.feature_label[fine]});
-    }
+    seeded.push_back({v, feature_distance[fine], feature_label[fine]});
   }
-  const std::size_t first_seeded = from_previous ? first_new : 0;
-  for (std::uint32_t i = static_cast<std::uint32_t>(first_seeded); i < seeds.size(); ++i) {
+  for (std::uint32_t i = 0; i < seeds.size(); ++i) {
     for (const FaceIndex f : out.seed_faces[i]) {
       for (const VertexIndex v : tessellation.mesh.faces[f]) {
         if (locked[v]) continue;
@@ -530,13 +476,7 @@ Labelling label_vertices(const CutTessellation& tessellation, const FineFaceLoca
       }
     }
   }
-  if (from_previous) {
-    propagate_more(tessellation.graph, &locked, seeded, out.label, out.distance);
-  } else {
-    out.label.assign(vertex_count, kNoLabel);
-    out.distance.assign(vertex_count, std::numeric_limits<float>::infinity());
-    propagate(tessellation.graph, &locked, seeded, out.label, out.distance);
-  }
+  propagate(tessellation.graph, &locked, seeded, out.label, out.distance);
   return out;
 }
 

@@ -81,19 +81,15 @@ struct Labelling {
   std::vector<std::uint32_t> label;  // per cut vertex
   std::vector<float> distance;       // per cut vertex (graph distance to its sample)
   std::vector<std::vector<FaceIndex>> seed_faces;
-  std::vector<std::uint32_t> feature_label;  // per uncut fine vertex: the 1-D phase's
-  std::vector<float> feature_distance;       // per uncut fine vertex: its 1-D distance
 };
 
 class FineFaceLocator;
 
 /// Labels the cut tessellation's vertices by `seeds`. Deterministic: the same bytes for any
-/// `threads` (>= 1; the seeds are located in parallel, the search is one). With `previous`
-/// (the labelling of the first seeds, unchanged, of this `seeds` list), only what the seeds
-/// after those change is searched again; the result is the same as without it.
+/// `threads` (>= 1; the seeds are located in parallel, the search is one).
 Labelling label_vertices(const CutTessellation& tessellation, const FineFaceLocator& locator,
                          const std::vector<LabelSeed>& seeds, const std::vector<char>& on_feature,
-                         unsigned threads, const Labelling* previous = nullptr);
+                         unsigned threads);
 
 /// Finds the fine faces of given input faces that hold a point (a scan of the input face's fine
 /// faces, or a grid over the fine faces of the input faces that hold more than 1024).

@@ -318,9 +318,7 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
     for (std::size_t i = 0; i < points.size(); ++i) {
       on_feature[i] = support.on_crease[i] || support.on_boundary[i];
     }
-    // After the first round only the added samples' cells are searched (label_vertices).
-    labelling = detail::label_vertices(tessellation, locator, support.seeds, on_feature, threads,
-                                       round == 0 ? nullptr : &labelling);
+    labelling = detail::label_vertices(tessellation, locator, support.seeds, on_feature, threads);
     if (round == kCellRepairRounds) break;
     const detail::CellDefects defects =
         detail::find_cell_defects(tessellation, labelling, points.positions, points.radii,
