@@ -151,12 +151,33 @@ AngleRepairCounts improve_small_angles(const SurfaceMover& mover, std::vector<Tr
     Eigen::Vector3d best_to = p;
     SurfaceLocation best_location;
     bool found = false;
+    // The ring may not move farther from the input: the largest distance of the midpoints of
+    // v's edges and the centroids of v's triangles to the input must not grow (measured:
+    // camelhead at 20000, Hausdorff +10% without this bound, on curved parts).
+    double longest = 0;
+    for (const std::uint32_t k : tris_of[v]) {
+      for (const VertexIndex w : triangles[k]) longest = std::max(longest, (pos(w) - p).norm());
+    }
+    auto deviation = [&](const Eigen::Vector3d& at) {
+      double worst = 0;
+      for (const std::uint32_t k : tris_of[v]) {
+        Eigen::Vector3d centroid = at;
+        for (const VertexIndex w : triangles[k]) {
+          if (w == v) continue;
+          centroid += pos(w);
+          worst = std::max(worst, mover.distance_to_input(0.5 * (at + pos(w)), 2 * longest));
+        }
+        worst = std::max(worst, mover.distance_to_input(centroid / 3.0, 2 * longest));
+      }
+      return worst;
+    };
+    const double allowed = deviation(p) + 1e-9 * longest;
     for (const Eigen::Vector3d& move : moves) {
       Eigen::Vector3d to;
       SurfaceLocation location;
       if (!mover.propose(points, on_feature, v, move, to, location)) continue;
       const Score score = ring_score(v, to);
-      if (better(score, best)) {
+      if (better(score, best) && deviation(to) <= allowed) {
         best = score;
         best_to = to;
         best_location = location;

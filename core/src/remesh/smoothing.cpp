@@ -191,6 +191,14 @@ bool SurfaceMover::propose(const PointSet& points, const std::vector<char>& on_f
   return (to - p).norm() > 0;
 }
 
+double SurfaceMover::distance_to_input(const Eigen::Vector3d& q, double within) const {
+  double best = within;
+  grid_.query(q, within, [&](FaceIndex f) {
+    best = std::min(best, (closest_point_on_face(target_.input, f, q) - q).norm());
+  });
+  return best;
+}
+
 void SurfaceMover::apply(VertexIndex v, const Eigen::Vector3d& to, const SurfaceLocation& location,
                          PointSet& points) const {
   points.positions[v] = to;

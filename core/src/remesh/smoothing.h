@@ -44,6 +44,8 @@ class SurfaceMover {
   /// (checked numbering). False when v may not move, no input face is near, or it stays put.
   bool propose(const PointSet& points, const std::vector<char>& on_feature, VertexIndex v,
                const Eigen::Vector3d& move, Eigen::Vector3d& to, SurfaceLocation& location) const;
+  /// Distance from q to the input, or `within` when no input face lies closer than that.
+  double distance_to_input(const Eigen::Vector3d& q, double within) const;
   /// Moves v there: position, normal and sample record (caller's numbering) follow.
   void apply(VertexIndex v, const Eigen::Vector3d& to, const SurfaceLocation& location,
              PointSet& points) const;
