@@ -430,7 +430,7 @@ TEST(Remesh, FandiskAnglesAreGoodAwayFromSmallAngledCorners) {
   BLUEDART_REQUIRE_SHARED(path, "meshes/fandisk.off");
   auto loaded = io::read_mesh_file(path);
   ASSERT_TRUE(loaded.has_value()) << loaded.error().message;
-  // One radius, as the benchmark runs it (adaptive radii: 98 such angles left of 219).
+  // One radius, as the benchmark runs it (adaptive radii: 125 such angles left; 219 before).
   RemeshOptions options;
   options.sampling.target_count = 2000;
   options.sampling.threads = 1;

@@ -23,12 +23,15 @@ struct AngleRepairCounts {
 /// `exempt[v]` set (in index order), until a round changes nothing or `max_rounds` have run:
 /// each of a bad triangle's vertices that `mover` may move is tried at candidate spots (its
 /// ring's centroids and steps in eight tangent directions) and moved to the one that most
-/// raises the smallest angle of its ring's non-exempt triangles, if any raises it; each of
-/// its edges that is not in `fixed_edges` (sorted pairs a < b) and has two triangles is
+/// raises the smallest angle of its ring's non-exempt triangles (or keeps it and lowers their
+/// summed squared shortfall below `min_degrees`), if any does; each of its edges that is not
+/// in `fixed_edges` (sorted pairs a < b) and has two triangles is
 /// flipped when that raises the smaller of the two triangles' smallest angles. No move or flip
 /// turns a triangle over (against its old normal or its corners' normals), makes an edge that
 /// exists, or lowers an angle of an exempt triangle below the smaller of its old value and
-/// `min_degrees`. Positions, normals and records follow the moves (as SurfaceMover::apply).
+/// `min_degrees`; no move takes the midpoints of the vertex's edges and the centroids of its
+/// triangles farther from the input than the farthest of them was. Positions, normals and
+/// records follow the moves (as SurfaceMover::apply).
 AngleRepairCounts improve_small_angles(const SurfaceMover& mover, std::vector<Triangle>& triangles,
                                        const std::vector<std::array<VertexIndex, 2>>& fixed_edges,
                                        const std::vector<char>& on_feature,
