@@ -158,26 +158,43 @@ AngleRepairCounts improve_small_angles(const SurfaceMover& mover, std::vector<Tr
     for (const std::uint32_t k : tris_of[v]) {
       for (const VertexIndex w : triangles[k]) longest = std::max(longest, (pos(w) - p).norm());
     }
-    auto deviation = [&](const Eigen::Vector3d& at) {
-      double worst = 0;
+    // The points whose distance to the input is bounded: v's edges' midpoints and its
+    // triangles' centroids, with v at `at`.
+    auto for_each_probe = [&](const Eigen::Vector3d& at, auto&& visit) {
       for (const std::uint32_t k : tris_of[v]) {
         Eigen::Vector3d centroid = at;
         for (const VertexIndex w : triangles[k]) {
           if (w == v) continue;
           centroid += pos(w);
-          worst = std::max(worst, mover.distance_to_input(0.5 * (at + pos(w)), 2 * longest));
+          if (!visit(Eigen::Vector3d(0.5 * (at + pos(w))))) return false;
         }
-        worst = std::max(worst, mover.distance_to_input(centroid / 3.0, 2 * longest));
+        if (!visit(Eigen::Vector3d(centroid / 3.0))) return false;
       }
-      return worst;
+      return true;
     };
-    const double allowed = deviation(p) + 1e-9 * longest;
+    // Now: each probe's distance, searched in growing radii (a query's cost grows with it).
+    double allowed = 0;
+    for_each_probe(p, [&](const Eigen::Vector3d& q) {
+      for (double r = 1e-3 * longest;; r *= 4) {
+        const double d = mover.distance_to_input(q, r);
+        if (d < r || r > 2 * longest) {
+          allowed = std::max(allowed, d);
+          return true;
+        }
+      }
+    });
+    allowed += 1e-9 * longest;
+    auto close_enough = [&](const Eigen::Vector3d& at) {
+      return for_each_probe(at, [&](const Eigen::Vector3d& q) {
+        return mover.distance_to_input(q, 2 * allowed) <= allowed;
+      });
+    };
     for (const Eigen::Vector3d& move : moves) {
       Eigen::Vector3d to;
       SurfaceLocation location;
       if (!mover.propose(points, on_feature, v, move, to, location)) continue;
       const Score score = ring_score(v, to);
-      if (better(score, best) && deviation(to) <= allowed) {
+      if (better(score, best) && close_enough(to)) {
         best = score;
         best_to = to;
         best_location = location;
