@@ -284,7 +284,7 @@ TEST(Remesh, SphereIsAClosedManifoldWithGoodAngles) {
   EXPECT_EQ(result.report.input_euler, 2);
   const std::vector<double> angles = all_angles(result.mesh);
   ASSERT_FALSE(angles.empty());
-  // Every angle in [30, 120] (the angle repair; before it 30.07 here, 26.6 at 20000).
+  // Every angle in [30, 120] (the angle repair; before it 30.07 here, 29.0 at 20000).
   EXPECT_GE(*std::min_element(angles.begin(), angles.end()), 30.0);
   EXPECT_LE(*std::max_element(angles.begin(), angles.end()), 120.0);
   EXPECT_EQ(result.report.angles_below_30, 0u);
