@@ -520,8 +520,8 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
                              static_cast<double>(target - previous_target),
                          0.5, 2.0);
     }
-    const long long next = std::max<long long>(
-        1, target - std::llround(static_cast<double>(last_off) / slope));
+    const long long next =
+        std::max<long long>(1, target - std::llround(static_cast<double>(last_off) / slope));
     if (next == target) break;
     previous_target = target;
     previous_off = last_off;

@@ -142,24 +142,54 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
   sorted_samples_.assign(result.samples.begin(), result.samples.end());
   std::sort(sorted_samples_.begin(), sorted_samples_.end());
   gaps_.clear();
+  // One search from all samples to D finds the sharp vertices with none within D (a search
+  // from each sharp vertex settled its whole disk of radius D where there was none: on CAD
+  // with long creases and few samples, most of the throw's time).
+  {
+    std::vector<SearchSource> sources;
+    sources.reserve(sorted_samples_.size());
+    for (const std::uint32_t u : sorted_samples_) sources.push_back({u, 0.0f});
+    search_.run(domain_.domain.graph, std::span<const SearchSource>(sources), kGapDistance * cover,
+                [&](std::uint32_t, float) {
+                  ++settled_;
+                  return true;
+                });
+  }
   for (std::size_t i = 0; i < feature_candidates_; ++i) {
     const std::uint32_t v = domain_.order[i];
     if (domain_.classes[v] != VertexClass::kSharp) continue;
-    if (!has_sample_within(v, kGapDistance * cover)) gaps_.push_back({clearance_[v], v});
+    if (!(search_.labels().get(v) <= kGapDistance * cover)) gaps_.push_back({clearance_[v], v});
   }
   std::sort(gaps_.begin(), gaps_.end(), [](const auto& a, const auto& b) {
     return a.first > b.first || (a.first == b.first && a.second < b.second);
   });
-  // A sample kept here also goes into sorted_samples_, at its place.
+  // A sample kept here also goes into sorted_samples_, at its place, and lowers the distance
+  // to the samples kept here (`kept_near`, to D): the only ones that can be within D of a gap
+  // vertex, as no sample was when the gaps were found.
+  std::vector<float> kept_near;
+  ShortestPaths<FieldLabels> kept_search{FieldLabels(std::span<float>())};
   const auto keep = [&](std::uint32_t u, float radius) {
     accept(u, radius, radius_unit, max_radius, result);
     sorted_samples_.insert(std::upper_bound(sorted_samples_.begin(), sorted_samples_.end(), u), u);
+    if (kept_near.empty()) {
+      kept_near.assign(domain_.domain.vertex_count(), std::numeric_limits<float>::infinity());
+      kept_search = ShortestPaths<FieldLabels>(FieldLabels(std::span<float>(kept_near)));
+    }
+    const SearchSource source{u, 0.0f};
+    kept_search.run(domain_.domain.graph, std::span<const SearchSource>(&source, 1),
+                    kGapDistance * cover, [&](std::uint32_t, float) {
+                      ++settled_;
+                      return true;
+                    });
   };
   const std::size_t before = result.samples.size();
+  const std::size_t moves_before = moves_;
   const float near = domain_.use_corner_radius_cap ? kChordNear : kGapNear;
   for (const auto& [gap_clearance, v] : gaps_) {
-    if (result.samples.size() > before && has_sample_within(v, kGapDistance * cover)) {
-      continue;  // closed by an earlier one
+    // Closed by an earlier one (a sample moved here, uniform mode, is looked for in the graph).
+    if (result.samples.size() > before) {
+      if (kept_near[v] <= kGapDistance * cover) continue;
+      if (moves_ > moves_before && has_sample_within(v, kGapDistance * cover)) continue;
     }
     near_free_.clear();
     search_.run(domain_.domain.graph, v, cover, [&](std::uint32_t u, float) {
@@ -307,6 +337,7 @@ bool DartThrower::move_to_gap(std::uint32_t v, double radius_unit, float max_rad
 // test searches the graph there (exact, only slower).
 void DartThrower::move_sample(std::uint32_t from, std::uint32_t to, double radius_unit,
                               float max_radius, ThrowResult& result) {
+  ++moves_;
   const SamplingDomain& sub = domain_.domain;
   const float reach = in_feature_phase_ ? kFrontReach * max_radius : max_radius;
   if (chord_test_ || gap_fill_) kept_.erase(from, sub.positions[from]);
