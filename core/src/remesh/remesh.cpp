@@ -69,6 +69,10 @@ constexpr std::size_t kMaxHoleLoop = 64;
 constexpr int kCountRounds = 3;
 // Share of the progress left after a round that a further round may use.
 constexpr double kRoundProgressShare = 0.9;
+// No further round when the first one's repairs added more than this share of N: the input
+// needs more vertices than asked (many pieces too small for a disk), and fewer samples would
+// only coarsen the rest (and slow the sampler, whose radius grows).
+constexpr double kMaxCorrectedExcess = 0.5;
 // The angle bound of the issue; corners whose own angle is below it keep smaller angles.
 constexpr double kGoodAngleDegrees = 30.0;
 
@@ -511,7 +515,9 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   long long last_off = off_by(*best);
   long long previous_target = 0;  // the round before's, and its count's offset
   long long previous_off = 0;
-  while (rounds < kCountRounds && std::llabs(last_off) > allowed) {
+  const bool correctable =
+      static_cast<double>(last_off) <= kMaxCorrectedExcess * static_cast<double>(wanted);
+  while (correctable && rounds < kCountRounds && std::llabs(last_off) > allowed) {
     // Vertices per sample asked: 1 for the first correction, then the secant of the last two
     // rounds (clamped: the repairs' share moves with the target, but not against it).
     double slope = 1.0;

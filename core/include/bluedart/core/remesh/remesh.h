@@ -23,9 +23,9 @@ struct RemeshOptions {
   /// The sampling that makes the vertices: target_count is the vertex count N asked for,
   /// within count_tolerance (exact_count: exactly N). Repairs may add vertices on top of the
   /// samples; when that takes the count out of the tolerance, the samples are drawn again
-  /// with the target lowered by the excess (at most 3 rounds in all, the closest kept; where
-  /// the input needs more vertices than N, e.g. many closed pieces too small for a sample's
-  /// disk, the count stays above). Also use_adaptive_radius, use_features, seed, threads,
+  /// with the target lowered by the excess (at most 3 rounds in all, the closest kept; none
+  /// when the first round's excess is above N/2: the input then needs more vertices than N,
+  /// e.g. many closed pieces too small for a sample's disk, and the count stays above). Also use_adaptive_radius, use_features, seed, threads,
   /// progress (its fractions cover the whole remesh call; Stage::kDone is reported last).
   SampleOptions sampling;
   /// Delaunay edge flips (3-D angles opposite each edge), never across a crease, corner or
