@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -235,11 +236,54 @@ Result<void> validate(const RemeshOptions& options) {
 
 namespace {
 
-// One remesh of `mesh` with options.sampling.target_count samples, without the Hausdorff
-// measure (remesh() measures the round it keeps). The options are valid.
-Result<RemeshResult> remesh_round(const TriangleMesh& mesh, const RemeshOptions& options) {
-  const Clock::time_point start = Clock::now();
+// The input as sample() sees it, which every round of remesh() reads: checked, its topology,
+// its creases (the classification's and the steep edges), the caller's faces' places in it,
+// its topology measures and the smallest angle at each of its vertices.
+struct RemeshInput {
+  CheckedMesh checked;
+  MeshTopology topology;
+  std::vector<std::uint8_t> edge_is_crease;
+  std::vector<FaceIndex> checked_face_of_input;
+  detail::TopologyMeasure measure;
+  std::vector<double> own_angle;  // sharp_corner_angles
+};
+
+Result<RemeshInput> prepare_input(const TriangleMesh& mesh, const RemeshOptions& options) {
+  auto checked = check_mesh(mesh, options.sampling.check);
+  if (!checked) return std::unexpected(checked.error());
+  RemeshInput out;
+  out.checked = std::move(*checked);
+  const TriangleMesh& input = out.checked.mesh;
+  out.topology = build_topology(input);
+  if (options.sampling.use_features) {
+    out.edge_is_crease =
+        classify_vertices(input, out.topology, options.sampling.classification).edge_is_crease;
+    add_steep_edges(input, out.topology, kSteepEdgeDegrees, out.edge_is_crease);
+  }
+  out.checked_face_of_input.assign(mesh.faces.size(), 0);
+  for (FaceIndex f = 0; f < out.checked.input_face.size(); ++f) {
+    out.checked_face_of_input[out.checked.input_face[f]] = f;
+  }
+  out.measure = detail::measure_topology(input);
+  out.own_angle = sharp_corner_angles(input, out.topology, out.edge_is_crease);
+  return out;
+}
+
+// One round of remesh(): the mesh with options.sampling.target_count samples, without the
+// Hausdorff measure (remesh() measures the round it keeps), and the samples' median radius
+// before the repairs. The options are valid.
+struct Round {
   RemeshResult result;
+  double typical_radius = 0;
+};
+
+// `prepared` is built here, after the samples (as sample()'s tables are then freed), when
+// empty, and kept for the rounds after.
+Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>& prepared,
+                           const RemeshOptions& options) {
+  const Clock::time_point start = Clock::now();
+  Round round_out;
+  RemeshResult& result = round_out.result;
   RemeshReport& report = result.report;
 
   // Progress: sample()'s own, scaled into the first share; its kDone is held back.
@@ -275,30 +319,26 @@ Result<RemeshResult> remesh_round(const TriangleMesh& mesh, const RemeshOptions&
   report.sample_ms = elapsed_ms(stage_start);
   PointSet points = std::move(sampled->points);
 
-  // The input as sample() saw it: checked, its topology and creases.
+  // The input as sample() saw it.
   stage_start = Clock::now();
   if (!progress(Stage::kRemesh, kSampleEnd)) return cancelled();
-  auto checked = check_mesh(mesh, options.sampling.check);
-  if (!checked) return std::unexpected(checked.error());
-  const TriangleMesh& input = checked->mesh;
-  const MeshTopology topology = build_topology(input);
-  std::vector<std::uint8_t> edge_is_crease;
-  if (options.sampling.use_features) {
-    edge_is_crease =
-        classify_vertices(input, topology, options.sampling.classification).edge_is_crease;
-    add_steep_edges(input, topology, kSteepEdgeDegrees, edge_is_crease);
+  if (!prepared) {
+    auto built = prepare_input(mesh, options);
+    if (!built) return std::unexpected(built.error());
+    prepared = std::move(*built);
   }
-  std::vector<FaceIndex> checked_face_of_input(mesh.faces.size(), 0);
-  for (FaceIndex f = 0; f < checked->input_face.size(); ++f) {
-    checked_face_of_input[checked->input_face[f]] = f;
-  }
-  const detail::TopologyMeasure input_topology = detail::measure_topology(input);
-  report.input_components = input_topology.components;
-  report.input_euler = input_topology.euler;
-  report.input_boundary_loops = input_topology.boundary_loops;
+  const CheckedMesh& checked = prepared->checked;
+  const TriangleMesh& input = checked.mesh;
+  const MeshTopology& topology = prepared->topology;
+  const std::vector<std::uint8_t>& edge_is_crease = prepared->edge_is_crease;
+  const std::vector<FaceIndex>& checked_face_of_input = prepared->checked_face_of_input;
+  report.input_components = prepared->measure.components;
+  report.input_euler = prepared->measure.euler;
+  report.input_boundary_loops = prepared->measure.boundary_loops;
 
   // Labelling on the cut fine tessellation.
   const double typical_radius = median_radius(points, report.sampling);
+  round_out.typical_radius = typical_radius;
   detail::TessellationOptions tessellation_options;
   tessellation_options.max_edge_length = kFineEdgeOverRadius * typical_radius;
   // About 35 fine vertices per sample at this edge length; the cap keeps memory bounded where
@@ -313,7 +353,7 @@ Result<RemeshResult> remesh_round(const TriangleMesh& mesh, const RemeshOptions&
   if (!progress(Stage::kRemesh, kSampleEnd + 0.5 * (kConnectEnd - kSampleEnd))) return cancelled();
   const detail::FineFaceLocator locator(tessellation);
   report.snapped_vertices = detail::snap_to_features(
-      input, topology, edge_is_crease, checked->input_face, kCreaseSnap, kBoundarySnap, points);
+      input, topology, edge_is_crease, checked.input_face, kCreaseSnap, kBoundarySnap, points);
   SampleSupport support;
   std::vector<char> on_feature;
   detail::Labelling labelling;
@@ -331,7 +371,7 @@ Result<RemeshResult> remesh_round(const TriangleMesh& mesh, const RemeshOptions&
         detail::find_cell_defects(tessellation, labelling, points.positions, points.radii,
                                   on_feature, kFeatureReach, typical_radius);
     const std::size_t added =
-        detail::add_samples(tessellation, defects, input, topology, checked->input_face, points);
+        detail::add_samples(tessellation, defects, input, topology, checked.input_face, points);
     if (added == 0) break;
     report.added_vertices += added;
   }
@@ -379,7 +419,7 @@ Result<RemeshResult> remesh_round(const TriangleMesh& mesh, const RemeshOptions&
                                           options.flip_sweeps);
   }
   if (options.smoothing_iterations > 0) {
-    const detail::ProjectionTarget target{input, topology, edge_is_crease, checked->input_face,
+    const detail::ProjectionTarget target{input, topology, edge_is_crease, checked.input_face,
                                           checked_face_of_input};
     report.smoothing_moves = detail::smooth_tangentially(target, triangles, fixed, on_feature,
                                                          options.smoothing_iterations, points);
@@ -390,7 +430,7 @@ Result<RemeshResult> remesh_round(const TriangleMesh& mesh, const RemeshOptions&
   }
   // Vertices at an input corner whose own angle is below the bound: their triangles are
   // left to the flips (an angle there cannot reach it).
-  const std::vector<double> own_angle = sharp_corner_angles(input, topology, edge_is_crease);
+  const std::vector<double>& own_angle = prepared->own_angle;
   std::vector<char> at_sharp_corner(points.size(), 0);
   for (std::size_t v = 0; v < points.size(); ++v) {
     const Eigen::Vector3f& bary = points.barycentrics[v];
@@ -401,7 +441,7 @@ Result<RemeshResult> remesh_round(const TriangleMesh& mesh, const RemeshOptions&
     at_sharp_corner[v] = own_angle[input.faces[face][at]] < kGoodAngleDegrees;
   }
   if (options.angle_repair_rounds > 0) {
-    const detail::ProjectionTarget target{input, topology, edge_is_crease, checked->input_face,
+    const detail::ProjectionTarget target{input, topology, edge_is_crease, checked.input_face,
                                           checked_face_of_input};
     const detail::SurfaceMover mover(target, fixed, points.size());
     const detail::AngleRepairCounts repaired =
@@ -448,25 +488,19 @@ Result<RemeshResult> remesh_round(const TriangleMesh& mesh, const RemeshOptions&
   report.measure_ms = elapsed_ms(stage_start);
   report.total_ms = elapsed_ms(start);
   progress(Stage::kDone, 1.0);
-  return result;
+  return round_out;
 }
 
-// The symmetric Hausdorff distance between the checked input and the remesh, measured at half
-// the samples' median radius.
-Result<void> measure_hausdorff(const TriangleMesh& mesh, const RemeshOptions& options,
-                               RemeshResult& result) {
-  auto checked = check_mesh(mesh, options.sampling.check);
-  if (!checked) return std::unexpected(checked.error());
-  const TriangleMesh& input = checked->mesh;
-  const TriangleMesh output = result.mesh.triangles();
-  RemeshReport& report = result.report;
-  const double spacing = 0.5 * median_radius(result.mesh.vertices, report.sampling);
-  const unsigned threads = detail::resolve_threads(options.sampling.threads);
+// The symmetric Hausdorff distance between the checked input and the round's mesh, measured
+// at half the samples' median radius.
+void measure_hausdorff(const TriangleMesh& input, const Round& round, unsigned threads,
+                       RemeshReport& report) {
+  const TriangleMesh output = round.result.mesh.triangles();
+  const double spacing = 0.5 * round.typical_radius;
   report.hausdorff = std::max(detail::one_sided_hausdorff(input, output, spacing, threads),
                               detail::one_sided_hausdorff(output, input, spacing, threads));
   const double diagonal = bounding_box(input).diagonal();
   report.hausdorff_over_diagonal = diagonal > 0 ? report.hausdorff / diagonal : 0.0;
-  return {};
 }
 
 }  // namespace
@@ -505,11 +539,12 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
           ? 0
           : std::max<long long>(1, static_cast<long long>(options.sampling.count_tolerance *
                                                           static_cast<double>(wanted)));
-  auto off_by = [&](const RemeshResult& r) {
-    return static_cast<long long>(r.report.vertex_count) - wanted;
+  auto off_by = [&](const Round& r) {
+    return static_cast<long long>(r.result.report.vertex_count) - wanted;
   };
-  auto best = remesh_round(mesh, round_options);
-  if (!best) return best;
+  std::optional<RemeshInput> prepared;
+  auto best = remesh_round(mesh, prepared, round_options);
+  if (!best) return std::unexpected(best.error());
   int rounds = 1;
   long long target = wanted;
   long long last_off = off_by(*best);
@@ -535,22 +570,21 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
     floor = reported;
     span = kRoundProgressShare * (1.0 - reported);
     round_options.sampling.target_count = static_cast<std::size_t>(target);
-    auto attempt = remesh_round(mesh, round_options);
+    auto attempt = remesh_round(mesh, prepared, round_options);
     if (!attempt) {
-      if (attempt.error().code == ErrorCode::kCancelled) return attempt;
+      if (attempt.error().code == ErrorCode::kCancelled) return std::unexpected(attempt.error());
       break;  // the rounds before stand (for example a target too small for sample())
     }
     ++rounds;
     last_off = off_by(*attempt);
     if (std::llabs(last_off) < std::llabs(off_by(*best))) best = std::move(attempt);
   }
-  RemeshResult& result = *best;
+  RemeshResult& result = best->result;
   result.report.count_rounds = rounds;
   if (options.measure_hausdorff) {
     const Clock::time_point measure_start = Clock::now();
-    if (auto measured = measure_hausdorff(mesh, options, result); !measured) {
-      return std::unexpected(measured.error());
-    }
+    measure_hausdorff(prepared->checked.mesh, *best,
+                      detail::resolve_threads(options.sampling.threads), result.report);
     result.report.measure_ms += elapsed_ms(measure_start);
   }
   result.report.total_ms = elapsed_ms(start);
