@@ -166,15 +166,12 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
   // A sample kept here also goes into sorted_samples_, at its place, and lowers the distance
   // to the samples kept here (`kept_near`, to D): the only ones that can be within D of a gap
   // vertex, as no sample was when the gaps were found.
-  std::vector<float> kept_near;
-  ShortestPaths<FieldLabels> kept_search{FieldLabels(std::span<float>())};
+  std::vector<float> kept_near(gaps_.empty() ? 0 : domain_.domain.vertex_count(),
+                               std::numeric_limits<float>::infinity());
+  ShortestPaths<FieldLabels> kept_search{FieldLabels(std::span<float>(kept_near))};
   const auto keep = [&](std::uint32_t u, float radius) {
     accept(u, radius, radius_unit, max_radius, result);
     sorted_samples_.insert(std::upper_bound(sorted_samples_.begin(), sorted_samples_.end(), u), u);
-    if (kept_near.empty()) {
-      kept_near.assign(domain_.domain.vertex_count(), std::numeric_limits<float>::infinity());
-      kept_search = ShortestPaths<FieldLabels>(FieldLabels(std::span<float>(kept_near)));
-    }
     const SearchSource source{u, 0.0f};
     kept_search.run(domain_.domain.graph, std::span<const SearchSource>(&source, 1),
                     kGapDistance * cover, [&](std::uint32_t, float) {
