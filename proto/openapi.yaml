@@ -886,8 +886,10 @@ components:
       description: The mesh of an `output=mesh` job and its remesh report.
       additionalProperties: false
       required: [vertices, faces, angle_histogram, min_angle_degrees, max_angle_degrees,
-                 angles_below_30, angles_below_30_at_sharp_corners, hausdorff,
-                 hausdorff_over_diagonal, repairs, flips, smoothing_moves, feature_edges,
+                 angles_below_30, angles_below_30_at_sharp_corners,
+                 angles_below_30_away_from_sharp_corners, hausdorff,
+                 hausdorff_over_diagonal, repairs, flips, smoothing_moves,
+                 angle_repair_moves, angle_repair_flips, count_rounds, feature_edges,
                  manifold, topology,
                  connect_ms, improve_ms, measure_ms, format, bytes]
       properties:
@@ -906,6 +908,10 @@ components:
           type: integer
           minimum: 0
           description: Of those, the angles at an input corner whose own angle (between its crease or boundary edges) is below 30 degrees.
+        angles_below_30_away_from_sharp_corners:
+          type: integer
+          minimum: 0
+          description: Angles below 30 degrees in triangles with no vertex at such a corner (the remesh aims at none).
         hausdorff: {type: number, minimum: 0, description: "symmetric Hausdorff distance to the input, mesh units"}
         hausdorff_over_diagonal: {type: number, minimum: 0, description: "over the input's bounding-box diagonal"}
         repairs:
@@ -921,6 +927,12 @@ components:
             inserted_vertices: {type: integer, minimum: 0, description: "vertices no dual triangle kept, inserted into the nearest triangle or edge"}
         flips: {type: integer, minimum: 0, description: Delaunay flips applied}
         smoothing_moves: {type: integer, minimum: 0, description: "vertex moves made by the smoothing, all iterations"}
+        angle_repair_moves: {type: integer, minimum: 0, description: vertex moves made by the angle repair}
+        angle_repair_flips: {type: integer, minimum: 0, description: edge flips made by the angle repair}
+        count_rounds:
+          type: integer
+          minimum: 1
+          description: "remesh rounds run: 1, or up to 3 when the repairs' added vertices took the count out of its tolerance and the samples were drawn again with a lowered target"
         feature_edges: {type: integer, minimum: 0, description: "edges on creases, corners or boundaries"}
         manifold: {type: boolean, description: "every edge in at most two consistently oriented triangles, each vertex's faces one fan"}
         topology:

@@ -92,6 +92,7 @@ nlohmann::json to_json(const MeshSummary& summary) {
       {"max_angle_degrees", summary.max_angle_degrees},
       {"angles_below_30", summary.angles_below_30},
       {"angles_below_30_at_sharp_corners", summary.angles_below_30_at_sharp_corners},
+      {"angles_below_30_away_from_sharp_corners", summary.angles_below_30_away_from_sharp_corners},
       {"hausdorff", summary.hausdorff},
       {"hausdorff_over_diagonal", summary.hausdorff_over_diagonal},
       {"repairs",
@@ -102,6 +103,9 @@ nlohmann::json to_json(const MeshSummary& summary) {
         {"inserted_vertices", summary.inserted_vertices}}},
       {"flips", summary.flips},
       {"smoothing_moves", summary.smoothing_moves},
+      {"angle_repair_moves", summary.angle_repair_moves},
+      {"angle_repair_flips", summary.angle_repair_flips},
+      {"count_rounds", summary.count_rounds},
       {"feature_edges", summary.feature_edges},
       {"manifold", summary.manifold},
       {"topology",
@@ -143,6 +147,9 @@ Result<MeshSummary> mesh_summary_from_json(const nlohmann::json& json, std::stri
   summary.angles_below_30 = reader.get_uint("angles_below_30", true).value_or(0);
   summary.angles_below_30_at_sharp_corners =
       reader.get_uint("angles_below_30_at_sharp_corners", true).value_or(0);
+  // Optional: summaries stored by a node of an earlier version lack the fields added since.
+  summary.angles_below_30_away_from_sharp_corners =
+      reader.get_uint("angles_below_30_away_from_sharp_corners", false).value_or(0);
   summary.hausdorff = reader.get_number("hausdorff", true, 0).value_or(0);
   summary.hausdorff_over_diagonal =
       reader.get_number("hausdorff_over_diagonal", true, 0).value_or(0);
@@ -157,6 +164,9 @@ Result<MeshSummary> mesh_summary_from_json(const nlohmann::json& json, std::stri
   }
   summary.flips = reader.get_uint("flips", true).value_or(0);
   summary.smoothing_moves = reader.get_uint("smoothing_moves", true).value_or(0);
+  summary.angle_repair_moves = reader.get_uint("angle_repair_moves", false).value_or(0);
+  summary.angle_repair_flips = reader.get_uint("angle_repair_flips", false).value_or(0);
+  summary.count_rounds = reader.get_uint("count_rounds", false, 1).value_or(1);
   summary.feature_edges = reader.get_uint("feature_edges", true).value_or(0);
   summary.manifold = reader.get_bool("manifold", true).value_or(false);
   if (const nlohmann::json* topology = reader.get_object("topology", true)) {

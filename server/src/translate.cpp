@@ -77,6 +77,7 @@ proto::MeshSummary to_mesh_summary(const core::RemeshReport& report) {
   mesh.max_angle_degrees = report.max_angle_degrees;
   mesh.angles_below_30 = report.angles_below_30;
   mesh.angles_below_30_at_sharp_corners = report.angles_below_30_at_sharp_corners;
+  mesh.angles_below_30_away_from_sharp_corners = report.angles_below_30_away_from_sharp_corners;
   mesh.hausdorff = report.hausdorff;
   mesh.hausdorff_over_diagonal = report.hausdorff_over_diagonal;
   mesh.added_vertices = report.added_vertices;
@@ -86,6 +87,9 @@ proto::MeshSummary to_mesh_summary(const core::RemeshReport& report) {
   mesh.inserted_vertices = report.inserted_vertices;
   mesh.flips = report.flips;
   mesh.smoothing_moves = report.smoothing_moves;
+  mesh.angle_repair_moves = report.angle_repair_moves;
+  mesh.angle_repair_flips = report.angle_repair_flips;
+  mesh.count_rounds = static_cast<std::uint64_t>(report.count_rounds);
   mesh.feature_edges = report.feature_edges;
   mesh.manifold = report.output_manifold;
   mesh.input_topology = {report.input_components, report.input_euler, report.input_boundary_loops};

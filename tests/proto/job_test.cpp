@@ -79,6 +79,12 @@ JobStatus mesh_status() {
   mesh.inserted_vertices = 4;
   mesh.flips = 40;
   mesh.smoothing_moves = 1200;
+  mesh.angles_below_30 = 12;
+  mesh.angles_below_30_at_sharp_corners = 7;
+  mesh.angles_below_30_away_from_sharp_corners = 3;
+  mesh.angle_repair_moves = 25;
+  mesh.angle_repair_flips = 6;
+  mesh.count_rounds = 2;
   mesh.feature_edges = 96;
   mesh.manifold = true;
   mesh.input_topology = {1, 2, 0};
@@ -98,10 +104,38 @@ TEST(JobStatusJson, MeshStatusRoundTrips) {
   EXPECT_EQ(json["result"]["output"], "mesh");
   EXPECT_EQ(json["result"]["mesh"]["angle_histogram"].size(), 18u);
   EXPECT_EQ(json["result"]["mesh"]["repairs"]["added_vertices"], 2);
+  EXPECT_EQ(json["result"]["mesh"]["count_rounds"], 2);
+  EXPECT_EQ(json["result"]["mesh"]["angles_below_30_away_from_sharp_corners"], 3);
   EXPECT_TRUE(to_json(finished_status())["result"]["mesh"].is_null());
   const auto parsed = parse_job_status(to_text(json));
   ASSERT_TRUE(parsed.has_value()) << parsed.error().message;
   EXPECT_EQ(*parsed, status);
+}
+
+// A summary stored by a node of an earlier version (no angle repair or count-round fields)
+// still reads, with one round and no repairs; a count of zero rounds is refused by name.
+TEST(JobStatusJson, MeshSummaryWithoutTheLaterFieldsReads) {
+  const JobStatus status = mesh_status();
+  nlohmann::json json = to_json(status);
+  nlohmann::json& mesh = json["result"]["mesh"];
+  for (const char* field : {"angles_below_30_away_from_sharp_corners", "angle_repair_moves",
+                            "angle_repair_flips", "count_rounds"}) {
+    ASSERT_TRUE(mesh.contains(field)) << field;
+    mesh.erase(field);
+  }
+  const auto parsed = parse_job_status(to_text(json));
+  ASSERT_TRUE(parsed.has_value()) << parsed.error().message;
+  ASSERT_TRUE(parsed->result.has_value() && parsed->result->mesh.has_value());
+  EXPECT_EQ(parsed->result->mesh->count_rounds, 1u);
+  EXPECT_EQ(parsed->result->mesh->angle_repair_moves, 0u);
+  EXPECT_EQ(parsed->result->mesh->angles_below_30_away_from_sharp_corners, 0u);
+  EXPECT_EQ(parsed->result->mesh->vertices, 498u);
+
+  mesh["count_rounds"] = 0;
+  const auto zero = parse_job_status(to_text(json));
+  ASSERT_FALSE(zero.has_value());
+  EXPECT_NE(zero.error().message.find("result.mesh.count_rounds"), std::string::npos)
+      << zero.error().message;
 }
 
 TEST(JobStatusJson, MalformedMeshSummariesAreRejectedNamingTheField) {

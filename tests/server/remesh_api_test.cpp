@@ -164,6 +164,12 @@ TEST_F(RemeshApiTest, SphereComesBackAsAClosedMeshOfAboutNVerticesInEveryFormat)
   EXPECT_EQ(angles, 3 * report.faces);
   EXPECT_GT(report.min_angle_degrees, 0);
   EXPECT_LT(report.min_angle_degrees, 60.0 + 1e-9);
+  // The angle figures split the small angles by where they are; a sphere has no corners.
+  EXPECT_EQ(report.angles_below_30_at_sharp_corners, 0u);
+  EXPECT_LE(report.angles_below_30_away_from_sharp_corners, report.angles_below_30);
+  if (report.min_angle_degrees < 30) EXPECT_GT(report.angles_below_30, 0u);
+  EXPECT_GE(report.count_rounds, 1u);
+  EXPECT_LE(report.count_rounds, 3u);
   EXPECT_GT(report.hausdorff, 0);
   EXPECT_LT(report.hausdorff_over_diagonal, 0.05);
   EXPECT_EQ(report.format, "glb");

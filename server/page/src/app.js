@@ -378,11 +378,12 @@ function meshFigures(m) {
   const topology = (t) => `${t.components} component(s), Euler ${t.euler}, ${t.boundary_loops} boundary loop(s)`;
   return [
     ['mesh', `${m.vertices} vertices, ${m.faces} triangles, ${m.manifold ? 'two-manifold' : 'not manifold'}`],
-    ['angles', `${fixed(m.min_angle_degrees, 1)} to ${fixed(m.max_angle_degrees, 1)} deg, ${m.angles_below_30} below 30 (${m.angles_below_30_at_sharp_corners} at sharp corners)`],
+    ['angles', `${fixed(m.min_angle_degrees, 1)} to ${fixed(m.max_angle_degrees, 1)} deg, ${m.angles_below_30} below 30 (${m.angles_below_30_at_sharp_corners} at sharp corners, ${m.angles_below_30_away_from_sharp_corners} in triangles away from them)`],
     ['angle histogram', histogram],
     ['Hausdorff', `${fixed(m.hausdorff, 5)} (${fixed(100 * m.hausdorff_over_diagonal, 3)} % of the diagonal)`],
     ['repairs', `${m.repairs.added_vertices} vertices added, ${m.repairs.inserted_vertices} inserted, ${m.repairs.snapped_vertices} snapped to features, ${m.repairs.dropped_triangles} triangles dropped, ${m.repairs.filled_holes} holes filled`],
-    ['improvement', `${m.flips} flips, ${m.smoothing_moves} smoothing moves`],
+    ['improvement', `${m.flips} flips, ${m.smoothing_moves} smoothing moves, angle repair ${m.angle_repair_moves} moves and ${m.angle_repair_flips} flips`],
+    ['count rounds', `${m.count_rounds}${m.count_rounds > 1 ? ' (the samples drawn again with a lowered target: the repairs had added vertices)' : ''}`],
     ['topology', `input ${topology(m.topology.input)}; output ${topology(m.topology.output)}`],
   ];
 }

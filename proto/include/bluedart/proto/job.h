@@ -63,17 +63,23 @@ struct MeshSummary {
   std::uint64_t angles_below_30 = 0;
   /// Of those, angles at an input corner whose own angle is below 30 degrees.
   std::uint64_t angles_below_30_at_sharp_corners = 0;
-  double hausdorff = 0;                 ///< symmetric, mesh units
-  double hausdorff_over_diagonal = 0;   ///< over the input's bounding-box diagonal
-  std::uint64_t added_vertices = 0;     ///< repairs: vertices added where a cell was no disk
-  std::uint64_t dropped_triangles = 0;  ///< repairs: duplicates, overlaps, non-manifold fans
-  std::uint64_t filled_holes = 0;       ///< repairs: holes of the dual retriangulated
-  std::uint64_t snapped_vertices = 0;   ///< repairs: samples moved onto a crease or boundary
-  std::uint64_t inserted_vertices = 0;  ///< repairs: vertices no dual triangle kept, inserted
-  std::uint64_t flips = 0;              ///< Delaunay flips applied
-  std::uint64_t smoothing_moves = 0;    ///< vertex moves of the smoothing, all iterations
-  std::uint64_t feature_edges = 0;      ///< edges on creases, corners or boundaries
-  bool manifold = false;                ///< the output is a two-manifold
+  /// Angles below 30 degrees in triangles with no vertex at such a corner.
+  std::uint64_t angles_below_30_away_from_sharp_corners = 0;
+  double hausdorff = 0;                  ///< symmetric, mesh units
+  double hausdorff_over_diagonal = 0;    ///< over the input's bounding-box diagonal
+  std::uint64_t added_vertices = 0;      ///< repairs: vertices added where a cell was no disk
+  std::uint64_t dropped_triangles = 0;   ///< repairs: duplicates, overlaps, non-manifold fans
+  std::uint64_t filled_holes = 0;        ///< repairs: holes of the dual retriangulated
+  std::uint64_t snapped_vertices = 0;    ///< repairs: samples moved onto a crease or boundary
+  std::uint64_t inserted_vertices = 0;   ///< repairs: vertices no dual triangle kept, inserted
+  std::uint64_t flips = 0;               ///< Delaunay flips applied
+  std::uint64_t smoothing_moves = 0;     ///< vertex moves of the smoothing, all iterations
+  std::uint64_t angle_repair_moves = 0;  ///< vertex moves of the angle repair
+  std::uint64_t angle_repair_flips = 0;  ///< edge flips of the angle repair
+  /// Remesh rounds run: 1, or more when the repairs took the count out of its tolerance.
+  std::uint64_t count_rounds = 1;
+  std::uint64_t feature_edges = 0;  ///< edges on creases, corners or boundaries
+  bool manifold = false;            ///< the output is a two-manifold
   MeshTopology input_topology;
   MeshTopology output_topology;
   double connect_ms = 0;    ///< labelling, dual, repairs (inside timings.sample_ms)
