@@ -205,6 +205,7 @@ TEST_F(RedisScaleTest, TwoApiNodesThreeWorkersLoseNothingAndMatchTheEmbeddedStor
           ++server_errors;
         else
           ++other_failures;
+        ADD_FAILURE() << "client " << c << ": " << failure.describe();
       };
       for (int j = 0; j < kJobsPerClient; ++j) {
         const int kind = (c * kJobsPerClient + j) % static_cast<int>(kinds.size());
