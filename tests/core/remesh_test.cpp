@@ -379,6 +379,42 @@ TEST(Remesh, PlaneWithHolesKeepsEveryHole) {
   expect_topology_kept(result);
 }
 
+// The unit plane with 64 holes of one grid cell (1/60 wide, far narrower than the spacing at
+// 500 vertices, about 0.045): no hole can carry the three samples of a boundary loop of the
+// dual, and a sample added elsewhere in the cell holding one does not bring it back, so the
+// cells that hold them get no samples (before: one per such cell and round, the count then
+// corrected by drawing the samples again).
+TEST(Remesh, HolesSmallerThanTheSpacingAddNoSamples) {
+  const int grid = 60;
+  TriangleMesh plane = shape("plane", grid);
+  std::vector<std::array<VertexIndex, 3>> kept;
+  std::size_t holes = 0;
+  for (const auto& f : plane.faces) {
+    const Eigen::Vector3d centre =
+        (plane.positions[f[0]] + plane.positions[f[1]] + plane.positions[f[2]]) / 3.0;
+    const int i = static_cast<int>(std::floor((centre.x() + 0.5) * grid));
+    const int j = static_cast<int>(std::floor((centre.y() + 0.5) * grid));
+    const bool hole = i % 7 == 3 && j % 7 == 3 && i < 56 && j < 56;
+    if (!hole) kept.push_back(f);
+    holes += hole;
+  }
+  ASSERT_EQ(holes, 2u * 64u);  // two faces per hole
+  plane.faces = kept;
+  RemeshOptions options;
+  options.sampling.target_count = 500;
+  options.sampling.threads = 1;
+  options.measure_hausdorff = false;
+  auto result = remesh(plane, options);
+  ASSERT_TRUE(result.has_value()) << result.error().message;
+  const RemeshReport& report = result->report;
+  EXPECT_EQ(report.input_boundary_loops, 65u);
+  EXPECT_LT(report.added_vertices, 8u);
+  EXPECT_EQ(report.count_rounds, 1);
+  EXPECT_LE(std::abs(static_cast<long long>(report.vertex_count) - 500), 5);
+  EXPECT_TRUE(report.output_manifold);
+  EXPECT_EQ(report.output_components, 1);
+}
+
 TEST(Remesh, ThinPlateKeepsBothSheets) {
   // A 1 x 1 x 0.01 box: its thickness is far below the sampling radius.
   TriangleMesh plate = shape("cube", 8);

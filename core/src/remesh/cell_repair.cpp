@@ -21,11 +21,60 @@ namespace {
 // a feature (as feature_snap.h moves samples onto features).
 constexpr double kMinSpacing = 1.0;
 constexpr double kMinSpacingToFeatureSamples = 0.5;
+// A boundary loop shorter than this many radii of the sample whose cell holds it all cannot
+// carry three samples spaced as the sampler spaces them (about 2 R apart).
+constexpr double kSmallHoleOverRadius = 6.0;
 
 std::vector<char> feature_vertices(const CutTessellation& t) {
   std::vector<char> out(t.fine_vertex_count, 0);
   for (const auto& [a, b] : t.feature_edges) out[a] = out[b] = 1;
   return out;
+}
+
+// The boundary loops of the uncut tessellation (fine boundary edges joined at their fine
+// vertices) that lie wholly in one piece of a cell (every vertex on the loop carries the piece's
+// node root) and are shorter than kSmallHoleOverRadius times the radius of the cell's sample:
+// holes that cannot carry the three samples a boundary loop of the dual needs. Returns (piece
+// root, how many), sorted by root.
+std::vector<std::pair<std::uint32_t, long long>> small_holes_inside(
+    const CutTessellation& t, const std::vector<std::uint32_t>& label,
+    const std::vector<std::uint32_t>& node, DisjointSets& pieces, const std::vector<float>& radii) {
+  std::vector<std::array<VertexIndex, 2>> edges;  // cut vertices of the boundary sides
+  for (FaceIndex f = 0; f < t.mesh.faces.size(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      if (t.side_kind[3 * std::size_t(f) + k] != SideKind::kBoundary) continue;
+      edges.push_back({t.mesh.faces[f][k], t.mesh.faces[f][(k + 1) % 3]});
+    }
+  }
+  if (edges.empty()) return {};
+  DisjointSets loops(t.fine_vertex_count);
+  for (const auto& [a, b] : edges) loops.unite(t.fine_vertex[a], t.fine_vertex[b]);
+  // Per loop (its root fine vertex): the piece root, or kMixed; and its length.
+  constexpr std::uint32_t kUnset = kNoLabel;
+  constexpr std::uint32_t kMixed = kNoLabel - 1;
+  std::map<VertexIndex, std::pair<std::uint32_t, double>> loop;  // root -> (piece, length)
+  std::map<VertexIndex, std::uint32_t> loop_label;
+  for (const auto& [a, b] : edges) {
+    auto& [piece, length] =
+        loop.try_emplace(loops.find(t.fine_vertex[a]), kUnset, 0.0).first->second;
+    length += (t.mesh.positions[a] - t.mesh.positions[b]).norm();
+    for (const VertexIndex v : {a, b}) {
+      const std::uint32_t here = label[v] == kNoLabel ? kMixed : pieces.find(node[v]);
+      if (piece == kUnset) {
+        piece = here;
+        loop_label[loops.find(t.fine_vertex[a])] = label[v];
+      } else if (piece != here) {
+        piece = kMixed;
+      }
+    }
+  }
+  std::map<std::uint32_t, long long> holes;
+  for (const auto& [root, entry] : loop) {
+    const auto& [piece, length] = entry;
+    if (piece == kUnset || piece == kMixed) continue;
+    if (length < kSmallHoleOverRadius * radii[loop_label[root]]) ++holes[piece];
+  }
+  return {holes.begin(), holes.end()};
 }
 
 }  // namespace
@@ -107,6 +156,12 @@ CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelli
     if (label[f[0]] != kNoLabel && label[f[0]] == label[f[1]] && label[f[1]] == label[f[2]]) {
       ++euler[pieces.find(node[f[0]])];
     }
+  }
+  // Input holes too small for a sample's spacing inside a piece: capped (one face each) before
+  // the piece is judged, since no sample added elsewhere in the cell restores them; never above
+  // 1 (a small open piece wholly in one cell has its outer loop there too, and is a disk).
+  for (const auto& [root, holes] : small_holes_inside(tessellation, label, node, pieces, radii)) {
+    if (euler[root] < 1) euler[root] = std::min<long long>(1, euler[root] + holes);
   }
   // The farthest vertex of each piece that is no disk (ties to the lower index).
   std::vector<VertexIndex> farthest(keys.size(), kNoLabel);
