@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 
@@ -55,6 +56,14 @@ AngleRepairCounts improve_small_angles(const SurfaceMover& mover, std::vector<Tr
   for (std::uint32_t t = 0; t < triangles.size(); ++t) {
     for (const VertexIndex v : triangles[t]) tris_of[v].push_back(t);
   }
+  // Change stamps: `stamp[v]` is the clock at the last move or flip that changed what a move
+  // of v or a flip at v reads (v's ring, its vertices' positions and normals); `clean_at[i]` the
+  // clock when triangle i was last tried and nothing changed. A triangle none of whose
+  // vertices changed since then would fail again (the tries read nothing else), so it is
+  // skipped: the same result as trying it, without the cost.
+  std::uint64_t clock = 1;
+  std::vector<std::uint64_t> stamp(vertex_count, 0);
+  std::vector<std::uint64_t> clean_at(triangles.size(), 0);
   auto pos = [&](VertexIndex v) -> const Eigen::Vector3d& { return points.positions[v]; };
   auto is_exempt = [&](const Triangle& t) { return exempt[t[0]] || exempt[t[1]] || exempt[t[2]]; };
   auto triangle_min = [&](const Triangle& t) { return min_angle(pos(t[0]), pos(t[1]), pos(t[2])); };
@@ -203,6 +212,10 @@ AngleRepairCounts improve_small_angles(const SurfaceMover& mover, std::vector<Tr
     }
     if (!found) return false;
     mover.apply(v, best_to, best_location, points);
+    ++clock;
+    for (const std::uint32_t k : tris_of[v]) {
+      for (const VertexIndex w : triangles[k]) stamp[w] = clock;
+    }
     return true;
   };
 
@@ -257,6 +270,8 @@ AngleRepairCounts improve_small_angles(const SurfaceMover& mover, std::vector<Tr
     erase_value(tris_of[b], i);
     insert_sorted(tris_of[c], j);
     insert_sorted(tris_of[d], i);
+    ++clock;
+    for (const VertexIndex v : {a, b, c, d}) stamp[v] = clock;
     return true;
   };
 
@@ -264,6 +279,12 @@ AngleRepairCounts improve_small_angles(const SurfaceMover& mover, std::vector<Tr
     std::size_t changed = 0;
     for (std::uint32_t i = 0; i < triangles.size(); ++i) {
       if (is_exempt(triangles[i]) || !(triangle_min(triangles[i]) < min_degrees)) continue;
+      const Triangle& t = triangles[i];
+      if (clean_at[i] > 0 && stamp[t[0]] <= clean_at[i] && stamp[t[1]] <= clean_at[i] &&
+          stamp[t[2]] <= clean_at[i]) {
+        continue;
+      }
+      const std::size_t changed_before = changed;
       for (int k = 0; k < 3; ++k) {
         if (!(triangle_min(triangles[i]) < min_degrees)) break;
         if (try_move(triangles[i][k])) {
@@ -278,6 +299,7 @@ AngleRepairCounts improve_small_angles(const SurfaceMover& mover, std::vector<Tr
           ++changed;
         }
       }
+      if (changed == changed_before) clean_at[i] = clock;
     }
     ++counts.rounds;
     if (changed == 0) break;
