@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <set>
 #include <string>
@@ -482,6 +483,31 @@ TEST(Remesh, FandiskAnglesAreGoodAwayFromSmallAngledCorners) {
   EXPECT_GT(result->report.angle_repair_moves + result->report.angle_repair_flips, 0u);
 }
 
+// With adaptive radii (the default), the share of angles below 30 degrees away from small-angled
+// corners on CAD shapes, whose crease samples had radii about two thirds of the flat parts'
+// beside them (sharp C -8; now crease_curvature_c): fandisk 1.04% -> 0.41%, casting
+// 1.73% -> 0.26% at 2000 (seed 1).
+TEST(Remesh, AdaptiveRadiiAnglesAreMostlyGoodOnCadShapes) {
+  for (const char* name : {"meshes/fandisk.off", "meshes/casting.off"}) {
+    SCOPED_TRACE(name);
+    BLUEDART_REQUIRE_SHARED(path, name);
+    auto loaded = io::read_mesh_file(path);
+    ASSERT_TRUE(loaded.has_value()) << loaded.error().message;
+    RemeshOptions options;
+    options.sampling.target_count = 2000;
+    options.sampling.threads = 1;
+    options.measure_hausdorff = false;
+    ASSERT_TRUE(options.sampling.use_adaptive_radius);
+    auto result = remesh(loaded->mesh, options);
+    ASSERT_TRUE(result.has_value()) << result.error().message;
+    expect_topology_kept(*result);
+    const std::size_t away = angles_below_30_away_from_small_corners(loaded->mesh, result->mesh);
+    EXPECT_EQ(result->report.angles_below_30_away_from_sharp_corners, away);
+    EXPECT_LT(static_cast<double>(away),
+              0.006 * 3.0 * static_cast<double>(result->mesh.faces.size()));
+  }
+}
+
 // Every vertex's sample record names a point of the caller's mesh at the vertex's position.
 void expect_records_match(const TriangleMesh& input, const AttributedMesh& mesh) {
   const double diagonal = bounding_box(input).diagonal();
@@ -552,6 +578,13 @@ TEST(Remesh, OptionsOutOfRangeNameTheirField) {
   result = remesh(cube, options);
   ASSERT_FALSE(result.has_value());
   EXPECT_NE(result.error().message.find("angle_repair_rounds"), std::string::npos);
+  for (const double c : {0.5, -101.0, std::numeric_limits<double>::quiet_NaN()}) {
+    options = {};
+    options.crease_curvature_c = c;
+    result = remesh(cube, options);
+    ASSERT_FALSE(result.has_value());
+    EXPECT_NE(result.error().message.find("crease_curvature_c"), std::string::npos);
+  }
   options = {};
   options.sampling.target_count = 0;
   result = remesh(cube, options);

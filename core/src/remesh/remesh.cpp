@@ -231,6 +231,11 @@ Result<void> validate(const RemeshOptions& options) {
   if (options.angle_repair_rounds < 0 || options.angle_repair_rounds > 100) {
     return invalid("angle_repair_rounds", options.angle_repair_rounds, "[0, 100]");
   }
+  if (!(options.crease_curvature_c >= -100 && options.crease_curvature_c <= 0)) {
+    return make_error(ErrorCode::kInvalidArgument, "option 'crease_curvature_c' = " +
+                                                       std::to_string(options.crease_curvature_c) +
+                                                       " is out of range [-100, 0]");
+  }
   return validate(options.sampling);
 }
 
@@ -301,6 +306,7 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
   // The samples.
   Clock::time_point stage_start = Clock::now();
   SampleOptions sampling = options.sampling;
+  sampling.sharp_curvature_c = options.crease_curvature_c;
   if (user_progress) {
     sampling.progress = [&](const Progress& p) {
       if (p.stage == Stage::kDone) return !is_cancelled;

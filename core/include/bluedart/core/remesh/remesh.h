@@ -41,6 +41,12 @@ struct RemeshOptions {
   /// input (crease vertices along their crease, corners never) and its edges flipped, each
   /// only when that raises the smallest angle around it. 0: none. Range [0, 100].
   int angle_repair_rounds = 10;
+  /// Eq. 4's C on sharp features for the remesh's samples (with adaptive radii): replaces
+  /// sampling.sharp_curvature_c. The sampler's -8 makes crease radii about two thirds of the
+  /// flat parts' beside them, and the triangles across that step keep angles of 25-29 degrees
+  /// that no move or flip removes; nearer 0, crease samples space like their neighbours
+  /// (0: as flat parts; measured trade-off: docs/remeshing.md). Range [-100, 0].
+  double crease_curvature_c = -3.0;
   /// Measure the symmetric Hausdorff distance to the input for the report (dense sampling of
   /// both surfaces, closest points); false skips it (the report's fields stay 0).
   bool measure_hausdorff = true;
@@ -117,7 +123,8 @@ struct RemeshResult {
 Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& options);
 
 /// Checks the options alone; remesh() calls it first. Errors: kInvalidArgument naming the
-/// field ("flip_sweeps", "smoothing_iterations", "angle_repair_rounds", or a sampling field).
+/// field ("flip_sweeps", "smoothing_iterations", "angle_repair_rounds", "crease_curvature_c", or
+/// a sampling field).
 Result<void> validate(const RemeshOptions& options);
 
 }  // namespace bluedart::core
