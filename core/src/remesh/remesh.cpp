@@ -391,8 +391,10 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
   report.dropped_triangles += detail::drop_extra_fans(triangles, points.size());
   report.filled_holes = detail::fill_holes(triangles, points.positions, pairs, kMaxHoleLoop);
   report.dropped_triangles += detail::drop_boundary_caps(triangles, pairs);
+  // Unused samples within three radii of a triangle are inserted (at two, Duck at 20000 kept
+  // one 2.2 R away as a vertex of no triangle).
   std::vector<float> insert_within(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) insert_within[i] = 2.0f * points.radii[i];
+  for (std::size_t i = 0; i < points.size(); ++i) insert_within[i] = 3.0f * points.radii[i];
   report.inserted_vertices =
       detail::insert_unused_vertices(triangles, points.positions, insert_within);
   report.connect_ms = elapsed_ms(stage_start);
