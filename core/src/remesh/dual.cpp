@@ -409,7 +409,9 @@ std::size_t drop_boundary_caps(std::vector<Triangle>& triangles, const CutPairs&
 
 std::size_t insert_unused_vertices(std::vector<Triangle>& triangles,
                                    const std::vector<Eigen::Vector3d>& positions,
-                                   const std::vector<float>& max_distance) {
+                                   const std::vector<float>& max_distance,
+                                   const std::vector<std::uint32_t>& piece,
+                                   double other_piece_scale) {
   std::vector<char> used(positions.size(), 0);
   for (const Triangle& t : triangles)
     for (const VertexIndex v : t) used[v] = 1;
@@ -421,7 +423,9 @@ std::size_t insert_unused_vertices(std::vector<Triangle>& triangles,
     double best_distance = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < triangles.size(); ++i) {
       const Triangle& t = triangles[i];
+      const double scale = !piece.empty() && piece[t[0]] != piece[v] ? other_piece_scale : 1.0;
       const double d =
+          scale *
           (closest_point_on_triangle(p, positions[t[0]], positions[t[1]], positions[t[2]]) - p)
               .norm();
       if (d < best_distance) {

@@ -82,9 +82,14 @@ std::size_t drop_boundary_caps(std::vector<Triangle>& triangles, const CutPairs&
 /// dropped them) into the triangle nearest to it, split in three, or, when it lies near one of
 /// that triangle's interior edges, into that edge, split with its two triangles; a vertex
 /// farther than `max_distance[v]` from every triangle (alone on a piece of the input too small
-/// for a triangle) stays unused. Returns how many vertices were inserted.
+/// for a triangle) stays unused. A triangle whose first vertex has another `piece` than v (the
+/// input component each lies on; empty: all one) counts at `other_piece_scale` (>= 1) times
+/// its distance, so a vertex goes into its own piece's surface first and into another piece's
+/// (an assembly's parts touching) only nearer. Returns how many vertices were inserted.
 std::size_t insert_unused_vertices(std::vector<Triangle>& triangles,
                                    const std::vector<Eigen::Vector3d>& positions,
-                                   const std::vector<float>& max_distance);
+                                   const std::vector<float>& max_distance,
+                                   const std::vector<std::uint32_t>& piece,
+                                   double other_piece_scale);
 
 }  // namespace bluedart::core::detail

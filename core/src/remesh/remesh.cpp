@@ -15,6 +15,7 @@
 #include "bluedart/core/features/classification.h"
 #include "bluedart/core/memory_estimate.h"
 #include "bluedart/core/mesh/topology.h"
+#include "common/disjoint_sets.h"
 #include "common/parallel.h"
 #include "features/crease_curves.h"
 #include "remesh/angle_repair.h"
@@ -250,7 +251,8 @@ struct RemeshInput {
   std::vector<std::uint8_t> edge_is_crease;
   std::vector<FaceIndex> checked_face_of_input;
   detail::TopologyMeasure measure;
-  std::vector<double> own_angle;  // sharp_corner_angles
+  std::vector<double> own_angle;                // sharp_corner_angles
+  std::vector<std::uint32_t> vertex_component;  // per checked vertex: its component's root
 };
 
 Result<RemeshInput> prepare_input(const TriangleMesh& mesh, const RemeshOptions& options) {
@@ -271,6 +273,15 @@ Result<RemeshInput> prepare_input(const TriangleMesh& mesh, const RemeshOptions&
   }
   out.measure = detail::measure_topology(input);
   out.own_angle = sharp_corner_angles(input, out.topology, out.edge_is_crease);
+  detail::DisjointSets components(input.positions.size());
+  for (const auto& f : input.faces) {
+    components.unite(f[0], f[1]);
+    components.unite(f[1], f[2]);
+  }
+  out.vertex_component.resize(input.positions.size());
+  for (VertexIndex v = 0; v < input.positions.size(); ++v) {
+    out.vertex_component[v] = components.find(v);
+  }
   return out;
 }
 
@@ -391,12 +402,19 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
   report.dropped_triangles += detail::drop_extra_fans(triangles, points.size());
   report.filled_holes = detail::fill_holes(triangles, points.positions, pairs, kMaxHoleLoop);
   report.dropped_triangles += detail::drop_boundary_caps(triangles, pairs);
-  // Unused samples within three radii of a triangle are inserted (at two, Duck at 20000 kept
-  // one 2.2 R away as a vertex of no triangle).
+  // Unused samples within three radii of a triangle of their own input component are inserted
+  // (at two, Duck at 20000 kept one 2.2 R away as a vertex of no triangle), within two of
+  // another component's (as before: most of 2CylinderEngine's insertions are such, into a
+  // touching part).
   std::vector<float> insert_within(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) insert_within[i] = 3.0f * points.radii[i];
+  std::vector<std::uint32_t> piece(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const FaceIndex face = checked_face_of_input[points.source_faces[i]];
+    piece[i] = prepared->vertex_component[input.faces[face][0]];
+  }
   report.inserted_vertices =
-      detail::insert_unused_vertices(triangles, points.positions, insert_within);
+      detail::insert_unused_vertices(triangles, points.positions, insert_within, piece, 1.5);
   report.connect_ms = elapsed_ms(stage_start);
 
   // Feature edges: edges between two samples on a crease (or two on a boundary) whose cells
