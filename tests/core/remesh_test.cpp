@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <set>
 #include <string>
@@ -379,6 +380,42 @@ TEST(Remesh, PlaneWithHolesKeepsEveryHole) {
   expect_topology_kept(result);
 }
 
+// The unit plane with 64 holes of one grid cell (1/60 wide, far narrower than the spacing at
+// 500 vertices, about 0.045): no hole can carry the three samples of a boundary loop of the
+// dual, and a sample added elsewhere in the cell holding one does not bring it back, so the
+// cells that hold them get no samples (before: one per such cell and round, the count then
+// corrected by drawing the samples again).
+TEST(Remesh, HolesSmallerThanTheSpacingAddNoSamples) {
+  const int grid = 60;
+  TriangleMesh plane = shape("plane", grid);
+  std::vector<std::array<VertexIndex, 3>> kept;
+  std::size_t holes = 0;
+  for (const auto& f : plane.faces) {
+    const Eigen::Vector3d centre =
+        (plane.positions[f[0]] + plane.positions[f[1]] + plane.positions[f[2]]) / 3.0;
+    const int i = static_cast<int>(std::floor((centre.x() + 0.5) * grid));
+    const int j = static_cast<int>(std::floor((centre.y() + 0.5) * grid));
+    const bool hole = i % 7 == 3 && j % 7 == 3 && i < 56 && j < 56;
+    if (!hole) kept.push_back(f);
+    holes += hole;
+  }
+  ASSERT_EQ(holes, 2u * 64u);  // two faces per hole
+  plane.faces = kept;
+  RemeshOptions options;
+  options.sampling.target_count = 500;
+  options.sampling.threads = 1;
+  options.measure_hausdorff = false;
+  auto result = remesh(plane, options);
+  ASSERT_TRUE(result.has_value()) << result.error().message;
+  const RemeshReport& report = result->report;
+  EXPECT_EQ(report.input_boundary_loops, 65u);
+  EXPECT_LT(report.added_vertices, 8u);
+  EXPECT_EQ(report.count_rounds, 1);
+  EXPECT_LE(std::abs(static_cast<long long>(report.vertex_count) - 500), 5);
+  EXPECT_TRUE(report.output_manifold);
+  EXPECT_EQ(report.output_components, 1);
+}
+
 TEST(Remesh, ThinPlateKeepsBothSheets) {
   // A 1 x 1 x 0.01 box: its thickness is far below the sampling radius.
   TriangleMesh plate = shape("cube", 8);
@@ -444,6 +481,31 @@ TEST(Remesh, FandiskAnglesAreGoodAwayFromSmallAngledCorners) {
   EXPECT_EQ(away, 0u);
   EXPECT_EQ(result->report.angles_below_30_away_from_sharp_corners, away);
   EXPECT_GT(result->report.angle_repair_moves + result->report.angle_repair_flips, 0u);
+}
+
+// With adaptive radii (the default), the share of angles below 30 degrees away from small-angled
+// corners on CAD shapes, whose crease samples had radii about two thirds of the flat parts'
+// beside them (sharp C -8; now crease_curvature_c): fandisk 1.04% -> 0.41%, casting
+// 1.73% -> 0.26% at 2000 (seed 1).
+TEST(Remesh, AdaptiveRadiiAnglesAreMostlyGoodOnCadShapes) {
+  for (const char* name : {"meshes/fandisk.off", "meshes/casting.off"}) {
+    SCOPED_TRACE(name);
+    BLUEDART_REQUIRE_SHARED(path, name);
+    auto loaded = io::read_mesh_file(path);
+    ASSERT_TRUE(loaded.has_value()) << loaded.error().message;
+    RemeshOptions options;
+    options.sampling.target_count = 2000;
+    options.sampling.threads = 1;
+    options.measure_hausdorff = false;
+    ASSERT_TRUE(options.sampling.use_adaptive_radius);
+    auto result = remesh(loaded->mesh, options);
+    ASSERT_TRUE(result.has_value()) << result.error().message;
+    expect_topology_kept(*result);
+    const std::size_t away = angles_below_30_away_from_small_corners(loaded->mesh, result->mesh);
+    EXPECT_EQ(result->report.angles_below_30_away_from_sharp_corners, away);
+    EXPECT_LT(static_cast<double>(away),
+              0.006 * 3.0 * static_cast<double>(result->mesh.faces.size()));
+  }
 }
 
 // Every vertex's sample record names a point of the caller's mesh at the vertex's position.
@@ -516,6 +578,13 @@ TEST(Remesh, OptionsOutOfRangeNameTheirField) {
   result = remesh(cube, options);
   ASSERT_FALSE(result.has_value());
   EXPECT_NE(result.error().message.find("angle_repair_rounds"), std::string::npos);
+  for (const double c : {0.5, -101.0, std::numeric_limits<double>::quiet_NaN()}) {
+    options = {};
+    options.crease_curvature_c = c;
+    result = remesh(cube, options);
+    ASSERT_FALSE(result.has_value());
+    EXPECT_NE(result.error().message.find("crease_curvature_c"), std::string::npos);
+  }
   options = {};
   options.sampling.target_count = 0;
   result = remesh(cube, options);
