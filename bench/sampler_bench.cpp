@@ -30,9 +30,11 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "bluedart/core/domain/subdivision.h"
@@ -76,15 +78,35 @@ double cpu_ms() {
   return ms(usage.ru_utime) + ms(usage.ru_stime);
 }
 
+// CPU time of the calling thread so far, ms.
+double thread_cpu_ms() {
+  rusage usage{};
+  getrusage(RUSAGE_THREAD, &usage);
+  auto ms = [](const timeval& t) { return t.tv_sec * 1e3 + t.tv_usec / 1e3; };
+  return ms(usage.ru_utime) + ms(usage.ru_stime);
+}
+
 double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
+
+// The phases of sample() the progress callback tells apart: the refinement's bisection ends
+// at 80% of its progress, its flips at 95% (refinement.cpp), the graph takes the rest; the
+// throw and the gap fill alternate with the passes, so they are one phase here. With one
+// thread "check" also holds the input's features (computed before the refinement; with more
+// they run beside it, sampler.cpp).
+constexpr const char* kPhaseNames[6] = {"check", "bisect",   "flips",
+                                        "graph", "classify", "throw+fill"};
 
 struct Row {
   double read_ms = 0, sample_ms = 0, write_ms = 0;
   double check_ms = 0, refine_ms = 0, classify_ms = 0, throw_ms = 0, fill_ms = 0, relax_ms = 0;
   double dijkstra_ms = 0;
   double sample_cpu_ms = 0;  // user + system CPU time of the process over sample()
+  // Wall and CPU ms of each phase of sample() (kPhaseNames), from the progress callback.
+  // The calling thread's CPU ms in each phase: it runs every sequential step and its share of
+  // each parallel loop (common/parallel.h), so on free cores a phase's wall time is about this.
+  double phase_wall_ms[6] = {}, phase_cpu_ms[6] = {}, phase_main_cpu_ms[6] = {};
   long input_faces = 0, sub_faces = 0, sub_vertices = 0, output = 0, passes = 0;
   long settled = 0;               // SampleReport::settled_vertices
   long peak_rss_kb = 0;           // in the child, right after sample()
@@ -166,10 +188,46 @@ Row run_one(const std::string& path, std::size_t count) {
   const MemoryEstimate estimate = estimate_sample_memory(mesh, options);
   row.estimate_bytes = static_cast<long>(estimate.peak_bytes);
   row.predicted_vertices = static_cast<long>(estimate.domain_vertices);
+  // Phase boundaries, as overall progress: sample() maps the refinement's [0, 1] to
+  // [0.05, 0.3] (sampler.cpp), so its 80% and 95% marks are 0.25 and 0.2875.
+  int phase = 0;
+  double phase_cpu = 0, phase_main_cpu = 0;
+  Clock::time_point phase_start;
+  auto next_phase = [&](int to) {
+    const double cpu = cpu_ms();
+    const double main_cpu = thread_cpu_ms();
+    const Clock::time_point now = Clock::now();
+    for (; phase < to; ++phase) {  // a phase skipped takes nothing
+      row.phase_wall_ms[phase] =
+          std::chrono::duration<double, std::milli>(now - phase_start).count();
+      row.phase_cpu_ms[phase] = cpu - phase_cpu;
+      row.phase_main_cpu_ms[phase] = main_cpu - phase_main_cpu;
+      phase_cpu = cpu;
+      phase_main_cpu = main_cpu;
+      phase_start = now;
+    }
+  };
+  options.progress = [&](const Progress& progress) {
+    int at = 0;
+    switch (progress.stage) {
+      case Stage::kCheck: at = 0; break;
+      case Stage::kRefine:
+        at = progress.fraction >= 0.2875 - 1e-9 ? 3 : progress.fraction >= 0.25 - 1e-9 ? 2 : 1;
+        break;
+      case Stage::kClassify: at = 4; break;
+      default: at = 5; break;
+    }
+    if (at > phase) next_phase(at);
+    return true;
+  };
   reset_peak_resident();
   const double cpu_before = cpu_ms();
   const Clock::time_point sample_start = Clock::now();
+  phase_cpu = cpu_before;
+  phase_main_cpu = thread_cpu_ms();
+  phase_start = sample_start;
   auto result = sample(mesh, options);
+  next_phase(6);
   row.sample_ms = ms_since(sample_start);
   row.sample_cpu_ms = cpu_ms() - cpu_before;
   row.sample_peak_kb = peak_resident_kb();
@@ -298,6 +356,7 @@ int main(int argc, char** argv) {
     }
   }
   const bool only_legacy = legacy;
+  std::vector<std::pair<std::string, Row>> phase_rows;
   std::printf(
       "| build | model | sampler | threads | input faces | M_sub faces | M_sub vertices | N | output | passes | read ms | check | refine | classify | throw | fill | relax | sample ms | total ms | total / paper's | sample speedup | Dijkstra ms | pass/Dijkstra | sample/Dijkstra | settled/M_sub vertices | peak RSS MB | B/M_sub vertex | predicted M_sub vertices | estimate MB | sample peak MB | estimate / peak | output hash | sample CPU ms |\n");
   std::printf(
@@ -350,9 +409,29 @@ int main(int argc, char** argv) {
               row.estimate_bytes / (1024.0 * std::max<long>(1, row.sample_peak_kb)),
               static_cast<unsigned long long>(row.output_hash), row.sample_cpu_ms);
           std::fflush(stdout);
+          phase_rows.push_back({label + " | " + spec + " | " + sampler + " | " +
+                                    std::to_string(threads) + " | " + std::to_string(count),
+                                row});
         }
       }
     }
+  }
+  // Per phase: wall and CPU ms (CPU of the whole process, so with threads > 1 the input's
+  // features, computed beside the refinement, count in the refinement's phases).
+  std::printf("\n| build | model | sampler | threads | N |");
+  for (const char* name : kPhaseNames) std::printf(" %s wall | CPU | main CPU |", name);
+  std::printf(" sample wall ms | CPU ms | main CPU ms |\n|---|---|---|---|---|");
+  for (std::size_t i = 0; i < std::size(kPhaseNames); ++i) std::printf("---|---|---|");
+  std::printf("---|---|---|\n");
+  for (const auto& [key, row] : phase_rows) {
+    std::printf("| %s |", key.c_str());
+    double main_total = 0;
+    for (std::size_t i = 0; i < std::size(kPhaseNames); ++i) {
+      std::printf(" %.0f | %.0f | %.0f |", row.phase_wall_ms[i], row.phase_cpu_ms[i],
+                  row.phase_main_cpu_ms[i]);
+      main_total += row.phase_main_cpu_ms[i];
+    }
+    std::printf(" %.0f | %.0f | %.0f |\n", row.sample_ms, row.sample_cpu_ms, main_total);
   }
   return 0;
 }

@@ -6,6 +6,7 @@
 #include <functional>
 #include <future>
 #include <limits>
+#include <span>
 #include <string>
 #include <unordered_map>
 #include <utility>
@@ -48,40 +49,88 @@ class Triangulation {
 
   // The input's triangulation, its edges those of `topology` (same ids), each edge's faces
   // in increasing face order, with room for `reserve_vertices` vertices (reserve()) taken
-  // before the input is copied in, so that the arrays are not copied a second time. The edge
-  // lengths are measured on `threads` threads.
+  // before the input is copied in, so that the arrays are not copied a second time. Built on
+  // `threads` threads, in chunks that each write their own elements (the pages' first touch,
+  // which zeroes them, is then shared too): an edge's faces are found from its first vertex
+  // (the lower, topology.edges), whose faces the vertex-face table lists in increasing order,
+  // and each vertex's location is its first face's corner.
   Triangulation(const TriangleMesh& mesh, const MeshTopology& topology,
                 std::size_t reserve_vertices = 0, unsigned threads = 1) {
     reserve(std::max(reserve_vertices, mesh.positions.size()));
-    positions.assign(mesh.positions.begin(), mesh.positions.end());
+    const std::size_t vertex_count = mesh.positions.size();
     const std::size_t face_count = mesh.faces.size();
-    location.resize(positions.size());
-    std::vector<bool> located(positions.size(), false);
+    const std::size_t edge_count = topology.edges.size();
     face_vertex.assign(mesh.faces.begin(), mesh.faces.end());
     face_parent.resize(face_count);
     face_edge.resize(face_count);
-    edge_vertex.assign(topology.edges.begin(), topology.edges.end());
-    const std::size_t edge_count = edge_vertex.size();
-    edge_face.assign(edge_count, {kNone, kNone});
-    edge_length.resize(edge_count);
-    non_manifold_.assign(edge_count, 0);
-    detail::parallel_for(edge_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
-      for (std::size_t e = begin; e < end; ++e) {
-        edge_length[e] = (positions[edge_vertex[e][0]] - positions[edge_vertex[e][1]]).norm();
+    detail::parallel_for(face_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t f = begin; f < end; ++f) {
+        face_parent[f] = static_cast<FaceIndex>(f);
+        face_edge[f] = {topology.face_edge[f * 3], topology.face_edge[f * 3 + 1],
+                        topology.face_edge[f * 3 + 2]};
       }
     });
-    for (std::uint32_t f = 0; f < face_count; ++f) {
-      face_parent[f] = f;
-      for (int k = 0; k < 3; ++k) {
-        const std::uint32_t e = topology.face_edge[f * 3 + k];
-        face_edge[f][k] = e;
-        add_face(e, f);
-        const std::uint32_t a = mesh.faces[f][k];
-        if (!located[a]) {
-          located[a] = true;
-          location[a].face = f;
-          location[a].barycentric = Eigen::Vector3f::Zero();
-          location[a].barycentric[k] = 1.0f;
+    positions.resize(vertex_count);
+    detail::parallel_for(vertex_count, kEdgeChunk, threads,
+                         [&](std::size_t begin, std::size_t end) {
+                           std::copy(mesh.positions.begin() + begin, mesh.positions.begin() + end,
+                                     positions.begin() + begin);
+                         });
+    edge_vertex.resize(edge_count);
+    edge_face.resize(edge_count);
+    edge_length.resize(edge_count);
+    non_manifold_.resize(edge_count);
+    detail::parallel_for(edge_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t e = begin; e < end; ++e) {
+        const auto ends = topology.edges[e];
+        edge_vertex[e] = ends;
+        edge_length[e] = (positions[ends[0]] - positions[ends[1]]).norm();
+        edge_face[e] = {kNone, kNone};
+        non_manifold_[e] = 0;
+      }
+    });
+    // Each chunk of vertices fills the faces of the edges whose first vertex it holds (no
+    // other chunk writes them): a face's sides at vertex a whose other end is above a.
+    location.resize(vertex_count);
+    detail::parallel_for(
+        vertex_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
+          for (std::size_t v = begin; v < end; ++v) {
+            const auto a = static_cast<VertexIndex>(v);
+            const std::span<const FaceIndex> faces = topology.faces_of(a);
+            SurfaceLocation at;
+            for (const FaceIndex f : faces) {
+              const auto& corners = mesh.faces[f];
+              const int k = corners[0] == a ? 0 : corners[1] == a ? 1 : 2;
+              if (f == faces.front()) {
+                at.face = f;
+                at.barycentric = Eigen::Vector3f::Zero();
+                at.barycentric[k] = 1.0f;
+              }
+              // Side k joins corners k and k + 1, side k + 2 corners k + 2 and k.
+              for (const int side : {k, (k + 2) % 3}) {
+                const VertexIndex other = corners[side == k ? (k + 1) % 3 : side];
+                if (other < a) continue;
+                const std::uint32_t e = topology.face_edge[std::size_t{f} * 3 + side];
+                if (edge_face[e][0] == kNone) {
+                  edge_face[e][0] = f;
+                } else if (edge_face[e][1] == kNone) {
+                  edge_face[e][1] = f;
+                } else {
+                  non_manifold_[e] = 1;
+                }
+              }
+            }
+            location[v] = at;
+          }
+        });
+    // The non-manifold edges' further faces, in edge then face order (few).
+    for (std::uint32_t e = 0; e < edge_count; ++e) {
+      if (!non_manifold_[e]) continue;
+      int count = 0;
+      for (const FaceIndex f : topology.faces_of(topology.edges[e][0])) {
+        const std::uint32_t* sides = &topology.face_edge[std::size_t{f} * 3];
+        if ((sides[0] == e || sides[1] == e || sides[2] == e) && count++ >= 2) {
+          extra_[e].push_back(f);
         }
       }
     }
@@ -525,14 +574,18 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces, unsigned thread
       first_verdict[e] =
           judge_edge(t, static_cast<std::uint32_t>(e), within_input_faces, quad, found);
       record(static_cast<std::uint32_t>(e), found.length, found.from, found.to);
+      queued[e] = t.is_interior_manifold(static_cast<std::uint32_t>(e)) ? 1 : 0;
     }
   });
-  detail::LargeVector<char> face_touched(t.face_vertex.size(), 0);  // changed by a flip
+  detail::LargeVector<char> face_touched(t.face_vertex.size());  // changed by a flip
+  detail::parallel_for(face_touched.size(), kEdgeChunk, threads,
+                       [&](std::size_t begin, std::size_t end) {
+                         std::fill(face_touched.begin() + begin, face_touched.begin() + end, 0);
+                       });
   // A stack: every interior edge at first, the lowest at the bottom, then the sides of each
   // flip on top. Its first part is not stored: it is the interior edges below `initial`
   // (each still queued: a queued edge is not pushed again, and flips keep the interior edges
   // interior), taken from the highest down once the stored part is empty.
-  for (std::uint32_t e = 0; e < edge_count; ++e) queued[e] = t.is_interior_manifold(e) ? 1 : 0;
   std::size_t initial = edge_count;
   std::vector<std::uint32_t> stack;
   const std::size_t flip_cap = 50 * edge_count + 1000;
