@@ -2,11 +2,13 @@
 // Compressed-row assembly of a SurfaceGraph from undirected edges, shared by the uniform
 // subdivision and the refinement. Private to core/src.
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
 
 #include "bluedart/core/domain/surface_graph.h"
+#include "common/large_array.h"
 #include "common/parallel.h"
 
 namespace bluedart::core::detail {
@@ -47,60 +49,50 @@ struct SlotEnds {
 /// graph's arrays and the slots' data are the peak of the refinement's memory):
 ///  1. slot_rows: the offsets, and in `neighbors` the slot number of each entry, every row in
 ///     slot order; `lengths` empty. ends_of(s) gives the SlotEnds of slot s in
-///     [0, slot_count), slot_count < 2^32, and must give the same answer both times it is
-///     asked (count, then fill);
+///     [0, slot_count), slot_count < 2^32, and must give the same answer every time it is
+///     asked (to count, then to fill; once per thread, at once from several threads);
 ///  2. fill_slot_lengths: each entry's length from its slot;
 ///  3. resolve_slot_ends: each entry's slot replaced by the vertex at its far end.
-/// On several threads, in fixed chunks, the rows are counted and filled in any order and each
-/// row is then sorted by slot, so the graph is the same bytes for any thread count (one thread
-/// fills the rows in slot order directly). The offsets serve as the fill's cursors (no copy).
+/// On several threads the rows are shared out as ranges of vertices, one per thread: each
+/// thread reads every slot and counts, then fills, only the rows of its own range, in slot
+/// order, so every row is what one thread makes and the graph is the same bytes for any
+/// thread count (no shared counters, no sort; the slots are read once per thread, which costs
+/// less than the rows' scattered writes that the ranges share out). The offsets serve as the
+/// fill's cursors (no copy).
 template <class EndsOf>
 SurfaceGraph slot_rows(std::size_t vertex_count, std::size_t slot_count, unsigned threads,
                        const EndsOf& ends_of) {
-  constexpr std::size_t kSlotChunk = 1 << 15;
-  constexpr std::size_t kRowChunk = 1 << 14;
+  constexpr std::size_t kMinSlotsPerThread = 1 << 15;
   SurfaceGraph graph;
   graph.offsets.assign(vertex_count + 1, 0);
-  const bool shared = threads > 1 && slot_count > kSlotChunk;  // counters bumped at once
-  auto bump = [shared](std::uint32_t& counter) { return detail::bump(counter, shared); };
-  parallel_for(slot_count, kSlotChunk, threads, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t s = begin; s < end; ++s) {
-      const SlotEnds edge = ends_of(s);
-      if (!edge.present) continue;
-      bump(graph.offsets[edge.a + 1]);
-      bump(graph.offsets[edge.b + 1]);
-    }
-  });
-  for (std::size_t v = 0; v < vertex_count; ++v) graph.offsets[v + 1] += graph.offsets[v];
-  graph.neighbors.resize(graph.offsets.back());
-  // offsets[v] is row v's cursor: it ends at the row's end, the next row's start.
-  parallel_for(shared ? slot_count : 0, kSlotChunk, threads,
-               [&](std::size_t begin, std::size_t end) {
-                 for (std::size_t s = begin; s < end; ++s) {
-                   const SlotEnds edge = ends_of(s);
-                   if (!edge.present) continue;
-                   graph.neighbors[bump(graph.offsets[edge.a])] = static_cast<std::uint32_t>(s);
-                   graph.neighbors[bump(graph.offsets[edge.b])] = static_cast<std::uint32_t>(s);
-                 }
-               });
-  if (!shared) {  // one thread: the rows filled in slot order
+  const std::size_t parts =
+      std::max<std::size_t>(1, std::min<std::size_t>(threads, slot_count / kMinSlotsPerThread));
+  // Calls visit(v, s) for each end v of each present slot s whose row is in part p's range.
+  auto for_each_end = [&](std::size_t p, auto&& visit) {
+    const auto lo = static_cast<std::uint32_t>(vertex_count * p / parts);
+    const auto hi = static_cast<std::uint32_t>(vertex_count * (p + 1) / parts);
     for (std::size_t s = 0; s < slot_count; ++s) {
       const SlotEnds edge = ends_of(s);
       if (!edge.present) continue;
-      graph.neighbors[graph.offsets[edge.a]++] = static_cast<std::uint32_t>(s);
-      graph.neighbors[graph.offsets[edge.b]++] = static_cast<std::uint32_t>(s);
+      if (edge.a >= lo && edge.a < hi) visit(edge.a, s);
+      if (edge.b >= lo && edge.b < hi) visit(edge.b, s);
     }
-  }
+  };
+  for_each_chunk(parts, 1, static_cast<unsigned>(parts),
+                 [&](std::size_t p, std::size_t, std::size_t) {
+                   for_each_end(p, [&](std::uint32_t v, std::size_t) { ++graph.offsets[v + 1]; });
+                 });
+  for (std::size_t v = 0; v < vertex_count; ++v) graph.offsets[v + 1] += graph.offsets[v];
+  resize_advised(graph.neighbors, graph.offsets.back());
+  // offsets[v] is row v's cursor: it ends at the row's end, the next row's start.
+  for_each_chunk(parts, 1, static_cast<unsigned>(parts),
+                 [&](std::size_t p, std::size_t, std::size_t) {
+                   for_each_end(p, [&](std::uint32_t v, std::size_t s) {
+                     graph.neighbors[graph.offsets[v]++] = static_cast<std::uint32_t>(s);
+                   });
+                 });
   for (std::size_t v = vertex_count; v > 0; --v) graph.offsets[v] = graph.offsets[v - 1];
   graph.offsets[0] = 0;
-  if (shared) {
-    parallel_for(vertex_count, kRowChunk, threads, [&](std::size_t begin, std::size_t end) {
-      for (std::size_t v = begin; v < end; ++v) {
-        sort_row(graph.neighbors.data() + graph.offsets[v],
-                 graph.neighbors.data() + graph.offsets[v + 1]);
-      }
-    });
-  }
   return graph;
 }
 
@@ -108,7 +100,7 @@ SurfaceGraph slot_rows(std::size_t vertex_count, std::size_t slot_count, unsigne
 template <class LengthOf>
 void fill_slot_lengths(SurfaceGraph& graph, unsigned threads, const LengthOf& length_of) {
   constexpr std::size_t kEntryChunk = 1 << 16;
-  graph.lengths.resize(graph.neighbors.size());
+  resize_advised(graph.lengths, graph.neighbors.size());
   parallel_for(graph.neighbors.size(), kEntryChunk, threads,
                [&](std::size_t begin, std::size_t end) {
                  for (std::size_t i = begin; i < end; ++i) {
