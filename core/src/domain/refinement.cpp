@@ -463,6 +463,7 @@ bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, double h,
   // ends, then the edges that split made, so consecutive splits are neighbours on the
   // surface and in memory (the flips, the graph and the dart thrower walk neighbourhoods).
   bool fits = expected_vertices < 0.7 * static_cast<double>(max_vertices);
+  const bool depth_first = fits;  // t is split from here on only if it is
   const std::size_t room = bisection_reserve(expected_vertices, max_vertices);
   t.reserve(room);
   if (fits) {
@@ -496,9 +497,12 @@ bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, double h,
   if (!fits) {
     // The budget binds: start again, longest edge first over the whole mesh (to within 9%),
     // so that where it stops every edge left is at most 1.09 times the last length split.
-    // The input's tables again (the caller's may be released by now: the same tables).
-    t = Triangulation(mesh, build_topology(mesh, threads), room, threads);
-    t.expected_vertices = expected_vertices;
+    // When the depth-first pass ran, the input's triangulation again from the input's tables
+    // (the caller's may be released by now: the same tables); otherwise t is still it.
+    if (depth_first) {
+      t = Triangulation(mesh, build_topology(mesh, threads), room, threads);
+      t.expected_vertices = expected_vertices;
+    }
     splits = 0;
     random.seed(dither_seed);
     LengthBuckets queue(h);
