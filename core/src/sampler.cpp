@@ -420,8 +420,8 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   if (!progress.report(Stage::kClassify, kClassifyStart)) return cancelled();
   stage_start = Clock::now();
   if (!input_features) input_features = input_features_future.get();
-  prepared.features =
-      detail::transfer_features(input, *input_features, prepared.domain.location, features);
+  prepared.features = detail::transfer_features(input, *input_features, prepared.domain.location,
+                                                features, domain_opts.threads);
   input_features.reset();
   prepared.order =
       detail::build_throw_order(prepared.features.classes, prepared.domain.graph, options.seed);

@@ -2,6 +2,7 @@
 
 #include <limits>
 
+#include "common/parallel.h"
 #include "sampling/radius_field.h"
 
 namespace bluedart::core::detail {
@@ -43,7 +44,7 @@ InputFeatures input_features_of(const TriangleMesh& input, const MeshTopology& t
 
 DomainFeatures transfer_features(const TriangleMesh& input, const InputFeatures& input_features,
                                  std::span<const SurfaceLocation> locations,
-                                 const FeatureOptions& options) {
+                                 const FeatureOptions& options, unsigned threads) {
   const VertexFeatures& features = input_features.vertices;
   const std::vector<std::uint8_t>& side_is_crease = input_features.side_is_crease;
   const std::size_t vertex_count = locations.size();
@@ -51,39 +52,43 @@ DomainFeatures transfer_features(const TriangleMesh& input, const InputFeatures&
   result.classes.assign(vertex_count, VertexClass::kSmooth);
   result.radius_factor.assign(vertex_count, 1.0f);
 
-  for (std::size_t v = 0; v < vertex_count; ++v) {
-    const SurfaceLocation& location = locations[v];
-    const auto& face = input.faces[location.face];
-    VertexClass vertex_class = VertexClass::kSmooth;
-    if (options.use_features) {
-      const int support = location.support_size();
-      if (support == 1) {
-        int corner = 0;  // the input vertex it is
-        while (corner < 2 && location.barycentric[corner] == 0.0f) ++corner;
-        vertex_class = features.classes[face[corner]];
-      } else if (support == 2) {
-        const auto [first, second] = edge_corners(location);
-        // Local edge index k joins corners k and k+1.
-        const int k = (second == first + 1) ? first : second;
-        if ((side_is_crease[location.face] >> k) & 1) {
-          vertex_class = VertexClass::kSharp;
+  // Each vertex on its own: chunks of vertices on `threads` threads.
+  constexpr std::size_t kVertexChunk = 1 << 14;
+  parallel_for(vertex_count, kVertexChunk, threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t v = begin; v < end; ++v) {
+      const SurfaceLocation& location = locations[v];
+      const auto& face = input.faces[location.face];
+      VertexClass vertex_class = VertexClass::kSmooth;
+      if (options.use_features) {
+        const int support = location.support_size();
+        if (support == 1) {
+          int corner = 0;  // the input vertex it is
+          while (corner < 2 && location.barycentric[corner] == 0.0f) ++corner;
+          vertex_class = features.classes[face[corner]];
+        } else if (support == 2) {
+          const auto [first, second] = edge_corners(location);
+          // Local edge index k joins corners k and k+1.
+          const int k = (second == first + 1) ? first : second;
+          if ((side_is_crease[location.face] >> k) & 1) {
+            vertex_class = VertexClass::kSharp;
+          }
         }
       }
-    }
-    result.classes[v] = vertex_class;
+      result.classes[v] = vertex_class;
 
-    if (options.use_adaptive_radius && vertex_class != VertexClass::kCorner) {
-      double lambda2 = 0;
-      double lambda3 = 0;
-      for (int i = 0; i < 3; ++i) {
-        lambda2 += location.barycentric[i] * features.lambda2[face[i]];
-        lambda3 += location.barycentric[i] * features.lambda3[face[i]];
+      if (options.use_adaptive_radius && vertex_class != VertexClass::kCorner) {
+        double lambda2 = 0;
+        double lambda3 = 0;
+        for (int i = 0; i < 3; ++i) {
+          lambda2 += location.barycentric[i] * features.lambda2[face[i]];
+          lambda3 += location.barycentric[i] * features.lambda3[face[i]];
+        }
+        const double c = vertex_class == VertexClass::kSharp ? options.sharp_curvature_c
+                                                             : options.smooth_curvature_c;
+        result.radius_factor[v] = radius_factor(c, lambda2, lambda3);
       }
-      const double c = vertex_class == VertexClass::kSharp ? options.sharp_curvature_c
-                                                           : options.smooth_curvature_c;
-      result.radius_factor[v] = radius_factor(c, lambda2, lambda3);
     }
-  }
+  });
   return result;
 }
 

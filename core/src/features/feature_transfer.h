@@ -46,10 +46,11 @@ struct DomainFeatures {
   std::vector<float> radius_factor;
 };
 
-// Transfers `features` to the M_sub vertices at `locations`.
+// Transfers `features` to the M_sub vertices at `locations`, each vertex on its own, in
+// chunks on `threads` threads (the same result for any count).
 DomainFeatures transfer_features(const TriangleMesh& input, const InputFeatures& features,
                                  std::span<const SurfaceLocation> locations,
-                                 const FeatureOptions& options);
+                                 const FeatureOptions& options, unsigned threads = 1);
 
 // Unit normal that is the sum of the given face normals, each oriented to agree with the
 // first one (so non-orientable or inconsistently wound inputs still average sensibly).

@@ -474,27 +474,35 @@ std::vector<Eigen::Vector3d> compact_vertices(const TriangleMesh& mesh, Faces& f
 Flags find_duplicates_and_count_topology(const Faces& faces, std::size_t out_vertex_count,
                                          unsigned threads, MeshCheckReport& report,
                                          VertexFaceTable& vertex_faces) {
-  const bool shared = threads > 1 && faces.size() > kChunk;
-  // The faces at each vertex, each row in input order (filled in any order, then sorted).
+  // The faces at each vertex, each row in input order: on several threads each thread reads
+  // every face and counts, then fills, only the rows of its own range of vertices, so every
+  // row is in face order as one thread makes it (no shared counters, no sort).
+  const std::size_t parts =
+      std::max<std::size_t>(1, std::min<std::size_t>(threads, faces.size() / kChunk));
+  auto for_each_corner = [&](std::size_t part, auto&& visit) {
+    const auto lo = static_cast<VertexIndex>(out_vertex_count * part / parts);
+    const auto hi = static_cast<VertexIndex>(out_vertex_count * (part + 1) / parts);
+    for (std::size_t f = 0; f < faces.size(); ++f) {
+      for (const VertexIndex v : faces[f]) {
+        if (v >= lo && v < hi) visit(v, static_cast<FaceIndex>(f));
+      }
+    }
+  };
   std::vector<std::uint32_t>& link_start = vertex_faces.offsets;
   detail::resize_advised(link_start, out_vertex_count + 1);
-  detail::parallel_for(faces.size(), kChunk, threads, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t f = begin; f < end; ++f) {
-      for (const VertexIndex v : faces[f]) detail::bump(link_start[v + 1], shared);
-    }
-  });
+  detail::for_each_chunk(
+      parts, 1, static_cast<unsigned>(parts), [&](std::size_t part, std::size_t, std::size_t) {
+        for_each_corner(part, [&](VertexIndex v, FaceIndex) { ++link_start[v + 1]; });
+      });
   for (std::size_t v = 0; v < out_vertex_count; ++v) link_start[v + 1] += link_start[v];
   std::vector<FaceIndex>& link = vertex_faces.faces;
   detail::resize_advised(link, link_start[out_vertex_count]);
   {
     detail::LargeVector<std::uint32_t> fill(link_start.begin(), link_start.end() - 1);
-    detail::parallel_for(faces.size(), kChunk, threads, [&](std::size_t begin, std::size_t end) {
-      for (std::size_t f = begin; f < end; ++f) {
-        for (const VertexIndex v : faces[f]) {
-          link[detail::bump(fill[v], shared)] = static_cast<FaceIndex>(f);
-        }
-      }
-    });
+    detail::for_each_chunk(
+        parts, 1, static_cast<unsigned>(parts), [&](std::size_t part, std::size_t, std::size_t) {
+          for_each_corner(part, [&](VertexIndex v, FaceIndex f) { link[fill[v]++] = f; });
+        });
   }
   struct Corner {
     FaceIndex face;
@@ -516,8 +524,6 @@ Flags find_duplicates_and_count_topology(const Faces& faces, std::size_t out_ver
       [&](std::size_t chunk, std::size_t begin, std::size_t end) {
         std::vector<Corner> owned;
         for (std::size_t v = begin; v < end; ++v) {
-          if (shared)
-            detail::sort_row(link.data() + link_start[v], link.data() + link_start[v + 1]);
           owned.clear();
           for (std::uint32_t i = link_start[v]; i < link_start[v + 1]; ++i) {
             const Corner corner = corner_at(v, link[i]);

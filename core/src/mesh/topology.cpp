@@ -15,40 +15,36 @@ namespace {
 constexpr std::size_t kFaceChunk = 1 << 14;
 constexpr std::size_t kVertexChunk = 1 << 14;
 
-// Counting sort of the face corners by vertex: rows counted and filled in any order on
-// `threads` threads, then each row sorted, which gives every row in increasing face order.
+// The face corners grouped by vertex, each row in increasing face order: on several threads
+// each thread reads every face and counts, then fills, only the rows of its own range of
+// vertices, so every row is what one thread makes (no shared counters, no sort).
 VertexFaceTable vertex_faces_of(const TriangleMesh& mesh, unsigned threads) {
   const std::size_t vertex_count = mesh.positions.size();
   const std::size_t face_count = mesh.faces.size();
-  const bool shared = threads > 1 && face_count > kFaceChunk;
+  const std::size_t parts =
+      std::max<std::size_t>(1, std::min<std::size_t>(threads, face_count / kFaceChunk));
+  auto for_each_corner = [&](std::size_t part, auto&& visit) {
+    const auto lo = static_cast<VertexIndex>(vertex_count * part / parts);
+    const auto hi = static_cast<VertexIndex>(vertex_count * (part + 1) / parts);
+    for (std::size_t f = 0; f < face_count; ++f) {
+      for (const VertexIndex v : mesh.faces[f]) {
+        if (v >= lo && v < hi) visit(v, static_cast<FaceIndex>(f));
+      }
+    }
+  };
   VertexFaceTable table;
   detail::resize_advised(table.offsets, vertex_count + 1);
-  detail::parallel_for(face_count, kFaceChunk, threads, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t f = begin; f < end; ++f) {
-      for (const VertexIndex v : mesh.faces[f]) detail::bump(table.offsets[v + 1], shared);
-    }
-  });
+  detail::for_each_chunk(
+      parts, 1, static_cast<unsigned>(parts), [&](std::size_t part, std::size_t, std::size_t) {
+        for_each_corner(part, [&](VertexIndex v, FaceIndex) { ++table.offsets[v + 1]; });
+      });
   for (std::size_t v = 0; v < vertex_count; ++v) table.offsets[v + 1] += table.offsets[v];
   detail::resize_advised(table.faces, table.offsets.back());
-  {
-    detail::LargeVector<std::uint32_t> fill(table.offsets.begin(), table.offsets.end() - 1);
-    detail::parallel_for(face_count, kFaceChunk, threads, [&](std::size_t begin, std::size_t end) {
-      for (std::size_t f = begin; f < end; ++f) {
-        for (const VertexIndex v : mesh.faces[f]) {
-          table.faces[detail::bump(fill[v], shared)] = static_cast<FaceIndex>(f);
-        }
-      }
-    });
-  }
-  if (shared) {  // one thread fills each row in face order already
-    detail::parallel_for(vertex_count, kVertexChunk, threads,
-                         [&](std::size_t begin, std::size_t end) {
-                           for (std::size_t v = begin; v < end; ++v) {
-                             detail::sort_row(table.faces.data() + table.offsets[v],
-                                              table.faces.data() + table.offsets[v + 1]);
-                           }
-                         });
-  }
+  detail::LargeVector<std::uint32_t> fill(table.offsets.begin(), table.offsets.end() - 1);
+  detail::for_each_chunk(
+      parts, 1, static_cast<unsigned>(parts), [&](std::size_t part, std::size_t, std::size_t) {
+        for_each_corner(part, [&](VertexIndex v, FaceIndex f) { table.faces[fill[v]++] = f; });
+      });
   return table;
 }
 
