@@ -14,6 +14,7 @@
 /// the size constructor) are default-initialised: trivial types are left unset, so every array
 /// must be written before it is read.
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -27,6 +28,8 @@
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
+
+#include "common/parallel.h"
 
 namespace bluedart::core::detail {
 
@@ -125,13 +128,43 @@ void advise_huge_pages(Vector& vector) {
 #endif
 }
 
+/// Faults in the pages of [data, data + bytes) ahead of their first write, on `threads`
+/// threads in pieces of 8 MB (Linux 5.14+: madvise MADV_POPULATE_WRITE; elsewhere, or when it
+/// is refused, nothing: the first write faults them as before). A page fault zeroes its page,
+/// and a value-initialising resize would take them all on one thread.
+inline void populate_pages(void* data, std::size_t bytes, unsigned threads) {
+#if defined(__linux__) && defined(MADV_POPULATE_WRITE)
+  constexpr std::uintptr_t kSmallPage = 4096;
+  constexpr std::uintptr_t kPiece = std::uintptr_t{8} << 20;
+  const auto start = reinterpret_cast<std::uintptr_t>(data);
+  const std::uintptr_t first = (start + kSmallPage - 1) / kSmallPage * kSmallPage;
+  const std::uintptr_t last = (start + bytes) / kSmallPage * kSmallPage;
+  if (threads < 2 || last <= first || last - first < 2 * kPiece) return;
+  const std::uintptr_t base = first / kPiece * kPiece;  // pieces on 8 MB boundaries
+  for_each_chunk((last - base + kPiece - 1) / kPiece, 1, threads,
+                 [&](std::size_t piece, std::size_t, std::size_t) {
+                   const std::uintptr_t from = std::max(first, base + piece * kPiece);
+                   const std::uintptr_t to = std::min(last, base + (piece + 1) * kPiece);
+                   if (to > from)
+                     madvise(reinterpret_cast<void*>(from), to - from, MADV_POPULATE_WRITE);
+                 });
+#else
+  (void)data;
+  (void)bytes;
+  (void)threads;
+#endif
+}
+
 /// Sizes an empty std::vector to `count` elements for a table that is written in full next,
 /// its storage advised as huge pages before the value-initialisation first touches it (one
-/// page fault per 2 MB instead of per 4 KB, as the allocator's own blocks).
+/// page fault per 2 MB instead of per 4 KB, as the allocator's own blocks), and with `threads`
+/// above 1 faulted in on that many threads first (populate_pages), so that the one-thread
+/// zeroing of the resize finds its pages present.
 template <class Vector>
-void resize_advised(Vector& vector, std::size_t count) {
+void resize_advised(Vector& vector, std::size_t count, unsigned threads = 1) {
   vector.reserve(count);
   advise_huge_pages(vector);
+  populate_pages(vector.data(), count * sizeof(*vector.data()), threads);
   vector.resize(count);
 }
 

@@ -83,7 +83,7 @@ SurfaceGraph slot_rows(std::size_t vertex_count, std::size_t slot_count, unsigne
                    for_each_end(p, [&](std::uint32_t v, std::size_t) { ++graph.offsets[v + 1]; });
                  });
   for (std::size_t v = 0; v < vertex_count; ++v) graph.offsets[v + 1] += graph.offsets[v];
-  resize_advised(graph.neighbors, graph.offsets.back());
+  resize_advised(graph.neighbors, graph.offsets.back(), threads);
   // offsets[v] is row v's cursor: it ends at the row's end, the next row's start.
   for_each_chunk(parts, 1, static_cast<unsigned>(parts),
                  [&](std::size_t p, std::size_t, std::size_t) {
@@ -100,7 +100,7 @@ SurfaceGraph slot_rows(std::size_t vertex_count, std::size_t slot_count, unsigne
 template <class LengthOf>
 void fill_slot_lengths(SurfaceGraph& graph, unsigned threads, const LengthOf& length_of) {
   constexpr std::size_t kEntryChunk = 1 << 16;
-  resize_advised(graph.lengths, graph.neighbors.size());
+  resize_advised(graph.lengths, graph.neighbors.size(), threads);
   parallel_for(graph.neighbors.size(), kEntryChunk, threads,
                [&](std::size_t begin, std::size_t end) {
                  for (std::size_t i = begin; i < end; ++i) {

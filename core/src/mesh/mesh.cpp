@@ -401,8 +401,8 @@ Faces drop_degenerate(const TriangleMesh& mesh, const Weld& welded, const MeshCh
       });
   report.degenerate_faces += input_face_count - before.back();
   Faces faces;
-  detail::resize_advised(faces, before.back());
-  detail::resize_advised(input_face_of, before.back());
+  detail::resize_advised(faces, before.back(), threads);
+  detail::resize_advised(input_face_of, before.back(), threads);
   detail::for_each_chunk(input_face_count, kChunk, threads,
                          [&](std::size_t chunk, std::size_t begin, std::size_t end) {
                            std::size_t next = before[chunk];
@@ -437,7 +437,7 @@ std::vector<Eigen::Vector3d> compact_vertices(const TriangleMesh& mesh, Faces& f
         return used;
       });
   std::vector<Eigen::Vector3d> positions;
-  detail::resize_advised(positions, before.back());
+  detail::resize_advised(positions, before.back(), threads);
   detail::LargeVector<VertexIndex> new_index(vertex_count, kNoVertex);
   detail::for_each_chunk(vertex_count, kChunk, threads,
                          [&](std::size_t chunk, std::size_t begin, std::size_t end) {
@@ -489,14 +489,14 @@ Flags find_duplicates_and_count_topology(const Faces& faces, std::size_t out_ver
     }
   };
   std::vector<std::uint32_t>& link_start = vertex_faces.offsets;
-  detail::resize_advised(link_start, out_vertex_count + 1);
+  detail::resize_advised(link_start, out_vertex_count + 1, threads);
   detail::for_each_chunk(
       parts, 1, static_cast<unsigned>(parts), [&](std::size_t part, std::size_t, std::size_t) {
         for_each_corner(part, [&](VertexIndex v, FaceIndex) { ++link_start[v + 1]; });
       });
   for (std::size_t v = 0; v < out_vertex_count; ++v) link_start[v + 1] += link_start[v];
   std::vector<FaceIndex>& link = vertex_faces.faces;
-  detail::resize_advised(link, link_start[out_vertex_count]);
+  detail::resize_advised(link, link_start[out_vertex_count], threads);
   {
     detail::LargeVector<std::uint32_t> fill(link_start.begin(), link_start.end() - 1);
     detail::for_each_chunk(

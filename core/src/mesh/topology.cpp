@@ -33,13 +33,13 @@ VertexFaceTable vertex_faces_of(const TriangleMesh& mesh, unsigned threads) {
     }
   };
   VertexFaceTable table;
-  detail::resize_advised(table.offsets, vertex_count + 1);
+  detail::resize_advised(table.offsets, vertex_count + 1, threads);
   detail::for_each_chunk(
       parts, 1, static_cast<unsigned>(parts), [&](std::size_t part, std::size_t, std::size_t) {
         for_each_corner(part, [&](VertexIndex v, FaceIndex) { ++table.offsets[v + 1]; });
       });
   for (std::size_t v = 0; v < vertex_count; ++v) table.offsets[v + 1] += table.offsets[v];
-  detail::resize_advised(table.faces, table.offsets.back());
+  detail::resize_advised(table.faces, table.offsets.back(), threads);
   detail::LargeVector<std::uint32_t> fill(table.offsets.begin(), table.offsets.end() - 1);
   detail::for_each_chunk(
       parts, 1, static_cast<unsigned>(parts), [&](std::size_t part, std::size_t, std::size_t) {
@@ -126,8 +126,8 @@ MeshTopology build_topology(const TriangleMesh& mesh, unsigned threads,
         }
         return edges;
       });
-  detail::resize_advised(topology.face_edge, face_count * 3);
-  detail::resize_advised(topology.edges, edges_before.back());
+  detail::resize_advised(topology.face_edge, face_count * 3, threads);
+  detail::resize_advised(topology.edges, edges_before.back(), threads);
   detail::for_each_chunk(vertex_count, kVertexChunk, threads,
                          [&](std::size_t chunk, std::size_t begin, std::size_t end) {
                            std::size_t next = edges_before[chunk];
