@@ -17,7 +17,11 @@
 // alone (its high-water mark reset just before the call, the mesh already resident), with
 // their ratio: the estimate is meant as an upper bound within about 1.5x. "output hash" is
 // FNV-1a of the output PLY's bytes, to compare two builds' outputs in one table; "sample CPU
-// ms" the process's user + system time over sample().
+// ms" the process's user + system time over sample(). A second table gives each phase of
+// sample() (check, the refinement's bisection, flips and graph, classify, throw + fill) in
+// wall ms, process CPU ms and the calling thread's CPU ms: that thread runs every sequential
+// step and its share of the parallel loops, so at 2 threads its total is about what sample()
+// would take on two free cores (a loaded machine's wall times say little about threads).
 #include <malloc.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
