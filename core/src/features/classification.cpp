@@ -7,6 +7,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "common/large_array.h"
 #include "features/crease_curves.h"
 
 namespace bluedart::core {
@@ -55,8 +56,8 @@ VertexFeatures classify_vertices(const TriangleMesh& mesh, const MeshTopology& t
   features.lambda3.assign(vertex_count, 0.0f);
 
   // One tensor per vertex from the faces around it; each face's normal computed once (not
-  // once per corner), and freed before the crease curves.
-  std::vector<Eigen::Vector3d> normals(mesh.faces.size());
+  // once per corner), and freed before the crease curves (on huge pages, written in full).
+  detail::LargeVector<Eigen::Vector3d> normals(mesh.faces.size());
   for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
     normals[f] = face_normal(mesh, static_cast<FaceIndex>(f));
   }
@@ -83,7 +84,7 @@ VertexFeatures classify_vertices(const TriangleMesh& mesh, const MeshTopology& t
       features.classes[v] = VertexClass::kSharp;
     }
   }
-  std::vector<Eigen::Vector3d>().swap(normals);
+  decltype(normals)().swap(normals);
 
   // Where crease curves exist they decide the class.
   const detail::CreaseCurves curves = detail::find_crease_curves(mesh, topology, options);
