@@ -805,12 +805,12 @@ Result<SamplingDomain> refine(Triangulation& t, const TriangleMesh& mesh,
   t.release_non_manifold();
   std::vector<std::uint32_t> new_index = numbering.get();
   const std::size_t vertex_count = t.positions.size();
-  detail::resize_advised(result.positions, vertex_count, threads);
+  result.positions.resize(vertex_count);
   detail::parallel_for(vertex_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
     for (std::size_t v = begin; v < end; ++v) result.positions[new_index[v]] = t.positions[v];
   });
   decltype(t.positions)().swap(t.positions);
-  detail::resize_advised(result.location, vertex_count, threads);
+  result.location.resize(vertex_count);
   detail::parallel_for(vertex_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
     for (std::size_t v = begin; v < end; ++v) result.location[new_index[v]] = t.location[v];
   });
@@ -842,7 +842,7 @@ Result<SamplingDomain> refine(Triangulation& t, const TriangleMesh& mesh,
       for (const std::uint32_t v : t.face_vertex[f]) vertex_area[v] += area_third[f];
     }
     decltype(area_third)().swap(area_third);
-    detail::resize_advised(result.vertex_area, vertex_count, threads);
+    result.vertex_area.resize(vertex_count);
     detail::parallel_for(vertex_count, kEdgeChunk, threads,
                          [&](std::size_t begin, std::size_t end) {
                            for (std::size_t v = begin; v < end; ++v) {
