@@ -267,6 +267,110 @@ void print_uncovered(const core::TriangleMesh& input, const core::PointSet& poin
   }
 }
 
+// Where the packing is dense or loose (--density): the samples' density by band of geodesic
+// distance to the nearest judge crease (reference metric), as a local rho: 2 R_med
+// sqrt(sqrt(3) n_band / (2 A_band)), with A_band from area-uniform probe points (a fixed
+// generator: the same figures every run); the whole set's figure is rho with d_min = 2 R_med.
+// Also the feature samples' 1-D packing: their count times 2 R_med over the judge crease length
+// (a walk at exactly 2 R scores 1).
+void print_density(const core::TriangleMesh& input, const core::PointSet& points,
+                   const std::string& label) {
+  auto checked = core::check_mesh(input);
+  if (!checked || points.size() < 2 || points.radii.size() != points.size()) return;
+  const core::TriangleMesh& mesh = checked->mesh;
+  const double d_max = bluedart::testing::packing_distance(mesh, points.size());
+  const auto creases = bluedart::testing::judge_creases(mesh);
+  const auto probes = bluedart::testing::crease_probes(mesh, creases, d_max / 16);
+  // Area-uniform points: a face by its area, then uniform barycentrics.
+  constexpr std::size_t kAreaPoints = 40000;
+  std::vector<double> cumulative(mesh.faces.size());
+  double area = 0;
+  for (core::FaceIndex f = 0; f < mesh.faces.size(); ++f) {
+    area += core::face_area(mesh, f);
+    cumulative[f] = area;
+  }
+  std::uint64_t state = 0x9e3779b97f4a7c15ull;
+  auto uniform = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) / 9007199254740992.0;
+  };
+  std::vector<Eigen::Vector3d> nodes = points.positions;
+  for (std::size_t k = 0; k < kAreaPoints; ++k) {
+    const auto face = static_cast<core::FaceIndex>(
+        std::lower_bound(cumulative.begin(), cumulative.end(), uniform() * area) -
+        cumulative.begin());
+    const auto& corners = mesh.faces[std::min<std::size_t>(face, mesh.faces.size() - 1)];
+    double a = uniform(), b = uniform();
+    if (a + b > 1) a = 1 - a, b = 1 - b;
+    nodes.push_back(mesh.positions[corners[0]] +
+                    a * (mesh.positions[corners[1]] - mesh.positions[corners[0]]) +
+                    b * (mesh.positions[corners[2]] - mesh.positions[corners[0]]));
+  }
+  nodes.insert(nodes.end(), probes.points.begin(), probes.points.end());
+  const bluedart::testing::ReferenceMetric metric(mesh, nodes, d_max / 8);
+  std::vector<int> sources;
+  const std::size_t first_probe = points.size() + kAreaPoints;
+  for (std::size_t k = 0; k < probes.points.size(); ++k)
+    sources.push_back(metric.point_node(first_probe + k));
+  const auto distance = metric.distances(sources, INFINITY);
+  std::vector<float> radii = points.radii;
+  std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
+  const double two_r = 2.0 * radii[radii.size() / 2];
+  const double bands[] = {0.0, 0.1, 0.5, 1.0, 1.5, 2.5, 4.0, INFINITY};
+  constexpr int kBands = 7;
+  std::size_t in_band[kBands] = {}, area_in_band[kBands] = {};
+  auto band_of = [&](double d) {
+    const double x = std::isfinite(d) ? d / d_max : INFINITY;
+    int b = 0;
+    while (b + 1 < kBands && x >= bands[b + 1]) ++b;
+    return b;
+  };
+  std::size_t feature_samples = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    ++in_band[band_of(distance[metric.point_node(i)])];
+    if (points.classes.size() == points.size() && points.classes[i] != core::VertexClass::kSmooth)
+      ++feature_samples;
+  }
+  for (std::size_t k = 0; k < kAreaPoints; ++k)
+    ++area_in_band[band_of(distance[metric.point_node(points.size() + k)])];
+  double crease_length = 0;
+  for (const double length : probes.lengths) crease_length += length;
+  // The samples a maximal set would still take: greedily, farthest first, the reference's
+  // vertices farther than 1.01 (2 R_med) from every sample and every one taken (the 1% is
+  // the reference's own excess over exact geodesics).
+  std::vector<int> all;
+  for (std::size_t i = 0; i < points.size(); ++i) all.push_back(metric.point_node(i));
+  std::vector<double> free_distance = metric.distances(all, INFINITY);
+  std::vector<std::pair<double, int>> open;
+  for (std::size_t v = 0; v < metric.vertex_count(); ++v) {
+    if (free_distance[v] > 1.01 * two_r) open.push_back({free_distance[v], static_cast<int>(v)});
+  }
+  std::sort(open.begin(), open.end(), std::greater<>());
+  std::size_t missed = 0, missed_near = 0;
+  for (const auto& [d, v] : open) {
+    if (!(free_distance[v] > 1.01 * two_r)) continue;
+    ++missed;
+    if (distance[v] < 1.5 * d_max) ++missed_near;
+    metric.search_within(v, 1.01 * two_r, [&](int node, double dist) {
+      free_distance[node] = std::min(free_distance[node], dist);
+    });
+  }
+  std::fprintf(stderr,
+               "  %s density (2 R_med %.4f = %.3f d_max): features 1-D %.3f (%zu samples); a "
+               "maximal set takes %zu more (%zu within 1.5 d_max of a crease): rho x %.4f\n",
+               label.c_str(), two_r, two_r / d_max,
+               crease_length > 0 ? feature_samples * two_r / crease_length : 0.0, feature_samples,
+               missed, missed_near,
+               std::sqrt(static_cast<double>(points.size() + missed) / points.size()));
+  for (int b = 0; b < kBands; ++b) {
+    const double band_area = area * static_cast<double>(area_in_band[b]) / kAreaPoints;
+    const double local =
+        band_area > 0 ? two_r * std::sqrt(std::sqrt(3.0) * in_band[b] / (2.0 * band_area)) : NAN;
+    std::fprintf(stderr, "    [%.1f, %.1f) d_max: %5zu samples, area %.4f, local rho %.3f\n",
+                 bands[b], bands[b + 1], in_band[b], band_area, local);
+  }
+}
+
 std::vector<std::string> split(const std::string& text) {
   std::vector<std::string> items;
   std::stringstream list(text);
@@ -281,7 +385,7 @@ int usage(const char* program) {
       stderr,
       "usage: %s [--data DIR] [--samples N] [--shapes a,b,...] [--seed S]\n"
       "          [--mode uniform|adaptive|both] [--samplers paper,ours,relax] [--relax K]\n"
-      "          [--no-lfe] [--uncovered]\n"
+      "          [--no-lfe] [--uncovered] [--density]\n"
       "       %s --write-meshes DIR [--levels K] [--shapes a,b,...] [--data DIR]\n"
       "       %s --judge MESH POINTS [--label NAME] [--time-ms T] [--samples N] [--no-lfe]\n"
       "  shapes: builtin:NAME, a path, or a file under DIR/meshes (default: the CAD\n"
@@ -290,6 +394,8 @@ int usage(const char* program) {
       "  relaxation sweeps, default 4). --judge prints one row for a point set made\n"
       "  elsewhere (no classes or radii: corners count any sample on them).\n"
       "  --uncovered prints, on stderr, where the judge's creases are uncovered and why.\n"
+      "  --density prints, on stderr, the samples' density (a local rho) by distance\n"
+      "  to the judge's creases, and the feature samples' 1-D packing.\n"
       "  --write-meshes writes each mesh as DIR/NAME.obj, with --levels K midpoint-\n"
       "  subdivided K times first (DIR/NAME_FACES.obj).\n",
       program, program, program);
@@ -306,6 +412,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> samplers = {"paper", "ours"};
   bool with_lfe = true;
   bool with_uncovered = false;
+  bool with_density = false;
   std::string write_dir;
   int relax_sweeps = 4;
   int levels = 0;
@@ -358,6 +465,8 @@ int main(int argc, char** argv) {
       with_lfe = false;
     } else if (arg == "--uncovered") {
       with_uncovered = true;
+    } else if (arg == "--density") {
+      with_density = true;
     } else if (arg == "--write-meshes" && has_value) {
       write_dir = argv[++i];
     } else if (arg == "--levels" && has_value) {
@@ -460,6 +569,7 @@ int main(int argc, char** argv) {
         row.output = set->points.size();
         measure(*mesh, set->points, row, with_lfe);
         if (with_uncovered) print_uncovered(*mesh, set->points, row.mesh + " " + row.mode);
+        if (with_density) print_density(*mesh, set->points, row.mesh + " " + row.mode);
       }
     }
   }

@@ -61,7 +61,7 @@ DartThrower::DartThrower(const ThrowDomain& domain, bool chord_test, bool fill_g
   if (fill_gaps && !sub.planar_faces.empty()) {
     gap_fill_.emplace(GapFillDomain{domain.input, sub.positions, sub.location, domain.classes,
                                     domain.radius_factor, sub.planar_faces, sub.planar_face_input,
-                                    sub.planar_face_longest_side},
+                                    sub.planar_face_longest_side, sub.graph},
                       fill_seed);
   }
 }

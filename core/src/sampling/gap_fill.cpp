@@ -12,6 +12,10 @@ namespace bluedart::core::detail {
 namespace {
 
 constexpr int kTrials = 7;  // the centroid and six random points per face
+// A kept sample on another sheet (normals more than 60 degrees apart) blocks by chord only
+// within this many times R(s) + R(p) in the graph (the dart thrower's chord test bound).
+constexpr float kSameSheet = 0.5f;
+constexpr float kGraphBound = 1.5f;
 
 }  // namespace
 
@@ -33,15 +37,56 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
   auto factor_of = [&](std::uint32_t id) {
     return id < vertex_count ? domain_.radius_factor[id] : fills[id - vertex_count].radius_factor;
   };
-  // Smallest |s - p| - R(s) - radius over the kept samples s near p: every disk that can
-  // reach a disk of this radius at p lies in the cells around it.
-  auto chord_margin = [&](const Eigen::Vector3d& p, float radius) {
-    float margin = std::numeric_limits<float>::infinity();
+  auto normal_of = [&](std::uint32_t id) -> Eigen::Vector3d {
+    const FaceIndex face =
+        id < vertex_count ? domain_.location[id].face : fills[id - vertex_count].location.face;
+    return face_normal(domain_.input, face);
+  };
+  auto anchor_of = [&](std::uint32_t id) {
+    return id < vertex_count ? id : fills[id - vertex_count].anchor;
+  };
+  // Whether p (in face f, normal `normal`) clears every kept disk: |s - p| >= R(s) + radius
+  // for the kept samples s near p (every disk that can reach a disk of this radius at p lies
+  // in the cells around it), but for those on another sheet that the graph, from f's corners,
+  // does not reach within kGraphBound (R(s) + radius).
+  auto clears = [&](const Eigen::Vector3d& p, float radius, std::uint32_t f,
+                    const Eigen::Vector3d& normal) {
+    bool blocked = false;
+    across_.clear();
     kept.around(p, [&](std::uint32_t s) {
-      const float reach = static_cast<float>(radius_unit * factor_of(s)) + radius;
-      margin = std::min(margin, static_cast<float>((position_of(s) - p).norm()) - reach);
+      if (blocked) return;
+      const float sum = static_cast<float>(radius_unit * factor_of(s)) + radius;
+      if (!((position_of(s) - p).squaredNorm() < static_cast<double>(sum) * sum)) return;
+      if (normal.dot(normal_of(s)) >= kSameSheet) {
+        blocked = true;
+      } else {
+        across_.push_back({s, sum});
+      }
     });
-    return margin;
+    if (blocked || across_.empty()) return !blocked;
+    std::array<SearchSource, 3> sources;
+    float reach = 0;
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t v = domain_.planar_faces[f][k];
+      sources[k] = {v, static_cast<float>((domain_.positions[v] - p).norm())};
+    }
+    std::size_t remaining = across_.size();
+    for (auto& [s, sum] : across_) {
+      // Found through its anchor vertex, up to its offset from it.
+      sum = kGraphBound * sum +
+            static_cast<float>((position_of(s) - domain_.positions[anchor_of(s)]).norm());
+      reach = std::max(reach, sum);
+    }
+    search_.run(domain_.graph, std::span<const SearchSource>(sources), reach,
+                [&](std::uint32_t u, float distance) {
+                  for (const auto& [s, bound] : across_) {
+                    if (anchor_of(s) != u) continue;
+                    if (distance <= bound) blocked = true;
+                    --remaining;
+                  }
+                  return !blocked && remaining > 0;
+                });
+    return !blocked;
   };
 
   candidates_.clear();
@@ -103,9 +148,10 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
         std::swap(trials[u], trials[u - 1]);
       }
     }
+    const Eigen::Vector3d normal = face_normal(domain_.input, domain_.planar_face_input[f]);
     const Eigen::Vector3d* chosen = nullptr;
     for (std::size_t t = 0; t < trial_count && !chosen; ++t) {
-      if (chord_margin(point_at(trials[t].second), radius) >= 0) chosen = &trials[t].second;
+      if (clears(point_at(trials[t].second), radius, f, normal)) chosen = &trials[t].second;
     }
     if (!chosen) continue;
     FillPoint point;

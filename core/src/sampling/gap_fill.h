@@ -6,6 +6,10 @@
 // vertices is. After every vertex has been tried, this turns such points into smooth samples:
 // a point p counts as free when its chord to every kept sample s is at least R(s) + R(p); the
 // chord bounds the geodesic from below, so no two disks overlap in true geodesics either.
+// A kept sample whose surface normal is more than 60 degrees from the point's (across a crease,
+// a fold or a thin wall) blocks it by chord only when the graph also reaches it within 1.5
+// (R(s) + R(p)) of the point (the dart thrower's chord test): the far side of a plate thinner
+// than the radius is close in space only, and blocked every point of it.
 
 #include <array>
 #include <cstdint>
@@ -15,9 +19,11 @@
 
 #include <Eigen/Core>
 
+#include "bluedart/core/domain/surface_graph.h"
 #include "bluedart/core/domain/surface_location.h"
 #include "bluedart/core/features/classification.h"
 #include "bluedart/core/mesh/mesh.h"
+#include "domain/shortest_paths.h"
 #include "sampling/point_grid.h"
 
 namespace bluedart::core::detail {
@@ -42,12 +48,14 @@ struct GapFillDomain {
   std::span<const std::array<std::uint32_t, 3>> planar_faces;
   std::span<const FaceIndex> planar_face_input;
   std::span<const float> planar_face_longest_side;
+  const SurfaceGraph& graph;  // M_sub's graph (the far-side test)
 };
 
 class GapFill {
  public:
   // Keeps references to `domain`'s arrays; `seed` draws the face order and the trial points.
-  GapFill(const GapFillDomain& domain, std::uint64_t seed) : domain_(domain), seed_(seed) {}
+  GapFill(const GapFillDomain& domain, std::uint64_t seed)
+      : domain_(domain), seed_(seed), search_(StampedLabels(domain.positions.size())) {}
 
   // Fills one pass's gaps. `clearance`: per vertex, the graph distance from it to the nearest
   // kept disk (exact below the largest radius). `kept`: the kept samples by position, in cells
@@ -61,7 +69,9 @@ class GapFill {
  private:
   GapFillDomain domain_;
   std::uint64_t seed_;
-  std::vector<std::uint32_t> candidates_;  // faces tried, in random order
+  std::vector<std::uint32_t> candidates_;                // faces tried, in random order
+  ShortestPaths<StampedLabels> search_;                  // the far-side test's graph search
+  std::vector<std::pair<std::uint32_t, float>> across_;  // chord-close, other sheet: (id, sum)
 };
 
 }  // namespace bluedart::core::detail
