@@ -190,16 +190,19 @@ bool relax(const TriangleMesh& input, const PreparedDomain& prepared, const Samp
   for (std::size_t v = 0; v < normals.size(); ++v) {
     normals[v] = face_normal(input, domain.location[v].face).cast<float>();
   }
-  const detail::RelaxationDomain relaxation{domain.graph,
-                                            domain.positions,
-                                            normals,
-                                            prepared.features.classes,
-                                            prepared.features.radius_factor,
-                                            report.min_radius * report.radius_scale,
-                                            fixed_positions,
-                                            fixed_factors,
-                                            fixed_anchors,
-                                            fixed_normals};
+  const detail::RelaxationDomain relaxation{
+      domain.graph,
+      domain.positions,
+      normals,
+      prepared.features.classes,
+      prepared.features.radius_factor,
+      report.min_radius * report.radius_scale,
+      fixed_positions,
+      fixed_factors,
+      fixed_anchors,
+      fixed_normals,
+      chosen.capped_radii,
+      detail::relax_frozen_distance(report.surface_area, options.target_count)};
   const bool finished = detail::relax_samples(
       relaxation, movable, options.relax_sweeps,
       [&](double fraction) {

@@ -23,7 +23,20 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<std::uint32_t>& s
   for (const float f : domain.radius_factor) max_factor = std::max(max_factor, f);
   for (const float f : domain.fixed_radius_factor) max_factor = std::max(max_factor, f);
   const double max_radius = domain.radius_unit * max_factor;
-  auto radius_of = [&](std::uint32_t v) { return domain.radius_unit * domain.radius_factor[v]; };
+  // R at a vertex a sample moves to (moving samples have no cap), and each sample's own.
+  auto radius_at = [&](std::uint32_t v) { return domain.radius_unit * domain.radius_factor[v]; };
+  std::vector<double> own_radius(samples.size());
+  std::vector<std::uint8_t> frozen(samples.size(), 0);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const std::uint32_t v = samples[i];
+    own_radius[i] = radius_at(v);
+    const auto capped = std::lower_bound(domain.capped_radii.begin(), domain.capped_radii.end(),
+                                         std::pair<std::uint32_t, float>{v, -1.0f});
+    if (capped != domain.capped_radii.end() && capped->first == v) {
+      own_radius[i] = capped->second;
+      frozen[i] = 1;
+    }
+  }
   auto fixed_radius = [&](std::uint32_t k) {
     return domain.radius_unit * domain.fixed_radius_factor[k];
   };
@@ -56,6 +69,20 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<std::uint32_t>& s
   };
 
   ShortestPaths<StampedLabels> search(StampedLabels(domain.graph.vertex_count()));
+  // The samples near a feature vertex: one search from all of them.
+  if (domain.frozen_distance > 0) {
+    std::vector<SearchSource> features;
+    for (std::uint32_t v = 0; v < vertex_count; ++v) {
+      if (domain.classes[v] != VertexClass::kSmooth) features.push_back({v, 0.0f});
+    }
+    if (!features.empty()) {
+      search.run(domain.graph, std::span<const SearchSource>(features), domain.frozen_distance,
+                 [&](std::uint32_t v, float) {
+                   if (sample_at[v] != kNone) frozen[sample_at[v]] = 1;
+                   return true;
+                 });
+    }
+  }
   // The disks near sample i on the surface (the header's reach): those within the reach in a
   // straight line are the candidates. One whose surface normal is within 60 degrees of the
   // sample's lies on the same sheet; the others (across a crease, a fold or a thin wall) are
@@ -75,11 +102,11 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<std::uint32_t>& s
     const std::uint32_t s = samples[i];
     const Eigen::Vector3d& at = domain.positions[s];
     const Eigen::Vector3f& normal = domain.normals[s];
-    const double own = radius_of(s);
+    const double own = own_radius[i];
     double radius = 0;
     grid.around(at, [&](std::uint32_t j) {
       const std::uint32_t w = samples[j];
-      const double reach = 0.5 * own + 1.5 * (own + radius_of(w));
+      const double reach = 0.5 * own + 1.5 * (own + own_radius[j]);
       if (j == i || (domain.positions[w] - at).norm() >= reach) return;
       if (normal.dot(domain.normals[w]) >= kSameSheet) {
         near_samples.push_back(j);
@@ -132,7 +159,7 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<std::uint32_t>& s
       smallest = std::min(
           smallest, (domain.positions[v] - domain.fixed_positions[k]).norm() - fixed_radius(k));
     }
-    return smallest - radius_of(v);
+    return smallest - radius_at(v);
   };
   // Straight-line gap of vertex v, standing for sample i, to the near disks:
   // min_j |v - j| - R(j) - R(v). Straight lines never exceed geodesics.
@@ -141,17 +168,27 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<std::uint32_t>& s
     for (const std::uint32_t j : near_samples) {
       const std::uint32_t w = samples[j];
       smallest =
-          std::min(smallest, (domain.positions[v] - domain.positions[w]).norm() - radius_of(w));
+          std::min(smallest, (domain.positions[v] - domain.positions[w]).norm() - own_radius[j]);
     }
-    return std::min(smallest - radius_of(v), fixed_gap(v));
+    return std::min(smallest - radius_at(v), fixed_gap(v));
   };
-  // The graph agrees that v can hold sample i: no other sample j within R(v) + R(j).
+  // The graph agrees that v can hold sample i: no other sample j within R(v) + R(j), nor
+  // closer than that in a straight line and within kChordNear (R(v) + R(j)) in the graph (the
+  // dart thrower's chord test).
+  constexpr double kChordNear = 1.5;
   auto graph_clear = [&](std::uint32_t i, std::uint32_t v) {
     bool clear = true;
-    search.run(domain.graph, v, static_cast<float>(radius_of(v) + max_radius),
+    const double own = radius_at(v);
+    search.run(domain.graph, v, static_cast<float>(kChordNear * (own + max_radius)),
                [&](std::uint32_t w, float distance) {
                  const std::uint32_t j = sample_at[w];
-                 if (j != kNone && j != i && distance < radius_of(v) + radius_of(w)) clear = false;
+                 if (j == kNone || j == i) return true;
+                 const double sum = own + own_radius[j];
+                 if (distance < sum) clear = false;
+                 if (distance <= kChordNear * sum &&
+                     (domain.positions[w] - domain.positions[v]).squaredNorm() < sum * sum) {
+                   clear = false;
+                 }
                  return clear;
                });
     return clear;
@@ -175,12 +212,12 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<std::uint32_t>& s
       }
       const std::uint32_t s = samples[i];
       const VertexClass own_class = domain.classes[s];
-      if (own_class == VertexClass::kCorner) continue;
+      if (own_class == VertexClass::kCorner || frozen[i]) continue;
       gather(i);
       const double current = gap_of(s);
       // The best place within half its radius.
       candidates.clear();
-      search.run(domain.graph, s, static_cast<float>(0.5 * radius_of(s)),
+      search.run(domain.graph, s, static_cast<float>(0.5 * own_radius[i]),
                  [&](std::uint32_t v, float) {
                    if (v != s && domain.classes[v] == own_class && sample_at[v] == kNone) {
                      const double g = gap_of(v);
@@ -193,6 +230,7 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<std::uint32_t>& s
         const std::uint32_t v = candidates[k].second;
         if (fixed_gap(v) < 0 || !graph_clear(i, v)) continue;
         move(i, v);
+        own_radius[i] = radius_at(v);
         break;
       }
     }

@@ -15,16 +15,27 @@
 // surface (the other side of a plate thinner than the radius) is no neighbour: counting it
 // pushed samples away from the far side instead of apart on their own. A disk whose normal is
 // within 60 degrees of the sample's is taken as near without a search (same sheet).
+//
+// A move must also pass the dart thrower's chord test (dart_thrower.h): no other sample
+// closer than R(v) + R(j) in a straight line that the graph reaches within 1.5 (R(v) + R(j)),
+// so a relaxed set keeps the spacing of a thrown one in true geodesics. Samples with their
+// radius capped by the thrower (`capped_radii`: corners, the adaptive mode's crease samples,
+// crease gap samples) keep that radius, and the samples within `frozen_distance` of a sharp
+// or corner vertex in the graph stay put: the crease samples, the gap samples beside them and
+// the samples near corners hold the crease and corner coverage, which moves opened (rocker_arm
+// uniform: judge creases 97.6% -> 93.7% with 4 sweeps).
 
 #include <cstdint>
 #include <functional>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "bluedart/core/domain/surface_graph.h"
 #include "bluedart/core/features/classification.h"
+#include "sampling/radius_field.h"
 
 namespace bluedart::core::detail {
 
@@ -39,7 +50,18 @@ struct RelaxationDomain {
   std::span<const float> fixed_radius_factor = {};
   std::span<const std::uint32_t> fixed_anchors = {};    // per fixed sample: its nearest vertex
   std::span<const Eigen::Vector3f> fixed_normals = {};  // per fixed sample: its input face's
+  // (M_sub vertex, radius in mesh units), sorted by vertex: samples whose radius the thrower
+  // lowered below unit * factor (ThrowResult::capped_radii).
+  std::span<const std::pair<std::uint32_t, float>> capped_radii = {};
+  float frozen_distance = 0;  // mesh units, >= 0: samples this near a feature vertex stay
 };
+
+/// RelaxationDomain::frozen_distance for N samples on a surface of this area: 1.25 of the crease
+/// cover distance (radius_field.h; a crease point within it of a sample lies within it of the
+/// sample's nearest sharp vertex plus half an M_sub edge).
+inline float relax_frozen_distance(double surface_area, std::size_t target_count) {
+  return 1.25f * crease_cover_distance(surface_area, target_count);
+}
 
 /// Relaxes `samples` (M_sub vertices, moved in place; order kept) for `sweeps` sweeps.
 /// `keep_going(fraction)` is asked between samples now and then; false stops (returns false).
