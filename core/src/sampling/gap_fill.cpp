@@ -11,7 +11,7 @@
 namespace bluedart::core::detail {
 namespace {
 
-constexpr int kTrials = 7;  // the centroid and six random points per face
+constexpr int kTrials = 24;  // the centroid and 23 random points per face
 // A kept sample on another sheet (normals more than 60 degrees apart) blocks by chord only
 // within this many times R(s) + R(p) in the graph (the dart thrower's chord test bound).
 constexpr float kSameSheet = 0.5f;
@@ -20,11 +20,14 @@ constexpr float kGraphBound = 1.5f;
 }  // namespace
 
 // The clearance grows by at most the distance moved, so a point of face f can be free only
-// when some corner's clearance plus f's longest side reaches the radius. The faces that pass
-// this test (and have a smooth corner) are visited in random order. Each draws its trial
-// points and bounds each one's clearance by min over the corners v of clearance(v) + |p - v|;
-// the trials whose bound reaches the radius are checked by chord, the highest bound first,
-// and the first that clears every kept disk becomes a sample. Its radius factor is the mean
+// when, for every corner v, clearance(v) plus the longer of v's sides reaches the radius. The
+// faces that pass this test (and have a smooth corner) are visited in random order. Each draws
+// its trial points (24: free regions left by a maximal vertex set are often a small part of a
+// face; with 7, a maximal set in the reference metric still took 2-3% more samples on
+// rocker_arm and spot_quadrangulated) and bounds each one's clearance by min over the corners
+// v of clearance(v) + |p - v|; the trials whose bound reaches the radius and that no kept
+// disk of the face's sheet near its centroid blocks by chord are checked in full, the highest
+// bound first, and the first that clears every kept disk becomes a sample. Its radius factor is the mean
 // of the face's smooth corners'.
 bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGrid& kept,
                   std::vector<std::uint32_t>& samples, std::vector<FillPoint>& fills,
@@ -91,15 +94,23 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
 
   candidates_.clear();
   for (std::uint32_t f = 0; f < faces.size(); ++f) {
-    float lowest = std::numeric_limits<float>::infinity();
+    // A point's clearance is at most min over the corners v of clearance(v) + |p - v|, and
+    // |p - v| at most the longer of v's two sides.
+    float bound = std::numeric_limits<float>::infinity();
     float radius = std::numeric_limits<float>::infinity();
     bool smooth = false;
-    for (const std::uint32_t v : faces[f]) {
-      lowest = std::min(lowest, clearance[v]);
+    const auto& corners = faces[f];
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t v = corners[k];
       radius = std::min(radius, static_cast<float>(radius_unit * domain_.radius_factor[v]));
       smooth = smooth || domain_.classes[v] == VertexClass::kSmooth;
+      if (!(clearance[v] + domain_.planar_face_longest_side[f] < bound)) continue;
+      const Eigen::Vector3d& at = domain_.positions[v];
+      const double farthest = std::max((domain_.positions[corners[(k + 1) % 3]] - at).norm(),
+                                       (domain_.positions[corners[(k + 2) % 3]] - at).norm());
+      bound = std::min(bound, clearance[v] + static_cast<float>(farthest));
     }
-    if (smooth && lowest + domain_.planar_face_longest_side[f] >= radius) candidates_.push_back(f);
+    if (smooth && bound >= radius) candidates_.push_back(f);
   }
   RandomEngine random(seed_);
   shuffle(std::span<std::uint32_t>(candidates_), random);
@@ -126,6 +137,11 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
     auto point_at = [&](const Eigen::Vector3d& w) -> Eigen::Vector3d {
       return w[0] * *corner[0] + w[1] * *corner[1] + w[2] * *corner[2];
     };
+    // The kept samples on the face's sheet near it, once per face: a trial that one of them
+    // blocks by chord is dropped before the full test (clears).
+    Eigen::Vector3d normal;
+    near_.clear();
+    bool gathered = false;
     std::array<std::pair<float, Eigen::Vector3d>, kTrials> trials;  // (bound, weights)
     std::size_t trial_count = 0;
     for (int trial = 0; trial < kTrials; ++trial) {
@@ -136,19 +152,44 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
         weights = {1 - r1, r1 * (1 - r2), r1 * r2};
       }
       const Eigen::Vector3d p = point_at(weights);
+      // clearance(v) + |p - v| >= radius for every corner v, by squares first (most trials
+      // fail it).
+      bool reaches = true;
+      for (int k = 0; k < 3 && reaches; ++k) {
+        const double short_of = static_cast<double>(radius) - clearance[corners[k]];
+        reaches = short_of <= 0 || (p - *corner[k]).squaredNorm() >= short_of * short_of;
+      }
+      if (!reaches) continue;
       float bound = std::numeric_limits<float>::infinity();
       for (int k = 0; k < 3; ++k) {
         bound =
             std::min(bound, clearance[corners[k]] + static_cast<float>((p - *corner[k]).norm()));
       }
-      if (bound >= radius) trials[trial_count++] = {bound, weights};
+      if (!(bound >= radius)) continue;
+      if (!gathered) {
+        gathered = true;
+        normal = face_normal(domain_.input, domain_.planar_face_input[f]);
+        kept.around(point_at(Eigen::Vector3d(1.0 / 3, 1.0 / 3, 1.0 / 3)), [&](std::uint32_t s) {
+          if (normal.dot(normal_of(s)) < kSameSheet) return;
+          const double sum = radius_unit * factor_of(s) + radius;
+          near_.push_back({position_of(s), sum * sum});
+        });
+      }
+      bool blocked = false;
+      for (const auto& [at, sum_squared] : near_) {
+        if ((at - p).squaredNorm() < sum_squared) {
+          blocked = true;
+          break;
+        }
+      }
+      if (!blocked) trials[trial_count++] = {bound, weights};
     }
     for (std::size_t t = 1; t < trial_count; ++t) {  // insertion sort, highest bound first
       for (std::size_t u = t; u > 0 && trials[u].first > trials[u - 1].first; --u) {
         std::swap(trials[u], trials[u - 1]);
       }
     }
-    const Eigen::Vector3d normal = face_normal(domain_.input, domain_.planar_face_input[f]);
+    if (trial_count == 0) continue;
     const Eigen::Vector3d* chosen = nullptr;
     for (std::size_t t = 0; t < trial_count && !chosen; ++t) {
       if (clears(point_at(trials[t].second), radius, f, normal)) chosen = &trials[t].second;

@@ -69,9 +69,10 @@ class GapFill {
  private:
   GapFillDomain domain_;
   std::uint64_t seed_;
-  std::vector<std::uint32_t> candidates_;                // faces tried, in random order
-  ShortestPaths<StampedLabels> search_;                  // the far-side test's graph search
-  std::vector<std::pair<std::uint32_t, float>> across_;  // chord-close, other sheet: (id, sum)
+  std::vector<std::uint32_t> candidates_;                 // faces tried, in random order
+  ShortestPaths<StampedLabels> search_;                   // the far-side test's graph search
+  std::vector<std::pair<std::uint32_t, float>> across_;   // chord-close, other sheet: (id, sum)
+  std::vector<std::pair<Eigen::Vector3d, double>> near_;  // near a face: (position, sum^2)
 };
 
 }  // namespace bluedart::core::detail
