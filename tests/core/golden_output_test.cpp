@@ -155,20 +155,20 @@ void uniform_relaxed_exact(SampleOptions& o) {
 }
 
 const SampleCase kSampleCases[] = {
-    {"holed_box/default/s1", "holed_box", 1500, 1, defaults, "d592507adb8c2983"},
-    {"holed_box/default/s7", "holed_box", 1500, 7, defaults, "f2361d16d0716376"},
+    {"holed_box/default/s1", "holed_box", 1500, 1, defaults, "53500ae9a10041f1"},
+    {"holed_box/default/s7", "holed_box", 1500, 7, defaults, "1cb89f8d2ff91ff0"},
     {"holed_box/uniform/s2", "holed_box", 1500, 2, uniform, "f43de6149fd696b9"},
-    {"torus/default/s3", "torus", 2000, 3, defaults, "5ef87d2f0d6355b2"},
-    {"torus/exact/s4", "torus", 1000, 4, exact, "2bf4dca2e7dc5c29"},
+    {"torus/default/s3", "torus", 2000, 3, defaults, "f5f1eb09e63e3bda"},
+    {"torus/exact/s4", "torus", 1000, 4, exact, "e327aa3967a42452"},
     {"cad_cylinder/uniform/s5", "cad_cylinder", 1200, 5, uniform, "93bb83f80f883bb1"},
-    {"bracket/default/s6", "bracket", 1200, 6, defaults, "c0ced36f9f363fc0"},
+    {"bracket/default/s6", "bracket", 1200, 6, defaults, "e052ce3c3b907fa4"},
     {"random_delaunay/uniform/s1", "random_delaunay", 1500, 1, uniform, "06279968a624f5cb"},
     {"sphere/levels/s2", "sphere", 1000, 2, levels, "0c6ee197867cc6d1"},
     {"cube/levels/s3", "cube", 800, 3, levels, "a87f4eba1b0b9e85"},
-    {"holed_box/relax2/s3", "holed_box", 1000, 3, relaxed, "a1c577c4fbb5ea6a"},
+    {"holed_box/relax2/s3", "holed_box", 1000, 3, relaxed, "ebec25b03f328571"},
     {"box12/no_fill/s4", "box12", 1000, 4, no_fill, "120e919765b7687c"},
-    {"strip_plane/plain/s5", "strip_plane", 1000, 5, plain, "73446b9bd4c1701f"},
-    {"cylinder/no_features/s6", "cylinder", 900, 6, no_features, "eaacef308ccf0689"},
+    {"strip_plane/plain/s5", "strip_plane", 1000, 5, plain, "c09b9e2719cc95c8"},
+    {"cylinder/no_features/s6", "cylinder", 900, 6, no_features, "4e75e19c110727b7"},
     {"plane/uniform_relaxed_exact/s7", "plane", 700, 7, uniform_relaxed_exact, "2cbf633cdf265dc0"},
 };
 
@@ -254,8 +254,8 @@ TEST(GoldenWriters, EncodedBytesAreUnchanged) {
       {io::Format::kDraco, "writer/drc"},
       {io::Format::kXyz, "writer/xyz"},
   };
-  const char* expected[] = {"5207898c5ca0cde9", "36e773cab316b380", "52333ee96752d45e",
-                            "29a5d2f05ba0ba99"};
+  const char* expected[] = {"9bb336eba19e044c", "4a29a0b69c353b31", "e99276a360fcc9eb",
+                            "36458cf87621b362"};
   for (std::size_t i = 0; i < std::size(formats); ++i) {
     const auto bytes = io::write_points(points, formats[i].first, metadata);
     ASSERT_TRUE(bytes.has_value()) << formats[i].second;

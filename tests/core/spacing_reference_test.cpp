@@ -121,34 +121,47 @@ TEST(FeatureCoverage, BoxCornersAndCreasesByHand) {
 // quads (short isolated folds, closed by the crease gap samples) and the CAD rocker arm in
 // uniform mode (short creases around close corners, where the chord test blocked every vertex
 // of the widest gaps and the disks cannot shrink: 90.8% before the uniform gap samples' graph
-// bound and the moves of dart_thrower.h).
+// bound and the moves of dart_thrower.h), also after 4 relaxation sweeps (93.7% while the
+// relaxation moved crease samples). With `min_rho`, issue 20's uniform spacing target as
+// well, rho >= 0.77 at 1500 samples: on the thin plate (0.746 before the gap fill's far-side
+// rule of gap_fill.h: the other side, close in space only, blocked every fill point) and on
+// casting (0.762 with 7 trial points per fill face), no pair closer than the thrower keeps
+// them and coverage <= 1.3.
 struct JudgeCase {
   const char* shape;  // built-in shape (resolution 24) or a file under the shared meshes
   bool adaptive;
   double min_crease_fraction;
+  int relax_sweeps = 0;
+  double min_rho = 0;  // > 0: also rho, worst pair and coverage in the reference metric
 };
 
 void PrintTo(const JudgeCase& c, std::ostream* out) {
   *out << c.shape << (c.adaptive ? "_default" : "_uniform");
+  if (c.relax_sweeps > 0) *out << "_relax" << c.relax_sweeps;
+}
+
+// A built-in shape (resolution 24) or a file under the shared meshes; nullopt when absent.
+std::optional<TriangleMesh> judge_mesh(const char* shape) {
+  if (auto built = make_shape(shape, 24)) return *built;
+  const auto path = testing::shared_file(std::string("meshes/") + shape);
+  if (!path) return std::nullopt;
+  auto loaded = io::read_mesh_file(*path);
+  EXPECT_TRUE(loaded.has_value()) << loaded.error().message;
+  if (!loaded) return std::nullopt;
+  return loaded->mesh;
 }
 
 class JudgeCreases : public ::testing::TestWithParam<JudgeCase> {};
 
 TEST_P(JudgeCreases, CreasesCoveredWithinHalfDmax) {
   const JudgeCase c = GetParam();
-  std::optional<TriangleMesh> mesh;
-  if (auto shape = make_shape(c.shape, 24)) mesh = *shape;
-  if (!mesh) {
-    const auto path = testing::shared_file(std::string("meshes/") + c.shape);
-    if (!path) GTEST_SKIP() << c.shape << " not in the shared data";
-    auto loaded = io::read_mesh_file(*path);
-    ASSERT_TRUE(loaded.has_value()) << loaded.error().message;
-    mesh = loaded->mesh;
-  }
+  const std::optional<TriangleMesh> mesh = judge_mesh(c.shape);
+  if (!mesh) GTEST_SKIP() << c.shape << " not in the shared data";
   SampleOptions options;
   options.target_count = 1500;
   options.use_adaptive_radius = c.adaptive;
   options.seed = 1;
+  options.relax_sweeps = c.relax_sweeps;
   const auto set = sample(*mesh, options);
   ASSERT_TRUE(set.has_value()) << set.error().message;
   const auto figures = testing::judge_figures(*mesh, set->points);
@@ -157,19 +170,33 @@ TEST_P(JudgeCreases, CreasesCoveredWithinHalfDmax) {
               figures.corners, figures.crease_fraction());
   EXPECT_GE(figures.crease_fraction(), c.min_crease_fraction);
   if (c.adaptive) EXPECT_EQ(figures.corners_hit, figures.corners);
+  if (c.min_rho > 0) {
+    const auto spacing = testing::spacing_figures(*mesh, set->points);
+    std::printf("%-24s rho %.3f worst pair %.3f coverage %.2f (%zu gap fills)\n", c.shape,
+                spacing.rho, spacing.worst_pair, spacing.coverage, set->report.gap_fills);
+    EXPECT_GE(spacing.rho, c.min_rho);
+    EXPECT_GE(spacing.worst_pair, 0.99);
+    EXPECT_LE(spacing.coverage, 1.3);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, JudgeCreases,
-                         ::testing::Values(JudgeCase{"thin_plate", false, 0.95},
+                         ::testing::Values(JudgeCase{"thin_plate", false, 0.95, 0, 0.77},
                                            JudgeCase{"thin_plate", true, 0.97},
                                            JudgeCase{"stepped_block", false, 0.95},
                                            JudgeCase{"stepped_block", true, 0.97},
                                            JudgeCase{"spot_quadrangulated.obj", false, 0.95},
-                                           JudgeCase{"rocker_arm.off", false, 0.95}),
+                                           JudgeCase{"rocker_arm.off", false, 0.95},
+                                           JudgeCase{"rocker_arm.off", false, 0.95, 4},
+                                           JudgeCase{"casting.off", false, 0.95, 0, 0.77}),
                          [](const ::testing::TestParamInfo<JudgeCase>& info) {
                            std::string name = info.param.shape;
                            name = name.substr(0, name.find('.'));
-                           return name + (info.param.adaptive ? "_default" : "_uniform");
+                           name += info.param.adaptive ? "_default" : "_uniform";
+                           if (info.param.relax_sweeps > 0) {
+                             name += "_relax" + std::to_string(info.param.relax_sweeps);
+                           }
+                           return name;
                          });
 
 INSTANTIATE_TEST_SUITE_P(Shapes, ReferenceSpacing,

@@ -77,10 +77,18 @@ double first_scale(const SamplingDomain& domain, std::span<const VertexClass> cl
     return std::sqrt(1.5 / std::max(mean_factor_squared, 1e-12)) * 0.65 / alpha;
   }
   // The gap fill adds 2-6% (mean 5%) to a pass's count; its fit is about the same for
-  // R_min / h from 1 to 1.5. With 24 trials per face instead of 7 it adds about 1.5% more
-  // (rocker_arm, fandisk, bunny at 10k: 539 -> 690 fills of 10000), so its area weight rose
-  // from 0.169 by that (a first pass 1.5% high had left the window: two passes).
-  const double area_weight = gap_fill ? 0.1715 : 0.1615;
+  // R_min / h from 1 to 1.5. With a uniform radius (every factor equal) it tries more points
+  // per face (gap_fill.h) and adds about 1.5% more (rocker_arm, fandisk, bunny at 10k: 539 ->
+  // 690 fills of 10000), so its area weight is 0.169 times that there (with 0.169 a first pass
+  // 1.5% high had left the window: two passes).
+  bool uniform_radius = true;
+  for (const std::uint32_t v : order) {
+    if (radius_factor[v] != radius_factor[order.front()]) {
+      uniform_radius = false;
+      break;
+    }
+  }
+  const double area_weight = gap_fill ? (uniform_radius ? 0.1715 : 0.169) : 0.1615;
   const double crease_weight = gap_fill ? 0.26 : 0.249;
   const SurfaceGraph& graph = domain.graph;
   double area_term = 0;    // sum of area / R^2 at scale 1

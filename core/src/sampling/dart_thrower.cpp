@@ -40,7 +40,12 @@ DartThrower::DartThrower(const ThrowDomain& domain, bool chord_test, bool fill_g
       lower_(FieldLabels(clearance_)),
       chord_test_(chord_test),
       search_(StampedLabels(domain.domain.graph.vertex_count())) {
-  for (const float factor : domain.radius_factor) max_factor_ = std::max(max_factor_, factor);
+  float min_factor = max_factor_;
+  for (const float factor : domain.radius_factor) {
+    max_factor_ = std::max(max_factor_, factor);
+    min_factor = std::min(min_factor, factor);
+  }
+  const bool uniform_radius = min_factor == max_factor_;
   if (domain.use_corner_radius_cap) {
     for (const std::uint32_t v : domain.order) {
       if (domain.classes[v] == VertexClass::kCorner) corners_.push_back(v);
@@ -59,10 +64,12 @@ DartThrower::DartThrower(const ThrowDomain& domain, bool chord_test, bool fill_g
   if (first_sharp_ < feature_candidates_) tried_.assign(domain.domain.graph.vertex_count(), 0);
   const SamplingDomain& sub = domain.domain;
   if (fill_gaps && !sub.planar_faces.empty()) {
-    gap_fill_.emplace(GapFillDomain{domain.input, sub.positions, sub.location, domain.classes,
-                                    domain.radius_factor, sub.planar_faces, sub.planar_face_input,
-                                    sub.planar_face_longest_side, sub.graph},
-                      fill_seed);
+    gap_fill_.emplace(
+        GapFillDomain{domain.input, sub.positions, sub.location, domain.classes,
+                      domain.radius_factor, sub.planar_faces, sub.planar_face_input,
+                      sub.planar_face_longest_side, sub.graph,
+                      uniform_radius ? GapFillDomain::kUniformTrials : GapFillDomain::kTrials},
+        fill_seed);
   }
 }
 

@@ -11,7 +11,7 @@
 namespace bluedart::core::detail {
 namespace {
 
-constexpr int kTrials = 24;  // the centroid and 23 random points per face
+constexpr int kMaxTrials = GapFillDomain::kUniformTrials;
 // A kept sample on another sheet (normals more than 60 degrees apart) blocks by chord only
 // within this many times R(s) + R(p) in the graph (the dart thrower's chord test bound).
 constexpr float kSameSheet = 0.5f;
@@ -22,9 +22,7 @@ constexpr float kGraphBound = 1.5f;
 // The clearance grows by at most the distance moved, so a point of face f can be free only
 // when, for every corner v, clearance(v) plus the longer of v's sides reaches the radius. The
 // faces that pass this test (and have a smooth corner) are visited in random order. Each draws
-// its trial points (24: free regions left by a maximal vertex set are often a small part of a
-// face; with 7, a maximal set in the reference metric still took 2-3% more samples on
-// rocker_arm and spot_quadrangulated) and bounds each one's clearance by min over the corners
+// its trial points (GapFillDomain::trials) and bounds each one's clearance by min over the corners
 // v of clearance(v) + |p - v|; the trials whose bound reaches the radius and that no kept
 // disk of the face's sheet near its centroid blocks by chord are checked in full, the highest
 // bound first, and the first that clears every kept disk becomes a sample. Its radius factor is the mean
@@ -95,7 +93,8 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
   candidates_.clear();
   for (std::uint32_t f = 0; f < faces.size(); ++f) {
     // A point's clearance is at most min over the corners v of clearance(v) + |p - v|, and
-    // |p - v| at most the longer of v's two sides.
+    // |p - v| at most the longer of v's two sides (with kTrials: the longest side, as the
+    // adaptive mode's samples always had).
     float bound = std::numeric_limits<float>::infinity();
     float radius = std::numeric_limits<float>::infinity();
     bool smooth = false;
@@ -105,6 +104,10 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
       radius = std::min(radius, static_cast<float>(radius_unit * domain_.radius_factor[v]));
       smooth = smooth || domain_.classes[v] == VertexClass::kSmooth;
       if (!(clearance[v] + domain_.planar_face_longest_side[f] < bound)) continue;
+      if (domain_.trials <= GapFillDomain::kTrials) {
+        bound = clearance[v] + domain_.planar_face_longest_side[f];
+        continue;
+      }
       const Eigen::Vector3d& at = domain_.positions[v];
       const double farthest = std::max((domain_.positions[corners[(k + 1) % 3]] - at).norm(),
                                        (domain_.positions[corners[(k + 2) % 3]] - at).norm());
@@ -142,9 +145,10 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
     Eigen::Vector3d normal;
     near_.clear();
     bool gathered = false;
-    std::array<std::pair<float, Eigen::Vector3d>, kTrials> trials;  // (bound, weights)
+    std::array<std::pair<float, Eigen::Vector3d>, kMaxTrials> trials;  // (bound, weights)
     std::size_t trial_count = 0;
-    for (int trial = 0; trial < kTrials; ++trial) {
+    const int trial_total = std::clamp(domain_.trials, 1, kMaxTrials);
+    for (int trial = 0; trial < trial_total; ++trial) {
       Eigen::Vector3d weights(1.0 / 3, 1.0 / 3, 1.0 / 3);
       if (trial > 0) {  // uniform on the triangle
         const double r1 = std::sqrt(unit_draw(random));

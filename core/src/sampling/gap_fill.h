@@ -49,6 +49,16 @@ struct GapFillDomain {
   std::span<const FaceIndex> planar_face_input;
   std::span<const float> planar_face_longest_side;
   const SurfaceGraph& graph;  // M_sub's graph (the far-side test)
+  // Trial points per face: the centroid and trials - 1 random ones, in [1, kUniformTrials].
+  // The free regions a maximal vertex set leaves are often a small part of a face: with 7, a
+  // maximal set in the reference metric still took 2-3% more samples on rocker_arm and
+  // spot_quadrangulated in uniform mode. The dart thrower passes kUniformTrials when the
+  // radius field is uniform (every factor equal: --uniform, or a flat input; rho +0.005-0.007
+  // at 1500 samples), else kTrials (the adaptive mode's rho is set by the corner and crease
+  // caps; its samples stay as they were).
+  static constexpr int kTrials = 7;
+  static constexpr int kUniformTrials = 24;
+  int trials = kTrials;
 };
 
 class GapFill {
