@@ -12,9 +12,11 @@ namespace bluedart::core::detail {
 namespace {
 
 constexpr int kMaxTrials = GapFillDomain::kUniformTrials;
-// A kept sample on another sheet (normals more than 60 degrees apart) blocks by chord only
-// within this many times R(s) + R(p) in the graph (the dart thrower's chord test bound).
-constexpr float kSameSheet = 0.5f;
+// A kept sample on another sheet (normals more than 120 degrees apart: a thin wall or a fold)
+// blocks by chord only within this many times R(s) + R(p) in the graph (the dart thrower's
+// chord test bound). Across a crease of up to 120 degrees the chord is at least half the
+// geodesic, and a graph search per such trial cost the fill a third more on bunny.
+constexpr float kSameSheet = -0.5f;
 constexpr float kGraphBound = 1.5f;
 
 }  // namespace
@@ -173,9 +175,14 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
       if (!gathered) {
         gathered = true;
         normal = face_normal(domain_.input, domain_.planar_face_input[f]);
-        kept.around(point_at(Eigen::Vector3d(1.0 / 3, 1.0 / 3, 1.0 / 3)), [&](std::uint32_t s) {
-          if (normal.dot(normal_of(s)) < kSameSheet) return;
+        // Only a sample within its sum of radii plus the longest side of the centroid can
+        // block a point of the face.
+        const Eigen::Vector3d centroid = point_at(Eigen::Vector3d(1.0 / 3, 1.0 / 3, 1.0 / 3));
+        const double side = domain_.planar_face_longest_side[f];
+        kept.around(centroid, [&](std::uint32_t s) {
           const double sum = radius_unit * factor_of(s) + radius;
+          if (!((position_of(s) - centroid).squaredNorm() < (sum + side) * (sum + side))) return;
+          if (normal.dot(normal_of(s)) < kSameSheet) return;
           near_.push_back({position_of(s), sum * sum});
         });
       }

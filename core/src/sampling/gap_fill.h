@@ -6,8 +6,8 @@
 // vertices is. After every vertex has been tried, this turns such points into smooth samples:
 // a point p counts as free when its chord to every kept sample s is at least R(s) + R(p); the
 // chord bounds the geodesic from below, so no two disks overlap in true geodesics either.
-// A kept sample whose surface normal is more than 60 degrees from the point's (across a crease,
-// a fold or a thin wall) blocks it by chord only when the graph also reaches it within 1.5
+// A kept sample whose surface normal is more than 120 degrees from the point's (a fold or a
+// thin wall) blocks it by chord only when the graph also reaches it within 1.5
 // (R(s) + R(p)) of the point (the dart thrower's chord test): the far side of a plate thinner
 // than the radius is close in space only, and blocked every point of it.
 
