@@ -11,16 +11,23 @@
 namespace bluedart::core::detail {
 namespace {
 
-constexpr int kTrials = 7;  // the centroid and six random points per face
+constexpr int kMaxTrials = GapFillDomain::kUniformTrials;
+// A kept sample on another sheet (normals more than 120 degrees apart: a thin wall or a fold)
+// blocks by chord only within this many times R(s) + R(p) in the graph (the dart thrower's
+// chord test bound). Across a crease of up to 120 degrees the chord is at least half the
+// geodesic, and a graph search per such trial cost the fill a third more on bunny.
+constexpr float kSameSheet = -0.5f;
+constexpr float kGraphBound = 1.5f;
 
 }  // namespace
 
 // The clearance grows by at most the distance moved, so a point of face f can be free only
-// when some corner's clearance plus f's longest side reaches the radius. The faces that pass
-// this test (and have a smooth corner) are visited in random order. Each draws its trial
-// points and bounds each one's clearance by min over the corners v of clearance(v) + |p - v|;
-// the trials whose bound reaches the radius are checked by chord, the highest bound first,
-// and the first that clears every kept disk becomes a sample. Its radius factor is the mean
+// when, for every corner v, clearance(v) plus the longer of v's sides reaches the radius. The
+// faces that pass this test (and have a smooth corner) are visited in random order. Each draws
+// its trial points (GapFillDomain::trials) and bounds each one's clearance by min over the corners
+// v of clearance(v) + |p - v|; the trials whose bound reaches the radius and that no kept
+// disk of the face's sheet near its centroid blocks by chord are checked in full, the highest
+// bound first, and the first that clears every kept disk becomes a sample. Its radius factor is the mean
 // of the face's smooth corners'.
 bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGrid& kept,
                   std::vector<std::uint32_t>& samples, std::vector<FillPoint>& fills,
@@ -33,28 +40,82 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
   auto factor_of = [&](std::uint32_t id) {
     return id < vertex_count ? domain_.radius_factor[id] : fills[id - vertex_count].radius_factor;
   };
-  // Smallest |s - p| - R(s) - radius over the kept samples s near p: every disk that can
-  // reach a disk of this radius at p lies in the cells around it.
-  auto chord_margin = [&](const Eigen::Vector3d& p, float radius) {
-    float margin = std::numeric_limits<float>::infinity();
+  auto normal_of = [&](std::uint32_t id) -> Eigen::Vector3d {
+    const FaceIndex face =
+        id < vertex_count ? domain_.location[id].face : fills[id - vertex_count].location.face;
+    return face_normal(domain_.input, face);
+  };
+  auto anchor_of = [&](std::uint32_t id) {
+    return id < vertex_count ? id : fills[id - vertex_count].anchor;
+  };
+  // Whether p (in face f, normal `normal`) clears every kept disk: |s - p| >= R(s) + radius
+  // for the kept samples s near p (every disk that can reach a disk of this radius at p lies
+  // in the cells around it), but for those on another sheet that the graph, from f's corners,
+  // does not reach within kGraphBound (R(s) + radius).
+  auto clears = [&](const Eigen::Vector3d& p, float radius, std::uint32_t f,
+                    const Eigen::Vector3d& normal) {
+    bool blocked = false;
+    across_.clear();
     kept.around(p, [&](std::uint32_t s) {
-      const float reach = static_cast<float>(radius_unit * factor_of(s)) + radius;
-      margin = std::min(margin, static_cast<float>((position_of(s) - p).norm()) - reach);
+      if (blocked) return;
+      const float sum = static_cast<float>(radius_unit * factor_of(s)) + radius;
+      if (!((position_of(s) - p).squaredNorm() < static_cast<double>(sum) * sum)) return;
+      if (normal.dot(normal_of(s)) >= kSameSheet) {
+        blocked = true;
+      } else {
+        across_.push_back({s, sum});
+      }
     });
-    return margin;
+    if (blocked || across_.empty()) return !blocked;
+    std::array<SearchSource, 3> sources;
+    float reach = 0;
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t v = domain_.planar_faces[f][k];
+      sources[k] = {v, static_cast<float>((domain_.positions[v] - p).norm())};
+    }
+    std::size_t remaining = across_.size();
+    for (auto& [s, sum] : across_) {
+      // Found through its anchor vertex, up to its offset from it.
+      sum = kGraphBound * sum +
+            static_cast<float>((position_of(s) - domain_.positions[anchor_of(s)]).norm());
+      reach = std::max(reach, sum);
+    }
+    search_.run(domain_.graph, std::span<const SearchSource>(sources), reach,
+                [&](std::uint32_t u, float distance) {
+                  for (const auto& [s, bound] : across_) {
+                    if (anchor_of(s) != u) continue;
+                    if (distance <= bound) blocked = true;
+                    --remaining;
+                  }
+                  return !blocked && remaining > 0;
+                });
+    return !blocked;
   };
 
   candidates_.clear();
   for (std::uint32_t f = 0; f < faces.size(); ++f) {
-    float lowest = std::numeric_limits<float>::infinity();
+    // A point's clearance is at most min over the corners v of clearance(v) + |p - v|, and
+    // |p - v| at most the longer of v's two sides (with kTrials: the longest side, as the
+    // adaptive mode's samples always had).
+    float bound = std::numeric_limits<float>::infinity();
     float radius = std::numeric_limits<float>::infinity();
     bool smooth = false;
-    for (const std::uint32_t v : faces[f]) {
-      lowest = std::min(lowest, clearance[v]);
+    const auto& corners = faces[f];
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t v = corners[k];
       radius = std::min(radius, static_cast<float>(radius_unit * domain_.radius_factor[v]));
       smooth = smooth || domain_.classes[v] == VertexClass::kSmooth;
+      if (!(clearance[v] + domain_.planar_face_longest_side[f] < bound)) continue;
+      if (domain_.trials <= GapFillDomain::kTrials) {
+        bound = clearance[v] + domain_.planar_face_longest_side[f];
+        continue;
+      }
+      const Eigen::Vector3d& at = domain_.positions[v];
+      const double farthest = std::max((domain_.positions[corners[(k + 1) % 3]] - at).norm(),
+                                       (domain_.positions[corners[(k + 2) % 3]] - at).norm());
+      bound = std::min(bound, clearance[v] + static_cast<float>(farthest));
     }
-    if (smooth && lowest + domain_.planar_face_longest_side[f] >= radius) candidates_.push_back(f);
+    if (smooth && bound >= radius) candidates_.push_back(f);
   }
   RandomEngine random(seed_);
   shuffle(std::span<std::uint32_t>(candidates_), random);
@@ -81,9 +142,15 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
     auto point_at = [&](const Eigen::Vector3d& w) -> Eigen::Vector3d {
       return w[0] * *corner[0] + w[1] * *corner[1] + w[2] * *corner[2];
     };
-    std::array<std::pair<float, Eigen::Vector3d>, kTrials> trials;  // (bound, weights)
+    // The kept samples on the face's sheet near it, once per face: a trial that one of them
+    // blocks by chord is dropped before the full test (clears).
+    Eigen::Vector3d normal;
+    near_.clear();
+    bool gathered = false;
+    std::array<std::pair<float, Eigen::Vector3d>, kMaxTrials> trials;  // (bound, weights)
     std::size_t trial_count = 0;
-    for (int trial = 0; trial < kTrials; ++trial) {
+    const int trial_total = std::clamp(domain_.trials, 1, kMaxTrials);
+    for (int trial = 0; trial < trial_total; ++trial) {
       Eigen::Vector3d weights(1.0 / 3, 1.0 / 3, 1.0 / 3);
       if (trial > 0) {  // uniform on the triangle
         const double r1 = std::sqrt(unit_draw(random));
@@ -91,21 +158,52 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
         weights = {1 - r1, r1 * (1 - r2), r1 * r2};
       }
       const Eigen::Vector3d p = point_at(weights);
+      // clearance(v) + |p - v| >= radius for every corner v, by squares first (most trials
+      // fail it).
+      bool reaches = true;
+      for (int k = 0; k < 3 && reaches; ++k) {
+        const double short_of = static_cast<double>(radius) - clearance[corners[k]];
+        reaches = short_of <= 0 || (p - *corner[k]).squaredNorm() >= short_of * short_of;
+      }
+      if (!reaches) continue;
       float bound = std::numeric_limits<float>::infinity();
       for (int k = 0; k < 3; ++k) {
         bound =
             std::min(bound, clearance[corners[k]] + static_cast<float>((p - *corner[k]).norm()));
       }
-      if (bound >= radius) trials[trial_count++] = {bound, weights};
+      if (!(bound >= radius)) continue;
+      if (!gathered) {
+        gathered = true;
+        normal = face_normal(domain_.input, domain_.planar_face_input[f]);
+        // Only a sample within its sum of radii plus the longest side of the centroid can
+        // block a point of the face.
+        const Eigen::Vector3d centroid = point_at(Eigen::Vector3d(1.0 / 3, 1.0 / 3, 1.0 / 3));
+        const double side = domain_.planar_face_longest_side[f];
+        kept.around(centroid, [&](std::uint32_t s) {
+          const double sum = radius_unit * factor_of(s) + radius;
+          if (!((position_of(s) - centroid).squaredNorm() < (sum + side) * (sum + side))) return;
+          if (normal.dot(normal_of(s)) < kSameSheet) return;
+          near_.push_back({position_of(s), sum * sum});
+        });
+      }
+      bool blocked = false;
+      for (const auto& [at, sum_squared] : near_) {
+        if ((at - p).squaredNorm() < sum_squared) {
+          blocked = true;
+          break;
+        }
+      }
+      if (!blocked) trials[trial_count++] = {bound, weights};
     }
     for (std::size_t t = 1; t < trial_count; ++t) {  // insertion sort, highest bound first
       for (std::size_t u = t; u > 0 && trials[u].first > trials[u - 1].first; --u) {
         std::swap(trials[u], trials[u - 1]);
       }
     }
+    if (trial_count == 0) continue;
     const Eigen::Vector3d* chosen = nullptr;
     for (std::size_t t = 0; t < trial_count && !chosen; ++t) {
-      if (chord_margin(point_at(trials[t].second), radius) >= 0) chosen = &trials[t].second;
+      if (clears(point_at(trials[t].second), radius, f, normal)) chosen = &trials[t].second;
     }
     if (!chosen) continue;
     FillPoint point;

@@ -6,6 +6,10 @@
 // vertices is. After every vertex has been tried, this turns such points into smooth samples:
 // a point p counts as free when its chord to every kept sample s is at least R(s) + R(p); the
 // chord bounds the geodesic from below, so no two disks overlap in true geodesics either.
+// A kept sample whose surface normal is more than 120 degrees from the point's (a fold or a
+// thin wall) blocks it by chord only when the graph also reaches it within 1.5
+// (R(s) + R(p)) of the point (the dart thrower's chord test): the far side of a plate thinner
+// than the radius is close in space only, and blocked every point of it.
 
 #include <array>
 #include <cstdint>
@@ -15,9 +19,11 @@
 
 #include <Eigen/Core>
 
+#include "bluedart/core/domain/surface_graph.h"
 #include "bluedart/core/domain/surface_location.h"
 #include "bluedart/core/features/classification.h"
 #include "bluedart/core/mesh/mesh.h"
+#include "domain/shortest_paths.h"
 #include "sampling/point_grid.h"
 
 namespace bluedart::core::detail {
@@ -42,12 +48,24 @@ struct GapFillDomain {
   std::span<const std::array<std::uint32_t, 3>> planar_faces;
   std::span<const FaceIndex> planar_face_input;
   std::span<const float> planar_face_longest_side;
+  const SurfaceGraph& graph;  // M_sub's graph (the far-side test)
+  // Trial points per face: the centroid and trials - 1 random ones, in [1, kUniformTrials].
+  // The free regions a maximal vertex set leaves are often a small part of a face: with 7, a
+  // maximal set in the reference metric still took 2-3% more samples on rocker_arm and
+  // spot_quadrangulated in uniform mode. The dart thrower passes kUniformTrials when the
+  // radius field is uniform (every factor equal: --uniform, or a flat input; rho +0.005-0.007
+  // at 1500 samples), else kTrials (the adaptive mode's rho is set by the corner and crease
+  // caps; its samples stay as they were).
+  static constexpr int kTrials = 7;
+  static constexpr int kUniformTrials = 24;
+  int trials = kTrials;
 };
 
 class GapFill {
  public:
   // Keeps references to `domain`'s arrays; `seed` draws the face order and the trial points.
-  GapFill(const GapFillDomain& domain, std::uint64_t seed) : domain_(domain), seed_(seed) {}
+  GapFill(const GapFillDomain& domain, std::uint64_t seed)
+      : domain_(domain), seed_(seed), search_(StampedLabels(domain.positions.size())) {}
 
   // Fills one pass's gaps. `clearance`: per vertex, the graph distance from it to the nearest
   // kept disk (exact below the largest radius). `kept`: the kept samples by position, in cells
@@ -61,7 +79,10 @@ class GapFill {
  private:
   GapFillDomain domain_;
   std::uint64_t seed_;
-  std::vector<std::uint32_t> candidates_;  // faces tried, in random order
+  std::vector<std::uint32_t> candidates_;                 // faces tried, in random order
+  ShortestPaths<StampedLabels> search_;                   // the far-side test's graph search
+  std::vector<std::pair<std::uint32_t, float>> across_;   // chord-close, other sheet: (id, sum)
+  std::vector<std::pair<Eigen::Vector3d, double>> near_;  // near a face: (position, sum^2)
 };
 
 }  // namespace bluedart::core::detail
