@@ -18,6 +18,7 @@
 #include "bluedart/core/remesh/remesh.h"
 #include "remesh/cell_repair.h"
 #include "remesh/dual.h"
+#include "remesh/flips.h"
 #include "remesh/labelling.h"
 #include "remesh/measure.h"
 #include "test_data.h"
@@ -235,6 +236,23 @@ TEST(RemeshCells, PillowsAreDroppedBothTriangles) {
   const std::vector<detail::Triangle> tetrahedron{{0, 1, 2}, {0, 3, 1}, {1, 3, 2}, {2, 3, 0}};
   EXPECT_EQ(triangles, tetrahedron);
   EXPECT_EQ(detail::drop_pillows(triangles), 0u);
+}
+
+TEST(RemeshFlips, ANeedleAlongACreaseIsFlippedAwayWhateverTheCreaseNormals) {
+  // a, c, b on a line (a crease; c between), d beside it: the needle (a, b, c) and its
+  // neighbour (b, a, d) become (a, d, c) and (d, b, c). The crease samples' normals come from
+  // the far side of the crease (they face away from both triangles) and must not veto it.
+  const std::vector<Eigen::Vector3d> positions{{0, 0, 0}, {2, 0, 0}, {1, 0, 0}, {1, -1, 0}};
+  const Eigen::Vector3d far_side = Eigen::Vector3d(0, 0.6, -0.8);
+  std::vector<Eigen::Vector3d> normals{far_side, far_side, far_side, {0, 0, 1}};
+  std::vector<detail::Triangle> triangles{{0, 1, 2}, {1, 0, 3}};
+  EXPECT_EQ(detail::delaunay_flips(triangles, positions, normals, {}, 5), 1u);
+  const std::vector<detail::Triangle> flipped{{0, 3, 2}, {3, 1, 2}};
+  EXPECT_EQ(triangles, flipped);
+
+  // A fixed edge stays.
+  triangles = {{0, 1, 2}, {1, 0, 3}};
+  EXPECT_EQ(detail::delaunay_flips(triangles, positions, normals, {{0, 1}}, 5), 0u);
 }
 
 TEST(RemeshCells, AddedSamplesAreTheSameBytesWhateverTheThreadCount) {

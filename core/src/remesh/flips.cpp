@@ -86,7 +86,11 @@ std::size_t delaunay_flips(std::vector<Triangle>& triangles,
         if (!(n1.norm() > 0 && n2.norm() > 0)) continue;
         bool folds = n1.dot(n2) <= 0 || n1.dot(old_normal) <= 0 || n2.dot(old_normal) <= 0;
         for (const VertexIndex v : {a, b, c, d}) {
+          // A corner whose normal already disagrees with the two old triangles (a crease
+          // sample's normal from the far side of its crease) cannot tell a fold: it would veto
+          // every flip there, also the one removing a needle along the crease.
           const Eigen::Vector3d& normal = normals[v];
+          if (!(normal.dot(old_normal) > 0)) continue;
           if (v != b) folds = folds || n1.dot(normal) <= 0;
           if (v != a) folds = folds || n2.dot(normal) <= 0;
         }

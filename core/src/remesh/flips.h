@@ -14,7 +14,8 @@ namespace bluedart::core::detail {
 /// sum to more than 180 degrees, in sweeps over the triangles in index order, until a sweep
 /// flips nothing or `max_sweeps` have run. Never flips an edge listed in `fixed_edges`
 /// (sorted pairs a < b), never makes an edge that exists, never folds: both new triangles face
-/// the side of the two old ones and of their corners' `normals`. Returns the flips made.
+/// the side of the two old ones and of those of their corners' `normals` that face it too (a
+/// crease sample's normal may come from the far side of its crease). Returns the flips made.
 std::size_t delaunay_flips(std::vector<Triangle>& triangles,
                            const std::vector<Eigen::Vector3d>& positions,
                            const std::vector<Eigen::Vector3d>& normals,

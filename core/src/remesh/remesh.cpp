@@ -158,6 +158,41 @@ SampleSupport locate_samples(const TriangleMesh& input, const MeshTopology& topo
   return out;
 }
 
+// Drops from `fixed` (sorted feature edges) the long edge ab of each triangle (a, b, c) whose
+// three edges are all feature edges and whose corner c lies almost on the segment ab
+// (|ac| + |cb| < kSpanRatio |ab|: an angle above about 150 degrees at c). The chain a-c-b is
+// the feature there; ab only spans it (two samples whose cells also meet along the crease
+// past a small third one), and fixed it kept a needle the flips could not remove: Duck at
+// 20000 had a 180-degree triangle of a corner and two crease samples.
+void free_spanning_feature_edges(const std::vector<detail::Triangle>& triangles,
+                                 const std::vector<Eigen::Vector3d>& positions,
+                                 std::vector<std::array<VertexIndex, 2>>& fixed) {
+  constexpr double kSpanRatio = 1.035;
+  auto key = [](VertexIndex a, VertexIndex b) {
+    return std::array<VertexIndex, 2>{std::min(a, b), std::max(a, b)};
+  };
+  auto is_fixed = [&](VertexIndex a, VertexIndex b) {
+    return std::binary_search(fixed.begin(), fixed.end(), key(a, b));
+  };
+  std::vector<std::array<VertexIndex, 2>> spanning;
+  for (const auto& t : triangles) {
+    if (!is_fixed(t[0], t[1]) || !is_fixed(t[1], t[2]) || !is_fixed(t[2], t[0])) continue;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d& a = positions[t[k]];
+      const Eigen::Vector3d& b = positions[t[(k + 1) % 3]];
+      const Eigen::Vector3d& c = positions[t[(k + 2) % 3]];
+      if ((c - a).norm() + (b - c).norm() < kSpanRatio * (b - a).norm()) {
+        spanning.push_back(key(t[k], t[(k + 1) % 3]));
+      }
+    }
+  }
+  if (spanning.empty()) return;
+  std::sort(spanning.begin(), spanning.end());
+  std::erase_if(fixed, [&](const std::array<VertexIndex, 2>& edge) {
+    return std::binary_search(spanning.begin(), spanning.end(), edge);
+  });
+}
+
 // The smallest angle (degrees) between two crease or boundary edges at each input vertex, or
 // the vertex's total face angle when that is smaller (a cone tip); 360 where neither applies.
 std::vector<double> sharp_corner_angles(const TriangleMesh& input, const MeshTopology& topology,
@@ -439,7 +474,8 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
   // Improvement: Delaunay flips (feature edges stay).
   stage_start = Clock::now();
   if (!progress(Stage::kRemesh, kConnectEnd)) return cancelled();
-  const std::vector<std::array<VertexIndex, 2>> fixed = feature_edges_of(triangles);
+  std::vector<std::array<VertexIndex, 2>> fixed = feature_edges_of(triangles);
+  free_spanning_feature_edges(triangles, points.positions, fixed);
   if (options.flip_sweeps > 0) {
     report.flips = detail::delaunay_flips(triangles, points.positions, points.normals, fixed,
                                           options.flip_sweeps);
