@@ -49,30 +49,33 @@ std::vector<std::pair<std::uint32_t, long long>> small_holes_inside(
   if (edges.empty()) return {};
   DisjointSets loops(t.fine_vertex_count);
   for (const auto& [a, b] : edges) loops.unite(t.fine_vertex[a], t.fine_vertex[b]);
-  // Per loop (its root fine vertex): the piece root, or kMixed; and its length.
+  // Per loop (its root fine vertex): the piece root, or kMixed; its length; the label of its
+  // first vertex (the cell's sample, when the loop lies in one piece).
   constexpr std::uint32_t kUnset = kNoLabel;
   constexpr std::uint32_t kMixed = kNoLabel - 1;
-  std::map<VertexIndex, std::pair<std::uint32_t, double>> loop;  // root -> (piece, length)
-  std::map<VertexIndex, std::uint32_t> loop_label;
+  struct Loop {
+    std::uint32_t piece = kUnset;
+    double length = 0;
+    std::uint32_t label = kNoLabel;
+  };
+  std::map<VertexIndex, Loop> loop;  // by root
   for (const auto& [a, b] : edges) {
-    auto& [piece, length] =
-        loop.try_emplace(loops.find(t.fine_vertex[a]), kUnset, 0.0).first->second;
-    length += (t.mesh.positions[a] - t.mesh.positions[b]).norm();
+    Loop& entry = loop[loops.find(t.fine_vertex[a])];
+    entry.length += (t.mesh.positions[a] - t.mesh.positions[b]).norm();
     for (const VertexIndex v : {a, b}) {
       const std::uint32_t here = label[v] == kNoLabel ? kMixed : pieces.find(node[v]);
-      if (piece == kUnset) {
-        piece = here;
-        loop_label[loops.find(t.fine_vertex[a])] = label[v];
-      } else if (piece != here) {
-        piece = kMixed;
+      if (entry.piece == kUnset) {
+        entry.piece = here;
+        entry.label = label[v];
+      } else if (entry.piece != here) {
+        entry.piece = kMixed;
       }
     }
   }
   std::map<std::uint32_t, long long> holes;
   for (const auto& [root, entry] : loop) {
-    const auto& [piece, length] = entry;
-    if (piece == kUnset || piece == kMixed) continue;
-    if (length < kSmallHoleOverRadius * radii[loop_label[root]]) ++holes[piece];
+    if (entry.piece == kUnset || entry.piece == kMixed) continue;
+    if (entry.length < kSmallHoleOverRadius * radii[entry.label]) ++holes[entry.piece];
   }
   return {holes.begin(), holes.end()};
 }

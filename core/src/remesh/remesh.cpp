@@ -253,7 +253,7 @@ std::size_t add_steep_edges(const TriangleMesh& input, const MeshTopology& topol
 }  // namespace
 
 Result<void> validate(const RemeshOptions& options) {
-  auto invalid = [](const std::string& field, int value, const std::string& range) {
+  auto invalid = [](const std::string& field, auto value, const std::string& range) {
     return make_error(
         ErrorCode::kInvalidArgument,
         "option '" + field + "' = " + std::to_string(value) + " is out of range " + range);
@@ -268,9 +268,7 @@ Result<void> validate(const RemeshOptions& options) {
     return invalid("angle_repair_rounds", options.angle_repair_rounds, "[0, 100]");
   }
   if (!(options.crease_curvature_c >= -100 && options.crease_curvature_c <= 0)) {
-    return make_error(ErrorCode::kInvalidArgument, "option 'crease_curvature_c' = " +
-                                                       std::to_string(options.crease_curvature_c) +
-                                                       " is out of range [-100, 0]");
+    return invalid("crease_curvature_c", options.crease_curvature_c, "[-100, 0]");
   }
   return validate(options.sampling);
 }
