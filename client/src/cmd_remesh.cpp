@@ -182,7 +182,7 @@ int run_remesh(const Args& args) {
   auto result = core::remesh(loaded->mesh, command.options);
   if (show_progress) end_progress();
   if (!result) {
-    print_error(command.input + ": " + result.error().message);
+    print_error(command.input + ": " + with_limit_flag(result.error()));
     return exit_code_for(result.error());
   }
   // The vertices carry the samples' record: the attribute stage runs on them as on points.

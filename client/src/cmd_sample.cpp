@@ -188,7 +188,7 @@ int run_sample(const Args& args) {
   auto result = core::sample(*mesh, options);
   if (show_progress) end_progress();
   if (!result) {
-    print_error(command.input + ": " + result.error().message);
+    print_error(command.input + ": " + with_limit_flag(result.error()));
     return exit_code_for(result.error());
   }
   auto transferred = transfer_sample_attributes(*loaded, command.sampling, result->points);

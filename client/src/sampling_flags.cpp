@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bluedart/core/memory_estimate.h"
 #include "bluedart/server/attribute_wire.h"
 #include "commands.h"
 
@@ -40,16 +41,34 @@ const char* const kSamplingFlagsHelp =
     "                       0; range [0, 20]): samples move within half their radius, along\n"
     "                       their class, away from their nearest disks (the gap fill's\n"
     "                       samples stay); lifts the mean nearest-neighbour distance\n"
-    "  --max-vertices V     vertex budget of M_sub (default 6000000)\n"
+    "  --max-vertices V     vertex budget of M_sub (default 100000000)\n"
     "  --max-memory SIZE    memory budget of the job: bytes, or with a k, M, G or T suffix\n"
     "                       (binary: 512M, 2G); a job whose estimated peak is above it is\n"
-    "                       refused before it starts (exit 2; default 0: no budget)\n"
+    "                       refused before it starts (exit 2; default: this machine's\n"
+    "                       memory, or its cgroup's limit; 0: no budget)\n"
     "  --threads N          worker threads (default 0: every core; range [0, 1024]);\n"
     "                       the output is the same bytes for any N\n"
     "  --edges-per-radius F no M_sub edge longer than R_min / F (default 1.25; 'levels':\n"
     "                       until R_min spans F mean edges, default 1.5); 0: the area\n"
     "                       rule only\n"
     "  --resolution R       tessellation of builtin shapes (default 24)\n";
+
+core::SampleOptions default_sampling_options() {
+  core::SampleOptions options;
+  options.max_memory_bytes = core::machine_memory_bytes();
+  return options;
+}
+
+std::string with_limit_flag(const core::Error& error) {
+  if (error.code != core::ErrorCode::kLimitExceeded) return error.message;
+  if (error.message.find("max_memory_bytes") != std::string::npos) {
+    return error.message + " (--max-memory; the default is this machine's memory)";
+  }
+  if (error.message.find("domain.max_vertices") != std::string::npos) {
+    return error.message + " (--max-vertices)";
+  }
+  return error.message;
+}
 
 std::optional<std::size_t> parse_memory_size(std::string_view text) {
   std::size_t digits = 0;

@@ -16,6 +16,10 @@
 
 namespace bluedart::cli {
 
+/// The commands' SampleOptions before any flag: the library's, with the machine's memory as
+/// the memory budget.
+core::SampleOptions default_sampling_options();
+
 /// The sampling part of a command line.
 struct SamplingFlags {
   std::optional<unsigned long long> count;  ///< -n N (samples, or the remesh's vertices)
@@ -23,8 +27,15 @@ struct SamplingFlags {
   core::AttributeRequest attributes;        ///< --attributes, "auto" by default
   /// --max-image-pixels: images claiming more are not decoded (ReadOptions::max_image_pixels).
   std::size_t max_image_pixels = core::io::ReadOptions{}.max_image_pixels;
-  core::SampleOptions options;  ///< target_count is set from `count` by the command
+  /// target_count is set from `count` by the command; max_memory_bytes starts as this
+  /// machine's memory (core::machine_memory_bytes), so that a job that cannot fit is refused
+  /// before it starts instead of running out of memory.
+  core::SampleOptions options = default_sampling_options();
 };
+
+/// `error`'s message, with the flag that sets the limit it names when it is a kLimitExceeded
+/// of the memory budget (--max-memory) or of the vertex budget (--max-vertices).
+std::string with_limit_flag(const core::Error& error);
 
 /// The help lines of the shared flags, in the commands' --help layout.
 extern const char* const kSamplingFlagsHelp;

@@ -1,9 +1,14 @@
 #include "bluedart/core/memory_estimate.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <string>
 
 #include <Eigen/Geometry>
 
@@ -179,6 +184,26 @@ std::string format_bytes(std::size_t bytes) {
     std::snprintf(text, sizeof text, "%.1f %s", value, kUnits[unit]);
   }
   return text;
+}
+
+std::size_t machine_memory_bytes() {
+  std::size_t bytes = 0;
+  const long pages = sysconf(_SC_PHYS_PAGES);
+  const long page_size = sysconf(_SC_PAGE_SIZE);
+  if (pages > 0 && page_size > 0) {
+    bytes = static_cast<std::size_t>(pages) * static_cast<std::size_t>(page_size);
+  }
+  // A container's limit (cgroup v2; "max" means none).
+  std::ifstream cgroup("/sys/fs/cgroup/memory.max");
+  std::string limit;
+  if (cgroup >> limit && limit != "max") {
+    std::size_t value = 0;
+    const auto [end, status] = std::from_chars(limit.data(), limit.data() + limit.size(), value);
+    if (status == std::errc() && end == limit.data() + limit.size() && value > 0) {
+      bytes = bytes == 0 ? value : std::min(bytes, value);
+    }
+  }
+  return bytes;
 }
 
 }  // namespace bluedart::core

@@ -1,11 +1,8 @@
 #include "bluedart/server/config.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <charconv>
 #include <cstdlib>
-#include <fstream>
 #include <thread>
 
 #include "bluedart/core/memory_estimate.h"
@@ -333,7 +330,8 @@ const std::vector<Setting>& settings() {
                      &ServerConfig::max_job_memory_bytes, 0, 1ULL << 50);
     job_memory.show_default = [](const ServerConfig& config) {
       return "0: " + bluedart::core::format_bytes(config.resolved_max_job_memory()) +
-             " here (3/4 of " + bluedart::core::format_bytes(machine_memory_bytes()) + " over " +
+             " here (3/4 of " +
+             bluedart::core::format_bytes(bluedart::core::machine_memory_bytes()) + " over " +
              std::to_string(config.resolved_workers()) + " workers)";
     };
     list.push_back(job_memory);
@@ -410,33 +408,13 @@ int ServerConfig::resolved_http_threads() const {
 
 std::size_t ServerConfig::resolved_max_job_memory() const {
   if (max_job_memory_bytes > 0) return max_job_memory_bytes;
-  static const std::size_t kMachine = machine_memory_bytes();
+  static const std::size_t kMachine = bluedart::core::machine_memory_bytes();
   return derive_job_memory(kMachine, resolved_workers());
 }
 
 std::size_t ServerConfig::resolved_max_faces() const {
   if (max_faces > 0) return max_faces;
   return derive_max_faces(resolved_max_job_memory());
-}
-
-std::size_t machine_memory_bytes() {
-  std::size_t bytes = 0;
-  const long pages = sysconf(_SC_PHYS_PAGES);
-  const long page_size = sysconf(_SC_PAGE_SIZE);
-  if (pages > 0 && page_size > 0) {
-    bytes = static_cast<std::size_t>(pages) * static_cast<std::size_t>(page_size);
-  }
-  // A container's limit (cgroup v2; "max" means none).
-  std::ifstream cgroup("/sys/fs/cgroup/memory.max");
-  std::string limit;
-  if (cgroup >> limit && limit != "max") {
-    std::size_t value = 0;
-    const auto [end, status] = std::from_chars(limit.data(), limit.data() + limit.size(), value);
-    if (status == std::errc() && end == limit.data() + limit.size() && value > 0) {
-      bytes = bytes == 0 ? value : std::min(bytes, value);
-    }
-  }
-  return bytes;
 }
 
 std::size_t derive_job_memory(std::size_t machine_bytes, int workers) {

@@ -1,6 +1,7 @@
 // `--max-memory SIZE` of `bluedart sample` and `bluedart remesh` (issue 19): a job whose
 // estimated peak is above it is refused before it starts (exit 2, the message naming the
-// budget), a generous one changes nothing, and a bad value is a usage error naming the flag.
+// budget), a generous one changes nothing, a bad value is a usage error naming the flag, and
+// without the flag the budget is the machine's memory.
 
 #include <gtest/gtest.h>
 
@@ -61,6 +62,26 @@ TEST_F(CliMemory, BadValuesNameTheFlagAndTheValue) {
       run_cli("sample builtin:cube -n 10 -o " + quoted("p.ply") + " --max-memory", dir_);
   EXPECT_EQ(missing.exit_code, 1) << missing.err;
   EXPECT_NE(missing.err.find("--max-memory needs a value"), std::string::npos) << missing.err;
+}
+
+// Without --max-memory the budget is the machine's memory: a job estimated at hundreds of GiB
+// (2^31 domain vertices) is refused before it starts, the message naming the flag; on the base
+// (no default budget) it started sampling.
+TEST_F(CliMemory, DefaultBudgetIsTheMachinesMemory) {
+  const CliRun run = run_cli(
+      "sample builtin:sphere -n 10000000 --max-vertices 2147483647 --edges-per-radius 64 -o " +
+          quoted("points.ply"),
+      dir_);
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_NE(run.err.find("the job needs about"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("(--max-memory; the default is this machine's memory)"), std::string::npos)
+      << run.err;
+  EXPECT_FALSE(fs::exists(dir_ / "points.ply"));
+  const CliRun vertices =
+      run_cli("sample builtin:cube -n 100 --max-vertices 50 -o " + quoted("cube.ply"), dir_);
+  EXPECT_EQ(vertices.exit_code, 2) << vertices.err;
+  EXPECT_NE(vertices.err.find("(domain.max_vertices = 50) (--max-vertices)"), std::string::npos)
+      << vertices.err;
 }
 
 TEST_F(CliMemory, HelpListsTheFlag) {

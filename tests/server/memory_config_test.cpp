@@ -24,7 +24,7 @@ TEST(MemoryConfig, JobBudgetIsThreeQuartersOfTheMachineOverTheWorkers) {
   EXPECT_EQ(derive_job_memory(16 * kGiB, 0), 12 * kGiB);           // as one worker
   EXPECT_EQ(derive_job_memory(kGiB, 64), std::size_t{256} << 20);  // the floor
   EXPECT_EQ(derive_job_memory(0, 4), 2 * kGiB);                    // memory unknown
-  EXPECT_GT(machine_memory_bytes(), 0u);
+  EXPECT_GT(core::machine_memory_bytes(), 0u);
 }
 
 TEST(MemoryConfig, MaxFacesIsTheLargestInputFineAsItsSpacingThatFits) {
@@ -46,7 +46,8 @@ TEST(MemoryConfig, DefaultsFollowTheMachineAndTheWorkers) {
   ASSERT_TRUE(two.has_value()) << two.error();
   EXPECT_EQ(two->config.max_job_memory_bytes, 0u);
   EXPECT_EQ(two->config.max_faces, 0u);
-  EXPECT_EQ(two->config.resolved_max_job_memory(), derive_job_memory(machine_memory_bytes(), 2));
+  EXPECT_EQ(two->config.resolved_max_job_memory(),
+            derive_job_memory(core::machine_memory_bytes(), 2));
   EXPECT_EQ(two->config.resolved_max_faces(),
             derive_max_faces(two->config.resolved_max_job_memory()));
   const auto eight = parse_command({"--workers", "8"}, env_of({}));

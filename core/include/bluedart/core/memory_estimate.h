@@ -48,6 +48,11 @@ MemoryEstimate estimate_remesh_memory(const TriangleMesh& mesh, const RemeshOpti
 /// and remesh() call it before any work.
 Result<void> check_memory_budget(const MemoryEstimate& estimate, std::size_t max_memory_bytes);
 
+/// The memory this process may use, bytes: the machine's physical memory (sysconf), or the
+/// cgroup's limit (/sys/fs/cgroup/memory.max) when that is lower; 0 when neither is known.
+/// The CLI's default --max-memory; the service's per-job budget is derived from it.
+std::size_t machine_memory_bytes();
+
 /// A byte count for messages in binary units, one decimal: "512 B", "3.1 MiB", "2.0 GiB".
 std::string format_bytes(std::size_t bytes);
 

@@ -100,16 +100,12 @@ struct ServerConfig {
   /// job_threads after resolving 0: the cores the system reports over resolved_workers(), at
   /// least 1, so that the workers share the cores rather than each taking all of them.
   int resolved_job_threads() const;
-  /// max_job_memory_bytes after resolving 0: derive_job_memory(machine_memory_bytes(),
+  /// max_job_memory_bytes after resolving 0: derive_job_memory(core::machine_memory_bytes(),
   /// resolved_workers()).
   std::size_t resolved_max_job_memory() const;
   /// max_faces after resolving 0: derive_max_faces(resolved_max_job_memory()).
   std::size_t resolved_max_faces() const;
 };
-
-/// The memory this process may use, bytes: the machine's physical memory (sysconf), or the
-/// cgroup's limit (/sys/fs/cgroup/memory.max) when that is lower; 0 when neither is known.
-std::size_t machine_memory_bytes();
 
 /// The default per-job memory budget: three quarters of `machine_bytes` (the rest for the
 /// system, the HTTP side, queued uploads and kept results) over `workers` jobs running at

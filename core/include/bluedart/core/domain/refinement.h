@@ -31,7 +31,7 @@ struct RefinementOptions {
   /// budget stops the refinement first (then every edge is at most the h reached). > 0.
   double max_edge_length = 0.01;
   /// Vertex budget. Range [3, 2^31).
-  std::size_t max_vertices = 6'000'000;
+  std::size_t max_vertices = kDefaultMaxDomainVertices;
   /// Each split point moves along its edge by a uniform random fraction in
   /// [-dither_amount, +dither_amount] of the edge around the midpoint. Range [0, 0.5).
   double dither_amount = 0.1;

@@ -23,6 +23,9 @@
 
 namespace bluedart::core {
 
+/// The default vertex budget of M_sub (DomainOptions, RefinementOptions, SubdivisionOptions).
+inline constexpr std::size_t kDefaultMaxDomainVertices = 100'000'000;
+
 /// How M_sub is built.
 enum class DomainKind {
   /// refine_domain: longest-edge bisection to an edge length set by R_min, then intrinsic
@@ -45,8 +48,10 @@ struct DomainOptions {
   /// fraction of |M| (kRefined), or levels until the mean face area is at most it. (0, 1].
   double max_mean_face_area_fraction = 2.5e-5;
   /// Vertex budget of M_sub; the report says when it bound. Range [1, 2^31) (the refinement
-  /// uses at least 3).
-  std::size_t max_vertices = 6'000'000;
+  /// uses at least 3). The default holds a 50M-face scan at a million samples; its peak is
+  /// about 250 B per M_sub vertex (README, "Scan-sized jobs"), so callers without that much
+  /// memory set SampleOptions::max_memory_bytes (the CLI and the service do).
+  std::size_t max_vertices = kDefaultMaxDomainVertices;
   /// Levels only: hard cap on levels. Range [0, 12].
   int max_levels = 10;
   /// Dithering (on by default, +-10% of each split edge): on regular grids undithered

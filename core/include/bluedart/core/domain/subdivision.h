@@ -25,7 +25,7 @@ struct SubdivisionOptions {
   double min_radius_in_edges = 1.5;
   /// Vertex budget of M_sub: no level is added that would exceed it (the report says so).
   /// Range [1, 2^31).
-  std::size_t max_vertices = 6'000'000;
+  std::size_t max_vertices = kDefaultMaxDomainVertices;
   /// Hard cap on levels. Range [0, 12].
   int max_levels = 10;
   /// Dithered subdivision: each new vertex moves along its edge by a uniform random fraction
