@@ -112,6 +112,8 @@ class ShortestPaths {
 
   /// The labels after the last run (StampedLabels: +inf where that run did not reach).
   const Labels& labels() const { return labels_; }
+  /// The same, for a search of another kind to run on between this one's runs.
+  Labels& labels() { return labels_; }
 
  private:
   struct Entry {

@@ -484,7 +484,6 @@ bool DartThrower::too_close_by_chord(std::uint32_t candidate, float radius, doub
                                      float graph_bound) {
   const Eigen::Vector3d& p = domain_.domain.positions[candidate];
   close_.clear();
-  float reach = 0;
   // Capped corners keep apart by their graph distance alone: the cap already halves it.
   const bool capped_corner =
       !corner_cap_.empty() && domain_.classes[candidate] == VertexClass::kCorner;
@@ -493,7 +492,6 @@ bool DartThrower::too_close_by_chord(std::uint32_t candidate, float radius, doub
     const float sum = radius + radius_of(s, radius_unit);
     if ((domain_.domain.positions[s] - p).squaredNorm() < static_cast<double>(sum) * sum) {
       close_.push_back({s, sum});
-      reach = std::max(reach, graph_bound * sum);
     }
   });
   if (close_.empty()) return false;
@@ -510,21 +508,13 @@ bool DartThrower::too_close_by_chord(std::uint32_t candidate, float radius, doub
       break;
     }
     if (close_.empty()) return false;
-    reach = 0;
-    for (const auto& entry : close_) reach = std::max(reach, graph_bound * entry.second);
   }
-  std::size_t unsettled = close_.size();
-  bool near = false;
-  search_.run(domain_.domain.graph, candidate, reach, [&](std::uint32_t vertex, float distance) {
-    ++settled_;
-    for (const auto& [s, sum] : close_) {
-      if (s != vertex) continue;
-      if (distance <= graph_bound * sum) near = true;
-      --unsettled;
-    }
-    return !near && unsettled > 0;
-  });
-  return near;
+  // Each close sample's graph bound, then the search toward them (target_search.h: the
+  // answer of a Dijkstra run to the largest bound, without settling its whole disk).
+  for (auto& entry : close_) entry.second = graph_bound * entry.second;
+  return chord_search_.any_within(domain_.domain.graph,
+                                  std::span<const Eigen::Vector3d>(domain_.domain.positions),
+                                  candidate, close_, settled_);
 }
 
 }  // namespace bluedart::core::detail

@@ -33,6 +33,7 @@
 #include "domain/shortest_paths.h"
 #include "sampling/gap_fill.h"
 #include "sampling/point_grid.h"
+#include "sampling/target_search.h"
 
 namespace bluedart::core::detail {
 
@@ -128,8 +129,9 @@ class DartThrower {
   float max_factor_ = 1.0f;
   bool chord_test_ = true;
   std::optional<GapFill> gap_fill_;
-  ShortestPaths<StampedLabels> search_;  // the chord test's graph search
-  PointGrid kept_;                       // kept samples by position (chord test, gap fill)
+  ShortestPaths<StampedLabels> search_;          // the gap closing's and the corner caps' searches
+  TargetSearch chord_search_{search_.labels()};  // the chord test's, on search_'s labels
+  PointGrid kept_;                               // kept samples by position (chord test, gap fill)
   std::vector<std::pair<std::uint32_t, float>> close_;
   std::vector<std::uint32_t> corners_;  // corner candidates (with the cap)
   std::vector<float> corner_cap_;       // per M_sub vertex, +inf but at capped corners
