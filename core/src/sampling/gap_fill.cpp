@@ -5,6 +5,8 @@
 #include <limits>
 #include <utility>
 
+#include <Eigen/Geometry>
+
 #include "common/random.h"
 #include "domain/barycentric.h"
 
@@ -18,17 +20,97 @@ constexpr int kMaxTrials = GapFillDomain::kUniformTrials;
 // geodesic, and a graph search per such trial cost the fill a third more on bunny.
 constexpr float kSameSheet = -0.5f;
 constexpr float kGraphBound = 1.5f;
+// The face scan's cheap first test takes a face's longest side (its intrinsic length) this
+// much longer than any corner's distance to the others (their straight lines): the two agree
+// to rounding, so the test rejects only faces the full bound rejects too.
+constexpr float kSideSlack = 1.001f;
+// A candidate face whose corner disks cover it is marked by this bit of its index: none of its
+// trial points can reach the radius, so its visit only advances the random draws.
+constexpr std::uint32_t kCoveredBit = 0x80000000u;
 
 }  // namespace
+
+bool corner_disks_cover(const std::array<const Eigen::Vector3d*, 3>& corner,
+                        const std::array<double, 3>& short_of) {
+  std::array<bool, 3> active{};
+  double largest = 0;
+  for (int k = 0; k < 3; ++k) {
+    active[k] = short_of[k] > 0;
+    if (active[k]) largest = std::max(largest, short_of[k] * short_of[k]);
+  }
+  if (!(largest > 0)) return false;
+  const double margin = 1e-6 * largest;
+  auto lowest_power = [&](const Eigen::Vector3d& p) {
+    double lowest = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 3; ++k) {
+      if (active[k]) {
+        lowest = std::min(lowest, (p - *corner[k]).squaredNorm() - short_of[k] * short_of[k]);
+      }
+    }
+    return lowest;
+  };
+  // power[k][v]: disk k's power distance at corner v.
+  std::array<std::array<double, 3>, 3> power{};
+  for (int k = 0; k < 3; ++k) {
+    for (int v = 0; v < 3; ++v) {
+      power[k][v] = (*corner[v] - *corner[k]).squaredNorm() - short_of[k] * short_of[k];
+    }
+  }
+  for (int v = 0; v < 3; ++v) {
+    if (!(lowest_power(*corner[v]) < -margin)) return false;
+  }
+  for (int k = 0; k < 3; ++k) {
+    for (int j = k + 1; j < 3; ++j) {
+      if (!active[k] || !active[j]) continue;
+      for (int u = 0; u < 3; ++u) {  // side u -> u + 1
+        const int w = (u + 1) % 3;
+        const double at_u = power[k][u] - power[j][u];  // linear along the side
+        const double at_w = power[k][w] - power[j][w];
+        if ((at_u > 0) == (at_w > 0) && at_u != 0 && at_w != 0) continue;
+        if (at_u == at_w) continue;
+        const double t = std::clamp(at_u / (at_u - at_w), 0.0, 1.0);
+        const Eigen::Vector3d p = *corner[u] + t * (*corner[w] - *corner[u]);
+        if (!(lowest_power(p) < -margin)) return false;
+      }
+    }
+  }
+  if (active[0] && active[1] && active[2]) {
+    // Barycentric weights l with sum 1 and equal power distances: the differences to disk 0's
+    // are affine, sum_v l_v (power[k][v] - power[0][v]) = 0 for k = 1, 2.
+    const Eigen::Vector3d row1(power[1][0] - power[0][0], power[1][1] - power[0][1],
+                               power[1][2] - power[0][2]);
+    const Eigen::Vector3d row2(power[2][0] - power[0][0], power[2][1] - power[0][1],
+                               power[2][2] - power[0][2]);
+    // l is parallel to row1 x row2 (orthogonal to both), scaled to sum 1.
+    const Eigen::Vector3d direction = row1.cross(row2);
+    const double sum = direction.sum();
+    if (!(std::abs(sum) > 1e-12 * row1.norm() * row2.norm())) return false;  // a sliver
+    const Eigen::Vector3d weights = direction / sum;
+    if (weights.minCoeff() >= 0) {
+      const Eigen::Vector3d p =
+          weights[0] * *corner[0] + weights[1] * *corner[1] + weights[2] * *corner[2];
+      if (!(lowest_power(p) < -margin)) return false;
+    }
+  }
+  return true;
+}
+
+GapFill::GapFill(const GapFillDomain& domain, std::uint64_t seed)
+    : domain_(domain), seed_(seed), search_(StampedLabels(domain.positions.size())) {
+  for (const float factor : domain.radius_factor) min_factor_ = std::min(min_factor_, factor);
+}
 
 // The clearance grows by at most the distance moved, so a point of face f can be free only
 // when, for every corner v, clearance(v) plus the longer of v's sides reaches the radius. The
 // faces that pass this test (and have a smooth corner) are visited in random order. Each draws
-// its trial points (GapFillDomain::trials) and bounds each one's clearance by min over the corners
-// v of clearance(v) + |p - v|; the trials whose bound reaches the radius and that no kept
-// disk of the face's sheet near its centroid blocks by chord are checked in full, the highest
-// bound first, and the first that clears every kept disk becomes a sample. Its radius factor is the mean
-// of the face's smooth corners'.
+// its trial points (GapFillDomain::trials) and bounds each one's clearance by min over the
+// corners v of clearance(v) + |p - v|; the trials whose bound reaches the radius and that no
+// kept disk of the face's sheet near its centroid blocks by chord are checked in full, the
+// highest bound first, and the first that clears every kept disk becomes a sample. Its radius
+// factor is the mean of the face's smooth corners'. Where the disks of radius
+// radius - clearance(v) around the corners cover the face, no trial can pass the bound: the
+// scan marks such faces (corner_disks_cover) and their visit only draws their trial points'
+// numbers, so the samples are the same as when each trial was tested.
 bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGrid& kept,
                   std::vector<std::uint32_t>& samples, std::vector<FillPoint>& fills,
                   const std::function<bool(double)>& keep_going) {
@@ -92,15 +174,46 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
     return !blocked;
   };
 
+  // A face's fill radius: R at the mean factor of its smooth corners.
+  auto fill_factor = [&](const std::array<std::uint32_t, 3>& corners) {
+    float factor_sum = 0;
+    int smooth_corners = 0;
+    for (const std::uint32_t v : corners) {
+      if (domain_.classes[v] != VertexClass::kSmooth) continue;
+      factor_sum += domain_.radius_factor[v];
+      ++smooth_corners;
+    }
+    return factor_sum / static_cast<float>(smooth_corners);
+  };
+  auto corners_of = [&](const std::array<std::uint32_t, 3>& corners) {
+    return std::array<const Eigen::Vector3d*, 3>{&domain_.positions[corners[0]],
+                                                 &domain_.positions[corners[1]],
+                                                 &domain_.positions[corners[2]]};
+  };
+  // How far each corner's clearance falls short of `radius`.
+  auto shortfalls = [&](const std::array<std::uint32_t, 3>& corners, float radius) {
+    std::array<double, 3> short_of{};
+    for (int k = 0; k < 3; ++k) short_of[k] = static_cast<double>(radius) - clearance[corners[k]];
+    return short_of;
+  };
+  const int trial_total = std::clamp(domain_.trials, 1, kMaxTrials);
+  const bool can_mark = faces.size() < kCoveredBit;
+  const auto lowest_radius = static_cast<float>(radius_unit * min_factor_);
+
   candidates_.clear();
   for (std::uint32_t f = 0; f < faces.size(); ++f) {
+    // First, cheaply: no corner may lie deeper than the face's longest side inside a disk (most
+    // faces have one).
+    const auto& corners = faces[f];
+    const float nearest =
+        std::min({clearance[corners[0]], clearance[corners[1]], clearance[corners[2]]});
+    if (nearest + kSideSlack * domain_.planar_face_longest_side[f] < lowest_radius) continue;
     // A point's clearance is at most min over the corners v of clearance(v) + |p - v|, and
     // |p - v| at most the longer of v's two sides (with kTrials: the longest side, as the
     // adaptive mode's samples always had).
     float bound = std::numeric_limits<float>::infinity();
     float radius = std::numeric_limits<float>::infinity();
     bool smooth = false;
-    const auto& corners = faces[f];
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t v = corners[k];
       radius = std::min(radius, static_cast<float>(radius_unit * domain_.radius_factor[v]));
@@ -115,7 +228,13 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
                                        (domain_.positions[corners[(k + 2) % 3]] - at).norm());
       bound = std::min(bound, clearance[v] + static_cast<float>(farthest));
     }
-    if (smooth && bound >= radius) candidates_.push_back(f);
+    if (!(smooth && bound >= radius)) continue;
+    // Its trial points' first test, for the whole face: marked when the corners' disks of
+    // their shortfalls cover it (most candidates).
+    const auto fill_radius = static_cast<float>(radius_unit * fill_factor(corners));
+    const bool covered =
+        can_mark && corner_disks_cover(corners_of(corners), shortfalls(corners, fill_radius));
+    candidates_.push_back(covered ? f | kCoveredBit : f);
   }
   RandomEngine random(seed_);
   shuffle(std::span<std::uint32_t>(candidates_), random);
@@ -125,20 +244,16 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
         !keep_going(static_cast<double>(i) / static_cast<double>(candidates_.size()))) {
       return false;
     }
+    if (candidates_[i] & kCoveredBit) {  // no trial can pass: only its draws
+      random.discard(2 * static_cast<unsigned long long>(trial_total - 1));
+      continue;
+    }
     const std::uint32_t f = candidates_[i];
     const auto& corners = faces[f];
-    float factor_sum = 0;
-    int smooth_corners = 0;
-    for (const std::uint32_t v : corners) {
-      if (domain_.classes[v] != VertexClass::kSmooth) continue;
-      factor_sum += domain_.radius_factor[v];
-      ++smooth_corners;
-    }
-    const float factor = factor_sum / static_cast<float>(smooth_corners);
+    const float factor = fill_factor(corners);
     const float radius = static_cast<float>(radius_unit * factor);
-    const std::array<const Eigen::Vector3d*, 3> corner = {&domain_.positions[corners[0]],
-                                                          &domain_.positions[corners[1]],
-                                                          &domain_.positions[corners[2]]};
+    const std::array<const Eigen::Vector3d*, 3> corner = corners_of(corners);
+    const std::array<double, 3> short_of = shortfalls(corners, radius);
     auto point_at = [&](const Eigen::Vector3d& w) -> Eigen::Vector3d {
       return w[0] * *corner[0] + w[1] * *corner[1] + w[2] * *corner[2];
     };
@@ -149,7 +264,6 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
     bool gathered = false;
     std::array<std::pair<float, Eigen::Vector3d>, kMaxTrials> trials;  // (bound, weights)
     std::size_t trial_count = 0;
-    const int trial_total = std::clamp(domain_.trials, 1, kMaxTrials);
     for (int trial = 0; trial < trial_total; ++trial) {
       Eigen::Vector3d weights(1.0 / 3, 1.0 / 3, 1.0 / 3);
       if (trial > 0) {  // uniform on the triangle
@@ -162,8 +276,7 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
       // fail it).
       bool reaches = true;
       for (int k = 0; k < 3 && reaches; ++k) {
-        const double short_of = static_cast<double>(radius) - clearance[corners[k]];
-        reaches = short_of <= 0 || (p - *corner[k]).squaredNorm() >= short_of * short_of;
+        reaches = short_of[k] <= 0 || (p - *corner[k]).squaredNorm() >= short_of[k] * short_of[k];
       }
       if (!reaches) continue;
       float bound = std::numeric_limits<float>::infinity();

@@ -14,6 +14,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -61,11 +62,22 @@ struct GapFillDomain {
   int trials = kTrials;
 };
 
+// Whether every point of the triangle with corners *corner[k] lies inside one of the disks of
+// radius short_of[k] around them (a disk with short_of[k] <= 0 covers nothing), by a margin of
+// 1e-6 of the largest squared radius in power distance (|p - c_k|^2 - short_of[k]^2): when true,
+// no point p of it has |p - c_k| >= short_of[k] for every k, so no trial point of the face can
+// reach the radius (short_of[k] = radius - clearance(corner k)). False when undecided (a
+// sliver). The lowest power distance is a minimum of convex functions, so its maximum over the
+// triangle lies at a vertex of a power cell restricted to it: a corner, a point of a side
+// where two power distances are equal, or the point where all three are; only those are
+// tested.
+bool corner_disks_cover(const std::array<const Eigen::Vector3d*, 3>& corner,
+                        const std::array<double, 3>& short_of);
+
 class GapFill {
  public:
   // Keeps references to `domain`'s arrays; `seed` draws the face order and the trial points.
-  GapFill(const GapFillDomain& domain, std::uint64_t seed)
-      : domain_(domain), seed_(seed), search_(StampedLabels(domain.positions.size())) {}
+  GapFill(const GapFillDomain& domain, std::uint64_t seed);
 
   // Fills one pass's gaps. `clearance`: per vertex, the graph distance from it to the nearest
   // kept disk (exact below the largest radius). `kept`: the kept samples by position, in cells
@@ -79,8 +91,9 @@ class GapFill {
  private:
   GapFillDomain domain_;
   std::uint64_t seed_;
-  std::vector<std::uint32_t> candidates_;                 // faces tried, in random order
-  ShortestPaths<StampedLabels> search_;                   // the far-side test's graph search
+  float min_factor_ = std::numeric_limits<float>::infinity();  // over every vertex
+  std::vector<std::uint32_t> candidates_;                      // faces tried, in random order
+  ShortestPaths<StampedLabels> search_;                        // the far-side test's graph search
   std::vector<std::pair<std::uint32_t, float>> across_;   // chord-close, other sheet: (id, sum)
   std::vector<std::pair<Eigen::Vector3d, double>> near_;  // near a face: (position, sum^2)
 };
