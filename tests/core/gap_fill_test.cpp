@@ -13,6 +13,8 @@
 
 #include <Eigen/Core>
 
+#include "bluedart/core/mesh/shapes.h"
+#include "bluedart/core/sampler.h"
 #include "common/random.h"
 #include "sampling/gap_fill.h"
 
@@ -89,6 +91,36 @@ TEST(GapFillCover, NeverClaimsAnUncoveredTriangleAndMissesFew) {
   }
   ASSERT_GT(covered, 300);
   EXPECT_GE(decided, covered * 99 / 100) << decided << " of " << covered;
+}
+
+// A flat input in the adaptive mode has one radius factor everywhere (eq. 4 gives 3): its
+// radius field is uniform, so the gap fill tries as many points per face as with --uniform
+// and the count model expects that fill (both ask has_uniform_radius). The two modes then
+// throw the same disks: the same samples at the same radii. (Until both asked the same
+// question, the fill took 7 trials there while the count was modelled for 24.)
+TEST(GapFillCount, FlatInputsFillAsInTheUniformMode) {
+  for (const char* name : {"plane", "strip_plane", "random_delaunay"}) {
+    const auto mesh = make_shape(name, 24);
+    ASSERT_TRUE(mesh.has_value()) << name;
+    for (const std::uint64_t seed : {1}) {
+      SampleOptions options;
+      options.target_count = 800;
+      options.seed = seed;
+      const auto adaptive = sample(*mesh, options);
+      options.use_adaptive_radius = false;
+      const auto uniform = sample(*mesh, options);
+      ASSERT_TRUE(adaptive.has_value()) << adaptive.error().message;
+      ASSERT_TRUE(uniform.has_value()) << uniform.error().message;
+      EXPECT_EQ(adaptive->report.gap_fills, uniform->report.gap_fills) << name << " seed " << seed;
+      ASSERT_EQ(adaptive->points.size(), uniform->points.size()) << name << " seed " << seed;
+      double farthest = 0;
+      for (std::size_t i = 0; i < adaptive->points.size(); ++i) {
+        farthest = std::max(farthest,
+                            (adaptive->points.positions[i] - uniform->points.positions[i]).norm());
+      }
+      EXPECT_LT(farthest, 1e-9) << name << " seed " << seed;
+    }
+  }
 }
 
 }  // namespace

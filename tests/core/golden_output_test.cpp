@@ -167,7 +167,7 @@ const SampleCase kSampleCases[] = {
     {"cube/levels/s3", "cube", 800, 3, levels, "a87f4eba1b0b9e85"},
     {"holed_box/relax2/s3", "holed_box", 1000, 3, relaxed, "ebec25b03f328571"},
     {"box12/no_fill/s4", "box12", 1000, 4, no_fill, "120e919765b7687c"},
-    {"strip_plane/plain/s5", "strip_plane", 1000, 5, plain, "c09b9e2719cc95c8"},
+    {"strip_plane/plain/s5", "strip_plane", 1000, 5, plain, "73446b9bd4c1701f"},
     {"cylinder/no_features/s6", "cylinder", 900, 6, no_features, "4e75e19c110727b7"},
     {"plane/uniform_relaxed_exact/s7", "plane", 700, 7, uniform_relaxed_exact, "2cbf633cdf265dc0"},
 };

@@ -1,5 +1,7 @@
 #include "sampling/count_control.h"
 
+#include "sampling/radius_field.h"
+
 namespace bluedart::core::detail {
 
 std::size_t allowed_excess(const CountControlOptions& options) {
@@ -81,13 +83,7 @@ double first_scale(const SamplingDomain& domain, std::span<const VertexClass> cl
   // per face (gap_fill.h) and adds about 1.5% more (rocker_arm, fandisk, bunny at 10k: 539 ->
   // 690 fills of 10000), so its area weight is 0.169 times that there (with 0.169 a first pass
   // 1.5% high had left the window: two passes).
-  bool uniform_radius = true;
-  for (const std::uint32_t v : order) {
-    if (radius_factor[v] != radius_factor[order.front()]) {
-      uniform_radius = false;
-      break;
-    }
-  }
+  const bool uniform_radius = has_uniform_radius(radius_factor, order);
   const double area_weight = gap_fill ? (uniform_radius ? 0.1715 : 0.169) : 0.1615;
   const double crease_weight = gap_fill ? 0.26 : 0.249;
   const SurfaceGraph& graph = domain.graph;

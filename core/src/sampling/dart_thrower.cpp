@@ -40,12 +40,8 @@ DartThrower::DartThrower(const ThrowDomain& domain, bool chord_test, bool fill_g
       lower_(FieldLabels(clearance_)),
       chord_test_(chord_test),
       search_(StampedLabels(domain.domain.graph.vertex_count())) {
-  float min_factor = max_factor_;
-  for (const float factor : domain.radius_factor) {
-    max_factor_ = std::max(max_factor_, factor);
-    min_factor = std::min(min_factor, factor);
-  }
-  const bool uniform_radius = min_factor == max_factor_;
+  for (const float factor : domain.radius_factor) max_factor_ = std::max(max_factor_, factor);
+  const bool uniform_radius = has_uniform_radius(domain.radius_factor, domain.order);
   if (domain.use_corner_radius_cap) {
     for (const std::uint32_t v : domain.order) {
       if (domain.classes[v] == VertexClass::kCorner) corners_.push_back(v);

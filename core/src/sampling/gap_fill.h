@@ -26,6 +26,7 @@
 #include "bluedart/core/mesh/mesh.h"
 #include "domain/shortest_paths.h"
 #include "sampling/point_grid.h"
+#include "sampling/radius_field.h"
 
 namespace bluedart::core::detail {
 
@@ -54,8 +55,8 @@ struct GapFillDomain {
   // The free regions a maximal vertex set leaves are often a small part of a face: with 7, a
   // maximal set in the reference metric still took 2-3% more samples on rocker_arm and
   // spot_quadrangulated in uniform mode. The dart thrower passes kUniformTrials when the
-  // radius field is uniform (every factor equal: --uniform, or a flat input; rho +0.005-0.007
-  // at 1500 samples), else kTrials (the adaptive mode's rho is set by the corner and crease
+  // radius field is uniform (has_uniform_radius: --uniform, or a flat input; rho
+  // +0.005-0.007 at 1500 samples), else kTrials (the adaptive mode's rho is set by the corner and crease
   // caps; its samples stay as they were).
   static constexpr int kTrials = 7;
   static constexpr int kUniformTrials = 24;

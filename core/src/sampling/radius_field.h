@@ -4,7 +4,9 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <numbers>
+#include <span>
 
 namespace bluedart::core::detail {
 
@@ -26,6 +28,18 @@ inline float crease_cover_distance(double surface_area, std::size_t target_count
 inline float radius_factor(double curvature_c, double lambda2, double lambda3) {
   return static_cast<float>(1.0 + std::exp(curvature_c * lambda2) +
                             std::exp(curvature_c * lambda3));
+}
+
+// Whether the radius field is uniform over the throw's candidates: every factor equal to the
+// first one's (--uniform, or a flat input in the adaptive mode, where eq. 4 gives 3
+// everywhere). The gap fill's trial points per face (gap_fill.h) and the count model's weight
+// for them (count_control.h) both follow it, so the count is modelled for the fill that runs.
+inline bool has_uniform_radius(std::span<const float> radius_factor,
+                               std::span<const std::uint32_t> candidates) {
+  for (const std::uint32_t v : candidates) {
+    if (radius_factor[v] != radius_factor[candidates.front()]) return false;
+  }
+  return true;
 }
 
 }  // namespace bluedart::core::detail
