@@ -3,7 +3,8 @@
 // (refined domain, unfolded edges, chord test; optionally with relaxation sweeps) side by
 // side in one run, printed as one Markdown table. Per mesh, sampler and mode (uniform R, or
 // eq. 4's adaptive R):
-// - N and the output count (and its error in %), the whole sample() call's wall time;
+// - N and the output count (and its error in %), the whole sample() call's wall time, count
+//   control's passes and (--first-pass) how far its first pass's count was from N;
 // - in the reference metric of tests/support/reference_metric.h (red-green refinement to
 //   d_max / 8 with flat two-ring shortcuts, independent of core's graphs): rho, mean
 //   nearest-neighbour distance / d_max, coverage / d_min, the worst pair over R_i + R_j and
@@ -79,14 +80,16 @@ struct Row {
   double sample_ms = -1;
   bool with_radii = true;
   bool with_classes = true;
+  int passes = 0;                 // count control's passes (0: not sampled here)
+  double first_pass_error = NAN;  // --first-pass: the first pass's count over N, - 1
 };
 
 void print_header() {
   std::printf(
       "| mesh | sampler | mode | N | output | count error | rho | mean NN | coverage | LFE "
       "| corners hit | crease covered | judge corners | judge creases | worst pair "
-      "| overlap >10%% | sample ms |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "| overlap >10%% | sample ms | passes | first pass |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
 }
 
 // Measures `points` on `mesh` and prints one table row; stage times on stderr.
@@ -139,13 +142,15 @@ void measure(const core::TriangleMesh& mesh, const core::PointSet& points, const
       judged.crease_length == 0 ? "none" : number(100.0 * judged.crease_fraction(), "%.1f%%");
   std::printf(
       "| %s | %s | %s | %s | %zu | %s | %.3f | %.3f | %.2f | %s | %s | %s | %s | %s | %s | %s | "
-      "%s |\n",
+      "%s | %s | %s |\n",
       row.mesh.c_str(), row.sampler.c_str(), row.mode.c_str(), target.c_str(), row.output,
       error.c_str(), spacing.rho, spacing.mean_nn, spacing.coverage, number(lfe, "%.3f").c_str(),
       corners.c_str(), crease.c_str(), judge_corners.c_str(), judge_creases.c_str(),
       row.with_radii ? number(spacing.worst_pair, "%.3f").c_str() : "—",
       row.with_radii ? number(spacing.overlap_fraction, "%.4f").c_str() : "—",
-      row.sample_ms >= 0 ? number(row.sample_ms, "%.0f").c_str() : "—");
+      row.sample_ms >= 0 ? number(row.sample_ms, "%.0f").c_str() : "—",
+      row.passes > 0 ? std::to_string(row.passes).c_str() : "—",
+      number(100.0 * row.first_pass_error, "%+.2f%%").c_str());
   std::fflush(stdout);
 }
 
@@ -385,7 +390,7 @@ int usage(const char* program) {
       stderr,
       "usage: %s [--data DIR] [--samples N] [--shapes a,b,...] [--seed S]\n"
       "          [--mode uniform|adaptive|both] [--samplers paper,ours,relax] [--relax K]\n"
-      "          [--no-lfe] [--uncovered] [--density]\n"
+      "          [--no-lfe] [--uncovered] [--density] [--first-pass]\n"
       "       %s --write-meshes DIR [--levels K] [--shapes a,b,...] [--data DIR]\n"
       "       %s --judge MESH POINTS [--label NAME] [--time-ms T] [--samples N] [--no-lfe]\n"
       "  shapes: builtin:NAME, a path, or a file under DIR/meshes (default: the CAD\n"
@@ -396,6 +401,8 @@ int usage(const char* program) {
       "  --uncovered prints, on stderr, where the judge's creases are uncovered and why.\n"
       "  --density prints, on stderr, the samples' density (a local rho) by distance\n"
       "  to the judge's creases, and the feature samples' 1-D packing.\n"
+      "  --first-pass samples once more with one pass accepted within 50%% of N (the count\n"
+      "  control's first pass, at the count model's first scale) for the last column.\n"
       "  --write-meshes writes each mesh as DIR/NAME.obj, with --levels K midpoint-\n"
       "  subdivided K times first (DIR/NAME_FACES.obj).\n",
       program, program, program);
@@ -413,6 +420,7 @@ int main(int argc, char** argv) {
   bool with_lfe = true;
   bool with_uncovered = false;
   bool with_density = false;
+  bool with_first_pass = false;
   std::string write_dir;
   int relax_sweeps = 4;
   int levels = 0;
@@ -467,6 +475,8 @@ int main(int argc, char** argv) {
       with_uncovered = true;
     } else if (arg == "--density") {
       with_density = true;
+    } else if (arg == "--first-pass") {
+      with_first_pass = true;
     } else if (arg == "--write-meshes" && has_value) {
       write_dir = argv[++i];
     } else if (arg == "--levels" && has_value) {
@@ -567,6 +577,18 @@ int main(int argc, char** argv) {
           continue;
         }
         row.output = set->points.size();
+        row.passes = set->report.passes;
+        if (with_first_pass) {
+          core::SampleOptions first = run;
+          first.max_passes = 1;
+          first.count_tolerance = 0.5;
+          first.exact_count = false;
+          first.relax_sweeps = 0;
+          if (auto first_set = core::sample(*mesh, first)) {
+            row.first_pass_error =
+                static_cast<double>(first_set->report.maximal_count) / samples - 1.0;
+          }
+        }
         measure(*mesh, set->points, row, with_lfe);
         if (with_uncovered) print_uncovered(*mesh, set->points, row.mesh + " " + row.mode);
         if (with_density) print_density(*mesh, set->points, row.mesh + " " + row.mode);
