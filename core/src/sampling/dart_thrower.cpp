@@ -508,9 +508,10 @@ bool DartThrower::too_close_by_chord(std::uint32_t candidate, float radius, doub
   // Each close sample's graph bound, then the search toward them (target_search.h: the
   // answer of a Dijkstra run to the largest bound, without settling its whole disk).
   for (auto& entry : close_) entry.second = graph_bound * entry.second;
+  const SearchSource source{candidate, 0.0f};
   return chord_search_.any_within(domain_.domain.graph,
                                   std::span<const Eigen::Vector3d>(domain_.domain.positions),
-                                  candidate, close_, settled_);
+                                  std::span<const SearchSource>(&source, 1), close_, settled_);
 }
 
 }  // namespace bluedart::core::detail

@@ -96,7 +96,7 @@ bool corner_disks_cover(const std::array<const Eigen::Vector3d*, 3>& corner,
 }
 
 GapFill::GapFill(const GapFillDomain& domain, std::uint64_t seed)
-    : domain_(domain), seed_(seed), search_(StampedLabels(domain.positions.size())) {
+    : domain_(domain), seed_(seed), far_labels_(domain.positions.size()) {
   for (const float factor : domain.radius_factor) min_factor_ = std::min(min_factor_, factor);
 }
 
@@ -150,28 +150,19 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
     });
     if (blocked || across_.empty()) return !blocked;
     std::array<SearchSource, 3> sources;
-    float reach = 0;
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t v = domain_.planar_faces[f][k];
       sources[k] = {v, static_cast<float>((domain_.positions[v] - p).norm())};
     }
-    std::size_t remaining = across_.size();
     for (auto& [s, sum] : across_) {
       // Found through its anchor vertex, up to its offset from it.
       sum = kGraphBound * sum +
             static_cast<float>((position_of(s) - domain_.positions[anchor_of(s)]).norm());
-      reach = std::max(reach, sum);
+      s = anchor_of(s);
     }
-    search_.run(domain_.graph, std::span<const SearchSource>(sources), reach,
-                [&](std::uint32_t u, float distance) {
-                  for (const auto& [s, bound] : across_) {
-                    if (anchor_of(s) != u) continue;
-                    if (distance <= bound) blocked = true;
-                    --remaining;
-                  }
-                  return !blocked && remaining > 0;
-                });
-    return !blocked;
+    std::size_t expanded = 0;
+    return !far_search_.any_within(domain_.graph, domain_.positions,
+                                   std::span<const SearchSource>(sources), across_, expanded);
   };
 
   // A face's fill radius: R at the mean factor of its smooth corners.

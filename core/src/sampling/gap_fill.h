@@ -27,6 +27,7 @@
 #include "domain/shortest_paths.h"
 #include "sampling/point_grid.h"
 #include "sampling/radius_field.h"
+#include "sampling/target_search.h"
 
 namespace bluedart::core::detail {
 
@@ -94,7 +95,8 @@ class GapFill {
   std::uint64_t seed_;
   float min_factor_ = std::numeric_limits<float>::infinity();  // over every vertex
   std::vector<std::uint32_t> candidates_;                      // faces tried, in random order
-  ShortestPaths<StampedLabels> search_;                        // the far-side test's graph search
+  StampedLabels far_labels_;              // the far-side test's graph search: its labels,
+  TargetSearch far_search_{far_labels_};  // and the search (target_search.h)
   std::vector<std::pair<std::uint32_t, float>> across_;   // chord-close, other sheet: (id, sum)
   std::vector<std::pair<Eigen::Vector3d, double>> near_;  // near a face: (position, sum^2)
 };

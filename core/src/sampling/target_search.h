@@ -1,7 +1,7 @@
 #pragma once
-// Whether any of a few target vertices lies within its own bound of a source vertex in the
-// graph: the dart thrower's chord test (a kept sample close in a straight line, is it also
-// close along the surface?). Private to core/src.
+// Whether any of a few target vertices lies within its own bound of the sources in the graph:
+// the dart thrower's chord test and the gap fill's far-side test (a kept sample close in a
+// straight line, is it also close along the surface?). Private to core/src.
 //
 // An A* search toward the nearest target in a straight line: a vertex's estimate is its label
 // plus the Euclidean distance to the nearest target, shrunk by kSlack (graph paths are never
@@ -35,13 +35,13 @@ class TargetSearch {
   // Runs on `labels` (one per vertex), which another search may share between runs.
   explicit TargetSearch(StampedLabels& labels) : labels_(labels) {}
 
-  // True when some (vertex, bound) of `targets` lies within bound of `source` in `graph`
-  // (edge lengths >= the Euclidean distance of their ends in `positions`). `expanded` grows by
-  // the vertices the search expanded.
+  // True when some (vertex, bound) of `targets` lies within bound of `sources` (each at its
+  // starting distance) in `graph` (edge lengths >= the Euclidean distance of their ends in
+  // `positions`). `expanded` grows by the vertices the search expanded.
   template <class Graph>
   bool any_within(const Graph& graph, std::span<const Eigen::Vector3d> positions,
-                  std::uint32_t source, std::span<const std::pair<std::uint32_t, float>> targets,
-                  std::size_t& expanded) {
+                  std::span<const SearchSource> sources,
+                  std::span<const std::pair<std::uint32_t, float>> targets, std::size_t& expanded) {
     if (targets.empty()) return false;
     float largest = 0;
     for (const auto& [vertex, bound] : targets) largest = std::max(largest, bound);
@@ -49,12 +49,14 @@ class TargetSearch {
     heap_.clear();
     targets_ = targets;
     positions_ = positions;
-    if (reach(source, 0.0f, largest)) return true;
+    for (const SearchSource& source : sources) {
+      if (reach(source.vertex, source.distance, largest)) return true;
+    }
     while (!heap_.empty()) {
       const Entry top = heap_.front();
       std::pop_heap(heap_.begin(), heap_.end(), Later{});
       heap_.pop_back();
-      if (top.estimate > largest) return false;  // no target within its bound is left
+      if (top.estimate > largest) return false;              // no target within its bound is left
       if (top.distance > labels_.get(top.vertex)) continue;  // a shorter path came since
       ++expanded;
       bool found = false;
