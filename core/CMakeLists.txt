@@ -36,6 +36,7 @@ add_library(bluedart_core
   # sampling/: dart throwing and what follows it.
   src/sampling/throw_order.cpp
   src/sampling/dart_thrower.cpp
+  src/sampling/deferred_lowering.cpp
   src/sampling/count_control.cpp
   src/sampling/gap_fill.cpp
   src/sampling/relaxation.cpp

@@ -120,7 +120,8 @@ Result<detail::ThrowResult> throw_with_count_control(const TriangleMesh& input,
       detail::ThrowDomain{input, prepared.domain, prepared.features.classes,
                           prepared.features.radius_factor, prepared.order.order,
                           options.use_adaptive_radius && options.use_features,
-                          detail::crease_cover_distance(report.surface_area, options.target_count)},
+                          detail::crease_cover_distance(report.surface_area, options.target_count),
+                          detail::resolve_threads(options.threads)},
       options.chord_test, gap_fill, options.seed);
   const detail::CountControlOptions count_options{options.target_count, options.exact_count,
                                                   options.count_tolerance, options.max_passes};

@@ -9,6 +9,7 @@ bluedart_add_test(sampler_test MEASURES SOURCES sampler_test.cpp LIBS bluedart::
 bluedart_add_test(golden_output_test SOURCES golden_output_test.cpp LIBS bluedart::core)
 bluedart_add_test(memory_budget_test SOURCES memory_budget_test.cpp LIBS bluedart::core)
 bluedart_add_test(threads_test SOURCES threads_test.cpp LIBS bluedart::core)
+target_include_directories(threads_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)  # dart thrower
 bluedart_add_test(classification_test SOURCES classification_test.cpp LIBS bluedart::core)
 bluedart_add_test(feature_detection_test MEASURES SOURCES feature_detection_test.cpp LIBS bluedart::core)
 bluedart_add_test(sampler_data_test MEASURES SOURCES sampler_data_test.cpp LIBS bluedart::core)

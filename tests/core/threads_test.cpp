@@ -3,11 +3,15 @@
 // modes that take the refinement's different paths (splits with and without the vertex budget,
 // many flips, none, the paper's levels), and the option's range is checked. The input check
 // (check_mesh) and the connectivity (build_topology) give the same meshes, reports, tables and
-// first errors for any thread count on meshes of several chunks.
+// first errors for any thread count on meshes of several chunks. The dart thrower's smooth
+// phase, whose clearance searches wait and run together on every thread
+// (sampling/deferred_lowering.h), keeps the serial samples and settled-vertex count, with
+// flushes of many pending searches.
 
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -17,6 +21,7 @@
 #include "bluedart/core/mesh/shapes.h"
 #include "bluedart/core/mesh/topology.h"
 #include "bluedart/core/sampler.h"
+#include "sampling/dart_thrower.h"
 
 namespace bluedart::core {
 namespace {
@@ -156,6 +161,97 @@ DirtyGrid dirty_grid(int n, int copies) {
   mesh.positions.push_back({0.005, 0.005, 0.5});
   mesh.faces.push_back({at(0, 0), at(1, 1), static_cast<VertexIndex>(mesh.positions.size() - 1)});
   return grid;
+}
+
+// A throw domain on a sphere's M_sub with every kind of candidate: corners, a crease band
+// around the equator (walked as a front, its gaps closed) and the smooth rest, shuffled per
+// class; radius factors vary over [1, 2] when `adaptive`.
+struct ThrowFixture {
+  TriangleMesh mesh;
+  SamplingDomain domain;
+  std::vector<VertexClass> classes;
+  std::vector<float> radius_factor;
+  std::vector<std::uint32_t> order;
+  double radius_unit = 0;
+  std::size_t smooth_candidates = 0;
+};
+
+ThrowFixture make_throw_fixture(std::size_t target_count, bool adaptive) {
+  ThrowFixture f;
+  auto mesh = make_shape("sphere", 48);
+  EXPECT_TRUE(mesh.has_value());
+  f.mesh = std::move(*mesh);
+  const double area = surface_area(f.mesh);
+  f.radius_unit = std::sqrt(area / (3.0 * static_cast<double>(target_count)));
+  auto domain = build_domain(f.mesh, build_topology(f.mesh), f.radius_unit, DomainOptions{});
+  EXPECT_TRUE(domain.has_value());
+  f.domain = std::move(*domain);
+  const std::size_t n = f.domain.vertex_count();
+  const double radius = std::sqrt(area / (4 * std::acos(-1.0)));
+  std::vector<std::uint32_t> by_class[3];  // corner, sharp, smooth
+  for (std::uint32_t v = 0; v < n; ++v) {
+    const Eigen::Vector3d& p = f.domain.positions[v] / radius;
+    VertexClass c = VertexClass::kSmooth;
+    if (std::abs(p.z()) < 0.02) c = VertexClass::kSharp;
+    if (p.x() > 0.97 || p.y() > 0.97) c = VertexClass::kCorner;
+    f.classes.push_back(c);
+    f.radius_factor.push_back(adaptive ? static_cast<float>(1.5 + 0.5 * std::sin(6 * p.x())) : 1);
+    by_class[c == VertexClass::kCorner ? 0 : c == VertexClass::kSharp ? 1 : 2].push_back(v);
+  }
+  std::mt19937_64 random(19);
+  for (auto& list : by_class) {
+    for (std::size_t i = list.size(); i > 1; --i) std::swap(list[i - 1], list[random() % i]);
+    f.order.insert(f.order.end(), list.begin(), list.end());
+  }
+  f.smooth_candidates = by_class[2].size();
+  return f;
+}
+
+TEST(Threads, DartThrowerDeferredSearchesKeepTheSerialThrow) {
+  for (const bool adaptive : {false, true}) {
+    ThrowFixture f = make_throw_fixture(16000, adaptive);
+    const auto throw_with = [&](unsigned threads) {
+      const detail::ThrowDomain domain{f.mesh,
+                                       f.domain,
+                                       f.classes,
+                                       f.radius_factor,
+                                       f.order,
+                                       /*use_corner_radius_cap=*/adaptive,
+                                       static_cast<float>(f.radius_unit),
+                                       threads};
+      detail::DartThrower thrower(domain, /*chord_test=*/true, /*fill_gaps=*/true, 5);
+      // Two passes: the second starts from the first's state (reset on every run).
+      auto first = thrower.run(0.8 * f.radius_unit, {});
+      auto second = thrower.run(f.radius_unit, {});
+      EXPECT_TRUE(first.has_value() && second.has_value());
+      return std::make_pair(std::move(*first), std::move(*second));
+    };
+    const auto reference = throw_with(1);
+    EXPECT_EQ(reference.second.deferred.searches, 0u);  // one thread: no search waits
+    ASSERT_GT(reference.second.size(), 3000u);
+    for (const unsigned threads : {2u, 3u, 8u}) {
+      const auto result = throw_with(threads);
+      const std::string what =
+          std::string(adaptive ? "adaptive" : "uniform") + " threads " + std::to_string(threads);
+      for (const auto* pass : {&result.first, &result.second}) {
+        const detail::ThrowResult& expected =
+            pass == &result.first ? reference.first : reference.second;
+        EXPECT_EQ(pass->samples, expected.samples) << what;
+        EXPECT_EQ(pass->capped_radii, expected.capped_radii) << what;
+        ASSERT_EQ(pass->fills.size(), expected.fills.size()) << what;
+        for (std::size_t k = 0; k < pass->fills.size(); ++k) {
+          EXPECT_EQ(pass->fills[k].position, expected.fills[k].position) << what;
+        }
+        EXPECT_EQ(pass->settled_vertices, expected.settled_vertices) << what;
+        // The path under test ran: the smooth samples waited, in flushes of many searches.
+        const detail::DeferredStats& stats = pass->deferred;
+        EXPECT_GT(stats.searches, pass->size() / 2) << what;
+        EXPECT_GT(stats.parallel_searches, stats.searches * 9 / 10) << what;
+        EXPECT_GE(stats.largest_flush, 32u) << what;
+        EXPECT_GE(stats.searches, 8 * stats.flushes) << what;
+      }
+    }
+  }
 }
 
 TEST(Threads, CheckMeshSameForAnyThreadCount) {

@@ -29,30 +29,43 @@ inline std::size_t chunk_count(std::size_t count, std::size_t chunk_size) {
   return (count + chunk_size - 1) / chunk_size;
 }
 
+/// Calls task(worker, chunk, begin, end) once for each chunk [begin, end) of [0, count) of
+/// `chunk_size` elements (the last one shorter), on up to `threads` threads (the caller's
+/// among them, worker 0; the others 1, 2, ...: an index into per-thread scratch); returns when
+/// all are done. Chunks are handed out in increasing order, but may run in any order, at once
+/// and on any worker: a task must touch only its chunk's outputs and its worker's scratch.
+template <class Task>
+void for_each_chunk_on_workers(std::size_t count, std::size_t chunk_size, unsigned threads,
+                               Task&& task) {
+  const std::size_t chunks = chunk_count(count, chunk_size);
+  auto run_chunk = [&](std::size_t worker, std::size_t chunk) {
+    const std::size_t begin = chunk * chunk_size;
+    task(worker, chunk, begin, std::min(count, begin + chunk_size));
+  };
+  const std::size_t workers = std::min<std::size_t>(std::max(1u, threads), chunks);
+  if (workers <= 1) {
+    for (std::size_t chunk = 0; chunk < chunks; ++chunk) run_chunk(0, chunk);
+    return;
+  }
+  std::atomic<std::size_t> next{0};
+  auto work = [&](std::size_t worker) {
+    for (std::size_t chunk = next++; chunk < chunks; chunk = next++) run_chunk(worker, chunk);
+  };
+  std::vector<std::jthread> pool;
+  pool.reserve(workers - 1);
+  for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(work, w);
+  work(0);
+}
+
 /// Calls task(chunk, begin, end) once for each chunk [begin, end) of [0, count) of
 /// `chunk_size` elements (the last one shorter), on up to `threads` threads (the caller's
 /// among them); returns when all are done. Chunks are handed out in increasing order, but may
 /// run in any order and at once: a task must touch only its chunk's outputs.
 template <class Task>
 void for_each_chunk(std::size_t count, std::size_t chunk_size, unsigned threads, Task&& task) {
-  const std::size_t chunks = chunk_count(count, chunk_size);
-  auto run_chunk = [&](std::size_t chunk) {
-    const std::size_t begin = chunk * chunk_size;
-    task(chunk, begin, std::min(count, begin + chunk_size));
-  };
-  const std::size_t workers = std::min<std::size_t>(std::max(1u, threads), chunks);
-  if (workers <= 1) {
-    for (std::size_t chunk = 0; chunk < chunks; ++chunk) run_chunk(chunk);
-    return;
-  }
-  std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    for (std::size_t chunk = next++; chunk < chunks; chunk = next++) run_chunk(chunk);
-  };
-  std::vector<std::jthread> pool;
-  pool.reserve(workers - 1);
-  for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(work);
-  work();
+  for_each_chunk_on_workers(count, chunk_size, threads,
+                            [&](std::size_t, std::size_t chunk, std::size_t begin,
+                                std::size_t end) { task(chunk, begin, end); });
 }
 
 /// for_each_chunk with task(begin, end) over chunks of `chunk_size`: the common case of a loop

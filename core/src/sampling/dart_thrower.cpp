@@ -21,6 +21,9 @@ constexpr float kFrontReach = 1.75f;
 // is taken as clear (the reference metric's worst pair stays above 0.99).
 constexpr float kChordNear = 1.5f;
 constexpr float kGapNear = 1.05f;
+// With more than one thread, the smooth phase's pending searches run at the latest when this
+// many wait (a flush comes sooner when a candidate is near one, deferred_lowering.h).
+constexpr std::size_t kMaxPending = 4096;
 }  // namespace
 
 // Instead of searching around every candidate, the thrower keeps clearance[v] = min over
@@ -63,6 +66,10 @@ DartThrower::DartThrower(const ThrowDomain& domain, bool chord_test, bool fill_g
   }
   if (first_sharp_ < feature_candidates_) tried_.assign(domain.domain.graph.vertex_count(), 0);
   const SamplingDomain& sub = domain.domain;
+  if (domain.threads > 1) {
+    deferred_.emplace(sub.graph, sub.positions, std::span<float>(clearance_),
+                      std::span<std::uint32_t>(owner_), domain.threads);
+  }
   if (fill_gaps && !sub.planar_faces.empty()) {
     gap_fill_.emplace(
         GapFillDomain{domain.input, sub.positions, sub.location, domain.classes,
@@ -79,6 +86,7 @@ std::optional<ThrowResult> DartThrower::run(double radius_unit, const PassProgre
   const float max_radius = static_cast<float>(radius_unit * max_factor_);
   ThrowResult result;
   kept_.reset(2.0 * max_radius);
+  if (deferred_) deferred_->reset(max_radius, max_radius);  // the smooth phase's reach
   cap_corner_radii(radius_unit);
   std::fill(tried_.begin(), tried_.end(), 0);
   front_ = {};
@@ -106,10 +114,29 @@ std::optional<ThrowResult> DartThrower::run(double radius_unit, const PassProgre
     const std::uint32_t candidate = domain_.order[i];
     const float radius = radius_of(candidate, radius_unit);
     // Rejected: an accepted disk lies within R(c). It leaves the list for good, since the
-    // accepted set only grows.
+    // accepted set only grows (and a pending search only lowers the clearance).
     if (!(clearance_[candidate] > radius)) continue;
+    if (deferred_ && i >= feature_candidates_) {
+      // The smooth phase: the serial answer needs the clearance and owner that no pending
+      // search changes (deferred_lowering.h).
+      const Eigen::Vector3d& p = domain_.domain.positions[candidate];
+      if (deferred_->blocks_test(p)) {
+        settled_ += deferred_->flush();
+        if (!(clearance_[candidate] > radius)) continue;
+      }
+      if (chord_test_ && too_close_by_chord(candidate, radius, radius_unit)) continue;
+      if (deferred_->blocks_join(p, radius) || deferred_->size() >= kMaxPending) {
+        settled_ += deferred_->flush();
+      }
+      accept(candidate, radius, radius_unit, max_radius, result, /*defer=*/true);
+      continue;
+    }
     if (chord_test_ && too_close_by_chord(candidate, radius, radius_unit)) continue;
     accept(candidate, radius, radius_unit, max_radius, result);
+  }
+  if (deferred_) {
+    settled_ += deferred_->flush();  // the gap fill reads the clearance
+    result.deferred = deferred_->stats();
   }
   std::sort(result.capped_radii.begin(), result.capped_radii.end());
   result.settled_vertices = settled_;
@@ -127,8 +154,12 @@ std::optional<ThrowResult> DartThrower::run(double radius_unit, const PassProgre
 }
 
 void DartThrower::accept(std::uint32_t candidate, float radius, double radius_unit,
-                         float max_radius, ThrowResult& result) {
-  lower_clearance(candidate, radius, max_radius);
+                         float max_radius, ThrowResult& result, bool defer) {
+  if (defer) {
+    deferred_->add(candidate, radius);
+  } else {
+    lower_clearance(candidate, radius, max_radius);
+  }
   if (chord_test_ || gap_fill_) kept_.insert(candidate, domain_.domain.positions[candidate]);
   result.samples.push_back(candidate);
   if (radius < static_cast<float>(radius_unit * domain_.radius_factor[candidate])) {

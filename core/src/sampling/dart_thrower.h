@@ -31,6 +31,7 @@
 #include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/point_set.h"
 #include "domain/shortest_paths.h"
+#include "sampling/deferred_lowering.h"
 #include "sampling/gap_fill.h"
 #include "sampling/point_grid.h"
 
@@ -55,6 +56,11 @@ struct ThrowDomain {
   // vertex's radius is also at most 0.8 of it, so the walk's steps (2 R plus an edge) leave
   // no crease point farther than it from a sample.
   float crease_cover_distance = 0;
+  // Worker threads of the smooth phase's clearance searches (>= 1; the sampler passes
+  // SampleOptions::threads resolved). Same bytes for any value: with more than one, the
+  // searches of the smooth candidates' accepted samples wait and run together
+  // (deferred_lowering.h); with one, each runs when its sample is accepted.
+  unsigned threads = 1;
 };
 
 // One pass's samples in acceptance order: M_sub vertices, then gap fills, which appear as
@@ -66,8 +72,11 @@ struct ThrowResult {
   std::vector<std::pair<std::uint32_t, float>> capped_radii;
   double fill_ms = 0;  // wall time of the pass's gap fill
   // Vertices settled by the pass's graph searches (clearance, chord test, corner caps): over
-  // M_sub's vertex count, the pass's cost in full Dijkstra passes.
+  // M_sub's vertex count, the pass's cost in full Dijkstra passes. The same for any thread
+  // count.
   std::size_t settled_vertices = 0;
+  // With more than one thread: the smooth phase's deferred searches (deferred_lowering.h).
+  DeferredStats deferred;
   std::size_t size() const { return samples.size(); }
 };
 
@@ -92,9 +101,10 @@ class DartThrower {
 
  private:
   void lower_clearance(std::uint32_t sample, float radius, float max_radius);
-  // Accepts `candidate` (valid at `radius`) into `result`.
+  // Accepts `candidate` (valid at `radius`) into `result`; its search waits in deferred_ when
+  // `defer`.
   void accept(std::uint32_t candidate, float radius, double radius_unit, float max_radius,
-              ThrowResult& result);
+              ThrowResult& result, bool defer = false);
   // Throws the sharp candidates as a front along the creases (see the .cpp).
   void walk_crease_front(double radius_unit, float max_radius, ThrowResult& result);
   // Closes the crease gaps left after the feature candidates (see the file comment).
@@ -125,6 +135,7 @@ class DartThrower {
   std::vector<float> clearance_;      // graph distance to the nearest accepted disk (< 0: inside)
   std::vector<std::uint32_t> owner_;  // with the chord test: the sample that set clearance_
   ShortestPaths<FieldLabels> lower_;  // lowers clearance_
+  std::optional<DeferredLowering> deferred_;  // with more than one thread (smooth phase)
   float max_factor_ = 1.0f;
   bool chord_test_ = true;
   std::optional<GapFill> gap_fill_;
