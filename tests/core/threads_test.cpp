@@ -249,6 +249,9 @@ TEST(Threads, DartThrowerDeferredSearchesKeepTheSerialThrow) {
         EXPECT_GT(stats.parallel_searches, stats.searches * 9 / 10) << what;
         EXPECT_GE(stats.largest_flush, 32u) << what;
         EXPECT_GE(stats.searches, 8 * stats.flushes) << what;
+        // Most chord tests ran ahead, on every thread; some ran again.
+        EXPECT_GT(pass->chord_tests_ahead, 4 * pass->chord_tests_again) << what;
+        EXPECT_GT(pass->chord_tests_again, 0u) << what;
       }
     }
   }

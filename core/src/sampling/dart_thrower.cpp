@@ -1,9 +1,12 @@
 #include "sampling/dart_thrower.h"
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <limits>
+
+#include "common/parallel.h"
 
 namespace bluedart::core::detail {
 namespace {
@@ -24,6 +27,18 @@ constexpr float kGapNear = 1.05f;
 // With more than one thread, the smooth phase's pending searches run at the latest when this
 // many wait (a flush comes sooner when a candidate is near one, deferred_lowering.h).
 constexpr std::size_t kMaxPending = 4096;
+// Progress is reported every this many candidates.
+constexpr std::size_t kReportEvery = 16384;
+// With more than one thread, the smooth candidates are tested ahead in windows (throw_smooth):
+// the first window's size, the largest, and the chord tests a window should hold before it
+// grows. Chord tests per task of the window's parallel step.
+constexpr std::size_t kFirstWindow = 2048;
+constexpr std::size_t kMaxWindow = std::size_t{1} << 17;
+constexpr std::size_t kWindowTests = 1024;
+constexpr std::size_t kAheadChunk = 128;
+// Threads that run chord tests ahead: each beyond the first holds its own search labels (8 B
+// per M_sub vertex).
+constexpr unsigned kMaxAheadThreads = 4;
 }  // namespace
 
 // Instead of searching around every candidate, the thrower keeps clearance[v] = min over
@@ -69,6 +84,10 @@ DartThrower::DartThrower(const ThrowDomain& domain, bool chord_test, bool fill_g
   if (domain.threads > 1) {
     deferred_.emplace(sub.graph, sub.positions, std::span<float>(clearance_),
                       std::span<std::uint32_t>(owner_), domain.threads);
+    if (chord_test) {
+      const unsigned ahead = std::min(domain.threads, kMaxAheadThreads);
+      for (unsigned t = 1; t < ahead; ++t) ahead_searches_.emplace_back(sub.graph.vertex_count());
+    }
   }
   if (fill_gaps && !sub.planar_faces.empty()) {
     gap_fill_.emplace(
@@ -96,7 +115,6 @@ std::optional<ThrowResult> DartThrower::run(double radius_unit, const PassProgre
   // clearance counts).
   front_radius_ = 0;
   const std::size_t candidate_count = domain_.order.size();
-  constexpr std::size_t kReportEvery = 16384;
   for (std::size_t i = 0; i <= candidate_count; ++i) {
     if (i < candidate_count && i % kReportEvery == 0 && progress.vertices &&
         !progress.vertices(static_cast<double>(i) / static_cast<double>(candidate_count))) {
@@ -111,32 +129,17 @@ std::optional<ThrowResult> DartThrower::run(double radius_unit, const PassProgre
       in_feature_phase_ = false;
     }
     if (i == candidate_count) break;
+    if (deferred_ && i == feature_candidates_) {
+      if (!throw_smooth(i, radius_unit, max_radius, result, progress)) return std::nullopt;
+      break;
+    }
     const std::uint32_t candidate = domain_.order[i];
     const float radius = radius_of(candidate, radius_unit);
     // Rejected: an accepted disk lies within R(c). It leaves the list for good, since the
-    // accepted set only grows (and a pending search only lowers the clearance).
+    // accepted set only grows.
     if (!(clearance_[candidate] > radius)) continue;
-    if (deferred_ && i >= feature_candidates_) {
-      // The smooth phase: the serial answer needs the clearance and owner that no pending
-      // search changes (deferred_lowering.h).
-      const Eigen::Vector3d& p = domain_.domain.positions[candidate];
-      if (deferred_->blocks_test(p)) {
-        settled_ += deferred_->flush();
-        if (!(clearance_[candidate] > radius)) continue;
-      }
-      if (chord_test_ && too_close_by_chord(candidate, radius, radius_unit)) continue;
-      if (deferred_->blocks_join(p, radius) || deferred_->size() >= kMaxPending) {
-        settled_ += deferred_->flush();
-      }
-      accept(candidate, radius, radius_unit, max_radius, result, /*defer=*/true);
-      continue;
-    }
     if (chord_test_ && too_close_by_chord(candidate, radius, radius_unit)) continue;
     accept(candidate, radius, radius_unit, max_radius, result);
-  }
-  if (deferred_) {
-    settled_ += deferred_->flush();  // the gap fill reads the clearance
-    result.deferred = deferred_->stats();
   }
   std::sort(result.capped_radii.begin(), result.capped_radii.end());
   result.settled_vertices = settled_;
@@ -151,6 +154,116 @@ std::optional<ThrowResult> DartThrower::run(double radius_unit, const PassProgre
             .count();
   }
   return result;
+}
+
+// The smooth candidates from `begin` on, with more than one thread. Window by window, every
+// thread first tests candidates ahead against the current state (the field, its owners and
+// the kept samples: read only): rejected by the field, which is final as the field only
+// lowers, or the chord test's answer and the settled count of its search. Then, in order,
+// each candidate is decided as the serial throw decides it (deferred_lowering.h for the
+// searches), taking the answer found ahead when its inputs are unchanged: the clearance and
+// owner at the candidate the same bits, and no sample kept in this window within the chord
+// test's reach of it (one would join its list of close samples); else the test runs again.
+// The settled count adds each answer used once, as the serial throw counts it.
+bool DartThrower::throw_smooth(std::size_t begin, double radius_unit, float max_radius,
+                               ThrowResult& result, const PassProgress& progress) {
+  const std::size_t count = domain_.order.size();
+  const Eigen::Vector3d* positions = domain_.domain.positions.data();
+  window_kept_.reset(2.0 * max_radius);
+  std::size_t window = kFirstWindow;
+  for (std::size_t start = begin; start < count;) {
+    const std::size_t stop = std::min(count, start + window);
+    for (std::size_t i = (start + kReportEvery - 1) / kReportEvery * kReportEvery; i < stop;
+         i += kReportEvery) {
+      if (progress.vertices &&
+          !progress.vertices(static_cast<double>(i) / static_cast<double>(count))) {
+        return false;
+      }
+    }
+    ahead_.resize(stop - start);
+    const unsigned threads = chord_test_ ? 1 + static_cast<unsigned>(ahead_searches_.size()) : 1;
+    for_each_chunk_on_workers(
+        stop - start, kAheadChunk, threads,
+        [&](std::size_t worker, std::size_t, std::size_t first, std::size_t last) {
+          auto& search = worker == 0 ? search_ : ahead_searches_[worker - 1].search;
+          auto& close = worker == 0 ? close_ : ahead_searches_[worker - 1].close;
+          for (std::size_t k = first; k < last; ++k) {
+            const std::uint32_t candidate = domain_.order[start + k];
+            const float radius = radius_of(candidate, radius_unit);
+            Ahead& ahead = ahead_[k];
+            ahead.clearance = clearance_[candidate];
+            ahead.settled = 0;
+            if (!(ahead.clearance > radius)) {
+              ahead.state = Ahead::kRejected;
+              continue;
+            }
+            if (!chord_test_) {
+              ahead.state = Ahead::kClear;
+              continue;
+            }
+            ahead.owner = owner_[candidate];
+            ahead.state =
+                chord_near(candidate, radius, radius_unit, kChordNear, search, close, ahead.settled)
+                    ? Ahead::kNear
+                    : Ahead::kClear;
+          }
+        });
+    window_kept_.reset(2.0 * max_radius);
+    std::size_t tests = 0;
+    for (std::size_t k = 0; k < stop - start; ++k) {
+      const Ahead& ahead = ahead_[k];
+      if (ahead.state == Ahead::kRejected) continue;
+      ++tests;
+      const std::uint32_t candidate = domain_.order[start + k];
+      const float radius = radius_of(candidate, radius_unit);
+      if (!(clearance_[candidate] > radius)) continue;
+      const Eigen::Vector3d& p = positions[candidate];
+      // The serial answer needs the clearance and owner that no pending search changes.
+      if (deferred_->blocks_test(p)) {
+        settled_ += deferred_->flush();
+        if (!(clearance_[candidate] > radius)) continue;
+      }
+      if (chord_test_) {
+        bool near = false;
+        if (std::bit_cast<std::uint32_t>(clearance_[candidate]) ==
+                std::bit_cast<std::uint32_t>(ahead.clearance) &&
+            owner_[candidate] == ahead.owner &&
+            !kept_in_window_near(candidate, radius, radius_unit)) {
+          near = ahead.state == Ahead::kNear;
+          settled_ += ahead.settled;
+          ++result.chord_tests_ahead;
+        } else {
+          near = too_close_by_chord(candidate, radius, radius_unit);
+          ++result.chord_tests_again;
+        }
+        if (near) continue;
+      }
+      if (deferred_->blocks_join(p, radius) || deferred_->size() >= kMaxPending) {
+        settled_ += deferred_->flush();
+      }
+      accept(candidate, radius, radius_unit, max_radius, result, /*defer=*/true);
+      window_kept_.insert(candidate, p);
+    }
+    start = stop;
+    if (tests < kWindowTests) window = std::min(kMaxWindow, 2 * window);
+  }
+  settled_ += deferred_->flush();  // the gap fill reads the clearance
+  result.deferred = deferred_->stats();
+  return true;
+}
+
+// Whether a sample kept in this window would be among the chord test's close samples of
+// `candidate` (too_close_by_chord's straight-line test, the same expression).
+bool DartThrower::kept_in_window_near(std::uint32_t candidate, float radius,
+                                      double radius_unit) const {
+  const Eigen::Vector3d& p = domain_.domain.positions[candidate];
+  bool found = false;
+  window_kept_.around(p, [&](std::uint32_t s) {
+    if (found) return;
+    const float sum = radius + radius_of(s, radius_unit);
+    found = (domain_.domain.positions[s] - p).squaredNorm() < static_cast<double>(sum) * sum;
+  });
+  return found;
 }
 
 void DartThrower::accept(std::uint32_t candidate, float radius, double radius_unit,
@@ -513,6 +626,13 @@ void DartThrower::walk_crease_front(double radius_unit, float max_radius, ThrowR
 // side of a thin wall or fold apart from this test.
 bool DartThrower::too_close_by_chord(std::uint32_t candidate, float radius, double radius_unit,
                                      float graph_bound) {
+  return chord_near(candidate, radius, radius_unit, graph_bound, search_, close_, settled_);
+}
+
+bool DartThrower::chord_near(std::uint32_t candidate, float radius, double radius_unit,
+                             float graph_bound, ShortestPaths<StampedLabels>& search,
+                             std::vector<std::pair<std::uint32_t, float>>& close_,
+                             std::size_t& settled) const {
   const Eigen::Vector3d& p = domain_.domain.positions[candidate];
   close_.clear();
   float reach = 0;
@@ -546,8 +666,8 @@ bool DartThrower::too_close_by_chord(std::uint32_t candidate, float radius, doub
   }
   std::size_t unsettled = close_.size();
   bool near = false;
-  search_.run(domain_.domain.graph, candidate, reach, [&](std::uint32_t vertex, float distance) {
-    ++settled_;
+  search.run(domain_.domain.graph, candidate, reach, [&](std::uint32_t vertex, float distance) {
+    ++settled;
     for (const auto& [s, sum] : close_) {
       if (s != vertex) continue;
       if (distance <= graph_bound * sum) near = true;

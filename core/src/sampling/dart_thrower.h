@@ -75,8 +75,11 @@ struct ThrowResult {
   // M_sub's vertex count, the pass's cost in full Dijkstra passes. The same for any thread
   // count.
   std::size_t settled_vertices = 0;
-  // With more than one thread: the smooth phase's deferred searches (deferred_lowering.h).
+  // With more than one thread: the smooth phase's deferred searches (deferred_lowering.h),
+  // and its chord tests run ahead whose answer was taken, or run again (state changed).
   DeferredStats deferred;
+  std::size_t chord_tests_ahead = 0;
+  std::size_t chord_tests_again = 0;
   std::size_t size() const { return samples.size(); }
 };
 
@@ -129,6 +132,16 @@ class DartThrower {
   // samples 1.05).
   bool too_close_by_chord(std::uint32_t candidate, float radius, double radius_unit,
                           float graph_bound = 1.5f);
+  // The chord test with the given search and scratch, adding its settled vertices to
+  // `settled`; reads the thrower's state only.
+  bool chord_near(std::uint32_t candidate, float radius, double radius_unit, float graph_bound,
+                  ShortestPaths<StampedLabels>& search,
+                  std::vector<std::pair<std::uint32_t, float>>& close, std::size_t& settled) const;
+  // With more than one thread: the smooth candidates from `begin` on (see the .cpp). False
+  // when cancelled.
+  bool throw_smooth(std::size_t begin, double radius_unit, float max_radius, ThrowResult& result,
+                    const PassProgress& progress);
+  bool kept_in_window_near(std::uint32_t candidate, float radius, double radius_unit) const;
 
   ThrowDomain domain_;
   std::size_t settled_ = 0;           // vertices settled by this pass's searches
@@ -136,6 +149,23 @@ class DartThrower {
   std::vector<std::uint32_t> owner_;  // with the chord test: the sample that set clearance_
   ShortestPaths<FieldLabels> lower_;  // lowers clearance_
   std::optional<DeferredLowering> deferred_;  // with more than one thread (smooth phase)
+  // With more than one thread, throw_smooth's tests ahead: per candidate of the window, the
+  // state they read and what they found; the search scratch of the threads beyond the first.
+  struct Ahead {
+    enum State : std::uint8_t { kRejected, kNear, kClear };
+    float clearance = 0;
+    std::uint32_t owner = 0;
+    std::size_t settled = 0;
+    State state = kRejected;
+  };
+  struct AheadSearch {
+    explicit AheadSearch(std::size_t vertex_count) : search(StampedLabels(vertex_count)) {}
+    ShortestPaths<StampedLabels> search;
+    std::vector<std::pair<std::uint32_t, float>> close;
+  };
+  std::vector<Ahead> ahead_;
+  std::vector<AheadSearch> ahead_searches_;
+  PointGrid window_kept_;  // the samples kept in throw_smooth's current window
   float max_factor_ = 1.0f;
   bool chord_test_ = true;
   std::optional<GapFill> gap_fill_;
