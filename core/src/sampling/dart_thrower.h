@@ -18,6 +18,11 @@
 // valid a kept non-corner sample near v moves (up to R) onto a sharp vertex within 0.8 D of v, when
 // it is valid there without its old place and every sharp vertex it covered stays covered. The added and moved samples satisfy the test above
 // with their own radii, so the guarantee holds.
+//
+// With ThrowDomain::threads > 1 the smooth phase's searches (the clearance searches of the
+// samples kept, deferred_lowering.h, and the chord tests, run ahead in windows) run on every
+// thread; the decisions stay in order, and the samples, fills and settled-vertex count are
+// those of one thread (the .cpp says why).
 
 #include <cstdint>
 #include <functional>
