@@ -17,11 +17,13 @@
 
 #include <gtest/gtest.h>
 
+#include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/mesh/shapes.h"
 #include "bluedart/core/mesh/topology.h"
 #include "bluedart/core/sampler.h"
 #include "sampling/dart_thrower.h"
+#include "test_data.h"
 
 namespace bluedart::core {
 namespace {
@@ -205,6 +207,46 @@ ThrowFixture make_throw_fixture(std::size_t target_count, bool adaptive) {
   }
   f.smooth_candidates = by_class[2].size();
   return f;
+}
+
+// The deferred searches' rules (deferred_lowering.h) rest on this: no edge of M_sub's graph,
+// unfolded edges and the refinement's flipped edges included, is shorter than the straight
+// line between its ends (beyond float rounding), so no graph path is either.
+TEST(Threads, GraphEdgesAreNoShorterThanChords) {
+  std::vector<std::pair<std::string, TriangleMesh>> meshes;
+  for (const char* shape : {"sphere", "bracket", "strip_plane", "noisy_scan_box", "torus"}) {
+    auto mesh = make_shape(shape, 24);
+    ASSERT_TRUE(mesh.has_value()) << shape;
+    meshes.emplace_back(shape, std::move(*mesh));
+  }
+  for (const char* relative : {"meshes/fandisk.off", "meshes/bun_zipper.ply"}) {
+    const auto path = testing::shared_file(relative);
+    if (!path) continue;
+    auto loaded = io::read_mesh_file(*path);
+    ASSERT_TRUE(loaded.has_value()) << relative;
+    auto checked = check_mesh(loaded->mesh);
+    ASSERT_TRUE(checked.has_value()) << relative;
+    meshes.emplace_back(relative, std::move(checked->mesh));
+  }
+  for (const auto& [shape, mesh] : meshes) {
+    for (const DomainKind kind : {DomainKind::kRefined, DomainKind::kSubdivisionLevels}) {
+      DomainOptions options;
+      options.kind = kind;
+      const double radius = std::sqrt(surface_area(mesh) / 3000.0);
+      auto domain = build_domain(mesh, build_topology(mesh), radius, options);
+      ASSERT_TRUE(domain.has_value()) << shape;
+      const SurfaceGraph& graph = domain->graph;
+      std::size_t shorter = 0;
+      for (std::uint32_t v = 0; v + 1 < graph.offsets.size(); ++v) {
+        for (std::uint32_t e = graph.offsets[v]; e < graph.offsets[v + 1]; ++e) {
+          const double chord =
+              (domain->positions[graph.neighbors[e]] - domain->positions[v]).norm();
+          if (graph.lengths[e] < (1 - 1e-5) * chord) ++shorter;
+        }
+      }
+      EXPECT_EQ(shorter, 0u) << shape << (kind == DomainKind::kRefined ? " refined" : " levels");
+    }
+  }
 }
 
 TEST(Threads, DartThrowerDeferredSearchesKeepTheSerialThrow) {
