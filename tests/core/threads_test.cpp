@@ -269,6 +269,32 @@ TEST(Threads, DartThrowerDeferredSearchesKeepTheSerialThrow) {
       return std::make_pair(std::move(*first), std::move(*second));
     };
     const auto reference = throw_with(1);
+    // Cancelled in the smooth phase (past the feature candidates), then run again: the same
+    // samples as an uncancelled throw.
+    {
+      const detail::ThrowDomain domain{f.mesh,
+                                       f.domain,
+                                       f.classes,
+                                       f.radius_factor,
+                                       f.order,
+                                       adaptive,
+                                       static_cast<float>(f.radius_unit),
+                                       2};
+      detail::DartThrower thrower(domain, true, true, 5);
+      const double smooth_start =
+          1.0 - static_cast<double>(f.smooth_candidates) / static_cast<double>(f.order.size());
+      bool reached = false;
+      detail::PassProgress cancel{[&](double fraction) {
+                                    reached = reached || fraction > smooth_start;
+                                    return !(fraction > smooth_start + 0.2);
+                                  },
+                                  {}};
+      EXPECT_FALSE(thrower.run(f.radius_unit, cancel).has_value());
+      EXPECT_TRUE(reached);
+      auto again = thrower.run(f.radius_unit, {});
+      ASSERT_TRUE(again.has_value());
+      EXPECT_EQ(again->samples, reference.second.samples);
+    }
     EXPECT_EQ(reference.second.deferred.searches, 0u);  // one thread: no search waits
     ASSERT_GT(reference.second.size(), 3000u);
     for (const unsigned threads : {2u, 3u, 8u}) {
