@@ -22,6 +22,7 @@
 #include "bluedart/core/mesh/shapes.h"
 #include "bluedart/core/mesh/topology.h"
 #include "bluedart/core/sampler.h"
+#include "common/worker_pool.h"
 #include "sampling/dart_thrower.h"
 #include "test_data.h"
 
@@ -207,6 +208,34 @@ ThrowFixture make_throw_fixture(std::size_t target_count, bool adaptive) {
   }
   f.smooth_candidates = by_class[2].size();
   return f;
+}
+
+// The dart thrower's pool: every chunk of every job runs once, on a worker below the job's
+// limit, whether or not the pool's threads wake up in time; jobs follow each other at once.
+TEST(Threads, WorkerPoolRunsEachChunkOnce) {
+  for (const unsigned threads : {1u, 2u, 3u, 8u}) {
+    detail::WorkerPool pool(threads);
+    EXPECT_EQ(pool.size(), threads);
+    for (std::size_t job = 0; job < 300; ++job) {
+      const std::size_t count = (job * 37) % 1000;
+      const std::size_t max_workers = 1 + job % 4;
+      std::vector<int> hits(count, 0);
+      std::vector<std::size_t> worker_of(count, 0);
+      pool.run(
+          count, 1 + job % 7,
+          [&](std::size_t worker, std::size_t, std::size_t begin, std::size_t end) {
+            for (std::size_t k = begin; k < end; ++k) {
+              ++hits[k];
+              worker_of[k] = worker;
+            }
+          },
+          max_workers);
+      for (std::size_t k = 0; k < count; ++k) {
+        ASSERT_EQ(hits[k], 1) << "threads " << threads << " job " << job << " element " << k;
+        ASSERT_LT(worker_of[k], std::min<std::size_t>(threads, max_workers));
+      }
+    }
+  }
 }
 
 // The deferred searches' rules (deferred_lowering.h) rest on this: no edge of M_sub's graph,

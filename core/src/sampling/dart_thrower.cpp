@@ -6,7 +6,7 @@
 #include <cmath>
 #include <limits>
 
-#include "common/parallel.h"
+#include "common/worker_pool.h"
 
 namespace bluedart::core::detail {
 namespace {
@@ -82,8 +82,9 @@ DartThrower::DartThrower(const ThrowDomain& domain, bool chord_test, bool fill_g
   if (first_sharp_ < feature_candidates_) tried_.assign(domain.domain.graph.vertex_count(), 0);
   const SamplingDomain& sub = domain.domain;
   if (domain.threads > 1) {
+    pool_.emplace(domain.threads);
     deferred_.emplace(sub.graph, sub.positions, std::span<float>(clearance_),
-                      std::span<std::uint32_t>(owner_), domain.threads);
+                      std::span<std::uint32_t>(owner_), *pool_);
     if (chord_test) {
       const unsigned ahead = std::min(domain.threads, kMaxAheadThreads);
       for (unsigned t = 1; t < ahead; ++t) ahead_searches_.emplace_back(sub.graph.vertex_count());
@@ -182,8 +183,8 @@ bool DartThrower::throw_smooth(std::size_t begin, double radius_unit, float max_
     }
     ahead_.resize(stop - start);
     const unsigned threads = chord_test_ ? 1 + static_cast<unsigned>(ahead_searches_.size()) : 1;
-    for_each_chunk_on_workers(
-        stop - start, kAheadChunk, threads,
+    pool_->run(
+        stop - start, kAheadChunk,
         [&](std::size_t worker, std::size_t, std::size_t first, std::size_t last) {
           auto& search = worker == 0 ? search_ : ahead_searches_[worker - 1].search;
           auto& close = worker == 0 ? close_ : ahead_searches_[worker - 1].close;
@@ -207,7 +208,8 @@ bool DartThrower::throw_smooth(std::size_t begin, double radius_unit, float max_
                     ? Ahead::kNear
                     : Ahead::kClear;
           }
-        });
+        },
+        threads);
     window_kept_.reset(2.0 * max_radius);
     std::size_t tests = 0;
     for (std::size_t k = 0; k < stop - start; ++k) {

@@ -153,6 +153,7 @@ class DartThrower {
   std::vector<float> clearance_;      // graph distance to the nearest accepted disk (< 0: inside)
   std::vector<std::uint32_t> owner_;  // with the chord test: the sample that set clearance_
   ShortestPaths<FieldLabels> lower_;  // lowers clearance_
+  std::optional<WorkerPool> pool_;    // with more than one thread (smooth phase)
   std::optional<DeferredLowering> deferred_;  // with more than one thread (smooth phase)
   // With more than one thread, throw_smooth's tests ahead: per candidate of the window, the
   // state they read and what they found; the search scratch of the threads beyond the first.

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "common/parallel.h"
+#include "common/parallel.h"  // chunk_count
 
 namespace bluedart::core::detail {
 namespace {
@@ -17,14 +17,10 @@ constexpr std::size_t kSearchesPerTask = 4;
 DeferredLowering::DeferredLowering(const SurfaceGraph& graph,
                                    std::span<const Eigen::Vector3d> positions,
                                    std::span<float> clearance, std::span<std::uint32_t> owner,
-                                   unsigned threads)
-    : graph_(graph),
-      positions_(positions),
-      clearance_(clearance),
-      owner_(owner),
-      threads_(std::max(1u, threads)) {
-  searches_.reserve(threads_);
-  for (unsigned t = 0; t < threads_; ++t) searches_.emplace_back(FieldLabels(clearance_));
+                                   WorkerPool& pool)
+    : graph_(graph), positions_(positions), clearance_(clearance), owner_(owner), pool_(pool) {
+  searches_.reserve(pool.size());
+  for (unsigned t = 0; t < pool.size(); ++t) searches_.emplace_back(FieldLabels(clearance_));
 }
 
 void DeferredLowering::reset(float reach, float max_radius) {
@@ -59,23 +55,22 @@ std::size_t DeferredLowering::flush() {
   settled_.assign(chunk_count(count, kSearchesPerTask), 0);
   // The regions are disjoint (blocks_join): each search writes only its own vertices' labels
   // and owners, so the tasks may run in any order and at once.
-  for_each_chunk_on_workers(
-      count, kSearchesPerTask, threads_,
-      [&](std::size_t worker, std::size_t chunk, std::size_t begin, std::size_t end) {
-        ShortestPaths<FieldLabels>& search = searches_[worker];
-        std::size_t settled = 0;
-        for (std::size_t k = begin; k < end; ++k) {
-          const auto [sample, radius] = pending_[k];
-          const SearchSource seed{sample, -radius};
-          search.run(graph_, std::span<const SearchSource>(&seed, 1), reach_,
-                     [&](std::uint32_t vertex, float) {
-                       ++settled;
-                       if (!owner_.empty()) owner_[vertex] = sample;
-                       return true;
-                     });
-        }
-        settled_[chunk] = settled;
-      });
+  pool_.run(count, kSearchesPerTask,
+            [&](std::size_t worker, std::size_t chunk, std::size_t begin, std::size_t end) {
+              ShortestPaths<FieldLabels>& search = searches_[worker];
+              std::size_t settled = 0;
+              for (std::size_t k = begin; k < end; ++k) {
+                const auto [sample, radius] = pending_[k];
+                const SearchSource seed{sample, -radius};
+                search.run(graph_, std::span<const SearchSource>(&seed, 1), reach_,
+                           [&](std::uint32_t vertex, float) {
+                             ++settled;
+                             if (!owner_.empty()) owner_[vertex] = sample;
+                             return true;
+                           });
+              }
+              settled_[chunk] = settled;
+            });
   std::size_t settled = 0;
   for (const std::size_t s : settled_) settled += s;
   ++stats_.flushes;

@@ -25,6 +25,7 @@
 #include <Eigen/Core>
 
 #include "bluedart/core/domain/surface_graph.h"
+#include "common/worker_pool.h"
 #include "domain/shortest_paths.h"
 #include "sampling/point_grid.h"
 
@@ -41,9 +42,9 @@ struct DeferredStats {
 class DeferredLowering {
  public:
   // `clearance` and, when not empty, `owner` (the sample that set each value) are the
-  // thrower's per-vertex fields, which must outlive this; `threads` >= 1.
+  // thrower's per-vertex fields; the flushes run on `pool`'s threads. All must outlive this.
   DeferredLowering(const SurfaceGraph& graph, std::span<const Eigen::Vector3d> positions,
-                   std::span<float> clearance, std::span<std::uint32_t> owner, unsigned threads);
+                   std::span<float> clearance, std::span<std::uint32_t> owner, WorkerPool& pool);
 
   // Empties the pending set, for searches bounded at `reach` from samples of radius at most
   // `max_radius` (mesh units, > 0), and clears the statistics.
@@ -62,7 +63,7 @@ class DeferredLowering {
 
   std::size_t size() const { return pending_.size(); }
 
-  // Runs the pending searches (on up to `threads` threads) and empties the set; returns the
+  // Runs the pending searches (on the pool's threads) and empties the set; returns the
   // vertices they settled.
   std::size_t flush();
 
@@ -76,7 +77,7 @@ class DeferredLowering {
   std::span<const Eigen::Vector3d> positions_;
   std::span<float> clearance_;
   std::span<std::uint32_t> owner_;
-  unsigned threads_;
+  WorkerPool& pool_;
   float reach_ = 0;
   double cell_ = 1.0;                                     // the grid's cell side
   std::vector<std::pair<std::uint32_t, float>> pending_;  // (vertex, radius), acceptance order
