@@ -164,7 +164,8 @@ class DartThrower {
     std::size_t settled = 0;
     State state = kRejected;
   };
-  struct AheadSearch {
+  // A cache line each: their vectors' ends change on every heap push and pop.
+  struct alignas(64) AheadSearch {
     explicit AheadSearch(std::size_t vertex_count) : search(StampedLabels(vertex_count)) {}
     ShortestPaths<StampedLabels> search;
     std::vector<std::pair<std::uint32_t, float>> close;

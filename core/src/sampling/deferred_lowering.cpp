@@ -20,7 +20,7 @@ DeferredLowering::DeferredLowering(const SurfaceGraph& graph,
                                    WorkerPool& pool)
     : graph_(graph), positions_(positions), clearance_(clearance), owner_(owner), pool_(pool) {
   searches_.reserve(pool.size());
-  for (unsigned t = 0; t < pool.size(); ++t) searches_.emplace_back(FieldLabels(clearance_));
+  for (unsigned t = 0; t < pool.size(); ++t) searches_.emplace_back(clearance_);
 }
 
 void DeferredLowering::reset(float reach, float max_radius) {
@@ -57,7 +57,7 @@ std::size_t DeferredLowering::flush() {
   // and owners, so the tasks may run in any order and at once.
   pool_.run(count, kSearchesPerTask,
             [&](std::size_t worker, std::size_t chunk, std::size_t begin, std::size_t end) {
-              ShortestPaths<FieldLabels>& search = searches_[worker];
+              ShortestPaths<FieldLabels>& search = searches_[worker].paths;
               std::size_t settled = 0;
               for (std::size_t k = begin; k < end; ++k) {
                 const auto [sample, radius] = pending_[k];

@@ -82,8 +82,13 @@ class DeferredLowering {
   double cell_ = 1.0;                                     // the grid's cell side
   std::vector<std::pair<std::uint32_t, float>> pending_;  // (vertex, radius), acceptance order
   PointGrid grid_;                                        // pending_ indices by position
-  std::vector<ShortestPaths<FieldLabels>> searches_;      // one per worker
-  std::vector<std::size_t> settled_;                      // per chunk of a flush
+  // One per worker, a cache line each: the heap's end changes on every push and pop.
+  struct alignas(64) Search {
+    explicit Search(std::span<float> field) : paths(FieldLabels(field)) {}
+    ShortestPaths<FieldLabels> paths;
+  };
+  std::vector<Search> searches_;
+  std::vector<std::size_t> settled_;  // per chunk of a flush
   DeferredStats stats_;
 };
 
