@@ -18,6 +18,11 @@
 // valid a kept non-corner sample near v moves (up to R) onto a sharp vertex within 0.8 D of v, when
 // it is valid there without its old place and every sharp vertex it covered stays covered. The added and moved samples satisfy the test above
 // with their own radii, so the guarantee holds.
+//
+// With ThrowDomain::threads > 1 the smooth phase's searches (the clearance searches of the
+// samples kept, deferred_lowering.h, and the chord tests, run ahead in windows) run on every
+// thread; the decisions stay in order, and the samples, fills and settled-vertex count are
+// those of one thread (the .cpp says why).
 
 #include <cstdint>
 #include <functional>
@@ -31,6 +36,7 @@
 #include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/point_set.h"
 #include "domain/shortest_paths.h"
+#include "sampling/deferred_lowering.h"
 #include "sampling/gap_fill.h"
 #include "sampling/point_grid.h"
 #include "sampling/target_search.h"
@@ -56,6 +62,11 @@ struct ThrowDomain {
   // vertex's radius is also at most 0.8 of it, so the walk's steps (2 R plus an edge) leave
   // no crease point farther than it from a sample.
   float crease_cover_distance = 0;
+  // Worker threads of the smooth phase's clearance searches (>= 1; the sampler passes
+  // SampleOptions::threads resolved). Same bytes for any value: with more than one, the
+  // searches of the smooth candidates' accepted samples wait and run together
+  // (deferred_lowering.h); with one, each runs when its sample is accepted.
+  unsigned threads = 1;
 };
 
 // One pass's samples in acceptance order: M_sub vertices, then gap fills, which appear as
@@ -67,8 +78,14 @@ struct ThrowResult {
   std::vector<std::pair<std::uint32_t, float>> capped_radii;
   double fill_ms = 0;  // wall time of the pass's gap fill
   // Vertices settled by the pass's graph searches (clearance, chord test, corner caps): over
-  // M_sub's vertex count, the pass's cost in full Dijkstra passes.
+  // M_sub's vertex count, the pass's cost in full Dijkstra passes. The same for any thread
+  // count.
   std::size_t settled_vertices = 0;
+  // With more than one thread: the smooth phase's deferred searches (deferred_lowering.h),
+  // and its chord tests run ahead whose answer was taken, or run again (state changed).
+  DeferredStats deferred;
+  std::size_t chord_tests_ahead = 0;
+  std::size_t chord_tests_again = 0;
   std::size_t size() const { return samples.size(); }
 };
 
@@ -93,9 +110,10 @@ class DartThrower {
 
  private:
   void lower_clearance(std::uint32_t sample, float radius, float max_radius);
-  // Accepts `candidate` (valid at `radius`) into `result`.
+  // Accepts `candidate` (valid at `radius`) into `result`; its search waits in deferred_ when
+  // `defer`.
   void accept(std::uint32_t candidate, float radius, double radius_unit, float max_radius,
-              ThrowResult& result);
+              ThrowResult& result, bool defer = false);
   // Throws the sharp candidates as a front along the creases (see the .cpp).
   void walk_crease_front(double radius_unit, float max_radius, ThrowResult& result);
   // Closes the crease gaps left after the feature candidates (see the file comment).
@@ -120,18 +138,49 @@ class DartThrower {
   // samples 1.05).
   bool too_close_by_chord(std::uint32_t candidate, float radius, double radius_unit,
                           float graph_bound = 1.5f);
+  // The chord test with the given search and scratch, adding its settled vertices to
+  // `settled`; reads the thrower's state only.
+  bool chord_near(std::uint32_t candidate, float radius, double radius_unit, float graph_bound,
+                  StampedLabels& labels, TargetSearch& search,
+                  std::vector<std::pair<std::uint32_t, float>>& close, std::size_t& settled) const;
+  // With more than one thread: the smooth candidates from `begin` on (see the .cpp). False
+  // when cancelled.
+  bool throw_smooth(std::size_t begin, double radius_unit, float max_radius, ThrowResult& result,
+                    const PassProgress& progress);
+  bool kept_in_window_near(std::uint32_t candidate, float radius, double radius_unit) const;
 
   ThrowDomain domain_;
   std::size_t settled_ = 0;           // vertices settled by this pass's searches
   std::vector<float> clearance_;      // graph distance to the nearest accepted disk (< 0: inside)
   std::vector<std::uint32_t> owner_;  // with the chord test: the sample that set clearance_
   ShortestPaths<FieldLabels> lower_;  // lowers clearance_
+  std::optional<WorkerPool> pool_;    // with more than one thread (smooth phase)
+  std::optional<DeferredLowering> deferred_;  // with more than one thread (smooth phase)
+  // With more than one thread, throw_smooth's tests ahead: per candidate of the window, the
+  // state they read and what they found; the search scratch of the threads beyond the first.
+  struct Ahead {
+    enum State : std::uint8_t { kRejected, kNear, kClear };
+    float clearance = 0;
+    std::uint32_t owner = 0;
+    std::size_t settled = 0;
+    State state = kRejected;
+  };
+  // A cache line each: their vectors' ends change on every heap push and pop.
+  struct alignas(64) AheadSearch {
+    explicit AheadSearch(std::size_t vertex_count) : search(StampedLabels(vertex_count)) {}
+    ShortestPaths<StampedLabels> search;
+    TargetSearch chord_search;  // on search's labels
+    std::vector<std::pair<std::uint32_t, float>> close;
+  };
+  std::vector<Ahead> ahead_;
+  std::vector<AheadSearch> ahead_searches_;
+  PointGrid window_kept_;  // the samples kept in throw_smooth's current window
   float max_factor_ = 1.0f;
   bool chord_test_ = true;
   std::optional<GapFill> gap_fill_;
-  ShortestPaths<StampedLabels> search_;          // the gap closing's and the corner caps' searches
-  TargetSearch chord_search_{search_.labels()};  // the chord test's, on search_'s labels
-  PointGrid kept_;                               // kept samples by position (chord test, gap fill)
+  ShortestPaths<StampedLabels> search_;  // the gap closing's and the corner caps' searches
+  TargetSearch chord_search_;            // the chord test's, on search_'s labels
+  PointGrid kept_;                       // kept samples by position (chord test, gap fill)
   std::vector<std::pair<std::uint32_t, float>> close_;
   std::vector<std::uint32_t> corners_;  // corner candidates (with the cap)
   std::vector<float> corner_cap_;       // per M_sub vertex, +inf but at capped corners

@@ -161,7 +161,7 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
       s = anchor_of(s);
     }
     std::size_t expanded = 0;
-    return !far_search_.any_within(domain_.graph, domain_.positions,
+    return !far_search_.any_within(far_labels_, domain_.graph, domain_.positions,
                                    std::span<const SearchSource>(sources), across_, expanded);
   };
 

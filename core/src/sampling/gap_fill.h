@@ -95,8 +95,8 @@ class GapFill {
   std::uint64_t seed_;
   float min_factor_ = std::numeric_limits<float>::infinity();  // over every vertex
   std::vector<std::uint32_t> candidates_;                      // faces tried, in random order
-  StampedLabels far_labels_;              // the far-side test's graph search: its labels,
-  TargetSearch far_search_{far_labels_};  // and the search (target_search.h)
+  StampedLabels far_labels_;  // the far-side test's graph search: its labels,
+  TargetSearch far_search_;   // and the search (target_search.h)
   std::vector<std::pair<std::uint32_t, float>> across_;   // chord-close, other sheet: (id, sum)
   std::vector<std::pair<Eigen::Vector3d, double>> near_;  // near a face: (position, sum^2)
 };

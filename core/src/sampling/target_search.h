@@ -32,20 +32,19 @@ namespace bluedart::core::detail {
 
 class TargetSearch {
  public:
-  // Runs on `labels` (one per vertex), which another search may share between runs.
-  explicit TargetSearch(StampedLabels& labels) : labels_(labels) {}
-
   // True when some (vertex, bound) of `targets` lies within bound of `sources` (each at its
   // starting distance) in `graph` (edge lengths >= the Euclidean distance of their ends in
-  // `positions`). `expanded` grows by the vertices the search expanded.
+  // `positions`). Runs on `labels` (one per vertex), which another search may share between
+  // runs. `expanded` grows by the vertices the search expanded.
   template <class Graph>
-  bool any_within(const Graph& graph, std::span<const Eigen::Vector3d> positions,
-                  std::span<const SearchSource> sources,
+  bool any_within(StampedLabels& labels, const Graph& graph,
+                  std::span<const Eigen::Vector3d> positions, std::span<const SearchSource> sources,
                   std::span<const std::pair<std::uint32_t, float>> targets, std::size_t& expanded) {
     if (targets.empty()) return false;
     float largest = 0;
     for (const auto& [vertex, bound] : targets) largest = std::max(largest, bound);
-    labels_.begin_run();
+    labels_ = &labels;
+    labels_->begin_run();
     heap_.clear();
     targets_ = targets;
     positions_ = positions;
@@ -56,8 +55,8 @@ class TargetSearch {
       const Entry top = heap_.front();
       std::pop_heap(heap_.begin(), heap_.end(), Later{});
       heap_.pop_back();
-      if (top.estimate > largest) return false;              // no target within its bound is left
-      if (top.distance > labels_.get(top.vertex)) continue;  // a shorter path came since
+      if (top.estimate > largest) return false;               // no target within its bound is left
+      if (top.distance > labels_->get(top.vertex)) continue;  // a shorter path came since
       ++expanded;
       bool found = false;
       for_each_out_edge(graph, top.vertex, [&](std::uint32_t to, float length) {
@@ -87,8 +86,8 @@ class TargetSearch {
 
   // Lowers v's label to `distance` when shorter; true when v is a target within its bound.
   bool reach(std::uint32_t v, float distance, float largest) {
-    if (!(distance <= largest) || !(distance < labels_.get(v))) return false;
-    labels_.set(v, distance);
+    if (!(distance <= largest) || !(distance < labels_->get(v))) return false;
+    labels_->set(v, distance);
     double nearest = std::numeric_limits<double>::infinity();
     for (const auto& [vertex, bound] : targets_) {
       if (vertex == v && distance <= bound) return true;
@@ -104,7 +103,7 @@ class TargetSearch {
     return false;
   }
 
-  StampedLabels& labels_;
+  StampedLabels* labels_ = nullptr;
   std::vector<Entry> heap_;
   std::span<const std::pair<std::uint32_t, float>> targets_;
   std::span<const Eigen::Vector3d> positions_;
