@@ -123,38 +123,78 @@ CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelli
   // (2) Pieces of cells that are no disk: V - E + F < 1, on the uncut tessellation: the copies
   // of a fine vertex with one label are one vertex (a cell on both sides of a crease, or around
   // the slit of a short crease inside it, is still a disk).
-  std::vector<std::uint64_t> keys;  // (fine vertex, label) of the labelled cut vertices
+  // Nodes are the distinct (fine vertex, label) pairs of the labelled cut vertices, numbered in
+  // that order (fine vertex, then label): the copies of each fine vertex are bucketed, and the
+  // few labels of a bucket sorted.
+  const std::size_t fine_count = tessellation.fine_vertex_count;
+  std::vector<std::uint32_t> copies_at(fine_count + 1, 0);
   for (VertexIndex v = 0; v < vertex_count; ++v) {
-    if (label[v] != kNoLabel) {
-      keys.push_back((std::uint64_t(tessellation.fine_vertex[v]) << 32) | label[v]);
+    if (label[v] != kNoLabel) ++copies_at[tessellation.fine_vertex[v] + 1];
+  }
+  for (std::size_t x = 0; x < fine_count; ++x) copies_at[x + 1] += copies_at[x];
+  std::vector<VertexIndex> copies(copies_at.back());
+  {
+    std::vector<std::uint32_t> fill(copies_at.begin(), copies_at.end() - 1);
+    for (VertexIndex v = 0; v < vertex_count; ++v) {
+      if (label[v] != kNoLabel) copies[fill[tessellation.fine_vertex[v]]++] = v;
     }
   }
-  std::sort(keys.begin(), keys.end());
-  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
   std::vector<std::uint32_t> node(vertex_count, kNoLabel);
-  for (VertexIndex v = 0; v < vertex_count; ++v) {
-    if (label[v] == kNoLabel) continue;
-    const std::uint64_t key = (std::uint64_t(tessellation.fine_vertex[v]) << 32) | label[v];
-    node[v] =
-        static_cast<std::uint32_t>(std::lower_bound(keys.begin(), keys.end(), key) - keys.begin());
+  std::uint32_t node_count = 0;
+  std::vector<std::uint32_t> bucket_labels;
+  for (std::size_t x = 0; x < fine_count; ++x) {
+    const std::uint32_t begin = copies_at[x];
+    const std::uint32_t end = copies_at[x + 1];
+    if (end - begin == 1) {
+      node[copies[begin]] = node_count++;
+      continue;
+    }
+    bucket_labels.clear();
+    for (std::uint32_t k = begin; k < end; ++k) bucket_labels.push_back(label[copies[k]]);
+    std::sort(bucket_labels.begin(), bucket_labels.end());
+    bucket_labels.erase(std::unique(bucket_labels.begin(), bucket_labels.end()),
+                        bucket_labels.end());
+    for (std::uint32_t k = begin; k < end; ++k) {
+      const auto at =
+          std::lower_bound(bucket_labels.begin(), bucket_labels.end(), label[copies[k]]);
+      node[copies[k]] = node_count + static_cast<std::uint32_t>(at - bucket_labels.begin());
+    }
+    node_count += static_cast<std::uint32_t>(bucket_labels.size());
   }
-  DisjointSets pieces(keys.size());
-  std::vector<std::uint64_t> edges;
+  DisjointSets pieces(node_count);
+  // The distinct node edges inside cells, bucketed by their lower node (each bucket holds the
+  // few higher ends, sorted and counted once).
+  std::vector<std::uint32_t> edges_at(std::size_t(node_count) + 1, 0);
   for (const auto& f : tessellation.mesh.faces) {
     for (int k = 0; k < 3; ++k) {
       const VertexIndex a = f[k];
       const VertexIndex b = f[(k + 1) % 3];
       if (label[a] == kNoLabel || label[a] != label[b]) continue;
       pieces.unite(node[a], node[b]);
-      edges.push_back((std::uint64_t(std::min(node[a], node[b])) << 32) |
-                      std::max(node[a], node[b]));
+      ++edges_at[std::size_t(std::min(node[a], node[b])) + 1];
     }
   }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-  std::vector<long long> euler(keys.size(), 0);  // per piece root
-  for (std::uint32_t n = 0; n < keys.size(); ++n) ++euler[pieces.find(n)];
-  for (const std::uint64_t e : edges) --euler[pieces.find(static_cast<std::uint32_t>(e >> 32))];
+  for (std::size_t n = 0; n < node_count; ++n) edges_at[n + 1] += edges_at[n];
+  std::vector<std::uint32_t> edge_ends(edges_at.back());
+  {
+    std::vector<std::uint32_t> fill(edges_at.begin(), edges_at.end() - 1);
+    for (const auto& f : tessellation.mesh.faces) {
+      for (int k = 0; k < 3; ++k) {
+        const VertexIndex a = f[k];
+        const VertexIndex b = f[(k + 1) % 3];
+        if (label[a] == kNoLabel || label[a] != label[b]) continue;
+        edge_ends[fill[std::min(node[a], node[b])]++] = std::max(node[a], node[b]);
+      }
+    }
+  }
+  std::vector<long long> euler(node_count, 0);  // per piece root
+  for (std::uint32_t n = 0; n < node_count; ++n) {
+    const auto begin = edge_ends.begin() + edges_at[n];
+    const auto end = edge_ends.begin() + edges_at[n + 1];
+    std::sort(begin, end);
+    const long long distinct = std::unique(begin, end) - begin;
+    euler[pieces.find(n)] += 1 - distinct;
+  }
   for (const auto& f : tessellation.mesh.faces) {
     if (label[f[0]] != kNoLabel && label[f[0]] == label[f[1]] && label[f[1]] == label[f[2]]) {
       ++euler[pieces.find(node[f[0]])];
@@ -167,7 +207,7 @@ CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelli
     if (euler[root] < 1) euler[root] = std::min<long long>(1, euler[root] + holes);
   }
   // The farthest vertex of each piece that is no disk (ties to the lower index).
-  std::vector<VertexIndex> farthest(keys.size(), kNoLabel);
+  std::vector<VertexIndex> farthest(node_count, kNoLabel);
   for (VertexIndex v = 0; v < vertex_count; ++v) {
     if (label[v] == kNoLabel) continue;
     const std::uint32_t root = pieces.find(node[v]);
@@ -175,7 +215,7 @@ CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelli
     VertexIndex& best = farthest[root];
     if (best == kNoLabel || labelling.distance[v] > labelling.distance[best]) best = v;
   }
-  for (std::uint32_t root = 0; root < keys.size(); ++root) {
+  for (std::uint32_t root = 0; root < node_count; ++root) {
     const VertexIndex v = farthest[root];
     if (v == kNoLabel) continue;
     ++out.non_disk_cells;
@@ -195,21 +235,32 @@ CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelli
     if (label[v] != kNoLabel && is_feature[tessellation.fine_vertex[v]])
       touches_feature[label[v]] = 1;
   }
-  std::vector<std::uint64_t> neighbours;  // (label, label) across the cells' borders
-  for (const auto& f : tessellation.mesh.faces) {
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = label[f[k]];
-      const std::uint32_t b = label[f[(k + 1) % 3]];
-      if (a == kNoLabel || b == kNoLabel || a == b) continue;
-      neighbours.push_back((std::uint64_t(std::min(a, b)) << 32) | std::max(a, b));
+  // The distinct pairs of labels across the cells' borders, bucketed by the lower label.
+  std::vector<std::uint32_t> pairs_at(sample_count + 1, 0);
+  auto for_each_border = [&](auto&& fn) {
+    for (const auto& f : tessellation.mesh.faces) {
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t a = label[f[k]];
+        const std::uint32_t b = label[f[(k + 1) % 3]];
+        if (a == kNoLabel || b == kNoLabel || a == b) continue;
+        fn(std::min(a, b), std::max(a, b));
+      }
     }
+  };
+  for_each_border([&](std::uint32_t low, std::uint32_t) { ++pairs_at[low + 1]; });
+  for (std::size_t l = 0; l < sample_count; ++l) pairs_at[l + 1] += pairs_at[l];
+  std::vector<std::uint32_t> pair_ends(pairs_at.back());
+  {
+    std::vector<std::uint32_t> fill(pairs_at.begin(), pairs_at.end() - 1);
+    for_each_border([&](std::uint32_t low, std::uint32_t high) { pair_ends[fill[low]++] = high; });
   }
-  std::sort(neighbours.begin(), neighbours.end());
-  neighbours.erase(std::unique(neighbours.begin(), neighbours.end()), neighbours.end());
   std::vector<int> neighbour_count(sample_count, 0);
-  for (const std::uint64_t pair : neighbours) {
-    ++neighbour_count[pair >> 32];
-    ++neighbour_count[pair & 0xffffffffu];
+  for (std::uint32_t l = 0; l < sample_count; ++l) {
+    const auto begin = pair_ends.begin() + pairs_at[l];
+    std::sort(begin, pair_ends.begin() + pairs_at[l + 1]);
+    const auto end = std::unique(begin, pair_ends.begin() + pairs_at[l + 1]);
+    neighbour_count[l] += static_cast<int>(end - begin);
+    for (auto it = begin; it != end; ++it) ++neighbour_count[*it];
   }
   std::vector<VertexIndex> farthest_in_cell(sample_count, kNoLabel);
   for (VertexIndex v = 0; v < vertex_count; ++v) {

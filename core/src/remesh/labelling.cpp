@@ -1,6 +1,7 @@
 #include "remesh/labelling.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <numeric>
 #include <optional>
@@ -413,17 +414,21 @@ SurfaceGraph feature_graph(const CutTessellation& t) {
 
 Labelling label_vertices(const CutTessellation& tessellation, const FineFaceLocator& locator,
                          const std::vector<LabelSeed>& seeds, const std::vector<char>& on_feature,
-                         unsigned threads) {
+                         unsigned threads,
+                         const std::vector<std::vector<FaceIndex>>& known_seed_faces) {
   const std::size_t vertex_count = tessellation.mesh.positions.size();
   Labelling out;
   out.label.assign(vertex_count, kNoLabel);
   out.distance.assign(vertex_count, std::numeric_limits<float>::infinity());
+  assert(known_seed_faces.size() <= seeds.size());
   out.seed_faces.resize(seeds.size());
+  std::copy(known_seed_faces.begin(), known_seed_faces.end(), out.seed_faces.begin());
 
-  // The fine faces holding each sample.
+  // The fine faces holding each sample not located before.
   const double search = 2.0 * tessellation.mean_edge_length;
-  parallel_for(seeds.size(), 256, threads, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) {
+  const std::size_t known = known_seed_faces.size();
+  parallel_for(seeds.size() - known, 256, threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = known + begin; i < known + end; ++i) {
       for (const FaceIndex input_face : seeds[i].input_faces) {
         std::uint32_t f = locator.nearest_face(seeds[i].position, input_face,
                                                1e-6 * tessellation.mean_edge_length);

@@ -86,10 +86,14 @@ struct Labelling {
 class FineFaceLocator;
 
 /// Labels the cut tessellation's vertices by `seeds`. Deterministic: the same bytes for any
-/// `threads` (>= 1; the seeds are located in parallel, the search is one).
+/// `threads` (>= 1; the seeds are located in parallel, the search is one). `known_seed_faces`
+/// (may be empty) holds the `seed_faces` of a labelling of the same tessellation whose seeds
+/// were the first known_seed_faces.size() of `seeds`, unchanged: those are reused, not located
+/// again (the same result).
 Labelling label_vertices(const CutTessellation& tessellation, const FineFaceLocator& locator,
                          const std::vector<LabelSeed>& seeds, const std::vector<char>& on_feature,
-                         unsigned threads);
+                         unsigned threads,
+                         const std::vector<std::vector<FaceIndex>>& known_seed_faces = {});
 
 /// Finds the fine faces of given input faces that hold a point (a scan of the input face's fine
 /// faces, or a grid over the fine faces of the input faces that hold more than 1024).
