@@ -103,7 +103,7 @@ struct Fixture {
     }
   }
 
-  detail::Labelling label() const {
+  detail::Labelling label(const detail::Labelling* previous = nullptr) const {
     const detail::FineFaceLocator locator(tessellation);
     std::vector<detail::LabelSeed> seeds(points.size());
     for (std::size_t i = 0; i < points.size(); ++i) {
@@ -111,7 +111,7 @@ struct Fixture {
       seeds[i].input_faces =
           closure_faces(mesh, topology, points.source_faces[i], points.barycentrics[i]);
     }
-    return detail::label_vertices(tessellation, locator, seeds, feature(), 1);
+    return detail::label_vertices(tessellation, locator, seeds, feature(), 1, previous);
   }
 
   // Which samples lie on a feature: the fixture's, and the added ones (on the rim).
@@ -195,6 +195,51 @@ TEST(RemeshCells, ALoneSampleOnACreaseLoopIsFoundAndRepaired) {
   EXPECT_TRUE(repaired.manifold);
   EXPECT_EQ(repaired.components, 1);
   EXPECT_EQ(repaired.euler, 2);
+}
+
+// Labels updated from the labelling before samples were added (around the new samples and the
+// locked crease vertices, then checked vertex by vertex) are those labelled from scratch, with
+// added crease samples (which move the locked vertices' labels) and added smooth ones (whose
+// cells take over vertices at the same distance as before, the ties a plain update misses).
+TEST(RemeshCells, UpdatedLabelsAreThoseLabelledFromScratch) {
+  Fixture fixture;
+  const detail::Labelling before = fixture.label();
+  EXPECT_FALSE(before.is_update);
+  const detail::CellDefects defects = fixture.defects(before);
+  ASSERT_GT(detail::add_samples(fixture.tessellation, defects, fixture.mesh, fixture.topology,
+                                fixture.identity, fixture.points),
+            0u);
+  fixture.on_feature.resize(fixture.points.size(), 1);
+  auto expect_same = [&](const detail::Labelling& previous) {
+    const detail::Labelling updated = fixture.label(&previous);
+    const detail::Labelling scratch = fixture.label();
+    EXPECT_TRUE(updated.is_update);
+    EXPECT_EQ(updated.label, scratch.label);
+    EXPECT_EQ(updated.distance, scratch.distance);
+    EXPECT_EQ(updated.seed_faces, scratch.seed_faces);
+    std::size_t moved = 0;
+    for (std::size_t v = 0; v < scratch.label.size(); ++v)
+      moved += scratch.label[v] != previous.label[v];
+    EXPECT_GT(moved, 0u);
+    return scratch;
+  };
+  const detail::Labelling with_rim = expect_same(before);
+  // Smooth samples at the centroids of every fifth face the fixture left bare.
+  for (FaceIndex f = 1; f < fixture.mesh.faces.size(); f += 5) {
+    if (f % 3 == 0) continue;
+    const auto& c = fixture.mesh.faces[f];
+    fixture.points.positions.push_back((fixture.mesh.positions[c[0]] +
+                                        fixture.mesh.positions[c[1]] +
+                                        fixture.mesh.positions[c[2]]) /
+                                       3.0);
+    fixture.points.normals.push_back(Eigen::Vector3d::UnitZ());
+    fixture.points.classes.push_back(VertexClass::kSmooth);
+    fixture.points.radii.push_back(kRadius);
+    fixture.points.source_faces.push_back(f);
+    fixture.points.barycentrics.push_back(Eigen::Vector3f::Constant(1.0f / 3.0f));
+    fixture.on_feature.push_back(0);
+  }
+  expect_same(with_rim);
 }
 
 TEST(RemeshCells, WellSampledCylinderHasNoDefects) {

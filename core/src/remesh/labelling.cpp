@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <functional>
 #include <numeric>
 #include <optional>
 #include <span>
@@ -410,23 +411,109 @@ SurfaceGraph feature_graph(const CutTessellation& t) {
   return graph;
 }
 
+// The offers of the seeds, per vertex: the smallest seed distance and the lowest sample at it.
+Offers seed_offers(std::size_t vertex_count, const std::vector<Seeded>& seeded) {
+  Offers out{std::vector<float>(vertex_count, std::numeric_limits<float>::infinity()),
+             std::vector<std::uint32_t>(vertex_count, kNoLabel)};
+  for (const Seeded& s : seeded) out.offer(s.vertex, s.distance, s.sample);
+  return out;
+}
+
+// What `propagate` gives vertex v, from its seeds and its neighbours' current values: the
+// smallest of its seed distance and (unless v is locked) the neighbours' distances plus the
+// edge, and the lowest label among the seeds at that distance and the neighbours u closer than
+// it that give it exactly. `exact` is cleared when a neighbour at v's own distance gives it too
+// (a tie whose outcome depends on the order of the search: not decided here).
+struct Recomputed {
+  float distance;
+  std::uint32_t label;
+};
+Recomputed recompute(const SurfaceGraph& graph, const std::vector<char>& locked,
+                     const Offers& seeds, const std::vector<std::uint32_t>& label,
+                     const std::vector<float>& distance, std::uint32_t v, bool& exact) {
+  const std::uint32_t end = graph.offsets[v + 1];
+  float best = seeds.distance[v];
+  if (!locked[v]) {
+    for (std::uint32_t e = graph.offsets[v]; e < end; ++e) {
+      best = std::min(best, distance[graph.neighbors[e]] + graph.lengths[e]);
+    }
+  }
+  if (best == std::numeric_limits<float>::infinity()) return {best, kNoLabel};
+  std::uint32_t lowest = seeds.distance[v] == best ? seeds.label[v] : kNoLabel;
+  for (std::uint32_t e = graph.offsets[v]; e < end; ++e) {
+    const std::uint32_t u = graph.neighbors[e];
+    if (distance[u] + graph.lengths[e] != best) continue;
+    if (distance[u] == best) exact = false;
+    lowest = std::min(lowest, label[u]);
+  }
+  return {best, lowest};
+}
+
+// Updates `label` and `distance` (a labelling by `propagate` over the same graph with fewer
+// seeds and fewer locked vertices) to the labelling by `seeds` with `locked`: a search in
+// increasing distance from the vertices whose seeds may have changed (`changed`), where each
+// vertex it reaches is recomputed from its neighbours and passes the search on only when its
+// value changes. Then every vertex is checked against recompute(). False (the arrays then
+// undefined) when a value would rise (a newly locked vertex) or a check fails: the caller
+// labels from scratch.
+bool update_labels(const SurfaceGraph& graph, const std::vector<char>& locked, const Offers& seeds,
+                   const std::vector<std::uint32_t>& changed, std::vector<std::uint32_t>& label,
+                   std::vector<float>& distance) {
+  struct Entry {
+    float key;
+    std::uint32_t vertex;
+    bool operator>(const Entry& other) const {
+      return key > other.key || (key == other.key && vertex > other.vertex);
+    }
+  };
+  std::vector<Entry> heap;
+  auto push = [&](float key, std::uint32_t v) {
+    heap.push_back({key, v});
+    std::push_heap(heap.begin(), heap.end(), std::greater<>{});
+  };
+  for (const std::uint32_t v : changed) push(std::min(seeds.distance[v], distance[v]), v);
+  bool exact = true;
+  while (!heap.empty()) {
+    std::pop_heap(heap.begin(), heap.end(), std::greater<>{});
+    const Entry top = heap.back();
+    heap.pop_back();
+    const Recomputed now = recompute(graph, locked, seeds, label, distance, top.vertex, exact);
+    if (!exact || now.distance > distance[top.vertex]) return false;
+    if (now.distance == distance[top.vertex] && now.label == label[top.vertex]) continue;
+    distance[top.vertex] = now.distance;
+    label[top.vertex] = now.label;
+    for (std::uint32_t e = graph.offsets[top.vertex]; e < graph.offsets[top.vertex + 1]; ++e) {
+      const std::uint32_t w = graph.neighbors[e];
+      const float offered = locked[w] ? distance[w] : now.distance + graph.lengths[e];
+      push(std::min(offered, distance[w]), w);
+    }
+  }
+  for (std::uint32_t v = 0; v < label.size(); ++v) {
+    const Recomputed check = recompute(graph, locked, seeds, label, distance, v, exact);
+    if (!exact || check.distance != distance[v] || check.label != label[v]) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 Labelling label_vertices(const CutTessellation& tessellation, const FineFaceLocator& locator,
                          const std::vector<LabelSeed>& seeds, const std::vector<char>& on_feature,
-                         unsigned threads,
-                         const std::vector<std::vector<FaceIndex>>& known_seed_faces) {
+                         unsigned threads, const Labelling* previous) {
   const std::size_t vertex_count = tessellation.mesh.positions.size();
   Labelling out;
   out.label.assign(vertex_count, kNoLabel);
   out.distance.assign(vertex_count, std::numeric_limits<float>::infinity());
-  assert(known_seed_faces.size() <= seeds.size());
+  const std::size_t known = previous != nullptr ? previous->seed_faces.size() : 0;
+  assert(known <= seeds.size());
+  assert(previous == nullptr || previous->label.size() == vertex_count);
   out.seed_faces.resize(seeds.size());
-  std::copy(known_seed_faces.begin(), known_seed_faces.end(), out.seed_faces.begin());
+  if (previous != nullptr) {
+    std::copy(previous->seed_faces.begin(), previous->seed_faces.end(), out.seed_faces.begin());
+  }
 
   // The fine faces holding each sample not located before.
   const double search = 2.0 * tessellation.mean_edge_length;
-  const std::size_t known = known_seed_faces.size();
   parallel_for(seeds.size() - known, 256, threads, [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = known + begin; i < known + end; ++i) {
       for (const FaceIndex input_face : seeds[i].input_faces) {
@@ -480,6 +567,28 @@ Labelling label_vertices(const CutTessellation& tessellation, const FineFaceLoca
              i});
       }
     }
+  }
+  if (previous != nullptr) {
+    // The previous labelling changes only around the new samples and the locked vertices
+    // (whose feature labels the new samples may change).
+    const Offers offers = seed_offers(vertex_count, seeded);
+    std::vector<std::uint32_t> changed;
+    for (std::uint32_t v = 0; v < vertex_count; ++v) {
+      if (locked[v]) changed.push_back(v);
+    }
+    for (std::size_t i = known; i < seeds.size(); ++i) {
+      for (const FaceIndex f : out.seed_faces[i]) {
+        for (const VertexIndex v : tessellation.mesh.faces[f]) changed.push_back(v);
+      }
+    }
+    out.label = previous->label;
+    out.distance = previous->distance;
+    if (update_labels(tessellation.graph, locked, offers, changed, out.label, out.distance)) {
+      out.is_update = true;
+      return out;
+    }
+    out.label.assign(vertex_count, kNoLabel);
+    out.distance.assign(vertex_count, std::numeric_limits<float>::infinity());
   }
   propagate(tessellation.graph, &locked, seeded, out.label, out.distance);
   return out;

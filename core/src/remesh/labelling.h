@@ -81,19 +81,21 @@ struct Labelling {
   std::vector<std::uint32_t> label;  // per cut vertex
   std::vector<float> distance;       // per cut vertex (graph distance to its sample)
   std::vector<std::vector<FaceIndex>> seed_faces;
+  bool is_update = false;  // label_vertices updated `previous` (its check passed): no full search
 };
 
 class FineFaceLocator;
 
 /// Labels the cut tessellation's vertices by `seeds`. Deterministic: the same bytes for any
-/// `threads` (>= 1; the seeds are located in parallel, the search is one). `known_seed_faces`
-/// (may be empty) holds the `seed_faces` of a labelling of the same tessellation whose seeds
-/// were the first known_seed_faces.size() of `seeds`, unchanged: those are reused, not located
-/// again (the same result).
+/// `threads` (>= 1; the seeds are located in parallel, the search is one). `previous`, when
+/// given, is a labelling of the same tessellation by the first previous->seed_faces.size() of
+/// `seeds`, unchanged (samples were added after them): their fine faces are reused, and its
+/// labels are updated around the new samples and checked, vertex by vertex, against the
+/// search's own rule; where the check fails the search runs in full. The result is the same
+/// either way.
 Labelling label_vertices(const CutTessellation& tessellation, const FineFaceLocator& locator,
                          const std::vector<LabelSeed>& seeds, const std::vector<char>& on_feature,
-                         unsigned threads,
-                         const std::vector<std::vector<FaceIndex>>& known_seed_faces = {});
+                         unsigned threads, const Labelling* previous = nullptr);
 
 /// Finds the fine faces of given input faces that hold a point (a scan of the input face's fine
 /// faces, or a grid over the fine faces of the input faces that hold more than 1024).

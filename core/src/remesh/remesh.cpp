@@ -415,9 +415,10 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
     for (std::size_t i = 0; i < points.size(); ++i) {
       on_feature[i] = support.on_crease[i] || support.on_boundary[i];
     }
-    // The samples before this round's added ones are where they were: their fine faces stand.
+    // The samples before this round's added ones are where they were: the labelling is
+    // updated around the added ones.
     labelling = detail::label_vertices(tessellation, locator, support.seeds, on_feature, threads,
-                                       labelling.seed_faces);
+                                       round == 0 ? nullptr : &labelling);
     if (round == kCellRepairRounds) break;
     const detail::CellDefects defects =
         detail::find_cell_defects(tessellation, labelling, points.positions, points.radii,
