@@ -291,9 +291,21 @@ std::uint32_t FineFaceLocator::nearest_face(const Eigen::Vector3d& p, FaceIndex 
                                             double max_distance) const {
   std::uint32_t best = kNoLabel;
   double best_distance = max_distance;
+  const TriangleMesh& mesh = tessellation_->mesh;
   auto consider = [&](FaceIndex f) {
     if (tessellation_->parent_face[f] != input_face) return;
-    const double d = (closest_point_on_face(tessellation_->mesh, f, p) - p).norm();
+    // A face whose bounding box lies farther than the best distance (with a margin far above
+    // the closest point's rounding) cannot be nearer: skipped without its closest point.
+    const auto& corners = mesh.faces[f];
+    const Eigen::Vector3d& a = mesh.positions[corners[0]];
+    const Eigen::Vector3d& b = mesh.positions[corners[1]];
+    const Eigen::Vector3d& c = mesh.positions[corners[2]];
+    const Eigen::Vector3d low = a.cwiseMin(b).cwiseMin(c);
+    const Eigen::Vector3d high = a.cwiseMax(b).cwiseMax(c);
+    const double outside = (low - p).cwiseMax(p - high).cwiseMax(0.0).norm();
+    const double margin = 1e-9 * (p.cwiseAbs().maxCoeff() + (high - low).maxCoeff());
+    if (outside > best_distance + margin) return;
+    const double d = (closest_point_on_face(mesh, f, p) - p).norm();
     if (d < best_distance || (d == best_distance && f < best)) {
       best_distance = d;
       best = f;
