@@ -253,17 +253,22 @@ bool DartThrower::throw_smooth(std::size_t begin, double radius_unit, float max_
 }
 
 // Whether a sample kept in this window would be among the chord test's close samples of
-// `candidate` (too_close_by_chord's straight-line test, the same expression).
+// `candidate` (chord_near's straight-line test).
 bool DartThrower::kept_in_window_near(std::uint32_t candidate, float radius,
                                       double radius_unit) const {
   const Eigen::Vector3d& p = domain_.domain.positions[candidate];
   bool found = false;
   window_kept_.around(p, [&](std::uint32_t s) {
-    if (found) return;
-    const float sum = radius + radius_of(s, radius_unit);
-    found = (domain_.domain.positions[s] - p).squaredNorm() < static_cast<double>(sum) * sum;
+    if (!found) found = chord_sum_if_closer(s, p, radius, radius_unit) > 0;
   });
   return found;
+}
+
+float DartThrower::chord_sum_if_closer(std::uint32_t s, const Eigen::Vector3d& p, float radius,
+                                       double radius_unit) const {
+  const float sum = radius + radius_of(s, radius_unit);
+  return (domain_.domain.positions[s] - p).squaredNorm() < static_cast<double>(sum) * sum ? sum
+                                                                                          : 0.0f;
 }
 
 void DartThrower::accept(std::uint32_t candidate, float radius, double radius_unit,
@@ -632,42 +637,41 @@ bool DartThrower::too_close_by_chord(std::uint32_t candidate, float radius, doub
 
 bool DartThrower::chord_near(std::uint32_t candidate, float radius, double radius_unit,
                              float graph_bound, StampedLabels& labels, TargetSearch& search,
-                             std::vector<std::pair<std::uint32_t, float>>& close_,
+                             std::vector<std::pair<std::uint32_t, float>>& close,
                              std::size_t& settled) const {
   const Eigen::Vector3d& p = domain_.domain.positions[candidate];
-  close_.clear();
+  close.clear();
   // Capped corners keep apart by their graph distance alone: the cap already halves it.
   const bool capped_corner =
       !corner_cap_.empty() && domain_.classes[candidate] == VertexClass::kCorner;
   kept_.around(p, [&](std::uint32_t s) {  // during the vertex pass: vertices only
     if (capped_corner && domain_.classes[s] == VertexClass::kCorner) return;
-    const float sum = radius + radius_of(s, radius_unit);
-    if ((domain_.domain.positions[s] - p).squaredNorm() < static_cast<double>(sum) * sum) {
-      close_.push_back({s, sum});
+    if (const float sum = chord_sum_if_closer(s, p, radius, radius_unit); sum > 0) {
+      close.push_back({s, sum});
     }
   });
-  if (close_.empty()) return false;
+  if (close.empty()) return false;
   // The sample that sets the candidate's clearance is at graph distance clearance + R(s)
   // exactly (below max_radius the clearance is exact): no search needed for it.
   const float clearance = clearance_[candidate];
   if (std::isfinite(clearance)) {
     const std::uint32_t owner = owner_[candidate];
-    for (std::size_t k = 0; k < close_.size(); ++k) {
-      if (close_[k].first != owner) continue;
+    for (std::size_t k = 0; k < close.size(); ++k) {
+      if (close[k].first != owner) continue;
       const float distance = clearance + radius_of(owner, radius_unit);
-      if (distance <= graph_bound * close_[k].second) return true;
-      close_.erase(close_.begin() + static_cast<std::ptrdiff_t>(k));
+      if (distance <= graph_bound * close[k].second) return true;
+      close.erase(close.begin() + static_cast<std::ptrdiff_t>(k));
       break;
     }
-    if (close_.empty()) return false;
+    if (close.empty()) return false;
   }
   // Each close sample's graph bound, then the search toward them (target_search.h: the
   // answer of a Dijkstra run to the largest bound, without settling its whole disk).
-  for (auto& entry : close_) entry.second = graph_bound * entry.second;
+  for (auto& entry : close) entry.second = graph_bound * entry.second;
   const SearchSource source{candidate, 0.0f};
   return search.any_within(labels, domain_.domain.graph,
                            std::span<const Eigen::Vector3d>(domain_.domain.positions),
-                           std::span<const SearchSource>(&source, 1), close_, settled);
+                           std::span<const SearchSource>(&source, 1), close, settled);
 }
 
 }  // namespace bluedart::core::detail

@@ -148,6 +148,10 @@ class DartThrower {
   bool throw_smooth(std::size_t begin, double radius_unit, float max_radius, ThrowResult& result,
                     const PassProgress& progress);
   bool kept_in_window_near(std::uint32_t candidate, float radius, double radius_unit) const;
+  // The chord test's straight-line rule: R(c) + R(s) (`radius` is R(c)) when kept sample s
+  // lies closer than that to p, else 0.
+  float chord_sum_if_closer(std::uint32_t s, const Eigen::Vector3d& p, float radius,
+                            double radius_unit) const;
 
   ThrowDomain domain_;
   std::size_t settled_ = 0;           // vertices settled by this pass's searches
