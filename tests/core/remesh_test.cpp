@@ -31,6 +31,13 @@ TriangleMesh shape(const char* name, int resolution = 16) {
   return *mesh;
 }
 
+// The mesh of a file; an empty one (and a failed test) when it does not read.
+TriangleMesh read_mesh(const std::string& path) {
+  auto loaded = io::read_mesh_file(path);
+  EXPECT_TRUE(loaded.has_value()) << (loaded ? "" : loaded.error().message);
+  return loaded ? std::move(loaded->mesh) : TriangleMesh{};
+}
+
 RemeshResult remeshed(const TriangleMesh& mesh, std::size_t count, unsigned threads = 1) {
   RemeshOptions options;
   options.sampling.target_count = count;
@@ -339,6 +346,29 @@ TEST(Remesh, TorusKeepsItsGenus) {
   EXPECT_LE(result.report.hausdorff, sagitta + input_edge * input_edge / (8 * tube));
 }
 
+TEST(Remesh, TubeThinnerThanTheSpacingKeepsItsGenus) {
+  // The torus with its tube's radius 0.35 shrunk to 0.03: about three samples around the tube
+  // (spacing about 0.06), so rings of three cells meet on both sides of it. The dual then
+  // holds pillows and vertices of two fans, which the repairs used to drop, cutting the ring
+  // into closed pieces (2 components at 300 vertices); samples added where those cells meet
+  // keep it one ring.
+  TriangleMesh tube = shape("torus", 12);
+  for (Eigen::Vector3d& p : tube.positions) {
+    const Eigen::Vector3d centre = Eigen::Vector3d(p.x(), p.y(), 0).normalized();
+    p = centre + (p - centre) * (0.03 / 0.35);
+  }
+  const RemeshResult result = remeshed(tube, 300);
+  expect_topology_kept(result);
+  EXPECT_GT(result.report.added_vertices, 0u);
+}
+
+TEST(Remesh, CowKeepsItsTail) {
+  // The cow's tail is thinner than the spacing at 2000 vertices: the dual closed it off as a
+  // piece of its own (2 components, Euler characteristic 4) before the pinches were repaired.
+  BLUEDART_REQUIRE_SHARED(path, "meshes/cow.off");
+  expect_topology_kept(remeshed(read_mesh(path), 2000));
+}
+
 TEST(Remesh, OpenPlaneKeepsItsBoundary) {
   const RemeshResult result = remeshed(shape("plane", 24), 800);
   expect_topology_kept(result);
@@ -451,16 +481,15 @@ TEST(Remesh, CubeKeepsEveryCreaseAndCorner) {
 
 TEST(Remesh, FandiskKeepsEveryCreaseAndCorner) {
   BLUEDART_REQUIRE_SHARED(path, "meshes/fandisk.off");
-  auto loaded = io::read_mesh_file(path);
-  ASSERT_TRUE(loaded.has_value()) << loaded.error().message;
-  const RemeshResult result = remeshed(loaded->mesh, 2000);
+  const TriangleMesh fandisk = read_mesh(path);
+  const RemeshResult result = remeshed(fandisk, 2000);
   expect_topology_kept(result);
   // Curved creases are followed by chords between crease samples up to about four radii
   // apart: their sagitta stays within half a radius (measured: 0.33 of the median radius).
   // One corner (2.79, 15.47, -1.16) has a crease whose first M_sub vertices are smooth (a weak
   // crease edge beside it): a smooth sample takes its place and the corner has one feature
   // edge (known, issue 22's note).
-  expect_creases_kept(loaded->mesh, result, 0.5 * median_radius(result.mesh.vertices), 1);
+  expect_creases_kept(fandisk, result, 0.5 * median_radius(result.mesh.vertices), 1);
 }
 
 TEST(Remesh, FandiskAnglesAreGoodAwayFromSmallAngledCorners) {

@@ -11,6 +11,7 @@
 #include "bluedart/core/domain/surface_location.h"
 #include "common/disjoint_sets.h"
 #include "features/feature_transfer.h"
+#include "remesh/dual.h"
 #include "remesh/taken_points.h"
 
 namespace bluedart::core::detail {
@@ -276,6 +277,70 @@ CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelli
     added.add(positions[v], radii[l]);
     out.at.push_back(v);
     out.owner.push_back(l);
+  }
+  return out;
+}
+
+CellDefects find_dual_pinches(const CutTessellation& tessellation, const Labelling& labelling,
+                              const std::vector<float>& radii,
+                              const std::vector<char>& on_feature) {
+  CellDefects out;
+  std::size_t dropped = 0;
+  std::vector<Triangle> triangles =
+      select_manifold(dual_triangles(tessellation, labelling), dropped);
+  auto sorted = [](Triangle t) {
+    std::sort(t.begin(), t.end());
+    return t;
+  };
+  // By their sorted corners: the pillows' triangles and those at a pinched vertex.
+  std::map<Triangle, VertexIndex> wanted;  // -> the cut vertex chosen so far
+  {
+    std::vector<Triangle> corners;
+    for (const Triangle& t : triangles) corners.push_back(sorted(t));
+    std::sort(corners.begin(), corners.end());
+    for (std::size_t i = 0; i + 1 < corners.size(); ++i) {
+      if (corners[i] == corners[i + 1]) wanted[corners[i]] = kNoLabel;
+    }
+  }
+  drop_pillows(triangles);
+  const std::vector<VertexIndex> pinched = pinched_vertices(triangles, radii.size());
+  for (const Triangle& t : triangles) {
+    for (const VertexIndex v : t) {
+      if (!on_feature[v] && std::binary_search(pinched.begin(), pinched.end(), v)) {
+        wanted[sorted(t)] = kNoLabel;
+      }
+    }
+  }
+  if (wanted.empty()) return out;
+  const auto& label = labelling.label;
+  for (const auto& f : tessellation.mesh.faces) {
+    const Triangle labels = sorted({label[f[0]], label[f[1]], label[f[2]]});
+    if (labels[0] == labels[1] || labels[1] == labels[2] || labels[2] == kNoLabel) continue;
+    const auto it = wanted.find(labels);
+    if (it == wanted.end()) continue;
+    for (const VertexIndex v : f) {
+      if (it->second == kNoLabel || labelling.distance[v] > labelling.distance[it->second] ||
+          (labelling.distance[v] == labelling.distance[it->second] && v < it->second)) {
+        it->second = v;
+      }
+    }
+  }
+  std::vector<std::pair<float, VertexIndex>> order;  // farthest first, ties to the lower vertex
+  for (const auto& [corners, v] : wanted) {
+    if (v != kNoLabel) order.push_back({-labelling.distance[v], v});
+  }
+  std::sort(order.begin(), order.end());
+  float max_radius = 0;
+  for (const float r : radii) max_radius = std::max(max_radius, r);
+  TakenPoints taken(2.0 * max_radius);
+  for (const auto& [minus_distance, v] : order) {
+    const std::uint32_t owner = label[v];
+    const Eigen::Vector3d& p = tessellation.mesh.positions[v];
+    if (taken.near(p, radii[owner], 0.5)) continue;
+    taken.add(p, radii[owner]);
+    ++out.pinches;
+    out.at.push_back(v);
+    out.owner.push_back(owner);
   }
   return out;
 }

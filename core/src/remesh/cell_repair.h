@@ -27,6 +27,7 @@ struct CellDefects {
   std::size_t non_disk_cells = 0;       // connected pieces of a cell with Euler characteristic != 1
   std::size_t stretched_features = 0;   // feature vertices farther than the reach from their sample
   std::size_t few_neighbour_cells = 0;  // cells off features with fewer than 3 neighbour cells
+  std::size_t pinches = 0;              // dual triangles at a vertex of more than one fan
   std::vector<VertexIndex> at;          // cut vertices where a sample is wanted
   std::vector<std::uint32_t> owner;     // the sample owning each
 };
@@ -46,6 +47,18 @@ CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelli
                               const std::vector<Eigen::Vector3d>& samples,
                               const std::vector<float>& radii, const std::vector<char>& on_feature,
                               double feature_reach_over_radius, double typical_radius);
+
+/// Where the dual itself is no manifold although the cells may be disks: a part thinner than
+/// the spacing whose ring of cells makes pillows or a vertex of two fans (a tail or a finger
+/// closed off from the body). Takes the dual's triangles as the remesh keeps them
+/// (select_manifold, then drop_pillows). Each pillow's triangle, and each triangle at a vertex
+/// of more than one fan whose sample is off the features (`on_feature`: on a crease, boundary
+/// or non-manifold cut two fans are the input's own), wants a sample where its three cells
+/// meet: at the corner, farthest from its sample, of a fine face carrying the three labels
+/// (the centre of the surface Delaunay ball that restricted Delaunay refinement inserts). The
+/// farthest are taken first, skipping any within 0.5 (R + R') of one taken.
+CellDefects find_dual_pinches(const CutTessellation& tessellation, const Labelling& labelling,
+                              const std::vector<float>& radii, const std::vector<char>& on_feature);
 
 /// Appends one sample per `defects.at` vertex to `points`: on the input (`input` checked, its
 /// `topology` and creases per edge, may be empty; `input_face` maps its faces to the caller's)

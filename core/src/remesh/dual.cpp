@@ -227,6 +227,54 @@ VertexFans triangles_around(const std::vector<Triangle>& triangles, std::size_t 
   return fans;
 }
 
+namespace {
+
+// Groups the `count` triangles around[0 .. count) at one vertex into fans (joined when they
+// share an edge at the vertex): group[i] becomes the root of triangle i's fan, the lowest i
+// of the fan.
+void group_fans(const std::vector<Triangle>& triangles, const std::uint32_t* around,
+                std::uint32_t count, std::vector<std::uint32_t>& group) {
+  group.resize(count);
+  std::iota(group.begin(), group.end(), 0u);
+  auto find = [&](std::uint32_t x) {
+    while (group[x] != x) x = group[x] = group[group[x]];
+    return x;
+  };
+  for (std::uint32_t i = 0; i < count; ++i) {
+    const Triangle& ti = triangles[around[i]];
+    for (std::uint32_t j = i + 1; j < count; ++j) {
+      const Triangle& tj = triangles[around[j]];
+      int shared = 0;
+      for (const VertexIndex a : ti)
+        for (const VertexIndex b : tj) shared += (a == b);
+      if (shared >= 2) {
+        const std::uint32_t ri = find(i);
+        const std::uint32_t rj = find(j);
+        if (ri != rj) group[std::max(ri, rj)] = std::min(ri, rj);
+      }
+    }
+  }
+  for (std::uint32_t i = 0; i < count; ++i) group[i] = find(i);
+}
+
+}  // namespace
+
+std::vector<VertexIndex> pinched_vertices(const std::vector<Triangle>& triangles,
+                                          std::size_t vertex_count) {
+  const VertexFans fans = triangles_around(triangles, vertex_count);
+  std::vector<VertexIndex> out;
+  std::vector<std::uint32_t> group;
+  for (VertexIndex v = 0; v < vertex_count; ++v) {
+    const std::uint32_t count = fans.offsets[v + 1] - fans.offsets[v];
+    if (count < 2) continue;
+    group_fans(triangles, fans.around.data() + fans.offsets[v], count, group);
+    if (std::any_of(group.begin(), group.end(), [](std::uint32_t g) { return g != 0; })) {
+      out.push_back(v);
+    }
+  }
+  return out;
+}
+
 std::size_t drop_extra_fans(std::vector<Triangle>& triangles, std::size_t vertex_count) {
   std::size_t dropped = 0;
   for (int round = 0; round < 8; ++round) {
@@ -241,35 +289,15 @@ std::size_t drop_extra_fans(std::vector<Triangle>& triangles, std::size_t vertex
       const std::uint32_t begin = offsets[v];
       const std::uint32_t count = offsets[v + 1] - begin;
       if (count < 2) continue;
-      // Fans: triangles at v joined when they share an edge v-w.
-      group.resize(count);
-      std::iota(group.begin(), group.end(), 0u);
-      auto find = [&](std::uint32_t x) {
-        while (group[x] != x) x = group[x] = group[group[x]];
-        return x;
-      };
-      for (std::uint32_t i = 0; i < count; ++i) {
-        const Triangle& ti = triangles[around[begin + i]];
-        for (std::uint32_t j = i + 1; j < count; ++j) {
-          const Triangle& tj = triangles[around[begin + j]];
-          int shared = 0;
-          for (const VertexIndex a : ti)
-            for (const VertexIndex b : tj) shared += (a == b);
-          if (shared >= 2) {
-            const std::uint32_t ri = find(i);
-            const std::uint32_t rj = find(j);
-            if (ri != rj) group[std::max(ri, rj)] = std::min(ri, rj);
-          }
-        }
-      }
+      group_fans(triangles, around.data() + begin, count, group);
       std::vector<std::uint32_t> size(count, 0);
-      for (std::uint32_t i = 0; i < count; ++i) ++size[find(i)];
+      for (std::uint32_t i = 0; i < count; ++i) ++size[group[i]];
       std::uint32_t keep = 0;
       for (std::uint32_t i = 0; i < count; ++i) {
         if (size[i] > size[keep]) keep = i;
       }
       for (std::uint32_t i = 0; i < count; ++i) {
-        if (find(i) != keep) {
+        if (group[i] != keep) {
           drop[around[begin + i]] = 1;
           any = true;
         }

@@ -59,6 +59,11 @@ std::vector<Triangle> select_manifold(const std::vector<SupportedTriangle>& tria
 /// insert_unused_vertices. Returns the number of triangles dropped.
 std::size_t drop_pillows(std::vector<Triangle>& triangles);
 
+/// The vertices whose triangles form more than one fan (triangles at v joined when they share
+/// an edge v-w), in increasing order.
+std::vector<VertexIndex> pinched_vertices(const std::vector<Triangle>& triangles,
+                                          std::size_t vertex_count);
+
 /// Drops, at every vertex whose triangles form more than one fan, the fans but the one of
 /// the most triangles (ties: the one holding the lowest triangle index), until every vertex
 /// has one fan. Returns the number of triangles dropped.

@@ -61,6 +61,9 @@ constexpr double kBoundarySnap = 1.6;
 // of added samples and labelling at most.
 constexpr double kFeatureReach = 3.0;
 constexpr int kCellRepairRounds = 4;
+// Rounds of samples added where the dual is pinched (a thin tail can take several, each
+// opening the pinch a little further along it).
+constexpr int kPinchRepairRounds = 4;
 // Input edges whose faces meet at more than this many degrees are creases of the remesh even
 // where the classification leaves them smooth (the CGAL protocol constrains the same).
 constexpr double kSteepEdgeDegrees = 60.0;
@@ -68,7 +71,7 @@ constexpr double kSteepEdgeDegrees = 60.0;
 constexpr std::size_t kMaxHoleLoop = 64;
 // Remesh runs at most, the first included: when the repairs' added vertices take the count
 // out of its tolerance, the samples are drawn again with the target lowered by the excess.
-constexpr int kCountRounds = 3;
+constexpr int kCountRounds = 5;
 // Share of the progress left after a round that a further round may use.
 constexpr double kRoundProgressShare = 0.9;
 // No further round when the first one's repairs added more than this share of N: the input
@@ -407,9 +410,12 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
   SampleSupport support;
   std::vector<char> on_feature;
   detail::Labelling labelling;
-  // Labelled, then samples added where a cell is no disk or a feature cell reaches too far,
-  // and labelled again.
-  for (int round = 0;; ++round) {
+  // Labelled, then samples added where a cell is no disk or a feature cell reaches too far
+  // (kCellRepairRounds at most) and, once none is, where the dual is pinched
+  // (kPinchRepairRounds at most), each time labelled again.
+  int cell_rounds = 0;
+  int pinch_rounds = 0;
+  for (bool first = true;; first = false) {
     support = locate_samples(input, topology, edge_is_crease, checked_face_of_input, points);
     on_feature.assign(points.size(), 0);
     for (std::size_t i = 0; i < points.size(); ++i) {
@@ -418,13 +424,23 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
     // The samples before this round's added ones are where they were: the labelling is
     // updated around the added ones.
     labelling = detail::label_vertices(tessellation, locator, support.seeds, on_feature, threads,
-                                       round == 0 ? nullptr : &labelling);
-    if (round == kCellRepairRounds) break;
-    const detail::CellDefects defects =
-        detail::find_cell_defects(tessellation, labelling, points.positions, points.radii,
-                                  on_feature, kFeatureReach, typical_radius);
-    const std::size_t added =
-        detail::add_samples(tessellation, defects, input, topology, checked.input_face, points);
+                                       first ? nullptr : &labelling);
+    std::size_t added = 0;
+    if (cell_rounds < kCellRepairRounds) {
+      const detail::CellDefects defects =
+          detail::find_cell_defects(tessellation, labelling, points.positions, points.radii,
+                                    on_feature, kFeatureReach, typical_radius);
+      added =
+          detail::add_samples(tessellation, defects, input, topology, checked.input_face, points);
+      cell_rounds += added > 0;
+    }
+    if (added == 0 && pinch_rounds < kPinchRepairRounds) {
+      const detail::CellDefects pinches =
+          detail::find_dual_pinches(tessellation, labelling, points.radii, on_feature);
+      added =
+          detail::add_samples(tessellation, pinches, input, topology, checked.input_face, points);
+      pinch_rounds += added > 0;
+    }
     if (added == 0) break;
     report.added_vertices += added;
   }
