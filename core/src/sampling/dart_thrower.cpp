@@ -57,7 +57,8 @@ DartThrower::DartThrower(const ThrowDomain& domain, bool chord_test, bool fill_g
       owner_(chord_test ? domain.domain.graph.vertex_count() : 0),
       lower_(FieldLabels(clearance_)),
       chord_test_(chord_test),
-      search_(StampedLabels(domain.domain.graph.vertex_count())) {
+      search_(StampedLabels(domain.domain.graph.vertex_count())),
+      fields_(domain.domain.graph.vertex_count(), domain.distance_field_bytes) {
   for (const float factor : domain.radius_factor) max_factor_ = std::max(max_factor_, factor);
   const bool uniform_radius = has_uniform_radius(domain.radius_factor, domain.order);
   if (domain.use_corner_radius_cap) {
@@ -87,6 +88,9 @@ DartThrower::DartThrower(const ThrowDomain& domain, bool chord_test, bool fill_g
     }
   }
   if (fill_gaps && !sub.planar_faces.empty()) {
+    for (const float side : sub.planar_face_longest_side) {
+      longest_side_ = std::max(longest_side_, side);
+    }
     gap_fill_.emplace(
         GapFillDomain{domain.input, sub.positions, sub.location, domain.classes,
                       domain.radius_factor, sub.planar_faces, sub.planar_face_input,
@@ -102,6 +106,10 @@ std::optional<ThrowResult> DartThrower::run(double radius_unit, const PassProgre
   const float max_radius = static_cast<float>(radius_unit * max_factor_);
   ThrowResult result;
   kept_.reset(2.0 * max_radius);
+  // The largest bound either test asks: the chord test's kChordNear (R(s) + R(c)), the far
+  // side's the same plus a fill's offset from its anchor (within its face).
+  fields_.reset(static_cast<float>((1.0 + 2 * DistanceFields::kMargin) *
+                                   (kChordNear * 2.0 * max_radius + longest_side_)));
   if (deferred_) deferred_->reset(max_radius, max_radius);  // the smooth phase's reach
   cap_corner_radii(radius_unit);
   std::fill(tried_.begin(), tried_.end(), 0);
@@ -142,10 +150,11 @@ std::optional<ThrowResult> DartThrower::run(double radius_unit, const PassProgre
   result.settled_vertices = settled_;
   if (gap_fill_) {
     const auto fill_start = std::chrono::steady_clock::now();
-    if (!gap_fill_->run(radius_unit, clearance_, kept_, result.samples, result.fills,
-                        progress.fill)) {
+    if (!gap_fill_->run(radius_unit, clearance_, kept_, result.samples, result.fills, progress.fill,
+                        fields_)) {
       return std::nullopt;
     }
+    result.far_side_vertices = gap_fill_->far_side_vertices();
     result.fill_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - fill_start)
             .count();
@@ -232,6 +241,7 @@ bool DartThrower::throw_smooth(std::size_t begin, double radius_unit, float max_
           near = ahead.state == Ahead::kNear;
           settled_ += ahead.settled;
           ++result.chord_tests_ahead;
+          build_chord_fields(candidate, radius, radius_unit, kChordNear, ahead.settled);
         } else {
           near = too_close_by_chord(candidate, radius, radius_unit);
           ++result.chord_tests_again;
@@ -631,14 +641,28 @@ void DartThrower::walk_crease_front(double radius_unit, float max_radius, ThrowR
 // side of a thin wall or fold apart from this test.
 bool DartThrower::too_close_by_chord(std::uint32_t candidate, float radius, double radius_unit,
                                      float graph_bound) {
-  return chord_near(candidate, radius, radius_unit, graph_bound, search_.labels(), chord_search_,
-                    close_, settled_);
+  const std::size_t before = settled_;
+  const bool near = chord_near(candidate, radius, radius_unit, graph_bound, search_.labels(),
+                               chord_search_, close_, settled_);
+  build_chord_fields(candidate, radius, radius_unit, graph_bound, settled_ - before);
+  return near;
 }
 
-bool DartThrower::chord_near(std::uint32_t candidate, float radius, double radius_unit,
-                             float graph_bound, StampedLabels& labels, TargetSearch& search,
-                             std::vector<std::pair<std::uint32_t, float>>& close,
-                             std::size_t& settled) const {
+void DartThrower::build_chord_fields(std::uint32_t candidate, float radius, double radius_unit,
+                                     float graph_bound, std::size_t expanded) {
+  if (!fields_.expensive_search(expanded)) return;
+  chord_targets(candidate, radius, radius_unit, graph_bound, close_);
+  for (const auto& [s, bound] : close_) {
+    if (fields_.is_full()) break;
+    if (fields_.has(s)) continue;
+    settled_ += fields_.build(domain_.domain.graph, s);
+    if (deferred_) window_kept_.insert(s, domain_.domain.positions[s]);
+  }
+}
+
+std::optional<bool> DartThrower::chord_targets(
+    std::uint32_t candidate, float radius, double radius_unit, float graph_bound,
+    std::vector<std::pair<std::uint32_t, float>>& close) const {
   const Eigen::Vector3d& p = domain_.domain.positions[candidate];
   close.clear();
   // Capped corners keep apart by their graph distance alone: the cap already halves it.
@@ -665,13 +689,24 @@ bool DartThrower::chord_near(std::uint32_t candidate, float radius, double radiu
     }
     if (close.empty()) return false;
   }
-  // Each close sample's graph bound, then the search toward them (target_search.h: the
-  // answer of a Dijkstra run to the largest bound, without settling its whole disk).
   for (auto& entry : close) entry.second = graph_bound * entry.second;
+  return std::nullopt;
+}
+
+bool DartThrower::chord_near(std::uint32_t candidate, float radius, double radius_unit,
+                             float graph_bound, StampedLabels& labels, TargetSearch& search,
+                             std::vector<std::pair<std::uint32_t, float>>& close,
+                             std::size_t& settled) const {
+  if (const std::optional<bool> decided =
+          chord_targets(candidate, radius, radius_unit, graph_bound, close)) {
+    return *decided;
+  }
+  // The search toward the close samples (target_search.h: the answer of a Dijkstra run to the
+  // largest bound, without settling its whole disk), or their fields where they are clear.
   const SearchSource source{candidate, 0.0f};
   return search.any_within(labels, domain_.domain.graph,
                            std::span<const Eigen::Vector3d>(domain_.domain.positions),
-                           std::span<const SearchSource>(&source, 1), close, settled);
+                           std::span<const SearchSource>(&source, 1), close, settled, &fields_);
 }
 
 }  // namespace bluedart::core::detail

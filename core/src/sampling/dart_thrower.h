@@ -37,6 +37,7 @@
 #include "bluedart/core/point_set.h"
 #include "domain/shortest_paths.h"
 #include "sampling/deferred_lowering.h"
+#include "sampling/distance_fields.h"
 #include "sampling/gap_fill.h"
 #include "sampling/point_grid.h"
 #include "sampling/target_search.h"
@@ -67,6 +68,9 @@ struct ThrowDomain {
   // searches of the smooth candidates' accepted samples wait and run together
   // (deferred_lowering.h); with one, each runs when its sample is accepted.
   unsigned threads = 1;
+  // Memory for the distance fields of the chord and far-side tests (distance_fields.h):
+  // bytes, 0 for none. Same bytes for any value; only the searches' cost changes.
+  std::size_t distance_field_bytes = DistanceFields::kDefaultBytes;
 };
 
 // One pass's samples in acceptance order: M_sub vertices, then gap fills, which appear as
@@ -77,6 +81,9 @@ struct ThrowResult {
   // Corners whose radius the cap lowered: (M_sub vertex, radius in mesh units), by vertex.
   std::vector<std::pair<std::uint32_t, float>> capped_radii;
   double fill_ms = 0;  // wall time of the pass's gap fill
+  // Vertices expanded by the gap fill's far-side searches and the fields they built (not in
+  // settled_vertices).
+  std::size_t far_side_vertices = 0;
   // Vertices settled by the pass's graph searches (clearance, chord test, corner caps): over
   // M_sub's vertex count, the pass's cost in full Dijkstra passes. The same for any thread
   // count.
@@ -138,8 +145,14 @@ class DartThrower {
   // samples 1.05).
   bool too_close_by_chord(std::uint32_t candidate, float radius, double radius_unit,
                           float graph_bound = 1.5f);
+  // The chord test's close samples of `candidate` (kept, closer than R(s) + R(c) in a straight
+  // line, but the owner of its clearance) into `close`, each with its graph bound; true or
+  // false when that decides the test without a search (the owner is near, or none is left).
+  std::optional<bool> chord_targets(std::uint32_t candidate, float radius, double radius_unit,
+                                    float graph_bound,
+                                    std::vector<std::pair<std::uint32_t, float>>& close) const;
   // The chord test with the given search and scratch, adding its settled vertices to
-  // `settled`; reads the thrower's state only.
+  // `settled`; reads the thrower's state only (the distance fields too).
   bool chord_near(std::uint32_t candidate, float radius, double radius_unit, float graph_bound,
                   StampedLabels& labels, TargetSearch& search,
                   std::vector<std::pair<std::uint32_t, float>>& close, std::size_t& settled) const;
@@ -148,6 +161,11 @@ class DartThrower {
   bool throw_smooth(std::size_t begin, double radius_unit, float max_radius, ThrowResult& result,
                     const PassProgress& progress);
   bool kept_in_window_near(std::uint32_t candidate, float radius, double radius_unit) const;
+  // After a chord test of `candidate` whose search expanded `expanded` vertices: when that was
+  // expensive, the fields of its targets (distance_fields.h); each built one joins
+  // window_kept_, since the tests run ahead in the window read the fields as they were.
+  void build_chord_fields(std::uint32_t candidate, float radius, double radius_unit,
+                          float graph_bound, std::size_t expanded);
   // The chord test's straight-line rule: R(c) + R(s) (`radius` is R(c)) when kept sample s
   // lies closer than that to p, else 0.
   float chord_sum_if_closer(std::uint32_t s, const Eigen::Vector3d& p, float radius,
@@ -178,13 +196,16 @@ class DartThrower {
   };
   std::vector<Ahead> ahead_;
   std::vector<AheadSearch> ahead_searches_;
-  PointGrid window_kept_;  // the samples kept in throw_smooth's current window
+  // The samples kept in throw_smooth's current window, and those whose field it built.
+  PointGrid window_kept_;
   float max_factor_ = 1.0f;
   bool chord_test_ = true;
   std::optional<GapFill> gap_fill_;
   ShortestPaths<StampedLabels> search_;  // the gap closing's and the corner caps' searches
   TargetSearch chord_search_;            // the chord test's, on search_'s labels
   PointGrid kept_;                       // kept samples by position (chord test, gap fill)
+  DistanceFields fields_;                // of the chord and far-side tests, built in order
+  float longest_side_ = 0;               // of the planar faces (the far-side test's reach)
   std::vector<std::pair<std::uint32_t, float>> close_;
   std::vector<std::uint32_t> corners_;  // corner candidates (with the cap)
   std::vector<float> corner_cap_;       // per M_sub vertex, +inf but at capped corners

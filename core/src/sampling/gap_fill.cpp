@@ -113,7 +113,8 @@ GapFill::GapFill(const GapFillDomain& domain, std::uint64_t seed)
 // numbers, so the samples are the same as when each trial was tested.
 bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGrid& kept,
                   std::vector<std::uint32_t>& samples, std::vector<FillPoint>& fills,
-                  const std::function<bool(double)>& keep_going) {
+                  const std::function<bool(double)>& keep_going, DistanceFields& fields) {
+  far_side_vertices_ = 0;
   const auto vertex_count = static_cast<std::uint32_t>(domain_.positions.size());
   const auto& faces = domain_.planar_faces;
   auto position_of = [&](std::uint32_t id) -> const Eigen::Vector3d& {
@@ -161,8 +162,17 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
       s = anchor_of(s);
     }
     std::size_t expanded = 0;
-    return !far_search_.any_within(far_labels_, domain_.graph, domain_.positions,
-                                   std::span<const SearchSource>(sources), across_, expanded);
+    const bool near =
+        far_search_.any_within(far_labels_, domain_.graph, domain_.positions,
+                               std::span<const SearchSource>(sources), across_, expanded, &fields);
+    if (fields.expensive_search(expanded)) {
+      for (const auto& [anchor, bound] : across_) {
+        if (fields.is_full()) break;
+        if (!fields.has(anchor)) expanded += fields.build(domain_.graph, anchor);
+      }
+    }
+    far_side_vertices_ += expanded;
+    return !near;
   };
 
   // A face's fill radius: R at the mean factor of its smooth corners.

@@ -9,7 +9,8 @@
 // A kept sample whose surface normal is more than 120 degrees from the point's (a fold or a
 // thin wall) blocks it by chord only when the graph also reaches it within 1.5
 // (R(s) + R(p)) of the point (the dart thrower's chord test): the far side of a plate thinner
-// than the radius is close in space only, and blocked every point of it.
+// than the radius is close in space only, and blocked every point of it. That search reads
+// and, where it proves expensive, builds the pass's distance fields (distance_fields.h).
 
 #include <array>
 #include <cstdint>
@@ -25,6 +26,7 @@
 #include "bluedart/core/features/classification.h"
 #include "bluedart/core/mesh/mesh.h"
 #include "domain/shortest_paths.h"
+#include "sampling/distance_fields.h"
 #include "sampling/point_grid.h"
 #include "sampling/radius_field.h"
 #include "sampling/target_search.h"
@@ -86,9 +88,14 @@ class GapFill {
   // of side at least 2 R_max; ids below the vertex count are vertices, the others
   // vertex count + an index into `fills`. New fills are appended to `samples`, `fills` and
   // `kept`. `keep_going(fraction)` is asked now and then; false stops (returns false).
+  // `fields`: the pass's distance fields (their reach covers the far-side bounds), which the
+  // far-side test reads and adds to.
   bool run(double radius_unit, std::span<const float> clearance, PointGrid& kept,
            std::vector<std::uint32_t>& samples, std::vector<FillPoint>& fills,
-           const std::function<bool(double)>& keep_going);
+           const std::function<bool(double)>& keep_going, DistanceFields& fields);
+
+  // Vertices expanded by the last run's far-side searches and the fields they built.
+  std::size_t far_side_vertices() const { return far_side_vertices_; }
 
  private:
   GapFillDomain domain_;
@@ -97,6 +104,7 @@ class GapFill {
   std::vector<std::uint32_t> candidates_;                      // faces tried, in random order
   StampedLabels far_labels_;  // the far-side test's graph search: its labels,
   TargetSearch far_search_;   // and the search (target_search.h)
+  std::size_t far_side_vertices_ = 0;
   std::vector<std::pair<std::uint32_t, float>> across_;   // chord-close, other sheet: (id, sum)
   std::vector<std::pair<Eigen::Vector3d, double>> near_;  // near a face: (position, sum^2)
 };

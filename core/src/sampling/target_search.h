@@ -13,7 +13,9 @@
 // that target's label reaches the shortest path's length. Where a target lies beyond its bound
 // a Dijkstra run settles the whole disk of that radius; this one mostly the band around the
 // segment, which matters when the radius is large against the surface (few samples on a big
-// mesh: every such test used to visit much of M_sub).
+// mesh: every such test used to visit much of M_sub). With distance fields (distance_fields.h)
+// the targets whose fields answer clearly are decided without a search; the search runs, as
+// before, when one does not.
 
 #include <algorithm>
 #include <cmath>
@@ -27,6 +29,7 @@
 #include <Eigen/Core>
 
 #include "domain/shortest_paths.h"
+#include "sampling/distance_fields.h"
 
 namespace bluedart::core::detail {
 
@@ -35,12 +38,23 @@ class TargetSearch {
   // True when some (vertex, bound) of `targets` lies within bound of `sources` (each at its
   // starting distance) in `graph` (edge lengths >= the Euclidean distance of their ends in
   // `positions`). Runs on `labels` (one per vertex), which another search may share between
-  // runs. `expanded` grows by the vertices the search expanded.
+  // runs. `expanded` grows by the vertices the search expanded. With `fields` (read only),
+  // the answer comes from them when every target's field is clear, or one's is a clear yes.
   template <class Graph>
   bool any_within(StampedLabels& labels, const Graph& graph,
                   std::span<const Eigen::Vector3d> positions, std::span<const SearchSource> sources,
-                  std::span<const std::pair<std::uint32_t, float>> targets, std::size_t& expanded) {
+                  std::span<const std::pair<std::uint32_t, float>> targets, std::size_t& expanded,
+                  const DistanceFields* fields = nullptr) {
     if (targets.empty()) return false;
+    if (fields != nullptr && fields->size() > 0) {
+      bool undecided = false;
+      for (const auto& [vertex, bound] : targets) {
+        const DistanceFields::Verdict verdict = fields->decide(vertex, bound, sources);
+        if (verdict == DistanceFields::Verdict::kWithin) return true;
+        undecided = undecided || verdict == DistanceFields::Verdict::kUnknown;
+      }
+      if (!undecided) return false;
+    }
     float largest = 0;
     for (const auto& [vertex, bound] : targets) largest = std::max(largest, bound);
     labels_ = &labels;
