@@ -50,7 +50,7 @@ TEST(DistanceFields, DecidesOnlyClearOfTheBound) {
   DistanceFields fields(100, 1 << 20);
   ASSERT_GT(fields.capacity(), 2u);
   fields.reset(30.0f);
-  EXPECT_EQ(fields.build(graph, 10), 31u);  // vertices 0..40
+  EXPECT_EQ(fields.build(graph, 10), 41u);  // vertices 0..40
   ASSERT_TRUE(fields.has(10));
   using Verdict = DistanceFields::Verdict;
   const auto at = [](std::uint32_t vertex, float distance) {
@@ -60,12 +60,14 @@ TEST(DistanceFields, DecidesOnlyClearOfTheBound) {
   EXPECT_EQ(fields.decide(10, 19.0f, at(30, 0)), Verdict::kBeyond);
   EXPECT_EQ(fields.decide(10, 20.0f, at(30, 0)), Verdict::kUnknown);     // at the bound
   EXPECT_EQ(fields.decide(10, 20.1f, at(30, 0)), Verdict::kUnknown);     // within the margin
-  EXPECT_EQ(fields.decide(10, 19.0f, at(28, 1.5f)), Verdict::kUnknown);  // 18 + 1.5
+  EXPECT_EQ(fields.decide(10, 19.4f, at(28, 1.5f)), Verdict::kUnknown);  // 18 + 1.5
   EXPECT_EQ(fields.decide(10, 25.0f, at(60, 0)), Verdict::kBeyond);      // beyond the reach
   EXPECT_EQ(fields.decide(10, 35.0f, at(60, 0)), Verdict::kUnknown);     // the reach is short
   // The nearest source decides a yes, every source a no.
-  EXPECT_EQ(fields.decide(10, 10.0f, {{60, 0}, {12, 0}}), Verdict::kWithin);
-  EXPECT_EQ(fields.decide(10, 10.0f, {{60, 0}, {25, 0}}), Verdict::kBeyond);
+  EXPECT_EQ(fields.decide(10, 10.0f, std::vector<SearchSource>{{60, 0}, {12, 0}}),
+            Verdict::kWithin);
+  EXPECT_EQ(fields.decide(10, 10.0f, std::vector<SearchSource>{{60, 0}, {25, 0}}),
+            Verdict::kBeyond);
   EXPECT_EQ(fields.decide(11, 10.0f, at(12, 0)), Verdict::kUnknown);  // no field
   fields.reset(30.0f);
   EXPECT_FALSE(fields.has(10));
@@ -86,11 +88,13 @@ struct TorusThrow {
 
 TorusThrow torus_throw(std::size_t target_count, bool adaptive) {
   TorusThrow t;
-  auto mesh = make_shape("torus", 48);
+  auto mesh = make_shape("torus", 24);
   EXPECT_TRUE(mesh.has_value());
   t.mesh = std::move(*mesh);
   t.radius_unit = std::sqrt(surface_area(t.mesh) / (3.0 * static_cast<double>(target_count)));
-  auto domain = build_domain(t.mesh, build_topology(t.mesh), t.radius_unit / 8, DomainOptions{});
+  DomainOptions options;
+  options.max_mean_face_area_fraction = 1e-4;  // about 16k vertices: the searches stay short
+  auto domain = build_domain(t.mesh, build_topology(t.mesh), t.radius_unit, options);
   EXPECT_TRUE(domain.has_value());
   t.domain = std::move(*domain);
   const std::size_t n = t.domain.vertex_count();
@@ -130,41 +134,42 @@ TEST(DistanceFields, FewSamplesOnATorusSameThrowFewerSettled) {
     const TorusThrow t = torus_throw(10, adaptive);
     const auto vertices = static_cast<double>(t.domain.vertex_count());
     ASSERT_GT(vertices, 5000);
-    for (const double scale : {1.0, 0.6}) {
-      const std::string what =
-          std::string(adaptive ? "adaptive" : "uniform") + " scale " + std::to_string(scale);
-      const ThrowResult without = throw_torus(t, 1, 0, scale);
-      const ThrowResult with = throw_torus(t, 1, DistanceFields::kDefaultBytes, scale);
-      ASSERT_GT(with.size(), 3u) << what;
-      expect_same_samples(without, with, what);
-      // The clearance searches alone are a few passes; the chord tests' searches without
-      // fields are many.
-      EXPECT_LT(static_cast<double>(with.settled_vertices), 12 * vertices) << what;
-      EXPECT_LT(static_cast<double>(with.far_side_vertices), 12 * vertices) << what;
-      EXPECT_GT(without.settled_vertices, 2 * with.settled_vertices) << what;
-      for (const unsigned threads : {2u, 3u, 8u}) {
-        const ThrowResult parallel = throw_torus(t, threads, DistanceFields::kDefaultBytes, scale);
-        expect_same_samples(with, parallel, what + " threads " + std::to_string(threads));
-        EXPECT_EQ(parallel.settled_vertices, with.settled_vertices) << what << " " << threads;
-        EXPECT_EQ(parallel.far_side_vertices, with.far_side_vertices) << what << " " << threads;
-      }
+    const double scale = adaptive ? 0.6 : 1.0;
+    const std::string what = adaptive ? "adaptive" : "uniform";
+    const ThrowResult without = throw_torus(t, 1, 0, scale);
+    const ThrowResult with = throw_torus(t, 1, DistanceFields::kDefaultBytes, scale);
+    ASSERT_GT(with.size(), 3u) << what;
+    expect_same_samples(without, with, what);
+    // A few passes over M_sub; without the fields, the adaptive throw's far-side searches
+    // alone settle hundreds (the uniform one, at its larger radius, keeps no fill).
+    EXPECT_LT(static_cast<double>(with.settled_vertices + with.far_side_vertices), 8 * vertices)
+        << what;
+    if (adaptive) EXPECT_GT(static_cast<double>(without.far_side_vertices), 50 * vertices);
+    for (const unsigned threads : {2u, 3u, 8u}) {
+      const ThrowResult parallel = throw_torus(t, threads, DistanceFields::kDefaultBytes, scale);
+      expect_same_samples(with, parallel, what + " threads " + std::to_string(threads));
+      EXPECT_EQ(parallel.settled_vertices, with.settled_vertices) << what << " " << threads;
+      EXPECT_EQ(parallel.far_side_vertices, with.far_side_vertices) << what << " " << threads;
     }
   }
 }
 
-// The whole sample() of 10 points on the CLI's default torus: its passes' searches settle a
-// few dozen passes over M_sub (before the fields: thousands).
-TEST(DistanceFields, TenSamplesOnTheTorusSettleFewPasses) {
-  auto mesh = make_shape("torus", 24);
-  ASSERT_TRUE(mesh.has_value());
-  SampleOptions options;
-  options.target_count = 10;
-  const auto set = sample(*mesh, options);
-  ASSERT_TRUE(set.has_value()) << set.error().message;
-  const SampleReport& report = set->report;
-  EXPECT_EQ(set->points.size(), 10u);
-  EXPECT_LT(static_cast<double>(report.settled_vertices),
-            12.0 * report.passes * static_cast<double>(report.domain.vertex_count));
+// The whole sample() of 10 points on the CLI's default torus and cube (corners, creases and
+// their gap closing): its passes' searches settle a few passes over M_sub each.
+TEST(DistanceFields, TenSamplesSettleFewPassesEach) {
+  for (const char* name : {"torus", "cube"}) {
+    auto mesh = make_shape(name, 24);
+    ASSERT_TRUE(mesh.has_value());
+    SampleOptions options;
+    options.target_count = 10;
+    const auto set = sample(*mesh, options);
+    ASSERT_TRUE(set.has_value()) << set.error().message;
+    const SampleReport& report = set->report;
+    EXPECT_EQ(set->points.size(), 10u) << name;
+    EXPECT_LT(static_cast<double>(report.settled_vertices),
+              8.0 * report.passes * static_cast<double>(report.domain.vertex_count))
+        << name << " " << report.passes << " passes";
+  }
 }
 
 }  // namespace

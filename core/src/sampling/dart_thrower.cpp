@@ -348,18 +348,44 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
   const std::size_t before = result.samples.size();
   const std::size_t moves_before = moves_;
   const float near = domain_.use_corner_radius_cap ? kChordNear : kGapNear;
+  // The graph distance to the nearest valid vertex, to D by a margin (the float sums of the
+  // two directions differ by rounding): a gap farther than D (1 + margin) from every valid
+  // vertex skips its search, which would settle its whole disk of radius D and find none (few
+  // samples on CAD: most of the throw). Keeping a sample only shrinks the valid set, so the
+  // distances stay lower bounds; a move can free vertices, so they are measured again after
+  // one.
+  constexpr double kFreeMargin = 1e-2;
+  std::vector<float> to_free;
+  std::size_t to_free_moves = 0;
+  const auto measure_to_free = [&] {
+    to_free.assign(domain_.domain.vertex_count(), std::numeric_limits<float>::infinity());
+    std::vector<SearchSource> sources;
+    for (std::uint32_t u = 0; u < to_free.size(); ++u) {
+      if (clearance_[u] > radius_of(u, radius_unit)) sources.push_back({u, 0.0f});
+    }
+    ShortestPaths<FieldLabels> free_search{FieldLabels(std::span<float>(to_free))};
+    free_search.run(domain_.domain.graph, std::span<const SearchSource>(sources),
+                    static_cast<float>((1.0 + kFreeMargin) * cover), [&](std::uint32_t, float) {
+                      ++settled_;
+                      return true;
+                    });
+    to_free_moves = moves_;
+  };
   for (const auto& [gap_clearance, v] : gaps_) {
     // Closed by an earlier one (a sample moved here, uniform mode, is looked for in the graph).
     if (result.samples.size() > before) {
       if (kept_near[v] <= kGapDistance * cover) continue;
       if (moves_ > moves_before && has_sample_within(v, kGapDistance * cover)) continue;
     }
+    if (to_free.empty() || to_free_moves != moves_) measure_to_free();
     near_free_.clear();
-    search_.run(domain_.domain.graph, v, cover, [&](std::uint32_t u, float) {
-      ++settled_;
-      if (clearance_[u] > radius_of(u, radius_unit)) near_free_.push_back(u);
-      return near_free_.size() < kMaxTried;
-    });
+    if (to_free[v] <= (1.0 + kFreeMargin) * cover) {
+      search_.run(domain_.domain.graph, v, cover, [&](std::uint32_t u, float) {
+        ++settled_;
+        if (clearance_[u] > radius_of(u, radius_unit)) near_free_.push_back(u);
+        return near_free_.size() < kMaxTried;
+      });
+    }
     bool closed = false;
     for (const std::uint32_t u : near_free_) {
       const float radius = radius_of(u, radius_unit);
