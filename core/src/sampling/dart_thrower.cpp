@@ -351,12 +351,14 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
   // The graph distance to the nearest valid vertex, to D by a margin (the float sums of the
   // two directions differ by rounding): a gap farther than D (1 + margin) from every valid
   // vertex skips its search, which would settle its whole disk of radius D and find none (few
-  // samples on CAD: most of the throw). Keeping a sample only shrinks the valid set, so the
-  // distances stay lower bounds; a move can free vertices, so they are measured again after
-  // one.
+  // samples on CAD: most of the throw). Measured (one search, up to a pass over M_sub) once
+  // the gaps' searches have settled as many vertices as M_sub has, since the start or since
+  // the last measure went stale. Keeping a sample only shrinks the valid set, so the
+  // distances stay lower bounds; a move can free vertices, so they go stale after one.
   constexpr double kFreeMargin = 1e-2;
   std::vector<float> to_free;
   std::size_t to_free_moves = 0;
+  std::size_t searched = 0;  // by the gaps' searches since to_free was last valid
   const auto measure_to_free = [&] {
     to_free.assign(domain_.domain.vertex_count(), std::numeric_limits<float>::infinity());
     std::vector<SearchSource> sources;
@@ -377,11 +379,17 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
       if (kept_near[v] <= kGapDistance * cover) continue;
       if (moves_ > moves_before && has_sample_within(v, kGapDistance * cover)) continue;
     }
-    if (to_free.empty() || to_free_moves != moves_) measure_to_free();
+    bool has_to_free = !to_free.empty() && to_free_moves == moves_;
+    if (has_to_free) searched = 0;
+    if (!has_to_free && searched >= domain_.domain.vertex_count()) {
+      measure_to_free();
+      has_to_free = true;
+    }
     near_free_.clear();
-    if (to_free[v] <= (1.0 + kFreeMargin) * cover) {
+    if (!has_to_free || to_free[v] <= (1.0 + kFreeMargin) * cover) {
       search_.run(domain_.domain.graph, v, cover, [&](std::uint32_t u, float) {
         ++settled_;
+        ++searched;
         if (clearance_[u] > radius_of(u, radius_unit)) near_free_.push_back(u);
         return near_free_.size() < kMaxTried;
       });
