@@ -50,7 +50,12 @@ TEST(DistanceFields, DecidesOnlyClearOfTheBound) {
   DistanceFields fields(100, 1 << 20);
   ASSERT_GT(fields.capacity(), 2u);
   fields.reset(30.0f);
-  EXPECT_EQ(fields.build(graph, 10), 41u);  // vertices 0..40
+  const std::vector<std::pair<std::uint32_t, float>> targets = {{10, 1.0f}};
+  std::vector<std::uint32_t> built;
+  const auto record = [&](std::uint32_t v) { built.push_back(v); };
+  EXPECT_EQ(fields.build_missing(graph, std::span(targets), record), 41u);  // vertices 0..40
+  EXPECT_EQ(fields.build_missing(graph, std::span(targets), record), 0u);   // has it
+  EXPECT_EQ(built, std::vector<std::uint32_t>{10});
   ASSERT_TRUE(fields.has(10));
   using Verdict = DistanceFields::Verdict;
   const auto at = [](std::uint32_t vertex, float distance) {

@@ -686,12 +686,13 @@ void DartThrower::build_chord_fields(std::uint32_t candidate, float radius, doub
                                      float graph_bound, std::size_t expanded) {
   if (!fields_.expensive_search(expanded)) return;
   chord_targets(candidate, radius, radius_unit, graph_bound, close_);
-  for (const auto& [s, bound] : close_) {
-    if (fields_.is_full()) break;
-    if (fields_.has(s)) continue;
-    settled_ += fields_.build(domain_.domain.graph, s);
-    if (deferred_) window_kept_.insert(s, domain_.domain.positions[s]);
-  }
+  settled_ += fields_.build_missing(domain_.domain.graph,
+                                    std::span<const std::pair<std::uint32_t, float>>(close_),
+                                    [&](std::uint32_t s) {
+                                      if (deferred_) {
+                                        window_kept_.insert(s, domain_.domain.positions[s]);
+                                      }
+                                    });
 }
 
 std::optional<bool> DartThrower::chord_targets(

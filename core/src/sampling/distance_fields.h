@@ -26,6 +26,7 @@
 #include <limits>
 #include <span>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "domain/shortest_paths.h"
@@ -83,23 +84,29 @@ class DistanceFields {
   }
 
   bool has(std::uint32_t vertex) const { return slot_of_.contains(vertex); }
-  bool is_full() const { return slot_of_.size() >= capacity_; }
 
-  // Builds `vertex`'s field to the reach; returns the vertices settled. \pre !has(vertex),
-  // !is_full().
-  template <class Graph>
-  std::size_t build(const Graph& graph, std::uint32_t vertex) {
-    const auto slot = static_cast<std::uint32_t>(slot_of_.size());
-    if (fields_.size() <= slot) fields_.emplace_back(vertex_count_);
-    std::vector<float>& field = fields_[slot];
-    std::fill(field.begin(), field.end(), std::numeric_limits<float>::infinity());
+  // Builds, while there is room, the field (to the reach) of each target vertex that has
+  // none, calling built(vertex) after each; returns the vertices settled.
+  template <class Graph, class Built>
+  std::size_t build_missing(const Graph& graph,
+                            std::span<const std::pair<std::uint32_t, float>> targets,
+                            Built&& built) {
     std::size_t settled = 0;
-    ShortestPaths<FieldLabels> search{FieldLabels(std::span<float>(field))};
-    search.run(graph, vertex, reach_, [&](std::uint32_t, float) {
-      ++settled;
-      return true;
-    });
-    slot_of_.emplace(vertex, slot);
+    for (const auto& [vertex, bound] : targets) {
+      if (slot_of_.size() >= capacity_) break;
+      if (slot_of_.contains(vertex)) continue;
+      const auto slot = static_cast<std::uint32_t>(slot_of_.size());
+      if (fields_.size() <= slot) fields_.emplace_back(vertex_count_);
+      std::vector<float>& field = fields_[slot];
+      std::fill(field.begin(), field.end(), std::numeric_limits<float>::infinity());
+      ShortestPaths<FieldLabels> search{FieldLabels(std::span<float>(field))};
+      search.run(graph, vertex, reach_, [&](std::uint32_t, float) {
+        ++settled;
+        return true;
+      });
+      slot_of_.emplace(vertex, slot);
+      built(vertex);
+    }
     return settled;
   }
 

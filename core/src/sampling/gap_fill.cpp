@@ -166,10 +166,9 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
         far_search_.any_within(far_labels_, domain_.graph, domain_.positions,
                                std::span<const SearchSource>(sources), across_, expanded, &fields);
     if (fields.expensive_search(expanded)) {
-      for (const auto& [anchor, bound] : across_) {
-        if (fields.is_full()) break;
-        if (!fields.has(anchor)) expanded += fields.build(domain_.graph, anchor);
-      }
+      expanded += fields.build_missing(domain_.graph,
+                                       std::span<const std::pair<std::uint32_t, float>>(across_),
+                                       [](std::uint32_t) {});
     }
     far_side_vertices_ += expanded;
     return !near;
