@@ -80,15 +80,15 @@ TEST(DistanceFields, DecidesOnlyClearOfTheBound) {
   EXPECT_FALSE(DistanceFields(100, 0).expensive_search(1000000));
 }
 
-// A torus's M_sub at the radius of about `target_count` samples: every vertex smooth, one
-// radius (or factors over [1, 2]), a shuffled order.
+// A torus's M_sub at the radius of about `target_count` samples, with per vertex one radius
+// factor (or factors over [1, 2] when `adaptive`) and the throw order (shuffled); every vertex
+// is smooth.
 struct TorusThrow {
   TriangleMesh mesh;
   SamplingDomain domain;
-  std::vector<VertexClass> classes;
+  double radius_unit = 0;
   std::vector<float> radius_factor;
   std::vector<std::uint32_t> order;
-  double radius_unit = 0;
 };
 
 TorusThrow torus_throw(std::size_t target_count, bool adaptive) {
@@ -102,22 +102,23 @@ TorusThrow torus_throw(std::size_t target_count, bool adaptive) {
   auto domain = build_domain(t.mesh, build_topology(t.mesh), t.radius_unit, options);
   EXPECT_TRUE(domain.has_value());
   t.domain = std::move(*domain);
-  const std::size_t n = t.domain.vertex_count();
-  t.classes.assign(n, VertexClass::kSmooth);
-  for (std::uint32_t v = 0; v < n; ++v) {
-    const Eigen::Vector3d& p = t.domain.positions[v];
-    t.radius_factor.push_back(adaptive ? static_cast<float>(1.5 + 0.5 * std::sin(3 * p.x())) : 1);
+  for (std::uint32_t v = 0; v < t.domain.vertex_count(); ++v) {
+    const double x = t.domain.positions[v].x();
+    t.radius_factor.push_back(adaptive ? static_cast<float>(1.5 + 0.5 * std::sin(3 * x)) : 1);
     t.order.push_back(v);
   }
   std::mt19937_64 random(5);
-  for (std::size_t i = n; i > 1; --i) std::swap(t.order[i - 1], t.order[random() % i]);
+  for (std::size_t i = t.order.size(); i > 1; --i) {
+    std::swap(t.order[i - 1], t.order[random() % i]);
+  }
   return t;
 }
 
 ThrowResult throw_torus(const TorusThrow& t, unsigned threads, std::size_t field_bytes,
                         double scale) {
-  const ThrowDomain domain{t.mesh, t.domain, t.classes, t.radius_factor, t.order,
-                           false,  0.0f,     threads,   field_bytes};
+  const std::vector<VertexClass> classes(t.domain.vertex_count(), VertexClass::kSmooth);
+  const ThrowDomain domain{t.mesh, t.domain, classes, t.radius_factor, t.order,
+                           false,  0.0f,     threads, field_bytes};
   DartThrower thrower(domain, /*chord_test=*/true, /*fill_gaps=*/true, 3);
   auto result = thrower.run(scale * t.radius_unit, {});
   EXPECT_TRUE(result.has_value());
