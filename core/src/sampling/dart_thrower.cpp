@@ -57,7 +57,8 @@ DartThrower::DartThrower(const ThrowDomain& domain, bool chord_test, bool fill_g
       owner_(chord_test ? domain.domain.graph.vertex_count() : 0),
       lower_(FieldLabels(clearance_)),
       chord_test_(chord_test),
-      search_(StampedLabels(domain.domain.graph.vertex_count())) {
+      search_(StampedLabels(domain.domain.graph.vertex_count())),
+      fields_(domain.domain.graph.vertex_count(), domain.distance_field_bytes) {
   for (const float factor : domain.radius_factor) max_factor_ = std::max(max_factor_, factor);
   const bool uniform_radius = has_uniform_radius(domain.radius_factor, domain.order);
   if (domain.use_corner_radius_cap) {
@@ -87,6 +88,9 @@ DartThrower::DartThrower(const ThrowDomain& domain, bool chord_test, bool fill_g
     }
   }
   if (fill_gaps && !sub.planar_faces.empty()) {
+    for (const float side : sub.planar_face_longest_side) {
+      longest_side_ = std::max(longest_side_, side);
+    }
     gap_fill_.emplace(
         GapFillDomain{domain.input, sub.positions, sub.location, domain.classes,
                       domain.radius_factor, sub.planar_faces, sub.planar_face_input,
@@ -102,6 +106,10 @@ std::optional<ThrowResult> DartThrower::run(double radius_unit, const PassProgre
   const float max_radius = static_cast<float>(radius_unit * max_factor_);
   ThrowResult result;
   kept_.reset(2.0 * max_radius);
+  // The largest bound either test asks: the chord test's kChordNear (R(s) + R(c)), the far
+  // side's the same plus a fill's offset from its anchor (within its face).
+  fields_.reset(static_cast<float>((1.0 + 2 * DistanceFields::kMargin) *
+                                   (kChordNear * 2.0 * max_radius + longest_side_)));
   if (deferred_) deferred_->reset(max_radius, max_radius);  // the smooth phase's reach
   cap_corner_radii(radius_unit);
   std::fill(tried_.begin(), tried_.end(), 0);
@@ -142,10 +150,11 @@ std::optional<ThrowResult> DartThrower::run(double radius_unit, const PassProgre
   result.settled_vertices = settled_;
   if (gap_fill_) {
     const auto fill_start = std::chrono::steady_clock::now();
-    if (!gap_fill_->run(radius_unit, clearance_, kept_, result.samples, result.fills,
-                        progress.fill)) {
+    if (!gap_fill_->run(radius_unit, clearance_, kept_, result.samples, result.fills, progress.fill,
+                        fields_)) {
       return std::nullopt;
     }
+    result.far_side_vertices = gap_fill_->far_side_vertices();
     result.fill_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - fill_start)
             .count();
@@ -232,6 +241,7 @@ bool DartThrower::throw_smooth(std::size_t begin, double radius_unit, float max_
           near = ahead.state == Ahead::kNear;
           settled_ += ahead.settled;
           ++result.chord_tests_ahead;
+          build_chord_fields(candidate, radius, radius_unit, kChordNear, ahead.settled);
         } else {
           near = too_close_by_chord(candidate, radius, radius_unit);
           ++result.chord_tests_again;
@@ -338,18 +348,52 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
   const std::size_t before = result.samples.size();
   const std::size_t moves_before = moves_;
   const float near = domain_.use_corner_radius_cap ? kChordNear : kGapNear;
+  // The graph distance to the nearest valid vertex, to D by a margin (the float sums of the
+  // two directions differ by rounding): a gap farther than D (1 + margin) from every valid
+  // vertex skips its search, which would settle its whole disk of radius D and find none (few
+  // samples on CAD: most of the throw). Measured (one search, up to a pass over M_sub) once
+  // the gaps' searches have settled as many vertices as M_sub has, since the start or since
+  // the last measure went stale. Keeping a sample only shrinks the valid set, so the
+  // distances stay lower bounds; a move can free vertices, so they go stale after one.
+  constexpr double kFreeMargin = 1e-2;
+  std::vector<float> to_free;
+  std::size_t to_free_moves = 0;
+  std::size_t searched = 0;  // by the gaps' searches since to_free was last valid
+  const auto measure_to_free = [&] {
+    to_free.assign(domain_.domain.vertex_count(), std::numeric_limits<float>::infinity());
+    std::vector<SearchSource> sources;
+    for (std::uint32_t u = 0; u < to_free.size(); ++u) {
+      if (clearance_[u] > radius_of(u, radius_unit)) sources.push_back({u, 0.0f});
+    }
+    ShortestPaths<FieldLabels> free_search{FieldLabels(std::span<float>(to_free))};
+    free_search.run(domain_.domain.graph, std::span<const SearchSource>(sources),
+                    static_cast<float>((1.0 + kFreeMargin) * cover), [&](std::uint32_t, float) {
+                      ++settled_;
+                      return true;
+                    });
+    to_free_moves = moves_;
+  };
   for (const auto& [gap_clearance, v] : gaps_) {
     // Closed by an earlier one (a sample moved here, uniform mode, is looked for in the graph).
     if (result.samples.size() > before) {
       if (kept_near[v] <= kGapDistance * cover) continue;
       if (moves_ > moves_before && has_sample_within(v, kGapDistance * cover)) continue;
     }
+    bool has_to_free = !to_free.empty() && to_free_moves == moves_;
+    if (has_to_free) searched = 0;
+    if (!has_to_free && searched >= domain_.domain.vertex_count()) {
+      measure_to_free();
+      has_to_free = true;
+    }
     near_free_.clear();
-    search_.run(domain_.domain.graph, v, cover, [&](std::uint32_t u, float) {
-      ++settled_;
-      if (clearance_[u] > radius_of(u, radius_unit)) near_free_.push_back(u);
-      return near_free_.size() < kMaxTried;
-    });
+    if (!has_to_free || to_free[v] <= (1.0 + kFreeMargin) * cover) {
+      search_.run(domain_.domain.graph, v, cover, [&](std::uint32_t u, float) {
+        ++settled_;
+        ++searched;
+        if (clearance_[u] > radius_of(u, radius_unit)) near_free_.push_back(u);
+        return near_free_.size() < kMaxTried;
+      });
+    }
     bool closed = false;
     for (const std::uint32_t u : near_free_) {
       const float radius = radius_of(u, radius_unit);
@@ -631,14 +675,29 @@ void DartThrower::walk_crease_front(double radius_unit, float max_radius, ThrowR
 // side of a thin wall or fold apart from this test.
 bool DartThrower::too_close_by_chord(std::uint32_t candidate, float radius, double radius_unit,
                                      float graph_bound) {
-  return chord_near(candidate, radius, radius_unit, graph_bound, search_.labels(), chord_search_,
-                    close_, settled_);
+  const std::size_t before = settled_;
+  const bool near = chord_near(candidate, radius, radius_unit, graph_bound, search_.labels(),
+                               chord_search_, close_, settled_);
+  build_chord_fields(candidate, radius, radius_unit, graph_bound, settled_ - before);
+  return near;
 }
 
-bool DartThrower::chord_near(std::uint32_t candidate, float radius, double radius_unit,
-                             float graph_bound, StampedLabels& labels, TargetSearch& search,
-                             std::vector<std::pair<std::uint32_t, float>>& close,
-                             std::size_t& settled) const {
+void DartThrower::build_chord_fields(std::uint32_t candidate, float radius, double radius_unit,
+                                     float graph_bound, std::size_t expanded) {
+  if (!fields_.expensive_search(expanded)) return;
+  chord_targets(candidate, radius, radius_unit, graph_bound, close_);
+  settled_ += fields_.build_missing(domain_.domain.graph,
+                                    std::span<const std::pair<std::uint32_t, float>>(close_),
+                                    [&](std::uint32_t s) {
+                                      if (deferred_) {
+                                        window_kept_.insert(s, domain_.domain.positions[s]);
+                                      }
+                                    });
+}
+
+std::optional<bool> DartThrower::chord_targets(
+    std::uint32_t candidate, float radius, double radius_unit, float graph_bound,
+    std::vector<std::pair<std::uint32_t, float>>& close) const {
   const Eigen::Vector3d& p = domain_.domain.positions[candidate];
   close.clear();
   // Capped corners keep apart by their graph distance alone: the cap already halves it.
@@ -665,13 +724,24 @@ bool DartThrower::chord_near(std::uint32_t candidate, float radius, double radiu
     }
     if (close.empty()) return false;
   }
-  // Each close sample's graph bound, then the search toward them (target_search.h: the
-  // answer of a Dijkstra run to the largest bound, without settling its whole disk).
   for (auto& entry : close) entry.second = graph_bound * entry.second;
+  return std::nullopt;
+}
+
+bool DartThrower::chord_near(std::uint32_t candidate, float radius, double radius_unit,
+                             float graph_bound, StampedLabels& labels, TargetSearch& search,
+                             std::vector<std::pair<std::uint32_t, float>>& close,
+                             std::size_t& settled) const {
+  if (const std::optional<bool> decided =
+          chord_targets(candidate, radius, radius_unit, graph_bound, close)) {
+    return *decided;
+  }
+  // The search toward the close samples (target_search.h: the answer of a Dijkstra run to the
+  // largest bound, without settling its whole disk), or their fields where they are clear.
   const SearchSource source{candidate, 0.0f};
   return search.any_within(labels, domain_.domain.graph,
                            std::span<const Eigen::Vector3d>(domain_.domain.positions),
-                           std::span<const SearchSource>(&source, 1), close, settled);
+                           std::span<const SearchSource>(&source, 1), close, settled, &fields_);
 }
 
 }  // namespace bluedart::core::detail
