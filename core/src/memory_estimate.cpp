@@ -14,6 +14,7 @@
 
 #include "bluedart/core/domain/subdivision.h"
 #include "common/parallel.h"
+#include "sampling/distance_fields.h"
 #include "sampling/radius_field.h"
 
 namespace bluedart::core {
@@ -35,6 +36,14 @@ constexpr double kInputFaceBytes = 120;
 constexpr double kParallelFeatureFaceBytes = 55;
 constexpr double kDomainVertexBytes = 224;
 constexpr double kSampleBytes = 96;  // the point set and the passes' sample lists
+
+// The throw's distance fields (sampling/distance_fields.h), at most their budget: few samples
+// on a large M_sub fill it.
+double distance_field_bytes(std::size_t domain_vertices) {
+  return std::min(static_cast<double>(detail::DistanceFields::kDefaultBytes),
+                  static_cast<double>(detail::DistanceFields::kMaxFields * sizeof(float)) *
+                      static_cast<double>(domain_vertices));
+}
 
 // remesh() after its samples: per vertex asked for, the fine tessellation (about 35 vertices
 // a sample, at most domain.max_vertices in all), the labelling and the Hausdorff measure
@@ -113,7 +122,8 @@ std::size_t estimate_peak_bytes(std::size_t input_vertices, std::size_t input_fa
                        (kInputFaceBytes + (parallel_features ? kParallelFeatureFaceBytes : 0.0)) *
                            static_cast<double>(input_faces) +
                        kDomainVertexBytes * static_cast<double>(domain_vertices) +
-                       kSampleBytes * static_cast<double>(options.target_count);
+                       kSampleBytes * static_cast<double>(options.target_count) +
+                       distance_field_bytes(domain_vertices);
   return static_cast<std::size_t>(std::ceil(bytes));
 }
 
