@@ -166,54 +166,77 @@ Result<detail::ThrowResult> throw_with_count_control(const TriangleMesh& input,
   return chosen;
 }
 
-// Stage kRelax: the vertex samples move; the gap fills stay where they are, as fixed disks.
-// False when cancelled.
+// Stage kRelax: every sample, in throw order, as a relaxation point (vertex samples and gap
+// fills alike; corners and capped radii fixed), moved by the sweeps. False when cancelled.
 bool relax(const TriangleMesh& input, const PreparedDomain& prepared, const SampleOptions& options,
-           ProgressReporter& progress, detail::ThrowResult& chosen, SampleReport& report) {
+           ProgressReporter& progress, const detail::ThrowResult& chosen, SampleReport& report,
+           std::vector<detail::RelaxPoint>& relaxed) {
   const double throw_end = 0.85;
   const SamplingDomain& domain = prepared.domain;
   const auto vertex_count = static_cast<std::uint32_t>(domain.vertex_count());
-  std::vector<std::uint32_t> movable;
-  std::vector<std::uint32_t> fills;
-  for (const std::uint32_t v : chosen.samples) (v < vertex_count ? movable : fills).push_back(v);
-  std::vector<Eigen::Vector3d> fixed_positions;
-  std::vector<float> fixed_factors;
-  std::vector<std::uint32_t> fixed_anchors;
-  std::vector<Eigen::Vector3f> fixed_normals;
-  for (const std::uint32_t v : fills) {
-    const detail::FillPoint& fill = chosen.fills[v - vertex_count];
-    fixed_positions.push_back(fill.position);
-    fixed_factors.push_back(fill.radius_factor);
-    fixed_anchors.push_back(fill.anchor);
-    fixed_normals.push_back(face_normal(input, fill.location.face).cast<float>());
-  }
-  std::vector<Eigen::Vector3f> normals(domain.vertex_count());
-  for (std::size_t v = 0; v < normals.size(); ++v) {
-    normals[v] = face_normal(input, domain.location[v].face).cast<float>();
+  const double radius_unit = report.min_radius * report.radius_scale;
+  relaxed.clear();
+  relaxed.reserve(chosen.size());
+  for (const std::uint32_t v : chosen.samples) {
+    detail::RelaxPoint point;
+    if (v >= vertex_count) {
+      const detail::FillPoint& fill = chosen.fills[v - vertex_count];
+      point.position = fill.position;
+      point.location = fill.location;
+      point.anchor = fill.anchor;
+      point.radius = static_cast<float>(radius_unit * fill.radius_factor);
+    } else {
+      point.position = domain.positions[v];
+      point.location = domain.location[v];
+      point.anchor = v;
+      point.point_class = prepared.features.classes[v];
+      point.radius = static_cast<float>(radius_unit * prepared.features.radius_factor[v]);
+      const auto capped = std::lower_bound(chosen.capped_radii.begin(), chosen.capped_radii.end(),
+                                           std::pair<std::uint32_t, float>{v, -1.0f});
+      if (capped != chosen.capped_radii.end() && capped->first == v) {
+        point.radius = capped->second;
+        point.is_fixed = true;
+      }
+      point.is_fixed = point.is_fixed || point.point_class == VertexClass::kCorner;
+    }
+    relaxed.push_back(point);
   }
   const detail::RelaxationDomain relaxation{
+      input,
       domain.graph,
       domain.positions,
-      normals,
+      domain.location,
       prepared.features.classes,
-      prepared.features.radius_factor,
-      report.min_radius * report.radius_scale,
-      fixed_positions,
-      fixed_factors,
-      fixed_anchors,
-      fixed_normals,
-      chosen.capped_radii,
-      detail::relax_frozen_distance(report.surface_area, options.target_count)};
-  const bool finished = detail::relax_samples(
-      relaxation, movable, options.relax_sweeps,
+      domain.planar_faces,
+      domain.planar_face_input,
+      detail::crease_cover_distance(report.surface_area, options.target_count)};
+  return detail::relax_samples(
+      relaxation, relaxed, options.relax_sweeps,
       [&](double fraction) {
         return progress.report(Stage::kRelax, throw_end + (1 - throw_end) * fraction);
       },
       report.relax_moves);
-  if (!finished) return false;
-  chosen.samples = std::move(movable);
-  chosen.samples.insert(chosen.samples.end(), fills.begin(), fills.end());
-  return true;
+}
+
+// The relaxed samples as the output's points (normals from the input faces around them).
+PointSet to_point_set(const TriangleMesh& input, const std::vector<FaceIndex>& input_face,
+                      std::span<const detail::RelaxPoint> relaxed, std::size_t gap_fills,
+                      SampleReport& report) {
+  PointSet points;
+  std::vector<SurfaceLocation> locations;
+  locations.reserve(relaxed.size());
+  for (const detail::RelaxPoint& point : relaxed) locations.push_back(point.location);
+  points.normals = detail::normals_at(input, locations);
+  for (const detail::RelaxPoint& point : relaxed) {
+    points.positions.push_back(point.position);
+    points.classes.push_back(point.point_class);
+    points.radii.push_back(point.radius);
+    points.source_faces.push_back(input_face[point.location.face]);
+    points.barycentrics.push_back(point.location.barycentric);
+    ++report.count_per_class[static_cast<int>(point.point_class)];
+  }
+  report.gap_fills = gap_fills;
+  return points;
 }
 
 // The samples: positions on M_sub, normals from the input faces around them, the sample
@@ -446,11 +469,17 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   // kRelax.
   if (options.relax_sweeps > 0) {
     stage_start = Clock::now();
-    if (!relax(input, prepared, options, progress, *chosen, report)) return cancelled();
+    std::vector<detail::RelaxPoint> relaxed;
+    if (!relax(input, prepared, options, progress, *chosen, report, relaxed)) return cancelled();
     report.timings.relax_ms = elapsed_ms(stage_start);
+    const auto vertex_count = static_cast<std::uint32_t>(prepared.domain.vertex_count());
+    const auto gap_fills =
+        static_cast<std::size_t>(std::count_if(chosen->samples.begin(), chosen->samples.end(),
+                                               [&](std::uint32_t v) { return v >= vertex_count; }));
+    result.points = to_point_set(input, checked->input_face, relaxed, gap_fills, report);
+  } else {
+    result.points = to_point_set(input, checked->input_face, prepared, *chosen, report);
   }
-
-  result.points = to_point_set(input, checked->input_face, prepared, *chosen, report);
   report.output_count = result.points.size();
   report.timings.total_ms = elapsed_ms(start);
   progress.report(Stage::kDone, 1.0);

@@ -156,7 +156,7 @@ TEST_P(PlanarExact, BlueNoiseInExactGeodesics) {
       EXPECT_LT(figures.coverage, without_fill.coverage);
       with_fill = figures;
     } else {
-      // The relaxation keeps the gap fills where they are and never closes the tightest gap.
+      // The relaxation (gap fills included) never closes the tightest gap.
       EXPECT_GT(set->report.gap_fills, 0u);
       EXPECT_GE(figures.rho, with_fill.rho - 1e-6);
     }

@@ -8,8 +8,10 @@
 
 #include <gtest/gtest.h>
 
+#include "bluedart/core/analysis/spectrum.h"
 #include "bluedart/core/mesh/shapes.h"
 #include "bluedart/core/sampler.h"
+#include "feature_coverage.h"
 #include "reference_metric.h"
 
 namespace bluedart::core {
@@ -70,6 +72,51 @@ TEST(Relaxation, NeverLowersRhoOnAPlateThinnerThanTheRadius) {
   EXPECT_GE(after.rho, before.rho - 0.005);
   EXPECT_GT(after.mean_nn, before.mean_nn + 0.03);
   EXPECT_EQ(after.overlap_fraction, 0.0);
+}
+
+double low_frequency_energy(const TriangleMesh& mesh, const PointSet& points) {
+  const std::vector<PointSet> runs = {points};
+  auto spectrum = analyze(mesh, runs);
+  EXPECT_TRUE(spectrum.has_value()) << (spectrum ? "" : spectrum.error().message);
+  return spectrum ? spectrum->average.stats.low_frequency_energy : 0.0;
+}
+
+// Issue 20's "rho >= 0.80 where the surface allows" on a shape with creases and corners
+// (uniform radius, gap fill on, 1500 samples, 4 sweeps): the crease samples move along their
+// creases and the gap fills and samples beside the creases move too, so the closest pairs,
+// about 2 R apart after the throw (on the creases as well), open up. While crease and gap
+// samples stayed put, rho stayed at the thrown 0.776 here. Every judge corner stays hit, the
+// creases stay covered (issue 20's judge, tests/support/feature_coverage.h), no pair comes
+// closer than the thrower keeps them, the low-frequency energy does not rise.
+TEST(Relaxation, LiftsRhoOnACreasedShapeAndKeepsItsFeatures) {
+  const TriangleMesh mesh = *make_shape("holed_box", 24);
+  SampleOptions options;
+  options.target_count = 1500;
+  options.use_adaptive_radius = false;
+  options.seed = 1;
+  const SampleSet plain = run(mesh, options);
+  options.relax_sweeps = 4;
+  const SampleSet relaxed = run(mesh, options);
+  ASSERT_EQ(relaxed.points.size(), plain.points.size());
+  EXPECT_EQ(relaxed.report.count_per_class, plain.report.count_per_class);
+  const auto before = testing::spacing_figures(mesh, plain.points);
+  const auto after = testing::spacing_figures(mesh, relaxed.points);
+  const auto judged = testing::judge_figures(mesh, relaxed.points);
+  const double lfe_before = low_frequency_energy(mesh, plain.points);
+  const double lfe_after = low_frequency_energy(mesh, relaxed.points);
+  std::printf(
+      "holed_box N=%zu: rho %.3f -> %.3f, worst pair %.3f -> %.3f, coverage %.2f -> %.2f, "
+      "LFE %.3f -> %.3f, judge corners %zu/%zu, creases %.4f\n",
+      plain.points.size(), before.rho, after.rho, before.worst_pair, after.worst_pair,
+      before.coverage, after.coverage, lfe_before, lfe_after, judged.corners_hit, judged.corners,
+      judged.crease_fraction());
+  EXPECT_GE(after.rho, 0.80);
+  EXPECT_GE(after.worst_pair, 0.99);
+  EXPECT_EQ(after.overlap_fraction, 0.0);
+  EXPECT_LE(after.coverage, 1.3);
+  EXPECT_LE(lfe_after, lfe_before);
+  EXPECT_EQ(judged.corners_hit, judged.corners);
+  EXPECT_GE(judged.crease_fraction(), 0.95);
 }
 
 TEST(Relaxation, KeepsCornersAndClassesAndIsDeterministic) {
