@@ -11,11 +11,13 @@
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
 
+#include "analysis/closest_point_grid.h"
 #include "bluedart/core/features/classification.h"
 #include "bluedart/core/io/mesh_io.h"
 #include "bluedart/core/mesh/shapes.h"
 #include "bluedart/core/mesh/topology.h"
 #include "bluedart/core/remesh/remesh.h"
+#include "domain/longest_edge_bisection.h"
 #include "remesh/cell_repair.h"
 #include "remesh/dual.h"
 #include "remesh/flips.h"
@@ -271,6 +273,113 @@ TEST(RemeshCells, WellSampledCylinderHasNoDefects) {
   EXPECT_EQ(defects.non_disk_cells, 0u);
   EXPECT_EQ(defects.stretched_features, 0u);
   EXPECT_TRUE(defects.at.empty());
+}
+
+// The longest edge of each fine face of a bisection, and the input face holding it.
+double longest_fine_edge(const SubdividedMesh& fine, FaceIndex f) {
+  const auto& c = fine.mesh.faces[f];
+  double longest = 0;
+  for (int k = 0; k < 3; ++k) {
+    longest =
+        std::max(longest, (fine.mesh.positions[c[k]] - fine.mesh.positions[c[(k + 1) % 3]]).norm());
+  }
+  return longest;
+}
+
+TEST(RemeshTessellation, PerFaceTargetsGradeTheBisection) {
+  // The plane's left half (x < 0) asks for edges of 0.02, its right half for 0.08: every fine face
+  // keeps to its input face's target, the right half has far fewer faces than at 0.02
+  // everywhere, and one target for every face is the global bisection, byte for byte.
+  const TriangleMesh plane = *make_shape("plane", 8);
+  detail::BisectionOptions fine_everywhere;
+  fine_everywhere.max_edge_length = 0.02;
+  const SubdividedMesh uniform = detail::bisect_longest_edges(plane, fine_everywhere);
+
+  detail::BisectionOptions graded;
+  graded.max_edge_length = 0.02;  // not read: the per-face targets stand in for it
+  graded.face_max_edge_length.resize(plane.faces.size());
+  auto is_left = [&](FaceIndex f) {
+    const auto& c = plane.faces[f];
+    return (plane.positions[c[0]] + plane.positions[c[1]] + plane.positions[c[2]]).x() < 0;
+  };
+  for (FaceIndex f = 0; f < plane.faces.size(); ++f) {
+    graded.face_max_edge_length[f] = is_left(f) ? 0.02 : 0.08;
+  }
+  const SubdividedMesh fine = detail::bisect_longest_edges(plane, graded);
+  ASSERT_EQ(fine.parent_face.size(), fine.mesh.faces.size());
+  EXPECT_FALSE(fine.budget_limited);
+  std::size_t left_faces = 0;
+  std::size_t right_faces = 0;
+  std::size_t uniform_right_faces = 0;
+  for (FaceIndex f = 0; f < fine.mesh.faces.size(); ++f) {
+    const FaceIndex parent = fine.parent_face[f];
+    EXPECT_LE(longest_fine_edge(fine, f), graded.face_max_edge_length[parent] * (1 + 1e-9));
+    ++(is_left(parent) ? left_faces : right_faces);
+  }
+  for (FaceIndex f = 0; f < uniform.mesh.faces.size(); ++f) {
+    uniform_right_faces += is_left(uniform.parent_face[f]) ? 0 : 1;
+  }
+  EXPECT_GT(left_faces, 4 * right_faces);
+  EXPECT_GT(uniform_right_faces, 4 * right_faces);
+
+  detail::BisectionOptions same_everywhere;
+  same_everywhere.face_max_edge_length.assign(plane.faces.size(), 0.02);
+  const SubdividedMesh same = detail::bisect_longest_edges(plane, same_everywhere);
+  EXPECT_EQ(same.mesh.positions, uniform.mesh.positions);
+  EXPECT_EQ(same.mesh.faces, uniform.mesh.faces);
+  EXPECT_EQ(same.parent_face, uniform.parent_face);
+
+  // Under a budget the cuts go by length over target: the coarse half stops coarser.
+  graded.max_vertices = left_faces / 4;
+  const SubdividedMesh limited = detail::bisect_longest_edges(plane, graded);
+  EXPECT_TRUE(limited.budget_limited);
+  EXPECT_LE(limited.mesh.positions.size(), graded.max_vertices);
+  double left_longest = 0;
+  double right_longest = 0;
+  for (FaceIndex f = 0; f < limited.mesh.faces.size(); ++f) {
+    double& longest = is_left(limited.parent_face[f]) ? left_longest : right_longest;
+    longest = std::max(longest, longest_fine_edge(limited, f));
+  }
+  EXPECT_GT(right_longest, 2 * left_longest);
+}
+
+TEST(RemeshTessellation, EachFaceTakesTheSmallestValueReachingIt) {
+  // Two samples on the plane ([-0.5, 0.5]^2): one of value 0.05 reaching 0.1 at (-0.25, 0), one
+  // of value 0.1 reaching 0.2 at (0.25, 0). Faces within reach of a sample take the smaller
+  // value reaching them, faces beyond both the fallback.
+  const TriangleMesh plane = *make_shape("plane", 16);
+  const MeshTopology topology = build_topology(plane);
+  const std::vector<Eigen::Vector3d> positions{{-0.25, 0, 0}, {0.25, 0, 0}};
+  const std::vector<double> value{0.05, 0.1};
+  const std::vector<double> reach{0.1, 0.2};
+  std::vector<FaceIndex> start(2);
+  for (int i = 0; i < 2; ++i) {
+    double best = 1e9;
+    for (FaceIndex f = 0; f < plane.faces.size(); ++f) {
+      const double d =
+          (detail::closest_point_on_face(plane, f, positions[i]) - positions[i]).norm();
+      if (d < best) {
+        best = d;
+        start[i] = f;
+      }
+    }
+  }
+  const std::vector<double> smallest =
+      detail::smallest_value_per_face(plane, topology, positions, reach, value, start, 1.0);
+  ASSERT_EQ(smallest.size(), plane.faces.size());
+  std::size_t reached = 0;
+  for (FaceIndex f = 0; f < plane.faces.size(); ++f) {
+    double expected = 1.0;
+    for (int i = 1; i >= 0; --i) {
+      const double d =
+          (detail::closest_point_on_face(plane, f, positions[i]) - positions[i]).norm();
+      if (d <= reach[i]) expected = std::min(expected, value[i]);
+    }
+    EXPECT_DOUBLE_EQ(smallest[f], expected) << f;
+    reached += expected < 1.0;
+  }
+  EXPECT_GT(reached, 10u);
+  EXPECT_LT(reached, plane.faces.size());
 }
 
 TEST(RemeshCells, PillowsAreDroppedBothTriangles) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <functional>
 #include <future>
@@ -278,6 +279,22 @@ class Triangulation {
     return longest;
   }
 
+  // The smallest of `face_target` (per input face) over the input faces of e's faces.
+  double smallest_target(std::uint32_t e, std::span<const double> face_target) const {
+    double target = std::numeric_limits<double>::infinity();
+    for (const std::uint32_t f : edge_face[e]) {
+      if (f != kNone) target = std::min(target, face_target[face_parent[f]]);
+    }
+    if (non_manifold_[e]) {
+      if (const auto it = extra_.find(e); it != extra_.end()) {
+        for (const std::uint32_t f : it->second) {
+          target = std::min(target, face_target[face_parent[f]]);
+        }
+      }
+    }
+    return target;
+  }
+
   // Vertex of face f opposite its edge e.
   std::uint32_t opposite(std::uint32_t f, std::uint32_t e) const {
     return face_vertex[f][(slot_of(f, e) + 2) % 3];
@@ -299,34 +316,32 @@ class Triangulation {
   detail::LargeVector<char> non_manifold_;  // per edge: it has faces in extra_
 };
 
-// Edges longer than h grouped by length, eight groups per octave. Taking from the longest
-// non-empty group gives an edge within 2^(1/8) of the longest in O(1); last in, first out
-// within a group keeps consecutive splits next to each other on the surface and in memory
-// (a heap would visit the surface in random order).
+// Edges longer than their target grouped by length over target, eight groups per octave.
+// Taking from the largest non-empty group gives an edge within 2^(1/8) of the largest ratio in
+// O(1); last in, first out within a group keeps consecutive splits next to each other on the
+// surface and in memory (a heap would visit the surface in random order).
 class LengthBuckets {
  public:
-  explicit LengthBuckets(double h) : inverse_h_(1.0 / h) {}
-
-  // Group of an edge of this length; -1 when it is at most h.
-  int group_of(double length) const {
-    const double ratio = length * inverse_h_;
+  // Group of an edge of this length over its target; -1 when it is at most 1.
+  static int group_of(double ratio) {
     if (!(ratio > 1.0)) return -1;
     int exponent = 0;
     const double mantissa = std::frexp(ratio, &exponent);  // ratio = mantissa 2^exponent
     return (exponent - 1) * 8 + static_cast<int>((2.0 * mantissa - 1.0) * 8.0);
   }
 
-  void push(double length, std::uint32_t e) {
-    const int group = group_of(length);
+  void push(double ratio, std::uint32_t e) {
+    const int group = group_of(ratio);
     if (group < 0) return;
     if (static_cast<std::size_t>(group) >= groups_.size()) groups_.resize(group + 1);
     groups_[group].push_back(e);
     top_ = std::max(top_, group);
   }
 
-  // An edge of the longest group whose length still puts it there, or kNone when none is
-  // left. Entries of edges split since they were pushed are dropped on the way.
-  std::uint32_t pop(const detail::LargeVector<double>& edge_length) {
+  // An edge of the largest group whose ratio (`ratio_of(e)`) still puts it there, or kNone
+  // when none is left. Entries of edges split since they were pushed are dropped on the way.
+  template <class RatioOf>
+  std::uint32_t pop(const RatioOf& ratio_of) {
     while (top_ >= 0) {
       std::vector<std::uint32_t>& group = groups_[top_];
       if (group.empty()) {
@@ -335,13 +350,12 @@ class LengthBuckets {
       }
       const std::uint32_t e = group.back();
       group.pop_back();
-      if (group_of(edge_length[e]) == top_) return e;
+      if (group_of(ratio_of(e)) == top_) return e;
     }
     return kNone;
   }
 
  private:
-  double inverse_h_;
   std::vector<std::vector<std::uint32_t>> groups_;
   int top_ = -1;
 };
@@ -422,16 +436,27 @@ double apex_cotangent(const Eigen::Vector2d& p, double length_ab) {
   return to_a.dot(to_b) / std::max(cross, 1e-300);
 }
 
-// Phase 1 of the refinement, and the analysis grid's whole refinement: bisects every edge of
-// t longer than h, always the longest edge of its faces (longest-edge bisection, which keeps
-// the smallest angles bounded away from zero), within max_vertices. `report` (optional) gets
-// the fraction done; false stops it (returns false).
+// Phase 1 of the refinement, and the analysis grid's and the remesh's whole refinement: bisects
+// every edge of t longer than h (with `face_target`, per input face: longer than the smallest
+// target of its faces' input faces), always the longest edge of its faces (longest-edge
+// bisection, which keeps the smallest angles bounded away from zero), within max_vertices.
+// `report` (optional) gets the fraction done; false stops it (returns false).
 // About how many vertices bisecting `mesh` to edges of at most h gives: 2 |M| /
 // (sqrt(3)/4 (0.75 h)^2) / 2 more than it has.
 double expected_vertex_count(const TriangleMesh& mesh, double h, double area = 0) {
   if (!(area > 0)) area = surface_area(mesh);
   return std::max(1.0, static_cast<double>(mesh.positions.size()) +
                            area / (std::sqrt(3.0) / 4.0 * 0.5625 * h * h) / 2.0);
+}
+
+// The same with a target per input face: each face's share at its own target.
+double expected_vertex_count(const TriangleMesh& mesh, std::span<const double> face_target) {
+  double faces = 0;
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    const double h = face_target[f];
+    faces += face_area(mesh, static_cast<FaceIndex>(f)) / (std::sqrt(3.0) / 4.0 * 0.5625 * h * h);
+  }
+  return std::max(1.0, static_cast<double>(mesh.positions.size()) + faces / 2.0);
 }
 
 // The room Triangulation::reserve takes for the bisection: twice the expected vertices,
@@ -442,9 +467,14 @@ std::size_t bisection_reserve(double expected_vertices, std::size_t max_vertices
 }
 
 bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, double h,
-                       std::size_t max_vertices, double dither_amount, std::uint64_t seed,
-                       unsigned threads, const std::function<bool(double)>& report,
-                       std::size_t& splits, bool& budget_limited) {
+                       std::span<const double> face_target, std::size_t max_vertices,
+                       double dither_amount, std::uint64_t seed, unsigned threads,
+                       const std::function<bool(double)>& report, std::size_t& splits,
+                       bool& budget_limited) {
+  const bool per_face = !face_target.empty();
+  auto target_of = [&](std::uint32_t e) {
+    return per_face ? t.smallest_target(e, face_target) : h;
+  };
   splits = 0;
   budget_limited = false;
   const double expected_vertices = t.expected_vertices;
@@ -467,22 +497,36 @@ bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, double h,
   const std::size_t room = bisection_reserve(expected_vertices, max_vertices);
   t.reserve(room);
   if (fits) {
+    // Each entry: an edge and the length it must not exceed, its own target or, for an edge
+    // on the longest-edge path of one that must be cut, the smaller of that edge's and its own
+    // (stored only with targets per face: h otherwise).
     std::vector<std::uint32_t> stack;
+    std::vector<double> stack_target;
+    auto push = [&](std::uint32_t e, double target) {
+      stack.push_back(e);
+      if (per_face) stack_target.push_back(target);
+    };
+    auto pop = [&] {
+      stack.pop_back();
+      if (per_face) stack_target.pop_back();
+    };
     for (std::uint32_t e = static_cast<std::uint32_t>(t.edge_length.size()); e-- > 0;) {
-      if (t.edge_length[e] > h) stack.push_back(e);
+      const double target = target_of(e);
+      if (t.edge_length[e] > target) push(e, target);
     }
     while (!stack.empty()) {
       const std::uint32_t e = stack.back();
-      if (!(t.edge_length[e] > h)) {
-        stack.pop_back();
+      const double target = per_face ? stack_target.back() : h;
+      if (!(t.edge_length[e] > target)) {
+        pop();
         continue;
       }
       const std::uint32_t longest = t.longest_edge_around(e, scratch);
       if (longest != e) {  // split the longer edge first; e is looked at again after
-        stack.push_back(longest);
+        push(longest, std::min(target, target_of(longest)));
         continue;
       }
-      stack.pop_back();
+      pop();
       // Each split adds one vertex; a non-manifold edge adds no more.
       if (t.positions.size() + 1 > max_vertices) {
         fits = false;
@@ -490,13 +534,15 @@ bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, double h,
       }
       if (!split(e)) return false;
       for (const std::uint32_t edge : touched) {
-        if (t.edge_length[edge] > h) stack.push_back(edge);
+        const double edge_target = target_of(edge);
+        if (t.edge_length[edge] > edge_target) push(edge, edge_target);
       }
     }
   }
   if (!fits) {
     // The budget binds: start again, longest edge first over the whole mesh (to within 9%),
-    // so that where it stops every edge left is at most 1.09 times the last length split.
+    // so that where it stops every edge left is at most 1.09 times the last length split
+    // (with targets per face: by length over target).
     // When the depth-first pass ran, the input's triangulation again from the input's tables
     // (the caller's may be released by now: the same tables); otherwise t is still it.
     if (depth_first) {
@@ -505,15 +551,19 @@ bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, double h,
     }
     splits = 0;
     random.seed(dither_seed);
-    LengthBuckets queue(h);
-    for (std::uint32_t e = 0; e < t.edge_length.size(); ++e) queue.push(t.edge_length[e], e);
-    for (std::uint32_t e = queue.pop(t.edge_length); e != kNone; e = queue.pop(t.edge_length)) {
+    const double inverse_h = 1.0 / h;
+    auto ratio_of = [&](std::uint32_t e) {
+      return per_face ? t.edge_length[e] / target_of(e) : t.edge_length[e] * inverse_h;
+    };
+    LengthBuckets queue;
+    for (std::uint32_t e = 0; e < t.edge_length.size(); ++e) queue.push(ratio_of(e), e);
+    for (std::uint32_t e = queue.pop(ratio_of); e != kNone; e = queue.pop(ratio_of)) {
       if (t.positions.size() + 1 > max_vertices) {
         budget_limited = true;
         break;
       }
       if (!split(e)) return false;
-      for (const std::uint32_t edge : touched) queue.push(t.edge_length[edge], edge);
+      for (const std::uint32_t edge : touched) queue.push(ratio_of(edge), edge);
     }
   }
   return true;
@@ -738,9 +788,9 @@ Result<SamplingDomain> refine(Triangulation& t, const TriangleMesh& mesh,
   result.stats.kind = DomainKind::kRefined;
   // Phase 1 takes the first 80% of the progress.
   const bool finished = bisect_long_edges(
-      t, mesh, options.max_edge_length, options.max_vertices, options.dither_amount, options.seed,
-      threads, [&](double fraction) { return report(0.8 * fraction); }, result.stats.splits,
-      result.stats.budget_limited);
+      t, mesh, options.max_edge_length, {}, options.max_vertices, options.dither_amount,
+      options.seed, threads, [&](double fraction) { return report(0.8 * fraction); },
+      result.stats.splits, result.stats.budget_limited);
   if (!finished) return cancelled();
   for (const double length : t.edge_length) {
     result.stats.max_edge_length = std::max(result.stats.max_edge_length, length);
@@ -920,7 +970,11 @@ namespace detail {
 
 SubdividedMesh bisect_longest_edges(const TriangleMesh& mesh, const BisectionOptions& options) {
   const MeshTopology topology = build_topology(mesh);
-  const double expected_vertices = expected_vertex_count(mesh, options.max_edge_length);
+  const std::span<const double> face_target = options.face_max_edge_length;
+  assert(face_target.empty() || face_target.size() == mesh.faces.size());
+  const double expected_vertices = face_target.empty()
+                                       ? expected_vertex_count(mesh, options.max_edge_length)
+                                       : expected_vertex_count(mesh, face_target);
   Triangulation t(
       mesh, topology,
       bisection_reserve(expected_vertices, std::clamp<std::size_t>(options.max_vertices, 3,
@@ -928,7 +982,7 @@ SubdividedMesh bisect_longest_edges(const TriangleMesh& mesh, const BisectionOpt
   t.expected_vertices = expected_vertices;
   SubdividedMesh out;
   std::size_t splits = 0;
-  bisect_long_edges(t, mesh, options.max_edge_length,
+  bisect_long_edges(t, mesh, options.max_edge_length, face_target,
                     std::clamp<std::size_t>(options.max_vertices, 3, (std::size_t{1} << 31) - 1),
                     options.dither_amount, options.seed, 1, {}, splits, out.budget_limited);
   detail::LargeVector<char> queued(t.edge_length.size(), 1);

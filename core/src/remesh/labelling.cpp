@@ -113,11 +113,51 @@ SurfaceGraph cut_unfolded_graph(const TriangleMesh& mesh, const std::vector<std:
 
 }  // namespace
 
+std::vector<double> smallest_value_per_face(const TriangleMesh& input, const MeshTopology& topology,
+                                            const std::vector<Eigen::Vector3d>& positions,
+                                            const std::vector<double>& reach,
+                                            const std::vector<double>& value,
+                                            const std::vector<FaceIndex>& start_face,
+                                            double fallback) {
+  assert(positions.size() == reach.size() && positions.size() == value.size() &&
+         positions.size() == start_face.size());
+  const std::size_t face_count = input.faces.size();
+  constexpr double kUnreached = std::numeric_limits<double>::infinity();
+  std::vector<double> smallest(face_count, kUnreached);
+  // A breadth-first walk per sample over the faces within reach; `visited_by` holds the last
+  // sample (plus one) that looked at each face, so nothing is cleared between samples.
+  std::vector<std::uint32_t> visited_by(face_count, 0);
+  std::vector<FaceIndex> queue;
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    const auto stamp = static_cast<std::uint32_t>(i + 1);
+    queue.assign(1, start_face[i]);
+    visited_by[start_face[i]] = stamp;
+    for (std::size_t next = 0; next < queue.size(); ++next) {
+      const FaceIndex f = queue[next];
+      smallest[f] = std::min(smallest[f], value[i]);
+      for (const VertexIndex corner : input.faces[f]) {
+        for (const FaceIndex g : topology.faces_of(corner)) {
+          if (visited_by[g] == stamp) continue;
+          visited_by[g] = stamp;
+          if ((closest_point_on_face(input, g, positions[i]) - positions[i]).norm() <= reach[i]) {
+            queue.push_back(g);
+          }
+        }
+      }
+    }
+  }
+  for (double& v : smallest) {
+    if (v == kUnreached) v = fallback;
+  }
+  return smallest;
+}
+
 CutTessellation build_cut_tessellation(const TriangleMesh& input, const MeshTopology& topology,
                                        const std::vector<std::uint8_t>& edge_is_crease,
                                        const TessellationOptions& options) {
   BisectionOptions bisection;
   bisection.max_edge_length = options.max_edge_length;
+  bisection.face_max_edge_length = options.face_max_edge_length;
   bisection.max_vertices = options.max_vertices;
   SubdividedMesh fine = bisect_longest_edges(input, bisection);
   const MeshTopology fine_topology = build_topology(fine.mesh);

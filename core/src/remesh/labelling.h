@@ -48,7 +48,9 @@ struct CutTessellation {
 };
 
 struct TessellationOptions {
-  double max_edge_length = 0;            // mesh units, > 0
+  double max_edge_length = 0;  // mesh units, > 0
+  // Per input face (mesh units, each > 0), in place of max_edge_length; empty: that everywhere.
+  std::vector<double> face_max_edge_length;
   std::size_t max_vertices = 4'000'000;  // of the bisection, before the cut
   unsigned threads = 1;                  // for the per-slot and per-vertex loops (>= 1)
 };
@@ -59,6 +61,19 @@ struct TessellationOptions {
 CutTessellation build_cut_tessellation(const TriangleMesh& input, const MeshTopology& topology,
                                        const std::vector<std::uint8_t>& edge_is_crease,
                                        const TessellationOptions& options);
+
+/// Per face of `input`, the smallest `value[i]` of the samples i that lie within `reach[i]`
+/// (mesh units) of it, `fallback` for the faces no sample reaches: the remesh's fine edge
+/// length per input face from the samples' radii. Each sample's faces are found from
+/// `start_face[i]` (a face holding it, always taken) across the faces sharing a corner, as far
+/// as they lie within reach.
+/// \pre positions, reach, value and start_face have one entry per sample.
+std::vector<double> smallest_value_per_face(const TriangleMesh& input, const MeshTopology& topology,
+                                            const std::vector<Eigen::Vector3d>& positions,
+                                            const std::vector<double>& reach,
+                                            const std::vector<double>& value,
+                                            const std::vector<FaceIndex>& start_face,
+                                            double fallback);
 
 /// One sample as the labelling sees it: its position and the input faces whose closure holds
 /// it (one inside a face; every face around the input edge or vertex it lies on).

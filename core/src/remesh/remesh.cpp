@@ -44,10 +44,15 @@ constexpr double kSampleEnd = 0.5;
 constexpr double kConnectEnd = 0.85;
 constexpr double kImproveEnd = 0.92;
 
-// Longest fine edge over the median radius (the bisection's edges are mostly between half
-// that and that; measured on the sphere, cube, fandisk and bunny at 5k: the same angles as
-// 0.4 and 0.5, at half their time).
+// Longest fine edge over the radius (the bisection's edges are mostly between half that and
+// that), per input face the smallest of the samples within kFineReach of their radius: 0.6
+// near a sample on a crease or boundary, where a coarser tessellation loses Hausdorff distance
+// (0.8 everywhere doubled it on block at 20000; 0.6 gave the same angles as 0.4 and 0.5 on the
+// sphere, cube, fandisk and bunny at 5k, at half their time), 0.9 elsewhere
+// (docs/remeshing.md, "Speed").
 constexpr double kFineEdgeOverRadius = 0.6;
+constexpr double kSmoothFineEdgeOverRadius = 0.9;
+constexpr double kFineReach = 2.0;
 // Vertex budget of the fine tessellation: per sample, and at least.
 constexpr std::size_t kFineBudgetPerSample = 200;
 constexpr std::size_t kMinFineBudget = 100'000;
@@ -391,8 +396,30 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
   round_out.typical_radius = typical_radius;
   detail::TessellationOptions tessellation_options;
   tessellation_options.max_edge_length = kFineEdgeOverRadius * typical_radius;
-  // About 35 fine vertices per sample at this edge length; the cap keeps memory bounded where
-  // radii vary much (a budget-limited bisection stops evenly, with longer edges).
+  // Snapped first: the samples on creases and boundaries set the finer edge around them.
+  report.snapped_vertices = detail::snap_to_features(
+      input, topology, edge_is_crease, checked.input_face, kCreaseSnap, kBoundarySnap, points);
+  SampleSupport support =
+      locate_samples(input, topology, edge_is_crease, checked_face_of_input, points);
+  {
+    std::vector<FaceIndex> sample_face(points.size());
+    std::vector<double> reach(points.size());
+    std::vector<double> fine_edge(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      sample_face[i] = checked_face_of_input[points.source_faces[i]];
+      const bool is_feature = support.on_crease[i] || support.on_boundary[i];
+      // Never finer than the median radius asks (crease radii are smaller: at their own
+      // radius the faces beside creases would take more fine vertices than before).
+      const double radius = std::max<double>(points.radii[i], typical_radius);
+      reach[i] = kFineReach * points.radii[i];
+      fine_edge[i] = (is_feature ? kFineEdgeOverRadius : kSmoothFineEdgeOverRadius) * radius;
+    }
+    tessellation_options.face_max_edge_length =
+        detail::smallest_value_per_face(input, topology, points.positions, reach, fine_edge,
+                                        sample_face, kSmoothFineEdgeOverRadius * typical_radius);
+  }
+  // About 35 fine vertices per sample at these edge lengths; the cap keeps memory bounded
+  // where radii vary much (a budget-limited bisection stops evenly, with longer edges).
   tessellation_options.max_vertices =
       std::min(options.sampling.domain.max_vertices,
                std::max<std::size_t>(kMinFineBudget, kFineBudgetPerSample * points.size()));
@@ -402,15 +429,14 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
       detail::build_cut_tessellation(input, topology, edge_is_crease, tessellation_options);
   if (!progress(Stage::kRemesh, kSampleEnd + 0.5 * (kConnectEnd - kSampleEnd))) return cancelled();
   const detail::FineFaceLocator locator(tessellation);
-  report.snapped_vertices = detail::snap_to_features(
-      input, topology, edge_is_crease, checked.input_face, kCreaseSnap, kBoundarySnap, points);
-  SampleSupport support;
   std::vector<char> on_feature;
   detail::Labelling labelling;
   // Labelled, then samples added where a cell is no disk or a feature cell reaches too far,
   // and labelled again.
   for (int round = 0;; ++round) {
-    support = locate_samples(input, topology, edge_is_crease, checked_face_of_input, points);
+    if (round > 0) {
+      support = locate_samples(input, topology, edge_is_crease, checked_face_of_input, points);
+    }
     on_feature.assign(points.size(), 0);
     for (std::size_t i = 0; i < points.size(); ++i) {
       on_feature[i] = support.on_crease[i] || support.on_boundary[i];
