@@ -47,12 +47,13 @@ constexpr double kImproveEnd = 0.92;
 // Longest fine edge over the radius (the bisection's edges are mostly between half that and
 // that), per input face the smallest of the samples within kFineReach of their radius: 0.6
 // near a sample on a crease or boundary, where a coarser tessellation loses Hausdorff distance
-// (0.8 everywhere doubled it on block at 20000; 0.6 gave the same angles as 0.4 and 0.5 on the
+// (0.8 everywhere doubled it on block at 20000, 0.9 beyond 2 R of crease samples on block at
+// 2000 with seed 2; 0.6 gave the same angles as 0.4 and 0.5 on the
 // sphere, cube, fandisk and bunny at 5k, at half their time), 0.9 elsewhere
 // (docs/remeshing.md, "Speed").
 constexpr double kFineEdgeOverRadius = 0.6;
 constexpr double kSmoothFineEdgeOverRadius = 0.9;
-constexpr double kFineReach = 2.0;
+constexpr double kFineReach = 3.0;
 // Vertex budget of the fine tessellation: per sample, and at least.
 constexpr std::size_t kFineBudgetPerSample = 200;
 constexpr std::size_t kMinFineBudget = 100'000;
