@@ -147,10 +147,15 @@ TEST(DistanceFields, FewSamplesOnATorusSameThrowFewerSettled) {
     ASSERT_GT(with.size(), 3u) << what;
     expect_same_samples(without, with, what);
     // A few passes over M_sub; without the fields, the adaptive throw's far-side searches
-    // alone settle hundreds (the uniform one, at its larger radius, keeps no fill).
+    // alone settle dozens (the uniform one, at its larger radius, keeps no fill).
     EXPECT_LT(static_cast<double>(with.settled_vertices + with.far_side_vertices), 8 * vertices)
         << what;
-    if (adaptive) EXPECT_GT(static_cast<double>(without.far_side_vertices), 50 * vertices);
+    if (adaptive) {
+      EXPECT_GT(static_cast<double>(without.far_side_vertices), 20 * vertices);
+      // The per-face answers (gap_fill.cpp; about 80 passes): each trial point's own search
+      // settled 271.
+      EXPECT_LT(static_cast<double>(without.far_side_vertices), 150 * vertices);
+    }
     for (const unsigned threads : {2u, 3u, 8u}) {
       const ThrowResult parallel = throw_torus(t, threads, DistanceFields::kDefaultBytes, scale);
       expect_same_samples(with, parallel, what + " threads " + std::to_string(threads));

@@ -27,6 +27,10 @@ constexpr float kSideSlack = 1.001f;
 // A candidate face whose corner disks cover it is marked by this bit of its index: none of its
 // trial points can reach the radius, so its visit only advances the random draws.
 constexpr std::uint32_t kCoveredBit = 0x80000000u;
+// The far-side test's per-face bounds (GapFill::run): a trial point's distance to a corner is
+// at most the corner's farthest side, by float rounding; this slack covers that.
+constexpr double kStartSlack = 1e-5;
+constexpr std::uint8_t kUndecided = 2;
 
 }  // namespace
 
@@ -115,6 +119,7 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
                   std::vector<std::uint32_t>& samples, std::vector<FillPoint>& fills,
                   const std::function<bool(double)>& keep_going, DistanceFields& fields) {
   far_side_vertices_ = 0;
+  memo_face_ = std::numeric_limits<std::uint32_t>::max();
   const auto vertex_count = static_cast<std::uint32_t>(domain_.positions.size());
   const auto& faces = domain_.planar_faces;
   auto position_of = [&](std::uint32_t id) -> const Eigen::Vector3d& {
@@ -161,17 +166,59 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
             static_cast<float>((position_of(s) - domain_.positions[anchor_of(s)]).norm());
       s = anchor_of(s);
     }
-    std::size_t expanded = 0;
-    const bool near =
-        far_search_.any_within(far_labels_, domain_.graph, domain_.positions,
-                               std::span<const SearchSource>(sources), across_, expanded, &fields);
-    if (fields.expensive_search(expanded)) {
-      expanded += fields.build_missing(domain_.graph,
-                                       std::span<const std::pair<std::uint32_t, float>>(across_),
-                                       [](std::uint32_t) {});
+    // The searches below ask whether some target lies within its bound of the sources; a
+    // target's bound depends on the face only (its fill radius), not on the trial point.
+    auto search = [&](std::span<const SearchSource> from,
+                      std::span<const std::pair<std::uint32_t, float>> targets) {
+      std::size_t expanded = 0;
+      const bool near = far_search_.any_within(far_labels_, domain_.graph, domain_.positions, from,
+                                               targets, expanded, &fields);
+      if (fields.expensive_search(expanded)) {
+        expanded += fields.build_missing(domain_.graph, targets, [](std::uint32_t) {});
+      }
+      far_side_vertices_ += expanded;
+      return near;
+    };
+    // From a face's second searched trial on, per target, once: a path within the bound from
+    // the corners started at their farthest corner's distance (at least any trial point's,
+    // rounding included) is one for every trial point; none from the corners started at 0 is
+    // none for any (float sums grow with their start). Only the targets neither decides are
+    // searched per trial, so every answer is the per-trial search's. (A face searched once, as
+    // most are, costs what it did.)
+    if (memo_face_ != f) {
+      memo_face_ = f;
+      memo_.clear();
+      return !search(std::span<const SearchSource>(sources), across_);
     }
-    far_side_vertices_ += expanded;
-    return !near;
+    undecided_.clear();
+    for (const auto& target : across_) {
+      auto known = std::find_if(memo_.begin(), memo_.end(),
+                                [&](const FaceVerdict& entry) { return entry.target == target; });
+      if (known == memo_.end()) {
+        const std::span<const std::pair<std::uint32_t, float>> one(&target, 1);
+        std::array<SearchSource, 3> from;
+        for (int k = 0; k < 3; ++k) {
+          const std::uint32_t v = domain_.planar_faces[f][k];
+          double farthest = 0;
+          for (const std::uint32_t w : domain_.planar_faces[f]) {
+            farthest = std::max(farthest, (domain_.positions[w] - domain_.positions[v]).norm());
+          }
+          from[k] = {v, static_cast<float>(farthest * (1 + kStartSlack))};
+        }
+        std::uint8_t verdict = kUndecided;
+        if (search(from, one)) {
+          verdict = 1;
+        } else {
+          for (SearchSource& source : from) source.distance = 0;
+          if (!search(from, one)) verdict = 0;
+        }
+        known = memo_.insert(memo_.end(), FaceVerdict{target, verdict});
+      }
+      if (known->verdict == 1) return false;
+      if (known->verdict == kUndecided) undecided_.push_back(target);
+    }
+    if (undecided_.empty()) return true;
+    return !search(std::span<const SearchSource>(sources), undecided_);
   };
 
   // A face's fill radius: R at the mean factor of its smooth corners.

@@ -105,7 +105,16 @@ class GapFill {
   StampedLabels far_labels_;  // the far-side test's graph search: its labels,
   TargetSearch far_search_;   // and the search (target_search.h)
   std::size_t far_side_vertices_ = 0;
-  std::vector<std::pair<std::uint32_t, float>> across_;   // chord-close, other sheet: (id, sum)
+  std::vector<std::pair<std::uint32_t, float>> across_;  // chord-close, other sheet: (id, sum)
+  // The far-side answers that hold for every point of one face (see the .cpp): per target
+  // (anchor vertex, bound), 1 within the bound, 0 beyond it, 2 neither, for face memo_face_.
+  struct FaceVerdict {
+    std::pair<std::uint32_t, float> target;
+    std::uint8_t verdict;
+  };
+  std::uint32_t memo_face_ = std::numeric_limits<std::uint32_t>::max();
+  std::vector<FaceVerdict> memo_;
+  std::vector<std::pair<std::uint32_t, float>> undecided_;
   std::vector<std::pair<Eigen::Vector3d, double>> near_;  // near a face: (position, sum^2)
 };
 
