@@ -188,6 +188,14 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
     if (memo_face_ != f) {
       memo_face_ = f;
       memo_.clear();
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t v = domain_.planar_faces[f][k];
+        double farthest = 0;
+        for (const std::uint32_t w : domain_.planar_faces[f]) {
+          farthest = std::max(farthest, (domain_.positions[w] - domain_.positions[v]).norm());
+        }
+        memo_start_[k] = static_cast<float>(farthest * (1 + kStartSlack));
+      }
       return !search(std::span<const SearchSource>(sources), across_);
     }
     undecided_.clear();
@@ -197,14 +205,7 @@ bool GapFill::run(double radius_unit, std::span<const float> clearance, PointGri
       if (known == memo_.end()) {
         const std::span<const std::pair<std::uint32_t, float>> one(&target, 1);
         std::array<SearchSource, 3> from;
-        for (int k = 0; k < 3; ++k) {
-          const std::uint32_t v = domain_.planar_faces[f][k];
-          double farthest = 0;
-          for (const std::uint32_t w : domain_.planar_faces[f]) {
-            farthest = std::max(farthest, (domain_.positions[w] - domain_.positions[v]).norm());
-          }
-          from[k] = {v, static_cast<float>(farthest * (1 + kStartSlack))};
-        }
+        for (int k = 0; k < 3; ++k) from[k] = {domain_.planar_faces[f][k], memo_start_[k]};
         std::uint8_t verdict = kUndecided;
         if (search(from, one)) {
           verdict = 1;

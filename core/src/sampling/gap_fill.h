@@ -114,6 +114,8 @@ class GapFill {
   };
   std::uint32_t memo_face_ = std::numeric_limits<std::uint32_t>::max();
   std::vector<FaceVerdict> memo_;
+  // Each corner of memo_face_ started at its farthest corner's distance (slack included).
+  std::array<float, 3> memo_start_{};
   std::vector<std::pair<std::uint32_t, float>> undecided_;
   std::vector<std::pair<Eigen::Vector3d, double>> near_;  // near a face: (position, sum^2)
 };
