@@ -348,21 +348,36 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
   const std::size_t before = result.samples.size();
   const std::size_t moves_before = moves_;
   const float near = domain_.use_corner_radius_cap ? kChordNear : kGapNear;
-  // The graph distance to the nearest valid vertex, to D by a margin (the float sums of the
-  // two directions differ by rounding): a gap farther than D (1 + margin) from every valid
-  // vertex skips its search, which would settle its whole disk of radius D and find none (few
-  // samples on CAD: most of the throw). Measured (one search, up to a pass over M_sub) once
-  // the gaps' searches have settled as many vertices as M_sub has, since the start or since
-  // the last measure went stale. Keeping a sample only shrinks the valid set, so the
-  // distances stay lower bounds; a move can free vertices, so they go stale after one.
+  // The graph distance to the nearest valid vertex that can still be kept, to D by a margin
+  // (the float sums of the two directions differ by rounding): a gap farther than D (1 +
+  // margin) from every such vertex skips its search, which would settle its whole disk of
+  // radius D and find none to keep (few samples on CAD and on long thin parts: most of the
+  // throw). A valid vertex that failed the chord test here fails it for the rest of the call
+  // (samples are only added, the radii fixed), until a move: it no longer counts. Measured
+  // (one search, up to a pass over M_sub) each time the gaps' searches have settled as many
+  // vertices as M_sub has since the last measure, or since it went stale. Keeping a sample
+  // only shrinks the valid set, so the distances stay lower bounds; a move can free vertices,
+  // so they go stale after one.
   constexpr double kFreeMargin = 1e-2;
   std::vector<float> to_free;
   std::size_t to_free_moves = 0;
-  std::size_t searched = 0;  // by the gaps' searches since to_free was last valid
+  bool to_free_was_valid = false;
+  std::size_t searched = 0;  // by the gaps' searches since the last measure, or staleness
+  std::vector<std::uint8_t> chord_failed;
+  std::size_t chord_failed_moves = 0;
+  const auto fail = [&](std::uint32_t u) {
+    if (chord_failed.empty() || chord_failed_moves != moves_) {
+      chord_failed.assign(domain_.domain.vertex_count(), 0);
+      chord_failed_moves = moves_;
+    }
+    chord_failed[u] = 1;
+  };
   const auto measure_to_free = [&] {
     to_free.assign(domain_.domain.vertex_count(), std::numeric_limits<float>::infinity());
+    const bool failures = !chord_failed.empty() && chord_failed_moves == moves_;
     std::vector<SearchSource> sources;
     for (std::uint32_t u = 0; u < to_free.size(); ++u) {
+      if (failures && chord_failed[u]) continue;
       if (clearance_[u] > radius_of(u, radius_unit)) sources.push_back({u, 0.0f});
     }
     ShortestPaths<FieldLabels> free_search{FieldLabels(std::span<float>(to_free))};
@@ -380,11 +395,13 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
       if (moves_ > moves_before && has_sample_within(v, kGapDistance * cover)) continue;
     }
     bool has_to_free = !to_free.empty() && to_free_moves == moves_;
-    if (has_to_free) searched = 0;
-    if (!has_to_free && searched >= domain_.domain.vertex_count()) {
+    if (!has_to_free && to_free_was_valid) searched = 0;
+    if (searched >= domain_.domain.vertex_count()) {
       measure_to_free();
+      searched = 0;
       has_to_free = true;
     }
+    to_free_was_valid = has_to_free;
     near_free_.clear();
     if (!has_to_free || to_free[v] <= (1.0 + kFreeMargin) * cover) {
       search_.run(domain_.domain.graph, v, cover, [&](std::uint32_t u, float) {
@@ -397,7 +414,10 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
     bool closed = false;
     for (const std::uint32_t u : near_free_) {
       const float radius = radius_of(u, radius_unit);
-      if (chord_test_ && too_close_by_chord(u, radius, radius_unit, near)) continue;
+      if (chord_test_ && too_close_by_chord(u, radius, radius_unit, near)) {
+        fail(u);
+        continue;
+      }
       keep(u, radius);
       closed = true;
       break;
