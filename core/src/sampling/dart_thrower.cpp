@@ -24,6 +24,9 @@ constexpr float kFrontReach = 1.75f;
 // is taken as clear (the reference metric's worst pair stays above 0.99).
 constexpr float kChordNear = 1.5f;
 constexpr float kGapNear = 1.05f;
+// A graph distance measured from the other end (float sums differ by rounding) decides a
+// skip only when it is beyond the bound by this much, relative.
+constexpr double kSkipMargin = 1e-2;
 // With more than one thread, the smooth phase's pending searches run at the latest when this
 // many wait (a flush comes sooner when a candidate is near one, deferred_lowering.h).
 constexpr std::size_t kMaxPending = 4096;
@@ -335,8 +338,13 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
   std::vector<float> kept_near(gaps_.empty() ? 0 : domain_.domain.vertex_count(),
                                std::numeric_limits<float>::infinity());
   ShortestPaths<FieldLabels> kept_search{FieldLabels(std::span<float>(kept_near))};
+  move_verdicts_.clear();
+  to_mover_.clear();
+  mover_searched_ = 0;
   const auto keep = [&](std::uint32_t u, float radius) {
     accept(u, radius, radius_unit, max_radius, result);
+    move_verdicts_.clear();
+    lower_to_mover(u, max_radius);
     sorted_samples_.insert(std::upper_bound(sorted_samples_.begin(), sorted_samples_.end(), u), u);
     const SearchSource source{u, 0.0f};
     kept_search.run(domain_.domain.graph, std::span<const SearchSource>(&source, 1),
@@ -358,7 +366,6 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
   // vertices as M_sub has since the last measure, or since it went stale. Keeping a sample
   // only shrinks the valid set, so the distances stay lower bounds; a move can free vertices,
   // so they go stale after one.
-  constexpr double kFreeMargin = 1e-2;
   std::vector<float> to_free;
   std::size_t to_free_moves = 0;
   bool to_free_was_valid = false;
@@ -382,7 +389,7 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
     }
     ShortestPaths<FieldLabels> free_search{FieldLabels(std::span<float>(to_free))};
     free_search.run(domain_.domain.graph, std::span<const SearchSource>(sources),
-                    static_cast<float>((1.0 + kFreeMargin) * cover), [&](std::uint32_t, float) {
+                    static_cast<float>((1.0 + kSkipMargin) * cover), [&](std::uint32_t, float) {
                       ++settled_;
                       return true;
                     });
@@ -403,7 +410,7 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
     }
     to_free_was_valid = has_to_free;
     near_free_.clear();
-    if (!has_to_free || to_free[v] <= (1.0 + kFreeMargin) * cover) {
+    if (!has_to_free || to_free[v] <= (1.0 + kSkipMargin) * cover) {
       search_.run(domain_.domain.graph, v, cover, [&](std::uint32_t u, float) {
         ++settled_;
         ++searched;
@@ -447,6 +454,8 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
 // place still has a sample within 0.8 D: so each move covers one more vertex, uncovers none.
 bool DartThrower::move_to_gap(std::uint32_t v, double radius_unit, float max_radius,
                               ThrowResult& result) {
+  constexpr std::uint8_t kBlocked = 0;
+  constexpr std::uint8_t kUncovers = 1;
   constexpr std::size_t kMaxMovers = 3;    // samples tried per gap
   constexpr std::size_t kMaxTargets = 12;  // targets tried per sample
   const float cover = 0.8f * domain_.crease_cover_distance;
@@ -454,10 +463,16 @@ bool DartThrower::move_to_gap(std::uint32_t v, double radius_unit, float max_rad
   const std::uint32_t vertex_count = static_cast<std::uint32_t>(sub.vertex_count());
   if (mark_.empty()) mark_.assign(vertex_count, 0);
   // The vertices that would cover v, and the samples near it.
+  // No sample that could move within reach: nothing to try (the search would settle its
+  // whole disk). to_mover_ is measured once these searches have cost a pass over M_sub.
+  const float reach = cover + max_radius;
+  if (to_mover_.empty() && mover_searched_ >= vertex_count) measure_to_mover(max_radius);
+  if (!to_mover_.empty() && !(to_mover_[v] <= (1.0 + kSkipMargin) * reach)) return false;
   marked_.clear();
   std::vector<std::uint32_t> movers;
-  search_.run(sub.graph, v, cover + max_radius, [&](std::uint32_t u, float distance) {
+  search_.run(sub.graph, v, reach, [&](std::uint32_t u, float distance) {
     ++settled_;
+    ++mover_searched_;
     if (distance <= cover) {
       mark_[u] = 1;
       marked_.push_back(u);
@@ -486,12 +501,7 @@ bool DartThrower::move_to_gap(std::uint32_t v, double radius_unit, float max_rad
     if (targets.empty()) continue;
     std::sort(targets.begin(), targets.end());  // ties by index: same bytes
     if (targets.size() > kMaxTargets) targets.resize(kMaxTargets);
-    watched.clear();
-    search_.run(sub.graph, s, cover, [&](std::uint32_t u, float) {
-      ++settled_;
-      if (domain_.classes[u] == VertexClass::kSharp) watched.push_back(u);
-      return true;
-    });
+    bool has_watched = false;  // found when a target first needs them
     // Without s while its replacement is looked for.
     const auto at = std::lower_bound(sorted_samples_.begin(), sorted_samples_.end(), s);
     sorted_samples_.erase(at);
@@ -501,22 +511,58 @@ bool DartThrower::move_to_gap(std::uint32_t v, double radius_unit, float max_rad
       // Blocked by a disk other than s's: its clearance's owner (O(1); an owner left stale by
       // a move only skips a target).
       if (chord_test_ && !(clearance_[u] > own) && owner_[u] != s) continue;
+      // Known from an earlier gap: the samples and the clearances have not changed since.
+      const std::uint64_t pair = static_cast<std::uint64_t>(s) << 32 | u;
+      if (const auto known = move_verdicts_.find(pair); known != move_verdicts_.end()) {
+        if (known->second == kBlocked) continue;
+        break;
+      }
       const Eigen::Vector3d& p = sub.positions[u];
       bool valid = true;
-      search_.run(sub.graph, u, kGapNear * (own + max_radius),
-                  [&](std::uint32_t w, float distance) {
-                    ++settled_;
-                    if (!std::binary_search(sorted_samples_.begin(), sorted_samples_.end(), w))
-                      return true;
-                    const float sum = own + radius_of(w, radius_unit);
-                    if (distance <= sum) valid = false;
-                    if (chord_test_ && distance <= kGapNear * sum &&
-                        (sub.positions[w] - p).squaredNorm() < static_cast<double>(sum) * sum) {
-                      valid = false;
-                    }
-                    return valid;
-                  });
-      if (!valid) continue;
+      if (const std::optional<bool> blocked = gap_disk_blocked(u, own, radius_unit)) {
+        valid = !*blocked;
+      } else {
+        const std::size_t settled_before = settled_;
+        search_.run(sub.graph, u, kGapNear * (own + max_radius),
+                    [&](std::uint32_t w, float distance) {
+                      ++settled_;
+                      if (!std::binary_search(sorted_samples_.begin(), sorted_samples_.end(), w))
+                        return true;
+                      const float sum = own + radius_of(w, radius_unit);
+                      if (distance <= sum) valid = false;
+                      if (chord_test_ && distance <= kGapNear * sum &&
+                          (sub.positions[w] - p).squaredNorm() < static_cast<double>(sum) * sum) {
+                        valid = false;
+                      }
+                      return valid;
+                    });
+        // Expensive (few samples, wide disks): the fields of the samples near u, for the
+        // next targets.
+        if (sorted_samples_.size() <= DistanceFields::kMaxFields &&
+            fields_.expensive_search(settled_ - settled_before)) {
+          close_.clear();
+          for (const std::uint32_t w : sorted_samples_) {
+            const double reach = kGapNear * (own + radius_of(w, radius_unit));
+            if ((sub.positions[w] - p).squaredNorm() <= reach * reach) {
+              close_.push_back({w, static_cast<float>(reach)});
+            }
+          }
+          build_fields(close_);
+        }
+      }
+      if (!valid) {
+        move_verdicts_.emplace(pair, kBlocked);
+        continue;
+      }
+      if (!has_watched) {
+        watched.clear();
+        search_.run(sub.graph, s, cover, [&](std::uint32_t w, float) {
+          ++settled_;
+          if (domain_.classes[w] == VertexClass::kSharp) watched.push_back(w);
+          return true;
+        });
+        has_watched = true;
+      }
       covering.clear();
       search_.run(sub.graph, u, cover, [&](std::uint32_t w, float) {
         ++settled_;
@@ -532,11 +578,16 @@ bool DartThrower::move_to_gap(std::uint32_t v, double radius_unit, float max_rad
           break;
         }
       }
-      if (!kept) break;  // a farther target moves s farther from what it covers
+      if (!kept) {  // a farther target moves s farther from what it covers
+        move_verdicts_.emplace(pair, kUncovers);
+        break;
+      }
       unmark();
       sorted_samples_.insert(std::upper_bound(sorted_samples_.begin(), sorted_samples_.end(), s),
                              s);
       move_sample(s, u, radius_unit, max_radius, result);
+      move_verdicts_.clear();
+      lower_to_mover(u, max_radius);
       moved = true;
       break;
     }
@@ -545,6 +596,36 @@ bool DartThrower::move_to_gap(std::uint32_t v, double radius_unit, float max_rad
   }
   unmark();
   return false;
+}
+
+// The graph distance from every vertex to the nearest sample a gap move could take (any but a
+// corner), to move_to_gap's reach by a margin. A sample moved away leaves it a lower bound.
+void DartThrower::measure_to_mover(float max_radius) {
+  const float reach = 0.8f * domain_.crease_cover_distance + max_radius;
+  to_mover_.assign(domain_.domain.vertex_count(), std::numeric_limits<float>::infinity());
+  std::vector<SearchSource> sources;
+  for (const std::uint32_t u : sorted_samples_) {
+    if (domain_.classes[u] != VertexClass::kCorner) sources.push_back({u, 0.0f});
+  }
+  ShortestPaths<FieldLabels> search{FieldLabels(std::span<float>(to_mover_))};
+  search.run(domain_.domain.graph, std::span<const SearchSource>(sources),
+             static_cast<float>((1.0 + kSkipMargin) * reach), [&](std::uint32_t, float) {
+               ++settled_;
+               return true;
+             });
+}
+
+// A sample kept or moved to u: to_mover_ (when measured) lowered from it.
+void DartThrower::lower_to_mover(std::uint32_t u, float max_radius) {
+  if (to_mover_.empty() || domain_.classes[u] == VertexClass::kCorner) return;
+  const float reach = 0.8f * domain_.crease_cover_distance + max_radius;
+  const SearchSource source{u, 0.0f};
+  ShortestPaths<FieldLabels> search{FieldLabels(std::span<float>(to_mover_))};
+  search.run(domain_.domain.graph, std::span<const SearchSource>(&source, 1),
+             static_cast<float>((1.0 + kSkipMargin) * reach), [&](std::uint32_t, float) {
+               ++settled_;
+               return true;
+             });
 }
 
 // The clearance that `from` may have set lies within R(from) + the search reach of it: that
@@ -706,13 +787,38 @@ void DartThrower::build_chord_fields(std::uint32_t candidate, float radius, doub
                                      float graph_bound, std::size_t expanded) {
   if (!fields_.expensive_search(expanded)) return;
   chord_targets(candidate, radius, radius_unit, graph_bound, close_);
-  settled_ += fields_.build_missing(domain_.domain.graph,
-                                    std::span<const std::pair<std::uint32_t, float>>(close_),
-                                    [&](std::uint32_t s) {
-                                      if (deferred_) {
-                                        window_kept_.insert(s, domain_.domain.positions[s]);
-                                      }
-                                    });
+  build_fields(close_);
+}
+
+void DartThrower::build_fields(std::span<const std::pair<std::uint32_t, float>> targets) {
+  settled_ += fields_.build_missing(domain_.domain.graph, targets, [&](std::uint32_t s) {
+    if (deferred_) window_kept_.insert(s, domain_.domain.positions[s]);
+  });
+}
+
+// Few samples (at most as many as there can be fields): whether a disk of radius `own` at u
+// meets a kept one by move_to_gap's rule (within R + R(w) in the graph, or 1.05 of it where
+// also that close in a straight line), decided from the samples' straight-line distances
+// (the graph's are no shorter) and their distance fields where clear; empty where neither is.
+std::optional<bool> DartThrower::gap_disk_blocked(std::uint32_t u, float own,
+                                                  double radius_unit) const {
+  if (sorted_samples_.size() > DistanceFields::kMaxFields) return std::nullopt;
+  const Eigen::Vector3d& p = domain_.domain.positions[u];
+  const SearchSource from{u, 0.0f};
+  for (const std::uint32_t w : sorted_samples_) {
+    const float sum = own + radius_of(w, radius_unit);
+    const double chord_squared = (domain_.domain.positions[w] - p).squaredNorm();
+    const float bound =
+        chord_test_ && chord_squared < static_cast<double>(sum) * sum ? kGapNear * sum : sum;
+    const double clear = (1.0 + DistanceFields::kMargin) * bound;
+    if (chord_squared > clear * clear) continue;
+    switch (fields_.decide(w, bound, std::span<const SearchSource>(&from, 1))) {
+      case DistanceFields::Verdict::kWithin: return true;
+      case DistanceFields::Verdict::kBeyond: continue;
+      case DistanceFields::Verdict::kUnknown: return std::nullopt;
+    }
+  }
+  return false;
 }
 
 std::optional<bool> DartThrower::chord_targets(

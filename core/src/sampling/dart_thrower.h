@@ -29,6 +29,7 @@
 #include <optional>
 #include <queue>
 #include <span>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -125,6 +126,10 @@ class DartThrower {
   void walk_crease_front(double radius_unit, float max_radius, ThrowResult& result);
   // Closes the crease gaps left after the feature candidates (see the file comment).
   void cover_crease_gaps(double radius_unit, float max_radius, ThrowResult& result);
+  void measure_to_mover(float max_radius);
+  void build_fields(std::span<const std::pair<std::uint32_t, float>> targets);
+  std::optional<bool> gap_disk_blocked(std::uint32_t u, float own, double radius_unit) const;
+  void lower_to_mover(std::uint32_t u, float max_radius);
   // Uniform mode, a gap at v that no free vertex closes: moves a nearby crease sample onto a
   // vertex that covers v, when it stays a valid disk and uncovers no crease vertex (see the
   // .cpp). True when moved.
@@ -222,6 +227,12 @@ class DartThrower {
   std::vector<std::uint32_t> sorted_samples_;          // accepted so far, sorted (gap closing)
   std::vector<std::uint8_t> mark_;                     // per vertex, scratch of move_to_gap
   std::vector<std::uint32_t> marked_;                  // the vertices marked in mark_
+  // move_to_gap's verdicts per (mover << 32 | target) that did not move it (kBlocked: its disk
+  // meets another; kUncovers: the move uncovers a crease vertex), valid while no sample is kept
+  // or moved: cover_crease_gaps clears them at each.
+  std::unordered_map<std::uint64_t, std::uint8_t> move_verdicts_;
+  std::vector<float> to_mover_;     // measure_to_mover's distances (empty: not measured)
+  std::size_t mover_searched_ = 0;  // settled by move_to_gap's first searches, this call
 };
 
 }  // namespace bluedart::core::detail
