@@ -5,12 +5,14 @@
 //
 // usage: bluedart_bench [--data DIR] [--quick] [--models a,b,...] [--counts 1000,2000]
 //                       [--legacy | --compare] [--threads 1,2] [--uniform] [--label TEXT]
+//                       [--max-memory MIB]
 // (--legacy: the paper's sampler, uniform midpoint levels and M_sub's edges alone, and the
 // baseline Dijkstra on that graph; --compare: both samplers on each configuration, one after
 // the other, with the default's total time over the paper's; --threads: each configuration
 // once per thread count, with the sample() time of the first count over this one's; --label:
 // a first column naming the build, for scripts that run two builds into one table, see
-// bench/scale_bench.sh). Peak RSS is read in the child right after sample(), before the
+// bench/scale_bench.sh; --max-memory: SampleOptions::max_memory_bytes, a budget that also
+// decides whether the input's features are computed beside the domain). Peak RSS is read in the child right after sample(), before the
 // baseline builds its own M_sub; "sample/Dijkstra" is the whole sample() call in full
 // Dijkstra passes over the same M_sub. "estimate MB" is estimate_sample_memory() of the job
 // (memory_estimate.h) and "sample peak MB" the child's peak resident size during sample()
@@ -53,9 +55,10 @@ namespace {
 using namespace bluedart::core;
 using Clock = std::chrono::steady_clock;
 
-bool legacy = false;   // the paper's sampler for the next run (--legacy, --compare)
-bool uniform = false;  // --uniform: R = R_min everywhere
-unsigned threads = 0;  // SampleOptions::threads of the next run
+bool legacy = false;               // the paper's sampler for the next run (--legacy, --compare)
+bool uniform = false;              // --uniform: R = R_min everywhere
+std::size_t max_memory_bytes = 0;  // --max-memory (MiB); 0: no budget
+unsigned threads = 0;              // SampleOptions::threads of the next run
 
 // The kernel's peak resident size of this process (VmHWM), kB; 0 when unreadable.
 long peak_resident_kb() {
@@ -184,6 +187,7 @@ Row run_one(const std::string& path, std::size_t count) {
   options.target_count = count;
   options.threads = threads;
   options.use_adaptive_radius = !uniform;
+  options.max_memory_bytes = max_memory_bytes;
   if (legacy) {
     options.domain.kind = DomainKind::kSubdivisionLevels;
     options.domain.unfolded_edges = false;
@@ -340,6 +344,8 @@ int main(int argc, char** argv) {
     } else if (arg == "--threads" && i + 1 < argc) {
       thread_counts.clear();
       for (const auto& c : split(argv[++i])) thread_counts.push_back(std::stoul(c));
+    } else if (arg == "--max-memory" && i + 1 < argc) {
+      max_memory_bytes = std::stoul(argv[++i]) << 20;
     } else if (arg == "--uniform") {
       uniform = true;
     } else if (arg == "--label" && i + 1 < argc) {
@@ -354,7 +360,7 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(
           stderr,
-          "usage: %s [--data DIR] [--quick] [--models a,b@minfaces] [--counts n,m] [--legacy | --compare] [--threads 1,2] [--uniform] [--label TEXT]\n",
+          "usage: %s [--data DIR] [--quick] [--models a,b@minfaces] [--counts n,m] [--legacy | --compare] [--threads 1,2] [--uniform] [--label TEXT] [--max-memory MIB]\n",
           argv[0]);
       return 1;
     }

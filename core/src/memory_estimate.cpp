@@ -29,7 +29,8 @@ namespace {
 // areas, planar faces and graph with its unfolded edges, and the graph's input at its
 // largest step, or the throw's per-vertex state (docs/performance.md, "Memory"). With more
 // than one thread the input's features are computed while M_sub is built, so their tables
-// are resident at the same time.
+// are resident at the same time, unless the budget holds only the job without them beside
+// it (MemoryEstimate::features_beside_domain).
 constexpr double kBaseBytes = 8.0 * (1 << 20);  // the process: code, libraries, arenas
 constexpr double kInputVertexBytes = 64;
 constexpr double kInputFaceBytes = 120;
@@ -112,19 +113,35 @@ double level_vertices(const TriangleMesh& mesh, double min_radius, const DomainO
   return vertices;
 }
 
+double peak_bytes(std::size_t input_vertices, std::size_t input_faces, std::size_t domain_vertices,
+                  const SampleOptions& options, bool features_beside_domain) {
+  return kBaseBytes + kInputVertexBytes * static_cast<double>(input_vertices) +
+         (kInputFaceBytes + (features_beside_domain ? kParallelFeatureFaceBytes : 0.0)) *
+             static_cast<double>(input_faces) +
+         kDomainVertexBytes * static_cast<double>(domain_vertices) +
+         kSampleBytes * static_cast<double>(options.target_count) +
+         distance_field_bytes(domain_vertices);
+}
+
+// Whether sample() computes the input's features beside the domain (threads > 1), and the
+// estimate counts them so (with use_features: without, their tables are small and counted
+// in the input-sized part): unless the budget holds the job only without them beside it.
+bool features_beside_domain(std::size_t input_vertices, std::size_t input_faces,
+                            std::size_t domain_vertices, const SampleOptions& options) {
+  if (detail::resolve_threads(options.threads) < 2) return false;
+  return !options.use_features || options.max_memory_bytes == 0 ||
+         peak_bytes(input_vertices, input_faces, domain_vertices, options, true) <=
+             static_cast<double>(options.max_memory_bytes);
+}
+
 }  // namespace
 
 std::size_t estimate_peak_bytes(std::size_t input_vertices, std::size_t input_faces,
                                 std::size_t domain_vertices, const SampleOptions& options) {
-  const bool parallel_features =
-      options.use_features && detail::resolve_threads(options.threads) > 1;
-  const double bytes = kBaseBytes + kInputVertexBytes * static_cast<double>(input_vertices) +
-                       (kInputFaceBytes + (parallel_features ? kParallelFeatureFaceBytes : 0.0)) *
-                           static_cast<double>(input_faces) +
-                       kDomainVertexBytes * static_cast<double>(domain_vertices) +
-                       kSampleBytes * static_cast<double>(options.target_count) +
-                       distance_field_bytes(domain_vertices);
-  return static_cast<std::size_t>(std::ceil(bytes));
+  const bool beside = options.use_features &&
+                      features_beside_domain(input_vertices, input_faces, domain_vertices, options);
+  return static_cast<std::size_t>(
+      std::ceil(peak_bytes(input_vertices, input_faces, domain_vertices, options, beside)));
 }
 
 MemoryEstimate estimate_sample_memory(const TriangleMesh& mesh, const SampleOptions& options) {
@@ -149,6 +166,8 @@ MemoryEstimate estimate_sample_memory(const TriangleMesh& mesh, const SampleOpti
   domain_vertices = std::min(domain_vertices, static_cast<double>(options.domain.max_vertices));
   estimate.domain_vertices =
       std::max(mesh.positions.size(), static_cast<std::size_t>(std::ceil(domain_vertices)));
+  estimate.features_beside_domain = features_beside_domain(
+      estimate.input_vertices, estimate.input_faces, estimate.domain_vertices, options);
   estimate.peak_bytes = estimate_peak_bytes(estimate.input_vertices, estimate.input_faces,
                                             estimate.domain_vertices, options);
   return estimate;
@@ -159,9 +178,12 @@ MemoryEstimate estimate_remesh_memory(const TriangleMesh& mesh, const RemeshOpti
   const double samples =
       std::min(static_cast<double>(options.sampling.target_count),
                static_cast<double>(options.sampling.domain.max_vertices) / kFineVerticesPerSample);
+  // The input-sized tables (as fitted: with the features' term whenever threads > 1, so that
+  // this part does not depend on the budget).
   const double after_sampling =
-      static_cast<double>(
-          estimate_peak_bytes(estimate.input_vertices, estimate.input_faces, 0, options.sampling)) +
+      std::ceil(peak_bytes(
+          estimate.input_vertices, estimate.input_faces, 0, options.sampling,
+          options.sampling.use_features && detail::resolve_threads(options.sampling.threads) > 1)) +
       kRemeshFaceBytes * static_cast<double>(estimate.input_faces) + kRemeshSampleBytes * samples;
   estimate.peak_bytes =
       std::max(estimate.peak_bytes, static_cast<std::size_t>(std::ceil(after_sampling)));

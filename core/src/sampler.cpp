@@ -88,6 +88,12 @@ std::unexpected<Error> cancelled() {
   return make_error(ErrorCode::kCancelled, "sampling cancelled by the caller");
 }
 
+// The caller's face of checked face f: check_mesh's face map, or f itself when the map was
+// freed as the identity (the check changed nothing).
+FaceIndex caller_face(std::span<const FaceIndex> input_face, FaceIndex f) {
+  return input_face.empty() ? f : input_face[f];
+}
+
 detail::FeatureOptions feature_options(const SampleOptions& options) {
   return {options.use_features, options.use_adaptive_radius, options.sharp_curvature_c,
           options.smooth_curvature_c, options.classification};
@@ -231,7 +237,7 @@ PointSet to_point_set(const TriangleMesh& input, const std::vector<FaceIndex>& i
     points.positions.push_back(point.position);
     points.classes.push_back(point.point_class);
     points.radii.push_back(point.radius);
-    points.source_faces.push_back(input_face[point.location.face]);
+    points.source_faces.push_back(caller_face(input_face, point.location.face));
     points.barycentrics.push_back(point.location.barycentric);
     ++report.count_per_class[static_cast<int>(point.point_class)];
   }
@@ -265,7 +271,7 @@ PointSet to_point_set(const TriangleMesh& input, const std::vector<FaceIndex>& i
           detail::blended_normal(input, std::span<const FaceIndex>(&fill.location.face, 1)));
       points.classes.push_back(VertexClass::kSmooth);
       points.radii.push_back(static_cast<float>(radius_unit * fill.radius_factor));
-      points.source_faces.push_back(input_face[fill.location.face]);
+      points.source_faces.push_back(caller_face(input_face, fill.location.face));
       points.barycentrics.push_back(fill.location.barycentric);
       ++report.count_per_class[static_cast<int>(VertexClass::kSmooth)];
       ++report.gap_fills;
@@ -281,7 +287,7 @@ PointSet to_point_set(const TriangleMesh& input, const std::vector<FaceIndex>& i
                                          std::pair<std::uint32_t, float>{v, -1.0f});
     if (capped != chosen.capped_radii.end() && capped->first == v) radius = capped->second;
     points.radii.push_back(radius);
-    points.source_faces.push_back(input_face[location.face]);
+    points.source_faces.push_back(caller_face(input_face, location.face));
     points.barycentrics.push_back(location.barycentric);
     ++report.count_per_class[static_cast<int>(vertex_class)];
   }
@@ -360,11 +366,15 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   // kCheck: check and clean the input; its connectivity, once for every stage.
   if (!progress.report(Stage::kCheck, 0.0)) return cancelled();
   // A job over its memory budget is refused before it allocates: estimated on the caller's
-  // mesh (check_mesh only removes), from the counts and the domain the options ask for.
+  // mesh (check_mesh only removes), from the counts and the domain the options ask for. With
+  // a budget that holds the job only when its input's features are not computed beside the
+  // domain, they are computed before it (the estimate decides).
+  bool features_beside_domain = detail::resolve_threads(options.threads) > 1;
   if (options.max_memory_bytes > 0) {
-    auto fits =
-        check_memory_budget(estimate_sample_memory(mesh, options), options.max_memory_bytes);
+    const MemoryEstimate estimate = estimate_sample_memory(mesh, options);
+    auto fits = check_memory_budget(estimate, options.max_memory_bytes);
     if (!fits) return std::unexpected(fits.error());
+    features_beside_domain = estimate.features_beside_domain;
   }
   Clock::time_point stage_start = Clock::now();
   MeshCheckOptions check_options = options.check;
@@ -374,8 +384,12 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   if (!checked) return std::unexpected(checked.error());
   // When the check changed nothing (the same bytes), the caller's mesh serves every stage and
   // the copy is freed: one input-sized table fewer at the domain's peak of memory.
+  // Its face map is then the identity, freed too (an empty map: caller_face).
   const bool unchanged = same_bytes(checked->mesh, mesh);
-  if (unchanged) checked->mesh = TriangleMesh{};
+  if (unchanged) {
+    checked->mesh = TriangleMesh{};
+    std::vector<FaceIndex>().swap(checked->input_face);
+  }
   const TriangleMesh& input = unchanged ? mesh : checked->mesh;
   report.check = checked->report;
   report.surface_area = surface_area(input);
@@ -404,7 +418,8 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   report.timings.check_ms = elapsed_ms(stage_start);
 
   // The input's features: on a second thread while the domain is built (its reference to the
-  // input's tables dropped when it returns), or with one thread now. Either way the tables
+  // input's tables dropped when it returns), or now (one thread, or a budget that holds the
+  // job only so). Either way the tables
   // are not resident at the domain's peak of memory: the refinement drops the last reference
   // once it has copied them. The transfer reads the creases as face sides and the output
   // gathers the faces around its samples' input vertices, so the tables are not built again.
@@ -413,7 +428,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   stage_start = Clock::now();
   std::optional<detail::InputFeatures> input_features;
   std::future<detail::InputFeatures> input_features_future;
-  if (domain_opts.threads > 1) {
+  if (features_beside_domain) {
     input_features_future =
         std::async(std::launch::async, [&input, &features, tables = topology]() mutable {
           detail::InputFeatures computed = detail::input_features_of(input, *tables, features);

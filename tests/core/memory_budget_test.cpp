@@ -47,6 +47,7 @@ TEST(MemoryBudget, TheLimitIsTheEstimateItself) {
   const TriangleMesh mesh = shape("torus");
   SampleOptions options;
   options.target_count = 3000;
+  options.threads = 1;  // more: FeaturesMoveBeforeTheDomainWhenOnlyThatFits
   const MemoryEstimate estimate = estimate_sample_memory(mesh, options);
   ASSERT_GT(estimate.peak_bytes, 0u);
   options.max_memory_bytes = estimate.peak_bytes;
@@ -74,6 +75,38 @@ TEST(MemoryBudget, GenerousBudgetChangesNoByte) {
     EXPECT_EQ(free->points.classes, budgeted->points.classes) << name;
     EXPECT_EQ(free->points.radii, budgeted->points.radii) << name;
   }
+}
+
+// A two-thread job whose budget holds it only with the input's features computed before the
+// domain (not beside it, where their tables overlap the domain's) runs so, with the bytes of
+// one thread, instead of being refused.
+TEST(MemoryBudget, FeaturesMoveBeforeTheDomainWhenOnlyThatFits) {
+  const TriangleMesh mesh = shape("holed_box", 24);
+  SampleOptions options;
+  options.target_count = 1500;
+  options.seed = 3;
+  options.threads = 1;
+  const MemoryEstimate one_thread = estimate_sample_memory(mesh, options);
+  EXPECT_FALSE(one_thread.features_beside_domain);
+  auto serial = sample(mesh, options);
+  options.threads = 2;
+  const MemoryEstimate beside = estimate_sample_memory(mesh, options);
+  EXPECT_TRUE(beside.features_beside_domain);
+  ASSERT_GT(beside.peak_bytes, one_thread.peak_bytes);
+  options.max_memory_bytes = (beside.peak_bytes + one_thread.peak_bytes) / 2;
+  const MemoryEstimate budgeted = estimate_sample_memory(mesh, options);
+  EXPECT_FALSE(budgeted.features_beside_domain);
+  EXPECT_EQ(budgeted.peak_bytes, one_thread.peak_bytes);
+  auto two_threads = sample(mesh, options);
+  ASSERT_TRUE(serial.has_value());
+  ASSERT_TRUE(two_threads.has_value()) << two_threads.error().message;
+  EXPECT_EQ(serial->points.positions, two_threads->points.positions);
+  EXPECT_EQ(serial->points.classes, two_threads->points.classes);
+  EXPECT_EQ(serial->points.radii, two_threads->points.radii);
+  options.max_memory_bytes = one_thread.peak_bytes - 1;  // below both: refused
+  auto refused = sample(mesh, options);
+  ASSERT_FALSE(refused.has_value());
+  EXPECT_EQ(refused.error().code, ErrorCode::kLimitExceeded);
 }
 
 TEST(MemoryBudget, RemeshIsRefusedByItsOwnEstimate) {

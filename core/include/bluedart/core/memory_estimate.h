@@ -25,11 +25,17 @@ struct MemoryEstimate {
   std::size_t input_faces = 0;      ///< |F(M)|
   std::size_t domain_vertices = 0;  ///< predicted |V(M_sub)|, at most domain.max_vertices
   double max_edge_length = 0;       ///< kRefined: h, the target edge length (mesh units)
+  /// sample() computes the input's features on a second thread while M_sub is built (their
+  /// tables then resident beside the domain's): threads > 1, unless use_features and a
+  /// budget (max_memory_bytes > 0) that the estimate with them beside exceeds; then they are
+  /// computed before the domain and peak_bytes counts them so. Same output either way.
+  bool features_beside_domain = false;
 };
 
 /// Peak bytes from counts alone: a mesh of `input_vertices` and `input_faces` whose M_sub has
-/// `domain_vertices` vertices, sampled with `options` (threads and features decide whether
-/// the input's features are computed beside the domain, at the same time).
+/// `domain_vertices` vertices, sampled with `options` (threads, features and the budget
+/// decide whether the input's features are computed beside the domain, at the same time:
+/// MemoryEstimate::features_beside_domain).
 std::size_t estimate_peak_bytes(std::size_t input_vertices, std::size_t input_faces,
                                 std::size_t domain_vertices, const SampleOptions& options);
 
