@@ -910,9 +910,14 @@ Result<SamplingDomain> refine(Triangulation& t, const TriangleMesh& mesh,
     t.face_parent[planar] = t.face_parent[f];
     longest_side[planar++] = longest_side[f];
   }
+  // The faces a flip laid across an input edge leave their written tail resident: copied
+  // out to the planar count here, below the graph's peak, which then does not hold them.
   t.face_vertex.resize(planar);
   t.face_parent.resize(planar);
   longest_side.resize(planar);
+  t.face_vertex.shrink_to_fit();
+  t.face_parent.shrink_to_fit();
+  longest_side.shrink_to_fit();
   result.planar_faces = std::move(t.face_vertex);
   result.planar_face_input = std::move(t.face_parent);
   result.planar_face_longest_side = std::move(longest_side);
