@@ -470,19 +470,44 @@ bool DartThrower::move_to_gap(std::uint32_t v, double radius_unit, float max_rad
   if (!to_mover_.empty() && !(to_mover_[v] <= (1.0 + kSkipMargin) * reach)) return false;
   marked_.clear();
   std::vector<std::uint32_t> movers;
-  search_.run(sub.graph, v, reach, [&](std::uint32_t u, float distance) {
-    ++settled_;
-    ++mover_searched_;
-    if (distance <= cover) {
+  if (movers_from_fields(v, reach, cover, kMaxMovers, movers)) {
+    if (movers.empty()) return false;
+    // The search would have settled all of `cover` before its last mover (or run to reach).
+    search_.run(sub.graph, v, cover, [&](std::uint32_t u, float) {
+      ++settled_;
+      ++mover_searched_;
       mark_[u] = 1;
       marked_.push_back(u);
+      return true;
+    });
+  } else {
+    const std::size_t settled_before = settled_;
+    search_.run(sub.graph, v, reach, [&](std::uint32_t u, float distance) {
+      ++settled_;
+      ++mover_searched_;
+      if (distance <= cover) {
+        mark_[u] = 1;
+        marked_.push_back(u);
+      }
+      if (u != v && domain_.classes[u] != VertexClass::kCorner &&
+          std::binary_search(sorted_samples_.begin(), sorted_samples_.end(), u)) {
+        movers.push_back(u);
+      }
+      return movers.size() < kMaxMovers;
+    });
+    // Expensive (few samples, wide disks): the fields of the samples that could move here.
+    if (sorted_samples_.size() <= DistanceFields::kMaxFields &&
+        fields_.expensive_search(settled_ - settled_before)) {
+      close_.clear();
+      for (const std::uint32_t w : sorted_samples_) {
+        if (domain_.classes[w] == VertexClass::kCorner) continue;
+        if ((sub.positions[w] - sub.positions[v]).norm() <= (1.0 + kSkipMargin) * reach) {
+          close_.push_back({w, reach});
+        }
+      }
+      build_fields(close_);
     }
-    if (u != v && domain_.classes[u] != VertexClass::kCorner &&
-        std::binary_search(sorted_samples_.begin(), sorted_samples_.end(), u)) {
-      movers.push_back(u);
-    }
-    return movers.size() < kMaxMovers;
-  });
+  }
   const auto unmark = [&] {
     for (const std::uint32_t u : marked_) mark_[u] = 0;
   };
@@ -613,6 +638,41 @@ void DartThrower::measure_to_mover(float max_radius) {
                ++settled_;
                return true;
              });
+}
+
+// Few samples: move_to_gap's movers for gap v (the samples but corners within `reach` in the
+// graph, nearest first, at most `most`) read from the samples' distance fields, when they
+// settle them clearly: every distance clear of `reach` and of its neighbours by the fields'
+// margin, and a last mover, when there are `most`, clearly beyond `cover` (so the search to
+// it would have settled all of `cover` first). False where they do not (or a field is
+// missing).
+bool DartThrower::movers_from_fields(std::uint32_t v, float reach, float cover, std::size_t most,
+                                     std::vector<std::uint32_t>& movers) const {
+  if (sorted_samples_.size() > DistanceFields::kMaxFields) return false;
+  constexpr double kMargin = DistanceFields::kMargin;
+  if (!(fields_.reach() >= (1.0 + kMargin) * reach)) return false;
+  const Eigen::Vector3d& p = domain_.domain.positions[v];
+  std::vector<std::pair<float, std::uint32_t>> within;
+  for (const std::uint32_t w : sorted_samples_) {
+    if (w == v || domain_.classes[w] == VertexClass::kCorner) continue;
+    if ((domain_.domain.positions[w] - p).norm() > (1.0 + kMargin) * reach) continue;
+    if (!fields_.has(w)) return false;
+    const float distance = fields_.distance(w, v);
+    if (distance > (1.0 + kMargin) * reach) continue;
+    if (!(distance < (1.0 - kMargin) * reach)) return false;
+    within.push_back({distance, w});
+  }
+  std::sort(within.begin(), within.end());
+  for (std::size_t k = 1; k < within.size(); ++k) {
+    if (!(within[k].first > (1.0 + kMargin) * within[k - 1].first)) return false;
+  }
+  if (within.size() >= most) {
+    if (!(within[most - 1].first > (1.0 + kMargin) * cover)) return false;
+    within.resize(most);
+  }
+  movers.clear();
+  for (const auto& [distance, w] : within) movers.push_back(w);
+  return true;
 }
 
 // A sample kept or moved to u: to_mover_ (when measured) lowered from it.

@@ -128,6 +128,8 @@ class DartThrower {
   void cover_crease_gaps(double radius_unit, float max_radius, ThrowResult& result);
   void measure_to_mover(float max_radius);
   void build_fields(std::span<const std::pair<std::uint32_t, float>> targets);
+  bool movers_from_fields(std::uint32_t v, float reach, float cover, std::size_t most,
+                          std::vector<std::uint32_t>& movers) const;
   std::optional<bool> gap_disk_blocked(std::uint32_t u, float own, double radius_unit) const;
   void lower_to_mover(std::uint32_t u, float max_radius);
   // Uniform mode, a gap at v that no free vertex closes: moves a nearby crease sample onto a

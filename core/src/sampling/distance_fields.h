@@ -84,6 +84,11 @@ class DistanceFields {
   }
 
   bool has(std::uint32_t vertex) const { return slot_of_.contains(vertex); }
+  // The graph distance from `target` (which has a field) to `vertex`, +inf beyond reach().
+  float distance(std::uint32_t target, std::uint32_t vertex) const {
+    return fields_[slot_of_.at(target)][vertex];
+  }
+  float reach() const { return reach_; }
 
   // Builds, while there is room, the field (to the reach) of each target vertex that has
   // none, calling built(vertex) after each; returns the vertices settled.
