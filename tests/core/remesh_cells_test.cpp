@@ -392,6 +392,45 @@ TEST(RemeshCells, PillowsAreDroppedBothTriangles) {
   EXPECT_EQ(detail::drop_pillows(triangles), 0u);
 }
 
+TEST(RemeshCells, PillowsAreTheTriplesOfTwoTriangles) {
+  // Two pillows (on 4, 5, 6 and 7, 8, 9, listed in either order) beside a tetrahedron.
+  const std::vector<detail::Triangle> triangles{{0, 1, 2}, {9, 7, 8}, {4, 5, 6}, {0, 3, 1},
+                                                {1, 3, 2}, {6, 5, 4}, {2, 3, 0}, {7, 9, 8}};
+  const std::vector<detail::Triangle> expected{{4, 5, 6}, {7, 8, 9}};
+  EXPECT_EQ(detail::pillows(triangles), expected);
+  const std::vector<detail::Triangle> tetrahedron{{0, 1, 2}, {0, 3, 1}, {1, 3, 2}, {2, 3, 0}};
+  EXPECT_TRUE(detail::pillows(tetrahedron).empty());
+}
+
+TEST(RemeshCells, EachDualTriangleKnowsItsFarthestFineCorner) {
+  const Fixture fixture;
+  const detail::Labelling labelling = fixture.label();
+  const std::vector<detail::SupportedTriangle> dual =
+      detail::dual_triangles(fixture.tessellation, labelling);
+  ASSERT_FALSE(dual.empty());
+  // Against a scan of the fine faces: the corner of largest distance, ties to the lower index,
+  // over the faces of that triple and winding.
+  for (const detail::SupportedTriangle& t : dual) {
+    VertexIndex best = detail::kNoLabel;
+    std::uint32_t faces = 0;
+    for (const auto& f : fixture.tessellation.mesh.faces) {
+      std::array<std::uint32_t, 3> labels{labelling.label[f[0]], labelling.label[f[1]],
+                                          labelling.label[f[2]]};
+      const int first = std::min_element(labels.begin(), labels.end()) - labels.begin();
+      std::rotate(labels.begin(), labels.begin() + first, labels.end());
+      if (labels != t.corners) continue;
+      ++faces;
+      for (const VertexIndex v : f) {
+        if (best == detail::kNoLabel || labelling.distance[v] > labelling.distance[best] ||
+            (labelling.distance[v] == labelling.distance[best] && v < best))
+          best = v;
+      }
+    }
+    EXPECT_EQ(t.support, faces);
+    EXPECT_EQ(t.farthest, best);
+  }
+}
+
 TEST(RemeshFlips, ANeedleAlongACreaseIsFlippedAwayWhateverTheCreaseNormals) {
   // a, c, b on a line (a crease; c between), d beside it: the needle (a, b, c) and its
   // neighbour (b, a, d) become (a, d, c) and (d, b, c). The crease samples' normals come from

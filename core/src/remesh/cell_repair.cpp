@@ -282,26 +282,19 @@ CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelli
 }
 
 CellDefects find_dual_pinches(const CutTessellation& tessellation, const Labelling& labelling,
+                              const std::vector<SupportedTriangle>& dual,
                               const std::vector<float>& radii,
                               const std::vector<char>& on_feature) {
   CellDefects out;
   std::size_t dropped = 0;
-  std::vector<Triangle> triangles =
-      select_manifold(dual_triangles(tessellation, labelling), dropped);
+  std::vector<Triangle> triangles = select_manifold(dual, dropped);
   auto sorted = [](Triangle t) {
     std::sort(t.begin(), t.end());
     return t;
   };
   // By their sorted corners: the pillows' triangles and those at a pinched vertex.
   std::map<Triangle, VertexIndex> wanted;  // -> the cut vertex chosen so far
-  {
-    std::vector<Triangle> corners;
-    for (const Triangle& t : triangles) corners.push_back(sorted(t));
-    std::sort(corners.begin(), corners.end());
-    for (std::size_t i = 0; i + 1 < corners.size(); ++i) {
-      if (corners[i] == corners[i + 1]) wanted[corners[i]] = kNoLabel;
-    }
-  }
+  for (const Triangle& t : pillows(triangles)) wanted[t] = kNoLabel;
   drop_pillows(triangles);
   const std::vector<VertexIndex> pinched = pinched_vertices(triangles, radii.size());
   for (const Triangle& t : triangles) {
@@ -312,19 +305,17 @@ CellDefects find_dual_pinches(const CutTessellation& tessellation, const Labelli
     }
   }
   if (wanted.empty()) return out;
-  const auto& label = labelling.label;
-  for (const auto& f : tessellation.mesh.faces) {
-    const Triangle labels = sorted({label[f[0]], label[f[1]], label[f[2]]});
-    if (labels[0] == labels[1] || labels[1] == labels[2] || labels[2] == kNoLabel) continue;
-    const auto it = wanted.find(labels);
+  // Each wanted triple's farthest corner, over both windings.
+  for (const SupportedTriangle& t : dual) {
+    const auto it = wanted.find(sorted(t.corners));
     if (it == wanted.end()) continue;
-    for (const VertexIndex v : f) {
-      if (it->second == kNoLabel || labelling.distance[v] > labelling.distance[it->second] ||
-          (labelling.distance[v] == labelling.distance[it->second] && v < it->second)) {
-        it->second = v;
-      }
+    const VertexIndex v = t.farthest;
+    if (it->second == kNoLabel || labelling.distance[v] > labelling.distance[it->second] ||
+        (labelling.distance[v] == labelling.distance[it->second] && v < it->second)) {
+      it->second = v;
     }
   }
+  const auto& label = labelling.label;
   std::vector<std::pair<float, VertexIndex>> order;  // farthest first, ties to the lower vertex
   for (const auto& [corners, v] : wanted) {
     if (v != kNoLabel) order.push_back({-labelling.distance[v], v});

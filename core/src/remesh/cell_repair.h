@@ -18,6 +18,7 @@
 #include "bluedart/core/mesh/mesh.h"
 #include "bluedart/core/mesh/topology.h"
 #include "bluedart/core/point_set.h"
+#include "remesh/dual.h"
 #include "remesh/labelling.h"
 
 namespace bluedart::core::detail {
@@ -50,14 +51,15 @@ CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelli
 
 /// Where the dual itself is no manifold although the cells may be disks: a part thinner than
 /// the spacing whose ring of cells makes pillows or a vertex of two fans (a tail or a finger
-/// closed off from the body). Takes the dual's triangles as the remesh keeps them
-/// (select_manifold, then drop_pillows). Each pillow's triangle, and each triangle at a vertex
+/// closed off from the body). `dual` is dual_triangles() of `labelling`, taken as the remesh
+/// keeps them (select_manifold, then drop_pillows). Each pillow's triangle, and each triangle at a vertex
 /// of more than one fan whose sample is off the features (`on_feature`: on a crease, boundary
 /// or non-manifold cut two fans are the input's own), wants a sample where its three cells
 /// meet: at the corner, farthest from its sample, of a fine face carrying the three labels
 /// (the centre of the surface Delaunay ball that restricted Delaunay refinement inserts). The
 /// farthest are taken first, skipping any within 0.5 (R + R') of one taken.
 CellDefects find_dual_pinches(const CutTessellation& tessellation, const Labelling& labelling,
+                              const std::vector<SupportedTriangle>& dual,
                               const std::vector<float>& radii, const std::vector<char>& on_feature);
 
 /// Appends one sample per `defects.at` vertex to `points`: on the input (`input` checked, its

@@ -25,6 +25,12 @@ Triangle canonical(Triangle t) {
   return {t[first], t[(first + 1) % 3], t[(first + 2) % 3]};
 }
 
+// Of two cut vertices, the one farther from its sample (ties to the lower index).
+VertexIndex farther(VertexIndex a, VertexIndex b, const std::vector<float>& distance) {
+  if (distance[a] != distance[b]) return distance[a] > distance[b] ? a : b;
+  return std::min(a, b);
+}
+
 bool has_pair(const std::vector<std::array<VertexIndex, 2>>& pairs, VertexIndex a, VertexIndex b) {
   const std::array<VertexIndex, 2> key{std::min(a, b), std::max(a, b)};
   return std::binary_search(pairs.begin(), pairs.end(), key);
@@ -111,18 +117,22 @@ bool triangulate_loop(const std::vector<VertexIndex>& loop,
 
 std::vector<SupportedTriangle> dual_triangles(const CutTessellation& tessellation,
                                               const Labelling& labelling) {
-  std::vector<Triangle> seen;
+  // Each fine face of three labels, with its corner farthest from its sample.
+  std::vector<std::pair<Triangle, VertexIndex>> seen;
+  const auto& distance = labelling.distance;
   for (const auto& face : tessellation.mesh.faces) {
     const Triangle t{labelling.label[face[0]], labelling.label[face[1]], labelling.label[face[2]]};
     if (t[0] == kNoLabel || t[1] == kNoLabel || t[2] == kNoLabel) continue;
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
-    seen.push_back(canonical(t));
+    seen.push_back({canonical(t), farther(face[0], farther(face[1], face[2], distance), distance)});
   }
-  std::sort(seen.begin(), seen.end());
+  std::sort(seen.begin(), seen.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<SupportedTriangle> out;
-  for (const Triangle& t : seen) {
-    if (out.empty() || out.back().corners != t) out.push_back({t, 0});
+  for (const auto& [t, corner] : seen) {
+    if (out.empty() || out.back().corners != t) out.push_back({t, 0, corner});
     ++out.back().support;
+    out.back().farthest = farther(out.back().farthest, corner, distance);
   }
   return out;
 }
@@ -187,31 +197,28 @@ std::vector<Triangle> select_manifold(const std::vector<SupportedTriangle>& tria
   return out;
 }
 
-std::size_t drop_pillows(std::vector<Triangle>& triangles) {
-  std::vector<std::pair<Triangle, std::uint32_t>> sorted(triangles.size());
-  for (std::uint32_t i = 0; i < triangles.size(); ++i) {
-    Triangle t = triangles[i];
-    std::sort(t.begin(), t.end());
-    sorted[i] = {t, i};
-  }
+std::vector<Triangle> pillows(const std::vector<Triangle>& triangles) {
+  std::vector<Triangle> sorted(triangles);
+  for (Triangle& t : sorted) std::sort(t.begin(), t.end());
   std::sort(sorted.begin(), sorted.end());
-  std::vector<char> drop(triangles.size(), 0);
-  std::size_t dropped = 0;
+  std::vector<Triangle> out;
   for (std::size_t i = 0; i + 1 < sorted.size(); ++i) {
-    if (sorted[i].first != sorted[i + 1].first) continue;
-    for (const std::size_t k : {i, i + 1}) {
-      if (!drop[sorted[k].second]) ++dropped;
-      drop[sorted[k].second] = 1;
+    if (sorted[i] == sorted[i + 1] && (out.empty() || out.back() != sorted[i])) {
+      out.push_back(sorted[i]);
     }
   }
-  if (dropped == 0) return 0;
-  std::vector<Triangle> kept;
-  kept.reserve(triangles.size() - dropped);
-  for (std::uint32_t i = 0; i < triangles.size(); ++i) {
-    if (!drop[i]) kept.push_back(triangles[i]);
-  }
-  triangles = std::move(kept);
-  return dropped;
+  return out;
+}
+
+std::size_t drop_pillows(std::vector<Triangle>& triangles) {
+  const std::vector<Triangle> pillow = pillows(triangles);
+  if (pillow.empty()) return 0;
+  const std::size_t before = triangles.size();
+  std::erase_if(triangles, [&](Triangle t) {
+    std::sort(t.begin(), t.end());
+    return std::binary_search(pillow.begin(), pillow.end(), t);
+  });
+  return before - triangles.size();
 }
 
 VertexFans triangles_around(const std::vector<Triangle>& triangles, std::size_t vertex_count) {

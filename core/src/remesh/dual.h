@@ -26,11 +26,13 @@ struct VertexFans {
 };
 VertexFans triangles_around(const std::vector<Triangle>& triangles, std::size_t vertex_count);
 
-/// A dual triangle (smallest index first, winding of its fine faces) and how many fine faces
-/// gave it.
+/// A dual triangle (smallest index first, winding of its fine faces), how many fine faces
+/// gave it and, of their corners, the one farthest from its sample (the largest labelling
+/// distance, ties to the lower cut vertex).
 struct SupportedTriangle {
   Triangle corners;
   std::uint32_t support = 0;
+  VertexIndex farthest = 0;
 };
 
 /// The distinct dual triangles of a labelling, sorted by corners. A triple seen with both
@@ -53,10 +55,14 @@ CutPairs cut_pairs(const CutTessellation& tessellation, const Labelling& labelli
 std::vector<Triangle> select_manifold(const std::vector<SupportedTriangle>& triangles,
                                       std::size_t& dropped);
 
-/// Drops both triangles of every pair on the same three vertices with opposite windings (three
-/// cells meeting on both sides of a part thinner than the spacing): such a pair is a closed
-/// piece of its own, never joined to the rest; its vertices are then left to
-/// insert_unused_vertices. Returns the number of triangles dropped.
+/// The pillows of `triangles`: the vertex triples (each sorted increasing; the list sorted)
+/// that carry more than one triangle, after select_manifold a pair with opposite windings
+/// (three cells meeting on both sides of a part thinner than the spacing).
+std::vector<Triangle> pillows(const std::vector<Triangle>& triangles);
+
+/// Drops every triangle on a pillow (pillows()): such a pair is a closed piece of its own,
+/// never joined to the rest; its vertices are then left to insert_unused_vertices. Returns the
+/// number of triangles dropped.
 std::size_t drop_pillows(std::vector<Triangle>& triangles);
 
 /// The vertices whose triangles form more than one fan (triangles at v joined when they share

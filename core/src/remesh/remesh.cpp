@@ -441,6 +441,8 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
   // located before the tessellation.
   int cell_rounds = 0;
   int pinch_rounds = 0;
+  // The dual of the current labelling, once the pinch test has read it off.
+  std::optional<std::vector<detail::SupportedTriangle>> dual;
   for (bool first = true;; first = false) {
     if (!first) {
       support = locate_samples(input, topology, edge_is_crease, checked_face_of_input, points);
@@ -453,6 +455,7 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
     // updated around the added ones.
     labelling = detail::label_vertices(tessellation, locator, support.seeds, on_feature, threads,
                                        first ? nullptr : &labelling);
+    dual.reset();
     std::size_t added = 0;
     if (cell_rounds < kCellRepairRounds) {
       const detail::CellDefects defects =
@@ -463,8 +466,9 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
       cell_rounds += added > 0;
     }
     if (added == 0 && pinch_rounds < kPinchRepairRounds) {
+      dual = detail::dual_triangles(tessellation, labelling);
       const detail::CellDefects pinches =
-          detail::find_dual_pinches(tessellation, labelling, points.radii, on_feature);
+          detail::find_dual_pinches(tessellation, labelling, *dual, points.radii, on_feature);
       added =
           detail::add_samples(tessellation, pinches, input, topology, checked.input_face, points);
       pinch_rounds += added > 0;
@@ -476,8 +480,10 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
 
   // The dual and its repairs.
   const detail::CutPairs pairs = detail::cut_pairs(tessellation, labelling);
-  std::vector<detail::Triangle> triangles = detail::select_manifold(
-      detail::dual_triangles(tessellation, labelling), report.dropped_triangles);
+  if (!dual) dual = detail::dual_triangles(tessellation, labelling);
+  std::vector<detail::Triangle> triangles =
+      detail::select_manifold(*dual, report.dropped_triangles);
+  dual.reset();
   report.dropped_triangles += detail::drop_pillows(triangles);
   report.dropped_triangles += detail::drop_extra_fans(triangles, points.size());
   report.filled_holes = detail::fill_holes(triangles, points.positions, pairs, kMaxHoleLoop);
