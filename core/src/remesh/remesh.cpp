@@ -45,15 +45,15 @@ constexpr double kConnectEnd = 0.85;
 constexpr double kImproveEnd = 0.92;
 
 // Longest fine edge over the radius (the bisection's edges are mostly between half that and
-// that), per input face the smallest of the samples within kFineReach of their radius: 0.6
-// near a sample on a crease or boundary, where a coarser tessellation loses Hausdorff distance
-// (0.8 everywhere doubled it on block at 20000, 0.9 beyond 2 R of crease samples on block at
-// 2000 with seed 2; 0.6 gave the same angles as 0.4 and 0.5 on the
-// sphere, cube, fandisk and bunny at 5k, at half their time), 0.9 elsewhere
-// (docs/remeshing.md, "Speed").
+// that), per input face the smallest of the samples within reach: 0.6 within kFineReach radii
+// of a sample on a crease or boundary, where a coarser tessellation loses Hausdorff distance
+// (0.8 everywhere doubled it on block at 20000), 1.5 within kSmoothFineReach of a smooth
+// sample (the Delaunay flips make the connectivity of smooth parts the same as at 0.9 on the
+// benchmark's meshes: docs/remeshing.md, "Speed").
 constexpr double kFineEdgeOverRadius = 0.6;
-constexpr double kSmoothFineEdgeOverRadius = 0.9;
+constexpr double kSmoothFineEdgeOverRadius = 1.5;
 constexpr double kFineReach = 3.0;
+constexpr double kSmoothFineReach = 1.5;
 // Vertex budget of the fine tessellation: per sample, and at least.
 constexpr std::size_t kFineBudgetPerSample = 200;
 constexpr std::size_t kMinFineBudget = 100'000;
@@ -415,14 +415,14 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
       // Never finer than the median radius asks (crease radii are smaller: at their own
       // radius the faces beside creases would take more fine vertices than before).
       const double radius = std::max<double>(points.radii[i], typical_radius);
-      reach[i] = kFineReach * points.radii[i];
+      reach[i] = (is_feature ? kFineReach : kSmoothFineReach) * points.radii[i];
       fine_edge[i] = (is_feature ? kFineEdgeOverRadius : kSmoothFineEdgeOverRadius) * radius;
     }
     tessellation_options.face_max_edge_length =
         detail::smallest_value_per_face(input, topology, points.positions, reach, fine_edge,
                                         sample_face, kSmoothFineEdgeOverRadius * typical_radius);
   }
-  // About 35 fine vertices per sample at these edge lengths; the cap keeps memory bounded
+  // About 10-30 fine vertices per sample at these edge lengths; the cap keeps memory bounded
   // where radii vary much (a budget-limited bisection stops evenly, with longer edges).
   tessellation_options.max_vertices =
       std::min(options.sampling.domain.max_vertices,
