@@ -351,13 +351,14 @@ TEST(Remesh, TubeThinnerThanTheSpacingKeepsItsGenus) {
   // (spacing about 0.06), so rings of three cells meet on both sides of it. The dual then
   // holds pillows and vertices of two fans, which the repairs used to drop, cutting the ring
   // into closed pieces (2 components at 300 vertices); samples added where those cells meet
-  // keep it one ring.
+  // keep it one ring. (At 300 vertices the fine tessellation of 1.5 R on smooth parts gives
+  // no pinch to repair with seeds 1 and 2; at 280 every seed of 1-3 needs and gets samples.)
   TriangleMesh tube = shape("torus", 12);
   for (Eigen::Vector3d& p : tube.positions) {
     const Eigen::Vector3d centre = Eigen::Vector3d(p.x(), p.y(), 0).normalized();
     p = centre + (p - centre) * (0.03 / 0.35);
   }
-  const RemeshResult result = remeshed(tube, 300);
+  const RemeshResult result = remeshed(tube, 280);
   expect_topology_kept(result);
   EXPECT_GT(result.report.added_vertices, 0u);
 }
