@@ -45,15 +45,15 @@ constexpr double kConnectEnd = 0.85;
 constexpr double kImproveEnd = 0.92;
 
 // Longest fine edge over the radius (the bisection's edges are mostly between half that and
-// that), per input face the smallest of the samples within kFineReach of their radius: 0.6
-// near a sample on a crease or boundary, where a coarser tessellation loses Hausdorff distance
-// (0.8 everywhere doubled it on block at 20000, 0.9 beyond 2 R of crease samples on block at
-// 2000 with seed 2; 0.6 gave the same angles as 0.4 and 0.5 on the
-// sphere, cube, fandisk and bunny at 5k, at half their time), 0.9 elsewhere
-// (docs/remeshing.md, "Speed").
+// that), per input face the smallest of the samples within reach: 0.6 within kFineReach radii
+// of a sample on a crease or boundary, where a coarser tessellation loses Hausdorff distance
+// (0.8 everywhere doubled it on block at 20000), 1.5 within kSmoothFineReach of a smooth
+// sample (the Delaunay flips make the connectivity of smooth parts the same as at 0.9 on the
+// benchmark's meshes: docs/remeshing.md, "Speed").
 constexpr double kFineEdgeOverRadius = 0.6;
-constexpr double kSmoothFineEdgeOverRadius = 0.9;
+constexpr double kSmoothFineEdgeOverRadius = 1.5;
 constexpr double kFineReach = 3.0;
+constexpr double kSmoothFineReach = 1.5;
 // Vertex budget of the fine tessellation: per sample, and at least.
 constexpr std::size_t kFineBudgetPerSample = 200;
 constexpr std::size_t kMinFineBudget = 100'000;
@@ -415,14 +415,14 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
       // Never finer than the median radius asks (crease radii are smaller: at their own
       // radius the faces beside creases would take more fine vertices than before).
       const double radius = std::max<double>(points.radii[i], typical_radius);
-      reach[i] = kFineReach * points.radii[i];
+      reach[i] = (is_feature ? kFineReach : kSmoothFineReach) * points.radii[i];
       fine_edge[i] = (is_feature ? kFineEdgeOverRadius : kSmoothFineEdgeOverRadius) * radius;
     }
     tessellation_options.face_max_edge_length =
         detail::smallest_value_per_face(input, topology, points.positions, reach, fine_edge,
                                         sample_face, kSmoothFineEdgeOverRadius * typical_radius);
   }
-  // About 35 fine vertices per sample at these edge lengths; the cap keeps memory bounded
+  // About 10-30 fine vertices per sample at these edge lengths; the cap keeps memory bounded
   // where radii vary much (a budget-limited bisection stops evenly, with longer edges).
   tessellation_options.max_vertices =
       std::min(options.sampling.domain.max_vertices,
@@ -441,6 +441,8 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
   // located before the tessellation.
   int cell_rounds = 0;
   int pinch_rounds = 0;
+  // The dual of the current labelling, once the pinch test has read it off.
+  std::optional<std::vector<detail::SupportedTriangle>> dual;
   for (bool first = true;; first = false) {
     if (!first) {
       support = locate_samples(input, topology, edge_is_crease, checked_face_of_input, points);
@@ -453,6 +455,7 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
     // updated around the added ones.
     labelling = detail::label_vertices(tessellation, locator, support.seeds, on_feature, threads,
                                        first ? nullptr : &labelling);
+    dual.reset();
     std::size_t added = 0;
     if (cell_rounds < kCellRepairRounds) {
       const detail::CellDefects defects =
@@ -463,8 +466,9 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
       cell_rounds += added > 0;
     }
     if (added == 0 && pinch_rounds < kPinchRepairRounds) {
+      dual = detail::dual_triangles(tessellation, labelling);
       const detail::CellDefects pinches =
-          detail::find_dual_pinches(tessellation, labelling, points.radii, on_feature);
+          detail::find_dual_pinches(tessellation, labelling, *dual, points.radii, on_feature);
       added =
           detail::add_samples(tessellation, pinches, input, topology, checked.input_face, points);
       pinch_rounds += added > 0;
@@ -476,8 +480,10 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
 
   // The dual and its repairs.
   const detail::CutPairs pairs = detail::cut_pairs(tessellation, labelling);
-  std::vector<detail::Triangle> triangles = detail::select_manifold(
-      detail::dual_triangles(tessellation, labelling), report.dropped_triangles);
+  if (!dual) dual = detail::dual_triangles(tessellation, labelling);
+  std::vector<detail::Triangle> triangles =
+      detail::select_manifold(*dual, report.dropped_triangles);
+  dual.reset();
   report.dropped_triangles += detail::drop_pillows(triangles);
   report.dropped_triangles += detail::drop_extra_fans(triangles, points.size());
   report.filled_holes = detail::fill_holes(triangles, points.positions, pairs, kMaxHoleLoop);
