@@ -119,6 +119,42 @@ TEST(Relaxation, LiftsRhoOnACreasedShapeAndKeepsItsFeatures) {
   EXPECT_GE(judged.crease_fraction(), 0.95);
 }
 
+// Issue 20 on a box with twelve creases and eight corners, where the tightest pairs after the
+// throw sit across the creases and beside the corners: judged in straight lines, the
+// relaxation saw those pairs closer than they are on the surface, so the samples beside a
+// crease and on it balanced the wrong distances and rho stayed at 0.791 (base, this seed).
+// The moves now weigh the distance over the fold; and no crease point the unrelaxed set covers
+// is left uncovered (the judge's creases: covered before -> covered after, so the covered share
+// does not fall).
+TEST(Relaxation, OpensPairsAcrossCreasesAndKeepsCreasesCovered) {
+  const TriangleMesh mesh = *make_shape("box12", 24);
+  SampleOptions options;
+  options.target_count = 1500;
+  options.use_adaptive_radius = false;
+  options.seed = 1;
+  const SampleSet plain = run(mesh, options);
+  options.relax_sweeps = 4;
+  const SampleSet relaxed = run(mesh, options);
+  ASSERT_EQ(relaxed.points.size(), plain.points.size());
+  const auto before = testing::spacing_figures(mesh, plain.points);
+  const auto after = testing::spacing_figures(mesh, relaxed.points);
+  const auto judged_before = testing::judge_figures(mesh, plain.points);
+  const auto judged_after = testing::judge_figures(mesh, relaxed.points);
+  std::printf(
+      "box12 N=%zu: rho %.3f -> %.3f, worst pair %.3f -> %.3f, coverage %.2f -> %.2f, judge "
+      "corners %zu/%zu -> %zu/%zu, creases %.4f -> %.4f\n",
+      plain.points.size(), before.rho, after.rho, before.worst_pair, after.worst_pair,
+      before.coverage, after.coverage, judged_before.corners_hit, judged_before.corners,
+      judged_after.corners_hit, judged_after.corners, judged_before.crease_fraction(),
+      judged_after.crease_fraction());
+  EXPECT_GE(after.rho, 0.80);
+  EXPECT_GE(after.worst_pair, before.worst_pair - 0.005);
+  EXPECT_EQ(after.overlap_fraction, 0.0);
+  EXPECT_LE(after.coverage, 1.3);
+  EXPECT_EQ(judged_after.corners_hit, judged_after.corners);
+  EXPECT_GE(judged_after.crease_fraction(), judged_before.crease_fraction());
+}
+
 TEST(Relaxation, KeepsCornersAndClassesAndIsDeterministic) {
   const TriangleMesh mesh = *make_shape("cube", 10);
   SampleOptions options;

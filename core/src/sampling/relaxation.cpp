@@ -10,6 +10,7 @@
 #include "analysis/closest_point_grid.h"
 #include "domain/barycentric.h"
 #include "domain/shortest_paths.h"
+#include "features/crease_curves.h"
 #include "sampling/point_grid.h"
 
 namespace bluedart::core::detail {
@@ -20,6 +21,13 @@ constexpr float kSameSheet = 0.5f;  // cos 60 degrees
 constexpr double kChordNear = 1.5;  // the dart thrower's graph reach, in R_i + R_j
 constexpr double kMaxMove = 0.5;    // in the sample's radius
 const double kCreaseFold = std::cos(25.0 * std::numbers::pi / 180);
+// Input edges folding by more than the classification's crease angle (l2 = 0.1) carry probes.
+constexpr double kProbeFold = 0.8;    // cos 36.9 degrees
+constexpr double kProbeStep = 0.125;  // probe spacing, in cover_distance
+// A probe counts as covered by another sample within this share of cover_distance only.
+constexpr double kCoverKeep = 0.98;
+// Hinge distances longer than this many chords stand for no real fold between the two: chord.
+constexpr double kHingeReach = 2.0;
 
 // Rows of values per M_sub vertex (compressed).
 template <class T>
@@ -43,7 +51,7 @@ Rows<T> make_rows(std::size_t vertex_count, const std::vector<std::pair<std::uin
   return rows;
 }
 
-// A crease segment at a vertex: the other end and a planar face it is a side of.
+// A crease segment at a vertex: the other end and an input face it lies in.
 struct CreaseStep {
   std::uint32_t to;
   std::uint32_t face;
@@ -68,12 +76,64 @@ Eigen::Vector3d coordinates_on(const Eigen::Vector3d& p, const Eigen::Vector3d& 
 // segment with its parameter.
 struct Place {
   Eigen::Vector3d position;
-  std::uint32_t face = kNone;  // planar face
+  std::uint32_t face = kNone;  // planar face (on a crease segment: the input face)
   Eigen::Vector3d coordinates{1, 0, 0};
   std::uint32_t from = kNone, to = kNone;  // crease segment (from == to: at a vertex)
   double t = 0;
   std::uint32_t vertex = kNone;  // an M_sub vertex itself
 };
+
+// The surface distance the judge sees between p (normal np) and q (normal nq), estimated as
+// the length of the path over the fold where their tangent planes meet (the two planes
+// unfolded into one): exact for two points on the two faces of one crease, and within a
+// fraction of a percent of the geodesic between tangent planes of a smooth surface. The
+// chord where the normals are within 25 degrees (one sheet) or the fold is not between them.
+double hinge_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& np, const Eigen::Vector3d& q,
+                      const Eigen::Vector3d& nq) {
+  const double chord = (p - q).norm();
+  const double cosine = np.dot(nq);
+  const Eigen::Vector3d line = np.cross(nq);
+  if (cosine >= kCreaseFold || cosine <= -0.99 || !(line.norm() > 1e-6)) return chord;
+  const Eigen::Vector3d direction = line.normalized();
+  const double dp = np.dot(p), dq = nq.dot(q);
+  const Eigen::Vector3d on_line =
+      ((dp - dq * cosine) * np + (dq - dp * cosine) * nq) / (1 - cosine * cosine);
+  auto height = [&](const Eigen::Vector3d& x) {
+    const Eigen::Vector3d from = x - on_line;
+    return (from - from.dot(direction) * direction).norm();
+  };
+  const double along = (p - q).dot(direction);
+  const double unfolded = std::hypot(along, height(p) + height(q));
+  if (!(unfolded <= kHingeReach * chord)) return chord;
+  return std::max(chord, unfolded);
+}
+
+// Points along the input's crease edges (two faces folding past kProbeFold), `step` apart and
+// at both ends, with the normals of the two faces.
+struct CreaseProbe {
+  Eigen::Vector3d position;
+  Eigen::Vector3f normals[2];
+};
+std::vector<CreaseProbe> crease_probes(const TriangleMesh& input, const MeshTopology& topology,
+                                       double step) {
+  std::vector<CreaseProbe> probes;
+  if (!(step > 0)) return probes;
+  const EdgeSides sides = edge_sides(topology);
+  for (EdgeIndex e = 0; e < topology.edges.size(); ++e) {
+    if (sides.count[e] != 2) continue;
+    const Eigen::Vector3d na = face_normal(input, sides.first_two[e][0]);
+    const Eigen::Vector3d nb = face_normal(input, sides.first_two[e][1]);
+    if (na.dot(nb) >= kProbeFold) continue;
+    const Eigen::Vector3d& a = input.positions[topology.edges[e][0]];
+    const Eigen::Vector3d& b = input.positions[topology.edges[e][1]];
+    const int pieces = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
+    for (int k = 0; k <= pieces; ++k) {
+      probes.push_back(
+          {a + (b - a) * (static_cast<double>(k) / pieces), {na.cast<float>(), nb.cast<float>()}});
+    }
+  }
+  return probes;
+}
 
 }  // namespace
 
@@ -118,11 +178,57 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
       }
     }
     if (folds) {
-      step_pairs.push_back({sides[k][0], {sides[k][1], sides[k][2]}});
-      step_pairs.push_back({sides[k][1], {sides[k][0], sides[k][2]}});
+      const std::uint32_t face = domain.planar_face_input[sides[k][2]];
+      step_pairs.push_back({sides[k][0], {sides[k][1], face}});
+      step_pairs.push_back({sides[k][1], {sides[k][0], face}});
     }
     k = end;
   }
+  // And the graph edges along an input crease edge (both ends on it, its faces folding by more
+  // than 25 degrees), where M_sub's faces beside it straddle another input edge (not planar).
+  const MeshTopology topology = build_topology(domain.input);
+  auto support = [&](const SurfaceLocation& at, std::array<VertexIndex, 3>& ids) {
+    int size = 0;
+    for (int k = 0; k < 3; ++k) {
+      if (at.barycentric[k] != 0.0f) ids[size++] = domain.input.faces[at.face][k];
+    }
+    return size;
+  };
+  for (std::uint32_t a = 0; a < vertex_count; ++a) {
+    if (!is_feature(a)) continue;
+    std::array<VertexIndex, 3> ids_a{}, ids_b{};
+    const int size_a = support(domain.location[a], ids_a);
+    if (size_a > 2) continue;
+    for (std::uint32_t k = domain.graph.offsets[a]; k < domain.graph.offsets[a + 1]; ++k) {
+      const std::uint32_t b = domain.graph.neighbors[k];
+      if (b < a || !is_feature(b)) continue;
+      const int size_b = support(domain.location[b], ids_b);
+      if (size_b > 2) continue;
+      std::array<VertexIndex, 4> ends{};
+      int count_ends = 0;
+      for (int x = 0; x < size_a + size_b; ++x) {
+        const VertexIndex id = x < size_a ? ids_a[x] : ids_b[x - size_a];
+        if (std::find(ends.begin(), ends.begin() + count_ends, id) == ends.begin() + count_ends)
+          ends[count_ends++] = id;
+      }
+      if (count_ends != 2) continue;
+      const std::vector<FaceIndex> around = topology.faces_of_edge(domain.input, ends[0], ends[1]);
+      if (around.size() != 2 ||
+          face_normal(domain.input, around[0]).dot(face_normal(domain.input, around[1])) >=
+              kCreaseFold)
+        continue;
+      step_pairs.push_back({a, {b, around[0]}});
+      step_pairs.push_back({b, {a, around[0]}});
+    }
+  }
+  std::sort(step_pairs.begin(), step_pairs.end(), [](const auto& x, const auto& y) {
+    return x.first != y.first ? x.first < y.first : x.second.to < y.second.to;
+  });
+  step_pairs.erase(std::unique(step_pairs.begin(), step_pairs.end(),
+                               [](const auto& x, const auto& y) {
+                                 return x.first == y.first && x.second.to == y.second.to;
+                               }),
+                   step_pairs.end());
   const Rows<CreaseStep> crease_at = make_rows(vertex_count, step_pairs);
 
   // Per sample: normal (of its input face), its offset from its anchor.
@@ -177,43 +283,52 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
   for (std::uint32_t i = 0; i < count; ++i) grid.insert(i, points[i].position);
 
   ShortestPaths<StampedLabels> search(StampedLabels(domain.graph.vertex_count()));
-  // The samples near a feature vertex check the crease coverage: one search from all of them.
-  std::vector<std::uint8_t> near_feature(count, 0);
-  if (domain.cover_distance > 0) {
-    std::vector<SearchSource> features;
-    for (std::uint32_t v = 0; v < vertex_count; ++v) {
-      if (is_feature(v)) features.push_back({v, 0.0f});
-    }
-    if (!features.empty()) {
-      search.run(domain.graph, std::span<const SearchSource>(features),
-                 static_cast<float>(domain.cover_distance + 1.5 * max_radius),
-                 [&](std::uint32_t v, float) {
-                   for_each_anchored(v, [&](std::uint32_t i) { near_feature[i] = 1; });
-                   return true;
-                 });
-    }
-  }
+  // The crease probes, bucketed by cover_distance.
+  const double cover = domain.cover_distance;
+  const std::vector<CreaseProbe> all_probes =
+      crease_probes(domain.input, topology, kProbeStep * cover);
+  PointGrid probe_grid(cover > 0 ? cover : 1.0);
+  for (std::uint32_t k = 0; k < all_probes.size(); ++k)
+    probe_grid.insert(k, all_probes[k].position);
 
   // The disks near sample i on the surface (the header's rule).
   std::vector<std::uint32_t> near;
   std::vector<double> reach_of(count, -1.0);  // per pending candidate; -1: none
   std::vector<std::uint32_t> pending;
-  auto gather = [&](std::uint32_t i) {
+  // `slack` (in R_i): a disk across a fold is searched for in the graph only when its chord
+  // gap is under the smallest gap to the same-sheet ones by less than that (0: it cannot be
+  // the nearest; R_i: not after a move of up to R_i / 2 either, nor may such a move bring it
+  // under R_i + R_j by chord).
+  std::vector<std::uint32_t> across;
+  auto gather = [&](std::uint32_t i, double slack) {
     near.clear();
     pending.clear();
+    across.clear();
     const RelaxPoint& self = points[i];
-    double radius = 0;
+    const Eigen::Vector3d normal = normals[i].cast<double>();
+    double same_sheet = std::numeric_limits<double>::infinity();
     grid.around(self.position, [&](std::uint32_t j) {
       const double reach = 0.5 * self.radius + kChordNear * (self.radius + points[j].radius);
       if (j == i || (points[j].position - self.position).norm() >= reach) return;
       if (normals[i].dot(normals[j]) >= kSameSheet) {
         near.push_back(j);
+        same_sheet = std::min(same_sheet, hinge_distance(self.position, normal, points[j].position,
+                                                         normals[j].cast<double>()) -
+                                              points[j].radius - self.radius);
         return;
       }
-      reach_of[j] = reach + offset[j] + offset[i];
+      across.push_back(j);
+    });
+    const double bound = (slack > 0 ? std::max(same_sheet, 0.0) : same_sheet) + slack * self.radius;
+    double radius = 0;
+    for (const std::uint32_t j : across) {
+      const double chord = (points[j].position - self.position).norm();
+      if (chord - points[j].radius - self.radius >= bound) continue;
+      reach_of[j] =
+          0.5 * self.radius + kChordNear * (self.radius + points[j].radius) + offset[j] + offset[i];
       pending.push_back(j);
       radius = std::max(radius, reach_of[j]);
-    });
+    }
     std::size_t remaining = pending.size();
     if (remaining == 0) return;
     search.run(domain.graph, self.anchor, static_cast<float>(radius),
@@ -229,18 +344,43 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
                });
     for (const std::uint32_t j : pending) reach_of[j] = -1.0;
   };
-  // Straight-line gap of point q, standing for sample i, to the near disks.
-  auto gap_of = [&](std::uint32_t i, const Eigen::Vector3d& q) {
-    double smallest = std::numeric_limits<double>::infinity();
+  // The gap of point q with normal nq, standing for sample i, to the near disks over the fold
+  // between them (hinge_distance; what the moves maximise), and whether q is clear of them
+  // by chord (`floors`, per near disk: R_i + R_j, or the chord now where the thrower left a
+  // shorter one that the graph kept apart: no move brings such a pair closer by chord).
+  std::vector<double> floors;
+  auto set_floors = [&](std::uint32_t i) {
+    floors.clear();
     for (const std::uint32_t j : near) {
-      smallest = std::min(smallest, (q - points[j].position).norm() - points[j].radius);
+      floors.push_back(std::min<double>(points[i].radius + points[j].radius,
+                                        (points[i].position - points[j].position).norm()));
     }
-    return smallest - points[i].radius;
+  };
+  struct Gap {
+    double judged;
+    bool is_clear;
+  };
+  auto gap_of = [&](std::uint32_t i, const Eigen::Vector3d& q, const Eigen::Vector3d& nq,
+                    bool check_clear) {
+    Gap gap{std::numeric_limits<double>::infinity(), true};
+    for (std::size_t k = 0; k < near.size(); ++k) {
+      const std::uint32_t j = near[k];
+      const Eigen::Vector3d& pj = points[j].position;
+      const double chord = (q - pj).norm();
+      if (check_clear && chord < floors[k]) return Gap{0, false};
+      if (chord - points[j].radius >= gap.judged) continue;  // the hinge is no shorter
+      gap.judged = std::min(
+          gap.judged, hinge_distance(q, nq, pj, normals[j].cast<double>()) - points[j].radius);
+    }
+    gap.judged -= points[i].radius;
+    return gap;
   };
 
-  // The crease probes sample i alone covers (near features only), and the planar faces and
-  // free vertices of its class within its reach.
-  std::vector<Eigen::Vector3d> probes;
+  // The crease probes sample i alone covers, each with the distance it must stay within,
+  // and the planar faces and free vertices of its class within its reach. Another sample
+  // covers a probe only on one of the probe's two faces (normal within 60 degrees of one) and
+  // within kCoverKeep cover_distance: the straight line is then the judge's geodesic.
+  std::vector<std::pair<Eigen::Vector3d, double>> probes;
   std::vector<std::uint32_t> faces;
   std::vector<std::uint32_t> vertices;
   std::vector<std::uint8_t> face_seen(domain.planar_faces.size(), 0);
@@ -249,42 +389,37 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
     faces.clear();
     vertices.clear();
     const RelaxPoint& self = points[i];
-    const double cover = domain.cover_distance;
     const double move = kMaxMove * self.radius;
-    // Probes within `cover` of the sample in a straight line lie up to about 1.5 times as far
-    // in the graph across a fold.
-    const double limit = offset[i] + std::max(move, near_feature[i] ? 1.5 * cover : 0.0);
-    search.run(domain.graph, self.anchor, static_cast<float>(limit),
-               [&](std::uint32_t v, float distance) {
-                 if (distance <= move + offset[i]) {
-                   for (const std::uint32_t f : faces_at.of(v)) {
-                     if (!face_seen[f]) {
-                       face_seen[f] = 1;
-                       faces.push_back(f);
-                     }
+    search.run(domain.graph, self.anchor, static_cast<float>(move + offset[i]),
+               [&](std::uint32_t v, float) {
+                 for (const std::uint32_t f : faces_at.of(v)) {
+                   if (!face_seen[f]) {
+                     face_seen[f] = 1;
+                     faces.push_back(f);
                    }
-                   if (domain.classes[v] == self.point_class && sample_at[v] == kNone)
-                     vertices.push_back(v);
                  }
-                 if (!near_feature[i] || !is_feature(v)) return true;
-                 auto alone = [&](const Eigen::Vector3d& probe) {
-                   if ((probe - self.position).norm() > cover) return;
-                   for (const std::uint32_t j : near) {
-                     if ((probe - points[j].position).norm() <= cover) return;
-                   }
-                   probes.push_back(probe);
-                 };
-                 alone(domain.positions[v]);
-                 for (const CreaseStep& step : crease_at.of(v)) {
-                   alone(0.5 * (domain.positions[v] + domain.positions[step.to]));
-                 }
+                 if (domain.classes[v] == self.point_class && sample_at[v] == kNone)
+                   vertices.push_back(v);
                  return true;
                });
     for (const std::uint32_t f : faces) face_seen[f] = 0;
+    if (!(cover > 0)) return;
+    probe_grid.around(self.position, [&](std::uint32_t k) {
+      const CreaseProbe& probe = all_probes[k];
+      const double distance = (probe.position - self.position).norm();
+      if (distance > cover) return;
+      for (const std::uint32_t j : near) {
+        if ((probe.position - points[j].position).norm() > kCoverKeep * cover) continue;
+        if (normals[j].dot(probe.normals[0]) >= kSameSheet ||
+            normals[j].dot(probe.normals[1]) >= kSameSheet)
+          return;
+      }
+      probes.push_back({probe.position, std::max(distance, kCoverKeep * cover)});
+    });
   };
   auto keeps_cover = [&](const Eigen::Vector3d& q) {
-    for (const Eigen::Vector3d& probe : probes) {
-      if ((probe - q).norm() > domain.cover_distance) return false;
+    for (const auto& [probe, within] : probes) {
+      if ((probe - q).norm() > within) return false;
     }
     return true;
   };
@@ -394,9 +529,8 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
       self.location = domain.location[place.vertex];
       self.anchor = place.vertex;
     } else if (place.from != kNone) {
-      const FaceIndex face = domain.planar_face_input[place.face];
       self.location = location_between(domain.input, domain.location[place.from],
-                                       domain.location[place.to], place.t, face);
+                                       domain.location[place.to], place.t, place.face);
       self.anchor = place.t < 0.5 ? place.from : place.to;
       spot[i] = place;
       if (place.t == 0 || place.t == 1) spot[i].from = spot[i].to = self.anchor;
@@ -427,8 +561,8 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
   for (int sweep = 0; sweep < sweeps; ++sweep) {
     // Tightest samples first: they decide rho, and they move before their neighbours settle.
     for (std::uint32_t i = 0; i < count; ++i) {
-      gather(i);
-      by_gap[i] = {gap_of(i, points[i].position), i};
+      gather(i, 0.0);
+      by_gap[i] = {gap_of(i, points[i].position, normals[i].cast<double>(), false).judged, i};
     }
     std::sort(by_gap.begin(), by_gap.end());
     for (std::size_t rank = 0; rank < count; ++rank, ++visited) {
@@ -438,7 +572,7 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
       }
       RelaxPoint& self = points[i];
       if (self.is_fixed || self.point_class == VertexClass::kCorner) continue;
-      gather(i);
+      gather(i, 1.0);
       surroundings(i);
       places.clear();
       if (self.point_class == VertexClass::kSharp) {
@@ -446,15 +580,19 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
       } else {
         smooth_places(i);
       }
-      const double current = gap_of(i, self.position);
+      set_floors(i);
+      const double current = gap_of(i, self.position, normals[i].cast<double>(), false).judged;
       const double limit = kMaxMove * self.radius;
-      double best = std::max(current, 0.0) + 1e-6 * self.radius;
+      double best = current + 1e-6 * self.radius;
       const Place* chosen = nullptr;
       for (const Place& place : places) {
         if ((place.position - self.position).norm() > limit) continue;
-        const double gap = gap_of(i, place.position);
-        if (gap > best && keeps_cover(place.position)) {
-          best = gap;
+        const FaceIndex face = place.vertex != kNone ? domain.location[place.vertex].face
+                               : place.from != kNone ? place.face  // an input face
+                                                     : domain.planar_face_input[place.face];
+        const Gap gap = gap_of(i, place.position, face_normal(domain.input, face), true);
+        if (gap.is_clear && gap.judged > best && keeps_cover(place.position)) {
+          best = gap.judged;
           chosen = &place;
         }
       }

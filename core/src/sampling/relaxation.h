@@ -4,25 +4,31 @@
 //
 // Each sweep visits the samples tightest first and moves each one, but the fixed ones
 // (corners, and samples whose radius the thrower capped), to the nearby point of the surface
-// whose nearest other disk is farthest in a straight line, when that gap beats the current
-// one. Moves are continuous (points between M_sub's vertices, like the gap fill's) and at
-// most half the sample's radius:
+// whose nearest other disk is farthest on the surface, when that gap beats the current one.
+// The distance on the surface is the hinge distance: over the line where the two samples'
+// tangent planes meet, both planes unfolded into one (exact for two points on the two faces
+// of a crease; the chord where the normals are within 25 degrees). Moves are continuous
+// (points between M_sub's vertices, like the gap fill's) and at most half the sample's radius:
 // - a smooth sample tries steps in its tangent plane (away from its nearest disk and in eight
-//   directions, four step lengths) projected onto M_sub's planar faces (flat, inside one input
+//   directions, five step lengths) projected onto M_sub's planar faces (flat, inside one input
 //   face: a point on them is on the surface), and the free M_sub vertices of its class;
 // - a crease sample (sharp class) moves along its crease only, a 1-D step: onto points of the
 //   crease segments at its place (M_sub sides with both ends non-smooth whose two planar faces
-//   fold by more than 25 degrees), so crease samples even out along each curve.
+//   fold by more than 25 degrees), so it settles between its neighbours on the crease and on
+//   both faces beside it.
 // A sample keeps its radius. The new place must be clear in straight lines of every disk near
 // on the surface: |q - p_j| >= R_i + R_j (the chord bounds the geodesic from below, so no two
-// disks overlap in true geodesics; the gap fill's rule). Near on the surface: within
+// disks overlap in true geodesics; the gap fill's rule), and a pair the thrower left closer by
+// chord (kept apart by the graph) is never brought closer by chord. Near on the surface: within
 // 0.5 R_i + 1.5 (R_i + R_j) in a straight line and, unless its normal is within 60 degrees of
 // the sample's (same sheet), in the graph too, so the far side of a plate thinner than the
-// radius does not steer the moves. The smallest gap never shrinks.
+// radius does not steer the moves.
 //
-// Feature coverage is kept: near a non-smooth vertex, every crease probe (the non-smooth M_sub
-// vertices and the midpoints of their crease segments) that lies within `cover_distance` of
-// the sample and of no other must stay within it of the sample's new place. Corners stay.
+// Crease coverage is kept: probes lie along the input's crease edges (faces folding by more
+// than 36.9 degrees, the classification's crease angle), cover_distance / 8 apart. A probe
+// within `cover_distance` of the sample and covered by no other (another covers it from one
+// of the probe's two faces, within 0.98 cover_distance) must stay within
+// max(its distance now, 0.98 cover_distance) of the sample's new place. Corners stay.
 
 #include <array>
 #include <cstdint>
