@@ -22,10 +22,18 @@ constexpr double kChordNear = 1.5;  // the dart thrower's graph reach, in R_i + 
 constexpr double kMaxMove = 0.5;    // in the sample's radius
 const double kCreaseFold = std::cos(25.0 * std::numbers::pi / 180);
 // Input edges folding by more than the classification's crease angle (l2 = 0.1) carry probes.
-constexpr double kProbeFold = 0.8;    // cos 36.9 degrees
-constexpr double kProbeStep = 0.125;  // probe spacing, in cover_distance
-// A probe counts as covered by another sample within this share of cover_distance only.
-constexpr double kCoverKeep = 0.98;
+constexpr double kProbeFold = 0.8;       // cos 36.9 degrees
+constexpr double kProbeStep = 1.0 / 12;  // probe spacing, in cover_distance
+// A probe counts as covered by another sample within this share of cover_distance only (the
+// margin absorbs the judge's d_max from the output count and its metric's excess over true
+// geodesics), and only from one of the probe's faces, where the straight line is the
+// geodesic: on its plane (off it by at most kOffPlane cover_distance), on that face's side of
+// the fold, and a corner (on every face around it) or a smooth sample with the face's normal.
+// The moving sample keeps each probe it alone covers within max(its distance, kCoverKeep
+// cover_distance).
+constexpr double kCoverKeep = 0.95;
+constexpr double kOffPlane = 0.01;
+constexpr float kOnFace = 0.99f;  // cos 8 degrees
 // Hinge distances longer than this many chords stand for no real fold between the two: chord.
 constexpr double kHingeReach = 2.0;
 
@@ -109,10 +117,12 @@ double hinge_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& np, const
 }
 
 // Points along the input's crease edges (two faces folding past kProbeFold), `step` apart and
-// at both ends, with the normals of the two faces.
+// at both ends, with the two faces' normals and, per face, the sign the other face's plane
+// gives the points of this face (which side of the fold they lie on).
 struct CreaseProbe {
   Eigen::Vector3d position;
   Eigen::Vector3f normals[2];
+  float sides[2];
 };
 std::vector<CreaseProbe> crease_probes(const TriangleMesh& input, const MeshTopology& topology,
                                        double step) {
@@ -121,15 +131,26 @@ std::vector<CreaseProbe> crease_probes(const TriangleMesh& input, const MeshTopo
   const EdgeSides sides = edge_sides(topology);
   for (EdgeIndex e = 0; e < topology.edges.size(); ++e) {
     if (sides.count[e] != 2) continue;
-    const Eigen::Vector3d na = face_normal(input, sides.first_two[e][0]);
-    const Eigen::Vector3d nb = face_normal(input, sides.first_two[e][1]);
+    const auto [ia, ib] = topology.edges[e];
+    const FaceIndex fa = sides.first_two[e][0], fb = sides.first_two[e][1];
+    const Eigen::Vector3d na = face_normal(input, fa);
+    const Eigen::Vector3d nb = face_normal(input, fb);
     if (na.dot(nb) >= kProbeFold) continue;
-    const Eigen::Vector3d& a = input.positions[topology.edges[e][0]];
-    const Eigen::Vector3d& b = input.positions[topology.edges[e][1]];
+    const Eigen::Vector3d& a = input.positions[ia];
+    const Eigen::Vector3d& b = input.positions[ib];
+    auto opposite = [&](FaceIndex f) {
+      for (const VertexIndex v : input.faces[f]) {
+        if (v != ia && v != ib) return input.positions[v];
+      }
+      return a;
+    };
+    const float side_a = nb.dot(opposite(fa) - a) < 0 ? -1.0f : 1.0f;
+    const float side_b = na.dot(opposite(fb) - a) < 0 ? -1.0f : 1.0f;
     const int pieces = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
     for (int k = 0; k <= pieces; ++k) {
-      probes.push_back(
-          {a + (b - a) * (static_cast<double>(k) / pieces), {na.cast<float>(), nb.cast<float>()}});
+      probes.push_back({a + (b - a) * (static_cast<double>(k) / pieces),
+                        {na.cast<float>(), nb.cast<float>()},
+                        {side_a, side_b}});
     }
   }
   return probes;
@@ -376,10 +397,8 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
     return gap;
   };
 
-  // The crease probes sample i alone covers, each with the distance it must stay within,
-  // and the planar faces and free vertices of its class within its reach. Another sample
-  // covers a probe only on one of the probe's two faces (normal within 60 degrees of one) and
-  // within kCoverKeep cover_distance: the straight line is then the judge's geodesic.
+  // The crease probes sample i alone covers (kCoverKeep's rule), each with the distance it
+  // must stay within, and the planar faces and free vertices of its class within its reach.
   std::vector<std::pair<Eigen::Vector3d, double>> probes;
   std::vector<std::uint32_t> faces;
   std::vector<std::uint32_t> vertices;
@@ -409,10 +428,15 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
       const double distance = (probe.position - self.position).norm();
       if (distance > cover) return;
       for (const std::uint32_t j : near) {
-        if ((probe.position - points[j].position).norm() > kCoverKeep * cover) continue;
-        if (normals[j].dot(probe.normals[0]) >= kSameSheet ||
-            normals[j].dot(probe.normals[1]) >= kSameSheet)
-          return;
+        const Eigen::Vector3d to_j = points[j].position - probe.position;
+        if (to_j.norm() > kCoverKeep * cover) continue;
+        for (int f = 0; f < 2; ++f) {
+          const double off = probe.normals[f].cast<double>().dot(to_j);
+          const double side = probe.sides[f] * probe.normals[1 - f].cast<double>().dot(to_j);
+          const bool on_face = points[j].point_class == VertexClass::kCorner ||
+                               normals[j].dot(probe.normals[f]) >= kOnFace;
+          if (on_face && std::abs(off) <= kOffPlane * cover && side >= -kOffPlane * cover) return;
+        }
       }
       probes.push_back({probe.position, std::max(distance, kCoverKeep * cover)});
     });

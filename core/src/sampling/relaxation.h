@@ -25,10 +25,12 @@
 // radius does not steer the moves.
 //
 // Crease coverage is kept: probes lie along the input's crease edges (faces folding by more
-// than 36.9 degrees, the classification's crease angle), cover_distance / 8 apart. A probe
-// within `cover_distance` of the sample and covered by no other (another covers it from one
-// of the probe's two faces, within 0.98 cover_distance) must stay within
-// max(its distance now, 0.98 cover_distance) of the sample's new place. Corners stay.
+// than 36.9 degrees, the classification's crease angle), cover_distance / 12 apart. A probe
+// within `cover_distance` of the sample and covered by no other must stay within
+// max(its distance now, 0.95 cover_distance) of the sample's new place. Another sample covers
+// a probe when within 0.95 cover_distance of it and on one of the probe's two faces (on its
+// plane and on its side of the fold; a corner, or a smooth sample with that face's normal),
+// where the straight line is the geodesic. Corners stay.
 
 #include <array>
 #include <cstdint>
