@@ -165,7 +165,7 @@ const SampleCase kSampleCases[] = {
     {"random_delaunay/uniform/s1", "random_delaunay", 1500, 1, uniform, "06279968a624f5cb"},
     {"sphere/levels/s2", "sphere", 1000, 2, levels, "0c6ee197867cc6d1"},
     {"cube/levels/s3", "cube", 800, 3, levels, "a87f4eba1b0b9e85"},
-    {"holed_box/relax2/s3", "holed_box", 1000, 3, relaxed, "f248fbad4c37a396"},
+    {"holed_box/relax2/s3", "holed_box", 1000, 3, relaxed, "42d23a1d23b4d89e"},
     {"box12/no_fill/s4", "box12", 1000, 4, no_fill, "120e919765b7687c"},
     {"strip_plane/plain/s5", "strip_plane", 1000, 5, plain, "73446b9bd4c1701f"},
     {"cylinder/no_features/s6", "cylinder", 900, 6, no_features, "4e75e19c110727b7"},
