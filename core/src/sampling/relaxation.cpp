@@ -366,17 +366,8 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
     for (const std::uint32_t j : pending) reach_of[j] = -1.0;
   };
   // The gap of point q with normal nq, standing for sample i, to the near disks over the fold
-  // between them (hinge_distance; what the moves maximise), and whether q is clear of them
-  // by chord (`floors`, per near disk: R_i + R_j, or the chord now where the thrower left a
-  // shorter one that the graph kept apart: no move brings such a pair closer by chord).
-  std::vector<double> floors;
-  auto set_floors = [&](std::uint32_t i) {
-    floors.clear();
-    for (const std::uint32_t j : near) {
-      floors.push_back(std::min<double>(points[i].radius + points[j].radius,
-                                        (points[i].position - points[j].position).norm()));
-    }
-  };
+  // between them (hinge_distance; what the moves maximise), and whether q is clear of each
+  // by chord: |q - p_j| >= R_i + R_j.
   struct Gap {
     double judged;
     bool is_clear;
@@ -384,11 +375,10 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
   auto gap_of = [&](std::uint32_t i, const Eigen::Vector3d& q, const Eigen::Vector3d& nq,
                     bool check_clear) {
     Gap gap{std::numeric_limits<double>::infinity(), true};
-    for (std::size_t k = 0; k < near.size(); ++k) {
-      const std::uint32_t j = near[k];
+    for (const std::uint32_t j : near) {
       const Eigen::Vector3d& pj = points[j].position;
       const double chord = (q - pj).norm();
-      if (check_clear && chord < floors[k]) return Gap{0, false};
+      if (check_clear && chord < points[i].radius + points[j].radius) return Gap{0, false};
       if (chord - points[j].radius >= gap.judged) continue;  // the hinge is no shorter
       gap.judged = std::min(
           gap.judged, hinge_distance(q, nq, pj, normals[j].cast<double>()) - points[j].radius);
@@ -604,7 +594,6 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
       } else {
         smooth_places(i);
       }
-      set_floors(i);
       const double current = gap_of(i, self.position, normals[i].cast<double>(), false).judged;
       const double limit = kMaxMove * self.radius;
       double best = current + 1e-6 * self.radius;

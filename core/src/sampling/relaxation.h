@@ -18,8 +18,7 @@
 //   both faces beside it.
 // A sample keeps its radius. The new place must be clear in straight lines of every disk near
 // on the surface: |q - p_j| >= R_i + R_j (the chord bounds the geodesic from below, so no two
-// disks overlap in true geodesics; the gap fill's rule), and a pair the thrower left closer by
-// chord (kept apart by the graph) is never brought closer by chord. Near on the surface: within
+// disks overlap in true geodesics; the gap fill's rule). Near on the surface: within
 // 0.5 R_i + 1.5 (R_i + R_j) in a straight line and, unless its normal is within 60 degrees of
 // the sample's (same sheet), in the graph too, so the far side of a plate thinner than the
 // radius does not steer the moves.
