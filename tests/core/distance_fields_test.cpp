@@ -183,5 +183,27 @@ TEST(DistanceFields, TenSamplesSettleFewPassesEach) {
   }
 }
 
+// The same in uniform mode, where the crease gaps left by 10 disks that span much of the
+// surface try moving samples (dart_thrower.cpp, move_to_gap): each attempt's searches used to
+// settle up to a pass over M_sub, for hundreds of gaps (cube: 82 passes over M_sub per pass,
+// thin_plate: 408). The moves' verdicts, their skip and the samples' distance fields bring
+// that to 8 and 40.
+TEST(DistanceFields, TenUniformSamplesSettleFewPassesEach) {
+  for (const char* name : {"cube", "thin_plate"}) {
+    auto mesh = make_shape(name, 24);
+    ASSERT_TRUE(mesh.has_value());
+    SampleOptions options;
+    options.target_count = 10;
+    options.use_adaptive_radius = false;
+    const auto set = sample(*mesh, options);
+    ASSERT_TRUE(set.has_value()) << set.error().message;
+    const SampleReport& report = set->report;
+    const double per_pass = static_cast<double>(report.settled_vertices) /
+                            (report.passes * static_cast<double>(report.domain.vertex_count));
+    EXPECT_EQ(set->points.size(), 10u) << name;
+    EXPECT_LT(per_pass, 60.0) << name << " " << report.passes << " passes";
+  }
+}
+
 }  // namespace
 }  // namespace bluedart::core::detail
