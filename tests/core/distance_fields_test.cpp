@@ -165,21 +165,29 @@ TEST(DistanceFields, FewSamplesOnATorusSameThrowFewerSettled) {
   }
 }
 
+// sample() of 10 points on a built-in shape: the passes over M_sub its searches settle per
+// count-control pass.
+double ten_samples_passes_per_pass(const char* name, bool adaptive) {
+  auto mesh = make_shape(name, 24);
+  EXPECT_TRUE(mesh.has_value()) << name;
+  if (!mesh) return 0;
+  SampleOptions options;
+  options.target_count = 10;
+  options.use_adaptive_radius = adaptive;
+  const auto set = sample(*mesh, options);
+  EXPECT_TRUE(set.has_value()) << name << ": " << set.error().message;
+  if (!set) return 0;
+  EXPECT_EQ(set->points.size(), 10u) << name;
+  const SampleReport& report = set->report;
+  return static_cast<double>(report.settled_vertices) /
+         (static_cast<double>(report.passes) * static_cast<double>(report.domain.vertex_count));
+}
+
 // The whole sample() of 10 points on the CLI's default torus and cube (corners, creases and
 // their gap closing): its passes' searches settle a few passes over M_sub each.
 TEST(DistanceFields, TenSamplesSettleFewPassesEach) {
   for (const char* name : {"torus", "cube"}) {
-    auto mesh = make_shape(name, 24);
-    ASSERT_TRUE(mesh.has_value());
-    SampleOptions options;
-    options.target_count = 10;
-    const auto set = sample(*mesh, options);
-    ASSERT_TRUE(set.has_value()) << set.error().message;
-    const SampleReport& report = set->report;
-    EXPECT_EQ(set->points.size(), 10u) << name;
-    EXPECT_LT(static_cast<double>(report.settled_vertices),
-              8.0 * report.passes * static_cast<double>(report.domain.vertex_count))
-        << name << " " << report.passes << " passes";
+    EXPECT_LT(ten_samples_passes_per_pass(name, true), 8.0) << name;
   }
 }
 
@@ -190,18 +198,7 @@ TEST(DistanceFields, TenSamplesSettleFewPassesEach) {
 // that to 8 and 40.
 TEST(DistanceFields, TenUniformSamplesSettleFewPassesEach) {
   for (const char* name : {"cube", "thin_plate"}) {
-    auto mesh = make_shape(name, 24);
-    ASSERT_TRUE(mesh.has_value());
-    SampleOptions options;
-    options.target_count = 10;
-    options.use_adaptive_radius = false;
-    const auto set = sample(*mesh, options);
-    ASSERT_TRUE(set.has_value()) << set.error().message;
-    const SampleReport& report = set->report;
-    const double per_pass = static_cast<double>(report.settled_vertices) /
-                            (report.passes * static_cast<double>(report.domain.vertex_count));
-    EXPECT_EQ(set->points.size(), 10u) << name;
-    EXPECT_LT(per_pass, 60.0) << name << " " << report.passes << " passes";
+    EXPECT_LT(ten_samples_passes_per_pass(name, false), 60.0) << name;
   }
 }
 

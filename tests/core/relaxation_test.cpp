@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -21,6 +22,17 @@ SampleSet run(const TriangleMesh& mesh, SampleOptions options) {
   auto set = sample(mesh, options);
   EXPECT_TRUE(set.has_value()) << (set ? "" : set.error().message);
   return set ? *set : SampleSet{};
+}
+
+// 1500 uniform samples (seed 1), then the same relaxed by 4 sweeps.
+std::pair<SampleSet, SampleSet> uniform_then_relaxed(const TriangleMesh& mesh) {
+  SampleOptions options;
+  options.target_count = 1500;
+  options.use_adaptive_radius = false;
+  options.seed = 1;
+  SampleSet plain = run(mesh, options);
+  options.relax_sweeps = 4;
+  return {std::move(plain), run(mesh, options)};
 }
 
 TEST(Relaxation, SpreadsSamplesWithoutOverlapInTrueGeodesics) {
@@ -90,13 +102,7 @@ double low_frequency_energy(const TriangleMesh& mesh, const PointSet& points) {
 // closer than the thrower keeps them, the low-frequency energy does not rise.
 TEST(Relaxation, LiftsRhoOnACreasedShapeAndKeepsItsFeatures) {
   const TriangleMesh mesh = *make_shape("holed_box", 24);
-  SampleOptions options;
-  options.target_count = 1500;
-  options.use_adaptive_radius = false;
-  options.seed = 1;
-  const SampleSet plain = run(mesh, options);
-  options.relax_sweeps = 4;
-  const SampleSet relaxed = run(mesh, options);
+  const auto [plain, relaxed] = uniform_then_relaxed(mesh);
   ASSERT_EQ(relaxed.points.size(), plain.points.size());
   EXPECT_EQ(relaxed.report.count_per_class, plain.report.count_per_class);
   const auto before = testing::spacing_figures(mesh, plain.points);
@@ -128,13 +134,7 @@ TEST(Relaxation, LiftsRhoOnACreasedShapeAndKeepsItsFeatures) {
 // does not fall).
 TEST(Relaxation, OpensPairsAcrossCreasesAndKeepsCreasesCovered) {
   const TriangleMesh mesh = *make_shape("box12", 24);
-  SampleOptions options;
-  options.target_count = 1500;
-  options.use_adaptive_radius = false;
-  options.seed = 1;
-  const SampleSet plain = run(mesh, options);
-  options.relax_sweeps = 4;
-  const SampleSet relaxed = run(mesh, options);
+  const auto [plain, relaxed] = uniform_then_relaxed(mesh);
   ASSERT_EQ(relaxed.points.size(), plain.points.size());
   const auto before = testing::spacing_figures(mesh, plain.points);
   const auto after = testing::spacing_figures(mesh, relaxed.points);
