@@ -10,6 +10,8 @@ option(BLUEDART_WEB_TESTS "Browser, OpenAPI lint and answer-schema tests (node, 
 option(BLUEDART_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 option(BLUEDART_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(BLUEDART_BUILD_FUZZERS "Build the libFuzzer targets (scripts/fuzz.sh sets this)" OFF)
+option(BLUEDART_PRECOMPILE_HEADERS "Precompile the common system headers (cmake/precompiled_headers.cmake)" ON)
+include(cmake/precompiled_headers.cmake)
 
 if(BLUEDART_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -9,6 +9,7 @@ target_include_directories(bluedart_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(bluedart_cli_support
   PUBLIC bluedart::core bluedart::proto bluedart::spectrum_wire nlohmann_json::nlohmann_json)
 target_compile_options(bluedart_cli_support PRIVATE -Wall -Wextra)
+bluedart_precompile_headers(bluedart_cli_support REUSE_FROM bluedart_proto)
 
 # bluedart::client — C++ client library of the sampling API (proto + cpp-httplib, no core).
 find_package(PkgConfig REQUIRED)
@@ -21,6 +22,7 @@ target_include_directories(bluedart_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
 target_compile_features(bluedart_client PUBLIC cxx_std_23)
 target_compile_options(bluedart_client PRIVATE -Wall -Wextra)
 target_link_libraries(bluedart_client PUBLIC bluedart::proto PRIVATE PkgConfig::HTTPLIB)
+bluedart_precompile_headers(bluedart_client REUSE_FROM bluedart_proto)
 
 add_executable(bluedart
   src/main.cpp
@@ -33,4 +35,5 @@ add_executable(bluedart
 target_compile_definitions(bluedart PRIVATE BLUEDART_VERSION="${PROJECT_VERSION}")
 target_link_libraries(bluedart PRIVATE bluedart_cli_support bluedart::client)
 target_compile_options(bluedart PRIVATE -Wall -Wextra)
+bluedart_precompile_headers(bluedart REUSE_FROM bluedart_proto)
 install(TARGETS bluedart RUNTIME DESTINATION bin)

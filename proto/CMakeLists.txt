@@ -17,3 +17,5 @@ target_include_directories(bluedart_proto
 target_compile_features(bluedart_proto PUBLIC cxx_std_23)
 target_compile_options(bluedart_proto PRIVATE -Wall -Wextra)
 target_link_libraries(bluedart_proto PUBLIC nlohmann_json::nlohmann_json)
+# The JSON-heavy libraries and programs (proto, server, client, the CLI) reuse this one.
+bluedart_precompile_headers(bluedart_proto ${BLUEDART_PCH_STD} ${BLUEDART_PCH_JSON})

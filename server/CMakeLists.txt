@@ -12,6 +12,7 @@ target_include_directories(bluedart_spectrum_wire PUBLIC ${CMAKE_CURRENT_SOURCE_
 target_compile_features(bluedart_spectrum_wire PUBLIC cxx_std_23)
 target_compile_options(bluedart_spectrum_wire PRIVATE -Wall -Wextra)
 target_link_libraries(bluedart_spectrum_wire PUBLIC bluedart::core bluedart::proto)
+bluedart_precompile_headers(bluedart_spectrum_wire REUSE_FROM bluedart_proto)
 
 # The page (server/page/src, bundled with three.js by esbuild) and proto/openapi.yaml as JSON,
 # generated into one C++ source at build time (server/page/build.mjs; needs `npm ci` in
@@ -61,8 +62,12 @@ target_compile_options(bluedart_server PRIVATE -Wall -Wextra)
 target_link_libraries(bluedart_server
   PUBLIC bluedart::core bluedart::proto bluedart::spectrum_wire
   PRIVATE PkgConfig::HTTPLIB PkgConfig::HIREDIS Threads::Threads)
+# Its own precompiled header: hiredis's flags define _FILE_OFFSET_BITS, which the standard
+# headers read.
+bluedart_precompile_headers(bluedart_server ${BLUEDART_PCH_STD} ${BLUEDART_PCH_JSON})
 
 add_executable(bluedart-server src/main.cpp)
 target_compile_definitions(bluedart-server PRIVATE BLUEDART_VERSION="${PROJECT_VERSION}")
 target_link_libraries(bluedart-server PRIVATE bluedart::server PkgConfig::HTTPLIB)
+bluedart_precompile_headers(bluedart-server REUSE_FROM bluedart_proto)
 install(TARGETS bluedart-server RUNTIME DESTINATION bin)
