@@ -33,6 +33,7 @@ target_link_libraries(bluedart_connection_bench PRIVATE bluedart::server bluedar
   PkgConfig::HTTPLIB)
 target_include_directories(bluedart_connection_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 
+
 # Spacing quality in the tests' reference metric, the paper's sampler against ours.
 add_executable(bluedart_spacing_bench spacing_bench.cpp)
 target_compile_definitions(bluedart_spacing_bench PRIVATE
@@ -45,10 +46,3 @@ add_executable(bluedart_attribute_bench attribute_bench.cpp)
 target_compile_definitions(bluedart_attribute_bench PRIVATE
   BLUEDART_SHARED_DATA_DIR="${BLUEDART_SHARED_DATA_DIR}")
 target_link_libraries(bluedart_attribute_bench PRIVATE bluedart::core)
-
-# Every benchmark links core and reuses its precompiled header (same flags).
-foreach(bench bluedart_bench bluedart_spectrum_bench bluedart_service_bench bluedart_read_bench
-    bluedart_decode_bench bluedart_redis_bench bluedart_connection_bench bluedart_spacing_bench
-    bluedart_attribute_bench)
-  bluedart_precompile_headers(${bench} REUSE_FROM bluedart_core)
-endforeach()

@@ -90,8 +90,8 @@ target_include_directories(bluedart_core
 target_compile_features(bluedart_core PUBLIC cxx_std_23)
 target_compile_options(bluedart_core PRIVATE -Wall -Wextra)
 target_link_libraries(bluedart_core PUBLIC Eigen3::Eigen)
-# The library's units share one precompiled header; the benchmarks and the core fuzz targets
-# reuse it. The two implementation units of third-party headers include neither set.
+# The library's units share one precompiled header (its private definitions keep other targets
+# from reusing it). The two implementation units of third-party headers include neither set.
 bluedart_precompile_headers(bluedart_core ${BLUEDART_PCH_STD} ${BLUEDART_PCH_EIGEN})
 set_source_files_properties(src/io/tinygltf_impl.cpp src/io/stb_image_impl.cpp PROPERTIES
   SKIP_PRECOMPILE_HEADERS ON)

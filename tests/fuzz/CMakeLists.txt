@@ -2,7 +2,6 @@
 # run under the sanitizers (-DBLUEDART_SANITIZE=ON). A short seeded run is part of ctest.
 add_executable(mesh_io_fuzz mesh_io_fuzz.cpp fuzz_driver.cpp)
 target_link_libraries(mesh_io_fuzz PRIVATE bluedart::core)
-bluedart_precompile_headers(mesh_io_fuzz REUSE_FROM bluedart_core)
 add_test(NAME mesh_io_fuzz_smoke COMMAND mesh_io_fuzz --mutate 200000 --seed 7)
 set_tests_properties(mesh_io_fuzz_smoke PROPERTIES TIMEOUT 300)
 
@@ -11,7 +10,6 @@ set_tests_properties(mesh_io_fuzz_smoke PROPERTIES TIMEOUT 300)
 add_executable(image_decode_fuzz image_decode_fuzz.cpp fuzz_driver.cpp)
 target_include_directories(image_decode_fuzz PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
 target_link_libraries(image_decode_fuzz PRIVATE bluedart::core)
-bluedart_precompile_headers(image_decode_fuzz REUSE_FROM bluedart_core)
 file(GLOB BLUEDART_IMAGE_SEEDS CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/seeds/*.png ${CMAKE_CURRENT_SOURCE_DIR}/seeds/*.jpg
   ${CMAKE_CURRENT_SOURCE_DIR}/seeds/*.gif ${CMAKE_CURRENT_SOURCE_DIR}/seeds/*.bmp)
@@ -28,12 +26,10 @@ if(BLUEDART_BUILD_FUZZERS)
   target_include_directories(fuzz_mesh_loader PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
   target_link_libraries(fuzz_mesh_loader PRIVATE bluedart::core
     -Wl,--allow-multiple-definition ${BLUEDART_LIBFUZZER} Threads::Threads)
-  bluedart_precompile_headers(fuzz_mesh_loader REUSE_FROM bluedart_core)
 endif()
 
 add_executable(proto_fuzz proto_fuzz.cpp fuzz_driver.cpp)
 target_link_libraries(proto_fuzz PRIVATE bluedart::proto)
-bluedart_precompile_headers(proto_fuzz REUSE_FROM bluedart_proto)
 add_test(NAME proto_fuzz_smoke
   COMMAND proto_fuzz --mutate 300000 --seed 7
     ${CMAKE_CURRENT_SOURCE_DIR}/proto_seeds/status.bin
