@@ -458,15 +458,22 @@ bool DartThrower::move_to_gap(std::uint32_t v, double radius_unit, float max_rad
   constexpr std::uint8_t kUncovers = 1;
   constexpr std::size_t kMaxMovers = 3;    // samples tried per gap
   constexpr std::size_t kMaxTargets = 12;  // targets tried per sample
-  const float cover = 0.8f * domain_.crease_cover_distance;
+  const float cover = gap_move_cover();
   const SamplingDomain& sub = domain_.domain;
   const std::uint32_t vertex_count = static_cast<std::uint32_t>(sub.vertex_count());
   if (mark_.empty()) mark_.assign(vertex_count, 0);
   // The vertices that would cover v, and the samples near it.
   // No sample that could move within reach: nothing to try (the search would settle its
   // whole disk). to_mover_ is measured once these searches have cost a pass over M_sub.
-  const float reach = cover + max_radius;
-  if (to_mover_.empty() && mover_searched_ >= vertex_count) measure_to_mover(max_radius);
+  const float reach = gap_move_reach(max_radius);
+  if (to_mover_.empty() && mover_searched_ >= vertex_count) {
+    to_mover_.assign(vertex_count, std::numeric_limits<float>::infinity());
+    std::vector<SearchSource> sources;
+    for (const std::uint32_t u : sorted_samples_) {
+      if (domain_.classes[u] != VertexClass::kCorner) sources.push_back({u, 0.0f});
+    }
+    lower_to_mover(std::span<const SearchSource>(sources), reach);
+  }
   if (!to_mover_.empty() && !(to_mover_[v] <= (1.0 + kSkipMargin) * reach)) return false;
   marked_.clear();
   std::vector<std::uint32_t> movers;
@@ -624,21 +631,27 @@ bool DartThrower::move_to_gap(std::uint32_t v, double radius_unit, float max_rad
 }
 
 // The graph distance from every vertex to the nearest sample a gap move could take (any but a
-// corner), to move_to_gap's reach by a margin. A sample moved away leaves it a lower bound.
-void DartThrower::measure_to_mover(float max_radius) {
-  const float reach = 0.8f * domain_.crease_cover_distance + max_radius;
-  to_mover_.assign(domain_.domain.vertex_count(), std::numeric_limits<float>::infinity());
-  std::vector<SearchSource> sources;
-  for (const std::uint32_t u : sorted_samples_) {
-    if (domain_.classes[u] != VertexClass::kCorner) sources.push_back({u, 0.0f});
-  }
+// corner), to move_to_gap's reach by a margin: lowered from `from` (all such samples when
+// measured, then each one kept or moved). A sample moved away leaves it a lower bound.
+void DartThrower::lower_to_mover(std::span<const SearchSource> from, float reach) {
   ShortestPaths<FieldLabels> search{FieldLabels(std::span<float>(to_mover_))};
-  search.run(domain_.domain.graph, std::span<const SearchSource>(sources),
-             static_cast<float>((1.0 + kSkipMargin) * reach), [&](std::uint32_t, float) {
+  search.run(domain_.domain.graph, from, static_cast<float>((1.0 + kSkipMargin) * reach),
+             [&](std::uint32_t, float) {
                ++settled_;
                return true;
              });
 }
+
+// A sample kept or moved to u: to_mover_ (when measured) lowered from it.
+void DartThrower::lower_to_mover(std::uint32_t u, float max_radius) {
+  if (to_mover_.empty() || domain_.classes[u] == VertexClass::kCorner) return;
+  const SearchSource source{u, 0.0f};
+  lower_to_mover(std::span<const SearchSource>(&source, 1), gap_move_reach(max_radius));
+}
+
+float DartThrower::gap_move_cover() const { return 0.8f * domain_.crease_cover_distance; }
+
+float DartThrower::gap_move_reach(float max_radius) const { return gap_move_cover() + max_radius; }
 
 // Few samples: move_to_gap's movers for gap v (the samples but corners within `reach` in the
 // graph, nearest first, at most `most`) read from the samples' distance fields, when they
@@ -673,19 +686,6 @@ bool DartThrower::movers_from_fields(std::uint32_t v, float reach, float cover, 
   movers.clear();
   for (const auto& [distance, w] : within) movers.push_back(w);
   return true;
-}
-
-// A sample kept or moved to u: to_mover_ (when measured) lowered from it.
-void DartThrower::lower_to_mover(std::uint32_t u, float max_radius) {
-  if (to_mover_.empty() || domain_.classes[u] == VertexClass::kCorner) return;
-  const float reach = 0.8f * domain_.crease_cover_distance + max_radius;
-  const SearchSource source{u, 0.0f};
-  ShortestPaths<FieldLabels> search{FieldLabels(std::span<float>(to_mover_))};
-  search.run(domain_.domain.graph, std::span<const SearchSource>(&source, 1),
-             static_cast<float>((1.0 + kSkipMargin) * reach), [&](std::uint32_t, float) {
-               ++settled_;
-               return true;
-             });
 }
 
 // The clearance that `from` may have set lies within R(from) + the search reach of it: that

@@ -126,12 +126,14 @@ class DartThrower {
   void walk_crease_front(double radius_unit, float max_radius, ThrowResult& result);
   // Closes the crease gaps left after the feature candidates (see the file comment).
   void cover_crease_gaps(double radius_unit, float max_radius, ThrowResult& result);
-  void measure_to_mover(float max_radius);
+  void lower_to_mover(std::span<const SearchSource> from, float reach);
   void build_fields(std::span<const std::pair<std::uint32_t, float>> targets);
   bool movers_from_fields(std::uint32_t v, float reach, float cover, std::size_t most,
                           std::vector<std::uint32_t>& movers) const;
   std::optional<bool> gap_disk_blocked(std::uint32_t u, float own, double radius_unit) const;
   void lower_to_mover(std::uint32_t u, float max_radius);
+  float gap_move_cover() const;  // move_to_gap's cover (0.8 D) and reach (+ R_max)
+  float gap_move_reach(float max_radius) const;
   // Uniform mode, a gap at v that no free vertex closes: moves a nearby crease sample onto a
   // vertex that covers v, when it stays a valid disk and uncovers no crease vertex (see the
   // .cpp). True when moved.
@@ -233,7 +235,7 @@ class DartThrower {
   // meets another; kUncovers: the move uncovers a crease vertex), valid while no sample is kept
   // or moved: cover_crease_gaps clears them at each.
   std::unordered_map<std::uint64_t, std::uint8_t> move_verdicts_;
-  std::vector<float> to_mover_;     // measure_to_mover's distances (empty: not measured)
+  std::vector<float> to_mover_;     // lower_to_mover's distances (empty: not measured)
   std::size_t mover_searched_ = 0;  // settled by move_to_gap's first searches, this call
 };
 
