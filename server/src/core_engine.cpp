@@ -68,7 +68,7 @@ core::Result<DecodedInput> decode_input(std::string_view bytes, const DecodeLimi
 }
 
 core::Result<JobOutput> run_job(const DecodedInput& input, const proto::SampleOptions& options,
-                                unsigned threads, const ProgressSink& progress) {
+                                const JobResources& resources, const ProgressSink& progress) {
   if (auto suits = proto::check_output_format(options); !suits) {
     return core::make_error(core::ErrorCode::kUnsupported, suits.error().message);
   }
@@ -90,9 +90,8 @@ core::Result<JobOutput> run_job(const DecodedInput& input, const proto::SampleOp
   core::SampleReport sample_report;
   std::optional<proto::MeshSummary> mesh_summary;
   if (is_mesh) {
-    core::RemeshOptions remesh_options = detail::to_core_remesh(options);
+    core::RemeshOptions remesh_options = detail::to_core_remesh(options, resources);
     remesh_options.sampling.progress = report_progress;
-    remesh_options.sampling.threads = threads;
     auto remeshed = core::remesh(input.mesh, remesh_options);
     if (!remeshed) return std::unexpected(remeshed.error());
     sample_report = remeshed->report.sampling;
@@ -100,9 +99,8 @@ core::Result<JobOutput> run_job(const DecodedInput& input, const proto::SampleOp
     output.points = std::move(remeshed->mesh.vertices);
     output.faces = std::move(remeshed->mesh.faces);
   } else {
-    core::SampleOptions core_options = detail::to_core(options);
+    core::SampleOptions core_options = detail::to_core(options, resources);
     core_options.progress = report_progress;
-    core_options.threads = threads;
     auto sampled = core::sample(input.mesh, core_options);
     if (!sampled) return std::unexpected(sampled.error());
     sample_report = sampled->report;
@@ -131,9 +129,8 @@ core::Result<JobOutput> run_job(const DecodedInput& input, const proto::SampleOp
     for (int k = 1; k < options.runs; ++k) {
       const double from = sample_end + (runs_end - sample_end) * (k - 1) / (options.runs - 1);
       const double to = sample_end + (runs_end - sample_end) * k / (options.runs - 1);
-      core::SampleOptions run_options = detail::to_core(options);
+      core::SampleOptions run_options = detail::to_core(options, resources);
       run_options.seed = options.seed + static_cast<std::uint64_t>(k);
-      run_options.threads = threads;
       run_options.progress = [&](const core::Progress& step) {
         return progress("spectrum", from + (to - from) * step.fraction);
       };
@@ -142,7 +139,7 @@ core::Result<JobOutput> run_job(const DecodedInput& input, const proto::SampleOp
       runs.push_back(std::move(run->points));
     }
     core::SpectrumOptions spectrum_options;
-    spectrum_options.threads = threads;
+    spectrum_options.threads = resources.threads;
     spectrum_options.progress = [&](double fraction) {
       return progress("spectrum", runs_end + (analysis_end - runs_end) * fraction);
     };

@@ -310,8 +310,7 @@ void EmbeddedStore::run_one(const std::shared_ptr<Job>& job) {
     return true;
   };
 
-  core::Result<JobOutput> result =
-      run_guarded(engine_, *input, job->options, limits_.job_threads, sink);
+  core::Result<JobOutput> result = run_guarded(engine_, *input, job->options, limits_.job, sink);
   input.reset();
 
   const std::string timeout_message = "job ran longer than the per-job time limit of " +

@@ -20,7 +20,7 @@ namespace bluedart::server::detail {
 /// Limits of the store (from ServerConfig).
 struct StoreLimits {
   int workers = 1;
-  unsigned job_threads = 1;  // threads of each job's core stages (ServerConfig::job_threads)
+  JobResources job;  // threads and memory budget of each job (job_resources)
   std::size_t queue_capacity = 64;
   std::chrono::milliseconds job_timeout{300'000};
   std::chrono::milliseconds result_ttl{900'000};

@@ -21,10 +21,10 @@ std::size_t JobOutput::memory_bytes() const {
 }
 
 core::Result<JobOutput> run_guarded(const Engine& engine, const DecodedInput& input,
-                                    const proto::SampleOptions& options, unsigned threads,
-                                    const ProgressSink& progress) {
+                                    const proto::SampleOptions& options,
+                                    const JobResources& resources, const ProgressSink& progress) {
   try {
-    return engine.run(input, options, threads, progress);
+    return engine.run(input, options, resources, progress);
   } catch (const std::exception& error) {
     return core::make_error(core::ErrorCode::kInternal,
                             std::string("job failed with an exception: ") + error.what());

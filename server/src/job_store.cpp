@@ -7,6 +7,7 @@
 #include <cstdlib>
 
 #include "embedded_store.h"
+#include "job_memory.h"
 #include "redis/redis_store.h"
 
 namespace bluedart::server::detail {
@@ -46,7 +47,7 @@ std::expected<std::unique_ptr<JobStore>, std::string> make_store(const ServerCon
   if (config.redis_url.empty()) {
     StoreLimits limits;
     limits.workers = config.resolved_workers();
-    limits.job_threads = static_cast<unsigned>(config.resolved_job_threads());
+    limits.job = job_resources(config);
     limits.queue_capacity = config.queue_capacity;
     limits.job_timeout = config.job_timeout;
     limits.result_ttl = config.result_ttl;

@@ -654,8 +654,7 @@ void Service::Impl::submit(const httplib::Request& req, std::string_view body,
     return send_error(res, status, error.code, error.message);
   }
   // A job over the per-job memory budget is refused now, with its estimate and the limit.
-  if (auto fits =
-          detail::check_job_memory(decoded->mesh, *options, config.resolved_max_job_memory());
+  if (auto fits = detail::check_job_memory(decoded->mesh, *options, detail::job_resources(config));
       !fits) {
     metrics.job_rejected(422);
     return send_error(res, 422, proto::error_code::kLimitExceeded, fits.error().message);

@@ -32,8 +32,10 @@ proto::Error to_proto(const core::Error& error) {
   return proto::Error{std::string(code), error.message};
 }
 
-core::SampleOptions to_core(const proto::SampleOptions& options) {
+core::SampleOptions to_core(const proto::SampleOptions& options, const JobResources& resources) {
   core::SampleOptions core_options;
+  core_options.threads = resources.threads;
+  core_options.max_memory_bytes = resources.memory_bytes;
   core_options.target_count = static_cast<std::size_t>(options.samples);
   core_options.seed = options.seed;
   core_options.use_features = options.features;
@@ -45,9 +47,10 @@ core::SampleOptions to_core(const proto::SampleOptions& options) {
   return core_options;
 }
 
-core::RemeshOptions to_core_remesh(const proto::SampleOptions& options) {
+core::RemeshOptions to_core_remesh(const proto::SampleOptions& options,
+                                   const JobResources& resources) {
   core::RemeshOptions remesh;
-  remesh.sampling = to_core(options);
+  remesh.sampling = to_core(options, resources);
   remesh.flip_sweeps = options.flip_sweeps;
   remesh.smoothing_iterations = options.smoothing_iterations;
   remesh.measure_hausdorff = true;

@@ -14,6 +14,7 @@
 #include "bluedart/proto/error.h"
 #include "bluedart/proto/job.h"
 #include "bluedart/proto/options.h"
+#include "bluedart/server/engine.h"
 
 namespace bluedart::server::detail {
 
@@ -24,12 +25,15 @@ int http_status_for(core::ErrorCode code);
 /// Wire error of a core error: same message, code from proto::error_code.
 proto::Error to_proto(const core::Error& error);
 
-/// core::SampleOptions of wire options (count, seed, features, adaptive radius, exact count).
-core::SampleOptions to_core(const proto::SampleOptions& options);
+/// core::SampleOptions of wire options (count, seed, features, adaptive radius, exact count)
+/// run with `resources` (threads, max_memory_bytes): what the job runs and what its memory
+/// check estimates, alike.
+core::SampleOptions to_core(const proto::SampleOptions& options, const JobResources& resources);
 
 /// core::RemeshOptions of wire options: the sampling as to_core, flip sweeps, smoothing
 /// iterations; the Hausdorff distance is measured (the report carries it).
-core::RemeshOptions to_core_remesh(const proto::SampleOptions& options);
+core::RemeshOptions to_core_remesh(const proto::SampleOptions& options,
+                                   const JobResources& resources);
 
 /// core::io format of a wire format.
 core::io::Format to_core(proto::OutputFormat format);

@@ -101,7 +101,7 @@ inline server::Engine fake_engine(FakeControl& control) {
     return input;
   };
   engine.run = [&control](const server::DecodedInput&, const proto::SampleOptions& options,
-                          unsigned,
+                          const server::JobResources&,
                           const server::ProgressSink& progress) -> core::Result<server::JobOutput> {
     if (options.seed == 666) throw std::runtime_error("engine exploded");
     {

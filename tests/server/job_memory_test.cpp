@@ -2,7 +2,8 @@
 // engine: a job whose estimated peak is above it is refused at submission with 422
 // limit_exceeded naming the limit and its value, in the embedded store and in the Redis store;
 // a job under it runs; a Redis worker with a smaller budget than its API node fails the job
-// early with the same error.
+// early with the same error; a two-thread job that fits only with the input's features computed
+// before the domain is estimated so and runs so.
 
 #include <gtest/gtest.h>
 
@@ -12,6 +13,7 @@
 #include "answer_log.h"
 #include "bluedart/client/client.h"
 #include "bluedart/core/io/mesh_io.h"
+#include "bluedart/core/memory_estimate.h"
 #include "bluedart/core/mesh/shapes.h"
 #include "bluedart/server/service.h"
 #include "redis_server.h"
@@ -123,6 +125,45 @@ TEST_F(JobMemoryTest, RedisWorkerWithASmallerBudgetFailsTheJobEarly) {
   EXPECT_NE(done->error->message.find("--max-job-memory"), std::string::npos)
       << done->error->message;
   EXPECT_NE(done->error->message.find("48.0 MiB"), std::string::npos) << done->error->message;
+}
+
+// The job's threads and budget reach both the check and the run: with two threads and a budget
+// between the two estimates (features beside the domain or before it), the service accepts the
+// job, and sample() computes the features first under that budget and gives the bytes of one
+// thread.
+TEST_F(JobMemoryTest, TwoThreadJobThatFitsOnlyWithFeaturesFirstRuns) {
+  const std::string obj = core::io::write_mesh_obj(core::make_shape("holed_box", 24).value());
+  auto read = core::io::read_mesh(obj, core::io::ReadOptions{});
+  ASSERT_TRUE(read.has_value());
+  const core::TriangleMesh& mesh = read->mesh;  // what the service decodes
+  core::SampleOptions core_options;
+  core_options.target_count = 1500;
+  core_options.seed = 3;
+  core_options.threads = 1;
+  const core::MemoryEstimate first = core::estimate_sample_memory(mesh, core_options);
+  auto serial = core::sample(mesh, core_options);
+  ASSERT_TRUE(serial.has_value());
+  core_options.threads = 2;
+  const core::MemoryEstimate beside = core::estimate_sample_memory(mesh, core_options);
+  ASSERT_TRUE(beside.features_beside_domain);
+  ASSERT_GT(beside.peak_bytes, first.peak_bytes);
+
+  ServerConfig config;
+  config.job_threads = 2;
+  config.max_job_memory_bytes = (beside.peak_bytes + first.peak_bytes) / 2;
+  config.max_faces = mesh.faces.size();  // the default follows the budget: too few here
+  const Service& service = start(config);
+  client::Client client = client_of(service);
+  proto::SampleOptions options = samples(1500);
+  options.seed = 3;
+  const auto submitted = client.submit(obj, options);
+  ASSERT_TRUE(submitted.has_value()) << submitted.error().describe();
+  const auto done = client.wait(submitted->id);
+  ASSERT_TRUE(done.has_value());
+  ASSERT_EQ(done->state, proto::JobState::kSucceeded)
+      << (done->error ? done->error->message : std::string());
+  ASSERT_TRUE(done->result.has_value());
+  EXPECT_EQ(done->result->count, serial->points.size());
 }
 
 }  // namespace

@@ -340,7 +340,7 @@ class Worker {
     // The API node checked the job against its budget; this worker checks it against its own.
     if (input) {
       if (auto fits = detail::check_job_memory(input->mesh, status.options,
-                                               shared_.config.resolved_max_job_memory());
+                                               detail::job_resources(shared_.config));
           !fits) {
         input = std::unexpected(fits.error());
       }
@@ -376,9 +376,8 @@ class Worker {
       }
       return true;
     };
-    core::Result<JobOutput> result =
-        run_guarded(shared_.engine, *input, status.options,
-                    static_cast<unsigned>(shared_.config.resolved_job_threads()), sink);
+    core::Result<JobOutput> result = run_guarded(shared_.engine, *input, status.options,
+                                                 detail::job_resources(shared_.config), sink);
     stop_keeper();
     if (abandoned || (shared_.stopping && !result)) return;  // left for another worker
 

@@ -38,6 +38,16 @@ struct DecodeLimits {
   unsigned threads = 1;
 };
 
+/// What one job may use while it runs: the threads of its parallel stages
+/// (ServerConfig::resolved_job_threads; the output is the same bytes for any value) and its
+/// memory budget (ServerConfig::resolved_max_job_memory, 0 = none), which core::sample() and
+/// core::remesh() get as SampleOptions::max_memory_bytes: they refuse a job over it and, when
+/// only that fits, compute the input's features before the domain rather than beside it.
+struct JobResources {
+  unsigned threads = 1;
+  std::size_t memory_bytes = 0;
+};
+
 /// An upload decoded into a mesh, ready to sample.
 struct DecodedInput {
   core::TriangleMesh mesh;
@@ -83,11 +93,10 @@ using ProgressSink = std::function<bool(std::string_view stage, double fraction)
 struct Engine {
   std::function<core::Result<DecodedInput>(std::string_view bytes, const DecodeLimits& limits)>
       decode;
-  /// `threads`: threads the job's parallel stages may use (ServerConfig::resolved_job_threads);
-  /// the output is the same bytes for any value.
-  std::function<core::Result<JobOutput>(const DecodedInput& input,
-                                        const proto::SampleOptions& options, unsigned threads,
-                                        const ProgressSink& progress)>
+  /// `resources`: the job's threads and memory budget.
+  std::function<core::Result<JobOutput>(
+      const DecodedInput& input, const proto::SampleOptions& options, const JobResources& resources,
+      const ProgressSink& progress)>
       run;
   /// Encodes the points (kPoints) or the mesh (kMesh, only for a mesh job) of `output`.
   std::function<core::Result<std::string>(const JobOutput& output, proto::OutputKind kind,
@@ -98,8 +107,8 @@ struct Engine {
 /// Calls engine.run, turning an exception into a kInternal error that says so: the job fails,
 /// the worker lives on. Every job store runs jobs through it.
 core::Result<JobOutput> run_guarded(const Engine& engine, const DecodedInput& input,
-                                    const proto::SampleOptions& options, unsigned threads,
-                                    const ProgressSink& progress);
+                                    const proto::SampleOptions& options,
+                                    const JobResources& resources, const ProgressSink& progress);
 
 /// Decodes an upload with core::io (format sniffed from the bytes). Errors: kUnsupported
 /// (unknown format, 415), kBadInput (malformed, 422), kLimitExceeded (faces, 422, naming the
@@ -111,10 +120,11 @@ core::Result<DecodedInput> decode_input(std::string_view bytes, const DecodeLimi
 /// points or the mesh's vertices, as `options.attributes` asks), then the spectrum when asked
 /// (of the points or the vertices), then write_points or write_mesh. The progress sink feeds
 /// the job status and can stop the run (core returns kCancelled). Every core stage runs on
-/// `threads` threads (SampleOptions::threads, SpectrumOptions::threads). Errors: core's; an
+/// `resources.threads` threads (SampleOptions::threads, SpectrumOptions::threads), and sampling
+/// under `resources.memory_bytes` (SampleOptions::max_memory_bytes). Errors: core's; an
 /// `output` and `format` that do not go together (proto::check_output_format) kUnsupported.
 core::Result<JobOutput> run_job(const DecodedInput& input, const proto::SampleOptions& options,
-                                unsigned threads, const ProgressSink& progress);
+                                const JobResources& resources, const ProgressSink& progress);
 
 /// Encodes a finished job's points (kPoints, core::io::write_points) or mesh (kMesh,
 /// core::io::write_mesh) in `format`. Errors: kUnsupported when the kind cannot take the
