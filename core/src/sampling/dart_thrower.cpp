@@ -503,17 +503,9 @@ bool DartThrower::move_to_gap(std::uint32_t v, double radius_unit, float max_rad
       return movers.size() < kMaxMovers;
     });
     // Expensive (few samples, wide disks): the fields of the samples that could move here.
-    if (sorted_samples_.size() <= DistanceFields::kMaxFields &&
-        fields_.expensive_search(settled_ - settled_before)) {
-      close_.clear();
-      for (const std::uint32_t w : sorted_samples_) {
-        if (domain_.classes[w] == VertexClass::kCorner) continue;
-        if ((sub.positions[w] - sub.positions[v]).norm() <= (1.0 + kSkipMargin) * reach) {
-          close_.push_back({w, reach});
-        }
-      }
-      build_fields(close_);
-    }
+    build_fields_near(v, settled_ - settled_before, [&](std::uint32_t w) {
+      return domain_.classes[w] == VertexClass::kCorner ? -1.0f : reach;
+    });
   }
   const auto unmark = [&] {
     for (const std::uint32_t u : marked_) mark_[u] = 0;
@@ -570,17 +562,9 @@ bool DartThrower::move_to_gap(std::uint32_t v, double radius_unit, float max_rad
                     });
         // Expensive (few samples, wide disks): the fields of the samples near u, for the
         // next targets.
-        if (sorted_samples_.size() <= DistanceFields::kMaxFields &&
-            fields_.expensive_search(settled_ - settled_before)) {
-          close_.clear();
-          for (const std::uint32_t w : sorted_samples_) {
-            const double reach = kGapNear * (own + radius_of(w, radius_unit));
-            if ((sub.positions[w] - p).squaredNorm() <= reach * reach) {
-              close_.push_back({w, static_cast<float>(reach)});
-            }
-          }
-          build_fields(close_);
-        }
+        build_fields_near(u, settled_ - settled_before, [&](std::uint32_t w) {
+          return static_cast<float>(kGapNear * (own + radius_of(w, radius_unit)));
+        });
       }
       if (!valid) {
         move_verdicts_.emplace(pair, kBlocked);
@@ -847,6 +831,23 @@ void DartThrower::build_chord_fields(std::uint32_t candidate, float radius, doub
                                      float graph_bound, std::size_t expanded) {
   if (!fields_.expensive_search(expanded)) return;
   chord_targets(candidate, radius, radius_unit, graph_bound, close_);
+  build_fields(close_);
+}
+
+template <class ReachOf>
+void DartThrower::build_fields_near(std::uint32_t at, std::size_t expanded, ReachOf reach_of) {
+  if (sorted_samples_.size() > DistanceFields::kMaxFields || !fields_.expensive_search(expanded)) {
+    return;
+  }
+  const Eigen::Vector3d& p = domain_.domain.positions[at];
+  close_.clear();
+  for (const std::uint32_t w : sorted_samples_) {
+    const float reach = reach_of(w);
+    if (!(reach >= 0.0f)) continue;
+    if ((domain_.domain.positions[w] - p).norm() <= (1.0 + kSkipMargin) * reach) {
+      close_.push_back({w, reach});
+    }
+  }
   build_fields(close_);
 }
 

@@ -128,6 +128,11 @@ class DartThrower {
   void cover_crease_gaps(double radius_unit, float max_radius, ThrowResult& result);
   void lower_to_mover(std::span<const SearchSource> from, float reach);
   void build_fields(std::span<const std::pair<std::uint32_t, float>> targets);
+  // After a search from `at` that settled `expanded` vertices, when it was expensive and the
+  // samples are few: the fields, to reach_of(w), of the samples w within (1 + 1%) reach_of(w)
+  // of `at` in a straight line (reach_of < 0: not w).
+  template <class ReachOf>
+  void build_fields_near(std::uint32_t at, std::size_t expanded, ReachOf reach_of);
   bool movers_from_fields(std::uint32_t v, float reach, float cover, std::size_t most,
                           std::vector<std::uint32_t>& movers) const;
   std::optional<bool> gap_disk_blocked(std::uint32_t u, float own, double radius_unit) const;
