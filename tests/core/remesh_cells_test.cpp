@@ -244,6 +244,51 @@ TEST(RemeshCells, UpdatedLabelsAreThoseLabelledFromScratch) {
   expect_same(with_rim);
 }
 
+// The finder kept over the repair rounds judges again only the cells around the changed labels:
+// each round it finds what find_cell_defects finds from scratch (the lone rim sample's annuli
+// and stretched rim first, then after the added rim samples and smooth samples elsewhere).
+TEST(RemeshCells, TheFinderKeptOverRoundsFindsWhatAFreshOneFinds) {
+  Fixture fixture;
+  detail::CellDefectFinder finder(fixture.tessellation);
+  auto expect_same = [&](const detail::Labelling& labelling) {
+    const detail::CellDefects kept = finder.find(labelling, fixture.points.positions,
+                                                 fixture.points.radii, fixture.feature(), 3.0,
+                                                 kRadius);
+    const detail::CellDefects fresh = fixture.defects(labelling);
+    EXPECT_EQ(kept.at, fresh.at);
+    EXPECT_EQ(kept.owner, fresh.owner);
+    EXPECT_EQ(kept.non_disk_cells, fresh.non_disk_cells);
+    EXPECT_EQ(kept.stretched_features, fresh.stretched_features);
+    EXPECT_EQ(kept.few_neighbour_cells, fresh.few_neighbour_cells);
+    return kept;
+  };
+  const detail::Labelling before = fixture.label();
+  const detail::CellDefects first = expect_same(before);
+  EXPECT_GE(first.non_disk_cells, 1u);
+  ASSERT_GT(detail::add_samples(fixture.tessellation, first, fixture.mesh, fixture.topology,
+                                fixture.identity, fixture.points),
+            0u);
+  fixture.on_feature.resize(fixture.points.size(), 1);
+  const detail::Labelling with_rim = fixture.label(&before);
+  expect_same(with_rim);
+  // Smooth samples at the centroids of every seventh face the fixture left bare, some of them
+  // close enough to each other to leave cells with few neighbours.
+  for (FaceIndex f = 2; f < fixture.mesh.faces.size(); f += 7) {
+    if (f % 3 == 0) continue;
+    const auto& c = fixture.mesh.faces[f];
+    fixture.points.positions.push_back(
+        (fixture.mesh.positions[c[0]] + fixture.mesh.positions[c[1]] + fixture.mesh.positions[c[2]]) /
+        3.0);
+    fixture.points.normals.push_back(Eigen::Vector3d::UnitZ());
+    fixture.points.classes.push_back(VertexClass::kSmooth);
+    fixture.points.radii.push_back(kRadius);
+    fixture.points.source_faces.push_back(f);
+    fixture.points.barycentrics.push_back(Eigen::Vector3f::Constant(1.0f / 3.0f));
+    fixture.on_feature.push_back(0);
+  }
+  expect_same(fixture.label(&with_rim));
+}
+
 TEST(RemeshCells, WellSampledCylinderHasNoDefects) {
   // Every sixth vertex of the top rim added as a sample: no cell is stretched or an annulus.
   Fixture fixture;

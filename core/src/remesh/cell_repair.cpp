@@ -32,14 +32,12 @@ std::vector<char> feature_vertices(const CutTessellation& t) {
   return out;
 }
 
-// The boundary loops of the uncut tessellation (fine boundary edges joined at their fine
-// vertices) that lie wholly in one piece of a cell (every vertex on the loop carries the piece's
-// node root) and are shorter than kSmallHoleOverRadius times the radius of the cell's sample:
-// holes that cannot carry the three samples a boundary loop of the dual needs. Returns (piece
-// root, how many), sorted by root.
-std::vector<std::pair<std::uint32_t, long long>> small_holes_inside(
-    const CutTessellation& t, const std::vector<std::uint32_t>& label,
-    const std::vector<std::uint32_t>& node, DisjointSets& pieces, const std::vector<float>& radii) {
+}  // namespace
+
+CellDefectFinder::CellDefectFinder(const CutTessellation& tessellation)
+    : tessellation_(&tessellation), is_feature_(feature_vertices(tessellation)) {
+  // The boundary loops: fine boundary sides joined at their fine vertices, in face order.
+  const CutTessellation& t = tessellation;
   std::vector<std::array<VertexIndex, 2>> edges;  // cut vertices of the boundary sides
   for (FaceIndex f = 0; f < t.mesh.faces.size(); ++f) {
     for (int k = 0; k < 3; ++k) {
@@ -47,50 +45,252 @@ std::vector<std::pair<std::uint32_t, long long>> small_holes_inside(
       edges.push_back({t.mesh.faces[f][k], t.mesh.faces[f][(k + 1) % 3]});
     }
   }
-  if (edges.empty()) return {};
+  if (edges.empty()) return;
   DisjointSets loops(t.fine_vertex_count);
   for (const auto& [a, b] : edges) loops.unite(t.fine_vertex[a], t.fine_vertex[b]);
-  // Per loop (its root fine vertex): the piece root, or kMixed; its length; the label of its
-  // first vertex (the cell's sample, when the loop lies in one piece).
-  constexpr std::uint32_t kUnset = kNoLabel;
-  constexpr std::uint32_t kMixed = kNoLabel - 1;
-  struct Loop {
-    std::uint32_t piece = kUnset;
-    double length = 0;
-    std::uint32_t label = kNoLabel;
-  };
-  std::map<VertexIndex, Loop> loop;  // by root
+  std::map<VertexIndex, std::size_t> loop_of_root;
   for (const auto& [a, b] : edges) {
-    Loop& entry = loop[loops.find(t.fine_vertex[a])];
-    entry.length += (t.mesh.positions[a] - t.mesh.positions[b]).norm();
-    for (const VertexIndex v : {a, b}) {
-      const std::uint32_t here = label[v] == kNoLabel ? kMixed : pieces.find(node[v]);
-      if (entry.piece == kUnset) {
-        entry.piece = here;
-        entry.label = label[v];
-      } else if (entry.piece != here) {
-        entry.piece = kMixed;
+    const auto [it, is_new] = loop_of_root.try_emplace(loops.find(t.fine_vertex[a]), loops_.size());
+    if (is_new) loops_.emplace_back();
+    BoundaryLoop& loop = loops_[it->second];
+    loop.length += (t.mesh.positions[a] - t.mesh.positions[b]).norm();
+    loop.vertices.push_back(a);
+    loop.vertices.push_back(b);
+  }
+}
+
+void CellDefectFinder::judge(const Labelling& labelling, const std::vector<char>& judged,
+                             const std::vector<float>& radii) {
+  const CutTessellation& t = *tessellation_;
+  const std::size_t vertex_count = t.mesh.positions.size();
+  const auto& label = labelling.label;
+  auto is_judged = [&](VertexIndex v) { return label[v] != kNoLabel && judged[label[v]]; };
+  // The faces with a corner in a judged cell: every side inside or on the border of one.
+  std::vector<FaceIndex> faces;
+  for (FaceIndex f = 0; f < t.mesh.faces.size(); ++f) {
+    const auto& c = t.mesh.faces[f];
+    if (is_judged(c[0]) || is_judged(c[1]) || is_judged(c[2])) faces.push_back(f);
+  }
+
+  // (2) Pieces of cells that are no disk: V - E + F < 1, on the uncut tessellation: the copies
+  // of a fine vertex with one label are one vertex (a cell on both sides of a crease, or around
+  // the slit of a short crease inside it, is still a disk).
+  // Nodes are the distinct (fine vertex, label) pairs of the judged cut vertices, numbered in
+  // that order (fine vertex, then label): the copies of each fine vertex are bucketed, and the
+  // few labels of a bucket sorted. A piece's root (its smallest node) names its first fine
+  // vertex and its label, the order in which the pieces are taken.
+  const std::size_t fine_count = t.fine_vertex_count;
+  std::vector<std::uint32_t> copies_at(fine_count + 1, 0);
+  for (VertexIndex v = 0; v < vertex_count; ++v) {
+    if (is_judged(v)) ++copies_at[t.fine_vertex[v] + 1];
+  }
+  for (std::size_t x = 0; x < fine_count; ++x) copies_at[x + 1] += copies_at[x];
+  std::vector<VertexIndex> copies(copies_at.back());
+  {
+    std::vector<std::uint32_t> fill(copies_at.begin(), copies_at.end() - 1);
+    for (VertexIndex v = 0; v < vertex_count; ++v) {
+      if (is_judged(v)) copies[fill[t.fine_vertex[v]]++] = v;
+    }
+  }
+  std::vector<std::uint32_t> node(vertex_count, kNoLabel);
+  std::vector<VertexIndex> node_fine;  // per node: its fine vertex
+  std::vector<std::uint32_t> bucket_labels;
+  for (std::size_t x = 0; x < fine_count; ++x) {
+    const std::uint32_t begin = copies_at[x];
+    const std::uint32_t end = copies_at[x + 1];
+    if (begin == end) continue;
+    const auto node_count = static_cast<std::uint32_t>(node_fine.size());
+    if (end - begin == 1) {
+      node[copies[begin]] = node_count;
+      node_fine.push_back(static_cast<VertexIndex>(x));
+      continue;
+    }
+    bucket_labels.clear();
+    for (std::uint32_t k = begin; k < end; ++k) bucket_labels.push_back(label[copies[k]]);
+    std::sort(bucket_labels.begin(), bucket_labels.end());
+    bucket_labels.erase(std::unique(bucket_labels.begin(), bucket_labels.end()),
+                        bucket_labels.end());
+    for (std::uint32_t k = begin; k < end; ++k) {
+      const auto at =
+          std::lower_bound(bucket_labels.begin(), bucket_labels.end(), label[copies[k]]);
+      node[copies[k]] = node_count + static_cast<std::uint32_t>(at - bucket_labels.begin());
+    }
+    node_fine.resize(node_fine.size() + bucket_labels.size(), static_cast<VertexIndex>(x));
+  }
+  const auto node_count = static_cast<std::uint32_t>(node_fine.size());
+  DisjointSets pieces(node_count);
+  // The distinct node edges inside cells, bucketed by their lower node (each bucket holds the
+  // few higher ends, sorted and counted once).
+  auto for_each_inner_side = [&](auto&& fn) {
+    for (const FaceIndex f : faces) {
+      const auto& c = t.mesh.faces[f];
+      for (int k = 0; k < 3; ++k) {
+        const VertexIndex a = c[k];
+        const VertexIndex b = c[(k + 1) % 3];
+        if (is_judged(a) && label[a] == label[b]) fn(node[a], node[b]);
+      }
+    }
+  };
+  std::vector<std::uint32_t> edges_at(std::size_t(node_count) + 1, 0);
+  for_each_inner_side([&](std::uint32_t a, std::uint32_t b) {
+    pieces.unite(a, b);
+    ++edges_at[std::size_t(std::min(a, b)) + 1];
+  });
+  for (std::size_t n = 0; n < node_count; ++n) edges_at[n + 1] += edges_at[n];
+  std::vector<std::uint32_t> edge_ends(edges_at.back());
+  {
+    std::vector<std::uint32_t> fill(edges_at.begin(), edges_at.end() - 1);
+    for_each_inner_side([&](std::uint32_t a, std::uint32_t b) {
+      edge_ends[fill[std::min(a, b)]++] = std::max(a, b);
+    });
+  }
+  std::vector<long long> euler(node_count, 0);  // per piece root
+  for (std::uint32_t n = 0; n < node_count; ++n) {
+    const auto begin = edge_ends.begin() + edges_at[n];
+    const auto end = edge_ends.begin() + edges_at[n + 1];
+    std::sort(begin, end);
+    const long long distinct = std::unique(begin, end) - begin;
+    euler[pieces.find(n)] += 1 - distinct;
+  }
+  for (const FaceIndex f : faces) {
+    const auto& c = t.mesh.faces[f];
+    if (is_judged(c[0]) && label[c[0]] == label[c[1]] && label[c[1]] == label[c[2]]) {
+      ++euler[pieces.find(node[c[0]])];
+    }
+  }
+  // Input holes too small for a sample's spacing inside a piece (boundary loops whose every
+  // vertex carries the piece's root, shorter than kSmallHoleOverRadius radii of its sample):
+  // capped (one face each) before the piece is judged, since no sample added elsewhere in the
+  // cell restores them; never above 1 (a small open piece wholly in one cell has its outer
+  // loop there too, and is a disk).
+  std::map<std::uint32_t, long long> holes;  // per piece root
+  for (const BoundaryLoop& loop : loops_) {
+    std::uint32_t piece = kNoLabel;
+    bool is_one_piece = true;
+    for (const VertexIndex v : loop.vertices) {
+      const std::uint32_t here = is_judged(v) ? pieces.find(node[v]) : kNoLabel;
+      if (here == kNoLabel || (piece != kNoLabel && here != piece)) {
+        is_one_piece = false;
+        break;
+      }
+      piece = here;
+    }
+    if (!is_one_piece || piece == kNoLabel) continue;
+    if (loop.length < kSmallHoleOverRadius * radii[label[loop.vertices.front()]]) ++holes[piece];
+  }
+  for (const auto& [root, count] : holes) {
+    if (euler[root] < 1) euler[root] = std::min<long long>(1, euler[root] + count);
+  }
+  // The farthest vertex of each piece that is no disk (ties to the lower index).
+  std::vector<VertexIndex> farthest(node_count, kNoLabel);
+  for (VertexIndex v = 0; v < vertex_count; ++v) {
+    if (!is_judged(v)) continue;
+    const std::uint32_t root = pieces.find(node[v]);
+    if (euler[root] == 1) continue;
+    VertexIndex& best = farthest[root];
+    if (best == kNoLabel || labelling.distance[v] > labelling.distance[best]) best = v;
+  }
+  std::erase_if(pieces_, [&](const Piece& piece) { return judged[piece.label] != 0; });
+  for (std::uint32_t root = 0; root < node_count; ++root) {
+    if (farthest[root] != kNoLabel) {
+      pieces_.push_back({node_fine[root], label[farthest[root]], farthest[root]});
+    }
+  }
+  std::sort(pieces_.begin(), pieces_.end(), [](const Piece& a, const Piece& b) {
+    return std::tie(a.first_fine, a.label) < std::tie(b.first_fine, b.label);
+  });
+
+  // (3) Cells away from creases and boundaries with fewer than three neighbouring cells: their
+  // sample would be a dual vertex of fewer than three triangles (two cells sharing a whole
+  // closed piece of the surface meet along a loop and make none).
+  const std::size_t sample_count = judged.size();
+  std::vector<char> touches_feature(sample_count, 0);
+  for (VertexIndex v = 0; v < vertex_count; ++v) {
+    if (is_judged(v) && is_feature_[t.fine_vertex[v]]) touches_feature[label[v]] = 1;
+  }
+  // The distinct labels across the judged cells' borders, bucketed by the judged label.
+  std::vector<std::uint32_t> pairs_at(sample_count + 1, 0);
+  auto for_each_border = [&](auto&& fn) {
+    for (const FaceIndex f : faces) {
+      const auto& c = t.mesh.faces[f];
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t a = label[c[k]];
+        const std::uint32_t b = label[c[(k + 1) % 3]];
+        if (a == kNoLabel || b == kNoLabel || a == b) continue;
+        if (judged[a]) fn(a, b);
+        if (judged[b]) fn(b, a);
+      }
+    }
+  };
+  for_each_border([&](std::uint32_t cell, std::uint32_t) { ++pairs_at[cell + 1]; });
+  for (std::size_t l = 0; l < sample_count; ++l) pairs_at[l + 1] += pairs_at[l];
+  std::vector<std::uint32_t> pair_ends(pairs_at.back());
+  {
+    std::vector<std::uint32_t> fill(pairs_at.begin(), pairs_at.end() - 1);
+    for_each_border(
+        [&](std::uint32_t cell, std::uint32_t other) { pair_ends[fill[cell]++] = other; });
+  }
+  std::vector<char> is_few(sample_count, 0);
+  for (std::uint32_t l = 0; l < sample_count; ++l) {
+    if (!judged[l]) continue;
+    few_neighbour_[l] = kNoLabel;
+    const auto begin = pair_ends.begin() + pairs_at[l];
+    const auto end = pair_ends.begin() + pairs_at[l + 1];
+    std::sort(begin, end);
+    is_few[l] = !touches_feature[l] && std::unique(begin, end) - begin < 3;
+  }
+  for (VertexIndex v = 0; v < vertex_count; ++v) {
+    if (!is_judged(v) || !is_few[label[v]]) continue;
+    VertexIndex& best = few_neighbour_[label[v]];
+    if (best == kNoLabel || labelling.distance[v] > labelling.distance[best]) best = v;
+  }
+}
+
+CellDefects CellDefectFinder::find(const Labelling& labelling,
+                                   const std::vector<Eigen::Vector3d>& samples,
+                                   const std::vector<float>& radii,
+                                   const std::vector<char>& on_feature,
+                                   double feature_reach_over_radius, double typical_radius) {
+  const CutTessellation& t = *tessellation_;
+  const std::size_t vertex_count = t.mesh.positions.size();
+  const std::size_t sample_count = radii.size();
+  const auto& label = labelling.label;
+  const auto& distance = labelling.distance;
+
+  // The cells to judge again: all on the first call; then the new samples' and those that a
+  // vertex whose label or distance changed, or a corner of a face of one, belongs or belonged to.
+  const std::size_t known = label_.size() == vertex_count ? few_neighbour_.size() : 0;
+  std::vector<char> judged(sample_count, 0);
+  if (known == 0 || known > sample_count) {
+    judged.assign(sample_count, 1);
+    pieces_.clear();
+  } else {
+    std::fill(judged.begin() + static_cast<std::ptrdiff_t>(known), judged.end(), 1);
+    auto mark = [&](std::uint32_t l) {
+      if (l != kNoLabel) judged[l] = 1;
+    };
+    std::vector<char> changed(vertex_count, 0);
+    for (VertexIndex v = 0; v < vertex_count; ++v) {
+      if (label[v] == label_[v] && distance[v] == distance_[v]) continue;
+      changed[v] = 1;
+      mark(label[v]);
+      mark(label_[v]);
+    }
+    for (const auto& c : t.mesh.faces) {
+      if (!changed[c[0]] && !changed[c[1]] && !changed[c[2]]) continue;
+      for (const VertexIndex v : c) {
+        mark(label[v]);
+        mark(label_[v]);
       }
     }
   }
-  std::map<std::uint32_t, long long> holes;
-  for (const auto& [root, entry] : loop) {
-    if (entry.piece == kUnset || entry.piece == kMixed) continue;
-    if (entry.length < kSmallHoleOverRadius * radii[entry.label]) ++holes[entry.piece];
-  }
-  return {holes.begin(), holes.end()};
-}
+  few_neighbour_.resize(sample_count, kNoLabel);
+  judge(labelling, judged, radii);
+  label_ = label;
+  distance_ = distance;
 
-}  // namespace
-
-CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelling& labelling,
-                              const std::vector<Eigen::Vector3d>& samples,
-                              const std::vector<float>& radii, const std::vector<char>& on_feature,
-                              double feature_reach_over_radius, double typical_radius) {
   CellDefects out;
-  const std::size_t vertex_count = tessellation.mesh.positions.size();
-  const auto& positions = tessellation.mesh.positions;
-  const auto& label = labelling.label;
+  const auto& positions = t.mesh.positions;
   float max_radius = 0;
   for (const float r : radii) max_radius = std::max(max_radius, r);
   TakenPoints taken(2.0 * max_radius);
@@ -100,14 +300,11 @@ CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelli
   TakenPoints added(2.0 * max_radius);
 
   // (1) Feature vertices beyond the reach of their sample, the farthest first.
-  const std::vector<char> is_feature = feature_vertices(tessellation);
   std::vector<std::pair<float, VertexIndex>> far;
   for (VertexIndex v = 0; v < vertex_count; ++v) {
-    if (!is_feature[tessellation.fine_vertex[v]] || label[v] == kNoLabel) continue;
+    if (!is_feature_[t.fine_vertex[v]] || label[v] == kNoLabel) continue;
     const double radius = std::max<double>(radii[label[v]], typical_radius);
-    if (labelling.distance[v] > feature_reach_over_radius * radius) {
-      far.push_back({-labelling.distance[v], v});
-    }
+    if (distance[v] > feature_reach_over_radius * radius) far.push_back({-distance[v], v});
   }
   std::sort(far.begin(), far.end());
   for (const auto& [negative, v] : far) {
@@ -121,157 +318,20 @@ CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelli
     ++out.stretched_features;
   }
 
-  // (2) Pieces of cells that are no disk: V - E + F < 1, on the uncut tessellation: the copies
-  // of a fine vertex with one label are one vertex (a cell on both sides of a crease, or around
-  // the slit of a short crease inside it, is still a disk).
-  // Nodes are the distinct (fine vertex, label) pairs of the labelled cut vertices, numbered in
-  // that order (fine vertex, then label): the copies of each fine vertex are bucketed, and the
-  // few labels of a bucket sorted.
-  const std::size_t fine_count = tessellation.fine_vertex_count;
-  std::vector<std::uint32_t> copies_at(fine_count + 1, 0);
-  for (VertexIndex v = 0; v < vertex_count; ++v) {
-    if (label[v] != kNoLabel) ++copies_at[tessellation.fine_vertex[v] + 1];
-  }
-  for (std::size_t x = 0; x < fine_count; ++x) copies_at[x + 1] += copies_at[x];
-  std::vector<VertexIndex> copies(copies_at.back());
-  {
-    std::vector<std::uint32_t> fill(copies_at.begin(), copies_at.end() - 1);
-    for (VertexIndex v = 0; v < vertex_count; ++v) {
-      if (label[v] != kNoLabel) copies[fill[tessellation.fine_vertex[v]]++] = v;
-    }
-  }
-  std::vector<std::uint32_t> node(vertex_count, kNoLabel);
-  std::uint32_t node_count = 0;
-  std::vector<std::uint32_t> bucket_labels;
-  for (std::size_t x = 0; x < fine_count; ++x) {
-    const std::uint32_t begin = copies_at[x];
-    const std::uint32_t end = copies_at[x + 1];
-    if (end - begin == 1) {
-      node[copies[begin]] = node_count++;
-      continue;
-    }
-    bucket_labels.clear();
-    for (std::uint32_t k = begin; k < end; ++k) bucket_labels.push_back(label[copies[k]]);
-    std::sort(bucket_labels.begin(), bucket_labels.end());
-    bucket_labels.erase(std::unique(bucket_labels.begin(), bucket_labels.end()),
-                        bucket_labels.end());
-    for (std::uint32_t k = begin; k < end; ++k) {
-      const auto at =
-          std::lower_bound(bucket_labels.begin(), bucket_labels.end(), label[copies[k]]);
-      node[copies[k]] = node_count + static_cast<std::uint32_t>(at - bucket_labels.begin());
-    }
-    node_count += static_cast<std::uint32_t>(bucket_labels.size());
-  }
-  DisjointSets pieces(node_count);
-  // The distinct node edges inside cells, bucketed by their lower node (each bucket holds the
-  // few higher ends, sorted and counted once).
-  std::vector<std::uint32_t> edges_at(std::size_t(node_count) + 1, 0);
-  for (const auto& f : tessellation.mesh.faces) {
-    for (int k = 0; k < 3; ++k) {
-      const VertexIndex a = f[k];
-      const VertexIndex b = f[(k + 1) % 3];
-      if (label[a] == kNoLabel || label[a] != label[b]) continue;
-      pieces.unite(node[a], node[b]);
-      ++edges_at[std::size_t(std::min(node[a], node[b])) + 1];
-    }
-  }
-  for (std::size_t n = 0; n < node_count; ++n) edges_at[n + 1] += edges_at[n];
-  std::vector<std::uint32_t> edge_ends(edges_at.back());
-  {
-    std::vector<std::uint32_t> fill(edges_at.begin(), edges_at.end() - 1);
-    for (const auto& f : tessellation.mesh.faces) {
-      for (int k = 0; k < 3; ++k) {
-        const VertexIndex a = f[k];
-        const VertexIndex b = f[(k + 1) % 3];
-        if (label[a] == kNoLabel || label[a] != label[b]) continue;
-        edge_ends[fill[std::min(node[a], node[b])]++] = std::max(node[a], node[b]);
-      }
-    }
-  }
-  std::vector<long long> euler(node_count, 0);  // per piece root
-  for (std::uint32_t n = 0; n < node_count; ++n) {
-    const auto begin = edge_ends.begin() + edges_at[n];
-    const auto end = edge_ends.begin() + edges_at[n + 1];
-    std::sort(begin, end);
-    const long long distinct = std::unique(begin, end) - begin;
-    euler[pieces.find(n)] += 1 - distinct;
-  }
-  for (const auto& f : tessellation.mesh.faces) {
-    if (label[f[0]] != kNoLabel && label[f[0]] == label[f[1]] && label[f[1]] == label[f[2]]) {
-      ++euler[pieces.find(node[f[0]])];
-    }
-  }
-  // Input holes too small for a sample's spacing inside a piece: capped (one face each) before
-  // the piece is judged, since no sample added elsewhere in the cell restores them; never above
-  // 1 (a small open piece wholly in one cell has its outer loop there too, and is a disk).
-  for (const auto& [root, holes] : small_holes_inside(tessellation, label, node, pieces, radii)) {
-    if (euler[root] < 1) euler[root] = std::min<long long>(1, euler[root] + holes);
-  }
-  // The farthest vertex of each piece that is no disk (ties to the lower index).
-  std::vector<VertexIndex> farthest(node_count, kNoLabel);
-  for (VertexIndex v = 0; v < vertex_count; ++v) {
-    if (label[v] == kNoLabel) continue;
-    const std::uint32_t root = pieces.find(node[v]);
-    if (euler[root] == 1) continue;
-    VertexIndex& best = farthest[root];
-    if (best == kNoLabel || labelling.distance[v] > labelling.distance[best]) best = v;
-  }
-  for (std::uint32_t root = 0; root < node_count; ++root) {
-    const VertexIndex v = farthest[root];
-    if (v == kNoLabel) continue;
+  // (2) The pieces that are no disk, at their farthest vertex unless a sample of (1) added
+  // within R repairs the cell.
+  for (const Piece& piece : pieces_) {
+    const VertexIndex v = piece.farthest;
     ++out.non_disk_cells;
-    // A feature sample added within R: that one repairs the cell.
-    if (added.near(positions[v], radii[label[v]], 0.5)) continue;
-    added.add(positions[v], radii[label[v]]);
+    if (added.near(positions[v], radii[piece.label], 0.5)) continue;
+    added.add(positions[v], radii[piece.label]);
     out.at.push_back(v);
-    out.owner.push_back(label[v]);
+    out.owner.push_back(piece.label);
   }
 
-  // (3) Cells away from creases and boundaries with fewer than three neighbouring cells: their
-  // sample would be a dual vertex of fewer than three triangles (two cells sharing a whole
-  // closed piece of the surface meet along a loop and make none).
-  const std::size_t sample_count = radii.size();
-  std::vector<char> touches_feature(sample_count, 0);
-  for (VertexIndex v = 0; v < vertex_count; ++v) {
-    if (label[v] != kNoLabel && is_feature[tessellation.fine_vertex[v]])
-      touches_feature[label[v]] = 1;
-  }
-  // The distinct pairs of labels across the cells' borders, bucketed by the lower label.
-  std::vector<std::uint32_t> pairs_at(sample_count + 1, 0);
-  auto for_each_border = [&](auto&& fn) {
-    for (const auto& f : tessellation.mesh.faces) {
-      for (int k = 0; k < 3; ++k) {
-        const std::uint32_t a = label[f[k]];
-        const std::uint32_t b = label[f[(k + 1) % 3]];
-        if (a == kNoLabel || b == kNoLabel || a == b) continue;
-        fn(std::min(a, b), std::max(a, b));
-      }
-    }
-  };
-  for_each_border([&](std::uint32_t low, std::uint32_t) { ++pairs_at[low + 1]; });
-  for (std::size_t l = 0; l < sample_count; ++l) pairs_at[l + 1] += pairs_at[l];
-  std::vector<std::uint32_t> pair_ends(pairs_at.back());
-  {
-    std::vector<std::uint32_t> fill(pairs_at.begin(), pairs_at.end() - 1);
-    for_each_border([&](std::uint32_t low, std::uint32_t high) { pair_ends[fill[low]++] = high; });
-  }
-  std::vector<int> neighbour_count(sample_count, 0);
+  // (3) The cells with fewer than three neighbours, unless an added sample lies within R/2.
   for (std::uint32_t l = 0; l < sample_count; ++l) {
-    const auto begin = pair_ends.begin() + pairs_at[l];
-    std::sort(begin, pair_ends.begin() + pairs_at[l + 1]);
-    const auto end = std::unique(begin, pair_ends.begin() + pairs_at[l + 1]);
-    neighbour_count[l] += static_cast<int>(end - begin);
-    for (auto it = begin; it != end; ++it) ++neighbour_count[*it];
-  }
-  std::vector<VertexIndex> farthest_in_cell(sample_count, kNoLabel);
-  for (VertexIndex v = 0; v < vertex_count; ++v) {
-    const std::uint32_t l = label[v];
-    if (l == kNoLabel || touches_feature[l] || neighbour_count[l] >= 3) continue;
-    VertexIndex& best = farthest_in_cell[l];
-    if (best == kNoLabel || labelling.distance[v] > labelling.distance[best]) best = v;
-  }
-  for (std::uint32_t l = 0; l < sample_count; ++l) {
-    const VertexIndex v = farthest_in_cell[l];
+    const VertexIndex v = few_neighbour_[l];
     if (v == kNoLabel || added.near(positions[v], radii[l], 0.5)) continue;
     ++out.few_neighbour_cells;
     added.add(positions[v], radii[l]);
@@ -279,6 +339,14 @@ CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelli
     out.owner.push_back(l);
   }
   return out;
+}
+
+CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelling& labelling,
+                              const std::vector<Eigen::Vector3d>& samples,
+                              const std::vector<float>& radii, const std::vector<char>& on_feature,
+                              double feature_reach_over_radius, double typical_radius) {
+  return CellDefectFinder(tessellation)
+      .find(labelling, samples, radii, on_feature, feature_reach_over_radius, typical_radius);
 }
 
 CellDefects find_dual_pinches(const CutTessellation& tessellation, const Labelling& labelling,

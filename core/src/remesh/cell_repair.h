@@ -49,6 +49,48 @@ CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelli
                               const std::vector<float>& radii, const std::vector<char>& on_feature,
                               double feature_reach_over_radius, double typical_radius);
 
+/// find_cell_defects over the repair rounds of one tessellation: the findings of (2) and (3)
+/// are kept per cell, and each call judges again only the cells that a vertex changing label or
+/// distance since the call before belongs to, belonged to or borders (the others' pieces and
+/// neighbours are unchanged). Every call returns what find_cell_defects returns.
+class CellDefectFinder {
+ public:
+  explicit CellDefectFinder(const CutTessellation& tessellation);
+
+  /// find_cell_defects(tessellation, labelling, ...). \pre `labelling` is of the tessellation,
+  /// and the samples of the call before are the first ones here, where they were, with the
+  /// same radii (add_samples appends).
+  CellDefects find(const Labelling& labelling, const std::vector<Eigen::Vector3d>& samples,
+                   const std::vector<float>& radii, const std::vector<char>& on_feature,
+                   double feature_reach_over_radius, double typical_radius);
+
+ private:
+  // A piece of a cell that is no disk: its smallest fine vertex and its label (the order in
+  // which find_cell_defects takes them), and its vertex farthest from the sample.
+  struct Piece {
+    VertexIndex first_fine = 0;
+    std::uint32_t label = 0;
+    VertexIndex farthest = 0;
+  };
+  // A boundary loop of the uncut tessellation: the cut vertices of its sides, its length.
+  struct BoundaryLoop {
+    std::vector<VertexIndex> vertices;
+    double length = 0;
+  };
+  // Judges again the cells whose `judged` entry is set (one per sample).
+  void judge(const Labelling& labelling, const std::vector<char>& judged,
+             const std::vector<float>& radii);
+
+  const CutTessellation* tessellation_;
+  std::vector<char> is_feature_;  // per fine vertex: on a crease or boundary edge
+  std::vector<BoundaryLoop> loops_;
+  // The labelling of the call before, and the findings per cell.
+  std::vector<std::uint32_t> label_;
+  std::vector<float> distance_;
+  std::vector<Piece> pieces_;               // sorted by (first_fine, label)
+  std::vector<VertexIndex> few_neighbour_;  // per sample: the vertex (3) wants, or kNoLabel
+};
+
 /// Where the dual itself is no manifold although the cells may be disks: a part thinner than
 /// the spacing whose ring of cells makes pillows or a vertex of two fans (a tail or a finger
 /// closed off from the body). `dual` is dual_triangles() of `labelling`, taken as the remesh

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <unordered_map>
 #include <unordered_set>
 
 #include <Eigen/Geometry>
@@ -166,28 +165,41 @@ std::vector<Triangle> select_manifold(const std::vector<SupportedTriangle>& tria
   std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
     return triangles[a].support > triangles[b].support;
   });
-  std::unordered_set<std::uint64_t> directed;
-  std::unordered_map<std::uint64_t, int> uses;
+  // The distinct undirected edges, numbered (each side slot 3 i + k of triangle i names its
+  // edge), and per edge the directions taken so far (bit 0: low to high, bit 1: high to low).
+  // A triangle fits while none of its directed edges is taken: an edge then holds at most
+  // two triangles, one per direction.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> sides(3 * triangles.size());
+  for (std::size_t i = 0; i < triangles.size(); ++i) {
+    const Triangle& t = triangles[i].corners;
+    for (int k = 0; k < 3; ++k) {
+      sides[3 * i + k] = {undirected_key(t[k], t[(k + 1) % 3]), std::uint32_t(3 * i + k)};
+    }
+  }
+  std::sort(sides.begin(), sides.end());
+  std::vector<std::uint32_t> edge_of_side(sides.size());
+  std::uint32_t edge_count = 0;
+  for (std::size_t s = 0; s < sides.size(); ++s) {
+    if (s > 0 && sides[s].first != sides[s - 1].first) ++edge_count;
+    edge_of_side[sides[s].second] = edge_count;
+  }
+  std::vector<std::uint8_t> taken(sides.empty() ? 0 : edge_count + 1, 0);
+  auto direction = [&](const Triangle& t, int k) -> std::uint8_t {
+    return t[k] < t[(k + 1) % 3] ? 1 : 2;
+  };
   std::vector<std::uint32_t> kept;
   dropped = 0;
   for (const std::uint32_t index : order) {
     const Triangle& t = triangles[index].corners;
     bool fits = true;
     for (int k = 0; k < 3 && fits; ++k) {
-      const VertexIndex a = t[k];
-      const VertexIndex b = t[(k + 1) % 3];
-      fits = !directed.contains(directed_key(a, b));
-      const auto it = uses.find(undirected_key(a, b));
-      fits = fits && (it == uses.end() || it->second < 2);
+      fits = (taken[edge_of_side[3 * index + k]] & direction(t, k)) == 0;
     }
     if (!fits) {
       ++dropped;
       continue;
     }
-    for (int k = 0; k < 3; ++k) {
-      directed.insert(directed_key(t[k], t[(k + 1) % 3]));
-      ++uses[undirected_key(t[k], t[(k + 1) % 3])];
-    }
+    for (int k = 0; k < 3; ++k) taken[edge_of_side[3 * index + k]] |= direction(t, k);
     kept.push_back(index);
   }
   std::sort(kept.begin(), kept.end());  // back in corner order
@@ -329,6 +341,8 @@ std::size_t fill_holes(std::vector<Triangle>& triangles,
                        std::size_t max_loop) {
   std::unordered_set<std::uint64_t> directed;
   std::unordered_set<std::uint64_t> edges;
+  directed.reserve(3 * triangles.size());
+  edges.reserve(2 * triangles.size());
   for (const Triangle& t : triangles) {
     for (int k = 0; k < 3; ++k) {
       directed.insert(directed_key(t[k], t[(k + 1) % 3]));
@@ -420,6 +434,7 @@ std::size_t drop_boundary_caps(std::vector<Triangle>& triangles, const CutPairs&
   std::size_t dropped = 0;
   for (int round = 0; round < 4; ++round) {
     std::unordered_set<std::uint64_t> directed;
+    directed.reserve(3 * triangles.size());
     for (const Triangle& t : triangles)
       for (int k = 0; k < 3; ++k) directed.insert(directed_key(t[k], t[(k + 1) % 3]));
     std::vector<Triangle> kept;

@@ -443,6 +443,7 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
   int pinch_rounds = 0;
   // The dual of the current labelling, once the pinch test has read it off.
   std::optional<std::vector<detail::SupportedTriangle>> dual;
+  detail::CellDefectFinder cell_defects(tessellation);
   for (bool first = true;; first = false) {
     if (!first) {
       support = locate_samples(input, topology, edge_is_crease, checked_face_of_input, points);
@@ -458,9 +459,8 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
     dual.reset();
     std::size_t added = 0;
     if (cell_rounds < kCellRepairRounds) {
-      const detail::CellDefects defects =
-          detail::find_cell_defects(tessellation, labelling, points.positions, points.radii,
-                                    on_feature, kFeatureReach, typical_radius);
+      const detail::CellDefects defects = cell_defects.find(
+          labelling, points.positions, points.radii, on_feature, kFeatureReach, typical_radius);
       added =
           detail::add_samples(tessellation, defects, input, topology, checked.input_face, points);
       cell_rounds += added > 0;
