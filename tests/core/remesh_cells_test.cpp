@@ -251,9 +251,8 @@ TEST(RemeshCells, TheFinderKeptOverRoundsFindsWhatAFreshOneFinds) {
   Fixture fixture;
   detail::CellDefectFinder finder(fixture.tessellation);
   auto expect_same = [&](const detail::Labelling& labelling) {
-    const detail::CellDefects kept = finder.find(labelling, fixture.points.positions,
-                                                 fixture.points.radii, fixture.feature(), 3.0,
-                                                 kRadius);
+    const detail::CellDefects kept = finder.find(
+        labelling, fixture.points.positions, fixture.points.radii, fixture.feature(), 3.0, kRadius);
     const detail::CellDefects fresh = fixture.defects(labelling);
     EXPECT_EQ(kept.at, fresh.at);
     EXPECT_EQ(kept.owner, fresh.owner);
@@ -276,9 +275,10 @@ TEST(RemeshCells, TheFinderKeptOverRoundsFindsWhatAFreshOneFinds) {
   for (FaceIndex f = 2; f < fixture.mesh.faces.size(); f += 7) {
     if (f % 3 == 0) continue;
     const auto& c = fixture.mesh.faces[f];
-    fixture.points.positions.push_back(
-        (fixture.mesh.positions[c[0]] + fixture.mesh.positions[c[1]] + fixture.mesh.positions[c[2]]) /
-        3.0);
+    fixture.points.positions.push_back((fixture.mesh.positions[c[0]] +
+                                        fixture.mesh.positions[c[1]] +
+                                        fixture.mesh.positions[c[2]]) /
+                                       3.0);
     fixture.points.normals.push_back(Eigen::Vector3d::UnitZ());
     fixture.points.classes.push_back(VertexClass::kSmooth);
     fixture.points.radii.push_back(kRadius);

@@ -69,7 +69,7 @@ SurfaceGraph cut_unfolded_graph(const TriangleMesh& mesh, const std::vector<std:
   });
   const VertexFaceTable star = build_vertex_faces(mesh);
   // Each row: the mesh neighbours (each once, in the order of the vertex's faces), then the
-  // unfolded edges. Counted, then filled, each vertex by its own chunk.
+  // unfolded edges.
   auto emit_row = [&](std::uint32_t v, std::vector<VertexIndex>& seen, auto&& emit) {
     seen.clear();
     for (const FaceIndex f : star.faces_of(v)) {
@@ -85,29 +85,47 @@ SurfaceGraph cut_unfolded_graph(const TriangleMesh& mesh, const std::vector<std:
       emit(opposite(twin[slot]), unfolded[slot]);
     }
   };
+  // Each chunk of vertices writes its rows once into its own buffers; they are then placed in
+  // chunk order.
+  struct ChunkRows {
+    std::vector<std::uint32_t> row_size;
+    std::vector<VertexIndex> neighbors;
+    std::vector<float> lengths;
+  };
+  constexpr std::size_t kRowReserve = 12;  // edges per row, about (6 mesh, 6 unfolded)
+  std::vector<ChunkRows> chunks(chunk_count(vertex_count, kChunk));
+  for_each_chunk(
+      vertex_count, kChunk, threads, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+        ChunkRows& rows = chunks[chunk];
+        rows.row_size.reserve(end - begin);
+        rows.neighbors.reserve(kRowReserve * (end - begin));
+        rows.lengths.reserve(kRowReserve * (end - begin));
+        std::vector<VertexIndex> seen;
+        for (auto v = static_cast<std::uint32_t>(begin); v < end; ++v) {
+          const std::size_t before = rows.neighbors.size();
+          emit_row(v, seen, [&](VertexIndex w, float length) {
+            rows.neighbors.push_back(w);
+            rows.lengths.push_back(length);
+          });
+          rows.row_size.push_back(static_cast<std::uint32_t>(rows.neighbors.size() - before));
+        }
+      });
   SurfaceGraph graph;
   graph.offsets.assign(vertex_count + 1, 0);
-  parallel_for(vertex_count, kChunk, threads, [&](std::size_t begin, std::size_t end) {
-    std::vector<VertexIndex> seen;
-    for (auto v = static_cast<std::uint32_t>(begin); v < end; ++v) {
-      std::uint32_t count = 0;
-      emit_row(v, seen, [&](VertexIndex, float) { ++count; });
-      graph.offsets[v + 1] = count;
+  std::size_t total = 0;
+  for (const ChunkRows& rows : chunks) total += rows.neighbors.size();
+  graph.neighbors.reserve(total);
+  graph.lengths.reserve(total);
+  std::uint32_t v = 0;
+  for (ChunkRows& rows : chunks) {
+    for (const std::uint32_t size : rows.row_size) {
+      graph.offsets[v + 1] = graph.offsets[v] + size;
+      ++v;
     }
-  });
-  for (std::size_t v = 0; v < vertex_count; ++v) graph.offsets[v + 1] += graph.offsets[v];
-  graph.neighbors.resize(graph.offsets.back());
-  graph.lengths.resize(graph.offsets.back());
-  parallel_for(vertex_count, kChunk, threads, [&](std::size_t begin, std::size_t end) {
-    std::vector<VertexIndex> seen;
-    for (auto v = static_cast<std::uint32_t>(begin); v < end; ++v) {
-      std::uint32_t at = graph.offsets[v];
-      emit_row(v, seen, [&](VertexIndex w, float length) {
-        graph.neighbors[at] = w;
-        graph.lengths[at++] = length;
-      });
-    }
-  });
+    graph.neighbors.insert(graph.neighbors.end(), rows.neighbors.begin(), rows.neighbors.end());
+    graph.lengths.insert(graph.lengths.end(), rows.lengths.begin(), rows.lengths.end());
+    rows = ChunkRows{};
+  }
   return graph;
 }
 
