@@ -129,6 +129,23 @@ struct Fixture {
                                      feature(), 3.0, kRadius);
   }
 
+  // Smooth samples at the centroids of the faces first, first + step, ... that the fixture
+  // left bare (those not a multiple of 3).
+  void add_smooth_centroids(FaceIndex first, FaceIndex step) {
+    for (FaceIndex f = first; f < mesh.faces.size(); f += step) {
+      if (f % 3 == 0) continue;
+      const auto& c = mesh.faces[f];
+      points.positions.push_back(
+          (mesh.positions[c[0]] + mesh.positions[c[1]] + mesh.positions[c[2]]) / 3.0);
+      points.normals.push_back(Eigen::Vector3d::UnitZ());
+      points.classes.push_back(VertexClass::kSmooth);
+      points.radii.push_back(kRadius);
+      points.source_faces.push_back(f);
+      points.barycentrics.push_back(Eigen::Vector3f::Constant(1.0f / 3.0f));
+      on_feature.push_back(0);
+    }
+  }
+
   // The dual and its repairs as the remesh stage runs them, measured.
   detail::TopologyMeasure connect(const detail::Labelling& labelling) const {
     const detail::CutPairs pairs = detail::cut_pairs(tessellation, labelling);
@@ -226,21 +243,7 @@ TEST(RemeshCells, UpdatedLabelsAreThoseLabelledFromScratch) {
     return scratch;
   };
   const detail::Labelling with_rim = expect_same(before);
-  // Smooth samples at the centroids of every fifth face the fixture left bare.
-  for (FaceIndex f = 1; f < fixture.mesh.faces.size(); f += 5) {
-    if (f % 3 == 0) continue;
-    const auto& c = fixture.mesh.faces[f];
-    fixture.points.positions.push_back((fixture.mesh.positions[c[0]] +
-                                        fixture.mesh.positions[c[1]] +
-                                        fixture.mesh.positions[c[2]]) /
-                                       3.0);
-    fixture.points.normals.push_back(Eigen::Vector3d::UnitZ());
-    fixture.points.classes.push_back(VertexClass::kSmooth);
-    fixture.points.radii.push_back(kRadius);
-    fixture.points.source_faces.push_back(f);
-    fixture.points.barycentrics.push_back(Eigen::Vector3f::Constant(1.0f / 3.0f));
-    fixture.on_feature.push_back(0);
-  }
+  fixture.add_smooth_centroids(1, 5);
   expect_same(with_rim);
 }
 
@@ -270,22 +273,7 @@ TEST(RemeshCells, TheFinderKeptOverRoundsFindsWhatAFreshOneFinds) {
   fixture.on_feature.resize(fixture.points.size(), 1);
   const detail::Labelling with_rim = fixture.label(&before);
   expect_same(with_rim);
-  // Smooth samples at the centroids of every seventh face the fixture left bare, some of them
-  // close enough to each other to leave cells with few neighbours.
-  for (FaceIndex f = 2; f < fixture.mesh.faces.size(); f += 7) {
-    if (f % 3 == 0) continue;
-    const auto& c = fixture.mesh.faces[f];
-    fixture.points.positions.push_back((fixture.mesh.positions[c[0]] +
-                                        fixture.mesh.positions[c[1]] +
-                                        fixture.mesh.positions[c[2]]) /
-                                       3.0);
-    fixture.points.normals.push_back(Eigen::Vector3d::UnitZ());
-    fixture.points.classes.push_back(VertexClass::kSmooth);
-    fixture.points.radii.push_back(kRadius);
-    fixture.points.source_faces.push_back(f);
-    fixture.points.barycentrics.push_back(Eigen::Vector3f::Constant(1.0f / 3.0f));
-    fixture.on_feature.push_back(0);
-  }
+  fixture.add_smooth_centroids(2, 7);
   expect_same(fixture.label(&with_rim));
 }
 
