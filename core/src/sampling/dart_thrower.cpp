@@ -338,6 +338,27 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
   std::vector<float> kept_near(gaps_.empty() ? 0 : domain_.domain.vertex_count(),
                                std::numeric_limits<float>::infinity());
   ShortestPaths<FieldLabels> kept_search{FieldLabels(std::span<float>(kept_near))};
+  // Once a sample has moved, a gap asks the graph whether a sample lies within D (its search
+  // settles the whole disk when none does, as on most gaps with few samples). `landed` is the
+  // distance from the samples' side to every sample there was when it was measured (the first
+  // time it is asked) and every one kept or moved to since, to D by a margin: a lower bound,
+  // as a move only takes samples away from elsewhere, so a gap beyond its reach has none within D
+  // and skips the search (the two directions' float sums differ by rounding, far below the
+  // margin).
+  const float landed_reach = static_cast<float>((1.0 + kSkipMargin) * kGapDistance * cover);
+  std::vector<float> landed;
+  ShortestPaths<FieldLabels> landed_search{FieldLabels(std::span<float>())};
+  const auto lower_landed = [&](std::span<const SearchSource> from) {
+    landed_search.run(domain_.domain.graph, from, landed_reach, [&](std::uint32_t, float) {
+      ++settled_;
+      return true;
+    });
+  };
+  const auto lower_landed_from = [&](std::uint32_t u) {
+    if (landed.empty()) return;
+    const SearchSource source{u, 0.0f};
+    lower_landed(std::span<const SearchSource>(&source, 1));
+  };
   move_verdicts_.clear();
   to_mover_.clear();
   mover_searched_ = 0;
@@ -345,6 +366,7 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
     accept(u, radius, radius_unit, max_radius, result);
     move_verdicts_.clear();
     lower_to_mover(u, max_radius);
+    lower_landed_from(u);
     sorted_samples_.insert(std::upper_bound(sorted_samples_.begin(), sorted_samples_.end(), u), u);
     const SearchSource source{u, 0.0f};
     kept_search.run(domain_.domain.graph, std::span<const SearchSource>(&source, 1),
@@ -399,7 +421,16 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
     // Closed by an earlier one (a sample moved here, uniform mode, is looked for in the graph).
     if (result.samples.size() > before) {
       if (kept_near[v] <= kGapDistance * cover) continue;
-      if (moves_ > moves_before && has_sample_within(v, kGapDistance * cover)) continue;
+      if (moves_ > moves_before) {
+        if (landed.empty()) {
+          landed.assign(domain_.domain.vertex_count(), std::numeric_limits<float>::infinity());
+          landed_search = ShortestPaths<FieldLabels>{FieldLabels(std::span<float>(landed))};
+          std::vector<SearchSource> sources;
+          for (const std::uint32_t u : sorted_samples_) sources.push_back({u, 0.0f});
+          lower_landed(std::span<const SearchSource>(sources));
+        }
+        if (landed[v] <= landed_reach && has_sample_within(v, kGapDistance * cover)) continue;
+      }
     }
     bool has_to_free = !to_free.empty() && to_free_moves == moves_;
     if (!has_to_free && to_free_was_valid) searched = 0;
@@ -431,7 +462,7 @@ void DartThrower::cover_crease_gaps(double radius_unit, float max_radius, ThrowR
     }
     if (closed) continue;
     if (!domain_.use_corner_radius_cap) {
-      move_to_gap(v, radius_unit, max_radius, result);
+      if (move_to_gap(v, radius_unit, max_radius, result)) lower_landed_from(moved_to_);
       continue;
     }
     // Adaptive mode: v itself, its radius lowered below its clearance (the disks stay apart).
@@ -680,6 +711,7 @@ bool DartThrower::movers_from_fields(std::uint32_t v, float reach, float cover, 
 void DartThrower::move_sample(std::uint32_t from, std::uint32_t to, double radius_unit,
                               float max_radius, ThrowResult& result) {
   ++moves_;
+  moved_to_ = to;
   const SamplingDomain& sub = domain_.domain;
   const float reach = in_feature_phase_ ? kFrontReach * max_radius : max_radius;
   if (chord_test_ || gap_fill_) kept_.erase(from, sub.positions[from]);

@@ -233,6 +233,7 @@ class DartThrower {
   std::vector<std::pair<float, std::uint32_t>> gaps_;  // uncovered crease vertices
   std::vector<std::uint32_t> near_free_;               // valid vertices near one, nearest first
   std::size_t moves_ = 0;                              // samples moved by move_sample
+  std::uint32_t moved_to_ = 0;                         // the last move's new place
   std::vector<std::uint32_t> sorted_samples_;          // accepted so far, sorted (gap closing)
   std::vector<std::uint8_t> mark_;                     // per vertex, scratch of move_to_gap
   std::vector<std::uint32_t> marked_;                  // the vertices marked in mark_
