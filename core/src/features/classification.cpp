@@ -7,7 +7,6 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "common/large_array.h"
 #include "features/crease_curves.h"
 
 namespace bluedart::core {
@@ -55,18 +54,15 @@ VertexFeatures classify_vertices(const TriangleMesh& mesh, const MeshTopology& t
   features.lambda2.assign(vertex_count, 0.0f);
   features.lambda3.assign(vertex_count, 0.0f);
 
-  // One tensor per vertex from the faces around it; each face's normal computed once (not
-  // once per corner), and freed before the crease curves (on huge pages, written in full).
-  detail::LargeVector<Eigen::Vector3d> normals(mesh.faces.size());
-  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
-    normals[f] = face_normal(mesh, static_cast<FaceIndex>(f));
-  }
+  // One tensor per vertex from the faces around it, each face's normal computed at each of
+  // its corners: a table of them (24 B a face) would be the features' largest scratch,
+  // resident beside the domain when they run on a second thread.
   for (std::size_t v = 0; v < vertex_count; ++v) {
     Eigen::Matrix3d tensor = Eigen::Matrix3d::Zero();
     double weight = 0;
     for (const FaceIndex f : topology.faces_of(static_cast<VertexIndex>(v))) {
       const auto& face = mesh.faces[f];
-      const Eigen::Vector3d& normal = normals[f];
+      const Eigen::Vector3d normal = face_normal(mesh, f);
       if (normal.squaredNorm() == 0) continue;
       const int k = face[0] == v ? 0 : (face[1] == v ? 1 : 2);
       const double angle = corner_angle(mesh.positions[face[k]], mesh.positions[face[(k + 1) % 3]],
@@ -84,7 +80,6 @@ VertexFeatures classify_vertices(const TriangleMesh& mesh, const MeshTopology& t
       features.classes[v] = VertexClass::kSharp;
     }
   }
-  decltype(normals)().swap(normals);
 
   // Where crease curves exist they decide the class.
   const detail::CreaseCurves curves = detail::find_crease_curves(mesh, topology, options);

@@ -150,15 +150,16 @@ Eigen::Vector3d point_along(const TriangleMesh& mesh, const Branch& branch, bool
 }
 
 // The cosine the crease test compares (see find_crease_curves): that of the normals of two
-// consistently oriented faces (`normals`: per face, computed once), else 1 - 2 l2 of the fan's
-// normal tensor; 1 on a boundary.
-double crease_cosine(const TriangleMesh& mesh, const std::vector<Eigen::Vector3d>& normals,
-                     VertexIndex a, VertexIndex b, const std::vector<FaceIndex>& faces) {
+// consistently oriented faces (computed here: a table of every face's normal would be the
+// features' largest scratch, resident beside the domain when they run on a second thread),
+// else 1 - 2 l2 of the fan's normal tensor; 1 on a boundary.
+double crease_cosine(const TriangleMesh& mesh, VertexIndex a, VertexIndex b,
+                     const std::vector<FaceIndex>& faces) {
   if (faces.size() < 2) return 1.0;
   if (faces.size() == 2 &&
       runs_forward(mesh, faces[0], a, b) != runs_forward(mesh, faces[1], a, b)) {
-    const Eigen::Vector3d& n0 = normals[faces[0]];
-    const Eigen::Vector3d& n1 = normals[faces[1]];
+    const Eigen::Vector3d n0 = face_normal(mesh, faces[0]);
+    const Eigen::Vector3d n1 = face_normal(mesh, faces[1]);
     if (n0.squaredNorm() == 0 || n1.squaredNorm() == 0) return 1.0;
     return n0.dot(n1);
   }
@@ -191,33 +192,38 @@ CreaseCurves find_crease_curves(const TriangleMesh& mesh, const MeshTopology& to
   curves.is_turning_corner.assign(vertex_count, 0);
   if (edge_count == 0) return curves;
 
-  // Crease edges: the faces of every edge from the face sides (two slots, the rest looked up).
-  const EdgeSides sides = edge_sides(topology);
-  const std::vector<std::uint32_t>& side_count = sides.count;
-  const std::vector<std::array<FaceIndex, 2>>& side_faces = sides.first_two;
-  std::vector<Eigen::Vector3d> normals(mesh.faces.size());
-  for (std::size_t f = 0; f < mesh.faces.size(); ++f)
-    normals[f] = face_normal(mesh, static_cast<FaceIndex>(f));
-  std::vector<FaceIndex> faces;
-  std::vector<double> lengths(edge_count);
+  // Crease edges: the faces of every edge from the face sides (two slots, the rest looked up),
+  // the sides freed before the edge lengths' table exists (the features' scratch is resident
+  // beside the domain when they run on a second thread).
   std::vector<std::uint8_t> is_strong(edge_count, 0);
-  const double strong_cosine = std::cos(options.strong_crease_degrees * std::numbers::pi / 180);
-  for (EdgeIndex e = 0; e < edge_count; ++e) {
-    const auto [a, b] = topology.edges[e];
-    lengths[e] = (mesh.positions[a] - mesh.positions[b]).norm();
-    if (side_count[e] < 2) continue;
-    if (side_count[e] == 2) {
-      faces.assign(side_faces[e].begin(), side_faces[e].end());
-    } else {
-      faces = topology.faces_of_edge(mesh, a, b);
+  {
+    const EdgeSides sides = edge_sides(topology);
+    std::vector<FaceIndex> faces;
+    const double strong_cosine = std::cos(options.strong_crease_degrees * std::numbers::pi / 180);
+    for (EdgeIndex e = 0; e < edge_count; ++e) {
+      if (sides.count[e] < 2) continue;
+      const auto [a, b] = topology.edges[e];
+      if (sides.count[e] == 2) {
+        faces.assign(sides.first_two[e].begin(), sides.first_two[e].end());
+      } else {
+        faces = topology.faces_of_edge(mesh, a, b);
+      }
+      const double cosine = crease_cosine(mesh, a, b, faces);
+      curves.edge_is_crease[e] = cosine <= 1.0 - 2.0 * options.sharp_threshold ? 1 : 0;
+      is_strong[e] = cosine < strong_cosine ? 1 : 0;
     }
-    const double cosine = crease_cosine(mesh, normals, a, b, faces);
-    curves.edge_is_crease[e] = cosine <= 1.0 - 2.0 * options.sharp_threshold ? 1 : 0;
-    is_strong[e] = cosine < strong_cosine ? 1 : 0;
   }
-  std::nth_element(lengths.begin(), lengths.begin() + static_cast<std::ptrdiff_t>(edge_count / 2),
-                   lengths.end());
-  const double median_edge = lengths[edge_count / 2];
+  double median_edge = 0;
+  {
+    std::vector<double> lengths(edge_count);
+    for (EdgeIndex e = 0; e < edge_count; ++e) {
+      const auto [a, b] = topology.edges[e];
+      lengths[e] = (mesh.positions[a] - mesh.positions[b]).norm();
+    }
+    std::nth_element(lengths.begin(), lengths.begin() + static_cast<std::ptrdiff_t>(edge_count / 2),
+                     lengths.end());
+    median_edge = lengths[edge_count / 2];
+  }
   const double min_length = options.min_crease_length * median_edge;
 
   // Pruning: a branch that ends inside a smooth region (an end point of degree 1) or closes
