@@ -417,11 +417,11 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
       build_topology(input, check_options.threads, std::move(checked->vertex_faces)));
   report.timings.check_ms = elapsed_ms(stage_start);
 
-  // The input's features: on a second thread while the domain is built (its reference to the
-  // input's tables dropped when it returns), or now (one thread, or a budget that holds the
-  // job only so). Either way the tables
-  // are not resident at the domain's peak of memory: the refinement drops the last reference
-  // once it has copied them. The transfer reads the creases as face sides and the output
+  // The input's features: on a second thread while the domain's bisection runs (its reference
+  // to the input's tables dropped when it returns; the refinement waits for it before its
+  // flips and graph), or now (one thread, or a budget that holds the job only so). Either way
+  // the tables are not resident at the domain's peak of memory: the refinement drops the last
+  // reference once it has copied them. The transfer reads the creases as face sides and the output
   // gathers the faces around its samples' input vertices, so the tables are not built again.
   const DomainOptions domain_opts = domain_options(options);
   const detail::FeatureOptions features = feature_options(options);
@@ -451,7 +451,10 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
           return progress.report(Stage::kRefine,
                                  kRefineStart + (kClassifyStart - kRefineStart) * fraction);
         },
-        report.surface_area);
+        report.surface_area,
+        [&input_features_future] {  // their scratch and tables gone before the flips and graph
+          if (input_features_future.valid()) input_features_future.wait();
+        });
     if (!domain) return std::unexpected(domain.error());
     prepared.domain = std::move(*domain);
   }
