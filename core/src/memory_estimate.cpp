@@ -21,21 +21,25 @@ namespace bluedart::core {
 namespace {
 
 // Bytes of the parts of sample()'s peak, fitted as upper bounds to bluedart_bench's
-// "estimate vs measured" columns (README, "Scan-sized jobs"). The input-sized part: the
-// caller's mesh and check_mesh's copy (24 B a vertex, 12 B a face each; the copy is freed
-// when the check changed nothing), the topology and the classification's tables (kept as
-// they were fitted before the copy and the topology left the domain's peak: remesh()'s
-// stages after its samples hold them). The domain-sized part: M_sub's positions, locations,
-// areas, planar faces and graph with its unfolded edges, and the graph's input at its
-// largest step, or the throw's per-vertex state (docs/performance.md, "Memory"). With more
-// than one thread the input's features are computed while M_sub is built, so their tables
-// are resident at the same time, unless the budget holds only the job without them beside
-// it (MemoryEstimate::features_beside_domain).
+// "estimate MB" over "sample peak MB" (docs/performance.md, "Memory"). The caller's mesh is
+// resident throughout. Then the larger of two stages that are never resident together: the
+// check (check_mesh's copy and face map, the input's topology) and the domain (M_sub's
+// positions, locations, areas, planar faces and graph, at the graph's largest step, the flips
+// or the throw's per-vertex state, beside the input's features kept for the transfer). With
+// more than one thread the input's features are computed during the bisection (the
+// refinement waits for them before its flips), so their scratch and the topology they read,
+// about 65 B an input face, are resident beside the bisected triangulation, which is at least
+// about 20 B an input face below the domain's peak: 45 more a face, unless the budget holds only
+// the job without them beside it (MemoryEstimate::features_beside_domain).
 constexpr double kBaseBytes = 8.0 * (1 << 20);  // the process: code, libraries, arenas
-constexpr double kInputVertexBytes = 64;
-constexpr double kInputFaceBytes = 120;
-constexpr double kParallelFeatureFaceBytes = 55;
-constexpr double kDomainVertexBytes = 224;
+constexpr double kMeshVertexBytes = 24;         // the caller's positions
+constexpr double kMeshFaceBytes = 12;           // the caller's faces
+constexpr double kCheckVertexBytes = 32;
+constexpr double kCheckFaceBytes = 56;
+constexpr double kKeptFeatureVertexBytes = 10;  // classes and curvatures of the input's vertices
+constexpr double kKeptFeatureFaceBytes = 1;     // crease sides of the input's faces
+constexpr double kParallelFeatureFaceBytes = 45;
+constexpr double kDomainVertexBytes = 232;
 constexpr double kSampleBytes = 96;  // the point set and the passes' sample lists
 
 // The throw's distance fields (sampling/distance_fields.h), at most their budget: few samples
@@ -50,8 +54,13 @@ double distance_field_bytes(std::size_t domain_vertices) {
 // a sample, at most domain.max_vertices in all), the labelling and the Hausdorff measure
 // (fitted as an upper bound to `bluedart remesh` on bunny at 2k-50k, fandisk, mask, and
 // fertility@576k and armadillo@1.4M at 10k; README, "Scan-sized jobs").
+// The input-sized part as fitted with its second check, topology and crease tables: 64 B a
+// vertex, 180 B a face, 55 more a face with threads > 1 (the features' term sample()'s
+// estimate had then, kept so that this part does not depend on the budget).
 constexpr double kRemeshSampleBytes = 30.0 * 1024;
-constexpr double kRemeshFaceBytes = 60;  // its second check, topology and crease tables
+constexpr double kRemeshVertexBytes = 64;
+constexpr double kRemeshFaceBytes = 180;
+constexpr double kRemeshParallelFaceBytes = 55;
 constexpr double kFineVerticesPerSample = 35;
 
 // Longest-edge bisection to edges of at most h leaves faces of this mean area over h^2
@@ -115,10 +124,14 @@ double level_vertices(const TriangleMesh& mesh, double min_radius, const DomainO
 
 double peak_bytes(std::size_t input_vertices, std::size_t input_faces, std::size_t domain_vertices,
                   const SampleOptions& options, bool features_beside_domain) {
-  return kBaseBytes + kInputVertexBytes * static_cast<double>(input_vertices) +
-         (kInputFaceBytes + (features_beside_domain ? kParallelFeatureFaceBytes : 0.0)) *
-             static_cast<double>(input_faces) +
-         kDomainVertexBytes * static_cast<double>(domain_vertices) +
+  const double vertices = static_cast<double>(input_vertices);
+  const double faces = static_cast<double>(input_faces);
+  const double check = kCheckVertexBytes * vertices + kCheckFaceBytes * faces;
+  const double domain = kKeptFeatureVertexBytes * vertices + kKeptFeatureFaceBytes * faces +
+                        kDomainVertexBytes * static_cast<double>(domain_vertices);
+  return kBaseBytes + kMeshVertexBytes * vertices + kMeshFaceBytes * faces +
+         std::max(check, domain) +
+         (features_beside_domain ? kParallelFeatureFaceBytes * faces : 0) +
          kSampleBytes * static_cast<double>(options.target_count) +
          distance_field_bytes(domain_vertices);
 }
@@ -178,13 +191,14 @@ MemoryEstimate estimate_remesh_memory(const TriangleMesh& mesh, const RemeshOpti
   const double samples =
       std::min(static_cast<double>(options.sampling.target_count),
                static_cast<double>(options.sampling.domain.max_vertices) / kFineVerticesPerSample);
-  // The input-sized tables (as fitted: with the features' term whenever threads > 1, so that
-  // this part does not depend on the budget).
+  const bool parallel =
+      options.sampling.use_features && detail::resolve_threads(options.sampling.threads) > 1;
   const double after_sampling =
-      std::ceil(peak_bytes(
-          estimate.input_vertices, estimate.input_faces, 0, options.sampling,
-          options.sampling.use_features && detail::resolve_threads(options.sampling.threads) > 1)) +
-      kRemeshFaceBytes * static_cast<double>(estimate.input_faces) + kRemeshSampleBytes * samples;
+      std::ceil(kBaseBytes + kRemeshVertexBytes * static_cast<double>(estimate.input_vertices) +
+                (kRemeshFaceBytes + (parallel ? kRemeshParallelFaceBytes : 0.0)) *
+                    static_cast<double>(estimate.input_faces) +
+                kSampleBytes * static_cast<double>(options.sampling.target_count)) +
+      kRemeshSampleBytes * samples;
   estimate.peak_bytes =
       std::max(estimate.peak_bytes, static_cast<std::size_t>(std::ceil(after_sampling)));
   return estimate;
