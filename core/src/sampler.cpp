@@ -174,8 +174,9 @@ Result<detail::ThrowResult> throw_with_count_control(const TriangleMesh& input,
 
 // Stage kRelax: every sample, in throw order, as a relaxation point (vertex samples and gap
 // fills alike; corners and capped radii fixed), moved by the sweeps. False when cancelled.
-bool relax(const TriangleMesh& input, const PreparedDomain& prepared, const SampleOptions& options,
-           ProgressReporter& progress, const detail::ThrowResult& chosen, SampleReport& report,
+bool relax(const TriangleMesh& input, std::span<const detail::FoldEdge> folds,
+           const PreparedDomain& prepared, const SampleOptions& options, ProgressReporter& progress,
+           const detail::ThrowResult& chosen, SampleReport& report,
            std::vector<detail::RelaxPoint>& relaxed) {
   const double throw_end = 0.85;
   const SamplingDomain& domain = prepared.domain;
@@ -209,6 +210,7 @@ bool relax(const TriangleMesh& input, const PreparedDomain& prepared, const Samp
   }
   const detail::RelaxationDomain relaxation{
       input,
+      folds,
       domain.graph,
       domain.positions,
       domain.location,
@@ -415,6 +417,9 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   }
   auto topology = std::make_shared<const MeshTopology>(
       build_topology(input, check_options.threads, std::move(checked->vertex_faces)));
+  // The relaxation's fold edges, read off the tables before the refinement drops them.
+  std::vector<detail::FoldEdge> folds;
+  if (options.relax_sweeps > 0) folds = detail::fold_edges(input, *topology);
   report.timings.check_ms = elapsed_ms(stage_start);
 
   // The input's features: on a second thread while the domain is built (its reference to the
@@ -485,7 +490,8 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   if (options.relax_sweeps > 0) {
     stage_start = Clock::now();
     std::vector<detail::RelaxPoint> relaxed;
-    if (!relax(input, prepared, options, progress, *chosen, report, relaxed)) return cancelled();
+    if (!relax(input, folds, prepared, options, progress, *chosen, report, relaxed))
+      return cancelled();
     report.timings.relax_ms = elapsed_ms(stage_start);
     const auto vertex_count = static_cast<std::uint32_t>(prepared.domain.vertex_count());
     const auto gap_fills =

@@ -116,23 +116,21 @@ double hinge_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& np, const
   return std::max(chord, unfolded);
 }
 
-// Points along the input's crease edges (two faces folding past kProbeFold), `step` apart and
-// at both ends, with the two faces' normals and, per face, the sign the other face's plane
-// gives the points of this face (which side of the fold they lie on).
+// Points along the input's crease edges (fold edges past kProbeFold), `step` apart and at
+// both ends, with the two faces' normals and, per face, the sign the other face's plane gives
+// the points of this face (which side of the fold they lie on).
 struct CreaseProbe {
   Eigen::Vector3d position;
   Eigen::Vector3f normals[2];
   float sides[2];
 };
-std::vector<CreaseProbe> crease_probes(const TriangleMesh& input, const MeshTopology& topology,
+std::vector<CreaseProbe> crease_probes(const TriangleMesh& input, std::span<const FoldEdge> folds,
                                        double step) {
   std::vector<CreaseProbe> probes;
   if (!(step > 0)) return probes;
-  const EdgeSides sides = edge_sides(topology);
-  for (EdgeIndex e = 0; e < topology.edges.size(); ++e) {
-    if (sides.count[e] != 2) continue;
-    const auto [ia, ib] = topology.edges[e];
-    const FaceIndex fa = sides.first_two[e][0], fb = sides.first_two[e][1];
+  for (const FoldEdge& fold : folds) {
+    const VertexIndex ia = fold.a, ib = fold.b;
+    const FaceIndex fa = fold.faces[0], fb = fold.faces[1];
     const Eigen::Vector3d na = face_normal(input, fa);
     const Eigen::Vector3d nb = face_normal(input, fb);
     if (na.dot(nb) >= kProbeFold) continue;
@@ -157,6 +155,18 @@ std::vector<CreaseProbe> crease_probes(const TriangleMesh& input, const MeshTopo
 }
 
 }  // namespace
+
+std::vector<FoldEdge> fold_edges(const TriangleMesh& input, const MeshTopology& topology) {
+  std::vector<FoldEdge> folds;
+  const EdgeSides sides = edge_sides(topology);
+  for (EdgeIndex e = 0; e < topology.edges.size(); ++e) {
+    if (sides.count[e] != 2) continue;
+    const auto [a, b] = sides.first_two[e];
+    if (face_normal(input, a).dot(face_normal(input, b)) >= kCreaseFold) continue;
+    folds.push_back({topology.edges[e][0], topology.edges[e][1], {a, b}});
+  }
+  return folds;
+}
 
 bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& points, int sweeps,
                    const std::function<bool(double)>& keep_going, std::size_t& moves) {
@@ -207,7 +217,6 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
   }
   // And the graph edges along an input crease edge (both ends on it, its faces folding by more
   // than 25 degrees), where M_sub's faces beside it straddle another input edge (not planar).
-  const MeshTopology topology = build_topology(domain.input);
   auto support = [&](const SurfaceLocation& at, std::array<VertexIndex, 3>& ids) {
     int size = 0;
     for (int k = 0; k < 3; ++k) {
@@ -233,13 +242,13 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
           ends[count_ends++] = id;
       }
       if (count_ends != 2) continue;
-      const std::vector<FaceIndex> around = topology.faces_of_edge(domain.input, ends[0], ends[1]);
-      if (around.size() != 2 ||
-          face_normal(domain.input, around[0]).dot(face_normal(domain.input, around[1])) >=
-              kCreaseFold)
-        continue;
-      step_pairs.push_back({a, {b, around[0]}});
-      step_pairs.push_back({b, {a, around[0]}});
+      const FoldEdge key{std::min(ends[0], ends[1]), std::max(ends[0], ends[1])};
+      const auto fold = std::lower_bound(
+          domain.folds.begin(), domain.folds.end(), key,
+          [](const FoldEdge& x, const FoldEdge& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+      if (fold == domain.folds.end() || fold->a != key.a || fold->b != key.b) continue;
+      step_pairs.push_back({a, {b, fold->faces[0]}});
+      step_pairs.push_back({b, {a, fold->faces[0]}});
     }
   }
   std::sort(step_pairs.begin(), step_pairs.end(), [](const auto& x, const auto& y) {
@@ -307,7 +316,7 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
   // The crease probes, bucketed by cover_distance.
   const double cover = domain.cover_distance;
   const std::vector<CreaseProbe> all_probes =
-      crease_probes(domain.input, topology, kProbeStep * cover);
+      crease_probes(domain.input, domain.folds, kProbeStep * cover);
   PointGrid probe_grid(cover > 0 ? cover : 1.0);
   for (std::uint32_t k = 0; k < all_probes.size(); ++k)
     probe_grid.insert(k, all_probes[k].position);

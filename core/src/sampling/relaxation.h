@@ -43,12 +43,25 @@
 #include "bluedart/core/domain/surface_location.h"
 #include "bluedart/core/features/classification.h"
 #include "bluedart/core/mesh/mesh.h"
+#include "bluedart/core/mesh/topology.h"
 #include "sampling/radius_field.h"
 
 namespace bluedart::core::detail {
 
+/// An input edge between exactly two faces whose normals are more than 25 degrees apart: the
+/// folds the crease steps and the crease probes follow. `a < b`; `faces` in increasing order.
+struct FoldEdge {
+  VertexIndex a = 0, b = 0;
+  std::array<FaceIndex, 2> faces{};
+};
+
+/// The fold edges of `input`, sorted by (a, b), read off the tables sample() built once
+/// (so the relaxation needs no topology of its own). Time linear in the edge count.
+std::vector<FoldEdge> fold_edges(const TriangleMesh& input, const MeshTopology& topology);
+
 struct RelaxationDomain {
   const TriangleMesh& input;
+  std::span<const FoldEdge> folds;  // fold_edges(input, its topology)
   const SurfaceGraph& graph;
   std::span<const Eigen::Vector3d> positions;  // per M_sub vertex
   std::span<const SurfaceLocation> location;   // per M_sub vertex, on the input
