@@ -25,6 +25,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -376,6 +377,94 @@ void print_density(const core::TriangleMesh& input, const core::PointSet& points
   }
 }
 
+// The tightest pairs (--tight K), which set rho: the pairs closer than 0.8 d_max in the
+// reference metric counted by kind (a corner in it, a capped radius in it, both on creases,
+// one on a crease, both smooth on one sheet, across a fold or thin part: normals more than 60
+// degrees apart), then the K closest with their distance and chord / d_max, distance /
+// (R_i + R_j), the angle between the normals, and per sample its class, radius / d_max, how
+// many input corners its place has weight on (1: an input vertex, 2: an input edge) and
+// whether it sits where `before` (the unrelaxed set, when given) had a sample (kept).
+void print_tight(const core::TriangleMesh& mesh, const core::PointSet& points,
+                 const core::PointSet* before, std::size_t shown, const std::string& label) {
+  if (points.size() < 2 || points.radii.size() != points.size() ||
+      points.classes.size() != points.size())
+    return;
+  const double d_max = bluedart::testing::packing_distance(mesh, points.size());
+  const bluedart::testing::ReferenceMetric metric(mesh, points.positions, d_max / 8);
+  std::vector<float> radii = points.radii;
+  std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
+  const float median_radius = radii[radii.size() / 2];
+  struct Pair {
+    double distance;
+    std::size_t i, j;
+  };
+  std::vector<Pair> pairs;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    metric.search_within(metric.point_node(i), 0.8 * d_max, [&](int node, double d) {
+      const int first_point = metric.point_node(0);
+      if (node < first_point) return;
+      const auto j = static_cast<std::size_t>(node - first_point);
+      if (j > i && j < points.size()) pairs.push_back({d, i, j});
+    });
+  }
+  std::sort(pairs.begin(), pairs.end(),
+            [](const Pair& x, const Pair& y) { return x.distance < y.distance; });
+  std::vector<Eigen::Vector3d> kept;
+  if (before) kept = before->positions;
+  std::sort(kept.begin(), kept.end(), [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+  });
+  auto is_kept = [&](std::size_t i) {
+    return std::binary_search(kept.begin(), kept.end(), points.positions[i],
+                              [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+                                return std::lexicographical_compare(a.data(), a.data() + 3,
+                                                                    b.data(), b.data() + 3);
+                              });
+  };
+  auto is_capped = [&](std::size_t i) { return points.radii[i] < 0.999f * median_radius; };
+  auto angle_of = [&](std::size_t i, std::size_t j) {
+    if (points.normals.size() != points.size()) return 0.0;
+    return std::acos(std::clamp(points.normals[i].dot(points.normals[j]), -1.0, 1.0)) * 180 /
+           std::numbers::pi;
+  };
+  const char* kinds[] = {"corner", "capped", "crease-crease", "crease-smooth", "smooth", "across"};
+  auto kind_of = [&](const Pair& pair) {
+    const auto ci = points.classes[pair.i], cj = points.classes[pair.j];
+    if (ci == core::VertexClass::kCorner || cj == core::VertexClass::kCorner) return 0;
+    if (is_capped(pair.i) || is_capped(pair.j)) return 1;
+    if (ci == core::VertexClass::kSharp && cj == core::VertexClass::kSharp) return 2;
+    if (ci == core::VertexClass::kSharp || cj == core::VertexClass::kSharp) return 3;
+    return angle_of(pair.i, pair.j) > 60 ? 5 : 4;
+  };
+  std::size_t by_kind[6] = {};
+  for (const Pair& pair : pairs) ++by_kind[kind_of(pair)];
+  std::fprintf(stderr, "  %s tight: %zu pairs under 0.8 d_max (d_max %.4f, 2 R_med %.3f d_max):",
+               label.c_str(), pairs.size(), d_max, 2 * median_radius / d_max);
+  for (int k = 0; k < 6; ++k) std::fprintf(stderr, " %s %zu", kinds[k], by_kind[k]);
+  std::fprintf(stderr, "\n");
+  const char* class_names[] = {"smooth", "sharp", "corner"};
+  auto support = [&](std::size_t i) {
+    if (points.barycentrics.size() != points.size()) return 0;
+    int count = 0;
+    for (int k = 0; k < 3; ++k) count += points.barycentrics[i][k] != 0.0f;
+    return count;
+  };
+  for (std::size_t k = 0; k < std::min(shown, pairs.size()); ++k) {
+    const Pair& pair = pairs[k];
+    std::fprintf(stderr, "    %.4f d_max (%.3f of R_i + R_j), chord %.4f, %5.1f deg, %-13s:",
+                 pair.distance / d_max,
+                 pair.distance / (points.radii[pair.i] + points.radii[pair.j]),
+                 (points.positions[pair.i] - points.positions[pair.j]).norm() / d_max,
+                 angle_of(pair.i, pair.j), kinds[kind_of(pair)]);
+    for (const std::size_t i : {pair.i, pair.j}) {
+      std::fprintf(stderr, " [#%zu %s R %.3f on %d%s]", i,
+                   class_names[static_cast<int>(points.classes[i])], points.radii[i] / d_max,
+                   support(i), before ? (is_kept(i) ? " kept" : " moved") : "");
+    }
+    std::fprintf(stderr, "\n");
+  }
+}
+
 std::vector<std::string> split(const std::string& text) {
   std::vector<std::string> items;
   std::stringstream list(text);
@@ -390,7 +479,7 @@ int usage(const char* program) {
       stderr,
       "usage: %s [--data DIR] [--samples N] [--shapes a,b,...] [--seed S]\n"
       "          [--mode uniform|adaptive|both] [--samplers paper,ours,relax] [--relax K]\n"
-      "          [--no-lfe] [--uncovered] [--density] [--first-pass]\n"
+      "          [--no-lfe] [--uncovered] [--density] [--tight K] [--first-pass]\n"
       "       %s --write-meshes DIR [--levels K] [--shapes a,b,...] [--data DIR]\n"
       "       %s --judge MESH POINTS [--label NAME] [--time-ms T] [--samples N] [--no-lfe]\n"
       "  shapes: builtin:NAME, a path, or a file under DIR/meshes (default: the CAD\n"
@@ -401,6 +490,8 @@ int usage(const char* program) {
       "  --uncovered prints, on stderr, where the judge's creases are uncovered and why.\n"
       "  --density prints, on stderr, the samples' density (a local rho) by distance\n"
       "  to the judge's creases, and the feature samples' 1-D packing.\n"
+      "  --tight K prints, on stderr, the pairs closer than 0.8 d_max by kind and the K\n"
+      "  closest (classes, radii, angle; with ours before relax: which samples moved).\n"
       "  --first-pass samples once more with one pass accepted within 50%% of N (the count\n"
       "  control's first pass, at the count model's first scale) for the last column.\n"
       "  --write-meshes writes each mesh as DIR/NAME.obj, with --levels K midpoint-\n"
@@ -421,6 +512,7 @@ int main(int argc, char** argv) {
   bool with_uncovered = false;
   bool with_density = false;
   bool with_first_pass = false;
+  std::size_t tight_shown = 0;
   std::string write_dir;
   int relax_sweeps = 4;
   int levels = 0;
@@ -475,6 +567,8 @@ int main(int argc, char** argv) {
       with_uncovered = true;
     } else if (arg == "--density") {
       with_density = true;
+    } else if (arg == "--tight" && has_value) {
+      tight_shown = std::stoul(argv[++i]);
     } else if (arg == "--first-pass") {
       with_first_pass = true;
     } else if (arg == "--write-meshes" && has_value) {
@@ -561,6 +655,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: %zu vertices, %zu faces\n", name.c_str(), mesh->positions.size(),
                  mesh->faces.size());
     for (const bool adaptive : adaptive_modes) {
+      std::optional<core::PointSet> unrelaxed;  // ours, for --tight's kept samples
       for (const std::string& sampler : samplers) {
         core::SampleOptions run = sampler == "paper" ? paper_sampler(options) : options;
         if (sampler == "relax") run.relax_sweeps = relax_sweeps;
@@ -592,6 +687,11 @@ int main(int argc, char** argv) {
         measure(*mesh, set->points, row, with_lfe);
         if (with_uncovered) print_uncovered(*mesh, set->points, row.mesh + " " + row.mode);
         if (with_density) print_density(*mesh, set->points, row.mesh + " " + row.mode);
+        if (tight_shown > 0) {
+          print_tight(*mesh, set->points, sampler == "relax" && unrelaxed ? &*unrelaxed : nullptr,
+                      tight_shown, row.mesh + " " + sampler + " " + row.mode);
+        }
+        if (sampler == "ours") unrelaxed = set->points;
       }
     }
   }
