@@ -59,10 +59,12 @@ Rows<T> make_rows(std::size_t vertex_count, const std::vector<std::pair<std::uin
   return rows;
 }
 
-// A crease segment at a vertex: the other end and an input face it lies in.
-struct CreaseStep {
-  std::uint32_t to;
-  std::uint32_t face;
+// Where a crease sample lies on its crease: at an input vertex, or on a crease path (a fold
+// edge, domain.folds) at parameter t in (0, 1) from its end a to its end b.
+struct CreaseSpot {
+  VertexIndex vertex = kNone;
+  std::uint32_t fold = kNone;
+  double t = 0;
 };
 
 // Barycentric coordinates of p (on the triangle's plane) in triangle abc, clamped to it.
@@ -80,13 +82,13 @@ Eigen::Vector3d coordinates_on(const Eigen::Vector3d& p, const Eigen::Vector3d& 
   return {1 - v - w, v, w};
 }
 
-// Where a candidate lies: its point, and either a planar face with coordinates or a crease
-// segment with its parameter.
+// Where a candidate lies: its point, and either a planar face with coordinates, a crease
+// path with its parameter, or an M_sub vertex.
 struct Place {
   Eigen::Vector3d position;
-  std::uint32_t face = kNone;  // planar face (on a crease segment: the input face)
+  std::uint32_t face = kNone;  // planar face (on a crease path: its first input face)
   Eigen::Vector3d coordinates{1, 0, 0};
-  std::uint32_t from = kNone, to = kNone;  // crease segment (from == to: at a vertex)
+  std::uint32_t fold = kNone;  // crease path (domain.folds), at t in [0, 1] from a to b
   double t = 0;
   std::uint32_t vertex = kNone;  // an M_sub vertex itself
 };
@@ -174,49 +176,28 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
   if (points.empty() || sweeps <= 0) return true;
   const std::size_t vertex_count = domain.graph.vertex_count();
   const std::size_t count = points.size();
-  auto is_feature = [&](std::uint32_t v) { return domain.classes[v] != VertexClass::kSmooth; };
 
-  // The planar faces at each vertex, and the crease segments: planar-face sides with both
-  // ends non-smooth whose two faces fold.
+  // The planar faces at each vertex.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> face_pairs;
-  std::vector<std::array<std::uint32_t, 3>> sides;  // (low end, high end, face)
   for (std::uint32_t f = 0; f < domain.planar_faces.size(); ++f) {
-    const auto& corners = domain.planar_faces[f];
-    for (int k = 0; k < 3; ++k) {
-      face_pairs.push_back({corners[k], f});
-      const std::uint32_t a = corners[k], b = corners[(k + 1) % 3];
-      if (is_feature(a) && is_feature(b)) sides.push_back({std::min(a, b), std::max(a, b), f});
-    }
+    for (const std::uint32_t corner : domain.planar_faces[f]) face_pairs.push_back({corner, f});
   }
   const Rows<std::uint32_t> faces_at = make_rows(vertex_count, face_pairs);
-  std::vector<Eigen::Vector3d> face_normals(domain.planar_faces.size());
-  for (std::uint32_t f = 0; f < domain.planar_faces.size(); ++f) {
-    const auto& c = domain.planar_faces[f];
-    face_normals[f] = (domain.positions[c[1]] - domain.positions[c[0]])
-                          .cross(domain.positions[c[2]] - domain.positions[c[0]])
-                          .normalized();
-  }
-  std::sort(sides.begin(), sides.end());
-  std::vector<std::pair<std::uint32_t, CreaseStep>> step_pairs;
-  for (std::size_t k = 0; k < sides.size();) {
-    std::size_t end = k + 1;
-    while (end < sides.size() && sides[end][0] == sides[k][0] && sides[end][1] == sides[k][1])
-      ++end;
-    bool folds = false;
-    for (std::size_t x = k; x < end; ++x) {
-      for (std::size_t y = x + 1; y < end; ++y) {
-        folds = folds || face_normals[sides[x][2]].dot(face_normals[sides[y][2]]) < kCreaseFold;
-      }
-    }
-    if (folds) {
-      const std::uint32_t face = domain.planar_face_input[sides[k][2]];
-      step_pairs.push_back({sides[k][0], {sides[k][1], face}});
-      step_pairs.push_back({sides[k][1], {sides[k][0], face}});
-    }
-    k = end;
-  }
-  // And the graph edges along an input crease edge (both ends on it, its faces folding by more
-  // than 25 degrees), where M_sub's faces beside it straddle another input edge (not planar).
+
+  // The crease paths: the fold edges whose M_sub vertices (their two ends, input vertices
+  // that M_sub keeps, and those between) are all non-smooth. Per path its M_sub vertices by
+  // parameter (the anchors of the places on it), per input vertex the paths at it.
+  const std::span<const FoldEdge> folds = domain.folds;
+  auto fold_of = [&](VertexIndex a, VertexIndex b) {
+    const FoldEdge key{std::min(a, b), std::max(a, b)};
+    const auto at = std::lower_bound(
+        folds.begin(), folds.end(), key,
+        [](const FoldEdge& x, const FoldEdge& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+    return at != folds.end() && at->a == key.a && at->b == key.b
+               ? static_cast<std::uint32_t>(at - folds.begin())
+               : kNone;
+  };
+  // The input corners a location has weight on (1: an input vertex, 2: an input edge).
   auto support = [&](const SurfaceLocation& at, std::array<VertexIndex, 3>& ids) {
     int size = 0;
     for (int k = 0; k < 3; ++k) {
@@ -224,52 +205,62 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
     }
     return size;
   };
-  for (std::uint32_t a = 0; a < vertex_count; ++a) {
-    if (!is_feature(a)) continue;
-    std::array<VertexIndex, 3> ids_a{}, ids_b{};
-    const int size_a = support(domain.location[a], ids_a);
-    if (size_a > 2) continue;
-    for (std::uint32_t k = domain.graph.offsets[a]; k < domain.graph.offsets[a + 1]; ++k) {
-      const std::uint32_t b = domain.graph.neighbors[k];
-      if (b < a || !is_feature(b)) continue;
-      const int size_b = support(domain.location[b], ids_b);
-      if (size_b > 2) continue;
-      std::array<VertexIndex, 4> ends{};
-      int count_ends = 0;
-      for (int x = 0; x < size_a + size_b; ++x) {
-        const VertexIndex id = x < size_a ? ids_a[x] : ids_b[x - size_a];
-        if (std::find(ends.begin(), ends.begin() + count_ends, id) == ends.begin() + count_ends)
-          ends[count_ends++] = id;
-      }
-      if (count_ends != 2) continue;
-      const FoldEdge key{std::min(ends[0], ends[1]), std::max(ends[0], ends[1])};
-      const auto fold = std::lower_bound(
-          domain.folds.begin(), domain.folds.end(), key,
-          [](const FoldEdge& x, const FoldEdge& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
-      if (fold == domain.folds.end() || fold->a != key.a || fold->b != key.b) continue;
-      step_pairs.push_back({a, {b, fold->faces[0]}});
-      step_pairs.push_back({b, {a, fold->faces[0]}});
+  auto parameter_on = [&](const FoldEdge& fold, const SurfaceLocation& at) {
+    double weight_a = 0, weight_b = 0;
+    for (int k = 0; k < 3; ++k) {
+      const VertexIndex v = domain.input.faces[at.face][k];
+      weight_a += v == fold.a ? at.barycentric[k] : 0.0f;
+      weight_b += v == fold.b ? at.barycentric[k] : 0.0f;
+    }
+    return weight_a + weight_b > 0 ? weight_b / (weight_a + weight_b) : 0.0;
+  };
+  std::vector<std::uint8_t> is_path(folds.size(), 1);
+  std::vector<std::pair<std::uint32_t, std::pair<double, std::uint32_t>>> on_path;
+  std::vector<std::uint32_t> at_input(domain.input.positions.size(), kNone);  // M_sub vertex
+  for (std::uint32_t v = 0; v < vertex_count; ++v) {
+    std::array<VertexIndex, 3> ids{};
+    const int size = support(domain.location[v], ids);
+    if (size == 1) {
+      at_input[ids[0]] = v;
+    } else if (size == 2) {
+      const std::uint32_t e = fold_of(ids[0], ids[1]);
+      if (e == kNone) continue;
+      if (domain.classes[v] == VertexClass::kSmooth) is_path[e] = 0;
+      on_path.push_back({e, {parameter_on(folds[e], domain.location[v]), v}});
     }
   }
-  std::sort(step_pairs.begin(), step_pairs.end(), [](const auto& x, const auto& y) {
-    return x.first != y.first ? x.first < y.first : x.second.to < y.second.to;
-  });
-  step_pairs.erase(std::unique(step_pairs.begin(), step_pairs.end(),
-                               [](const auto& x, const auto& y) {
-                                 return x.first == y.first && x.second.to == y.second.to;
-                               }),
-                   step_pairs.end());
-  const Rows<CreaseStep> crease_at = make_rows(vertex_count, step_pairs);
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> path_pairs;  // (input vertex, path)
+  for (std::uint32_t e = 0; e < folds.size(); ++e) {
+    const std::uint32_t a = at_input[folds[e].a], b = at_input[folds[e].b];
+    if (a == kNone || b == kNone || domain.classes[a] == VertexClass::kSmooth ||
+        domain.classes[b] == VertexClass::kSmooth)
+      is_path[e] = 0;
+    if (!is_path[e]) continue;
+    on_path.push_back({e, {0.0, a}});
+    on_path.push_back({e, {1.0, b}});
+    path_pairs.push_back({folds[e].a, e});
+    path_pairs.push_back({folds[e].b, e});
+  }
+  std::sort(on_path.begin(), on_path.end());
+  const Rows<std::pair<double, std::uint32_t>> path_vertices = make_rows(folds.size(), on_path);
+  const Rows<std::uint32_t> paths_at = make_rows(domain.input.positions.size(), path_pairs);
 
   // Per sample: normal (of its input face), its offset from its anchor.
   double max_radius = 0;
   for (const RelaxPoint& p : points) max_radius = std::max<double>(max_radius, p.radius);
   std::vector<Eigen::Vector3f> normals(count);
-  std::vector<Place> spot(count);  // crease samples: where on their crease
+  std::vector<CreaseSpot> spot(count);  // crease samples: where on their crease
   std::vector<double> offset(count, 0.0);
   for (std::size_t i = 0; i < count; ++i) {
     normals[i] = face_normal(domain.input, points[i].location.face).cast<float>();
-    spot[i].from = spot[i].to = points[i].anchor;
+    std::array<VertexIndex, 3> ids{};
+    const int size = support(points[i].location, ids);
+    if (size == 1) spot[i].vertex = ids[0];
+    const std::uint32_t e = size == 2 ? fold_of(ids[0], ids[1]) : kNone;
+    if (e != kNone && is_path[e]) {
+      spot[i].fold = e;
+      spot[i].t = parameter_on(folds[e], points[i].location);
+    }
     offset[i] = (points[i].position - domain.positions[points[i].anchor]).norm();
   }
   std::vector<std::uint32_t> sample_at(vertex_count, kNone);  // a sample anchored there
@@ -449,47 +440,49 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
 
   // The candidate places of sample i.
   std::vector<Place> places;
-  // Crease samples walk along the crease segments, from their spot towards either end and
-  // on past a vertex onto the segments there, by a step length.
+  // Crease samples walk along the crease paths, from their spot towards either end and on
+  // past an end onto the other paths there, by a step length.
   auto crease_places = [&](std::uint32_t i) {
-    const Place& at = spot[i];
-    auto walk = [&](std::uint32_t a, std::uint32_t b, std::uint32_t face, double t, double length) {
-      const Eigen::Vector3d& pa = domain.positions[a];
-      const Eigen::Vector3d& pb = domain.positions[b];
-      const double side = (pb - pa).norm();
-      if (!(side > 0)) return;
-      const double rest = (1 - t) * side;
-      auto put = [&](std::uint32_t from, std::uint32_t to, std::uint32_t on, double along) {
-        Place place;
-        place.from = from;
-        place.to = to;
-        place.face = on;
-        place.t = along;
-        place.position =
-            domain.positions[from] + along * (domain.positions[to] - domain.positions[from]);
-        places.push_back(place);
-      };
-      if (length <= rest) {
-        put(a, b, face, t + length / side);
-        return;
-      }
-      const double left = length - rest;
-      for (const CreaseStep& step : crease_at.of(b)) {
-        if (step.to == a) continue;
-        const double next = (domain.positions[step.to] - pb).norm();
-        if (next > 0) put(b, step.to, step.face, std::min(1.0, left / next));
+    const CreaseSpot& at = spot[i];
+    auto put = [&](std::uint32_t e, double t) {
+      const FoldEdge& fold = folds[e];
+      Place place;
+      place.fold = e;
+      place.t = t;
+      place.face = fold.faces[0];
+      place.position = domain.input.positions[fold.a] +
+                       t * (domain.input.positions[fold.b] - domain.input.positions[fold.a]);
+      places.push_back(place);
+    };
+    auto length_of = [&](std::uint32_t e) {
+      return (domain.input.positions[folds[e].b] - domain.input.positions[folds[e].a]).norm();
+    };
+    auto from_vertex = [&](VertexIndex v, std::uint32_t except, double length) {
+      for (const std::uint32_t e : paths_at.of(v)) {
+        const double side = length_of(e);
+        if (e == except || !(side > 0)) continue;
+        const double along = std::min(1.0, length / side);
+        put(e, folds[e].a == v ? along : 1.0 - along);
       }
     };
     const double radius = points[i].radius;
     for (const double step : {0.25, 0.125, 0.0625, 0.03125, 0.015625}) {
       const double length = step * radius;
-      if (at.from == at.to) {
-        for (const CreaseStep& next : crease_at.of(at.from)) {
-          walk(at.from, next.to, next.face, 0.0, length);
-        }
+      if (at.fold == kNone) {
+        if (at.vertex != kNone) from_vertex(at.vertex, kNone, length);
+        continue;
+      }
+      const double side = length_of(at.fold);
+      const double to_b = (1 - at.t) * side, to_a = at.t * side;
+      if (length <= to_b) {
+        put(at.fold, at.t + length / side);
       } else {
-        walk(at.from, at.to, at.face, at.t, length);
-        walk(at.to, at.from, at.face, 1.0 - at.t, length);
+        from_vertex(folds[at.fold].b, at.fold, length - to_b);
+      }
+      if (length <= to_a) {
+        put(at.fold, at.t - length / side);
+      } else {
+        from_vertex(folds[at.fold].a, at.fold, length - to_a);
       }
     }
   };
@@ -551,12 +544,30 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
     if (place.vertex != kNone) {
       self.location = domain.location[place.vertex];
       self.anchor = place.vertex;
-    } else if (place.from != kNone) {
-      self.location = location_between(domain.input, domain.location[place.from],
-                                       domain.location[place.to], place.t, place.face);
-      self.anchor = place.t < 0.5 ? place.from : place.to;
-      spot[i] = place;
-      if (place.t == 0 || place.t == 1) spot[i].from = spot[i].to = self.anchor;
+    } else if (place.fold != kNone) {
+      const FoldEdge& fold = folds[place.fold];
+      const double t = std::clamp(place.t, 0.0, 1.0);
+      self.location.face = place.face;
+      for (int k = 0; k < 3; ++k) {
+        const VertexIndex v = domain.input.faces[place.face][k];
+        self.location.barycentric[k] = v == fold.a   ? static_cast<float>(1 - t)
+                                       : v == fold.b ? static_cast<float>(t)
+                                                     : 0.0f;
+      }
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const auto& [along, v] : path_vertices.of(place.fold)) {
+        if (std::abs(along - t) < nearest) {
+          nearest = std::abs(along - t);
+          self.anchor = v;
+        }
+      }
+      spot[i] = CreaseSpot{};
+      if (t <= 0 || t >= 1) {
+        spot[i].vertex = t <= 0 ? fold.a : fold.b;
+      } else {
+        spot[i].fold = place.fold;
+        spot[i].t = t;
+      }
     } else {
       const auto& c = domain.planar_faces[place.face];
       const FaceIndex face = domain.planar_face_input[place.face];
@@ -610,7 +621,7 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
       for (const Place& place : places) {
         if ((place.position - self.position).norm() > limit) continue;
         const FaceIndex face = place.vertex != kNone ? domain.location[place.vertex].face
-                               : place.from != kNone ? place.face  // an input face
+                               : place.fold != kNone ? place.face  // an input face
                                                      : domain.planar_face_input[place.face];
         const Gap gap = gap_of(i, place.position, face_normal(domain.input, face), true);
         if (gap.is_clear && gap.judged > best && keeps_cover(place.position)) {
