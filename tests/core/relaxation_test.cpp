@@ -155,6 +155,41 @@ TEST(Relaxation, OpensPairsAcrossCreasesAndKeepsCreasesCovered) {
   EXPECT_GE(judged_after.crease_fraction(), judged_before.crease_fraction());
 }
 
+// Issue 20 on a plate thinner than the radius, whose rim's creases M_sub follows with no
+// edge of its own (the intrinsic flips cross the rim): while the crease samples stepped along
+// M_sub's sides, those on the rim had no step, stayed where the throw left them and set rho
+// (0.773 -> 0.776 here, every crease sample kept). They walk along the input's crease edges
+// now: most of them move and the rim's pairs open.
+TEST(Relaxation, MovesCreaseSamplesWhereNoSubdivisionEdgeFollowsTheCrease) {
+  const TriangleMesh mesh = *make_shape("thin_plate", 24);
+  const auto [plain, relaxed] = uniform_then_relaxed(mesh);
+  ASSERT_EQ(relaxed.points.size(), plain.points.size());
+  std::size_t sharp = 0, moved = 0;
+  for (std::size_t i = 0; i < relaxed.points.size(); ++i) {
+    if (plain.points.classes[i] != VertexClass::kSharp) continue;
+    ++sharp;
+    moved += relaxed.points.positions[i] != plain.points.positions[i] ? 1 : 0;
+  }
+  const auto before = testing::spacing_figures(mesh, plain.points);
+  const auto after = testing::spacing_figures(mesh, relaxed.points);
+  const auto judged_before = testing::judge_figures(mesh, plain.points);
+  const auto judged_after = testing::judge_figures(mesh, relaxed.points);
+  std::printf(
+      "thin_plate N=%zu: crease samples moved %zu/%zu, rho %.3f -> %.3f, worst pair %.3f -> "
+      "%.3f, judge creases %.4f -> %.4f\n",
+      plain.points.size(), moved, sharp, before.rho, after.rho, before.worst_pair, after.worst_pair,
+      judged_before.crease_fraction(), judged_after.crease_fraction());
+  ASSERT_GT(sharp, 0u);
+  EXPECT_GT(moved, sharp / 2);
+  EXPECT_GE(after.rho, before.rho + 0.01);
+  EXPECT_GE(after.worst_pair, 0.99);
+  EXPECT_EQ(after.overlap_fraction, 0.0);
+  EXPECT_LE(after.coverage, 1.3);
+  EXPECT_GE(judged_after.crease_fraction(), judged_before.crease_fraction());
+  EXPECT_EQ(judged_after.corners_hit, judged_before.corners_hit);
+  EXPECT_LE(low_frequency_energy(mesh, relaxed.points), low_frequency_energy(mesh, plain.points));
+}
+
 TEST(Relaxation, KeepsCornersAndClassesAndIsDeterministic) {
   const TriangleMesh mesh = *make_shape("cube", 10);
   SampleOptions options;

@@ -59,6 +59,12 @@ Rows<T> make_rows(std::size_t vertex_count, const std::vector<std::pair<std::uin
   return rows;
 }
 
+// A crease segment at a vertex: the other end and an input face it lies in.
+struct CreaseStep {
+  std::uint32_t to;
+  std::uint32_t face;
+};
+
 // Where a crease sample lies on its crease: at an input vertex, or on a crease path (a fold
 // edge, domain.folds) at parameter t in (0, 1) from its end a to its end b.
 struct CreaseSpot {
@@ -83,12 +89,13 @@ Eigen::Vector3d coordinates_on(const Eigen::Vector3d& p, const Eigen::Vector3d& 
 }
 
 // Where a candidate lies: its point, and either a planar face with coordinates, a crease
-// path with its parameter, or an M_sub vertex.
+// segment or a crease path with its parameter, or an M_sub vertex.
 struct Place {
   Eigen::Vector3d position;
-  std::uint32_t face = kNone;  // planar face (on a crease path: its first input face)
+  std::uint32_t face = kNone;  // planar face (on a crease segment or path: an input face)
   Eigen::Vector3d coordinates{1, 0, 0};
-  std::uint32_t fold = kNone;  // crease path (domain.folds), at t in [0, 1] from a to b
+  std::uint32_t from = kNone, to = kNone;  // crease segment (from == to: at a vertex)
+  std::uint32_t fold = kNone;              // crease path (domain.folds), at t in [0, 1] from a to b
   double t = 0;
   std::uint32_t vertex = kNone;  // an M_sub vertex itself
 };
@@ -177,12 +184,92 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
   const std::size_t vertex_count = domain.graph.vertex_count();
   const std::size_t count = points.size();
 
-  // The planar faces at each vertex.
+  auto support = [&](const SurfaceLocation& at, std::array<VertexIndex, 3>& ids) {
+    int size = 0;
+    for (int k = 0; k < 3; ++k) {
+      if (at.barycentric[k] != 0.0f) ids[size++] = domain.input.faces[at.face][k];
+    }
+    return size;
+  };
+  auto is_feature = [&](std::uint32_t v) { return domain.classes[v] != VertexClass::kSmooth; };
+
+  // The planar faces at each vertex, and the crease segments: planar-face sides with both
+  // ends non-smooth whose two faces fold.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> face_pairs;
+  std::vector<std::array<std::uint32_t, 3>> sides;  // (low end, high end, face)
   for (std::uint32_t f = 0; f < domain.planar_faces.size(); ++f) {
-    for (const std::uint32_t corner : domain.planar_faces[f]) face_pairs.push_back({corner, f});
+    const auto& corners = domain.planar_faces[f];
+    for (int k = 0; k < 3; ++k) {
+      face_pairs.push_back({corners[k], f});
+      const std::uint32_t a = corners[k], b = corners[(k + 1) % 3];
+      if (is_feature(a) && is_feature(b)) sides.push_back({std::min(a, b), std::max(a, b), f});
+    }
   }
   const Rows<std::uint32_t> faces_at = make_rows(vertex_count, face_pairs);
+  std::vector<Eigen::Vector3d> face_normals(domain.planar_faces.size());
+  for (std::uint32_t f = 0; f < domain.planar_faces.size(); ++f) {
+    const auto& c = domain.planar_faces[f];
+    face_normals[f] = (domain.positions[c[1]] - domain.positions[c[0]])
+                          .cross(domain.positions[c[2]] - domain.positions[c[0]])
+                          .normalized();
+  }
+  std::sort(sides.begin(), sides.end());
+  std::vector<std::pair<std::uint32_t, CreaseStep>> step_pairs;
+  for (std::size_t k = 0; k < sides.size();) {
+    std::size_t end = k + 1;
+    while (end < sides.size() && sides[end][0] == sides[k][0] && sides[end][1] == sides[k][1])
+      ++end;
+    bool folds = false;
+    for (std::size_t x = k; x < end; ++x) {
+      for (std::size_t y = x + 1; y < end; ++y) {
+        folds = folds || face_normals[sides[x][2]].dot(face_normals[sides[y][2]]) < kCreaseFold;
+      }
+    }
+    if (folds) {
+      const std::uint32_t face = domain.planar_face_input[sides[k][2]];
+      step_pairs.push_back({sides[k][0], {sides[k][1], face}});
+      step_pairs.push_back({sides[k][1], {sides[k][0], face}});
+    }
+    k = end;
+  }
+  // And the graph edges along an input crease edge (both ends on it, its faces folding by more
+  // than 25 degrees), where M_sub's faces beside it straddle another input edge (not planar).
+  for (std::uint32_t a = 0; a < vertex_count; ++a) {
+    if (!is_feature(a)) continue;
+    std::array<VertexIndex, 3> ids_a{}, ids_b{};
+    const int size_a = support(domain.location[a], ids_a);
+    if (size_a > 2) continue;
+    for (std::uint32_t k = domain.graph.offsets[a]; k < domain.graph.offsets[a + 1]; ++k) {
+      const std::uint32_t b = domain.graph.neighbors[k];
+      if (b < a || !is_feature(b)) continue;
+      const int size_b = support(domain.location[b], ids_b);
+      if (size_b > 2) continue;
+      std::array<VertexIndex, 4> ends{};
+      int count_ends = 0;
+      for (int x = 0; x < size_a + size_b; ++x) {
+        const VertexIndex id = x < size_a ? ids_a[x] : ids_b[x - size_a];
+        if (std::find(ends.begin(), ends.begin() + count_ends, id) == ends.begin() + count_ends)
+          ends[count_ends++] = id;
+      }
+      if (count_ends != 2) continue;
+      const FoldEdge key{std::min(ends[0], ends[1]), std::max(ends[0], ends[1])};
+      const auto fold = std::lower_bound(
+          domain.folds.begin(), domain.folds.end(), key,
+          [](const FoldEdge& x, const FoldEdge& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+      if (fold == domain.folds.end() || fold->a != key.a || fold->b != key.b) continue;
+      step_pairs.push_back({a, {b, fold->faces[0]}});
+      step_pairs.push_back({b, {a, fold->faces[0]}});
+    }
+  }
+  std::sort(step_pairs.begin(), step_pairs.end(), [](const auto& x, const auto& y) {
+    return x.first != y.first ? x.first < y.first : x.second.to < y.second.to;
+  });
+  step_pairs.erase(std::unique(step_pairs.begin(), step_pairs.end(),
+                               [](const auto& x, const auto& y) {
+                                 return x.first == y.first && x.second.to == y.second.to;
+                               }),
+                   step_pairs.end());
+  const Rows<CreaseStep> crease_at = make_rows(vertex_count, step_pairs);
 
   // The crease paths: the fold edges whose M_sub vertices (their two ends, input vertices
   // that M_sub keeps, and those between) are all non-smooth. Per path its M_sub vertices by
@@ -196,14 +283,6 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
     return at != folds.end() && at->a == key.a && at->b == key.b
                ? static_cast<std::uint32_t>(at - folds.begin())
                : kNone;
-  };
-  // The input corners a location has weight on (1: an input vertex, 2: an input edge).
-  auto support = [&](const SurfaceLocation& at, std::array<VertexIndex, 3>& ids) {
-    int size = 0;
-    for (int k = 0; k < 3; ++k) {
-      if (at.barycentric[k] != 0.0f) ids[size++] = domain.input.faces[at.face][k];
-    }
-    return size;
   };
   auto parameter_on = [&](const FoldEdge& fold, const SurfaceLocation& at) {
     double weight_a = 0, weight_b = 0;
@@ -249,17 +328,24 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
   double max_radius = 0;
   for (const RelaxPoint& p : points) max_radius = std::max<double>(max_radius, p.radius);
   std::vector<Eigen::Vector3f> normals(count);
-  std::vector<CreaseSpot> spot(count);  // crease samples: where on their crease
+  // Crease samples: where on their crease; on a crease path (walks_folds) where M_sub has no
+  // crease segment at its place (the intrinsic flips left no M_sub edge along the crease).
+  std::vector<Place> spot(count);
+  std::vector<CreaseSpot> fold_spot(count);
+  std::vector<std::uint8_t> walks_folds(count, 0);
   std::vector<double> offset(count, 0.0);
   for (std::size_t i = 0; i < count; ++i) {
     normals[i] = face_normal(domain.input, points[i].location.face).cast<float>();
+    spot[i].from = spot[i].to = points[i].anchor;
+    walks_folds[i] =
+        points[i].point_class == VertexClass::kSharp && crease_at.of(points[i].anchor).empty();
     std::array<VertexIndex, 3> ids{};
     const int size = support(points[i].location, ids);
-    if (size == 1) spot[i].vertex = ids[0];
+    if (size == 1) fold_spot[i].vertex = ids[0];
     const std::uint32_t e = size == 2 ? fold_of(ids[0], ids[1]) : kNone;
     if (e != kNone && is_path[e]) {
-      spot[i].fold = e;
-      spot[i].t = parameter_on(folds[e], points[i].location);
+      fold_spot[i].fold = e;
+      fold_spot[i].t = parameter_on(folds[e], points[i].location);
     }
     offset[i] = (points[i].position - domain.positions[points[i].anchor]).norm();
   }
@@ -440,10 +526,10 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
 
   // The candidate places of sample i.
   std::vector<Place> places;
-  // Crease samples walk along the crease paths, from their spot towards either end and on
-  // past an end onto the other paths there, by a step length.
-  auto crease_places = [&](std::uint32_t i) {
-    const CreaseSpot& at = spot[i];
+  // Crease samples on a crease path walk along the paths, from their spot towards either end
+  // and on past an end onto the other paths there, by a step length.
+  auto fold_places = [&](std::uint32_t i) {
+    const CreaseSpot& at = fold_spot[i];
     auto put = [&](std::uint32_t e, double t) {
       const FoldEdge& fold = folds[e];
       Place place;
@@ -483,6 +569,50 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
         put(at.fold, at.t - length / side);
       } else {
         from_vertex(folds[at.fold].a, at.fold, length - to_a);
+      }
+    }
+  };
+  // Crease samples walk along the crease segments, from their spot towards either end and
+  // on past a vertex onto the segments there, by a step length.
+  auto crease_places = [&](std::uint32_t i) {
+    const Place& at = spot[i];
+    auto walk = [&](std::uint32_t a, std::uint32_t b, std::uint32_t face, double t, double length) {
+      const Eigen::Vector3d& pa = domain.positions[a];
+      const Eigen::Vector3d& pb = domain.positions[b];
+      const double side = (pb - pa).norm();
+      if (!(side > 0)) return;
+      const double rest = (1 - t) * side;
+      auto put = [&](std::uint32_t from, std::uint32_t to, std::uint32_t on, double along) {
+        Place place;
+        place.from = from;
+        place.to = to;
+        place.face = on;
+        place.t = along;
+        place.position =
+            domain.positions[from] + along * (domain.positions[to] - domain.positions[from]);
+        places.push_back(place);
+      };
+      if (length <= rest) {
+        put(a, b, face, t + length / side);
+        return;
+      }
+      const double left = length - rest;
+      for (const CreaseStep& step : crease_at.of(b)) {
+        if (step.to == a) continue;
+        const double next = (domain.positions[step.to] - pb).norm();
+        if (next > 0) put(b, step.to, step.face, std::min(1.0, left / next));
+      }
+    };
+    const double radius = points[i].radius;
+    for (const double step : {0.25, 0.125, 0.0625, 0.03125, 0.015625}) {
+      const double length = step * radius;
+      if (at.from == at.to) {
+        for (const CreaseStep& next : crease_at.of(at.from)) {
+          walk(at.from, next.to, next.face, 0.0, length);
+        }
+      } else {
+        walk(at.from, at.to, at.face, at.t, length);
+        walk(at.to, at.from, at.face, 1.0 - at.t, length);
       }
     }
   };
@@ -561,13 +691,19 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
           self.anchor = v;
         }
       }
-      spot[i] = CreaseSpot{};
+      fold_spot[i] = CreaseSpot{};
       if (t <= 0 || t >= 1) {
-        spot[i].vertex = t <= 0 ? fold.a : fold.b;
+        fold_spot[i].vertex = t <= 0 ? fold.a : fold.b;
       } else {
-        spot[i].fold = place.fold;
-        spot[i].t = t;
+        fold_spot[i].fold = place.fold;
+        fold_spot[i].t = t;
       }
+    } else if (place.from != kNone) {
+      self.location = location_between(domain.input, domain.location[place.from],
+                                       domain.location[place.to], place.t, place.face);
+      self.anchor = place.t < 0.5 ? place.from : place.to;
+      spot[i] = place;
+      if (place.t == 0 || place.t == 1) spot[i].from = spot[i].to = self.anchor;
     } else {
       const auto& c = domain.planar_faces[place.face];
       const FaceIndex face = domain.planar_face_input[place.face];
@@ -609,7 +745,9 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
       gather(i, 1.0);
       surroundings(i);
       places.clear();
-      if (self.point_class == VertexClass::kSharp) {
+      if (self.point_class == VertexClass::kSharp && walks_folds[i]) {
+        fold_places(i);
+      } else if (self.point_class == VertexClass::kSharp) {
         crease_places(i);
       } else {
         smooth_places(i);
@@ -621,8 +759,9 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
       for (const Place& place : places) {
         if ((place.position - self.position).norm() > limit) continue;
         const FaceIndex face = place.vertex != kNone ? domain.location[place.vertex].face
-                               : place.fold != kNone ? place.face  // an input face
-                                                     : domain.planar_face_input[place.face];
+                               : place.fold != kNone || place.from != kNone
+                                   ? place.face  // an input face
+                                   : domain.planar_face_input[place.face];
         const Gap gap = gap_of(i, place.position, face_normal(domain.input, face), true);
         if (gap.is_clear && gap.judged > best && keeps_cover(place.position)) {
           best = gap.judged;

@@ -14,8 +14,11 @@
 //   face: a point on them is on the surface), and the free M_sub vertices of its class;
 // - a crease sample (sharp class) moves along its crease only, a 1-D step: onto points of the
 //   crease segments at its place (M_sub sides with both ends non-smooth whose two planar faces
-//   fold by more than 25 degrees, or that lie on an input edge whose faces do), so it settles between its neighbours on the crease and on
-//   both faces beside it.
+//   fold by more than 25 degrees, or that lie on an input edge whose faces do), so it settles
+//   between its neighbours on the crease and on both faces beside it. Where M_sub has no such
+//   segment at its thrown place (the intrinsic flips left no M_sub edge along the crease, as
+//   on a thin plate's rim), it walks the crease paths instead: the input's fold edges whose
+//   M_sub vertices are all non-smooth, on past an end onto the paths there.
 // A sample keeps its radius. The new place must be clear in straight lines of every disk near
 // on the surface: |q - p_j| >= R_i + R_j (the chord bounds the geodesic from below, so no two
 // disks overlap in true geodesics; the gap fill's rule). Near on the surface: within
