@@ -35,6 +35,17 @@ std::pair<SampleSet, SampleSet> uniform_then_relaxed(const TriangleMesh& mesh) {
   return {std::move(plain), run(mesh, options)};
 }
 
+// Spacing (reference metric) and the issue-20 judge's figures of a set before and after.
+struct Judged {
+  testing::SpacingFigures before, after;
+  testing::JudgeFigures judged_before, judged_after;
+};
+Judged judge_both(const TriangleMesh& mesh, const SampleSet& plain, const SampleSet& relaxed) {
+  return {testing::spacing_figures(mesh, plain.points),
+          testing::spacing_figures(mesh, relaxed.points),
+          testing::judge_figures(mesh, plain.points), testing::judge_figures(mesh, relaxed.points)};
+}
+
 TEST(Relaxation, SpreadsSamplesWithoutOverlapInTrueGeodesics) {
   const TriangleMesh mesh = *make_shape("torus", 24);
   SampleOptions options;
@@ -136,10 +147,7 @@ TEST(Relaxation, OpensPairsAcrossCreasesAndKeepsCreasesCovered) {
   const TriangleMesh mesh = *make_shape("box12", 24);
   const auto [plain, relaxed] = uniform_then_relaxed(mesh);
   ASSERT_EQ(relaxed.points.size(), plain.points.size());
-  const auto before = testing::spacing_figures(mesh, plain.points);
-  const auto after = testing::spacing_figures(mesh, relaxed.points);
-  const auto judged_before = testing::judge_figures(mesh, plain.points);
-  const auto judged_after = testing::judge_figures(mesh, relaxed.points);
+  const auto [before, after, judged_before, judged_after] = judge_both(mesh, plain, relaxed);
   std::printf(
       "box12 N=%zu: rho %.3f -> %.3f, worst pair %.3f -> %.3f, coverage %.2f -> %.2f, judge "
       "corners %zu/%zu -> %zu/%zu, creases %.4f -> %.4f\n",
@@ -170,10 +178,7 @@ TEST(Relaxation, MovesCreaseSamplesWhereNoSubdivisionEdgeFollowsTheCrease) {
     ++sharp;
     moved += relaxed.points.positions[i] != plain.points.positions[i] ? 1 : 0;
   }
-  const auto before = testing::spacing_figures(mesh, plain.points);
-  const auto after = testing::spacing_figures(mesh, relaxed.points);
-  const auto judged_before = testing::judge_figures(mesh, plain.points);
-  const auto judged_after = testing::judge_figures(mesh, relaxed.points);
+  const auto [before, after, judged_before, judged_after] = judge_both(mesh, plain, relaxed);
   std::printf(
       "thin_plate N=%zu: crease samples moved %zu/%zu, rho %.3f -> %.3f, worst pair %.3f -> "
       "%.3f, judge creases %.4f -> %.4f\n",
