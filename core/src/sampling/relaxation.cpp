@@ -65,6 +65,14 @@ struct CreaseStep {
   std::uint32_t face;
 };
 
+// Where a crease sample lies on its crease: at an input vertex, or on a crease path (a fold
+// edge, domain.folds) at parameter t in (0, 1) from its end a to its end b.
+struct CreaseSpot {
+  VertexIndex vertex = kNone;
+  std::uint32_t fold = kNone;
+  double t = 0;
+};
+
 // Barycentric coordinates of p (on the triangle's plane) in triangle abc, clamped to it.
 Eigen::Vector3d coordinates_on(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
@@ -80,13 +88,14 @@ Eigen::Vector3d coordinates_on(const Eigen::Vector3d& p, const Eigen::Vector3d& 
   return {1 - v - w, v, w};
 }
 
-// Where a candidate lies: its point, and either a planar face with coordinates or a crease
-// segment with its parameter.
+// Where a candidate lies: its point, and either a planar face with coordinates, a crease
+// segment or a crease path with its parameter, or an M_sub vertex.
 struct Place {
   Eigen::Vector3d position;
-  std::uint32_t face = kNone;  // planar face (on a crease segment: the input face)
+  std::uint32_t face = kNone;  // planar face (on a crease segment or path: an input face)
   Eigen::Vector3d coordinates{1, 0, 0};
   std::uint32_t from = kNone, to = kNone;  // crease segment (from == to: at a vertex)
+  std::uint32_t fold = kNone;              // crease path (domain.folds), at t in [0, 1] from a to b
   double t = 0;
   std::uint32_t vertex = kNone;  // an M_sub vertex itself
 };
@@ -116,23 +125,21 @@ double hinge_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& np, const
   return std::max(chord, unfolded);
 }
 
-// Points along the input's crease edges (two faces folding past kProbeFold), `step` apart and
-// at both ends, with the two faces' normals and, per face, the sign the other face's plane
-// gives the points of this face (which side of the fold they lie on).
+// Points along the input's crease edges (fold edges past kProbeFold), `step` apart and at
+// both ends, with the two faces' normals and, per face, the sign the other face's plane gives
+// the points of this face (which side of the fold they lie on).
 struct CreaseProbe {
   Eigen::Vector3d position;
   Eigen::Vector3f normals[2];
   float sides[2];
 };
-std::vector<CreaseProbe> crease_probes(const TriangleMesh& input, const MeshTopology& topology,
+std::vector<CreaseProbe> crease_probes(const TriangleMesh& input, std::span<const FoldEdge> folds,
                                        double step) {
   std::vector<CreaseProbe> probes;
   if (!(step > 0)) return probes;
-  const EdgeSides sides = edge_sides(topology);
-  for (EdgeIndex e = 0; e < topology.edges.size(); ++e) {
-    if (sides.count[e] != 2) continue;
-    const auto [ia, ib] = topology.edges[e];
-    const FaceIndex fa = sides.first_two[e][0], fb = sides.first_two[e][1];
+  for (const FoldEdge& fold : folds) {
+    const VertexIndex ia = fold.a, ib = fold.b;
+    const FaceIndex fa = fold.faces[0], fb = fold.faces[1];
     const Eigen::Vector3d na = face_normal(input, fa);
     const Eigen::Vector3d nb = face_normal(input, fb);
     if (na.dot(nb) >= kProbeFold) continue;
@@ -158,12 +165,32 @@ std::vector<CreaseProbe> crease_probes(const TriangleMesh& input, const MeshTopo
 
 }  // namespace
 
+std::vector<FoldEdge> fold_edges(const TriangleMesh& input, const MeshTopology& topology) {
+  std::vector<FoldEdge> folds;
+  const EdgeSides sides = edge_sides(topology);
+  for (EdgeIndex e = 0; e < topology.edges.size(); ++e) {
+    if (sides.count[e] != 2) continue;
+    const auto [a, b] = sides.first_two[e];
+    if (face_normal(input, a).dot(face_normal(input, b)) >= kCreaseFold) continue;
+    folds.push_back({topology.edges[e][0], topology.edges[e][1], {a, b}});
+  }
+  return folds;
+}
+
 bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& points, int sweeps,
                    const std::function<bool(double)>& keep_going, std::size_t& moves) {
   moves = 0;
   if (points.empty() || sweeps <= 0) return true;
   const std::size_t vertex_count = domain.graph.vertex_count();
   const std::size_t count = points.size();
+
+  auto support = [&](const SurfaceLocation& at, std::array<VertexIndex, 3>& ids) {
+    int size = 0;
+    for (int k = 0; k < 3; ++k) {
+      if (at.barycentric[k] != 0.0f) ids[size++] = domain.input.faces[at.face][k];
+    }
+    return size;
+  };
   auto is_feature = [&](std::uint32_t v) { return domain.classes[v] != VertexClass::kSmooth; };
 
   // The planar faces at each vertex, and the crease segments: planar-face sides with both
@@ -207,14 +234,6 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
   }
   // And the graph edges along an input crease edge (both ends on it, its faces folding by more
   // than 25 degrees), where M_sub's faces beside it straddle another input edge (not planar).
-  const MeshTopology topology = build_topology(domain.input);
-  auto support = [&](const SurfaceLocation& at, std::array<VertexIndex, 3>& ids) {
-    int size = 0;
-    for (int k = 0; k < 3; ++k) {
-      if (at.barycentric[k] != 0.0f) ids[size++] = domain.input.faces[at.face][k];
-    }
-    return size;
-  };
   for (std::uint32_t a = 0; a < vertex_count; ++a) {
     if (!is_feature(a)) continue;
     std::array<VertexIndex, 3> ids_a{}, ids_b{};
@@ -233,13 +252,13 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
           ends[count_ends++] = id;
       }
       if (count_ends != 2) continue;
-      const std::vector<FaceIndex> around = topology.faces_of_edge(domain.input, ends[0], ends[1]);
-      if (around.size() != 2 ||
-          face_normal(domain.input, around[0]).dot(face_normal(domain.input, around[1])) >=
-              kCreaseFold)
-        continue;
-      step_pairs.push_back({a, {b, around[0]}});
-      step_pairs.push_back({b, {a, around[0]}});
+      const FoldEdge key{std::min(ends[0], ends[1]), std::max(ends[0], ends[1])};
+      const auto fold = std::lower_bound(
+          domain.folds.begin(), domain.folds.end(), key,
+          [](const FoldEdge& x, const FoldEdge& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+      if (fold == domain.folds.end() || fold->a != key.a || fold->b != key.b) continue;
+      step_pairs.push_back({a, {b, fold->faces[0]}});
+      step_pairs.push_back({b, {a, fold->faces[0]}});
     }
   }
   std::sort(step_pairs.begin(), step_pairs.end(), [](const auto& x, const auto& y) {
@@ -252,15 +271,82 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
                    step_pairs.end());
   const Rows<CreaseStep> crease_at = make_rows(vertex_count, step_pairs);
 
+  // The crease paths: the fold edges whose M_sub vertices (their two ends, input vertices
+  // that M_sub keeps, and those between) are all non-smooth. Per path its M_sub vertices by
+  // parameter (the anchors of the places on it), per input vertex the paths at it.
+  const std::span<const FoldEdge> folds = domain.folds;
+  auto fold_of = [&](VertexIndex a, VertexIndex b) {
+    const FoldEdge key{std::min(a, b), std::max(a, b)};
+    const auto at = std::lower_bound(
+        folds.begin(), folds.end(), key,
+        [](const FoldEdge& x, const FoldEdge& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+    return at != folds.end() && at->a == key.a && at->b == key.b
+               ? static_cast<std::uint32_t>(at - folds.begin())
+               : kNone;
+  };
+  auto parameter_on = [&](const FoldEdge& fold, const SurfaceLocation& at) {
+    double weight_a = 0, weight_b = 0;
+    for (int k = 0; k < 3; ++k) {
+      const VertexIndex v = domain.input.faces[at.face][k];
+      weight_a += v == fold.a ? at.barycentric[k] : 0.0f;
+      weight_b += v == fold.b ? at.barycentric[k] : 0.0f;
+    }
+    return weight_a + weight_b > 0 ? weight_b / (weight_a + weight_b) : 0.0;
+  };
+  std::vector<std::uint8_t> is_path(folds.size(), 1);
+  std::vector<std::pair<std::uint32_t, std::pair<double, std::uint32_t>>> on_path;
+  std::vector<std::uint32_t> at_input(domain.input.positions.size(), kNone);  // M_sub vertex
+  for (std::uint32_t v = 0; v < vertex_count; ++v) {
+    std::array<VertexIndex, 3> ids{};
+    const int size = support(domain.location[v], ids);
+    if (size == 1) {
+      at_input[ids[0]] = v;
+    } else if (size == 2) {
+      const std::uint32_t e = fold_of(ids[0], ids[1]);
+      if (e == kNone) continue;
+      if (domain.classes[v] == VertexClass::kSmooth) is_path[e] = 0;
+      on_path.push_back({e, {parameter_on(folds[e], domain.location[v]), v}});
+    }
+  }
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> path_pairs;  // (input vertex, path)
+  for (std::uint32_t e = 0; e < folds.size(); ++e) {
+    const std::uint32_t a = at_input[folds[e].a], b = at_input[folds[e].b];
+    if (a == kNone || b == kNone || domain.classes[a] == VertexClass::kSmooth ||
+        domain.classes[b] == VertexClass::kSmooth)
+      is_path[e] = 0;
+    if (!is_path[e]) continue;
+    on_path.push_back({e, {0.0, a}});
+    on_path.push_back({e, {1.0, b}});
+    path_pairs.push_back({folds[e].a, e});
+    path_pairs.push_back({folds[e].b, e});
+  }
+  std::sort(on_path.begin(), on_path.end());
+  const Rows<std::pair<double, std::uint32_t>> path_vertices = make_rows(folds.size(), on_path);
+  const Rows<std::uint32_t> paths_at = make_rows(domain.input.positions.size(), path_pairs);
+
   // Per sample: normal (of its input face), its offset from its anchor.
   double max_radius = 0;
   for (const RelaxPoint& p : points) max_radius = std::max<double>(max_radius, p.radius);
   std::vector<Eigen::Vector3f> normals(count);
-  std::vector<Place> spot(count);  // crease samples: where on their crease
+  // Crease samples: where on their crease; on a crease path (walks_folds) where M_sub has no
+  // crease segment at its place (the intrinsic flips left no M_sub edge along the crease).
+  std::vector<Place> spot(count);
+  std::vector<CreaseSpot> fold_spot(count);
+  std::vector<std::uint8_t> walks_folds(count, 0);
   std::vector<double> offset(count, 0.0);
   for (std::size_t i = 0; i < count; ++i) {
     normals[i] = face_normal(domain.input, points[i].location.face).cast<float>();
     spot[i].from = spot[i].to = points[i].anchor;
+    walks_folds[i] =
+        points[i].point_class == VertexClass::kSharp && crease_at.of(points[i].anchor).empty();
+    std::array<VertexIndex, 3> ids{};
+    const int size = support(points[i].location, ids);
+    if (size == 1) fold_spot[i].vertex = ids[0];
+    const std::uint32_t e = size == 2 ? fold_of(ids[0], ids[1]) : kNone;
+    if (e != kNone && is_path[e]) {
+      fold_spot[i].fold = e;
+      fold_spot[i].t = parameter_on(folds[e], points[i].location);
+    }
     offset[i] = (points[i].position - domain.positions[points[i].anchor]).norm();
   }
   std::vector<std::uint32_t> sample_at(vertex_count, kNone);  // a sample anchored there
@@ -307,7 +393,7 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
   // The crease probes, bucketed by cover_distance.
   const double cover = domain.cover_distance;
   const std::vector<CreaseProbe> all_probes =
-      crease_probes(domain.input, topology, kProbeStep * cover);
+      crease_probes(domain.input, domain.folds, kProbeStep * cover);
   PointGrid probe_grid(cover > 0 ? cover : 1.0);
   for (std::uint32_t k = 0; k < all_probes.size(); ++k)
     probe_grid.insert(k, all_probes[k].position);
@@ -440,6 +526,52 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
 
   // The candidate places of sample i.
   std::vector<Place> places;
+  // Crease samples on a crease path walk along the paths, from their spot towards either end
+  // and on past an end onto the other paths there, by a step length.
+  auto fold_places = [&](std::uint32_t i) {
+    const CreaseSpot& at = fold_spot[i];
+    auto put = [&](std::uint32_t e, double t) {
+      const FoldEdge& fold = folds[e];
+      Place place;
+      place.fold = e;
+      place.t = t;
+      place.face = fold.faces[0];
+      place.position = domain.input.positions[fold.a] +
+                       t * (domain.input.positions[fold.b] - domain.input.positions[fold.a]);
+      places.push_back(place);
+    };
+    auto length_of = [&](std::uint32_t e) {
+      return (domain.input.positions[folds[e].b] - domain.input.positions[folds[e].a]).norm();
+    };
+    auto from_vertex = [&](VertexIndex v, std::uint32_t except, double length) {
+      for (const std::uint32_t e : paths_at.of(v)) {
+        const double side = length_of(e);
+        if (e == except || !(side > 0)) continue;
+        const double along = std::min(1.0, length / side);
+        put(e, folds[e].a == v ? along : 1.0 - along);
+      }
+    };
+    const double radius = points[i].radius;
+    for (const double step : {0.25, 0.125, 0.0625, 0.03125, 0.015625}) {
+      const double length = step * radius;
+      if (at.fold == kNone) {
+        if (at.vertex != kNone) from_vertex(at.vertex, kNone, length);
+        continue;
+      }
+      const double side = length_of(at.fold);
+      const double to_b = (1 - at.t) * side, to_a = at.t * side;
+      if (length <= to_b) {
+        put(at.fold, at.t + length / side);
+      } else {
+        from_vertex(folds[at.fold].b, at.fold, length - to_b);
+      }
+      if (length <= to_a) {
+        put(at.fold, at.t - length / side);
+      } else {
+        from_vertex(folds[at.fold].a, at.fold, length - to_a);
+      }
+    }
+  };
   // Crease samples walk along the crease segments, from their spot towards either end and
   // on past a vertex onto the segments there, by a step length.
   auto crease_places = [&](std::uint32_t i) {
@@ -542,6 +674,30 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
     if (place.vertex != kNone) {
       self.location = domain.location[place.vertex];
       self.anchor = place.vertex;
+    } else if (place.fold != kNone) {
+      const FoldEdge& fold = folds[place.fold];
+      const double t = std::clamp(place.t, 0.0, 1.0);
+      self.location.face = place.face;
+      for (int k = 0; k < 3; ++k) {
+        const VertexIndex v = domain.input.faces[place.face][k];
+        self.location.barycentric[k] = v == fold.a   ? static_cast<float>(1 - t)
+                                       : v == fold.b ? static_cast<float>(t)
+                                                     : 0.0f;
+      }
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const auto& [along, v] : path_vertices.of(place.fold)) {
+        if (std::abs(along - t) < nearest) {
+          nearest = std::abs(along - t);
+          self.anchor = v;
+        }
+      }
+      fold_spot[i] = CreaseSpot{};
+      if (t <= 0 || t >= 1) {
+        fold_spot[i].vertex = t <= 0 ? fold.a : fold.b;
+      } else {
+        fold_spot[i].fold = place.fold;
+        fold_spot[i].t = t;
+      }
     } else if (place.from != kNone) {
       self.location = location_between(domain.input, domain.location[place.from],
                                        domain.location[place.to], place.t, place.face);
@@ -589,7 +745,9 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
       gather(i, 1.0);
       surroundings(i);
       places.clear();
-      if (self.point_class == VertexClass::kSharp) {
+      if (self.point_class == VertexClass::kSharp && walks_folds[i]) {
+        fold_places(i);
+      } else if (self.point_class == VertexClass::kSharp) {
         crease_places(i);
       } else {
         smooth_places(i);
@@ -601,8 +759,9 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
       for (const Place& place : places) {
         if ((place.position - self.position).norm() > limit) continue;
         const FaceIndex face = place.vertex != kNone ? domain.location[place.vertex].face
-                               : place.from != kNone ? place.face  // an input face
-                                                     : domain.planar_face_input[place.face];
+                               : place.fold != kNone || place.from != kNone
+                                   ? place.face  // an input face
+                                   : domain.planar_face_input[place.face];
         const Gap gap = gap_of(i, place.position, face_normal(domain.input, face), true);
         if (gap.is_clear && gap.judged > best && keeps_cover(place.position)) {
           best = gap.judged;
