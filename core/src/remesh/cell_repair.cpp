@@ -336,6 +336,42 @@ CellDefects find_dual_pinches(const CutTessellation& tessellation, const Labelli
   return out;
 }
 
+CellDefects find_count_gaps(const CutTessellation& tessellation, const Labelling& labelling,
+                            const std::vector<float>& radii, std::size_t count) {
+  CellDefects out;
+  if (count == 0) return out;
+  const auto& label = labelling.label;
+  const std::vector<char> is_feature = feature_vertices(tessellation);
+  std::vector<VertexIndex> farthest(radii.size(), kNoLabel);
+  for (VertexIndex v = 0; v < label.size(); ++v) {
+    const std::uint32_t l = label[v];
+    if (l == kNoLabel || is_feature[tessellation.fine_vertex[v]]) continue;
+    VertexIndex& best = farthest[l];
+    if (best == kNoLabel || labelling.distance[v] > labelling.distance[best]) best = v;
+  }
+  std::vector<std::pair<double, VertexIndex>> order;  // largest gap first, ties to the lower vertex
+  float max_radius = 0;
+  for (std::uint32_t l = 0; l < radii.size(); ++l) {
+    max_radius = std::max(max_radius, radii[l]);
+    const VertexIndex v = farthest[l];
+    if (v == kNoLabel || radii[l] <= 0) continue;
+    order.push_back({-labelling.distance[v] / radii[l], v});
+  }
+  std::sort(order.begin(), order.end());
+  TakenPoints taken(2.0 * max_radius);
+  for (const auto& [minus_gap, v] : order) {
+    if (out.at.size() == count) break;
+    const std::uint32_t owner = label[v];
+    const Eigen::Vector3d& p = tessellation.mesh.positions[v];
+    if (taken.near(p, radii[owner], 1.0)) continue;
+    taken.add(p, radii[owner]);
+    ++out.count_gaps;
+    out.at.push_back(v);
+    out.owner.push_back(owner);
+  }
+  return out;
+}
+
 std::size_t add_samples(const CutTessellation& tessellation, const CellDefects& defects,
                         const TriangleMesh& input, const MeshTopology& topology,
                         const std::vector<FaceIndex>& input_face, PointSet& points) {

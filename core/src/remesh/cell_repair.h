@@ -29,6 +29,7 @@ struct CellDefects {
   std::size_t stretched_features = 0;   // feature vertices farther than the reach from their sample
   std::size_t few_neighbour_cells = 0;  // cells off features with fewer than 3 neighbour cells
   std::size_t pinches = 0;              // dual triangles at a vertex of more than one fan
+  std::size_t count_gaps = 0;           // samples wanted to bring the count up to N
   std::vector<VertexIndex> at;          // cut vertices where a sample is wanted
   std::vector<std::uint32_t> owner;     // the sample owning each
 };
@@ -61,6 +62,14 @@ CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelli
 CellDefects find_dual_pinches(const CutTessellation& tessellation, const Labelling& labelling,
                               const std::vector<SupportedTriangle>& dual,
                               const std::vector<float>& radii, const std::vector<char>& on_feature);
+
+/// Where `count` more samples go when the count is short of N (remesh()'s count rounds): the
+/// cells' farthest vertices off the features (the places restricted Delaunay refinement would
+/// insert at, the largest gaps of the set), taken in decreasing distance over the cell's radius,
+/// one per cell and none closer than R + R' to one taken. Fewer when there are fewer such
+/// cells. Deterministic (ties to the lower index).
+CellDefects find_count_gaps(const CutTessellation& tessellation, const Labelling& labelling,
+                            const std::vector<float>& radii, std::size_t count);
 
 /// Appends one sample per `defects.at` vertex to `points`: on the input (`input` checked, its
 /// `topology` and creases per edge, may be empty; `input_face` maps its faces to the caller's)

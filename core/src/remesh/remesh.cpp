@@ -70,20 +70,25 @@ constexpr int kCellRepairRounds = 4;
 // Rounds of samples added where the dual is pinched (a thin tail can take several, each
 // opening the pinch a little further along it).
 constexpr int kPinchRepairRounds = 4;
+// Rounds of samples added in the largest gaps when the count is short of N.
+constexpr int kCountGapRounds = 3;
 // Input edges whose faces meet at more than this many degrees are creases of the remesh even
 // where the classification leaves them smooth (the issue's CGAL protocol constrains the same).
 constexpr double kSteepEdgeDegrees = 60.0;
 // Holes of the dual longer than this stay open (a fill would be a large flat patch).
 constexpr std::size_t kMaxHoleLoop = 64;
 // Remesh runs at most, the first included: when the repairs' added vertices take the count
-// out of its tolerance, the samples are drawn again with the target lowered by the excess.
-constexpr int kCountRounds = 5;
+// above its tolerance, the samples are drawn again with a lowered target (2CylinderEngine at
+// 2000: 2.2 vertices per sample asked in the first round, four more rounds to within 1%).
+constexpr int kCountRounds = 6;
 // Share of the progress left after a round that a further round may use.
 constexpr double kRoundProgressShare = 0.9;
-// No further round when the first one's repairs added more than this share of N: the input
-// needs more vertices than asked (many pieces too small for a disk), and fewer samples would
-// only coarsen the rest (and slow the sampler, whose radius grows).
-constexpr double kMaxCorrectedExcess = 0.5;
+// Vertices per sample asked, as the count rounds model it: clamped to this range.
+constexpr double kMinCountSlope = 0.5;
+constexpr double kMaxCountSlope = 4.0;
+// With exact_count the lowered rounds aim this share of N under it (a round's count moves by
+// about as much from the samples alone), the fill adding the rest.
+constexpr double kExactAimBelow = 0.005;
 // The angle bound of the issue; corners whose own angle is below it keep smaller angles.
 constexpr double kGoodAngleDegrees = 30.0;
 
@@ -295,6 +300,7 @@ struct RemeshInput {
   detail::TopologyMeasure measure;
   std::vector<double> own_angle;                // sharp_corner_angles
   std::vector<std::uint32_t> vertex_component;  // per checked vertex: its component's root
+  std::size_t vertex_floor = 0;                 // RemeshReport::vertex_floor
 };
 
 Result<RemeshInput> prepare_input(const TriangleMesh& mesh, const RemeshOptions& options) {
@@ -324,6 +330,21 @@ Result<RemeshInput> prepare_input(const TriangleMesh& mesh, const RemeshOptions&
   for (VertexIndex v = 0; v < input.positions.size(); ++v) {
     out.vertex_component[v] = components.find(v);
   }
+  // The fewest vertices that keep every component: a tetrahedron's 4 for a closed one, a
+  // triangle's 3 for one with a boundary.
+  std::vector<char> is_open(input.positions.size(), 0);
+  std::vector<int> faces_per_edge(out.topology.edges.size(), 0);
+  for (const EdgeIndex e : out.topology.face_edge) ++faces_per_edge[e];
+  for (std::size_t e = 0; e < faces_per_edge.size(); ++e) {
+    if (faces_per_edge[e] == 1) is_open[out.vertex_component[out.topology.edges[e][0]]] = 1;
+  }
+  std::vector<char> seen(input.positions.size(), 0);
+  for (const auto& f : input.faces) {
+    const std::uint32_t root = out.vertex_component[f[0]];
+    if (seen[root]) continue;
+    seen[root] = 1;
+    out.vertex_floor += is_open[root] ? 3 : 4;
+  }
   return out;
 }
 
@@ -333,12 +354,20 @@ Result<RemeshInput> prepare_input(const TriangleMesh& mesh, const RemeshOptions&
 struct Round {
   RemeshResult result;
   double typical_radius = 0;
+  std::size_t vertices_before_fill = 0;  // the samples and the repairs' vertices, no count fill
+};
+
+// What a round's count fill aims at: when the samples and the repairs' vertices are fewer than
+// `fill_below`, samples are added in the largest gaps up to `fill_to` (0, 0: none).
+struct CountGoal {
+  std::size_t fill_below = 0;
+  std::size_t fill_to = 0;
 };
 
 // `prepared` is built here, after the samples (as sample()'s tables are then freed), when
 // empty, and kept for the rounds after.
 Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>& prepared,
-                           const RemeshOptions& options) {
+                           const RemeshOptions& options, const CountGoal& goal) {
   const Clock::time_point start = Clock::now();
   Round round_out;
   RemeshResult& result = round_out.result;
@@ -441,6 +470,7 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
   // located before the tessellation.
   int cell_rounds = 0;
   int pinch_rounds = 0;
+  int gap_rounds = 0;
   // The dual of the current labelling, once the pinch test has read it off.
   std::optional<std::vector<detail::SupportedTriangle>> dual;
   for (bool first = true;; first = false) {
@@ -473,10 +503,25 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
           detail::add_samples(tessellation, pinches, input, topology, checked.input_face, points);
       pinch_rounds += added > 0;
     }
+    if (added == 0 && gap_rounds < kCountGapRounds && points.size() < goal.fill_below) {
+      // Short of N after the repairs: samples in the largest gaps, the repairs then run again
+      // around them (those rounds left).
+      const detail::CellDefects gaps = detail::find_count_gaps(
+          tessellation, labelling, points.radii, goal.fill_to - points.size());
+      const std::size_t filled =
+          detail::add_samples(tessellation, gaps, input, topology, checked.input_face, points);
+      ++gap_rounds;
+      if (filled == 0) break;
+      report.count_fill_vertices += filled;
+      dual.reset();
+      continue;
+    }
     if (added == 0) break;
     report.added_vertices += added;
   }
   if (!progress(Stage::kRemesh, kSampleEnd + 0.8 * (kConnectEnd - kSampleEnd))) return cancelled();
+
+  round_out.vertices_before_fill = points.size() - report.count_fill_vertices;
 
   // The dual and its repairs.
   const detail::CutPairs pairs = detail::cut_pairs(tessellation, labelling);
@@ -644,56 +689,75 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   }
 
   // Repairs add vertices on top of the samples (small closed pieces, crease loops with one
-  // sample); where that takes the count out of its tolerance the samples are drawn again with
-  // the target lowered by the excess, and the round closest to N is kept (the first on ties).
+  // sample, thin parts; on assemblies about in proportion to the samples). Where the count is
+  // above its tolerance the samples are drawn again with a lowered target, the vertices per
+  // sample of the first round taken as the slope and then the secant of the last two rounds;
+  // where it is short, each round fills the largest gaps up to N. The round closest to N is
+  // kept (the first on ties).
   const auto wanted = static_cast<long long>(options.sampling.target_count);
   const long long allowed =
       options.sampling.exact_count
           ? 0
           : std::max<long long>(1, static_cast<long long>(options.sampling.count_tolerance *
                                                           static_cast<double>(wanted)));
+  const CountGoal goal{static_cast<std::size_t>(wanted - allowed),
+                       static_cast<std::size_t>(wanted)};
+  // The lowered rounds aim the samples and repairs a little under N: the fill closes the rest,
+  // nothing takes a surplus off. Within the tolerance, at its middle.
+  const long long aim =
+      options.sampling.exact_count
+          ? wanted - std::max<long long>(1, std::llround(kExactAimBelow * static_cast<double>(wanted)))
+          : wanted;
   auto off_by = [&](const Round& r) {
     return static_cast<long long>(r.result.report.vertex_count) - wanted;
   };
   std::optional<RemeshInput> prepared;
-  auto best = remesh_round(mesh, prepared, round_options);
+  auto best = remesh_round(mesh, prepared, round_options, goal);
   if (!best) return std::unexpected(best.error());
+  if (static_cast<std::size_t>(wanted) < prepared->vertex_floor) {
+    return make_error(ErrorCode::kInvalidArgument,
+                      "option 'target_count' = " + std::to_string(wanted) + " is below " +
+                          std::to_string(prepared->vertex_floor) + ", the fewest vertices that keep the input's " +
+                          std::to_string(prepared->measure.components) +
+                          " components (4 per closed one, 3 per open one)");
+  }
   int rounds = 1;
   long long target = wanted;
+  auto before_fill = [](const Round& r) { return static_cast<long long>(r.vertices_before_fill); };
+  long long last_count = before_fill(*best);
   long long last_off = off_by(*best);
-  long long previous_target = 0;  // the round before's, and its count's offset
-  long long previous_off = 0;
-  const bool correctable =
-      static_cast<double>(last_off) <= kMaxCorrectedExcess * static_cast<double>(wanted);
-  while (correctable && rounds < kCountRounds && std::llabs(last_off) > allowed) {
-    // Vertices per sample asked: 1 for the first correction, then the secant of the last two
-    // rounds (clamped: the repairs' share moves with the target, but not against it).
-    double slope = 1.0;
+  long long previous_target = 0;  // the round before's, and its count before the fill
+  long long previous_count = 0;
+  while (rounds < kCountRounds && std::llabs(last_off) > allowed) {
+    // Vertices per sample asked: the first round's ratio, then the secant of the last two.
+    double slope = static_cast<double>(last_count) / static_cast<double>(target);
     if (rounds > 1 && target != previous_target) {
-      slope = std::clamp(static_cast<double>(last_off - previous_off) /
-                             static_cast<double>(target - previous_target),
-                         0.5, 2.0);
+      slope = static_cast<double>(last_count - previous_count) /
+              static_cast<double>(target - previous_target);
     }
-    const long long next =
-        std::max<long long>(1, target - std::llround(static_cast<double>(last_off) / slope));
+    slope = std::clamp(slope, kMinCountSlope, kMaxCountSlope);
+    const long long next = std::max<long long>(
+        1, target - std::llround(static_cast<double>(last_count - aim) / slope));
     if (next == target) break;
     previous_target = target;
-    previous_off = last_off;
+    previous_count = last_count;
     target = next;
     floor = reported;
     span = kRoundProgressShare * (1.0 - reported);
     round_options.sampling.target_count = static_cast<std::size_t>(target);
-    auto attempt = remesh_round(mesh, prepared, round_options);
+    auto attempt = remesh_round(mesh, prepared, round_options, goal);
     if (!attempt) {
       if (attempt.error().code == ErrorCode::kCancelled) return std::unexpected(attempt.error());
       break;  // the rounds before stand (for example a target too small for sample())
     }
     ++rounds;
+    last_count = before_fill(*attempt);
     last_off = off_by(*attempt);
     if (std::llabs(last_off) < std::llabs(off_by(*best))) best = std::move(attempt);
   }
   RemeshResult& result = best->result;
   result.report.count_rounds = rounds;
+  result.report.vertex_floor = prepared->vertex_floor;
   if (options.measure_hausdorff) {
     const Clock::time_point measure_start = Clock::now();
     measure_hausdorff(prepared->checked.mesh, *best,

@@ -22,10 +22,11 @@ namespace bluedart::core {
 struct RemeshOptions {
   /// The sampling that makes the vertices: target_count is the vertex count N asked for,
   /// within count_tolerance (exact_count: exactly N). Repairs may add vertices on top of the
-  /// samples; when that takes the count out of the tolerance, the samples are drawn again
-  /// with the target lowered by the excess (at most 3 rounds in all, the closest kept; none
-  /// when the first round's excess is above N/2: the input then needs more vertices than N,
-  /// e.g. many closed pieces too small for a sample's disk, and the count stays above). Also use_adaptive_radius, use_features, seed, threads,
+  /// samples; when that takes the count above the tolerance, the samples are drawn again with
+  /// a lowered target (at most 6 rounds in all, the closest kept), and where a round falls
+  /// short, samples are added in the set's largest gaps up to N. An input whose repairs need
+  /// more vertices than N at any target (many pieces too small for a disk) keeps the round
+  /// closest to N. Also use_adaptive_radius, use_features, seed, threads,
   /// progress (its fractions cover the whole remesh call; Stage::kDone is reported last).
   SampleOptions sampling;
   /// Delaunay edge flips (3-D angles opposite each edge), never across a crease, corner or
@@ -83,9 +84,16 @@ struct RemeshReport {
   /// Vertices no dual triangle kept (a cell too small for the labelling, or its triangles
   /// dropped), inserted into the nearest triangle or edge.
   std::size_t inserted_vertices = 0;
-  /// Remesh rounds run: 1, or more when the repairs took the count out of its tolerance
+  /// Samples added in the largest gaps of the set (the cells' farthest points) when the
+  /// samples and the repairs' vertices fell short of N by more than the tolerance (with
+  /// exact_count: by any).
+  std::size_t count_fill_vertices = 0;
+  /// Remesh rounds run: 1, or more when the repairs took the count above its tolerance
   /// (sampling.requested_count is then the lowered target of the kept round).
   int count_rounds = 1;
+  /// The fewest vertices that keep every input component (4 per closed one, 3 per open one);
+  /// remesh() refuses a target_count below it.
+  std::size_t vertex_floor = 0;
   std::size_t flips = 0;               ///< Delaunay flips applied
   std::size_t smoothing_moves = 0;     ///< vertex moves made by the smoothing, all iterations
   std::size_t angle_repair_moves = 0;  ///< vertex moves made by the angle repair
@@ -119,7 +127,8 @@ struct RemeshResult {
 
 /// Remeshes `mesh` (checked first, as sample() does) with about options.sampling.target_count
 /// vertices. Same seed, same bytes, whatever the thread count. Errors: as sample()
-/// (kInvalidArgument naming the option, kBadInput, kLimitExceeded, kCancelled).
+/// (kInvalidArgument naming the option, kBadInput, kLimitExceeded, kCancelled), and
+/// kInvalidArgument naming target_count when it is below RemeshReport::vertex_floor.
 Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& options);
 
 /// Checks the options alone; remesh() calls it first. Errors: kInvalidArgument naming the
