@@ -697,6 +697,53 @@ TEST(Remesh, RepairsOnManySmallPiecesKeepTheCount) {
   }
 }
 
+// A sphere with 48 small spheres beside it at 300 vertices: the small ones' repairs add more
+// than N/2 on top of the first round's samples, so the samples are drawn again with fewer (the
+// first round's vertices per sample as the slope) and short rounds fill their gaps; every piece
+// is kept and the count lands within 1% (exact with exact_count). Below the floor (4 vertices
+// per closed piece) the target is refused, naming it.
+TEST(Remesh, AssemblyOfManySmallPiecesMeetsTheCount) {
+  TriangleMesh mesh = shape("sphere", 12);
+  const TriangleMesh small = shape("sphere", 8);
+  for (int k = 0; k < 48; ++k) {
+    const auto first = static_cast<VertexIndex>(mesh.positions.size());
+    const Eigen::Vector3d at(1.6 + 0.2 * (k % 8), 0.2 * (k / 8) - 0.5, 0.0);
+    for (const Eigen::Vector3d& p : small.positions) mesh.positions.push_back(at + 0.03 * p);
+    for (const auto& f : small.faces) {
+      mesh.faces.push_back({f[0] + first, f[1] + first, f[2] + first});
+    }
+  }
+  for (const bool exact : {false, true}) {
+    RemeshOptions options;
+    options.sampling.target_count = 300;
+    options.sampling.exact_count = exact;
+    options.sampling.threads = 1;
+    options.measure_hausdorff = false;
+    auto result = remesh(mesh, options);
+    ASSERT_TRUE(result.has_value()) << result.error().message;
+    const RemeshReport& report = result->report;
+    SCOPED_TRACE(exact ? "exact" : "within 1%");
+    EXPECT_GT(report.added_vertices, 150u);
+    EXPECT_EQ(report.vertex_floor, 49u * 4u);
+    if (exact) {
+      EXPECT_EQ(report.vertex_count, 300u);
+    } else {
+      EXPECT_LE(std::abs(static_cast<long long>(report.vertex_count) - 300), 3);
+    }
+    EXPECT_EQ(report.output_components, report.input_components);
+    EXPECT_EQ(report.output_euler, report.input_euler);
+  }
+  RemeshOptions below;
+  below.sampling.target_count = 150;
+  below.sampling.threads = 1;
+  below.measure_hausdorff = false;
+  auto refused = remesh(mesh, below);
+  ASSERT_FALSE(refused.has_value());
+  EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_NE(refused.error().message.find("target_count"), std::string::npos);
+  EXPECT_NE(refused.error().message.find("196"), std::string::npos);
+}
+
 TEST(Remesh, SameBytesWhateverTheThreadCount) {
   const TriangleMesh mesh = shape("holed_box");
   const RemeshResult one = remeshed(mesh, 800, 1);

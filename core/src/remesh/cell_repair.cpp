@@ -336,6 +336,41 @@ CellDefects find_dual_pinches(const CutTessellation& tessellation, const Labelli
   return out;
 }
 
+CellDefects find_unsampled_pieces(const CutTessellation& tessellation, const Labelling& labelling,
+                                  const std::vector<std::uint32_t>& vertex_piece,
+                                  const std::vector<Eigen::Vector3d>& samples) {
+  CellDefects out;
+  if (samples.empty()) return out;
+  const auto& label = labelling.label;
+  const std::vector<char> is_feature = feature_vertices(tessellation);
+  // Per piece: whether a sample reaches it, and its first vertex off the features and overall.
+  struct Piece {
+    bool is_reached = false;
+    VertexIndex smooth = kNoLabel;
+    VertexIndex any = kNoLabel;
+  };
+  std::map<std::uint32_t, Piece> pieces;
+  for (VertexIndex v = 0; v < label.size(); ++v) {
+    Piece& piece = pieces[vertex_piece[v]];
+    if (label[v] != kNoLabel) piece.is_reached = true;
+    if (piece.any == kNoLabel) piece.any = v;
+    if (piece.smooth == kNoLabel && !is_feature[tessellation.fine_vertex[v]]) piece.smooth = v;
+  }
+  for (const auto& [root, piece] : pieces) {
+    if (piece.is_reached) continue;
+    const VertexIndex v = piece.smooth != kNoLabel ? piece.smooth : piece.any;
+    const Eigen::Vector3d& p = tessellation.mesh.positions[v];
+    std::uint32_t nearest = 0;
+    for (std::uint32_t i = 1; i < samples.size(); ++i) {
+      if ((samples[i] - p).squaredNorm() < (samples[nearest] - p).squaredNorm()) nearest = i;
+    }
+    ++out.unsampled_pieces;
+    out.at.push_back(v);
+    out.owner.push_back(nearest);
+  }
+  return out;
+}
+
 CellDefects find_count_gaps(const CutTessellation& tessellation, const Labelling& labelling,
                             const std::vector<float>& radii, std::size_t count) {
   CellDefects out;

@@ -30,6 +30,7 @@ struct CellDefects {
   std::size_t few_neighbour_cells = 0;  // cells off features with fewer than 3 neighbour cells
   std::size_t pinches = 0;              // dual triangles at a vertex of more than one fan
   std::size_t count_gaps = 0;           // samples wanted to bring the count up to N
+  std::size_t unsampled_pieces = 0;     // input components no sample reaches
   std::vector<VertexIndex> at;          // cut vertices where a sample is wanted
   std::vector<std::uint32_t> owner;     // the sample owning each
 };
@@ -62,6 +63,15 @@ CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelli
 CellDefects find_dual_pinches(const CutTessellation& tessellation, const Labelling& labelling,
                               const std::vector<SupportedTriangle>& dual,
                               const std::vector<float>& radii, const std::vector<char>& on_feature);
+
+/// One sample for each input component that holds no sample (every cut vertex of it
+/// unlabelled: a part smaller than the spacing that the sampler's disks missed), so that the
+/// repairs above can give it the vertices of a mesh of its own: at its first cut vertex off the
+/// features (else its first), owned by the sample nearest to it. `vertex_piece` gives each cut
+/// vertex's input component; `samples` the samples' positions.
+CellDefects find_unsampled_pieces(const CutTessellation& tessellation, const Labelling& labelling,
+                                  const std::vector<std::uint32_t>& vertex_piece,
+                                  const std::vector<Eigen::Vector3d>& samples);
 
 /// Where `count` more samples go when the count is short of N (remesh()'s count rounds): the
 /// cells' farthest vertices off the features (the places restricted Delaunay refinement would

@@ -487,7 +487,20 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
                                        first ? nullptr : &labelling);
     dual.reset();
     std::size_t added = 0;
-    if (cell_rounds < kCellRepairRounds) {
+    if (first) {
+      // Input components the samples missed get one, and the repairs below the rest.
+      std::vector<std::uint32_t> vertex_piece(tessellation.mesh.positions.size());
+      for (FaceIndex f = 0; f < tessellation.mesh.faces.size(); ++f) {
+        const std::uint32_t piece =
+            prepared->vertex_component[input.faces[tessellation.parent_face[f]][0]];
+        for (const VertexIndex v : tessellation.mesh.faces[f]) vertex_piece[v] = piece;
+      }
+      const detail::CellDefects unsampled = detail::find_unsampled_pieces(
+          tessellation, labelling, vertex_piece, points.positions);
+      added =
+          detail::add_samples(tessellation, unsampled, input, topology, checked.input_face, points);
+    }
+    if (added == 0 && cell_rounds < kCellRepairRounds) {
       const detail::CellDefects defects =
           detail::find_cell_defects(tessellation, labelling, points.positions, points.radii,
                                     on_feature, kFeatureReach, typical_radius);
