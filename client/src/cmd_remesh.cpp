@@ -1,6 +1,8 @@
 // `bluedart remesh`: the samples of `bluedart sample` as the vertices of a triangle mesh
 // (core::remesh), with the samples' attributes on the vertices, written by extension.
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -230,6 +232,22 @@ int run_remesh(const Args& args) {
                                  ? "; " + std::to_string(report.count_rounds) + " count rounds (" +
                                        std::to_string(report.sampling.requested_count) + " samples)"
                                  : std::string();
+  // Out of the tolerance after the rounds: the repairs of this input need more vertices than
+  // the rounds could take off the samples (remesh.h).
+  const core::SampleOptions& asked = command.options.sampling;
+  const auto wanted = static_cast<long long>(asked.target_count);
+  const long long allowed =
+      asked.exact_count
+          ? 0
+          : std::max<long long>(1, static_cast<long long>(asked.count_tolerance * wanted));
+  if (std::llabs(static_cast<long long>(report.vertex_count) - wanted) > allowed) {
+    std::fprintf(stderr,
+                 "bluedart: note: %zu vertices where %lld were asked (%s): the repairs of this "
+                 "input (parts too small or thin for the spacing) add more than the count rounds "
+                 "could take off the samples; it needs at least %zu (its components)\n",
+                 report.vertex_count, wanted, asked.exact_count ? "exactly" : "within tolerance",
+                 report.vertex_floor);
+  }
   std::fprintf(stderr,
                "bluedart: %zu vertices (%llu asked), %zu faces; min angle %s deg, %s%% of angles "
                "< 30 deg; Hausdorff %s; repairs: %zu added vertices, %zu dropped triangles, "
