@@ -932,7 +932,7 @@ components:
         count_rounds:
           type: integer
           minimum: 1
-          description: "remesh rounds run: 1, or up to 3 when the repairs' added vertices took the count out of its tolerance and the samples were drawn again with a lowered target"
+          description: "remesh rounds run: 1, or up to 6 when the repairs' added vertices took the count above its tolerance and the samples were drawn again with a lowered target"
         feature_edges: {type: integer, minimum: 0, description: "edges on creases, corners or boundaries"}
         manifold: {type: boolean, description: "every edge in at most two consistently oriented triangles, each vertex's faces one fan"}
         topology:

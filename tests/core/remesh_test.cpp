@@ -657,21 +657,30 @@ TEST(Remesh, ExactCountGivesNVertices) {
   EXPECT_EQ(result->mesh.vertices.normals.size(), result->mesh.vertices.size());
 }
 
-// A sphere with 24 small spheres beside it, each too small for more than one sample's disk: the
-// repairs give every small one the vertices of a closed mesh, on top of the samples. The count
-// stays within its tolerance (exact with exact_count) because the samples are drawn again with
-// the excess taken off, and every piece is kept.
-TEST(Remesh, RepairsOnManySmallPiecesKeepTheCount) {
+// A unit sphere with `count` spheres of radius 0.03 beside it, `per_row` to a row 0.2 apart:
+// pieces too small for more than one sample's disk.
+TriangleMesh sphere_with_small_spheres(int count, int per_row) {
   TriangleMesh mesh = shape("sphere", 12);
   const TriangleMesh small = shape("sphere", 8);
-  for (int k = 0; k < 24; ++k) {
+  const double rows = std::ceil(static_cast<double>(count) / per_row);
+  for (int k = 0; k < count; ++k) {
     const auto first = static_cast<VertexIndex>(mesh.positions.size());
-    const Eigen::Vector3d at(1.6 + 0.2 * (k % 6), 0.2 * (k / 6) - 0.3, 0.0);
+    const Eigen::Vector3d at(1.6 + 0.2 * (k % per_row), 0.2 * (k / per_row) - 0.1 * (rows - 1),
+                             0.0);
     for (const Eigen::Vector3d& p : small.positions) mesh.positions.push_back(at + 0.03 * p);
     for (const auto& f : small.faces) {
       mesh.faces.push_back({f[0] + first, f[1] + first, f[2] + first});
     }
   }
+  return mesh;
+}
+
+// A sphere with 24 small spheres beside it, each too small for more than one sample's disk: the
+// repairs give every small one the vertices of a closed mesh, on top of the samples. The count
+// stays within its tolerance (exact with exact_count) because the samples are drawn again with
+// the excess taken off, and every piece is kept.
+TEST(Remesh, RepairsOnManySmallPiecesKeepTheCount) {
+  const TriangleMesh mesh = sphere_with_small_spheres(24, 6);
   for (const bool exact : {false, true}) {
     RemeshOptions options;
     options.sampling.target_count = 400;
@@ -703,16 +712,7 @@ TEST(Remesh, RepairsOnManySmallPiecesKeepTheCount) {
 // is kept and the count lands within 1% (exact with exact_count). Below the floor (4 vertices
 // per closed piece) the target is refused, naming it.
 TEST(Remesh, AssemblyOfManySmallPiecesMeetsTheCount) {
-  TriangleMesh mesh = shape("sphere", 12);
-  const TriangleMesh small = shape("sphere", 8);
-  for (int k = 0; k < 48; ++k) {
-    const auto first = static_cast<VertexIndex>(mesh.positions.size());
-    const Eigen::Vector3d at(1.6 + 0.2 * (k % 8), 0.2 * (k / 8) - 0.5, 0.0);
-    for (const Eigen::Vector3d& p : small.positions) mesh.positions.push_back(at + 0.03 * p);
-    for (const auto& f : small.faces) {
-      mesh.faces.push_back({f[0] + first, f[1] + first, f[2] + first});
-    }
-  }
+  const TriangleMesh mesh = sphere_with_small_spheres(48, 8);
   for (const bool exact : {false, true}) {
     RemeshOptions options;
     options.sampling.target_count = 300;

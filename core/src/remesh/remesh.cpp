@@ -495,8 +495,8 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
             prepared->vertex_component[input.faces[tessellation.parent_face[f]][0]];
         for (const VertexIndex v : tessellation.mesh.faces[f]) vertex_piece[v] = piece;
       }
-      const detail::CellDefects unsampled = detail::find_unsampled_pieces(
-          tessellation, labelling, vertex_piece, points.positions);
+      const detail::CellDefects unsampled =
+          detail::find_unsampled_pieces(tessellation, labelling, vertex_piece, points.positions);
       added =
           detail::add_samples(tessellation, unsampled, input, topology, checked.input_face, points);
     }
@@ -719,7 +719,8 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   // nothing takes a surplus off. Within the tolerance, at its middle.
   const long long aim =
       options.sampling.exact_count
-          ? wanted - std::max<long long>(1, std::llround(kExactAimBelow * static_cast<double>(wanted)))
+          ? wanted -
+                std::max<long long>(1, std::llround(kExactAimBelow * static_cast<double>(wanted)))
           : wanted;
   auto off_by = [&](const Round& r) {
     return static_cast<long long>(r.result.report.vertex_count) - wanted;
@@ -730,7 +731,8 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
   if (static_cast<std::size_t>(wanted) < prepared->vertex_floor) {
     return make_error(ErrorCode::kInvalidArgument,
                       "option 'target_count' = " + std::to_string(wanted) + " is below " +
-                          std::to_string(prepared->vertex_floor) + ", the fewest vertices that keep the input's " +
+                          std::to_string(prepared->vertex_floor) +
+                          ", the fewest vertices that keep the input's " +
                           std::to_string(prepared->measure.components) +
                           " components (4 per closed one, 3 per open one)");
   }
