@@ -362,7 +362,31 @@ struct Round {
 struct CountGoal {
   std::size_t fill_below = 0;
   std::size_t fill_to = 0;
+  // exact_count: when repairs after a fill take the count over fill_to, that many of the last
+  // fill samples are taken off again (and the cells labelled anew).
+  bool is_exact = false;
 };
+
+// Removes the points whose `drop` entry is set, from every field of `points`.
+void erase_points(const std::vector<char>& drop, PointSet& points) {
+  auto erase = [&](auto& field) {
+    if (field.empty()) return;
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < field.size(); ++i) {
+      if (!drop[i]) field[kept++] = field[i];
+    }
+    field.resize(kept);
+  };
+  erase(points.positions);
+  erase(points.normals);
+  erase(points.classes);
+  erase(points.radii);
+  erase(points.source_faces);
+  erase(points.barycentrics);
+  erase(points.texcoords);
+  erase(points.colors);
+  erase(points.materials);
+}
 
 // `prepared` is built here, after the samples (as sample()'s tables are then freed), when
 // empty, and kept for the rounds after.
@@ -471,6 +495,7 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
   int cell_rounds = 0;
   int pinch_rounds = 0;
   int gap_rounds = 0;
+  std::vector<std::size_t> fill_samples;  // indices of the samples the count fill added
   // The dual of the current labelling, once the pinch test has read it off.
   std::optional<std::vector<detail::SupportedTriangle>> dual;
   for (bool first = true;; first = false) {
@@ -523,6 +548,8 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
           tessellation, labelling, points.radii, goal.fill_to - points.size());
       const std::size_t filled =
           detail::add_samples(tessellation, gaps, input, topology, checked.input_face, points);
+      for (std::size_t i = points.size() - filled; i < points.size(); ++i)
+        fill_samples.push_back(i);
       ++gap_rounds;
       if (filled == 0) break;
       report.count_fill_vertices += filled;
@@ -534,6 +561,20 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
   }
   if (!progress(Stage::kRemesh, kSampleEnd + 0.8 * (kConnectEnd - kSampleEnd))) return cancelled();
 
+  if (goal.is_exact && !fill_samples.empty() && points.size() > goal.fill_to) {
+    const std::size_t excess = std::min(points.size() - goal.fill_to, fill_samples.size());
+    std::vector<char> drop(points.size(), 0);
+    for (std::size_t k = 0; k < excess; ++k) drop[fill_samples[fill_samples.size() - 1 - k]] = 1;
+    erase_points(drop, points);
+    report.count_fill_vertices -= excess;
+    support = locate_samples(input, topology, edge_is_crease, checked_face_of_input, points);
+    on_feature.assign(points.size(), 0);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      on_feature[i] = support.on_crease[i] || support.on_boundary[i];
+    }
+    labelling = detail::label_vertices(tessellation, locator, support.seeds, on_feature, threads);
+    dual.reset();
+  }
   round_out.vertices_before_fill = points.size() - report.count_fill_vertices;
 
   // The dual and its repairs.
@@ -713,8 +754,8 @@ Result<RemeshResult> remesh(const TriangleMesh& mesh, const RemeshOptions& optio
           ? 0
           : std::max<long long>(1, static_cast<long long>(options.sampling.count_tolerance *
                                                           static_cast<double>(wanted)));
-  const CountGoal goal{static_cast<std::size_t>(wanted - allowed),
-                       static_cast<std::size_t>(wanted)};
+  const CountGoal goal{static_cast<std::size_t>(wanted - allowed), static_cast<std::size_t>(wanted),
+                       options.sampling.exact_count};
   // The lowered rounds aim the samples and repairs a little under N: the fill closes the rest,
   // nothing takes a surplus off. Within the tolerance, at its middle.
   const long long aim =
