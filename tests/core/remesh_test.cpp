@@ -732,6 +732,14 @@ TEST(Remesh, AssemblyOfManySmallPiecesMeetsTheCount) {
     }
     EXPECT_EQ(report.output_components, report.input_components);
     EXPECT_EQ(report.output_euler, report.input_euler);
+    if (exact) {
+      // The fill and the rounds are the same bytes on two threads.
+      options.sampling.threads = 2;
+      auto two = remesh(mesh, options);
+      ASSERT_TRUE(two.has_value());
+      EXPECT_EQ(two->mesh.faces, result->mesh.faces);
+      EXPECT_EQ(two->mesh.vertices.positions, result->mesh.vertices.positions);
+    }
   }
   RemeshOptions below;
   below.sampling.target_count = 150;
