@@ -675,6 +675,23 @@ TriangleMesh sphere_with_small_spheres(int count, int per_row) {
   return mesh;
 }
 
+// remesh() of `mesh` at `count` vertices, exactly or within 1%, without the Hausdorff measure.
+Result<RemeshResult> remesh_counted(const TriangleMesh& mesh, std::size_t count, bool exact,
+                                    unsigned threads = 1) {
+  RemeshOptions options;
+  options.sampling.target_count = count;
+  options.sampling.exact_count = exact;
+  options.sampling.threads = threads;
+  options.measure_hausdorff = false;
+  return remesh(mesh, options);
+}
+
+// The count is `count` (exact) or within 1% of it.
+void expect_count(const RemeshReport& report, std::size_t count, bool exact) {
+  const auto off = static_cast<long long>(report.vertex_count) - static_cast<long long>(count);
+  EXPECT_LE(std::abs(off), exact ? 0 : static_cast<long long>(count / 100)) << report.vertex_count;
+}
+
 // A sphere with 24 small spheres beside it, each too small for more than one sample's disk: the
 // repairs give every small one the vertices of a closed mesh, on top of the samples. The count
 // stays within its tolerance (exact with exact_count) because the samples are drawn again with
@@ -682,23 +699,14 @@ TriangleMesh sphere_with_small_spheres(int count, int per_row) {
 TEST(Remesh, RepairsOnManySmallPiecesKeepTheCount) {
   const TriangleMesh mesh = sphere_with_small_spheres(24, 6);
   for (const bool exact : {false, true}) {
-    RemeshOptions options;
-    options.sampling.target_count = 400;
-    options.sampling.exact_count = exact;
-    options.sampling.threads = 1;
-    options.measure_hausdorff = false;
-    auto result = remesh(mesh, options);
+    auto result = remesh_counted(mesh, 400, exact);
     ASSERT_TRUE(result.has_value()) << result.error().message;
     const RemeshReport& report = result->report;
     SCOPED_TRACE(exact ? "exact" : "within 1%");
     EXPECT_GT(report.added_vertices, 24u);
     EXPECT_GT(report.count_rounds, 1);
     EXPECT_LT(report.sampling.requested_count, 400u);
-    if (exact) {
-      EXPECT_EQ(report.vertex_count, 400u);
-    } else {
-      EXPECT_LE(std::abs(static_cast<long long>(report.vertex_count) - 400), 4);
-    }
+    expect_count(report, 400, exact);
     EXPECT_EQ(result->mesh.vertices.size(), report.vertex_count);
     EXPECT_EQ(report.output_components, 25);
     EXPECT_EQ(report.output_components, report.input_components);
@@ -714,38 +722,24 @@ TEST(Remesh, RepairsOnManySmallPiecesKeepTheCount) {
 TEST(Remesh, AssemblyOfManySmallPiecesMeetsTheCount) {
   const TriangleMesh mesh = sphere_with_small_spheres(48, 8);
   for (const bool exact : {false, true}) {
-    RemeshOptions options;
-    options.sampling.target_count = 300;
-    options.sampling.exact_count = exact;
-    options.sampling.threads = 1;
-    options.measure_hausdorff = false;
-    auto result = remesh(mesh, options);
+    auto result = remesh_counted(mesh, 300, exact);
     ASSERT_TRUE(result.has_value()) << result.error().message;
     const RemeshReport& report = result->report;
     SCOPED_TRACE(exact ? "exact" : "within 1%");
     EXPECT_GT(report.added_vertices, 150u);
     EXPECT_EQ(report.vertex_floor, 49u * 4u);
-    if (exact) {
-      EXPECT_EQ(report.vertex_count, 300u);
-    } else {
-      EXPECT_LE(std::abs(static_cast<long long>(report.vertex_count) - 300), 3);
-    }
+    expect_count(report, 300, exact);
     EXPECT_EQ(report.output_components, report.input_components);
     EXPECT_EQ(report.output_euler, report.input_euler);
     if (exact) {
       // The fill and the rounds are the same bytes on two threads.
-      options.sampling.threads = 2;
-      auto two = remesh(mesh, options);
+      auto two = remesh_counted(mesh, 300, exact, 2);
       ASSERT_TRUE(two.has_value());
       EXPECT_EQ(two->mesh.faces, result->mesh.faces);
       EXPECT_EQ(two->mesh.vertices.positions, result->mesh.vertices.positions);
     }
   }
-  RemeshOptions below;
-  below.sampling.target_count = 150;
-  below.sampling.threads = 1;
-  below.measure_hausdorff = false;
-  auto refused = remesh(mesh, below);
+  auto refused = remesh_counted(mesh, 150, false);
   ASSERT_FALSE(refused.has_value());
   EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
   EXPECT_NE(refused.error().message.find("target_count"), std::string::npos);
