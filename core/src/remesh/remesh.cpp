@@ -79,7 +79,7 @@ constexpr double kSteepEdgeDegrees = 60.0;
 constexpr std::size_t kMaxHoleLoop = 64;
 // Remesh runs at most, the first included: when the repairs' added vertices take the count
 // above its tolerance, the samples are drawn again with a lowered target (2CylinderEngine at
-// 2000: 2.2 vertices per sample asked in the first round, four more rounds to within 1%).
+// 2000: 2.2 vertices per sample asked in the first run, within 1% after three runs).
 constexpr int kCountRounds = 6;
 // Share of the progress left after a round that a further round may use.
 constexpr double kRoundProgressShare = 0.9;
