@@ -657,44 +657,93 @@ TEST(Remesh, ExactCountGivesNVertices) {
   EXPECT_EQ(result->mesh.vertices.normals.size(), result->mesh.vertices.size());
 }
 
-// A sphere with 24 small spheres beside it, each too small for more than one sample's disk: the
-// repairs give every small one the vertices of a closed mesh, on top of the samples. The count
-// stays within its tolerance (exact with exact_count) because the samples are drawn again with
-// the excess taken off, and every piece is kept.
-TEST(Remesh, RepairsOnManySmallPiecesKeepTheCount) {
+// A unit sphere with `count` spheres of radius 0.03 beside it, `per_row` to a row 0.2 apart:
+// pieces too small for more than one sample's disk.
+TriangleMesh sphere_with_small_spheres(int count, int per_row) {
   TriangleMesh mesh = shape("sphere", 12);
   const TriangleMesh small = shape("sphere", 8);
-  for (int k = 0; k < 24; ++k) {
+  const double rows = std::ceil(static_cast<double>(count) / per_row);
+  for (int k = 0; k < count; ++k) {
     const auto first = static_cast<VertexIndex>(mesh.positions.size());
-    const Eigen::Vector3d at(1.6 + 0.2 * (k % 6), 0.2 * (k / 6) - 0.3, 0.0);
+    const Eigen::Vector3d at(1.6 + 0.2 * (k % per_row), 0.2 * (k / per_row) - 0.1 * (rows - 1),
+                             0.0);
     for (const Eigen::Vector3d& p : small.positions) mesh.positions.push_back(at + 0.03 * p);
     for (const auto& f : small.faces) {
       mesh.faces.push_back({f[0] + first, f[1] + first, f[2] + first});
     }
   }
+  return mesh;
+}
+
+// remesh() of `mesh` at `count` vertices, exactly or within 1%, without the Hausdorff measure.
+Result<RemeshResult> remesh_counted(const TriangleMesh& mesh, std::size_t count, bool exact,
+                                    unsigned threads = 1) {
+  RemeshOptions options;
+  options.sampling.target_count = count;
+  options.sampling.exact_count = exact;
+  options.sampling.threads = threads;
+  options.measure_hausdorff = false;
+  return remesh(mesh, options);
+}
+
+// The count is `count` (exact) or within 1% of it.
+void expect_count(const RemeshReport& report, std::size_t count, bool exact) {
+  const auto off = static_cast<long long>(report.vertex_count) - static_cast<long long>(count);
+  EXPECT_LE(std::abs(off), exact ? 0 : static_cast<long long>(count / 100)) << report.vertex_count;
+}
+
+// A sphere with 24 small spheres beside it, each too small for more than one sample's disk: the
+// repairs give every small one the vertices of a closed mesh, on top of the samples. The count
+// stays within its tolerance (exact with exact_count) because the samples are drawn again with
+// the excess taken off, and every piece is kept.
+TEST(Remesh, RepairsOnManySmallPiecesKeepTheCount) {
+  const TriangleMesh mesh = sphere_with_small_spheres(24, 6);
   for (const bool exact : {false, true}) {
-    RemeshOptions options;
-    options.sampling.target_count = 400;
-    options.sampling.exact_count = exact;
-    options.sampling.threads = 1;
-    options.measure_hausdorff = false;
-    auto result = remesh(mesh, options);
+    auto result = remesh_counted(mesh, 400, exact);
     ASSERT_TRUE(result.has_value()) << result.error().message;
     const RemeshReport& report = result->report;
     SCOPED_TRACE(exact ? "exact" : "within 1%");
     EXPECT_GT(report.added_vertices, 24u);
     EXPECT_GT(report.count_rounds, 1);
     EXPECT_LT(report.sampling.requested_count, 400u);
-    if (exact) {
-      EXPECT_EQ(report.vertex_count, 400u);
-    } else {
-      EXPECT_LE(std::abs(static_cast<long long>(report.vertex_count) - 400), 4);
-    }
+    expect_count(report, 400, exact);
     EXPECT_EQ(result->mesh.vertices.size(), report.vertex_count);
     EXPECT_EQ(report.output_components, 25);
     EXPECT_EQ(report.output_components, report.input_components);
     EXPECT_EQ(report.output_euler, report.input_euler);
   }
+}
+
+// A sphere with 48 small spheres beside it at 300 vertices: the small ones' repairs add more
+// than N/2 on top of the first round's samples, so the samples are drawn again with fewer (the
+// first round's vertices per sample as the slope) and short rounds fill their gaps; every piece
+// is kept and the count lands within 1% (exact with exact_count). Below the floor (4 vertices
+// per closed piece) the target is refused, naming it.
+TEST(Remesh, AssemblyOfManySmallPiecesMeetsTheCount) {
+  const TriangleMesh mesh = sphere_with_small_spheres(48, 8);
+  for (const bool exact : {false, true}) {
+    auto result = remesh_counted(mesh, 300, exact);
+    ASSERT_TRUE(result.has_value()) << result.error().message;
+    const RemeshReport& report = result->report;
+    SCOPED_TRACE(exact ? "exact" : "within 1%");
+    EXPECT_GT(report.added_vertices, 150u);
+    EXPECT_EQ(report.vertex_floor, 49u * 4u);
+    expect_count(report, 300, exact);
+    EXPECT_EQ(report.output_components, report.input_components);
+    EXPECT_EQ(report.output_euler, report.input_euler);
+    if (exact) {
+      // The fill and the rounds are the same bytes on two threads.
+      auto two = remesh_counted(mesh, 300, exact, 2);
+      ASSERT_TRUE(two.has_value());
+      EXPECT_EQ(two->mesh.faces, result->mesh.faces);
+      EXPECT_EQ(two->mesh.vertices.positions, result->mesh.vertices.positions);
+    }
+  }
+  auto refused = remesh_counted(mesh, 150, false);
+  ASSERT_FALSE(refused.has_value());
+  EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_NE(refused.error().message.find("target_count"), std::string::npos);
+  EXPECT_NE(refused.error().message.find("196"), std::string::npos);
 }
 
 TEST(Remesh, SameBytesWhateverTheThreadCount) {

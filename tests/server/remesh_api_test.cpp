@@ -169,7 +169,7 @@ TEST_F(RemeshApiTest, SphereComesBackAsAClosedMeshOfAboutNVerticesInEveryFormat)
   EXPECT_LE(report.angles_below_30_away_from_sharp_corners, report.angles_below_30);
   if (report.min_angle_degrees < 30) EXPECT_GT(report.angles_below_30, 0u);
   EXPECT_GE(report.count_rounds, 1u);
-  EXPECT_LE(report.count_rounds, 3u);
+  EXPECT_LE(report.count_rounds, 6u);  // at most 6 runs (openapi)
   EXPECT_GT(report.hausdorff, 0);
   EXPECT_LT(report.hausdorff_over_diagonal, 0.05);
   EXPECT_EQ(report.format, "glb");
