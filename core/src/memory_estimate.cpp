@@ -26,19 +26,22 @@ namespace {
 // check (check_mesh's copy and face map, the input's topology) and the domain (M_sub's
 // positions, locations, areas, planar faces and graph, at the graph's largest step, the flips
 // or the throw's per-vertex state, beside the input's features kept for the transfer). With
-// more than one thread the input's features are computed during the bisection (the
-// refinement waits for them before its flips), so their scratch and the topology they read,
-// about 65 B an input face, are resident beside the bisected triangulation, which is at least
-// about 20 B an input face below the domain's peak: 45 more a face, unless the budget holds only
-// the job without them beside it (MemoryEstimate::features_beside_domain).
+// more than one thread the input's features are computed on a second thread beside the
+// refinement, their scratch and the topology they read resident beside the domain's peak:
+// 110 more bytes an input face. Where the budget does not hold that, the refinement waits for
+// them once its bisection is done (their 65 B a face then sit beside the bisected
+// triangulation, at least about 20 B a face below the domain's peak: 45 more a face); where it
+// does not hold that either, they are computed before the domain
+// (MemoryEstimate::features_beside_domain, features_wait_after_bisection).
 constexpr double kBaseBytes = 8.0 * (1 << 20);  // the process: code, libraries, arenas
 constexpr double kMeshVertexBytes = 24;         // the caller's positions
 constexpr double kMeshFaceBytes = 12;           // the caller's faces
 constexpr double kCheckVertexBytes = 32;
 constexpr double kCheckFaceBytes = 56;
-constexpr double kKeptFeatureVertexBytes = 10;  // classes and curvatures of the input's vertices
-constexpr double kKeptFeatureFaceBytes = 1;     // crease sides of the input's faces
-constexpr double kParallelFeatureFaceBytes = 45;
+constexpr double kKeptFeatureVertexBytes = 10;     // classes and curvatures of the input's vertices
+constexpr double kKeptFeatureFaceBytes = 1;        // crease sides of the input's faces
+constexpr double kParallelFeatureFaceBytes = 110;  // beside the whole refinement
+constexpr double kBisectionFeatureFaceBytes = 45;  // beside the bisection only
 constexpr double kDomainVertexBytes = 232;
 constexpr double kSampleBytes = 96;  // the point set and the passes' sample lists
 
@@ -122,8 +125,11 @@ double level_vertices(const TriangleMesh& mesh, double min_radius, const DomainO
   return vertices;
 }
 
+// Where sample() computes the input's features with threads > 1.
+enum class FeatureSchedule { kBefore, kBesideBisection, kBesideDomain };
+
 double peak_bytes(std::size_t input_vertices, std::size_t input_faces, std::size_t domain_vertices,
-                  const SampleOptions& options, bool features_beside_domain) {
+                  const SampleOptions& options, FeatureSchedule schedule) {
   const double vertices = static_cast<double>(input_vertices);
   const double faces = static_cast<double>(input_faces);
   const double check = kCheckVertexBytes * vertices + kCheckFaceBytes * faces;
@@ -131,30 +137,41 @@ double peak_bytes(std::size_t input_vertices, std::size_t input_faces, std::size
                         kDomainVertexBytes * static_cast<double>(domain_vertices);
   return kBaseBytes + kMeshVertexBytes * vertices + kMeshFaceBytes * faces +
          std::max(check, domain) +
-         (features_beside_domain ? kParallelFeatureFaceBytes * faces : 0) +
+         (schedule == FeatureSchedule::kBesideDomain      ? kParallelFeatureFaceBytes * faces
+          : schedule == FeatureSchedule::kBesideBisection ? kBisectionFeatureFaceBytes * faces
+                                                          : 0) +
          kSampleBytes * static_cast<double>(options.target_count) +
          distance_field_bytes(domain_vertices);
 }
 
-// Whether sample() computes the input's features beside the domain (threads > 1), and the
-// estimate counts them so (with use_features: without, their tables are small and counted
-// in the input-sized part): unless the budget holds the job only without them beside it.
-bool features_beside_domain(std::size_t input_vertices, std::size_t input_faces,
-                            std::size_t domain_vertices, const SampleOptions& options) {
-  if (detail::resolve_threads(options.threads) < 2) return false;
-  return !options.use_features || options.max_memory_bytes == 0 ||
-         peak_bytes(input_vertices, input_faces, domain_vertices, options, true) <=
-             static_cast<double>(options.max_memory_bytes);
+// Where sample() computes the input's features (threads > 1: beside the whole refinement,
+// the fastest, unless the budget holds the job only with them beside the bisection, or only
+// with them before the domain), and the estimate counts them so (with use_features: without,
+// their tables are small and counted in the input-sized part).
+FeatureSchedule feature_schedule(std::size_t input_vertices, std::size_t input_faces,
+                                 std::size_t domain_vertices, const SampleOptions& options) {
+  if (detail::resolve_threads(options.threads) < 2) return FeatureSchedule::kBefore;
+  if (!options.use_features || options.max_memory_bytes == 0) {
+    return FeatureSchedule::kBesideDomain;
+  }
+  const auto fits = [&](FeatureSchedule schedule) {
+    return peak_bytes(input_vertices, input_faces, domain_vertices, options, schedule) <=
+           static_cast<double>(options.max_memory_bytes);
+  };
+  if (fits(FeatureSchedule::kBesideDomain)) return FeatureSchedule::kBesideDomain;
+  if (fits(FeatureSchedule::kBesideBisection)) return FeatureSchedule::kBesideBisection;
+  return FeatureSchedule::kBefore;
 }
 
 }  // namespace
 
 std::size_t estimate_peak_bytes(std::size_t input_vertices, std::size_t input_faces,
                                 std::size_t domain_vertices, const SampleOptions& options) {
-  const bool beside = options.use_features &&
-                      features_beside_domain(input_vertices, input_faces, domain_vertices, options);
+  const FeatureSchedule schedule =
+      options.use_features ? feature_schedule(input_vertices, input_faces, domain_vertices, options)
+                           : FeatureSchedule::kBefore;
   return static_cast<std::size_t>(
-      std::ceil(peak_bytes(input_vertices, input_faces, domain_vertices, options, beside)));
+      std::ceil(peak_bytes(input_vertices, input_faces, domain_vertices, options, schedule)));
 }
 
 MemoryEstimate estimate_sample_memory(const TriangleMesh& mesh, const SampleOptions& options) {
@@ -179,8 +196,10 @@ MemoryEstimate estimate_sample_memory(const TriangleMesh& mesh, const SampleOpti
   domain_vertices = std::min(domain_vertices, static_cast<double>(options.domain.max_vertices));
   estimate.domain_vertices =
       std::max(mesh.positions.size(), static_cast<std::size_t>(std::ceil(domain_vertices)));
-  estimate.features_beside_domain = features_beside_domain(
-      estimate.input_vertices, estimate.input_faces, estimate.domain_vertices, options);
+  const FeatureSchedule schedule = feature_schedule(estimate.input_vertices, estimate.input_faces,
+                                                    estimate.domain_vertices, options);
+  estimate.features_beside_domain = schedule != FeatureSchedule::kBefore;
+  estimate.features_wait_after_bisection = schedule == FeatureSchedule::kBesideBisection;
   estimate.peak_bytes = estimate_peak_bytes(estimate.input_vertices, estimate.input_faces,
                                             estimate.domain_vertices, options);
   return estimate;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <future>
 #include <memory>
 #include <optional>
@@ -372,11 +373,13 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   // a budget that holds the job only when its input's features are not computed beside the
   // domain, they are computed before it (the estimate decides).
   bool features_beside_domain = detail::resolve_threads(options.threads) > 1;
+  bool features_wait_after_bisection = false;
   if (options.max_memory_bytes > 0) {
     const MemoryEstimate estimate = estimate_sample_memory(mesh, options);
     auto fits = check_memory_budget(estimate, options.max_memory_bytes);
     if (!fits) return std::unexpected(fits.error());
     features_beside_domain = estimate.features_beside_domain;
+    features_wait_after_bisection = estimate.features_wait_after_bisection;
   }
   Clock::time_point stage_start = Clock::now();
   MeshCheckOptions check_options = options.check;
@@ -422,11 +425,11 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   if (options.relax_sweeps > 0) folds = detail::fold_edges(input, *topology);
   report.timings.check_ms = elapsed_ms(stage_start);
 
-  // The input's features: on a second thread while the domain's bisection runs (its reference
-  // to the input's tables dropped when it returns; the refinement waits for it before its
-  // flips and graph), or now (one thread, or a budget that holds the job only so). Either way
-  // the tables are not resident at the domain's peak of memory: the refinement drops the last
-  // reference once it has copied them. The transfer reads the creases as face sides and the output
+  // The input's features: on a second thread while the domain is built (its reference to the
+  // input's tables dropped when it returns; with a budget that holds the job only so, the
+  // refinement waits for it once its bisection is done, before its flips and graph), or now
+  // (one thread, or a budget that holds the job only so). The refinement drops its own
+  // reference to the tables once it has copied them. The transfer reads the creases as face sides and the output
   // gathers the faces around its samples' input vertices, so the tables are not built again.
   const DomainOptions domain_opts = domain_options(options);
   const detail::FeatureOptions features = feature_options(options);
@@ -457,9 +460,11 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
                                  kRefineStart + (kClassifyStart - kRefineStart) * fraction);
         },
         report.surface_area,
-        [&input_features_future] {  // their scratch and tables gone before the flips and graph
+        features_wait_after_bisection ? std::function<void()>([&input_features_future] {
+          // their scratch and tables gone before the flips and graph
           if (input_features_future.valid()) input_features_future.wait();
-        });
+        })
+                                      : std::function<void()>());
     if (!domain) return std::unexpected(domain.error());
     prepared.domain = std::move(*domain);
   }

@@ -128,8 +128,8 @@ TEST_F(JobMemoryTest, RedisWorkerWithASmallerBudgetFailsTheJobEarly) {
 }
 
 // The job's threads and budget reach both the check and the run: with two threads and a budget
-// between the two estimates (features beside the domain or before it), the service accepts the
-// job, and sample() computes the features first under that budget and gives the bytes of one
+// that holds the job only with the input's features computed before the domain, the service
+// accepts the job, and sample() computes the features first under that budget and gives the bytes of one
 // thread.
 TEST_F(JobMemoryTest, TwoThreadJobThatFitsOnlyWithFeaturesFirstRuns) {
   const std::string obj = core::io::write_mesh_obj(core::make_shape("holed_box", 24).value());
@@ -150,8 +150,8 @@ TEST_F(JobMemoryTest, TwoThreadJobThatFitsOnlyWithFeaturesFirstRuns) {
 
   ServerConfig config;
   config.job_threads = 2;
-  config.max_job_memory_bytes = (beside.peak_bytes + first.peak_bytes) / 2;
-  config.max_faces = mesh.faces.size();  // the default follows the budget: too few here
+  config.max_job_memory_bytes = first.peak_bytes;  // not with the features beside at all
+  config.max_faces = mesh.faces.size();            // the default follows the budget: too few here
   const Service& service = start(config);
   client::Client client = client_of(service);
   proto::SampleOptions options = samples(1500);
