@@ -428,7 +428,10 @@ std::size_t derive_job_memory(std::size_t machine_bytes, int workers) {
 std::size_t derive_max_faces(std::size_t job_memory_bytes) {
   constexpr std::size_t kLow = 10'000;
   constexpr std::size_t kHigh = 100'000'000;
-  const bluedart::core::SampleOptions typical;
+  bluedart::core::SampleOptions typical;
+  // Under the budget a job runs with: its features computed before the domain when only that
+  // fits (core::MemoryEstimate::features_beside_domain).
+  typical.max_memory_bytes = job_memory_bytes;
   const auto fits = [&](std::size_t faces) {
     return bluedart::core::estimate_peak_bytes(faces / 2, faces, faces / 2, typical) <=
            job_memory_bytes;

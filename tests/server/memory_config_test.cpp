@@ -30,7 +30,8 @@ TEST(MemoryConfig, JobBudgetIsThreeQuartersOfTheMachineOverTheWorkers) {
 TEST(MemoryConfig, MaxFacesIsTheLargestInputFineAsItsSpacingThatFits) {
   for (const std::size_t budget : {kGiB / 2, 2 * kGiB, 9 * kGiB}) {
     const std::size_t faces = derive_max_faces(budget);
-    const core::SampleOptions typical;
+    core::SampleOptions typical;
+    typical.max_memory_bytes = budget;  // as the job runs: features first where only that fits
     EXPECT_LE(core::estimate_peak_bytes(faces / 2, faces, faces / 2, typical), budget) << budget;
     const std::size_t more = faces + 2000;
     EXPECT_GT(core::estimate_peak_bytes(more / 2, more, more / 2, typical), budget) << budget;

@@ -114,7 +114,8 @@ std::size_t derive_job_memory(std::size_t machine_bytes, int workers);
 
 /// The default --max-faces: the largest mesh (faces, with half as many vertices) whose job
 /// fits `job_memory_bytes` by core::estimate_peak_bytes when its sampling domain is the input
-/// itself (an input finer than its spacing, the usual large scan) at the default options, in
+/// itself (an input finer than its spacing, the usual large scan) at the default options under
+/// that budget (so with the features computed before the domain where only that fits), in
 /// [10^4, 10^8].
 std::size_t derive_max_faces(std::size_t job_memory_bytes);
 
