@@ -429,8 +429,9 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   // input's tables dropped when it returns; with a budget that holds the job only so, the
   // refinement waits for it once its bisection is done, before its flips and graph), or now
   // (one thread, or a budget that holds the job only so). The refinement drops its own
-  // reference to the tables once it has copied them. The transfer reads the creases as face sides and the output
-  // gathers the faces around its samples' input vertices, so the tables are not built again.
+  // reference to the tables once it has copied them. The transfer reads the creases as face
+  // sides and the output gathers the faces around its samples' input vertices, so the tables
+  // are not built again.
   const DomainOptions domain_opts = domain_options(options);
   const detail::FeatureOptions features = feature_options(options);
   stage_start = Clock::now();
