@@ -77,16 +77,22 @@ TEST(MemoryBudget, GenerousBudgetChangesNoByte) {
   }
 }
 
-// A two-thread job whose budget holds it only with the input's features computed before the
-// domain (not beside it, where their tables overlap the domain's) runs so, with the bytes of
-// one thread, instead of being refused. The budget below the estimate with them beside the
-// bisection only: the smallest beside the domain (found by bisecting the budget) is above it.
-TEST(MemoryBudget, FeaturesMoveBeforeTheDomainWhenOnlyThatFits) {
-  const TriangleMesh mesh = shape("holed_box", 24);
+// The features' schedule tests' job (on holed_box at 24): 1500 samples, seed 3, one thread.
+SampleOptions one_thread_job() {
   SampleOptions options;
   options.target_count = 1500;
   options.seed = 3;
   options.threads = 1;
+  return options;
+}
+
+// A two-thread job whose budget holds it only with the input's features computed before the
+// domain (not beside it, where their tables overlap the domain's) runs so, with the bytes of
+// one thread, instead of being refused. The budget is the one-thread estimate: below the
+// estimate with them beside the bisection only.
+TEST(MemoryBudget, FeaturesMoveBeforeTheDomainWhenOnlyThatFits) {
+  const TriangleMesh mesh = shape("holed_box", 24);
+  SampleOptions options = one_thread_job();
   const MemoryEstimate one_thread = estimate_sample_memory(mesh, options);
   EXPECT_FALSE(one_thread.features_beside_domain);
   auto serial = sample(mesh, options);
@@ -116,10 +122,7 @@ TEST(MemoryBudget, FeaturesMoveBeforeTheDomainWhenOnlyThatFits) {
 // the next, and the same bytes in all three.
 TEST(MemoryBudget, FeaturesWaitAfterTheBisectionWhenOnlyThatFits) {
   const TriangleMesh mesh = shape("holed_box", 24);
-  SampleOptions options;
-  options.target_count = 1500;
-  options.seed = 3;
-  options.threads = 1;
+  SampleOptions options = one_thread_job();
   const MemoryEstimate before = estimate_sample_memory(mesh, options);
   auto serial = sample(mesh, options);
   ASSERT_TRUE(serial.has_value());
