@@ -32,6 +32,30 @@ std::vector<char> feature_vertices(const CutTessellation& t) {
   return out;
 }
 
+// Takes the vertices of `order` (pairs of a sort key and a vertex, in the order to take them)
+// into out.at and out.owner, with their labels as owners, each unless one taken before lies
+// within `spacing` times the radii (TakenPoints::near), at most `most`. Returns how many.
+template <class Order>
+std::size_t take_spaced(const CutTessellation& tessellation, const Labelling& labelling,
+                        const std::vector<float>& radii, const Order& order, double spacing,
+                        std::size_t most, CellDefects& out) {
+  float max_radius = 0;
+  for (const float r : radii) max_radius = std::max(max_radius, r);
+  TakenPoints taken(2.0 * max_radius);
+  std::size_t count = 0;
+  for (const auto& [key, v] : order) {
+    if (count == most) break;
+    const std::uint32_t owner = labelling.label[v];
+    const Eigen::Vector3d& p = tessellation.mesh.positions[v];
+    if (taken.near(p, radii[owner], spacing)) continue;
+    taken.add(p, radii[owner]);
+    ++count;
+    out.at.push_back(v);
+    out.owner.push_back(owner);
+  }
+  return count;
+}
+
 }  // namespace
 
 CellDefectFinder::CellDefectFinder(const CutTessellation& tessellation)
@@ -383,24 +407,13 @@ CellDefects find_dual_pinches(const CutTessellation& tessellation, const Labelli
       it->second = v;
     }
   }
-  const auto& label = labelling.label;
   std::vector<std::pair<float, VertexIndex>> order;  // farthest first, ties to the lower vertex
   for (const auto& [corners, v] : wanted) {
     if (v != kNoLabel) order.push_back({-labelling.distance[v], v});
   }
   std::sort(order.begin(), order.end());
-  float max_radius = 0;
-  for (const float r : radii) max_radius = std::max(max_radius, r);
-  TakenPoints taken(2.0 * max_radius);
-  for (const auto& [minus_distance, v] : order) {
-    const std::uint32_t owner = label[v];
-    const Eigen::Vector3d& p = tessellation.mesh.positions[v];
-    if (taken.near(p, radii[owner], 0.5)) continue;
-    taken.add(p, radii[owner]);
-    ++out.pinches;
-    out.at.push_back(v);
-    out.owner.push_back(owner);
-  }
+  out.pinches += take_spaced(tessellation, labelling, radii, order, 0.5,
+                             std::numeric_limits<std::size_t>::max(), out);
   return out;
 }
 
@@ -453,25 +466,13 @@ CellDefects find_count_gaps(const CutTessellation& tessellation, const Labelling
     if (best == kNoLabel || labelling.distance[v] > labelling.distance[best]) best = v;
   }
   std::vector<std::pair<double, VertexIndex>> order;  // largest gap first, ties to the lower vertex
-  float max_radius = 0;
   for (std::uint32_t l = 0; l < radii.size(); ++l) {
-    max_radius = std::max(max_radius, radii[l]);
     const VertexIndex v = farthest[l];
     if (v == kNoLabel || radii[l] <= 0) continue;
     order.push_back({-labelling.distance[v] / radii[l], v});
   }
   std::sort(order.begin(), order.end());
-  TakenPoints taken(2.0 * max_radius);
-  for (const auto& [minus_gap, v] : order) {
-    if (out.at.size() == count) break;
-    const std::uint32_t owner = label[v];
-    const Eigen::Vector3d& p = tessellation.mesh.positions[v];
-    if (taken.near(p, radii[owner], 1.0)) continue;
-    taken.add(p, radii[owner]);
-    ++out.count_gaps;
-    out.at.push_back(v);
-    out.owner.push_back(owner);
-  }
+  out.count_gaps += take_spaced(tessellation, labelling, radii, order, 1.0, count, out);
   return out;
 }
 
