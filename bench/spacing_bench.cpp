@@ -465,6 +465,130 @@ void print_tight(const core::TriangleMesh& mesh, const core::PointSet& points,
   }
 }
 
+// What the creases allow (--chains): the judge's creases (feature_coverage.h) linked into
+// chains between ends (vertices where other than two of them meet, or that hold a corner
+// sample), and per chain whose two ends hold corner samples (which the relaxation keeps) its
+// length L, the crease samples on it (k - 1 of them: k gaps) and the best spacing they could
+// have, L / k, evenly spread, beside the closest gap along it now (arc lengths, / d_max).
+// Where L / k < 0.8 d_max that chain forbids rho >= 0.80 at its sample count; where even
+// L < 0.8 d_max (no inner sample), at any count.
+void print_chains(const core::TriangleMesh& input, const core::PointSet& points, std::size_t shown,
+                  const std::string& label) {
+  auto checked = core::check_mesh(input);
+  if (!checked || points.size() < 2 || points.classes.size() != points.size()) return;
+  const core::TriangleMesh& mesh = checked->mesh;
+  const double d_max = bluedart::testing::packing_distance(mesh, points.size());
+  const double tolerance = 1e-5 * core::bounding_box(mesh).diagonal();
+  const auto creases = bluedart::testing::judge_creases(mesh);
+  std::vector<std::vector<std::uint32_t>> edges_at(mesh.positions.size());
+  for (std::uint32_t e = 0; e < creases.size(); ++e) {
+    edges_at[creases[e].first].push_back(e);
+    edges_at[creases[e].second].push_back(e);
+  }
+  // Per crease edge the feature samples on it, by parameter from its first vertex; per vertex
+  // whether a corner sample sits on it.
+  std::vector<std::vector<std::pair<double, std::size_t>>> on_edge(creases.size());
+  std::vector<bool> has_corner(mesh.positions.size(), false);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (points.classes[i] == core::VertexClass::kSmooth) continue;
+    const Eigen::Vector3d& p = points.positions[i];
+    for (std::uint32_t e = 0; e < creases.size(); ++e) {
+      const Eigen::Vector3d& a = mesh.positions[creases[e].first];
+      const Eigen::Vector3d& b = mesh.positions[creases[e].second];
+      const double length = (b - a).norm();
+      if (!(length > 0)) continue;
+      const double t = std::clamp((p - a).dot(b - a) / (length * length), 0.0, 1.0);
+      if ((a + t * (b - a) - p).norm() > tolerance) continue;
+      if (points.classes[i] == core::VertexClass::kCorner) {
+        if ((p - a).norm() <= tolerance) has_corner[creases[e].first] = true;
+        if ((p - b).norm() <= tolerance) has_corner[creases[e].second] = true;
+      }
+      on_edge[e].push_back({t, i});
+    }
+  }
+  auto is_end = [&](std::uint32_t v) { return edges_at[v].size() != 2 || has_corner[v]; };
+  struct Chain {
+    double length;
+    std::size_t gaps;
+    double closest;
+  };
+  std::vector<Chain> chains;
+  std::vector<bool> walked(creases.size(), false);
+  std::size_t other = 0;  // chains with an end that holds no corner sample, and closed loops
+  for (std::uint32_t start = 0; start < mesh.positions.size(); ++start) {
+    if (!is_end(start)) continue;
+    for (const std::uint32_t first : edges_at[start]) {
+      if (walked[first]) continue;
+      // Walk to the next end, collecting the arc-length places of the samples on the way.
+      std::vector<std::pair<double, std::size_t>> along;
+      double length = 0;
+      std::uint32_t v = start, e = first;
+      while (true) {
+        walked[e] = true;
+        const bool forward = creases[e].first == v;
+        const std::uint32_t next = forward ? creases[e].second : creases[e].first;
+        const double edge_length = (mesh.positions[next] - mesh.positions[v]).norm();
+        for (const auto& [t, i] : on_edge[e]) {
+          along.push_back({length + (forward ? t : 1 - t) * edge_length, i});
+        }
+        length += edge_length;
+        v = next;
+        if (is_end(v)) break;
+        const std::uint32_t e_next = edges_at[v][0] == e ? edges_at[v][1] : edges_at[v][0];
+        if (walked[e_next]) break;
+        e = e_next;
+      }
+      if (!has_corner[start] || !has_corner[v] || !is_end(v)) {
+        ++other;
+        continue;
+      }
+      std::sort(along.begin(), along.end());
+      // A sample at an inner vertex of the chain lies on both its edges: once.
+      along.erase(std::unique(along.begin(), along.end(),
+                              [](const auto& x, const auto& y) { return x.second == y.second; }),
+                  along.end());
+      std::size_t inner = 0;
+      double closest = INFINITY, previous = 0;
+      for (const auto& [s, i] : along) {
+        if (s <= tolerance || s >= length - tolerance) continue;  // the corner samples
+        ++inner;
+        closest = std::min(closest, s - previous);
+        previous = s;
+      }
+      closest = std::min(closest, length - previous);
+      chains.push_back({length / d_max, inner + 1, closest / d_max});
+    }
+  }
+  if (chains.empty()) {
+    std::fprintf(stderr, "  %s chains: none between corner samples (%zu others)\n", label.c_str(),
+                 other);
+    return;
+  }
+  std::sort(chains.begin(), chains.end(),
+            [](const Chain& x, const Chain& y) { return x.length / x.gaps < y.length / y.gaps; });
+  std::size_t under = 0, under_fewer = 0, short_chains = 0, closest_under = 0;
+  double closest_now = INFINITY;
+  for (const Chain& chain : chains) {
+    under += chain.length / chain.gaps < 0.8;
+    under_fewer += chain.gaps > 1 && chain.length / (chain.gaps - 1) < 0.8;
+    short_chains += chain.gaps == 1 && chain.length < 0.8;
+    closest_under += chain.closest < 0.8;
+    closest_now = std::min(closest_now, chain.closest);
+  }
+  std::fprintf(stderr,
+               "  %s chains: %zu between corner samples (%zu others); best even spacing L / k "
+               "%.3f-%.3f d_max, closest gap now %.3f; under 0.80 d_max: %zu at their counts "
+               "(%zu with one sample fewer), %zu with no inner sample (forbid 0.80), %zu now\n",
+               label.c_str(), chains.size(), other, chains.front().length / chains.front().gaps,
+               chains.back().length / chains.back().gaps, closest_now, under, under_fewer,
+               short_chains, closest_under);
+  for (std::size_t k = 0; k < std::min(shown, chains.size()); ++k) {
+    const Chain& chain = chains[k];
+    std::fprintf(stderr, "    L %.3f d_max, %zu gaps: best %.3f, closest now %.3f\n", chain.length,
+                 chain.gaps, chain.length / chain.gaps, chain.closest);
+  }
+}
+
 std::vector<std::string> split(const std::string& text) {
   std::vector<std::string> items;
   std::stringstream list(text);
@@ -479,7 +603,7 @@ int usage(const char* program) {
       stderr,
       "usage: %s [--data DIR] [--samples N] [--shapes a,b,...] [--seed S]\n"
       "          [--mode uniform|adaptive|both] [--samplers paper,ours,relax] [--relax K]\n"
-      "          [--no-lfe] [--uncovered] [--density] [--tight K] [--first-pass]\n"
+      "          [--no-lfe] [--uncovered] [--density] [--tight K] [--chains K] [--first-pass]\n"
       "       %s --write-meshes DIR [--levels K] [--shapes a,b,...] [--data DIR]\n"
       "       %s --judge MESH POINTS [--label NAME] [--time-ms T] [--samples N] [--no-lfe]\n"
       "  shapes: builtin:NAME, a path, or a file under DIR/meshes (default: the CAD\n"
@@ -492,6 +616,8 @@ int usage(const char* program) {
       "  to the judge's creases, and the feature samples' 1-D packing.\n"
       "  --tight K prints, on stderr, the pairs closer than 0.8 d_max by kind and the K\n"
       "  closest (classes, radii, angle; with ours before relax: which samples moved).\n"
+      "  --chains K prints, on stderr, per crease chain between two corner samples its\n"
+      "  length, gaps and best even spacing against 0.80 d_max, and the K tightest.\n"
       "  --first-pass samples once more with one pass accepted within 50%% of N (the count\n"
       "  control's first pass, at the count model's first scale) for the last column.\n"
       "  --write-meshes writes each mesh as DIR/NAME.obj, with --levels K midpoint-\n"
@@ -513,6 +639,8 @@ int main(int argc, char** argv) {
   bool with_density = false;
   bool with_first_pass = false;
   std::size_t tight_shown = 0;
+  std::size_t chains_shown = 0;
+  bool with_chains = false;
   std::string write_dir;
   int relax_sweeps = 4;
   int levels = 0;
@@ -569,6 +697,9 @@ int main(int argc, char** argv) {
       with_density = true;
     } else if (arg == "--tight" && has_value) {
       tight_shown = std::stoul(argv[++i]);
+    } else if (arg == "--chains" && has_value) {
+      chains_shown = std::stoul(argv[++i]);
+      with_chains = true;
     } else if (arg == "--first-pass") {
       with_first_pass = true;
     } else if (arg == "--write-meshes" && has_value) {
@@ -690,6 +821,9 @@ int main(int argc, char** argv) {
         if (tight_shown > 0) {
           print_tight(*mesh, set->points, sampler == "relax" && unrelaxed ? &*unrelaxed : nullptr,
                       tight_shown, row.mesh + " " + sampler + " " + row.mode);
+        }
+        if (with_chains) {
+          print_chains(*mesh, set->points, chains_shown, row.mesh + " " + sampler + " " + row.mode);
         }
         if (sampler == "ours") unrelaxed = set->points;
       }

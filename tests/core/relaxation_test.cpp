@@ -195,6 +195,33 @@ TEST(Relaxation, MovesCreaseSamplesWhereNoSubdivisionEdgeFollowsTheCrease) {
   EXPECT_LE(low_frequency_energy(mesh, relaxed.points), low_frequency_energy(mesh, plain.points));
 }
 
+// Issue 20 on a scanned box (noisy faces, creases on uneven triangles): the moves weighed the
+// hinge distance to the fixed corners too, over the planes of the corner's face and the
+// crease sample's own triangle, which on uneven faces do not meet at the corner: a third
+// longer than the geodesic, so the crease samples slid up to the corners and every pair left
+// under 0.8 d_max was a corner and its neighbour (rho 0.786 here, 1.009 of R_i + R_j). The
+// distance to a corner is the chord now.
+TEST(Relaxation, KeepsCreaseSamplesOffTheCornersOnAScan) {
+  const TriangleMesh mesh = *make_shape("noisy_scan_box", 24);
+  const auto [plain, relaxed] = uniform_then_relaxed(mesh);
+  ASSERT_EQ(relaxed.points.size(), plain.points.size());
+  const auto [before, after, judged_before, judged_after] = judge_both(mesh, plain, relaxed);
+  std::printf(
+      "noisy_scan_box N=%zu: rho %.3f -> %.3f, worst pair %.3f -> %.3f, coverage %.2f -> %.2f, "
+      "judge corners %zu/%zu -> %zu/%zu, creases %.4f -> %.4f\n",
+      plain.points.size(), before.rho, after.rho, before.worst_pair, after.worst_pair,
+      before.coverage, after.coverage, judged_before.corners_hit, judged_before.corners,
+      judged_after.corners_hit, judged_after.corners, judged_before.crease_fraction(),
+      judged_after.crease_fraction());
+  EXPECT_GE(after.rho, 0.795);
+  EXPECT_GE(after.worst_pair, 1.0);
+  EXPECT_EQ(after.overlap_fraction, 0.0);
+  EXPECT_LE(after.coverage, 1.3);
+  EXPECT_EQ(judged_after.corners_hit, judged_before.corners_hit);
+  EXPECT_GE(judged_after.crease_fraction(), judged_before.crease_fraction());
+  EXPECT_LE(low_frequency_energy(mesh, relaxed.points), low_frequency_energy(mesh, plain.points));
+}
+
 TEST(Relaxation, KeepsCornersAndClassesAndIsDeterministic) {
   const TriangleMesh mesh = *make_shape("cube", 10);
   SampleOptions options;

@@ -398,6 +398,17 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
   for (std::uint32_t k = 0; k < all_probes.size(); ++k)
     probe_grid.insert(k, all_probes[k].position);
 
+  // The surface distance from q (normal nq) to sample j that the moves weigh: the hinge
+  // distance, but to a corner the chord (a corner lies on every face around it, so from a
+  // point on one of them the straight line is the geodesic, while the hinge over the planes
+  // of the corner's face and q's, where the corner is not on q's plane, as on a scan's
+  // uneven faces, can be a third longer).
+  auto surface_distance = [&](const Eigen::Vector3d& q, const Eigen::Vector3d& nq,
+                              std::uint32_t j) {
+    if (points[j].point_class == VertexClass::kCorner) return (q - points[j].position).norm();
+    return hinge_distance(q, nq, points[j].position, normals[j].cast<double>());
+  };
+
   // The disks near sample i on the surface (the header's rule).
   std::vector<std::uint32_t> near;
   std::vector<double> reach_of(count, -1.0);  // per pending candidate; -1: none
@@ -419,8 +430,7 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
       if (j == i || (points[j].position - self.position).norm() >= reach) return;
       if (normals[i].dot(normals[j]) >= kSameSheet) {
         near.push_back(j);
-        same_sheet = std::min(same_sheet, hinge_distance(self.position, normal, points[j].position,
-                                                         normals[j].cast<double>()) -
+        same_sheet = std::min(same_sheet, surface_distance(self.position, normal, j) -
                                               points[j].radius - self.radius);
         return;
       }
@@ -452,7 +462,7 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
     for (const std::uint32_t j : pending) reach_of[j] = -1.0;
   };
   // The gap of point q with normal nq, standing for sample i, to the near disks over the fold
-  // between them (hinge_distance; what the moves maximise), and whether q is clear of each
+  // between them (surface_distance; what the moves maximise), and whether q is clear of each
   // by chord: |q - p_j| >= R_i + R_j.
   struct Gap {
     double judged;
@@ -466,8 +476,7 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
       const double chord = (q - pj).norm();
       if (check_clear && chord < points[i].radius + points[j].radius) return Gap{0, false};
       if (chord - points[j].radius >= gap.judged) continue;  // the hinge is no shorter
-      gap.judged = std::min(
-          gap.judged, hinge_distance(q, nq, pj, normals[j].cast<double>()) - points[j].radius);
+      gap.judged = std::min(gap.judged, surface_distance(q, nq, j) - points[j].radius);
     }
     gap.judged -= points[i].radius;
     return gap;
