@@ -471,7 +471,7 @@ void print_tight(const core::TriangleMesh& mesh, const core::PointSet& points,
 // length L, the crease samples on it (k - 1 of them: k gaps) and the best spacing they could
 // have, L / k, evenly spread, beside the closest gap along it now (arc lengths, / d_max).
 // Where L / k < 0.8 d_max that chain forbids rho >= 0.80 at its sample count; where even
-// L < 0.8 d_max (no inner sample), at any count.
+// L < 0.8 d_max (no inner sample), at any count. Closed loops with no end are not listed.
 void print_chains(const core::TriangleMesh& input, const core::PointSet& points, std::size_t shown,
                   const std::string& label) {
   auto checked = core::check_mesh(input);
@@ -514,7 +514,8 @@ void print_chains(const core::TriangleMesh& input, const core::PointSet& points,
   };
   std::vector<Chain> chains;
   std::vector<bool> walked(creases.size(), false);
-  std::size_t other = 0;  // chains with an end that holds no corner sample, and closed loops
+  // Chains with an end that holds no corner sample, and loops through one corner sample alone.
+  std::size_t other = 0;
   for (std::uint32_t start = 0; start < mesh.positions.size(); ++start) {
     if (!is_end(start)) continue;
     for (const std::uint32_t first : edges_at[start]) {
@@ -556,6 +557,10 @@ void print_chains(const core::TriangleMesh& input, const core::PointSet& points,
         previous = s;
       }
       closest = std::min(closest, length - previous);
+      if (start == v && inner == 0) {  // a loop through one corner and nothing else
+        ++other;
+        continue;
+      }
       chains.push_back({length / d_max, inner + 1, closest / d_max});
     }
   }

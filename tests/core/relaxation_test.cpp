@@ -39,6 +39,14 @@ std::pair<SampleSet, SampleSet> uniform_then_relaxed(const TriangleMesh& mesh) {
 struct Judged {
   testing::SpacingFigures before, after;
   testing::JudgeFigures judged_before, judged_after;
+  void print(const char* name, std::size_t count) const {
+    std::printf(
+        "%s N=%zu: rho %.3f -> %.3f, worst pair %.3f -> %.3f, coverage %.2f -> %.2f, judge "
+        "corners %zu/%zu -> %zu/%zu, creases %.4f -> %.4f\n",
+        name, count, before.rho, after.rho, before.worst_pair, after.worst_pair, before.coverage,
+        after.coverage, judged_before.corners_hit, judged_before.corners, judged_after.corners_hit,
+        judged_after.corners, judged_before.crease_fraction(), judged_after.crease_fraction());
+  }
 };
 Judged judge_both(const TriangleMesh& mesh, const SampleSet& plain, const SampleSet& relaxed) {
   return {testing::spacing_figures(mesh, plain.points),
@@ -147,14 +155,9 @@ TEST(Relaxation, OpensPairsAcrossCreasesAndKeepsCreasesCovered) {
   const TriangleMesh mesh = *make_shape("box12", 24);
   const auto [plain, relaxed] = uniform_then_relaxed(mesh);
   ASSERT_EQ(relaxed.points.size(), plain.points.size());
-  const auto [before, after, judged_before, judged_after] = judge_both(mesh, plain, relaxed);
-  std::printf(
-      "box12 N=%zu: rho %.3f -> %.3f, worst pair %.3f -> %.3f, coverage %.2f -> %.2f, judge "
-      "corners %zu/%zu -> %zu/%zu, creases %.4f -> %.4f\n",
-      plain.points.size(), before.rho, after.rho, before.worst_pair, after.worst_pair,
-      before.coverage, after.coverage, judged_before.corners_hit, judged_before.corners,
-      judged_after.corners_hit, judged_after.corners, judged_before.crease_fraction(),
-      judged_after.crease_fraction());
+  const Judged judged = judge_both(mesh, plain, relaxed);
+  judged.print("box12", plain.points.size());
+  const auto& [before, after, judged_before, judged_after] = judged;
   EXPECT_GE(after.rho, 0.80);
   EXPECT_GE(after.worst_pair, before.worst_pair - 0.005);
   EXPECT_EQ(after.overlap_fraction, 0.0);
@@ -199,20 +202,15 @@ TEST(Relaxation, MovesCreaseSamplesWhereNoSubdivisionEdgeFollowsTheCrease) {
 // hinge distance to the fixed corners too, over the planes of the corner's face and the
 // crease sample's own triangle, which on uneven faces do not meet at the corner: a third
 // longer than the geodesic, so the crease samples slid up to the corners and every pair left
-// under 0.8 d_max was a corner and its neighbour (rho 0.786 here, 1.009 of R_i + R_j). The
-// distance to a corner is the chord now.
+// under 0.8 d_max was a corner and its neighbour (rho 0.776 -> 0.786 here). The distance to a
+// corner is the chord now (0.800, no pair under 0.8 d_max).
 TEST(Relaxation, KeepsCreaseSamplesOffTheCornersOnAScan) {
   const TriangleMesh mesh = *make_shape("noisy_scan_box", 24);
   const auto [plain, relaxed] = uniform_then_relaxed(mesh);
   ASSERT_EQ(relaxed.points.size(), plain.points.size());
-  const auto [before, after, judged_before, judged_after] = judge_both(mesh, plain, relaxed);
-  std::printf(
-      "noisy_scan_box N=%zu: rho %.3f -> %.3f, worst pair %.3f -> %.3f, coverage %.2f -> %.2f, "
-      "judge corners %zu/%zu -> %zu/%zu, creases %.4f -> %.4f\n",
-      plain.points.size(), before.rho, after.rho, before.worst_pair, after.worst_pair,
-      before.coverage, after.coverage, judged_before.corners_hit, judged_before.corners,
-      judged_after.corners_hit, judged_after.corners, judged_before.crease_fraction(),
-      judged_after.crease_fraction());
+  const Judged judged = judge_both(mesh, plain, relaxed);
+  judged.print("noisy_scan_box", plain.points.size());
+  const auto& [before, after, judged_before, judged_after] = judged;
   EXPECT_GE(after.rho, 0.795);
   EXPECT_GE(after.worst_pair, 1.0);
   EXPECT_EQ(after.overlap_fraction, 0.0);
