@@ -33,7 +33,11 @@ constexpr double kProbeStep = 1.0 / 12;  // probe spacing, in cover_distance
 // cover_distance).
 constexpr double kCoverKeep = 0.95;
 constexpr double kOffPlane = 0.01;
-constexpr float kOnFace = 0.99f;  // cos 8 degrees
+// A judge corner (judge_corners) is hit by any sample within half the cover distance; the
+// moving sample keeps each one it alone hits within max(its distance, kCoverKeep of that).
+constexpr double kCornerFold = 0.5;   // cos 60 degrees
+constexpr double kCornerReach = 0.5;  // in cover_distance
+constexpr float kOnFace = 0.99f;      // cos 8 degrees
 // Hinge distances longer than this many chords stand for no real fold between the two: chord.
 constexpr double kHingeReach = 2.0;
 
@@ -161,6 +165,23 @@ std::vector<CreaseProbe> crease_probes(const TriangleMesh& input, std::span<cons
     }
   }
   return probes;
+}
+
+// The input's corners as issue 20's judge sees them: vertices where three or more edges
+// folding by more than 60 degrees meet (whatever their class here), by vertex.
+std::vector<Eigen::Vector3d> judge_corners(const TriangleMesh& input,
+                                           std::span<const FoldEdge> folds) {
+  std::vector<std::uint8_t> sharp_edges(input.positions.size(), 0);
+  for (const FoldEdge& fold : folds) {
+    if (face_normal(input, fold.faces[0]).dot(face_normal(input, fold.faces[1])) >= kCornerFold)
+      continue;
+    for (const VertexIndex v : {fold.a, fold.b}) sharp_edges[v] = std::min(sharp_edges[v] + 1, 3);
+  }
+  std::vector<Eigen::Vector3d> corners;
+  for (VertexIndex v = 0; v < input.positions.size(); ++v) {
+    if (sharp_edges[v] >= 3) corners.push_back(input.positions[v]);
+  }
+  return corners;
 }
 
 }  // namespace
@@ -397,6 +418,9 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
   PointGrid probe_grid(cover > 0 ? cover : 1.0);
   for (std::uint32_t k = 0; k < all_probes.size(); ++k)
     probe_grid.insert(k, all_probes[k].position);
+  const std::vector<Eigen::Vector3d> all_corners = judge_corners(domain.input, domain.folds);
+  PointGrid corner_grid(cover > 0 ? cover : 1.0);
+  for (std::uint32_t k = 0; k < all_corners.size(); ++k) corner_grid.insert(k, all_corners[k]);
 
   // The surface distance from q (normal nq) to sample j that the moves weigh: the hinge
   // distance, but to a corner the chord (a corner lies on every face around it, so from a
@@ -524,6 +548,16 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
         }
       }
       probes.push_back({probe.position, std::max(distance, kCoverKeep * cover)});
+    });
+    const double reach = kCornerReach * cover;
+    corner_grid.around(self.position, [&](std::uint32_t k) {
+      const Eigen::Vector3d& corner = all_corners[k];
+      const double distance = (corner - self.position).norm();
+      if (distance > reach) return;
+      for (const std::uint32_t j : near) {
+        if ((points[j].position - corner).norm() <= kCoverKeep * reach) return;
+      }
+      probes.push_back({corner, std::max(distance, kCoverKeep * reach)});
     });
   };
   auto keeps_cover = [&](const Eigen::Vector3d& q) {
