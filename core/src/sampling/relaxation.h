@@ -7,7 +7,8 @@
 // whose nearest other disk is farthest on the surface, when that gap beats the current one.
 // The distance on the surface is the hinge distance: over the line where the two samples'
 // tangent planes meet, both planes unfolded into one (exact for two points on the two faces
-// of a crease; the chord where the normals are within 25 degrees). Moves are continuous
+// of a crease; the chord where the normals are within 25 degrees), and the chord to a corner
+// (which lies on every face around it). Moves are continuous
 // (points between M_sub's vertices, like the gap fill's) and at most half the sample's radius:
 // - a smooth sample tries steps in its tangent plane (away from its nearest disk and in eight
 //   directions, five step lengths) projected onto M_sub's planar faces (flat, inside one input
@@ -32,7 +33,10 @@
 // max(its distance now, 0.95 cover_distance) of the sample's new place. Another sample covers
 // a probe when within 0.95 cover_distance of it and on one of the probe's two faces (on its
 // plane and on its side of the fold; a corner, or a smooth sample with that face's normal),
-// where the straight line is the geodesic. Corners stay.
+// where the straight line is the geodesic. Likewise a corner in issue 20's judge's sense (an
+// input vertex where three or more edges folding by more than 60 degrees meet) that only the
+// sample hits within 0.5 cover_distance must stay within max(its distance now, 0.95 of that).
+// Corners stay.
 
 #include <array>
 #include <cstdint>
