@@ -54,6 +54,18 @@ Judged judge_both(const TriangleMesh& mesh, const SampleSet& plain, const Sample
           testing::judge_figures(mesh, plain.points), testing::judge_figures(mesh, relaxed.points)};
 }
 
+// uniform_then_relaxed and judge_both, the figures printed under `name`.
+struct RelaxedAndJudged {
+  SampleSet plain, relaxed;
+  Judged judged;
+};
+RelaxedAndJudged relax_and_judge(const TriangleMesh& mesh, const char* name) {
+  auto [plain, relaxed] = uniform_then_relaxed(mesh);
+  Judged judged = judge_both(mesh, plain, relaxed);
+  judged.print(name, plain.points.size());
+  return {std::move(plain), std::move(relaxed), judged};
+}
+
 TEST(Relaxation, SpreadsSamplesWithoutOverlapInTrueGeodesics) {
   const TriangleMesh mesh = *make_shape("torus", 24);
   SampleOptions options;
@@ -153,10 +165,8 @@ TEST(Relaxation, LiftsRhoOnACreasedShapeAndKeepsItsFeatures) {
 // does not fall).
 TEST(Relaxation, OpensPairsAcrossCreasesAndKeepsCreasesCovered) {
   const TriangleMesh mesh = *make_shape("box12", 24);
-  const auto [plain, relaxed] = uniform_then_relaxed(mesh);
+  const auto [plain, relaxed, judged] = relax_and_judge(mesh, "box12");
   ASSERT_EQ(relaxed.points.size(), plain.points.size());
-  const Judged judged = judge_both(mesh, plain, relaxed);
-  judged.print("box12", plain.points.size());
   const auto& [before, after, judged_before, judged_after] = judged;
   EXPECT_GE(after.rho, 0.80);
   EXPECT_GE(after.worst_pair, before.worst_pair - 0.005);
@@ -206,10 +216,8 @@ TEST(Relaxation, MovesCreaseSamplesWhereNoSubdivisionEdgeFollowsTheCrease) {
 // corner is the chord now (0.800, no pair under 0.8 d_max).
 TEST(Relaxation, KeepsCreaseSamplesOffTheCornersOnAScan) {
   const TriangleMesh mesh = *make_shape("noisy_scan_box", 24);
-  const auto [plain, relaxed] = uniform_then_relaxed(mesh);
+  const auto [plain, relaxed, judged] = relax_and_judge(mesh, "noisy_scan_box");
   ASSERT_EQ(relaxed.points.size(), plain.points.size());
-  const Judged judged = judge_both(mesh, plain, relaxed);
-  judged.print("noisy_scan_box", plain.points.size());
   const auto& [before, after, judged_before, judged_after] = judged;
   EXPECT_GE(after.rho, 0.795);
   EXPECT_GE(after.worst_pair, 1.0);
