@@ -33,7 +33,11 @@ constexpr double kProbeStep = 1.0 / 12;  // probe spacing, in cover_distance
 // cover_distance).
 constexpr double kCoverKeep = 0.95;
 constexpr double kOffPlane = 0.01;
-constexpr float kOnFace = 0.99f;  // cos 8 degrees
+// A judge corner (judge_corners) is hit by any sample within half the cover distance; the
+// moving sample keeps each one it alone hits within max(its distance, kCoverKeep of that).
+constexpr double kCornerFold = 0.5;   // cos 60 degrees
+constexpr double kCornerReach = 0.5;  // in cover_distance
+constexpr float kOnFace = 0.99f;      // cos 8 degrees
 // Hinge distances longer than this many chords stand for no real fold between the two: chord.
 constexpr double kHingeReach = 2.0;
 
@@ -161,6 +165,23 @@ std::vector<CreaseProbe> crease_probes(const TriangleMesh& input, std::span<cons
     }
   }
   return probes;
+}
+
+// The input's corners as issue 20's judge sees them: vertices where three or more edges
+// folding by more than 60 degrees meet (whatever their class here), by vertex.
+std::vector<Eigen::Vector3d> judge_corners(const TriangleMesh& input,
+                                           std::span<const FoldEdge> folds) {
+  std::vector<std::uint8_t> sharp_edges(input.positions.size(), 0);
+  for (const FoldEdge& fold : folds) {
+    if (face_normal(input, fold.faces[0]).dot(face_normal(input, fold.faces[1])) >= kCornerFold)
+      continue;
+    for (const VertexIndex v : {fold.a, fold.b}) sharp_edges[v] = std::min(sharp_edges[v] + 1, 3);
+  }
+  std::vector<Eigen::Vector3d> corners;
+  for (VertexIndex v = 0; v < input.positions.size(); ++v) {
+    if (sharp_edges[v] >= 3) corners.push_back(input.positions[v]);
+  }
+  return corners;
 }
 
 }  // namespace
@@ -397,6 +418,20 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
   PointGrid probe_grid(cover > 0 ? cover : 1.0);
   for (std::uint32_t k = 0; k < all_probes.size(); ++k)
     probe_grid.insert(k, all_probes[k].position);
+  const std::vector<Eigen::Vector3d> all_corners = judge_corners(domain.input, domain.folds);
+  PointGrid corner_grid(cover > 0 ? cover : 1.0);
+  for (std::uint32_t k = 0; k < all_corners.size(); ++k) corner_grid.insert(k, all_corners[k]);
+
+  // The surface distance from q (normal nq) to sample j that the moves weigh: the hinge
+  // distance, but to a corner the chord (a corner lies on every face around it, so from a
+  // point on one of them the straight line is the geodesic, while the hinge over the planes
+  // of the corner's face and q's, where the corner is not on q's plane, as on a scan's
+  // uneven faces, can be a third longer).
+  auto surface_distance = [&](const Eigen::Vector3d& q, const Eigen::Vector3d& nq,
+                              std::uint32_t j) {
+    if (points[j].point_class == VertexClass::kCorner) return (q - points[j].position).norm();
+    return hinge_distance(q, nq, points[j].position, normals[j].cast<double>());
+  };
 
   // The disks near sample i on the surface (the header's rule).
   std::vector<std::uint32_t> near;
@@ -419,8 +454,7 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
       if (j == i || (points[j].position - self.position).norm() >= reach) return;
       if (normals[i].dot(normals[j]) >= kSameSheet) {
         near.push_back(j);
-        same_sheet = std::min(same_sheet, hinge_distance(self.position, normal, points[j].position,
-                                                         normals[j].cast<double>()) -
+        same_sheet = std::min(same_sheet, surface_distance(self.position, normal, j) -
                                               points[j].radius - self.radius);
         return;
       }
@@ -452,7 +486,7 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
     for (const std::uint32_t j : pending) reach_of[j] = -1.0;
   };
   // The gap of point q with normal nq, standing for sample i, to the near disks over the fold
-  // between them (hinge_distance; what the moves maximise), and whether q is clear of each
+  // between them (surface_distance; what the moves maximise), and whether q is clear of each
   // by chord: |q - p_j| >= R_i + R_j.
   struct Gap {
     double judged;
@@ -466,8 +500,7 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
       const double chord = (q - pj).norm();
       if (check_clear && chord < points[i].radius + points[j].radius) return Gap{0, false};
       if (chord - points[j].radius >= gap.judged) continue;  // the hinge is no shorter
-      gap.judged = std::min(
-          gap.judged, hinge_distance(q, nq, pj, normals[j].cast<double>()) - points[j].radius);
+      gap.judged = std::min(gap.judged, surface_distance(q, nq, j) - points[j].radius);
     }
     gap.judged -= points[i].radius;
     return gap;
@@ -515,6 +548,16 @@ bool relax_samples(const RelaxationDomain& domain, std::vector<RelaxPoint>& poin
         }
       }
       probes.push_back({probe.position, std::max(distance, kCoverKeep * cover)});
+    });
+    const double reach = kCornerReach * cover;
+    corner_grid.around(self.position, [&](std::uint32_t k) {
+      const Eigen::Vector3d& corner = all_corners[k];
+      const double distance = (corner - self.position).norm();
+      if (distance > reach) return;
+      for (const std::uint32_t j : near) {
+        if ((points[j].position - corner).norm() <= kCoverKeep * reach) return;
+      }
+      probes.push_back({corner, std::max(distance, kCoverKeep * reach)});
     });
   };
   auto keeps_cover = [&](const Eigen::Vector3d& q) {
