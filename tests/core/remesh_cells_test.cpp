@@ -277,6 +277,144 @@ TEST(RemeshCells, TheFinderKeptOverRoundsFindsWhatAFreshOneFinds) {
   expect_same(fixture.label(&with_rim));
 }
 
+// A square plate [-1, 1]^2 of 20 x 20 grid cells with a hole of 2 x 2 cells at
+// [0.2, 0.4] x [-0.1, 0.1], samples on the outer boundary every 0.4 and a few inside, and one
+// sample s of a small radius (0.1: the hole's rim, 0.8 long, is more than the 6 radii a capped
+// hole may have) just left of the hole, alone there: its cell wraps the hole (an annulus) and
+// reaches farther to the left, where no sample is, than behind the hole.
+struct HoledPlate {
+  TriangleMesh mesh;
+  MeshTopology topology;
+  detail::CutTessellation tessellation;
+  PointSet points;
+  std::vector<char> on_feature;
+  std::vector<FaceIndex> identity;
+  static constexpr int kCells = 20;
+  static constexpr double kStep = 2.0 / kCells;
+
+  HoledPlate() {
+    for (int j = 0; j <= kCells; ++j) {
+      for (int i = 0; i <= kCells; ++i)
+        mesh.positions.push_back({-1 + i * kStep, -1 + j * kStep, 0});
+    }
+    auto at = [](int i, int j) { return static_cast<VertexIndex>(j * (kCells + 1) + i); };
+    for (int j = 0; j < kCells; ++j) {
+      for (int i = 0; i < kCells; ++i) {
+        if ((i == 12 || i == 13) && (j == 9 || j == 10)) continue;  // the hole
+        mesh.faces.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+        mesh.faces.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+      }
+    }
+    topology = build_topology(mesh);
+    identity.resize(mesh.faces.size());
+    std::iota(identity.begin(), identity.end(), FaceIndex{0});
+    detail::TessellationOptions options;
+    options.max_edge_length = 0.03;
+    tessellation = detail::build_cut_tessellation(mesh, topology, {}, options);
+    add({0.15, 0.0}, 0.1f);  // s
+    for (const double y : {-0.6, 0.6}) {
+      for (const double x : {-0.6, -0.2, 0.2, 0.6}) add({x, y}, 0.2f);
+    }
+    add({-0.9, 0.0}, 0.2f);
+    for (int k = 0; k < 20; ++k) {  // the outer boundary, every 0.4 from (-1, -1)
+      const double t = 0.4 * k;
+      const Eigen::Vector2d p = t < 2   ? Eigen::Vector2d(-1 + t, -1)
+                                : t < 4 ? Eigen::Vector2d(1, -1 + (t - 2))
+                                : t < 6 ? Eigen::Vector2d(1 - (t - 4), 1)
+                                        : Eigen::Vector2d(-1, 1 - (t - 6));
+      add(p, 0.2f);
+    }
+  }
+
+  // A sample at p, in the first face holding it (at its corner when p is one; on the outer
+  // boundary then a feature sample).
+  void add(const Eigen::Vector2d& p, float radius) {
+    const Eigen::Vector3d q(p.x(), p.y(), 0);
+    for (FaceIndex f = 0; f < mesh.faces.size(); ++f) {
+      const auto& c = mesh.faces[f];
+      const Eigen::Vector3d& a = mesh.positions[c[0]];
+      const Eigen::Vector3d& b = mesh.positions[c[1]];
+      const Eigen::Vector3d& d = mesh.positions[c[2]];
+      const double area = (b - a).cross(d - a).z();
+      Eigen::Vector3f bary((b - q).cross(d - q).z() / area, (d - q).cross(a - q).z() / area,
+                           (a - q).cross(b - q).z() / area);
+      if (bary.minCoeff() < -1e-9f) continue;
+      bool is_vertex = false;
+      for (int k = 0; k < 3; ++k) {
+        if ((mesh.positions[c[k]] - q).norm() < 1e-9) {
+          bary = Eigen::Vector3f::Zero();
+          bary[k] = 1.0f;
+          is_vertex = true;
+        }
+      }
+      const bool is_rim = is_vertex && std::max(std::abs(p.x()), std::abs(p.y())) > 1 - 1e-9;
+      points.positions.push_back(q);
+      points.normals.push_back(Eigen::Vector3d::UnitZ());
+      points.classes.push_back(is_rim ? VertexClass::kSharp : VertexClass::kSmooth);
+      points.radii.push_back(radius);
+      points.source_faces.push_back(f);
+      points.barycentrics.push_back(bary);
+      on_feature.push_back(is_rim);
+      return;
+    }
+    ADD_FAILURE() << "no face holds " << p.transpose();
+  }
+
+  detail::Labelling label(const detail::Labelling* previous = nullptr) const {
+    const detail::FineFaceLocator locator(tessellation);
+    std::vector<detail::LabelSeed> seeds(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      seeds[i].position = points.positions[i];
+      seeds[i].input_faces =
+          closure_faces(mesh, topology, points.source_faces[i], points.barycentrics[i]);
+    }
+    return detail::label_vertices(tessellation, locator, seeds, feature(), 1, previous);
+  }
+
+  // The added samples lie on the hole's rim or inside: on a feature when kSharp.
+  std::vector<char> feature() const {
+    std::vector<char> out = on_feature;
+    for (std::size_t i = out.size(); i < points.size(); ++i) {
+      out.push_back(points.classes[i] == VertexClass::kSharp);
+    }
+    return out;
+  }
+};
+
+// The annulus's first sample goes to its farthest vertex, on the far left, and the cell still
+// wraps the hole after it; its next one then goes on its inner border, behind the hole on the
+// rim, where the cell's two fronts around the hole meet, and splits the loop (the rim sample's
+// own 1-D cell, the whole rim, takes one more): no cell is an annulus after three rounds.
+// (Before, each round took the farthest vertex again, here behind the hole but off the rim;
+// on 2CylinderEngine at 2000 that left 420-520 such pieces in each of the four rounds, 70-75%
+// of the cells that got a sample still no disk after it.)
+TEST(RemeshCells, AnAnnulusTheFarthestSampleLeftGetsOneBehindWhatItEncloses) {
+  HoledPlate plate;
+  detail::CellDefectFinder finder(plate.tessellation);
+  detail::Labelling labelling = plate.label();
+  std::vector<Eigen::Vector3d> wanted;
+  detail::CellDefects defects;
+  int rounds = 0;
+  for (;; ++rounds) {
+    defects = finder.find(labelling, plate.points.positions, plate.points.radii, plate.feature(),
+                          3.0, 0.2);
+    EXPECT_EQ(defects.stretched_features, 0u);
+    if (defects.at.empty() || rounds == 4) break;
+    for (const VertexIndex v : defects.at) wanted.push_back(plate.tessellation.mesh.positions[v]);
+    ASSERT_GT(detail::add_samples(plate.tessellation, defects, plate.mesh, plate.topology,
+                                  plate.identity, plate.points),
+              0u);
+    const detail::Labelling before = labelling;
+    labelling = plate.label(&before);
+  }
+  EXPECT_LE(rounds, 3);
+  EXPECT_EQ(defects.non_disk_cells, 0u);
+  ASSERT_GE(wanted.size(), 2u);
+  EXPECT_LT(wanted[0].x(), 0.0) << wanted[0].transpose();          // the far left
+  EXPECT_NEAR(wanted[1].x(), 0.4, 1e-9) << wanted[1].transpose();  // the rim behind the hole
+  EXPECT_LE(std::abs(wanted[1].y()), 0.1 + 1e-9) << wanted[1].transpose();
+}
+
 TEST(RemeshCells, WellSampledCylinderHasNoDefects) {
   // Every sixth vertex of the top rim added as a sample: no cell is stretched or an annulus.
   Fixture fixture;

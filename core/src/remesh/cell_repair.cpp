@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <map>
 #include <tuple>
+#include <utility>
 
 #include <Eigen/Geometry>
 
@@ -70,6 +72,11 @@ CellDefectFinder::CellDefectFinder(const CutTessellation& tessellation)
     }
   }
   if (edges.empty()) return;
+  for (const auto& [a, b] : edges) {
+    boundary_edges_.push_back({std::min(t.fine_vertex[a], t.fine_vertex[b]),
+                               std::max(t.fine_vertex[a], t.fine_vertex[b])});
+  }
+  std::sort(boundary_edges_.begin(), boundary_edges_.end());
   DisjointSets loops(t.fine_vertex_count);
   for (const auto& [a, b] : edges) loops.unite(t.fine_vertex[a], t.fine_vertex[b]);
   std::map<VertexIndex, std::size_t> loop_of_root;
@@ -205,19 +212,90 @@ void CellDefectFinder::judge(const Labelling& labelling, const std::vector<char>
   for (const auto& [root, count] : holes) {
     if (euler[root] < 1) euler[root] = std::min<long long>(1, euler[root] + count);
   }
-  // The farthest vertex of each piece that is no disk (ties to the lower index).
-  std::vector<VertexIndex> farthest(node_count, kNoLabel);
-  for (VertexIndex v = 0; v < vertex_count; ++v) {
-    if (!is_judged(v)) continue;
-    const std::uint32_t root = pieces.find(node[v]);
-    if (euler[root] == 1) continue;
-    VertexIndex& best = farthest[root];
+  // Where each piece that is no disk gets its sample: at its farthest vertex, and where a
+  // sample there left it no disk, once on its inner border. The piece's border is made of its
+  // edges with fewer than two of its faces (along its cell's frontier, along input boundaries,
+  // and those of a 1-D part of it on a crease); its connected parts are the piece's outer
+  // border and the loops around what it encloses (a hole, another cell, the far side of a tube
+  // it wraps). The inner vertex is the farthest vertex of the part whose farthest vertex is
+  // nearest the sample: behind what the piece encloses, where the two fronts of the cell's
+  // growth around it meet, which splits the loop. A part that is a boundary loop short enough
+  // to be capped above is left out; a piece with one border part or none has no inner vertex.
+  std::vector<VertexIndex> farthest(node_count, kNoLabel);      // per piece root
+  std::vector<VertexIndex> inner_vertex(node_count, kNoLabel);  // per piece root
+  std::vector<VertexIndex> node_vertex(node_count, kNoLabel);   // per node: its farthest copy
+  auto is_bad = [&](VertexIndex v) { return is_judged(v) && euler[pieces.find(node[v])] != 1; };
+  auto take_farther = [&](VertexIndex& best, VertexIndex v) {
     if (best == kNoLabel || labelling.distance[v] > labelling.distance[best]) best = v;
+  };
+  for (VertexIndex v = 0; v < vertex_count; ++v) {
+    if (!is_bad(v)) continue;
+    take_farther(node_vertex[node[v]], v);
+    take_farther(farthest[pieces.find(node[v])], v);
+  }
+  {
+    // The faces on each edge of the pieces that are no disk.
+    std::map<std::pair<std::uint32_t, std::uint32_t>, int> faces_on;
+    for (const FaceIndex f : faces) {
+      const auto& c = t.mesh.faces[f];
+      const bool is_inner = label[c[0]] == label[c[1]] && label[c[1]] == label[c[2]];
+      for (int k = 0; k < 3; ++k) {
+        const VertexIndex a = c[k];
+        const VertexIndex b = c[(k + 1) % 3];
+        if (!is_bad(a) || label[a] != label[b]) continue;
+        faces_on[{std::min(node[a], node[b]), std::max(node[a], node[b])}] += is_inner;
+      }
+    }
+    DisjointSets parts(node_count);
+    for (const auto& [edge, count] : faces_on) {
+      if (count < 2) parts.unite(edge.first, edge.second);
+    }
+    struct Part {
+      VertexIndex farthest = kNoLabel;
+      double length = 0;
+      bool is_boundary = true;  // every edge on an input boundary
+    };
+    std::map<std::uint32_t, Part> part_of;  // per part root
+    for (const auto& [edge, count] : faces_on) {
+      if (count >= 2) continue;
+      Part& part = part_of[parts.find(edge.first)];
+      const VertexIndex a = node_vertex[edge.first];
+      const VertexIndex b = node_vertex[edge.second];
+      for (const VertexIndex v : {a, b}) {
+        if (part.farthest == kNoLabel ||
+            labelling.distance[v] > labelling.distance[part.farthest] ||
+            (labelling.distance[v] == labelling.distance[part.farthest] && v < part.farthest)) {
+          part.farthest = v;
+        }
+      }
+      part.length += (t.mesh.positions[a] - t.mesh.positions[b]).norm();
+      const std::array<VertexIndex, 2> fine{std::min(t.fine_vertex[a], t.fine_vertex[b]),
+                                            std::max(t.fine_vertex[a], t.fine_vertex[b])};
+      if (!std::binary_search(boundary_edges_.begin(), boundary_edges_.end(), fine)) {
+        part.is_boundary = false;
+      }
+    }
+    // Per piece root: how many parts, and the inner one so far.
+    std::map<std::uint32_t, std::pair<int, VertexIndex>> inner;
+    for (const auto& [part_root, part] : part_of) {
+      const VertexIndex v = part.farthest;
+      if (part.is_boundary && part.length < kSmallHoleOverRadius * radii[label[v]]) continue;
+      auto& [count, best] = inner.try_emplace(pieces.find(node[v]), 0, kNoLabel).first->second;
+      ++count;
+      if (best == kNoLabel || labelling.distance[v] < labelling.distance[best] ||
+          (labelling.distance[v] == labelling.distance[best] && v < best)) {
+        best = v;
+      }
+    }
+    for (const auto& [root, found] : inner) {
+      if (found.first > 1) inner_vertex[root] = found.second;
+    }
   }
   std::erase_if(pieces_, [&](const Piece& piece) { return judged[piece.label] != 0; });
   for (std::uint32_t root = 0; root < node_count; ++root) {
-    if (farthest[root] != kNoLabel) {
-      pieces_.push_back({node_fine[root], label[farthest[root]], farthest[root]});
+    if (euler[root] != 1 && pieces.find(root) == root && farthest[root] != kNoLabel) {
+      pieces_.push_back({node_fine[root], label[farthest[root]], farthest[root], inner_vertex[root],
+                         std::abs(1 - euler[root])});
     }
   }
   std::sort(pieces_.begin(), pieces_.end(), [](const Piece& a, const Piece& b) {
@@ -342,15 +420,42 @@ CellDefects CellDefectFinder::find(const Labelling& labelling,
     ++out.stretched_features;
   }
 
-  // (2) The pieces that are no disk, at their farthest vertex unless a sample of (1) added
-  // within R repairs the cell.
+  // (2) The pieces that are no disk, unless a sample of (1) added within R repairs the cell:
+  // at their farthest vertex while the cell's pieces get nearer to disks (the sum of
+  // |1 - V + E - F| over them falls), once on their inner border when a sample did not bring
+  // them nearer, and then no more (the residue, left to the dual's repairs): at the farthest
+  // vertex alone, 2CylinderEngine at 2000 had 420-520 such pieces in each of the four rounds,
+  // 70-75% of the cells that got a sample still no disk after it, and the count rounds lowered
+  // the target to about 520 samples to absorb the 1100-1200 added.
+  std::vector<long long> defect(sample_count, 0);
+  for (const Piece& piece : pieces_) defect[piece.label] += piece.defect;
+  repaired_defect_.resize(sample_count, 0);
+  tried_inner_.resize(sample_count, 0);
+  std::vector<char> is_repaired(sample_count, 0);
+  std::vector<char> is_inner(sample_count, 0);
   for (const Piece& piece : pieces_) {
-    const VertexIndex v = piece.farthest;
+    const std::uint32_t l = piece.label;
     ++out.non_disk_cells;
-    if (added.near(positions[v], radii[piece.label], 0.5)) continue;
-    added.add(positions[v], radii[piece.label]);
+    const bool is_stalled = repaired_defect_[l] != 0 && defect[l] >= repaired_defect_[l];
+    VertexIndex v = piece.farthest;
+    if (is_stalled) {
+      if (tried_inner_[l] || piece.inner == kNoLabel) {
+        ++out.non_disk_residue;
+        continue;
+      }
+      v = piece.inner;
+      is_inner[l] = 1;
+    }
+    if (added.near(positions[v], radii[l], 0.5)) continue;
+    added.add(positions[v], radii[l]);
     out.at.push_back(v);
-    out.owner.push_back(piece.label);
+    out.owner.push_back(l);
+    is_repaired[l] = 1;
+  }
+  for (std::uint32_t l = 0; l < sample_count; ++l) {
+    if (!is_repaired[l]) continue;
+    repaired_defect_[l] = defect[l];
+    tried_inner_[l] = is_inner[l];
   }
 
   // (3) The cells with fewer than three neighbours, unless an added sample lies within R/2.

@@ -26,6 +26,7 @@ namespace bluedart::core::detail {
 /// Where the labelling needs more samples: cut vertices and the sample whose cell holds each.
 struct CellDefects {
   std::size_t non_disk_cells = 0;       // connected pieces of a cell with Euler characteristic != 1
+  std::size_t non_disk_residue = 0;     // of those, in cells whose last sample did not help
   std::size_t stretched_features = 0;   // feature vertices farther than the reach from their sample
   std::size_t few_neighbour_cells = 0;  // cells off features with fewer than 3 neighbour cells
   std::size_t pinches = 0;              // dual triangles at a vertex of more than one fan
@@ -54,7 +55,12 @@ CellDefects find_cell_defects(const CutTessellation& tessellation, const Labelli
 /// find_cell_defects over the repair rounds of one tessellation: the findings of (2) and (3)
 /// are kept per cell, and each call judges again only the cells that a vertex changing label or
 /// distance since the call before belongs to, belonged to or borders (the others' pieces and
-/// neighbours are unchanged). Every call returns what find_cell_defects returns.
+/// neighbours are unchanged). Every call returns what find_cell_defects returns, but for the
+/// cells whose pieces in (2) are no nearer to disks than when a call before gave them a sample
+/// (the sum of |1 - V + E - F| over them has not fallen): such a cell gets its next sample on
+/// the piece's inner border (the farthest vertex of the border loop nearest its sample, behind
+/// what the piece encloses), and after that none (counted in `non_disk_residue`), so the rounds
+/// converge.
 class CellDefectFinder {
  public:
   explicit CellDefectFinder(const CutTessellation& tessellation);
@@ -68,11 +74,15 @@ class CellDefectFinder {
 
  private:
   // A piece of a cell that is no disk: its smallest fine vertex and its label (the order in
-  // which find_cell_defects takes them), and its vertex farthest from the sample.
+  // which find_cell_defects takes them), its vertex farthest from the sample, the farthest of
+  // its inner border (kNoLabel: none; judge()) and |1 - V + E - F| (1: an annulus or a whole
+  // closed piece).
   struct Piece {
     VertexIndex first_fine = 0;
     std::uint32_t label = 0;
     VertexIndex farthest = 0;
+    VertexIndex inner = 0;
+    long long defect = 0;
   };
   // A boundary loop of the uncut tessellation: the cut vertices of its sides, its length.
   struct BoundaryLoop {
@@ -86,10 +96,15 @@ class CellDefectFinder {
   const CutTessellation* tessellation_;
   std::vector<char> is_feature_;  // per fine vertex: on a crease or boundary edge
   std::vector<BoundaryLoop> loops_;
+  std::vector<std::array<VertexIndex, 2>> boundary_edges_;  // fine (a < b), sorted
   // The labelling of the call before, and the findings per cell.
   std::vector<std::uint32_t> label_;
   std::vector<float> distance_;
-  std::vector<Piece> pieces_;               // sorted by (first_fine, label)
+  std::vector<Piece> pieces_;  // sorted by (first_fine, label)
+  // Per sample: the sum of the defects of its pieces when a sample was last added for them
+  // (0: none added yet), and whether that one went on the inner border.
+  std::vector<long long> repaired_defect_;
+  std::vector<char> tried_inner_;
   std::vector<VertexIndex> few_neighbour_;  // per sample: the vertex (3) wants, or kNoLabel
 };
 
