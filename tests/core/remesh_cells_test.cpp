@@ -45,6 +45,32 @@ std::vector<FaceIndex> closure_faces(const TriangleMesh& mesh, const MeshTopolog
   return {around.begin(), around.end()};
 }
 
+// Appends a sample record (normal +z) to `points`.
+void append_point(PointSet& points, const Eigen::Vector3d& position, VertexClass kind, float radius,
+                  FaceIndex face, const Eigen::Vector3f& bary) {
+  points.positions.push_back(position);
+  points.normals.push_back(Eigen::Vector3d::UnitZ());
+  points.classes.push_back(kind);
+  points.radii.push_back(radius);
+  points.source_faces.push_back(face);
+  points.barycentrics.push_back(bary);
+}
+
+// The labelling of `tessellation` (of `mesh`) by `points`, as the remesh seeds it.
+detail::Labelling label_points(const TriangleMesh& mesh, const MeshTopology& topology,
+                               const detail::CutTessellation& tessellation, const PointSet& points,
+                               const std::vector<char>& on_feature,
+                               const detail::Labelling* previous) {
+  const detail::FineFaceLocator locator(tessellation);
+  std::vector<detail::LabelSeed> seeds(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    seeds[i].position = points.positions[i];
+    seeds[i].input_faces =
+        closure_faces(mesh, topology, points.source_faces[i], points.barycentrics[i]);
+  }
+  return detail::label_vertices(tessellation, locator, seeds, on_feature, 1, previous);
+}
+
 struct Fixture {
   TriangleMesh mesh = *make_shape("cylinder", 8);
   MeshTopology topology = build_topology(mesh);
@@ -65,13 +91,10 @@ struct Fixture {
     // vertex of the bottom rim, and one vertex of the top rim (z = 0.5) alone on its loop.
     auto add = [&](FaceIndex face, Eigen::Vector3f bary, bool feature) {
       const auto& c = mesh.faces[face];
-      points.positions.push_back(bary[0] * mesh.positions[c[0]] + bary[1] * mesh.positions[c[1]] +
-                                 bary[2] * mesh.positions[c[2]]);
-      points.normals.push_back(Eigen::Vector3d::UnitZ());
-      points.classes.push_back(feature ? VertexClass::kSharp : VertexClass::kSmooth);
-      points.radii.push_back(kRadius);
-      points.source_faces.push_back(face);
-      points.barycentrics.push_back(bary);
+      append_point(points,
+                   bary[0] * mesh.positions[c[0]] + bary[1] * mesh.positions[c[1]] +
+                       bary[2] * mesh.positions[c[2]],
+                   feature ? VertexClass::kSharp : VertexClass::kSmooth, kRadius, face, bary);
       on_feature.push_back(feature);
     };
     bool top_taken = false;
@@ -106,14 +129,7 @@ struct Fixture {
   }
 
   detail::Labelling label(const detail::Labelling* previous = nullptr) const {
-    const detail::FineFaceLocator locator(tessellation);
-    std::vector<detail::LabelSeed> seeds(points.size());
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      seeds[i].position = points.positions[i];
-      seeds[i].input_faces =
-          closure_faces(mesh, topology, points.source_faces[i], points.barycentrics[i]);
-    }
-    return detail::label_vertices(tessellation, locator, seeds, feature(), 1, previous);
+    return label_points(mesh, topology, tessellation, points, feature(), previous);
   }
 
   // Which samples lie on a feature: the fixture's, and the added ones (on the rim).
@@ -348,12 +364,7 @@ struct HoledPlate {
         }
       }
       const bool is_rim = is_vertex && std::max(std::abs(p.x()), std::abs(p.y())) > 1 - 1e-9;
-      points.positions.push_back(q);
-      points.normals.push_back(Eigen::Vector3d::UnitZ());
-      points.classes.push_back(is_rim ? VertexClass::kSharp : VertexClass::kSmooth);
-      points.radii.push_back(radius);
-      points.source_faces.push_back(f);
-      points.barycentrics.push_back(bary);
+      append_point(points, q, is_rim ? VertexClass::kSharp : VertexClass::kSmooth, radius, f, bary);
       on_feature.push_back(is_rim);
       return;
     }
@@ -361,14 +372,7 @@ struct HoledPlate {
   }
 
   detail::Labelling label(const detail::Labelling* previous = nullptr) const {
-    const detail::FineFaceLocator locator(tessellation);
-    std::vector<detail::LabelSeed> seeds(points.size());
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      seeds[i].position = points.positions[i];
-      seeds[i].input_faces =
-          closure_faces(mesh, topology, points.source_faces[i], points.barycentrics[i]);
-    }
-    return detail::label_vertices(tessellation, locator, seeds, feature(), 1, previous);
+    return label_points(mesh, topology, tessellation, points, feature(), previous);
   }
 
   // The added samples lie on the hole's rim or inside: on a feature when kSharp.
