@@ -3,6 +3,7 @@
 // subdivision and the refinement. Private to core/src.
 
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -52,7 +53,8 @@ struct SlotEnds {
 ///     [0, slot_count), slot_count < 2^32, and must give the same answer every time it is
 ///     asked (to count, then to fill; once per thread, at once from several threads);
 ///  2. fill_slot_lengths: each entry's length from its slot;
-///  3. resolve_slot_ends: each entry's slot replaced by the vertex at its far end.
+///  3. resolve_slot_ends: each entry's slot replaced by the vertex at its far end (from the
+///     rows: the slots' ends are not read again).
 /// On several threads the rows are shared out as ranges of vertices, one per thread: each
 /// thread reads every slot and counts, then fills, only the rows of its own range, in slot
 /// order, so every row is what one thread makes and the graph is the same bytes for any
@@ -109,15 +111,29 @@ void fill_slot_lengths(SurfaceGraph& graph, unsigned threads, const LengthOf& le
                });
 }
 
-/// Step 3 of slot_rows: neighbors[i] = far_of(slot, v), the end of the slot's edge that is not
-/// v (v when both are), for each entry i of row v.
-template <class FarOf>
-void resolve_slot_ends(SurfaceGraph& graph, unsigned threads, const FarOf& far_of) {
+/// Step 3 of slot_rows: each entry's slot replaced by the vertex at its far end, found from the
+/// rows themselves: a present slot is in the rows of its two ends, so the xor of the rows that
+/// hold it, taken first into a table of 4 B per slot, is the far end's xor with either.
+/// \pre every slot number in `neighbors` is below `slot_count`.
+inline void resolve_slot_ends(SurfaceGraph& graph, std::size_t slot_count, unsigned threads) {
   constexpr std::size_t kRowChunk = 1 << 14;
+  LargeVector<std::uint32_t> ends_xor(slot_count);
+  parallel_for(slot_count, kRowChunk, threads, [&](std::size_t begin, std::size_t end) {
+    std::fill(ends_xor.begin() + begin, ends_xor.begin() + end, 0u);
+  });
+  // A slot's two rows may fall to two threads: xor is order-free, so atomics keep it exact.
   parallel_for(graph.vertex_count(), kRowChunk, threads, [&](std::size_t begin, std::size_t end) {
     for (std::size_t v = begin; v < end; ++v) {
       for (std::uint32_t i = graph.offsets[v]; i < graph.offsets[v + 1]; ++i) {
-        graph.neighbors[i] = far_of(graph.neighbors[i], static_cast<std::uint32_t>(v));
+        std::atomic_ref<std::uint32_t>(ends_xor[graph.neighbors[i]])
+            .fetch_xor(static_cast<std::uint32_t>(v), std::memory_order_relaxed);
+      }
+    }
+  });
+  parallel_for(graph.vertex_count(), kRowChunk, threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t v = begin; v < end; ++v) {
+      for (std::uint32_t i = graph.offsets[v]; i < graph.offsets[v + 1]; ++i) {
+        graph.neighbors[i] = ends_xor[graph.neighbors[i]] ^ static_cast<std::uint32_t>(v);
       }
     }
   });

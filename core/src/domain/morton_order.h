@@ -15,16 +15,24 @@
 namespace bluedart::core::detail {
 
 /// New index of each point (old index -> new): points sorted by the Morton code of their
-/// position in the points' bounding box (21 bits per axis), ties in index order.
-inline std::vector<std::uint32_t> morton_order(std::span<const Eigen::Vector3d> positions) {
-  const std::size_t count = positions.size();
+/// position in the points' bounding box (21 bits per axis), ties in index order. The points
+/// are `first` followed by `rest` (one list held in two arrays: the refinement's input
+/// vertices, which the caller's mesh holds, and the vertices its splits added).
+inline std::vector<std::uint32_t> morton_order(std::span<const Eigen::Vector3d> first,
+                                               std::span<const Eigen::Vector3d> rest = {}) {
+  const std::size_t count = first.size() + rest.size();
   std::vector<std::uint32_t> new_index(count);
   if (count == 0) return new_index;
-  Eigen::Vector3d low = positions.front();
-  Eigen::Vector3d high = positions.front();
-  for (const auto& p : positions) {
-    low = low.cwiseMin(p);
-    high = high.cwiseMax(p);
+  auto position = [&](std::size_t v) -> const Eigen::Vector3d& {
+    return v < first.size() ? first[v] : rest[v - first.size()];
+  };
+  Eigen::Vector3d low = position(0);
+  Eigen::Vector3d high = position(0);
+  for (const auto part : {first, rest}) {
+    for (const auto& p : part) {
+      low = low.cwiseMin(p);
+      high = high.cwiseMax(p);
+    }
   }
   const Eigen::Vector3d extent = (high - low).cwiseMax(Eigen::Vector3d::Constant(1e-300));
   auto spread = [](std::uint64_t x) {  // 21 bits -> every third bit of 63
@@ -38,7 +46,7 @@ inline std::vector<std::uint32_t> morton_order(std::span<const Eigen::Vector3d> 
   };
   std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(count);
   for (std::uint32_t v = 0; v < count; ++v) {
-    const Eigen::Vector3d t = (positions[v] - low).cwiseQuotient(extent) * 2097151.0;
+    const Eigen::Vector3d t = (position(v) - low).cwiseQuotient(extent) * 2097151.0;
     keys[v] = {spread(static_cast<std::uint64_t>(t[0])) |
                    spread(static_cast<std::uint64_t>(t[1])) << 1 |
                    spread(static_cast<std::uint64_t>(t[2])) << 2,

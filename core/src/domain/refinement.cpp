@@ -414,8 +414,6 @@ UnfoldedQuad unfold(const Triangulation& t, std::uint32_t e) {
 // The unfolded diagonal of an interior edge: the straight path between the opposite vertices
 // over its two triangles, where it crosses the edge (length 0: none).
 struct Diagonal {
-  std::uint32_t from = kNone;
-  std::uint32_t to = kNone;
   float length = 0;
 };
 
@@ -588,7 +586,7 @@ EdgeVerdict judge_edge(const Triangulation& t, std::uint32_t e, bool within_inpu
   // Locally Delaunay: the opposite angles sum to at most pi, cot(c) + cot(d) >= 0.
   if (apex_cotangent(quad.c, quad.length_ab) + apex_cotangent(quad.d, quad.length_ab) >= -1e-9) {
     if (convex) {
-      diagonal = {quad.c_vertex, quad.d_vertex, static_cast<float>((quad.c - quad.d).norm())};
+      diagonal = {static_cast<float>((quad.c - quad.d).norm())};
     }
     return EdgeVerdict::kKeep;
   }
@@ -602,21 +600,20 @@ EdgeVerdict judge_edge(const Triangulation& t, std::uint32_t e, bool within_inpu
 // `within_input_faces` only edges between two faces of one input face flip (planar pairs: the
 // faces stay flat triangles of the input, as the analysis grid needs); otherwise every
 // interior edge may, intrinsically. With `diagonal_length`, the length of each edge's unfolded
-// diagonal (0: none) is recorded there when the flips last look at it, with its ends (the
-// vertices opposite the edge in its first and second face) in `diagonal_ends` when given, and
-// `queued` ends 1 for an edge they never finished with (its diagonal not known). Its initial stack is a cursor over the edges, not a stored list.
+// diagonal (0: none) is recorded there when the flips last look at it (its ends are then the
+// vertices opposite the edge in its two faces as the flips leave them: a later change to
+// either face has the edge looked at again), and `queued` ends 1 for an edge they never
+// finished with (its diagonal not known). Its initial stack is a cursor over the edges, not a
+// stored list.
 // The first look at every edge is made beforehand on `threads` threads, on the triangulation
 // as it is: the sequential loop reuses that verdict for an edge whose two faces no flip has
 // touched yet (the state it was judged on), so the flips are the same for any thread count.
 // `report` (optional) gets the fraction done; false stops it (returns false).
 bool flip_to_delaunay(Triangulation& t, bool within_input_faces, unsigned threads,
                       const std::function<bool(double)>& report, detail::LargeVector<char>& queued,
-                      detail::LargeVector<float>* diagonal_length,
-                      detail::LargeVector<std::array<std::uint32_t, 2>>* diagonal_ends,
-                      std::size_t& flips) {
-  auto record = [&](std::uint32_t e, float length, std::uint32_t from, std::uint32_t to) {
+                      detail::LargeVector<float>* diagonal_length, std::size_t& flips) {
+  auto record = [&](std::uint32_t e, float length) {
     if (diagonal_length) (*diagonal_length)[e] = length;
-    if (diagonal_ends) (*diagonal_ends)[e] = {from, to};
   };
   flips = 0;
   const std::size_t edge_count = t.edge_length.size();
@@ -627,7 +624,7 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces, unsigned thread
     for (std::size_t e = begin; e < end; ++e) {
       first_verdict[e] =
           judge_edge(t, static_cast<std::uint32_t>(e), within_input_faces, quad, found);
-      record(static_cast<std::uint32_t>(e), found.length, found.from, found.to);
+      record(static_cast<std::uint32_t>(e), found.length);
       queued[e] = t.is_interior_manifold(static_cast<std::uint32_t>(e)) ? 1 : 0;
     }
   });
@@ -667,7 +664,7 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces, unsigned thread
                            (faces[1] == kNone || !face_touched[faces[1]]);
     if (untouched && first_verdict[e] != EdgeVerdict::kFlip) continue;  // recorded beforehand
     const EdgeVerdict verdict = judge_edge(t, e, within_input_faces, quad, found);
-    record(e, found.length, found.from, found.to);
+    record(e, found.length);
     if (verdict != EdgeVerdict::kFlip) continue;
     const std::uint32_t f = t.edge_face[e][0];
     const std::uint32_t g = t.edge_face[e][1];
@@ -696,7 +693,7 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces, unsigned thread
       t.face_parent[g] = kNone;
     }
     // The edge xy it replaced: x is the new edge's apex in f, y in g.
-    record(e, static_cast<float>(quad.length_ab), x, y);
+    record(e, static_cast<float>(quad.length_ab));
     face_touched[f] = 1;
     face_touched[g] = 1;
     ++flips;
@@ -743,6 +740,8 @@ Triangulation input_triangulation(const TriangleMesh& mesh, const MeshTopology& 
                                   const RefinementOptions& options) {
   const double expected_vertices =
       expected_vertex_count(mesh, options.max_edge_length, options.surface_area);
+  // What the caller freed before (sample(): the input's features' scratch) goes back first.
+  detail::release_free_heap();
   Triangulation t(mesh, topology, bisection_reserve(expected_vertices, options.max_vertices),
                   detail::resolve_threads(options.threads));
   t.expected_vertices = expected_vertices;
@@ -801,20 +800,28 @@ Result<SamplingDomain> refine(Triangulation& t, const TriangleMesh& mesh,
   // What the input's features freed on their thread meanwhile (sample()) goes back too.
   detail::release_free_heap();
 
+  // The input's vertices are the first of the triangulation's and keep the caller's positions
+  // (the mesh holds them until the end): only the splits' are kept until M_sub's positions
+  // are written, last, so that the flips and the graph do not hold a second copy of them.
+  const std::size_t input_vertex_count = mesh.positions.size();
+  detail::LargeVector<Eigen::Vector3d> split_positions(t.positions.size() - input_vertex_count);
+  std::copy(t.positions.begin() + input_vertex_count, t.positions.end(), split_positions.begin());
+  decltype(t.positions)().swap(t.positions);
+
   // Phase 2: intrinsic Delaunay flips. Each edge's unfolded diagonal is recorded when the
   // flips last look at it (a later change to its two triangles queues it again), so the graph
   // below need not unfold it once more.
   const std::size_t edge_count = t.edge_length.size();
   // The flips leave the vertices where they are: their new numbering is found meanwhile.
   std::future<std::vector<std::uint32_t>> numbering =
-      std::async(std::launch::async, [&t] { return detail::morton_order(t.positions); });
+      std::async(std::launch::async, [&mesh, &split_positions] {
+        return detail::morton_order(mesh.positions, split_positions);
+      });
   // Written in full by the flips (their first look at every edge); without flips every
-  // diagonal is unknown. A diagonal's ends (its edge's opposite vertices when the flips last
-  // looked at it, as the lengths) are read where only its length is positive.
+  // diagonal is unknown.
   const bool use_diagonals = options.unfolded_edges;
   detail::LargeVector<char> queued(edge_count);  // diagonal not known yet
   detail::LargeVector<float> diagonal_length(edge_count);
-  detail::LargeVector<std::array<std::uint32_t, 2>> diagonal_ends(use_diagonals ? edge_count : 0);
   if (!options.delaunay_flips) {
     std::fill(queued.begin(), queued.end(), char{1});
     std::fill(diagonal_length.begin(), diagonal_length.end(), 0.0f);
@@ -822,14 +829,14 @@ Result<SamplingDomain> refine(Triangulation& t, const TriangleMesh& mesh,
   if (options.delaunay_flips &&
       !flip_to_delaunay(
           t, false, threads, [&](double fraction) { return report(0.8 + 0.15 * fraction); }, queued,
-          &diagonal_length, use_diagonals ? &diagonal_ends : nullptr, result.stats.flips)) {
+          &diagonal_length, result.stats.flips)) {
     return cancelled();
   }
   if (!report(0.95)) return cancelled();
 
   // The graph: every edge, and with unfolded edges the other diagonal of each interior
   // edge's two triangles where it crosses the edge (a straight path over both).
-  if (options.unfolded_edges) {
+  if (use_diagonals) {
     for (std::uint32_t e = 0; e < edge_count; ++e) {
       if (!queued[e]) continue;
       diagonal_length[e] = 0.0f;
@@ -839,28 +846,26 @@ Result<SamplingDomain> refine(Triangulation& t, const TriangleMesh& mesh,
       const double at = crossing(quad);
       if (!(at > 1e-9 && at < 1 - 1e-9)) continue;
       diagonal_length[e] = static_cast<float>((quad.c - quad.d).norm());
-      diagonal_ends[e] = {quad.c_vertex, quad.d_vertex};
     }
   }
   decltype(queued)().swap(queued);
-  // The edges' faces are read no more (the faces' edges are): released before the output is
-  // written, which is the stage's peak of memory. The output in Morton order, positions then
-  // locations, each table of the triangulation released as soon as the output no longer
-  // needs it.
-  // A diagonal joins the vertices opposite its edge in the edge's two faces as they are now:
-  // the flips recorded them when they last looked at the edge (a flip records the edge it
-  // replaced, whose ends those are; any later change to the two faces had the edge looked at
-  // again), so the edges' faces are read no more.
+  // A diagonal joins the vertices opposite its edge in the edge's two faces as the flips left
+  // them: written over the edges' faces, which are read no more (the faces' edges are), so
+  // that the diagonals' ends take no table of their own.
   auto has_diagonal = [&](std::size_t e) { return use_diagonals && diagonal_length[e] > 0; };
-  decltype(t.edge_face)().swap(t.edge_face);
+  detail::parallel_for(edge_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t e = begin; e < end; ++e) {
+      if (!has_diagonal(e)) continue;
+      const auto edge = static_cast<std::uint32_t>(e);
+      t.edge_face[e] = {t.opposite(t.edge_face[e][0], edge), t.opposite(t.edge_face[e][1], edge)};
+    }
+  });
+  detail::LargeVector<std::array<std::uint32_t, 2>>& diagonal_ends = t.edge_face;
   t.release_non_manifold();
   std::vector<std::uint32_t> new_index = numbering.get();
-  const std::size_t vertex_count = t.positions.size();
-  result.positions.resize(vertex_count);
-  detail::parallel_for(vertex_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t v = begin; v < end; ++v) result.positions[new_index[v]] = t.positions[v];
-  });
-  decltype(t.positions)().swap(t.positions);
+  const std::size_t vertex_count = new_index.size();
+  // The output in Morton order, each triangulation table released as soon as the output no
+  // longer needs it.
   result.location.resize(vertex_count);
   detail::parallel_for(vertex_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
     for (std::size_t v = begin; v < end; ++v) result.location[new_index[v]] = t.location[v];
@@ -926,8 +931,9 @@ Result<SamplingDomain> refine(Triangulation& t, const TriangleMesh& mesh,
   // The graph last: every edge, and with unfolded edges each interior edge's diagonal.
   // Slot 2e is edge e, slot 2e + 1 its diagonal (the order graph_from_edges would emit them).
   // Its input is made as small as each step allows (slot_rows in graph_assembly.h): the ends
-  // in M_sub's numbering in place and the lengths as the floats the graph stores, then, once
-  // the rows hold slots, each slot's two ends as one xor.
+  // in M_sub's numbering in place and the lengths as the floats the graph stores; the ends
+  // are dropped once the rows hold slots, the lengths once the graph has them, and the far
+  // ends are then found from the rows themselves.
   detail::LargeVector<float> edge_length(edge_count);
   detail::parallel_for(edge_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
     for (std::size_t e = begin; e < end; ++e) {
@@ -939,7 +945,6 @@ Result<SamplingDomain> refine(Triangulation& t, const TriangleMesh& mesh,
     }
   });
   decltype(t.edge_length)().swap(t.edge_length);
-  decltype(new_index)().swap(new_index);
   result.graph = detail::slot_rows(vertex_count, 2 * edge_count, threads,
                                    [&](std::size_t slot) -> detail::SlotEnds {
                                      const std::size_t e = slot / 2;
@@ -948,23 +953,26 @@ Result<SamplingDomain> refine(Triangulation& t, const TriangleMesh& mesh,
                                      if (!has_diagonal(e)) return {};
                                      return {diagonal_ends[e][0], diagonal_ends[e][1], true};
                                    });
-  detail::parallel_for(edge_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t e = begin; e < end; ++e) {
-      t.edge_vertex[e] = {t.edge_vertex[e][0] ^ t.edge_vertex[e][1],
-                          has_diagonal(e) ? diagonal_ends[e][0] ^ diagonal_ends[e][1] : 0u};
-    }
-  });
-  decltype(diagonal_ends)().swap(diagonal_ends);
+  decltype(t.edge_vertex)().swap(t.edge_vertex);
+  decltype(t.edge_face)().swap(t.edge_face);  // the diagonals' ends
   detail::release_free_heap();
   detail::fill_slot_lengths(result.graph, threads, [&](std::uint32_t slot) {
     return slot % 2 == 0 ? edge_length[slot / 2] : diagonal_length[slot / 2];
   });
   decltype(edge_length)().swap(edge_length);
   decltype(diagonal_length)().swap(diagonal_length);
-  detail::resolve_slot_ends(result.graph, threads, [&](std::uint32_t slot, std::uint32_t v) {
-    return t.edge_vertex[slot / 2][slot % 2] ^ v;
+  detail::resolve_slot_ends(result.graph, 2 * edge_count, threads);
+  // M_sub's positions: the input's vertices from the caller's mesh, then the splits'.
+  result.positions.resize(vertex_count);
+  detail::parallel_for(vertex_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t v = begin; v < end; ++v) {
+      result.positions[new_index[v]] = v < input_vertex_count
+                                           ? mesh.positions[v]
+                                           : split_positions[v - input_vertex_count];
+    }
   });
-  decltype(t.edge_vertex)().swap(t.edge_vertex);
+  decltype(split_positions)().swap(split_positions);
+  decltype(new_index)().swap(new_index);
   result.stats.vertex_count = result.positions.size();
   if (!report(1.0)) return cancelled();
   return result;
@@ -993,7 +1001,7 @@ SubdividedMesh bisect_longest_edges(const TriangleMesh& mesh, const BisectionOpt
                     options.dither_amount, options.seed, 1, {}, splits, out.budget_limited);
   detail::LargeVector<char> queued(t.edge_length.size(), 1);
   std::size_t flips = 0;
-  flip_to_delaunay(t, true, 1, {}, queued, nullptr, nullptr, flips);
+  flip_to_delaunay(t, true, 1, {}, queued, nullptr, flips);
   out.mesh.positions.assign(t.positions.begin(), t.positions.end());
   out.mesh.faces.assign(t.face_vertex.begin(), t.face_vertex.end());
   out.parent_face.assign(t.face_parent.begin(), t.face_parent.end());
