@@ -5,8 +5,9 @@
 /// the search, with buffers reused from run to run. Private to core/src.
 ///
 /// Two kinds of labels (the tentative distances) cover the searches of the core:
-/// - StampedLabels: every run starts from +inf everywhere, in O(1) (a generation stamp); the
-///   plain search (DijkstraSearch, the chord test, the relaxation, the analysis).
+/// - StampedLabels: every run starts from +inf everywhere, in the time the last run took (its
+///   labelled vertices are listed); the plain search (DijkstraSearch, the chord test, the
+///   relaxation, the analysis).
 /// - FieldLabels: a caller-owned field that runs only lower and never reset, so a run settles
 ///   only the vertices whose value it lowers (the dart thrower's clearance to the nearest disk:
 ///   a run from a new sample s seeded at -R(s) sets field[v] = min(field[v], d(s, v) - R(s))).
@@ -36,30 +37,43 @@ inline void for_each_out_edge(const SurfaceGraph& graph, std::uint32_t vertex, F
     fn(graph.neighbors[e], graph.lengths[e]);
 }
 
-/// Labels that start at +inf at every run (reset in O(1) by a generation stamp).
+/// Labels that start at +inf at every run: 4 B per vertex, and a list of the vertices the
+/// last run labelled, reset when the next one begins (in the time that run took). A run that
+/// labels more than a sixteenth of the vertices stops listing them; every label is then reset.
 class StampedLabels {
  public:
   explicit StampedLabels(std::size_t vertex_count)
-      : distance_(vertex_count), stamp_(vertex_count, 0) {}
+      : distance_(vertex_count, std::numeric_limits<float>::infinity()),
+        max_listed_(std::max<std::size_t>(kMinListed, vertex_count / 16)) {}
   void begin_run() {
-    if (++generation_ == 0) {  // wrapped: reset the stamps once every 2^32 runs
-      std::fill(stamp_.begin(), stamp_.end(), 0u);
-      generation_ = 1;
+    constexpr float kUnset = std::numeric_limits<float>::infinity();
+    if (is_overflowed_) {
+      std::fill(distance_.begin(), distance_.end(), kUnset);
+      is_overflowed_ = false;
+    } else {
+      for (const std::uint32_t vertex : labelled_) distance_[vertex] = kUnset;
     }
+    labelled_.clear();
   }
-  float get(std::uint32_t vertex) const {
-    return stamp_[vertex] == generation_ ? distance_[vertex]
-                                         : std::numeric_limits<float>::infinity();
-  }
+  float get(std::uint32_t vertex) const { return distance_[vertex]; }
+  /// \pre `distance` is finite.
   void set(std::uint32_t vertex, float distance) {
-    stamp_[vertex] = generation_;
+    if (!is_overflowed_ && distance_[vertex] == std::numeric_limits<float>::infinity()) {
+      if (labelled_.size() < max_listed_) {
+        labelled_.push_back(vertex);
+      } else {
+        is_overflowed_ = true;
+      }
+    }
     distance_[vertex] = distance;
   }
 
  private:
+  static constexpr std::size_t kMinListed = 4096;
   std::vector<float> distance_;
-  std::vector<std::uint32_t> stamp_;  // stamp_[v] == generation_: distance_[v] is this run's
-  std::uint32_t generation_ = 0;
+  std::vector<std::uint32_t> labelled_;  // the vertices this run labelled, unless overflowed
+  std::size_t max_listed_ = 0;
+  bool is_overflowed_ = false;
 };
 
 /// Labels held by the caller in a field that runs only lower (see the file comment).

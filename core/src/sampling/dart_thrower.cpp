@@ -66,9 +66,12 @@ DartThrower::DartThrower(const ThrowDomain& domain, bool chord_test, bool fill_g
   const bool uniform_radius = has_uniform_radius(domain.radius_factor, domain.order);
   if (domain.use_corner_radius_cap) {
     for (const std::uint32_t v : domain.order) {
-      if (domain.classes[v] == VertexClass::kCorner) corners_.push_back(v);
+      if (domain.classes[v] == VertexClass::kCorner) {
+        corners_.push_back(v);
+        corner_caps_.push_back({v, std::numeric_limits<float>::infinity()});
+      }
     }
-    corner_cap_.assign(domain.domain.graph.vertex_count(), std::numeric_limits<float>::infinity());
+    std::sort(corner_caps_.begin(), corner_caps_.end());
   }
   while (first_sharp_ < domain.order.size() &&
          domain.classes[domain.order[first_sharp_]] == VertexClass::kCorner) {
@@ -763,13 +766,26 @@ bool DartThrower::has_sample_within(std::uint32_t v, float distance) {
   return found;
 }
 
+std::size_t DartThrower::corner_cap_of(std::uint32_t corner) const {
+  const auto found =
+      std::lower_bound(corner_caps_.begin(), corner_caps_.end(), corner,
+                       [](const std::pair<std::uint32_t, float>& cap, std::uint32_t v) {
+                         return cap.first < v;
+                       });
+  return found != corner_caps_.end() && found->first == corner
+             ? static_cast<std::size_t>(found - corner_caps_.begin())
+             : corner_caps_.size();
+}
+
 float DartThrower::radius_of(std::uint32_t v, double radius_unit) const {
   const auto radius = static_cast<float>(radius_unit * domain_.radius_factor[v]);
-  if (corner_cap_.empty()) return radius;
+  if (!domain_.use_corner_radius_cap) return radius;
   if (domain_.classes[v] == VertexClass::kSharp && domain_.crease_cover_distance > 0) {
     return std::min(radius, kCreaseRadiusCap * domain_.crease_cover_distance);
   }
-  return std::min(radius, corner_cap_[v]);
+  if (domain_.classes[v] != VertexClass::kCorner) return radius;
+  const std::size_t capped = corner_cap_of(v);
+  return capped == corner_caps_.size() ? radius : std::min(radius, corner_caps_[capped].second);
 }
 
 // One search per corner, to 2 R: the corners are few, and M_sub's corner-class vertices are
@@ -789,8 +805,9 @@ void DartThrower::cap_corner_radii(double radius_unit) {
     // Not below 0.3 R: two corners closer than about 0.6 R (0.2 d_max) may still block each
     // other, and the one kept lies that close to the other.
     const float floor = 0.3f * static_cast<float>(radius_unit * domain_.radius_factor[c]);
-    corner_cap_[c] = std::isfinite(nearest) ? std::max(floor, 0.499f * nearest)
-                                            : std::numeric_limits<float>::infinity();
+    corner_caps_[corner_cap_of(c)].second = std::isfinite(nearest)
+                                                ? std::max(floor, 0.499f * nearest)
+                                                : std::numeric_limits<float>::infinity();
   }
 }
 
@@ -921,7 +938,7 @@ std::optional<bool> DartThrower::chord_targets(
   close.clear();
   // Capped corners keep apart by their graph distance alone: the cap already halves it.
   const bool capped_corner =
-      !corner_cap_.empty() && domain_.classes[candidate] == VertexClass::kCorner;
+      domain_.use_corner_radius_cap && domain_.classes[candidate] == VertexClass::kCorner;
   kept_.around(p, [&](std::uint32_t s) {  // during the vertex pass: vertices only
     if (capped_corner && domain_.classes[s] == VertexClass::kCorner) return;
     if (const float sum = chord_sum_if_closer(s, p, radius, radius_unit); sum > 0) {

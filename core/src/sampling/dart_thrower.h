@@ -152,7 +152,7 @@ class DartThrower {
   bool has_sample_within(std::uint32_t v, float distance);
   // R(v) at this radius unit, with the corner and crease caps.
   float radius_of(std::uint32_t v, double radius_unit) const;
-  // Fills corner_cap_ for the corners: max(0.3 R, 0.499 of the distance to the nearest other
+  // Fills corner_caps_ for the corners: max(0.3 R, 0.499 of the distance to the nearest other
   // corner) when that corner is within 2 R, +inf otherwise.
   void cap_corner_radii(double radius_unit);
   // `graph_bound`: the chord test's graph reach over R(s) + R(c) (1.5; the uniform gap
@@ -222,7 +222,10 @@ class DartThrower {
   float longest_side_ = 0;               // of the planar faces (the far-side test's reach)
   std::vector<std::pair<std::uint32_t, float>> close_;
   std::vector<std::uint32_t> corners_;  // corner candidates (with the cap)
-  std::vector<float> corner_cap_;       // per M_sub vertex, +inf but at capped corners
+  // (corner, its radius cap) for the corner candidates, by vertex: +inf but at capped ones.
+  std::vector<std::pair<std::uint32_t, float>> corner_caps_;
+  // The index of `corner` in corner_caps_, or its size when it has none.
+  std::size_t corner_cap_of(std::uint32_t corner) const;
   std::size_t first_sharp_ = 0;         // leading corner entries of the order
   std::size_t feature_candidates_ = 0;  // leading corner and sharp entries of the order
   bool in_feature_phase_ = false;       // corners and creases being thrown
