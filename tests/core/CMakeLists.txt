@@ -57,8 +57,8 @@ target_include_directories(image_decode_test SYSTEM PRIVATE ${BLUEDART_STB_INCLU
 
 # The pieces the restructuring made visible (issue 17), through core's private headers.
 bluedart_add_test(core_pieces_test
-  SOURCES count_control_test.cpp distance_fields_test.cpp gap_fill_test.cpp point_grid_test.cpp
-          random_test.cpp shortest_paths_test.cpp topology_test.cpp
+  SOURCES count_control_test.cpp distance_fields_test.cpp gap_fill_test.cpp graph_assembly_test.cpp
+          point_grid_test.cpp random_test.cpp shortest_paths_test.cpp topology_test.cpp
   LIBS bluedart::core)
 target_include_directories(core_pieces_test PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
 

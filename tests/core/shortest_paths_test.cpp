@@ -118,6 +118,26 @@ TEST(ShortestPaths, VisitorStopsTheRun) {
   EXPECT_EQ(visits, 5);
 }
 
+TEST(ShortestPaths, EveryRunStartsFromInfinityAfterSmallAndWholeRuns) {
+  // Runs that label a few vertices (their list resets them) and runs over the whole graph
+  // (past the list: every label reset) in turn, each exact and +inf beyond its bound.
+  const SurfaceGraph graph = random_graph(9000, 9000, 21);
+  ShortestPaths<StampedLabels> paths(StampedLabels(graph.vertex_count()));
+  const std::vector<std::pair<std::uint32_t, float>> runs = {
+      {10, 1.5f}, {4000, kInf}, {7000, 2.0f}, {123, kInf}, {8999, 0.5f}, {50, 3.0f}};
+  for (const auto& [source, bound] : runs) {
+    const std::vector<double> reference = bellman_ford(graph, {{source, 0.0f}});
+    paths.run(graph, source, bound, [](std::uint32_t, float) { return true; });
+    for (std::uint32_t v = 0; v < graph.vertex_count(); ++v) {
+      if (reference[v] <= bound - 1e-3) {
+        EXPECT_NEAR(paths.labels().get(v), reference[v], 1e-3) << source << " " << v;
+      } else if (reference[v] > bound + 1e-3) {
+        EXPECT_EQ(paths.labels().get(v), kInf) << source << " " << v;
+      }
+    }
+  }
+}
+
 TEST(ShortestPaths, FieldLabelsOnlyLowerAndSettleWhatTheyLower) {
   // The dart thrower's use: field = min over runs of (d(s, v) - r_s), each run bounded.
   const SurfaceGraph graph = random_graph(60, 60, 9);
