@@ -18,6 +18,7 @@
 #include "bluedart/core/domain/sampling_domain.h"
 #include "bluedart/core/memory_estimate.h"
 #include "bluedart/core/mesh/topology.h"
+#include "common/large_array.h"
 #include "common/parallel.h"
 #include "features/feature_transfer.h"
 #include "sampling/count_control.h"
@@ -123,6 +124,9 @@ Result<detail::ThrowResult> throw_with_count_control(const TriangleMesh& input,
                                                      ProgressReporter& progress,
                                                      SampleReport& report) {
   const bool gap_fill = options.fill_gaps && !prepared.domain.planar_faces.empty();
+  // The heap's free blocks (the refinement's and the transfer's scratch) go back, consolidated,
+  // before the thrower's arrays and the passes' many small allocations take from it.
+  detail::release_free_heap();
   detail::DartThrower thrower(
       detail::ThrowDomain{input, prepared.domain, prepared.features.classes,
                           prepared.features.radius_factor, prepared.order.order,
@@ -494,6 +498,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   // kThrow and kFill: dart throwing with count control, the gap fill after each pass.
   auto chosen = throw_with_count_control(input, prepared, options, progress, report);
   if (!chosen) return std::unexpected(chosen.error());
+  detail::release_free_heap();  // the thrower's arrays, before the output's
 
   // kRelax.
   if (options.relax_sweeps > 0) {
