@@ -42,8 +42,8 @@ TEST(GraphAssembly, SlotRowsLengthsAndFarEndsAreTheEdgesGraph) {
     }
   });
   for (const unsigned threads : {1u, 2u, 3u}) {
-    SurfaceGraph graph = slot_rows(kVertices, slots.size(), threads,
-                                   [&](std::size_t s) { return slots[s].ends; });
+    SurfaceGraph graph =
+        slot_rows(kVertices, slots.size(), threads, [&](std::size_t s) { return slots[s].ends; });
     fill_slot_lengths(graph, threads, [&](std::uint32_t s) { return slots[s].length; });
     resolve_slot_ends(graph, slots.size(), threads);
     EXPECT_EQ(graph.offsets, expected.offsets) << threads;

@@ -813,10 +813,9 @@ Result<SamplingDomain> refine(Triangulation& t, const TriangleMesh& mesh,
   // below need not unfold it once more.
   const std::size_t edge_count = t.edge_length.size();
   // The flips leave the vertices where they are: their new numbering is found meanwhile.
-  std::future<std::vector<std::uint32_t>> numbering =
-      std::async(std::launch::async, [&mesh, &split_positions] {
-        return detail::morton_order(mesh.positions, split_positions);
-      });
+  std::future<std::vector<std::uint32_t>> numbering = std::async(
+      std::launch::async,
+      [&mesh, &split_positions] { return detail::morton_order(mesh.positions, split_positions); });
   // Written in full by the flips (their first look at every edge); without flips every
   // diagonal is unknown.
   const bool use_diagonals = options.unfolded_edges;
@@ -966,9 +965,8 @@ Result<SamplingDomain> refine(Triangulation& t, const TriangleMesh& mesh,
   result.positions.resize(vertex_count);
   detail::parallel_for(vertex_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
     for (std::size_t v = begin; v < end; ++v) {
-      result.positions[new_index[v]] = v < input_vertex_count
-                                           ? mesh.positions[v]
-                                           : split_positions[v - input_vertex_count];
+      result.positions[new_index[v]] =
+          v < input_vertex_count ? mesh.positions[v] : split_positions[v - input_vertex_count];
     }
   });
   decltype(split_positions)().swap(split_positions);

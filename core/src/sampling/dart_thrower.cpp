@@ -767,11 +767,9 @@ bool DartThrower::has_sample_within(std::uint32_t v, float distance) {
 }
 
 std::size_t DartThrower::corner_cap_of(std::uint32_t corner) const {
-  const auto found =
-      std::lower_bound(corner_caps_.begin(), corner_caps_.end(), corner,
-                       [](const std::pair<std::uint32_t, float>& cap, std::uint32_t v) {
-                         return cap.first < v;
-                       });
+  const auto found = std::lower_bound(
+      corner_caps_.begin(), corner_caps_.end(), corner,
+      [](const std::pair<std::uint32_t, float>& cap, std::uint32_t v) { return cap.first < v; });
   return found != corner_caps_.end() && found->first == corner
              ? static_cast<std::size_t>(found - corner_caps_.begin())
              : corner_caps_.size();
