@@ -24,13 +24,13 @@ namespace {
 // "estimate MB" over "sample peak MB" (docs/performance.md, "Memory"). The caller's mesh is
 // resident throughout. Then the larger of two stages that are never resident together: the
 // check (check_mesh's copy and face map, the input's topology) and the domain (M_sub's
-// positions, locations, areas, planar faces and graph, at the graph's largest step, the flips
-// or the throw's per-vertex state, beside the input's features kept for the transfer). With
-// more than one thread the input's features are computed on a second thread beside the
+// positions, locations, areas, planar faces and graph with the thrower's per-vertex state,
+// the largest, or the graph's steps, beside the input's features kept for the transfer).
+// With more than one thread the input's features are computed on a second thread beside the
 // refinement, their scratch and the topology they read resident beside the domain's peak:
-// 110 more bytes an input face. Where the budget does not hold that, the refinement waits for
+// 65 more bytes an input face. Where the budget does not hold that, the refinement waits for
 // them once its bisection is done (their 65 B a face then sit beside the bisected
-// triangulation, at least about 20 B a face below the domain's peak: 45 more a face); where it
+// triangulation, about 15 B a face below the domain's peak: 50 more a face); where it
 // does not hold that either, they are computed before the domain
 // (MemoryEstimate::features_beside_domain, features_wait_after_bisection).
 constexpr double kBaseBytes = 8.0 * (1 << 20);  // the process: code, libraries, arenas
@@ -40,9 +40,9 @@ constexpr double kCheckVertexBytes = 32;
 constexpr double kCheckFaceBytes = 56;
 constexpr double kKeptFeatureVertexBytes = 10;     // classes and curvatures of the input's vertices
 constexpr double kKeptFeatureFaceBytes = 1;        // crease sides of the input's faces
-constexpr double kParallelFeatureFaceBytes = 110;  // beside the whole refinement
-constexpr double kBisectionFeatureFaceBytes = 45;  // beside the bisection only
-constexpr double kDomainVertexBytes = 232;
+constexpr double kParallelFeatureFaceBytes = 65;   // beside the whole refinement
+constexpr double kBisectionFeatureFaceBytes = 50;  // beside the bisection only
+constexpr double kDomainVertexBytes = 200;
 constexpr double kSampleBytes = 96;  // the point set and the passes' sample lists
 
 // The throw's distance fields (sampling/distance_fields.h), at most their budget: few samples
