@@ -172,7 +172,7 @@ struct Fixture {
     detail::fill_holes(triangles, points.positions, pairs, 64);
     detail::drop_boundary_caps(triangles, pairs);
     std::vector<float> within(points.size(), 2 * kRadius);
-    detail::insert_unused_vertices(triangles, points.positions, within, {}, 1.0);
+    detail::insert_unused_vertices(triangles, points.positions, within, {});
     TriangleMesh out;
     out.positions = points.positions;
     out.faces.assign(triangles.begin(), triangles.end());

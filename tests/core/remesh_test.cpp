@@ -746,6 +746,46 @@ TEST(Remesh, AssemblyOfManySmallPiecesMeetsTheCount) {
   EXPECT_NE(refused.error().message.find("196"), std::string::npos);
 }
 
+// A unit sphere with `count` open square plates of side `side` lying on it along its equator,
+// 0.005 above its surface: an assembly's small parts touching a large one (separate components,
+// no shared vertex).
+TriangleMesh sphere_with_plates_on_it(int count, double side) {
+  TriangleMesh mesh = shape("sphere", 12);
+  const TriangleMesh plate = shape("plane", 4);
+  for (int k = 0; k < count; ++k) {
+    const auto first = static_cast<VertexIndex>(mesh.positions.size());
+    const double angle = 2.0 * std::numbers::pi * k / count;
+    const Eigen::Vector3d normal(std::cos(angle), std::sin(angle), 0.0);
+    const Eigen::Vector3d across(-std::sin(angle), std::cos(angle), 0.0);
+    const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+    for (const Eigen::Vector3d& p : plate.positions) {
+      mesh.positions.push_back(1.005 * normal + side * (p.x() * across + p.y() * up));
+    }
+    for (const auto& f : plate.faces) {
+      mesh.faces.push_back({f[0] + first, f[1] + first, f[2] + first});
+    }
+  }
+  return mesh;
+}
+
+// Plates on a sphere, each too small for a triangle of the dual (one or two samples, their
+// cells disks): their samples are brought up to 3 and make a triangle of their own instead of
+// going into the sphere's triangles nearby, so every part stays a component (main before
+// issue22-rmparts: 2 and 4 components of 13 at the two sizes).
+TEST(Remesh, SmallPartsTouchingALargeOneStayComponents) {
+  for (const double side : {0.05, 0.1}) {
+    SCOPED_TRACE(side);
+    const TriangleMesh mesh = sphere_with_plates_on_it(12, side);
+    auto result = remesh_counted(mesh, 400, false);
+    ASSERT_TRUE(result.has_value()) << result.error().message;
+    const RemeshReport& report = result->report;
+    EXPECT_EQ(report.input_components, 13);
+    EXPECT_EQ(report.output_components, report.input_components);
+    EXPECT_TRUE(report.output_manifold);
+    expect_count(report, 400, false);
+  }
+}
+
 TEST(Remesh, SameBytesWhateverTheThreadCount) {
   const TriangleMesh mesh = shape("holed_box");
   const RemeshResult one = remeshed(mesh, 800, 1);

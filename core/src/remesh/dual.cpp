@@ -5,6 +5,7 @@
 #include <limits>
 #include <numeric>
 #include <unordered_set>
+#include <utility>
 
 #include <Eigen/Geometry>
 
@@ -457,11 +458,78 @@ std::size_t drop_boundary_caps(std::vector<Triangle>& triangles, const CutPairs&
   return dropped;
 }
 
+std::size_t close_bare_pieces(std::vector<Triangle>& triangles,
+                              const std::vector<Eigen::Vector3d>& positions,
+                              const std::vector<Eigen::Vector3d>& normals,
+                              const std::vector<std::uint32_t>& piece,
+                              const std::vector<char>& piece_is_open) {
+  if (piece.empty()) return 0;
+  std::unordered_set<std::uint32_t> covered;
+  for (const Triangle& t : triangles) covered.insert(piece[t[0]]);
+  std::vector<std::pair<std::uint32_t, VertexIndex>> bare;  // (piece, vertex), sorted
+  for (VertexIndex v = 0; v < positions.size(); ++v) {
+    if (!covered.contains(piece[v])) bare.emplace_back(piece[v], v);
+  }
+  std::sort(bare.begin(), bare.end());
+  std::size_t closed = 0;
+  for (std::size_t begin = 0; begin < bare.size();) {
+    std::size_t end = begin;
+    while (end < bare.size() && bare[end].first == bare[begin].first) ++end;
+    const bool is_open = piece_is_open[bare[begin].first] != 0;
+    const std::size_t wanted = is_open ? 3 : 4;
+    if (end - begin >= wanted) {
+      // The vertex maximising `score` among those not chosen (ties to the first).
+      std::vector<VertexIndex> chosen;
+      auto take = [&](auto score) {
+        VertexIndex best = bare[begin].second;
+        double best_score = -1;
+        for (std::size_t k = begin; k < end; ++k) {
+          const VertexIndex v = bare[k].second;
+          if (std::find(chosen.begin(), chosen.end(), v) != chosen.end()) continue;
+          const double s = score(positions[v]);
+          if (s > best_score) {
+            best_score = s;
+            best = v;
+          }
+        }
+        chosen.push_back(best);
+      };
+      const Eigen::Vector3d first = positions[bare[begin].second];
+      take([&](const Eigen::Vector3d& p) { return (p - first).squaredNorm(); });
+      const Eigen::Vector3d a = positions[chosen[0]];
+      take([&](const Eigen::Vector3d& p) { return (p - a).squaredNorm(); });
+      const Eigen::Vector3d b = positions[chosen[1]];
+      take([&](const Eigen::Vector3d& p) { return (p - a).cross(b - a).squaredNorm(); });
+      const Eigen::Vector3d c = positions[chosen[2]];
+      const Eigen::Vector3d normal = (b - a).cross(c - a);
+      if (is_open) {
+        Eigen::Vector3d facing = Eigen::Vector3d::Zero();
+        for (std::size_t k = begin; k < end && !normals.empty(); ++k) {
+          facing += normals[bare[k].second];
+        }
+        if (normal.dot(facing) < 0) std::swap(chosen[1], chosen[2]);
+        triangles.push_back({chosen[0], chosen[1], chosen[2]});
+      } else {
+        take([&](const Eigen::Vector3d& p) { return std::abs(normal.dot(p - a)); });
+        // (a, b, c) faces away from d.
+        if (normal.dot(positions[chosen[3]] - a) > 0) std::swap(chosen[1], chosen[2]);
+        const auto [i, j, k, l] = std::array{chosen[0], chosen[1], chosen[2], chosen[3]};
+        triangles.push_back({i, j, k});
+        triangles.push_back({i, k, l});
+        triangles.push_back({i, l, j});
+        triangles.push_back({j, l, k});
+      }
+      ++closed;
+    }
+    begin = end;
+  }
+  return closed;
+}
+
 std::size_t insert_unused_vertices(std::vector<Triangle>& triangles,
                                    const std::vector<Eigen::Vector3d>& positions,
                                    const std::vector<float>& max_distance,
-                                   const std::vector<std::uint32_t>& piece,
-                                   double other_piece_scale) {
+                                   const std::vector<std::uint32_t>& piece) {
   std::vector<char> used(positions.size(), 0);
   for (const Triangle& t : triangles)
     for (const VertexIndex v : t) used[v] = 1;
@@ -473,9 +541,8 @@ std::size_t insert_unused_vertices(std::vector<Triangle>& triangles,
     double best_distance = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < triangles.size(); ++i) {
       const Triangle& t = triangles[i];
-      const double scale = !piece.empty() && piece[t[0]] != piece[v] ? other_piece_scale : 1.0;
+      if (!piece.empty() && piece[t[0]] != piece[v]) continue;
       const double d =
-          scale *
           (closest_point_on_triangle(p, positions[t[0]], positions[t[1]], positions[t[2]]) - p)
               .norm();
       if (d < best_distance) {

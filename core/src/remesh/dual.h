@@ -89,18 +89,27 @@ std::size_t fill_holes(std::vector<Triangle>& triangles,
 /// number of triangles dropped.
 std::size_t drop_boundary_caps(std::vector<Triangle>& triangles, const CutPairs& pairs);
 
+/// Gives each input component (`piece`, per vertex) that holds vertices but no triangle a
+/// closed or open mesh of its own when it holds enough of them: a tetrahedron of four
+/// (`piece_is_open[piece]` 0) or a triangle of three (open), taken far apart (the farthest from
+/// the first, the farthest from that one, from their line, from their plane), the triangle
+/// facing as the vertices' `normals`. Its other vertices are left to insert_unused_vertices.
+/// Returns how many components got one.
+std::size_t close_bare_pieces(std::vector<Triangle>& triangles,
+                              const std::vector<Eigen::Vector3d>& positions,
+                              const std::vector<Eigen::Vector3d>& normals,
+                              const std::vector<std::uint32_t>& piece,
+                              const std::vector<char>& piece_is_open);
+
 /// Puts every vertex of `positions` that no triangle uses (its cell gave none, or the repairs
-/// dropped them) into the triangle nearest to it, split in three, or, when it lies near one of
-/// that triangle's interior edges, into that edge, split with its two triangles; a vertex
-/// farther than `max_distance[v]` from every triangle (alone on a piece of the input too small
-/// for a triangle) stays unused. A triangle whose first vertex has another `piece` than v (the
-/// input component each lies on; empty: all one) counts at `other_piece_scale` (>= 1) times
-/// its distance, so a vertex goes into its own piece's surface first and into another piece's
-/// (an assembly's parts touching) only nearer. Returns how many vertices were inserted.
+/// dropped them) into the nearest triangle of its own `piece` (the input component each vertex
+/// lies on; empty: all one), split in three, or, when it lies near one of that triangle's
+/// interior edges, into that edge, split with its two triangles; a vertex farther than
+/// `max_distance[v]` from every triangle of its piece stays unused (an assembly's parts stay
+/// apart where they touch). Returns how many vertices were inserted.
 std::size_t insert_unused_vertices(std::vector<Triangle>& triangles,
                                    const std::vector<Eigen::Vector3d>& positions,
                                    const std::vector<float>& max_distance,
-                                   const std::vector<std::uint32_t>& piece,
-                                   double other_piece_scale);
+                                   const std::vector<std::uint32_t>& piece);
 
 }  // namespace bluedart::core::detail

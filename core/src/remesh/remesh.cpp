@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
+#include <map>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -300,6 +302,7 @@ struct RemeshInput {
   detail::TopologyMeasure measure;
   std::vector<double> own_angle;                // sharp_corner_angles
   std::vector<std::uint32_t> vertex_component;  // per checked vertex: its component's root
+  std::vector<char> component_is_open;          // per root: whether it has a boundary edge
   std::size_t vertex_floor = 0;                 // RemeshReport::vertex_floor
 };
 
@@ -332,7 +335,8 @@ Result<RemeshInput> prepare_input(const TriangleMesh& mesh, const RemeshOptions&
   }
   // The fewest vertices that keep every component: a tetrahedron's 4 for a closed one, a
   // triangle's 3 for one with a boundary.
-  std::vector<char> is_open(input.positions.size(), 0);
+  std::vector<char>& is_open = out.component_is_open;
+  is_open.assign(input.positions.size(), 0);
   std::vector<int> faces_per_edge(out.topology.edges.size(), 0);
   for (const EdgeIndex e : out.topology.face_edge) ++faces_per_edge[e];
   for (std::size_t e = 0; e < faces_per_edge.size(); ++e) {
@@ -386,6 +390,79 @@ void erase_points(const std::vector<char>& drop, PointSet& points) {
   erase(points.texcoords);
   erase(points.colors);
   erase(points.materials);
+}
+
+// Appends samples to each input component that has samples but no dual triangle (but for
+// pillows: a triple seen with both windings, which the repairs drop) and fewer samples than its
+// floor (3 open, 4 closed: `is_open` per component root, `piece` per sample, `vertex_piece` per
+// cut vertex): at its cut vertices farthest from its samples and the ones taken, owned by its
+// first sample. Returns how many.
+std::size_t add_floor_samples(const detail::CutTessellation& tessellation,
+                              const std::vector<std::uint32_t>& vertex_piece,
+                              const std::vector<detail::SupportedTriangle>& dual,
+                              const std::vector<std::uint32_t>& piece,
+                              const std::vector<char>& is_open, const TriangleMesh& input,
+                              const MeshTopology& topology,
+                              const std::vector<FaceIndex>& input_face, PointSet& points) {
+  std::vector<char> covered(is_open.size(), 0);
+  // The dual is sorted by corners (smallest first): a pillow's two windings are neighbours
+  // once each triple is sorted.
+  std::vector<detail::Triangle> triples;
+  triples.reserve(dual.size());
+  for (const auto& t : dual) {
+    detail::Triangle sorted = t.corners;
+    std::sort(sorted.begin(), sorted.end());
+    triples.push_back(sorted);
+  }
+  std::sort(triples.begin(), triples.end());
+  for (std::size_t i = 0; i < triples.size(); ++i) {
+    const bool repeated = (i > 0 && triples[i - 1] == triples[i]) ||
+                          (i + 1 < triples.size() && triples[i + 1] == triples[i]);
+    if (!repeated) covered[piece[triples[i][0]]] = 1;
+  }
+  // Per short component: its samples' positions (then the taken ones) and its first sample.
+  struct Short {
+    std::vector<Eigen::Vector3d> taken;
+    std::uint32_t owner = 0;
+    std::vector<VertexIndex> cut_vertices;
+  };
+  std::map<std::uint32_t, Short> shorts;
+  for (std::uint32_t i = 0; i < piece.size(); ++i) {
+    if (covered[piece[i]]) continue;
+    auto [it, is_new] = shorts.try_emplace(piece[i]);
+    if (is_new) it->second.owner = i;
+    it->second.taken.push_back(points.positions[i]);
+  }
+  std::erase_if(shorts, [&](const auto& entry) {
+    return entry.second.taken.size() >= (is_open[entry.first] ? 3u : 4u);
+  });
+  if (shorts.empty()) return 0;
+  for (VertexIndex v = 0; v < vertex_piece.size(); ++v) {
+    const auto it = shorts.find(vertex_piece[v]);
+    if (it != shorts.end()) it->second.cut_vertices.push_back(v);
+  }
+  detail::CellDefects defects;
+  for (auto& [root, entry] : shorts) {
+    const std::size_t wanted = is_open[root] ? 3 : 4;
+    while (entry.taken.size() < wanted) {
+      VertexIndex best = 0;
+      double best_distance = 0;
+      for (const VertexIndex v : entry.cut_vertices) {
+        const Eigen::Vector3d& p = tessellation.mesh.positions[v];
+        double nearest = std::numeric_limits<double>::infinity();
+        for (const Eigen::Vector3d& q : entry.taken) nearest = std::min(nearest, (p - q).norm());
+        if (nearest > best_distance) {
+          best_distance = nearest;
+          best = v;
+        }
+      }
+      if (best_distance == 0) break;  // every cut vertex is already taken
+      entry.taken.push_back(tessellation.mesh.positions[best]);
+      defects.at.push_back(best);
+      defects.owner.push_back(entry.owner);
+    }
+  }
+  return detail::add_samples(tessellation, defects, input, topology, input_face, points);
 }
 
 // `prepared` is built here, after the samples (as sample()'s tables are then freed), when
@@ -499,6 +576,23 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
   // The dual of the current labelling, once the pinch test has read it off.
   std::optional<std::vector<detail::SupportedTriangle>> dual;
   detail::CellDefectFinder cell_defects(tessellation);
+  bool floor_done = false;
+  // Per sample: its input component's root.
+  auto piece_of_samples = [&] {
+    std::vector<std::uint32_t> piece(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const FaceIndex face = checked_face_of_input[points.source_faces[i]];
+      piece[i] = prepared->vertex_component[input.faces[face][0]];
+    }
+    return piece;
+  };
+  // Per cut vertex: its input component's root.
+  std::vector<std::uint32_t> vertex_piece(tessellation.mesh.positions.size());
+  for (FaceIndex f = 0; f < tessellation.mesh.faces.size(); ++f) {
+    const std::uint32_t piece =
+        prepared->vertex_component[input.faces[tessellation.parent_face[f]][0]];
+    for (const VertexIndex v : tessellation.mesh.faces[f]) vertex_piece[v] = piece;
+  }
   for (bool first = true;; first = false) {
     if (!first) {
       support = locate_samples(input, topology, edge_is_crease, checked_face_of_input, points);
@@ -515,12 +609,6 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
     std::size_t added = 0;
     if (first) {
       // Input components the samples missed get one, and the repairs below the rest.
-      std::vector<std::uint32_t> vertex_piece(tessellation.mesh.positions.size());
-      for (FaceIndex f = 0; f < tessellation.mesh.faces.size(); ++f) {
-        const std::uint32_t piece =
-            prepared->vertex_component[input.faces[tessellation.parent_face[f]][0]];
-        for (const VertexIndex v : tessellation.mesh.faces[f]) vertex_piece[v] = piece;
-      }
       const detail::CellDefects unsampled =
           detail::find_unsampled_pieces(tessellation, labelling, vertex_piece, points.positions);
       added =
@@ -540,6 +628,15 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
       added =
           detail::add_samples(tessellation, pinches, input, topology, checked.input_face, points);
       pinch_rounds += added > 0;
+    }
+    if (added == 0 && !floor_done) {
+      // Components whose few samples give no triangle get samples up to their floor, before
+      // the count fill (which then counts them).
+      floor_done = true;
+      if (!dual) dual = detail::dual_triangles(tessellation, labelling);
+      added = add_floor_samples(tessellation, vertex_piece, *dual, piece_of_samples(),
+                                prepared->component_is_open, input, topology, checked.input_face,
+                                points);
     }
     if (added == 0 && gap_rounds < kCountGapRounds && points.size() < goal.fill_below) {
       // Short of N after the repairs: samples in the largest gaps, the repairs then run again
@@ -587,19 +684,18 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
   report.dropped_triangles += detail::drop_extra_fans(triangles, points.size());
   report.filled_holes = detail::fill_holes(triangles, points.positions, pairs, kMaxHoleLoop);
   report.dropped_triangles += detail::drop_boundary_caps(triangles, pairs);
-  // Unused samples within three radii of a triangle of their own input component are inserted
-  // (at two, Duck at 20000 kept one 2.2 R away as a vertex of no triangle), within two of
-  // another component's (as before: most of 2CylinderEngine's insertions are such, into a
-  // touching part).
+  // Input components whose samples made no triangle of their own (pieces smaller than a
+  // disk; their samples brought up to the floor above) get a tetrahedron (a triangle where
+  // open) of their own instead of joining the parts they touch. Unused samples within three
+  // radii of a triangle of their own component are then inserted into it (at two, Duck at
+  // 20000 kept one 2.2 R away as a vertex of no triangle).
+  const std::vector<std::uint32_t> piece = piece_of_samples();
+  detail::close_bare_pieces(triangles, points.positions, points.normals, piece,
+                            prepared->component_is_open);
   std::vector<float> insert_within(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) insert_within[i] = 3.0f * points.radii[i];
-  std::vector<std::uint32_t> piece(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const FaceIndex face = checked_face_of_input[points.source_faces[i]];
-    piece[i] = prepared->vertex_component[input.faces[face][0]];
-  }
   report.inserted_vertices =
-      detail::insert_unused_vertices(triangles, points.positions, insert_within, piece, 1.5);
+      detail::insert_unused_vertices(triangles, points.positions, insert_within, piece);
   report.connect_ms = elapsed_ms(stage_start);
 
   // Feature edges: edges between two samples on a crease (or two on a boundary) whose cells
