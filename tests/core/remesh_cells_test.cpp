@@ -577,6 +577,43 @@ TEST(RemeshCells, PillowsAreTheTriplesOfTwoTriangles) {
   EXPECT_TRUE(detail::pillows(tetrahedron).empty());
 }
 
+TEST(RemeshCells, BarePiecesGetATetrahedronOrATriangleOfTheirOwn) {
+  // Piece 0 has a triangle already; piece 1 (closed) five vertices on a small sphere, piece 2
+  // (open) four on a plate facing +z, piece 3 (closed) two: too few.
+  const std::vector<Eigen::Vector3d> positions{
+      {0, 0, 0},   {1, 0, 0},  {0, 1, 0},  {5, 0, 1},  {5, 0, -1},     {6, 0, 0},  {4, 0, 0},
+      {5, 1, 0.1}, {10, 0, 0}, {11, 0, 0}, {10, 1, 0}, {10.5, 0.5, 0}, {20, 0, 0}, {21, 0, 0}};
+  std::vector<Eigen::Vector3d> normals(positions.size(), Eigen::Vector3d::UnitZ());
+  const std::vector<std::uint32_t> piece{0, 0, 0, 1, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3};
+  const std::vector<char> is_open{1, 0, 1, 0};
+  std::vector<detail::Triangle> triangles{{0, 1, 2}};
+  EXPECT_EQ(detail::close_bare_pieces(triangles, positions, normals, piece, is_open), 2u);
+  ASSERT_EQ(triangles.size(), 1u + 4u + 1u);
+  // The tetrahedron's faces point outwards, the plate's triangle along its normals.
+  const Eigen::Vector3d centre(5.25, 0.25, 0.025);  // inside (5 0 +-1, 6 0 0, 5 1 0.1)
+  for (const auto& t : triangles) {
+    const Eigen::Vector3d n =
+        (positions[t[1]] - positions[t[0]]).cross(positions[t[2]] - positions[t[0]]);
+    if (piece[t[0]] == 1) EXPECT_GT(n.dot(positions[t[0]] - centre), 0.0);
+    if (piece[t[0]] == 2) EXPECT_GT(n.z(), 0.0);
+  }
+  // The pieces' other vertices go into their own piece's triangles, never into another's.
+  std::vector<float> within(positions.size(), 10.0f);
+  EXPECT_EQ(detail::insert_unused_vertices(triangles, positions, within, piece), 2u);
+  for (const auto& t : triangles) {
+    EXPECT_EQ(piece[t[0]], piece[t[1]]);
+    EXPECT_EQ(piece[t[1]], piece[t[2]]);
+  }
+  TriangleMesh mesh;
+  mesh.positions = positions;
+  mesh.faces = triangles;
+  const detail::TopologyMeasure measure = detail::measure_topology(mesh);
+  EXPECT_TRUE(measure.manifold);
+  // Pieces 0 and 2 (disks), 1 (a sphere), the two vertices of 3 alone.
+  EXPECT_EQ(measure.components, 5);
+  EXPECT_EQ(measure.euler, 1 + 2 + 1 + 2);
+}
+
 TEST(RemeshCells, EachDualTriangleKnowsItsFarthestFineCorner) {
   const Fixture fixture;
   const detail::Labelling labelling = fixture.label();
