@@ -47,6 +47,13 @@ struct Judged {
         after.coverage, judged_before.corners_hit, judged_before.corners, judged_after.corners_hit,
         judged_after.corners, judged_before.crease_fraction(), judged_after.crease_fraction());
   }
+  // What every relaxation keeps: no disk overlaps, coverage within 1.3, no crease length
+  // uncovered that was covered.
+  void expect_disks_and_creases_kept() const {
+    EXPECT_EQ(after.overlap_fraction, 0.0);
+    EXPECT_LE(after.coverage, 1.3);
+    EXPECT_GE(judged_after.crease_fraction(), judged_before.crease_fraction());
+  }
 };
 Judged judge_both(const TriangleMesh& mesh, const SampleSet& plain, const SampleSet& relaxed) {
   return {testing::spacing_figures(mesh, plain.points),
@@ -61,6 +68,7 @@ struct RelaxedAndJudged {
 };
 RelaxedAndJudged relax_and_judge(const TriangleMesh& mesh, const char* name) {
   auto [plain, relaxed] = uniform_then_relaxed(mesh);
+  EXPECT_EQ(relaxed.points.size(), plain.points.size());
   Judged judged = judge_both(mesh, plain, relaxed);
   judged.print(name, plain.points.size());
   return {std::move(plain), std::move(relaxed), judged};
@@ -165,15 +173,11 @@ TEST(Relaxation, LiftsRhoOnACreasedShapeAndKeepsItsFeatures) {
 // does not fall).
 TEST(Relaxation, OpensPairsAcrossCreasesAndKeepsCreasesCovered) {
   const TriangleMesh mesh = *make_shape("box12", 24);
-  const auto [plain, relaxed, judged] = relax_and_judge(mesh, "box12");
-  ASSERT_EQ(relaxed.points.size(), plain.points.size());
-  const auto& [before, after, judged_before, judged_after] = judged;
-  EXPECT_GE(after.rho, 0.80);
-  EXPECT_GE(after.worst_pair, before.worst_pair - 0.005);
-  EXPECT_EQ(after.overlap_fraction, 0.0);
-  EXPECT_LE(after.coverage, 1.3);
-  EXPECT_EQ(judged_after.corners_hit, judged_after.corners);
-  EXPECT_GE(judged_after.crease_fraction(), judged_before.crease_fraction());
+  const Judged judged = relax_and_judge(mesh, "box12").judged;
+  EXPECT_GE(judged.after.rho, 0.80);
+  EXPECT_GE(judged.after.worst_pair, judged.before.worst_pair - 0.005);
+  EXPECT_EQ(judged.judged_after.corners_hit, judged.judged_after.corners);
+  judged.expect_disks_and_creases_kept();
 }
 
 // Issue 20 on a plate thinner than the radius, whose rim's creases M_sub follows with no
@@ -217,14 +221,10 @@ TEST(Relaxation, MovesCreaseSamplesWhereNoSubdivisionEdgeFollowsTheCrease) {
 TEST(Relaxation, KeepsCreaseSamplesOffTheCornersOnAScan) {
   const TriangleMesh mesh = *make_shape("noisy_scan_box", 24);
   const auto [plain, relaxed, judged] = relax_and_judge(mesh, "noisy_scan_box");
-  ASSERT_EQ(relaxed.points.size(), plain.points.size());
-  const auto& [before, after, judged_before, judged_after] = judged;
-  EXPECT_GE(after.rho, 0.795);
-  EXPECT_GE(after.worst_pair, 1.0);
-  EXPECT_EQ(after.overlap_fraction, 0.0);
-  EXPECT_LE(after.coverage, 1.3);
-  EXPECT_EQ(judged_after.corners_hit, judged_before.corners_hit);
-  EXPECT_GE(judged_after.crease_fraction(), judged_before.crease_fraction());
+  EXPECT_GE(judged.after.rho, 0.795);
+  EXPECT_GE(judged.after.worst_pair, 1.0);
+  EXPECT_EQ(judged.judged_after.corners_hit, judged.judged_before.corners_hit);
+  judged.expect_disks_and_creases_kept();
   EXPECT_LE(low_frequency_energy(mesh, relaxed.points), low_frequency_energy(mesh, plain.points));
 }
 
