@@ -121,15 +121,24 @@ inline void resolve_slot_ends(SurfaceGraph& graph, std::size_t slot_count, unsig
   parallel_for(slot_count, kRowChunk, threads, [&](std::size_t begin, std::size_t end) {
     std::fill(ends_xor.begin() + begin, ends_xor.begin() + end, 0u);
   });
-  // A slot's two rows may fall to two threads: xor is order-free, so atomics keep it exact.
-  parallel_for(graph.vertex_count(), kRowChunk, threads, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t v = begin; v < end; ++v) {
+  // A slot's two rows may fall to two threads: xor is order-free, so atomics keep it exact
+  // there (one thread needs none: a locked xor costs several plain ones).
+  if (threads > 1) {
+    parallel_for(graph.vertex_count(), kRowChunk, threads, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t v = begin; v < end; ++v) {
+        for (std::uint32_t i = graph.offsets[v]; i < graph.offsets[v + 1]; ++i) {
+          std::atomic_ref<std::uint32_t>(ends_xor[graph.neighbors[i]])
+              .fetch_xor(static_cast<std::uint32_t>(v), std::memory_order_relaxed);
+        }
+      }
+    });
+  } else {
+    for (std::size_t v = 0; v < graph.vertex_count(); ++v) {
       for (std::uint32_t i = graph.offsets[v]; i < graph.offsets[v + 1]; ++i) {
-        std::atomic_ref<std::uint32_t>(ends_xor[graph.neighbors[i]])
-            .fetch_xor(static_cast<std::uint32_t>(v), std::memory_order_relaxed);
+        ends_xor[graph.neighbors[i]] ^= static_cast<std::uint32_t>(v);
       }
     }
-  });
+  }
   parallel_for(graph.vertex_count(), kRowChunk, threads, [&](std::size_t begin, std::size_t end) {
     for (std::size_t v = begin; v < end; ++v) {
       for (std::uint32_t i = graph.offsets[v]; i < graph.offsets[v + 1]; ++i) {
