@@ -411,12 +411,6 @@ UnfoldedQuad unfold(const Triangulation& t, std::uint32_t e) {
   return quad;
 }
 
-// The unfolded diagonal of an interior edge: the straight path between the opposite vertices
-// over its two triangles, where it crosses the edge (length 0: none).
-struct Diagonal {
-  float length = 0;
-};
-
 // Where segment cd crosses the line of ab, as a fraction of ab; outside (0, 1) it does not
 // cross the edge itself.
 double crossing(const UnfoldedQuad& quad) {
@@ -572,9 +566,11 @@ bool bisect_long_edges(Triangulation& t, const TriangleMesh& mesh, double h,
 // locally Delaunay (kKeep, with its unfolded diagonal where the quad is convex), or to flip.
 enum class EdgeVerdict : std::uint8_t { kSkip, kKeep, kFlip };
 
+// The verdict on e; `diagonal_length` gets the length of e's unfolded diagonal: the straight
+// path between the opposite vertices over its two triangles, where it crosses e (0: none).
 EdgeVerdict judge_edge(const Triangulation& t, std::uint32_t e, bool within_input_faces,
-                       UnfoldedQuad& quad, Diagonal& diagonal) {
-  diagonal = Diagonal{};
+                       UnfoldedQuad& quad, float& diagonal_length) {
+  diagonal_length = 0;
   if (!t.is_interior_manifold(e)) return EdgeVerdict::kSkip;
   if (within_input_faces && t.face_parent[t.edge_face[e][0]] != t.face_parent[t.edge_face[e][1]]) {
     return EdgeVerdict::kSkip;
@@ -586,7 +582,7 @@ EdgeVerdict judge_edge(const Triangulation& t, std::uint32_t e, bool within_inpu
   // Locally Delaunay: the opposite angles sum to at most pi, cot(c) + cot(d) >= 0.
   if (apex_cotangent(quad.c, quad.length_ab) + apex_cotangent(quad.d, quad.length_ab) >= -1e-9) {
     if (convex) {
-      diagonal = {static_cast<float>((quad.c - quad.d).norm())};
+      diagonal_length = static_cast<float>((quad.c - quad.d).norm());
     }
     return EdgeVerdict::kKeep;
   }
@@ -620,11 +616,11 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces, unsigned thread
   detail::LargeVector<EdgeVerdict> first_verdict(edge_count);
   detail::parallel_for(edge_count, kEdgeChunk, threads, [&](std::size_t begin, std::size_t end) {
     UnfoldedQuad quad;
-    Diagonal found;
+    float found = 0;
     for (std::size_t e = begin; e < end; ++e) {
       first_verdict[e] =
           judge_edge(t, static_cast<std::uint32_t>(e), within_input_faces, quad, found);
-      record(static_cast<std::uint32_t>(e), found.length);
+      record(static_cast<std::uint32_t>(e), found);
       queued[e] = t.is_interior_manifold(static_cast<std::uint32_t>(e)) ? 1 : 0;
     }
   });
@@ -642,7 +638,7 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces, unsigned thread
   const std::size_t flip_cap = 50 * edge_count + 1000;
   std::size_t visits = 0;
   UnfoldedQuad quad;
-  Diagonal found;
+  float found = 0;
   while (flips < flip_cap) {
     std::uint32_t e = kNone;
     if (!stack.empty()) {
@@ -664,7 +660,7 @@ bool flip_to_delaunay(Triangulation& t, bool within_input_faces, unsigned thread
                            (faces[1] == kNone || !face_touched[faces[1]]);
     if (untouched && first_verdict[e] != EdgeVerdict::kFlip) continue;  // recorded beforehand
     const EdgeVerdict verdict = judge_edge(t, e, within_input_faces, quad, found);
-    record(e, found.length);
+    record(e, found);
     if (verdict != EdgeVerdict::kFlip) continue;
     const std::uint32_t f = t.edge_face[e][0];
     const std::uint32_t g = t.edge_face[e][1];

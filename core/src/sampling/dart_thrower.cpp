@@ -67,7 +67,6 @@ DartThrower::DartThrower(const ThrowDomain& domain, bool chord_test, bool fill_g
   if (domain.use_corner_radius_cap) {
     for (const std::uint32_t v : domain.order) {
       if (domain.classes[v] == VertexClass::kCorner) {
-        corners_.push_back(v);
         corner_caps_.push_back({v, std::numeric_limits<float>::infinity()});
       }
     }
@@ -789,7 +788,7 @@ float DartThrower::radius_of(std::uint32_t v, double radius_unit) const {
 // One search per corner, to 2 R: the corners are few, and M_sub's corner-class vertices are
 // the input's corner vertices, each alone.
 void DartThrower::cap_corner_radii(double radius_unit) {
-  for (const std::uint32_t c : corners_) {
+  for (auto& [c, cap] : corner_caps_) {
     const auto reach = static_cast<float>(2.0 * radius_unit * domain_.radius_factor[c]);
     float nearest = std::numeric_limits<float>::infinity();
     search_.run(domain_.domain.graph, c, reach, [&](std::uint32_t vertex, float distance) {
@@ -803,9 +802,8 @@ void DartThrower::cap_corner_radii(double radius_unit) {
     // Not below 0.3 R: two corners closer than about 0.6 R (0.2 d_max) may still block each
     // other, and the one kept lies that close to the other.
     const float floor = 0.3f * static_cast<float>(radius_unit * domain_.radius_factor[c]);
-    corner_caps_[corner_cap_of(c)].second = std::isfinite(nearest)
-                                                ? std::max(floor, 0.499f * nearest)
-                                                : std::numeric_limits<float>::infinity();
+    cap = std::isfinite(nearest) ? std::max(floor, 0.499f * nearest)
+                                 : std::numeric_limits<float>::infinity();
   }
 }
 

@@ -221,8 +221,8 @@ class DartThrower {
   DistanceFields fields_;                // of the chord and far-side tests, built in order
   float longest_side_ = 0;               // of the planar faces (the far-side test's reach)
   std::vector<std::pair<std::uint32_t, float>> close_;
-  std::vector<std::uint32_t> corners_;  // corner candidates (with the cap)
-  // (corner, its radius cap) for the corner candidates, by vertex: +inf but at capped ones.
+  // (corner, its radius cap) for the corner candidates (with the cap), by vertex: +inf but at
+  // capped ones.
   std::vector<std::pair<std::uint32_t, float>> corner_caps_;
   // The index of `corner` in corner_caps_, or its size when it has none.
   std::size_t corner_cap_of(std::uint32_t corner) const;
