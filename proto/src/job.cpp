@@ -105,6 +105,8 @@ nlohmann::json to_json(const MeshSummary& summary) {
       {"smoothing_moves", summary.smoothing_moves},
       {"angle_repair_moves", summary.angle_repair_moves},
       {"angle_repair_flips", summary.angle_repair_flips},
+      {"angle_repair_collapses", summary.angle_repair_collapses},
+      {"angle_repair_splits", summary.angle_repair_splits},
       {"count_rounds", summary.count_rounds},
       {"feature_edges", summary.feature_edges},
       {"manifold", summary.manifold},
@@ -166,6 +168,8 @@ Result<MeshSummary> mesh_summary_from_json(const nlohmann::json& json, std::stri
   summary.smoothing_moves = reader.get_uint("smoothing_moves", true).value_or(0);
   summary.angle_repair_moves = reader.get_uint("angle_repair_moves", false).value_or(0);
   summary.angle_repair_flips = reader.get_uint("angle_repair_flips", false).value_or(0);
+  summary.angle_repair_collapses = reader.get_uint("angle_repair_collapses", false).value_or(0);
+  summary.angle_repair_splits = reader.get_uint("angle_repair_splits", false).value_or(0);
   summary.count_rounds = reader.get_uint("count_rounds", false, 1).value_or(1);
   summary.feature_edges = reader.get_uint("feature_edges", true).value_or(0);
   summary.manifold = reader.get_bool("manifold", true).value_or(false);

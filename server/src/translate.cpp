@@ -92,6 +92,8 @@ proto::MeshSummary to_mesh_summary(const core::RemeshReport& report) {
   mesh.smoothing_moves = report.smoothing_moves;
   mesh.angle_repair_moves = report.angle_repair_moves;
   mesh.angle_repair_flips = report.angle_repair_flips;
+  mesh.angle_repair_collapses = report.angle_repair_collapses;
+  mesh.angle_repair_splits = report.angle_repair_splits;
   mesh.count_rounds = static_cast<std::uint64_t>(report.count_rounds);
   mesh.feature_edges = report.feature_edges;
   mesh.manifold = report.output_manifold;

@@ -786,6 +786,38 @@ TEST(Remesh, SmallPartsTouchingALargeOneStayComponents) {
   }
 }
 
+// With adaptive radii, fandisk's crease samples beside larger smooth ones left needles whose
+// short edge is a crease edge (and caps over a crease edge) that no move or flip fixes: 48
+// angles below 30 away from its small-angled corners at 2000 (0.40%, seed 1) before the paired
+// collapses and splits. A crease vertex collapsed along its crease and a vertex inserted on a
+// long edge nearby (or the other way round) keep the count, exact with exact_count, the
+// topology and every crease.
+TEST(Remesh, NeedlesBesideCreasesGoByCollapsesAndSplits) {
+  BLUEDART_REQUIRE_SHARED(path, "meshes/fandisk.off");
+  auto loaded = io::read_mesh_file(path);
+  ASSERT_TRUE(loaded.has_value()) << loaded.error().message;
+  for (const bool exact : {false, true}) {
+    SCOPED_TRACE(exact ? "exact" : "within 1%");
+    RemeshOptions options;
+    options.sampling.target_count = 2000;
+    options.sampling.exact_count = exact;
+    options.sampling.threads = 1;
+    options.measure_hausdorff = false;
+    auto result = remesh(loaded->mesh, options);
+    ASSERT_TRUE(result.has_value()) << result.error().message;
+    expect_topology_kept(*result);
+    expect_creases_kept(loaded->mesh, *result, 0.5 * median_radius(result->mesh.vertices), 1);
+    expect_count(result->report, 2000, exact);
+    EXPECT_GT(result->report.angle_repair_collapses, 0u);
+    EXPECT_EQ(result->report.angle_repair_collapses, result->report.angle_repair_splits);
+    expect_records_match(loaded->mesh, result->mesh);
+    const std::size_t away = angles_below_30_away_from_small_corners(loaded->mesh, result->mesh);
+    EXPECT_EQ(result->report.angles_below_30_away_from_sharp_corners, away);
+    EXPECT_LE(static_cast<double>(away),
+              0.001 * 3.0 * static_cast<double>(result->mesh.faces.size()));
+  }
+}
+
 TEST(Remesh, SameBytesWhateverTheThreadCount) {
   const TriangleMesh mesh = shape("holed_box");
   const RemeshResult one = remeshed(mesh, 800, 1);

@@ -93,6 +93,10 @@ constexpr double kMaxCountSlope = 4.0;
 constexpr double kExactAimBelow = 0.005;
 // The angle bound of the issue; corners whose own angle is below it keep smaller angles.
 constexpr double kGoodAngleDegrees = 30.0;
+// Rounds of paired edge collapses and splits after the angle repair's moves and flips.
+constexpr int kCollapseSplitRounds = 3;
+// Rounds of moves and flips around each pair (at most the angle repair's own).
+constexpr int kCollapseSplitRepairRounds = 3;
 
 // The samples' median radius (their disks' radius R, mesh units): the scale the fine
 // tessellation must resolve (neighbours are about 2 R apart; the smaller cells at corners and
@@ -748,15 +752,26 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
     const int at = bary[0] != 0.0f ? 0 : bary[1] != 0.0f ? 1 : 2;
     at_sharp_corner[v] = own_angle[input.faces[face][at]] < kGoodAngleDegrees;
   }
+  // The mesh's feature edges, kept through the collapses and splits of the angle repair.
+  std::vector<std::array<VertexIndex, 2>> feature_edges;
   if (options.angle_repair_rounds > 0) {
     const detail::ProjectionTarget target{input, topology, edge_is_crease, checked.input_face,
                                           checked_face_of_input};
-    const detail::SurfaceMover mover(target, fixed, points.size());
+    detail::SurfaceMover mover(target, fixed, points.size());
     const detail::AngleRepairCounts repaired =
         detail::improve_small_angles(mover, triangles, fixed, on_feature, at_sharp_corner,
                                      kGoodAngleDegrees, options.angle_repair_rounds, points);
     report.angle_repair_moves = repaired.moves;
     report.angle_repair_flips = repaired.flips;
+    feature_edges = feature_edges_of(triangles);
+    const detail::CollapseSplitCounts paired = detail::collapse_split_small_angles(
+        mover, triangles, fixed, feature_edges, on_feature, at_sharp_corner, kGoodAngleDegrees,
+        kCollapseSplitRounds, std::min(options.angle_repair_rounds, kCollapseSplitRepairRounds),
+        points);
+    report.angle_repair_collapses = paired.collapses;
+    report.angle_repair_splits = paired.splits;
+  } else {
+    feature_edges = feature_edges_of(triangles);
   }
   report.improve_ms = elapsed_ms(stage_start);
 
@@ -764,7 +779,7 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
   AttributedMesh& out = result.mesh;
   out.faces = std::move(triangles);
   out.vertices = std::move(points);
-  out.feature_edges = feature_edges_of(out.faces);
+  out.feature_edges = std::move(feature_edges);
 
   // The report's measures.
   stage_start = Clock::now();

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -49,6 +50,12 @@ class SurfaceMover {
   /// Moves v there: position, normal and sample record (caller's numbering) follow.
   void apply(VertexIndex v, const Eigen::Vector3d& to, const SurfaceLocation& location,
              PointSet& points) const;
+  /// The feature-edge neighbours of v, as the moves read them; set when an edge collapse or
+  /// split changes the feature edges at v.
+  const std::vector<VertexIndex>& feature_ring(VertexIndex v) const { return feature_ring_[v]; }
+  void set_feature_ring(VertexIndex v, std::vector<VertexIndex> ring) {
+    feature_ring_[v] = std::move(ring);
+  }
 
  private:
   const ProjectionTarget& target_;

@@ -65,17 +65,19 @@ struct MeshSummary {
   std::uint64_t angles_below_30_at_sharp_corners = 0;
   /// Angles below 30 degrees in triangles with no vertex at such a corner.
   std::uint64_t angles_below_30_away_from_sharp_corners = 0;
-  double hausdorff = 0;                  ///< symmetric, mesh units
-  double hausdorff_over_diagonal = 0;    ///< over the input's bounding-box diagonal
-  std::uint64_t added_vertices = 0;      ///< repairs: vertices added where a cell was no disk
-  std::uint64_t dropped_triangles = 0;   ///< repairs: duplicates, overlaps, non-manifold fans
-  std::uint64_t filled_holes = 0;        ///< repairs: holes of the dual retriangulated
-  std::uint64_t snapped_vertices = 0;    ///< repairs: samples moved onto a crease or boundary
-  std::uint64_t inserted_vertices = 0;   ///< repairs: vertices no dual triangle kept, inserted
-  std::uint64_t flips = 0;               ///< Delaunay flips applied
-  std::uint64_t smoothing_moves = 0;     ///< vertex moves of the smoothing, all iterations
-  std::uint64_t angle_repair_moves = 0;  ///< vertex moves of the angle repair
-  std::uint64_t angle_repair_flips = 0;  ///< edge flips of the angle repair
+  double hausdorff = 0;                      ///< symmetric, mesh units
+  double hausdorff_over_diagonal = 0;        ///< over the input's bounding-box diagonal
+  std::uint64_t added_vertices = 0;          ///< repairs: vertices added where a cell was no disk
+  std::uint64_t dropped_triangles = 0;       ///< repairs: duplicates, overlaps, non-manifold fans
+  std::uint64_t filled_holes = 0;            ///< repairs: holes of the dual retriangulated
+  std::uint64_t snapped_vertices = 0;        ///< repairs: samples moved onto a crease or boundary
+  std::uint64_t inserted_vertices = 0;       ///< repairs: vertices no dual triangle kept, inserted
+  std::uint64_t flips = 0;                   ///< Delaunay flips applied
+  std::uint64_t smoothing_moves = 0;         ///< vertex moves of the smoothing, all iterations
+  std::uint64_t angle_repair_moves = 0;      ///< vertex moves of the angle repair
+  std::uint64_t angle_repair_flips = 0;      ///< edge flips of the angle repair
+  std::uint64_t angle_repair_collapses = 0;  ///< edge collapses of the angle repair (paired)
+  std::uint64_t angle_repair_splits = 0;     ///< edge splits of the angle repair (one per collapse)
   /// Remesh rounds run: 1, or more when the repairs took the count out of its tolerance.
   std::uint64_t count_rounds = 1;
   std::uint64_t feature_edges = 0;  ///< edges on creases, corners or boundaries

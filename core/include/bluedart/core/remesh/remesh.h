@@ -94,10 +94,12 @@ struct RemeshReport {
   /// The fewest vertices that keep every input component (4 per closed one, 3 per open one);
   /// remesh() refuses a target_count below it.
   std::size_t vertex_floor = 0;
-  std::size_t flips = 0;               ///< Delaunay flips applied
-  std::size_t smoothing_moves = 0;     ///< vertex moves made by the smoothing, all iterations
-  std::size_t angle_repair_moves = 0;  ///< vertex moves made by the angle repair
-  std::size_t angle_repair_flips = 0;  ///< edge flips made by the angle repair
+  std::size_t flips = 0;                   ///< Delaunay flips applied
+  std::size_t smoothing_moves = 0;         ///< vertex moves made by the smoothing, all iterations
+  std::size_t angle_repair_moves = 0;      ///< vertex moves made by the angle repair
+  std::size_t angle_repair_flips = 0;      ///< edge flips made by the angle repair
+  std::size_t angle_repair_collapses = 0;  ///< edge collapses of the angle repair (each paired)
+  std::size_t angle_repair_splits = 0;     ///< edge splits of the angle repair (one per collapse)
   /// Topology of the input (after check_mesh) and of the output: every edge in at most two
   /// triangles with consistent orientation, and each vertex's faces one fan.
   bool output_manifold = false;
