@@ -45,6 +45,20 @@ double distance_to_input(const SurfaceMover& mover, const Eigen::Vector3d& q, do
   }
 }
 
+// Calls visit(field of `to`, the same field of `from`) for every per-point field of a PointSet.
+template <typename To, typename From, typename Visit>
+void for_each_field(To& to, From& from, Visit&& visit) {
+  visit(to.positions, from.positions);
+  visit(to.normals, from.normals);
+  visit(to.classes, from.classes);
+  visit(to.radii, from.radii);
+  visit(to.source_faces, from.source_faces);
+  visit(to.barycentrics, from.barycentrics);
+  visit(to.texcoords, from.texcoords);
+  visit(to.colors, from.colors);
+  visit(to.materials, from.materials);
+}
+
 void erase_value(std::vector<std::uint32_t>& list, std::uint32_t value) {
   list.erase(std::remove(list.begin(), list.end(), value), list.end());
 }
@@ -488,18 +502,9 @@ CollapseSplitCounts collapse_split_small_angles(
     const bool feature = listed(feature_edges, a, b);
     if (feature != listed(fixed_edges, a, b)) return false;
     const VertexIndex from = feature || !on_feature[a] || on_feature[b] ? a : b;
-    auto copy = [&](auto& field) {
+    for_each_field(points, points, [&](auto& field, auto&) {
       if (!field.empty()) field[m] = field[from];
-    };
-    copy(points.positions);
-    copy(points.normals);
-    copy(points.classes);
-    copy(points.radii);
-    copy(points.source_faces);
-    copy(points.barycentrics);
-    copy(points.texcoords);
-    copy(points.colors);
-    copy(points.materials);
+    });
     const Eigen::Vector3d n1 = normal_of(pos(a), pos(b), pos(c));
     const Eigen::Vector3d n2 = normal_of(pos(b), pos(a), pos(d));
     points.radii[m] = 0.5f * (points.radii[a] + points.radii[b]);
@@ -608,23 +613,12 @@ CollapseSplitCounts collapse_split_small_angles(
     for (const std::uint32_t t : slots) faces.push_back(triangles[t]);
 
     // What an undo restores.
-    const PointSet saved_points = [&] {
-      PointSet saved;
-      auto save = [&](auto& to, const auto& field) {
-        if (field.empty()) return;
-        for (const VertexIndex v : region) to.push_back(field[v]);
-      };
-      save(saved.positions, points.positions);
-      save(saved.normals, points.normals);
-      save(saved.classes, points.classes);
-      save(saved.radii, points.radii);
-      save(saved.source_faces, points.source_faces);
-      save(saved.barycentrics, points.barycentrics);
-      save(saved.texcoords, points.texcoords);
-      save(saved.colors, points.colors);
-      save(saved.materials, points.materials);
-      return saved;
-    }();
+    PointSet saved_points;
+    for_each_field(saved_points, points, [&](auto& to, const auto& field) {
+      for (const VertexIndex v : region) {
+        if (!field.empty()) to.push_back(field[v]);
+      }
+    });
     const EdgeList saved_fixed = fixed_edges;
     const EdgeList saved_features = feature_edges;
     std::vector<std::vector<VertexIndex>> saved_rings;
@@ -730,19 +724,9 @@ CollapseSplitCounts collapse_split_small_angles(
         }
       }
     } else {
-      auto restore = [&](auto& field, const auto& saved) {
-        if (saved.empty()) return;
-        for (std::size_t k = 0; k < region.size(); ++k) field[region[k]] = saved[k];
-      };
-      restore(points.positions, saved_points.positions);
-      restore(points.normals, saved_points.normals);
-      restore(points.classes, saved_points.classes);
-      restore(points.radii, saved_points.radii);
-      restore(points.source_faces, saved_points.source_faces);
-      restore(points.barycentrics, saved_points.barycentrics);
-      restore(points.texcoords, saved_points.texcoords);
-      restore(points.colors, saved_points.colors);
-      restore(points.materials, saved_points.materials);
+      for_each_field(points, saved_points, [&](auto& field, const auto& saved) {
+        for (std::size_t k = 0; k < saved.size(); ++k) field[region[k]] = saved[k];
+      });
       fixed_edges = saved_fixed;
       feature_edges = saved_features;
       for (std::size_t k = 0; k < region.size(); ++k) {
