@@ -9,6 +9,8 @@
 
 #include <Eigen/Geometry>
 
+#include "analysis/closest_point_grid.h"
+
 namespace bluedart::core::detail {
 
 namespace {
@@ -73,7 +75,8 @@ AngleRepairCounts improve_small_angles(const SurfaceMover& mover, std::vector<Tr
                                        const std::vector<std::array<VertexIndex, 2>>& fixed_edges,
                                        const std::vector<char>& on_feature,
                                        const std::vector<char>& exempt, double min_degrees,
-                                       int max_rounds, PointSet& points) {
+                                       int max_rounds, PointSet& points,
+                                       const std::vector<char>& touched) {
   AngleRepairCounts counts;
   const std::size_t vertex_count = points.size();
   std::vector<std::vector<std::uint32_t>> tris_of(vertex_count);
@@ -88,6 +91,12 @@ AngleRepairCounts improve_small_angles(const SurfaceMover& mover, std::vector<Tr
   std::uint64_t clock = 1;
   std::vector<std::uint64_t> stamp(vertex_count, 0);
   std::vector<std::uint64_t> clean_at(triangles.size(), 0);
+  if (!touched.empty()) {
+    for (std::size_t i = 0; i < triangles.size(); ++i) {
+      const Triangle& t = triangles[i];
+      if (!touched[t[0]] && !touched[t[1]] && !touched[t[2]]) clean_at[i] = clock;
+    }
+  }
   auto pos = [&](VertexIndex v) -> const Eigen::Vector3d& { return points.positions[v]; };
   auto is_exempt = [&](const Triangle& t) { return exempt[t[0]] || exempt[t[1]] || exempt[t[2]]; };
   auto triangle_min = [&](const Triangle& t) { return min_angle(pos(t[0]), pos(t[1]), pos(t[2])); };
@@ -369,7 +378,8 @@ CollapseSplitCounts collapse_split_small_angles(
   // edited in place and written back to `slots` when the pair is kept.
   std::vector<char> in_inner(vertex_count, 0);
   std::vector<char> in_region(vertex_count, 0);
-  std::vector<char> frozen(vertex_count, 1);  // exempt for the moves: outside the region
+  std::vector<char> frozen(vertex_count, 1);   // exempt for the moves: outside the region
+  std::vector<char> touched(vertex_count, 0);  // vertices of the triangles the pair changed
   std::vector<VertexIndex> inner;
   std::vector<VertexIndex> region;
   std::vector<VertexIndex> last_region;  // the region of the last kept pair
@@ -581,9 +591,9 @@ CollapseSplitCounts collapse_split_small_angles(
     return farthest;
   };
 
-  // One trial around triangle i: `candidate` 0-3 collapse an edge of it (the shortest, then the
-  // middle one, each way) and split the longest inner edge; 4 splits its longest edge after the
-  // shortest collapsible inner edge.
+  // One trial around triangle i: `candidate` 0-3 collapse an edge of it (0, 1: the shortest,
+  // each way; 2, 3: the middle one) and split the longest inner edge; 4 splits its longest edge
+  // after the shortest collapsible inner edge.
   auto try_pair = [&](std::uint32_t i, int candidate) {
     const Triangle bad = triangles[i];
     inner.clear();
@@ -660,11 +670,13 @@ CollapseSplitCounts collapse_split_small_angles(
       return out;
     };
     bool made = false;
+    VertexIndex removed = 0;
     if (candidate < 4) {
       const auto& e = edges[candidate / 2];
       const VertexIndex u = candidate % 2 == 0 ? e[0] : e[1];
       const VertexIndex v = candidate % 2 == 0 ? e[1] : e[0];
       const std::vector<std::size_t> freed = collapse(u, v);
+      removed = u;
       if (!freed.empty()) {
         const EdgeList list = inner_edges();
         for (auto it = list.rbegin(); it != list.rend() && !made; ++it) {
@@ -682,6 +694,7 @@ CollapseSplitCounts collapse_split_small_angles(
           const std::vector<std::size_t> freed = collapse(u, v);
           if (freed.empty()) continue;
           collapsed = true;
+          removed = u;
           made = split(e[0], e[1], u, freed);
         }
         if (collapsed) break;
@@ -690,9 +703,17 @@ CollapseSplitCounts collapse_split_small_angles(
     bool keep = false;
     if (made) {
       for (const VertexIndex v : region) frozen[v] = exempt[v];
+      // The moves start at the triangles the pair changed (the others were tried before).
+      for (std::size_t k = 0; k < faces.size(); ++k) {
+        if (faces[k] == faces_before[k]) continue;
+        for (const VertexIndex v : faces[k]) touched[v] = 1;
+      }
       improve_small_angles(mover, faces, fixed_edges, on_feature, frozen, min_degrees,
-                           repair_rounds, points);
-      for (const VertexIndex v : region) frozen[v] = 1;
+                           repair_rounds, points, touched);
+      for (const VertexIndex v : region) {
+        frozen[v] = 1;
+        touched[v] = 0;
+      }
       const LocalScore after = score_faces();
       keep = after.below < before.below && after.smallest >= before.smallest - 1e-9;
       if (keep) {
@@ -705,7 +726,18 @@ CollapseSplitCounts collapse_split_small_angles(
         }
         const double farthest_before = farthest_of(faces_before, longest);
         for (std::size_t k = 0; k < region.size(); ++k) points.positions[region[k]] = moved[k];
-        keep = farthest_after <= farthest_before * (1 + 1e-9) + 1e-12 * longest;
+        // The other way: the collapsed vertex's spot (on the input) stays as near the mesh.
+        const Eigen::Vector3d& spot =
+            saved_points
+                .positions[std::find(region.begin(), region.end(), removed) - region.begin()];
+        double nearest = std::numeric_limits<double>::infinity();
+        for (const Triangle& t : faces) {
+          nearest = std::min(
+              nearest,
+              (closest_point_on_triangle(spot, pos(t[0]), pos(t[1]), pos(t[2])) - spot).norm());
+        }
+        const double bound = farthest_before * (1 + 1e-9) + 1e-12 * longest;
+        keep = farthest_after <= bound && nearest <= bound;
       }
     }
     if (keep) {
@@ -739,6 +771,8 @@ CollapseSplitCounts collapse_split_small_angles(
     return keep;
   };
 
+  // The trials kept (the middle edge's collapses, candidates 2 and 3, kept few pairs).
+  constexpr std::array<int, 3> kCandidates{0, 1, 4};
   // A triangle whose trials all failed is tried again only once a kept pair changed one of
   // its vertices or their neighbours (`stamp`: the clock of the last kept pair around a vertex).
   std::uint64_t clock = 1;
@@ -760,7 +794,8 @@ CollapseSplitCounts collapse_split_small_angles(
       if (is_exempt(triangles[i]) || !(triangle_min(triangles[i]) < min_degrees)) continue;
       if (failed_at[i] > 0 && unchanged_since(i, failed_at[i])) continue;
       bool kept = false;
-      for (int candidate = 0; candidate < 5 && !kept; ++candidate) {
+      for (const int candidate : kCandidates) {
+        if (kept) break;
         kept = try_pair(i, candidate);
       }
       if (!kept) {

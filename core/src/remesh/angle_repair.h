@@ -31,12 +31,15 @@ struct AngleRepairCounts {
 /// exists, or lowers an angle of an exempt triangle below the smaller of its old value and
 /// `min_degrees`; no move takes the midpoints of the vertex's edges and the centroids of its
 /// triangles farther from the input than the farthest of them was. Positions, normals and
-/// records follow the moves (as SurfaceMover::apply).
+/// records follow the moves (as SurfaceMover::apply). With `touched` (per vertex; empty: all),
+/// a triangle with no touched vertex is first tried only once a move or flip changed one of
+/// its vertices (it was tried before, as the collapse-split's repair knows).
 AngleRepairCounts improve_small_angles(const SurfaceMover& mover, std::vector<Triangle>& triangles,
                                        const std::vector<std::array<VertexIndex, 2>>& fixed_edges,
                                        const std::vector<char>& on_feature,
                                        const std::vector<char>& exempt, double min_degrees,
-                                       int max_rounds, PointSet& points);
+                                       int max_rounds, PointSet& points,
+                                       const std::vector<char>& touched = {});
 
 /// What collapse_split_small_angles() did (every collapse is paired with a split).
 struct CollapseSplitCounts {
@@ -48,12 +51,15 @@ struct CollapseSplitCounts {
 /// after improve_small_angles() and have no `exempt` vertex (in index order): tries an edge
 /// collapse paired with an edge split near it, so that the vertex count stays (the split's new
 /// vertex takes the collapsed vertex's index and the two freed triangle slots): a collapse of
-/// one of the triangle's two shorter edges followed by a split of the longest edge within one
+/// the triangle's shortest edge (either way) followed by a split of the longest edge within one
 /// ring of it, or a split of the triangle's longest edge preceded by a collapse of the shortest
 /// collapsible edge within one ring; then improve_small_angles() (`repair_rounds`) over the
-/// two-ring. The pair is kept when the two-ring's triangles without exempt vertices have fewer
-/// angles below `min_degrees`, no smaller smallest angle, and their edge midpoints and
-/// centroids are no farther from the input; otherwise everything is undone.
+/// two-ring, starting at the triangles the pair changed. The pair is kept when the two-ring's
+/// triangles without exempt vertices have fewer angles below `min_degrees` and no smaller
+/// smallest angle, the edge midpoints and centroids of the one-ring's triangles are no farther
+/// from the input and the collapsed vertex's spot no farther from the mesh than the farthest
+/// of those midpoints and centroids was; otherwise everything is undone. A triangle whose
+/// trials failed is tried again only after a kept pair changed its one-ring.
 /// A collapse removes a smooth vertex, or a vertex on exactly two `fixed_edges` along one of
 /// them onto its neighbour on the chain; never a corner, a boundary vertex or a vertex of a
 /// triangle with an exempt vertex, and only where the link condition holds and no vertex drops

@@ -96,7 +96,7 @@ constexpr double kGoodAngleDegrees = 30.0;
 // Rounds of paired edge collapses and splits after the angle repair's moves and flips.
 constexpr int kCollapseSplitRounds = 3;
 // Rounds of moves and flips around each pair (at most the angle repair's own).
-constexpr int kCollapseSplitRepairRounds = 3;
+constexpr int kCollapseSplitRepairRounds = 2;
 
 // The samples' median radius (their disks' radius R, mesh units): the scale the fine
 // tessellation must resolve (neighbours are about 2 R apart; the smaller cells at corners and
