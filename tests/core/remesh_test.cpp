@@ -818,6 +818,19 @@ TEST(Remesh, NeedlesBesideCreasesGoByCollapsesAndSplits) {
   }
 }
 
+// At 20000 the moves and flips left 3 angles of 29.9 degrees on the torus (the CLI's builtin,
+// resolution 24); a collapse-split pair takes them to 30 or more, the count unchanged.
+TEST(Remesh, TorusAt20000HasEveryAngleInRange) {
+  auto result = remesh_counted(shape("torus", 24), 20000, false);
+  ASSERT_TRUE(result.has_value()) << result.error().message;
+  expect_topology_kept(*result);
+  expect_count(result->report, 20000, false);
+  EXPECT_EQ(result->report.angles_below_30, 0u);
+  const std::vector<double> angles = all_angles(result->mesh);
+  EXPECT_GE(*std::min_element(angles.begin(), angles.end()), 30.0);
+  EXPECT_EQ(result->report.angle_repair_collapses, result->report.angle_repair_splits);
+}
+
 TEST(Remesh, SameBytesWhateverTheThreadCount) {
   const TriangleMesh mesh = shape("holed_box");
   const RemeshResult one = remeshed(mesh, 800, 1);
