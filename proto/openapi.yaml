@@ -930,7 +930,7 @@ components:
         angle_repair_moves: {type: integer, minimum: 0, description: vertex moves made by the angle repair}
         angle_repair_flips: {type: integer, minimum: 0, description: edge flips made by the angle repair}
         angle_repair_collapses: {type: integer, minimum: 0, description: "edge collapses made by the angle repair, each paired with a split (the vertex count stays)"}
-        angle_repair_splits: {type: integer, minimum: 0, description: edge splits made by the angle repair, one per collapse}
+        angle_repair_splits: {type: integer, minimum: 0, description: "edge splits made by the angle repair, one per collapse"}
         count_rounds:
           type: integer
           minimum: 1
