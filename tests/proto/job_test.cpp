@@ -84,6 +84,8 @@ JobStatus mesh_status() {
   mesh.angles_below_30_away_from_sharp_corners = 3;
   mesh.angle_repair_moves = 25;
   mesh.angle_repair_flips = 6;
+  mesh.angle_repair_collapses = 4;
+  mesh.angle_repair_splits = 4;
   mesh.count_rounds = 2;
   mesh.feature_edges = 96;
   mesh.manifold = true;
@@ -118,8 +120,9 @@ TEST(JobStatusJson, MeshSummaryWithoutTheLaterFieldsReads) {
   const JobStatus status = mesh_status();
   nlohmann::json json = to_json(status);
   nlohmann::json& mesh = json["result"]["mesh"];
-  for (const char* field : {"angles_below_30_away_from_sharp_corners", "angle_repair_moves",
-                            "angle_repair_flips", "count_rounds"}) {
+  for (const char* field :
+       {"angles_below_30_away_from_sharp_corners", "angle_repair_moves", "angle_repair_flips",
+        "angle_repair_collapses", "angle_repair_splits", "count_rounds"}) {
     ASSERT_TRUE(mesh.contains(field)) << field;
     mesh.erase(field);
   }
@@ -128,6 +131,7 @@ TEST(JobStatusJson, MeshSummaryWithoutTheLaterFieldsReads) {
   ASSERT_TRUE(parsed->result.has_value() && parsed->result->mesh.has_value());
   EXPECT_EQ(parsed->result->mesh->count_rounds, 1u);
   EXPECT_EQ(parsed->result->mesh->angle_repair_moves, 0u);
+  EXPECT_EQ(parsed->result->mesh->angle_repair_collapses, 0u);
   EXPECT_EQ(parsed->result->mesh->angles_below_30_away_from_sharp_corners, 0u);
   EXPECT_EQ(parsed->result->mesh->vertices, 498u);
 
