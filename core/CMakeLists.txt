@@ -47,6 +47,7 @@ add_library(bluedart_core
   src/remesh/feature_snap.cpp
   src/remesh/flips.cpp
   src/remesh/angle_repair.cpp
+  src/remesh/collapse_split.cpp
   src/remesh/measure.cpp
   src/remesh/smoothing.cpp
   src/remesh/remesh.cpp

@@ -22,6 +22,7 @@
 #include "features/crease_curves.h"
 #include "remesh/angle_repair.h"
 #include "remesh/cell_repair.h"
+#include "remesh/collapse_split.h"
 #include "remesh/dual.h"
 #include "remesh/feature_snap.h"
 #include "remesh/flips.h"
