@@ -149,17 +149,40 @@ Eigen::Vector3d point_along(const TriangleMesh& mesh, const Branch& branch, bool
   return mesh.positions[branch.vertices[at]];
 }
 
+// Face normals (face_normal's values) of the faces looked at last, by face index modulo the
+// table's size: the faces that share an edge are mostly near in face order, so a scan in
+// face order finds the normal of an edge's first face here and computes each face's about
+// once (a table of every face's normal would be the features' largest scratch, resident
+// beside the domain when they run on a second thread).
+class RecentNormals {
+ public:
+  explicit RecentNormals(const TriangleMesh& mesh) : mesh_(mesh), entries_(kSize) {}
+
+  const Eigen::Vector3d& of(FaceIndex f) {
+    Entry& entry = entries_[f & (kSize - 1)];
+    if (entry.face != f) entry = {f, face_normal(mesh_, f)};
+    return entry.normal;
+  }
+
+ private:
+  static constexpr std::size_t kSize = 1 << 14;
+  struct Entry {
+    FaceIndex face = kNone;
+    Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  };
+  const TriangleMesh& mesh_;
+  std::vector<Entry> entries_;
+};
+
 // The cosine the crease test compares (see find_crease_curves): that of the normals of two
-// consistently oriented faces (computed here: a table of every face's normal would be the
-// features' largest scratch, resident beside the domain when they run on a second thread),
-// else 1 - 2 l2 of the fan's normal tensor; 1 on a boundary.
+// consistently oriented faces, else 1 - 2 l2 of the fan's normal tensor; 1 on a boundary.
 double crease_cosine(const TriangleMesh& mesh, VertexIndex a, VertexIndex b,
-                     const std::vector<FaceIndex>& faces) {
+                     const std::vector<FaceIndex>& faces, RecentNormals& normals) {
   if (faces.size() < 2) return 1.0;
   if (faces.size() == 2 &&
       runs_forward(mesh, faces[0], a, b) != runs_forward(mesh, faces[1], a, b)) {
-    const Eigen::Vector3d n0 = face_normal(mesh, faces[0]);
-    const Eigen::Vector3d n1 = face_normal(mesh, faces[1]);
+    const Eigen::Vector3d n0 = normals.of(faces[0]);
+    const Eigen::Vector3d n1 = normals.of(faces[1]);
     if (n0.squaredNorm() == 0 || n1.squaredNorm() == 0) return 1.0;
     return n0.dot(n1);
   }
@@ -192,25 +215,38 @@ CreaseCurves find_crease_curves(const TriangleMesh& mesh, const MeshTopology& to
   curves.is_turning_corner.assign(vertex_count, 0);
   if (edge_count == 0) return curves;
 
-  // Crease edges: the faces of every edge from the face sides (two slots, the rest looked up),
-  // the sides freed before the edge lengths' table exists (the features' scratch is resident
-  // beside the domain when they run on a second thread).
+  // Crease edges, in one scan of the face sides in face order: an edge's first face is
+  // recorded, its second decides the test (an edge's first two faces in face order, as
+  // faces_of_edge lists them); the edges of three or more faces are decided again after, from
+  // all their faces.
   std::vector<std::uint8_t> is_strong(edge_count, 0);
   {
-    const EdgeSides sides = edge_sides(topology);
-    std::vector<FaceIndex> faces;
     const double strong_cosine = std::cos(options.strong_crease_degrees * std::numbers::pi / 180);
-    for (EdgeIndex e = 0; e < edge_count; ++e) {
-      if (sides.count[e] < 2) continue;
+    RecentNormals normals(mesh);
+    std::vector<FaceIndex> faces;
+    auto decide = [&](EdgeIndex e) {
       const auto [a, b] = topology.edges[e];
-      if (sides.count[e] == 2) {
-        faces.assign(sides.first_two[e].begin(), sides.first_two[e].end());
-      } else {
-        faces = topology.faces_of_edge(mesh, a, b);
-      }
-      const double cosine = crease_cosine(mesh, a, b, faces);
+      const double cosine = crease_cosine(mesh, a, b, faces, normals);
       curves.edge_is_crease[e] = cosine <= 1.0 - 2.0 * options.sharp_threshold ? 1 : 0;
       is_strong[e] = cosine < strong_cosine ? 1 : 0;
+    };
+    std::vector<std::uint8_t> side_count(edge_count, 0);  // capped at 3
+    std::vector<FaceIndex> first_face(edge_count);        // set by an edge's first side
+    for (std::size_t slot = 0; slot < topology.face_edge.size(); ++slot) {
+      const EdgeIndex e = topology.face_edge[slot];
+      const auto f = static_cast<FaceIndex>(slot / 3);
+      if (side_count[e] == 0) {
+        first_face[e] = f;
+      } else if (side_count[e] == 1) {
+        faces.assign({first_face[e], f});
+        decide(e);
+      }
+      if (side_count[e] < 3) ++side_count[e];
+    }
+    for (EdgeIndex e = 0; e < edge_count; ++e) {
+      if (side_count[e] < 3) continue;
+      faces = topology.faces_of_edge(mesh, topology.edges[e][0], topology.edges[e][1]);
+      decide(e);
     }
   }
   double median_edge = 0;
