@@ -196,6 +196,36 @@ TEST(CheckMesh, DuplicateFacesAreDroppedWhateverTheWinding) {
   EXPECT_EQ(checked->mesh.faces[0], (std::array<VertexIndex, 3>{0, 2, 1}));
 }
 
+// Duplicates spread over many chunks of vertices, on one thread and several: the copies go,
+// and every count is that of the mesh without them.
+TEST(CheckMesh, ScatteredDuplicatesLeaveTheCountsOfTheCleanMesh) {
+  auto shape = make_shape("holed_box", 48);
+  ASSERT_TRUE(shape.has_value());
+  ASSERT_GT(shape->positions.size(), 40000u);  // more than two chunks of vertices
+  const auto clean = check_mesh(*shape);
+  ASSERT_TRUE(clean.has_value());
+  TriangleMesh mesh = *shape;
+  std::size_t copies = 0;
+  for (std::size_t f = 0; f < shape->faces.size(); f += 7) {
+    const auto& face = shape->faces[f];
+    mesh.faces.push_back(f % 2 ? std::array<VertexIndex, 3>{face[1], face[2], face[0]}
+                               : std::array<VertexIndex, 3>{face[2], face[1], face[0]});
+    ++copies;
+  }
+  for (const unsigned threads : {1u, 3u}) {
+    MeshCheckOptions options;
+    options.threads = threads;
+    const auto checked = check_mesh(mesh, options);
+    ASSERT_TRUE(checked.has_value());
+    EXPECT_EQ(checked->report.duplicate_faces, copies);
+    EXPECT_EQ(checked->report.boundary_edges, clean->report.boundary_edges);
+    EXPECT_EQ(checked->report.non_manifold_edges, clean->report.non_manifold_edges);
+    EXPECT_EQ(checked->report.non_manifold_vertices, clean->report.non_manifold_vertices);
+    EXPECT_EQ(checked->report.components, clean->report.components);
+    EXPECT_EQ(checked->mesh.faces, clean->mesh.faces);
+  }
+}
+
 TEST(CheckMesh, ManyCopiesOfOneTriangleCollapseToOne) {
   TriangleMesh mesh;
   const std::size_t copies = 20000;

@@ -459,12 +459,65 @@ std::vector<Eigen::Vector3d> compact_vertices(const TriangleMesh& mesh, Faces& f
   return positions;
 }
 
-// Step 5: duplicate faces and edge/vertex topology, per vertex, in two passes over the
-// vertices (each in chunks on `threads` threads). The faces at v are listed with their two
-// other vertices.
-// - A face is owned by its lowest vertex: there, faces with the same other pair are
-//   duplicates (same vertex set, any winding); the first in input order stays, the others are
-//   marked (first pass; each face is marked by its owner alone) and skipped everywhere after.
+// A face at a vertex: the face and its two other vertices, sorted.
+struct Corner {
+  FaceIndex face;
+  VertexIndex low, high;
+};
+
+// Whether two of a vertex's corners have the same other pair, from its corners' ends
+// (other vertex << 32 | corner), sorted: such corners share each group of equal ends.
+bool has_duplicate_corners(const std::vector<Corner>& corners,
+                           const std::vector<std::uint64_t>& ends) {
+  for (std::size_t first = 0; first < ends.size();) {
+    std::size_t last = first + 1;
+    while (last < ends.size() && (ends[last] >> 32) == (ends[first] >> 32)) ++last;
+    for (std::size_t i = first; i < last; ++i) {
+      const Corner& x = corners[static_cast<std::uint32_t>(ends[i])];
+      for (std::size_t j = i + 1; j < last; ++j) {
+        const Corner& y = corners[static_cast<std::uint32_t>(ends[j])];
+        if (x.low == y.low && x.high == y.high) return true;
+      }
+    }
+    first = last;
+  }
+  return false;
+}
+
+// Removes from vertex v's corners (in face order) those whose other pair an earlier face
+// has, keeping the order of the rest; marks and counts the removed faces that v owns (their
+// lowest vertex).
+void drop_duplicate_corners(std::size_t v, std::vector<Corner>& corners, Flags& is_duplicate,
+                            std::size_t& duplicate_count) {
+  std::vector<Corner> sorted = corners;
+  std::sort(sorted.begin(), sorted.end(), [](const Corner& x, const Corner& y) {
+    if (x.low != y.low) return x.low < y.low;
+    if (x.high != y.high) return x.high < y.high;
+    return x.face < y.face;
+  });
+  std::vector<FaceIndex> dropped;
+  for (std::size_t i = 1; i < sorted.size(); ++i) {
+    if (sorted[i].low != sorted[i - 1].low || sorted[i].high != sorted[i - 1].high) continue;
+    dropped.push_back(sorted[i].face);
+    if (sorted[i].low > v) {
+      is_duplicate[sorted[i].face] = 1;
+      ++duplicate_count;
+    }
+  }
+  std::sort(dropped.begin(), dropped.end());
+  std::erase_if(corners, [&](const Corner& corner) {
+    return std::binary_search(dropped.begin(), dropped.end(), corner.face);
+  });
+}
+
+// Step 5: duplicate faces and edge/vertex topology, per vertex, in one pass over the
+// vertices (in chunks on `threads` threads). The faces at v are listed with their two other
+// vertices, and their ends (the other vertices) sorted.
+// - Faces at v with the same other pair are duplicates (same vertex set, any winding): the
+//   first in input order stays, the others are skipped at every vertex (each vertex of a face
+//   sees the same faces with its vertex set, so each decides alike); the face's lowest vertex
+//   (its owner) marks and counts them. Two such faces share both their ends, so they are looked
+//   for within the groups of equal ends alone.
 // - An edge (v, x) has as many faces as x occurs among the other vertices (counted at the
 //   lower endpoint): one is a boundary edge, three or more a non-manifold edge.
 // - Faces at v sharing an edge (v, x) belong to one fan; more than one fan is a pinched
@@ -504,10 +557,6 @@ Flags find_duplicates_and_count_topology(const Faces& faces, std::size_t out_ver
           for_each_corner(part, [&](VertexIndex v, FaceIndex f) { link[fill[v]++] = f; });
         });
   }
-  struct Corner {
-    FaceIndex face;
-    VertexIndex low, high;  // the face's two other vertices, sorted
-  };
   const auto corner_at = [&](std::size_t v, FaceIndex f) {
     const auto& face = faces[f];
     const std::uint32_t slot = face[0] == v ? 0 : (face[1] == v ? 1 : 2);
@@ -519,30 +568,6 @@ Flags find_duplicates_and_count_topology(const Faces& faces, std::size_t out_ver
   const std::size_t chunks = detail::chunk_count(out_vertex_count, kChunk);
   Flags is_duplicate(faces.size(), 0);
   std::vector<std::size_t> duplicates(chunks, 0);
-  detail::for_each_chunk(
-      out_vertex_count, kChunk, threads,
-      [&](std::size_t chunk, std::size_t begin, std::size_t end) {
-        std::vector<Corner> owned;
-        for (std::size_t v = begin; v < end; ++v) {
-          owned.clear();
-          for (std::uint32_t i = link_start[v]; i < link_start[v + 1]; ++i) {
-            const Corner corner = corner_at(v, link[i]);
-            if (corner.low > v) owned.push_back(corner);
-          }
-          if (owned.size() < 2) continue;
-          detail::sort_row(owned.begin(), owned.end(), [](const Corner& x, const Corner& y) {
-            if (x.low != y.low) return x.low < y.low;
-            if (x.high != y.high) return x.high < y.high;
-            return x.face < y.face;
-          });
-          for (std::size_t i = 1; i < owned.size(); ++i) {
-            if (owned[i].low == owned[i - 1].low && owned[i].high == owned[i - 1].high) {
-              is_duplicate[owned[i].face] = 1;
-              ++duplicates[chunk];
-            }
-          }
-        }
-      });
   struct Counts {
     std::size_t boundary_edges = 0, non_manifold_edges = 0, non_manifold_vertices = 0;
   };
@@ -558,18 +583,25 @@ Flags find_duplicates_and_count_topology(const Faces& faces, std::size_t out_ver
           return x;
         };
         Counts& count = counts[chunk];
-        for (std::size_t v = begin; v < end; ++v) {
-          corners.clear();
-          for (std::uint32_t i = link_start[v]; i < link_start[v + 1]; ++i) {
-            if (!is_duplicate[link[i]]) corners.push_back(corner_at(v, link[i]));
-          }
-          const std::uint32_t degree = static_cast<std::uint32_t>(corners.size());
+        auto sort_ends = [&] {
           ends.clear();
-          for (std::uint32_t i = 0; i < degree; ++i) {
+          for (std::uint32_t i = 0; i < corners.size(); ++i) {
             ends.push_back((static_cast<std::uint64_t>(corners[i].low) << 32) | i);
             ends.push_back((static_cast<std::uint64_t>(corners[i].high) << 32) | i);
           }
           detail::sort_row(ends.begin(), ends.end());
+        };
+        for (std::size_t v = begin; v < end; ++v) {
+          corners.clear();
+          for (std::uint32_t i = link_start[v]; i < link_start[v + 1]; ++i) {
+            corners.push_back(corner_at(v, link[i]));
+          }
+          sort_ends();
+          if (has_duplicate_corners(corners, ends)) {
+            drop_duplicate_corners(v, corners, is_duplicate, duplicates[chunk]);
+            sort_ends();
+          }
+          const std::uint32_t degree = static_cast<std::uint32_t>(corners.size());
           fan_parent.resize(degree);
           std::iota(fan_parent.begin(), fan_parent.end(), std::uint32_t{0});
           std::uint32_t fans = degree;
