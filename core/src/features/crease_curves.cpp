@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <numbers>
 
@@ -189,6 +190,47 @@ double crease_cosine(const TriangleMesh& mesh, VertexIndex a, VertexIndex b,
   return 1.0 - 2.0 * normal_tensor_eigenvalues(mesh, faces)[1];
 }
 
+// The length of edge number edges.size() / 2 in increasing order of length (what
+// nth_element finds in a table of them), without that table: the squared lengths order as
+// the lengths do (norm() is the square root of squaredNorm()) and, being non-negative doubles,
+// as their bit patterns, so a histogram of their top bits finds the bin that holds it and a
+// second scan keeps that bin's alone. With a NaN among them, from the table.
+double median_edge_length(const TriangleMesh& mesh, const MeshTopology& topology) {
+  const std::size_t edge_count = topology.edges.size();
+  auto squared_length = [&](EdgeIndex e) {
+    const auto [a, b] = topology.edges[e];
+    return (mesh.positions[a] - mesh.positions[b]).squaredNorm();
+  };
+  const std::size_t rank = edge_count / 2;
+  constexpr int kBinShift = 64 - 20;
+  std::vector<std::uint32_t> histogram(std::size_t{1} << (64 - kBinShift), 0);
+  bool has_nan = false;
+  for (EdgeIndex e = 0; e < edge_count; ++e) {
+    const double squared = squared_length(e);
+    has_nan = has_nan || std::isnan(squared);
+    ++histogram[std::bit_cast<std::uint64_t>(squared) >> kBinShift];
+  }
+  if (has_nan) {
+    std::vector<double> lengths(edge_count);
+    for (EdgeIndex e = 0; e < edge_count; ++e) lengths[e] = std::sqrt(squared_length(e));
+    std::nth_element(lengths.begin(), lengths.begin() + static_cast<std::ptrdiff_t>(rank),
+                     lengths.end());
+    return lengths[rank];
+  }
+  std::size_t bin = 0;
+  std::size_t below = 0;  // squared lengths in the bins before `bin`
+  while (below + histogram[bin] <= rank) below += histogram[bin++];
+  std::vector<double> in_bin;
+  in_bin.reserve(histogram[bin]);
+  for (EdgeIndex e = 0; e < edge_count; ++e) {
+    const double squared = squared_length(e);
+    if (std::bit_cast<std::uint64_t>(squared) >> kBinShift == bin) in_bin.push_back(squared);
+  }
+  std::nth_element(in_bin.begin(), in_bin.begin() + static_cast<std::ptrdiff_t>(rank - below),
+                   in_bin.end());
+  return std::sqrt(in_bin[rank - below]);
+}
+
 }  // namespace
 
 EdgeSides edge_sides(const MeshTopology& topology) {
@@ -249,17 +291,7 @@ CreaseCurves find_crease_curves(const TriangleMesh& mesh, const MeshTopology& to
       decide(e);
     }
   }
-  double median_edge = 0;
-  {
-    std::vector<double> lengths(edge_count);
-    for (EdgeIndex e = 0; e < edge_count; ++e) {
-      const auto [a, b] = topology.edges[e];
-      lengths[e] = (mesh.positions[a] - mesh.positions[b]).norm();
-    }
-    std::nth_element(lengths.begin(), lengths.begin() + static_cast<std::ptrdiff_t>(edge_count / 2),
-                     lengths.end());
-    median_edge = lengths[edge_count / 2];
-  }
+  const double median_edge = median_edge_length(mesh, topology);
   const double min_length = options.min_crease_length * median_edge;
 
   // Pruning: a branch that ends inside a smooth region (an end point of degree 1) or closes
