@@ -175,17 +175,29 @@ class RecentNormals {
   std::vector<Entry> entries_;
 };
 
-// The cosine the crease test compares (see find_crease_curves): that of the normals of two
-// consistently oriented faces, else 1 - 2 l2 of the fan's normal tensor; 1 on a boundary.
+// The cosine the crease test compares for an edge of two faces, given whether each runs
+// along it from its smaller vertex to its larger: that of their normals when they are
+// consistently oriented (one each way), else 1 - 2 l2 of their normal tensor.
+double pair_cosine(const TriangleMesh& mesh, FaceIndex f0, bool forward0, FaceIndex f1,
+                   bool forward1, RecentNormals& normals) {
+  if (forward0 != forward1) {
+    const Eigen::Vector3d n0 = normals.of(f0);
+    const Eigen::Vector3d n1 = normals.of(f1);
+    if (n0.squaredNorm() == 0 || n1.squaredNorm() == 0) return 1.0;
+    return n0.dot(n1);
+  }
+  return 1.0 - 2.0 * normal_tensor_eigenvalues(mesh, {f0, f1})[1];
+}
+
+// The cosine the crease test compares (see find_crease_curves) for the edge (a, b), a < b,
+// of these faces: pair_cosine for two, else 1 - 2 l2 of the fan's normal tensor; 1 on a
+// boundary.
 double crease_cosine(const TriangleMesh& mesh, VertexIndex a, VertexIndex b,
                      const std::vector<FaceIndex>& faces, RecentNormals& normals) {
   if (faces.size() < 2) return 1.0;
-  if (faces.size() == 2 &&
-      runs_forward(mesh, faces[0], a, b) != runs_forward(mesh, faces[1], a, b)) {
-    const Eigen::Vector3d n0 = normals.of(faces[0]);
-    const Eigen::Vector3d n1 = normals.of(faces[1]);
-    if (n0.squaredNorm() == 0 || n1.squaredNorm() == 0) return 1.0;
-    return n0.dot(n1);
+  if (faces.size() == 2) {
+    return pair_cosine(mesh, faces[0], runs_forward(mesh, faces[0], a, b), faces[1],
+                       runs_forward(mesh, faces[1], a, b), normals);
   }
   return 1.0 - 2.0 * normal_tensor_eigenvalues(mesh, faces)[1];
 }
@@ -257,38 +269,51 @@ CreaseCurves find_crease_curves(const TriangleMesh& mesh, const MeshTopology& to
   curves.is_turning_corner.assign(vertex_count, 0);
   if (edge_count == 0) return curves;
 
-  // Crease edges, in one scan of the face sides in face order: an edge's first face is
-  // recorded, its second decides the test (an edge's first two faces in face order, as
-  // faces_of_edge lists them); the edges of three or more faces are decided again after, from
-  // all their faces.
+  // Crease edges, in one scan of the faces in order: an edge's first side records its face
+  // and the side's direction, its second decides the test (an edge's first two faces in face
+  // order, as faces_of_edge lists them, the directions from the sides themselves); the edges
+  // of three or more faces are decided again after, from all their faces. Each face's normal
+  // is computed when its turn comes, for the edges it is the second face of then and those
+  // it is the first face of, later, from the cache.
   std::vector<std::uint8_t> is_strong(edge_count, 0);
   {
     const double strong_cosine = std::cos(options.strong_crease_degrees * std::numbers::pi / 180);
-    RecentNormals normals(mesh);
-    std::vector<FaceIndex> faces;
-    auto decide = [&](EdgeIndex e) {
-      const auto [a, b] = topology.edges[e];
-      const double cosine = crease_cosine(mesh, a, b, faces, normals);
+    auto decide = [&](EdgeIndex e, double cosine) {
       curves.edge_is_crease[e] = cosine <= 1.0 - 2.0 * options.sharp_threshold ? 1 : 0;
       is_strong[e] = cosine < strong_cosine ? 1 : 0;
     };
-    std::vector<std::uint8_t> side_count(edge_count, 0);  // capped at 3
-    std::vector<FaceIndex> first_face(edge_count);        // set by an edge's first side
-    for (std::size_t slot = 0; slot < topology.face_edge.size(); ++slot) {
-      const EdgeIndex e = topology.face_edge[slot];
-      const auto f = static_cast<FaceIndex>(slot / 3);
-      if (side_count[e] == 0) {
-        first_face[e] = f;
-      } else if (side_count[e] == 1) {
-        faces.assign({first_face[e], f});
-        decide(e);
+    RecentNormals normals(mesh);
+    // Per edge: the sides seen (bits 0-1, capped at 3) and whether the first runs from the
+    // smaller vertex to the larger (bit 2); the first side's face.
+    constexpr std::uint8_t kFirstForward = 4;
+    std::vector<std::uint8_t> side_state(edge_count, 0);
+    std::vector<FaceIndex> first_face(edge_count);
+    for (FaceIndex f = 0; f < mesh.faces.size(); ++f) {
+      const auto& face = mesh.faces[f];
+      normals.of(f);
+      for (int k = 0; k < 3; ++k) {
+        const EdgeIndex e = topology.face_edge[3 * std::size_t{f} + k];
+        const bool forward = face[k] < face[(k + 1) % 3];
+        std::uint8_t& state = side_state[e];
+        const int seen = state & 3;
+        if (seen == 0) {
+          first_face[e] = f;
+          state = forward ? 1 | kFirstForward : 1;
+          continue;
+        }
+        if (seen == 1) {
+          decide(e, pair_cosine(mesh, first_face[e], (state & kFirstForward) != 0, f, forward,
+                                normals));
+        }
+        if (seen < 3) ++state;
       }
-      if (side_count[e] < 3) ++side_count[e];
     }
+    std::vector<FaceIndex> faces;
     for (EdgeIndex e = 0; e < edge_count; ++e) {
-      if (side_count[e] < 3) continue;
-      faces = topology.faces_of_edge(mesh, topology.edges[e][0], topology.edges[e][1]);
-      decide(e);
+      if ((side_state[e] & 3) < 3) continue;
+      const auto [a, b] = topology.edges[e];
+      faces = topology.faces_of_edge(mesh, a, b);
+      decide(e, crease_cosine(mesh, a, b, faces, normals));
     }
   }
   const double median_edge = median_edge_length(mesh, topology);
