@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <numbers>
 
@@ -149,21 +150,97 @@ Eigen::Vector3d point_along(const TriangleMesh& mesh, const Branch& branch, bool
   return mesh.positions[branch.vertices[at]];
 }
 
-// The cosine the crease test compares (see find_crease_curves): that of the normals of two
-// consistently oriented faces (computed here: a table of every face's normal would be the
-// features' largest scratch, resident beside the domain when they run on a second thread),
-// else 1 - 2 l2 of the fan's normal tensor; 1 on a boundary.
-double crease_cosine(const TriangleMesh& mesh, VertexIndex a, VertexIndex b,
-                     const std::vector<FaceIndex>& faces) {
-  if (faces.size() < 2) return 1.0;
-  if (faces.size() == 2 &&
-      runs_forward(mesh, faces[0], a, b) != runs_forward(mesh, faces[1], a, b)) {
-    const Eigen::Vector3d n0 = face_normal(mesh, faces[0]);
-    const Eigen::Vector3d n1 = face_normal(mesh, faces[1]);
+// Face normals (face_normal's values) of the faces looked at last, by face index modulo the
+// table's size: the faces that share an edge are mostly near in face order, so a scan in
+// face order finds the normal of an edge's first face here and computes each face's about
+// once (a table of every face's normal would be the features' largest scratch, resident
+// beside the domain when they run on a second thread).
+class RecentNormals {
+ public:
+  explicit RecentNormals(const TriangleMesh& mesh) : mesh_(mesh), entries_(kSize) {}
+
+  const Eigen::Vector3d& of(FaceIndex f) {
+    Entry& entry = entries_[f & (kSize - 1)];
+    if (entry.face != f) entry = {f, face_normal(mesh_, f)};
+    return entry.normal;
+  }
+
+ private:
+  static constexpr std::size_t kSize = 1 << 14;
+  struct Entry {
+    FaceIndex face = kNone;
+    Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  };
+  const TriangleMesh& mesh_;
+  std::vector<Entry> entries_;
+};
+
+// The cosine the crease test compares for an edge of two faces, given whether each runs
+// along it from its smaller vertex to its larger: that of their normals when they are
+// consistently oriented (one each way), else 1 - 2 l2 of their normal tensor.
+double pair_cosine(const TriangleMesh& mesh, FaceIndex f0, bool forward0, FaceIndex f1,
+                   bool forward1, RecentNormals& normals) {
+  if (forward0 != forward1) {
+    const Eigen::Vector3d n0 = normals.of(f0);
+    const Eigen::Vector3d n1 = normals.of(f1);
     if (n0.squaredNorm() == 0 || n1.squaredNorm() == 0) return 1.0;
     return n0.dot(n1);
   }
+  return 1.0 - 2.0 * normal_tensor_eigenvalues(mesh, {f0, f1})[1];
+}
+
+// The cosine the crease test compares (see find_crease_curves) for the edge (a, b), a < b,
+// of these faces: pair_cosine for two, else 1 - 2 l2 of the fan's normal tensor; 1 on a
+// boundary.
+double crease_cosine(const TriangleMesh& mesh, VertexIndex a, VertexIndex b,
+                     const std::vector<FaceIndex>& faces, RecentNormals& normals) {
+  if (faces.size() < 2) return 1.0;
+  if (faces.size() == 2) {
+    return pair_cosine(mesh, faces[0], runs_forward(mesh, faces[0], a, b), faces[1],
+                       runs_forward(mesh, faces[1], a, b), normals);
+  }
   return 1.0 - 2.0 * normal_tensor_eigenvalues(mesh, faces)[1];
+}
+
+// The length of edge number edges.size() / 2 in increasing order of length (what
+// nth_element finds in a table of them), without that table: the squared lengths order as
+// the lengths do (norm() is the square root of squaredNorm()) and, being non-negative doubles,
+// as their bit patterns, so a histogram of their top bits finds the bin that holds it and a
+// second scan keeps that bin's alone. With a NaN among them, from the table.
+double median_edge_length(const TriangleMesh& mesh, const MeshTopology& topology) {
+  const std::size_t edge_count = topology.edges.size();
+  auto squared_length = [&](EdgeIndex e) {
+    const auto [a, b] = topology.edges[e];
+    return (mesh.positions[a] - mesh.positions[b]).squaredNorm();
+  };
+  const std::size_t rank = edge_count / 2;
+  constexpr int kBinShift = 64 - 20;
+  std::vector<std::uint32_t> histogram(std::size_t{1} << (64 - kBinShift), 0);
+  bool has_nan = false;
+  for (EdgeIndex e = 0; e < edge_count; ++e) {
+    const double squared = squared_length(e);
+    has_nan = has_nan || std::isnan(squared);
+    ++histogram[std::bit_cast<std::uint64_t>(squared) >> kBinShift];
+  }
+  if (has_nan) {
+    std::vector<double> lengths(edge_count);
+    for (EdgeIndex e = 0; e < edge_count; ++e) lengths[e] = std::sqrt(squared_length(e));
+    std::nth_element(lengths.begin(), lengths.begin() + static_cast<std::ptrdiff_t>(rank),
+                     lengths.end());
+    return lengths[rank];
+  }
+  std::size_t bin = 0;
+  std::size_t below = 0;  // squared lengths in the bins before `bin`
+  while (below + histogram[bin] <= rank) below += histogram[bin++];
+  std::vector<double> in_bin;
+  in_bin.reserve(histogram[bin]);
+  for (EdgeIndex e = 0; e < edge_count; ++e) {
+    const double squared = squared_length(e);
+    if (std::bit_cast<std::uint64_t>(squared) >> kBinShift == bin) in_bin.push_back(squared);
+  }
+  std::nth_element(in_bin.begin(), in_bin.begin() + static_cast<std::ptrdiff_t>(rank - below),
+                   in_bin.end());
+  return std::sqrt(in_bin[rank - below]);
 }
 
 }  // namespace
@@ -192,38 +269,54 @@ CreaseCurves find_crease_curves(const TriangleMesh& mesh, const MeshTopology& to
   curves.is_turning_corner.assign(vertex_count, 0);
   if (edge_count == 0) return curves;
 
-  // Crease edges: the faces of every edge from the face sides (two slots, the rest looked up),
-  // the sides freed before the edge lengths' table exists (the features' scratch is resident
-  // beside the domain when they run on a second thread).
+  // Crease edges, in one scan of the faces in order: an edge's first side records its face
+  // and the side's direction, its second decides the test (an edge's first two faces in face
+  // order, as faces_of_edge lists them, the directions from the sides themselves); the edges
+  // of three or more faces are decided again after, from all their faces. Each face's normal
+  // is computed when its turn comes, for the edges it is the second face of then and those
+  // it is the first face of, later, from the cache.
   std::vector<std::uint8_t> is_strong(edge_count, 0);
   {
-    const EdgeSides sides = edge_sides(topology);
-    std::vector<FaceIndex> faces;
     const double strong_cosine = std::cos(options.strong_crease_degrees * std::numbers::pi / 180);
-    for (EdgeIndex e = 0; e < edge_count; ++e) {
-      if (sides.count[e] < 2) continue;
-      const auto [a, b] = topology.edges[e];
-      if (sides.count[e] == 2) {
-        faces.assign(sides.first_two[e].begin(), sides.first_two[e].end());
-      } else {
-        faces = topology.faces_of_edge(mesh, a, b);
-      }
-      const double cosine = crease_cosine(mesh, a, b, faces);
+    auto decide = [&](EdgeIndex e, double cosine) {
       curves.edge_is_crease[e] = cosine <= 1.0 - 2.0 * options.sharp_threshold ? 1 : 0;
       is_strong[e] = cosine < strong_cosine ? 1 : 0;
+    };
+    RecentNormals normals(mesh);
+    // Per edge: the sides seen (bits 0-1, capped at 3) and whether the first runs from the
+    // smaller vertex to the larger (bit 2); the first side's face.
+    constexpr std::uint8_t kFirstForward = 4;
+    std::vector<std::uint8_t> side_state(edge_count, 0);
+    std::vector<FaceIndex> first_face(edge_count);
+    for (FaceIndex f = 0; f < mesh.faces.size(); ++f) {
+      const auto& face = mesh.faces[f];
+      normals.of(f);
+      for (int k = 0; k < 3; ++k) {
+        const EdgeIndex e = topology.face_edge[3 * std::size_t{f} + k];
+        const bool forward = face[k] < face[(k + 1) % 3];
+        std::uint8_t& state = side_state[e];
+        const int seen = state & 3;
+        if (seen == 0) {
+          first_face[e] = f;
+          state = forward ? 1 | kFirstForward : 1;
+          continue;
+        }
+        if (seen == 1) {
+          decide(e, pair_cosine(mesh, first_face[e], (state & kFirstForward) != 0, f, forward,
+                                normals));
+        }
+        if (seen < 3) ++state;
+      }
     }
-  }
-  double median_edge = 0;
-  {
-    std::vector<double> lengths(edge_count);
+    std::vector<FaceIndex> faces;
     for (EdgeIndex e = 0; e < edge_count; ++e) {
+      if ((side_state[e] & 3) < 3) continue;
       const auto [a, b] = topology.edges[e];
-      lengths[e] = (mesh.positions[a] - mesh.positions[b]).norm();
+      faces = topology.faces_of_edge(mesh, a, b);
+      decide(e, crease_cosine(mesh, a, b, faces, normals));
     }
-    std::nth_element(lengths.begin(), lengths.begin() + static_cast<std::ptrdiff_t>(edge_count / 2),
-                     lengths.end());
-    median_edge = lengths[edge_count / 2];
   }
+  const double median_edge = median_edge_length(mesh, topology);
   const double min_length = options.min_crease_length * median_edge;
 
   // Pruning: a branch that ends inside a smooth region (an end point of degree 1) or closes
