@@ -28,20 +28,16 @@ namespace {
 // the largest, or the graph's steps, beside the input's features kept for the transfer).
 // With more than one thread the input's features are computed on a second thread beside the
 // refinement, their scratch and the topology they read resident beside the domain's peak:
-// 65 more bytes an input face. Where the budget does not hold that, the refinement waits for
-// them once its bisection is done (their 65 B a face then sit beside the bisected
-// triangulation, about 15 B a face below the domain's peak: 50 more a face); where it
-// does not hold that either, they are computed before the domain
-// (MemoryEstimate::features_beside_domain, features_wait_after_bisection).
+// 65 more bytes an input face. Where the budget does not hold that, they are computed before
+// the domain, on every thread (MemoryEstimate::features_beside_domain).
 constexpr double kBaseBytes = 8.0 * (1 << 20);  // the process: code, libraries, arenas
 constexpr double kMeshVertexBytes = 24;         // the caller's positions
 constexpr double kMeshFaceBytes = 12;           // the caller's faces
 constexpr double kCheckVertexBytes = 32;
 constexpr double kCheckFaceBytes = 56;
-constexpr double kKeptFeatureVertexBytes = 10;     // classes and curvatures of the input's vertices
-constexpr double kKeptFeatureFaceBytes = 1;        // crease sides of the input's faces
-constexpr double kParallelFeatureFaceBytes = 65;   // beside the whole refinement
-constexpr double kBisectionFeatureFaceBytes = 50;  // beside the bisection only
+constexpr double kKeptFeatureVertexBytes = 10;    // classes and curvatures of the input's vertices
+constexpr double kKeptFeatureFaceBytes = 1;       // crease sides of the input's faces
+constexpr double kParallelFeatureFaceBytes = 65;  // beside the refinement
 constexpr double kDomainVertexBytes = 200;
 constexpr double kSampleBytes = 96;  // the point set and the passes' sample lists
 
@@ -126,7 +122,7 @@ double level_vertices(const TriangleMesh& mesh, double min_radius, const DomainO
 }
 
 // Where sample() computes the input's features with threads > 1.
-enum class FeatureSchedule { kBefore, kBesideBisection, kBesideDomain };
+enum class FeatureSchedule { kBefore, kBesideDomain };
 
 double peak_bytes(std::size_t input_vertices, std::size_t input_faces, std::size_t domain_vertices,
                   const SampleOptions& options, FeatureSchedule schedule) {
@@ -137,30 +133,25 @@ double peak_bytes(std::size_t input_vertices, std::size_t input_faces, std::size
                         kDomainVertexBytes * static_cast<double>(domain_vertices);
   return kBaseBytes + kMeshVertexBytes * vertices + kMeshFaceBytes * faces +
          std::max(check, domain) +
-         (schedule == FeatureSchedule::kBesideDomain      ? kParallelFeatureFaceBytes * faces
-          : schedule == FeatureSchedule::kBesideBisection ? kBisectionFeatureFaceBytes * faces
-                                                          : 0) +
+         (schedule == FeatureSchedule::kBesideDomain ? kParallelFeatureFaceBytes * faces : 0) +
          kSampleBytes * static_cast<double>(options.target_count) +
          distance_field_bytes(domain_vertices);
 }
 
-// Where sample() computes the input's features (threads > 1: beside the whole refinement,
-// the fastest, unless the budget holds the job only with them beside the bisection, or only
-// with them before the domain), and the estimate counts them so (with use_features: without,
-// their tables are small and counted in the input-sized part).
+// Where sample() computes the input's features (threads > 1: beside the refinement, the
+// fastest, unless the budget holds the job only with them before the domain), and the
+// estimate counts them so (with use_features: without, their tables are small and counted in
+// the input-sized part).
 FeatureSchedule feature_schedule(std::size_t input_vertices, std::size_t input_faces,
                                  std::size_t domain_vertices, const SampleOptions& options) {
   if (detail::resolve_threads(options.threads) < 2) return FeatureSchedule::kBefore;
   if (!options.use_features || options.max_memory_bytes == 0) {
     return FeatureSchedule::kBesideDomain;
   }
-  const auto fits = [&](FeatureSchedule schedule) {
-    return peak_bytes(input_vertices, input_faces, domain_vertices, options, schedule) <=
-           static_cast<double>(options.max_memory_bytes);
-  };
-  if (fits(FeatureSchedule::kBesideDomain)) return FeatureSchedule::kBesideDomain;
-  if (fits(FeatureSchedule::kBesideBisection)) return FeatureSchedule::kBesideBisection;
-  return FeatureSchedule::kBefore;
+  const bool beside_fits =
+      peak_bytes(input_vertices, input_faces, domain_vertices, options,
+                 FeatureSchedule::kBesideDomain) <= static_cast<double>(options.max_memory_bytes);
+  return beside_fits ? FeatureSchedule::kBesideDomain : FeatureSchedule::kBefore;
 }
 
 }  // namespace
@@ -198,8 +189,7 @@ MemoryEstimate estimate_sample_memory(const TriangleMesh& mesh, const SampleOpti
       std::max(mesh.positions.size(), static_cast<std::size_t>(std::ceil(domain_vertices)));
   const FeatureSchedule schedule = feature_schedule(estimate.input_vertices, estimate.input_faces,
                                                     estimate.domain_vertices, options);
-  estimate.features_beside_domain = schedule != FeatureSchedule::kBefore;
-  estimate.features_wait_after_bisection = schedule == FeatureSchedule::kBesideBisection;
+  estimate.features_beside_domain = schedule == FeatureSchedule::kBesideDomain;
   estimate.peak_bytes = estimate_peak_bytes(estimate.input_vertices, estimate.input_faces,
                                             estimate.domain_vertices, options);
   return estimate;

@@ -375,15 +375,13 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   // A job over its memory budget is refused before it allocates: estimated on the caller's
   // mesh (check_mesh only removes), from the counts and the domain the options ask for. With
   // a budget that holds the job only when its input's features are not computed beside the
-  // domain, they are computed before it (the estimate decides).
+  // domain, they are computed before it, on every thread (the estimate decides).
   bool features_beside_domain = detail::resolve_threads(options.threads) > 1;
-  bool features_wait_after_bisection = false;
   if (options.max_memory_bytes > 0) {
     const MemoryEstimate estimate = estimate_sample_memory(mesh, options);
     auto fits = check_memory_budget(estimate, options.max_memory_bytes);
     if (!fits) return std::unexpected(fits.error());
     features_beside_domain = estimate.features_beside_domain;
-    features_wait_after_bisection = estimate.features_wait_after_bisection;
   }
   Clock::time_point stage_start = Clock::now();
   MeshCheckOptions check_options = options.check;
@@ -430,10 +428,10 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
   report.timings.check_ms = elapsed_ms(stage_start);
 
   // The input's features: on a second thread while the domain is built (its reference to the
-  // input's tables dropped when it returns; with a budget that holds the job only so, the
-  // refinement waits for it once its bisection is done, before its flips and graph), or now
-  // (one thread, or a budget that holds the job only so). The refinement drops its own
-  // reference to the tables once it has copied them. The transfer reads the creases as face
+  // input's tables dropped when it returns: they and the features' scratch are then resident
+  // beside the bisection and the flips), or now on every thread (one thread, or a budget that
+  // holds the job only so: the domain's peak is then one thread's). The refinement drops its
+  // own reference to the tables once it has copied them. The transfer reads the creases as face
   // sides and the output gathers the faces around its samples' input vertices, so the tables
   // are not built again.
   const DomainOptions domain_opts = domain_options(options);
@@ -449,7 +447,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
           return computed;
         });
   } else {
-    input_features = detail::input_features_of(input, *topology, features);
+    input_features = detail::input_features_of(input, *topology, features, domain_opts.threads);
   }
   const double features_ms = elapsed_ms(stage_start);
 
@@ -464,12 +462,7 @@ Result<SampleSet> sample(const TriangleMesh& mesh, const SampleOptions& options)
           return progress.report(Stage::kRefine,
                                  kRefineStart + (kClassifyStart - kRefineStart) * fraction);
         },
-        report.surface_area,
-        features_wait_after_bisection ? std::function<void()>([&input_features_future] {
-          // their scratch and tables gone before the flips and graph
-          if (input_features_future.valid()) input_features_future.wait();
-        })
-                                      : std::function<void()>());
+        report.surface_area);
     if (!domain) return std::unexpected(domain.error());
     prepared.domain = std::move(*domain);
   }

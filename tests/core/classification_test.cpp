@@ -1,8 +1,10 @@
 // Tensor-voting classes against what the geometry says: cube corners and edges, smooth
 // shapes, and on CAD models the crease edges found by the dihedral angle.
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -132,6 +134,27 @@ TEST(Classification, BlockFollowsCreases) {
 TEST(Classification, CastingFollowsCreases) {
   BLUEDART_REQUIRE_SHARED(path, "meshes/casting.off");
   expect_classes_follow_creases(path);
+}
+
+// The crease curves on the calling thread beside the tensors in chunks on the others: the
+// same classes, curvatures and crease edges for any thread count, on meshes of several chunks.
+TEST(Classification, SameFeaturesOnAnyThreadCount) {
+  for (const auto& [name, resolution] : {std::pair{"cube", 64}, std::pair{"holed_box", 48}}) {
+    const TriangleMesh mesh = checked_shape(name, resolution);
+    ASSERT_GT(mesh.positions.size(), std::size_t{20000}) << name;
+    const MeshTopology topology = build_topology(mesh);
+    const VertexFeatures serial = classify_vertices(mesh, topology, {});
+    ASSERT_GT(std::count(serial.classes.begin(), serial.classes.end(), VertexClass::kCorner), 0)
+        << name;
+    for (const unsigned threads : {2u, 3u}) {
+      const VertexFeatures parallel = classify_vertices(mesh, topology, {}, threads);
+      EXPECT_EQ(serial.classes, parallel.classes) << name << ", " << threads << " threads";
+      EXPECT_EQ(serial.lambda2, parallel.lambda2) << name << ", " << threads << " threads";
+      EXPECT_EQ(serial.lambda3, parallel.lambda3) << name << ", " << threads << " threads";
+      EXPECT_EQ(serial.edge_is_crease, parallel.edge_is_crease)
+          << name << ", " << threads << " threads";
+    }
+  }
 }
 
 }  // namespace

@@ -77,7 +77,7 @@ TEST(MemoryBudget, GenerousBudgetChangesNoByte) {
   }
 }
 
-// The features' schedule tests' job (on holed_box at 24): 1500 samples, seed 3, one thread.
+// The features' schedule test's job (on holed_box at 24): 1500 samples, seed 3, one thread.
 SampleOptions one_thread_job() {
   SampleOptions options;
   options.target_count = 1500;
@@ -87,9 +87,9 @@ SampleOptions one_thread_job() {
 }
 
 // A two-thread job whose budget holds it only with the input's features computed before the
-// domain (not beside it, where their tables overlap the domain's) runs so, with the bytes of
-// one thread, instead of being refused. The budget is the one-thread estimate: below the
-// estimate with them beside the bisection only.
+// domain (on both threads; not beside it, where their tables overlap the domain's) runs so,
+// with the bytes of one thread, instead of being refused. The budget is the one-thread
+// estimate.
 TEST(MemoryBudget, FeaturesMoveBeforeTheDomainWhenOnlyThatFits) {
   const TriangleMesh mesh = shape("holed_box", 24);
   SampleOptions options = one_thread_job();
@@ -114,46 +114,6 @@ TEST(MemoryBudget, FeaturesMoveBeforeTheDomainWhenOnlyThatFits) {
   auto refused = sample(mesh, options);
   ASSERT_FALSE(refused.has_value());
   EXPECT_EQ(refused.error().code, ErrorCode::kLimitExceeded);
-}
-
-// Two threads: the features beside the whole refinement without a budget or with one that
-// holds that (the fastest), beside the bisection only (the refinement waits for them) with a
-// budget that holds only that, before the domain below it; each estimate a little higher than
-// the next, and the same bytes in all three.
-TEST(MemoryBudget, FeaturesWaitAfterTheBisectionWhenOnlyThatFits) {
-  const TriangleMesh mesh = shape("holed_box", 24);
-  SampleOptions options = one_thread_job();
-  const MemoryEstimate before = estimate_sample_memory(mesh, options);
-  auto serial = sample(mesh, options);
-  ASSERT_TRUE(serial.has_value());
-  options.threads = 2;
-  const MemoryEstimate whole = estimate_sample_memory(mesh, options);
-  EXPECT_TRUE(whole.features_beside_domain);
-  EXPECT_FALSE(whole.features_wait_after_bisection);
-  // The smallest budget with the features beside the domain at all.
-  std::size_t low = before.peak_bytes;  // features before the domain
-  std::size_t high = whole.peak_bytes;  // beside the whole refinement
-  while (high - low > 1) {
-    const std::size_t mid = low + (high - low) / 2;
-    options.max_memory_bytes = mid;
-    (estimate_sample_memory(mesh, options).features_beside_domain ? high : low) = mid;
-  }
-  options.max_memory_bytes = high;
-  const MemoryEstimate bisection = estimate_sample_memory(mesh, options);
-  EXPECT_TRUE(bisection.features_beside_domain);
-  EXPECT_TRUE(bisection.features_wait_after_bisection);
-  EXPECT_GT(bisection.peak_bytes, before.peak_bytes);
-  EXPECT_LT(bisection.peak_bytes, whole.peak_bytes);
-  EXPECT_LE(bisection.peak_bytes, high);
-  auto waited = sample(mesh, options);
-  options.max_memory_bytes = whole.peak_bytes;
-  EXPECT_FALSE(estimate_sample_memory(mesh, options).features_wait_after_bisection);
-  auto beside = sample(mesh, options);
-  for (const auto* run : {&waited, &beside}) {
-    ASSERT_TRUE(run->has_value()) << (*run).error().message;
-    EXPECT_EQ(serial->points.positions, (*run)->points.positions);
-    EXPECT_EQ(serial->points.radii, (*run)->points.radii);
-  }
 }
 
 TEST(MemoryBudget, RemeshIsRefusedByItsOwnEstimate) {

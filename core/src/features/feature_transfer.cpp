@@ -24,10 +24,10 @@ std::pair<int, int> edge_corners(const SurfaceLocation& location) {
 }  // namespace
 
 InputFeatures input_features_of(const TriangleMesh& input, const MeshTopology& topology,
-                                const FeatureOptions& options) {
+                                const FeatureOptions& options, unsigned threads) {
   InputFeatures result;
   if (!options.use_features && !options.use_adaptive_radius) return result;
-  result.vertices = classify_vertices(input, topology, options.classification);
+  result.vertices = classify_vertices(input, topology, options.classification, threads);
   // The crease edges as face sides: one byte per face instead of the edge table per side.
   const std::vector<std::uint8_t>& edge_is_crease = result.vertices.edge_is_crease;
   result.side_is_crease.resize(input.faces.size());

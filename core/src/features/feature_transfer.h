@@ -35,10 +35,10 @@ struct InputFeatures {
   std::vector<std::uint8_t> side_is_crease;
 };
 
-// The input's features. Safe to run on a second thread while the domain is built (it reads
-// `input` and `topology` only).
+// The input's features, on `threads` threads (the same result for any count). Safe to run
+// on a second thread while the domain is built (it reads `input` and `topology` only).
 InputFeatures input_features_of(const TriangleMesh& input, const MeshTopology& topology,
-                                const FeatureOptions& options);
+                                const FeatureOptions& options, unsigned threads = 1);
 
 // Class and radius factor (R(v) / R_min) of every M_sub vertex.
 struct DomainFeatures {

@@ -28,12 +28,9 @@ struct MemoryEstimate {
   /// sample() computes the input's features on a second thread while M_sub is built (their
   /// tables then resident beside the domain's): threads > 1, unless use_features and a
   /// budget (max_memory_bytes > 0) that the estimate with them beside exceeds; then they are
-  /// computed before the domain and peak_bytes counts them so. Same output either way.
+  /// computed before the domain, on every thread, and peak_bytes counts them so. Same output
+  /// either way.
   bool features_beside_domain = false;
-  /// Beside the domain, but the refinement waits for them once its bisection is done (slower
-  /// with two threads, their scratch gone before the domain's peak): only when the budget
-  /// holds the job so and not with them beside the whole refinement. peak_bytes counts them so.
-  bool features_wait_after_bisection = false;
 };
 
 /// Peak bytes from counts alone: a mesh of `input_vertices` and `input_faces` whose M_sub has

@@ -60,10 +60,11 @@ struct VertexFeatures {
 /// (l3 >= corner_threshold); else it is sharp. A vertex on no kept crease has the tensor's
 /// class (corner when l3 >= corner_threshold, else sharp when l2 >= sharp_threshold, else
 /// smooth), but is no corner where pruned noise creases touched it. Isolated vertices are smooth
-/// with zero curvature. Time linear in the mesh size. \pre `mesh` passed check_mesh;
-/// `topology` is build_topology(mesh).
+/// with zero curvature. Time linear in the mesh size, on `threads` threads (the crease curves
+/// on one of them, beside the tensors; the same result for any count). \pre `mesh` passed
+/// check_mesh; `topology` is build_topology(mesh).
 VertexFeatures classify_vertices(const TriangleMesh& mesh, const MeshTopology& topology,
-                                 const ClassificationOptions& options);
+                                 const ClassificationOptions& options, unsigned threads = 1);
 /// As above, with the topology built here.
 VertexFeatures classify_vertices(const TriangleMesh& mesh, const ClassificationOptions& options);
 
