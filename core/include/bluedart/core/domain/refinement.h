@@ -50,8 +50,7 @@ struct RefinementOptions {
   /// Called every few thousand splits or flips.
   std::function<bool(double fraction)> progress;
   /// Called once on the calling thread when the bisection is done, before the flips and the
-  /// graph, the stage's peak of memory (optional): sample() waits there for the input's
-  /// features' thread, so that its scratch is not resident at that peak.
+  /// graph, the stage's peak of memory (optional; sample() no longer sets it).
   std::function<void()> after_bisection;
 };
 
