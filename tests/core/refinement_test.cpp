@@ -205,30 +205,6 @@ TEST(Refinement, ProgressIsReportedAndCancelStops) {
   EXPECT_TRUE(monotone);
 }
 
-// after_bisection runs once, between the bisection's progress (up to 0.8) and the flips',
-// and changes no byte of the domain.
-TEST(Refinement, AfterBisectionRunsOnceBeforeTheFlips) {
-  const TriangleMesh mesh = shape("cad_cylinder");
-  RefinementOptions options;
-  options.max_edge_length = 0.02;
-  const auto plain = refine_domain(mesh, options);
-  double last = 0;
-  std::vector<double> at_calls;
-  options.progress = [&](double fraction) {
-    last = fraction;
-    return true;
-  };
-  options.after_bisection = [&] { at_calls.push_back(last); };
-  const auto hooked = refine_domain(mesh, options);
-  ASSERT_TRUE(plain.has_value() && hooked.has_value());
-  ASSERT_EQ(at_calls.size(), 1u);
-  EXPECT_DOUBLE_EQ(at_calls[0], 0.8);
-  EXPECT_GT(last, at_calls[0]);
-  EXPECT_EQ(plain->positions, hooked->positions);
-  EXPECT_EQ(plain->graph.neighbors, hooked->graph.neighbors);
-  EXPECT_EQ(plain->graph.lengths, hooked->graph.lengths);
-}
-
 TEST(Refinement, BadOptionsAreNamed) {
   const TriangleMesh mesh = shape("box12");
   for (const auto& [options, field] :

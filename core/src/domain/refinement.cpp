@@ -791,7 +791,6 @@ Result<SamplingDomain> refine(Triangulation& t, const TriangleMesh& mesh,
     result.stats.max_edge_length = std::max(result.stats.max_edge_length, length);
   }
   if (!report(0.8)) return cancelled();
-  if (options.after_bisection) options.after_bisection();
 
   // What the input's features freed on their thread meanwhile (sample()) goes back too.
   detail::release_free_heap();

@@ -125,8 +125,7 @@ Result<SamplingDomain> build_domain(const TriangleMesh& mesh,
                                     std::shared_ptr<const MeshTopology> topology, double min_radius,
                                     const DomainOptions& options,
                                     const std::function<bool(double)>& progress,
-                                    double surface_area,
-                                    const std::function<void()>& after_bisection) {
+                                    double surface_area) {
   if (auto valid = validate(options); !valid) return std::unexpected(valid.error());
   if (options.kind == DomainKind::kSubdivisionLevels) {
     topology.reset();  // the levels do not read it
@@ -135,7 +134,6 @@ Result<SamplingDomain> build_domain(const TriangleMesh& mesh,
   if (!(surface_area > 0)) surface_area = core::surface_area(mesh);
   RefinementOptions refinement = refinement_options(options, surface_area, min_radius);
   refinement.progress = progress;
-  refinement.after_bisection = after_bisection;
   return refine_domain(mesh, std::move(topology), refinement);
 }
 

@@ -49,9 +49,6 @@ struct RefinementOptions {
   /// Progress of this stage, 0..1; return false to stop (refine_domain returns kCancelled).
   /// Called every few thousand splits or flips.
   std::function<bool(double fraction)> progress;
-  /// Called once on the calling thread when the bisection is done, before the flips and the
-  /// graph, the stage's peak of memory (optional; sample() no longer sets it).
-  std::function<void()> after_bisection;
 };
 
 /// The refinement build_domain applies with DomainKind::kRefined to a checked mesh of area

@@ -119,13 +119,11 @@ Result<SamplingDomain> build_domain(const TriangleMesh& mesh, const MeshTopology
                                     double surface_area = 0);
 /// As above, dropping its reference to `topology` (not null) once the refinement has copied
 /// its tables (the levels do not read it), so that the tables are not resident at the
-/// domain's peak of memory unless the caller keeps another reference. `after_bisection`
-/// (optional, kRefined only): RefinementOptions::after_bisection.
+/// domain's peak of memory unless the caller keeps another reference.
 Result<SamplingDomain> build_domain(const TriangleMesh& mesh,
                                     std::shared_ptr<const MeshTopology> topology, double min_radius,
                                     const DomainOptions& options,
                                     const std::function<bool(double)>& progress = {},
-                                    double surface_area = 0,
-                                    const std::function<void()>& after_bisection = {});
+                                    double surface_area = 0);
 
 }  // namespace bluedart::core
