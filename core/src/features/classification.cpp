@@ -11,6 +11,7 @@
 
 #include "common/parallel.h"
 #include "features/crease_curves.h"
+#include "features/recent_normals.h"
 
 namespace bluedart::core {
 namespace {
@@ -60,15 +61,15 @@ VertexFeatures classify_vertices(const TriangleMesh& mesh, const MeshTopology& t
   features.lambda2.assign(vertex_count, 0.0f);
   features.lambda3.assign(vertex_count, 0.0f);
 
-  // One tensor per vertex from the faces around it, each face's normal computed at each of
-  // its corners: a table of them (24 B a face) would be the features' largest scratch.
-  auto tensors_of = [&](std::size_t begin, std::size_t end) {
+  // One tensor per vertex from the faces around it, their normals through a cache of recent
+  // faces (one per thread).
+  auto tensors_of = [&](std::size_t begin, std::size_t end, detail::RecentNormals& normals) {
     for (std::size_t v = begin; v < end; ++v) {
       Eigen::Matrix3d tensor = Eigen::Matrix3d::Zero();
       double weight = 0;
       for (const FaceIndex f : topology.faces_of(static_cast<VertexIndex>(v))) {
         const auto& face = mesh.faces[f];
-        const Eigen::Vector3d normal = face_normal(mesh, f);
+        const Eigen::Vector3d& normal = normals.of(f);
         if (normal.squaredNorm() == 0) continue;
         const int k = face[0] == v ? 0 : (face[1] == v ? 1 : 2);
         const double angle =
@@ -91,25 +92,31 @@ VertexFeatures classify_vertices(const TriangleMesh& mesh, const MeshTopology& t
   // The crease curves (one thread's work) and the tensors (each vertex on its own) do not
   // read each other: with threads > 1 the calling thread finds the curves, then takes chunks
   // of the tensors that are left, as the other threads do from the start. The other threads
-  // allocate nothing: the curves' scratch stays in the calling thread's heap, whose free
-  // pages release_free_heap returns (a thread's own heap keeps its freed top).
+  // allocate nothing (their normals' caches are the calling thread's): the curves' scratch
+  // stays in the calling thread's heap, whose free pages release_free_heap returns (a
+  // thread's own heap keeps its freed top).
   detail::CreaseCurves curves;
   if (threads < 2) {
-    tensors_of(0, vertex_count);
+    detail::RecentNormals normals(mesh);
+    tensors_of(0, vertex_count, normals);
     curves = detail::find_crease_curves(mesh, topology, options);
   } else {
     const std::size_t chunks = detail::chunk_count(vertex_count, kVertexChunk);
     std::atomic<std::size_t> next_chunk{0};
-    auto take_chunks = [&] {
+    std::vector<detail::RecentNormals> normals(threads, detail::RecentNormals(mesh));
+    auto take_chunks = [&](unsigned thread) {
       for (std::size_t chunk = next_chunk++; chunk < chunks; chunk = next_chunk++) {
-        tensors_of(chunk * kVertexChunk, std::min(vertex_count, (chunk + 1) * kVertexChunk));
+        tensors_of(chunk * kVertexChunk, std::min(vertex_count, (chunk + 1) * kVertexChunk),
+                   normals[thread]);
       }
     };
     std::vector<std::jthread> helpers;
     helpers.reserve(threads - 1);
-    for (unsigned helper = 1; helper < threads; ++helper) helpers.emplace_back(take_chunks);
+    for (unsigned helper = 1; helper < threads; ++helper) {
+      helpers.emplace_back(take_chunks, helper);
+    }
     curves = detail::find_crease_curves(mesh, topology, options);
-    take_chunks();
+    take_chunks(0);
   }
 
   // Where crease curves exist they decide the class.

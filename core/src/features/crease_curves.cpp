@@ -8,6 +8,8 @@
 
 #include <Eigen/Geometry>
 
+#include "features/recent_normals.h"
+
 namespace bluedart::core::detail {
 namespace {
 
@@ -149,31 +151,6 @@ Eigen::Vector3d point_along(const TriangleMesh& mesh, const Branch& branch, bool
   }
   return mesh.positions[branch.vertices[at]];
 }
-
-// Face normals (face_normal's values) of the faces looked at last, by face index modulo the
-// table's size: the faces that share an edge are mostly near in face order, so a scan in
-// face order finds the normal of an edge's first face here and computes each face's about
-// once (a table of every face's normal would be the features' largest scratch, resident
-// beside the domain when they run on a second thread).
-class RecentNormals {
- public:
-  explicit RecentNormals(const TriangleMesh& mesh) : mesh_(mesh), entries_(kSize) {}
-
-  const Eigen::Vector3d& of(FaceIndex f) {
-    Entry& entry = entries_[f & (kSize - 1)];
-    if (entry.face != f) entry = {f, face_normal(mesh_, f)};
-    return entry.normal;
-  }
-
- private:
-  static constexpr std::size_t kSize = 1 << 14;
-  struct Entry {
-    FaceIndex face = kNone;
-    Eigen::Vector3d normal = Eigen::Vector3d::Zero();
-  };
-  const TriangleMesh& mesh_;
-  std::vector<Entry> entries_;
-};
 
 // The cosine the crease test compares for an edge of two faces, given whether each runs
 // along it from its smaller vertex to its larger: that of their normals when they are
