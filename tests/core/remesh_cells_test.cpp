@@ -577,6 +577,69 @@ TEST(RemeshCells, PillowsAreTheTriplesOfTwoTriangles) {
   EXPECT_TRUE(detail::pillows(tetrahedron).empty());
 }
 
+// Piece 0: two tetrahedra (closed pieces of one input component, as the dropped fans at a
+// pinched vertex leave them) and an open triangle; piece 1: two triangles side by side (open
+// pieces); piece 2: a tetrahedron alone. Each piece becomes one component, closed pieces by a
+// tube (a connected sum: two spheres give a sphere), open ones by a bridge across their
+// nearest boundary edges (two disks give a disk), and the mesh stays a consistently wound
+// two-manifold; piece 2 is left as it was.
+TEST(RemeshCells, PiecesSplitFromOneComponentAreJoined) {
+  std::vector<Eigen::Vector3d> positions;
+  std::vector<detail::Triangle> triangles;
+  auto tetrahedron = [&](const Eigen::Vector3d& at) {
+    const auto first = static_cast<VertexIndex>(positions.size());
+    for (const Eigen::Vector3d& p : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0),
+                                     Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(0, 0, 1)}) {
+      positions.push_back(at + p);
+    }
+    const auto [i, j, k, l] = std::array{first, first + 1, first + 2, first + 3};
+    for (const detail::Triangle& t :
+         std::vector<detail::Triangle>{{i, k, j}, {i, j, l}, {i, l, k}, {j, k, l}}) {
+      triangles.push_back(t);
+    }
+  };
+  auto triangle = [&](const Eigen::Vector3d& at) {
+    const auto first = static_cast<VertexIndex>(positions.size());
+    positions.push_back(at);
+    positions.push_back(at + Eigen::Vector3d(1, 0, 0));
+    positions.push_back(at + Eigen::Vector3d(0, 1, 0));
+    triangles.push_back({first, first + 1, first + 2});
+  };
+  tetrahedron({0, 0, 0});
+  tetrahedron({3, 0, 0});
+  triangle({0, 5, 0});
+  triangle({10, 0, 0});
+  triangle({11.5, 0, 0});
+  tetrahedron({20, 0, 0});
+  std::vector<std::uint32_t> piece(positions.size(), 0);
+  std::fill(piece.begin() + 11, piece.begin() + 17, 1u);
+  std::fill(piece.begin() + 17, piece.end(), 2u);
+  const std::vector<detail::Triangle> untouched(triangles.end() - 4, triangles.end());
+
+  EXPECT_EQ(detail::join_split_pieces(triangles, positions, piece), 3u);
+  TriangleMesh mesh;
+  mesh.positions = positions;
+  mesh.faces = triangles;
+  const detail::TopologyMeasure measure = detail::measure_topology(mesh);
+  EXPECT_TRUE(measure.manifold);
+  EXPECT_EQ(measure.components, 3);
+  // Piece 0: a sphere joined to a sphere and to a disk (a disk), piece 1 a disk, piece 2 a
+  // sphere; piece 0 and 1 each one boundary loop.
+  EXPECT_EQ(measure.euler, 1 + 1 + 2);
+  EXPECT_EQ(measure.boundary_loops, 2);
+  for (const detail::Triangle& t : triangles) {
+    EXPECT_EQ(piece[t[0]], piece[t[1]]);
+    EXPECT_EQ(piece[t[1]], piece[t[2]]);
+  }
+  for (const detail::Triangle& t : untouched) {
+    EXPECT_NE(std::find(triangles.begin(), triangles.end(), t), triangles.end());
+  }
+  // Joined pieces are left alone.
+  const std::vector<detail::Triangle> joined = triangles;
+  EXPECT_EQ(detail::join_split_pieces(triangles, positions, piece), 0u);
+  EXPECT_EQ(triangles, joined);
+}
+
 TEST(RemeshCells, BarePiecesGetATetrahedronOrATriangleOfTheirOwn) {
   // Piece 0 has a triangle already; piece 1 (closed) five vertices on a small sphere, piece 2
   // (open) four on a plate facing +z, piece 3 (closed) two: too few.

@@ -786,6 +786,24 @@ TEST(Remesh, SmallPartsTouchingALargeOneStayComponents) {
   }
 }
 
+// Assemblies whose large parts the dual's repairs split (a fan dropped at a pinched vertex,
+// its side closed by the hole fill): the pieces are joined again, so each input part is one
+// output component and the output stays two-manifold (main before issue22-rmsplit: broken.off
+// 85 components of 84, the binary CesiumMilkTruck 14 of 13).
+TEST(Remesh, SplitPartsOfAnAssemblyAreJoinedAgain) {
+  for (const char* name :
+       {"meshes/broken.off", "gltf/CesiumMilkTruck/glTF-Binary/CesiumMilkTruck.glb"}) {
+    SCOPED_TRACE(name);
+    BLUEDART_REQUIRE_SHARED(path, name);
+    auto result = remesh_counted(read_mesh(path), 2000, false);
+    ASSERT_TRUE(result.has_value()) << result.error().message;
+    const RemeshReport& report = result->report;
+    EXPECT_EQ(report.output_components, report.input_components);
+    EXPECT_TRUE(report.output_manifold);
+    expect_count(report, 2000, false);
+  }
+}
+
 TEST(Remesh, SameBytesWhateverTheThreadCount) {
   const TriangleMesh mesh = shape("holed_box");
   const RemeshResult one = remeshed(mesh, 800, 1);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numeric>
 #include <unordered_set>
 #include <utility>
@@ -10,6 +11,7 @@
 #include <Eigen/Geometry>
 
 #include "analysis/closest_point_grid.h"
+#include "common/disjoint_sets.h"
 
 namespace bluedart::core::detail {
 
@@ -550,7 +552,7 @@ std::size_t insert_unused_vertices(std::vector<Triangle>& triangles,
         best = i;
       }
     }
-    if (!(best_distance <= max_distance[v])) continue;
+    if (!std::isfinite(best_distance) || best_distance > max_distance[v]) continue;
     const Triangle t = triangles[best];
     // Barycentric coordinates of the projection onto the triangle's plane.
     const Eigen::Vector3d& a = positions[t[0]];
@@ -595,6 +597,129 @@ std::size_t insert_unused_vertices(std::vector<Triangle>& triangles,
     ++inserted;
   }
   return inserted;
+}
+
+std::size_t join_split_pieces(std::vector<Triangle>& triangles,
+                              const std::vector<Eigen::Vector3d>& positions,
+                              const std::vector<std::uint32_t>& piece) {
+  if (piece.empty()) return 0;
+  std::size_t joins = 0;
+  for (;;) {
+    // The components (through shared vertices) and, per piece, its components' triangle
+    // counts; the first piece of several components (lowest root) is joined below.
+    DisjointSets sets(positions.size());
+    for (const Triangle& t : triangles) {
+      sets.unite(t[0], t[1]);
+      sets.unite(t[1], t[2]);
+    }
+    std::map<std::uint32_t, std::map<std::uint32_t, std::size_t>> components;
+    for (const Triangle& t : triangles) ++components[piece[t[0]]][sets.find(t[0])];
+    const auto split = std::find_if(components.begin(), components.end(),
+                                    [](const auto& entry) { return entry.second.size() > 1; });
+    if (split == components.end()) break;
+    const std::uint32_t split_piece = split->first;
+    std::uint32_t smallest = split->second.begin()->first;
+    for (const auto& [root, count] : split->second) {
+      if (count < split->second.at(smallest)) smallest = root;
+    }
+    // The piece's triangles, in the smallest component and in the others, and their boundary
+    // half-edges (no twin).
+    std::unordered_set<std::uint64_t> directed;
+    for (const Triangle& t : triangles) {
+      if (piece[t[0]] != split_piece) continue;
+      for (int k = 0; k < 3; ++k) directed.insert(directed_key(t[k], t[(k + 1) % 3]));
+    }
+    std::vector<std::uint32_t> inside;
+    std::vector<std::uint32_t> outside;
+    std::vector<std::array<VertexIndex, 2>> inside_boundary;
+    std::vector<std::array<VertexIndex, 2>> outside_boundary;
+    for (std::uint32_t i = 0; i < triangles.size(); ++i) {
+      const Triangle& t = triangles[i];
+      if (piece[t[0]] != split_piece) continue;
+      const bool is_inside = sets.find(t[0]) == smallest;
+      (is_inside ? inside : outside).push_back(i);
+      for (int k = 0; k < 3; ++k) {
+        const VertexIndex a = t[k];
+        const VertexIndex b = t[(k + 1) % 3];
+        if (!directed.contains(directed_key(b, a))) {
+          (is_inside ? inside_boundary : outside_boundary).push_back({a, b});
+        }
+      }
+    }
+    const auto distance = [&](VertexIndex p, VertexIndex q) {
+      return (positions[p] - positions[q]).norm();
+    };
+    double best = std::numeric_limits<double>::infinity();
+    if (!inside_boundary.empty() && !outside_boundary.empty()) {
+      // A bridge: the boundary half-edges a -> b and d -> e with a nearest e and b nearest d
+      // get the quad b, a, e, d (its shorter diagonal), which joins their boundaries.
+      std::array<VertexIndex, 4> quad{};
+      for (const auto& [a, b] : inside_boundary) {
+        for (const auto& [d, e] : outside_boundary) {
+          const double length = distance(a, e) + distance(b, d);
+          if (length < best) {
+            best = length;
+            quad = {b, a, e, d};
+          }
+        }
+      }
+      const auto [b, a, e, d] = quad;
+      if (distance(b, e) <= distance(a, d)) {
+        triangles.push_back({b, a, e});
+        triangles.push_back({b, e, d});
+      } else {
+        triangles.push_back({b, a, d});
+        triangles.push_back({a, e, d});
+      }
+    } else {
+      // A tube: the triangles (p0, p1, p2) and (d, e, f) are replaced by the three quads
+      // between their edges, p_i matched to q_i with q the other triangle listed backwards
+      // (so each quad p_i, p_(i+1), q_(i+1), q_i has the removed triangles' directed edges).
+      std::uint32_t best_inside = 0;
+      std::uint32_t best_outside = 0;
+      int best_shift = 0;
+      for (const std::uint32_t i : inside) {
+        const Triangle& p = triangles[i];
+        const Eigen::Vector3d p_centre = positions[p[0]] + positions[p[1]] + positions[p[2]];
+        for (const std::uint32_t j : outside) {
+          const Triangle& q = triangles[j];
+          const Eigen::Vector3d q_centre = positions[q[0]] + positions[q[1]] + positions[q[2]];
+          if ((p_centre - q_centre).norm() >= best) continue;  // the sum is at least this
+          for (int shift = 0; shift < 3; ++shift) {
+            double length = 0;
+            for (int k = 0; k < 3; ++k) length += distance(p[k], q[(shift + 3 - k) % 3]);
+            if (length < best) {
+              best = length;
+              best_inside = i;
+              best_outside = j;
+              best_shift = shift;
+            }
+          }
+        }
+      }
+      const Triangle p = triangles[best_inside];
+      const Triangle other = triangles[best_outside];
+      Triangle q;
+      for (int k = 0; k < 3; ++k) q[k] = other[(best_shift + 3 - k) % 3];
+      triangles.erase(triangles.begin() + std::max(best_inside, best_outside));
+      triangles.erase(triangles.begin() + std::min(best_inside, best_outside));
+      for (int k = 0; k < 3; ++k) {
+        const VertexIndex p0 = p[k];
+        const VertexIndex p1 = p[(k + 1) % 3];
+        const VertexIndex q0 = q[k];
+        const VertexIndex q1 = q[(k + 1) % 3];
+        if (distance(p0, q1) <= distance(p1, q0)) {
+          triangles.push_back({p0, p1, q1});
+          triangles.push_back({p0, q1, q0});
+        } else {
+          triangles.push_back({p0, p1, q0});
+          triangles.push_back({p1, q1, q0});
+        }
+      }
+    }
+    ++joins;
+  }
+  return joins;
 }
 
 }  // namespace bluedart::core::detail

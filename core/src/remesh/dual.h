@@ -105,11 +105,22 @@ std::size_t close_bare_pieces(std::vector<Triangle>& triangles,
 /// dropped them) into the nearest triangle of its own `piece` (the input component each vertex
 /// lies on; empty: all one), split in three, or, when it lies near one of that triangle's
 /// interior edges, into that edge, split with its two triangles; a vertex farther than
-/// `max_distance[v]` from every triangle of its piece stays unused (an assembly's parts stay
-/// apart where they touch). Returns how many vertices were inserted.
+/// `max_distance[v]` from every triangle of its piece, or whose piece has none, stays unused
+/// (an assembly's parts stay apart where they touch). Returns how many vertices were inserted.
 std::size_t insert_unused_vertices(std::vector<Triangle>& triangles,
                                    const std::vector<Eigen::Vector3d>& positions,
                                    const std::vector<float>& max_distance,
                                    const std::vector<std::uint32_t>& piece);
+
+/// Joins the components that the repairs split out of one input component (`piece`, per
+/// vertex; each input component is connected): while a piece's triangles form more than one
+/// component (joined through shared vertices), its smallest one is joined to the nearest of the
+/// others: when both have a boundary, by two triangles across the nearest pair of boundary
+/// edges (their boundaries become one); otherwise by a tube of six triangles in place of the
+/// nearest two triangles (a connected sum). Each vertex keeps one fan and the winding stays
+/// consistent, so a two-manifold stays one. Returns how many joins were made.
+std::size_t join_split_pieces(std::vector<Triangle>& triangles,
+                              const std::vector<Eigen::Vector3d>& positions,
+                              const std::vector<std::uint32_t>& piece);
 
 }  // namespace bluedart::core::detail

@@ -686,16 +686,18 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
   report.dropped_triangles += detail::drop_boundary_caps(triangles, pairs);
   // Input components whose samples made no triangle of their own (pieces smaller than a
   // disk; their samples brought up to the floor above) get a tetrahedron (a triangle where
-  // open) of their own instead of joining the parts they touch. Unused samples within three
-  // radii of a triangle of their own component are then inserted into it (at two, Duck at
-  // 20000 kept one 2.2 R away as a vertex of no triangle).
+  // open) of their own instead of joining the parts they touch. Unused samples then go into
+  // the nearest triangle of their own component, however far (at two radii, Duck at 20000
+  // kept one 2.2 R away as a vertex of no triangle; 2CylinderEngine at 2000 kept 3-8 beyond
+  // three), and the pieces the repairs above split out of one input component (mostly the
+  // fans dropped at pinched vertices) are joined again.
   const std::vector<std::uint32_t> piece = piece_of_samples();
   detail::close_bare_pieces(triangles, points.positions, points.normals, piece,
                             prepared->component_is_open);
-  std::vector<float> insert_within(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) insert_within[i] = 3.0f * points.radii[i];
+  const std::vector<float> insert_within(points.size(), std::numeric_limits<float>::infinity());
   report.inserted_vertices =
       detail::insert_unused_vertices(triangles, points.positions, insert_within, piece);
+  detail::join_split_pieces(triangles, points.positions, piece);
   report.connect_ms = elapsed_ms(stage_start);
 
   // Feature edges: edges between two samples on a crease (or two on a boundary) whose cells
