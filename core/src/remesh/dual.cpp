@@ -115,6 +115,19 @@ bool triangulate_loop(const std::vector<VertexIndex>& loop,
   return true;
 }
 
+// Appends the quad a0 -> a1 -> a2 -> a3 as two triangles wound as it, split along its
+// shorter diagonal (a0 a2 on a tie).
+void add_quad(const std::array<VertexIndex, 4>& a, const std::vector<Eigen::Vector3d>& positions,
+              std::vector<Triangle>& out) {
+  if ((positions[a[0]] - positions[a[2]]).norm() <= (positions[a[1]] - positions[a[3]]).norm()) {
+    out.push_back({a[0], a[1], a[2]});
+    out.push_back({a[0], a[2], a[3]});
+  } else {
+    out.push_back({a[0], a[1], a[3]});
+    out.push_back({a[1], a[2], a[3]});
+  }
+}
+
 }  // namespace
 
 std::vector<SupportedTriangle> dual_triangles(const CutTessellation& tessellation,
@@ -663,14 +676,7 @@ std::size_t join_split_pieces(std::vector<Triangle>& triangles,
           }
         }
       }
-      const auto [b, a, e, d] = quad;
-      if (distance(b, e) <= distance(a, d)) {
-        triangles.push_back({b, a, e});
-        triangles.push_back({b, e, d});
-      } else {
-        triangles.push_back({b, a, d});
-        triangles.push_back({a, e, d});
-      }
+      add_quad(quad, positions, triangles);
     } else {
       // A tube: the triangles (p0, p1, p2) and (d, e, f) are replaced by the three quads
       // between their edges, p_i matched to q_i with q the other triangle listed backwards
@@ -704,17 +710,7 @@ std::size_t join_split_pieces(std::vector<Triangle>& triangles,
       triangles.erase(triangles.begin() + std::max(best_inside, best_outside));
       triangles.erase(triangles.begin() + std::min(best_inside, best_outside));
       for (int k = 0; k < 3; ++k) {
-        const VertexIndex p0 = p[k];
-        const VertexIndex p1 = p[(k + 1) % 3];
-        const VertexIndex q0 = q[k];
-        const VertexIndex q1 = q[(k + 1) % 3];
-        if (distance(p0, q1) <= distance(p1, q0)) {
-          triangles.push_back({p0, p1, q1});
-          triangles.push_back({p0, q1, q0});
-        } else {
-          triangles.push_back({p0, p1, q0});
-          triangles.push_back({p1, q1, q0});
-        }
+        add_quad({p[k], p[(k + 1) % 3], q[(k + 1) % 3], q[k]}, positions, triangles);
       }
     }
     ++joins;
