@@ -577,6 +577,20 @@ TEST(RemeshCells, PillowsAreTheTriplesOfTwoTriangles) {
   EXPECT_TRUE(detail::pillows(tetrahedron).empty());
 }
 
+// The topology of `triangles` over `positions`, and that each triangle lies in one `piece`.
+detail::TopologyMeasure measure_in_pieces(const std::vector<Eigen::Vector3d>& positions,
+                                          const std::vector<detail::Triangle>& triangles,
+                                          const std::vector<std::uint32_t>& piece) {
+  for (const auto& t : triangles) {
+    EXPECT_EQ(piece[t[0]], piece[t[1]]);
+    EXPECT_EQ(piece[t[1]], piece[t[2]]);
+  }
+  TriangleMesh mesh;
+  mesh.positions = positions;
+  mesh.faces = triangles;
+  return detail::measure_topology(mesh);
+}
+
 // Piece 0: two tetrahedra (closed pieces of one input component, as the dropped fans at a
 // pinched vertex leave them) and an open triangle; piece 1: two triangles side by side (open
 // pieces); piece 2: a tetrahedron alone. Each piece becomes one component, closed pieces by a
@@ -617,20 +631,13 @@ TEST(RemeshCells, PiecesSplitFromOneComponentAreJoined) {
   const std::vector<detail::Triangle> untouched(triangles.end() - 4, triangles.end());
 
   EXPECT_EQ(detail::join_split_pieces(triangles, positions, piece), 3u);
-  TriangleMesh mesh;
-  mesh.positions = positions;
-  mesh.faces = triangles;
-  const detail::TopologyMeasure measure = detail::measure_topology(mesh);
+  const detail::TopologyMeasure measure = measure_in_pieces(positions, triangles, piece);
   EXPECT_TRUE(measure.manifold);
   EXPECT_EQ(measure.components, 3);
   // Piece 0: a sphere joined to a sphere and to a disk (a disk), piece 1 a disk, piece 2 a
   // sphere; piece 0 and 1 each one boundary loop.
   EXPECT_EQ(measure.euler, 1 + 1 + 2);
   EXPECT_EQ(measure.boundary_loops, 2);
-  for (const detail::Triangle& t : triangles) {
-    EXPECT_EQ(piece[t[0]], piece[t[1]]);
-    EXPECT_EQ(piece[t[1]], piece[t[2]]);
-  }
   for (const detail::Triangle& t : untouched) {
     EXPECT_NE(std::find(triangles.begin(), triangles.end(), t), triangles.end());
   }
@@ -663,14 +670,7 @@ TEST(RemeshCells, BarePiecesGetATetrahedronOrATriangleOfTheirOwn) {
   // The pieces' other vertices go into their own piece's triangles, never into another's.
   std::vector<float> within(positions.size(), 10.0f);
   EXPECT_EQ(detail::insert_unused_vertices(triangles, positions, within, piece), 2u);
-  for (const auto& t : triangles) {
-    EXPECT_EQ(piece[t[0]], piece[t[1]]);
-    EXPECT_EQ(piece[t[1]], piece[t[2]]);
-  }
-  TriangleMesh mesh;
-  mesh.positions = positions;
-  mesh.faces = triangles;
-  const detail::TopologyMeasure measure = detail::measure_topology(mesh);
+  const detail::TopologyMeasure measure = measure_in_pieces(positions, triangles, piece);
   EXPECT_TRUE(measure.manifold);
   // Pieces 0 and 2 (disks), 1 (a sphere), the two vertices of 3 alone.
   EXPECT_EQ(measure.components, 5);
