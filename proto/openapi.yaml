@@ -925,6 +925,7 @@ components:
             filled_holes: {type: integer, minimum: 0, description: holes of the dual retriangulated}
             snapped_vertices: {type: integer, minimum: 0, description: smooth samples moved onto a crease or boundary they lay next to}
             inserted_vertices: {type: integer, minimum: 0, description: "vertices no dual triangle kept, inserted into the nearest triangle or edge"}
+            joined_pieces: {type: integer, minimum: 0, description: "joins where the repairs had split one input component into several pieces (two triangles across their nearest boundary edges, or a tube between their nearest triangles)"}
         flips: {type: integer, minimum: 0, description: Delaunay flips applied}
         smoothing_moves: {type: integer, minimum: 0, description: "vertex moves made by the smoothing, all iterations"}
         angle_repair_moves: {type: integer, minimum: 0, description: vertex moves made by the angle repair}

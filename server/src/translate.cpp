@@ -88,6 +88,7 @@ proto::MeshSummary to_mesh_summary(const core::RemeshReport& report) {
   mesh.filled_holes = report.filled_holes;
   mesh.snapped_vertices = report.snapped_vertices;
   mesh.inserted_vertices = report.inserted_vertices;
+  mesh.joined_pieces = report.joined_pieces;
   mesh.flips = report.flips;
   mesh.smoothing_moves = report.smoothing_moves;
   mesh.angle_repair_moves = report.angle_repair_moves;

@@ -844,6 +844,7 @@ TEST(Remesh, SplitPartsOfAnAssemblyAreJoinedAgain) {
     ASSERT_TRUE(result.has_value()) << result.error().message;
     const RemeshReport& report = result->report;
     EXPECT_EQ(report.output_components, report.input_components);
+    EXPECT_GT(report.joined_pieces, 0u);  // the split this test is about happened
     EXPECT_TRUE(report.output_manifold);
     expect_count(report, 2000, false);
   }

@@ -77,6 +77,7 @@ JobStatus mesh_status() {
   mesh.filled_holes = 1;
   mesh.snapped_vertices = 3;
   mesh.inserted_vertices = 4;
+  mesh.joined_pieces = 2;
   mesh.flips = 40;
   mesh.smoothing_moves = 1200;
   mesh.angles_below_30 = 12;
@@ -126,12 +127,15 @@ TEST(JobStatusJson, MeshSummaryWithoutTheLaterFieldsReads) {
     ASSERT_TRUE(mesh.contains(field)) << field;
     mesh.erase(field);
   }
+  ASSERT_TRUE(mesh["repairs"].contains("joined_pieces"));
+  mesh["repairs"].erase("joined_pieces");
   const auto parsed = parse_job_status(to_text(json));
   ASSERT_TRUE(parsed.has_value()) << parsed.error().message;
   ASSERT_TRUE(parsed->result.has_value() && parsed->result->mesh.has_value());
   EXPECT_EQ(parsed->result->mesh->count_rounds, 1u);
   EXPECT_EQ(parsed->result->mesh->angle_repair_moves, 0u);
   EXPECT_EQ(parsed->result->mesh->angle_repair_collapses, 0u);
+  EXPECT_EQ(parsed->result->mesh->joined_pieces, 0u);
   EXPECT_EQ(parsed->result->mesh->angles_below_30_away_from_sharp_corners, 0u);
   EXPECT_EQ(parsed->result->mesh->vertices, 498u);
 

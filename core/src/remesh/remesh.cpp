@@ -702,7 +702,7 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
   const std::vector<float> insert_within(points.size(), std::numeric_limits<float>::infinity());
   report.inserted_vertices =
       detail::insert_unused_vertices(triangles, points.positions, insert_within, piece);
-  detail::join_split_pieces(triangles, points.positions, piece);
+  report.joined_pieces = detail::join_split_pieces(triangles, points.positions, piece);
   report.connect_ms = elapsed_ms(stage_start);
 
   // Feature edges: edges between two samples on a crease (or two on a boundary) whose cells

@@ -84,6 +84,10 @@ struct RemeshReport {
   /// Vertices no dual triangle kept (a cell too small for the labelling, or its triangles
   /// dropped), inserted into the nearest triangle or edge.
   std::size_t inserted_vertices = 0;
+  /// Joins made where the repairs had split one input component into several pieces (two
+  /// triangles across their nearest boundary edges, or a tube between their nearest
+  /// triangles), so that each input component stays one output component.
+  std::size_t joined_pieces = 0;
   /// Samples added in the largest gaps of the set (the cells' farthest points) when the
   /// samples and the repairs' vertices fell short of N by more than the tolerance (with
   /// exact_count: by any).
