@@ -926,6 +926,7 @@ components:
             snapped_vertices: {type: integer, minimum: 0, description: smooth samples moved onto a crease or boundary they lay next to}
             inserted_vertices: {type: integer, minimum: 0, description: "vertices no dual triangle kept, inserted into the nearest triangle or edge"}
             joined_pieces: {type: integer, minimum: 0, description: "joins where the repairs had split one input component into several pieces (two triangles across their nearest boundary edges, or a tube between their nearest triangles)"}
+            closed_bare_parts: {type: integer, minimum: 0, description: "input components whose samples gave no triangle and that got a tetrahedron of four of them (a triangle where open) of their own"}
         flips: {type: integer, minimum: 0, description: Delaunay flips applied}
         smoothing_moves: {type: integer, minimum: 0, description: "vertex moves made by the smoothing, all iterations"}
         angle_repair_moves: {type: integer, minimum: 0, description: vertex moves made by the angle repair}

@@ -75,6 +75,7 @@ nlohmann::json remesh_report_to_json(const core::RemeshReport& report) {
         {"snapped_vertices", report.snapped_vertices},
         {"inserted_vertices", report.inserted_vertices},
         {"joined_pieces", report.joined_pieces},
+        {"closed_bare_parts", report.closed_bare_parts},
         {"count_fill_vertices", report.count_fill_vertices}}},
       {"count_rounds", report.count_rounds},
       {"vertex_floor", report.vertex_floor},

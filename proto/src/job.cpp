@@ -101,7 +101,8 @@ nlohmann::json to_json(const MeshSummary& summary) {
         {"filled_holes", summary.filled_holes},
         {"snapped_vertices", summary.snapped_vertices},
         {"inserted_vertices", summary.inserted_vertices},
-        {"joined_pieces", summary.joined_pieces}}},
+        {"joined_pieces", summary.joined_pieces},
+        {"closed_bare_parts", summary.closed_bare_parts}}},
       {"flips", summary.flips},
       {"smoothing_moves", summary.smoothing_moves},
       {"angle_repair_moves", summary.angle_repair_moves},
@@ -164,6 +165,7 @@ Result<MeshSummary> mesh_summary_from_json(const nlohmann::json& json, std::stri
     summary.snapped_vertices = counts.get_uint("snapped_vertices", true).value_or(0);
     summary.inserted_vertices = counts.get_uint("inserted_vertices", true).value_or(0);
     summary.joined_pieces = counts.get_uint("joined_pieces", false).value_or(0);
+    summary.closed_bare_parts = counts.get_uint("closed_bare_parts", false).value_or(0);
     if (auto done = counts.finish(); !done) return std::unexpected(done.error());
   }
   summary.flips = reader.get_uint("flips", true).value_or(0);

@@ -89,6 +89,7 @@ proto::MeshSummary to_mesh_summary(const core::RemeshReport& report) {
   mesh.snapped_vertices = report.snapped_vertices;
   mesh.inserted_vertices = report.inserted_vertices;
   mesh.joined_pieces = report.joined_pieces;
+  mesh.closed_bare_parts = report.closed_bare_parts;
   mesh.flips = report.flips;
   mesh.smoothing_moves = report.smoothing_moves;
   mesh.angle_repair_moves = report.angle_repair_moves;

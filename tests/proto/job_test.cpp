@@ -78,6 +78,7 @@ JobStatus mesh_status() {
   mesh.snapped_vertices = 3;
   mesh.inserted_vertices = 4;
   mesh.joined_pieces = 2;
+  mesh.closed_bare_parts = 3;
   mesh.flips = 40;
   mesh.smoothing_moves = 1200;
   mesh.angles_below_30 = 12;
@@ -127,8 +128,10 @@ TEST(JobStatusJson, MeshSummaryWithoutTheLaterFieldsReads) {
     ASSERT_TRUE(mesh.contains(field)) << field;
     mesh.erase(field);
   }
-  ASSERT_TRUE(mesh["repairs"].contains("joined_pieces"));
-  mesh["repairs"].erase("joined_pieces");
+  for (const char* field : {"joined_pieces", "closed_bare_parts"}) {
+    ASSERT_TRUE(mesh["repairs"].contains(field)) << field;
+    mesh["repairs"].erase(field);
+  }
   const auto parsed = parse_job_status(to_text(json));
   ASSERT_TRUE(parsed.has_value()) << parsed.error().message;
   ASSERT_TRUE(parsed->result.has_value() && parsed->result->mesh.has_value());
@@ -136,6 +139,7 @@ TEST(JobStatusJson, MeshSummaryWithoutTheLaterFieldsReads) {
   EXPECT_EQ(parsed->result->mesh->angle_repair_moves, 0u);
   EXPECT_EQ(parsed->result->mesh->angle_repair_collapses, 0u);
   EXPECT_EQ(parsed->result->mesh->joined_pieces, 0u);
+  EXPECT_EQ(parsed->result->mesh->closed_bare_parts, 0u);
   EXPECT_EQ(parsed->result->mesh->angles_below_30_away_from_sharp_corners, 0u);
   EXPECT_EQ(parsed->result->mesh->vertices, 498u);
 

@@ -697,8 +697,8 @@ Result<Round> remesh_round(const TriangleMesh& mesh, std::optional<RemeshInput>&
   // three), and the pieces the repairs above split out of one input component (mostly the
   // fans dropped at pinched vertices) are joined again.
   const std::vector<std::uint32_t> piece = piece_of_samples();
-  detail::close_bare_pieces(triangles, points.positions, points.normals, piece,
-                            prepared->component_is_open);
+  report.closed_bare_parts = detail::close_bare_pieces(triangles, points.positions, points.normals,
+                                                       piece, prepared->component_is_open);
   const std::vector<float> insert_within(points.size(), std::numeric_limits<float>::infinity());
   report.inserted_vertices =
       detail::insert_unused_vertices(triangles, points.positions, insert_within, piece);

@@ -73,6 +73,7 @@ struct MeshSummary {
   std::uint64_t snapped_vertices = 0;        ///< repairs: samples moved onto a crease or boundary
   std::uint64_t inserted_vertices = 0;       ///< repairs: vertices no dual triangle kept, inserted
   std::uint64_t joined_pieces = 0;           ///< repairs: split pieces of one input part joined
+  std::uint64_t closed_bare_parts = 0;       ///< repairs: parts given a tetrahedron or triangle
   std::uint64_t flips = 0;                   ///< Delaunay flips applied
   std::uint64_t smoothing_moves = 0;         ///< vertex moves of the smoothing, all iterations
   std::uint64_t angle_repair_moves = 0;      ///< vertex moves of the angle repair

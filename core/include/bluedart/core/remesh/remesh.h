@@ -88,6 +88,9 @@ struct RemeshReport {
   /// triangles across their nearest boundary edges, or a tube between their nearest
   /// triangles), so that each input component stays one output component.
   std::size_t joined_pieces = 0;
+  /// Input components whose samples gave no dual triangle and that got a tetrahedron of four
+  /// of them (a triangle of three where the component is open) of their own.
+  std::size_t closed_bare_parts = 0;
   /// Samples added in the largest gaps of the set (the cells' farthest points) when the
   /// samples and the repairs' vertices fell short of N by more than the tolerance (with
   /// exact_count: by any).
