@@ -9,26 +9,9 @@
 
 #include "remesh/angle_repair.h"
 #include "remesh/angle_repair_geometry.h"
+#include "remesh/point_fields.h"
 
 namespace bluedart::core::detail {
-
-namespace {
-
-// Calls visit(field of `to`, the same field of `from`) for every per-point field of a PointSet.
-template <typename To, typename From, typename Visit>
-void for_each_field(To& to, From& from, Visit&& visit) {
-  visit(to.positions, from.positions);
-  visit(to.normals, from.normals);
-  visit(to.classes, from.classes);
-  visit(to.radii, from.radii);
-  visit(to.source_faces, from.source_faces);
-  visit(to.barycentrics, from.barycentrics);
-  visit(to.texcoords, from.texcoords);
-  visit(to.colors, from.colors);
-  visit(to.materials, from.materials);
-}
-
-}  // namespace
 
 CollapseSplitCounts collapse_split_small_angles(
     SurfaceMover& mover, std::vector<Triangle>& triangles,
@@ -202,7 +185,7 @@ CollapseSplitCounts collapse_split_small_angles(
     const bool feature = listed(feature_edges, a, b);
     if (feature != listed(fixed_edges, a, b)) return false;
     const VertexIndex from = feature || !on_feature[a] || on_feature[b] ? a : b;
-    for_each_field(points, points, [&](auto& field, auto&) {
+    for_each_point_field(points, points, [&](auto& field, auto&) {
       if (!field.empty()) field[m] = field[from];
     });
     const Eigen::Vector3d n1 = normal_of(pos(a), pos(b), pos(c));
@@ -281,9 +264,9 @@ CollapseSplitCounts collapse_split_small_angles(
     return farthest;
   };
 
-  // One trial around triangle i: `candidate` 0-3 collapse an edge of it (0, 1: the shortest,
-  // each way; 2, 3: the middle one) and split the longest inner edge; 4 splits its longest edge
-  // after the shortest collapsible inner edge.
+  // One trial around triangle i: `candidate` 0 and 1 collapse its shortest edge (each way) and
+  // split the longest inner edge; 2 splits its longest edge after the shortest collapsible
+  // inner edge.
   auto try_pair = [&](std::uint32_t i, int candidate) {
     const Triangle bad = triangles[i];
     inner.clear();
@@ -314,7 +297,7 @@ CollapseSplitCounts collapse_split_small_angles(
 
     // What an undo restores.
     PointSet saved_points;
-    for_each_field(saved_points, points, [&](auto& to, const auto& field) {
+    for_each_point_field(saved_points, points, [&](auto& to, const auto& field) {
       for (const VertexIndex v : region) {
         if (!field.empty()) to.push_back(field[v]);
       }
@@ -361,8 +344,8 @@ CollapseSplitCounts collapse_split_small_angles(
     };
     bool made = false;
     VertexIndex removed = 0;
-    if (candidate < 4) {
-      const auto& e = edges[candidate / 2];
+    if (candidate < 2) {
+      const auto& e = edges[0];
       const VertexIndex u = candidate % 2 == 0 ? e[0] : e[1];
       const VertexIndex v = candidate % 2 == 0 ? e[1] : e[0];
       const std::vector<std::size_t> freed = collapse(u, v);
@@ -446,7 +429,7 @@ CollapseSplitCounts collapse_split_small_angles(
         }
       }
     } else {
-      for_each_field(points, saved_points, [&](auto& field, const auto& saved) {
+      for_each_point_field(points, saved_points, [&](auto& field, const auto& saved) {
         for (std::size_t k = 0; k < saved.size(); ++k) field[region[k]] = saved[k];
       });
       fixed_edges = saved_fixed;
@@ -461,8 +444,8 @@ CollapseSplitCounts collapse_split_small_angles(
     return keep;
   };
 
-  // The trials kept (the middle edge's collapses, candidates 2 and 3, kept few pairs).
-  constexpr std::array<int, 3> kCandidates{0, 1, 4};
+  // The trials, in order (a collapse of the middle edge was tried too and kept few pairs).
+  constexpr std::array<int, 3> kCandidates{0, 1, 2};
   // A triangle whose trials all failed is tried again only once a kept pair changed one of
   // its vertices or their neighbours (`stamp`: the clock of the last kept pair around a vertex).
   std::uint64_t clock = 1;

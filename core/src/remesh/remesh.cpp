@@ -28,6 +28,7 @@
 #include "remesh/flips.h"
 #include "remesh/labelling.h"
 #include "remesh/measure.h"
+#include "remesh/point_fields.h"
 #include "remesh/smoothing.h"
 
 namespace bluedart::core {
@@ -378,23 +379,14 @@ struct CountGoal {
 
 // Removes the points whose `drop` entry is set, from every field of `points`.
 void erase_points(const std::vector<char>& drop, PointSet& points) {
-  auto erase = [&](auto& field) {
+  detail::for_each_point_field(points, points, [&](auto& field, auto&) {
     if (field.empty()) return;
     std::size_t kept = 0;
     for (std::size_t i = 0; i < field.size(); ++i) {
       if (!drop[i]) field[kept++] = field[i];
     }
     field.resize(kept);
-  };
-  erase(points.positions);
-  erase(points.normals);
-  erase(points.classes);
-  erase(points.radii);
-  erase(points.source_faces);
-  erase(points.barycentrics);
-  erase(points.texcoords);
-  erase(points.colors);
-  erase(points.materials);
+  });
 }
 
 // Appends samples to each input component that has samples but no dual triangle (but for
